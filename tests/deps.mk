@@ -1,0 +1,1 @@
+# NAME_DEPS: sources linked into tests/test_NAME besides the test itself (one line per test).
