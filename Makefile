@@ -15,13 +15,13 @@ WARN     = -std=c11 -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototy
 CPPFLAGS += -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Isrc -Iimporters -I$(B)
 SAN     ?=
 B       ?= build/rel
-PKGS     = sqlite3 gsl cmocka
-DEBS     = libsqlite3-dev libgsl-dev libcsv-dev libcmocka-dev pkg-config
+PKGS     = sqlite3 gsl cmocka libcjson
+DEBS     = libsqlite3-dev libgsl-dev libcsv-dev libcmocka-dev libcjson-dev pkg-config
 
 # Resolve libraries only when building: `make help` etc. need no packages.
 PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs sqlite3 gsl 2>/dev/null)
-CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null)
+CMOCKA_LIBS = $(shell pkg-config --libs cmocka libcjson 2>/dev/null)
 LDLIBS     = $(PKG_LIBS) -lcsv -lpthread -lm
 
 ALL_CFLAGS = $(WARN) $(CFLAGS) $(SAN) $(PKG_CFLAGS) -MMD -MP
@@ -38,7 +38,7 @@ all: deps pitchlab
 # Install missing packages (root or sudo), else stop naming them.
 deps:
 	@missing=""; \
-	for p in sqlite3 gsl cmocka; do pkg-config --exists $$p 2>/dev/null || missing=1; done; \
+	for p in $(PKGS); do pkg-config --exists $$p 2>/dev/null || missing=1; done; \
 	[ -f /usr/include/csv.h ] || missing=1; command -v pkg-config >/dev/null || missing=1; \
 	if [ -n "$$missing" ]; then \
 	  if [ "$$(id -u)" = 0 ]; then SUDO=; elif command -v sudo >/dev/null; then SUDO=sudo; \
