@@ -1,0 +1,125 @@
+/* formula.h - parser for the R/lme4 model-formula subset pitchlab fits (MODEL.md section 9).
+ *
+ * A formula such as `y ~ a * b + I(x / 10) + (1 + x | g) + (1 | site/day)` is parsed into a
+ * response name, a table of variables (columns, factor(col), I(expression)), the fixed-effect
+ * terms in R's order (by degree, then order of appearance; `a*b` = a + b + a:b,
+ * `a/b` = a + a:b, `-1` / `0 +` drop the intercept) and the random-effect terms, one per
+ * `(lhs | group)` bar with `g1/g2` expanded as lme4 does: `(1 | a/b)` = `(1 | b:a) + (1 | a)`.
+ * The parser knows nothing of data: whether a name is numeric or categorical is decided by
+ * the design module (design.h).  Labels are R's deparse of each variable (`I(x/10)`,
+ * `I(x * 2)`, `factor(type)`) so that design column names match R's model.matrix.
+ *
+ * The parse result is a plain read-only tree owned by the caller (formula_free).
+ */
+#ifndef PITCHLAB_FORMULA_H
+#define PITCHLAB_FORMULA_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* A formula may name at most this many distinct variables (terms are bit sets of them). */
+#define FORMULA_MAX_VARS 64
+/* Formulas longer than this are rejected before parsing. */
+#define FORMULA_MAX_LENGTH 8192
+
+typedef enum formula_status {
+    FORMULA_OK = 0,
+    FORMULA_E_NOMEM,     /* allocation failed */
+    FORMULA_E_SYNTAX,    /* the text does not parse; formula_error says where and what was expected */
+    FORMULA_E_UNSUPPORTED, /* valid R, but outside the subset (e.g. `^` between terms, `||`) */
+    FORMULA_E_TOO_LARGE, /* more than FORMULA_MAX_VARS variables or FORMULA_MAX_LENGTH characters */
+    FORMULA_E_ARG,       /* NULL argument */
+    FORMULA_STATUS_COUNT
+} formula_status;
+
+/* Where a parse failed: pos is the 1-based character position in the formula text
+ * (0 when not applicable), msg says what was found and what was expected. */
+typedef struct formula_error {
+    size_t pos;
+    char msg[192];
+} formula_error;
+
+/* Arithmetic inside I(): numbers, column names, + - * / ^, unary minus, parentheses. */
+typedef enum formula_expr_kind {
+    FORMULA_EX_NUMBER,
+    FORMULA_EX_COLUMN,
+    FORMULA_EX_NEG,
+    FORMULA_EX_ADD,
+    FORMULA_EX_SUB,
+    FORMULA_EX_MUL,
+    FORMULA_EX_DIV,
+    FORMULA_EX_POW,
+    FORMULA_EX_PAREN
+} formula_expr_kind;
+
+typedef struct formula_expr {
+    formula_expr_kind kind;
+    double number;              /* FORMULA_EX_NUMBER */
+    char *column;               /* FORMULA_EX_COLUMN */
+    struct formula_expr *a, *b; /* operands (b unused by NEG and PAREN) */
+} formula_expr;
+
+typedef enum formula_var_kind {
+    FORMULA_VAR_COLUMN, /* a column: numeric or categorical according to the data */
+    FORMULA_VAR_FACTOR, /* factor(column): always categorical */
+    FORMULA_VAR_EXPR    /* I(expression): numeric */
+} formula_var_kind;
+
+typedef struct formula_var {
+    formula_var_kind kind;
+    char *column;        /* COLUMN and FACTOR */
+    formula_expr *expr;  /* EXPR: the expression inside I() */
+    char *label;         /* R's deparsed name: "Days", "factor(x)", "I(x/10)" */
+} formula_var;
+
+/* One model term: an interaction of nvars variables (nvars = 1 for a main effect). */
+typedef struct formula_term {
+    uint64_t mask;       /* bit v set when variable v takes part */
+    size_t nvars;
+    size_t *var;         /* variable indices, increasing */
+    char *label;         /* R's term label, "recipe:temp" */
+} formula_term;
+
+/* A linear predictor: intercept flag plus terms in R's order. */
+typedef struct formula_terms {
+    int intercept;
+    size_t nterms;
+    formula_term *terms;
+} formula_terms;
+
+/* One random-effects bar (lhs | group); group is an interaction of ngroup columns. */
+typedef struct formula_ranef {
+    formula_terms lhs;
+    size_t ngroup;
+    char **group;        /* column names, in the order of the label */
+    char *group_label;   /* "Subject", "cask:batch" */
+} formula_ranef;
+
+typedef struct formula {
+    char *text;          /* copy of the parsed text */
+    char *response;      /* outcome column */
+    size_t nvars;
+    formula_var *vars;
+    formula_terms fixed;
+    size_t nranef;
+    formula_ranef *ranef;
+} formula;
+
+/* Parses text.  On success *out is a new formula the caller frees with formula_free.  On
+ * failure *out is NULL and, when err is not NULL, err holds the position and the reason.
+ * Success does not mean the names exist in any data set. */
+__attribute__((warn_unused_result))
+int formula_parse(const char *text, formula **out, formula_error *err);
+
+/* Frees a formula from formula_parse; accepts NULL. */
+void formula_free(formula *f);
+
+/* Static English message for a formula_status; never NULL. */
+const char *formula_strerror(int status);
+
+/* Writes a number the way R's deparse and as.character print a double (15 significant
+ * digits, fixed or scientific notation, whichever is narrower: 10, 0.5, 1e+05, 1e-04).
+ * buf must hold at least 32 bytes. */
+void formula_format_number(double x, char *buf, size_t len);
+
+#endif
