@@ -1,0 +1,269 @@
+/* hyperdual.h - exact forward-mode derivatives for Lagrange's equation (MODEL.md 4).
+ *
+ * MODEL.md 4 requires the derivatives of L = T - V to be exact ("no finite differences"),
+ * taken by the machine over one readable definition of the energies.  This header gives the
+ * number types those energies are written in.  A quantity f(q, qdot) of a mechanism with
+ * n <= HD_N coordinates is evaluated at
+ *     q    + e2 qdot  + sum_k e1_k  u_k
+ *     qdot + e2 qddot + sum_k e1'_k u_k          (e2^2 = e1_k^2 = e1_k e1_j = 0)
+ * where e2 is the one shared "time" direction and e1_k, e1'_k are per-coordinate first-order
+ * directions.  One evaluation then yields, all exactly:
+ *     v     = f
+ *     t     = df/dt along the motion          (the e2 part)
+ *     q[k]  = df/dq_k                         (the e1_k part)
+ *     d[k]  = df/dqdot_k                      (the e1'_k part)
+ *     dt[k] = d/dt (df/dqdot_k)               (the e1'_k e2 part)
+ * so for f = L the Euler-Lagrange terms d/dt(dL/dqdot_k) - dL/dq_k come out of a single
+ * pass.  The mixed e1_k e2 parts are not carried: no term of Lagrange's equation needs them
+ * and a product's e1 e2 part only ever involves the same direction, so dropping them is exact.
+ *
+ * Two types keep the work down.  Positions and rotations depend on q alone, so their qdot
+ * parts are identically zero: hd_q carries only v, t and q[].  Velocities and energies are
+ * hd_x, with everything.  Mixed products (hd_q times hd_x) skip the known zeros.
+ *
+ * Everything is static inline over fixed-size arrays so the compiler unrolls and vectorises
+ * the HD_N loops.  Results are written through pointers; every operation reads all of its
+ * inputs' scalar parts first and then fills each array slot from the same slot of its
+ * inputs, so the result may alias any operand.  Coordinates beyond the mechanism's n carry
+ * zeros and cost a few wasted lanes, which is cheaper than a run-time length. */
+#ifndef PITCHLAB_DYN_HYPERDUAL_H
+#define PITCHLAB_DYN_HYPERDUAL_H
+
+#include <math.h>
+#include <stddef.h>
+
+/* Largest number of generalized coordinates a mechanism may have (13 for the arm). */
+#define HD_N 16
+
+/* A function of the coordinates q only (its qdot derivatives are zero by construction). */
+typedef struct {
+    double v;       /* value */
+    double t;       /* time derivative along (qdot, qddot) */
+    double q[HD_N]; /* partial derivatives with respect to q_k */
+} hd_q;
+
+/* A function of q and qdot. */
+typedef struct {
+    double v;
+    double t;
+    double q[HD_N];  /* d/dq_k */
+    double d[HD_N];  /* d/dqdot_k */
+    double dt[HD_N]; /* d/dt of d/dqdot_k */
+} hd_x;
+
+/* ---- hd_q ---------------------------------------------------------------------------- */
+
+/* r = the constant c. */
+static inline void hd_q_const(hd_q *r, double c)
+{
+    r->v = c;
+    r->t = 0.0;
+    for (size_t k = 0; k < HD_N; k++) r->q[k] = 0.0;
+}
+
+/* r = coordinate k itself, at value q moving at rate qdot.  k must be < HD_N. */
+static inline void hd_q_coord(hd_q *r, size_t k, double q, double qdot)
+{
+    hd_q_const(r, q);
+    r->t = qdot;
+    r->q[k] = 1.0;
+}
+
+static inline void hd_q_add(hd_q *r, const hd_q *a, const hd_q *b)
+{
+    r->v = a->v + b->v;
+    r->t = a->t + b->t;
+    for (size_t k = 0; k < HD_N; k++) r->q[k] = a->q[k] + b->q[k];
+}
+
+static inline void hd_q_sub(hd_q *r, const hd_q *a, const hd_q *b)
+{
+    r->v = a->v - b->v;
+    r->t = a->t - b->t;
+    for (size_t k = 0; k < HD_N; k++) r->q[k] = a->q[k] - b->q[k];
+}
+
+/* r = s a for a plain number s. */
+static inline void hd_q_scale(hd_q *r, double s, const hd_q *a)
+{
+    r->v = s * a->v;
+    r->t = s * a->t;
+    for (size_t k = 0; k < HD_N; k++) r->q[k] = s * a->q[k];
+}
+
+/* r = a + s b (the inner step of every dot product and rotation). */
+static inline void hd_q_axpy(hd_q *r, const hd_q *a, double s, const hd_q *b)
+{
+    r->v = a->v + s * b->v;
+    r->t = a->t + s * b->t;
+    for (size_t k = 0; k < HD_N; k++) r->q[k] = a->q[k] + s * b->q[k];
+}
+
+static inline void hd_q_mul(hd_q *r, const hd_q *a, const hd_q *b)
+{
+    const double av = a->v, bv = b->v;
+    r->t = av * b->t + a->t * bv;
+    for (size_t k = 0; k < HD_N; k++) r->q[k] = av * b->q[k] + a->q[k] * bv;
+    r->v = av * bv;
+}
+
+/* r = a b + c d, the two-term sum a rotation needs, in one pass. */
+static inline void hd_q_mul2(hd_q *r, const hd_q *a, const hd_q *b, const hd_q *c,
+                             const hd_q *d)
+{
+    const double av = a->v, bv = b->v, cv = c->v, dv = d->v;
+    r->t = av * b->t + a->t * bv + cv * d->t + c->t * dv;
+    for (size_t k = 0; k < HD_N; k++)
+        r->q[k] = av * b->q[k] + a->q[k] * bv + cv * d->q[k] + c->q[k] * dv;
+    r->v = av * bv + cv * dv;
+}
+
+/* sin and cos of a together (chain rule with the exact derivative cos, -sin). */
+static inline void hd_q_sincos(hd_q *s, hd_q *c, const hd_q *a)
+{
+    const double sv = sin(a->v), cv = cos(a->v), at = a->t;
+    double aq[HD_N];
+    for (size_t k = 0; k < HD_N; k++) aq[k] = a->q[k];
+    s->v = sv;
+    c->v = cv;
+    s->t = cv * at;
+    c->t = -sv * at;
+    for (size_t k = 0; k < HD_N; k++) {
+        s->q[k] = cv * aq[k];
+        c->q[k] = -sv * aq[k];
+    }
+}
+
+/* r = sqrt(a).  a->v must be > 0: the derivative of sqrt does not exist at 0. */
+static inline void hd_q_sqrt(hd_q *r, const hd_q *a)
+{
+    const double sv = sqrt(a->v), g = 0.5 / sv;
+    r->v = sv;
+    r->t = g * a->t;
+    for (size_t k = 0; k < HD_N; k++) r->q[k] = g * a->q[k];
+}
+
+/* ---- hd_x ---------------------------------------------------------------------------- */
+
+static inline void hd_x_const(hd_x *r, double c)
+{
+    r->v = c;
+    r->t = 0.0;
+    for (size_t k = 0; k < HD_N; k++) {
+        r->q[k] = 0.0;
+        r->d[k] = 0.0;
+        r->dt[k] = 0.0;
+    }
+}
+
+/* r = qdot_k itself, at value qdot moving at rate qddot.  k must be < HD_N. */
+static inline void hd_x_rate(hd_x *r, size_t k, double qdot, double qddot)
+{
+    hd_x_const(r, qdot);
+    r->t = qddot;
+    r->d[k] = 1.0;
+}
+
+/* Widen a function of q to the full type (its qdot parts are zero). */
+static inline void hd_x_from_q(hd_x *r, const hd_q *a)
+{
+    r->v = a->v;
+    r->t = a->t;
+    for (size_t k = 0; k < HD_N; k++) {
+        r->q[k] = a->q[k];
+        r->d[k] = 0.0;
+        r->dt[k] = 0.0;
+    }
+}
+
+static inline void hd_x_add(hd_x *r, const hd_x *a, const hd_x *b)
+{
+    r->v = a->v + b->v;
+    r->t = a->t + b->t;
+    for (size_t k = 0; k < HD_N; k++) {
+        r->q[k] = a->q[k] + b->q[k];
+        r->d[k] = a->d[k] + b->d[k];
+        r->dt[k] = a->dt[k] + b->dt[k];
+    }
+}
+
+/* r = a + s b for a plain number s. */
+static inline void hd_x_axpy(hd_x *r, const hd_x *a, double s, const hd_x *b)
+{
+    r->v = a->v + s * b->v;
+    r->t = a->t + s * b->t;
+    for (size_t k = 0; k < HD_N; k++) {
+        r->q[k] = a->q[k] + s * b->q[k];
+        r->d[k] = a->d[k] + s * b->d[k];
+        r->dt[k] = a->dt[k] + s * b->dt[k];
+    }
+}
+
+/* r = a + b for a function b of q only. */
+static inline void hd_x_add_q(hd_x *r, const hd_x *a, const hd_q *b)
+{
+    r->v = a->v + b->v;
+    r->t = a->t + b->t;
+    for (size_t k = 0; k < HD_N; k++) {
+        r->q[k] = a->q[k] + b->q[k];
+        r->d[k] = a->d[k];
+        r->dt[k] = a->dt[k];
+    }
+}
+
+static inline void hd_x_scale(hd_x *r, double s, const hd_x *a)
+{
+    r->v = s * a->v;
+    r->t = s * a->t;
+    for (size_t k = 0; k < HD_N; k++) {
+        r->q[k] = s * a->q[k];
+        r->d[k] = s * a->d[k];
+        r->dt[k] = s * a->dt[k];
+    }
+}
+
+/* r = a b, both full. */
+static inline void hd_x_mul(hd_x *r, const hd_x *a, const hd_x *b)
+{
+    const double av = a->v, bv = b->v, at = a->t, bt = b->t;
+    for (size_t k = 0; k < HD_N; k++) {
+        const double ad = a->d[k], bd = b->d[k];
+        r->dt[k] = av * b->dt[k] + ad * bt + at * bd + a->dt[k] * bv;
+        r->d[k] = av * bd + ad * bv;
+        r->q[k] = av * b->q[k] + a->q[k] * bv;
+    }
+    r->t = av * bt + at * bv;
+    r->v = av * bv;
+}
+
+/* r = a b for a function a of q only (its d and dt parts are zero, so they are skipped). */
+static inline void hd_x_mul_q(hd_x *r, const hd_q *a, const hd_x *b)
+{
+    const double av = a->v, bv = b->v, at = a->t, bt = b->t;
+    for (size_t k = 0; k < HD_N; k++) {
+        const double bd = b->d[k];
+        r->dt[k] = av * b->dt[k] + at * bd;
+        r->d[k] = av * bd;
+        r->q[k] = av * b->q[k] + a->q[k] * bv;
+    }
+    r->t = av * bt + at * bv;
+    r->v = av * bv;
+}
+
+/* r = a b + c d for functions a, c of q only: one component of an elementary rotation. */
+static inline void hd_x_mul2_q(hd_x *r, const hd_q *a, const hd_x *b, const hd_q *c,
+                               const hd_x *d)
+{
+    const double av = a->v, bv = b->v, at = a->t, bt = b->t;
+    const double cv = c->v, dv = d->v, ct = c->t, dtt = d->t;
+    for (size_t k = 0; k < HD_N; k++) {
+        const double bd = b->d[k], dd = d->d[k];
+        r->dt[k] = av * b->dt[k] + at * bd + cv * d->dt[k] + ct * dd;
+        r->d[k] = av * bd + cv * dd;
+        r->q[k] = av * b->q[k] + a->q[k] * bv + cv * d->q[k] + c->q[k] * dv;
+    }
+    r->t = av * bt + at * bv + cv * dtt + ct * dv;
+    r->v = av * bv + cv * dv;
+}
+
+#endif

@@ -1,0 +1,80 @@
+/* lagrange.h - inverse and forward-dynamics terms from Lagrange's equation (MODEL.md 4-5).
+ *
+ * The kinetic energy T(q, qdot) of a dyn_model's bodies and its gravitational potential
+ * V(q) are written once, over the automatic-differentiation types of hyperdual.h, and
+ *     Q_i = d/dt(dL/dqdot_i) - dL/dq_i,   L = T - V
+ * comes out exactly from one evaluation per frame.  That Q is the rigid-body ("net")
+ * generalized force: for an angle of a Cardan sequence the joint moment about that angle's
+ * own axis, for a translation the force along it.
+ *
+ * Muscle elements (MODEL.md 5) add spring energy to V and Rayleigh dissipation
+ * R = 1/2 alpha mu ldot^2; their generalized force is
+ *     Q_m = -(K1 (l - E1) + K2 (l - E2) + alpha(ldot) mu ldot) dl/dq,
+ * i.e. dV_m/dq + dR_m/dqdot with the Hill factor alpha taken at the current velocity (a
+ * force-velocity scaling of the dashpot, not a term to differentiate), and
+ * drive = net - sum of Q_m is what a joint must add to the modelled muscles.  l, ldot and
+ * the moment arms dl/dq are exact (the same differentiation).
+ *
+ * No state is kept: every function takes the model and a state and fills plain arrays.
+ * Each call validates the model with dyn_model_check. */
+#ifndef PITCHLAB_DYN_LAGRANGE_H
+#define PITCHLAB_DYN_LAGRANGE_H
+
+#include <stddef.h>
+
+#include "dyn/model.h"
+
+typedef enum {
+    DYN_LAG_OK = 0,
+    DYN_LAG_EINVAL,   /* NULL pointer or non-finite state */
+    DYN_LAG_EMODEL,   /* the model fails dyn_model_check */
+    DYN_LAG_EGEOMETRY,/* a muscle's two ends coincide: its length has no derivative there */
+    DYN_LAG_NSTATUS
+} dyn_lagrange_status;
+
+/* One frame's results; entries at and beyond ncoord / nmuscle are zero. */
+typedef struct {
+    size_t ncoord, nmuscle;
+    double net[DYN_MAX_COORDS];       /* rigid-body Q (N m or N) */
+    double drive[DYN_MAX_COORDS];     /* net - sum over muscles of muscle_q */
+    double muscle_q[DYN_MAX_MUSCLES][DYN_MAX_COORDS]; /* Q_m of each element */
+    double moment_arm[DYN_MAX_MUSCLES][DYN_MAX_COORDS]; /* dl/dq (m, or 1 for lengths) */
+    double length[DYN_MAX_MUSCLES];   /* m */
+    double velocity[DYN_MAX_MUSCLES]; /* m/s, positive lengthening */
+    double force[DYN_MAX_MUSCLES];    /* tension, N */
+    double kinetic;                   /* T, J */
+    double gravity_energy;            /* sum of m g . x_G, J (zero at the lab origin) */
+    double spring_energy;             /* sum of muscle spring energies, J */
+} dyn_lagrange_result;
+
+/* Message for a status code; never NULL. */
+const char *dyn_lagrange_strerror(int status);
+
+/* Inverse dynamics of one frame: q, qdot, qddot each hold m->ncoord values.  Fills *out
+ * completely on success; on error *out is unspecified. */
+__attribute__((warn_unused_result))
+int dyn_lagrange_inverse(const dyn_model *m, const double *q, const double *qdot,
+                         const double *qddot, dyn_lagrange_result *out);
+
+/* The mass matrix M(q) (ncoord x ncoord, row-major, symmetric), computed exactly as
+ * M_ij = dT/dqdot_i at qdot = e_j. */
+__attribute__((warn_unused_result))
+int dyn_lagrange_mass_matrix(const dyn_model *m, const double *q, double *mass);
+
+/* mx = M(q) x for an ncoord vector x, in one evaluation (dT/dqdot at qdot = x); the
+ * forward integrator needs only some columns and one product, not all of M. */
+__attribute__((warn_unused_result))
+int dyn_lagrange_mass_times(const dyn_model *m, const double *q, const double *x, double *mx);
+
+/* The bias h(q, qdot) such that the generalized force the joints supply is
+ * M(q) qddot + h: velocity-product and gravity terms plus the muscles' -Q_m
+ * (ncoord values). */
+__attribute__((warn_unused_result))
+int dyn_lagrange_bias(const dyn_model *m, const double *q, const double *qdot, double *h);
+
+/* T and V = gravity + muscle spring energy at a state. */
+__attribute__((warn_unused_result))
+int dyn_lagrange_energy(const dyn_model *m, const double *q, const double *qdot,
+                        double *kinetic, double *potential);
+
+#endif
