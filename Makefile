@@ -28,9 +28,10 @@ ALL_CFLAGS = $(WARN) $(CFLAGS) $(SAN) $(PKG_CFLAGS) -MMD -MP
 
 # Every .c under these folders (except src/main.c and the tests) goes into the binary.
 LIB_SRC  = $(filter-out src/main.c,$(wildcard src/*.c src/*/*.c importers/*.c reports/*.c))
-LIB_OBJ  = $(patsubst %.c,$(B)/%.o,$(LIB_SRC)) $(B)/embedded_sql.o
+LIB_OBJ  = $(patsubst %.c,$(B)/%.o,$(filter-out src/version.c,$(LIB_SRC))) $(B)/embedded_sql.o $(B)/src/version.o
 TESTS    = $(basename $(notdir $(wildcard tests/test_*.c)))
-SQL_FILES = $(sort $(wildcard schema/*.sql)) $(sort $(wildcard sql/*.sql)) $(sort $(wildcard reports/*.sql))
+SQL_FILES = $(sort $(wildcard schema/*.sql)) $(sort $(wildcard sql/*.sql)) $(sort $(wildcard sql/queries/*.sql)) \
+            $(sort $(wildcard reports/*.sql))
 
 .PHONY: all deps test check check-san bench demo fuzz clean
 all: deps pitchlab
@@ -69,6 +70,12 @@ $(B)/embedded_sql.c: $(SQL_FILES) Makefile
 	  echo '};'; \
 	  echo 'const size_t embedded_sql_count = sizeof embedded_sql_files / sizeof embedded_sql_files[0];'; } > $@
 
+# Only version.c sees the git commit, so a new commit recompiles one file.
+GIT_REV := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
+$(B)/src/version.o: src/version.c src/version.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ALL_CFLAGS) -DPITCHLAB_GIT='"$(GIT_REV)"' -c $< -o $@
+
 $(B)/embedded_sql.o: $(B)/embedded_sql.c src/embedded_sql.h
 	$(CC) $(CPPFLAGS) $(ALL_CFLAGS) -c $< -o $@
 
@@ -100,13 +107,19 @@ test: deps
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 $(MAKE) check-san
 
 # ---- fuzzing (clang + libFuzzer) --------------------------------------------------
+# make fuzz [FUZZ_SECONDS=600]: builds tests/fuzz/fuzz_c3d.c with libFuzzer + ASan + UBSan
+# and runs it over a corpus seeded with the small shared C3D files (kept in build/fuzz).
+# A crashing input lands in tests/fuzz/crashes/: commit it; test_c3d_malformed replays it.
 FUZZ_SECONDS ?= 60
+FUZZ_SHARED  ?= ../shared/data/c3d
 fuzz:
-	@mkdir -p build/fuzz
+	@mkdir -p build/fuzz/corpus
 	clang -g -O1 -fsanitize=fuzzer,address,undefined $(CPPFLAGS) -Ibuild/fuzz \
-	  tests/fuzz/fuzz_c3d.c importers/c3d.c -o build/fuzz/fuzz_c3d -lm
-	build/fuzz/fuzz_c3d -max_total_time=$(FUZZ_SECONDS) -artifact_prefix=tests/fuzz/crashes/ \
-	  build/fuzz/corpus tests/fuzz/crashes
+	  tests/fuzz/fuzz_c3d.c importers/c3d.c importers/c3d_dump.c -o build/fuzz/fuzz_c3d -lm
+	@if [ -d $(FUZZ_SHARED) ] && [ -z "$$(ls -A build/fuzz/corpus)" ]; then \
+	  find $(FUZZ_SHARED) -type f -iname '*.c3d' -size -200k -exec cp {} build/fuzz/corpus/ \; ; fi
+	build/fuzz/fuzz_c3d -max_total_time=$(FUZZ_SECONDS) -max_len=262144 -timeout=10 \
+	  -rss_limit_mb=2048 -artifact_prefix=tests/fuzz/crashes/ build/fuzz/corpus tests/fuzz/crashes
 
 clean:
 	rm -rf build pitchlab

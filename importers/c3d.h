@@ -91,6 +91,7 @@ typedef struct c3d_error {
 #define C3D_MAX_FILE_BYTES   ((uint64_t)1 << 34) /* 16 GiB: more is not a motion trial */
 #define C3D_MAX_WARNINGS     64                  /* further warnings are counted, not kept */
 #define C3D_FP_MAX_CHANNELS  16                  /* analog channels per force plate */
+#define C3D_MAX_EMPTY_STRINGS 1000000u              /* zero-length CHAR entries per file (they take no bytes) */
 
 /* ---- opening --------------------------------------------------------------------------- */
 enum c3d_open_flags {

@@ -1,0 +1,1513 @@
+/* c3d.c - the C3D reader: header block, parameter section, point and analog data.
+ *
+ * Implements c3d.h after c3d.org's "The C3D File Format User Guide" (header words,
+ * parameter records, 3-D data in integer and floating-point form, analog data, the
+ * processor types).  Checking follows STYLE.md "Untrusted input": magic, then processor
+ * type, then every size; each count and offset is compared with the bytes that exist, in
+ * 64-bit arithmetic, before it is used, and nothing is allocated that the file's own size
+ * does not bound.  Data is decoded once, at open, in loops specialised by processor type
+ * and storage so that the per-sample work is a load, a shift and a multiply.
+ */
+#include "c3d_int.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <stddef.h>
+
+/* ---- messages ---------------------------------------------------------------------------- */
+
+static const char *const c3d_messages[C3D_STATUS_COUNT] = {
+    [C3D_OK] = "success",
+    [C3D_E_NOMEM] = "out of memory",
+    [C3D_E_IO] = "cannot read the file",
+    [C3D_E_TRUNCATED] = "file is truncated",
+    [C3D_E_MALFORMED] = "file is not a valid C3D file",
+    [C3D_E_UNSUPPORTED] = "C3D feature not supported",
+    [C3D_E_LIMIT] = "C3D file exceeds a size limit of the reader",
+    [C3D_E_ARG] = "invalid argument",
+    [C3D_E_NOT_FOUND] = "not found",
+    [C3D_E_TYPE] = "parameter has another type",
+};
+
+const char *c3d_strerror(int code)
+{
+    if (code < 0 || code >= C3D_STATUS_COUNT || !c3d_messages[code])
+        return "unknown C3D status code";
+    return c3d_messages[code];
+}
+
+const char *c3d_type_name(int type)
+{
+    switch (type) {
+    case C3D_TYPE_CHAR: return "CHAR";
+    case C3D_TYPE_BYTE: return "BYTE";
+    case C3D_TYPE_INT: return "INT";
+    case C3D_TYPE_FLOAT: return "FLOAT";
+    default: return "unknown";
+    }
+}
+
+const char *c3d_point_kind_name(c3d_point_kind k)
+{
+    switch (k) {
+    case C3D_POINT_MARKER: return "marker";
+    case C3D_POINT_ANGLE: return "angle";
+    case C3D_POINT_FORCE: return "force";
+    case C3D_POINT_MOMENT: return "moment";
+    case C3D_POINT_POWER: return "power";
+    case C3D_POINT_SCALAR: return "scalar";
+    case C3D_POINT_REACTION: return "reaction";
+    default: return "unknown";
+    }
+}
+
+/* ---- arena ------------------------------------------------------------------------------- */
+
+#define C3D_ALIGN 16u
+
+static size_t chunk_header_size(void)
+{
+    return (sizeof(c3d_arena_chunk) + C3D_ALIGN - 1) & ~(size_t)(C3D_ALIGN - 1);
+}
+
+/* Returns n zeroed bytes owned by f, or NULL when memory runs out. */
+static void *arena_alloc(c3d_file *f, size_t n)
+{
+    size_t need = (n + C3D_ALIGN - 1) & ~(size_t)(C3D_ALIGN - 1);
+    if (need < n)
+        return NULL;
+    c3d_arena_chunk *c = f->arena;
+    if (!c || c->size - c->used < need) {
+        size_t size = need > C3D_ARENA_CHUNK ? need : C3D_ARENA_CHUNK;
+        if (size > SIZE_MAX - chunk_header_size())
+            return NULL;
+        c = malloc(chunk_header_size() + size);
+        if (!c)
+            return NULL;
+        c->next = f->arena;
+        c->used = 0;
+        c->size = size;
+        f->arena = c;
+    }
+    void *p = (unsigned char *)c + chunk_header_size() + c->used;
+    c->used += need;
+    memset(p, 0, n);
+    return p;
+}
+
+/* Copies n bytes into a NUL-terminated arena string with trailing blanks and NULs removed. */
+static char *arena_str(c3d_file *f, const uint8_t *s, size_t n)
+{
+    while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == 0 || s[n - 1] == '\t' || s[n - 1] == '\r'
+                     || s[n - 1] == '\n'))
+        n--;
+    char *d = arena_alloc(f, n + 1);
+    if (!d)
+        return NULL;
+    if (n)
+        memcpy(d, s, n);
+    d[n] = 0;
+    return d;
+}
+
+/* ---- the decoding context ------------------------------------------------------------------- */
+
+typedef struct rd {
+    const uint8_t *p;
+    uint64_t n;
+    c3d_processor proc;
+    c3d_file *f;
+    c3d_error *err;
+    int status;
+    uint64_t empty_budget; /* zero-length CHAR strings still allowed (C3D_MAX_EMPTY_STRINGS) */
+} rd;
+
+__attribute__((format(printf, 4, 5)))
+static int fail(rd *r, int code, uint64_t offset, const char *fmt, ...)
+{
+    r->status = code;
+    if (r->err) {
+        r->err->code = code;
+        r->err->offset = offset;
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(r->err->message, sizeof r->err->message, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+__attribute__((format(printf, 4, 5)))
+static void warn(rd *r, int code, uint64_t offset, const char *fmt, ...)
+{
+    c3d_file *f = r->f;
+    if (f->n_warnings >= C3D_MAX_WARNINGS) {
+        f->warnings_dropped++;
+        return;
+    }
+    size_t i = f->n_warnings++;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(f->warn_text[i], C3D_WARN_MSG, fmt, ap);
+    va_end(ap);
+    f->warnings[i].code = code;
+    f->warnings[i].offset = offset;
+    f->warnings[i].message = f->warn_text[i];
+}
+
+/* Multi-byte fields by processor type.  Callers have checked that the bytes exist. */
+static inline uint16_t get_u16(const uint8_t *b, c3d_processor proc)
+{
+    if (proc == C3D_PROC_MIPS)
+        return (uint16_t)((unsigned)b[0] << 8 | b[1]);
+    return (uint16_t)((unsigned)b[1] << 8 | b[0]);
+}
+
+static inline int16_t get_i16(const uint8_t *b, c3d_processor proc)
+{
+    return (int16_t)get_u16(b, proc);
+}
+
+static inline float bits_to_float(uint32_t u)
+{
+    float v;
+    memcpy(&v, &u, sizeof v);
+    return v;
+}
+
+static inline float float_le(const uint8_t *b)
+{
+    return bits_to_float((uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16
+                         | (uint32_t)b[3] << 24);
+}
+
+static inline float float_be(const uint8_t *b)
+{
+    return bits_to_float((uint32_t)b[3] | (uint32_t)b[2] << 8 | (uint32_t)b[1] << 16
+                         | (uint32_t)b[0] << 24);
+}
+
+/* VAX F-float: the 16-bit halves of an IEEE-like word in swapped order, exponent bias 129
+ * instead of 127 (a hidden bit of 0.1 binary), and no denormals, infinities or NaNs.  The
+ * word is rearranged to IEEE order; the exponent is lowered by 2 when that keeps it
+ * normal, otherwise the value is built exactly with ldexpf.  Exponent 0 is zero (the
+ * "reserved operand" with the sign set is taken as zero as well). */
+static inline float float_dec(const uint8_t *b)
+{
+    uint32_t u = (uint32_t)b[2] | (uint32_t)b[3] << 8 | (uint32_t)b[0] << 16
+                 | (uint32_t)b[1] << 24;
+    uint32_t e = (u >> 23) & 0xffu;
+    if (e > 2)
+        return bits_to_float(u - (2u << 23));
+    if (e == 0)
+        return 0.0f;
+    float m = ldexpf((float)((u & 0x7fffffu) | 0x800000u), (int)e - 152);
+    return (u >> 31) ? -m : m;
+}
+
+static inline float get_f32(const uint8_t *b, c3d_processor proc)
+{
+    switch (proc) {
+    case C3D_PROC_DEC: return float_dec(b);
+    case C3D_PROC_MIPS: return float_be(b);
+    default: return float_le(b);
+    }
+}
+
+/* ---- parameters ------------------------------------------------------------------------------ */
+
+static int ascii_ieq(const char *a, const char *b)
+{
+    for (;; a++, b++) {
+        unsigned char x = (unsigned char)*a, y = (unsigned char)*b;
+        if (x >= 'a' && x <= 'z')
+            x = (unsigned char)(x - 32);
+        if (y >= 'a' && y <= 'z')
+            y = (unsigned char)(y - 32);
+        if (x != y)
+            return 0;
+        if (!x)
+            return 1;
+    }
+}
+
+const c3d_param *c3d_param_find(const c3d_file *f, const char *group, const char *name)
+{
+    if (!f || !group || !name)
+        return NULL;
+    for (size_t i = 0; i < f->n_params; i++) {
+        const c3d_param *p = &f->params[i];
+        if (ascii_ieq(p->name, name) && ascii_ieq(p->group, group))
+            return p;
+    }
+    return NULL;
+}
+
+int c3d_param_number(const c3d_file *f, const char *group, const char *name, size_t i,
+                     double *value)
+{
+    const c3d_param *p = c3d_param_find(f, group, name);
+    if (!p)
+        return C3D_E_NOT_FOUND;
+    if (p->type == C3D_TYPE_CHAR)
+        return C3D_E_TYPE;
+    if (i >= p->n_values)
+        return C3D_E_NOT_FOUND;
+    if (value)
+        *value = p->values[i];
+    return C3D_OK;
+}
+
+int c3d_param_string(const c3d_file *f, const char *group, const char *name, size_t i,
+                     const char **value)
+{
+    const c3d_param *p = c3d_param_find(f, group, name);
+    if (!p)
+        return C3D_E_NOT_FOUND;
+    if (p->type != C3D_TYPE_CHAR)
+        return C3D_E_TYPE;
+    if (i >= p->n_values)
+        return C3D_E_NOT_FOUND;
+    if (value)
+        *value = p->strings[i];
+    return C3D_OK;
+}
+
+/* Decodes the values of one parameter record whose data bytes [d, d + size) exist. */
+static int param_values(rd *r, c3d_param *p, const uint8_t *d, size_t size)
+{
+    c3d_file *f = r->f;
+    p->raw = arena_alloc(f, size ? size : 1);
+    if (!p->raw)
+        return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for a parameter");
+    if (size)
+        memcpy((uint8_t *)p->raw, d, size);
+    p->raw_size = size;
+    if (p->type == C3D_TYPE_CHAR) {
+        /* dims[0] is the string length, the other dimensions count the strings; 0 or 1
+         * dimension is one string. */
+        size_t len = p->n_dims ? p->dims[0] : 1;
+        uint64_t count = 1;
+        for (size_t k = 1; k < p->n_dims; k++) {
+            count *= p->dims[k];
+            if (count > C3D_MAX_EMPTY_STRINGS)
+                count = C3D_MAX_EMPTY_STRINGS + 1;
+        }
+        if (len == 0) {
+            /* Zero-length strings take no bytes, so the file does not bound their number:
+             * a per-file budget does. */
+            if (count > r->empty_budget) {
+                warn(r, C3D_W_PARAM, p->offset, "parameter %s declares %llu empty strings; "
+                     "%llu kept", p->name, (unsigned long long)count,
+                     (unsigned long long)r->empty_budget);
+                count = r->empty_budget;
+            }
+            r->empty_budget -= count;
+        }
+        const char **s = arena_alloc(f, (count ? count : 1) * sizeof *s);
+        if (!s)
+            return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for a parameter");
+        for (size_t k = 0; k < count; k++) {
+            s[k] = arena_str(f, d + k * len, len);
+            if (!s[k])
+                return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for a parameter");
+        }
+        p->strings = s;
+        p->n_values = count;
+        return 0;
+    }
+    size_t w = (size_t)p->type;
+    size_t count = size / w;
+    double *v = arena_alloc(f, (count ? count : 1) * sizeof *v);
+    if (!v)
+        return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for a parameter");
+    for (size_t k = 0; k < count; k++) {
+        const uint8_t *b = d + k * w;
+        switch (p->type) {
+        case C3D_TYPE_BYTE: v[k] = (int8_t)b[0]; break;
+        case C3D_TYPE_INT: v[k] = get_i16(b, r->proc); break;
+        default: v[k] = get_f32(b, r->proc); break;
+        }
+    }
+    p->values = v;
+    p->n_values = count;
+    return 0;
+}
+
+/* Walks the parameter records from byte start; end bounds the section (already clipped to
+ * the file).  Records are kept in file order.  A record that cannot be read ends the walk
+ * with a warning: what came before it is kept, as a reader of damaged archives must. */
+static int parse_params(rd *r, uint64_t start, uint64_t end)
+{
+    c3d_file *f = r->f;
+    const uint8_t *p = r->p;
+    /* Upper bound on the records: each takes at least 4 bytes after the first. */
+    uint64_t max_records = (end - start) / 4 + 1;
+    size_t cap_g = 16, cap_p = 64;
+    c3d_group *groups = malloc(cap_g * sizeof *groups);
+    c3d_param *params = malloc(cap_p * sizeof *params);
+    size_t ng = 0, np = 0;
+    if (!groups || !params) {
+        free(groups);
+        free(params);
+        return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for the parameter table");
+    }
+    uint64_t pos = start;
+    uint64_t nrec = 0;
+    int rc = 0;
+    for (;;) {
+        if (++nrec > max_records)
+            break;
+        if (pos + 2 > end) {
+            warn(r, C3D_W_PARAM, pos, "parameter section ends without a terminating record");
+            break;
+        }
+        int8_t nlen_s = (int8_t)p[pos];
+        int8_t gid = (int8_t)p[pos + 1];
+        if (nlen_s == 0)
+            break; /* the terminating record */
+        size_t nlen = (size_t)(nlen_s < 0 ? -nlen_s : nlen_s);
+        uint64_t q = pos + 2;
+        if (q + nlen + 2 > end) {
+            warn(r, C3D_W_PARAM, pos, "parameter record at %llu runs past the section end",
+                 (unsigned long long)pos);
+            break;
+        }
+        const uint8_t *name = p + q;
+        q += nlen;
+        uint64_t off_pos = q;
+        int16_t next = get_i16(p + q, r->proc);
+        q += 2;
+        uint64_t next_pos = next > 0 ? off_pos + (uint64_t)next : 0;
+        if (gid == 0) {
+            warn(r, C3D_W_PARAM, pos, "record with group id 0 skipped");
+        } else if (gid < 0) {
+            if (q + 1 > end) {
+                warn(r, C3D_W_PARAM, q, "group record cut short");
+                break;
+            }
+            size_t dlen = p[q];
+            q += 1;
+            if (q + dlen > end) {
+                warn(r, C3D_W_PARAM, q, "group description runs past the section end");
+                dlen = (size_t)(end - q);
+            }
+            if (ng == cap_g) {
+                cap_g *= 2;
+                void *t = realloc(groups, cap_g * sizeof *groups);
+                if (!t) {
+                    rc = fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory");
+                    break;
+                }
+                groups = t;
+            }
+            c3d_group *g = &groups[ng];
+            memset(g, 0, sizeof *g);
+            g->id = -gid;
+            g->locked = nlen_s < 0;
+            g->offset = pos;
+            g->name = arena_str(f, name, nlen);
+            g->description = arena_str(f, p + q, dlen);
+            if (!g->name || !g->description) {
+                rc = fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory");
+                break;
+            }
+            ng++;
+        } else {
+            if (q + 2 > end) {
+                warn(r, C3D_W_PARAM, q, "parameter record cut short");
+                break;
+            }
+            int8_t type = (int8_t)p[q];
+            size_t ndims = p[q + 1];
+            q += 2;
+            if (type != C3D_TYPE_CHAR && type != C3D_TYPE_BYTE && type != C3D_TYPE_INT
+                && type != C3D_TYPE_FLOAT) {
+                warn(r, C3D_W_PARAM, q - 2, "parameter with invalid type %d skipped", type);
+                goto next_record;
+            }
+            if (q + ndims > end) {
+                warn(r, C3D_W_PARAM, q, "parameter dimensions run past the section end");
+                break;
+            }
+            uint64_t count = 1;
+            size_t *dims = arena_alloc(f, (ndims ? ndims : 1) * sizeof *dims);
+            if (!dims) {
+                rc = fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory");
+                break;
+            }
+            for (size_t k = 0; k < ndims; k++) {
+                dims[k] = p[q + k];
+                count *= dims[k];
+                if (count > end) /* products of bytes overflow nothing below 2^64 here */
+                    count = end + 1;
+            }
+            q += ndims;
+            uint64_t size = count * (uint64_t)(type < 0 ? 1 : type);
+            if (q + size > end) {
+                warn(r, C3D_W_PARAM, q, "data of parameter at %llu runs past the section end",
+                     (unsigned long long)pos);
+                break;
+            }
+            uint64_t dq = q;
+            q += size;
+            size_t dlen = 0;
+            if (q + 1 <= end) {
+                dlen = p[q];
+                q += 1;
+                if (q + dlen > end)
+                    dlen = (size_t)(end - q);
+            }
+            if (np == cap_p) {
+                cap_p *= 2;
+                void *t = realloc(params, cap_p * sizeof *params);
+                if (!t) {
+                    rc = fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory");
+                    break;
+                }
+                params = t;
+            }
+            c3d_param *pp = &params[np];
+            memset(pp, 0, sizeof *pp);
+            pp->group_id = gid;
+            pp->locked = nlen_s < 0;
+            pp->type = (c3d_type)type;
+            pp->n_dims = ndims;
+            pp->dims = ndims ? dims : NULL;
+            pp->offset = pos;
+            pp->name = arena_str(f, name, nlen);
+            pp->description = arena_str(f, p + q, dlen);
+            if (!pp->name || !pp->description) {
+                rc = fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory");
+                break;
+            }
+            if ((rc = param_values(r, pp, p + dq, (size_t)size)) != 0)
+                break;
+            np++;
+        }
+    next_record:
+        if (next_pos == 0)
+            break; /* an offset of 0 marks the last record */
+        if (next < 0 || next_pos <= pos) {
+            warn(r, C3D_W_PARAM, off_pos, "next-record offset %d points backwards; walk ended",
+                 (int)next);
+            break;
+        }
+        pos = next_pos;
+    }
+    if (rc) {
+        free(groups);
+        free(params);
+        return rc;
+    }
+    /* Move the tables into the arena so the handle frees them with the rest. */
+    f->groups = arena_alloc(f, (ng ? ng : 1) * sizeof *groups);
+    f->params = arena_alloc(f, (np ? np : 1) * sizeof *params);
+    if (!f->groups || !f->params) {
+        free(groups);
+        free(params);
+        return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory");
+    }
+    if (ng)
+        memcpy(f->groups, groups, ng * sizeof *groups);
+    if (np)
+        memcpy(f->params, params, np * sizeof *params);
+    free(groups);
+    free(params);
+    f->n_groups = ng;
+    f->n_params = np;
+    /* Resolve group names: the first group record with the id. */
+    for (size_t i = 0; i < np; i++) {
+        f->params[i].group = "";
+        for (size_t k = 0; k < ng; k++)
+            if (f->groups[k].id == f->params[i].group_id) {
+                f->params[i].group = f->groups[k].name;
+                break;
+            }
+    }
+    return 0;
+}
+
+/* ---- resolved values --------------------------------------------------------------------- */
+
+/* Reads value i of a numeric parameter; returns 1 when it exists. */
+static int pnum(const c3d_file *f, const char *g, const char *n, size_t i, double *v)
+{
+    const c3d_param *p = c3d_param_find(f, g, n);
+    if (!p || p->type == C3D_TYPE_CHAR || i >= p->n_values)
+        return 0;
+    *v = p->values[i];
+    return 1;
+}
+
+/* An INT parameter read as unsigned 16 bits (counts that may exceed 32767); FLOAT as is. */
+static int pcount(const c3d_file *f, const char *g, const char *n, size_t i, double *v)
+{
+    const c3d_param *p = c3d_param_find(f, g, n);
+    if (!p || p->type == C3D_TYPE_CHAR || i >= p->n_values)
+        return 0;
+    double x = p->values[i];
+    if (p->type == C3D_TYPE_INT && x < 0)
+        x += 65536.0;
+    else if (p->type == C3D_TYPE_BYTE && x < 0)
+        x += 256.0;
+    *v = x;
+    return 1;
+}
+
+/* Concatenates the strings of NAME, NAME2, NAME3, ... (the convention for more than 255
+ * entries) into out[0..n); entries past what the file holds are "". */
+static int gather_strings(rd *r, const char *g, const char *name, const char **out, size_t n)
+{
+    size_t k = 0;
+    for (int part = 1; k < n && part < 1000; part++) {
+        char pn[64];
+        if (part == 1)
+            snprintf(pn, sizeof pn, "%s", name);
+        else
+            snprintf(pn, sizeof pn, "%s%d", name, part);
+        const c3d_param *p = c3d_param_find(r->f, g, pn);
+        if (!p)
+            break;
+        if (p->type != C3D_TYPE_CHAR)
+            continue;
+        for (size_t i = 0; i < p->n_values && k < n; i++)
+            out[k++] = p->strings[i];
+    }
+    for (; k < n; k++)
+        out[k] = "";
+    return 0;
+}
+
+/* As gather_strings() for numbers; entries past what the file holds get dflt. */
+static void gather_numbers(const c3d_file *f, const char *g, const char *name, double *out,
+                           size_t n, double dflt, int as_unsigned)
+{
+    size_t k = 0;
+    for (int part = 1; k < n && part < 1000; part++) {
+        char pn[64];
+        if (part == 1)
+            snprintf(pn, sizeof pn, "%s", name);
+        else
+            snprintf(pn, sizeof pn, "%s%d", name, part);
+        const c3d_param *p = c3d_param_find(f, g, pn);
+        if (!p)
+            break;
+        if (p->type == C3D_TYPE_CHAR)
+            continue;
+        for (size_t i = 0; i < p->n_values && k < n; i++) {
+            double x = p->values[i];
+            if (as_unsigned && p->type == C3D_TYPE_INT && x < 0)
+                x += 65536.0;
+            out[k++] = x;
+        }
+    }
+    for (; k < n; k++)
+        out[k] = dflt;
+}
+
+int c3d_units_to_metres(const char *units, double *factor)
+{
+    static const struct { const char *name; double m; } table[] = {
+        {"mm", 1e-3}, {"cm", 1e-2}, {"m", 1.0}, {"dm", 0.1}, {"km", 1e3},
+        {"in", 0.0254}, {"inch", 0.0254}, {"inches", 0.0254}, {"ft", 0.3048},
+        {"um", 1e-6}, {"micron", 1e-6}, {"microns", 1e-6},
+        {"millimeters", 1e-3}, {"millimetres", 1e-3}, {"meters", 1.0}, {"metres", 1.0},
+    };
+    if (factor)
+        *factor = 0;
+    if (!units)
+        return C3D_E_NOT_FOUND;
+    while (*units == ' ')
+        units++;
+    char buf[32];
+    size_t n = strlen(units);
+    while (n > 0 && units[n - 1] == ' ')
+        n--;
+    if (n == 0 || n >= sizeof buf)
+        return C3D_E_NOT_FOUND;
+    memcpy(buf, units, n);
+    buf[n] = 0;
+    for (size_t i = 0; i < sizeof table / sizeof table[0]; i++)
+        if (ascii_ieq(buf, table[i].name)) {
+            if (factor)
+                *factor = table[i].m;
+            return C3D_OK;
+        }
+    return C3D_E_NOT_FOUND;
+}
+
+static int str_ieq_prefix(const char *s, const char *word)
+{
+    size_t n = strlen(word);
+    for (size_t i = 0; i < n; i++) {
+        unsigned char a = (unsigned char)s[i], b = (unsigned char)word[i];
+        if (a >= 'a' && a <= 'z')
+            a = (unsigned char)(a - 32);
+        if (a != b)
+            return 0;
+    }
+    return 1;
+}
+
+/* Points: labels, subjects, descriptions and kinds. */
+static int build_points(rd *r)
+{
+    c3d_file *f = r->f;
+    size_t n = f->info.n_points;
+    if (!n)
+        return 0;
+    const char **labels = arena_alloc(f, n * sizeof *labels);
+    const char **descr = arena_alloc(f, n * sizeof *descr);
+    f->points = arena_alloc(f, n * sizeof *f->points);
+    if (!labels || !descr || !f->points)
+        return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for point labels");
+    gather_strings(r, "POINT", "LABELS", labels, n);
+    gather_strings(r, "POINT", "DESCRIPTIONS", descr, n);
+    static const struct { const char *param; c3d_point_kind kind; } kinds[] = {
+        {"ANGLES", C3D_POINT_ANGLE}, {"FORCES", C3D_POINT_FORCE},
+        {"MOMENTS", C3D_POINT_MOMENT}, {"POWERS", C3D_POINT_POWER},
+        {"SCALARS", C3D_POINT_SCALAR}, {"REACTIONS", C3D_POINT_REACTION},
+    };
+    size_t missing = 0;
+    for (size_t i = 0; i < n; i++) {
+        c3d_point *pt = &f->points[i];
+        pt->label = labels[i];
+        pt->description = descr[i];
+        pt->kind = C3D_POINT_MARKER;
+        if (!*labels[i])
+            missing++;
+        const char *colon = strchr(labels[i], ':');
+        if (colon) {
+            size_t sl = (size_t)(colon - labels[i]);
+            pt->subject = arena_str(f, (const uint8_t *)labels[i], sl);
+            if (!pt->subject)
+                return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for point labels");
+            pt->name = colon + 1;
+        } else {
+            pt->subject = "";
+            pt->name = labels[i];
+        }
+    }
+    if (missing)
+        warn(r, C3D_W_POINTS, C3D_NO_OFFSET, "%zu of %zu points have no label", missing, n);
+    for (size_t k = 0; k < sizeof kinds / sizeof kinds[0]; k++) {
+        for (int part = 1; part < 1000; part++) {
+            char pn[32];
+            if (part == 1)
+                snprintf(pn, sizeof pn, "%s", kinds[k].param);
+            else
+                snprintf(pn, sizeof pn, "%s%d", kinds[k].param, part);
+            const c3d_param *p = c3d_param_find(f, "POINT", pn);
+            if (!p)
+                break;
+            if (p->type != C3D_TYPE_CHAR)
+                continue;
+            for (size_t s = 0; s < p->n_values; s++) {
+                const char *want = p->strings[s];
+                if (!*want)
+                    continue;
+                for (size_t i = 0; i < n; i++)
+                    if (f->points[i].kind == C3D_POINT_MARKER
+                        && (strcmp(f->points[i].label, want) == 0
+                            || strcmp(f->points[i].name, want) == 0))
+                        f->points[i].kind = kinds[k].kind;
+            }
+        }
+    }
+    return 0;
+}
+
+static int build_analog(rd *r)
+{
+    c3d_file *f = r->f;
+    size_t n = f->info.n_analog;
+    if (!n)
+        return 0;
+    const char **labels = arena_alloc(f, n * sizeof *labels);
+    const char **descr = arena_alloc(f, n * sizeof *descr);
+    const char **units = arena_alloc(f, n * sizeof *units);
+    double *scale = malloc(n * sizeof *scale);
+    double *offset = malloc(n * sizeof *offset);
+    f->channels = arena_alloc(f, n * sizeof *f->channels);
+    if (!labels || !descr || !units || !scale || !offset || !f->channels) {
+        free(scale);
+        free(offset);
+        return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for analog channels");
+    }
+    gather_strings(r, "ANALOG", "LABELS", labels, n);
+    gather_strings(r, "ANALOG", "DESCRIPTIONS", descr, n);
+    gather_strings(r, "ANALOG", "UNITS", units, n);
+    gather_numbers(f, "ANALOG", "SCALE", scale, n, 1.0, 0);
+    gather_numbers(f, "ANALOG", "OFFSET", offset, n, 0.0, f->info.analog_unsigned);
+    for (size_t i = 0; i < n; i++) {
+        f->channels[i].label = labels[i];
+        f->channels[i].description = descr[i];
+        f->channels[i].units = units[i];
+        f->channels[i].scale = scale[i];
+        f->channels[i].offset = offset[i];
+    }
+    free(scale);
+    free(offset);
+    return 0;
+}
+
+/* Events from the header block (words 150-234) and the EVENT group. */
+static int build_events(rd *r)
+{
+    c3d_file *f = r->f;
+    const uint8_t *h = r->p;
+    size_t nh = 0;
+    if (f->header.n_events > 0 && (f->header.has_4char_events || f->header.n_events <= 18)) {
+        nh = f->header.n_events;
+        if (nh > 18) {
+            warn(r, C3D_W_EVENTS, 300, "header declares %zu events, at most 18 are stored", nh);
+            nh = 18;
+        }
+    }
+    size_t ng = 0;
+    const c3d_param *lab = c3d_param_find(f, "EVENT", "LABELS");
+    const c3d_param *tim = c3d_param_find(f, "EVENT", "TIMES");
+    double used = 0;
+    if (lab && lab->type == C3D_TYPE_CHAR) {
+        ng = lab->n_values;
+        if (pcount(f, "EVENT", "USED", 0, &used)) {
+            if ((size_t)used < ng)
+                ng = (size_t)used;
+            else if ((size_t)used > ng)
+                warn(r, C3D_W_EVENTS, lab->offset, "EVENT:USED %.0f exceeds the %zu labels", used, ng);
+        }
+    }
+    f->events = arena_alloc(f, (nh + ng ? nh + ng : 1) * sizeof *f->events);
+    if (!f->events)
+        return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for events");
+    size_t k = 0;
+    for (size_t i = 0; i < nh; i++, k++) {
+        c3d_event *e = &f->events[k];
+        e->time = get_f32(h + 304 + 4 * i, r->proc);
+        e->display = h[376 + i];
+        e->label = arena_str(f, h + 396 + 4 * i, 4);
+        if (!e->label)
+            return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for events");
+        e->context = e->description = e->subject = "";
+        e->source = C3D_EVENT_HEADER;
+    }
+    if (ng) {
+        const char **ctx = arena_alloc(f, ng * sizeof *ctx);
+        const char **des = arena_alloc(f, ng * sizeof *des);
+        const char **sub = arena_alloc(f, ng * sizeof *sub);
+        if (!ctx || !des || !sub)
+            return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for events");
+        gather_strings(r, "EVENT", "CONTEXTS", ctx, ng);
+        gather_strings(r, "EVENT", "DESCRIPTIONS", des, ng);
+        gather_strings(r, "EVENT", "SUBJECTS", sub, ng);
+        int short_times = !tim || tim->type == C3D_TYPE_CHAR || tim->n_values < 2 * ng;
+        if (short_times)
+            warn(r, C3D_W_EVENTS, tim ? tim->offset : C3D_NO_OFFSET,
+                 "EVENT:TIMES holds fewer than 2 x %zu values", ng);
+        for (size_t i = 0; i < ng; i++, k++) {
+            c3d_event *e = &f->events[k];
+            e->label = lab->strings[i];
+            e->context = ctx[i];
+            e->description = des[i];
+            e->subject = sub[i];
+            double mins = 0, secs = 0, icon = 0;
+            if (tim && tim->type != C3D_TYPE_CHAR && 2 * i + 1 < tim->n_values) {
+                mins = tim->values[2 * i];
+                secs = tim->values[2 * i + 1];
+            }
+            e->time = 60.0 * mins + secs;
+            if (pnum(f, "EVENT", "ICON_IDS", i, &icon))
+                e->display = (int)icon;
+            e->source = C3D_EVENT_GROUP;
+        }
+    }
+    f->n_events = k;
+    return 0;
+}
+
+static int build_force_plates(rd *r)
+{
+    c3d_file *f = r->f;
+    double used = 0;
+    if (!pcount(f, "FORCE_PLATFORM", "USED", 0, &used) || used < 1)
+        return 0;
+    const c3d_param *ch = c3d_param_find(f, "FORCE_PLATFORM", "CHANNEL");
+    const c3d_param *co = c3d_param_find(f, "FORCE_PLATFORM", "CORNERS");
+    const c3d_param *orr = c3d_param_find(f, "FORCE_PLATFORM", "ORIGIN");
+    const c3d_param *cal = c3d_param_find(f, "FORCE_PLATFORM", "CAL_MATRIX");
+    size_t n = (size_t)used;
+    /* More plates than the TYPE list is a contradiction; the list bounds it (and so the
+     * allocation is bounded by the parameter bytes). */
+    const c3d_param *ty = c3d_param_find(f, "FORCE_PLATFORM", "TYPE");
+    size_t ntypes = ty && ty->type != C3D_TYPE_CHAR ? ty->n_values : 0;
+    if (n > ntypes) {
+        warn(r, C3D_W_FORCE_PLATE, ty ? ty->offset : C3D_NO_OFFSET,
+             "FORCE_PLATFORM:USED %zu but %zu TYPE entries; %zu plates kept", n, ntypes, ntypes);
+        n = ntypes;
+    }
+    if (!n)
+        return 0;
+    f->plates = arena_alloc(f, n * sizeof *f->plates);
+    if (!f->plates)
+        return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for force plates");
+    size_t chrows = 0;
+    if (ch && ch->type != C3D_TYPE_CHAR && ch->n_values)
+        chrows = ch->n_dims >= 2 ? ch->dims[0] : ch->n_values / n;
+    for (size_t i = 0; i < n; i++) {
+        c3d_force_plate *fp = &f->plates[i];
+        fp->type = (int)ty->values[i];
+        size_t want = fp->type == 3 ? 8 : fp->type == 5 ? 8 : fp->type == 6 ? 12 : 6;
+        size_t have = chrows;
+        if (have > C3D_FP_MAX_CHANNELS)
+            have = C3D_FP_MAX_CHANNELS;
+        fp->n_channels = have < want ? have : want;
+        if (chrows && (i + 1) * chrows <= ch->n_values) {
+            for (size_t c = 0; c < fp->n_channels; c++)
+                fp->channel[c] = (int)ch->values[i * chrows + c];
+        } else {
+            fp->n_channels = 0;
+            warn(r, C3D_W_FORCE_PLATE, ch ? ch->offset : C3D_NO_OFFSET,
+                 "FORCE_PLATFORM:CHANNEL has no column for plate %zu", i + 1);
+        }
+        if (co && co->type != C3D_TYPE_CHAR && (i + 1) * 12 <= co->n_values)
+            for (size_t c = 0; c < 4; c++)
+                for (size_t a = 0; a < 3; a++)
+                    fp->corners[c][a] = co->values[i * 12 + c * 3 + a];
+        if (orr && orr->type != C3D_TYPE_CHAR && (i + 1) * 3 <= orr->n_values)
+            for (size_t a = 0; a < 3; a++)
+                fp->origin[a] = orr->values[i * 3 + a];
+        if (cal && cal->type != C3D_TYPE_CHAR && cal->n_dims >= 2) {
+            size_t rows = cal->dims[0], cols = cal->dims[1];
+            if (rows && cols && rows <= C3D_FP_MAX_CHANNELS && cols <= C3D_FP_MAX_CHANNELS
+                && (i + 1) * rows * cols <= cal->n_values) {
+                fp->has_cal_matrix = 1;
+                fp->cal_rows = rows;
+                fp->cal_cols = cols;
+                /* Stored column-major (first dimension fastest): element (row, col) is at
+                 * row + col * rows. */
+                for (size_t a = 0; a < rows; a++)
+                    for (size_t b = 0; b < cols; b++)
+                        fp->cal_matrix[a * cols + b] = cal->values[i * rows * cols + b * rows + a];
+            }
+        }
+    }
+    f->n_plates = n;
+    return 0;
+}
+
+/* ---- data -------------------------------------------------------------------------------- */
+
+/* Decodes the points of nframes frames, each frame_bytes long, starting at d. */
+#define DECODE_POINTS_INT(GET16)                                                             \
+    for (size_t fr = 0; fr < nframes; fr++) {                                                \
+        const uint8_t *b = d + fr * frame_bytes;                                             \
+        size_t s0 = fr * np;                                                                 \
+        for (size_t i = 0; i < np; i++, b += 8) {                                            \
+            size_t s = s0 + i;                                                               \
+            float x = (float)(int16_t)GET16(b) * sc, y = (float)(int16_t)GET16(b + 2) * sc;  \
+            float z = (float)(int16_t)GET16(b + 4) * sc;                                     \
+            int w = (int16_t)GET16(b + 6);                                                   \
+            xyz[3 * s] = x; xyz[3 * s + 1] = y; xyz[3 * s + 2] = z;                          \
+            fourth[s] = (float)w;                                                            \
+            uint8_t fl = 0;                                                                  \
+            if (w < 0) {                                                                     \
+                res[s] = -1.0f; cam[s] = 0; fl = C3D_SAMPLE_NEG_RESIDUAL;                    \
+            } else {                                                                         \
+                res[s] = (float)(w & 0xff) * asc; cam[s] = (uint8_t)(w >> 8);                \
+                fl = C3D_SAMPLE_VALID;                                                       \
+            }                                                                                \
+            if (x == 0.0f && y == 0.0f && z == 0.0f) fl |= C3D_SAMPLE_ZERO_XYZ;              \
+            flg[s] = fl;                                                                     \
+        }                                                                                    \
+    }
+
+#define DECODE_POINTS_FLOAT(GETF)                                                            \
+    for (size_t fr = 0; fr < nframes; fr++) {                                                \
+        const uint8_t *b = d + fr * frame_bytes;                                             \
+        size_t s0 = fr * np;                                                                 \
+        for (size_t i = 0; i < np; i++, b += 16) {                                           \
+            size_t s = s0 + i;                                                               \
+            float x = GETF(b), y = GETF(b + 4), z = GETF(b + 8), v = GETF(b + 12);           \
+            xyz[3 * s] = x; xyz[3 * s + 1] = y; xyz[3 * s + 2] = z;                          \
+            fourth[s] = v;                                                                   \
+            uint8_t fl = 0;                                                                  \
+            if (!(v >= 0.0f)) {                                                              \
+                res[s] = -1.0f; cam[s] = 0; fl = C3D_SAMPLE_NEG_RESIDUAL;                    \
+            } else {                                                                         \
+                /* The spec converts the float to a signed 16-bit word; values beyond it  \
+                 * (garbage some writers leave) keep their low 16 bits. */                   \
+                uint32_t w = v < 65536.0f ? (uint32_t)v : 0xffffu;                           \
+                if (w & 0x8000u) {                                                           \
+                    res[s] = -1.0f; cam[s] = 0; fl = C3D_SAMPLE_NEG_RESIDUAL;                \
+                } else {                                                                     \
+                    res[s] = (float)(w & 0xffu) * asc; cam[s] = (uint8_t)(w >> 8);           \
+                    fl = C3D_SAMPLE_VALID;                                                   \
+                }                                                                            \
+            }                                                                                \
+            if (!isfinite(x) || !isfinite(y) || !isfinite(z)) {                              \
+                fl = (uint8_t)((fl & ~C3D_SAMPLE_VALID) | C3D_SAMPLE_NAN);                   \
+            } else if (x == 0.0f && y == 0.0f && z == 0.0f) fl |= C3D_SAMPLE_ZERO_XYZ;       \
+            flg[s] = fl;                                                                     \
+        }                                                                                    \
+    }
+
+#define DECODE_ANALOG(GETV)                                                                  \
+    for (size_t fr = 0; fr < nframes; fr++) {                                                \
+        const uint8_t *b = d + fr * frame_bytes + point_bytes;                               \
+        float *raw = araw + fr * per_frame;                                                  \
+        float *out = ascaled + fr * per_frame;                                               \
+        for (size_t k = 0; k < ns; k++)                                                      \
+            for (size_t c = 0; c < na; c++, b += vw) {                                       \
+                float v = GETV(b);                                                           \
+                *raw++ = v;                                                                  \
+                *out++ = (v - off[c]) * mul[c];                                              \
+            }                                                                                \
+    }
+
+#define LE16(b) ((uint16_t)((unsigned)(b)[1] << 8 | (b)[0]))
+#define BE16(b) ((uint16_t)((unsigned)(b)[0] << 8 | (b)[1]))
+#define S16LE(b) ((float)(int16_t)LE16(b))
+#define S16BE(b) ((float)(int16_t)BE16(b))
+#define U16LE(b) ((float)LE16(b))
+#define U16BE(b) ((float)BE16(b))
+
+static int decode_data(rd *r, uint64_t data_off, size_t nframes, size_t frame_bytes)
+{
+    c3d_file *f = r->f;
+    const c3d_info *in = &f->info;
+    size_t np = in->n_points, na = in->n_analog, ns = in->analog_samples;
+    size_t vw = in->is_float ? 4 : 2;
+    size_t point_bytes = np * 4 * vw;
+    size_t per_frame = na * ns;
+    const uint8_t *d = r->p + data_off;
+    size_t nsamp = nframes * np;
+    if (nsamp) {
+        f->xyz = malloc(nsamp * 3 * sizeof(float));
+        f->residual = malloc(nsamp * sizeof(float));
+        f->fourth = malloc(nsamp * sizeof(float));
+        f->cameras = malloc(nsamp);
+        f->flags = malloc(nsamp);
+        if (!f->xyz || !f->residual || !f->fourth || !f->cameras || !f->flags)
+            return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for %zu point samples",
+                        nsamp);
+        float *xyz = f->xyz, *res = f->residual, *fourth = f->fourth;
+        uint8_t *cam = f->cameras, *flg = f->flags;
+        float sc = (float)in->point_scale;
+        float asc = (float)fabs(in->point_scale);
+        if (!in->is_float) {
+            if (r->proc == C3D_PROC_MIPS) {
+                DECODE_POINTS_INT(BE16)
+            } else {
+                DECODE_POINTS_INT(LE16)
+            }
+        } else if (r->proc == C3D_PROC_DEC) {
+            DECODE_POINTS_FLOAT(float_dec)
+        } else if (r->proc == C3D_PROC_MIPS) {
+            DECODE_POINTS_FLOAT(float_be)
+        } else {
+            DECODE_POINTS_FLOAT(float_le)
+        }
+    }
+    size_t nval = nframes * per_frame;
+    f->analog_samples_total = nframes * ns;
+    if (nval) {
+        f->analog_raw = malloc(nval * sizeof(float));
+        f->analog_scaled = malloc(nval * sizeof(float));
+        float *off = malloc(na * sizeof(float));
+        float *mul = malloc(na * sizeof(float));
+        if (!f->analog_raw || !f->analog_scaled || !off || !mul) {
+            free(off);
+            free(mul);
+            return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for %zu analog values",
+                        nval);
+        }
+        for (size_t c = 0; c < na; c++) {
+            off[c] = (float)f->channels[c].offset;
+            mul[c] = (float)(f->channels[c].scale * in->analog_gen_scale);
+        }
+        float *araw = f->analog_raw, *ascaled = f->analog_scaled;
+        if (in->is_float) {
+            if (r->proc == C3D_PROC_DEC) {
+                DECODE_ANALOG(float_dec)
+            } else if (r->proc == C3D_PROC_MIPS) {
+                DECODE_ANALOG(float_be)
+            } else {
+                DECODE_ANALOG(float_le)
+            }
+        } else if (in->analog_unsigned) {
+            if (r->proc == C3D_PROC_MIPS) {
+                DECODE_ANALOG(U16BE)
+            } else {
+                DECODE_ANALOG(U16LE)
+            }
+        } else {
+            if (r->proc == C3D_PROC_MIPS) {
+                DECODE_ANALOG(S16BE)
+            } else {
+                DECODE_ANALOG(S16LE)
+            }
+        }
+        free(off);
+        free(mul);
+    }
+    return 0;
+}
+
+/* ---- open --------------------------------------------------------------------------------- */
+
+static int is_upper_ascii(const char *s, const char *word)
+{
+    return str_ieq_prefix(s, word) && s[strlen(word)] == 0;
+}
+
+/* Applies the rules of c3d.h to header and parameters, fills f->info, and decodes data. */
+static int resolve_and_decode(rd *r, uint64_t param_off)
+{
+    c3d_file *f = r->f;
+    c3d_header *h = &f->header;
+    c3d_info *in = &f->info;
+    double v;
+
+    in->processor = r->proc;
+
+    /* Storage and scale. */
+    double scale = h->scale;
+    if (pnum(f, "POINT", "SCALE", 0, &v)) {
+        if ((v < 0) != (h->scale < 0) && h->scale != 0)
+            warn(r, C3D_W_SCALE, 12, "header scale %g and POINT:SCALE %g disagree on storage; "
+                 "the parameter is used", (double)h->scale, v);
+        scale = v;
+    }
+    if (!isfinite(scale))
+        return fail(r, C3D_E_MALFORMED, 12, "point scale factor is not a finite number");
+    in->point_scale = scale;
+    in->is_float = scale < 0;
+
+    /* Data start. */
+    uint64_t param_end_block = (uint64_t)h->param_block + (h->n_param_blocks ? h->n_param_blocks : 1);
+    uint64_t data_block = h->data_start;
+    if (pcount(f, "POINT", "DATA_START", 0, &v) && (uint64_t)v != data_block) {
+        if (data_block == 0 || data_block < param_end_block) {
+            if (v >= 1) {
+                warn(r, C3D_W_DATA_START, 16, "header data start %u replaced by POINT:DATA_START %.0f",
+                     h->data_start, v);
+                data_block = (uint64_t)v;
+            }
+        } else {
+            warn(r, C3D_W_DATA_START, 16, "header data start %u and POINT:DATA_START %.0f "
+                 "disagree; the header is used", h->data_start, v);
+        }
+    }
+    if (data_block == 0)
+        return fail(r, C3D_E_MALFORMED, 16, "data start block is 0");
+    uint64_t data_off = (data_block - 1) * C3D_BLOCK;
+    if (data_off < param_off + 4)
+        return fail(r, C3D_E_MALFORMED, 16, "data start block %llu lies before the parameter "
+                    "section", (unsigned long long)data_block);
+    in->data_offset = data_off;
+
+    /* Points. */
+    size_t np = h->n_points;
+    if (pcount(f, "POINT", "USED", 0, &v) && (size_t)v != np) {
+        warn(r, C3D_W_POINTS, 2, "header has %u points, POINT:USED %.0f; the parameter is used",
+             h->n_points, v);
+        np = (size_t)v;
+    }
+    in->n_points = np;
+
+    /* Analog. */
+    const c3d_param *fmt = c3d_param_find(f, "ANALOG", "FORMAT");
+    in->analog_unsigned = fmt && fmt->type == C3D_TYPE_CHAR && fmt->n_values >= 1
+                          && is_upper_ascii(fmt->strings[0], "UNSIGNED") && !in->is_float;
+    size_t ns = h->analog_samples;
+    size_t na;
+    if (pcount(f, "ANALOG", "USED", 0, &v)) {
+        na = (size_t)v;
+        if (ns == 0 && na > 0 && h->analog_per_frame % na == 0 && h->analog_per_frame) {
+            ns = h->analog_per_frame / na;
+            warn(r, C3D_W_ANALOG, 18, "header word 10 is 0; %zu analog samples per frame taken "
+                 "from words 3 and ANALOG:USED", ns);
+        }
+        if (na * ns != h->analog_per_frame)
+            warn(r, C3D_W_ANALOG, 4, "header has %u analog values per frame, ANALOG:USED %zu x "
+                 "%zu samples; the parameters are used", h->analog_per_frame, na, ns);
+    } else {
+        na = ns ? h->analog_per_frame / ns : 0;
+        if (ns && h->analog_per_frame % ns)
+            warn(r, C3D_W_ANALOG, 4, "header analog values per frame %u not a multiple of %zu",
+                 h->analog_per_frame, ns);
+    }
+    if (na == 0)
+        ns = 0;
+    if (ns == 0)
+        na = 0;
+    in->n_analog = na;
+    in->analog_samples = ns;
+    in->analog_gen_scale = 1.0;
+    if (pnum(f, "ANALOG", "GEN_SCALE", 0, &v))
+        in->analog_gen_scale = v;
+
+    /* Rates. */
+    in->point_rate = h->frame_rate;
+    if (pnum(f, "POINT", "RATE", 0, &v) && v > 0) {
+        if (fabs(v - h->frame_rate) > 1e-3 * fabs(v))
+            warn(r, C3D_W_RATE, 20, "header frame rate %g and POINT:RATE %g disagree; the "
+                 "parameter is used", (double)h->frame_rate, v);
+        in->point_rate = v;
+    }
+    if (!isfinite(in->point_rate) || in->point_rate < 0)
+        in->point_rate = 0;
+    in->analog_rate = in->point_rate * (double)ns;
+    if (pnum(f, "ANALOG", "RATE", 0, &v) && v > 0 && isfinite(v)) {
+        if (ns && fabs(v - in->analog_rate) > 1e-3 * v)
+            warn(r, C3D_W_RATE, C3D_NO_OFFSET, "ANALOG:RATE %g differs from point rate x %zu", v, ns);
+        in->analog_rate = v;
+    }
+
+    /* Units. */
+    in->point_units = "mm";
+    const char *u;
+    if (c3d_param_string(f, "POINT", "UNITS", 0, &u) == 0 && *u)
+        in->point_units = u;
+    if (c3d_units_to_metres(in->point_units, &in->units_to_metres) != 0)
+        in->units_to_metres = 0;
+
+    /* Frames. */
+    uint64_t first = h->first_frame, last = h->last_frame;
+    double ts = 0, te = 0;
+    const c3d_param *as = c3d_param_find(f, "TRIAL", "ACTUAL_START_FIELD");
+    const c3d_param *ae = c3d_param_find(f, "TRIAL", "ACTUAL_END_FIELD");
+    int have_trial = 0;
+    if (as && ae && as->type == C3D_TYPE_INT && ae->type == C3D_TYPE_INT && as->n_values >= 2
+        && ae->n_values >= 2) {
+        ts = (double)((uint32_t)(uint16_t)(int16_t)as->values[0]
+                      | (uint32_t)(uint16_t)(int16_t)as->values[1] << 16);
+        te = (double)((uint32_t)(uint16_t)(int16_t)ae->values[0]
+                      | (uint32_t)(uint16_t)(int16_t)ae->values[1] << 16);
+        have_trial = te >= ts && ts >= 1;
+    }
+    if (have_trial && (last == 0xFFFF || te - ts > (double)last - (double)first)) {
+        first = (uint64_t)ts;
+        last = (uint64_t)te;
+    }
+    uint64_t header_frames = last >= first ? last - first + 1 : 0;
+    if (h->first_frame == 0 && h->last_frame == 0)
+        header_frames = 0;
+    in->first_frame = (uint32_t)(first > UINT32_MAX ? UINT32_MAX : first);
+
+    uint64_t vw = in->is_float ? 4 : 2;
+    uint64_t frame_bytes = ((uint64_t)np * 4 + (uint64_t)na * ns) * vw;
+    uint64_t avail = r->n > data_off ? r->n - data_off : 0;
+    uint64_t fit = frame_bytes ? avail / frame_bytes : 0;
+
+    uint64_t nframes = header_frames;
+    int have_pf = pcount(f, "POINT", "FRAMES", 0, &v) && v >= 0 && isfinite(v);
+    if (have_pf) {
+        uint64_t pf = (uint64_t)v;
+        /* With 16-bit storage the parameter wraps beyond 65,535 frames: the header or TRIAL
+         * range, when larger and consistent modulo 65536, is the count. */
+        const c3d_param *pfp = c3d_param_find(f, "POINT", "FRAMES");
+        if (pfp->type == C3D_TYPE_INT && header_frames > 65535 && header_frames % 65536 == pf)
+            pf = header_frames;
+        if (pf != header_frames) {
+            if (pf <= fit || header_frames > fit) {
+                warn(r, C3D_W_FRAMES, 8, "header frame range gives %llu frames, POINT:FRAMES "
+                     "%llu; the parameter is used", (unsigned long long)header_frames,
+                     (unsigned long long)pf);
+                nframes = pf;
+            } else {
+                warn(r, C3D_W_FRAMES, 8, "POINT:FRAMES %llu does not fit in the data; the header's "
+                     "%llu frames are used", (unsigned long long)pf,
+                     (unsigned long long)header_frames);
+            }
+        }
+    }
+    if (frame_bytes && nframes > fit) {
+        if (fit == 0)
+            return fail(r, C3D_E_TRUNCATED, r->n, "file ends at byte %llu, before the first of "
+                        "%llu declared frames (%llu bytes each from byte %llu)",
+                        (unsigned long long)r->n, (unsigned long long)nframes,
+                        (unsigned long long)frame_bytes, (unsigned long long)data_off);
+        warn(r, C3D_W_FRAMES, r->n, "data holds %llu complete frames of the %llu declared",
+             (unsigned long long)fit, (unsigned long long)nframes);
+        nframes = fit;
+    }
+    if (frame_bytes && nframes * frame_bytes > C3D_MAX_FILE_BYTES)
+        return fail(r, C3D_E_LIMIT, data_off, "data section too large");
+    if (!frame_bytes && nframes > (uint64_t)UINT32_MAX)
+        nframes = 0;
+    in->n_frames = (size_t)nframes;
+    in->data_bytes = nframes * frame_bytes;
+
+    int rc;
+    if ((rc = build_points(r)) || (rc = build_analog(r)) || (rc = build_events(r))
+        || (rc = build_force_plates(r)))
+        return rc;
+    if (f->flags_open & C3D_OPEN_METADATA_ONLY)
+        return 0;
+    return decode_data(r, data_off, (size_t)nframes, (size_t)frame_bytes);
+}
+
+static int open_bytes(const uint8_t *p, uint64_t n, const c3d_options *opt, c3d_file **out,
+                      c3d_error *err)
+{
+    rd r = {.p = p, .n = n, .err = err, .empty_budget = C3D_MAX_EMPTY_STRINGS};
+    if (err) {
+        err->code = 0;
+        err->offset = C3D_NO_OFFSET;
+        err->message[0] = 0;
+    }
+    if (n > C3D_MAX_FILE_BYTES)
+        return fail(&r, C3D_E_LIMIT, 0, "file of %llu bytes exceeds the %llu-byte cap",
+                    (unsigned long long)n, (unsigned long long)C3D_MAX_FILE_BYTES);
+    if (n < C3D_BLOCK)
+        return fail(&r, C3D_E_TRUNCATED, n, "file has %llu bytes, less than the 512-byte "
+                    "header", (unsigned long long)n);
+    if (p[1] != 0x50)
+        return fail(&r, C3D_E_MALFORMED, 1, "byte 2 is 0x%02x, not the C3D key 0x50", p[1]);
+    if (p[0] == 0)
+        return fail(&r, C3D_E_MALFORMED, 0, "parameter section block number is 0");
+    uint64_t param_off = ((uint64_t)p[0] - 1) * C3D_BLOCK;
+    if (param_off + 4 > n)
+        return fail(&r, C3D_E_TRUNCATED, n, "file ends before the parameter section at byte "
+                    "%llu", (unsigned long long)param_off);
+    unsigned proc = p[param_off + 3];
+    if (proc < C3D_PROC_INTEL || proc > C3D_PROC_MIPS)
+        return fail(&r, proc >= 84 && proc < 100 ? C3D_E_UNSUPPORTED : C3D_E_MALFORMED,
+                    param_off + 3, "processor type byte %u (expected 84 Intel, 85 DEC or 86 "
+                    "MIPS)", proc);
+    r.proc = (c3d_processor)proc;
+
+    c3d_file *f = calloc(1, sizeof *f);
+    if (!f)
+        return fail(&r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory");
+    r.f = f;
+    f->flags_open = opt ? opt->flags : 0;
+
+    c3d_header *h = &f->header;
+    h->param_block = p[0];
+    h->key = p[1];
+    h->n_points = get_u16(p + 2, r.proc);
+    h->analog_per_frame = get_u16(p + 4, r.proc);
+    h->first_frame = get_u16(p + 6, r.proc);
+    h->last_frame = get_u16(p + 8, r.proc);
+    h->max_interp_gap = get_u16(p + 10, r.proc);
+    h->scale = get_f32(p + 12, r.proc);
+    h->data_start = get_u16(p + 16, r.proc);
+    h->analog_samples = get_u16(p + 18, r.proc);
+    h->frame_rate = get_f32(p + 20, r.proc);
+    h->has_label_range = get_u16(p + 294, r.proc) == 0x3039;
+    h->label_range_block = get_u16(p + 296, r.proc);
+    h->has_4char_events = get_u16(p + 298, r.proc) == 0x3039;
+    h->n_events = get_u16(p + 300, r.proc);
+    h->n_param_blocks = p[param_off + 2];
+    h->processor_byte = proc;
+
+    /* The parameter section: its declared blocks, and no further than the data. */
+    uint64_t end = param_off + (uint64_t)(h->n_param_blocks ? h->n_param_blocks : 1) * C3D_BLOCK;
+    /* Writers that undercount the blocks still stop before the data: a record may run up to
+     * the header's data start. */
+    uint64_t data_hdr = h->data_start ? ((uint64_t)h->data_start - 1) * C3D_BLOCK : 0;
+    if (data_hdr > end)
+        end = data_hdr;
+    if (end > n)
+        end = n;
+    int rc = parse_params(&r, param_off + 4, end);
+    if (!rc)
+        rc = resolve_and_decode(&r, param_off);
+    if (!rc && (f->flags_open & C3D_OPEN_STRICT) && f->n_warnings)
+        rc = fail(&r, C3D_E_MALFORMED, f->warnings[0].offset, "%s (strict mode)",
+                  f->warnings[0].message);
+    if (rc) {
+        c3d_close(f);
+        return rc;
+    }
+    *out = f;
+    return 0;
+}
+
+int c3d_open_mem(const void *data, size_t size, const c3d_options *opt, c3d_file **out,
+                 c3d_error *err)
+{
+    if (!out) {
+        if (err) {
+            err->code = C3D_E_ARG;
+            err->offset = C3D_NO_OFFSET;
+            snprintf(err->message, sizeof err->message, "no place for the handle (out is NULL)");
+        }
+        return C3D_E_ARG;
+    }
+    *out = NULL;
+    if (!data && size) {
+        if (err) {
+            err->code = C3D_E_ARG;
+            err->offset = C3D_NO_OFFSET;
+            snprintf(err->message, sizeof err->message, "NULL buffer with a non-zero size");
+        }
+        return C3D_E_ARG;
+    }
+    static const uint8_t none[1];
+    return open_bytes(size ? data : none, size, opt, out, err);
+}
+
+int c3d_open_path(const char *path, const c3d_options *opt, c3d_file **out, c3d_error *err)
+{
+    if (!out || !path) {
+        if (out)
+            *out = NULL;
+        if (err) {
+            err->code = C3D_E_ARG;
+            err->offset = C3D_NO_OFFSET;
+            snprintf(err->message, sizeof err->message, "NULL path or handle pointer");
+        }
+        return C3D_E_ARG;
+    }
+    *out = NULL;
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        goto io_error;
+    if (fseeko(fp, 0, SEEK_END) != 0)
+        goto io_error_close;
+    off_t size = ftello(fp);
+    if (size < 0 || fseeko(fp, 0, SEEK_SET) != 0)
+        goto io_error_close;
+    if ((uint64_t)size > C3D_MAX_FILE_BYTES || (uint64_t)size > SIZE_MAX) {
+        fclose(fp);
+        if (err) {
+            err->code = C3D_E_LIMIT;
+            err->offset = 0;
+            snprintf(err->message, sizeof err->message, "file of %lld bytes exceeds the cap",
+                     (long long)size);
+        }
+        return C3D_E_LIMIT;
+    }
+    uint8_t *buf = malloc(size ? (size_t)size : 1);
+    if (!buf) {
+        fclose(fp);
+        if (err) {
+            err->code = C3D_E_NOMEM;
+            err->offset = C3D_NO_OFFSET;
+            snprintf(err->message, sizeof err->message, "out of memory for %lld bytes",
+                     (long long)size);
+        }
+        return C3D_E_NOMEM;
+    }
+    size_t got = size ? fread(buf, 1, (size_t)size, fp) : 0;
+    int rerr = ferror(fp);
+    fclose(fp);
+    if (rerr || got != (size_t)size) {
+        free(buf);
+        errno = rerr ? EIO : errno;
+        goto io_error;
+    }
+    int rc = c3d_open_mem(buf, (size_t)size, opt, out, err);
+    free(buf);
+    return rc;
+
+io_error_close:
+    fclose(fp);
+io_error:
+    if (err) {
+        err->code = C3D_E_IO;
+        err->offset = C3D_NO_OFFSET;
+        snprintf(err->message, sizeof err->message, "cannot read %s: %s", path, strerror(errno));
+    }
+    return C3D_E_IO;
+}
+
+void c3d_close(c3d_file *f)
+{
+    if (!f)
+        return;
+    free(f->xyz);
+    free(f->residual);
+    free(f->cameras);
+    free(f->flags);
+    free(f->fourth);
+    free(f->analog_raw);
+    free(f->analog_scaled);
+    c3d_arena_chunk *c = f->arena;
+    while (c) {
+        c3d_arena_chunk *next = c->next;
+        free(c);
+        c = next;
+    }
+    free(f);
+}
+
+/* ---- accessors ------------------------------------------------------------------------------ */
+
+const c3d_header *c3d_get_header(const c3d_file *f) { return f ? &f->header : NULL; }
+const c3d_info *c3d_get_info(const c3d_file *f) { return f ? &f->info : NULL; }
+const c3d_point *c3d_points(const c3d_file *f) { return f ? f->points : NULL; }
+const float *c3d_point_xyz(const c3d_file *f) { return f ? f->xyz : NULL; }
+const float *c3d_point_residual(const c3d_file *f) { return f ? f->residual : NULL; }
+const uint8_t *c3d_point_cameras(const c3d_file *f) { return f ? f->cameras : NULL; }
+const uint8_t *c3d_point_flags(const c3d_file *f) { return f ? f->flags : NULL; }
+const float *c3d_point_fourth(const c3d_file *f) { return f ? f->fourth : NULL; }
+const c3d_analog_channel *c3d_analog_channels(const c3d_file *f) { return f ? f->channels : NULL; }
+size_t c3d_analog_sample_count(const c3d_file *f) { return f ? f->analog_samples_total : 0; }
+const float *c3d_analog_raw(const c3d_file *f) { return f ? f->analog_raw : NULL; }
+const float *c3d_analog_scaled(const c3d_file *f) { return f ? f->analog_scaled : NULL; }
+size_t c3d_group_count(const c3d_file *f) { return f ? f->n_groups : 0; }
+size_t c3d_param_count(const c3d_file *f) { return f ? f->n_params : 0; }
+
+int c3d_point_index(const c3d_file *f, const char *label, size_t *index)
+{
+    if (!f || !label)
+        return C3D_E_NOT_FOUND;
+    size_t n = strlen(label);
+    while (n > 0 && label[n - 1] == ' ')
+        n--;
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t i = 0; i < f->info.n_points; i++) {
+            const char *s = pass == 0 ? f->points[i].label : f->points[i].name;
+            if (strlen(s) == n && memcmp(s, label, n) == 0) {
+                if (index)
+                    *index = i;
+                return C3D_OK;
+            }
+        }
+    return C3D_E_NOT_FOUND;
+}
+
+const c3d_event *c3d_events(const c3d_file *f, size_t *n)
+{
+    if (n)
+        *n = f ? f->n_events : 0;
+    return f && f->n_events ? f->events : NULL;
+}
+
+const c3d_force_plate *c3d_force_plates(const c3d_file *f, size_t *n)
+{
+    if (n)
+        *n = f ? f->n_plates : 0;
+    return f && f->n_plates ? f->plates : NULL;
+}
+
+const c3d_group *c3d_group_at(const c3d_file *f, size_t i)
+{
+    return f && i < f->n_groups ? &f->groups[i] : NULL;
+}
+
+const c3d_param *c3d_param_at(const c3d_file *f, size_t i)
+{
+    return f && i < f->n_params ? &f->params[i] : NULL;
+}
+
+size_t c3d_warning_count(const c3d_file *f, size_t *dropped)
+{
+    if (dropped)
+        *dropped = f ? f->warnings_dropped : 0;
+    return f ? f->n_warnings : 0;
+}
+
+const c3d_warning *c3d_warning_at(const c3d_file *f, size_t i)
+{
+    return f && i < f->n_warnings ? &f->warnings[i] : NULL;
+}
