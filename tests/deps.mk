@@ -8,3 +8,4 @@ pose_DEPS = src/kin/frames.c src/kin/cardan.c src/kin/ghjc.c
 c3d_write_DEPS = importers/c3d_write.c importers/c3d.c
 csv_in_DEPS = importers/csv_in.c
 names_DEPS = importers/names.c importers/csv_in.c
+deriv_DEPS = src/kin/deriv.c

@@ -10,6 +10,8 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include "kin_testutil.h"
+
 #include <complex.h>
 #include <math.h>
 #include <stdlib.h>
@@ -116,14 +118,14 @@ static void test_magnitude_formula(void **state)
             for (size_t k = 0; k < sizeof freqs / sizeof freqs[0]; k++) {
                 double g;
                 assert_int_equal(kin_filt_gain(f, freqs[k], &g), KIN_FILT_OK);
-                assert_float_equal(g, formula_gain(order, w, freqs[k], fs), 1e-12);
+                KT_NEAR(g, formula_gain(order, w, freqs[k], fs), 1e-12);
             }
             double g;
             assert_int_equal(kin_filt_gain(f, fc, &g), KIN_FILT_OK);
             if (rule == KIN_FILT_CUTOFF_ZERO_LAG)
-                assert_float_equal(g * g, 1.0 / sqrt(2.0), 1e-12); /* whole filter -3 dB */
+                KT_NEAR(g * g, 1.0 / sqrt(2.0), 1e-12); /* whole filter -3 dB */
             else
-                assert_float_equal(g, 1.0 / sqrt(2.0), 1e-12); /* each pass -3 dB */
+                KT_NEAR(g, 1.0 / sqrt(2.0), 1e-12); /* each pass -3 dB */
             kin_filt_free(f);
         }
     }
@@ -202,7 +204,7 @@ static void test_zero_phase_sinusoid(void **state)
         assert_int_equal(kin_filt_gain(f, f0, &g), KIN_FILT_OK);
         double a, ph;
         sine_fit(y, 200, n - 200, om, &a, &ph);
-        assert_float_equal(a, amp * g * g, amp * 1e-9);
+        KT_NEAR(a, amp * g * g, amp * 1e-9);
         assert_true(fabs(ph) < 1e-9);
         /* Cross-correlation with the input peaks at lag 0. */
         double best = -INFINITY;
@@ -238,9 +240,9 @@ static void test_impulse(void **state)
     double sum = 0.0;
     for (size_t i = 0; i < n; i++)
         sum += y[i];
-    assert_float_equal(sum, 1.0, 1e-12);
+    KT_NEAR(sum, 1.0, 1e-12);
     for (size_t j = 1; j < 400; j++)
-        assert_float_equal(y[k0 + j], y[k0 - j], 1e-15);
+        KT_NEAR(y[k0 + j], y[k0 - j], 1e-15);
     const double fr[] = {0.0, 5.1, 11.0, 20.0, 47.0};
     for (size_t t = 0; t < sizeof fr / sizeof fr[0]; t++) {
         double complex h = 0.0;
@@ -248,7 +250,7 @@ static void test_impulse(void **state)
             h += y[i] * cexp(-I * 2.0 * M_PI * fr[t] / fs * ((double)i - (double)k0));
         double w = design_w(2, 11.0, fs, KIN_FILT_CUTOFF_ZERO_LAG);
         double g = formula_gain(2, w, fr[t], fs);
-        assert_float_equal(creal(h), g * g, 1e-12);
+        KT_NEAR(creal(h), g * g, 1e-12);
         assert_true(fabs(cimag(h)) < 1e-12);
     }
     free(y);
@@ -267,10 +269,10 @@ static void test_step_and_constant(void **state)
     for (size_t i = 0; i < n; i++)
         y[i] = i < k0 ? 1.25 : 3.75;
     assert_int_equal(kin_filt_run(f, y, NULL, n, NULL), KIN_FILT_OK);
-    assert_float_equal(y[k0 - 1] + y[k0], 1.25 + 3.75, 1e-12);
+    KT_NEAR(y[k0 - 1] + y[k0], 1.25 + 3.75, 1e-12);
     for (size_t i = 0; i < 100; i++) {
-        assert_float_equal(y[i], 1.25, 1e-12);
-        assert_float_equal(y[n - 1 - i], 3.75, 1e-12);
+        KT_NEAR(y[i], 1.25, 1e-12);
+        KT_NEAR(y[n - 1 - i], 3.75, 1e-12);
     }
     free(y);
     kin_filt_free(f);
@@ -293,7 +295,7 @@ static void test_edges(void **state)
         y[i] = 0.41 + slope * (double)i;
     assert_int_equal(kin_filt_run(f, y, NULL, n, NULL), KIN_FILT_OK);
     for (size_t i = 0; i < n; i++)
-        assert_float_equal(y[i], 0.41 + slope * (double)i, 1e-4 * slope * (double)kin_filt_pad_length(f));
+        KT_NEAR(y[i], 0.41 + slope * (double)i, 1e-4 * slope * (double)kin_filt_pad_length(f));
 
     const double om = 2.0 * M_PI * 2.1 / fs, amp = 0.31, phase = 0.7;
     double g;
@@ -302,7 +304,7 @@ static void test_edges(void **state)
         y[i] = amp * sin(om * (double)i + phase);
     assert_int_equal(kin_filt_run(f, y, NULL, n, NULL), KIN_FILT_OK);
     for (size_t i = 0; i < n; i++)
-        assert_float_equal(y[i], g * g * amp * sin(om * (double)i + phase), 0.01 * amp);
+        KT_NEAR(y[i], g * g * amp * sin(om * (double)i + phase), 0.01 * amp);
     free(y);
     kin_filt_free(f);
 }

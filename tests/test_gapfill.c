@@ -10,6 +10,8 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include "kin_testutil.h"
+
 #include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -141,7 +143,7 @@ static void test_5_and_40_frame_gaps(void **state)
     nspline_init(&s, t, y, 8);
     for (size_t i = a0; i < a1; i++) {
         assert_int_equal(v[i], 1);
-        assert_float_equal(x[i], nspline_eval(&s, (double)i), 1e-12);
+        KT_NEAR(x[i], nspline_eval(&s, (double)i), 1e-12);
     }
 
     /* Bound: with p the Taylor cubic of f at the gap centre tc, f = p + r with
@@ -198,7 +200,7 @@ static void test_linear_exact(void **state)
     assert_int_equal(kin_gap_fill(x, NULL, 40, 7, &st), KIN_GAP_OK);
     assert_int_equal(st.gaps_filled, 1);
     for (size_t i = 0; i < 40; i++)
-        assert_float_equal(x[i], -1.37 + 0.0219 * (double)i, 1e-13);
+        KT_NEAR(x[i], -1.37 + 0.0219 * (double)i, 1e-13);
 }
 
 /* Edge gaps are never filled; a gap with one valid neighbour on a side is unsupported;
@@ -240,8 +242,8 @@ static void test_edges_and_support(void **state)
     nspline_init(&sa, ta, ya, 6);
     nspline_init(&sb, tb, yb, 6);
     for (size_t i = 20; i < 23; i++)
-        assert_float_equal(x[i], nspline_eval(&sa, (double)i), 1e-12);
-    assert_float_equal(x[25], nspline_eval(&sb, 25.0), 1e-12);
+        KT_NEAR(x[i], nspline_eval(&sa, (double)i), 1e-12);
+    KT_NEAR(x[25], nspline_eval(&sb, 25.0), 1e-12);
     assert_true(v[20] && v[21] && v[22] && v[25]);
 }
 
