@@ -1,0 +1,121 @@
+/* design.h - from a parsed formula and a table of columns to the matrices of a linear mixed
+ * model (MODEL.md section 9): outcome y, fixed-effects matrix X with R's model.matrix
+ * column names, and one block per random-effects term (grouping-factor level of every row
+ * and the term's Z columns), in lme4's order of terms.  Also the rows of an emmeans-style
+ * reference grid for a factor.
+ *
+ * Coding follows R: text columns and factor(x) are categorical with treatment contrasts, the
+ * first level (sort order, or the caller's order) being the reference; a factor in an
+ * interaction is coded by contrasts when the term without it is contained in a preceding
+ * term (R's TermCode), else by indicators; without an intercept the first factor gets
+ * indicators.  Unused levels are dropped (lmer's model frame does so).  Text levels sort by
+ * byte value (C locale); numeric values used as factors sort numerically and are labelled as
+ * R's as.character writes them.
+ *
+ * A design copies what it needs: the frame may be freed after design_build returns.
+ */
+#ifndef PITCHLAB_DESIGN_H
+#define PITCHLAB_DESIGN_H
+
+#include <stddef.h>
+
+#include "stats/formula.h"
+
+/* Reference grids with more cells (product of the factors' level counts) are refused. */
+#define DESIGN_MAX_GRID_CELLS 1000000
+
+typedef enum design_status {
+    DESIGN_OK = 0,
+    DESIGN_E_NOMEM,
+    DESIGN_E_ARG,             /* NULL argument or inconsistent frame (column without data) */
+    DESIGN_E_EMPTY,           /* no rows */
+    DESIGN_E_NO_COLUMN,       /* the formula names a column the frame does not have */
+    DESIGN_E_OUTCOME_TEXT,    /* the outcome column is not numeric */
+    DESIGN_E_CONSTANT_OUTCOME, /* every outcome value is the same */
+    DESIGN_E_TEXT_IN_EXPR,    /* a text column inside I() */
+    DESIGN_E_NONFINITE,       /* NaN or infinite value (data, or I() result) */
+    DESIGN_E_LEVEL,           /* a value missing from the caller's level order */
+    DESIGN_E_RANK,            /* X is rank deficient; the message names the columns */
+    DESIGN_E_ONE_LEVEL,       /* a grouping factor (or a fixed factor) with a single level */
+    DESIGN_E_TOO_MANY_LEVELS, /* a random-effects term has as many coefficients as rows */
+    DESIGN_E_NOT_FACTOR,      /* reference grid asked for a label that is no fixed factor */
+    DESIGN_E_TOO_LARGE,       /* reference grid above DESIGN_MAX_GRID_CELLS */
+    DESIGN_STATUS_COUNT
+} design_status;
+
+typedef struct design_error {
+    char msg[256]; /* what went wrong, naming the column, row (1-based) or X columns */
+} design_error;
+
+typedef enum design_coltype { DESIGN_NUMERIC, DESIGN_TEXT } design_coltype;
+
+/* One input column of n rows, borrowed for the duration of design_build. */
+typedef struct design_column {
+    const char *name;
+    design_coltype type;
+    const double *num;        /* DESIGN_NUMERIC: n values */
+    const char *const *text;  /* DESIGN_TEXT: n strings */
+    /* Optional level order (R's relevel / factor(levels=)): levels[0] is the reference.
+     * NULL = sort order.  Every value used must be listed. */
+    const char *const *levels;
+    size_t nlevels;
+} design_column;
+
+typedef struct design_frame {
+    size_t n;
+    size_t ncol;
+    const design_column *cols;
+} design_frame;
+
+typedef struct design design;
+
+/* Builds the model matrices for formula f over frame fr.  On success *out is a new design
+ * (design_free); on failure *out is NULL and err (when not NULL) says why. */
+__attribute__((warn_unused_result))
+int design_build(const formula *f, const design_frame *fr, design **out, design_error *err);
+
+/* Frees a design; accepts NULL. */
+void design_free(design *d);
+
+/* Static English message for a design_status; never NULL. */
+const char *design_strerror(int status);
+
+/* ---- fixed part (pointers stay valid until design_free) ---- */
+size_t design_n(const design *d);
+size_t design_p(const design *d);
+const char *design_response(const design *d);
+const double *design_y(const design *d);           /* n values */
+const double *design_X(const design *d);           /* n x p, row-major */
+const char *design_colname(const design *d, size_t j); /* R's name: "(Intercept)", "recipeB:temp" */
+/* Number of fixed terms (without the intercept) and R's label of term t ("recipe:temp"). */
+size_t design_nterms(const design *d);
+const char *design_term_label(const design *d, size_t t);
+/* R's "assign": 0 for the intercept column, t + 1 when column j belongs to term t. */
+size_t design_col_term(const design *d, size_t j);
+int design_has_intercept(const design *d);
+
+/* ---- random-effects terms, in lme4's order (decreasing number of levels) ---- */
+size_t design_nre(const design *d);
+const char *design_re_group(const design *d, size_t r);  /* grouping factor: "Subject", "cask:batch" */
+const char *design_re_name(const design *d, size_t r);   /* VarCorr name: "Subject", "Subject.1" */
+size_t design_re_nlevels(const design *d, size_t r);
+const char *design_re_level(const design *d, size_t r, size_t l); /* level label */
+const size_t *design_re_index(const design *d, size_t r);  /* n level indices */
+size_t design_re_k(const design *d, size_t r);              /* columns of the term */
+const double *design_re_Z(const design *d, size_t r);       /* n x k, row-major */
+const char *design_re_colname(const design *d, size_t r, size_t j); /* "(Intercept)", "Days" */
+
+/* ---- reference grid (emmeans' default) ----
+ * For the fixed factor whose label is `factor` ("Type", "factor(x)"): one row per level of
+ * X at the grid point where that factor is at the level, every numeric column is at its
+ * sample mean (I() expressions evaluated at the means, as emmeans does), and each other
+ * factor is averaged over its levels with equal weights.  design_ref_grid writes
+ * nlevels x p values (row-major) into L, which the caller provides. */
+__attribute__((warn_unused_result))
+int design_ref_grid_size(const design *d, const char *factor, size_t *nlevels);
+__attribute__((warn_unused_result))
+int design_ref_grid(const design *d, const char *factor, double *L, design_error *err);
+/* Label of level i of the fixed factor `factor`, or NULL when there is no such level. */
+const char *design_factor_level(const design *d, const char *factor, size_t i);
+
+#endif
