@@ -1,0 +1,53 @@
+/* cli.h - the command table and the small argument helpers the command handlers share.
+ *
+ * main() looks the command up in cli_commands, strips the global --db option, and calls the
+ * handler with the remaining arguments (argv[0] = the command name).  A handler parses its
+ * own options with cli_take_*, calls a stage, prints, and returns a pl_code; it never exits.
+ * Errors go into *err as one line; main prints "pitchlab: <line>". */
+#ifndef PITCHLAB_CLI_H
+#define PITCHLAB_CLI_H
+#include <stdio.h>
+
+#include "err.h"
+
+typedef struct cli_ctx {
+    const char *db_path;  /* --db, $PITCHLAB_DB or "pitchlab.db" */
+    FILE *out;            /* results */
+    FILE *msg;            /* progress and warnings (stderr) */
+} cli_ctx;
+
+typedef int (*cli_handler)(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+
+struct cli_command {
+    const char *name;
+    cli_handler handler;
+    const char *summary;  /* one line for `pitchlab help` */
+    const char *usage;    /* the whole usage text with an example, for `pitchlab help NAME` */
+};
+
+extern const struct cli_command cli_commands[];
+
+/* The command named name, or NULL. */
+const struct cli_command *cli_find(const char *name);
+
+/* Removes "--name VALUE" or "--name=VALUE" from argv (updating *argc) and stores VALUE in
+ * *value; returns 1 when found, 0 when absent, -1 when the value is missing (err filled). */
+int cli_take_value(int *argc, char **argv, const char *name, const char **value, pl_err *err);
+
+/* Removes a flag "--name" from argv; returns 1 when it was present. */
+int cli_take_flag(int *argc, char **argv, const char *name);
+
+/* After a handler has taken its options: PL_EUSAGE naming the first argument that still
+ * starts with "--", else PL_OK. */
+int cli_no_more_options(int argc, char **argv, const char *cmd, pl_err *err);
+
+/* Command handlers, one per top-level command (src/cmd_*.c). */
+int cmd_help(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+int cmd_init(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+int cmd_param(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+int cmd_sql(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+int cmd_import(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+int cmd_c3d(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+int cmd_demo(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+
+#endif

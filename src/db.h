@@ -1,0 +1,79 @@
+/* db.h - opening a pitchlab database and the small SQLite helpers every stage shares.
+ *
+ * A pitchlab database is an SQLite file marked with PRAGMA application_id = 0x504C4142
+ * ("PLAB"), in WAL mode with foreign keys on.  Opening applies, in order and each in its own
+ * transaction, every migration schema/NNN_*.sql whose NNN exceeds PRAGMA user_version, then
+ * (re)installs the views of sql/ when their text changed.  Only stage modules and this file
+ * include sqlite3.h. */
+#ifndef PITCHLAB_DB_H
+#define PITCHLAB_DB_H
+#include <sqlite3.h>
+#include <stdint.h>
+
+#include "err.h"
+
+#define DB_APPLICATION_ID 0x504C4142
+
+enum {
+    DB_OPEN_CREATE = 1,    /* create the file when it does not exist */
+    DB_OPEN_READONLY = 2   /* no migrations; fail when the schema is older than the binary */
+};
+
+/* Opens (and with DB_OPEN_CREATE creates) the database at path, migrates it and returns the
+ * connection in *out, which the caller closes with db_close.  A file that is an SQLite
+ * database of another application, or newer than this binary, is refused (PL_ENOTDB). */
+int db_open(const char *path, int flags, sqlite3 **out, pl_err *err) __attribute__((warn_unused_result));
+
+/* Closes a connection; accepts NULL. */
+void db_close(sqlite3 *db);
+
+/* The database path a command uses: the --db option when given, else $PITCHLAB_DB, else
+ * "pitchlab.db". */
+const char *db_default_path(const char *opt);
+
+/* Runs SQL text (several statements) and turns a failure into PL_EDB naming `what`. */
+int db_exec(sqlite3 *db, const char *sql, const char *what, pl_err *err) __attribute__((warn_unused_result));
+
+/* Prepares one statement; on failure fills err (PL_EDB) with SQLite's message. */
+int db_prepare(sqlite3 *db, const char *sql, sqlite3_stmt **st, pl_err *err) __attribute__((warn_unused_result));
+
+/* Fills err from the connection's last error, prefixed by `what`; returns PL_EDB. */
+int db_fail(sqlite3 *db, const char *what, pl_err *err);
+
+/* Transactions.  db_begin starts an IMMEDIATE transaction (the writer lock is taken at once,
+ * so a second importer waits instead of failing half way). */
+int db_begin(sqlite3 *db, pl_err *err) __attribute__((warn_unused_result));
+int db_commit(sqlite3 *db, pl_err *err) __attribute__((warn_unused_result));
+void db_rollback(sqlite3 *db);
+
+/* The text of a compiled-in SQL file ("sql/queries/link_manifest.sql"), or NULL. */
+const char *db_query_text(const char *name);
+
+/* Runs every statement of the compiled-in file `name`, binding arg1 (NULL binds NULL) to
+ * parameter ?1 of each statement that has one; rows of SELECTs are discarded. */
+int db_run_script(sqlite3 *db, const char *name, const char *arg1, pl_err *err) __attribute__((warn_unused_result));
+
+/* The number schema/ migrations bring a database to (the highest NNN compiled in). */
+int db_schema_version(void);
+
+/* The value of a numeric model parameter (PL_ENOTFOUND when it does not exist or is a
+ * text parameter). */
+int db_param_double(sqlite3 *db, const char *name, double *value, pl_err *err) __attribute__((warn_unused_result));
+
+/* The text of a choice parameter into buf (PL_ENOTFOUND when absent or numeric). */
+int db_param_text(sqlite3 *db, const char *name, char *buf, size_t n, pl_err *err) __attribute__((warn_unused_result));
+
+/* A hex digest of every row of model_param (names, values, units), which results store to
+ * say which parameter set produced them; buf needs 33 bytes. */
+int db_param_set_hash(sqlite3 *db, char buf[33], pl_err *err) __attribute__((warn_unused_result));
+
+/* Is `name` an existing table or view (1), else 0. */
+int db_relation_exists(sqlite3 *db, const char *name);
+
+/* Is `column` a column of table or view `rel` (1), else 0. */
+int db_column_exists(sqlite3 *db, const char *rel, const char *column);
+
+/* The current UTC time as ISO 8601 ("2026-12-14T17:08:27Z") into buf (21+ bytes). */
+void db_now(char *buf, size_t n);
+
+#endif

@@ -1,0 +1,62 @@
+/* ingest.h - the import stage: C3D files and the lab's CSV files into the database.
+ *
+ * ARCHITECTURE.md, "src/ingest": decoding happens in the leaf readers (importers/), in
+ * parallel worker threads for C3D; one writer (the calling thread) stores each trial in its
+ * own transaction, so a trial is in the database whole or not at all, even when the process
+ * is killed.  A bad file or row is recorded in import_error, reported on the message stream
+ * and skipped; the rest import and the call returns PL_EPARTIAL. */
+#ifndef PITCHLAB_INGEST_H
+#define PITCHLAB_INGEST_H
+#include <sqlite3.h>
+#include <stdio.h>
+
+#include "err.h"
+
+typedef struct ingest_options {
+    int replace;               /* replace a trial whose file changed under the same path */
+    const char *name_pattern;  /* file-name pattern (importers/names.h), or NULL */
+    int jobs;                  /* parser threads; 0 = one per core */
+    FILE *msg;                 /* where per-file problems are reported (stderr) */
+    int progress;              /* draw a progress bar on msg when it is a terminal */
+} ingest_options;
+
+typedef struct ingest_stats {
+    size_t files;              /* files found */
+    size_t imported;           /* new trials */
+    size_t replaced;           /* trials replaced (--replace) */
+    size_t unchanged;          /* same path, same content: nothing done */
+    size_t changed;            /* same path, new content, not replaced (no --replace) */
+    size_t failed;             /* rejected, recorded in import_error */
+    unsigned long long bytes;  /* bytes read */
+    double parse_seconds;      /* summed over workers: reading, hashing, decoding */
+} ingest_stats;
+
+/* Imports the C3D files named by paths (files, or directories searched recursively for
+ * *.c3d in any case).  Returns PL_OK when every file was imported or unchanged, PL_EPARTIAL
+ * when some failed or changed (each reported on o->msg), another code when the batch could
+ * not run at all. */
+int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options *o, ingest_stats *st,
+               pl_err *err) __attribute__((warn_unused_result));
+
+/* Imports a trials CSV (see `pitchlab help import`): rows become trial_manifest entries
+ * keyed by absolute path; trials already imported are linked to their pitcher and session
+ * at once, later ones when they arrive.  The file is imported whole or not at all; *nrows
+ * receives the number of rows. */
+int ingest_trials_csv(sqlite3 *db, const char *path, size_t *nrows, pl_err *err) __attribute__((warn_unused_result));
+
+/* Imports a subjects CSV: pitchers and their anthropometrics (units from column names). */
+int ingest_subjects_csv(sqlite3 *db, const char *path, size_t *nrows, pl_err *err) __attribute__((warn_unused_result));
+
+/* Imports a marker map CSV under map_name (default: the file's base name). */
+int ingest_markers_csv(sqlite3 *db, const char *path, const char *map_name, size_t *nrows,
+                       pl_err *err) __attribute__((warn_unused_result));
+
+/* Imports any CSV into a new plain table `table` (header row = column names; numbers stored
+ * as numbers, empty cells as NULL).  An existing table of that name is an error. */
+int ingest_table_csv(sqlite3 *db, const char *table, const char *path, size_t *nrows,
+                     pl_err *err) __attribute__((warn_unused_result));
+
+/* Records a rejected input in import_error (its own transaction; best effort). */
+void ingest_record_error(sqlite3 *db, const char *file, long long offset, long line, long field, const char *message);
+
+#endif

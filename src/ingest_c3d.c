@@ -1,0 +1,377 @@
+/* ingest_c3d.c - `pitchlab import c3d`: parallel decoding, one writer, one transaction per
+ * trial (ingest.h; ARCHITECTURE.md "src/ingest").
+ *
+ * Worker threads take files in order, read each into memory, hash it, skip it when the
+ * database already holds that path with that hash, and otherwise decode it with the C3D
+ * reader and convert it into the rows the writer stores (BLOBs in metres, JSON for
+ * parameters).  The writer consumes results in file order, so trial ids follow the sorted
+ * file list and a re-run is deterministic; workers stay at most a window ahead of it, which
+ * bounds memory.  Only the writer touches SQLite. */
+#include <dirent.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "c3d.h"
+#include "db.h"
+#include "hash.h"
+#include "ingest.h"
+#include "ingest_int.h"
+#include "names.h"
+#include "progress.h"
+#include "sbuf.h"
+#include "version.h"
+
+/* Results decoded ahead of the writer, per worker. */
+#define INGEST_WINDOW_PER_JOB 4
+#define INGEST_MAX_JOBS 64
+
+/* ---- the file list ----------------------------------------------------------------- */
+
+typedef struct path_list {
+    char **v;
+    size_t n, cap;
+} path_list;
+
+static int path_list_add(path_list *l, const char *p)
+{
+    if (l->n == l->cap) {
+        size_t cap = l->cap ? l->cap * 2 : 64;
+        char **v = realloc(l->v, cap * sizeof *v);
+        if (!v)
+            return PL_ENOMEM;
+        l->v = v;
+        l->cap = cap;
+    }
+    if (!(l->v[l->n] = strdup(p)))
+        return PL_ENOMEM;
+    l->n++;
+    return PL_OK;
+}
+
+static void path_list_free(path_list *l)
+{
+    for (size_t i = 0; i < l->n; i++)
+        free(l->v[i]);
+    free(l->v);
+}
+
+static int has_c3d_ext(const char *name)
+{
+    size_t n = strlen(name);
+    return n > 4 && strcasecmp(name + n - 4, ".c3d") == 0;
+}
+
+static int walk(path_list *l, const char *dir, int depth, pl_err *err)
+{
+    if (depth > 64)
+        return pl_fail(err, PL_EIO, "%s: directories nested too deep (a link loop?)", dir);
+    DIR *d = opendir(dir);
+    if (!d)
+        return pl_fail(err, PL_EIO, "%s: %s", dir, strerror(errno));
+    struct dirent *e;
+    int rc = PL_OK;
+    while (!rc && (e = readdir(d))) {
+        if (e->d_name[0] == '.')
+            continue;
+        char path[PATH_MAX];
+        if ((size_t)snprintf(path, sizeof path, "%s/%s", dir, e->d_name) >= sizeof path)
+            continue;
+        struct stat sb;
+        if (stat(path, &sb) != 0)
+            continue;
+        if (S_ISDIR(sb.st_mode))
+            rc = walk(l, path, depth + 1, err);
+        else if (S_ISREG(sb.st_mode) && has_c3d_ext(e->d_name))
+            rc = path_list_add(l, path) ? pl_fail(err, PL_ENOMEM, "out of memory listing files") : PL_OK;
+    }
+    closedir(d);
+    return rc;
+}
+
+static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
+
+/* Absolute, resolved paths of every file named or found below a named directory, sorted
+ * and without duplicates. */
+static int collect(char *const *paths, int npaths, path_list *out, pl_err *err)
+{
+    path_list raw = {0};
+    int rc = PL_OK;
+    for (int i = 0; !rc && i < npaths; i++) {
+        struct stat sb;
+        if (stat(paths[i], &sb) != 0)
+            rc = pl_fail(err, PL_EIO, "%s: %s", paths[i], strerror(errno));
+        else if (S_ISDIR(sb.st_mode))
+            rc = walk(&raw, paths[i], 0, err);
+        else
+            rc = path_list_add(&raw, paths[i]) ? pl_fail(err, PL_ENOMEM, "out of memory") : PL_OK;
+    }
+    for (size_t i = 0; !rc && i < raw.n; i++) {
+        char abs[PATH_MAX];
+        if (!realpath(raw.v[i], abs))
+            rc = pl_fail(err, PL_EIO, "%s: %s", raw.v[i], strerror(errno));
+        else if (path_list_add(out, abs))
+            rc = pl_fail(err, PL_ENOMEM, "out of memory");
+    }
+    path_list_free(&raw);
+    if (rc)
+        return rc;
+    qsort(out->v, out->n, sizeof *out->v, cmp_str);
+    size_t w = 0;
+    for (size_t i = 0; i < out->n; i++) {
+        if (w && strcmp(out->v[w - 1], out->v[i]) == 0)
+            free(out->v[i]);
+        else
+            out->v[w++] = out->v[i];
+    }
+    out->n = w;
+    return PL_OK;
+}
+
+/* ---- what the database already holds -------------------------------------------------- */
+
+typedef struct known_trial {
+    const char *path; /* points into the path list */
+    char hash[33];
+    long long id;     /* 0 when the path is new */
+} known_trial;
+
+static int load_known(sqlite3 *db, const path_list *files, known_trial *known, pl_err *err)
+{
+    sqlite3_stmt *st;
+    int rc = db_prepare(db, "SELECT id, content_hash FROM trial WHERE path = ?1", &st, err);
+    for (size_t i = 0; !rc && i < files->n; i++) {
+        known[i].path = files->v[i];
+        known[i].id = 0;
+        known[i].hash[0] = '\0';
+        sqlite3_bind_text(st, 1, files->v[i], -1, SQLITE_STATIC);
+        if (sqlite3_step(st) == SQLITE_ROW) {
+            known[i].id = sqlite3_column_int64(st, 0);
+            snprintf(known[i].hash, sizeof known[i].hash, "%s", (const char *)sqlite3_column_text(st, 1));
+        }
+        sqlite3_reset(st);
+    }
+    sqlite3_finalize(st);
+    return rc;
+}
+
+/* ---- the parallel decoder ------------------------------------------------------------- */
+
+typedef struct batch {
+    const path_list *files;
+    known_trial *known;
+    const ingest_options *opt;
+    names_pattern *pattern;      /* compiled --name-pattern, or NULL */
+    names_map *map;              /* marker map for model names */
+    trial_rec **slots;           /* slot i % window holds the result of file i */
+    size_t window;
+    size_t next_claim;           /* next file a worker takes */
+    size_t written;              /* files the writer has consumed */
+    int stop;
+    pthread_mutex_t mu;
+    pthread_cond_t ready;        /* a slot was filled */
+    pthread_cond_t room;         /* the writer consumed a slot */
+    double parse_seconds;
+} batch;
+
+static void *worker_main(void *arg)
+{
+    batch *b = arg;
+    for (;;) {
+        pthread_mutex_lock(&b->mu);
+        while (!b->stop && b->next_claim < b->files->n && b->next_claim >= b->written + b->window)
+            pthread_cond_wait(&b->room, &b->mu);
+        if (b->stop || b->next_claim >= b->files->n) {
+            pthread_mutex_unlock(&b->mu);
+            return NULL;
+        }
+        size_t i = b->next_claim++;
+        pthread_mutex_unlock(&b->mu);
+
+        double t0 = progress_now();
+        trial_rec *r = trial_rec_decode(b->files->v[i], b->known[i].hash, b->map, b->pattern);
+        double dt = progress_now() - t0;
+
+        pthread_mutex_lock(&b->mu);
+        b->parse_seconds += dt;
+        b->slots[i % b->window] = r;
+        pthread_cond_broadcast(&b->ready);
+        pthread_mutex_unlock(&b->mu);
+    }
+}
+
+static trial_rec *wait_result(batch *b, size_t i)
+{
+    pthread_mutex_lock(&b->mu);
+    while (!b->slots[i % b->window])
+        pthread_cond_wait(&b->ready, &b->mu);
+    trial_rec *r = b->slots[i % b->window];
+    b->slots[i % b->window] = NULL;
+    b->written = i + 1;
+    pthread_cond_broadcast(&b->room);
+    pthread_mutex_unlock(&b->mu);
+    return r;
+}
+
+static int ncores(void)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n < 1 ? 1 : n > INGEST_MAX_JOBS ? INGEST_MAX_JOBS : (int)n;
+}
+
+/* ---- the writer ----------------------------------------------------------------------- */
+
+static void report(const ingest_options *o, const char *fmt, const char *path, const char *what)
+{
+    if (o->msg) {
+        fprintf(o->msg, fmt, path, what);
+        fputc('\n', o->msg);
+    }
+}
+
+int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options *o, ingest_stats *st, pl_err *err)
+{
+    memset(st, 0, sizeof *st);
+    path_list files = {0};
+    int rc = collect(paths, npaths, &files, err);
+    if (rc) {
+        path_list_free(&files);
+        return rc;
+    }
+    st->files = files.n;
+    if (files.n == 0) {
+        path_list_free(&files);
+        return pl_fail(err, PL_ENOTFOUND, "no .c3d files found under the paths given");
+    }
+
+    batch b;
+    memset(&b, 0, sizeof b);
+    b.files = &files;
+    b.opt = o;
+    int jobs = o->jobs > 0 ? (o->jobs > INGEST_MAX_JOBS ? INGEST_MAX_JOBS : o->jobs) : ncores();
+    b.window = (size_t)jobs * INGEST_WINDOW_PER_JOB;
+    b.known = calloc(files.n, sizeof *b.known);
+    b.slots = calloc(b.window, sizeof *b.slots);
+    if (!b.known || !b.slots) {
+        rc = pl_fail(err, PL_ENOMEM, "out of memory for %zu files", files.n);
+        goto out;
+    }
+    if (o->name_pattern) {
+        names_error nerr;
+        if (names_pattern_compile(o->name_pattern, &b.pattern, &nerr) != 0) {
+            rc = pl_fail(err, PL_EUSAGE, "--name-pattern: %s", nerr.message);
+            goto out;
+        }
+    }
+    if (names_map_default(&b.map) != NAMES_OK) {
+        rc = pl_fail(err, PL_ENOMEM, "out of memory for the marker map");
+        goto out;
+    }
+    if ((rc = load_known(db, &files, b.known, err)))
+        goto out;
+    ingest_writer w;
+    if ((rc = ingest_writer_open(db, &w, err)))
+        goto out;
+
+    pthread_mutex_init(&b.mu, NULL);
+    pthread_cond_init(&b.ready, NULL);
+    pthread_cond_init(&b.room, NULL);
+    pthread_t tid[INGEST_MAX_JOBS];
+    int started = 0;
+    for (; started < jobs; started++)
+        if (pthread_create(&tid[started], NULL, worker_main, &b) != 0)
+            break;
+    if (started == 0) {
+        rc = pl_fail(err, PL_ENOMEM, "cannot start a parser thread");
+    } else {
+        progress bar;
+        progress_start(&bar, o->progress ? o->msg : NULL, "import c3d", files.n);
+        for (size_t i = 0; i < files.n; i++) {
+            trial_rec *r = wait_result(&b, i);
+            if (!r) {
+                /* Only an allocation failure in a worker yields no record at all. */
+                st->failed++;
+                report(o, "%s: %s", files.v[i], "out of memory while decoding");
+                continue;
+            }
+            st->bytes += r->bytes;
+            if (r->status == TRIAL_REC_UNCHANGED) {
+                st->unchanged++;
+            } else if (r->status == TRIAL_REC_FAILED) {
+                st->failed++;
+                report(o, "%s: %s", files.v[i], r->error);
+                ingest_record_error(db, files.v[i], r->error_offset, 0, 0, r->error);
+            } else if (b.known[i].id && !o->replace) {
+                st->changed++;
+                report(o, "%s: %s", files.v[i], "changed since it was imported; not replaced (use --replace)");
+            } else {
+                pl_err werr;
+                pl_clear(&werr);
+                int wrc = ingest_writer_store(&w, r, b.known[i].id, &werr);
+                if (wrc) {
+                    st->failed++;
+                    report(o, "%s: %s", files.v[i], werr.msg);
+                    ingest_record_error(db, files.v[i], -1, 0, 0, werr.msg);
+                } else if (b.known[i].id) {
+                    st->replaced++;
+                } else {
+                    st->imported++;
+                }
+            }
+            trial_rec_free(r);
+            progress_update(&bar, i + 1, st->bytes);
+        }
+        progress_end(&bar);
+    }
+    pthread_mutex_lock(&b.mu);
+    b.stop = 1;
+    pthread_cond_broadcast(&b.room);
+    pthread_mutex_unlock(&b.mu);
+    for (int t = 0; t < started; t++)
+        pthread_join(tid[t], NULL);
+    for (size_t s = 0; s < b.window; s++)
+        trial_rec_free(b.slots[s]);
+    pthread_mutex_destroy(&b.mu);
+    pthread_cond_destroy(&b.ready);
+    pthread_cond_destroy(&b.room);
+    ingest_writer_close(&w);
+    st->parse_seconds = b.parse_seconds;
+    if (!rc && (st->failed || st->changed))
+        rc = PL_EPARTIAL;
+out:
+    names_pattern_free(b.pattern);
+    names_map_free(b.map);
+    free(b.known);
+    free(b.slots);
+    path_list_free(&files);
+    return rc;
+}
+
+void ingest_record_error(sqlite3 *db, const char *file, long long offset, long line, long field, const char *message)
+{
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db,
+                           "INSERT INTO import_error(file, offset, line, field, message, time) "
+                           "VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+                           -1, &st, NULL) != SQLITE_OK)
+        return;
+    char now[32];
+    db_now(now, sizeof now);
+    sqlite3_bind_text(st, 1, file, -1, SQLITE_STATIC);
+    if (offset >= 0)
+        sqlite3_bind_int64(st, 2, offset);
+    if (line > 0)
+        sqlite3_bind_int64(st, 3, line);
+    if (field > 0)
+        sqlite3_bind_int64(st, 4, field);
+    sqlite3_bind_text(st, 5, message, -1, SQLITE_STATIC);
+    sqlite3_bind_text(st, 6, now, -1, SQLITE_STATIC);
+    sqlite3_step(st);
+    sqlite3_finalize(st);
+}

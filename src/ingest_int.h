@@ -1,0 +1,113 @@
+/* ingest_int.h - internals shared by the import stage's files (not a public contract).
+ *
+ * trial_rec.c turns one C3D file into a trial_rec: every row the database will hold for
+ * the trial, already converted (metres, float32 BLOBs, JSON for parameters).  It runs in
+ * worker threads and knows nothing of SQLite.  ingest_write.c stores a trial_rec in one
+ * transaction and links it to its pitcher and session. */
+#ifndef PITCHLAB_INGEST_INT_H
+#define PITCHLAB_INGEST_INT_H
+#include <sqlite3.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "err.h"
+#include "names.h"
+
+enum trial_rec_status { TRIAL_REC_NEW = 0, TRIAL_REC_UNCHANGED, TRIAL_REC_FAILED };
+
+typedef struct rec_marker {
+    char *label, *subject, *bare_label, *description;
+    const char *model_name;   /* static text of the built-in map, or NULL */
+    const char *kind;         /* c3d_point_kind_name */
+    size_t n_valid;
+    float *samples;           /* frames x 4: x, y, z, residual (little-endian on disk) */
+    uint8_t *cameras;         /* frames */
+} rec_marker;
+
+typedef struct rec_analog {
+    char *label, *description, *units;
+    double rate, scale, offset, gen_scale;
+    size_t n_samples;
+    float *samples;
+} rec_analog;
+
+typedef struct rec_event {
+    char *label, *context;
+    double time;
+    long long frame;          /* 0-based within the trial, -1 when outside it */
+    const char *source;       /* "header" or "EVENT" */
+} rec_event;
+
+typedef struct rec_plate {
+    int type;
+    char *corners, *origin, *channels, *cal_matrix; /* JSON; cal_matrix may be NULL */
+} rec_plate;
+
+typedef struct rec_param {
+    char *group, *name, *dims, *value, *description;
+    int type, locked;
+} rec_param;
+
+/* Fields a --name-pattern took from the file name (NULL/NaN/0 when absent). */
+typedef struct rec_naming {
+    char *pitcher, *session, *pitch_type, *kind;
+    long long pitch_number;   /* 0 when absent */
+    double ball_speed_mps, height_m, mass_kg; /* NaN when absent */
+} rec_naming;
+
+typedef struct trial_rec {
+    int status;               /* enum trial_rec_status */
+    char *path;
+    uint64_t bytes;
+    char hash[33];
+    char error[512];          /* one line, for TRIAL_REC_FAILED */
+    long long error_offset;   /* byte offset of the problem, -1 when none */
+
+    double point_rate, analog_rate;
+    size_t frames;
+    long long first_frame;
+    char *point_units;
+    char *warnings;           /* the reader's warnings joined by "; ", or NULL */
+    const char *kind_from_name; /* model/static/rom by the file-name rule, or NULL */
+
+    size_t n_markers, n_analog, n_events, n_plates, n_params;
+    rec_marker *markers;
+    rec_analog *analog;
+    rec_event *events;
+    rec_plate *plates;
+    rec_param *params;
+    rec_naming naming;
+} trial_rec;
+
+/* Reads, hashes and (unless the hash equals known_hash, "" for a new path) decodes the file
+ * at path.  Returns NULL only when memory runs out before a record exists; otherwise the
+ * record says NEW, UNCHANGED or FAILED (with error and offset).  Marker model names come
+ * from map (NULL: none); pattern (NULL: none) gives the file-name fields.  Both are only
+ * read, so threads share them. */
+trial_rec *trial_rec_decode(const char *path, const char *known_hash, const names_map *map,
+                            const names_pattern *pattern);
+
+/* Frees a record; accepts NULL. */
+void trial_rec_free(trial_rec *r);
+
+/* The writer: prepared statements reused over a batch. */
+typedef struct ingest_writer {
+    sqlite3 *db;
+    sqlite3_stmt *del_trial, *ins_trial, *ins_marker, *ins_analog, *ins_event, *ins_plate, *ins_param,
+        *ins_manifest;
+    char version[64];
+} ingest_writer;
+
+int ingest_writer_open(sqlite3 *db, ingest_writer *w, pl_err *err) __attribute__((warn_unused_result));
+void ingest_writer_close(ingest_writer *w);
+
+/* Stores r in one transaction (replacing trial old_id when it is not 0) and links it to its
+ * manifest row.  On failure nothing of r remains in the database. */
+int ingest_writer_store(ingest_writer *w, const trial_rec *r, long long old_id, pl_err *err)
+    __attribute__((warn_unused_result));
+
+/* Links every trial whose path has a trial_manifest row to its pitcher and session
+ * (creating them), inside the caller's transaction.  path NULL = all trials. */
+int ingest_link_manifest(sqlite3 *db, const char *path, pl_err *err) __attribute__((warn_unused_result));
+
+#endif

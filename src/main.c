@@ -1,0 +1,104 @@
+/* main.c - the pitchlab command line: look the command up, run it, map the result to an
+ * exit status (0 success, 1 failure or partial failure, 2 bad usage).  Everything else lives
+ * in the handlers (src/cmd_*.c) and the stages they call. */
+#include <gsl/gsl_errno.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+#include "version.h"
+
+const struct cli_command cli_commands[] = {
+    {"help", cmd_help, "list the commands, or print one command's usage",
+     "usage: pitchlab help [COMMAND]\n\nexample: pitchlab help import\n"},
+    {"init", cmd_init, "create (or migrate) a pitchlab database",
+     "usage: pitchlab init [--db PATH]\n\n"
+     "Creates the database (default ./pitchlab.db, or $PITCHLAB_DB) with every table, the\n"
+     "model parameters of MODEL.md and the analysis views; on an existing pitchlab database it\n"
+     "applies the migrations this version brings.  Other commands create the database too.\n\n"
+     "example: pitchlab init --db study.db\n"},
+    {"import", cmd_import, "import C3D files, trials/subjects/marker-map CSVs, or any CSV table",
+     "usage: pitchlab import c3d [--replace] [--name-pattern PATTERN] [--jobs N] PATH...\n"
+     "       pitchlab import trials FILE.csv\n"
+     "       pitchlab import subjects FILE.csv\n"
+     "       pitchlab import markers [--name MAP] FILE.csv\n"
+     "       pitchlab import table NAME FILE.csv\n\n"
+     "c3d: files and directories (recursively, *.c3d in any case); each trial is imported whole\n"
+     "or not at all; an unchanged file is skipped; a changed file under the same path is\n"
+     "reported and replaced only with --replace; a bad file is recorded in import_error and\n"
+     "skipped.  --name-pattern takes pitcher, session and pitch from the file name, e.g.\n"
+     "'{pitcher}_{session}_{height_in}_{weight_lb}_{pitch}_{type}_{speed}'.\n"
+     "trials: columns file, pitcher, session_date, pitch_type, pitch_number,\n"
+     "ball_speed_mps or ball_speed_mph, kind (pitch, model, static, rom).\n"
+     "subjects: columns pitcher, throws (R/L), height_m|height_cm|height_in, mass_kg|mass_lb,\n"
+     "and optional birth_date, age, level, elbow_width_m, wrist_width_m, other lengths.\n"
+     "markers: a marker map, columns label and model.\n"
+     "table: any CSV into a plain table NAME (numbers as numbers, empty cells NULL).\n\n"
+     "example: pitchlab import c3d --db study.db /data/pitching/2024\n"},
+    {"c3d", cmd_c3d, "decode one C3D file and print what it holds",
+     "usage: pitchlab c3d dump FILE [--json]\n\n"
+     "Prints a readable summary, or with --json the layout of the ezc3d reference dumps\n"
+     "(header, parameters, data.point_frames, point_invalid_counts, analog_first10).\n\n"
+     "example: pitchlab c3d dump trial01.c3d --json\n"},
+    {"param", cmd_param, "list or change the model parameters",
+     "usage: pitchlab param list [--db PATH]\n"
+     "       pitchlab param set NAME VALUE [--db PATH]\n\n"
+     "Every constant of the model (MODEL.md) lives in the model_param table with its unit and\n"
+     "source.  A later `pitchlab compute` recomputes what a changed parameter affects.\n\n"
+     "example: pitchlab param set filter_cutoff_hz 12\n"},
+    {"sql", cmd_sql, "run the statements of an SQL file (e.g. CREATE VIEW for a study)",
+     "usage: pitchlab sql FILE.sql [--db PATH]\n\n"
+     "Runs every statement of FILE.sql in one transaction, printing the rows of any SELECT as\n"
+     "CSV; on an error nothing is changed.\n\n"
+     "example: pitchlab sql my_study_views.sql\n"},
+    {"demo", cmd_demo, "write a synthetic set of C3D trials, import them, print what was imported",
+     "usage: pitchlab demo [--dir DIR]\n\n"
+     "Writes synthetic C3D files and their trials.csv/subjects.csv into DIR (default ./demo),\n"
+     "imports them into DIR/pitchlab.db and prints a summary.\n\n"
+     "example: pitchlab demo --dir /tmp/pitchlab-demo\n"},
+    {NULL, NULL, NULL, NULL},
+};
+
+/* GSL's default handler aborts; pitchlab checks GSL's return codes instead (GSL manual,
+ * "Error handling"), so the handler is switched off once at start-up. */
+static void install_gsl_handler(void) { gsl_set_error_handler_off(); }
+
+int main(int argc, char **argv)
+{
+    install_gsl_handler();
+    pl_err err;
+    pl_clear(&err);
+    cli_ctx ctx = {.out = stdout, .msg = stderr};
+
+    if (argc < 2) {
+        cmd_help(&ctx, 1, argv, &err);
+        return 2;
+    }
+    int sub_argc = argc - 1;
+    char **sub_argv = argv + 1;
+    const char *db_opt = NULL;
+    if (cli_take_value(&sub_argc, sub_argv, "--db", &db_opt, &err) < 0) {
+        fprintf(stderr, "pitchlab: %s\n", err.msg);
+        return 2;
+    }
+    ctx.db_path = db_opt;
+
+    if (strcmp(sub_argv[0], "--help") == 0 || strcmp(sub_argv[0], "-h") == 0)
+        sub_argv[0] = "help";
+    if (strcmp(sub_argv[0], "--version") == 0) {
+        printf("pitchlab %s\n", pitchlab_version());
+        return 0;
+    }
+    const struct cli_command *cmd = cli_find(sub_argv[0]);
+    if (!cmd) {
+        fprintf(stderr, "pitchlab: no command %s (see: pitchlab help)\n", sub_argv[0]);
+        return 2;
+    }
+    int rc = cmd->handler(&ctx, sub_argc, sub_argv, &err);
+    fflush(ctx.out);
+    if (rc != PL_OK && err.msg[0])
+        fprintf(stderr, "pitchlab: %s\n", err.msg);
+    else if (rc != PL_OK && rc != PL_EPARTIAL)
+        fprintf(stderr, "pitchlab: %s\n", pl_strerror(rc));
+    return pl_exit_status(rc);
+}

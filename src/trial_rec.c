@@ -1,0 +1,497 @@
+/* trial_rec.c - one C3D file to the rows of one trial (ingest_int.h).  Runs in the
+ * import's worker threads: it reads the file, hashes it, decodes it with the C3D reader and
+ * converts it (markers to metres, float32 little-endian BLOBs, parameters to JSON).  No
+ * SQLite here, so a failure leaves nothing behind but the record's error. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "c3d.h"
+#include "hash.h"
+#include "ingest_int.h"
+#include "sbuf.h"
+
+static char *dup_or_null(const char *s) { return s && *s ? strdup(s) : NULL; }
+
+/* strdup that keeps "" (labels must not be NULL). */
+static char *dup_text(const char *s) { return strdup(s ? s : ""); }
+
+/* Reads the whole file into a malloc'd buffer. */
+static int read_file(const char *path, unsigned char **buf, uint64_t *len, char *msg, size_t n)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(msg, n, "cannot open: %s", strerror(errno));
+        return -1;
+    }
+    if (fseek(f, 0, SEEK_END) != 0) {
+        snprintf(msg, n, "cannot seek: %s", strerror(errno));
+        fclose(f);
+        return -1;
+    }
+    long size = ftell(f);
+    rewind(f);
+    if (size < 0 || (uint64_t)size > C3D_MAX_FILE_BYTES) {
+        snprintf(msg, n, "size %ld is not that of a motion trial", size);
+        fclose(f);
+        return -1;
+    }
+    unsigned char *b = malloc(size ? (size_t)size : 1);
+    if (!b) {
+        snprintf(msg, n, "out of memory for %ld bytes", size);
+        fclose(f);
+        return -1;
+    }
+    size_t got = fread(b, 1, (size_t)size, f);
+    int bad = ferror(f);
+    fclose(f);
+    if (bad || got != (size_t)size) {
+        snprintf(msg, n, "read error after %zu of %ld bytes", got, size);
+        free(b);
+        return -1;
+    }
+    *buf = b;
+    *len = (uint64_t)size;
+    return 0;
+}
+
+/* BLOBs are little-endian float32; on a big-endian host the bytes are swapped in place. */
+static void to_little_endian(float *v, size_t n)
+{
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    for (size_t i = 0; i < n; i++) {
+        uint32_t u;
+        memcpy(&u, &v[i], 4);
+        u = __builtin_bswap32(u);
+        memcpy(&v[i], &u, 4);
+    }
+#else
+    (void)v;
+    (void)n;
+#endif
+}
+
+static void json_numbers(sbuf *b, const double *v, size_t n)
+{
+    sbuf_add(b, "[", 1);
+    for (size_t i = 0; i < n; i++) {
+        if (i)
+            sbuf_add(b, ",", 1);
+        sbuf_add_json_number(b, v[i]);
+    }
+    sbuf_add(b, "]", 1);
+}
+
+static char *take(sbuf *b)
+{
+    char *s = sbuf_failed(b) ? NULL : strdup(sbuf_str(b));
+    sbuf_reset(b);
+    return s;
+}
+
+static int fill_markers(trial_rec *r, const c3d_file *f, const c3d_info *in, const names_map *map)
+{
+    const c3d_point *pts = c3d_points(f);
+    const float *xyz = c3d_point_xyz(f);
+    const float *res = c3d_point_residual(f);
+    const uint8_t *cam = c3d_point_cameras(f);
+    const uint8_t *flags = c3d_point_flags(f);
+    size_t np = in->n_points, nf = in->n_frames;
+    r->markers = calloc(np ? np : 1, sizeof *r->markers);
+    if (!r->markers)
+        return -1;
+    r->n_markers = np;
+    for (size_t p = 0; p < np; p++) {
+        rec_marker *m = &r->markers[p];
+        m->label = dup_text(pts[p].label);
+        m->subject = dup_or_null(pts[p].subject);
+        m->bare_label = dup_text(pts[p].name);
+        m->description = dup_or_null(pts[p].description);
+        m->kind = c3d_point_kind_name(pts[p].kind);
+        m->model_name = NULL;
+        if (pts[p].kind == C3D_POINT_MARKER && map &&
+            names_map_lookup(map, pts[p].label, NAMES_RIGHT, &m->model_name) != NAMES_OK)
+            m->model_name = NULL; /* a label too long to be a model name stays unmapped */
+        m->samples = malloc((nf ? nf : 1) * 4 * sizeof(float));
+        m->cameras = malloc(nf ? nf : 1);
+        if (!m->label || !m->bare_label || !m->samples || !m->cameras)
+            return -1;
+        /* Only marker positions are lengths; model outputs (angles, forces...) keep their units. */
+        float k = pts[p].kind == C3D_POINT_MARKER ? (float)in->units_to_metres : 1.0f;
+        for (size_t t = 0; t < nf; t++) {
+            size_t s = t * np + p;
+            float *o = &m->samples[4 * t];
+            if (flags[s] & C3D_SAMPLE_VALID) {
+                o[0] = xyz[3 * s] * k;
+                o[1] = xyz[3 * s + 1] * k;
+                o[2] = xyz[3 * s + 2] * k;
+                o[3] = res[s] * k;
+                m->cameras[t] = cam[s];
+                m->n_valid++;
+            } else {
+                o[0] = o[1] = o[2] = 0.0f;
+                o[3] = -1.0f;
+                m->cameras[t] = 0;
+            }
+        }
+        to_little_endian(m->samples, 4 * nf);
+    }
+    return 0;
+}
+
+static int fill_analog(trial_rec *r, const c3d_file *f, const c3d_info *in)
+{
+    const c3d_analog_channel *ch = c3d_analog_channels(f);
+    const float *v = c3d_analog_scaled(f);
+    size_t nc = in->n_analog, ns = c3d_analog_sample_count(f);
+    r->analog = calloc(nc ? nc : 1, sizeof *r->analog);
+    if (!r->analog)
+        return -1;
+    r->n_analog = nc;
+    for (size_t c = 0; c < nc; c++) {
+        rec_analog *a = &r->analog[c];
+        a->label = dup_text(ch[c].label);
+        a->description = dup_or_null(ch[c].description);
+        a->units = dup_or_null(ch[c].units);
+        a->rate = in->analog_rate;
+        a->scale = ch[c].scale;
+        a->offset = ch[c].offset;
+        a->gen_scale = in->analog_gen_scale;
+        a->n_samples = v ? ns : 0;
+        a->samples = malloc((a->n_samples ? a->n_samples : 1) * sizeof(float));
+        if (!a->label || !a->samples)
+            return -1;
+        for (size_t k = 0; k < a->n_samples; k++)
+            a->samples[k] = v[k * nc + c];
+        to_little_endian(a->samples, a->n_samples);
+    }
+    return 0;
+}
+
+/* Event frame, 0-based within the trial: C3D times count from the start of the capture, at
+ * which frame number 1 was taken, so absolute frame = round(time x rate) + 1. */
+static long long event_frame(double time, const c3d_info *in)
+{
+    if (!(in->point_rate > 0) || !isfinite(time))
+        return -1;
+    double absolute = floor(time * in->point_rate + 0.5) + 1.0;
+    double rel = absolute - (double)in->first_frame;
+    return (rel >= 0 && rel < (double)in->n_frames) ? (long long)rel : -1;
+}
+
+static int fill_events(trial_rec *r, const c3d_file *f, const c3d_info *in)
+{
+    size_t n;
+    const c3d_event *ev = c3d_events(f, &n);
+    r->events = calloc(n ? n : 1, sizeof *r->events);
+    if (!r->events)
+        return -1;
+    r->n_events = n;
+    for (size_t i = 0; i < n; i++) {
+        rec_event *e = &r->events[i];
+        e->label = dup_text(ev[i].label);
+        e->context = dup_or_null(ev[i].context);
+        e->time = ev[i].time;
+        e->frame = event_frame(ev[i].time, in);
+        e->source = ev[i].source == C3D_EVENT_HEADER ? "header" : "EVENT";
+        if (!e->label)
+            return -1;
+    }
+    return 0;
+}
+
+static int fill_plates(trial_rec *r, const c3d_file *f, const c3d_info *in)
+{
+    size_t n;
+    const c3d_force_plate *fp = c3d_force_plates(f, &n);
+    r->plates = calloc(n ? n : 1, sizeof *r->plates);
+    if (!r->plates)
+        return -1;
+    r->n_plates = n;
+    sbuf b;
+    sbuf_init(&b);
+    double k = in->units_to_metres > 0 ? in->units_to_metres : 1.0;
+    for (size_t i = 0; i < n; i++) {
+        rec_plate *p = &r->plates[i];
+        p->type = fp[i].type;
+        double corners[12];
+        for (int c = 0; c < 4; c++)
+            for (int j = 0; j < 3; j++)
+                corners[3 * c + j] = fp[i].corners[c][j] * k;
+        json_numbers(&b, corners, 12);
+        p->corners = take(&b);
+        json_numbers(&b, fp[i].origin, 3);
+        p->origin = take(&b);
+        double chan[C3D_FP_MAX_CHANNELS];
+        for (size_t c = 0; c < fp[i].n_channels && c < C3D_FP_MAX_CHANNELS; c++)
+            chan[c] = fp[i].channel[c];
+        json_numbers(&b, chan, fp[i].n_channels);
+        p->channels = take(&b);
+        if (fp[i].has_cal_matrix) {
+            json_numbers(&b, fp[i].cal_matrix, fp[i].cal_rows * fp[i].cal_cols);
+            p->cal_matrix = take(&b);
+        }
+        if (!p->corners || !p->origin || !p->channels) {
+            sbuf_free(&b);
+            return -1;
+        }
+    }
+    sbuf_free(&b);
+    return 0;
+}
+
+static int fill_params(trial_rec *r, const c3d_file *f)
+{
+    size_t n = c3d_param_count(f);
+    r->params = calloc(n ? n : 1, sizeof *r->params);
+    if (!r->params)
+        return -1;
+    r->n_params = n;
+    sbuf b;
+    sbuf_init(&b);
+    for (size_t i = 0; i < n; i++) {
+        const c3d_param *cp = c3d_param_at(f, i);
+        rec_param *p = &r->params[i];
+        p->group = dup_text(cp->group);
+        p->name = dup_text(cp->name);
+        p->description = dup_or_null(cp->description);
+        p->type = cp->type;
+        p->locked = cp->locked;
+        sbuf_add(&b, "[", 1);
+        for (size_t d = 0; d < cp->n_dims; d++)
+            sbuf_addf(&b, d ? ",%zu" : "%zu", cp->dims[d]);
+        sbuf_add(&b, "]", 1);
+        p->dims = take(&b);
+        sbuf_add(&b, "[", 1);
+        for (size_t v = 0; v < cp->n_values; v++) {
+            if (v)
+                sbuf_add(&b, ",", 1);
+            if (cp->type == C3D_TYPE_CHAR)
+                sbuf_add_json_string(&b, cp->strings[v]);
+            else
+                sbuf_add_json_number(&b, cp->values[v]);
+        }
+        sbuf_add(&b, "]", 1);
+        p->value = take(&b);
+        if (!p->group || !p->name || !p->dims || !p->value) {
+            sbuf_free(&b);
+            return -1;
+        }
+    }
+    sbuf_free(&b);
+    return 0;
+}
+
+static int fill_warnings(trial_rec *r, const c3d_file *f)
+{
+    size_t dropped = 0, n = c3d_warning_count(f, &dropped);
+    if (n == 0)
+        return 0;
+    sbuf b;
+    sbuf_init(&b);
+    for (size_t i = 0; i < n; i++) {
+        const c3d_warning *w = c3d_warning_at(f, i);
+        sbuf_addf(&b, "%s%s", i ? "; " : "", w->message);
+    }
+    if (dropped)
+        sbuf_addf(&b, "; and %zu more", dropped);
+    r->warnings = take(&b);
+    sbuf_free(&b);
+    return r->warnings ? 0 : -1;
+}
+
+
+/* Known placeholders of a --name-pattern.  `speed` without a unit is mph, Driveline's
+ * convention; a unit suffix (`speed_mps`, `height_cm`) is converted by names_unit_to_si. */
+static double field_si(const names_match *m, const char *const *names, const char *bare_unit_default)
+{
+    for (; *names; names++) {
+        const char *v;
+        if (names_match_value(m, *names, &v) != NAMES_OK)
+            continue;
+        char *end;
+        double x = strtod(v, &end);
+        if (end == v || *end || !isfinite(x))
+            return NAN;
+        char col[64];
+        snprintf(col, sizeof col, "%s", *names);
+        if (!strchr(col, '_') && bare_unit_default)
+            snprintf(col, sizeof col, "%s_%s", *names, bare_unit_default);
+        double si;
+        names_error e;
+        return names_unit_to_si(col, x, &si, &e) == NAMES_OK ? si : NAN;
+    }
+    return NAN;
+}
+
+static char *field_text(const names_match *m, const char *const *names)
+{
+    for (; *names; names++) {
+        const char *v;
+        if (names_match_value(m, *names, &v) == NAMES_OK && *v)
+            return strdup(v);
+    }
+    return NULL;
+}
+
+static void fill_naming(trial_rec *r, const names_pattern *pattern)
+{
+    rec_naming *nm = &r->naming;
+    nm->ball_speed_mps = nm->height_m = nm->mass_kg = NAN;
+    names_kind k = names_trial_kind(r->path);
+    r->kind_from_name = k == NAMES_KIND_PITCH ? NULL : names_kind_name(k);
+    if (!pattern)
+        return;
+    names_match *m;
+    if (names_match_alloc(pattern, &m) != NAMES_OK)
+        return;
+    const char *stem;
+    size_t len;
+    names_error e;
+    names_path_stem(r->path, &stem, &len);
+    if (names_pattern_match(m, stem, len, &e) == NAMES_OK) {
+        static const char *const pitcher[] = {"pitcher", "pitcher_id", "subject", NULL};
+        static const char *const session[] = {"session", "session_date", "date", NULL};
+        static const char *const type[] = {"type", "pitch_type", NULL};
+        static const char *const kind[] = {"kind", NULL};
+        static const char *const number[] = {"pitch", "pitch_number", NULL};
+        static const char *const speed[] = {"speed", "ball_speed", "ball_speed_mph", "ball_speed_mps", "speed_mph",
+                                             "speed_mps", NULL};
+        static const char *const height[] = {"height_in", "height_cm", "height_m", NULL};
+        static const char *const mass[] = {"weight_lb", "mass_lb", "mass_kg", "weight_kg", NULL};
+        nm->pitcher = field_text(m, pitcher);
+        nm->session = field_text(m, session);
+        nm->pitch_type = field_text(m, type);
+        nm->kind = field_text(m, kind);
+        char *num = field_text(m, number);
+        if (num) {
+            char *end;
+            long long v = strtoll(num, &end, 10);
+            nm->pitch_number = (*end == '\0' && v > 0) ? v : 0;
+            free(num);
+        }
+        nm->ball_speed_mps = field_si(m, speed, "mph");
+        nm->height_m = field_si(m, height, NULL);
+        nm->mass_kg = field_si(m, mass, NULL);
+        if (nm->kind && strcmp(nm->kind, "pitch") && strcmp(nm->kind, "model") && strcmp(nm->kind, "static") &&
+            strcmp(nm->kind, "rom")) {
+            free(nm->kind); /* not a kind pitchlab knows: the file-name rule decides */
+            nm->kind = NULL;
+        }
+    }
+    names_match_free(m);
+}
+
+trial_rec *trial_rec_decode(const char *path, const char *known_hash, const names_map *map, const names_pattern *pattern)
+{
+    trial_rec *r = calloc(1, sizeof *r);
+    if (!r)
+        return NULL;
+    r->error_offset = -1;
+    r->path = strdup(path);
+    if (!r->path) {
+        free(r);
+        return NULL;
+    }
+    unsigned char *buf = NULL;
+    if (read_file(path, &buf, &r->bytes, r->error, sizeof r->error) != 0) {
+        r->status = TRIAL_REC_FAILED;
+        return r;
+    }
+    hash128_hex(buf, (size_t)r->bytes, r->hash);
+    if (known_hash && *known_hash && strcmp(known_hash, r->hash) == 0) {
+        free(buf);
+        r->status = TRIAL_REC_UNCHANGED;
+        return r;
+    }
+    c3d_file *f = NULL;
+    c3d_error cerr;
+    int rc = c3d_open_mem(buf, (size_t)r->bytes, NULL, &f, &cerr);
+    free(buf);
+    if (rc != C3D_OK) {
+        r->status = TRIAL_REC_FAILED;
+        r->error_offset = cerr.offset == C3D_NO_OFFSET ? -1 : (long long)cerr.offset;
+        if (r->error_offset >= 0)
+            snprintf(r->error, sizeof r->error, "offset %lld: %s", r->error_offset, cerr.message);
+        else
+            snprintf(r->error, sizeof r->error, "%s", cerr.message);
+        return r;
+    }
+    const c3d_info *in = c3d_get_info(f);
+    r->point_rate = in->point_rate;
+    r->analog_rate = in->n_analog ? in->analog_rate : NAN;
+    r->frames = in->n_frames;
+    r->first_frame = in->first_frame;
+    r->point_units = strdup(in->point_units);
+    int bad = !r->point_units;
+    if (!bad && !(in->units_to_metres > 0) && in->n_points) {
+        r->status = TRIAL_REC_FAILED;
+        snprintf(r->error, sizeof r->error, "POINT:UNITS \"%s\" is not a length unit pitchlab knows", in->point_units);
+        c3d_close(f);
+        return r;
+    }
+    bad = bad || fill_markers(r, f, in, map) || fill_analog(r, f, in) || fill_events(r, f, in) ||
+          fill_plates(r, f, in) || fill_params(r, f) || fill_warnings(r, f);
+    c3d_close(f);
+    if (bad) {
+        r->status = TRIAL_REC_FAILED;
+        snprintf(r->error, sizeof r->error, "out of memory while converting the trial");
+        return r;
+    }
+    fill_naming(r, pattern);
+    r->status = TRIAL_REC_NEW;
+    return r;
+}
+
+void trial_rec_free(trial_rec *r)
+{
+    if (!r)
+        return;
+    for (size_t i = 0; i < r->n_markers; i++) {
+        rec_marker *m = &r->markers[i];
+        free(m->label);
+        free(m->subject);
+        free(m->bare_label);
+        free(m->description);
+        free(m->samples);
+        free(m->cameras);
+    }
+    for (size_t i = 0; i < r->n_analog; i++) {
+        free(r->analog[i].label);
+        free(r->analog[i].description);
+        free(r->analog[i].units);
+        free(r->analog[i].samples);
+    }
+    for (size_t i = 0; i < r->n_events; i++) {
+        free(r->events[i].label);
+        free(r->events[i].context);
+    }
+    for (size_t i = 0; i < r->n_plates; i++) {
+        free(r->plates[i].corners);
+        free(r->plates[i].origin);
+        free(r->plates[i].channels);
+        free(r->plates[i].cal_matrix);
+    }
+    for (size_t i = 0; i < r->n_params; i++) {
+        free(r->params[i].group);
+        free(r->params[i].name);
+        free(r->params[i].dims);
+        free(r->params[i].value);
+        free(r->params[i].description);
+    }
+    free(r->markers);
+    free(r->analog);
+    free(r->events);
+    free(r->plates);
+    free(r->params);
+    free(r->naming.pitcher);
+    free(r->naming.session);
+    free(r->naming.pitch_type);
+    free(r->naming.kind);
+    free(r->path);
+    free(r->point_units);
+    free(r->warnings);
+    free(r);
+}
