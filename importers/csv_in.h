@@ -58,7 +58,7 @@ typedef enum csv_in_status {
 typedef enum csv_in_type {
     CSV_IN_NULL = 0,  /* empty (quoted or not) */
     CSV_IN_INTEGER,   /* [+-]?digits, fits int64_t, no leading zero unless it is "0" */
-    CSV_IN_REAL,      /* any other decimal number (see csv_in_get_real) */
+    CSV_IN_REAL,      /* any other number csv_in_get_real accepts without error */
     CSV_IN_TEXT       /* anything else, including codes with leading zeros ("000071") */
 } csv_in_type;
 
@@ -135,8 +135,9 @@ CSV_IN_WUR int csv_in_get_int(csv_in *r, size_t col, int64_t *v, int *is_null);
 CSV_IN_WUR int csv_in_get_real(csv_in *r, size_t col, double *v, int *is_null);
 
 /* Classifies cell `col` of the current row (see csv_in_type).  An integer literal that
- * overflows int64_t is CSV_IN_REAL; a number with a leading zero ("007", "-01") is
- * CSV_IN_TEXT because such cells are codes, not quantities. */
+ * overflows int64_t is CSV_IN_REAL; a real that overflows a double is CSV_IN_TEXT; a
+ * number with a leading zero ("007", "-01", "00.5") is CSV_IN_TEXT because such cells are
+ * codes, not quantities (Driveline's pitcher "000002"). */
 CSV_IN_WUR int csv_in_cell_type(csv_in *r, size_t col, csv_in_type *type);
 
 /* The reader's last recorded error (code CSV_IN_OK when there has been none). */
