@@ -209,9 +209,13 @@ static int evaluate(const dyn_model *m, const double *q, const double *qdot,
         out->velocity[i] = len.t;
         out->force[i] = dyn_muscle_tension(&mu->law, len.v, len.t, NULL, NULL);
         out->spring_energy += dyn_muscle_energy(&mu->law, len.v);
+        /* Coordinates off the path between the two bodies move both ends alike; their
+         * derivative is zero exactly, not the rounding residue the sum leaves. */
+        unsigned char spans[DYN_MAX_COORDS];
+        if (dyn_model_muscle_spans(m, i, spans) != DYN_MODEL_OK) return DYN_LAG_EMODEL;
         for (size_t k = 0; k < n; k++) {
-            out->moment_arm[i][k] = len.q[k];
-            out->muscle_q[i][k] = -out->force[i] * len.q[k];
+            out->moment_arm[i][k] = spans[k] ? len.q[k] : 0.0;
+            out->muscle_q[i][k] = -out->force[i] * out->moment_arm[i][k];
             out->drive[k] -= out->muscle_q[i][k];
         }
     }

@@ -38,7 +38,8 @@ typedef struct {
     double net[DYN_MAX_COORDS];       /* rigid-body Q (N m or N) */
     double drive[DYN_MAX_COORDS];     /* net - sum over muscles of muscle_q */
     double muscle_q[DYN_MAX_MUSCLES][DYN_MAX_COORDS]; /* Q_m of each element */
-    double moment_arm[DYN_MAX_MUSCLES][DYN_MAX_COORDS]; /* dl/dq (m, or 1 for lengths) */
+    double moment_arm[DYN_MAX_MUSCLES][DYN_MAX_COORDS]; /* dl/dq (m, or 1 for lengths);
+                                       exactly 0 off dyn_model_muscle_spans */
     double length[DYN_MAX_MUSCLES];   /* m */
     double velocity[DYN_MAX_MUSCLES]; /* m/s, positive lengthening */
     double force[DYN_MAX_MUSCLES];    /* tension, N */
