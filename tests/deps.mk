@@ -16,3 +16,4 @@ muscle_DEPS = src/dyn/muscle.c src/dyn/model.c src/dyn/lagrange.c
 lagrange_DEPS = src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c
 newton_DEPS = src/dyn/model.c src/dyn/newton.c src/dyn/lagrange.c src/dyn/muscle.c
 forward_DEPS = src/dyn/model.c src/dyn/forward.c src/dyn/lagrange.c src/dyn/muscle.c
+db_DEPS = src/db.c src/err.c src/hash.c embedded_sql.c

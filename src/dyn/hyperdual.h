@@ -32,8 +32,9 @@
 #include <math.h>
 #include <stddef.h>
 
-/* Largest number of generalized coordinates a mechanism may have (13 for the arm). */
-#define HD_N 16
+/* Largest number of generalized coordinates a mechanism may have: the arm's 13 and one
+ * spare, an even count so the loops fill whole SSE2 registers. */
+#define HD_N 14
 
 /* A function of the coordinates q only (its qdot derivatives are zero by construction). */
 typedef struct {
@@ -220,6 +221,29 @@ static inline void hd_x_scale(hd_x *r, double s, const hd_x *a)
         r->d[k] = s * a->d[k];
         r->dt[k] = s * a->dt[k];
     }
+}
+
+/* r = r + s a^2: the kinetic-energy terms, without a temporary. */
+static inline void hd_x_add_sq(hd_x *r, double s, const hd_x *a)
+{
+    const double av = a->v, at = a->t, s2 = 2.0 * s;
+    for (size_t k = 0; k < HD_N; k++) {
+        const double ad = a->d[k];
+        r->dt[k] += s2 * (av * a->dt[k] + ad * at);
+        r->d[k] += s2 * av * ad;
+        r->q[k] += s2 * av * a->q[k];
+    }
+    r->t += s2 * av * at;
+    r->v += s * av * av;
+}
+
+/* r = r + s u for the generalized velocity u = qdot_k moving at rate qddot_k: how a joint
+ * primitive adds its own rate without building a full number. */
+static inline void hd_x_add_rate(hd_x *r, size_t k, double s, double qdot, double qddot)
+{
+    r->v += s * qdot;
+    r->t += s * qddot;
+    r->d[k] += s;
 }
 
 /* r = a b, both full. */

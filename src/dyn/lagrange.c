@@ -67,10 +67,6 @@ static void move(lag_frame *f, const dyn_prim *pr, const double *q, const double
     hd_q amount;
     hd_q_coord(&amount, c, s * q[c], s * qdot[c]);
     amount.q[c] = s;
-    hd_x rate;
-    hd_x_rate(&rate, c, s * qdot[c], s * qddot[c]);
-    rate.d[c] = s;
-
     if (pr->kind == DYN_PRIM_ROT) {
         hd_q sn, cs, msn;
         hd_q_sincos(&sn, &cs, &amount);
@@ -87,7 +83,7 @@ static void move(lag_frame *f, const dyn_prim *pr, const double *q, const double
         hd_x_mul2_q(&f->w[j], &msn, &wi, &cs, &f->w[j]);
         hd_x_mul2_q(&f->v[i], &cs, &vi, &sn, &f->v[j]);
         hd_x_mul2_q(&f->v[j], &msn, &vi, &cs, &f->v[j]);
-        hd_x_add(&f->w[a], &f->w[a], &rate);
+        hd_x_add_rate(&f->w[a], c, s, qdot[c], qddot[c]);
     } else {
         /* The origin slides along axis a of a frame turning at w: v += w x (d e_a) + ddot e_a. */
         hd_x t;
@@ -95,7 +91,7 @@ static void move(lag_frame *f, const dyn_prim *pr, const double *q, const double
         hd_x_add(&f->v[i], &f->v[i], &t);
         hd_x_mul_q(&t, &amount, &f->w[i]);
         hd_x_axpy(&f->v[j], &f->v[j], -1.0, &t);
-        hd_x_add(&f->v[a], &f->v[a], &rate);
+        hd_x_add_rate(&f->v[a], c, s, qdot[c], qddot[c]);
         hd_q t2;
         for (int r = 0; r < 3; r++) {
             hd_q_mul(&t2, &f->R[r][a], &amount);
@@ -121,16 +117,17 @@ static void body_energies(const dyn_model *m, const double *q, const double *qdo
         shift(f, body->offset);
         for (size_t k = 0; k < body->nprim; k++) move(f, &body->prim[k], q, qdot, qddot);
 
-        /* T += 1/2 m vG.vG + 1/2 sum I_k w_k^2, with vG = v + w x com. */
-        hd_x vg, sq;
+        /* T += 1/2 m vG.vG + 1/2 sum I_k w_k^2, with vG = v + w x com.  Zero masses and
+         * inertias (point masses, massless frames) contribute exactly nothing: skip them. */
         for (int a = 0; a < 3; a++) {
             const int i = next1[a], j = next2[a];
-            hd_x_axpy(&vg, &f->v[a], body->com[j], &f->w[i]);
-            hd_x_axpy(&vg, &vg, -body->com[i], &f->w[j]);
-            hd_x_mul(&sq, &vg, &vg);
-            hd_x_axpy(T, T, 0.5 * body->mass, &sq);
-            hd_x_mul(&sq, &f->w[a], &f->w[a]);
-            hd_x_axpy(T, T, 0.5 * body->inertia[a], &sq);
+            if (body->mass != 0.0) {
+                hd_x vg;
+                hd_x_axpy(&vg, &f->v[a], body->com[j], &f->w[i]);
+                hd_x_axpy(&vg, &vg, -body->com[i], &f->w[j]);
+                hd_x_add_sq(T, 0.5 * body->mass, &vg);
+            }
+            if (body->inertia[a] != 0.0) hd_x_add_sq(T, 0.5 * body->inertia[a], &f->w[a]);
         }
         /* V -= m g . x_G (gravity points down, so the potential grows upward). */
         for (int r = 0; r < 3; r++) {
