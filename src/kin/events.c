@@ -1,0 +1,426 @@
+/* events.c - detection of FC, MER, BR and MIR from force plates, markers, ball markers,
+ * C3D events and the GH axial angle (MODEL.md section 7); the rules, their precedence and
+ * the MER/BR iteration are stated in events.h. */
+#include "kin/events.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const kin_event_messages[KIN_EVENT_ECOUNT] = {
+    [KIN_EVENT_OK] = "success",
+    [KIN_EVENT_EINVAL] = "invalid argument (NULL input, no frames, bad rate, or ball markers without hand end)",
+    [KIN_EVENT_EPARAM] = "event parameter negative, zero or not finite",
+    [KIN_EVENT_ESIZE] = "analog samples per frame is 0, or a C3D event frame lies outside the trial",
+    [KIN_EVENT_ENOFCSRC] = "no source for foot contact (no C3D event, no force plate, no foot markers)",
+    [KIN_EVENT_EFC] = "foot contact not found: the force or foot speed never met its threshold",
+    [KIN_EVENT_ENOGH] = "no glenohumeral axial rotation angles",
+    [KIN_EVENT_EMER] = "maximal external rotation not found: no valid angle in its window",
+    [KIN_EVENT_ENOBRSRC] = "no source for ball release (no ball markers, no C3D event, no wrist centre)",
+    [KIN_EVENT_EBRBASE] = "ball release baseline needs more valid frames before maximal external rotation",
+    [KIN_EVENT_EBR] = "ball release not found inside the trial",
+    [KIN_EVENT_ENOTCONV] = "maximal external rotation and ball release did not settle",
+    [KIN_EVENT_EMIR] = "maximal internal rotation not found in its window (no valid angle, or maximum at the trial's end)",
+    [KIN_EVENT_ENOMEM] = "out of memory",
+};
+
+static const char *const kin_event_names[KIN_EVENT_N] = {"FC", "MER", "BR", "MIR"};
+
+static const char *const kin_event_methods[KIN_EVM_COUNT] = {
+    [KIN_EVM_NONE] = "none",
+    [KIN_EVM_FORCE_PLATE] = "force_plate",
+    [KIN_EVM_C3D_EVENT] = "c3d_event",
+    [KIN_EVM_MARKER_SPEED] = "marker_speed",
+    [KIN_EVM_BALL_MARKERS] = "ball_markers",
+    [KIN_EVM_WRIST_SPEED_LAG] = "wrist_speed_lag",
+    [KIN_EVM_ANGLE_EXTREMUM] = "angle_extremum",
+};
+
+const char *kin_event_strerror(int status)
+{
+    if (status < 0 || status >= KIN_EVENT_ECOUNT || !kin_event_messages[status])
+        return "unknown event status";
+    return kin_event_messages[status];
+}
+
+const char *kin_event_name(kin_event_id id)
+{
+    return (unsigned)id < KIN_EVENT_N ? kin_event_names[id] : NULL;
+}
+
+const char *kin_event_method_name(kin_event_method m)
+{
+    return (unsigned)m < KIN_EVM_COUNT ? kin_event_methods[m] : NULL;
+}
+
+static void kin_event_set_found(kin_event_set *out, const kin_event_input *in, kin_event_id id,
+                                size_t frame, kin_event_method m, int estimated)
+{
+    kin_event *e = &out->ev[id];
+    e->found = 1;
+    e->frame = frame;
+    e->time_s = (double)frame / in->rate_hz;
+    e->method = m;
+    e->estimated = estimated;
+}
+
+static int kin_event_point_valid(const double *p, size_t i)
+{
+    return isfinite(p[3 * i]) && isfinite(p[3 * i + 1]) && isfinite(p[3 * i + 2]);
+}
+
+/* Speed of point track p at frame i by central differences (one-sided at the ends, and
+ * where a neighbour is missing); NaN when it cannot be formed. */
+static double kin_event_speed(const double *p, size_t n, double rate, size_t i)
+{
+    if (!kin_event_point_valid(p, i))
+        return NAN;
+    int lo = i > 0 && kin_event_point_valid(p, i - 1);
+    int hi = i + 1 < n && kin_event_point_valid(p, i + 1);
+    size_t a, b;
+    double steps;
+    if (lo && hi) {
+        a = i - 1;
+        b = i + 1;
+        steps = 2.0;
+    } else if (hi) {
+        a = i;
+        b = i + 1;
+        steps = 1.0;
+    } else if (lo) {
+        a = i - 1;
+        b = i;
+        steps = 1.0;
+    } else {
+        return NAN;
+    }
+    double dx = p[3 * b] - p[3 * a], dy = p[3 * b + 1] - p[3 * a + 1],
+           dz = p[3 * b + 2] - p[3 * a + 2];
+    return sqrt(dx * dx + dy * dy + dz * dz) * rate / steps;
+}
+
+/* First frame of the extremum of x over [a, b] (sign +1: max, -1: min); 0 when none is
+ * valid. */
+static int kin_event_argext(const double *x, size_t a, size_t b, int sign, size_t *at)
+{
+    int found = 0;
+    double best = 0.0;
+    for (size_t i = a; i <= b; i++) {
+        if (!isfinite(x[i]))
+            continue;
+        double v = sign * x[i];
+        if (!found || v > best) {
+            best = v;
+            *at = i;
+            found = 1;
+        }
+    }
+    return found;
+}
+
+static int kin_event_find_fc(const kin_event_input *in, const kin_event_params *p, size_t *frame,
+                             kin_event_method *m)
+{
+    size_t n = in->n_frames;
+    if (in->has_c3d_foot_contact) {
+        if (in->c3d_foot_contact_frame >= n)
+            return KIN_EVENT_ESIZE;
+        *frame = in->c3d_foot_contact_frame;
+        *m = KIN_EVM_C3D_EVENT;
+        return KIN_EVENT_OK;
+    }
+    if (in->plate_fz) {
+        if (in->analog_per_frame == 0)
+            return KIN_EVENT_ESIZE;
+        for (size_t k = 0; k < in->n_analog; k++) {
+            if (fabs(in->plate_fz[k]) > p->fc_force_threshold_n) {
+                size_t f = k / in->analog_per_frame;
+                if (f >= n)
+                    return KIN_EVENT_EFC;
+                *frame = f;
+                *m = KIN_EVM_FORCE_PLATE;
+                return KIN_EVENT_OK;
+            }
+        }
+        return KIN_EVENT_EFC;
+    }
+    const double *foot[2] = {in->lead_heel, in->lead_toe};
+    if (!foot[0] && !foot[1])
+        return KIN_EVENT_ENOFCSRC;
+    /* Leg lift: the highest mean height of the foot markers (all given ones valid). */
+    int have_lift = 0;
+    size_t lift = 0;
+    double top = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double z = 0.0;
+        int cnt = 0, ok = 1;
+        for (int k = 0; k < 2; k++) {
+            if (!foot[k])
+                continue;
+            if (!kin_event_point_valid(foot[k], i)) {
+                ok = 0;
+                break;
+            }
+            z += foot[k][3 * i + 2];
+            cnt++;
+        }
+        if (!ok)
+            continue;
+        z /= cnt;
+        if (!have_lift || z > top) {
+            top = z;
+            lift = i;
+            have_lift = 1;
+        }
+    }
+    if (!have_lift)
+        return KIN_EVENT_EFC;
+    int moving = 0;
+    for (size_t i = lift + 1; i < n; i++) {
+        int slow = 1, valid = 1;
+        for (int k = 0; k < 2; k++) {
+            if (!foot[k])
+                continue;
+            double v = kin_event_speed(foot[k], n, in->rate_hz, i);
+            if (!isfinite(v)) {
+                valid = 0;
+                break;
+            }
+            if (v >= p->fc_foot_speed_threshold_mps)
+                slow = 0;
+        }
+        if (!valid)
+            continue;
+        if (!slow) {
+            moving = 1;
+        } else if (moving) {
+            *frame = i;
+            *m = KIN_EVM_MARKER_SPEED;
+            return KIN_EVENT_OK;
+        }
+    }
+    return KIN_EVENT_EFC;
+}
+
+/* Distance from the centroid of the valid ball markers to the hand end at frame i. */
+static double kin_event_ball_distance(const kin_event_input *in, size_t i)
+{
+    const double *balls[2] = {in->ball1, in->ball2};
+    double c[3] = {0, 0, 0};
+    int cnt = 0;
+    for (int k = 0; k < 2; k++) {
+        if (!balls[k] || !kin_event_point_valid(balls[k], i))
+            continue;
+        for (int j = 0; j < 3; j++)
+            c[j] += balls[k][3 * i + j];
+        cnt++;
+    }
+    if (!cnt || !kin_event_point_valid(in->hand_end, i))
+        return NAN;
+    double d2 = 0.0;
+    for (int j = 0; j < 3; j++) {
+        double d = c[j] / cnt - in->hand_end[3 * i + j];
+        d2 += d * d;
+    }
+    return sqrt(d2);
+}
+
+static int kin_event_cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* BR from the ball markers given a MER frame; buf has br_baseline_frames doubles. */
+static int kin_event_ball_br(const kin_event_input *in, const kin_event_params *p, size_t mer,
+                             double *buf, size_t *br)
+{
+    size_t m = p->br_baseline_frames;
+    if (mer < m)
+        return KIN_EVENT_EBRBASE;
+    size_t cnt = 0;
+    for (size_t i = mer - m; i < mer; i++) {
+        double d = kin_event_ball_distance(in, i);
+        if (isfinite(d))
+            buf[cnt++] = d;
+    }
+    if (cnt == 0 || 2 * cnt < m)
+        return KIN_EVENT_EBRBASE;
+    qsort(buf, cnt, sizeof *buf, kin_event_cmp_double);
+    double med = cnt % 2 ? buf[cnt / 2] : 0.5 * (buf[cnt / 2 - 1] + buf[cnt / 2]);
+    for (size_t i = mer - m; i < in->n_frames; i++) {
+        double d = kin_event_ball_distance(in, i);
+        if (isfinite(d) && d > med + p->br_distance_threshold_m) {
+            *br = i;
+            return KIN_EVENT_OK;
+        }
+    }
+    return KIN_EVENT_EBR;
+}
+
+static int kin_event_params_ok(const kin_event_params *p)
+{
+    return isfinite(p->fc_force_threshold_n) && p->fc_force_threshold_n > 0.0 &&
+           isfinite(p->fc_foot_speed_threshold_mps) && p->fc_foot_speed_threshold_mps > 0.0 &&
+           isfinite(p->mer_window_s) && p->mer_window_s > 0.0 && p->br_baseline_frames > 0 &&
+           isfinite(p->br_distance_threshold_m) && p->br_distance_threshold_m > 0.0 &&
+           isfinite(p->br_wrist_lag_s) && p->br_wrist_lag_s >= 0.0 &&
+           isfinite(p->mir_window_s) && p->mir_window_s > 0.0 && p->max_iterations > 0;
+}
+
+/* Number of frames in a duration, rounded; durations are validated finite and >= 0. */
+static size_t kin_event_frames(double seconds, double rate)
+{
+    return (size_t)llround(seconds * rate);
+}
+
+int kin_events_find(const kin_event_input *in, const kin_event_params *p, kin_event_set *out)
+{
+    if (!out)
+        return KIN_EVENT_EINVAL;
+    memset(out, 0, sizeof *out);
+    if (!in || !p || in->n_frames == 0 || !isfinite(in->rate_hz) || in->rate_hz <= 0.0)
+        return KIN_EVENT_EINVAL;
+    int have_ball = in->ball1 || in->ball2;
+    if (have_ball && !in->hand_end)
+        return KIN_EVENT_EINVAL;
+    if (!kin_event_params_ok(p))
+        return KIN_EVENT_EPARAM;
+    const size_t n = in->n_frames;
+    const double rate = in->rate_hz;
+
+    size_t fc = 0;
+    kin_event_method m;
+    int rc = kin_event_find_fc(in, p, &fc, &m);
+    if (rc)
+        return rc;
+    kin_event_set_found(out, in, KIN_EVENT_FC, fc, m, 0);
+
+    if (!in->gh_axial)
+        return KIN_EVENT_ENOGH;
+    const double *gh = in->gh_axial;
+    size_t mer = 0, br = 0;
+    if (have_ball) {
+        /* MER <= n - 1, so a baseline longer than the trial can never be formed; checking
+         * first also keeps the allocation size from overflowing. */
+        if (p->br_baseline_frames >= n)
+            return KIN_EVENT_EBRBASE;
+        double *buf = malloc(p->br_baseline_frames * sizeof *buf);
+        if (!buf)
+            return KIN_EVENT_ENOMEM;
+        size_t w = kin_event_frames(p->mer_window_s, rate);
+        size_t end = w >= n - 1 - fc ? n - 1 : fc + w;
+        if (!kin_event_argext(gh, fc, end, -1, &mer)) {
+            free(buf);
+            return KIN_EVENT_EMER;
+        }
+        int settled = 0;
+        for (size_t it = 1; it <= p->max_iterations; it++) {
+            out->iterations = it;
+            rc = kin_event_ball_br(in, p, mer, buf, &br);
+            if (rc)
+                break;
+            size_t next = 0;
+            if (br < fc || !kin_event_argext(gh, fc, br, -1, &next)) {
+                rc = KIN_EVENT_EMER;
+                break;
+            }
+            if (next == mer) {
+                settled = 1;
+                break;
+            }
+            mer = next;
+        }
+        free(buf);
+        if (rc)
+            return rc;
+        if (!settled)
+            return KIN_EVENT_ENOTCONV;
+        kin_event_set_found(out, in, KIN_EVENT_BR, br, KIN_EVM_BALL_MARKERS, 0);
+    } else {
+        if (in->has_c3d_release) {
+            if (in->c3d_release_frame >= n)
+                return KIN_EVENT_ESIZE;
+            br = in->c3d_release_frame;
+            kin_event_set_found(out, in, KIN_EVENT_BR, br, KIN_EVM_C3D_EVENT, 0);
+        } else if (in->wrist) {
+            double best = -1.0;
+            size_t peak = 0;
+            for (size_t i = fc; i < n; i++) {
+                double v = kin_event_speed(in->wrist, n, rate, i);
+                if (isfinite(v) && v > best) {
+                    best = v;
+                    peak = i;
+                }
+            }
+            size_t lag = kin_event_frames(p->br_wrist_lag_s, rate);
+            if (best < 0.0 || lag >= n - peak)
+                return KIN_EVENT_EBR;
+            br = peak + lag;
+            kin_event_set_found(out, in, KIN_EVENT_BR, br, KIN_EVM_WRIST_SPEED_LAG, 1);
+        } else {
+            return KIN_EVENT_ENOBRSRC;
+        }
+        if (br < fc || !kin_event_argext(gh, fc, br, -1, &mer))
+            return KIN_EVENT_EMER;
+    }
+    kin_event_set_found(out, in, KIN_EVENT_MER, mer, KIN_EVM_ANGLE_EXTREMUM, 0);
+
+    size_t w = kin_event_frames(p->mir_window_s, rate), mir = 0;
+    if (br + 1 >= n || w == 0)
+        return KIN_EVENT_EMIR;
+    int clipped = w > n - 1 - br;
+    size_t end = clipped ? n - 1 : br + w;
+    if (!kin_event_argext(gh, br + 1, end, +1, &mir) || (clipped && mir == end))
+        return KIN_EVENT_EMIR;
+    kin_event_set_found(out, in, KIN_EVENT_MIR, mir, KIN_EVM_ANGLE_EXTREMUM, 0);
+    return KIN_EVENT_OK;
+}
+
+/* Case-insensitive: does s contain word w? */
+static int kin_event_contains(const char *s, const char *w)
+{
+    size_t lw = strlen(w);
+    for (; *s; s++) {
+        size_t k = 0;
+        while (k < lw && s[k] && tolower((unsigned char)s[k]) == tolower((unsigned char)w[k]))
+            k++;
+        if (k == lw)
+            return 1;
+    }
+    return lw == 0;
+}
+
+static int kin_event_equals(const char *a, const char *b)
+{
+    for (; *a && *b; a++, b++)
+        if (tolower((unsigned char)*a) != tolower((unsigned char)*b))
+            return 0;
+    return *a == *b;
+}
+
+int kin_event_c3d_label(const char *label, const char *context, const char *lead_side,
+                        kin_c3d_label_kind *kind)
+{
+    if (!label || !lead_side || !kind)
+        return KIN_EVENT_EINVAL;
+    *kind = KIN_C3D_LABEL_OTHER;
+    if (kin_event_contains(label, "release")) {
+        *kind = KIN_C3D_LABEL_RELEASE;
+        return KIN_EVENT_OK;
+    }
+    int contact = kin_event_contains(label, "foot strike") || kin_event_contains(label, "foot contact") ||
+                  kin_event_contains(label, "foot_strike") || kin_event_contains(label, "foot_contact") ||
+                  kin_event_equals(label, "FS") || kin_event_equals(label, "FC");
+    if (!contact || !*lead_side)
+        return KIN_EVENT_OK;
+    int side;
+    if (context && *context && !kin_event_equals(context, "General"))
+        side = kin_event_equals(context, lead_side);
+    else
+        side = kin_event_contains(label, lead_side);
+    if (side)
+        *kind = KIN_C3D_LABEL_FOOT_CONTACT;
+    return KIN_EVENT_OK;
+}

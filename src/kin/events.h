@@ -1,0 +1,153 @@
+/* events.h - the four pitch events: lead-foot contact (FC), maximal external rotation
+ * (MER), ball release (BR) and maximal internal rotation (MIR).
+ *
+ * Implements MODEL.md section 7 (dissertation 4.4.2, Fig. 52).  Frames are 0-based within
+ * the trial; time_s = frame / rate.  Every threshold and window is a field of
+ * kin_event_params (the stage fills them from model_param); nothing here has a default.
+ *
+ * FC, in order of precedence:
+ *   1. "c3d_event": a C3D foot strike/contact event of the lead side (the caller found it,
+ *      e.g. with kin_event_c3d_label, and converted it to a frame).
+ *   2. "force_plate": the frame holding the first analog sample k whose |Fz| (lead-foot
+ *      plate, N; magnitude because plates differ in the sign of z) exceeds
+ *      fc_force_threshold_n; frame = floor(k / analog_per_frame).
+ *   3. "marker_speed": leg lift is the frame at which the lead foot (mean height of the
+ *      heel and toe markers given) is highest; FC is the first later frame at which the
+ *      speed of every given foot marker is below fc_foot_speed_threshold_mps after having
+ *      been at or above it at some frame after leg lift (so the slow apex of the lift itself
+ *      is not taken).  Speeds by central differences (one-sided at the trial ends).
+ * MER, "angle_extremum": the frame of the minimum GH axial angle (external rotation is
+ *   negative) from FC to BR inclusive.
+ * BR, in order of precedence:
+ *   1. "ball_markers" (when ball marker arrays are given): d(k) = distance from the centroid
+ *      of the ball markers valid at frame k to the hand end at k; the baseline is the median
+ *      of the valid d over the br_baseline_frames frames before MER (MER - M .. MER - 1);
+ *      BR is the first frame k >= MER - M with d(k) > baseline + br_distance_threshold_m.
+ *      When ball markers are given but BR cannot be found this way, the status says why;
+ *      there is no silent fall-back to the next source.
+ *   2. "c3d_event": a C3D release event.
+ *   3. "wrist_speed_lag": the frame of peak wrist-centre speed from FC to the end, plus
+ *      round(br_wrist_lag_s x rate) frames; flagged (estimated = 1).
+ *   The circularity (BR's baseline needs MER, MER's window ends at BR) is resolved by
+ *   iteration: a provisional MER is the minimum over FC .. FC + round(mer_window_s x rate)
+ *   (clipped to the trial); then BR from that MER, then MER over FC .. BR; repeated until
+ *   MER no longer changes, at most max_iterations times (KIN_EVENT_ENOTCONV otherwise).
+ *   For the other BR sources BR does not depend on MER and no iteration is needed.
+ * MIR, "angle_extremum": the frame of the maximum GH axial angle in BR + 1 ..
+ *   BR + round(mir_window_s x rate).  The window is clipped to the trial; a maximum on the
+ *   clipped edge is not a proven extremum and gives KIN_EVENT_EMIR.
+ * Invalid samples (NaN) are skipped everywhere; an argmin/argmax tie takes the first frame.
+ */
+#ifndef PITCHLAB_KIN_EVENTS_H
+#define PITCHLAB_KIN_EVENTS_H
+#include <stddef.h>
+
+typedef enum { KIN_EVENT_FC = 0, KIN_EVENT_MER, KIN_EVENT_BR, KIN_EVENT_MIR, KIN_EVENT_N } kin_event_id;
+
+typedef enum {
+    KIN_EVM_NONE = 0,
+    KIN_EVM_FORCE_PLATE,     /* "force_plate" */
+    KIN_EVM_C3D_EVENT,       /* "c3d_event" */
+    KIN_EVM_MARKER_SPEED,    /* "marker_speed" */
+    KIN_EVM_BALL_MARKERS,    /* "ball_markers" */
+    KIN_EVM_WRIST_SPEED_LAG, /* "wrist_speed_lag" */
+    KIN_EVM_ANGLE_EXTREMUM,  /* "angle_extremum" */
+    KIN_EVM_COUNT
+} kin_event_method;
+
+typedef enum {
+    KIN_EVENT_OK = 0,
+    KIN_EVENT_EINVAL,        /* NULL input, no frames, bad rate, or a ball without hand end */
+    KIN_EVENT_EPARAM,        /* a threshold or window negative, zero or not finite */
+    KIN_EVENT_ESIZE,         /* analog_per_frame 0 with a plate, or a C3D event frame outside the trial */
+    KIN_EVENT_ENOFCSRC,      /* no C3D foot contact, no plate and no foot markers */
+    KIN_EVENT_EFC,           /* the FC source never meets its criterion */
+    KIN_EVENT_ENOGH,         /* no GH axial angles */
+    KIN_EVENT_EMER,          /* no valid GH axial angle from FC to the window end */
+    KIN_EVENT_ENOBRSRC,      /* no ball markers, no C3D release and no wrist centre */
+    KIN_EVENT_EBRBASE,       /* fewer than br_baseline_frames frames before MER, or under half valid */
+    KIN_EVENT_EBR,           /* the BR source never meets its criterion inside the trial */
+    KIN_EVENT_ENOTCONV,      /* MER and BR did not settle within max_iterations */
+    KIN_EVENT_EMIR,          /* no valid angle after BR, or the maximum lies on the trial's end */
+    KIN_EVENT_ENOMEM,        /* allocation failed */
+    KIN_EVENT_ECOUNT         /* number of codes; not an error */
+} kin_event_status;
+
+/* Inputs of one trial.  Point arrays are n_frames xyz triplets (flat row-major, metres, a
+ * NaN coordinate marks a missing frame); any of them may be NULL when absent. */
+typedef struct {
+    size_t n_frames;
+    double rate_hz;                  /* point rate */
+    int has_c3d_foot_contact;        /* lead-side foot strike/contact event present */
+    size_t c3d_foot_contact_frame;
+    const double *plate_fz;          /* lead-foot plate vertical force, n_analog samples, N */
+    size_t n_analog;
+    size_t analog_per_frame;         /* analog samples per point frame */
+    const double *lead_heel;
+    const double *lead_toe;
+    const double *gh_axial;          /* GH axial rotation, rad, clinical sign (internal +) */
+    const double *ball1;             /* ball markers */
+    const double *ball2;
+    const double *hand_end;          /* WJC - L7 z_w (MODEL.md 7) */
+    int has_c3d_release;
+    size_t c3d_release_frame;
+    const double *wrist;             /* wrist joint centre */
+} kin_event_input;
+
+typedef struct {
+    double fc_force_threshold_n;        /* MODEL.md default 20 N */
+    double fc_foot_speed_threshold_mps; /* MODEL.md default 0.2 m/s */
+    double mer_window_s;                /* provisional MER window after FC (> 0) */
+    size_t br_baseline_frames;          /* MODEL.md default 20 */
+    double br_distance_threshold_m;     /* MODEL.md default 0.05 m */
+    double br_wrist_lag_s;              /* >= 0 */
+    double mir_window_s;                /* MODEL.md default 0.1 s */
+    size_t max_iterations;              /* >= 1 */
+} kin_event_params;
+
+typedef struct {
+    int found;               /* 1 when frame, time_s and method are set */
+    size_t frame;
+    double time_s;
+    kin_event_method method;
+    int estimated;           /* 1 for wrist_speed_lag: a flagged estimate */
+} kin_event;
+
+typedef struct {
+    kin_event ev[KIN_EVENT_N];
+    size_t iterations;       /* MER/BR passes made (0 when BR did not need MER) */
+} kin_event_set;
+
+/* Message for a status code; never NULL. */
+const char *kin_event_strerror(int status);
+
+/* "FC", "MER", "BR", "MIR"; NULL for an unknown id. */
+const char *kin_event_name(kin_event_id id);
+
+/* "force_plate", "c3d_event", ...; "none" for KIN_EVM_NONE, NULL for unknown values. */
+const char *kin_event_method_name(kin_event_method m);
+
+/* Finds the four events by the rules above.  *out is always written: events found before
+ * a failure keep found = 1 (FC, MER, BR and MIR are found in that order, except that MER
+ * is only final once BR is), the rest found = 0.  Returns the status of the first event
+ * that could not be found. */
+int kin_events_find(const kin_event_input *in, const kin_event_params *p, kin_event_set *out)
+    __attribute__((warn_unused_result));
+
+typedef enum {
+    KIN_C3D_LABEL_OTHER = 0,
+    KIN_C3D_LABEL_FOOT_CONTACT, /* foot strike/contact of the lead side */
+    KIN_C3D_LABEL_RELEASE       /* ball release */
+} kin_c3d_label_kind;
+
+/* Classifies a C3D event (EVENT:LABELS / EVENT:CONTEXTS) for a pitcher whose lead side is
+ * lead_side ("Left" or "Right"), case-insensitively: a label containing "foot strike",
+ * "foot contact", "foot_strike" or "foot_contact", or equal to "FS" or "FC", is a foot
+ * contact of the lead side when the context names the lead side, or when the context is
+ * empty or "General" and the label itself contains the lead side's word; a label
+ * containing "release" is a release whatever the context.  Everything else is OTHER.
+ * Returns KIN_EVENT_EINVAL for NULL label, lead_side or kind (context may be NULL). */
+int kin_event_c3d_label(const char *label, const char *context, const char *lead_side,
+                        kin_c3d_label_kind *kind) __attribute__((warn_unused_result));
+
+#endif
