@@ -239,7 +239,9 @@ const c3d_param *c3d_param_find(const c3d_file *f, const char *group, const char
 {
     if (!f || !group || !name)
         return NULL;
-    for (size_t i = 0; i < f->n_params; i++) {
+    /* A later record of the same name replaces an earlier one (Vicon files repeat whole
+     * groups; ezc3d keeps the last as well). */
+    for (size_t i = f->n_params; i-- > 0;) {
         const c3d_param *p = &f->params[i];
         if (ascii_ieq(p->name, name) && ascii_ieq(p->group, group))
             return p;
@@ -939,15 +941,11 @@ static int build_force_plates(rd *r)
             if (!(v >= 0.0f)) {                                                              \
                 res[s] = -1.0f; cam[s] = 0; fl = C3D_SAMPLE_NEG_RESIDUAL;                    \
             } else {                                                                         \
-                /* The spec converts the float to a signed 16-bit word; values beyond it  \
-                 * (garbage some writers leave) keep their low 16 bits. */                   \
+                /* Converted to an integer, the value gives two bytes; values beyond 16   \
+                 * bits (garbage some writers leave) are clamped to 0xFFFF. */               \
                 uint32_t w = v < 65536.0f ? (uint32_t)v : 0xffffu;                           \
-                if (w & 0x8000u) {                                                           \
-                    res[s] = -1.0f; cam[s] = 0; fl = C3D_SAMPLE_NEG_RESIDUAL;                \
-                } else {                                                                     \
-                    res[s] = (float)(w & 0xffu) * asc; cam[s] = (uint8_t)(w >> 8);           \
-                    fl = C3D_SAMPLE_VALID;                                                   \
-                }                                                                            \
+                res[s] = (float)(w & 0xffu) * asc; cam[s] = (uint8_t)(w >> 8);               \
+                fl = C3D_SAMPLE_VALID;                                                       \
             }                                                                                \
             if (!isfinite(x) || !isfinite(y) || !isfinite(z)) {                              \
                 fl = (uint8_t)((fl & ~C3D_SAMPLE_VALID) | C3D_SAMPLE_NAN);                   \
@@ -1124,30 +1122,21 @@ static int resolve_and_decode(rd *r, uint64_t param_off)
     const c3d_param *fmt = c3d_param_find(f, "ANALOG", "FORMAT");
     in->analog_unsigned = fmt && fmt->type == C3D_TYPE_CHAR && fmt->n_values >= 1
                           && is_upper_ascii(fmt->strings[0], "UNSIGNED") && !in->is_float;
-    size_t ns = h->analog_samples;
-    size_t na;
-    if (pcount(f, "ANALOG", "USED", 0, &v)) {
-        na = (size_t)v;
-        if (ns == 0 && na > 0 && h->analog_per_frame % na == 0 && h->analog_per_frame) {
-            ns = h->analog_per_frame / na;
-            warn(r, C3D_W_ANALOG, 18, "header word 10 is 0; %zu analog samples per frame taken "
-                 "from words 3 and ANALOG:USED", ns);
-        }
-        if (na * ns != h->analog_per_frame)
-            warn(r, C3D_W_ANALOG, 4, "header has %u analog values per frame, ANALOG:USED %zu x "
-                 "%zu samples; the parameters are used", h->analog_per_frame, na, ns);
-    } else {
-        na = ns ? h->analog_per_frame / ns : 0;
-        if (ns && h->analog_per_frame % ns)
-            warn(r, C3D_W_ANALOG, 4, "header analog values per frame %u not a multiple of %zu",
-                 h->analog_per_frame, ns);
+    /* Two readings of the analog layout: the parameters' (ANALOG:USED channels x header
+     * word 10 samples) and the header's (word 3 values per frame in word 10 samples).
+     * They usually agree; when not, the data's size decides (below). */
+    size_t ns_hdr = h->analog_samples;
+    size_t na_par = 0, ns_par = ns_hdr;
+    int have_used = pcount(f, "ANALOG", "USED", 0, &v);
+    if (have_used) {
+        na_par = (size_t)v;
+        if (ns_par == 0 && na_par > 0 && h->analog_per_frame && h->analog_per_frame % na_par == 0)
+            ns_par = h->analog_per_frame / na_par;
     }
-    if (na == 0)
-        ns = 0;
-    if (ns == 0)
-        na = 0;
-    in->n_analog = na;
-    in->analog_samples = ns;
+    size_t na_hdr = ns_hdr ? h->analog_per_frame / ns_hdr : 0;
+    int hdr_ok = ns_hdr ? h->analog_per_frame % ns_hdr == 0 : h->analog_per_frame == 0;
+    size_t na = have_used ? na_par : na_hdr;
+    size_t ns = have_used ? ns_par : ns_hdr;
     in->analog_gen_scale = 1.0;
     if (pnum(f, "ANALOG", "GEN_SCALE", 0, &v))
         in->analog_gen_scale = v;
@@ -1162,12 +1151,6 @@ static int resolve_and_decode(rd *r, uint64_t param_off)
     }
     if (!isfinite(in->point_rate) || in->point_rate < 0)
         in->point_rate = 0;
-    in->analog_rate = in->point_rate * (double)ns;
-    if (pnum(f, "ANALOG", "RATE", 0, &v) && v > 0 && isfinite(v)) {
-        if (ns && fabs(v - in->analog_rate) > 1e-3 * v)
-            warn(r, C3D_W_RATE, C3D_NO_OFFSET, "ANALOG:RATE %g differs from point rate x %zu", v, ns);
-        in->analog_rate = v;
-    }
 
     /* Units. */
     in->point_units = "mm";
@@ -1201,11 +1184,42 @@ static int resolve_and_decode(rd *r, uint64_t param_off)
     in->first_frame = (uint32_t)(first > UINT32_MAX ? UINT32_MAX : first);
 
     uint64_t vw = in->is_float ? 4 : 2;
-    uint64_t frame_bytes = ((uint64_t)np * 4 + (uint64_t)na * ns) * vw;
     uint64_t avail = r->n > data_off ? r->n - data_off : 0;
-    uint64_t fit = frame_bytes ? avail / frame_bytes : 0;
-
     uint64_t nframes = header_frames;
+    double pfv = 0;
+    if (pcount(f, "POINT", "FRAMES", 0, &pfv) && pfv >= 1 && isfinite(pfv) && pfv < 1e12)
+        nframes = (uint64_t)pfv;
+    if (have_used && hdr_ok && na_hdr * ns_hdr != na_par * ns_par) {
+        uint64_t fb_par = ((uint64_t)np * 4 + (uint64_t)na_par * ns_par) * vw;
+        uint64_t fb_hdr = ((uint64_t)np * 4 + (uint64_t)na_hdr * ns_hdr) * vw;
+        int par_fits = fb_par * nframes <= avail, hdr_fits = fb_hdr * nframes <= avail;
+        int use_hdr = hdr_fits && (!par_fits || avail - fb_hdr * nframes < avail - fb_par * nframes);
+        warn(r, C3D_W_ANALOG, 4, "header has %u analog values per frame, ANALOG:USED %zu x %zu "
+             "samples; the %s, which the data size fits better, is used", h->analog_per_frame,
+             na_par, ns_par, use_hdr ? "header" : "parameter");
+        if (use_hdr) {
+            na = na_hdr;
+            ns = ns_hdr;
+        }
+    } else if (!hdr_ok && !have_used) {
+        warn(r, C3D_W_ANALOG, 4, "header analog values per frame %u not a multiple of %zu",
+             h->analog_per_frame, ns_hdr);
+    }
+    if (na == 0)
+        ns = 0;
+    if (ns == 0)
+        na = 0;
+    in->n_analog = na;
+    in->analog_samples = ns;
+    in->analog_rate = in->point_rate * (double)ns;
+    if (pnum(f, "ANALOG", "RATE", 0, &v) && v > 0 && isfinite(v)) {
+        if (ns && fabs(v - in->analog_rate) > 1e-3 * v)
+            warn(r, C3D_W_RATE, C3D_NO_OFFSET, "ANALOG:RATE %g differs from point rate x %zu", v, ns);
+        in->analog_rate = v;
+    }
+    uint64_t frame_bytes = ((uint64_t)np * 4 + (uint64_t)na * ns) * vw;
+    uint64_t fit = frame_bytes ? avail / frame_bytes : 0;
+    nframes = header_frames;
     int have_pf = pcount(f, "POINT", "FRAMES", 0, &v) && v >= 0 && isfinite(v);
     if (have_pf) {
         uint64_t pf = (uint64_t)v;
