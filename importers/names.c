@@ -436,7 +436,7 @@ int names_map_read_csv(names_map *m, csv_in *r, names_error *err)
             return fail(err, NAMES_E_EMPTY_LABEL, line, lc + 1,
                         "%s:%zu:%zu: empty label", csv_in_name(r), line, lc + 1);
         if (memchr(label, '\0', ll) || (model && memchr(model, '\0', ml)))
-            return fail(err, NAMES_E_ARG, line, 0, "%s:%zu: NUL byte in a cell",
+            return fail(err, NAMES_E_CSV, line, 0, "%s:%zu: NUL byte in a cell",
                         csv_in_name(r), line);
         if ((rc = normalise(label, key, line, lc + 1, NULL)))
             return fail(err, rc, line, lc + 1, "%s:%zu:%zu: label \"%.60s\" is %s",
@@ -683,12 +683,13 @@ int names_pattern_match(names_match *m, const char *name, size_t len, names_erro
     }
     for (size_t i = 0; i < p->nf; i++) {
         if (i + 1 < p->nf) {
-            const char *q = pos + 1 <= len
-                ? find_bytes(name + pos + 1, len - pos - 1, p->lit[i + 1], p->litlen[i + 1])
-                : NULL;
+            const char *q = find_bytes(name + pos, len - pos, p->lit[i + 1], p->litlen[i + 1]);
             if (!q)
                 return NM("\"%.*s\" does not match pattern \"%s\": no \"%s\" after field {%s}",
                           (int)len, name, p->text, p->lit[i + 1], p->field[i]);
+            if (q == name + pos)
+                return NM("\"%.*s\" does not match pattern \"%s\": field {%s} is empty",
+                          (int)len, name, p->text, p->field[i]);
             span[2 * i] = pos;
             span[2 * i + 1] = (size_t)(q - name);
             pos = (size_t)(q - name) + p->litlen[i + 1];

@@ -142,13 +142,14 @@ NAMES_WUR int names_map_lookup(const names_map *m, const char *label, names_hand
  *
  * Matching rule (no backtracking, so a name matches one way or not at all):
  *  1. The name must start with the pattern's leading literal, if any.
- *  2. Each placeholder but the last takes at least one character and stops at the first
- *     occurrence, after that first character, of the literal that follows it.
- *  3. The last placeholder takes the rest of the name up to the pattern's trailing literal,
- *     which must end the name; it too must take at least one character.
+ *  2. Each placeholder but the last is non-greedy: it takes the text up to the first
+ *     occurrence of the literal that follows it, and that text must not be empty.
+ *  3. The last placeholder takes the rest of the name up to the pattern's trailing literal
+ *     (if any), which must end the name; it too must not be empty.
  *  4. With no placeholder at all the name must equal the literal.
- * Literals compare byte for byte (case-sensitively).  Field values never contain the
- * literal that ends them, except the last, which may contain anything. */
+ * Literals compare byte for byte (case-sensitively).  So a field value never contains the
+ * literal that ends it, except the last value, which may contain anything: with
+ * "{pitcher}_{rest}", "P01_FF_2" gives pitcher "P01" and rest "FF_2". */
 typedef struct names_pattern names_pattern;
 
 /* Compiles `pattern`; *out is freed with names_pattern_free.  NAMES_E_PATTERN with the
