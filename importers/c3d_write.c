@@ -1216,7 +1216,7 @@ static int emit(const plan *pl, const c3dw_trial *t, sink *k)
 {
     size_t np = t->n_points, na = t->n_analog;
     size_t spf = na ? (t->analog_samples ? t->analog_samples : 1) : 0;
-    double inv = 1.0 / fabs((double)pl->scale);
+    double step = fabs((double)pl->scale);
     float gen = t->analog_gen_scale != 0.0f ? t->analog_gen_scale : 1.0f;
     int raw_copy = !t->analog_scale && !t->analog_offset && gen == 1.0f;
     static const unsigned char zeros[BLOCK];
@@ -1236,7 +1236,7 @@ static int emit(const plan *pl, const c3dw_trial *t, sink *k)
                 memset(o, 0, 12);
                 put_f32(o + 12, -1.0f);
             } else {
-                double q = (double)s[3] * inv;
+                double q = (double)s[3] / step;
                 unsigned r = q >= 255.0 ? 255u : (unsigned)lround(q);
                 unsigned mask = t->camera_masks ? t->camera_masks[f * np + i] : 0u;
                 put_f32(o, s[0]);
