@@ -125,3 +125,7 @@ clean:
 	rm -rf build pitchlab
 
 -include $(shell find build -name '*.d' 2>/dev/null)
+
+# ---- the main job on generated data ---------------------------------------------------
+demo: all
+	./pitchlab demo --dir demo

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "c3d.h"
 #include "hash.h"
@@ -91,7 +92,22 @@ static char *take(sbuf *b)
     return s;
 }
 
-static int fill_markers(trial_rec *r, const c3d_file *f, const c3d_info *in, const names_map *map)
+/* Metres per unit for spelled-out (and 4-character truncated) unit words that some writers
+ * store instead of "mm"/"m": "mete", "meters", "millimeters", "centimetres"; 0 otherwise. */
+static double spelled_out_unit(const char *u)
+{
+    while (*u == ' ')
+        u++;
+    if (!strncasecmp(u, "met", 3))
+        return 1.0;
+    if (!strncasecmp(u, "mil", 3))
+        return 1e-3;
+    if (!strncasecmp(u, "cen", 3))
+        return 1e-2;
+    return 0.0;
+}
+
+static int fill_markers(trial_rec *r, const c3d_file *f, const c3d_info *in, double to_metres, const names_map *map)
 {
     const c3d_point *pts = c3d_points(f);
     const float *xyz = c3d_point_xyz(f);
@@ -119,7 +135,7 @@ static int fill_markers(trial_rec *r, const c3d_file *f, const c3d_info *in, con
         if (!m->label || !m->bare_label || !m->samples || !m->cameras)
             return -1;
         /* Only marker positions are lengths; model outputs (angles, forces...) keep their units. */
-        float k = pts[p].kind == C3D_POINT_MARKER ? (float)in->units_to_metres : 1.0f;
+        float k = pts[p].kind == C3D_POINT_MARKER ? (float)to_metres : 1.0f;
         for (size_t t = 0; t < nf; t++) {
             size_t s = t * np + p;
             float *o = &m->samples[4 * t];
@@ -426,13 +442,14 @@ trial_rec *trial_rec_decode(const char *path, const char *known_hash, const name
     r->first_frame = in->first_frame;
     r->point_units = strdup(in->point_units);
     int bad = !r->point_units;
-    if (!bad && !(in->units_to_metres > 0) && in->n_points) {
+    double to_metres = in->units_to_metres > 0 ? in->units_to_metres : spelled_out_unit(in->point_units);
+    if (!bad && !(to_metres > 0) && in->n_points) {
         r->status = TRIAL_REC_FAILED;
         snprintf(r->error, sizeof r->error, "POINT:UNITS \"%s\" is not a length unit pitchlab knows", in->point_units);
         c3d_close(f);
         return r;
     }
-    bad = bad || fill_markers(r, f, in, map) || fill_analog(r, f, in) || fill_events(r, f, in) ||
+    bad = bad || fill_markers(r, f, in, to_metres, map) || fill_analog(r, f, in) || fill_events(r, f, in) ||
           fill_plates(r, f, in) || fill_params(r, f) || fill_warnings(r, f);
     c3d_close(f);
     if (bad) {

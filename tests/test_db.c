@@ -1,0 +1,205 @@
+/* test_db.c - the database foundation: creation, marking, migrations, refusal of foreign
+ * files, model parameters and their hash, the error table, the content hash. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "db.h"
+#include "err.h"
+#include "hash.h"
+
+static char tmpdir[256];
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/pitchlab_test_db_XXXXXX");
+    return mkdtemp(tmpdir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
+    return system(cmd);
+}
+
+static void path_in_tmp(char *buf, size_t n, const char *name) { snprintf(buf, n, "%s/%s", tmpdir, name); }
+
+static int query_int(sqlite3 *db, const char *sql)
+{
+    sqlite3_stmt *st;
+    assert_int_equal(sqlite3_prepare_v2(db, sql, -1, &st, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+    int v = sqlite3_column_int(st, 0);
+    sqlite3_finalize(st);
+    return v;
+}
+
+static void test_create_marks_and_migrates(void **state)
+{
+    (void)state;
+    char path[300];
+    path_in_tmp(path, sizeof path, "new.db");
+    sqlite3 *db;
+    pl_err err;
+    assert_int_equal(db_open(path, 0, &db, &err), PL_ENOTFOUND); /* no create flag: refused */
+    assert_non_null(strstr(err.msg, "pitchlab init"));
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    assert_int_equal(query_int(db, "PRAGMA application_id"), 0x504C4142);
+    assert_int_equal(query_int(db, "PRAGMA user_version"), db_schema_version());
+    assert_true(db_schema_version() >= 2);
+    assert_int_equal(query_int(db, "PRAGMA foreign_keys"), 1);
+    sqlite3_stmt *st;
+    assert_int_equal(sqlite3_prepare_v2(db, "PRAGMA journal_mode", -1, &st, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+    assert_string_equal((const char *)sqlite3_column_text(st, 0), "wal");
+    sqlite3_finalize(st);
+    /* The tables later stages rely on exist under their issue-given names. */
+    const char *tables[] = {"pitcher", "anthropometrics", "session", "trial", "marker", "analog_channel",
+                            "event", "import_error", "model_param", "force_platform", "c3d_parameter"};
+    for (size_t i = 0; i < sizeof tables / sizeof tables[0]; i++)
+        assert_true(db_relation_exists(db, tables[i]));
+    assert_true(db_column_exists(db, "trial", "ball_speed_mps"));
+    assert_false(db_column_exists(db, "trial", "no_such_column"));
+    assert_false(db_relation_exists(db, "trial; DROP TABLE trial"));
+    assert_true(db_relation_exists(db, "pitch_trial"));
+    db_close(db);
+    /* Re-opening applies nothing twice. */
+    assert_int_equal(db_open(path, 0, &db, &err), PL_OK);
+    assert_int_equal(query_int(db, "SELECT count(*) FROM model_param WHERE name = 'filter_cutoff_hz'"), 1);
+    db_close(db);
+}
+
+static void test_refuses_foreign_files(void **state)
+{
+    (void)state;
+    char path[300];
+    sqlite3 *db;
+    pl_err err;
+    /* An SQLite database of another application. */
+    path_in_tmp(path, sizeof path, "other.db");
+    assert_int_equal(sqlite3_open(path, &db), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(db, "CREATE TABLE x(a)", NULL, NULL, NULL), SQLITE_OK);
+    sqlite3_close(db);
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_ENOTDB);
+    assert_null(db);
+    /* A text file. */
+    path_in_tmp(path, sizeof path, "text.db");
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    for (int i = 0; i < 100; i++)
+        fputs("this is not a database at all\n", f);
+    fclose(f);
+    assert_int_not_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    assert_null(db);
+    /* A pitchlab database from a newer pitchlab. */
+    path_in_tmp(path, sizeof path, "newer.db");
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    char sql[64];
+    snprintf(sql, sizeof sql, "PRAGMA user_version = %d", db_schema_version() + 1);
+    assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
+    db_close(db);
+    assert_int_equal(db_open(path, 0, &db, &err), PL_ENOTDB);
+    assert_non_null(strstr(err.msg, "newer"));
+}
+
+static void test_params(void **state)
+{
+    (void)state;
+    char path[300];
+    path_in_tmp(path, sizeof path, "param.db");
+    sqlite3 *db;
+    pl_err err;
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    double v;
+    /* Defaults are MODEL.md's. */
+    assert_int_equal(db_param_double(db, "filter_cutoff_hz", &v, &err), PL_OK);
+    assert_true(v == 15.0);
+    assert_int_equal(db_param_double(db, "mass_fraction_upper_arm_clauser", &v, &err), PL_OK);
+    assert_true(v == 0.0263);
+    assert_int_equal(db_param_double(db, "muscle_triceps_pcsa_cm2", &v, &err), PL_OK);
+    assert_true(v == 40.0);
+    char text[32];
+    assert_int_equal(db_param_text(db, "segment_table", text, sizeof text, &err), PL_OK);
+    assert_string_equal(text, "clauser");
+    assert_int_equal(db_param_double(db, "segment_table", &v, &err), PL_ENOTFOUND);
+    assert_int_equal(db_param_double(db, "no_such_param", &v, &err), PL_ENOTFOUND);
+    /* Every parameter has a unit and a source. */
+    assert_int_equal(query_int(db, "SELECT count(*) FROM model_param WHERE unit = '' OR source = ''"), 0);
+    /* The hash changes with a value and comes back with it. */
+    char h0[33], h1[33], h2[33];
+    assert_int_equal(db_param_set_hash(db, h0, &err), PL_OK);
+    assert_int_equal(sqlite3_exec(db, "UPDATE model_param SET value = 12.5 WHERE name = 'filter_cutoff_hz'", NULL,
+                                  NULL, NULL), SQLITE_OK);
+    assert_int_equal(db_param_set_hash(db, h1, &err), PL_OK);
+    assert_string_not_equal(h0, h1);
+    assert_int_equal(sqlite3_exec(db, "UPDATE model_param SET value = 15 WHERE name = 'filter_cutoff_hz'", NULL,
+                                  NULL, NULL), SQLITE_OK);
+    assert_int_equal(db_param_set_hash(db, h2, &err), PL_OK);
+    assert_string_equal(h0, h2);
+    db_close(db);
+}
+
+static void test_error_table(void **state)
+{
+    (void)state;
+    for (int c = 0; c < PL_ECOUNT; c++) {
+        assert_non_null(pl_strerror(c));
+        assert_string_not_equal(pl_strerror(c), "unknown error");
+    }
+    assert_string_equal(pl_strerror(PL_ECOUNT), "unknown error");
+    assert_string_equal(pl_strerror(-3), "unknown error");
+    pl_err e;
+    assert_int_equal(pl_fail(&e, PL_ECSV, "%s:%d: bad", "x.csv", 7), PL_ECSV);
+    assert_string_equal(e.msg, "x.csv:7: bad");
+    assert_int_equal(pl_exit_status(PL_OK), 0);
+    assert_int_equal(pl_exit_status(PL_EUSAGE), 2);
+    assert_int_equal(pl_exit_status(PL_EPARTIAL), 1);
+}
+
+/* The content hash: deterministic, sensitive to every byte and to the length (a bit flip at
+ * any position of a 1,000-byte buffer changes it, and so does a zero byte appended). */
+static void test_hash(void **state)
+{
+    (void)state;
+    unsigned char buf[1001];
+    for (size_t i = 0; i < sizeof buf; i++)
+        buf[i] = (unsigned char)(i * 131u + 7u);
+    char h[33], g[33];
+    hash128_hex(buf, 1000, h);
+    hash128_hex(buf, 1000, g);
+    assert_string_equal(h, g);
+    assert_int_equal(strlen(h), 32);
+    for (size_t i = 0; i < 1000; i += 37) {
+        buf[i] ^= 0x10;
+        hash128_hex(buf, 1000, g);
+        assert_string_not_equal(h, g);
+        buf[i] ^= 0x10;
+    }
+    buf[1000] = 0;
+    hash128_hex(buf, 1001, g);
+    assert_string_not_equal(h, g);
+    hash128_hex(buf, 0, g);
+    assert_int_equal(strlen(g), 32);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_create_marks_and_migrates),
+        cmocka_unit_test(test_refuses_foreign_files),
+        cmocka_unit_test(test_params),
+        cmocka_unit_test(test_error_table),
+        cmocka_unit_test(test_hash),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}

@@ -1,0 +1,640 @@
+/* test_ingest.c - the import stage end to end: the shared corpus against its reference
+ * dumps, idempotency, changed files and --replace, a batch with bad files, trials and
+ * subjects CSVs in either order, CSV errors, plain tables, file-name patterns, a kill -9
+ * in the middle of a batch, and the README's ad-hoc query examples.
+ *
+ * Generated trials are written with the C3D writer from values chosen here, so every
+ * expected number comes from the test's own inputs or from the ezc3d reference dumps. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <cJSON.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "c3d_write.h"
+#include "db.h"
+#include "ingest.h"
+#include "testutil.h"
+
+static char tmpdir[256];
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/pitchlab_test_ingest_XXXXXX");
+    return mkdtemp(tmpdir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
+    return system(cmd);
+}
+
+static void tmp_path(char *buf, size_t n, const char *name) { snprintf(buf, n, "%s/%s", tmpdir, name); }
+
+static sqlite3 *fresh_db(const char *name)
+{
+    char path[400];
+    tmp_path(path, sizeof path, name);
+    unlink(path);
+    sqlite3 *db;
+    pl_err err;
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    return db;
+}
+
+static long long q_int(sqlite3 *db, const char *sql)
+{
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db, sql, -1, &st, NULL) != SQLITE_OK)
+        fail_msg("%s: %s", sql, sqlite3_errmsg(db));
+    assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+    long long v = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    return v;
+}
+
+static double q_double(sqlite3 *db, const char *sql)
+{
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db, sql, -1, &st, NULL) != SQLITE_OK)
+        fail_msg("%s: %s", sql, sqlite3_errmsg(db));
+    assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+    double v = sqlite3_column_double(st, 0);
+    sqlite3_finalize(st);
+    return v;
+}
+
+static FILE *quiet(void)
+{
+    static FILE *devnull;
+    if (!devnull)
+        devnull = fopen("/dev/null", "w");
+    return devnull;
+}
+
+static int import_paths(sqlite3 *db, char **paths, int n, int replace, ingest_stats *st, const char *pattern)
+{
+    ingest_options o = {.replace = replace, .msg = quiet(), .jobs = 2, .name_pattern = pattern};
+    pl_err err;
+    pl_clear(&err);
+    return ingest_c3d(db, paths, n, &o, st, &err);
+}
+
+/* A small generated trial: n_points markers on circles whose phase depends on `seed`, one
+ * analog channel, one event.  The value of marker p, frame f, axis a is
+ * 100 p + 10 a + seed + sin(f / 7) (mm), residual 0.25 mm; marker 1 is missing at frame 3. */
+#define GEN_POINTS 5
+static void write_generated(const char *path, size_t frames, int seed)
+{
+    float *pts = calloc(frames * GEN_POINTS * 4, sizeof *pts);
+    float *an = calloc(frames * 2, sizeof *an);
+    assert_non_null(pts);
+    assert_non_null(an);
+    static const char *const labels[GEN_POINTS] = {"RELB", "REMP", "RWRA", "RWRB", "Subject:RFIN"};
+    for (size_t f = 0; f < frames; f++) {
+        for (size_t p = 0; p < GEN_POINTS; p++)
+            for (int a = 0; a < 3; a++)
+                pts[(f * GEN_POINTS + p) * 4 + a] = (float)(100.0 * p + 10.0 * a + seed + sin((double)f / 7.0));
+        for (size_t p = 0; p < GEN_POINTS; p++)
+            pts[(f * GEN_POINTS + p) * 4 + 3] = 0.25f;
+        an[2 * f] = (float)f * 0.5f;
+        an[2 * f + 1] = (float)f * 0.5f + 0.25f;
+    }
+    float *gap = &pts[(3 * GEN_POINTS + 1) * 4];
+    gap[0] = gap[1] = gap[2] = 0.0f;
+    gap[3] = -1.0f;
+    static const char *const alabels[] = {"Fz1"};
+    c3dw_event ev = {.label = "Foot Strike", .context = "Left", .time = 0.02};
+    c3dw_trial t = {.point_rate = 250, .n_frames = frames, .n_points = GEN_POINTS, .point_labels = labels,
+                    .point_units = "mm", .points = pts, .n_analog = 1, .analog_samples = 2,
+                    .analog_labels = alabels, .analog = an, .n_events = 1, .events = &ev};
+    c3dw_error e;
+    if (c3dw_write_file(&t, path, 0, &e) != 0)
+        fail_msg("writing %s: %s", path, e.message);
+    free(pts);
+    free(an);
+}
+
+/* ---- the shared corpus ---------------------------------------------------------------- */
+
+static cJSON *read_json(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    rewind(f);
+    char *s = malloc((size_t)n + 1);
+    assert_non_null(s);
+    assert_int_equal(fread(s, 1, (size_t)n, f), (size_t)n);
+    s[n] = '\0';
+    fclose(f);
+    cJSON *j = cJSON_Parse(s);
+    free(s);
+    return j;
+}
+
+/* Every file of the corpus imports (but the empty one, which must fail cleanly), and the
+ * stored samples of Eb015pi equal ezc3d's decoded values converted from mm to metres. */
+static void test_shared_corpus(void **state)
+{
+    (void)state;
+    char dir[400];
+    TU_REQUIRE_SHARED(dir, "data/c3d");
+    sqlite3 *db = fresh_db("corpus.db");
+    char *paths[] = {dir};
+    ingest_stats st;
+    int rc = import_paths(db, paths, 1, 0, &st, NULL);
+    assert_int_equal(st.files, 81);
+    /* Empty.c3d has no bytes at all: the only file that cannot be a trial. */
+    assert_int_equal(rc, PL_EPARTIAL);
+    assert_int_equal(st.failed, 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM import_error WHERE file LIKE '%Empty.c3d'"), 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial"), 80);
+    /* Whole trials: every trial holds the markers and channels it says it has. */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial t WHERE n_markers <> "
+                               "(SELECT count(*) FROM marker m WHERE m.trial_id = t.id) OR n_analog <> "
+                               "(SELECT count(*) FROM analog_channel a WHERE a.trial_id = t.id)"), 0);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM marker WHERE length(samples) <> "
+                               "16 * (SELECT frames FROM trial WHERE id = marker.trial_id)"), 0);
+
+    char ref_path[512];
+    snprintf(ref_path, sizeof ref_path, "%s/c3dio/Eb015pi.c3d.ref.json", dir);
+    cJSON *ref = read_json(ref_path);
+    assert_non_null(ref);
+    cJSON *frames = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(ref, "data"), "point_frames"), "frames");
+    assert_non_null(frames);
+    sqlite3_stmt *s;
+    assert_int_equal(sqlite3_prepare_v2(db, "SELECT m.samples FROM marker m JOIN trial t ON t.id = m.trial_id "
+                                            "WHERE t.path LIKE '%/c3dio/Eb015pi.c3d' AND m.idx = ?1",
+                                        -1, &s, NULL), SQLITE_OK);
+    int checked = 0;
+    cJSON *fr;
+    cJSON_ArrayForEach(fr, frames)
+    {
+        int frame = cJSON_GetObjectItem(fr, "index")->valueint;
+        cJSON *points = cJSON_GetObjectItem(fr, "points");
+        assert_non_null(points);
+        for (int p = 0; p < 3 && p < cJSON_GetArraySize(points); p++) {
+            cJSON *xyzr = cJSON_GetArrayItem(points, p);
+            sqlite3_bind_int(s, 1, p);
+            assert_int_equal(sqlite3_step(s), SQLITE_ROW);
+            const float *v = sqlite3_column_blob(s, 0);
+            const float *o = v + 4 * frame;
+            double rres = cJSON_GetArrayItem(xyzr, 3)->valuedouble;
+            if (rres >= 0) {
+                for (int a = 0; a < 3; a++)
+                    assert_true(fabs(o[a] - cJSON_GetArrayItem(xyzr, a)->valuedouble / 1000.0) < 1e-6);
+                checked++;
+            } else {
+                assert_true(o[3] < 0);
+            }
+            sqlite3_reset(s);
+        }
+    }
+    sqlite3_finalize(s);
+    assert_true(checked >= 6);
+    cJSON_Delete(ref);
+
+    /* Event times survive; frames are 0-based within the trial. */
+    assert_true(q_int(db, "SELECT count(*) FROM event e JOIN trial t ON t.id = e.trial_id "
+                          "WHERE t.path LIKE '%/gait-pig-nz.c3d' AND e.source = 'EVENT'") >= 1);
+    /* Force plates of all four types were found. */
+    assert_int_equal(q_int(db, "SELECT count(DISTINCT type) FROM force_platform WHERE type BETWEEN 1 AND 4"), 4);
+
+    /* A second import finds nothing new. */
+    long long n_markers = q_int(db, "SELECT count(*) FROM marker");
+    rc = import_paths(db, paths, 1, 0, &st, NULL);
+    assert_int_equal(st.unchanged, 80);
+    assert_int_equal(st.imported, 0);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM marker"), n_markers);
+    db_close(db);
+}
+
+/* ---- generated batches -------------------------------------------------------------- */
+
+static void test_changed_and_replace(void **state)
+{
+    (void)state;
+    char dir[400], file[450];
+    tmp_path(dir, sizeof dir, "changed");
+    mkdir(dir, 0777);
+    snprintf(file, sizeof file, "%s/trial.c3d", dir);
+    write_generated(file, 40, 1);
+    sqlite3 *db = fresh_db("changed.db");
+    char *paths[] = {dir};
+    ingest_stats st;
+    assert_int_equal(import_paths(db, paths, 1, 0, &st, NULL), PL_OK);
+    assert_int_equal(st.imported, 1);
+    /* Marker 1 (REMP), frame 0, x = 100 x 1 + 10 x 0 + seed 1 + sin 0 = 101 mm. */
+    sqlite3_stmt *s;
+    assert_int_equal(sqlite3_prepare_v2(db, "SELECT samples, n_valid, model_name, subject, bare_label FROM marker "
+                                            "WHERE idx = ?1", -1, &s, NULL), SQLITE_OK);
+    sqlite3_bind_int(s, 1, 1);
+    assert_int_equal(sqlite3_step(s), SQLITE_ROW);
+    const float *v = sqlite3_column_blob(s, 0);
+    assert_true(fabs(v[0] - (100.0 + 1.0 + sin(0.0)) / 1000.0) < 1e-7);
+    assert_true(v[4 * 3 + 3] < 0);                 /* the gap at frame 3 */
+    assert_int_equal(sqlite3_column_int(s, 1), 39); /* 40 frames, one missing */
+    assert_string_equal((const char *)sqlite3_column_text(s, 2), "REMP");
+    sqlite3_reset(s);
+    sqlite3_bind_int(s, 1, 4);
+    assert_int_equal(sqlite3_step(s), SQLITE_ROW);
+    assert_string_equal((const char *)sqlite3_column_text(s, 2), "RFIN");
+    assert_string_equal((const char *)sqlite3_column_text(s, 3), "Subject");
+    assert_string_equal((const char *)sqlite3_column_text(s, 4), "RFIN");
+    sqlite3_finalize(s);
+    /* Analog: the writer stored (f * 0.5) and (f * 0.5 + 0.25) for frame f. */
+    assert_true(fabs(q_double(db, "SELECT n_samples FROM analog_channel") - 80) < 1e-12);
+    long long id1 = q_int(db, "SELECT id FROM trial");
+
+    /* Same path, new content: reported, not replaced. */
+    write_generated(file, 40, 7);
+    assert_int_equal(import_paths(db, paths, 1, 0, &st, NULL), PL_EPARTIAL);
+    assert_int_equal(st.changed, 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial"), 1);
+    assert_int_equal(q_int(db, "SELECT id FROM trial"), id1);
+    /* With --replace: the new content, under a new id, and nothing of the old left. */
+    assert_int_equal(import_paths(db, paths, 1, 1, &st, NULL), PL_OK);
+    assert_int_equal(st.replaced, 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial"), 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM marker"), GEN_POINTS);
+    assert_int_equal(sqlite3_prepare_v2(db, "SELECT samples FROM marker WHERE idx = 0", -1, &s, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(s), SQLITE_ROW);
+    v = sqlite3_column_blob(s, 0);
+    assert_true(fabs(v[0] - 7.0 / 1000.0) < 1e-7);
+    sqlite3_finalize(s);
+    db_close(db);
+}
+
+static void write_bytes(const char *path, const void *p, size_t n)
+{
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(p, 1, n, f), n);
+    fclose(f);
+}
+
+static void test_bad_files_in_batch(void **state)
+{
+    (void)state;
+    char dir[400], file[450];
+    tmp_path(dir, sizeof dir, "batch");
+    mkdir(dir, 0777);
+    for (int i = 0; i < 4; i++) {
+        snprintf(file, sizeof file, "%s/good%d.c3d", dir, i);
+        write_generated(file, 30, i);
+    }
+    /* A truncated copy of a good file and 2 KB of text with a .c3d name. */
+    snprintf(file, sizeof file, "%s/good0.c3d", dir);
+    FILE *f = fopen(file, "rb");
+    assert_non_null(f);
+    unsigned char buf[4096];
+    size_t n = fread(buf, 1, sizeof buf, f);
+    fclose(f);
+    assert_true(n > 1100);
+    snprintf(file, sizeof file, "%s/cut.c3d", dir);
+    write_bytes(file, buf, 1100);
+    char text[2048];
+    memset(text, 'x', sizeof text);
+    snprintf(file, sizeof file, "%s/text.C3D", dir);
+    write_bytes(file, text, sizeof text);
+    /* Not a C3D name: ignored when searching a folder. */
+    snprintf(file, sizeof file, "%s/notes.txt", dir);
+    write_bytes(file, text, 10);
+
+    sqlite3 *db = fresh_db("batch.db");
+    char *paths[] = {dir};
+    ingest_stats st;
+    assert_int_equal(import_paths(db, paths, 1, 0, &st, NULL), PL_EPARTIAL);
+    assert_int_equal(st.files, 6);
+    assert_int_equal(st.imported, 4);
+    assert_int_equal(st.failed, 2);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial"), 4);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM import_error"), 2);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM import_error WHERE message LIKE '%offset%'"), 2);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM import_error WHERE file LIKE '%/cut.c3d'"), 1);
+    /* A single named file that does not exist is an error of the whole command. */
+    char missing[450];
+    snprintf(missing, sizeof missing, "%s/none.c3d", dir);
+    char *p2[] = {missing};
+    assert_int_equal(import_paths(db, p2, 1, 0, &st, NULL), PL_EIO);
+    db_close(db);
+}
+
+/* ---- CSV imports ---------------------------------------------------------------------- */
+
+static void write_text(const char *path, const char *text) { write_bytes(path, text, strlen(text)); }
+
+static void test_trials_and_subjects(void **state)
+{
+    (void)state;
+    char dir[400], file[450], csv[450];
+    tmp_path(dir, sizeof dir, "cohort");
+    mkdir(dir, 0777);
+    for (int i = 1; i <= 3; i++) {
+        snprintf(file, sizeof file, "%s/t%d.c3d", dir, i);
+        write_generated(file, 20, i);
+    }
+    sqlite3 *db = fresh_db("cohort.db");
+    pl_err err;
+    size_t n;
+    /* Trials CSV first for t1 and t2, C3D files next, and t3's row after them. */
+    snprintf(csv, sizeof csv, "%s/trials.csv", dir);
+    write_text(csv, "FILE,Pitcher,session_date,pitch_type,pitch_number,ball_speed_mph,kind,catcher\n"
+                    "t1.c3d,P01,2024-05-02,FF,1,90,pitch,Smith\n"
+                    "t2.c3d,P01,2024-05-02,CB,2,76.5,,Smith\n");
+    assert_int_equal(ingest_trials_csv(db, csv, &n, &err), PL_OK);
+    assert_int_equal(n, 2);
+    char *paths[] = {dir};
+    ingest_stats st;
+    assert_int_equal(import_paths(db, paths, 1, 0, &st, NULL), PL_OK);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial WHERE session_id IS NOT NULL"), 2);
+    /* 90 mph is exactly 90 x 0.44704 m/s. */
+    assert_true(q_double(db, "SELECT ball_speed_mps FROM trial WHERE path LIKE '%/t1.c3d'") == 90 * 0.44704);
+    assert_int_equal(q_int(db, "SELECT pitch_number FROM trial WHERE pitch_type = 'CB'"), 2);
+    char csv2[450];
+    snprintf(csv2, sizeof csv2, "%s/more_trials.csv", dir);
+    write_text(csv2, "file,pitcher,session_date,pitch_type,ball_speed_mps\n"
+                     "t3.c3d,P02,2024-05-03,SL,35.25\n");
+    assert_int_equal(ingest_trials_csv(db, csv2, &n, &err), PL_OK);
+    assert_true(q_double(db, "SELECT ball_speed_mps FROM trial WHERE path LIKE '%/t3.c3d'") == 35.25);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM session"), 2);
+    /* The unknown column is kept. */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM extra_value WHERE name = 'catcher' AND value = 'Smith'"), 2);
+
+    /* Subjects with units in the column names (case-insensitive names). */
+    snprintf(csv, sizeof csv, "%s/subjects.csv", dir);
+    write_text(csv, "pitcher,Throws,height_in,mass_lb,age,forearm_length_cm,glove\n"
+                    "P01,R,74,200,20.5,27.5,Rawlings\n"
+                    "P02,L,70.5,185.5,,,\n");
+    assert_int_equal(ingest_subjects_csv(db, csv, &n, &err), PL_OK);
+    assert_int_equal(n, 2);
+    assert_true(q_double(db, "SELECT height_m FROM anthropometrics a JOIN pitcher p ON p.id = a.pitcher_id "
+                             "WHERE p.code = 'P01'") == 74 * 0.0254);
+    assert_true(q_double(db, "SELECT mass_kg FROM anthropometrics a JOIN pitcher p ON p.id = a.pitcher_id "
+                             "WHERE p.code = 'P02'") == 185.5 * 0.45359237);
+    assert_true(fabs(q_double(db, "SELECT value_m FROM anthropometric_length WHERE name = 'forearm_length'") - 0.275) <
+                1e-15);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM pitcher WHERE throws = 'L' AND code = 'P02'"), 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM extra_value WHERE entity = 'pitcher' AND name = 'glove'"), 2);
+    /* Re-importing the same subjects file replaces, it does not duplicate. */
+    assert_int_equal(ingest_subjects_csv(db, csv, &n, &err), PL_OK);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM anthropometrics"), 2);
+    /* The analysis view joins them. */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM pitch_trial WHERE mass_kg IS NOT NULL"), 3);
+    db_close(db);
+}
+
+static void expect_csv_error(sqlite3 *db, int (*fn)(sqlite3 *, const char *, size_t *, pl_err *),
+                             const char *path, const char *text, const char *where)
+{
+    write_text(path, text);
+    long long before = q_int(db, "SELECT (SELECT count(*) FROM trial_manifest) + (SELECT count(*) FROM pitcher)");
+    size_t n;
+    pl_err err;
+    pl_clear(&err);
+    assert_int_not_equal(fn(db, path, &n, &err), PL_OK);
+    if (!strstr(err.msg, where))
+        fail_msg("error \"%s\" does not name \"%s\"", err.msg, where);
+    assert_int_equal(q_int(db, "SELECT (SELECT count(*) FROM trial_manifest) + (SELECT count(*) FROM pitcher)"),
+                     before);
+}
+
+static void test_csv_errors(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("csverr.db");
+    char p[400];
+    tmp_path(p, sizeof p, "bad.csv");
+    expect_csv_error(db, ingest_trials_csv, p, "file,pitcher,pitch_number\na.c3d,P1,1\nb.c3d,P1,two\n", ":3:3:");
+    expect_csv_error(db, ingest_trials_csv, p, "file,pitcher\na.c3d,P1\nb.c3d\n", ":3");
+    expect_csv_error(db, ingest_trials_csv, p, "file,kind\na.c3d,bullpen\n", ":2:2:");
+    expect_csv_error(db, ingest_trials_csv, p, "pitcher\nP1\n", "no `file` column");
+    expect_csv_error(db, ingest_trials_csv, p, "file,ball_speed_mph\na.c3d,-3\n", ":2:2:");
+    expect_csv_error(db, ingest_subjects_csv, p, "pitcher,throws\nP1,R\nP2,X\n", ":3:2:");
+    expect_csv_error(db, ingest_subjects_csv, p, "pitcher,height_m,height_cm\nP1,1.80,190\n", ":2:3:");
+    expect_csv_error(db, ingest_subjects_csv, p, "pitcher,mass_kg\nP1,\"80\n", "bad.csv");
+    /* Each failure is recorded. */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM import_error"), 8);
+    db_close(db);
+}
+
+static void test_plain_table(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("table.db");
+    char p[400];
+    tmp_path(p, sizeof p, "ext.csv");
+    write_text(p, "subject,visit,score,note\nA,1,2.5,first\nB,2,,\"with, comma\"\nC,3,1e3,007\n");
+    size_t n;
+    pl_err err;
+    assert_int_equal(ingest_table_csv(db, "external_scores", p, &n, &err), PL_OK);
+    assert_int_equal(n, 3);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM external_scores WHERE score IS NULL"), 1);
+    assert_true(q_double(db, "SELECT sum(score) FROM external_scores") == 1002.5);
+    assert_int_equal(q_int(db, "SELECT typeof(visit) = 'integer' FROM external_scores LIMIT 1"), 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM external_scores WHERE note = '007'"), 1);
+    /* A name that is not an identifier, or that exists, is refused before anything happens. */
+    assert_int_equal(ingest_table_csv(db, "x; DROP TABLE trial", p, &n, &err), PL_EUSAGE);
+    assert_int_equal(ingest_table_csv(db, "trial", p, &n, &err), PL_EUSAGE);
+    assert_true(db_relation_exists(db, "trial"));
+    db_close(db);
+}
+
+static void test_name_pattern(void **state)
+{
+    (void)state;
+    char dir[400], file[450];
+    tmp_path(dir, sizeof dir, "driveline");
+    mkdir(dir, 0777);
+    snprintf(file, sizeof file, "%s/000071_2931_73.5_211_002_FF_84.3.c3d", dir);
+    write_generated(file, 20, 3);
+    snprintf(file, sizeof file, "%s/000071_2931_73.5_211_003_CH_78.c3d", dir);
+    write_generated(file, 20, 4);
+    sqlite3 *db = fresh_db("pattern.db");
+    char *paths[] = {dir};
+    ingest_stats st;
+    assert_int_equal(import_paths(db, paths, 1, 0, &st, "{pitcher}_{session}_{height_in}_{weight_lb}_{pitch}_{type}_{speed}"),
+                     PL_OK);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM pitch_trial WHERE pitcher = '000071'"), 2);
+    assert_true(q_double(db, "SELECT ball_speed_mps FROM trial WHERE pitch_type = 'FF'") == 84.3 * 0.44704);
+    assert_int_equal(q_int(db, "SELECT pitch_number FROM trial WHERE pitch_type = 'CH'"), 3);
+    assert_true(q_double(db, "SELECT height_m FROM anthropometrics") == 73.5 * 0.0254);
+    assert_true(q_double(db, "SELECT mass_kg FROM anthropometrics") == 211 * 0.45359237);
+    db_close(db);
+}
+
+/* ---- kill -9 during a batch -------------------------------------------------------------- */
+
+static void test_kill_during_import(void **state)
+{
+    (void)state;
+    char dir[400], file[450], dbpath[400];
+    tmp_path(dir, sizeof dir, "killbatch");
+    mkdir(dir, 0777);
+    enum { NFILES = 120 };
+    for (int i = 0; i < NFILES; i++) {
+        snprintf(file, sizeof file, "%s/k%03d.c3d", dir, i);
+        write_generated(file, 4000, i);
+    }
+    tmp_path(dbpath, sizeof dbpath, "kill.db");
+    unlink(dbpath);
+    sqlite3 *db;
+    pl_err err;
+    assert_int_equal(db_open(dbpath, DB_OPEN_CREATE, &db, &err), PL_OK);
+    db_close(db);
+
+    pid_t child = fork();
+    assert_true(child >= 0);
+    if (child == 0) {
+        sqlite3 *cdb;
+        pl_err cerr;
+        if (db_open(dbpath, 0, &cdb, &cerr) != PL_OK)
+            _exit(3);
+        char *paths[] = {dir};
+        ingest_stats st;
+        ingest_options o = {.msg = NULL, .jobs = 2};
+        int rc = ingest_c3d(cdb, paths, 1, &o, &st, &cerr);
+        _exit(rc == PL_OK ? 0 : 4);
+    }
+    /* Wait until some trials are in, then kill the importer without warning. */
+    assert_int_equal(db_open(dbpath, 0, &db, &err), PL_OK);
+    long long seen = 0;
+    for (int tries = 0; tries < 2000 && seen < 5; tries++) {
+        struct timespec ts = {0, 5 * 1000 * 1000};
+        nanosleep(&ts, NULL);
+        sqlite3_stmt *s;
+        if (sqlite3_prepare_v2(db, "SELECT count(*) FROM trial", -1, &s, NULL) == SQLITE_OK) {
+            if (sqlite3_step(s) == SQLITE_ROW)
+                seen = sqlite3_column_int64(s, 0);
+            sqlite3_finalize(s);
+        }
+    }
+    kill(child, SIGKILL);
+    int status;
+    waitpid(child, &status, 0);
+    db_close(db);
+    assert_true(seen >= 5);
+    /* The importer was stopped by the signal, not by finishing its batch first. */
+    assert_true(WIFSIGNALED(status));
+
+    assert_int_equal(db_open(dbpath, 0, &db, &err), PL_OK);
+    assert_int_equal(sqlite3_exec(db, "PRAGMA integrity_check", NULL, NULL, NULL), SQLITE_OK);
+    long long n = q_int(db, "SELECT count(*) FROM trial");
+    assert_true(n >= 5 && n < NFILES);
+    /* Whatever got in is whole. */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial t WHERE n_markers <> "
+                               "(SELECT count(*) FROM marker m WHERE m.trial_id = t.id) OR n_analog <> "
+                               "(SELECT count(*) FROM analog_channel a WHERE a.trial_id = t.id) OR "
+                               "(SELECT count(*) FROM event e WHERE e.trial_id = t.id) = 0"), 0);
+    /* Running the import again completes the batch without duplicates. */
+    char *paths[] = {dir};
+    ingest_stats st;
+    assert_int_equal(import_paths(db, paths, 1, 0, &st, NULL), PL_OK);
+    assert_int_equal(st.unchanged + st.imported, NFILES);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial"), NFILES);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM marker"), NFILES * GEN_POINTS);
+    db_close(db);
+}
+
+/* ---- the README's query examples ------------------------------------------------------------ */
+
+/* Runs every ```sql block of README.md against a database holding a generated cohort; each
+ * must prepare and run to completion (and the ones that count trials must see them). */
+static void test_readme_queries(void **state)
+{
+    (void)state;
+    FILE *f = fopen("README.md", "rb");
+    if (!f) {
+        fprintf(stderr, "SKIP: README.md not found (run from the top of the tree)\n");
+        skip();
+    }
+    char dir[400], file[450], csv[450];
+    tmp_path(dir, sizeof dir, "readme");
+    mkdir(dir, 0777);
+    for (int i = 1; i <= 4; i++) {
+        snprintf(file, sizeof file, "%s/r%d.c3d", dir, i);
+        write_generated(file, 20, i);
+    }
+    snprintf(csv, sizeof csv, "%s/trials.csv", dir);
+    write_text(csv, "file,pitcher,session_date,pitch_type,pitch_number,ball_speed_mph\n"
+                    "r1.c3d,P1,2024-01-01,FF,1,90\nr2.c3d,P1,2024-01-01,CB,1,75\n"
+                    "r3.c3d,P2,2024-01-02,FF,1,88\nr4.c3d,P2,2024-01-02,CB,1,74\n");
+    snprintf(file, sizeof file, "%s/subjects.csv", dir);
+    write_text(file, "pitcher,throws,height_m,mass_kg\nP1,R,1.85,88\nP2,L,1.90,95\n");
+    sqlite3 *db = fresh_db("readme.db");
+    pl_err err;
+    size_t n;
+    assert_int_equal(ingest_subjects_csv(db, file, &n, &err), PL_OK);
+    assert_int_equal(ingest_trials_csv(db, csv, &n, &err), PL_OK);
+    char *paths[] = {dir};
+    ingest_stats st;
+    assert_int_equal(import_paths(db, paths, 1, 0, &st, NULL), PL_OK);
+
+    char line[1024], sql[8192];
+    int in_block = 0, blocks = 0;
+    size_t len = 0;
+    while (fgets(line, sizeof line, f)) {
+        if (!in_block && strncmp(line, "```sql", 6) == 0) {
+            in_block = 1;
+            len = 0;
+            sql[0] = '\0';
+        } else if (in_block && strncmp(line, "```", 3) == 0) {
+            in_block = 0;
+            blocks++;
+            const char *tail = sql;
+            while (*tail) {
+                sqlite3_stmt *s;
+                if (sqlite3_prepare_v2(db, tail, -1, &s, &tail) != SQLITE_OK)
+                    fail_msg("README query %d: %s\n%s", blocks, sqlite3_errmsg(db), sql);
+                if (!s)
+                    continue;
+                int rc, rows = 0;
+                while ((rc = sqlite3_step(s)) == SQLITE_ROW)
+                    rows++;
+                if (rc != SQLITE_DONE)
+                    fail_msg("README query %d: %s", blocks, sqlite3_errmsg(db));
+                if (rows == 0)
+                    fail_msg("README query %d returned no rows on a 4-trial cohort:\n%s", blocks, sql);
+                sqlite3_finalize(s);
+            }
+        } else if (in_block) {
+            size_t l = strlen(line);
+            assert_true(len + l < sizeof sql);
+            memcpy(sql + len, line, l + 1);
+            len += l;
+        }
+    }
+    fclose(f);
+    assert_true(blocks >= 5);
+    db_close(db);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_shared_corpus),    cmocka_unit_test(test_changed_and_replace),
+        cmocka_unit_test(test_bad_files_in_batch), cmocka_unit_test(test_trials_and_subjects),
+        cmocka_unit_test(test_csv_errors),       cmocka_unit_test(test_plain_table),
+        cmocka_unit_test(test_name_pattern),     cmocka_unit_test(test_kill_during_import),
+        cmocka_unit_test(test_readme_queries),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
