@@ -62,6 +62,7 @@ static const char *const csv_in_messages[CSV_IN_STATUS_COUNT] = {
     [CSV_IN_E_NOT_REAL] = "not a number",
     [CSV_IN_E_RANGE] = "number out of range",
     [CSV_IN_E_NO_ROW] = "no current row",
+    [CSV_IN_E_ENCODING] = "the CSV is not UTF-8",
 };
 
 const char *csv_in_strerror(int code)
@@ -356,6 +357,14 @@ static int start(csv_in *r, csv_in **out, csv_in_error *err)
     if (r->len >= 3 && r->buf[0] == 0xEF && r->buf[1] == 0xBB && r->buf[2] == 0xBF)
         r->pos = 3;
     r->line = 1;
+    if (r->len >= 2 && ((r->buf[0] == 0xFF && r->buf[1] == 0xFE) ||
+                        (r->buf[0] == 0xFE && r->buf[1] == 0xFF) ||
+                        (r->len >= 4 && !r->buf[0] && !r->buf[1] && r->buf[2] == 0xFE &&
+                         r->buf[3] == 0xFF))) {
+        rc = set_err(r, CSV_IN_E_ENCODING, 0, 0,
+                     "the file is UTF-16 or UTF-32 text: save it as CSV in UTF-8");
+        goto fail;
+    }
     if (csv_init(&r->parser, CSV_STRICT | CSV_STRICT_FINI | CSV_APPEND_NULL) != 0) {
         rc = set_err(r, CSV_IN_E_NOMEM, 0, 0, "out of memory");
         goto fail;
@@ -439,8 +448,11 @@ int csv_in_open_path(const char *path, csv_in **out, csv_in_error *err)
     /* Read in growing blocks so that pipes and special files work too. */
     for (;;) {
         if (n == cap) {
+            /* Never more than one byte past the cap: that byte proves the file too big. */
             size_t nc = cap ? cap * 2 : 65536;
             unsigned char *nb;
+            if (nc > CSV_IN_MAX_BYTES + 1)
+                nc = CSV_IN_MAX_BYTES + 1;
             if (cap > CSV_IN_MAX_BYTES) {
                 fclose(f);
                 free(b);

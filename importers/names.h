@@ -88,6 +88,8 @@ const char *names_model_name(size_t i);
  * "r_elbow" and "RELBOW" are one label). */
 typedef struct names_map names_map;
 
+/* Lookups do not modify a map, so threads may share one once it is built. */
+
 /* An empty map; the caller frees it with names_map_free. */
 NAMES_WUR int names_map_alloc(names_map **out);
 

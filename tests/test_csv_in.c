@@ -264,6 +264,9 @@ static void test_header_errors(void **state)
     /* The earliest repeat is reported: column 3 ("b") before column 4 ("a"). */
     expect_open_error("\n"
                       "a,b,B,A\n", 9, CSV_IN_E_HEADER_DUP, 2, 3, "t.csv:2:3: ");
+    expect_open_error("\xFF\xFE" "a\0,\0b\0", 8, CSV_IN_E_ENCODING, 0, 0, "t.csv: ");
+    expect_open_error("\xFE\xFF\0a", 4, CSV_IN_E_ENCODING, 0, 0, NULL);
+    expect_open_error("\0\0\xFE\xFF\0\0\0a", 8, CSV_IN_E_ENCODING, 0, 0, NULL);
     expect_open_error("a,,c\n", 5, CSV_IN_E_HEADER_EMPTY, 1, 2, "t.csv:1:2: ");
     expect_open_error("a,\"\"\n", 5, CSV_IN_E_HEADER_EMPTY, 1, 2, NULL);
     expect_open_error("a,b\"c\n", 6, CSV_IN_E_QUOTE, 1, 2, NULL);
