@@ -74,14 +74,18 @@ int main(int argc, char **argv)
         cmd_help(&ctx, 1, argv, &err);
         return 2;
     }
-    int sub_argc = argc - 1;
-    char **sub_argv = argv + 1;
     const char *db_opt = NULL;
-    if (cli_take_value(&sub_argc, sub_argv, "--db", &db_opt, &err) < 0) {
+    if (cli_take_value(&argc, argv, "--db", &db_opt, &err) < 0) {
         fprintf(stderr, "pitchlab: %s\n", err.msg);
         return 2;
     }
+    if (argc < 2) {
+        cmd_help(&ctx, 1, argv, &err);
+        return 2;
+    }
     ctx.db_path = db_opt;
+    int sub_argc = argc - 1;
+    char **sub_argv = argv + 1;
 
     if (strcmp(sub_argv[0], "--help") == 0 || strcmp(sub_argv[0], "-h") == 0)
         sub_argv[0] = "help";
