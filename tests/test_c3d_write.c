@@ -947,23 +947,62 @@ static size_t load_ref(const char *rel, refp *out, size_t cap, size_t n)
     return n;
 }
 
-/* Trials shaped like corpus files (gait-pig-nz: Vicon PlugInGait with kinds, events,
- * force plates, subjects; Qualisys: force plates with CAL_MATRIX; many_analogs: LABELS2..
- * for channels) carry each parameter with the type and number of dimensions ezc3d reports
- * for the corpus file. */
+/* The header numbers ezc3d reports for a corpus file (its .ref.json "header"). */
+typedef struct ref_shape {
+    size_t n_points, n_frames, n_analog, spf;
+    double point_rate, analog_rate;
+    uint32_t first_frame;
+} ref_shape;
+
+static int load_shape(const char *rel, ref_shape *sh)
+{
+    char path[512];
+    FILE *fp;
+    long len;
+    char *text;
+    cJSON *root, *h;
+    if (!tu_shared_path(path, sizeof path, rel))
+        return 0;
+    fp = fopen(path, "rb");
+    assert_non_null(fp);
+    fseek(fp, 0, SEEK_END);
+    len = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    text = malloc((size_t)len + 1);
+    assert_non_null(text);
+    assert_int_equal(fread(text, 1, (size_t)len, fp), (size_t)len);
+    text[len] = '\0';
+    fclose(fp);
+    root = cJSON_Parse(text);
+    free(text);
+    assert_non_null(root);
+    h = cJSON_GetObjectItemCaseSensitive(root, "header");
+    assert_non_null(h);
+    sh->n_points = (size_t)cJSON_GetObjectItemCaseSensitive(h, "n_points")->valuedouble;
+    sh->n_frames = (size_t)cJSON_GetObjectItemCaseSensitive(h, "n_frames")->valuedouble;
+    sh->n_analog = (size_t)cJSON_GetObjectItemCaseSensitive(h, "n_analog_channels")->valuedouble;
+    sh->spf = (size_t)cJSON_GetObjectItemCaseSensitive(h, "analog_samples_per_frame")->valuedouble;
+    sh->point_rate = cJSON_GetObjectItemCaseSensitive(h, "point_rate")->valuedouble;
+    sh->analog_rate = cJSON_GetObjectItemCaseSensitive(h, "analog_rate")->valuedouble;
+    sh->first_frame =
+        (uint32_t)cJSON_GetObjectItemCaseSensitive(h, "first_frame_0based")->valuedouble + 1;
+    cJSON_Delete(root);
+    return 1;
+}
+
+/* Trials with the shape of three corpus files (gait-pig-nz: Vicon PlugInGait with model
+ * outputs, events, force plates, a subject; Qualisys: force plates with CAL_MATRIX, first
+ * frame 705; many_analogs: 922 channels, so LABELS2..4) carry each parameter with the type
+ * and number of dimensions ezc3d reports for the corpus files, and read back with the
+ * numbers ezc3d reports for the originals. */
 static void test_ezc3d_types(void **state)
 {
+    static const char *const shapes[3] = {"data/c3d/c3dio/gait-pig-nz.c3d.ref.json",
+                                          "data/c3d/ezc3d-testfiles/Qualisys.c3d.ref.json",
+                                          "data/c3d/kineticstoolkit/many_analogs.c3d.ref.json"};
     char probe[512];
     refp *ref = calloc(2000, sizeof *ref);
-    size_t nref = 0, checked = 0;
-    fixture x;
-    unsigned char kinds[85];
-    c3dw_event ev[7];
-    c3dw_force_plate fp[2];
-    const char *labels[85];
-    char lbuf[85][24];
-    size_t size;
-    unsigned char *b;
+    size_t nref = 0;
     twalk *w = malloc(sizeof *w);
     (void)state;
     assert_non_null(ref);
@@ -975,48 +1014,82 @@ static void test_ezc3d_types(void **state)
     nref = load_ref("data/c3d/kineticstoolkit/many_analogs.c3d.ref.json", ref, 2000, nref);
     assert_true(nref > 50);
 
-    fx_make(&x, 85, 301, 300, 15, 31);
-    for (size_t i = 0; i < 85; i++) {
-        snprintf(lbuf[i], sizeof lbuf[i], "Sylvia:P%02zu", i);
-        labels[i] = lbuf[i];
-        kinds[i] = (unsigned char)(i < 40 ? 0 : 1 + i % 5);
+    for (int s = 0; s < 3; s++) {
+        ref_shape sh = {0};
+        fixture x;
+        unsigned char kinds[128];
+        c3dw_event ev[7];
+        c3dw_force_plate fp[2];
+        const char *labels[128];
+        char lbuf[128][24];
+        size_t size, checked = 0;
+        unsigned char *b;
+        c3d_file *f;
+        const c3d_info *in;
+        assert_true(load_shape(shapes[s], &sh));
+        assert_true(sh.n_points <= 128);
+        fx_make(&x, sh.n_points, sh.n_frames, sh.n_analog, sh.spf, 31 + (uint64_t)s);
+        x.t.point_rate = sh.point_rate;
+        x.t.first_frame = sh.first_frame;
+        if (s == 0) {
+            for (size_t i = 0; i < sh.n_points; i++) {
+                snprintf(lbuf[i], sizeof lbuf[i], "Sylvia:P%02zu", i);
+                labels[i] = lbuf[i];
+                kinds[i] = (unsigned char)(i < 40 ? 0 : 1 + i % 5);
+            }
+            x.t.point_labels = labels;
+            x.t.point_kinds = kinds;
+        }
+        if (s < 2) {
+            for (int i = 0; i < 7; i++)
+                ev[i] = (c3dw_event){"Foot Strike", i % 2 ? "Left" : "Right", "heel down",
+                                     "Sylvia", 3.1 + 0.2 * i, 1, 0};
+            x.t.n_events = 7;
+            x.t.events = ev;
+            make_plates(fp);
+            x.t.n_force_plates = 2;
+            x.t.force_plates = fp;
+        }
+        b = write_ok(&x.t, &size);
+        walk(b, size, w);
+        for (size_t i = 0; i < w->n; i++) {
+            char key[260];
+            size_t j;
+            static const char *const tn[] = {"CHAR", "BYTE", "INT", "?", "FLOAT"};
+            const char *mine = tn[w->p[i].type < 0 ? 0 : w->p[i].type];
+            snprintf(key, sizeof key, "%s:%s", w->p[i].group, w->p[i].name);
+            for (j = 0; j < nref; j++)
+                if (!strcmp(ref[j].key, key))
+                    break;
+            if (j == nref)
+                continue;
+            if (strcmp(ref[j].type, mine) != 0 || ref[j].n_dims != w->p[i].n_dims)
+                fail_msg("%s: written %s with %d dims, ezc3d reports %s with %d", key, mine,
+                         w->p[i].n_dims, ref[j].type, ref[j].n_dims);
+            checked++;
+        }
+        /* The core of every group is covered by the references. */
+        assert_true(checked >= (s == 0 ? 45u : s == 1 ? 35u : 20u));
+        f = read_ok(b, size);
+        in = c3d_get_info(f);
+        assert_int_equal(in->n_points, sh.n_points);
+        assert_int_equal(in->n_frames, sh.n_frames);
+        assert_int_equal(in->n_analog, sh.n_analog);
+        assert_int_equal(in->analog_samples, sh.spf);
+        assert_int_equal(in->first_frame, sh.first_frame);
+        assert_true(fabs(in->point_rate - sh.point_rate) <= 1e-6 * sh.point_rate);
+        /* The writer always stores ANALOG:RATE = rate x samples; many_analogs itself says
+         * 1 Hz against its 100 Hz x 1 header, so only the consistent files compare. */
+        assert_true(fabs(in->analog_rate - sh.point_rate * (double)sh.spf) <= 1e-6 * sh.point_rate);
+        if (s < 2)
+            assert_true(fabs(in->analog_rate - sh.analog_rate) <= 1e-6 * sh.analog_rate);
+        assert_int_equal(c3d_warning_count(f, NULL), 0);
+        c3d_close(f);
+        free(b);
+        fx_free(&x);
     }
-    x.t.point_labels = labels;
-    x.t.point_kinds = kinds;
-    x.t.first_frame = 300;
-    x.t.point_rate = 120;
-    for (int i = 0; i < 7; i++)
-        ev[i] = (c3dw_event){"Foot Strike", i % 2 ? "Left" : "Right", "heel down", "Sylvia",
-                             3.1 + 0.2 * i, 1, 0};
-    x.t.n_events = 7;
-    x.t.events = ev;
-    make_plates(fp);
-    x.t.n_force_plates = 2;
-    x.t.force_plates = fp;
-    b = write_ok(&x.t, &size);
-    walk(b, size, w);
-    for (size_t i = 0; i < w->n; i++) {
-        char key[260];
-        size_t j;
-        static const char *const tn[] = {"CHAR", "BYTE", "INT", "?", "FLOAT"};
-        const char *mine = tn[w->p[i].type < 0 ? 0 : w->p[i].type];
-        snprintf(key, sizeof key, "%s:%s", w->p[i].group, w->p[i].name);
-        for (j = 0; j < nref; j++)
-            if (!strcmp(ref[j].key, key))
-                break;
-        if (j == nref)
-            continue;
-        if (strcmp(ref[j].type, mine) != 0 || ref[j].n_dims != w->p[i].n_dims)
-            fail_msg("%s: written %s with %d dims, ezc3d reports %s with %d", key, mine,
-                     w->p[i].n_dims, ref[j].type, ref[j].n_dims);
-        checked++;
-    }
-    /* The core of every group is covered by the references. */
-    assert_true(checked >= 45);
-    free(b);
     free(w);
     free(ref);
-    fx_free(&x);
 }
 
 /* ---- tests: round trip through the reader ------------------------------------------------ */
@@ -1217,6 +1290,56 @@ static void test_roundtrip_many_points(void **state)
     }
     c3d_close(f);
     free(b);
+    fx_free(&x);
+}
+
+static void test_roundtrip_many_analog(void **state)
+{
+    fixture x;
+    size_t size, na = 300, nf = 5, spf = 2;
+    float *scale = malloc(na * sizeof *scale);
+    int16_t *offset = malloc(na * sizeof *offset);
+    const char **desc = malloc(na * sizeof *desc);
+    unsigned char *b;
+    c3d_file *f;
+    const c3d_analog_channel *ch;
+    const float *raw;
+    (void)state;
+    assert_non_null(scale);
+    assert_non_null(offset);
+    assert_non_null(desc);
+    fx_make(&x, 1, nf, na, spf, 606);
+    for (size_t c = 0; c < na; c++) {
+        scale[c] = 0.5f + 0.01f * (float)c;
+        offset[c] = (int16_t)((int)c - 150);
+        desc[c] = c % 2 ? "odd channel" : "even channel";
+    }
+    x.t.analog_scale = scale;
+    x.t.analog_offset = offset;
+    x.t.analog_descriptions = desc;
+    b = write_ok(&x.t, &size);
+    f = read_ok(b, size);
+    ch = c3d_analog_channels(f);
+    raw = c3d_analog_raw(f);
+    assert_int_equal(c3d_get_info(f)->n_analog, na);
+    for (size_t c = 0; c < na; c++) {
+        assert_string_equal(ch[c].label, x.alabels[c]);
+        assert_string_equal(ch[c].units, x.aunits[c]);
+        assert_string_equal(ch[c].description, desc[c]);
+        assert_true(ch[c].scale == (double)scale[c]);
+        assert_true(ch[c].offset == (double)offset[c]);
+    }
+    for (size_t k = 0; k < nf * spf * na; k++) {
+        size_t c = k % na;
+        double expect = (double)x.analog[k] / (double)scale[c] + (double)offset[c];
+        assert_int_equal(bits(raw[k]), bits((float)expect));
+    }
+    assert_int_equal(c3d_warning_count(f, NULL), 0);
+    c3d_close(f);
+    free(b);
+    free(scale);
+    free(offset);
+    free(desc);
     fx_free(&x);
 }
 
@@ -1718,6 +1841,7 @@ int main(void)
         cmocka_unit_test(test_roundtrip_scaled_analog),
         cmocka_unit_test(test_roundtrip_long),
         cmocka_unit_test(test_roundtrip_many_points),
+        cmocka_unit_test(test_roundtrip_many_analog),
         cmocka_unit_test(test_roundtrip_groups),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_error_limits),
