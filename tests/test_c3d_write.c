@@ -1021,7 +1021,7 @@ static void test_ezc3d_types(void **state)
         c3dw_event ev[7];
         c3dw_force_plate fp[2];
         const char *labels[128];
-        char lbuf[128][24];
+        char lbuf[128][32];
         size_t size, checked = 0;
         unsigned char *b;
         c3d_file *f;
