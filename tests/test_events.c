@@ -212,6 +212,10 @@ static void test_iteration(void **state)
     expect_event(&s, KIN_EVENT_MER, F_MER, KIN_EVM_ANGLE_EXTREMUM);
     expect_event(&s, KIN_EVENT_BR, F_BR, KIN_EVM_BALL_MARKERS);
     assert_int_equal(s.iterations, 2);
+    t->p.mer_window_s = 1e300; /* clipped to the trial, no overflow */
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
+    expect_event(&s, KIN_EVENT_MER, F_MER, KIN_EVM_ANGLE_EXTREMUM);
+    assert_int_equal(s.iterations, 2);
     t->p.max_iterations = 1;
     assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_ENOTCONV);
     assert_int_equal(s.ev[KIN_EVENT_FC].found, 1);
@@ -343,7 +347,7 @@ static void test_bad_params(void **state)
     (void)state;
     trial *t = make_trial();
     kin_event_set s;
-    for (int k = 0; k < 9; k++) {
+    for (int k = 0; k < 10; k++) {
         kin_event_params p = t->p;
         switch (k) {
         case 0: p.fc_force_threshold_n = 0.0; break;
@@ -354,6 +358,7 @@ static void test_bad_params(void **state)
         case 5: p.br_wrist_lag_s = -0.01; break;
         case 6: p.mir_window_s = INFINITY; break;
         case 7: p.max_iterations = 0; break;
+        case 8: p.br_baseline_frames = KIN_EVENT_MAX_BASELINE + 1; break;
         default: p.fc_force_threshold_n = -20.0; break;
         }
         assert_int_equal(kin_events_find(&t->in, &p, &s), KIN_EVENT_EPARAM);

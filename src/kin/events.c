@@ -22,7 +22,6 @@ static const char *const kin_event_messages[KIN_EVENT_ECOUNT] = {
     [KIN_EVENT_EBR] = "ball release not found inside the trial",
     [KIN_EVENT_ENOTCONV] = "maximal external rotation and ball release did not settle",
     [KIN_EVENT_EMIR] = "maximal internal rotation not found in its window (no valid angle, or maximum at the trial's end)",
-    [KIN_EVENT_ENOMEM] = "out of memory",
 };
 
 static const char *const kin_event_names[KIN_EVENT_N] = {"FC", "MER", "BR", "MIR"};
@@ -264,15 +263,18 @@ static int kin_event_params_ok(const kin_event_params *p)
     return isfinite(p->fc_force_threshold_n) && p->fc_force_threshold_n > 0.0 &&
            isfinite(p->fc_foot_speed_threshold_mps) && p->fc_foot_speed_threshold_mps > 0.0 &&
            isfinite(p->mer_window_s) && p->mer_window_s > 0.0 && p->br_baseline_frames > 0 &&
+           p->br_baseline_frames <= KIN_EVENT_MAX_BASELINE &&
            isfinite(p->br_distance_threshold_m) && p->br_distance_threshold_m > 0.0 &&
            isfinite(p->br_wrist_lag_s) && p->br_wrist_lag_s >= 0.0 &&
            isfinite(p->mir_window_s) && p->mir_window_s > 0.0 && p->max_iterations > 0;
 }
 
-/* Number of frames in a duration, rounded; durations are validated finite and >= 0. */
-static size_t kin_event_frames(double seconds, double rate)
+/* Number of frames in a duration (validated finite and >= 0), rounded, at most cap: a
+ * window longer than the trial only needs to reach its end. */
+static size_t kin_event_frames(double seconds, double rate, size_t cap)
 {
-    return (size_t)llround(seconds * rate);
+    double f = round(seconds * rate);
+    return f >= (double)cap ? cap : (size_t)f;
 }
 
 int kin_events_find(const kin_event_input *in, const kin_event_params *p, kin_event_set *out)
@@ -302,19 +304,11 @@ int kin_events_find(const kin_event_input *in, const kin_event_params *p, kin_ev
     const double *gh = in->gh_axial;
     size_t mer = 0, br = 0;
     if (have_ball) {
-        /* MER <= n - 1, so a baseline longer than the trial can never be formed; checking
-         * first also keeps the allocation size from overflowing. */
-        if (p->br_baseline_frames >= n)
-            return KIN_EVENT_EBRBASE;
-        double *buf = malloc(p->br_baseline_frames * sizeof *buf);
-        if (!buf)
-            return KIN_EVENT_ENOMEM;
-        size_t w = kin_event_frames(p->mer_window_s, rate);
+        double buf[KIN_EVENT_MAX_BASELINE];
+        size_t w = kin_event_frames(p->mer_window_s, rate, n);
         size_t end = w >= n - 1 - fc ? n - 1 : fc + w;
-        if (!kin_event_argext(gh, fc, end, -1, &mer)) {
-            free(buf);
+        if (!kin_event_argext(gh, fc, end, -1, &mer))
             return KIN_EVENT_EMER;
-        }
         int settled = 0;
         for (size_t it = 1; it <= p->max_iterations; it++) {
             out->iterations = it;
@@ -332,7 +326,6 @@ int kin_events_find(const kin_event_input *in, const kin_event_params *p, kin_ev
             }
             mer = next;
         }
-        free(buf);
         if (rc)
             return rc;
         if (!settled)
@@ -354,7 +347,7 @@ int kin_events_find(const kin_event_input *in, const kin_event_params *p, kin_ev
                     peak = i;
                 }
             }
-            size_t lag = kin_event_frames(p->br_wrist_lag_s, rate);
+            size_t lag = kin_event_frames(p->br_wrist_lag_s, rate, n);
             if (best < 0.0 || lag >= n - peak)
                 return KIN_EVENT_EBR;
             br = peak + lag;
@@ -367,7 +360,7 @@ int kin_events_find(const kin_event_input *in, const kin_event_params *p, kin_ev
     }
     kin_event_set_found(out, in, KIN_EVENT_MER, mer, KIN_EVM_ANGLE_EXTREMUM, 0);
 
-    size_t w = kin_event_frames(p->mir_window_s, rate), mir = 0;
+    size_t w = kin_event_frames(p->mir_window_s, rate, n), mir = 0;
     if (br + 1 >= n || w == 0)
         return KIN_EVENT_EMIR;
     int clipped = w > n - 1 - br;

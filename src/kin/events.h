@@ -42,6 +42,9 @@
 #define PITCHLAB_KIN_EVENTS_H
 #include <stddef.h>
 
+/* Largest br_baseline_frames accepted: the baseline is sorted on the stack (8 KiB). */
+#define KIN_EVENT_MAX_BASELINE 1024
+
 typedef enum { KIN_EVENT_FC = 0, KIN_EVENT_MER, KIN_EVENT_BR, KIN_EVENT_MIR, KIN_EVENT_N } kin_event_id;
 
 typedef enum {
@@ -69,7 +72,6 @@ typedef enum {
     KIN_EVENT_EBR,           /* the BR source never meets its criterion inside the trial */
     KIN_EVENT_ENOTCONV,      /* MER and BR did not settle within max_iterations */
     KIN_EVENT_EMIR,          /* no valid angle after BR, or the maximum lies on the trial's end */
-    KIN_EVENT_ENOMEM,        /* allocation failed */
     KIN_EVENT_ECOUNT         /* number of codes; not an error */
 } kin_event_status;
 
@@ -98,7 +100,7 @@ typedef struct {
     double fc_force_threshold_n;        /* MODEL.md default 20 N */
     double fc_foot_speed_threshold_mps; /* MODEL.md default 0.2 m/s */
     double mer_window_s;                /* provisional MER window after FC (> 0) */
-    size_t br_baseline_frames;          /* MODEL.md default 20 */
+    size_t br_baseline_frames;          /* MODEL.md default 20; 1..KIN_EVENT_MAX_BASELINE */
     double br_distance_threshold_m;     /* MODEL.md default 0.05 m */
     double br_wrist_lag_s;              /* >= 0 */
     double mir_window_s;                /* MODEL.md default 0.1 s */
