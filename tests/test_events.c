@@ -241,6 +241,9 @@ static void test_c3d_events_win(void **state)
     expect_event(&s, KIN_EVENT_BR, 245, KIN_EVM_C3D_EVENT);
     expect_event(&s, KIN_EVENT_MER, 245, KIN_EVM_ANGLE_EXTREMUM);
     assert_int_equal(s.iterations, 0);
+    t->in.c3d_release_frame = 130; /* before the C3D foot contact */
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_EORDER);
+    assert_int_equal(s.ev[KIN_EVENT_MER].found, 0);
     t->in.c3d_release_frame = F_BR;
     assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
     expect_event(&s, KIN_EVENT_MER, F_MER, KIN_EVM_ANGLE_EXTREMUM);
@@ -399,6 +402,17 @@ static void test_angle_and_ball_failures(void **state)
     for (size_t i = F_MER - 20; i < F_MER - 9; i++)
         t->hand[3 * i] = 0.5 + 0.01 * (double)i;
     assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
+    /* A ball-marker glitch in the baseline window before a late FC: BR would precede FC. */
+    in = t->in;
+    in.has_c3d_foot_contact = 1;
+    in.c3d_foot_contact_frame = 240;
+    double keep = t->ball1[3 * 232];
+    t->ball1[3 * 232] += 0.5;
+    t->ball2[3 * 232] += 0.5;
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_EORDER);
+    t->ball1[3 * 232] = t->ball2[3 * 232] = keep;
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_OK);
+    expect_event(&s, KIN_EVENT_BR, F_BR, KIN_EVM_BALL_MARKERS);
     /* The ball never leaves the hand. */
     for (size_t i = 0; i < N; i++) {
         t->ball1[3 * i] = t->hand[3 * i] + 0.03;

@@ -21,6 +21,7 @@ static const char *const kin_event_messages[KIN_EVENT_ECOUNT] = {
     [KIN_EVENT_EBRBASE] = "ball release baseline needs more valid frames before maximal external rotation",
     [KIN_EVENT_EBR] = "ball release not found inside the trial",
     [KIN_EVENT_ENOTCONV] = "maximal external rotation and ball release did not settle",
+    [KIN_EVENT_EORDER] = "ball release found before foot contact",
     [KIN_EVENT_EMIR] = "maximal internal rotation not found in its window (no valid angle, or maximum at the trial's end)",
 };
 
@@ -316,7 +317,11 @@ int kin_events_find(const kin_event_input *in, const kin_event_params *p, kin_ev
             if (rc)
                 break;
             size_t next = 0;
-            if (br < fc || !kin_event_argext(gh, fc, br, -1, &next)) {
+            if (br < fc) {
+                rc = KIN_EVENT_EORDER;
+                break;
+            }
+            if (!kin_event_argext(gh, fc, br, -1, &next)) {
                 rc = KIN_EVENT_EMER;
                 break;
             }
@@ -355,7 +360,9 @@ int kin_events_find(const kin_event_input *in, const kin_event_params *p, kin_ev
         } else {
             return KIN_EVENT_ENOBRSRC;
         }
-        if (br < fc || !kin_event_argext(gh, fc, br, -1, &mer))
+        if (br < fc)
+            return KIN_EVENT_EORDER;
+        if (!kin_event_argext(gh, fc, br, -1, &mer))
             return KIN_EVENT_EMER;
     }
     kin_event_set_found(out, in, KIN_EVENT_MER, mer, KIN_EVM_ANGLE_EXTREMUM, 0);

@@ -33,6 +33,7 @@
  *   (clipped to the trial); then BR from that MER, then MER over FC .. BR; repeated until
  *   MER no longer changes, at most max_iterations times (KIN_EVENT_ENOTCONV otherwise).
  *   For the other BR sources BR does not depend on MER and no iteration is needed.
+ *   A BR before FC, from any source, is refused (KIN_EVENT_EORDER).
  * MIR, "angle_extremum": the frame of the maximum GH axial angle in BR + 1 ..
  *   BR + round(mir_window_s x rate).  The window is clipped to the trial; a maximum on the
  *   clipped edge is not a proven extremum and gives KIN_EVENT_EMIR.
@@ -71,6 +72,7 @@ typedef enum {
     KIN_EVENT_EBRBASE,       /* fewer than br_baseline_frames frames before MER, or under half valid */
     KIN_EVENT_EBR,           /* the BR source never meets its criterion inside the trial */
     KIN_EVENT_ENOTCONV,      /* MER and BR did not settle within max_iterations */
+    KIN_EVENT_EORDER,        /* BR found before FC */
     KIN_EVENT_EMIR,          /* no valid angle after BR, or the maximum lies on the trial's end */
     KIN_EVENT_ECOUNT         /* number of codes; not an error */
 } kin_event_status;
