@@ -20,3 +20,5 @@ db_DEPS = src/db.c src/err.c src/hash.c embedded_sql.c
 events_DEPS = src/kin/events.c
 ingest_DEPS = src/db.c src/err.c src/hash.c src/ingest_c3d.c src/ingest_csv.c src/ingest_write.c src/trial_rec.c src/progress.c src/sbuf.c src/version.c importers/c3d.c importers/c3d_write.c importers/csv_in.c importers/names.c embedded_sql.c
 cycle_DEPS =
+lmm_DEPS = src/stats/formula.c src/stats/design.c src/stats/lmm.c
+model_DEPS = src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c

@@ -187,12 +187,12 @@ static void test_reactions_at_rest(void **state)
     const double total = (0.5070 + 0.0263 + 0.0161 + 0.0065) * bm + ball;
     assert_close(nr.force[DYN_ARM_TRUNK][2], total * G, 1e-10);
     assert_close(nr.q[DYN_ARM_TRUNK_Z], total * G, 1e-10);
-    /* A hanging forearm's flexion moment: (weight of forearm lever + hand + ball), by hand. */
+    /* Upper arm hanging, forearm raised: the flexion moment is the weight below the elbow
+     * times its lever arms, by hand. */
     const double l5 = p.fore_length, l7 = p.hand_length;
     const double lever = 0.0161 * bm * l5 / 2 + 0.0065 * bm * (l5 + l7 / 2) + ball * (l5 + l7);
-    (void)lever;
     double q2[13] = {0};
-    q2[DYN_ARM_ELBOW_FLEX] = 0.93; /* arm hanging, forearm raised 0.93 rad forward */
+    q2[DYN_ARM_ELBOW_FLEX] = 0.93;
     assert_int_equal(dyn_newton_inverse(&md, q2, zero, zero, &nr), DYN_NEWTON_OK);
     assert_close(nr.q[DYN_ARM_ELBOW_FLEX], G * lever * sin(0.93), 1e-12);
 }
