@@ -6,6 +6,7 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_interp.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 
 static const char *const kin_cycle_messages[KIN_CYCLE_ECOUNT] = {
@@ -105,6 +106,8 @@ static int kin_cycle_eval(const double *x, size_t n, double t, kin_cycle_run *ru
 static int kin_cycle_map(const double *x, size_t n, const double *lp, const double *lf, size_t nl,
                          double *out, size_t n_out)
 {
+    if (n > SIZE_MAX / sizeof(double))
+        return KIN_CYCLE_ENOMEM;
     kin_cycle_run run = {NULL, 0, 0, malloc(n * sizeof(double))};
     if (!run.t)
         return KIN_CYCLE_ENOMEM;
