@@ -471,7 +471,9 @@ static int validate(const c3dw_trial *t, c3dw_error *err)
         return fail(err, C3DW_E_LIMIT, "%zu channels x %zu samples per frame exceed %u",
                     t->n_analog, spf, C3DW_MAX_ANALOG_WORDS);
     {
-        /* Every later size is a product of these; keep them far from overflow. */
+        /* Every later size is a product of these.  With the caps above this cannot trigger
+         * where size_t has 64 bits (at most 2^32 frames of 786,412 bytes); it guards
+         * 32-bit builds. */
         uint64_t per_frame = 4u * (uint64_t)t->n_points + (uint64_t)spf * t->n_analog;
         if (per_frame > 0 && (uint64_t)t->n_frames > (SIZE_MAX / 8) / (4 * per_frame))
             return fail(err, C3DW_E_LIMIT, "%zu frames of %llu values overflow memory sizes",

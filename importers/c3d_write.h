@@ -201,9 +201,9 @@ C3DW_WUR int c3dw_write_mem(const c3dw_trial *t, unsigned char **out, size_t *si
                             c3dw_error *err);
 
 /* Writes the trial to path atomically: the bytes go to a new temporary file in the same
- * folder (path + ".tmp.<pid>.<n>"), which is renamed over path only when complete, so a
- * reader sees the old file or the whole new one, never a part; on failure the temporary
- * file is removed and path is untouched.  flags: c3dw_write_flags OR-ed.  Returns 0 or a
+ * folder (path + ".tmp.<pid>.<unique suffix>", created with O_EXCL), which is renamed over
+ * path only when complete, so a reader sees the old file or the whole new one, never a
+ * part; on failure the temporary file is removed and path is untouched.  flags: c3dw_write_flags OR-ed.  Returns 0 or a
  * c3dw_status (err filled when not NULL).  Writes through one buffer, a few system calls
  * per megabyte.  The file gets mode 0666 minus the umask, like fopen(). */
 C3DW_WUR int c3dw_write_file(const c3dw_trial *t, const char *path, unsigned flags,
