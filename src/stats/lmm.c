@@ -1,0 +1,1185 @@
+/* lmm.c - profiled-deviance REML/ML fitting of linear mixed models (MODEL.md section 9;
+ * Bates et al. 2015, JSS 67(1): the penalized least-squares formulation of section 3 and
+ * the profiled criteria of its equations (34) and (41)).  lmm.h describes the blockwise
+ * factorization and the optimizer; the comments here say why each step is as it is.
+ *
+ * Notation: M = [X, y - c] (c = mean of y when X has an intercept: shifting y by a constant
+ * only moves the intercept and keeps the Schur complements from cancelling leading digits),
+ * block 1 = the terms on the grouping factor with most levels (K columns per level),
+ * dense = all other random-effects columns (q2 of them).  For one theta:
+ *   L_g L_g'   = Lam1' (Z1'Z1)_g Lam1 + I                      per level g of block 1
+ *   C1M_g      = L_g^-1 Lam1' (Z1'M)_g,   C12_g = L_g^-1 Lam1' (Z1'Z2)_g Lam2
+ *   L22 L22'   = Lam2' Z2'Z2 Lam2 + I - sum_g C12_g' C12_g
+ *   C2M        = L22^-1 (Lam2' Z2'M - sum_g C12_g' C1M_g)
+ *   Lm Lm'     = M'M - sum_g C1M_g' C1M_g - C2M' C2M           ((p+1) x (p+1))
+ * so RX = Lm[0:p,0:p]', beta = RX^-1 Lm[p,0:p]', pwrss = Lm[p,p]^2.
+ */
+#include "stats/lmm.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const lmm_messages[LMM_STATUS_COUNT] = {
+    [LMM_OK] = "success",
+    [LMM_E_NOMEM] = "out of memory",
+    [LMM_E_ARG] = "invalid argument",
+    [LMM_E_PARSE] = "formula does not parse",
+    [LMM_E_UNSUPPORTED] = "formula construct not supported",
+    [LMM_E_EMPTY] = "no data rows",
+    [LMM_E_NO_COLUMN] = "formula names a column that is not in the data",
+    [LMM_E_OUTCOME_TEXT] = "outcome is not numeric",
+    [LMM_E_CONSTANT_OUTCOME] = "outcome is constant",
+    [LMM_E_RANK] = "fixed-effects design is rank deficient",
+    [LMM_E_ONE_LEVEL] = "factor with a single level",
+    [LMM_E_DATA] = "invalid data for this model",
+    [LMM_E_NO_RANEF] = "formula has no random-effects term",
+    [LMM_E_NUMERIC] = "numerically singular system",
+    [LMM_E_NO_CONVERGENCE] = "optimizer did not converge",
+};
+
+const char *lmm_strerror(int status)
+{
+    if (status < 0 || status >= LMM_STATUS_COUNT || !lmm_messages[status])
+        return "unknown lmm status";
+    return lmm_messages[status];
+}
+
+void lmm_options_default(lmm_options *o)
+{
+    o->reml = 1;
+    o->xtol = 1e-10;
+    o->gtol = 1e-9;
+    o->max_iter = 500;
+    o->max_eval = 100000;
+    o->fd_step = 1e-4;
+    o->singular_tol = 1e-4;
+}
+
+typedef struct reterm {
+    size_t k, nl;
+    size_t th_off, nth;
+    size_t t_off;     /* offset of its k x k factor in fit->T */
+    int block1;
+    size_t col1;      /* first column within the K block (block 1) */
+    size_t doff;      /* first dense column (others) */
+    const size_t *idx;
+    const double *Z;
+} reterm;
+
+struct lmm_fit {
+    const design *d;
+    design *own_d;
+    formula *own_f;
+    lmm_options opt;
+    size_t n, p, m, nre, ntheta, K, l1, q2, q;
+    reterm *re;
+    double yshift;
+    /* cross-products, formed once */
+    double *ZtZ1, *ZtM1, *Z1tZ2, *Z2tZ2, *Z2tM, *MtM;
+    /* workspace of one evaluation (written through const fits: see lmm.h) */
+    double *T, *Lam1, *L1, *C1M, *C12, *L22, *C2M, *Lm, *wk, *wk2, *u;
+    size_t wklen;
+    /* results */
+    double *theta, *lower, *beta, *vcov, *Sigma, *b, *condsd;
+    char **theta_names;
+    double sigma, crit, ldL2, ldRX2, pwrss;
+    int singular;
+    lmm_convergence conv;
+    size_t nvc;
+    lmm_varcorr_row *vc;
+    size_t ngf;
+    const char **gf_name;
+    size_t *gf_nl;
+    size_t evals;
+};
+
+static int seterr(lmm_error *err, int status, const char *fmt, ...)
+{
+    if (err) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+        va_end(ap);
+    }
+    return status;
+}
+
+/* ---- small dense linear algebra (row-major, leading dimension = n) ------------------- */
+
+/* In-place lower Cholesky of the n x n matrix A (lower triangle read); upper set to 0.
+ * Returns the index + 1 of the first non-positive pivot, 0 on success. */
+static size_t chol_lower(double *A, size_t n)
+{
+    for (size_t j = 0; j < n; j++) {
+        double *aj = A + j * n;
+        double s = aj[j];
+        for (size_t k = 0; k < j; k++) s -= aj[k] * aj[k];
+        if (!(s > 0)) return j + 1;
+        double l = sqrt(s);
+        aj[j] = l;
+        for (size_t i = j + 1; i < n; i++) {
+            double *ai = A + i * n;
+            double t = ai[j];
+            for (size_t k = 0; k < j; k++) t -= ai[k] * aj[k];
+            ai[j] = t / l;
+        }
+        for (size_t k = j + 1; k < n; k++) aj[k] = 0;
+    }
+    return 0;
+}
+
+/* Solves L X = B in place; L n x n lower, B n x nc (leading dimension ldb). */
+static void fwd_solve(const double *L, size_t n, double *B, size_t nc, size_t ldb)
+{
+    for (size_t i = 0; i < n; i++) {
+        double *bi = B + i * ldb;
+        for (size_t k = 0; k < i; k++) {
+            double l = L[i * n + k];
+            if (l == 0) continue;
+            const double *bk = B + k * ldb;
+            for (size_t c = 0; c < nc; c++) bi[c] -= l * bk[c];
+        }
+        double d = L[i * n + i];
+        for (size_t c = 0; c < nc; c++) bi[c] /= d;
+    }
+}
+
+/* Solves L' x = b in place for one vector. */
+static void back_solve_t(const double *L, size_t n, double *x)
+{
+    for (size_t i = n; i-- > 0;) {
+        double s = x[i];
+        for (size_t k = i + 1; k < n; k++) s -= L[k * n + i] * x[k];
+        x[i] = s / L[i * n + i];
+    }
+}
+
+/* ---- construction ------------------------------------------------------------------- */
+
+static void fit_release(lmm_fit *f)
+{
+    free(f->re);
+    free(f->ZtZ1); free(f->ZtM1); free(f->Z1tZ2); free(f->Z2tZ2); free(f->Z2tM); free(f->MtM);
+    free(f->T); free(f->Lam1); free(f->L1); free(f->C1M); free(f->C12); free(f->L22);
+    free(f->C2M); free(f->Lm); free(f->wk); free(f->wk2); free(f->u);
+    free(f->theta); free(f->lower); free(f->beta); free(f->vcov); free(f->Sigma);
+    free(f->b); free(f->condsd);
+    if (f->theta_names)
+        for (size_t i = 0; i < f->ntheta; i++) free(f->theta_names[i]);
+    free(f->theta_names);
+    free(f->vc);
+    free(f->gf_name);
+    free(f->gf_nl);
+}
+
+void lmm_free(lmm_fit *fit)
+{
+    if (!fit) return;
+    fit_release(fit);
+    design_free(fit->own_d);
+    formula_free(fit->own_f);
+    free(fit);
+}
+
+static char *name_join(const char *a, const char *b, const char *c)
+{
+    size_t n = strlen(a) + strlen(b) + (c ? strlen(c) + 1 : 0) + 2;
+    char *s = malloc(n);
+    if (!s) return NULL;
+    if (c) snprintf(s, n, "%s.%s.%s", a, b, c);
+    else snprintf(s, n, "%s.%s", a, b);
+    return s;
+}
+
+/* Lays out terms, allocates everything, forms the cross-products. */
+static int fit_setup(lmm_fit *f, lmm_error *err)
+{
+    const design *d = f->d;
+    size_t n = f->n = design_n(d), p = f->p = design_p(d), m = f->m = p + 1;
+    size_t nre = f->nre = design_nre(d);
+    if (nre == 0) return seterr(err, LMM_E_NO_RANEF, "no random-effects term: write (1 | group)");
+    if (n <= p) return seterr(err, LMM_E_DATA, "%zu rows for %zu fixed effects", n, p);
+    f->re = calloc(nre, sizeof *f->re);
+    if (!f->re) return seterr(err, LMM_E_NOMEM, "out of memory");
+    const char *g1 = design_re_group(d, 0);
+    size_t th = 0, toff = 0, K = 0, q2 = 0;
+    for (size_t r = 0; r < nre; r++) {
+        reterm *t = &f->re[r];
+        t->k = design_re_k(d, r);
+        if (t->k > LMM_MAX_TERM_COLUMNS)
+            return seterr(err, LMM_E_UNSUPPORTED, "random-effects term on '%s' has %zu columns "
+                          "(at most %d)", design_re_group(d, r), t->k, LMM_MAX_TERM_COLUMNS);
+        t->nl = design_re_nlevels(d, r);
+        t->idx = design_re_index(d, r);
+        t->Z = design_re_Z(d, r);
+        t->th_off = th;
+        t->nth = t->k * (t->k + 1) / 2;
+        th += t->nth;
+        t->t_off = toff;
+        toff += t->k * t->k;
+        t->block1 = strcmp(design_re_group(d, r), g1) == 0;
+        if (t->block1) {
+            t->col1 = K;
+            K += t->k;
+        } else {
+            t->doff = q2;
+            q2 += t->k * t->nl;
+        }
+    }
+    size_t l1 = f->re[0].nl;
+    f->ntheta = th;
+    f->K = K;
+    f->l1 = l1;
+    f->q2 = q2;
+    f->q = l1 * K + q2;
+    size_t big = K > m ? K : m;
+    if (q2 > big) big = q2;
+    f->wklen = big * big + big * m + 64;
+#define ALLOC(ptr, cnt) do { if (!((ptr) = calloc((cnt) > 0 ? (cnt) : 1, sizeof *(ptr)))) \
+        return seterr(err, LMM_E_NOMEM, "out of memory"); } while (0)
+    ALLOC(f->ZtZ1, l1 * K * K);
+    ALLOC(f->ZtM1, l1 * K * m);
+    ALLOC(f->Z1tZ2, l1 * K * q2);
+    ALLOC(f->Z2tZ2, q2 * q2);
+    ALLOC(f->Z2tM, q2 * m);
+    ALLOC(f->MtM, m * m);
+    ALLOC(f->T, toff);
+    ALLOC(f->Lam1, K * K);
+    ALLOC(f->L1, l1 * K * K);
+    ALLOC(f->C1M, l1 * K * m);
+    ALLOC(f->C12, l1 * K * q2);
+    ALLOC(f->L22, q2 * q2);
+    ALLOC(f->C2M, q2 * m);
+    ALLOC(f->Lm, m * m);
+    ALLOC(f->wk, f->wklen);
+    ALLOC(f->wk2, f->wklen);
+    ALLOC(f->u, f->q);
+    ALLOC(f->theta, th);
+    ALLOC(f->lower, th);
+    ALLOC(f->beta, p);
+    ALLOC(f->vcov, p * p);
+    ALLOC(f->Sigma, toff);
+    ALLOC(f->b, f->q);
+    ALLOC(f->condsd, f->q);
+    ALLOC(f->theta_names, th);
+    ALLOC(f->gf_name, nre);
+    ALLOC(f->gf_nl, nre);
+    size_t nvc = 1;
+    for (size_t r = 0; r < nre; r++) nvc += f->re[r].nth;
+    f->nvc = nvc;
+    ALLOC(f->vc, nvc);
+#undef ALLOC
+    /* theta: lower triangle by column; names as lme4's (factor, row, column). */
+    for (size_t r = 0; r < nre; r++) {
+        const reterm *t = &f->re[r];
+        size_t i = t->th_off;
+        const char *grp = design_re_group(d, r);
+        for (size_t c = 0; c < t->k; c++) {
+            for (size_t row = c; row < t->k; row++, i++) {
+                f->lower[i] = row == c ? 0.0 : -HUGE_VAL;
+                f->theta[i] = row == c ? 1.0 : 0.0;
+                f->theta_names[i] = row == c
+                    ? name_join(grp, design_re_colname(d, r, c), NULL)
+                    : name_join(grp, design_re_colname(d, r, row), design_re_colname(d, r, c));
+                if (!f->theta_names[i]) return seterr(err, LMM_E_NOMEM, "out of memory");
+            }
+        }
+    }
+    for (size_t r = 0; r < nre; r++) {
+        const char *g = design_re_group(d, r);
+        size_t k = 0;
+        while (k < f->ngf && strcmp(f->gf_name[k], g) != 0) k++;
+        if (k == f->ngf) {
+            f->gf_name[k] = g;
+            f->gf_nl[k] = f->re[r].nl;
+            f->ngf++;
+        }
+    }
+    /* Cross-products in one pass over the rows. */
+    const double *X = design_X(d), *y = design_y(d);
+    double shift = 0;
+    if (design_has_intercept(d)) {
+        for (size_t i = 0; i < n; i++) shift += y[i];
+        shift /= (double)n;
+    }
+    f->yshift = shift;
+    double *Mrow = f->wk, *z1 = f->wk + m;
+    size_t dk = 0;
+    for (size_t r = 0; r < nre; r++) if (!f->re[r].block1) dk += f->re[r].k;
+    size_t *nzc = malloc((dk ? dk : 1) * sizeof *nzc);
+    double *nzv = malloc((dk ? dk : 1) * sizeof *nzv);
+    if (!nzc || !nzv) {
+        free(nzc);
+        free(nzv);
+        return seterr(err, LMM_E_NOMEM, "out of memory");
+    }
+    for (size_t i = 0; i < n; i++) {
+        memcpy(Mrow, X + i * p, p * sizeof *Mrow);
+        Mrow[p] = y[i] - shift;
+        for (size_t a = 0; a < m; a++)
+            for (size_t c = 0; c <= a; c++) f->MtM[a * m + c] += Mrow[a] * Mrow[c];
+        size_t g = f->re[0].idx[i];
+        size_t nnz = 0;
+        for (size_t r = 0; r < nre; r++) {
+            const reterm *t = &f->re[r];
+            const double *zr = t->Z + i * t->k;
+            if (t->block1) {
+                for (size_t j = 0; j < t->k; j++) z1[t->col1 + j] = zr[j];
+            } else {
+                for (size_t j = 0; j < t->k; j++) {
+                    nzc[nnz] = t->doff + t->idx[i] * t->k + j;
+                    nzv[nnz++] = zr[j];
+                }
+            }
+        }
+        double *G = f->ZtZ1 + g * K * K, *GM = f->ZtM1 + g * K * m;
+        for (size_t a = 0; a < K; a++) {
+            for (size_t c = 0; c < K; c++) G[a * K + c] += z1[a] * z1[c];
+            for (size_t c = 0; c < m; c++) GM[a * m + c] += z1[a] * Mrow[c];
+        }
+        if (q2) {
+            double *G12 = f->Z1tZ2 + g * K * q2;
+            for (size_t s = 0; s < nnz; s++) {
+                size_t c = nzc[s];
+                double v = nzv[s];
+                for (size_t a = 0; a < K; a++) G12[a * q2 + c] += z1[a] * v;
+                for (size_t s2 = 0; s2 < nnz; s2++) f->Z2tZ2[c * q2 + nzc[s2]] += v * nzv[s2];
+                for (size_t a = 0; a < m; a++) f->Z2tM[c * m + a] += v * Mrow[a];
+            }
+        }
+    }
+    free(nzc);
+    free(nzv);
+    for (size_t a = 0; a < m; a++)
+        for (size_t c = a + 1; c < m; c++) f->MtM[a * m + c] = f->MtM[c * m + a];
+    return 0;
+}
+
+/* ---- one evaluation ----------------------------------------------------------------- */
+
+static void build_lambda(const lmm_fit *f, const double *theta)
+{
+    size_t K = f->K;
+    memset(f->Lam1, 0, K * K * sizeof *f->Lam1);
+    for (size_t r = 0; r < f->nre; r++) {
+        const reterm *t = &f->re[r];
+        double *T = f->T + t->t_off;
+        size_t k = t->k, i = t->th_off;
+        memset(T, 0, k * k * sizeof *T);
+        for (size_t c = 0; c < k; c++)
+            for (size_t row = c; row < k; row++) T[row * k + c] = theta[i++];
+        if (t->block1)
+            for (size_t a = 0; a < k; a++)
+                for (size_t c = 0; c < k; c++) f->Lam1[(t->col1 + a) * K + t->col1 + c] = T[a * k + c];
+    }
+}
+
+/* B := B Lam2 for a matrix with q2 columns (rows x q2, leading dimension q2). */
+static void lam2_right(const lmm_fit *f, double *B, size_t rows)
+{
+    double tmp[LMM_MAX_TERM_COLUMNS];
+    for (size_t r = 0; r < f->nre; r++) {
+        const reterm *t = &f->re[r];
+        if (t->block1) continue;
+        const double *T = f->T + t->t_off;
+        size_t k = t->k;
+        for (size_t l = 0; l < t->nl; l++) {
+            size_t c0 = t->doff + l * k;
+            for (size_t row = 0; row < rows; row++) {
+                double *b = B + row * f->q2 + c0;
+                if (k == 1) {
+                    b[0] *= T[0];
+                    continue;
+                }
+                for (size_t j = 0; j < k; j++) {
+                    double s = 0;
+                    for (size_t a = j; a < k; a++) s += b[a] * T[a * k + j];
+                    tmp[j] = s;
+                }
+                memcpy(b, tmp, k * sizeof *b);
+            }
+        }
+    }
+}
+
+/* B := Lam2' B for a matrix with q2 rows (q2 x nc, leading dimension nc). */
+static void lam2_left(const lmm_fit *f, double *B, size_t nc)
+{
+    for (size_t r = 0; r < f->nre; r++) {
+        const reterm *t = &f->re[r];
+        if (t->block1) continue;
+        const double *T = f->T + t->t_off;
+        size_t k = t->k;
+        for (size_t l = 0; l < t->nl; l++) {
+            size_t c0 = t->doff + l * k;
+            for (size_t c = 0; c < nc; c++) {
+                double tmp[LMM_MAX_TERM_COLUMNS];
+                for (size_t j = 0; j < k; j++) {
+                    double s = 0;
+                    for (size_t a = j; a < k; a++) s += T[a * k + j] * B[(c0 + a) * nc + c];
+                    tmp[j] = s;
+                }
+                for (size_t j = 0; j < k; j++) B[(c0 + j) * nc + c] = tmp[j];
+            }
+        }
+    }
+}
+
+/* Factors the system at theta (results in the workspace).  Returns 0 or LMM_E_NUMERIC. */
+static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double *ldRX2,
+                     double *pwrss)
+{
+    size_t K = f->K, m = f->m, p = f->p, q2 = f->q2, l1 = f->l1;
+    build_lambda(f, theta);
+    double ld = 0;
+    double *S = f->Lm;
+    memcpy(S, f->MtM, m * m * sizeof *S);
+    double *A22 = f->L22, *B2M = f->C2M;
+    if (q2) {
+        memcpy(A22, f->Z2tZ2, q2 * q2 * sizeof *A22);
+        lam2_right(f, A22, q2);
+        lam2_left(f, A22, q2);
+        for (size_t c = 0; c < q2; c++) A22[c * q2 + c] += 1.0;
+        memcpy(B2M, f->Z2tM, q2 * m * sizeof *B2M);
+        lam2_left(f, B2M, m);
+    }
+    const double *Lam = f->Lam1;
+    double *W = f->wk;
+    for (size_t g = 0; g < l1; g++) {
+        const double *G = f->ZtZ1 + g * K * K;
+        double *Lg = f->L1 + g * K * K;
+        /* Lg := Lam' G Lam + I, via W = G Lam. */
+        for (size_t a = 0; a < K; a++)
+            for (size_t c = 0; c < K; c++) {
+                double s = 0;
+                for (size_t e = c; e < K; e++) s += G[a * K + e] * Lam[e * K + c];
+                W[a * K + c] = s;
+            }
+        for (size_t a = 0; a < K; a++)
+            for (size_t c = 0; c <= a; c++) {
+                double s = 0;
+                for (size_t e = a; e < K; e++) s += Lam[e * K + a] * W[e * K + c];
+                Lg[a * K + c] = s + (a == c ? 1.0 : 0.0);
+            }
+        if (chol_lower(Lg, K)) return LMM_E_NUMERIC;
+        for (size_t a = 0; a < K; a++) ld += 2.0 * log(Lg[a * K + a]);
+        /* C1M_g = Lg^-1 Lam' ZtM_g */
+        const double *GM = f->ZtM1 + g * K * m;
+        double *C = f->C1M + g * K * m;
+        for (size_t a = 0; a < K; a++)
+            for (size_t c = 0; c < m; c++) {
+                double s = 0;
+                for (size_t e = a; e < K; e++) s += Lam[e * K + a] * GM[e * m + c];
+                C[a * m + c] = s;
+            }
+        fwd_solve(Lg, K, C, m, m);
+        for (size_t a = 0; a < m; a++)
+            for (size_t c = 0; c <= a; c++) {
+                double s = 0;
+                for (size_t e = 0; e < K; e++) s += C[e * m + a] * C[e * m + c];
+                S[a * m + c] -= s;
+            }
+        if (q2) {
+            const double *G12 = f->Z1tZ2 + g * K * q2;
+            double *C12 = f->C12 + g * K * q2;
+            for (size_t a = 0; a < K; a++)
+                for (size_t c = 0; c < q2; c++) {
+                    double s = 0;
+                    for (size_t e = a; e < K; e++) s += Lam[e * K + a] * G12[e * q2 + c];
+                    C12[a * q2 + c] = s;
+                }
+            lam2_right(f, C12, K);
+            fwd_solve(Lg, K, C12, q2, q2);
+            for (size_t e = 0; e < K; e++) {
+                const double *ce = C12 + e * q2;
+                for (size_t a = 0; a < q2; a++) {
+                    double v = ce[a];
+                    if (v == 0) continue;
+                    for (size_t c = 0; c <= a; c++) A22[a * q2 + c] -= v * ce[c];
+                    for (size_t c = 0; c < m; c++) B2M[a * m + c] -= v * C[e * m + c];
+                }
+            }
+        }
+    }
+    if (q2) {
+        if (chol_lower(A22, q2)) return LMM_E_NUMERIC;
+        for (size_t a = 0; a < q2; a++) ld += 2.0 * log(A22[a * q2 + a]);
+        fwd_solve(A22, q2, B2M, m, m);
+        for (size_t a = 0; a < m; a++)
+            for (size_t c = 0; c <= a; c++) {
+                double s = 0;
+                for (size_t e = 0; e < q2; e++) s += B2M[e * m + a] * B2M[e * m + c];
+                S[a * m + c] -= s;
+            }
+    }
+    /* The outcome pivot is the penalized residual: zero only for an exact fit. */
+    size_t bad = chol_lower(S, m);
+    if (bad && bad <= p) return LMM_E_NUMERIC;
+    double ldrx = 0;
+    for (size_t a = 0; a < p; a++) ldrx += 2.0 * log(S[a * m + a]);
+    *ldL2 = ld;
+    *ldRX2 = ldrx;
+    *pwrss = bad ? 0.0 : S[p * m + p] * S[p * m + p];
+    return 0;
+}
+
+static double profiled(const lmm_fit *f, double ldL2, double ldRX2, double pwrss)
+{
+    double n = (double)f->n, p = (double)f->p;
+    const double two_pi = 6.283185307179586476925286766559;
+    if (f->opt.reml) {
+        double nmp = n - p;
+        return ldL2 + ldRX2 + nmp * (1.0 + log(two_pi * pwrss / nmp));
+    }
+    return ldL2 + n * (1.0 + log(two_pi * pwrss / n));
+}
+
+/* Coefficients at the factored theta: beta (shifted intercept, as in M) and u. */
+static void solve_coef(const lmm_fit *f, double *beta, double *u)
+{
+    size_t K = f->K, m = f->m, p = f->p, q2 = f->q2, l1 = f->l1;
+    const double *S = f->Lm;
+    for (size_t j = 0; j < p; j++) beta[j] = S[p * m + j];
+    /* Lxx' beta = lyx */
+    for (size_t i = p; i-- > 0;) {
+        double s = beta[i];
+        for (size_t k = i + 1; k < p; k++) s -= S[k * m + i] * beta[k];
+        beta[i] = s / S[i * m + i];
+    }
+    double *u2 = u + l1 * K;
+    for (size_t a = 0; a < q2; a++) {
+        double s = f->C2M[a * m + p];
+        for (size_t j = 0; j < p; j++) s -= f->C2M[a * m + j] * beta[j];
+        u2[a] = s;
+    }
+    if (q2) back_solve_t(f->L22, q2, u2);
+    for (size_t g = 0; g < l1; g++) {
+        const double *C = f->C1M + g * K * m;
+        double *ug = u + g * K;
+        for (size_t a = 0; a < K; a++) {
+            double s = C[a * m + p];
+            for (size_t j = 0; j < p; j++) s -= C[a * m + j] * beta[j];
+            if (q2) {
+                const double *c12 = f->C12 + g * K * q2 + a * q2;
+                for (size_t c = 0; c < q2; c++) s -= c12[c] * u2[c];
+            }
+            ug[a] = s;
+        }
+        back_solve_t(f->L1 + g * K * K, K, ug);
+    }
+}
+
+/* b = Lambda u (same layout as u). */
+static void lambda_times(const lmm_fit *f, const double *u, double *b)
+{
+    size_t K = f->K;
+    for (size_t g = 0; g < f->l1; g++)
+        for (size_t a = 0; a < K; a++) {
+            double s = 0;
+            for (size_t c = 0; c <= a; c++) s += f->Lam1[a * K + c] * u[g * K + c];
+            b[g * K + a] = s;
+        }
+    for (size_t r = 0; r < f->nre; r++) {
+        const reterm *t = &f->re[r];
+        if (t->block1) continue;
+        const double *T = f->T + t->t_off;
+        for (size_t l = 0; l < t->nl; l++) {
+            size_t c0 = f->l1 * K + t->doff + l * t->k;
+            for (size_t a = 0; a < t->k; a++) {
+                double s = 0;
+                for (size_t c = 0; c <= a; c++) s += T[a * t->k + c] * u[c0 + c];
+                b[c0 + a] = s;
+            }
+        }
+    }
+}
+
+/* Index into u / b of coefficient j of term r at level l. */
+static size_t coef_index(const lmm_fit *f, size_t r, size_t l, size_t j)
+{
+    const reterm *t = &f->re[r];
+    if (t->block1) return l * f->K + t->col1 + j;
+    return f->l1 * f->K + t->doff + l * t->k + j;
+}
+
+/* ---- public evaluation entry points -------------------------------------------------- */
+
+int lmm_devcomp_at(const lmm_fit *fit, const double *theta, lmm_devcomp *out)
+{
+    if (!fit || !theta || !out) return LMM_E_ARG;
+    double ldL2, ldRX2, pwrss;
+    int rc = factor_at(fit, theta, &ldL2, &ldRX2, &pwrss);
+    if (rc) return rc;
+    size_t p = fit->p, n = fit->n;
+    double *beta = fit->wk2, *b = fit->wk2 + p;
+    /* wk2 holds beta then b only when it is large enough; otherwise use a temporary. */
+    double *tmp = NULL;
+    if (fit->wklen < p + 2 * fit->q) {
+        tmp = malloc((p + 2 * fit->q) * sizeof *tmp);
+        if (!tmp) return LMM_E_NOMEM;
+        beta = tmp;
+        b = tmp + p;
+    }
+    double *u = b + fit->q;
+    solve_coef(fit, beta, u);
+    double ussq = 0;
+    for (size_t i = 0; i < fit->q; i++) ussq += u[i] * u[i];
+    lambda_times(fit, u, b);
+    if (design_has_intercept(fit->d)) beta[0] += fit->yshift;
+    const double *X = design_X(fit->d), *y = design_y(fit->d);
+    double wrss = 0;
+    for (size_t i = 0; i < n; i++) {
+        double e = y[i];
+        for (size_t j = 0; j < p; j++) e -= X[i * p + j] * beta[j];
+        for (size_t r = 0; r < fit->nre; r++) {
+            const reterm *t = &fit->re[r];
+            const double *z = t->Z + i * t->k;
+            for (size_t j = 0; j < t->k; j++) e -= z[j] * b[coef_index(fit, r, t->idx[i], j)];
+        }
+        wrss += e * e;
+    }
+    free(tmp);
+    out->ldL2 = ldL2;
+    out->ldRX2 = ldRX2;
+    out->wrss = wrss;
+    out->ussq = ussq;
+    out->pwrss = pwrss;
+    out->crit = profiled(fit, ldL2, ldRX2, pwrss);
+    out->sigma_ml = sqrt(pwrss / (double)n);
+    out->sigma_reml = sqrt(pwrss / (double)(n - p));
+    return 0;
+}
+
+int lmm_devfun_varpar(const lmm_fit *fit, const double *varpar, double *dev)
+{
+    if (!fit || !varpar || !dev) return LMM_E_ARG;
+    double sigma = varpar[fit->ntheta];
+    if (!(sigma > 0) || !isfinite(sigma)) return LMM_E_ARG;
+    double ldL2, ldRX2, pwrss;
+    int rc = factor_at(fit, varpar, &ldL2, &ldRX2, &pwrss);
+    if (rc) return rc;
+    const double two_pi = 6.283185307179586476925286766559;
+    double s2 = sigma * sigma, l2ps = log(two_pi * s2);
+    double d = ldL2 + pwrss / s2 + (double)fit->n * l2ps;
+    if (fit->opt.reml) d += ldRX2 - (double)fit->p * l2ps;
+    *dev = d;
+    return 0;
+}
+
+/* vcov = s2 (Lxx Lxx')^-1 from the factored workspace. */
+static void vcov_from_factor(const lmm_fit *f, double s2, double *V)
+{
+    size_t p = f->p, m = f->m;
+    double *Li = f->wk2; /* p x p inverse of Lxx, lower */
+    memset(Li, 0, p * p * sizeof *Li);
+    for (size_t c = 0; c < p; c++) {
+        Li[c * p + c] = 1.0 / f->Lm[c * m + c];
+        for (size_t i = c + 1; i < p; i++) {
+            double s = 0;
+            for (size_t k = c; k < i; k++) s -= f->Lm[i * m + k] * Li[k * p + c];
+            Li[i * p + c] = s / f->Lm[i * m + i];
+        }
+    }
+    for (size_t a = 0; a < p; a++)
+        for (size_t c = 0; c <= a; c++) {
+            double s = 0;
+            for (size_t k = a; k < p; k++) s += Li[k * p + a] * Li[k * p + c];
+            V[a * p + c] = V[c * p + a] = s2 * s;
+        }
+}
+
+int lmm_vcov_varpar(const lmm_fit *fit, const double *varpar, double *vcov)
+{
+    if (!fit || !varpar || !vcov) return LMM_E_ARG;
+    double sigma = varpar[fit->ntheta];
+    if (!(sigma > 0) || !isfinite(sigma)) return LMM_E_ARG;
+    double a, b, c;
+    int rc = factor_at(fit, varpar, &a, &b, &c);
+    if (rc) return rc;
+    vcov_from_factor(fit, sigma * sigma, vcov);
+    return 0;
+}
+
+size_t lmm_nvarpar(const lmm_fit *fit) { return fit->ntheta + 1; }
+
+int lmm_varpar(const lmm_fit *fit, double *varpar)
+{
+    if (!fit || !varpar) return LMM_E_ARG;
+    memcpy(varpar, fit->theta, fit->ntheta * sizeof *varpar);
+    varpar[fit->ntheta] = fit->sigma;
+    return 0;
+}
+
+/* ---- optimizer ----------------------------------------------------------------------- */
+
+static int crit_eval(lmm_fit *f, const double *theta, double *out)
+{
+    double a, b, c;
+    f->evals++;
+    int rc = factor_at(f, theta, &a, &b, &c);
+    if (rc) return rc;
+    if (!(c > 0)) return LMM_E_NUMERIC;
+    *out = profiled(f, a, b, c);
+    return isfinite(*out) ? 0 : LMM_E_NUMERIC;
+}
+
+/* Projected Levenberg-Marquardt Newton iteration on central differences.  A diagonal
+ * element at its bound whose gradient points outwards is held fixed; the step is clamped
+ * to the bounds, so a boundary optimum is reached exactly. */
+static int optimize(lmm_fit *f)
+{
+    size_t m = f->ntheta;
+    double *th = f->theta, *lo = f->lower;
+    double *g = malloc(m * sizeof *g), *H = malloc(m * m * sizeof *H), *A = malloc(m * m * sizeof *A);
+    double *d = malloc(m * sizeof *d), *tt = malloc(m * sizeof *tt), *h = malloc(m * sizeof *h);
+    int *fr = malloc(m * sizeof *fr);
+    size_t *ix = malloc(m * sizeof *ix);
+    int rc = 0;
+    if (!g || !H || !A || !d || !tt || !h || !fr || !ix) {
+        rc = LMM_E_NOMEM;
+        goto out;
+    }
+    double f0;
+    if ((rc = crit_eval(f, th, &f0))) goto out;
+    double mu = 1e-4;
+    f->conv.converged = 0;
+    f->conv.message = "iteration limit reached";
+    for (size_t it = 0; it < f->opt.max_iter; it++) {
+        f->conv.iterations = it + 1;
+        if (f->evals + 2 * m * m + 2 > f->opt.max_eval) {
+            f->conv.message = "evaluation limit reached";
+            break;
+        }
+        /* gradient and Hessian */
+        for (size_t i = 0; i < m; i++) h[i] = f->opt.fd_step * fmax(fabs(th[i]), 0.1);
+        for (size_t i = 0; i < m; i++) {
+            double fp, fm, hp, hm, hh = 10 * h[i];
+            memcpy(tt, th, m * sizeof *tt);
+            tt[i] = th[i] + h[i];
+            if ((rc = crit_eval(f, tt, &fp))) goto out;
+            tt[i] = th[i] - h[i];
+            if ((rc = crit_eval(f, tt, &fm))) goto out;
+            g[i] = (fp - fm) / (2 * h[i]);
+            tt[i] = th[i] + hh;
+            if ((rc = crit_eval(f, tt, &hp))) goto out;
+            tt[i] = th[i] - hh;
+            if ((rc = crit_eval(f, tt, &hm))) goto out;
+            H[i * m + i] = (hp - 2 * f0 + hm) / (hh * hh);
+        }
+        for (size_t i = 0; i < m; i++)
+            for (size_t j = 0; j < i; j++) {
+                double hi = 10 * h[i], hj = 10 * h[j], v[4];
+                int sg[4][2] = {{1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
+                for (int s = 0; s < 4; s++) {
+                    memcpy(tt, th, m * sizeof *tt);
+                    tt[i] += sg[s][0] * hi;
+                    tt[j] += sg[s][1] * hj;
+                    if ((rc = crit_eval(f, tt, &v[s]))) goto out;
+                }
+                H[i * m + j] = H[j * m + i] = (v[0] - v[1] - v[2] + v[3]) / (4 * hi * hj);
+            }
+        size_t nf = 0;
+        double pg = 0;
+        for (size_t i = 0; i < m; i++) {
+            fr[i] = !(th[i] <= lo[i] && g[i] > 0);
+            if (fr[i]) {
+                ix[nf++] = i;
+                if (fabs(g[i]) > pg) pg = fabs(g[i]);
+            }
+        }
+        f->conv.max_grad = pg;
+        if (pg <= f->opt.gtol) {
+            f->conv.converged = 1;
+            f->conv.message = "projected gradient below gtol";
+            break;
+        }
+        int accepted = 0, tiny = 0;
+        double thmax = 0;
+        for (size_t i = 0; i < m; i++) thmax = fmax(thmax, fabs(th[i]));
+        for (int tries = 0; tries < 60; tries++) {
+            for (size_t a = 0; a < nf; a++) {
+                for (size_t c = 0; c < nf; c++) A[a * nf + c] = H[ix[a] * m + ix[c]];
+                A[a * nf + a] += mu * fmax(fabs(H[ix[a] * m + ix[a]]), 1e-8);
+            }
+            if (chol_lower(A, nf)) {
+                mu = mu < 1e-6 ? 1e-6 : mu * 10;
+                continue;
+            }
+            for (size_t a = 0; a < nf; a++) d[a] = -g[ix[a]];
+            fwd_solve(A, nf, d, 1, 1);
+            back_solve_t(A, nf, d);
+            memcpy(tt, th, m * sizeof *tt);
+            for (size_t a = 0; a < nf; a++) {
+                size_t i = ix[a];
+                tt[i] = th[i] + d[a];
+                if (tt[i] < lo[i]) tt[i] = lo[i];
+            }
+            double step = 0;
+            for (size_t i = 0; i < m; i++) step = fmax(step, fabs(tt[i] - th[i]));
+            if (step <= f->opt.xtol * (1 + thmax)) {
+                tiny = 1;
+                break;
+            }
+            double ft;
+            rc = crit_eval(f, tt, &ft);
+            if (rc == LMM_E_NUMERIC) {
+                rc = 0;
+                ft = HUGE_VAL;
+            } else if (rc) {
+                goto out;
+            }
+            if (ft < f0) {
+                accepted = 1;
+                int pure = mu == 0;
+                memcpy(th, tt, m * sizeof *th);
+                f0 = ft;
+                mu = mu / 10 < 1e-12 ? 0 : mu / 10;
+                if (pure && step <= 1e3 * f->opt.xtol * (1 + thmax)) tiny = 1;
+                break;
+            }
+            mu = mu < 1e-6 ? 1e-6 : mu * 10;
+        }
+        if (tiny) {
+            f->conv.converged = 1;
+            f->conv.message = "relative step below xtol";
+            break;
+        }
+        if (!accepted) {
+            /* No decrease even along tiny steps: the noise floor of the criterion. */
+            f->conv.converged = 1;
+            f->conv.message = "no further decrease at the noise floor of the criterion";
+            break;
+        }
+    }
+out:
+    free(g); free(H); free(A); free(d); free(tt); free(h); free(fr); free(ix);
+    return rc;
+}
+
+/* ---- results ------------------------------------------------------------------------- */
+
+static int finish(lmm_fit *f)
+{
+    double ldL2, ldRX2, pwrss;
+    int rc = factor_at(f, f->theta, &ldL2, &ldRX2, &pwrss);
+    if (rc) return rc;
+    size_t n = f->n, p = f->p, K = f->K, q2 = f->q2;
+    f->ldL2 = ldL2;
+    f->ldRX2 = ldRX2;
+    f->pwrss = pwrss;
+    f->crit = profiled(f, ldL2, ldRX2, pwrss);
+    double s2 = pwrss / (double)(f->opt.reml ? n - p : n);
+    f->sigma = sqrt(s2);
+    solve_coef(f, f->beta, f->u);
+    if (design_has_intercept(f->d)) f->beta[0] += f->yshift;
+    lambda_times(f, f->u, f->b);
+    vcov_from_factor(f, s2, f->vcov);
+    f->singular = 0;
+    for (size_t i = 0; i < f->ntheta; i++)
+        if (f->lower[i] == 0 && f->theta[i] < f->opt.singular_tol) f->singular = 1;
+    /* Sigma per term and the VarCorr rows. */
+    size_t row = 0;
+    for (size_t r = 0; r < f->nre; r++) {
+        const reterm *t = &f->re[r];
+        const double *T = f->T + t->t_off;
+        double *Sg = f->Sigma + t->t_off;
+        size_t k = t->k;
+        for (size_t a = 0; a < k; a++)
+            for (size_t c = 0; c < k; c++) {
+                double s = 0;
+                for (size_t e = 0; e <= (a < c ? a : c); e++) s += T[a * k + e] * T[c * k + e];
+                Sg[a * k + c] = s2 * s;
+            }
+        for (size_t c = 0; c < k; c++)
+            for (size_t a = c; a < k; a++) {
+                lmm_varcorr_row *v = &f->vc[row++];
+                v->grp = design_re_name(f->d, r);
+                v->var1 = design_re_colname(f->d, r, c);
+                v->var2 = a == c ? NULL : design_re_colname(f->d, r, a);
+                v->vcov = Sg[a * k + c];
+                if (a == c) {
+                    v->sdcor = sqrt(Sg[a * k + a]);
+                } else {
+                    double den = sqrt(Sg[a * k + a] * Sg[c * k + c]);
+                    v->sdcor = den > 0 ? Sg[a * k + c] / den : NAN;
+                }
+            }
+    }
+    f->vc[row] = (lmm_varcorr_row){"Residual", NULL, NULL, s2, f->sigma};
+    /* Conditional SDs: diagonal of s2 Lambda (Lambda'Z'Z Lambda + I)^-1 Lambda'. */
+    double *Minv = NULL;
+    if (q2) {
+        Minv = malloc(q2 * q2 * sizeof *Minv);
+        double *E = malloc(q2 * K * sizeof *E);
+        if (!Minv || !E) {
+            free(Minv);
+            free(E);
+            return LMM_E_NOMEM;
+        }
+        /* Minv = L22^-T L22^-1 via columns of the identity. */
+        for (size_t a = 0; a < q2 * q2; a++) Minv[a] = 0;
+        for (size_t a = 0; a < q2; a++) Minv[a * q2 + a] = 1;
+        fwd_solve(f->L22, q2, Minv, q2, q2); /* Minv = L22^-1 */
+        double *Li = malloc(q2 * q2 * sizeof *Li);
+        if (!Li) {
+            free(Minv);
+            free(E);
+            return LMM_E_NOMEM;
+        }
+        memcpy(Li, Minv, q2 * q2 * sizeof *Li);
+        for (size_t a = 0; a < q2; a++)
+            for (size_t c = 0; c < q2; c++) {
+                double s = 0;
+                for (size_t e = 0; e < q2; e++) s += Li[e * q2 + a] * Li[e * q2 + c];
+                Minv[a * q2 + c] = s;
+            }
+        free(Li);
+        /* Block 1: (A^-1)_gg = Lg^-T (I + E E') Lg^-1 with E' = L22^-1 C12_g'. */
+        double *P = malloc(K * K * sizeof *P), *Q = malloc(K * K * sizeof *Q);
+        if (!P || !Q) {
+            free(P); free(Q); free(Minv); free(E);
+            return LMM_E_NOMEM;
+        }
+        for (size_t g = 0; g < f->l1; g++) {
+            const double *C12 = f->C12 + g * K * q2;
+            for (size_t a = 0; a < q2; a++)
+                for (size_t c = 0; c < K; c++) E[a * K + c] = C12[c * q2 + a];
+            fwd_solve(f->L22, q2, E, K, K);
+            /* Q = I + E'E (K x K) */
+            for (size_t a = 0; a < K; a++)
+                for (size_t c = 0; c < K; c++) {
+                    double s = a == c ? 1.0 : 0.0;
+                    for (size_t e = 0; e < q2; e++) s += E[e * K + a] * E[e * K + c];
+                    Q[a * K + c] = s;
+                }
+            /* P = Lg^-1 then B = Lam1 Lg^-T Q Lg^-1 Lam1' */
+            const double *Lg = f->L1 + g * K * K;
+            memset(P, 0, K * K * sizeof *P);
+            for (size_t a = 0; a < K; a++) P[a * K + a] = 1;
+            fwd_solve(Lg, K, P, K, K);
+            for (size_t a = 0; a < K; a++) {
+                /* v = Lam1 row a times P' ... diag only: (Lam1 P' Q P Lam1')_aa */
+                double *w = f->wk2;
+                for (size_t c = 0; c < K; c++) { /* w = P Lam1' e_a = (Lam1 P')' row */
+                    double s = 0;
+                    for (size_t e = 0; e < K; e++) s += P[c * K + e] * f->Lam1[a * K + e];
+                    w[c] = s;
+                }
+                double s = 0;
+                for (size_t c = 0; c < K; c++)
+                    for (size_t e = 0; e < K; e++) s += w[c] * Q[c * K + e] * w[e];
+                f->condsd[g * K + a] = sqrt(s2 * s);
+            }
+        }
+        free(P);
+        free(Q);
+        free(E);
+        for (size_t r = 0; r < f->nre; r++) {
+            const reterm *t = &f->re[r];
+            if (t->block1) continue;
+            const double *T = f->T + t->t_off;
+            for (size_t l = 0; l < t->nl; l++) {
+                size_t c0 = t->doff + l * t->k;
+                for (size_t a = 0; a < t->k; a++) {
+                    double s = 0;
+                    for (size_t c = 0; c <= a; c++)
+                        for (size_t e = 0; e <= a; e++)
+                            s += T[a * t->k + c] * Minv[(c0 + c) * q2 + c0 + e] * T[a * t->k + e];
+                    f->condsd[f->l1 * K + c0 + a] = sqrt(s2 * s);
+                }
+            }
+        }
+        free(Minv);
+    } else {
+        double *P = malloc(K * K * sizeof *P);
+        if (!P) return LMM_E_NOMEM;
+        for (size_t g = 0; g < f->l1; g++) {
+            const double *Lg = f->L1 + g * K * K;
+            memset(P, 0, K * K * sizeof *P);
+            for (size_t a = 0; a < K; a++) P[a * K + a] = 1;
+            fwd_solve(Lg, K, P, K, K);
+            for (size_t a = 0; a < K; a++) {
+                /* (Lam1 P' P Lam1')_aa = |P Lam1' e_a|^2 */
+                double s = 0;
+                for (size_t c = 0; c < K; c++) {
+                    double w = 0;
+                    for (size_t e = 0; e < K; e++) w += P[c * K + e] * f->Lam1[a * K + e];
+                    s += w * w;
+                }
+                f->condsd[g * K + a] = sqrt(s2 * s);
+            }
+        }
+        free(P);
+    }
+    return 0;
+}
+
+static int map_design_status(int st)
+{
+    switch (st) {
+    case DESIGN_E_NOMEM: return LMM_E_NOMEM;
+    case DESIGN_E_ARG: return LMM_E_ARG;
+    case DESIGN_E_EMPTY: return LMM_E_EMPTY;
+    case DESIGN_E_NO_COLUMN: return LMM_E_NO_COLUMN;
+    case DESIGN_E_OUTCOME_TEXT: return LMM_E_OUTCOME_TEXT;
+    case DESIGN_E_CONSTANT_OUTCOME: return LMM_E_CONSTANT_OUTCOME;
+    case DESIGN_E_RANK: return LMM_E_RANK;
+    case DESIGN_E_ONE_LEVEL: return LMM_E_ONE_LEVEL;
+    default: return LMM_E_DATA;
+    }
+}
+
+static int fit_run(lmm_fit *f, lmm_error *err)
+{
+    int rc = fit_setup(f, err);
+    if (rc) return rc;
+    rc = optimize(f);
+    if (rc == LMM_E_NOMEM) return seterr(err, rc, "out of memory");
+    if (rc) return seterr(err, rc, "factorization failed during optimization");
+    f->conv.evaluations = f->evals;
+    rc = finish(f);
+    if (rc == LMM_E_NOMEM) return seterr(err, rc, "out of memory");
+    if (rc) return seterr(err, rc, "factorization failed at the optimum");
+    if (!f->conv.converged)
+        return seterr(err, LMM_E_NO_CONVERGENCE, "optimizer stopped: %s", f->conv.message);
+    return 0;
+}
+
+int lmm_fit_design(const design *d, const lmm_options *opt, lmm_fit **out, lmm_error *err)
+{
+    if (err) {
+        err->pos = 0;
+        err->msg[0] = 0;
+    }
+    if (!out) return LMM_E_ARG;
+    *out = NULL;
+    if (!d) return seterr(err, LMM_E_ARG, "NULL design");
+    lmm_fit *f = calloc(1, sizeof *f);
+    if (!f) return seterr(err, LMM_E_NOMEM, "out of memory");
+    f->d = d;
+    if (opt) f->opt = *opt;
+    else lmm_options_default(&f->opt);
+    int rc = fit_run(f, err);
+    if (rc && rc != LMM_E_NO_CONVERGENCE) {
+        lmm_free(f);
+        return rc;
+    }
+    *out = f;
+    return rc;
+}
+
+int lmm_fit_formula(const char *formula_text, const design_frame *fr, const lmm_options *opt,
+                    lmm_fit **out, lmm_error *err)
+{
+    if (err) {
+        err->pos = 0;
+        err->msg[0] = 0;
+    }
+    if (!out) return LMM_E_ARG;
+    *out = NULL;
+    if (!formula_text || !fr) return seterr(err, LMM_E_ARG, "NULL argument");
+    formula *fo = NULL;
+    formula_error fe;
+    int st = formula_parse(formula_text, &fo, &fe);
+    if (st) {
+        if (err) {
+            err->pos = fe.pos;
+            snprintf(err->msg, sizeof err->msg, "%s", fe.msg);
+        }
+        return st == FORMULA_E_NOMEM ? LMM_E_NOMEM
+             : st == FORMULA_E_UNSUPPORTED ? LMM_E_UNSUPPORTED : LMM_E_PARSE;
+    }
+    if (fo->nranef == 0) {
+        formula_free(fo);
+        return seterr(err, LMM_E_NO_RANEF, "no random-effects term: write (1 | group)");
+    }
+    design *d = NULL;
+    design_error de;
+    st = design_build(fo, fr, &d, &de);
+    if (st) {
+        formula_free(fo);
+        return seterr(err, map_design_status(st), "%s", de.msg);
+    }
+    lmm_fit *f = NULL;
+    int rc = lmm_fit_design(d, opt, &f, err);
+    if (!f) {
+        design_free(d);
+        formula_free(fo);
+        return rc;
+    }
+    f->own_d = d;
+    f->own_f = fo;
+    *out = f;
+    return rc;
+}
+
+/* ---- accessors ----------------------------------------------------------------------- */
+
+const design *lmm_design(const lmm_fit *fit) { return fit->d; }
+const formula *lmm_formula(const lmm_fit *fit) { return fit->own_f; }
+size_t lmm_n(const lmm_fit *fit) { return fit->n; }
+size_t lmm_p(const lmm_fit *fit) { return fit->p; }
+const double *lmm_X(const lmm_fit *fit) { return design_X(fit->d); }
+const double *lmm_y(const lmm_fit *fit) { return design_y(fit->d); }
+const char *lmm_fixef_name(const lmm_fit *fit, size_t j) { return design_colname(fit->d, j); }
+int lmm_reml(const lmm_fit *fit) { return fit->opt.reml; }
+const lmm_options *lmm_options_used(const lmm_fit *fit) { return &fit->opt; }
+const double *lmm_beta(const lmm_fit *fit) { return fit->beta; }
+const double *lmm_vcov(const lmm_fit *fit) { return fit->vcov; }
+double lmm_se(const lmm_fit *fit, size_t j)
+{
+    return j < fit->p ? sqrt(fit->vcov[j * fit->p + j]) : NAN;
+}
+size_t lmm_ntheta(const lmm_fit *fit) { return fit->ntheta; }
+const double *lmm_theta(const lmm_fit *fit) { return fit->theta; }
+const char *lmm_theta_name(const lmm_fit *fit, size_t i)
+{
+    return i < fit->ntheta ? fit->theta_names[i] : NULL;
+}
+double lmm_theta_lower(const lmm_fit *fit, size_t i) { return i < fit->ntheta ? fit->lower[i] : NAN; }
+double lmm_sigma(const lmm_fit *fit) { return fit->sigma; }
+double lmm_sigma2(const lmm_fit *fit) { return fit->sigma * fit->sigma; }
+double lmm_criterion(const lmm_fit *fit) { return fit->crit; }
+double lmm_loglik(const lmm_fit *fit) { return -0.5 * fit->crit; }
+size_t lmm_loglik_df(const lmm_fit *fit) { return fit->p + fit->ntheta + 1; }
+double lmm_aic(const lmm_fit *fit) { return fit->crit + 2.0 * (double)lmm_loglik_df(fit); }
+double lmm_bic(const lmm_fit *fit)
+{
+    return fit->crit + log((double)fit->n) * (double)lmm_loglik_df(fit);
+}
+int lmm_singular(const lmm_fit *fit) { return fit->singular; }
+const lmm_convergence *lmm_convergence_info(const lmm_fit *fit) { return &fit->conv; }
+size_t lmm_nvarcorr(const lmm_fit *fit) { return fit->nvc; }
+int lmm_varcorr(const lmm_fit *fit, size_t i, lmm_varcorr_row *row)
+{
+    if (!fit || !row || i >= fit->nvc) return LMM_E_ARG;
+    *row = fit->vc[i];
+    return 0;
+}
+size_t lmm_ngroupfactors(const lmm_fit *fit) { return fit->ngf; }
+const char *lmm_groupfactor_name(const lmm_fit *fit, size_t i) { return i < fit->ngf ? fit->gf_name[i] : NULL; }
+size_t lmm_groupfactor_nlevels(const lmm_fit *fit, size_t i) { return i < fit->ngf ? fit->gf_nl[i] : 0; }
+size_t lmm_nre(const lmm_fit *fit) { return fit->nre; }
+const char *lmm_re_group(const lmm_fit *fit, size_t r) { return design_re_group(fit->d, r); }
+const char *lmm_re_name(const lmm_fit *fit, size_t r) { return design_re_name(fit->d, r); }
+size_t lmm_re_nlevels(const lmm_fit *fit, size_t r) { return design_re_nlevels(fit->d, r); }
+const char *lmm_re_level(const lmm_fit *fit, size_t r, size_t l) { return design_re_level(fit->d, r, l); }
+const size_t *lmm_re_index(const lmm_fit *fit, size_t r) { return design_re_index(fit->d, r); }
+size_t lmm_re_k(const lmm_fit *fit, size_t r) { return design_re_k(fit->d, r); }
+const double *lmm_re_Z(const lmm_fit *fit, size_t r) { return design_re_Z(fit->d, r); }
+const char *lmm_re_colname(const lmm_fit *fit, size_t r, size_t j) { return design_re_colname(fit->d, r, j); }
+const double *lmm_re_sigma(const lmm_fit *fit, size_t r)
+{
+    return r < fit->nre ? fit->Sigma + fit->re[r].t_off : NULL;
+}
+int lmm_ranef(const lmm_fit *fit, size_t r, size_t l, size_t j, double *condval, double *condsd)
+{
+    if (!fit || r >= fit->nre || l >= fit->re[r].nl || j >= fit->re[r].k) return LMM_E_ARG;
+    size_t c = coef_index(fit, r, l, j);
+    if (condval) *condval = fit->b[c];
+    if (condsd) *condsd = fit->condsd[c];
+    return 0;
+}

@@ -1,0 +1,781 @@
+/* test_lmm.c - the mixed-model fitter against lme4 (the .ref.json files of ../shared/data/stats, whose
+ * README gives the tolerances used here), its deviance components step by step
+ * (devcomp_cmp at lme4's theta), the lmerTest-style varpar interface, every error path,
+ * and (with PITCHLAB_BIG=1) a 633,500-row random-intercept problem.
+ *
+ * Expected values come from the reference files, from a closed-form random-intercept
+ * likelihood written here independently of lmm.c, and from the generating parameters of
+ * the simulated data. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+#include <cJSON.h>
+
+#include "stats/lmm.h"
+#include "testutil.h"
+
+/* ---- reading the fixtures ---------------------------------------------------------- */
+
+typedef struct table {
+    size_t n, ncol;
+    char **names;
+    char ***cells;   /* [col][row] */
+    double **num;    /* [col][row], NULL for text columns */
+    const char ***levels;
+    size_t *nlevels;
+    design_column *cols;
+    char *buf;
+} table;
+
+static char *slurp(const char *path, size_t *len)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) return NULL;
+    fseek(fp, 0, SEEK_END);
+    long sz = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    char *s = malloc((size_t)sz + 1);
+    if (s && fread(s, 1, (size_t)sz, fp) != (size_t)sz) {
+        free(s);
+        s = NULL;
+    }
+    fclose(fp);
+    if (s) {
+        s[sz] = 0;
+        if (len) *len = (size_t)sz;
+    }
+    return s;
+}
+
+static void table_free(table *t)
+{
+    for (size_t c = 0; c < t->ncol; c++) {
+        free(t->cells[c]);
+        free(t->num[c]);
+        free(t->levels[c]);
+    }
+    free(t->names);
+    free(t->cells);
+    free(t->num);
+    free(t->levels);
+    free(t->nlevels);
+    free(t->cols);
+    free(t->buf);
+}
+
+/* Reads a fixture CSV (no quoting); column types and level orders from the JSON. */
+static void table_read(table *t, const char *path, const cJSON *columns)
+{
+    memset(t, 0, sizeof *t);
+    t->buf = slurp(path, NULL);
+    assert_non_null(t->buf);
+    char *s = t->buf;
+    size_t rows = 0;
+    for (char *q = s; *q; q++) if (*q == '\n') rows++;
+    char *line = strsep(&s, "\n");
+    size_t ncol = 1;
+    for (char *q = line; *q; q++) if (*q == ',') ncol++;
+    t->ncol = ncol;
+    t->names = calloc(ncol, sizeof *t->names);
+    t->cells = calloc(ncol, sizeof *t->cells);
+    t->num = calloc(ncol, sizeof *t->num);
+    t->levels = calloc(ncol, sizeof *t->levels);
+    t->nlevels = calloc(ncol, sizeof *t->nlevels);
+    t->cols = calloc(ncol, sizeof *t->cols);
+    for (size_t c = 0; c < ncol; c++) {
+        t->names[c] = strsep(&line, ",");
+        t->cells[c] = calloc(rows, sizeof **t->cells);
+    }
+    size_t n = 0;
+    char *l;
+    while ((l = strsep(&s, "\n")) != NULL) {
+        if (!*l) continue;
+        for (size_t c = 0; c < ncol; c++) t->cells[c][n] = strsep(&l, ",");
+        n++;
+    }
+    t->n = n;
+    for (size_t c = 0; c < ncol; c++) {
+        const cJSON *info = cJSON_GetObjectItemCaseSensitive(columns, t->names[c]);
+        const char *type = cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(info, "type"));
+        assert_non_null(type);
+        design_column *dc = &t->cols[c];
+        dc->name = t->names[c];
+        if (strcmp(type, "numeric") == 0 || strcmp(type, "integer") == 0) {
+            dc->type = DESIGN_NUMERIC;
+            t->num[c] = malloc(n * sizeof *t->num[c]);
+            for (size_t i = 0; i < n; i++) t->num[c][i] = strtod(t->cells[c][i], NULL);
+            dc->num = t->num[c];
+        } else {
+            dc->type = DESIGN_TEXT;
+            dc->text = (const char *const *)t->cells[c];
+            const cJSON *lv = cJSON_GetObjectItemCaseSensitive(info, "levels");
+            if (cJSON_IsArray(lv)) {
+                size_t nl = (size_t)cJSON_GetArraySize(lv);
+                t->levels[c] = calloc(nl, sizeof *t->levels[c]);
+                for (size_t k = 0; k < nl; k++)
+                    t->levels[c][k] = cJSON_GetStringValue(cJSON_GetArrayItem(lv, (int)k));
+                t->nlevels[c] = nl;
+                dc->levels = t->levels[c];
+                dc->nlevels = nl;
+            }
+        }
+    }
+}
+
+static cJSON *json_read(const char *path)
+{
+    char *s = slurp(path, NULL);
+    assert_non_null(s);
+    cJSON *j = cJSON_Parse(s);
+    free(s);
+    assert_non_null(j);
+    return j;
+}
+
+static double jnum(const cJSON *o, const char *key)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+static const cJSON *jget(const cJSON *o, const char *key)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    assert_non_null(v);
+    return v;
+}
+
+/* ---- comparisons ------------------------------------------------------------------- */
+
+static int g_failures;
+
+static void check_rel(const char *model, const char *what, double got, double want, double tol)
+{
+    double den = fabs(want) > 1e-300 ? fabs(want) : 1.0;
+    double rel = fabs(got - want) / den;
+    if (!(rel <= tol) && !(fabs(got - want) <= tol * 1e-3)) {
+        fprintf(stderr, "FAIL %s %s: got %.17g want %.17g (rel %.3g > %.1g)\n", model, what,
+                got, want, rel, tol);
+        g_failures++;
+    }
+}
+
+static void check_abs(const char *model, const char *what, double got, double want, double tol)
+{
+    if (!(fabs(got - want) <= tol)) {
+        fprintf(stderr, "FAIL %s %s: got %.17g want %.17g (abs %.3g > %.1g)\n", model, what,
+                got, want, fabs(got - want), tol);
+        g_failures++;
+    }
+}
+
+static void check_str(const char *model, const char *what, const char *got, const char *want)
+{
+    if (!got || !want || strcmp(got, want) != 0) {
+        fprintf(stderr, "FAIL %s %s: got '%s' want '%s'\n", model, what, got ? got : "(null)",
+                want ? want : "(null)");
+        g_failures++;
+    }
+}
+
+/* Fixed effects, SEs and the VarCorr table against a block with `fixef[]` and a varcorr
+ * table; names checked unless names == 0 (the nested-formula variant renames a term). */
+static void compare_estimates(const char *id, const lmm_fit *fit, const cJSON *fixef,
+                              const cJSON *vctable, double tol_fe, double tol_vc, int names)
+{
+    size_t p = lmm_p(fit);
+    assert_int_equal((size_t)cJSON_GetArraySize(fixef), p);
+    for (size_t j = 0; j < p; j++) {
+        const cJSON *fe = cJSON_GetArrayItem(fixef, (int)j);
+        char what[96];
+        check_str(id, "fixef term", lmm_fixef_name(fit, j),
+                  cJSON_GetStringValue(jget(fe, "term")));
+        snprintf(what, sizeof what, "beta[%zu]", j);
+        check_rel(id, what, lmm_beta(fit)[j], jnum(fe, "estimate"), tol_fe);
+        snprintf(what, sizeof what, "se[%zu]", j);
+        check_rel(id, what, lmm_se(fit, j), jnum(fe, "std_error"), tol_fe);
+    }
+    assert_int_equal((size_t)cJSON_GetArraySize(vctable), lmm_nvarcorr(fit));
+    for (size_t i = 0; i < lmm_nvarcorr(fit); i++) {
+        const cJSON *row = cJSON_GetArrayItem(vctable, (int)i);
+        lmm_varcorr_row vr;
+        assert_int_equal(lmm_varcorr(fit, i, &vr), 0);
+        char what[96];
+        if (names) {
+            check_str(id, "varcorr grp", vr.grp, cJSON_GetStringValue(jget(row, "grp")));
+            const cJSON *v1 = jget(row, "var1"), *v2 = jget(row, "var2");
+            if (cJSON_IsNull(v1)) assert_null(vr.var1);
+            else check_str(id, "varcorr var1", vr.var1, cJSON_GetStringValue(v1));
+            if (cJSON_IsNull(v2)) assert_null(vr.var2);
+            else check_str(id, "varcorr var2", vr.var2, cJSON_GetStringValue(v2));
+        }
+        double want = jnum(row, "vcov");
+        snprintf(what, sizeof what, "varcorr[%zu].vcov", i);
+        if (want == 0) check_abs(id, what, vr.vcov, 0, 1e-12);
+        else check_rel(id, what, vr.vcov, want, tol_vc);
+        snprintf(what, sizeof what, "varcorr[%zu].sdcor", i);
+        want = jnum(row, "sdcor");
+        if (want == 0) check_abs(id, what, vr.sdcor, 0, 1e-12);
+        else check_rel(id, what, vr.sdcor, want, tol_vc);
+    }
+}
+
+static int is_slope_model(const char *id)
+{
+    return strstr(id, "slope") || strstr(id, "uncorr");
+}
+
+/* One model record: fit (with `formula_text`, or the record's own formula when NULL). */
+static void check_model(const cJSON *m, const design_frame *fr, const char *formula_text)
+{
+    const char *id = cJSON_GetStringValue(jget(m, "id"));
+    const char *ftext = formula_text ? formula_text : cJSON_GetStringValue(jget(m, "formula"));
+    int reml = cJSON_IsTrue(jget(m, "REML"));
+    int names = formula_text == NULL;
+    lmm_options opt;
+    lmm_options_default(&opt);
+    opt.reml = reml;
+    lmm_fit *fit = NULL;
+    lmm_error err;
+    int rc = lmm_fit_formula(ftext, fr, &opt, &fit, &err);
+    if (rc) fprintf(stderr, "%s: %s (%s)\n", id, lmm_strerror(rc), err.msg);
+    assert_int_equal(rc, LMM_OK);
+    assert_int_equal(lmm_reml(fit), reml);
+    const cJSON *tight = jget(m, "tight_refit");
+    double crit_ref = jnum(m, reml ? "REMLcrit" : "deviance_ML");
+    double crit_tight = jnum(tight, "objective");
+    double crit = lmm_criterion(fit);
+    int slope = is_slope_model(id);
+    int use_tight = strcmp(id, "orth_slope_ML") == 0;
+    fprintf(stderr, "  %-18s %-6s crit %.10f  lme4 %+.3e  tight %+.3e  iter %zu eval %zu%s\n",
+            id, formula_text ? "nested" : "", crit, crit - crit_ref, crit - crit_tight,
+            lmm_convergence_info(fit)->iterations, lmm_convergence_info(fit)->evaluations,
+            crit < crit_ref - 1e-10 ? "  (lower than lme4's: compared with tight_refit)" : "");
+    /* README: where the criterion is below lme4's, lme4 stopped early; the tight refit is
+     * then the reference for everything. */
+    if (crit < crit_ref - 1e-10) use_tight = 1;
+    if (!use_tight) {
+        check_abs(id, "criterion vs lme4", crit, crit_ref, 1e-6);
+        compare_estimates(id, fit, jget(m, "fixef"), jget(jget(m, "varcorr"), "table"), 1e-6,
+                          slope ? 1e-3 : 1e-4, names);
+        check_abs(id, "logLik", lmm_loglik(fit), jnum(m, "logLik"), 1e-6);
+        check_abs(id, "AIC", lmm_aic(fit), jnum(m, "AIC"), 1e-6);
+        check_abs(id, "BIC", lmm_bic(fit), jnum(m, "BIC"), 1e-6);
+    }
+    /* Against the tight refit: 1e-6 throughout. */
+    check_abs(id, "criterion vs tight", crit, crit_tight, 1e-6);
+    assert_true(crit <= crit_tight + 1e-7);
+    compare_estimates(id, fit, jget(tight, "fixef"), jget(tight, "varcorr_table"), 1e-6, 1e-6,
+                      names);
+    check_rel(id, "sigma vs tight", lmm_sigma(fit), jnum(tight, "sigma"), 1e-6);
+    const cJSON *tth = jget(tight, "theta");
+    assert_int_equal((size_t)cJSON_GetArraySize(tth), lmm_ntheta(fit));
+    for (size_t i = 0; i < lmm_ntheta(fit); i++) {
+        char what[64];
+        snprintf(what, sizeof what, "theta[%zu] vs tight", i);
+        double want = cJSON_GetArrayItem(tth, (int)i)->valuedouble;
+        if (fabs(want) < 1e-3) check_abs(id, what, lmm_theta(fit)[i], want, 1e-6);
+        else check_rel(id, what, lmm_theta(fit)[i], want, 1e-6);
+    }
+    check_abs(id, "logLik vs tight", lmm_loglik(fit), jnum(tight, "logLik"), 1e-6);
+    check_abs(id, "AIC vs tight", lmm_aic(fit), jnum(tight, "AIC"), 1e-6);
+    check_abs(id, "BIC vs tight", lmm_bic(fit), jnum(tight, "BIC"), 1e-6);
+
+    /* Counts, names, flags. */
+    assert_int_equal(lmm_n(fit), (size_t)jnum(m, "nobs"));
+    assert_int_equal(lmm_loglik_df(fit), (size_t)jnum(m, "logLik_df"));
+    assert_int_equal(lmm_singular(fit), cJSON_IsTrue(jget(m, "singular")));
+    assert_true(lmm_convergence_info(fit)->converged);
+    const cJSON *ng = jget(m, "ngroups");
+    if (names) {
+        assert_int_equal(lmm_ngroupfactors(fit), (size_t)cJSON_GetArraySize(ng));
+        for (size_t g = 0; g < lmm_ngroupfactors(fit); g++) {
+            const cJSON *e = cJSON_GetObjectItemCaseSensitive(ng, lmm_groupfactor_name(fit, g));
+            assert_non_null(e);
+            assert_int_equal(lmm_groupfactor_nlevels(fit, g), (size_t)e->valuedouble);
+        }
+        const cJSON *tn = jget(m, "theta_names"), *tl = jget(m, "theta_lower");
+        for (size_t i = 0; i < lmm_ntheta(fit); i++) {
+            check_str(id, "theta name", lmm_theta_name(fit, i),
+                      cJSON_GetStringValue(cJSON_GetArrayItem(tn, (int)i)));
+            double lo = cJSON_GetArrayItem(tl, (int)i)->valuedouble;
+            if (cJSON_IsNumber(cJSON_GetArrayItem(tl, (int)i)) && lo == 0)
+                assert_true(lmm_theta_lower(fit, i) == 0);
+            else
+                assert_true(isinf(lmm_theta_lower(fit, i)));
+        }
+    }
+
+    /* Deviance components at lme4's own theta: the profiled deviance step by step. */
+    const cJSON *th = jget(m, "theta"), *dc = jget(m, "devcomp_cmp");
+    size_t nt = lmm_ntheta(fit);
+    double *theta = calloc(nt + 1, sizeof *theta);
+    for (size_t i = 0; i < nt; i++) theta[i] = cJSON_GetArrayItem(th, (int)i)->valuedouble;
+    lmm_devcomp comp;
+    assert_int_equal(lmm_devcomp_at(fit, theta, &comp), 0);
+    check_rel(id, "ldL2", comp.ldL2, jnum(dc, "ldL2"), 1e-9);
+    check_rel(id, "ldRX2", comp.ldRX2, jnum(dc, "ldRX2"), 1e-9);
+    check_rel(id, "wrss", comp.wrss, jnum(dc, "wrss"), 1e-9);
+    check_rel(id, "ussq", comp.ussq, jnum(dc, "ussq"), 1e-8);
+    check_rel(id, "pwrss", comp.pwrss, jnum(dc, "pwrss"), 1e-9);
+    check_rel(id, "wrss + ussq", comp.wrss + comp.ussq, comp.pwrss, 1e-9);
+    check_rel(id, "sigmaML", comp.sigma_ml, jnum(dc, "sigmaML"), 1e-9);
+    check_rel(id, "sigmaREML", comp.sigma_reml, jnum(dc, "sigmaREML"), 1e-9);
+    check_abs(id, "criterion at lme4 theta", comp.crit, crit_ref, 1e-8);
+
+    /* The varpar interface at the optimum reproduces the criterion and vcov. */
+    size_t nv = lmm_nvarpar(fit);
+    assert_int_equal(nv, nt + 1);
+    double *vp = calloc(nv, sizeof *vp);
+    assert_int_equal(lmm_varpar(fit, vp), 0);
+    double dev;
+    assert_int_equal(lmm_devfun_varpar(fit, vp, &dev), 0);
+    check_abs(id, "devfun_varpar at optimum", dev, crit, 1e-8);
+    size_t p = lmm_p(fit);
+    double *V = calloc(p * p, sizeof *V);
+    assert_int_equal(lmm_vcov_varpar(fit, vp, V), 0);
+    for (size_t a = 0; a < p * p; a++) check_rel(id, "vcov_varpar", V[a], lmm_vcov(fit)[a], 1e-10);
+    /* Off the optimum, devfun_varpar is the unprofiled deviance: at lme4's theta with
+     * sigma from the same components it equals lme4's criterion. */
+    theta[nt] = reml ? comp.sigma_reml : comp.sigma_ml;
+    assert_int_equal(lmm_devfun_varpar(fit, theta, &dev), 0);
+    check_abs(id, "devfun_varpar at lme4 theta", dev, crit_ref, 1e-8);
+    /* and a different sigma raises it (sigma is optimal for the profile). */
+    theta[nt] *= 1.1;
+    double dev2;
+    assert_int_equal(lmm_devfun_varpar(fit, theta, &dev2), 0);
+    assert_true(dev2 > dev);
+
+    /* Conditional modes against lme4's ranef (same theta up to lme4's optimizer
+     * tolerance, hence the looser bound). */
+    if (names) {
+        const cJSON *rf = jget(m, "ranef");
+        double scale = 0;
+        for (int i = 0; i < cJSON_GetArraySize(rf); i++)
+            scale = fmax(scale, fabs(jnum(cJSON_GetArrayItem(rf, i), "condval")));
+        for (int i = 0; i < cJSON_GetArraySize(rf); i++) {
+            const cJSON *e = cJSON_GetArrayItem(rf, i);
+            const char *grp = cJSON_GetStringValue(jget(e, "grpvar"));
+            const char *term = cJSON_GetStringValue(jget(e, "term"));
+            const char *lev = cJSON_GetStringValue(jget(e, "level"));
+            int found = 0;
+            for (size_t r = 0; r < lmm_nre(fit) && !found; r++) {
+                if (strcmp(lmm_re_group(fit, r), grp) != 0) continue;
+                for (size_t j = 0; j < lmm_re_k(fit, r) && !found; j++) {
+                    if (strcmp(lmm_re_colname(fit, r, j), term) != 0) continue;
+                    for (size_t l = 0; l < lmm_re_nlevels(fit, r); l++) {
+                        if (strcmp(lmm_re_level(fit, r, l), lev) != 0) continue;
+                        double cv, cs;
+                        assert_int_equal(lmm_ranef(fit, r, l, j, &cv, &cs), 0);
+                        /* orth_slope_ML: lme4's theta is 2.6e-3 from the optimum. */
+                        double tol = strcmp(id, "orth_slope_ML") == 0 ? 1e-2
+                                   : slope || use_tight ? 1e-3 : 1e-5;
+                        check_abs(id, "ranef condval", cv, jnum(e, "condval"), tol * scale);
+                        check_rel(id, "ranef condsd", cs, jnum(e, "condsd"), tol);
+                        found = 1;
+                        break;
+                    }
+                }
+            }
+            if (!found) {
+                fprintf(stderr, "FAIL %s ranef %s/%s/%s not found\n", id, grp, term, lev);
+                g_failures++;
+            }
+        }
+    }
+    free(theta);
+    free(vp);
+    free(V);
+    lmm_free(fit);
+}
+
+static void run_dataset(const char *stem, const char *nested_formula)
+{
+    char path[512], rel[128];
+    snprintf(rel, sizeof rel, "data/stats/%s.ref.json", stem);
+    TU_REQUIRE_SHARED(path, rel);
+    cJSON *ref = json_read(path);
+    snprintf(rel, sizeof rel, "data/stats/%s.csv", stem);
+    TU_REQUIRE_SHARED(path, rel);
+    table t;
+    table_read(&t, path, jget(ref, "columns"));
+    design_frame fr = {t.n, t.ncol, t.cols};
+    g_failures = 0;
+    const cJSON *models = jget(ref, "models");
+    for (int i = 0; i < cJSON_GetArraySize(models); i++) {
+        const cJSON *m = cJSON_GetArrayItem(models, i);
+        check_model(m, &fr, NULL);
+        if (nested_formula) check_model(m, &fr, nested_formula);
+    }
+    table_free(&t);
+    cJSON_Delete(ref);
+    assert_int_equal(g_failures, 0);
+}
+
+static void test_sleepstudy(void **state) { (void)state; run_dataset("sleepstudy", NULL); }
+static void test_dyestuff(void **state) { (void)state; run_dataset("dyestuff", NULL); }
+static void test_dyestuff2(void **state) { (void)state; run_dataset("dyestuff2", NULL); }
+static void test_penicillin(void **state) { (void)state; run_dataset("penicillin", NULL); }
+static void test_pastes(void **state)
+{
+    (void)state;
+    run_dataset("pastes", "strength ~ 1 + (1 | batch/cask)");
+}
+static void test_cake(void **state) { (void)state; run_dataset("cake", NULL); }
+static void test_orthodont(void **state) { (void)state; run_dataset("orthodont", NULL); }
+static void test_ergostool(void **state) { (void)state; run_dataset("ergostool", NULL); }
+static void test_sim_cohort(void **state) { (void)state; run_dataset("sim_cohort_6335", NULL); }
+
+/* Dyestuff2 is a boundary fit: theta must be exactly 0, not merely small. */
+static void test_boundary_exact(void **state)
+{
+    (void)state;
+    char path[512];
+    TU_REQUIRE_SHARED(path, "data/stats/dyestuff2.ref.json");
+    cJSON *ref = json_read(path);
+    TU_REQUIRE_SHARED(path, "data/stats/dyestuff2.csv");
+    table t;
+    table_read(&t, path, jget(ref, "columns"));
+    design_frame fr = {t.n, t.ncol, t.cols};
+    for (int reml = 0; reml <= 1; reml++) {
+        lmm_options o;
+        lmm_options_default(&o);
+        o.reml = reml;
+        lmm_fit *fit;
+        assert_int_equal(lmm_fit_formula("Yield ~ 1 + (1 | Batch)", &fr, &o, &fit, NULL), 0);
+        assert_true(lmm_theta(fit)[0] == 0.0);
+        assert_true(lmm_singular(fit));
+        lmm_varcorr_row vr;
+        assert_int_equal(lmm_varcorr(fit, 0, &vr), 0);
+        assert_true(vr.vcov == 0.0);
+        lmm_free(fit);
+    }
+    table_free(&t);
+    cJSON_Delete(ref);
+}
+
+/* ---- an independent random-intercept likelihood ------------------------------------- */
+
+/* REML / ML criterion of y = X b + u_g + e with u_g ~ N(0, s2 th^2), by Sherman-Morrison
+ * per group and the GLS estimate, profiled over s2: written from the textbook formulas,
+ * sharing nothing with lmm.c. */
+static double ri_criterion(size_t n, size_t p, const double *X, const double *y,
+                           const size_t *g, size_t ng, double th, int reml)
+{
+    double t2 = th * th;
+    double *cnt = calloc(ng, sizeof *cnt), *sy = calloc(ng, sizeof *sy);
+    double *sx = calloc(ng * p, sizeof *sx);
+    double *A = calloc(p * p, sizeof *A), *bv = calloc(p, sizeof *bv), *beta = calloc(p, sizeof *beta);
+    double yy = 0;
+    for (size_t i = 0; i < n; i++) {
+        cnt[g[i]] += 1;
+        sy[g[i]] += y[i];
+        for (size_t j = 0; j < p; j++) sx[g[i] * p + j] += X[i * p + j];
+        yy += y[i] * y[i];
+        for (size_t j = 0; j < p; j++) {
+            bv[j] += X[i * p + j] * y[i];
+            for (size_t k = 0; k < p; k++) A[j * p + k] += X[i * p + j] * X[i * p + k];
+        }
+    }
+    /* V/s2 = I + t2 J per group: inverse I - t2/(1 + t2 n_g) J; log det = log(1 + t2 n_g) */
+    double logdet = 0;
+    for (size_t k = 0; k < ng; k++) {
+        double c = t2 / (1 + t2 * cnt[k]);
+        logdet += log(1 + t2 * cnt[k]);
+        yy -= c * sy[k] * sy[k];
+        for (size_t j = 0; j < p; j++) {
+            bv[j] -= c * sx[k * p + j] * sy[k];
+            for (size_t l = 0; l < p; l++) A[j * p + l] -= c * sx[k * p + j] * sx[k * p + l];
+        }
+    }
+    /* Gauss-Jordan on A beta = bv, with log det A on the way. */
+    double ldA = 0;
+    double *M = calloc(p * (p + 1), sizeof *M);
+    for (size_t j = 0; j < p; j++) {
+        for (size_t l = 0; l < p; l++) M[j * (p + 1) + l] = A[j * p + l];
+        M[j * (p + 1) + p] = bv[j];
+    }
+    for (size_t c = 0; c < p; c++) {
+        double piv = M[c * (p + 1) + c];
+        ldA += log(fabs(piv));
+        for (size_t r = 0; r < p; r++) {
+            if (r == c) continue;
+            double fct = M[r * (p + 1) + c] / piv;
+            for (size_t l = c; l <= p; l++) M[r * (p + 1) + l] -= fct * M[c * (p + 1) + l];
+        }
+    }
+    for (size_t j = 0; j < p; j++) beta[j] = M[j * (p + 1) + p] / M[j * (p + 1) + j];
+    double rss = yy;
+    for (size_t j = 0; j < p; j++) rss -= beta[j] * bv[j];
+    double two_pi = 2 * M_PI, res;
+    if (reml) {
+        double nmp = (double)(n - p);
+        res = logdet + ldA + nmp * (1 + log(two_pi * rss / nmp));
+    } else {
+        res = logdet + (double)n * (1 + log(two_pi * rss / (double)n));
+    }
+    free(cnt); free(sy); free(sx); free(A); free(bv); free(beta); free(M);
+    return res;
+}
+
+/* xorshift64* and Box-Muller: reproducible normal variates for generated cohorts. */
+typedef struct rng { uint64_t s; int have; double spare; } rng;
+static double rng_unif(rng *r)
+{
+    r->s ^= r->s >> 12;
+    r->s ^= r->s << 25;
+    r->s ^= r->s >> 27;
+    return ((double)((r->s * 2685821657736338717ULL) >> 11) + 0.5) / 9007199254740992.0;
+}
+static double rng_norm(rng *r)
+{
+    if (r->have) {
+        r->have = 0;
+        return r->spare;
+    }
+    double u = rng_unif(r), v = rng_unif(r), rad = sqrt(-2 * log(u));
+    r->spare = rad * sin(2 * M_PI * v);
+    r->have = 1;
+    return rad * cos(2 * M_PI * v);
+}
+
+typedef struct cohort {
+    size_t n;
+    char **pid;
+    char *pidbuf;
+    double *lean, *moment;
+    const char **type;
+    design_column cols[4];
+} cohort;
+
+/* pitchers x 35 pitches, 5 types, truth as the 6,335-row fixture's README gives it. */
+static void cohort_make(cohort *c, size_t pitchers, uint64_t seed)
+{
+    static const char *types[5] = {"FF", "SI", "SL", "CU", "CH"};
+    static const double eff[5] = {0, -1.8, -4.2, -6.5, -9.0}, shift[5] = {0, 0, 1, 2.5, -1};
+    rng r = {seed, 0, 0};
+    size_t n = pitchers * 35;
+    c->n = n;
+    c->pid = malloc(n * sizeof *c->pid);
+    c->pidbuf = malloc(pitchers * 8);
+    c->lean = malloc(n * sizeof *c->lean);
+    c->moment = malloc(n * sizeof *c->moment);
+    c->type = malloc(n * sizeof *c->type);
+    size_t i = 0;
+    for (size_t k = 0; k < pitchers; k++) {
+        snprintf(c->pidbuf + k * 8, 8, "P%06zu", k + 1);
+        double mean = 20 + 7 * rng_norm(&r), u = 11 * rng_norm(&r);
+        for (size_t t = 0; t < 5; t++)
+            for (size_t j = 0; j < 7; j++, i++) {
+                c->pid[i] = c->pidbuf + k * 8;
+                c->type[i] = types[t];
+                c->lean[i] = mean + shift[t] + 3 * rng_norm(&r);
+                c->moment[i] = 90 + eff[t] + 0.45 * c->lean[i] + u + 6.5 * rng_norm(&r);
+            }
+    }
+    static const char *const levels[5] = {"FF", "SI", "SL", "CU", "CH"};
+    c->cols[0] = (design_column){"pitcher", DESIGN_TEXT, NULL, (const char *const *)c->pid, NULL, 0};
+    c->cols[1] = (design_column){"pitch_type", DESIGN_TEXT, NULL, c->type, levels, 5};
+    c->cols[2] = (design_column){"trunk_lean", DESIGN_NUMERIC, c->lean, NULL, NULL, 0};
+    c->cols[3] = (design_column){"moment", DESIGN_NUMERIC, c->moment, NULL, NULL, 0};
+}
+
+static void cohort_free(cohort *c)
+{
+    free(c->pid);
+    free(c->pidbuf);
+    free(c->lean);
+    free(c->moment);
+    free(c->type);
+}
+
+/* A generated cohort: criterion at several theta equals the independent formula; the
+ * optimum is a stationary point of it; estimates near the truth. */
+static void check_cohort(size_t pitchers, uint64_t seed)
+{
+    cohort c;
+    cohort_make(&c, pitchers, seed);
+    design_frame fr = {c.n, 4, c.cols};
+    for (int reml = 0; reml <= 1; reml++) {
+        lmm_options o;
+        lmm_options_default(&o);
+        o.reml = reml;
+        lmm_fit *fit;
+        lmm_error err;
+        int rc = lmm_fit_formula("moment ~ pitch_type + I(trunk_lean/10) + (1 | pitcher)", &fr,
+                                 &o, &fit, &err);
+        if (rc) fprintf(stderr, "%s\n", err.msg);
+        assert_int_equal(rc, 0);
+        assert_string_equal(lmm_fixef_name(fit, 5), "I(trunk_lean/10)");
+        assert_string_equal(lmm_fixef_name(fit, 1), "pitch_typeSI");
+        size_t n = lmm_n(fit), p = lmm_p(fit);
+        const size_t *g = lmm_re_index(fit, 0);
+        double th = lmm_theta(fit)[0];
+        for (int k = -1; k <= 1; k++) {
+            double t = th * (1 + 0.2 * k);
+            lmm_devcomp dc;
+            assert_int_equal(lmm_devcomp_at(fit, &t, &dc), 0);
+            double want = ri_criterion(n, p, lmm_X(fit), lmm_y(fit), g, lmm_re_nlevels(fit, 0), t, reml);
+            check_abs("cohort", "criterion vs closed form", dc.crit, want, 1e-9 * fabs(want));
+        }
+        /* stationary: the closed form does not decrease on either side */
+        double c0 = ri_criterion(n, p, lmm_X(fit), lmm_y(fit), g, lmm_re_nlevels(fit, 0), th, reml);
+        double cp = ri_criterion(n, p, lmm_X(fit), lmm_y(fit), g, lmm_re_nlevels(fit, 0), th * (1 + 1e-4), reml);
+        double cm = ri_criterion(n, p, lmm_X(fit), lmm_y(fit), g, lmm_re_nlevels(fit, 0), th * (1 - 1e-4), reml);
+        assert_true(cp >= c0 - 1e-9 * fabs(c0) && cm >= c0 - 1e-9 * fabs(c0));
+        /* truth: slope 4.5 per 10 deg, pitcher SD 11, residual SD 6.5 */
+        double se = lmm_se(fit, 5);
+        assert_true(fabs(lmm_beta(fit)[5] - 4.5) < 5 * se);
+        assert_true(fabs(lmm_sigma(fit) - 6.5) < 0.05 * 6.5);
+        lmm_varcorr_row vr;
+        assert_int_equal(lmm_varcorr(fit, 0, &vr), 0);
+        assert_true(fabs(vr.sdcor - 11) < (pitchers > 1000 ? 0.05 : 0.3) * 11);
+        assert_true(lmm_convergence_info(fit)->converged);
+        lmm_free(fit);
+    }
+    cohort_free(&c);
+}
+
+static void test_generated_cohort(void **state)
+{
+    (void)state;
+    check_cohort(181, 20250601);
+}
+
+/* 100x the fixture: 18,100 pitchers, 633,500 rows.  Only with PITCHLAB_BIG=1. */
+static void test_big_cohort(void **state)
+{
+    (void)state;
+    const char *big = getenv("PITCHLAB_BIG");
+    if (!big || strcmp(big, "1") != 0) {
+        fprintf(stderr, "SKIP: set PITCHLAB_BIG=1 for the 633,500-row cohort\n");
+        skip();
+    }
+    check_cohort(18100, 777);
+}
+
+/* ---- errors ---------------------------------------------------------------------------- */
+
+static void test_errors(void **state)
+{
+    (void)state;
+    double y[8] = {3.1, 2.4, 5.9, 4.2, 6.6, 3.3, 2.8, 4.7};
+    double yc[8] = {2.5, 2.5, 2.5, 2.5, 2.5, 2.5, 2.5, 2.5};
+    double x[8] = {1.5, 2.25, 3.0, 4.5, 5.25, 6.0, 7.5, 8.25};
+    const char *g[8] = {"a", "a", "b", "b", "c", "c", "d", "d"};
+    const char *g1[8] = {"a", "a", "a", "a", "a", "a", "a", "a"};
+    const char *yt[8] = {"hi", "lo", "hi", "lo", "hi", "lo", "hi", "lo"};
+    double xnan[8] = {1, 2, NAN, 4, 5, 6, 7, 8};
+    design_column cols[] = {
+        {"y", DESIGN_NUMERIC, y, NULL, NULL, 0},      {"yc", DESIGN_NUMERIC, yc, NULL, NULL, 0},
+        {"x", DESIGN_NUMERIC, x, NULL, NULL, 0},      {"x2", DESIGN_NUMERIC, x, NULL, NULL, 0},
+        {"g", DESIGN_TEXT, NULL, g, NULL, 0},         {"g1", DESIGN_TEXT, NULL, g1, NULL, 0},
+        {"yt", DESIGN_TEXT, NULL, yt, NULL, 0},       {"xnan", DESIGN_NUMERIC, xnan, NULL, NULL, 0},
+    };
+    design_frame fr = {8, 8, cols};
+    design_frame empty = {0, 8, cols};
+    lmm_fit *fit = (lmm_fit *)&fr;
+    lmm_error err;
+    struct { const char *f; const design_frame *fr; int rc; const char *msg; size_t pos; } cases[] = {
+        {"y ~ x + (1 | g)", &empty, LMM_E_EMPTY, "no data", 0},
+        {"yc ~ x + (1 | g)", &fr, LMM_E_CONSTANT_OUTCOME, "constant", 0},
+        {"y ~ x + x2 + (1 | g)", &fr, LMM_E_RANK, "'x2' is a linear combination of 'x'", 0},
+        {"y ~ x + (1 | g1)", &fr, LMM_E_ONE_LEVEL, "single level", 0},
+        {"y ~ x + (1 | g", &fr, LMM_E_PARSE, "expected ')'", 15},
+        {"y ~ x + * (1 | g)", &fr, LMM_E_PARSE, "expected a term", 9},
+        {"y x + (1 | g)", &fr, LMM_E_PARSE, "expected '~'", 3},
+        {"yt ~ x + (1 | g)", &fr, LMM_E_OUTCOME_TEXT, "'yt'", 0},
+        {"y ~ x + (1 | nosuch)", &fr, LMM_E_NO_COLUMN, "nosuch", 0},
+        {"y ~ x", &fr, LMM_E_NO_RANEF, "random-effects", 0},
+        {"y ~ (x + g)^2 + (1 | g)", &fr, LMM_E_UNSUPPORTED, "'^'", 0},
+        {"y ~ xnan + (1 | g)", &fr, LMM_E_DATA, "not finite", 0},
+        {"y ~ x + (x | g)", &fr, LMM_E_DATA, "coefficients for 8 rows", 0},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        fit = (lmm_fit *)&fr;
+        int rc = lmm_fit_formula(cases[i].f, cases[i].fr, NULL, &fit, &err);
+        if (rc != cases[i].rc || !strstr(err.msg, cases[i].msg))
+            fprintf(stderr, "case '%s': rc %d (%s) msg '%s'\n", cases[i].f, rc, lmm_strerror(rc), err.msg);
+        assert_int_equal(rc, cases[i].rc);
+        assert_null(fit);
+        assert_non_null(strstr(err.msg, cases[i].msg));
+        if (cases[i].pos) assert_int_equal(err.pos, cases[i].pos);
+    }
+    assert_int_equal(lmm_fit_formula(NULL, &fr, NULL, &fit, &err), LMM_E_ARG);
+    assert_int_equal(lmm_fit_formula("y ~ x + (1 | g)", &fr, NULL, NULL, &err), LMM_E_ARG);
+    assert_int_equal(lmm_fit_design(NULL, NULL, &fit, &err), LMM_E_ARG);
+
+    /* A design without random effects given straight to lmm_fit_design. */
+    formula *fo;
+    assert_int_equal(formula_parse("y ~ x", &fo, NULL), 0);
+    design *d;
+    assert_int_equal(design_build(fo, &fr, &d, NULL), 0);
+    assert_int_equal(lmm_fit_design(d, NULL, &fit, &err), LMM_E_NO_RANEF);
+    assert_null(fit);
+    design_free(d);
+    formula_free(fo);
+
+    /* A good fit, then bad arguments to the evaluation interface. */
+    assert_int_equal(lmm_fit_formula("y ~ x + (1 | g)", &fr, NULL, &fit, &err), 0);
+    double vp[2] = {0.5, 0.0}, dev, V[4];
+    assert_int_equal(lmm_devfun_varpar(fit, vp, &dev), LMM_E_ARG);
+    vp[1] = -1;
+    assert_int_equal(lmm_vcov_varpar(fit, vp, V), LMM_E_ARG);
+    assert_int_equal(lmm_devfun_varpar(NULL, vp, &dev), LMM_E_ARG);
+    assert_int_equal(lmm_varpar(fit, NULL), LMM_E_ARG);
+    assert_int_equal(lmm_devcomp_at(fit, NULL, NULL), LMM_E_ARG);
+    lmm_varcorr_row vr;
+    assert_int_equal(lmm_varcorr(fit, lmm_nvarcorr(fit), &vr), LMM_E_ARG);
+    double cv;
+    assert_int_equal(lmm_ranef(fit, 0, 99, 0, &cv, NULL), LMM_E_ARG);
+    assert_int_equal(lmm_ranef(fit, 1, 0, 0, &cv, NULL), LMM_E_ARG);
+    assert_null(lmm_theta_name(fit, 5));
+    assert_true(isnan(lmm_se(fit, 9)));
+    lmm_free(fit);
+    lmm_free(NULL);
+
+    /* The iteration limit: no convergence, but the last iterate is handed back. */
+    lmm_options o;
+    lmm_options_default(&o);
+    o.max_iter = 1;
+    o.gtol = 0;
+    o.xtol = 0;
+    int rc = lmm_fit_formula("y ~ x + (1 | g)", &fr, &o, &fit, &err);
+    assert_int_equal(rc, LMM_E_NO_CONVERGENCE);
+    assert_non_null(fit);
+    assert_false(lmm_convergence_info(fit)->converged);
+    assert_non_null(strstr(err.msg, "iteration limit"));
+    lmm_free(fit);
+}
+
+static void test_strerror(void **state)
+{
+    (void)state;
+    for (int s = 0; s < LMM_STATUS_COUNT; s++) {
+        assert_non_null(lmm_strerror(s));
+        assert_null(strstr(lmm_strerror(s), "unknown"));
+    }
+    assert_non_null(strstr(lmm_strerror(LMM_STATUS_COUNT), "unknown"));
+    assert_non_null(strstr(lmm_strerror(-1), "unknown"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_sleepstudy),     cmocka_unit_test(test_dyestuff),
+        cmocka_unit_test(test_dyestuff2),      cmocka_unit_test(test_penicillin),
+        cmocka_unit_test(test_pastes),         cmocka_unit_test(test_cake),
+        cmocka_unit_test(test_orthodont),      cmocka_unit_test(test_ergostool),
+        cmocka_unit_test(test_sim_cohort),     cmocka_unit_test(test_boundary_exact),
+        cmocka_unit_test(test_generated_cohort), cmocka_unit_test(test_big_cohort),
+        cmocka_unit_test(test_errors),         cmocka_unit_test(test_strerror),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
