@@ -15,7 +15,8 @@
  *      heel and toe markers given) is highest; FC is the first later frame at which the
  *      speed of every given foot marker is below fc_foot_speed_threshold_mps after having
  *      been at or above it at some frame after leg lift (so the slow apex of the lift itself
- *      is not taken).  Speeds by central differences (one-sided at the trial ends).
+ *      is not taken).  Speeds by central differences (one-sided at the trial's ends and next
+ *      to missing frames).
  * MER, "angle_extremum": the frame of the minimum GH axial angle (external rotation is
  *   negative) from FC to BR inclusive.
  * BR, in order of precedence:
@@ -23,6 +24,9 @@
  *      of the ball markers valid at frame k to the hand end at k; the baseline is the median
  *      of the valid d over the br_baseline_frames frames before MER (MER - M .. MER - 1);
  *      BR is the first frame k >= MER - M with d(k) > baseline + br_distance_threshold_m.
+ *      The search starts at the baseline because the baseline is what establishes that the
+ *      ball is in the throwing hand; earlier frames (the ball in the glove during the
+ *      wind-up) are never compared with it.
  *      When ball markers are given but BR cannot be found this way, the status says why;
  *      there is no silent fall-back to the next source.
  *   2. "c3d_event": a C3D release event.
