@@ -119,6 +119,25 @@ static inline void hd_q_mul2(hd_q *r, const hd_q *a, const hd_q *b, const hd_q *
     r->v = av * bv + cv * dv;
 }
 
+/* The pair (x, y) turned by the angle whose cosine and sine are c, s:
+ * x' = c x + s y, y' = -s x + c y, in place.  x and y must be distinct objects (restrict):
+ * one loop over both keeps it vectorisable, which the aliasing-tolerant mul2 is not. */
+static inline void hd_q_rotate(hd_q *restrict x, hd_q *restrict y, const hd_q *restrict c,
+                               const hd_q *restrict s)
+{
+    const double xv = x->v, yv = y->v, cv = c->v, sv = s->v;
+    const double xt = x->t, yt = y->t;
+    for (size_t k = 0; k < HD_N; k++) {
+        const double xq = x->q[k], yq = y->q[k];
+        x->q[k] = cv * xq + c->q[k] * xv + sv * yq + s->q[k] * yv;
+        y->q[k] = -sv * xq - s->q[k] * xv + cv * yq + c->q[k] * yv;
+    }
+    x->t = cv * xt + c->t * xv + sv * yt + s->t * yv;
+    y->t = -sv * xt - s->t * xv + cv * yt + c->t * yv;
+    x->v = cv * xv + sv * yv;
+    y->v = -sv * xv + cv * yv;
+}
+
 /* sin and cos of a together (chain rule with the exact derivative cos, -sin). */
 static inline void hd_q_sincos(hd_q *s, hd_q *c, const hd_q *a)
 {
@@ -272,6 +291,29 @@ static inline void hd_x_mul_q(hd_x *r, const hd_q *a, const hd_x *b)
     }
     r->t = av * bt + at * bv;
     r->v = av * bv;
+}
+
+/* The full-type twin of hd_q_rotate: x' = c x + s y, y' = -s x + c y for functions c, s of
+ * q only; x and y distinct. */
+static inline void hd_x_rotate(hd_x *restrict x, hd_x *restrict y, const hd_q *restrict c,
+                               const hd_q *restrict s)
+{
+    const double xv = x->v, yv = y->v, cv = c->v, sv = s->v;
+    const double xt = x->t, yt = y->t, ct = c->t, st = s->t;
+    for (size_t k = 0; k < HD_N; k++) {
+        const double xq = x->q[k], yq = y->q[k], xd = x->d[k], yd = y->d[k];
+        const double xdt = x->dt[k], ydt = y->dt[k], cq = c->q[k], sq = s->q[k];
+        x->q[k] = cv * xq + cq * xv + sv * yq + sq * yv;
+        y->q[k] = -sv * xq - sq * xv + cv * yq + cq * yv;
+        x->d[k] = cv * xd + sv * yd;
+        y->d[k] = -sv * xd + cv * yd;
+        x->dt[k] = cv * xdt + ct * xd + sv * ydt + st * yd;
+        y->dt[k] = -sv * xdt - st * xd + cv * ydt + ct * yd;
+    }
+    x->t = cv * xt + ct * xv + sv * yt + st * yv;
+    y->t = -sv * xt - st * xv + cv * yt + ct * yv;
+    x->v = cv * xv + sv * yv;
+    y->v = -sv * xv + cv * yv;
 }
 
 /* r = a b + c d for functions a, c of q only: one component of an elementary rotation. */

@@ -68,21 +68,13 @@ static void move(lag_frame *f, const dyn_prim *pr, const double *q, const double
     hd_q_coord(&amount, c, s * q[c], s * qdot[c]);
     amount.q[c] = s;
     if (pr->kind == DYN_PRIM_ROT) {
-        hd_q sn, cs, msn;
+        hd_q sn, cs;
         hd_q_sincos(&sn, &cs, &amount);
-        hd_q_scale(&msn, -1.0, &sn);
         /* The new axes i', j' are cos e_i + sin e_j and -sin e_i + cos e_j; a vector's
          * components in the new axes follow the same formula. */
-        for (int r = 0; r < 3; r++) {
-            hd_q ri = f->R[r][i];
-            hd_q_mul2(&f->R[r][i], &cs, &ri, &sn, &f->R[r][j]);
-            hd_q_mul2(&f->R[r][j], &msn, &ri, &cs, &f->R[r][j]);
-        }
-        hd_x wi = f->w[i], vi = f->v[i];
-        hd_x_mul2_q(&f->w[i], &cs, &wi, &sn, &f->w[j]);
-        hd_x_mul2_q(&f->w[j], &msn, &wi, &cs, &f->w[j]);
-        hd_x_mul2_q(&f->v[i], &cs, &vi, &sn, &f->v[j]);
-        hd_x_mul2_q(&f->v[j], &msn, &vi, &cs, &f->v[j]);
+        for (int r = 0; r < 3; r++) hd_q_rotate(&f->R[r][i], &f->R[r][j], &cs, &sn);
+        hd_x_rotate(&f->w[i], &f->w[j], &cs, &sn);
+        hd_x_rotate(&f->v[i], &f->v[j], &cs, &sn);
         hd_x_add_rate(&f->w[a], c, s, qdot[c], qddot[c]);
     } else {
         /* The origin slides along axis a of a frame turning at w: v += w x (d e_a) + ddot e_a. */
