@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <stddef.h>
+#include <sys/stat.h>
 
 /* ---- messages ---------------------------------------------------------------------------- */
 
@@ -343,7 +344,7 @@ static int param_values(rd *r, c3d_param *p, const uint8_t *d, size_t size)
 /* Walks the parameter records from byte start; end bounds the section (already clipped to
  * the file).  Records are kept in file order.  A record that cannot be read ends the walk
  * with a warning: what came before it is kept, as a reader of damaged archives must. */
-static int parse_params(rd *r, uint64_t start, uint64_t end)
+static int parse_params(rd *r, uint64_t start, uint64_t declared_end, uint64_t end)
 {
     c3d_file *f = r->f;
     const uint8_t *p = r->p;
@@ -360,7 +361,7 @@ static int parse_params(rd *r, uint64_t start, uint64_t end)
     }
     uint64_t pos = start;
     uint64_t nrec = 0;
-    int rc = 0;
+    int rc = 0, past_declared = 0;
     for (;;) {
         if (++nrec > max_records)
             break;
@@ -490,6 +491,11 @@ static int parse_params(rd *r, uint64_t start, uint64_t end)
             if ((rc = param_values(r, pp, p + dq, (size_t)size)) != 0)
                 break;
             np++;
+            if (q > declared_end && !past_declared) {
+                past_declared = 1;
+                warn(r, C3D_W_PARAM, pos, "parameter %s runs past the %u declared parameter "
+                     "blocks (kept: it ends before the data)", pp->name, f->header.n_param_blocks);
+            }
         }
     next_record:
         if (next_pos == 0)
@@ -1324,6 +1330,7 @@ static int open_bytes(const uint8_t *p, uint64_t n, const c3d_options *opt, c3d_
 
     /* The parameter section: its declared blocks, and no further than the data. */
     uint64_t end = param_off + (uint64_t)(h->n_param_blocks ? h->n_param_blocks : 1) * C3D_BLOCK;
+    uint64_t declared = end;
     /* Writers that undercount the blocks still stop before the data: a record may run up to
      * the header's data start. */
     uint64_t data_hdr = h->data_start ? ((uint64_t)h->data_start - 1) * C3D_BLOCK : 0;
@@ -1331,7 +1338,9 @@ static int open_bytes(const uint8_t *p, uint64_t n, const c3d_options *opt, c3d_
         end = data_hdr;
     if (end > n)
         end = n;
-    int rc = parse_params(&r, param_off + 4, end);
+    if (declared > end)
+        declared = end;
+    int rc = parse_params(&r, param_off + 4, declared, end);
     if (!rc)
         rc = resolve_and_decode(&r, param_off);
     if (!rc && (f->flags_open & C3D_OPEN_STRICT) && f->n_warnings)
@@ -1385,6 +1394,15 @@ int c3d_open_path(const char *path, const c3d_options *opt, c3d_file **out, c3d_
     FILE *fp = fopen(path, "rb");
     if (!fp)
         goto io_error;
+    struct stat st;
+    if (fstat(fileno(fp), &st) != 0)
+        goto io_error_close;
+    if (!S_ISREG(st.st_mode)) {
+        errno = EISDIR;
+        if (!S_ISDIR(st.st_mode))
+            errno = EINVAL;
+        goto io_error_close;
+    }
     if (fseeko(fp, 0, SEEK_END) != 0)
         goto io_error_close;
     off_t size = ftello(fp);

@@ -21,10 +21,19 @@
  *     is the one vendors forget to update).
  *   - Data start: the header's word 9 (the block that holds the data); POINT:DATA_START is
  *     used only when the header value is 0 or points inside the header/parameter blocks.
+ *   - Parameter section: the blocks that its 3rd byte declares, extended up to the header's
+ *     data start (writers that undercount the blocks still stop before the data).  The
+ *     record chain is followed until a zero name length, a zero next-record offset, an
+ *     offset that points backwards, or the end of that span; a record cut by the end is
+ *     dropped with a warning.  When two records share GROUP:NAME, the later one is the one
+ *     the lookups return (Vicon files repeat whole groups; ezc3d does the same).
  *   - Points per frame: POINT:USED when present, else header word 2.
- *   - Analog: ANALOG:USED channels when present, else header word 3 / word 10.  The number
- *     of analog samples per point frame is header word 10; when it is 0 and words 3 and
- *     ANALOG:USED give an integer ratio, that ratio is used.
+ *   - Analog: ANALOG:USED channels x header word 10 samples per point frame (when word 10
+ *     is 0, word 3 / ANALOG:USED when that divides).  When that product differs from
+ *     header word 3 (analog values per frame) and word 3 is a multiple of word 10, the
+ *     layout whose frames fill the bytes after the data start more closely (without
+ *     exceeding them) is used: the header's word 3 / word 10 channels, or the parameters'.
+ *     Without ANALOG:USED: word 3 / word 10 channels.
  *   - Frames: POINT:FRAMES when present (INT read as unsigned 16 bits, or FLOAT, which
  *     writers use beyond 65,535 frames), else the header range last - first + 1 (with
  *     TRIAL:ACTUAL_START_FIELD / ACTUAL_END_FIELD, two 16-bit words low word first, when
@@ -33,7 +42,8 @@
  *     fits; if neither fits, the frames that are complete in the file are read and a
  *     warning says how many were dropped (a file cut inside its data is an error only when
  *     no complete frame exists and frames were declared: C3D_E_TRUNCATED).
- *   - First frame: the header's word 4, replaced by TRIAL:ACTUAL_START_FIELD when present.
+ *   - First frame: the header's word 4, or TRIAL:ACTUAL_START_FIELD when the TRIAL range
+ *     is the one used for the frame count.
  *   - Point rate: POINT:RATE when present and > 0, else the header frame rate.
  *   - Analog rate: ANALOG:RATE when present and > 0, else point rate x samples per frame.
  *   - Analog channel offsets: ANALOG:OFFSET as stored (signed 16-bit, or unsigned when
@@ -41,12 +51,16 @@
  *     Scales: ANALOG:SCALE (missing entries 1) and ANALOG:GEN_SCALE (missing: 1).
  *   - Point units: POINT:UNITS, default "mm" when absent (the spec's default).
  *
- * Per-sample rules for points (the spec's 4th word): the 4th value, converted to a 16-bit
- * integer, holds the camera mask in its high byte and the residual in its low byte, the
- * residual being that byte times |POINT:SCALE|.  A negative 4th value (including the
- * vendor sentinels -1, -1.0f, -16512 and any NaN) marks the sample missing: its residual
- * is reported as -1 and its camera mask as 0.  Coordinates are always returned as stored
- * (times the scale in integer files), never replaced by NaN; flags say what is special.
+ * Per-sample rules for points (the spec's 4th word): the 4th value, as an integer, holds
+ * the camera mask in its high byte and the residual in its low byte, the residual being
+ * that byte times |POINT:SCALE|.  Integer files: the signed 16-bit word; negative (the
+ * vendor sentinels -1 and -16512 included) marks the sample missing.  Float files: the
+ * float converted to an integer; negative or NaN marks it missing, values above 65535
+ * (garbage some writers leave) count as 0xFFFF.  A missing sample has residual -1 and
+ * camera mask 0.  A sample whose coordinates are not all finite is not valid either.
+ * Coordinates are always returned as stored (times the scale in integer files), never
+ * replaced by NaN; c3d_point_flags() says what is special about each sample, including
+ * the all-zero coordinates that some systems write for gaps.
  */
 #ifndef PITCHLAB_C3D_H
 #define PITCHLAB_C3D_H
@@ -91,7 +105,7 @@ typedef struct c3d_error {
 #define C3D_MAX_FILE_BYTES   ((uint64_t)1 << 34) /* 16 GiB: more is not a motion trial */
 #define C3D_MAX_WARNINGS     64                  /* further warnings are counted, not kept */
 #define C3D_FP_MAX_CHANNELS  16                  /* analog channels per force plate */
-#define C3D_MAX_EMPTY_STRINGS 1000000u              /* zero-length CHAR entries per file (they take no bytes) */
+#define C3D_MAX_EMPTY_STRINGS 1000000u          /* zero-length CHAR strings per file (no bytes) */
 
 /* ---- opening --------------------------------------------------------------------------- */
 enum c3d_open_flags {
@@ -332,7 +346,8 @@ const c3d_group *c3d_group_at(const c3d_file *f, size_t i);
 size_t c3d_param_count(const c3d_file *f);
 const c3d_param *c3d_param_at(const c3d_file *f, size_t i);
 
-/* The first parameter named group:name (ASCII case-insensitive), or NULL. */
+/* The parameter named group:name (ASCII case-insensitive; the last record when the file
+ * repeats it), or NULL.  Parameters whose group id has no group record have group "". */
 const c3d_param *c3d_param_find(const c3d_file *f, const char *group, const char *name);
 
 /* Convenience lookups: value i of a numeric parameter as double / string i of a CHAR one.

@@ -110,6 +110,24 @@ static int same_name(const char *a, const char *b)
     }
 }
 
+/* The references list some parameters in full whatever their length: the ones a reader
+ * needs to decode the data (labels, scales, offsets, units of POINT and ANALOG, and the
+ * EVENT and FORCE_PLATFORM groups).  Others stop at maxv values. */
+static int listed_in_full(const c3d_param *p)
+{
+    if (same_name(p->group, "EVENT") || same_name(p->group, "FORCE_PLATFORM"))
+        return 1;
+    if (!same_name(p->group, "POINT") && !same_name(p->group, "ANALOG"))
+        return 0;
+    static const char *const prefixes[] = {"LABELS", "SCALE", "OFFSET", "UNITS"};
+    for (size_t i = 0; i < 4; i++) {
+        size_t n = strlen(prefixes[i]);
+        if (strncmp(p->name, prefixes[i], n) == 0)
+            return 1;
+    }
+    return 0;
+}
+
 static void put_param(FILE *o, const c3d_param *p, size_t maxv)
 {
     fputs("{\"name\":", o);
@@ -118,7 +136,7 @@ static void put_param(FILE *o, const c3d_param *p, size_t maxv)
     for (size_t d = 0; d < p->n_dims; d++)
         fprintf(o, "%s%zu", d ? "," : "", p->dims[d]);
     size_t nv = p->n_values;
-    size_t shown = nv < maxv ? nv : maxv;
+    size_t shown = nv < maxv || listed_in_full(p) ? nv : maxv;
     fprintf(o, "],\"locked\":%s,\"n_values\":%zu,\"truncated\":%s,\"values\":[",
             p->locked ? "true" : "false", nv, shown < nv ? "true" : "false");
     for (size_t i = 0; i < shown; i++) {

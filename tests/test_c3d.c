@@ -24,6 +24,7 @@
 
 #include "c3d.h"
 #include "c3d_dump.h"
+#include "c3d_testfile.h"
 #include "testutil.h"
 
 /* ---- helpers ------------------------------------------------------------------------------ */
@@ -680,9 +681,676 @@ static void test_corpus(void **state)
     list_free(&files);
 }
 
+
+/* ---- synthetic files ---------------------------------------------------------------------- */
+
+enum { G_POINT = 1, G_ANALOG = 2, G_EVENT = 3, G_FP = 4, G_TRIAL = 5 };
+
+/* A trial of 3 points x 4 frames with 2 analog channels x 3 samples per frame, with values
+ * of some entropy, in the given processor type and storage.  Stored values are written to
+ * *xyz_out etc. so that tests can compare. */
+typedef struct synth {
+    float xyz[4 * 3 * 3], fourth[4 * 3], analog[4 * 3 * 2];
+    uint8_t *buf;
+    size_t size;
+} synth;
+
+static void synth_build(synth *y, c3d_processor proc, int is_float, int unsigned_analog)
+{
+    const float scale = is_float ? -0.0625f : 0.0625f;
+    for (size_t fr = 0; fr < 4; fr++)
+        for (size_t p = 0; p < 3; p++) {
+            size_t s = fr * 3 + p;
+            for (size_t a = 0; a < 3; a++) {
+                float v = (float)(int)(100.0 * sin(0.7 * (double)(s * 3 + a) + 0.3) * 37.0);
+                y->xyz[3 * s + a] = is_float ? v * 0.0625f : v;
+            }
+            y->fourth[s] = (float)((p + 1) << 8 | (unsigned)(17 + 5 * fr));
+        }
+    y->fourth[1 * 3 + 2] = -1; /* frame 1, point 2 missing */
+    for (size_t k = 0; k < 4 * 3 * 2; k++)
+        y->analog[k] = unsigned_analog ? (float)(40000 + 97 * (int)k)
+                                       : (float)(-1200 + 211 * (int)k);
+    c3dt t;
+    c3dt_init(&t, proc);
+    c3dt_group(&t, G_POINT, "POINT", "3-D point parameters", 0);
+    c3dt_scalar(&t, G_POINT, "USED", 2, 3);
+    c3dt_scalar(&t, G_POINT, "SCALE", 4, scale);
+    c3dt_scalar(&t, G_POINT, "RATE", 4, 120);
+    c3dt_scalar(&t, G_POINT, "FRAMES", 2, 4);
+    const char *labels[] = {"Ann:LASI", "RKNE", "LKneeAngles"};
+    c3dt_str(&t, G_POINT, "LABELS", 12, 3, labels);
+    const char *ang[] = {"LKneeAngles"};
+    c3dt_str(&t, G_POINT, "ANGLES", 12, 1, ang);
+    const char *units[] = {"mm"};
+    c3dt_str(&t, G_POINT, "UNITS", 2, 1, units);
+    c3dt_group(&t, G_ANALOG, "ANALOG", "Analog data", 0);
+    c3dt_scalar(&t, G_ANALOG, "USED", 2, 2);
+    c3dt_scalar(&t, G_ANALOG, "RATE", 4, 360);
+    c3dt_scalar(&t, G_ANALOG, "GEN_SCALE", 4, 0.5);
+    size_t two = 2;
+    double sc[2] = {0.25, -1.5};
+    c3dt_num(&t, G_ANALOG, "SCALE", 4, 1, &two, sc, 0, "");
+    double off[2] = {unsigned_analog ? -25536 : 7, unsigned_analog ? 2048 : -3};
+    c3dt_num(&t, G_ANALOG, "OFFSET", 2, 1, &two, off, 0, "");
+    const char *al[] = {"EMG1", "Fz1"};
+    c3dt_str(&t, G_ANALOG, "LABELS", 4, 2, al);
+    if (unsigned_analog) {
+        const char *fmt[] = {"UNSIGNED"};
+        c3dt_str(&t, G_ANALOG, "FORMAT", 8, 1, fmt);
+    }
+    c3dt_spec sp = {.is_float = is_float, .scale = scale, .np = 3, .na = 2, .ns = 3,
+                    .nframes = 4, .first_frame = 1, .last_frame = 4, .rate = 120,
+                    .xyz = y->xyz, .fourth = y->fourth, .analog = y->analog};
+    y->buf = c3dt_finish(&t, &sp, &y->size);
+    c3dt_free(&t);
+}
+
+static void check_synth(c3d_processor proc, int is_float, int unsigned_analog)
+{
+    synth y;
+    synth_build(&y, proc, is_float, unsigned_analog);
+    c3d_file *f = NULL;
+    c3d_error err;
+    int rc = c3d_open_mem(y.buf, y.size, NULL, &f, &err);
+    if (rc)
+        fprintf(stderr, "synthetic %d/%d: %s\n", proc, is_float, err.message);
+    assert_int_equal(rc, 0);
+    const c3d_info *in = c3d_get_info(f);
+    assert_int_equal(in->processor, proc);
+    assert_int_equal(in->is_float, is_float);
+    assert_int_equal(in->n_points, 3);
+    assert_int_equal(in->n_frames, 4);
+    assert_int_equal(in->n_analog, 2);
+    assert_int_equal(in->analog_samples, 3);
+    assert_true(fabs(in->point_rate - 120) < 1e-9);
+    assert_true(fabs(in->analog_rate - 360) < 1e-9);
+    const float *xyz = c3d_point_xyz(f), *res = c3d_point_residual(f);
+    const uint8_t *cam = c3d_point_cameras(f), *fl = c3d_point_flags(f);
+    for (size_t s = 0; s < 12; s++) {
+        for (size_t a = 0; a < 3; a++) {
+            double want = is_float ? y.xyz[3 * s + a] : y.xyz[3 * s + a] * 0.0625;
+            assert_true(fabs(xyz[3 * s + a] - want) < 1e-9);
+        }
+        if (s == 1 * 3 + 2) {
+            assert_true(res[s] == -1.0f);
+            assert_int_equal(cam[s], 0);
+            assert_int_equal(fl[s] & C3D_SAMPLE_VALID, 0);
+            assert_true(fl[s] & C3D_SAMPLE_NEG_RESIDUAL);
+        } else {
+            size_t fr = s / 3, p = s % 3;
+            /* residual = low byte x |scale|, cameras = high byte (spec). */
+            assert_true(fabs(res[s] - (17.0 + 5.0 * (double)fr) * 0.0625) < 1e-9);
+            assert_int_equal(cam[s], p + 1);
+            assert_true(fl[s] & C3D_SAMPLE_VALID);
+        }
+    }
+    const float *raw = c3d_analog_raw(f), *scd = c3d_analog_scaled(f);
+    assert_int_equal(c3d_analog_sample_count(f), 12);
+    double sc[2] = {0.25, -1.5};
+    double off[2] = {unsigned_analog ? 40000 : 7, unsigned_analog ? 2048 : -3};
+    for (size_t k = 0; k < 12; k++)
+        for (size_t c = 0; c < 2; c++) {
+            double r = y.analog[k * 2 + c];
+            if (!is_float && !unsigned_analog && r > 32767)
+                r -= 65536;
+            assert_true(fabs(raw[k * 2 + c] - r) < 1e-6);
+            double want = (r - off[c]) * sc[c] * 0.5;
+            assert_true(fabs(scd[k * 2 + c] - want) < 1e-3);
+        }
+    const c3d_point *pt = c3d_points(f);
+    assert_string_equal(pt[0].label, "Ann:LASI");
+    assert_string_equal(pt[0].subject, "Ann");
+    assert_string_equal(pt[0].name, "LASI");
+    assert_string_equal(pt[1].subject, "");
+    assert_string_equal(pt[1].name, "RKNE");
+    assert_int_equal(pt[0].kind, C3D_POINT_MARKER);
+    assert_int_equal(pt[2].kind, C3D_POINT_ANGLE);
+    size_t idx = 9;
+    assert_int_equal(c3d_point_index(f, "LASI", &idx), 0);
+    assert_int_equal(idx, 0);
+    assert_int_equal(c3d_point_index(f, "RKNE  ", &idx), 0);
+    assert_int_equal(idx, 1);
+    assert_int_equal(c3d_point_index(f, "nothing", &idx), C3D_E_NOT_FOUND);
+    assert_string_equal(c3d_analog_channels(f)[1].label, "Fz1");
+    assert_true(fabs(in->units_to_metres - 0.001) < 1e-15);
+    c3d_close(f);
+    free(y.buf);
+}
+
+static void test_synthetic_formats(void **state)
+{
+    (void)state;
+    const c3d_processor procs[] = {C3D_PROC_INTEL, C3D_PROC_DEC, C3D_PROC_MIPS};
+    for (size_t i = 0; i < 3; i++) {
+        check_synth(procs[i], 0, 0);
+        check_synth(procs[i], 0, 1);
+        check_synth(procs[i], 1, 0);
+    }
+}
+
+/* Float 4th words: -1.0 and NaN are missing, values above 16 bits count as 0xFFFF, a NaN
+ * coordinate makes the sample invalid, all-zero coordinates are flagged. */
+static void test_float_fourth_word(void **state)
+{
+    (void)state;
+    float xyz[5 * 3] = {1.5f, 2.5f, 3.5f, 0, 0, 0, 4.25f, (float)NAN, 1, 7, 8, 9, 0, 0, 0};
+    float fourth[5] = {-1.0f, 0.0f, 2.0f * 256 + 3, 1.7e38f, -16512.0f};
+    c3dt t;
+    c3dt_init(&t, C3D_PROC_INTEL);
+    c3dt_group(&t, G_POINT, "POINT", "", 0);
+    c3dt_scalar(&t, G_POINT, "SCALE", 4, -0.5);
+    c3dt_spec sp = {.is_float = 1, .scale = -0.5f, .np = 5, .nframes = 1, .first_frame = 1,
+                    .last_frame = 1, .rate = 100, .xyz = xyz, .fourth = fourth};
+    size_t n;
+    uint8_t *b = c3dt_finish(&t, &sp, &n);
+    c3dt_free(&t);
+    c3d_file *f;
+    c3d_error err;
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &err), 0);
+    const uint8_t *fl = c3d_point_flags(f);
+    const float *res = c3d_point_residual(f);
+    const uint8_t *cam = c3d_point_cameras(f);
+    assert_int_equal(fl[0], C3D_SAMPLE_NEG_RESIDUAL);
+    assert_int_equal(fl[1], C3D_SAMPLE_VALID | C3D_SAMPLE_ZERO_XYZ);
+    assert_int_equal(fl[2], C3D_SAMPLE_NAN);
+    assert_true(fabs(res[2] - 1.5) < 1e-9);
+    assert_int_equal(cam[2], 2);
+    assert_int_equal(fl[3], C3D_SAMPLE_VALID);
+    assert_true(fabs(res[3] - 255 * 0.5) < 1e-9);
+    assert_int_equal(cam[3], 255);
+    assert_int_equal(fl[4], C3D_SAMPLE_NEG_RESIDUAL | C3D_SAMPLE_ZERO_XYZ);
+    assert_true(res[4] == -1.0f);
+    assert_true(c3d_point_xyz(f)[0] == 1.5f); /* stored coordinates kept when missing */
+    c3d_close(f);
+    free(b);
+}
+
+/* More than 255 points (LABELS2, DESCRIPTIONS2) and more than 65,535 frames (header last
+ * frame 0xFFFF, TRIAL:ACTUAL_*_FIELD, POINT:FRAMES as FLOAT). */
+static void test_large_counts(void **state)
+{
+    (void)state;
+    const size_t np = 300, nf_small = 2;
+    float *xyz = calloc(np * nf_small * 3, sizeof *xyz), *fourth = calloc(np * nf_small, sizeof *fourth);
+    assert_non_null(xyz);
+    assert_non_null(fourth);
+    for (size_t i = 0; i < np * nf_small * 3; i++)
+        xyz[i] = (float)((int)(i * 7919 % 20011) - 10000);
+    char names[300][8];
+    const char *lab[300];
+    for (size_t i = 0; i < np; i++) {
+        snprintf(names[i], sizeof names[i], "M%03zu", i);
+        lab[i] = names[i];
+    }
+    c3dt t;
+    c3dt_init(&t, C3D_PROC_INTEL);
+    c3dt_group(&t, G_POINT, "POINT", "", 0);
+    c3dt_scalar(&t, G_POINT, "USED", 2, (double)np);
+    c3dt_scalar(&t, G_POINT, "SCALE", 4, 0.1);
+    c3dt_str(&t, G_POINT, "LABELS", 4, 255, lab);
+    c3dt_str(&t, G_POINT, "LABELS2", 4, np - 255, lab + 255);
+    c3dt_str(&t, G_POINT, "DESCRIPTIONS", 4, 255, lab);
+    c3dt_str(&t, G_POINT, "DESCRIPTIONS2", 4, np - 255, lab + 255);
+    c3dt_spec sp = {.is_float = 0, .scale = 0.1f, .np = np, .nframes = nf_small,
+                    .first_frame = 1, .last_frame = 2, .rate = 100, .xyz = xyz, .fourth = fourth};
+    size_t n;
+    uint8_t *b = c3dt_finish(&t, &sp, &n);
+    c3dt_free(&t);
+    c3d_file *f;
+    c3d_error err;
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &err), 0);
+    assert_int_equal(c3d_get_info(f)->n_points, np);
+    assert_string_equal(c3d_points(f)[254].label, "M254");
+    assert_string_equal(c3d_points(f)[255].label, "M255");
+    assert_string_equal(c3d_points(f)[299].label, "M299");
+    assert_string_equal(c3d_points(f)[299].description, "M299");
+    assert_string_equal(c3d_points(f)[10].description, "M010");
+    assert_true(fabs(c3d_point_xyz(f)[3 * (np + 299) + 2] - xyz[3 * (np + 299) + 2] * 0.1) < 1e-3);
+    c3d_close(f);
+    free(b);
+    free(xyz);
+    free(fourth);
+
+    /* 70,000 frames of one point. */
+    const size_t nf = 70000;
+    xyz = calloc(nf * 3, sizeof *xyz);
+    fourth = calloc(nf, sizeof *fourth);
+    assert_non_null(xyz);
+    for (size_t i = 0; i < nf; i++)
+        xyz[3 * i] = (float)(int)(i % 30000);
+    c3dt_init(&t, C3D_PROC_INTEL);
+    c3dt_group(&t, G_POINT, "POINT", "", 0);
+    c3dt_scalar(&t, G_POINT, "USED", 2, 1);
+    c3dt_scalar(&t, G_POINT, "SCALE", 4, 1.0);
+    c3dt_scalar(&t, G_POINT, "FRAMES", 4, (double)nf);
+    const char *one[] = {"BALL"};
+    c3dt_str(&t, G_POINT, "LABELS", 4, 1, one);
+    c3dt_group(&t, G_TRIAL, "TRIAL", "", 0);
+    size_t two = 2;
+    double st[2] = {1, 0}, en[2] = {(double)(int16_t)(nf & 0xffff), (double)(nf >> 16)};
+    c3dt_num(&t, G_TRIAL, "ACTUAL_START_FIELD", 2, 1, &two, st, 0, "");
+    c3dt_num(&t, G_TRIAL, "ACTUAL_END_FIELD", 2, 1, &two, en, 0, "");
+    c3dt_spec sp2 = {.is_float = 0, .scale = 1.0f, .np = 1, .nframes = nf, .first_frame = 1,
+                     .last_frame = 0xFFFF, .rate = 1000, .xyz = xyz, .fourth = fourth};
+    b = c3dt_finish(&t, &sp2, &n);
+    c3dt_free(&t);
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &err), 0);
+    assert_int_equal(c3d_get_info(f)->n_frames, nf);
+    assert_int_equal(c3d_get_info(f)->first_frame, 1);
+    assert_true(c3d_point_xyz(f)[3 * (nf - 1)] == (float)((nf - 1) % 30000));
+    size_t dropped;
+    if (c3d_warning_count(f, &dropped))
+        fprintf(stderr, "unexpected warning: %s\n", c3d_warning_at(f, 0)->message);
+    assert_int_equal(c3d_warning_count(f, &dropped), 0);
+    c3d_close(f);
+    free(b);
+    free(xyz);
+    free(fourth);
+}
+
+/* Header and EVENT-group events, force plates, locked flags, lookups. */
+static void test_events_plates_params(void **state)
+{
+    (void)state;
+    float xyz[3] = {1, 2, 3}, fourth[1] = {0};
+    float analog[6] = {0};
+    c3dt t;
+    c3dt_init(&t, C3D_PROC_DEC);
+    c3dt_group(&t, G_POINT, "POINT", "3-D", 1);
+    c3dt_scalar(&t, G_POINT, "SCALE", 4, -1);
+    c3dt_num(&t, G_POINT, "USED", 2, 0, NULL, (double[]){1}, 1, "locked count");
+    c3dt_group(&t, G_EVENT, "EVENT", "", 0);
+    c3dt_scalar(&t, G_EVENT, "USED", 2, 2);
+    const char *el[] = {"Foot Strike", "Ball Release"}, *ec[] = {"Left", "Right"};
+    c3dt_str(&t, G_EVENT, "LABELS", 16, 2, el);
+    c3dt_str(&t, G_EVENT, "CONTEXTS", 8, 2, ec);
+    size_t td[2] = {2, 2};
+    double tv[4] = {0, 1.385, 1, 2.25};
+    c3dt_num(&t, G_EVENT, "TIMES", 4, 2, td, tv, 0, "");
+    c3dt_group(&t, G_ANALOG, "ANALOG", "", 0);
+    c3dt_scalar(&t, G_ANALOG, "USED", 2, 6);
+    c3dt_group(&t, G_FP, "FORCE_PLATFORM", "", 0);
+    c3dt_scalar(&t, G_FP, "USED", 2, 1);
+    c3dt_num(&t, G_FP, "TYPE", 2, 1, (size_t[]){1}, (double[]){4}, 0, "");
+    double ch[6] = {1, 2, 3, 4, 5, 6};
+    c3dt_num(&t, G_FP, "CHANNEL", 2, 2, (size_t[]){6, 1}, ch, 0, "");
+    double co[12] = {0, 0, 0, 600, 0, 0, 600, 400, 0, 0, 400, 0};
+    c3dt_num(&t, G_FP, "CORNERS", 4, 3, (size_t[]){3, 4, 1}, co, 0, "");
+    double orr[3] = {1.25, -2.5, -40.75};
+    c3dt_num(&t, G_FP, "ORIGIN", 4, 2, (size_t[]){3, 1}, orr, 0, "");
+    double cal[36];
+    for (size_t k = 0; k < 36; k++)
+        cal[k] = 0.5 + (double)k; /* column-major: element (r, c) = cal[r + 6c] */
+    c3dt_num(&t, G_FP, "CAL_MATRIX", 4, 3, (size_t[]){6, 6, 1}, cal, 0, "");
+    const float et[2] = {0.5f, 1.75f};
+    const char *hl[2] = {"RHS", "LTO"};
+    const uint8_t hd[2] = {1, 0};
+    c3dt_spec sp = {.is_float = 1, .scale = -1, .np = 1, .na = 6, .ns = 1, .nframes = 1,
+                    .first_frame = 1, .last_frame = 1, .rate = 50, .xyz = xyz,
+                    .fourth = fourth, .analog = analog, .n_events = 2, .ev_times = et,
+                    .ev_labels = hl, .ev_display = hd, .extra_param_blocks = 2};
+    size_t n;
+    uint8_t *b = c3dt_finish(&t, &sp, &n);
+    c3dt_free(&t);
+    c3d_file *f;
+    c3d_error err;
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &err), 0);
+    size_t ne;
+    const c3d_event *e = c3d_events(f, &ne);
+    assert_int_equal(ne, 4);
+    assert_int_equal(e[0].source, C3D_EVENT_HEADER);
+    assert_string_equal(e[0].label, "RHS");
+    assert_true(fabs(e[0].time - 0.5) < 1e-7);
+    assert_int_equal(e[0].display, 1);
+    assert_int_equal(e[1].display, 0);
+    assert_int_equal(e[2].source, C3D_EVENT_GROUP);
+    assert_string_equal(e[2].label, "Foot Strike");
+    assert_string_equal(e[2].context, "Left");
+    assert_true(fabs(e[2].time - 1.385) < 1e-6);
+    assert_true(fabs(e[3].time - 62.25) < 1e-6);
+    size_t nfp;
+    const c3d_force_plate *fp = c3d_force_plates(f, &nfp);
+    assert_int_equal(nfp, 1);
+    assert_int_equal(fp->type, 4);
+    assert_int_equal(fp->n_channels, 6);
+    assert_int_equal(fp->channel[5], 6);
+    assert_true(fp->corners[2][1] == 400);
+    assert_true(fp->origin[2] == -40.75);
+    assert_int_equal(fp->has_cal_matrix, 1);
+    assert_int_equal(fp->cal_rows, 6);
+    assert_true(fp->cal_matrix[1 * 6 + 4] == cal[1 + 6 * 4]);
+    const c3d_group *g = c3d_group_at(f, 0);
+    assert_string_equal(g->name, "POINT");
+    assert_string_equal(g->description, "3-D");
+    assert_int_equal(g->locked, 1);
+    assert_null(c3d_group_at(f, 99));
+    const c3d_param *p = c3d_param_find(f, "point", "used");
+    assert_non_null(p);
+    assert_int_equal(p->locked, 1);
+    assert_string_equal(p->description, "locked count");
+    assert_int_equal(p->n_dims, 0);
+    assert_int_equal(p->n_values, 1);
+    assert_null(c3d_param_at(f, 999));
+    double v;
+    const char *sv;
+    assert_int_equal(c3d_param_number(f, "EVENT", "TIMES", 3, &v), 0);
+    assert_true(fabs(v - 2.25) < 1e-6);
+    assert_int_equal(c3d_param_number(f, "EVENT", "TIMES", 4, &v), C3D_E_NOT_FOUND);
+    assert_int_equal(c3d_param_number(f, "EVENT", "LABELS", 0, &v), C3D_E_TYPE);
+    assert_int_equal(c3d_param_number(f, "EVENT", "NOPE", 0, &v), C3D_E_NOT_FOUND);
+    assert_int_equal(c3d_param_string(f, "EVENT", "CONTEXTS", 1, &sv), 0);
+    assert_string_equal(sv, "Right");
+    assert_int_equal(c3d_param_string(f, "EVENT", "CONTEXTS", 2, &sv), C3D_E_NOT_FOUND);
+    assert_int_equal(c3d_param_string(f, "EVENT", "TIMES", 0, &sv), C3D_E_TYPE);
+    assert_int_equal(c3d_param_string(f, "X", "Y", 0, &sv), C3D_E_NOT_FOUND);
+    c3d_close(f);
+
+    /* Metadata only: parameters, no arrays. */
+    c3d_options o = {.flags = C3D_OPEN_METADATA_ONLY};
+    assert_int_equal(c3d_open_mem(b, n, &o, &f, &err), 0);
+    assert_null(c3d_point_xyz(f));
+    assert_null(c3d_analog_raw(f));
+    assert_int_equal(c3d_get_info(f)->n_frames, 1);
+    c3d_close(f);
+    free(b);
+}
+
+/* Header and parameters that disagree: the documented rule, a warning, and STRICT. */
+static void test_contradictions(void **state)
+{
+    (void)state;
+    float xyz[6] = {1, 2, 3, 4, 5, 6}, fourth[2] = {0, 0};
+    c3dt t;
+    c3dt_init(&t, C3D_PROC_INTEL);
+    c3dt_group(&t, G_POINT, "POINT", "", 0);
+    c3dt_scalar(&t, G_POINT, "SCALE", 4, -1);
+    c3dt_scalar(&t, G_POINT, "RATE", 4, 240);
+    c3dt_scalar(&t, G_POINT, "FRAMES", 2, 2);
+    c3dt_scalar(&t, G_POINT, "USED", 2, 1);
+    c3dt_spec sp = {.is_float = 1, .scale = -1, .np = 1, .nframes = 2, .first_frame = 1,
+                    .last_frame = 9, .rate = 60, .xyz = xyz, .fourth = fourth};
+    size_t n;
+    uint8_t *b = c3dt_finish(&t, &sp, &n);
+    c3dt_free(&t);
+    c3d_file *f;
+    c3d_error err;
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &err), 0);
+    assert_true(c3d_get_info(f)->point_rate == 240);
+    assert_int_equal(c3d_get_info(f)->n_frames, 2);
+    size_t dropped, nw = c3d_warning_count(f, &dropped);
+    int rate = 0, frames = 0;
+    for (size_t i = 0; i < nw; i++) {
+        rate |= c3d_warning_at(f, i)->code == C3D_W_RATE;
+        frames |= c3d_warning_at(f, i)->code == C3D_W_FRAMES;
+        assert_true(strlen(c3d_warning_at(f, i)->message) > 10);
+    }
+    assert_true(rate && frames);
+    assert_null(c3d_warning_at(f, nw));
+    c3d_close(f);
+    c3d_options o = {.flags = C3D_OPEN_STRICT};
+    f = (c3d_file *)1;
+    assert_int_equal(c3d_open_mem(b, n, &o, &f, &err), C3D_E_MALFORMED);
+    assert_null(f);
+    assert_non_null(strstr(err.message, "strict"));
+    free(b);
+}
+
+static void test_errors(void **state)
+{
+    (void)state;
+    c3d_file *f = NULL;
+    c3d_error err;
+    assert_int_equal(c3d_open_mem("x", 1, NULL, NULL, &err), C3D_E_ARG);
+    assert_int_equal(c3d_open_mem(NULL, 5, NULL, &f, &err), C3D_E_ARG);
+    assert_int_equal(c3d_open_path(NULL, NULL, &f, &err), C3D_E_ARG);
+    assert_int_equal(c3d_open_path("/nonexistent/dir/x.c3d", NULL, &f, &err), C3D_E_IO);
+    assert_int_equal(err.offset, C3D_NO_OFFSET);
+    assert_non_null(strstr(err.message, "/nonexistent/dir/x.c3d"));
+    assert_int_equal(c3d_open_path("/", NULL, &f, &err), C3D_E_IO);
+    assert_int_equal(c3d_open_mem(NULL, 0, NULL, &f, &err), C3D_E_TRUNCATED);
+    assert_int_equal(err.offset, 0);
+    synth y;
+    synth_build(&y, C3D_PROC_INTEL, 0, 0);
+    uint8_t *b = malloc(y.size);
+    memcpy(b, y.buf, y.size);
+    b[1] = 0x51;
+    assert_int_equal(c3d_open_mem(b, y.size, NULL, &f, &err), C3D_E_MALFORMED);
+    assert_int_equal(err.offset, 1);
+    memcpy(b, y.buf, y.size);
+    b[0] = 0;
+    assert_int_equal(c3d_open_mem(b, y.size, NULL, &f, &err), C3D_E_MALFORMED);
+    memcpy(b, y.buf, y.size);
+    b[0] = 200;
+    assert_int_equal(c3d_open_mem(b, y.size, NULL, &f, &err), C3D_E_TRUNCATED);
+    memcpy(b, y.buf, y.size);
+    b[512 + 3] = 87;
+    assert_int_equal(c3d_open_mem(b, y.size, NULL, &f, &err), C3D_E_UNSUPPORTED);
+    assert_int_equal(err.offset, 515);
+    b[512 + 3] = 7;
+    assert_int_equal(c3d_open_mem(b, y.size, NULL, &f, &err), C3D_E_MALFORMED);
+    memcpy(b, y.buf, y.size);
+    b[16] = 1; /* data start inside the header */
+    b[17] = 0;
+    assert_int_equal(c3d_open_mem(b, y.size, NULL, &f, &err), C3D_E_MALFORMED);
+    assert_int_equal(err.offset, 16);
+    memcpy(b, y.buf, y.size);
+    b[16] = 0; /* data start 0: POINT:DATA_START is absent, so nothing says where */
+    b[17] = 0;
+    assert_int_equal(c3d_open_mem(b, y.size, NULL, &f, &err), C3D_E_MALFORMED);
+    /* Cut before the first frame: truncated, with the offset where the bytes end. */
+    size_t data_at = (size_t)(b[16] = y.buf[16], b[17] = y.buf[17], (y.buf[16] - 1) * 512);
+    assert_int_equal(c3d_open_mem(b, data_at + 10, NULL, &f, &err), C3D_E_TRUNCATED);
+    assert_int_equal(err.offset, data_at + 10);
+    /* A non-finite scale. */
+    memcpy(b, y.buf, y.size);
+    c3d_close(f);
+    free(b);
+    free(y.buf);
+    assert_null(c3d_get_info(NULL));
+    assert_null(c3d_points(NULL));
+    assert_int_equal(c3d_param_count(NULL), 0);
+    assert_null(c3d_param_find(NULL, "A", "B"));
+    c3d_close(NULL);
+}
+
+static void test_strerror_and_names(void **state)
+{
+    (void)state;
+    const char *unknown = c3d_strerror(-1);
+    assert_non_null(unknown);
+    for (int c = 0; c < C3D_STATUS_COUNT; c++) {
+        const char *m = c3d_strerror(c);
+        assert_non_null(m);
+        assert_string_not_equal(m, unknown);
+        for (int k = 0; k < c; k++)
+            assert_string_not_equal(m, c3d_strerror(k));
+    }
+    assert_string_equal(c3d_strerror(C3D_STATUS_COUNT), unknown);
+    assert_string_equal(c3d_type_name(C3D_TYPE_CHAR), "CHAR");
+    assert_string_equal(c3d_type_name(C3D_TYPE_BYTE), "BYTE");
+    assert_string_equal(c3d_type_name(C3D_TYPE_INT), "INT");
+    assert_string_equal(c3d_type_name(C3D_TYPE_FLOAT), "FLOAT");
+    assert_string_equal(c3d_type_name(3), "unknown");
+    assert_string_equal(c3d_point_kind_name(C3D_POINT_MOMENT), "moment");
+    assert_string_equal(c3d_point_kind_name((c3d_point_kind)77), "unknown");
+    double m;
+    assert_int_equal(c3d_units_to_metres(" mm ", &m), 0);
+    assert_true(m == 1e-3);
+    assert_int_equal(c3d_units_to_metres("M", &m), 0);
+    assert_true(m == 1.0);
+    assert_int_equal(c3d_units_to_metres("in", &m), 0);
+    assert_true(m == 0.0254);
+    assert_int_equal(c3d_units_to_metres("furlong", &m), C3D_E_NOT_FOUND);
+    assert_true(m == 0);
+    assert_int_equal(c3d_units_to_metres("", &m), C3D_E_NOT_FOUND);
+    assert_int_equal(c3d_units_to_metres(NULL, &m), C3D_E_NOT_FOUND);
+}
+
+/* The MIPS and DEC variants of the c3d.org sample decode to the Intel ones, sample for
+ * sample (the six files hold one trial). */
+static void test_processor_twins(void **state)
+{
+    (void)state;
+    char dir[4096];
+    TU_REQUIRE_SHARED(dir, "data/c3d/c3dio/Eb015pi.c3d");
+    const char *pairs[][2] = {{"Eb015pi", "Eb015si"}, {"Eb015pi", "Eb015vi"},
+                              {"Eb015pr", "Eb015sr"}, {"Eb015pr", "Eb015vr"}};
+    for (size_t i = 0; i < 4; i++) {
+        char pa[4200], pb[4200];
+        snprintf(pa, sizeof pa, "%s/data/c3d/c3dio/%s.c3d", tu_shared_dir(), pairs[i][0]);
+        snprintf(pb, sizeof pb, "%s/data/c3d/c3dio/%s.c3d", tu_shared_dir(), pairs[i][1]);
+        c3d_file *a, *b;
+        c3d_error err;
+        assert_int_equal(c3d_open_path(pa, NULL, &a, &err), 0);
+        assert_int_equal(c3d_open_path(pb, NULL, &b, &err), 0);
+        const c3d_info *ia = c3d_get_info(a), *ib = c3d_get_info(b);
+        assert_int_equal(ia->n_frames, ib->n_frames);
+        assert_int_equal(ia->n_points, ib->n_points);
+        size_t ns = ia->n_frames * ia->n_points;
+        for (size_t s = 0; s < 3 * ns; s++)
+            assert_true(fabs(c3d_point_xyz(a)[s] - c3d_point_xyz(b)[s])
+                        <= 1e-6 * fabs(c3d_point_xyz(a)[s]) + 1e-6);
+        assert_memory_equal(c3d_point_flags(a), c3d_point_flags(b), ns);
+        size_t na = c3d_analog_sample_count(a) * ia->n_analog;
+        for (size_t k = 0; k < na; k++)
+            assert_true(fabs(c3d_analog_scaled(a)[k] - c3d_analog_scaled(b)[k]) < 1e-3);
+        c3d_close(a);
+        c3d_close(b);
+    }
+}
+
+/* The JSON dump parses and follows the reference layout: keys, frame indices, values. */
+static void test_dump_json(void **state)
+{
+    (void)state;
+    char dir[4096];
+    TU_REQUIRE_SHARED(dir, "data/c3d");
+    const char *files[][2] = {{"c3dio/Eb015pi.c3d", "c3dio/Eb015pi.c3d"},
+                              {"c3dio/Eb015si.c3d", "c3dio/Eb015pi.c3d"},
+                              {"c3dio/Eb015vr.c3d", "c3dio/Eb015vr.c3d"},
+                              {"c3dio/gait-pig-nz.c3d", "c3dio/gait-pig-nz.c3d"},
+                              {"ezc3d-testfiles/Qualisys.c3d", "ezc3d-testfiles/Qualisys.c3d"}};
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        char path[4200], rp[4300];
+        snprintf(path, sizeof path, "%s/%s", dir, files[i][0]);
+        snprintf(rp, sizeof rp, "%s/%s.ref.json", dir, files[i][1]);
+        c3d_file *f;
+        c3d_error err;
+        assert_int_equal(c3d_open_path(path, NULL, &f, &err), 0);
+        char *out = NULL;
+        size_t outn = 0;
+        FILE *m = open_memstream(&out, &outn);
+        assert_non_null(m);
+        c3d_dump_options o = {.file = files[i][0], .file_bytes = 12345};
+        assert_int_equal(c3d_dump_json(m, f, &o), 0);
+        fclose(m);
+        cJSON *ours = cJSON_Parse(out);
+        assert_non_null(ours);
+        char *rt = slurp(rp, NULL);
+        cJSON *ref = cJSON_Parse(rt);
+        free(rt);
+        assert_non_null(ref);
+        assert_string_equal(jstr(ours, "file"), files[i][0]);
+        assert_true(jnum(ours, "file_bytes") == 12345);
+        /* Every key of the reference's compared sections exists in ours. */
+        const char *sections[] = {"header", "parameters", "data", "point_invalid_counts",
+                                  "analog_first10"};
+        for (size_t s = 0; s < 5; s++)
+            assert_non_null(cJSON_GetObjectItem(ours, sections[s]));
+        const cJSON *rh = cJSON_GetObjectItem(ref, "header"), *oh = cJSON_GetObjectItem(ours, "header");
+        const cJSON *it;
+        cJSON_ArrayForEach(it, rh) {
+            if (strcmp(it->string, "note") == 0)
+                continue;
+            const cJSON *o2 = cJSON_GetObjectItem(oh, it->string);
+            assert_non_null(o2);
+            if (cJSON_IsNumber(it) && strcmp(it->string, "processor") != 0)
+                assert_true(close_enough(o2->valuedouble, it->valuedouble, 1e-6, 1e-9));
+        }
+        const cJSON *rf = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(ref, "data"),
+                                                                  "point_frames"), "frames");
+        const cJSON *of = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(ours, "data"),
+                                                                  "point_frames"), "frames");
+        assert_int_equal(cJSON_GetArraySize(rf), cJSON_GetArraySize(of));
+        for (int k = 0; k < cJSON_GetArraySize(rf); k++) {
+            const cJSON *a = cJSON_GetArrayItem(rf, k), *b = cJSON_GetArrayItem(of, k);
+            assert_true(jnum(a, "index") == jnum(b, "index"));
+            const cJSON *pa = cJSON_GetArrayItem(cJSON_GetObjectItem(a, "points"), 0);
+            const cJSON *pb = cJSON_GetArrayItem(cJSON_GetObjectItem(b, "points"), 0);
+            if (!cJSON_IsNull(cJSON_GetArrayItem(pa, 0)))
+                assert_true(close_enough(cJSON_GetArrayItem(pb, 1)->valuedouble,
+                                         cJSON_GetArrayItem(pa, 1)->valuedouble, 1e-6, 1e-4));
+            assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(a, "fourth_word_raw")),
+                             cJSON_GetArraySize(cJSON_GetObjectItem(b, "fourth_word_raw")));
+        }
+        /* Analog first values (these files have non-negative offsets: ezc3d's |OFFSET| is
+         * the spec's OFFSET). */
+        const cJSON *ra = cJSON_GetObjectItem(cJSON_GetObjectItem(ref, "analog_first10"), "values");
+        const cJSON *oa = cJSON_GetObjectItem(cJSON_GetObjectItem(ours, "analog_first10"), "values");
+        assert_int_equal(cJSON_GetArraySize(ra), cJSON_GetArraySize(oa));
+        if (cJSON_GetArraySize(ra) > 0) {
+            double a0 = cJSON_GetArrayItem(cJSON_GetArrayItem(ra, 0), 3)->valuedouble;
+            double b0 = cJSON_GetArrayItem(cJSON_GetArrayItem(oa, 0), 3)->valuedouble;
+            assert_true(close_enough(b0, a0, 1e-5, 1e-6));
+        }
+        /* Parameters: same groups and names, same truncation at 32 values. */
+        const cJSON *g;
+        cJSON_ArrayForEach(g, cJSON_GetObjectItem(ref, "parameters")) {
+            const cJSON *og = NULL, *x;
+            cJSON_ArrayForEach(x, cJSON_GetObjectItem(ours, "parameters"))
+                if (strcmp(jstr(x, "group"), jstr(g, "group")) == 0)
+                    og = x;
+            assert_non_null(og);
+            const cJSON *p;
+            cJSON_ArrayForEach(p, cJSON_GetObjectItem(g, "parameters")) {
+                const cJSON *op = NULL;
+                cJSON_ArrayForEach(x, cJSON_GetObjectItem(og, "parameters"))
+                    if (strcmp(jstr(x, "name"), jstr(p, "name")) == 0)
+                        op = x;
+                if (!op)
+                    continue; /* ezc3d's invented defaults */
+                if (cJSON_IsTrue(cJSON_GetObjectItem(op, "truncated"))
+                    != cJSON_IsTrue(cJSON_GetObjectItem(p, "truncated")))
+                    fprintf(stderr, "%s %s:%s truncated differs\n", files[i][0], jstr(g, "group"),
+                            jstr(p, "name"));
+                assert_int_equal(cJSON_IsTrue(cJSON_GetObjectItem(op, "truncated")),
+                                 cJSON_IsTrue(cJSON_GetObjectItem(p, "truncated")));
+                assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(op, "values")),
+                                 cJSON_GetArraySize(cJSON_GetObjectItem(p, "values")));
+            }
+        }
+        cJSON_Delete(ours);
+        cJSON_Delete(ref);
+        free(out);
+
+        /* The summary names the counts. */
+        out = NULL;
+        m = open_memstream(&out, &outn);
+        assert_int_equal(c3d_dump_summary(m, f), 0);
+        fclose(m);
+        char want[64];
+        snprintf(want, sizeof want, "frames:    %zu ", c3d_get_info(f)->n_frames);
+        assert_non_null(strstr(out, want));
+        free(out);
+        c3d_close(f);
+    }
+    assert_int_equal(c3d_dump_json(NULL, NULL, NULL), C3D_E_ARG);
+    assert_int_equal(c3d_dump_summary(stdout, NULL), C3D_E_ARG);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_strerror_and_names),
+        cmocka_unit_test(test_synthetic_formats),
+        cmocka_unit_test(test_float_fourth_word),
+        cmocka_unit_test(test_large_counts),
+        cmocka_unit_test(test_events_plates_params),
+        cmocka_unit_test(test_contradictions),
+        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_processor_twins),
+        cmocka_unit_test(test_dump_json),
         cmocka_unit_test(test_corpus),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
