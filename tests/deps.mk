@@ -22,3 +22,7 @@ ingest_DEPS = src/db.c src/err.c src/hash.c src/ingest_c3d.c src/ingest_csv.c sr
 cycle_DEPS =
 lmm_DEPS = src/stats/formula.c src/stats/design.c src/stats/lmm.c
 model_DEPS = src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c
+ptukey_DEPS = src/stats/ptukey.c
+ddf_DEPS = src/stats/ddf.c
+contrast_DEPS = src/stats/contrast.c src/stats/ddf.c src/stats/ptukey.c
+formula_DEPS = src/stats/formula.c

@@ -586,6 +586,11 @@ static int parse_primary(parser *p, tlist *out, int top)
                                "'||' (uncorrelated shorthand) is not supported: write "
                                "(1 | g) + (0 + x | g)");
             }
+            if (in.icpt == ICPT_DROP && in.n == 0) {
+                tl_free(&in);
+                return fail_at(p, FORMULA_E_SYNTAX, pos0,
+                               "random-effects term has no columns (0 with nothing else)");
+            }
             next(p);
             formula *f = p->f;
             size_t first = f->nranef;
@@ -947,12 +952,6 @@ int formula_parse(const char *text, formula **out, formula_error *err)
         int rc = finish_terms(&p, lhs, m, n, icpt);
         if (m != masks) free(m);
         if (rc) goto done;
-        if (!lhs->intercept && lhs->nterms == 0) {
-            fail_at(&p, FORMULA_E_SYNTAX, 0,
-                    "random-effects term for '%s' has no columns (0 with nothing else)",
-                    p.f->ranef[r].group_label);
-            goto done;
-        }
     }
 done:
     tl_free(&fixed);

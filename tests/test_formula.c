@@ -1,0 +1,292 @@
+/* test_formula.c - the formula parser: R's term algebra and order, lme4's bar expansion,
+ * R's deparse of I() and of numbers, and every error with its position.
+ *
+ * Expected labels are R's own (terms() / model.matrix / deparse output for the same
+ * formulas, as R 4.2 prints them). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "stats/formula.h"
+
+/* "label1,label2,..." of the fixed terms, or of bar r's lhs terms. */
+static void terms_str(const formula_terms *t, char *buf, size_t len)
+{
+    buf[0] = 0;
+    for (size_t i = 0; i < t->nterms; i++) {
+        if (i) strncat(buf, ",", len - strlen(buf) - 1);
+        strncat(buf, t->terms[i].label, len - strlen(buf) - 1);
+    }
+}
+
+static formula *parse_ok(const char *text)
+{
+    formula *f = NULL;
+    formula_error e;
+    int rc = formula_parse(text, &f, &e);
+    if (rc) fprintf(stderr, "'%s': %s at %zu: %s\n", text, formula_strerror(rc), e.pos, e.msg);
+    assert_int_equal(rc, FORMULA_OK);
+    assert_non_null(f);
+    return f;
+}
+
+static void test_fixed_terms(void **state)
+{
+    (void)state;
+    struct { const char *f; const char *terms; int icpt; } cases[] = {
+        {"y ~ x", "x", 1},
+        {"y ~ a * b + c", "a,b,c,a:b", 1},
+        {"y ~ a*b*c", "a,b,c,a:b,a:c,b:c,a:b:c", 1},
+        {"y ~ a:b + a", "a,a:b", 1},
+        {"y ~ b:a + a", "a,b:a", 1},       /* variables keep their order of appearance */
+        {"y ~ a/b", "a,a:b", 1},
+        {"y ~ (a + b)/c", "a,b,a:b:c", 1},
+        {"y ~ a*b - a:b", "a,b", 1},
+        {"y ~ x - 1", "x", 0},
+        {"y ~ 0 + x", "x", 0},
+        {"y ~ -1 + x", "x", 0},
+        {"y ~ x + 1", "x", 1},
+        {"y ~ 1", "", 1},
+        {"y ~ x + x + x:x", "x", 1},       /* duplicates collapse, a:a = a */
+        {"y ~ recipe * temp", "recipe,temp,recipe:temp", 1},
+        {"y ~ factor(Days) + I(Days/10)", "factor(Days),I(Days/10)", 1},
+        {"y ~ (a + b) * c", "a,b,c,a:c,b:c", 1},
+    };
+    char buf[256];
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        formula *f = parse_ok(cases[i].f);
+        terms_str(&f->fixed, buf, sizeof buf);
+        if (strcmp(buf, cases[i].terms) != 0) fprintf(stderr, "'%s' -> '%s'\n", cases[i].f, buf);
+        assert_string_equal(buf, cases[i].terms);
+        assert_int_equal(f->fixed.intercept, cases[i].icpt);
+        assert_string_equal(f->response, "y");
+        assert_int_equal(f->nranef, 0);
+        formula_free(f);
+    }
+}
+
+static void test_deparse(void **state)
+{
+    (void)state;
+    struct { const char *in, *label; } cases[] = {
+        {"I(trunk_lean / 10)", "I(trunk_lean/10)"},
+        {"I(x*2)", "I(x * 2)"},
+        {"I(x+1)", "I(x + 1)"},
+        {"I(x -  20)", "I(x - 20)"},
+        {"I((x - 20) / 10)", "I((x - 20)/10)"},
+        {"I(x ^ 2)", "I(x^2)"},
+        {"I(-x^2)", "I(-x^2)"},
+        {"I(2^-1 * x)", "I(2^-1 * x)"},
+        {"I(x * 100000)", "I(x * 1e+05)"},
+        {"I(x * 0.0001)", "I(x * 1e-04)"},
+        {"I(x / 10.0)", "I(x/10)"},
+        {"I(x * 1.50)", "I(x * 1.5)"},
+        {"I(x*1e3)", "I(x * 1000)"},
+        {"I(x/123456.7)", "I(x/123456.7)"},
+        {"factor(type)", "factor(type)"},
+    };
+    char text[128];
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        snprintf(text, sizeof text, "y ~ %s", cases[i].in);
+        formula *f = parse_ok(text);
+        assert_int_equal(f->fixed.nterms, 1);
+        assert_string_equal(f->fixed.terms[0].label, cases[i].label);
+        formula_free(f);
+    }
+    /* The tree: precedence of ^ over unary minus over * over +. */
+    formula *f = parse_ok("y ~ I(-a^2 * 3 + b)");
+    const formula_expr *e = f->vars[0].expr;
+    assert_int_equal(f->vars[0].kind, FORMULA_VAR_EXPR);
+    assert_int_equal(e->kind, FORMULA_EX_ADD);
+    assert_int_equal(e->a->kind, FORMULA_EX_MUL);
+    assert_int_equal(e->a->a->kind, FORMULA_EX_NEG);
+    assert_int_equal(e->a->a->a->kind, FORMULA_EX_POW);
+    assert_string_equal(e->a->a->a->a->column, "a");
+    assert_true(e->a->b->number == 3.0);
+    assert_string_equal(e->b->column, "b");
+    formula_free(f);
+}
+
+static void test_number_format(void **state)
+{
+    (void)state;
+    struct { double x; const char *s; } cases[] = {
+        {10, "10"}, {0.5, "0.5"}, {1e5, "1e+05"}, {1e-4, "1e-04"}, {1000, "1000"},
+        {123456, "123456"}, {0.001, "0.001"}, {2.5e10, "2.5e+10"}, {-3.25, "-3.25"},
+        {0, "0"}, {0.1 + 0.2, "0.3"}, {1.0 / 3.0, "0.333333333333333"}, {1e100, "1e+100"},
+        {175, "175"}, {308, "308"}, {123456789012.0, "123456789012"},
+    };
+    char buf[40];
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        formula_format_number(cases[i].x, buf, sizeof buf);
+        if (strcmp(buf, cases[i].s) != 0) fprintf(stderr, "%.17g -> %s\n", cases[i].x, buf);
+        assert_string_equal(buf, cases[i].s);
+    }
+}
+
+static void test_bars(void **state)
+{
+    (void)state;
+    char buf[128];
+    formula *f = parse_ok("Reaction ~ Days + (Days | Subject)");
+    assert_int_equal(f->nranef, 1);
+    assert_string_equal(f->ranef[0].group_label, "Subject");
+    assert_int_equal(f->ranef[0].lhs.intercept, 1);
+    terms_str(&f->ranef[0].lhs, buf, sizeof buf);
+    assert_string_equal(buf, "Days");
+    formula_free(f);
+
+    f = parse_ok("Reaction ~ Days + (1 | Subject) + (0 + Days | Subject)");
+    assert_int_equal(f->nranef, 2);
+    assert_int_equal(f->ranef[0].lhs.intercept, 1);
+    assert_int_equal(f->ranef[0].lhs.nterms, 0);
+    assert_int_equal(f->ranef[1].lhs.intercept, 0);
+    terms_str(&f->ranef[1].lhs, buf, sizeof buf);
+    assert_string_equal(buf, "Days");
+    formula_free(f);
+
+    /* lme4's expandSlash: (1 | a/b) = (1 | b:a) + (1 | a) */
+    f = parse_ok("strength ~ 1 + (1 | batch/cask)");
+    assert_int_equal(f->nranef, 2);
+    assert_string_equal(f->ranef[0].group_label, "cask:batch");
+    assert_int_equal(f->ranef[0].ngroup, 2);
+    assert_string_equal(f->ranef[0].group[0], "cask");
+    assert_string_equal(f->ranef[0].group[1], "batch");
+    assert_string_equal(f->ranef[1].group_label, "batch");
+    assert_int_equal(f->ranef[1].ngroup, 1);
+    formula_free(f);
+
+    f = parse_ok("y ~ x + (1 + x | a/b/c) + (1 | s:t)");
+    assert_int_equal(f->nranef, 4);
+    assert_string_equal(f->ranef[0].group_label, "c:b:a");
+    assert_string_equal(f->ranef[1].group_label, "b:a");
+    assert_string_equal(f->ranef[2].group_label, "a");
+    assert_string_equal(f->ranef[3].group_label, "s:t");
+    for (size_t r = 0; r < 3; r++) {
+        terms_str(&f->ranef[r].lhs, buf, sizeof buf);
+        assert_string_equal(buf, "x");
+        assert_int_equal(f->ranef[r].lhs.intercept, 1);
+    }
+    formula_free(f);
+
+    f = parse_ok("y ~ (1 | g) + x:z + (0 + factor(t) | g)");
+    terms_str(&f->fixed, buf, sizeof buf);
+    assert_string_equal(buf, "x:z");
+    terms_str(&f->ranef[1].lhs, buf, sizeof buf);
+    assert_string_equal(buf, "factor(t)");
+    formula_free(f);
+
+    f = parse_ok("  y~x+(1|g)  ");
+    assert_int_equal(f->nranef, 1);
+    assert_string_equal(f->text, "  y~x+(1|g)  ");
+    formula_free(f);
+}
+
+static void test_errors(void **state)
+{
+    (void)state;
+    struct { const char *f; int rc; size_t pos; const char *msg; } cases[] = {
+        {"", FORMULA_E_SYNTAX, 1, "expected the outcome column name"},
+        {"~ x", FORMULA_E_SYNTAX, 1, "expected the outcome"},
+        {"y x", FORMULA_E_SYNTAX, 3, "expected '~', found 'x'"},
+        {"y ~", FORMULA_E_SYNTAX, 4, "found end of formula"},
+        {"y ~ x +", FORMULA_E_SYNTAX, 8, "expected a term"},
+        {"y ~ x + + z", FORMULA_E_SYNTAX, 9, "found '+'"},
+        {"y ~ x z", FORMULA_E_SYNTAX, 7, "found 'z'"},
+        {"y ~ (x + z", FORMULA_E_SYNTAX, 11, "expected ')' or '|'"},
+        {"y ~ x + (1 | g", FORMULA_E_SYNTAX, 15, "expected ')' closing the random-effects term"},
+        {"y ~ x + (1 | )", FORMULA_E_SYNTAX, 14, "expected a grouping factor name"},
+        {"y ~ x + (1 | g) : z", FORMULA_E_SYNTAX, 17, "cannot be an operand"},
+        {"y ~ z:(1 | g)", FORMULA_E_SYNTAX, 10, "whole term"},
+        {"y ~ (x + (1 | g))", FORMULA_E_SYNTAX, 13, "whole term"},
+        {"y ~ x + (1 | g) * z", FORMULA_E_SYNTAX, 17, "cannot be an operand"},
+        {"y ~ x + 2", FORMULA_E_SYNTAX, 9, "only 0 and 1"},
+        {"y ~ x # z", FORMULA_E_SYNTAX, 7, "found '#'"},
+        {"y ~ I(x / )", FORMULA_E_SYNTAX, 11, "in I()"},
+        {"y ~ I(x", FORMULA_E_SYNTAX, 8, "')' closing I("},
+        {"y ~ I((x + 1)", FORMULA_E_SYNTAX, 14, "')' closing I("},
+        {"y ~ I((x + 1)", FORMULA_E_SYNTAX, 14, "found end of formula"},
+        {"y ~ factor(1)", FORMULA_E_SYNTAX, 12, "a column name in factor()"},
+        {"y ~ factor(x", FORMULA_E_SYNTAX, 13, "')' closing factor("},
+        {"y ~ x + (0 | g)", FORMULA_E_SYNTAX, 9, "has no columns"},
+        {"y ~ log(x)", FORMULA_E_UNSUPPORTED, 5, "function 'log'"},
+        {"y ~ I(log(x))", FORMULA_E_UNSUPPORTED, 7, "function 'log'"},
+        {"y ~ I(+x)", FORMULA_E_UNSUPPORTED, 7, "unary '+'"},
+        {"y ~ (a + b)^2", FORMULA_E_UNSUPPORTED, 12, "'^'"},
+        {"y ~ a:1", FORMULA_E_UNSUPPORTED, 6, "0 or 1 inside an interaction"},
+        {"y ~ 1*a", FORMULA_E_UNSUPPORTED, 6, "0 or 1 inside an interaction"},
+        {"y ~ x + (x || g)", FORMULA_E_UNSUPPORTED, 12, "'||'"},
+        {"log(y) ~ x", FORMULA_E_SYNTAX, 1, "outcome column name"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        formula *f = (formula *)&cases;
+        formula_error e;
+        int rc = formula_parse(cases[i].f, &f, &e);
+        if (rc != cases[i].rc || e.pos != cases[i].pos || !strstr(e.msg, cases[i].msg))
+            fprintf(stderr, "'%s': rc %d pos %zu msg '%s'\n", cases[i].f, rc, e.pos, e.msg);
+        assert_int_equal(rc, cases[i].rc);
+        assert_null(f);
+        assert_int_equal(e.pos, cases[i].pos);
+        assert_non_null(strstr(e.msg, cases[i].msg));
+    }
+    /* NULL err is allowed; NULL text / out are argument errors. */
+    formula *f;
+    assert_int_equal(formula_parse("y ~", &f, NULL), FORMULA_E_SYNTAX);
+    assert_int_equal(formula_parse(NULL, &f, NULL), FORMULA_E_ARG);
+    assert_null(f);
+    assert_int_equal(formula_parse("y ~ x", NULL, NULL), FORMULA_E_ARG);
+    formula_free(NULL);
+}
+
+static void test_limits(void **state)
+{
+    (void)state;
+    /* 65 distinct variables: one too many. */
+    char text[2048] = "y ~ v0";
+    for (int v = 1; v <= FORMULA_MAX_VARS; v++) {
+        char t[16];
+        snprintf(t, sizeof t, " + v%d", v);
+        strcat(text, t);
+    }
+    formula *f;
+    formula_error e;
+    assert_int_equal(formula_parse(text, &f, &e), FORMULA_E_TOO_LARGE);
+    assert_non_null(strstr(e.msg, "more than 64 variables"));
+    /* exactly 64 is fine */
+    *strrchr(text, '+') = 0;
+    f = parse_ok(text);
+    assert_int_equal(f->nvars, FORMULA_MAX_VARS);
+    formula_free(f);
+    char *longtext = malloc(FORMULA_MAX_LENGTH + 2);
+    memset(longtext, ' ', FORMULA_MAX_LENGTH + 1);
+    longtext[0] = 'y';
+    longtext[FORMULA_MAX_LENGTH + 1] = 0;
+    assert_int_equal(formula_parse(longtext, &f, &e), FORMULA_E_TOO_LARGE);
+    free(longtext);
+}
+
+static void test_strerror(void **state)
+{
+    (void)state;
+    for (int s = 0; s < FORMULA_STATUS_COUNT; s++)
+        assert_null(strstr(formula_strerror(s), "unknown"));
+    assert_non_null(strstr(formula_strerror(FORMULA_STATUS_COUNT), "unknown"));
+    assert_non_null(strstr(formula_strerror(-3), "unknown"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_fixed_terms), cmocka_unit_test(test_deparse),
+        cmocka_unit_test(test_number_format), cmocka_unit_test(test_bars),
+        cmocka_unit_test(test_errors),      cmocka_unit_test(test_limits),
+        cmocka_unit_test(test_strerror),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
