@@ -231,8 +231,9 @@ static void test_cluster_frame(void **state)
     double bad[3] = {0, 0, NAN};
     assert_int_equal(kin_ghjc_cluster_frame(a, bad, p, NULL, &f), KIN_GHJC_ENAN);
     assert_int_equal(kin_ghjc_cluster_frame(a, cc, p, NULL, NULL), KIN_GHJC_EARG);
-    const kin_frames_tol bt = {0.0, 0.01};
-    assert_int_equal(kin_ghjc_cluster_frame(a, cc, p, &bt, &f), KIN_GHJC_EARG);
+    const kin_frames_tol bt[3] = {{0.0, 0.01}, {1e-4, 0.0}, {1e-4, 1.0}};
+    for (int k = 0; k < 3; k++)
+        assert_int_equal(kin_ghjc_cluster_frame(a, cc, p, &bt[k], &f), KIN_GHJC_EARG);
 }
 
 /* Without noise the centre is exact; with 1 mm noise on every marker (unfiltered) of an 8 s
@@ -346,6 +347,9 @@ static void test_functional_errors(void **state)
     assert_int_equal(kin_ghjc_functional(NULL, r.rsac, r.rspc, r.ejc, r.n, &o, &fit),
                      KIN_GHJC_EARG);
     assert_int_equal(kin_ghjc_functional(r.rsaa, r.rsac, r.rspc, r.ejc, r.n, &o, NULL),
+                     KIN_GHJC_EARG);
+    /* A frame count whose arrays could not be addressed. */
+    assert_int_equal(kin_ghjc_functional(r.rsaa, r.rsac, r.rspc, r.ejc, SIZE_MAX / 8, &o, &fit),
                      KIN_GHJC_EARG);
     /* Every allocation made to fail in turn gives ENOMEM and leaks nothing (ASan build);
      * past the last allocation the fit succeeds. */

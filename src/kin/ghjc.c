@@ -4,6 +4,7 @@
 #include "kin/ghjc.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -47,7 +48,8 @@ int kin_ghjc_cluster_frame(const double rsaa[3], const double rsac[3], const dou
     const kin_frames_tol def = KIN_FRAMES_TOL_DEFAULT;
     if (!tol)
         tol = &def;
-    if (!rsaa || !rsac || !rspc || !cluster || !(tol->min_len > 0.0) || !(tol->min_sin > 0.0))
+    if (!rsaa || !rsac || !rspc || !cluster || !(tol->min_len > 0.0) ||
+        !isfinite(tol->min_len) || !(tol->min_sin > 0.0) || !(tol->min_sin < 1.0))
         return KIN_GHJC_EARG;
     if (!finite3(rsaa) || !finite3(rsac) || !finite3(rspc))
         return KIN_GHJC_ENAN;
@@ -204,7 +206,7 @@ int kin_ghjc_functional(const double *rsaa, const double *rsac, const double *rs
         opts = &def;
     if (!rsaa || !rsac || !rspc || !ejc || !fit || opts->min_frames < 5 ||
         !(opts->min_rcond >= 0.0) || opts->max_iter == 0 || !(opts->xtol >= 0.0) ||
-        !(opts->gtol >= 0.0) || !(opts->ftol >= 0.0))
+        !(opts->gtol >= 0.0) || !(opts->ftol >= 0.0) || n > SIZE_MAX / (3 * sizeof(double)))
         return KIN_GHJC_EARG;
     memset(fit, 0, sizeof *fit);
     double *e = malloc((n ? n : 1) * 3 * sizeof *e);
