@@ -178,12 +178,61 @@ static void test_x_helpers(void **state)
     assert_close(scx.t, -3.0 * (QDD[0] + cos(Q[0]) * QD[0]) + 0.5 * QDD[2], 1e-14);
 }
 
+/* The in-place pair rotations equal the two-product sums they replace. */
+static void test_rotate(void **state)
+{
+    (void)state;
+    hd_q q0, q2, s, c;
+    hd_q_coord(&q0, 0, Q[0], QD[0]);
+    hd_q_coord(&q2, 2, Q[2], QD[2]);
+    hd_q_sincos(&s, &c, &q0);
+    hd_q ms;
+    hd_q_scale(&ms, -1.0, &s);
+
+    hd_q x = q2, y = q0, wx, wy;
+    hd_q_mul2(&wx, &c, &x, &s, &y);
+    hd_q_mul2(&wy, &ms, &x, &c, &y);
+    hd_q_rotate(&x, &y, &c, &s);
+    assert_close(x.v, wx.v, 1e-15);
+    assert_close(y.v, wy.v, 1e-15);
+    assert_close(x.t, wx.t, 1e-14);
+    assert_close(y.t, wy.t, 1e-14);
+    for (size_t k = 0; k < HD_N; k++) {
+        assert_close(x.q[k], wx.q[k], 1e-15);
+        assert_close(y.q[k], wy.q[k], 1e-15);
+    }
+    /* By hand for one entry: x = cos(q0) q2 + sin(q0) q0, dx/dq0 = -sin q0 q2 + cos q0 q0 + sin q0. */
+    assert_close(x.q[0], -sin(Q[0]) * Q[2] + cos(Q[0]) * Q[0] + sin(Q[0]), 1e-15);
+
+    hd_x u0, u1, a, b, ra, rb;
+    hd_x_rate(&u0, 0, QD[0], QDD[0]);
+    hd_x_rate(&u1, 1, QD[1], QDD[1]);
+    hd_x_mul_q(&a, &q2, &u0); /* a function of both q and qdot */
+    hd_x_mul_q(&b, &s, &u1);
+    hd_x_mul2_q(&ra, &c, &a, &s, &b);
+    hd_x_mul2_q(&rb, &ms, &a, &c, &b);
+    hd_x_rotate(&a, &b, &c, &s);
+    assert_close(a.v, ra.v, 1e-15);
+    assert_close(b.v, rb.v, 1e-15);
+    assert_close(a.t, ra.t, 1e-13);
+    assert_close(b.t, rb.t, 1e-13);
+    for (size_t k = 0; k < HD_N; k++) {
+        assert_close(a.q[k], ra.q[k], 1e-14);
+        assert_close(b.q[k], rb.q[k], 1e-14);
+        assert_close(a.d[k], ra.d[k], 1e-15);
+        assert_close(b.d[k], rb.d[k], 1e-15);
+        assert_close(a.dt[k], ra.dt[k], 1e-14);
+        assert_close(b.dt[k], rb.dt[k], 1e-14);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_q_type),
         cmocka_unit_test(test_x_type),
         cmocka_unit_test(test_x_helpers),
+        cmocka_unit_test(test_rotate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
