@@ -307,7 +307,8 @@ int kin_cardan_unwrap(double *a, size_t n)
 {
     if (!a && n > 0)
         return KIN_CARDAN_EARG;
-    const double two_pi = 2.0 * M_PI;
+    /* Spelled out so that the module needs no feature macro for M_PI. */
+    const double two_pi = 6.283185307179586476925286766559;
     double offset = 0.0, last = 0.0;
     int have_last = 0;
     for (size_t i = 0; i < n; i++) {

@@ -75,6 +75,8 @@ int kin_ghjc_cluster_frame(const double rsaa[3], const double rsac[3], const dou
  * Marker noise tilts each sample's cluster frame, and the tilt, on the 0.3 m lever to the
  * elbow, biases the centre by O(noise^2) (about 0.5 mm for 1 mm unfiltered noise on a
  * 6 cm cluster and +/-70 deg swings): fit filtered markers, as the pipeline does.
+ * A static/model trial alone usually holds too little motion and gives EMOTION: the caller
+ * then uses the offset fallback and records which method it used.
  * Frames with non-finite or degenerate markers are skipped and counted.  opts may be NULL
  * for the defaults.  On EMOTION and ENOCONV *fit still holds the best estimate and the
  * report, so a caller can log why; on other errors *fit is unspecified.  Success does not
