@@ -129,3 +129,11 @@ clean:
 # ---- the main job on generated data ---------------------------------------------------
 demo: all
 	./pitchlab demo --dir demo
+
+# ---- speed: each figure as a ratio against a reference measured in the same run ---------
+$(B)/bench_import: $(B)/tests/bench/bench_import.o $(patsubst %.c,$(B)/%.o,$(ingest_DEPS))
+	$(CC) $(CFLAGS) -o $@ $^ $(LDLIBS)
+
+bench: all $(B)/bench_import
+	@echo "== import (issue 2) =="
+	$(B)/bench_import build/bench

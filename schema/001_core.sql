@@ -129,7 +129,6 @@ CREATE TABLE marker (
     camera_mask  BLOB,
     UNIQUE (trial_id, idx)
 );
-CREATE INDEX marker_trial ON marker(trial_id);
 
 -- analog_channel: one analog channel of a trial, already scaled to its units:
 -- value = (raw - offset) x scale x gen_scale (C3D ANALOG group).  `samples` is a BLOB of
@@ -149,7 +148,6 @@ CREATE TABLE analog_channel (
     samples      BLOB NOT NULL,
     UNIQUE (trial_id, idx)
 );
-CREATE INDEX analog_channel_trial ON analog_channel(trial_id);
 
 -- event: an event stored in the file: `source` is 'header' (the header event block) or
 -- 'EVENT' (the EVENT group).  `frame` is 0-based within the trial (time x point rate,

@@ -31,6 +31,8 @@
 /* Results decoded ahead of the writer, per worker. */
 #define INGEST_WINDOW_PER_JOB 4
 #define INGEST_MAX_JOBS 64
+/* WAL pages between checkpoints during an import (64 MiB at 4 KiB pages). */
+#define INGEST_CHECKPOINT_PAGES 16384
 
 /* ---- the file list ----------------------------------------------------------------- */
 
@@ -278,6 +280,9 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
     ingest_writer w;
     if ((rc = ingest_writer_open(db, &w, err)))
         goto out;
+    /* Checkpoint the WAL every INGEST_CHECKPOINT_PAGES instead of SQLite's 1,000 pages: each
+     * checkpoint syncs, and at 1,000 pages a batch of trials would sync every few trials. */
+    sqlite3_wal_autocheckpoint(db, INGEST_CHECKPOINT_PAGES);
 
     pthread_mutex_init(&b.mu, NULL);
     pthread_cond_init(&b.ready, NULL);
@@ -341,6 +346,7 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
     pthread_cond_destroy(&b.ready);
     pthread_cond_destroy(&b.room);
     ingest_writer_close(&w);
+    sqlite3_wal_autocheckpoint(db, 1000);
     st->parse_seconds = b.parse_seconds;
     if (!rc && (st->failed || st->changed))
         rc = PL_EPARTIAL;

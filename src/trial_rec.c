@@ -319,8 +319,10 @@ static int fill_warnings(trial_rec *r, const c3d_file *f)
 }
 
 
-/* Known placeholders of a --name-pattern.  `speed` without a unit is mph, Driveline's
- * convention; a unit suffix (`speed_mps`, `height_cm`) is converted by names_unit_to_si. */
+/* Known placeholders of a --name-pattern.  A unit suffix (`speed_mps`, `height_cm`) is
+ * converted by names_unit_to_si; a bare `speed` is mph, Driveline's convention, and when it
+ * is written without a decimal point and reads 300 or more it is in tenths of mph (their
+ * file names drop the point: "809" is 80.9 mph; no pitch reaches 300 mph). */
 static double field_si(const names_match *m, const char *const *names, const char *bare_unit_default)
 {
     for (; *names; names++) {
@@ -333,8 +335,11 @@ static double field_si(const names_match *m, const char *const *names, const cha
             return NAN;
         char col[64];
         snprintf(col, sizeof col, "%s", *names);
-        if (!strchr(col, '_') && bare_unit_default)
+        if (!strchr(col, '_') && bare_unit_default) {
             snprintf(col, sizeof col, "%s_%s", *names, bare_unit_default);
+            if (!strchr(v, '.') && x >= 300)
+                x /= 10;
+        }
         double si;
         names_error e;
         return names_unit_to_si(col, x, &si, &e) == NAMES_OK ? si : NAN;

@@ -466,7 +466,7 @@ static void test_name_pattern(void **state)
     mkdir(dir, 0777);
     snprintf(file, sizeof file, "%s/000071_2931_73.5_211_002_FF_84.3.c3d", dir);
     write_generated(file, 20, 3);
-    snprintf(file, sizeof file, "%s/000071_2931_73.5_211_003_CH_78.c3d", dir);
+    snprintf(file, sizeof file, "%s/000071_2931_73.5_211_003_CH_781.c3d", dir);
     write_generated(file, 20, 4);
     sqlite3 *db = fresh_db("pattern.db");
     char *paths[] = {dir};
@@ -476,6 +476,8 @@ static void test_name_pattern(void **state)
     assert_int_equal(q_int(db, "SELECT count(*) FROM pitch_trial WHERE pitcher = '000071'"), 2);
     assert_true(q_double(db, "SELECT ball_speed_mps FROM trial WHERE pitch_type = 'FF'") == 84.3 * 0.44704);
     assert_int_equal(q_int(db, "SELECT pitch_number FROM trial WHERE pitch_type = 'CH'"), 3);
+    /* Driveline writes tenths of mph without the point: 781 is 78.1 mph. */
+    assert_true(fabs(q_double(db, "SELECT ball_speed_mps FROM trial WHERE pitch_type = 'CH'") - 78.1 * 0.44704) < 1e-12);
     assert_true(q_double(db, "SELECT height_m FROM anthropometrics") == 73.5 * 0.0254);
     assert_true(q_double(db, "SELECT mass_kg FROM anthropometrics") == 211 * 0.45359237);
     db_close(db);
