@@ -279,6 +279,14 @@ static void test_elbow_out_of_plane(void **state)
     assert_int_equal(kin_cardan_elbow(P, F, &flex, &oop), KIN_CARDAN_OK);
     assert_true(fabs(flex - atan2(sin(f), cos(g) * cos(f))) < 1e-12);
     assert_true(fabs(oop - asin(-sin(g) * cos(f))) < 1e-12);
+    /* A forearm turned onto the hinge axis has no flexion. */
+    memcpy(F, P, sizeof F);
+    turn_about_own(F, 0, M_PI / 2 - 1e-4);
+    assert_int_equal(kin_cardan_elbow(P, F, &flex, &oop), KIN_CARDAN_EGIMBAL);
+    assert_true(fabs(oop + (M_PI / 2 - 1e-4)) < 1e-9);
+    memcpy(F, P, sizeof F);
+    turn_about_own(F, 0, M_PI / 2 - 2e-3);
+    assert_int_equal(kin_cardan_elbow(P, F, &flex, NULL), KIN_CARDAN_OK);
     /* The gimbal status propagates through the clinical wrappers. */
     double E[9], ang[3];
     memcpy(E, P, sizeof E);

@@ -288,6 +288,9 @@ int kin_cardan_elbow(const double R_H[9], const double R_F[9], double *flex,
     *flex = atan2(-u[0], u[2]);
     if (out_of_plane)
         *out_of_plane = asin(fmax(-1.0, fmin(1.0, u[1])));
+    /* A forearm along the hinge axis has no flexion angle (the elbow's lock). */
+    if (hypot(u[0], u[2]) < KIN_CARDAN_LOCK_COS_DEFAULT)
+        return KIN_CARDAN_EGIMBAL;
     return KIN_CARDAN_OK;
 }
 

@@ -91,7 +91,9 @@ int kin_cardan_gh_matrix(const double R_T[9], const double ang[3], double R_H[9]
  * x-z (hinge) plane, 0 straight, + toward anterior, in (-pi, pi].  *out_of_plane (may be
  * NULL) receives asin(u_y), the forearm's departure from that plane (the carrying-angle
  * part that a one-degree-of-freedom hinge does not represent; 0 for a pure hinge).
- * Statuses: EARG, ENAN, ENOTROT. */
+ * Statuses: EARG, ENAN, ENOTROT, and EGIMBAL when the forearm lies within
+ * KIN_CARDAN_LOCK_COS_DEFAULT (as a sine) of the hinge axis, where flex is meaningless
+ * (both outputs are still written). */
 int kin_cardan_elbow(const double R_H[9], const double R_F[9], double *flex,
                      double *out_of_plane) KIN_CARDAN_WUR;
 
