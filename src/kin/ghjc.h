@@ -73,8 +73,9 @@ int kin_ghjc_cluster_frame(const double rsaa[3], const double rsac[3], const dou
  * EJC expressed in the cluster frame: an algebraic (linear) sphere fit gives the start and a
  * trust-region least-squares fit (gsl_multifit_nlinear) of |p - e_i| - r refines it.
  * Marker noise tilts each sample's cluster frame, and the tilt, on the 0.3 m lever to the
- * elbow, biases the centre by O(noise^2) (about 0.5 mm for 1 mm unfiltered noise on a
- * 6 cm cluster and +/-70 deg swings): fit filtered markers, as the pipeline does.
+ * elbow, biases the centre by O(noise^2) (0.3-0.6 mm for 1 mm unfiltered noise on a 6 cm
+ * cluster and swings of +/-80 and +/-64 deg, about twice that at +/-50 deg; test_ghjc):
+ * fit filtered markers, as the pipeline does.
  * A static/model trial alone usually holds too little motion and gives EMOTION: the caller
  * then uses the offset fallback and records which method it used.
  * Frames with non-finite or degenerate markers are skipped and counted.  opts may be NULL
