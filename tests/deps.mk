@@ -26,3 +26,4 @@ ptukey_DEPS = src/stats/ptukey.c
 ddf_DEPS = src/stats/ddf.c
 contrast_DEPS = src/stats/contrast.c src/stats/ddf.c src/stats/ptukey.c
 formula_DEPS = src/stats/formula.c
+design_DEPS = src/stats/formula.c src/stats/design.c

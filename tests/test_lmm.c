@@ -19,138 +19,8 @@
 #include <cJSON.h>
 
 #include "stats/lmm.h"
+#include "stats_fixture.h"
 #include "testutil.h"
-
-/* ---- reading the fixtures ---------------------------------------------------------- */
-
-typedef struct table {
-    size_t n, ncol;
-    char **names;
-    char ***cells;   /* [col][row] */
-    double **num;    /* [col][row], NULL for text columns */
-    const char ***levels;
-    size_t *nlevels;
-    design_column *cols;
-    char *buf;
-} table;
-
-static char *slurp(const char *path, size_t *len)
-{
-    FILE *fp = fopen(path, "rb");
-    if (!fp) return NULL;
-    fseek(fp, 0, SEEK_END);
-    long sz = ftell(fp);
-    fseek(fp, 0, SEEK_SET);
-    char *s = malloc((size_t)sz + 1);
-    if (s && fread(s, 1, (size_t)sz, fp) != (size_t)sz) {
-        free(s);
-        s = NULL;
-    }
-    fclose(fp);
-    if (s) {
-        s[sz] = 0;
-        if (len) *len = (size_t)sz;
-    }
-    return s;
-}
-
-static void table_free(table *t)
-{
-    for (size_t c = 0; c < t->ncol; c++) {
-        free(t->cells[c]);
-        free(t->num[c]);
-        free(t->levels[c]);
-    }
-    free(t->names);
-    free(t->cells);
-    free(t->num);
-    free(t->levels);
-    free(t->nlevels);
-    free(t->cols);
-    free(t->buf);
-}
-
-/* Reads a fixture CSV (no quoting); column types and level orders from the JSON. */
-static void table_read(table *t, const char *path, const cJSON *columns)
-{
-    memset(t, 0, sizeof *t);
-    t->buf = slurp(path, NULL);
-    assert_non_null(t->buf);
-    char *s = t->buf;
-    size_t rows = 0;
-    for (char *q = s; *q; q++) if (*q == '\n') rows++;
-    char *line = strsep(&s, "\n");
-    size_t ncol = 1;
-    for (char *q = line; *q; q++) if (*q == ',') ncol++;
-    t->ncol = ncol;
-    t->names = calloc(ncol, sizeof *t->names);
-    t->cells = calloc(ncol, sizeof *t->cells);
-    t->num = calloc(ncol, sizeof *t->num);
-    t->levels = calloc(ncol, sizeof *t->levels);
-    t->nlevels = calloc(ncol, sizeof *t->nlevels);
-    t->cols = calloc(ncol, sizeof *t->cols);
-    for (size_t c = 0; c < ncol; c++) {
-        t->names[c] = strsep(&line, ",");
-        t->cells[c] = calloc(rows, sizeof **t->cells);
-    }
-    size_t n = 0;
-    char *l;
-    while ((l = strsep(&s, "\n")) != NULL) {
-        if (!*l) continue;
-        for (size_t c = 0; c < ncol; c++) t->cells[c][n] = strsep(&l, ",");
-        n++;
-    }
-    t->n = n;
-    for (size_t c = 0; c < ncol; c++) {
-        const cJSON *info = cJSON_GetObjectItemCaseSensitive(columns, t->names[c]);
-        const char *type = cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(info, "type"));
-        assert_non_null(type);
-        design_column *dc = &t->cols[c];
-        dc->name = t->names[c];
-        if (strcmp(type, "numeric") == 0 || strcmp(type, "integer") == 0) {
-            dc->type = DESIGN_NUMERIC;
-            t->num[c] = malloc(n * sizeof *t->num[c]);
-            for (size_t i = 0; i < n; i++) t->num[c][i] = strtod(t->cells[c][i], NULL);
-            dc->num = t->num[c];
-        } else {
-            dc->type = DESIGN_TEXT;
-            dc->text = (const char *const *)t->cells[c];
-            const cJSON *lv = cJSON_GetObjectItemCaseSensitive(info, "levels");
-            if (cJSON_IsArray(lv)) {
-                size_t nl = (size_t)cJSON_GetArraySize(lv);
-                t->levels[c] = calloc(nl, sizeof *t->levels[c]);
-                for (size_t k = 0; k < nl; k++)
-                    t->levels[c][k] = cJSON_GetStringValue(cJSON_GetArrayItem(lv, (int)k));
-                t->nlevels[c] = nl;
-                dc->levels = t->levels[c];
-                dc->nlevels = nl;
-            }
-        }
-    }
-}
-
-static cJSON *json_read(const char *path)
-{
-    char *s = slurp(path, NULL);
-    assert_non_null(s);
-    cJSON *j = cJSON_Parse(s);
-    free(s);
-    assert_non_null(j);
-    return j;
-}
-
-static double jnum(const cJSON *o, const char *key)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
-}
-
-static const cJSON *jget(const cJSON *o, const char *key)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    assert_non_null(v);
-    return v;
-}
 
 /* ---- comparisons ------------------------------------------------------------------- */
 
@@ -564,17 +434,17 @@ static void cohort_make(cohort *c, size_t pitchers, uint64_t seed)
     size_t n = pitchers * 35;
     c->n = n;
     c->pid = malloc(n * sizeof *c->pid);
-    c->pidbuf = malloc(pitchers * 8);
+    c->pidbuf = malloc(pitchers * 24);
     c->lean = malloc(n * sizeof *c->lean);
     c->moment = malloc(n * sizeof *c->moment);
     c->type = malloc(n * sizeof *c->type);
     size_t i = 0;
     for (size_t k = 0; k < pitchers; k++) {
-        snprintf(c->pidbuf + k * 8, 8, "P%06zu", k + 1);
+        snprintf(c->pidbuf + k * 24, 24, "P%06zu", k + 1);
         double mean = 20 + 7 * rng_norm(&r), u = 11 * rng_norm(&r);
         for (size_t t = 0; t < 5; t++)
             for (size_t j = 0; j < 7; j++, i++) {
-                c->pid[i] = c->pidbuf + k * 8;
+                c->pid[i] = c->pidbuf + k * 24;
                 c->type[i] = types[t];
                 c->lean[i] = mean + shift[t] + 3 * rng_norm(&r);
                 c->moment[i] = 90 + eff[t] + 0.45 * c->lean[i] + u + 6.5 * rng_norm(&r);
