@@ -359,7 +359,7 @@ static void test_grid_too_large(void **state)
 {
     (void)state;
     enum { N = 400 };
-    static char lab[32][4];
+    static char lab[32][16];
     const char **f[4];
     double *y = malloc(N * sizeof *y);
     design_column cols[5];
