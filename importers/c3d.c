@@ -11,6 +11,7 @@
 #include "c3d_int.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -552,7 +553,9 @@ static int pnum(const c3d_file *f, const char *g, const char *n, size_t i, doubl
     return 1;
 }
 
-/* An INT parameter read as unsigned 16 bits (counts that may exceed 32767); FLOAT as is. */
+/* A count: an INT parameter read as unsigned 16 bits (counts may exceed 32767), a FLOAT
+ * one truncated to an integer in [0, 2^32 - 1] (NaN is 0), so that every later conversion
+ * to an integer type is defined. */
 static int pcount(const c3d_file *f, const char *g, const char *n, size_t i, double *v)
 {
     const c3d_param *p = c3d_param_find(f, g, n);
@@ -563,8 +566,34 @@ static int pcount(const c3d_file *f, const char *g, const char *n, size_t i, dou
         x += 65536.0;
     else if (p->type == C3D_TYPE_BYTE && x < 0)
         x += 256.0;
-    *v = x;
+    if (!(x >= 0))
+        x = 0;
+    if (x > 4294967295.0)
+        x = 4294967295.0;
+    *v = floor(x);
     return 1;
+}
+
+/* An int from a parameter value of any type: clamped, NaN is 0. */
+static int to_int(double x)
+{
+    if (!(x == x))
+        return 0;
+    if (x > 2147483647.0)
+        return 2147483647;
+    if (x < -2147483647.0)
+        return -2147483647;
+    return (int)x;
+}
+
+/* A float from a double: clamped to the float range (NaN stays NaN). */
+static float to_float(double x)
+{
+    if (x > FLT_MAX)
+        return FLT_MAX;
+    if (x < -FLT_MAX)
+        return -FLT_MAX;
+    return (float)x;
 }
 
 /* Concatenates the strings of NAME, NAME2, NAME3, ... (the convention for more than 255
@@ -830,7 +859,7 @@ static int build_events(rd *r)
             }
             e->time = 60.0 * mins + secs;
             if (pnum(f, "EVENT", "ICON_IDS", i, &icon))
-                e->display = (int)icon;
+                e->display = to_int(icon);
             e->source = C3D_EVENT_GROUP;
         }
     }
@@ -868,7 +897,7 @@ static int build_force_plates(rd *r)
         chrows = ch->n_dims >= 2 ? ch->dims[0] : ch->n_values / n;
     for (size_t i = 0; i < n; i++) {
         c3d_force_plate *fp = &f->plates[i];
-        fp->type = (int)ty->values[i];
+        fp->type = to_int(ty->values[i]);
         size_t want = fp->type == 3 ? 8 : fp->type == 5 ? 8 : fp->type == 6 ? 12 : 6;
         size_t have = chrows;
         if (have > C3D_FP_MAX_CHANNELS)
@@ -876,7 +905,7 @@ static int build_force_plates(rd *r)
         fp->n_channels = have < want ? have : want;
         if (chrows && (i + 1) * chrows <= ch->n_values) {
             for (size_t c = 0; c < fp->n_channels; c++)
-                fp->channel[c] = (int)ch->values[i * chrows + c];
+                fp->channel[c] = to_int(ch->values[i * chrows + c]);
         } else {
             fp->n_channels = 0;
             warn(r, C3D_W_FORCE_PLATE, ch ? ch->offset : C3D_NO_OFFSET,
@@ -1001,8 +1030,8 @@ static int decode_data(rd *r, uint64_t data_off, size_t nframes, size_t frame_by
                         nsamp);
         float *xyz = f->xyz, *res = f->residual, *fourth = f->fourth;
         uint8_t *cam = f->cameras, *flg = f->flags;
-        float sc = (float)in->point_scale;
-        float asc = (float)fabs(in->point_scale);
+        float sc = to_float(in->point_scale);
+        float asc = to_float(fabs(in->point_scale));
         if (!in->is_float) {
             if (r->proc == C3D_PROC_MIPS) {
                 DECODE_POINTS_INT(BE16)
@@ -1031,8 +1060,8 @@ static int decode_data(rd *r, uint64_t data_off, size_t nframes, size_t frame_by
                         nval);
         }
         for (size_t c = 0; c < na; c++) {
-            off[c] = (float)f->channels[c].offset;
-            mul[c] = (float)(f->channels[c].scale * in->analog_gen_scale);
+            off[c] = to_float(f->channels[c].offset);
+            mul[c] = to_float(f->channels[c].scale * in->analog_gen_scale);
         }
         float *araw = f->analog_raw, *ascaled = f->analog_scaled;
         if (in->is_float) {
@@ -1122,6 +1151,8 @@ static int resolve_and_decode(rd *r, uint64_t param_off)
              h->n_points, v);
         np = (size_t)v;
     }
+    if (np > C3D_MAX_POINTS)
+        return fail(r, C3D_E_LIMIT, 2, "%zu points exceed the cap of %u", np, C3D_MAX_POINTS);
     in->n_points = np;
 
     /* Analog. */
@@ -1198,8 +1229,10 @@ static int resolve_and_decode(rd *r, uint64_t param_off)
     if (have_used && hdr_ok && na_hdr * ns_hdr != na_par * ns_par) {
         uint64_t fb_par = ((uint64_t)np * 4 + (uint64_t)na_par * ns_par) * vw;
         uint64_t fb_hdr = ((uint64_t)np * 4 + (uint64_t)na_hdr * ns_hdr) * vw;
-        int par_fits = fb_par * nframes <= avail, hdr_fits = fb_hdr * nframes <= avail;
-        int use_hdr = hdr_fits && (!par_fits || avail - fb_hdr * nframes < avail - fb_par * nframes);
+        /* Products are compared by division: counts from a damaged file may be huge. */
+        int par_fits = nframes == 0 || fb_par <= avail / nframes;
+        int hdr_fits = nframes == 0 || fb_hdr <= avail / nframes;
+        int use_hdr = hdr_fits && (!par_fits || fb_hdr > fb_par);
         warn(r, C3D_W_ANALOG, 4, "header has %u analog values per frame, ANALOG:USED %zu x %zu "
              "samples; the %s, which the data size fits better, is used", h->analog_per_frame,
              na_par, ns_par, use_hdr ? "header" : "parameter");
@@ -1215,6 +1248,9 @@ static int resolve_and_decode(rd *r, uint64_t param_off)
         ns = 0;
     if (ns == 0)
         na = 0;
+    if (na > C3D_MAX_ANALOG)
+        return fail(r, C3D_E_LIMIT, 4, "%zu analog channels exceed the cap of %u", na,
+                    C3D_MAX_ANALOG);
     in->n_analog = na;
     in->analog_samples = ns;
     in->analog_rate = in->point_rate * (double)ns;

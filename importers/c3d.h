@@ -106,6 +106,8 @@ typedef struct c3d_error {
 #define C3D_MAX_WARNINGS     64                  /* further warnings are counted, not kept */
 #define C3D_FP_MAX_CHANNELS  16                  /* analog channels per force plate */
 #define C3D_MAX_EMPTY_STRINGS 1000000u          /* zero-length CHAR strings per file (no bytes) */
+#define C3D_MAX_POINTS       1048576u            /* points per frame (POINT:USED as FLOAT) */
+#define C3D_MAX_ANALOG       1048576u            /* analog channels (ANALOG:USED as FLOAT) */
 
 /* ---- opening --------------------------------------------------------------------------- */
 enum c3d_open_flags {

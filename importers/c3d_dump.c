@@ -369,9 +369,13 @@ int c3d_dump_summary(FILE *out, const c3d_file *f)
     fprintf(out, "parameters: %zu in %zu groups\n", c3d_param_count(f), c3d_group_count(f));
     size_t dropped, nw = c3d_warning_count(f, &dropped);
     fprintf(out, "warnings:  %zu\n", nw + dropped);
-    for (size_t i = 0; i < nw; i++)
-        fprintf(out, "  offset %llu: %s\n", (unsigned long long)c3d_warning_at(f, i)->offset,
-                c3d_warning_at(f, i)->message);
+    for (size_t i = 0; i < nw; i++) {
+        const c3d_warning *w = c3d_warning_at(f, i);
+        if (w->offset == C3D_NO_OFFSET)
+            fprintf(out, "  %s\n", w->message);
+        else
+            fprintf(out, "  offset %llu: %s\n", (unsigned long long)w->offset, w->message);
+    }
     if (dropped)
         fprintf(out, "  (%zu more)\n", dropped);
     return ferror(out) ? C3D_E_IO : 0;
