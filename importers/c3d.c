@@ -316,7 +316,7 @@ static int param_values(rd *r, c3d_param *p, const uint8_t *d, size_t size)
         if (!s)
             return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for a parameter");
         for (size_t k = 0; k < count; k++) {
-            s[k] = arena_str(f, d + k * len, len);
+            s[k] = len ? arena_str(f, d + k * len, len) : "";
             if (!s[k])
                 return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for a parameter");
         }

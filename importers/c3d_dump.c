@@ -152,8 +152,9 @@ static void put_param(FILE *o, const c3d_param *p, size_t maxv)
     fputc('}', o);
 }
 
-/* Groups in file order, merged by name; each parameter once (its first record), as the
- * references list them; parameters whose group id has no record go in a group named "". */
+/* Groups in file order, merged by name; each parameter once, with the values of its last
+ * record (the one c3d_param_find() returns), as the references list them; parameters
+ * whose group id has no record go in a group named "". */
 static void put_parameters(FILE *o, const c3d_file *f, size_t maxv)
 {
     size_t ng = c3d_group_count(f), np = c3d_param_count(f);
@@ -188,13 +189,8 @@ static void put_parameters(FILE *o, const c3d_file *f, size_t maxv)
             const c3d_param *p = c3d_param_at(f, i);
             if (!same_name(p->group, gname))
                 continue;
-            int dup = 0;
-            for (size_t k = 0; k < i && !dup; k++) {
-                const c3d_param *q = c3d_param_at(f, k);
-                dup = same_name(q->group, gname) && same_name(q->name, p->name);
-            }
-            if (dup)
-                continue;
+            if (c3d_param_find(f, p->group, p->name) != p)
+                continue; /* a later record of the same name is listed instead */
             if (!first_param)
                 fputc(',', o);
             first_param = 0;

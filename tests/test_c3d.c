@@ -612,6 +612,25 @@ static void check_file(const char *path, const char *rel, size_t *n_read, size_t
         return;
     }
     (*n_read)++;
+    {
+        /* The JSON dump of every readable file parses and agrees on the counts. */
+        char *out = NULL;
+        size_t outn = 0;
+        FILE *m = open_memstream(&out, &outn);
+        assert_non_null(m);
+        assert_int_equal(c3d_dump_json(m, f, NULL), 0);
+        fclose(m);
+        cJSON *d = cJSON_Parse(out);
+        if (!d)
+            mismatch("dump JSON does not parse");
+        else if (jnum(cJSON_GetObjectItem(d, "header"), "n_frames")
+                     != (double)c3d_get_info(f)->n_frames
+                 || jnum(cJSON_GetObjectItem(d, "data"), "n_points")
+                     != (double)c3d_get_info(f)->n_points)
+            mismatch("dump JSON counts");
+        cJSON_Delete(d);
+        free(out);
+    }
     check_raw_header(f, cJSON_GetObjectItem(ref, "raw_header_by_dumper"),
                      strstr(rel, "Eb015s") != NULL);
     if (ref_failed && known < 0)
