@@ -301,6 +301,10 @@ static void test_errors(void **state)
     bad.body[1].mass = -2;
     assert_int_equal(dyn_forward_alloc(&bad, swing, &TIGHT, &f), DYN_FWD_EMODEL);
     assert_null(f);
+    bad = md;
+    bad.body[1].offset_rate[0] = 0.2; /* a moving joint centre cannot be integrated */
+    assert_int_equal(dyn_forward_alloc(&bad, swing, &TIGHT, &f), DYN_FWD_EMODEL);
+    assert_null(f);
 
     /* Every stepper runs. */
     for (int st = DYN_FWD_RK8PD; st <= DYN_FWD_MSADAMS; st++) {
@@ -349,6 +353,11 @@ static void test_errors(void **state)
     own->body[1].mass = 0;
     assert_int_equal(dyn_forward_accel(f, 0, q, qd, qdd), DYN_FWD_ESINGULAR);
     assert_int_equal(dyn_forward_advance(f, 0.1, q, qd), DYN_FWD_ESINGULAR);
+    own->body[1].mass = 0.913;
+    own->body[0].offset_accel[2] = 1.0;
+    assert_int_equal(dyn_forward_accel(f, 0, q, qd, qdd), DYN_FWD_EMODEL);
+    assert_int_equal(dyn_forward_advance(f, 0.1, q, qd), DYN_FWD_EMODEL);
+    own->body[0].offset_accel[2] = 0.0;
     /* An invalid model edited in place is caught before integrating. */
     own->body[1].mass = -1;
     assert_int_equal(dyn_forward_advance(f, 0.1, q, qd), DYN_FWD_EMODEL);

@@ -73,6 +73,41 @@ static void test_simple_pendulum(void **state)
     }
 }
 
+/* A point pendulum whose pivot follows a prescribed path (a moving joint centre): with
+ * pivot acceleration (ax, ay, az) the textbook equation about y is
+ * m l^2 th'' + m l ((g + az) sin th - ax cos th) = Q; ay acts along the hinge axis. */
+static void test_moving_pivot(void **state)
+{
+    (void)state;
+    const double m = 1.418, l = 0.683;
+    dyn_model md;
+    const double g[3] = {0, 0, -G};
+    assert_int_equal(dyn_model_init(&md, 1, g), DYN_MODEL_OK);
+    dyn_body b;
+    memset(&b, 0, sizeof b);
+    b.parent = DYN_GROUND;
+    b.nprim = 1;
+    b.prim[0] = rot(1, 1.0, 0);
+    b.mass = m;
+    b.com[2] = -l;
+    assert_int_equal(dyn_model_add_body(&md, &b, NULL), DYN_MODEL_OK);
+    uint64_t s = 0x0badcafeULL;
+    for (int i = 0; i < 300; i++) {
+        for (int k = 0; k < 3; k++) {
+            md.body[0].offset[k] = fx_uniform(&s, -1, 1);
+            md.body[0].offset_rate[k] = fx_uniform(&s, -3, 3);
+            md.body[0].offset_accel[k] = fx_uniform(&s, -30, 30);
+        }
+        double q = fx_uniform(&s, -3, 3), qd = fx_uniform(&s, -15, 15);
+        double qdd = fx_uniform(&s, -200, 200);
+        dyn_lagrange_result r;
+        assert_int_equal(dyn_lagrange_inverse(&md, &q, &qd, &qdd, &r), DYN_LAG_OK);
+        const double *acc = md.body[0].offset_accel;
+        const double want = m * l * l * qdd + m * l * ((G + acc[2]) * sin(q) - acc[0] * cos(q));
+        assert_close(r.net[0], want, 1e-12 * (fabs(want) + m * l * l * 200));
+    }
+}
+
 /* Two point masses on massless rods, the second hinged to the first (relative angle). */
 static void test_double_pendulum(void **state)
 {
@@ -377,7 +412,8 @@ static void test_errors(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_simple_pendulum), cmocka_unit_test(test_double_pendulum),
+        cmocka_unit_test(test_simple_pendulum), cmocka_unit_test(test_moving_pivot),
+        cmocka_unit_test(test_double_pendulum),
         cmocka_unit_test(test_spring_pendulum), cmocka_unit_test(test_mass_scaling),
         cmocka_unit_test(test_static_arm),      cmocka_unit_test(test_arm_muscles),
         cmocka_unit_test(test_errors),

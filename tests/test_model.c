@@ -75,6 +75,12 @@ static void test_body_validation(void **state)
     e.offset[0] = INFINITY;
     assert_int_equal(dyn_model_add_body(&m, &e, NULL), DYN_MODEL_EINVAL);
     e = b;
+    e.offset_rate[2] = NAN;
+    assert_int_equal(dyn_model_add_body(&m, &e, NULL), DYN_MODEL_EINVAL);
+    e = b;
+    e.offset_accel[1] = -INFINITY;
+    assert_int_equal(dyn_model_add_body(&m, &e, NULL), DYN_MODEL_EINVAL);
+    e = b;
     e.mass = NAN;
     assert_int_equal(dyn_model_add_body(&m, &e, NULL), DYN_MODEL_EINVAL);
     e = b;

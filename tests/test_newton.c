@@ -135,6 +135,46 @@ static void test_lagrange_equals_newton(void **state)
            us_l, us_n, us_l / us_n, worst, NSTATE, floored);
 }
 
+/* MODEL.md 4's option of a GHJC following its measured path: the upper arm's joint centre
+ * moves in the trunk with its own velocity and acceleration; both engines agree. */
+static void test_moving_ghjc(void **state)
+{
+    (void)state;
+    dyn_arm_param p = fx_arm(81.3, 0.145, 0);
+    dyn_model md;
+    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    uint64_t s = 0x6a09e667f3bcc908ULL;
+    double worst = 0;
+    for (int i = 0; i < 2000; i++) {
+        double q[13], qd[13], qdd[13];
+        fx_state(&s, 13, q, qd, qdd);
+        dyn_body *ua = &md.body[DYN_ARM_UPPER];
+        for (int k = 0; k < 3; k++) {
+            ua->offset[k] = p.ghjc[k] + fx_uniform(&s, -0.03, 0.03);
+            ua->offset_rate[k] = fx_uniform(&s, -1.5, 1.5);
+            ua->offset_accel[k] = fx_uniform(&s, -60, 60);
+        }
+        dyn_lagrange_result lr;
+        dyn_newton_result nr;
+        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &lr), DYN_LAG_OK);
+        assert_int_equal(dyn_newton_inverse(&md, q, qd, qdd, &nr), DYN_NEWTON_OK);
+        double big = 0;
+        for (size_t k = 0; k < 13; k++) big = fmax(big, fabs(nr.q[k]));
+        for (size_t k = 0; k < 13; k++) {
+            const double rel = fabs(lr.net[k] - nr.q[k]) / fmax(fabs(nr.q[k]), 1e-6 * big);
+            worst = fmax(worst, rel);
+        }
+    }
+    assert_true(worst <= 1e-9);
+    /* The path matters: the same state with the centre held still differs. */
+    double q[13] = {0}, qd[13] = {0}, qdd[13] = {0};
+    dyn_newton_result moving, still;
+    assert_int_equal(dyn_newton_inverse(&md, q, qd, qdd, &moving), DYN_NEWTON_OK);
+    memset(md.body[DYN_ARM_UPPER].offset_accel, 0, sizeof md.body[0].offset_accel);
+    assert_int_equal(dyn_newton_inverse(&md, q, qd, qdd, &still), DYN_NEWTON_OK);
+    assert_true(fabs(moving.q[DYN_ARM_GH_ABD] - still.q[DYN_ARM_GH_ABD]) > 1e-3);
+}
+
 /* lagrange.c's M and h from Newton-Euler: with gravity off, NE(q, 0, e_j) is column j of
  * M; NE(q, qdot, 0) with gravity is h of the rigid model. */
 static void test_mass_matrix_and_bias(void **state)
@@ -232,6 +272,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sliding_rod),
         cmocka_unit_test(test_lagrange_equals_newton),
+        cmocka_unit_test(test_moving_ghjc),
         cmocka_unit_test(test_mass_matrix_and_bias),
         cmocka_unit_test(test_reactions_at_rest),
         cmocka_unit_test(test_errors),

@@ -143,11 +143,22 @@ static int rhs(double t, const double y[], double dydt[], void *params)
     return GSL_SUCCESS;
 }
 
+/* The model is valid and every joint centre is fixed: a moving offset is a value at one
+ * instant, and integrating through time with it frozen would be silently wrong. */
+static int usable(const dyn_model *m)
+{
+    if (dyn_model_check(m) != DYN_MODEL_OK) return 0;
+    for (size_t b = 0; b < m->nbody; b++)
+        for (int k = 0; k < 3; k++)
+            if (m->body[b].offset_rate[k] != 0.0 || m->body[b].offset_accel[k] != 0.0) return 0;
+    return 1;
+}
+
 int dyn_forward_alloc(const dyn_model *m, const unsigned char *free_mask,
                       const dyn_forward_opts *opts, dyn_forward **out)
 {
     if (!m || !free_mask || !opts || !out) return DYN_FWD_EINVAL;
-    if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_FWD_EMODEL;
+    if (!usable(m)) return DYN_FWD_EMODEL;
     if (!(opts->h0 > 0) || !isfinite(opts->h0) || !(opts->epsabs >= 0) ||
         !(opts->epsrel >= 0) || !isfinite(opts->epsabs) || !isfinite(opts->epsrel) ||
         (opts->epsabs == 0 && opts->epsrel == 0))
@@ -239,7 +250,7 @@ int dyn_forward_reset(dyn_forward *f, double t, const double *q, const double *q
 int dyn_forward_advance(dyn_forward *f, double t1, double *q, double *qdot)
 {
     if (!f || !isfinite(t1) || !(t1 > f->t)) return DYN_FWD_EINVAL;
-    if (dyn_model_check(&f->model) != DYN_MODEL_OK) return DYN_FWD_EMODEL;
+    if (!usable(&f->model)) return DYN_FWD_EMODEL;
     f->error = DYN_FWD_OK;
     /* The model may have changed since the last call: restart the step history. */
     if (gsl_odeiv2_driver_reset(f->driver) != GSL_SUCCESS) return DYN_FWD_ESTEP;
@@ -257,6 +268,7 @@ int dyn_forward_accel(dyn_forward *f, double t, const double *q, const double *q
                       double *qddot)
 {
     if (!f || !q || !qdot || !qddot || !isfinite(t)) return DYN_FWD_EINVAL;
+    if (!usable(&f->model)) return DYN_FWD_EMODEL;
     double fq[DYN_MAX_COORDS], fqd[DYN_MAX_COORDS], fqdd[DYN_MAX_COORDS];
     for (size_t k = 0; k < f->n; k++) {
         if (!isfinite(q[k]) || !isfinite(qdot[k])) return DYN_FWD_EINVAL;

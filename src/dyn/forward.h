@@ -20,7 +20,8 @@
 typedef enum {
     DYN_FWD_OK = 0,
     DYN_FWD_EINVAL,    /* NULL pointer, non-finite number, bad option */
-    DYN_FWD_EMODEL,    /* the model fails dyn_model_check, or its dynamics cannot be evaluated */
+    DYN_FWD_EMODEL,    /* the model fails dyn_model_check, has a moving joint centre
+                          (offset_rate / offset_accel not 0), or cannot be evaluated */
     DYN_FWD_ENOFREE,   /* no coordinate is free */
     DYN_FWD_ENOMEM,
     DYN_FWD_ESINGULAR, /* M_ff is not positive definite at some state */

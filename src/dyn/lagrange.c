@@ -45,14 +45,42 @@ static void ground_frame(lag_frame *f)
     }
 }
 
-/* Moves frame f by the fixed offset r (in f's axes): the origin's velocity gains w x r. */
-static void shift(lag_frame *f, const double r[3])
+/* Moves frame f to a body's joint origin at offset r (in f's axes): the origin's velocity
+ * gains w x r.  A moving offset (rate rd, acceleration rdd, explicit functions of time)
+ * also adds rd itself, and r carries rd as its time derivative. */
+static void shift(lag_frame *f, const dyn_body *body)
 {
+    const double *r = body->offset, *rd = body->offset_rate, *rdd = body->offset_accel;
+    int moving = 0;
+    for (int a = 0; a < 3; a++) moving |= rd[a] != 0.0 || rdd[a] != 0.0;
+    if (!moving) {
+        for (int a = 0; a < 3; a++) {
+            const int i = next1[a], j = next2[a];
+            hd_x_axpy(&f->v[a], &f->v[a], r[j], &f->w[i]);
+            hd_x_axpy(&f->v[a], &f->v[a], -r[i], &f->w[j]);
+            for (int b = 0; b < 3; b++) hd_q_axpy(&f->p[a], &f->p[a], r[b], &f->R[a][b]);
+        }
+        return;
+    }
+    hd_q rq[3];
+    for (int a = 0; a < 3; a++) {
+        hd_q_const(&rq[a], r[a]);
+        rq[a].t = rd[a];
+    }
+    hd_x t;
+    hd_q u;
     for (int a = 0; a < 3; a++) {
         const int i = next1[a], j = next2[a];
-        hd_x_axpy(&f->v[a], &f->v[a], r[j], &f->w[i]);
-        hd_x_axpy(&f->v[a], &f->v[a], -r[i], &f->w[j]);
-        for (int b = 0; b < 3; b++) hd_q_axpy(&f->p[a], &f->p[a], r[b], &f->R[a][b]);
+        hd_x_mul_q(&t, &rq[j], &f->w[i]);
+        hd_x_add(&f->v[a], &f->v[a], &t);
+        hd_x_mul_q(&t, &rq[i], &f->w[j]);
+        hd_x_axpy(&f->v[a], &f->v[a], -1.0, &t);
+        f->v[a].v += rd[a];
+        f->v[a].t += rdd[a];
+        for (int b = 0; b < 3; b++) {
+            hd_q_mul(&u, &f->R[a][b], &rq[b]);
+            hd_q_add(&f->p[a], &f->p[a], &u);
+        }
     }
 }
 
@@ -106,7 +134,7 @@ static void body_energies(const dyn_model *m, const double *q, const double *qdo
             ground_frame(f);
         else
             *f = frame[body->parent];
-        shift(f, body->offset);
+        shift(f, body);
         for (size_t k = 0; k < body->nprim; k++) move(f, &body->prim[k], q, qdot, qddot);
 
         /* T += 1/2 m vG.vG + 1/2 sum I_k w_k^2, with vG = v + w x com.  Zero masses and

@@ -29,7 +29,8 @@ static int finite3(const double v[3])
 /* Checks body b as the index-th body of a model with ncoord coordinates. */
 static int check_body(const dyn_body *b, size_t index, size_t ncoord)
 {
-    if (!finite3(b->offset) || !finite3(b->com) || !finite3(b->inertia) || !isfinite(b->mass))
+    if (!finite3(b->offset) || !finite3(b->offset_rate) || !finite3(b->offset_accel) ||
+        !finite3(b->com) || !finite3(b->inertia) || !isfinite(b->mass))
         return DYN_MODEL_EINVAL;
     if (b->mass < 0 || b->inertia[0] < 0 || b->inertia[1] < 0 || b->inertia[2] < 0)
         return DYN_MODEL_ERANGE;

@@ -57,6 +57,9 @@ typedef struct {
     char name[DYN_NAME_MAX];
     int parent;                  /* index of an earlier body, or DYN_GROUND */
     double offset[3];            /* joint origin in the parent's frame (lab for ground), m */
+    double offset_rate[3];       /* its velocity and acceleration in the parent's axes, for */
+    double offset_accel[3];      /* a joint centre that follows a measured path (MODEL.md 4's
+                                    option for the GHJC); zero for a fixed joint */
     size_t nprim;
     dyn_prim prim[DYN_MAX_PRIMS];
     double mass;                 /* kg, >= 0 (0: a massless frame carrying children) */
@@ -112,7 +115,9 @@ typedef struct {
     double upper_length, upper_radius; /* L4, L3 */
     double fore_length, fore_radius;   /* L5, L6 */
     double hand_length, hand_radius;   /* L7, L8 */
-    double ghjc[3];                    /* trial-mean GHJC in the trunk frame, m */
+    double ghjc[3];                    /* trial-mean GHJC in the trunk frame, m; to use the
+                                          measured path instead, set the upper arm's
+                                          offset, offset_rate and offset_accel per frame */
     double ball_mass;                  /* point mass at the hand's end, kg; 0 = no ball */
     double gravity[3];
     int with_muscles;                  /* 0: rigid bodies only; else the five elements */
@@ -172,9 +177,10 @@ int dyn_model_muscle_spans(const dyn_model *m, size_t muscle, unsigned char span
  * (translations along lab x, y, z, then Ry(tilt) Rx(-lean) Rz(rot); cylinder from the
  * trunk origin up to L1), upper arm at the GHJC (Rx(-abd) Ry(hz) Rz(ax)), forearm at
  * (0, 0, -L4) (Ry(-flex)), hand at (0, 0, -L5) (Ry(-wflex) Rx(dev) Rz(pron)), the three
- * arm cylinders hanging down their -z axis from their proximal joint, and a massless-
- * inertia ball body at the hand's end (0, 0, -L7) with mass ball_mass (set
- * m->body[DYN_ARM_BALL].mass to 0 from ball release on).  With with_muscles the five
+ * arm cylinders hanging down their -z axis from their proximal joint, and the ball, a
+ * point mass ball_mass fixed at the hand's end (0, 0, -L7) (set
+ * m->body[DYN_ARM_BALL].mass to 0 from ball release on; a hand-held load is the same
+ * body).  Masses are the fractions times body_mass, so every net moment scales with it.  With with_muscles the five
  * elements follow in DYN_ARM_* order.  Returns DYN_MODEL_EINVAL for NULL or non-finite
  * parameters, DYN_MODEL_ERANGE for a non-positive length, radius or body mass or a
  * negative fraction or ball mass, DYN_MODEL_EMUSCLE for an invalid law. */

@@ -96,13 +96,18 @@ int dyn_newton_inverse(const dyn_model *m, const double *q, const double *qdot,
         } else {
             f = fr[body->parent];
         }
-        double r[3];
+        /* To the joint origin; a moving joint centre adds its own velocity and the
+         * relative and Coriolis accelerations of a point moving in a turning frame. */
+        double r[3], rd[3], rdd[3], wr[3], wrd[3];
         rotate(f.R, body->offset, r);
+        rotate(f.R, body->offset_rate, rd);
+        rotate(f.R, body->offset_accel, rdd);
         for (int k = 0; k < 3; k++) f.p[k] += r[k];
-        double wr[3];
         cross(f.w, r, wr);
-        for (int k = 0; k < 3; k++) f.v[k] += wr[k];
+        for (int k = 0; k < 3; k++) f.v[k] += wr[k] + rd[k];
         add_rigid_accel(f.w, f.dw, r, f.a);
+        cross(f.w, rd, wrd);
+        for (int k = 0; k < 3; k++) f.a[k] += 2.0 * wrd[k] + rdd[k];
 
         for (size_t j = 0; j < body->nprim; j++) {
             const dyn_prim *pr = &body->prim[j];

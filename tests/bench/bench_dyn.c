@@ -2,7 +2,7 @@
  *
  * Times the two inverse-dynamics paths of src/dyn on the same frames in one run: a smooth
  * synthetic pitch-like motion of the 13-coordinate arm (every coordinate a sinusoid with
- * its exact derivatives), 600 frames at 240 Hz.  For each path the best of several passes
+ * its exact derivatives), 600 frames at 240 Hz.  For each path the best of 25 passes (after a warm-up pass)
  * is kept, so a busy shared machine perturbs the figures less.  Prints microseconds per
  * frame of Newton-Euler (ball on), the Lagrangian without and with the five muscle elements,
  * their ratios, the targets (Newton-Euler < 2 us, Lagrangian < 10 us), and the projected
@@ -19,7 +19,7 @@
 #include "dyn/lagrange.h"
 #include "dyn/newton.h"
 
-enum { NFRAME = 600, NPASS = 7 };
+enum { NFRAME = 600, NPASS = 25 };
 
 static double seconds(void)
 {
@@ -96,7 +96,8 @@ int main(void)
     if (dyn_arm_build(&p, &rigid)) return 2;
 
     double ne, lr, lm, check = 0;
-    if (time_newton(&rigid_ball, &ne, &check) || time_lagrange(&rigid, &lr, &check) ||
+    if (time_newton(&rigid_ball, &ne, &check) || /* warm-up: caches, clock frequency */
+        time_newton(&rigid_ball, &ne, &check) || time_lagrange(&rigid, &lr, &check) ||
         time_lagrange(&with_ball_muscles, &lm, &check)) {
         fprintf(stderr, "bench_dyn: a frame failed\n");
         return 2;
