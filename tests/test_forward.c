@@ -42,8 +42,11 @@ static void test_energy_free_arm(void **state)
     assert_int_equal(dyn_forward_alloc(&md, all, &TIGHT, &f), DYN_FWD_OK);
     double q[13] = {0.12, -0.31, 1.07, 0.21, -0.13, -1.42, 1.31, 0.27, -1.05, 1.12, 0.22, 0.05, 0.41};
     double qd[13] = {1.3, -0.4, 0.9, 0.7, -0.5, 2.1, 3.4, -2.2, -6.5, 4.1, 2.7, -1.3, 3.9};
-    double T0, V0;
+    double T0, V0, p0[13];
     assert_int_equal(dyn_lagrange_energy(&md, q, qd, &T0, &V0), DYN_LAG_OK);
+    /* The first three rows of M qdot are the system's linear momentum (the trunk
+     * translations are lab translations of everything). */
+    assert_int_equal(dyn_lagrange_mass_times(&md, q, qd, p0), DYN_LAG_OK);
     assert_int_equal(dyn_forward_reset(f, 0.0, q, qd), DYN_FWD_OK);
     double tmax = T0, worst = 0;
     for (int i = 1; i <= 10; i++) {
@@ -54,8 +57,13 @@ static void test_energy_free_arm(void **state)
         worst = fmax(worst, fabs(T + V - T0 - V0));
     }
     assert_close(dyn_forward_time(f), 1.0, 1e-12);
-    /* The trunk fell freely: its base has dropped g t^2 / 2 from its start. */
-    assert_close(q[DYN_ARM_TRUNK_Z], 1.07 + 0.9 - 0.5 * G, 1.0); /* sanity, not the check */
+    /* Momentum: constant horizontally, and gravity's impulse M g t vertically. */
+    double p1[13];
+    assert_int_equal(dyn_lagrange_mass_times(&md, q, qd, p1), DYN_LAG_OK);
+    const double total = (0.5070 + 0.0263 + 0.0161 + 0.0065) * 83.7 + 0.145;
+    assert_close(p1[0], p0[0], 1e-9 * total);
+    assert_close(p1[1], p0[1], 1e-9 * total);
+    assert_close(p1[2], p0[2] - total * G * 1.0, 1e-9 * total);
     const double rel = worst / (fabs(T0 + V0) + tmax);
     print_message("energy drift over 1 s: %.3e J, relative %.3e (T up to %.1f J)\n", worst, rel,
                   tmax);
