@@ -180,7 +180,11 @@ int dyn_model_muscle_spans(const dyn_model *m, size_t muscle, unsigned char span
  * arm cylinders hanging down their -z axis from their proximal joint, and the ball, a
  * point mass ball_mass fixed at the hand's end (0, 0, -L7) (set
  * m->body[DYN_ARM_BALL].mass to 0 from ball release on; a hand-held load is the same
- * body).  Masses are the fractions times body_mass, so every net moment scales with it.  With with_muscles the five
+ * body).  Masses are the fractions times body_mass, so every net moment scales with it.
+ * The "lab" of this model is the throw's heading frame H of src/kin/cardan.h
+ * (R_T = H Ry(tilt) Rx(-lean) Rz(rot)): pass the trunk origin as H' p_lab and read the
+ * trunk base forces in H's axes.  H turns about the vertical only, so gravity is the same
+ * in both frames and nothing else changes.  With with_muscles the five
  * elements follow in DYN_ARM_* order.  Returns DYN_MODEL_EINVAL for NULL or non-finite
  * parameters, DYN_MODEL_ERANGE for a non-positive length, radius or body mass or a
  * negative fraction or ball mass, DYN_MODEL_EMUSCLE for an invalid law. */
