@@ -69,7 +69,8 @@ void dyn_forward_set_callbacks(dyn_forward *f, dyn_forward_prescribe_fn prescrib
                                dyn_forward_applied_fn applied, void *ctx);
 
 /* The integrator's own copy of the model, for changes between advance calls (a muscle's
- * constants switching by phase); the next call validates it again. */
+ * constants switching by phase, a hand-held load put down); owned by f and valid until
+ * dyn_forward_free; the next call validates it again.  NULL for a NULL f. */
 dyn_model *dyn_forward_model(dyn_forward *f);
 
 /* Restarts at time t from full-length q and qdot: free coordinates start there, locked
@@ -89,7 +90,7 @@ __attribute__((warn_unused_result))
 int dyn_forward_accel(dyn_forward *f, double t, const double *q, const double *qdot,
                       double *qddot);
 
-/* Current time of the integrator. */
+/* Current time of the integrator (NaN for a NULL f). */
 double dyn_forward_time(const dyn_forward *f);
 
 #endif
