@@ -10,10 +10,11 @@
  * Muscle elements (MODEL.md 5) add spring energy to V and Rayleigh dissipation
  * R = 1/2 alpha mu ldot^2; their generalized force is
  *     Q_m = -(K1 (l - E1) + K2 (l - E2) + alpha(ldot) mu ldot) dl/dq,
- * i.e. dV_m/dq + dR_m/dqdot with the Hill factor alpha taken at the current velocity (a
- * force-velocity scaling of the dashpot, not a term to differentiate), and
- * drive = net - sum of Q_m is what a joint must add to the modelled muscles.  l, ldot and
- * the moment arms dl/dq are exact (the same differentiation).
+ * the generalized force the element applies, -(dV_m/dq + dR_m/dqdot), with the Hill factor
+ * alpha taken at the current velocity (a force-velocity scaling of the dashpot, not a term
+ * to differentiate).  drive = net - sum of Q_m is then Lagrange's equation with the
+ * muscles' V_m and R_m included: what a joint must add to the modelled muscles.  l, ldot
+ * and the moment arms dl/dq are exact (the same differentiation).
  *
  * No state is kept: every function takes the model and a state and fills plain arrays.
  * Each call validates the model with dyn_model_check. */
