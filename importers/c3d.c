@@ -807,16 +807,22 @@ static int build_events(rd *r)
         }
     }
     size_t ng = 0;
-    const c3d_param *lab = c3d_param_find(f, "EVENT", "LABELS");
-    const c3d_param *tim = c3d_param_find(f, "EVENT", "TIMES");
+    /* BKIN Dexterit-E names the group EVENTS; the parameters are the same. */
+    const char *eg = "EVENT";
+    const c3d_param *lab = c3d_param_find(f, eg, "LABELS");
+    if (!lab && c3d_param_find(f, "EVENTS", "LABELS")) {
+        eg = "EVENTS";
+        lab = c3d_param_find(f, eg, "LABELS");
+    }
+    const c3d_param *tim = c3d_param_find(f, eg, "TIMES");
     double used = 0;
     if (lab && lab->type == C3D_TYPE_CHAR) {
         ng = lab->n_values;
-        if (pcount(f, "EVENT", "USED", 0, &used)) {
+        if (pcount(f, eg, "USED", 0, &used)) {
             if ((size_t)used < ng)
                 ng = (size_t)used;
             else if ((size_t)used > ng)
-                warn(r, C3D_W_EVENTS, lab->offset, "EVENT:USED %.0f exceeds the %zu labels", used, ng);
+                warn(r, C3D_W_EVENTS, lab->offset, "%s:USED %.0f exceeds the %zu labels", eg, used, ng);
         }
     }
     f->events = arena_alloc(f, (nh + ng ? nh + ng : 1) * sizeof *f->events);
@@ -839,13 +845,13 @@ static int build_events(rd *r)
         const char **sub = arena_alloc(f, ng * sizeof *sub);
         if (!ctx || !des || !sub)
             return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for events");
-        gather_strings(r, "EVENT", "CONTEXTS", ctx, ng);
-        gather_strings(r, "EVENT", "DESCRIPTIONS", des, ng);
-        gather_strings(r, "EVENT", "SUBJECTS", sub, ng);
+        gather_strings(r, eg, "CONTEXTS", ctx, ng);
+        gather_strings(r, eg, "DESCRIPTIONS", des, ng);
+        gather_strings(r, eg, "SUBJECTS", sub, ng);
         int short_times = !tim || tim->type == C3D_TYPE_CHAR || tim->n_values < 2 * ng;
         if (short_times)
             warn(r, C3D_W_EVENTS, tim ? tim->offset : C3D_NO_OFFSET,
-                 "EVENT:TIMES holds fewer than 2 x %zu values", ng);
+                 "%s:TIMES holds fewer than 2 x %zu values", eg, ng);
         for (size_t i = 0; i < ng; i++, k++) {
             c3d_event *e = &f->events[k];
             e->label = lab->strings[i];
@@ -858,7 +864,7 @@ static int build_events(rd *r)
                 secs = tim->values[2 * i + 1];
             }
             e->time = 60.0 * mins + secs;
-            if (pnum(f, "EVENT", "ICON_IDS", i, &icon))
+            if (pnum(f, eg, "ICON_IDS", i, &icon))
                 e->display = to_int(icon);
             e->source = C3D_EVENT_GROUP;
         }

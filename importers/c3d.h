@@ -271,7 +271,8 @@ const float *c3d_analog_scaled(const c3d_file *f);
 /* ---- events ---------------------------------------------------------------------------- */
 typedef enum c3d_event_source {
     C3D_EVENT_HEADER = 1, /* the header's event block */
-    C3D_EVENT_GROUP = 2   /* the EVENT parameter group (LABELS, CONTEXTS, TIMES, USED) */
+    C3D_EVENT_GROUP = 2   /* the EVENT parameter group (LABELS, CONTEXTS, TIMES, USED), or
+                           * EVENTS when there is no EVENT:LABELS (BKIN Dexterit-E) */
 } c3d_event_source;
 
 typedef struct c3d_event {

@@ -1239,6 +1239,61 @@ static void test_processor_twins(void **state)
     }
 }
 
+/* Group events from shared files: EVENT (Vicon, with contexts) and EVENTS (BKIN). */
+static void test_group_events(void **state)
+{
+    (void)state;
+    char path[4096];
+    TU_REQUIRE_SHARED(path, "data/c3d/c3dio/BKINtechnologies.c3d");
+    c3d_file *f;
+    c3d_error err;
+    assert_int_equal(c3d_open_path(path, NULL, &f, &err), 0);
+    size_t n;
+    const c3d_event *e = c3d_events(f, &n);
+    assert_int_equal(n, 2);
+    assert_string_equal(e[1].label, "TARGET_ON");
+    assert_int_equal(e[1].source, C3D_EVENT_GROUP);
+    assert_true(fabs(e[1].time - 1.614) < 1e-6);
+    assert_non_null(strstr(e[0].description, "wait at centre"));
+    c3d_close(f);
+    /* The values are read here from the reference's EVENT listing (USED, LABELS, CONTEXTS,
+     * TIMES as minutes/seconds pairs). */
+    TU_REQUIRE_SHARED(path, "data/c3d/c3dio/gait-pig-nz.c3d.ref.json");
+    char *txt = slurp(path, NULL);
+    cJSON *ref = cJSON_Parse(txt);
+    free(txt);
+    assert_non_null(ref);
+    const cJSON *labels = NULL, *contexts = NULL, *times = NULL, *g, *p;
+    cJSON_ArrayForEach(g, cJSON_GetObjectItem(ref, "parameters"))
+        if (strcmp(jstr(g, "group"), "EVENT") == 0)
+            cJSON_ArrayForEach(p, cJSON_GetObjectItem(g, "parameters")) {
+                const cJSON *v = cJSON_GetObjectItem(p, "values");
+                if (strcmp(jstr(p, "name"), "LABELS") == 0)
+                    labels = v;
+                else if (strcmp(jstr(p, "name"), "CONTEXTS") == 0)
+                    contexts = v;
+                else if (strcmp(jstr(p, "name"), "TIMES") == 0)
+                    times = v;
+            }
+    assert_true(labels && contexts && times);
+    TU_REQUIRE_SHARED(path, "data/c3d/c3dio/gait-pig-nz.c3d");
+    assert_int_equal(c3d_open_path(path, NULL, &f, &err), 0);
+    e = c3d_events(f, &n);
+    assert_int_equal(n, 7);
+    for (size_t i = 0; i < n; i++) {
+        char want[64];
+        rtrim_copy(cJSON_GetArrayItem(labels, (int)i)->valuestring, want, sizeof want);
+        assert_string_equal(e[i].label, want);
+        rtrim_copy(cJSON_GetArrayItem(contexts, (int)i)->valuestring, want, sizeof want);
+        assert_string_equal(e[i].context, want);
+        double t = 60 * cJSON_GetArrayItem(times, (int)(2 * i))->valuedouble
+                   + cJSON_GetArrayItem(times, (int)(2 * i + 1))->valuedouble;
+        assert_true(fabs(e[i].time - t) < 1e-6);
+    }
+    c3d_close(f);
+    cJSON_Delete(ref);
+}
+
 /* The JSON dump parses and follows the reference layout: keys, frame indices, values. */
 static void test_dump_json(void **state)
 {
@@ -1369,6 +1424,7 @@ int main(void)
         cmocka_unit_test(test_contradictions),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_processor_twins),
+        cmocka_unit_test(test_group_events),
         cmocka_unit_test(test_dump_json),
         cmocka_unit_test(test_corpus),
     };
