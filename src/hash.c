@@ -18,11 +18,14 @@ static uint64_t fmix64(uint64_t k)
     return k;
 }
 
+/* A little-endian 64-bit word: memcpy compiles to one load; big-endian hosts swap. */
 static uint64_t load_le64(const unsigned char *p)
 {
-    uint64_t v = 0;
-    for (int i = 7; i >= 0; i--)
-        v = (v << 8) | p[i];
+    uint64_t v;
+    memcpy(&v, p, sizeof v);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    v = __builtin_bswap64(v);
+#endif
     return v;
 }
 

@@ -3,11 +3,15 @@
  * converts it (markers to metres, float32 little-endian BLOBs, parameters to JSON).  No
  * SQLite here, so a failure leaves nothing behind but the record's error. */
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "c3d.h"
 #include "hash.h"
@@ -19,43 +23,45 @@ static char *dup_or_null(const char *s) { return s && *s ? strdup(s) : NULL; }
 /* strdup that keeps "" (labels must not be NULL). */
 static char *dup_text(const char *s) { return strdup(s ? s : ""); }
 
-/* Reads the whole file into a malloc'd buffer. */
-static int read_file(const char *path, unsigned char **buf, uint64_t *len, char *msg, size_t n)
+/* Maps the whole file read-only (the reader only reads it, and mapping saves a copy of
+ * every byte through the kernel).  *buf is NULL for an empty file; unmap with unmap_file. */
+static int map_file(const char *path, unsigned char **buf, uint64_t *len, char *msg, size_t n)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) {
+    int fd = open(path, O_RDONLY);
+    if (fd < 0) {
         snprintf(msg, n, "cannot open: %s", strerror(errno));
         return -1;
     }
-    if (fseek(f, 0, SEEK_END) != 0) {
-        snprintf(msg, n, "cannot seek: %s", strerror(errno));
-        fclose(f);
+    struct stat sb;
+    if (fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode)) {
+        snprintf(msg, n, "not a regular file");
+        close(fd);
         return -1;
     }
-    long size = ftell(f);
-    rewind(f);
-    if (size < 0 || (uint64_t)size > C3D_MAX_FILE_BYTES) {
-        snprintf(msg, n, "size %ld is not that of a motion trial", size);
-        fclose(f);
+    if ((uint64_t)sb.st_size > C3D_MAX_FILE_BYTES) {
+        snprintf(msg, n, "size %lld is not that of a motion trial", (long long)sb.st_size);
+        close(fd);
         return -1;
     }
-    unsigned char *b = malloc(size ? (size_t)size : 1);
-    if (!b) {
-        snprintf(msg, n, "out of memory for %ld bytes", size);
-        fclose(f);
-        return -1;
+    *len = (uint64_t)sb.st_size;
+    *buf = NULL;
+    if (sb.st_size > 0) {
+        void *p = mmap(NULL, (size_t)sb.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
+        if (p == MAP_FAILED) {
+            snprintf(msg, n, "cannot map: %s", strerror(errno));
+            close(fd);
+            return -1;
+        }
+        *buf = p;
     }
-    size_t got = fread(b, 1, (size_t)size, f);
-    int bad = ferror(f);
-    fclose(f);
-    if (bad || got != (size_t)size) {
-        snprintf(msg, n, "read error after %zu of %ld bytes", got, size);
-        free(b);
-        return -1;
-    }
-    *buf = b;
-    *len = (uint64_t)size;
+    close(fd);
     return 0;
+}
+
+static void unmap_file(unsigned char *buf, uint64_t len)
+{
+    if (buf)
+        munmap(buf, (size_t)len);
 }
 
 /* BLOBs are little-endian float32; on a big-endian host the bytes are swapped in place. */
@@ -417,20 +423,20 @@ trial_rec *trial_rec_decode(const char *path, const char *known_hash, const name
         return NULL;
     }
     unsigned char *buf = NULL;
-    if (read_file(path, &buf, &r->bytes, r->error, sizeof r->error) != 0) {
+    if (map_file(path, &buf, &r->bytes, r->error, sizeof r->error) != 0) {
         r->status = TRIAL_REC_FAILED;
         return r;
     }
-    hash128_hex(buf, (size_t)r->bytes, r->hash);
+    hash128_hex(buf ? buf : (const unsigned char *)"", (size_t)r->bytes, r->hash);
     if (known_hash && *known_hash && strcmp(known_hash, r->hash) == 0) {
-        free(buf);
+        unmap_file(buf, r->bytes);
         r->status = TRIAL_REC_UNCHANGED;
         return r;
     }
     c3d_file *f = NULL;
     c3d_error cerr;
-    int rc = c3d_open_mem(buf, (size_t)r->bytes, NULL, &f, &cerr);
-    free(buf);
+    int rc = c3d_open_mem(buf ? buf : (const unsigned char *)"", (size_t)r->bytes, NULL, &f, &cerr);
+    unmap_file(buf, r->bytes);
     if (rc != C3D_OK) {
         r->status = TRIAL_REC_FAILED;
         r->error_offset = cerr.offset == C3D_NO_OFFSET ? -1 : (long long)cerr.offset;
