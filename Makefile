@@ -134,6 +134,11 @@ demo: all
 $(B)/bench_import: $(B)/tests/bench/bench_import.o $(patsubst %.c,$(B)/%.o,$(ingest_DEPS))
 	$(CC) $(CFLAGS) -o $@ $^ $(LDLIBS)
 
-bench: all $(B)/bench_import
+$(B)/bench_dyn: $(B)/tests/bench/bench_dyn.o $(patsubst %.c,$(B)/%.o,$(newton_DEPS))
+	$(CC) $(CFLAGS) -o $@ $^ $(LDLIBS)
+
+bench: all $(B)/bench_import $(B)/bench_dyn
 	@echo "== import (issue 2) =="
 	$(B)/bench_import build/bench
+	@echo "== dynamics (issue 5) =="
+	$(B)/bench_dyn || true
