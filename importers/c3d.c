@@ -237,16 +237,64 @@ static int ascii_ieq(const char *a, const char *b)
     }
 }
 
+/* FNV-1a over GROUP ':' NAME, upper-cased, so that lookups are case-insensitive. */
+static uint32_t param_hash(const char *group, const char *name)
+{
+    uint32_t h = 2166136261u;
+    for (int part = 0; part < 2; part++) {
+        for (const unsigned char *p = (const unsigned char *)(part ? name : group); *p; p++) {
+            unsigned c = *p;
+            if (c >= 'a' && c <= 'z')
+                c -= 32;
+            h = (h ^ c) * 16777619u;
+        }
+        h = (h ^ ':') * 16777619u;
+    }
+    return h;
+}
+
+/* Open-addressing index from GROUP:NAME to the last record of that name, so lookups do
+ * not grow with the number of records (thousands in Vicon files, more in damaged ones). */
+static int build_index(rd *r)
+{
+    c3d_file *f = r->f;
+    size_t cap = 16;
+    while (cap < 2 * f->n_params)
+        cap *= 2;
+    f->pindex = arena_alloc(f, cap * sizeof *f->pindex);
+    if (!f->pindex)
+        return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for the parameter index");
+    f->pindex_mask = cap - 1;
+    for (size_t i = 0; i < cap; i++)
+        f->pindex[i] = UINT32_MAX;
+    for (size_t i = 0; i < f->n_params; i++) {
+        const c3d_param *p = &f->params[i];
+        size_t h = param_hash(p->group, p->name) & f->pindex_mask;
+        while (f->pindex[h] != UINT32_MAX) {
+            const c3d_param *q = &f->params[f->pindex[h]];
+            if (ascii_ieq(q->name, p->name) && ascii_ieq(q->group, p->group))
+                break;
+            h = (h + 1) & f->pindex_mask;
+        }
+        f->pindex[h] = (uint32_t)i; /* a later record replaces an earlier one */
+    }
+    return 0;
+}
+
 const c3d_param *c3d_param_find(const c3d_file *f, const char *group, const char *name)
 {
     if (!f || !group || !name)
         return NULL;
     /* A later record of the same name replaces an earlier one (Vicon files repeat whole
-     * groups; ezc3d keeps the last as well). */
-    for (size_t i = f->n_params; i-- > 0;) {
-        const c3d_param *p = &f->params[i];
+     * groups; ezc3d keeps the last as well): the index holds the last. */
+    if (!f->pindex)
+        return NULL;
+    size_t h = param_hash(group, name) & f->pindex_mask;
+    while (f->pindex[h] != UINT32_MAX) {
+        const c3d_param *p = &f->params[f->pindex[h]];
         if (ascii_ieq(p->name, name) && ascii_ieq(p->group, group))
             return p;
+        h = (h + 1) & f->pindex_mask;
     }
     return NULL;
 }
@@ -351,6 +399,8 @@ static int parse_params(rd *r, uint64_t start, uint64_t declared_end, uint64_t e
     const uint8_t *p = r->p;
     /* Upper bound on the records: each takes at least 4 bytes after the first. */
     uint64_t max_records = (end - start) / 4 + 1;
+    if (max_records > C3D_MAX_RECORDS)
+        max_records = C3D_MAX_RECORDS;
     size_t cap_g = 16, cap_p = 64;
     c3d_group *groups = malloc(cap_g * sizeof *groups);
     c3d_param *params = malloc(cap_p * sizeof *params);
@@ -364,8 +414,11 @@ static int parse_params(rd *r, uint64_t start, uint64_t declared_end, uint64_t e
     uint64_t nrec = 0;
     int rc = 0, past_declared = 0;
     for (;;) {
-        if (++nrec > max_records)
+        if (++nrec > max_records) {
+            warn(r, C3D_W_PARAM, pos, "more than %u parameter records; the walk ends here",
+                 (unsigned)max_records);
             break;
+        }
         if (pos + 2 > end) {
             warn(r, C3D_W_PARAM, pos, "parameter section ends without a terminating record");
             break;
@@ -529,16 +582,15 @@ static int parse_params(rd *r, uint64_t start, uint64_t declared_end, uint64_t e
     free(params);
     f->n_groups = ng;
     f->n_params = np;
-    /* Resolve group names: the first group record with the id. */
+    /* Resolve group names: the first group record with the id (ids are 1..127). */
+    const char *by_id[128] = {0};
+    for (size_t k = ng; k-- > 0;)
+        by_id[f->groups[k].id & 127] = f->groups[k].name;
     for (size_t i = 0; i < np; i++) {
-        f->params[i].group = "";
-        for (size_t k = 0; k < ng; k++)
-            if (f->groups[k].id == f->params[i].group_id) {
-                f->params[i].group = f->groups[k].name;
-                break;
-            }
+        const char *g = by_id[f->params[i].group_id & 127];
+        f->params[i].group = g ? g : "";
     }
-    return 0;
+    return build_index(r);
 }
 
 /* ---- resolved values --------------------------------------------------------------------- */

@@ -108,6 +108,7 @@ typedef struct c3d_error {
 #define C3D_MAX_EMPTY_STRINGS 1000000u          /* zero-length CHAR strings per file (no bytes) */
 #define C3D_MAX_POINTS       1048576u            /* points per frame (POINT:USED as FLOAT) */
 #define C3D_MAX_ANALOG       1048576u            /* analog channels (ANALOG:USED as FLOAT) */
+#define C3D_MAX_RECORDS      65536u              /* parameter records kept (the walk ends there) */
 
 /* ---- opening --------------------------------------------------------------------------- */
 enum c3d_open_flags {

@@ -152,33 +152,38 @@ static void put_param(FILE *o, const c3d_param *p, size_t maxv)
     fputc('}', o);
 }
 
-/* Groups in file order, merged by name; each parameter once, with the values of its last
+/* Groups in file order (the first record of each id), merged by name; each parameter once, with the values of its last
  * record (the one c3d_param_find() returns), as the references list them; parameters
  * whose group id has no record go in a group named "". */
 static void put_parameters(FILE *o, const c3d_file *f, size_t maxv)
 {
     size_t ng = c3d_group_count(f), np = c3d_param_count(f);
+    /* The groups that parameters can resolve to: the first record of each id, at most 127,
+     * whatever the number of group records; then "" for parameters without a group. */
+    const c3d_group *shown[129];
+    size_t ns = 0;
+    int id_seen[129] = {0};
+    for (size_t gi = 0; gi < ng && ns < 128; gi++) {
+        const c3d_group *g = c3d_group_at(f, gi);
+        int id = g->id & 127;
+        if (id_seen[id])
+            continue;
+        id_seen[id] = 1;
+        int dup = 0;
+        for (size_t k = 0; k < ns && !dup; k++)
+            dup = same_name(shown[k]->name, g->name);
+        if (!dup)
+            shown[ns++] = g;
+    }
+    int orphans = 0;
+    for (size_t i = 0; i < np && !orphans; i++)
+        orphans = !*c3d_param_at(f, i)->group;
     fputs("\"parameters\":[", o);
-    int first_group = 1;
-    for (size_t gi = 0; gi <= ng; gi++) {
-        const c3d_group *g = gi < ng ? c3d_group_at(f, gi) : NULL;
+    for (size_t gi = 0; gi < ns + (size_t)orphans; gi++) {
+        const c3d_group *g = gi < ns ? shown[gi] : NULL;
         const char *gname = g ? g->name : "";
-        if (g) {
-            int seen = 0;
-            for (size_t k = 0; k < gi && !seen; k++)
-                seen = same_name(c3d_group_at(f, k)->name, gname);
-            if (seen)
-                continue;
-        } else {
-            int orphans = 0;
-            for (size_t i = 0; i < np && !orphans; i++)
-                orphans = !*c3d_param_at(f, i)->group;
-            if (!orphans)
-                break;
-        }
-        if (!first_group)
+        if (gi)
             fputc(',', o);
-        first_group = 0;
         fputs("{\"group\":", o);
         put_str(o, gname);
         fprintf(o, ",\"locked\":%s,\"description\":", g && g->locked ? "true" : "false");

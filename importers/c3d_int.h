@@ -31,6 +31,8 @@ struct c3d_file {
     size_t n_groups;
     c3d_param *params;       /* arena */
     size_t n_params;
+    uint32_t *pindex;        /* arena: hash of GROUP:NAME -> last record, UINT32_MAX empty */
+    size_t pindex_mask;
 
     c3d_point *points;       /* arena; info.n_points */
     c3d_analog_channel *channels; /* arena; info.n_analog */

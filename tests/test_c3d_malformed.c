@@ -491,6 +491,30 @@ static void test_synthetic_extremes(void **state)
     free(w);
     free(b);
 
+    /* More records than C3D_MAX_RECORDS (the header's data start lets the section run past
+     * its 255-block byte): the walk stops with a warning, and lookups and the dump stay
+     * fast (indexed, not quadratic). */
+    c3dt_init(&t, C3D_PROC_INTEL);
+    c3dt_group(&t, 1, "POINT", "", 0);
+    c3dt_scalar(&t, 1, "SCALE", 4, -1);
+    for (unsigned k = 0; k < C3D_MAX_RECORDS + 100; k++) {
+        char name[16];
+        snprintf(name, sizeof name, "P%05u", k % 50000);
+        c3dt_scalar(&t, 1 + (int)(k % 3), name, 1, (double)(k % 100));
+    }
+    b = c3dt_finish(&t, &sp, &n);
+    c3dt_free(&t);
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &err), 0);
+    assert_int_equal(c3d_param_count(f), C3D_MAX_RECORDS - 1); /* plus the group record */
+    assert_true(c3d_warning_count(f, &dropped) > 0);
+    assert_non_null(c3d_param_find(f, "point", "p00007"));
+    FILE *devnull = fopen("/dev/null", "w");
+    assert_non_null(devnull);
+    assert_int_equal(c3d_dump_json(devnull, f, NULL), 0);
+    fclose(devnull);
+    c3d_close(f);
+    free(b);
+
     /* A non-finite POINT:SCALE is an error; so is a header that is all 0xFF. */
     c3dt_init(&t, C3D_PROC_INTEL);
     c3dt_group(&t, 1, "POINT", "", 0);
