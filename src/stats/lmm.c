@@ -726,34 +726,80 @@ static int crit_eval(lmm_fit *f, const double *theta, double *out)
     return isfinite(*out) ? 0 : LMM_E_NUMERIC;
 }
 
-/* Projected Levenberg-Marquardt Newton iteration on central differences.  A diagonal
- * element at its bound whose gradient points outwards is held fixed; the step is clamped
- * to the bounds, so a boundary optimum is reached exactly. */
+/* Eigen-decomposition of the symmetric n x n matrix A (destroyed) by cyclic Jacobi
+ * rotations: eigenvalues in w, eigenvectors in the columns of V.  n is the number of free
+ * theta elements, small, so the O(n^3) sweeps cost nothing next to the evaluations. */
+static void jacobi_eigen(double *A, size_t n, double *w, double *V)
+{
+    for (size_t i = 0; i < n * n; i++) V[i] = 0;
+    for (size_t i = 0; i < n; i++) V[i * n + i] = 1;
+    for (int sweep = 0; sweep < 100; sweep++) {
+        double off = 0, tot = 0;
+        for (size_t i = 0; i < n; i++)
+            for (size_t j = 0; j < n; j++) {
+                tot += A[i * n + j] * A[i * n + j];
+                if (i != j) off += A[i * n + j] * A[i * n + j];
+            }
+        if (off <= 1e-30 * tot || off == 0) break;
+        for (size_t p = 0; p < n; p++)
+            for (size_t q = p + 1; q < n; q++) {
+                double apq = A[p * n + q];
+                if (apq == 0) continue;
+                double theta = (A[q * n + q] - A[p * n + p]) / (2 * apq);
+                double t = (theta >= 0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1));
+                double c = 1 / sqrt(t * t + 1), s = t * c;
+                for (size_t k = 0; k < n; k++) {
+                    double akp = A[k * n + p], akq = A[k * n + q];
+                    A[k * n + p] = c * akp - s * akq;
+                    A[k * n + q] = s * akp + c * akq;
+                }
+                for (size_t k = 0; k < n; k++) {
+                    double apk = A[p * n + k], aqk = A[q * n + k];
+                    A[p * n + k] = c * apk - s * aqk;
+                    A[q * n + k] = s * apk + c * aqk;
+                }
+                for (size_t k = 0; k < n; k++) {
+                    double vkp = V[k * n + p], vkq = V[k * n + q];
+                    V[k * n + p] = c * vkp - s * vkq;
+                    V[k * n + q] = s * vkp + c * vkq;
+                }
+            }
+    }
+    for (size_t i = 0; i < n; i++) w[i] = A[i * n + i];
+}
+
+/* Projected modified Newton iteration on central differences.  A diagonal element at its
+ * bound whose gradient points outwards is held fixed; the Hessian of the free elements is
+ * made positive definite by taking absolute eigenvalues, and a direction of negative
+ * curvature is followed when the gradient vanishes along it (a saddle: a variance at
+ * exactly zero with the optimum inside).  Steps are projected onto the bounds and
+ * shortened until the criterion decreases, so a boundary optimum is reached exactly. */
 static int optimize(lmm_fit *f)
 {
     size_t m = f->ntheta;
     double *th = f->theta, *lo = f->lower;
     double *g = malloc(m * sizeof *g), *H = malloc(m * m * sizeof *H), *A = malloc(m * m * sizeof *A);
+    double *V = malloc(m * m * sizeof *V), *w = malloc(m * sizeof *w);
     double *d = malloc(m * sizeof *d), *tt = malloc(m * sizeof *tt), *h = malloc(m * sizeof *h);
-    int *fr = malloc(m * sizeof *fr);
+    double *tb = malloc(m * sizeof *tb);
     size_t *ix = malloc(m * sizeof *ix);
     int rc = 0;
-    if (!g || !H || !A || !d || !tt || !h || !fr || !ix) {
+    if (!g || !H || !A || !V || !w || !d || !tt || !h || !tb || !ix) {
         rc = LMM_E_NOMEM;
         goto out;
     }
     double f0;
     if ((rc = crit_eval(f, th, &f0))) goto out;
-    double mu = 1e-4;
     f->conv.converged = 0;
     f->conv.message = "iteration limit reached";
     for (size_t it = 0; it < f->opt.max_iter; it++) {
         f->conv.iterations = it + 1;
-        if (f->evals + 2 * m * m + 2 > f->opt.max_eval) {
+        if (f->evals + 2 * m * m + 2 * m + 64 > f->opt.max_eval) {
             f->conv.message = "evaluation limit reached";
             break;
         }
-        /* gradient and Hessian */
+        /* gradient (step h) and Hessian (step 10 h): the criterion is defined on both
+         * sides of the bounds, so central differences are used everywhere. */
         for (size_t i = 0; i < m; i++) h[i] = f->opt.fd_step * fmax(fabs(th[i]), 0.1);
         for (size_t i = 0; i < m; i++) {
             double fp, fm, hp, hm, hh = 10 * h[i];
@@ -772,7 +818,7 @@ static int optimize(lmm_fit *f)
         for (size_t i = 0; i < m; i++)
             for (size_t j = 0; j < i; j++) {
                 double hi = 10 * h[i], hj = 10 * h[j], v[4];
-                int sg[4][2] = {{1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
+                static const int sg[4][2] = {{1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
                 for (int s = 0; s < 4; s++) {
                     memcpy(tt, th, m * sizeof *tt);
                     tt[i] += sg[s][0] * hi;
@@ -782,13 +828,12 @@ static int optimize(lmm_fit *f)
                 H[i * m + j] = H[j * m + i] = (v[0] - v[1] - v[2] + v[3]) / (4 * hi * hj);
             }
         size_t nf = 0;
-        double pg = 0;
+        double pg = 0, thmax = 0;
         for (size_t i = 0; i < m; i++) {
-            fr[i] = !(th[i] <= lo[i] && g[i] > 0);
-            if (fr[i]) {
-                ix[nf++] = i;
-                if (fabs(g[i]) > pg) pg = fabs(g[i]);
-            }
+            thmax = fmax(thmax, fabs(th[i]));
+            if (th[i] <= lo[i] && g[i] > 0) continue;
+            ix[nf++] = i;
+            pg = fmax(pg, fabs(g[i]));
         }
         f->conv.max_grad = pg;
         if (pg <= f->opt.gtol) {
@@ -796,51 +841,96 @@ static int optimize(lmm_fit *f)
             f->conv.message = "projected gradient below gtol";
             break;
         }
-        int accepted = 0, tiny = 0;
-        double thmax = 0;
-        for (size_t i = 0; i < m; i++) thmax = fmax(thmax, fabs(th[i]));
-        for (int tries = 0; tries < 60; tries++) {
+        for (size_t a = 0; a < nf; a++)
+            for (size_t c = 0; c < nf; c++) A[a * nf + c] = H[ix[a] * m + ix[c]];
+        jacobi_eigen(A, nf, w, V);
+        double wmax = 0;
+        for (size_t k = 0; k < nf; k++) wmax = fmax(wmax, fabs(w[k]));
+        double floor_w = fmax(wmax * 1e-10, 1e-300);
+        /* d = -sum_k (v_k'g / |w_k|) v_k, plus escape along negative curvature at a saddle */
+        for (size_t a = 0; a < nf; a++) d[a] = 0;
+        size_t kneg = nf;
+        double wneg = 0;
+        for (size_t k = 0; k < nf; k++) {
+            double vg = 0;
+            for (size_t a = 0; a < nf; a++) vg += V[a * nf + k] * g[ix[a]];
+            double coef = -vg / fmax(fabs(w[k]), floor_w);
+            for (size_t a = 0; a < nf; a++) d[a] += coef * V[a * nf + k];
+            if (w[k] < -1e-8 * wmax && w[k] < wneg) {
+                wneg = w[k];
+                kneg = k;
+            }
+        }
+        double dn = 0;
+        for (size_t a = 0; a < nf; a++) dn = fmax(dn, fabs(d[a]));
+        int curved = kneg < nf;
+        if (curved) {
+            double vg = 0, vb = 0;
             for (size_t a = 0; a < nf; a++) {
-                for (size_t c = 0; c < nf; c++) A[a * nf + c] = H[ix[a] * m + ix[c]];
-                A[a * nf + a] += mu * fmax(fabs(H[ix[a] * m + ix[a]]), 1e-8);
+                vg += V[a * nf + kneg] * g[ix[a]];
+                if (th[ix[a]] <= lo[ix[a]]) vb += V[a * nf + kneg];
             }
-            if (chol_lower(A, nf)) {
-                mu = mu < 1e-6 ? 1e-6 : mu * 10;
-                continue;
-            }
-            for (size_t a = 0; a < nf; a++) d[a] = -g[ix[a]];
-            fwd_solve(A, nf, d, 1, 1);
-            back_solve_t(A, nf, d);
-            memcpy(tt, th, m * sizeof *tt);
+            double sgn = vg < 0 ? 1 : vg > 0 ? -1 : (vb >= 0 ? 1 : -1);
+            double len = fmax(dn, 1e-2 * (1 + thmax));
+            for (size_t a = 0; a < nf; a++) d[a] += sgn * len * V[a * nf + kneg];
+        }
+        /* a step longer than the parameters themselves is not trusted at once */
+        dn = 0;
+        for (size_t a = 0; a < nf; a++) dn = fmax(dn, fabs(d[a]));
+        double cap = 1 + thmax, t = dn > cap ? cap / dn : 1.0;
+        int accepted = 0, tiny = 0;
+        for (int tries = 0; tries < 60; tries++, t *= 0.5) {
+            /* Two candidates: the step clamped to the bounds (reaches a boundary optimum
+             * exactly) and the same direction shortened to stop short of the bounds (keeps
+             * a far-from-optimal early step from parking a variance at zero).  The lower
+             * criterion wins. */
+            double tau = 1.0;
             for (size_t a = 0; a < nf; a++) {
                 size_t i = ix[a];
-                tt[i] = th[i] + d[a];
-                if (tt[i] < lo[i]) tt[i] = lo[i];
+                if (th[i] + t * d[a] < lo[i] && th[i] > lo[i])
+                    tau = fmin(tau, 0.9 * (th[i] - lo[i]) / (-t * d[a]));
             }
-            double step = 0;
-            for (size_t i = 0; i < m; i++) step = fmax(step, fabs(tt[i] - th[i]));
-            if (step <= f->opt.xtol * (1 + thmax)) {
-                tiny = 1;
-                break;
+            double best = HUGE_VAL, step = 0;
+            int have = 0;
+            for (int cand = 0; cand < (tau < 1.0 ? 2 : 1); cand++) {
+                double s = cand ? t * tau : t;
+                memcpy(tt, th, m * sizeof *tt);
+                for (size_t a = 0; a < nf; a++) {
+                    size_t i = ix[a];
+                    tt[i] = th[i] + s * d[a];
+                    if (tt[i] < lo[i]) tt[i] = lo[i];
+                }
+                double st = 0;
+                for (size_t i = 0; i < m; i++) st = fmax(st, fabs(tt[i] - th[i]));
+                if (st <= f->opt.xtol * (1 + thmax)) {
+                    if (!cand) tiny = 1;
+                    continue;
+                }
+                double ft;
+                rc = crit_eval(f, tt, &ft);
+                if (rc == LMM_E_NUMERIC) {
+                    rc = 0;
+                    ft = HUGE_VAL;
+                } else if (rc) {
+                    goto out;
+                }
+                if (ft < best) {
+                    best = ft;
+                    step = st;
+                    memcpy(tb, tt, m * sizeof *tt);
+                    have = 1;
+                }
             }
-            double ft;
-            rc = crit_eval(f, tt, &ft);
-            if (rc == LMM_E_NUMERIC) {
-                rc = 0;
-                ft = HUGE_VAL;
-            } else if (rc) {
-                goto out;
-            }
-            if (ft < f0) {
+            if (tiny && !have) break;
+            tiny = 0;
+            if (have && best < f0) {
                 accepted = 1;
-                int pure = mu == 0;
-                memcpy(th, tt, m * sizeof *th);
-                f0 = ft;
-                mu = mu / 10 < 1e-12 ? 0 : mu / 10;
-                if (pure && step <= 1e3 * f->opt.xtol * (1 + thmax)) tiny = 1;
+                memcpy(th, tb, m * sizeof *th);
+                f0 = best;
+                /* a full Newton step that barely moved: quadratic convergence is done */
+                if (t == 1.0 && !curved && step <= 1e3 * f->opt.xtol * (1 + thmax)) tiny = 1;
                 break;
             }
-            mu = mu < 1e-6 ? 1e-6 : mu * 10;
         }
         if (tiny) {
             f->conv.converged = 1;
@@ -848,14 +938,14 @@ static int optimize(lmm_fit *f)
             break;
         }
         if (!accepted) {
-            /* No decrease even along tiny steps: the noise floor of the criterion. */
+            /* No decrease along the whole path: the noise floor of the criterion. */
             f->conv.converged = 1;
             f->conv.message = "no further decrease at the noise floor of the criterion";
             break;
         }
     }
 out:
-    free(g); free(H); free(A); free(d); free(tt); free(h); free(fr); free(ix);
+    free(g); free(H); free(A); free(V); free(w); free(d); free(tt); free(h); free(tb); free(ix);
     return rc;
 }
 

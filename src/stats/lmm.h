@@ -14,7 +14,7 @@
  * the deviance costs O(levels K^3 + dense^3), independent of the number of rows.
  *
  * The criterion is minimized over theta with bounds (diagonal elements >= 0) by a
- * projected Levenberg-Marquardt Newton method on central finite differences; boundary
+ * projected modified Newton method on central finite differences; boundary
  * optima are reached exactly (theta = 0) and flagged singular by lme4's isSingular rule.
  *
  * Thread-compatibility: a fit may be used from one thread at a time; distinct fits share
