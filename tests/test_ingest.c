@@ -32,16 +32,13 @@ static char tmpdir[256];
 static int setup(void **state)
 {
     (void)state;
-    snprintf(tmpdir, sizeof tmpdir, "/tmp/pitchlab_test_ingest_XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
+    return tu_mkdtemp(tmpdir, sizeof tmpdir, "test_ingest");
 }
 
 static int teardown(void **state)
 {
     (void)state;
-    char cmd[300];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
-    return system(cmd);
+    return tu_rmtree(tmpdir);
 }
 
 static void tmp_path(char *buf, size_t n, const char *name) { snprintf(buf, n, "%s/%s", tmpdir, name); }
@@ -132,24 +129,6 @@ static void write_generated(const char *path, size_t frames, int seed)
 
 /* ---- the shared corpus ---------------------------------------------------------------- */
 
-static cJSON *read_json(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    rewind(f);
-    char *s = malloc((size_t)n + 1);
-    assert_non_null(s);
-    assert_int_equal(fread(s, 1, (size_t)n, f), (size_t)n);
-    s[n] = '\0';
-    fclose(f);
-    cJSON *j = cJSON_Parse(s);
-    free(s);
-    return j;
-}
-
 /* Every file of the corpus imports (but the empty one, which must fail cleanly), and the
  * stored samples of Eb015pi equal ezc3d's decoded values converted from mm to metres. */
 static void test_shared_corpus(void **state)
@@ -176,7 +155,7 @@ static void test_shared_corpus(void **state)
 
     char ref_path[512];
     snprintf(ref_path, sizeof ref_path, "%s/c3dio/Eb015pi.c3d.ref.json", dir);
-    cJSON *ref = read_json(ref_path);
+    cJSON *ref = tu_read_json(ref_path);
     assert_non_null(ref);
     cJSON *frames = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(ref, "data"), "point_frames"), "frames");
     assert_non_null(frames);

@@ -33,4 +33,54 @@ static inline int tu_shared_path(char *buf, size_t n, const char *rel)
         }                                                                               \
     } while (0)
 
+/* The whole file at path, NUL-terminated, in a malloc'd buffer (*len its size when len is
+ * not NULL), or NULL when it cannot be read. */
+static inline char *tu_read_file(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    char *s = NULL;
+    long n = -1;
+    if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 && fseek(f, 0, SEEK_SET) == 0)
+        s = malloc((size_t)n + 1);
+    if (s && fread(s, 1, (size_t)n, f) != (size_t)n) {
+        free(s);
+        s = NULL;
+    }
+    fclose(f);
+    if (s) {
+        s[n] = '\0';
+        if (len)
+            *len = (size_t)n;
+    }
+    return s;
+}
+
+/* A new scratch folder /tmp/pitchlab_<tag>_XXXXXX into buf (returns 0), removed again with
+ * tu_rmtree. */
+static inline int tu_mkdtemp(char *buf, size_t n, const char *tag)
+{
+    snprintf(buf, n, "/tmp/pitchlab_%s_XXXXXX", tag);
+    return mkdtemp(buf) ? 0 : -1;
+}
+
+static inline int tu_rmtree(const char *dir)
+{
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    return system(cmd);
+}
+
+#ifdef cJSON__h
+/* The JSON document at path (free with cJSON_Delete), or NULL. */
+static inline cJSON *tu_read_json(const char *path)
+{
+    char *s = tu_read_file(path, NULL);
+    cJSON *j = s ? cJSON_Parse(s) : NULL;
+    free(s);
+    return j;
+}
+#endif
+
 #endif
