@@ -437,9 +437,11 @@ static int parse_params(rd *r, uint64_t start, uint64_t declared_end, uint64_t e
         const uint8_t *name = p + q;
         q += nlen;
         uint64_t off_pos = q;
-        int16_t next = get_i16(p + q, r->proc);
+        /* The pointer only ever points forward, so it is read unsigned: records longer than
+         * 32 KiB (a 255 x 255 CHAR array) need the 16th bit. */
+        uint16_t next = get_u16(p + q, r->proc);
         q += 2;
-        uint64_t next_pos = next > 0 ? off_pos + (uint64_t)next : 0;
+        uint64_t next_pos = next ? off_pos + next : 0;
         if (gid == 0) {
             warn(r, C3D_W_PARAM, pos, "record with group id 0 skipped");
         } else if (gid < 0) {
@@ -554,12 +556,7 @@ static int parse_params(rd *r, uint64_t start, uint64_t declared_end, uint64_t e
     next_record:
         if (next_pos == 0)
             break; /* an offset of 0 marks the last record */
-        if (next < 0 || next_pos <= pos) {
-            warn(r, C3D_W_PARAM, off_pos, "next-record offset %d points backwards; walk ended",
-                 (int)next);
-            break;
-        }
-        pos = next_pos;
+        pos = next_pos; /* > pos: the walk always advances */
     }
     if (rc) {
         free(groups);
@@ -1320,7 +1317,8 @@ static int resolve_and_decode(rd *r, uint64_t param_off)
     uint64_t frame_bytes = ((uint64_t)np * 4 + (uint64_t)na * ns) * vw;
     uint64_t fit = frame_bytes ? avail / frame_bytes : 0;
     nframes = header_frames;
-    int have_pf = pcount(f, "POINT", "FRAMES", 0, &v) && v >= 0 && isfinite(v);
+    /* A POINT:FRAMES of 0 is taken as not filled in, not as an empty trial. */
+    int have_pf = pcount(f, "POINT", "FRAMES", 0, &v) && v >= 1;
     if (have_pf) {
         uint64_t pf = (uint64_t)v;
         /* With 16-bit storage the parameter wraps beyond 65,535 frames: the header or TRIAL

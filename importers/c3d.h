@@ -23,9 +23,9 @@
  *     used only when the header value is 0 or points inside the header/parameter blocks.
  *   - Parameter section: the blocks that its 3rd byte declares, extended up to the header's
  *     data start (writers that undercount the blocks still stop before the data).  The
- *     record chain is followed until a zero name length, a zero next-record offset, an
- *     offset that points backwards, or the end of that span; a record cut by the end is
- *     dropped with a warning.  When two records share GROUP:NAME, the later one is the one
+ *     record chain is followed (the next-record offset read as unsigned 16 bits, since it
+ *     only points forward) until a zero name length, a zero offset, the end of that span
+ *     or C3D_MAX_RECORDS records; a record cut by the end is dropped with a warning.  When two records share GROUP:NAME, the later one is the one
  *     the lookups return (Vicon files repeat whole groups; ezc3d does the same).
  *   - Points per frame: POINT:USED when present, else header word 2.
  *   - Analog: ANALOG:USED channels x header word 10 samples per point frame (when word 10
@@ -34,8 +34,8 @@
  *     layout whose frames fill the bytes after the data start more closely (without
  *     exceeding them) is used: the header's word 3 / word 10 channels, or the parameters'.
  *     Without ANALOG:USED: word 3 / word 10 channels.
- *   - Frames: POINT:FRAMES when present (INT read as unsigned 16 bits, or FLOAT, which
- *     writers use beyond 65,535 frames), else the header range last - first + 1 (with
+ *   - Frames: POINT:FRAMES when present and not 0 (INT read as unsigned 16 bits, or FLOAT,
+ *     which writers use beyond 65,535 frames), else the header range last - first + 1 (with
  *     TRIAL:ACTUAL_START_FIELD / ACTUAL_END_FIELD, two 16-bit words low word first, when
  *     the header's last frame is 0xFFFF or the TRIAL range is wider).  If the chosen count
  *     does not fit in the bytes after the data start, the other source is used when it

@@ -464,7 +464,7 @@ static void test_synthetic_extremes(void **state)
     probe(b, n);
     free(b);
 
-    /* A record chain that loops back on itself. */
+    /* A next-record offset of 0xFFF0 (a backwards -16 if read signed): the walk ends. */
     c3dt_init(&t, C3D_PROC_INTEL);
     c3dt_group(&t, 1, "POINT", "", 0);
     c3dt_scalar(&t, 1, "SCALE", 4, -1);
