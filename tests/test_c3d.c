@@ -885,6 +885,33 @@ static void test_float_fourth_word(void **state)
     free(b);
 }
 
+/* VAX F-floats across their range, down to the values that are denormal in IEEE. */
+static void test_dec_float_range(void **state)
+{
+    (void)state;
+    float xyz[6] = {ldexpf(1.0f, -128), -ldexpf(1.375f, -127), 8.0e37f, -1.234567e-20f, 0.0f,
+                    2.385f};
+    float fourth[2] = {5.0f, 0.0f};
+    c3dt t;
+    c3dt_init(&t, C3D_PROC_DEC);
+    c3dt_group(&t, G_POINT, "POINT", "", 0);
+    c3dt_scalar(&t, G_POINT, "SCALE", 4, -0.01);
+    c3dt_spec sp = {.is_float = 1, .scale = -0.01f, .np = 2, .nframes = 1, .first_frame = 1,
+                    .last_frame = 1, .rate = 100, .xyz = xyz, .fourth = fourth};
+    size_t n;
+    uint8_t *b = c3dt_finish(&t, &sp, &n);
+    c3dt_free(&t);
+    c3d_file *f;
+    c3d_error err;
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &err), 0);
+    assert_true(c3d_get_info(f)->point_scale == (double)-0.01f);
+    for (size_t k = 0; k < 6; k++)
+        assert_true(c3d_point_xyz(f)[k] == xyz[k]);
+    assert_true(c3d_point_residual(f)[0] == 5.0f * 0.01f);
+    c3d_close(f);
+    free(b);
+}
+
 /* More than 255 points (LABELS2, DESCRIPTIONS2) and more than 65,535 frames (header last
  * frame 0xFFFF, TRIAL:ACTUAL_*_FIELD, POINT:FRAMES as FLOAT). */
 static void test_large_counts(void **state)
@@ -1419,6 +1446,7 @@ int main(void)
         cmocka_unit_test(test_strerror_and_names),
         cmocka_unit_test(test_synthetic_formats),
         cmocka_unit_test(test_float_fourth_word),
+        cmocka_unit_test(test_dec_float_range),
         cmocka_unit_test(test_large_counts),
         cmocka_unit_test(test_events_plates_params),
         cmocka_unit_test(test_contradictions),
