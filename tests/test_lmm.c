@@ -531,6 +531,268 @@ static void test_big_cohort(void **state)
     check_cohort(18100, 777);
 }
 
+/* ---- a dense second implementation ----------------------------------------------------- */
+
+/* The profiled criterion from V / sigma^2 = W = I + sum_r Z_r Sigma_r Z_r' / sigma^2 built as
+ * a dense n x n matrix (Sigma_r / sigma^2 = T T', T filled by column from theta), Cholesky,
+ * GLS: the textbook definitions, with none of lmm.c's blockwise algebra.  Writes the GLS
+ * beta, A = X'W^-1X and rss = r'W^-1 r; returns -2 log-likelihood (REML or ML). */
+typedef struct dense_out { double crit, logdetW, logdetA, rss; double beta[8], A[64]; } dense_out;
+
+static void dense_eval(const lmm_fit *fit, const double *theta, int reml, dense_out *o)
+{
+    size_t n = lmm_n(fit), p = lmm_p(fit);
+    assert_true(p <= 8);
+    double *W = calloc(n * n, sizeof *W);
+    for (size_t i = 0; i < n; i++) W[i * n + i] = 1;
+    size_t off = 0;
+    for (size_t r = 0; r < lmm_nre(fit); r++) {
+        size_t k = lmm_re_k(fit, r);
+        double T[64] = {0};
+        for (size_t c = 0; c < k; c++)
+            for (size_t row = c; row < k; row++) T[row * k + c] = theta[off++];
+        const double *Z = lmm_re_Z(fit, r);
+        const size_t *g = lmm_re_index(fit, r);
+        double *B = calloc(n * k, sizeof *B); /* rows z_i' T */
+        for (size_t i = 0; i < n; i++)
+            for (size_t c = 0; c < k; c++)
+                for (size_t a = 0; a < k; a++) B[i * k + c] += Z[i * k + a] * T[a * k + c];
+        for (size_t i = 0; i < n; i++)
+            for (size_t j = 0; j < n; j++) {
+                if (g[i] != g[j]) continue;
+                double s = 0;
+                for (size_t c = 0; c < k; c++) s += B[i * k + c] * B[j * k + c];
+                W[i * n + j] += s;
+            }
+        free(B);
+    }
+    /* Cholesky W = L L' in place (lower). */
+    double logdetW = 0;
+    for (size_t j = 0; j < n; j++) {
+        double s = W[j * n + j];
+        for (size_t k = 0; k < j; k++) s -= W[j * n + k] * W[j * n + k];
+        assert_true(s > 0);
+        double l = sqrt(s);
+        W[j * n + j] = l;
+        logdetW += 2 * log(l);
+        for (size_t i = j + 1; i < n; i++) {
+            double t = W[i * n + j];
+            for (size_t k = 0; k < j; k++) t -= W[i * n + k] * W[j * n + k];
+            W[i * n + j] = t / l;
+        }
+    }
+    /* U = L^-1 [X y] */
+    double *U = calloc(n * (p + 1), sizeof *U);
+    const double *X = lmm_X(fit), *y = lmm_y(fit);
+    for (size_t i = 0; i < n; i++) {
+        for (size_t c = 0; c <= p; c++) {
+            double s = c < p ? X[i * p + c] : y[i];
+            for (size_t k = 0; k < i; k++) s -= W[i * n + k] * U[k * (p + 1) + c];
+            U[i * (p + 1) + c] = s / W[i * n + i];
+        }
+    }
+    double G[81] = {0};
+    for (size_t i = 0; i < n; i++)
+        for (size_t a = 0; a <= p; a++)
+            for (size_t c = 0; c <= p; c++) G[a * (p + 1) + c] += U[i * (p + 1) + a] * U[i * (p + 1) + c];
+    for (size_t a = 0; a < p; a++)
+        for (size_t c = 0; c < p; c++) o->A[a * p + c] = G[a * (p + 1) + c];
+    /* Gauss-Jordan with partial pivoting on [A | b] for beta and log det A. */
+    double M[8 * 9];
+    for (size_t a = 0; a < p; a++) {
+        for (size_t c = 0; c < p; c++) M[a * (p + 1) + c] = G[a * (p + 1) + c];
+        M[a * (p + 1) + p] = G[a * (p + 1) + p];
+    }
+    double logdetA = 0;
+    for (size_t c = 0; c < p; c++) {
+        size_t piv = c;
+        for (size_t r = c + 1; r < p; r++)
+            if (fabs(M[r * (p + 1) + c]) > fabs(M[piv * (p + 1) + c])) piv = r;
+        for (size_t l = 0; l <= p; l++) {
+            double t = M[c * (p + 1) + l];
+            M[c * (p + 1) + l] = M[piv * (p + 1) + l];
+            M[piv * (p + 1) + l] = t;
+        }
+        double pv = M[c * (p + 1) + c];
+        logdetA += log(fabs(pv));
+        for (size_t r = 0; r < p; r++) {
+            if (r == c) continue;
+            double fct = M[r * (p + 1) + c] / pv;
+            for (size_t l = c; l <= p; l++) M[r * (p + 1) + l] -= fct * M[c * (p + 1) + l];
+        }
+    }
+    double rss = G[p * (p + 1) + p];
+    for (size_t a = 0; a < p; a++) {
+        o->beta[a] = M[a * (p + 1) + p] / M[a * (p + 1) + a];
+        rss -= o->beta[a] * G[a * (p + 1) + p];
+    }
+    double dn = (double)n, dp = (double)p;
+    o->logdetW = logdetW;
+    o->logdetA = logdetA;
+    o->rss = rss;
+    o->crit = reml ? logdetW + logdetA + (dn - dp) * (1 + log(2 * M_PI * rss / (dn - dp)))
+                   : logdetW + dn * (1 + log(2 * M_PI * rss / dn));
+    free(W);
+    free(U);
+}
+
+/* p x p inverse by Gauss-Jordan (A symmetric positive definite, small). */
+static void small_inverse(const double *A, size_t p, double *Ai)
+{
+    double M[8 * 16];
+    for (size_t a = 0; a < p; a++)
+        for (size_t c = 0; c < 2 * p; c++)
+            M[a * 2 * p + c] = c < p ? A[a * p + c] : (c - p == a ? 1.0 : 0.0);
+    for (size_t c = 0; c < p; c++) {
+        double pv = M[c * 2 * p + c];
+        for (size_t l = 0; l < 2 * p; l++) M[c * 2 * p + l] /= pv;
+        for (size_t r = 0; r < p; r++) {
+            if (r == c) continue;
+            double fct = M[r * 2 * p + c];
+            for (size_t l = 0; l < 2 * p; l++) M[r * 2 * p + l] -= fct * M[c * 2 * p + l];
+        }
+    }
+    for (size_t a = 0; a < p; a++)
+        for (size_t c = 0; c < p; c++) Ai[a * p + c] = M[a * 2 * p + p + c];
+}
+
+/* 24 subjects x 9 observations; sessions crossed with subjects; units nested in subjects. */
+typedef struct small_data {
+    double y[216], x[216], z[216];
+    const char *subj[216], *sess[216], *unit[216];
+    char names[24][8];
+    design_column cols[6];
+} small_data;
+
+static void small_make(small_data *s, uint64_t seed, double sd_sess)
+{
+    static const char *sl[3] = {"s1", "s2", "s3"}, *ul[3] = {"u1", "u2", "u3"};
+    rng r = {seed, 0, 0};
+    double se[3];
+    for (int k = 0; k < 3; k++) se[k] = sd_sess * rng_norm(&r);
+    size_t i = 0;
+    for (int g = 0; g < 24; g++) {
+        snprintf(s->names[g], sizeof s->names[g], "S%02d", g);
+        double a = 3 * rng_norm(&r), b = 0.6 * rng_norm(&r), c = 0.4 * rng_norm(&r);
+        double un[3] = {1.5 * rng_norm(&r), 1.5 * rng_norm(&r), 1.5 * rng_norm(&r)};
+        for (int j = 0; j < 9; j++, i++) {
+            s->subj[i] = s->names[g];
+            s->sess[i] = sl[j % 3];
+            s->unit[i] = ul[j / 3];
+            s->x[i] = (double)j - 4 + 0.5 * rng_norm(&r);
+            s->z[i] = rng_norm(&r);
+            s->y[i] = 10 + a + un[j / 3] + se[j % 3] + (1.2 + b) * s->x[i] + (0.7 + c) * s->z[i] +
+                      2 * rng_norm(&r);
+        }
+    }
+    s->cols[0] = (design_column){"y", DESIGN_NUMERIC, s->y, NULL, NULL, 0};
+    s->cols[1] = (design_column){"x", DESIGN_NUMERIC, s->x, NULL, NULL, 0};
+    s->cols[2] = (design_column){"z", DESIGN_NUMERIC, s->z, NULL, NULL, 0};
+    s->cols[3] = (design_column){"subj", DESIGN_TEXT, NULL, s->subj, NULL, 0};
+    s->cols[4] = (design_column){"sess", DESIGN_TEXT, NULL, s->sess, NULL, 0};
+    s->cols[5] = (design_column){"unit", DESIGN_TEXT, NULL, s->unit, NULL, 0};
+}
+
+/* Each structure the blockwise factorization distinguishes, checked against the dense
+ * implementation: criterion, beta, vcov, the unprofiled devfun, and that the fitted theta
+ * is a (bound-constrained) local minimum of the dense criterion. */
+static void test_dense_reference(void **state)
+{
+    (void)state;
+    static const char *models[] = {
+        "y ~ x + (x | subj)",
+        "y ~ x + z + (1 + x + z | subj)",
+        "y ~ x + (1 | subj) + (0 + x | subj)",
+        "y ~ x + (1 | subj) + (1 | sess)",
+        "y ~ x + (x | subj) + (1 | sess)",
+        "y ~ x + (1 | subj/unit)",
+        "y ~ x + z + (1 | subj) + (1 | sess) + (1 | sess:unit)",
+    };
+    for (int variant = 0; variant < 2; variant++) {
+        small_data s;
+        small_make(&s, variant ? 99 : 2024, variant ? 0.0 : 1.2);
+        design_frame fr = {216, 6, s.cols};
+        for (size_t mi = 0; mi < sizeof models / sizeof models[0]; mi++) {
+            for (int reml = 0; reml <= 1; reml++) {
+                lmm_options o;
+                lmm_options_default(&o);
+                o.reml = reml;
+                lmm_fit *fit;
+                lmm_error err;
+                int rc = lmm_fit_formula(models[mi], &fr, &o, &fit, &err);
+                if (rc) fprintf(stderr, "%s: %s\n", models[mi], err.msg);
+                assert_int_equal(rc, 0);
+                const char *id = models[mi];
+                size_t nt = lmm_ntheta(fit), p = lmm_p(fit);
+                double th[16], crit = lmm_criterion(fit);
+                memcpy(th, lmm_theta(fit), nt * sizeof *th);
+                dense_out d;
+                dense_eval(fit, th, reml, &d);
+                check_abs(id, "criterion vs dense", crit, d.crit, 1e-9 * fabs(crit));
+                double Ai[64];
+                small_inverse(d.A, p, Ai);
+                double s2 = d.rss / (double)(reml ? 216 - p : 216);
+                check_rel(id, "sigma^2 vs dense", lmm_sigma2(fit), s2, 1e-9);
+                for (size_t a = 0; a < p; a++) {
+                    check_rel(id, "beta vs dense", lmm_beta(fit)[a], d.beta[a], 1e-9);
+                    for (size_t c = 0; c < p; c++)
+                        check_rel(id, "vcov vs dense", lmm_vcov(fit)[a * p + c], s2 * Ai[a * p + c], 1e-8);
+                }
+                /* local minimum of the independent criterion */
+                for (size_t i = 0; i < nt; i++) {
+                    for (int sg = -1; sg <= 1; sg += 2) {
+                        double t2[16];
+                        memcpy(t2, th, nt * sizeof *t2);
+                        t2[i] += sg * 1e-3 * fmax(fabs(th[i]), 0.05);
+                        if (t2[i] < lmm_theta_lower(fit, i)) continue;
+                        dense_out e;
+                        dense_eval(fit, t2, reml, &e);
+                        if (e.crit < crit - 1e-10 * fabs(crit)) {
+                            fprintf(stderr, "FAIL %s %s: theta[%zu] %+d step lowers the dense criterion by %.3g\n",
+                                    id, reml ? "REML" : "ML", i, sg, crit - e.crit);
+                            g_failures++;
+                        }
+                    }
+                }
+                /* unprofiled deviance at a point off the optimum */
+                double vp[17];
+                for (size_t i = 0; i < nt; i++) vp[i] = th[i] * 1.01 + 0.002;
+                vp[nt] = lmm_sigma(fit) * 0.97;
+                dense_eval(fit, vp, reml, &d);
+                double sg2 = vp[nt] * vp[nt], l2 = log(2 * M_PI * sg2);
+                double want = d.logdetW + d.rss / sg2 + 216.0 * l2;
+                if (reml) want += d.logdetA - (double)p * l2;
+                double dev;
+                assert_int_equal(lmm_devfun_varpar(fit, vp, &dev), 0);
+                check_abs(id, "devfun_varpar vs dense", dev, want, 1e-9 * fabs(want));
+                double V[64];
+                assert_int_equal(lmm_vcov_varpar(fit, vp, V), 0);
+                small_inverse(d.A, p, Ai);
+                for (size_t a = 0; a < p * p; a++)
+                    check_rel(id, "vcov_varpar vs dense", V[a], sg2 * Ai[a], 1e-8);
+                /* Sigma of each term is sigma^2 T T' */
+                size_t off = 0;
+                for (size_t r = 0; r < lmm_nre(fit); r++) {
+                    size_t k = lmm_re_k(fit, r);
+                    double T[64] = {0};
+                    for (size_t c = 0; c < k; c++)
+                        for (size_t row = c; row < k; row++) T[row * k + c] = th[off++];
+                    for (size_t a = 0; a < k; a++)
+                        for (size_t c = 0; c < k; c++) {
+                            double v = 0;
+                            for (size_t e = 0; e < k; e++) v += T[a * k + e] * T[c * k + e];
+                            check_abs(id, "Sigma", lmm_re_sigma(fit, r)[a * k + c],
+                                      lmm_sigma2(fit) * v, 1e-10 * (1 + fabs(lmm_sigma2(fit) * v)));
+                        }
+                }
+                assert_true(lmm_convergence_info(fit)->converged);
+                lmm_free(fit);
+            }
+        }
+    }
+    assert_int_equal(g_failures, 0);
+}
+
 /* ---- errors ---------------------------------------------------------------------------- */
 
 static void test_errors(void **state)
@@ -645,6 +907,7 @@ int main(void)
         cmocka_unit_test(test_orthodont),      cmocka_unit_test(test_ergostool),
         cmocka_unit_test(test_sim_cohort),     cmocka_unit_test(test_boundary_exact),
         cmocka_unit_test(test_generated_cohort), cmocka_unit_test(test_big_cohort),
+        cmocka_unit_test(test_dense_reference),
         cmocka_unit_test(test_errors),         cmocka_unit_test(test_strerror),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
