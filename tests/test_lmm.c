@@ -660,7 +660,7 @@ static void small_inverse(const double *A, size_t p, double *Ai)
 typedef struct small_data {
     double y[216], x[216], z[216];
     const char *subj[216], *sess[216], *unit[216];
-    char names[24][8];
+    char names[24][16];
     design_column cols[6];
 } small_data;
 
