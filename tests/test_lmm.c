@@ -529,6 +529,34 @@ static void test_big_cohort(void **state)
         skip();
     }
     check_cohort(18100, 777);
+    /* and a random slope on the same scale: converges to a (bound-constrained) local
+     * minimum; the generating model has no slope variance, so it is small. */
+    cohort c;
+    cohort_make(&c, 18100, 778);
+    design_frame fr = {c.n, 4, c.cols};
+    lmm_fit *fit;
+    lmm_error err;
+    int rc = lmm_fit_formula("moment ~ pitch_type + trunk_lean + (trunk_lean | pitcher)", &fr,
+                             NULL, &fit, &err);
+    if (rc) fprintf(stderr, "%s\n", err.msg);
+    assert_int_equal(rc, 0);
+    assert_true(lmm_convergence_info(fit)->converged);
+    size_t nt = lmm_ntheta(fit);
+    assert_int_equal(nt, 3);
+    for (size_t i = 0; i < nt; i++)
+        for (int sg = -1; sg <= 1; sg += 2) {
+            double t[3];
+            memcpy(t, lmm_theta(fit), sizeof t);
+            t[i] += sg * 1e-3 * fmax(fabs(t[i]), 0.05);
+            if (t[i] < lmm_theta_lower(fit, i)) continue;
+            lmm_devcomp dc;
+            assert_int_equal(lmm_devcomp_at(fit, t, &dc), 0);
+            assert_true(dc.crit >= lmm_criterion(fit) - 1e-10 * fabs(lmm_criterion(fit)));
+        }
+    assert_true(lmm_re_sigma(fit, 0)[3] < 0.01); /* slope variance (Nm/deg)^2 */
+    assert_true(fabs(lmm_beta(fit)[5] - 0.45) < 5 * lmm_se(fit, 5));
+    lmm_free(fit);
+    cohort_free(&c);
 }
 
 /* ---- a dense second implementation ----------------------------------------------------- */
