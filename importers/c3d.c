@@ -76,15 +76,15 @@ static size_t chunk_header_size(void)
     return (sizeof(c3d_arena_chunk) + C3D_ALIGN - 1) & ~(size_t)(C3D_ALIGN - 1);
 }
 
-/* Returns n zeroed bytes owned by f, or NULL when memory runs out. */
-static void *arena_alloc(c3d_file *f, size_t n)
+/* Returns n zeroed bytes owned by f aligned to align (a power of two up to C3D_ALIGN), or
+ * NULL when memory runs out.  Strings ask for alignment 1, so that the many one-letter
+ * entries of a CHAR array cost their bytes, not a 16-byte slot each. */
+static void *arena_alloc_aligned(c3d_file *f, size_t n, size_t align)
 {
-    size_t need = (n + C3D_ALIGN - 1) & ~(size_t)(C3D_ALIGN - 1);
-    if (need < n)
-        return NULL;
     c3d_arena_chunk *c = f->arena;
-    if (!c || c->size - c->used < need) {
-        size_t size = need > C3D_ARENA_CHUNK ? need : C3D_ARENA_CHUNK;
+    size_t start = c ? (c->used + align - 1) & ~(align - 1) : 0;
+    if (!c || start > c->size || c->size - start < n) {
+        size_t size = n > C3D_ARENA_CHUNK ? n : C3D_ARENA_CHUNK;
         if (size > SIZE_MAX - chunk_header_size())
             return NULL;
         c = malloc(chunk_header_size() + size);
@@ -94,20 +94,28 @@ static void *arena_alloc(c3d_file *f, size_t n)
         c->used = 0;
         c->size = size;
         f->arena = c;
+        start = 0;
     }
-    void *p = (unsigned char *)c + chunk_header_size() + c->used;
-    c->used += need;
+    void *p = (unsigned char *)c + chunk_header_size() + start;
+    c->used = start + n;
     memset(p, 0, n);
     return p;
 }
 
+static void *arena_alloc(c3d_file *f, size_t n)
+{
+    return arena_alloc_aligned(f, n, C3D_ALIGN);
+}
+
 /* Copies n bytes into a NUL-terminated arena string with trailing blanks and NULs removed. */
-static char *arena_str(c3d_file *f, const uint8_t *s, size_t n)
+static const char *arena_str(c3d_file *f, const uint8_t *s, size_t n)
 {
     while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == 0 || s[n - 1] == '\t' || s[n - 1] == '\r'
                      || s[n - 1] == '\n'))
         n--;
-    char *d = arena_alloc(f, n + 1);
+    if (n == 0)
+        return ""; /* every empty string is the same one */
+    char *d = arena_alloc_aligned(f, n + 1, 1);
     if (!d)
         return NULL;
     if (n)
