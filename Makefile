@@ -119,7 +119,8 @@ fuzz:
 	@if [ -d $(FUZZ_SHARED) ] && [ -z "$$(ls -A build/fuzz/corpus)" ]; then \
 	  find $(FUZZ_SHARED) -type f -iname '*.c3d' -size -200k -exec cp {} build/fuzz/corpus/ \; ; fi
 	build/fuzz/fuzz_c3d -max_total_time=$(FUZZ_SECONDS) -max_len=262144 -timeout=10 \
-	  -rss_limit_mb=2048 -artifact_prefix=tests/fuzz/crashes/ build/fuzz/corpus tests/fuzz/crashes
+	  -rss_limit_mb=2048 -dict=tests/fuzz/c3d.dict -artifact_prefix=tests/fuzz/crashes/ \
+	  build/fuzz/corpus tests/fuzz/crashes
 
 clean:
 	rm -rf build pitchlab
