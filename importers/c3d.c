@@ -879,7 +879,8 @@ static int build_events(rd *r)
             if ((size_t)used < ng)
                 ng = (size_t)used;
             else if ((size_t)used > ng)
-                warn(r, C3D_W_EVENTS, lab->offset, "%s:USED %.0f exceeds the %zu labels", eg, used, ng);
+                warn(r, C3D_W_EVENTS, lab->offset, "%s:USED %.0f exceeds the %zu labels", eg,
+                     used, ng);
         }
     }
     f->events = arena_alloc(f, (nh + ng ? nh + ng : 1) * sizeof *f->events);
@@ -1185,13 +1186,14 @@ static int resolve_and_decode(rd *r, uint64_t param_off)
     in->is_float = scale < 0;
 
     /* Data start. */
-    uint64_t param_end_block = (uint64_t)h->param_block + (h->n_param_blocks ? h->n_param_blocks : 1);
+    uint64_t param_end_block =
+        (uint64_t)h->param_block + (h->n_param_blocks ? h->n_param_blocks : 1);
     uint64_t data_block = h->data_start;
     if (pcount(f, "POINT", "DATA_START", 0, &v) && (uint64_t)v != data_block) {
         if (data_block == 0 || data_block < param_end_block) {
             if (v >= 1) {
-                warn(r, C3D_W_DATA_START, 16, "header data start %u replaced by POINT:DATA_START %.0f",
-                     h->data_start, v);
+                warn(r, C3D_W_DATA_START, 16, "header data start %u replaced by "
+                     "POINT:DATA_START %.0f", h->data_start, v);
                 data_block = (uint64_t)v;
             }
         } else {
@@ -1319,7 +1321,8 @@ static int resolve_and_decode(rd *r, uint64_t param_off)
     in->analog_rate = in->point_rate * (double)ns;
     if (pnum(f, "ANALOG", "RATE", 0, &v) && v > 0 && isfinite(v)) {
         if (ns && fabs(v - in->analog_rate) > 1e-3 * v)
-            warn(r, C3D_W_RATE, C3D_NO_OFFSET, "ANALOG:RATE %g differs from point rate x %zu", v, ns);
+            warn(r, C3D_W_RATE, C3D_NO_OFFSET, "ANALOG:RATE %g differs from point rate x %zu",
+                 v, ns);
         in->analog_rate = v;
     }
     uint64_t frame_bytes = ((uint64_t)np * 4 + (uint64_t)na * ns) * vw;

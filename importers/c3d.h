@@ -25,8 +25,10 @@
  *     data start (writers that undercount the blocks still stop before the data).  The
  *     record chain is followed (the next-record offset read as unsigned 16 bits, since it
  *     only points forward) until a zero name length, a zero offset, the end of that span
- *     or C3D_MAX_RECORDS records; a record cut by the end is dropped with a warning.  When two records share GROUP:NAME, the later one is the one
- *     the lookups return (Vicon files repeat whole groups; ezc3d does the same).
+ *     or C3D_MAX_RECORDS records; a record cut by the end is dropped with a warning.
+ *     When two records share GROUP:NAME, the later one is the one the lookups return
+ *     (Vicon files repeat whole groups; ezc3d does the same).  A parameter whose group id
+ *     has no group record keeps the group name "".
  *   - Points per frame: POINT:USED when present, else header word 2.
  *   - Analog: ANALOG:USED channels x header word 10 samples per point frame (when word 10
  *     is 0, word 3 / ANALOG:USED when that divides).  When that product differs from

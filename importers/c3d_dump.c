@@ -152,9 +152,9 @@ static void put_param(FILE *o, const c3d_param *p, size_t maxv)
     fputc('}', o);
 }
 
-/* Groups in file order (the first record of each id), merged by name; each parameter once, with the values of its last
- * record (the one c3d_param_find() returns), as the references list them; parameters
- * whose group id has no record go in a group named "". */
+/* Groups in file order (the first record of each id), merged by name; each parameter
+ * once, with the values of its last record (the one c3d_param_find() returns), as the
+ * references list them; parameters whose group id has no record go in a group "". */
 static void put_parameters(FILE *o, const c3d_file *f, size_t maxv)
 {
     size_t ng = c3d_group_count(f), np = c3d_param_count(f);
