@@ -149,10 +149,10 @@ static double time_import(const char *dbpath, char *dir)
     char *paths[] = {dir};
     double t0 = progress_now();
     int rc = ingest_c3d(db, paths, 1, &o, &st, &err);
-    double dt = progress_now() - t0;
     if (rc != PL_OK && rc != PL_EPARTIAL)
         fprintf(stderr, "bench: import: %s\n", err.msg);
-    db_close(db);
+    db_close(db); /* the final WAL checkpoint is part of the work, for both figures */
+    double dt = progress_now() - t0;
     fclose(devnull);
     return dt;
 }
@@ -190,10 +190,10 @@ static double time_blob(const char *dbpath, const file_list *l)
     }
     if (db_commit(db, &err))
         exit(1);
-    double dt = progress_now() - t0;
     sqlite3_finalize(st);
-    free(buf);
     db_close(db);
+    double dt = progress_now() - t0;
+    free(buf);
     return dt;
 }
 
