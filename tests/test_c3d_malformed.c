@@ -515,6 +515,22 @@ static void test_synthetic_extremes(void **state)
     c3d_close(f);
     free(b);
 
+    /* More warnings than are kept: 100 records with group id 0 are skipped, each with a
+     * warning; C3D_MAX_WARNINGS are kept and the rest counted. */
+    c3dt_init(&t, C3D_PROC_INTEL);
+    c3dt_group(&t, 1, "POINT", "", 0);
+    c3dt_scalar(&t, 1, "SCALE", 4, -1);
+    for (int k = 0; k < 100; k++)
+        c3dt_scalar(&t, 0, "ZERO", 2, k);
+    b = c3dt_finish(&t, &sp, &n);
+    c3dt_free(&t);
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &err), 0);
+    assert_int_equal(c3d_warning_count(f, &dropped), C3D_MAX_WARNINGS);
+    assert_int_equal(dropped, 100 + 1 - C3D_MAX_WARNINGS); /* + "1 of 1 points have no label" */
+    assert_int_equal(c3d_param_count(f), 1);
+    c3d_close(f);
+    free(b);
+
     /* A non-finite POINT:SCALE is an error; so is a header that is all 0xFF. */
     c3dt_init(&t, C3D_PROC_INTEL);
     c3dt_group(&t, 1, "POINT", "", 0);
