@@ -551,6 +551,52 @@ static void check_analog(const c3d_file *f, const cJSON *a, const cJSON *groups)
     }
 }
 
+/* Force plates: the struct array against the reference's FORCE_PLATFORM listing. */
+static void check_plates(const c3d_file *f, const cJSON *groups)
+{
+    size_t n;
+    const c3d_force_plate *fp = c3d_force_plates(f, &n);
+    double used = ref_param_value(groups, "FORCE_PLATFORM", "USED", 0, 0);
+    size_t ntypes = ref_param_count(groups, "FORCE_PLATFORM", "TYPE");
+    size_t want = used < 1 ? 0 : (size_t)used;
+    if (ntypes != SIZE_MAX && want > ntypes)
+        want = ntypes;
+    if (n != want) {
+        mismatch("force plates ours %zu ref %zu", n, want);
+        return;
+    }
+    size_t nch = ref_param_count(groups, "FORCE_PLATFORM", "CHANNEL");
+    size_t rows = n && nch != SIZE_MAX ? nch / n : 0;
+    for (size_t i = 0; i < n; i++) {
+        if (fp[i].type != (int)ref_param_value(groups, "FORCE_PLATFORM", "TYPE", i, -1))
+            mismatch("plate %zu type", i);
+        for (size_t c = 0; c < fp[i].n_channels && rows; c++)
+            if (fp[i].channel[c]
+                != (int)ref_param_value(groups, "FORCE_PLATFORM", "CHANNEL", i * rows + c, -1))
+                mismatch("plate %zu channel %zu", i, c);
+        for (size_t k = 0; k < 12; k++) {
+            double r = ref_param_value(groups, "FORCE_PLATFORM", "CORNERS", i * 12 + k, NAN);
+            if (!isnan(r) && !close_enough(fp[i].corners[k / 3][k % 3], r, 1e-6, 1e-9))
+                mismatch("plate %zu corner value %zu", i, k);
+        }
+        for (size_t k = 0; k < 3; k++) {
+            double r = ref_param_value(groups, "FORCE_PLATFORM", "ORIGIN", i * 3 + k, NAN);
+            if (!isnan(r) && !close_enough(fp[i].origin[k], r, 1e-6, 1e-9))
+                mismatch("plate %zu origin %zu", i, k);
+        }
+        if (fp[i].has_cal_matrix) {
+            size_t rr = fp[i].cal_rows, cc = fp[i].cal_cols;
+            for (size_t a = 0; a < rr; a++)
+                for (size_t b = 0; b < cc; b++) {
+                    double r = ref_param_value(groups, "FORCE_PLATFORM", "CAL_MATRIX",
+                                               i * rr * cc + b * rr + a, NAN);
+                    if (!close_enough(fp[i].cal_matrix[a * cc + b], r, 1e-6, 1e-9))
+                        mismatch("plate %zu cal (%zu,%zu)", i, a, b);
+                }
+        }
+    }
+}
+
 /* Files ezc3d could not read: what this reader does with each, and why. */
 static const struct {
     const char *file;
@@ -663,6 +709,8 @@ static void check_file(const char *path, const char *rel, size_t *n_read, size_t
                          deviates(rel, "frames_after_0"));
         if (!deviates(rel, "analog"))
             check_analog(f, cJSON_GetObjectItem(ref, "analog_first10"), groups);
+        if (!deviates(rel, "params"))
+            check_plates(f, groups);
     }
     c3d_close(f);
     cJSON_Delete(ref);
