@@ -1481,6 +1481,21 @@ int c3d_open_mem(const void *data, size_t size, const c3d_options *opt, c3d_file
     return open_bytes(size ? data : none, size, opt, out, err);
 }
 
+/* Fills err for an I/O failure with errno value e; strerror_r because parsing runs in
+ * threads. */
+static int io_fail(c3d_error *err, const char *path, int e)
+{
+    if (err) {
+        char why[128];
+        if (strerror_r(e, why, sizeof why) != 0)
+            snprintf(why, sizeof why, "error %d", e);
+        err->code = C3D_E_IO;
+        err->offset = C3D_NO_OFFSET;
+        snprintf(err->message, sizeof err->message, "cannot read %s: %s", path, why);
+    }
+    return C3D_E_IO;
+}
+
 int c3d_open_path(const char *path, const c3d_options *opt, c3d_file **out, c3d_error *err)
 {
     if (!out || !path) {
@@ -1496,21 +1511,21 @@ int c3d_open_path(const char *path, const c3d_options *opt, c3d_file **out, c3d_
     *out = NULL;
     FILE *fp = fopen(path, "rb");
     if (!fp)
-        goto io_error;
+        return io_fail(err, path, errno);
     struct stat st;
+    int e = 0;
+    off_t size = -1;
     if (fstat(fileno(fp), &st) != 0)
-        goto io_error_close;
-    if (!S_ISREG(st.st_mode)) {
-        errno = EISDIR;
-        if (!S_ISDIR(st.st_mode))
-            errno = EINVAL;
-        goto io_error_close;
+        e = errno;
+    else if (!S_ISREG(st.st_mode))
+        e = S_ISDIR(st.st_mode) ? EISDIR : EINVAL;
+    else if (fseeko(fp, 0, SEEK_END) != 0 || (size = ftello(fp)) < 0
+             || fseeko(fp, 0, SEEK_SET) != 0)
+        e = errno ? errno : EIO;
+    if (e) {
+        fclose(fp);
+        return io_fail(err, path, e);
     }
-    if (fseeko(fp, 0, SEEK_END) != 0)
-        goto io_error_close;
-    off_t size = ftello(fp);
-    if (size < 0 || fseeko(fp, 0, SEEK_SET) != 0)
-        goto io_error_close;
     if ((uint64_t)size > C3D_MAX_FILE_BYTES || (uint64_t)size > SIZE_MAX) {
         fclose(fp);
         if (err) {
@@ -1533,26 +1548,15 @@ int c3d_open_path(const char *path, const c3d_options *opt, c3d_file **out, c3d_
         return C3D_E_NOMEM;
     }
     size_t got = size ? fread(buf, 1, (size_t)size, fp) : 0;
-    int rerr = ferror(fp);
+    int short_read = ferror(fp) || got != (size_t)size;
     fclose(fp);
-    if (rerr || got != (size_t)size) {
+    if (short_read) {
         free(buf);
-        errno = rerr ? EIO : errno;
-        goto io_error;
+        return io_fail(err, path, EIO);
     }
     int rc = c3d_open_mem(buf, (size_t)size, opt, out, err);
     free(buf);
     return rc;
-
-io_error_close:
-    fclose(fp);
-io_error:
-    if (err) {
-        err->code = C3D_E_IO;
-        err->offset = C3D_NO_OFFSET;
-        snprintf(err->message, sizeof err->message, "cannot read %s: %s", path, strerror(errno));
-    }
-    return C3D_E_IO;
 }
 
 void c3d_close(c3d_file *f)
