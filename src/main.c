@@ -51,6 +51,24 @@ const struct cli_command cli_commands[] = {
      "Runs every statement of FILE.sql in one transaction, printing the rows of any SELECT as\n"
      "CSV; on an error nothing is changed.\n\n"
      "example: pitchlab sql my_study_views.sql\n"},
+    {"compute", cmd_compute, "compute joint kinematics, pitch events and pitch-cycle curves of imported trials",
+     "usage: pitchlab compute [--trial ID] [--force] [--jobs N] [--db PATH]\n\n"
+     "For every imported trial (or trial ID): applies the session's marker map, mirrors left-handed\n"
+     "pitchers, fills gaps up to max_gap frames, filters markers (filter_cutoff_hz, filter_order),\n"
+     "builds segment frames and the GHJC (functional from the session's rom/model/static trial, else\n"
+     "the offset), and stores joint angles, velocities and accelerations (trial_kinematics); for\n"
+     "pitching trials also FC, MER, BR, MIR (trial_event) and the FC..MIR pitch cycle (cycle).  A trial\n"
+     "that cannot be computed is reported with its reason and the rest compute.  Trials whose inputs\n"
+     "and parameters are unchanged are skipped unless --force.  --jobs: worker threads.\n\n"
+     "example: pitchlab compute --db study.db\n"},
+    {"export", cmd_export, "write one trial's full-rate kinematics as CSV",
+     "usage: pitchlab export --trial ID --csv [--db PATH]\n\n"
+     "Columns: frame (0-based), time_s, trunk_x_m, trunk_y_m, trunk_z_m, and <name>_deg and\n"
+     "<name>_vel_dps for trunk_tilt, trunk_lean, trunk_rotation, gh_abduction,\n"
+     "gh_horizontal_abduction, gh_rotation, elbow_flexion, wrist_flexion, wrist_ulnar_deviation and\n"
+     "wrist_pronation (clinical signs of MODEL.md 3, the right-arm view for left-handers too); empty\n"
+     "cells where a value is missing.\n\n"
+     "example: pitchlab export --trial 12 --csv > trial12.csv\n"},
     {"demo", cmd_demo, "write a synthetic set of C3D trials, import them, print what was imported",
      "usage: pitchlab demo [--dir DIR]\n\n"
      "Writes synthetic C3D files and their trials.csv/subjects.csv into DIR (default ./demo),\n"

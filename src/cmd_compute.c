@@ -1,0 +1,73 @@
+/* cmd_compute.c - `pitchlab compute [--trial ID] [--force] [--jobs N]`: the kinematics stage
+ * (compute_kin.h) over every imported trial, or one.
+ *
+ * The command is a list of stages run in order on one database; today the list holds the
+ * kinematics stage.  The dynamics issue adds its stage after it and its own options (such as
+ * --model lagrange|newton) to compute_options, without changing what is here. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "compute_kin.h"
+#include "db.h"
+
+typedef struct compute_options {
+    long long trial_id; /* 0: every trial */
+    int force;
+    int jobs;
+} compute_options;
+
+static int parse_options(int argc, char **argv, compute_options *co, pl_err *err)
+{
+    const char *trial = NULL, *jobs = NULL;
+    memset(co, 0, sizeof *co);
+    co->force = cli_take_flag(&argc, argv, "--force");
+    if (cli_take_value(&argc, argv, "--trial", &trial, err) < 0 || cli_take_value(&argc, argv, "--jobs", &jobs, err) < 0)
+        return PL_EUSAGE;
+    int rc = cli_no_more_options(argc, argv, "compute", err);
+    if (rc)
+        return rc;
+    if (argc > 1)
+        return pl_fail(err, PL_EUSAGE, "compute takes no arguments, not \"%s\" (see: pitchlab help compute)", argv[1]);
+    if (trial) {
+        char *end;
+        long long id = strtoll(trial, &end, 10);
+        if (*end || end == trial || id < 1)
+            return pl_fail(err, PL_EUSAGE, "--trial takes a trial id (a positive number), not \"%s\"", trial);
+        co->trial_id = id;
+    }
+    if (jobs) {
+        char *end;
+        long j = strtol(jobs, &end, 10);
+        if (*end || end == jobs || j < 1 || j > 64)
+            return pl_fail(err, PL_EUSAGE, "--jobs takes a number from 1 to 64, not \"%s\"", jobs);
+        co->jobs = (int)j;
+    }
+    return PL_OK;
+}
+
+static int run_kinematics(cli_ctx *ctx, sqlite3 *db, const compute_options *co, pl_err *err)
+{
+    compute_kin_options o = {.trial_id = co->trial_id, .force = co->force, .jobs = co->jobs, .msg = ctx->msg,
+                             .progress = 1};
+    compute_kin_stats st;
+    int rc = compute_kin(db, &o, &st, err);
+    if (rc == PL_OK || rc == PL_EPARTIAL)
+        fprintf(ctx->out, "kinematics: %zu trials: %zu computed (%zu without a pitch cycle), %zu unchanged, %zu failed\n",
+                st.trials, st.computed, st.no_events, st.unchanged, st.failed);
+    return rc;
+}
+
+int cmd_compute(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+{
+    compute_options co;
+    int rc = parse_options(argc, argv, &co, err);
+    if (rc)
+        return rc;
+    sqlite3 *db;
+    if ((rc = db_open(db_default_path(ctx->db_path), DB_OPEN_CREATE, &db, err)))
+        return rc;
+    rc = run_kinematics(ctx, db, &co, err);
+    db_close(db);
+    return rc;
+}
