@@ -28,3 +28,5 @@ contrast_DEPS = src/stats/contrast.c src/stats/ddf.c src/stats/ptukey.c
 formula_DEPS = src/stats/formula.c
 design_DEPS = src/stats/formula.c src/stats/design.c
 compute_kin_DEPS = src/compute_kin.c src/kin/filter.c src/kin/gapfill.c src/kin/deriv.c src/kin/events.c src/kin/cycle.c src/kin/frames.c src/kin/cardan.c src/kin/ghjc.c $(ingest_DEPS)
+simulate_DEPS = src/sim/simulate.c src/dyn/model.c src/dyn/forward.c src/dyn/lagrange.c src/dyn/muscle.c
+plot_DEPS = reports/plot.c

@@ -1,0 +1,80 @@
+/* test_plot.c - the report's figures: each format is written and is what it claims to be
+ * (SVG markup, PNG and PDF signatures), gaps in a series do not stop the figure, and every
+ * bad request gets its status. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "plot.h"
+#include "testutil.h"
+
+static char dir[256];
+
+static void build(double *x, double *y, double *sd, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        x[i] = (double)i;
+        y[i] = 40.0 * sin(0.0628 * (double)i) + 2.385;
+        sd[i] = 5.0 + 0.05 * (double)i;
+    }
+    y[37] = NAN; /* a missing point splits the curve */
+}
+
+static void test_formats(void **state)
+{
+    (void)state;
+    assert_int_equal(tu_mkdtemp(dir, sizeof dir, "test_plot"), 0);
+    double x[101], y[101], sd[101], y2[101];
+    build(x, y, sd, 101);
+    for (size_t i = 0; i < 101; i++)
+        y2[i] = y[i] * 0.9;
+    plot_series s[2] = {{"FF", x, y, sd, 101}, {"CB <i>", x, y2, NULL, 101}};
+    plot_mark m[2] = {{"MER", 55.0, 0}, {"BR", 68.0, 1}};
+    plot_spec spec = {"GH internal-rotation moment", "pitch cycle (%)", "moment (N m)", s, 2, m, 2};
+    const char *names[3] = {"f.svg", "f.png", "f.pdf"};
+    for (int f = 0; f < 3; f++) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/%s", dir, names[f]);
+        assert_int_equal(plot_curves(&spec, path, (plot_format)f), PLOT_OK);
+        size_t len;
+        char *data = tu_read_file(path, &len);
+        assert_non_null(data);
+        assert_true(len > 500);
+        if (f == 0)
+            assert_non_null(strstr(data, "<svg"));
+        else if (f == 1)
+            assert_memory_equal(data, "\x89PNG", 4);
+        else
+            assert_memory_equal(data, "%PDF", 4);
+        free(data);
+    }
+    tu_rmtree(dir);
+}
+
+static void test_errors(void **state)
+{
+    (void)state;
+    double x[3] = {0, 1, 2}, y[3] = {NAN, NAN, NAN};
+    plot_series s = {"all missing", x, y, NULL, 3};
+    plot_spec spec = {"t", "x", "y", &s, 1, NULL, 0};
+    assert_int_equal(plot_curves(&spec, "/tmp/pitchlab_plot_never.svg", PLOT_SVG), PLOT_EARG);
+    spec.nseries = 0;
+    assert_int_equal(plot_curves(&spec, "/tmp/pitchlab_plot_never.svg", PLOT_SVG), PLOT_EARG);
+    spec.nseries = PLOT_MAX_SERIES + 1;
+    assert_int_equal(plot_curves(&spec, "/tmp/pitchlab_plot_never.svg", PLOT_SVG), PLOT_EARG);
+    assert_int_equal(plot_curves(NULL, "/tmp/x.svg", PLOT_SVG), PLOT_EARG);
+    for (int c = 0; c < PLOT_NSTATUS; c++)
+        assert_string_not_equal(plot_strerror(c), "unknown plot status");
+    assert_string_equal(plot_strerror(PLOT_NSTATUS), "unknown plot status");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {cmocka_unit_test(test_formats), cmocka_unit_test(test_errors)};
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
