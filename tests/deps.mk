@@ -30,3 +30,4 @@ design_DEPS = src/stats/formula.c src/stats/design.c
 compute_kin_DEPS = src/compute_kin.c src/kin/filter.c src/kin/gapfill.c src/kin/deriv.c src/kin/events.c src/kin/cycle.c src/kin/frames.c src/kin/cardan.c src/kin/ghjc.c $(ingest_DEPS)
 simulate_DEPS = src/sim/simulate.c src/dyn/model.c src/dyn/forward.c src/dyn/lagrange.c src/dyn/muscle.c
 plot_DEPS = reports/plot.c
+fit_DEPS = src/fit.c src/db.c src/err.c src/hash.c src/sbuf.c src/version.c src/ingest_csv.c src/ingest_c3d.c src/ingest_write.c src/trial_rec.c src/progress.c importers/c3d.c importers/c3d_write.c importers/csv_in.c importers/names.c src/stats/formula.c src/stats/design.c src/stats/lmm.c src/stats/ddf.c src/stats/ptukey.c embedded_sql.c
