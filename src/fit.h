@@ -1,0 +1,172 @@
+/* fit.h - the statistics stage: linear mixed models fitted to the rows of a SQL view or
+ * table, with their inference, stored in the fit tables (MODEL.md section 9; issue 3;
+ * schema/004_stats.sql).
+ *
+ * A fit reads the columns its formula names from the view (names checked against the
+ * schema, then quoted), drops rows with NULL in any of them, builds the model matrices
+ * (stats/design.h), fits REML or ML (stats/lmm.h), computes Satterthwaite df and, when asked,
+ * Kenward-Roger or containment df, Type III F tests, and for every categorical main effect
+ * the emmeans and pairwise contrasts (unadjusted and Tukey; stats/ddf.h, stats/ptukey.h).
+ * Every result table is written in one transaction: on any error nothing is written.
+ *
+ * Text columns and factor(x) are categorical.  Level order is sort order (bytes for text,
+ * numeric for numbers) unless a fit_level_order puts given levels first (R's relevel for
+ * one level, factor(levels = ...) for all of them).
+ *
+ * The result is a plain struct the caller owns (fit_result_free); its strings and arrays
+ * live as long as it does and do not refer to the database. */
+#ifndef PITCHLAB_FIT_H
+#define PITCHLAB_FIT_H
+#include <sqlite3.h>
+#include <stddef.h>
+
+#include "err.h"
+#include "sbuf.h"
+#include "stats/lmm.h"
+
+typedef enum fit_ddf_method {
+    FIT_DDF_SATTERTHWAITE = 0,  /* lmerTest's default */
+    FIT_DDF_KENWARD_ROGER,      /* pbkrtest; REML fits only */
+    FIT_DDF_CONTAINMENT,        /* SAS PROC MIXED DDFM=CONTAIN */
+    FIT_DDF_COUNT
+} fit_ddf_method;
+
+/* The name the tables and the command line use: "satterthwaite", "kenward-roger",
+ * "containment"; NULL for values out of range. */
+const char *fit_ddf_name(fit_ddf_method m);
+/* The method named s (as fit_ddf_name writes it) into *m; 0 on success, -1 when unknown. */
+int fit_ddf_parse(const char *s, fit_ddf_method *m) __attribute__((warn_unused_result));
+
+/* Level order of one categorical column: the listed levels come first in the order given,
+ * every other level of the data follows in sort order.  Every listed level must occur in
+ * the rows used. */
+typedef struct fit_level_order {
+    const char *column;          /* column name (factor(x) may be written for x) */
+    const char *const *levels;
+    size_t nlevels;
+} fit_level_order;
+
+typedef struct fit_options {
+    int reml;                        /* 1 REML (default), 0 ML */
+    fit_ddf_method ddf;              /* extra df method besides Satterthwaite */
+    const char *label;               /* stored in fit.label; NULL for none */
+    const fit_level_order *orders;   /* norders entries, borrowed during the call */
+    size_t norders;
+    const lmm_options *lmm;          /* optimizer settings; NULL = lmm_options_default */
+} fit_options;
+
+/* Fills o with the defaults: REML, Satterthwaite, no label, sort-order levels. */
+void fit_options_default(fit_options *o);
+
+/* ---- the result ---- */
+typedef struct fit_coef {
+    char *term;
+    double estimate, std_error, df, t_value, p_value;
+} fit_coef;
+
+typedef struct fit_ftest {
+    char *term;
+    double sum_sq, mean_sq, num_df, den_df, f_value, p_value;
+} fit_ftest;
+
+typedef struct fit_emmean {
+    char *level;
+    double emmean, std_error, df, lower_cl, upper_cl, t_value, p_value;
+} fit_emmean;
+
+typedef struct fit_contrast {
+    char *contrast;              /* "A - B": level A minus level B, A before B in level order */
+    double estimate, std_error, df, t_value, p_value, lower_cl, upper_cl;
+    double p_tukey, lower_cl_tukey, upper_cl_tukey;
+} fit_contrast;
+
+/* emmeans and pairwise contrasts of one categorical main effect. */
+typedef struct fit_pairwise {
+    char *factor;                /* R's label of the factor: "Type", "factor(x)" */
+    size_t nlevels;
+    fit_emmean *emmeans;         /* nlevels */
+    size_t ncontrasts;           /* nlevels (nlevels - 1) / 2 */
+    fit_contrast *contrasts;
+} fit_pairwise;
+
+/* Everything that depends on the df method. */
+typedef struct fit_inference {
+    fit_ddf_method method;
+    fit_coef *coef;              /* p coefficients, model.matrix order */
+    fit_ftest *anova;            /* nanova rows (fit_result.nanova) */
+    fit_pairwise *pairwise;      /* npairwise (fit_result.npairwise) */
+} fit_inference;
+
+typedef struct fit_varcomp {
+    char *grp, *var1, *var2;     /* var1/var2 NULL where lme4 has NA */
+    double vcov, sdcor;
+} fit_varcomp;
+
+typedef struct fit_group {
+    char *factor;
+    size_t nlevels;
+} fit_group;
+
+/* `compare` only: descriptive statistics of the outcome per level of the compared factor. */
+typedef struct fit_level_stat {
+    char *level;
+    size_t n_groups, n_obs;
+    double mean, sd;             /* sd: NaN with one row */
+} fit_level_stat;
+
+typedef struct fit_result {
+    long long id;                /* fit.id of the stored rows */
+    char *kind;                  /* "fit" or "compare" */
+    char *view, *formula, *label, *options_json;
+    char data_hash[33];
+    char created_at[32];
+    int reml;
+    fit_ddf_method ddf;
+    size_t n_used, n_dropped, p;
+    double sigma, loglik, criterion, aic, bic; /* criterion: REMLcrit (REML) or deviance (ML) */
+    size_t loglik_df;
+    int converged, singular;
+    size_t iterations, evaluations;
+    double max_grad;
+    char *optimizer_message;
+    size_t nvarcomp;
+    fit_varcomp *varcomp;
+    size_t ngroups;
+    fit_group *groups;
+    size_t nanova, npairwise;
+    size_t ninference;           /* 1 (Satterthwaite), or 2 with the asked method second */
+    fit_inference inference[2];
+    char *compare_factor;        /* compare: the factor; else NULL */
+    size_t nlevel_stats;
+    fit_level_stat *level_stats;
+} fit_result;
+
+/* Frees a result and everything in it; accepts NULL. */
+void fit_result_free(fit_result *r);
+
+/* Fits formula_text to the rows of view (or table) `view` and stores the result.  On success
+ * *out is the new result (fit_result_free).  Errors, with nothing written and *out NULL:
+ * PL_ENOTFOUND (no such view or column), PL_EUSAGE (a formula that does not parse, with its
+ * 1-based position; a level order naming a column that is not categorical or a level that
+ * does not occur; Kenward-Roger asked of an ML fit), PL_EUNSUPPORTED (a construct outside
+ * the supported subset, a model too large for the asked df method), PL_EDATA (no rows, a
+ * constant or non-numeric outcome, a rank-deficient design, a grouping factor with one level,
+ * a numerically singular system), PL_EDB, PL_ENOMEM.  A fit whose optimizer stopped before
+ * converging is stored and returned with converged = 0. */
+int fit_run(sqlite3 *db, const char *view, const char *formula_text, const fit_options *o, fit_result **out,
+            pl_err *err) __attribute__((warn_unused_result));
+
+/* The dissertation's Tables 21-22: outcome ~ by + (1 | group) fitted and stored like
+ * fit_run (kind 'compare'), plus per level of `by` the number of groups, rows, mean and SD of
+ * the outcome (fit_level_summary).  Same errors as fit_run. */
+int fit_compare(sqlite3 *db, const char *view, const char *outcome, const char *by, const char *group,
+                const fit_options *o, fit_result **out, pl_err *err) __attribute__((warn_unused_result));
+
+/* Appends r as one JSON object in the layout and key names of the model records of
+ * the .ref.json files of ../shared/data/stats (fixef[], varcorr.table[], sigma, REMLcrit or
+ * deviance_ML, logLik, AIC, BIC, nobs, ngroups, singular, anova_type3_<method>, pairwise[]),
+ * plus fit_id, view, n_dropped, convergence and, for compare, level_summary[].  Non-finite
+ * numbers are written as null.  Check sbuf_failed(b) afterwards. */
+void fit_result_json(const fit_result *r, sbuf *b);
+
+#endif
