@@ -1,0 +1,73 @@
+/* contrast.h - estimated marginal means and pairwise comparisons of the levels of a factor,
+ * as emmeans 1.8 gives them for a mixed model (MODEL.md section 9: pitch-type comparisons,
+ * the dissertation's Tables 21-22).
+ *
+ * Input is a reference grid: one row l_i of X per level (nlevels x p, built by the design
+ * module: numeric covariates at their means, other factors averaged), beta, the covariance
+ * of beta to use (unadjusted for Satterthwaite, the Kenward-Roger adjusted one for KR) and a
+ * df callback (ddf_satt_df / ddf_kr_df, or a fixed df).  Each level gets emmean l_i'beta,
+ * its SE, df, confidence interval, t and two-sided p; each pair i < j (emmeans' order:
+ * "A - B" is the first level minus the second) gets the contrast (l_i - l_j)'beta with its
+ * own df, unadjusted p and CI, and the Tukey-adjusted ones: p = P[Q > |t| sqrt 2] for the
+ * studentized range of nlevels means with that df, CI estimate +- q_(level) / sqrt 2 SE.
+ * A leaf module: nothing here prints, exits or keeps global state.
+ */
+#ifndef PITCHLAB_CONTRAST_H
+#define PITCHLAB_CONTRAST_H
+
+#include <stddef.h>
+
+typedef enum contrast_status {
+    CONTRAST_OK = 0,
+    CONTRAST_E_ARG,      /* NULL, fewer than 2 levels, level outside (0, 1), non-finite input */
+    CONTRAST_E_NOMEM,
+    CONTRAST_E_DF,       /* the df callback failed or gave df <= 0 / NaN */
+    CONTRAST_E_SINGULAR, /* an emmean or contrast has variance <= 0 */
+    CONTRAST_E_TUKEY,    /* the studentized range computation failed */
+    CONTRAST_STATUS_COUNT
+} contrast_status;
+
+/* Message for a status code; never NULL ("unknown status" for codes out of range). */
+const char *contrast_strerror(int status);
+
+/* df of the linear combination l'beta (l: p values); 0 on success.  The ctx is the caller's
+ * (e.g. a const ddf_satt * for ddf_satt_df). */
+typedef int (*contrast_df_fn)(void *ctx, const double *l, double *df);
+
+typedef struct contrast_input {
+    size_t nlevels, p;
+    const double *grid;         /* nlevels x p: reference-grid rows, one per level */
+    const char *const *levels;  /* nlevels names, used in the "A - B" labels */
+    const double *beta;         /* p */
+    const double *vcov;         /* p x p */
+    contrast_df_fn df;
+    void *df_ctx;
+    double conf_level;          /* e.g. 0.95 */
+} contrast_input;
+
+/* One estimate: an emmean, or a pairwise contrast (unadjusted or Tukey). */
+typedef struct contrast_row {
+    const char *label;          /* level name or "A - B"; owned by the result set */
+    double estimate, se, df, lower, upper, t, p;
+} contrast_row;
+
+typedef struct contrast_set contrast_set;
+
+/* Computes every emmean and every pairwise contrast.  On success *out is a new set owned by
+ * the caller (contrast_set_free); on failure *out is NULL.  Success does not promise
+ * finite Tukey results when df is infinite (the normal limit is used then). */
+int contrast_compute(const contrast_input *in, contrast_set **out) __attribute__((warn_unused_result));
+void contrast_set_free(contrast_set *s);
+
+size_t contrast_nlevels(const contrast_set *s);
+/* nlevels (nlevels - 1) / 2 */
+size_t contrast_npairs(const contrast_set *s);
+/* Rows owned by the set, NULL for an index out of range. */
+const contrast_row *contrast_emmean(const contrast_set *s, size_t i);
+const contrast_row *contrast_pair(const contrast_set *s, size_t k);
+const contrast_row *contrast_pair_tukey(const contrast_set *s, size_t k);
+
+/* A df callback for a fixed df (containment, residual): ctx points to the double. */
+int contrast_fixed_df(void *ctx, const double *l, double *df) __attribute__((warn_unused_result));
+
+#endif
