@@ -31,3 +31,4 @@ compute_kin_DEPS = src/compute_kin.c src/kin/filter.c src/kin/gapfill.c src/kin/
 simulate_DEPS = src/sim/simulate.c src/dyn/model.c src/dyn/forward.c src/dyn/lagrange.c src/dyn/muscle.c
 plot_DEPS = reports/plot.c
 fit_DEPS = src/fit.c src/db.c src/err.c src/hash.c src/sbuf.c src/version.c src/ingest_csv.c src/ingest_c3d.c src/ingest_write.c src/trial_rec.c src/progress.c importers/c3d.c importers/c3d_write.c importers/csv_in.c importers/names.c src/stats/formula.c src/stats/design.c src/stats/lmm.c src/stats/ddf.c src/stats/ptukey.c embedded_sql.c
+emg_DEPS = src/sim/emg.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c
