@@ -51,6 +51,32 @@ const struct cli_command cli_commands[] = {
      "Runs every statement of FILE.sql in one transaction, printing the rows of any SELECT as\n"
      "CSV; on an error nothing is changed.\n\n"
      "example: pitchlab sql my_study_views.sql\n"},
+    {"fit", cmd_fit, "fit a linear mixed model to a view: fixed effects, df, variance components, Type III, pairwise",
+     "usage: pitchlab fit --view NAME --formula 'Y ~ X + (1 | G)' [--ml]\n"
+     "                    [--ddf satterthwaite|kenward-roger|containment] [--name LABEL]\n"
+     "                    [--relevel FACTOR=LEVEL]... [--levels FACTOR=A,B,...]... [--json] [--db PATH]\n\n"
+     "Reads the columns the formula names from view (or table) NAME, drops rows with NULL in any\n"
+     "of them (and says how many), and fits by REML (--ml: maximum likelihood).  Formulas are\n"
+     "R/lme4's: main effects, a:b, a*b, -1 / 0 +, I(x / 10), factor(x), (1 | g), (x | g),\n"
+     "(1 | g) + (0 + x | g), crossed (1 | a) + (1 | b) and nested (1 | a/b).  Text columns and\n"
+     "factor(x) are categorical with treatment contrasts; the reference is the first level in\n"
+     "sort order unless --relevel (that level first) or --levels (these levels first) says\n"
+     "otherwise.  Prints fixed effects with Satterthwaite df (plus Kenward-Roger or SAS\n"
+     "containment df with --ddf), variance components, (RE)ML criterion, logLik, AIC, BIC, Type\n"
+     "III F tests, and emmeans with pairwise contrasts (unadjusted and Tukey) of every\n"
+     "categorical main effect.  Everything is stored in the fit tables (fit, fit_fixef,\n"
+     "fit_varcomp, fit_anova, fit_emmeans, fit_pairwise; view fit_summary) under the fit's id.\n"
+     "--json prints the layout of the lme4 reference records (fixef[], varcorr.table[], ...).\n\n"
+     "example: pitchlab fit --view pitch_trial --formula 'ball_speed_mps ~ I(mass_kg / 10) + (1 | pitcher)'\n"},
+    {"compare", cmd_compare, "compare an outcome across the levels of a factor (e.g. pitch types) within groups",
+     "usage: pitchlab compare --view NAME --outcome Y --by FACTOR --group G [--ml]\n"
+     "                        [--ddf satterthwaite|kenward-roger|containment] [--name LABEL]\n"
+     "                        [--relevel FACTOR=LEVEL] [--levels FACTOR=A,B,...] [--json] [--db PATH]\n\n"
+     "The dissertation's Tables 21-22: per level of FACTOR the number of groups (pitchers) and\n"
+     "rows (pitches) and the mean +/- SD of Y; then the mixed model Y ~ FACTOR + (1 | G) with\n"
+     "emmeans and every pairwise contrast (estimate, SE, df, t, p unadjusted and Tukey-adjusted).\n"
+     "Stored like a fit (kind 'compare'), the per-level rows in fit_level_summary.\n\n"
+     "example: pitchlab compare --view ff_vs_cb_trial --outcome ball_speed_mps --by pitch_type --group pitcher\n"},
     {"compute", cmd_compute, "compute joint kinematics, pitch events and pitch-cycle curves of imported trials",
      "usage: pitchlab compute [--trial ID] [--force] [--jobs N] [--db PATH]\n\n"
      "For every imported trial (or trial ID): applies the session's marker map, mirrors left-handed\n"
@@ -69,6 +95,13 @@ const struct cli_command cli_commands[] = {
      "wrist_pronation (clinical signs of MODEL.md 3, the right-arm view for left-handers too); empty\n"
      "cells where a value is missing.\n\n"
      "example: pitchlab export --trial 12 --csv > trial12.csv\n"},
+    {"report", cmd_report, "write the report: tables (Markdown, CSV, HTML) and figures (SVG, PNG, PDF)",
+     "usage: pitchlab report --out DIR [--print] [--db PATH]\n\n"
+     "Writes DIR/report.md, DIR/report.html (self-contained, figures inline), one CSV per\n"
+     "table and DIR/figures/*.svg|png|pdf.  Each table is a view in reports/*.sql (plus the\n"
+     "model fits it names), so a table that lacks its data says so instead of failing.\n"
+     "--print also prints the tables on the terminal.\n\n"
+     "example: pitchlab report --out report\n"},
     {"demo", cmd_demo, "write a synthetic set of C3D trials, import them, print what was imported",
      "usage: pitchlab demo [--dir DIR]\n\n"
      "Writes synthetic C3D files and their trials.csv/subjects.csv into DIR (default ./demo),\n"
