@@ -421,8 +421,8 @@ typedef struct cohort {
     char **pid;
     char *pidbuf;
     double *lean, *moment;
-    const char **type;
-    design_column cols[4];
+    const char **type, **session;
+    design_column cols[5];
 } cohort;
 
 /* pitchers x 35 pitches, 5 types, truth as the 6,335-row fixture's README gives it. */
@@ -438,6 +438,7 @@ static void cohort_make(cohort *c, size_t pitchers, uint64_t seed)
     c->lean = malloc(n * sizeof *c->lean);
     c->moment = malloc(n * sizeof *c->moment);
     c->type = malloc(n * sizeof *c->type);
+    c->session = malloc(n * sizeof *c->session);
     size_t i = 0;
     for (size_t k = 0; k < pitchers; k++) {
         snprintf(c->pidbuf + k * 24, 24, "P%06zu", k + 1);
@@ -446,6 +447,7 @@ static void cohort_make(cohort *c, size_t pitchers, uint64_t seed)
             for (size_t j = 0; j < 7; j++, i++) {
                 c->pid[i] = c->pidbuf + k * 24;
                 c->type[i] = types[t];
+                c->session[i] = t < 3 ? "day1" : "day2";
                 c->lean[i] = mean + shift[t] + 3 * rng_norm(&r);
                 c->moment[i] = 90 + eff[t] + 0.45 * c->lean[i] + u + 6.5 * rng_norm(&r);
             }
@@ -455,6 +457,7 @@ static void cohort_make(cohort *c, size_t pitchers, uint64_t seed)
     c->cols[1] = (design_column){"pitch_type", DESIGN_TEXT, NULL, c->type, levels, 5};
     c->cols[2] = (design_column){"trunk_lean", DESIGN_NUMERIC, c->lean, NULL, NULL, 0};
     c->cols[3] = (design_column){"moment", DESIGN_NUMERIC, c->moment, NULL, NULL, 0};
+    c->cols[4] = (design_column){"session", DESIGN_TEXT, NULL, c->session, NULL, 0};
 }
 
 static void cohort_free(cohort *c)
@@ -464,6 +467,7 @@ static void cohort_free(cohort *c)
     free(c->lean);
     free(c->moment);
     free(c->type);
+    free(c->session);
 }
 
 /* A generated cohort: criterion at several theta equals the independent formula; the
@@ -472,7 +476,7 @@ static void check_cohort(size_t pitchers, uint64_t seed)
 {
     cohort c;
     cohort_make(&c, pitchers, seed);
-    design_frame fr = {c.n, 4, c.cols};
+    design_frame fr = {c.n, 5, c.cols};
     for (int reml = 0; reml <= 1; reml++) {
         lmm_options o;
         lmm_options_default(&o);
@@ -533,7 +537,7 @@ static void test_big_cohort(void **state)
      * minimum; the generating model has no slope variance, so it is small. */
     cohort c;
     cohort_make(&c, 18100, 778);
-    design_frame fr = {c.n, 4, c.cols};
+    design_frame fr = {c.n, 5, c.cols};
     lmm_fit *fit;
     lmm_error err;
     int rc = lmm_fit_formula("moment ~ pitch_type + trunk_lean + (trunk_lean | pitcher)", &fr,
@@ -555,6 +559,23 @@ static void test_big_cohort(void **state)
         }
     assert_true(lmm_re_sigma(fit, 0)[3] < 0.01); /* slope variance (Nm/deg)^2 */
     assert_true(fabs(lmm_beta(fit)[5] - 0.45) < 5 * lmm_se(fit, 5));
+    lmm_free(fit);
+    /* sessions nested in pitchers: 36,200 + 18,100 random effects, the second factor in the
+     * envelope (block diagonal), never a dense 18,100^2 matrix; no session variance in
+     * the generating model, pitcher SD 11 */
+    rc = lmm_fit_formula("moment ~ pitch_type + trunk_lean + (1 | pitcher/session)", &fr, NULL,
+                         &fit, &err);
+    if (rc) fprintf(stderr, "%s\n", err.msg);
+    assert_int_equal(rc, 0);
+    assert_string_equal(lmm_re_group(fit, 0), "session:pitcher");
+    assert_int_equal(lmm_re_nlevels(fit, 0), 36200);
+    assert_true(lmm_convergence_info(fit)->converged);
+    lmm_varcorr_row vr;
+    assert_int_equal(lmm_varcorr(fit, 1, &vr), 0);
+    assert_string_equal(vr.grp, "pitcher");
+    assert_true(fabs(vr.sdcor - 11) < 0.05 * 11);
+    assert_int_equal(lmm_varcorr(fit, 0, &vr), 0);
+    assert_true(vr.sdcor < 1.0);
     lmm_free(fit);
     cohort_free(&c);
 }

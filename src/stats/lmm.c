@@ -13,6 +13,11 @@
  *   C2M        = L22^-1 (Lam2' Z2'M - sum_g C12_g' C1M_g)
  *   Lm Lm'     = M'M - sum_g C1M_g' C1M_g - C2M' C2M           ((p+1) x (p+1))
  * so RX = Lm[0:p,0:p]', beta = RX^-1 Lm[p,0:p]', pwrss = Lm[p,p]^2.
+ * C12_g is stored only on the dense columns that rows of level g touch, and L22 in an
+ * envelope (row i from column efirst[i]): the envelope is the union of those column sets,
+ * which contains all fill, so a nested factor (each level of block 1 inside one level of
+ * the other factor) keeps L22 block diagonal however many levels it has, while a crossed
+ * design gets the dense matrix it needs.
  */
 #include "stats/lmm.h"
 
@@ -78,7 +83,10 @@ struct lmm_fit {
     reterm *re;
     double yshift;
     /* cross-products, formed once */
-    double *ZtZ1, *ZtM1, *Z1tZ2, *Z2tZ2, *Z2tM, *MtM;
+    double *ZtZ1, *ZtM1, *Z1tZ2, *Z2tZ2, *Z2tM, *MtM; /* Z1tZ2 compact, Z2tZ2 envelope */
+    /* dense part: one k-block per level of each other term, and the envelope of L22 */
+    size_t nblk2, *blk_start, *blk_term, *col_blk, *efirst, *eoff, *lastrow, envlen;
+    size_t *c1off, *c1col; /* dense columns touched by the rows of each block-1 level */
     /* workspace of one evaluation (written through const fits: see lmm.h) */
     double *T, *Lam1, *L1, *C1M, *C12, *L22, *C2M, *Lm, *wk, *wk2, *u;
     size_t wklen;
@@ -162,6 +170,8 @@ static void back_solve_t(const double *L, size_t n, double *x)
 static void fit_release(lmm_fit *f)
 {
     free(f->re);
+    free(f->blk_start); free(f->blk_term); free(f->col_blk); free(f->efirst); free(f->eoff);
+    free(f->lastrow); free(f->c1off); free(f->c1col);
     free(f->ZtZ1); free(f->ZtM1); free(f->Z1tZ2); free(f->Z2tZ2); free(f->Z2tM); free(f->MtM);
     free(f->T); free(f->Lam1); free(f->L1); free(f->C1M); free(f->C12); free(f->L22);
     free(f->C2M); free(f->Lm); free(f->wk); free(f->wk2); free(f->u);
@@ -192,6 +202,107 @@ static char *name_join(const char *a, const char *b, const char *c)
     if (c) snprintf(s, n, "%s.%s.%s", a, b, c);
     else snprintf(s, n, "%s.%s", a, b);
     return s;
+}
+
+typedef struct gbpair { size_t g, b; } gbpair;
+
+static int cmp_gbpair(const void *x, const void *y)
+{
+    const gbpair *a = x, *b = y;
+    if (a->g != b->g) return a->g < b->g ? -1 : 1;
+    return a->b < b->b ? -1 : a->b > b->b;
+}
+
+/* Dense blocks, the columns each block-1 level touches, and the envelope of L22. */
+static int dense_layout(lmm_fit *f, lmm_error *err)
+{
+    size_t n = f->n, l1 = f->l1, q2 = f->q2, nb = 0, nd = 0;
+    for (size_t r = 0; r < f->nre; r++)
+        if (!f->re[r].block1) {
+            nb += f->re[r].nl;
+            nd++;
+        }
+    f->nblk2 = nb;
+    f->blk_start = calloc(nb + 1, sizeof *f->blk_start);
+    f->blk_term = calloc(nb + 1, sizeof *f->blk_term);
+    f->col_blk = calloc(q2 + 1, sizeof *f->col_blk);
+    f->efirst = calloc(q2 + 1, sizeof *f->efirst);
+    f->eoff = calloc(q2 + 1, sizeof *f->eoff);
+    f->lastrow = calloc(q2 + 1, sizeof *f->lastrow);
+    f->c1off = calloc(l1 + 1, sizeof *f->c1off);
+    size_t *base = calloc(f->nre, sizeof *base);
+    gbpair *pr = malloc((n * nd > 0 ? n * nd : 1) * sizeof *pr);
+    if (!f->blk_start || !f->blk_term || !f->col_blk || !f->efirst || !f->eoff || !f->lastrow ||
+        !f->c1off || !base || !pr) {
+        free(base);
+        free(pr);
+        return seterr(err, LMM_E_NOMEM, "out of memory");
+    }
+    size_t b = 0;
+    for (size_t r = 0; r < f->nre; r++) {
+        const reterm *t = &f->re[r];
+        if (t->block1) continue;
+        base[r] = b;
+        for (size_t l = 0; l < t->nl; l++, b++) {
+            f->blk_start[b] = t->doff + l * t->k;
+            f->blk_term[b] = r;
+            for (size_t j = 0; j < t->k; j++) f->col_blk[t->doff + l * t->k + j] = b;
+        }
+    }
+    f->blk_start[nb] = q2;
+    size_t np = 0;
+    for (size_t i = 0; i < n; i++)
+        for (size_t r = 0; r < f->nre; r++)
+            if (!f->re[r].block1) pr[np++] = (gbpair){f->re[0].idx[i], base[r] + f->re[r].idx[i]};
+    qsort(pr, np, sizeof *pr, cmp_gbpair);
+    size_t nu = 0;
+    for (size_t i = 0; i < np; i++)
+        if (i == 0 || pr[i].g != pr[i - 1].g || pr[i].b != pr[i - 1].b) pr[nu++] = pr[i];
+    size_t ncol = 0;
+    for (size_t i = 0; i < nu; i++) {
+        size_t k = f->re[f->blk_term[pr[i].b]].k;
+        f->c1off[pr[i].g + 1] += k;
+        ncol += k;
+    }
+    for (size_t g = 0; g < l1; g++) f->c1off[g + 1] += f->c1off[g];
+    f->c1col = malloc((ncol ? ncol : 1) * sizeof *f->c1col);
+    if (!f->c1col) {
+        free(base);
+        free(pr);
+        return seterr(err, LMM_E_NOMEM, "out of memory");
+    }
+    {
+        size_t w = 0;
+        for (size_t i = 0; i < nu; i++) {
+            size_t k = f->re[f->blk_term[pr[i].b]].k;
+            for (size_t j = 0; j < k; j++) f->c1col[w++] = f->blk_start[pr[i].b] + j;
+        }
+    }
+    free(base);
+    free(pr);
+    /* Envelope: a row starts at the first column it shares a block-1 level with; these are
+     * block starts, so whole k x k blocks are inside it. */
+    for (size_t c = 0; c < q2; c++) f->efirst[c] = f->blk_start[f->col_blk[c]];
+    for (size_t g = 0; g < l1; g++) {
+        size_t lo = f->c1off[g], hi = f->c1off[g + 1];
+        if (lo == hi) continue;
+        size_t minc = f->c1col[lo];
+        for (size_t a = lo; a < hi; a++)
+            if (f->efirst[f->c1col[a]] > minc) f->efirst[f->c1col[a]] = minc;
+    }
+    f->envlen = 0;
+    for (size_t c = 0; c < q2; c++) {
+        f->eoff[c] = f->envlen;
+        f->envlen += c - f->efirst[c] + 1;
+    }
+    f->eoff[q2] = f->envlen;
+    /* lastrow[j]: the last row whose envelope reaches column j (bounds sparse solves). */
+    for (size_t c = 0; c < q2; c++) f->lastrow[c] = c;
+    for (size_t c = 0; c < q2; c++)
+        if (f->lastrow[f->efirst[c]] < c) f->lastrow[f->efirst[c]] = c;
+    for (size_t c = 1; c < q2; c++)
+        if (f->lastrow[c] < f->lastrow[c - 1]) f->lastrow[c] = f->lastrow[c - 1];
+    return 0;
 }
 
 /* Lays out terms, allocates everything, forms the cross-products. */
@@ -236,22 +347,25 @@ static int fit_setup(lmm_fit *f, lmm_error *err)
     f->q2 = q2;
     f->q = l1 * K + q2;
     size_t big = K > m ? K : m;
-    if (q2 > big) big = q2;
-    f->wklen = big * big + big * m + 64;
+    f->wklen = big * big + big * m + 2 * LMM_MAX_TERM_COLUMNS + 64;
 #define ALLOC(ptr, cnt) do { if (!((ptr) = calloc((cnt) > 0 ? (cnt) : 1, sizeof *(ptr)))) \
         return seterr(err, LMM_E_NOMEM, "out of memory"); } while (0)
     ALLOC(f->ZtZ1, l1 * K * K);
     ALLOC(f->ZtM1, l1 * K * m);
-    ALLOC(f->Z1tZ2, l1 * K * q2);
-    ALLOC(f->Z2tZ2, q2 * q2);
+    {
+        int rc = dense_layout(f, err);
+        if (rc) return rc;
+    }
+    ALLOC(f->Z1tZ2, K * f->c1off[l1]);
+    ALLOC(f->Z2tZ2, f->envlen);
     ALLOC(f->Z2tM, q2 * m);
     ALLOC(f->MtM, m * m);
     ALLOC(f->T, toff);
     ALLOC(f->Lam1, K * K);
     ALLOC(f->L1, l1 * K * K);
     ALLOC(f->C1M, l1 * K * m);
-    ALLOC(f->C12, l1 * K * q2);
-    ALLOC(f->L22, q2 * q2);
+    ALLOC(f->C12, K * f->c1off[l1]);
+    ALLOC(f->L22, f->envlen);
     ALLOC(f->C2M, q2 * m);
     ALLOC(f->Lm, m * m);
     ALLOC(f->wk, f->wklen);
@@ -341,12 +455,22 @@ static int fit_setup(lmm_fit *f, lmm_error *err)
             for (size_t c = 0; c < m; c++) GM[a * m + c] += z1[a] * Mrow[c];
         }
         if (q2) {
-            double *G12 = f->Z1tZ2 + g * K * q2;
+            size_t base = f->c1off[g], cg = f->c1off[g + 1] - base;
+            const size_t *cols = f->c1col + base;
+            double *G12 = f->Z1tZ2 + K * base;
             for (size_t s = 0; s < nnz; s++) {
                 size_t c = nzc[s];
                 double v = nzv[s];
-                for (size_t a = 0; a < K; a++) G12[a * q2 + c] += z1[a] * v;
-                for (size_t s2 = 0; s2 < nnz; s2++) f->Z2tZ2[c * q2 + nzc[s2]] += v * nzv[s2];
+                size_t lo = 0, hi = cg; /* position of c in the level's sorted list */
+                while (lo + 1 < hi) {
+                    size_t mid = (lo + hi) / 2;
+                    if (cols[mid] <= c) lo = mid;
+                    else hi = mid;
+                }
+                for (size_t a = 0; a < K; a++) G12[a * cg + lo] += z1[a] * v;
+                double *row = f->Z2tZ2 + f->eoff[c] - f->efirst[c];
+                for (size_t s2 = 0; s2 < nnz; s2++)
+                    if (nzc[s2] <= c) row[nzc[s2]] += v * nzv[s2];
                 for (size_t a = 0; a < m; a++) f->Z2tM[c * m + a] += v * Mrow[a];
             }
         }
@@ -377,32 +501,89 @@ static void build_lambda(const lmm_fit *f, const double *theta)
     }
 }
 
-/* B := B Lam2 for a matrix with q2 columns (rows x q2, leading dimension q2). */
-static void lam2_right(const lmm_fit *f, double *B, size_t rows)
+/* ---- envelope storage of the dense part: row i holds columns efirst[i]..i ---- */
+
+static double *env_row(const lmm_fit *f, double *E, size_t i)
 {
-    double tmp[LMM_MAX_TERM_COLUMNS];
-    for (size_t r = 0; r < f->nre; r++) {
-        const reterm *t = &f->re[r];
-        if (t->block1) continue;
-        const double *T = f->T + t->t_off;
-        size_t k = t->k;
-        for (size_t l = 0; l < t->nl; l++) {
-            size_t c0 = t->doff + l * k;
-            for (size_t row = 0; row < rows; row++) {
-                double *b = B + row * f->q2 + c0;
-                if (k == 1) {
-                    b[0] *= T[0];
-                    continue;
-                }
-                for (size_t j = 0; j < k; j++) {
-                    double s = 0;
-                    for (size_t a = j; a < k; a++) s += b[a] * T[a * k + j];
-                    tmp[j] = s;
-                }
-                memcpy(b, tmp, k * sizeof *b);
-            }
+    return E + f->eoff[i] - f->efirst[i];
+}
+
+/* In-place Cholesky of the envelope matrix; 0 or index + 1 of a non-positive pivot.  No
+ * fill leaves the envelope (George and Liu), so the storage is final. */
+static size_t env_chol(const lmm_fit *f, double *E)
+{
+    for (size_t i = 0; i < f->q2; i++) {
+        size_t fi = f->efirst[i];
+        double *Li = env_row(f, E, i);
+        for (size_t j = fi; j < i; j++) {
+            size_t fj = f->efirst[j];
+            const double *Lj = env_row(f, E, j);
+            double t = Li[j];
+            for (size_t k = fi > fj ? fi : fj; k < j; k++) t -= Li[k] * Lj[k];
+            Li[j] = t / Lj[j];
+        }
+        double dd = Li[i];
+        for (size_t k = fi; k < i; k++) dd -= Li[k] * Li[k];
+        if (!(dd > 0)) return i + 1;
+        Li[i] = sqrt(dd);
+    }
+    return 0;
+}
+
+/* Solves L X = B in place, B q2 x nc (leading dimension nc). */
+static void env_fwd(const lmm_fit *f, const double *E, double *B, size_t nc)
+{
+    for (size_t i = 0; i < f->q2; i++) {
+        const double *Li = E + f->eoff[i] - f->efirst[i];
+        double *bi = B + i * nc;
+        for (size_t j = f->efirst[i]; j < i; j++) {
+            double l = Li[j];
+            if (l == 0) continue;
+            const double *bj = B + j * nc;
+            for (size_t c = 0; c < nc; c++) bi[c] -= l * bj[c];
+        }
+        for (size_t c = 0; c < nc; c++) bi[c] /= Li[i];
+    }
+}
+
+/* Solves L' x = b in place. */
+static void env_back_t(const lmm_fit *f, const double *E, double *x)
+{
+    for (size_t i = f->q2; i-- > 0;) {
+        const double *Li = E + f->eoff[i] - f->efirst[i];
+        x[i] /= Li[i];
+        double xi = x[i];
+        for (size_t j = f->efirst[i]; j < i; j++) x[j] -= Li[j] * xi;
+    }
+}
+
+/* Forward solve L X = B for a right-hand side that is zero above row r0 (X q2 x nc, zero
+ * on entry outside rows r0..): only the rows the envelope reaches are visited.  Returns
+ * the last row written, for the caller to clear. */
+static size_t env_fwd_sparse(const lmm_fit *f, const double *E, double *X, size_t nc, size_t r0)
+{
+    size_t reach = f->lastrow[r0], last = r0;
+    for (size_t i = r0; i < f->q2 && i <= reach; i++) {
+        size_t fi = f->efirst[i] > r0 ? f->efirst[i] : r0;
+        const double *Li = E + f->eoff[i] - f->efirst[i];
+        double *xi = X + i * nc;
+        for (size_t j = fi; j < i; j++) {
+            double l = Li[j];
+            if (l == 0) continue;
+            const double *xj = X + j * nc;
+            for (size_t c = 0; c < nc; c++) xi[c] -= l * xj[c];
+        }
+        int nz = 0;
+        for (size_t c = 0; c < nc; c++) {
+            xi[c] /= Li[i];
+            if (xi[c] != 0) nz = 1;
+        }
+        if (nz) {
+            last = i;
+            if (f->lastrow[i] > reach) reach = f->lastrow[i];
         }
     }
+    return last;
 }
 
 /* B := Lam2' B for a matrix with q2 rows (q2 x nc, leading dimension nc). */
@@ -439,10 +620,26 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
     memcpy(S, f->MtM, m * m * sizeof *S);
     double *A22 = f->L22, *B2M = f->C2M;
     if (q2) {
-        memcpy(A22, f->Z2tZ2, q2 * q2 * sizeof *A22);
-        lam2_right(f, A22, q2);
-        lam2_left(f, A22, q2);
-        for (size_t c = 0; c < q2; c++) A22[c * q2 + c] += 1.0;
+        /* A22 = Lam2' Z2'Z2 Lam2 + I on the envelope, block by block. */
+        for (size_t i = 0; i < q2; i++) {
+            size_t bi = f->col_blk[i], i0 = f->blk_start[bi], ii = i - i0;
+            const reterm *ti = &f->re[f->blk_term[bi]];
+            const double *Ti = f->T + ti->t_off;
+            double *Ai = env_row(f, A22, i);
+            for (size_t j = f->efirst[i]; j <= i; j++) {
+                size_t bj = f->col_blk[j], j0 = f->blk_start[bj], jj = j - j0;
+                const reterm *tj = &f->re[f->blk_term[bj]];
+                const double *Tj = f->T + tj->t_off;
+                double sum = 0;
+                for (size_t a = ii; a < ti->k; a++)
+                    for (size_t c = jj; c < tj->k; c++) {
+                        size_t x = i0 + a, y = j0 + c;
+                        double z = x >= y ? env_row(f, f->Z2tZ2, x)[y] : env_row(f, f->Z2tZ2, y)[x];
+                        sum += Ti[a * ti->k + ii] * z * Tj[c * tj->k + jj];
+                    }
+                Ai[j] = sum + (i == j ? 1.0 : 0.0);
+            }
+        }
         memcpy(B2M, f->Z2tM, q2 * m * sizeof *B2M);
         lam2_left(f, B2M, m);
     }
@@ -483,31 +680,50 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
                 S[a * m + c] -= s;
             }
         if (q2) {
-            const double *G12 = f->Z1tZ2 + g * K * q2;
-            double *C12 = f->C12 + g * K * q2;
+            size_t base = f->c1off[g], cg = f->c1off[g + 1] - base;
+            const size_t *cols = f->c1col + base;
+            const double *G12 = f->Z1tZ2 + K * base;
+            double *C12 = f->C12 + K * base;
             for (size_t a = 0; a < K; a++)
-                for (size_t c = 0; c < q2; c++) {
+                for (size_t c = 0; c < cg; c++) {
                     double s = 0;
-                    for (size_t e = a; e < K; e++) s += Lam[e * K + a] * G12[e * q2 + c];
-                    C12[a * q2 + c] = s;
+                    for (size_t e = a; e < K; e++) s += Lam[e * K + a] * G12[e * cg + c];
+                    C12[a * cg + c] = s;
                 }
-            lam2_right(f, C12, K);
-            fwd_solve(Lg, K, C12, q2, q2);
+            /* times Lam2: the level's columns come in whole blocks */
+            for (size_t q = 0; q < cg;) {
+                size_t bq = f->col_blk[cols[q]];
+                const reterm *t = &f->re[f->blk_term[bq]];
+                const double *T = f->T + t->t_off;
+                size_t k = t->k;
+                for (size_t a = 0; a < K; a++) {
+                    double *row = C12 + a * cg + q, tmp[LMM_MAX_TERM_COLUMNS];
+                    for (size_t j = 0; j < k; j++) {
+                        double s = 0;
+                        for (size_t e = j; e < k; e++) s += row[e] * T[e * k + j];
+                        tmp[j] = s;
+                    }
+                    memcpy(row, tmp, k * sizeof *row);
+                }
+                q += k;
+            }
+            fwd_solve(Lg, K, C12, cg, cg);
             for (size_t e = 0; e < K; e++) {
-                const double *ce = C12 + e * q2;
-                for (size_t a = 0; a < q2; a++) {
+                const double *ce = C12 + e * cg;
+                for (size_t a = 0; a < cg; a++) {
                     double v = ce[a];
                     if (v == 0) continue;
-                    for (size_t c = 0; c <= a; c++) A22[a * q2 + c] -= v * ce[c];
-                    for (size_t c = 0; c < m; c++) B2M[a * m + c] -= v * C[e * m + c];
+                    double *Ar = env_row(f, A22, cols[a]);
+                    for (size_t c = 0; c <= a; c++) Ar[cols[c]] -= v * ce[c];
+                    for (size_t c = 0; c < m; c++) B2M[cols[a] * m + c] -= v * C[e * m + c];
                 }
             }
         }
     }
     if (q2) {
-        if (chol_lower(A22, q2)) return LMM_E_NUMERIC;
-        for (size_t a = 0; a < q2; a++) ld += 2.0 * log(A22[a * q2 + a]);
-        fwd_solve(A22, q2, B2M, m, m);
+        if (env_chol(f, A22)) return LMM_E_NUMERIC;
+        for (size_t a = 0; a < q2; a++) ld += 2.0 * log(env_row(f, A22, a)[a]);
+        env_fwd(f, A22, B2M, m);
         for (size_t a = 0; a < m; a++)
             for (size_t c = 0; c <= a; c++) {
                 double s = 0;
@@ -555,7 +771,7 @@ static void solve_coef(const lmm_fit *f, double *beta, double *u)
         for (size_t j = 0; j < p; j++) s -= f->C2M[a * m + j] * beta[j];
         u2[a] = s;
     }
-    if (q2) back_solve_t(f->L22, q2, u2);
+    if (q2) env_back_t(f, f->L22, u2);
     for (size_t g = 0; g < l1; g++) {
         const double *C = f->C1M + g * K * m;
         double *ug = u + g * K;
@@ -563,8 +779,10 @@ static void solve_coef(const lmm_fit *f, double *beta, double *u)
             double s = C[a * m + p];
             for (size_t j = 0; j < p; j++) s -= C[a * m + j] * beta[j];
             if (q2) {
-                const double *c12 = f->C12 + g * K * q2 + a * q2;
-                for (size_t c = 0; c < q2; c++) s -= c12[c] * u2[c];
+                size_t base = f->c1off[g], cg = f->c1off[g + 1] - base;
+                const size_t *cols = f->c1col + base;
+                const double *c12 = f->C12 + K * base + a * cg;
+                for (size_t c = 0; c < cg; c++) s -= c12[c] * u2[cols[c]];
             }
             ug[a] = s;
         }
@@ -768,32 +986,75 @@ static void jacobi_eigen(double *A, size_t n, double *w, double *V)
     for (size_t i = 0; i < n; i++) w[i] = A[i * n + i];
 }
 
+/* Interior steps approach a boundary optimum geometrically; this puts diagonal elements
+ * below singular_tol exactly on their bound when that does not raise the criterion beyond
+ * rounding (all together, else one at a time).  *snapped tells the caller to iterate
+ * again from the new point. */
+static int snap_to_bounds(lmm_fit *f, double *th, double *tt, double *f0, int *snapped)
+{
+    size_t m = f->ntheta;
+    double tol = 1e-13 * fabs(*f0) + 1e-12;
+    int any = 0;
+    memcpy(tt, th, m * sizeof *tt);
+    for (size_t i = 0; i < m; i++)
+        if (f->lower[i] == 0 && th[i] > 0 && th[i] < f->opt.singular_tol) {
+            tt[i] = 0;
+            any++;
+        }
+    *snapped = 0;
+    if (!any) return 0;
+    double fs;
+    int rc = crit_eval(f, tt, &fs);
+    if (rc && rc != LMM_E_NUMERIC) return rc;
+    if (!rc && fs <= *f0 + tol) {
+        memcpy(th, tt, m * sizeof *th);
+        *f0 = fs < *f0 ? fs : *f0;
+        *snapped = 1;
+        return 0;
+    }
+    if (any == 1) return 0;
+    for (size_t i = 0; i < m; i++) {
+        if (!(f->lower[i] == 0 && th[i] > 0 && th[i] < f->opt.singular_tol)) continue;
+        memcpy(tt, th, m * sizeof *tt);
+        tt[i] = 0;
+        rc = crit_eval(f, tt, &fs);
+        if (rc && rc != LMM_E_NUMERIC) return rc;
+        if (!rc && fs <= *f0 + tol) {
+            memcpy(th, tt, m * sizeof *th);
+            *f0 = fs < *f0 ? fs : *f0;
+            *snapped = 1;
+        }
+    }
+    return 0;
+}
+
 /* Projected modified Newton iteration on central differences.  A diagonal element at its
  * bound whose gradient points outwards is held fixed; the Hessian of the free elements is
  * made positive definite by taking absolute eigenvalues, and a direction of negative
  * curvature is followed when the gradient vanishes along it (a saddle: a variance at
- * exactly zero with the optimum inside).  Steps are projected onto the bounds and
- * shortened until the criterion decreases, so a boundary optimum is reached exactly. */
-static int optimize(lmm_fit *f)
+ * exactly zero with the optimum inside).  Steps stop short of the bounds and are halved
+ * until the criterion decreases; at convergence snap_to_bounds puts vanishing variances
+ * exactly at zero and the iteration resumes from there, so boundary optima are exact. */
+static int descend(lmm_fit *f, double *fout, size_t *iters)
 {
     size_t m = f->ntheta;
     double *th = f->theta, *lo = f->lower;
     double *g = malloc(m * sizeof *g), *H = malloc(m * m * sizeof *H), *A = malloc(m * m * sizeof *A);
     double *V = malloc(m * m * sizeof *V), *w = malloc(m * sizeof *w);
     double *d = malloc(m * sizeof *d), *tt = malloc(m * sizeof *tt), *h = malloc(m * sizeof *h);
-    double *tb = malloc(m * sizeof *tb);
     size_t *ix = malloc(m * sizeof *ix);
     int rc = 0;
-    if (!g || !H || !A || !V || !w || !d || !tt || !h || !tb || !ix) {
+    if (!g || !H || !A || !V || !w || !d || !tt || !h || !ix) {
         rc = LMM_E_NOMEM;
         goto out;
     }
     double f0;
     if ((rc = crit_eval(f, th, &f0))) goto out;
+    for (int round = 0; round < 8; round++) {
     f->conv.converged = 0;
     f->conv.message = "iteration limit reached";
     for (size_t it = 0; it < f->opt.max_iter; it++) {
-        f->conv.iterations = it + 1;
+        f->conv.iterations = ++*iters;
         if (f->evals + 2 * m * m + 2 * m + 64 > f->opt.max_eval) {
             f->conv.message = "evaluation limit reached";
             break;
@@ -880,53 +1141,39 @@ static int optimize(lmm_fit *f)
         double cap = 1 + thmax, t = dn > cap ? cap / dn : 1.0;
         int accepted = 0, tiny = 0;
         for (int tries = 0; tries < 60; tries++, t *= 0.5) {
-            /* Two candidates: the step clamped to the bounds (reaches a boundary optimum
-             * exactly) and the same direction shortened to stop short of the bounds (keeps
-             * a far-from-optimal early step from parking a variance at zero).  The lower
-             * criterion wins. */
+            /* Stop short of the bounds (nine tenths of the way): a step taken far from
+             * the optimum must not park a variance at zero, where the gradient may hold it
+             * at a poor boundary point.  Boundary optima are reached by snap_to_bounds. */
             double tau = 1.0;
             for (size_t a = 0; a < nf; a++) {
                 size_t i = ix[a];
                 if (th[i] + t * d[a] < lo[i] && th[i] > lo[i])
                     tau = fmin(tau, 0.9 * (th[i] - lo[i]) / (-t * d[a]));
             }
-            double best = HUGE_VAL, step = 0;
-            int have = 0;
-            for (int cand = 0; cand < (tau < 1.0 ? 2 : 1); cand++) {
-                double s = cand ? t * tau : t;
-                memcpy(tt, th, m * sizeof *tt);
-                for (size_t a = 0; a < nf; a++) {
-                    size_t i = ix[a];
-                    tt[i] = th[i] + s * d[a];
-                    if (tt[i] < lo[i]) tt[i] = lo[i];
-                }
-                double st = 0;
-                for (size_t i = 0; i < m; i++) st = fmax(st, fabs(tt[i] - th[i]));
-                if (st <= f->opt.xtol * (1 + thmax)) {
-                    if (!cand) tiny = 1;
-                    continue;
-                }
-                double ft;
-                rc = crit_eval(f, tt, &ft);
-                if (rc == LMM_E_NUMERIC) {
-                    rc = 0;
-                    ft = HUGE_VAL;
-                } else if (rc) {
-                    goto out;
-                }
-                if (ft < best) {
-                    best = ft;
-                    step = st;
-                    memcpy(tb, tt, m * sizeof *tt);
-                    have = 1;
-                }
+            memcpy(tt, th, m * sizeof *tt);
+            for (size_t a = 0; a < nf; a++) {
+                size_t i = ix[a];
+                tt[i] = th[i] + t * tau * d[a];
+                if (tt[i] < lo[i]) tt[i] = lo[i];
             }
-            if (tiny && !have) break;
-            tiny = 0;
-            if (have && best < f0) {
+            double step = 0;
+            for (size_t i = 0; i < m; i++) step = fmax(step, fabs(tt[i] - th[i]));
+            if (step <= f->opt.xtol * (1 + thmax)) {
+                tiny = 1;
+                break;
+            }
+            double ft;
+            rc = crit_eval(f, tt, &ft);
+            if (rc == LMM_E_NUMERIC) {
+                rc = 0;
+                ft = HUGE_VAL;
+            } else if (rc) {
+                goto out;
+            }
+            if (ft < f0) {
                 accepted = 1;
-                memcpy(th, tb, m * sizeof *th);
-                f0 = best;
+                memcpy(th, tt, m * sizeof *th);
+                f0 = ft;
                 /* a full Newton step that barely moved: quadratic convergence is done */
                 if (t == 1.0 && !curved && step <= 1e3 * f->opt.xtol * (1 + thmax)) tiny = 1;
                 break;
@@ -944,9 +1191,51 @@ static int optimize(lmm_fit *f)
             break;
         }
     }
+    if (!f->conv.converged) break;
+    int snapped = 0;
+    if ((rc = snap_to_bounds(f, th, tt, &f0, &snapped))) goto out;
+    if (!snapped) break;
+    }
+    *fout = f0;
 out:
-    free(g); free(H); free(A); free(V); free(w); free(d); free(tt); free(h); free(tb); free(ix);
+    free(g); free(H); free(A); free(V); free(w); free(d); free(tt); free(h); free(ix);
     return rc;
+}
+
+/* Descends from lme4's start (1 on the diagonal, 0 elsewhere).  The criterion is not
+ * convex: a fit that ends with a variance at zero may sit in a poor boundary minimum, so
+ * it is restarted once with those diagonal elements back at 1, and the lower of the two
+ * optima is kept. */
+static int optimize(lmm_fit *f)
+{
+    size_t m = f->ntheta, iters = 0;
+    double f0 = HUGE_VAL;
+    int rc = descend(f, &f0, &iters);
+    if (rc) return rc;
+    int sing = 0;
+    for (size_t i = 0; i < m; i++)
+        if (f->lower[i] == 0 && f->theta[i] == 0) sing = 1;
+    if (sing && f->conv.converged) {
+        double *keep = malloc(m * sizeof *keep);
+        if (!keep) return LMM_E_NOMEM;
+        memcpy(keep, f->theta, m * sizeof *keep);
+        lmm_convergence ck = f->conv;
+        for (size_t i = 0; i < m; i++)
+            if (f->lower[i] == 0 && f->theta[i] == 0) f->theta[i] = 1.0;
+        double f1 = HUGE_VAL;
+        rc = descend(f, &f1, &iters);
+        if (rc) {
+            free(keep);
+            return rc;
+        }
+        if (!(f->conv.converged && f1 < f0 - 1e-12 * (1 + fabs(f0)))) {
+            memcpy(f->theta, keep, m * sizeof *keep);
+            f->conv = ck;
+        }
+        free(keep);
+    }
+    f->conv.iterations = iters;
+    return 0;
 }
 
 /* ---- results ------------------------------------------------------------------------- */
@@ -999,111 +1288,74 @@ static int finish(lmm_fit *f)
             }
     }
     f->vc[row] = (lmm_varcorr_row){"Residual", NULL, NULL, s2, f->sigma};
-    /* Conditional SDs: diagonal of s2 Lambda (Lambda'Z'Z Lambda + I)^-1 Lambda'. */
-    double *Minv = NULL;
-    if (q2) {
-        Minv = malloc(q2 * q2 * sizeof *Minv);
-        double *E = malloc(q2 * K * sizeof *E);
-        if (!Minv || !E) {
-            free(Minv);
-            free(E);
-            return LMM_E_NOMEM;
-        }
-        /* Minv = L22^-T L22^-1 via columns of the identity. */
-        for (size_t a = 0; a < q2 * q2; a++) Minv[a] = 0;
-        for (size_t a = 0; a < q2; a++) Minv[a * q2 + a] = 1;
-        fwd_solve(f->L22, q2, Minv, q2, q2); /* Minv = L22^-1 */
-        double *Li = malloc(q2 * q2 * sizeof *Li);
-        if (!Li) {
-            free(Minv);
-            free(E);
-            return LMM_E_NOMEM;
-        }
-        memcpy(Li, Minv, q2 * q2 * sizeof *Li);
-        for (size_t a = 0; a < q2; a++)
-            for (size_t c = 0; c < q2; c++) {
-                double s = 0;
-                for (size_t e = 0; e < q2; e++) s += Li[e * q2 + a] * Li[e * q2 + c];
-                Minv[a * q2 + c] = s;
-            }
-        free(Li);
-        /* Block 1: (A^-1)_gg = Lg^-T (I + E E') Lg^-1 with E' = L22^-1 C12_g'. */
-        double *P = malloc(K * K * sizeof *P), *Q = malloc(K * K * sizeof *Q);
-        if (!P || !Q) {
-            free(P); free(Q); free(Minv); free(E);
-            return LMM_E_NOMEM;
-        }
-        for (size_t g = 0; g < f->l1; g++) {
-            const double *C12 = f->C12 + g * K * q2;
-            for (size_t a = 0; a < q2; a++)
-                for (size_t c = 0; c < K; c++) E[a * K + c] = C12[c * q2 + a];
-            fwd_solve(f->L22, q2, E, K, K);
-            /* Q = I + E'E (K x K) */
-            for (size_t a = 0; a < K; a++)
-                for (size_t c = 0; c < K; c++) {
-                    double s = a == c ? 1.0 : 0.0;
-                    for (size_t e = 0; e < q2; e++) s += E[e * K + a] * E[e * K + c];
-                    Q[a * K + c] = s;
-                }
-            /* P = Lg^-1 then B = Lam1 Lg^-T Q Lg^-1 Lam1' */
-            const double *Lg = f->L1 + g * K * K;
-            memset(P, 0, K * K * sizeof *P);
-            for (size_t a = 0; a < K; a++) P[a * K + a] = 1;
-            fwd_solve(Lg, K, P, K, K);
-            for (size_t a = 0; a < K; a++) {
-                /* v = Lam1 row a times P' ... diag only: (Lam1 P' Q P Lam1')_aa */
-                double *w = f->wk2;
-                for (size_t c = 0; c < K; c++) { /* w = P Lam1' e_a = (Lam1 P')' row */
-                    double s = 0;
-                    for (size_t e = 0; e < K; e++) s += P[c * K + e] * f->Lam1[a * K + e];
-                    w[c] = s;
-                }
-                double s = 0;
-                for (size_t c = 0; c < K; c++)
-                    for (size_t e = 0; e < K; e++) s += w[c] * Q[c * K + e] * w[e];
-                f->condsd[g * K + a] = sqrt(s2 * s);
-            }
-        }
-        free(P);
-        free(Q);
-        free(E);
-        for (size_t r = 0; r < f->nre; r++) {
-            const reterm *t = &f->re[r];
-            if (t->block1) continue;
-            const double *T = f->T + t->t_off;
-            for (size_t l = 0; l < t->nl; l++) {
-                size_t c0 = t->doff + l * t->k;
-                for (size_t a = 0; a < t->k; a++) {
-                    double s = 0;
-                    for (size_t c = 0; c <= a; c++)
-                        for (size_t e = 0; e <= a; e++)
-                            s += T[a * t->k + c] * Minv[(c0 + c) * q2 + c0 + e] * T[a * t->k + e];
-                    f->condsd[f->l1 * K + c0 + a] = sqrt(s2 * s);
-                }
-            }
-        }
-        free(Minv);
-    } else {
-        double *P = malloc(K * K * sizeof *P);
-        if (!P) return LMM_E_NOMEM;
-        for (size_t g = 0; g < f->l1; g++) {
-            const double *Lg = f->L1 + g * K * K;
-            memset(P, 0, K * K * sizeof *P);
-            for (size_t a = 0; a < K; a++) P[a * K + a] = 1;
-            fwd_solve(Lg, K, P, K, K);
-            for (size_t a = 0; a < K; a++) {
-                /* (Lam1 P' P Lam1')_aa = |P Lam1' e_a|^2 */
-                double s = 0;
-                for (size_t c = 0; c < K; c++) {
-                    double w = 0;
-                    for (size_t e = 0; e < K; e++) w += P[c * K + e] * f->Lam1[a * K + e];
-                    s += w * w;
-                }
-                f->condsd[g * K + a] = sqrt(s2 * s);
-            }
-        }
-        free(P);
+    /* Conditional SDs: diagonal of s2 Lambda (Lambda'Z'Z Lambda + I)^-1 Lambda'.  For a
+     * block-1 level, (A^-1)_gg = Lg^-T (I + E'E) Lg^-1 with E = L22^-1 C12_g'; for a dense
+     * block, (A^-1)_bb = X'X with X = L22^-1 [columns of the block]; both solves are
+     * sparse, so this costs what the envelope costs. */
+    size_t kd = 1;
+    for (size_t r = 0; r < f->nre; r++)
+        if (!f->re[r].block1 && f->re[r].k > kd) kd = f->re[r].k;
+    size_t wx = K > kd ? K : kd;
+    double *X = calloc(q2 ? q2 * wx : 1, sizeof *X);
+    double *P = malloc(K * K * sizeof *P), *Q = malloc(K * K * sizeof *Q);
+    double *Mb = malloc(kd * kd * sizeof *Mb), *w = malloc(K * sizeof *w);
+    if (!X || !P || !Q || !Mb || !w) {
+        free(X); free(P); free(Q); free(Mb); free(w);
+        return LMM_E_NOMEM;
     }
+    for (size_t g = 0; g < f->l1; g++) {
+        for (size_t a = 0; a < K; a++)
+            for (size_t c = 0; c < K; c++) Q[a * K + c] = a == c ? 1.0 : 0.0;
+        if (q2 && f->c1off[g + 1] > f->c1off[g]) {
+            size_t base = f->c1off[g], cg = f->c1off[g + 1] - base;
+            const size_t *cols = f->c1col + base;
+            const double *C12 = f->C12 + K * base;
+            for (size_t q = 0; q < cg; q++)
+                for (size_t c = 0; c < K; c++) X[cols[q] * K + c] = C12[c * cg + q];
+            size_t last = env_fwd_sparse(f, f->L22, X, K, cols[0]);
+            for (size_t i = cols[0]; i <= last; i++)
+                for (size_t a = 0; a < K; a++)
+                    for (size_t c = 0; c < K; c++) Q[a * K + c] += X[i * K + a] * X[i * K + c];
+            memset(X + cols[0] * K, 0, (last - cols[0] + 1) * K * sizeof *X);
+        }
+        const double *Lg = f->L1 + g * K * K;
+        memset(P, 0, K * K * sizeof *P);
+        for (size_t a = 0; a < K; a++) P[a * K + a] = 1;
+        fwd_solve(Lg, K, P, K, K);
+        for (size_t a = 0; a < K; a++) {
+            /* (Lam1 P' Q P Lam1')_aa = w'Qw with w = P Lam1' e_a */
+            for (size_t c = 0; c < K; c++) {
+                double t = 0;
+                for (size_t e = 0; e < K; e++) t += P[c * K + e] * f->Lam1[a * K + e];
+                w[c] = t;
+            }
+            double t = 0;
+            for (size_t c = 0; c < K; c++)
+                for (size_t e = 0; e < K; e++) t += w[c] * Q[c * K + e] * w[e];
+            f->condsd[g * K + a] = sqrt(s2 * t);
+        }
+    }
+    for (size_t bl = 0; bl < f->nblk2; bl++) {
+        const reterm *t = &f->re[f->blk_term[bl]];
+        const double *T = f->T + t->t_off;
+        size_t k = t->k, c0 = f->blk_start[bl];
+        for (size_t j = 0; j < k; j++) X[(c0 + j) * k + j] = 1.0;
+        size_t last = env_fwd_sparse(f, f->L22, X, k, c0);
+        for (size_t a = 0; a < k; a++)
+            for (size_t c = 0; c < k; c++) {
+                double v = 0;
+                for (size_t i = c0; i <= last; i++) v += X[i * k + a] * X[i * k + c];
+                Mb[a * k + c] = v;
+            }
+        memset(X + c0 * k, 0, (last - c0 + 1) * k * sizeof *X);
+        for (size_t a = 0; a < k; a++) {
+            double v = 0;
+            for (size_t c = 0; c <= a; c++)
+                for (size_t e = 0; e <= a; e++) v += T[a * k + c] * Mb[c * k + e] * T[a * k + e];
+            f->condsd[f->l1 * K + c0 + a] = sqrt(s2 * v);
+        }
+    }
+    free(X); free(P); free(Q); free(Mb); free(w);
     return 0;
 }
 
