@@ -576,6 +576,160 @@ static void test_null_rows(void **state)
     db_close(db);
 }
 
+/* compare: the per-level rows against sums computed here from the CSV, and the model part
+ * against the reference record of the same model (ergoStool: effort ~ Type + (1 | Subject)). */
+static void test_compare(void **state)
+{
+    (void)state;
+    char path[512], refp[512];
+    TU_REQUIRE_SHARED(path, "data/stats/sim_cohort_6335.csv");
+    TU_REQUIRE_SHARED(refp, "data/stats/ergostool.ref.json");
+    sqlite3 *db = open_db("compare.db");
+    import(db, "cohort", "data/stats/sim_cohort_6335.csv");
+    import(db, "ergo", "data/stats/ergostool.csv");
+    const char *lv[] = {"FF", "SI", "SL", "CU", "CH"};
+    fit_level_order lo = {.column = "pitch_type", .levels = lv, .nlevels = 5};
+    fit_options o;
+    fit_options_default(&o);
+    o.orders = &lo;
+    o.norders = 1;
+    o.label = "types";
+    fit_result *r = NULL;
+    pl_err err;
+    pl_clear(&err);
+    if (fit_compare(db, "cohort", "elbow_varus_moment_nm", "pitch_type", "pitcher_id", &o, &r, &err))
+        fail_msg("%s", err.msg);
+    assert_string_equal(r->kind, "compare");
+    assert_string_equal(r->formula, "elbow_varus_moment_nm ~ pitch_type + (1 | pitcher_id)");
+    assert_int_equal(r->nlevel_stats, 5);
+    /* Independent sums over the CSV: columns pitcher_id, pitch_type, pitch_number, lean, moment. */
+    FILE *fp = fopen(path, "r");
+    assert_non_null(fp);
+    char line[512];
+    assert_non_null(fgets(line, sizeof line, fp));
+    double sum[5] = {0}, sum2[5] = {0};
+    size_t n[5] = {0};
+    char seen[5][200] = {{0}};
+    while (fgets(line, sizeof line, fp)) {
+        char pid[32], type[8];
+        int num;
+        double lean, y;
+        assert_int_equal(sscanf(line, "P%31[0-9],%7[A-Z],%d,%lf,%lf", pid, type, &num, &lean, &y), 5);
+        int k = 0;
+        while (k < 5 && strcmp(lv[k], type) != 0)
+            k++;
+        assert_true(k < 5);
+        n[k]++;
+        sum[k] += y;
+        sum2[k] += y * y;
+        int who = atoi(pid);
+        assert_true(who > 0 && who < 200);
+        seen[k][who] = 1;
+    }
+    fclose(fp);
+    for (int k = 0; k < 5; k++) {
+        const fit_level_stat *ls = &r->level_stats[k];
+        size_t groups = 0;
+        for (int w = 0; w < 200; w++)
+            groups += seen[k][w];
+        double mean = sum[k] / (double)n[k];
+        double sd = sqrt((sum2[k] - (double)n[k] * mean * mean) / (double)(n[k] - 1));
+        assert_string_equal(ls->level, lv[k]);
+        assert_int_equal(ls->n_obs, n[k]);
+        assert_int_equal(ls->n_groups, groups);
+        check_num("compare", "mean", ls->mean, mean, 1e-12, 0);
+        check_num("compare", "sd", ls->sd, sd, 1e-9, 0);
+    }
+    assert_int_equal(r->npairwise, 1);
+    assert_int_equal(r->inference[0].pairwise[0].ncontrasts, 10);
+    assert_string_equal(r->inference[0].pairwise[0].contrasts[0].contrast, "FF - SI");
+    char sql[200];
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM fit_level_summary WHERE fit_id = %lld AND factor = 'pitch_type' "
+                              "AND n_groups = 181 AND n_obs = 1267", r->id);
+    assert_int_equal(count_rows(db, sql), 5);
+    check_stored(db, r);
+    cJSON *mine = result_json(r);
+    assert_int_equal(cJSON_GetArraySize(jget(mine, "level_summary")), 5);
+    assert_string_equal(jstr(mine, "compare_factor"), "pitch_type");
+    cJSON_Delete(mine);
+    fit_result_free(r);
+
+    /* The model part of compare is the reference's ergo_REML. */
+    r = NULL;
+    if (fit_compare(db, "ergo", "effort", "Type", "Subject", NULL, &r, &err))
+        fail_msg("%s", err.msg);
+    cJSON *doc = tu_read_json(refp);
+    const cJSON *m = cJSON_GetArrayItem(jget(doc, "models"), 0);
+    assert_string_equal(jstr(m, "id"), "ergo_REML");
+    mine = result_json(r);
+    tol t = {.fixef = 1e-6, .vc = 1e-4, .df = 1e-3, .p = 1e-4, .crit = 1e-6};
+    check_num("compare ergo", "REMLcrit", jnum(mine, "REMLcrit"), jnum(m, "REMLcrit"), 0, 1e-6);
+    compare_fixef("compare ergo", jget(mine, "fixef"), jget(m, "fixef"), &t, 0);
+    compare_pairwise("compare ergo", jget(mine, "pairwise"), jget(m, "pairwise"), "satterthwaite", &t);
+    for (size_t k = 0; k < 4; k++) {
+        assert_int_equal(r->level_stats[k].n_groups, 9);
+        assert_int_equal(r->level_stats[k].n_obs, 9);
+        /* With one row per subject and level, the level mean is the emmean of a balanced design. */
+        check_num("compare ergo", "mean", r->level_stats[k].mean, r->inference[0].pairwise[0].emmeans[k].emmean,
+                  1e-12, 0);
+    }
+    cJSON_Delete(mine);
+    cJSON_Delete(doc);
+    fit_result_free(r);
+    db_close(db);
+}
+
+/* Containment df by SAS's rule on a closed form: ergoStool (9 subjects x 4 types, one row
+ * each): the intercept is contained in Subject, whose rank contribution beyond X is
+ * 9 - 1 = 8; Type is in no random effect: residual df n - rank([X Z]) = 36 - 12 = 24.
+ * A between-subject factor written as contained, (1 | Sex:Subject) in Orthodont, gets
+ * subjects - rank of its between part = 27 - 2 = 25, and the within-subject age the residual
+ * df 108 - rank([1 age Sex Z]) = 108 - (27 + 1) = 80. */
+static void test_containment(void **state)
+{
+    (void)state;
+    char path[512];
+    TU_REQUIRE_SHARED(path, "data/stats/ergostool.csv");
+    sqlite3 *db = open_db("contain.db");
+    import(db, "ergo", "data/stats/ergostool.csv");
+    import(db, "orth", "data/stats/orthodont.csv");
+    fit_options o;
+    fit_options_default(&o);
+    o.ddf = FIT_DDF_CONTAINMENT;
+    fit_result *r = NULL;
+    pl_err err;
+    if (fit_run(db, "ergo", "effort ~ Type + (1 | Subject)", &o, &r, &err))
+        fail_msg("%s", err.msg);
+    assert_int_equal(r->ninference, 2);
+    const fit_inference *in = &r->inference[1];
+    assert_int_equal(in->method, FIT_DDF_CONTAINMENT);
+    check_num("contain", "intercept df", in->coef[0].df, 8, 0, 1e-12);
+    for (size_t j = 1; j < 4; j++) {
+        check_num("contain", "Type df", in->coef[j].df, 24, 0, 1e-12);
+        /* Same Wald statistic as Satterthwaite's, only the df differ. */
+        check_num("contain", "t", in->coef[j].t_value, r->inference[0].coef[j].t_value, 1e-14, 0);
+    }
+    check_num("contain", "anova den df", in->anova[0].den_df, 24, 0, 1e-12);
+    check_num("contain", "anova F", in->anova[0].f_value, r->inference[0].anova[0].f_value, 1e-9, 0);
+    check_num("contain", "pairwise df", in->pairwise[0].contrasts[0].df, 24, 0, 1e-12);
+    check_stored(db, r);
+    cJSON *mine = result_json(r);
+    check_num("contain", "json df", jnum(cJSON_GetArrayItem(jget(mine, "fixef"), 0), "df_containment"), 8, 0, 1e-12);
+    assert_non_null(cJSON_GetObjectItemCaseSensitive(mine, "anova_type3_containment"));
+    cJSON_Delete(mine);
+    fit_result_free(r);
+
+    if (fit_run(db, "orth", "distance ~ age + Sex + (1 | Sex:Subject)", &o, &r, &err))
+        fail_msg("%s", err.msg);
+    in = &r->inference[1];
+    assert_string_equal(in->coef[2].term, "SexMale");
+    check_num("contain", "intercept df", in->coef[0].df, 25, 0, 1e-12);
+    check_num("contain", "age df", in->coef[1].df, 80, 0, 1e-12);
+    check_num("contain", "Sex df", in->coef[2].df, 25, 0, 1e-12);
+    fit_result_free(r);
+    db_close(db);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -583,6 +737,7 @@ int main(void)
         cmocka_unit_test(test_penicillin), cmocka_unit_test(test_pastes),     cmocka_unit_test(test_cake),
         cmocka_unit_test(test_orthodont),  cmocka_unit_test(test_ergostool), cmocka_unit_test(test_sim_cohort),
         cmocka_unit_test(test_bad_input),  cmocka_unit_test(test_null_rows),
+        cmocka_unit_test(test_compare),    cmocka_unit_test(test_containment),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
