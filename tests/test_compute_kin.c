@@ -1,0 +1,1049 @@
+/* test_compute_kin.c - the kinematics stage end to end (src/compute_kin.c; issue 4):
+ * C3D trials whose markers this file places by its own geometry from analytic joint-angle
+ * functions (a pitch-like motion), written with the C3D writer, imported with ingest_c3d,
+ * computed, and the stored rows compared with the analytic functions:
+ *   - angles (filter off) within 1e-6 rad, velocities within the rounding bound of central
+ *     differences; events at the analytic frames; the pitch cycle and its percentages;
+ *   - 1 mm marker noise with the 15 Hz filter: angles and velocities within the bounds
+ *     derived at noise_bounds();
+ *   - the export CSV's columns and values;
+ *   - a left-handed pitcher (the mirrored trial) gives the right-hander's angles;
+ *   - a 5-frame gap (filled) and a 40-frame gap (left NULL, counted);
+ *   - bad input in one batch (a missing marker, markers of the wrong map, no foot contact,
+ *     a marker jumping 1 m): reported per trial, the rest computes, nothing partial stored;
+ *   - a session marker map; the functional GHJC from the session's range-of-motion trial;
+ *   - skip when unchanged, recompute when a parameter changed, --force.
+ *
+ * Rotations are composed here from elementary rotations written in this file, not with
+ * cardan.c, so the expected angles are independent of the code under test. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "c3d_write.h"
+#include "compute_kin.h"
+#include "db.h"
+#include "ingest.h"
+#include "kin_testutil.h"
+
+#define PI 3.14159265358979323846
+#define DEG (PI / 180.0)
+#define RATE 250.0
+#define NF 200
+#define APF 4              /* analog samples per frame */
+#define FC_SAMPLE 302      /* first analog sample above threshold: FC = frame 75 */
+#define FC_FRAME 75
+#define BR_FRAME 130       /* the ball leaves the hand here */
+#define NMK 14             /* markers written: 12 body + 2 ball */
+
+/* ---- geometry written for the test --------------------------------------------------- */
+
+typedef struct { double m[9]; } mat;
+
+static mat rot(int axis, double a)
+{
+    double c = cos(a), s = sin(a);
+    mat r = {{1, 0, 0, 0, 1, 0, 0, 0, 1}};
+    int i = (axis + 1) % 3, k = (axis + 2) % 3;
+    r.m[3 * i + i] = c;
+    r.m[3 * i + k] = -s;
+    r.m[3 * k + i] = s;
+    r.m[3 * k + k] = c;
+    return r;
+}
+
+static mat mmul(mat a, mat b)
+{
+    mat c;
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++)
+            c.m[3 * r + k] = a.m[3 * r] * b.m[k] + a.m[3 * r + 1] * b.m[3 + k] + a.m[3 * r + 2] * b.m[6 + k];
+    return c;
+}
+
+/* p = o + R v */
+static void place(const double o[3], mat R, const double v[3], double p[3])
+{
+    for (int r = 0; r < 3; r++)
+        p[r] = o[r] + R.m[3 * r] * v[0] + R.m[3 * r + 1] * v[1] + R.m[3 * r + 2] * v[2];
+}
+
+static void axis_of(mat R, int c, double a[3])
+{
+    for (int r = 0; r < 3; r++)
+        a[r] = R.m[3 * r + c];
+}
+
+static double logistic(double t, double a, double b) { return 1.0 / (1.0 + exp(-(t - a) / b)); }
+static double gauss(double t, double c, double s) { return exp(-((t - c) / s) * ((t - c) / s)); }
+
+/* The analytic motion: angle k (0..9 = tilt, lean, rotation, abd, hz, ax, flex, wflex, dev,
+ * pron) at time t.  Kind 0: the pitch (external rotation past -185 deg, internal-rotation
+ * velocity above 6,000 deg/s); kind 1: a slow motion (every angle below 3 Hz), for the noise
+ * test; kind 2: a range-of-motion trial (trunk still, the arm swinging). */
+static double angle(int kind, int k, double t)
+{
+    if (kind == 2) {
+        static const double c[10] = {0.1, 0.05, -0.3, 0.9, 0.2, -0.2, 0.6, 0.1, 0.05, 0.3};
+        if (k == 3)
+            return 0.9 + 0.8 * sin(2 * PI * 1.3 * t);
+        if (k == 4)
+            return 0.2 + 0.8 * sin(2 * PI * 1.1 * t + 1.0);
+        if (k == 5)
+            return -0.2 + 0.5 * sin(2 * PI * 1.7 * t);
+        return c[k];
+    }
+    if (kind == 1) {
+        static const double a0[10] = {0.2, 0.1, -0.8, 1.4, 0.3, -0.9, 1.2, 0.2, 0.05, 0.4};
+        return a0[k] + 0.3 * sin(2 * PI * (0.7 + 0.2 * k) * t + k);
+    }
+    switch (k) {
+    case 0: return 0.2 + 0.4 * logistic(t, 0.45, 0.06);
+    case 1: return 0.1 + 0.3 * logistic(t, 0.50, 0.05);
+    case 2: return -1.5 + 1.8 * logistic(t, 0.42, 0.05);
+    case 3: return 1.5 + 0.2 * sin(3 * t);
+    case 4: return 0.3 + 0.4 * sin(4 * t + 0.3) - 0.5 * logistic(t, 0.5, 0.04);
+    case 5: return -0.5236 - 2.85 * gauss(t, 0.50, 0.04) + 2.618 * gauss(t, 0.535, 0.02);
+    case 6: return 1.6 - 1.3 * logistic(t, 0.52, 0.015);
+    case 7: return 0.3 * sin(5 * t);
+    case 8: return 0.1 * sin(6 * t + 1);
+    default: return 0.4 + 0.5 * sin(4 * t);
+    }
+}
+
+static void trunk_origin(int kind, double t, double o[3])
+{
+    o[0] = kind == 2 ? -0.1 : -0.15 + 0.3 * t;
+    o[1] = 0.0;
+    o[2] = 0.15;
+}
+
+/* Trunk-frame marker positions: the lines T10-CLAV and C7-STRN cross at the origin, so the
+ * trunk origin is (0, 0, 0) in T; Z = C7 - T10 is the trunk's z, CLAV lies anterior. */
+static const double T10_T[3] = {-0.08, 0, -0.10}, C7_T[3] = {-0.08, 0, 0.20}, CLAV_T[3] = {0.176, 0, 0.22},
+                    STRN_T[3] = {0.048, 0, -0.12}, RSAC_T[3] = {0.0, -0.19, 0.17},
+                    RSAA_T[3] = {-0.04, -0.21, 0.16}, RSPC_T[3] = {-0.09, -0.13, 0.15},
+                    GHJC_FIXED_T[3] = {0.01, -0.19, 0.12};
+#define L4 0.30
+#define L5 0.26
+#define EPI 0.05    /* half the epicondyle distance */
+#define STY 0.06    /* half the styloid distance (wide: the float32 rounding of the markers turns the hand by ~ 6e-8 m / STY) */
+#define FIN 0.12    /* WJC to RFIN */
+#define GHJC_FACTOR 0.17
+
+enum { K_C7, K_T10, K_CLAV, K_STRN, K_RSAA, K_RSAC, K_RSPC, K_RELB, K_REMP, K_RWRA, K_RWRB, K_RFIN, K_BALL1, K_BALL2 };
+static const char *const right_labels[NMK] = {"C7",   "T10",  "CLAV", "STRN", "RSAA", "RSAC", "RSPC",
+                                              "RELB", "REMP", "RWRA", "RWRB", "RFIN", "BALL1", "BALL2"};
+static const char *const left_labels[NMK] = {"C7",   "T10",  "CLAV", "STRN", "LSAA", "LSHO", "LSPC",
+                                             "LELB", "LEMP", "LWRA", "LWRB", "LFIN", "BALL1", "BALL2"};
+static const char *const lab_labels[NMK] = {"M01", "M02", "M03", "M04", "M05", "M06", "M07",
+                                            "M08", "M09", "M10", "M11", "M12", "M13", "M14"};
+
+/* The markers of frame i (metres, lab) from the analytic angles.  ghjc_fixed: the GHJC is
+ * GHJC_FIXED_T in the trunk (the functional case); else it is where the offset rule puts it:
+ * GHJC = RSAC - f d Z_T with d = |RSAC - EJC| and EJC = GHJC - L4 z_h, so
+ * (1 - f^2) d^2 - 2 f L4 (Z_T . z_h) d - L4^2 = 0, whose positive root is taken. */
+static void markers_at(int kind, size_t i, int ghjc_fixed, double p[NMK][3], double gh_out[3])
+{
+    double t = (double)i / RATE, a[10], o[3];
+    for (int k = 0; k < 10; k++)
+        a[k] = angle(kind, k, t);
+    trunk_origin(kind, t, o);
+    mat RT = mmul(mmul(rot(1, a[0]), rot(0, -a[1])), rot(2, a[2]));
+    place(o, RT, C7_T, p[K_C7]);
+    place(o, RT, T10_T, p[K_T10]);
+    place(o, RT, CLAV_T, p[K_CLAV]);
+    place(o, RT, STRN_T, p[K_STRN]);
+    place(o, RT, RSAA_T, p[K_RSAA]);
+    place(o, RT, RSAC_T, p[K_RSAC]);
+    place(o, RT, RSPC_T, p[K_RSPC]);
+    mat RH = mmul(mmul(mmul(RT, rot(0, -a[3])), rot(1, a[4])), rot(2, a[5]));
+    double zh[3], yh[3], Z[3], gh[3], ejc[3];
+    axis_of(RH, 2, zh);
+    axis_of(RH, 1, yh);
+    axis_of(RT, 2, Z);
+    if (ghjc_fixed) {
+        place(o, RT, GHJC_FIXED_T, gh);
+    } else {
+        double c = Z[0] * zh[0] + Z[1] * zh[1] + Z[2] * zh[2], f = GHJC_FACTOR;
+        double d = L4 * (f * c + sqrt(f * f * c * c + 1 - f * f)) / (1 - f * f);
+        for (int r = 0; r < 3; r++)
+            gh[r] = p[K_RSAC][r] - f * d * Z[r];
+    }
+    for (int r = 0; r < 3; r++) {
+        ejc[r] = gh[r] - L4 * zh[r];
+        p[K_RELB][r] = ejc[r] - EPI * yh[r];
+        p[K_REMP][r] = ejc[r] + EPI * yh[r];
+    }
+    if (gh_out)
+        memcpy(gh_out, gh, sizeof gh);
+    mat RF = mmul(RH, rot(1, -a[6]));
+    double zf[3], wjc[3];
+    axis_of(RF, 2, zf);
+    for (int r = 0; r < 3; r++)
+        wjc[r] = ejc[r] - L5 * zf[r];
+    mat RW = mmul(mmul(mmul(RF, rot(1, -a[7])), rot(0, a[8])), rot(2, a[9]));
+    double zw[3], yw[3], xw[3];
+    axis_of(RW, 2, zw);
+    axis_of(RW, 1, yw);
+    axis_of(RW, 0, xw);
+    for (int r = 0; r < 3; r++) {
+        p[K_RWRA][r] = wjc[r] - STY * yw[r];
+        p[K_RWRB][r] = wjc[r] + STY * yw[r];
+        p[K_RFIN][r] = wjc[r] - FIN * zw[r];
+    }
+    /* The ball sits at the hand end WJC - L7 z_w (L7 = 2 FIN) until BR_FRAME, then leaves
+     * along the lab X axis, 8 cm away at once and 10 cm further each frame. */
+    double away = (int)i >= BR_FRAME ? 0.08 + 0.10 * (double)((int)i - BR_FRAME) : 0.0;
+    for (int r = 0; r < 3; r++) {
+        double end = wjc[r] - 2 * FIN * zw[r] + (r == 0 ? away : 0.0);
+        p[K_BALL1][r] = end + 0.03 * xw[r];
+        p[K_BALL2][r] = end - 0.03 * xw[r];
+    }
+}
+
+/* ---- writing trials -------------------------------------------------------------------- */
+
+typedef struct synth {
+    int kind;            /* angle() kind */
+    int left;            /* mirror Y and write left_labels */
+    int lab_names;       /* write lab_labels (for a marker map) */
+    int ghjc_fixed;
+    int plate;           /* write a force plate */
+    double noise_m;      /* Gaussian noise on every coordinate */
+    int omit;            /* marker index not written, or -1 */
+    int jump_frame;      /* frame at which RFIN is displaced 1 m, or -1 */
+    int gap5, gap40;     /* RWRA missing at frames 40..44; RELB missing at 150..189 */
+    size_t frames;
+    double rate;
+} synth;
+
+static synth synth_default(void)
+{
+    synth s = {.kind = 0, .plate = 1, .omit = -1, .jump_frame = -1, .frames = NF, .rate = RATE};
+    return s;
+}
+
+static unsigned long long rng_state = 88172645463325252ull;
+static double urand(void)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return ((double)(rng_state >> 11) + 0.5) / 9007199254740992.0;
+}
+static double nrand(void) { return sqrt(-2 * log(urand())) * cos(2 * PI * urand()); }
+
+static void write_trial(const char *path, const synth *s)
+{
+    size_t nf = s->frames;
+    float *pts = calloc(nf * NMK * 4, sizeof *pts);
+    float *an = calloc(nf * APF * 6, sizeof *an);
+    assert_non_null(pts);
+    assert_non_null(an);
+    const char *labels[NMK];
+    size_t np = 0;
+    int slot[NMK];
+    for (int m = 0; m < NMK; m++) {
+        slot[m] = -1;
+        if (m == s->omit)
+            continue;
+        slot[m] = (int)np;
+        labels[np++] = s->lab_names ? lab_labels[m] : s->left ? left_labels[m] : right_labels[m];
+    }
+    for (size_t i = 0; i < nf; i++) {
+        double p[NMK][3];
+        markers_at(s->kind, i, s->ghjc_fixed, p, NULL);
+        if ((int)i == s->jump_frame)
+            p[K_RFIN][2] += 1.0;
+        for (int m = 0; m < NMK; m++) {
+            if (slot[m] < 0)
+                continue;
+            float *q = &pts[(i * np + (size_t)slot[m]) * 4];
+            int missing = (s->gap5 && m == K_RWRA && i >= 40 && i < 45) || (s->gap40 && m == K_RELB && i >= 150 && i < 190);
+            for (int r = 0; r < 3; r++) {
+                double v = p[m][r] + (s->noise_m > 0 ? s->noise_m * nrand() : 0.0);
+                if (r == 1 && s->left)
+                    v = -v;
+                q[r] = missing ? 0.0f : (float)(1000.0 * v);
+            }
+            q[3] = missing ? -1.0f : 0.5f;
+        }
+        for (size_t k = 0; k < APF; k++) {
+            size_t sample = i * APF + k;
+            an[sample * 6 + 2] = sample >= FC_SAMPLE ? -812.5f : -3.0f; /* Fz, z axis down */
+        }
+    }
+    static const char *const alabels[6] = {"Fx1", "Fy1", "Fz1", "Mx1", "My1", "Mz1"};
+    c3dw_force_plate fp;
+    memset(&fp, 0, sizeof fp);
+    fp.type = 2;
+    fp.n_channels = 6;
+    for (int c = 0; c < 6; c++)
+        fp.channel[c] = c + 1;
+    float corners[4][3] = {{600, 300, 0}, {0, 300, 0}, {0, -300, 0}, {600, -300, 0}};
+    memcpy(fp.corners, corners, sizeof corners);
+    c3dw_trial t = {.point_rate = s->rate, .n_frames = nf, .n_points = np, .point_labels = labels,
+                    .point_units = "mm", .points = pts};
+    if (s->plate) {
+        t.n_analog = 6;
+        t.analog_samples = APF;
+        t.analog_labels = alabels;
+        t.analog = an;
+        t.n_force_plates = 1;
+        t.force_plates = &fp;
+    }
+    c3dw_error e;
+    if (c3dw_write_file(&t, path, 0, &e) != 0)
+        fail_msg("writing %s: %s", path, e.message);
+    free(pts);
+    free(an);
+}
+
+/* ---- database helpers -------------------------------------------------------------------- */
+
+static char tmpdir[256];
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/pitchlab_test_compute_kin_XXXXXX");
+    return mkdtemp(tmpdir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
+    return system(cmd);
+}
+
+static FILE *quiet(void)
+{
+    static FILE *devnull;
+    if (!devnull)
+        devnull = fopen("/dev/null", "w");
+    return devnull;
+}
+
+/* A fresh folder and database named `name` under the test's temporary folder. */
+static sqlite3 *fresh(const char *name, char *dir, size_t n)
+{
+    snprintf(dir, n, "%s/%s", tmpdir, name);
+    mkdir(dir, 0777);
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s.db", tmpdir, name);
+    unlink(path);
+    sqlite3 *db;
+    pl_err err;
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    return db;
+}
+
+static void file_in(char *buf, size_t n, const char *dir, const char *name) { snprintf(buf, n, "%s/%s", dir, name); }
+
+static void import_dir(sqlite3 *db, const char *dir)
+{
+    char *paths[] = {(char *)dir};
+    ingest_options o = {.msg = quiet(), .jobs = 2};
+    ingest_stats st;
+    pl_err err;
+    pl_clear(&err);
+    int rc = ingest_c3d(db, paths, 1, &o, &st, &err);
+    if (rc != PL_OK)
+        fail_msg("import: %s", err.msg);
+}
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+static int compute(sqlite3 *db, int force, compute_kin_stats *st)
+{
+    compute_kin_options o = {.force = force, .jobs = 2, .msg = quiet()};
+    pl_err err;
+    pl_clear(&err);
+    return compute_kin(db, &o, st, &err);
+}
+
+static long long q_int(sqlite3 *db, const char *sql)
+{
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db, sql, -1, &st, NULL) != SQLITE_OK)
+        fail_msg("%s: %s", sql, sqlite3_errmsg(db));
+    if (sqlite3_step(st) != SQLITE_ROW)
+        fail_msg("%s: no row", sql);
+    long long v = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    return v;
+}
+
+static double q_double(sqlite3 *db, const char *sql)
+{
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db, sql, -1, &st, NULL) != SQLITE_OK)
+        fail_msg("%s: %s", sql, sqlite3_errmsg(db));
+    if (sqlite3_step(st) != SQLITE_ROW)
+        fail_msg("%s: no row", sql);
+    double v = sqlite3_column_double(st, 0);
+    sqlite3_finalize(st);
+    return v;
+}
+
+static char *q_text(sqlite3 *db, const char *sql)
+{
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db, sql, -1, &st, NULL) != SQLITE_OK)
+        fail_msg("%s: %s", sql, sqlite3_errmsg(db));
+    if (sqlite3_step(st) != SQLITE_ROW)
+        fail_msg("%s: no row", sql);
+    const char *t = (const char *)sqlite3_column_text(st, 0);
+    char *r = strdup(t ? t : "(null)");
+    sqlite3_finalize(st);
+    return r;
+}
+
+static long long trial_id(sqlite3 *db, const char *file_part)
+{
+    char sql[300];
+    snprintf(sql, sizeof sql, "SELECT id FROM trial WHERE path LIKE '%%%s'", file_part);
+    return q_int(db, sql);
+}
+
+/* The stored q (or qd) BLOB of a trial: frames x 13 doubles, read independently of the stage
+ * (little-endian float64 as 003_kinematics.sql documents). */
+static double *stored(sqlite3 *db, long long id, const char *col, size_t *n)
+{
+    char sql[200];
+    snprintf(sql, sizeof sql, "SELECT %s, frames FROM trial_kinematics WHERE trial_id = %lld", col, id);
+    sqlite3_stmt *st;
+    assert_int_equal(sqlite3_prepare_v2(db, sql, -1, &st, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+    size_t frames = (size_t)sqlite3_column_int64(st, 1);
+    const unsigned char *b = sqlite3_column_blob(st, 0);
+    assert_non_null(b);
+    assert_int_equal((size_t)sqlite3_column_bytes(st, 0), frames * 13 * 8);
+    double *v = malloc(frames * 13 * sizeof *v);
+    assert_non_null(v);
+    for (size_t k = 0; k < frames * 13; k++) {
+        uint64_t u = 0;
+        for (int byte = 7; byte >= 0; byte--)
+            u = u << 8 | b[8 * k + (size_t)byte];
+        memcpy(&v[k], &u, 8);
+    }
+    sqlite3_finalize(st);
+    *n = frames;
+    return v;
+}
+
+static void set_param(sqlite3 *db, const char *name, double v)
+{
+    char sql[200];
+    snprintf(sql, sizeof sql, "UPDATE model_param SET value = %.17g WHERE name = '%s'", v, name);
+    assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_changes(db), 1);
+}
+
+/* The frame of the analytic GH axial extremum over [a, b] (min when sign < 0). */
+static size_t analytic_extremum(int kind, size_t a, size_t b, int sign)
+{
+    size_t best = a;
+    for (size_t i = a; i <= b; i++)
+        if (sign * angle(kind, 5, (double)i / RATE) > sign * angle(kind, 5, (double)best / RATE))
+            best = i;
+    return best;
+}
+
+/* ---- tests ---------------------------------------------------------------------------------- */
+
+/* The test's own motion has what the issue asks of it. */
+static void test_motion_is_pitch_like(void **state)
+{
+    (void)state;
+    double min_ax = 1e9, max_vel = 0;
+    for (double t = 0; t < 0.8; t += 1e-4) {
+        double ax = angle(0, 5, t);
+        double v = (angle(0, 5, t + 1e-6) - angle(0, 5, t - 1e-6)) / 2e-6;
+        min_ax = fmin(min_ax, ax);
+        max_vel = fmax(max_vel, v);
+    }
+    assert_true(min_ax < -180 * DEG);  /* past -180 deg: the stage must unwrap */
+    assert_true(max_vel > 6000 * DEG);
+}
+
+/* No noise, no filter: angles within 1e-6 rad of the analytic functions.  The markers travel
+ * as float32 millimetres and then float32 metres (|coordinate| < 1 m: each rounding at most
+ * 3e-8 m); on the 10-12 cm marker baselines of this test (wider than a real wrist, 2 STY = 12 cm:
+ * the worst case of two roundings, 2 sqrt(3) 6e-8 m / baseline per axis, would reach 3e-6 rad
+ * on a 6 cm wrist) that stays below 1e-6 rad.
+ * Velocities: central differences of angles within 1e-6 rad differ from the central
+ * differences of the analytic angles by at most 2 x 1e-6 / (2 h) = 2.5e-4 rad/s. */
+static void test_pitch_exact(void **state)
+{
+    (void)state;
+    char dir[300], f[400];
+    sqlite3 *db = fresh("exact", dir, sizeof dir);
+    synth s = synth_default();
+    file_in(f, sizeof f, dir, "p1_pitch.c3d");
+    write_trial(f, &s);
+    import_dir(db, dir);
+    set_param(db, "filter_cutoff_hz", 0);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.computed, 1);
+    assert_int_equal(st.failed, 0);
+    long long id = trial_id(db, "p1_pitch.c3d");
+    size_t n;
+    double *q = stored(db, id, "q", &n);
+    double *qd = stored(db, id, "qd", &n);
+    assert_int_equal(n, NF);
+    double h = 1.0 / RATE;
+    for (size_t i = 0; i < n; i++) {
+        double t = (double)i * h, o[3];
+        trunk_origin(0, t, o);
+        for (int c = 0; c < 3; c++)
+            KT_NEAR(q[i * 13 + (size_t)c], o[c], 1e-6);
+        for (int k = 0; k < 10; k++) {
+            if (getenv("KIN_DEBUG") && fabs(q[i * 13 + 3 + (size_t)k] - angle(0, k, t)) > 3e-7)
+                fprintf(stderr, "frame %zu angle %d err %.3g\n", i, k, q[i * 13 + 3 + (size_t)k] - angle(0, k, t));
+        }
+        for (int k = 0; k < 10; k++)
+            KT_NEAR(q[i * 13 + 3 + (size_t)k], angle(0, k, t), 1e-6);
+        if (i == 0 || i + 1 == n)
+            continue;
+        for (int k = 0; k < 10; k++) {
+            double cd = (angle(0, k, t + h) - angle(0, k, t - h)) / (2 * h);
+            KT_NEAR(qd[i * 13 + 3 + (size_t)k], cd, 2.5e-4);
+        }
+    }
+    /* Events at the analytic frames. */
+    size_t mer = analytic_extremum(0, FC_FRAME, BR_FRAME, -1);
+    size_t mir = analytic_extremum(0, BR_FRAME + 1, BR_FRAME + 25, +1);
+    assert_int_equal(q_int(db, "SELECT frame FROM trial_event WHERE event = 'FC'"), FC_FRAME);
+    assert_int_equal(q_int(db, "SELECT frame FROM trial_event WHERE event = 'MER'"), (long long)mer);
+    assert_int_equal(q_int(db, "SELECT frame FROM trial_event WHERE event = 'BR'"), BR_FRAME);
+    assert_int_equal(q_int(db, "SELECT frame FROM trial_event WHERE event = 'MIR'"), (long long)mir);
+    char *m = q_text(db, "SELECT group_concat(method, ',') FROM (SELECT method FROM trial_event ORDER BY frame, event)");
+    assert_string_equal(m, "force_plate,angle_extremum,ball_markers,angle_extremum");
+    free(m);
+    KT_NEAR(q_double(db, "SELECT time_s FROM trial_event WHERE event = 'BR'"), BR_FRAME / RATE, 1e-12);
+    double span = (double)(mir - FC_FRAME);
+    KT_NEAR(q_double(db, "SELECT pct FROM trial_event WHERE event = 'MER'"), 100.0 * (double)(mer - FC_FRAME) / span, 1e-9);
+    KT_NEAR(q_double(db, "SELECT pct FROM trial_event WHERE event = 'BR'"), 100.0 * (BR_FRAME - FC_FRAME) / span, 1e-9);
+    /* The pitch cycle: 101 points; the value at point j is the angle at frame FC + j/100 (MIR -
+     * FC), by cubic spline through the full-rate samples, whose error is at most
+     * (5/384) h^4 max|q''''|; the fastest function, the 0.02 s internal-rotation bump of height
+     * 2.618 rad, has |q''''| <= 12 x 2.618 / 0.02^4 = 2.0e8 rad/s^4, so 6.5e-4 rad; 1e-3 is used. */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM cycle"), 101);
+    sqlite3_stmt *cs;
+    assert_int_equal(sqlite3_prepare_v2(db, "SELECT point, pct, trunk_tilt, trunk_lean, trunk_rotation, gh_abduction, "
+                                            "gh_horizontal_abduction, gh_rotation, elbow_flexion, wrist_flexion, "
+                                            "wrist_ulnar_deviation, wrist_pronation FROM cycle ORDER BY point",
+                                        -1, &cs, NULL), SQLITE_OK);
+    while (sqlite3_step(cs) == SQLITE_ROW) {
+        int j = sqlite3_column_int(cs, 0);
+        KT_NEAR(sqlite3_column_double(cs, 1), (double)j, 1e-12);
+        double t = (FC_FRAME + j / 100.0 * span) * h;
+        for (int k = 0; k < 10; k++)
+            KT_NEAR(sqlite3_column_double(cs, 2 + k), angle(0, k, t), j == 0 || j == 100 ? 1e-6 : 1e-3);
+    }
+    sqlite3_finalize(cs);
+    /* trial_summary: exact full-rate values at the events, in degrees. */
+    KT_NEAR(q_double(db, "SELECT max_external_rotation_deg FROM trial_summary"), -angle(0, 5, (double)mer * h) / DEG, 1e-4);
+    KT_NEAR(q_double(db, "SELECT trunk_lean_br_deg FROM trial_summary"), angle(0, 1, BR_FRAME * h) / DEG, 1e-4);
+    KT_NEAR(q_double(db, "SELECT elbow_flexion_fc_deg FROM trial_summary"), angle(0, 6, FC_FRAME * h) / DEG, 1e-4);
+    double peak = 0;
+    for (size_t i = FC_FRAME; i <= mir; i++)
+        peak = fmax(peak, (angle(0, 5, (double)(i + 1) * h) - angle(0, 5, (double)(i - 1) * h)) / (2 * h));
+    KT_NEAR(q_double(db, "SELECT max_ir_velocity_dps FROM trial_summary"), peak / DEG, 0.05);
+    assert_true(q_double(db, "SELECT max_ir_velocity_dps FROM trial_summary") > 6000);
+    /* Segment lengths from markers: L4, L5, L7 as placed. */
+    KT_NEAR(q_double(db, "SELECT L4_m FROM trial_kinematics"), L4, 1e-6);
+    KT_NEAR(q_double(db, "SELECT L5_m FROM trial_kinematics"), L5, 1e-6);
+    KT_NEAR(q_double(db, "SELECT L7_m FROM trial_kinematics"), 2 * FIN, 1e-6);
+    KT_NEAR(q_double(db, "SELECT L3_m FROM trial_kinematics"), EPI, 1e-6);
+    char *g = q_text(db, "SELECT ghjc_method FROM trial_kinematics");
+    assert_string_equal(g, "offset");
+    free(g);
+    assert_int_equal(q_int(db, "SELECT length(omega) FROM trial_kinematics"), NF * 12 * 8);
+
+    /* Export: the columns of issue 4 and the stored values in degrees. */
+    char csv[400];
+    file_in(csv, sizeof csv, dir, "export.csv");
+    FILE *out = fopen(csv, "w");
+    pl_err err;
+    assert_int_equal(compute_kin_export_csv(db, id, out, &err), PL_OK);
+    fclose(out);
+    FILE *in = fopen(csv, "r");
+    char line[4096];
+    assert_non_null(fgets(line, sizeof line, in));
+    assert_string_equal(line, "frame,time_s,trunk_x_m,trunk_y_m,trunk_z_m,trunk_tilt_deg,trunk_tilt_vel_dps,"
+                              "trunk_lean_deg,trunk_lean_vel_dps,trunk_rotation_deg,trunk_rotation_vel_dps,"
+                              "gh_abduction_deg,gh_abduction_vel_dps,gh_horizontal_abduction_deg,"
+                              "gh_horizontal_abduction_vel_dps,gh_rotation_deg,gh_rotation_vel_dps,elbow_flexion_deg,"
+                              "elbow_flexion_vel_dps,wrist_flexion_deg,wrist_flexion_vel_dps,wrist_ulnar_deviation_deg,"
+                              "wrist_ulnar_deviation_vel_dps,wrist_pronation_deg,wrist_pronation_vel_dps\n");
+    size_t rows = 0;
+    while (fgets(line, sizeof line, in)) {
+        double v[25];
+        char *p = line;
+        for (int c = 0; c < 25; c++) {
+            v[c] = strtod(p, &p);
+            p++;
+        }
+        assert_int_equal((size_t)v[0], rows);
+        KT_NEAR(v[1], (double)rows / RATE, 1e-9);
+        KT_NEAR(v[15], angle(0, 5, (double)rows / RATE) / DEG, 1e-4);
+        KT_NEAR(v[16], qd[rows * 13 + 8] / DEG, 1e-5 * fabs(v[16]) + 1e-6);
+        rows++;
+    }
+    fclose(in);
+    assert_int_equal(rows, NF);
+    /* Export errors: an unknown trial. */
+    out = fopen(csv, "w");
+    assert_int_equal(compute_kin_export_csv(db, 999, out, &err), PL_ENOTFOUND);
+    fclose(out);
+    free(q);
+    free(qd);
+    db_close(db);
+}
+
+/* 1 mm Gaussian noise on every coordinate, filter at 15 Hz, the slow motion (every angle below
+ * 3 Hz, where the zero-lag filter's gain 1 / (1 + (f / fc)^8) differs from 1 by < 3e-6 and its
+ * phase is zero, so the filter leaves the signal itself unchanged).  Bounds: the filter passes
+ * white noise of sigma 1 mm as noise of sigma ~ 1 mm x sqrt(B / (fs / 2)) with B ~ 16 Hz the
+ * noise bandwidth of the 4th-order zero-lag response at fc = 15 Hz, i.e. ~0.36 mm; an axis
+ * through two markers d apart tilts by ~ sqrt(2) 0.36 mm / d, 8.5e-3 rad for the 6 cm
+ * styloids, and a Cardan angle collects up to about two such axes: RMS <= 0.015 rad, and,
+ * over 180 frames, no error above 4 RMS = 0.06 rad.  Velocities: differentiating noise of
+ * bandwidth B multiplies its RMS by about 2 pi B / sqrt(3) ~ 58 /s: RMS <= 1 rad/s.  The ten
+ * frames at each end are left out (the reflection padding's start-up). */
+static void test_noise_filtered(void **state)
+{
+    (void)state;
+    char dir[300], f[400];
+    sqlite3 *db = fresh("noise", dir, sizeof dir);
+    synth s = synth_default();
+    s.kind = 1;
+    s.noise_m = 0.001;
+    file_in(f, sizeof f, dir, "noisy.c3d");
+    write_trial(f, &s);
+    import_dir(db, dir);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.computed, 1);
+    size_t n;
+    double *q = stored(db, trial_id(db, "noisy.c3d"), "q", &n);
+    double *qd = stored(db, trial_id(db, "noisy.c3d"), "qd", &n);
+    double h = 1.0 / RATE;
+    for (int k = 0; k < 10; k++) {
+        double ss = 0, sv = 0, worst = 0;
+        size_t cnt = 0;
+        for (size_t i = 10; i + 10 < n; i++) {
+            double t = (double)i * h;
+            double e = q[i * 13 + 3 + (size_t)k] - angle(1, k, t);
+            double ev = qd[i * 13 + 3 + (size_t)k] - (angle(1, k, t + 1e-6) - angle(1, k, t - 1e-6)) / 2e-6;
+            ss += e * e;
+            sv += ev * ev;
+            worst = fmax(worst, fabs(e));
+            cnt++;
+        }
+        double rms = sqrt(ss / (double)cnt), rmsv = sqrt(sv / (double)cnt);
+        if (!(rms <= 0.015 && worst <= 0.06 && rmsv <= 1.0))
+            fail_msg("angle %d: rms %.4g rad, worst %.4g rad, velocity rms %.4g rad/s", k, rms, worst, rmsv);
+    }
+    free(q);
+    free(qd);
+    db_close(db);
+}
+
+static void write_subjects_and_trials(const char *dir, const char *subjects, const char *trials)
+{
+    char p[400];
+    file_in(p, sizeof p, dir, "subjects.csv");
+    write_text(p, subjects);
+    file_in(p, sizeof p, dir, "trials.csv");
+    write_text(p, trials);
+}
+
+static void import_csvs(sqlite3 *db, const char *dir)
+{
+    char p[400];
+    size_t n;
+    pl_err err;
+    file_in(p, sizeof p, dir, "subjects.csv");
+    if (ingest_subjects_csv(db, p, &n, &err))
+        fail_msg("%s", err.msg);
+    file_in(p, sizeof p, dir, "trials.csv");
+    if (ingest_trials_csv(db, p, &n, &err))
+        fail_msg("%s", err.msg);
+}
+
+/* A left-handed pitcher's trial is the right-hander's reflected in the lab's X-Z plane with
+ * L/R labels swapped; mirrored by the stage, it gives the right-hander's angles (negating a
+ * float is exact, so they agree to rounding of the computation). */
+static void test_left_handed_mirror(void **state)
+{
+    (void)state;
+    char dir[300], f[400], buf[2000];
+    sqlite3 *db = fresh("mirror", dir, sizeof dir);
+    synth s = synth_default();
+    file_in(f, sizeof f, dir, "right.c3d");
+    write_trial(f, &s);
+    s.left = 1;
+    file_in(f, sizeof f, dir, "left.c3d");
+    write_trial(f, &s);
+    snprintf(buf, sizeof buf, "file,pitcher,session_date\n%s/right.c3d,PR,2026-01-02\n%s/left.c3d,PL,2026-01-02\n", dir, dir);
+    write_subjects_and_trials(dir, "pitcher,throws,height_m,mass_kg\nPR,R,1.85,88\nPL,L,1.90,92\n", buf);
+    import_dir(db, dir);
+    import_csvs(db, dir);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.computed, 2);
+    size_t n;
+    double *qr = stored(db, trial_id(db, "right.c3d"), "q", &n);
+    double *ql = stored(db, trial_id(db, "left.c3d"), "q", &n);
+    for (size_t k = 0; k < n * 13; k++)
+        KT_NEAR(ql[k], qr[k], 1e-9);
+    assert_int_equal(q_int(db, "SELECT mirrored FROM trial_kinematics WHERE trial_id = (SELECT id FROM trial WHERE path LIKE '%left.c3d')"), 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_event"), 8);
+    /* The modelling view carries the real hand. */
+    char *h = q_text(db, "SELECT group_concat(throws, '') FROM (SELECT throws FROM pitch_summary ORDER BY pitcher)");
+    assert_string_equal(h, "LR");
+    free(h);
+    KT_NEAR(q_double(db, "SELECT mass_kg FROM pitch_summary WHERE pitcher = 'PL'"), 92, 1e-12);
+    free(qr);
+    free(ql);
+    db_close(db);
+}
+
+/* A 5-frame gap is filled (counted, the frames computed); a 40-frame gap is left: every output
+ * of its frames is NULL (NaN in the BLOB, empty in the export) and it is counted. */
+static void test_gaps(void **state)
+{
+    (void)state;
+    char dir[300], f[400];
+    sqlite3 *db = fresh("gaps", dir, sizeof dir);
+    synth s = synth_default();
+    s.gap5 = s.gap40 = 1;
+    file_in(f, sizeof f, dir, "gappy.c3d");
+    write_trial(f, &s);
+    import_dir(db, dir);
+    set_param(db, "filter_cutoff_hz", 0);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(q_int(db, "SELECT gaps_filled FROM trial_kinematics"), 1);
+    assert_int_equal(q_int(db, "SELECT frames_filled FROM trial_kinematics"), 5);
+    assert_int_equal(q_int(db, "SELECT gaps_left FROM trial_kinematics"), 1);
+    assert_int_equal(q_int(db, "SELECT frames_left FROM trial_kinematics"), 40);
+    assert_int_equal(q_int(db, "SELECT frames_invalid FROM trial_kinematics"), 40);
+    size_t n;
+    long long id = trial_id(db, "gappy.c3d");
+    double *q = stored(db, id, "q", &n);
+    for (size_t i = 0; i < n; i++) {
+        double t = (double)i / RATE;
+        int left = i >= 150 && i < 190;
+        for (int k = 0; k < 10; k++) {
+            double v = q[i * 13 + 3 + (size_t)k];
+            if (left) {
+                assert_true(isnan(v));
+            } else {
+                /* In the filled frames the wrist marker is a cubic spline through 4 + 4
+                 * samples of a motion below 1 Hz: error O(h^4 x'''') ~ 1e-9 m, far below the
+                 * 1e-6 rad of the float32 markers. */
+                KT_NEAR(v, angle(0, k, t), i >= 40 && i < 45 ? 5e-4 : 1e-6);
+            }
+        }
+    }
+    free(q);
+    /* Export: empty cells in the long gap. */
+    char csv[400], line[4096];
+    file_in(csv, sizeof csv, dir, "gappy.csv");
+    FILE *out = fopen(csv, "w");
+    pl_err err;
+    assert_int_equal(compute_kin_export_csv(db, id, out, &err), PL_OK);
+    fclose(out);
+    FILE *in = fopen(csv, "r");
+    for (int r = 0; r <= 160; r++)
+        assert_non_null(fgets(line, sizeof line, in));
+    fclose(in);
+    assert_string_equal(line, "159,0.636,,,,,,,,,,,,,,,,,,,,,,,\n");
+    db_close(db);
+}
+
+/* One batch with bad trials and good ones: each bad trial is stored as failed with its reason
+ * and nothing else, the trial without foot contact keeps its kinematics but gets no events
+ * and no cycle, and the good trials compute. */
+static void test_bad_input_batch(void **state)
+{
+    (void)state;
+    char dir[300], f[400], buf[3000];
+    sqlite3 *db = fresh("bad", dir, sizeof dir);
+    synth s = synth_default();
+    file_in(f, sizeof f, dir, "a_good.c3d");
+    write_trial(f, &s);
+    s.omit = K_RELB;
+    file_in(f, sizeof f, dir, "b_no_relb.c3d");
+    write_trial(f, &s);
+    s = synth_default();
+    s.plate = 0;
+    file_in(f, sizeof f, dir, "c_no_fc.c3d");
+    write_trial(f, &s);
+    s = synth_default();
+    s.jump_frame = 90;
+    file_in(f, sizeof f, dir, "d_jump.c3d");
+    write_trial(f, &s);
+    /* Lab labels M01.. with a marker map: the map's own session computes, a session whose
+     * trial carries Appendix B labels under the same map does not (the wrong map). */
+    s = synth_default();
+    s.lab_names = 1;
+    file_in(f, sizeof f, dir, "e_labmap.c3d");
+    write_trial(f, &s);
+    s = synth_default();
+    file_in(f, sizeof f, dir, "f_wrongmap.c3d");
+    write_trial(f, &s);
+    snprintf(buf, sizeof buf,
+             "file,pitcher,session_date\n%s/e_labmap.c3d,PM,2026-02-01\n%s/f_wrongmap.c3d,PW,2026-02-01\n", dir, dir);
+    write_subjects_and_trials(dir, "pitcher,throws,height_m,mass_kg\nPM,R,1.8,80\nPW,R,1.8,80\n", buf);
+    char map[1000] = "label,model\n";
+    for (int m = 0; m < NMK; m++) {
+        size_t len = strlen(map);
+        snprintf(map + len, sizeof map - len, "%s,%s\n", lab_labels[m], right_labels[m]);
+    }
+    char mp[400];
+    file_in(mp, sizeof mp, tmpdir, "labmap.csv");
+    write_text(mp, map);
+    import_dir(db, dir);
+    import_csvs(db, dir);
+    size_t nrows;
+    pl_err err;
+    assert_int_equal(ingest_markers_csv(db, mp, "lab", &nrows, &err), PL_OK);
+    assert_int_equal(sqlite3_exec(db, "UPDATE session SET marker_map_id = (SELECT id FROM marker_map WHERE name = 'lab')",
+                                  NULL, NULL, NULL), SQLITE_OK);
+
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_EPARTIAL);
+    assert_int_equal(st.trials, 6);
+    assert_int_equal(st.failed, 3);
+    assert_int_equal(st.computed, 3);
+    assert_int_equal(st.no_events, 1);
+    char *r = q_text(db, "SELECT reason FROM trial_kinematics k JOIN trial t ON t.id = k.trial_id WHERE t.path LIKE '%b_no_relb.c3d'");
+    assert_non_null(strstr(r, "missing marker(s) RELB"));
+    free(r);
+    r = q_text(db, "SELECT reason FROM trial_kinematics k JOIN trial t ON t.id = k.trial_id WHERE t.path LIKE '%d_jump.c3d'");
+    assert_non_null(strstr(r, "absurd data: marker RFIN jumps"));
+    assert_non_null(strstr(r, "frames 89 and 90"));
+    free(r);
+    r = q_text(db, "SELECT reason FROM trial_kinematics k JOIN trial t ON t.id = k.trial_id WHERE t.path LIKE '%f_wrongmap.c3d'");
+    assert_non_null(strstr(r, "missing marker(s) C7, T10"));
+    assert_non_null(strstr(r, "marker map"));
+    free(r);
+    r = q_text(db, "SELECT events_status || ': ' || events_reason FROM trial_kinematics k JOIN trial t ON t.id = k.trial_id "
+                   "WHERE t.path LIKE '%c_no_fc.c3d'");
+    assert_non_null(strstr(r, "missing: FC not found"));
+    free(r);
+    /* Nothing partial for the failed trials; kinematics without a cycle for the one without FC. */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_kinematics WHERE status = 'failed' AND q IS NULL AND qd IS NULL "
+                               "AND L4_m IS NULL AND ghjc_method IS NULL"), 3);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_event e JOIN trial_kinematics k USING (trial_id) "
+                               "WHERE k.status = 'failed' OR k.events_status <> 'ok'"), 0);
+    assert_int_equal(q_int(db, "SELECT count(DISTINCT trial_id) FROM cycle"), 2);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_summary"), 2);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_kinematics k JOIN trial t ON t.id = k.trial_id "
+                               "WHERE t.path LIKE '%c_no_fc.c3d' AND k.q IS NOT NULL"), 1);
+    /* The map's trial equals the plain one. */
+    size_t n;
+    double *qa = stored(db, trial_id(db, "a_good.c3d"), "q", &n);
+    double *qe = stored(db, trial_id(db, "e_labmap.c3d"), "q", &n);
+    for (size_t k = 0; k < n * 13; k++)
+        KT_NEAR(qe[k], qa[k], 1e-12);
+    free(qa);
+    free(qe);
+    /* Export of a failed trial says why. */
+    FILE *out = fopen("/dev/null", "w");
+    assert_int_equal(compute_kin_export_csv(db, trial_id(db, "d_jump.c3d"), out, &err), PL_EDATA);
+    assert_non_null(strstr(err.msg, "absurd data"));
+    fclose(out);
+    /* Re-running recomputes nothing; failed trials are remembered too. */
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.unchanged, 6);
+    db_close(db);
+}
+
+/* A range-of-motion trial in the session gives the functional GHJC to every trial of it. */
+static void test_functional_ghjc(void **state)
+{
+    (void)state;
+    char dir[300], f[400], buf[2000];
+    sqlite3 *db = fresh("ghjc", dir, sizeof dir);
+    synth s = synth_default();
+    s.ghjc_fixed = 1;
+    file_in(f, sizeof f, dir, "s1_pitch.c3d");
+    write_trial(f, &s);
+    s.kind = 2;
+    s.plate = 0;
+    file_in(f, sizeof f, dir, "s1_rom.c3d");
+    write_trial(f, &s);
+    snprintf(buf, sizeof buf, "file,pitcher,session_date,kind\n%s/s1_pitch.c3d,PG,2026-03-01,pitch\n%s/s1_rom.c3d,PG,2026-03-01,rom\n",
+             dir, dir);
+    write_subjects_and_trials(dir, "pitcher,throws,height_m,mass_kg\nPG,R,1.8,80\n", buf);
+    import_dir(db, dir);
+    import_csvs(db, dir);
+    set_param(db, "filter_cutoff_hz", 0);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.computed, 2);
+    long long rom = trial_id(db, "s1_rom.c3d"), pitch = trial_id(db, "s1_pitch.c3d");
+    char sql[300];
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM trial_kinematics WHERE ghjc_method = 'functional' AND ghjc_trial_id = %lld", rom);
+    assert_int_equal(q_int(db, sql), 2);
+    snprintf(sql, sizeof sql, "SELECT events_status FROM trial_kinematics WHERE trial_id = %lld", rom);
+    char *e = q_text(db, sql);
+    assert_string_equal(e, "not_pitch");
+    free(e);
+    /* A centre fitted from float32 markers is off by ~1e-6 m or less; on the 0.3 m upper arm
+     * that turns the humerus by ~3e-6 rad, so the pitch's angles are within 1e-4 rad. */
+    size_t n;
+    double *q = stored(db, pitch, "q", &n);
+    for (size_t i = 0; i < n; i++)
+        for (int k = 0; k < 10; k++)
+            KT_NEAR(q[i * 13 + 3 + (size_t)k], angle(0, k, (double)i / RATE), 1e-4);
+    free(q);
+    KT_NEAR(q_double(db, "SELECT L4_m FROM trial_kinematics WHERE ghjc_method = 'functional' LIMIT 1"), L4, 1e-5);
+    db_close(db);
+}
+
+/* Unchanged inputs are skipped, a changed parameter recomputes, --force recomputes. */
+static void test_skip_and_recompute(void **state)
+{
+    (void)state;
+    char dir[300], f[400];
+    sqlite3 *db = fresh("skip", dir, sizeof dir);
+    synth s = synth_default();
+    file_in(f, sizeof f, dir, "k1.c3d");
+    write_trial(f, &s);
+    file_in(f, sizeof f, dir, "k2.c3d");
+    write_trial(f, &s);
+    import_dir(db, dir);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.computed, 2);
+    char *t1 = q_text(db, "SELECT computed_at || param_hash FROM trial_kinematics ORDER BY trial_id LIMIT 1");
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.computed, 0);
+    assert_int_equal(st.unchanged, 2);
+    char *t2 = q_text(db, "SELECT computed_at || param_hash FROM trial_kinematics ORDER BY trial_id LIMIT 1");
+    assert_string_equal(t1, t2);
+    free(t2);
+    set_param(db, "filter_cutoff_hz", 12);
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.computed, 2);
+    KT_NEAR(q_double(db, "SELECT min(filter_cutoff_hz) FROM trial_kinematics"), 12, 0);
+    t2 = q_text(db, "SELECT computed_at || param_hash FROM trial_kinematics ORDER BY trial_id LIMIT 1");
+    assert_string_not_equal(t1, t2);
+    free(t1);
+    free(t2);
+    assert_int_equal(compute(db, 1, &st), PL_OK);
+    assert_int_equal(st.computed, 2);
+    /* One trial only. */
+    compute_kin_options o = {.trial_id = trial_id(db, "k2.c3d"), .force = 1, .jobs = 1, .msg = quiet()};
+    pl_err err;
+    assert_int_equal(compute_kin(db, &o, &st, &err), PL_OK);
+    assert_int_equal(st.trials, 1);
+    assert_int_equal(st.computed, 1);
+    o.trial_id = 4242;
+    assert_int_equal(compute_kin(db, &o, &st, &err), PL_ENOTFOUND);
+    db_close(db);
+}
+
+/* Parameter sets the leaves refuse stop the batch before any trial is touched. */
+static void test_bad_params(void **state)
+{
+    (void)state;
+    char dir[300];
+    sqlite3 *db = fresh("params", dir, sizeof dir);
+    compute_kin_stats st;
+    set_param(db, "filter_order", 3);
+    assert_int_equal(compute(db, 0, &st), PL_EDATA);
+    set_param(db, "filter_order", 4);
+    set_param(db, "max_gap", -1);
+    assert_int_equal(compute(db, 0, &st), PL_EDATA);
+    set_param(db, "max_gap", 10);
+    set_param(db, "filter_cutoff_hz", -5);
+    assert_int_equal(compute(db, 0, &st), PL_EDATA);
+    set_param(db, "filter_cutoff_hz", 15);
+    assert_int_equal(sqlite3_exec(db, "UPDATE model_param SET text_value = 'magic' WHERE name = 'deriv_method'", NULL, NULL, NULL),
+                     SQLITE_OK);
+    assert_int_equal(compute(db, 0, &st), PL_EDATA);
+    assert_int_equal(sqlite3_exec(db, "UPDATE model_param SET text_value = 'central' WHERE name = 'deriv_method'", NULL, NULL, NULL),
+                     SQLITE_OK);
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.trials, 0);
+    db_close(db);
+}
+
+/* The smoothing-spline derivative and landmark registration: the options are honoured and
+ * stored.  With the filter off the spline at deriv_spline_cutoff_hz = 40 Hz passes the slow
+ * motion (below 3 Hz: gain 1 / (1 + (f / 40)^4 / ...) within 1e-4) so velocities stay within
+ * 0.02 rad/s of the analytic ones away from the ends; landmark registration puts MER and BR at
+ * the stored percentages. */
+static void test_options(void **state)
+{
+    (void)state;
+    char dir[300], f[400];
+    sqlite3 *db = fresh("options", dir, sizeof dir);
+    synth s = synth_default();
+    s.kind = 1;
+    file_in(f, sizeof f, dir, "slow.c3d");
+    write_trial(f, &s);
+    import_dir(db, dir);
+    set_param(db, "filter_cutoff_hz", 0);
+    set_param(db, "deriv_spline_cutoff_hz", 40);
+    assert_int_equal(sqlite3_exec(db, "UPDATE model_param SET text_value = 'spline' WHERE name = 'deriv_method'", NULL, NULL, NULL),
+                     SQLITE_OK);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    char *m = q_text(db, "SELECT deriv_method FROM trial_kinematics");
+    assert_string_equal(m, "spline");
+    free(m);
+    size_t n;
+    double *qd = stored(db, trial_id(db, "slow.c3d"), "qd", &n);
+    for (size_t i = 20; i + 20 < n; i++)
+        for (int k = 0; k < 10; k++) {
+            double t = (double)i / RATE;
+            KT_NEAR(qd[i * 13 + 3 + (size_t)k], (angle(1, k, t + 1e-6) - angle(1, k, t - 1e-6)) / 2e-6, 0.02);
+        }
+    free(qd);
+    db_close(db);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_motion_is_pitch_like),
+        cmocka_unit_test(test_pitch_exact),
+        cmocka_unit_test(test_noise_filtered),
+        cmocka_unit_test(test_left_handed_mirror),
+        cmocka_unit_test(test_gaps),
+        cmocka_unit_test(test_bad_input_batch),
+        cmocka_unit_test(test_functional_ghjc),
+        cmocka_unit_test(test_skip_and_recompute),
+        cmocka_unit_test(test_bad_params),
+        cmocka_unit_test(test_options),
+    };
+    return cmocka_run_group_tests(tests, setup, getenv("KEEP_TMP") ? NULL : teardown);
+}
