@@ -8,14 +8,21 @@
  *
  * The penalized least-squares system is factored blockwise: the grouping factor with the
  * most levels comes first and its part of Lambda'Z'Z Lambda + I is block diagonal (one
- * K x K block per level, K = columns of all its terms); the other factors form one dense
- * block reached by a Schur complement; the fixed effects and the outcome are a final
- * (p+1) x (p+1) Schur complement.  All cross-products are formed once, so an evaluation of
- * the deviance costs O(levels K^3 + dense^3), independent of the number of rows.
+ * K x K block per level, K = columns of all its terms); the other factors' columns are
+ * reached by a Schur complement stored in an envelope (profile) matrix, which is block
+ * diagonal for a factor that nests the first one and dense for a crossed one; the fixed
+ * effects and the outcome are a final (p+1) x (p+1) Schur complement.  All cross-products
+ * are formed once, so an evaluation costs O(levels K^3 + envelope work), independent of
+ * the number of rows.  Crossed designs whose second factor has many levels (thousands)
+ * make the envelope dense and slow; nested and single-factor designs scale linearly.
  *
  * The criterion is minimized over theta with bounds (diagonal elements >= 0) by a
- * projected modified Newton method on central finite differences; boundary
- * optima are reached exactly (theta = 0) and flagged singular by lme4's isSingular rule.
+ * modified Newton method on central finite differences (absolute eigenvalues, escape from
+ * saddles, steps kept inside the bounds and halved until the criterion decreases).  At
+ * convergence, diagonal elements below singular_tol are put exactly on the bound when that
+ * does not raise the criterion, and a fit left with a zero variance is restarted once from
+ * that variance at 1 (the criterion is not convex; the lower optimum is kept).  Boundary
+ * fits are flagged singular by lme4's isSingular rule.
  *
  * Thread-compatibility: a fit may be used from one thread at a time; distinct fits share
  * nothing.  Functions taking a const fit write only the fit's own preallocated workspace.
@@ -124,7 +131,12 @@ void lmm_free(lmm_fit *fit);
 /* Static English message for an lmm_status; never NULL. */
 const char *lmm_strerror(int status);
 
-/* ---- data and design (pointers valid until lmm_free) ---- */
+/* ---- accessors ----
+ * They take a fit returned by lmm_fit_design / lmm_fit_formula (never NULL) and do not
+ * fail: an index out of range gives NULL, 0 or NaN.  Returned pointers belong to the fit
+ * and stay valid until lmm_free. */
+
+/* ---- data and design ---- */
 const design *lmm_design(const lmm_fit *fit);
 const formula *lmm_formula(const lmm_fit *fit); /* NULL unless fitted by lmm_fit_formula */
 size_t lmm_n(const lmm_fit *fit);
