@@ -49,6 +49,7 @@ int cmd_sql(cli_ctx *ctx, int argc, char **argv, pl_err *err);
 int cmd_import(cli_ctx *ctx, int argc, char **argv, pl_err *err);
 int cmd_c3d(cli_ctx *ctx, int argc, char **argv, pl_err *err);
 int cmd_demo(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+int cmd_synth(cli_ctx *ctx, int argc, char **argv, pl_err *err);
 int cmd_fit(cli_ctx *ctx, int argc, char **argv, pl_err *err);
 int cmd_compare(cli_ctx *ctx, int argc, char **argv, pl_err *err);
 int cmd_report(cli_ctx *ctx, int argc, char **argv, pl_err *err);

@@ -107,6 +107,20 @@ const struct cli_command cli_commands[] = {
      "Writes synthetic C3D files and their trials.csv/subjects.csv into DIR (default ./demo),\n"
      "imports them into DIR/pitchlab.db and prints a summary.\n\n"
      "example: pitchlab demo --dir /tmp/pitchlab-demo\n"},
+    {"synth", cmd_synth, "write a synthetic pitching cohort: C3D files, subjects/trials CSVs, ground truth",
+     "usage: pitchlab synth --out DIR [--pitchers 33] [--pitch-types FF,CB] [--pitches 3] [--seed 1]\n"
+     "                      [--subject-prefix] [--emg] [--noise-mm 0.5] [--no-gaps] [--jobs N]\n\n"
+     "Writes a cohort of collegiate pitchers (about 15 % left-handed) into DIR: every pitch as a\n"
+     "250 Hz C3D file from leg lift through follow-through (the Appendix B markers, BALL1/BALL2,\n"
+     "a force plate under the lead foot, with --emg biceps/triceps/deltoid/pectoralis EMG), one\n"
+     "model (range-of-motion) trial per pitcher for the functional GHJC, subjects.csv and\n"
+     "trials.csv for `pitchlab import`, and the ground truth: truth/<trial>.csv (the 13\n"
+     "coordinates of MODEL.md 3 and their rates per frame) and truth/trials_truth.csv (event\n"
+     "frames, L1..L8, masses, GHJC per trial).  Pitch types: FF CB SL CH CT.  The same seed and\n"
+     "options give the same files.  --subject-prefix labels points \"P001:RELB\"; --noise-mm sets\n"
+     "the marker noise (0 for none); --no-gaps leaves out the short marker gaps.\n"
+     "The full-scale cohort is --pitchers 181 --pitch-types FF,CB,SL,CH,CT --pitches 7.\n\n"
+     "example: pitchlab synth --out cohort --pitchers 33 --pitch-types FF,CB --pitches 3 --seed 7\n"},
     {NULL, NULL, NULL, NULL},
 };
 
