@@ -125,7 +125,7 @@ static void check_model(const cJSON *m, const design_frame *fr, const char *form
     int slope = is_slope_model(id);
     int use_tight = strcmp(id, "orth_slope_ML") == 0;
     fprintf(stderr, "  %-18s %-6s crit %.10f  lme4 %+.3e  tight %+.3e  iter %zu eval %zu%s\n",
-            id, formula_text ? "nested" : "", crit, crit - crit_ref, crit - crit_tight,
+            id, formula_text ? "alt" : "", crit, crit - crit_ref, crit - crit_tight,
             lmm_convergence_info(fit)->iterations, lmm_convergence_info(fit)->evaluations,
             crit < crit_ref - 1e-10 ? "  (lower than lme4's: compared with tight_refit)" : "");
     /* README: where the criterion is below lme4's, lme4 stopped early; the tight refit is
@@ -266,7 +266,20 @@ static void check_model(const cJSON *m, const design_frame *fr, const char *form
     lmm_free(fit);
 }
 
-static void run_dataset(const char *stem, const char *nested_formula)
+/* An equivalent formula to fit beside a record: the same model written another way. */
+typedef struct alt_formula { const char *id, *formula; } alt_formula;
+
+static const alt_formula alternatives[] = {
+    {"pastes_REML", "strength ~ 1 + (1 | batch/cask)"},
+    {"pastes_ML", "strength ~ 1 + (1 | batch/cask)"},
+    /* grouping by an interaction instead of the precomputed recipe_replicate column */
+    {"cake_add_REML", "angle ~ recipe + temp + (1 | recipe:replicate)"},
+    {"cake_int_ML", "angle ~ recipe * temp + (1 | recipe:replicate)"},
+    /* R's term algebra: "+ 0 + 1" drops and restores the intercept, the same model */
+    {"sim_lean_REML", "elbow_varus_moment_nm ~ trunk_lean_deg + (1 | pitcher_id) + 0 + 1"},
+};
+
+static void run_dataset(const char *stem)
 {
     char path[512], rel[128];
     snprintf(rel, sizeof rel, "data/stats/%s.ref.json", stem);
@@ -282,26 +295,28 @@ static void run_dataset(const char *stem, const char *nested_formula)
     for (int i = 0; i < cJSON_GetArraySize(models); i++) {
         const cJSON *m = cJSON_GetArrayItem(models, i);
         check_model(m, &fr, NULL);
-        if (nested_formula) check_model(m, &fr, nested_formula);
+        const char *id = cJSON_GetStringValue(jget(m, "id"));
+        for (size_t k = 0; k < sizeof alternatives / sizeof alternatives[0]; k++)
+            if (strcmp(alternatives[k].id, id) == 0) check_model(m, &fr, alternatives[k].formula);
     }
     table_free(&t);
     cJSON_Delete(ref);
     assert_int_equal(g_failures, 0);
 }
 
-static void test_sleepstudy(void **state) { (void)state; run_dataset("sleepstudy", NULL); }
-static void test_dyestuff(void **state) { (void)state; run_dataset("dyestuff", NULL); }
-static void test_dyestuff2(void **state) { (void)state; run_dataset("dyestuff2", NULL); }
-static void test_penicillin(void **state) { (void)state; run_dataset("penicillin", NULL); }
+static void test_sleepstudy(void **state) { (void)state; run_dataset("sleepstudy"); }
+static void test_dyestuff(void **state) { (void)state; run_dataset("dyestuff"); }
+static void test_dyestuff2(void **state) { (void)state; run_dataset("dyestuff2"); }
+static void test_penicillin(void **state) { (void)state; run_dataset("penicillin"); }
 static void test_pastes(void **state)
 {
     (void)state;
-    run_dataset("pastes", "strength ~ 1 + (1 | batch/cask)");
+    run_dataset("pastes");
 }
-static void test_cake(void **state) { (void)state; run_dataset("cake", NULL); }
-static void test_orthodont(void **state) { (void)state; run_dataset("orthodont", NULL); }
-static void test_ergostool(void **state) { (void)state; run_dataset("ergostool", NULL); }
-static void test_sim_cohort(void **state) { (void)state; run_dataset("sim_cohort_6335", NULL); }
+static void test_cake(void **state) { (void)state; run_dataset("cake"); }
+static void test_orthodont(void **state) { (void)state; run_dataset("orthodont"); }
+static void test_ergostool(void **state) { (void)state; run_dataset("ergostool"); }
+static void test_sim_cohort(void **state) { (void)state; run_dataset("sim_cohort_6335"); }
 
 /* Dyestuff2 is a boundary fit: theta must be exactly 0, not merely small. */
 static void test_boundary_exact(void **state)
