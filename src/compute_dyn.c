@@ -1,0 +1,1233 @@
+/* compute_dyn.c - the dynamics stage (compute_dyn.h; issue 5; MODEL.md 3-5, 7).
+ *
+ * For each trial the stage reads what every model shares (kinematics BLOBs, events, the
+ * pitcher's anthropometrics, trial-mean landmarks from the markers), then per model builds
+ * the arm (src/dyn/model.h), runs dyn_lagrange_inverse and dyn_newton_inverse on every
+ * frame, normalises the moments to the pitch cycle (src/kin/cycle.h) and writes one
+ * transaction.  Everything that can fail for the trial's own data fails before the
+ * transaction begins, so a failed trial leaves only its 'failed' row. */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "compute_dyn.h"
+#include "db.h"
+#include "dyn/lagrange.h"
+#include "dyn/model.h"
+#include "dyn/muscle.h"
+#include "dyn/newton.h"
+#include "hash.h"
+#include "kin/cardan.h"
+#include "kin/cycle.h"
+#include "kin/frames.h"
+#include "names.h"
+#include "progress.h"
+#include "version.h"
+
+#define NQ DYN_ARM_NCOORD     /* 13 skeletal coordinates, the order of 003_kinematics.sql */
+#define NM DYN_ARM_NMUSCLE    /* 5 muscle elements */
+#define NCYC 4                /* coordinates of cycle_moment / event_moment */
+#define NKIND (2 + NM)        /* net, drive, one per muscle */
+#define NCYCCOL (NCYC * NKIND)
+#define NANG 10               /* angles of the export: coordinates 3..12 */
+#define NEXPORT (NANG * (2 + NM) + 3 + 3 * NM)
+#define DYN_MAX_FRAMES 10000000u
+
+static const char *const coord_names[NQ] = {
+    "trunk_x",      "trunk_y",       "trunk_z",       "trunk_tilt",       "trunk_lean",
+    "trunk_rotation", "gh_abduction", "gh_horizontal_abduction", "gh_rotation", "elbow_flexion",
+    "wrist_flexion", "wrist_ulnar_deviation", "wrist_pronation"};
+static const char *const muscle_names[NM] = {"biceps", "triceps", "deltoid", "pectoralis_major",
+                                             "infraspinatus"};
+static const size_t cyc_coord[NCYC] = {DYN_ARM_GH_ABD, DYN_ARM_GH_HABD, DYN_ARM_GH_AXIAL,
+                                       DYN_ARM_ELBOW_FLEX};
+static const char *const model_names[2] = {"lagrange", "newton"};
+static const char *const event_names[4] = {"FC", "MER", "BR", "MIR"};
+
+/* ---- parameters ------------------------------------------------------------------------- */
+
+typedef struct dyn_params {
+    double gravity;
+    char table[16];
+    double frac[4];            /* trunk, upper arm, forearm, hand */
+    double ball_mass;
+    int ball_on[2];            /* per model */
+    dyn_muscle_default_in law_in;
+    double pcsa[NM], rest[NM];
+    double rest_ref;
+    double bi_z, tri_z, delt_y, delt_z, pec_x, pec_z, infra_o[3], infra_i[2];
+    double tol;
+    size_t cycle_points;
+    char param_hash[33];
+    const char *version;
+} dyn_params;
+
+static int param(sqlite3 *db, const char *name, double *v, pl_err *err)
+{
+    if (db_param_double(db, name, v, err))
+        return pl_fail(err, PL_EDATA, "model parameter %s is missing or not a number", name);
+    if (!isfinite(*v))
+        return pl_fail(err, PL_EDATA, "model parameter %s is not finite", name);
+    return PL_OK;
+}
+
+static int load_params(sqlite3 *db, dyn_params *p, pl_err *err)
+{
+    double ball_l, ball_n, ghjc_path, points;
+    struct { const char *name; double *v; } num[] = {
+        {"gravity", &p->gravity},
+        {"ball_mass_kg", &p->ball_mass},
+        {"ball_mass_lagrange", &ball_l},
+        {"ball_mass_newton", &ball_n},
+        {"ghjc_path", &ghjc_path},
+        {"cycle_points", &points},
+        {"muscle_stress_n_per_cm2", &p->law_in.sigma_n_cm2},
+        {"muscle_k1_strain", &p->law_in.passive_strain},
+        {"muscle_k2_strain", &p->law_in.active_strain},
+        {"muscle_vmax_lengths_per_s", &p->law_in.vmax_rest_per_s},
+        {"hill_shortening_a", &p->law_in.hill_short},
+        {"hill_lengthening_max", &p->law_in.hill_len_max},
+        {"hill_lengthening_b", &p->law_in.hill_len},
+        {"muscle_rest_reference_upper_arm_m", &p->rest_ref},
+        {"muscle_biceps_insertion_z_m", &p->bi_z},
+        {"muscle_triceps_insertion_z_m", &p->tri_z},
+        {"muscle_deltoid_insertion_y_m", &p->delt_y},
+        {"muscle_deltoid_insertion_z_l4", &p->delt_z},
+        {"muscle_pectoralis_major_insertion_x_m", &p->pec_x},
+        {"muscle_pectoralis_major_insertion_z_l4", &p->pec_z},
+        {"muscle_infraspinatus_origin_x_m", &p->infra_o[0]},
+        {"muscle_infraspinatus_origin_y_m", &p->infra_o[1]},
+        {"muscle_infraspinatus_origin_z_m", &p->infra_o[2]},
+        {"muscle_infraspinatus_insertion_x_m", &p->infra_i[0]},
+        {"muscle_infraspinatus_insertion_y_m", &p->infra_i[1]},
+        {"dyn_check_tolerance", &p->tol},
+    };
+    for (size_t i = 0; i < sizeof num / sizeof num[0]; i++) {
+        int rc = param(db, num[i].name, num[i].v, err);
+        if (rc)
+            return rc;
+    }
+    char name[96];
+    for (size_t k = 0; k < NM; k++) {
+        snprintf(name, sizeof name, "muscle_%s_pcsa_cm2", muscle_names[k]);
+        int rc = param(db, name, &p->pcsa[k], err);
+        if (!rc) {
+            snprintf(name, sizeof name, "muscle_%s_rest_m", muscle_names[k]);
+            rc = param(db, name, &p->rest[k], err);
+        }
+        if (rc)
+            return rc;
+    }
+    if (db_param_text(db, "segment_table", p->table, sizeof p->table, err))
+        return pl_fail(err, PL_EDATA, "model parameter segment_table is missing or not text");
+    static const char *const bodies[4] = {"trunk", "upper_arm", "forearm", "hand"};
+    for (size_t k = 0; k < 4; k++) {
+        snprintf(name, sizeof name, "mass_fraction_%s_%s", bodies[k], p->table);
+        if (db_param_double(db, name, &p->frac[k], err))
+            return pl_fail(err, PL_EDATA, "segment_table \"%s\": no model parameter %s", p->table, name);
+        if (!(p->frac[k] >= 0 && p->frac[k] < 1))
+            return pl_fail(err, PL_EDATA, "model parameter %s must lie in [0, 1), not %g", name, p->frac[k]);
+    }
+    if (!(p->gravity >= 0))
+        return pl_fail(err, PL_EDATA, "gravity must be >= 0, not %g", p->gravity);
+    if (!(p->ball_mass >= 0))
+        return pl_fail(err, PL_EDATA, "ball_mass_kg must be >= 0, not %g", p->ball_mass);
+    if ((ball_l != 0 && ball_l != 1) || (ball_n != 0 && ball_n != 1))
+        return pl_fail(err, PL_EDATA, "ball_mass_lagrange and ball_mass_newton must be 0 or 1");
+    p->ball_on[0] = ball_l == 1;
+    p->ball_on[1] = ball_n == 1;
+    if (ghjc_path != 0)
+        return pl_fail(err, PL_EDATA, "ghjc_path = %g is not supported: the kinematics stage stores no GHJC path "
+                                      "(trial_kinematics has no per-frame GHJC), so set it to 0", ghjc_path);
+    if (points < 2 || points > 100001 || points != floor(points))
+        return pl_fail(err, PL_EDATA, "cycle_points must be a whole number 2..100001, not %g", points);
+    p->cycle_points = (size_t)points;
+    if (!(p->rest_ref >= 0))
+        return pl_fail(err, PL_EDATA, "muscle_rest_reference_upper_arm_m must be >= 0, not %g", p->rest_ref);
+    if (!(p->tol > 0))
+        return pl_fail(err, PL_EDATA, "dyn_check_tolerance must be positive, not %g", p->tol);
+    /* One check of the laws with unit lengths catches every constant that would fail each trial. */
+    for (size_t k = 0; k < NM; k++) {
+        dyn_muscle_default_in in = p->law_in;
+        in.pcsa_cm2 = p->pcsa[k];
+        in.rest_length = p->rest[k];
+        dyn_muscle_law law;
+        int mrc = dyn_muscle_defaults(&in, &law);
+        if (mrc)
+            return pl_fail(err, PL_EDATA, "muscle %s constants: %s", muscle_names[k], dyn_muscle_strerror(mrc));
+    }
+    int rc = db_param_set_hash(db, p->param_hash, err);
+    if (rc)
+        return rc;
+    p->version = pitchlab_version();
+    return PL_OK;
+}
+
+/* ---- statements ---------------------------------------------------------------------------- */
+
+typedef struct stmts {
+    sqlite3_stmt *trials, *anthro, *kin, *markers, *map, *events, *stored, *ins, *ins_cyc, *ins_ev;
+    sqlite3_stmt *del[3];
+} stmts;
+
+static int prep(sqlite3 *db, const char *name, sqlite3_stmt **st, pl_err *err)
+{
+    const char *sql = db_query_text(name);
+    if (!sql)
+        return pl_fail(err, PL_ENOTFOUND, "no compiled-in SQL file %s", name);
+    return db_prepare(db, sql, st, err);
+}
+
+static int stmts_open(sqlite3 *db, stmts *s, pl_err *err)
+{
+    memset(s, 0, sizeof *s);
+    struct { const char *name; sqlite3_stmt **st; } q[] = {
+        {"sql/queries/dyn_trials.sql", &s->trials},         {"sql/queries/dyn_anthro.sql", &s->anthro},
+        {"sql/queries/dyn_kin.sql", &s->kin},               {"sql/queries/dyn_markers.sql", &s->markers},
+        {"sql/queries/dyn_marker_map.sql", &s->map},        {"sql/queries/dyn_events.sql", &s->events},
+        {"sql/queries/dyn_stored.sql", &s->stored},         {"sql/queries/dyn_insert.sql", &s->ins},
+        {"sql/queries/dyn_insert_cycle.sql", &s->ins_cyc},  {"sql/queries/dyn_insert_event.sql", &s->ins_ev},
+    };
+    for (size_t i = 0; i < sizeof q / sizeof q[0]; i++) {
+        int rc = prep(db, q[i].name, q[i].st, err);
+        if (rc)
+            return rc;
+    }
+    const char *tail = db_query_text("sql/queries/dyn_delete.sql");
+    if (!tail)
+        return pl_fail(err, PL_ENOTFOUND, "no compiled-in SQL file sql/queries/dyn_delete.sql");
+    for (size_t k = 0; k < 3; k++) {
+        if (sqlite3_prepare_v2(db, tail, -1, &s->del[k], &tail) != SQLITE_OK || !s->del[k])
+            return db_fail(db, "sql/queries/dyn_delete.sql", err);
+    }
+    return PL_OK;
+}
+
+static void stmts_close(stmts *s)
+{
+    sqlite3_stmt *all[] = {s->trials, s->anthro, s->kin,     s->markers, s->map,    s->events, s->stored,
+                           s->ins,    s->ins_cyc, s->ins_ev, s->del[0],  s->del[1], s->del[2]};
+    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
+        sqlite3_finalize(all[i]);
+}
+
+/* ---- little-endian BLOBs --------------------------------------------------------------------- */
+
+static double get_f64(const unsigned char *b)
+{
+    uint64_t u = 0;
+    for (int k = 7; k >= 0; k--)
+        u = u << 8 | b[k];
+    double d;
+    memcpy(&d, &u, sizeof d);
+    return d;
+}
+
+static void put_f64(unsigned char *b, double d)
+{
+    uint64_t u;
+    memcpy(&u, &d, sizeof u);
+    for (int k = 0; k < 8; k++, u >>= 8)
+        b[k] = (unsigned char)(u & 0xff);
+}
+
+static float get_f32(const unsigned char *b)
+{
+    uint32_t u = (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 | (uint32_t)b[3] << 24;
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+/* Binds n doubles as a little-endian float64 BLOB (SQLite copies it). */
+static int bind_f64(sqlite3_stmt *st, const char *name, const double *v, size_t n)
+{
+    int idx = sqlite3_bind_parameter_index(st, name);
+    unsigned char *b = malloc(n > 0 ? n * 8 : 1);
+    if (!b)
+        return SQLITE_NOMEM;
+    for (size_t i = 0; i < n; i++)
+        put_f64(b + 8 * i, v[i]);
+    int rc = sqlite3_bind_blob64(st, idx, b, (sqlite3_uint64)(n * 8), SQLITE_TRANSIENT);
+    free(b);
+    return rc;
+}
+
+static void bind_num(sqlite3_stmt *st, int idx, double v)
+{
+    if (isfinite(v))
+        sqlite3_bind_double(st, idx, v);
+    else
+        sqlite3_bind_null(st, idx);
+}
+
+static void bind_d(sqlite3_stmt *st, const char *name, double v)
+{
+    bind_num(st, sqlite3_bind_parameter_index(st, name), v);
+}
+
+static void bind_i(sqlite3_stmt *st, const char *name, long long v)
+{
+    sqlite3_bind_int64(st, sqlite3_bind_parameter_index(st, name), v);
+}
+
+static void bind_t(sqlite3_stmt *st, const char *name, const char *v)
+{
+    int idx = sqlite3_bind_parameter_index(st, name);
+    if (v)
+        sqlite3_bind_text(st, idx, v, -1, SQLITE_TRANSIENT);
+    else
+        sqlite3_bind_null(st, idx);
+}
+
+/* ---- one trial's shared inputs ----------------------------------------------------------------- */
+
+typedef struct dyn_trial {
+    long long id, frames, map_id, pitcher_id;
+    int has_pitcher, mirrored, is_pitch, events_ok, landmark;
+    double rate, L[8];
+    int L_null;
+    char kin_hash[40], dir[4], pitcher[64];
+} dyn_trial;
+
+typedef struct dyn_inputs {
+    size_t n;
+    double *q, *qd, *qdd;         /* n x 13 */
+    unsigned char *valid;         /* n */
+    double mass;                  /* 0: none */
+    char mass_source[200];
+    double elbow_width, wrist_width; /* NaN: not measured */
+    double ghjc[3], rsac[3], clav[3], rsaa[3]; /* trial means, trunk frame */
+    size_t ev_frame[4];
+    double ev_pct[4];
+    int have_events;
+    double H[9];
+} dyn_inputs;
+
+static void inputs_free(dyn_inputs *in)
+{
+    free(in->q);
+    free(in->qd);
+    free(in->qdd);
+    free(in->valid);
+    memset(in, 0, sizeof *in);
+}
+
+/* Reads the pitcher's body mass and measured widths. */
+static void load_anthro(stmts *s, const dyn_trial *t, dyn_inputs *in)
+{
+    in->mass = 0;
+    in->elbow_width = in->wrist_width = NAN;
+    if (!t->has_pitcher)
+        return;
+    sqlite3_stmt *st = s->anthro;
+    sqlite3_bind_int64(st, 1, t->pitcher_id);
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        if (in->mass == 0 && sqlite3_column_type(st, 1) != SQLITE_NULL) {
+            double m = sqlite3_column_double(st, 1);
+            if (isfinite(m) && m > 0) {
+                in->mass = m;
+                const char *src = (const char *)sqlite3_column_text(st, 4);
+                snprintf(in->mass_source, sizeof in->mass_source, "anthropometrics %lld: %s",
+                         (long long)sqlite3_column_int64(st, 0), src ? src : "");
+            }
+        }
+        if (isnan(in->elbow_width) && sqlite3_column_type(st, 2) != SQLITE_NULL)
+            in->elbow_width = sqlite3_column_double(st, 2);
+        if (isnan(in->wrist_width) && sqlite3_column_type(st, 3) != SQLITE_NULL)
+            in->wrist_width = sqlite3_column_double(st, 3);
+    }
+    sqlite3_reset(st);
+}
+
+static int decode_f64(const void *blob, size_t bytes, size_t n, double **out)
+{
+    if (!blob || bytes != n * NQ * 8)
+        return -1;
+    *out = malloc(n * NQ * sizeof **out);
+    if (!*out)
+        return -1;
+    const unsigned char *b = blob;
+    for (size_t i = 0; i < n * NQ; i++)
+        (*out)[i] = get_f64(b + 8 * i);
+    return 0;
+}
+
+/* Reads q, qd, qdd and valid.  Returns 0, or -1 with why. */
+static int load_kin(stmts *s, const dyn_trial *t, dyn_inputs *in, char *why, size_t nwhy)
+{
+    sqlite3_stmt *st = s->kin;
+    sqlite3_bind_int64(st, 1, t->id);
+    int rc = -1;
+    if (sqlite3_step(st) == SQLITE_ROW) {
+        size_t n = in->n;
+        rc = decode_f64(sqlite3_column_blob(st, 0), (size_t)sqlite3_column_bytes(st, 0), n, &in->q);
+        if (!rc)
+            rc = decode_f64(sqlite3_column_blob(st, 1), (size_t)sqlite3_column_bytes(st, 1), n, &in->qd);
+        if (!rc)
+            rc = decode_f64(sqlite3_column_blob(st, 2), (size_t)sqlite3_column_bytes(st, 2), n, &in->qdd);
+        if (!rc) {
+            in->valid = malloc(n);
+            const unsigned char *v = sqlite3_column_blob(st, 3);
+            if (!in->valid)
+                rc = -1;
+            else if (v && (size_t)sqlite3_column_bytes(st, 3) == n)
+                memcpy(in->valid, v, n);
+            else
+                memset(in->valid, 1, n);
+        }
+    }
+    sqlite3_reset(st);
+    if (rc)
+        snprintf(why, nwhy, "kinematics BLOBs q, qd, qdd missing or not %lld frames x 13 float64", t->frames);
+    return rc;
+}
+
+enum { LM_C7, LM_T10, LM_CLAV, LM_STRN, LM_RSAA, LM_RSAC, LM_RELB, LM_REMP, LM_N };
+static const char *const lm_names[LM_N] = {"C7", "T10", "CLAV", "STRN", "RSAA", "RSAC", "RELB", "REMP"};
+
+static void to_trunk(const kin_frame *T, const double p[3], double out[3])
+{
+    for (int c = 0; c < 3; c++)
+        out[c] = T->R[c] * (p[0] - T->o[0]) + T->R[3 + c] * (p[1] - T->o[1]) + T->R[6 + c] * (p[2] - T->o[2]);
+}
+
+/* The trial-mean landmarks in the trunk frame: RSAC, CLAV, RSAA from their markers, the GHJC
+ * as EJC + L4 z_h with z_h from the stored GH angles (R_H = R_T Rx(-abd) Ry(hz) Rz(ax), so in
+ * T z_h = (sin hz, sin abd cos hz, cos abd cos hz)).  The kinematics fixes z_h = unit(GHJC -
+ * EJC) per frame and L4 as the mean of |GHJC - EJC|, so this is the GHJC up to the frame's
+ * departure from the mean length.  Returns 0, -1 with why, or a pl_code. */
+static int load_landmarks(sqlite3 *db, stmts *s, const dyn_trial *t, dyn_inputs *in, char *why, size_t nwhy,
+                          pl_err *err)
+{
+    (void)db;
+    size_t n = in->n;
+    names_map *map = NULL;
+    if (t->map_id) {
+        if (names_map_alloc(&map))
+            return pl_fail(err, PL_ENOMEM, "out of memory for a marker map");
+        sqlite3_bind_int64(s->map, 1, t->map_id);
+        while (sqlite3_step(s->map) == SQLITE_ROW) {
+            names_error ne;
+            if (names_map_set(map, (const char *)sqlite3_column_text(s->map, 0),
+                              (const char *)sqlite3_column_text(s->map, 1), &ne)) {
+                sqlite3_reset(s->map);
+                names_map_free(map);
+                snprintf(why, nwhy, "marker map %lld: %.300s", t->map_id, ne.message);
+                return -1;
+            }
+        }
+        sqlite3_reset(s->map);
+    }
+    double *mk[LM_N] = {0};
+    int rc = 0;
+    sqlite3_stmt *st = s->markers;
+    sqlite3_bind_int64(st, 1, t->id);
+    while (!rc && sqlite3_step(st) == SQLITE_ROW) {
+        const char *label = (const char *)sqlite3_column_text(st, 0);
+        const char *model = (const char *)sqlite3_column_text(st, 1);
+        if (map) {
+            if (names_map_lookup(map, label, t->mirrored ? NAMES_LEFT : NAMES_RIGHT, &model) != NAMES_OK)
+                model = NULL;
+        } else if (model && t->mirrored) {
+            model = names_model_mirror(model);
+        }
+        int m = -1;
+        for (int k = 0; model && k < LM_N; k++)
+            if (!strcmp(model, lm_names[k]))
+                m = k;
+        if (m < 0 || mk[m])
+            continue; /* the kinematics stage refuses duplicates; the first is as good here */
+        const unsigned char *b = sqlite3_column_blob(st, 2);
+        if ((size_t)sqlite3_column_bytes(st, 2) != n * 16)
+            continue;
+        if (!(mk[m] = malloc(n * 3 * sizeof(double)))) {
+            rc = pl_fail(err, PL_ENOMEM, "out of memory for markers");
+            break;
+        }
+        for (size_t i = 0; i < n; i++) {
+            int missing = get_f32(b + 16 * i + 12) < 0;
+            for (size_t k = 0; k < 3; k++)
+                mk[m][3 * i + k] = missing ? NAN : get_f32(b + 16 * i + 4 * k);
+            if (t->mirrored)
+                mk[m][3 * i + 1] = -mk[m][3 * i + 1];
+        }
+    }
+    sqlite3_reset(st);
+    names_map_free(map);
+    char missing[128] = "";
+    for (int k = 0; !rc && k < LM_N; k++)
+        if (!mk[k]) {
+            size_t len = strlen(missing);
+            snprintf(missing + len, sizeof missing - len, "%s%s", len ? ", " : "", lm_names[k]);
+        }
+    if (!rc && missing[0]) {
+        snprintf(why, nwhy, "marker(s) %s missing: the trial-mean GHJC and muscle origins need them", missing);
+        rc = -1;
+    }
+    size_t used = 0;
+    double sum[4][3] = {{0}};
+    for (size_t i = 0; !rc && i < n; i++) {
+        const double *q = &in->q[i * NQ];
+        if (!in->valid[i] || !isfinite(q[DYN_ARM_GH_ABD]) || !isfinite(q[DYN_ARM_GH_HABD]))
+            continue;
+        kin_markers km;
+        memset(&km, 0, sizeof km);
+        int ok = 1;
+        for (int k = 0; k < LM_N; k++)
+            for (size_t c = 0; c < 3; c++)
+                ok = ok && isfinite(mk[k][3 * i + c]);
+        if (!ok)
+            continue;
+        memcpy(km.c7, &mk[LM_C7][3 * i], sizeof km.c7);
+        memcpy(km.t10, &mk[LM_T10][3 * i], sizeof km.t10);
+        memcpy(km.clav, &mk[LM_CLAV][3 * i], sizeof km.clav);
+        memcpy(km.strn, &mk[LM_STRN][3 * i], sizeof km.strn);
+        kin_frame T;
+        if (kin_frames_trunk(&km, NULL, &T))
+            continue;
+        double ejc[3], v[3];
+        for (size_t c = 0; c < 3; c++)
+            ejc[c] = 0.5 * (mk[LM_RELB][3 * i + c] + mk[LM_REMP][3 * i + c]);
+        to_trunk(&T, ejc, v);
+        const double abd = q[DYN_ARM_GH_ABD], hz = q[DYN_ARM_GH_HABD];
+        const double zh[3] = {sin(hz), sin(abd) * cos(hz), cos(abd) * cos(hz)};
+        for (size_t c = 0; c < 3; c++)
+            sum[0][c] += v[c] + t->L[3] * zh[c];
+        to_trunk(&T, &mk[LM_RSAC][3 * i], v);
+        for (size_t c = 0; c < 3; c++)
+            sum[1][c] += v[c];
+        to_trunk(&T, &mk[LM_CLAV][3 * i], v);
+        for (size_t c = 0; c < 3; c++)
+            sum[2][c] += v[c];
+        to_trunk(&T, &mk[LM_RSAA][3 * i], v);
+        for (size_t c = 0; c < 3; c++)
+            sum[3][c] += v[c];
+        used++;
+    }
+    for (int k = 0; k < LM_N; k++)
+        free(mk[k]);
+    if (rc)
+        return rc;
+    if (!used) {
+        snprintf(why, nwhy, "no frame with valid kinematics and the trunk, shoulder and elbow markers: "
+                 "the trial-mean GHJC and muscle origins cannot be placed");
+        return -1;
+    }
+    for (size_t c = 0; c < 3; c++) {
+        in->ghjc[c] = sum[0][c] / (double)used;
+        in->rsac[c] = sum[1][c] / (double)used;
+        in->clav[c] = sum[2][c] / (double)used;
+        in->rsaa[c] = sum[3][c] / (double)used;
+    }
+    return 0;
+}
+
+static void load_events(stmts *s, const dyn_trial *t, dyn_inputs *in)
+{
+    int seen[4] = {0};
+    sqlite3_stmt *st = s->events;
+    sqlite3_bind_int64(st, 1, t->id);
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        const char *e = (const char *)sqlite3_column_text(st, 0);
+        long long f = sqlite3_column_int64(st, 1);
+        for (int k = 0; k < 4; k++)
+            if (e && !strcmp(e, event_names[k]) && f >= 0 && (size_t)f < in->n) {
+                seen[k] = 1;
+                in->ev_frame[k] = (size_t)f;
+                in->ev_pct[k] = sqlite3_column_double(st, 2);
+            }
+    }
+    sqlite3_reset(st);
+    in->have_events = t->events_ok && seen[0] && seen[1] && seen[2] && seen[3];
+}
+
+/* ---- one model's computation -------------------------------------------------------------------- */
+
+typedef struct dyn_result {
+    int failed;
+    char reason[512];
+    dyn_arm_param arm;
+    int ball;
+    long long ball_release;       /* -1: none */
+    char ball_note[160];
+    char radii_source[120];
+    size_t frames_null;
+    char null_reason[300];
+    double *net, *drive, *mq, *len, *vel, *force; /* n x 13, n x 13, 5 x n x 13, n x 5 (x3) */
+    double check;
+    unsigned char spans[NM][DYN_MAX_COORDS];
+    double *cyc;                  /* cycle_points x 28, or NULL */
+    double ev[4][NCYCCOL];
+} dyn_result;
+
+static void result_free(dyn_result *r)
+{
+    free(r->net);
+    free(r->drive);
+    free(r->mq);
+    free(r->len);
+    free(r->vel);
+    free(r->force);
+    free(r->cyc);
+}
+
+static int fail(dyn_result *r, const char *fmt, const char *a)
+{
+    r->failed = 1;
+    snprintf(r->reason, sizeof r->reason, fmt, a);
+    return -1;
+}
+
+/* The value of series `col` (coordinate c of kind k) at frame i, NaN off a muscle's span. */
+static double series(const dyn_result *r, size_t n, size_t c, size_t k, size_t i)
+{
+    if (k == 0)
+        return r->net[i * NQ + c];
+    if (k == 1)
+        return r->drive[i * NQ + c];
+    if (!r->spans[k - 2][c])
+        return NAN;
+    return r->mq[((k - 2) * n + i) * NQ + c];
+}
+
+/* Builds the arm and runs every frame.  Returns 0 (r->failed set for a trial's own trouble)
+ * or -1 when memory ran out (r->reason says so, r->failed set). */
+static int compute_model(const dyn_params *p, const dyn_trial *t, const dyn_inputs *in, int model,
+                         dyn_result *r)
+{
+    size_t n = in->n;
+    memset(r, 0, sizeof *r);
+    r->ball_release = -1;
+    if (in->mass <= 0 && !t->has_pitcher)
+        return fail(r, "%s", "trial is not linked to a pitcher (no trials.csv row), so it has no body mass");
+    if (in->mass <= 0)
+        return fail(r, "pitcher %s has no body mass in anthropometrics (import subjects.csv with a mass "
+                       "column): every trial of this pitcher stops here", t->pitcher);
+    if (t->L_null)
+        return fail(r, "%s", "kinematics hold no segment lengths L1..L8");
+    dyn_arm_param *a = &r->arm;
+    a->body_mass = in->mass;
+    a->frac_trunk = p->frac[0];
+    a->frac_upper = p->frac[1];
+    a->frac_fore = p->frac[2];
+    a->frac_hand = p->frac[3];
+    a->trunk_length = t->L[0];
+    a->trunk_radius = t->L[1];
+    a->upper_radius = t->L[2];
+    a->upper_length = t->L[3];
+    a->fore_length = t->L[4];
+    a->fore_radius = t->L[5];
+    a->hand_length = t->L[6];
+    a->hand_radius = t->L[7];
+    snprintf(r->radii_source, sizeof r->radii_source, "markers");
+    if (isfinite(in->elbow_width) && in->elbow_width > 0)
+        a->upper_radius = 0.5 * in->elbow_width;
+    if (isfinite(in->wrist_width) && in->wrist_width > 0)
+        a->fore_radius = a->hand_radius = 0.5 * in->wrist_width;
+    if (isfinite(in->elbow_width) || isfinite(in->wrist_width))
+        snprintf(r->radii_source, sizeof r->radii_source, "L3 %s, L6 = L8 %s",
+                 isfinite(in->elbow_width) ? "measured elbow width" : "markers",
+                 isfinite(in->wrist_width) ? "measured wrist width" : "markers");
+    memcpy(a->ghjc, in->ghjc, sizeof a->ghjc);
+    a->gravity[2] = -p->gravity;
+    a->with_muscles = 1;
+    if (!p->ball_on[model]) {
+        snprintf(r->ball_note, sizeof r->ball_note, "ball_mass_%s = 0", model_names[model]);
+    } else if (!t->is_pitch) {
+        snprintf(r->ball_note, sizeof r->ball_note, "not a pitching trial: no ball");
+    } else if (!in->have_events) {
+        snprintf(r->ball_note, sizeof r->ball_note, "no ball release found: the ball is left out");
+    } else {
+        r->ball = 1;
+        r->ball_release = (long long)in->ev_frame[2];
+        a->ball_mass = p->ball_mass;
+    }
+    const double scale = p->rest_ref > 0 ? t->L[3] / p->rest_ref : 1.0;
+    for (size_t k = 0; k < NM; k++) {
+        dyn_muscle_default_in li = p->law_in;
+        li.pcsa_cm2 = p->pcsa[k];
+        li.rest_length = p->rest[k] * scale;
+        int mrc = dyn_muscle_defaults(&li, &a->muscle[k].law);
+        if (mrc)
+            return fail(r, "muscle law: %s", dyn_muscle_strerror(mrc));
+    }
+    dyn_arm_landmarks lm = {
+        .upper_length = a->upper_length,
+        .biceps_insertion = -p->bi_z,
+        .triceps_insertion = p->tri_z,
+        .deltoid_lateral = -p->delt_y,
+        .deltoid_fraction = -p->delt_z,
+        .pec_anterior = p->pec_x,
+        .pec_fraction = -p->pec_z,
+        .infra_insertion = {p->infra_i[0], p->infra_i[1], 0.0},
+    };
+    memcpy(lm.rsac, in->rsac, sizeof lm.rsac);
+    memcpy(lm.clav, in->clav, sizeof lm.clav);
+    memcpy(lm.rsaa, in->rsaa, sizeof lm.rsaa);
+    memcpy(lm.infra_origin_offset, p->infra_o, sizeof lm.infra_origin_offset);
+    int mrc = dyn_arm_attachments(&lm, a);
+    dyn_model m;
+    if (!mrc)
+        mrc = dyn_arm_build(a, &m);
+    if (mrc)
+        return fail(r, "arm model: %s", dyn_model_strerror(mrc));
+    for (size_t k = 0; k < NM; k++)
+        if (dyn_model_muscle_spans(&m, k, r->spans[k]))
+            return fail(r, "%s", "arm model: muscle spans");
+    r->net = malloc(n * NQ * sizeof(double));
+    r->drive = malloc(n * NQ * sizeof(double));
+    r->mq = malloc(NM * n * NQ * sizeof(double));
+    r->len = malloc(n * NM * sizeof(double));
+    r->vel = malloc(n * NM * sizeof(double));
+    r->force = malloc(n * NM * sizeof(double));
+    if (!r->net || !r->drive || !r->mq || !r->len || !r->vel || !r->force) {
+        fail(r, "%s", "out of memory for the moments");
+        return -1;
+    }
+    size_t no_kin = 0, no_engine = 0;
+    const char *engine_msg = "";
+    for (size_t i = 0; i < n; i++) {
+        if (r->ball && (long long)i == r->ball_release)
+            m.body[DYN_ARM_BALL].mass = 0; /* from ball release on the hand is empty */
+        double q[NQ], qd[NQ], qdd[NQ];
+        memcpy(q, &in->q[i * NQ], sizeof q);
+        memcpy(qd, &in->qd[i * NQ], sizeof qd);
+        memcpy(qdd, &in->qdd[i * NQ], sizeof qdd);
+        /* The arm's lab is the heading frame: trunk translations as H' p (H is constant). */
+        double *v3[3] = {q, qd, qdd};
+        for (int s = 0; s < 3; s++) {
+            double x[3] = {v3[s][0], v3[s][1], v3[s][2]};
+            for (int c = 0; c < 3; c++)
+                v3[s][c] = in->H[c] * x[0] + in->H[3 + c] * x[1] + in->H[6 + c] * x[2];
+        }
+        int ok = in->valid[i] != 0;
+        for (size_t c = 0; ok && c < NQ; c++)
+            ok = isfinite(q[c]) && isfinite(qd[c]) && isfinite(qdd[c]);
+        dyn_lagrange_result lr;
+        dyn_newton_result nr;
+        int erc = 0;
+        if (ok) {
+            erc = dyn_lagrange_inverse(&m, q, qd, qdd, &lr);
+            if (erc)
+                engine_msg = dyn_lagrange_strerror(erc);
+            else if ((erc = dyn_newton_inverse(&m, q, qd, qdd, &nr)))
+                engine_msg = dyn_newton_strerror(erc);
+        }
+        if (!ok || erc) {
+            if (!ok)
+                no_kin++;
+            else
+                no_engine++;
+            for (size_t c = 0; c < NQ; c++)
+                r->net[i * NQ + c] = r->drive[i * NQ + c] = NAN;
+            for (size_t k = 0; k < NM; k++) {
+                for (size_t c = 0; c < NQ; c++)
+                    r->mq[(k * n + i) * NQ + c] = NAN;
+                r->len[i * NM + k] = r->vel[i * NM + k] = r->force[i * NM + k] = NAN;
+            }
+            continue;
+        }
+        const double *own = model == 0 ? lr.net : nr.q, *other = model == 0 ? nr.q : lr.net;
+        double big = 0;
+        for (size_t c = 0; c < NQ; c++)
+            big = fmax(big, fabs(own[c]));
+        for (size_t c = 0; c < NQ && big > 0; c++) {
+            double rel = fabs(own[c] - other[c]) / fmax(fabs(own[c]), 1e-6 * big);
+            if (!(rel <= r->check))
+                r->check = rel;
+        }
+        for (size_t c = 0; c < NQ; c++) {
+            double sm = 0;
+            for (size_t k = 0; k < NM; k++) {
+                r->mq[(k * n + i) * NQ + c] = lr.muscle_q[k][c];
+                sm += lr.muscle_q[k][c];
+            }
+            r->net[i * NQ + c] = own[c];
+            r->drive[i * NQ + c] = own[c] - sm;
+        }
+        for (size_t k = 0; k < NM; k++) {
+            r->len[i * NM + k] = lr.length[k];
+            r->vel[i * NM + k] = lr.velocity[k];
+            r->force[i * NM + k] = lr.force[k];
+        }
+    }
+    r->frames_null = no_kin + no_engine;
+    if (no_kin && no_engine)
+        snprintf(r->null_reason, sizeof r->null_reason, "%zu frames without kinematics (long marker gaps or invalid "
+                 "segment frames); %zu frames the engines refused (%s)", no_kin, no_engine, engine_msg);
+    else if (no_kin)
+        snprintf(r->null_reason, sizeof r->null_reason, "%zu frames without kinematics (long marker gaps or invalid "
+                 "segment frames)", no_kin);
+    else if (no_engine)
+        snprintf(r->null_reason, sizeof r->null_reason, "%zu frames the engines refused (%s)", no_engine, engine_msg);
+    if (!in->have_events)
+        return 0;
+    size_t np = p->cycle_points;
+    r->cyc = malloc(np * NCYCCOL * sizeof(double));
+    double *x = malloc(n * sizeof *x), *out = malloc(np * sizeof *out);
+    if (!r->cyc || !x || !out) {
+        free(x);
+        free(out);
+        fail(r, "%s", "out of memory for the pitch cycle");
+        return -1;
+    }
+    kin_cycle_events ce = {in->ev_frame[0], in->ev_frame[1], in->ev_frame[2], in->ev_frame[3]};
+    for (size_t c = 0; c < NCYC && !r->failed; c++)
+        for (size_t k = 0; k < NKIND; k++) {
+            size_t col = c * NKIND + k;
+            for (size_t i = 0; i < n; i++)
+                x[i] = series(r, n, cyc_coord[c], k, i);
+            for (int e = 0; e < 4; e++)
+                r->ev[e][col] = x[in->ev_frame[e]];
+            int crc = 0;
+            if (k >= 2 && !r->spans[k - 2][cyc_coord[c]]) {
+                for (size_t j = 0; j < np; j++)
+                    out[j] = NAN;
+            } else {
+                crc = t->landmark ? kin_cycle_register(x, n, &ce, in->ev_pct[1], in->ev_pct[2], out, np)
+                                  : kin_cycle_normalise(x, n, &ce, out, np);
+            }
+            if (crc) {
+                fail(r, "pitch cycle: %s", kin_cycle_strerror(crc));
+                break;
+            }
+            for (size_t j = 0; j < np; j++)
+                r->cyc[j * NCYCCOL + col] = out[j];
+        }
+    free(x);
+    free(out);
+    return 0;
+}
+
+/* ---- writing ------------------------------------------------------------------------------------- */
+
+static int step_done(sqlite3 *db, sqlite3_stmt *st, const char *what, pl_err *err)
+{
+    int rc = sqlite3_step(st) == SQLITE_DONE ? PL_OK : db_fail(db, what, err);
+    sqlite3_reset(st);
+    sqlite3_clear_bindings(st);
+    return rc;
+}
+
+static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_trial *t, const dyn_inputs *in,
+                        int model, const char *input_hash, const dyn_result *r, pl_err *err)
+{
+    const char *mname = model_names[model];
+    int rc = db_begin(db, err);
+    if (rc)
+        return rc;
+    for (size_t k = 0; k < 3 && !rc; k++) {
+        sqlite3_bind_int64(s->del[k], 1, t->id);
+        sqlite3_bind_text(s->del[k], 2, mname, -1, SQLITE_STATIC);
+        rc = step_done(db, s->del[k], "deleting old dynamics", err);
+    }
+    sqlite3_stmt *st = s->ins;
+    char now[32];
+    db_now(now, sizeof now);
+    if (!rc) {
+        bind_i(st, ":trial_id", t->id);
+        bind_t(st, ":model", mname);
+        bind_t(st, ":status", r->failed ? "failed" : "ok");
+        bind_t(st, ":reason", r->failed ? r->reason : NULL);
+        bind_i(st, ":frames", t->frames);
+        bind_t(st, ":kin_input_hash", t->kin_hash);
+        bind_t(st, ":input_hash", input_hash);
+        bind_t(st, ":param_hash", p->param_hash);
+        bind_t(st, ":pitchlab_version", p->version);
+        bind_t(st, ":computed_at", now);
+        if (!r->failed) {
+            const dyn_arm_param *a = &r->arm;
+            bind_d(st, ":body_mass_kg", a->body_mass);
+            bind_t(st, ":body_mass_source", in->mass_source);
+            bind_t(st, ":segment_table", p->table);
+            bind_d(st, ":mass_trunk_kg", a->frac_trunk * a->body_mass);
+            bind_d(st, ":mass_upper_arm_kg", a->frac_upper * a->body_mass);
+            bind_d(st, ":mass_forearm_kg", a->frac_fore * a->body_mass);
+            bind_d(st, ":mass_hand_kg", a->frac_hand * a->body_mass);
+            const double L[8] = {a->trunk_length, a->trunk_radius, a->upper_radius, a->upper_length,
+                                 a->fore_length,  a->fore_radius,  a->hand_length,  a->hand_radius};
+            for (int k = 0; k < 8; k++) {
+                char nm[8];
+                snprintf(nm, sizeof nm, ":L%d", k + 1);
+                bind_d(st, nm, L[k]);
+            }
+            bind_t(st, ":radii_source", r->radii_source);
+            bind_d(st, ":ghjc_x", a->ghjc[0]);
+            bind_d(st, ":ghjc_y", a->ghjc[1]);
+            bind_d(st, ":ghjc_z", a->ghjc[2]);
+            bind_i(st, ":ball", r->ball);
+            bind_d(st, ":ball_mass_kg", r->ball ? a->ball_mass : 0.0);
+            if (r->ball_release >= 0)
+                bind_i(st, ":ball_release_frame", r->ball_release);
+            bind_t(st, ":ball_note", r->ball ? NULL : r->ball_note);
+            bind_i(st, ":frames_null", (long long)r->frames_null);
+            bind_t(st, ":null_reason", r->frames_null ? r->null_reason : NULL);
+            size_t n = in->n;
+            int brc = bind_f64(st, ":net", r->net, n * NQ);
+            if (!brc)
+                brc = bind_f64(st, ":drive", r->drive, n * NQ);
+            if (!brc)
+                brc = bind_f64(st, ":muscle_q", r->mq, NM * n * NQ);
+            if (!brc)
+                brc = bind_f64(st, ":muscle_length", r->len, n * NM);
+            if (!brc)
+                brc = bind_f64(st, ":muscle_velocity", r->vel, n * NM);
+            if (!brc)
+                brc = bind_f64(st, ":muscle_force", r->force, n * NM);
+            if (brc)
+                rc = pl_fail(err, PL_ENOMEM, "out of memory binding the moments of trial %lld", t->id);
+            bind_d(st, ":check_max_rel_diff", r->check);
+            bind_d(st, ":check_tolerance", p->tol);
+        }
+        if (rc) {
+            sqlite3_reset(st);
+            sqlite3_clear_bindings(st);
+        } else {
+            rc = step_done(db, st, "storing trial_dynamics", err);
+        }
+    }
+    if (!rc && !r->failed && r->cyc) {
+        size_t np = p->cycle_points;
+        for (size_t j = 0; j < np && !rc; j++) {
+            sqlite3_bind_int64(s->ins_cyc, 1, t->id);
+            sqlite3_bind_text(s->ins_cyc, 2, mname, -1, SQLITE_STATIC);
+            sqlite3_bind_int64(s->ins_cyc, 3, (long long)j);
+            sqlite3_bind_double(s->ins_cyc, 4, 100.0 * (double)j / (double)(np - 1));
+            for (size_t c = 0; c < NCYCCOL; c++)
+                bind_num(s->ins_cyc, 5 + (int)c, r->cyc[j * NCYCCOL + c]);
+            rc = step_done(db, s->ins_cyc, "storing cycle_moment", err);
+        }
+        for (int e = 0; e < 4 && !rc; e++) {
+            sqlite3_bind_int64(s->ins_ev, 1, t->id);
+            sqlite3_bind_text(s->ins_ev, 2, mname, -1, SQLITE_STATIC);
+            sqlite3_bind_text(s->ins_ev, 3, event_names[e], -1, SQLITE_STATIC);
+            sqlite3_bind_int64(s->ins_ev, 4, (long long)in->ev_frame[e]);
+            sqlite3_bind_double(s->ins_ev, 5, in->ev_pct[e]);
+            for (size_t c = 0; c < NCYCCOL; c++)
+                bind_num(s->ins_ev, 6 + (int)c, r->ev[e][c]);
+            rc = step_done(db, s->ins_ev, "storing event_moment", err);
+        }
+    }
+    if (!rc)
+        rc = db_commit(db, err);
+    if (rc)
+        db_rollback(db);
+    return rc;
+}
+
+/* ---- the batch ------------------------------------------------------------------------------------ */
+
+static void input_hash_of(const dyn_params *p, const dyn_trial *t, const dyn_inputs *in, int model, char out[33])
+{
+    char buf[1024];
+    int len = snprintf(buf, sizeof buf, "%s|%s|%.17g|%s|%.17g|%.17g|%s|%s", t->kin_hash, model_names[model], in->mass,
+                       in->mass_source, in->elbow_width, in->wrist_width, p->param_hash, p->version);
+    hash128_hex(buf, len > 0 ? (size_t)len < sizeof buf ? (size_t)len : sizeof buf - 1 : 0, out);
+}
+
+static int read_trials(stmts *s, long long only, dyn_trial **out, size_t *count, pl_err *err)
+{
+    *out = NULL;
+    *count = 0;
+    size_t cap = 0;
+    sqlite3_stmt *st = s->trials;
+    sqlite3_bind_int64(st, 1, only);
+    int r;
+    while ((r = sqlite3_step(st)) == SQLITE_ROW) {
+        if (*count == cap) {
+            cap = cap ? 2 * cap : 64;
+            dyn_trial *nt = realloc(*out, cap * sizeof *nt);
+            if (!nt) {
+                sqlite3_reset(st);
+                return pl_fail(err, PL_ENOMEM, "out of memory listing trials");
+            }
+            *out = nt;
+        }
+        dyn_trial *t = &(*out)[(*count)++];
+        memset(t, 0, sizeof *t);
+        t->id = sqlite3_column_int64(st, 0);
+        t->frames = sqlite3_column_int64(st, 1);
+        t->rate = sqlite3_column_double(st, 2);
+        t->events_ok = !strcmp((const char *)sqlite3_column_text(st, 3), "ok");
+        const char *reg = (const char *)sqlite3_column_text(st, 4);
+        t->landmark = reg && !strcmp(reg, "landmark");
+        t->mirrored = sqlite3_column_int(st, 5) != 0;
+        snprintf(t->kin_hash, sizeof t->kin_hash, "%s", (const char *)sqlite3_column_text(st, 6));
+        for (int k = 0; k < 8; k++) {
+            if (sqlite3_column_type(st, 7 + k) == SQLITE_NULL)
+                t->L_null = 1;
+            t->L[k] = sqlite3_column_double(st, 7 + k);
+        }
+        const char *kind = (const char *)sqlite3_column_text(st, 15);
+        t->is_pitch = kind && !strcmp(kind, "pitch");
+        snprintf(t->dir, sizeof t->dir, "%s", (const char *)sqlite3_column_text(st, 16));
+        t->map_id = sqlite3_column_int64(st, 17);
+        t->has_pitcher = sqlite3_column_type(st, 18) != SQLITE_NULL;
+        t->pitcher_id = sqlite3_column_int64(st, 18);
+        const char *code = (const char *)sqlite3_column_text(st, 19);
+        snprintf(t->pitcher, sizeof t->pitcher, "%s", code ? code : "?");
+    }
+    sqlite3_reset(st);
+    return PL_OK;
+}
+
+int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats *st, pl_err *err)
+{
+    compute_dyn_stats zero = {0};
+    compute_dyn_stats *S = st ? st : &zero;
+    memset(S, 0, sizeof *S);
+    if (!db || !o)
+        return pl_fail(err, PL_EUSAGE, "compute_dyn_run: NULL database or options");
+    int models = o->models ? o->models : COMPUTE_DYN_LAGRANGE;
+    if (models & ~(COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON))
+        return pl_fail(err, PL_EUSAGE, "unknown model bits 0x%x (lagrange = 1, newton = 2)", (unsigned)models);
+    if (o->trial_id < 0)
+        return pl_fail(err, PL_EUSAGE, "trial id %lld is not a trial id", o->trial_id);
+    dyn_params p;
+    memset(&p, 0, sizeof p);
+    int rc = load_params(db, &p, err);
+    if (rc)
+        return rc;
+    stmts s;
+    rc = stmts_open(db, &s, err);
+    dyn_trial *trials = NULL;
+    size_t nt = 0;
+    if (!rc)
+        rc = read_trials(&s, o->trial_id, &trials, &nt, err);
+    if (!rc && o->trial_id > 0 && nt == 0)
+        rc = pl_fail(err, PL_ENOTFOUND, "trial %lld has no kinematics with status ok (run the kinematics first)",
+                     o->trial_id);
+    progress pg;
+    progress_start(&pg, o->progress ? o->msg : NULL, "dynamics", nt);
+    for (size_t ti = 0; ti < nt && !rc; ti++) {
+        const dyn_trial *t = &trials[ti];
+        dyn_inputs in;
+        memset(&in, 0, sizeof in);
+        load_anthro(&s, t, &in);
+        char hashes[2][33];
+        int todo[2] = {0, 0};
+        for (int m = 0; m < 2; m++) {
+            if (!(models & (1 << m)))
+                continue;
+            S->trials++;
+            input_hash_of(&p, t, &in, m, hashes[m]);
+            todo[m] = 1;
+            if (!o->force) {
+                sqlite3_bind_int64(s.stored, 1, t->id);
+                sqlite3_bind_text(s.stored, 2, model_names[m], -1, SQLITE_STATIC);
+                if (sqlite3_step(s.stored) == SQLITE_ROW &&
+                    !strcmp((const char *)sqlite3_column_text(s.stored, 0), hashes[m])) {
+                    todo[m] = 0;
+                    S->unchanged++;
+                }
+                sqlite3_reset(s.stored);
+            }
+        }
+        if (!todo[0] && !todo[1]) {
+            progress_update(&pg, ti + 1, 0);
+            continue;
+        }
+        char why[512] = "";
+        int bad = 0;
+        if (t->frames < 1 || (unsigned long long)t->frames > DYN_MAX_FRAMES) {
+            snprintf(why, sizeof why, "%lld frames: outside 1..10,000,000", t->frames);
+            bad = 1;
+        }
+        in.n = bad ? 0 : (size_t)t->frames;
+        if (!bad && in.mass > 0) {
+            double dir[3] = {0, 0, 0};
+            dir[t->dir[1] == 'Y' ? 1 : 0] = t->dir[0] == '-' ? -1.0 : 1.0;
+            if (t->mirrored)
+                dir[1] = -dir[1];
+            if (kin_cardan_heading(dir, in.H)) {
+                snprintf(why, sizeof why, "throw direction %s gives no heading", t->dir);
+                bad = 1;
+            }
+            if (!bad && load_kin(&s, t, &in, why, sizeof why))
+                bad = 1;
+            if (!bad && !t->L_null) {
+                int lrc = load_landmarks(db, &s, t, &in, why, sizeof why, err);
+                if (lrc > 0)
+                    rc = lrc;
+                else if (lrc < 0)
+                    bad = 1;
+            }
+            if (!bad)
+                load_events(&s, t, &in);
+        }
+        for (int m = 0; m < 2 && !rc; m++) {
+            if (!todo[m])
+                continue;
+            dyn_result r;
+            if (bad) {
+                memset(&r, 0, sizeof r);
+                fail(&r, "%s", why);
+            } else if (compute_model(&p, t, &in, m, &r) && !r.failed) {
+                r.failed = 1;
+            }
+            rc = write_result(db, &s, &p, t, &in, m, hashes[m], &r, err);
+            if (!rc) {
+                if (r.failed) {
+                    S->failed++;
+                    if (o->msg)
+                        fprintf(o->msg, "pitchlab: dynamics of trial %lld (%s) failed: %s\n", t->id, model_names[m],
+                                r.reason);
+                } else {
+                    S->computed++;
+                    S->frames += in.n;
+                    S->frames_null += r.frames_null;
+                    if (!r.cyc)
+                        S->no_cycle++;
+                    if (r.check > S->check_max_rel_diff)
+                        S->check_max_rel_diff = r.check;
+                    if (r.check > p.tol) {
+                        S->check_flagged++;
+                        if (o->msg)
+                            fprintf(o->msg, "pitchlab: trial %lld (%s): Lagrange and Newton-Euler differ by %.3g "
+                                    "relative (tolerance %g)\n", t->id, model_names[m], r.check, p.tol);
+                    }
+                }
+            }
+            result_free(&r);
+        }
+        inputs_free(&in);
+        progress_update(&pg, ti + 1, 0);
+    }
+    progress_end(&pg);
+    free(trials);
+    stmts_close(&s);
+    if (!rc && S->failed)
+        rc = pl_fail(err, PL_EPARTIAL, "dynamics of %zu of %zu trial-model pairs failed", S->failed, S->trials);
+    return rc;
+}
+
+/* ---- export ---------------------------------------------------------------------------------------- */
+
+typedef struct export_cols {
+    compute_dyn_columns pub;
+    const char *ptr[NEXPORT];
+    char text[NEXPORT][48];
+} export_cols;
+
+void compute_dyn_columns_free(compute_dyn_columns *c)
+{
+    if (!c)
+        return;
+    free(c->values);
+    free((export_cols *)c);
+}
+
+/* Which coordinates each muscle spans depends on the tree alone, so any valid arm tells. */
+static int arm_spans(unsigned char spans[NM][DYN_MAX_COORDS])
+{
+    dyn_arm_param a;
+    memset(&a, 0, sizeof a);
+    a.body_mass = 1;
+    a.trunk_length = a.trunk_radius = a.upper_length = a.upper_radius = 0.3;
+    a.fore_length = a.fore_radius = a.hand_length = a.hand_radius = 0.2;
+    a.with_muscles = 1;
+    for (size_t k = 0; k < NM; k++) {
+        a.muscle[k].insertion[0] = 0.01;
+        a.muscle[k].origin[2] = 0.05;
+    }
+    dyn_model m;
+    if (dyn_arm_build(&a, &m))
+        return -1;
+    for (size_t k = 0; k < NM; k++)
+        if (dyn_model_muscle_spans(&m, k, spans[k]))
+            return -1;
+    return 0;
+}
+
+int compute_dyn_export_columns(sqlite3 *db, long long trial_id, const char *model, compute_dyn_columns **out,
+                               pl_err *err)
+{
+    if (out)
+        *out = NULL;
+    if (!db || !out || !model)
+        return pl_fail(err, PL_EUSAGE, "compute_dyn_export_columns: NULL argument");
+    if (strcmp(model, "lagrange") && strcmp(model, "newton"))
+        return pl_fail(err, PL_EUSAGE, "unknown model \"%s\" (lagrange or newton)", model);
+    unsigned char spans[NM][DYN_MAX_COORDS];
+    if (arm_spans(spans))
+        return pl_fail(err, PL_EDATA, "the arm model could not be built");
+    sqlite3_stmt *st;
+    int rc = prep(db, "sql/queries/dyn_export.sql", &st, err);
+    if (rc)
+        return rc;
+    sqlite3_bind_int64(st, 1, trial_id);
+    sqlite3_bind_text(st, 2, model, -1, SQLITE_STATIC);
+    if (sqlite3_step(st) != SQLITE_ROW) {
+        sqlite3_finalize(st);
+        return pl_fail(err, PL_ENOTFOUND, "trial %lld has no stored %s dynamics", trial_id, model);
+    }
+    const char *status = (const char *)sqlite3_column_text(st, 0);
+    if (!status || strcmp(status, "ok")) {
+        const char *why = (const char *)sqlite3_column_text(st, 1);
+        rc = pl_fail(err, PL_EDATA, "the %s dynamics of trial %lld failed: %s", model, trial_id, why ? why : "");
+        sqlite3_finalize(st);
+        return rc;
+    }
+    long long frames = sqlite3_column_int64(st, 2);
+    size_t n = frames > 0 && (unsigned long long)frames <= DYN_MAX_FRAMES ? (size_t)frames : 0;
+    const size_t want[6] = {n * NQ, n * NQ, NM * n * NQ, n * NM, n * NM, n * NM};
+    const unsigned char *b[6];
+    for (int k = 0; k < 6; k++) {
+        b[k] = sqlite3_column_blob(st, 3 + k);
+        if (!n || !b[k] || (size_t)sqlite3_column_bytes(st, 3 + k) != 8 * want[k]) {
+            sqlite3_finalize(st);
+            return pl_fail(err, PL_EDATA, "the %s dynamics of trial %lld: BLOBs do not hold %lld frames", model,
+                           trial_id, frames);
+        }
+    }
+    export_cols *c = calloc(1, sizeof *c);
+    double *v = c ? malloc(n * NEXPORT * sizeof *v) : NULL;
+    if (!c || !v) {
+        free(c);
+        sqlite3_finalize(st);
+        return pl_fail(err, PL_ENOMEM, "out of memory for the export of trial %lld", trial_id);
+    }
+    size_t col = 0;
+    for (size_t a = 0; a < NANG; a++)
+        snprintf(c->text[col++], sizeof c->text[0], "%s_net_nm", coord_names[3 + a]);
+    for (size_t a = 0; a < NANG; a++)
+        snprintf(c->text[col++], sizeof c->text[0], "%s_drive_nm", coord_names[3 + a]);
+    for (size_t a = 0; a < NANG; a++)
+        for (size_t k = 0; k < NM; k++)
+            snprintf(c->text[col++], sizeof c->text[0], "%s_%s_nm", coord_names[3 + a], muscle_names[k]);
+    for (size_t a = 0; a < 3; a++)
+        snprintf(c->text[col++], sizeof c->text[0], "%s_net_n", coord_names[a]);
+    for (size_t k = 0; k < NM; k++)
+        snprintf(c->text[col++], sizeof c->text[0], "%s_length_m", muscle_names[k]);
+    for (size_t k = 0; k < NM; k++)
+        snprintf(c->text[col++], sizeof c->text[0], "%s_velocity_mps", muscle_names[k]);
+    for (size_t k = 0; k < NM; k++)
+        snprintf(c->text[col++], sizeof c->text[0], "%s_force_n", muscle_names[k]);
+    for (size_t k = 0; k < NEXPORT; k++)
+        c->ptr[k] = c->text[k];
+    for (size_t i = 0; i < n; i++) {
+        double *row = &v[i * NEXPORT];
+        col = 0;
+        for (size_t a = 0; a < NANG; a++)
+            row[col++] = get_f64(b[0] + 8 * (i * NQ + 3 + a));
+        for (size_t a = 0; a < NANG; a++)
+            row[col++] = get_f64(b[1] + 8 * (i * NQ + 3 + a));
+        for (size_t a = 0; a < NANG; a++)
+            for (size_t k = 0; k < NM; k++)
+                row[col++] = spans[k][3 + a] ? get_f64(b[2] + 8 * ((k * n + i) * NQ + 3 + a)) : NAN;
+        for (size_t a = 0; a < 3; a++)
+            row[col++] = get_f64(b[0] + 8 * (i * NQ + a));
+        for (int s = 0; s < 3; s++)
+            for (size_t k = 0; k < NM; k++)
+                row[col++] = get_f64(b[3 + s] + 8 * (i * NM + k));
+    }
+    sqlite3_finalize(st);
+    c->pub.ncol = NEXPORT;
+    c->pub.nframes = n;
+    c->pub.names = c->ptr;
+    c->pub.values = v;
+    *out = &c->pub;
+    return PL_OK;
+}

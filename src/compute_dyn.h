@@ -1,0 +1,89 @@
+/* compute_dyn.h - the dynamics stage of `pitchlab compute`: stored kinematics -> full-rate
+ * joint moments of the Lagrangian and/or Newton-Euler model, the five muscle elements, their
+ * pitch-cycle curves and at-event values, stored in trial_dynamics, cycle_moment and
+ * event_moment (issue 5; MODEL.md sections 3-5 and 7; schema/005_dynamics.sql documents
+ * every column, sql/moments.sql the peaks view).
+ *
+ * ARCHITECTURE.md "src/dyn": the stage reads one trial's kinematics (trial_kinematics,
+ * trial_event), its markers (for the trial-mean landmarks the kinematics does not store),
+ * the pitcher's anthropometrics and model_param, builds the arm of src/dyn/model.h, runs the
+ * engines of src/dyn on every frame and writes the results in one transaction per trial and
+ * model, so a trial's moments are stored whole or not at all.
+ *
+ * Per trial and model: the body mass (the pitcher's latest anthropometrics row with a
+ * mass; none fails every trial of that pitcher with a reason saying so), segment masses from
+ * the selected table, the kinematics' L1..L8 (measured elbow and wrist widths win for the
+ * radii), the trial-mean GHJC and muscle origins in the trunk frame, the muscle laws of
+ * MODEL.md 5 with rest lengths scaled by L4, the ball (MODEL.md 4: per model switch, at the
+ * hand's end until ball release; only pitching trials whose events were found carry it).
+ * Every frame runs both engines on the same bodies; the model's own engine gives `net`, the
+ * other checks it (trial_dynamics.check_max_rel_diff).  Frames without kinematics give NaN
+ * outputs, counted with a reason.  A trial whose input_hash is unchanged is skipped unless
+ * forced.  The stage is single-threaded (about 15 microseconds per frame and model). */
+#ifndef PITCHLAB_COMPUTE_DYN_H
+#define PITCHLAB_COMPUTE_DYN_H
+#include <sqlite3.h>
+#include <stddef.h>
+#include <stdio.h>
+
+#include "err.h"
+
+/* Models, as bits of compute_dyn_options.models. */
+enum { COMPUTE_DYN_LAGRANGE = 1, COMPUTE_DYN_NEWTON = 2 };
+
+typedef struct compute_dyn_options {
+    int models;          /* COMPUTE_DYN_LAGRANGE and/or COMPUTE_DYN_NEWTON; 0 = lagrange */
+    long long trial_id;  /* compute only this trial (> 0), or every trial with kinematics (0) */
+    int force;           /* recompute even when the input hash is unchanged */
+    FILE *msg;           /* per-trial problems are reported here (may be NULL) */
+    int progress;        /* draw a progress bar on msg when it is a terminal */
+} compute_dyn_options;
+
+typedef struct compute_dyn_stats {
+    size_t trials;         /* (trial, model) pairs considered */
+    size_t computed;       /* computed and stored with status 'ok' */
+    size_t unchanged;      /* skipped: same input hash */
+    size_t failed;         /* stored with status 'failed' (each reported on msg) */
+    size_t no_cycle;       /* of computed: no pitch cycle (not a pitch, or events missing) */
+    size_t frames;         /* frames of the computed pairs */
+    size_t frames_null;    /* of those, frames without moments */
+    size_t check_flagged;  /* computed pairs whose engine check exceeded dyn_check_tolerance */
+    double check_max_rel_diff; /* the largest check difference of this run (0 if none) */
+} compute_dyn_stats;
+
+/* Computes the moments of every trial with kinematics of status 'ok' (or of o->trial_id)
+ * for the requested models, skipping pairs whose inputs did not change.  Returns PL_OK when
+ * every pair computed (no cycle is not a failure), PL_EPARTIAL when some failed (each stored
+ * with its reason and reported on o->msg), PL_ENOTFOUND when o->trial_id has no stored
+ * kinematics, PL_EDATA for parameters the stage refuses (a missing or absurd model_param, an
+ * unknown segment_table, ghjc_path = 1: the kinematics stores no GHJC path), PL_EUSAGE for
+ * unknown model bits, another code when the batch could not run.  *st is always written. */
+int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats *st, pl_err *err)
+    __attribute__((warn_unused_result));
+
+/* The per-frame export columns of issue 5 for one trial and model.  names[c] is the c-th
+ * column's name: for each angle of the kinematics export (trunk_tilt ... wrist_pronation,
+ * 10) `<coord>_net_nm`, then each `<coord>_drive_nm`, then `<coord>_<muscle>_nm` for each
+ * angle and muscle (biceps, triceps, deltoid, pectoralis_major, infraspinatus), then
+ * trunk_x_net_n, trunk_y_net_n, trunk_z_net_n (heading-frame axes), then `<muscle>_length_m`,
+ * `<muscle>_velocity_mps`, `<muscle>_force_n` for each muscle.  values is nframes x ncol,
+ * row-major; NaN marks an empty cell (a frame without moments, or a muscle that does not span
+ * the coordinate).  The struct and everything it points to are owned by the caller, who frees
+ * them with compute_dyn_columns_free. */
+typedef struct compute_dyn_columns {
+    size_t ncol, nframes;
+    const char *const *names;  /* ncol names */
+    double *values;            /* nframes x ncol */
+} compute_dyn_columns;
+
+/* Fills *out for trial_id and model ("lagrange" or "newton").  PL_ENOTFOUND when that pair
+ * has no stored dynamics, PL_EDATA when its computation failed (err holds the reason) or its
+ * BLOBs are damaged, PL_EUSAGE for another model name.  *out is NULL on error. */
+int compute_dyn_export_columns(sqlite3 *db, long long trial_id, const char *model,
+                               compute_dyn_columns **out, pl_err *err)
+    __attribute__((warn_unused_result));
+
+/* Frees what compute_dyn_export_columns returned; accepts NULL. */
+void compute_dyn_columns_free(compute_dyn_columns *c);
+
+#endif
