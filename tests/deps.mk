@@ -33,3 +33,5 @@ plot_DEPS = reports/plot.c
 fit_DEPS = src/fit.c src/db.c src/err.c src/hash.c src/sbuf.c src/version.c src/ingest_csv.c src/ingest_c3d.c src/ingest_write.c src/trial_rec.c src/progress.c importers/c3d.c importers/c3d_write.c importers/csv_in.c importers/names.c src/stats/formula.c src/stats/design.c src/stats/lmm.c src/stats/ddf.c src/stats/ptukey.c embedded_sql.c
 emg_DEPS = src/sim/emg.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c
 report_DEPS = reports/report.c reports/plot.c src/fit.c src/stats/formula.c src/stats/design.c src/stats/lmm.c src/stats/ddf.c src/stats/contrast.c src/stats/ptukey.c src/db.c src/err.c src/hash.c src/sbuf.c src/progress.c src/ingest_c3d.c src/ingest_csv.c src/ingest_write.c src/trial_rec.c src/version.c importers/c3d.c importers/csv_in.c importers/names.c embedded_sql.c
+compute_dyn_DEPS = src/compute_dyn.c src/dyn/model.c src/dyn/lagrange.c src/dyn/newton.c src/dyn/muscle.c src/kin/cycle.c src/kin/frames.c src/kin/cardan.c src/db.c src/err.c src/hash.c src/progress.c src/version.c importers/names.c importers/csv_in.c embedded_sql.c
+whatif_DEPS = src/sim/whatif.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c
