@@ -36,6 +36,7 @@
 #define KIN_MAX_JOBS 64
 #define KIN_WINDOW_PER_JOB 4
 #define KIN_MAX_FRAMES 10000000u /* a trial longer than this is refused, not allocated */
+#define KIN_CHECKPOINT_PAGES 16384 /* WAL pages between checkpoints (64 MiB at 4 KiB pages) */
 
 static const char *const angle_names[KIN_NANG] = {
     "trunk_tilt",   "trunk_lean",    "trunk_rotation",        "gh_abduction",   "gh_horizontal_abduction",
@@ -1436,6 +1437,9 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
     if (!rc && started == 0)
         rc = pl_fail(err, PL_ENOMEM, "cannot start a compute thread");
 
+    /* As the importer does: checkpoint the WAL every KIN_CHECKPOINT_PAGES rather than every
+     * 1,000 pages, since each checkpoint syncs and a trial writes some 30 pages. */
+    sqlite3_wal_autocheckpoint(db, KIN_CHECKPOINT_PAGES);
     progress_start(&b->bar, o->progress ? o->msg : NULL, "compute", total);
     int more = 1;
     while (!rc && (more || b->stored < b->handed)) {
@@ -1445,6 +1449,7 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
             rc = store_next(b, err);
     }
     progress_end(&b->bar);
+    sqlite3_wal_autocheckpoint(db, 1000);
 
     pthread_mutex_lock(&pl->mu);
     pl->stop = 1;
