@@ -159,6 +159,104 @@ static int cmp_krow(const void *a, const void *b)
     return x->row < y->row ? -1 : x->row > y->row;
 }
 
+/* Distinct strings by hashing (FNV-1a, open addressing), then only the distinct ones are
+ * sorted: O(n + u log u) instead of sorting all n rows.  Fills code (n, sorted level
+ * index) and *lab (*nu copies of the labels). */
+static int encode_text(const design_column *c, size_t n, size_t *code, char ***lab, size_t *nu,
+                       design_error *err)
+{
+    size_t cap = 64, used = 0;
+    size_t *tab = malloc(cap * sizeof *tab);       /* slot -> unique index + 1, 0 = empty */
+    const char **uniq = malloc(cap / 2 * sizeof *uniq);
+    uint64_t *uh = malloc(cap / 2 * sizeof *uh);
+    int rc = 0;
+    if (!tab || !uniq || !uh) {
+        rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+        goto out;
+    }
+    memset(tab, 0, cap * sizeof *tab);
+    for (size_t i = 0; i < n; i++) {
+        const char *str = c->text[i];
+        if (!str) {
+            rc = seterr(err, DESIGN_E_ARG, "column '%s' row %zu has no value", c->name, i + 1);
+            goto out;
+        }
+        uint64_t h = 1469598103934665603ULL;
+        for (const unsigned char *q = (const unsigned char *)str; *q; q++) {
+            h ^= *q;
+            h *= 1099511628211ULL;
+        }
+        size_t slot = (size_t)h & (cap - 1);
+        while (tab[slot] && !(uh[tab[slot] - 1] == h && strcmp(uniq[tab[slot] - 1], str) == 0))
+            slot = (slot + 1) & (cap - 1);
+        if (!tab[slot]) {
+            if (2 * (used + 1) > cap) {
+                /* grow: rehash the distinct strings into a table twice the size */
+                size_t ncap = 2 * cap;
+                size_t *nt = calloc(ncap, sizeof *nt);
+                const char **nu2 = realloc(uniq, ncap / 2 * sizeof *nu2);
+                if (nu2) uniq = nu2;
+                uint64_t *nh = realloc(uh, ncap / 2 * sizeof *nh);
+                if (nh) uh = nh;
+                if (!nt || !nu2 || !nh) {
+                    free(nt);
+                    rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+                    goto out;
+                }
+                for (size_t u = 0; u < used; u++) {
+                    size_t sl = (size_t)uh[u] & (ncap - 1);
+                    while (nt[sl]) sl = (sl + 1) & (ncap - 1);
+                    nt[sl] = u + 1;
+                }
+                free(tab);
+                tab = nt;
+                cap = ncap;
+                slot = (size_t)h & (cap - 1);
+                while (tab[slot]) slot = (slot + 1) & (cap - 1);
+            }
+            uniq[used] = str;
+            uh[used] = h;
+            tab[slot] = ++used;
+        }
+        code[i] = tab[slot] - 1;
+    }
+    {
+        /* sort the distinct strings; rank[] maps first-seen order to sort order */
+        srow *sr = malloc((used ? used : 1) * sizeof *sr);
+        size_t *rank = malloc((used ? used : 1) * sizeof *rank);
+        char **l = calloc(used ? used : 1, sizeof *l);
+        if (!sr || !rank || !l) {
+            free(sr);
+            free(rank);
+            free(l);
+            rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+            goto out;
+        }
+        for (size_t u = 0; u < used; u++) sr[u] = (srow){uniq[u], u};
+        qsort(sr, used, sizeof *sr, cmp_srow);
+        for (size_t u = 0; u < used; u++) {
+            rank[sr[u].row] = u;
+            if (!(l[u] = xstrdup(sr[u].s))) {
+                free(sr);
+                free(rank);
+                free_strv(l, used);
+                rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+                goto out;
+            }
+        }
+        for (size_t i = 0; i < n; i++) code[i] = rank[code[i]];
+        free(sr);
+        free(rank);
+        *lab = l;
+        *nu = used;
+    }
+out:
+    free(tab);
+    free(uniq);
+    free(uh);
+    return rc;
+}
+
 /* Level codes for column c: *codes (n), *levels (*nlev labels), in sort order or the
  * column's own order, unused levels dropped. */
 static int encode_column(const design_column *c, size_t n, size_t **codes, char ***levels,
@@ -172,37 +270,11 @@ static int encode_column(const design_column *c, size_t n, size_t **codes, char 
     size_t nu = 0;
     if (!code) return seterr(err, DESIGN_E_NOMEM, "out of memory");
     if (c->type == DESIGN_TEXT) {
-        srow *s = malloc(n * sizeof *s);
-        if (!s) {
+        int rc = encode_text(c, n, code, &lab, &nu, err);
+        if (rc) {
             free(code);
-            return seterr(err, DESIGN_E_NOMEM, "out of memory");
+            return rc;
         }
-        for (size_t i = 0; i < n; i++) {
-            if (!c->text[i]) {
-                free(s);
-                free(code);
-                return seterr(err, DESIGN_E_ARG, "column '%s' row %zu has no value", c->name, i + 1);
-            }
-            s[i] = (srow){c->text[i], i};
-        }
-        qsort(s, n, sizeof *s, cmp_srow);
-        for (size_t i = 0; i < n; i++) {
-            if (i == 0 || strcmp(s[i].s, s[i - 1].s) != 0) nu++;
-            code[s[i].row] = nu - 1;
-        }
-        lab = calloc(nu ? nu : 1, sizeof *lab);
-        if (lab) {
-            size_t u = 0;
-            for (size_t i = 0; i < n && lab; i++) {
-                if (i == 0 || strcmp(s[i].s, s[i - 1].s) != 0) {
-                    if (!(lab[u++] = xstrdup(s[i].s))) {
-                        free_strv(lab, nu);
-                        lab = NULL;
-                    }
-                }
-            }
-        }
-        free(s);
     } else {
         nrow *s = malloc(n * sizeof *s);
         if (!s) {
@@ -693,6 +765,16 @@ static int build_group(design *d, dre *e, const formula_ranef *fr_re, const desi
             goto out;
         }
         if ((rc = encode_column(c, n, &codes[g], &labs[g], &nl[g], err))) goto out;
+    }
+    if (m == 1) {
+        /* a single column: its codes are already the levels (sorted, unused dropped) */
+        e->index = codes[0];
+        e->levels = labs[0];
+        e->nlevels = nl[0];
+        codes[0] = NULL;
+        labs[0] = NULL;
+        nl[0] = 0;
+        goto out;
     }
     for (size_t i = 0; i < n; i++) {
         size_t key = 0;

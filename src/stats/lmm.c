@@ -615,7 +615,7 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
 {
     size_t K = f->K, m = f->m, p = f->p, q2 = f->q2, l1 = f->l1;
     build_lambda(f, theta);
-    double ld = 0;
+    double ld = 0, dprod = 1.0;
     double *S = f->Lm;
     memcpy(S, f->MtM, m * m * sizeof *S);
     double *A22 = f->L22, *B2M = f->C2M;
@@ -662,7 +662,15 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
                 Lg[a * K + c] = s + (a == c ? 1.0 : 0.0);
             }
         if (chol_lower(Lg, K)) return LMM_E_NUMERIC;
-        for (size_t a = 0; a < K; a++) ld += 2.0 * log(Lg[a * K + a]);
+        /* Pivots of a matrix >= I are >= 1: multiply them up and take one log per 1e280
+         * (the log was a tenth of an evaluation). */
+        for (size_t a = 0; a < K; a++) {
+            dprod *= Lg[a * K + a];
+            if (dprod > 1e280) {
+                ld += 2.0 * log(dprod);
+                dprod = 1.0;
+            }
+        }
         /* C1M_g = Lg^-1 Lam' ZtM_g */
         const double *GM = f->ZtM1 + g * K * m;
         double *C = f->C1M + g * K * m;
@@ -722,7 +730,13 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
     }
     if (q2) {
         if (env_chol(f, A22)) return LMM_E_NUMERIC;
-        for (size_t a = 0; a < q2; a++) ld += 2.0 * log(env_row(f, A22, a)[a]);
+        for (size_t a = 0; a < q2; a++) {
+            dprod *= env_row(f, A22, a)[a];
+            if (dprod > 1e280) {
+                ld += 2.0 * log(dprod);
+                dprod = 1.0;
+            }
+        }
         env_fwd(f, A22, B2M, m);
         for (size_t a = 0; a < m; a++)
             for (size_t c = 0; c <= a; c++) {
@@ -731,6 +745,7 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
                 S[a * m + c] -= s;
             }
     }
+    ld += 2.0 * log(dprod);
     /* The outcome pivot is the penalized residual: zero only for an exact fit. */
     size_t bad = chol_lower(S, m);
     if (bad && bad <= p) return LMM_E_NUMERIC;
