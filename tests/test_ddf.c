@@ -668,7 +668,10 @@ static void test_errors(void **state)
 
     /* Size caps: a crossed design whose one block has more columns than allowed. */
     {
-        const size_t n = DDF_KR_MAX_BLOCK_COLS + 2;
+        /* n x (n + 1) cells is above DDF_CONTAIN_MAX_CELLS, n columns above the KR cap */
+        size_t n = DDF_KR_MAX_BLOCK_COLS + 2;
+        while ((double)n * (double)(n + 1) <= (double)DDF_CONTAIN_MAX_CELLS)
+            n += 500;
         size_t *la = malloc(n * sizeof *la), *lb2 = malloc(n * sizeof *lb2);
         double *ones = malloc(n * sizeof *ones), *xx = malloc(n * sizeof *xx);
         for (size_t i = 0; i < n; i++) {
@@ -682,15 +685,12 @@ static void test_errors(void **state)
         ddf_model big = {.n = n, .p = 1, .x = xx, .beta = &b1, .vcov = &v1, .reml = 1, .sigma2 = 1.0,
                          .nterms = 2, .terms = tt};
         assert_int_equal(ddf_kr_alloc(&big, &k), DDF_E_TOO_LARGE);
-        /* containment: [X Z] of n x (n + 3) is above DDF_CONTAIN_MAX_CELLS for this n? */
         size_t col0 = 0;
         ddf_reffect e = {0, 1, &col0, 0, NULL};
         double df1;
         size_t c0 = 0;
         ddf_term ft = {"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0};
-        int rc = ddf_contain(&big, 1, &ft, 1, &e, &df1);
-        if ((double)n * (double)(n + 1) > (double)DDF_CONTAIN_MAX_CELLS)
-            assert_int_equal(rc, DDF_E_TOO_LARGE);
+        assert_int_equal(ddf_contain(&big, 1, &ft, 1, &e, &df1), DDF_E_TOO_LARGE);
         free(la);
         free(lb2);
         free(ones);
