@@ -9,6 +9,7 @@
  * finished fit. */
 #include <math.h>
 #include <pthread.h>
+#include <stdarg.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -233,10 +234,15 @@ static void job_free(kin_job *j)
     free(j);
 }
 
-static int job_fail(kin_job *j, const char *fmt, const char *a, const char *b)
+/* Marks the trial failed with a one-line reason; returns -1 (the "trial's own data" result). */
+static int job_fail(kin_job *j, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static int job_fail(kin_job *j, const char *fmt, ...)
 {
+    va_list ap;
+    va_start(ap, fmt);
     j->failed = 1;
-    snprintf(j->reason, sizeof j->reason, fmt, a, b);
+    vsnprintf(j->reason, sizeof j->reason, fmt, ap);
+    va_end(ap);
     return -1;
 }
 
@@ -438,7 +444,7 @@ static void compute_job(kin_job *j, kin_deriv_ws **ws, size_t *ws_n)
     size_t n = j->n;
     char why[400];
     if (prepare_markers(j, why, sizeof why)) {
-        job_fail(j, "%s%s", why, "");
+        job_fail(j, "%s", why);
         return;
     }
     double *R = malloc(n * KIN_NSEG * 9 * sizeof *R);
@@ -458,7 +464,7 @@ static void compute_job(kin_job *j, kin_deriv_ws **ws, size_t *ws_n)
     j->valid = malloc(n);
     if (!R || !ghjc || !hand_end || !wjc || !tmp || !tmp2 || !tmp3 || !om || !mk || !seg || !j->q || !j->qd ||
         !j->qdd || !j->omega || !j->valid) {
-        job_fail(j, "out of memory for %s frames%s", "the trial's", "");
+        job_fail(j, "out of memory for %zu frames", n);
         goto out;
     }
     const kin_frames_tol tol = KIN_FRAMES_TOL_DEFAULT;
@@ -523,7 +529,7 @@ static void compute_job(kin_job *j, kin_deriv_ws **ws, size_t *ws_n)
     }
     int rc = kin_frames_lengths(mk, seg, ghjc, j->valid, n, j->L, NULL);
     if (rc) {
-        job_fail(j, "segment lengths: %s%s", kin_frames_strerror(rc), "");
+        job_fail(j, "segment lengths: %s", kin_frames_strerror(rc));
         goto out;
     }
     for (size_t i = 0; i < n; i++)
@@ -534,7 +540,7 @@ static void compute_job(kin_job *j, kin_deriv_ws **ws, size_t *ws_n)
     double lambda = 0;
     if (p->spline) {
         if (kin_deriv_spline_lambda(p->spline_cutoff_hz, j->rate, &lambda)) {
-            job_fail(j, "deriv_spline_cutoff_hz %s at this rate%s", "is invalid", "");
+            job_fail(j, "deriv_spline_cutoff_hz %g is invalid at %g Hz", p->spline_cutoff_hz, j->rate);
             goto out;
         }
         if (*ws_n < n) {
@@ -542,7 +548,7 @@ static void compute_job(kin_job *j, kin_deriv_ws **ws, size_t *ws_n)
             *ws = NULL;
             *ws_n = 0;
             if (kin_deriv_ws_alloc(ws, n)) {
-                job_fail(j, "out of memory for the spline%s%s", "", "");
+                job_fail(j, "out of memory for the smoothing spline");
                 goto out;
             }
             *ws_n = n;
@@ -551,13 +557,13 @@ static void compute_job(kin_job *j, kin_deriv_ws **ws, size_t *ws_n)
     for (size_t c = 0; c < KIN_NQ; c++) {
         double *x = column(j->q, KIN_NQ, c, n, tmp);
         if (c >= 3 && kin_cardan_unwrap(x, n)) {
-            job_fail(j, "unwrap failed%s%s", "", "");
+            job_fail(j, "angle unwrapping failed");
             goto out;
         }
         rc = p->spline ? kin_deriv_smoothing_spline(*ws, x, n, h, lambda, NULL, tmp2, tmp3)
                        : kin_deriv_central(x, n, h, KIN_DERIV_END_ONE_SIDED, tmp2, tmp3);
         if (rc) {
-            job_fail(j, "derivatives: %s%s", kin_deriv_strerror(rc), "");
+            job_fail(j, "derivatives: %s", kin_deriv_strerror(rc));
             goto out;
         }
         for (size_t i = 0; i < n; i++) {
@@ -569,7 +575,7 @@ static void compute_job(kin_job *j, kin_deriv_ws **ws, size_t *ws_n)
     /* Segment angular velocities, each from its own rotation series. */
     double *Rs = malloc(n * 9 * sizeof *Rs);
     if (!Rs) {
-        job_fail(j, "out of memory%s%s", "", "");
+        job_fail(j, "out of memory for the rotation series");
         goto out;
     }
     for (size_t s = 0; s < KIN_NSEG; s++) {
@@ -720,9 +726,7 @@ static int load_markers(stmts *s, long long id, const names_map *map, kin_job *j
         if (m < 0)
             continue;
         if (owner[m]) {
-            rc = job_fail(j, "markers %s and %s both map to %s", owner[m], label);
-            size_t len = strlen(j->reason);
-            snprintf(j->reason + len, sizeof j->reason - len, " %s", marker_names[m]);
+            rc = job_fail(j, "markers %s and %s both map to %s", owner[m], label, marker_names[m]);
             break;
         }
         snprintf(owner_buf[m], sizeof owner_buf[m], "%s", label);
@@ -730,7 +734,7 @@ static int load_markers(stmts *s, long long id, const names_map *map, kin_job *j
         const unsigned char *b = sqlite3_column_blob(st, 2);
         size_t bytes = (size_t)sqlite3_column_bytes(st, 2);
         if (bytes != j->n * 16) {
-            rc = job_fail(j, "marker %s holds %s samples", label, "a wrong number of");
+            rc = job_fail(j, "marker %s holds %zu bytes of samples, not %zu", label, bytes, j->n * 16);
             break;
         }
         j->mk[m] = malloc(j->n * 3 * sizeof(double));
@@ -942,12 +946,11 @@ static int load_job(stmts *s, const trial_row *t, const kin_params *p, const nam
     parse_dir(t->dir, j->left, j->throw_dir);
     snprintf(j->input_hash, sizeof j->input_hash, "%s", input_hash);
     if (t->frames < 3 || (unsigned long long)t->frames > KIN_MAX_FRAMES) {
-        job_fail(j, "%s frames: too %s to compute", t->frames < 3 ? "fewer than 3" : "over 10,000,000",
-                 t->frames < 3 ? "few" : "many");
+        job_fail(j, "%lld frames: too %s to compute", t->frames, t->frames < 3 ? "few" : "many");
         return 0;
     }
     if (!(t->rate > 0)) {
-        job_fail(j, "no point rate%s%s", "", "");
+        job_fail(j, "no point rate (%g Hz)", t->rate);
         return 0;
     }
     j->n = (size_t)t->frames;

@@ -89,11 +89,13 @@ static double gauss(double t, double c, double s) { return exp(-((t - c) / s) * 
 /* The analytic motion: angle k (0..9 = tilt, lean, rotation, abd, hz, ax, flex, wflex, dev,
  * pron) at time t.  Kind 0: the pitch (external rotation past -185 deg, internal-rotation
  * velocity above 6,000 deg/s); kind 1: a slow motion (every angle below 3 Hz), for the noise
- * test; kind 2: a range-of-motion trial (trunk still, the arm swinging). */
+ * test; kind 2: a range-of-motion trial (trunk still, the arm swinging); kind 3: standing still. */
 static double angle(int kind, int k, double t)
 {
-    if (kind == 2) {
+    if (kind == 2 || kind == 3) {
         static const double c[10] = {0.1, 0.05, -0.3, 0.9, 0.2, -0.2, 0.6, 0.1, 0.05, 0.3};
+        if (kind == 3)
+            return c[k];
         if (k == 3)
             return 0.9 + 0.8 * sin(2 * PI * 1.3 * t);
         if (k == 4)
@@ -122,7 +124,7 @@ static double angle(int kind, int k, double t)
 
 static void trunk_origin(int kind, double t, double o[3])
 {
-    o[0] = kind == 2 ? -0.1 : -0.15 + 0.3 * t;
+    o[0] = kind >= 2 ? -0.1 : -0.15 + 0.3 * t;
     o[1] = 0.0;
     o[2] = 0.15;
 }
@@ -223,6 +225,10 @@ typedef struct synth {
     int omit;            /* marker index not written, or -1 */
     int jump_frame;      /* frame at which RFIN is displaced 1 m, or -1 */
     int gap5, gap40;     /* RWRA missing at frames 40..44; RELB missing at 150..189 */
+    int no_ball;         /* write no ball markers */
+    int two_plates;      /* a rear-foot plate loaded throughout, then the lead-foot plate */
+    int fc_event, release_event; /* C3D events at FC_FRAME + 3 and BR_FRAME + 2, or 0 */
+    int extra_rsho;      /* also write an "RSHO" label (another name of RSAC) */
     size_t frames;
     double rate;
 } synth;
@@ -246,20 +252,23 @@ static double nrand(void) { return sqrt(-2 * log(urand())) * cos(2 * PI * urand(
 static void write_trial(const char *path, const synth *s)
 {
     size_t nf = s->frames;
-    float *pts = calloc(nf * NMK * 4, sizeof *pts);
-    float *an = calloc(nf * APF * 6, sizeof *an);
+    float *pts = calloc(nf * (NMK + 1) * 4, sizeof *pts);
+    float *an = calloc(nf * APF * 12, sizeof *an);
     assert_non_null(pts);
     assert_non_null(an);
-    const char *labels[NMK];
+    const char *labels[NMK + 1];
     size_t np = 0;
     int slot[NMK];
     for (int m = 0; m < NMK; m++) {
         slot[m] = -1;
-        if (m == s->omit)
+        if (m == s->omit || (s->no_ball && m >= K_BALL1))
             continue;
         slot[m] = (int)np;
         labels[np++] = s->lab_names ? lab_labels[m] : s->left ? left_labels[m] : right_labels[m];
     }
+    size_t rsho = np;
+    if (s->extra_rsho)
+        labels[np++] = "RSHO";
     for (size_t i = 0; i < nf; i++) {
         double p[NMK][3];
         markers_at(s->kind, i, s->ghjc_fixed, p, NULL);
@@ -278,30 +287,50 @@ static void write_trial(const char *path, const synth *s)
             }
             q[3] = missing ? -1.0f : 0.5f;
         }
+        if (s->extra_rsho)
+            memcpy(&pts[(i * np + rsho) * 4], &pts[(i * np + (size_t)slot[K_RSAC]) * 4], 4 * sizeof(float));
+        size_t nch = s->two_plates ? 12 : 6;
         for (size_t k = 0; k < APF; k++) {
             size_t sample = i * APF + k;
-            an[sample * 6 + 2] = sample >= FC_SAMPLE ? -812.5f : -3.0f; /* Fz, z axis down */
+            /* Fz, z axis down; with two plates the rear foot stands on the first from the start. */
+            if (s->two_plates)
+                an[sample * nch + 2] = -650.0f;
+            an[sample * nch + (s->two_plates ? 8 : 2)] = sample >= FC_SAMPLE ? -812.5f : -3.0f;
         }
     }
-    static const char *const alabels[6] = {"Fx1", "Fy1", "Fz1", "Mx1", "My1", "Mz1"};
-    c3dw_force_plate fp;
-    memset(&fp, 0, sizeof fp);
-    fp.type = 2;
-    fp.n_channels = 6;
-    for (int c = 0; c < 6; c++)
-        fp.channel[c] = c + 1;
-    float corners[4][3] = {{600, 300, 0}, {0, 300, 0}, {0, -300, 0}, {600, -300, 0}};
-    memcpy(fp.corners, corners, sizeof corners);
+    static const char *const alabels[12] = {"Fx1", "Fy1", "Fz1", "Mx1", "My1", "Mz1",
+                                            "Fx2", "Fy2", "Fz2", "Mx2", "My2", "Mz2"};
+    c3dw_force_plate fp[2];
+    memset(fp, 0, sizeof fp);
+    for (int k = 0; k < 2; k++) {
+        fp[k].type = 2;
+        fp[k].n_channels = 6;
+        for (int c = 0; c < 6; c++)
+            fp[k].channel[c] = 6 * k + c + 1;
+        float corners[4][3] = {{600, 300, 0}, {0, 300, 0}, {0, -300, 0}, {600, -300, 0}};
+        for (int c = 0; c < 4; c++)
+            corners[c][0] += 700.0f * (float)k;
+        memcpy(fp[k].corners, corners, sizeof corners);
+    }
+    c3dw_event ev[2];
+    size_t nev = 0;
+    if (s->fc_event)
+        ev[nev++] = (c3dw_event){.label = "Foot Strike", .context = s->left ? "Right" : "Left",
+                                 .time = (FC_FRAME + 3) / RATE};
+    if (s->release_event)
+        ev[nev++] = (c3dw_event){.label = "Ball Release", .context = "General", .time = (BR_FRAME + 2) / RATE};
     c3dw_trial t = {.point_rate = s->rate, .n_frames = nf, .n_points = np, .point_labels = labels,
                     .point_units = "mm", .points = pts};
     if (s->plate) {
-        t.n_analog = 6;
+        t.n_analog = s->two_plates ? 12 : 6;
         t.analog_samples = APF;
         t.analog_labels = alabels;
         t.analog = an;
-        t.n_force_plates = 1;
-        t.force_plates = &fp;
+        t.n_force_plates = s->two_plates ? 2 : 1;
+        t.force_plates = fp;
     }
+    t.n_events = nev;
+    t.events = ev;
     c3dw_error e;
     if (c3dw_write_file(&t, path, 0, &e) != 0)
         fail_msg("writing %s: %s", path, e.message);
@@ -1031,6 +1060,141 @@ static void test_options(void **state)
     db_close(db);
 }
 
+
+/* Other event sources: C3D foot-strike and release events (no plate, no ball markers), the
+ * wrist-speed estimate of BR (flagged), and the lead-foot plate of two (the rear foot's plate
+ * is loaded from the first frame, the lead foot's from FC_SAMPLE). */
+static void test_event_sources(void **state)
+{
+    (void)state;
+    char dir[300], f[400];
+    sqlite3 *db = fresh("events", dir, sizeof dir);
+    synth s = synth_default();
+    s.plate = 0;
+    s.no_ball = 1;
+    s.fc_event = s.release_event = 1;
+    file_in(f, sizeof f, dir, "e1_c3d.c3d");
+    write_trial(f, &s);
+    s.release_event = 0;
+    file_in(f, sizeof f, dir, "e2_wrist.c3d");
+    write_trial(f, &s);
+    s = synth_default();
+    s.two_plates = 1;
+    file_in(f, sizeof f, dir, "e3_plates.c3d");
+    write_trial(f, &s);
+    import_dir(db, dir);
+    set_param(db, "filter_cutoff_hz", 0);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.computed, 3);
+    assert_int_equal(st.no_events, 0);
+    long long e1 = trial_id(db, "e1_c3d.c3d"), e2 = trial_id(db, "e2_wrist.c3d"), e3 = trial_id(db, "e3_plates.c3d");
+    char sql[300];
+    snprintf(sql, sizeof sql, "SELECT frame FROM trial_event WHERE trial_id = %lld AND event = 'FC' AND method = 'c3d_event'", e1);
+    assert_int_equal(q_int(db, sql), FC_FRAME + 3);
+    snprintf(sql, sizeof sql, "SELECT frame FROM trial_event WHERE trial_id = %lld AND event = 'BR' AND method = 'c3d_event' "
+                              "AND estimated = 0", e1);
+    assert_int_equal(q_int(db, sql), BR_FRAME + 2);
+    /* Without a release: the frame of peak wrist-centre speed from FC on (br_wrist_lag_s = 0),
+     * found here from the analytic wrist centre. */
+    size_t peak = FC_FRAME + 3;
+    double vmax = -1;
+    for (size_t i = FC_FRAME + 3; i + 1 < NF; i++) {
+        double a[NMK][3], b[NMK][3], w[3];
+        markers_at(0, i - 1, 0, a, NULL);
+        markers_at(0, i + 1, 0, b, NULL);
+        for (int r = 0; r < 3; r++)
+            w[r] = ((b[K_RWRA][r] + b[K_RWRB][r]) - (a[K_RWRA][r] + a[K_RWRB][r])) / 2 * RATE / 2;
+        double v = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+        if (v > vmax) {
+            vmax = v;
+            peak = i;
+        }
+    }
+    snprintf(sql, sizeof sql, "SELECT frame FROM trial_event WHERE trial_id = %lld AND event = 'BR' AND method = 'wrist_speed_lag' "
+                              "AND estimated = 1", e2);
+    assert_int_equal(q_int(db, sql), (long long)peak);
+    snprintf(sql, sizeof sql, "SELECT frame FROM trial_event WHERE trial_id = %lld AND event = 'FC' AND method = 'force_plate'", e3);
+    assert_int_equal(q_int(db, sql), FC_FRAME);
+    db_close(db);
+}
+
+/* Landmark registration puts MER and BR at cycle_landmark_mer_pct and _br_pct: the cycle point
+ * at those percentages is the full-rate value at the event's frame. */
+static void test_landmark_cycle(void **state)
+{
+    (void)state;
+    char dir[300], f[400];
+    sqlite3 *db = fresh("landmark", dir, sizeof dir);
+    synth s = synth_default();
+    file_in(f, sizeof f, dir, "lm.c3d");
+    write_trial(f, &s);
+    import_dir(db, dir);
+    set_param(db, "filter_cutoff_hz", 0);
+    set_param(db, "cycle_landmark_mer_pct", 40);
+    set_param(db, "cycle_landmark_br_pct", 70);
+    assert_int_equal(sqlite3_exec(db, "UPDATE model_param SET text_value = 'landmark' WHERE name = 'cycle_registration'",
+                                  NULL, NULL, NULL), SQLITE_OK);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    KT_NEAR(q_double(db, "SELECT pct FROM trial_event WHERE event = 'MER'"), 40, 0);
+    KT_NEAR(q_double(db, "SELECT pct FROM trial_event WHERE event = 'BR'"), 70, 0);
+    size_t mer = analytic_extremum(0, FC_FRAME, BR_FRAME, -1);
+    KT_NEAR(q_double(db, "SELECT gh_rotation FROM cycle WHERE point = 40"), angle(0, 5, (double)mer / RATE), 1e-6);
+    KT_NEAR(q_double(db, "SELECT elbow_flexion FROM cycle WHERE point = 70"), angle(0, 6, BR_FRAME / RATE), 1e-6);
+    char *r = q_text(db, "SELECT cycle_registration FROM trial_kinematics");
+    assert_string_equal(r, "landmark");
+    free(r);
+    db_close(db);
+}
+
+/* More per-trial failures: two labels naming one model marker, a trial of two frames; and a
+ * range-of-motion trial without motion leaves the session on the offset GHJC, saying why. */
+static void test_more_bad_input(void **state)
+{
+    (void)state;
+    char dir[300], f[400], buf[2000];
+    sqlite3 *db = fresh("bad2", dir, sizeof dir);
+    synth s = synth_default();
+    s.extra_rsho = 1;
+    file_in(f, sizeof f, dir, "twice.c3d");
+    write_trial(f, &s);
+    s = synth_default();
+    s.frames = 2;
+    s.plate = 0;
+    file_in(f, sizeof f, dir, "short.c3d");
+    write_trial(f, &s);
+    s = synth_default();
+    file_in(f, sizeof f, dir, "q_pitch.c3d");
+    write_trial(f, &s);
+    s = synth_default();
+    s.kind = 3;
+    s.plate = 0;
+    s.frames = 40;
+    file_in(f, sizeof f, dir, "q_static.c3d");
+    write_trial(f, &s);
+    snprintf(buf, sizeof buf, "file,pitcher,session_date,kind\n%s/q_pitch.c3d,PQ,2026-04-01,pitch\n%s/q_static.c3d,PQ,2026-04-01,static\n",
+             dir, dir);
+    write_subjects_and_trials(dir, "pitcher,throws,height_m,mass_kg\nPQ,R,1.8,80\n", buf);
+    import_dir(db, dir);
+    import_csvs(db, dir);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_EPARTIAL);
+    assert_int_equal(st.failed, 2);
+    char *r = q_text(db, "SELECT reason FROM trial_kinematics k JOIN trial t ON t.id = k.trial_id WHERE t.path LIKE '%twice.c3d'");
+    assert_non_null(strstr(r, "both map to RSAC"));
+    free(r);
+    r = q_text(db, "SELECT reason FROM trial_kinematics k JOIN trial t ON t.id = k.trial_id WHERE t.path LIKE '%short.c3d'");
+    assert_non_null(strstr(r, "2 frames: too few"));
+    free(r);
+    r = q_text(db, "SELECT ghjc_method || ': ' || ghjc_note FROM trial_kinematics k JOIN trial t ON t.id = k.trial_id "
+                   "WHERE t.path LIKE '%q_pitch.c3d'");
+    assert_non_null(strstr(r, "offset: trial "));
+    assert_non_null(strstr(r, "too little motion"));
+    free(r);
+    db_close(db);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1044,6 +1208,9 @@ int main(void)
         cmocka_unit_test(test_skip_and_recompute),
         cmocka_unit_test(test_bad_params),
         cmocka_unit_test(test_options),
+        cmocka_unit_test(test_event_sources),
+        cmocka_unit_test(test_landmark_cycle),
+        cmocka_unit_test(test_more_bad_input),
     };
     return cmocka_run_group_tests(tests, setup, getenv("KEEP_TMP") ? NULL : teardown);
 }
