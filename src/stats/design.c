@@ -327,20 +327,32 @@ static int encode_column(const design_column *c, size_t n, size_t **codes, char 
             free(code);
             return seterr(err, DESIGN_E_NOMEM, "out of memory");
         }
-        for (size_t u = 0; u < nu; u++) {
-            size_t k = 0;
-            while (k < c->nlevels && !(c->levels[k] && strcmp(c->levels[k], lab[u]) == 0)) k++;
-            if (k == c->nlevels) {
+        /* Both lists sorted, then one merge: O(u + L log L), not O(u L). */
+        srow *ov = malloc((c->nlevels ? c->nlevels : 1) * sizeof *ov);
+        if (!ov) {
+            free(pos); free(used); free(rank); free(nlab);
+            free_strv(lab, nu);
+            free(code);
+            return seterr(err, DESIGN_E_NOMEM, "out of memory");
+        }
+        size_t nov = 0;
+        for (size_t k = 0; k < c->nlevels; k++)
+            if (c->levels[k]) ov[nov++] = (srow){c->levels[k], k};
+        qsort(ov, nov, sizeof *ov, cmp_srow);
+        for (size_t u = 0, j = 0; u < nu; u++) {
+            while (j < nov && strcmp(ov[j].s, lab[u]) < 0) j++;
+            if (j == nov || strcmp(ov[j].s, lab[u]) != 0) {
                 seterr(err, DESIGN_E_LEVEL, "column '%s': value '%s' is not among its levels",
                        c->name, lab[u]);
-                free(pos); free(used); free(rank); free(nlab);
+                free(ov); free(pos); free(used); free(rank); free(nlab);
                 free_strv(lab, nu);
                 free(code);
                 return DESIGN_E_LEVEL;
             }
-            pos[u] = k;
-            used[k] = 1;
+            pos[u] = ov[j].row;
+            used[ov[j].row] = 1;
         }
+        free(ov);
         size_t r = 0;
         for (size_t k = 0; k < c->nlevels; k++) rank[k] = used[k] ? r++ : (size_t)-1;
         for (size_t u = 0; u < nu; u++) nlab[rank[pos[u]]] = lab[u];
