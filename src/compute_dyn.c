@@ -485,7 +485,8 @@ static int load_landmarks(sqlite3 *db, stmts *s, const dyn_trial *t, dyn_inputs 
         memcpy(km.clav, &mk[LM_CLAV][3 * i], sizeof km.clav);
         memcpy(km.strn, &mk[LM_STRN][3 * i], sizeof km.strn);
         kin_frame T;
-        if (kin_frames_trunk(&km, NULL, &T))
+        const kin_frames_tol tol = KIN_FRAMES_TOL_DEFAULT;
+        if (kin_frames_trunk(&km, &tol, &T))
             continue;
         double ejc[3], v[3];
         for (size_t c = 0; c < 3; c++)
@@ -605,8 +606,6 @@ static int compute_model(const dyn_params *p, const dyn_trial *t, const dyn_inpu
     if (in->mass <= 0)
         return fail(r, "pitcher %s has no body mass in anthropometrics (import subjects.csv with a mass "
                        "column): every trial of this pitcher stops here", t->pitcher);
-    if (t->L_null)
-        return fail(r, "%s", "kinematics hold no segment lengths L1..L8");
     dyn_arm_param *a = &r->arm;
     a->body_mass = in->mass;
     a->frac_trunk = p->frac[0];
@@ -849,7 +848,7 @@ static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tr
             const double L[8] = {a->trunk_length, a->trunk_radius, a->upper_radius, a->upper_length,
                                  a->fore_length,  a->fore_radius,  a->hand_length,  a->hand_radius};
             for (int k = 0; k < 8; k++) {
-                char nm[8];
+                char nm[16];
                 snprintf(nm, sizeof nm, ":L%d", k + 1);
                 bind_d(st, nm, L[k]);
             }
@@ -1036,6 +1035,10 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
             bad = 1;
         }
         in.n = bad ? 0 : (size_t)t->frames;
+        if (!bad && in.mass > 0 && t->L_null) {
+            snprintf(why, sizeof why, "kinematics hold no segment lengths L1..L8");
+            bad = 1;
+        }
         if (!bad && in.mass > 0) {
             double dir[3] = {0, 0, 0};
             dir[t->dir[1] == 'Y' ? 1 : 0] = t->dir[0] == '-' ? -1.0 : 1.0;
@@ -1047,7 +1050,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
             }
             if (!bad && load_kin(&s, t, &in, why, sizeof why))
                 bad = 1;
-            if (!bad && !t->L_null) {
+            if (!bad) {
                 int lrc = load_landmarks(db, &s, t, &in, why, sizeof why, err);
                 if (lrc > 0)
                     rc = lrc;

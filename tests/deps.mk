@@ -35,3 +35,5 @@ emg_DEPS = src/sim/emg.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c
 report_DEPS = reports/report.c reports/plot.c src/fit.c src/stats/formula.c src/stats/design.c src/stats/lmm.c src/stats/ddf.c src/stats/contrast.c src/stats/ptukey.c src/db.c src/err.c src/hash.c src/sbuf.c src/progress.c src/ingest_c3d.c src/ingest_csv.c src/ingest_write.c src/trial_rec.c src/version.c importers/c3d.c importers/csv_in.c importers/names.c embedded_sql.c
 compute_dyn_DEPS = src/compute_dyn.c src/dyn/model.c src/dyn/lagrange.c src/dyn/newton.c src/dyn/muscle.c src/kin/cycle.c src/kin/frames.c src/kin/cardan.c src/db.c src/err.c src/hash.c src/progress.c src/version.c importers/names.c importers/csv_in.c embedded_sql.c
 whatif_DEPS = src/sim/whatif.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c
+calibrate_DEPS = src/sim/calibrate.c src/sim/simulate.c src/dyn/model.c src/dyn/forward.c src/dyn/lagrange.c src/dyn/muscle.c
+synth_DEPS = src/synth/synth.c $(compute_kin_DEPS)

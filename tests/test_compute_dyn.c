@@ -1,0 +1,850 @@
+/* test_compute_dyn.c - the dynamics stage through a database (src/compute_dyn.h; issue 5).
+ *
+ * The kinematics stage was not committed when this test was written, so the test writes
+ * its inputs straight into the tables that stage fills (trial_kinematics, trial_event) and
+ * the import tables it reads (pitcher, anthropometrics, session, trial, marker): a static
+ * arm held horizontal (closed form: the GH abduction moment is the sum of m g d over the
+ * distal bodies, the trunk base carries the whole weight) and a pitch whose coordinates are
+ * sums of sines with exact derivatives.  Expected values come from the closed forms, from
+ * MODEL.md's Clauser fractions, or from the stored full-rate BLOBs read back by the test
+ * (the pitch cycle's points fall on whole frames, so each cycle value is a frame value). */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "compute_dyn.h"
+#include "db.h"
+#include "testutil.h"
+
+#define NQ 13
+#define NM 5
+#define RATE 250.0
+#define NB 130                 /* frames of the pitch */
+#define NA 20                  /* frames of the static trial */
+#define FC 10
+#define MER 60
+#define BR 75
+#define MIR 110
+#define NULL_FRAME 3           /* a frame of the pitch without kinematics */
+#define MASS1 84.37
+#define G 9.81
+
+static const double Ls[8] = {0.4461, 0.1693, 0.0452, 0.3117, 0.2691, 0.0347, 0.1893, 0.0347};
+static const double O[3] = {0.5, 0.2, 1.1};               /* trunk origin in the lab */
+static const double GH[3] = {0.0213, -0.1874, 0.4461};    /* GHJC in the trunk frame */
+
+/* Compares doubles (cmocka 1.1.5's float macro converts to float). */
+#define ASSERT_NEAR(a, b, tol)                                                                 \
+    do {                                                                                       \
+        double a_ = (a), b_ = (b), t_ = (tol);                                                 \
+        if (!(fabs(a_ - b_) <= t_)) {                                                          \
+            print_error("%s = %.15g, expected %s = %.15g (tolerance %g) at %s:%d\n", #a, a_, #b, \
+                        b_, t_, __FILE__, __LINE__);                                           \
+            fail();                                                                            \
+        }                                                                                      \
+    } while (0)
+
+static char tmpdir[256];
+
+static int setup(void **state)
+{
+    (void)state;
+    return tu_mkdtemp(tmpdir, sizeof tmpdir, "test_compute_dyn");
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    return tu_rmtree(tmpdir);
+}
+
+/* ---- SQL helpers ------------------------------------------------------------------------- */
+
+static void exec(sqlite3 *db, const char *sql)
+{
+    char *msg = NULL;
+    if (sqlite3_exec(db, sql, NULL, NULL, &msg) != SQLITE_OK) {
+        print_error("SQL failed: %s\n%s\n", msg ? msg : "?", sql);
+        sqlite3_free(msg);
+        fail();
+    }
+}
+
+static sqlite3_stmt *prep(sqlite3 *db, const char *sql)
+{
+    sqlite3_stmt *st = NULL;
+    if (sqlite3_prepare_v2(db, sql, -1, &st, NULL) != SQLITE_OK) {
+        print_error("prepare failed: %s\n%s\n", sqlite3_errmsg(db), sql);
+        fail();
+    }
+    return st;
+}
+
+static long long q_int(sqlite3 *db, const char *fmt, ...)
+{
+    char sql[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(sql, sizeof sql, fmt, ap);
+    va_end(ap);
+    sqlite3_stmt *st = prep(db, sql);
+    long long v = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -999;
+    sqlite3_finalize(st);
+    return v;
+}
+
+static double q_dbl(sqlite3 *db, const char *fmt, ...)
+{
+    char sql[2048];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(sql, sizeof sql, fmt, ap);
+    va_end(ap);
+    sqlite3_stmt *st = prep(db, sql);
+    double v = NAN;
+    if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_type(st, 0) != SQLITE_NULL)
+        v = sqlite3_column_double(st, 0);
+    sqlite3_finalize(st);
+    return v;
+}
+
+static char *q_text(sqlite3 *db, const char *fmt, ...)
+{
+    char sql[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(sql, sizeof sql, fmt, ap);
+    va_end(ap);
+    sqlite3_stmt *st = prep(db, sql);
+    char *v = NULL;
+    if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_type(st, 0) != SQLITE_NULL)
+        v = strdup((const char *)sqlite3_column_text(st, 0));
+    sqlite3_finalize(st);
+    return v;
+}
+
+/* A float64 BLOB column of trial_dynamics as doubles (*n values); NULL when SQL NULL. */
+static double *q_blob(sqlite3 *db, const char *col, long long trial, const char *model, size_t *n)
+{
+    char sql[256];
+    snprintf(sql, sizeof sql, "SELECT %s FROM trial_dynamics WHERE trial_id = %lld AND model = '%s'", col, trial,
+             model);
+    sqlite3_stmt *st = prep(db, sql);
+    double *v = NULL;
+    *n = 0;
+    if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_type(st, 0) == SQLITE_BLOB) {
+        const unsigned char *b = sqlite3_column_blob(st, 0);
+        size_t bytes = (size_t)sqlite3_column_bytes(st, 0);
+        assert_int_equal(bytes % 8, 0);
+        *n = bytes / 8;
+        v = malloc(bytes);
+        assert_non_null(v);
+        for (size_t i = 0; i < *n; i++) {
+            uint64_t u = 0;
+            for (int k = 7; k >= 0; k--)
+                u = u << 8 | b[8 * i + (size_t)k];
+            memcpy(&v[i], &u, sizeof u);
+        }
+    }
+    sqlite3_finalize(st);
+    return v;
+}
+
+static void bind_doubles(sqlite3_stmt *st, int idx, const double *v, size_t n)
+{
+    unsigned char *b = malloc(8 * n);
+    assert_non_null(b);
+    for (size_t i = 0; i < n; i++) {
+        uint64_t u;
+        memcpy(&u, &v[i], sizeof u);
+        for (int k = 0; k < 8; k++, u >>= 8)
+            b[8 * i + (size_t)k] = (unsigned char)(u & 0xff);
+    }
+    assert_int_equal(sqlite3_bind_blob(st, idx, b, (int)(8 * n), SQLITE_TRANSIENT), SQLITE_OK);
+    free(b);
+}
+
+/* ---- building the inputs ------------------------------------------------------------------ */
+
+static sqlite3 *fresh_db(const char *name)
+{
+    char path[400];
+    snprintf(path, sizeof path, "%s/%s", tmpdir, name);
+    unlink(path);
+    sqlite3 *db = NULL;
+    pl_err err;
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    return db;
+}
+
+/* Two pitchers: P01 (right-handed, MASS1 kg) and P02 (a height but no mass), one session each
+ * throwing along +X. */
+static void add_people(sqlite3 *db)
+{
+    exec(db, "INSERT INTO pitcher (id, code, throws) VALUES (1, 'P01', 'R'), (2, 'P02', 'R');"
+             "INSERT INTO anthropometrics (pitcher_id, measured_on, height_m, mass_kg, source) VALUES "
+             "(1, '2026-01-05', 1.88, 84.37, 'subjects.csv'), (2, '2026-01-05', 1.91, NULL, 'subjects.csv');"
+             "INSERT INTO session (id, pitcher_id, date) VALUES (1, 1, '2026-01-05'), (2, 2, '2026-01-05');");
+}
+
+/* Marker positions of the static geometry: the trunk frame is the lab frame moved to O, the
+ * arm abducted 90 deg (the EJC lateral of the GHJC by L4 along -Y). */
+enum { MK_C7, MK_T10, MK_CLAV, MK_STRN, MK_RSAA, MK_RSAC, MK_RELB, MK_REMP, MK_N };
+static const char *const mk_names[MK_N] = {"C7", "T10", "CLAV", "STRN", "RSAA", "RSAC", "RELB", "REMP"};
+
+static void marker_pos(int m, double p[3])
+{
+    static const double rel[MK_N][3] = {
+        {-0.1, 0, 0.25},   {-0.1, 0, -0.2},          {0.1, 0, 0.2},            {0.08, 0, -0.2},
+        {-0.0396, -0.1768, 0.4905}, {-0.0112, -0.1955, 0.4893}, {0, 0, 0.035}, {0, 0, -0.035}};
+    for (int k = 0; k < 3; k++)
+        p[k] = O[k] + rel[m][k];
+    if (m == MK_RELB || m == MK_REMP) {
+        p[0] += GH[0];
+        p[1] += GH[1] - Ls[3];
+        p[2] += GH[2];
+    }
+}
+
+static void add_markers(sqlite3 *db, long long trial, size_t n, int skip_marker)
+{
+    sqlite3_stmt *st = prep(db, "INSERT INTO marker (trial_id, idx, label, bare_label, model_name, n_valid, samples) "
+                                "VALUES (?1, ?2, ?3, ?3, ?3, ?4, ?5)");
+    unsigned char *b = malloc(16 * n);
+    assert_non_null(b);
+    for (int m = 0; m < MK_N; m++) {
+        if (m == skip_marker)
+            continue;
+        double p[3];
+        marker_pos(m, p);
+        for (size_t i = 0; i < n; i++) {
+            float f[4] = {(float)p[0], (float)p[1], (float)p[2], 0.4f};
+            memcpy(b + 16 * i, f, sizeof f); /* the test host is little-endian, as C3D data are */
+        }
+        sqlite3_bind_int64(st, 1, trial);
+        sqlite3_bind_int(st, 2, m);
+        sqlite3_bind_text(st, 3, mk_names[m], -1, SQLITE_STATIC);
+        sqlite3_bind_int64(st, 4, (long long)n);
+        sqlite3_bind_blob(st, 5, b, (int)(16 * n), SQLITE_TRANSIENT);
+        assert_int_equal(sqlite3_step(st), SQLITE_DONE);
+        sqlite3_reset(st);
+    }
+    free(b);
+    sqlite3_finalize(st);
+}
+
+/* The pitch's coordinates: q_c = a + b sin(w t + ph), exact derivatives. */
+static void pitch_state(size_t i, double q[NQ], double qd[NQ], double qdd[NQ])
+{
+    static const double a[NQ] = {0.41, 0.23, 1.07, 0.18, 0.09, -0.62, 1.43, 0.21, -0.55, 1.12, 0.13, 0.05, 0.37};
+    static const double b[NQ] = {0.63, 0.11, 0.05, 0.32, 0.17, 1.24, 0.27, 0.43, 1.61, 0.71, 0.44, 0.19, 0.58};
+    static const double w[NQ] = {7.3, 5.1, 9.7, 11.2, 8.4, 14.9, 12.6, 10.3, 24.7, 19.8, 21.3, 16.1, 18.5};
+    static const double ph[NQ] = {0.3, 1.1, -0.7, 0.2, 2.1, -1.3, 0.8, -0.4, 1.7, -2.2, 0.5, 1.9, -0.9};
+    double t = (double)i / RATE;
+    for (int c = 0; c < NQ; c++) {
+        double s = sin(w[c] * t + ph[c]), co = cos(w[c] * t + ph[c]);
+        q[c] = a[c] + b[c] * s;
+        qd[c] = b[c] * w[c] * co;
+        qdd[c] = -b[c] * w[c] * w[c] * s;
+    }
+}
+
+static void static_state(double q[NQ], double qd[NQ], double qdd[NQ])
+{
+    memset(q, 0, NQ * sizeof *q);
+    memset(qd, 0, NQ * sizeof *qd);
+    memset(qdd, 0, NQ * sizeof *qdd);
+    memcpy(q, O, 3 * sizeof *q);
+    q[6] = M_PI / 2; /* GH abduction 90 deg: the arm horizontal, lateral */
+}
+
+/* A trial with its kinematics: kind 'static' (NA frames, the static arm) or 'pitch' (NB
+ * frames, sines, events at FC/MER/BR/MIR, NULL_FRAME without kinematics). */
+static void add_trial(sqlite3 *db, long long id, long long session, const char *kind, int skip_marker)
+{
+    int pitch = !strcmp(kind, "pitch");
+    size_t n = pitch ? NB : NA;
+    char sql[512];
+    snprintf(sql, sizeof sql,
+             "INSERT INTO trial (id, session_id, path, content_hash, bytes, point_rate, frames, kind, n_markers, "
+             "n_analog, imported_at, pitchlab_version) VALUES (%lld, %lld, '/data/t%lld.c3d', 'h%lld', 1000, %g, %zu, "
+             "'%s', 8, 0, '2026-01-05T10:00:00Z', 'test')",
+             id, session, id, id, RATE, n, kind);
+    exec(db, sql);
+    add_markers(db, id, n, skip_marker);
+    double *q = malloc(n * NQ * sizeof *q), *qd = malloc(n * NQ * sizeof *qd), *qdd = malloc(n * NQ * sizeof *qdd);
+    unsigned char *valid = malloc(n);
+    assert_true(q && qd && qdd && valid);
+    for (size_t i = 0; i < n; i++) {
+        if (pitch)
+            pitch_state(i, &q[i * NQ], &qd[i * NQ], &qdd[i * NQ]);
+        else
+            static_state(&q[i * NQ], &qd[i * NQ], &qdd[i * NQ]);
+        valid[i] = 1;
+    }
+    if (pitch) {
+        for (int c = 0; c < NQ; c++)
+            q[NULL_FRAME * NQ + c] = qd[NULL_FRAME * NQ + c] = qdd[NULL_FRAME * NQ + c] = NAN;
+        valid[NULL_FRAME] = 0;
+    }
+    sqlite3_stmt *st = prep(db, "INSERT INTO trial_kinematics (trial_id, status, events_status, frames, rate_hz, "
+                                "filter_cutoff_hz, filter_order, max_gap, deriv_method, cycle_registration, L1_m, L2_m, "
+                                "L3_m, L4_m, L5_m, L6_m, L7_m, L8_m, q, qd, qdd, valid, input_hash, param_hash, "
+                                "pitchlab_version, computed_at) VALUES (?1, 'ok', ?2, ?3, ?4, 15, 4, 10, 'central', "
+                                "'linear', ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, 'p', 'test', "
+                                "'2026-01-05T10:00:00Z')");
+    sqlite3_bind_int64(st, 1, id);
+    sqlite3_bind_text(st, 2, pitch ? "ok" : "not_pitch", -1, SQLITE_STATIC);
+    sqlite3_bind_int64(st, 3, (long long)n);
+    sqlite3_bind_double(st, 4, RATE);
+    for (int k = 0; k < 8; k++)
+        sqlite3_bind_double(st, 5 + k, Ls[k]);
+    bind_doubles(st, 13, q, n * NQ);
+    bind_doubles(st, 14, qd, n * NQ);
+    bind_doubles(st, 15, qdd, n * NQ);
+    sqlite3_bind_blob(st, 16, valid, (int)n, SQLITE_TRANSIENT);
+    char kh[32];
+    snprintf(kh, sizeof kh, "kin%lld", id);
+    sqlite3_bind_text(st, 17, kh, -1, SQLITE_TRANSIENT);
+    assert_int_equal(sqlite3_step(st), SQLITE_DONE);
+    sqlite3_finalize(st);
+    free(q);
+    free(qd);
+    free(qdd);
+    free(valid);
+    if (pitch) {
+        snprintf(sql, sizeof sql,
+                 "INSERT INTO trial_event (trial_id, event, frame, time_s, pct, method) VALUES "
+                 "(%lld, 'FC', %d, %g, 0, 'force_plate'), (%lld, 'MER', %d, %g, %g, 'angle_extremum'), "
+                 "(%lld, 'BR', %d, %g, %g, 'ball_markers'), (%lld, 'MIR', %d, %g, 100, 'angle_extremum')",
+                 id, FC, FC / RATE, id, MER, MER / RATE, 100.0 * (MER - FC) / (MIR - FC), id, BR, BR / RATE,
+                 100.0 * (BR - FC) / (MIR - FC), id, MIR, MIR / RATE);
+        exec(db, sql);
+    }
+}
+
+static int run(sqlite3 *db, int models, compute_dyn_stats *st, FILE *msg)
+{
+    compute_dyn_options o = {.models = models, .msg = msg};
+    pl_err err;
+    pl_clear(&err);
+    int rc = compute_dyn_run(db, &o, st, &err);
+    if (rc && rc != PL_EPARTIAL)
+        print_message("compute_dyn_run: %s\n", err.msg);
+    return rc;
+}
+
+/* ---- tests ----------------------------------------------------------------------------------- */
+
+/* The static arm: GH abduction moment = g (m_u L4/2 + m_f (L4 + L5/2) + m_h (L4 + L5 + L7/2))
+ * with Clauser's fractions (MODEL.md 4), the other arm moments zero (their axes are vertical
+ * or along the arm), the trunk base's vertical force the whole weight; both models. */
+static void test_static_closed_form(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("static.db");
+    add_people(db);
+    add_trial(db, 1, 1, "static", -1);
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
+    assert_int_equal(st.trials, 2);
+    assert_int_equal(st.computed, 2);
+    assert_int_equal(st.no_cycle, 2);
+    const double mu = 0.0263 * MASS1, mf = 0.0161 * MASS1, mh = 0.0065 * MASS1, mt = 0.5070 * MASS1;
+    const double L4 = Ls[3], L5 = Ls[4], L7 = Ls[6];
+    const double abd = G * (mu * L4 / 2 + mf * (L4 + L5 / 2) + mh * (L4 + L5 + L7 / 2));
+    const double weight = G * (mt + mu + mf + mh);
+    static const char *const models[2] = {"lagrange", "newton"};
+    for (int m = 0; m < 2; m++) {
+        size_t n;
+        double *net = q_blob(db, "net", 1, models[m], &n);
+        assert_non_null(net);
+        assert_int_equal(n, NA * NQ);
+        for (size_t i = 0; i < NA; i++) {
+            const double *Q = &net[i * NQ];
+            ASSERT_NEAR(Q[6], abd, 1e-9 * abd);
+            ASSERT_NEAR(Q[7], 0.0, 1e-9);
+            ASSERT_NEAR(Q[8], 0.0, 1e-9);
+            ASSERT_NEAR(Q[9], 0.0, 1e-9);
+            ASSERT_NEAR(Q[2], weight, 1e-9 * weight);
+            ASSERT_NEAR(Q[0], 0.0, 1e-9);
+            ASSERT_NEAR(Q[1], 0.0, 1e-9);
+        }
+        free(net);
+        /* The stored bodies: Clauser masses, the kinematics' lengths, the GHJC recovered from
+         * the float32 markers (to their precision) and no ball (not a pitch). */
+        char *where = NULL;
+        ASSERT_NEAR(q_dbl(db, "SELECT mass_upper_arm_kg FROM trial_dynamics WHERE trial_id = 1 AND model = '%s'",
+                          models[m]), mu, 1e-12);
+        ASSERT_NEAR(q_dbl(db, "SELECT body_mass_kg FROM trial_dynamics WHERE trial_id = 1 AND model = '%s'",
+                          models[m]), MASS1, 0);
+        ASSERT_NEAR(q_dbl(db, "SELECT L7_m FROM trial_dynamics WHERE trial_id = 1 AND model = '%s'", models[m]),
+                    L7, 0);
+        static const char *const gc[3] = {"ghjc_x_m", "ghjc_y_m", "ghjc_z_m"};
+        for (int k = 0; k < 3; k++)
+            ASSERT_NEAR(q_dbl(db, "SELECT %s FROM trial_dynamics WHERE trial_id = 1 AND model = '%s'", gc[k],
+                              models[m]), GH[k], 2e-7);
+        assert_int_equal(q_int(db, "SELECT ball FROM trial_dynamics WHERE trial_id = 1 AND model = '%s'", models[m]), 0);
+        where = q_text(db, "SELECT body_mass_source FROM trial_dynamics WHERE trial_id = 1 AND model = '%s'",
+                       models[m]);
+        assert_non_null(where);
+        assert_non_null(strstr(where, "subjects.csv"));
+        free(where);
+        assert_int_equal(q_int(db, "SELECT frames_null FROM trial_dynamics WHERE trial_id = 1 AND model = '%s'",
+                               models[m]), 0);
+    }
+    assert_int_equal(q_int(db, "SELECT count(*) FROM cycle_moment"), 0);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM moment_summary"), 0);
+    db_close(db);
+}
+
+/* Lagrange = Newton-Euler (ball off) on every frame; drive = net - sum of muscles; the NULL
+ * frame; pitch-cycle rows, event rows and moment_summary against the full-rate BLOBs. */
+static void test_pitch(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("pitch.db");
+    add_people(db);
+    add_trial(db, 2, 1, "pitch", -1);
+    exec(db, "UPDATE model_param SET value = 0 WHERE name = 'ball_mass_newton'");
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
+    assert_int_equal(st.computed, 2);
+    assert_int_equal(st.no_cycle, 0);
+    assert_int_equal(st.frames, 2 * NB);
+    assert_int_equal(st.frames_null, 2);
+    assert_int_equal(st.check_flagged, 0);
+    assert_true(st.check_max_rel_diff <= 1e-9);
+    size_t n1, n2, n3, n4;
+    double *nl = q_blob(db, "net", 2, "lagrange", &n1), *nn = q_blob(db, "net", 2, "newton", &n2);
+    double *dl = q_blob(db, "drive", 2, "lagrange", &n3), *ml = q_blob(db, "muscle_q", 2, "lagrange", &n4);
+    assert_true(nl && nn && dl && ml);
+    assert_int_equal(n1, NB * NQ);
+    assert_int_equal(n2, NB * NQ);
+    assert_int_equal(n3, NB * NQ);
+    assert_int_equal(n4, NM * NB * NQ);
+    for (size_t i = 0; i < NB; i++) {
+        if (i == NULL_FRAME) {
+            for (int c = 0; c < NQ; c++)
+                assert_true(isnan(nl[i * NQ + c]) && isnan(nn[i * NQ + c]) && isnan(dl[i * NQ + c]));
+            continue;
+        }
+        double big = 0;
+        for (int c = 0; c < NQ; c++)
+            big = fmax(big, fabs(nn[i * NQ + c]));
+        for (int c = 0; c < NQ; c++) {
+            double a = nl[i * NQ + c], b = nn[i * NQ + c];
+            assert_true(isfinite(a));
+            ASSERT_NEAR(a, b, 1e-9 * fmax(fabs(b), 1e-6 * big));
+            double sm = 0;
+            for (int k = 0; k < NM; k++)
+                sm += ml[((size_t)k * NB + i) * NQ + (size_t)c];
+            ASSERT_NEAR(dl[i * NQ + c], a - sm, 1e-12 * fmax(1.0, fabs(a)));
+        }
+        /* Muscles act only on what they span: elbow muscles on the elbow, the others on GH. */
+        for (int k = 0; k < NM; k++)
+            for (int c = 0; c < NQ; c++) {
+                int spans = k < 2 ? c == 9 : (c >= 6 && c <= 8);
+                if (!spans)
+                    assert_true(ml[((size_t)k * NB + i) * NQ + (size_t)c] == 0.0);
+            }
+    }
+    char *why = q_text(db, "SELECT null_reason FROM trial_dynamics WHERE trial_id = 2 AND model = 'lagrange'");
+    assert_non_null(why);
+    assert_non_null(strstr(why, "1 frames without kinematics"));
+    free(why);
+
+    /* cycle_moment point j sits exactly on frame FC + j (MIR - FC = 100 frames, 101 points). */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM cycle_moment WHERE trial_id = 2"), 2 * 101);
+    static const int coords[4] = {6, 7, 8, 9};
+    static const char *const cnames[4] = {"gh_abduction", "gh_horizontal_abduction", "gh_rotation", "elbow_flexion"};
+    static const char *const mnames[NM] = {"biceps", "triceps", "deltoid", "pectoralis_major", "infraspinatus"};
+    for (int j = 0; j <= 100; j += 7) {
+        size_t i = (size_t)(FC + j);
+        for (int c = 0; c < 4; c++) {
+            double v = q_dbl(db, "SELECT %s_net_nm FROM cycle_moment WHERE trial_id = 2 AND model = 'lagrange' "
+                                 "AND point = %d", cnames[c], j);
+            ASSERT_NEAR(v, nl[i * NQ + (size_t)coords[c]], 1e-9 * fmax(1.0, fabs(v)));
+            v = q_dbl(db, "SELECT %s_drive_nm FROM cycle_moment WHERE trial_id = 2 AND model = 'newton' AND point = %d",
+                      cnames[c], j);
+            double sm = 0;
+            for (int k = 0; k < NM; k++)
+                sm += ml[((size_t)k * NB + i) * NQ + (size_t)coords[c]];
+            ASSERT_NEAR(v, nn[i * NQ + (size_t)coords[c]] - sm, 1e-9 * fmax(1.0, fabs(v)));
+            for (int k = 0; k < NM; k++) {
+                int spans = k < 2 ? c == 3 : c < 3;
+                v = q_dbl(db, "SELECT %s_%s_nm FROM cycle_moment WHERE trial_id = 2 AND model = 'lagrange' "
+                              "AND point = %d", cnames[c], mnames[k], j);
+                if (spans)
+                    ASSERT_NEAR(v, ml[((size_t)k * NB + i) * NQ + (size_t)coords[c]], 1e-9 * fmax(1.0, fabs(v)));
+                else
+                    assert_true(isnan(v)); /* SQL NULL */
+            }
+        }
+        ASSERT_NEAR(q_dbl(db, "SELECT pct FROM cycle_moment WHERE trial_id = 2 AND model = 'lagrange' AND point = %d",
+                          j), (double)j, 1e-12);
+    }
+
+    /* moment_summary: peaks over frames FC..MIR of the BLOBs, with their percent. */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM moment_summary WHERE trial_id = 2"), 2);
+    double ir = -INFINITY, ext = -INFINITY, tri = 0;
+    int ir_at = -1, ext_at = -1, tri_at = -1;
+    for (int j = 0; j <= 100; j++) {
+        size_t i = (size_t)(FC + j);
+        if (nl[i * NQ + 8] > ir) {
+            ir = nl[i * NQ + 8];
+            ir_at = j;
+        }
+        if (-nl[i * NQ + 9] > ext) {
+            ext = -nl[i * NQ + 9];
+            ext_at = j;
+        }
+        double t = ml[((size_t)1 * NB + i) * NQ + 9];
+        if (fabs(t) > fabs(tri)) {
+            tri = t;
+            tri_at = j;
+        }
+    }
+    const char *w = "FROM moment_summary WHERE trial_id = 2 AND model = 'lagrange'";
+    ASSERT_NEAR(q_dbl(db, "SELECT peak_gh_ir_net_nm %s", w), ir, 1e-9 * fabs(ir));
+    ASSERT_NEAR(q_dbl(db, "SELECT peak_gh_ir_net_pct %s", w), ir_at, 1e-12);
+    ASSERT_NEAR(q_dbl(db, "SELECT peak_elbow_extension_net_nm %s", w), ext, 1e-9 * fabs(ext));
+    ASSERT_NEAR(q_dbl(db, "SELECT peak_elbow_extension_net_pct %s", w), ext_at, 1e-12);
+    ASSERT_NEAR(q_dbl(db, "SELECT peak_triceps_elbow_flexion_nm %s", w), tri, 1e-9 * fabs(tri));
+    ASSERT_NEAR(q_dbl(db, "SELECT peak_triceps_elbow_flexion_pct %s", w), tri_at, 1e-12);
+    ASSERT_NEAR(q_dbl(db, "SELECT gh_rotation_net_nm_at_mer %s", w), nl[MER * NQ + 8], 1e-12 * fabs(nl[MER * NQ + 8]));
+    ASSERT_NEAR(q_dbl(db, "SELECT elbow_flexion_net_nm_at_br %s", w), nl[BR * NQ + 9], 1e-12 * fabs(nl[BR * NQ + 9]));
+    ASSERT_NEAR(q_dbl(db, "SELECT gh_abduction_net_nm_at_fc %s", w), nl[FC * NQ + 6], 1e-12 * fabs(nl[FC * NQ + 6]));
+    assert_int_equal(q_int(db, "SELECT count(*) FROM event_moment WHERE trial_id = 2"), 8);
+    assert_int_equal(q_int(db, "SELECT frame FROM event_moment WHERE trial_id = 2 AND model = 'newton' AND event = 'BR'"),
+                     BR);
+
+    /* The export columns hold the same numbers. */
+    compute_dyn_columns *ec = NULL;
+    pl_err err;
+    assert_int_equal(compute_dyn_export_columns(db, 2, "lagrange", &ec, &err), PL_OK);
+    assert_int_equal(ec->nframes, NB);
+    assert_int_equal(ec->ncol, 10 * 7 + 3 + 15);
+    assert_string_equal(ec->names[0], "trunk_tilt_net_nm");
+    assert_string_equal(ec->names[10], "trunk_tilt_drive_nm");
+    assert_string_equal(ec->names[20], "trunk_tilt_biceps_nm");
+    assert_string_equal(ec->names[70], "trunk_x_net_n");
+    assert_string_equal(ec->names[73], "biceps_length_m");
+    assert_string_equal(ec->names[78], "biceps_velocity_mps");
+    assert_string_equal(ec->names[87], "infraspinatus_force_n");
+    size_t c_gh_rot = 5, c_elb_bi = 20 + 6 * 5 + 0, c_elb_delt = 20 + 6 * 5 + 2, c_abd_delt = 20 + 3 * 5 + 2;
+    assert_string_equal(ec->names[c_gh_rot], "gh_rotation_net_nm");
+    assert_string_equal(ec->names[c_elb_bi], "elbow_flexion_biceps_nm");
+    assert_string_equal(ec->names[c_abd_delt], "gh_abduction_deltoid_nm");
+    size_t nf, nlen;
+    double *force = q_blob(db, "muscle_force", 2, "lagrange", &nf), *len = q_blob(db, "muscle_length", 2, "lagrange", &nlen);
+    assert_true(force && len && nf == NB * NM && nlen == NB * NM);
+    for (size_t i = 0; i < NB; i += 13) {
+        const double *row = &ec->values[i * ec->ncol];
+        if (i == NULL_FRAME)
+            continue;
+        ASSERT_NEAR(row[c_gh_rot], nl[i * NQ + 8], 0);
+        ASSERT_NEAR(row[70], nl[i * NQ + 0], 0);
+        ASSERT_NEAR(row[c_elb_bi], ml[(0 * NB + i) * NQ + 9], 0);
+        ASSERT_NEAR(row[c_abd_delt], ml[(2 * NB + i) * NQ + 6], 0);
+        assert_true(isnan(row[c_elb_delt]));
+        ASSERT_NEAR(row[73 + 3], len[i * NM + 3], 0);
+        ASSERT_NEAR(row[83 + 4], force[i * NM + 4], 0);
+        assert_true(len[i * NM + 0] > 0.2 && len[i * NM + 0] < 0.5);
+    }
+    for (size_t c = 0; c < ec->ncol; c++)
+        assert_true(isnan(ec->values[NULL_FRAME * ec->ncol + c]));
+    compute_dyn_columns_free(ec);
+    free(force);
+    free(len);
+    free(nl);
+    free(nn);
+    free(dl);
+    free(ml);
+    db_close(db);
+}
+
+/* Body-mass scaling exact, skip when unchanged, recompute after a parameter change. */
+static void test_mass_scaling_and_skip(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("scale.db");
+    add_people(db);
+    add_trial(db, 2, 1, "pitch", -1);
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    assert_int_equal(st.computed, 1);
+    size_t n;
+    double *net1 = q_blob(db, "net", 2, "lagrange", &n), *drive1 = q_blob(db, "drive", 2, "lagrange", &n);
+    char *hash1 = q_text(db, "SELECT input_hash FROM trial_dynamics WHERE trial_id = 2");
+
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    assert_int_equal(st.trials, 1);
+    assert_int_equal(st.unchanged, 1);
+    assert_int_equal(st.computed, 0);
+
+    const double f = 1.3713;
+    exec(db, "UPDATE anthropometrics SET mass_kg = 84.37 * 1.3713 WHERE pitcher_id = 1");
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    assert_int_equal(st.computed, 1);
+    double *net2 = q_blob(db, "net", 2, "lagrange", &n);
+    for (size_t i = 0; i < NB; i++) {
+        if (i == NULL_FRAME)
+            continue;
+        /* Exact up to rounding, which is relative to the frame's largest moment. */
+        double big = 0;
+        for (size_t c = 0; c < NQ; c++)
+            big = fmax(big, fabs(net1[i * NQ + c]));
+        for (size_t c = 0; c < NQ; c++)
+            ASSERT_NEAR(net2[i * NQ + c], f * net1[i * NQ + c], 1e-13 * f * big);
+    }
+    char *hash2 = q_text(db, "SELECT input_hash FROM trial_dynamics WHERE trial_id = 2");
+    assert_string_not_equal(hash1, hash2);
+
+    /* `param set` of a muscle constant: recomputed, the muscles (so drive) change, net not. */
+    exec(db, "UPDATE model_param SET value = 41.5, changed_at = '2026-01-06T00:00:00Z' "
+             "WHERE name = 'muscle_stress_n_per_cm2'");
+    exec(db, "UPDATE anthropometrics SET mass_kg = 84.37 WHERE pitcher_id = 1");
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    assert_int_equal(st.computed, 1);
+    assert_int_equal(st.unchanged, 0);
+    double *net3 = q_blob(db, "net", 2, "lagrange", &n), *drive3 = q_blob(db, "drive", 2, "lagrange", &n);
+    int drive_changed = 0;
+    for (size_t i = 0; i < NB * NQ; i++) {
+        if (i / NQ == NULL_FRAME)
+            continue;
+        ASSERT_NEAR(net3[i], net1[i], 1e-12 * fabs(net1[i]));
+        drive_changed |= fabs(drive3[i] - drive1[i]) > 1e-6 * (1 + fabs(drive1[i]));
+    }
+    assert_true(drive_changed);
+    /* force recomputes what is unchanged */
+    compute_dyn_options o = {.models = COMPUTE_DYN_LAGRANGE, .force = 1, .trial_id = 2};
+    pl_err err;
+    assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_OK);
+    assert_int_equal(st.computed, 1);
+    free(hash1);
+    free(hash2);
+    free(net1);
+    free(net2);
+    free(net3);
+    free(drive1);
+    free(drive3);
+    db_close(db);
+}
+
+/* A pitcher without a mass: that pitcher's trials fail with a clear reason and nothing but
+ * the failed row is written; the other pitcher's trial computes. */
+static void test_no_mass(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("nomass.db");
+    add_people(db);
+    add_trial(db, 2, 1, "pitch", -1);
+    add_trial(db, 3, 2, "pitch", -1);
+    add_trial(db, 4, 2, "static", -1);
+    char *out = NULL;
+    size_t outn = 0;
+    FILE *msg = open_memstream(&out, &outn);
+    assert_non_null(msg);
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, &st, msg), PL_EPARTIAL);
+    fclose(msg);
+    assert_int_equal(st.trials, 6);
+    assert_int_equal(st.computed, 2);
+    assert_int_equal(st.failed, 4);
+    assert_non_null(strstr(out, "pitcher P02 has no body mass"));
+    assert_non_null(strstr(out, "trial 3"));
+    assert_non_null(strstr(out, "trial 4"));
+    free(out);
+    for (long long t = 3; t <= 4; t++) {
+        assert_int_equal(q_int(db, "SELECT count(*) FROM trial_dynamics WHERE trial_id = %lld AND status = 'failed' "
+                                   "AND net IS NULL AND drive IS NULL AND muscle_q IS NULL AND muscle_force IS NULL "
+                                   "AND body_mass_kg IS NULL", t), 2);
+        assert_int_equal(q_int(db, "SELECT count(*) FROM cycle_moment WHERE trial_id = %lld", t), 0);
+        assert_int_equal(q_int(db, "SELECT count(*) FROM event_moment WHERE trial_id = %lld", t), 0);
+        char *why = q_text(db, "SELECT reason FROM trial_dynamics WHERE trial_id = %lld AND model = 'newton'", t);
+        assert_non_null(why);
+        assert_non_null(strstr(why, "no body mass in anthropometrics"));
+        free(why);
+    }
+    assert_int_equal(q_int(db, "SELECT count(*) FROM moment_summary"), 2);
+    /* The export refuses the failed pair, naming the reason. */
+    compute_dyn_columns *ec = (compute_dyn_columns *)1;
+    pl_err err;
+    assert_int_equal(compute_dyn_export_columns(db, 3, "newton", &ec, &err), PL_EDATA);
+    assert_null(ec);
+    assert_non_null(strstr(err.msg, "no body mass"));
+    /* Giving P02 a mass lets the trials compute (the input hash includes the mass). */
+    exec(db, "UPDATE anthropometrics SET mass_kg = 91.2 WHERE pitcher_id = 2");
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
+    assert_int_equal(st.computed, 4);
+    assert_int_equal(st.unchanged, 2);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_dynamics WHERE status = 'ok'"), 6);
+    db_close(db);
+}
+
+/* The ball (newton default on): carried until ball release, then the hand is empty, so
+ * frames from BR on equal the ball-less Newton-Euler result and earlier ones do not. */
+static void test_ball(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("ball.db");
+    add_people(db);
+    add_trial(db, 2, 1, "pitch", -1);
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
+    assert_int_equal(q_int(db, "SELECT ball FROM trial_dynamics WHERE trial_id = 2 AND model = 'newton'"), 1);
+    assert_int_equal(q_int(db, "SELECT ball_release_frame FROM trial_dynamics WHERE trial_id = 2"), BR);
+    ASSERT_NEAR(q_dbl(db, "SELECT ball_mass_kg FROM trial_dynamics WHERE trial_id = 2"), 0.145, 0);
+    assert_true(q_dbl(db, "SELECT check_max_rel_diff FROM trial_dynamics WHERE trial_id = 2") <= 1e-9);
+    size_t n;
+    double *with = q_blob(db, "net", 2, "newton", &n);
+    exec(db, "UPDATE model_param SET value = 0 WHERE name = 'ball_mass_newton'");
+    assert_int_equal(run(db, COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
+    assert_int_equal(st.computed, 1);
+    assert_int_equal(q_int(db, "SELECT ball FROM trial_dynamics WHERE trial_id = 2"), 0);
+    char *note = q_text(db, "SELECT ball_note FROM trial_dynamics WHERE trial_id = 2");
+    assert_non_null(note);
+    assert_string_equal(note, "ball_mass_newton = 0");
+    free(note);
+    double *without = q_blob(db, "net", 2, "newton", &n);
+    for (size_t i = 0; i < NB; i++) {
+        if (i == NULL_FRAME)
+            continue;
+        double d = fabs(with[i * NQ + 9] - without[i * NQ + 9]);
+        if (i >= BR)
+            ASSERT_NEAR(with[i * NQ + 9], without[i * NQ + 9], 0);
+        else
+            assert_true(d > 1e-6);
+    }
+    free(with);
+    free(without);
+    db_close(db);
+}
+
+/* A missing landmark marker fails the trial with the marker's name; refused parameters and
+ * arguments. */
+static void test_errors(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("errors.db");
+    add_people(db);
+    add_trial(db, 5, 1, "static", MK_RSAA);
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_EPARTIAL);
+    assert_int_equal(st.failed, 1);
+    char *why = q_text(db, "SELECT reason FROM trial_dynamics WHERE trial_id = 5");
+    assert_non_null(why);
+    assert_non_null(strstr(why, "RSAA"));
+    free(why);
+    pl_err err;
+    compute_dyn_options o = {.models = COMPUTE_DYN_LAGRANGE};
+    assert_int_equal(compute_dyn_run(NULL, &o, &st, &err), PL_EUSAGE);
+    assert_int_equal(compute_dyn_run(db, NULL, &st, &err), PL_EUSAGE);
+    o.models = 4;
+    assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EUSAGE);
+    o.models = 0; /* lagrange */
+    o.trial_id = -3;
+    assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EUSAGE);
+    o.trial_id = 77;
+    assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_ENOTFOUND);
+    assert_non_null(strstr(err.msg, "77"));
+    o.trial_id = 0;
+    struct { const char *sql, *undo, *needle; } bad[] = {
+        {"UPDATE model_param SET value = 1 WHERE name = 'ghjc_path'",
+         "UPDATE model_param SET value = 0 WHERE name = 'ghjc_path'", "GHJC path"},
+        {"UPDATE model_param SET text_value = 'winter' WHERE name = 'segment_table'",
+         "UPDATE model_param SET text_value = 'clauser' WHERE name = 'segment_table'", "winter"},
+        {"UPDATE model_param SET value = 1.5 WHERE name = 'cycle_points'",
+         "UPDATE model_param SET value = 101 WHERE name = 'cycle_points'", "cycle_points"},
+        {"UPDATE model_param SET value = -8.2 WHERE name = 'muscle_biceps_pcsa_cm2'",
+         "UPDATE model_param SET value = 8.2 WHERE name = 'muscle_biceps_pcsa_cm2'", "biceps"},
+        {"UPDATE model_param SET value = 2 WHERE name = 'ball_mass_lagrange'",
+         "UPDATE model_param SET value = 0 WHERE name = 'ball_mass_lagrange'", "ball_mass_lagrange"},
+        {"UPDATE model_param SET value = 0 WHERE name = 'dyn_check_tolerance'",
+         "UPDATE model_param SET value = 1e-9 WHERE name = 'dyn_check_tolerance'", "dyn_check_tolerance"},
+        {"UPDATE model_param SET value = -1 WHERE name = 'muscle_rest_reference_upper_arm_m'",
+         "UPDATE model_param SET value = 0.3 WHERE name = 'muscle_rest_reference_upper_arm_m'", "muscle_rest"},
+        {"UPDATE model_param SET value = -9.81 WHERE name = 'gravity'",
+         "UPDATE model_param SET value = 9.81 WHERE name = 'gravity'", "gravity"},
+        {"UPDATE model_param SET value = -0.1 WHERE name = 'ball_mass_kg'",
+         "UPDATE model_param SET value = 0.145 WHERE name = 'ball_mass_kg'", "ball_mass_kg"},
+        {"UPDATE model_param SET value = 1.2 WHERE name = 'mass_fraction_hand_clauser'",
+         "UPDATE model_param SET value = 0.0065 WHERE name = 'mass_fraction_hand_clauser'", "mass_fraction_hand"},
+        {"DELETE FROM model_param WHERE name = 'hill_lengthening_b'",
+         "INSERT INTO model_param (name, value, unit, source, description) VALUES ('hill_lengthening_b', 0.17, '1', "
+         "'MODEL.md 5', 'restored')", "hill_lengthening_b"},
+        {"DELETE FROM model_param WHERE name = 'muscle_deltoid_rest_m'",
+         "INSERT INTO model_param (name, value, unit, source, description) VALUES ('muscle_deltoid_rest_m', 0.181, 'm', "
+         "'MODEL.md 5', 'restored')", "muscle_deltoid_rest_m"},
+        {"UPDATE model_param SET value = NULL, text_value = 'x' WHERE name = 'gravity'",
+         "UPDATE model_param SET value = 9.81, text_value = NULL WHERE name = 'gravity'", "gravity"},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        exec(db, bad[k].sql);
+        pl_clear(&err);
+        assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EDATA);
+        if (!strstr(err.msg, bad[k].needle)) {
+            print_error("message \"%s\" lacks \"%s\"\n", err.msg, bad[k].needle);
+            fail();
+        }
+        exec(db, bad[k].undo);
+    }
+    /* A trial not linked to a pitcher has no mass either. */
+    exec(db, "INSERT INTO trial (id, session_id, path, content_hash, bytes, point_rate, frames, kind, n_markers, "
+             "n_analog, imported_at, pitchlab_version) VALUES (6, NULL, '/data/t6.c3d', 'h6', 1, 250, 20, 'static', 8, "
+             "0, 'x', 'test')");
+    exec(db, "INSERT INTO trial_kinematics (trial_id, status, frames, filter_cutoff_hz, filter_order, max_gap, "
+             "deriv_method, cycle_registration, input_hash, param_hash, pitchlab_version, computed_at) "
+             "VALUES (6, 'ok', 20, 15, 4, 10, 'central', 'linear', 'k6', 'p', 'test', 'x')");
+    o.trial_id = 6;
+    assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EPARTIAL);
+    why = q_text(db, "SELECT reason FROM trial_dynamics WHERE trial_id = 6");
+    assert_non_null(why);
+    assert_non_null(strstr(why, "not linked to a pitcher"));
+    free(why);
+    /* Damaged kinematics BLOBs (here: none stored) fail the trial, not the batch. */
+    exec(db, "UPDATE trial SET session_id = 1 WHERE id = 6");
+    assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EPARTIAL);
+    why = q_text(db, "SELECT reason FROM trial_dynamics WHERE trial_id = 6");
+    assert_non_null(why);
+    assert_non_null(strstr(why, "segment lengths"));
+    free(why);
+    exec(db, "UPDATE trial_kinematics SET L1_m = 0.44, L2_m = 0.17, L3_m = 0.045, L4_m = 0.31, L5_m = 0.27, "
+             "L6_m = 0.035, L7_m = 0.19, L8_m = 0.035, input_hash = 'k6b' WHERE trial_id = 6");
+    assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EPARTIAL);
+    why = q_text(db, "SELECT reason FROM trial_dynamics WHERE trial_id = 6");
+    assert_non_null(why);
+    assert_non_null(strstr(why, "kinematics BLOBs"));
+    free(why);
+    /* Export arguments. */
+    compute_dyn_columns *ec = NULL;
+    assert_int_equal(compute_dyn_export_columns(db, 5, "euler", &ec, &err), PL_EUSAGE);
+    assert_int_equal(compute_dyn_export_columns(db, 5, "newton", &ec, &err), PL_ENOTFOUND);
+    assert_int_equal(compute_dyn_export_columns(NULL, 5, "newton", &ec, &err), PL_EUSAGE);
+    assert_int_equal(compute_dyn_export_columns(db, 5, "lagrange", NULL, &err), PL_EUSAGE);
+    exec(db, "UPDATE trial_dynamics SET status = 'ok', reason = NULL WHERE trial_id = 5");
+    assert_int_equal(compute_dyn_export_columns(db, 5, "lagrange", &ec, &err), PL_EDATA);
+    assert_non_null(strstr(err.msg, "BLOBs"));
+    assert_null(ec);
+    compute_dyn_columns_free(NULL);
+    db_close(db);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_static_closed_form), cmocka_unit_test(test_pitch),
+        cmocka_unit_test(test_mass_scaling_and_skip), cmocka_unit_test(test_no_mass),
+        cmocka_unit_test(test_ball),               cmocka_unit_test(test_errors),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
