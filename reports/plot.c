@@ -153,7 +153,11 @@ int plot_curves(const plot_spec *s, const char *path, plot_format fmt)
         PLFLT x[2] = {mk->x, mk->x}, y[2] = {y0, y1};
         plline(2, x, y);
         pllsty(1);
-        plptex(mk->x, y1 - (y1 - y0) * (0.04 + 0.05 * (double)m), 0, 0, 0, mk->label ? mk->label : "");
+        /* Written up along its own line, ending near the top, so labels of close events do
+         * not overlap each other. */
+        plschr(0, 0.7);
+        plptex(mk->x - (x1 - x0) * 0.004, y1 - (y1 - y0) * 0.02, 0, 1, 1.0, mk->label ? mk->label : "");
+        plschr(0, 1.0);
     }
 
     /* Legend: one line entry per series. */
@@ -173,7 +177,7 @@ int plot_curves(const plot_spec *s, const char *path, plot_format fmt)
     }
     PLFLT lw, lh;
     plcol0(COL_FG);
-    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE,
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_BOTTOM | PL_POSITION_LEFT | PL_POSITION_INSIDE,
              0.02, 0.02, 0.1, COL_BG, COL_FG, 1, 0, 0, n, opt, 1.0, 1.0, 2.0, 1.0, col, text, zero_i, zero_i,
              zero_f, zero_f, col, sty, wid, zero_i, zero_f, zero_i, empty);
     plend();
