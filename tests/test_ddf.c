@@ -81,7 +81,19 @@ typedef struct t3set {
     unsigned char numeric[8][4];
     double L[RM_MAXCOLS * RM_MAXCOLS];
     size_t nrows[8];
+    ddf_vardata data[8][4];
+    size_t *lev[8][4];
+    double *val[8][4];
 } t3set;
+
+static void free_type3(t3set *ts)
+{
+    for (size_t t = 0; t < 8; t++)
+        for (size_t v = 0; v < 4; v++) {
+            free(ts->lev[t][v]);
+            free(ts->val[t][v]);
+        }
+}
 
 static void build_type3(const refmodel *m, const cJSON *rows, t3set *ts)
 {
@@ -108,7 +120,24 @@ static void build_type3(const refmodel *m, const cJSON *rows, t3set *ts)
             nv++;
         }
         prd += combos;
-        ts->terms[t] = (ddf_term){term, nc, ts->coef[t], nv, ts->varp[t], ts->numeric[t], NULL, 0};
+        ts->terms[t] = (ddf_term){term, nc, ts->coef[t], nv, ts->varp[t], ts->numeric[t], NULL, 0, ts->data[t]};
+        for (size_t v = 0; v < nv; v++) {
+            long col = rm_col(&m->csv, ts->vars[t][v]);
+            assert_true(col >= 0);
+            if (ts->numeric[t][v]) {
+                ts->val[t][v] = malloc(m->n * sizeof(double));
+                for (size_t r = 0; r < m->n; r++)
+                    ts->val[t][v][r] = strtod(m->csv.cells[r][col], NULL);
+                ts->data[t][v] = (ddf_vardata){0, NULL, ts->val[t][v]};
+            } else {
+                ts->lev[t][v] = malloc(m->n * sizeof(size_t));
+                for (size_t r = 0; r < m->n; r++)
+                    ts->lev[t][v][r] = (size_t)rm_level(m, ts->vars[t][v], m->csv.cells[r][col]);
+                size_t nlv = (size_t)cJSON_GetArraySize(
+                    rm_get(rm_get(rm_get(m->root, "columns"), ts->vars[t][v]), "levels"));
+                ts->data[t][v] = (ddf_vardata){nlv, ts->lev[t][v], NULL};
+            }
+        }
     }
     if (ts->nterms == 0)
         return;
@@ -166,6 +195,21 @@ static void build_type3(const refmodel *m, const cJSON *rows, t3set *ts)
     assert_true(c == prd);
     assert_int_equal(ddf_type3_contrasts(m->n, m->p, m->x, prd, rdx, map, ts->nterms, ts->terms, ts->L, ts->nrows),
                      DDF_OK);
+    /* The same contrasts with rdX built inside ddf.c from the variables' data. */
+    {
+        double L2[RM_MAXCOLS * RM_MAXCOLS];
+        size_t nr2[8];
+        ddf_model dm = rm_model((refmodel *)m);
+        assert_int_equal(ddf_type3_auto(&dm, 1, ts->nterms, ts->terms, L2, nr2), DDF_OK);
+        size_t tot = 0;
+        for (size_t t = 0; t < ts->nterms; t++) {
+            assert_int_equal(nr2[t], ts->nrows[t]);
+            tot += ts->terms[t].ncoef;
+        }
+        for (size_t i = 0; i < tot * m->p; i++)
+            if (i / m->p < tot)
+                assert_true(fabs(L2[i] - ts->L[i]) < 1e-12);
+    }
     size_t row0 = 0;
     for (size_t t = 0; t < ts->nterms; t++) {
         ts->terms[t].L = ts->L + row0 * m->p;
@@ -179,7 +223,7 @@ static void build_type3(const refmodel *m, const cJSON *rows, t3set *ts)
 static void check_anova(const refmodel *m, const cJSON *rows, int kr, const ddf_satt *s, const ddf_kr *k,
                         double dftol, const char *id)
 {
-    t3set ts;
+    static t3set ts;
     build_type3(m, rows, &ts);
     const cJSON *row;
     size_t t = 0;
@@ -200,6 +244,7 @@ static void check_anova(const refmodel *m, const cJSON *rows, int kr, const ddf_
         if (rm_num(row, "p_value") > 1e-300)
             CHECK_REL(f.p_value, rm_num(row, "p_value"), 1e-4, "anova p (relative)");
     }
+    free_type3(&ts);
 }
 
 static void test_record(void **state)
@@ -348,7 +393,7 @@ static void test_contain_intercept_within(void **state)
     ddf_model m = design_model(&d, 1);
     static const char *const vw[] = {"w"}, *const vg[] = {"g"};
     size_t c0 = 0, c1 = 1;
-    ddf_term fix[2] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0}, {"w", 1, &c1, 1, vw, NULL, NULL, 0}};
+    ddf_term fix[2] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0, NULL}, {"w", 1, &c1, 1, vw, NULL, NULL, 0, NULL}};
     size_t col0 = 0;
     ddf_reffect eff = {0, 1, &col0, 1, vg};
     double df[2];
@@ -371,7 +416,7 @@ static void test_contain_between(void **state)
     static const char *const vb[] = {"b"}, *const vw[] = {"w"}, *const vbg[] = {"b", "g"},
                              *const vg[] = {"g"};
     size_t c0 = 0, c1 = 1, c2 = 2, col0 = 0;
-    ddf_term fix[3] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0}, {"b", 1, &c1, 1, vb, NULL, NULL, 0}, {"w", 1, &c2, 1, vw, NULL, NULL, 0}};
+    ddf_term fix[3] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0, NULL}, {"b", 1, &c1, 1, vb, NULL, NULL, 0, NULL}, {"w", 1, &c2, 1, vw, NULL, NULL, 0, NULL}};
     /* (1 | b:g): the grouping names b, so it contains the between-group term. */
     ddf_reffect eff = {0, 1, &col0, 2, vbg};
     double df[3];
@@ -402,7 +447,7 @@ static void test_contain_random_slope(void **state)
     ddf_model m = design_model(&d, 1);
     static const char *const vw[] = {"w"}, *const vg[] = {"g"}, *const vwg[] = {"w", "g"};
     size_t c0 = 0, c1 = 1, col0 = 0, col1 = 1;
-    ddf_term fix[2] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0}, {"w", 1, &c1, 1, vw, NULL, NULL, 0}};
+    ddf_term fix[2] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0, NULL}, {"w", 1, &c1, 1, vw, NULL, NULL, 0, NULL}};
     /* given slope first: the fewer-variables-first rule must still take g first */
     ddf_reffect eff[2] = {{0, 1, &col1, 2, vwg}, {0, 1, &col0, 1, vg}};
     double df[2];
@@ -448,8 +493,8 @@ static void test_contain_split_plot(void **state)
     static const char *const vV[] = {"V"}, *const vN[] = {"N"}, *const vVN[] = {"V", "N"},
                              *const vB[] = {"B"}, *const vBV[] = {"B", "V"};
     size_t ci[1] = {0}, cv[2] = {1, 2}, cn[3] = {3, 4, 5}, cvn[6] = {6, 7, 8, 9, 10, 11}, col0 = 0;
-    ddf_term fix[4] = {{"(Intercept)", 1, ci, 0, NULL, NULL, NULL, 0}, {"V", 2, cv, 1, vV, NULL, NULL, 0}, {"N", 3, cn, 1, vN, NULL, NULL, 0},
-                       {"V:N", 6, cvn, 2, vVN, NULL, NULL, 0}};
+    ddf_term fix[4] = {{"(Intercept)", 1, ci, 0, NULL, NULL, NULL, 0, NULL}, {"V", 2, cv, 1, vV, NULL, NULL, 0, NULL}, {"N", 3, cn, 1, vN, NULL, NULL, 0, NULL},
+                       {"V:N", 6, cvn, 2, vVN, NULL, NULL, 0, NULL}};
     /* lme4 orders the B:V term first; the rule orders by variable count itself. */
     ddf_reffect eff[2] = {{0, 1, &col0, 2, vBV}, {1, 1, &col0, 1, vB}};
     double df[4];
@@ -466,7 +511,7 @@ static void test_contain_split_plot(void **state)
     m.beta = beta;
     m.vcov = vcov;
     m.sigma2 = 2.385;
-    ddf_term one_t = {"V:N one", 1, &cvn[2], 2, vVN, NULL, NULL, 0};
+    ddf_term one_t = {"V:N one", 1, &cvn[2], 2, vVN, NULL, NULL, 0, NULL};
     ddf_ftest row;
     assert_int_equal(ddf_anova3_contain(&m, 1, &one_t, 2, eff, &row), DDF_OK);
     double f = beta[8] * beta[8] / vcov[8 * P + 8];
@@ -617,7 +662,7 @@ static void test_errors(void **state)
     assert_int_equal(ddf_satt_ftest(s, L2, 2, &f), DDF_OK);
     assert_true(f.num_df == 1.0 && rm_rel(f.f_value, t.t * t.t) < 1e-12 && rm_rel(f.den_df, t.df) < 1e-8);
     size_t badc = 5;
-    ddf_term bt = {"bad", 1, &badc, 0, NULL, NULL, NULL, 0};
+    ddf_term bt = {"bad", 1, &badc, 0, NULL, NULL, NULL, 0, NULL};
     assert_int_equal(ddf_anova3_satt(s, 1, &bt, &f), DDF_E_ARG);
     assert_int_equal(ddf_anova3_satt(NULL, 1, &bt, &f), DDF_E_ARG);
     ddf_satt_free(s);
@@ -689,7 +734,7 @@ static void test_errors(void **state)
         ddf_reffect e = {0, 1, &col0, 0, NULL};
         double df1;
         size_t c0 = 0;
-        ddf_term ft = {"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0};
+        ddf_term ft = {"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0, NULL};
         assert_int_equal(ddf_contain(&big, 1, &ft, 1, &e, &df1), DDF_E_TOO_LARGE);
         free(la);
         free(lb2);
@@ -699,7 +744,7 @@ static void test_errors(void **state)
     /* containment argument errors */
     {
         size_t c0 = 0, col0 = 0, col9 = 9;
-        ddf_term ft = {"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0};
+        ddf_term ft = {"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0, NULL};
         ddf_reffect e = {0, 1, &col0, 0, NULL}, e2 = {3, 1, &col0, 0, NULL}, e3 = {0, 1, &col9, 0, NULL};
         double df1;
         assert_int_equal(ddf_contain(NULL, 1, &ft, 1, &e, &df1), DDF_E_ARG);
@@ -712,6 +757,45 @@ static void test_errors(void **state)
         assert_int_equal(ddf_wald_contrast(2, beta, vc, zero, 5.0, &t), DDF_E_SINGULAR);
         assert_int_equal(ddf_wald_ftest(2, beta, vc, zero, 1, 5.0, 1.0, &f), DDF_E_SINGULAR);
         assert_int_equal(ddf_wald_ftest(2, beta, vc, l, 1, -1.0, 1.0, &f), DDF_E_ARG);
+    }
+    /* type 3 contrast errors */
+    {
+        double xs[6] = {1, 0.5, 1, -0.3, 1, 2.0}, xsing[6] = {1, 1, 1, 1, 1, 1}, Lo[4];
+        size_t c0 = 0, c1 = 1, nr[2];
+        static const char *const va[] = {"a"}, *const vb2[] = {"b"};
+        double va_v[3] = {0.5, -0.3, 2.0};
+        size_t lv[3] = {0, 1, 1}, badl[3] = {0, 5, 1};
+        ddf_vardata da = {0, NULL, va_v}, db = {2, lv, NULL}, dbad = {2, badl, NULL}, dnone = {0, NULL, NULL};
+        ddf_term t2[2] = {{"a", 1, &c1, 1, va, NULL, NULL, 0, &da}, {"b", 1, &c0, 1, vb2, NULL, NULL, 0, &db}};
+        assert_int_equal(ddf_type3_contrasts(3, 2, NULL, 0, NULL, NULL, 1, t2, Lo, nr), DDF_E_ARG);
+        assert_int_equal(ddf_type3_contrasts(3, 2, xsing, 0, NULL, NULL, 1, t2, Lo, nr), DDF_E_SINGULAR);
+        assert_int_equal(ddf_type3_contrasts(3, 2, xs, 0, NULL, NULL, 2, t2, Lo, nr), DDF_E_ARG); /* no rdX */
+        size_t c7 = 7;
+        ddf_term tb2 = t2[0];
+        tb2.coef = &c7;
+        assert_int_equal(ddf_type3_contrasts(3, 2, xs, 0, NULL, NULL, 1, &tb2, Lo, nr), DDF_E_ARG);
+        /* single term: type 1, the Doolittle row of a slope after the intercept is (0, 1) */
+        assert_int_equal(ddf_type3_contrasts(3, 2, xs, 0, NULL, NULL, 1, t2, Lo, nr), DDF_OK);
+        assert_true(nr[0] == 1 && Lo[0] == 0.0 && Lo[1] == 1.0);
+        ddf_model mx = {.n = 3, .p = 2, .x = xs};
+        assert_int_equal(ddf_type3_auto(NULL, 1, 2, t2, Lo, nr), DDF_E_ARG);
+        ddf_term t3[2] = {t2[0], t2[1]};
+        t3[1].data = &dbad;
+        assert_int_equal(ddf_type3_auto(&mx, 1, 2, t3, Lo, nr), DDF_E_ARG);
+        t3[1].data = &dnone;
+        assert_int_equal(ddf_type3_auto(&mx, 1, 2, t3, Lo, nr), DDF_E_ARG);
+        t3[1].data = NULL;
+        assert_int_equal(ddf_type3_auto(&mx, 1, 2, t3, Lo, nr), DDF_E_ARG);
+        /* X's intercept column is missing from rdX without the intercept flag */
+        assert_int_equal(ddf_type3_auto(&mx, 0, 2, t2, Lo, nr), DDF_E_ARG);
+        size_t *bigl = calloc(DDF_CONTAIN_MAX_CELLS / 4, sizeof *bigl);
+        double *bigx = calloc(DDF_CONTAIN_MAX_CELLS / 4 * 2, sizeof *bigx);
+        ddf_vardata dbig = {8, bigl, NULL};
+        ddf_term tbig[2] = {{"f", 1, &c1, 1, va, NULL, NULL, 0, &dbig}, {"g", 1, &c0, 1, vb2, NULL, NULL, 0, &dbig}};
+        ddf_model mbig = {.n = DDF_CONTAIN_MAX_CELLS / 4, .p = 2, .x = bigx};
+        assert_int_equal(ddf_type3_auto(&mbig, 1, 2, tbig, Lo, nr), DDF_E_TOO_LARGE);
+        free(bigl);
+        free(bigx);
     }
 }
 

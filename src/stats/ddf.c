@@ -1751,3 +1751,92 @@ done:
     free(order);
     return rc;
 }
+
+static int same_column(size_t n, const double *a, size_t sa, const double *b, size_t sb)
+{
+    for (size_t i = 0; i < n; i++) {
+        double x = a[i * sa], y = b[i * sb];
+        if (fabs(x - y) > 1e-12 * fmax(1.0, fmax(fabs(x), fabs(y))))
+            return 0;
+    }
+    return 1;
+}
+
+int ddf_type3_auto(const ddf_model *m, int intercept, size_t nterms, const ddf_term *terms, double *L,
+                   size_t *nrows)
+{
+    if (!m || !m->x || m->n == 0 || m->p == 0 || !L || !nrows || (nterms && !terms))
+        return DDF_E_ARG;
+    const size_t n = m->n, p = m->p;
+    if (p <= 1 || nterms <= 1) /* type 1: no rdX needed */
+        return ddf_type3_contrasts(n, p, m->x, 0, NULL, NULL, nterms, terms, L, nrows);
+    double prd_d = intercept ? 1.0 : 0.0;
+    for (size_t t = 0; t < nterms; t++) {
+        if (!terms[t].data || terms[t].nvars == 0 || terms[t].nvars > 16)
+            return DDF_E_ARG;
+        double c = 1.0;
+        for (size_t v = 0; v < terms[t].nvars; v++) {
+            const ddf_vardata *d = &terms[t].data[v];
+            if (d->nlevels ? !d->level : !d->value)
+                return DDF_E_ARG;
+            if (d->nlevels)
+                for (size_t i = 0; i < n; i++)
+                    if (d->level[i] >= d->nlevels)
+                        return DDF_E_ARG;
+            c *= d->nlevels ? (double)d->nlevels : 1.0;
+        }
+        prd_d += c;
+    }
+    if (prd_d * (double)n > (double)DDF_CONTAIN_MAX_CELLS)
+        return DDF_E_TOO_LARGE;
+    const size_t prd = (size_t)prd_d;
+    double *rdx = malloc(n * prd * sizeof *rdx);
+    long *map = malloc(prd * sizeof *map);
+    ddf_term *tt = malloc(nterms * sizeof *tt);
+    unsigned char *num = malloc(nterms * 16);
+    int rc = DDF_E_NOMEM;
+    if (!rdx || !map || !tt || !num)
+        goto done;
+    size_t c = 0;
+    if (intercept) {
+        for (size_t i = 0; i < n; i++)
+            rdx[i * prd] = 1.0;
+        c++;
+    }
+    for (size_t t = 0; t < nterms; t++) {
+        tt[t] = terms[t];
+        tt[t].numeric = num + 16 * t;
+        size_t idx[16] = {0};
+        for (size_t v = 0; v < terms[t].nvars; v++)
+            num[16 * t + v] = terms[t].data[v].nlevels == 0;
+        for (;;) {
+            for (size_t i = 0; i < n; i++) {
+                double val = 1.0;
+                for (size_t v = 0; v < terms[t].nvars; v++) {
+                    const ddf_vardata *d = &terms[t].data[v];
+                    val *= d->nlevels ? (d->level[i] == idx[v] ? 1.0 : 0.0) : d->value[i];
+                }
+                rdx[i * prd + c] = val;
+            }
+            c++;
+            size_t v = 0; /* next level combination, first variable fastest (as R) */
+            while (v < terms[t].nvars && ++idx[v] >= (terms[t].data[v].nlevels ? terms[t].data[v].nlevels : 1))
+                idx[v++] = 0;
+            if (v == terms[t].nvars)
+                break;
+        }
+    }
+    for (size_t j = 0; j < prd; j++) {
+        map[j] = -1;
+        for (size_t k = 0; k < p && map[j] < 0; k++)
+            if (same_column(n, rdx + j, prd, m->x + k, p))
+                map[j] = (long)k;
+    }
+    rc = ddf_type3_contrasts(n, p, m->x, prd, rdx, map, nterms, tt, L, nrows);
+done:
+    free(rdx);
+    free(map);
+    free(tt);
+    free(num);
+    return rc;
+}

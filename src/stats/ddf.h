@@ -105,6 +105,14 @@ typedef struct ddf_ftest {
  * containment and ddf_type3_contrasts), which of them are numeric (NULL: none), and
  * optionally the contrast matrix to test for it (L, nrows x p, e.g. from
  * ddf_type3_contrasts).  With L NULL the ANOVA tests the term's coefficients = 0. */
+/* The data of one variable of a term, for ddf_type3_auto: a factor's level index per
+ * observation (nlevels > 0) or a numeric variable's values (nlevels = 0). */
+typedef struct ddf_vardata {
+    size_t nlevels;
+    const size_t *level;   /* n, factor */
+    const double *value;   /* n, numeric */
+} ddf_vardata;
+
 typedef struct ddf_term {
     const char *name;
     size_t ncoef;
@@ -114,6 +122,7 @@ typedef struct ddf_term {
     const unsigned char *numeric;
     const double *L;
     size_t nrows;
+    const ddf_vardata *data; /* nvars entries; only ddf_type3_auto reads it */
 } ddf_term;
 
 /* ---- Satterthwaite ------------------------------------------------------------------ */
@@ -215,6 +224,15 @@ int ddf_wald_ftest(size_t p, const double *beta, const double *vcov, const doubl
 int ddf_type3_contrasts(size_t n, size_t p, const double *x, size_t prd, const double *rdx,
                         const long *rd_to_x, size_t nterms, const ddf_term *terms, double *L,
                         size_t *nrows) __attribute__((warn_unused_result));
+
+/* ddf_type3_contrasts with rdX built here from each term's variable data (every level
+ * combination of its factors times its numeric variables, plus an intercept column when
+ * intercept is nonzero) and rdX columns matched to X columns by equal values (1e-12
+ * relative), which is what R's column names encode.  Needs m->n, m->p, m->x; the numeric
+ * flags are taken from the data.  DDF_E_TOO_LARGE when rdX would exceed
+ * DDF_CONTAIN_MAX_CELLS; DDF_E_ARG when a column of X has no equal in rdX. */
+int ddf_type3_auto(const ddf_model *m, int intercept, size_t nterms, const ddf_term *terms, double *L,
+                   size_t *nrows) __attribute__((warn_unused_result));
 
 /* One row per term: the test of the term's contrast L (or of its coefficients all zero when
  * L is NULL, which is lmerTest's type 3 test for treatment-coded terms contained in no
