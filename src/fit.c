@@ -28,6 +28,8 @@
 #define FIT_OPTIMIZER_NAME "pitchlab-lmm projected LM-Newton"
 /* Confidence level of every interval (emmeans' default). */
 #define FIT_CONF_LEVEL 0.95
+/* Secant steps a Tukey quantile search from a nearby df may take before the full search. */
+#define FIT_TUKEY_SECANT_STEPS 8
 
 static const char *const ddf_names[FIT_DDF_COUNT] = {"satterthwaite", "kenward-roger", "containment"};
 
@@ -801,6 +803,31 @@ static size_t term_of_label(const infer_ctx *ic, const char *label)
     return 0;
 }
 
+/* qtukey(FIT_CONF_LEVEL, nmeans, df): from q0 (a quantile at a nearby df) by secant steps on
+ * ptukey_cdf, else (no q0, or no convergence in a few steps) by ptukey_quantile's search. */
+static double tukey_quantile(double nmeans, double df, double q0)
+{
+    double q = NAN;
+    if (isfinite(q0) && q0 > 0) {
+        double a = q0, b = q0 * (1 + 1e-4), fa, fb;
+        int ok = ptukey_cdf(a, nmeans, df, &fa) == PTUKEY_OK && ptukey_cdf(b, nmeans, df, &fb) == PTUKEY_OK;
+        fa -= FIT_CONF_LEVEL;
+        fb -= FIT_CONF_LEVEL;
+        for (int it = 0; ok && it < FIT_TUKEY_SECANT_STEPS && fb != fa; it++) {
+            double c = b - fb * (b - a) / (fb - fa);
+            a = b;
+            fa = fb;
+            b = c;
+            ok = b > 0 && ptukey_cdf(b, nmeans, df, &fb) == PTUKEY_OK;
+            fb -= FIT_CONF_LEVEL;
+            /* ptukey_cdf is good to about 1e-12, so q is good to about 1e-11: stop there. */
+            if (ok && (fabs(b - a) <= 1e-10 * b || fabs(fb) <= 1e-13))
+                return b;
+        }
+    }
+    return ptukey_quantile(FIT_CONF_LEVEL, nmeans, df, &q) == PTUKEY_OK ? q : NAN;
+}
+
 static int fill_pairwise(const infer_ctx *ic, fit_ddf_method method, const char *factor, fit_pairwise *pw,
                          pl_err *err)
 {
@@ -814,10 +841,12 @@ static int fill_pairwise(const infer_ctx *ic, fit_ddf_method method, const char 
     pw->ncontrasts = nl * (nl - 1) / 2;
     pw->contrasts = calloc(pw->ncontrasts, sizeof *pw->contrasts);
     double *L = malloc(nl * p * sizeof *L), *l = malloc(p * sizeof *l);
+    double *cache_df = malloc(pw->ncontrasts * sizeof *cache_df), *cache_q = malloc(pw->ncontrasts * sizeof *cache_q);
+    size_t ncache = 0;
     int rc = PL_OK;
     design_error de;
     int s;
-    if (!pw->factor || !pw->emmeans || !pw->contrasts || !L || !l)
+    if (!pw->factor || !pw->emmeans || !pw->contrasts || !L || !l || !cache_df || !cache_q)
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
     else if ((s = design_ref_grid(ic->d, factor, L, &de)) != DESIGN_OK)
         rc = pl_fail(err, design_code(s), "reference grid of %s: %s", factor, de.msg);
@@ -846,9 +875,22 @@ static int fill_pairwise(const infer_ctx *ic, fit_ddf_method method, const char 
                 break;
             }
             double q = ddf_qt(0.5 + FIT_CONF_LEVEL / 2, t.df), qt = NAN, pt = NAN;
-            /* emmeans' Tukey: P[Q > |t| sqrt 2] with nlevels means and the contrast's df. */
-            if (ptukey_quantile(FIT_CONF_LEVEL, (double)nl, t.df, &qt) != PTUKEY_OK)
-                qt = NAN;
+            /* emmeans' Tukey: P[Q > |t| sqrt 2] with nlevels means and the contrast's df, and
+             * the limits from qtukey at that df.  The quantile is a root search over a double
+             * integral; the contrasts of one factor have nearby df, so each search starts from
+             * the quantile of the nearest df already found (the first from infinite df). */
+            double start = NAN, best = INFINITY;
+            /* The infinite-df quantile needs only the inner integral: a cheap first start. */
+            if (ncache == 0 && ptukey_quantile(FIT_CONF_LEVEL, (double)nl, INFINITY, &start) != PTUKEY_OK)
+                start = NAN;
+            for (size_t h = 0; h < ncache; h++)
+                if (fabs(cache_df[h] - t.df) < best) {
+                    best = fabs(cache_df[h] - t.df);
+                    start = cache_q[h];
+                }
+            qt = tukey_quantile((double)nl, t.df, start);
+            cache_df[ncache] = t.df;
+            cache_q[ncache++] = qt;
             if (ptukey_upper(fabs(t.t) * sqrt(2.0), (double)nl, t.df, &pt) != PTUKEY_OK)
                 pt = NAN;
             qt /= sqrt(2.0);
@@ -864,6 +906,8 @@ static int fill_pairwise(const infer_ctx *ic, fit_ddf_method method, const char 
         }
     free(L);
     free(l);
+    free(cache_df);
+    free(cache_q);
     return rc;
 }
 
