@@ -301,6 +301,30 @@ static void test_record(void **state)
             nzero);
     ddf_satt_free(s);
 
+    /* The same at the tight refit's optimum (orth_slope_ML's default fit stopped early). */
+    const cJSON *tight = rm_get(rec, "tight_refit");
+    if (tight && cJSON_IsArray(rm_get(tight, "theta"))) {
+        refmodel mt = m; /* shares the data; only varpar and the derived beta/vcov differ */
+        for (size_t i = 0; i < m.ntheta; i++)
+            mt.varpar[i] = cJSON_GetArrayItem(rm_get(tight, "theta"), (int)i)->valuedouble;
+        mt.varpar[m.ntheta] = rm_num(tight, "sigma");
+        assert_int_equal(rm_eval(&mt, mt.varpar, NULL, mt.vcov, mt.beta), 0);
+        ddf_model dt = rm_model(&mt);
+        ddf_satt *st = NULL;
+        assert_int_equal(ddf_satt_alloc(&dt, &st), DDF_OK);
+        for (size_t j = 0; j < m.p; j++) {
+            const cJSON *fe = cJSON_GetArrayItem(rm_get(tight, "fixef"), (int)j);
+            double l[RM_MAXCOLS] = {0};
+            l[j] = 1.0;
+            ddf_ttest t;
+            assert_int_equal(ddf_satt_contrast(st, l, &t), DDF_OK);
+            CHECK_REL(t.df, rm_num(fe, "df_satterthwaite"), 1e-5, "tight_refit Satterthwaite df");
+            CHECK_REL(t.se, rm_num(fe, "std_error"), 1e-6, "tight_refit SE");
+            CHECK_ABS(t.p, rm_num(fe, "p_satterthwaite"), 1e-6, "tight_refit p");
+        }
+        ddf_satt_free(st);
+    }
+
     ddf_kr *k = NULL;
     if (!m.reml) {
         assert_int_equal(ddf_kr_alloc(&dm, &k), DDF_E_NOTREML);
