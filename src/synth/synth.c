@@ -599,7 +599,7 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     double expected = p->speed_ff + tf->dspeed + p->type_speed[type];
     double speed = expected + 0.45 * rng_norm(r);
     double fspeed = 1.0 + 0.5 * (speed - expected) / expected;
-    double t_fc_br = clampd(p->t_fc_br + tf->dt_fc_br + 0.003 * rng_norm(r), 0.12, 0.17);
+    double t_fc_br = clampd(p->t_fc_br + tf->dt_fc_br + 0.003 * rng_norm(r), 0.122, 0.168);
     double t_mer_br = clampd(p->t_mer_br + 0.0015 * rng_norm(r), 0.02, 0.04);
     double br_pct = clampd(p->br_pct + 0.008 * rng_norm(r), 0.68, 0.77);
     double q_mer = clampd(p->q_mer + 1.0 * rng_norm(r) + (type == SYNTH_CB ? 1.5 : 0.0), -179.0, -165.6);
@@ -1299,16 +1299,6 @@ int synth_trial_write_c3d(const synth_trial *t, const char *path, synth_error *e
         alabels[ch] = t->alabels[ch];
     c3dw_force_plate fp = {.type = 2, .n_channels = 6, .channel = {1, 2, 3, 4, 5, 6}};
     memcpy(fp.corners, t->plate_corners, sizeof fp.corners);
-    /* The Subject: prefix goes with the SUBJECTS group Vicon writes beside it. */
-    char subj[16];
-    memset(subj, ' ', sizeof subj);
-    memcpy(subj, t->code, strlen(t->code));
-    int16_t one = 1;
-    c3dw_param params[2] = {
-        {.group = "SUBJECTS", .name = "NAMES", .type = C3DW_TYPE_CHAR, .n_dims = 2,
-         .dims = {sizeof subj, 1}, .data = subj},
-        {.group = "SUBJECTS", .name = "USES_PREFIXES", .type = C3DW_TYPE_INT, .n_dims = 0, .data = &one},
-    };
     c3dw_trial w = {
         .point_rate = SYNTH_RATE,
         .n_frames = nf,
@@ -1324,10 +1314,9 @@ int synth_trial_write_c3d(const synth_trial *t, const char *path, synth_error *e
         .analog = t->analog,
         .n_force_plates = t->n_analog ? 1 : 0,
         .force_plates = t->n_analog ? &fp : NULL,
-        .n_params = t->prefix ? 2 : 0,
-        .params = t->prefix ? params : NULL,
         .software = "pitchlab synth",
     };
+    /* The writer adds the SUBJECTS group itself when the labels carry a prefix. */
     c3dw_error ce;
     int rc = c3dw_write_file(&w, path, 0, &ce);
     free(pts);
