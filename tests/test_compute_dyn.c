@@ -214,10 +214,14 @@ static void marker_pos(int m, double p[3])
     }
 }
 
-static void add_markers(sqlite3 *db, long long trial, size_t n, int skip_marker)
+/* Writes the landmark markers of trial `trial` under `labels` (NULL: the model names), with
+ * import-time model names `models` (NULL entries: unknown to the built-in map), mirrored in
+ * lab Y when mirror_y (a left-hander's raw markers). */
+static void add_markers_as(sqlite3 *db, long long trial, size_t n, int skip_marker, const char *const *labels,
+                           const char *const *models, int mirror_y)
 {
     sqlite3_stmt *st = prep(db, "INSERT INTO marker (trial_id, idx, label, bare_label, model_name, n_valid, samples) "
-                                "VALUES (?1, ?2, ?3, ?3, ?3, ?4, ?5)");
+                                "VALUES (?1, ?2, ?3, ?3, ?4, ?5, ?6)");
     unsigned char *b = malloc(16 * n);
     assert_non_null(b);
     for (int m = 0; m < MK_N; m++) {
@@ -225,20 +229,33 @@ static void add_markers(sqlite3 *db, long long trial, size_t n, int skip_marker)
             continue;
         double p[3];
         marker_pos(m, p);
+        if (mirror_y)
+            p[1] = -p[1];
         for (size_t i = 0; i < n; i++) {
             float f[4] = {(float)p[0], (float)p[1], (float)p[2], 0.4f};
             memcpy(b + 16 * i, f, sizeof f); /* the test host is little-endian, as C3D data are */
         }
         sqlite3_bind_int64(st, 1, trial);
         sqlite3_bind_int(st, 2, m);
-        sqlite3_bind_text(st, 3, mk_names[m], -1, SQLITE_STATIC);
-        sqlite3_bind_int64(st, 4, (long long)n);
-        sqlite3_bind_blob(st, 5, b, (int)(16 * n), SQLITE_TRANSIENT);
+        sqlite3_bind_text(st, 3, labels ? labels[m] : mk_names[m], -1, SQLITE_STATIC);
+        if (models && models[m])
+            sqlite3_bind_text(st, 4, models[m], -1, SQLITE_STATIC);
+        else if (!models)
+            sqlite3_bind_text(st, 4, mk_names[m], -1, SQLITE_STATIC);
+        else
+            sqlite3_bind_null(st, 4);
+        sqlite3_bind_int64(st, 5, (long long)n);
+        sqlite3_bind_blob(st, 6, b, (int)(16 * n), SQLITE_TRANSIENT);
         assert_int_equal(sqlite3_step(st), SQLITE_DONE);
         sqlite3_reset(st);
     }
     free(b);
     sqlite3_finalize(st);
+}
+
+static void add_markers(sqlite3 *db, long long trial, size_t n, int skip_marker)
+{
+    add_markers_as(db, trial, n, skip_marker, NULL, NULL, 0);
 }
 
 /* The pitch's coordinates: q_c = a + b sin(w t + ph), exact derivatives. */
@@ -268,7 +285,16 @@ static void static_state(double q[NQ], double qd[NQ], double qdd[NQ])
 
 /* A trial with its kinematics: kind 'static' (NA frames, the static arm) or 'pitch' (NB
  * frames, sines, events at FC/MER/BR/MIR, NULL_FRAME without kinematics). */
+static void add_trial_only(sqlite3 *db, long long id, long long session, const char *kind, int mirrored);
+
 static void add_trial(sqlite3 *db, long long id, long long session, const char *kind, int skip_marker)
+{
+    add_trial_only(db, id, session, kind, 0);
+    add_markers(db, id, !strcmp(kind, "pitch") ? NB : NA, skip_marker);
+}
+
+/* The trial row, its kinematics (mirrored flag as given) and events, without markers. */
+static void add_trial_only(sqlite3 *db, long long id, long long session, const char *kind, int mirrored)
 {
     int pitch = !strcmp(kind, "pitch");
     size_t n = pitch ? NB : NA;
@@ -279,7 +305,6 @@ static void add_trial(sqlite3 *db, long long id, long long session, const char *
              "'%s', 8, 0, '2026-01-05T10:00:00Z', 'test')",
              id, session, id, id, RATE, n, kind);
     exec(db, sql);
-    add_markers(db, id, n, skip_marker);
     double *q = malloc(n * NQ * sizeof *q), *qd = malloc(n * NQ * sizeof *qd), *qdd = malloc(n * NQ * sizeof *qdd);
     unsigned char *valid = malloc(n);
     assert_true(q && qd && qdd && valid);
@@ -298,9 +323,9 @@ static void add_trial(sqlite3 *db, long long id, long long session, const char *
     sqlite3_stmt *st = prep(db, "INSERT INTO trial_kinematics (trial_id, status, events_status, frames, rate_hz, "
                                 "filter_cutoff_hz, filter_order, max_gap, deriv_method, cycle_registration, L1_m, L2_m, "
                                 "L3_m, L4_m, L5_m, L6_m, L7_m, L8_m, q, qd, qdd, valid, input_hash, param_hash, "
-                                "pitchlab_version, computed_at) VALUES (?1, 'ok', ?2, ?3, ?4, 15, 4, 10, 'central', "
-                                "'linear', ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, 'p', 'test', "
-                                "'2026-01-05T10:00:00Z')");
+                                "pitchlab_version, computed_at, mirrored) VALUES (?1, 'ok', ?2, ?3, ?4, 15, 4, 10, "
+                                "'central', 'linear', ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, 'p', "
+                                "'test', '2026-01-05T10:00:00Z', ?18)");
     sqlite3_bind_int64(st, 1, id);
     sqlite3_bind_text(st, 2, pitch ? "ok" : "not_pitch", -1, SQLITE_STATIC);
     sqlite3_bind_int64(st, 3, (long long)n);
@@ -314,6 +339,7 @@ static void add_trial(sqlite3 *db, long long id, long long session, const char *
     char kh[32];
     snprintf(kh, sizeof kh, "kin%lld", id);
     sqlite3_bind_text(st, 17, kh, -1, SQLITE_TRANSIENT);
+    sqlite3_bind_int(st, 18, mirrored);
     assert_int_equal(sqlite3_step(st), SQLITE_DONE);
     sqlite3_finalize(st);
     free(q);
@@ -839,12 +865,113 @@ static void test_errors(void **state)
     db_close(db);
 }
 
+/* The static arm's GH abduction moment for body mass M (the closed form of
+ * test_static_closed_form). */
+static double static_abd(double M)
+{
+    const double mu = 0.0263 * M, mf = 0.0161 * M, mh = 0.0065 * M;
+    return G * (mu * Ls[3] / 2 + mf * (Ls[3] + Ls[4] / 2) + mh * (Ls[3] + Ls[4] + Ls[6] / 2));
+}
+
+/* A left-hander's raw markers (lab Y mirrored, L labels, RSAC's mirror LSHO) and a session
+ * marker map with lab labels give the same landmarks and moments as the right-arm view. */
+static void test_mirror_and_marker_map(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("mirror.db");
+    add_people(db);
+    exec(db, "INSERT INTO pitcher (id, code, throws) VALUES (3, 'P03', 'L');"
+             "INSERT INTO anthropometrics (pitcher_id, measured_on, mass_kg, source) VALUES (3, '2026-01-05', 77.71, 'lab');"
+             "INSERT INTO session (id, pitcher_id, date) VALUES (3, 3, '2026-01-05');"
+             "INSERT INTO marker_map (id, name, source) VALUES (1, 'lab', 'map.csv');"
+             "INSERT INTO marker_map_entry (marker_map_id, label, model_name) VALUES (1, 'Neck', 'C7'), (1, 'Back', 'T10'),"
+             " (1, 'Clav', 'CLAV'), (1, 'Stern', 'STRN'), (1, 'ShAnt', 'RSAA'), (1, 'Acro', 'RSAC'), (1, 'ElbL', 'RELB'),"
+             " (1, 'ElbM', 'REMP');"
+             "INSERT INTO session (id, pitcher_id, date, marker_map_id) VALUES (4, 1, '2026-02-01', 1);");
+    static const char *const left[MK_N] = {"C7", "T10", "CLAV", "STRN", "LSAA", "LSHO", "LELB", "LEMP"};
+    add_trial_only(db, 7, 3, "static", 1);
+    add_markers_as(db, 7, NA, -1, left, left, 1);
+    static const char *const lab[MK_N] = {"Sub:Neck", "Sub:Back", "Sub:Clav", "Sub:Stern",
+                                          "Sub:ShAnt", "Sub:Acro", "Sub:ElbL", "Sub:ElbM"};
+    static const char *const none[MK_N] = {0};
+    add_trial_only(db, 8, 4, "static", 0);
+    add_markers_as(db, 8, NA, -1, lab, none, 0);
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    assert_int_equal(st.computed, 2);
+    const long long ids[2] = {7, 8};
+    const double mass[2] = {77.71, MASS1};
+    static const char *const gc[3] = {"ghjc_x_m", "ghjc_y_m", "ghjc_z_m"};
+    for (int t = 0; t < 2; t++) {
+        for (int k = 0; k < 3; k++)
+            ASSERT_NEAR(q_dbl(db, "SELECT %s FROM trial_dynamics WHERE trial_id = %lld", gc[k], ids[t]), GH[k], 2e-7);
+        size_t n;
+        double *net = q_blob(db, "net", ids[t], "lagrange", &n);
+        assert_non_null(net);
+        ASSERT_NEAR(net[5 * NQ + 6], static_abd(mass[t]), 1e-9 * static_abd(mass[t]));
+        free(net);
+    }
+    db_close(db);
+}
+
+/* Landmark registration (trial_kinematics.cycle_registration) with the events' own
+ * percentages maps every point to the same whole frame as linear normalisation. */
+static void test_landmark_registration(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("landmark.db");
+    add_people(db);
+    add_trial(db, 2, 1, "pitch", -1);
+    exec(db, "UPDATE trial_kinematics SET cycle_registration = 'landmark'");
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    size_t n;
+    double *net = q_blob(db, "net", 2, "lagrange", &n);
+    assert_non_null(net);
+    for (int j = 0; j <= 100; j += 3) {
+        double v = q_dbl(db, "SELECT gh_rotation_net_nm FROM cycle_moment WHERE trial_id = 2 AND point = %d", j);
+        ASSERT_NEAR(v, net[(size_t)(FC + j) * NQ + 8], 1e-9 * fmax(1.0, fabs(v)));
+    }
+    free(net);
+    db_close(db);
+}
+
+/* Frames the engines refuse (a triceps whose ends coincide: L4 equal to its 0.02 m
+ * insertion with the elbow straight) and a frame marked invalid give NaN moments, counted
+ * with both reasons; the trial itself is stored. */
+static void test_refused_frames(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("refused.db");
+    add_people(db);
+    add_trial(db, 9, 1, "static", -1);
+    exec(db, "UPDATE trial_kinematics SET L4_m = 0.02, valid = X'0001010101010101010101010101010101010101'");
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    assert_int_equal(st.frames_null, NA);
+    char *why = q_text(db, "SELECT null_reason FROM trial_dynamics WHERE trial_id = 9");
+    assert_non_null(why);
+    assert_non_null(strstr(why, "1 frames without kinematics"));
+    assert_non_null(strstr(why, "19 frames the engines refused"));
+    free(why);
+    assert_int_equal(q_int(db, "SELECT frames_null FROM trial_dynamics WHERE trial_id = 9"), NA);
+    size_t n;
+    double *net = q_blob(db, "net", 9, "lagrange", &n);
+    assert_non_null(net);
+    for (size_t i = 0; i < n; i++)
+        assert_true(isnan(net[i]));
+    free(net);
+    db_close(db);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_static_closed_form), cmocka_unit_test(test_pitch),
         cmocka_unit_test(test_mass_scaling_and_skip), cmocka_unit_test(test_no_mass),
         cmocka_unit_test(test_ball),               cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_mirror_and_marker_map), cmocka_unit_test(test_landmark_registration),
+        cmocka_unit_test(test_refused_frames),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
