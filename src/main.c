@@ -102,10 +102,12 @@ const struct cli_command cli_commands[] = {
      "model fits it names), so a table that lacks its data says so instead of failing.\n"
      "--print also prints the tables on the terminal.\n\n"
      "example: pitchlab report --out report\n"},
-    {"demo", cmd_demo, "write a synthetic set of C3D trials, import them, print what was imported",
-     "usage: pitchlab demo [--dir DIR]\n\n"
-     "Writes synthetic C3D files and their trials.csv/subjects.csv into DIR (default ./demo),\n"
-     "imports them into DIR/pitchlab.db and prints a summary.\n\n"
+    {"demo", cmd_demo, "the whole pipeline on a synthetic cohort: synth, import, compute, fits, report",
+     "usage: pitchlab demo [--dir DIR] [--full]\n\n"
+     "In DIR (default ./demo, or ./demo-full): synthesises the dissertation's design (33\n"
+     "pitchers, fastball and curveball, 3 pitches each; --full: 181 pitchers, FF CB SL CH CT,\n"
+     "7 pitches each), imports it into DIR/pitchlab.db, computes kinematics and both dynamics\n"
+     "models, fits the report's analyses, writes DIR/report/ and prints its main tables.\n\n"
      "example: pitchlab demo --dir /tmp/pitchlab-demo\n"},
     {"synth", cmd_synth, "write a synthetic pitching cohort: C3D files, subjects/trials CSVs, ground truth",
      "usage: pitchlab synth --out DIR [--pitchers 33] [--pitch-types FF,CB] [--pitches 3] [--seed 1]\n"
