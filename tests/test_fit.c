@@ -730,6 +730,105 @@ static void test_containment(void **state)
     db_close(db);
 }
 
+/* Formula features through the stage, each against a value from outside it: I() rescaling
+ * (the slope scales exactly, the REML criterion by 2 log 10), factor(x) with a relevel (balanced cell means from the CSV),
+ * nesting (1 | batch/cask) = the reference's (1 | batch) + (1 | sample), and a fit whose
+ * optimizer is stopped early (stored, flagged not converged). */
+static void test_formula_features(void **state)
+{
+    (void)state;
+    char path[512], refp[512];
+    TU_REQUIRE_SHARED(path, "data/stats/sleepstudy.csv");
+    TU_REQUIRE_SHARED(refp, "data/stats/pastes.ref.json");
+    sqlite3 *db = open_db("features.db");
+    import(db, "sleep", "data/stats/sleepstudy.csv");
+    import(db, "pastes", "data/stats/pastes.csv");
+    pl_err err;
+    fit_result *a = NULL, *b = NULL;
+    assert_int_equal(fit_run(db, "sleep", "Reaction ~ Days + (1 | Subject)", NULL, &a, &err), PL_OK);
+    assert_int_equal(fit_run(db, "sleep", "Reaction ~ I(Days / 10) + (1 | Subject)", NULL, &b, &err), PL_OK);
+    assert_string_equal(b->inference[0].coef[1].term, "I(Days/10)");
+    check_num("I()", "slope per 10 days", b->inference[0].coef[1].estimate, 10 * a->inference[0].coef[1].estimate,
+              1e-9, 0);
+    /* REML's log det(X'V^-1 X) moves by 2 log 10 when a column is divided by 10. */
+    check_num("I()", "criterion", b->criterion, a->criterion - 2 * log(10.0), 0, 1e-8);
+    check_num("I()", "df", b->inference[0].coef[1].df, a->inference[0].coef[1].df, 1e-6, 0);
+    fit_result_free(a);
+    fit_result_free(b);
+
+    /* factor(Days) with day 9 as reference: the intercept is the day-9 mean (balanced data). */
+    const char *nine[] = {"9"};
+    fit_level_order lo = {.column = "factor(Days)", .levels = nine, .nlevels = 1};
+    fit_options o;
+    fit_options_default(&o);
+    o.orders = &lo;
+    o.norders = 1;
+    assert_int_equal(fit_run(db, "sleep", "Reaction ~ factor(Days) + (1 | Subject)", &o, &a, &err), PL_OK);
+    assert_int_equal(a->p, 10);
+    assert_string_equal(a->inference[0].coef[1].term, "factor(Days)0");
+    assert_string_equal(a->inference[0].coef[9].term, "factor(Days)8");
+    FILE *fp = fopen(path, "r");
+    assert_non_null(fp);
+    char line[256];
+    double sum = 0;
+    int n = 0;
+    assert_non_null(fgets(line, sizeof line, fp));
+    while (fgets(line, sizeof line, fp)) {
+        double y, d;
+        int subj;
+        assert_int_equal(sscanf(line, "%lf,%lf,%d", &y, &d, &subj), 3);
+        if (d == 9) {
+            sum += y;
+            n++;
+        }
+    }
+    fclose(fp);
+    assert_int_equal(n, 18);
+    check_num("factor", "day-9 mean", a->inference[0].coef[0].estimate, sum / n, 1e-10, 0);
+    assert_int_equal(a->npairwise, 1);
+    assert_string_equal(a->inference[0].pairwise[0].factor, "factor(Days)");
+    assert_string_equal(a->inference[0].pairwise[0].emmeans[0].level, "9");
+    assert_int_equal(a->inference[0].pairwise[0].ncontrasts, 45);
+    fit_result_free(a);
+
+    /* Nested grouping. */
+    cJSON *doc = tu_read_json(refp);
+    const cJSON *m = cJSON_GetArrayItem(jget(doc, "models"), 0);
+    assert_string_equal(jstr(m, "id"), "pastes_REML");
+    assert_int_equal(fit_run(db, "pastes", "strength ~ 1 + (1 | batch/cask)", NULL, &a, &err), PL_OK);
+    check_num("nested", "REMLcrit", a->criterion, jnum(m, "REMLcrit"), 0, 1e-6);
+    assert_int_equal(a->ngroups, 2);
+    assert_string_equal(a->groups[0].factor, "cask:batch");
+    assert_int_equal(a->groups[0].nlevels, 30);
+    assert_int_equal(a->groups[1].nlevels, 10);
+    assert_int_equal(a->nanova, 0);
+    assert_int_equal(a->npairwise, 0);
+    fit_result_free(a);
+    cJSON_Delete(doc);
+
+    /* `||` is valid lme4 but outside the subset. */
+    assert_int_equal(fit_run(db, "sleep", "Reaction ~ Days + (Days || Subject)", NULL, &a, &err), PL_EUNSUPPORTED);
+    assert_null(a);
+
+    /* An optimizer stopped after one iteration: stored, and flagged. */
+    lmm_options lmo;
+    lmm_options_default(&lmo);
+    lmo.max_iter = 1;
+    fit_options_default(&o);
+    o.lmm = &lmo;
+    assert_int_equal(fit_run(db, "sleep", "Reaction ~ Days + (Days | Subject)", &o, &a, &err), PL_OK);
+    assert_int_equal(a->converged, 0);
+    char sql[128];
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM fit WHERE id = %lld AND converged = 0", a->id);
+    assert_int_equal(count_rows(db, sql), 1);
+    cJSON *mine = result_json(a);
+    assert_true(cJSON_IsFalse(jget(jget(mine, "convergence"), "converged")));
+    assert_true(cJSON_IsNull(jget(mine, "label")));
+    cJSON_Delete(mine);
+    fit_result_free(a);
+    db_close(db);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -738,6 +837,7 @@ int main(void)
         cmocka_unit_test(test_orthodont),  cmocka_unit_test(test_ergostool), cmocka_unit_test(test_sim_cohort),
         cmocka_unit_test(test_bad_input),  cmocka_unit_test(test_null_rows),
         cmocka_unit_test(test_compare),    cmocka_unit_test(test_containment),
+        cmocka_unit_test(test_formula_features),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
