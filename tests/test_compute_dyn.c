@@ -214,11 +214,26 @@ static void marker_pos(int m, double p[3])
     }
 }
 
+enum { XF_NONE, XF_MIRROR_Y, XF_ROT90 };
+
+/* A lab point as a trial of transform xf records it: mirrored in lab Y (a left-hander's raw
+ * markers) or turned +90 deg about the vertical (a session throwing along +Y). */
+static void transform(int xf, double p[3])
+{
+    if (xf == XF_MIRROR_Y) {
+        p[1] = -p[1];
+    } else if (xf == XF_ROT90) {
+        double x = p[0];
+        p[0] = -p[1];
+        p[1] = x;
+    }
+}
+
 /* Writes the landmark markers of trial `trial` under `labels` (NULL: the model names), with
- * import-time model names `models` (NULL entries: unknown to the built-in map), mirrored in
- * lab Y when mirror_y (a left-hander's raw markers). */
+ * import-time model names `models` (NULL entries: unknown to the built-in map), transformed
+ * by xf. */
 static void add_markers_as(sqlite3 *db, long long trial, size_t n, int skip_marker, const char *const *labels,
-                           const char *const *models, int mirror_y)
+                           const char *const *models, int xf)
 {
     sqlite3_stmt *st = prep(db, "INSERT INTO marker (trial_id, idx, label, bare_label, model_name, n_valid, samples) "
                                 "VALUES (?1, ?2, ?3, ?3, ?4, ?5, ?6)");
@@ -229,8 +244,7 @@ static void add_markers_as(sqlite3 *db, long long trial, size_t n, int skip_mark
             continue;
         double p[3];
         marker_pos(m, p);
-        if (mirror_y)
-            p[1] = -p[1];
+        transform(xf, p);
         for (size_t i = 0; i < n; i++) {
             float f[4] = {(float)p[0], (float)p[1], (float)p[2], 0.4f};
             memcpy(b + 16 * i, f, sizeof f); /* the test host is little-endian, as C3D data are */
@@ -285,16 +299,17 @@ static void static_state(double q[NQ], double qd[NQ], double qdd[NQ])
 
 /* A trial with its kinematics: kind 'static' (NA frames, the static arm) or 'pitch' (NB
  * frames, sines, events at FC/MER/BR/MIR, NULL_FRAME without kinematics). */
-static void add_trial_only(sqlite3 *db, long long id, long long session, const char *kind, int mirrored);
+static void add_trial_only(sqlite3 *db, long long id, long long session, const char *kind, int mirrored, int xf);
 
 static void add_trial(sqlite3 *db, long long id, long long session, const char *kind, int skip_marker)
 {
-    add_trial_only(db, id, session, kind, 0);
+    add_trial_only(db, id, session, kind, 0, XF_NONE);
     add_markers(db, id, !strcmp(kind, "pitch") ? NB : NA, skip_marker);
 }
 
-/* The trial row, its kinematics (mirrored flag as given) and events, without markers. */
-static void add_trial_only(sqlite3 *db, long long id, long long session, const char *kind, int mirrored)
+/* The trial row, its kinematics (mirrored flag as given; the trunk origin transformed by
+ * xf, the angles, measured in the heading frame, as they are) and events, without markers. */
+static void add_trial_only(sqlite3 *db, long long id, long long session, const char *kind, int mirrored, int xf)
 {
     int pitch = !strcmp(kind, "pitch");
     size_t n = pitch ? NB : NA;
@@ -313,6 +328,11 @@ static void add_trial_only(sqlite3 *db, long long id, long long session, const c
             pitch_state(i, &q[i * NQ], &qd[i * NQ], &qdd[i * NQ]);
         else
             static_state(&q[i * NQ], &qd[i * NQ], &qdd[i * NQ]);
+        if (xf == XF_ROT90) {
+            transform(xf, &q[i * NQ]);
+            transform(xf, &qd[i * NQ]);
+            transform(xf, &qdd[i * NQ]);
+        }
         valid[i] = 1;
     }
     if (pitch) {
@@ -889,13 +909,13 @@ static void test_mirror_and_marker_map(void **state)
              " (1, 'ElbM', 'REMP');"
              "INSERT INTO session (id, pitcher_id, date, marker_map_id) VALUES (4, 1, '2026-02-01', 1);");
     static const char *const left[MK_N] = {"C7", "T10", "CLAV", "STRN", "LSAA", "LSHO", "LELB", "LEMP"};
-    add_trial_only(db, 7, 3, "static", 1);
-    add_markers_as(db, 7, NA, -1, left, left, 1);
+    add_trial_only(db, 7, 3, "static", 1, XF_NONE);
+    add_markers_as(db, 7, NA, -1, left, left, XF_MIRROR_Y);
     static const char *const lab[MK_N] = {"Sub:Neck", "Sub:Back", "Sub:Clav", "Sub:Stern",
                                           "Sub:ShAnt", "Sub:Acro", "Sub:ElbL", "Sub:ElbM"};
     static const char *const none[MK_N] = {0};
-    add_trial_only(db, 8, 4, "static", 0);
-    add_markers_as(db, 8, NA, -1, lab, none, 0);
+    add_trial_only(db, 8, 4, "static", 0, XF_NONE);
+    add_markers_as(db, 8, NA, -1, lab, none, XF_NONE);
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
     assert_int_equal(st.computed, 2);
@@ -964,6 +984,38 @@ static void test_refused_frames(void **state)
     db_close(db);
 }
 
+/* The arm's lab is the throw's heading frame: the same pitch recorded in a session throwing
+ * along +Y (markers and trunk origin turned 90 deg about the vertical, angles unchanged since
+ * they are measured against the heading) gives the same moments and heading-frame forces. */
+static void test_heading(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("heading.db");
+    add_people(db);
+    exec(db, "INSERT INTO session (id, pitcher_id, date, throw_direction) VALUES (5, 1, '2026-03-01', '+Y')");
+    add_trial(db, 2, 1, "pitch", -1);
+    add_trial_only(db, 10, 5, "pitch", 0, XF_ROT90);
+    add_markers_as(db, 10, NB, -1, NULL, NULL, XF_ROT90);
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    assert_int_equal(st.computed, 2);
+    size_t n;
+    double *a = q_blob(db, "net", 2, "lagrange", &n), *b = q_blob(db, "net", 10, "lagrange", &n);
+    assert_true(a && b);
+    for (size_t i = 0; i < NB; i++) {
+        if (i == NULL_FRAME)
+            continue;
+        double big = 0;
+        for (size_t c = 0; c < NQ; c++)
+            big = fmax(big, fabs(a[i * NQ + c]));
+        for (size_t c = 0; c < NQ; c++)
+            ASSERT_NEAR(b[i * NQ + c], a[i * NQ + c], 1e-9 * big);
+    }
+    free(a);
+    free(b);
+    db_close(db);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -971,7 +1023,7 @@ int main(void)
         cmocka_unit_test(test_mass_scaling_and_skip), cmocka_unit_test(test_no_mass),
         cmocka_unit_test(test_ball),               cmocka_unit_test(test_errors),
         cmocka_unit_test(test_mirror_and_marker_map), cmocka_unit_test(test_landmark_registration),
-        cmocka_unit_test(test_refused_frames),
+        cmocka_unit_test(test_refused_frames),     cmocka_unit_test(test_heading),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
