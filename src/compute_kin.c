@@ -271,11 +271,27 @@ static void fill_markers(const kin_job *j, size_t i, kin_markers *m)
     get3(j->mk[M_RFIN], i, m->rfin);
 }
 
+/* A thread's workspaces: the filter designed for the last rate seen (designing one costs
+ * more than filtering a trial) and the smoothing-spline workspace. */
+typedef struct kin_ws {
+    kin_filt *filt;
+    double filt_rate;
+    kin_deriv_ws *deriv;
+    size_t deriv_n;
+} kin_ws;
+
+static void kin_ws_free(kin_ws *w)
+{
+    kin_filt_free(w->filt);
+    kin_deriv_ws_free(w->deriv);
+}
+
 /* Checks raw data for absurd jumps, mirrors, fills gaps and filters every marker present.
  * Used for computed trials and for the GHJC fit trial alike. */
-static int prepare_markers(kin_job *j, char *why, size_t nwhy)
+static int prepare_markers(kin_job *j, kin_ws *ws, char *why, size_t nwhy)
 {
     const kin_params *p = j->p;
+    const double jump2 = p->jump_max_m * p->jump_max_m;
     for (int m = 0; m < M_BALL1; m++) {
         const double *x = j->mk[m];
         if (!x)
@@ -285,9 +301,10 @@ static int prepare_markers(kin_job *j, char *why, size_t nwhy)
             if (isnan(x[3 * i]))
                 continue;
             if (last != (size_t)-1 && last + 1 == i) {
-                double d = hypot(hypot(x[3 * i] - x[3 * last], x[3 * i + 1] - x[3 * last + 1]),
-                                 x[3 * i + 2] - x[3 * last + 2]);
-                if (d > p->jump_max_m) {
+                double dx = x[3 * i] - x[3 * last], dy = x[3 * i + 1] - x[3 * last + 1], dz = x[3 * i + 2] - x[3 * last + 2];
+                double d2 = dx * dx + dy * dy + dz * dz;
+                if (d2 > jump2) {
+                    double d = sqrt(d2);
                     snprintf(why, nwhy, "absurd data: marker %s jumps %.3f m between frames %zu and %zu "
                              "(marker_jump_max_m = %g)", marker_names[m], d, last, i, p->jump_max_m);
                     return -1;
@@ -296,15 +313,20 @@ static int prepare_markers(kin_job *j, char *why, size_t nwhy)
             last = i;
         }
     }
-    kin_filt *f = NULL;
-    int rc = kin_filt_alloc(&f, (size_t)p->filter_order / 2, p->cutoff_hz, j->rate, KIN_FILT_CUTOFF_ZERO_LAG);
-    if (rc) {
-        snprintf(why, nwhy, "filter (cutoff %g Hz at %g Hz): %s", p->cutoff_hz, j->rate, kin_filt_strerror(rc));
-        return -1;
+    int rc = 0;
+    if (!ws->filt || ws->filt_rate != j->rate) {
+        kin_filt_free(ws->filt);
+        ws->filt = NULL;
+        rc = kin_filt_alloc(&ws->filt, (size_t)p->filter_order / 2, p->cutoff_hz, j->rate, KIN_FILT_CUTOFF_ZERO_LAG);
+        if (rc) {
+            snprintf(why, nwhy, "filter (cutoff %g Hz at %g Hz): %s", p->cutoff_hz, j->rate, kin_filt_strerror(rc));
+            return -1;
+        }
+        ws->filt_rate = j->rate;
     }
+    kin_filt *f = ws->filt;
     unsigned char *valid = malloc(j->n);
     if (!valid) {
-        kin_filt_free(f);
         snprintf(why, nwhy, "out of memory");
         return -1;
     }
@@ -333,7 +355,6 @@ static int prepare_markers(kin_job *j, char *why, size_t nwhy)
             snprintf(why, nwhy, "filter of %s: %s", marker_names[m], kin_filt_strerror(rc));
     }
     free(valid);
-    kin_filt_free(f);
     return rc ? -1 : 0;
 }
 
@@ -438,12 +459,12 @@ static void events_and_cycle(kin_job *j, const double *hand_end, const double *w
 
 /* Everything of one trial that needs no database.  Sets j->failed and j->reason when the
  * trial cannot be computed. */
-static void compute_job(kin_job *j, kin_deriv_ws **ws, size_t *ws_n)
+static void compute_job(kin_job *j, kin_ws *ws)
 {
     const kin_params *p = j->p;
     size_t n = j->n;
     char why[400];
-    if (prepare_markers(j, why, sizeof why)) {
+    if (prepare_markers(j, ws, why, sizeof why)) {
         job_fail(j, "%s", why);
         return;
     }
@@ -543,15 +564,15 @@ static void compute_job(kin_job *j, kin_deriv_ws **ws, size_t *ws_n)
             job_fail(j, "deriv_spline_cutoff_hz %g is invalid at %g Hz", p->spline_cutoff_hz, j->rate);
             goto out;
         }
-        if (*ws_n < n) {
-            kin_deriv_ws_free(*ws);
-            *ws = NULL;
-            *ws_n = 0;
-            if (kin_deriv_ws_alloc(ws, n)) {
+        if (ws->deriv_n < n) {
+            kin_deriv_ws_free(ws->deriv);
+            ws->deriv = NULL;
+            ws->deriv_n = 0;
+            if (kin_deriv_ws_alloc(&ws->deriv, n)) {
                 job_fail(j, "out of memory for the smoothing spline");
                 goto out;
             }
-            *ws_n = n;
+            ws->deriv_n = n;
         }
     }
     for (size_t c = 0; c < KIN_NQ; c++) {
@@ -560,7 +581,7 @@ static void compute_job(kin_job *j, kin_deriv_ws **ws, size_t *ws_n)
             job_fail(j, "angle unwrapping failed");
             goto out;
         }
-        rc = p->spline ? kin_deriv_smoothing_spline(*ws, x, n, h, lambda, NULL, tmp2, tmp3)
+        rc = p->spline ? kin_deriv_smoothing_spline(ws->deriv, x, n, h, lambda, NULL, tmp2, tmp3)
                        : kin_deriv_central(x, n, h, KIN_DERIV_END_ONE_SIDED, tmp2, tmp3);
         if (rc) {
             job_fail(j, "derivatives: %s", kin_deriv_strerror(rc));
@@ -1010,7 +1031,10 @@ static int fit_session(sqlite3 *db, stmts *s, long long session_id, const trial_
             return rc;
         }
         char why[sizeof j->reason] = "";
-        if (!j->failed && prepare_markers(j, why, sizeof why) == 0) {
+        kin_ws ws = {0};
+        int prc = j->failed ? -1 : prepare_markers(j, &ws, why, sizeof why);
+        kin_ws_free(&ws);
+        if (prc == 0) {
             double *ejc = malloc(j->n * 3 * sizeof *ejc);
             if (!ejc) {
                 job_free(j);
@@ -1196,8 +1220,7 @@ typedef struct pool {
 static void *worker_main(void *arg)
 {
     pool *pl = arg;
-    kin_deriv_ws *ws = NULL;
-    size_t ws_n = 0;
+    kin_ws ws = {0};
     for (;;) {
         pthread_mutex_lock(&pl->mu);
         while (!pl->stop && pl->next_claim >= pl->loaded)
@@ -1210,13 +1233,13 @@ static void *worker_main(void *arg)
         kin_job *j = pl->slots[i % pl->window];
         pthread_mutex_unlock(&pl->mu);
         if (!j->failed)
-            compute_job(j, &ws, &ws_n);
+            compute_job(j, &ws);
         pthread_mutex_lock(&pl->mu);
         pl->done[i % pl->window] = 1;
         pthread_cond_broadcast(&pl->finished);
         pthread_mutex_unlock(&pl->mu);
     }
-    kin_deriv_ws_free(ws);
+    kin_ws_free(&ws);
     return NULL;
 }
 
