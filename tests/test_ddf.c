@@ -12,6 +12,7 @@
 
 #include <cmocka.h>
 #include <gsl/gsl_cdf.h>
+#include <gsl/gsl_linalg.h>
 
 #include "ddf_refmodel.h"
 #include "stats/ddf.h"
@@ -480,6 +481,94 @@ static void test_contain_random_slope(void **state)
     assert_true(df[1] == (double)(G - 1)); /* w*g adds G - 1 (w itself is in span already) */
 }
 
+/* rank of an n x m row-major matrix by GSL's pivoted QR (an implementation independent of
+ * ddf.c's Gram-Schmidt), columns scaled to unit norm, tolerance 1e-9 of the largest |R_kk|. */
+static size_t qr_rank(size_t n, size_t m, const double *a)
+{
+    gsl_matrix *A = gsl_matrix_alloc(n, m);
+    for (size_t j = 0; j < m; j++) {
+        double s = 0.0;
+        for (size_t i = 0; i < n; i++)
+            s += a[i * m + j] * a[i * m + j];
+        s = s > 0.0 ? sqrt(s) : 1.0;
+        for (size_t i = 0; i < n; i++)
+            gsl_matrix_set(A, i, j, a[i * m + j] / s);
+    }
+    size_t mn = n < m ? n : m;
+    gsl_vector *tau = gsl_vector_alloc(mn), *norm = gsl_vector_alloc(m);
+    gsl_permutation *perm = gsl_permutation_alloc(m);
+    int sg;
+    gsl_linalg_QRPT_decomp(A, tau, perm, &sg, norm);
+    size_t r = 0;
+    double r0 = fabs(gsl_matrix_get(A, 0, 0));
+    while (r < mn && fabs(gsl_matrix_get(A, r, r)) > 1e-9 * r0)
+        r++;
+    gsl_matrix_free(A);
+    gsl_vector_free(tau);
+    gsl_vector_free(norm);
+    gsl_permutation_free(perm);
+    return r;
+}
+
+/* Unbalanced groups, a covariate constant in some groups, random intercept and slope:
+ * the blockwise ranks against ranks of the dense [X Z] prefixes. */
+static void test_contain_unbalanced(void **state)
+{
+    (void)state;
+    enum { G = 13, NMAX = 120 };
+    static double x[NMAX * 3], zz[NMAX * 2], xz[NMAX * (3 + 2 * G)];
+    static size_t lev[NMAX];
+    size_t n = 0;
+    for (size_t g = 0; g < G; g++) {
+        size_t ng = 2 + (g * 7) % 9;
+        for (size_t j = 0; j < ng; j++, n++) {
+            double w = (g % 4 == 0) ? 1.5 : 0.37 * (double)j * (double)j - 0.2 * (double)g; /* flat in some groups */
+            double b = 0.9 * (double)(g % 5);
+            x[n * 3 + 0] = 1.0;
+            x[n * 3 + 1] = b;
+            x[n * 3 + 2] = w;
+            zz[n * 2] = 1.0;
+            zz[n * 2 + 1] = w;
+            lev[n] = g;
+        }
+    }
+    double sig[4] = {1.0, 0.0, 0.0, 1.0};
+    ddf_reterm term = {2, G, lev, zz, sig};
+    ddf_model m;
+    memset(&m, 0, sizeof m);
+    m.n = n;
+    m.p = 3;
+    m.x = x;
+    m.nterms = 1;
+    m.terms = &term;
+    static const char *const vb[] = {"b"}, *const vw[] = {"w"}, *const vg[] = {"g"}, *const vwg[] = {"w", "g"};
+    size_t c0 = 0, c1 = 1, c2 = 2, col0 = 0, col1 = 1;
+    ddf_term fix[3] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0, NULL},
+                       {"b", 1, &c1, 1, vb, NULL, NULL, 0, NULL},
+                       {"w", 1, &c2, 1, vw, NULL, NULL, 0, NULL}};
+    ddf_reffect eff[2] = {{0, 1, &col0, 1, vg}, {0, 1, &col1, 2, vwg}};
+    double df[3];
+    assert_int_equal(ddf_contain(&m, 3, fix, 2, eff, df), DDF_OK);
+    /* dense prefixes: [X], [X Z_g], [X Z_g Z_wg] */
+    size_t mcol[3] = {3, 3 + G, 3 + 2 * G}, rk[3];
+    for (size_t s = 0; s < 3; s++) {
+        for (size_t i = 0; i < n; i++) {
+            for (size_t j = 0; j < 3; j++)
+                xz[i * mcol[s] + j] = x[i * 3 + j];
+            for (size_t g = 0; g < G && s >= 1; g++)
+                xz[i * mcol[s] + 3 + g] = lev[i] == g ? 1.0 : 0.0;
+            for (size_t g = 0; g < G && s >= 2; g++)
+                xz[i * mcol[s] + 3 + G + g] = lev[i] == g ? zz[i * 2 + 1] : 0.0;
+        }
+        rk[s] = qr_rank(n, mcol[s], xz);
+    }
+    /* intercept: contained in both effects, the smaller contribution (w*g's here) */
+    assert_true(df[0] == (double)(rk[2] - rk[1]) && rk[2] - rk[1] < rk[1] - rk[0]);
+    assert_true(df[1] == (double)(n - rk[2]));           /* b: not contained */
+    assert_true(df[2] == (double)(rk[2] - rk[1]));       /* w: contained in w*g */
+    assert_true(rk[2] - rk[1] < rk[1] - rk[0]);          /* the flat groups add nothing for w*g */
+}
+
 /* The balanced split plot (Oats-like): blocks B, varieties V as whole plots, nitrogen N
  * as split plots; classical ANOVA df: B 5, whole-plot error 10, split-plot error 45. */
 static void test_contain_split_plot(void **state)
@@ -755,11 +844,14 @@ static void test_errors(void **state)
                          .nterms = 2, .terms = tt};
         assert_int_equal(ddf_kr_alloc(&big, &k), DDF_E_TOO_LARGE);
         size_t col0 = 0;
-        ddf_reffect e = {0, 1, &col0, 0, NULL};
+        ddf_reffect e[2] = {{0, 1, &col0, 0, NULL}, {1, 1, &col0, 0, NULL}}; /* two groupings: dense */
         double df1;
         size_t c0 = 0;
         ddf_term ft = {"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0, NULL};
-        assert_int_equal(ddf_contain(&big, 1, &ft, 1, &e, &df1), DDF_E_TOO_LARGE);
+        assert_int_equal(ddf_contain(&big, 1, &ft, 2, e, &df1), DDF_E_TOO_LARGE);
+        /* one grouping: the blockwise path has no cap; n groups of one row leave no residual */
+        assert_int_equal(ddf_contain(&big, 1, &ft, 1, e, &df1), DDF_OK);
+        assert_true(df1 == (double)(n - 1));
         free(la);
         free(lb2);
         free(ones);
@@ -825,7 +917,7 @@ static void test_errors(void **state)
 
 int main(void)
 {
-    struct CMUnitTest tests[sizeof records / sizeof records[0] + 6];
+    struct CMUnitTest tests[sizeof records / sizeof records[0] + 7];
     size_t nt = 0;
     for (size_t i = 0; i < sizeof records / sizeof records[0]; i++) {
         struct CMUnitTest t = cmocka_unit_test_prestate(test_record, &records[i]);
@@ -836,6 +928,7 @@ int main(void)
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_contain_between);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_contain_random_slope);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_contain_split_plot);
+    tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_contain_unbalanced);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_tails);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_errors);
     return _cmocka_run_group_tests("ddf", tests, nt, NULL, NULL);

@@ -1390,6 +1390,169 @@ static int basis_add(size_t n, double *qb, size_t *rank, double *c)
     return 1;
 }
 
+
+/* Adds column c (length n) to the basis if its part outside the basis exceeds 1e-7 of ref,
+ * the norm of the column before anything was projected out of it. */
+static int basis_add_ref(size_t n, double *qb, size_t *rank, double *c, double ref)
+{
+    if (!(ref > 0.0))
+        return 0;
+    for (size_t i = 0; i < n; i++)
+        c[i] /= ref;
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t k = 0; k < *rank; k++) {
+            const double *q = qb + k * n;
+            double t = dot(n, q, c);
+            for (size_t i = 0; i < n; i++)
+                c[i] -= t * q[i];
+        }
+    double nr = sqrt(dot(n, c, c));
+    if (!(nr > 1e-7))
+        return 0;
+    double *dst = qb + *rank * n;
+    for (size_t i = 0; i < n; i++)
+        dst[i] = c[i] / nr;
+    (*rank)++;
+    return 1;
+}
+
+/* All effects on terms with the same grouping (equal level vectors): Z is block diagonal
+ * by group, so ranks can be taken group by group. */
+static int one_grouping(const ddf_model *m, size_t neff, const ddf_reffect *eff)
+{
+    const ddf_reterm *t0 = &m->terms[eff[0].term];
+    for (size_t e = 1; e < neff; e++) {
+        const ddf_reterm *t = &m->terms[eff[e].term];
+        if (t->ngroups != t0->ngroups)
+            return 0;
+        if (t->level != t0->level && memcmp(t->level, t0->level, m->n * sizeof *t->level) != 0)
+            return 0;
+    }
+    return 1;
+}
+
+/* Sequential rank contributions by dense Gram-Schmidt over [X Z_1 Z_2 ...]. */
+static int contain_dense(const ddf_model *m, size_t neff, const ddf_reffect *eff, const size_t *order,
+                         size_t maxrank, double *contrib, size_t *rank_out)
+{
+    const size_t n = m->n, p = m->p;
+    double *qb = malloc(n * (maxrank ? maxrank : 1) * sizeof *qb), *col = malloc(n * sizeof *col);
+    if (!qb || !col) {
+        free(qb);
+        free(col);
+        return DDF_E_NOMEM;
+    }
+    size_t rank = 0;
+    for (size_t j = 0; j < p; j++) {
+        for (size_t i = 0; i < n; i++)
+            col[i] = m->x[i * p + j];
+        if (rank < maxrank)
+            basis_add(n, qb, &rank, col);
+    }
+    for (size_t o = 0; o < neff; o++) {
+        const ddf_reffect *ef = &eff[order[o]];
+        const ddf_reterm *rt = &m->terms[ef->term];
+        size_t before = rank;
+        for (size_t g = 0; g < rt->ngroups; g++)
+            for (size_t c = 0; c < ef->ncols; c++) {
+                for (size_t i = 0; i < n; i++)
+                    col[i] = rt->level[i] == g ? rt->z[i * rt->k + ef->cols[c]] : 0.0;
+                if (rank < maxrank)
+                    basis_add(n, qb, &rank, col);
+            }
+        contrib[order[o]] = (double)(rank - before);
+    }
+    free(qb);
+    free(col);
+    *rank_out = rank;
+    return DDF_OK;
+}
+
+/* The same for one grouping factor, in O(n (p^2 + k^2)) per effect:
+ * rank([X Z]) = rank(Z) + rank((I - P_Z) X), with Z's rank and projection per group. */
+static int contain_grouped(const ddf_model *m, size_t neff, const ddf_reffect *eff, const size_t *order,
+                           double *contrib, size_t *rank_out)
+{
+    const size_t n = m->n, p = m->p;
+    const ddf_reterm *t0 = &m->terms[eff[0].term];
+    const size_t G = t0->ngroups;
+    size_t ktot = 0;
+    for (size_t e = 0; e < neff; e++)
+        ktot += eff[e].ncols;
+    size_t *gstart = calloc(G + 1, sizeof *gstart), *rows = malloc(n * sizeof *rows), *fill = malloc(G * sizeof *fill);
+    size_t *rg = calloc(G, sizeof *rg);
+    double *bas = malloc(n * ktot * sizeof *bas), *v = malloc(n * sizeof *v), *xb = malloc(n * p * sizeof *xb);
+    double *xres = malloc(n * sizeof *xres), *xnorm = malloc(p * sizeof *xnorm);
+    int rc = DDF_E_NOMEM;
+    if (!gstart || !rows || !fill || !rg || !bas || !v || !xb || !xres || !xnorm)
+        goto done;
+    for (size_t i = 0; i < n; i++)
+        gstart[t0->level[i] + 1]++;
+    for (size_t g = 0; g < G; g++)
+        gstart[g + 1] += gstart[g];
+    memcpy(fill, gstart, G * sizeof *fill);
+    for (size_t i = 0; i < n; i++)
+        rows[fill[t0->level[i]]++] = i;
+    for (size_t j = 0; j < p; j++) {
+        double s = 0.0;
+        for (size_t i = 0; i < n; i++)
+            s += m->x[i * p + j] * m->x[i * p + j];
+        xnorm[j] = sqrt(s);
+    }
+    size_t zrank = 0, prev = 0;
+    for (size_t step = 0; step <= neff; step++) {
+        if (step > 0) {
+            const ddf_reffect *ef = &eff[order[step - 1]];
+            const ddf_reterm *rt = &m->terms[ef->term];
+            for (size_t g = 0; g < G; g++) {
+                size_t ng = gstart[g + 1] - gstart[g];
+                double *bg = bas + gstart[g] * ktot;
+                for (size_t c = 0; c < ef->ncols; c++) {
+                    for (size_t r = 0; r < ng; r++)
+                        v[r] = rt->z[rows[gstart[g] + r] * rt->k + ef->cols[c]];
+                    if (rg[g] < ng && basis_add(ng, bg, &rg[g], v))
+                        zrank++;
+                }
+            }
+        }
+        /* X with the span of the Z columns so far removed, group by group; its rank. */
+        size_t xrank = 0;
+        for (size_t j = 0; j < p; j++) {
+            for (size_t g = 0; g < G; g++) {
+                size_t ng = gstart[g + 1] - gstart[g];
+                const double *bg = bas + gstart[g] * ktot;
+                double *out = xres + gstart[g];
+                for (size_t r = 0; r < ng; r++)
+                    out[r] = m->x[rows[gstart[g] + r] * p + j];
+                for (int pass = 0; pass < 2; pass++)
+                    for (size_t k = 0; k < rg[g]; k++) {
+                        double d = dot(ng, bg + k * ng, out);
+                        for (size_t r = 0; r < ng; r++)
+                            out[r] -= d * bg[k * ng + r];
+                    }
+            }
+            basis_add_ref(n, xb, &xrank, xres, xnorm[j]);
+        }
+        size_t total = zrank + xrank;
+        if (step > 0)
+            contrib[order[step - 1]] = (double)(total - prev);
+        prev = total;
+    }
+    *rank_out = prev;
+    rc = DDF_OK;
+done:
+    free(gstart);
+    free(rows);
+    free(fill);
+    free(rg);
+    free(bas);
+    free(v);
+    free(xb);
+    free(xres);
+    free(xnorm);
+    return rc;
+}
+
 static int vars_subset(const ddf_term *f, const ddf_reffect *e)
 {
     for (size_t i = 0; i < f->nvars; i++) {
@@ -1427,22 +1590,12 @@ int ddf_contain(const ddf_model *m, size_t nfix, const ddf_term *fix, size_t nef
     for (size_t f = 0; f < nfix; f++)
         if (fix[f].nvars && !fix[f].vars)
             return DDF_E_ARG;
-    size_t maxrank = mcols < n ? mcols : n;
-    if ((double)n * (double)(maxrank + 1) > (double)DDF_CONTAIN_MAX_CELLS)
-        return DDF_E_TOO_LARGE;
-    double *qb = malloc(n * (maxrank ? maxrank : 1) * sizeof *qb), *col = malloc(n * sizeof *col);
     size_t *order = malloc((neff ? neff : 1) * sizeof *order);
     double *contrib = malloc((neff ? neff : 1) * sizeof *contrib);
-    int rc = DDF_E_NOMEM;
-    if (!qb || !col || !order || !contrib)
-        goto done;
     size_t rank = 0;
-    for (size_t j = 0; j < p; j++) {
-        for (size_t i = 0; i < n; i++)
-            col[i] = m->x[i * p + j];
-        if (rank < maxrank)
-            basis_add(n, qb, &rank, col);
-    }
+    int rc = DDF_E_NOMEM;
+    if (!order || !contrib)
+        goto done;
     /* Stable order: fewer variables first, then as given. */
     for (size_t e = 0; e < neff; e++) {
         size_t j = e;
@@ -1452,19 +1605,17 @@ int ddf_contain(const ddf_model *m, size_t nfix, const ddf_term *fix, size_t nef
         }
         order[j] = e;
     }
-    for (size_t o = 0; o < neff; o++) {
-        const ddf_reffect *ef = &eff[order[o]];
-        const ddf_reterm *rt = &m->terms[ef->term];
-        size_t before = rank;
-        for (size_t g = 0; g < rt->ngroups; g++)
-            for (size_t c = 0; c < ef->ncols; c++) {
-                for (size_t i = 0; i < n; i++)
-                    col[i] = rt->level[i] == g ? rt->z[i * rt->k + ef->cols[c]] : 0.0;
-                if (rank < maxrank)
-                    basis_add(n, qb, &rank, col);
-            }
-        contrib[order[o]] = (double)(rank - before);
+    if (neff > 0 && one_grouping(m, neff, eff)) {
+        rc = contain_grouped(m, neff, eff, order, contrib, &rank);
+    } else {
+        size_t maxrank = mcols < n ? mcols : n;
+        rc = DDF_E_TOO_LARGE;
+        if ((double)n * (double)(maxrank + 1) > (double)DDF_CONTAIN_MAX_CELLS)
+            goto done;
+        rc = contain_dense(m, neff, eff, order, maxrank, contrib, &rank);
     }
+    if (rc)
+        goto done;
     double resid = (double)(n - rank);
     for (size_t f = 0; f < nfix; f++) {
         double best = INFINITY;
@@ -1475,8 +1626,6 @@ int ddf_contain(const ddf_model *m, size_t nfix, const ddf_term *fix, size_t nef
     }
     rc = DDF_OK;
 done:
-    free(qb);
-    free(col);
     free(order);
     free(contrib);
     return rc;

@@ -38,7 +38,8 @@
 
 #define DDF_KR_MAX_BLOCK_COLS 3000
 #define DDF_KR_MAX_BLOCK_CELLS 4000000u
-/* Containment builds [X Z] densely: at most this many cells (n x columns). */
+/* Containment with more than one grouping factor builds [X Z] densely: at most this many
+ * cells (n x columns); ddf_type3_auto's rdX has the same cap. */
 #define DDF_CONTAIN_MAX_CELLS 20000000u
 
 typedef enum ddf_status {
@@ -192,9 +193,11 @@ typedef struct ddf_reffect {
  * n - rank([X Z]).  Hence a between-group factor gets groups - rank(X's between part) only
  * when its grouping is written as containing it (`(1 | sex:subject)`), as in SAS's
  * `random subject(sex)`; with `(1 | subject)` it gets the residual df, as SAS gives.
- * Ranks come from pivoted QR of [X Z] with unit-norm columns, tolerance 1e-7 (R's qr).
- * Writes nfix df into df_out.  DDF_E_TOO_LARGE when [X Z] has more than
- * DDF_CONTAIN_MAX_CELLS cells. */
+ * Ranks come from Gram-Schmidt (twice) on unit-norm columns with tolerance 1e-7, R's qr
+ * tolerance.  When every effect is on the same grouping factor, Z is block diagonal and
+ * rank([X Z]) = rank(Z) + rank((I - P_Z) X) is taken group by group in O(n (p^2 + k^2));
+ * otherwise [X Z] is reduced densely and DDF_E_TOO_LARGE is returned when it has more
+ * than DDF_CONTAIN_MAX_CELLS cells.  Writes nfix df into df_out. */
 int ddf_contain(const ddf_model *m, size_t nfix, const ddf_term *fix, size_t neff,
                 const ddf_reffect *eff, double *df_out) __attribute__((warn_unused_result));
 
