@@ -130,7 +130,9 @@ typedef struct ddf_term {
 typedef struct ddf_satt ddf_satt;
 
 /* Evaluates the Hessian of devfun_vp and the Jacobian of vcov_vp at m->varpar and keeps
- * what the df need.  Needs n/x/terms not at all.  On success *out is a new handle owned by
+ * what the df need (copies of beta and vcov included).  Reads p, beta, vcov, sigma2 (for
+ * the ANOVA sums of squares), nvarpar, varpar and the callbacks; not n, x or the terms.
+ * Costs 1 + 4 nvarpar^2 + 4 nvarpar deviance and 8 nvarpar vcov evaluations.  On success *out is a new handle owned by
  * the caller (ddf_satt_free).  Errors: DDF_E_ARG, DDF_E_NOMEM, DDF_E_CALLBACK (the
  * callback's status is not kept), DDF_E_NUMERIC (a non-finite derivative). */
 int ddf_satt_alloc(const ddf_model *m, ddf_satt **out) __attribute__((warn_unused_result));
