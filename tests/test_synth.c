@@ -1072,6 +1072,33 @@ static void test_import_and_compute(void **state)
     }
     sqlite3_finalize(sq);
     assert_int_equal(idx, 41);
+    /* the per-frame truth file holds the same truth (9 decimals) */
+    snprintf(path, sizeof path, "%s/truth/P002_CB_01.csv", dir);
+    FILE *tf = fopen(path, "r");
+    assert_non_null(tf);
+    char line[4096];
+    assert_non_null(fgets(line, sizeof line, tf));
+    size_t commas = 0;
+    for (char *ch = line; *ch; ch++)
+        commas += *ch == ',';
+    assert_int_equal(commas, 1 + 2 * SYNTH_NQ);
+    assert_non_null(strstr(line, "gh_axial_rotation_rad_per_s"));
+    size_t fr = 0;
+    while (fgets(line, sizeof line, tf)) {
+        char *p = line, *end;
+        assert_int_equal(strtol(p, &end, 10), (long)fr);
+        p = end + 1;
+        assert_close(strtod(p, &end), (double)fr / 250.0, 1e-9);
+        for (size_t i = 0; i < 2 * SYNTH_NQ; i++) {
+            p = end + 1;
+            double v = strtod(p, &end), want = i < SYNTH_NQ ? synth_trial_q(t)[fr * SYNTH_NQ + i]
+                                                             : synth_trial_qdot(t)[fr * SYNTH_NQ + i - SYNTH_NQ];
+            assert_close(v, want, 6e-10);
+        }
+        fr++;
+    }
+    fclose(tf);
+    assert_int_equal(fr, n);
     synth_trial_free(t);
 
     /* the kinematics stage: events and angles against the truth */

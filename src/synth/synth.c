@@ -1333,6 +1333,33 @@ static int write_close(FILE *f, const char *path, synth_error *err)
     return SYNTH_OK;
 }
 
+/* Writes v with `decimals` (<= 9) fixed decimals at p and returns the end: printf's %g
+ * costs more than the whole trial's generation, and the truth is most of a cohort's text. */
+static char *put_fixed(char *p, double v, int decimals)
+{
+    static const double scale[10] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+    if (!isfinite(v) || fabs(v) >= 1e6)
+        return p + sprintf(p, "%.*g", decimals + 6, v);
+    long long x = llround(fabs(v) * scale[decimals]);
+    if (v < 0 && x != 0)
+        *p++ = '-';
+    long long ip = x / (long long)scale[decimals], fp = x % (long long)scale[decimals];
+    char tmp[24];
+    int n = 0;
+    do {
+        tmp[n++] = (char)('0' + ip % 10);
+        ip /= 10;
+    } while (ip);
+    while (n)
+        *p++ = tmp[--n];
+    *p++ = '.';
+    for (int k = decimals - 1; k >= 0; k--) {
+        p[k] = (char)('0' + fp % 10);
+        fp /= 10;
+    }
+    return p + decimals;
+}
+
 int synth_trial_write_truth(const synth_trial *t, const char *path, synth_error *err)
 {
     if (!t || !path)
@@ -1348,16 +1375,22 @@ int synth_trial_write_truth(const synth_trial *t, const char *path, synth_error 
     for (size_t i = 0; i < SYNTH_NQ; i++)
         fprintf(f, ",%s_per_s", q_names[i]);
     fputc('\n', f);
+    char row[2 * SYNTH_NQ * 40 + 64];
     for (size_t fr = 0; fr < t->n_frames; fr++) {
-        fprintf(f, "%zu,%.6f", fr, (double)fr / SYNTH_RATE);
-        for (size_t i = 0; i < SYNTH_NQ; i++)
-            fprintf(f, ",%.10g", t->q[fr * SYNTH_NQ + i]);
-        for (size_t i = 0; i < SYNTH_NQ; i++)
-            fprintf(f, ",%.10g", t->qd[fr * SYNTH_NQ + i]);
-        fputc('\n', f);
+        char *p = row + sprintf(row, "%zu,", fr);
+        p = put_fixed(p, (double)fr / SYNTH_RATE, 6);
+        for (size_t i = 0; i < SYNTH_NQ; i++) {
+            *p++ = ',';
+            p = put_fixed(p, t->q[fr * SYNTH_NQ + i], 9);
+        }
+        for (size_t i = 0; i < SYNTH_NQ; i++) {
+            *p++ = ',';
+            p = put_fixed(p, t->qd[fr * SYNTH_NQ + i], 9);
+        }
+        *p++ = '\n';
+        fwrite(row, 1, (size_t)(p - row), f);
     }
-    int rc = write_close(f, path, err);
-    return rc;
+    return write_close(f, path, err);
 }
 
 /* mkdir -p */

@@ -193,7 +193,7 @@ const float *synth_trial_analog(const synth_trial *t);
 SYNTH_WUR int synth_trial_write_c3d(const synth_trial *t, const char *path, synth_error *err);
 
 /* Writes the per-frame ground truth CSV: frame, time_s, the SYNTH_NQ coordinates
- * (synth_q_name) and their derivatives (name + "_per_s"). */
+ * (synth_q_name) and their derivatives (name + "_per_s"), 9 fixed decimals (1e-9 m, rad). */
 SYNTH_WUR int synth_trial_write_truth(const synth_trial *t, const char *path, synth_error *err);
 
 /* ---- the whole cohort on disk -------------------------------------------------------- */
