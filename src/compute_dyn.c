@@ -7,9 +7,11 @@
  * transaction.  Everything that can fail for the trial's own data fails before the
  * transaction begins, so a failed trial leaves only its 'failed' row. */
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "compute_dyn.h"
 #include "db.h"
@@ -33,6 +35,8 @@
 #define NANG 10               /* angles of the export: coordinates 3..12 */
 #define NEXPORT (NANG * (2 + NM) + 3 + 3 * NM)
 #define DYN_MAX_FRAMES 10000000u
+#define DYN_MAX_JOBS 64
+#define DYN_TRIALS_PER_JOB 4 /* trials read per worker thread and batch */
 
 static const char *const coord_names[NQ] = {
     "trunk_x",      "trunk_y",       "trunk_z",       "trunk_tilt",       "trunk_lean",
@@ -972,6 +976,104 @@ static int read_trials(stmts *s, long long only, dyn_trial **out, size_t *count,
     return PL_OK;
 }
 
+/* One (trial, model) pair to compute: the worker threads fill r. */
+typedef struct dyn_task {
+    const dyn_trial *t;
+    const dyn_inputs *in;
+    int model;
+    int bad;                /* the shared inputs already failed: why holds the reason */
+    const char *why;
+    char hash[33];
+    dyn_result r;
+} dyn_task;
+
+typedef struct dyn_pool {
+    const dyn_params *p;
+    dyn_task *tasks;
+    size_t ntask, next;
+    pthread_mutex_t lock;
+} dyn_pool;
+
+static void run_task(const dyn_params *p, dyn_task *k)
+{
+    if (k->bad) {
+        memset(&k->r, 0, sizeof k->r);
+        fail(&k->r, "%s", k->why);
+    } else if (compute_model(p, k->t, k->in, k->model, &k->r) && !k->r.failed) {
+        k->r.failed = 1;
+    }
+}
+
+static void *worker(void *arg)
+{
+    dyn_pool *pool = arg;
+    for (;;) {
+        pthread_mutex_lock(&pool->lock);
+        size_t i = pool->next < pool->ntask ? pool->next++ : pool->ntask;
+        pthread_mutex_unlock(&pool->lock);
+        if (i == pool->ntask)
+            return NULL;
+        run_task(pool->p, &pool->tasks[i]);
+    }
+}
+
+/* Computes every task, on up to `jobs` threads (the calling thread alone when threads
+ * cannot be started). */
+static void run_tasks(const dyn_params *p, dyn_task *tasks, size_t ntask, size_t jobs)
+{
+    dyn_pool pool = {.p = p, .tasks = tasks, .ntask = ntask, .next = 0};
+    pthread_t th[DYN_MAX_JOBS];
+    size_t started = 0;
+    if (jobs > 1 && ntask > 1 && pthread_mutex_init(&pool.lock, NULL) == 0) {
+        size_t want = jobs < ntask ? jobs : ntask;
+        while (started < want && pthread_create(&th[started], NULL, worker, &pool) == 0)
+            started++;
+        for (size_t k = 0; k < started; k++)
+            pthread_join(th[k], NULL);
+        pthread_mutex_destroy(&pool.lock);
+    }
+    for (size_t i = pool.next; i < ntask; i++) /* everything when no thread ran */
+        run_task(p, &tasks[i]);
+}
+
+/* Reads what the models of trial t share into *in (after load_anthro).  Returns 1 with why
+ * when the trial cannot be computed for its own data, else 0; database or memory trouble
+ * goes to *rc (a pl_code, err filled). */
+static int load_inputs(sqlite3 *db, stmts *s, const dyn_trial *t, dyn_inputs *in, char *why, size_t nwhy,
+                       int *rc, pl_err *err)
+{
+    if (t->frames < 1 || (unsigned long long)t->frames > DYN_MAX_FRAMES) {
+        snprintf(why, nwhy, "%lld frames: outside 1..10,000,000", t->frames);
+        return 1;
+    }
+    in->n = (size_t)t->frames;
+    if (in->mass <= 0)
+        return 0; /* compute_model states the missing mass */
+    if (t->L_null) {
+        snprintf(why, nwhy, "kinematics hold no segment lengths L1..L8");
+        return 1;
+    }
+    double dir[3] = {0, 0, 0};
+    dir[t->dir[1] == 'Y' ? 1 : 0] = t->dir[0] == '-' ? -1.0 : 1.0;
+    if (t->mirrored)
+        dir[1] = -dir[1];
+    if (kin_cardan_heading(dir, in->H)) {
+        snprintf(why, nwhy, "throw direction %s gives no heading", t->dir);
+        return 1;
+    }
+    if (load_kin(s, t, in, why, nwhy))
+        return 1;
+    int lrc = load_landmarks(db, s, t, in, why, nwhy, err);
+    if (lrc > 0) {
+        *rc = lrc;
+        return 1;
+    }
+    if (lrc < 0)
+        return 1;
+    load_events(s, t, in);
+    return 0;
+}
+
 int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats *st, pl_err *err)
 {
     compute_dyn_stats zero = {0};
@@ -984,6 +1086,15 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
         return pl_fail(err, PL_EUSAGE, "unknown model bits 0x%x (lagrange = 1, newton = 2)", (unsigned)models);
     if (o->trial_id < 0)
         return pl_fail(err, PL_EUSAGE, "trial id %lld is not a trial id", o->trial_id);
+    if (o->jobs < 0)
+        return pl_fail(err, PL_EUSAGE, "jobs must be >= 0, not %d", o->jobs);
+    size_t jobs = (size_t)o->jobs;
+    if (jobs == 0) {
+        long nc = sysconf(_SC_NPROCESSORS_ONLN);
+        jobs = nc > 0 ? (size_t)nc : 1;
+    }
+    if (jobs > DYN_MAX_JOBS)
+        jobs = DYN_MAX_JOBS;
     dyn_params p;
     memset(&p, 0, sizeof p);
     int rc = load_params(db, &p, err);
@@ -998,107 +1109,100 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     if (!rc && o->trial_id > 0 && nt == 0)
         rc = pl_fail(err, PL_ENOTFOUND, "trial %lld has no kinematics with status ok (run the kinematics first)",
                      o->trial_id);
+    /* Batches of a few trials per thread: the calling thread reads a batch, the workers
+     * compute it, the calling thread writes it in trial order. */
+    const size_t batch = DYN_TRIALS_PER_JOB * jobs;
+    dyn_inputs *ins = rc ? NULL : calloc(batch, sizeof *ins);
+    char (*whys)[512] = rc ? NULL : calloc(batch, sizeof *whys);
+    dyn_task *tasks = rc ? NULL : calloc(2 * batch, sizeof *tasks);
+    if (!rc && (!ins || !whys || !tasks))
+        rc = pl_fail(err, PL_ENOMEM, "out of memory for the dynamics batch");
     progress pg;
     progress_start(&pg, o->progress ? o->msg : NULL, "dynamics", nt);
-    for (size_t ti = 0; ti < nt && !rc; ti++) {
-        const dyn_trial *t = &trials[ti];
-        dyn_inputs in;
-        memset(&in, 0, sizeof in);
-        load_anthro(&s, t, &in);
-        char hashes[2][33];
-        int todo[2] = {0, 0};
-        for (int m = 0; m < 2; m++) {
-            if (!(models & (1 << m)))
-                continue;
-            S->trials++;
-            input_hash_of(&p, t, &in, m, hashes[m]);
-            todo[m] = 1;
-            if (!o->force) {
-                sqlite3_bind_int64(s.stored, 1, t->id);
-                sqlite3_bind_text(s.stored, 2, model_names[m], -1, SQLITE_STATIC);
-                if (sqlite3_step(s.stored) == SQLITE_ROW &&
-                    !strcmp((const char *)sqlite3_column_text(s.stored, 0), hashes[m])) {
-                    todo[m] = 0;
-                    S->unchanged++;
+    size_t ti = 0;
+    while (ti < nt && !rc) {
+        size_t nin = 0, ntask = 0;
+        for (; ti < nt && nin < batch && !rc; ti++) {
+            const dyn_trial *t = &trials[ti];
+            dyn_inputs *in = &ins[nin];
+            memset(in, 0, sizeof *in);
+            load_anthro(&s, t, in);
+            size_t first = ntask;
+            for (int m = 0; m < 2; m++) {
+                if (!(models & (1 << m)))
+                    continue;
+                S->trials++;
+                dyn_task *k = &tasks[ntask];
+                memset(k, 0, sizeof *k);
+                k->t = t;
+                k->in = in;
+                k->model = m;
+                input_hash_of(&p, t, in, m, k->hash);
+                int same = 0;
+                if (!o->force) {
+                    sqlite3_bind_int64(s.stored, 1, t->id);
+                    sqlite3_bind_text(s.stored, 2, model_names[m], -1, SQLITE_STATIC);
+                    same = sqlite3_step(s.stored) == SQLITE_ROW &&
+                           !strcmp((const char *)sqlite3_column_text(s.stored, 0), k->hash);
+                    sqlite3_reset(s.stored);
                 }
-                sqlite3_reset(s.stored);
+                if (same)
+                    S->unchanged++;
+                else
+                    ntask++;
             }
-        }
-        if (!todo[0] && !todo[1]) {
-            progress_update(&pg, ti + 1, 0);
-            continue;
-        }
-        char why[512] = "";
-        int bad = 0;
-        if (t->frames < 1 || (unsigned long long)t->frames > DYN_MAX_FRAMES) {
-            snprintf(why, sizeof why, "%lld frames: outside 1..10,000,000", t->frames);
-            bad = 1;
-        }
-        in.n = bad ? 0 : (size_t)t->frames;
-        if (!bad && in.mass > 0 && t->L_null) {
-            snprintf(why, sizeof why, "kinematics hold no segment lengths L1..L8");
-            bad = 1;
-        }
-        if (!bad && in.mass > 0) {
-            double dir[3] = {0, 0, 0};
-            dir[t->dir[1] == 'Y' ? 1 : 0] = t->dir[0] == '-' ? -1.0 : 1.0;
-            if (t->mirrored)
-                dir[1] = -dir[1];
-            if (kin_cardan_heading(dir, in.H)) {
-                snprintf(why, sizeof why, "throw direction %s gives no heading", t->dir);
-                bad = 1;
-            }
-            if (!bad && load_kin(&s, t, &in, why, sizeof why))
-                bad = 1;
-            if (!bad) {
-                int lrc = load_landmarks(db, &s, t, &in, why, sizeof why, err);
-                if (lrc > 0)
-                    rc = lrc;
-                else if (lrc < 0)
-                    bad = 1;
-            }
-            if (!bad)
-                load_events(&s, t, &in);
-        }
-        for (int m = 0; m < 2 && !rc; m++) {
-            if (!todo[m])
+            if (ntask == first) {
+                inputs_free(in);
                 continue;
-            dyn_result r;
-            if (bad) {
-                memset(&r, 0, sizeof r);
-                fail(&r, "%s", why);
-            } else if (compute_model(&p, t, &in, m, &r) && !r.failed) {
-                r.failed = 1;
             }
-            rc = write_result(db, &s, &p, t, &in, m, hashes[m], &r, err);
+            whys[nin][0] = '\0';
+            int bad = load_inputs(db, &s, t, in, whys[nin], sizeof whys[nin], &rc, err);
+            for (size_t k = first; k < ntask; k++) {
+                tasks[k].bad = bad;
+                tasks[k].why = whys[nin];
+            }
+            nin++;
+        }
+        if (!rc)
+            run_tasks(&p, tasks, ntask, jobs);
+        for (size_t i = 0; i < ntask; i++) {
+            dyn_task *k = &tasks[i];
+            if (!rc)
+                rc = write_result(db, &s, &p, k->t, k->in, k->model, k->hash, &k->r, err);
             if (!rc) {
-                if (r.failed) {
+                const dyn_result *r = &k->r;
+                const char *mname = model_names[k->model];
+                if (r->failed) {
                     S->failed++;
                     if (o->msg)
-                        fprintf(o->msg, "pitchlab: dynamics of trial %lld (%s) failed: %s\n", t->id, model_names[m],
-                                r.reason);
+                        fprintf(o->msg, "pitchlab: dynamics of trial %lld (%s) failed: %s\n", k->t->id, mname,
+                                r->reason);
                 } else {
                     S->computed++;
-                    S->frames += in.n;
-                    S->frames_null += r.frames_null;
-                    if (!r.cyc)
+                    S->frames += k->in->n;
+                    S->frames_null += r->frames_null;
+                    if (!r->cyc)
                         S->no_cycle++;
-                    if (r.check > S->check_max_rel_diff)
-                        S->check_max_rel_diff = r.check;
-                    if (r.check > p.tol) {
+                    if (r->check > S->check_max_rel_diff)
+                        S->check_max_rel_diff = r->check;
+                    if (r->check > p.tol) {
                         S->check_flagged++;
                         if (o->msg)
                             fprintf(o->msg, "pitchlab: trial %lld (%s): Lagrange and Newton-Euler differ by %.3g "
-                                    "relative (tolerance %g)\n", t->id, model_names[m], r.check, p.tol);
+                                    "relative (tolerance %g)\n", k->t->id, mname, r->check, p.tol);
                     }
                 }
             }
-            result_free(&r);
+            result_free(&k->r);
         }
-        inputs_free(&in);
-        progress_update(&pg, ti + 1, 0);
+        for (size_t i = 0; i < nin; i++)
+            inputs_free(&ins[i]);
+        progress_update(&pg, ti, 0);
     }
     progress_end(&pg);
+    free(ins);
+    free(whys);
+    free(tasks);
     free(trials);
     stmts_close(&s);
     if (!rc && S->failed)

@@ -19,7 +19,8 @@
  * Every frame runs both engines on the same bodies; the model's own engine gives `net`, the
  * other checks it (trial_dynamics.check_max_rel_diff).  Frames without kinematics give NaN
  * outputs, counted with a reason.  A trial whose input_hash is unchanged is skipped unless
- * forced.  The stage is single-threaded (about 15 microseconds per frame and model). */
+ * forced.  Worker threads compute batches of trials; only the calling thread touches SQLite,
+ * and results are written in trial order. */
 #ifndef PITCHLAB_COMPUTE_DYN_H
 #define PITCHLAB_COMPUTE_DYN_H
 #include <sqlite3.h>
@@ -35,6 +36,7 @@ typedef struct compute_dyn_options {
     int models;          /* COMPUTE_DYN_LAGRANGE and/or COMPUTE_DYN_NEWTON; 0 = lagrange */
     long long trial_id;  /* compute only this trial (> 0), or every trial with kinematics (0) */
     int force;           /* recompute even when the input hash is unchanged */
+    int jobs;            /* worker threads; 0 = one per core (at most 64) */
     FILE *msg;           /* per-trial problems are reported here (may be NULL) */
     int progress;        /* draw a progress bar on msg when it is a terminal */
 } compute_dyn_options;
@@ -57,7 +59,7 @@ typedef struct compute_dyn_stats {
  * with its reason and reported on o->msg), PL_ENOTFOUND when o->trial_id has no stored
  * kinematics, PL_EDATA for parameters the stage refuses (a missing or absurd model_param, an
  * unknown segment_table, ghjc_path = 1: the kinematics stores no GHJC path), PL_EUSAGE for
- * unknown model bits, another code when the batch could not run.  *st is always written. */
+ * unknown model bits or negative jobs, another code when the batch could not run.  *st is always written. */
 int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats *st, pl_err *err)
     __attribute__((warn_unused_result));
 

@@ -671,11 +671,14 @@ static void test_mass_scaling_and_skip(void **state)
         drive_changed |= fabs(drive3[i] - drive1[i]) > 1e-6 * (1 + fabs(drive1[i]));
     }
     assert_true(drive_changed);
-    /* force recomputes what is unchanged */
-    compute_dyn_options o = {.models = COMPUTE_DYN_LAGRANGE, .force = 1, .trial_id = 2};
+    /* force recomputes what is unchanged, on the calling thread alone the same numbers */
+    compute_dyn_options o = {.models = COMPUTE_DYN_LAGRANGE, .force = 1, .trial_id = 2, .jobs = 1};
     pl_err err;
     assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_OK);
     assert_int_equal(st.computed, 1);
+    double *net4 = q_blob(db, "net", 2, "lagrange", &n);
+    assert_memory_equal(net4, net3, n * sizeof *net4);
+    free(net4);
     free(hash1);
     free(hash2);
     free(net1);
@@ -800,6 +803,10 @@ static void test_errors(void **state)
     o.models = 0; /* lagrange */
     o.trial_id = -3;
     assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EUSAGE);
+    o.trial_id = 0;
+    o.jobs = -1;
+    assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EUSAGE);
+    o.jobs = 1000; /* capped, not refused */
     o.trial_id = 77;
     assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_ENOTFOUND);
     assert_non_null(strstr(err.msg, "77"));
