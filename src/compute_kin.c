@@ -989,21 +989,25 @@ static int load_job(stmts *s, const trial_row *t, const kin_params *p, const nam
 
 /* ---- the session's functional GHJC -------------------------------------------------------- */
 
-static int fit_session(sqlite3 *db, stmts *s, long long session_id, const trial_row *t, const kin_params *p,
+static int fit_session(stmts *s, long long session_id, const trial_row *t, const kin_params *p,
                        const names_map *map, ghjc_session *g, pl_err *err)
 {
-    (void)db;
     memset(g, 0, sizeof *g);
     g->session_id = session_id;
     sbuf hs;
     sbuf_init(&hs);
-    long long ids[32];
+    enum { MAX_CANDIDATES = 32 };
+    long long ids[MAX_CANDIDATES], frames[MAX_CANDIDATES];
+    double rates[MAX_CANDIDATES];
     size_t n = 0;
     if (session_id) {
         sqlite3_bind_int64(s->cand, 1, session_id);
         while (sqlite3_step(s->cand) == SQLITE_ROW) {
-            if (n < 32)
-                ids[n++] = sqlite3_column_int64(s->cand, 0);
+            if (n < MAX_CANDIDATES) {
+                ids[n] = sqlite3_column_int64(s->cand, 0);
+                frames[n] = sqlite3_column_int64(s->cand, 2);
+                rates[n++] = sqlite3_column_double(s->cand, 3);
+            }
             sbuf_addf(&hs, "%s;", (const char *)sqlite3_column_text(s->cand, 1));
         }
         sqlite3_reset(s->cand);
@@ -1012,20 +1016,12 @@ static int fit_session(sqlite3 *db, stmts *s, long long session_id, const trial_
     sbuf_free(&hs);
     for (size_t c = 0; c < n; c++) {
         trial_row ct = *t;
-        sqlite3_stmt *q;
-        int rc = db_prepare(db, "SELECT frames, point_rate FROM trial WHERE id = ?1", &q, err);
-        if (rc)
-            return rc;
-        sqlite3_bind_int64(q, 1, ids[c]);
-        if (sqlite3_step(q) == SQLITE_ROW) {
-            ct.frames = sqlite3_column_int64(q, 0);
-            ct.rate = sqlite3_column_double(q, 1);
-        }
-        sqlite3_finalize(q);
+        ct.frames = frames[c];
+        ct.rate = rates[c];
         ct.id = ids[c];
         snprintf(ct.kind, sizeof ct.kind, "rom"); /* no events are needed for the fit */
         kin_job *j = NULL;
-        rc = load_job(s, &ct, p, map, NULL, "", &j, err);
+        int rc = load_job(s, &ct, p, map, NULL, "", &j, err);
         if (rc) {
             job_free(j);
             return rc;
@@ -1352,7 +1348,7 @@ static int hand_in_next(batch *b, int *more, pl_err *err)
                 rc = pl_fail(err, PL_ENOMEM, "out of memory");
             } else {
                 b->sessions[b->n_sessions++] = g;
-                rc = fit_session(b->db, &b->s, t.session_id, &t, &b->p, b->map, g, err);
+                rc = fit_session(&b->s, t.session_id, &t, &b->p, b->map, g, err);
             }
         }
         if (rc) {
