@@ -47,14 +47,15 @@ static void trim(char *s)
     memmove(s, s + a, n - a + 1);
 }
 
-/* Splits "a | b | c" into at most n trimmed fields; returns how many. */
+/* Splits "a | b | c" into at most n trimmed fields, the last taking the rest of the line
+ * (a formula's own bars stay in it); returns how many. */
 static size_t split_bar(char *s, char **fields, size_t n)
 {
     size_t k = 0;
     char *p = s;
     while (k < n) {
         fields[k++] = p;
-        char *bar = strchr(p, '|');
+        char *bar = k < n ? strchr(p, '|') : NULL;
         if (!bar)
             break;
         *bar = '\0';
@@ -96,7 +97,7 @@ static int parse_header(const struct embedded_sql *f, report_table *t, pl_err *e
                 return pl_fail(err, PL_EMALFORMED, "%s: more than %d fits", f->name, REPORT_MAX_FITS);
             report_fit *rf = &t->fits[t->nfits];
             char *fields[5];
-            size_t n = split_bar(buf + (cmp ? 11 : 7), fields, 5);
+            size_t n = split_bar(buf + (cmp ? 11 : 7), fields, cmp ? 5 : 3);
             if ((!cmp && n != 3) || (cmp && n != 5))
                 return pl_fail(err, PL_EMALFORMED, "%s: `-- %s` takes %s", f->name, cmp ? "compare:" : "fit:",
                                cmp ? "LABEL | VIEW | OUTCOME | BY | GROUP" : "LABEL | VIEW | FORMULA");
@@ -304,9 +305,41 @@ static const char *cell(const table_rows *t, size_t r, size_t c, char *buf, size
     return v;
 }
 
+/* Prints the table on a terminal with each column as wide as its widest cell. */
+static void echo_table(const report_table *rt, const table_rows *t, FILE *echo)
+{
+    char buf[512], title[256];
+    int width[REPORT_MAX_COLS] = {0};
+    for (size_t c = 0; c < t->ncol; c++) {
+        if (t->merged[c] == 2)
+            continue;
+        column_title(t, c, title, sizeof title);
+        width[c] = (int)strlen(title);
+        for (size_t r = 0; r < t->nrow; r++) {
+            int w = (int)strlen(cell(t, r, c, buf, sizeof buf));
+            width[c] = w > width[c] ? w : width[c];
+        }
+    }
+    fprintf(echo, "\n%s\n", rt->title);
+    for (size_t c = 0; c < t->ncol; c++)
+        if (t->merged[c] != 2) {
+            column_title(t, c, title, sizeof title);
+            fprintf(echo, "%-*s  ", width[c], title);
+        }
+    fputc('\n', echo);
+    for (size_t r = 0; r < t->nrow; r++) {
+        for (size_t c = 0; c < t->ncol; c++)
+            if (t->merged[c] != 2)
+                fprintf(echo, "%-*s  ", width[c], cell(t, r, c, buf, sizeof buf));
+        fputc('\n', echo);
+    }
+}
+
 static void render(const report_table *rt, const table_rows *t, sbuf *md, sbuf *html, sbuf *csv, FILE *echo)
 {
     char buf[512], title[256];
+    if (echo)
+        echo_table(rt, t, echo);
     /* CSV: every column, full precision. */
     for (size_t c = 0; c < t->ncol; c++) {
         if (c)
@@ -327,8 +360,6 @@ static void render(const report_table *rt, const table_rows *t, sbuf *md, sbuf *
     sbuf_adds(html, "<h2>");
     report_html_escape(html, rt->title);
     sbuf_adds(html, "</h2>\n<table>\n<tr>");
-    if (echo)
-        fprintf(echo, "\n%s\n", rt->title);
     for (int pass = 0; pass < 2; pass++) {
         sbuf_adds(md, "|");
         for (size_t c = 0; c < t->ncol; c++) {
@@ -340,8 +371,6 @@ static void render(const report_table *rt, const table_rows *t, sbuf *md, sbuf *
                 sbuf_adds(html, "<th>");
                 report_html_escape(html, title);
                 sbuf_adds(html, "</th>");
-                if (echo)
-                    fprintf(echo, "%-16s ", title);
             } else {
                 sbuf_adds(md, "---|");
             }
@@ -349,8 +378,6 @@ static void render(const report_table *rt, const table_rows *t, sbuf *md, sbuf *
         sbuf_adds(md, "\n");
     }
     sbuf_adds(html, "</tr>\n");
-    if (echo)
-        fputc('\n', echo);
     for (size_t r = 0; r < t->nrow; r++) {
         sbuf_adds(md, "|");
         sbuf_adds(html, "<tr>");
@@ -362,13 +389,9 @@ static void render(const report_table *rt, const table_rows *t, sbuf *md, sbuf *
             sbuf_adds(html, "<td>");
             report_html_escape(html, v);
             sbuf_adds(html, "</td>");
-            if (echo)
-                fprintf(echo, "%-16s ", v);
         }
         sbuf_adds(md, "\n");
         sbuf_adds(html, "</tr>\n");
-        if (echo)
-            fputc('\n', echo);
     }
     sbuf_adds(html, "</table>\n");
     if (t->nrow == 0) {
