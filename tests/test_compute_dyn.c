@@ -16,12 +16,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmocka.h>
 
+#include "c3d_write.h"
 #include "compute_dyn.h"
+#include "compute_kin.h"
 #include "db.h"
+#include "ingest.h"
 #include "testutil.h"
 
 #define NQ 13
@@ -1023,6 +1027,119 @@ static void test_heading(void **state)
     db_close(db);
 }
 
+/* ---- end to end: C3D file -> import -> kinematics -> dynamics ------------------------------ */
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+/* The static arm written as a C3D file: the 12 body markers placed so that the kinematics
+ * stage's offset-fallback GHJC (RSAC - 0.17 |RSAC - EJC| Z_T, MODEL.md 2) lands on GH, the arm
+ * abducted 90 deg with the elbow and wrist straight; then every stage in turn. */
+static void test_end_to_end_static(void **state)
+{
+    (void)state;
+    char dir[320], path[400], buf[1200];
+    snprintf(dir, sizeof dir, "%s/e2e", tmpdir);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    const double L4 = 0.2984, L5 = 0.2577, L7 = 0.1862, e = 0.0431, w = 0.0296;
+    const double d = 0.17 * L4 / sqrt(1 - 0.17 * 0.17);
+    enum { C7, T10, CLAV, STRN, RSAA, RSAC, RSPC, RELB, REMP, RWRA, RWRB, RFIN, NMK };
+    static const char *const labels[NMK] = {"C7",   "T10",  "CLAV", "STRN", "RSAA", "RSAC",
+                                            "RSPC", "RELB", "REMP", "RWRA", "RWRB", "RFIN"};
+    double rel[NMK][3] = {{-0.1, 0, 0.25}, {-0.1, 0, -0.2}, {0.1, 0, 0.2}, {0.08, 0, -0.2}};
+    const double ejc[3] = {GH[0], GH[1] - L4, GH[2]}, wjc[3] = {GH[0], GH[1] - L4 - L5, GH[2]};
+    const double rsac[3] = {GH[0], GH[1], GH[2] + d};
+    for (int k = 0; k < 3; k++) {
+        rel[RSAC][k] = rsac[k];
+        rel[RSAA][k] = rsac[k] + (k == 0 ? 0.031 : k == 1 ? 0.012 : -0.006);
+        rel[RSPC][k] = rsac[k] + (k == 0 ? -0.042 : k == 1 ? 0.017 : -0.011);
+        rel[RELB][k] = ejc[k] + (k == 2 ? e : 0);
+        rel[REMP][k] = ejc[k] - (k == 2 ? e : 0);
+        rel[RWRA][k] = wjc[k] + (k == 2 ? w : 0);
+        rel[RWRB][k] = wjc[k] - (k == 2 ? w : 0);
+        rel[RFIN][k] = wjc[k] - (k == 1 ? L7 / 2 : 0);
+    }
+    const size_t nf = 60;
+    float *pts = malloc(nf * NMK * 4 * sizeof *pts);
+    assert_non_null(pts);
+    for (size_t i = 0; i < nf; i++)
+        for (int m = 0; m < NMK; m++) {
+            for (int k = 0; k < 3; k++)
+                pts[(i * NMK + (size_t)m) * 4 + (size_t)k] = (float)(1000.0 * (O[k] + rel[m][k]));
+            pts[(i * NMK + (size_t)m) * 4 + 3] = 0.5f;
+        }
+    c3dw_trial t = {.point_rate = RATE, .n_frames = nf, .n_points = NMK, .point_labels = labels,
+                    .point_units = "mm", .points = pts};
+    c3dw_error ce;
+    snprintf(path, sizeof path, "%s/static_arm.c3d", dir);
+    assert_int_equal(c3dw_write_file(&t, path, 0, &ce), 0);
+    free(pts);
+    snprintf(buf, sizeof buf, "%s/subjects.csv", dir);
+    write_text(buf, "pitcher,throws,height_m,mass_kg\nPS,R,1.87,86.4\n");
+    snprintf(buf, sizeof buf, "%s/trials.csv", dir);
+    char rows[700];
+    snprintf(rows, sizeof rows, "file,pitcher,session_date,kind\n%s,PS,2026-04-02,static\n", path);
+    write_text(buf, rows);
+
+    sqlite3 *db = fresh_db("e2e.db");
+    pl_err err;
+    char *paths[] = {dir};
+    FILE *quiet = fopen("/dev/null", "w");
+    assert_non_null(quiet);
+    ingest_options io = {.msg = quiet, .jobs = 1};
+    ingest_stats is;
+    assert_int_equal(ingest_c3d(db, paths, 1, &io, &is, &err), PL_OK);
+    size_t nrows;
+    snprintf(buf, sizeof buf, "%s/subjects.csv", dir);
+    assert_int_equal(ingest_subjects_csv(db, buf, &nrows, &err), PL_OK);
+    snprintf(buf, sizeof buf, "%s/trials.csv", dir);
+    assert_int_equal(ingest_trials_csv(db, buf, &nrows, &err), PL_OK);
+    compute_kin_options ko = {.jobs = 1, .msg = quiet};
+    compute_kin_stats ks;
+    int krc = compute_kin(db, &ko, &ks, &err);
+    if (krc)
+        print_error("kinematics: %s\n", err.msg);
+    assert_int_equal(krc, PL_OK);
+    assert_int_equal(ks.computed, 1);
+    compute_dyn_options dopt = {.models = COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, .msg = quiet};
+    compute_dyn_stats ds;
+    int drc = compute_dyn_run(db, &dopt, &ds, &err);
+    if (drc)
+        print_error("dynamics: %s\n", err.msg);
+    assert_int_equal(drc, PL_OK);
+    assert_int_equal(ds.computed, 2);
+    fclose(quiet);
+
+    /* The kinematics' estimates of the geometry written, then the closed form with them. */
+    const double M = 86.4, mu = 0.0263 * M, mf = 0.0161 * M, mh = 0.0065 * M;
+    ASSERT_NEAR(q_dbl(db, "SELECT L4_m FROM trial_dynamics WHERE model = 'lagrange'"), L4, 1e-6);
+    ASSERT_NEAR(q_dbl(db, "SELECT L5_m FROM trial_dynamics WHERE model = 'lagrange'"), L5, 1e-6);
+    ASSERT_NEAR(q_dbl(db, "SELECT L7_m FROM trial_dynamics WHERE model = 'lagrange'"), L7, 1e-6);
+    static const char *const gc[3] = {"ghjc_x_m", "ghjc_y_m", "ghjc_z_m"};
+    for (int k = 0; k < 3; k++)
+        ASSERT_NEAR(q_dbl(db, "SELECT %s FROM trial_dynamics WHERE model = 'newton'", gc[k]), GH[k], 1e-6);
+    const double abd = G * (mu * L4 / 2 + mf * (L4 + L5 / 2) + mh * (L4 + L5 + L7 / 2));
+    long long id = q_int(db, "SELECT id FROM trial");
+    static const char *const models[2] = {"lagrange", "newton"};
+    for (int m = 0; m < 2; m++) {
+        size_t n;
+        double *net = q_blob(db, "net", id, models[m], &n);
+        assert_non_null(net);
+        assert_int_equal(n, nf * NQ);
+        for (size_t i = 0; i < nf; i++) {
+            ASSERT_NEAR(net[i * NQ + 6], abd, 1e-5 * abd);
+            ASSERT_NEAR(net[i * NQ + 9], 0.0, 1e-5 * abd);
+        }
+        free(net);
+    }
+    db_close(db);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1031,6 +1148,7 @@ int main(void)
         cmocka_unit_test(test_ball),               cmocka_unit_test(test_errors),
         cmocka_unit_test(test_mirror_and_marker_map), cmocka_unit_test(test_landmark_registration),
         cmocka_unit_test(test_refused_frames),     cmocka_unit_test(test_heading),
+        cmocka_unit_test(test_end_to_end_static),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
