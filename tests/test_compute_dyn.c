@@ -1,13 +1,15 @@
 /* test_compute_dyn.c - the dynamics stage through a database (src/compute_dyn.h; issue 5).
  *
- * The kinematics stage was not committed when this test was written, so the test writes
- * its inputs straight into the tables that stage fills (trial_kinematics, trial_event) and
- * the import tables it reads (pitcher, anthropometrics, session, trial, marker): a static
- * arm held horizontal (closed form: the GH abduction moment is the sum of m g d over the
- * distal bodies, the trunk base carries the whole weight) and a pitch whose coordinates are
- * sums of sines with exact derivatives.  Expected values come from the closed forms, from
- * MODEL.md's Clauser fractions, or from the stored full-rate BLOBs read back by the test
- * (the pitch cycle's points fall on whole frames, so each cycle value is a frame value). */
+ * Most tests write the stage's inputs straight into the tables the kinematics stage fills
+ * (trial_kinematics, trial_event) and the import tables it reads (pitcher, anthropometrics,
+ * session, trial, marker), so each input is exactly known: a static arm held horizontal
+ * (closed form: the GH abduction moment is the sum of m g d over the distal bodies, the
+ * trunk base carries the whole weight) and a pitch whose coordinates are sums of sines with
+ * exact derivatives.  test_end_to_end_static runs the whole chain instead: a C3D file from
+ * the writer, import, the kinematics stage, this stage, against the same closed form.
+ * Expected values come from the closed forms, from MODEL.md's Clauser fractions, or from the
+ * stored full-rate BLOBs read back by the test (the pitch cycle's points fall on whole
+ * frames, so each cycle value is a frame value). */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
