@@ -1,0 +1,16 @@
+#requires shared
+# pitchlab compute on a file of the shared corpus that carries none of the model's markers:
+# the trial is stored as failed with its reason, reported, and export says why.
+$ pitchlab import c3d $SHARED/data/c3d/c3dio/Eb015pi.c3d
+? 0
+$ pitchlab compute
+? 1
+> kinematics: 1 trials: 0 computed (0 without a pitch cycle), 0 unchanged, 1 failed
+! Eb015pi.c3d): missing marker(s) C7, T10, CLAV, STRN, RSAA, RSAC, RSPC, RELB, REMP, RWRA, RWRB, RFIN (built-in marker names)
+! 1 of 1 trials could not be computed
+$ pitchlab compute
+? 0
+> kinematics: 1 trials: 0 computed (0 without a pitch cycle), 1 unchanged, 0 failed
+$ pitchlab export --trial 1 --csv
+? 1
+! trial 1: kinematics could not be computed: missing marker(s) C7
