@@ -1797,10 +1797,13 @@ int ddf_type3_contrasts(size_t n, size_t p, const double *x, size_t prd, const d
     if (chol(p, xtx))
         goto done;
     if (type1) {
-        /* Doolittle X'X = U' D U with U unit upper triangular: U = (C D^-1/2)'. */
+        /* Doolittle X'X = U' D U with U unit upper triangular: U = (C D^-1/2)'; like
+         * lmerTest's doolittle(), entries below 1e-6 in magnitude are set to 0. */
         for (size_t i = 0; i < p; i++)
-            for (size_t j = 0; j < p; j++)
-                lp[i * p + j] = j >= i ? xtx[j * p + i] / xtx[i * p + i] : 0.0;
+            for (size_t j = 0; j < p; j++) {
+                double u = j >= i ? xtx[j * p + i] / xtx[i * p + i] : 0.0;
+                lp[i * p + j] = fabs(u) < 1e-6 ? 0.0 : u;
+            }
         size_t row = 0;
         for (size_t t = 0; t < nterms; t++) {
             for (size_t i = 0; i < terms[t].ncoef; i++)
