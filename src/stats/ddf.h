@@ -9,8 +9,9 @@
  *    varpar = (theta, sigma), A = 2 H^+ where H is the Hessian of the deviance in varpar
  *    (H^+: pseudo-inverse over eigenvalues > 1e-8, as lmerTest) and J_i = d vcov(beta) /
  *    d varpar_i; a contrast l has df = 2 (l'Cl)^2 / (g'Ag), g_i = l'J_i l.  Both derivatives
- *    are numerical, by numDeriv's Richardson scheme with its defaults (as lmerTest), so the
- *    df agree with lmerTest's to about 1e-7.  Multi-df tests follow lmerTest's contestMD:
+ *    are numerical, by numDeriv's Richardson scheme with the defaults lmerTest gets
+ *    (hessian: first step 0.1 |x|, jacobian: 1e-4 |x|, 1e-4 where x is near 0; four
+ *    halvings), so the df agree with lmerTest's to about 3e-8 on the reference fits.  Multi-df tests follow lmerTest's contestMD:
  *    eigen-decomposition of LCL', one t statistic and one df (nu_m) per direction, and the
  *    F df 2E / (E - q), E = sum nu_m / (nu_m - 2) (2 when some nu_m <= 2).
  *    At a boundary fit (a variance at 0) the deviance is even in the vanishing theta, so
