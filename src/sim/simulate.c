@@ -200,6 +200,15 @@ static int advance_interval(sim_run_state *s, double ta, const double *qa, const
         for (size_t w = 0; w < s->cfg->nswitch; w++) {
             const sim_switch *sw = &s->cfg->switches[w];
             if (s->latched[w] || !switch_holds(sw, qb)) continue;
+            /* A switch with the same condition as one already located fires with it
+             * (below): one bisection serves both, as for the biceps-triceps pair. */
+            int same = 0;
+            for (size_t v = 0; v < w && !same; v++) {
+                const sim_switch *o = &s->cfg->switches[v];
+                same = !s->latched[v] && o->coord == sw->coord &&
+                       o->threshold == sw->threshold && !o->rising == !sw->rising;
+            }
+            if (same) continue;
             /* Bisection on [lo, hi]: the condition is false at lo and true at hi. */
             double lo = ta, hi = tb;
             double qlo[DYN_MAX_COORDS], qdlo[DYN_MAX_COORDS];
