@@ -37,6 +37,7 @@
 #define KIN_MAX_JOBS 64
 #define KIN_WINDOW_PER_JOB 4
 #define KIN_MAX_FRAMES 10000000u /* a trial longer than this is refused, not allocated */
+#define KIN_MAX_DELETES 8          /* statements in kin_delete.sql, at most */
 #define KIN_CHECKPOINT_PAGES 16384 /* WAL pages between checkpoints (64 MiB at 4 KiB pages) */
 
 static const char *const angle_names[KIN_NANG] = {
@@ -631,6 +632,8 @@ out:
 
 typedef struct stmts {
     sqlite3_stmt *markers, *map, *events, *plates, *cal, *analog, *cand, *ins_kin, *ins_ev, *ins_cyc;
+    sqlite3_stmt *del[KIN_MAX_DELETES]; /* the statements of kin_delete.sql */
+    size_t n_del;
 } stmts;
 
 static int prep(sqlite3 *db, const char *name, sqlite3_stmt **st, pl_err *err)
@@ -663,6 +666,21 @@ static int stmts_open(sqlite3 *db, stmts *s, pl_err *err)
         rc = prep(db, "sql/queries/kin_insert_event.sql", &s->ins_ev, err);
     if (!rc)
         rc = prep(db, "sql/queries/kin_insert_cycle.sql", &s->ins_cyc, err);
+    /* kin_delete.sql holds several statements; each is prepared once, not once per trial. */
+    const char *tail = rc ? NULL : db_query_text("sql/queries/kin_delete.sql");
+    if (!rc && !tail)
+        rc = pl_fail(err, PL_ENOTFOUND, "no compiled-in SQL file sql/queries/kin_delete.sql");
+    while (!rc && tail && *tail) {
+        sqlite3_stmt *st = NULL;
+        if (sqlite3_prepare_v2(db, tail, -1, &st, &tail) != SQLITE_OK)
+            rc = db_fail(db, "sql/queries/kin_delete.sql", err);
+        else if (st && s->n_del == KIN_MAX_DELETES)
+            rc = pl_fail(err, PL_EDB, "sql/queries/kin_delete.sql has more than %d statements", KIN_MAX_DELETES);
+        if (st && !rc)
+            s->del[s->n_del++] = st;
+        else
+            sqlite3_finalize(st);
+    }
     return rc;
 }
 
@@ -678,6 +696,8 @@ static void stmts_close(stmts *s)
     sqlite3_finalize(s->ins_kin);
     sqlite3_finalize(s->ins_ev);
     sqlite3_finalize(s->ins_cyc);
+    for (size_t k = 0; k < s->n_del; k++)
+        sqlite3_finalize(s->del[k]);
 }
 
 static float le_float(const unsigned char *b)
@@ -1069,8 +1089,17 @@ static int fit_session(stmts *s, long long session_id, const trial_row *t, const
 
 /* ---- storing a job (calling thread) --------------------------------------------------------- */
 
+/* Binds n doubles as a little-endian float64 BLOB: the array itself on a little-endian host
+ * (it outlives the statement's step), a packed copy otherwise. */
 static void bind_doubles(sqlite3_stmt *st, int i, const double *v, size_t n)
 {
+    const uint16_t one = 1;
+    unsigned char first;
+    memcpy(&first, &one, 1);
+    if (first == 1 && sizeof(double) == 8) {
+        sqlite3_bind_blob(st, i, v, (int)(n * 8), SQLITE_STATIC);
+        return;
+    }
     unsigned char *b = malloc(n > 0 ? n * 8 : 1);
     if (!b) {
         sqlite3_bind_null(st, i);
@@ -1111,13 +1140,15 @@ static int step_done(sqlite3 *db, sqlite3_stmt *st, const char *what, pl_err *er
 
 static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *p, pl_err *err)
 {
-    char id[32], now[32];
-    snprintf(id, sizeof id, "%lld", j->id);
+    char now[32];
     db_now(now, sizeof now);
     int rc = db_begin(db, err);
     if (rc)
         return rc;
-    rc = db_run_script(db, "sql/queries/kin_delete.sql", id, err);
+    for (size_t k = 0; !rc && k < s->n_del; k++) {
+        sqlite3_bind_int64(s->del[k], 1, j->id);
+        rc = step_done(db, s->del[k], "removing earlier kinematics", err);
+    }
     sqlite3_stmt *st = s->ins_kin;
     if (!rc) {
         sqlite3_bind_int64(st, 1, j->id);
