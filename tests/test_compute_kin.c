@@ -229,6 +229,7 @@ typedef struct synth {
     int two_plates;      /* a rear-foot plate loaded throughout, then the lead-foot plate */
     int fc_event, release_event; /* C3D events at FC_FRAME + 3 and BR_FRAME + 2, or 0 */
     int extra_rsho;      /* also write an "RSHO" label (another name of RSAC) */
+    int rot90;           /* turn the whole scene +90 deg about lab Z (the throw along +Y) */
     size_t frames;
     double rate;
 } synth;
@@ -279,6 +280,11 @@ static void write_trial(const char *path, const synth *s)
                 continue;
             float *q = &pts[(i * np + (size_t)slot[m]) * 4];
             int missing = (s->gap5 && m == K_RWRA && i >= 40 && i < 45) || (s->gap40 && m == K_RELB && i >= 150 && i < 190);
+            if (s->rot90) {
+                double x = p[m][0];
+                p[m][0] = -p[m][1];
+                p[m][1] = x;
+            }
             for (int r = 0; r < 3; r++) {
                 double v = p[m][r] + (s->noise_m > 0 ? s->noise_m * nrand() : 0.0);
                 if (r == 1 && s->left)
@@ -1195,6 +1201,56 @@ static void test_more_bad_input(void **state)
     db_close(db);
 }
 
+/* Trunk rotation is measured against the session's throw direction: the scene turned by
+ * +90 deg about lab Z in a '+Y' session gives the '+X' angles, and its mirror image, a
+ * left-hander throwing along -Y, gives them too (mirrored, -Y becomes +Y). */
+static void test_throw_direction(void **state)
+{
+    (void)state;
+    char dir[300], f[400], buf[2000];
+    sqlite3 *db = fresh("heading", dir, sizeof dir);
+    synth s = synth_default();
+    file_in(f, sizeof f, dir, "h_x.c3d");
+    write_trial(f, &s);
+    s.rot90 = 1;
+    file_in(f, sizeof f, dir, "h_y.c3d");
+    write_trial(f, &s);
+    s.left = 1;
+    file_in(f, sizeof f, dir, "h_yl.c3d");
+    write_trial(f, &s);
+    snprintf(buf, sizeof buf, "file,pitcher,session_date\n%s/h_x.c3d,HX,2026-05-01\n%s/h_y.c3d,HY,2026-05-01\n"
+                              "%s/h_yl.c3d,HL,2026-05-01\n", dir, dir, dir);
+    write_subjects_and_trials(dir, "pitcher,throws,height_m,mass_kg\nHX,R,1.8,80\nHY,R,1.8,80\nHL,L,1.8,80\n", buf);
+    import_dir(db, dir);
+    import_csvs(db, dir);
+    /* The left-hander is the turned right-hander reflected in the lab's X-Z plane, so he
+     * throws along -Y. */
+    assert_int_equal(sqlite3_exec(db, "UPDATE session SET throw_direction = CASE (SELECT code FROM pitcher p WHERE "
+                                      "p.id = pitcher_id) WHEN 'HY' THEN '+Y' WHEN 'HL' THEN '-Y' ELSE '+X' END",
+                                  NULL, NULL, NULL), SQLITE_OK);
+    set_param(db, "filter_cutoff_hz", 0);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.computed, 3);
+    size_t n;
+    double *qx = stored(db, trial_id(db, "h_x.c3d"), "q", &n);
+    double *qy = stored(db, trial_id(db, "h_y.c3d"), "q", &n);
+    double *ql = stored(db, trial_id(db, "h_yl.c3d"), "q", &n);
+    for (size_t i = 0; i < n; i++) {
+        for (size_t k = 3; k < 13; k++) {
+            KT_NEAR(qy[i * 13 + k], qx[i * 13 + k], 2e-6);
+            KT_NEAR(ql[i * 13 + k], qy[i * 13 + k], 1e-9);
+        }
+        /* The trunk origin is a lab position: turned with the scene. */
+        KT_NEAR(qy[i * 13 + 0], -qx[i * 13 + 1], 1e-6);
+        KT_NEAR(qy[i * 13 + 1], qx[i * 13 + 0], 1e-6);
+    }
+    free(qx);
+    free(qy);
+    free(ql);
+    db_close(db);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1211,6 +1267,7 @@ int main(void)
         cmocka_unit_test(test_event_sources),
         cmocka_unit_test(test_landmark_cycle),
         cmocka_unit_test(test_more_bad_input),
+        cmocka_unit_test(test_throw_direction),
     };
     return cmocka_run_group_tests(tests, setup, getenv("KEEP_TMP") ? NULL : teardown);
 }
