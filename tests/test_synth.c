@@ -611,14 +611,13 @@ static void test_rates_match_angles(void **state)
             for (size_t i = 0; i < SYNTH_NQ; i++) {
                 double dq = q[(f + 1) * SYNTH_NQ + i] - q[(f - 1) * SYNTH_NQ + i];
                 double simpson = h / 3.0 * (qd[(f - 1) * SYNTH_NQ + i] + 4 * qd[f * SYNTH_NQ + i] + qd[(f + 1) * SYNTH_NQ + i]);
-                worst = fmax(worst, fabs(dq - simpson) - 2e-3 * fabs(dq));
+                worst = fmax(worst, fabs(dq - simpson));
             }
-        /* The quadrature's own error at the sharpest peaks (internal rotation, 100 rad/s) is
-         * under 1e-3 of the step, elsewhere under 1e-4 rad, so 2e-3 of the step plus 1e-4 rad
-         * bounds it; a rate 1 % wrong at 100 rad/s would leave 8e-3 rad, a wrong sign or
-         * unit far more. */
-        if (!(worst < 1e-4))
-            fail_msg("pitcher %zu: Simpson residual beyond the bound by %.3g", p, worst);
+        /* The quadrature's own error at the sharpest bumps (internal rotation at 100 rad/s,
+         * the end of elbow extension) stays under 8e-4 rad over the two steps; a rate 1 %
+         * wrong anywhere it exceeds 12.5 rad/s, or of the wrong sign or unit, leaves more. */
+        if (!(worst < 1e-3))
+            fail_msg("pitcher %zu: Simpson residual %.3g rad", p, worst);
         synth_trial_free(t);
     }
     synth_cohort_free(c);

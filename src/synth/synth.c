@@ -472,7 +472,7 @@ static void draw_pitcher(const synth_options *o, size_t i, pitcher_fx *p)
     p->v_ext = draw(&r, 2400.0, 130.0, 2100.0, 2700.0);
     p->ir_lag = draw(&r, 0.006, 0.0012, 0.003, 0.009);
     p->elbow_fc = draw(&r, 92.0, 6.0, 80.0, 105.0);
-    p->elbow_end = draw(&r, 22.0, 4.0, 12.0, 32.0);
+    p->elbow_end = draw(&r, 17.0, 4.0, 8.0, 27.0);
     p->abd = draw(&r, 93.0, 5.0, 80.0, 105.0);
     p->hz_fc = draw(&r, 24.0, 6.0, 10.0, 40.0);
     p->hz_br = draw(&r, -6.0, 4.0, -16.0, 4.0);
@@ -651,17 +651,19 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord_move(ax, -0.02, M - 0.035, M, q_mer + 45.0, 2);
     coord_peak(ax, M, R + lag, I, v_ir, 2);
     coord_move(ax, I, I + 0.08, I + 0.28, -25.0, 1);
-    /* Elbow: about 90 deg through cocking, extension peaking at v_ext 6 ms before release
+    /* Elbow: about 90 deg through cocking, extension peaking at v_ext 10 ms before release
      * down to elbow_end, flexing again in follow-through. */
     double e_fc = p->elbow_fc + 2.0 * j7, e_start = e_fc + 8.0;
-    double e_end = clampd(p->elbow_end + 2.0 * rng_norm(r), 10.0, 34.0);
+    double e_end = clampd(p->elbow_end + 2.0 * rng_norm(r), 6.0, 30.0);
     coord *el = &q[SYNTH_Q_ELBOW_FLEXION];
     coord_init(el, 105.0);
     coord_move(el, L, L + 0.2, 0.0, e_fc - 105.0, 1);
-    coord_move(el, 0.0, 0.5 * (M - 0.02), M - 0.02, 8.0, 1);
-    double ea = M - 0.02, ec = R - 0.006, eb = ea + (e_start - e_end) / (v_ext * shape_phi(2));
-    if (eb < ec + 0.005)
-        eb = ec + 0.005;
+    /* the extension ends 15 ms after release; its start follows from v_ext and the range */
+    double eb = R + 0.015, ec = R - 0.010, ea = eb - (e_start - e_end) / (v_ext * shape_phi(2));
+    if (ea > ec - 0.01)
+        ea = ec - 0.01;
+    if (ea > 0.02)
+        coord_move(el, 0.0, 0.5 * ea, ea, 8.0, 1);
     coord_peak(el, ea, ec, eb, -v_ext, 2);
     coord_move(el, eb + 0.02, eb + 0.10, eb + 0.30, 20.0, 1);
     /* Wrist: extended in cocking, flexing through release; ulnar deviation at release. */
