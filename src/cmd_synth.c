@@ -59,7 +59,7 @@ int cmd_synth(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         o.gap_probability = 0.0;
     synth_error se;
     if (types && synth_pitch_types_parse(types, &o.type_mask, &se) != SYNTH_OK)
-        return pl_fail(err, PL_EUSAGE, "--pitch-types: %s", se.message);
+        return pl_fail(err, PL_EUSAGE, "%s", se.message);
     if (seed) {
         char *end;
         errno = 0;

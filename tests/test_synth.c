@@ -1138,6 +1138,40 @@ static void test_import_and_compute(void **state)
     assert_true(q_double(db, "SELECT max(abs(e.gh_rotation * 57.29577951308232 - x.mer_deg)) FROM trial_event e "
                              "JOIN trial t ON t.id = e.trial_id JOIN truth x ON t.path LIKE '%/' || x.file "
                              "WHERE e.event = 'MER'") < 3.0);
+    /* the full-rate angles from FC to MIR: the slow ones to a fraction of a degree; the
+     * fastest (axial rotation at 100 rad/s, elbow, wrist) lose their peaks to the 15 Hz
+     * filter of MODEL.md 6, hence the wider bounds (RMS, deg) */
+    static const double rms_tol[SYNTH_NQ] = {0, 0, 0, 0.5, 0.5, 0.5, 0.5, 0.5, 6.0, 4.0, 4.0, 4.0, 4.0};
+    for (size_t pi = 0; pi < 3; pi++)
+        for (int type = 0; type < 2; type++) {
+            synth_trial *tt = pitch(c, pi, type, 1);
+            const synth_events *ev = synth_trial_events(tt);
+            snprintf(sql, sizeof sql, "SELECT k.q, k.ghjc_trunk_x_m, k.ghjc_trunk_y_m, k.ghjc_trunk_z_m FROM "
+                                      "trial_kinematics k JOIN trial t ON t.id = k.trial_id WHERE t.path LIKE '%%/%s.c3d'",
+                     synth_trial_name(tt));
+            assert_int_equal(sqlite3_prepare_v2(db, sql, -1, &sq, NULL), SQLITE_OK);
+            assert_int_equal(sqlite3_step(sq), SQLITE_ROW);
+            size_t nf = synth_trial_nframes(tt);
+            assert_int_equal((size_t)sqlite3_column_bytes(sq, 0), nf * SYNTH_NQ * sizeof(double));
+            const double *kq = sqlite3_column_blob(sq, 0);
+            const double *g = synth_trial_segments(tt)->ghjc_trunk;
+            for (int k = 0; k < 3; k++)
+                assert_close(sqlite3_column_double(sq, 1 + k), g[k], 2e-3);
+            const double *tq = synth_trial_q(tt);
+            for (size_t i = 0; i < SYNTH_NQ; i++) {
+                double ss = 0, worst = 0;
+                for (size_t f = ev->fc; f <= ev->mir; f++) {
+                    double dlt = kq[f * SYNTH_NQ + i] - tq[f * SYNTH_NQ + i];
+                    ss += dlt * dlt;
+                    worst = fmax(worst, fabs(dlt));
+                }
+                double rms = sqrt(ss / (double)(ev->mir - ev->fc + 1));
+                if (i < 3 ? !(worst < 1e-3) : !(rms / DEG < rms_tol[i]))
+                    fail_msg("%s: %s off by %.3g (rms), %.3g (max)", synth_trial_name(tt), synth_q_name(i), rms, worst);
+            }
+            sqlite3_finalize(sq);
+            synth_trial_free(tt);
+        }
     db_close(db);
     fclose(devnull);
     synth_cohort_free(c);
