@@ -44,6 +44,11 @@
 --                   humerus, forearm and hand, each in its own segment axes (rad/s; the
 --                   vector the dynamics' w^T I w uses).
 --   valid           frames bytes: 1 when every segment frame was built at that frame.
+--   ghjc            frames x 3 little-endian float64: the GHJC in the lab (m; mirrored for a
+--                   left-hander, like every marker), the humerus frame's origin; NaN where
+--                   the frame is invalid.
+--   ghjc_trunk_x_m, _y_m, _z_m  the trial-mean GHJC in the trunk frame (MODEL.md 4: where the
+--                   arm's base sits in T for the dynamics), over the valid frames.
 --   peak_ir_velocity_rps         max gh_rotation velocity from FC to MIR (rad/s, internal +).
 --   peak_elbow_extension_velocity_rps  max of minus the elbow_flexion velocity from FC to
 --                   MIR (rad/s, extension +).  Both NULL without events.
@@ -82,6 +87,10 @@ CREATE TABLE trial_kinematics (
     qdd               BLOB,
     omega             BLOB,
     valid             BLOB,
+    ghjc              BLOB,
+    ghjc_trunk_x_m    REAL,
+    ghjc_trunk_y_m    REAL,
+    ghjc_trunk_z_m    REAL,
     peak_ir_velocity_rps REAL,
     peak_elbow_extension_velocity_rps REAL,
     input_hash        TEXT NOT NULL,

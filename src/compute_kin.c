@@ -211,6 +211,8 @@ typedef struct kin_job {
     size_t frames_invalid;
     double L[8];
     double *q, *qd, *qdd, *omega;
+    double *ghjc_path;         /* n x 3, lab */
+    double ghjc_trunk[3];      /* trial mean in the trunk frame */
     unsigned char *valid;
     kin_event_set ev;
     double pct[KIN_EVENT_N];
@@ -230,6 +232,7 @@ static void job_free(kin_job *j)
     free(j->qd);
     free(j->qdd);
     free(j->omega);
+    free(j->ghjc_path);
     free(j->valid);
     free(j->cycle);
     free(j);
@@ -470,7 +473,8 @@ static void compute_job(kin_job *j, kin_ws *ws)
         return;
     }
     double *R = malloc(n * KIN_NSEG * 9 * sizeof *R);
-    double *ghjc = malloc(n * 3 * sizeof *ghjc);
+    double *ghjc = j->ghjc_path = malloc(n * 3 * sizeof *ghjc);
+    kin_frame *trunks = malloc(n * sizeof *trunks);
     double *hand_end = malloc(n * 3 * sizeof *hand_end);
     double *wjc = malloc(n * 3 * sizeof *wjc);
     double *tmp = malloc(n * sizeof *tmp);
@@ -484,7 +488,7 @@ static void compute_job(kin_job *j, kin_ws *ws)
     j->qdd = malloc(n * KIN_NQ * sizeof *j->qdd);
     j->omega = malloc(n * KIN_NSEG * 3 * sizeof *j->omega);
     j->valid = malloc(n);
-    if (!R || !ghjc || !hand_end || !wjc || !tmp || !tmp2 || !tmp3 || !om || !mk || !seg || !j->q || !j->qd ||
+    if (!R || !ghjc || !trunks || !hand_end || !wjc || !tmp || !tmp2 || !tmp3 || !om || !mk || !seg || !j->q || !j->qd ||
         !j->qdd || !j->omega || !j->valid) {
         job_fail(j, "out of memory for %zu frames", n);
         goto out;
@@ -534,6 +538,7 @@ static void compute_job(kin_job *j, kin_ws *ws)
             continue;
         }
         n_valid++;
+        trunks[i] = seg[i].trunk;
         memcpy(q, seg[i].trunk.o, sizeof seg[i].trunk.o);
         q[9] = flex;
         memcpy(&q[10], ang, sizeof ang);
@@ -552,6 +557,14 @@ static void compute_job(kin_job *j, kin_ws *ws)
     int rc = kin_frames_lengths(mk, seg, ghjc, j->valid, n, j->L, NULL);
     if (rc) {
         job_fail(j, "segment lengths: %s", kin_frames_strerror(rc));
+        goto out;
+    }
+    /* Invalid frames carry NaN in ghjc, which the trunk mean skips. */
+    for (size_t i = 0; i < n; i++)
+        if (!j->valid[i])
+            memset(&trunks[i], 0, sizeof trunks[i]);
+    if ((rc = kin_ghjc_trunk_mean(trunks, ghjc, n, j->ghjc_trunk, NULL))) {
+        job_fail(j, "GHJC in the trunk frame: %s", kin_ghjc_strerror(rc));
         goto out;
     }
     for (size_t i = 0; i < n; i++)
@@ -617,7 +630,7 @@ static void compute_job(kin_job *j, kin_ws *ws)
         events_and_cycle(j, hand_end, wjc, tmp);
 out:
     free(R);
-    free(ghjc);
+    free(trunks);
     free(hand_end);
     free(wjc);
     free(tmp);
@@ -1198,6 +1211,11 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
         sqlite3_bind_text(st, 40, p->param_hash, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 41, p->version, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 42, now, -1, SQLITE_STATIC);
+        if (!j->failed) {
+            bind_doubles(st, 43, j->ghjc_path, j->n * 3);
+            for (int k = 0; k < 3; k++)
+                bind_real(st, 44 + k, j->ghjc_trunk[k]);
+        }
         rc = step_done(db, st, "storing trial_kinematics", err);
     }
     for (int e = 0; !rc && !j->failed && j->events_ok && e < KIN_EVENT_N; e++) {

@@ -615,6 +615,25 @@ static void test_pitch_exact(void **state)
     assert_string_equal(g, "offset");
     free(g);
     assert_int_equal(q_int(db, "SELECT length(omega) FROM trial_kinematics"), NF * 12 * 8);
+    /* The stored GHJC path is the offset rule's point placed by markers_at. */
+    sqlite3_stmt *gs;
+    assert_int_equal(sqlite3_prepare_v2(db, "SELECT ghjc FROM trial_kinematics", -1, &gs, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(gs), SQLITE_ROW);
+    assert_int_equal(sqlite3_column_bytes(gs, 0), NF * 3 * 8);
+    const unsigned char *gb = sqlite3_column_blob(gs, 0);
+    for (size_t i = 0; i < NF; i += 7) {
+        double p[NMK][3], gh[3];
+        markers_at(0, i, 0, p, gh);
+        for (size_t c = 0; c < 3; c++) {
+            uint64_t u = 0;
+            for (int byte = 7; byte >= 0; byte--)
+                u = u << 8 | gb[8 * (3 * i + c) + (size_t)byte];
+            double v;
+            memcpy(&v, &u, 8);
+            KT_NEAR(v, gh[c], 1e-6);
+        }
+    }
+    sqlite3_finalize(gs);
 
     /* Export: the columns of issue 4 and the stored values in degrees. */
     char csv[400];
@@ -959,6 +978,13 @@ static void test_functional_ghjc(void **state)
             KT_NEAR(q[i * 13 + 3 + (size_t)k], angle(0, k, (double)i / RATE), 1e-4);
     free(q);
     KT_NEAR(q_double(db, "SELECT L4_m FROM trial_kinematics WHERE ghjc_method = 'functional' LIMIT 1"), L4, 1e-5);
+    /* The trial-mean GHJC in the trunk frame is the fixed point the markers were built on. */
+    snprintf(sql, sizeof sql, "SELECT ghjc_trunk_x_m FROM trial_kinematics WHERE trial_id = %lld", pitch);
+    KT_NEAR(q_double(db, sql), GHJC_FIXED_T[0], 1e-5);
+    snprintf(sql, sizeof sql, "SELECT ghjc_trunk_y_m FROM trial_kinematics WHERE trial_id = %lld", pitch);
+    KT_NEAR(q_double(db, sql), GHJC_FIXED_T[1], 1e-5);
+    snprintf(sql, sizeof sql, "SELECT ghjc_trunk_z_m FROM trial_kinematics WHERE trial_id = %lld", pitch);
+    KT_NEAR(q_double(db, sql), GHJC_FIXED_T[2], 1e-5);
     db_close(db);
 }
 
