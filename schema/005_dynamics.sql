@@ -48,7 +48,8 @@
 --                   rigid-body Q over max(|Q|, 1e-6 x the frame's largest |Q|); the two
 --                   agree to rounding, so a value above check_tolerance flags a defect.
 --   kin_input_hash  trial_kinematics.input_hash the moments were computed from.
---   input_hash      hash of kin_input_hash, the model, the body mass and measured widths,
+--   input_hash      hash of kin_input_hash, the model, the body mass and measured widths (by
+--                   value, so re-importing the same anthropometrics changes nothing),
 --                   param_hash and pitchlab_version: compute skips a trial whose input_hash
 --                   is unchanged.
 CREATE TABLE trial_dynamics (

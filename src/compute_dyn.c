@@ -922,11 +922,13 @@ static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tr
 
 /* ---- the batch ------------------------------------------------------------------------------------ */
 
+/* The hash of what a pair's results depend on.  The anthropometrics enter by value, not by
+ * row id: re-importing the same subjects.csv gives new ids and must not force a recompute. */
 static void input_hash_of(const dyn_params *p, const dyn_trial *t, const dyn_inputs *in, int model, char out[33])
 {
-    char buf[1024];
-    int len = snprintf(buf, sizeof buf, "%s|%s|%.17g|%s|%.17g|%.17g|%s|%s", t->kin_hash, model_names[model], in->mass,
-                       in->mass_source, in->elbow_width, in->wrist_width, p->param_hash, p->version);
+    char buf[512];
+    int len = snprintf(buf, sizeof buf, "%s|%s|%.17g|%.17g|%.17g|%s|%s", t->kin_hash, model_names[model], in->mass,
+                       in->elbow_width, in->wrist_width, p->param_hash, p->version);
     hash128_hex(buf, len > 0 ? (size_t)len < sizeof buf ? (size_t)len : sizeof buf - 1 : 0, out);
 }
 

@@ -642,6 +642,12 @@ static void test_mass_scaling_and_skip(void **state)
     assert_int_equal(st.trials, 1);
     assert_int_equal(st.unchanged, 1);
     assert_int_equal(st.computed, 0);
+    /* Re-importing the same anthropometrics (a new row id) changes nothing either. */
+    exec(db, "DELETE FROM anthropometrics WHERE pitcher_id = 1;"
+             "INSERT INTO anthropometrics (pitcher_id, measured_on, height_m, mass_kg, source) VALUES "
+             "(1, '2026-01-05', 1.88, 84.37, 'subjects.csv')");
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    assert_int_equal(st.unchanged, 1);
 
     const double f = 1.3713;
     exec(db, "UPDATE anthropometrics SET mass_kg = 84.37 * 1.3713 WHERE pitcher_id = 1");
