@@ -683,11 +683,15 @@ static void check_file(const char *path, const char *rel, size_t *n_read, size_t
         mismatch("ezc3d failed on this file and no decision is listed in failed_files");
     if (ref_failed && !cJSON_GetObjectItem(ref, "header")) {
         check_raw_names(f, cJSON_GetObjectItem(ref, "raw_parameter_names_by_dumper"));
-        /* Frames as the raw header gives them when the data holds them. */
+        /* The frames of the raw header range, all present in these files (MANIFEST.md). */
         const c3d_header *h = c3d_get_header(f);
         const c3d_info *in = c3d_get_info(f);
-        if (in->n_frames != (size_t)(h->last_frame - h->first_frame + 1) && in->n_frames == 0)
-            mismatch("no frames decoded");
+        if (h->last_frame < h->first_frame
+            || in->n_frames != (size_t)(h->last_frame - h->first_frame + 1))
+            mismatch("frames %zu, raw header range %u..%u", in->n_frames, h->first_frame,
+                     h->last_frame);
+        if (in->n_points != h->n_points)
+            mismatch("points %zu, raw header %u", in->n_points, h->n_points);
     } else {
         const cJSON *groups = cJSON_GetObjectItem(ref, "parameters");
         double uniq = jnum(ref, "raw_unique_parameter_count_by_dumper");
