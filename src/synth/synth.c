@@ -50,6 +50,7 @@
 #define SYNTH_GRAVITY 9.81
 #define SYNTH_MAX_ANALOG 10u
 #define SYNTH_PATH_MAX 4096
+#define SYNTH_MAX_THREADS 256
 
 /* ---- messages ---------------------------------------------------------------------- */
 static const char *const synth_messages[SYNTH_STATUS_COUNT] = {
@@ -509,7 +510,7 @@ int synth_cohort_alloc(const synth_options *o, synth_cohort **out, synth_error *
         return fail(err, SYNTH_E_ARG, "max_gap must be 2..100 frames when gaps are made");
     if (!(o->left_fraction >= 0.0 && o->left_fraction <= 1.0))
         return fail(err, SYNTH_E_ARG, "left-handed fraction must be 0..1");
-    if (o->threads < 0 || o->threads > 256)
+    if (o->threads < 0 || o->threads > SYNTH_MAX_THREADS)
         return fail(err, SYNTH_E_ARG, "threads must be 0..256");
     const char *date = o->session_date ? o->session_date : "2026-01-15";
     if (strlen(date) >= 32 || strpbrk(date, ",\"\n\r"))
@@ -1257,9 +1258,14 @@ int synth_trial_model(const synth_cohort *c, size_t pitcher, synth_trial **out, 
     return SYNTH_OK;
 }
 
+/* Accessors take a trial from synth_trial_pitch or synth_trial_model (never NULL). */
 synth_kind synth_trial_kind(const synth_trial *t) { return t->kind; }
 const char *synth_trial_name(const synth_trial *t) { return t->name; }
-double synth_trial_rate(const synth_trial *t) { return t ? SYNTH_RATE : 0.0; }
+double synth_trial_rate(const synth_trial *t)
+{
+    (void)t;
+    return SYNTH_RATE;
+}
 size_t synth_trial_nframes(const synth_trial *t) { return t->n_frames; }
 double synth_trial_ball_speed(const synth_trial *t) { return t->speed; }
 size_t synth_trial_npoints(const synth_trial *t) { return t->kind == SYNTH_KIND_MODEL ? SYNTH_NBODY : SYNTH_NPOINTS; }
@@ -1270,7 +1276,11 @@ const double *synth_trial_qdot(const synth_trial *t) { return t->qd; }
 const synth_events *synth_trial_events(const synth_trial *t) { return &t->ev; }
 const synth_segments *synth_trial_segments(const synth_trial *t) { return &t->seg; }
 size_t synth_trial_nanalog(const synth_trial *t) { return t->n_analog; }
-size_t synth_trial_analog_per_frame(const synth_trial *t) { return t ? SYNTH_APF : 0; }
+size_t synth_trial_analog_per_frame(const synth_trial *t)
+{
+    (void)t;
+    return SYNTH_APF;
+}
 const char *synth_trial_analog_label(const synth_trial *t, size_t ch) { return ch < t->n_analog ? t->alabels[ch] : NULL; }
 const float *synth_trial_analog(const synth_trial *t) { return t->analog; }
 
@@ -1616,7 +1626,9 @@ int synth_cohort_write(const synth_cohort *c, const char *dir, synth_summary *ou
     size_t nt = c->o.threads > 0 ? (size_t)c->o.threads : (cores > 0 ? (size_t)cores : 1);
     if (nt > c->n)
         nt = c->n;
-    pthread_t th[256];
+    if (nt > SYNTH_MAX_THREADS)
+        nt = SYNTH_MAX_THREADS;
+    pthread_t th[SYNTH_MAX_THREADS];
     size_t started = 0;
     pthread_mutex_init(&w.lock, NULL);
     for (; started < nt; started++)

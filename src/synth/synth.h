@@ -72,7 +72,7 @@ typedef struct synth_options {
     double left_fraction;     /* share of left-handed pitchers (0..1) */
     int subject_prefix;       /* point labels "P001:RELB" instead of "RELB" */
     int emg;                  /* add EMG channels (biceps, triceps, deltoid, pectoralis) */
-    int threads;              /* worker threads for synth_cohort_write; 0 = one per core */
+    int threads;              /* worker threads for synth_cohort_write (0..256); 0 = one per core */
     const char *session_date; /* ISO date of every pitcher's session; NULL: "2026-01-15" */
 } synth_options;
 
@@ -158,7 +158,8 @@ SYNTH_WUR int synth_trial_model(const synth_cohort *c, size_t pitcher, synth_tri
 /* Frees the trial; NULL is accepted. */
 void synth_trial_free(synth_trial *t);
 
-/* Accessors; every pointer is owned by the trial and valid until synth_trial_free. */
+/* Accessors of a trial (never NULL); every pointer is owned by the trial and valid until
+ * synth_trial_free. */
 synth_kind synth_trial_kind(const synth_trial *t);
 const char *synth_trial_name(const synth_trial *t);     /* "P001_FF_01", "P001_model" */
 double synth_trial_rate(const synth_trial *t);          /* 250 Hz */
