@@ -213,6 +213,20 @@ static void markers_at(int kind, size_t i, int ghjc_fixed, double p[NMK][3], dou
     }
 }
 
+/* The lead heel: lifted to 0.40 m by frame 30 (the leg lift), then carried 0.8 m forward and
+ * down, landing at t = 0.30 s (smootherstep: position, speed and acceleration continuous),
+ * still afterwards.  The toe rides TOE_OFFSET ahead of it, so both have one speed. */
+static const double TOE_OFFSET[3] = {0.20, 0.0, 0.03};
+static double smoother(double u) { return u <= 0 ? 0 : u >= 1 ? 1 : u * u * u * (u * (6 * u - 15) + 10); }
+static void foot_at(size_t i, double h[3])
+{
+    double t = (double)i / RATE, lift = 30 / RATE, land = 0.30;
+    double u = (t - lift) / (land - lift);
+    h[0] = 0.3 + 0.8 * smoother(u);
+    h[1] = 0.25;
+    h[2] = t < lift ? 0.05 + 0.35 * smoother(t / lift) : 0.05 + 0.35 * (1 - smoother(u));
+}
+
 /* ---- writing trials -------------------------------------------------------------------- */
 
 typedef struct synth {
@@ -230,6 +244,7 @@ typedef struct synth {
     int fc_event, release_event; /* C3D events at FC_FRAME + 3 and BR_FRAME + 2, or 0 */
     int extra_rsho;      /* also write an "RSHO" label (another name of RSAC) */
     int rot90;           /* turn the whole scene +90 deg about lab Z (the throw along +Y) */
+    int feet;            /* write the lead foot's LHEE and LTOE (foot_at) */
     size_t frames;
     double rate;
 } synth;
@@ -253,11 +268,11 @@ static double nrand(void) { return sqrt(-2 * log(urand())) * cos(2 * PI * urand(
 static void write_trial(const char *path, const synth *s)
 {
     size_t nf = s->frames;
-    float *pts = calloc(nf * (NMK + 1) * 4, sizeof *pts);
+    float *pts = calloc(nf * (NMK + 3) * 4, sizeof *pts);
     float *an = calloc(nf * APF * 12, sizeof *an);
     assert_non_null(pts);
     assert_non_null(an);
-    const char *labels[NMK + 1];
+    const char *labels[NMK + 3];
     size_t np = 0;
     int slot[NMK];
     for (int m = 0; m < NMK; m++) {
@@ -270,6 +285,11 @@ static void write_trial(const char *path, const synth *s)
     size_t rsho = np;
     if (s->extra_rsho)
         labels[np++] = "RSHO";
+    size_t heel = np;
+    if (s->feet) {
+        labels[np++] = "LHEE";
+        labels[np++] = "LTOE";
+    }
     for (size_t i = 0; i < nf; i++) {
         double p[NMK][3];
         markers_at(s->kind, i, s->ghjc_fixed, p, NULL);
@@ -295,6 +315,15 @@ static void write_trial(const char *path, const synth *s)
         }
         if (s->extra_rsho)
             memcpy(&pts[(i * np + rsho) * 4], &pts[(i * np + (size_t)slot[K_RSAC]) * 4], 4 * sizeof(float));
+        if (s->feet) {
+            double hp[3];
+            foot_at(i, hp);
+            for (int r = 0; r < 3; r++) {
+                pts[(i * np + heel) * 4 + (size_t)r] = (float)(1000.0 * hp[r]);
+                pts[(i * np + heel + 1) * 4 + (size_t)r] = (float)(1000.0 * (hp[r] + TOE_OFFSET[r]));
+            }
+            pts[(i * np + heel) * 4 + 3] = pts[(i * np + heel + 1) * 4 + 3] = 0.5f;
+        }
         size_t nch = s->two_plates ? 12 : 6;
         for (size_t k = 0; k < APF; k++) {
             size_t sample = i * APF + k;
@@ -1277,6 +1306,53 @@ static void test_throw_direction(void **state)
     db_close(db);
 }
 
+/* FC without a plate or a C3D event: from the lead foot's markers (MODEL.md 7), the first frame
+ * after the leg lift (the highest mean heel/toe height) at which both markers' speed, by
+ * central differences, is below fc_foot_speed_mps after having reached it; computed here
+ * from the analytic foot path. */
+static void test_fc_from_foot_markers(void **state)
+{
+    (void)state;
+    char dir[300], f[400];
+    sqlite3 *db = fresh("feet", dir, sizeof dir);
+    synth s = synth_default();
+    s.plate = 0;
+    s.feet = 1;
+    file_in(f, sizeof f, dir, "feet.c3d");
+    write_trial(f, &s);
+    import_dir(db, dir);
+    set_param(db, "filter_cutoff_hz", 0);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.no_events, 0);
+    size_t lift = 0, fc = 0;
+    double best = -1;
+    for (size_t i = 0; i < NF; i++) {
+        double h[3];
+        foot_at(i, h);
+        if (h[2] > best) {
+            best = h[2];
+            lift = i;
+        }
+    }
+    int fast = 0;
+    for (size_t i = lift + 1; i + 1 < NF && !fc; i++) {
+        double a[3], b[3], v = 0;
+        foot_at(i - 1, a);
+        foot_at(i + 1, b);
+        for (int r = 0; r < 3; r++)
+            v += ((b[r] - a[r]) * RATE / 2) * ((b[r] - a[r]) * RATE / 2);
+        v = sqrt(v);
+        if (v >= 0.2)
+            fast = 1;
+        else if (fast)
+            fc = i;
+    }
+    assert_true(fc > lift + 10);
+    assert_int_equal(q_int(db, "SELECT frame FROM trial_event WHERE event = 'FC' AND method = 'marker_speed'"), (long long)fc);
+    db_close(db);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1294,6 +1370,7 @@ int main(void)
         cmocka_unit_test(test_landmark_cycle),
         cmocka_unit_test(test_more_bad_input),
         cmocka_unit_test(test_throw_direction),
+        cmocka_unit_test(test_fc_from_foot_markers),
     };
     return cmocka_run_group_tests(tests, setup, getenv("KEEP_TMP") ? NULL : teardown);
 }
