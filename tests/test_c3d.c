@@ -4,8 +4,22 @@
  * with its ezc3d reference dump <file>.ref.json: the raw header words, the header values,
  * every parameter the file holds, the listed point frames, the per-point invalid counts and
  * the first ten analog samples.  ezc3d departs from the C3D spec in known ways, and this
- * reader follows the spec; each deliberate deviation is listed in `deviations` below or in
- * a comment where the comparison is adapted.  Synthetic files built here by an independent
+ * reader follows the spec; each deliberate deviation is listed in `deviations` below (per
+ * file) or in a comment where the comparison is adapted.  The adaptations that apply to
+ * every file:
+ *   - residual: only its sign (valid or missing) is compared (the references'
+ *     residual_caveat: ezc3d reads the wrong byte or half-word);
+ *   - analog: ezc3d subtracts |OFFSET|, the spec OFFSET; the expected value is corrected;
+ *     channels beyond a short ANALOG:SCALE (ezc3d reads past it) are skipped;
+ *   - header event display flags: ezc3d packs two per 16-bit value; byte i is compared;
+ *   - parameters: ezc3d lists a scalar as dimensions [1], invents defaults the file does
+ *     not hold (ignored unless the file holds them), rewrites POINT:FRAMES to its frame
+ *     count (compared as n_frames), and keeps the last of repeated records, as this
+ *     reader's lookups do; this reader also finds records that run past the declared
+ *     parameter blocks but stop before the data (FP1, golfswing1), which the dumper's
+ *     walk misses, so it may hold more records, never fewer;
+ *   - strings: references keep trailing blanks and escape bytes >= 0x80 as Latin-1;
+ *     this reader trims trailing blanks, and its bytes are compared as Latin-1.  Synthetic files built here by an independent
  * little writer check what the corpus does not have (residual and camera bits, LABELS2,
  * point kinds, subjects, force plates, more than 65,535 frames, events).
  */
@@ -179,7 +193,8 @@ static const deviation deviations[] = {
     {"c3dio/phasespace_sample.c3d", "frames", "no parameters: header counts used"},
     {"c3dio/phasespace_sample.c3d", "points", "no parameters: header counts used"},
     {"c3dio/phasespace_sample.c3d", "point_rate", "no parameters: header rate used"},
-    /* ezc3d takes POINT:RATE 0 too; the header's rate is used here. */
+    /* ANALOG:RATE is absent; ezc3d reports 0 Hz, this reader point rate x samples per
+     * frame (c3d.h rule "Analog rate"). */
     {"c3dio/dynamic.C3D", "analog_rate", "ANALOG:RATE absent: point rate x samples used"},
     {"c3dio/standing.C3D", "analog_rate", "ANALOG:RATE absent: point rate x samples used"},
     {"btkdata/561xxa01_anonym.C3D", "analog_rate", "ANALOG:RATE absent: point rate x samples"},
