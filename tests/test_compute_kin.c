@@ -626,6 +626,11 @@ static void test_pitch_exact(void **state)
             KT_NEAR(sqlite3_column_double(cs, 2 + k), angle(0, k, t), j == 0 || j == 100 ? 1e-6 : 1e-3);
     }
     sqlite3_finalize(cs);
+    /* Velocities in the cycle and at the events are the stored full-rate ones at whole frames. */
+    KT_NEAR(q_double(db, "SELECT gh_rotation_vel FROM cycle WHERE point = 0"), qd[FC_FRAME * 13 + 8], 1e-9);
+    KT_NEAR(q_double(db, "SELECT elbow_flexion_vel FROM cycle WHERE point = 100"), qd[mir * 13 + 9], 1e-9);
+    KT_NEAR(q_double(db, "SELECT wrist_pronation_vel FROM trial_event WHERE event = 'BR'"), qd[BR_FRAME * 13 + 12], 1e-9);
+    KT_NEAR(q_double(db, "SELECT trunk_rotation FROM trial_event WHERE event = 'MER'"), q[mer * 13 + 5], 1e-12);
     /* trial_summary: exact full-rate values at the events, in degrees. */
     KT_NEAR(q_double(db, "SELECT max_external_rotation_deg FROM trial_summary"), -angle(0, 5, (double)mer * h) / DEG, 1e-4);
     KT_NEAR(q_double(db, "SELECT trunk_lean_br_deg FROM trial_summary"), angle(0, 1, BR_FRAME * h) / DEG, 1e-4);
