@@ -36,7 +36,7 @@
 #define KIN_NSEG 4      /* trunk, humerus, forearm, hand */
 #define KIN_MAX_JOBS 64
 #define KIN_WINDOW_PER_JOB 4
-#define KIN_MAX_FRAMES 10000000u /* a trial longer than this is refused, not allocated */
+#define KIN_MAX_FRAMES 1000000u  /* over an hour at 250 Hz: a longer trial is refused, not allocated (~2 KiB a frame) */
 #define KIN_MAX_DELETES 8          /* statements in kin_delete.sql, at most */
 #define KIN_CHECKPOINT_PAGES 16384 /* WAL pages between checkpoints (64 MiB at 4 KiB pages) */
 
