@@ -602,7 +602,7 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     double fspeed = 1.0 + 0.5 * (speed - expected) / expected;
     double t_fc_br = clampd(p->t_fc_br + tf->dt_fc_br + 0.003 * rng_norm(r), 0.122, 0.168);
     double t_mer_br = clampd(p->t_mer_br + 0.0015 * rng_norm(r), 0.02, 0.04);
-    double br_pct = clampd(p->br_pct + 0.008 * rng_norm(r), 0.68, 0.77);
+    double br_pct = clampd(p->br_pct + 0.008 * rng_norm(r), 0.68, 0.76);
     double q_mer = clampd(p->q_mer + 1.0 * rng_norm(r) + (type == SYNTH_CB ? 1.5 : 0.0), -179.0, -165.6);
     double v_ir = clampd(p->v_ir * tf->ir * fspeed + 120.0 * rng_norm(r), 4600.0, 6950.0);
     double v_ext = clampd(p->v_ext * tf->ext * fspeed + 60.0 * rng_norm(r), 2000.0, 2850.0);
@@ -661,10 +661,10 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord_move(el, L, L + 0.2, 0.0, e_fc - 105.0, 1);
     /* the extension ends 15 ms after release; its start follows from v_ext and the range */
     double eb = R + 0.015, ec = R - 0.010, ea = eb - (e_start - e_end) / (v_ext * shape_phi(2));
-    if (ea > ec - 0.01)
-        ea = ec - 0.01;
-    if (ea > 0.02)
-        coord_move(el, 0.0, 0.5 * ea, ea, 8.0, 1);
+    /* (a short cocking clips the range rather than the 8 deg flexion before it, so the
+     * elbow never passes straight) */
+    ea = clampd(ea, 0.02, ec - 0.01);
+    coord_move(el, 0.0, 0.5 * ea, ea, 8.0, 1);
     coord_peak(el, ea, ec, eb, -v_ext, 2);
     coord_move(el, eb + 0.02, eb + 0.10, eb + 0.30, 20.0, 1);
     /* Wrist: extended in cocking, flexing through release; ulnar deviation at release. */
