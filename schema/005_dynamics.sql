@@ -25,10 +25,15 @@
 --   L1_m .. L8_m    the cylinder lengths and radii used: the kinematics' marker estimates,
 --                   except L3 (half the measured elbow width) and L6 = L8 (half the measured
 --                   wrist width) when the anthropometrics hold them; radii_source says which.
---   ghjc_x_m, ghjc_y_m, ghjc_z_m  the trial-mean GHJC in the trunk frame used as the arm's
---                   base: mean over valid frames of EJC + L4 z_h, where EJC comes from the
---                   trial's epicondyle markers in the trunk frame of its trunk markers and
---                   z_h from the stored GH angles (the kinematics stores no GHJC).
+--   ghjc_x_m, ghjc_y_m, ghjc_z_m, ghjc_source  the trial-mean GHJC in the trunk frame used
+--                   as the arm's base and where it came from: 'kinematics' (the kinematics'
+--                   stored trial mean, trial_kinematics.ghjc_trunk_*), 'reconstructed'
+--                   (kinematics stored before those columns existed: the mean over valid
+--                   frames of EJC + L4 z_h, EJC from the epicondyle markers in the trunk frame
+--                   of the trunk markers, z_h from the stored GH angles) or 'path' (model_param
+--                   ghjc_path = 1: the base follows the stored GHJC path, taken into the trunk
+--                   frame and differentiated by the trial's deriv_method; these columns then
+--                   hold its mean).
 --   ball            1 when the model carried the ball (ball_mass_kg) at the hand's end from
 --                   the first frame to the frame before ball_release_frame; 0 when the
 --                   model's switch is off or the trial has no ball release (ball_note says
@@ -63,7 +68,7 @@ CREATE TABLE trial_dynamics (
     mass_trunk_kg REAL, mass_upper_arm_kg REAL, mass_forearm_kg REAL, mass_hand_kg REAL,
     L1_m REAL, L2_m REAL, L3_m REAL, L4_m REAL, L5_m REAL, L6_m REAL, L7_m REAL, L8_m REAL,
     radii_source      TEXT,
-    ghjc_x_m REAL, ghjc_y_m REAL, ghjc_z_m REAL,
+    ghjc_x_m REAL, ghjc_y_m REAL, ghjc_z_m REAL, ghjc_source TEXT,
     ball              INTEGER CHECK (ball IN (0, 1)),
     ball_mass_kg      REAL,
     ball_release_frame INTEGER,

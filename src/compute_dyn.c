@@ -22,6 +22,7 @@
 #include "hash.h"
 #include "kin/cardan.h"
 #include "kin/cycle.h"
+#include "kin/deriv.h"
 #include "kin/frames.h"
 #include "names.h"
 #include "progress.h"
@@ -62,6 +63,8 @@ typedef struct dyn_params {
     double rest_ref;
     double bi_z, tri_z, delt_y, delt_z, pec_x, pec_z, infra_o[3], infra_i[2];
     double tol;
+    int ghjc_path;             /* 1: the arm's base follows the stored GHJC path */
+    double spline_cutoff_hz;   /* for the path's derivatives under deriv_method spline */
     size_t cycle_points;
     char param_hash[33];
     const char *version;
@@ -141,9 +144,17 @@ static int load_params(sqlite3 *db, dyn_params *p, pl_err *err)
         return pl_fail(err, PL_EDATA, "ball_mass_lagrange and ball_mass_newton must be 0 or 1");
     p->ball_on[0] = ball_l == 1;
     p->ball_on[1] = ball_n == 1;
-    if (ghjc_path != 0)
-        return pl_fail(err, PL_EDATA, "ghjc_path = %g is not supported: the kinematics stage stores no GHJC path "
-                                      "(trial_kinematics has no per-frame GHJC), so set it to 0", ghjc_path);
+    if (ghjc_path != 0 && ghjc_path != 1)
+        return pl_fail(err, PL_EDATA, "ghjc_path must be 0 or 1, not %g", ghjc_path);
+    p->ghjc_path = ghjc_path == 1;
+    if (p->ghjc_path) {
+        int rc = param(db, "deriv_spline_cutoff_hz", &p->spline_cutoff_hz, err);
+        if (rc)
+            return rc;
+        if (!db_column_exists(db, "trial_kinematics", "ghjc"))
+            return pl_fail(err, PL_EDATA, "ghjc_path = 1 needs the GHJC path of the kinematics (trial_kinematics.ghjc), "
+                                          "which this database does not have");
+    }
     if (points < 2 || points > 100001 || points != floor(points))
         return pl_fail(err, PL_EDATA, "cycle_points must be a whole number 2..100001, not %g", points);
     p->cycle_points = (size_t)points;
@@ -172,6 +183,7 @@ static int load_params(sqlite3 *db, dyn_params *p, pl_err *err)
 
 typedef struct stmts {
     sqlite3_stmt *trials, *anthro, *kin, *markers, *map, *events, *stored, *ins, *ins_cyc, *ins_ev;
+    sqlite3_stmt *ghjc;        /* NULL when trial_kinematics has no GHJC columns */
     sqlite3_stmt *del[3];
 } stmts;
 
@@ -198,6 +210,12 @@ static int stmts_open(sqlite3 *db, stmts *s, pl_err *err)
         if (rc)
             return rc;
     }
+    /* Kinematics written before the GHJC columns existed are read without them. */
+    if (db_column_exists(db, "trial_kinematics", "ghjc_trunk_x_m") && db_column_exists(db, "trial_kinematics", "ghjc")) {
+        int rc = prep(db, "sql/queries/dyn_kin_ghjc.sql", &s->ghjc, err);
+        if (rc)
+            return rc;
+    }
     const char *tail = db_query_text("sql/queries/dyn_delete.sql");
     if (!tail)
         return pl_fail(err, PL_ENOTFOUND, "no compiled-in SQL file sql/queries/dyn_delete.sql");
@@ -211,7 +229,7 @@ static int stmts_open(sqlite3 *db, stmts *s, pl_err *err)
 static void stmts_close(stmts *s)
 {
     sqlite3_stmt *all[] = {s->trials, s->anthro, s->kin,     s->markers, s->map,    s->events, s->stored,
-                           s->ins,    s->ins_cyc, s->ins_ev, s->del[0],  s->del[1], s->del[2]};
+                           s->ins,    s->ins_cyc, s->ins_ev, s->del[0],  s->del[1], s->del[2], s->ghjc};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
         sqlite3_finalize(all[i]);
 }
@@ -289,7 +307,7 @@ static void bind_t(sqlite3_stmt *st, const char *name, const char *v)
 
 typedef struct dyn_trial {
     long long id, frames, map_id, pitcher_id;
-    int has_pitcher, mirrored, is_pitch, events_ok, landmark;
+    int has_pitcher, mirrored, is_pitch, events_ok, landmark, spline;
     double rate, L[8];
     int L_null;
     char kin_hash[40], dir[4], pitcher[64];
@@ -303,6 +321,8 @@ typedef struct dyn_inputs {
     char mass_source[200];
     double elbow_width, wrist_width; /* NaN: not measured */
     double ghjc[3], rsac[3], clav[3], rsaa[3]; /* trial means, trunk frame */
+    const char *ghjc_source;      /* "kinematics", "reconstructed" or "path" */
+    double *gpath, *gvel, *gacc;  /* with ghjc_path: n x 3, the GHJC in T and its rates */
     size_t ev_frame[4];
     double ev_pct[4];
     int have_events;
@@ -315,6 +335,9 @@ static void inputs_free(dyn_inputs *in)
     free(in->qd);
     free(in->qdd);
     free(in->valid);
+    free(in->gpath);
+    free(in->gvel);
+    free(in->gacc);
     memset(in, 0, sizeof *in);
 }
 
@@ -529,6 +552,116 @@ static int load_landmarks(sqlite3 *db, stmts *s, const dyn_trial *t, dyn_inputs 
     return 0;
 }
 
+/* The GHJC the arm's base uses: the kinematics' stored trial mean in T when it has one (else
+ * the reconstruction of load_landmarks stays), and with ghjc_path its stored lab path taken
+ * into T frame by frame (R_T from the stored trunk angles and the heading, origin the stored
+ * trunk position) with first and second derivatives by the trial's own deriv_method, so the
+ * path's rates match how the angles' were made.  Returns 0, or -1 with why. */
+static int load_ghjc(stmts *s, const dyn_params *p, const dyn_trial *t, const double dir[3], dyn_inputs *in,
+                     char *why, size_t nwhy)
+{
+    in->ghjc_source = "reconstructed";
+    if (!s->ghjc)
+        return 0;
+    size_t n = in->n;
+    sqlite3_stmt *st = s->ghjc;
+    sqlite3_bind_int64(st, 1, t->id);
+    int rc = 0, have_path = 0;
+    if (sqlite3_step(st) == SQLITE_ROW) {
+        double g[3];
+        int ok = 1;
+        for (int k = 0; k < 3; k++) {
+            ok = ok && sqlite3_column_type(st, k) != SQLITE_NULL;
+            g[k] = sqlite3_column_double(st, k);
+            ok = ok && isfinite(g[k]);
+        }
+        if (ok) {
+            memcpy(in->ghjc, g, sizeof g);
+            in->ghjc_source = "kinematics";
+        }
+        const unsigned char *b = sqlite3_column_blob(st, 3);
+        if (p->ghjc_path && b && (size_t)sqlite3_column_bytes(st, 3) == n * 24) {
+            have_path = 1;
+            in->gpath = malloc(n * 3 * sizeof(double));
+            in->gvel = malloc(n * 3 * sizeof(double));
+            in->gacc = malloc(n * 3 * sizeof(double));
+            if (!in->gpath || !in->gvel || !in->gacc) {
+                snprintf(why, nwhy, "out of memory for the GHJC path");
+                rc = -1;
+            }
+            for (size_t i = 0; !rc && i < n; i++) {
+                const double *q = &in->q[i * NQ];
+                double gl[3], R[9];
+                for (size_t k = 0; k < 3; k++)
+                    gl[k] = get_f64(b + 8 * (3 * i + k));
+                int fin = isfinite(gl[0]) && isfinite(gl[1]) && isfinite(gl[2]);
+                for (size_t k = 0; k < 6; k++)
+                    fin = fin && isfinite(q[k]);
+                if (!fin || kin_cardan_trunk_matrix(&q[3], dir, R)) {
+                    for (size_t k = 0; k < 3; k++)
+                        in->gpath[3 * i + k] = NAN;
+                    continue;
+                }
+                for (size_t c = 0; c < 3; c++)
+                    in->gpath[3 * i + c] = R[c] * (gl[0] - q[0]) + R[3 + c] * (gl[1] - q[1]) + R[6 + c] * (gl[2] - q[2]);
+            }
+        }
+    }
+    sqlite3_reset(st);
+    if (rc || !p->ghjc_path)
+        return rc;
+    if (!have_path) {
+        snprintf(why, nwhy, "ghjc_path = 1, but the kinematics hold no GHJC path for this trial (recompute them)");
+        return -1;
+    }
+    if (!(t->rate > 0)) {
+        snprintf(why, nwhy, "ghjc_path = 1 needs the point rate to differentiate the GHJC path");
+        return -1;
+    }
+    double *x = malloc(n * sizeof *x), *d1 = malloc(n * sizeof *d1), *d2 = malloc(n * sizeof *d2);
+    kin_deriv_ws *ws = NULL;
+    double h = 1.0 / t->rate, lambda = 0;
+    int drc = !x || !d1 || !d2 ? KIN_DERIV_ENOMEM : 0;
+    if (!drc && t->spline && !(drc = kin_deriv_spline_lambda(p->spline_cutoff_hz, t->rate, &lambda)))
+        drc = kin_deriv_ws_alloc(&ws, n);
+    double sum[3] = {0, 0, 0};
+    size_t used = 0;
+    for (size_t c = 0; c < 3 && !drc; c++) {
+        for (size_t i = 0; i < n; i++)
+            x[i] = in->gpath[3 * i + c];
+        drc = t->spline ? kin_deriv_smoothing_spline(ws, x, n, h, lambda, NULL, d1, d2)
+                        : kin_deriv_central(x, n, h, KIN_DERIV_END_ONE_SIDED, d1, d2);
+        for (size_t i = 0; !drc && i < n; i++) {
+            in->gvel[3 * i + c] = d1[i];
+            in->gacc[3 * i + c] = d2[i];
+        }
+    }
+    for (size_t i = 0; !drc && i < n; i++) {
+        const double *g = &in->gpath[3 * i], *v = &in->gvel[3 * i], *a = &in->gacc[3 * i];
+        if (!(isfinite(g[0] + g[1] + g[2]) && isfinite(v[0] + v[1] + v[2]) && isfinite(a[0] + a[1] + a[2])))
+            continue;
+        for (size_t c = 0; c < 3; c++)
+            sum[c] += g[c];
+        used++;
+    }
+    kin_deriv_ws_free(ws);
+    free(x);
+    free(d1);
+    free(d2);
+    if (drc) {
+        snprintf(why, nwhy, "derivatives of the GHJC path: %s", kin_deriv_strerror(drc));
+        return -1;
+    }
+    if (!used) {
+        snprintf(why, nwhy, "ghjc_path = 1, but no frame has a GHJC path with its rates");
+        return -1;
+    }
+    for (size_t c = 0; c < 3; c++)
+        in->ghjc[c] = sum[c] / (double)used;
+    in->ghjc_source = "path";
+    return 0;
+}
+
 static void load_events(stmts *s, const dyn_trial *t, dyn_inputs *in)
 {
     int seen[4] = {0};
@@ -694,6 +827,16 @@ static int compute_model(const dyn_params *p, const dyn_trial *t, const dyn_inpu
     for (size_t i = 0; i < n; i++) {
         if (r->ball && (long long)i == r->ball_release)
             m.body[DYN_ARM_BALL].mass = 0; /* from ball release on the hand is empty */
+        int path_ok = 1;
+        if (in->gpath) {
+            dyn_body *up = &m.body[DYN_ARM_UPPER];
+            memcpy(up->offset, &in->gpath[3 * i], sizeof up->offset);
+            memcpy(up->offset_rate, &in->gvel[3 * i], sizeof up->offset_rate);
+            memcpy(up->offset_accel, &in->gacc[3 * i], sizeof up->offset_accel);
+            for (size_t k = 0; k < 3; k++)
+                path_ok = path_ok && isfinite(up->offset[k]) && isfinite(up->offset_rate[k]) &&
+                          isfinite(up->offset_accel[k]);
+        }
         double q[NQ], qd[NQ], qdd[NQ];
         memcpy(q, &in->q[i * NQ], sizeof q);
         memcpy(qd, &in->qd[i * NQ], sizeof qd);
@@ -705,7 +848,7 @@ static int compute_model(const dyn_params *p, const dyn_trial *t, const dyn_inpu
             for (int c = 0; c < 3; c++)
                 v3[s][c] = in->H[c] * x[0] + in->H[3 + c] * x[1] + in->H[6 + c] * x[2];
         }
-        int ok = in->valid[i] != 0;
+        int ok = in->valid[i] != 0 && path_ok;
         for (size_t c = 0; ok && c < NQ; c++)
             ok = isfinite(q[c]) && isfinite(qd[c]) && isfinite(qdd[c]);
         dyn_lagrange_result lr;
@@ -860,6 +1003,7 @@ static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tr
             bind_d(st, ":ghjc_x", a->ghjc[0]);
             bind_d(st, ":ghjc_y", a->ghjc[1]);
             bind_d(st, ":ghjc_z", a->ghjc[2]);
+            bind_t(st, ":ghjc_source", in->ghjc_source);
             bind_i(st, ":ball", r->ball);
             bind_d(st, ":ball_mass_kg", r->ball ? a->ball_mass : 0.0);
             if (r->ball_release >= 0)
@@ -958,6 +1102,8 @@ static int read_trials(stmts *s, long long only, dyn_trial **out, size_t *count,
         t->events_ok = !strcmp((const char *)sqlite3_column_text(st, 3), "ok");
         const char *reg = (const char *)sqlite3_column_text(st, 4);
         t->landmark = reg && !strcmp(reg, "landmark");
+        const char *dm = (const char *)sqlite3_column_text(st, 20);
+        t->spline = dm && !strcmp(dm, "spline");
         t->mirrored = sqlite3_column_int(st, 5) != 0;
         snprintf(t->kin_hash, sizeof t->kin_hash, "%s", (const char *)sqlite3_column_text(st, 6));
         for (int k = 0; k < 8; k++) {
@@ -1041,8 +1187,8 @@ static void run_tasks(const dyn_params *p, dyn_task *tasks, size_t ntask, size_t
 /* Reads what the models of trial t share into *in (after load_anthro).  Returns 1 with why
  * when the trial cannot be computed for its own data, else 0; database or memory trouble
  * goes to *rc (a pl_code, err filled). */
-static int load_inputs(sqlite3 *db, stmts *s, const dyn_trial *t, dyn_inputs *in, char *why, size_t nwhy,
-                       int *rc, pl_err *err)
+static int load_inputs(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_trial *t, dyn_inputs *in, char *why,
+                       size_t nwhy, int *rc, pl_err *err)
 {
     if (t->frames < 1 || (unsigned long long)t->frames > DYN_MAX_FRAMES) {
         snprintf(why, nwhy, "%lld frames: outside 1..10,000,000", t->frames);
@@ -1071,6 +1217,8 @@ static int load_inputs(sqlite3 *db, stmts *s, const dyn_trial *t, dyn_inputs *in
         return 1;
     }
     if (lrc < 0)
+        return 1;
+    if (load_ghjc(s, p, t, dir, in, why, nwhy))
         return 1;
     load_events(s, t, in);
     return 0;
@@ -1158,7 +1306,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                 continue;
             }
             whys[nin][0] = '\0';
-            int bad = load_inputs(db, &s, t, in, whys[nin], sizeof whys[nin], &rc, err);
+            int bad = load_inputs(db, &s, &p, t, in, whys[nin], sizeof whys[nin], &rc, err);
             for (size_t k = first; k < ntask; k++) {
                 tasks[k].bad = bad;
                 tasks[k].why = whys[nin];

@@ -824,8 +824,8 @@ static void test_errors(void **state)
     assert_non_null(strstr(err.msg, "77"));
     o.trial_id = 0;
     struct { const char *sql, *undo, *needle; } bad[] = {
-        {"UPDATE model_param SET value = 1 WHERE name = 'ghjc_path'",
-         "UPDATE model_param SET value = 0 WHERE name = 'ghjc_path'", "GHJC path"},
+        {"UPDATE model_param SET value = 2 WHERE name = 'ghjc_path'",
+         "UPDATE model_param SET value = 0 WHERE name = 'ghjc_path'", "ghjc_path"},
         {"UPDATE model_param SET text_value = 'winter' WHERE name = 'segment_table'",
          "UPDATE model_param SET text_value = 'clauser' WHERE name = 'segment_table'", "winter"},
         {"UPDATE model_param SET value = 1.5 WHERE name = 'cycle_points'",
@@ -862,6 +862,14 @@ static void test_errors(void **state)
             fail();
         }
         exec(db, bad[k].undo);
+    }
+    /* A database whose kinematics lack the GHJC path cannot follow it. */
+    if (db_column_exists(db, "trial_kinematics", "ghjc")) {
+        exec(db, "ALTER TABLE trial_kinematics DROP COLUMN ghjc");
+        exec(db, "UPDATE model_param SET value = 1 WHERE name = 'ghjc_path'");
+        assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EDATA);
+        assert_non_null(strstr(err.msg, "trial_kinematics.ghjc"));
+        exec(db, "UPDATE model_param SET value = 0 WHERE name = 'ghjc_path'");
     }
     /* A trial not linked to a pitcher has no mass either. */
     exec(db, "INSERT INTO trial (id, session_id, path, content_hash, bytes, point_rate, frames, kind, n_markers, "
@@ -1035,6 +1043,89 @@ static void test_heading(void **state)
     db_close(db);
 }
 
+/* The kinematics' own GHJC (trial_kinematics.ghjc_trunk_* and the lab path ghjc), when the
+ * schema has those columns: the stored mean wins over the reconstruction; with ghjc_path = 1
+ * the base follows the path.  A GHJC rising at constant acceleration a under a still arm is
+ * gravity g + a (the moment is m (g + a) d summed), and Lagrange = Newton-Euler holds on a
+ * moving base. */
+static void test_kinematics_ghjc(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("ghjc.db");
+    if (!db_column_exists(db, "trial_kinematics", "ghjc_trunk_x_m") || !db_column_exists(db, "trial_kinematics", "ghjc")) {
+        db_close(db);
+        fprintf(stderr, "SKIP: trial_kinematics has no GHJC columns in this schema\n");
+        skip();
+    }
+    add_people(db);
+    add_trial(db, 1, 1, "static", -1);
+    add_trial(db, 2, 1, "pitch", -1);
+    const double shift[3] = {0.0031, -0.0027, 0.0019};
+    char sql[400];
+    snprintf(sql, sizeof sql, "UPDATE trial_kinematics SET ghjc_trunk_x_m = %.17g, ghjc_trunk_y_m = %.17g, "
+             "ghjc_trunk_z_m = %.17g WHERE trial_id = 1", GH[0] + shift[0], GH[1] + shift[1], GH[2] + shift[2]);
+    exec(db, sql);
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    static const char *const gc[3] = {"ghjc_x_m", "ghjc_y_m", "ghjc_z_m"};
+    for (int k = 0; k < 3; k++)
+        ASSERT_NEAR(q_dbl(db, "SELECT %s FROM trial_dynamics WHERE trial_id = 1", gc[k]), GH[k] + shift[k], 1e-15);
+    char *src = q_text(db, "SELECT ghjc_source FROM trial_dynamics WHERE trial_id = 1");
+    assert_string_equal(src, "kinematics");
+    free(src);
+    src = q_text(db, "SELECT ghjc_source FROM trial_dynamics WHERE trial_id = 2");
+    assert_string_equal(src, "reconstructed");
+    free(src);
+
+    /* The paths: the static arm's GHJC rises at a = 3.7 m/s^2; the pitch's wobbles. */
+    const double acc = 3.7;
+    double path[NB * 3];
+    for (size_t i = 0; i < NA; i++) {
+        double t = (double)i / RATE;
+        for (int k = 0; k < 3; k++)
+            path[3 * i + (size_t)k] = O[k] + GH[k] + (k == 2 ? 0.5 * acc * t * t : 0.0);
+    }
+    sqlite3_stmt *up = prep(db, "UPDATE trial_kinematics SET ghjc = ?1 WHERE trial_id = ?2");
+    bind_doubles(up, 1, path, NA * 3);
+    sqlite3_bind_int(up, 2, 1);
+    assert_int_equal(sqlite3_step(up), SQLITE_DONE);
+    sqlite3_reset(up);
+    for (size_t i = 0; i < NB; i++) {
+        double t = (double)i / RATE;
+        for (int k = 0; k < 3; k++)
+            path[3 * i + (size_t)k] = O[k] + GH[k] + 0.013 * sin(17.0 * t + k);
+    }
+    bind_doubles(up, 1, path, NB * 3);
+    sqlite3_bind_int(up, 2, 2);
+    assert_int_equal(sqlite3_step(up), SQLITE_DONE);
+    sqlite3_finalize(up);
+    exec(db, "UPDATE model_param SET value = 1 WHERE name = 'ghjc_path'");
+    exec(db, "UPDATE model_param SET value = 0 WHERE name = 'ball_mass_newton'");
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
+    assert_int_equal(st.computed, 4);
+    assert_int_equal(st.check_flagged, 0);
+    assert_true(st.check_max_rel_diff <= 1e-9);
+    src = q_text(db, "SELECT group_concat(ghjc_source) FROM trial_dynamics");
+    assert_string_equal(src, "path,path,path,path");
+    free(src);
+    size_t n;
+    double *net = q_blob(db, "net", 1, "newton", &n);
+    assert_non_null(net);
+    const double abd = static_abd(MASS1) * (G + acc) / G;
+    for (size_t i = 0; i < NA; i++)
+        ASSERT_NEAR(net[i * NQ + 6], abd, 1e-9 * abd);
+    free(net);
+    ASSERT_NEAR(q_dbl(db, "SELECT ghjc_x_m FROM trial_dynamics WHERE trial_id = 1 AND model = 'lagrange'"), GH[0], 1e-15);
+    /* A trial without a stored path cannot follow it. */
+    exec(db, "UPDATE trial_kinematics SET ghjc = NULL, input_hash = 'changed' WHERE trial_id = 2");
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_EPARTIAL);
+    char *why = q_text(db, "SELECT reason FROM trial_dynamics WHERE trial_id = 2 AND model = 'lagrange'");
+    assert_non_null(why);
+    assert_non_null(strstr(why, "no GHJC path"));
+    free(why);
+    db_close(db);
+}
+
 /* ---- end to end: C3D file -> import -> kinematics -> dynamics ------------------------------ */
 
 static void write_text(const char *path, const char *text)
@@ -1133,6 +1224,11 @@ static void test_end_to_end_static(void **state)
         ASSERT_NEAR(q_dbl(db, "SELECT %s FROM trial_dynamics WHERE model = 'newton'", gc[k]), GH[k], 1e-6);
     const double abd = G * (mu * L4 / 2 + mf * (L4 + L5 / 2) + mh * (L4 + L5 + L7 / 2));
     long long id = q_int(db, "SELECT id FROM trial");
+    if (db_column_exists(db, "trial_kinematics", "ghjc_trunk_x_m")) {
+        char *src = q_text(db, "SELECT group_concat(ghjc_source) FROM trial_dynamics");
+        assert_string_equal(src, "kinematics,kinematics");
+        free(src);
+    }
     static const char *const models[2] = {"lagrange", "newton"};
     for (int m = 0; m < 2; m++) {
         size_t n;
@@ -1156,7 +1252,7 @@ int main(void)
         cmocka_unit_test(test_ball),               cmocka_unit_test(test_errors),
         cmocka_unit_test(test_mirror_and_marker_map), cmocka_unit_test(test_landmark_registration),
         cmocka_unit_test(test_refused_frames),     cmocka_unit_test(test_heading),
-        cmocka_unit_test(test_end_to_end_static),
+        cmocka_unit_test(test_end_to_end_static),  cmocka_unit_test(test_kinematics_ghjc),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -4,7 +4,7 @@
 -- marker map, the trial's kind.
 SELECT k.trial_id, k.frames, k.rate_hz, coalesce(k.events_status, ''), k.cycle_registration, k.mirrored,
        k.input_hash, k.L1_m, k.L2_m, k.L3_m, k.L4_m, k.L5_m, k.L6_m, k.L7_m, k.L8_m,
-       t.kind, coalesce(s.throw_direction, '+X'), s.marker_map_id, s.pitcher_id, p.code
+       t.kind, coalesce(s.throw_direction, '+X'), s.marker_map_id, s.pitcher_id, p.code, k.deriv_method
 FROM trial_kinematics k
 JOIN trial t ON t.id = k.trial_id
 LEFT JOIN session s ON s.id = t.session_id
