@@ -264,7 +264,8 @@ int ingest_trials_csv(sqlite3 *db, const char *path, size_t *nrows, pl_err *err)
         if (!num_null)
             sqlite3_bind_int64(ins, 5, num);
         bind_real_or_null(ins, 6, speed);
-        sqlite3_bind_text(ins, 7, kind ? kind : "pitch", -1, SQLITE_TRANSIENT);
+        /* No kind: NULL, so the file-name rule (x_model.c3d, x_rom.c3d) still decides. */
+        bind_text_or_null(ins, 7, kind);
         sqlite3_bind_text(ins, 8, csv_real, -1, SQLITE_TRANSIENT);
         sqlite3_bind_int64(ins, 9, (sqlite3_int64)csv_in_row_line(r));
         rc = step_reset(db, ins, "storing a trials.csv row", err);

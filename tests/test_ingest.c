@@ -348,11 +348,20 @@ static void test_trials_and_subjects(void **state)
     /* 90 mph is exactly 90 x 0.44704 m/s. */
     assert_true(q_double(db, "SELECT ball_speed_mps FROM trial WHERE path LIKE '%/t1.c3d'") == 90 * 0.44704);
     assert_int_equal(q_int(db, "SELECT pitch_number FROM trial WHERE pitch_type = 'CB'"), 2);
+    /* A row with an empty kind leaves the trial's kind to the file-name rule ('pitch' here). */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial WHERE kind = 'pitch'"), 3);
+    /* Without a kind column the file name decides: t9_rom.c3d is a range-of-motion trial. */
+    snprintf(file, sizeof file, "%s/t9_rom.c3d", dir);
+    write_generated(file, 20, 9);
     char csv2[450];
     snprintf(csv2, sizeof csv2, "%s/more_trials.csv", dir);
     write_text(csv2, "file,pitcher,session_date,pitch_type,ball_speed_mps\n"
-                     "t3.c3d,P02,2024-05-03,SL,35.25\n");
+                     "t3.c3d,P02,2024-05-03,SL,35.25\n"
+                     "t9_rom.c3d,P02,2024-05-03,,\n");
     assert_int_equal(ingest_trials_csv(db, csv2, &n, &err), PL_OK);
+    assert_int_equal(import_paths(db, paths, 1, 0, &st, NULL), PL_OK);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial WHERE kind = 'rom' AND path LIKE '%/t9_rom.c3d' "
+                               "AND session_id IS NOT NULL"), 1);
     assert_true(q_double(db, "SELECT ball_speed_mps FROM trial WHERE path LIKE '%/t3.c3d'") == 35.25);
     assert_int_equal(q_int(db, "SELECT count(*) FROM session"), 2);
     /* The unknown column is kept. */
@@ -377,7 +386,7 @@ static void test_trials_and_subjects(void **state)
     assert_int_equal(ingest_subjects_csv(db, csv, &n, &err), PL_OK);
     assert_int_equal(q_int(db, "SELECT count(*) FROM anthropometrics"), 2);
     /* The analysis view joins them. */
-    assert_int_equal(q_int(db, "SELECT count(*) FROM pitch_trial WHERE mass_kg IS NOT NULL"), 3);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM pitch_trial WHERE mass_kg IS NOT NULL"), 3); /* not the rom trial */
     db_close(db);
 }
 
