@@ -13,7 +13,10 @@
  * Per trial and model: the body mass (the pitcher's latest anthropometrics row with a
  * mass; none fails every trial of that pitcher with a reason saying so), segment masses from
  * the selected table, the kinematics' L1..L8 (measured elbow and wrist widths win for the
- * radii), the trial-mean GHJC and muscle origins in the trunk frame, the muscle laws of
+ * radii), the trial-mean GHJC in the trunk frame (the kinematics' stored mean; for
+ * kinematics stored without it, reconstructed from the markers and GH angles; with
+ * model_param ghjc_path = 1 the stored GHJC path itself, MODEL.md 4's measured-GHJC option),
+ * the muscle origins from trial-mean markers in the trunk frame, the muscle laws of
  * MODEL.md 5 with rest lengths scaled by L4, the ball (MODEL.md 4: per model switch, at the
  * hand's end until ball release; only pitching trials whose events were found carry it).
  * Every frame runs both engines on the same bodies; the model's own engine gives `net`, the
@@ -58,8 +61,10 @@ typedef struct compute_dyn_stats {
  * every pair computed (no cycle is not a failure), PL_EPARTIAL when some failed (each stored
  * with its reason and reported on o->msg), PL_ENOTFOUND when o->trial_id has no stored
  * kinematics, PL_EDATA for parameters the stage refuses (a missing or absurd model_param, an
- * unknown segment_table, ghjc_path = 1: the kinematics stores no GHJC path), PL_EUSAGE for
- * unknown model bits or negative jobs, another code when the batch could not run.  *st is always written. */
+ * unknown segment_table, ghjc_path = 1 on a database whose kinematics have no GHJC path
+ * column), PL_EUSAGE for unknown model bits or negative jobs, another code when the batch
+ * could not run.  *st is always written.  Success does not promise moments on every frame
+ * (st->frames_null) nor a pitch cycle (st->no_cycle). */
 int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats *st, pl_err *err)
     __attribute__((warn_unused_result));
 
