@@ -103,7 +103,7 @@ CREATE TABLE fit_anova (
 
 -- fit_emmeans: estimated marginal means (emmeans' reference grid: numeric covariates at
 -- their mean, other factors averaged with equal weights) of each categorical main effect,
--- with 95 % confidence limits, per df method.
+-- with 95 % confidence limits, per df method (containment: the factor's df, as SAS LSMEANS).
 CREATE TABLE fit_emmeans (
     fit_id     INTEGER NOT NULL REFERENCES fit(id) ON DELETE CASCADE,
     method     TEXT NOT NULL CHECK (method IN ('satterthwaite', 'kenward-roger', 'containment')),

@@ -804,25 +804,34 @@ static size_t term_of_label(const infer_ctx *ic, const char *label)
 }
 
 /* qtukey(FIT_CONF_LEVEL, nmeans, df): from q0 (a quantile at a nearby df) by secant steps on
- * ptukey_cdf, else (no q0, or no convergence in a few steps) by ptukey_quantile's search. */
-static double tukey_quantile(double nmeans, double df, double q0)
+ * ptukey_cdf, the first step a Newton step with *dqdp (dq/dP from the previous search, NaN
+ * when unknown), else (no q0, or no convergence in a few steps) by ptukey_quantile's search.
+ * Updates *dqdp. */
+static double tukey_quantile(double nmeans, double df, double q0, double *dqdp)
 {
     double q = NAN;
     if (isfinite(q0) && q0 > 0) {
-        double a = q0, b = q0 * (1 + 1e-4), fa, fb;
-        int ok = ptukey_cdf(a, nmeans, df, &fa) == PTUKEY_OK && ptukey_cdf(b, nmeans, df, &fb) == PTUKEY_OK;
+        double a = q0, fa, fb;
+        int ok = ptukey_cdf(a, nmeans, df, &fa) == PTUKEY_OK;
         fa -= FIT_CONF_LEVEL;
+        double b = isfinite(*dqdp) ? a - fa * *dqdp : a * (1 + 1e-4);
+        if (b == a)
+            b = a * (1 + 1e-9);
+        ok = ok && b > 0 && ptukey_cdf(b, nmeans, df, &fb) == PTUKEY_OK;
         fb -= FIT_CONF_LEVEL;
         for (int it = 0; ok && it < FIT_TUKEY_SECANT_STEPS && fb != fa; it++) {
+            /* ptukey_cdf is good to about 1e-12, so q is good to about 1e-11: stop there. */
+            if (fabs(b - a) <= 1e-10 * b || fabs(fb) <= 1e-13) {
+                *dqdp = (b - a) / (fb - fa);
+                return b;
+            }
             double c = b - fb * (b - a) / (fb - fa);
+            *dqdp = (b - a) / (fb - fa);
             a = b;
             fa = fb;
             b = c;
             ok = b > 0 && ptukey_cdf(b, nmeans, df, &fb) == PTUKEY_OK;
             fb -= FIT_CONF_LEVEL;
-            /* ptukey_cdf is good to about 1e-12, so q is good to about 1e-11: stop there. */
-            if (ok && (fabs(b - a) <= 1e-10 * b || fabs(fb) <= 1e-13))
-                return b;
         }
     }
     return ptukey_quantile(FIT_CONF_LEVEL, nmeans, df, &q) == PTUKEY_OK ? q : NAN;
@@ -843,6 +852,7 @@ static int fill_pairwise(const infer_ctx *ic, fit_ddf_method method, const char 
     double *L = malloc(nl * p * sizeof *L), *l = malloc(p * sizeof *l);
     double *cache_df = malloc(pw->ncontrasts * sizeof *cache_df), *cache_q = malloc(pw->ncontrasts * sizeof *cache_q);
     size_t ncache = 0;
+    double dqdp = NAN;
     int rc = PL_OK;
     design_error de;
     int s;
@@ -888,7 +898,7 @@ static int fill_pairwise(const infer_ctx *ic, fit_ddf_method method, const char 
                     best = fabs(cache_df[h] - t.df);
                     start = cache_q[h];
                 }
-            qt = tukey_quantile((double)nl, t.df, start);
+            qt = tukey_quantile((double)nl, t.df, start, &dqdp);
             cache_df[ncache] = t.df;
             cache_q[ncache++] = qt;
             if (ptukey_upper(fabs(t.t) * sqrt(2.0), (double)nl, t.df, &pt) != PTUKEY_OK)

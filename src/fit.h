@@ -8,6 +8,14 @@
  * Kenward-Roger or containment df, Type III F tests, and for every categorical main effect
  * the emmeans and pairwise contrasts (unadjusted and Tukey; stats/ddf.h, stats/ptukey.h).
  * Every result table is written in one transaction: on any error nothing is written.
+ * Type III hypotheses are lmerTest's for treatment contrasts: a term's coefficients plus the
+ * coefficients of each higher-order term that adds only factors to it, averaged over those
+ * factors' levels (so a covariate in an interaction with a factor is tested at its average
+ * slope, a factor in an interaction with a covariate at covariate = 0).
+ *
+ * Under containment, whose df belong to model terms (SAS), the emmeans and pairwise
+ * contrasts of a factor take that factor's df, as SAS's LSMEANS does; Type III rows are the
+ * Wald F of lmerTest's hypothesis with the term's df.
  *
  * Text columns and factor(x) are categorical.  Level order is sort order (bytes for text,
  * numeric for numbers) unless a fit_level_order puts given levels first (R's relevel for

@@ -283,8 +283,8 @@ static int run(const char *name, const cohort *c, const char *csv, const char *w
         if (have) {
             printf("    R lmer()        %9.4f s   lmerTest lmer() + summary()         %9.4f s   REML criterion %.10f\n",
                    rt_lmer[m], rt_test[m], rcrit[m]);
-            printf("    speed-up: fitter vs lmer %6.1fx, stage vs lmerTest %6.1fx (target >= 10x); "
-                   "criterion pitchlab - lme4 = %+.2e\n",
+            printf("    speed-up: fitter vs lmer %6.1fx (target >= 10x), stage vs lmerTest %6.1fx (the stage also does "
+                   "Type III, emmeans, Tukey, storing); criterion pitchlab - lme4 = %+.2e\n",
                    rt_lmer[m] / tf, rt_test[m] / ts, crit_stage - rcrit[m]);
         }
     }
