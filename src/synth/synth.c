@@ -951,11 +951,15 @@ static void pose(const plan *P, double t, double pts[SYNTH_NPOINTS][3], double q
     double hipl[3], hipr[3], hl[3] = {0, 0.085 * s, -0.07 * s}, hr[3] = {0, -0.085 * s, -0.07 * s};
     place(Pc, Rp, hl, hipl);
     place(Pc, Rp, hr, hipr);
-    double la[3] = {coord_at(&P->lead[F_X], t), coord_at(&P->lead[F_Y], t), coord_at(&P->lead[F_Z], t)};
-    double ra[3] = {coord_at(&P->pivot[F_X], t), coord_at(&P->pivot[F_Y], t), coord_at(&P->pivot[F_Z], t)};
+    /* a foot pitched toe-down pivots about its toe, which stays where it was */
+    double pl = coord_at(&P->lead[F_PITCH], t), pr = coord_at(&P->pivot[F_PITCH], t);
+    double lift_l = s * (0.15 * sin(pl * d) + 0.055 * (cos(pl * d) - 1.0));
+    double lift_r = s * (0.15 * sin(pr * d) + 0.055 * (cos(pr * d) - 1.0));
+    double la[3] = {coord_at(&P->lead[F_X], t), coord_at(&P->lead[F_Y], t), coord_at(&P->lead[F_Z], t) + lift_l};
+    double ra[3] = {coord_at(&P->pivot[F_X], t), coord_at(&P->pivot[F_Y], t), coord_at(&P->pivot[F_Z], t) + lift_r};
     double legl[6][3], legr[6][3];
-    leg_points(P, hipl, la, coord_at(&P->lead[F_YAW], t), coord_at(&P->lead[F_PITCH], t), 1, legl);
-    leg_points(P, hipr, ra, coord_at(&P->pivot[F_YAW], t), coord_at(&P->pivot[F_PITCH], t), -1, legr);
+    leg_points(P, hipl, la, coord_at(&P->lead[F_YAW], t), pl, 1, legl);
+    leg_points(P, hipr, ra, coord_at(&P->pivot[F_YAW], t), pr, -1, legr);
     memcpy(pts[M_LTHI], legl, sizeof legl);
     memcpy(pts[M_RTHI], legr, sizeof legr);
     /* ball: riding at the hand end (centroid of the two markers) until release */
