@@ -801,6 +801,10 @@ static void test_events_match_signals(void **state)
             assert_true(ev->mir > ev->br + 1 && ev->mir < ev->br + 25);
             /* the leg lift comes before contact; the lead foot rests from contact on */
             assert_true(ev->leg_lift_s < ev->foot_contact_s - 0.3 && ev->leg_lift_s > 0.3);
+            /* no body marker below the floor */
+            for (size_t f = 0; f < n; f++)
+                for (size_t m = 0; m < 39; m++)
+                    assert_true(pts[(f * STRIDE + m) * 3 + 2] > 0.0);
             double heel0[3], toe0[3], heel[3];
             marker(t, left, ev->fc + 1, "LHEE", heel0);
             marker(t, left, ev->fc + 1, "LTOE", toe0);

@@ -18,7 +18,14 @@
  * supinated forearm at release, the change-up has the slower arm and the more pronated
  * forearm.  The EMG envelopes follow the phase timing of Jobe/DiGiovine (deltoid and
  * pectoralis in cocking and acceleration, triceps in acceleration, biceps in deceleration);
- * they are timed to the events, not computed from the model's muscle forces. */
+ * they are timed to the events, not computed from the model's muscle forces.
+ *
+ * Only the trunk, shoulder cluster and throwing arm carry the model's geometry exactly; the
+ * head, glove arm, pelvis and legs are placed plausibly (the glove arm as a mirrored arm
+ * chain, the legs by two-link inverse kinematics from hips to ankles, the lead foot landing
+ * at rest at contact) because the model does not use them beyond the lead heel and toe.
+ * The ball flies from the hand end at the pitch speed, slightly down, under gravity, with the
+ * type's spin, and leaves the capture volume 3 m out (its markers then go missing). */
 #include "synth.h"
 
 #include <errno.h>
