@@ -526,6 +526,12 @@ static void test_bad_input(void **state)
     o.orders = two;
     o.norders = 2;
     expect_fail(db, "sleepstudy", good, &o, PL_EUSAGE, "two level orders");
+    /* A write that fails late (the variance components go in after the fit row and the fixed
+     * effects) rolls the whole fit back. */
+    exec(db, "CREATE TRIGGER refuse BEFORE INSERT ON fit_varcomp BEGIN SELECT RAISE(ABORT, 'refused by test'); END;");
+    fit_options_default(&o);
+    expect_fail(db, "sleepstudy", good, &o, PL_EDB, "refused by test");
+    exec(db, "DROP TRIGGER refuse");
     fit_result *r = NULL;
     pl_err err;
     assert_int_equal(fit_run(db, "sleepstudy", good, NULL, NULL, &err), PL_EUSAGE);
