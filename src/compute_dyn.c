@@ -425,10 +425,8 @@ static void to_trunk(const kin_frame *T, const double p[3], double out[3])
  * T z_h = (sin hz, sin abd cos hz, cos abd cos hz)).  The kinematics fixes z_h = unit(GHJC -
  * EJC) per frame and L4 as the mean of |GHJC - EJC|, so this is the GHJC up to the frame's
  * departure from the mean length.  Returns 0, -1 with why, or a pl_code. */
-static int load_landmarks(sqlite3 *db, stmts *s, const dyn_trial *t, dyn_inputs *in, char *why, size_t nwhy,
-                          pl_err *err)
+static int load_landmarks(stmts *s, const dyn_trial *t, dyn_inputs *in, char *why, size_t nwhy, pl_err *err)
 {
-    (void)db;
     size_t n = in->n;
     names_map *map = NULL;
     if (t->map_id) {
@@ -1187,8 +1185,8 @@ static void run_tasks(const dyn_params *p, dyn_task *tasks, size_t ntask, size_t
 /* Reads what the models of trial t share into *in (after load_anthro).  Returns 1 with why
  * when the trial cannot be computed for its own data, else 0; database or memory trouble
  * goes to *rc (a pl_code, err filled). */
-static int load_inputs(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_trial *t, dyn_inputs *in, char *why,
-                       size_t nwhy, int *rc, pl_err *err)
+static int load_inputs(stmts *s, const dyn_params *p, const dyn_trial *t, dyn_inputs *in, char *why, size_t nwhy,
+                       int *rc, pl_err *err)
 {
     if (t->frames < 1 || (unsigned long long)t->frames > DYN_MAX_FRAMES) {
         snprintf(why, nwhy, "%lld frames: outside 1..10,000,000", t->frames);
@@ -1211,7 +1209,7 @@ static int load_inputs(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tri
     }
     if (load_kin(s, t, in, why, nwhy))
         return 1;
-    int lrc = load_landmarks(db, s, t, in, why, nwhy, err);
+    int lrc = load_landmarks(s, t, in, why, nwhy, err);
     if (lrc > 0) {
         *rc = lrc;
         return 1;
@@ -1306,7 +1304,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                 continue;
             }
             whys[nin][0] = '\0';
-            int bad = load_inputs(db, &s, &p, t, in, whys[nin], sizeof whys[nin], &rc, err);
+            int bad = load_inputs(&s, &p, t, in, whys[nin], sizeof whys[nin], &rc, err);
             for (size_t k = first; k < ntask; k++) {
                 tasks[k].bad = bad;
                 tasks[k].why = whys[nin];

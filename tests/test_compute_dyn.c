@@ -1116,6 +1116,48 @@ static void test_kinematics_ghjc(void **state)
         ASSERT_NEAR(net[i * NQ + 6], abd, 1e-9 * abd);
     free(net);
     ASSERT_NEAR(q_dbl(db, "SELECT ghjc_x_m FROM trial_dynamics WHERE trial_id = 1 AND model = 'lagrange'"), GH[0], 1e-15);
+    /* Under deriv_method spline the path's rates come from the smoothing spline: a smooth
+     * path's moment stays near the exact one; a bad cutoff, no rate or no finite sample of the
+     * path fail the trial. */
+    exec(db, "UPDATE trial_kinematics SET deriv_method = 'spline', input_hash = 'spline' WHERE trial_id = 1");
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    net = q_blob(db, "net", 1, "lagrange", &n);
+    assert_non_null(net);
+    ASSERT_NEAR(net[(NA / 2) * NQ + 6], abd, 0.05 * abd);
+    free(net);
+    struct { const char *sql, *undo, *needle; } bad[] = {
+        {"UPDATE model_param SET value = -3 WHERE name = 'deriv_spline_cutoff_hz'",
+         "UPDATE model_param SET value = 15 WHERE name = 'deriv_spline_cutoff_hz'", "derivatives of the GHJC path"},
+        {"UPDATE trial_kinematics SET rate_hz = NULL WHERE trial_id = 1",
+         "UPDATE trial_kinematics SET rate_hz = 250 WHERE trial_id = 1", "point rate"},
+        {"UPDATE trial_kinematics SET deriv_method = 'central' WHERE trial_id = 1", "SELECT 1",
+         "no frame has a GHJC path"},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        exec(db, bad[k].sql);
+        if (k == 2) { /* a path with no finite sample */
+            for (size_t i = 0; i < NA * 3; i++)
+                path[i] = NAN;
+            up = prep(db, "UPDATE trial_kinematics SET ghjc = ?1 WHERE trial_id = 1");
+            bind_doubles(up, 1, path, NA * 3);
+            assert_int_equal(sqlite3_step(up), SQLITE_DONE);
+            sqlite3_finalize(up);
+        }
+        compute_dyn_options fo = {.models = COMPUTE_DYN_LAGRANGE, .trial_id = 1, .force = 1};
+        pl_err ferr;
+        int frc = compute_dyn_run(db, &fo, &st, &ferr);
+        if (frc != PL_EPARTIAL)
+            print_error("case %zu: %d %s\n", k, frc, ferr.msg);
+        assert_int_equal(frc, PL_EPARTIAL);
+        char *reason = q_text(db, "SELECT reason FROM trial_dynamics WHERE trial_id = 1 AND model = 'lagrange'");
+        assert_non_null(reason);
+        if (!strstr(reason, bad[k].needle)) {
+            print_error("reason \"%s\" lacks \"%s\"\n", reason, bad[k].needle);
+            fail();
+        }
+        free(reason);
+        exec(db, bad[k].undo);
+    }
     /* A trial without a stored path cannot follow it. */
     exec(db, "UPDATE trial_kinematics SET ghjc = NULL, input_hash = 'changed' WHERE trial_id = 2");
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_EPARTIAL);
