@@ -733,6 +733,18 @@ static void test_containment(void **state)
     check_num("contain", "age df", in->coef[1].df, 80, 0, 1e-12);
     check_num("contain", "Sex df", in->coef[2].df, 25, 0, 1e-12);
     fit_result_free(r);
+
+    /* A random slope is two SAS effects, Subject and age*Subject: the intercept gets Subject's
+     * contribution beyond X (27 - 2 = 25: the intercept and Sex lie in its span), age gets
+     * age*Subject's (27 - 1 = 26: age itself is their sum), Sex, in neither, the residual
+     * 108 - rank([X Z]) = 108 - 54 = 54. */
+    if (fit_run(db, "orth", "distance ~ age + Sex + (age | Subject)", &o, &r, &err))
+        fail_msg("%s", err.msg);
+    in = &r->inference[1];
+    check_num("contain slope", "intercept df", in->coef[0].df, 25, 0, 1e-12);
+    check_num("contain slope", "age df", in->coef[1].df, 26, 0, 1e-12);
+    check_num("contain slope", "Sex df", in->coef[2].df, 54, 0, 1e-12);
+    fit_result_free(r);
     db_close(db);
 }
 
