@@ -190,7 +190,7 @@ static void test_moments_coverage(void **state)
 
 /* ---- motion ---------------------------------------------------------------------- */
 
-enum { NF = 121 };
+enum { NF = 61 };
 
 typedef struct {
     dyn_model start, truth_model;
@@ -230,7 +230,9 @@ static void motion_case_init(motion_case *mc)
     mc->cfg.load_body = DYN_ARM_BALL;
     mc->cfg.load_mass = 10 * LB;
     mc->cfg.qdot0 = mc->qd0;
-    mc->cfg.ode = (dyn_forward_opts){DYN_FWD_RK8PD, 1e-4, 1e-10, 1e-10, 0};
+    /* Cash-Karp: fewer stages than rk8pd per frame interval, which at 30 Hz is about one
+     * step; the fit runs hundreds of simulations. */
+    mc->cfg.ode = (dyn_forward_opts){DYN_FWD_RKCK, 1e-3, 1e-10, 1e-10, 0};
     mc->cfg.switch_tol = 1e-10;
     mc->sw[0] = (sim_switch){DYN_ARM_BICEPS, DYN_ARM_ELBOW_FLEX, 2.3, 1, bic2};
     mc->sw[1] = (sim_switch){DYN_ARM_TRICEPS, DYN_ARM_ELBOW_FLEX, 2.3, 1, tri2};
@@ -238,7 +240,7 @@ static void motion_case_init(motion_case *mc)
     mc->cfg.nswitch = 2;
     const double q0[13] = {0.113, -0.247, 1.021, 0, 0, -1.37, 0, 0, 0.61, 0.55, 0, 0, 0.4};
     for (size_t i = 0; i < NF; i++) {
-        mc->t[i] = i / 60.0;
+        mc->t[i] = i / 30.0;
         memcpy(mc->q + i * 13, q0, sizeof q0);
     }
     double *qs = malloc(NF * 13 * sizeof *qs);
@@ -435,8 +437,8 @@ static void test_errors(void **state)
     assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, &OPTS, &rep,
                                     NULL, NULL),
                      CAL_EINVAL);
-    /* too few residuals: 3 frames, one free coordinate, 4 parameters */
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, 3, mc->q, mc->par, 4, &OPTS,
+    /* too few residuals: 4 frames, one free coordinate, 4 parameters */
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, 4, mc->q, mc->par, 4, &OPTS,
                                     &rep, NULL, NULL),
                      CAL_EDOF);
     free(mc);
