@@ -1168,6 +1168,78 @@ static void test_kinematics_ghjc(void **state)
     db_close(db);
 }
 
+/* Measured widths win for the radii; a pitch whose events were not found gets no ball and no
+ * cycle; trials whose markers or frames cannot place the landmarks fail with their reason;
+ * a check tolerance nothing can meet flags every pair. */
+static void test_more_inputs(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("more.db");
+    add_people(db);
+    exec(db, "UPDATE anthropometrics SET elbow_width_m = 0.0918, wrist_width_m = 0.0611 WHERE pitcher_id = 1");
+    add_trial(db, 1, 1, "static", -1);
+    add_trial(db, 2, 1, "pitch", -1);
+    exec(db, "UPDATE trial_kinematics SET events_status = 'missing' WHERE trial_id = 2; DELETE FROM trial_event;");
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
+    assert_int_equal(st.no_cycle, 4);
+    ASSERT_NEAR(q_dbl(db, "SELECT L3_m FROM trial_dynamics WHERE trial_id = 1 AND model = 'lagrange'"), 0.0459, 1e-15);
+    ASSERT_NEAR(q_dbl(db, "SELECT L6_m FROM trial_dynamics WHERE trial_id = 1 AND model = 'lagrange'"), 0.03055, 1e-15);
+    ASSERT_NEAR(q_dbl(db, "SELECT L8_m FROM trial_dynamics WHERE trial_id = 1 AND model = 'lagrange'"), 0.03055, 1e-15);
+    char *src = q_text(db, "SELECT radii_source FROM trial_dynamics WHERE trial_id = 1 AND model = 'lagrange'");
+    assert_string_equal(src, "L3 measured elbow width, L6 = L8 measured wrist width");
+    free(src);
+    src = q_text(db, "SELECT ball_note FROM trial_dynamics WHERE trial_id = 2 AND model = 'newton'");
+    assert_string_equal(src, "no ball release found: the ball is left out");
+    free(src);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM cycle_moment"), 0);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM moment_summary"), 0);
+
+    exec(db, "UPDATE model_param SET value = 1e-300 WHERE name = 'dyn_check_tolerance'");
+    char *out = NULL;
+    size_t outn = 0;
+    FILE *msg = open_memstream(&out, &outn);
+    assert_non_null(msg);
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, msg), PL_OK);
+    fclose(msg);
+    assert_int_equal(st.check_flagged, 2); /* the two engines round differently on both trials */
+    assert_non_null(strstr(out, "Lagrange and Newton-Euler differ"));
+    free(out);
+    exec(db, "UPDATE model_param SET value = 1e-9 WHERE name = 'dyn_check_tolerance'");
+
+    struct { const char *sql, *needle; } bad[] = {
+        {"UPDATE trial_kinematics SET valid = zeroblob(20) WHERE trial_id = 3", "no frame with valid kinematics"},
+        {"UPDATE marker SET samples = X'00' WHERE trial_id = 3 AND label = 'RSAC'", "RSAC"},
+        {"UPDATE trial_kinematics SET frames = 0 WHERE trial_id = 3", "outside 1..10,000,000"},
+        {"INSERT OR IGNORE INTO marker_map (id, name, source) VALUES (1, 'lab', 'x');"
+         "UPDATE session SET marker_map_id = 1 WHERE id = 1;"
+         "INSERT INTO marker_map_entry (marker_map_id, label, model_name) VALUES (1, 'Neck', 'NOT_A_MARKER')",
+         "marker map 1"},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        exec(db, "DELETE FROM trial WHERE id = 3");
+        add_trial(db, 3, 1, "static", -1);
+        exec(db, bad[k].sql);
+        compute_dyn_options o = {.models = COMPUTE_DYN_LAGRANGE, .trial_id = 3};
+        pl_err err;
+        assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EPARTIAL);
+        char *why = q_text(db, "SELECT reason FROM trial_dynamics WHERE trial_id = 3");
+        assert_non_null(why);
+        if (!strstr(why, bad[k].needle)) {
+            print_error("reason \"%s\" lacks \"%s\"\n", why, bad[k].needle);
+            fail();
+        }
+        free(why);
+        assert_int_equal(q_int(db, "SELECT count(*) FROM trial_dynamics WHERE trial_id = 3 AND net IS NULL"), 1);
+    }
+    exec(db, "DELETE FROM model_param WHERE name = 'segment_table'");
+    compute_dyn_options o = {.models = COMPUTE_DYN_LAGRANGE};
+    pl_err err;
+    assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EDATA);
+    assert_non_null(strstr(err.msg, "segment_table"));
+    db_close(db);
+}
+
 /* ---- end to end: C3D file -> import -> kinematics -> dynamics ------------------------------ */
 
 static void write_text(const char *path, const char *text)
@@ -1295,6 +1367,7 @@ int main(void)
         cmocka_unit_test(test_mirror_and_marker_map), cmocka_unit_test(test_landmark_registration),
         cmocka_unit_test(test_refused_frames),     cmocka_unit_test(test_heading),
         cmocka_unit_test(test_end_to_end_static),  cmocka_unit_test(test_kinematics_ghjc),
+        cmocka_unit_test(test_more_inputs),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
