@@ -101,7 +101,9 @@ __attribute__((warn_unused_result))
 int emg_moment(const emg_moment_param *p, double a, double l, double ldot, double moment_arm,
                double *q, double *force);
 
-/* The two shape factors alone. */
+/* The two shape factors alone: f_length at length l (m) and f_velocity at lengthening
+ * velocity ldot (m/s, negative shortening), as in the file comment.  p must be non-NULL
+ * and is not validated here (emg_moment validates it); both are pure functions. */
 double emg_f_length(const emg_moment_param *p, double l);
 double emg_f_velocity(const emg_moment_param *p, double ldot);
 

@@ -63,9 +63,12 @@ typedef struct {
     int load_body;                    /* point body carrying the load, or -1 for none */
     double load_mass;                 /* kg (>= 0): replaces that body's mass */
     const double *q0, *qdot0;         /* initial state (ncoord each), or NULL: q from the
-                                         first measured frame, qdot from the spline's slope
-                                         there (0 for a trial that starts at rest only if
-                                         the data say so) */
+                                         first measured frame, qdot of free coordinates the
+                                         natural spline's slope there (a rough estimate: its
+                                         end condition; give qdot0 when the start is known,
+                                         e.g. at rest).  Locked coordinates start at q0 with
+                                         zero velocity; prescribed ones follow the
+                                         measurement whatever q0 says. */
     size_t nswitch;                   /* <= SIM_MAX_SWITCHES */
     const sim_switch *switches;
     dyn_forward_opts ode;             /* stepper, first step, tolerances, step limit */
