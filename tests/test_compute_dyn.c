@@ -1240,6 +1240,39 @@ static void test_more_inputs(void **state)
     db_close(db);
 }
 
+/* A frame without kinematics inside the pitch cycle gives NULL at its cycle point, while the
+ * whole frames beside it keep their values. */
+static void test_cycle_gap(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("gap.db");
+    add_people(db);
+    add_trial(db, 2, 1, "pitch", -1);
+    unsigned char valid[NB];
+    memset(valid, 1, sizeof valid);
+    valid[NULL_FRAME] = 0;
+    valid[FC + 40] = 0;
+    sqlite3_stmt *up = prep(db, "UPDATE trial_kinematics SET valid = ?1 WHERE trial_id = 2");
+    sqlite3_bind_blob(up, 1, valid, NB, SQLITE_STATIC);
+    assert_int_equal(sqlite3_step(up), SQLITE_DONE);
+    sqlite3_finalize(up);
+    compute_dyn_stats st;
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
+    assert_int_equal(st.frames_null, 2);
+    size_t n;
+    double *net = q_blob(db, "net", 2, "lagrange", &n);
+    assert_non_null(net);
+    assert_true(isnan(q_dbl(db, "SELECT elbow_flexion_net_nm FROM cycle_moment WHERE point = 40")));
+    assert_true(isnan(q_dbl(db, "SELECT gh_rotation_drive_nm FROM cycle_moment WHERE point = 40")));
+    assert_int_equal(q_int(db, "SELECT count(*) FROM cycle_moment WHERE gh_rotation_net_nm IS NULL"), 1);
+    for (int j = 39; j <= 41; j += 2) {
+        double v = q_dbl(db, "SELECT elbow_flexion_net_nm FROM cycle_moment WHERE point = %d", j);
+        ASSERT_NEAR(v, net[(size_t)(FC + j) * NQ + 9], 1e-9 * fmax(1.0, fabs(v)));
+    }
+    free(net);
+    db_close(db);
+}
+
 /* ---- end to end: C3D file -> import -> kinematics -> dynamics ------------------------------ */
 
 static void write_text(const char *path, const char *text)
@@ -1367,7 +1400,7 @@ int main(void)
         cmocka_unit_test(test_mirror_and_marker_map), cmocka_unit_test(test_landmark_registration),
         cmocka_unit_test(test_refused_frames),     cmocka_unit_test(test_heading),
         cmocka_unit_test(test_end_to_end_static),  cmocka_unit_test(test_kinematics_ghjc),
-        cmocka_unit_test(test_more_inputs),
+        cmocka_unit_test(test_more_inputs),        cmocka_unit_test(test_cycle_gap),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
