@@ -9,7 +9,8 @@
 -- note: Fleisig et al. 2006 (fastball vs curveball).
 --
 -- report_peak_ir: source, pitch_type, pitchers, pitches, moment_nm_mean, moment_nm_sd, and
--- contrast with p (the first contrast of each comparison; NULL on the other rows).
+-- contrast with p (fastball vs curveball when both were thrown, else the first contrast;
+-- Tukey-adjusted with more than two types; NULL on the other rows).
 DROP VIEW IF EXISTS report_peak_ir;
 CREATE VIEW report_peak_ir AS
 WITH fits AS (
@@ -20,10 +21,10 @@ WITH fits AS (
 rows AS (
     SELECT f.ord, f.source, s.level AS pitch_type, s.ord AS level_ord, s.n_groups AS pitchers, s.n_obs AS pitches,
            s.mean AS moment_nm_mean, s.sd AS moment_nm_sd,
-           CASE WHEN s.ord = (SELECT min(x.ord) FROM fit_level_summary x WHERE x.fit_id = f.id) THEN (SELECT contrast FROM fit_pairwise p WHERE p.fit_id = f.id AND p.method = 'satterthwaite' ORDER BY p.ord LIMIT 1) END AS contrast,
+           CASE WHEN s.ord = (SELECT min(x.ord) FROM fit_level_summary x WHERE x.fit_id = f.id) THEN (SELECT contrast FROM fit_pairwise p WHERE p.fit_id = f.id AND p.method = 'satterthwaite' ORDER BY p.contrast NOT IN ('CB - FF', 'FF - CB'), p.ord LIMIT 1) END AS contrast,
            CASE WHEN s.ord = (SELECT min(x.ord) FROM fit_level_summary x WHERE x.fit_id = f.id) THEN (SELECT CASE WHEN (SELECT count(*) FROM fit_level_summary x WHERE x.fit_id = f.id) > 2
                                                  THEN p.p_tukey ELSE p.p_value END
-                                     FROM fit_pairwise p WHERE p.fit_id = f.id AND p.method = 'satterthwaite' ORDER BY p.ord LIMIT 1) END AS p
+                                     FROM fit_pairwise p WHERE p.fit_id = f.id AND p.method = 'satterthwaite' ORDER BY p.contrast NOT IN ('CB - FF', 'FF - CB'), p.ord LIMIT 1) END AS p
     FROM fits f JOIN fit_level_summary s ON s.fit_id = f.id
     UNION ALL SELECT 10, 'dissertation (Lagrangian)', 'FF', 0, NULL, NULL, 83.5, 18.4, 'FF - CB', 0.002
     UNION ALL SELECT 10, 'dissertation (Lagrangian)', 'CB', 1, NULL, NULL, 79.4, 17.6, NULL, NULL

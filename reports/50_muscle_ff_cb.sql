@@ -21,9 +21,9 @@ WITH fits AS (
 )
 SELECT f.muscle, f.coordinate, s.level AS pitch_type, s.n_obs AS pitches, s.mean AS moment_nm_mean, s.sd AS moment_nm_sd,
        CASE WHEN s.ord = (SELECT min(x.ord) FROM fit_level_summary x WHERE x.fit_id = f.id)
-            THEN (SELECT contrast FROM fit_pairwise p WHERE p.fit_id = f.id AND p.method = 'satterthwaite' ORDER BY p.ord LIMIT 1) END AS contrast,
+            THEN (SELECT contrast FROM fit_pairwise p WHERE p.fit_id = f.id AND p.method = 'satterthwaite' ORDER BY p.contrast NOT IN ('CB - FF', 'FF - CB'), p.ord LIMIT 1) END AS contrast,
        CASE WHEN s.ord = (SELECT min(x.ord) FROM fit_level_summary x WHERE x.fit_id = f.id)
             THEN (SELECT CASE WHEN (SELECT count(*) FROM fit_level_summary x WHERE x.fit_id = f.id) > 2 THEN p.p_tukey ELSE p.p_value END
-                  FROM fit_pairwise p WHERE p.fit_id = f.id AND p.method = 'satterthwaite' ORDER BY p.ord LIMIT 1) END AS p
+                  FROM fit_pairwise p WHERE p.fit_id = f.id AND p.method = 'satterthwaite' ORDER BY p.contrast NOT IN ('CB - FF', 'FF - CB'), p.ord LIMIT 1) END AS p
 FROM fits f JOIN fit_level_summary s ON s.fit_id = f.id
 ORDER BY f.ord, s.ord;

@@ -468,20 +468,26 @@ static int draw_figures(sqlite3 *db, const report_options *o, sbuf *md, sbuf *ht
 {
     if (!db_relation_exists(db, "report_curve"))
         return PL_OK;
-    sqlite3_stmt *figs, *pts, *marks;
-    int rc = db_prepare(db, "SELECT figure, min(title), min(ylabel) FROM report_curve GROUP BY figure ORDER BY figure",
-                        &figs, err);
+    /* The views are evaluated once into temporary tables, then read per figure. */
+    int rc = db_exec(db,
+                     "DROP TABLE IF EXISTS temp.report_curve_data; DROP TABLE IF EXISTS temp.report_curve_mark_data;"
+                     "CREATE TEMP TABLE report_curve_data AS SELECT * FROM report_curve;"
+                     "CREATE TEMP TABLE report_curve_mark_data AS SELECT * FROM report_curve_mark;",
+                     "collecting the figure curves", err);
     if (rc)
         return rc;
-    if ((rc = db_prepare(db, "SELECT series, pct, mean, sd FROM report_curve WHERE figure = ?1 ORDER BY series, pct",
+    sqlite3_stmt *figs, *pts, *marks;
+    rc = db_prepare(db, "SELECT figure, min(title), min(ylabel) FROM report_curve_data GROUP BY figure ORDER BY figure",
+                    &figs, err);
+    if (rc)
+        return rc;
+    if ((rc = db_prepare(db, "SELECT series, pct, mean, sd FROM report_curve_data WHERE figure = ?1 ORDER BY series, pct",
                          &pts, err))) {
         sqlite3_finalize(figs);
         return rc;
     }
-    int have_marks = db_relation_exists(db, "report_curve_mark");
     marks = NULL;
-    if (have_marks && (rc = db_prepare(db, "SELECT series, label, pct FROM report_curve_mark WHERE figure = ?1", &marks,
-                                       err))) {
+    if ((rc = db_prepare(db, "SELECT series, label, pct FROM report_curve_mark_data WHERE figure = ?1", &marks, err))) {
         sqlite3_finalize(figs);
         sqlite3_finalize(pts);
         return rc;
@@ -576,6 +582,8 @@ static int draw_figures(sqlite3 *db, const report_options *o, sbuf *md, sbuf *ht
     sqlite3_finalize(figs);
     sqlite3_finalize(pts);
     sqlite3_finalize(marks);
+    sqlite3_exec(db, "DROP TABLE IF EXISTS temp.report_curve_data; DROP TABLE IF EXISTS temp.report_curve_mark_data",
+                 NULL, NULL, NULL);
     return rc;
 }
 

@@ -17,11 +17,19 @@ LEFT JOIN anthropometrics a ON a.id = (SELECT a2.id FROM anthropometrics a2 WHER
                                         ORDER BY a2.measured_on DESC, a2.id DESC LIMIT 1)
 WHERE t.kind = 'pitch';
 
--- fastball_trial: pitch_trial restricted to four-seam fastballs (pitch_type 'FF').
-DROP VIEW IF EXISTS fastball_trial;
-CREATE VIEW fastball_trial AS SELECT * FROM pitch_trial WHERE pitch_type = 'FF';
+-- fastball_pitch: pitch_summary (sql/kinematics.sql: one row per pitch with the pitcher, the
+-- pitch and its trial_summary columns) restricted to four-seam fastballs (pitch_type 'FF').
+DROP VIEW IF EXISTS fastball_pitch;
+CREATE VIEW fastball_pitch AS SELECT * FROM pitch_summary WHERE pitch_type = 'FF';
 
--- ff_vs_cb_trial: pitch_trial restricted to fastballs and curveballs ('FF', 'CB'), the
--- comparison of the dissertation's Tables 21-22.
-DROP VIEW IF EXISTS ff_vs_cb_trial;
-CREATE VIEW ff_vs_cb_trial AS SELECT * FROM pitch_trial WHERE pitch_type IN ('FF', 'CB');
+-- ff_vs_cb_pitch: pitch_summary restricted to fastballs and curveballs ('FF', 'CB'), the
+-- comparison of the dissertation's Tables 21-22 (fit pitch_type against it, or use
+-- `pitchlab compare --view ff_vs_cb_pitch --by pitch_type --group pitcher`).
+DROP VIEW IF EXISTS ff_vs_cb_pitch;
+CREATE VIEW ff_vs_cb_pitch AS SELECT * FROM pitch_summary WHERE pitch_type IN ('FF', 'CB');
+
+-- The same subsets of pitch_dataset (sql/study_views.sql: kinematics and moment peaks).
+DROP VIEW IF EXISTS fastball_dataset;
+CREATE VIEW fastball_dataset AS SELECT * FROM pitch_dataset WHERE pitch_type = 'FF';
+DROP VIEW IF EXISTS ff_vs_cb_dataset;
+CREATE VIEW ff_vs_cb_dataset AS SELECT * FROM pitch_dataset WHERE pitch_type IN ('FF', 'CB');
