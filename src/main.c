@@ -76,7 +76,7 @@ const struct cli_command cli_commands[] = {
      "rows (pitches) and the mean +/- SD of Y; then the mixed model Y ~ FACTOR + (1 | G) with\n"
      "emmeans and every pairwise contrast (estimate, SE, df, t, p unadjusted and Tukey-adjusted).\n"
      "Stored like a fit (kind 'compare'), the per-level rows in fit_level_summary.\n\n"
-     "example: pitchlab compare --view ff_vs_cb_trial --outcome ball_speed_mps --by pitch_type --group pitcher\n"},
+     "example: pitchlab compare --view ff_vs_cb_pitch --outcome max_ir_velocity_dps --by pitch_type --group pitcher\n"},
     {"compute", cmd_compute, "compute joint kinematics, pitch events and pitch-cycle curves of imported trials",
      "usage: pitchlab compute [--trial ID] [--force] [--jobs N] [--db PATH]\n\n"
      "For every imported trial (or trial ID): applies the session's marker map, mirrors left-handed\n"
@@ -111,7 +111,8 @@ const struct cli_command cli_commands[] = {
      "example: pitchlab demo --dir /tmp/pitchlab-demo\n"},
     {"synth", cmd_synth, "write a synthetic pitching cohort: C3D files, subjects/trials CSVs, ground truth",
      "usage: pitchlab synth --out DIR [--pitchers 33] [--pitch-types FF,CB] [--pitches 3] [--seed 1]\n"
-     "                      [--subject-prefix] [--emg] [--noise-mm 0.5] [--no-gaps] [--jobs N]\n\n"
+     "                      [--subject-prefix] [--emg] [--c3d-events] [--noise-mm 0.5] [--no-gaps]\n"
+     "                      [--jobs N]\n\n"
      "Writes a cohort of collegiate pitchers (about 15 % left-handed) into DIR: every pitch as a\n"
      "250 Hz C3D file from leg lift through follow-through (the Appendix B markers, BALL1/BALL2,\n"
      "a force plate under the lead foot, with --emg biceps/triceps/deltoid/pectoralis EMG), one\n"
@@ -120,7 +121,8 @@ const struct cli_command cli_commands[] = {
      "coordinates of MODEL.md 3 and their rates per frame) and truth/trials_truth.csv (event\n"
      "frames, L1..L8, masses, GHJC per trial).  Pitch types: FF CB SL CH CT.  The same seed and\n"
      "options give the same files.  --subject-prefix labels points \"P001:RELB\"; --noise-mm sets\n"
-     "the marker noise (0 for none); --no-gaps leaves out the short marker gaps.\n"
+     "the marker noise (0 for none); --no-gaps leaves out the short marker gaps; --c3d-events\n"
+     "adds Foot Strike / Ball Release C3D events (else FC comes from the plate, BR from the ball).\n"
      "The full-scale cohort is --pitchers 181 --pitch-types FF,CB,SL,CH,CT --pitches 7.\n\n"
      "example: pitchlab synth --out cohort --pitchers 33 --pitch-types FF,CB --pitches 3 --seed 7\n"},
     {NULL, NULL, NULL, NULL},
