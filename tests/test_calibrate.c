@@ -20,6 +20,15 @@
 
 static const double LB = 0.45359237;
 
+static void assert_close(double got, double want, double tol)
+{
+    if (!(fabs(got - want) <= tol)) {
+        print_error("got %.17g want %.17g (diff %.3g > %.3g)\n", got, want, fabs(got - want),
+                    tol);
+        fail();
+    }
+}
+
 static double gauss(uint64_t *s)
 {
     const double u1 = fx_uniform(s, 1e-300, 1.0), u2 = fx_uniform(s, 0.0, 1.0);
@@ -124,9 +133,18 @@ static void test_moments_exact(void **state)
     cal_report rep;
     dyn_model fitted;
     sim_switch fsw;
+    double *res = malloc(MF * MT * sizeof *res);
     assert_int_equal(cal_fit_moments(&start, mc->q, mc->qd, MF, mc->tg, MT, mc->target, &mc->sw,
-                                     1, mc->par, 8, &OPTS, &rep, &fitted, &fsw),
+                                     1, mc->par, 8, &OPTS, &rep, &fitted, &fsw, res),
                      CAL_OK);
+    double ss = 0, big = 0;
+    for (size_t i = 0; i < MF * MT; i++) {
+        ss += res[i] * res[i];
+        big = fmax(big, fabs(mc->target[i]));
+    }
+    for (size_t i = 0; i < MF * MT; i++) assert_true(fabs(res[i]) <= 1e-9 * big);
+    assert_close(0.5 * ss, rep.cost, 1e-12 * rep.cost + 1e-300);
+    free(res);
     assert_true(rep.converged);
     assert_int_equal(rep.nresid, MF * MT);
     assert_int_equal(rep.dof, MF * MT - 8);
@@ -169,7 +187,7 @@ static void test_moments_coverage(void **state)
         mc->target[17 * MT + 1] = NAN; /* a missing sample */
         cal_report rep;
         assert_int_equal(cal_fit_moments(&mc->base, mc->q, mc->qd, MF, mc->tg, MT, mc->target,
-                                         &mc->sw, 1, mc->par, 8, &OPTS, &rep, NULL, NULL),
+                                         &mc->sw, 1, mc->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                          CAL_OK);
         assert_int_equal(rep.dof, MF * MT - 1 - 8);
         for (int j = 0; j < 8; j++) {
@@ -278,7 +296,7 @@ static void test_motion_exact(void **state)
     dyn_model fitted;
     sim_switch fsw[2];
     const int rc = cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &MOTION_OPTS,
-                                  &rep, &fitted, fsw);
+                                  &rep, &fitted, fsw, NULL);
     print_message("motion fit: %s, %zu iterations, %zu evaluations, rms %.2e rad\n",
                   cal_strerror(rc), rep.iterations, rep.nfev, rep.rms);
     assert_int_equal(rc, CAL_OK);
@@ -300,9 +318,27 @@ static void test_motion_noise(void **state)
     uint64_t s = 0x13579bdfULL;
     for (size_t i = 1; i < NF; i++) mc->q[i * 13 + DYN_ARM_ELBOW_FLEX] += 0.01 * gauss(&s);
     cal_report rep;
+    dyn_model fitted;
+    sim_switch fsw[2];
+    double res[NF - 1];
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &MOTION_OPTS,
-                                    &rep, NULL, NULL),
+                                    &rep, &fitted, fsw, res),
                      CAL_OK);
+    /* The residuals are those of a simulation with the fitted set. */
+    sim_config c = mc->cfg;
+    c.switches = fsw;
+    double *qs = malloc(NF * 13 * sizeof *qs);
+    sim_report srep;
+    assert_int_equal(sim_run(&fitted, &c, mc->t, NF, mc->q, qs, NULL, &srep), SIM_OK);
+    double ss = 0;
+    for (size_t i = 1; i < NF; i++) {
+        const size_t k = i * 13 + DYN_ARM_ELBOW_FLEX;
+        assert_close(res[i - 1], qs[k] - mc->q[k], 1e-12);
+        ss += res[i - 1] * res[i - 1];
+    }
+    assert_close(rep.rms, sqrt(ss / (NF - 1)), 1e-12);
+    assert_close(rep.sigma, sqrt(ss / (NF - 1 - 4)), 1e-12);
+    free(qs);
     /* the residual scale is the noise's */
     assert_true(rep.sigma > 0.008 && rep.sigma < 0.012);
     for (int j = 0; j < 4; j++) {
@@ -328,7 +364,7 @@ static void test_errors(void **state)
     memset(&fitted, 0xab, sizeof fitted);
     dyn_model before = fitted;
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &o, &rep,
-                                    &fitted, NULL),
+                                    &fitted, NULL, NULL),
                      CAL_ENOCONV);
     assert_false(rep.converged);
     assert_int_equal(rep.iterations, 1);
@@ -341,18 +377,18 @@ static void test_errors(void **state)
                                  {10, 1e-8, 1e-8, 1e-8, 0}};
     for (size_t i = 0; i < 5; i++)
         assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4,
-                                        &bad_opts[i], &rep, NULL, NULL),
+                                        &bad_opts[i], &rep, NULL, NULL, NULL),
                          CAL_EINVAL);
     assert_int_equal(cal_fit_motion(NULL, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EINVAL);
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &OPTS,
-                                    NULL, NULL, NULL),
+                                    NULL, NULL, NULL, NULL),
                      CAL_EINVAL);
     dyn_model bad = mc->start;
     bad.body[1].mass = -1;
     assert_int_equal(cal_fit_motion(&bad, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EINVAL);
 
     /* parameters */
@@ -360,39 +396,39 @@ static void test_errors(void **state)
     memcpy(p, mc->par, sizeof p);
     p[0].muscle = 7;
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EPARAM);
     memcpy(p, mc->par, sizeof p);
     p[1].field = 3;
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EPARAM);
     memcpy(p, mc->par, sizeof p);
     p[3].phase = 2; /* only two switches */
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EPARAM);
     p[3].phase = 1; /* switch 1 is the triceps' */
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EPARAM);
     p[3].phase = -2;
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EPARAM);
     memcpy(p, mc->par, sizeof p);
     p[2] = p[0]; /* repeated */
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EPARAM);
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 0, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EPARAM);
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, NULL, 2, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EPARAM);
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par,
-                                    CAL_MAX_PARAMS + 1, &OPTS, &rep, NULL, NULL),
+                                    CAL_MAX_PARAMS + 1, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EPARAM);
     const double bounds[][3] = {{5, 5, 5}, {6, 5, 5.5}, {-1, 5, 2}, {0, INFINITY, 2},
                                 {0, 5, 0}, {0, 5, 5},   {0, 5, NAN}};
@@ -402,19 +438,19 @@ static void test_errors(void **state)
         p[1].upper = bounds[i][1];
         p[1].initial = bounds[i][2];
         assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS,
-                                        &rep, NULL, NULL),
+                                        &rep, NULL, NULL, NULL),
                          CAL_EBOUNDS);
     }
     sim_config c = mc->cfg;
     c.nswitch = SIM_MAX_SWITCHES + 1;
     assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EPARAM);
     /* the simulation fails: at the start, and for a candidate */
     c = mc->cfg;
     c.ode.max_steps = 1;
     assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_ESIM);
     assert_int_equal(rep.sim_status, SIM_EDIVERGE);
     /* A speed limit at the starting constants' peak speed: the first Jacobian
@@ -427,7 +463,7 @@ static void test_errors(void **state)
     for (size_t i = 0; i < NF; i++) vstart = fmax(vstart, fabs(qds[i * 13 + DYN_ARM_ELBOW_FLEX]));
     c.max_speed = vstart * (1 + 1e-9);
     assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, &MOTION_OPTS,
-                                    &rep, NULL, NULL),
+                                    &rep, NULL, NULL, NULL),
                      CAL_ESIM);
     assert_int_equal(rep.sim_status, SIM_EDIVERGE);
     free(qs);
@@ -435,11 +471,11 @@ static void test_errors(void **state)
     c = mc->cfg;
     c.free_mask = NULL;
     assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, &OPTS, &rep,
-                                    NULL, NULL),
+                                    NULL, NULL, NULL),
                      CAL_EINVAL);
     /* too few residuals: 4 frames, one free coordinate, 4 parameters */
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, 4, mc->q, mc->par, 4, &OPTS,
-                                    &rep, NULL, NULL),
+                                    &rep, NULL, NULL, NULL),
                      CAL_EDOF);
     free(mc);
 
@@ -447,60 +483,60 @@ static void test_errors(void **state)
     moment_case *m = malloc(sizeof *m);
     moment_case_init(m);
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_OK);
     cal_target tg[MT];
     memcpy(tg, m->tg, sizeof tg);
     tg[1].muscle = 5;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_ETARGET);
     tg[1] = m->tg[1];
     tg[2].coord = 13;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_ETARGET);
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, NULL, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EPARAM);
     sim_switch sw = m->sw;
     sw.law.k1 = -3;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EPARAM);
     sw = m->sw;
     sw.coord = 14;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EPARAM);
     /* a phase parameter without its switch */
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, NULL, 0,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EPARAM);
     m->q[40] = NAN;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EINVAL);
     m->q[40] = 0.1;
     m->target[5] = INFINITY;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EINVAL);
     /* all targets missing: no degrees of freedom */
     for (size_t i = 0; i < MF * MT; i++) m->target[i] = NAN;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EDOF);
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, 0, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EINVAL);
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &bad_opts[0], &rep, NULL, NULL),
+                                     m->par, 8, &bad_opts[0], &rep, NULL, NULL, NULL),
                      CAL_EINVAL);
     dyn_model bm = m->base;
     bm.body[2].mass = -1;
     assert_int_equal(cal_fit_moments(&bm, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL),
+                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EINVAL);
     free(m);
 

@@ -167,7 +167,7 @@ static int check_opts(const cal_opts *o)
 
 /* The solver and the report; c is set up, nresid residuals of which nuse count. */
 static int solve(cal_ctx *c, size_t nresid, size_t nuse, const cal_opts *opts, cal_report *rep,
-                 dyn_model *fitted, sim_switch *fitted_switches)
+                 dyn_model *fitted, sim_switch *fitted_switches, double *residuals)
 {
     const size_t np = c->np;
     rep->nparam = np;
@@ -227,6 +227,8 @@ static int solve(cal_ctx *c, size_t nresid, size_t nuse, const cal_opts *opts, c
         goto done;
     }
     gsl_blas_ddot(f, f, &ss);
+    if (residuals)
+        for (size_t i = 0; i < nresid; i++) residuals[i] = gsl_vector_get(f, i);
     rep->cost = 0.5 * ss;
     rep->rms = sqrt(ss / (double)nuse);
     rep->sigma = sqrt(ss / (double)rep->dof);
@@ -271,7 +273,7 @@ static void report_init(cal_report *rep, const cal_opts *opts)
 int cal_fit_motion(const dyn_model *m, const sim_config *cfg, const double *t, size_t nframe,
                    const double *q_meas, const cal_param *params, size_t nparam,
                    const cal_opts *opts, cal_report *rep, dyn_model *fitted,
-                   sim_switch *fitted_switches)
+                   sim_switch *fitted_switches, double *residuals)
 {
     if (!m || !cfg || !cfg->free_mask || !t || !q_meas || !opts || !rep) return CAL_EINVAL;
     report_init(rep, opts);
@@ -318,7 +320,7 @@ int cal_fit_motion(const dyn_model *m, const sim_config *cfg, const double *t, s
         rc = CAL_ESIM;
     } else {
         const size_t nres = (nframe - 1) * nfree;
-        rc = solve(c, nres, nres, opts, rep, fitted, fitted_switches);
+        rc = solve(c, nres, nres, opts, rep, fitted, fitted_switches, residuals);
         rep->sim_status = c->sim_status;
     }
     free(c->q_sim);
@@ -330,7 +332,7 @@ int cal_fit_moments(const dyn_model *m, const double *q, const double *qdot, siz
                     const cal_target *targets, size_t ntarget, const double *target_values,
                     const sim_switch *switches, size_t nswitch, const cal_param *params,
                     size_t nparam, const cal_opts *opts, cal_report *rep, dyn_model *fitted,
-                    sim_switch *fitted_switches)
+                    sim_switch *fitted_switches, double *residuals)
 {
     if (!m || !q || !qdot || !targets || !target_values || !opts || !rep || !nframe || !ntarget)
         return CAL_EINVAL;
@@ -406,7 +408,7 @@ int cal_fit_moments(const dyn_model *m, const double *q, const double *qdot, siz
     }
     size_t nuse = 0;
     for (size_t i = 0; i < nframe * ntarget; i++) nuse += isfinite(target_values[i]) != 0;
-    rc = solve(c, nframe * ntarget, nuse, opts, rep, fitted, fitted_switches);
+    rc = solve(c, nframe * ntarget, nuse, opts, rep, fitted, fitted_switches, residuals);
 out:
     free(c->len);
     free(c->vel);

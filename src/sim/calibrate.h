@@ -92,22 +92,26 @@ typedef struct {
 /* Fits params to measured motion through sim_run(m, cfg, t, nframe, q_meas) (simulate.h:
  * cfg's switches carry the phase laws).  On success writes the model with fitted base
  * laws to *fitted and the switches with fitted laws to fitted_switches (cfg->nswitch
- * entries), either may be NULL.  Every residual evaluation runs one simulation. */
+ * entries), either may be NULL.  residuals (may be NULL; caller-owned, (nframe - 1) x
+ * nfree entries, frame-major, free coordinates ascending) receives simulated minus
+ * measured at the fitted values, or at the last iterate with CAL_ENOCONV.  Every residual
+ * evaluation runs one simulation. */
 __attribute__((warn_unused_result))
 int cal_fit_motion(const dyn_model *m, const sim_config *cfg, const double *t, size_t nframe,
                    const double *q_meas, const cal_param *params, size_t nparam,
                    const cal_opts *opts, cal_report *rep, dyn_model *fitted,
-                   sim_switch *fitted_switches);
+                   sim_switch *fitted_switches, double *residuals);
 
 /* Fits params to target muscle moments: q and qdot are nframe x m->ncoord measured states,
  * targets name ntarget (muscle, coordinate) pairs, target_values is nframe x ntarget
  * (N m; NaN = missing).  switches (nswitch, may be NULL when 0) carry the phase laws.
- * Outputs as cal_fit_motion. */
+ * Outputs as cal_fit_motion; residuals has nframe x ntarget entries (model minus target,
+ * 0 where the target is missing). */
 __attribute__((warn_unused_result))
 int cal_fit_moments(const dyn_model *m, const double *q, const double *qdot, size_t nframe,
                     const cal_target *targets, size_t ntarget, const double *target_values,
                     const sim_switch *switches, size_t nswitch, const cal_param *params,
                     size_t nparam, const cal_opts *opts, cal_report *rep, dyn_model *fitted,
-                    sim_switch *fitted_switches);
+                    sim_switch *fitted_switches, double *residuals);
 
 #endif
