@@ -35,6 +35,7 @@ int cmd_synth(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     long pitchers = (long)o.n_pitchers, pitches = (long)o.pitches, threads = 0;
     o.subject_prefix = cli_take_flag(&argc, argv, "--subject-prefix");
     o.emg = cli_take_flag(&argc, argv, "--emg");
+    o.c3d_events = cli_take_flag(&argc, argv, "--c3d-events");
     int no_gaps = cli_take_flag(&argc, argv, "--no-gaps");
     int rc;
     if (cli_take_value(&argc, argv, "--out", &dir, err) < 0 ||

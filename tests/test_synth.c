@@ -1181,6 +1181,71 @@ static void test_import_and_compute(void **state)
     synth_cohort_free(c);
 }
 
+/* --c3d-events: Foot Strike on the lead side at FC, Ball Release on the throwing side at
+ * BR, as the importer stores them (0-based frames). */
+static void test_c3d_events(void **state)
+{
+    (void)state;
+    synth_options o;
+    synth_options_default(&o);
+    o.n_pitchers = 2;
+    o.type_mask = 1u << SYNTH_SL;
+    o.pitches = 1;
+    o.left_fraction = 0.5;
+    o.c3d_events = 1;
+    synth_cohort *c = NULL;
+    synth_error e;
+    size_t lefties = 0;
+    for (o.seed = 12; o.seed < 40 && lefties != 1; o.seed++) {
+        synth_cohort_free(c);
+        assert_int_equal(synth_cohort_alloc(&o, &c, &e), SYNTH_OK);
+        lefties = (size_t)synth_cohort_pitcher(c, 0)->left + (size_t)synth_cohort_pitcher(c, 1)->left;
+    }
+    assert_int_equal(lefties, 1);
+    char path[400];
+    snprintf(path, sizeof path, "%s/events.db", tmpdir);
+    sqlite3 *db;
+    pl_err err;
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    char dir[300];
+    snprintf(dir, sizeof dir, "%s/events", tmpdir);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    synth_trial *t[3];
+    for (size_t p = 0; p < 2; p++) {
+        t[p] = pitch(c, p, SYNTH_SL, 1);
+        snprintf(path, sizeof path, "%s/%s.c3d", dir, synth_trial_name(t[p]));
+        assert_int_equal(synth_trial_write_c3d(t[p], path, &e), SYNTH_OK);
+    }
+    assert_int_equal(synth_trial_model(c, 0, &t[2], &e), SYNTH_OK);
+    snprintf(path, sizeof path, "%s/%s.c3d", dir, synth_trial_name(t[2]));
+    assert_int_equal(synth_trial_write_c3d(t[2], path, &e), SYNTH_OK);
+    FILE *devnull = fopen("/dev/null", "w");
+    ingest_options io = {.msg = devnull, .jobs = 1};
+    ingest_stats st;
+    char *paths[] = {dir};
+    assert_int_equal(ingest_c3d(db, paths, 1, &io, &st, &err), PL_OK);
+    assert_int_equal(st.imported, 3);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM event WHERE source = 'EVENT'"), 4); /* none in the model trial */
+    for (size_t p = 0; p < 2; p++) {
+        const synth_events *ev = synth_trial_events(t[p]);
+        int left = synth_cohort_pitcher(c, p)->left;
+        char sql[400];
+        snprintf(sql, sizeof sql, "SELECT e.frame FROM event e JOIN trial t ON t.id = e.trial_id WHERE e.source = "
+                                  "'EVENT' AND e.label = 'Foot Strike' AND e.context = '%s' AND t.path LIKE '%%%s.c3d'",
+                 left ? "Right" : "Left", synth_trial_name(t[p]));
+        assert_int_equal(q_int(db, sql), (long long)ev->fc);
+        snprintf(sql, sizeof sql, "SELECT e.frame FROM event e JOIN trial t ON t.id = e.trial_id WHERE e.source = "
+                                  "'EVENT' AND e.label = 'Ball Release' AND e.context = '%s' AND t.path LIKE '%%%s.c3d'",
+                 left ? "Left" : "Right", synth_trial_name(t[p]));
+        assert_int_equal(q_int(db, sql), (long long)ev->br);
+    }
+    for (size_t i = 0; i < 3; i++)
+        synth_trial_free(t[i]);
+    db_close(db);
+    fclose(devnull);
+    synth_cohort_free(c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1196,6 +1261,7 @@ int main(void)
         cmocka_unit_test(test_model_trial),
         cmocka_unit_test(test_noise_gaps_labels),
         cmocka_unit_test(test_import_and_compute),
+        cmocka_unit_test(test_c3d_events),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

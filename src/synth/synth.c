@@ -1001,6 +1001,7 @@ struct synth_trial {
     char code[16];
     int left;
     int prefix;
+    int c3d_events;
     unsigned max_gap;
     double noise_m;
     size_t n_frames, n_points;
@@ -1107,6 +1108,7 @@ static void sample_plan(const synth_cohort *c, size_t pi, uint64_t id1, uint64_t
     }
     t->left = p->pub.left;
     t->prefix = c->o.subject_prefix;
+    t->c3d_events = c->o.c3d_events;
     t->noise_m = c->o.noise_m;
     t->max_gap = c->o.max_gap;
     snprintf(t->code, sizeof t->code, "%s", p->pub.code);
@@ -1339,6 +1341,19 @@ int synth_trial_write_c3d(const synth_trial *t, const char *path, synth_error *e
         .force_plates = t->n_analog ? &fp : NULL,
         .software = "pitchlab synth",
     };
+    /* Event times sit on the FC and BR frames (frame k at k / rate), so an importer's
+     * rounding gives the truth's frames back. */
+    int lead_left = !t->left;
+    c3dw_event ev[2] = {
+        {.label = "Foot Strike", .context = lead_left ? "Left" : "Right", .subject = t->prefix ? t->code : NULL,
+         .time = (double)t->ev.fc / SYNTH_RATE, .icon_id = 1},
+        {.label = "Ball Release", .context = lead_left ? "Right" : "Left", .subject = t->prefix ? t->code : NULL,
+         .time = (double)t->ev.br / SYNTH_RATE, .icon_id = 2},
+    };
+    if (t->c3d_events && t->kind == SYNTH_KIND_PITCH) {
+        w.n_events = 2;
+        w.events = ev;
+    }
     /* The writer adds the SUBJECTS group itself when the labels carry a prefix. */
     c3dw_error ce;
     int rc = c3dw_write_file(&w, path, 0, &ce);

@@ -72,6 +72,8 @@ typedef struct synth_options {
     double left_fraction;     /* share of left-handed pitchers (0..1) */
     int subject_prefix;       /* point labels "P001:RELB" instead of "RELB" */
     int emg;                  /* add EMG channels (biceps, triceps, deltoid, pectoralis) */
+    int c3d_events;           /* also write "Foot Strike" (lead side) and "Ball Release"
+                               * (throwing side) C3D events at the FC and BR frames */
     int threads;              /* worker threads for synth_cohort_write (0..256); 0 = one per core */
     const char *session_date; /* ISO date of every pitcher's session; NULL: "2026-01-15" */
 } synth_options;
@@ -189,8 +191,9 @@ size_t synth_trial_analog_per_frame(const synth_trial *t);
 const char *synth_trial_analog_label(const synth_trial *t, size_t channel);
 const float *synth_trial_analog(const synth_trial *t);
 
-/* Writes the trial as a C3D file (points in mm, analog channels, the force plate; no C3D
- * events, so kinematics finds FC on the plate and BR on the ball markers). */
+/* Writes the trial as a C3D file (points in mm, analog channels, the force plate; C3D
+ * events only with the c3d_events option, so by default kinematics finds FC on the plate
+ * and BR on the ball markers). */
 SYNTH_WUR int synth_trial_write_c3d(const synth_trial *t, const char *path, synth_error *err);
 
 /* Writes the per-frame ground truth CSV: frame, time_s, the SYNTH_NQ coordinates
