@@ -43,9 +43,11 @@
 --   net, drive      frames x 13 little-endian float64: the rigid-body generalized force
 --                   (MODEL.md 5 `net`; from Newton-Euler for 'newton') and net minus the
 --                   muscles' generalized forces (`drive`).
---   muscle_q        5 x frames x 13 float64: each muscle's generalized force (muscle-major:
---                   all frames of the biceps first); exactly 0 on coordinates a muscle does
---                   not span.
+--   muscle_q        frames x 11 float64: each muscle's generalized force on the coordinates
+--                   it spans (on the others it is exactly 0 and not stored), muscles in order,
+--                   coordinates ascending: biceps elbow_flexion, triceps elbow_flexion, then
+--                   for deltoid, pectoralis_major and infraspinatus in turn gh_abduction,
+--                   gh_horizontal_abduction, gh_rotation.
 --   muscle_length, muscle_velocity, muscle_force  frames x 5 float64 (m, m/s lengthening
 --                   positive, N tension positive).
 --   check_max_rel_diff  the other engine run on the same bodies on every frame (Newton-Euler

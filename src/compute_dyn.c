@@ -38,6 +38,7 @@
 #define DYN_MAX_FRAMES 10000000u
 #define DYN_MAX_JOBS 64
 #define DYN_TRIALS_PER_JOB 4 /* trials read per worker thread and batch */
+#define DYN_CHECKPOINT_PAGES 16384 /* WAL pages between checkpoints (64 MiB at 4 KiB pages) */
 
 static const char *const coord_names[NQ] = {
     "trunk_x",      "trunk_y",       "trunk_z",       "trunk_tilt",       "trunk_lean",
@@ -955,13 +956,34 @@ static int step_done(sqlite3 *db, sqlite3_stmt *st, const char *what, pl_err *er
     return rc;
 }
 
+/* Packs the full per-muscle array (NM x n x NQ) into the stored layout: per frame, each
+ * muscle's values on the coordinates it spans, muscles in order, coordinates ascending. */
+static double *pack_muscle_q(const dyn_result *r, size_t n, size_t *width)
+{
+    size_t w = 0;
+    for (size_t k = 0; k < NM; k++)
+        for (size_t c = 0; c < NQ; c++)
+            w += r->spans[k][c] != 0;
+    double *out = malloc((n > 0 && w > 0 ? n * w : 1) * sizeof *out);
+    if (!out)
+        return NULL;
+    for (size_t i = 0; i < n; i++) {
+        size_t col = 0;
+        for (size_t k = 0; k < NM; k++)
+            for (size_t c = 0; c < NQ; c++)
+                if (r->spans[k][c])
+                    out[i * w + col++] = r->mq[(k * n + i) * NQ + c];
+    }
+    *width = w;
+    return out;
+}
+
+/* Replaces the stored results of one pair; the caller holds the transaction. */
 static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_trial *t, const dyn_inputs *in,
                         int model, const char *input_hash, const dyn_result *r, pl_err *err)
 {
     const char *mname = model_names[model];
-    int rc = db_begin(db, err);
-    if (rc)
-        return rc;
+    int rc = PL_OK;
     for (size_t k = 0; k < 3 && !rc; k++) {
         sqlite3_bind_int64(s->del[k], 1, t->id);
         sqlite3_bind_text(s->del[k], 2, mname, -1, SQLITE_STATIC);
@@ -1014,7 +1036,12 @@ static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tr
             if (!brc)
                 brc = bind_f64(st, ":drive", r->drive, n * NQ);
             if (!brc)
-                brc = bind_f64(st, ":muscle_q", r->mq, NM * n * NQ);
+            {
+                size_t w = 0;
+                double *packed = pack_muscle_q(r, n, &w);
+                brc = packed ? bind_f64(st, ":muscle_q", packed, n * w) : SQLITE_NOMEM;
+                free(packed);
+            }
             if (!brc)
                 brc = bind_f64(st, ":muscle_length", r->len, n * NM);
             if (!brc)
@@ -1055,10 +1082,6 @@ static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tr
             rc = step_done(db, s->ins_ev, "storing event_moment", err);
         }
     }
-    if (!rc)
-        rc = db_commit(db, err);
-    if (rc)
-        db_rollback(db);
     return rc;
 }
 
@@ -1222,6 +1245,32 @@ static int load_inputs(stmts *s, const dyn_params *p, const dyn_trial *t, dyn_in
     return 0;
 }
 
+/* Counts a stored pair in *S and reports its failure or a flagged check on o->msg. */
+static void report_pair(const compute_dyn_options *o, const dyn_params *p, const dyn_task *k, compute_dyn_stats *S)
+{
+    const dyn_result *r = &k->r;
+    const char *mname = model_names[k->model];
+    if (r->failed) {
+        S->failed++;
+        if (o->msg)
+            fprintf(o->msg, "pitchlab: dynamics of trial %lld (%s) failed: %s\n", k->t->id, mname, r->reason);
+        return;
+    }
+    S->computed++;
+    S->frames += k->in->n;
+    S->frames_null += r->frames_null;
+    if (!r->cyc)
+        S->no_cycle++;
+    if (r->check > S->check_max_rel_diff)
+        S->check_max_rel_diff = r->check;
+    if (r->check > p->tol) {
+        S->check_flagged++;
+        if (o->msg)
+            fprintf(o->msg, "pitchlab: trial %lld (%s): Lagrange and Newton-Euler differ by %.3g relative "
+                    "(tolerance %g)\n", k->t->id, mname, r->check, p->tol);
+    }
+}
+
 int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats *st, pl_err *err)
 {
     compute_dyn_stats zero = {0};
@@ -1265,6 +1314,9 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     dyn_task *tasks = rc ? NULL : calloc(2 * batch, sizeof *tasks);
     if (!rc && (!ins || !whys || !tasks))
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the dynamics batch");
+    /* As the importer and the kinematics do: a trial writes some 100 pages, and each
+     * checkpoint syncs, so checkpoint every DYN_CHECKPOINT_PAGES rather than every 1,000. */
+    sqlite3_wal_autocheckpoint(db, DYN_CHECKPOINT_PAGES);
     progress pg;
     progress_start(&pg, o->progress ? o->msg : NULL, "dynamics", nt);
     size_t ti = 0;
@@ -1313,41 +1365,33 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
         }
         if (!rc)
             run_tasks(&p, tasks, ntask, jobs);
-        for (size_t i = 0; i < ntask; i++) {
-            dyn_task *k = &tasks[i];
+        for (size_t i = 0; i < ntask;) {
+            /* One transaction per trial: its models' pairs are consecutive tasks. */
+            size_t j = i;
+            while (j < ntask && tasks[j].t == tasks[i].t)
+                j++;
             if (!rc)
-                rc = write_result(db, &s, &p, k->t, k->in, k->model, k->hash, &k->r, err);
-            if (!rc) {
-                const dyn_result *r = &k->r;
-                const char *mname = model_names[k->model];
-                if (r->failed) {
-                    S->failed++;
-                    if (o->msg)
-                        fprintf(o->msg, "pitchlab: dynamics of trial %lld (%s) failed: %s\n", k->t->id, mname,
-                                r->reason);
-                } else {
-                    S->computed++;
-                    S->frames += k->in->n;
-                    S->frames_null += r->frames_null;
-                    if (!r->cyc)
-                        S->no_cycle++;
-                    if (r->check > S->check_max_rel_diff)
-                        S->check_max_rel_diff = r->check;
-                    if (r->check > p.tol) {
-                        S->check_flagged++;
-                        if (o->msg)
-                            fprintf(o->msg, "pitchlab: trial %lld (%s): Lagrange and Newton-Euler differ by %.3g "
-                                    "relative (tolerance %g)\n", k->t->id, mname, r->check, p.tol);
-                    }
-                }
+                rc = db_begin(db, err);
+            for (size_t q = i; q < j && !rc; q++)
+                rc = write_result(db, &s, &p, tasks[q].t, tasks[q].in, tasks[q].model, tasks[q].hash, &tasks[q].r,
+                                  err);
+            if (!rc)
+                rc = db_commit(db, err);
+            if (rc && !sqlite3_get_autocommit(db))
+                db_rollback(db);
+            for (size_t q = i; q < j; q++) {
+                if (!rc)
+                    report_pair(o, &p, &tasks[q], S);
+                result_free(&tasks[q].r);
             }
-            result_free(&k->r);
+            i = j;
         }
         for (size_t i = 0; i < nin; i++)
             inputs_free(&ins[i]);
         progress_update(&pg, ti, 0);
     }
     progress_end(&pg);
+    sqlite3_wal_autocheckpoint(db, 1000);
     free(ins);
     free(whys);
     free(tasks);
@@ -1427,7 +1471,12 @@ int compute_dyn_export_columns(sqlite3 *db, long long trial_id, const char *mode
     }
     long long frames = sqlite3_column_int64(st, 2);
     size_t n = frames > 0 && (unsigned long long)frames <= DYN_MAX_FRAMES ? (size_t)frames : 0;
-    const size_t want[6] = {n * NQ, n * NQ, NM * n * NQ, n * NM, n * NM, n * NM};
+    /* muscle_q holds, per frame, each muscle's values on the coordinates it spans. */
+    size_t w = 0, mcol[NM][NQ];
+    for (size_t k = 0; k < NM; k++)
+        for (size_t c = 0; c < NQ; c++)
+            mcol[k][c] = spans[k][c] ? w++ : (size_t)-1;
+    const size_t want[6] = {n * NQ, n * NQ, n * w, n * NM, n * NM, n * NM};
     const unsigned char *b[6];
     for (int k = 0; k < 6; k++) {
         b[k] = sqlite3_column_blob(st, 3 + k);
@@ -1471,7 +1520,7 @@ int compute_dyn_export_columns(sqlite3 *db, long long trial_id, const char *mode
             row[col++] = get_f64(b[1] + 8 * (i * NQ + 3 + a));
         for (size_t a = 0; a < NANG; a++)
             for (size_t k = 0; k < NM; k++)
-                row[col++] = spans[k][3 + a] ? get_f64(b[2] + 8 * ((k * n + i) * NQ + 3 + a)) : NAN;
+                row[col++] = spans[k][3 + a] ? get_f64(b[2] + 8 * (i * w + mcol[k][3 + a])) : NAN;
         for (size_t a = 0; a < 3; a++)
             row[col++] = get_f64(b[0] + 8 * (i * NQ + a));
         for (int s = 0; s < 3; s++)

@@ -178,6 +178,16 @@ static void bind_doubles(sqlite3_stmt *st, int idx, const double *v, size_t n)
     free(b);
 }
 
+/* muscle_q as 005_dynamics.sql documents it: per frame 11 values, biceps and triceps on
+ * elbow_flexion (9), then deltoid, pectoralis_major, infraspinatus on coordinates 6, 7, 8.
+ * Returns muscle k's generalized force on coordinate c at frame i (0 off its span). */
+static double mq_at(const double *mq, size_t i, int k, int c)
+{
+    if (k < 2)
+        return c == 9 ? mq[i * 11 + (size_t)k] : 0.0;
+    return c >= 6 && c <= 8 ? mq[i * 11 + 2 + 3 * (size_t)(k - 2) + (size_t)(c - 6)] : 0.0;
+}
+
 /* ---- building the inputs ------------------------------------------------------------------ */
 
 static sqlite3 *fresh_db(const char *name)
@@ -482,7 +492,7 @@ static void test_pitch(void **state)
     assert_int_equal(n1, NB * NQ);
     assert_int_equal(n2, NB * NQ);
     assert_int_equal(n3, NB * NQ);
-    assert_int_equal(n4, NM * NB * NQ);
+    assert_int_equal(n4, NB * 11);
     for (size_t i = 0; i < NB; i++) {
         if (i == NULL_FRAME) {
             for (int c = 0; c < NQ; c++)
@@ -498,16 +508,9 @@ static void test_pitch(void **state)
             ASSERT_NEAR(a, b, 1e-9 * fmax(fabs(b), 1e-6 * big));
             double sm = 0;
             for (int k = 0; k < NM; k++)
-                sm += ml[((size_t)k * NB + i) * NQ + (size_t)c];
+                sm += mq_at(ml, i, k, c);
             ASSERT_NEAR(dl[i * NQ + c], a - sm, 1e-12 * fmax(1.0, fabs(a)));
         }
-        /* Muscles act only on what they span: elbow muscles on the elbow, the others on GH. */
-        for (int k = 0; k < NM; k++)
-            for (int c = 0; c < NQ; c++) {
-                int spans = k < 2 ? c == 9 : (c >= 6 && c <= 8);
-                if (!spans)
-                    assert_true(ml[((size_t)k * NB + i) * NQ + (size_t)c] == 0.0);
-            }
     }
     char *why = q_text(db, "SELECT null_reason FROM trial_dynamics WHERE trial_id = 2 AND model = 'lagrange'");
     assert_non_null(why);
@@ -529,14 +532,14 @@ static void test_pitch(void **state)
                       cnames[c], j);
             double sm = 0;
             for (int k = 0; k < NM; k++)
-                sm += ml[((size_t)k * NB + i) * NQ + (size_t)coords[c]];
+                sm += mq_at(ml, i, k, coords[c]);
             ASSERT_NEAR(v, nn[i * NQ + (size_t)coords[c]] - sm, 1e-9 * fmax(1.0, fabs(v)));
             for (int k = 0; k < NM; k++) {
                 int spans = k < 2 ? c == 3 : c < 3;
                 v = q_dbl(db, "SELECT %s_%s_nm FROM cycle_moment WHERE trial_id = 2 AND model = 'lagrange' "
                               "AND point = %d", cnames[c], mnames[k], j);
                 if (spans)
-                    ASSERT_NEAR(v, ml[((size_t)k * NB + i) * NQ + (size_t)coords[c]], 1e-9 * fmax(1.0, fabs(v)));
+                    ASSERT_NEAR(v, mq_at(ml, i, k, coords[c]), 1e-9 * fmax(1.0, fabs(v)));
                 else
                     assert_true(isnan(v)); /* SQL NULL */
             }
@@ -559,7 +562,7 @@ static void test_pitch(void **state)
             ext = -nl[i * NQ + 9];
             ext_at = j;
         }
-        double t = ml[((size_t)1 * NB + i) * NQ + 9];
+        double t = mq_at(ml, i, 1, 9);
         if (fabs(t) > fabs(tri)) {
             tri = t;
             tri_at = j;
@@ -605,8 +608,8 @@ static void test_pitch(void **state)
             continue;
         ASSERT_NEAR(row[c_gh_rot], nl[i * NQ + 8], 0);
         ASSERT_NEAR(row[70], nl[i * NQ + 0], 0);
-        ASSERT_NEAR(row[c_elb_bi], ml[(0 * NB + i) * NQ + 9], 0);
-        ASSERT_NEAR(row[c_abd_delt], ml[(2 * NB + i) * NQ + 6], 0);
+        ASSERT_NEAR(row[c_elb_bi], mq_at(ml, i, 0, 9), 0);
+        ASSERT_NEAR(row[c_abd_delt], mq_at(ml, i, 2, 6), 0);
         assert_true(isnan(row[c_elb_delt]));
         ASSERT_NEAR(row[73 + 3], len[i * NM + 3], 0);
         ASSERT_NEAR(row[83 + 4], force[i * NM + 4], 0);
