@@ -176,7 +176,10 @@ static int solve(cal_ctx *c, size_t nresid, size_t nuse, const cal_opts *opts, c
     rep->dof = nuse - np;
 
     gsl_multifit_nlinear_parameters fp = gsl_multifit_nlinear_default_parameters();
-    fp.trs = gsl_multifit_nlinear_trs_lm;
+    /* Geodesic acceleration: motion fits run along narrow curved valleys (stiffness and
+     * damping trade against each other), where plain LM crawls; the acceleration's second
+     * directional derivative comes from one more residual evaluation (fvv NULL). */
+    fp.trs = gsl_multifit_nlinear_trs_lmaccel;
     fp.fdtype = GSL_MULTIFIT_NLINEAR_CTRDIFF;
     fp.h_df = opts->fd_step;
     gsl_multifit_nlinear_fdf fdf;

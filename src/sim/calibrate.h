@@ -16,8 +16,8 @@
  * Bounds by a smooth transform: the solver works on u with
  *     p = lower + (upper - lower) / (1 + exp(-u)),
  * so every iterate lies strictly inside (lower, upper) and the problem is unconstrained
- * for GSL's trust-region solver (gsl_multifit_nlinear, Levenberg-Marquardt, Jacobian by
- * central differences in u).  Standard errors: with J the Jacobian at the optimum in u,
+ * for GSL's trust-region solver (gsl_multifit_nlinear, Levenberg-Marquardt with geodesic
+ * acceleration, Jacobian by central differences in u).  Standard errors: with J the Jacobian at the optimum in u,
  * D = diag(dp/du), s^2 = sum r^2 / (n - p), cov(p) = s^2 D (J^T J)^-1 D.  A parameter within
  * 1e-6 of its range from a bound is flagged `at_bound`: there the transform flattens, its
  * standard error means little and the bound, not the data, decided the value.
