@@ -1,11 +1,12 @@
 /* compute_dyn.c - the dynamics stage (compute_dyn.h; issue 5; MODEL.md 3-5, 7).
  *
- * For each trial the stage reads what every model shares (kinematics BLOBs, events, the
- * pitcher's anthropometrics, trial-mean landmarks from the markers), then per model builds
- * the arm (src/dyn/model.h), runs dyn_lagrange_inverse and dyn_newton_inverse on every
- * frame, normalises the moments to the pitch cycle (src/kin/cycle.h) and writes one
- * transaction.  Everything that can fail for the trial's own data fails before the
- * transaction begins, so a failed trial leaves only its 'failed' row. */
+ * The calling thread reads a batch of trials: for each, what every model shares (kinematics
+ * BLOBs, events, the GHJC, the pitcher's anthropometrics, trial-mean landmarks from the
+ * markers).  Worker threads then compute each (trial, model) pair: build the arm
+ * (src/dyn/model.h), run dyn_lagrange_inverse and dyn_newton_inverse on every frame,
+ * normalise the moments to the pitch cycle (src/kin/cycle.h).  The calling thread writes each
+ * trial's pairs in one transaction.  Everything that can fail for the trial's own data fails
+ * before the transaction begins, so a failed pair leaves only its 'failed' row. */
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>

@@ -5,10 +5,10 @@
  * every column, sql/moments.sql the peaks view).
  *
  * ARCHITECTURE.md "src/dyn": the stage reads one trial's kinematics (trial_kinematics,
- * trial_event), its markers (for the trial-mean landmarks the kinematics does not store),
- * the pitcher's anthropometrics and model_param, builds the arm of src/dyn/model.h, runs the
- * engines of src/dyn on every frame and writes the results in one transaction per trial and
- * model, so a trial's moments are stored whole or not at all.
+ * trial_event, the stored GHJC), its markers (for the trial-mean muscle origins), the
+ * pitcher's anthropometrics and model_param, builds the arm of src/dyn/model.h, runs the
+ * engines of src/dyn on every frame and writes the results of all the trial's models in one
+ * transaction, so a trial's moments are stored whole or not at all.
  *
  * Per trial and model: the body mass (the pitcher's latest anthropometrics row with a
  * mass; none fails every trial of that pitcher with a reason saying so), segment masses from
