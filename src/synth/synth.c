@@ -650,13 +650,14 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], L, L + 0.22, -0.01, hz_fc + 35.0, 1);
     coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], -0.01, M - 0.02, R + 0.03, p->hz_br - hz_fc, 1);
     coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], R + 0.03, R + 0.13, R + 0.35, -40.0, 1);
-    /* Axial rotation: external rotation in cocking down to MER exactly at M, one internal
-     * rotation bump from M to MIR exactly at I with its peak v_ir at R + lag, then the arm's
-     * return in follow-through. */
+    /* Axial rotation: external rotation in cocking down to MER exactly at M (peaking 70 ms
+     * before it and slowing gently: a sharper stop doubled the internal-rotation moment the
+     * dynamics needs there), one internal rotation bump from M to MIR exactly at I with its
+     * peak v_ir at R + lag, then the arm's return in follow-through. */
     coord *ax = &q[SYNTH_Q_AXIAL];
     coord_init(ax, -15.0);
     coord_move(ax, L, L + 0.2, 0.0, -30.0, 1);
-    coord_move(ax, -0.02, M - 0.035, M, q_mer + 45.0, 2);
+    coord_move(ax, -0.02, M - 0.07, M, q_mer + 45.0, 1);
     coord_peak(ax, M, R + lag, I, v_ir, 2);
     coord_move(ax, I, I + 0.08, I + 0.28, -25.0, 1);
     /* Elbow: about 90 deg through cocking, extension peaking at v_ext 10 ms before release
