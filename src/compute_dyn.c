@@ -730,8 +730,8 @@ static double series(const dyn_result *r, size_t n, size_t c, size_t k, size_t i
     return r->mq[((k - 2) * n + i) * NQ + c];
 }
 
-/* Builds the arm and runs every frame.  Returns 0 (r->failed set for a trial's own trouble)
- * or -1 when memory ran out (r->reason says so, r->failed set). */
+/* Builds the arm and runs every frame into *r.  Returns 0, or -1 with r->failed and
+ * r->reason set when the pair cannot be computed (its data, or memory). */
 static int compute_model(const dyn_params *p, const dyn_trial *t, const dyn_inputs *in, int model,
                          dyn_result *r)
 {
