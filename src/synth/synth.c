@@ -651,8 +651,8 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], -0.01, M - 0.02, R + 0.03, p->hz_br - hz_fc, 1);
     coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], R + 0.03, R + 0.13, R + 0.35, -40.0, 1);
     /* Axial rotation: external rotation in cocking down to MER exactly at M (peaking 70 ms
-     * before it and slowing gently: a sharper stop doubled the internal-rotation moment the
-     * dynamics needs there), one internal rotation bump from M to MIR exactly at I with its
+     * before it and slowing gently: a stop twice as sharp made the dynamics' late-cocking
+     * internal-rotation moment 1.4 times larger), one internal rotation bump from M to MIR exactly at I with its
      * peak v_ir at R + lag, then the arm's return in follow-through. */
     coord *ax = &q[SYNTH_Q_AXIAL];
     coord_init(ax, -15.0);
