@@ -11,8 +11,9 @@
  * bumps (C2 in the angle), so each peak velocity and each event time is set, not found.
  *
  * Determinism: a trial depends only on the seed, the pitcher's index, the pitch type, the
- * pitch number and the noise options - not on the number of pitchers, the other pitch
- * types, the thread count or the order of generation.
+ * pitch number and the options that shape a file (noise, gaps, left-handed share, prefix,
+ * EMG, C3D events) - not on the number of pitchers, the other pitch types, the thread count
+ * or the order of generation.
  *
  * Leaf module: no SQLite, no printing, no exit, no global mutable state; a cohort is
  * read-only after synth_cohort_alloc, so threads may generate trials from one cohort. */
