@@ -77,23 +77,31 @@ const struct cli_command cli_commands[] = {
      "emmeans and every pairwise contrast (estimate, SE, df, t, p unadjusted and Tukey-adjusted).\n"
      "Stored like a fit (kind 'compare'), the per-level rows in fit_level_summary.\n\n"
      "example: pitchlab compare --view ff_vs_cb_pitch --outcome max_ir_velocity_dps --by pitch_type --group pitcher\n"},
-    {"compute", cmd_compute, "compute joint kinematics, pitch events and pitch-cycle curves of imported trials",
-     "usage: pitchlab compute [--trial ID] [--force] [--jobs N] [--db PATH]\n\n"
+    {"compute", cmd_compute, "compute kinematics, pitch events, pitch-cycle curves and joint/muscle moments",
+     "usage: pitchlab compute [--trial ID] [--force] [--jobs N] [--model lagrange|newton|both|none] [--db PATH]\n\n"
      "For every imported trial (or trial ID): applies the session's marker map, mirrors left-handed\n"
      "pitchers, fills gaps up to max_gap frames, filters markers (filter_cutoff_hz, filter_order),\n"
      "builds segment frames and the GHJC (functional from the session's rom/model/static trial, else\n"
      "the offset), and stores joint angles, velocities and accelerations (trial_kinematics); for\n"
      "pitching trials also FC, MER, BR, MIR (trial_event) and the FC..MIR pitch cycle (cycle).  A trial\n"
      "that cannot be computed is reported with its reason and the rest compute.  Trials whose inputs\n"
-     "and parameters are unchanged are skipped unless --force.  --jobs: worker threads.\n\n"
-     "example: pitchlab compute --db study.db\n"},
-    {"export", cmd_export, "write one trial's full-rate kinematics as CSV",
-     "usage: pitchlab export --trial ID --csv [--db PATH]\n\n"
+     "and parameters are unchanged are skipped unless --force.  --jobs: worker threads.\n"
+     "Then the moments (MODEL.md 4-5) of every trial with kinematics, for --model lagrange (the\n"
+     "default), newton (Newton-Euler with the ball), both, or none: net, drive and muscle-element\n"
+     "moments at full rate (trial_dynamics), over the pitch cycle (cycle_moment) and at the events\n"
+     "(event_moment); each frame is checked against the other engine.\n\n"
+     "example: pitchlab compute --db study.db --model both\n"},
+    {"export", cmd_export, "write one trial's full-rate kinematics and moments as CSV",
+     "usage: pitchlab export --trial ID --csv [--model lagrange|newton] [--db PATH]\n\n"
      "Columns: frame (0-based), time_s, trunk_x_m, trunk_y_m, trunk_z_m, and <name>_deg and\n"
      "<name>_vel_dps for trunk_tilt, trunk_lean, trunk_rotation, gh_abduction,\n"
      "gh_horizontal_abduction, gh_rotation, elbow_flexion, wrist_flexion, wrist_ulnar_deviation and\n"
      "wrist_pronation (clinical signs of MODEL.md 3, the right-arm view for left-handers too); empty\n"
-     "cells where a value is missing.\n\n"
+     "cells where a value is missing.  When the trial's moments are stored (for --model, default\n"
+     "lagrange) each row goes on with <coord>_net_nm, <coord>_drive_nm and <coord>_<muscle>_nm for\n"
+     "those ten angles (muscle: biceps, triceps, deltoid, pectoralis_major, infraspinatus; empty\n"
+     "where a muscle does not span the coordinate), trunk_x_net_n, trunk_y_net_n, trunk_z_net_n,\n"
+     "and <muscle>_length_m, <muscle>_velocity_mps, <muscle>_force_n.\n\n"
      "example: pitchlab export --trial 12 --csv > trial12.csv\n"},
     {"report", cmd_report, "write the report: tables (Markdown, CSV, HTML) and figures (SVG, PNG, PDF)",
      "usage: pitchlab report --out DIR [--print] [--db PATH]\n\n"

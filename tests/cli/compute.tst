@@ -20,7 +20,7 @@ $ pitchlab compute --trial 7
 ! no trial 7
 $ pitchlab help compute
 ? 0
-> usage: pitchlab compute [--trial ID] [--force] [--jobs N] [--db PATH]
+> usage: pitchlab compute [--trial ID] [--force] [--jobs N] [--model lagrange|newton|both|none] [--db PATH]
 $ pitchlab synth --out $T/s --pitchers 2 --pitch-types FF --pitches 2 --seed 5
 ? 0
 $ pitchlab import subjects $T/s/subjects.csv
@@ -65,4 +65,25 @@ $ pitchlab export --trial 1 --csv extra
 ! export takes no arguments
 $ pitchlab help export
 ? 0
-> usage: pitchlab export --trial ID --csv [--db PATH]
+> usage: pitchlab export --trial ID --csv [--model lagrange|newton] [--db PATH]
+# moments (issue 5): both models, the export's moment columns, model errors
+# the lagrange moments were computed with the kinematics above (the default model)
+$ pitchlab compute --model both
+? 0
+> dynamics: 12 trial-model pairs: 6 computed (2 without a pitch cycle), 6 unchanged, 0 failed
+$ pitchlab compute --model both
+? 0
+> dynamics: 12 trial-model pairs: 0 computed (0 without a pitch cycle), 12 unchanged, 0 failed
+$ pitchlab compute --model sideways
+? 2
+! --model takes lagrange, newton, both or none
+$ pitchlab export --trial 1 --csv --model newton
+? 0
+> gh_rotation_net_nm
+> infraspinatus_force_n
+$ sh -c 'pitchlab export --trial 1 --csv | head -1 | tr , "\n" | wc -l'
+? 0
+> 113
+$ pitchlab export --trial 1 --csv --model sideways
+? 2
+! unknown model
