@@ -202,6 +202,8 @@ static void test_phase_switch(void **state)
 
     /* Second implementation: fixed output grid, the crossing bisected on the grid cell. */
     double t[NS], truth[NS], tswitch = NAN;
+    const double noop_at[2] = {1.7001, 1.7}; /* within one frame, listed out of order */
+    double tnoop[2] = {NAN, NAN};
     gsl_odeiv2_system sys = {elbow_ode, NULL, 2, &e};
     gsl_odeiv2_driver *d =
         gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, 1e-4, 1e-12, 1e-12);
@@ -212,6 +214,23 @@ static void test_phase_switch(void **state)
         t[i] = i / 120.0;
         double y0[2] = {y[0], y[1]}, t0 = tt;
         assert_int_equal(gsl_odeiv2_driver_apply(d, &tt, t[i], y), GSL_SUCCESS);
+        for (int c2 = 0; c2 < 2; c2++) { /* crossings that change nothing */
+            if (!isnan(tnoop[c2]) || y[0] < noop_at[c2]) continue;
+            double lo = t0, hi = t[i];
+            for (int it = 0; it < 60; it++) {
+                const double mid = 0.5 * (lo + hi);
+                double ym[2] = {y0[0], y0[1]}, tm = t0;
+                gsl_odeiv2_driver_reset(d);
+                assert_int_equal(gsl_odeiv2_driver_apply(d, &tm, mid, ym), GSL_SUCCESS);
+                if (ym[0] >= noop_at[c2]) hi = mid; else lo = mid;
+            }
+            tnoop[c2] = hi;
+            gsl_odeiv2_driver_reset(d);
+            y[0] = y0[0];
+            y[1] = y0[1];
+            tt = t0;
+            assert_int_equal(gsl_odeiv2_driver_apply(d, &tt, t[i], y), GSL_SUCCESS);
+        }
         if (isnan(tswitch) && y[0] >= 2.3) {
             double lo = t0, hi = t[i];
             for (int it = 0; it < 60; it++) {
@@ -251,16 +270,24 @@ static void test_phase_switch(void **state)
     sim_config c = elbow_config(fr, lk);
     const double qd0[13] = {0};
     c.qdot0 = qd0;
-    sim_switch sw[2] = {
+    /* The last two put in the law already there, both within one frame interval: their
+     * times are located in order, nothing changes. */
+    sim_switch sw[4] = {
         {DYN_ARM_BICEPS, DYN_ARM_ELBOW_FLEX, 2.3, 1, bic2},
         {DYN_ARM_TRICEPS, DYN_ARM_ELBOW_FLEX, 2.3, 1, tri2},
+        {DYN_ARM_BICEPS, DYN_ARM_ELBOW_FLEX, noop_at[0], 1, bic},
+        {DYN_ARM_TRICEPS, DYN_ARM_ELBOW_FLEX, noop_at[1], 1, tri},
     };
     c.switches = sw;
-    c.nswitch = 2;
+    c.nswitch = 4;
     sim_report rep;
     assert_int_equal(sim_run(&md, &c, t, NS, qm, qs, NULL, &rep), SIM_OK);
     assert_close(rep.switch_time[0], tswitch, 1e-9);
     assert_close(rep.switch_time[1], tswitch, 1e-9);
+    assert_close(rep.switch_time[2], tnoop[0], 1e-9);
+    assert_close(rep.switch_time[3], tnoop[1], 1e-9);
+    assert_true(rep.switch_time[3] < rep.switch_time[2]);
+    assert_true(floor(rep.switch_time[3] * 120) == floor(rep.switch_time[2] * 120));
     for (size_t i = 0; i < NS; i++) assert_close(qs[i * 13 + DYN_ARM_ELBOW_FLEX], truth[i], 1e-7);
     assert_true(rep.rms[DYN_ARM_ELBOW_FLEX] < 1e-7);
     assert_true(rep.pearson_r[DYN_ARM_ELBOW_FLEX] > 1 - 1e-12);

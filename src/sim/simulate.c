@@ -84,6 +84,12 @@ static int switch_holds(const sim_switch *s, const double *q)
     return s->rising ? q[s->coord] >= s->threshold : q[s->coord] <= s->threshold;
 }
 
+/* >= 0 exactly when the switch's condition holds. */
+static double switch_margin(const sim_switch *s, const double *q)
+{
+    return s->rising ? q[s->coord] - s->threshold : s->threshold - q[s->coord];
+}
+
 int sim_agreement(const double *a, const double *b, size_t n, size_t stride, double *r,
                   double *rms)
 {
@@ -201,7 +207,7 @@ static int advance_interval(sim_run_state *s, double ta, const double *qa, const
             const sim_switch *sw = &s->cfg->switches[w];
             if (s->latched[w] || !switch_holds(sw, qb)) continue;
             /* A switch with the same condition as one already located fires with it
-             * (below): one bisection serves both, as for the biceps-triceps pair. */
+             * (below): one search serves both, as for the biceps-triceps pair. */
             int same = 0;
             for (size_t v = 0; v < w && !same; v++) {
                 const sim_switch *o = &s->cfg->switches[v];
@@ -209,33 +215,50 @@ static int advance_interval(sim_run_state *s, double ta, const double *qa, const
                        o->threshold == sw->threshold && !o->rising == !sw->rising;
             }
             if (same) continue;
-            /* Bisection on [lo, hi]: the condition is false at lo and true at hi. */
+            /* Bracket [lo, hi]: the condition is false at lo and true at hi.  It is
+             * narrowed by regula falsi with the Illinois modification on
+             * g = +-(q - threshold) (superlinear, a few integrations), kept at least
+             * tol/2 inside the bracket so the bracket itself shrinks below tol, with a
+             * bisection step whenever three steps in a row failed to halve it. */
             double lo = ta, hi = tb;
+            double glo = switch_margin(sw, q0), ghi = switch_margin(sw, qb);
             double qlo[DYN_MAX_COORDS], qdlo[DYN_MAX_COORDS];
             double qhi[DYN_MAX_COORDS], qdhi[DYN_MAX_COORDS];
             memcpy(qlo, q0, n * sizeof *qlo);
             memcpy(qdlo, qd0, n * sizeof *qdlo);
             memcpy(qhi, qb, n * sizeof *qhi);
             memcpy(qdhi, qdb, n * sizeof *qdhi);
+            int kept = 0, slow = 0;
             while (hi - lo > s->cfg->switch_tol) {
-                const double mid = 0.5 * (lo + hi);
-                if (!(mid > lo && mid < hi)) break;
+                const double width = hi - lo, m = 0.5 * s->cfg->switch_tol;
+                double tm = 0.5 * (lo + hi);
+                if (slow < 3 && ghi - glo > 0) tm = hi - ghi * width / (ghi - glo);
+                if (!(tm > lo + m)) tm = lo + m;
+                if (!(tm < hi - m)) tm = hi - m;
+                if (!(tm > lo && tm < hi)) break;
                 double qm[DYN_MAX_COORDS], qdm[DYN_MAX_COORDS];
                 rc = dyn_forward_reset(s->f, lo, qlo, qdlo);
-                if (!rc) rc = dyn_forward_advance(s->f, mid, qm, qdm);
+                if (!rc) rc = dyn_forward_advance(s->f, tm, qm, qdm);
                 if (rc) {
                     rep->forward_status = rc;
                     return map_forward(rc);
                 }
                 if (switch_holds(sw, qm)) {
-                    hi = mid;
+                    hi = tm;
+                    ghi = switch_margin(sw, qm);
                     memcpy(qhi, qm, n * sizeof *qhi);
                     memcpy(qdhi, qdm, n * sizeof *qdhi);
+                    if (kept == -1) glo *= 0.5; /* lo kept twice: Illinois */
+                    kept = -1;
                 } else {
-                    lo = mid;
+                    lo = tm;
+                    glo = switch_margin(sw, qm);
                     memcpy(qlo, qm, n * sizeof *qlo);
                     memcpy(qdlo, qdm, n * sizeof *qdlo);
+                    if (kept == 1) ghi *= 0.5;
+                    kept = 1;
                 }
+                slow = hi - lo > 0.5 * width ? slow + 1 : 0; /* a bisection step resets it */
             }
             if (first == SIZE_MAX || hi < tfirst) {
                 first = w;
@@ -244,7 +267,7 @@ static int advance_interval(sim_run_state *s, double ta, const double *qa, const
                 memcpy(qdf, qdhi, n * sizeof *qdf);
             }
         }
-        if (first == SIZE_MAX) return SIM_OK; /* no bisection ran: the integrator is at tb */
+        if (first == SIZE_MAX) return SIM_OK; /* no search ran: the integrator is at tb */
         s->latched[first] = 1;
         rep->switch_time[first] = tfirst;
         dyn_model *own = dyn_forward_model(s->f);

@@ -12,9 +12,10 @@
  * Phase switches: a muscle's constants may change once a coordinate reaches a threshold
  * (the dissertation switched the biceps and triceps constants once elbow flexion passed
  * 2.3 rad).  A switch fires at the first time at which its condition holds (including the
- * start) and stays on; that time is located by bisection to within switch_tol, the
- * integration restarted there with the new constants.  Several switches may fire in one
- * frame interval; they are applied in time order.
+ * start) and stays on; that time is bracketed to within switch_tol (regula falsi with
+ * the Illinois modification on the coordinate's distance to the threshold, safeguarded by
+ * bisection), and the integration restarted there with the new constants.  Several
+ * switches may fire in one frame interval; they are applied in time order.
  *
  * Agreement per free coordinate: Pearson r and the root-mean-square error between the
  * simulated and measured angles over all frames (Tables 14 and 16).
