@@ -1,5 +1,6 @@
 /* cmd_c3d.c - `pitchlab c3d dump FILE [--json]`: what the C3D reader decoded from one file. */
 #include <string.h>
+#include <sys/stat.h>
 
 #include "c3d.h"
 #include "c3d_dump.h"
@@ -30,7 +31,8 @@ int cmd_c3d(cli_ctx *ctx, int argc, char **argv, pl_err *err)
             return pl_fail(err, code, "%s: offset %llu: %s", path, (unsigned long long)cerr.offset, cerr.message);
         return pl_fail(err, code, "%s: %s", path, cerr.message);
     }
-    c3d_dump_options opt = {.file = path};
+    struct stat sb;
+    c3d_dump_options opt = {.file = path, .file_bytes = stat(path, &sb) == 0 ? (uint64_t)sb.st_size : 0};
     rc = json ? c3d_dump_json(ctx->out, f, &opt) : c3d_dump_summary(ctx->out, f);
     c3d_close(f);
     return rc == C3D_OK ? PL_OK : pl_fail(err, PL_EIO, "%s: writing the dump failed", path);
