@@ -135,7 +135,7 @@ static void test_moments_exact(void **state)
     sim_switch fsw;
     double *res = malloc(MF * MT * sizeof *res);
     assert_int_equal(cal_fit_moments(&start, mc->q, mc->qd, MF, mc->tg, MT, mc->target, &mc->sw,
-                                     1, mc->par, 8, &OPTS, &rep, &fitted, &fsw, res),
+                                     1, mc->par, 8, NULL, &OPTS, &rep, &fitted, &fsw, res),
                      CAL_OK);
     double ss = 0, big = 0;
     for (size_t i = 0; i < MF * MT; i++) {
@@ -165,44 +165,64 @@ static void test_moments_exact(void **state)
 }
 
 /* Noise on the targets: the fraction of |fit - truth| <= se over many draws is the normal
- * 68.3 % (the problem is linear in the constants, so the standard errors are exact). */
-static void test_moments_coverage(void **state)
+ * 68.3 % (the problem is linear in the constants, so the standard errors are exact).  One
+ * noise level for all targets unweighted, or a level per target with weights 1 / sd^2:
+ * the cases the standard errors' formula covers. */
+static double coverage(moment_case *mc, int hetero, double *zmax)
 {
-    (void)state;
-    moment_case *mc = malloc(sizeof *mc);
-    moment_case_init(mc);
-    double clean[MF * MT];
-    memcpy(clean, mc->target, sizeof clean);
-    /* One noise level for all targets: the unweighted fit's standard errors assume it. */
-    double scale = 0;
-    for (size_t i = 0; i < MF * MT; i++) scale = fmax(scale, fabs(clean[i]));
-    uint64_t s = 0x2468aceULL;
-    enum { DRAWS = 120 };
+    double *clean = malloc(MF * MT * sizeof *clean);
+    memcpy(clean, mc->target, MF * MT * sizeof *clean);
+    double big = 0, sd[MT], w[MT];
+    for (size_t i = 0; i < MF * MT; i++) big = fmax(big, fabs(clean[i]));
+    for (int j = 0; j < MT; j++) {
+        double sj = 0;
+        for (size_t i = 0; i < MF; i++) sj = fmax(sj, fabs(clean[i * MT + j]));
+        sd[j] = 0.0003 * (hetero ? sj : big);
+        w[j] = 1.0 / (sd[j] * sd[j]);
+    }
+    uint64_t s = 0x2468aceULL + (uint64_t)hetero;
+    enum { DRAWS = 100 };
     size_t inside = 0, total = 0;
-    double zmax = 0;
+    *zmax = 0;
     for (int d = 0; d < DRAWS; d++) {
         for (size_t i = 0; i < MF; i++)
             for (int j = 0; j < MT; j++)
-                mc->target[i * MT + j] = clean[i * MT + j] + 0.0003 * scale * gauss(&s);
+                mc->target[i * MT + j] = clean[i * MT + j] + sd[j] * gauss(&s);
         mc->target[17 * MT + 1] = NAN; /* a missing sample */
         cal_report rep;
         assert_int_equal(cal_fit_moments(&mc->base, mc->q, mc->qd, MF, mc->tg, MT, mc->target,
-                                         &mc->sw, 1, mc->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                         &mc->sw, 1, mc->par, 8, hetero ? w : NULL, &OPTS, &rep,
+                                         NULL, NULL, NULL),
                          CAL_OK);
         assert_int_equal(rep.dof, MF * MT - 1 - 8);
+        if (hetero) assert_true(fabs(rep.sigma - 1.0) < 0.1); /* weights 1 / variance */
         for (int j = 0; j < 8; j++) {
             const double z = fabs(rep.value[j] - mc->truth[j]) / rep.se[j];
-            zmax = fmax(zmax, z);
+            *zmax = fmax(*zmax, z);
             inside += z <= 1.0;
             total++;
             assert_false(rep.at_bound[j]);
         }
     }
-    const double frac = (double)inside / (double)total;
-    print_message("coverage of +-1 se: %.3f over %zu estimates, max |z| %.2f\n", frac, total, zmax);
-    /* binomial sd of the fraction: sqrt(0.683 * 0.317 / 960) = 0.015 */
-    assert_true(frac > 0.60 && frac < 0.77);
-    assert_true(zmax < 5.0);
+    memcpy(mc->target, clean, MF * MT * sizeof *clean);
+    free(clean);
+    return (double)inside / (double)total;
+}
+
+static void test_moments_coverage(void **state)
+{
+    (void)state;
+    moment_case *mc = malloc(sizeof *mc);
+    moment_case_init(mc);
+    for (int hetero = 0; hetero < 2; hetero++) {
+        double zmax;
+        const double frac = coverage(mc, hetero, &zmax);
+        print_message("%s: coverage of +-1 se %.3f over 800 estimates, max |z| %.2f\n",
+                      hetero ? "per-target noise, weighted" : "common noise", frac, zmax);
+        /* binomial sd of the fraction: sqrt(0.683 * 0.317 / 800) = 0.016 */
+        assert_true(frac > 0.60 && frac < 0.77);
+        assert_true(zmax < 5.0);
+    }
     free(mc);
 }
 
@@ -295,7 +315,7 @@ static void test_motion_exact(void **state)
     cal_report rep;
     dyn_model fitted;
     sim_switch fsw[2];
-    const int rc = cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &MOTION_OPTS,
+    const int rc = cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, NULL, &MOTION_OPTS,
                                   &rep, &fitted, fsw, NULL);
     print_message("motion fit: %s, %zu iterations, %zu evaluations, rms %.2e rad\n",
                   cal_strerror(rc), rep.iterations, rep.nfev, rep.rms);
@@ -321,7 +341,11 @@ static void test_motion_noise(void **state)
     dyn_model fitted;
     sim_switch fsw[2];
     double res[NF - 1];
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &MOTION_OPTS,
+    /* Weights 1 / variance: the weighted residual scale is then 1, the unweighted one the
+     * noise's 0.01 rad. */
+    double wc[13];
+    for (int k = 0; k < 13; k++) wc[k] = 1.0 / (0.01 * 0.01);
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, wc, &MOTION_OPTS,
                                     &rep, &fitted, fsw, res),
                      CAL_OK);
     /* The residuals are those of a simulation with the fitted set. */
@@ -337,10 +361,11 @@ static void test_motion_noise(void **state)
         ss += res[i - 1] * res[i - 1];
     }
     assert_close(rep.rms, sqrt(ss / (NF - 1)), 1e-12);
-    assert_close(rep.sigma, sqrt(ss / (NF - 1 - 4)), 1e-12);
+    assert_close(rep.sigma, sqrt(ss * wc[0] / (NF - 1 - 4)), 1e-10);
     free(qs);
     /* the residual scale is the noise's */
-    assert_true(rep.sigma > 0.008 && rep.sigma < 0.012);
+    assert_true(rep.rms > 0.008 && rep.rms < 0.012);
+    assert_true(rep.sigma > 0.8 && rep.sigma < 1.2);
     for (int j = 0; j < 4; j++) {
         const double z = (rep.value[j] - mc->truth[j]) / rep.se[j];
         print_message("iter %zu nfev %zu param %d: %.3f +- %.3f (true %.0f, z %.2f)\n", rep.iterations, rep.nfev, j, rep.value[j], rep.se[j],
@@ -363,7 +388,7 @@ static void test_errors(void **state)
     dyn_model fitted;
     memset(&fitted, 0xab, sizeof fitted);
     dyn_model before = fitted;
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &o, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, NULL, &o, &rep,
                                     &fitted, NULL, NULL),
                      CAL_ENOCONV);
     assert_false(rep.converged);
@@ -376,18 +401,18 @@ static void test_errors(void **state)
                                  {10, 1e-8, NAN, 1e-8, 1e-5},   {10, 1e-8, 1e-8, -1, 1e-5},
                                  {10, 1e-8, 1e-8, 1e-8, 0}};
     for (size_t i = 0; i < 5; i++)
-        assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4,
+        assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, NULL,
                                         &bad_opts[i], &rep, NULL, NULL, NULL),
                          CAL_EINVAL);
-    assert_int_equal(cal_fit_motion(NULL, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(NULL, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EINVAL);
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &OPTS,
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, NULL, &OPTS,
                                     NULL, NULL, NULL, NULL),
                      CAL_EINVAL);
     dyn_model bad = mc->start;
     bad.body[1].mass = -1;
-    assert_int_equal(cal_fit_motion(&bad, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&bad, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EINVAL);
 
@@ -395,40 +420,40 @@ static void test_errors(void **state)
     cal_param p[4];
     memcpy(p, mc->par, sizeof p);
     p[0].muscle = 7;
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EPARAM);
     memcpy(p, mc->par, sizeof p);
     p[1].field = 3;
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EPARAM);
     memcpy(p, mc->par, sizeof p);
     p[3].phase = 2; /* only two switches */
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EPARAM);
     p[3].phase = 1; /* switch 1 is the triceps' */
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EPARAM);
     p[3].phase = -2;
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EPARAM);
     memcpy(p, mc->par, sizeof p);
     p[2] = p[0]; /* repeated */
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EPARAM);
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 0, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 0, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EPARAM);
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, NULL, 2, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, NULL, 2, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EPARAM);
     assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par,
-                                    CAL_MAX_PARAMS + 1, &OPTS, &rep, NULL, NULL, NULL),
+                                    CAL_MAX_PARAMS + 1, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EPARAM);
     const double bounds[][3] = {{5, 5, 5}, {6, 5, 5.5}, {-1, 5, 2}, {0, INFINITY, 2},
                                 {0, 5, 0}, {0, 5, 5},   {0, 5, NAN}};
@@ -437,19 +462,19 @@ static void test_errors(void **state)
         p[1].lower = bounds[i][0];
         p[1].upper = bounds[i][1];
         p[1].initial = bounds[i][2];
-        assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, &OPTS,
+        assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, p, 4, NULL, &OPTS,
                                         &rep, NULL, NULL, NULL),
                          CAL_EBOUNDS);
     }
     sim_config c = mc->cfg;
     c.nswitch = SIM_MAX_SWITCHES + 1;
-    assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EPARAM);
     /* the simulation fails: at the start, and for a candidate */
     c = mc->cfg;
     c.ode.max_steps = 1;
-    assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_ESIM);
     assert_int_equal(rep.sim_status, SIM_EDIVERGE);
@@ -462,7 +487,7 @@ static void test_errors(void **state)
     assert_int_equal(sim_run(&mc->start, &c, mc->t, NF, mc->q, qs, qds, &srep), SIM_OK);
     for (size_t i = 0; i < NF; i++) vstart = fmax(vstart, fabs(qds[i * 13 + DYN_ARM_ELBOW_FLEX]));
     c.max_speed = vstart * (1 + 1e-9);
-    assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, &MOTION_OPTS,
+    assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, NULL, &MOTION_OPTS,
                                     &rep, NULL, NULL, NULL),
                      CAL_ESIM);
     assert_int_equal(rep.sim_status, SIM_EDIVERGE);
@@ -470,11 +495,16 @@ static void test_errors(void **state)
     free(qds);
     c = mc->cfg;
     c.free_mask = NULL;
-    assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, &OPTS, &rep,
+    assert_int_equal(cal_fit_motion(&mc->start, &c, mc->t, NF, mc->q, mc->par, 4, NULL, &OPTS, &rep,
                                     NULL, NULL, NULL),
                      CAL_EINVAL);
+    double wc[13];
+    for (int k = 0; k < 13; k++) wc[k] = k == DYN_ARM_ELBOW_FLEX ? -1.0 : NAN; /* only free */
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, NF, mc->q, mc->par, 4, wc,
+                                    &MOTION_OPTS, &rep, NULL, NULL, NULL),
+                     CAL_EINVAL);
     /* too few residuals: 4 frames, one free coordinate, 4 parameters */
-    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, 4, mc->q, mc->par, 4, &OPTS,
+    assert_int_equal(cal_fit_motion(&mc->start, &mc->cfg, mc->t, 4, mc->q, mc->par, 4, NULL, &OPTS,
                                     &rep, NULL, NULL, NULL),
                      CAL_EDOF);
     free(mc);
@@ -483,60 +513,64 @@ static void test_errors(void **state)
     moment_case *m = malloc(sizeof *m);
     moment_case_init(m);
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_OK);
     cal_target tg[MT];
     memcpy(tg, m->tg, sizeof tg);
     tg[1].muscle = 5;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_ETARGET);
     tg[1] = m->tg[1];
     tg[2].coord = 13;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_ETARGET);
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, NULL, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EPARAM);
     sim_switch sw = m->sw;
     sw.law.k1 = -3;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EPARAM);
     sw = m->sw;
     sw.coord = 14;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EPARAM);
     /* a phase parameter without its switch */
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, NULL, 0,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EPARAM);
     m->q[40] = NAN;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EINVAL);
     m->q[40] = 0.1;
     m->target[5] = INFINITY;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
+                     CAL_EINVAL);
+    const double wbad[MT] = {1.0, 0.0, 2.0};
+    assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
+                                     m->par, 8, wbad, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EINVAL);
     /* all targets missing: no degrees of freedom */
     for (size_t i = 0; i < MF * MT; i++) m->target[i] = NAN;
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EDOF);
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, 0, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EINVAL);
     assert_int_equal(cal_fit_moments(&m->base, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &bad_opts[0], &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &bad_opts[0], &rep, NULL, NULL, NULL),
                      CAL_EINVAL);
     dyn_model bm = m->base;
     bm.body[2].mass = -1;
     assert_int_equal(cal_fit_moments(&bm, m->q, m->qd, MF, m->tg, MT, m->target, &m->sw, 1,
-                                     m->par, 8, &OPTS, &rep, NULL, NULL, NULL),
+                                     m->par, 8, NULL, &OPTS, &rep, NULL, NULL, NULL),
                      CAL_EINVAL);
     free(m);
 

@@ -54,6 +54,8 @@ typedef struct {
     const double *target_values;
     double *len, *vel, *arm;             /* nframe x nmuscle, nframe x nmuscle, nframe x ntarget */
     int *law_of;                         /* nframe x nmuscle: -1 base, else switch index */
+    const double *weights;               /* per free coordinate (motion, ncoord entries) or
+                                            per target (moments); NULL = all 1 */
     int sim_status;
 } cal_ctx;
 
@@ -104,8 +106,10 @@ static int resid_motion(cal_ctx *c, gsl_vector *f)
     size_t r = 0;
     for (size_t i = 1; i < c->nframe; i++)
         for (size_t k = 0; k < n; k++)
-            if (c->cfg.free_mask[k])
-                gsl_vector_set(f, r++, c->q_sim[i * n + k] - c->q_meas[i * n + k]);
+            if (c->cfg.free_mask[k]) {
+                const double sw = c->weights ? sqrt(c->weights[k]) : 1.0;
+                gsl_vector_set(f, r++, sw * (c->q_sim[i * n + k] - c->q_meas[i * n + k]));
+            }
     return GSL_SUCCESS;
 }
 
@@ -123,6 +127,7 @@ static int resid_moments(cal_ctx *c, gsl_vector *f)
                 const double tension =
                     dyn_muscle_tension(law, c->len[i * nm + mu], c->vel[i * nm + mu], NULL, NULL);
                 r = -tension * c->arm[i * c->ntarget + j] - target;
+                if (c->weights) r *= sqrt(c->weights[j]);
             }
             gsl_vector_set(f, i * c->ntarget + j, r);
         }
@@ -163,6 +168,19 @@ static int check_opts(const cal_opts *o)
 {
     return o->max_iter > 0 && o->xtol > 0 && o->gtol > 0 && o->ftol > 0 && o->fd_step > 0 &&
            isfinite(o->xtol) && isfinite(o->gtol) && isfinite(o->ftol) && isfinite(o->fd_step);
+}
+
+/* sqrt of the weight of residual i (the order of resid_motion / resid_moments). */
+static double residual_weight_sqrt(const cal_ctx *c, size_t i)
+{
+    if (!c->weights) return 1.0;
+    if (c->mode == MODE_MOMENTS) return sqrt(c->weights[i % c->ntarget]);
+    size_t nfree = 0, j = 0;
+    for (size_t k = 0; k < c->work.ncoord; k++) nfree += c->cfg.free_mask[k] != 0;
+    const size_t which = i % nfree;
+    for (size_t k = 0; k < c->work.ncoord; k++)
+        if (c->cfg.free_mask[k] && j++ == which) return sqrt(c->weights[k]);
+    return 1.0;
 }
 
 /* The solver and the report; c is set up, nresid residuals of which nuse count. */
@@ -230,10 +248,15 @@ static int solve(cal_ctx *c, size_t nresid, size_t nuse, const cal_opts *opts, c
         goto done;
     }
     gsl_blas_ddot(f, f, &ss);
-    if (residuals)
-        for (size_t i = 0; i < nresid; i++) residuals[i] = gsl_vector_get(f, i);
+    /* Unweighted residuals out and in the rms: the weights only shape the fit. */
+    double raw_ss = 0;
+    for (size_t i = 0; i < nresid; i++) {
+        const double raw = gsl_vector_get(f, i) / residual_weight_sqrt(c, i);
+        raw_ss += raw * raw;
+        if (residuals) residuals[i] = raw;
+    }
     rep->cost = 0.5 * ss;
-    rep->rms = sqrt(ss / (double)nuse);
+    rep->rms = sqrt(raw_ss / (double)nuse);
     rep->sigma = sqrt(ss / (double)rep->dof);
     const gsl_matrix *J = gsl_multifit_nlinear_jac(w);
     const int cs = gsl_multifit_nlinear_covar(J, 0.0, cov);
@@ -275,8 +298,8 @@ static void report_init(cal_report *rep, const cal_opts *opts)
 
 int cal_fit_motion(const dyn_model *m, const sim_config *cfg, const double *t, size_t nframe,
                    const double *q_meas, const cal_param *params, size_t nparam,
-                   const cal_opts *opts, cal_report *rep, dyn_model *fitted,
-                   sim_switch *fitted_switches, double *residuals)
+                   const double *weights, const cal_opts *opts, cal_report *rep,
+                   dyn_model *fitted, sim_switch *fitted_switches, double *residuals)
 {
     if (!m || !cfg || !cfg->free_mask || !t || !q_meas || !opts || !rep) return CAL_EINVAL;
     report_init(rep, opts);
@@ -285,9 +308,14 @@ int cal_fit_motion(const dyn_model *m, const sim_config *cfg, const double *t, s
     if (cfg->nswitch > SIM_MAX_SWITCHES || (cfg->nswitch && !cfg->switches)) return CAL_EPARAM;
     int rc = check_params(m, cfg->switches, cfg->nswitch, params, nparam);
     if (rc) return rc;
+    if (weights)
+        for (size_t k = 0; k < m->ncoord; k++)
+            if (cfg->free_mask[k] && (!isfinite(weights[k]) || !(weights[k] > 0)))
+                return CAL_EINVAL;
     cal_ctx *c = calloc(1, sizeof *c);
     if (!c) return CAL_ENOMEM;
     c->mode = MODE_MOTION;
+    c->weights = weights;
     c->work = *m;
     c->nsw = cfg->nswitch;
     if (c->nsw) memcpy(c->sw, cfg->switches, c->nsw * sizeof *c->sw);
@@ -334,8 +362,9 @@ int cal_fit_motion(const dyn_model *m, const sim_config *cfg, const double *t, s
 int cal_fit_moments(const dyn_model *m, const double *q, const double *qdot, size_t nframe,
                     const cal_target *targets, size_t ntarget, const double *target_values,
                     const sim_switch *switches, size_t nswitch, const cal_param *params,
-                    size_t nparam, const cal_opts *opts, cal_report *rep, dyn_model *fitted,
-                    sim_switch *fitted_switches, double *residuals)
+                    size_t nparam, const double *weights, const cal_opts *opts,
+                    cal_report *rep, dyn_model *fitted, sim_switch *fitted_switches,
+                    double *residuals)
 {
     if (!m || !q || !qdot || !targets || !target_values || !opts || !rep || !nframe || !ntarget)
         return CAL_EINVAL;
@@ -356,10 +385,14 @@ int cal_fit_moments(const dyn_model *m, const double *q, const double *qdot, siz
         if (!isfinite(q[i]) || !isfinite(qdot[i])) return CAL_EINVAL;
     for (size_t i = 0; i < nframe * ntarget; i++)
         if (isinf(target_values[i])) return CAL_EINVAL;
+    if (weights)
+        for (size_t j = 0; j < ntarget; j++)
+            if (!isfinite(weights[j]) || !(weights[j] > 0)) return CAL_EINVAL;
 
     cal_ctx *c = calloc(1, sizeof *c);
     if (!c) return CAL_ENOMEM;
     c->mode = MODE_MOMENTS;
+    c->weights = weights;
     c->work = *m;
     c->nsw = nswitch;
     if (nswitch) memcpy(c->sw, switches, nswitch * sizeof *c->sw);

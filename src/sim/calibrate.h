@@ -13,14 +13,20 @@
  *   condition holds (frame resolution, no bisection: there is no integration here).
  *   Targets that are NaN contribute a zero residual and no degree of freedom.
  *
+ * Weights (optional, per free coordinate or per target) multiply the squared residuals;
+ * they are relative: the standard errors are scaled by the weighted residual variance
+ * (below), so only their ratios matter.  The reported residuals and rms are unweighted.
+ *
  * Bounds by a smooth transform: the solver works on u with
  *     p = lower + (upper - lower) / (1 + exp(-u)),
  * so every iterate lies strictly inside (lower, upper) and the problem is unconstrained
  * for GSL's trust-region solver (gsl_multifit_nlinear, Levenberg-Marquardt with geodesic
- * acceleration, Jacobian by central differences in u).  Standard errors: with J the Jacobian at the optimum in u,
- * D = diag(dp/du), s^2 = sum r^2 / (n - p), cov(p) = s^2 D (J^T J)^-1 D.  A parameter within
- * 1e-6 of its range from a bound is flagged `at_bound`: there the transform flattens, its
- * standard error means little and the bound, not the data, decided the value.
+ * acceleration, Jacobian by central differences in u).  Standard errors: with J the
+ * Jacobian at the optimum in u, D = diag(dp/du), W the weights,
+ *     s^2 = sum w r^2 / (n - p),   cov(p) = s^2 D (J^T W J)^-1 D.
+ * A parameter within 1e-6 of its range from a bound is flagged `at_bound`: there the
+ * transform flattens, its standard error means little and the bound, not the data,
+ * decided the value.
  *
  * A fit that does not converge (iteration limit, no progress) returns CAL_ENOCONV: the
  * report then holds the last iterate for diagnosis, and the fitted model and switches are
@@ -72,8 +78,8 @@ typedef struct {
     int at_bound[CAL_MAX_PARAMS];
     double covar[CAL_MAX_PARAMS * CAL_MAX_PARAMS]; /* nparam x nparam, row-major */
     double initial_cost, cost;        /* 1/2 sum r^2 at the start and the end */
-    double rms;                       /* sqrt(sum r^2 / usable residuals) */
-    double sigma;                     /* s above */
+    double rms;                       /* sqrt(sum r^2 / usable residuals), unweighted */
+    double sigma;                     /* s above (weighted) */
     size_t iterations, nfev;
     int converged;                    /* 1 only with CAL_OK */
     int solver_info;                  /* GSL's info: 1 step small, 2 gradient small */
@@ -90,7 +96,9 @@ typedef struct {
 } cal_target;
 
 /* Fits params to measured motion through sim_run(m, cfg, t, nframe, q_meas) (simulate.h:
- * cfg's switches carry the phase laws).  On success writes the model with fitted base
+ * cfg's switches carry the phase laws).  weights (may be NULL = all 1): m->ncoord entries,
+ * > 0 for every free coordinate, multiplying that coordinate's squared residuals (e.g.
+ * 1 / variance, to mix angles and translations).  On success writes the model with fitted base
  * laws to *fitted and the switches with fitted laws to fitted_switches (cfg->nswitch
  * entries), either may be NULL.  residuals (may be NULL; caller-owned, (nframe - 1) x
  * nfree entries, frame-major, free coordinates ascending) receives simulated minus
@@ -99,19 +107,22 @@ typedef struct {
 __attribute__((warn_unused_result))
 int cal_fit_motion(const dyn_model *m, const sim_config *cfg, const double *t, size_t nframe,
                    const double *q_meas, const cal_param *params, size_t nparam,
-                   const cal_opts *opts, cal_report *rep, dyn_model *fitted,
-                   sim_switch *fitted_switches, double *residuals);
+                   const double *weights, const cal_opts *opts, cal_report *rep,
+                   dyn_model *fitted, sim_switch *fitted_switches, double *residuals);
 
 /* Fits params to target muscle moments: q and qdot are nframe x m->ncoord measured states,
  * targets name ntarget (muscle, coordinate) pairs, target_values is nframe x ntarget
- * (N m; NaN = missing).  switches (nswitch, may be NULL when 0) carry the phase laws.
+ * (N m; NaN = missing), weights (ntarget entries > 0, or NULL = all 1) weigh each target's
+ * squared residuals (e.g. 1 / its noise variance when the targets' noise levels differ).
+ * switches (nswitch, may be NULL when 0) carry the phase laws.
  * Outputs as cal_fit_motion; residuals has nframe x ntarget entries (model minus target,
  * 0 where the target is missing). */
 __attribute__((warn_unused_result))
 int cal_fit_moments(const dyn_model *m, const double *q, const double *qdot, size_t nframe,
                     const cal_target *targets, size_t ntarget, const double *target_values,
                     const sim_switch *switches, size_t nswitch, const cal_param *params,
-                    size_t nparam, const cal_opts *opts, cal_report *rep, dyn_model *fitted,
-                    sim_switch *fitted_switches, double *residuals);
+                    size_t nparam, const double *weights, const cal_opts *opts,
+                    cal_report *rep, dyn_model *fitted, sim_switch *fitted_switches,
+                    double *residuals);
 
 #endif
