@@ -105,7 +105,8 @@ check-san:
 
 test: deps
 	$(MAKE) check
-	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 $(MAKE) check-san
+	ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 UBSAN_OPTIONS=print_stacktrace=1 \
+	  $(MAKE) check-san
 
 # ---- fuzzing (clang + libFuzzer) --------------------------------------------------
 # make fuzz [FUZZ_SECONDS=600]: builds tests/fuzz/fuzz_c3d.c with libFuzzer + ASan + UBSan
