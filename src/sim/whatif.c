@@ -18,6 +18,8 @@ static const char *const whatif_messages[WHATIF_NSTATUS] = {
     [WHATIF_ECOORD] = "whatif: coordinate not in the trajectory",
     [WHATIF_EWINDOW] = "whatif: window times not finite or not ordered",
     [WHATIF_EFULL] = "whatif: output capacity too small",
+    [WHATIF_EMODEL] = "whatif: the arm does not build or its dynamics fail",
+    [WHATIF_ENOMEM] = "whatif: out of memory",
 };
 
 const char *whatif_strerror(int status)
@@ -472,4 +474,60 @@ int whatif_peak_name(const dyn_model *m, const whatif_peak *row, char *buf, size
     const int len = snprintf(buf, n, "%s_%s", cn, comp);
     if (len < 0 || (size_t)len >= n) return WHATIF_EFULL;
     return WHATIF_OK;
+}
+
+/* Inverse dynamics of every frame. */
+static int inverse_all(const dyn_model *m, size_t nframe, const double *q, const double *qdot,
+                       const double *qddot, dyn_lagrange_result *out)
+{
+    const size_t n = m->ncoord;
+    for (size_t i = 0; i < nframe; i++)
+        if (dyn_lagrange_inverse(m, q + i * n, qdot + i * n, qddot + i * n, &out[i]))
+            return WHATIF_EMODEL;
+    return WHATIF_OK;
+}
+
+int whatif_run(const dyn_arm_param *p, const double *t, size_t nframe, const double *q,
+               const double *qdot, const double *qddot, const whatif_change *changes,
+               size_t nchange, const whatif_window *w, size_t i0, size_t i1,
+               whatif_peak *rows, size_t cap, size_t *nrows, dyn_model *model)
+{
+    if (!p || !t || !q || !qdot || !qddot || (nchange && !changes) || !w || !nrows || !nframe)
+        return WHATIF_EINVAL;
+    if (i0 > i1 || i1 > nframe) return WHATIF_EINVAL;
+    const size_t n = DYN_ARM_NCOORD, len = nframe * n;
+    if (len / n != nframe) return WHATIF_ENOMEM;
+    dyn_model base, changed;
+    if (dyn_arm_build(p, &base)) return WHATIF_EMODEL;
+    dyn_arm_param p2 = *p;
+    int rc = WHATIF_OK;
+    for (size_t c = 0; c < nchange; c++)
+        if (changes[c].target == WHATIF_MUSCLE && !p->with_muscles) return WHATIF_EMODEL;
+    for (size_t c = 0; c < nchange && !rc; c++) rc = whatif_apply_param(&changes[c], &p2);
+    if (rc) return rc;
+    if (dyn_arm_build(&p2, &changed)) return WHATIF_EMODEL;
+
+    double *buf = malloc(3 * len * sizeof *buf);
+    dyn_lagrange_result *rb = malloc(nframe * sizeof *rb);
+    dyn_lagrange_result *rc2 = malloc(nframe * sizeof *rc2);
+    if (!buf || !rb || !rc2) {
+        rc = WHATIF_ENOMEM;
+        goto out;
+    }
+    double *q2 = buf, *qd2 = buf + len, *qdd2 = buf + 2 * len;
+    memcpy(q2, q, len * sizeof *q2);
+    memcpy(qd2, qdot, len * sizeof *qd2);
+    memcpy(qdd2, qddot, len * sizeof *qdd2);
+    for (size_t c = 0; c < nchange && !rc; c++)
+        rc = whatif_apply_motion(&changes[c], w, t, nframe, n, q2, qd2, qdd2);
+    if (!rc) rc = inverse_all(&base, nframe, q, qdot, qddot, rb);
+    if (!rc) rc = inverse_all(&changed, nframe, q2, qd2, qdd2, rc2);
+    if (!rc) rc = whatif_peaks(&base, rb, rc2, nframe, i0, i1, rows, cap, nrows);
+    if (!rc || rc == WHATIF_EFULL)
+        if (model) *model = base;
+out:
+    free(buf);
+    free(rb);
+    free(rc2);
+    return rc;
 }
