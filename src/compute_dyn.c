@@ -68,6 +68,9 @@ typedef struct dyn_params {
     int ghjc_path;             /* 1: the arm's base follows the stored GHJC path */
     double spline_cutoff_hz;   /* for the path's derivatives under deriv_method spline */
     size_t cycle_points;
+    char muscle_set[64];       /* model_param muscle_set, or the caller's override */
+    int set_has[NM][3];        /* the set gives K1, K2, mu of this muscle */
+    double set_val[NM][3];
     char param_hash[33];
     const char *version;
 } dyn_params;
@@ -174,10 +177,58 @@ static int load_params(sqlite3 *db, dyn_params *p, pl_err *err)
         if (mrc)
             return pl_fail(err, PL_EDATA, "muscle %s constants: %s", muscle_names[k], dyn_muscle_strerror(mrc));
     }
+    if (db_param_text(db, "muscle_set", p->muscle_set, sizeof p->muscle_set, err))
+        snprintf(p->muscle_set, sizeof p->muscle_set, "default");
     int rc = db_param_set_hash(db, p->param_hash, err);
     if (rc)
         return rc;
     p->version = pitchlab_version();
+    return PL_OK;
+}
+
+/* Reads the constants of the named muscle_param_set into p (nothing for "default").  A set
+ * in unknown units (the dissertation's) cannot enter an SI model, so it is refused. */
+static int load_muscle_set(sqlite3 *db, const char *set_name, dyn_params *p, pl_err *err)
+{
+    char name[sizeof p->muscle_set];
+    snprintf(name, sizeof name, "%s", set_name);
+    memset(p->set_has, 0, sizeof p->set_has);
+    snprintf(p->muscle_set, sizeof p->muscle_set, "%s", name);
+    if (!strcmp(name, "default"))
+        return PL_OK;
+    const char *sql = db_query_text("sql/queries/explore_muscle_set.sql");
+    if (!sql)
+        return pl_fail(err, PL_ENOTFOUND, "no compiled-in SQL file sql/queries/explore_muscle_set.sql");
+    sqlite3_stmt *st;
+    int rc = db_prepare(db, sql, &st, err);
+    if (rc)
+        return rc;
+    sqlite3_bind_text(st, 1, name, -1, SQLITE_TRANSIENT);
+    int found = 0, unknown = 0;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        found = 1;
+        const char *units = (const char *)sqlite3_column_text(st, 0);
+        unknown = unknown || !units || strcmp(units, "SI");
+        const char *mname = (const char *)sqlite3_column_text(st, 1);
+        for (size_t k = 0; mname && k < NM; k++) {
+            if (strcmp(mname, muscle_names[k]))
+                continue;
+            for (int f = 0; f < 3; f++) {
+                p->set_has[k][f] = sqlite3_column_type(st, 2 + f) != SQLITE_NULL;
+                p->set_val[k][f] = sqlite3_column_double(st, 2 + f);
+                if (p->set_has[k][f] && !(p->set_val[k][f] >= 0 && isfinite(p->set_val[k][f])))
+                    unknown = 2;
+            }
+        }
+    }
+    sqlite3_finalize(st);
+    if (!found)
+        return pl_fail(err, PL_EDATA, "muscle set \"%s\" does not exist (see table muscle_param_set)", name);
+    if (unknown == 2)
+        return pl_fail(err, PL_EDATA, "muscle set \"%s\" holds a negative or non-finite constant", name);
+    if (unknown)
+        return pl_fail(err, PL_EDATA, "muscle set \"%s\" is not in SI units (N/m, N s/m): the model cannot use it",
+                       name);
     return PL_OK;
 }
 
@@ -730,14 +781,12 @@ static double series(const dyn_result *r, size_t n, size_t c, size_t k, size_t i
     return r->mq[((k - 2) * n + i) * NQ + c];
 }
 
-/* Builds the arm and runs every frame into *r.  Returns 0, or -1 with r->failed and
- * r->reason set when the pair cannot be computed (its data, or memory). */
-static int compute_model(const dyn_params *p, const dyn_trial *t, const dyn_inputs *in, int model,
-                         dyn_result *r)
+/* Fills r's arm (masses, L1..L8, GHJC, ball, muscle laws with the set's constants,
+ * attachments) and builds it into *m with r->spans.  Returns 0, or -1 with r->failed and
+ * r->reason when the trial's data cannot give an arm. */
+static int arm_of(const dyn_params *p, const dyn_trial *t, const dyn_inputs *in, int model, dyn_result *r,
+                  dyn_model *m)
 {
-    size_t n = in->n;
-    memset(r, 0, sizeof *r);
-    r->ball_release = -1;
     if (in->mass <= 0 && !t->has_pitcher)
         return fail(r, "%s", "trial is not linked to a pitcher (no trials.csv row), so it has no body mass");
     if (in->mass <= 0)
@@ -788,6 +837,10 @@ static int compute_model(const dyn_params *p, const dyn_trial *t, const dyn_inpu
         int mrc = dyn_muscle_defaults(&li, &a->muscle[k].law);
         if (mrc)
             return fail(r, "muscle law: %s", dyn_muscle_strerror(mrc));
+        double *const field[3] = {&a->muscle[k].law.k1, &a->muscle[k].law.k2, &a->muscle[k].law.mu};
+        for (int f = 0; f < 3; f++)
+            if (p->set_has[k][f])
+                *field[f] = p->set_val[k][f];
     }
     dyn_arm_landmarks lm = {
         .upper_length = a->upper_length,
@@ -804,14 +857,39 @@ static int compute_model(const dyn_params *p, const dyn_trial *t, const dyn_inpu
     memcpy(lm.rsaa, in->rsaa, sizeof lm.rsaa);
     memcpy(lm.infra_origin_offset, p->infra_o, sizeof lm.infra_origin_offset);
     int mrc = dyn_arm_attachments(&lm, a);
-    dyn_model m;
     if (!mrc)
-        mrc = dyn_arm_build(a, &m);
+        mrc = dyn_arm_build(a, m);
     if (mrc)
         return fail(r, "arm model: %s", dyn_model_strerror(mrc));
     for (size_t k = 0; k < NM; k++)
-        if (dyn_model_muscle_spans(&m, k, r->spans[k]))
+        if (dyn_model_muscle_spans(m, k, r->spans[k]))
             return fail(r, "%s", "arm model: muscle spans");
+    return 0;
+}
+
+/* The arm's lab is the heading frame: trunk translations and their rates as H' p (H is
+ * constant), angles unchanged. */
+static void to_heading(const double H[9], double *q, double *qd, double *qdd)
+{
+    double *v3[3] = {q, qd, qdd};
+    for (int s = 0; s < 3; s++) {
+        double x[3] = {v3[s][0], v3[s][1], v3[s][2]};
+        for (int c = 0; c < 3; c++)
+            v3[s][c] = H[c] * x[0] + H[3 + c] * x[1] + H[6 + c] * x[2];
+    }
+}
+
+/* Builds the arm and runs every frame into *r.  Returns 0, or -1 with r->failed and
+ * r->reason set when the pair cannot be computed (its data, or memory). */
+static int compute_model(const dyn_params *p, const dyn_trial *t, const dyn_inputs *in, int model,
+                         dyn_result *r)
+{
+    size_t n = in->n;
+    memset(r, 0, sizeof *r);
+    r->ball_release = -1;
+    dyn_model m;
+    if (arm_of(p, t, in, model, r, &m))
+        return -1;
     r->net = malloc(n * NQ * sizeof(double));
     r->drive = malloc(n * NQ * sizeof(double));
     r->mq = malloc(NM * n * NQ * sizeof(double));
@@ -841,13 +919,7 @@ static int compute_model(const dyn_params *p, const dyn_trial *t, const dyn_inpu
         memcpy(q, &in->q[i * NQ], sizeof q);
         memcpy(qd, &in->qd[i * NQ], sizeof qd);
         memcpy(qdd, &in->qdd[i * NQ], sizeof qdd);
-        /* The arm's lab is the heading frame: trunk translations as H' p (H is constant). */
-        double *v3[3] = {q, qd, qdd};
-        for (int s = 0; s < 3; s++) {
-            double x[3] = {v3[s][0], v3[s][1], v3[s][2]};
-            for (int c = 0; c < 3; c++)
-                v3[s][c] = in->H[c] * x[0] + in->H[3 + c] * x[1] + in->H[6 + c] * x[2];
-        }
+        to_heading(in->H, q, qd, qdd);
         int ok = in->valid[i] != 0 && path_ok;
         for (size_t c = 0; ok && c < NQ; c++)
             ok = isfinite(q[c]) && isfinite(qd[c]) && isfinite(qdd[c]);
@@ -1092,9 +1164,15 @@ static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tr
  * row id: re-importing the same subjects.csv gives new ids and must not force a recompute. */
 static void input_hash_of(const dyn_params *p, const dyn_trial *t, const dyn_inputs *in, int model, char out[33])
 {
-    char buf[512];
+    char buf[1536];
     int len = snprintf(buf, sizeof buf, "%s|%s|%.17g|%.17g|%.17g|%s|%s", t->kin_hash, model_names[model], in->mass,
                        in->elbow_width, in->wrist_width, p->param_hash, p->version);
+    /* A named set's values enter by value (the default set adds nothing, so hashes of
+     * results computed before sets existed stay valid). */
+    for (size_t k = 0; k < NM && strcmp(p->muscle_set, "default") && len > 0 && (size_t)len < sizeof buf; k++)
+        for (int f = 0; f < 3 && (size_t)len < sizeof buf; f++)
+            len += snprintf(buf + len, sizeof buf - (size_t)len, "|%d:%.17g", p->set_has[k][f],
+                            p->set_has[k][f] ? p->set_val[k][f] : 0.0);
     hash128_hex(buf, len > 0 ? (size_t)len < sizeof buf ? (size_t)len : sizeof buf - 1 : 0, out);
 }
 
@@ -1296,6 +1374,8 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     dyn_params p;
     memset(&p, 0, sizeof p);
     int rc = load_params(db, &p, err);
+    if (!rc)
+        rc = load_muscle_set(db, p.muscle_set, &p, err);
     if (rc)
         return rc;
     stmts s;
@@ -1400,6 +1480,101 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     stmts_close(&s);
     if (!rc && S->failed)
         rc = pl_fail(err, PL_EPARTIAL, "dynamics of %zu of %zu trial-model pairs failed", S->failed, S->trials);
+    return rc;
+}
+
+/* ---- one trial for the explorer ------------------------------------------------------------------- */
+
+void compute_dyn_trial_free(compute_dyn_trial *t)
+{
+    if (!t)
+        return;
+    free(t->q);
+    free(t->qd);
+    free(t->qdd);
+    free(t->valid);
+    free(t);
+}
+
+int compute_dyn_load_trial(sqlite3 *db, long long trial_id, const char *model, const char *muscle_set,
+                           compute_dyn_trial **out, pl_err *err)
+{
+    if (out)
+        *out = NULL;
+    if (!db || !out || !model)
+        return pl_fail(err, PL_EUSAGE, "compute_dyn_load_trial: NULL argument");
+    int mi = !strcmp(model, "lagrange") ? 0 : !strcmp(model, "newton") ? 1 : -1;
+    if (mi < 0)
+        return pl_fail(err, PL_EUSAGE, "unknown model \"%s\" (lagrange or newton)", model);
+    if (trial_id < 1)
+        return pl_fail(err, PL_EUSAGE, "trial id %lld is not a trial id", trial_id);
+    dyn_params p;
+    memset(&p, 0, sizeof p);
+    int rc = load_params(db, &p, err);
+    if (!rc)
+        rc = load_muscle_set(db, muscle_set ? muscle_set : p.muscle_set, &p, err);
+    if (rc)
+        return rc;
+    if (p.ghjc_path)
+        return pl_fail(err, PL_EUNSUPPORTED, "ghjc_path = 1 moves the arm's base frame by frame; the explorer needs "
+                                             "the fixed trial-mean GHJC (pitchlab param set ghjc_path 0)");
+    stmts s;
+    dyn_trial *trials = NULL;
+    size_t nt = 0;
+    rc = stmts_open(db, &s, err);
+    if (!rc)
+        rc = read_trials(&s, trial_id, &trials, &nt, err);
+    if (!rc && nt == 0)
+        rc = pl_fail(err, PL_ENOTFOUND, "trial %lld has no kinematics with status ok (run pitchlab compute first)",
+                     trial_id);
+    dyn_inputs in;
+    memset(&in, 0, sizeof in);
+    dyn_result *r = rc ? NULL : calloc(1, sizeof *r);
+    compute_dyn_trial *ct = rc ? NULL : calloc(1, sizeof *ct);
+    if (!rc && (!r || !ct))
+        rc = pl_fail(err, PL_ENOMEM, "out of memory loading trial %lld", trial_id);
+    if (!rc) {
+        char why[512] = "";
+        load_anthro(&s, &trials[0], &in);
+        if (load_inputs(&s, &p, &trials[0], &in, why, sizeof why, &rc, err) && !rc)
+            rc = pl_fail(err, PL_EDATA, "trial %lld: %s", trial_id, why);
+        r->ball_release = -1;
+        if (!rc && arm_of(&p, &trials[0], &in, mi, r, &ct->model))
+            rc = pl_fail(err, PL_EDATA, "trial %lld: %s", trial_id, r->reason);
+    }
+    if (!rc) {
+        size_t n = in.n;
+        ct->trial_id = trial_id;
+        ct->nframes = n;
+        ct->rate = trials[0].rate;
+        ct->arm = r->arm;
+        ct->ball_release = r->ball ? r->ball_release : -1;
+        ct->have_events = in.have_events;
+        memcpy(ct->ev_frame, in.ev_frame, sizeof ct->ev_frame);
+        snprintf(ct->muscle_set, sizeof ct->muscle_set, "%s", p.muscle_set);
+        memcpy(ct->param_hash, p.param_hash, sizeof ct->param_hash);
+        ct->q = in.q;
+        ct->qd = in.qd;
+        ct->qdd = in.qdd;
+        ct->valid = in.valid;
+        in.q = in.qd = in.qdd = NULL;
+        in.valid = NULL;
+        for (size_t i = 0; i < n; i++) {
+            double *q = &ct->q[i * NQ], *qd = &ct->qd[i * NQ], *qdd = &ct->qdd[i * NQ];
+            to_heading(in.H, q, qd, qdd);
+            int ok = ct->valid[i] != 0;
+            for (size_t c = 0; ok && c < NQ; c++)
+                ok = isfinite(q[c]) && isfinite(qd[c]) && isfinite(qdd[c]);
+            ct->valid[i] = (unsigned char)ok;
+        }
+        *out = ct;
+        ct = NULL;
+    }
+    inputs_free(&in);
+    free(r);
+    compute_dyn_trial_free(ct);
+    free(trials);
+    stmts_close(&s);
     return rc;
 }
 

@@ -30,6 +30,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "dyn/model.h"
 #include "err.h"
 
 /* Models, as bits of compute_dyn_options.models. */
@@ -92,5 +93,35 @@ int compute_dyn_export_columns(sqlite3 *db, long long trial_id, const char *mode
 
 /* Frees what compute_dyn_export_columns returned; accepts NULL. */
 void compute_dyn_columns_free(compute_dyn_columns *c);
+
+/* One trial as the dynamics stage sees it, for the explorer (issue 7): the arm it builds
+ * and the kinematics it feeds the engines. */
+typedef struct compute_dyn_trial {
+    long long trial_id;
+    size_t nframes;
+    double rate;               /* point rate, Hz */
+    dyn_arm_param arm;         /* masses, L1..L8, GHJC, ball, muscle laws and attachments */
+    dyn_model model;           /* dyn_arm_build(&arm); the ball's mass is on from frame 0 */
+    long long ball_release;    /* frame from which the ball's mass is 0 (as compute does), or -1 */
+    double *q, *qd, *qdd;      /* nframes x 13, coordinates 0-2 in the heading frame (the arm's lab) */
+    unsigned char *valid;      /* nframes: 1 where q, qd, qdd are all finite and valid */
+    int have_events;           /* FC, MER, BR, MIR all found */
+    size_t ev_frame[4];        /* their frames when have_events */
+    char muscle_set[64];       /* the muscle_param_set applied ("default": model_param) */
+    char param_hash[33];       /* db_param_set_hash at loading */
+} compute_dyn_trial;
+
+/* Loads trial_id's kinematics, events and arm exactly as compute_dyn_run builds them for
+ * `model` ("lagrange" or "newton"), with the muscle constants of muscle_param_set
+ * `muscle_set` (NULL: model_param muscle_set).  *out is the caller's, freed with
+ * compute_dyn_trial_free.  PL_ENOTFOUND when the trial has no kinematics with status ok,
+ * PL_EDATA when its data give no arm (no body mass, missing markers, ...) or the set does not
+ * exist or is not in SI units, PL_EUNSUPPORTED under ghjc_path = 1, PL_EUSAGE for a bad model
+ * name or id.  *out is NULL on error. */
+int compute_dyn_load_trial(sqlite3 *db, long long trial_id, const char *model, const char *muscle_set,
+                           compute_dyn_trial **out, pl_err *err) __attribute__((warn_unused_result));
+
+/* Frees what compute_dyn_load_trial returned; accepts NULL. */
+void compute_dyn_trial_free(compute_dyn_trial *t);
 
 #endif
