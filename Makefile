@@ -145,4 +145,6 @@ bench: all $(B)/bench_import $(B)/bench_dyn
 	$(B)/bench_import build/bench
 	@echo "== dynamics (issue 5) =="
 	$(B)/bench_dyn || true
+	@echo "== pipeline at full scale (issues 4-6) =="
+	tests/bench/bench_pipeline.sh ./pitchlab build/bench
 	@echo "== statistics (issue 3) =="; $(MAKE) --no-print-directory $(B)/tests/bench/bench_fit.o $(patsubst %.c,$(B)/%.o,$(fit_DEPS)) >/dev/null && $(CC) $(CFLAGS) -o $(B)/bench_fit $(B)/tests/bench/bench_fit.o $(patsubst %.c,$(B)/%.o,$(fit_DEPS)) $(LDLIBS) && $(B)/bench_fit build/bench

@@ -1,0 +1,54 @@
+#!/bin/sh
+# bench_pipeline.sh BIN WORKDIR - `make bench`, pipeline part (issues 4, 5 and 6, "Speed"
+# and "Scale"): the full-scale synthetic cohort (181 pitchers x 5 pitch types x 7 pitches
+# + a model trial each) through every stage in one run, each timed with its peak memory:
+# synth, import, kinematics, dynamics (both models), report (with its fits).  Kinematics and
+# dynamics are also given as ratios to the import of the same trials, and the whole
+# import + compute + report against issue 6's 3-minute target.
+set -eu
+bin=$1; work=$2
+mkdir -p "$work"
+cohort=$work/cohort; db=$work/cohort.db
+cores=$(nproc)
+now() { date +%s.%N; }
+calc() { awk "BEGIN { print $1 }"; }
+step() { # step NAME CMD...: runs CMD, records seconds and peak RSS (MB) in $secs and $rss
+  name=$1; shift
+  t0=$(now)
+  if [ -x /usr/bin/time ]; then # GNU time (Debian package time) gives the peak RSS
+    /usr/bin/time -f %M -o "$work/.rss" "$@" > "$work/.out" 2> "$work/.err" || { echo "bench: $name failed:"; tail -5 "$work/.err"; exit 1; }
+  else
+    echo 0 > "$work/.rss"
+    "$@" > "$work/.out" 2> "$work/.err" || { echo "bench: $name failed:"; tail -5 "$work/.err"; exit 1; }
+  fi
+  secs=$(calc "$(now) - $t0")
+  rss=$(( $(cat "$work/.rss") / 1024 ))
+  printf '  %-28s %8.1f s   peak %5d MB\n' "$name" "$secs" "$rss"
+}
+echo "full-scale cohort ($cores cores)"
+if [ ! -f "$cohort/trials.csv" ]; then
+  step "synth" "$bin" synth --out "$cohort" --pitchers 181 --pitch-types FF,CB,SL,CH,CT --pitches 7 --seed 1
+else
+  echo "  synth                        (kept from an earlier run: $cohort)"
+fi
+rm -f "$db" "$db-wal" "$db-shm"
+"$bin" init --db "$db" > /dev/null
+"$bin" import subjects --db "$db" "$cohort/subjects.csv" > /dev/null
+"$bin" import trials --db "$db" "$cohort/trials.csv" > /dev/null
+step "import c3d" "$bin" import c3d --db "$db" "$cohort"; t_import=$secs; m=$rss
+step "compute kinematics" "$bin" compute --db "$db" --model none; t_kin=$secs; [ $rss -gt $m ] && m=$rss
+step "compute dynamics (both)" "$bin" compute --db "$db" --model both; t_dyn=$secs; [ $rss -gt $m ] && m=$rss
+step "report (fits, figures)" "$bin" report --db "$db" --out "$work/report"; t_rep=$secs; [ $rss -gt $m ] && m=$rss
+frames=$("$bin" sql /dev/stdin --db "$db" <<'SQL' | tail -1
+SELECT sum(frames) FROM trial_kinematics WHERE status = 'ok';
+SQL
+)
+size=$(( $(stat -c %s "$db") / 1048576 ))
+total=$(calc "$t_import + $t_kin + $t_dyn + $t_rep")
+echo "  frames: $frames; database: $size MB"
+printf '  kinematics: %.0f frames/s per core; %.2f x the import time\n' \
+  "$(calc "$frames / ($t_kin * $cores)")" "$(calc "$t_kin / $t_import")"
+printf '  dynamics:   %.0f frames/s per core (two models); %.2f x the import time\n' \
+  "$(calc "$frames / ($t_dyn * $cores)")" "$(calc "$t_dyn / $t_import")"
+printf '  import + compute + report: %.1f s = %.2f x the 180 s target; peak memory %d MB = %.2f x the 2 GB target\n' \
+  "$total" "$(calc "$total / 180")" "$m" "$(calc "$m / 2048")"
