@@ -50,8 +50,9 @@ deps:
 	  || { echo "pitchlab: apt-get install $(DEBS) failed" >&2; exit 1; }; \
 	fi
 
+# Copy then rename, so a pitchlab that is running (a long import) is not in the way.
 pitchlab: $(B)/pitchlab
-	cp $< $@
+	cp $< $@.tmp && mv -f $@.tmp $@
 
 $(B)/pitchlab: $(B)/src/main.o $(LIB_OBJ)
 	$(CC) $(CFLAGS) $(SAN) -o $@ $^ $(LDLIBS)

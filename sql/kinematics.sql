@@ -1,8 +1,9 @@
 -- kinematics.sql - the views of the kinematics stage: per-trial summaries of what pitching
 -- papers report, and modelling datasets joining them to the pitcher (issue 4; MODEL.md 3, 7).
 -- Re-created by db.c whenever the text of sql/*.sql changes, so each begins with DROP VIEW IF
--- EXISTS.  They read only tables (schema/001, 003), not other files' views, so the order in
--- which sql/ files are installed does not matter to them.
+-- EXISTS.  trial_summary reads moment_summary (sql/moments.sql); SQLite resolves a view's
+-- references when it is queried, so the order in which sql/ files are installed does not
+-- matter.
 --
 -- Units: angles in degrees and angular velocities in deg/s, with the unit in the column
 -- name (x 57.29577951308232 = 180 / pi); the signs are the clinical signs of MODEL.md 3 (right-arm view for left-handers),
@@ -26,6 +27,11 @@
 --   br_pct, mer_pct                where BR and MER fall in the FC..MIR cycle (%).
 --   ball_speed_mps, ball_speed_mph the trial's ball speed (trials.csv or file name), NULL
 --                                  when unknown.
+--   and the moment peaks of the 'lagrange' model from moment_summary (sql/moments.sql; NULL
+--   until `pitchlab compute` has computed that model): peak_gh_ir_net_nm / _pct,
+--   peak_gh_ir_drive_nm / _pct, peak_elbow_flexion_net_nm / _pct,
+--   peak_elbow_extension_net_nm / _pct, peak_<muscle>_<coord>_nm / _pct of the five muscle
+--   elements, and <coord>_net_nm_at_fc / _at_mer / _at_br (issue 5).
 DROP VIEW IF EXISTS trial_summary;
 CREATE VIEW trial_summary AS
 SELECT k.trial_id,
@@ -45,12 +51,25 @@ SELECT k.trial_id,
        br.pct AS br_pct,
        mer.pct AS mer_pct,
        t.ball_speed_mps,
-       t.ball_speed_mps / 0.44704 AS ball_speed_mph
+       t.ball_speed_mps / 0.44704 AS ball_speed_mph,
+       m.peak_gh_ir_net_nm, m.peak_gh_ir_net_pct, m.peak_gh_ir_drive_nm, m.peak_gh_ir_drive_pct,
+       m.peak_elbow_flexion_net_nm, m.peak_elbow_flexion_net_pct,
+       m.peak_elbow_extension_net_nm, m.peak_elbow_extension_net_pct,
+       m.peak_biceps_elbow_flexion_nm, m.peak_biceps_elbow_flexion_pct,
+       m.peak_triceps_elbow_flexion_nm, m.peak_triceps_elbow_flexion_pct,
+       m.peak_deltoid_gh_abduction_nm, m.peak_deltoid_gh_abduction_pct,
+       m.peak_pectoralis_major_gh_horizontal_abduction_nm, m.peak_pectoralis_major_gh_horizontal_abduction_pct,
+       m.peak_infraspinatus_gh_rotation_nm, m.peak_infraspinatus_gh_rotation_pct,
+       m.gh_abduction_net_nm_at_fc, m.gh_horizontal_abduction_net_nm_at_fc, m.gh_rotation_net_nm_at_fc,
+       m.elbow_flexion_net_nm_at_fc, m.gh_abduction_net_nm_at_mer, m.gh_horizontal_abduction_net_nm_at_mer,
+       m.gh_rotation_net_nm_at_mer, m.elbow_flexion_net_nm_at_mer, m.gh_abduction_net_nm_at_br,
+       m.gh_horizontal_abduction_net_nm_at_br, m.gh_rotation_net_nm_at_br, m.elbow_flexion_net_nm_at_br
 FROM trial_kinematics k
 JOIN trial t ON t.id = k.trial_id
 JOIN trial_event fc ON fc.trial_id = k.trial_id AND fc.event = 'FC'
 JOIN trial_event mer ON mer.trial_id = k.trial_id AND mer.event = 'MER'
 JOIN trial_event br ON br.trial_id = k.trial_id AND br.event = 'BR'
+LEFT JOIN moment_summary m ON m.trial_id = k.trial_id AND m.model = 'lagrange'
 WHERE k.status = 'ok' AND k.events_status = 'ok';
 
 -- pitch_summary: the modelling dataset, one row per pitching trial of trial_summary that

@@ -3,20 +3,14 @@
 --
 -- pitch_dataset: one row per pitching trial with kinematics and Lagrangian moments: every
 --   column of pitch_summary (pitcher, throws, pitch_type, ball_speed_mph, the kinematics at
---   FC/MER/BR, peak velocities...) and, from moment_summary of the 'lagrange' model, its
---   peaks (peak_gh_ir_net_nm, peak_gh_ir_drive_nm, peak_elbow_flexion_net_nm,
---   peak_elbow_extension_net_nm, peak_<muscle>_<coord>_nm, and their _pct), plus
---   newton_peak_gh_ir_net_nm and newton_peak_elbow_flexion_net_nm from the 'newton' model
---   (NULL when that model was not computed).  The report's fits read this view.
+--   FC/MER/BR, peak velocities, and the 'lagrange' moment peaks of trial_summary), the body
+--   mass the dynamics used, plus newton_peak_gh_ir_net_nm and newton_peak_elbow_flexion_net_nm
+--   from the 'newton' model (NULL when that model was not computed).  Trials without
+--   Lagrangian moments are left out.  The report's fits read this view.
 DROP VIEW IF EXISTS pitch_dataset;
 CREATE VIEW pitch_dataset AS
 SELECT ps.*,
        l.body_mass_kg,
-       l.peak_gh_ir_net_nm, l.peak_gh_ir_net_pct, l.peak_gh_ir_drive_nm, l.peak_gh_ir_drive_pct,
-       l.peak_elbow_flexion_net_nm, l.peak_elbow_flexion_net_pct,
-       l.peak_elbow_extension_net_nm, l.peak_elbow_extension_net_pct,
-       l.peak_biceps_elbow_flexion_nm, l.peak_triceps_elbow_flexion_nm, l.peak_deltoid_gh_abduction_nm,
-       l.peak_pectoralis_major_gh_horizontal_abduction_nm, l.peak_infraspinatus_gh_rotation_nm,
        n.peak_gh_ir_net_nm AS newton_peak_gh_ir_net_nm,
        n.peak_elbow_flexion_net_nm AS newton_peak_elbow_flexion_net_nm
 FROM pitch_summary ps

@@ -130,6 +130,8 @@ static int run_statements(cli_ctx *ctx, sqlite3 *db, const char *sql, const char
     while (*tail) {
         sqlite3_stmt *st = NULL;
         const char *start = tail;
+        while (*start == ' ' || *start == '\t' || *start == '\n' || *start == '\r')
+            start++;
         if (sqlite3_prepare_v2(db, tail, -1, &st, &tail) != SQLITE_OK) {
             int line = 1;
             for (const char *p = sql; p < start; p++)
