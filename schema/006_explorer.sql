@@ -22,6 +22,8 @@
 --   trial_id      the trial whose data the fit used (NULL when that trial is deleted).
 --   frame_from, frame_to  the frames used [from, to).
 --   free_coords   calibrated on motion: the free coordinates, comma-separated.
+--   bound_factor  each fitted constant was bounded to [initial / f, initial x f], the
+--                 initial value being the starting set's (start_set) for that trial.
 --   nresid, dof, rms, sigma, initial_cost, cost, iterations: the fit (sim/calibrate.h).
 --   residuals     float64 BLOB of the fit's residuals (calibrate.h's layout).
 -- `pitchlab compute` uses a set through model_param muscle_set (its name; 'default' = no
@@ -37,6 +39,8 @@ CREATE TABLE muscle_param_set (
     frame_from       INTEGER,
     frame_to         INTEGER,
     free_coords      TEXT,
+    start_set        TEXT,
+    bound_factor     REAL,
     nresid           INTEGER,
     dof              INTEGER,
     rms              REAL,
@@ -53,7 +57,7 @@ CREATE TABLE muscle_param_set (
 -- muscle_param_value: the constants of one muscle in a set.  NULL where the set does not
 -- give a constant (the model's value then stays).  For a calibrated set, k1_se, k2_se,
 -- mu_se are the standard errors and *_at_bound flags a value the bound decided
--- (calibrate.h); lower/upper bounds are stored beside them.
+-- (calibrate.h).
 CREATE TABLE muscle_param_value (
     id          INTEGER PRIMARY KEY,
     set_id      INTEGER NOT NULL REFERENCES muscle_param_set(id) ON DELETE CASCADE,
@@ -68,8 +72,6 @@ CREATE TABLE muscle_param_value (
     k1_at_bound INTEGER,
     k2_at_bound INTEGER,
     mu_at_bound INTEGER,
-    lower_bound REAL,
-    upper_bound REAL,
     UNIQUE (set_id, muscle)
 );
 

@@ -55,5 +55,9 @@ int cmd_compare(cli_ctx *ctx, int argc, char **argv, pl_err *err);
 int cmd_report(cli_ctx *ctx, int argc, char **argv, pl_err *err);
 int cmd_compute(cli_ctx *ctx, int argc, char **argv, pl_err *err);
 int cmd_export(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+int cmd_simulate(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+int cmd_calibrate(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+int cmd_emg(cli_ctx *ctx, int argc, char **argv, pl_err *err);
+int cmd_whatif(cli_ctx *ctx, int argc, char **argv, pl_err *err);
 
 #endif

@@ -133,6 +133,59 @@ const struct cli_command cli_commands[] = {
      "adds Foot Strike / Ball Release C3D events (else FC comes from the plate, BR from the ball).\n"
      "The full-scale cohort is --pitchers 181 --pitch-types FF,CB,SL,CH,CT --pitches 7.\n\n"
      "example: pitchlab synth --out cohort --pitchers 33 --pitch-types FF,CB --pitches 3 --seed 7\n"},
+    {"simulate", cmd_simulate, "simulate a trial forward with chosen coordinates free (MODEL.md 8): r and RMS vs measured",
+     "usage: pitchlab simulate --trial ID --free COORD[,COORD...] [--lock COORD,...] [--mass-lb LB | --mass-kg KG]\n"
+     "                         [--switch 'COORD>VALUE:MUSCLE.PROP OP VALUE']... [--rtol R] [--atol A]\n"
+     "                         [--stepper rk8pd|rkf45|rkck|msadams] [--max-steps N] [--muscle-set NAME]\n"
+     "                         [--frames FROM:TO] [--json] [--db PATH]\n\n"
+     "Integrates the arm (GSL adaptive ODE driver) from the trial's first frame in range: the --free\n"
+     "coordinates move under gravity, inertia and the muscle elements, --lock ones stay at their\n"
+     "initial value, every other one follows the measured kinematics (natural cubic spline).  A\n"
+     "hand-held load is a point mass at the hand's end.  --switch gives a muscle new constants once a\n"
+     "coordinate passes a threshold (rad, or with deg), e.g. 'elbow_flexion>2.3:biceps.stiffness*=2'.\n"
+     "Frames: --frames FROM:TO (TO exclusive), default the pitch cycle FC..MIR (whole trial without\n"
+     "events).  Tolerances default to model_param sim_rtol, sim_atol.  Prints Pearson r and RMS error\n"
+     "of each free coordinate against the measurement (Tables 14, 16) and stores the run (simulation,\n"
+     "simulation_coord); a diverging run is reported and not stored.\n\n"
+     "example: pitchlab simulate --trial 3 --free elbow_flexion --mass-lb 10\n"},
+    {"calibrate", cmd_calibrate, "fit muscle constants K1, K2, mu to measured motion or EMG moments; store a named set",
+     "usage: pitchlab calibrate --trial ID --name SET [--muscles biceps,triceps] [--fields k1,mu]\n"
+     "                          [--target motion|emg] [--free COORD,...] [--map muscle=CHANNEL,...]\n"
+     "                          [--mvc-trial ID] [--window N] [--bound-factor 100] [--max-iter 100]\n"
+     "                          [--muscle-set START] [--frames FROM:TO] [--rtol R] [--atol A] [--db PATH]\n\n"
+     "Bounded nonlinear least squares (gsl_multifit_nlinear): each constant starts at the START set's\n"
+     "value (default model_param muscle_set) and stays within [start / f, start x f].  --target motion\n"
+     "(default) fits the simulation of the --free coordinates (default elbow_flexion) to the measured\n"
+     "angles; --target emg fits the model's muscle moments to the EMG-based ones (see pitchlab emg).\n"
+     "--fields defaults to k1,mu: K1 and K2 share the rest length by default, so only their sum shows\n"
+     "in the data.  Stores the set (muscle_param_set, muscle_param_value) with standard errors and\n"
+     "residuals; a fit that does not converge is reported and nothing is stored.  `pitchlab param set\n"
+     "muscle_set SET` makes compute use it.\n\n"
+     "example: pitchlab calibrate --trial 3 --muscles biceps,triceps --target motion --name elbow_fit\n"},
+    {"emg", cmd_emg, "EMG envelopes to Marras muscle moments, Pearson r against the model's muscle moments",
+     "usage: pitchlab emg --trial ID [--map muscle=CHANNEL,...] [--mvc-trial ID] [--window N] [--gain G]\n"
+     "                    [--muscle-set NAME] [--frames FROM:TO] [--json] [--db PATH]\n\n"
+     "For each mapped muscle (default map: model_param emg_channel_<muscle>, the synth labels Biceps,\n"
+     "Triceps, Deltoid, PecMajor): rectify the analog channel, moving RMS over --window samples\n"
+     "(default model_param emg_rms_window, 30), average to the point rate, normalise by the envelope\n"
+     "maximum of the --mvc-trial (default the trial itself), and form the Marras moment (gain default\n"
+     "model_param emg_marras_gain_n_per_cm2) on the muscle's main coordinate.  Prints Pearson r against\n"
+     "the model's muscle moment there (Tables 15, 17, 19) and stores it (emg_result).\n\n"
+     "example: pitchlab emg --trial 3 --map 'biceps=Biceps,triceps=Triceps' --window 30\n"},
+    {"whatif", cmd_whatif, "re-run a trial's inverse dynamics with changed inputs: baseline vs changed peak moments",
+     "usage: pitchlab whatif --trial ID --set CHANGE [--set CHANGE]... [--json] [--save NAME]\n"
+     "                       [--muscle-set NAME] [--db PATH]\n\n"
+     "CHANGE is NAME+=VALUEunit, -=, *= (a bare factor) or =, applied in order: NAME a coordinate\n"
+     "(trunk_lean+=10deg, gh_abduction-=15deg), a coordinate's velocity (gh_rotation_velocity+=500dps),\n"
+     "body_mass (+=10kg, *=1.1) or a muscle property (infraspinatus.stiffness*=2, biceps.damping*=0.5,\n"
+     "triceps.rest_length+=2cm).  An angle change is applied in full from foot contact to maximal\n"
+     "internal rotation, ramped in and out by a quintic smoothstep over model_param whatif_ramp_s, and its\n"
+     "velocity and acceleration are the exact derivatives of the changed angle.  Prints, for every\n"
+     "coordinate, the peak (signed value of largest magnitude over FC..MIR) of the net, drive and each\n"
+     "spanning muscle's moment before and after (Tables 26-30).  --json: {\"trial\", \"changes\",\n"
+     "\"peaks\": [{\"quantity\": \"<coord>_<component>\", \"baseline\", \"changed\"}]}.  The stored trial\n"
+     "never changes; --save stores the comparison as a named scenario (whatif_scenario, whatif_peak).\n\n"
+     "example: pitchlab whatif --trial 3 --set 'trunk_lean+=10deg' --set 'body_mass+=10kg'\n"},
     {NULL, NULL, NULL, NULL},
 };
 
