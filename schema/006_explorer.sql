@@ -89,8 +89,8 @@ SELECT id, 'triceps', 0.14, 1.5 FROM muscle_param_set WHERE name = 'dissertation
 --   free_coords, locked_coords  comma-separated coordinate names; every other coordinate is
 --                 prescribed from the measured kinematics (natural cubic spline).
 --   load_mass_kg  hand-held point mass at the hand's end (0 = none).
---   initial       where the initial state came from: 'first frame' (q of frame
---                 frame_from, free velocities the spline's slope there).
+--   initial       where the initial state came from: 'first frame: q and qd of the
+--                 kinematics' (the stored angles and velocities at frame frame_from).
 --   muscle_set    the muscle_param_set used ('default' = model_param).
 --   switches      the phase switches as given ('elbow_flexion>2.3:biceps.stiffness*=2', one
 --                 per line), NULL for none.

@@ -609,6 +609,7 @@ void explore_sim_free(explore_sim_result *r)
         return;
     for (size_t k = 0; k < r->ncoord; k++) {
         free(r->coord[k].simulated);
+        free(r->coord[k].simulated_rate);
         free(r->coord[k].measured);
     }
     free(r->time);
@@ -647,7 +648,7 @@ static int store_sim(sqlite3 *db, const explore_sim_opts *o, const compute_dyn_t
         bind_t(si, ":free_coords", free_list);
         bind_t(si, ":locked_coords", locked[0] ? locked : NULL);
         bind_d(si, ":load_mass_kg", s->cfg.load_mass);
-        bind_t(si, ":initial", "first frame");
+        bind_t(si, ":initial", "first frame: q and qd of the kinematics");
         bind_t(si, ":muscle_set", ct->muscle_set);
         bind_t(si, ":switches", sw[0] ? sw : NULL);
         bind_t(si, ":stepper", steppers[s->cfg.ode.stepper]);
@@ -754,8 +755,8 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
     if (!rc && nf < 3)
         rc = pl_fail(err, PL_EUSAGE, "a simulation needs at least 3 frames, not %zu", nf);
     explore_sim_result *res = rc ? NULL : calloc(1, sizeof *res);
-    double *qs = rc ? NULL : malloc(nf * NQ * sizeof *qs);
-    if (!rc && (!res || !qs))
+    double *qs = rc ? NULL : malloc(nf * NQ * sizeof *qs), *qv = rc ? NULL : malloc(nf * NQ * sizeof *qv);
+    if (!rc && (!res || !qs || !qv))
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the simulation");
     if (!rc && !(res->time = malloc(nf * sizeof *res->time)))
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the simulation");
@@ -768,7 +769,10 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
         res->frames = nf;
         for (size_t j = 0; j < nf; j++)
             res->time[j] = (double)(i0 + j) / ct->rate;
-        int src = sim_run(&ct->model, &s->cfg, res->time, nf, &ct->q[i0 * NQ], qs, NULL, &rep);
+        /* The kinematics' own velocities start the free coordinates (better than a spline's
+         * end slope, and exact when the stored motion came from a simulation). */
+        s->cfg.qdot0 = &ct->qd[i0 * NQ];
+        int src = sim_run(&ct->model, &s->cfg, res->time, nf, &ct->q[i0 * NQ], qs, qv, &rep);
         if (src)
             rc = sim_failure(src, &rep, res->time, i0, err);
     }
@@ -780,13 +784,15 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
         c->pearson_r = rep.pearson_r[k];
         c->rms = rep.rms[k];
         c->simulated = malloc(nf * sizeof *c->simulated);
+        c->simulated_rate = malloc(nf * sizeof *c->simulated_rate);
         c->measured = malloc(nf * sizeof *c->measured);
-        if (!c->simulated || !c->measured) {
+        if (!c->simulated || !c->simulated_rate || !c->measured) {
             rc = pl_fail(err, PL_ENOMEM, "out of memory for the simulation");
             break;
         }
         for (size_t j = 0; j < nf; j++) {
             c->simulated[j] = qs[j * NQ + k];
+            c->simulated_rate[j] = qv[j * NQ + k];
             c->measured[j] = ct->q[(i0 + j) * NQ + k];
         }
     }
@@ -795,6 +801,7 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
     if (!rc && o->store)
         rc = store_sim(db, o, ct, s, res, err);
     free(qs);
+    free(qv);
     free(s);
     compute_dyn_trial_free(ct);
     if (rc) {
@@ -1312,6 +1319,7 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
     }
     if (!rc && !o->target_emg) {
         rc = setup_sim(db, ct, NULL, 0, 0.0, rtol, atol, DYN_FWD_RK8PD, 0, s, err);
+        s->cfg.qdot0 = &ct->qd[i0 * NQ];
         nresid = (nf - 1) * s->nfree;
         if (!rc && !(resid = malloc(nresid * sizeof *resid)))
             rc = pl_fail(err, PL_ENOMEM, "out of memory for the calibration");

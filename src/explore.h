@@ -82,7 +82,7 @@ typedef struct explore_sim_opts {
 typedef struct explore_sim_coord {
     char name[EXPLORE_NAME_MAX];
     double pearson_r, rms;      /* rad (m for translations) */
-    double *simulated, *measured; /* frames values each */
+    double *simulated, *simulated_rate, *measured; /* frames values each (rate: rad/s or m/s) */
 } explore_sim_coord;
 
 typedef struct explore_sim_result {
@@ -95,8 +95,8 @@ typedef struct explore_sim_result {
     long long simulation_id;    /* 0 when not stored */
 } explore_sim_result;
 
-/* Simulates the trial forward from its first frame (in range) with the free coordinates
- * integrated, locked ones held, the rest prescribed.  PL_EUSAGE for an unknown or repeated
+/* Simulates the trial forward from its first frame (in range: q and qd of the kinematics
+ * there) with the free coordinates integrated, locked ones held, the rest prescribed.  PL_EUSAGE for an unknown or repeated
  * coordinate, one both free and locked, a negative mass, bad tolerances or switch text;
  * PL_EDATA for a range with a frame lacking kinematics or a simulation that diverges (step
  * size underflow, the step limit, a speed above sim_max_speed_rad_s): nothing is stored.
