@@ -27,6 +27,7 @@
 #include <unistd.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include "compute_dyn.h"
 #include "compute_kin.h"
@@ -146,6 +147,7 @@ static sqlite3 *open_copy(const char *name)
 static int group_setup(void **state)
 {
     (void)state;
+    gsl_set_error_handler_off(); /* as main.c: the modules report GSL's failures themselves */
     if (tu_mkdtemp(tmpdir, sizeof tmpdir, "explore"))
         return -1;
     synth_options so;
@@ -442,11 +444,6 @@ static void test_whatif_bad(void **state)
 
 /* ---- simulate, calibrate, compute ------------------------------------------------------------ */
 
-static double law_value(const dyn_muscle_law *l, int f)
-{
-    return f == 0 ? l->k1 : l->mu;
-}
-
 static void insert_set(sqlite3 *db, const char *name, const double k1[2], const double mu[2])
 {
     char sql[600];
@@ -577,7 +574,6 @@ static void test_simulate_calibrate_compute(void **state)
     free(V);
     free(F);
     compute_dyn_trial_free(ct);
-    (void)law_value;
     /* The dissertation's set is in unknown units: compute refuses it, naming why. */
     exec(db, "UPDATE model_param SET text_value = 'dissertation' WHERE name = 'muscle_set'");
     assert_int_equal(compute_dyn_run(db, &dopt, &ds, &err), PL_EDATA);
