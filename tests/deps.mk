@@ -36,5 +36,5 @@ report_DEPS = reports/report.c reports/plot.c src/fit.c src/stats/formula.c src/
 compute_dyn_DEPS = src/compute_dyn.c src/dyn/model.c src/dyn/lagrange.c src/dyn/newton.c src/dyn/muscle.c $(compute_kin_DEPS)
 whatif_DEPS = src/sim/whatif.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c
 calibrate_DEPS = src/sim/calibrate.c src/sim/simulate.c src/dyn/model.c src/dyn/forward.c src/dyn/lagrange.c src/dyn/muscle.c
-synth_DEPS = src/synth/synth.c $(compute_kin_DEPS)
-explore_DEPS = src/explore.c src/sim/whatif.c src/sim/simulate.c src/sim/calibrate.c src/sim/emg.c src/dyn/forward.c src/synth/synth.c $(compute_dyn_DEPS)
+synth_DEPS = src/synth/synth.c src/synth/synth_emg.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c $(compute_kin_DEPS)
+explore_DEPS = src/explore.c src/sim/whatif.c src/sim/simulate.c src/sim/calibrate.c src/sim/emg.c src/dyn/forward.c src/synth/synth.c src/synth/synth_emg.c $(compute_dyn_DEPS)

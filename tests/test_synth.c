@@ -943,20 +943,60 @@ static void test_noise_gaps_labels(void **state)
     assert_int_equal(synth_trial_nanalog(tn), 10);
     assert_string_equal(synth_trial_analog_label(tn, 6), "Biceps");
     assert_string_equal(synth_trial_analog_label(tn, 9), "PecMajor");
-    /* EMG: triceps loudest in acceleration (MER..BR), biceps in deceleration (after BR) */
+    /* EMG follows the model's muscle forces (src/synth/synth_emg.h; tests/test_synth_emg.c
+     * checks all four against dyn_lagrange_inverse).  Biceps loudest in deceleration (after
+     * BR), quiet before the pitch, still holds: its element is a spring stretched as the
+     * elbow extends.  "Triceps loudest in acceleration" does not: the model's triceps
+     * shortens as the elbow extends, so its tension falls from MER to BR.  That check is
+     * replaced by the envelope of each elbow element against its tension in closed form,
+     * MODEL.md 5's law of cosines (l = sqrt(L4^2 + i^2 +- 2 L4 i cos flexion), i = 0.02 m,
+     * rest 0.27 m x L4 / 0.30 m, K1 + K2 = F_max (1 / 0.5 + 1 / 0.1) / rest, mu = F_max /
+     * v_max, v_max = 10 rest / s, Hill factor), which needs no dynamics engine. */
     const synth_events *ev = synth_trial_events(tn);
     const float *an = synth_trial_analog(tn);
-    double tri_acc = 0, tri_pre = 0, bi_dec = 0, bi_pre = 0;
-    for (size_t k = ev->mer * 4; k < ev->br * 4; k++)
-        tri_acc += an[k * 10 + 7] * an[k * 10 + 7] / (double)((ev->br - ev->mer) * 4);
-    for (size_t k = 20; k < 100; k++) {
-        tri_pre += an[k * 10 + 7] * an[k * 10 + 7] / 80.0;
+    double bi_dec = 0, bi_pre = 0;
+    for (size_t k = 20; k < 100; k++)
         bi_pre += an[k * 10 + 6] * an[k * 10 + 6] / 80.0;
-    }
     for (size_t k = ev->br * 4 + 4; k < ev->br * 4 + 36; k++)
         bi_dec += an[k * 10 + 6] * an[k * 10 + 6] / 32.0;
-    assert_true(tri_acc > 20.0 * tri_pre);
     assert_true(bi_dec > 20.0 * bi_pre);
+    const double L4 = synth_trial_segments(tn)->L[3], ins = 0.02, rest = 0.27 * L4 / 0.30;
+    for (int m = 0; m < 2; m++) {
+        double sgn = m == 0 ? 1.0 : -1.0; /* biceps in front of the hinge, triceps behind */
+        double *env = malloc(n * sizeof *env), *ten = malloc(n * sizeof *ten);
+        assert_non_null(env);
+        assert_non_null(ten);
+        for (size_t f = 0; f < n; f++) {
+            double phi = synth_trial_q(tn)[f * SYNTH_NQ + SYNTH_Q_ELBOW_FLEXION];
+            double phid = synth_trial_qdot(tn)[f * SYNTH_NQ + SYNTH_Q_ELBOW_FLEXION];
+            double l = sqrt(L4 * L4 + ins * ins + sgn * 2.0 * L4 * ins * cos(phi));
+            double ld = -sgn * L4 * ins * sin(phi) * phid / l, vmax = 10.0 * rest, v = fabs(ld) / vmax;
+            double alpha = ld < 0 ? (v <= 1 ? (1 - v) / (1 + v / 0.25) : 0.0) : 1.8 - 0.8 / (1 + v / 0.17);
+            ten[f] = (l - rest) / rest * (1 / 0.5 + 1 / 0.1) + alpha * ld / vmax; /* / F_max */
+            /* the frame's RMS over 32 analog samples (8 frames) centred on it */
+            size_t lo = 4 * f >= 14 ? 4 * f - 14 : 0, hi = 4 * f + 18 < 4 * n ? 4 * f + 18 : 4 * n;
+            double sq = 0;
+            for (size_t k = lo; k < hi; k++)
+                sq += (double)an[k * 10 + 6 + m] * an[k * 10 + 6 + m];
+            env[f] = sqrt(sq / (double)(hi - lo));
+        }
+        double me = 0, mt = 0, see = 0, stt = 0, set = 0;
+        for (size_t f = 0; f < n; f++) {
+            me += env[f] / (double)n;
+            mt += ten[f] / (double)n;
+        }
+        for (size_t f = 0; f < n; f++) {
+            see += (env[f] - me) * (env[f] - me);
+            stt += (ten[f] - mt) * (ten[f] - mt);
+            set += (env[f] - me) * (ten[f] - mt);
+        }
+        /* test_synth_emg.c derives about 0.95-0.99 from the carrier and the window */
+        double r = set / sqrt(see * stt);
+        if (!(r > 0.9))
+            fail_msg("%s envelope vs closed-form tension: r = %.4f", m ? "triceps" : "biceps", r);
+        free(env);
+        free(ten);
+    }
     synth_trial_free(tn);
     synth_trial_free(te);
     synth_cohort_free(noisy);

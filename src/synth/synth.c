@@ -16,9 +16,9 @@
  * foot contact to release about 0.145 s, release at 65-80 % of the FC-MIR cycle, stride
  * about 80 % of height; the curveball is the slowest pitch, with less arm speed and a
  * supinated forearm at release, the change-up has the slower arm and the more pronated
- * forearm.  The EMG envelopes follow the phase timing of Jobe/DiGiovine (deltoid and
- * pectoralis in cocking and acceleration, triceps in acceleration, biceps in deceleration);
- * they are timed to the events, not computed from the model's muscle forces.
+ * forearm.  The EMG channels come from the model's muscle forces on the true motion
+ * (synth_emg.h: MODEL.md 5's elements through dyn_lagrange_inverse, a Gaussian carrier
+ * under the activation).
  *
  * Only the trunk, shoulder cluster and throwing arm carry the model's geometry exactly; the
  * head, glove arm, pelvis and legs are placed plausibly (the glove arm as a mirrored arm
@@ -40,6 +40,7 @@
 #include <unistd.h>
 
 #include "c3d_write.h"
+#include "synth/synth_emg.h"
 
 #define SYNTH_PI 3.14159265358979323846
 #define SYNTH_DEG (SYNTH_PI / 180.0)
@@ -1123,13 +1124,11 @@ static void sample_plan(const synth_cohort *c, size_t pi, uint64_t id1, uint64_t
     fill_segments(p, P, &t->seg);
 }
 
-static double gauss(double x, double c, double w) { return exp(-((x - c) / w) * ((x - c) / w)); }
-
 /* Force plate and EMG.  The ground reaction on the lead foot (lab, right-handed image) rises
  * from contact to about 1.7 body weights, with braking and a small lateral part; the centre
  * of pressure rolls from the heel toward the toe. */
 static void fill_analog(const synth_cohort *c, size_t pi, uint64_t id1, uint64_t id2, const plan *P,
-                        double tc, const double times[4], synth_trial *t)
+                        double tc, synth_trial *t)
 {
     const pitcher_fx *p = &c->p[pi];
     double heel[3], toe[3], pts[SYNTH_NPOINTS][3], hend[3], xw[3];
@@ -1151,7 +1150,32 @@ static void fill_analog(const synth_cohort *c, size_t pi, uint64_t id1, uint64_t
     rng_seed(&r, c->o.seed, STREAM_ANALOG, pi, id1, id2);
     rng_seed(&re, c->o.seed, STREAM_EMG, pi, id1, id2);
     size_t ns = t->n_frames * SYNTH_APF, na = t->n_analog;
-    double M = times[1] - tc, R = times[2] - tc;
+    if (na > 6) {
+        /* EMG from the model's muscle forces on the true motion; the shoulder landmarks in
+         * the trunk frame are read off the generator's own markers at one instant (they
+         * are fixed in the trunk). */
+        synth_emg_params ep;
+        synth_emg_params_default(&ep);
+        synth_emg_truth tr = {.n_frames = t->n_frames, .rate_hz = SYNTH_RATE, .q = t->q, .qdot = t->qd};
+        memcpy(tr.L, t->seg.L, sizeof tr.L);
+        memcpy(tr.mass_kg, t->seg.mass_kg, sizeof tr.mass_kg);
+        memcpy(tr.ghjc, t->seg.ghjc_trunk, sizeof tr.ghjc);
+        double lpts[SYNTH_NPOINTS][3], lq[SYNTH_NQ], lqd[SYNTH_NQ], lh[3], lx[3], RT[9];
+        pose(P, tc, lpts, lq, lqd, lh, lx);
+        seq3(1, 0, 2, lq[SYNTH_Q_TILT], -lq[SYNTH_Q_LEAN], lq[SYNTH_Q_ROTATION], RT);
+        const int lm[3] = {M_RSAC, M_CLAV, M_RSAA};
+        double *dst[3] = {tr.rsac, tr.clav, tr.rsaa};
+        for (int i = 0; i < 3; i++)
+            for (int r3 = 0; r3 < 3; r3++)
+                dst[i][r3] = RT[r3] * (lpts[lm[i]][0] - lq[0]) + RT[3 + r3] * (lpts[lm[i]][1] - lq[1]) +
+                             RT[6 + r3] * (lpts[lm[i]][2] - lq[2]);
+        /* fill_analog cannot report an error, and a generated trial (positive lengths,
+         * finite truth) gives none; were one to come, NaN channels are no plausible signal. */
+        if (synth_emg_write(&ep, &tr, SYNTH_APF, rng_next(&re), t->analog, na, 6) != SYNTH_EMG_OK)
+            for (size_t k = 0; k < ns; k++)
+                for (size_t m = 6; m < na; m++)
+                    t->analog[k * na + m] = NAN;
+    }
     for (size_t k = 0; k < ns; k++) {
         double ts = (double)k / (SYNTH_RATE * SYNTH_APF), tau = ts - tc;
         double F[3] = {0, 0, 0}, cop[3];
@@ -1176,15 +1200,6 @@ static void fill_analog(const synth_cohort *c, size_t pi, uint64_t id1, uint64_t
         o[3] = (float)(rp[1] * Fp[2] - rp[2] * Fp[1] + 50.0 * (2.0 * rng_unif(&r) - 1.0));
         o[4] = (float)(rp[2] * Fp[0] - rp[0] * Fp[2] + 50.0 * (2.0 * rng_unif(&r) - 1.0));
         o[5] = (float)(rp[0] * Fp[1] - rp[1] * Fp[0] + 50.0 * (2.0 * rng_unif(&r) - 1.0));
-        if (na > 6) {
-            double env[4] = {
-                0.05 + 0.25 * gauss(tau, M - 0.06, 0.04) + 0.6 * gauss(tau, R + 0.03, 0.025),
-                0.05 + 0.7 * gauss(tau, 0.5 * (M + R), 0.02),
-                0.08 + 0.5 * gauss(tau, M - 0.04, 0.04) + 0.4 * gauss(tau, R + 0.03, 0.03),
-                0.05 + 0.3 * gauss(tau, M - 0.05, 0.03) + 0.8 * gauss(tau, 0.5 * (M + R), 0.025)};
-            for (int m = 0; m < 4; m++)
-                o[6 + m] = (float)(1.5e-3 * env[m] * rng_norm(&re));
-        }
     }
     for (size_t ch = 0; ch < 6; ch++) {
         snprintf(t->alabels[ch], sizeof t->alabels[ch], "%s", plate_labels[ch]);
@@ -1233,7 +1248,7 @@ int synth_trial_pitch(const synth_cohort *c, size_t pitcher, int type, size_t pi
     double tmp[SYNTH_NPOINTS][3];
     pose(&P, P.t_rel, tmp, NULL, NULL, P.rel_c, P.rel_e);
     sample_plan(c, pitcher, (uint64_t)type + 1, pitch, &P, t);
-    fill_analog(c, pitcher, (uint64_t)type + 1, pitch, &P, tc, times, t);
+    fill_analog(c, pitcher, (uint64_t)type + 1, pitch, &P, tc, t);
     t->kind = SYNTH_KIND_PITCH;
     t->speed = speed;
     snprintf(t->name, sizeof t->name, "%s_%s_%02zu", p->pub.code, type_codes[type], pitch);
