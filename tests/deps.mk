@@ -38,3 +38,4 @@ whatif_DEPS = src/sim/whatif.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle
 calibrate_DEPS = src/sim/calibrate.c src/sim/simulate.c src/dyn/model.c src/dyn/forward.c src/dyn/lagrange.c src/dyn/muscle.c
 synth_DEPS = src/synth/synth.c src/synth/synth_emg.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c $(compute_kin_DEPS)
 explore_DEPS = src/explore.c src/sim/whatif.c src/sim/simulate.c src/sim/calibrate.c src/sim/emg.c src/dyn/forward.c src/synth/synth.c src/synth/synth_emg.c $(compute_dyn_DEPS)
+synth_emg_DEPS = src/synth/synth_emg.c src/synth/synth.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c src/sim/emg.c importers/c3d_write.c importers/c3d.c
