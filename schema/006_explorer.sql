@@ -58,11 +58,18 @@ CREATE TABLE muscle_param_set (
 -- give a constant (the model's value then stays).  For a calibrated set, k1_se, k2_se,
 -- mu_se are the standard errors and *_at_bound flags a value the bound decided
 -- (calibrate.h).
+--   phase         0: the muscle's base law (what compute uses); s >= 1: the law the s-th
+--                 phase switch of the calibration put in place, whose text (`pitchlab
+--                 simulate --switch` syntax, e.g. 'elbow_flexion>2.3:biceps.stiffness*=2')
+--                 is `phase_switch`.  `pitchlab simulate --muscle-set` applies a set's switches;
+--                 inverse dynamics (compute, whatif, emg) uses phase 0 only.
 CREATE TABLE muscle_param_value (
     id          INTEGER PRIMARY KEY,
     set_id      INTEGER NOT NULL REFERENCES muscle_param_set(id) ON DELETE CASCADE,
     muscle      TEXT NOT NULL CHECK (muscle IN ('biceps', 'triceps', 'deltoid', 'pectoralis_major',
                                                'infraspinatus')),
+    phase       INTEGER NOT NULL DEFAULT 0 CHECK (phase >= 0),
+    phase_switch TEXT CHECK ((phase = 0) = (phase_switch IS NULL)),
     k1          REAL,
     k2          REAL,
     mu          REAL,
@@ -72,7 +79,7 @@ CREATE TABLE muscle_param_value (
     k1_at_bound INTEGER,
     k2_at_bound INTEGER,
     mu_at_bound INTEGER,
-    UNIQUE (set_id, muscle)
+    UNIQUE (set_id, muscle, phase)
 );
 
 INSERT INTO muscle_param_set (name, source, units, description, created_at) VALUES

@@ -287,11 +287,13 @@ int cmd_simulate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
             fprintf(out, "%-26s %10.4f %10.4f %-3s\n", c->name, c->pearson_r,
                     trans ? c->rms : c->rms * 180.0 / M_PI, trans ? "m" : "deg");
         }
-        for (size_t k = 0; k < nsw; k++)
+        for (size_t k = 0; k < r->nswitch; k++) {
+            const char *what = k < nsw ? sw[k] : "of the muscle set";
             if (isfinite(r->switch_time[k]))
-                fprintf(out, "switch %zu (%s) fired at t = %.4f s\n", k + 1, sw[k], r->switch_time[k]);
+                fprintf(out, "switch %zu (%s) fired at t = %.4f s\n", k + 1, what, r->switch_time[k]);
             else
-                fprintf(out, "switch %zu (%s) never fired\n", k + 1, sw[k]);
+                fprintf(out, "switch %zu (%s) never fired\n", k + 1, what);
+        }
     }
     explore_sim_free(r);
     return PL_OK;
@@ -309,13 +311,17 @@ int cmd_calibrate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         {"--window", &window}, {"--bound-factor", &factor}, {"--max-iter", &iters},
         {"--muscle-set", &set_name}, {"--frames", &frames}, {"--rtol", &rtol}, {"--atol", &atol},
     };
+    const char *sw[EXPLORE_MAX_SWITCHES];
+    size_t nsw = 0;
     int rc = PL_OK;
     for (size_t k = 0; k < sizeof opt / sizeof opt[0] && !rc; k++)
         rc = take(&argc, argv, opt[k].name, opt[k].v, err);
     if (!rc)
+        rc = take_all(&argc, argv, "--switch", sw, EXPLORE_MAX_SWITCHES, &nsw, err);
+    if (!rc)
         rc = finish(argc, argv, "calibrate", trial, err);
     explore_cal_opts o = {.name = name, .muscles = muscles, .fields = fields, .free_coords = free_c, .map = map,
-                          .rtol = NAN, .atol = NAN, .muscle_set = set_name};
+                          .switches = sw, .nswitch = nsw, .rtol = NAN, .atol = NAN, .muscle_set = set_name};
     if (!rc)
         rc = to_id("--trial", trial, &o.trial_id, err);
     if (!rc && !name)

@@ -603,6 +603,45 @@ static int setup_sim(sqlite3 *db, const compute_dyn_trial *ct, const parsed_swit
     return PL_OK;
 }
 
+/* Appends the phase-switched laws stored with muscle set ct->muscle_set to s's switches. */
+static int set_switches(sqlite3 *db, const compute_dyn_trial *ct, sim_setup *s, pl_err *err)
+{
+    if (!strcmp(ct->muscle_set, "default"))
+        return PL_OK;
+    sqlite3_stmt *st;
+    int rc = prep(db, "sql/queries/explore_set_switches.sql", &st, err);
+    if (rc)
+        return rc;
+    sqlite3_bind_text(st, 1, ct->muscle_set, -1, SQLITE_TRANSIENT);
+    while (!rc && sqlite3_step(st) == SQLITE_ROW) {
+        const char *text = (const char *)sqlite3_column_text(st, 1);
+        parsed_switch ps;
+        if (s->cfg.nswitch == EXPLORE_MAX_SWITCHES) {
+            rc = pl_fail(err, PL_EUSAGE, "muscle set \"%s\" and --switch give more than %d switches", ct->muscle_set,
+                         EXPLORE_MAX_SWITCHES);
+            break;
+        }
+        rc = parse_switch(text, &ps, err);
+        dyn_arm_param a = ct->arm;
+        if (!rc && whatif_apply_param(&ps.change, &a))
+            rc = pl_fail(err, PL_EDATA, "muscle set \"%s\": switch \"%s\" cannot be applied", ct->muscle_set, text);
+        if (rc)
+            break;
+        sim_switch *w = &s->sw[s->cfg.nswitch++];
+        w->muscle = ps.change.muscle;
+        w->coord = ps.coord;
+        w->threshold = ps.threshold;
+        w->rising = ps.rising;
+        w->law = a.muscle[ps.change.muscle].law;
+        double *const field[3] = {&w->law.k1, &w->law.k2, &w->law.mu};
+        for (int f = 0; f < 3; f++)
+            if (sqlite3_column_type(st, 2 + f) != SQLITE_NULL)
+                *field[f] = sqlite3_column_double(st, 2 + f);
+    }
+    sqlite3_finalize(st);
+    return rc;
+}
+
 void explore_sim_free(explore_sim_result *r)
 {
     if (!r)
@@ -746,6 +785,8 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
         rc = load_trial(db, o->trial_id, o->muscle_set, &ct, err);
     if (!rc)
         rc = setup_sim(db, ct, ps, o->nswitch, o->load_mass_kg, rtol, atol, stepper, o->max_steps, s, err);
+    if (!rc)
+        rc = set_switches(db, ct, s, err);
     size_t i0 = 0, i1 = 0;
     if (!rc)
         rc = frame_range(ct, o->frame_from, o->frame_to, &i0, &i1, err);
@@ -797,7 +838,9 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
         }
     }
     for (size_t k = 0; k < EXPLORE_MAX_SWITCHES && res; k++)
-        res->switch_time[k] = k < o->nswitch && !rc ? rep.switch_time[k] : NAN;
+        res->switch_time[k] = k < s->cfg.nswitch && !rc ? rep.switch_time[k] : NAN;
+    if (res)
+        res->nswitch = s->cfg.nswitch;
     if (!rc && o->store)
         rc = store_sim(db, o, ct, s, res, err);
     free(qs);
@@ -1202,26 +1245,30 @@ static int store_set(sqlite3 *db, const explore_cal_opts *o, const compute_dyn_t
             rc = pl_fail(err, PL_ENOMEM, "out of memory storing the muscle set");
         if (!rc)
             rc = step_insert(db, ss, "storing muscle_param_set", &res->set_id, err);
-        for (size_t k = 0; k < NM && !rc; k++) {
-            int any = 0;
-            for (size_t j = 0; j < rep->nparam; j++)
-                if (params[j].muscle == k) {
-                    char nm[16];
-                    any = 1;
-                    snprintf(nm, sizeof nm, ":%s", fnames[params[j].field]);
-                    bind_d(sv, nm, rep->value[j]);
-                    snprintf(nm, sizeof nm, ":%s_se", fnames[params[j].field]);
-                    bind_d(sv, nm, rep->se[j]);
-                    snprintf(nm, sizeof nm, ":%s_at_bound", fnames[params[j].field]);
-                    bind_i(sv, nm, rep->at_bound[j] != 0);
+        for (long ph = -1; ph < (long)o->nswitch && !rc; ph++) {
+            for (size_t k = 0; k < NM && !rc; k++) {
+                int any = 0;
+                for (size_t j = 0; j < rep->nparam; j++)
+                    if (params[j].muscle == k && params[j].phase == (int)ph) {
+                        char nm[16];
+                        any = 1;
+                        snprintf(nm, sizeof nm, ":%s", fnames[params[j].field]);
+                        bind_d(sv, nm, rep->value[j]);
+                        snprintf(nm, sizeof nm, ":%s_se", fnames[params[j].field]);
+                        bind_d(sv, nm, rep->se[j]);
+                        snprintf(nm, sizeof nm, ":%s_at_bound", fnames[params[j].field]);
+                        bind_i(sv, nm, rep->at_bound[j] != 0);
+                    }
+                if (!any) {
+                    sqlite3_clear_bindings(sv);
+                    continue;
                 }
-            if (!any) {
-                sqlite3_clear_bindings(sv);
-                continue;
+                bind_i(sv, ":set_id", res->set_id);
+                bind_t(sv, ":muscle", muscle_names[k]);
+                bind_i(sv, ":phase", ph + 1);
+                bind_t(sv, ":phase_switch", ph >= 0 ? o->switches[ph] : NULL);
+                rc = step_insert(db, sv, "storing muscle_param_value", NULL, err);
             }
-            bind_i(sv, ":set_id", res->set_id);
-            bind_t(sv, ":muscle", muscle_names[k]);
-            rc = step_insert(db, sv, "storing muscle_param_value", NULL, err);
         }
         if (!rc)
             rc = db_commit(db, err);
@@ -1263,11 +1310,16 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the calibration");
     const char *free_list = o->free_coords ? o->free_coords : "elbow_flexion";
     double rtol = 0, atol = 0;
+    parsed_switch ps[EXPLORE_MAX_SWITCHES];
+    if (!rc && (o->nswitch > EXPLORE_MAX_SWITCHES || (o->nswitch && !o->switches)))
+        rc = pl_fail(err, PL_EUSAGE, "at most %d --switch options", EXPLORE_MAX_SWITCHES);
     if (!rc && !o->target_emg) {
-        rc = sim_options(free_list, NULL, 0.0, NULL, 0, s, NULL, err);
+        rc = sim_options(free_list, NULL, 0.0, o->switches, o->nswitch, s, ps, err);
         if (!rc)
             rc = tolerances(db, o->rtol, o->atol, &rtol, &atol, err);
     }
+    for (size_t k = 0; !rc && o->target_emg && k < o->nswitch; k++)
+        rc = parse_switch(o->switches[k], &ps[k], err);
     size_t window = 0;
     double gain = 0;
     if (!rc && o->target_emg)
@@ -1286,22 +1338,34 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
     explore_cal_result *res = rc ? NULL : calloc(1, sizeof *res);
     if (!rc && !res)
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the calibration");
+    if (!rc)
+        rc = setup_sim(db, ct, ps, o->nswitch, 0.0, rtol, atol, DYN_FWD_RK8PD, 0, s, err);
     cal_param params[CAL_MAX_PARAMS];
     size_t np = 0;
-    for (size_t k = 0; k < NM && !rc; k++)
-        for (int f = 0; f < 3 && !rc; f++) {
-            if (!mmask[k] || !fields[f])
-                continue;
-            double init = *law_field(&ct->model.muscle[k].law, f);
-            if (!(init > 0))
-                rc = pl_fail(err, PL_EDATA, "%s.%s starts at %g: its bounds are relative to it, so it must be > 0",
-                             muscle_names[k], fnames[f], init);
-            params[np] = (cal_param){.muscle = k, .field = f, .phase = -1, .lower = init / factor,
-                                     .upper = init * factor, .initial = init};
-            snprintf(res->param[np], sizeof res->param[np], "%s.%s", muscle_names[k], fnames[f]);
-            res->initial[np] = init;
-            np++;
-        }
+    /* The base laws, then each switch's law of a fitted muscle (phase s). */
+    for (long ph = -1; ph < (long)o->nswitch && !rc; ph++)
+        for (size_t k = 0; k < NM && !rc; k++)
+            for (int f = 0; f < 3 && !rc; f++) {
+                if (!mmask[k] || !fields[f] || (ph >= 0 && s->sw[ph].muscle != k))
+                    continue;
+                if (np == CAL_MAX_PARAMS) {
+                    rc = pl_fail(err, PL_EUSAGE, "more than %d constants to fit", CAL_MAX_PARAMS);
+                    break;
+                }
+                dyn_muscle_law *law = ph < 0 ? &ct->model.muscle[k].law : &s->sw[ph].law;
+                double init = *law_field(law, f);
+                if (!(init > 0))
+                    rc = pl_fail(err, PL_EDATA, "%s.%s starts at %g: its bounds are relative to it, so it must be > 0",
+                                 muscle_names[k], fnames[f], init);
+                params[np] = (cal_param){.muscle = k, .field = f, .phase = (int)ph, .lower = init / factor,
+                                         .upper = init * factor, .initial = init};
+                if (ph < 0)
+                    snprintf(res->param[np], sizeof res->param[np], "%s.%s", muscle_names[k], fnames[f]);
+                else
+                    snprintf(res->param[np], sizeof res->param[np], "%s.%s@%ld", muscle_names[k], fnames[f], ph + 1);
+                res->initial[np] = init;
+                np++;
+            }
     cal_opts co = {.max_iter = o->max_iter ? o->max_iter : 100, .xtol = 1e-8, .gtol = 1e-8, .ftol = 1e-10,
                    .fd_step = 1e-4};
     cal_report rep;
@@ -1318,7 +1382,6 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
             t[j] = (double)(i0 + j) / ct->rate;
     }
     if (!rc && !o->target_emg) {
-        rc = setup_sim(db, ct, NULL, 0, 0.0, rtol, atol, DYN_FWD_RK8PD, 0, s, err);
         s->cfg.qdot0 = &ct->qd[i0 * NQ];
         nresid = (nf - 1) * s->nfree;
         if (!rc && !(resid = malloc(nresid * sizeof *resid)))
@@ -1364,8 +1427,8 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
             }
             memcpy(qq, &ct->q[i0 * NQ], nf * NQ * sizeof *qq);
             memcpy(qv, &ct->qd[i0 * NQ], nf * NQ * sizeof *qv);
-            int crc = cal_fit_moments(&ct->model, qq, qv, nf, targets, nt, vals, NULL, 0, params, np, NULL, &co, &rep,
-                                      NULL, NULL, resid);
+            int crc = cal_fit_moments(&ct->model, qq, qv, nf, targets, nt, vals, s->sw, o->nswitch, params, np, NULL,
+                                      &co, &rep, NULL, NULL, resid);
             if (crc == CAL_ENOCONV)
                 rc = pl_fail(err, PL_EDATA, "the calibration did not converge in %zu iterations (cost %g -> %g): "
                              "nothing stored", rep.iterations, rep.initial_cost, rep.cost);

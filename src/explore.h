@@ -91,12 +91,15 @@ typedef struct explore_sim_result {
     double *time;               /* frames values, s from the trial's start */
     size_t ncoord;              /* free coordinates */
     explore_sim_coord coord[13];
+    size_t nswitch;             /* the options' switches, then the muscle set's */
     double switch_time[EXPLORE_MAX_SWITCHES]; /* s; NaN for a switch that never fired */
     long long simulation_id;    /* 0 when not stored */
 } explore_sim_result;
 
 /* Simulates the trial forward from its first frame (in range: q and qd of the kinematics
- * there) with the free coordinates integrated, locked ones held, the rest prescribed.  PL_EUSAGE for an unknown or repeated
+ * there) with the free coordinates integrated, locked ones held, the rest prescribed.  A
+ * muscle set with phase-switched laws (a calibration with switches) adds its switches after
+ * the options' own.  PL_EUSAGE for an unknown or repeated
  * coordinate, one both free and locked, a negative mass, bad tolerances or switch text;
  * PL_EDATA for a range with a frame lacking kinematics or a simulation that diverges (step
  * size underflow, the step limit, a speed above sim_max_speed_rad_s): nothing is stored.
@@ -114,6 +117,9 @@ typedef struct explore_cal_opts {
     const char *fields;         /* comma-separated of k1, k2, mu; NULL: "k1,mu" (K1 and K2 share
                                    a rest length by default, so only their sum is identifiable) */
     int target_emg;             /* 0: measured motion through simulate; 1: EMG-based moments */
+    const char *const *switches;/* nswitch phase switches (simulate's syntax): the switched
+                                   laws of the fitted muscles are fitted too */
+    size_t nswitch;             /* <= EXPLORE_MAX_SWITCHES */
     /* motion: */
     const char *free_coords;    /* NULL: "elbow_flexion" */
     double rtol, atol;          /* NaN: model_param */
@@ -130,7 +136,7 @@ typedef struct explore_cal_opts {
 typedef struct explore_cal_result {
     long long set_id;
     size_t nparam;
-    char param[16][EXPLORE_NAME_MAX]; /* "biceps.k1" ... */
+    char param[16][EXPLORE_NAME_MAX]; /* "biceps.k1", "biceps.mu@1" (the law of switch 1) ... */
     double initial[16], value[16], se[16];
     int at_bound[16];
     double rms, initial_cost, cost;
@@ -138,7 +144,8 @@ typedef struct explore_cal_result {
 } explore_cal_result;
 
 /* Fits the constants and stores them as muscle_param_set `name` (source 'calibrated', units
- * SI) with standard errors, residuals and the data used.  PL_EUSAGE for bad options or a
+ * SI) with standard errors, residuals and the data used; a switch's fitted law is stored as
+ * its muscle's phase s row with the switch's text.  PL_EUSAGE for bad options or a
  * name already stored, PL_EDATA when the fit does not converge or its simulation fails:
  * nothing stored.  *out is caller-owned (free()). */
 int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result **out, pl_err *err)

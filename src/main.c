@@ -150,17 +150,21 @@ const struct cli_command cli_commands[] = {
      "example: pitchlab simulate --trial 3 --free elbow_flexion --mass-lb 10\n"},
     {"calibrate", cmd_calibrate, "fit muscle constants K1, K2, mu to measured motion or EMG moments; store a named set",
      "usage: pitchlab calibrate --trial ID --name SET [--muscles biceps,triceps] [--fields k1,mu]\n"
-     "                          [--target motion|emg] [--free COORD,...] [--map muscle=CHANNEL,...]\n"
-     "                          [--mvc-trial ID] [--window N] [--bound-factor 100] [--max-iter 100]\n"
-     "                          [--muscle-set START] [--frames FROM:TO] [--rtol R] [--atol A] [--db PATH]\n\n"
+     "                          [--target motion|emg] [--free COORD,...] [--switch SWITCH]...\n"
+     "                          [--map muscle=CHANNEL,...] [--mvc-trial ID] [--window N]\n"
+     "                          [--bound-factor 100] [--max-iter 100] [--muscle-set START]\n"
+     "                          [--frames FROM:TO] [--rtol R] [--atol A] [--db PATH]\n\n"
      "Bounded nonlinear least squares (gsl_multifit_nlinear): each constant starts at the START set's\n"
      "value (default model_param muscle_set) and stays within [start / f, start x f].  --target motion\n"
      "(default) fits the simulation of the --free coordinates (default elbow_flexion) to the measured\n"
      "angles; --target emg fits the model's muscle moments to the EMG-based ones (see pitchlab emg).\n"
      "--fields defaults to k1,mu: K1 and K2 share the rest length by default, so only their sum shows\n"
-     "in the data.  Stores the set (muscle_param_set, muscle_param_value) with standard errors and\n"
-     "residuals; a fit that does not converge is reported and nothing is stored.  `pitchlab param set\n"
-     "muscle_set SET` makes compute use it.\n\n"
+     "in the data.  With --switch (simulate's syntax) the switched law of each fitted muscle is\n"
+     "fitted too (the dissertation's biceps/triceps constants past 2.3 rad) and stored as its phase;\n"
+     "simulate --muscle-set SET applies those switches.  Stores the set (muscle_param_set,\n"
+     "muscle_param_value) with standard errors and residuals; a fit that does not converge is\n"
+     "reported and nothing is stored.  `pitchlab param set muscle_set SET` makes compute use the\n"
+     "set's base constants.\n\n"
      "example: pitchlab calibrate --trial 3 --muscles biceps,triceps --target motion --name elbow_fit\n"},
     {"emg", cmd_emg, "EMG envelopes to Marras muscle moments, Pearson r against the model's muscle moments",
      "usage: pitchlab emg --trial ID [--map muscle=CHANNEL,...] [--mvc-trial ID] [--window N] [--gain G]\n"

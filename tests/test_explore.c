@@ -584,6 +584,92 @@ static void test_simulate_calibrate_compute(void **state)
     db_close(db);
 }
 
+/* Writes simulated elbow angles and rates over [i0, i1) into the stored kinematics. */
+static void replace_elbow(sqlite3 *db, const explore_sim_result *sr)
+{
+    size_t bq, bd;
+    unsigned char *Q = q_blob(db, "SELECT q FROM trial_kinematics WHERE trial_id = ?1", pitch_id, &bq);
+    unsigned char *QD = q_blob(db, "SELECT qd FROM trial_kinematics WHERE trial_id = ?1", pitch_id, &bd);
+    for (size_t i = sr->frame_from; i < sr->frame_to; i++) {
+        put_f64(Q + 8 * (i * NQ + DYN_ARM_ELBOW_FLEX), sr->coord[0].simulated[i - sr->frame_from]);
+        put_f64(QD + 8 * (i * NQ + DYN_ARM_ELBOW_FLEX), sr->coord[0].simulated_rate[i - sr->frame_from]);
+    }
+    sqlite3_stmt *st;
+    assert_int_equal(sqlite3_prepare_v2(db, "UPDATE trial_kinematics SET q = ?1, qd = ?2 WHERE trial_id = ?3", -1,
+                                        &st, NULL), SQLITE_OK);
+    sqlite3_bind_blob(st, 1, Q, (int)bq, SQLITE_STATIC);
+    sqlite3_bind_blob(st, 2, QD, (int)bd, SQLITE_STATIC);
+    sqlite3_bind_int64(st, 3, pitch_id);
+    assert_int_equal(sqlite3_step(st), SQLITE_DONE);
+    sqlite3_finalize(st);
+    free(Q);
+    free(QD);
+}
+
+/* The phase-switched law is fitted too, stored as phase 1, and simulate applies it. */
+static void test_calibrate_switch(void **state)
+{
+    (void)state;
+    sqlite3 *db = open_copy("switch.db");
+    pl_err err;
+    explore_sim_opts so = {.trial_id = pitch_id, .free_coords = "elbow_flexion", .rtol = 1e-10, .atol = 1e-12};
+    explore_sim_result *sr = NULL;
+    assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_OK);
+    /* A threshold half way through the elbow's excursion, so the switch fires inside. */
+    const double *e = sr->coord[0].simulated;
+    double lo = e[0], hi = e[0];
+    for (size_t j = 0; j < sr->frames; j++) {
+        lo = fmin(lo, e[j]);
+        hi = fmax(hi, e[j]);
+    }
+    int rising = hi - e[0] >= e[0] - lo;
+    double thr = rising ? 0.5 * (e[0] + hi) : 0.5 * (e[0] + lo);
+    explore_sim_free(sr);
+    char truth[128], start[128];
+    snprintf(truth, sizeof truth, "elbow_flexion%c%.6f:biceps.damping*=3", rising ? '>' : '<', thr);
+    snprintf(start, sizeof start, "elbow_flexion%c%.6f:biceps.damping*=1", rising ? '>' : '<', thr);
+    const char *sw[1] = {truth};
+    so.switches = sw;
+    so.nswitch = 1;
+    assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_OK);
+    assert_true(isfinite(sr->switch_time[0]));
+    replace_elbow(db, sr);
+    explore_sim_free(sr);
+
+    compute_dyn_trial *ct = NULL;
+    assert_int_equal(compute_dyn_load_trial(db, pitch_id, "lagrange", NULL, &ct, &err), PL_OK);
+    const double mu0 = ct->model.muscle[DYN_ARM_BICEPS].law.mu;
+    compute_dyn_trial_free(ct);
+    sw[0] = start;
+    explore_cal_opts co = {.trial_id = pitch_id, .name = "phased", .muscles = "biceps", .fields = "mu",
+                           .switches = sw, .nswitch = 1, .rtol = 1e-10, .atol = 1e-12};
+    explore_cal_result *cr = NULL;
+    int crc = explore_calibrate(db, &co, &cr, &err);
+    if (crc)
+        print_error("calibrate: %s\n", err.msg);
+    assert_int_equal(crc, PL_OK);
+    assert_int_equal(cr->nparam, 2);
+    assert_string_equal(cr->param[0], "biceps.mu");
+    assert_string_equal(cr->param[1], "biceps.mu@1");
+    ASSERT_NEAR(cr->value[0], mu0, 0.01 * mu0);
+    ASSERT_NEAR(cr->value[1], 3 * mu0, 0.03 * mu0);
+    free(cr);
+    char sql[300];
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM muscle_param_value v JOIN muscle_param_set s ON s.id = v.set_id "
+                              "WHERE s.name = 'phased' AND v.phase = 1 AND v.phase_switch = '%s'", start);
+    assert_int_equal(q_int(db, sql), 1);
+    /* simulate with the set applies its switch (and only its switch) */
+    so.switches = NULL;
+    so.nswitch = 0;
+    so.muscle_set = "phased";
+    assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_OK);
+    assert_int_equal(sr->nswitch, 1);
+    assert_true(isfinite(sr->switch_time[0]));
+    assert_true(sr->coord[0].pearson_r > 0.999);
+    explore_sim_free(sr);
+    db_close(db);
+}
+
 static void test_simulate_bad(void **state)
 {
     (void)state;
@@ -828,7 +914,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_whatif_body_mass),     cmocka_unit_test(test_whatif_stiffness),
         cmocka_unit_test(test_whatif_angle_velocity), cmocka_unit_test(test_whatif_bad),
-        cmocka_unit_test(test_simulate_calibrate_compute), cmocka_unit_test(test_simulate_bad),
+        cmocka_unit_test(test_simulate_calibrate_compute), cmocka_unit_test(test_calibrate_switch),
+        cmocka_unit_test(test_simulate_bad),
         cmocka_unit_test(test_emg),
     };
     return cmocka_run_group_tests(tests, group_setup, group_teardown);

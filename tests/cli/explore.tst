@@ -101,6 +101,12 @@ $ pitchlab emg --trial 1 --map biceps=EMG9
 $ pitchlab calibrate --trial 1 --name m1 --max-iter 1
 ? 1
 ! the calibration did not converge in 1 iterations
+$ pitchlab calibrate --trial 1 --name m1 --switch 'elbow_flexion>2.3'
+? 2
+! --switch "elbow_flexion>2.3": expected COORD>VALUE:MUSCLE.PROPERTY OP VALUE
+$ pitchlab calibrate --trial 1 --name m1 --switch 'elbow_flexion>2.3:biceps.damping*=2' --max-iter 1
+? 1
+! did not converge
 $ pitchlab calibrate --trial 1 --name e1 --target emg --muscles biceps --map biceps=Biceps
 ? 0
 > muscle set "e1"
