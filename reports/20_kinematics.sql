@@ -4,11 +4,12 @@
 --
 -- report_kinematics: one row per quantity, event (FC, MER, BR) and pitch type: quantity,
 -- event, pitch_type, pitches, deg_mean, deg_sd, and pct_mean (where the event falls in the
--- cycle).  Reads trial_event (the full-rate angles at each event) and pitch_trial.
+-- cycle).  Reads trial_event (the full-rate angles at each event) of pitching trials linked
+-- to a pitcher (the trials of pitch_trial, read from trial directly: it is cheaper).
 DROP VIEW IF EXISTS report_kinematics_long;
 CREATE VIEW report_kinematics_long AS
 WITH ev AS (
-    SELECT p.pitch_type, e.* FROM trial_event e JOIN pitch_trial p ON p.trial_id = e.trial_id
+    SELECT p.pitch_type, e.* FROM trial_event e JOIN trial p ON p.id = e.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
     WHERE e.event IN ('FC', 'MER', 'BR') AND p.pitch_type IS NOT NULL
 )
 SELECT pitch_type, event, pct, 1 AS ord, 'trunk tilt' AS quantity, trunk_tilt AS rad FROM ev

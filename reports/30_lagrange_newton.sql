@@ -8,32 +8,40 @@
 --
 -- report_lagrange_newton: coordinate, pitch_type ('all' for every pitch), curve points,
 -- r_with_muscles, r_with_muscles_fc_br, r_rigid, r_rigid_fc_br.
+-- The group-mean curves come from one aggregation per grouping (pitch type, and all pitches)
+-- over cycle_moment, each model's columns averaged separately; only the 101-point means are
+-- then laid out per coordinate.
 DROP VIEW IF EXISTS report_moment_long;
-CREATE VIEW report_moment_long AS
-WITH c AS (
-    SELECT p.pitch_type AS grp, m.* FROM cycle_moment m JOIN pitch_trial p ON p.trial_id = m.trial_id
-    UNION ALL
-    SELECT 'all' AS grp, m.* FROM cycle_moment m JOIN pitch_trial p ON p.trial_id = m.trial_id
-)
-SELECT grp, model, point, pct, 1 AS ord, 'GH abduction' AS coordinate, gh_abduction_net_nm AS net, gh_abduction_drive_nm AS drive FROM c
-UNION ALL SELECT grp, model, point, pct, 2, 'GH horizontal abduction', gh_horizontal_abduction_net_nm, gh_horizontal_abduction_drive_nm FROM c
-UNION ALL SELECT grp, model, point, pct, 3, 'GH rotation', gh_rotation_net_nm, gh_rotation_drive_nm FROM c
-UNION ALL SELECT grp, model, point, pct, 4, 'elbow flexion', elbow_flexion_net_nm, elbow_flexion_drive_nm FROM c;
-
 DROP VIEW IF EXISTS report_lagrange_newton;
 CREATE VIEW report_lagrange_newton AS
-WITH means AS (
-    SELECT grp, ord, coordinate, point, avg(pct) AS pct,
-           avg(CASE WHEN model = 'lagrange' THEN drive END) AS l_drive,
-           avg(CASE WHEN model = 'lagrange' THEN net END) AS l_net,
-           avg(CASE WHEN model = 'newton' THEN net END) AS n_net
-    FROM report_moment_long GROUP BY grp, ord, coordinate, point
+WITH per AS MATERIALIZED (
+    SELECT p.pitch_type AS grp, c.point, avg(c.pct) AS pct,
+           avg(CASE WHEN c.model = 'lagrange' THEN c.gh_abduction_drive_nm END) AS ld1, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_abduction_net_nm END) AS ln1, avg(CASE WHEN c.model = 'newton' THEN c.gh_abduction_net_nm END) AS nn1,
+           avg(CASE WHEN c.model = 'lagrange' THEN c.gh_horizontal_abduction_drive_nm END) AS ld2, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_horizontal_abduction_net_nm END) AS ln2, avg(CASE WHEN c.model = 'newton' THEN c.gh_horizontal_abduction_net_nm END) AS nn2,
+           avg(CASE WHEN c.model = 'lagrange' THEN c.gh_rotation_drive_nm END) AS ld3, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_rotation_net_nm END) AS ln3, avg(CASE WHEN c.model = 'newton' THEN c.gh_rotation_net_nm END) AS nn3,
+           avg(CASE WHEN c.model = 'lagrange' THEN c.elbow_flexion_drive_nm END) AS ld4, avg(CASE WHEN c.model = 'lagrange' THEN c.elbow_flexion_net_nm END) AS ln4, avg(CASE WHEN c.model = 'newton' THEN c.elbow_flexion_net_nm END) AS nn4
+    FROM cycle_moment c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
+    WHERE p.pitch_type IS NOT NULL GROUP BY p.pitch_type, c.point
+    UNION ALL
+    SELECT 'all', c.point, avg(c.pct),
+           avg(CASE WHEN c.model = 'lagrange' THEN c.gh_abduction_drive_nm END) AS ld1, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_abduction_net_nm END) AS ln1, avg(CASE WHEN c.model = 'newton' THEN c.gh_abduction_net_nm END) AS nn1,
+           avg(CASE WHEN c.model = 'lagrange' THEN c.gh_horizontal_abduction_drive_nm END) AS ld2, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_horizontal_abduction_net_nm END) AS ln2, avg(CASE WHEN c.model = 'newton' THEN c.gh_horizontal_abduction_net_nm END) AS nn2,
+           avg(CASE WHEN c.model = 'lagrange' THEN c.gh_rotation_drive_nm END) AS ld3, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_rotation_net_nm END) AS ln3, avg(CASE WHEN c.model = 'newton' THEN c.gh_rotation_net_nm END) AS nn3,
+           avg(CASE WHEN c.model = 'lagrange' THEN c.elbow_flexion_drive_nm END) AS ld4, avg(CASE WHEN c.model = 'lagrange' THEN c.elbow_flexion_net_nm END) AS ln4, avg(CASE WHEN c.model = 'newton' THEN c.elbow_flexion_net_nm END) AS nn4
+    FROM cycle_moment c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
+    GROUP BY c.point
+),
+means AS (
+    SELECT grp, 1 AS ord, 'GH abduction' AS coordinate, point, pct, ld1 AS l_drive, ln1 AS l_net, nn1 AS n_net FROM per
+    UNION ALL SELECT grp, 2 AS ord, 'GH horizontal abduction' AS coordinate, point, pct, ld2 AS l_drive, ln2 AS l_net, nn2 AS n_net FROM per
+    UNION ALL SELECT grp, 3 AS ord, 'GH rotation' AS coordinate, point, pct, ld3 AS l_drive, ln3 AS l_net, nn3 AS n_net FROM per
+    UNION ALL SELECT grp, 4 AS ord, 'elbow flexion' AS coordinate, point, pct, ld4 AS l_drive, ln4 AS l_net, nn4 AS n_net FROM per
 ),
 br AS (
-    SELECT p.pitch_type AS grp, avg(e.pct) AS br_pct FROM trial_event e JOIN pitch_trial p ON p.trial_id = e.trial_id
+    SELECT p.pitch_type AS grp, avg(e.pct) AS br_pct FROM trial_event e JOIN trial p ON p.id = e.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
     WHERE e.event = 'BR' GROUP BY p.pitch_type
     UNION ALL
-    SELECT 'all', avg(e.pct) FROM trial_event e JOIN pitch_trial p ON p.trial_id = e.trial_id WHERE e.event = 'BR'
+    SELECT 'all', avg(e.pct) FROM trial_event e JOIN trial p ON p.id = e.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL WHERE e.event = 'BR'
 ),
 pairs AS (
     SELECT m.*, m.pct <= b.br_pct AS in_fc_br FROM means m JOIN br b ON b.grp = m.grp

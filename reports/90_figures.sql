@@ -19,7 +19,7 @@ SELECT p.pitch_type, c.point, avg(c.pct) AS pct,
        count(c.gh_horizontal_abduction) AS n_gh_horizontal_abduction, avg(c.gh_horizontal_abduction) AS m_gh_horizontal_abduction, avg(c.gh_horizontal_abduction * c.gh_horizontal_abduction) AS s_gh_horizontal_abduction,
        count(c.gh_rotation) AS n_gh_rotation, avg(c.gh_rotation) AS m_gh_rotation, avg(c.gh_rotation * c.gh_rotation) AS s_gh_rotation,
        count(c.elbow_flexion) AS n_elbow_flexion, avg(c.elbow_flexion) AS m_elbow_flexion, avg(c.elbow_flexion * c.elbow_flexion) AS s_elbow_flexion
-FROM cycle c JOIN pitch_trial p ON p.trial_id = c.trial_id WHERE p.pitch_type IS NOT NULL
+FROM cycle c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL WHERE p.pitch_type IS NOT NULL
 GROUP BY p.pitch_type, c.point;
 
 DROP VIEW IF EXISTS report_curve_moment_stats;
@@ -38,12 +38,14 @@ SELECT p.pitch_type, c.point, avg(c.pct) AS pct,
        count(c.gh_abduction_deltoid_nm) AS n_gh_abduction_deltoid_nm, avg(c.gh_abduction_deltoid_nm) AS m_gh_abduction_deltoid_nm, avg(c.gh_abduction_deltoid_nm * c.gh_abduction_deltoid_nm) AS s_gh_abduction_deltoid_nm,
        count(c.gh_horizontal_abduction_pectoralis_major_nm) AS n_gh_horizontal_abduction_pectoralis_major_nm, avg(c.gh_horizontal_abduction_pectoralis_major_nm) AS m_gh_horizontal_abduction_pectoralis_major_nm, avg(c.gh_horizontal_abduction_pectoralis_major_nm * c.gh_horizontal_abduction_pectoralis_major_nm) AS s_gh_horizontal_abduction_pectoralis_major_nm,
        count(c.gh_rotation_infraspinatus_nm) AS n_gh_rotation_infraspinatus_nm, avg(c.gh_rotation_infraspinatus_nm) AS m_gh_rotation_infraspinatus_nm, avg(c.gh_rotation_infraspinatus_nm * c.gh_rotation_infraspinatus_nm) AS s_gh_rotation_infraspinatus_nm
-FROM cycle_moment c JOIN pitch_trial p ON p.trial_id = c.trial_id
+FROM cycle_moment c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
 WHERE c.model = 'lagrange' AND p.pitch_type IS NOT NULL
 GROUP BY p.pitch_type, c.point;
 
 DROP VIEW IF EXISTS report_curve;
 CREATE VIEW report_curve AS
+WITH report_curve_angle_stats AS MATERIALIZED (SELECT * FROM main.report_curve_angle_stats),
+     report_curve_moment_stats AS MATERIALIZED (SELECT * FROM main.report_curve_moment_stats)
 SELECT 'angle_trunk_tilt' AS figure, 'Trunk tilt (anterior +)' AS title, 'deg' AS ylabel, pitch_type AS series, pct, 57.29577951308232 * m_trunk_tilt AS mean,
        57.29577951308232 * sqrt(max(s_trunk_tilt - m_trunk_tilt * m_trunk_tilt, 0) * n_trunk_tilt / nullif(n_trunk_tilt - 1, 0)) AS sd FROM report_curve_angle_stats
 UNION ALL SELECT 'angle_trunk_lean' AS figure, 'Trunk lean (away from the throwing arm +)' AS title, 'deg' AS ylabel, pitch_type AS series, pct, 57.29577951308232 * m_trunk_lean AS mean,
@@ -87,7 +89,7 @@ UNION ALL SELECT 'muscle_infraspinatus', 'Infraspinatus moment on GH rotation', 
 
 DROP VIEW IF EXISTS report_curve_mark;
 CREATE VIEW report_curve_mark AS
-WITH ev AS (SELECT p.pitch_type, e.event, avg(e.pct) AS pct FROM trial_event e JOIN pitch_trial p ON p.trial_id = e.trial_id
+WITH ev AS (SELECT p.pitch_type, e.event, avg(e.pct) AS pct FROM trial_event e JOIN trial p ON p.id = e.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
             WHERE e.event IN ('MER', 'BR') AND p.pitch_type IS NOT NULL GROUP BY p.pitch_type, e.event),
 figs(figure) AS (VALUES ('angle_trunk_tilt'), ('angle_trunk_lean'), ('angle_trunk_rotation'), ('angle_gh_abduction'), ('angle_gh_horizontal_abduction'), ('angle_gh_rotation'), ('angle_elbow_flexion'), ('moment_gh_abduction_net'), ('moment_gh_horizontal_abduction_net'), ('moment_gh_rotation_net'), ('moment_elbow_flexion_net'), ('moment_gh_abduction_drive'), ('moment_gh_horizontal_abduction_drive'), ('moment_gh_rotation_drive'), ('moment_elbow_flexion_drive'), ('muscle_biceps'), ('muscle_triceps'), ('muscle_deltoid'), ('muscle_pectoralis_major'), ('muscle_infraspinatus'))
 SELECT figs.figure, ev.pitch_type AS series, ev.pitch_type || ' ' || ev.event AS label, ev.pct

@@ -456,6 +456,57 @@ static int run_fits(sqlite3 *db, const report_table *t, const report_options *o,
     return ok;
 }
 
+/* ---- datasets read once ---------------------------------------------------------------- */
+
+/* The views the report's fits read are evaluated once into temporary tables of the same
+ * name: the temp schema comes first in name resolution, so every fit reads the snapshot
+ * instead of evaluating the view again (pitch_dataset's moment peaks are costly), and all
+ * fits of one report see the same rows.  The names come from the compiled-in report files
+ * and are checked to be existing relations and plain identifiers before use. */
+static int is_plain_name(const char *s)
+{
+    if (!*s)
+        return 0;
+    for (; *s; s++)
+        if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9') || *s == '_'))
+            return 0;
+    return 1;
+}
+
+static void snapshot_views(sqlite3 *db, int drop)
+{
+    char done[REPORT_MAX_FITS * 8][64];
+    size_t ndone = 0;
+    for (size_t i = 0; i < embedded_sql_count; i++) {
+        const struct embedded_sql *f = &embedded_sql_files[i];
+        if (strncmp(f->name, "reports/", 8) != 0)
+            continue;
+        report_table t;
+        pl_err e;
+        int bad = parse_header(f, &t, &e);
+        sbuf_free(&t.note);
+        if (bad)
+            continue;
+        for (size_t k = 0; k < t.nfits; k++) {
+            const char *v = t.fits[k].view;
+            int seen = 0;
+            for (size_t d = 0; d < ndone; d++)
+                seen |= !strcmp(done[d], v);
+            if (seen || ndone == sizeof done / sizeof done[0] || !is_plain_name(v) || strlen(v) >= sizeof done[0])
+                continue;
+            snprintf(done[ndone++], sizeof done[0], "%s", v);
+            char sql[256];
+            if (drop)
+                snprintf(sql, sizeof sql, "DROP TABLE IF EXISTS temp.\"%s\"", v);
+            else if (db_relation_exists(db, v))
+                snprintf(sql, sizeof sql, "CREATE TEMP TABLE \"%s\" AS SELECT * FROM main.\"%s\"", v, v);
+            else
+                continue;
+            sqlite3_exec(db, sql, NULL, NULL, NULL); /* without the snapshot the fits read the view */
+        }
+    }
+}
+
 /* ---- figures --------------------------------------------------------------------------------- */
 
 typedef struct curve {
@@ -616,6 +667,7 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
         nfiles += strncmp(embedded_sql_files[i].name, "reports/", 8) == 0;
     progress bar;
     progress_start(&bar, o->progress ? o->msg : NULL, "report", nfiles);
+    snapshot_views(db, 0);
     size_t done = 0;
     for (size_t i = 0; !rc && i < embedded_sql_count; i++) {
         const struct embedded_sql *f = &embedded_sql_files[i];
@@ -652,6 +704,7 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
         progress_update(&bar, ++done, 0);
     }
     progress_end(&bar);
+    snapshot_views(db, 1);
     if (!rc)
         rc = draw_figures(db, o, &md, &html, &st->figures, err);
     sbuf_adds(&html, "</body>\n</html>\n");
