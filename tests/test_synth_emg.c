@@ -390,7 +390,7 @@ static void test_forces_and_activation(void **state)
                 assert_close(amin, TONIC, 1e-12);
                 assert_close(amax, 1.0, 1e-12);
             }
-            /* the forces without an activation array to fill are refused; without force out fine */
+            /* the tensions are optional output */
             assert_int_equal(synth_emg_activation(&p, &ref.tr, a, NULL), SYNTH_EMG_OK);
             assert_close(a[7], ref.act[7], 1e-9);
             /* given accelerations instead of the module's differences: the same tensions */
