@@ -24,7 +24,9 @@
 --   free_coords   calibrated on motion: the free coordinates, comma-separated.
 --   bound_factor  each fitted constant was bounded to [initial / f, initial x f], the
 --                 initial value being the starting set's (start_set) for that trial.
---   nresid, dof, rms, sigma, initial_cost, cost, iterations: the fit (sim/calibrate.h).
+--   nresid, dof, rms, sigma, initial_cost, cost, iterations: the fit (sim/calibrate.h);
+--   max_iter, xtol, gtol, ftol  the solver's limits and tests; rtol, atol the ODE driver's
+--                 local error targets of a motion fit (NULL for an EMG fit).
 --   residuals     float64 BLOB of the fit's residuals (calibrate.h's layout).
 -- `pitchlab compute` uses a set through model_param muscle_set (its name; 'default' = no
 -- set); a set with units 'unknown' is refused there.
@@ -48,6 +50,12 @@ CREATE TABLE muscle_param_set (
     initial_cost     REAL,
     cost             REAL,
     iterations       INTEGER,
+    max_iter         INTEGER,
+    xtol             REAL,
+    gtol             REAL,
+    ftol             REAL,
+    rtol             REAL,
+    atol             REAL,
     residuals        BLOB,
     param_hash       TEXT,
     pitchlab_version TEXT,

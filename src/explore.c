@@ -1207,7 +1207,8 @@ static double *law_field(dyn_muscle_law *law, int f)
 }
 
 static int store_set(sqlite3 *db, const explore_cal_opts *o, const compute_dyn_trial *ct, size_t i0, size_t i1,
-                     const char *free_list, double factor, const cal_param *params, const cal_report *rep,
+                     const char *free_list, double factor, double rtol, double atol, const cal_param *params,
+                     const cal_report *rep,
                      const double *resid, size_t nresid, explore_cal_result *res, pl_err *err)
 {
     static const char *const fnames[3] = {"k1", "k2", "mu"};
@@ -1238,6 +1239,12 @@ static int store_set(sqlite3 *db, const explore_cal_opts *o, const compute_dyn_t
         bind_d(ss, ":initial_cost", rep->initial_cost);
         bind_d(ss, ":cost", rep->cost);
         bind_i(ss, ":iterations", (long long)rep->iterations);
+        bind_i(ss, ":max_iter", (long long)rep->opts.max_iter);
+        bind_d(ss, ":xtol", rep->opts.xtol);
+        bind_d(ss, ":gtol", rep->opts.gtol);
+        bind_d(ss, ":ftol", rep->opts.ftol);
+        bind_d(ss, ":rtol", o->target_emg ? NAN : rtol);
+        bind_d(ss, ":atol", o->target_emg ? NAN : atol);
         bind_t(ss, ":param_hash", ct->param_hash);
         bind_t(ss, ":pitchlab_version", pitchlab_version());
         bind_t(ss, ":created_at", now);
@@ -1452,7 +1459,7 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
         res->cost = rep.cost;
         res->iterations = rep.iterations;
         res->nresid = rep.nresid;
-        rc = store_set(db, o, ct, i0, i1, free_list, factor, params, &rep, resid, nresid, res, err);
+        rc = store_set(db, o, ct, i0, i1, free_list, factor, rtol, atol, params, &rep, resid, nresid, res, err);
     }
     free(resid);
     free(t);

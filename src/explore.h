@@ -57,7 +57,8 @@ typedef struct explore_whatif_result {
  * changes rebuild the arm.  PL_EUSAGE for a change that does not parse (the message names it
  * and the position) or a scenario name already stored, PL_EDATA for a change pushing a mass or
  * length out of range, PL_ENOTFOUND for an unknown trial.  *out (freed with
- * explore_whatif_free) is NULL on error. */
+ * explore_whatif_free) is NULL on error.  Success does not promise a finite peak on every row
+ * (NaN when no frame of the range has that moment). */
 int explore_whatif(sqlite3 *db, const explore_whatif_opts *o, explore_whatif_result **out, pl_err *err)
     __attribute__((warn_unused_result));
 void explore_whatif_free(explore_whatif_result *r);
@@ -103,7 +104,8 @@ typedef struct explore_sim_result {
  * coordinate, one both free and locked, a negative mass, bad tolerances or switch text;
  * PL_EDATA for a range with a frame lacking kinematics or a simulation that diverges (step
  * size underflow, the step limit, a speed above sim_max_speed_rad_s): nothing is stored.
- * *out (explore_sim_free) is NULL on error. */
+ * *out (explore_sim_free) is NULL on error.  Success does not promise that the simulated
+ * motion resembles the measured one: that is what r and RMS report. */
 int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result **out, pl_err *err)
     __attribute__((warn_unused_result));
 void explore_sim_free(explore_sim_result *r);
@@ -147,7 +149,9 @@ typedef struct explore_cal_result {
  * SI) with standard errors, residuals and the data used; a switch's fitted law is stored as
  * its muscle's phase s row with the switch's text.  PL_EUSAGE for bad options or a
  * name already stored, PL_EDATA when the fit does not converge or its simulation fails:
- * nothing stored.  *out is caller-owned (free()). */
+ * nothing stored.  *out is caller-owned (free()).  Success does not promise identifiable or
+ * physiological constants: a value the bound decided is flagged at_bound, and a large
+ * standard error says the data hardly constrain it. */
 int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result **out, pl_err *err)
     __attribute__((warn_unused_result));
 
@@ -183,7 +187,8 @@ typedef struct explore_emg_result {
  * Marras moment on the muscle's main coordinate and Pearson r against the model's muscle
  * moment there.  PL_ENOTFOUND for an unknown trial or channel, PL_EUSAGE for a bad map or a
  * window longer than the trial, PL_EDATA for an MVC trial without signal.  *out
- * (explore_emg_free) is NULL on error. */
+ * (explore_emg_free) is NULL on error.  Success does not promise a finite r (NaN when a series
+ * is constant or fewer than 2 frames pair up). */
 int explore_emg(sqlite3 *db, const explore_emg_opts *o, explore_emg_result **out, pl_err *err)
     __attribute__((warn_unused_result));
 void explore_emg_free(explore_emg_result *r);

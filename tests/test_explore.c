@@ -201,8 +201,8 @@ static int group_setup(void **state)
         fclose(quiet);
     if (!rc) {
         sqlite3_stmt *st;
-        sqlite3_prepare_v2(db, "SELECT (SELECT id FROM trial WHERE kind = 'pitch'), (SELECT id FROM trial WHERE kind = 'model')",
-                           -1, &st, NULL);
+        sqlite3_prepare_v2(db, "SELECT (SELECT id FROM trial WHERE kind = 'pitch'), "
+                               "(SELECT id FROM trial WHERE kind = 'model')", -1, &st, NULL);
         if (sqlite3_step(st) == SQLITE_ROW) {
             pitch_id = sqlite3_column_int64(st, 0);
             model_id = sqlite3_column_int64(st, 1);
@@ -538,7 +538,9 @@ static void test_simulate_calibrate_compute(void **state)
     assert_int_equal(q_int(db, "SELECT count(*) FROM muscle_param_value v JOIN muscle_param_set s ON s.id = v.set_id "
                                "WHERE s.name = 'fitted' AND k2 IS NULL AND k1_se > 0 AND mu_se > 0"), 2);
     assert_int_equal(q_int(db, "SELECT count(*) FROM muscle_param_set WHERE name = 'fitted' AND source = 'calibrated' "
-                               "AND target = 'motion' AND free_coords = 'elbow_flexion' AND units = 'SI'"), 1);
+                               "AND target = 'motion' AND free_coords = 'elbow_flexion' AND units = 'SI' "
+                               "AND rtol = 1e-10 AND atol = 1e-12 AND max_iter = 100 AND xtol > 0 "
+                               "AND length(residuals) = 8 * nresid"), 1);
     const double fitted_k1 = cr->value[0], fitted_mu = cr->value[1];
     free(cr);
     assert_int_equal(explore_calibrate(db, &co, &cr, &err), PL_EUSAGE); /* the name is taken */
