@@ -20,6 +20,22 @@
  * (synth_emg.h: MODEL.md 5's elements through dyn_lagrange_inverse, a Gaussian carrier
  * under the activation).
  *
+ * Loads (what `compute --model newton` makes of these shapes; checked in
+ * tests/test_synth_kinetics.c): the joint moments are the segments' inertia answering the
+ * motion, so the shapes are timed to keep them near published Newtonian values (GH
+ * internal-rotation moment 60-100 N m, Fleisig et al. 1995, 2006; dissertation Table 21).
+ * Three timings dominate: how fast the arm is whipped back into external rotation while
+ * the elbow is at 90 deg (the forearm and hand circle the humeral axis, so the shoulder
+ * holds m w^2 r of them), how much elbow flexion is left when the internal rotation peaks
+ * (r again, at 80-100 rad/s), and whether the elbow and the arm stop abruptly at release
+ * (a hand decelerating 0.3 m from the shoulder is a horizontal-abduction moment).  Hence
+ * the early, long external rotation and trunk rotation, the elbow extension peaking
+ * 15 ms before release to a nearly straight arm, and follow-through motions that begin
+ * at release.  What the shapes do not give yet: the hand end moves at about half the
+ * ball speed at release (the ball is launched at the pitch speed regardless), and the
+ * horizontal-abduction and adduction moments around release stay 2-4 times the published
+ * deceleration values.
+ *
  * Only the trunk, shoulder cluster and throwing arm carry the model's geometry exactly; the
  * head, glove arm, pelvis and legs are placed plausibly (the glove arm as a mirrored arm
  * chain, the legs by two-link inverse kinematics from hips to ankles, the lead foot landing
@@ -477,19 +493,19 @@ static void draw_pitcher(const synth_options *o, size_t i, pitcher_fx *p)
     p->t_mer_br = draw(&r, 0.030, 0.003, 0.022, 0.038);
     p->br_pct = draw(&r, 0.72, 0.018, 0.685, 0.76);
     p->q_mer = draw(&r, -172.0, 3.0, -178.0, -167.0);
-    p->v_ir = draw(&r, 5900.0, 350.0, 5000.0, 6700.0);
+    p->v_ir = draw(&r, 5200.0, 300.0, 4450.0, 5900.0);
     p->v_ext = draw(&r, 2400.0, 130.0, 2100.0, 2700.0);
     p->ir_lag = draw(&r, 0.006, 0.0012, 0.003, 0.009);
     p->elbow_fc = draw(&r, 92.0, 6.0, 80.0, 105.0);
-    p->elbow_end = draw(&r, 17.0, 4.0, 8.0, 27.0);
+    p->elbow_end = draw(&r, 12.0, 3.0, 6.0, 20.0);
     p->abd = draw(&r, 93.0, 5.0, 80.0, 105.0);
     p->hz_fc = draw(&r, 24.0, 6.0, 10.0, 40.0);
-    p->hz_br = draw(&r, -6.0, 4.0, -16.0, 4.0);
+    p->hz_br = draw(&r, -18.0, 4.0, -28.0, -8.0);
     p->tilt0 = draw(&r, -3.0, 2.0, -8.0, 2.0);
-    p->tilt_I = draw(&r, 40.0, 4.0, 30.0, 50.0);
-    p->lean_I = draw(&r, 30.0, 5.0, 18.0, 42.0);
+    p->tilt_I = draw(&r, 30.0, 4.0, 20.0, 40.0);
+    p->lean_I = draw(&r, 20.0, 5.0, 8.0, 32.0);
     p->rot0 = draw(&r, -88.0, 4.0, -98.0, -78.0);
-    p->rot_I = draw(&r, 128.0, 6.0, 112.0, 144.0);
+    p->rot_I = draw(&r, 122.0, 6.0, 108.0, 136.0);
     p->pron0 = draw(&r, 55.0, 6.0, 40.0, 70.0);
     p->stride = H * draw(&r, 0.80, 0.035, 0.70, 0.90);
     p->lift_s = draw(&r, 0.45, 0.04, 0.36, 0.55);
@@ -612,7 +628,7 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     double t_mer_br = clampd(p->t_mer_br + 0.0015 * rng_norm(r), 0.02, 0.04);
     double br_pct = clampd(p->br_pct + 0.008 * rng_norm(r), 0.68, 0.76);
     double q_mer = clampd(p->q_mer + 1.0 * rng_norm(r) + (type == SYNTH_CB ? 1.5 : 0.0), -179.0, -165.6);
-    double v_ir = clampd(p->v_ir * tf->ir * fspeed + 120.0 * rng_norm(r), 4600.0, 6950.0);
+    double v_ir = clampd(p->v_ir * tf->ir * fspeed + 120.0 * rng_norm(r), 4700.0, 6950.0);
     double v_ext = clampd(p->v_ext * tf->ext * fspeed + 60.0 * rng_norm(r), 2000.0, 2850.0);
     double lag = clampd(p->ir_lag + 0.0005 * rng_norm(r), 0.002, 0.010);
     double L = -clampd(p->lift_s + 0.015 * rng_norm(r), 0.34, 0.57);
@@ -632,54 +648,64 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord_move(&q[SYNTH_Q_TRUNK_Z], L + 0.05, -0.05, 0.10, -0.30 * s, 1);
     coord_move(&q[SYNTH_Q_TRUNK_Z], R, R + 0.12, R + 0.35, -0.08 * s, 1);
     /* Trunk angles (deg): forward tilt and lean to the glove side by release, rotation from
-     * the closed set position (-90) past facing the plate, peaking near 1,200 deg/s. */
+     * the closed set position (-90) past facing the plate, peaking near 1,100 deg/s 30 ms
+     * after contact.  The rotation starts 90 ms before contact, so it speeds up over 120 ms
+     * rather than all in early cocking: the tangential push of the trunk on the arm, with
+     * the forearm upright, is most of the cocking horizontal-adduction and internal-rotation
+     * moments (file comment, "Loads"). */
     coord_init(&q[SYNTH_Q_TILT], p->tilt0);
-    coord_move(&q[SYNTH_Q_TILT], -0.10, 0.10, 0.30, p->tilt_I + 1.5 * j2, 2);
+    coord_move(&q[SYNTH_Q_TILT], -0.15, 0.08, 0.40, p->tilt_I + 1.5 * j2, 2);
     coord_init(&q[SYNTH_Q_LEAN], -3.0);
     coord_move(&q[SYNTH_Q_LEAN], -0.10, 0.07, 0.26, p->lean_I + 1.5 * j3, 2);
     coord_init(&q[SYNTH_Q_ROTATION], p->rot0);
     coord_move(&q[SYNTH_Q_ROTATION], L - 0.25, L, L + 0.25, -8.0, 1);
-    coord_move(&q[SYNTH_Q_ROTATION], -0.06, 0.06, 0.24, p->rot_I + 3.0 * j4, 2);
+    coord_move(&q[SYNTH_Q_ROTATION], -0.09, 0.03, 0.22, p->rot_I + 3.0 * j4, 2);
     /* GH abduction: the arm comes up out of the glove to about 90 deg by foot contact. */
     coord_init(&q[SYNTH_Q_ABDUCTION], 25.0);
     coord_move(&q[SYNTH_Q_ABDUCTION], L, L + 0.2, -0.02, p->abd + 1.5 * j5 - 25.0, 1);
-    coord_move(&q[SYNTH_Q_ABDUCTION], R + 0.01, R + 0.12, R + 0.35, -35.0, 1);
-    /* Horizontal abduction: behind the trunk at contact, forward through release, far
-     * across the chest in follow-through. */
+    coord_move(&q[SYNTH_Q_ABDUCTION], R + 0.04, R + 0.06, R + 0.35, -60.0, 1);
+    /* Horizontal abduction: behind the trunk at contact, forward from 100 ms before it
+     * (peak rate 100 ms before MER) to release, far across the chest in follow-through
+     * without a pause at release (a stop there is a horizontal-abduction moment). */
     double hz_fc = p->hz_fc + 2.0 * j6;
     coord_init(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], -35.0);
     coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], L, L + 0.22, -0.01, hz_fc + 35.0, 1);
-    coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], -0.01, M - 0.02, R + 0.03, p->hz_br - hz_fc, 1);
-    coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], R + 0.03, R + 0.13, R + 0.35, -40.0, 1);
-    /* Axial rotation: external rotation in cocking down to MER exactly at M (peaking 70 ms
-     * before it and slowing gently: a stop twice as sharp made the dynamics' late-cocking
-     * internal-rotation moment 1.4 times larger), one internal rotation bump from M to MIR exactly at I with its
-     * peak v_ir at R + lag, then the arm's return in follow-through. */
+    coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], -0.10, M - 0.10, R, p->hz_br - hz_fc, 1);
+    coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], R, R + 0.05, R + 0.35, -70.0, 1);
+    /* Axial rotation: external rotation in cocking down to MER exactly at M, from 80 ms
+     * before contact so its rate stays near 1,100 deg/s (an arm whipped back at 2,000 deg/s
+     * with the elbow at 90 deg needs a 200 N m internal-rotation moment), slowing gently
+     * into MER; one internal rotation bump from M to MIR exactly at I with its peak v_ir at
+     * R + lag, then the arm's return in follow-through. */
     coord *ax = &q[SYNTH_Q_AXIAL];
     coord_init(ax, -15.0);
     coord_move(ax, L, L + 0.2, 0.0, -30.0, 1);
-    coord_move(ax, -0.02, M - 0.07, M, q_mer + 45.0, 1);
+    coord_move(ax, -0.08, M - 0.075, M, q_mer + 45.0, 1);
     coord_peak(ax, M, R + lag, I, v_ir, 2);
     coord_move(ax, I, I + 0.08, I + 0.28, -25.0, 1);
-    /* Elbow: about 90 deg through cocking, extension peaking at v_ext 10 ms before release
-     * down to elbow_end, flexing again in follow-through. */
+    /* Elbow: about 90 deg through cocking, extension peaking at v_ext 15 ms before release
+     * down to elbow_end, flexing again in follow-through.  The extension is early enough
+     * that the fast internal rotation meets a nearly straight arm: the forearm and hand
+     * circling the humeral axis at 80-100 rad/s pull on the elbow with m w^2 r, and r is
+     * the elbow's flexion (file comment, "Loads"). */
     double e_fc = p->elbow_fc + 2.0 * j7, e_start = e_fc + 8.0;
     double e_end = clampd(p->elbow_end + 2.0 * rng_norm(r), 6.0, 30.0);
     coord *el = &q[SYNTH_Q_ELBOW_FLEXION];
     coord_init(el, 105.0);
     coord_move(el, L, L + 0.2, 0.0, e_fc - 105.0, 1);
     /* the extension ends 15 ms after release; its start follows from v_ext and the range */
-    double eb = R + 0.015, ec = R - 0.010, ea = eb - (e_start - e_end) / (v_ext * shape_phi(2));
+    double eb = R + 0.015, ec = R - 0.015, ea = eb - (e_start - e_end) / (v_ext * shape_phi(2));
     /* (a short cocking clips the range rather than the 8 deg flexion before it, so the
      * elbow never passes straight) */
     ea = clampd(ea, 0.02, ec - 0.01);
     coord_move(el, 0.0, 0.5 * ea, ea, 8.0, 1);
     coord_peak(el, ea, ec, eb, -v_ext, 2);
-    coord_move(el, eb + 0.02, eb + 0.10, eb + 0.30, 20.0, 1);
-    /* Wrist: extended in cocking, flexing through release; ulnar deviation at release. */
+    coord_move(el, eb + 0.06, eb + 0.10, eb + 0.30, 40.0, 1);
+    /* Wrist: extended in cocking (most extended 20 ms before MER), flexing through release
+     * at about 2,000 deg/s peaking 15 ms before it; ulnar deviation at release. */
     coord_init(&q[SYNTH_Q_WRIST_FLEXION], -5.0);
-    coord_move(&q[SYNTH_Q_WRIST_FLEXION], L, 0.0, M, -40.0, 1);
-    coord_move(&q[SYNTH_Q_WRIST_FLEXION], M, R, R + 0.06, 75.0, 2);
+    coord_move(&q[SYNTH_Q_WRIST_FLEXION], L, 0.0, M - 0.02, -40.0, 1);
+    coord_move(&q[SYNTH_Q_WRIST_FLEXION], M - 0.02, R - 0.015, R + 0.06, 85.0, 2);
     coord_move(&q[SYNTH_Q_WRIST_FLEXION], R + 0.06, R + 0.15, R + 0.35, -15.0, 1);
     coord_init(&q[SYNTH_Q_WRIST_DEVIATION], 5.0);
     coord_move(&q[SYNTH_Q_WRIST_DEVIATION], M - 0.03, R, R + 0.08, 12.0, 1);
