@@ -23,12 +23,12 @@
  * whole of [tonic, 1]; the price is that amplitudes do not compare between trials, which
  * EMG does not promise without an MVC trial either.
  *   What the channels look like: with these uncalibrated elements a channel follows its
- * element's length more than the phase of the throw.  The biceps is loudest with the elbow
- * extended (acceleration and deceleration) and the pectoralis major in cocking and
- * acceleration, as EMG studies of pitching report; the triceps is loudest with the elbow
- * flexed (before the stride and through cocking), falling as it shortens from MER to
- * release, and the deltoid with the arm low before the stride.  Calibrated muscle sets
- * (MODEL.md 8) are what would move them toward measured EMG.
+ * element's length more than the phase of the throw.  The biceps is loudest with the
+ * elbow extended (acceleration and deceleration) and the pectoralis major from the late
+ * stride through acceleration, as EMG studies of pitching report; the triceps is loudest
+ * with the elbow flexed (before the stride and through cocking), falling as it shortens
+ * from MER to release, and the deltoid with the arm low before the stride.  Calibrated
+ * muscle sets (MODEL.md 8) are what would move them toward measured EMG.
  *
  * The activation is interpolated linearly to the analog rate (analog sample k lies at
  * k / (spf rate) s, on the same clock as the point frames) and multiplies a zero-mean,
