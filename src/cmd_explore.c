@@ -209,14 +209,16 @@ static int frames_opt(const char *text, size_t *from, size_t *to, pl_err *err)
 
 int cmd_simulate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
-    const char *trial, *free_c, *lock, *mass_lb, *mass_kg, *rtol, *atol, *stepper, *steps, *set_name, *frames;
+    const char *trial, *free_c, *lock, *mass_lb, *mass_kg, *rtol, *atol, *stepper, *steps, *set_name, *frames, *q0,
+        *qd0;
     const char *sw[EXPLORE_MAX_SWITCHES];
     size_t nsw = 0;
     int json = cli_take_flag(&argc, argv, "--json");
     struct { const char *name; const char **v; } opt[] = {
         {"--trial", &trial}, {"--free", &free_c}, {"--lock", &lock}, {"--mass-lb", &mass_lb},
         {"--mass-kg", &mass_kg}, {"--rtol", &rtol}, {"--atol", &atol}, {"--stepper", &stepper},
-        {"--max-steps", &steps}, {"--muscle-set", &set_name}, {"--frames", &frames},
+        {"--max-steps", &steps}, {"--muscle-set", &set_name}, {"--frames", &frames}, {"--q0", &q0},
+        {"--qdot0", &qd0},
     };
     int rc = PL_OK;
     for (size_t k = 0; k < sizeof opt / sizeof opt[0] && !rc; k++)
@@ -226,7 +228,8 @@ int cmd_simulate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     if (!rc)
         rc = finish(argc, argv, "simulate", trial, err);
     explore_sim_opts o = {.free_coords = free_c, .locked_coords = lock, .switches = sw, .nswitch = nsw,
-                          .rtol = NAN, .atol = NAN, .stepper = stepper, .muscle_set = set_name, .store = 1};
+                          .rtol = NAN, .atol = NAN, .stepper = stepper, .muscle_set = set_name, .initial_q = q0,
+                          .initial_qdot = qd0, .store = 1};
     if (!rc)
         rc = to_id("--trial", trial, &o.trial_id, err);
     if (!rc && !free_c)

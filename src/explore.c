@@ -642,6 +642,41 @@ static int set_switches(sqlite3 *db, const compute_dyn_trial *ct, sim_setup *s, 
     return rc;
 }
 
+/* Overrides entries of v (NQ values) from "COORD=VALUE[unit],..." (rate: velocity units). */
+static int parse_initial(const char *text, int rate, double v[NQ], pl_err *err)
+{
+    const char *opt = rate ? "--qdot0" : "--q0";
+    for (const char *p = text; p;) {
+        const char *e = strchr(p, ',');
+        size_t len = e ? (size_t)(e - p) : strlen(p);
+        const char *eq = memchr(p, '=', len);
+        size_t k;
+        char num[64];
+        if (!eq || !coord_index(p, (size_t)(eq - p), &k) || len - (size_t)(eq - p) - 1 >= sizeof num)
+            return pl_fail(err, PL_EUSAGE, "%s takes COORD=VALUE,... with a known coordinate, not \"%.*s\"", opt,
+                           (int)len, p);
+        memcpy(num, eq + 1, len - (size_t)(eq - p) - 1);
+        num[len - (size_t)(eq - p) - 1] = '\0';
+        char *end;
+        double x = strtod(num, &end);
+        int trans = k < DYN_ARM_TRUNK_TILT;
+        double scale = -1;
+        if (end == num || !isfinite(x))
+            scale = -1;
+        else if (!rate && (!strcmp(end, trans ? "m" : "rad") || (!trans && !strcmp(end, "deg"))))
+            scale = !strcmp(end, "deg") ? M_PI / 180.0 : 1.0;
+        else if (rate && (!strcmp(end, trans ? "m/s" : "rad/s") || (!trans && (!strcmp(end, "dps") ||
+                                                                           !strcmp(end, "deg/s")))))
+            scale = strncmp(end, "d", 1) ? 1.0 : M_PI / 180.0;
+        if (scale < 0)
+            return pl_fail(err, PL_EUSAGE, "%s: \"%s\" is not a number with a unit (%s)", opt, num,
+                           rate ? (trans ? "m/s" : "dps, deg/s or rad/s") : (trans ? "m" : "deg or rad"));
+        v[k] = x * scale;
+        p = e ? e + 1 : NULL;
+    }
+    return PL_OK;
+}
+
 void explore_sim_free(explore_sim_result *r)
 {
     if (!r)
@@ -687,7 +722,11 @@ static int store_sim(sqlite3 *db, const explore_sim_opts *o, const compute_dyn_t
         bind_t(si, ":free_coords", free_list);
         bind_t(si, ":locked_coords", locked[0] ? locked : NULL);
         bind_d(si, ":load_mass_kg", s->cfg.load_mass);
-        bind_t(si, ":initial", "first frame: q and qd of the kinematics");
+        char initial[400];
+        snprintf(initial, sizeof initial, "first frame: q and qd of the kinematics%s%s%s%s",
+                 o->initial_q ? "; q0 " : "", o->initial_q ? o->initial_q : "", o->initial_qdot ? "; qdot0 " : "",
+                 o->initial_qdot ? o->initial_qdot : "");
+        bind_t(si, ":initial", initial);
         bind_t(si, ":muscle_set", ct->muscle_set);
         bind_t(si, ":switches", sw[0] ? sw : NULL);
         bind_t(si, ":stepper", steppers[s->cfg.ode.stepper]);
@@ -803,6 +842,7 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the simulation");
     sim_report rep;
     memset(&rep, 0, sizeof rep);
+    double q0[NQ], qd0[NQ];
     if (!rc) {
         res->trial_id = ct->trial_id;
         res->frame_from = i0;
@@ -812,7 +852,16 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
             res->time[j] = (double)(i0 + j) / ct->rate;
         /* The kinematics' own velocities start the free coordinates (better than a spline's
          * end slope, and exact when the stored motion came from a simulation). */
-        s->cfg.qdot0 = &ct->qd[i0 * NQ];
+        memcpy(q0, &ct->q[i0 * NQ], sizeof q0);
+        memcpy(qd0, &ct->qd[i0 * NQ], sizeof qd0);
+        if (o->initial_q)
+            rc = parse_initial(o->initial_q, 0, q0, err);
+        if (!rc && o->initial_qdot)
+            rc = parse_initial(o->initial_qdot, 1, qd0, err);
+        s->cfg.q0 = q0;
+        s->cfg.qdot0 = qd0;
+    }
+    if (!rc) {
         int src = sim_run(&ct->model, &s->cfg, res->time, nf, &ct->q[i0 * NQ], qs, qv, &rep);
         if (src)
             rc = sim_failure(src, &rep, res->time, i0, err);

@@ -76,6 +76,9 @@ typedef struct explore_sim_opts {
     const char *stepper;        /* rk8pd (NULL), rkf45, rkck, msadams */
     size_t max_steps;           /* driver steps per frame, 0: 100000 */
     const char *muscle_set;     /* NULL: model_param muscle_set */
+    const char *initial_q;      /* "COORD=VALUE[deg|rad|m],...": initial values given instead of
+                                   the first frame's (NULL: none) */
+    const char *initial_qdot;   /* "COORD=VALUE[dps|rad/s|m/s],...", likewise for velocities */
     size_t frame_from, frame_to;
     int store;                  /* != 0: store the run (simulation, simulation_coord) */
 } explore_sim_opts;

@@ -729,6 +729,24 @@ static void test_simulate_bad(void **state)
                      1);
     assert_int_equal(q_int(db, "SELECT count(*) FROM simulation_coord WHERE length(simulated) = 8 * 40"), 1);
     explore_sim_free(sr);
+    /* Given initial conditions: the start is exactly them (a start at rest). */
+    so.initial_q = "elbow_flexion=31.5deg";
+    so.initial_qdot = "elbow_flexion=0dps,trunk_x=0m/s";
+    so.store = 0;
+    assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_OK);
+    ASSERT_NEAR(sr->coord[0].simulated[0], 31.5 * M_PI / 180.0, 1e-15);
+    ASSERT_NEAR(sr->coord[0].simulated_rate[0], 0.0, 0);
+    explore_sim_free(sr);
+    so.initial_q = "elbow=1rad";
+    assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_EUSAGE);
+    so.initial_q = "elbow_flexion=1kg";
+    assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_EUSAGE);
+    so.initial_q = NULL;
+    so.initial_qdot = "trunk_x=1dps";
+    assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_EUSAGE);
+    so.initial_qdot = NULL;
+    assert_null(sr);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM simulation"), 1);
     explore_cal_opts co = {.trial_id = pitch_id, .name = "c", .muscles = "elbow", .rtol = NAN, .atol = NAN};
     explore_cal_result *cr = NULL;
     assert_int_equal(explore_calibrate(db, &co, &cr, &err), PL_EUSAGE);

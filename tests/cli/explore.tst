@@ -77,6 +77,12 @@ $ pitchlab simulate --trial 1 --free elbow_flexion --mass-lb 10 --switch 'elbow_
 $ pitchlab simulate --trial 1 --free elbow_flexion,gh_abduction --json --frames 212:230
 ? 0
 > {"trial": 1, "simulation_id": 2, "frame_from": 212, "frame_to": 230, "time_s": [
+$ pitchlab simulate --trial 1 --free elbow_flexion --q0 elbow_flexion=0.55rad --qdot0 elbow_flexion=0dps
+? 0
+> simulation 3 of trial 1
+$ pitchlab simulate --trial 1 --free elbow_flexion --q0 elbow_flexion=0.55
+? 2
+! --q0: "0.55" is not a number with a unit (deg or rad)
 $ pitchlab simulate --trial 1 --free elbow_flexion --lock elbow_flexion
 ? 2
 ! coordinate elbow_flexion is both free and locked
