@@ -328,13 +328,15 @@ static void test_whatif_stiffness(void **state)
 }
 
 /* Peaks of the net moments recomputed here from changed inputs over [i0, i1). */
-static void net_peaks(const dyn_model *m, const double *q, const double *qd, const double *qdd, size_t i0, size_t i1,
-                      double peak[NQ])
+static void net_peaks(const dyn_model *m, const double *q, const double *qd, const double *qdd,
+                      const unsigned char *valid, size_t i0, size_t i1, double peak[NQ])
 {
     for (size_t c = 0; c < NQ; c++)
         peak[c] = 0;
     for (size_t i = i0; i < i1; i++) {
         dyn_lagrange_result lr;
+        if (!valid[i])
+            continue;
         assert_int_equal(dyn_lagrange_inverse(m, &q[i * NQ], &qd[i * NQ], &qdd[i * NQ], &lr), 0);
         for (size_t c = 0; c < NQ; c++)
             if (fabs(lr.net[c]) > fabs(peak[c]))
@@ -366,7 +368,7 @@ static void test_whatif_angle_velocity(void **state)
     memcpy(q, ct->q, n * NQ * sizeof *q);
     for (size_t i = fc; i <= mir; i++)
         q[i * NQ + DYN_ARM_TRUNK_LEAN] += 10.0 * M_PI / 180.0;
-    net_peaks(&ct->model, q, ct->qd, ct->qdd, fc, mir + 1, peak);
+    net_peaks(&ct->model, q, ct->qd, ct->qdd, ct->valid, fc, mir + 1, peak);
     for (size_t c = 0; c < NQ; c++) {
         char name[64];
         snprintf(name, sizeof name, "%s_net", whatif_coord_name(c));
@@ -388,7 +390,7 @@ static void test_whatif_angle_velocity(void **state)
         q[i * NQ + DYN_ARM_GH_AXIAL] += d * W;
         qd[i * NQ + DYN_ARM_GH_AXIAL] += d;
     }
-    net_peaks(&ct->model, q, qd, ct->qdd, fc, mir + 1, peak);
+    net_peaks(&ct->model, q, qd, ct->qdd, ct->valid, fc, mir + 1, peak);
     for (size_t c = 0; c < NQ; c++) {
         char name[64];
         snprintf(name, sizeof name, "%s_net", whatif_coord_name(c));
@@ -398,6 +400,28 @@ static void test_whatif_angle_velocity(void **state)
     explore_whatif_free(r);
     free(q);
     free(qd);
+    compute_dyn_trial_free(ct);
+
+    /* A trial without events: the change holds over the whole trial (the constant window). */
+    assert_int_equal(compute_dyn_load_trial(db, model_id, "lagrange", NULL, &ct, &err), PL_OK);
+    assert_false(ct->have_events);
+    const char *lean10[1] = {"trunk_lean+=10deg"};
+    explore_whatif_opts mo = {.trial_id = model_id, .changes = lean10, .nchange = 1};
+    assert_int_equal(explore_whatif(db, &mo, &r, &err), PL_OK);
+    assert_int_equal(r->cycle_window, 0);
+    assert_int_equal(r->frame_from, 0);
+    assert_int_equal(r->frame_to, ct->nframes);
+    q = malloc(ct->nframes * NQ * sizeof *q);
+    assert_non_null(q);
+    memcpy(q, ct->q, ct->nframes * NQ * sizeof *q);
+    for (size_t i = 0; i < ct->nframes; i++)
+        q[i * NQ + DYN_ARM_TRUNK_LEAN] += 10.0 * M_PI / 180.0;
+    net_peaks(&ct->model, q, ct->qd, ct->qdd, ct->valid, 0, ct->nframes, peak);
+    ASSERT_NEAR(find_peak(r, "trunk_lean_net")->changed, peak[DYN_ARM_TRUNK_LEAN],
+                1e-12 * fabs(peak[DYN_ARM_TRUNK_LEAN]));
+    ASSERT_NEAR(find_peak(r, "gh_rotation_net")->changed, peak[DYN_ARM_GH_AXIAL], 1e-12 * fabs(peak[DYN_ARM_GH_AXIAL]));
+    explore_whatif_free(r);
+    free(q);
     compute_dyn_trial_free(ct);
 
     /* Several changes at once, saved; the name cannot be taken twice. */
