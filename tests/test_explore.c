@@ -904,6 +904,18 @@ static void test_emg(void **state)
         free(x);
         free(y);
     }
+    /* synth's EMG is an affine image of the model's tension (synth_emg.h), so the right
+     * channel follows the model's triceps moment (0.975 for this seed; the carrier's sampling
+     * error and the Marras length and velocity factors keep it below 1) and a wrong one does
+     * not. */
+    assert_string_equal(er->m[1].muscle, "triceps");
+    const double r_right = er->m[1].pearson_r;
+    assert_true(r_right > 0.9);
+    explore_emg_free(er);
+    explore_emg_opts wrong = {.trial_id = pitch_id, .map = "triceps=Biceps", .gain = NAN};
+    assert_int_equal(explore_emg(db, &wrong, &er, &err), PL_OK);
+    assert_int_equal(er->nmuscle, 1);
+    assert_true(er->m[0].pearson_r < r_right - 0.2);
     explore_emg_free(er);
 
     /* A calibration to the EMG-based moments stores a set fitted to that target. */
