@@ -1012,11 +1012,14 @@ typedef struct emg_work {
     double *emg_q[NM], *model_q[NM];  /* (i1 - i0) values each */
 } emg_work;
 
+/* Frees the series and forgets them, so a second call (the caller's cleanup after a failed
+ * emg_compute) does nothing. */
 static void emg_work_free(emg_work *w)
 {
     for (size_t k = 0; k < NM; k++) {
         free(w->emg_q[k]);
         free(w->model_q[k]);
+        w->emg_q[k] = w->model_q[k] = NULL;
     }
 }
 

@@ -951,6 +951,10 @@ static void test_emg(void **state)
     eo.gain = -1;
     assert_int_equal(explore_emg(db, &eo, &er, &err), PL_EUSAGE);
     eo.gain = NAN;
+    exec(db, "UPDATE model_param SET value = 0 WHERE name = 'emg_length_gamma'");
+    assert_int_equal(explore_emg(db, &eo, &er, &err), PL_EDATA); /* fails with series allocated */
+    assert_non_null(strstr(err.msg, "EMG moment of biceps"));
+    exec(db, "UPDATE model_param SET value = 0.45 WHERE name = 'emg_length_gamma'");
     eo.trial_id = 999;
     assert_int_equal(explore_emg(db, &eo, &er, &err), PL_ENOTFOUND);
     assert_null(er);
