@@ -105,7 +105,9 @@ SELECT id, 'triceps', 0.14, 1.5 FROM muscle_param_set WHERE name = 'dissertation
 --                 prescribed from the measured kinematics (natural cubic spline).
 --   load_mass_kg  hand-held point mass at the hand's end (0 = none).
 --   initial       where the initial state came from: 'first frame: q and qd of the
---                 kinematics' (the stored angles and velocities at frame frame_from).
+--                 kinematics' (the stored angles and velocities at frame frame_from),
+--                 followed by '; q0 COORD=VALUE,...' and '; qdot0 ...' for values given
+--                 instead (simulate --q0, --qdot0).
 --   muscle_set    the muscle_param_set used ('default' = model_param).
 --   switches      the phase switches as given ('elbow_flexion>2.3:biceps.stiffness*=2', one
 --                 per line), NULL for none.
