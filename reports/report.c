@@ -5,6 +5,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -638,6 +639,92 @@ static int draw_figures(sqlite3 *db, const report_options *o, sbuf *md, sbuf *ht
     return rc;
 }
 
+/* ---- simulations ----------------------------------------------------------------------- */
+
+#define REPORT_MAX_SIM_FIGURES 8
+
+/* A little-endian float64 BLOB into a new array of *n values (NULL when empty or odd). */
+static double *blob_doubles(sqlite3_stmt *st, int col, size_t *n)
+{
+    const unsigned char *b = sqlite3_column_blob(st, col);
+    size_t bytes = (size_t)sqlite3_column_bytes(st, col);
+    *n = bytes / 8;
+    if (!b || bytes % 8 || *n == 0)
+        return NULL;
+    double *v = malloc(*n * sizeof *v);
+    for (size_t i = 0; v && i < *n; i++) {
+        uint64_t u = 0;
+        for (int k = 7; k >= 0; k--)
+            u = (u << 8) | b[8 * i + (size_t)k];
+        memcpy(&v[i], &u, sizeof u);
+    }
+    return v;
+}
+
+/* Simulated beside measured angle of the latest simulations (Tables 14 and 16's curves). */
+static int draw_simulations(sqlite3 *db, const report_options *o, sbuf *md, sbuf *html, int *nfig, pl_err *err)
+{
+    if (!db_relation_exists(db, "simulation_coord"))
+        return PL_OK;
+    sqlite3_stmt *st;
+    int rc = db_prepare(db,
+                        "SELECT s.id, s.trial_id, c.coord, c.pearson_r, s.time_s, c.simulated, c.measured "
+                        "FROM simulation_coord c JOIN simulation s ON s.id = c.simulation_id "
+                        "ORDER BY s.id DESC, c.id LIMIT 8",
+                        &st, err);
+    if (rc)
+        return rc;
+    int drawn = 0;
+    while (sqlite3_step(st) == SQLITE_ROW && drawn < REPORT_MAX_SIM_FIGURES) {
+        long long sim = sqlite3_column_int64(st, 0), trial = sqlite3_column_int64(st, 1);
+        const char *coord = (const char *)sqlite3_column_text(st, 2);
+        double r = sqlite3_column_double(st, 3);
+        size_t nt, ns, nm;
+        double *t = blob_doubles(st, 4, &nt), *sv = blob_doubles(st, 5, &ns), *mv = blob_doubles(st, 6, &nm);
+        if (t && sv && mv && nt == ns && nt == nm) {
+            int angle = strncmp(coord, "trunk_", 6) != 0 || !strchr("xyz", coord[6]) || coord[7];
+            for (size_t i = 0; angle && i < nt; i++) {
+                sv[i] *= 57.29577951308232;
+                mv[i] *= 57.29577951308232;
+            }
+            plot_series series[2] = {{"measured", t, mv, NULL, nt}, {"simulated", t, sv, NULL, nt}};
+            char title[256], name[96], path[4096];
+            snprintf(title, sizeof title, "Simulation %lld (trial %lld): %s, r = %.3f", sim, trial, coord, r);
+            snprintf(name, sizeof name, "simulation_%lld_%s", sim, coord);
+            plot_spec spec = {title, "time (s)", angle ? "deg" : "m", series, 2, NULL, 0};
+            static const char *const ext[3] = {"svg", "png", "pdf"};
+            int ok = 1;
+            for (int f = 0; f < 3 && ok; f++) {
+                snprintf(path, sizeof path, "%s/figures/%s.%s", o->out_dir, name, ext[f]);
+                ok = plot_curves(&spec, path, (plot_format)f) == PLOT_OK;
+            }
+            if (ok) {
+                (*nfig)++;
+                drawn++;
+                sbuf_addf(md, "\n![%s](figures/%s.png)\n", title, name);
+                snprintf(path, sizeof path, "%s/figures/%s.svg", o->out_dir, name);
+                FILE *svg = fopen(path, "r");
+                if (svg) {
+                    char line[4096];
+                    sbuf_adds(html, "<figure>\n");
+                    while (fgets(line, sizeof line, svg))
+                        if (strncmp(line, "<?xml", 5) != 0 && strncmp(line, "<!DOCTYPE", 9) != 0)
+                            sbuf_adds(html, line);
+                    fclose(svg);
+                    sbuf_adds(html, "<figcaption>");
+                    report_html_escape(html, title);
+                    sbuf_adds(html, "</figcaption>\n</figure>\n");
+                }
+            }
+        }
+        free(t);
+        free(sv);
+        free(mv);
+    }
+    sqlite3_finalize(st);
+    return PL_OK;
+}
+
 /* ---- the whole report -------------------------------------------------------------------------- */
 
 int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err *err)
@@ -707,6 +794,8 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
     snapshot_views(db, 1);
     if (!rc)
         rc = draw_figures(db, o, &md, &html, &st->figures, err);
+    if (!rc)
+        rc = draw_simulations(db, o, &md, &html, &st->figures, err);
     sbuf_adds(&html, "</body>\n</html>\n");
     if (!rc && (sbuf_failed(&md) || sbuf_failed(&html) || sbuf_failed(&csv)))
         rc = pl_fail(err, PL_ENOMEM, "out of memory writing the report");
