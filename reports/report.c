@@ -508,7 +508,43 @@ static void snapshot_views(sqlite3 *db, int drop)
     }
 }
 
-/* ---- figures --------------------------------------------------------------------------------- */
+/* ---- figures ---------------------------------------------------------------------------- */
+
+/* Draws spec as figures/<name>.svg, .png and .pdf, links the PNG from the Markdown and
+ * inlines the SVG in the HTML.  Returns 1 when drawn; a figure that cannot be drawn is a
+ * note in the report, not an error. */
+static int emit_figure(const report_options *o, sbuf *md, sbuf *html, const plot_spec *spec, const char *name,
+                       int *nfig)
+{
+    static const char *const ext[3] = {"svg", "png", "pdf"};
+    char path[4096];
+    for (int f = 0; f < 3; f++) {
+        snprintf(path, sizeof path, "%s/figures/%s.%s", o->out_dir, name, ext[f]);
+        int prc = plot_curves(spec, path, (plot_format)f);
+        if (prc != PLOT_OK) {
+            char msg[512];
+            snprintf(msg, sizeof msg, "figure %s: %s", name, plot_strerror(prc));
+            note_problem(o, md, html, spec->title, msg);
+            return 0;
+        }
+    }
+    (*nfig)++;
+    sbuf_addf(md, "\n![%s](figures/%s.png)\n", spec->title, name);
+    snprintf(path, sizeof path, "%s/figures/%s.svg", o->out_dir, name);
+    FILE *svg = fopen(path, "r");
+    if (svg) {
+        char line[4096];
+        sbuf_adds(html, "<figure>\n");
+        while (fgets(line, sizeof line, svg))
+            if (strncmp(line, "<?xml", 5) != 0 && strncmp(line, "<!DOCTYPE", 9) != 0)
+                sbuf_adds(html, line);
+        fclose(svg);
+        sbuf_adds(html, "<figcaption>");
+        report_html_escape(html, spec->title);
+        sbuf_adds(html, "</figcaption>\n</figure>\n");
+    }
+    return 1;
+}
 
 typedef struct curve {
     char name[64];
@@ -599,36 +635,7 @@ static int draw_figures(sqlite3 *db, const report_options *o, sbuf *md, sbuf *ht
         }
         plot_spec spec = {title, "pitch cycle (% from foot contact to maximal internal rotation)", ylabel, series, ns,
                           mk, nm};
-        char path[4096];
-        static const char *const ext[3] = {"svg", "png", "pdf"};
-        int drawn = 1;
-        for (int f = 0; f < 3 && drawn; f++) {
-            snprintf(path, sizeof path, "%s/figures/%s.%s", o->out_dir, figure, ext[f]);
-            int prc = plot_curves(&spec, path, (plot_format)f);
-            if (prc != PLOT_OK) {
-                char msg[512];
-                snprintf(msg, sizeof msg, "figure %s: %s", figure, plot_strerror(prc));
-                note_problem(o, md, html, title, msg);
-                drawn = 0;
-            }
-        }
-        if (!drawn)
-            continue;
-        (*nfig)++;
-        sbuf_addf(md, "\n![%s](figures/%s.png)\n", title, figure);
-        snprintf(path, sizeof path, "%s/figures/%s.svg", o->out_dir, figure);
-        FILE *svg = fopen(path, "r");
-        if (svg) {
-            sbuf_adds(html, "<figure>\n");
-            char line[4096];
-            while (fgets(line, sizeof line, svg))
-                if (strncmp(line, "<?xml", 5) != 0 && strncmp(line, "<!DOCTYPE", 9) != 0)
-                    sbuf_adds(html, line);
-            fclose(svg);
-            sbuf_adds(html, "<figcaption>");
-            report_html_escape(html, title);
-            sbuf_adds(html, "</figcaption>\n</figure>\n");
-        }
+        emit_figure(o, md, html, &spec, figure, nfig);
     }
     free(cv);
     sqlite3_finalize(figs);
@@ -688,34 +695,11 @@ static int draw_simulations(sqlite3 *db, const report_options *o, sbuf *md, sbuf
                 mv[i] *= 57.29577951308232;
             }
             plot_series series[2] = {{"measured", t, mv, NULL, nt}, {"simulated", t, sv, NULL, nt}};
-            char title[256], name[96], path[4096];
+            char title[256], name[96];
             snprintf(title, sizeof title, "Simulation %lld (trial %lld): %s, r = %.3f", sim, trial, coord, r);
             snprintf(name, sizeof name, "simulation_%lld_%s", sim, coord);
             plot_spec spec = {title, "time (s)", angle ? "deg" : "m", series, 2, NULL, 0};
-            static const char *const ext[3] = {"svg", "png", "pdf"};
-            int ok = 1;
-            for (int f = 0; f < 3 && ok; f++) {
-                snprintf(path, sizeof path, "%s/figures/%s.%s", o->out_dir, name, ext[f]);
-                ok = plot_curves(&spec, path, (plot_format)f) == PLOT_OK;
-            }
-            if (ok) {
-                (*nfig)++;
-                drawn++;
-                sbuf_addf(md, "\n![%s](figures/%s.png)\n", title, name);
-                snprintf(path, sizeof path, "%s/figures/%s.svg", o->out_dir, name);
-                FILE *svg = fopen(path, "r");
-                if (svg) {
-                    char line[4096];
-                    sbuf_adds(html, "<figure>\n");
-                    while (fgets(line, sizeof line, svg))
-                        if (strncmp(line, "<?xml", 5) != 0 && strncmp(line, "<!DOCTYPE", 9) != 0)
-                            sbuf_adds(html, line);
-                    fclose(svg);
-                    sbuf_adds(html, "<figcaption>");
-                    report_html_escape(html, title);
-                    sbuf_adds(html, "</figcaption>\n</figure>\n");
-                }
-            }
+            drawn += emit_figure(o, md, html, &spec, name, nfig);
         }
         free(t);
         free(sv);
