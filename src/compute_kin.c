@@ -1127,30 +1127,6 @@ static void bind_doubles(sqlite3_stmt *st, int i, const double *v, size_t n)
     sqlite3_bind_blob(st, i, b, (int)(n * 8), free);
 }
 
-static void bind_real(sqlite3_stmt *st, int i, double v)
-{
-    if (isfinite(v))
-        sqlite3_bind_double(st, i, v);
-    else
-        sqlite3_bind_null(st, i);
-}
-
-static void bind_text_or_null(sqlite3_stmt *st, int i, const char *s)
-{
-    if (s && *s)
-        sqlite3_bind_text(st, i, s, -1, SQLITE_TRANSIENT);
-    else
-        sqlite3_bind_null(st, i);
-}
-
-static int step_done(sqlite3 *db, sqlite3_stmt *st, const char *what, pl_err *err)
-{
-    int r = sqlite3_step(st);
-    sqlite3_reset(st);
-    sqlite3_clear_bindings(st);
-    return r == SQLITE_DONE ? PL_OK : db_fail(db, what, err);
-}
-
 static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *p, pl_err *err)
 {
     char now[32];
@@ -1160,29 +1136,29 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
         return rc;
     for (size_t k = 0; !rc && k < s->n_del; k++) {
         sqlite3_bind_int64(s->del[k], 1, j->id);
-        rc = step_done(db, s->del[k], "removing earlier kinematics", err);
+        rc = db_step_reset(db, s->del[k], "removing earlier kinematics", err);
     }
     sqlite3_stmt *st = s->ins_kin;
     if (!rc) {
         sqlite3_bind_int64(st, 1, j->id);
         sqlite3_bind_text(st, 2, j->failed ? "failed" : "ok", -1, SQLITE_STATIC);
-        bind_text_or_null(st, 3, j->failed ? j->reason : NULL);
+        db_bind_text(st, 3, j->failed ? j->reason : NULL);
         if (!j->failed) {
             sqlite3_bind_text(st, 4, !j->is_pitch ? "not_pitch" : j->events_ok ? "ok" : "missing", -1, SQLITE_STATIC);
-            bind_text_or_null(st, 5, j->is_pitch && !j->events_ok ? j->events_reason : NULL);
+            db_bind_text(st, 5, j->is_pitch && !j->events_ok ? j->events_reason : NULL);
         }
         sqlite3_bind_int64(st, 6, (sqlite3_int64)j->n);
-        bind_real(st, 7, j->rate);
+        db_bind_real(st, 7, j->rate);
         sqlite3_bind_int(st, 8, j->left);
         if (!j->failed) {
             int fun = j->ghjc && j->ghjc->functional;
             sqlite3_bind_text(st, 9, fun ? "functional" : "offset", -1, SQLITE_STATIC);
             if (fun) {
                 sqlite3_bind_int64(st, 10, j->ghjc->trial_id);
-                bind_real(st, 12, j->ghjc->rms);
-                bind_real(st, 13, j->ghjc->rcond);
+                db_bind_real(st, 12, j->ghjc->rms);
+                db_bind_real(st, 13, j->ghjc->rcond);
             }
-            bind_text_or_null(st, 11, j->ghjc ? j->ghjc->note : NULL);
+            db_bind_text(st, 11, j->ghjc ? j->ghjc->note : NULL);
             sqlite3_bind_int64(st, 14, (sqlite3_int64)j->gaps.gaps_filled);
             sqlite3_bind_int64(st, 15, (sqlite3_int64)j->gaps.frames_filled);
             sqlite3_bind_int64(st, 16, (sqlite3_int64)j->gaps.gaps_left);
@@ -1196,15 +1172,15 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
         sqlite3_bind_text(st, 23, p->registration, -1, SQLITE_STATIC);
         if (!j->failed) {
             for (int k = 0; k < 8; k++)
-                bind_real(st, 24 + k, j->L[k]);
+                db_bind_real(st, 24 + k, j->L[k]);
             bind_doubles(st, 32, j->q, j->n * KIN_NQ);
             bind_doubles(st, 33, j->qd, j->n * KIN_NQ);
             bind_doubles(st, 34, j->qdd, j->n * KIN_NQ);
             bind_doubles(st, 35, j->omega, j->n * KIN_NSEG * 3);
             sqlite3_bind_blob(st, 36, j->valid, (int)j->n, SQLITE_STATIC);
             if (j->events_ok) {
-                bind_real(st, 37, j->peak_ir);
-                bind_real(st, 38, j->peak_elbow_ext);
+                db_bind_real(st, 37, j->peak_ir);
+                db_bind_real(st, 38, j->peak_elbow_ext);
             }
         }
         sqlite3_bind_text(st, 39, j->input_hash, -1, SQLITE_STATIC);
@@ -1214,9 +1190,9 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
         if (!j->failed) {
             bind_doubles(st, 43, j->ghjc_path, j->n * 3);
             for (int k = 0; k < 3; k++)
-                bind_real(st, 44 + k, j->ghjc_trunk[k]);
+                db_bind_real(st, 44 + k, j->ghjc_trunk[k]);
         }
-        rc = step_done(db, st, "storing trial_kinematics", err);
+        rc = db_step_reset(db, st, "storing trial_kinematics", err);
     }
     for (int e = 0; !rc && !j->failed && j->events_ok && e < KIN_EVENT_N; e++) {
         const kin_event *ev = &j->ev.ev[e];
@@ -1229,10 +1205,10 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
         sqlite3_bind_text(st, 6, kin_event_method_name(ev->method), -1, SQLITE_STATIC);
         sqlite3_bind_int(st, 7, ev->estimated);
         for (int a = 0; a < KIN_NANG; a++) {
-            bind_real(st, 8 + a, j->q[ev->frame * KIN_NQ + 3 + (size_t)a]);
-            bind_real(st, 8 + KIN_NANG + a, j->qd[ev->frame * KIN_NQ + 3 + (size_t)a]);
+            db_bind_real(st, 8 + a, j->q[ev->frame * KIN_NQ + 3 + (size_t)a]);
+            db_bind_real(st, 8 + KIN_NANG + a, j->qd[ev->frame * KIN_NQ + 3 + (size_t)a]);
         }
-        rc = step_done(db, st, "storing trial_event", err);
+        rc = db_step_reset(db, st, "storing trial_event", err);
     }
     for (size_t k = 0; !rc && !j->failed && j->events_ok && k < p->cycle_points; k++) {
         st = s->ins_cyc;
@@ -1240,8 +1216,8 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
         sqlite3_bind_int64(st, 2, (sqlite3_int64)k);
         sqlite3_bind_double(st, 3, 100.0 * (double)k / (double)(p->cycle_points - 1));
         for (int c = 0; c < 2 * KIN_NANG; c++)
-            bind_real(st, 4 + c, j->cycle[k * 2 * KIN_NANG + (size_t)c]);
-        rc = step_done(db, st, "storing cycle", err);
+            db_bind_real(st, 4 + c, j->cycle[k * 2 * KIN_NANG + (size_t)c]);
+        rc = db_step_reset(db, st, "storing cycle", err);
     }
     if (!rc)
         rc = db_commit(db, err);

@@ -7,6 +7,7 @@
  * (its hash is kept in meta), so a new binary brings its views without a migration. */
 #include "db.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -335,6 +336,30 @@ int db_param_set_hash(sqlite3 *db, char buf[33], pl_err *err)
     }
     sqlite3_finalize(st);
     return rc;
+}
+
+void db_bind_real(sqlite3_stmt *st, int i, double v)
+{
+    if (isfinite(v))
+        sqlite3_bind_double(st, i, v);
+    else
+        sqlite3_bind_null(st, i);
+}
+
+void db_bind_text(sqlite3_stmt *st, int i, const char *s)
+{
+    if (s && *s)
+        sqlite3_bind_text(st, i, s, -1, SQLITE_TRANSIENT);
+    else
+        sqlite3_bind_null(st, i);
+}
+
+int db_step_reset(sqlite3 *db, sqlite3_stmt *st, const char *what, pl_err *err)
+{
+    int s = sqlite3_step(st);
+    sqlite3_reset(st);
+    sqlite3_clear_bindings(st);
+    return (s == SQLITE_DONE || s == SQLITE_ROW) ? PL_OK : db_fail(db, what, err);
 }
 
 int db_relation_exists(sqlite3 *db, const char *name)

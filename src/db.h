@@ -67,6 +67,16 @@ int db_param_text(sqlite3 *db, const char *name, char *buf, size_t n, pl_err *er
  * say which parameter set produced them; buf needs 33 bytes. */
 int db_param_set_hash(sqlite3 *db, char buf[33], pl_err *err) __attribute__((warn_unused_result));
 
+/* Binds v to parameter i, or NULL when v is not finite (NaN marks a missing value). */
+void db_bind_real(sqlite3_stmt *st, int i, double v);
+
+/* Binds a copy of s to parameter i, or NULL when s is NULL or empty. */
+void db_bind_text(sqlite3_stmt *st, int i, const char *s);
+
+/* Steps a fully bound statement that returns no rows (or whose first row is not wanted),
+ * then resets it and clears its bindings for the next use; PL_EDB naming `what` on failure. */
+int db_step_reset(sqlite3 *db, sqlite3_stmt *st, const char *what, pl_err *err) __attribute__((warn_unused_result));
+
 /* Is `name` an existing table or view (1), else 0. */
 int db_relation_exists(sqlite3 *db, const char *name);
 

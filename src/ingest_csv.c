@@ -79,30 +79,6 @@ static int get_real(csv_in *r, long col, double *v, pl_err *err)
     return PL_OK;
 }
 
-static void bind_text_or_null(sqlite3_stmt *st, int i, const char *s)
-{
-    if (s && *s)
-        sqlite3_bind_text(st, i, s, -1, SQLITE_TRANSIENT);
-    else
-        sqlite3_bind_null(st, i);
-}
-
-static void bind_real_or_null(sqlite3_stmt *st, int i, double v)
-{
-    if (isfinite(v))
-        sqlite3_bind_double(st, i, v);
-    else
-        sqlite3_bind_null(st, i);
-}
-
-static int step_reset(sqlite3 *db, sqlite3_stmt *st, const char *what, pl_err *err)
-{
-    int s = sqlite3_step(st);
-    sqlite3_reset(st);
-    sqlite3_clear_bindings(st);
-    return (s == SQLITE_DONE || s == SQLITE_ROW) ? PL_OK : db_fail(db, what, err);
-}
-
 /* Finishes a CSV import: commit, or roll back and record the error. */
 static int finish(sqlite3 *db, const char *path, int rc, pl_err *err)
 {
@@ -132,8 +108,8 @@ static int store_extras(sqlite3 *db, csv_in *r, const char *entity, long long id
         sqlite3_bind_text(st, 1, entity, -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 2, id);
         sqlite3_bind_text(st, 3, csv_in_column_name(r, c), -1, SQLITE_TRANSIENT);
-        bind_text_or_null(st, 4, v);
-        rc = step_reset(db, st, "storing an extra column", err);
+        db_bind_text(st, 4, v);
+        rc = db_step_reset(db, st, "storing an extra column", err);
     }
     sqlite3_finalize(st);
     return rc;
@@ -258,17 +234,17 @@ int ingest_trials_csv(sqlite3 *db, const char *path, size_t *nrows, pl_err *err)
             break;
         }
         sqlite3_bind_text(ins, 1, abs, -1, SQLITE_TRANSIENT);
-        bind_text_or_null(ins, 2, pitcher);
-        bind_text_or_null(ins, 3, date);
-        bind_text_or_null(ins, 4, type);
+        db_bind_text(ins, 2, pitcher);
+        db_bind_text(ins, 3, date);
+        db_bind_text(ins, 4, type);
         if (!num_null)
             sqlite3_bind_int64(ins, 5, num);
-        bind_real_or_null(ins, 6, speed);
+        db_bind_real(ins, 6, speed);
         /* No kind: NULL, so the file-name rule (x_model.c3d, x_rom.c3d) still decides. */
-        bind_text_or_null(ins, 7, kind);
+        db_bind_text(ins, 7, kind);
         sqlite3_bind_text(ins, 8, csv_real, -1, SQLITE_TRANSIENT);
         sqlite3_bind_int64(ins, 9, (sqlite3_int64)csv_in_row_line(r));
-        rc = step_reset(db, ins, "storing a trials.csv row", err);
+        rc = db_step_reset(db, ins, "storing a trials.csv row", err);
         if (!rc) {
             sqlite3_bind_text(id, 1, abs, -1, SQLITE_TRANSIENT);
             long long mid = sqlite3_step(id) == SQLITE_ROW ? sqlite3_column_int64(id, 0) : 0;
@@ -424,10 +400,10 @@ int ingest_subjects_csv(sqlite3 *db, const char *path, size_t *nrows, pl_err *er
             break;
         }
         sqlite3_bind_text(up, 1, code, -1, SQLITE_TRANSIENT);
-        bind_text_or_null(up, 2, hand[0] ? hand : NULL);
-        bind_text_or_null(up, 3, birth);
-        bind_real_or_null(up, 4, age);
-        bind_text_or_null(up, 5, level);
+        db_bind_text(up, 2, hand[0] ? hand : NULL);
+        db_bind_text(up, 3, birth);
+        db_bind_real(up, 4, age);
+        db_bind_text(up, 5, level);
         long long pid = sqlite3_step(up) == SQLITE_ROW ? sqlite3_column_int64(up, 0) : 0;
         sqlite3_reset(up);
         sqlite3_clear_bindings(up);
@@ -437,16 +413,16 @@ int ingest_subjects_csv(sqlite3 *db, const char *path, size_t *nrows, pl_err *er
         }
         sqlite3_bind_int64(del, 1, pid);
         sqlite3_bind_text(del, 2, csv_real, -1, SQLITE_TRANSIENT);
-        bind_text_or_null(del, 3, on);
-        rc = step_reset(db, del, "replacing anthropometrics", err);
+        db_bind_text(del, 3, on);
+        rc = db_step_reset(db, del, "replacing anthropometrics", err);
         if (rc)
             break;
         sqlite3_bind_int64(ins, 1, pid);
-        bind_text_or_null(ins, 2, on);
-        bind_real_or_null(ins, 3, height);
-        bind_real_or_null(ins, 4, mass);
-        bind_real_or_null(ins, 5, elbow);
-        bind_real_or_null(ins, 6, wrist);
+        db_bind_text(ins, 2, on);
+        db_bind_real(ins, 3, height);
+        db_bind_real(ins, 4, mass);
+        db_bind_real(ins, 5, elbow);
+        db_bind_real(ins, 6, wrist);
         sqlite3_bind_text(ins, 7, csv_real, -1, SQLITE_TRANSIENT);
         long long aid = sqlite3_step(ins) == SQLITE_ROW ? sqlite3_column_int64(ins, 0) : 0;
         sqlite3_reset(ins);
@@ -477,7 +453,7 @@ int ingest_subjects_csv(sqlite3 *db, const char *path, size_t *nrows, pl_err *er
             sqlite3_bind_int64(len, 1, aid);
             sqlite3_bind_text(len, 2, csv_in_column_name(r, c), (int)base_len, SQLITE_TRANSIENT);
             sqlite3_bind_double(len, 3, v * unit->to_si);
-            rc = step_reset(db, len, "storing a measured length", err);
+            rc = db_step_reset(db, len, "storing a measured length", err);
         }
         if (!rc)
             rc = store_extras(db, r, "pitcher", pid, row_known, err);
@@ -594,7 +570,7 @@ int ingest_table_csv(sqlite3 *db, const char *table, const char *path, size_t *n
             }
         }
         if (!rc)
-            rc = step_reset(db, ins, "storing a row", err);
+            rc = db_step_reset(db, ins, "storing a row", err);
         if (!rc)
             (*nrows)++;
     }
@@ -681,7 +657,7 @@ int ingest_markers_csv(sqlite3 *db, const char *path, const char *map_name, size
         sqlite3_bind_text(ins, 2, label, -1, SQLITE_TRANSIENT);
         /* An empty model cell marks the label as deliberately unmapped. */
         sqlite3_bind_text(ins, 3, canon ? canon : "", -1, SQLITE_STATIC);
-        rc = step_reset(db, ins, "storing a marker map entry", err);
+        rc = db_step_reset(db, ins, "storing a marker map entry", err);
         if (!rc)
             (*nrows)++;
     }

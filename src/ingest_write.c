@@ -60,29 +60,9 @@ void ingest_writer_close(ingest_writer *w)
     memset(w, 0, sizeof *w);
 }
 
-static void bind_text_or_null(sqlite3_stmt *st, int i, const char *s)
-{
-    if (s)
-        sqlite3_bind_text(st, i, s, -1, SQLITE_STATIC);
-    else
-        sqlite3_bind_null(st, i);
-}
-
-static void bind_double_or_null(sqlite3_stmt *st, int i, double v)
-{
-    if (isfinite(v))
-        sqlite3_bind_double(st, i, v);
-    else
-        sqlite3_bind_null(st, i);
-}
-
-/* Steps a fully bound insert and resets it; PL_EDB naming `what` on failure. */
 static int step(ingest_writer *w, sqlite3_stmt *st, const char *what, pl_err *err)
 {
-    int s = sqlite3_step(st);
-    sqlite3_reset(st);
-    sqlite3_clear_bindings(st);
-    return s == SQLITE_DONE ? PL_OK : db_fail(w->db, what, err);
+    return db_step_reset(w->db, st, what, err);
 }
 
 static int store_trial_row(ingest_writer *w, const trial_rec *r, long long *id, pl_err *err)
@@ -93,17 +73,17 @@ static int store_trial_row(ingest_writer *w, const trial_rec *r, long long *id, 
     sqlite3_bind_text(st, 1, r->path, -1, SQLITE_STATIC);
     sqlite3_bind_text(st, 2, r->hash, -1, SQLITE_STATIC);
     sqlite3_bind_int64(st, 3, (sqlite3_int64)r->bytes);
-    bind_double_or_null(st, 4, r->point_rate);
-    bind_double_or_null(st, 5, r->analog_rate);
+    db_bind_real(st, 4, r->point_rate);
+    db_bind_real(st, 5, r->analog_rate);
     sqlite3_bind_int64(st, 6, (sqlite3_int64)r->frames);
     sqlite3_bind_int64(st, 7, r->first_frame);
-    bind_text_or_null(st, 8, r->point_units);
-    bind_text_or_null(st, 9, r->naming.kind ? r->naming.kind : r->kind_from_name);
+    db_bind_text(st, 8, r->point_units);
+    db_bind_text(st, 9, r->naming.kind ? r->naming.kind : r->kind_from_name);
     sqlite3_bind_int64(st, 10, (sqlite3_int64)r->n_markers);
     sqlite3_bind_int64(st, 11, (sqlite3_int64)r->n_analog);
     sqlite3_bind_text(st, 12, now, -1, SQLITE_TRANSIENT);
     sqlite3_bind_text(st, 13, w->version, -1, SQLITE_STATIC);
-    bind_text_or_null(st, 14, r->warnings);
+    db_bind_text(st, 14, r->warnings);
     int rc = step(w, st, "storing the trial", err);
     *id = sqlite3_last_insert_rowid(w->db);
     return rc;
@@ -118,10 +98,10 @@ static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err
         sqlite3_bind_int64(st, 1, id);
         sqlite3_bind_int64(st, 2, (sqlite3_int64)i);
         sqlite3_bind_text(st, 3, m->label, -1, SQLITE_STATIC);
-        bind_text_or_null(st, 4, m->subject);
+        db_bind_text(st, 4, m->subject);
         sqlite3_bind_text(st, 5, m->bare_label, -1, SQLITE_STATIC);
-        bind_text_or_null(st, 6, m->model_name);
-        bind_text_or_null(st, 7, m->description);
+        db_bind_text(st, 6, m->model_name);
+        db_bind_text(st, 7, m->description);
         sqlite3_bind_text(st, 8, m->kind, -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 9, (sqlite3_int64)m->n_valid);
         sqlite3_bind_blob64(st, 10, m->samples, (sqlite3_uint64)r->frames * 4 * sizeof(float), SQLITE_STATIC);
@@ -134,8 +114,8 @@ static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err
         sqlite3_bind_int64(st, 1, id);
         sqlite3_bind_int64(st, 2, (sqlite3_int64)i);
         sqlite3_bind_text(st, 3, a->label, -1, SQLITE_STATIC);
-        bind_text_or_null(st, 4, a->description);
-        bind_text_or_null(st, 5, a->units);
+        db_bind_text(st, 4, a->description);
+        db_bind_text(st, 5, a->units);
         sqlite3_bind_double(st, 6, a->rate);
         sqlite3_bind_double(st, 7, a->scale);
         sqlite3_bind_double(st, 8, a->offset);
@@ -149,7 +129,7 @@ static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err
         sqlite3_stmt *st = w->ins_event;
         sqlite3_bind_int64(st, 1, id);
         sqlite3_bind_text(st, 2, e->label, -1, SQLITE_STATIC);
-        bind_text_or_null(st, 3, e->context);
+        db_bind_text(st, 3, e->context);
         sqlite3_bind_double(st, 4, e->time);
         if (e->frame >= 0)
             sqlite3_bind_int64(st, 5, e->frame);
@@ -165,7 +145,7 @@ static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err
         sqlite3_bind_text(st, 4, p->corners, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 5, p->origin, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 6, p->channels, -1, SQLITE_STATIC);
-        bind_text_or_null(st, 7, p->cal_matrix);
+        db_bind_text(st, 7, p->cal_matrix);
         rc = step(w, st, "storing a force platform", err);
     }
     for (size_t i = 0; !rc && i < r->n_params; i++) {
@@ -177,7 +157,7 @@ static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err
         sqlite3_bind_int(st, 4, p->type);
         sqlite3_bind_text(st, 5, p->dims, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 6, p->value, -1, SQLITE_STATIC);
-        bind_text_or_null(st, 7, p->description);
+        db_bind_text(st, 7, p->description);
         sqlite3_bind_int(st, 8, p->locked);
         rc = step(w, st, "storing a parameter", err);
     }
@@ -194,12 +174,12 @@ static int store_naming(ingest_writer *w, const trial_rec *r, pl_err *err)
     sqlite3_stmt *st = w->ins_manifest;
     sqlite3_bind_text(st, 1, r->path, -1, SQLITE_STATIC);
     sqlite3_bind_text(st, 2, nm->pitcher, -1, SQLITE_STATIC);
-    bind_text_or_null(st, 3, nm->session);
-    bind_text_or_null(st, 4, nm->pitch_type);
+    db_bind_text(st, 3, nm->session);
+    db_bind_text(st, 4, nm->pitch_type);
     if (nm->pitch_number > 0)
         sqlite3_bind_int64(st, 5, nm->pitch_number);
-    bind_double_or_null(st, 6, nm->ball_speed_mps);
-    bind_text_or_null(st, 7, nm->kind ? nm->kind : r->kind_from_name);
+    db_bind_real(st, 6, nm->ball_speed_mps);
+    db_bind_text(st, 7, nm->kind ? nm->kind : r->kind_from_name);
     int rc = step(w, st, "storing the file-name fields", err);
     if (rc || (!isfinite(nm->height_m) && !isfinite(nm->mass_kg)))
         return rc;
@@ -219,9 +199,9 @@ static int store_naming(ingest_writer *w, const trial_rec *r, pl_err *err)
     if (rc)
         return rc;
     sqlite3_bind_text(a, 1, nm->pitcher, -1, SQLITE_STATIC);
-    bind_text_or_null(a, 2, nm->session);
-    bind_double_or_null(a, 3, nm->height_m);
-    bind_double_or_null(a, 4, nm->mass_kg);
+    db_bind_text(a, 2, nm->session);
+    db_bind_real(a, 3, nm->height_m);
+    db_bind_real(a, 4, nm->mass_kg);
     s = sqlite3_step(a);
     sqlite3_finalize(a);
     return s == SQLITE_DONE ? PL_OK : db_fail(w->db, "storing anthropometrics from the file name", err);
