@@ -11,10 +11,14 @@
  *     (curveball); Solomito et al. 2015 80.5 +/- 15.5 and 76.3 +/- 15.8; the dissertation's
  *     Table 21 83.5 +/- 18.4 and 79.4 +/- 17.6 (MODEL.md 9);
  *   - every pitch within 35-135 N m: the dissertation's mean +/- 2.6 SD of its pitchers;
- *   - the fastball's mean above the curveball's (all three studies above: p <= 0.01).
- * Before the trajectories were retimed (issue 6 quality) the same cohort gave 110-215 N m,
- * so the test can fail.  The horizontal-abduction and abduction moments around release are
- * not checked: they are still above the published values (src/synth/synth.c, "Loads"). */
+ *   - the fastball's mean above the curveball's (all three studies above: p <= 0.01);
+ * and the largest horizontal-adduction net moment of arm cocking (FC to MER), whose cohort
+ * mean must fall within 70-110 N m (Fleisig et al. 1995: horizontal adduction torque in
+ * arm cocking, the range issue 6 cites).
+ * Before the trajectories were retimed (issue 6 quality) the same cohort gave 110-215 N m
+ * of internal-rotation moment, so the test can fail.  The horizontal-abduction and
+ * abduction moments around release are not checked: they are still about twice the
+ * published values (src/synth/synth.c, "Loads"). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -128,6 +132,28 @@ static void test_published_ir_moment(void **state)
         fail_msg("cohort mean peak internal-rotation moment %.1f N m outside 60-100", all);
     if (!(ff / (double)nff > cb / (double)ncb))
         fail_msg("fastball mean %.1f N m not above curveball mean %.1f N m", ff / (double)nff, cb / (double)ncb);
+
+    /* arm cocking: the cycle points from FC (0 %) up to MER's own percentage */
+    assert_int_equal(sqlite3_prepare_v2(db, "SELECT -min(c.gh_horizontal_abduction_net_nm), count(*) FROM cycle_moment c "
+                                            "JOIN trial_event fc ON fc.trial_id = c.trial_id AND fc.event = 'FC' "
+                                            "JOIN trial_event me ON me.trial_id = c.trial_id AND me.event = 'MER' "
+                                            "JOIN trial_event mi ON mi.trial_id = c.trial_id AND mi.event = 'MIR' "
+                                            "WHERE c.model = 'newton' AND c.pct <= 100.0 * (me.frame - fc.frame) / "
+                                            "(mi.frame - fc.frame) GROUP BY c.trial_id ORDER BY c.trial_id",
+                                        -1, &st, NULL),
+                     SQLITE_OK);
+    double hadd = 0;
+    size_t nh = 0;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        assert_true(sqlite3_column_int(st, 1) >= 40); /* MER falls past 40 % of the cycle */
+        hadd += sqlite3_column_double(st, 0);
+        nh++;
+    }
+    sqlite3_finalize(st);
+    assert_int_equal(nh, 8);
+    hadd /= (double)nh;
+    if (!(hadd >= 70.0 && hadd <= 110.0))
+        fail_msg("cohort mean peak cocking horizontal-adduction moment %.1f N m outside 70-110", hadd);
     db_close(db);
     fclose(devnull);
 }

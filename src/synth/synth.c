@@ -12,7 +12,7 @@
  * the shapes follow (collegiate pitchers; Fleisig et al. 1999, Werner et al. 1993, Escamilla
  * et al. 1998, Dun et al. 2008 for pitch types): maximal external rotation 165-180 deg, peak
  * internal-rotation velocity 4,500-7,000 deg/s shortly after release, peak elbow extension
- * velocity about 2,400 deg/s shortly before it, trunk rotation velocity about 1,200 deg/s,
+ * velocity about 2,300 deg/s shortly before it, trunk rotation velocity about 1,000-1,200 deg/s,
  * foot contact to release about 0.145 s, release at 65-80 % of the FC-MIR cycle, stride
  * about 80 % of height; the curveball is the slowest pitch, with less arm speed and a
  * supinated forearm at release, the change-up has the slower arm and the more pronated
@@ -23,18 +23,20 @@
  * Loads (what `compute --model newton` makes of these shapes; checked in
  * tests/test_synth_kinetics.c): the joint moments are the segments' inertia answering the
  * motion, so the shapes are timed to keep them near published Newtonian values (GH
- * internal-rotation moment 60-100 N m, Fleisig et al. 1995, 2006; dissertation Table 21).
+ * internal-rotation moment 60-100 N m, Fleisig et al. 1995, 2006; dissertation Table 21;
+ * horizontal adduction in arm cocking 70-110 N m, Fleisig et al. 1995).  The timings were
+ * chosen by measuring the stage's moments on small cohorts, not derived.
  * Three timings dominate: how fast the arm is whipped back into external rotation while
  * the elbow is at 90 deg (the forearm and hand circle the humeral axis, so the shoulder
  * holds m w^2 r of them), how much elbow flexion is left when the internal rotation peaks
  * (r again, at 80-100 rad/s), and whether the elbow and the arm stop abruptly at release
  * (a hand decelerating 0.3 m from the shoulder is a horizontal-abduction moment).  Hence
  * the early, long external rotation and trunk rotation, the elbow extension peaking
- * 15 ms before release to a nearly straight arm, and follow-through motions that begin
+ * 25 ms before release to a nearly straight arm, and follow-through motions that begin
  * at release.  What the shapes do not give yet: the hand end moves at about half the
- * ball speed at release (the ball is launched at the pitch speed regardless), and the
- * horizontal-abduction and adduction moments around release stay 2-4 times the published
- * deceleration values.
+ * ball speed at release, mostly not toward the target (the ball is launched at the pitch
+ * speed regardless), and the horizontal-abduction and abduction moments around release
+ * (about 150-250 N m) stay about twice the published deceleration values.
  *
  * Only the trunk, shoulder cluster and throwing arm carry the model's geometry exactly; the
  * head, glove arm, pelvis and legs are placed plausibly (the glove arm as a mirrored arm
@@ -494,18 +496,18 @@ static void draw_pitcher(const synth_options *o, size_t i, pitcher_fx *p)
     p->br_pct = draw(&r, 0.72, 0.018, 0.685, 0.76);
     p->q_mer = draw(&r, -172.0, 3.0, -178.0, -167.0);
     p->v_ir = draw(&r, 5200.0, 300.0, 4450.0, 5900.0);
-    p->v_ext = draw(&r, 2400.0, 130.0, 2100.0, 2700.0);
+    p->v_ext = draw(&r, 2330.0, 125.0, 2040.0, 2620.0);
     p->ir_lag = draw(&r, 0.006, 0.0012, 0.003, 0.009);
     p->elbow_fc = draw(&r, 92.0, 6.0, 80.0, 105.0);
-    p->elbow_end = draw(&r, 12.0, 3.0, 6.0, 20.0);
+    p->elbow_end = draw(&r, 14.0, 3.0, 8.0, 22.0);
     p->abd = draw(&r, 93.0, 5.0, 80.0, 105.0);
     p->hz_fc = draw(&r, 24.0, 6.0, 10.0, 40.0);
-    p->hz_br = draw(&r, -18.0, 4.0, -28.0, -8.0);
+    p->hz_br = draw(&r, -26.0, 4.0, -36.0, -16.0);
     p->tilt0 = draw(&r, -3.0, 2.0, -8.0, 2.0);
-    p->tilt_I = draw(&r, 30.0, 4.0, 20.0, 40.0);
-    p->lean_I = draw(&r, 20.0, 5.0, 8.0, 32.0);
+    p->tilt_I = draw(&r, 25.0, 4.0, 15.0, 35.0);
+    p->lean_I = draw(&r, 16.0, 5.0, 4.0, 28.0);
     p->rot0 = draw(&r, -88.0, 4.0, -98.0, -78.0);
-    p->rot_I = draw(&r, 122.0, 6.0, 108.0, 136.0);
+    p->rot_I = draw(&r, 130.0, 4.0, 124.0, 140.0);
     p->pron0 = draw(&r, 55.0, 6.0, 40.0, 70.0);
     p->stride = H * draw(&r, 0.80, 0.035, 0.70, 0.90);
     p->lift_s = draw(&r, 0.45, 0.04, 0.36, 0.55);
@@ -648,42 +650,43 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord_move(&q[SYNTH_Q_TRUNK_Z], L + 0.05, -0.05, 0.10, -0.30 * s, 1);
     coord_move(&q[SYNTH_Q_TRUNK_Z], R, R + 0.12, R + 0.35, -0.08 * s, 1);
     /* Trunk angles (deg): forward tilt and lean to the glove side by release, rotation from
-     * the closed set position (-90) past facing the plate, peaking near 1,100 deg/s 30 ms
-     * after contact.  The rotation starts 90 ms before contact, so it speeds up over 120 ms
+     * the closed set position (-90) past facing the plate, peaking near 1,050 deg/s 20 ms
+     * after contact.  The rotation starts 130 ms before contact, so it speeds up over 150 ms
      * rather than all in early cocking: the tangential push of the trunk on the arm, with
      * the forearm upright, is most of the cocking horizontal-adduction and internal-rotation
      * moments (file comment, "Loads"). */
     coord_init(&q[SYNTH_Q_TILT], p->tilt0);
-    coord_move(&q[SYNTH_Q_TILT], -0.15, 0.08, 0.40, p->tilt_I + 1.5 * j2, 2);
+    coord_move(&q[SYNTH_Q_TILT], -0.05, 0.08, 0.25, p->tilt_I + 1.5 * j2, 2);
     coord_init(&q[SYNTH_Q_LEAN], -3.0);
     coord_move(&q[SYNTH_Q_LEAN], -0.10, 0.07, 0.26, p->lean_I + 1.5 * j3, 2);
     coord_init(&q[SYNTH_Q_ROTATION], p->rot0);
     coord_move(&q[SYNTH_Q_ROTATION], L - 0.25, L, L + 0.25, -8.0, 1);
-    coord_move(&q[SYNTH_Q_ROTATION], -0.09, 0.03, 0.22, p->rot_I + 3.0 * j4, 2);
+    coord_move(&q[SYNTH_Q_ROTATION], -0.13, 0.02, 0.20, p->rot_I + 3.0 * j4, 2);
     /* GH abduction: the arm comes up out of the glove to about 90 deg by foot contact. */
     coord_init(&q[SYNTH_Q_ABDUCTION], 25.0);
     coord_move(&q[SYNTH_Q_ABDUCTION], L, L + 0.2, -0.02, p->abd + 1.5 * j5 - 25.0, 1);
-    coord_move(&q[SYNTH_Q_ABDUCTION], R + 0.04, R + 0.06, R + 0.35, -60.0, 1);
-    /* Horizontal abduction: behind the trunk at contact, forward from 100 ms before it
-     * (peak rate 100 ms before MER) to release, far across the chest in follow-through
-     * without a pause at release (a stop there is a horizontal-abduction moment). */
+    coord_move(&q[SYNTH_Q_ABDUCTION], R + 0.04, R + 0.06, R + 0.35, -80.0, 1);
+    /* Horizontal abduction: behind the trunk at contact, forward from 50 ms before it
+     * (peak rate 120 ms before MER) to release, on across the chest in follow-through
+     * without a pause at release (a stop there is a horizontal-abduction moment); the
+     * follow-through stays short of -90 deg, where the X-Y-Z sequence locks. */
     double hz_fc = p->hz_fc + 2.0 * j6;
     coord_init(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], -35.0);
     coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], L, L + 0.22, -0.01, hz_fc + 35.0, 1);
-    coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], -0.10, M - 0.10, R, p->hz_br - hz_fc, 1);
-    coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], R, R + 0.05, R + 0.35, -70.0, 1);
-    /* Axial rotation: external rotation in cocking down to MER exactly at M, from 80 ms
+    coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], -0.05, M - 0.12, R, p->hz_br - hz_fc, 1);
+    coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], R, R + 0.03, R + 0.20, -45.0, 1);
+    /* Axial rotation: external rotation in cocking down to MER exactly at M, from 70 ms
      * before contact so its rate stays near 1,100 deg/s (an arm whipped back at 2,000 deg/s
-     * with the elbow at 90 deg needs a 200 N m internal-rotation moment), slowing gently
-     * into MER; one internal rotation bump from M to MIR exactly at I with its peak v_ir at
-     * R + lag, then the arm's return in follow-through. */
+     * with the elbow at 90 deg needs a 200 N m internal-rotation moment), peaking 100 ms
+     * before MER and slowing gently into it; one internal rotation bump from M to MIR
+     * exactly at I with its peak v_ir at R + lag, then the arm's return in follow-through. */
     coord *ax = &q[SYNTH_Q_AXIAL];
     coord_init(ax, -15.0);
     coord_move(ax, L, L + 0.2, 0.0, -30.0, 1);
-    coord_move(ax, -0.08, M - 0.075, M, q_mer + 45.0, 1);
+    coord_move(ax, -0.07, M - 0.10, M, q_mer + 45.0, 1);
     coord_peak(ax, M, R + lag, I, v_ir, 2);
     coord_move(ax, I, I + 0.08, I + 0.28, -25.0, 1);
-    /* Elbow: about 90 deg through cocking, extension peaking at v_ext 15 ms before release
+    /* Elbow: about 90 deg through cocking, extension peaking at v_ext 25 ms before release
      * down to elbow_end, flexing again in follow-through.  The extension is early enough
      * that the fast internal rotation meets a nearly straight arm: the forearm and hand
      * circling the humeral axis at 80-100 rad/s pull on the elbow with m w^2 r, and r is
@@ -693,19 +696,20 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord *el = &q[SYNTH_Q_ELBOW_FLEXION];
     coord_init(el, 105.0);
     coord_move(el, L, L + 0.2, 0.0, e_fc - 105.0, 1);
-    /* the extension ends 15 ms after release; its start follows from v_ext and the range */
-    double eb = R + 0.015, ec = R - 0.015, ea = eb - (e_start - e_end) / (v_ext * shape_phi(2));
+    /* the extension ends 25 ms after release (a quicker stop is a horizontal-abduction
+     * moment at the shoulder); its start follows from v_ext and the range */
+    double eb = R + 0.025, ec = R - 0.025, ea = eb - (e_start - e_end) / (v_ext * shape_phi(2));
     /* (a short cocking clips the range rather than the 8 deg flexion before it, so the
      * elbow never passes straight) */
     ea = clampd(ea, 0.02, ec - 0.01);
     coord_move(el, 0.0, 0.5 * ea, ea, 8.0, 1);
     coord_peak(el, ea, ec, eb, -v_ext, 2);
-    coord_move(el, eb + 0.06, eb + 0.10, eb + 0.30, 40.0, 1);
+    coord_move(el, eb + 0.06, eb + 0.085, eb + 0.30, 50.0, 1);
     /* Wrist: extended in cocking (most extended 20 ms before MER), flexing through release
-     * at about 2,000 deg/s peaking 15 ms before it; ulnar deviation at release. */
+     * at about 2,300 deg/s peaking 20 ms before it; ulnar deviation at release. */
     coord_init(&q[SYNTH_Q_WRIST_FLEXION], -5.0);
     coord_move(&q[SYNTH_Q_WRIST_FLEXION], L, 0.0, M - 0.02, -40.0, 1);
-    coord_move(&q[SYNTH_Q_WRIST_FLEXION], M - 0.02, R - 0.015, R + 0.06, 85.0, 2);
+    coord_move(&q[SYNTH_Q_WRIST_FLEXION], M - 0.02, R - 0.02, R + 0.06, 95.0, 2);
     coord_move(&q[SYNTH_Q_WRIST_FLEXION], R + 0.06, R + 0.15, R + 0.35, -15.0, 1);
     coord_init(&q[SYNTH_Q_WRIST_DEVIATION], 5.0);
     coord_move(&q[SYNTH_Q_WRIST_DEVIATION], M - 0.03, R, R + 0.08, 12.0, 1);
