@@ -504,8 +504,8 @@ static void draw_pitcher(const synth_options *o, size_t i, pitcher_fx *p)
     p->hz_fc = draw(&r, 24.0, 6.0, 10.0, 40.0);
     p->hz_br = draw(&r, -26.0, 4.0, -36.0, -16.0);
     p->tilt0 = draw(&r, -3.0, 2.0, -8.0, 2.0);
-    p->tilt_I = draw(&r, 25.0, 4.0, 15.0, 35.0);
-    p->lean_I = draw(&r, 16.0, 5.0, 4.0, 28.0);
+    p->tilt_I = draw(&r, 33.0, 4.0, 23.0, 43.0);
+    p->lean_I = draw(&r, 24.0, 5.0, 12.0, 36.0);
     p->rot0 = draw(&r, -88.0, 4.0, -98.0, -78.0);
     p->rot_I = draw(&r, 130.0, 4.0, 124.0, 140.0);
     p->pron0 = draw(&r, 55.0, 6.0, 40.0, 70.0);
