@@ -33,7 +33,12 @@
  * (a hand decelerating 0.3 m from the shoulder is a horizontal-abduction moment).  Hence
  * the early, long external rotation and trunk rotation, the elbow extension peaking
  * 25 ms before release to a nearly straight arm, and follow-through motions that begin
- * at release.  What the shapes do not give yet: the hand end moves at about half the
+ * at release.  The price is an elbow already extending at MER (about 65 deg there, against
+ * the published 90-100): peaking the extension 12 ms instead of 25 ms before release gives
+ * 80 deg at MER but raises the cohort's internal-rotation moment from about 70 to 120 N m
+ * and the horizontal-abduction moment around release from about 180 to 320 N m, since the
+ * arm is then still bent when the internal rotation reaches speed.  What the shapes do
+ * not give yet: the hand end moves at about half the
  * ball speed at release, mostly not toward the target (the ball is launched at the pitch
  * speed regardless), and the horizontal-abduction and abduction moments around release
  * (about 150-250 N m) stay about twice the published deceleration values.
