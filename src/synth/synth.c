@@ -38,10 +38,10 @@
  * 80 deg at MER but raises the cohort's internal-rotation moment from about 70 to 120 N m
  * and the horizontal-abduction moment around release from about 180 to 320 N m, since the
  * arm is then still bent when the internal rotation reaches speed.  What the shapes do
- * not give yet: the hand end moves at about half the
- * ball speed at release, mostly not toward the target (the ball is launched at the pitch
- * speed regardless), and the horizontal-abduction and abduction moments around release
- * (about 150-250 N m) stay about twice the published deceleration values.
+ * not give yet: the hand end moves at about half the ball speed at release, mostly not
+ * toward the target (the ball is launched at the pitch speed regardless), and the
+ * horizontal-abduction and abduction moments around release (about 150-250 N m) stay
+ * about twice the published deceleration values.
  *
  * Only the trunk, shoulder cluster and throwing arm carry the model's geometry exactly; the
  * head, glove arm, pelvis and legs are placed plausibly (the glove arm as a mirrored arm
