@@ -7,7 +7,8 @@
  *   import   `pitchlab import c3d` into a fresh database (parallel parsing, one writer);
  *   blob     inserting the same number of bytes as plain BLOBs in one transaction (the
  *            floor of the database).
- * Prints MB/s of each and the ratios parse/cat and import/blob against the targets. */
+ * Prints MB/s of each (best of three interleaved runs) and the ratios parse/cat and
+ * import/blob against the targets. */
 #include <dirent.h>
 #include <math.h>
 #include <stdio.h>
@@ -197,10 +198,22 @@ static double time_blob(const char *dbpath, const file_list *l)
     return dt;
 }
 
+#define BENCH_REPEATS 3
+
+static double min2(double a, double b) { return a < b ? a : b; }
+
+/* Each figure is the best of BENCH_REPEATS runs, interleaved, so that disk and page-cache
+ * noise (which dominates single runs of the two database figures) hits all of them alike. */
 static void report(const char *name, file_list *l, char *dir, const char *dbpath)
 {
     time_cat(l); /* warm the page cache for everyone */
-    double cat = time_cat(l), parse = time_parse(l), import = time_import(dbpath, dir), blob = time_blob(dbpath, l);
+    double cat = 1e30, parse = 1e30, import = 1e30, blob = 1e30;
+    for (int r = 0; r < BENCH_REPEATS; r++) {
+        cat = min2(cat, time_cat(l));
+        parse = min2(parse, time_parse(l));
+        import = min2(import, time_import(dbpath, dir));
+        blob = min2(blob, time_blob(dbpath, l));
+    }
     unlink(dbpath);
     printf("%s: %zu files, %.1f MB\n", name, l->n, (double)l->bytes / 1e6);
     printf("  cat     %8.1f MB/s   (floor of the machine)\n", mbs(l->bytes, cat));
