@@ -235,6 +235,15 @@ int main(int argc, char **argv)
         fprintf(stderr, "pitchlab: no command %s (see: pitchlab help)\n", sub_argv[0]);
         return 2;
     }
+    /* A command that needs arguments, given none, prints its usage (with an example). */
+    static const char *const runs_bare[] = {"help", "init", "compute", "demo", NULL};
+    int bare_ok = 0;
+    for (const char *const *b = runs_bare; *b; b++)
+        bare_ok |= strcmp(*b, cmd->name) == 0;
+    if (sub_argc == 1 && !bare_ok) {
+        fputs(cmd->usage, stdout);
+        return 2;
+    }
     int rc = cmd->handler(&ctx, sub_argc, sub_argv, &err);
     fflush(ctx.out);
     if (rc != PL_OK && err.msg[0])

@@ -61,3 +61,11 @@ $ sh -c 'printf "CREATE VIEW two AS SELECT 1 + 1 AS x;\nSELECT x FROM two;\n" > 
 $ sh -c 'printf "CREATE VIEW bad AS SELEC 1;\n" > b.sql; pitchlab sql b.sql'
 ? 1
 ! line 1
+# a command that needs arguments, given none, prints its usage with an example
+$ pitchlab whatif
+? 2
+> usage: pitchlab whatif
+> example:
+$ pitchlab fit
+? 2
+> usage: pitchlab fit

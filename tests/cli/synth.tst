@@ -5,6 +5,9 @@ $ pitchlab help synth
 > example: pitchlab synth --out cohort
 $ pitchlab synth
 ? 2
+> usage: pitchlab synth
+$ pitchlab synth --seed 3
+? 2
 ! synth needs --out DIR
 $ pitchlab synth --out c --pitchers 0
 ? 2
