@@ -1,6 +1,9 @@
 /* cli.c - argument helpers and `pitchlab help` (see cli.h). */
 #include "cli.h"
 
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 const struct cli_command *cli_find(const char *name)
@@ -65,6 +68,46 @@ int cli_no_more_options(int argc, char **argv, const char *cmd, pl_err *err)
         if (strncmp(argv[i], "--", 2) == 0)
             return pl_fail(err, PL_EUSAGE, "unknown option %s for %s (see: pitchlab help %s)", argv[i], cmd, cmd);
     }
+    return PL_OK;
+}
+
+int cli_parse_id(const char *opt, const char *text, long long *id, pl_err *err)
+{
+    char *end;
+    long long v = strtoll(text, &end, 10);
+    if (*end || end == text || v < 1)
+        return pl_fail(err, PL_EUSAGE, "%s takes a trial id (a positive number), not \"%s\"", opt, text);
+    *id = v;
+    return PL_OK;
+}
+
+int cli_parse_double(const char *opt, const char *text, double *x, pl_err *err)
+{
+    char *end;
+    double v = strtod(text, &end);
+    if (*end || end == text || !isfinite(v))
+        return pl_fail(err, PL_EUSAGE, "%s takes a number, not \"%s\"", opt, text);
+    *x = v;
+    return PL_OK;
+}
+
+int cli_parse_size(const char *opt, const char *text, size_t *x, pl_err *err)
+{
+    char *end;
+    long long v = strtoll(text, &end, 10);
+    if (*end || end == text || v < 1)
+        return pl_fail(err, PL_EUSAGE, "%s takes a positive whole number, not \"%s\"", opt, text);
+    *x = (size_t)v;
+    return PL_OK;
+}
+
+int cli_parse_jobs(const char *opt, const char *text, int *jobs, pl_err *err)
+{
+    char *end;
+    long v = strtol(text, &end, 10);
+    if (*end || end == text || v < 1 || v > CLI_MAX_JOBS)
+        return pl_fail(err, PL_EUSAGE, "%s takes a number from 1 to %d, not \"%s\"", opt, CLI_MAX_JOBS, text);
+    *jobs = (int)v;
     return PL_OK;
 }
 

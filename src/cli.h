@@ -41,6 +41,18 @@ int cli_take_flag(int *argc, char **argv, const char *name);
  * starts with "--", else PL_OK. */
 int cli_no_more_options(int argc, char **argv, const char *cmd, pl_err *err);
 
+/* Option values.  Each converts text (the value of option `opt`) or fails with PL_EUSAGE and
+ * a message naming the option and the text:
+ *   cli_parse_id      a positive integer id (--trial 12)
+ *   cli_parse_double  a finite number (--gain 35)
+ *   cli_parse_size    a positive whole number (--window 30)
+ *   cli_parse_jobs    a thread count from 1 to CLI_MAX_JOBS (--jobs 2) */
+#define CLI_MAX_JOBS 64
+int cli_parse_id(const char *opt, const char *text, long long *id, pl_err *err) __attribute__((warn_unused_result));
+int cli_parse_double(const char *opt, const char *text, double *x, pl_err *err) __attribute__((warn_unused_result));
+int cli_parse_size(const char *opt, const char *text, size_t *x, pl_err *err) __attribute__((warn_unused_result));
+int cli_parse_jobs(const char *opt, const char *text, int *jobs, pl_err *err) __attribute__((warn_unused_result));
+
 /* Command handlers, one per top-level command (src/cmd_*.c). */
 int cmd_help(cli_ctx *ctx, int argc, char **argv, pl_err *err);
 int cmd_init(cli_ctx *ctx, int argc, char **argv, pl_err *err);

@@ -39,20 +39,10 @@ static int parse_options(int argc, char **argv, compute_options *co, pl_err *err
         return rc;
     if (argc > 1)
         return pl_fail(err, PL_EUSAGE, "compute takes no arguments, not \"%s\" (see: pitchlab help compute)", argv[1]);
-    if (trial) {
-        char *end;
-        long long id = strtoll(trial, &end, 10);
-        if (*end || end == trial || id < 1)
-            return pl_fail(err, PL_EUSAGE, "--trial takes a trial id (a positive number), not \"%s\"", trial);
-        co->trial_id = id;
-    }
-    if (jobs) {
-        char *end;
-        long j = strtol(jobs, &end, 10);
-        if (*end || end == jobs || j < 1 || j > 64)
-            return pl_fail(err, PL_EUSAGE, "--jobs takes a number from 1 to 64, not \"%s\"", jobs);
-        co->jobs = (int)j;
-    }
+    if (trial && (rc = cli_parse_id("--trial", trial, &co->trial_id, err)))
+        return rc;
+    if (jobs && (rc = cli_parse_jobs("--jobs", jobs, &co->jobs, err)))
+        return rc;
     return PL_OK;
 }
 

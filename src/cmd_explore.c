@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "sbuf.h"
 #include "db.h"
 #include "explore.h"
 
@@ -37,36 +38,6 @@ static int take_all(int *argc, char **argv, const char *name, const char **v, si
     }
 }
 
-static int to_id(const char *opt, const char *text, long long *id, pl_err *err)
-{
-    char *end;
-    long long v = strtoll(text, &end, 10);
-    if (*end || end == text || v < 1)
-        return pl_fail(err, PL_EUSAGE, "%s takes a trial id (a positive number), not \"%s\"", opt, text);
-    *id = v;
-    return PL_OK;
-}
-
-static int to_double(const char *opt, const char *text, double *x, pl_err *err)
-{
-    char *end;
-    double v = strtod(text, &end);
-    if (*end || end == text || !isfinite(v))
-        return pl_fail(err, PL_EUSAGE, "%s takes a number, not \"%s\"", opt, text);
-    *x = v;
-    return PL_OK;
-}
-
-static int to_size(const char *opt, const char *text, size_t *x, pl_err *err)
-{
-    char *end;
-    long long v = strtoll(text, &end, 10);
-    if (*end || end == text || v < 1)
-        return pl_fail(err, PL_EUSAGE, "%s takes a positive whole number, not \"%s\"", opt, text);
-    *x = (size_t)v;
-    return PL_OK;
-}
-
 /* The checks every explorer command ends its parsing with. */
 static int finish(int argc, char **argv, const char *cmd, const char *trial, pl_err *err)
 {
@@ -82,16 +53,11 @@ static int finish(int argc, char **argv, const char *cmd, const char *trial, pl_
 
 static void json_string(FILE *out, const char *s)
 {
-    fputc('"', out);
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\')
-            fprintf(out, "\\%c", *s);
-        else if ((unsigned char)*s < 0x20)
-            fprintf(out, "\\u%04x", (unsigned)(unsigned char)*s);
-        else
-            fputc(*s, out);
-    }
-    fputc('"', out);
+    sbuf b;
+    sbuf_init(&b);
+    sbuf_add_json_string(&b, s);
+    fputs(sbuf_str(&b), out);
+    sbuf_free(&b);
 }
 
 static void json_number(FILE *out, double v)
@@ -141,7 +107,7 @@ int cmd_whatif(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         rc = pl_fail(err, PL_EUSAGE, "whatif needs at least one --set CHANGE, e.g. --set 'trunk_lean+=10deg'");
     explore_whatif_opts o = {.changes = changes, .nchange = nchange, .muscle_set = set_name, .save_name = save};
     if (!rc)
-        rc = to_id("--trial", trial, &o.trial_id, err);
+        rc = cli_parse_id("--trial", trial, &o.trial_id, err);
     if (rc)
         return rc;
     sqlite3 *db;
@@ -231,21 +197,21 @@ int cmd_simulate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
                           .rtol = NAN, .atol = NAN, .stepper = stepper, .muscle_set = set_name, .initial_q = q0,
                           .initial_qdot = qd0, .store = 1};
     if (!rc)
-        rc = to_id("--trial", trial, &o.trial_id, err);
+        rc = cli_parse_id("--trial", trial, &o.trial_id, err);
     if (!rc && !free_c)
         rc = pl_fail(err, PL_EUSAGE, "simulate needs --free COORD[,COORD...], e.g. --free elbow_flexion");
     if (!rc && mass_lb && mass_kg)
         rc = pl_fail(err, PL_EUSAGE, "give --mass-lb or --mass-kg, not both");
-    if (!rc && mass_lb && !(rc = to_double("--mass-lb", mass_lb, &o.load_mass_kg, err)))
+    if (!rc && mass_lb && !(rc = cli_parse_double("--mass-lb", mass_lb, &o.load_mass_kg, err)))
         o.load_mass_kg *= LB_KG;
     if (!rc && mass_kg)
-        rc = to_double("--mass-kg", mass_kg, &o.load_mass_kg, err);
+        rc = cli_parse_double("--mass-kg", mass_kg, &o.load_mass_kg, err);
     if (!rc && rtol)
-        rc = to_double("--rtol", rtol, &o.rtol, err);
+        rc = cli_parse_double("--rtol", rtol, &o.rtol, err);
     if (!rc && atol)
-        rc = to_double("--atol", atol, &o.atol, err);
+        rc = cli_parse_double("--atol", atol, &o.atol, err);
     if (!rc && steps)
-        rc = to_size("--max-steps", steps, &o.max_steps, err);
+        rc = cli_parse_size("--max-steps", steps, &o.max_steps, err);
     if (!rc)
         rc = frames_opt(frames, &o.frame_from, &o.frame_to, err);
     if (rc)
@@ -326,7 +292,7 @@ int cmd_calibrate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     explore_cal_opts o = {.name = name, .muscles = muscles, .fields = fields, .free_coords = free_c, .map = map,
                           .switches = sw, .nswitch = nsw, .rtol = NAN, .atol = NAN, .muscle_set = set_name};
     if (!rc)
-        rc = to_id("--trial", trial, &o.trial_id, err);
+        rc = cli_parse_id("--trial", trial, &o.trial_id, err);
     if (!rc && !name)
         rc = pl_fail(err, PL_EUSAGE, "calibrate needs --name SET: the fitted constants are stored under it");
     if (!rc && target && strcmp(target, "motion") && strcmp(target, "emg"))
@@ -337,19 +303,19 @@ int cmd_calibrate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     if (!rc && o.target_emg && free_c)
         rc = pl_fail(err, PL_EUSAGE, "--free belongs to --target motion");
     if (!rc && mvc)
-        rc = to_id("--mvc-trial", mvc, &o.mvc_trial_id, err);
+        rc = cli_parse_id("--mvc-trial", mvc, &o.mvc_trial_id, err);
     if (!rc && window)
-        rc = to_size("--window", window, &o.window, err);
+        rc = cli_parse_size("--window", window, &o.window, err);
     if (!rc && factor)
-        rc = to_double("--bound-factor", factor, &o.bound_factor, err);
+        rc = cli_parse_double("--bound-factor", factor, &o.bound_factor, err);
     if (!rc && factor && !(o.bound_factor > 1))
         rc = pl_fail(err, PL_EUSAGE, "--bound-factor must be > 1, not %s", factor);
     if (!rc && iters)
-        rc = to_size("--max-iter", iters, &o.max_iter, err);
+        rc = cli_parse_size("--max-iter", iters, &o.max_iter, err);
     if (!rc && rtol)
-        rc = to_double("--rtol", rtol, &o.rtol, err);
+        rc = cli_parse_double("--rtol", rtol, &o.rtol, err);
     if (!rc && atol)
-        rc = to_double("--atol", atol, &o.atol, err);
+        rc = cli_parse_double("--atol", atol, &o.atol, err);
     if (!rc)
         rc = frames_opt(frames, &o.frame_from, &o.frame_to, err);
     if (rc)
@@ -391,13 +357,13 @@ int cmd_emg(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         rc = finish(argc, argv, "emg", trial, err);
     explore_emg_opts o = {.map = map, .gain = NAN, .muscle_set = set_name, .store = 1};
     if (!rc)
-        rc = to_id("--trial", trial, &o.trial_id, err);
+        rc = cli_parse_id("--trial", trial, &o.trial_id, err);
     if (!rc && mvc)
-        rc = to_id("--mvc-trial", mvc, &o.mvc_trial_id, err);
+        rc = cli_parse_id("--mvc-trial", mvc, &o.mvc_trial_id, err);
     if (!rc && window)
-        rc = to_size("--window", window, &o.window, err);
+        rc = cli_parse_size("--window", window, &o.window, err);
     if (!rc && gain)
-        rc = to_double("--gain", gain, &o.gain, err);
+        rc = cli_parse_double("--gain", gain, &o.gain, err);
     if (!rc)
         rc = frames_opt(frames, &o.frame_from, &o.frame_to, err);
     if (rc)

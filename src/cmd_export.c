@@ -56,10 +56,9 @@ int cmd_export(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         return pl_fail(err, PL_EUSAGE, "export needs --trial ID (see: pitchlab help export)");
     if (!csv)
         return pl_fail(err, PL_EUSAGE, "export writes CSV only: give --csv (see: pitchlab help export)");
-    char *end;
-    long long id = strtoll(trial, &end, 10);
-    if (*end || end == trial || id < 1)
-        return pl_fail(err, PL_EUSAGE, "--trial takes a trial id (a positive number), not \"%s\"", trial);
+    long long id;
+    if ((rc = cli_parse_id("--trial", trial, &id, err)))
+        return rc;
     sqlite3 *db;
     if ((rc = db_open(db_default_path(ctx->db_path), 0, &db, err)))
         return rc;

@@ -20,13 +20,8 @@ static int import_c3d(cli_ctx *ctx, sqlite3 *db, int argc, char **argv, pl_err *
     if (argc < 2)
         return pl_fail(err, PL_EUSAGE, "import c3d needs at least one file or directory (see: pitchlab help import)");
     o.name_pattern = pattern;
-    if (jobs) {
-        char *end;
-        long j = strtol(jobs, &end, 10);
-        if (*end || j < 1 || j > 64)
-            return pl_fail(err, PL_EUSAGE, "--jobs takes a number from 1 to 64, not \"%s\"", jobs);
-        o.jobs = (int)j;
-    }
+    if (jobs && (rc = cli_parse_jobs("--jobs", jobs, &o.jobs, err)))
+        return rc;
     ingest_stats st;
     rc = ingest_c3d(db, argv + 1, argc - 1, &o, &st, err);
     if (rc == PL_OK || rc == PL_EPARTIAL)
