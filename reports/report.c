@@ -10,13 +10,13 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "db.h"
-#include "embedded_sql.h"
-#include "fit_plan.h"
+#include "base/db.h"
+#include "base/embedded_sql.h"
+#include "fit/fit_plan.h"
 #include "pdf.h"
 #include "plot.h"
-#include "progress.h"
-#include "sbuf.h"
+#include "base/progress.h"
+#include "base/sbuf.h"
 #include "stats/lmmstat.h"
 
 #define REPORT_MAX_COLS 64

@@ -44,7 +44,7 @@
 #include <sqlite3.h>
 #include <stdio.h>
 
-#include "err.h"
+#include "base/err.h"
 
 typedef struct report_options {
     const char *out_dir;   /* created when missing */

@@ -9,8 +9,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "cli.h"
-#include "version.h"
+#include "cmd/cli.h"
+#include "base/version.h"
 
 const struct cli_command cli_commands[] = {
     {"help", cmd_help, "list the commands, or print one command's usage",

@@ -1,4 +1,4 @@
-/* test_blob.c - the stored layout of per-frame series (src/blob.h).
+/* test_blob.c - the stored layout of per-frame series (src/base/blob.h).
  *
  * Expected values come from the C conversion itself: a stored value must read back as
  * exactly (double)(float)x, the nearest float32, and legacy BLOBs (raw float64, raw float32,
@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "blob.h"
+#include "base/blob.h"
 
 static void fill(double *v, size_t frames, size_t cols, unsigned seed)
 {

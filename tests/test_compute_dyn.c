@@ -1,4 +1,4 @@
-/* test_compute_dyn.c - the dynamics stage through a database (src/compute_dyn.h; MODEL.md 3-5).
+/* test_compute_dyn.c - the dynamics stage through a database (src/compute/compute_dyn.h; MODEL.md 3-5).
  *
  * Most tests write the stage's inputs straight into the tables the kinematics stage fills
  * (trial_kinematics, trial_event) and the import tables it reads (pitcher, anthropometrics,
@@ -24,11 +24,11 @@
 #include <cmocka.h>
 
 #include "c3d_write.h"
-#include "compute_dyn.h"
-#include "compute_kin.h"
-#include "blob.h"
-#include "db.h"
-#include "ingest.h"
+#include "compute/compute_dyn.h"
+#include "compute/compute_kin.h"
+#include "base/blob.h"
+#include "base/db.h"
+#include "ingest/ingest.h"
 #include "loads_reference.h"
 #include "testutil.h"
 

@@ -1,4 +1,4 @@
-/* test_compute_kin.c - the kinematics stage end to end (src/compute_kin.c; MODEL.md 1-3, 6, 7):
+/* test_compute_kin.c - the kinematics stage end to end (src/compute/compute_kin.c; MODEL.md 1-3, 6, 7):
  * C3D trials whose markers this file places by its own geometry from analytic joint-angle
  * functions (a pitch-like motion), written with the C3D writer, imported with ingest_c3d,
  * computed, and the stored rows compared with the analytic functions:
@@ -30,10 +30,10 @@
 #include <unistd.h>
 
 #include "c3d_write.h"
-#include "compute_kin.h"
-#include "blob.h"
-#include "db.h"
-#include "ingest.h"
+#include "compute/compute_kin.h"
+#include "base/blob.h"
+#include "base/db.h"
+#include "ingest/ingest.h"
 #include "kin_testutil.h"
 
 #define PI 3.14159265358979323846

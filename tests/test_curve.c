@@ -1,4 +1,4 @@
-/* test_curve.c - curve statistics over the pitch cycle (src/stats/curve.c, src/curve_fit.c).
+/* test_curve.c - curve statistics over the pitch cycle (src/stats/curve.c, src/fit/curve_fit.c).
  *
  * 1. At every point the curve's contrast equals what `fit` (fit_run) gives for a view of that
  *    point's rows: the pairwise contrast "CB - FF" (estimate, SE, Satterthwaite df, t, p).
@@ -35,10 +35,10 @@
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_errno.h>
 
-#include "curve_fit.h"
-#include "db.h"
-#include "fit.h"
-#include "ingest.h"
+#include "fit/curve_fit.h"
+#include "base/db.h"
+#include "fit/fit.h"
+#include "ingest/ingest.h"
 #include "report.h"
 #include "stats/curve.h"
 #include "stats/lmm.h"

@@ -11,9 +11,9 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "db.h"
-#include "err.h"
-#include "hash.h"
+#include "base/db.h"
+#include "base/err.h"
+#include "base/hash.h"
 #include "testutil.h"
 
 static char tmpdir[256];

@@ -21,8 +21,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "db.h"
-#include "err.h"
+#include "base/db.h"
+#include "base/err.h"
 #include "testutil.h"
 
 static char tmpdir[256];

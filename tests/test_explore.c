@@ -1,8 +1,8 @@
-/* test_explore.c - the explorer stages end to end through a database (src/explore.h;
+/* test_explore.c - the explorer stages end to end through a database (src/explore/explore.h;
  * MODEL.md 8 and 10).
  *
  * The group setup writes a one-pitcher synthetic cohort with EMG (src/synth/synth.h), imports
- * it (src/ingest.h) and computes kinematics and Lagrange dynamics; each test works on its own
+ * it (src/ingest/ingest.h) and computes kinematics and Lagrange dynamics; each test works on its own
  * copy of that database.  Expected values come from outside the stage:
  * - whatif: body mass x 1.1 scales every rigid-body (net) peak by 1.1 (every segment mass is a
  *   fraction of it); a muscle's stiffness changes only the rows of the coordinates it spans
@@ -29,15 +29,15 @@
 #include <cmocka.h>
 #include <gsl/gsl_errno.h>
 
-#include "compute_dyn.h"
-#include "compute_kin.h"
-#include "blob.h"
-#include "db.h"
+#include "compute/compute_dyn.h"
+#include "compute/compute_kin.h"
+#include "base/blob.h"
+#include "base/db.h"
 #include "dyn/lagrange.h"
 #include "dyn/model.h"
 #include "dyn/muscle.h"
-#include "explore.h"
-#include "ingest.h"
+#include "explore/explore.h"
+#include "ingest/ingest.h"
 #include "sim/whatif.h"
 #include "synth/synth.h"
 #include "testutil.h"
@@ -115,7 +115,7 @@ static unsigned char *q_blob(sqlite3 *db, const char *sql, long long id, size_t 
     assert_int_equal(sqlite3_prepare_v2(db, sql, -1, &st, NULL), SQLITE_OK);
     sqlite3_bind_int64(st, 1, id);
     assert_int_equal(sqlite3_step(st), SQLITE_ROW);
-    /* Stored series are compressed (src/blob.h): decoded here into the raw little-endian
+    /* Stored series are compressed (src/base/blob.h): decoded here into the raw little-endian
      * layout pitchlab wrote before, float32 for samples, float64 for derived series, which
      * the tests edit in place and store back (blob.h still reads that layout). */
     const void *raw = sqlite3_column_blob(st, 0);
@@ -632,7 +632,7 @@ static void test_simulate_calibrate_compute(void **state)
     for (size_t i = i0; i < i1; i++) {
         double l = get_f64(L + 8 * (i * NM)), v = get_f64(V + 8 * (i * NM)), f = get_f64(F + 8 * (i * NM));
         double want = fitted_k1 * (l - law->e1) + law->k2 * (l - law->e2) + dyn_muscle_alpha(law, v) * fitted_mu * v;
-        /* l, v and f are stored as float32 (src/blob.h): each carries a rounding of 6e-8
+        /* l, v and f are stored as float32 (src/base/blob.h): each carries a rounding of 6e-8
          * relative, which the law's terms (larger than f where they cancel) carry into want. */
         double scale = fabs(fitted_k1 * l) + fabs(law->k2 * l) + fabs(dyn_muscle_alpha(law, v) * fitted_mu * v);
         ASSERT_NEAR(f, want, 2.4e-7 * (scale + fabs(want)) + 1e-9);

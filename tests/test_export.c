@@ -1,4 +1,4 @@
-/* test_export.c - the export stage (src/export.c) and `c3d write-events` (src/c3d_events.c)
+/* test_export.c - the export stage (src/export/export.c) and `c3d write-events` (src/ingest/c3d_events.c)
  * on a synthetic cohort (src/synth) imported and computed through the real stages.
  *
  * Every exported value is read back by parsers written here (comma and tab splitting, the
@@ -26,14 +26,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "blob.h"
+#include "base/blob.h"
 #include "c3d.h"
-#include "c3d_events.h"
-#include "compute_dyn.h"
-#include "compute_kin.h"
-#include "db.h"
-#include "export.h"
-#include "ingest.h"
+#include "ingest/c3d_events.h"
+#include "compute/compute_dyn.h"
+#include "compute/compute_kin.h"
+#include "base/db.h"
+#include "export/export.h"
+#include "ingest/ingest.h"
 #include "synth/synth.h"
 
 #define PI 3.14159265358979323846
@@ -133,7 +133,7 @@ static float f32(const unsigned char *b)
     return f;
 }
 
-/* A stored series (src/blob.h) as doubles (malloc'd), *n values. */
+/* A stored series (src/base/blob.h) as doubles (malloc'd), *n values. */
 static double *blob64(const char *sql, size_t *n)
 {
     sqlite3_stmt *st;

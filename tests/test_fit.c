@@ -1,4 +1,4 @@
-/* test_fit.c - the statistics stage end to end (src/fit.c; MODEL.md section 9).
+/* test_fit.c - the statistics stage end to end (src/fit/fit.c; MODEL.md section 9).
  *
  * Every CSV of ../shared/data/stats is imported with ingest_table_csv, every reference model
  * is fitted through fit_run (levels of the fixed factors as in the record's `columns`), and
@@ -18,9 +18,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "db.h"
-#include "fit.h"
-#include "ingest.h"
+#include "base/db.h"
+#include "fit/fit.h"
+#include "ingest/ingest.h"
 #include "testutil.h"
 
 static char tmpdir[256];

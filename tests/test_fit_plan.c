@@ -1,4 +1,4 @@
-/* test_fit_plan.c - the study plan (src/fit_plan.h): header parsing and its errors, views made
+/* test_fit_plan.c - the study plan (src/fit/fit_plan.h): header parsing and its errors, views made
  * TEMP (the database's schema unchanged), one stored fit per label however often the plan
  * runs, a step that cannot be fitted reported while the others run, --step on one label. */
 #include <setjmp.h>
@@ -11,8 +11,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "db.h"
-#include "fit_plan.h"
+#include "base/db.h"
+#include "fit/fit_plan.h"
 #include "testutil.h"
 
 static char dir[256];

@@ -1,5 +1,5 @@
 /* test_fitstats.c - what `fit` reports besides the fit itself (stats/lmmstat.h, stats/contrast.h
- * through src/fit.c): random slopes, correlated and uncorrelated, on a cohort simulated with a
+ * through src/fit/fit.c): random slopes, correlated and uncorrelated, on a cohort simulated with a
  * known random slope; the within/between decomposition and the test that the two slopes are
  * equal; R^2 and ICC; Wald intervals; the likelihood-ratio test of two stored fits; pairwise
  * adjustments.  Every expected value is R's (lme4 1.1-31, lmerTest 3.1-3, emmeans 1.8.4-1),
@@ -17,9 +17,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "db.h"
-#include "fit.h"
-#include "ingest.h"
+#include "base/db.h"
+#include "fit/fit.h"
+#include "ingest/ingest.h"
 #include "stats/lmm.h"
 #include "testutil.h"
 

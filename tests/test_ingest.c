@@ -23,9 +23,9 @@
 #include <unistd.h>
 
 #include "c3d_write.h"
-#include "blob.h"
-#include "db.h"
-#include "ingest.h"
+#include "base/blob.h"
+#include "base/db.h"
+#include "ingest/ingest.h"
 #include "testutil.h"
 
 

@@ -29,11 +29,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "compute_kin.h"
-#include "curve_fit.h"
-#include "db.h"
-#include "fit.h"
-#include "ingest.h"
+#include "compute/compute_kin.h"
+#include "fit/curve_fit.h"
+#include "base/db.h"
+#include "fit/fit.h"
+#include "ingest/ingest.h"
 #include "synth/synth.h"
 #include "testutil.h"
 

@@ -1,4 +1,4 @@
-/* test_merge.c - shards (src/shard.h) and their merge (src/merge.h).
+/* test_merge.c - shards (src/base/shard.h) and their merge (src/ingest/merge.h).
  *
  * The partition function is checked against FNV-1a's published test vectors.  The merge is
  * checked against a second path to the same database: a synthetic cohort imported and
@@ -19,14 +19,14 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "compute_dyn.h"
-#include "compute_kin.h"
-#include "db.h"
-#include "fit.h"
-#include "ingest.h"
-#include "merge.h"
-#include "sbuf.h"
-#include "shard.h"
+#include "compute/compute_dyn.h"
+#include "compute/compute_kin.h"
+#include "base/db.h"
+#include "fit/fit.h"
+#include "ingest/ingest.h"
+#include "ingest/merge.h"
+#include "base/sbuf.h"
+#include "base/shard.h"
 #include "synth/synth.h"
 
 static char tmpdir[256];

@@ -31,12 +31,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "blob.h"
+#include "base/blob.h"
 #include "c3d_write.h"
-#include "compute_dyn.h"
-#include "compute_kin.h"
-#include "db.h"
-#include "ingest.h"
+#include "compute/compute_dyn.h"
+#include "compute/compute_kin.h"
+#include "base/db.h"
+#include "ingest/ingest.h"
 #include "kin_testutil.h"
 
 #define PI 3.14159265358979323846

@@ -15,11 +15,11 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "db.h"
-#include "ingest.h"
+#include "base/db.h"
+#include "ingest/ingest.h"
 #include "pdf.h"
 #include "report.h"
-#include "sbuf.h"
+#include "base/sbuf.h"
 #include "testutil.h"
 
 static char dir[256];

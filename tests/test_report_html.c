@@ -19,11 +19,11 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "compute_dyn.h"
-#include "compute_kin.h"
-#include "db.h"
-#include "fit_plan.h"
-#include "ingest.h"
+#include "compute/compute_dyn.h"
+#include "compute/compute_kin.h"
+#include "base/db.h"
+#include "fit/fit_plan.h"
+#include "ingest/ingest.h"
 #include "report.h"
 #include "synth/synth.h"
 #include "testutil.h"

@@ -1,4 +1,4 @@
-/* test_storage.c - the stored series through SQLite (schema/015_storage.sql, src/db.c): a
+/* test_storage.c - the stored series through SQLite (schema/015_storage.sql, src/base/db.c): a
  * database written before migration 015 (raw float64 BLOBs, one cycle row per point) still
  * reads after it (the BLOBs exactly, the cycle rows packed into series, so as the nearest
  * float32), the cycle views spell out the per-trial series point by point, and
@@ -14,10 +14,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "blob.h"
-#include "db.h"
-#include "embedded_sql.h"
-#include "err.h"
+#include "base/blob.h"
+#include "base/db.h"
+#include "base/embedded_sql.h"
+#include "base/err.h"
 #include "testutil.h"
 
 static char tmpdir[256];

@@ -31,10 +31,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "compute_kin.h"
-#include "blob.h"
-#include "db.h"
-#include "ingest.h"
+#include "compute/compute_kin.h"
+#include "base/blob.h"
+#include "base/db.h"
+#include "ingest/ingest.h"
 #include "kin/frames.h"
 #include "kin/ghjc.h"
 #include "synth/synth.h"

@@ -53,11 +53,11 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "compute_dyn.h"
-#include "compute_kin.h"
-#include "db.h"
+#include "compute/compute_dyn.h"
+#include "compute/compute_kin.h"
+#include "base/db.h"
 #include "dyn/newton.h"
-#include "ingest.h"
+#include "ingest/ingest.h"
 #include "synth/synth.h"
 
 static char tmpdir[256];

@@ -1,5 +1,5 @@
 -- check_invariants.sql - the invariants `pitchlab check` verifies beyond SQLite's own
--- integrity_check (src/cmd_check.c).  Each statement returns at most one row, the first
+-- integrity_check (src/cmd/cmd_check.c).  Each statement returns at most one row, the first
 -- violation it finds, as one column of text naming the row and what is wrong; no row means
 -- the invariant holds.  The sizes are those the schema documents (001_core.sql: marker
 -- samples frames x 4 values and camera_mask one per frame, analog samples n_samples;

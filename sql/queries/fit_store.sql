@@ -1,6 +1,6 @@
--- fit_store.sql - the statements the statistics stage (src/fit.c) stores a fit with, in this
+-- fit_store.sql - the statements the statistics stage (src/fit/fit.c) stores a fit with, in this
 -- order: fit, fit_group, fit_fixef, fit_varcomp, fit_anova, fit_emmeans, fit_pairwise,
--- fit_level_summary.  src/fit.c prepares them one after the other, so their order and their
+-- fit_level_summary.  src/fit/fit.c prepares them one after the other, so their order and their
 -- parameter numbers are its interface; it runs them inside one transaction.
 
 INSERT INTO fit (label, kind, view_name, formula, options, data_hash, n_used, n_dropped, reml, ddf_method,

@@ -4,7 +4,7 @@
 -- measured mass and height (OBP's foot-plant events and trial_lower_body need them).  ?1 = one
 -- trial id, or NULL for every trial; ?2/?3 = N/K of `--shard K/N` (?2 = 0: every shard),
 -- partitioned by pitcher code (the trial's path when it has no pitcher) as import --shard
--- partitions files (src/shard.h).  Sessions first, so the GHJC fit of a session is computed once.
+-- partitions files (src/base/shard.h).  Sessions first, so the GHJC fit of a session is computed once.
 SELECT t.id, t.path, t.content_hash, t.frames, t.point_rate, t.analog_rate, t.kind, t.session_id,
        coalesce(p.throws, 'R'), coalesce(s.throw_direction, '+X'), s.marker_map_id, k.input_hash,
        (SELECT a.mass_kg FROM anthropometrics a WHERE a.pitcher_id = s.pitcher_id AND a.mass_kg IS NOT NULL

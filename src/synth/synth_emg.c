@@ -1,7 +1,7 @@
 /* synth_emg.c - synthetic EMG from the model's muscle forces (synth_emg.h).
  *
  * The arm is MODEL.md 4's four cylinders with MODEL.md 5's five elements, built the way
- * the dynamics stage builds a trial's arm (src/compute_dyn.c): segment masses from the
+ * the dynamics stage builds a trial's arm (src/compute/compute_dyn.c): segment masses from the
  * truth, rest lengths scaled by L4 / rest_reference, attachments by dyn_arm_attachments,
  * laws by dyn_muscle_defaults.  The ball is left out: it changes net moments, never an
  * element's tension, which depends on l and ldot alone.

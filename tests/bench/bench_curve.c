@@ -17,10 +17,10 @@
 #include <sys/stat.h>
 #include <time.h>
 
-#include "curve_fit.h"
-#include "db.h"
-#include "fit.h"
-#include "ingest.h"
+#include "fit/curve_fit.h"
+#include "base/db.h"
+#include "fit/fit.h"
+#include "ingest/ingest.h"
 
 #define BENCH_POINTS 101
 #define BENCH_REF_POINTS 5

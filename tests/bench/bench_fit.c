@@ -22,9 +22,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "db.h"
-#include "fit.h"
-#include "ingest.h"
+#include "base/db.h"
+#include "fit/fit.h"
+#include "ingest/ingest.h"
 #include "stats/lmm.h"
 
 #define BENCH_SMALL_REPS 5

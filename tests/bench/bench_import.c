@@ -29,9 +29,9 @@
 
 #include "c3d.h"
 #include "c3d_write.h"
-#include "db.h"
-#include "ingest.h"
-#include "progress.h"
+#include "base/db.h"
+#include "ingest/ingest.h"
+#include "base/progress.h"
 
 typedef struct file_list {
     char **path;

@@ -1,5 +1,5 @@
 /* fuzz_trial_rec.c - libFuzzer harness over the step from a decoded C3D file to the rows
- * of a trial (src/trial_rec.c: trial_rec_from_mem), file-name fields included.
+ * of a trial (src/ingest/trial_rec.c: trial_rec_from_mem), file-name fields included.
  *
  * The input's first line is a file name (up to 200 bytes), matched against Driveline's
  * --name-pattern with the default plausibility ranges; the rest is the C3D file.  Every
@@ -11,7 +11,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "ingest_int.h"
+#include "ingest/ingest_int.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

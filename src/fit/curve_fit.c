@@ -1,0 +1,650 @@
+/* curve_fit.c - the curve-statistics stage: view -> columns -> stats/curve -> the curve
+ * tables (curve_fit.h is the contract; schema/014_curve.sql the tables).
+ *
+ * Names are checked against the schema before they are quoted into the one SELECT built
+ * here; the rows are read into plain columns (categorical text pooled, one copy per distinct
+ * value), the points and trials numbered, and every result written with the statements of
+ * sql/queries/curve_store.sql in one transaction. */
+#include "fit/curve_fit.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "base/db.h"
+#include "stats/formula.h"
+#include "base/strpool.h"
+#include "base/version.h"
+
+#define CURVE_FIT_NSTMT 3
+
+void curve_fit_options_default(curve_fit_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->alpha = 0.05;
+    o->two_tailed = 1;
+    o->reml = 1;
+    o->seed = 1;
+}
+
+static char *xstrdup(const char *s)
+{
+    if (!s)
+        return NULL;
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d)
+        memcpy(d, s, n);
+    return d;
+}
+
+void curve_fit_result_free(curve_fit_result *r)
+{
+    if (!r)
+        return;
+    free(r->view);
+    free(r->outcome);
+    free(r->formula);
+    free(r->factor);
+    free(r->level_a);
+    free(r->level_b);
+    free(r->contrast);
+    free(r->label);
+    free(r->block);
+    curve_result_free(r->res);
+    free(r);
+}
+
+/* ---- reading ------------------------------------------------------------------------------ */
+
+typedef struct rcol {
+    const char *name;   /* borrowed from the formula (or a literal) */
+    double *num;
+    const char **text;  /* pooled; NULL where the cell is a number */
+    int is_text;
+} rcol;
+
+typedef struct rdata {
+    size_t n, cap, ncol, dropped;
+    rcol *col;          /* [0] trial_id, [1] pct, then the formula's columns */
+    strpool *pool;
+} rdata;
+
+static void rdata_free(rdata *d)
+{
+    for (size_t c = 0; c < d->ncol; c++) {
+        free(d->col[c].num);
+        free((void *)d->col[c].text);
+    }
+    free(d->col);
+    strpool_free(d->pool);
+}
+
+static int add_col(rdata *d, size_t max, const char *name)
+{
+    for (size_t c = 0; c < d->ncol; c++)
+        if (strcmp(d->col[c].name, name) == 0)
+            return 0;
+    if (d->ncol >= max)
+        return -1;
+    d->col[d->ncol++].name = name;
+    return 0;
+}
+
+static size_t expr_count(const formula_expr *e)
+{
+    return e ? (e->kind == FORMULA_EX_COLUMN) + expr_count(e->a) + expr_count(e->b) : 0;
+}
+
+static int add_expr(rdata *d, size_t max, const formula_expr *e)
+{
+    if (!e)
+        return 0;
+    if (e->kind == FORMULA_EX_COLUMN && add_col(d, max, e->column))
+        return -1;
+    return add_expr(d, max, e->a) || add_expr(d, max, e->b) ? -1 : 0;
+}
+
+static int columns_of(const formula *f, rdata *d)
+{
+    size_t max = 3;
+    for (size_t v = 0; v < f->nvars; v++)
+        max += f->vars[v].kind == FORMULA_VAR_EXPR ? expr_count(f->vars[v].expr) : 1;
+    for (size_t r = 0; r < f->nranef; r++)
+        max += f->ranef[r].ngroup;
+    if (!(d->col = calloc(max, sizeof *d->col)))
+        return -1;
+    int bad = add_col(d, max, "trial_id") || add_col(d, max, "pct") || add_col(d, max, f->response);
+    for (size_t v = 0; !bad && v < f->nvars; v++)
+        bad = f->vars[v].kind == FORMULA_VAR_EXPR ? add_expr(d, max, f->vars[v].expr) : add_col(d, max, f->vars[v].column);
+    for (size_t r = 0; !bad && r < f->nranef; r++)
+        for (size_t g = 0; !bad && g < f->ranef[r].ngroup; g++)
+            bad = add_col(d, max, f->ranef[r].group[g]);
+    return bad;
+}
+
+static void add_quoted(sbuf *b, const char *name)
+{
+    sbuf_adds(b, "\"");
+    for (const char *p = name; *p; p++) {
+        if (*p == '"')
+            sbuf_adds(b, "\"\"");
+        else
+            sbuf_add(b, p, 1);
+    }
+    sbuf_adds(b, "\"");
+}
+
+static int grow(rdata *d)
+{
+    size_t cap = d->cap ? 2 * d->cap : 4096;
+    for (size_t c = 0; c < d->ncol; c++) {
+        double *num = realloc(d->col[c].num, cap * sizeof *num);
+        if (!num)
+            return -1;
+        d->col[c].num = num;
+        const char **text = realloc((void *)d->col[c].text, cap * sizeof *text);
+        if (!text)
+            return -1;
+        d->col[c].text = text;
+    }
+    d->cap = cap;
+    return 0;
+}
+
+static int read_view(sqlite3 *db, const char *view, rdata *d, pl_err *err)
+{
+    sbuf q;
+    sbuf_init(&q);
+    sbuf_adds(&q, "SELECT ");
+    for (size_t c = 0; c < d->ncol; c++) {
+        if (c)
+            sbuf_adds(&q, ", ");
+        add_quoted(&q, d->col[c].name);
+    }
+    sbuf_adds(&q, " FROM ");
+    add_quoted(&q, view);
+    if (sbuf_failed(&q)) {
+        sbuf_free(&q);
+        return pl_fail(err, PL_ENOMEM, "out of memory");
+    }
+    sqlite3_stmt *st;
+    int rc = db_prepare(db, sbuf_str(&q), &st, err);
+    sbuf_free(&q);
+    if (rc)
+        return rc;
+    int s;
+    int nc = (int)d->ncol;
+    while (!rc && (s = sqlite3_step(st)) == SQLITE_ROW) {
+        int skip = 0;
+        for (int c = 0; c < nc && !skip; c++)
+            skip = sqlite3_column_type(st, c) == SQLITE_NULL;
+        if (skip) {
+            d->dropped++;
+            continue;
+        }
+        if (d->n == d->cap && grow(d)) {
+            rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
+            break;
+        }
+        for (int c = 0; c < nc && !rc; c++) {
+            rcol *cd = &d->col[c];
+            int t = sqlite3_column_type(st, c);
+            if (t == SQLITE_INTEGER || t == SQLITE_FLOAT) {
+                cd->num[d->n] = sqlite3_column_double(st, c);
+                cd->text[d->n] = NULL;
+            } else {
+                const char *v = (const char *)sqlite3_column_text(st, c);
+                size_t len = (size_t)sqlite3_column_bytes(st, c);
+                cd->num[d->n] = NAN;
+                if (!(cd->text[d->n] = strpool_intern(d->pool, v ? v : "", v ? len : 0)))
+                    rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
+                cd->is_text = 1;
+            }
+        }
+        if (!rc)
+            d->n++;
+    }
+    if (!rc && s != SQLITE_DONE)
+        rc = db_fail(db, view, err);
+    sqlite3_finalize(st);
+    if (rc)
+        return rc;
+    if (d->col[0].is_text || d->col[1].is_text)
+        return pl_fail(err, PL_EDATA, "%s: trial_id and pct must be numbers", view);
+    /* A column with any text is categorical as a whole; its numbers become labels as R writes them. */
+    for (size_t c = 0; c < d->ncol; c++) {
+        rcol *cd = &d->col[c];
+        for (size_t i = 0; cd->is_text && i < d->n; i++)
+            if (!cd->text[i]) {
+                char buf[40];
+                formula_format_number(cd->num[i], buf, sizeof buf);
+                if (!(cd->text[i] = strpool_intern(d->pool, buf, strlen(buf))))
+                    return pl_fail(err, PL_ENOMEM, "out of memory");
+            }
+    }
+    return PL_OK;
+}
+
+static int cmp_dbl(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Sorted distinct values of v (n) into *out (*nout); index of each value by bisection. */
+static int distinct(const double *v, size_t n, double **out, size_t *nout)
+{
+    double *s = malloc((n ? n : 1) * sizeof *s);
+    if (!s)
+        return -1;
+    memcpy(s, v, n * sizeof *s);
+    qsort(s, n, sizeof *s, cmp_dbl);
+    size_t m = 0;
+    for (size_t i = 0; i < n; i++)
+        if (m == 0 || s[i] != s[m - 1])
+            s[m++] = s[i];
+    *out = s;
+    *nout = m;
+    return 0;
+}
+
+static size_t index_of(const double *s, size_t m, double x)
+{
+    size_t lo = 0, hi = m;
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (s[mid] <= x)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* ---- storing ------------------------------------------------------------------------------ */
+
+static void options_json(const curve_fit_options *o, const lmm_options *lo, sbuf *b)
+{
+    sbuf_addf(b, "{\"reml\":%s,\"alpha\":", o->reml ? "true" : "false");
+    sbuf_add_json_number(b, o->alpha);
+    sbuf_addf(b, ",\"two_tailed\":%s,\"n_perm\":%zu,\"seed\":%llu,\"ddf\":\"satterthwaite\",\"df_rft\":\"min\","
+                 "\"bonferroni\":true,\"optimizer\":{\"xtol\":",
+              o->two_tailed ? "true" : "false", o->nperm, (unsigned long long)o->seed);
+    sbuf_add_json_number(b, lo->xtol);
+    sbuf_adds(b, ",\"gtol\":");
+    sbuf_add_json_number(b, lo->gtol);
+    sbuf_addf(b, ",\"max_iter\":%zu,\"max_eval\":%zu}}", lo->max_iter, lo->max_eval);
+}
+
+static int store(sqlite3 *db, curve_fit_result *r, const char *options, pl_err *err)
+{
+    const char *text = db_query_text("sql/queries/curve_store.sql");
+    if (!text)
+        return pl_fail(err, PL_ENOTFOUND, "no compiled-in sql/queries/curve_store.sql");
+    sqlite3_stmt *st[CURVE_FIT_NSTMT] = {0};
+    int rc = PL_OK;
+    for (size_t k = 0; !rc && k < CURVE_FIT_NSTMT; k++)
+        while (!rc && !st[k]) {
+            if (!*text)
+                rc = pl_fail(err, PL_EDB, "sql/queries/curve_store.sql has fewer than %d statements", CURVE_FIT_NSTMT);
+            else if (sqlite3_prepare_v2(db, text, -1, &st[k], &text) != SQLITE_OK)
+                rc = db_fail(db, "sql/queries/curve_store.sql", err);
+        }
+    if (!rc)
+        rc = db_begin(db, err);
+    const curve_result *c = r->res;
+    if (!rc) {
+        sqlite3_stmt *s = st[0];
+        db_bind_text(s, 1, r->label);
+        db_bind_text(s, 2, r->view);
+        db_bind_text(s, 3, r->outcome);
+        db_bind_text(s, 4, r->formula);
+        db_bind_text(s, 5, r->factor);
+        db_bind_text(s, 6, r->level_a);
+        db_bind_text(s, 7, r->level_b);
+        db_bind_text(s, 8, r->contrast);
+        sqlite3_bind_int64(s, 9, (sqlite3_int64)c->npoints);
+        sqlite3_bind_int64(s, 10, (sqlite3_int64)r->n_curves);
+        sqlite3_bind_int64(s, 11, (sqlite3_int64)r->n_rows);
+        sqlite3_bind_int64(s, 12, (sqlite3_int64)r->n_dropped);
+        sqlite3_bind_int(s, 13, r->reml);
+        db_bind_real(s, 14, r->alpha);
+        sqlite3_bind_int(s, 15, r->two_tailed);
+        db_bind_real(s, 16, c->fwhm);
+        db_bind_real(s, 17, c->fwhm_pct);
+        sqlite3_bind_int64(s, 18, (sqlite3_int64)c->ncurves_fwhm);
+        db_bind_real(s, 19, c->df_rft);
+        db_bind_real(s, 20, c->threshold_rft);
+        db_bind_text(s, 21, c->nperm ? r->block : NULL);
+        sqlite3_bind_int64(s, 22, (sqlite3_int64)c->nperm);
+        if (c->nperm)
+            sqlite3_bind_int64(s, 23, (sqlite3_int64)r->seed);
+        db_bind_real(s, 24, c->threshold_perm);
+        db_bind_text(s, 25, options);
+        db_bind_text(s, 26, pitchlab_version());
+        db_bind_text(s, 27, r->created_at);
+        rc = db_step_reset(db, s, "storing the curve", err);
+        if (!rc)
+            r->id = (long long)sqlite3_last_insert_rowid(db);
+    }
+    for (size_t q = 0; !rc && q < c->npoints; q++) {
+        const curve_point *p = &c->points[q];
+        sqlite3_stmt *s = st[1];
+        sqlite3_bind_int64(s, 1, r->id);
+        sqlite3_bind_int64(s, 2, (sqlite3_int64)q);
+        db_bind_real(s, 3, p->pct);
+        sqlite3_bind_int64(s, 4, (sqlite3_int64)p->n);
+        db_bind_real(s, 5, p->estimate);
+        db_bind_real(s, 6, p->se);
+        db_bind_real(s, 7, p->df);
+        db_bind_real(s, 8, p->t);
+        db_bind_real(s, 9, p->p);
+        sqlite3_bind_int(s, 10, p->converged);
+        sqlite3_bind_int(s, 11, p->singular);
+        sqlite3_bind_int64(s, 12, (sqlite3_int64)p->n_a);
+        db_bind_real(s, 13, p->mean_a);
+        db_bind_real(s, 14, p->sd_a);
+        sqlite3_bind_int64(s, 15, (sqlite3_int64)p->n_b);
+        db_bind_real(s, 16, p->mean_b);
+        db_bind_real(s, 17, p->sd_b);
+        rc = db_step_reset(db, s, "storing the curve points", err);
+    }
+    for (int m = 0; m < 2; m++)
+        for (size_t k = 0; !rc && k < (m ? c->nclusters_perm : c->nclusters); k++) {
+            const curve_cluster *cl = m ? &c->clusters_perm[k] : &c->clusters[k];
+            sqlite3_stmt *s = st[2];
+            sqlite3_bind_int64(s, 1, r->id);
+            db_bind_text(s, 2, m ? "permutation" : "rft");
+            sqlite3_bind_int64(s, 3, (sqlite3_int64)k);
+            sqlite3_bind_int(s, 4, cl->sign);
+            db_bind_real(s, 5, cl->start_pct);
+            db_bind_real(s, 6, cl->end_pct);
+            db_bind_real(s, 7, cl->extent_pct);
+            db_bind_real(s, 8, cl->extent_resels);
+            db_bind_real(s, 9, cl->height);
+            db_bind_real(s, 10, cl->p);
+            rc = db_step_reset(db, s, "storing the curve clusters", err);
+        }
+    for (size_t k = 0; k < CURVE_FIT_NSTMT; k++)
+        sqlite3_finalize(st[k]);
+    if (!rc)
+        rc = db_commit(db, err);
+    if (rc) {
+        db_rollback(db);
+        r->id = 0;
+    }
+    return rc;
+}
+
+/* ---- the stage ---------------------------------------------------------------------------- */
+
+/* "A - B" into two levels (spaces around the minus sign optional when neither level has one):
+ * 0, -1 when the text is no contrast, -2 when out of memory. */
+static int parse_contrast(const char *text, char **a, char **b)
+{
+    *a = *b = NULL;
+    const char *m = strstr(text, " - ");
+    size_t skip = 3;
+    if (!m && (m = strchr(text, '-')) && !strchr(m + 1, '-'))
+        skip = 1;
+    if (!m)
+        return -1;
+    const char *s = text, *e = m;
+    while (*s == ' ')
+        s++;
+    while (e > s && e[-1] == ' ')
+        e--;
+    const char *s2 = m + skip, *e2 = s2 + strlen(s2);
+    while (*s2 == ' ')
+        s2++;
+    while (e2 > s2 && e2[-1] == ' ')
+        e2--;
+    if (e == s || e2 == s2)
+        return -1;
+    *a = malloc((size_t)(e - s) + 1);
+    *b = malloc((size_t)(e2 - s2) + 1);
+    if (!*a || !*b)
+        return -2;
+    memcpy(*a, s, (size_t)(e - s));
+    (*a)[e - s] = '\0';
+    memcpy(*b, s2, (size_t)(e2 - s2));
+    (*b)[e2 - s2] = '\0';
+    return 0;
+}
+
+/* Does column cd (n rows) hold the label lv? */
+static int has_level(const rcol *cd, size_t n, const char *lv)
+{
+    char buf[40];
+    for (size_t i = 0; i < n; i++) {
+        const char *v = cd->is_text ? cd->text[i] : (formula_format_number(cd->num[i], buf, sizeof buf), buf);
+        if (strcmp(v, lv) == 0)
+            return 1;
+    }
+    return 0;
+}
+
+int curve_fit_run(sqlite3 *db, const char *view, const char *outcome, const char *rhs, const char *contrast,
+                  const curve_fit_options *opt, curve_fit_result **out, pl_err *err)
+{
+    if (!out)
+        return pl_fail(err, PL_EUSAGE, "curve: no result pointer");
+    *out = NULL;
+    if (!db || !view || !outcome || !rhs || !contrast)
+        return pl_fail(err, PL_EUSAGE, "curve needs a database, a view, an outcome, a formula and a contrast");
+    curve_fit_options o;
+    if (opt)
+        o = *opt;
+    else
+        curve_fit_options_default(&o);
+    if (!(o.alpha > 0 && o.alpha < 1))
+        return pl_fail(err, PL_EUSAGE, "--alpha %g is not between 0 and 1", o.alpha);
+    while (*rhs == ' ')
+        rhs++;
+    if (*rhs != '~')
+        return pl_fail(err, PL_EUSAGE, "--formula takes the right-hand side '~ X + (1 | G)', not \"%s\"", rhs);
+    curve_fit_result *r = calloc(1, sizeof *r);
+    if (!r)
+        return pl_fail(err, PL_ENOMEM, "out of memory");
+    sbuf ft, ob;
+    sbuf_init(&ft);
+    sbuf_init(&ob);
+    sbuf_addf(&ft, "%s %s", outcome, rhs);
+    r->view = xstrdup(view);
+    r->outcome = xstrdup(outcome);
+    r->formula = xstrdup(sbuf_str(&ft));
+    r->contrast = xstrdup(contrast);
+    r->label = o.label ? xstrdup(o.label) : NULL;
+    r->alpha = o.alpha;
+    r->two_tailed = o.two_tailed != 0;
+    r->reml = o.reml != 0;
+    r->seed = o.seed;
+    db_now(r->created_at, sizeof r->created_at);
+    int rc = PL_OK;
+    if (sbuf_failed(&ft) || !r->view || !r->outcome || !r->formula || !r->contrast || (o.label && !r->label))
+        rc = pl_fail(err, PL_ENOMEM, "out of memory");
+    int pc = rc ? 0 : parse_contrast(contrast, &r->level_a, &r->level_b);
+    if (pc)
+        rc = pc == -1 ? pl_fail(err, PL_EUSAGE, "--contrast takes 'LEVEL - LEVEL' (e.g. 'CB - FF'), not \"%s\"", contrast)
+                      : pl_fail(err, PL_ENOMEM, "out of memory");
+    formula *f = NULL;
+    formula_error fe = {0};
+    if (!rc) {
+        int s = formula_parse(r->formula, &f, &fe);
+        if (s == FORMULA_E_SYNTAX)
+            rc = pl_fail(err, PL_EUSAGE, "formula \"%s\": at position %zu: %s", r->formula, fe.pos, fe.msg);
+        else if (s)
+            rc = pl_fail(err, s == FORMULA_E_NOMEM ? PL_ENOMEM : s == FORMULA_E_UNSUPPORTED ? PL_EUNSUPPORTED : PL_EUSAGE,
+                         "formula \"%s\": %s%s%s", r->formula, formula_strerror(s), fe.msg[0] ? ": " : "", fe.msg);
+    }
+    rdata d = {0};
+    if (!rc && !db_relation_exists(db, view))
+        rc = pl_fail(err, PL_ENOTFOUND, "no view or table named %s (list them with: pitchlab sql)", view);
+    if (!rc && (columns_of(f, &d) || !(d.pool = strpool_alloc())))
+        rc = pl_fail(err, PL_ENOMEM, "out of memory");
+    for (size_t c = 0; !rc && c < d.ncol; c++)
+        if (!db_column_exists(db, view, d.col[c].name))
+            rc = pl_fail(err, PL_ENOTFOUND, "%s has no column %s (%s)", view, d.col[c].name,
+                         c < 2 ? "a curve view needs trial_id and pct" : "named by the formula");
+    if (!rc)
+        rc = read_view(db, view, &d, err);
+    if (!rc && d.n == 0)
+        rc = d.dropped ? pl_fail(err, PL_EDATA, "%s: all %zu rows have NULL in a column of the formula", view, d.dropped)
+                       : pl_fail(err, PL_EDATA, "%s has no rows", view);
+    /* The contrast's factor: given, or the first categorical main effect with both levels. */
+    size_t fcol = SIZE_MAX;
+    for (size_t v = 0; !rc && v < f->nvars && fcol == SIZE_MAX; v++) {
+        const formula_var *fv = &f->vars[v];
+        if (fv->kind == FORMULA_VAR_EXPR || (o.factor && strcmp(fv->column, o.factor) != 0))
+            continue;
+        for (size_t c = 2; c < d.ncol; c++)
+            if (strcmp(d.col[c].name, fv->column) == 0 && (d.col[c].is_text || fv->kind == FORMULA_VAR_FACTOR) &&
+                has_level(&d.col[c], d.n, r->level_a) && has_level(&d.col[c], d.n, r->level_b))
+                fcol = c;
+    }
+    if (!rc && fcol == SIZE_MAX)
+        rc = pl_fail(err, PL_EUSAGE, "contrast %s: no categorical variable of the formula%s%s has both levels %s and %s in %s",
+                     contrast, o.factor ? " named " : "", o.factor ? o.factor : "", r->level_a, r->level_b, view);
+    if (!rc && !(r->factor = xstrdup(d.col[fcol].name)))
+        rc = pl_fail(err, PL_ENOMEM, "out of memory");
+    if (!rc && o.nperm && f->nranef && f->ranef[0].ngroup != 1)
+        rc = pl_fail(err, PL_EUNSUPPORTED, "--perm: the first random-effects term must group by one column (not %s)",
+                     f->ranef[0].group_label);
+    if (!rc && o.nperm && f->nranef && !(r->block = xstrdup(f->ranef[0].group[0])))
+        rc = pl_fail(err, PL_ENOMEM, "out of memory");
+
+    double *pcts = NULL, *ids = NULL;
+    size_t npts = 0, ncur = 0;
+    size_t *point = NULL, *curve = NULL;
+    design_column *dcols = NULL;
+    if (!rc && (distinct(d.col[1].num, d.n, &pcts, &npts) || distinct(d.col[0].num, d.n, &ids, &ncur) ||
+                !(point = malloc(d.n * sizeof *point)) || !(curve = malloc(d.n * sizeof *curve)) ||
+                !(dcols = calloc(d.ncol - 2, sizeof *dcols))))
+        rc = pl_fail(err, PL_ENOMEM, "out of memory");
+    if (!rc && npts < 2)
+        rc = pl_fail(err, PL_EDATA, "%s: the rows have %zu distinct pct value%s; a curve needs at least 2", view, npts,
+                     npts == 1 ? "" : "s");
+    if (!rc) {
+        for (size_t i = 0; i < d.n; i++) {
+            point[i] = index_of(pcts, npts, d.col[1].num[i]);
+            curve[i] = index_of(ids, ncur, d.col[0].num[i]);
+        }
+        for (size_t c = 2; c < d.ncol; c++)
+            dcols[c - 2] = (design_column){.name = d.col[c].name, .type = d.col[c].is_text ? DESIGN_TEXT : DESIGN_NUMERIC,
+                                           .num = d.col[c].num, .text = d.col[c].text};
+        r->n_rows = d.n;
+        r->n_dropped = d.dropped;
+        r->n_curves = ncur;
+        lmm_options lo;
+        lmm_options_default(&lo);
+        lo.reml = r->reml;
+        options_json(&o, &lo, &ob);
+        design_frame fr = {.n = d.n, .ncol = d.ncol - 2, .cols = dcols};
+        long cores = o.jobs > 0 ? o.jobs : sysconf(_SC_NPROCESSORS_ONLN);
+        curve_input in = {.formula = r->formula, .frame = &fr, .npoints = npts, .point = point, .point_pct = pcts,
+                          .ncurves = ncur, .curve = curve, .factor = r->factor, .level_a = r->level_a,
+                          .level_b = r->level_b, .alpha = o.alpha, .two_tailed = r->two_tailed, .nperm = o.nperm,
+                          .seed = o.seed, .block = r->block, .jobs = cores > 0 ? (size_t)cores : 1, .lmm = &lo};
+        curve_error ce = {{0}};
+        int s = curve_run(&in, &r->res, &ce);
+        if (s)
+            rc = pl_fail(err, s == CURVE_E_NOMEM ? PL_ENOMEM : s == CURVE_E_FACTOR || s == CURVE_E_FORMULA ? PL_EUSAGE : PL_EDATA,
+                         "%s: %s", view, ce.msg[0] ? ce.msg : curve_strerror(s));
+    }
+    if (!rc && sbuf_failed(&ob))
+        rc = pl_fail(err, PL_ENOMEM, "out of memory");
+    if (!rc)
+        rc = store(db, r, sbuf_str(&ob), err);
+    free(pcts);
+    free(ids);
+    free(point);
+    free(curve);
+    free(dcols);
+    rdata_free(&d);
+    formula_free(f);
+    sbuf_free(&ft);
+    sbuf_free(&ob);
+    if (rc) {
+        curve_fit_result_free(r);
+        return rc;
+    }
+    *out = r;
+    return PL_OK;
+}
+
+/* ---- JSON --------------------------------------------------------------------------------- */
+
+static void jnum(sbuf *b, const char *k, double v, int comma)
+{
+    sbuf_add_json_string(b, k);
+    sbuf_adds(b, ":");
+    sbuf_add_json_number(b, v);
+    if (comma)
+        sbuf_adds(b, ",");
+}
+
+static void jstr(sbuf *b, const char *k, const char *v)
+{
+    sbuf_add_json_string(b, k);
+    sbuf_adds(b, ":");
+    if (v)
+        sbuf_add_json_string(b, v);
+    else
+        sbuf_adds(b, "null");
+    sbuf_adds(b, ",");
+}
+
+void curve_fit_result_json(const curve_fit_result *r, sbuf *b)
+{
+    const curve_result *c = r->res;
+    sbuf_addf(b, "{\"curve_id\":%lld,", r->id);
+    jstr(b, "label", r->label);
+    jstr(b, "view", r->view);
+    jstr(b, "formula", r->formula);
+    jstr(b, "factor", r->factor);
+    jstr(b, "contrast", r->contrast);
+    sbuf_addf(b, "\"n_rows\":%zu,\"n_dropped\":%zu,\"n_curves\":%zu,\"points\":[", r->n_rows, r->n_dropped, r->n_curves);
+    for (size_t q = 0; q < c->npoints; q++) {
+        const curve_point *p = &c->points[q];
+        sbuf_adds(b, q ? ",{" : "{");
+        jnum(b, "pct", p->pct, 1);
+        jnum(b, "estimate", p->estimate, 1);
+        jnum(b, "se", p->se, 1);
+        jnum(b, "df", p->df, 1);
+        jnum(b, "t", p->t, 1);
+        jnum(b, "p", p->p, 1);
+        sbuf_addf(b, "\"n\":%zu,\"converged\":%s,", p->n, p->converged ? "true" : "false");
+        jnum(b, "mean_a", p->mean_a, 1);
+        jnum(b, "sd_a", p->sd_a, 1);
+        jnum(b, "mean_b", p->mean_b, 1);
+        jnum(b, "sd_b", p->sd_b, 0);
+        sbuf_adds(b, "}");
+    }
+    sbuf_adds(b, "],");
+    jnum(b, "fwhm", c->fwhm, 1);
+    jnum(b, "fwhm_pct", c->fwhm_pct, 1);
+    jnum(b, "df_rft", c->df_rft, 1);
+    jnum(b, "alpha", r->alpha, 1);
+    sbuf_addf(b, "\"two_tailed\":%s,", r->two_tailed ? "true" : "false");
+    jnum(b, "threshold_rft", c->threshold_rft, 1);
+    jnum(b, "threshold_perm", c->threshold_perm, 1);
+    sbuf_addf(b, "\"n_perm\":%zu,", c->nperm);
+    for (int m = 0; m < 2; m++) {
+        sbuf_adds(b, m ? ",\"clusters_perm\":[" : "\"clusters\":[");
+        for (size_t k = 0; k < (m ? c->nclusters_perm : c->nclusters); k++) {
+            const curve_cluster *cl = m ? &c->clusters_perm[k] : &c->clusters[k];
+            sbuf_adds(b, k ? ",{" : "{");
+            jnum(b, "start_pct", cl->start_pct, 1);
+            jnum(b, "end_pct", cl->end_pct, 1);
+            jnum(b, "extent_pct", cl->extent_pct, 1);
+            sbuf_addf(b, "\"sign\":%d,", cl->sign);
+            jnum(b, "p", cl->p, 0);
+            sbuf_adds(b, "}");
+        }
+        sbuf_adds(b, "]");
+    }
+    sbuf_adds(b, "}");
+}

@@ -1,0 +1,297 @@
+/* fit_plan.c - see fit_plan.h.  Parsing of the plan header, the TEMP rewriting of a plan's
+ * views, and the run of its steps through fit.h. */
+#include "fit/fit_plan.h"
+
+#include <ctype.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "base/db.h"
+#include "base/embedded_sql.h"
+#include "fit/fit.h"
+#include "base/sbuf.h"
+
+static void trim(char *s)
+{
+    size_t n = strlen(s);
+    while (n && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r'))
+        s[--n] = '\0';
+    size_t a = 0;
+    while (s[a] == ' ' || s[a] == '\t')
+        a++;
+    memmove(s, s + a, n - a + 1);
+}
+
+/* Splits "a | b | c" into at most n trimmed fields, the last taking the rest of the line
+ * (a formula's own bars stay in it); returns how many. */
+static size_t split_bar(char *s, char **fields, size_t n)
+{
+    size_t k = 0;
+    char *p = s;
+    while (k < n) {
+        fields[k++] = p;
+        char *bar = k < n ? strchr(p, '|') : NULL;
+        if (!bar)
+            break;
+        *bar = '\0';
+        p = bar + 1;
+    }
+    for (size_t i = 0; i < k; i++)
+        trim(fields[i]);
+    return k;
+}
+
+int fit_plan_parse(const char *text, const char *source, fit_plan_step *steps, size_t cap, size_t *n, pl_err *err)
+{
+    const char *line = text;
+    size_t lineno = 0;
+    while (*line) {
+        lineno++;
+        const char *end = strchr(line, '\n');
+        size_t len = end ? (size_t)(end - line) : strlen(line);
+        char buf[1024];
+        snprintf(buf, sizeof buf, "%.*s", (int)(len < sizeof buf ? len : sizeof buf - 1), line);
+        int cmp = !strncmp(buf, "-- compare:", 11);
+        if (cmp || !strncmp(buf, "-- fit:", 7)) {
+            if (*n == cap)
+                return pl_fail(err, PL_EMALFORMED, "%s:%zu: more than %zu plan steps", source, lineno, cap);
+            fit_plan_step *s = &steps[*n];
+            memset(s, 0, sizeof *s);
+            char *fields[5];
+            size_t k = split_bar(buf + (cmp ? 11 : 7), fields, cmp ? 5 : 3);
+            if ((!cmp && k != 3) || (cmp && k != 5))
+                return pl_fail(err, PL_EMALFORMED, "%s:%zu: `-- %s` takes %s", source, lineno, cmp ? "compare:" : "fit:",
+                               cmp ? "LABEL | VIEW | OUTCOME | BY | GROUP" : "LABEL | VIEW | FORMULA");
+            for (size_t i = 0; i < k; i++)
+                if (!fields[i][0])
+                    return pl_fail(err, PL_EMALFORMED, "%s:%zu: field %zu of the plan step is empty", source, lineno, i + 1);
+            s->compare = cmp;
+            snprintf(s->label, sizeof s->label, "%.63s", fields[0]);
+            snprintf(s->view, sizeof s->view, "%.63s", fields[1]);
+            if (cmp) {
+                snprintf(s->outcome, sizeof s->outcome, "%.63s", fields[2]);
+                snprintf(s->by, sizeof s->by, "%.63s", fields[3]);
+                snprintf(s->group, sizeof s->group, "%.63s", fields[4]);
+            } else {
+                snprintf(s->formula, sizeof s->formula, "%.511s", fields[2]);
+            }
+            snprintf(s->source, sizeof s->source, "%.127s", source);
+            (*n)++;
+        }
+        line = end ? end + 1 : line + len;
+    }
+    return PL_OK;
+}
+
+int fit_plan_builtin(fit_plan_step *steps, size_t cap, size_t *n, pl_err *err)
+{
+    *n = 0;
+    for (size_t i = 0; i < embedded_sql_count; i++) {
+        const struct embedded_sql *f = &embedded_sql_files[i];
+        if (strncmp(f->name, "reports/", 8) != 0)
+            continue;
+        int rc = fit_plan_parse(f->text, f->name, steps, cap, n, err);
+        if (rc)
+            return rc;
+    }
+    return PL_OK;
+}
+
+/* ---- views on this connection only ------------------------------------------------------ */
+
+/* Does s start with the words of `words` (single spaces in words match any white space),
+ * case-insensitively?  Returns the length matched, or 0. */
+static size_t starts_words(const char *s, const char *words)
+{
+    const char *p = s;
+    for (const char *w = words; *w; w++) {
+        if (*w == ' ') {
+            if (!isspace((unsigned char)*p))
+                return 0;
+            while (isspace((unsigned char)*p))
+                p++;
+        } else if (tolower((unsigned char)*p) != tolower((unsigned char)*w)) {
+            return 0;
+        } else {
+            p++;
+        }
+    }
+    return (size_t)(p - s);
+}
+
+/* The rewritten text: at the start of each line (after white space), "CREATE VIEW" becomes
+ * "CREATE TEMP VIEW" and "DROP VIEW IF EXISTS x" becomes "... temp.x" unless x names its
+ * schema.  Statements in these files begin lines, so a word inside a string or an
+ * expression is left alone. */
+static void rewrite_temp(sbuf *out, const char *sql)
+{
+    int line_start = 1;
+    for (const char *p = sql; *p;) {
+        if (line_start) {
+            while (*p == ' ' || *p == '\t')
+                sbuf_add(out, p++, 1);
+            size_t k;
+            if ((k = starts_words(p, "CREATE VIEW "))) {
+                sbuf_adds(out, "CREATE TEMP VIEW ");
+                p += k;
+            } else if ((k = starts_words(p, "DROP VIEW IF EXISTS "))) {
+                sbuf_adds(out, "DROP VIEW IF EXISTS ");
+                p += k;
+                size_t id = strcspn(p, " \t\r\n;");
+                if (!memchr(p, '.', id))
+                    sbuf_adds(out, "temp.");
+            }
+            line_start = 0;
+            continue;
+        }
+        if (*p == '\n')
+            line_start = 1;
+        sbuf_add(out, p++, 1);
+    }
+}
+
+int fit_plan_exec_temp(sqlite3 *db, const char *sql, const char *what, pl_err *err)
+{
+    sbuf b;
+    sbuf_init(&b);
+    rewrite_temp(&b, sql);
+    int rc = sbuf_failed(&b) ? pl_fail(err, PL_ENOMEM, "%s: out of memory", what) : db_exec(db, sbuf_str(&b), what, err);
+    sbuf_free(&b);
+    return rc;
+}
+
+int fit_plan_relation_exists(sqlite3 *db, const char *name)
+{
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db,
+                           "SELECT 1 FROM sqlite_master WHERE type IN ('table', 'view') AND name = ?1 "
+                           "UNION ALL SELECT 1 FROM sqlite_temp_master WHERE type IN ('table', 'view') AND name = ?1",
+                           -1, &st, NULL) != SQLITE_OK)
+        return 0;
+    sqlite3_bind_text(st, 1, name, -1, SQLITE_STATIC);
+    int found = sqlite3_step(st) == SQLITE_ROW;
+    sqlite3_finalize(st);
+    return found;
+}
+
+int fit_plan_prepare(sqlite3 *db, const char *file_text, const char *file_name, pl_err *err)
+{
+    if (file_text)
+        return fit_plan_exec_temp(db, file_text, file_name, err);
+    for (size_t i = 0; i < embedded_sql_count; i++) {
+        const struct embedded_sql *f = &embedded_sql_files[i];
+        if (strncmp(f->name, "reports/", 8) != 0)
+            continue;
+        int rc = fit_plan_exec_temp(db, f->text, f->name, err);
+        if (rc)
+            return rc;
+    }
+    return PL_OK;
+}
+
+/* ---- running ------------------------------------------------------------------------------ */
+
+static int is_plain_name(const char *s)
+{
+    if (!*s)
+        return 0;
+    for (; *s; s++)
+        if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9') || *s == '_'))
+            return 0;
+    return 1;
+}
+
+static int in_schema(sqlite3 *db, const char *sql, const char *name)
+{
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db, sql, -1, &st, NULL) != SQLITE_OK)
+        return 0;
+    sqlite3_bind_text(st, 1, name, -1, SQLITE_STATIC);
+    int found = sqlite3_step(st) == SQLITE_ROW;
+    sqlite3_finalize(st);
+    return found;
+}
+
+/* The views of the main schema the steps read are evaluated once into temporary tables of
+ * the same name: the temp schema comes first in name resolution, so every fit reads the
+ * snapshot instead of evaluating the view again (pitch_dataset's moment peaks are costly),
+ * and all fits of one run see the same rows.  Views of the temp schema are read as they are. */
+static void snapshot_views(sqlite3 *db, const fit_plan_step *steps, size_t n, int drop)
+{
+    for (size_t i = 0; i < n; i++) {
+        const char *v = steps[i].view;
+        int seen = 0;
+        for (size_t j = 0; j < i; j++)
+            seen |= !strcmp(steps[j].view, v);
+        if (seen || !is_plain_name(v))
+            continue;
+        char sql[256];
+        if (drop)
+            snprintf(sql, sizeof sql, "DROP TABLE IF EXISTS temp.\"%s\"", v);
+        else if (in_schema(db, "SELECT 1 FROM sqlite_master WHERE type = 'view' AND name = ?1", v) &&
+                 !in_schema(db, "SELECT 1 FROM sqlite_temp_master WHERE name = ?1", v))
+            snprintf(sql, sizeof sql, "CREATE TEMP TABLE \"%s\" AS SELECT * FROM main.\"%s\"", v, v);
+        else
+            continue;
+        sqlite3_exec(db, sql, NULL, NULL, NULL); /* without the snapshot the fits read the view */
+    }
+}
+
+static int forget_older(sqlite3 *db, const char *label, long long keep, pl_err *err)
+{
+    sqlite3_stmt *st;
+    int rc = db_prepare(db, "DELETE FROM fit WHERE label = ?1 AND id <> ?2", &st, err);
+    if (rc)
+        return rc;
+    sqlite3_bind_text(st, 1, label, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(st, 2, keep);
+    rc = db_step_reset(db, st, "replacing the earlier fits of a plan step", err);
+    sqlite3_finalize(st);
+    return rc;
+}
+
+int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *only, FILE *msg,
+                 fit_plan_stats *st, pl_err *err)
+{
+    memset(st, 0, sizeof *st);
+    if (only) {
+        int found = 0;
+        for (size_t i = 0; i < n; i++)
+            found |= !strcmp(steps[i].label, only);
+        if (!found)
+            return pl_fail(err, PL_ENOTFOUND, "the plan has no step %s (see: pitchlab fit --plan --list)", only);
+    }
+    int rc = PL_OK;
+    snapshot_views(db, steps, n, 0);
+    for (size_t i = 0; !rc && i < n; i++) {
+        const fit_plan_step *s = &steps[i];
+        if (only && strcmp(s->label, only) != 0) {
+            st->skipped++;
+            continue;
+        }
+        fit_options fo;
+        fit_options_default(&fo);
+        fo.label = s->label;
+        fit_result *r = NULL;
+        pl_err e;
+        pl_clear(&e);
+        int frc = s->compare ? fit_compare(db, s->view, s->outcome, s->by, s->group, &fo, &r, &e)
+                             : fit_run(db, s->view, s->formula, &fo, &r, &e);
+        if (frc == PL_ENOMEM) {
+            rc = pl_fail(err, frc, "plan step %s: %s", s->label, e.msg);
+        } else if (frc) {
+            st->failed++;
+            if (msg)
+                fprintf(msg, "pitchlab: plan step %s (%s): not fitted: %s\n", s->label, s->source, e.msg);
+        } else {
+            rc = forget_older(db, s->label, r->id, err);
+            st->run++;
+        }
+        fit_result_free(r);
+    }
+    snapshot_views(db, steps, n, 1);
+    if (!rc && st->failed)
+        rc = PL_EPARTIAL;
+    return rc;
+}
