@@ -27,27 +27,34 @@
  * the joint moments are the segments' inertia answering the motion, so the shapes are timed
  * to keep them near published Newtonian values.  The timings were chosen by measuring the
  * pipeline's moments (15 Hz filtered markers, both dynamics models) on small cohorts, not
- * derived.  Measured on fastballs (6 pitchers, seed 7), mean +/- SD against the published
- * range: elbow flexion 90 +/- 2 deg at foot contact (85-100) and 94 +/- 3 at MER (90-100),
- * MER 174 +/- 3 (165-180), trunk rotation 1,030 +/- 46 deg/s (950-1,300), internal
- * rotation 4,770 +/- 146 deg/s (4,500-7,500; the truth's 5,750 loses a sixth to the
- * filter), elbow extension 2,330 +/- 76 deg/s (2,000-2,800), internal-rotation moment
- * 97 +/- 21 N m and elbow varus 99 +/- 21 N m in late cocking (60-120), shoulder
- * compression 106 +/- 6 % body weight after release (80-130); curveballs and change-ups
- * 1-1.5 m/s slower at the hand with 250-470 deg/s less internal rotation and 7-10 N m less
- * internal-rotation and varus moment.  What the shapes do not give yet: the hand end
- * moves at 27 +/- 2 m/s at release (33-42; the ball is launched at the pitch speed
- * regardless), the horizontal-abduction moment after release is 180 +/- 45 N m (70-120),
- * and the shoulder's moments about the humerus's transverse axes (M.x_h, M.y_h) reach
- * 500-700 N m in the 10 ms around release (no published joint moment passes 150).  The
- * cause is one: the hand's speed at release comes from the internal rotation with the
- * elbow still 20-40 deg from straight, and the forearm and hand accelerated round the
- * humeral axis at 5,000 rad/s^2 push on the shoulder at the elbow's distance from it.
- * Each timing tried that moves more of the hand's speed to the trunk and the arm's sweep
- * (later trunk rotation, an earlier sweep, a faster extension) raised the cocking moments
- * past 120 N m or these past 800; a generator whose elbow and internal rotation follow
- * from the forearm's dynamics (forward simulation of the distal chain under the prescribed
- * trunk and humerus) is what would remove it.
+ * derived (the last round by a random search over 25 timings and sizes against every range
+ * at once).  Measured on fastballs (6 pitchers, seed 7), mean +/- SD against the published
+ * range: elbow flexion 90 +/- 2 deg at foot contact (85-100) and 94 +/- 4 at MER (90-100),
+ * MER 174 +/- 3 (165-180), trunk rotation 1,100 +/- 41 deg/s (950-1,300), internal
+ * rotation 4,740 +/- 143 deg/s (4,500-7,500; the truth's 5,750 loses a sixth to the
+ * filter), elbow extension 2,310 +/- 75 deg/s (2,000-2,800), internal-rotation moment
+ * 88 +/- 17 N m and elbow varus 90 +/- 17 N m in late cocking (60-120), shoulder
+ * compression 106 +/- 9 % body weight after release (80-130); curveballs and change-ups
+ * 1.4-1.5 m/s slower at the hand with 250-480 deg/s less internal rotation and 4-7 N m less
+ * internal-rotation and varus moment.  What the shapes do not give: the hand end moves at
+ * 25 +/- 2 m/s at release (33-42; the ball is launched at the pitch speed regardless), the
+ * horizontal-abduction moment after release is 108 +/- 34 N m (70-120), and the shoulder's
+ * moments about the humerus's transverse axes (M.x_h, M.y_h) reach 400 +/- 77 N m in the
+ * 10 ms around release (no published joint moment passes 150).  The three pull against
+ * each other through the rigid arm itself.  Hand speed from the arm's swing about the
+ * shoulder or the trunk is centripetal force along the humerus: the compression grows as
+ * the square of the hand's speed (about 0.14 % body weight per (m/s)^2 with these masses,
+ * so 36 m/s is 180 %; a trunk rotation peaking 60 ms after contact gave that, and 148 N m
+ * of cocking internal-rotation moment).  Hand speed from the spin about the humerus with
+ * the elbow bent is, for an elbow that holds its angle, a moment about the humerus's
+ * transverse axes of w^2 sum(m x z) over forearm, hand and ball, at least 0.8 N m per
+ * (m/s)^2 of the spin's share of the hand's speed at any elbow angle (300 N m for 20 m/s).
+ * An elbow left free by forward dynamics of the distal chain (tried: GH axial rotation and
+ * elbow solved under bounded moments, trunk and humerus drawn) keeps the hinge's force
+ * along the forearm, but the spin then flexes the elbow back within about 10 ms of its
+ * straightest (w^2 sin(theta) cos(theta), 5,000 rad/s^2 at 120 rad/s and 20 deg): the
+ * hand's 31-39 m/s peak is too short for the 15 Hz filter, which leaves 25-28 m/s at
+ * release, and the measured loads near release stayed at 500-800 N m.
  *
  * Only the trunk, shoulder cluster and throwing arm carry the model's geometry exactly; the
  * head, glove arm, pelvis and legs are placed plausibly (the glove arm as a mirrored arm
@@ -517,10 +524,10 @@ static void draw_pitcher(const synth_options *o, size_t i, pitcher_fx *p)
     p->hz_fc = draw(&r, 24.0, 6.0, 10.0, 40.0);
     p->hz_br = draw(&r, -12.0, 4.0, -22.0, -2.0);
     p->tilt0 = draw(&r, -3.0, 2.0, -8.0, 2.0);
-    p->tilt_I = draw(&r, 33.0, 4.0, 23.0, 43.0);
+    p->tilt_I = draw(&r, 38.5, 4.0, 28.5, 48.5);
     p->lean_I = draw(&r, 24.0, 5.0, 12.0, 36.0);
     p->rot0 = draw(&r, -88.0, 4.0, -98.0, -78.0);
-    p->rot_I = draw(&r, 130.0, 4.0, 124.0, 140.0);
+    p->rot_I = draw(&r, 157.0, 4.0, 151.0, 167.0);
     p->pron0 = draw(&r, 55.0, 6.0, 40.0, 70.0);
     p->stride = H * draw(&r, 0.80, 0.035, 0.70, 0.90);
     p->lift_s = draw(&r, 0.45, 0.04, 0.36, 0.55);
@@ -663,6 +670,7 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     double stride = p->stride * (1.0 + 0.01 * j1);
     coord_init(&q[SYNTH_Q_TRUNK_X], 0.05 * s);
     coord_move(&q[SYNTH_Q_TRUNK_X], L - 0.05, -0.02, R + 0.25, 0.76 * stride, 2);
+    coord_move(&q[SYNTH_Q_TRUNK_X], -0.05, R - 0.02, R + 0.15, 0.05 * s, 1);
     coord_init(&q[SYNTH_Q_TRUNK_Y], 0.0);
     coord_move(&q[SYNTH_Q_TRUNK_Y], L, 0.0, R + 0.2, -0.03 * s, 1);
     coord_init(&q[SYNTH_Q_TRUNK_Z], 0.735 * H);
@@ -670,16 +678,16 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord_move(&q[SYNTH_Q_TRUNK_Z], L + 0.05, -0.05, 0.10, -0.30 * s, 1);
     coord_move(&q[SYNTH_Q_TRUNK_Z], R, R + 0.12, R + 0.35, -0.08 * s, 1);
     /* Trunk angles (deg): lean to the glove side by release; forward tilt from contact,
-     * fastest (about 250 deg/s) at release and going on into follow-through (it carries the
-     * arm forward and down once the ball is gone); rotation from the closed set position
-     * (-90) past facing the plate, peaking near 1,050 deg/s 20 ms after contact.  The
-     * rotation starts 130 ms before contact, so it speeds up over 150 ms rather than all in
-     * early cocking: the tangential push of the trunk on the arm, with the forearm upright,
+     * fastest (about 220 deg/s) 12 ms before release and faster still just after it (it
+     * carries the arm forward and down once the ball is gone); rotation from the closed set
+     * position (-90) past facing the plate, peaking near 1,100 deg/s 20 ms after contact.
+     * The rotation starts 150 ms before contact, so it speeds up over 170 ms rather than all
+     * in early cocking: the tangential push of the trunk on the arm, with the forearm upright,
      * is most of the cocking horizontal-adduction and internal-rotation moments, and a later
-     * or longer rotation raises them past 120 N m (file comment, "Loads"). */
+     * rotation raises them past 120 N m (file comment, "Loads"). */
     coord_init(&q[SYNTH_Q_TILT], p->tilt0);
-    coord_move(&q[SYNTH_Q_TILT], 0.0, R, R + 0.12, p->tilt_I + 1.5 * j2, 1);
-    coord_move(&q[SYNTH_Q_TILT], R, R + 0.025, R + 0.15, 25.0, 1);
+    coord_move(&q[SYNTH_Q_TILT], 0.0, R - 0.012, R + 0.20, p->tilt_I + 1.5 * j2, 1);
+    coord_move(&q[SYNTH_Q_TILT], R, R + 0.025, R + 0.15, 15.5, 1);
     coord_init(&q[SYNTH_Q_LEAN], -3.0);
     coord_move(&q[SYNTH_Q_LEAN], -0.10, 0.07, 0.26, p->lean_I + 1.5 * j3 + (type == SYNTH_CB ? p->design_cb_lean : 0.0), 2);
     /* The designed dependence of MER on the lean at release (external rotation is -q); the
@@ -690,22 +698,25 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
                        -179.0, -150.0);
     coord_init(&q[SYNTH_Q_ROTATION], p->rot0);
     coord_move(&q[SYNTH_Q_ROTATION], L - 0.25, L, L + 0.25, -8.0, 1);
-    coord_move(&q[SYNTH_Q_ROTATION], -0.13, 0.02, 0.20, p->rot_I + 3.0 * j4, 2);
-    /* GH abduction: the arm comes up out of the glove to about 90 deg by foot contact. */
+    coord_move(&q[SYNTH_Q_ROTATION], -0.15, 0.02, 0.225, p->rot_I + 3.0 * j4, 2);
+    /* GH abduction: the arm comes up out of the glove to about 90 deg by foot contact and
+     * falls by 81 deg in follow-through, from 26 ms after release. */
     coord_init(&q[SYNTH_Q_ABDUCTION], 25.0);
     coord_move(&q[SYNTH_Q_ABDUCTION], L, L + 0.2, -0.02, p->abd + 1.5 * j5 - 25.0, 1);
-    coord_move(&q[SYNTH_Q_ABDUCTION], R + 0.01, R + 0.05, R + 0.30, -50.0, 1);
+    coord_move(&q[SYNTH_Q_ABDUCTION], R + 0.026, R + 0.066, R + 0.30, -81.0, 1);
     /* Horizontal abduction: behind the trunk at contact, forward from 50 ms before it
-     * (peak rate 120 ms before MER) to release, then across the chest from 5 ms before
-     * release at up to 900 deg/s: with the abduction's fall and the tilt, the arm's sweep
-     * takes over the hand's speed as the internal rotation stops (a hand stopped within
-     * 30 ms of release is a horizontal-abduction moment of several hundred N m); the
-     * follow-through stays short of -90 deg, where the X-Y-Z sequence locks. */
+     * (peak rate 120 ms before MER) to release, then across the chest from release at up to
+     * about 1,000 deg/s (peaking 22 ms after it): with the abduction's fall and the tilt, the
+     * arm's sweep takes over the hand's speed as the internal rotation stops (a hand stopped
+     * within 30 ms of release is a horizontal-abduction moment of several hundred N m).  The
+     * sweep ends at -84 deg whatever the angle at release: short of -90, where the X-Y-Z
+     * sequence locks and the measured angle's noise grows (-86 already costs the imported
+     * horizontal abduction 0.5 deg rms). */
     double hz_fc = p->hz_fc + 2.0 * j6;
     coord_init(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], -35.0);
     coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], L, L + 0.22, -0.01, hz_fc + 35.0, 1);
     coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], -0.05, M - 0.12, R, p->hz_br - hz_fc, 1);
-    coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], R - 0.005, R + 0.02, R + 0.14, -70.0, 1);
+    coord_move(&q[SYNTH_Q_HORIZONTAL_ABDUCTION], R, R + 0.0225, R + 0.139, -84.0 - p->hz_br, 1);
     /* Axial rotation: external rotation in cocking down to MER exactly at M, from 70 ms
      * before contact so its rate stays near 1,100 deg/s (an arm whipped back at 2,000 deg/s
      * with the elbow at 90 deg needs a 200 N m internal-rotation moment), peaking 100 ms
@@ -716,7 +727,7 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord_move(ax, L, L + 0.2, 0.0, -30.0, 1);
     coord_move(ax, -0.07, M - 0.10, M, q_mer + 45.0, 1);
     coord_move(ax, I, I + 0.04, I + 0.20, -25.0, 1);
-    /* Elbow: about 90 deg at contact, flexing 7 deg more into MER (90-100 there, Fleisig et
+    /* Elbow: about 90 deg at contact, flexing 8 deg more into MER (90-100 there, Fleisig et
      * al. 1995), then one extension at v_ext (the type's and pitch's arm speed) peaking 8 ms
      * before release and ending 19 ms after it nearly straight (elbow_end), flexing again in
      * follow-through.  The extension starts where v_ext and the range put it, at MER or
@@ -724,7 +735,7 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
      * rotation meets a nearly straight arm: the forearm and hand circling the humeral axis
      * at 80-100 rad/s pull on the shoulder with m w^2 r, and r is the elbow's flexion (file
      * comment, "Loads"). */
-    double e_fc = p->elbow_fc + 1.5 * j7, e_start = e_fc + 7.0;
+    double e_fc = p->elbow_fc + 1.5 * j7, e_start = e_fc + 8.0;
     coord *el = &q[SYNTH_Q_ELBOW_FLEXION];
     coord_init(el, 105.0);
     coord_move(el, L, L + 0.2, 0.0, e_fc - 105.0, 1);
@@ -739,10 +750,11 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
      * build.  h rises smoothly (sin^2) from MER to its peak 12 ms before release and falls
      * back to 0 at MIR; the rate is h / I, scaled to peak at v_ir, so the rotation speeds up
      * as the elbow extends (the arm's whip) and peaks about 10 ms after release, where the
-     * elbow is nearly straight.  b = 0.075 is larger than the segments' own inertia (a few
+     * elbow is nearly straight.  b = 0.06 is larger than the segments' own inertia (a few
      * per cent of A) and theta is averaged over +/- 4 ms: both keep the whip as sharp as the
-     * elbow's extension and no sharper (a smaller b gives a 10,000 rad/s^2 jerk at the
-     * elbow's last degrees).  The table is sampled at 4 kHz and integrated exactly for the
+     * elbow's extension and no sharper (b = 0.05 moves the peak more than 12 ms past
+     * release; a much smaller b gives a 10,000 rad/s^2 jerk at the elbow's last degrees;
+     * 0.075 puts 50 N m more on the shoulder's transverse axes around release).  The table is sampled at 4 kHz and integrated exactly for the
      * piecewise-linear rate (pose()). */
     {
         double t0 = M, t1 = I, tp = R - 0.012;
@@ -761,7 +773,7 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
                 h = shape_g((t1 - t) / (t1 - tp), 1);
             /* the inertia of the elbow's angle averaged over +/- 4 ms: the whip as sharp as
              * the elbow's extension, no sharper */
-            double inertia = 0.075;
+            double inertia = 0.06;
             for (int j = -2; j <= 2; j++) {
                 double sn = sin(coord_at(el, t + 0.002 * j) * SYNTH_DEG);
                 inertia += 0.2 * sn * sn;
@@ -778,10 +790,11 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
         P->ir_v[n - 1] = 0.0;
     }
     /* Wrist: extended in cocking (most extended 20 ms before MER), flexing through release
-     * at about 2,300 deg/s peaking 20 ms before it; ulnar deviation at release. */
+     * at up to 2,700 deg/s peaking 25 ms before it (the hand end's speed at release is
+     * partly this flexion); ulnar deviation at release. */
     coord_init(&q[SYNTH_Q_WRIST_FLEXION], -5.0);
     coord_move(&q[SYNTH_Q_WRIST_FLEXION], L, 0.0, M - 0.02, -40.0, 1);
-    coord_move(&q[SYNTH_Q_WRIST_FLEXION], M - 0.02, R - 0.02, R + 0.06, 95.0, 2);
+    coord_move(&q[SYNTH_Q_WRIST_FLEXION], M - 0.02, R - 0.025, R + 0.06, 120.0, 2);
     coord_move(&q[SYNTH_Q_WRIST_FLEXION], R + 0.06, R + 0.15, R + 0.35, -15.0, 1);
     coord_init(&q[SYNTH_Q_WRIST_DEVIATION], 5.0);
     coord_move(&q[SYNTH_Q_WRIST_DEVIATION], M - 0.03, R, R + 0.08, 12.0, 1);
