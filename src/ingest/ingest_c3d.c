@@ -11,7 +11,6 @@
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -21,6 +20,7 @@
 #include "c3d.h"
 #include "base/db.h"
 #include "base/hash.h"
+#include "base/pool.h"
 #include "ingest/ingest.h"
 #include "ingest/ingest_int.h"
 #include "names.h"
@@ -180,67 +180,20 @@ typedef struct batch {
     trial_rec **slots;           /* slot i % window holds the result of file i */
     size_t window;
     uint64_t *sizes;             /* bytes of file i (0 when it cannot be read: the worker says why) */
-    uint64_t inflight;           /* bytes of files claimed and not yet freed by the writer */
-    size_t next_claim;           /* next file a worker takes */
-    size_t written;              /* files the writer has consumed */
-    int stop;
-    pthread_mutex_t mu;
-    pthread_cond_t ready;        /* a slot was filled */
-    pthread_cond_t room;         /* the writer consumed a slot */
-    double parse_seconds;
+    double parse_seconds[INGEST_MAX_JOBS]; /* per worker */
 } batch;
 
-static void *worker_main(void *arg)
+/* The pool's job: decodes file i into its slot (NULL only when out of memory). */
+static int decode_job(void *arg, size_t i, size_t worker)
 {
     batch *b = arg;
-    for (;;) {
-        pthread_mutex_lock(&b->mu);
-        while (!b->stop && b->next_claim < b->files->n &&
-               (b->next_claim >= b->written + b->window ||
-                (b->inflight > 0 && b->inflight + b->sizes[b->next_claim] > INGEST_WINDOW_BYTES)))
-            pthread_cond_wait(&b->room, &b->mu);
-        if (b->stop || b->next_claim >= b->files->n) {
-            pthread_mutex_unlock(&b->mu);
-            return NULL;
-        }
-        size_t i = b->next_claim++;
-        b->inflight += b->sizes[i];
-        pthread_mutex_unlock(&b->mu);
-
-        double t0 = progress_now();
-        trial_rec *r = b->opt->trc ? trial_rec_decode_trc(b->files->v[i], b->known[i].hash, b->map, b->pattern,
-                                                          &b->ranges)
-                                   : trial_rec_decode(b->files->v[i], b->known[i].hash, b->map, b->pattern, &b->ranges);
-        double dt = progress_now() - t0;
-
-        pthread_mutex_lock(&b->mu);
-        b->parse_seconds += dt;
-        b->slots[i % b->window] = r;
-        pthread_cond_broadcast(&b->ready);
-        pthread_mutex_unlock(&b->mu);
-    }
-}
-
-static trial_rec *wait_result(batch *b, size_t i)
-{
-    pthread_mutex_lock(&b->mu);
-    while (!b->slots[i % b->window])
-        pthread_cond_wait(&b->ready, &b->mu);
-    trial_rec *r = b->slots[i % b->window];
-    b->slots[i % b->window] = NULL;
-    b->written = i + 1;
-    pthread_cond_broadcast(&b->room);
-    pthread_mutex_unlock(&b->mu);
-    return r;
-}
-
-/* The writer is done with file i: its bytes leave the window. */
-static void release(batch *b, size_t i)
-{
-    pthread_mutex_lock(&b->mu);
-    b->inflight -= b->sizes[i];
-    pthread_cond_broadcast(&b->room);
-    pthread_mutex_unlock(&b->mu);
+    double t0 = progress_now();
+    trial_rec *r = b->opt->trc ? trial_rec_decode_trc(b->files->v[i], b->known[i].hash, b->map, b->pattern,
+                                                      &b->ranges)
+                               : trial_rec_decode(b->files->v[i], b->known[i].hash, b->map, b->pattern, &b->ranges);
+    b->parse_seconds[worker] += progress_now() - t0;
+    b->slots[i % b->window] = r;
+    return 0;
 }
 
 static int ncores(void)
@@ -341,26 +294,30 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
      * checkpoint syncs, and at 1,000 pages a batch of trials would sync every few trials. */
     sqlite3_wal_autocheckpoint(db, INGEST_CHECKPOINT_PAGES);
 
-    pthread_mutex_init(&b.mu, NULL);
-    pthread_cond_init(&b.ready, NULL);
-    pthread_cond_init(&b.room, NULL);
-    pthread_t tid[INGEST_MAX_JOBS];
-    int started = 0;
-    for (; started < jobs; started++)
-        if (pthread_create(&tid[started], NULL, worker_main, &b) != 0)
-            break;
-    if (started == 0) {
+    /* Workers stay at most a window ahead of the writer, in files and in bytes of the files
+     * being decoded or waiting (the bytes of file i leave the budget once it is written). */
+    pool *workers = NULL;
+    int prc = pool_open((size_t)jobs, b.window, INGEST_WINDOW_BYTES, &workers);
+    if (prc) {
         rc = pl_fail(err, PL_ENOMEM, "cannot start a parser thread");
     } else {
         progress bar;
         progress_start(&bar, o->progress ? o->msg : NULL, o->trc ? "import trc" : "import c3d", files.n);
+        size_t submitted = 0;
         for (size_t i = 0; i < files.n; i++) {
-            trial_rec *r = wait_result(&b, i);
+            while (submitted < files.n && pool_room(workers, b.sizes[submitted]) &&
+                   pool_submit(workers, decode_job, &b, b.sizes[submitted], NULL) == POOL_OK)
+                submitted++;
+            size_t seq;
+            int status;
+            if (pool_next(workers, &seq, &status) != POOL_OK)
+                break; /* cannot happen: file i was submitted above */
+            trial_rec *r = b.slots[i % b.window];
+            b.slots[i % b.window] = NULL;
             if (!r) {
                 /* Only an allocation failure in a worker yields no record at all. */
                 st->failed++;
                 report(o, "%s: %s", files.v[i], "out of memory while decoding");
-                release(&b, i);
                 continue;
             }
             st->bytes += r->bytes;
@@ -416,25 +373,17 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
                 }
             }
             trial_rec_free(r);
-            release(&b, i);
             progress_update(&bar, i + 1, st->bytes);
         }
         progress_end(&bar);
     }
-    pthread_mutex_lock(&b.mu);
-    b.stop = 1;
-    pthread_cond_broadcast(&b.room);
-    pthread_mutex_unlock(&b.mu);
-    for (int t = 0; t < started; t++)
-        pthread_join(tid[t], NULL);
+    pool_close(workers);
     for (size_t s = 0; s < b.window; s++)
         trial_rec_free(b.slots[s]);
-    pthread_mutex_destroy(&b.mu);
-    pthread_cond_destroy(&b.ready);
-    pthread_cond_destroy(&b.room);
     ingest_writer_close(&w);
     sqlite3_wal_autocheckpoint(db, 1000);
-    st->parse_seconds = b.parse_seconds;
+    for (int t = 0; t < jobs; t++)
+        st->parse_seconds += b.parse_seconds[t];
     report_notes(o, st);
     if (!rc && (st->failed || st->changed))
         rc = PL_EPARTIAL;

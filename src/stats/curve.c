@@ -3,7 +3,6 @@
 #include "stats/curve.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,6 +11,7 @@
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_linalg.h>
 
+#include "base/pool.h"
 #include "stats/ddf.h"
 #include "stats/formula.h"
 #include "stats/rft1d.h"
@@ -545,11 +545,18 @@ typedef struct perm_plan {
     int within;               /* the factor varies within some block: shuffle inside blocks */
     double *maxima;           /* nperm; [0] the observed labelling */
     double *tcurves;          /* nperm x npoints: each permutation's t curve ([0] observed) */
-    pthread_mutex_t lock;
-    size_t next;              /* the next permutation to take */
-    int rc;
-    curve_error err;
+    struct perm_ws *ws;       /* one per worker of the pool */
 } perm_plan;
+
+/* A worker's own frame buffers and labels (the read-only parts of work are shared), and the
+ * first error of the permutations it ran (they come to it in increasing order). */
+typedef struct perm_ws {
+    work w;
+    size_t *src, *bperm;
+    int rc;
+    size_t err_seq;
+    curve_error err;
+} perm_ws;
 
 /* Permutation it's labelling into source: its own stream (splitmix64 seeded from the seed
  * and it), so the result does not depend on the number of threads. */
@@ -573,45 +580,51 @@ static void relabel(const perm_plan *pl, size_t it, size_t *source, size_t *src,
     }
 }
 
-static void *perm_worker(void *arg)
+static int perm_ws_open(const perm_plan *pl, perm_ws *ws)
+{
+    ws->w = *pl->w;
+    ws->w.num = NULL;
+    ws->w.text = NULL;
+    ws->w.cols = NULL;
+    ws->w.source = malloc(pl->C * sizeof *ws->w.source);
+    ws->src = malloc(pl->C * sizeof *ws->src);
+    ws->bperm = malloc(pl->nb * sizeof *ws->bperm);
+    return !ws->w.source || !ws->src || !ws->bperm || alloc_buffers(&ws->w) ? -1 : 0;
+}
+
+static void perm_ws_close(perm_ws *ws)
+{
+    free_buffers(&ws->w);
+    free(ws->w.source);
+    free(ws->src);
+    free(ws->bperm);
+}
+
+/* The pool's job: permutation seq + 1 (the observed labelling is 0) on worker `worker`. */
+static int perm_job(void *arg, size_t seq, size_t worker)
 {
     perm_plan *pl = arg;
+    perm_ws *ws = &pl->ws[worker];
     const curve_input *in = pl->w->in;
-    work w = *pl->w;          /* shares the read-only parts; own frame buffers and labels */
-    w.num = NULL;
-    w.text = NULL;
-    w.cols = NULL;
-    w.source = malloc(pl->C * sizeof *w.source);
-    size_t *src = malloc(pl->C * sizeof *src), *bperm = malloc(pl->nb * sizeof *bperm);
+    size_t it = seq + 1;
+    relabel(pl, it, ws->w.source, ws->src, ws->bperm);
     curve_error e = {{0}};
-    int rc = !w.source || !src || !bperm || alloc_buffers(&w) ? fail(&e, CURVE_E_NOMEM, "out of memory") : CURVE_OK;
-    for (;;) {
-        pthread_mutex_lock(&pl->lock);
-        size_t it = pl->next++;
-        int stop = pl->rc != CURVE_OK;
-        if (rc && !stop) {
-            pl->rc = rc;
-            pl->err = e;
-        }
-        pthread_mutex_unlock(&pl->lock);
-        if (rc || stop || it >= in->nperm)
-            break;
-        relabel(pl, it, w.source, src, bperm);
-        double mx = -INFINITY;
-        for (size_t q = 0; !rc && q < in->npoints; q++) {
-            curve_point pt;
-            memset(&pt, 0, sizeof pt);
-            rc = fit_point(&w, q, 0, &pt, &e);
-            mx = fmax(mx, in->two_tailed ? fabs(pt.t) : pt.t);
-            pl->tcurves[it * in->npoints + q] = pt.t;
-        }
-        pl->maxima[it] = mx;
+    int rc = CURVE_OK;
+    double mx = -INFINITY;
+    for (size_t q = 0; !rc && q < in->npoints; q++) {
+        curve_point pt;
+        memset(&pt, 0, sizeof pt);
+        rc = fit_point(&ws->w, q, 0, &pt, &e);
+        mx = fmax(mx, in->two_tailed ? fabs(pt.t) : pt.t);
+        pl->tcurves[it * in->npoints + q] = pt.t;
     }
-    free_buffers(&w);
-    free(w.source);
-    free(src);
-    free(bperm);
-    return NULL;
+    pl->maxima[it] = mx;
+    if (rc && !ws->rc) {
+        ws->rc = rc;
+        ws->err_seq = seq;
+        ws->err = e;
+    }
+    return rc;
 }
 
 /* The largest cluster extent (points) of t above u (and below -u when two-tailed); 0 when
@@ -709,25 +722,28 @@ static int permutations(work *w, curve_result *res, curve_error *err)
         for (size_t q = 0; q < in->npoints; q++)
             tcurves[q] = res->points[q].t;
         perm_plan pl = {.w = w, .C = C, .nb = nb, .bid = bid, .order = order, .bstart = bstart, .within = within,
-                        .maxima = maxima, .tcurves = tcurves, .next = 1};
-        pthread_mutex_init(&pl.lock, NULL);
-        size_t jobs = in->jobs ? in->jobs : 1, started = 0;
+                        .maxima = maxima, .tcurves = tcurves};
+        size_t jobs = in->jobs ? in->jobs : 1;
         if (jobs > nperm)
             jobs = nperm;
-        pthread_t *th = calloc(jobs, sizeof *th);
-        /* The calling thread is one of the workers. */
-        while (th && started + 1 < jobs && pthread_create(&th[started], NULL, perm_worker, &pl) == 0)
-            started++;
-        perm_worker(&pl);
-        for (size_t t = 0; t < started; t++)
-            pthread_join(th[t], NULL);
-        free(th);
-        pthread_mutex_destroy(&pl.lock);
-        if (pl.rc) {
-            rc = pl.rc;
-            if (err)
-                *err = pl.err;
-        }
+        pool *workers = NULL;
+        int prc = pool_open(jobs, 0, 0, &workers);
+        size_t nws = prc ? 0 : pool_threads(workers);
+        pl.ws = prc ? NULL : calloc(nws, sizeof *pl.ws);
+        if (!pl.ws)
+            rc = fail(err, CURVE_E_NOMEM, "out of memory");
+        for (size_t k = 0; !rc && k < nws; k++)
+            if (perm_ws_open(&pl, &pl.ws[k]))
+                rc = fail(err, CURVE_E_NOMEM, "out of memory");
+        size_t failed = 0;
+        if (!rc && (rc = pool_for(workers, nperm - 1, perm_job, &pl, &failed)))
+            for (size_t k = 0; k < nws; k++)
+                if (pl.ws[k].rc && pl.ws[k].err_seq == failed && err)
+                    *err = pl.ws[k].err;
+        pool_close(workers);
+        for (size_t k = 0; pl.ws && k < nws; k++)
+            perm_ws_close(&pl.ws[k]);
+        free(pl.ws);
     }
     if (!rc) {
         qsort(maxima, nperm, sizeof *maxima, cmp_double);

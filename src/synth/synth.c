@@ -59,7 +59,6 @@
 
 #include <errno.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -68,6 +67,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/pool.h"
 #include "c3d_write.h"
 #include "synth/synth_emg.h"
 
@@ -1601,10 +1601,7 @@ typedef struct writer {
     const char *dir;
     size_t per_pitcher;        /* rows per pitcher: model trial + pitches */
     trial_row *rows;
-    pthread_mutex_t lock;
-    size_t next;
-    int rc;
-    synth_error err;
+    synth_error *errs;         /* per pitcher: why writing it failed */
 } writer;
 
 static void row_from_trial(const synth_trial *t, int type, size_t pitch, trial_row *row)
@@ -1667,28 +1664,12 @@ static int write_pitcher(writer *w, size_t pi, synth_error *err)
     return rc;
 }
 
-static void *writer_main(void *arg)
+/* The pool's job: writes pitcher pi's files (base/pool.h; rows and errors by pitcher). */
+static int writer_job(void *arg, size_t pi, size_t worker)
 {
+    (void)worker;
     writer *w = arg;
-    while (1) {
-        pthread_mutex_lock(&w->lock);
-        size_t pi = w->next++;
-        int stop = w->rc != 0 || pi >= w->c->n;
-        pthread_mutex_unlock(&w->lock);
-        if (stop)
-            break;
-        synth_error e;
-        int rc = write_pitcher(w, pi, &e);
-        if (rc) {
-            pthread_mutex_lock(&w->lock);
-            if (!w->rc) {
-                w->rc = rc;
-                w->err = e;
-            }
-            pthread_mutex_unlock(&w->lock);
-        }
-    }
-    return NULL;
+    return write_pitcher(w, pi, &w->errs[pi]);
 }
 
 static int write_tables(const writer *w, synth_error *err)
@@ -1784,22 +1765,20 @@ int synth_cohort_write(const synth_cohort *c, const char *dir, synth_summary *ou
         nt = c->n;
     if (nt > SYNTH_MAX_THREADS)
         nt = SYNTH_MAX_THREADS;
-    pthread_t th[SYNTH_MAX_THREADS];
-    size_t started = 0;
-    pthread_mutex_init(&w.lock, NULL);
-    for (; started < nt; started++)
-        if (pthread_create(&th[started], NULL, writer_main, &w) != 0)
-            break;
-    if (started == 0) {
-        rc = fail(err, SYNTH_E_THREAD, "no worker thread could be started");
+    pool *workers = NULL;
+    w.errs = calloc(c->n, sizeof *w.errs);
+    int prc = w.errs ? pool_open(nt, 0, 0, &workers) : POOL_ENOMEM;
+    if (prc) {
+        rc = prc == POOL_ENOMEM ? fail(err, SYNTH_E_NOMEM, "out of memory for the writer threads")
+                                : fail(err, SYNTH_E_THREAD, "no worker thread could be started");
     } else {
-        for (size_t i = 0; i < started; i++)
-            pthread_join(th[i], NULL);
-        rc = w.rc;
+        size_t failed = 0;
+        rc = pool_for(workers, c->n, writer_job, &w, &failed);
         if (rc && err)
-            *err = w.err;
+            *err = w.errs[failed];
     }
-    pthread_mutex_destroy(&w.lock);
+    pool_close(workers);
+    free(w.errs);
     if (!rc)
         rc = write_tables(&w, err);
     if (!rc && out) {
