@@ -21,6 +21,7 @@
 #include "names.h"
 #include "quantity.h"
 #include "base/sbuf.h"
+#include "base/stage.h"
 
 /* ---- shared helpers ------------------------------------------------------------------ */
 
@@ -405,17 +406,17 @@ static void keys_report(row_keys *k, const char *file, size_t col, problems *pb)
 
 int ingest_load_ranges(sqlite3 *db, qty_ranges *rg, pl_err *err)
 {
-    for (int k = 0; k < QTY_COUNT; k++) {
+    stage_params *pp = NULL;
+    int rc = stage_params_open(db, &pp, err);
+    for (int k = 0; !rc && k < QTY_COUNT; k++) {
         char name[96];
-        for (int m = 0; m < 2; m++) {
+        for (int m = 0; !rc && m < 2; m++) {
             snprintf(name, sizeof name, "%s_%s", qty_param_stem((qty_kind)k), m ? "max" : "min");
-            double v;
-            if (db_param_double(db, name, &v, err) || !isfinite(v))
-                return pl_fail(err, PL_EDATA, "model parameter %s is missing or not a number", name);
-            (m ? rg->max : rg->min)[k] = v;
+            rc = stage_param(pp, name, &(m ? rg->max : rg->min)[k], err);
         }
     }
-    return PL_OK;
+    stage_params_close(pp);
+    return rc;
 }
 
 /* ---- trials.csv ------------------------------------------------------------------------ */
