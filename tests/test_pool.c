@@ -29,6 +29,7 @@ typedef struct ctx {
     atomic_int busy[MAXW];
     atomic_int overlap;     /* two jobs ran at once on one worker number */
     size_t fail_at[2];      /* jobs that return a status (seq + 1 of them; 0 = none) */
+    size_t threads;         /* pool_threads() of the pool running the jobs */
     pthread_t owner;
     atomic_int off_owner;   /* an inline job ran on another thread */
     atomic_int bad_worker;
@@ -48,7 +49,7 @@ static int job(void *arg, size_t seq, size_t worker)
     size_t m = atomic_load(&c->max_ahead);
     while (ahead > m && !atomic_compare_exchange_weak(&c->max_ahead, &m, ahead))
         ;
-    if (worker >= MAXW) {
+    if (worker >= MAXW || worker >= c->threads) {
         atomic_store(&c->bad_worker, 1);
         return 99;
     }
@@ -83,6 +84,7 @@ static ctx *ctx_new(size_t ring, size_t n, unsigned max_delay_us, unsigned seed)
             c->delay_us[i] = (unsigned)rand() % max_delay_us;
     }
     c->owner = pthread_self();
+    c->threads = MAXW;
     return c;
 }
 
@@ -129,6 +131,7 @@ static void test_order_random_durations(void **state)
     assert_int_equal(pool_open(4, window, 0, &p), POOL_OK);
     assert_int_equal(pool_threads(p), 4);
     ctx *c = ctx_new(window, n, 900, 11);
+    c->threads = pool_threads(p);
     run_ordered(p, c, 0, n);
     assert_int_equal(atomic_load(&c->ran), n);
     assert_false(atomic_load(&c->overlap));
@@ -210,6 +213,7 @@ static void test_inline(void **state)
         assert_int_equal(pool_open(threads, 16, 0, &p), POOL_OK);
         assert_int_equal(pool_threads(p), 1);
         ctx *c = ctx_new(1, 50, 0, 1);
+        c->threads = 1;
         /* The job runs inside pool_submit: its result is there before pool_next. */
         assert_int_equal(pool_submit(p, job, c, 0, NULL), POOL_OK);
         assert_true(c->out[0] == 0.125);
