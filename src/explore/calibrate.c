@@ -15,13 +15,6 @@
 #include "explore/explore_int.h"
 #include "sim/calibrate.h"
 
-/* The statements of store_set. */
-enum { CAL_Q_SET, CAL_Q_VALUE, CAL_Q_N };
-static const char *const cal_queries[CAL_Q_N] = {
-    [CAL_Q_SET] = "sql/queries/explore_insert_set.sql",
-    [CAL_Q_VALUE] = "sql/queries/explore_insert_set_value.sql",
-};
-
 static int parse_fields(const char *text, int fields[3], pl_err *err)
 {
     static const char *const names[3] = {"k1", "k2", "mu"};
@@ -47,17 +40,14 @@ static double *law_field(dyn_muscle_law *law, int f)
     return f == CAL_K1 ? &law->k1 : f == CAL_K2 ? &law->k2 : &law->mu;
 }
 
-static int store_set(sqlite3 *db, const explore_cal_opts *o, const compute_dyn_trial *ct, size_t i0, size_t i1,
-                     const char *free_list, double factor, double rtol, double atol, const cal_param *params,
-                     const cal_report *rep,
+static int store_set(sqlite3 *db, const stage_sql *q, const explore_cal_opts *o, const compute_dyn_trial *ct,
+                     size_t i0, size_t i1, const char *free_list, double factor, double rtol, double atol,
+                     const cal_param *params, const cal_report *rep,
                      const double *resid, size_t nresid, explore_cal_result *res, pl_err *err)
 {
     static const char *const fnames[3] = {"k1", "k2", "mu"};
-    stage_sql *q = NULL;
-    int rc = stage_sql_open(db, cal_queries, CAL_Q_N, &q, err);
-    sqlite3_stmt *ss = stage_sql_get(q, CAL_Q_SET), *sv = stage_sql_get(q, CAL_Q_VALUE);
-    if (!rc)
-        rc = db_begin(db, err);
+    sqlite3_stmt *ss = stage_sql_get(q, EXPLORE_Q_INSERT_SET), *sv = stage_sql_get(q, EXPLORE_Q_INSERT_SET_VALUE);
+    int rc = db_begin(db, err);
     if (!rc) {
         char now[32], desc[160];
         db_now(now, sizeof now);
@@ -124,7 +114,6 @@ static int store_set(sqlite3 *db, const explore_cal_opts *o, const compute_dyn_t
             res->set_id = 0;
         }
     }
-    stage_sql_close(q);
     return rc;
 }
 
@@ -160,8 +149,14 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
     if (!rc && (o->nswitch > EXPLORE_MAX_SWITCHES || (o->nswitch && !o->switches)))
         rc = pl_fail(err, PL_EUSAGE, "at most %d --switch options", EXPLORE_MAX_SWITCHES);
     stage_params *pp = NULL;
+    stage_sql *q = NULL;
     if (!rc)
         rc = stage_params_open(db, &pp, err);
+    unsigned which = EXPLORE_Q(EXPLORE_Q_INSERT_SET) | EXPLORE_Q(EXPLORE_Q_INSERT_SET_VALUE);
+    if (o->target_emg)
+        which |= EXPLORE_Q(EXPLORE_Q_ANALOG);
+    if (!rc)
+        rc = explore_sql_open(db, which, &q, err);
     if (!rc && !o->target_emg) {
         rc = explore_sim_options(free_list, NULL, 0.0, o->switches, o->nswitch, s, ps, err);
         if (!rc)
@@ -211,7 +206,8 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
                 if (ph < 0)
                     snprintf(res->param[np], sizeof res->param[np], "%s.%s", explore_muscle_names[k], fnames[f]);
                 else
-                    snprintf(res->param[np], sizeof res->param[np], "%s.%s@%ld", explore_muscle_names[k], fnames[f], ph + 1);
+                    snprintf(res->param[np], sizeof res->param[np], "%s.%s@%ld", explore_muscle_names[k], fnames[f],
+                             ph + 1);
                 res->initial[np] = init;
                 np++;
             }
@@ -248,7 +244,7 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
                 rc = pl_fail(err, PL_EDATA, "calibration: %s", cal_strerror(crc));
         }
     } else if (!rc) {
-        rc = explore_emg_compute(db, pp, ct, o->map, o->mvc_trial_id, window, gain, i0, i1, &w, err);
+        rc = explore_emg_compute(q, pp, ct, o->map, o->mvc_trial_id, window, gain, i0, i1, &w, err);
         cal_target targets[NM];
         size_t nt = 0;
         for (size_t j = 0; j < w.nmuscle && !rc; j++)
@@ -301,12 +297,13 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
         res->cost = rep.cost;
         res->iterations = rep.iterations;
         res->nresid = rep.nresid;
-        rc = store_set(db, o, ct, i0, i1, free_list, factor, rtol, atol, params, &rep, resid, nresid, res, err);
+        rc = store_set(db, q, o, ct, i0, i1, free_list, factor, rtol, atol, params, &rep, resid, nresid, res, err);
     }
     free(resid);
     free(t);
     free(s);
     compute_dyn_trial_free(ct);
+    stage_sql_close(q);
     stage_params_close(pp);
     if (rc) {
         free(res);

@@ -16,20 +16,24 @@
 #include "explore/explore_int.h"
 #include "sim/emg.h"
 
-/* The frame envelope of channel `label` of trial `trial` (nframe values, malloc'd into *env).
+/* Resets a statement of the table for its next use. */
+static void done_with(sqlite3_stmt *st)
+{
+    sqlite3_reset(st);
+    sqlite3_clear_bindings(st);
+}
+
+/* The frame envelope of channel `label` of trial `trial` (nframe values, malloc'd into *env),
+ * read with statement st (EXPLORE_Q_ANALOG).
  * nframe_out (may be NULL) gets the trial's frames; the envelope covers them all. */
-static int channel_envelope(sqlite3 *db, long long trial, const char *label, size_t window, double **env,
+static int channel_envelope(sqlite3_stmt *st, long long trial, const char *label, size_t window, double **env,
                             size_t *nframe_out, pl_err *err)
 {
     *env = NULL;
-    sqlite3_stmt *st;
-    int rc = stage_prepare(db, "sql/queries/explore_analog.sql", &st, err);
-    if (rc)
-        return rc;
     sqlite3_bind_int64(st, 1, trial);
     sqlite3_bind_text(st, 2, label, -1, SQLITE_TRANSIENT);
     if (sqlite3_step(st) != SQLITE_ROW) {
-        sqlite3_finalize(st);
+        done_with(st);
         return pl_fail(err, PL_ENOTFOUND, "trial %lld has no analog channel \"%s\"", trial, label);
     }
     double arate = sqlite3_column_double(st, 0), prate = sqlite3_column_double(st, 3);
@@ -38,13 +42,13 @@ static int channel_envelope(sqlite3 *db, long long trial, const char *label, siz
     double spf_d = prate > 0 ? arate / prate : 0;
     size_t spf = spf_d >= 1 ? (size_t)floor(spf_d + 0.5) : 0;
     if (!spf || fabs(spf_d - (double)spf) > 1e-6 * spf_d || ns < 1 || nfr < 1 || count != (size_t)ns) {
-        sqlite3_finalize(st);
+        done_with(st);
         return pl_fail(err, PL_EDATA, "trial %lld, channel \"%s\": analog rate %g Hz is not a whole multiple of the "
                        "point rate %g Hz, or its samples are damaged", trial, label, arate, prate);
     }
     size_t n = (size_t)ns, nframe = (size_t)nfr;
     if (window > n) {
-        sqlite3_finalize(st);
+        done_with(st);
         return pl_fail(err, PL_EUSAGE, "--window %zu samples is longer than trial %lld (%zu analog samples)", window,
                        trial, n);
     }
@@ -53,11 +57,11 @@ static int channel_envelope(sqlite3 *db, long long trial, const char *label, siz
     if (!raw || !e) {
         free(raw);
         free(e);
-        sqlite3_finalize(st);
+        done_with(st);
         return pl_fail(err, PL_ENOMEM, "out of memory for EMG channel \"%s\"", label);
     }
     int brc = db_column_series(st, 2, n, raw);
-    sqlite3_finalize(st);
+    done_with(st);
     if (brc) {
         free(raw);
         free(e);
@@ -126,7 +130,7 @@ void explore_emg_work_free(explore_emg_work *w)
     }
 }
 
-int explore_emg_compute(sqlite3 *db, const stage_params *pp, const compute_dyn_trial *ct, const char *map,
+int explore_emg_compute(const stage_sql *q, const stage_params *pp, const compute_dyn_trial *ct, const char *map,
                         long long mvc_trial, size_t window, double gain, size_t i0, size_t i1, explore_emg_work *w,
                         pl_err *err)
 {
@@ -150,12 +154,12 @@ int explore_emg_compute(sqlite3 *db, const stage_params *pp, const compute_dyn_t
         memcpy(w->channel[j], chan[k], sizeof w->channel[j]);
         double *env = NULL, *mvc = NULL;
         size_t nframe = 0, nmvc = 0;
-        rc = channel_envelope(db, ct->trial_id, chan[k], window, &env, &nframe, err);
+        rc = channel_envelope(stage_sql_get(q, EXPLORE_Q_ANALOG), ct->trial_id, chan[k], window, &env, &nframe, err);
         if (!rc && nframe != ct->nframes)
             rc = pl_fail(err, PL_EDATA, "trial %lld: %zu analog frames but %zu point frames", ct->trial_id, nframe,
                          ct->nframes);
         if (!rc && mvc_trial && mvc_trial != ct->trial_id)
-            rc = channel_envelope(db, mvc_trial, chan[k], window, &mvc, &nmvc, err);
+            rc = channel_envelope(stage_sql_get(q, EXPLORE_Q_ANALOG), mvc_trial, chan[k], window, &mvc, &nmvc, err);
         if (!rc) {
             int erc = mvc ? emg_max(mvc, nmvc, &w->mvc_max[j]) : emg_max(env, nframe, &w->mvc_max[j]);
             if (!erc && !(w->mvc_max[j] > 0))
@@ -212,17 +216,13 @@ void explore_emg_free(explore_emg_result *r)
     free(r);
 }
 
-static int store_emg(sqlite3 *db, const explore_emg_opts *o, const compute_dyn_trial *ct, const explore_emg_result *res,
-                     pl_err *err)
+static int store_emg(sqlite3 *db, const stage_sql *q, const explore_emg_opts *o, const compute_dyn_trial *ct,
+                     const explore_emg_result *res, pl_err *err)
 {
-    sqlite3_stmt *st = NULL;
-    int rc = stage_prepare(db, "sql/queries/explore_insert_emg.sql", &st, err);
-    if (!rc)
-        rc = db_begin(db, err);
-    if (rc) {
-        sqlite3_finalize(st);
+    sqlite3_stmt *st = stage_sql_get(q, EXPLORE_Q_INSERT_EMG);
+    int rc = db_begin(db, err);
+    if (rc)
         return rc;
-    }
     char now[32];
     db_now(now, sizeof now);
     for (size_t k = 0; k < res->nmuscle && !rc; k++) {
@@ -253,7 +253,6 @@ static int store_emg(sqlite3 *db, const explore_emg_opts *o, const compute_dyn_t
         rc = db_commit(db, err);
     if (rc)
         db_rollback(db);
-    sqlite3_finalize(st);
     return rc;
 }
 
@@ -288,7 +287,13 @@ int explore_emg(sqlite3 *db, const explore_emg_opts *o, explore_emg_result **out
     size_t window = 0;
     double gain = 0;
     stage_params *pp = NULL;
+    stage_sql *q = NULL;
     int rc = stage_params_open(db, &pp, err);
+    unsigned which = EXPLORE_Q(EXPLORE_Q_ANALOG);
+    if (o->store)
+        which |= EXPLORE_Q(EXPLORE_Q_INSERT_EMG);
+    if (!rc)
+        rc = explore_sql_open(db, which, &q, err);
     if (!rc)
         rc = explore_emg_settings(pp, o->window, o->gain, &window, &gain, err);
     if (!rc && o->mvc_trial_id && !explore_row_exists(db, "SELECT 1 FROM trial WHERE id = ?1", NULL, o->mvc_trial_id))
@@ -302,7 +307,7 @@ int explore_emg(sqlite3 *db, const explore_emg_opts *o, explore_emg_result **out
     explore_emg_work w;
     memset(&w, 0, sizeof w);
     if (!rc)
-        rc = explore_emg_compute(db, pp, ct, o->map, o->mvc_trial_id, window, gain, i0, i1, &w, err);
+        rc = explore_emg_compute(q, pp, ct, o->map, o->mvc_trial_id, window, gain, i0, i1, &w, err);
     explore_emg_result *res = rc ? NULL : calloc(1, sizeof *res);
     if (!rc && !res)
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the EMG result");
@@ -329,8 +334,9 @@ int explore_emg(sqlite3 *db, const explore_emg_opts *o, explore_emg_result **out
     }
     explore_emg_work_free(&w);
     if (!rc && o->store)
-        rc = store_emg(db, o, ct, res, err);
+        rc = store_emg(db, q, o, ct, res, err);
     compute_dyn_trial_free(ct);
+    stage_sql_close(q);
     stage_params_close(pp);
     if (rc) {
         explore_emg_free(res);

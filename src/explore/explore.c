@@ -23,6 +23,26 @@ const size_t explore_muscle_coord[NM] = {DYN_ARM_ELBOW_FLEX, DYN_ARM_ELBOW_FLEX,
 
 /* ---- small helpers -------------------------------------------------------------------------- */
 
+static const char *const query_files[EXPLORE_Q_N] = {
+    [EXPLORE_Q_ANALOG] = "sql/queries/explore_analog.sql",
+    [EXPLORE_Q_SET_SWITCHES] = "sql/queries/explore_set_switches.sql",
+    [EXPLORE_Q_INSERT_SCENARIO] = "sql/queries/explore_insert_scenario.sql",
+    [EXPLORE_Q_INSERT_PEAK] = "sql/queries/explore_insert_peak.sql",
+    [EXPLORE_Q_INSERT_SIM] = "sql/queries/explore_insert_sim.sql",
+    [EXPLORE_Q_INSERT_SIM_COORD] = "sql/queries/explore_insert_sim_coord.sql",
+    [EXPLORE_Q_INSERT_EMG] = "sql/queries/explore_insert_emg.sql",
+    [EXPLORE_Q_INSERT_SET] = "sql/queries/explore_insert_set.sql",
+    [EXPLORE_Q_INSERT_SET_VALUE] = "sql/queries/explore_insert_set_value.sql",
+};
+
+int explore_sql_open(sqlite3 *db, unsigned which, stage_sql **q, pl_err *err)
+{
+    const char *names[EXPLORE_Q_N];
+    for (size_t k = 0; k < EXPLORE_Q_N; k++)
+        names[k] = which & EXPLORE_Q(k) ? query_files[k] : NULL;
+    return stage_sql_open(db, names, EXPLORE_Q_N, q, err);
+}
+
 static void put_f64(unsigned char *b, double d)
 {
     uint64_t u;
@@ -39,7 +59,8 @@ int explore_bind_blob(sqlite3_stmt *st, const char *name, const double *v, size_
         return SQLITE_NOMEM;
     for (size_t i = 0; i < n; i++)
         put_f64(b + 8 * i, v[i * stride]);
-    int rc = sqlite3_bind_blob64(st, sqlite3_bind_parameter_index(st, name), b, (sqlite3_uint64)(8 * n), SQLITE_TRANSIENT);
+    int rc = sqlite3_bind_blob64(st, sqlite3_bind_parameter_index(st, name), b, (sqlite3_uint64)(8 * n),
+                                 SQLITE_TRANSIENT);
     free(b);
     return rc;
 }
@@ -206,8 +227,8 @@ static void lagrange_nan(dyn_lagrange_result *r)
 /* Inverse dynamics of frames [i0, i1) into out[i - i0], the ball's mass dropped at ball
  * release as compute does; frames without kinematics or refused by the engine are NaN. */
 void explore_run_inverse(const dyn_model *m0, long long ball_release, const double *q, const double *qd,
-                        const double *qdd, const unsigned char *valid, size_t i0, size_t i1,
-                        dyn_lagrange_result *out)
+                         const double *qdd, const unsigned char *valid, size_t i0, size_t i1,
+                         dyn_lagrange_result *out)
 {
     dyn_model m = *m0;
     for (size_t i = 0; i < i1; i++) {

@@ -28,6 +28,25 @@ enum { EV_FC = 0, EV_MIR = 3 };
 
 /* ---- explore.c ---------------------------------------------------------------------------- */
 
+/* The explorer's statements (sql/queries/explore_*.sql), the indices of a stage run's table. */
+enum {
+    EXPLORE_Q_ANALOG,           /* one analog channel of a trial, with the rates */
+    EXPLORE_Q_SET_SWITCHES,     /* the phase-switched laws of a muscle set */
+    EXPLORE_Q_INSERT_SCENARIO,
+    EXPLORE_Q_INSERT_PEAK,
+    EXPLORE_Q_INSERT_SIM,
+    EXPLORE_Q_INSERT_SIM_COORD,
+    EXPLORE_Q_INSERT_EMG,
+    EXPLORE_Q_INSERT_SET,
+    EXPLORE_Q_INSERT_SET_VALUE,
+    EXPLORE_Q_N
+};
+#define EXPLORE_Q(k) (1u << (k))
+
+/* Prepares the statements a stage run needs, those whose EXPLORE_Q bit is set in `which`,
+ * into a table indexed by the enum (the others stay empty); stage_sql_open's errors. */
+int explore_sql_open(sqlite3 *db, unsigned which, stage_sql **q, pl_err *err);
+
 /* Binds n doubles (stride apart) to parameter `name` as a little-endian float64 BLOB, the
  * layout the explorer tables hold; SQLITE_NOMEM when out of memory. */
 int explore_bind_blob(sqlite3_stmt *st, const char *name, const double *v, size_t n, size_t stride);
@@ -113,9 +132,10 @@ typedef struct explore_emg_work {
 int explore_emg_settings(const stage_params *pp, size_t window_opt, double gain_opt, size_t *window, double *gain,
                          pl_err *err);
 
-/* Fills w for the muscles of `map` (NULL: model_param emg_channel_*); on error w holds
- * nothing.  explore_emg_work_free frees and forgets the series (a second call does nothing). */
-int explore_emg_compute(sqlite3 *db, const stage_params *pp, const compute_dyn_trial *ct, const char *map,
+/* Fills w for the muscles of `map` (NULL: model_param emg_channel_*), reading the channels
+ * with q's EXPLORE_Q_ANALOG; on error w holds nothing.  explore_emg_work_free frees and
+ * forgets the series (a second call does nothing). */
+int explore_emg_compute(const stage_sql *q, const stage_params *pp, const compute_dyn_trial *ct, const char *map,
                         long long mvc_trial, size_t window, double gain, size_t i0, size_t i1, explore_emg_work *w,
                         pl_err *err);
 void explore_emg_work_free(explore_emg_work *w);

@@ -13,13 +13,6 @@
 #include "base/version.h"
 #include "explore/explore_int.h"
 
-/* The statements of store_sim, in its order. */
-enum { SIM_Q_RUN, SIM_Q_COORD, SIM_Q_N };
-static const char *const sim_queries[SIM_Q_N] = {
-    [SIM_Q_RUN] = "sql/queries/explore_insert_sim.sql",
-    [SIM_Q_COORD] = "sql/queries/explore_insert_sim_coord.sql",
-};
-
 /* "COORD>VALUE[deg|rad]:MUSCLE.PROP OP VALUE[unit]" (or "<" for a falling threshold). */
 int explore_parse_switch(const char *text, explore_switch *s, pl_err *err)
 {
@@ -125,14 +118,12 @@ int explore_setup_sim(const stage_params *pp, const compute_dyn_trial *ct, const
 }
 
 /* Appends the phase-switched laws stored with muscle set ct->muscle_set to s's switches. */
-static int set_switches(sqlite3 *db, const compute_dyn_trial *ct, explore_sim_setup *s, pl_err *err)
+static int set_switches(const stage_sql *q, const compute_dyn_trial *ct, explore_sim_setup *s, pl_err *err)
 {
     if (!strcmp(ct->muscle_set, "default"))
         return PL_OK;
-    sqlite3_stmt *st;
-    int rc = stage_prepare(db, "sql/queries/explore_set_switches.sql", &st, err);
-    if (rc)
-        return rc;
+    sqlite3_stmt *st = stage_sql_get(q, EXPLORE_Q_SET_SWITCHES);
+    int rc = PL_OK;
     sqlite3_bind_text(st, 1, ct->muscle_set, -1, SQLITE_TRANSIENT);
     while (!rc && sqlite3_step(st) == SQLITE_ROW) {
         const char *text = (const char *)sqlite3_column_text(st, 1);
@@ -159,7 +150,8 @@ static int set_switches(sqlite3 *db, const compute_dyn_trial *ct, explore_sim_se
             if (sqlite3_column_type(st, 2 + f) != SQLITE_NULL)
                 *field[f] = sqlite3_column_double(st, 2 + f);
     }
-    sqlite3_finalize(st);
+    sqlite3_reset(st);
+    sqlite3_clear_bindings(st);
     return rc;
 }
 
@@ -211,8 +203,8 @@ void explore_sim_free(explore_sim_result *r)
     free(r);
 }
 
-static int store_sim(sqlite3 *db, const explore_sim_opts *o, const compute_dyn_trial *ct, const explore_sim_setup *s,
-                     explore_sim_result *res, pl_err *err)
+static int store_sim(sqlite3 *db, const stage_sql *q, const explore_sim_opts *o, const compute_dyn_trial *ct,
+                     const explore_sim_setup *s, explore_sim_result *res, pl_err *err)
 {
     char locked[512] = "", sw[2048] = "";
     for (size_t k = 0; k < NQ; k++)
@@ -230,11 +222,8 @@ static int store_sim(sqlite3 *db, const explore_sim_opts *o, const compute_dyn_t
         snprintf(free_list + l, sizeof free_list - l, "%s%s", l ? "," : "", res->coord[k].name);
     }
     static const char *const steppers[4] = {"rk8pd", "rkf45", "rkck", "msadams"};
-    stage_sql *q = NULL;
-    int rc = stage_sql_open(db, sim_queries, SIM_Q_N, &q, err);
-    sqlite3_stmt *si = stage_sql_get(q, SIM_Q_RUN), *sc = stage_sql_get(q, SIM_Q_COORD);
-    if (!rc)
-        rc = db_begin(db, err);
+    sqlite3_stmt *si = stage_sql_get(q, EXPLORE_Q_INSERT_SIM), *sc = stage_sql_get(q, EXPLORE_Q_INSERT_SIM_COORD);
+    int rc = db_begin(db, err);
     if (!rc) {
         char now[32];
         db_now(now, sizeof now);
@@ -283,7 +272,6 @@ static int store_sim(sqlite3 *db, const explore_sim_opts *o, const compute_dyn_t
             res->simulation_id = 0;
         }
     }
-    stage_sql_close(q);
     return rc;
 }
 
@@ -334,12 +322,19 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
     explore_switch ps[EXPLORE_MAX_SWITCHES];
     int stepper = 0;
     double rtol = 0, atol = 0;
-    int rc = explore_sim_options(o->free_coords, o->locked_coords, o->load_mass_kg, o->switches, o->nswitch, s, ps, err);
+    int rc = explore_sim_options(o->free_coords, o->locked_coords, o->load_mass_kg, o->switches, o->nswitch, s, ps,
+                                 err);
     if (!rc)
         rc = parse_stepper(o->stepper, &stepper, err);
     stage_params *pp = NULL;
+    stage_sql *q = NULL;
     if (!rc)
         rc = stage_params_open(db, &pp, err);
+    unsigned which = EXPLORE_Q(EXPLORE_Q_SET_SWITCHES);
+    if (o->store)
+        which |= EXPLORE_Q(EXPLORE_Q_INSERT_SIM) | EXPLORE_Q(EXPLORE_Q_INSERT_SIM_COORD);
+    if (!rc)
+        rc = explore_sql_open(db, which, &q, err);
     if (!rc)
         rc = explore_tolerances(pp, o->rtol, o->atol, &rtol, &atol, err);
     compute_dyn_trial *ct = NULL;
@@ -348,7 +343,7 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
     if (!rc)
         rc = explore_setup_sim(pp, ct, ps, o->nswitch, o->load_mass_kg, rtol, atol, stepper, o->max_steps, s, err);
     if (!rc)
-        rc = set_switches(db, ct, s, err);
+        rc = set_switches(q, ct, s, err);
     size_t i0 = 0, i1 = 0;
     if (!rc)
         rc = explore_frame_range(ct, o->frame_from, o->frame_to, &i0, &i1, err);
@@ -414,11 +409,12 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
     if (res)
         res->nswitch = s->cfg.nswitch;
     if (!rc && o->store)
-        rc = store_sim(db, o, ct, s, res, err);
+        rc = store_sim(db, q, o, ct, s, res, err);
     free(qs);
     free(qv);
     free(s);
     compute_dyn_trial_free(ct);
+    stage_sql_close(q);
     stage_params_close(pp);
     if (rc) {
         explore_sim_free(res);

@@ -16,13 +16,6 @@
 
 #define MAX_PEAKS (NQ * (2 + NM))
 
-/* The statements of store_scenario. */
-enum { WHATIF_Q_SCENARIO, WHATIF_Q_PEAK, WHATIF_Q_N };
-static const char *const whatif_queries[WHATIF_Q_N] = {
-    [WHATIF_Q_SCENARIO] = "sql/queries/explore_insert_scenario.sql",
-    [WHATIF_Q_PEAK] = "sql/queries/explore_insert_peak.sql",
-};
-
 static const double DEG = 0.017453292519943295; /* pi / 180: model_param's joint ranges are in degrees */
 
 void explore_whatif_free(explore_whatif_result *r)
@@ -49,8 +42,8 @@ static int store_scenario(sqlite3 *db, const explore_whatif_opts *o, const compu
         strcat(changes, o->changes[i]);
     }
     stage_sql *qt = NULL;
-    int rc = stage_sql_open(db, whatif_queries, WHATIF_Q_N, &qt, err);
-    sqlite3_stmt *sc = stage_sql_get(qt, WHATIF_Q_SCENARIO), *pk = stage_sql_get(qt, WHATIF_Q_PEAK);
+    int rc = explore_sql_open(db, EXPLORE_Q(EXPLORE_Q_INSERT_SCENARIO) | EXPLORE_Q(EXPLORE_Q_INSERT_PEAK), &qt, err);
+    sqlite3_stmt *sc = stage_sql_get(qt, EXPLORE_Q_INSERT_SCENARIO), *pk = stage_sql_get(qt, EXPLORE_Q_INSERT_PEAK);
     if (!rc)
         rc = db_begin(db, err);
     if (!rc) {
