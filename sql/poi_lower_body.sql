@@ -79,6 +79,36 @@
 --   timing_peak_torso_to_peak_pelvis_rot_velo  time from that peak to the trunk's peak
 --                              rotation velocity (MODEL.md 3 trunk_rotation) in the same window,
 --                              s, + when the trunk peaks later.
+-- The lead knee (src/kin/com.h; needs LASI RASI LPSI RPSI LTHI LKNE LTIB LANK): the hip joint
+-- centre by Harrington et al.'s (2007) regression on pelvis width and depth, the knee and ankle
+-- joint centres by Plug-in Gait's chord rule (offsets knee_marker_offset_m, ankle_marker_offset_m:
+-- defaults, as no knee or ankle width is measured), knee flexion the angle between thigh (hip to
+-- knee centre) and shank (knee to ankle centre) about the knee's axis, 0 straight, + flexed.
+-- OBP's knee is Visual3D's joint angle between its own thigh and shank segments (a hybrid
+-- model on medial and lateral knee and ankle markers, RMKNE LMKNE); pitchlab's uses the lateral
+-- markers and the chord, as Plug-in Gait does, so its zero can sit a few degrees from OBP's.
+--   lead_knee_flexion_fp, lead_knee_flexion_br  lead knee flexion at foot plant and at BR, deg
+--                              (pitchlab's, not OBP columns: what the next two are made of).
+--   lead_knee_extension_angular_velo_fp, lead_knee_extension_angular_velo_br  lead knee
+--                              extension velocity (minus the flexion rate, central differences
+--                              at the marker rate), deg/s, at foot plant and at BR.
+--   lead_knee_extension_angular_velo_max  its largest value from foot plant to MIR, deg/s (OBP
+--                              does not state its window; its values never fall below its _br).
+--   lead_knee_extension_from_fp_to_br  flexion at foot plant minus flexion at BR, deg: + when the
+--                              knee extended between them (OBP's sign: its cohort is mostly +).
+-- The centre of gravity (src/kin/com.h): the whole-body centre of mass of de Leva's (1996) 14
+-- segments from the Appendix B markers (head, trunk, both arms, both legs and feet; NULL when any
+-- is missing: a partial body is never renormalised), the segment constants in model_param
+-- (017_body_com.sql).  OBP's is Visual3D's model centre of mass of its own segments.
+--   max_cog_velo_x             the largest velocity of the centre of mass along the horizontal
+--                              throw direction (OBP's x, toward home plate), m/s, from the
+--                              trial's first frame to BR (central differences of its path).
+--   cog_velo_pkh               that velocity at PKH (peak knee height, trial_event), m/s.
+--   torso_rotation_min         the smallest trunk rotation (MODEL.md 3, deg) from the first frame
+--                              to foot plant: the counter-rotation of the wind-up.  With
+--                              pitchlab's zero (the chest facing the throw) a side-on trunk is
+--                              about -90; OBP's zero is side-on, so OBP's value is about
+--                              pitchlab's + 90 (as for torso_rotation_fp, sql/poi.sql).
 DROP VIEW IF EXISTS poi_lower_body;
 CREATE VIEW poi_lower_body AS
 SELECT b.trial_id,
@@ -103,6 +133,15 @@ SELECT b.trial_id,
        b.rear_rfd_max_nps AS peak_rfd_rear,
        b.lead_rfd_max_nps AS peak_rfd_lead,
        b.max_pelvis_rotation_velocity_rps * 57.29577951308232 AS max_pelvis_rotational_velo,
-       b.pelvis_to_torso_peak_s AS timing_peak_torso_to_peak_pelvis_rot_velo
+       b.pelvis_to_torso_peak_s AS timing_peak_torso_to_peak_pelvis_rot_velo,
+       b.lead_knee_flexion_fp * 57.29577951308232 AS lead_knee_flexion_fp,
+       b.lead_knee_flexion_br * 57.29577951308232 AS lead_knee_flexion_br,
+       b.lead_knee_extension_velocity_fp_rps * 57.29577951308232 AS lead_knee_extension_angular_velo_fp,
+       b.lead_knee_extension_velocity_br_rps * 57.29577951308232 AS lead_knee_extension_angular_velo_br,
+       b.lead_knee_extension_velocity_max_rps * 57.29577951308232 AS lead_knee_extension_angular_velo_max,
+       b.lead_knee_extension_fp_br * 57.29577951308232 AS lead_knee_extension_from_fp_to_br,
+       b.cog_velocity_max_mps AS max_cog_velo_x,
+       b.cog_velocity_pkh_mps AS cog_velo_pkh,
+       b.torso_rotation_min * 57.29577951308232 AS torso_rotation_min
 FROM trial_lower_body b
 JOIN trial t ON t.id = b.trial_id AND t.kind = 'pitch';

@@ -30,6 +30,7 @@
 #include "kin/gapfill.h"
 #include "kin/ghjc.h"
 #include "kin/segpose.h"
+#include "kin/com.h"
 #include "kin/lower.h"
 #include "names.h"
 #include "base/progress.h"
@@ -55,6 +56,8 @@ enum {
     M_C7, M_T10, M_CLAV, M_STRN, M_RSAA, M_RSAC, M_RSPC, M_RELB, M_REMP, M_RWRA, M_RWRB, M_RFIN,
     M_LHEE, M_LTOE, M_BALL1, M_BALL2,
     M_LKNE, M_LANK, M_RANK, M_LASI, M_RASI, M_LPSI, M_RPSI, /* lower body: OBP's events and trial_lower_body */
+    M_LTHI, M_LTIB, M_RTHI, M_RKNE, M_RTIB, M_RHEE, M_RTOE, M_LFHD, M_RFHD, M_LBHD, M_RBHD, /* kin/com.h */
+    M_LSHO, M_LELB, M_LWRA, M_LWRB, M_LFIN,
     M_COUNT
 };
 #define KIN_NREQ 12
@@ -74,7 +77,9 @@ static const struct {
 static const char *const marker_names[M_COUNT] = {"C7",   "T10",  "CLAV", "STRN", "RSAA", "RSAC",
                                                   "RSPC", "RELB", "REMP", "RWRA", "RWRB", "RFIN",
                                                   "LHEE", "LTOE", "BALL1", "BALL2",
-                                                  "LKNE", "LANK", "RANK", "LASI", "RASI", "LPSI", "RPSI"};
+                                                  "LKNE", "LANK", "RANK", "LASI", "RASI", "LPSI", "RPSI",
+                                                  "LTHI", "LTIB", "RTHI", "RKNE", "RTIB", "RHEE", "RTOE", "LFHD",
+                                                  "RFHD", "LBHD", "RBHD", "LSHO", "LELB", "LWRA", "LWRB", "LFIN"};
 
 /* ---- parameters ------------------------------------------------------------------------ */
 
@@ -98,6 +103,7 @@ typedef struct kin_params {
     const char *version;
     kin_segpose_map pose_map;  /* pose_labels, pose_axes: which pose is which segment */
     kin_segpose_dims pose_dims; /* pose_*: what poses do not give */
+    kin_com_params com;        /* the lead knee and the centre of mass (kin/com.h) */
 } kin_params;
 
 static int param_num(sqlite3 *db, const char *name, double *v, pl_err *err)
@@ -165,6 +171,9 @@ static int load_params(sqlite3 *db, kin_params *p, pl_err *err)
     if (min_frames < 1 || min_frames != floor(min_frames))
         return pl_fail(err, PL_EDATA, "ghjc_min_frames must be a whole number >= 1, not %g", min_frames);
     p->ghjc_opts.min_frames = (size_t)min_frames;
+    for (size_t i = 0; i < kin_com_param_count(); i++)
+        if ((rc = param_num(db, kin_com_param_name(i), kin_com_param_slot(&p->com, i), err)))
+            return rc;
     if ((rc = param_num(db, "gravity", &p->gravity, err)) ||
         (rc = param_num(db, "grf_filter_cutoff_hz", &p->grf_cutoff_hz, err)))
         return rc;
@@ -267,6 +276,7 @@ typedef struct kin_job {
         double stride, stride_angle, pelvis[3], sep_fp, sep_max, pelvis_vel_max, pelvis_to_torso_s;
         kin_lower_peaks peak[2];
         int has_peak[2];
+        kin_com_result com;
     } lb;
 } kin_job;
 
@@ -657,6 +667,19 @@ static void lower_body(kin_job *j)
     for (int k = 0; k < 2; k++)
         j->lb.has_peak[k] = j->grf[k] && !kin_lower_grf_peaks(j->grf[k], j->n_grf, j->analog_rate, j->throw_dir, k == 0,
                                                               &j->lb.peak[k]);
+    double *const *m = j->mk;
+    const kin_com_trial ct = {
+        .n = j->n, .rate_hz = j->rate, .lasi = m[M_LASI], .rasi = m[M_RASI], .lpsi = m[M_LPSI], .rpsi = m[M_RPSI],
+        .lthi = m[M_LTHI], .lkne = m[M_LKNE], .ltib = m[M_LTIB], .lank = m[M_LANK], .lhee = m[M_LHEE], .ltoe = m[M_LTOE],
+        .rthi = m[M_RTHI], .rkne = m[M_RKNE], .rtib = m[M_RTIB], .rank = m[M_RANK], .rhee = m[M_RHEE], .rtoe = m[M_RTOE],
+        .lfhd = m[M_LFHD], .rfhd = m[M_RFHD], .lbhd = m[M_LBHD], .rbhd = m[M_RBHD], .c7 = m[M_C7], .t10 = m[M_T10],
+        .clav = m[M_CLAV], .ghjc = j->ghjc_path, .relb = m[M_RELB], .remp = m[M_REMP], .rwra = m[M_RWRA],
+        .rwrb = m[M_RWRB], .rfin = m[M_RFIN], .lsho = m[M_LSHO], .lelb = m[M_LELB], .lwra = m[M_LWRA],
+        .lwrb = m[M_LWRB], .lfin = m[M_LFIN], .trunk_rotation = j->q + 5, .rot_stride = KIN_NQ,
+        .throw_dir = j->throw_dir, .fp = fp, .br = br, .mir = mir,
+        .pkh = j->foot.ev[KIN_FOOT_PKH].found ? j->foot.ev[KIN_FOOT_PKH].frame : (size_t)-1};
+    if (kin_com_run(&ct, &p->com, &j->lb.com))
+        j->lb.com = (kin_com_result){NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
 }
 
 /* Everything of one trial that needs no database.  Sets j->failed and j->reason when the
@@ -1746,6 +1769,12 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
                 db_bind_real(st, 26 + f, j->lb.peak[f].angle_at_mag);
         db_bind_real(st, 28, j->lb.pelvis_vel_max);
         db_bind_real(st, 29, j->lb.pelvis_to_torso_s);
+        const kin_com_result *cr = &j->lb.com;
+        const double com_v[] = {cr->knee_flexion_fp, cr->knee_flexion_br, cr->knee_ext_vel_fp, cr->knee_ext_vel_br,
+                                cr->knee_ext_vel_max, cr->knee_ext_fp_br, cr->cog_vel_max, cr->cog_vel_pkh,
+                                cr->torso_rotation_min};
+        for (int k = 0; k < (int)(sizeof com_v / sizeof com_v[0]); k++)
+            db_bind_real(st, 30 + k, com_v[k]);
         rc = db_step_reset(db, st, "storing trial_lower_body", err);
     }
     if (!rc && !j->failed && j->events_ok) {
