@@ -7,7 +7,8 @@
  *   - the long CSV of two trials (one left-handed): every kinematics value of every frame,
  *     the metadata columns, the events and % of cycle; no column that is empty in every row
  *     unless --all-columns; with several trials a missing one is left out (PL_EPARTIAL);
- *   - --cycle: every value of `cycle` (degrees) and `cycle_moment`;
+ *   - --cycle: every value of `cycle` (degrees), `cycle_moment` and `cycle_load` (with the
+ *     field's five load names);
  *   - .trc: every marker sample (mm) and the header keys;
  *   - .mot: every coordinate; .sto: every net moment;
  *   - export_view_trials over a view, and its errors;
@@ -399,6 +400,86 @@ static void test_cycle_csv(void **state)
     free(t.buf);
 }
 
+/* --cycle carries every column of cycle_load for the model (N, N m, unconverted) and the
+ * field's five names under their MODEL.md 4b definitions, read back against the view. */
+static void test_cycle_loads(void **state)
+{
+    (void)state;
+    long long id = 1;
+    export_options o = {.trials = &id, .n_trials = 1, .cycle = 1, .msg = quiet()};
+    text t = {0};
+    FILE *m = open_text(&t);
+    pl_err err;
+    assert_int_equal(export_csv(db, &o, m, &err), PL_OK);
+    fclose(m);
+    char **l;
+    size_t nl = split_lines(t.buf, &l);
+    char *h[512];
+    size_t nh = split_fields(l[0], ',', h, 512);
+    sqlite3_stmt *st;
+    assert_int_equal(sqlite3_prepare_v2(db, "SELECT * FROM cycle_load WHERE trial_id = 1 AND model = 'lagrange' ORDER BY point",
+                                        -1, &st, NULL),
+                     SQLITE_OK);
+    int nc = sqlite3_column_count(st);
+    long col[64];
+    int n_load = 0;
+    for (int c = 0; c < nc && c < 64; c++) {
+        const char *name = sqlite3_column_name(st, c);
+        col[c] = -1;
+        if (!strcmp(name, "trial_id") || !strcmp(name, "model") || !strcmp(name, "point") || !strcmp(name, "pct"))
+            continue;
+        col[c] = col_of(h, nh, name);
+        assert_true(col[c] > 0);
+        n_load++;
+    }
+    assert_int_equal(n_load, 36);
+    /* the field's names: (export column, cycle_load column) */
+    static const char *const field[5][2] = {{"elbow_varus_moment_nm", "elbow_moment_x_nm"},
+                                            {"elbow_compressive_force_n", "elbow_force_z_n"},
+                                            {"shoulder_compressive_force_n", "shoulder_force_z_n"},
+                                            {"shoulder_anterior_force_n", "shoulder_force_x_n"},
+                                            {"shoulder_internal_rotation_moment_nm", "shoulder_moment_z_nm"}};
+    long fcol[5], fsrc[5];
+    for (int k = 0; k < 5; k++) {
+        fcol[k] = col_of(h, nh, field[k][0]);
+        assert_true(fcol[k] > 0);
+        fsrc[k] = -1;
+        for (int c = 0; c < nc; c++)
+            if (!strcmp(sqlite3_column_name(st, c), field[k][1]))
+                fsrc[k] = c;
+        assert_true(fsrc[k] >= 0);
+    }
+    size_t r = 1, finite = 0;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        char *f[512];
+        assert_true(r < nl);
+        assert_int_equal(split_fields(l[r], ',', f, 512), nh);
+        for (int c = 0; c < nc && c < 64; c++) {
+            if (col[c] < 0)
+                continue;
+            if (sqlite3_column_type(st, c) == SQLITE_NULL) {
+                assert_string_equal(f[col[c]], "");
+                continue;
+            }
+            double want = sqlite3_column_double(st, c);
+            near(num(f[col[c]]), want, 1e-9 * fmax(1.0, fabs(want)), sqlite3_column_name(st, c), r);
+            finite++;
+        }
+        for (int k = 0; k < 5; k++) {
+            double want = sqlite3_column_double(st, (int)fsrc[k]);
+            near(num(f[fcol[k]]), want, 1e-9 * fmax(1.0, fabs(want)), field[k][0], r);
+        }
+        r++;
+    }
+    sqlite3_finalize(st);
+    assert_int_equal(r, nl);
+    assert_true(finite > 36 * 90);
+    /* the varus moment is positive somewhere in late cocking, as MODEL.md 4b's sign says */
+    assert_true(q_int("SELECT max(elbow_moment_x_nm) > 0 FROM cycle_load WHERE trial_id = 1 AND model = 'lagrange'") == 1);
+    free(l);
+    free(t.buf);
+}
+
 /* ---- OpenSim files ---------------------------------------------------------------------- */
 
 static void test_trc(void **state)
@@ -695,7 +776,7 @@ static void test_write_events(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_long_csv), cmocka_unit_test(test_cycle_csv), cmocka_unit_test(test_trc),
+        cmocka_unit_test(test_long_csv), cmocka_unit_test(test_cycle_csv), cmocka_unit_test(test_cycle_loads), cmocka_unit_test(test_trc),
         cmocka_unit_test(test_mot_sto),  cmocka_unit_test(test_view),      cmocka_unit_test(test_write_events),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -396,6 +396,15 @@ static int trial_cycle(sqlite3 *db, long long id, const char *model, xtable *t, 
     if (!rc)
         rc = xtable_append(t, mo.ncol, (const char *const *)mo.names, mo.v, mo.nrow, err);
     xtable_free(&mo);
+    /* The joint loads of the same model (MODEL.md 4b), when its dynamics stored them. */
+    xtable lo = {0};
+    int lrc = rc ? rc : read_cycle_query(db, "sql/queries/export_cycle_load.sql", id, model ? model : "lagrange", 0,
+                                         &lo, 0, err);
+    if (!rc && !lrc)
+        rc = xtable_append(t, lo.ncol, (const char *const *)lo.names, lo.v, lo.nrow, err);
+    else if (!rc && lrc != PL_ENOTFOUND)
+        rc = lrc;
+    xtable_free(&lo);
     return rc;
 }
 

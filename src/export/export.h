@@ -5,8 +5,9 @@
  *
  * The signal columns are not listed here: the per-frame columns are those of the
  * kinematics export (compute_kin_export_csv) followed by those of the dynamics export
- * (compute_dyn_export_columns), and the cycle columns are every column of the `cycle` and
- * `cycle_moment` rows (sql/queries/export_cycle*.sql), so a column a later stage adds to
+ * (compute_dyn_export_columns), and the cycle columns are every column of the `cycle`,
+ * `cycle_moment` and `cycle_load` rows (sql/queries/export_cycle*.sql; the loads also under the
+ * field's five names of the full-rate export), so a column a later stage adds to
  * those flows through without a change here.  README.md ("Export formats") documents the
  * columns and the OpenSim conventions. */
 #ifndef PITCHLAB_EXPORT_H

@@ -110,6 +110,14 @@ $ sh -c 'pitchlab export --view pitch_trial --csv --cycle | wc -l'
 $ sh -c 'pitchlab export --view pitch_trial --csv --cycle | head -1'
 ? 0
 > trial_id,pitcher,pitch_type,throws,point,pct,mer_pct,br_pct,
+$ sh -c 'pitchlab export --trial 1 --csv --cycle --model newton | head -1 | tr , "\n"'
+? 0
+> gh_rotation_net_nm
+> shoulder_force_z_n
+> elbow_prox_moment_x_nm
+> wrist_prox_moment_z_nm
+> elbow_varus_moment_nm
+> shoulder_internal_rotation_moment_nm
 $ pitchlab export --view no_such_view --csv
 ? 1
 ! no view or table no_such_view
