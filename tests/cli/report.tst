@@ -25,10 +25,10 @@ $ pitchlab fit --plan missing.sql
 $ sh -c 'pitchlab --db r.db init >/dev/null && cp r.db before.db && pitchlab --db r.db report --out r --no-pdf && cmp r.db before.db && echo same'
 ? 0
 > same
-> r/report.html: 11 tables
+> r/report.html: 12 tables
 $ sh -c 'pitchlab --db r.db report --out r2 --no-pdf 2>&1 >/dev/null | grep -c "fit --plan"'
 ? 0
-> 4
+> 6
 # a plan on no data fits nothing (exit 1, each step's reason), and the report draws no figure
 $ sh -c 'pitchlab --db r.db fit --plan 2>/dev/null; echo "status $?"; pitchlab --db r.db report --out r3 --no-pdf >/dev/null 2>&1; grep -q "Figure 1" r3/report.md || echo "no figure"'
 ? 0
