@@ -299,9 +299,7 @@ int kin_com_run(const kin_com_trial *in, const kin_com_params *p, kin_com_result
     for (size_t i = 0; i < n; i++) {
         flex[i] = cu[i] = NAN;
         double hl[3], hr[3], kl[3], kr[3], al[3], c[3];
-        int hip = !kin_com_hjc(at(in->lasi, i) ? in->lasi + 3 * i : NULL, at(in->rasi, i) ? in->rasi + 3 * i : NULL,
-                               at(in->lpsi, i) ? in->lpsi + 3 * i : NULL, at(in->rpsi, i) ? in->rpsi + 3 * i : NULL,
-                               p, hl, hr);
+        int hip = !kin_com_hjc(at(in->lasi, i), at(in->rasi, i), at(in->lpsi, i), at(in->rpsi, i), p, hl, hr);
         int knee_l = hip && at(in->lthi, i) && at(in->lkne, i) &&
                      !kin_com_chord(hl, in->lthi + 3 * i, in->lkne + 3 * i, p->knee_offset_m, kl);
         int knee_r = hip && at(in->rthi, i) && at(in->rkne, i) &&
