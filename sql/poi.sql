@@ -2,7 +2,8 @@
 -- trunk, one row per pitch, under OBP's column names and in OBP's units (poi_metrics.csv of
 -- github.com/drivelineresearch/openbiomechanics, baseball_pitching/data/poi), from what
 -- pitchlab's model computes (MODEL.md 3, 4b, 7).  The lower body (stride, pelvis, hip-shoulder
--- separation, ground reaction forces) is the view poi_lower_body, joined on trial_id.
+-- separation, ground reaction forces, the lead knee, the centre of gravity) and the trunk's
+-- counter-rotation (torso_rotation_min) are the view poi_lower_body, joined on trial_id.
 -- Re-created by db.c whenever this file changes.
 --
 -- How pitchlab's numbers differ from OBP's, for every column (read before comparing):
