@@ -182,6 +182,12 @@ $ pitchlab c3d write-events --trial 99 --out $T/x.c3d
 $ sh -c 'printf "SELECT count(*), count(elbow_varus_moment), sum(elbow_varus_moment > 0), count(DISTINCT p_throws), count(arm_slot) FROM poi;\n" > poi.sql; pitchlab sql poi.sql'
 ? 0
 > 4,4,4,2,4
+# the lower body's lead knee, centre of gravity and counter-rotation (poi_lower_body): every pitch
+# of the synthetic cohort carries the markers they need; its centre of gravity moves toward the
+# plate at 2-4.5 m/s and the knee extends at release
+$ sh -c 'printf "SELECT count(*), count(lead_knee_extension_angular_velo_br), sum(max_cog_velo_x BETWEEN 2 AND 4.5), count(cog_velo_pkh), count(torso_rotation_min), sum(lead_knee_extension_angular_velo_br > 0) FROM poi_lower_body;\n" > low.sql; pitchlab sql low.sql'
+? 0
+> 4,4,4,4,4,4
 $ pitchlab export --trial 1 --csv --model sideways
 ? 2
 ! unknown model
