@@ -21,6 +21,12 @@
 --                        BR (m/s); cog_velocity_pkh_mps that velocity at PKH (NULL without PKH).
 --   torso_rotation_min   the smallest trunk rotation (MODEL.md 3, rad; the counter-rotation of
 --                        the wind-up) from the first frame to fp_frame.
+--   lead_hip_flexion_fp, lead_hip_abduction_fp, lead_hip_internal_rotation_fp, the same at _br,
+--   and rear_hip_..._fp, _br  the hip angles (rad) of the lead (glove-side) and rear thigh in the
+--                        pelvis at fp_frame and BR: the thigh frame (origin HJC, z toward the hip
+--                        from the chord knee centre, y the knee's axis) in the pelvis frame by a
+--                        Cardan Y-X-Z sequence with clinical signs, flexion, abduction and internal
+--                        rotation + (kin_com_hip).
 ALTER TABLE trial_lower_body ADD COLUMN lead_knee_flexion_fp REAL;
 ALTER TABLE trial_lower_body ADD COLUMN lead_knee_flexion_br REAL;
 ALTER TABLE trial_lower_body ADD COLUMN lead_knee_extension_velocity_fp_rps REAL;
@@ -30,6 +36,18 @@ ALTER TABLE trial_lower_body ADD COLUMN lead_knee_extension_fp_br REAL;
 ALTER TABLE trial_lower_body ADD COLUMN cog_velocity_max_mps REAL;
 ALTER TABLE trial_lower_body ADD COLUMN cog_velocity_pkh_mps REAL;
 ALTER TABLE trial_lower_body ADD COLUMN torso_rotation_min REAL;
+ALTER TABLE trial_lower_body ADD COLUMN lead_hip_flexion_fp REAL;
+ALTER TABLE trial_lower_body ADD COLUMN lead_hip_abduction_fp REAL;
+ALTER TABLE trial_lower_body ADD COLUMN lead_hip_internal_rotation_fp REAL;
+ALTER TABLE trial_lower_body ADD COLUMN lead_hip_flexion_br REAL;
+ALTER TABLE trial_lower_body ADD COLUMN lead_hip_abduction_br REAL;
+ALTER TABLE trial_lower_body ADD COLUMN lead_hip_internal_rotation_br REAL;
+ALTER TABLE trial_lower_body ADD COLUMN rear_hip_flexion_fp REAL;
+ALTER TABLE trial_lower_body ADD COLUMN rear_hip_abduction_fp REAL;
+ALTER TABLE trial_lower_body ADD COLUMN rear_hip_internal_rotation_fp REAL;
+ALTER TABLE trial_lower_body ADD COLUMN rear_hip_flexion_br REAL;
+ALTER TABLE trial_lower_body ADD COLUMN rear_hip_abduction_br REAL;
+ALTER TABLE trial_lower_body ADD COLUMN rear_hip_internal_rotation_br REAL;
 
 -- Hip joint centre: Harrington et al. 2007's regression on pelvis width PW (|LASI - RASI|)
 -- and depth PD (mid-ASIS to mid-PSIS) alone, in the pelvis frame of src/kin/lower.h (origin

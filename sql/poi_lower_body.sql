@@ -109,6 +109,16 @@
 --                              pitchlab's zero (the chest facing the throw) a side-on trunk is
 --                              about -90; OBP's zero is side-on, so OBP's value is about
 --                              pitchlab's + 90 (as for torso_rotation_fp, sql/poi.sql).
+-- The hips (pitchlab's columns; OBP publishes hip angles only in its full signal, not in its
+-- poi table): the thigh frame (origin at Harrington's hip centre, z from the chord knee centre
+-- to the hip, y the knee's axis; needs LTHI LKNE or RTHI RKNE beside the pelvis markers) in the
+-- pelvis frame, Cardan Y-X-Z (flexion about the pelvis's lateral axis, then abduction, then
+-- rotation about the thigh), deg.  Signs are clinical, flexion, abduction and internal rotation
+-- + on either side; OBP's full signal has extension +, abduction +, external rotation +.
+--   lead_hip_flexion_fp, lead_hip_abduction_fp, lead_hip_internal_rotation_fp,
+--   lead_hip_flexion_br, lead_hip_abduction_br, lead_hip_internal_rotation_br
+--                              the lead (glove-side) hip at foot plant and at BR.
+--   rear_hip_flexion_fp, ..., rear_hip_internal_rotation_br  the rear hip, the same.
 DROP VIEW IF EXISTS poi_lower_body;
 CREATE VIEW poi_lower_body AS
 SELECT b.trial_id,
@@ -142,6 +152,18 @@ SELECT b.trial_id,
        b.lead_knee_extension_fp_br * 57.29577951308232 AS lead_knee_extension_from_fp_to_br,
        b.cog_velocity_max_mps AS max_cog_velo_x,
        b.cog_velocity_pkh_mps AS cog_velo_pkh,
-       b.torso_rotation_min * 57.29577951308232 AS torso_rotation_min
+       b.torso_rotation_min * 57.29577951308232 AS torso_rotation_min,
+       b.lead_hip_flexion_fp * 57.29577951308232 AS lead_hip_flexion_fp,
+       b.lead_hip_abduction_fp * 57.29577951308232 AS lead_hip_abduction_fp,
+       b.lead_hip_internal_rotation_fp * 57.29577951308232 AS lead_hip_internal_rotation_fp,
+       b.lead_hip_flexion_br * 57.29577951308232 AS lead_hip_flexion_br,
+       b.lead_hip_abduction_br * 57.29577951308232 AS lead_hip_abduction_br,
+       b.lead_hip_internal_rotation_br * 57.29577951308232 AS lead_hip_internal_rotation_br,
+       b.rear_hip_flexion_fp * 57.29577951308232 AS rear_hip_flexion_fp,
+       b.rear_hip_abduction_fp * 57.29577951308232 AS rear_hip_abduction_fp,
+       b.rear_hip_internal_rotation_fp * 57.29577951308232 AS rear_hip_internal_rotation_fp,
+       b.rear_hip_flexion_br * 57.29577951308232 AS rear_hip_flexion_br,
+       b.rear_hip_abduction_br * 57.29577951308232 AS rear_hip_abduction_br,
+       b.rear_hip_internal_rotation_br * 57.29577951308232 AS rear_hip_internal_rotation_br
 FROM trial_lower_body b
 JOIN trial t ON t.id = b.trial_id AND t.kind = 'pitch';

@@ -1,7 +1,8 @@
 /* test_com.c - src/kin/com.c against closed forms: Harrington's hip joint centres of a pelvis
  * placed by a known rotation (the regression evaluated by hand in the pelvis's own axes), the
  * chord knee centre of a leg built around a known knee centre, the knee flexion of a leg bent
- * by a known angle, the whole-body centre of mass by its linearity in each point (moving one
+ * by a known angle, the hip angles of a thigh turned by known angles in a turned pelvis, the
+ * whole-body centre of mass by its linearity in each point (moving one
  * marker by d moves it by that point's share of de Leva's masses) and by symmetry, and a
  * whole trial whose knee and body move by known functions of time. */
 #include <setjmp.h>
@@ -187,6 +188,79 @@ static void test_knee_flexion(void **state)
     assert_int_equal(kin_com_knee_flexion(h, k, a, k, 1, &got), KIN_COM_EGEOM);
     const double bad[3] = {0, NAN, 0};
     assert_int_equal(kin_com_knee_flexion(h, k, bad, k, 1, &got), KIN_COM_ENAN);
+}
+
+static void roty(double a, double R[9])
+{
+    double c = cos(a), s = sin(a);
+    const double M[9] = {c, 0, s, 0, 1, 0, -s, 0, c};
+    memcpy(R, M, sizeof M);
+}
+
+/* The thigh of a turned pelvis Q, bent by known clinical angles: R_thigh = Q Ry(-flex)
+ * Rx(s abd) Rz(-s ir) (s = +1 left, -1 right) built from elementary matrices here; the knee
+ * centre 0.42 m down the thigh's -z, the knee marker 0.05 m lateral along its y.  The thigh
+ * frame and the hip angles come back.  Then plain geometry: a knee moved forward by f is
+ * flexion f, a knee moved away from the midline by a is abduction a, on either side. */
+static void test_hip(void **state)
+{
+    (void)state;
+    double A[9], B[9], Q[9];
+    rotz(0.9, A);
+    rotx(0.2, B);
+    mul(A, B, Q);
+    const double hjc[3] = {0.3, -0.2, 0.95};
+    const double cases[][3] = {{0.4, 0.1, 0.2}, {-0.2, -0.15, -0.3}, {1.4, 0.3, 0.5}, {0, 0, 0}};
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++)
+        for (int left = 0; left <= 1; left++) {
+            double sgn = left ? 1 : -1, Ry_[9], Rx_[9], Rz_[9], T1[9], T2[9], Rt[9];
+            roty(-cases[c][0], Ry_);
+            rotx(sgn * cases[c][1], Rx_);
+            rotz(-sgn * cases[c][2], Rz_);
+            mul(Q, Ry_, T1);
+            mul(T1, Rx_, T2);
+            mul(T2, Rz_, Rt);
+            double kjc[3], kne[3];
+            for (int r = 0; r < 3; r++) {
+                kjc[r] = hjc[r] - 0.42 * Rt[3 * r + 2];
+                kne[r] = kjc[r] + sgn * 0.05 * Rt[3 * r + 1];
+            }
+            kin_frame th;
+            assert_int_equal(kin_com_thigh(hjc, kjc, kne, left, &th), KIN_COM_OK);
+            for (int k = 0; k < 9; k++)
+                KT_NEAR(th.R[k], Rt[k], 1e-12);
+            double ang[3];
+            assert_int_equal(kin_com_hip(Q, th.R, left, ang), KIN_COM_OK);
+            for (int k = 0; k < 3; k++)
+                KT_NEAR(ang[k], cases[c][k], 1e-12);
+        }
+    /* geometry in an upright pelvis (identity): flexion f, abduction a */
+    const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, f = 0.7, a = 0.25;
+    for (int left = 0; left <= 1; left++) {
+        double sgn = left ? 1 : -1, ang[3];
+        kin_frame th;
+        double kf[3] = {hjc[0] + 0.42 * sin(f), hjc[1], hjc[2] - 0.42 * cos(f)};
+        double nf[3] = {kf[0], kf[1] + sgn * 0.05, kf[2]};
+        assert_int_equal(kin_com_thigh(hjc, kf, nf, left, &th), KIN_COM_OK);
+        assert_int_equal(kin_com_hip(I, th.R, left, ang), KIN_COM_OK);
+        KT_NEAR(ang[0], f, 1e-12);
+        KT_NEAR(ang[1], 0, 1e-12);
+        KT_NEAR(ang[2], 0, 1e-12);
+        double ka[3] = {hjc[0], hjc[1] + sgn * 0.42 * sin(a), hjc[2] - 0.42 * cos(a)};
+        /* the knee marker on the knee's axis, normal to the abducted thigh: lateral and up */
+        double na[3] = {ka[0], ka[1] + sgn * 0.05 * cos(a), ka[2] + 0.05 * sin(a)};
+        assert_int_equal(kin_com_thigh(hjc, ka, na, left, &th), KIN_COM_OK);
+        assert_int_equal(kin_com_hip(I, th.R, left, ang), KIN_COM_OK);
+        KT_NEAR(ang[0], 0, 1e-12);
+        KT_NEAR(ang[1], a, 1e-12);
+        KT_NEAR(ang[2], 0, 1e-12);
+    }
+    double ang[3];
+    kin_frame th;
+    assert_int_equal(kin_com_thigh(hjc, hjc, hjc, 1, &th), KIN_COM_EGEOM);
+    const double bad[3] = {NAN, 0, 0};
+    assert_int_equal(kin_com_thigh(hjc, bad, hjc, 1, &th), KIN_COM_ENAN);
+    assert_int_equal(kin_com_hip(I, NULL, 1, ang), KIN_COM_EARG);
 }
 
 /* A pose of all 28 points, symmetric about the plane y = 0 except for what is named. */
@@ -422,6 +496,11 @@ static void test_trial(void **state)
     for (size_t i = 0; i <= fp; i++)
         rmin = fmin(rmin, S[ROT][i]);
     KT_NEAR(r.torso_rotation_min, rmin, 1e-15);
+    /* both thighs hang straight below their hip centres in an upright pelvis: every hip angle 0 */
+    for (int leg = 0; leg < 2; leg++)
+        for (int e = 0; e < 2; e++)
+            for (int k = 0; k < 3; k++)
+                KT_NEAR(r.hip[leg][e][k], 0.0, 1e-12);
     /* without the head markers: no centre of mass, the knee unchanged */
     in.lfhd = NULL;
     kin_com_result r2;
@@ -431,7 +510,8 @@ static void test_trial(void **state)
     /* without pelvis markers: nothing of the legs */
     in.lasi = NULL;
     assert_int_equal(kin_com_run(&in, &p, &r2), KIN_COM_OK);
-    assert_true(isnan(r2.knee_flexion_fp) && isnan(r2.knee_ext_vel_max));
+    assert_true(isnan(r2.knee_flexion_fp) && isnan(r2.knee_ext_vel_max) && isnan(r2.hip[0][0][0]) &&
+                isnan(r2.hip[1][1][2]));
     KT_NEAR(r2.torso_rotation_min, rmin, 0);
     /* bad arguments */
     in.fp = br + 1;
@@ -452,6 +532,7 @@ int main(void)
         cmocka_unit_test(test_hjc),
         cmocka_unit_test(test_chord),
         cmocka_unit_test(test_knee_flexion),
+        cmocka_unit_test(test_hip),
         cmocka_unit_test(test_body),
         cmocka_unit_test(test_trial),
     };

@@ -3,8 +3,8 @@
  * left-handed, fastballs and curveballs, every marker of the Appendix B set) is imported and
  * computed with the marker filter off, so the kinematics stage sees the stored samples as they
  * are.  Then:
- *   - the stored lead-knee flexion at foot plant and release, and the centre-of-gravity velocity
- *     at peak knee height, equal what kin/com.h (tested against closed forms in test_com) gives
+ *   - the stored lead-knee flexion at foot plant and release, the lead hip's angles at foot
+ *     plant and the rear hip's at release, and the centre-of-gravity velocity at peak knee height, equal what kin/com.h (tested against closed forms in test_com) gives
  *     on the markers read back here, mirrored here for the left-handers (y negated, L and R
  *     swapped: their lead leg is labelled R), with the model_param constants and the stored
  *     GHJC path: the stage hands the leaf the right markers of the right side;
@@ -32,6 +32,7 @@
 #include "fit/fit_plan.h"
 #include "ingest/ingest.h"
 #include "kin/com.h"
+#include "kin/lower.h"
 #include "kin_testutil.h"
 #include "synth/synth.h"
 
@@ -193,6 +194,24 @@ static double knee_at(long long id, int left, const kin_com_params *p, size_t i)
     return f;
 }
 
+/* Hip angles of the lead (leg 0) or rear (leg 1) thigh at frame i. */
+static void hip_at(long long id, int left, const kin_com_params *p, size_t i, int leg, double ang[3])
+{
+    double la[3], ra[3], lp[3], rp[3], th[3], kn[3], hl[3], hr[3], k[3];
+    marker(id, left, "LASI", i, la);
+    marker(id, left, "RASI", i, ra);
+    marker(id, left, "LPSI", i, lp);
+    marker(id, left, "RPSI", i, rp);
+    marker(id, left, leg ? "RTHI" : "LTHI", i, th);
+    marker(id, left, leg ? "RKNE" : "LKNE", i, kn);
+    assert_int_equal(kin_com_hjc(la, ra, lp, rp, p, hl, hr), KIN_COM_OK);
+    assert_int_equal(kin_com_chord(leg ? hr : hl, th, kn, p->knee_offset_m, k), KIN_COM_OK);
+    kin_frame pf, tf;
+    assert_int_equal(kin_lower_pelvis(la, ra, lp, rp, NULL, &pf), KIN_LOWER_OK);
+    assert_int_equal(kin_com_thigh(leg ? hr : hl, k, kn, !leg, &tf), KIN_COM_OK);
+    assert_int_equal(kin_com_hip(pf.R, tf.R, !leg, ang), KIN_COM_OK);
+}
+
 /* The centre of mass along the throw (+X in the synth's lab) at frame i. */
 static double com_x(long long id, int left, const kin_com_params *p, const double *ghjc, size_t i)
 {
@@ -225,7 +244,9 @@ static void test_wiring(void **state)
     assert_int_equal(sqlite3_prepare_v2(db,
                                         "SELECT b.trial_id, pi.throws = 'L', b.fp_frame, br.frame, pkh.frame, k.rate_hz, "
                                         "b.lead_knee_flexion_fp, b.lead_knee_flexion_br, b.cog_velocity_pkh_mps, "
-                                        "b.lead_knee_extension_fp_br, b.cog_velocity_max_mps "
+                                        "b.lead_knee_extension_fp_br, b.cog_velocity_max_mps, "
+                                        "b.lead_hip_flexion_fp, b.lead_hip_abduction_fp, b.lead_hip_internal_rotation_fp, "
+                                        "b.rear_hip_flexion_br, b.rear_hip_abduction_br, b.rear_hip_internal_rotation_br "
                                         "FROM trial_lower_body b JOIN trial t ON t.id = b.trial_id "
                                         "JOIN session s ON s.id = t.session_id JOIN pitcher pi ON pi.id = s.pitcher_id "
                                         "JOIN trial_kinematics k ON k.trial_id = b.trial_id "
@@ -241,12 +262,19 @@ static void test_wiring(void **state)
         size_t fp = (size_t)sqlite3_column_int64(st, 2), br = (size_t)sqlite3_column_int64(st, 3);
         size_t pkh = (size_t)sqlite3_column_int64(st, 4);
         double rate = sqlite3_column_double(st, 5);
-        for (int c = 6; c <= 10; c++)
+        for (int c = 6; c <= 16; c++)
             assert_int_equal(sqlite3_column_type(st, c), SQLITE_FLOAT);
         double kf = knee_at(id, left, &p, fp), kb = knee_at(id, left, &p, br);
         KT_NEAR(sqlite3_column_double(st, 6), kf, 1e-9);
         KT_NEAR(sqlite3_column_double(st, 7), kb, 1e-9);
         KT_NEAR(sqlite3_column_double(st, 9), kf - kb, 1e-9);
+        double hl[3], hr[3];
+        hip_at(id, left, &p, fp, 0, hl);
+        hip_at(id, left, &p, br, 1, hr);
+        for (int k = 0; k < 3; k++) {
+            KT_NEAR(sqlite3_column_double(st, 11 + k), hl[k], 1e-9);
+            KT_NEAR(sqlite3_column_double(st, 14 + k), hr[k], 1e-9);
+        }
         char sql[160];
         snprintf(sql, sizeof sql, "SELECT ghjc FROM trial_kinematics WHERE trial_id = %lld", id);
         size_t ng;

@@ -679,7 +679,7 @@ static void lower_body(kin_job *j)
         .throw_dir = j->throw_dir, .fp = fp, .br = br, .mir = mir,
         .pkh = j->foot.ev[KIN_FOOT_PKH].found ? j->foot.ev[KIN_FOOT_PKH].frame : (size_t)-1};
     if (kin_com_run(&ct, &p->com, &j->lb.com))
-        j->lb.com = (kin_com_result){NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+        kin_com_result_nan(&j->lb.com);
 }
 
 /* Everything of one trial that needs no database.  Sets j->failed and j->reason when the
@@ -1772,7 +1772,10 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
         const kin_com_result *cr = &j->lb.com;
         const double com_v[] = {cr->knee_flexion_fp, cr->knee_flexion_br, cr->knee_ext_vel_fp, cr->knee_ext_vel_br,
                                 cr->knee_ext_vel_max, cr->knee_ext_fp_br, cr->cog_vel_max, cr->cog_vel_pkh,
-                                cr->torso_rotation_min};
+                                cr->torso_rotation_min, cr->hip[0][0][0], cr->hip[0][0][1], cr->hip[0][0][2],
+                                cr->hip[0][1][0], cr->hip[0][1][1], cr->hip[0][1][2], cr->hip[1][0][0],
+                                cr->hip[1][0][1], cr->hip[1][0][2], cr->hip[1][1][0], cr->hip[1][1][1],
+                                cr->hip[1][1][2]};
         for (int k = 0; k < (int)(sizeof com_v / sizeof com_v[0]); k++)
             db_bind_real(st, 30 + k, com_v[k]);
         rc = db_step_reset(db, st, "storing trial_lower_body", err);

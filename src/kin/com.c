@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "kin/cardan.h"
 #include "kin/deriv.h"
 #include "kin/frames.h"
 #include "kin/lower.h"
@@ -194,6 +195,66 @@ int kin_com_knee_flexion(const double hjc[3], const double kjc[3], const double 
     return KIN_COM_OK;
 }
 
+int kin_com_thigh(const double hjc[3], const double kjc[3], const double kne[3], int left, kin_frame *thigh)
+{
+    if (!hjc || !kjc || !kne || !thigh)
+        return KIN_COM_EARG;
+    if (!finite3(hjc) || !finite3(kjc) || !finite3(kne))
+        return KIN_COM_ENAN;
+    double z[3], y[3], x[3];
+    sub3(hjc, kjc, z);
+    double nz = norm3(z);
+    if (!(nz > 1e-9))
+        return KIN_COM_EGEOM;
+    for (int k = 0; k < 3; k++)
+        z[k] /= nz;
+    if (left)
+        sub3(kne, kjc, y);
+    else
+        sub3(kjc, kne, y);
+    double py = dot3(y, z);
+    for (int k = 0; k < 3; k++)
+        y[k] -= py * z[k];
+    double ny = norm3(y);
+    if (!(ny > 1e-9))
+        return KIN_COM_EGEOM;
+    for (int k = 0; k < 3; k++)
+        y[k] /= ny;
+    cross3(y, z, x);
+    for (int r = 0; r < 3; r++) {
+        thigh->R[3 * r] = x[r];
+        thigh->R[3 * r + 1] = y[r];
+        thigh->R[3 * r + 2] = z[r];
+        thigh->o[r] = hjc[r];
+    }
+    return KIN_COM_OK;
+}
+
+int kin_com_hip(const double R_pelvis[9], const double R_thigh[9], int left, double ang[3])
+{
+    if (!R_pelvis || !R_thigh || !ang)
+        return KIN_COM_EARG;
+    double rel[9];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) {
+            double v = 0;
+            for (int k = 0; k < 3; k++)
+                v += R_pelvis[3 * k + r] * R_thigh[3 * k + c];
+            rel[3 * r + c] = v;
+        }
+    double q[3];
+    int rc = kin_cardan_decompose(KIN_CARDAN_YXZ, rel, KIN_CARDAN_LOCK_COS_DEFAULT, q);
+    if (rc == KIN_CARDAN_ENAN)
+        return KIN_COM_ENAN;
+    if (rc)
+        return KIN_COM_EGEOM;
+    const double s = left ? 1.0 : -1.0;
+    ang[0] = -q[0];
+    ang[1] = s * q[1];
+    ang[2] = -s * q[2];
+    return KIN_COM_OK;
+}
+
 /* ---- the whole body ------------------------------------------------------------------ */
 
 int kin_com_body(const kin_com_points *pt, const kin_com_params *p, double com[3])
@@ -280,6 +341,18 @@ static double max_in(const double *x, size_t a, size_t b)
     return m;
 }
 
+void kin_com_result_nan(kin_com_result *r)
+{
+    if (!r)
+        return;
+    r->knee_flexion_fp = r->knee_flexion_br = r->knee_ext_vel_fp = r->knee_ext_vel_br = NAN;
+    r->knee_ext_vel_max = r->knee_ext_fp_br = r->cog_vel_max = r->cog_vel_pkh = r->torso_rotation_min = NAN;
+    for (int leg = 0; leg < 2; leg++)
+        for (int e = 0; e < 2; e++)
+            for (int k = 0; k < 3; k++)
+                r->hip[leg][e][k] = NAN;
+}
+
 int kin_com_run(const kin_com_trial *in, const kin_com_params *p, kin_com_result *out)
 {
     if (!in || !p || !out || !in->throw_dir || in->n < 3 || !(in->rate_hz > 0) || !isfinite(in->rate_hz) ||
@@ -290,7 +363,8 @@ int kin_com_run(const kin_com_trial *in, const kin_com_params *p, kin_com_result
     if (!(h > 1e-9) || !isfinite(h))
         return KIN_COM_EARG;
     const double u[3] = {in->throw_dir[0] / h, in->throw_dir[1] / h, 0.0};
-    kin_com_result r = {NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+    kin_com_result r;
+    kin_com_result_nan(&r);
     const size_t n = in->n;
     double *flex = malloc(4 * n * sizeof *flex);
     if (!flex)
@@ -309,6 +383,18 @@ int kin_com_run(const kin_com_trial *in, const kin_com_params *p, kin_com_result
         double f;
         if (ank_l && !kin_com_knee_flexion(hl, kl, al, in->lkne + 3 * i, 1, &f))
             flex[i] = f;
+        for (int e = 0; e < 2 && hip; e++) {
+            if (i != (e ? in->br : in->fp))
+                continue;
+            kin_frame pf, th;
+            double ang[3];
+            if (kin_lower_pelvis(in->lasi + 3 * i, in->rasi + 3 * i, in->lpsi + 3 * i, in->rpsi + 3 * i, NULL, &pf))
+                continue;
+            if (knee_l && !kin_com_thigh(hl, kl, in->lkne + 3 * i, 1, &th) && !kin_com_hip(pf.R, th.R, 1, ang))
+                memcpy(r.hip[0][e], ang, sizeof ang);
+            if (knee_r && !kin_com_thigh(hr, kr, in->rkne + 3 * i, 0, &th) && !kin_com_hip(pf.R, th.R, 0, ang))
+                memcpy(r.hip[1][e], ang, sizeof ang);
+        }
         if (knee_l && knee_r) {
             kin_com_points pt = {
                 .head = {at(in->lfhd, i), at(in->rfhd, i), at(in->lbhd, i), at(in->rbhd, i)},

@@ -25,6 +25,14 @@
  * each projected on the plane normal to k, flexion = atan2((t x s) . k, t . s): 0 with the
  * leg straight, + when the ankle moves behind the thigh's line (flexion), - hyperextension.
  *
+ * Thigh frame and hip angles: the thigh frame has its origin at the HJC, z = unit(HJC - KJC)
+ * (proximal), y the knee's axis to the body's left (as for the flexion) made normal to z and
+ * unit, x = y x z (anterior), so that it coincides with the pelvis frame in the anatomical
+ * position.  The hip angles are the Cardan Y-X-Z decomposition R_thigh = R_pelvis Ry(a) Rx(b)
+ * Rz(c), read with clinical signs: flexion = -a (the knee forward and up), abduction = b for
+ * the left hip and -b for the right (the knee away from the midline), internal rotation = -c
+ * for the left hip and c for the right (the thigh's front turned toward the midline).
+ *
  * Whole-body centre of mass: 14 segments of de Leva (1996, J Biomech 29:1223, Table 4,
  * male), each of mass fraction m_s at the fraction c_s of the way from its proximal end
  * point to its distal one (kin_com_params), summed over the body and divided by the sum of
@@ -46,6 +54,8 @@
 #define PITCHLAB_KIN_COM_H
 
 #include <stddef.h>
+
+#include "kin/frames.h"
 
 #define KIN_COM_WUR __attribute__((warn_unused_result))
 
@@ -94,6 +104,15 @@ int kin_com_chord(const double a[3], const double w[3], const double m[3], doubl
 int kin_com_knee_flexion(const double hjc[3], const double kjc[3], const double ajc[3], const double kne[3], int left,
                          double *flexion) KIN_COM_WUR;
 
+/* The thigh frame of one hip (definition above); left = 1 for the left thigh. */
+int kin_com_thigh(const double hjc[3], const double kjc[3], const double kne[3], int left, kin_frame *thigh)
+    KIN_COM_WUR;
+
+/* Hip flexion, abduction and internal rotation (rad, definition above) of a thigh frame in a
+ * pelvis frame (kin/lower.h's kin_lower_pelvis).  EGEOM when the thigh lies along the pelvis's
+ * x axis (the decomposition's gimbal lock: flexion of 90 deg with the thigh turned 90 deg). */
+int kin_com_hip(const double R_pelvis[9], const double R_thigh[9], int left, double ang[3]) KIN_COM_WUR;
+
 /* The points of one frame the centre of mass needs (each a 3-vector; any NULL makes the
  * frame's centre of mass NaN). */
 typedef struct kin_com_points {
@@ -139,11 +158,18 @@ typedef struct kin_com_trial {
  *                                      differences of its path) from the first frame to br, m/s;
  *   cog_vel_pkh                        that velocity at pkh;
  *   torso_rotation_min                 the smallest trunk rotation (the counter-rotation) from
- *                                      the first frame to fp, rad. */
+ *                                      the first frame to fp, rad;
+ *   hip[leg][e][k]                     hip angle k (0 flexion, 1 abduction, 2 internal rotation,
+ *                                      rad) of leg 0 (lead, left) or 1 (rear, right) at e = 0 (fp)
+ *                                      or 1 (br). */
 typedef struct kin_com_result {
     double knee_flexion_fp, knee_flexion_br, knee_ext_vel_fp, knee_ext_vel_br, knee_ext_vel_max, knee_ext_fp_br;
     double cog_vel_max, cog_vel_pkh, torso_rotation_min;
+    double hip[2][2][3];
 } kin_com_result;
+
+/* Sets every value of *r to NaN (what a trial without the markers gets). */
+void kin_com_result_nan(kin_com_result *r);
 
 /* Fills *out; EARG for a NULL in, out or throw_dir, n < 3, a bad rate or parameter, or event
  * frames out of order or range, ENOMEM; a trial lacking markers is not an error (its values are NaN). */
