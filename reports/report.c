@@ -3,6 +3,7 @@
  * curves, and render them as Markdown, HTML and CSV; then the PDF from the HTML. */
 #include "report.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
@@ -962,12 +963,20 @@ static void problem(doc *d, const char *title, const char *msg)
     note(d, "problem", msg, 1);
 }
 
-/* The anchor of a table: "table-4" for "Table 4. ...", else "table-<name>". */
+/* The anchor of a table: "table-4" for "Table 4. ...", "table-4b" for "Table 4b. ...", else
+ * (no number, or a numbered table's variant such as "Table 4b (lower body)") "table-<name>",
+ * so that no two tables share an anchor. */
 static void table_anchor(const report_file *t, char *buf, size_t n)
 {
-    int num;
-    if (sscanf(t->title, "Table %d", &num) == 1)
-        snprintf(buf, n, "table-%d", num);
+    const char *p = t->title;
+    size_t k = 0;
+    char num[16];
+    if (strncmp(p, "Table ", 6) == 0)
+        for (p += 6; k + 1 < sizeof num && (isdigit((unsigned char)*p) || islower((unsigned char)*p)); p++)
+            num[k++] = *p;
+    num[k] = '\0';
+    if (k > 0 && isdigit((unsigned char)num[0]) && *p != ' ')
+        snprintf(buf, n, "table-%s", num);
     else
         snprintf(buf, n, "table-%s", t->name);
 }

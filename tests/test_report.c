@@ -248,6 +248,21 @@ static void test_compare_and_read_only(void **state)
      * breaks between groups): the pitchlab row with its 3 pairs, then the published rows. */
     snprintf(path, sizeof path, "%s/report.html", out);
     char *html = file_bytes(path, NULL);
+    /* Every anchor is unique (the table of contents links to each table and figure: Tables 4,
+     * 4b and 4b (lower body) once shared "table-4"). */
+    {
+        const char *ids[512];
+        size_t lens[512], n_ids = 0;
+        for (const char *q = strstr(html, " id=\""); q && n_ids < 512; q = strstr(q + 1, " id=\"")) {
+            ids[n_ids] = q + 5;
+            lens[n_ids] = strcspn(q + 5, "\"");
+            for (size_t j = 0; j < n_ids; j++)
+                if (lens[j] == lens[n_ids] && memcmp(ids[j], ids[n_ids], lens[j]) == 0)
+                    fail_msg("anchor %.*s appears twice in report.html", (int)lens[j], ids[j]);
+            n_ids++;
+        }
+        assert_true(n_ids > 3);
+    }
     char *sec = strstr(html, "<section class=\"table\" id=\"table-4\">");
     assert_non_null(sec);
     char *sec_end = strstr(sec, "</section>");
