@@ -8,7 +8,8 @@
 -- note: model's over the 101-point cycle from BR to MIR (so slightly below their full-rate peaks);
 -- note: the shoulder's transverse moment is the largest of |M.x_h| and |M.y_h| over FC..MIR,
 -- note: which no published joint moment lets pass 150 N m. The hand end's own speed at release
--- note: (test_synth_published: about 27 m/s on the synthetic fastballs) is not stored.
+-- note: is not stored (tests/test_synth_published.c computes it from the Newtonian pass: 26 +/- 2
+-- note: m/s on the synthetic fastballs, below the published 33-42).
 --
 -- report_published: metric, unit, published_low, published_high, pitch_type, pitches, mean, sd.
 -- Pitching trials linked to a pitcher with a pitch type; loads need `compute --model newton`.

@@ -37,7 +37,7 @@
  * internal-rotation moments a few N m lower (79 vs 76 vs 72 N m): each type's mean below the
  * fastball's, by less than 15 N m.
  * Three of these the generator does not reach yet (src/synth/synth.c, "Loads"): the hand
- * end's speed at release (about 25 m/s), the horizontal-abduction moment after release
+ * end's speed at release (about 26 m/s), the horizontal-abduction moment after release
  * (108 +/- 34 N m: the mean is inside 70-120, mean + SD is not) and the 150 N m bound (the
  * shoulder's transverse moments reach about 400 N m around release).  They are printed beside their published ranges and marked "not yet";
  * flipping their `checked` flag makes the test hold them. */

@@ -33,13 +33,13 @@
  * MER 174 +/- 3 (165-180), trunk rotation 1,100 +/- 41 deg/s (950-1,300), internal
  * rotation 4,740 +/- 143 deg/s (4,500-7,500; the truth's 5,750 loses a sixth to the
  * filter), elbow extension 2,310 +/- 75 deg/s (2,000-2,800), internal-rotation moment
- * 88 +/- 17 N m and elbow varus 90 +/- 17 N m in late cocking (60-120), shoulder
+ * 89 +/- 17 N m and elbow varus 91 +/- 17 N m in late cocking (60-120), shoulder
  * compression 106 +/- 9 % body weight after release (80-130); curveballs and change-ups
  * 1.4-1.5 m/s slower at the hand with 250-480 deg/s less internal rotation and 4-7 N m less
  * internal-rotation and varus moment.  What the shapes do not give: the hand end moves at
- * 25 +/- 2 m/s at release (33-42; the ball is launched at the pitch speed regardless), the
+ * 26 +/- 2 m/s at release (33-42; the ball is launched at the pitch speed regardless), the
  * horizontal-abduction moment after release is 108 +/- 34 N m (70-120), and the shoulder's
- * moments about the humerus's transverse axes (M.x_h, M.y_h) reach 400 +/- 77 N m in the
+ * moments about the humerus's transverse axes (M.x_h, M.y_h) reach 404 +/- 74 N m in the
  * 10 ms around release (no published joint moment passes 150).  The three pull against
  * each other through the rigid arm itself.  Hand speed from the arm's swing about the
  * shoulder or the trunk is centripetal force along the humerus: the compression grows as
@@ -54,7 +54,19 @@
  * along the forearm, but the spin then flexes the elbow back within about 10 ms of its
  * straightest (w^2 sin(theta) cos(theta), 5,000 rad/s^2 at 120 rad/s and 20 deg): the
  * hand's 31-39 m/s peak is too short for the 15 Hz filter, which leaves 25-28 m/s at
- * release, and the measured loads near release stayed at 500-800 N m.
+ * release, and the measured loads near release stayed at 500-800 N m.  Speed that needs no
+ * compression, the shoulder's own forward speed from the body's travel and the trunk's tilt
+ * (real pitchers' trunk and shoulder move forward at 2-3 m/s and more at release), adds
+ * only along the hand's path, and these shapes send the hand across the chest: at release
+ * its velocity is about (15, 18, -6) m/s in the lab (+X to the plate), the trunk rotated
+ * some 55 deg past square and the arm swinging across it.  Measured through the test's
+ * pipeline (fastballs, mean +/- SD): the trunk origin's travel at release raised from
+ * 1.5-1.9 m/s to 2.6-3.0 m/s (now the shapes') gave 0.7 m/s more hand speed and the same
+ * loads; on top of the earlier shapes, a 1.5 times larger tilt (220 -> 400 deg/s at release) 0.9 m/s
+ * and 12 % body weight more compression; turning the hand towards the plate (the trunk
+ * 30 deg less rotated and the arm 20 deg less across the chest at release) 28.5 m/s, but
+ * internal-rotation moment 115 +/- 24 N m, compression 132 % and horizontal abduction
+ * 172 N m; all three together 30.6 m/s with 144 % compression and 529 N m transverse.
  *
  * Only the trunk, shoulder cluster and throwing arm carry the model's geometry exactly; the
  * head, glove arm, pelvis and legs are placed plausibly (the glove arm as a mirrored arm
@@ -666,11 +678,14 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     double j6 = rng_norm(r), j7 = rng_norm(r);
     coord *q = P->q;
 
-    /* Trunk origin: forward through the stride, down into it, on down in follow-through. */
+    /* Trunk origin: forward through the stride, down into it, on down in follow-through; a
+     * second forward push peaking 10 ms after release keeps it moving at about 3 m/s there
+     * (the body's forward speed in real pitchers), which adds to the hand's speed without
+     * loading the arm (file comment, "Loads"). */
     double stride = p->stride * (1.0 + 0.01 * j1);
     coord_init(&q[SYNTH_Q_TRUNK_X], 0.05 * s);
     coord_move(&q[SYNTH_Q_TRUNK_X], L - 0.05, -0.02, R + 0.25, 0.76 * stride, 2);
-    coord_move(&q[SYNTH_Q_TRUNK_X], -0.05, R - 0.02, R + 0.15, 0.05 * s, 1);
+    coord_move(&q[SYNTH_Q_TRUNK_X], -0.05, R + 0.01, R + 0.30, 0.35 * s, 1);
     coord_init(&q[SYNTH_Q_TRUNK_Y], 0.0);
     coord_move(&q[SYNTH_Q_TRUNK_Y], L, 0.0, R + 0.2, -0.03 * s, 1);
     coord_init(&q[SYNTH_Q_TRUNK_Z], 0.735 * H);
