@@ -1,8 +1,8 @@
 /* curve_fit.c - the curve-statistics stage: view -> columns -> stats/curve -> the curve
  * tables (curve_fit.h is the contract; schema/014_curve.sql the tables).
  *
- * Names are checked against the schema before they are quoted into the one SELECT built
- * here; the rows are read into plain columns (categorical text pooled, one copy per distinct
+ * Names are checked against the schema, then the rows are read into plain columns by the
+ * stages' one view reader (fit/view_rows.h: categorical text pooled, one copy per distinct
  * value), the points and trials numbered, and every result written with the statements of
  * sql/queries/curve_store.sql in one transaction. */
 #include "fit/curve_fit.h"
@@ -15,8 +15,8 @@
 
 #include "base/db.h"
 #include "stats/formula.h"
-#include "base/strpool.h"
 #include "base/version.h"
+#include "fit/view_rows.h"
 
 #define CURVE_FIT_NSTMT 3
 
@@ -59,173 +59,25 @@ void curve_fit_result_free(curve_fit_result *r)
 
 /* ---- reading ------------------------------------------------------------------------------ */
 
-typedef struct rcol {
-    const char *name;   /* borrowed from the formula (or a literal) */
-    double *num;
-    const char **text;  /* pooled; NULL where the cell is a number */
-    int is_text;
-} rcol;
-
-typedef struct rdata {
-    size_t n, cap, ncol, dropped;
-    rcol *col;          /* [0] trial_id, [1] pct, then the formula's columns */
-    strpool *pool;
-} rdata;
-
-static void rdata_free(rdata *d)
-{
-    for (size_t c = 0; c < d->ncol; c++) {
-        free(d->col[c].num);
-        free((void *)d->col[c].text);
-    }
-    free(d->col);
-    strpool_free(d->pool);
-}
-
-static int add_col(rdata *d, size_t max, const char *name)
-{
-    for (size_t c = 0; c < d->ncol; c++)
-        if (strcmp(d->col[c].name, name) == 0)
-            return 0;
-    if (d->ncol >= max)
-        return -1;
-    d->col[d->ncol++].name = name;
-    return 0;
-}
-
-static size_t expr_count(const formula_expr *e)
-{
-    return e ? (e->kind == FORMULA_EX_COLUMN) + expr_count(e->a) + expr_count(e->b) : 0;
-}
-
-static int add_expr(rdata *d, size_t max, const formula_expr *e)
+static int add_expr(view_rows *d, const formula_expr *e)
 {
     if (!e)
         return 0;
-    if (e->kind == FORMULA_EX_COLUMN && add_col(d, max, e->column))
+    if (e->kind == FORMULA_EX_COLUMN && view_rows_add(d, e->column))
         return -1;
-    return add_expr(d, max, e->a) || add_expr(d, max, e->b) ? -1 : 0;
+    return add_expr(d, e->a) || add_expr(d, e->b) ? -1 : 0;
 }
 
-static int columns_of(const formula *f, rdata *d)
+/* The columns read: [0] trial_id, [1] pct, then the formula's columns. */
+static int columns_of(const formula *f, view_rows *d)
 {
-    size_t max = 3;
-    for (size_t v = 0; v < f->nvars; v++)
-        max += f->vars[v].kind == FORMULA_VAR_EXPR ? expr_count(f->vars[v].expr) : 1;
-    for (size_t r = 0; r < f->nranef; r++)
-        max += f->ranef[r].ngroup;
-    if (!(d->col = calloc(max, sizeof *d->col)))
-        return -1;
-    int bad = add_col(d, max, "trial_id") || add_col(d, max, "pct") || add_col(d, max, f->response);
+    int bad = view_rows_add(d, "trial_id") || view_rows_add(d, "pct") || view_rows_add(d, f->response);
     for (size_t v = 0; !bad && v < f->nvars; v++)
-        bad = f->vars[v].kind == FORMULA_VAR_EXPR ? add_expr(d, max, f->vars[v].expr) : add_col(d, max, f->vars[v].column);
+        bad = f->vars[v].kind == FORMULA_VAR_EXPR ? add_expr(d, f->vars[v].expr) : view_rows_add(d, f->vars[v].column);
     for (size_t r = 0; !bad && r < f->nranef; r++)
         for (size_t g = 0; !bad && g < f->ranef[r].ngroup; g++)
-            bad = add_col(d, max, f->ranef[r].group[g]);
+            bad = view_rows_add(d, f->ranef[r].group[g]);
     return bad;
-}
-
-static void add_quoted(sbuf *b, const char *name)
-{
-    sbuf_adds(b, "\"");
-    for (const char *p = name; *p; p++) {
-        if (*p == '"')
-            sbuf_adds(b, "\"\"");
-        else
-            sbuf_add(b, p, 1);
-    }
-    sbuf_adds(b, "\"");
-}
-
-static int grow(rdata *d)
-{
-    size_t cap = d->cap ? 2 * d->cap : 4096;
-    for (size_t c = 0; c < d->ncol; c++) {
-        double *num = realloc(d->col[c].num, cap * sizeof *num);
-        if (!num)
-            return -1;
-        d->col[c].num = num;
-        const char **text = realloc((void *)d->col[c].text, cap * sizeof *text);
-        if (!text)
-            return -1;
-        d->col[c].text = text;
-    }
-    d->cap = cap;
-    return 0;
-}
-
-static int read_view(sqlite3 *db, const char *view, rdata *d, pl_err *err)
-{
-    sbuf q;
-    sbuf_init(&q);
-    sbuf_adds(&q, "SELECT ");
-    for (size_t c = 0; c < d->ncol; c++) {
-        if (c)
-            sbuf_adds(&q, ", ");
-        add_quoted(&q, d->col[c].name);
-    }
-    sbuf_adds(&q, " FROM ");
-    add_quoted(&q, view);
-    if (sbuf_failed(&q)) {
-        sbuf_free(&q);
-        return pl_fail(err, PL_ENOMEM, "out of memory");
-    }
-    sqlite3_stmt *st;
-    int rc = db_prepare(db, sbuf_str(&q), &st, err);
-    sbuf_free(&q);
-    if (rc)
-        return rc;
-    int s;
-    int nc = (int)d->ncol;
-    while (!rc && (s = sqlite3_step(st)) == SQLITE_ROW) {
-        int skip = 0;
-        for (int c = 0; c < nc && !skip; c++)
-            skip = sqlite3_column_type(st, c) == SQLITE_NULL;
-        if (skip) {
-            d->dropped++;
-            continue;
-        }
-        if (d->n == d->cap && grow(d)) {
-            rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
-            break;
-        }
-        for (int c = 0; c < nc && !rc; c++) {
-            rcol *cd = &d->col[c];
-            int t = sqlite3_column_type(st, c);
-            if (t == SQLITE_INTEGER || t == SQLITE_FLOAT) {
-                cd->num[d->n] = sqlite3_column_double(st, c);
-                cd->text[d->n] = NULL;
-            } else {
-                const char *v = (const char *)sqlite3_column_text(st, c);
-                size_t len = (size_t)sqlite3_column_bytes(st, c);
-                cd->num[d->n] = NAN;
-                if (!(cd->text[d->n] = strpool_intern(d->pool, v ? v : "", v ? len : 0)))
-                    rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
-                cd->is_text = 1;
-            }
-        }
-        if (!rc)
-            d->n++;
-    }
-    if (!rc && s != SQLITE_DONE)
-        rc = db_fail(db, view, err);
-    sqlite3_finalize(st);
-    if (rc)
-        return rc;
-    if (d->col[0].is_text || d->col[1].is_text)
-        return pl_fail(err, PL_EDATA, "%s: trial_id and pct must be numbers", view);
-    /* A column with any text is categorical as a whole; its numbers become labels as R writes them. */
-    for (size_t c = 0; c < d->ncol; c++) {
-        rcol *cd = &d->col[c];
-        for (size_t i = 0; cd->is_text && i < d->n; i++)
-            if (!cd->text[i]) {
-                char buf[40];
-                formula_format_number(cd->num[i], buf, sizeof buf);
-                if (!(cd->text[i] = strpool_intern(d->pool, buf, strlen(buf))))
-                    return pl_fail(err, PL_ENOMEM, "out of memory");
-            }
-    }
-    return PL_OK;
 }
 
 static int cmp_dbl(const void *a, const void *b)
@@ -416,7 +268,7 @@ static int parse_contrast(const char *text, char **a, char **b)
 }
 
 /* Does column cd (n rows) hold the label lv? */
-static int has_level(const rcol *cd, size_t n, const char *lv)
+static int has_level(const view_col *cd, size_t n, const char *lv)
 {
     char buf[40];
     for (size_t i = 0; i < n; i++) {
@@ -480,17 +332,20 @@ int curve_fit_run(sqlite3 *db, const char *view, const char *outcome, const char
             rc = pl_fail(err, s == FORMULA_E_NOMEM ? PL_ENOMEM : s == FORMULA_E_UNSUPPORTED ? PL_EUNSUPPORTED : PL_EUSAGE,
                          "formula \"%s\": %s%s%s", r->formula, formula_strerror(s), fe.msg[0] ? ": " : "", fe.msg);
     }
-    rdata d = {0};
+    view_rows d;
+    view_rows_init(&d);
     if (!rc && !db_relation_exists(db, view))
         rc = pl_fail(err, PL_ENOTFOUND, "no view or table named %s (list them with: pitchlab sql)", view);
-    if (!rc && (columns_of(f, &d) || !(d.pool = strpool_alloc())))
+    if (!rc && columns_of(f, &d))
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
     for (size_t c = 0; !rc && c < d.ncol; c++)
         if (!db_column_exists(db, view, d.col[c].name))
             rc = pl_fail(err, PL_ENOTFOUND, "%s has no column %s (%s)", view, d.col[c].name,
                          c < 2 ? "a curve view needs trial_id and pct" : "named by the formula");
     if (!rc)
-        rc = read_view(db, view, &d, err);
+        rc = view_rows_read(db, view, &d, err);
+    if (!rc && (d.col[0].is_text || d.col[1].is_text))
+        rc = pl_fail(err, PL_EDATA, "%s: trial_id and pct must be numbers", view);
     if (!rc && d.n == 0)
         rc = d.dropped ? pl_fail(err, PL_EDATA, "%s: all %zu rows have NULL in a column of the formula", view, d.dropped)
                        : pl_fail(err, PL_EDATA, "%s has no rows", view);
@@ -563,7 +418,7 @@ int curve_fit_run(sqlite3 *db, const char *view, const char *outcome, const char
     free(point);
     free(curve);
     free(dcols);
-    rdata_free(&d);
+    view_rows_free(&d);
     formula_free(f);
     sbuf_free(&ft);
     sbuf_free(&ob);

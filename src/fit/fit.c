@@ -28,6 +28,7 @@
 #include "stats/formula.h"
 #include "base/strpool.h"
 #include "base/version.h"
+#include "fit/view_rows.h"
 
 /* The optimizer the stored rows name (lmm.h: projected Levenberg-Marquardt Newton). */
 #define FIT_OPTIMIZER_NAME "pitchlab-lmm projected LM-Newton"
@@ -144,216 +145,56 @@ void fit_result_free(fit_result *r)
 
 /* ---- reading the data ------------------------------------------------------------------ */
 
-/* One column as read: every cell is numeric (num) or text (text[i] != NULL).  Text cells
- * point into the column's pool (one copy per distinct value: a view of 600,000 pitches
- * holds a few thousand pitcher codes and five pitch types). */
-typedef struct col_data {
-    char *name;
-    double *num;
-    const char **text;
-    strpool *pool;
-    int is_text;
-    char **levels;      /* a level order asked for this column, or NULL */
+/* The columns as read (fit/view_rows.h: text cells pooled, one copy per distinct value), and
+ * per column the level order asked for it (apply_orders), or none. */
+typedef struct col_order {
+    char **levels;
     size_t nlevels;
-} col_data;
+} col_order;
 
 typedef struct frame_data {
-    size_t n, cap, ncol, dropped;
-    col_data *col;
+    view_rows rows;
+    col_order *order;   /* rows.ncol entries */
 } frame_data;
 
 static void frame_free(frame_data *fd)
 {
-    for (size_t c = 0; c < fd->ncol; c++) {
-        strpool_free(fd->col[c].pool);
-        for (size_t l = 0; fd->col[c].levels && l < fd->col[c].nlevels; l++)
-            free(fd->col[c].levels[l]);
-        free(fd->col[c].levels);
-        free((void *)fd->col[c].text);
-        free(fd->col[c].num);
-        free(fd->col[c].name);
+    for (size_t c = 0; fd->order && c < fd->rows.ncol; c++) {
+        for (size_t l = 0; fd->order[c].levels && l < fd->order[c].nlevels; l++)
+            free(fd->order[c].levels[l]);
+        free(fd->order[c].levels);
     }
-    free(fd->col);
+    free(fd->order);
+    view_rows_free(&fd->rows);
     memset(fd, 0, sizeof *fd);
 }
 
-static int add_name(frame_data *fd, size_t maxcol, const char *name)
-{
-    for (size_t c = 0; c < fd->ncol; c++)
-        if (strcmp(fd->col[c].name, name) == 0)
-            return 0;
-    if (fd->ncol >= maxcol)
-        return -1;
-    if (!(fd->col[fd->ncol].name = xstrdup(name)))
-        return -1;
-    fd->ncol++;
-    return 0;
-}
-
-static int add_expr_names(frame_data *fd, size_t maxcol, const formula_expr *e)
+static int add_expr_names(view_rows *vr, const formula_expr *e)
 {
     if (!e)
         return 0;
-    if (e->kind == FORMULA_EX_COLUMN && add_name(fd, maxcol, e->column))
+    if (e->kind == FORMULA_EX_COLUMN && view_rows_add(vr, e->column))
         return -1;
-    return add_expr_names(fd, maxcol, e->a) || add_expr_names(fd, maxcol, e->b) ? -1 : 0;
-}
-
-static size_t expr_count(const formula_expr *e)
-{
-    return e ? (e->kind == FORMULA_EX_COLUMN) + expr_count(e->a) + expr_count(e->b) : 0;
+    return add_expr_names(vr, e->a) || add_expr_names(vr, e->b) ? -1 : 0;
 }
 
 /* The distinct columns formula f names: outcome first, then variables, then grouping columns. */
 static int formula_columns(const formula *f, const char *extra, frame_data *fd, pl_err *err)
 {
-    size_t maxcol = 2;
-    for (size_t v = 0; v < f->nvars; v++)
-        maxcol += f->vars[v].kind == FORMULA_VAR_EXPR ? expr_count(f->vars[v].expr) : f->vars[v].group ? 2 : 1;
-    for (size_t r = 0; r < f->nranef; r++)
-        maxcol += f->ranef[r].ngroup;
-    fd->col = calloc(maxcol, sizeof *fd->col);
-    if (!fd->col)
-        return pl_fail(err, PL_ENOMEM, "out of memory");
-    int bad = add_name(fd, maxcol, f->response);
+    view_rows *vr = &fd->rows;
+    int bad = view_rows_add(vr, f->response);
     for (size_t v = 0; !bad && v < f->nvars; v++)
-        bad = f->vars[v].kind == FORMULA_VAR_EXPR ? add_expr_names(fd, maxcol, f->vars[v].expr)
-                                                   : add_name(fd, maxcol, f->vars[v].column) ||
-                                                         (f->vars[v].group && add_name(fd, maxcol, f->vars[v].group));
+        bad = f->vars[v].kind == FORMULA_VAR_EXPR ? add_expr_names(vr, f->vars[v].expr)
+                                                   : view_rows_add(vr, f->vars[v].column) ||
+                                                         (f->vars[v].group && view_rows_add(vr, f->vars[v].group));
     for (size_t r = 0; !bad && r < f->nranef; r++)
         for (size_t g = 0; !bad && g < f->ranef[r].ngroup; g++)
-            bad = add_name(fd, maxcol, f->ranef[r].group[g]);
+            bad = view_rows_add(vr, f->ranef[r].group[g]);
     if (!bad && extra)
-        bad = add_name(fd, maxcol, extra);
+        bad = view_rows_add(vr, extra);
+    if (!bad && !(fd->order = calloc(vr->ncol ? vr->ncol : 1, sizeof *fd->order)))
+        bad = 1;
     return bad ? pl_fail(err, PL_ENOMEM, "out of memory") : PL_OK;
-}
-
-/* "name" with embedded quotes doubled: safe only after the name was checked to exist. */
-static void add_quoted(sbuf *b, const char *name)
-{
-    sbuf_adds(b, "\"");
-    for (const char *p = name; *p; p++) {
-        if (*p == '"')
-            sbuf_adds(b, "\"\"");
-        else
-            sbuf_add(b, p, 1);
-    }
-    sbuf_adds(b, "\"");
-}
-
-static int grow(frame_data *fd)
-{
-    size_t cap = fd->cap ? 2 * fd->cap : 1024;
-    for (size_t c = 0; c < fd->ncol; c++) {
-        /* Number and text arrays exist only for columns that have had such a cell (see
-         * read_rows): a text column holds no numbers, a numeric one no text. */
-        if (fd->col[c].num) {
-            double *num = realloc(fd->col[c].num, cap * sizeof *num);
-            if (!num)
-                return -1;
-            fd->col[c].num = num;
-        }
-        if (fd->col[c].text) {
-            const char **text = realloc((void *)fd->col[c].text, cap * sizeof *text);
-            if (!text)
-                return -1;
-            fd->col[c].text = text;
-        }
-    }
-    fd->cap = cap;
-    return 0;
-}
-
-static int read_rows(sqlite3 *db, const char *view, frame_data *fd, pl_err *err)
-{
-    sbuf q;
-    sbuf_init(&q);
-    sbuf_adds(&q, "SELECT ");
-    for (size_t c = 0; c < fd->ncol; c++) {
-        if (c)
-            sbuf_adds(&q, ", ");
-        add_quoted(&q, fd->col[c].name);
-    }
-    sbuf_adds(&q, " FROM ");
-    add_quoted(&q, view);
-    if (sbuf_failed(&q)) {
-        sbuf_free(&q);
-        return pl_fail(err, PL_ENOMEM, "out of memory");
-    }
-    sqlite3_stmt *st;
-    int rc = db_prepare(db, sbuf_str(&q), &st, err);
-    sbuf_free(&q);
-    if (rc)
-        return rc;
-    int s = SQLITE_DONE;
-    int *type = malloc((fd->ncol ? fd->ncol : 1) * sizeof *type);
-    if (!type)
-        rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
-    while (!rc && (s = sqlite3_step(st)) == SQLITE_ROW) {
-        int has_null = 0;
-        for (size_t c = 0; c < fd->ncol; c++)
-            has_null |= (type[c] = sqlite3_column_type(st, (int)c)) == SQLITE_NULL;
-        if (has_null) {
-            fd->dropped++;
-            continue;
-        }
-        if (fd->n == fd->cap && grow(fd)) {
-            rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
-            break;
-        }
-        for (size_t c = 0; c < fd->ncol; c++) {
-            int t = type[c];
-            col_data *cd = &fd->col[c];
-            if (t == SQLITE_INTEGER || t == SQLITE_FLOAT) {
-                /* The first number of a column: its earlier (text) cells have none. */
-                if (!cd->num && !(cd->num = calloc(fd->cap, sizeof *cd->num))) {
-                    rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
-                    break;
-                }
-                cd->num[fd->n] = sqlite3_column_double(st, (int)c);
-                if (cd->text)
-                    cd->text[fd->n] = NULL;
-            } else {
-                /* The first text cell of a column: its earlier (numeric) cells have no text. */
-                if (!cd->text && !(cd->text = calloc(fd->cap, sizeof *cd->text))) {
-                    rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
-                    break;
-                }
-                if (cd->num)
-                    cd->num[fd->n] = NAN;
-                const char *v = (const char *)sqlite3_column_text(st, (int)c);
-                size_t len = v ? (size_t)sqlite3_column_bytes(st, (int)c) : 0;
-                if ((!cd->pool && !(cd->pool = strpool_alloc())) ||
-                    !(cd->text[fd->n] = strpool_intern(cd->pool, v ? v : "", len))) {
-                    rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
-                    break;
-                }
-                cd->is_text = 1;
-            }
-        }
-        if (!rc)
-            fd->n++;
-    }
-    if (!rc && s != SQLITE_DONE)
-        rc = db_fail(db, view, err);
-    free(type);
-    sqlite3_finalize(st);
-    if (rc)
-        return rc;
-    /* A column with any text is categorical as a whole; its numbers become labels as R writes them. */
-    for (size_t c = 0; c < fd->ncol; c++) {
-        col_data *cd = &fd->col[c];
-        if (!cd->is_text)
-            continue;
-        for (size_t i = 0; i < fd->n; i++)
-            if (!cd->text[i]) {
-                char buf[40];
-                formula_format_number(cd->num[i], buf, sizeof buf);
-                if (!(cd->text[i] = strpool_intern(cd->pool, buf, strlen(buf))))
-                    return pl_fail(err, PL_ENOMEM, "out of memory");
-            }
-    }
-    return PL_OK;
 }
 
 /* The sorted distinct labels of a column, as design.c orders them (bytes, or numbers). */
@@ -364,7 +205,7 @@ static int cmp_dbl(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static int column_levels(const col_data *cd, size_t n, char ***out, size_t *nout)
+static int column_levels(const view_col *cd, size_t n, char ***out, size_t *nout)
 {
     *out = NULL;
     *nout = 0;
@@ -430,10 +271,8 @@ static int apply_orders(frame_data *fd, const formula *f, const fit_options *o, 
             name[len - 1] = '\0';
             memmove(name, name + 7, len - 7);
         }
-        col_data *cd = NULL;
-        for (size_t c = 0; c < fd->ncol; c++)
-            if (strcmp(fd->col[c].name, name) == 0)
-                cd = &fd->col[c];
+        size_t at_col = view_rows_find(&fd->rows, name);
+        view_col *cd = at_col < fd->rows.ncol ? &fd->rows.col[at_col] : NULL;
         int factor_var = 0;
         for (size_t v = 0; v < f->nvars; v++)
             factor_var |= f->vars[v].kind == FORMULA_VAR_FACTOR && strcmp(f->vars[v].column, name) == 0;
@@ -448,11 +287,12 @@ static int apply_orders(frame_data *fd, const formula *f, const fit_options *o, 
                 return pl_fail(err, PL_EUSAGE, "level order for %s: the column is numeric; write factor(%s) in the formula",
                                lo->column, name);
         }
-        if (cd->levels)
+        col_order *co = &fd->order[at_col];
+        if (co->levels)
             return pl_fail(err, PL_EUSAGE, "two level orders for column %s", name);
         char **sorted;
         size_t nu;
-        if (column_levels(cd, fd->n, &sorted, &nu))
+        if (column_levels(cd, fd->rows.n, &sorted, &nu))
             return pl_fail(err, PL_ENOMEM, "out of memory");
         char **order = calloc(nu ? nu : 1, sizeof *order);
         if (!order) {
@@ -489,35 +329,56 @@ static int apply_orders(frame_data *fd, const formula *f, const fit_options *o, 
             free(order);
             return rc;
         }
-        cd->levels = order;
-        cd->nlevels = nu;
+        co->levels = order;
+        co->nlevels = nu;
     }
     return PL_OK;
 }
 
-static void data_hash(const frame_data *fd, char hex[33])
+/* The hash of a text column: its cells, each with its terminating NUL, one after another
+ * (lengths taken once per run of equal pooled pointers); -1 when out of memory. */
+static int text_hash(const view_col *cd, size_t n, uint64_t h[2])
 {
-    /* Two lanes per column, combined in a second pass, so no copy of the data is needed. */
+    size_t total = 0, len = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (i == 0 || cd->text[i] != cd->text[i - 1])
+            len = strlen(cd->text[i]) + 1;
+        total += len;
+    }
+    char *buf = malloc(total ? total : 1), *at = buf;
+    if (!buf)
+        return -1;
+    for (size_t i = 0; i < n; i++) {
+        if (i == 0 || cd->text[i] != cd->text[i - 1])
+            len = strlen(cd->text[i]) + 1;
+        memcpy(at, cd->text[i], len);
+        at += len;
+    }
+    hash128(buf, total, h);
+    free(buf);
+    return 0;
+}
+
+static int data_hash(const frame_data *fd, char hex[33])
+{
+    /* Two lanes per column, combined in a second pass, so no copy of the whole frame is needed. */
     sbuf b;
     sbuf_init(&b);
-    for (size_t c = 0; c < fd->ncol; c++) {
-        const col_data *cd = &fd->col[c];
-        uint64_t h[2];
-        if (cd->is_text) {
-            sbuf t;
-            sbuf_init(&t);
-            for (size_t i = 0; i < fd->n; i++)
-                sbuf_add(&t, cd->text[i], strlen(cd->text[i]) + 1);
-            hash128(sbuf_str(&t), t.len, h);
-            sbuf_free(&t);
-        } else {
-            hash128(cd->num, fd->n * sizeof *cd->num, h);
-        }
+    int bad = 0;
+    for (size_t c = 0; c < fd->rows.ncol; c++) {
+        const view_col *cd = &fd->rows.col[c];
+        uint64_t h[2] = {0, 0};
+        if (cd->is_text)
+            bad |= text_hash(cd, fd->rows.n, h);
+        else
+            hash128(cd->num, fd->rows.n * sizeof *cd->num, h);
         sbuf_add(&b, cd->name, strlen(cd->name) + 1);
         sbuf_add(&b, (const char *)h, sizeof h);
     }
+    bad |= sbuf_failed(&b);
     hash128_hex(sbuf_str(&b), b.len, hex);
     sbuf_free(&b);
+    return bad ? -1 : 0;
 }
 
 /* ---- leaf errors -> pl codes ------------------------------------------------------------ */
@@ -663,24 +524,24 @@ static int cmp_lab_row(const void *a, const void *b)
 static int level_stats(const frame_data *fd, const design *d, const char *outcome, const char *by,
                        const char *group, fit_result *r, pl_err *err)
 {
-    const col_data *cy = NULL, *cb = NULL, *cg = NULL;
-    for (size_t c = 0; c < fd->ncol; c++) {
-        if (!strcmp(fd->col[c].name, outcome)) cy = &fd->col[c];
-        if (!strcmp(fd->col[c].name, by)) cb = &fd->col[c];
-        if (!strcmp(fd->col[c].name, group)) cg = &fd->col[c];
+    const view_col *cy = NULL, *cb = NULL, *cg = NULL;
+    for (size_t c = 0; c < fd->rows.ncol; c++) {
+        if (!strcmp(fd->rows.col[c].name, outcome)) cy = &fd->rows.col[c];
+        if (!strcmp(fd->rows.col[c].name, by)) cb = &fd->rows.col[c];
+        if (!strcmp(fd->rows.col[c].name, group)) cg = &fd->rows.col[c];
     }
     size_t nl = 0;
     if (!cy || !cb || !cg || design_ref_grid_size(d, by, &nl) != DESIGN_OK)
         return pl_fail(err, PL_EDATA, "compare: %s is not a categorical column of the model", by);
     r->level_stats = calloc(nl, sizeof *r->level_stats);
-    lab_row *rows = malloc((fd->n ? fd->n : 1) * sizeof *rows);
-    char **bylab = calloc(fd->n ? fd->n : 1, sizeof *bylab), **glab = calloc(fd->n ? fd->n : 1, sizeof *glab);
+    lab_row *rows = malloc((fd->rows.n ? fd->rows.n : 1) * sizeof *rows);
+    char **bylab = calloc(fd->rows.n ? fd->rows.n : 1, sizeof *bylab), **glab = calloc(fd->rows.n ? fd->rows.n : 1, sizeof *glab);
     int rc = PL_OK;
     if (!r->level_stats || !rows || !bylab || !glab)
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
     r->nlevel_stats = nl;
     /* Labels exactly as the design writes them, so rows match the model's levels. */
-    for (size_t i = 0; !rc && i < fd->n; i++) {
+    for (size_t i = 0; !rc && i < fd->rows.n; i++) {
         char buf[40];
         if (!cb->is_text)
             formula_format_number(cb->num[i], buf, sizeof buf);
@@ -695,7 +556,7 @@ static int level_stats(const frame_data *fd, const design *d, const char *outcom
         const char *lev = design_factor_level(d, by, k);
         size_t m = 0;
         double sum = 0;
-        for (size_t i = 0; i < fd->n; i++)
+        for (size_t i = 0; i < fd->rows.n; i++)
             if (strcmp(bylab[i], lev) == 0) {
                 rows[m++] = (lab_row){glab[i], cy->num[i]};
                 sum += cy->num[i];
@@ -712,7 +573,7 @@ static int level_stats(const frame_data *fd, const design *d, const char *outcom
         if (!r->level_stats[k].level)
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
     }
-    for (size_t i = 0; i < fd->n; i++) {
+    for (size_t i = 0; i < fd->rows.n; i++) {
         if (bylab)
             free(bylab[i]);
         if (glab)
@@ -728,20 +589,12 @@ static int level_stats(const frame_data *fd, const design *d, const char *outcom
 
 #define FIT_NSTMT 8
 
-static void bind_real(sqlite3_stmt *st, int i, double v)
+/* Text is bound with db_bind_text (NULL for a missing or empty string: no label, no
+ * message, no second variable), except the labels of levels, which come from the data and
+ * may be the empty string, a level like any other (their columns are NOT NULL). */
+static void bind_level(sqlite3_stmt *st, int i, const char *level)
 {
-    if (isfinite(v))
-        sqlite3_bind_double(st, i, v);
-    else
-        sqlite3_bind_null(st, i);
-}
-
-static void bind_text(sqlite3_stmt *st, int i, const char *s)
-{
-    if (s)
-        sqlite3_bind_text(st, i, s, -1, SQLITE_TRANSIENT);
-    else
-        sqlite3_bind_null(st, i);
+    sqlite3_bind_text(st, i, level, -1, SQLITE_TRANSIENT);
 }
 
 static int step(sqlite3 *db, sqlite3_stmt *st, pl_err *err)
@@ -774,49 +627,49 @@ static int store_summaries(sqlite3 *db, const fit_result *r, pl_err *err)
     sqlite3_stmt *s = st[0];
     if (!rc) {
         sqlite3_bind_int64(s, 1, r->id);
-        bind_text(s, 2, r->model);
-        bind_text(s, 3, r->weights);
-        bind_real(s, 4, r->r2_marginal);
-        bind_real(s, 5, r->r2_conditional);
+        db_bind_text(s, 2, r->model);
+        db_bind_text(s, 3, r->weights);
+        db_bind_real(s, 4, r->r2_marginal);
+        db_bind_real(s, 5, r->r2_conditional);
         rc = step(db, s, err);
     }
     for (size_t g = 0; !rc && g < r->nicc; g++) {
         s = st[1];
         sqlite3_bind_int64(s, 1, r->id);
-        bind_text(s, 2, r->icc[g].group);
-        bind_real(s, 3, r->icc[g].icc);
+        db_bind_text(s, 2, r->icc[g].group);
+        db_bind_real(s, 3, r->icc[g].icc);
         rc = step(db, s, err);
     }
     for (size_t i = 0; !rc && i < r->nconfint; i++) {
         s = st[2];
         sqlite3_bind_int64(s, 1, r->id);
-        bind_text(s, 2, r->confint[i].method);
+        db_bind_text(s, 2, r->confint[i].method);
         sqlite3_bind_int64(s, 3, (sqlite3_int64)i);
-        bind_text(s, 4, r->confint[i].term);
-        bind_real(s, 5, r->confint[i].level);
-        bind_real(s, 6, r->confint[i].lower);
-        bind_real(s, 7, r->confint[i].upper);
+        db_bind_text(s, 4, r->confint[i].term);
+        db_bind_real(s, 5, r->confint[i].level);
+        db_bind_real(s, 6, r->confint[i].lower);
+        db_bind_real(s, 7, r->confint[i].upper);
         rc = step(db, s, err);
     }
     for (size_t i = 0; !rc && i < r->nranef; i++) {
         s = st[3];
         sqlite3_bind_int64(s, 1, r->id);
         sqlite3_bind_int64(s, 2, (sqlite3_int64)i);
-        bind_text(s, 3, r->ranef[i].grp);
-        bind_text(s, 4, r->ranef[i].term);
-        bind_text(s, 5, r->ranef[i].level);
-        bind_real(s, 6, r->ranef[i].condval);
-        bind_real(s, 7, r->ranef[i].condsd);
+        db_bind_text(s, 3, r->ranef[i].grp);
+        db_bind_text(s, 4, r->ranef[i].term);
+        bind_level(s, 5, r->ranef[i].level);
+        db_bind_real(s, 6, r->ranef[i].condval);
+        db_bind_real(s, 7, r->ranef[i].condsd);
         rc = step(db, s, err);
     }
     for (size_t i = 0; !rc && i < r->nobs; i++) {
         s = st[4];
         sqlite3_bind_int64(s, 1, r->id);
         sqlite3_bind_int64(s, 2, (sqlite3_int64)i);
-        bind_real(s, 3, r->obs_y[i]);
-        bind_real(s, 4, r->obs_fitted[i]);
-        bind_real(s, 5, r->obs_fixed[i]);
-        bind_real(s, 6, r->obs_y[i] - r->obs_fitted[i]);
+        db_bind_real(s, 3, r->obs_y[i]);
+        db_bind_real(s, 4, r->obs_fitted[i]);
+        db_bind_real(s, 5, r->obs_fixed[i]);
+        db_bind_real(s, 6, r->obs_y[i] - r->obs_fitted[i]);
         rc = step(db, s, err);
     }
     for (size_t k = 0; k < FIT_NSUMSTMT; k++)
@@ -847,39 +700,39 @@ static int store(sqlite3 *db, fit_result *r, pl_err *err)
         return rc;
     }
     sqlite3_stmt *s = st[0];
-    bind_text(s, 1, r->label);
-    bind_text(s, 2, r->kind);
-    bind_text(s, 3, r->view);
-    bind_text(s, 4, r->formula);
-    bind_text(s, 5, r->options_json);
-    bind_text(s, 6, r->data_hash);
+    db_bind_text(s, 1, r->label);
+    db_bind_text(s, 2, r->kind);
+    db_bind_text(s, 3, r->view);
+    db_bind_text(s, 4, r->formula);
+    db_bind_text(s, 5, r->options_json);
+    db_bind_text(s, 6, r->data_hash);
     sqlite3_bind_int64(s, 7, (sqlite3_int64)r->n_used);
     sqlite3_bind_int64(s, 8, (sqlite3_int64)r->n_dropped);
     sqlite3_bind_int(s, 9, r->reml);
-    bind_text(s, 10, fit_ddf_name(r->ddf));
-    bind_real(s, 11, r->sigma);
-    bind_real(s, 12, r->loglik);
-    bind_real(s, 13, r->reml ? r->criterion : NAN);
-    bind_real(s, 14, r->reml ? NAN : r->criterion);
-    bind_real(s, 15, r->aic);
-    bind_real(s, 16, r->bic);
+    db_bind_text(s, 10, fit_ddf_name(r->ddf));
+    db_bind_real(s, 11, r->sigma);
+    db_bind_real(s, 12, r->loglik);
+    db_bind_real(s, 13, r->reml ? r->criterion : NAN);
+    db_bind_real(s, 14, r->reml ? NAN : r->criterion);
+    db_bind_real(s, 15, r->aic);
+    db_bind_real(s, 16, r->bic);
     sqlite3_bind_int64(s, 17, (sqlite3_int64)r->loglik_df);
     sqlite3_bind_int(s, 18, r->converged);
     sqlite3_bind_int(s, 19, r->singular);
-    bind_text(s, 20, r->model && !strcmp(r->model, "lm") ? FIT_LM_METHOD_NAME : FIT_OPTIMIZER_NAME);
-    bind_text(s, 21, r->optimizer_message);
+    db_bind_text(s, 20, r->model && !strcmp(r->model, "lm") ? FIT_LM_METHOD_NAME : FIT_OPTIMIZER_NAME);
+    db_bind_text(s, 21, r->optimizer_message);
     sqlite3_bind_int64(s, 22, (sqlite3_int64)r->iterations);
     sqlite3_bind_int64(s, 23, (sqlite3_int64)r->evaluations);
-    bind_real(s, 24, r->max_grad);
-    bind_text(s, 25, pitchlab_version());
-    bind_text(s, 26, r->created_at);
+    db_bind_real(s, 24, r->max_grad);
+    db_bind_text(s, 25, pitchlab_version());
+    db_bind_text(s, 26, r->created_at);
     rc = step(db, s, err);
     if (!rc)
         r->id = (long long)sqlite3_last_insert_rowid(db);
     for (size_t g = 0; !rc && g < r->ngroups; g++) {
         s = st[1];
         sqlite3_bind_int64(s, 1, r->id);
-        bind_text(s, 2, r->groups[g].factor);
+        db_bind_text(s, 2, r->groups[g].factor);
         sqlite3_bind_int64(s, 3, (sqlite3_int64)r->groups[g].nlevels);
         rc = step(db, s, err);
     }
@@ -890,29 +743,29 @@ static int store(sqlite3 *db, fit_result *r, pl_err *err)
             const fit_coef *c = &in->coef[j];
             s = st[2];
             sqlite3_bind_int64(s, 1, r->id);
-            bind_text(s, 2, m);
+            db_bind_text(s, 2, m);
             sqlite3_bind_int64(s, 3, (sqlite3_int64)j);
-            bind_text(s, 4, c->term);
-            bind_real(s, 5, c->estimate);
-            bind_real(s, 6, c->std_error);
-            bind_real(s, 7, c->df);
-            bind_real(s, 8, c->t_value);
-            bind_real(s, 9, c->p_value);
+            db_bind_text(s, 4, c->term);
+            db_bind_real(s, 5, c->estimate);
+            db_bind_real(s, 6, c->std_error);
+            db_bind_real(s, 7, c->df);
+            db_bind_real(s, 8, c->t_value);
+            db_bind_real(s, 9, c->p_value);
             rc = step(db, s, err);
         }
         for (size_t j = 0; !rc && j < r->nanova; j++) {
             const fit_ftest *a = &in->anova[j];
             s = st[4];
             sqlite3_bind_int64(s, 1, r->id);
-            bind_text(s, 2, m);
+            db_bind_text(s, 2, m);
             sqlite3_bind_int64(s, 3, (sqlite3_int64)j);
-            bind_text(s, 4, a->term);
-            bind_real(s, 5, a->sum_sq);
-            bind_real(s, 6, a->mean_sq);
-            bind_real(s, 7, a->num_df);
-            bind_real(s, 8, a->den_df);
-            bind_real(s, 9, a->f_value);
-            bind_real(s, 10, a->p_value);
+            db_bind_text(s, 4, a->term);
+            db_bind_real(s, 5, a->sum_sq);
+            db_bind_real(s, 6, a->mean_sq);
+            db_bind_real(s, 7, a->num_df);
+            db_bind_real(s, 8, a->den_df);
+            db_bind_real(s, 9, a->f_value);
+            db_bind_real(s, 10, a->p_value);
             rc = step(db, s, err);
         }
         for (size_t q = 0; !rc && q < r->npairwise; q++) {
@@ -921,37 +774,37 @@ static int store(sqlite3 *db, fit_result *r, pl_err *err)
                 const fit_emmean *e = &pw->emmeans[i];
                 s = st[5];
                 sqlite3_bind_int64(s, 1, r->id);
-                bind_text(s, 2, m);
-                bind_text(s, 3, pw->factor);
+                db_bind_text(s, 2, m);
+                db_bind_text(s, 3, pw->factor);
                 sqlite3_bind_int64(s, 4, (sqlite3_int64)i);
-                bind_text(s, 5, e->level);
-                bind_real(s, 6, e->emmean);
-                bind_real(s, 7, e->std_error);
-                bind_real(s, 8, e->df);
-                bind_real(s, 9, e->lower_cl);
-                bind_real(s, 10, e->upper_cl);
-                bind_real(s, 11, e->t_value);
-                bind_real(s, 12, e->p_value);
+                bind_level(s, 5, e->level);
+                db_bind_real(s, 6, e->emmean);
+                db_bind_real(s, 7, e->std_error);
+                db_bind_real(s, 8, e->df);
+                db_bind_real(s, 9, e->lower_cl);
+                db_bind_real(s, 10, e->upper_cl);
+                db_bind_real(s, 11, e->t_value);
+                db_bind_real(s, 12, e->p_value);
                 rc = step(db, s, err);
             }
             for (size_t i = 0; !rc && i < pw->ncontrasts; i++) {
                 const fit_contrast *c = &pw->contrasts[i];
                 s = st[6];
                 sqlite3_bind_int64(s, 1, r->id);
-                bind_text(s, 2, m);
-                bind_text(s, 3, pw->factor);
+                db_bind_text(s, 2, m);
+                db_bind_text(s, 3, pw->factor);
                 sqlite3_bind_int64(s, 4, (sqlite3_int64)i);
-                bind_text(s, 5, c->contrast);
-                bind_real(s, 6, c->estimate);
-                bind_real(s, 7, c->std_error);
-                bind_real(s, 8, c->df);
-                bind_real(s, 9, c->t_value);
-                bind_real(s, 10, c->p_value);
-                bind_real(s, 11, c->p_tukey);
-                bind_real(s, 12, c->lower_cl);
-                bind_real(s, 13, c->upper_cl);
-                bind_real(s, 14, c->lower_cl_tukey);
-                bind_real(s, 15, c->upper_cl_tukey);
+                db_bind_text(s, 5, c->contrast);
+                db_bind_real(s, 6, c->estimate);
+                db_bind_real(s, 7, c->std_error);
+                db_bind_real(s, 8, c->df);
+                db_bind_real(s, 9, c->t_value);
+                db_bind_real(s, 10, c->p_value);
+                db_bind_real(s, 11, c->p_tukey);
+                db_bind_real(s, 12, c->lower_cl);
+                db_bind_real(s, 13, c->upper_cl);
+                db_bind_real(s, 14, c->lower_cl_tukey);
+                db_bind_real(s, 15, c->upper_cl_tukey);
                 rc = step(db, s, err);
             }
         }
@@ -961,24 +814,24 @@ static int store(sqlite3 *db, fit_result *r, pl_err *err)
         s = st[3];
         sqlite3_bind_int64(s, 1, r->id);
         sqlite3_bind_int64(s, 2, (sqlite3_int64)i);
-        bind_text(s, 3, v->grp);
-        bind_text(s, 4, v->var1);
-        bind_text(s, 5, v->var2);
-        bind_real(s, 6, v->vcov);
-        bind_real(s, 7, v->sdcor);
+        db_bind_text(s, 3, v->grp);
+        db_bind_text(s, 4, v->var1);
+        db_bind_text(s, 5, v->var2);
+        db_bind_real(s, 6, v->vcov);
+        db_bind_real(s, 7, v->sdcor);
         rc = step(db, s, err);
     }
     for (size_t i = 0; !rc && i < r->nlevel_stats; i++) {
         const fit_level_stat *ls = &r->level_stats[i];
         s = st[7];
         sqlite3_bind_int64(s, 1, r->id);
-        bind_text(s, 2, r->compare_factor);
+        db_bind_text(s, 2, r->compare_factor);
         sqlite3_bind_int64(s, 3, (sqlite3_int64)i);
-        bind_text(s, 4, ls->level);
+        bind_level(s, 4, ls->level);
         sqlite3_bind_int64(s, 5, (sqlite3_int64)ls->n_groups);
         sqlite3_bind_int64(s, 6, (sqlite3_int64)ls->n_obs);
-        bind_real(s, 7, ls->mean);
-        bind_real(s, 8, ls->sd);
+        db_bind_real(s, 7, ls->mean);
+        db_bind_real(s, 8, ls->sd);
         rc = step(db, s, err);
     }
     for (size_t k = 0; k < FIT_NSTMT; k++)
@@ -1435,43 +1288,43 @@ static int prepare(sqlite3 *db, const char *view, const char *formula_text, cons
         rc = pl_fail(err, PL_ENOTFOUND, "no view or table named %s (list them with: pitchlab sql)", view);
     if (!rc)
         rc = formula_columns(fn, o->weights, fd, err);
-    for (size_t c = 0; !rc && c < fd->ncol; c++)
-        if (!db_column_exists(db, view, fd->col[c].name))
-            rc = pl_fail(err, PL_ENOTFOUND, "%s has no column %s (named by the formula)", view, fd->col[c].name);
+    for (size_t c = 0; !rc && c < fd->rows.ncol; c++)
+        if (!db_column_exists(db, view, fd->rows.col[c].name))
+            rc = pl_fail(err, PL_ENOTFOUND, "%s has no column %s (named by the formula)", view, fd->rows.col[c].name);
     formula_free(fn);
     if (!rc)
         rc = parse_checked(formula_text, 0, &pp->f, err);
     if (!rc)
-        rc = read_rows(db, view, fd, err);
-    if (!rc && fd->n == 0)
-        rc = fd->dropped ? pl_fail(err, PL_EDATA, "%s: all %zu rows have NULL in a column of the formula", view, fd->dropped)
+        rc = view_rows_read(db, view, &fd->rows, err);
+    if (!rc && fd->rows.n == 0)
+        rc = fd->rows.dropped ? pl_fail(err, PL_EDATA, "%s: all %zu rows have NULL in a column of the formula", view, fd->rows.dropped)
                          : pl_fail(err, PL_EDATA, "%s has no rows", view);
     if (!rc)
         rc = apply_orders(fd, pp->f, o, err);
-    if (!rc && !(pp->dcols = calloc(fd->ncol, sizeof *pp->dcols)))
+    if (!rc && !(pp->dcols = calloc(fd->rows.ncol, sizeof *pp->dcols)))
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
     if (!rc) {
-        for (size_t c = 0; c < fd->ncol; c++)
-            pp->dcols[c] = (design_column){.name = fd->col[c].name,
-                                           .type = fd->col[c].is_text ? DESIGN_TEXT : DESIGN_NUMERIC,
-                                           .num = fd->col[c].num, .text = (const char *const *)fd->col[c].text,
-                                           .levels = (const char *const *)fd->col[c].levels,
-                                           .nlevels = fd->col[c].nlevels};
-        design_frame fr = {.n = fd->n, .ncol = fd->ncol, .cols = pp->dcols};
+        for (size_t c = 0; c < fd->rows.ncol; c++)
+            pp->dcols[c] = (design_column){.name = fd->rows.col[c].name,
+                                           .type = fd->rows.col[c].is_text ? DESIGN_TEXT : DESIGN_NUMERIC,
+                                           .num = fd->rows.col[c].num, .text = (const char *const *)fd->rows.col[c].text,
+                                           .levels = (const char *const *)fd->order[c].levels,
+                                           .nlevels = fd->order[c].nlevels};
+        design_frame fr = {.n = fd->rows.n, .ncol = fd->rows.ncol, .cols = pp->dcols};
         design_error de = {{0}};
         if ((s = design_build(pp->f, &fr, &pp->d, &de)))
             rc = pl_fail(err, design_code(s), "%s: %s", view, de.msg[0] ? de.msg : design_strerror(s));
     }
     size_t wc = 0;
-    while (!rc && o->weights && strcmp(fd->col[wc].name, o->weights) != 0)
+    while (!rc && o->weights && strcmp(fd->rows.col[wc].name, o->weights) != 0)
         wc++;
-    if (!rc && o->weights && fd->col[wc].is_text)
+    if (!rc && o->weights && fd->rows.col[wc].is_text)
         rc = pl_fail(err, PL_EDATA, "%s: the weights column %s is not numeric", view, o->weights);
     if (!rc && o->weights) {
-        if (!(pp->w = malloc(fd->n * sizeof *pp->w)))
+        if (!(pp->w = malloc(fd->rows.n * sizeof *pp->w)))
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
         else
-            memcpy(pp->w, fd->col[wc].num, fd->n * sizeof *pp->w);
+            memcpy(pp->w, fd->rows.col[wc].num, fd->rows.n * sizeof *pp->w);
     }
     if (!rc && is_lm) {
         lm_error le = {{0}};
@@ -1525,8 +1378,9 @@ static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_te
         r->ddf = lm ? FIT_DDF_SATTERTHWAITE : o.ddf;
         r->weights = o.weights ? xstrdup(o.weights) : NULL;
         r->adjust = o.adjust;
-        r->n_dropped = fd.dropped;
-        data_hash(&fd, r->data_hash);
+        r->n_dropped = fd.rows.dropped;
+        if (data_hash(&fd, r->data_hash))
+            rc = pl_fail(err, PL_ENOMEM, "out of memory");
         db_now(r->created_at, sizeof r->created_at);
         if (!r->kind || !r->view || !r->formula || (o.label && !r->label) || !r->options_json || sbuf_failed(&ob) ||
             (o.weights && !r->weights))

@@ -652,7 +652,31 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
     }
     const double *Lam = f->Lam1;
     double *W = f->wk;
-    for (size_t g = 0; g < l1; g++) {
+    if (K == 1 && !q2) {
+        /* One scalar random effect per level (a random intercept alone): the loop below
+         * with its K x K products written out, the same operations in the same order. */
+        const double lam = Lam[0];
+        for (size_t g = 0; g < l1; g++) {
+            double v = lam * (f->ZtZ1[g] * lam) + 1.0;
+            if (!(v > 0)) return LMM_E_NUMERIC;
+            double l = sqrt(v);
+            f->L1[g] = l;
+            dprod *= l;
+            if (dprod > 1e280) {
+                ld += 2.0 * log(dprod);
+                dprod = 1.0;
+            }
+            const double *GM = f->ZtM1 + g * m;
+            double *C = f->C1M + g * m;
+            for (size_t c = 0; c < m; c++) C[c] = lam * GM[c] / l;
+            for (size_t a = 0; a < m; a++) {
+                double ca = C[a];
+                double *Sa = S + a * m;
+                for (size_t c = 0; c <= a; c++) Sa[c] -= ca * C[c];
+            }
+        }
+    }
+    for (size_t g = 0; g < l1 && !(K == 1 && !q2); g++) {
         const double *G = f->ZtZ1 + g * K * K;
         double *Lg = f->L1 + g * K * K;
         /* Lg := Lam' G Lam + I, via W = G Lam. */
