@@ -52,9 +52,25 @@ static double norm_q(double x) { return 0.5 * erfc(x / M_SQRT2); }
 
 static double norm_pdf(double x) { return exp(-0.5 * x * x) / sqrt(2.0 * M_PI); }
 
+/* b^e by squaring: for the integer exponents k - 1 of every practical nmeans it costs a few
+ * multiplications instead of a pow() call (a third of the time of a quantile), and differs
+ * from pow() by a few units in the last place. */
+static double ipow(double b, unsigned e)
+{
+    double r = 1.0;
+    while (e) {
+        if (e & 1u)
+            r *= b;
+        b *= b;
+        e >>= 1;
+    }
+    return r;
+}
+
 /* P[range of k standard normals <= w]. */
 static double range_cdf(double w, double k, const gsl_integration_glfixed_table *gl)
 {
+    const int int_k = k == floor(k) && k <= 1024.0;
     if (w <= 0.0)
         return 0.0;
     /* Bonferroni bound on the upper tail: every pair's difference exceeds w with probability
@@ -78,7 +94,7 @@ static double range_cdf(double w, double k, const gsl_integration_glfixed_table 
                 br = 1.0 - norm_q(y + h) - norm_q(h - y);
             if (br <= 0.0)
                 continue;
-            sum += wt * (norm_pdf(y - h) + norm_pdf(y + h)) * pow(br, k - 1.0);
+            sum += wt * (norm_pdf(y - h) + norm_pdf(y + h)) * (int_k ? ipow(br, (unsigned)k - 1u) : pow(br, k - 1.0));
         }
     }
     double r = k * sum;
