@@ -29,6 +29,7 @@
 #include "base/strpool.h"
 #include "base/version.h"
 #include "fit/view_rows.h"
+#include "stats/bigmem.h"
 
 /* The optimizer the stored rows name (lmm.h: projected Levenberg-Marquardt Newton). */
 #define FIT_OPTIMIZER_NAME "pitchlab-lmm projected LM-Newton"
@@ -345,7 +346,7 @@ static int text_hash(const view_col *cd, size_t n, uint64_t h[2])
             len = strlen(cd->text[i]) + 1;
         total += len;
     }
-    char *buf = malloc(total ? total : 1), *at = buf;
+    char *buf = bigmem_alloc(total), *at = buf;
     if (!buf)
         return -1;
     for (size_t i = 0; i < n; i++) {

@@ -7,6 +7,7 @@
 
 #include "base/db.h"
 #include "base/sbuf.h"
+#include "stats/bigmem.h"
 #include "stats/formula.h"
 
 void view_rows_init(view_rows *vr) { memset(vr, 0, sizeof *vr); }
@@ -75,13 +76,13 @@ static int grow(view_rows *vr)
     for (size_t c = 0; c < vr->ncol; c++) {
         view_col *vc = &vr->col[c];
         if (vc->num) {
-            double *num = realloc(vc->num, cap * sizeof *num);
+            double *num = bigmem_realloc(vc->num, vr->cap * sizeof *num, cap * sizeof *num);
             if (!num)
                 return -1;
             vc->num = num;
         }
         if (vc->text) {
-            const char **text = realloc((void *)vc->text, cap * sizeof *text);
+            const char **text = bigmem_realloc((void *)vc->text, vr->cap * sizeof *text, cap * sizeof *text);
             if (!text)
                 return -1;
             vc->text = text;
@@ -103,7 +104,7 @@ static int put_cell(view_rows *vr, view_col *vc, last_text *last, sqlite3_value 
     if (type == SQLITE_INTEGER || type == SQLITE_FLOAT) {
         if (!vc->num) {
             /* The first number of the column: its earlier cells were text. */
-            if (!(vc->num = malloc(vr->cap * sizeof *vc->num)))
+            if (!(vc->num = bigmem_alloc(vr->cap * sizeof *vc->num)))
                 return -1;
             for (size_t k = 0; k < i; k++)
                 vc->num[k] = NAN;
@@ -113,7 +114,7 @@ static int put_cell(view_rows *vr, view_col *vc, last_text *last, sqlite3_value 
             vc->text[i] = NULL;
         return 0;
     }
-    if (!vc->text && !(vc->text = calloc(vr->cap, sizeof *vc->text)))
+    if (!vc->text && !(vc->text = bigmem_calloc(vr->cap, sizeof *vc->text)))
         return -1; /* the first text cell: earlier numeric cells get their labels at the end */
     if (vc->num)
         vc->num[i] = NAN;

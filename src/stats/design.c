@@ -9,6 +9,7 @@
  * serves the reference grid, so grid rows and data rows cannot disagree on coding.
  */
 #include "stats/design.h"
+#include "stats/bigmem.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -274,7 +275,7 @@ static int encode_column(const design_column *c, size_t n, size_t **codes, char 
     *codes = NULL;
     *levels = NULL;
     *nlev = 0;
-    size_t *code = malloc(n * sizeof *code);
+    size_t *code = bigmem_alloc(n * sizeof *code);
     char **lab = NULL;
     size_t nu = 0;
     if (!code) return seterr(err, DESIGN_E_NOMEM, "out of memory");
@@ -285,7 +286,7 @@ static int encode_column(const design_column *c, size_t n, size_t **codes, char 
             return rc;
         }
     } else {
-        nrow *s = malloc(n * sizeof *s);
+        nrow *s = bigmem_alloc(n * sizeof *s);
         if (!s) {
             free(code);
             return seterr(err, DESIGN_E_NOMEM, "out of memory");
@@ -396,7 +397,7 @@ static int eval_expr(const formula_expr *e, const design_frame *fr, double **out
 {
     size_t n = fr->n;
     *out = NULL;
-    double *r = malloc(n * sizeof *r);
+    double *r = bigmem_alloc(n * sizeof *r);
     if (!r) return seterr(err, DESIGN_E_NOMEM, "out of memory");
     if (e->kind == FORMULA_EX_NUMBER) {
         for (size_t i = 0; i < n; i++) r[i] = e->number;
@@ -724,7 +725,7 @@ static int decompose_column(const formula_var *fv, const design_column *x, const
     free_strv(levels, nlev);
     double *sum = calloc(nlev ? nlev : 1, sizeof *sum);
     size_t *cnt = calloc(nlev ? nlev : 1, sizeof *cnt);
-    double *v = malloc((n ? n : 1) * sizeof *v);
+    double *v = bigmem_alloc((n ? n : 1) * sizeof *v);
     if (!sum || !cnt || !v) {
         free(sum); free(cnt); free(v); free(code);
         return seterr(err, DESIGN_E_NOMEM, "out of memory");
@@ -816,7 +817,7 @@ static int resolve_vars(design *d, const formula *f, const design_frame *fr, des
             int rc = encode_column(c, n, &dv->code, &dv->levels, &dv->nlevels, err);
             if (rc) return rc;
         } else {
-            dv->val = malloc(n * sizeof *dv->val);
+            dv->val = bigmem_alloc(n * sizeof *dv->val);
             if (!dv->val) return seterr(err, DESIGN_E_NOMEM, "out of memory");
             for (size_t i = 0; i < n; i++) {
                 if (!isfinite(c->num[i]))
@@ -831,11 +832,46 @@ static int resolve_vars(design *d, const formula *f, const design_frame *fr, des
     return 0;
 }
 
+/* lin_matrix when every term of l is a main effect (most models): the rows lin_row would
+ * write, made term by term over all rows (a value, or the indicator of the row's level). */
+static int lin_main_effects(const design *d, const dlin *l, double *M)
+{
+    size_t n = d->n, w = l->ncols, j = 0;
+    for (size_t t = 0; t < l->nterms; t++)
+        if (l->terms[t].nvars != 1) return 0;
+    memset(M, 0, n * w * sizeof *M);
+    if (l->intercept) {
+        for (size_t i = 0; i < n; i++) M[i * w] = 1.0;
+        j = 1;
+    }
+    for (size_t t = 0; t < l->nterms; t++) {
+        const dterm *dt = &l->terms[t];
+        const dvar *dv = &d->vars[dt->var[0]];
+        double *col = M + j;
+        if (dt->code[0] == CODE_NUM) {
+            for (size_t i = 0; i < n; i++) col[i * w] = dv->val[i];
+        } else {
+            size_t lw = dt->code[0] == CODE_CONTR ? dv->nlevels - 1 : dv->nlevels;
+            size_t shift = dt->code[0] == CODE_CONTR ? 1 : 0;
+            for (size_t i = 0; i < n; i++) {
+                size_t hot = dv->code[i] - shift; /* wraps for the reference level */
+                if (hot < lw) col[i * w + hot] = 1.0;
+            }
+        }
+        j += dt->ncols;
+    }
+    return 1;
+}
+
 /* Fills out (n x l->ncols) with the rows of l over the data. */
 static int lin_matrix(const design *d, const dlin *l, double **out, design_error *err)
 {
     size_t n = d->n, w = l->ncols, nv = d->nvars ? d->nvars : 1;
-    double *M = malloc((n * w > 0 ? n * w : 1) * sizeof *M);
+    double *M = bigmem_alloc((n * w > 0 ? n * w : 1) * sizeof *M);
+    if (M && n * w > 0 && lin_main_effects(d, l, M)) {
+        *out = M;
+        return 0;
+    }
     double *xv = calloc(nv, sizeof *xv);
     size_t *cv = calloc(nv, sizeof *cv);
     double *scratch = malloc((d->maxcols ? d->maxcols : 1) * sizeof *scratch);
@@ -865,7 +901,7 @@ static int build_group(design *d, dre *e, const formula_ranef *fr_re, const desi
     size_t **codes = calloc(m, sizeof *codes);
     char ***labs = calloc(m, sizeof *labs);
     size_t *nl = calloc(m, sizeof *nl);
-    krow *k = malloc(n * sizeof *k);
+    krow *k = bigmem_alloc(n * sizeof *k);
     int rc = 0;
     (void)d;
     if (!codes || !labs || !nl || !k) {
@@ -907,7 +943,7 @@ static int build_group(design *d, dre *e, const formula_ranef *fr_re, const desi
         k[i] = (krow){key, i};
     }
     qsort(k, n, sizeof *k, cmp_krow);
-    e->index = malloc(n * sizeof *e->index);
+    e->index = bigmem_alloc(n * sizeof *e->index);
     if (!e->index) {
         rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
         goto out;
@@ -980,7 +1016,7 @@ int design_build(const formula *f, const design_frame *fr, design **out, design_
     int rc = 0;
     d->n = n;
     d->response = xstrdup(f->response);
-    d->y = malloc(n * sizeof *d->y);
+    d->y = bigmem_alloc(n * sizeof *d->y);
     if (!d->response || !d->y) {
         rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
         goto fail;
