@@ -191,7 +191,7 @@ bench: all $(B)/bench_import $(B)/bench_dyn $(B)/bench_fit $(B)/bench_curve
 	@echo "== pipeline at full scale =="
 	tests/bench/bench_pipeline.sh ./pitchlab build/bench
 	@echo "== statistics =="
-	$(B)/bench_fit build/bench
+	$(B)/bench_fit build/bench ./pitchlab
 	@echo "== curve statistics over the pitch cycle =="
 	$(B)/bench_curve build/bench
 

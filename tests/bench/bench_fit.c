@@ -6,19 +6,31 @@
  * plus a small true trunk-lean slope SD so that the slope model is not at a boundary), for
  *   y ~ pitch_type + trunk_lean_deg + (1 | pitcher_id)                 (random intercept)
  *   y ~ pitch_type + trunk_lean_deg + (trunk_lean_deg | pitcher_id)    (random slope)
- * Two pitchlab times per model: the fitter alone (lmm_fit_formula on columns in memory) and
- * the whole stage (fit_run: reading the view, fit, Satterthwaite df, Type III, emmeans and
- * pairwise, storing).  When Rscript with lme4 is installed, R's lmer() on the same CSV is
- * timed in the same run (and lmerTest's lmer() + summary(), the stage's counterpart), and
- * the ratios and the REML criteria of both are printed.  When R or lme4 is missing and the
- * bench runs as root it installs r-cran-lme4 and r-cran-lmertest with apt-get first;
- * otherwise it says R is absent (PITCHLAB_BENCH_NO_R=1 skips R altogether).  Target: at least 10x faster than lmer on both sizes. */
+ * Every time is CPU time (user + system), so that a machine shared with other work measures
+ * the work done, not the wait; the load average is printed beside it.  Three pitchlab times
+ * per model: the fitter alone (lmm_fit_formula on columns in memory), the stage in this
+ * process (fit_run: reading the view, fit, Satterthwaite df, Type III, emmeans and pairwise,
+ * storing), and the whole `pitchlab fit` command run as a child process on the same database
+ * (its CPU time from wait4, start-up and schema check included).  When Rscript with lme4 is
+ * installed, R's lmer() on the same data is timed in the same run, the data read and its
+ * factors made before the clock starts (system.time: user.self + sys.self), and lmerTest's
+ * lmer() + summary(), the stage's counterpart; the ratios and the REML criteria of both are
+ * printed.  Each time is the least of the repetitions (5 on the small cohort, 3 on the large).
+ * When R or lme4 is missing and the bench runs as root it installs r-cran-lme4 and
+ * r-cran-lmertest with apt-get first; otherwise it says R is absent (PITCHLAB_BENCH_NO_R=1
+ * skips R altogether).  Target: the whole command at least 10x faster than lmer() alone at
+ * 633,500 rows.
+ *
+ * Usage: bench_fit [WORK_DIR [PITCHLAB_BINARY]]   (defaults build/bench and ./pitchlab) */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -28,6 +40,7 @@
 #include "stats/lmm.h"
 
 #define BENCH_SMALL_REPS 5
+#define BENCH_BIG_REPS 3
 #define BENCH_BIG_FACTOR 100
 
 static const char *const pitch_types[5] = {"FF", "SI", "SL", "CU", "CH"};
@@ -35,11 +48,18 @@ static const char *const formulas[2] = {
     "elbow_varus_moment_nm ~ pitch_type + trunk_lean_deg + (1 | pitcher_id)",
     "elbow_varus_moment_nm ~ pitch_type + trunk_lean_deg + (trunk_lean_deg | pitcher_id)"};
 
+/* CPU time of this process (user + system). */
 static double now(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double load1(void)
+{
+    double l[1];
+    return getloadavg(l, 1) == 1 ? l[0] : NAN;
 }
 
 /* splitmix64 and Box-Muller: a fixed, portable stream, so every run fits the same data. */
@@ -198,6 +218,38 @@ static double time_stage(sqlite3 *db, const char *table, const char *formula_tex
     return best;
 }
 
+/* CPU time (user + system, from wait4) of `pitchlab fit` on table of the database at dbpath,
+ * least of reps runs; NAN when the command cannot be run or fails. */
+static double time_command(const char *bin, const char *dbpath, const char *table, const char *formula_text, int reps)
+{
+    double best = INFINITY;
+    for (int r = 0; r < reps; r++) {
+        pid_t pid = fork();
+        if (pid < 0)
+            return NAN;
+        if (pid == 0) {
+            int null = open("/dev/null", O_WRONLY);
+            if (null >= 0) {
+                dup2(null, 1);
+                close(null);
+            }
+            execl(bin, bin, "fit", "--db", dbpath, "--view", table, "--formula", formula_text, "--levels",
+                  "pitch_type=FF,SI,SL,CU,CH", "--name", "bench", (char *)NULL);
+            _exit(127);
+        }
+        int status;
+        struct rusage ru;
+        if (wait4(pid, &status, 0, &ru) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+            fprintf(stderr, "bench: %s fit failed (status %d)\n", bin, status);
+            return NAN;
+        }
+        double t = (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec + (double)ru.ru_stime.tv_sec +
+                   1e-6 * (double)ru.ru_stime.tv_usec;
+        best = fmin(best, t);
+    }
+    return best;
+}
+
 /* Is Rscript with lme4 and lmerTest usable?  As root, installs them when missing. */
 static int have_r(void)
 {
@@ -217,7 +269,8 @@ static int have_r(void)
     return system(probe) == 0;
 }
 
-/* R's times for both models on csv: lmer() alone and lmerTest's lmer() + summary(), best of reps. */
+/* R's CPU times for both models on csv: lmer() alone and lmerTest's lmer() + summary(), best of
+ * reps, the data read and its factors made before timing. */
 static int time_r(const char *work, const char *csv, int reps, double t_lmer[2], double t_test[2], double crit[2])
 {
     char script[512], out[512], cmd[2048];
@@ -234,8 +287,9 @@ static int time_r(const char *work, const char *csv, int reps, double t_lmer[2],
                "for (f in fs) {\n"
                "  t1 <- Inf; t2 <- Inf\n"
                "  for (i in seq_len(reps)) {\n"
-               "    t1 <- min(t1, system.time(m <- lme4::lmer(f, d))[['elapsed']])\n"
-               "    t2 <- min(t2, system.time(s <- summary(lmerTest::lmer(f, d)))[['elapsed']])\n"
+               "    cpu <- function(t) t[['user.self']] + t[['sys.self']]\n"
+               "    t1 <- min(t1, cpu(system.time(m <- lme4::lmer(f, d))))\n"
+               "    t2 <- min(t2, cpu(system.time(s <- summary(lmerTest::lmer(f, d)))))\n"
                "  }\n"
                "  cat(sprintf('%%.6f %%.6f %%.17g\\n', t1, t2, REMLcrit(m)))\n"
                "}\n",
@@ -254,7 +308,8 @@ static int time_r(const char *work, const char *csv, int reps, double t_lmer[2],
     return ok ? 0 : -1;
 }
 
-static int run(const char *name, const cohort *c, const char *csv, const char *work, int reps, int r_ok)
+static int run(const char *name, const cohort *c, const char *csv, const char *work, const char *bin, int reps,
+               int r_ok)
 {
     char dbpath[512], table[32];
     snprintf(dbpath, sizeof dbpath, "%s/%s.db", work, name);
@@ -267,7 +322,7 @@ static int run(const char *name, const cohort *c, const char *csv, const char *w
         fprintf(stderr, "bench: %s: %s\n", name, err.msg);
         return 1;
     }
-    printf("%s: %zu rows, best of %d\n", name, c->n, reps);
+    printf("%s: %zu rows, CPU seconds (user + system), least of %d; load average %.2f\n", name, c->n, reps, load1());
     fflush(stdout);
     double rt_lmer[2] = {NAN, NAN}, rt_test[2] = {NAN, NAN}, rcrit[2] = {NAN, NAN};
     int have = r_ok && time_r(work, csv, reps, rt_lmer, rt_test, rcrit) == 0;
@@ -277,17 +332,21 @@ static int run(const char *name, const cohort *c, const char *csv, const char *w
         double crit_fit = NAN, crit_stage = NAN;
         double tf = time_fitter(c, formulas[m], reps, &crit_fit);
         double ts = time_stage(db, table, formulas[m], reps, &crit_stage);
+        double tc = time_command(bin, dbpath, table, formulas[m], reps);
         printf("  %s\n", formulas[m]);
-        printf("    pitchlab fitter %9.4f s   stage (read, fit, df, tests, store) %9.4f s   REML criterion %.10f\n", tf,
-               ts, crit_stage);
+        printf("    pitchlab fitter %8.4f   stage (read, fit, df, tests, store) %8.4f   `pitchlab fit` command %8.4f   "
+               "REML criterion %.10f\n",
+               tf, ts, tc, crit_stage);
         if (have) {
-            printf("    R lmer()        %9.4f s   lmerTest lmer() + summary()         %9.4f s   REML criterion %.10f\n",
+            printf("    R lmer()        %8.4f   lmerTest lmer() + summary()         %8.4f   REML criterion %.10f\n",
                    rt_lmer[m], rt_test[m], rcrit[m]);
-            printf("    speed-up: fitter vs lmer %6.1fx (target >= 10x), stage vs lmerTest %6.1fx (the stage also does "
-                   "Type III, emmeans, Tukey, storing); criterion pitchlab - lme4 = %+.2e\n",
-                   rt_lmer[m] / tf, rt_test[m] / ts, crit_stage - rcrit[m]);
+            printf("    ratio lmer() / `pitchlab fit` command %.1fx (target >= 10x at 633,500 rows); fitter vs lmer() %.1fx; "
+                   "stage vs lmerTest %.1fx (the stage also does Type III, emmeans, Tukey, storing); criterion pitchlab - "
+                   "lme4 = %+.2e\n",
+                   rt_lmer[m] / tc, rt_lmer[m] / tf, rt_test[m] / ts, crit_stage - rcrit[m]);
         }
     }
+    printf("  load average at the end %.2f\n", load1());
     if (!have && !r_ok)
         printf("  R with lme4 is absent or switched off (as root the bench installs r-cran-lme4 r-cran-lmertest): "
                "no ratio\n");
@@ -298,6 +357,7 @@ static int run(const char *name, const cohort *c, const char *csv, const char *w
 int main(int argc, char **argv)
 {
     const char *work = argc > 1 ? argv[1] : "build/bench";
+    const char *bin = argc > 2 ? argv[2] : "./pitchlab";
     mkdir(work, 0755);
     const char *shared = getenv("PITCHLAB_SHARED");
     char small_csv[512], big_csv[512];
@@ -307,11 +367,11 @@ int main(int argc, char **argv)
     int rc = 0;
     cohort small = {0}, big = {0};
     if (read_csv(&small, small_csv) == 0)
-        rc |= run("cohort 6,335", &small, small_csv, work, BENCH_SMALL_REPS, r_ok);
+        rc |= run("cohort 6,335", &small, small_csv, work, bin, BENCH_SMALL_REPS, r_ok);
     else
         printf("cohort 6,335: %s not found, skipped\n", small_csv);
     if (generate(&big, 181 * BENCH_BIG_FACTOR, big_csv) == 0)
-        rc |= run("cohort x100 (generated)", &big, big_csv, work, 1, r_ok);
+        rc |= run("cohort x100 (generated)", &big, big_csv, work, bin, BENCH_BIG_REPS, r_ok);
     else {
         fprintf(stderr, "bench: cannot write %s\n", big_csv);
         rc = 1;
