@@ -15,7 +15,7 @@
 #define PITCHLAB_STATS_BIGMEM_H
 #include <stddef.h>
 
-#define BIGMEM_MIN_BYTES ((size_t)2 << 20)
+#define BIGMEM_MIN_BYTES ((size_t)1 << 20)
 
 /* malloc(bytes) as above; NULL when out of memory. */
 void *bigmem_alloc(size_t bytes);

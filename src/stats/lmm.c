@@ -654,7 +654,8 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
     double *W = f->wk;
     if (K == 1 && !q2) {
         /* One scalar random effect per level (a random intercept alone): the loop below
-         * with its K x K products written out, the same operations in the same order. */
+         * with its K x K products written out, the same operations in the same order (at
+         * 600,000 rows a rounding apart already moves the optimizer's path). */
         const double lam = Lam[0];
         for (size_t g = 0; g < l1; g++) {
             double v = lam * (f->ZtZ1[g] * lam) + 1.0;

@@ -1,6 +1,7 @@
 /* lmmstat.c - R^2, ICC, Wald intervals and the likelihood-ratio test of fitted mixed models
  * (lmmstat.h; MODEL.md section 9).  Uses only lmm.h's public accessors. */
 #include "stats/lmmstat.h"
+#include "stats/bigmem.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -33,7 +34,7 @@ int lmmstat_r2_compute(const lmm_fit *fit, lmmstat_r2 *out)
         return LMM_E_ARG;
     size_t n = lmm_n(fit), p = lmm_p(fit);
     const double *X = lmm_X(fit), *beta = lmm_beta(fit);
-    double *eta = malloc((n ? n : 1) * sizeof *eta);
+    double *eta = bigmem_alloc((n ? n : 1) * sizeof *eta);
     if (!eta)
         return LMM_E_NOMEM;
     double mean = 0;
