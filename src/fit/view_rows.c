@@ -92,11 +92,35 @@ static int grow(view_rows *vr)
     return 0;
 }
 
-/* The last text stored in a column: a cell with the same bytes is the same pooled string. */
+/* The texts a column stored last (up to VIEW_ROWS_RECENT distinct ones, the newest at
+ * `at`): a cell with the same bytes as one of them is that pooled string, found without
+ * hashing.  A pitch-type column (five values) never reaches the pool's hash after its first
+ * rows; a pitcher column (rows of one pitcher together) matches its previous row. */
+#define VIEW_ROWS_RECENT 8
+
 typedef struct last_text {
-    const char *s;
-    size_t len;
+    const char *s[VIEW_ROWS_RECENT];
+    size_t len[VIEW_ROWS_RECENT];
+    unsigned at, used;
 } last_text;
+
+static const char *recent_text(view_col *vc, last_text *last, const char *s, size_t len)
+{
+    for (unsigned k = 0, j = last->at; k < last->used; k++, j = (j + VIEW_ROWS_RECENT - 1) % VIEW_ROWS_RECENT)
+        if (last->len[j] == len && memcmp(last->s[j], s, len) == 0)
+            return last->s[j];
+    if (!vc->pool && !(vc->pool = strpool_alloc()))
+        return NULL;
+    const char *p = strpool_intern(vc->pool, s, len);
+    if (p) {
+        last->at = (last->at + 1) % VIEW_ROWS_RECENT;
+        last->s[last->at] = p;
+        last->len[last->at] = len;
+        if (last->used < VIEW_ROWS_RECENT)
+            last->used++;
+    }
+    return p;
+}
 
 /* Stores the non-NULL cell v of column vc at row i (< cap). */
 static int put_cell(view_rows *vr, view_col *vc, last_text *last, sqlite3_value *v, int type, size_t i)
@@ -122,72 +146,110 @@ static int put_cell(view_rows *vr, view_col *vc, last_text *last, sqlite3_value 
     size_t len = s ? (size_t)sqlite3_value_bytes(v) : 0;
     if (!s)
         s = "";
-    if (!(last->s && last->len == len && memcmp(last->s, s, len) == 0)) {
-        if ((!vc->pool && !(vc->pool = strpool_alloc())) || !(last->s = strpool_intern(vc->pool, s, len)))
-            return -1;
-        last->len = len;
-    }
-    vc->text[i] = last->s;
+    if (!(vc->text[i] = recent_text(vc, last, s, len)))
+        return -1;
     vc->is_text = 1;
     return 0;
 }
+
+/* One read in progress. */
+typedef struct reading {
+    view_rows *vr;
+    last_text *last;
+    int *type;
+    int failed;         /* out of memory inside take_row */
+} reading;
+
+/* Stores one row (its ncol values), or counts it dropped when a value is NULL; -1 when out
+ * of memory. */
+static int take_row(reading *rd, sqlite3_value **val)
+{
+    view_rows *vr = rd->vr;
+    size_t nc = vr->ncol;
+    int has_null = 0;
+    for (size_t c = 0; c < nc; c++)
+        has_null |= (rd->type[c] = sqlite3_value_type(val[c])) == SQLITE_NULL;
+    if (has_null) {
+        vr->dropped++;
+        return 0;
+    }
+    if (vr->n == vr->cap && grow(vr))
+        return -1;
+    for (size_t c = 0; c < nc; c++)
+        if (put_cell(vr, &vr->col[c], &rd->last[c], val[c], rd->type[c], vr->n))
+            return -1;
+    vr->n++;
+    return 0;
+}
+
+/* The SQL function the rows are read through: called by SQLite for every row with the
+ * row's values as its arguments, so no sqlite3_column_* call (each takes the connection's
+ * mutex) is made per cell.  Returns NULL; out of memory stops the statement. */
+static void row_fn(sqlite3_context *ctx, int argc, sqlite3_value **argv)
+{
+    reading *rd = sqlite3_user_data(ctx);
+    if ((size_t)argc != rd->vr->ncol || take_row(rd, argv)) {
+        rd->failed = 1;
+        sqlite3_result_error_nomem(ctx);
+        return;
+    }
+    sqlite3_result_null(ctx);
+}
+
+#define VIEW_ROWS_FN "pitchlab_view_rows_take"
 
 int view_rows_read(sqlite3 *db, const char *view, view_rows *vr, pl_err *err)
 {
     if (!vr->ncol)
         return pl_fail(err, PL_EUSAGE, "%s: no columns to read", view);
+    size_t nc = vr->ncol;
+    reading rd = {.vr = vr, .last = calloc(nc, sizeof *rd.last), .type = malloc(nc * sizeof *rd.type)};
+    /* Through the function when the columns fit in one call (SQLite's limit on arguments,
+     * 127 by default); else cell by cell. */
+    int by_fn = nc <= (size_t)sqlite3_limit(db, SQLITE_LIMIT_FUNCTION_ARG, -1);
     sbuf q;
     sbuf_init(&q);
-    sbuf_adds(&q, "SELECT ");
-    for (size_t c = 0; c < vr->ncol; c++) {
+    sbuf_adds(&q, by_fn ? "SELECT " VIEW_ROWS_FN "(" : "SELECT ");
+    for (size_t c = 0; c < nc; c++) {
         if (c)
             sbuf_adds(&q, ", ");
         add_quoted(&q, vr->col[c].name);
     }
-    sbuf_adds(&q, " FROM ");
+    sbuf_adds(&q, by_fn ? ") FROM " : " FROM ");
     add_quoted(&q, view);
-    if (sbuf_failed(&q)) {
-        sbuf_free(&q);
-        return pl_fail(err, PL_ENOMEM, "out of memory");
-    }
-    sqlite3_stmt *st;
-    int rc = db_prepare(db, sbuf_str(&q), &st, err);
+    int rc = PL_OK;
+    sqlite3_value **val = by_fn ? NULL : malloc(nc * sizeof *val);
+    if (sbuf_failed(&q) || !rd.last || !rd.type || (!by_fn && !val))
+        rc = pl_fail(err, PL_ENOMEM, "out of memory");
+    if (!rc && by_fn &&
+        sqlite3_create_function_v2(db, VIEW_ROWS_FN, (int)nc, SQLITE_UTF8 | SQLITE_DIRECTONLY, &rd, row_fn, NULL, NULL,
+                                   NULL) != SQLITE_OK)
+        rc = db_fail(db, "registering the view reader", err);
+    sqlite3_stmt *st = NULL;
+    if (!rc)
+        rc = db_prepare(db, sbuf_str(&q), &st, err);
     sbuf_free(&q);
-    if (rc)
-        return rc;
-    size_t nc = vr->ncol;
-    sqlite3_value **val = malloc(nc * sizeof *val);
-    int *type = malloc(nc * sizeof *type);
-    last_text *last = calloc(nc, sizeof *last);
     int s = SQLITE_DONE;
-    if (!val || !type || !last)
-        rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
     while (!rc && (s = sqlite3_step(st)) == SQLITE_ROW) {
-        int has_null = 0;
-        for (size_t c = 0; c < nc; c++) {
-            val[c] = sqlite3_column_value(st, (int)c);
-            has_null |= (type[c] = sqlite3_value_type(val[c])) == SQLITE_NULL;
-        }
-        if (has_null) {
-            vr->dropped++;
+        if (by_fn)
             continue;
-        }
-        if (vr->n == vr->cap && grow(vr)) {
-            rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
+        for (size_t c = 0; c < nc; c++)
+            val[c] = sqlite3_column_value(st, (int)c);
+        if (take_row(&rd, val))
+            rd.failed = 1;
+        if (rd.failed)
             break;
-        }
-        for (size_t c = 0; !rc && c < nc; c++)
-            if (put_cell(vr, &vr->col[c], &last[c], val[c], type[c], vr->n))
-                rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
-        if (!rc)
-            vr->n++;
     }
-    if (!rc && s != SQLITE_DONE)
+    if (!rc && rd.failed)
+        rc = pl_fail(err, PL_ENOMEM, "out of memory reading %s", view);
+    else if (!rc && s != SQLITE_DONE)
         rc = db_fail(db, view, err);
-    free(val);
-    free(type);
-    free(last);
     sqlite3_finalize(st);
+    if (by_fn)
+        sqlite3_create_function_v2(db, VIEW_ROWS_FN, (int)nc, SQLITE_UTF8, NULL, NULL, NULL, NULL, NULL);
+    free(val);
+    free(rd.type);
+    free(rd.last);
     if (rc)
         return rc;
     /* A column with any text is categorical as a whole; its numbers (if it has any) become

@@ -21,8 +21,9 @@
  *
  * Cost: one value fetch per cell (sqlite3_column_value, then sqlite3_value_* calls, which
  * take no connection mutex: the statement lives only inside view_rows_read, on the caller's
- * thread), and text cells equal to the row before's (a pitcher's rows together) are matched
- * by length and bytes without hashing. */
+ * thread); a text cell equal to one of the last few distinct texts of its column (a pitch
+ * type, the pitcher of the row before) is matched by length and bytes without hashing; the
+ * arrays of a large view are allocated in huge pages (stats/bigmem.h). */
 #ifndef PITCHLAB_FIT_VIEW_ROWS_H
 #define PITCHLAB_FIT_VIEW_ROWS_H
 #include <sqlite3.h>
