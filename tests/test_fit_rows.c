@@ -2,7 +2,8 @@
  * rows dropped and counted, numbers and text kept apart, a mixed column made text with its
  * numbers written as R prints them, equal texts one pooled copy, the empty string a value,
  * columns named twice read once, rows in the view's order across many growth steps (enough
- * rows for the huge-page blocks of stats/bigmem.h), and SQL errors returned; plus bigmem's
+ * rows for the huge-page blocks of stats/bigmem.h), more columns than one SQL function call
+ * takes, and SQL errors returned; plus bigmem's
  * own promises (zeroed, contents kept on growth, freed with free). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -138,6 +139,47 @@ static void test_errors(void **state)
     sqlite3_close(db);
 }
 
+static void test_wide(void **state)
+{
+    (void)state;
+    /* More columns than one SQL function call takes (SQLite's argument limit): read cell by
+     * cell, with the same contract. */
+    enum { W = 300 };
+    sqlite3 *db = mem_db("SELECT 1;");
+    int lim = sqlite3_limit(db, SQLITE_LIMIT_FUNCTION_ARG, -1);
+    assert_true(lim < W);
+    char *sql = malloc(16 * W + 256);
+    assert_non_null(sql);
+    size_t at = (size_t)sprintf(sql, "CREATE TABLE w(");
+    for (int c = 0; c < W; c++)
+        at += (size_t)sprintf(sql + at, "%sc%d", c ? ", " : "", c);
+    at += (size_t)sprintf(sql + at, "); INSERT INTO w VALUES (");
+    for (int c = 0; c < W; c++)
+        at += (size_t)sprintf(sql + at, c ? ", %d" : "'t%d'", c);
+    at += (size_t)sprintf(sql + at, "), (");
+    for (int c = 0; c < W; c++)
+        at += (size_t)sprintf(sql + at, c == W - 1 ? ", NULL" : c ? ", %d" : "'u%d'", c + 1000);
+    sprintf(sql + at, ");");
+    assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
+    free(sql);
+    view_rows vr;
+    view_rows_init(&vr);
+    char name[16];
+    for (int c = 0; c < W; c++) {
+        snprintf(name, sizeof name, "c%d", c);
+        assert_int_equal(view_rows_add(&vr, name), 0);
+    }
+    pl_err err;
+    assert_int_equal(view_rows_read(db, "w", &vr, &err), PL_OK);
+    assert_int_equal(vr.n, 1);
+    assert_int_equal(vr.dropped, 1);
+    assert_string_equal(vr.col[0].text[0], "t0");
+    assert_true(vr.col[W - 1].num[0] == W - 1);
+    assert_false(vr.col[7].is_text);
+    view_rows_free(&vr);
+    sqlite3_close(db);
+}
+
 static void test_bigmem(void **state)
 {
     (void)state;
@@ -179,6 +221,7 @@ int main(void)
         cmocka_unit_test(test_cells),
         cmocka_unit_test(test_many_rows),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_wide),
         cmocka_unit_test(test_bigmem),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
