@@ -671,8 +671,8 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
             double *C = f->C1M + g * m;
             for (size_t c = 0; c < m; c++) C[c] = lam * GM[c] / l;
             for (size_t a = 0; a < m; a++) {
-                const double ca = C[a];
-                double *restrict Sa = S + a * m; /* S (f->Lm) and C (f->C1M) never overlap */
+                double ca = C[a];
+                double *Sa = S + a * m;
                 for (size_t c = 0; c <= a; c++) Sa[c] -= ca * C[c];
             }
         }
