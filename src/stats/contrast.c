@@ -17,6 +17,11 @@
 
 /* Secant steps of the Tukey quantile from a nearby df before falling back to the search. */
 #define CONTRAST_TUKEY_SECANT_STEPS 8
+/* A first step from a nearby df's quantile, with that df's slope dq/dp, of at most this
+ * (relative) is taken as the quantile: its error is the step times the slope's relative error
+ * (about 1e-6, the slope being a secant over ptukey_cdf values good to 1e-12) plus the step
+ * squared, below 1e-13 relative, far inside the 1e-11 to which the secant converges. */
+#define CONTRAST_TUKEY_ACCEPT_STEP 1e-7
 
 struct contrast_set {
     size_t nlevels, npairs;
@@ -109,6 +114,8 @@ static double tukey_quantile(double level, double nmeans, double df, double q0, 
         int ok = ptukey_cdf(a, nmeans, df, &fa) == PTUKEY_OK;
         fa -= level;
         double b = isfinite(*dqdp) ? a - fa * *dqdp : a * (1 + 1e-4);
+        if (ok && isfinite(*dqdp) && fabs(b - a) <= CONTRAST_TUKEY_ACCEPT_STEP * b)
+            return b;
         if (b == a)
             b = a * (1 + 1e-9);
         ok = ok && b > 0 && ptukey_cdf(b, nmeans, df, &fb) == PTUKEY_OK;
