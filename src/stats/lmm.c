@@ -670,6 +670,21 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
             const double *GM = f->ZtM1 + g * m;
             double *C = f->C1M + g * m;
             for (size_t c = 0; c < m; c++) C[c] = lam * GM[c] / l;
+        }
+        /* S -= sum_g C_g C_g', four levels per pass over S; every element still takes its
+         * subtractions one level after the other, in level order. */
+        size_t g = 0;
+        for (; g + 4 <= l1; g += 4) {
+            const double *C0 = f->C1M + g * m, *C1 = C0 + m, *C2 = C1 + m, *C3 = C2 + m;
+            for (size_t a = 0; a < m; a++) {
+                double a0 = C0[a], a1 = C1[a], a2 = C2[a], a3 = C3[a];
+                double *Sa = S + a * m;
+                for (size_t c = 0; c <= a; c++)
+                    Sa[c] = (((Sa[c] - a0 * C0[c]) - a1 * C1[c]) - a2 * C2[c]) - a3 * C3[c];
+            }
+        }
+        for (; g < l1; g++) {
+            const double *C = f->C1M + g * m;
             for (size_t a = 0; a < m; a++) {
                 double ca = C[a];
                 double *Sa = S + a * m;
