@@ -15,7 +15,9 @@
  * installed, R's lmer() on the same data is timed in the same run, the data read and its
  * factors made before the clock starts (system.time: user.self + sys.self), and lmerTest's
  * lmer() + summary(), the stage's counterpart; the ratios and the REML criteria of both are
- * printed.  Each time is the least of the repetitions (5 on the small cohort, 3 on the large).
+ * printed.  Each time is the least of the repetitions (5 on the small cohort, 3 on the large;
+ * the command's repetitions run both before and after R's, as the load of a shared machine
+ * changes from minute to minute).
  * When R or lme4 is missing and the bench runs as root it installs r-cran-lme4 and
  * r-cran-lmertest with apt-get first; otherwise it says R is absent (PITCHLAB_BENCH_NO_R=1
  * skips R altogether).  Target: the whole command at least 10x faster than lmer() alone at
@@ -324,26 +326,31 @@ static int run(const char *name, const cohort *c, const char *csv, const char *w
     }
     printf("%s: %zu rows, CPU seconds (user + system), least of %d; load average %.2f\n", name, c->n, reps, load1());
     fflush(stdout);
-    double rt_lmer[2] = {NAN, NAN}, rt_test[2] = {NAN, NAN}, rcrit[2] = {NAN, NAN};
+    double rt_lmer[2] = {NAN, NAN}, rt_test[2] = {NAN, NAN}, rcrit[2] = {NAN, NAN}, tc[2];
+    /* The command's repetitions before and after R's, so both see the machine's load of the
+     * same minutes (it changes on a shared machine); each side keeps its least time. */
+    for (int m = 0; m < 2; m++)
+        tc[m] = time_command(bin, dbpath, table, formulas[m], reps);
     int have = r_ok && time_r(work, csv, reps, rt_lmer, rt_test, rcrit) == 0;
+    for (int m = 0; m < 2; m++)
+        tc[m] = fmin(tc[m], time_command(bin, dbpath, table, formulas[m], reps));
     if (r_ok && !have)
         printf("  (R ran but did not report times: see %s/bench_fit.R)\n", work);
     for (int m = 0; m < 2; m++) {
         double crit_fit = NAN, crit_stage = NAN;
         double tf = time_fitter(c, formulas[m], reps, &crit_fit);
         double ts = time_stage(db, table, formulas[m], reps, &crit_stage);
-        double tc = time_command(bin, dbpath, table, formulas[m], reps);
         printf("  %s\n", formulas[m]);
         printf("    pitchlab fitter %8.4f   stage (read, fit, df, tests, store) %8.4f   `pitchlab fit` command %8.4f   "
                "REML criterion %.10f\n",
-               tf, ts, tc, crit_stage);
+               tf, ts, tc[m], crit_stage);
         if (have) {
             printf("    R lmer()        %8.4f   lmerTest lmer() + summary()         %8.4f   REML criterion %.10f\n",
                    rt_lmer[m], rt_test[m], rcrit[m]);
             printf("    ratio lmer() / `pitchlab fit` command %.1fx (target >= 10x at 633,500 rows); fitter vs lmer() %.1fx; "
                    "stage vs lmerTest %.1fx (the stage also does Type III, emmeans, Tukey, storing); criterion pitchlab - "
                    "lme4 = %+.2e\n",
-                   rt_lmer[m] / tc, rt_lmer[m] / tf, rt_test[m] / ts, crit_stage - rcrit[m]);
+                   rt_lmer[m] / tc[m], rt_lmer[m] / tf, rt_test[m] / ts, crit_stage - rcrit[m]);
         }
     }
     printf("  load average at the end %.2f\n", load1());
