@@ -587,6 +587,34 @@ static void test_null_rows(void **state)
     db_close(db);
 }
 
+/* The empty string is a level like any other: stored as '' in the NOT NULL level columns
+ * (emmeans, BLUPs), not as NULL, and the fit equals the fit with that level named. */
+static void test_empty_level(void **state)
+{
+    (void)state;
+    char path[512];
+    TU_REQUIRE_SHARED(path, "data/stats/ergostool.csv");
+    sqlite3 *db = open_db("empty_level.db");
+    import(db, "ergo", "data/stats/ergostool.csv");
+    exec(db, "CREATE VIEW blank AS SELECT effort, CASE WHEN Type = 'T1' THEN '' ELSE Type END AS Type,"
+             " CASE WHEN Subject = 1 THEN '' ELSE CAST(Subject AS TEXT) END AS Subject FROM ergo;"
+             "CREATE VIEW named AS SELECT effort, Type, CAST(Subject AS TEXT) AS Subject FROM ergo;");
+    fit_result *a = NULL, *b = NULL;
+    pl_err err;
+    assert_int_equal(fit_run(db, "blank", "effort ~ Type + (1 | Subject)", NULL, &a, &err), PL_OK);
+    assert_int_equal(fit_run(db, "named", "effort ~ Type + (1 | Subject)", NULL, &b, &err), PL_OK);
+    assert_true(fabs(a->criterion - b->criterion) <= 1e-9 * fabs(b->criterion));
+    assert_int_equal(count_rows(db, "SELECT count(*) FROM fit_emmeans e JOIN fit f ON f.id = e.fit_id"
+                                    " WHERE f.view_name = 'blank' AND e.level = ''"),
+                     1);
+    assert_int_equal(count_rows(db, "SELECT count(*) FROM fit_ranef r JOIN fit f ON f.id = r.fit_id"
+                                    " WHERE f.view_name = 'blank' AND r.level = ''"),
+                     1);
+    fit_result_free(a);
+    fit_result_free(b);
+    db_close(db);
+}
+
 /* compare: the per-level rows against sums computed here from the CSV, and the model part
  * against the reference record of the same model (ergoStool: effort ~ Type + (1 | Subject)). */
 static void test_compare(void **state)
@@ -858,7 +886,7 @@ int main(void)
         cmocka_unit_test(test_sleepstudy), cmocka_unit_test(test_dyestuff),   cmocka_unit_test(test_dyestuff2),
         cmocka_unit_test(test_penicillin), cmocka_unit_test(test_pastes),     cmocka_unit_test(test_cake),
         cmocka_unit_test(test_orthodont),  cmocka_unit_test(test_ergostool), cmocka_unit_test(test_sim_cohort),
-        cmocka_unit_test(test_bad_input),  cmocka_unit_test(test_null_rows),
+        cmocka_unit_test(test_bad_input),  cmocka_unit_test(test_null_rows), cmocka_unit_test(test_empty_level),
         cmocka_unit_test(test_compare),    cmocka_unit_test(test_containment),
         cmocka_unit_test(test_formula_features),
     };
