@@ -28,6 +28,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Columns of [X, y] up to which M'M is summed four rows at a time (mtm_rows). */
+#define LMM_MTM_BATCH_COLS 64
+
 static const char *const lmm_messages[LMM_STATUS_COUNT] = {
     [LMM_OK] = "success",
     [LMM_E_NOMEM] = "out of memory",
@@ -309,6 +312,53 @@ static int dense_layout(lmm_fit *f, lmm_error *err)
 }
 
 /* Lays out terms, allocates everything, forms the cross-products. */
+/* M'M += the rows of M = [X, y - shift] (times sqrt(w) with prior weights), four rows per
+ * pass over the triangle: every element still takes its terms row after row, in row order,
+ * as the row loop of fit_setup would add them. */
+static void mtm_rows(const double *X, const double *y, const double *w, size_t n, size_t p, double shift,
+                     double *MtM)
+{
+    size_t m = p + 1, i = 0;
+    double R[4][LMM_MTM_BATCH_COLS];
+    if (m > LMM_MTM_BATCH_COLS) {
+        i = n; /* too wide for the batch rows: all of them below, one by one */
+        for (size_t r = 0; r < n; r++) {
+            double sw = w ? sqrt(w[r]) : 1.0;
+            for (size_t a = 0; a < m; a++) {
+                double va = a < p ? X[r * p + a] : y[r] - shift;
+                if (w) va *= sw;
+                for (size_t c = 0; c <= a; c++) {
+                    double vc = c < p ? X[r * p + c] : y[r] - shift;
+                    if (w) vc *= sw;
+                    MtM[a * m + c] += va * vc;
+                }
+            }
+        }
+    }
+    for (; i < n; i += 4) {
+        size_t nb = n - i < 4 ? n - i : 4;
+        for (size_t b = 0; b < nb; b++) {
+            double sw = w ? sqrt(w[i + b]) : 1.0;
+            memcpy(R[b], X + (i + b) * p, p * sizeof **R);
+            R[b][p] = y[i + b] - shift;
+            if (w)
+                for (size_t a = 0; a < m; a++) R[b][a] *= sw;
+        }
+        if (nb == 4) {
+            for (size_t a = 0; a < m; a++) {
+                double a0 = R[0][a], a1 = R[1][a], a2 = R[2][a], a3 = R[3][a];
+                double *Ma = MtM + a * m;
+                for (size_t c = 0; c <= a; c++)
+                    Ma[c] = (((Ma[c] + a0 * R[0][c]) + a1 * R[1][c]) + a2 * R[2][c]) + a3 * R[3][c];
+            }
+        } else {
+            for (size_t b = 0; b < nb; b++)
+                for (size_t a = 0; a < m; a++)
+                    for (size_t c = 0; c <= a; c++) MtM[a * m + c] += R[b][a] * R[b][c];
+        }
+    }
+}
+
 static int fit_setup(lmm_fit *f, lmm_error *err)
 {
     const design *d = f->d;
@@ -423,6 +473,7 @@ static int fit_setup(lmm_fit *f, lmm_error *err)
         shift /= (double)n;
     }
     f->yshift = shift;
+    mtm_rows(X, y, f->w, n, p, shift, f->MtM);
     double *Mrow = f->wk, *z1 = f->wk + m;
     size_t dk = 0;
     for (size_t r = 0; r < nre; r++) if (!f->re[r].block1) dk += f->re[r].k;
@@ -440,8 +491,6 @@ static int fit_setup(lmm_fit *f, lmm_error *err)
         Mrow[p] = y[i] - shift;
         if (f->w)
             for (size_t a = 0; a < m; a++) Mrow[a] *= sw;
-        for (size_t a = 0; a < m; a++)
-            for (size_t c = 0; c <= a; c++) f->MtM[a * m + c] += Mrow[a] * Mrow[c];
         size_t g = f->re[0].idx[i];
         size_t nnz = 0;
         for (size_t r = 0; r < nre; r++) {
