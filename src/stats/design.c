@@ -623,7 +623,19 @@ static int check_rank(const design *d, design_error *err)
         rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
         goto out;
     }
-    for (size_t i = 0; i < n; i++) {
+    /* X'X, four rows per pass over the triangle; each element still takes its terms row
+     * after row, in row order. */
+    size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const double *x0 = d->X + i * p, *x1 = x0 + p, *x2 = x1 + p, *x3 = x2 + p;
+        for (size_t j = 0; j < p; j++) {
+            double a0 = x0[j], a1 = x1[j], a2 = x2[j], a3 = x3[j];
+            double *Gj = G + j * p;
+            for (size_t k = 0; k <= j; k++)
+                Gj[k] = (((Gj[k] + a0 * x0[k]) + a1 * x1[k]) + a2 * x2[k]) + a3 * x3[k];
+        }
+    }
+    for (; i < n; i++) {
         const double *x = d->X + i * p;
         for (size_t j = 0; j < p; j++)
             for (size_t k = 0; k <= j; k++) G[j * p + k] += x[j] * x[k];
