@@ -616,6 +616,7 @@ typedef struct plan {
     coord glove[G_N];
     coord lead[F_N], pivot[F_N];
     double pelvis_lead_s;        /* pelvis rotation leads the trunk's by this much */
+    coord pelvis_dx;             /* the pelvis's lag behind the trunk origin's travel, m */
     double ghjc[3];              /* trunk frame */
     double trunk_m[4][3];        /* C7, T10, CLAV, STRN in the trunk frame */
     double L4, L5, L7, ew, ww, thigh, shank;
@@ -686,6 +687,11 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord_init(&q[SYNTH_Q_TRUNK_X], 0.05 * s);
     coord_move(&q[SYNTH_Q_TRUNK_X], L - 0.05, -0.02, R + 0.25, 0.76 * stride, 2);
     coord_move(&q[SYNTH_Q_TRUNK_X], -0.05, R + 0.01, R + 0.30, 0.35 * s, 1);
+    /* The pelvis follows a gentler push (0.05 body scale, peaking 20 ms before release), so
+     * the trunk pivots forward over a braced lead leg rather than carrying the hips on. */
+    coord_init(&P->pelvis_dx, 0.0);
+    coord_move(&P->pelvis_dx, -0.05, R - 0.02, R + 0.15, 0.05 * s, 1);
+    coord_move(&P->pelvis_dx, -0.05, R + 0.01, R + 0.30, -0.35 * s, 1);
     coord_init(&q[SYNTH_Q_TRUNK_Y], 0.0);
     coord_move(&q[SYNTH_Q_TRUNK_Y], L, 0.0, R + 0.2, -0.03 * s, 1);
     coord_init(&q[SYNTH_Q_TRUNK_Z], 0.735 * H);
@@ -856,7 +862,7 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord_move(&P->pivot[F_PITCH], -0.1, 0.1, R + 0.1, 25.0, 1);
 
     /* Shift every coordinate from contact-relative to trial time. */
-    coord *all[SYNTH_NQ + G_N + 2 * F_N];
+    coord *all[SYNTH_NQ + G_N + 2 * F_N + 1];
     size_t n = 0;
     for (size_t i = 0; i < SYNTH_NQ; i++)
         all[n++] = &P->q[i];
@@ -866,6 +872,7 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
         all[n++] = &P->lead[i];
         all[n++] = &P->pivot[i];
     }
+    all[n++] = &P->pelvis_dx;
     P->ir_t0 += tc;
     for (size_t i = 0; i < n; i++)
         for (int k = 0; k < all[i]->nb; k++) {
@@ -1093,6 +1100,7 @@ static void pose(const plan *P, double t, double pts[SYNTH_NPOINTS][3], double q
     double Rtl[9], Pc[3], Rp[9], down[3] = {0, 0, -0.25 * s};
     seq3(1, 0, 2, qq[SYNTH_Q_TILT] * d, -qq[SYNTH_Q_LEAN] * d, 0.0, Rtl);
     place(O, Rtl, down, Pc);
+    Pc[0] += coord_at(&P->pelvis_dx, t);
     double rot_p = coord_at(&P->q[SYNTH_Q_ROTATION], t + P->pelvis_lead_s);
     seq3(1, 0, 2, 0.3 * qq[SYNTH_Q_TILT] * d, 0.0, rot_p * d, Rp);
     double pv[4][3] = {{-0.10 * s, 0.045 * s, 0.06 * s}, {-0.10 * s, -0.045 * s, 0.06 * s},
