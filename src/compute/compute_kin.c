@@ -21,24 +21,20 @@
 #include "base/blob.h"
 #include "base/db.h"
 #include "base/hash.h"
-#include "kin/cardan.h"
-#include "kin/cycle.h"
 #include "kin/deriv.h"
 #include "kin/events.h"
 #include "kin/filter.h"
-#include "kin/frames.h"
-#include "kin/gapfill.h"
-#include "kin/ghjc.h"
-#include "kin/segpose.h"
 #include "kin/lower.h"
+#include "kin/segpose.h"
+#include "kin/trial.h"
 #include "names.h"
 #include "base/progress.h"
 #include "base/sbuf.h"
 #include "base/version.h"
 
-#define KIN_NQ 13       /* skeletal coordinates (MODEL.md 3) */
-#define KIN_NANG 10     /* angles among them: coordinates 3..12 */
-#define KIN_NSEG 4      /* trunk, humerus, forearm, hand */
+#define KIN_NQ KIN_TRIAL_NQ     /* skeletal coordinates (MODEL.md 3) */
+#define KIN_NANG KIN_TRIAL_NANG /* angles among them: coordinates 3..12 */
+#define KIN_NSEG KIN_TRIAL_NSEG /* trunk, humerus, forearm, hand */
 #define KIN_MAX_JOBS 64
 #define KIN_WINDOW_PER_JOB 4
 #define KIN_MAX_FRAMES 1000000u  /* over an hour at 250 Hz: a longer trial is refused, not allocated (~2 KiB a frame) */
@@ -50,54 +46,16 @@ static const char *const angle_names[KIN_NANG] = {
     "trunk_tilt",   "trunk_lean",    "trunk_rotation",        "gh_abduction",   "gh_horizontal_abduction",
     "gh_rotation",  "elbow_flexion", "wrist_flexion",         "wrist_ulnar_deviation", "wrist_pronation"};
 
-/* The model markers the stage reads, by index.  The first KIN_NREQ are required. */
-enum {
-    M_C7, M_T10, M_CLAV, M_STRN, M_RSAA, M_RSAC, M_RSPC, M_RELB, M_REMP, M_RWRA, M_RWRB, M_RFIN,
-    M_LHEE, M_LTOE, M_BALL1, M_BALL2,
-    M_LKNE, M_LANK, M_RANK, M_LASI, M_RASI, M_LPSI, M_RPSI, /* lower body: OBP's events and trial_lower_body */
-    M_COUNT
-};
-#define KIN_NREQ 12
-/* The landmarks and frames of MODEL.md 2 and the markers each needs, for the message of a
- * trial that lacks some.  RSAA and RSPC, the rest of the shoulder cluster, are not required:
- * without them the GHJC is the offset of MODEL.md 2 and the trial says so (ghjc_note). */
-static const struct {
-    const char *what;
-    int marker[4];  /* M_ indices, -1 past the last */
-} marker_needs[] = {
-    {"trunk frame T", {M_C7, M_T10, M_CLAV, M_STRN}},
-    {"GHJC offset from the acromion", {M_RSAC, -1, -1, -1}},
-    {"elbow centre EJC and humerus frame H", {M_RELB, M_REMP, -1, -1}},
-    {"wrist centre WJC and forearm frame F", {M_RWRA, M_RWRB, -1, -1}},
-    {"hand frame W", {M_RWRA, M_RWRB, M_RFIN, -1}},
-};
-static const char *const marker_names[M_COUNT] = {"C7",   "T10",  "CLAV", "STRN", "RSAA", "RSAC",
-                                                  "RSPC", "RELB", "REMP", "RWRA", "RWRB", "RFIN",
-                                                  "LHEE", "LTOE", "BALL1", "BALL2",
-                                                  "LKNE", "LANK", "RANK", "LASI", "RASI", "LPSI", "RPSI"};
 
 /* ---- parameters ------------------------------------------------------------------------ */
 
 typedef struct kin_params {
-    size_t max_gap;
-    double cutoff_hz;
-    int filter_order;          /* of the whole zero-lag filter (model_param filter_order) */
-    int spline;                /* deriv_method = spline */
+    kin_trial_params t;        /* what the leaf uses */
     char deriv_method[16];
-    double spline_cutoff_hz;
-    double ghjc_offset_factor;
-    kin_ghjc_opts ghjc_opts;
-    kin_event_params ev;
-    size_t cycle_points;
-    int landmark;              /* cycle_registration = landmark */
     char registration[16];
-    double landmark_mer_pct, landmark_br_pct;
-    double jump_max_m;
-    double gravity, grf_cutoff_hz;
     char param_hash[33];
     const char *version;
     kin_segpose_map pose_map;  /* pose_labels, pose_axes: which pose is which segment */
-    kin_segpose_dims pose_dims; /* pose_*: what poses do not give */
 } kin_params;
 
 static int param_num(sqlite3 *db, const char *name, double *v, pl_err *err)
@@ -134,67 +92,67 @@ static int load_params(sqlite3 *db, kin_params *p, pl_err *err)
         return rc;
     if (v[0] < 0 || v[0] != floor(v[0]))
         return pl_fail(err, PL_EDATA, "max_gap must be a whole number of frames >= 0, not %g", v[0]);
-    p->max_gap = (size_t)v[0];
-    p->cutoff_hz = v[1];
+    p->t.max_gap = (size_t)v[0];
+    p->t.cutoff_hz = v[1];
     if (v[2] < 2 || v[2] > 2 * KIN_FILT_MAX_ORDER || fmod(v[2], 2.0) != 0)
         return pl_fail(err, PL_EDATA, "filter_order must be even (a zero-lag filter runs each pass at half the order), "
                                       "2..%d, not %g", 2 * KIN_FILT_MAX_ORDER, v[2]);
-    p->filter_order = (int)v[2];
-    p->spline_cutoff_hz = v[3];
-    p->ghjc_offset_factor = v[4];
-    p->ev.fc_force_threshold_n = v[5];
-    p->ev.fc_foot_speed_threshold_mps = v[6];
-    p->ev.mer_window_s = v[7];
+    p->t.filter_order = (int)v[2];
+    p->t.spline_cutoff_hz = v[3];
+    p->t.ghjc_offset_factor = v[4];
+    p->t.ev.fc_force_threshold_n = v[5];
+    p->t.ev.fc_foot_speed_threshold_mps = v[6];
+    p->t.ev.mer_window_s = v[7];
     if (v[8] < 1 || v[8] > KIN_EVENT_MAX_BASELINE || v[8] != floor(v[8]))
         return pl_fail(err, PL_EDATA, "br_median_frames must be a whole number 1..%d, not %g", KIN_EVENT_MAX_BASELINE, v[8]);
-    p->ev.br_baseline_frames = (size_t)v[8];
-    p->ev.br_distance_threshold_m = v[9];
-    p->ev.br_wrist_lag_s = v[10];
-    p->ev.mir_window_s = v[11];
+    p->t.ev.br_baseline_frames = (size_t)v[8];
+    p->t.ev.br_distance_threshold_m = v[9];
+    p->t.ev.br_wrist_lag_s = v[10];
+    p->t.ev.mir_window_s = v[11];
     if (v[12] < 1 || v[12] != floor(v[12]) || v[12] > 1000)
         return pl_fail(err, PL_EDATA, "event_max_iterations must be a whole number 1..1000, not %g", v[12]);
-    p->ev.max_iterations = (size_t)v[12];
+    p->t.ev.max_iterations = (size_t)v[12];
     if (v[13] < 2 || v[13] != floor(v[13]) || v[13] > 100001)
         return pl_fail(err, PL_EDATA, "cycle_points must be a whole number 2..100001, not %g", v[13]);
-    p->cycle_points = (size_t)v[13];
+    p->t.cycle_points = (size_t)v[13];
     if (!(v[14] > 0))
         return pl_fail(err, PL_EDATA, "marker_jump_max_m must be positive, not %g", v[14]);
-    p->jump_max_m = v[14];
-    p->ghjc_opts = KIN_GHJC_OPTS_DEFAULT;
-    p->ghjc_opts.min_rcond = v[15];
+    p->t.jump_max_m = v[14];
+    p->t.ghjc_opts = KIN_GHJC_OPTS_DEFAULT;
+    p->t.ghjc_opts.min_rcond = v[15];
     if (min_frames < 1 || min_frames != floor(min_frames))
         return pl_fail(err, PL_EDATA, "ghjc_min_frames must be a whole number >= 1, not %g", min_frames);
-    p->ghjc_opts.min_frames = (size_t)min_frames;
-    if ((rc = param_num(db, "gravity", &p->gravity, err)) ||
-        (rc = param_num(db, "grf_filter_cutoff_hz", &p->grf_cutoff_hz, err)))
+    p->t.ghjc_opts.min_frames = (size_t)min_frames;
+    if ((rc = param_num(db, "gravity", &p->t.gravity, err)) ||
+        (rc = param_num(db, "grf_filter_cutoff_hz", &p->t.grf_cutoff_hz, err)))
         return rc;
-    if (!(p->grf_cutoff_hz > 0))
-        return pl_fail(err, PL_EDATA, "grf_filter_cutoff_hz must be positive, not %g", p->grf_cutoff_hz);
-    p->landmark_mer_pct = lm_mer;
-    p->landmark_br_pct = lm_br;
+    if (!(p->t.grf_cutoff_hz > 0))
+        return pl_fail(err, PL_EDATA, "grf_filter_cutoff_hz must be positive, not %g", p->t.grf_cutoff_hz);
+    p->t.landmark_mer_pct = lm_mer;
+    p->t.landmark_br_pct = lm_br;
     if ((rc = db_param_text(db, "deriv_method", p->deriv_method, sizeof p->deriv_method, err)))
         return pl_fail(err, PL_EDATA, "model parameter deriv_method is missing or not text");
     if (strcmp(p->deriv_method, "central") && strcmp(p->deriv_method, "spline"))
         return pl_fail(err, PL_EDATA, "deriv_method must be central or spline, not \"%s\"", p->deriv_method);
-    p->spline = !strcmp(p->deriv_method, "spline");
+    p->t.spline = !strcmp(p->deriv_method, "spline");
     if ((rc = db_param_text(db, "cycle_registration", p->registration, sizeof p->registration, err)))
         return pl_fail(err, PL_EDATA, "model parameter cycle_registration is missing or not text");
     if (strcmp(p->registration, "linear") && strcmp(p->registration, "landmark"))
         return pl_fail(err, PL_EDATA, "cycle_registration must be linear or landmark, not \"%s\"", p->registration);
-    p->landmark = !strcmp(p->registration, "landmark");
-    if (p->landmark && !(0 < lm_mer && lm_mer < lm_br && lm_br < 100))
+    p->t.landmark = !strcmp(p->registration, "landmark");
+    if (p->t.landmark && !(0 < lm_mer && lm_mer < lm_br && lm_br < 100))
         return pl_fail(err, PL_EDATA, "cycle landmarks need 0 < cycle_landmark_mer_pct < cycle_landmark_br_pct < 100");
     /* Settings the leaves would refuse for every trial are refused once, here. */
     kin_filt *f = NULL;
-    int frc = kin_filt_alloc(&f, (size_t)p->filter_order / 2, p->cutoff_hz, 4.0 * (p->cutoff_hz + 1.0),
+    int frc = kin_filt_alloc(&f, (size_t)p->t.filter_order / 2, p->t.cutoff_hz, 4.0 * (p->t.cutoff_hz + 1.0),
                              KIN_FILT_CUTOFF_ZERO_LAG);
     kin_filt_free(f);
     if (frc)
-        return pl_fail(err, PL_EDATA, "filter_cutoff_hz %g: %s", p->cutoff_hz, kin_filt_strerror(frc));
-    if (p->spline) {
+        return pl_fail(err, PL_EDATA, "filter_cutoff_hz %g: %s", p->t.cutoff_hz, kin_filt_strerror(frc));
+    if (p->t.spline) {
         double lam;
-        if (kin_deriv_spline_lambda(p->spline_cutoff_hz, 4.0 * (p->spline_cutoff_hz + 1.0), &lam))
-            return pl_fail(err, PL_EDATA, "deriv_spline_cutoff_hz must be positive, not %g", p->spline_cutoff_hz);
+        if (kin_deriv_spline_lambda(p->t.spline_cutoff_hz, 4.0 * (p->t.spline_cutoff_hz + 1.0), &lam))
+            return pl_fail(err, PL_EDATA, "deriv_spline_cutoff_hz must be positive, not %g", p->t.spline_cutoff_hz);
     }
     if ((rc = db_param_set_hash(db, p->param_hash, err)))
         return rc;
@@ -202,20 +160,24 @@ static int load_params(sqlite3 *db, kin_params *p, pl_err *err)
     return PL_OK;
 }
 
+
+
+/* The model markers, by kin/trial.h's index. */
+#define M_COUNT KIN_TM_COUNT
+
 /* ---- one trial's inputs and results ------------------------------------------------------ */
 
 typedef struct ghjc_session {
     long long session_id;      /* 0: no session (no functional fit possible) */
-    int functional;
-    double centre[3];          /* in the cluster frame */
+    kin_trial_ghjc fit;        /* the centre in the cluster frame */
     long long trial_id;
     double rms, rcond;
     char note[300];
     char inputs_hash[33];      /* hash of the candidate trials' content hashes */
 } ghjc_session;
 
+/* A trial as read (the kin_trial_input's arrays, owned) and as computed (r). */
 typedef struct kin_job {
-    /* identity and inputs (filled by the reader) */
     long long id;
     char *path;                /* owned */
     size_t n;                  /* frames */
@@ -227,47 +189,22 @@ typedef struct kin_job {
     double *mk[M_COUNT];       /* n x 3 each (NULL when absent), metres, NaN = missing */
     int has_fc_event, has_release;
     size_t fc_event_frame, release_frame;
-    int no_cluster;            /* RSAA or RSPC absent: offset GHJC, whatever the session's fit */
     double *fz;                /* lead-foot plate vertical force, n_analog samples, or NULL */
     size_t n_analog, analog_per_frame;
     double mass_kg, height_m;  /* the pitcher's, NaN when not measured */
-    double *grf[2];            /* lab GRF of the lead [0] and rear [1] plates, n_grf x 3, filtered, or NULL */
+    double *grf[2];            /* lab GRF of the lead [0] and rear [1] plates, n_grf x 3, or NULL */
     long long grf_plate[2];    /* their FORCE_PLATFORM indices */
     size_t n_grf;
     double analog_rate;
-    const ghjc_session *ghjc;  /* the session's fit (owned by the reader) */
-    const kin_params *p;
-
-    /* results (filled by compute_job) */
-    int failed;
-    char reason[512];
-    int events_ok;
-    char events_reason[300];
-    kin_gap_stats gaps;        /* summed over markers */
-    size_t frames_invalid;
-    double L[8];
-    double *q, *qd, *qdd, *omega;
-    double *ghjc_path;         /* n x 3, lab */
-    double ghjc_trunk[3];      /* trial mean in the trunk frame */
-    unsigned char *valid;
-    kin_event_set ev;
-    double pct[KIN_EVENT_N];
     /* A markerless trial: the four points (segpose.h) of the throwing side's trunk, upper-arm,
      * forearm and hand poses, n x 12 each, and the pelvis origin (n x 3); all NULL otherwise. */
     double *pose[KIN_NSEG];
     double *pelvis;
-    double *cycle;             /* cycle_points x 20 */
-    double peak_ir, peak_elbow_ext;
-    kin_foot_set foot;         /* FP10, FP100, PKH (found flags) */
-    double foot_pct[KIN_FOOT_N];
-    int has_lower;             /* a trial_lower_body row is stored */
-    struct {
-        int fp_is_fp100;
-        size_t fp_frame;
-        double stride, stride_angle, pelvis[3], sep_fp, sep_max, pelvis_vel_max, pelvis_to_torso_s;
-        kin_lower_peaks peak[2];
-        int has_peak[2];
-    } lb;
+    const ghjc_session *ghjc;  /* the session's fit (owned by the reader) */
+    const kin_params *p;
+    int failed;                /* the trial's rows cannot be computed: reason says why */
+    char reason[512];
+    kin_trial_result r;        /* filled by the worker */
 } kin_job;
 
 static void job_free(kin_job *j)
@@ -280,16 +217,10 @@ static void job_free(kin_job *j)
     free(j->fz);
     free(j->grf[0]);
     free(j->grf[1]);
-    free(j->q);
-    free(j->qd);
-    free(j->qdd);
-    free(j->omega);
-    free(j->ghjc_path);
-    free(j->valid);
-    free(j->cycle);
     for (int s = 0; s < KIN_NSEG; s++)
         free(j->pose[s]);
     free(j->pelvis);
+    kin_trial_result_free(&j->r);
     free(j);
 }
 
@@ -305,547 +236,50 @@ static int job_fail(kin_job *j, const char *fmt, ...)
     return -1;
 }
 
-/* ---- the pure computation (worker threads) ----------------------------------------------- */
-
-static void get3(const double *a, size_t i, double o[3])
+/* The leaf's view of job j. */
+static void job_input(const kin_job *j, kin_trial_input *in)
 {
-    if (!a) {
-        o[0] = o[1] = o[2] = NAN;
+    memset(in, 0, sizeof *in);
+    in->n = j->n;
+    in->rate = j->rate;
+    in->is_pitch = j->is_pitch;
+    in->left = j->left;
+    memcpy(in->throw_dir, j->throw_dir, sizeof in->throw_dir);
+    for (int m = 0; m < M_COUNT; m++)
+        in->mk[m] = j->mk[m];
+    for (int s = 0; s < KIN_NSEG; s++)
+        in->pose[s] = j->pose[s];
+    in->pelvis = j->pelvis;
+    in->ghjc = j->ghjc ? &j->ghjc->fit : NULL;
+    in->has_fc_event = j->has_fc_event;
+    in->has_release = j->has_release;
+    in->fc_event_frame = j->fc_event_frame;
+    in->release_frame = j->release_frame;
+    in->fz = j->fz;
+    in->n_analog = j->fz ? j->n_analog : 0;
+    in->analog_per_frame = j->analog_per_frame;
+    in->grf[0] = j->grf[0];
+    in->grf[1] = j->grf[1];
+    in->n_grf = j->n_grf;
+    in->analog_rate = j->analog_rate;
+    in->mass_kg = j->mass_kg;
+    in->height_m = j->height_m;
+}
+
+/* The worker's part: the leaf, or the reader's failure carried into the result. */
+static void compute_job(kin_job *j, kin_trial_ws *ws)
+{
+    if (j->failed) {
+        memset(&j->r, 0, sizeof j->r);
+        j->r.failed = 1;
+        memcpy(j->r.reason, j->reason, sizeof j->r.reason);
         return;
     }
-    o[0] = a[3 * i];
-    o[1] = a[3 * i + 1];
-    o[2] = a[3 * i + 2];
+    kin_trial_input in;
+    job_input(j, &in);
+    (void)kin_trial_compute(&j->p->t, &in, ws, &j->r);
 }
 
-static void fill_markers(const kin_job *j, size_t i, kin_markers *m)
-{
-    get3(j->mk[M_C7], i, m->c7);
-    get3(j->mk[M_T10], i, m->t10);
-    get3(j->mk[M_CLAV], i, m->clav);
-    get3(j->mk[M_STRN], i, m->strn);
-    get3(j->mk[M_RSAA], i, m->rsaa);
-    get3(j->mk[M_RSAC], i, m->rsac);
-    get3(j->mk[M_RSPC], i, m->rspc);
-    get3(j->mk[M_RELB], i, m->relb);
-    get3(j->mk[M_REMP], i, m->remp);
-    get3(j->mk[M_RWRA], i, m->rwra);
-    get3(j->mk[M_RWRB], i, m->rwrb);
-    get3(j->mk[M_RFIN], i, m->rfin);
-}
-
-/* A thread's workspaces: the filter designed for the last rate seen (designing one costs
- * more than filtering a trial) and the smoothing-spline workspace. */
-typedef struct kin_ws {
-    kin_filt *filt;
-    double filt_rate;
-    kin_deriv_ws *deriv;
-    size_t deriv_n;
-} kin_ws;
-
-static void kin_ws_free(kin_ws *w)
-{
-    kin_filt_free(w->filt);
-    kin_deriv_ws_free(w->deriv);
-}
-
-/* Checks raw data for absurd jumps, mirrors, fills gaps and filters every marker present.
- * Used for computed trials and for the GHJC fit trial alike. */
-static int prepare_markers(kin_job *j, kin_ws *ws, char *why, size_t nwhy)
-{
-    const kin_params *p = j->p;
-    const double jump2 = p->jump_max_m * p->jump_max_m;
-    for (int m = 0; m < M_BALL1; m++) {
-        const double *x = j->mk[m];
-        if (!x)
-            continue;
-        size_t last = (size_t)-1;
-        for (size_t i = 0; i < j->n; i++) {
-            if (isnan(x[3 * i]))
-                continue;
-            if (last != (size_t)-1 && last + 1 == i) {
-                double dx = x[3 * i] - x[3 * last], dy = x[3 * i + 1] - x[3 * last + 1], dz = x[3 * i + 2] - x[3 * last + 2];
-                double d2 = dx * dx + dy * dy + dz * dz;
-                if (d2 > jump2) {
-                    double d = sqrt(d2);
-                    snprintf(why, nwhy, "absurd data: marker %s jumps %.3f m between frames %zu and %zu "
-                             "(marker_jump_max_m = %g)", marker_names[m], d, last, i, p->jump_max_m);
-                    return -1;
-                }
-            }
-            last = i;
-        }
-    }
-    int rc = 0;
-    if (!ws->filt || ws->filt_rate != j->rate) {
-        kin_filt_free(ws->filt);
-        ws->filt = NULL;
-        rc = kin_filt_alloc(&ws->filt, (size_t)p->filter_order / 2, p->cutoff_hz, j->rate, KIN_FILT_CUTOFF_ZERO_LAG);
-        if (rc) {
-            snprintf(why, nwhy, "filter (cutoff %g Hz at %g Hz): %s", p->cutoff_hz, j->rate, kin_filt_strerror(rc));
-            return -1;
-        }
-        ws->filt_rate = j->rate;
-    }
-    kin_filt *f = ws->filt;
-    unsigned char *valid = malloc(j->n);
-    if (!valid) {
-        snprintf(why, nwhy, "out of memory");
-        return -1;
-    }
-    for (int m = 0; m < M_COUNT && !rc; m++) {
-        double *x = j->mk[m];
-        if (!x)
-            continue;
-        if (j->left)
-            kin_frames_mirror_points(x, j->n);
-        for (size_t i = 0; i < j->n; i++)
-            valid[i] = !isnan(x[3 * i]);
-        kin_gap_stats gs;
-        rc = kin_gap_fill_xyz(x, valid, j->n, p->max_gap, &gs);
-        if (rc) {
-            snprintf(why, nwhy, "gap fill of %s: %s", marker_names[m], kin_gap_strerror(rc));
-            break;
-        }
-        if (m < M_BALL1) {
-            j->gaps.gaps_filled += gs.gaps_filled;
-            j->gaps.frames_filled += gs.frames_filled;
-            j->gaps.gaps_left += gs.gaps_left;
-            j->gaps.frames_left += gs.frames_left;
-        }
-        rc = kin_filt_run_xyz(f, x, valid, j->n, NULL);
-        if (rc)
-            snprintf(why, nwhy, "filter of %s: %s", marker_names[m], kin_filt_strerror(rc));
-    }
-    free(valid);
-    return rc ? -1 : 0;
-}
-
-static int place_ghjc(const kin_job *j, const kin_markers *m, const double ejc[3], const kin_frame *trunk,
-                      double ghjc[3])
-{
-    if (j->ghjc && j->ghjc->functional && !j->no_cluster) {
-        kin_frame cl;
-        if (kin_ghjc_cluster_frame(m->rsaa, m->rsac, m->rspc, NULL, &cl))
-            return -1;
-        return kin_ghjc_place(&cl, j->ghjc->centre, ghjc) ? -1 : 0;
-    }
-    const double z[3] = {trunk->R[2], trunk->R[5], trunk->R[8]};
-    return kin_ghjc_offset(m->rsac, ejc, z, j->p->ghjc_offset_factor, ghjc) ? -1 : 0;
-}
-
-static double *column(const double *a, size_t stride, size_t c, size_t n, double *out)
-{
-    for (size_t i = 0; i < n; i++)
-        out[i] = a[i * stride + c];
-    return out;
-}
-
-static void events_and_cycle(kin_job *j, const double *hand_end, const double *wjc, double *tmp)
-{
-    const kin_params *p = j->p;
-    size_t n = j->n;
-    kin_event_input in = {.n_frames = n, .rate_hz = j->rate};
-    in.has_c3d_foot_contact = j->has_fc_event;
-    in.c3d_foot_contact_frame = j->fc_event_frame;
-    in.plate_fz = j->fz;
-    in.n_analog = j->fz ? j->n_analog : 0;
-    in.analog_per_frame = j->analog_per_frame;
-    in.lead_heel = j->mk[M_LHEE];
-    in.lead_toe = j->mk[M_LTOE];
-    double *gh = column(j->q, KIN_NQ, 8, n, tmp);
-    in.gh_axial = gh;
-    in.ball1 = j->mk[M_BALL1];
-    in.ball2 = j->mk[M_BALL2];
-    in.hand_end = (in.ball1 || in.ball2) ? hand_end : NULL;
-    in.has_c3d_release = j->has_release;
-    in.c3d_release_frame = j->release_frame;
-    in.wrist = wjc;
-    int rc = kin_events_find(&in, &p->ev, &j->ev);
-    if (rc) {
-        const char *which = "FC";
-        for (int e = 0; e < KIN_EVENT_N; e++)
-            if (!j->ev.ev[e].found) {
-                which = kin_event_name((kin_event_id)e);
-                break;
-            }
-        snprintf(j->events_reason, sizeof j->events_reason, "%s not found: %s", which, kin_event_strerror(rc));
-        return;
-    }
-    kin_cycle_events ce = {j->ev.ev[KIN_EVENT_FC].frame, j->ev.ev[KIN_EVENT_MER].frame,
-                           j->ev.ev[KIN_EVENT_BR].frame, j->ev.ev[KIN_EVENT_MIR].frame};
-    double pm, pb;
-    rc = kin_cycle_event_pct(&ce, &pm, &pb);
-    if (rc) {
-        snprintf(j->events_reason, sizeof j->events_reason, "events out of order: %s", kin_cycle_strerror(rc));
-        return;
-    }
-    if (p->landmark) {
-        pm = p->landmark_mer_pct;
-        pb = p->landmark_br_pct;
-    }
-    j->pct[KIN_EVENT_FC] = 0;
-    j->pct[KIN_EVENT_MER] = pm;
-    j->pct[KIN_EVENT_BR] = pb;
-    j->pct[KIN_EVENT_MIR] = 100;
-    size_t np = p->cycle_points;
-    j->cycle = malloc(np * 2 * KIN_NANG * sizeof *j->cycle);
-    double *out = malloc(np * sizeof *out);
-    if (!j->cycle || !out) {
-        free(out);
-        snprintf(j->events_reason, sizeof j->events_reason, "out of memory for the pitch cycle");
-        return;
-    }
-    for (int s = 0; s < 2 * KIN_NANG; s++) {
-        const double *src = s < KIN_NANG ? j->q : j->qd;
-        double *x = column(src, KIN_NQ, 3 + (size_t)(s % KIN_NANG), n, tmp);
-        rc = p->landmark ? kin_cycle_register(x, n, &ce, pm, pb, out, np) : kin_cycle_normalise(x, n, &ce, out, np);
-        if (rc) {
-            free(out);
-            snprintf(j->events_reason, sizeof j->events_reason, "pitch cycle: %s", kin_cycle_strerror(rc));
-            return;
-        }
-        for (size_t k = 0; k < np; k++)
-            j->cycle[k * 2 * KIN_NANG + (size_t)s] = out[k];
-    }
-    free(out);
-    j->peak_ir = j->peak_elbow_ext = NAN;
-    for (size_t i = ce.fc; i <= ce.mir; i++) {
-        double ir = j->qd[i * KIN_NQ + 8], ext = -j->qd[i * KIN_NQ + 9];
-        if (isfinite(ir) && !(ir <= j->peak_ir))
-            j->peak_ir = ir;
-        if (isfinite(ext) && !(ext <= j->peak_elbow_ext))
-            j->peak_elbow_ext = ext;
-    }
-    j->events_ok = 1;
-}
-
-/* ---- markerless trials: segment frames from poses (kin/segpose.h) ------------------------- */
-
-/* Mirrors (left-handers), gap-fills and filters the pose points like marker trajectories;
- * prepare_markers has designed the filter for this rate. */
-static int prepare_poses(kin_job *j, kin_ws *ws, char *why, size_t nwhy)
-{
-    const kin_params *p = j->p;
-    size_t n = j->n;
-    double *x = malloc(n * 3 * sizeof *x);
-    unsigned char *valid = malloc(n);
-    int rc = 0;
-    if (!x || !valid) {
-        snprintf(why, nwhy, "out of memory");
-        rc = -1;
-    }
-    for (int s = 0; !rc && s <= KIN_NSEG; s++) {
-        double *src = s < KIN_NSEG ? j->pose[s] : j->pelvis;
-        size_t stride = s < KIN_NSEG ? 12 : 3, npts = s < KIN_NSEG ? 4 : 1;
-        for (size_t k = 0; src && !rc && k < npts; k++) {
-            for (size_t i = 0; i < n; i++)
-                for (int a = 0; a < 3; a++)
-                    x[3 * i + (size_t)a] = src[i * stride + 3 * k + (size_t)a];
-            if (j->left)
-                kin_frames_mirror_points(x, n);
-            for (size_t i = 0; i < n; i++)
-                valid[i] = !isnan(x[3 * i]);
-            kin_gap_stats gs;
-            int e = kin_gap_fill_xyz(x, valid, n, p->max_gap, &gs);
-            if (!e)
-                e = kin_filt_run_xyz(ws->filt, x, valid, n, NULL);
-            if (e) {
-                snprintf(why, nwhy, "smoothing the segment poses: %s", kin_filt_strerror(e));
-                rc = -1;
-            }
-            for (size_t i = 0; i < n; i++)
-                for (int a = 0; a < 3; a++)
-                    src[i * stride + 3 * k + (size_t)a] = x[3 * i + (size_t)a];
-        }
-    }
-    free(x);
-    free(valid);
-    return rc;
-}
-
-/* Frame i's segments from the poses; the GHJC is the upper-arm pose's origin. */
-static int pose_segments(const kin_job *j, size_t i, const kin_frames_tol *tol, kin_segments *seg, double ghjc[3])
-{
-    kin_frame f[KIN_NSEG];
-    for (int s = 0; s < KIN_NSEG; s++) {
-        int rc = kin_segpose_from_points(&j->pose[s][12 * i], j->left, &f[s]);
-        if (rc)
-            return rc;
-    }
-    int rc = kin_segpose_segments(&f[0], &f[1], &f[2], &f[3], tol->min_len, seg);
-    if (!rc)
-        memcpy(ghjc, seg->humerus.o, 3 * sizeof(double));
-    return rc;
-}
-
-/* OBP's foot events (FP10, FP100, PKH) and the trial_lower_body measures of a trial whose
- * four events were found (kin/events.h, kin/lower.h; 008_lower_body.sql). */
-static void lower_body(kin_job *j)
-{
-    const kin_params *p = j->p;
-    size_t fc = j->ev.ev[KIN_EVENT_FC].frame, br = j->ev.ev[KIN_EVENT_BR].frame, mir = j->ev.ev[KIN_EVENT_MIR].frame;
-    kin_foot_input fi = {.n_frames = j->n, .rate_hz = j->rate, .plate_fz = j->fz, .n_analog = j->fz ? j->n_analog : 0,
-                         .analog_per_frame = j->analog_per_frame, .body_weight_n = j->mass_kg * p->gravity,
-                         .lead_knee = j->mk[M_LKNE], .lead_ankle = j->mk[M_LANK], .pkh_last_frame = fc};
-    if (kin_foot_events_find(&fi, &j->foot))
-        memset(&j->foot, 0, sizeof j->foot);
-    for (int e = 0; e < KIN_FOOT_N; e++)
-        j->foot_pct[e] = 100.0 * ((double)j->foot.ev[e].frame - (double)fc) / (double)(mir - fc);
-    int pelvis = j->mk[M_LASI] && j->mk[M_RASI] && j->mk[M_LPSI] && j->mk[M_RPSI];
-    int ankles = j->mk[M_LANK] && j->mk[M_RANK];
-    if (!j->grf[0] && !pelvis && !ankles)
-        return;
-    j->has_lower = 1;
-    j->lb.fp_is_fp100 = j->foot.ev[KIN_FOOT_FP100].found;
-    size_t fp = j->lb.fp_frame = j->lb.fp_is_fp100 ? j->foot.ev[KIN_FOOT_FP100].frame : fc;
-    j->lb.stride = j->lb.stride_angle = NAN;
-    double r[3], l[3];
-    get3(j->mk[M_RANK], fp, r);
-    get3(j->mk[M_LANK], fp, l);
-    if (ankles && kin_lower_stride(r, l, j->throw_dir, &j->lb.stride, &j->lb.stride_angle))
-        j->lb.stride = j->lb.stride_angle = NAN;
-    j->lb.pelvis[0] = j->lb.pelvis[1] = j->lb.pelvis[2] = j->lb.sep_fp = j->lb.sep_max = NAN;
-    j->lb.pelvis_vel_max = j->lb.pelvis_to_torso_s = NAN;
-    /* Pelvis rotation from the first frame to the last one any window needs (MIR for the
-     * velocity peaks, FP and BR for the separation). */
-    size_t a = 0, b = fp > mir ? fp : mir;
-    double *rot = pelvis ? malloc(2 * (b - a + 1) * sizeof *rot) : NULL;
-    for (size_t i = a; rot && i <= b; i++) {
-        double la[3], ra[3], lp[3], rp[3], ang[3];
-        kin_frame pf;
-        get3(j->mk[M_LASI], i, la);
-        get3(j->mk[M_RASI], i, ra);
-        get3(j->mk[M_LPSI], i, lp);
-        get3(j->mk[M_RPSI], i, rp);
-        rot[i - a] = NAN;
-        if (!kin_lower_pelvis(la, ra, lp, rp, NULL, &pf) &&
-            !kin_cardan_trunk(pf.R, j->throw_dir, KIN_CARDAN_LOCK_COS_DEFAULT, ang)) {
-            rot[i - a] = ang[2];
-            if (i == fp)
-                memcpy(j->lb.pelvis, ang, sizeof ang);
-        }
-    }
-    if (rot && !kin_cardan_unwrap(rot, b - a + 1)) {
-        double *vel = rot + (b - a + 1);
-        size_t pk = 0, tk = 0;
-        double tmax = NAN;
-        if (!kin_deriv_central(rot, b - a + 1, 1.0 / j->rate, KIN_DERIV_END_ONE_SIDED, vel, NULL))
-            for (size_t i = a; i <= mir; i++) {
-                if (isfinite(vel[i - a]) && !(vel[i - a] <= j->lb.pelvis_vel_max)) {
-                    j->lb.pelvis_vel_max = vel[i - a];
-                    pk = i;
-                }
-                double tv = j->qd[i * KIN_NQ + 5];
-                if (isfinite(tv) && !(tv <= tmax)) {
-                    tmax = tv;
-                    tk = i;
-                }
-            }
-        if (isfinite(j->lb.pelvis_vel_max) && isfinite(tmax))
-            j->lb.pelvis_to_torso_s = ((double)tk - (double)pk) / j->rate;
-        for (size_t i = a; i <= b; i++) {
-            /* Both rotations are unwrapped on their own; the separation is taken modulo a turn. */
-            double sep = remainder(rot[i - a] - j->q[i * KIN_NQ + 5], 2.0 * M_PI);
-            if (i == fp)
-                j->lb.sep_fp = sep;
-            if (i >= fc && i <= br && isfinite(sep) && !(sep <= j->lb.sep_max))
-                j->lb.sep_max = sep;
-        }
-    }
-    free(rot);
-    for (int k = 0; k < 2; k++)
-        j->lb.has_peak[k] = j->grf[k] && !kin_lower_grf_peaks(j->grf[k], j->n_grf, j->analog_rate, j->throw_dir, k == 0,
-                                                              &j->lb.peak[k]);
-}
-
-/* Everything of one trial that needs no database.  Sets j->failed and j->reason when the
- * trial cannot be computed. */
-static void compute_job(kin_job *j, kin_ws *ws)
-{
-    const kin_params *p = j->p;
-    size_t n = j->n;
-    char why[400];
-    if (prepare_markers(j, ws, why, sizeof why) || (j->pose[0] && prepare_poses(j, ws, why, sizeof why))) {
-        job_fail(j, "%s", why);
-        return;
-    }
-    double *R = malloc(n * KIN_NSEG * 9 * sizeof *R);
-    double *ghjc = j->ghjc_path = malloc(n * 3 * sizeof *ghjc);
-    kin_frame *trunks = malloc(n * sizeof *trunks);
-    double *hand_end = malloc(n * 3 * sizeof *hand_end);
-    double *wjc = malloc(n * 3 * sizeof *wjc);
-    double *tmp = malloc(n * sizeof *tmp);
-    double *tmp2 = malloc(n * sizeof *tmp2);
-    double *tmp3 = malloc(n * sizeof *tmp3);
-    double *om = malloc(n * 3 * sizeof *om);
-    kin_markers *mk = malloc(n * sizeof *mk);
-    kin_segments *seg = malloc(n * sizeof *seg);
-    j->q = malloc(n * KIN_NQ * sizeof *j->q);
-    j->qd = malloc(n * KIN_NQ * sizeof *j->qd);
-    j->qdd = malloc(n * KIN_NQ * sizeof *j->qdd);
-    j->omega = malloc(n * KIN_NSEG * 3 * sizeof *j->omega);
-    j->valid = malloc(n);
-    if (!R || !ghjc || !trunks || !hand_end || !wjc || !tmp || !tmp2 || !tmp3 || !om || !mk || !seg || !j->q || !j->qd ||
-        !j->qdd || !j->omega || !j->valid) {
-        job_fail(j, "out of memory for %zu frames", n);
-        goto out;
-    }
-    const kin_frames_tol tol = KIN_FRAMES_TOL_DEFAULT;
-    size_t n_valid = 0, first_frame = 0;
-    const char *first_step = NULL, *first_msg = NULL;
-    for (size_t i = 0; i < n; i++) {
-        if (j->pose[0])
-            memset(&mk[i], 0, sizeof mk[i]);
-        else
-            fill_markers(j, i, &mk[i]);
-        double *q = &j->q[i * KIN_NQ];
-        double ejc[3], w[3];
-        kin_frame trunk;
-        double ang[3], flex;
-        const char *step = NULL, *msg = NULL;
-        int src;
-        if (j->pose[0] && (src = pose_segments(j, i, &tol, &seg[i], &ghjc[3 * i])))
-            step = "segment poses", msg = kin_segpose_strerror(src);
-        else if (!j->pose[0] && (src = kin_frames_joint_centres(&mk[i], &tol, ejc, w)))
-            step = "joint centres", msg = kin_frames_strerror(src);
-        else if (!j->pose[0] && (src = kin_frames_trunk(&mk[i], &tol, &trunk)))
-            step = "trunk frame", msg = kin_frames_strerror(src);
-        else if (!j->pose[0] && place_ghjc(j, &mk[i], ejc, &trunk, &ghjc[3 * i]))
-            step = "GHJC", msg = "degenerate shoulder markers";
-        else if (!j->pose[0] && (src = kin_frames_build(&mk[i], &ghjc[3 * i], &tol, &seg[i])))
-            step = "segment frames", msg = kin_frames_strerror(src);
-        else if ((src = kin_cardan_trunk(seg[i].trunk.R, j->throw_dir, KIN_CARDAN_LOCK_COS_DEFAULT, &q[3])))
-            step = "trunk angles", msg = kin_cardan_strerror(src);
-        else if ((src = kin_cardan_gh(seg[i].trunk.R, seg[i].humerus.R, KIN_CARDAN_LOCK_COS_DEFAULT, &q[6])))
-            step = "GH angles", msg = kin_cardan_strerror(src);
-        else if ((src = kin_cardan_elbow(seg[i].humerus.R, seg[i].forearm.R, &flex, NULL)))
-            step = "elbow angle", msg = kin_cardan_strerror(src);
-        else if ((src = kin_cardan_wrist(seg[i].forearm.R, seg[i].hand.R, KIN_CARDAN_LOCK_COS_DEFAULT, ang)))
-            step = "wrist angles", msg = kin_cardan_strerror(src);
-        int ok = step == NULL;
-        if (!ok && !first_step) {
-            first_step = step;
-            first_msg = msg;
-            first_frame = i;
-        }
-        j->valid[i] = (unsigned char)ok;
-        if (!ok) {
-            for (int c = 0; c < KIN_NQ; c++)
-                q[c] = NAN;
-            for (int k = 0; k < 3; k++)
-                ghjc[3 * i + k] = wjc[3 * i + k] = NAN;
-            for (size_t k = 0; k < KIN_NSEG * 9; k++)
-                R[i * KIN_NSEG * 9 + k] = NAN;
-            j->frames_invalid++;
-            continue;
-        }
-        n_valid++;
-        trunks[i] = seg[i].trunk;
-        memcpy(q, seg[i].trunk.o, sizeof seg[i].trunk.o);
-        q[9] = flex;
-        memcpy(&q[10], ang, sizeof ang);
-        memcpy(&wjc[3 * i], seg[i].wjc, sizeof seg[i].wjc);
-        memcpy(&R[(i * KIN_NSEG + 0) * 9], seg[i].trunk.R, 9 * sizeof(double));
-        memcpy(&R[(i * KIN_NSEG + 1) * 9], seg[i].humerus.R, 9 * sizeof(double));
-        memcpy(&R[(i * KIN_NSEG + 2) * 9], seg[i].forearm.R, 9 * sizeof(double));
-        memcpy(&R[(i * KIN_NSEG + 3) * 9], seg[i].hand.R, 9 * sizeof(double));
-    }
-    if (n_valid == 0) {
-        j->failed = 1;
-        snprintf(j->reason, sizeof j->reason, "no frame with usable markers in %zu frames (frame %zu: %s: %s)", n,
-                 first_frame, first_step ? first_step : "-", first_msg ? first_msg : "-");
-        goto out;
-    }
-    int rc = j->pose[0] ? kin_segpose_lengths(seg, j->valid, j->pelvis, n, &p->pose_dims, j->L)
-                        : kin_frames_lengths(mk, seg, ghjc, j->valid, n, j->L, NULL);
-    if (rc) {
-        job_fail(j, "segment lengths: %s", j->pose[0] ? kin_segpose_strerror(rc) : kin_frames_strerror(rc));
-        goto out;
-    }
-    /* Invalid frames carry NaN in ghjc, which the trunk mean skips. */
-    for (size_t i = 0; i < n; i++)
-        if (!j->valid[i])
-            memset(&trunks[i], 0, sizeof trunks[i]);
-    if ((rc = kin_ghjc_trunk_mean(trunks, ghjc, n, j->ghjc_trunk, NULL))) {
-        job_fail(j, "GHJC in the trunk frame: %s", kin_ghjc_strerror(rc));
-        goto out;
-    }
-    for (size_t i = 0; i < n; i++)
-        for (int k = 0; k < 3; k++)
-            hand_end[3 * i + k] = j->valid[i] ? wjc[3 * i + k] - j->L[6] * R[(i * KIN_NSEG + 3) * 9 + 3 * k + 2] : NAN;
-    /* Unwrap the angles, then differentiate every coordinate. */
-    double h = 1.0 / j->rate;
-    double lambda = 0;
-    if (p->spline) {
-        if (kin_deriv_spline_lambda(p->spline_cutoff_hz, j->rate, &lambda)) {
-            job_fail(j, "deriv_spline_cutoff_hz %g is invalid at %g Hz", p->spline_cutoff_hz, j->rate);
-            goto out;
-        }
-        if (ws->deriv_n < n) {
-            kin_deriv_ws_free(ws->deriv);
-            ws->deriv = NULL;
-            ws->deriv_n = 0;
-            if (kin_deriv_ws_alloc(&ws->deriv, n)) {
-                job_fail(j, "out of memory for the smoothing spline");
-                goto out;
-            }
-            ws->deriv_n = n;
-        }
-    }
-    for (size_t c = 0; c < KIN_NQ; c++) {
-        double *x = column(j->q, KIN_NQ, c, n, tmp);
-        if (c >= 3 && kin_cardan_unwrap(x, n)) {
-            job_fail(j, "angle unwrapping failed");
-            goto out;
-        }
-        rc = p->spline ? kin_deriv_smoothing_spline(ws->deriv, x, n, h, lambda, NULL, tmp2, tmp3)
-                       : kin_deriv_central(x, n, h, KIN_DERIV_END_ONE_SIDED, tmp2, tmp3);
-        if (rc) {
-            job_fail(j, "derivatives: %s", kin_deriv_strerror(rc));
-            goto out;
-        }
-        for (size_t i = 0; i < n; i++) {
-            j->q[i * KIN_NQ + c] = x[i];
-            j->qd[i * KIN_NQ + c] = tmp2[i];
-            j->qdd[i * KIN_NQ + c] = tmp3[i];
-        }
-    }
-    /* Segment angular velocities, each from its own rotation series. */
-    double *Rs = malloc(n * 9 * sizeof *Rs);
-    if (!Rs) {
-        job_fail(j, "out of memory for the rotation series");
-        goto out;
-    }
-    for (size_t s = 0; s < KIN_NSEG; s++) {
-        for (size_t i = 0; i < n; i++)
-            memcpy(&Rs[9 * i], &R[(i * KIN_NSEG + s) * 9], 9 * sizeof(double));
-        if (n >= 3 && kin_cardan_omega(Rs, n, h, om, NULL, NULL) == 0) {
-            for (size_t i = 0; i < n; i++)
-                memcpy(&j->omega[(i * KIN_NSEG + s) * 3], &om[3 * i], 3 * sizeof(double));
-        } else {
-            for (size_t i = 0; i < n; i++)
-                for (int k = 0; k < 3; k++)
-                    j->omega[(i * KIN_NSEG + s) * 3 + (size_t)k] = NAN;
-        }
-    }
-    free(Rs);
-    if (j->is_pitch)
-        events_and_cycle(j, hand_end, wjc, tmp);
-    if (j->is_pitch && j->events_ok)
-        lower_body(j);
-out:
-    free(R);
-    free(trunks);
-    free(hand_end);
-    free(wjc);
-    free(tmp);
-    free(tmp2);
-    free(tmp3);
-    free(om);
-    free(mk);
-    free(seg);
-}
 
 /* ---- reading a trial (calling thread) ---------------------------------------------------- */
 
@@ -985,12 +419,12 @@ static int load_markers(stmts *s, long long id, const names_map *map, kin_job *j
             continue;
         int m = -1;
         for (int k = 0; k < M_COUNT; k++)
-            if (!strcmp(model, marker_names[k]))
+            if (!strcmp(model, kin_trial_marker_name(k)))
                 m = k;
         if (m < 0)
             continue;
         if (owner[m]) {
-            rc = job_fail(j, "markers %s and %s both map to %s", owner[m], label, marker_names[m]);
+            rc = job_fail(j, "markers %s and %s both map to %s", owner[m], label, kin_trial_marker_name(m));
             break;
         }
         snprintf(owner_buf[m], sizeof owner_buf[m], "%s", label);
@@ -1023,29 +457,11 @@ static int load_markers(stmts *s, long long id, const names_map *map, kin_job *j
     sqlite3_reset(st);
     if (rc)
         return rc;
-    char missing[128] = "", needs[360] = "";
-    for (int m = 0; m < KIN_NREQ; m++)
-        if (!j->mk[m] && m != M_RSAA && m != M_RSPC) {
-            size_t len = strlen(missing);
-            snprintf(missing + len, sizeof missing - len, "%s%s", len ? ", " : "", marker_names[m]);
-        }
-    for (size_t g = 0; missing[0] && g < sizeof marker_needs / sizeof marker_needs[0]; g++) {
-        int lacks = 0;
-        char list[64] = "";
-        for (int k = 0; k < 4 && marker_needs[g].marker[k] >= 0; k++) {
-            int m = marker_needs[g].marker[k];
-            lacks |= !j->mk[m];
-            size_t len = strlen(list);
-            snprintf(list + len, sizeof list - len, "%s%s", len ? " " : "", marker_names[m]);
-        }
-        size_t len = strlen(needs);
-        if (lacks)
-            snprintf(needs + len, sizeof needs - len, "%s no %s (from %s)", len ? "," : ":", marker_needs[g].what, list);
-    }
-    if (missing[0])
-        return job_fail(j, "missing marker(s) %s (%s)%s", missing,
-                        map ? "the session's marker map does not name them" : "built-in marker names", needs);
-    j->no_cluster = !j->mk[M_RSAA] || !j->mk[M_RSPC];
+    char why[sizeof j->reason];
+    if (kin_trial_missing((const double *const *)j->mk,
+                          map ? "the session's marker map does not name them" : "built-in marker names", why,
+                          sizeof why))
+        return job_fail(j, "%s", why);
     return 0;
 }
 
@@ -1144,12 +560,12 @@ static int load_poses(stmts *s, kin_job *j, pl_err *err)
     for (int k = 0; k < KIN_NSEG; k++)
         j->pose[k] = got[k];
     j->pelvis = got[KIN_NSEG];
-    if (!j->mk[M_LHEE]) {
-        j->mk[M_LHEE] = got[KIN_NSEG + 1];
+    if (!j->mk[KIN_TM_LHEE]) {
+        j->mk[KIN_TM_LHEE] = got[KIN_NSEG + 1];
         got[KIN_NSEG + 1] = NULL;
     }
-    if (!j->mk[M_LTOE]) {
-        j->mk[M_LTOE] = got[KIN_NSEG + 2];
+    if (!j->mk[KIN_TM_LTOE]) {
+        j->mk[KIN_TM_LTOE] = got[KIN_NSEG + 2];
         got[KIN_NSEG + 2] = NULL;
     }
     free(got[KIN_NSEG + 1]);
@@ -1268,7 +684,7 @@ static void load_plates(stmts *s, kin_job *j, double analog_rate)
             size_t onset = 0;
             int crosses = 0;
             for (size_t k = 0; fz && k < nf; k++)
-                if (fabs(fz[k]) > j->p->ev.fc_force_threshold_n) {
+                if (fabs(fz[k]) > j->p->t.ev.fc_force_threshold_n) {
                     onset = k;
                     crosses = 1;
                     break;
@@ -1322,10 +738,10 @@ static size_t json_numbers(const char *t, double *out, size_t cap)
     return n;
 }
 
-/* The ground reaction force on the lead and rear feet (kin/lower.h): every plate's lab force
- * (mirrored for a left-hander), the plate loaded last past fc_force_threshold_n under the
- * lead foot and the one loaded first under the rear foot, each low-passed at
- * grf_filter_cutoff_hz.  A plate that cannot be read is left out. */
+/* The ground reaction force on the lead and rear feet (kin/lower.h): every plate's lab force,
+ * the plate loaded last past fc_force_threshold_n under the lead foot and the one loaded
+ * first under the rear foot (kin_trial_compute mirrors and low-passes them).  A plate that
+ * cannot be read is left out. */
 static void load_grf(stmts *s, kin_job *j, double analog_rate)
 {
     if (!(analog_rate > 0))
@@ -1353,12 +769,9 @@ static void load_grf(stmts *s, kin_job *j, double analog_rate)
         if (ok && (grf = malloc(n * 3 * sizeof *grf)) &&
             kin_lower_plate_grf(type, (const double *const *)ch, nch, n, cal, ncal, corners, grf) == KIN_LOWER_OK) {
             size_t first = n;
-            for (size_t k = 0; k < n; k++) {
-                if (j->left)
-                    grf[3 * k + 1] = -grf[3 * k + 1];
-                if (first == n && grf[3 * k + 2] > j->p->ev.fc_force_threshold_n)
+            for (size_t k = 0; k < n; k++)
+                if (first == n && grf[3 * k + 2] > j->p->t.ev.fc_force_threshold_n)
                     first = k;
-            }
             if (first < n && (!j->grf[0] || first >= onset[0])) {
                 /* The lead plate so far becomes the rear candidate if it was loaded first. */
                 if (j->grf[0] && (!j->grf[1] || onset[0] < onset[1])) {
@@ -1392,22 +805,6 @@ static void load_grf(stmts *s, kin_job *j, double analog_rate)
         j->grf[1] = NULL;
     }
     j->analog_rate = analog_rate;
-    kin_filt *f = NULL;
-    if (j->grf[0] && kin_filt_alloc(&f, (size_t)j->p->filter_order / 2, j->p->grf_cutoff_hz, analog_rate,
-                                    KIN_FILT_CUTOFF_ZERO_LAG) == 0) {
-        for (int k = 0; k < 2; k++)
-            if (j->grf[k] && kin_filt_run_xyz(f, j->grf[k], NULL, j->n_grf, NULL)) {
-                free(j->grf[k]);
-                j->grf[k] = NULL;
-            }
-    } else {
-        /* A cutoff the analog rate cannot carry: no filtered force, no peaks. */
-        for (int k = 0; k < 2; k++) {
-            free(j->grf[k]);
-            j->grf[k] = NULL;
-        }
-    }
-    kin_filt_free(f);
 }
 
 static void parse_dir(const char *d, int left, double out[3])
@@ -1482,7 +879,17 @@ static int load_pose_params(sqlite3 *db, kin_params *p, pl_err *err)
         if (!(v[k] > 0))
             return pl_fail(err, PL_EDATA, "model parameter %s must be positive, not %g", names[k], v[k]);
     }
-    p->pose_dims = (kin_segpose_dims){v[0], v[1], v[2], v[3], v[4]};
+    p->t.pose_dims = (kin_segpose_dims){v[0], v[1], v[2], v[3], v[4]};
+    /* Where poses (and, for RSAA, marker sets without the shoulder cluster) put the landmarks
+     * that place the muscle origins, relative to the trial-mean GHJC in T (kin/trial.h). */
+    static const char *const lm[3] = {"rsac", "clav", "rsaa"};
+    for (int k = 0; k < 3; k++)
+        for (int c = 0; c < 3; c++) {
+            char name[48];
+            snprintf(name, sizeof name, "pose_%s_%c_m", lm[k], "xyz"[c]);
+            if ((rc = param_num(db, name, &p->t.pose_lm[k][c], err)))
+                return rc;
+        }
     return PL_OK;
 }
 
@@ -1526,40 +933,29 @@ static int fit_session(stmts *s, long long session_id, const trial_row *t, const
             return rc;
         }
         char why[sizeof j->reason] = "";
-        kin_ws ws = {0};
-        int prc = j->failed ? -1 : j->no_cluster ? 1 : prepare_markers(j, &ws, why, sizeof why);
-        if (prc == 1)
-            snprintf(why, sizeof why, "no shoulder cluster (RSAA, RSPC) for the functional fit");
-        kin_ws_free(&ws);
-        if (prc == 0) {
-            double *ejc = malloc(j->n * 3 * sizeof *ejc);
-            if (!ejc) {
+        kin_ghjc_fit fit;
+        int frc = -1;
+        if (j->failed) {
+            snprintf(why, sizeof why, "%s", j->reason);
+        } else {
+            kin_trial_ws *ws = NULL;
+            kin_trial_input in;
+            job_input(j, &in);
+            if (kin_trial_ws_alloc(&ws)) {
                 job_free(j);
                 return pl_fail(err, PL_ENOMEM, "out of memory");
             }
-            const kin_frames_tol tol = KIN_FRAMES_TOL_DEFAULT;
-            for (size_t i = 0; i < j->n; i++) {
-                kin_markers m;
-                double w[3];
-                fill_markers(j, i, &m);
-                if (kin_frames_joint_centres(&m, &tol, &ejc[3 * i], w))
-                    ejc[3 * i] = ejc[3 * i + 1] = ejc[3 * i + 2] = NAN;
-            }
-            kin_ghjc_fit fit;
-            int frc = kin_ghjc_functional(j->mk[M_RSAA], j->mk[M_RSAC], j->mk[M_RSPC], ejc, j->n, &p->ghjc_opts, &fit);
-            free(ejc);
-            if (frc == 0) {
-                g->functional = 1;
-                memcpy(g->centre, fit.centre, sizeof g->centre);
-                g->trial_id = ids[c];
-                g->rms = fit.rms;
-                g->rcond = fit.rcond;
-                job_free(j);
-                return PL_OK;
-            }
-            snprintf(why, sizeof why, "%s", kin_ghjc_strerror(frc));
-        } else if (j->failed) {
-            snprintf(why, sizeof why, "%s", j->reason);
+            frc = kin_trial_ghjc_fit(&p->t, &in, ws, &fit, why, sizeof why);
+            kin_trial_ws_free(ws);
+        }
+        if (frc == 0) {
+            g->fit.functional = 1;
+            memcpy(g->fit.centre, fit.centre, sizeof g->fit.centre);
+            g->trial_id = ids[c];
+            g->rms = fit.rms;
+            g->rcond = fit.rcond;
+            job_free(j);
+            return PL_OK;
         }
         size_t len = strlen(g->note);
         snprintf(g->note + len, sizeof g->note - len, "%strial %lld: %s", len ? "; " : "", ids[c], why);
@@ -1609,17 +1005,17 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
     sqlite3_stmt *st = s->ins_kin;
     if (!rc) {
         sqlite3_bind_int64(st, 1, j->id);
-        sqlite3_bind_text(st, 2, j->failed ? "failed" : "ok", -1, SQLITE_STATIC);
-        db_bind_text(st, 3, j->failed ? j->reason : NULL);
-        if (!j->failed) {
-            sqlite3_bind_text(st, 4, !j->is_pitch ? "not_pitch" : j->events_ok ? "ok" : "missing", -1, SQLITE_STATIC);
-            db_bind_text(st, 5, j->is_pitch && !j->events_ok ? j->events_reason : NULL);
+        sqlite3_bind_text(st, 2, j->r.failed ? "failed" : "ok", -1, SQLITE_STATIC);
+        db_bind_text(st, 3, j->r.failed ? j->r.reason : NULL);
+        if (!j->r.failed) {
+            sqlite3_bind_text(st, 4, !j->is_pitch ? "not_pitch" : j->r.events_ok ? "ok" : "missing", -1, SQLITE_STATIC);
+            db_bind_text(st, 5, j->is_pitch && !j->r.events_ok ? j->r.events_reason : NULL);
         }
         sqlite3_bind_int64(st, 6, (sqlite3_int64)j->n);
         db_bind_real(st, 7, j->rate);
         sqlite3_bind_int(st, 8, j->left);
-        if (!j->failed) {
-            int fun = !j->pose[0] && j->ghjc && j->ghjc->functional && !j->no_cluster;
+        if (!j->r.failed) {
+            int fun = j->r.ghjc_functional;
             if (!j->pose[0])
                 sqlite3_bind_text(st, 9, fun ? "functional" : "offset", -1, SQLITE_STATIC);
             if (fun) {
@@ -1634,45 +1030,45 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
                                       : "segment poses (pose_axes xright_yanterior_zproximal): the GHJC is the "
                                         "upper-arm pose's origin",
                                   -1, SQLITE_STATIC);
-            else if (j->no_cluster)
+            else if (j->r.no_cluster)
                 sqlite3_bind_text(st, 11, "no shoulder cluster (RSAA, RSPC absent): the GHJC is the MODEL.md 2 offset "
                                   "from RSAC along -Z_T", -1, SQLITE_STATIC);
             else
                 db_bind_text(st, 11, j->ghjc ? j->ghjc->note : NULL);
-            sqlite3_bind_int64(st, 14, (sqlite3_int64)j->gaps.gaps_filled);
-            sqlite3_bind_int64(st, 15, (sqlite3_int64)j->gaps.frames_filled);
-            sqlite3_bind_int64(st, 16, (sqlite3_int64)j->gaps.gaps_left);
-            sqlite3_bind_int64(st, 17, (sqlite3_int64)j->gaps.frames_left);
-            sqlite3_bind_int64(st, 18, (sqlite3_int64)j->frames_invalid);
+            sqlite3_bind_int64(st, 14, (sqlite3_int64)j->r.gaps.gaps_filled);
+            sqlite3_bind_int64(st, 15, (sqlite3_int64)j->r.gaps.frames_filled);
+            sqlite3_bind_int64(st, 16, (sqlite3_int64)j->r.gaps.gaps_left);
+            sqlite3_bind_int64(st, 17, (sqlite3_int64)j->r.gaps.frames_left);
+            sqlite3_bind_int64(st, 18, (sqlite3_int64)j->r.frames_invalid);
         }
-        sqlite3_bind_double(st, 19, p->cutoff_hz);
-        sqlite3_bind_int(st, 20, p->filter_order);
-        sqlite3_bind_int64(st, 21, (sqlite3_int64)p->max_gap);
+        sqlite3_bind_double(st, 19, p->t.cutoff_hz);
+        sqlite3_bind_int(st, 20, p->t.filter_order);
+        sqlite3_bind_int64(st, 21, (sqlite3_int64)p->t.max_gap);
         sqlite3_bind_text(st, 22, p->deriv_method, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 23, p->registration, -1, SQLITE_STATIC);
-        if (!j->failed) {
+        if (!j->r.failed) {
             for (int k = 0; k < 8; k++)
-                db_bind_real(st, 24 + k, j->L[k]);
-            if (bind_doubles(st, 32, j->q, j->n * KIN_NQ, KIN_NQ) ||
-                bind_doubles(st, 33, j->qd, j->n * KIN_NQ, KIN_NQ) ||
-                bind_doubles(st, 34, j->qdd, j->n * KIN_NQ, KIN_NQ) ||
-                bind_doubles(st, 35, j->omega, j->n * KIN_NSEG * 3, KIN_NSEG * 3) ||
-                (j->valid ? db_bind_bytes(st, 36, j->valid, j->n) : sqlite3_bind_null(st, 36)))
+                db_bind_real(st, 24 + k, j->r.L[k]);
+            if (bind_doubles(st, 32, j->r.q, j->n * KIN_NQ, KIN_NQ) ||
+                bind_doubles(st, 33, j->r.qd, j->n * KIN_NQ, KIN_NQ) ||
+                bind_doubles(st, 34, j->r.qdd, j->n * KIN_NQ, KIN_NQ) ||
+                bind_doubles(st, 35, j->r.omega, j->n * KIN_NSEG * 3, KIN_NSEG * 3) ||
+                (j->r.valid ? db_bind_bytes(st, 36, j->r.valid, j->n) : sqlite3_bind_null(st, 36)))
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding trial %lld's kinematics", j->id);
-            if (j->events_ok) {
-                db_bind_real(st, 37, j->peak_ir);
-                db_bind_real(st, 38, j->peak_elbow_ext);
+            if (j->r.events_ok) {
+                db_bind_real(st, 37, j->r.peak_ir);
+                db_bind_real(st, 38, j->r.peak_elbow_ext);
             }
         }
         sqlite3_bind_text(st, 39, j->input_hash, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 40, p->param_hash, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 41, p->version, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 42, now, -1, SQLITE_STATIC);
-        if (!j->failed) {
-            if (!rc && bind_doubles(st, 43, j->ghjc_path, j->n * 3, 3))
+        if (!j->r.failed) {
+            if (!rc && bind_doubles(st, 43, j->r.ghjc_path, j->n * 3, 3))
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding trial %lld's kinematics", j->id);
             for (int k = 0; k < 3; k++)
-                db_bind_real(st, 44 + k, j->ghjc_trunk[k]);
+                db_bind_real(st, 44 + k, j->r.ghjc_trunk[k]);
         }
         if (!rc)
             rc = db_step_reset(db, st, "storing trial_kinematics", err);
@@ -1681,24 +1077,24 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
             sqlite3_clear_bindings(st);
         }
     }
-    for (int e = 0; !rc && !j->failed && j->events_ok && e < KIN_EVENT_N; e++) {
-        const kin_event *ev = &j->ev.ev[e];
+    for (int e = 0; !rc && !j->r.failed && j->r.events_ok && e < KIN_EVENT_N; e++) {
+        const kin_event *ev = &j->r.ev.ev[e];
         st = s->ins_ev;
         sqlite3_bind_int64(st, 1, j->id);
         sqlite3_bind_text(st, 2, kin_event_name((kin_event_id)e), -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 3, (sqlite3_int64)ev->frame);
         sqlite3_bind_double(st, 4, (double)ev->frame / j->rate);
-        sqlite3_bind_double(st, 5, j->pct[e]);
+        sqlite3_bind_double(st, 5, j->r.pct[e]);
         sqlite3_bind_text(st, 6, kin_event_method_name(ev->method), -1, SQLITE_STATIC);
         sqlite3_bind_int(st, 7, ev->estimated);
         for (int a = 0; a < KIN_NANG; a++) {
-            db_bind_real(st, 8 + a, j->q[ev->frame * KIN_NQ + 3 + (size_t)a]);
-            db_bind_real(st, 8 + KIN_NANG + a, j->qd[ev->frame * KIN_NQ + 3 + (size_t)a]);
+            db_bind_real(st, 8 + a, j->r.q[ev->frame * KIN_NQ + 3 + (size_t)a]);
+            db_bind_real(st, 8 + KIN_NANG + a, j->r.qd[ev->frame * KIN_NQ + 3 + (size_t)a]);
         }
         rc = db_step_reset(db, st, "storing trial_event", err);
     }
-    for (int e = 0; !rc && !j->failed && j->events_ok && e < KIN_FOOT_N; e++) {
-        const kin_event *ev = &j->foot.ev[e];
+    for (int e = 0; !rc && !j->r.failed && j->r.events_ok && e < KIN_FOOT_N; e++) {
+        const kin_event *ev = &j->r.foot.ev[e];
         if (!ev->found)
             continue;
         st = s->ins_ev;
@@ -1706,33 +1102,33 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
         sqlite3_bind_text(st, 2, kin_foot_event_name((kin_foot_event_id)e), -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 3, (sqlite3_int64)ev->frame);
         sqlite3_bind_double(st, 4, (double)ev->frame / j->rate);
-        sqlite3_bind_double(st, 5, j->foot_pct[e]);
+        sqlite3_bind_double(st, 5, j->r.foot_pct[e]);
         sqlite3_bind_text(st, 6, kin_event_method_name(ev->method), -1, SQLITE_STATIC);
         sqlite3_bind_int(st, 7, 0);
         for (int a = 0; a < KIN_NANG; a++) {
-            db_bind_real(st, 8 + a, j->q[ev->frame * KIN_NQ + 3 + (size_t)a]);
-            db_bind_real(st, 8 + KIN_NANG + a, j->qd[ev->frame * KIN_NQ + 3 + (size_t)a]);
+            db_bind_real(st, 8 + a, j->r.q[ev->frame * KIN_NQ + 3 + (size_t)a]);
+            db_bind_real(st, 8 + KIN_NANG + a, j->r.qd[ev->frame * KIN_NQ + 3 + (size_t)a]);
         }
         rc = db_step_reset(db, st, "storing trial_event", err);
     }
-    if (!rc && !j->failed && j->events_ok && j->has_lower) {
+    if (!rc && !j->r.failed && j->r.events_ok && j->r.has_lower) {
         st = s->ins_lb;
         sqlite3_bind_int64(st, 1, j->id);
-        sqlite3_bind_text(st, 2, j->lb.fp_is_fp100 ? "FP100" : "FC", -1, SQLITE_STATIC);
-        sqlite3_bind_int64(st, 3, (sqlite3_int64)j->lb.fp_frame);
+        sqlite3_bind_text(st, 2, j->r.lb.fp_is_fp100 ? "FP100" : "FC", -1, SQLITE_STATIC);
+        sqlite3_bind_int64(st, 3, (sqlite3_int64)j->r.lb.fp_frame);
         db_bind_real(st, 4, j->height_m);
         db_bind_real(st, 5, j->mass_kg);
-        db_bind_real(st, 6, j->lb.stride);
-        db_bind_real(st, 7, j->lb.stride_angle);
+        db_bind_real(st, 6, j->r.lb.stride);
+        db_bind_real(st, 7, j->r.lb.stride_angle);
         for (int k = 0; k < 3; k++)
-            db_bind_real(st, 8 + k, j->lb.pelvis[k]);
-        db_bind_real(st, 11, j->lb.sep_fp);
-        db_bind_real(st, 12, j->lb.sep_max);
+            db_bind_real(st, 8 + k, j->r.lb.pelvis[k]);
+        db_bind_real(st, 11, j->r.lb.sep_fp);
+        db_bind_real(st, 12, j->r.lb.sep_max);
         for (int f = 0; f < 2; f++) {
             int c = 13 + 6 * f;
-            if (!j->lb.has_peak[f])
+            if (!j->r.lb.has_peak[f])
                 continue;
-            const kin_lower_peaks *pk = &j->lb.peak[f];
+            const kin_lower_peaks *pk = &j->r.lb.peak[f];
             sqlite3_bind_int64(st, c, j->grf_plate[f]);
             db_bind_real(st, c + 1, pk->x_max);
             db_bind_real(st, c + 2, pk->y_max);
@@ -1740,21 +1136,21 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
             db_bind_real(st, c + 4, pk->mag_max);
             db_bind_real(st, c + 5, pk->rfd_max);
         }
-        sqlite3_bind_double(st, 25, p->grf_cutoff_hz);
+        sqlite3_bind_double(st, 25, p->t.grf_cutoff_hz);
         for (int f = 0; f < 2; f++)
-            if (j->lb.has_peak[f])
-                db_bind_real(st, 26 + f, j->lb.peak[f].angle_at_mag);
-        db_bind_real(st, 28, j->lb.pelvis_vel_max);
-        db_bind_real(st, 29, j->lb.pelvis_to_torso_s);
+            if (j->r.lb.has_peak[f])
+                db_bind_real(st, 26 + f, j->r.lb.peak[f].angle_at_mag);
+        db_bind_real(st, 28, j->r.lb.pelvis_vel_max);
+        db_bind_real(st, 29, j->r.lb.pelvis_to_torso_s);
         rc = db_step_reset(db, st, "storing trial_lower_body", err);
     }
-    if (!rc && !j->failed && j->events_ok) {
+    if (!rc && !j->r.failed && j->r.events_ok) {
         st = s->ins_cyc;
-        rc = db_cycle_points(db, p->cycle_points, err);
+        rc = db_cycle_points(db, p->t.cycle_points, err);
         if (!rc) {
             sqlite3_bind_int64(st, 1, j->id);
-            sqlite3_bind_int64(st, 2, (sqlite3_int64)p->cycle_points);
-            if (db_bind_series(st, 3, j->cycle, p->cycle_points * 2 * KIN_NANG, 2 * KIN_NANG)) {
+            sqlite3_bind_int64(st, 2, (sqlite3_int64)p->t.cycle_points);
+            if (db_bind_series(st, 3, j->r.cycle, p->t.cycle_points * 2 * KIN_NANG, 2 * KIN_NANG)) {
                 sqlite3_clear_bindings(st);
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding trial %lld's cycle", j->id);
             } else {
@@ -1784,7 +1180,9 @@ typedef struct pool {
 static void *worker_main(void *arg)
 {
     pool *pl = arg;
-    kin_ws ws = {0};
+    kin_trial_ws *ws = NULL;
+    if (kin_trial_ws_alloc(&ws))
+        ws = NULL; /* every trial then fails naming the missing workspace */
     for (;;) {
         pthread_mutex_lock(&pl->mu);
         while (!pl->stop && pl->next_claim >= pl->loaded)
@@ -1796,14 +1194,13 @@ static void *worker_main(void *arg)
         size_t i = pl->next_claim++;
         kin_job *j = pl->slots[i % pl->window];
         pthread_mutex_unlock(&pl->mu);
-        if (!j->failed)
-            compute_job(j, &ws);
+        compute_job(j, ws);
         pthread_mutex_lock(&pl->mu);
         pl->done[i % pl->window] = 1;
         pthread_cond_broadcast(&pl->finished);
         pthread_mutex_unlock(&pl->mu);
     }
-    kin_ws_free(&ws);
+    kin_trial_ws_free(ws);
     return NULL;
 }
 
@@ -1829,10 +1226,10 @@ static void report_job(const compute_kin_options *o, const kin_job *j)
 {
     if (!o->msg)
         return;
-    if (j->failed)
-        fprintf(o->msg, "trial %lld (%s): %s\n", j->id, j->path, j->reason);
-    else if (j->is_pitch && !j->events_ok)
-        fprintf(o->msg, "trial %lld (%s): kinematics stored; no pitch cycle: %s\n", j->id, j->path, j->events_reason);
+    if (j->r.failed)
+        fprintf(o->msg, "trial %lld (%s): %s\n", j->id, j->path, j->r.reason);
+    else if (j->is_pitch && !j->r.events_ok)
+        fprintf(o->msg, "trial %lld (%s): kinematics stored; no pitch cycle: %s\n", j->id, j->path, j->r.events_reason);
 }
 
 static void copy_col(sqlite3_stmt *st, int c, char *buf, size_t n)
@@ -1984,7 +1381,7 @@ static int store_next(batch *b, pl_err *err)
     pl_clear(&werr);
     int skipped = 0;
     int rc = PL_OK;
-    if (j->failed && !b->file_checked) {
+    if (j->r.failed && !b->file_checked) {
         /* A failure about to replace a good result may come from a damaged page read as
          * missing input: the file is checked once before anything good is replaced. */
         char h[40];
@@ -2009,12 +1406,12 @@ static int store_next(batch *b, pl_err *err)
             rc = pl_fail(err, rc, "trial %lld: %s", j->id, werr.msg);
     } else {
         report_job(b->o, j);
-        if (j->failed) {
+        if (j->r.failed) {
             b->st->failed++;
         } else {
             b->st->computed++;
             b->st->frames += j->n;
-            if (j->is_pitch && !j->events_ok)
+            if (j->is_pitch && !j->r.events_ok)
                 b->st->no_events++;
         }
     }
