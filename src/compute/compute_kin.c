@@ -374,6 +374,13 @@ typedef struct trial_row {
     double mass_kg, height_m;  /* NaN when not measured */
 } trial_row;
 
+/* The end of a read: PL_OK when sqlite3_step said SQLITE_DONE (r), else the database's error
+ * (a damaged page must not read as "no more rows"). */
+static int read_end(sqlite3_stmt *st, int r, const char *what, pl_err *err)
+{
+    return r == SQLITE_DONE ? PL_OK : db_fail(sqlite3_db_handle(st), what, err);
+}
+
 /* The session's marker map (NULL when it has none: the import-time model names apply). */
 static int load_map(stmts *s, long long map_id, names_map **out, sbuf *text, pl_err *err)
 {
@@ -383,8 +390,8 @@ static int load_map(stmts *s, long long map_id, names_map **out, sbuf *text, pl_
     if (names_map_alloc(out))
         return pl_fail(err, PL_ENOMEM, "out of memory for a marker map");
     sqlite3_bind_int64(s->map, 1, map_id);
-    int rc = PL_OK;
-    while (!rc && sqlite3_step(s->map) == SQLITE_ROW) {
+    int rc = PL_OK, r;
+    while (!rc && (r = sqlite3_step(s->map)) == SQLITE_ROW) {
         const char *label = (const char *)sqlite3_column_text(s->map, 0);
         const char *model = (const char *)sqlite3_column_text(s->map, 1);
         names_error ne;
@@ -393,6 +400,8 @@ static int load_map(stmts *s, long long map_id, names_map **out, sbuf *text, pl_
         if (text)
             sbuf_addf(text, "%s=%s;", label ? label : "", model ? model : "");
     }
+    if (!rc)
+        rc = read_end(s->map, r, "reading the marker map", err);
     sqlite3_reset(s->map);
     return rc;
 }
@@ -454,6 +463,8 @@ static int load_markers(stmts *s, long long id, const names_map *map, kin_job *j
         }
         free(b);
     }
+    if (!rc)
+        rc = read_end(st, r, "reading markers", err);
     sqlite3_reset(st);
     if (rc)
         return rc;
@@ -466,12 +477,13 @@ static int load_markers(stmts *s, long long id, const names_map *map, kin_job *j
 }
 
 /* C3D events of the lead side's foot contact and of the release. */
-static void load_events(stmts *s, kin_job *j)
+static int load_events(stmts *s, kin_job *j, pl_err *err)
 {
     sqlite3_stmt *st = s->events;
     sqlite3_bind_int64(st, 1, j->id);
     const char *lead = j->left ? "Right" : "Left";
-    while (sqlite3_step(st) == SQLITE_ROW) {
+    int r;
+    while ((r = sqlite3_step(st)) == SQLITE_ROW) {
         const char *label = (const char *)sqlite3_column_text(st, 0);
         const char *ctx = (const char *)sqlite3_column_text(st, 1);
         long long f = sqlite3_column_int64(st, 2);
@@ -486,7 +498,9 @@ static void load_events(stmts *s, kin_job *j)
             j->release_frame = (size_t)f;
         }
     }
+    int rc = read_end(st, r, "reading C3D events", err);
     sqlite3_reset(st);
+    return rc;
 }
 
 /* A trial without the markers MODEL.md 2 needs: its segment poses (013_poses.sql), when the
@@ -505,8 +519,8 @@ static int load_poses(stmts *s, kin_job *j, pl_err *err)
     const int slot_seg[KIN_NSEG + 3] = {want[0], want[1], want[2], want[3], KIN_SP_PELVIS, foot, foot + 1};
     sqlite3_stmt *st = s->poses;
     sqlite3_bind_int64(st, 1, j->id);
-    int rc = 0;
-    while (!rc && sqlite3_step(st) == SQLITE_ROW) {
+    int rc = 0, r;
+    while (!rc && (r = sqlite3_step(st)) == SQLITE_ROW) {
         const char *label = (const char *)sqlite3_column_text(st, 0);
         if (!label || db_column_series_count(st, 1, 4) != n * 13)
             continue;
@@ -548,6 +562,8 @@ static int load_poses(stmts *s, kin_job *j, pl_err *err)
         }
         free(b);
     }
+    if (!rc)
+        rc = read_end(st, r, "reading segment poses", err);
     sqlite3_reset(st);
     int complete = !rc;
     for (int k = 0; k < KIN_NSEG; k++)
@@ -575,13 +591,18 @@ static int load_poses(stmts *s, kin_job *j, pl_err *err)
     return 0;
 }
 
-static double *load_channel(stmts *s, long long trial, long long chan1, size_t *n)
+/* One analog channel (chan1 1-based), or NULL when it is absent or does not decode; a read
+ * error sets *rc (a pl_code, err filled). */
+static double *load_channel(stmts *s, long long trial, long long chan1, size_t *n, int *rc, pl_err *err)
 {
     sqlite3_stmt *st = s->analog;
     sqlite3_bind_int64(st, 1, trial);
     sqlite3_bind_int64(st, 2, chan1 - 1);
     double *v = NULL;
-    if (sqlite3_step(st) == SQLITE_ROW) {
+    int r = sqlite3_step(st);
+    if (r != SQLITE_ROW && !*rc)
+        *rc = read_end(st, r, "reading analog channels", err);
+    if (r == SQLITE_ROW) {
         size_t ns = (size_t)sqlite3_column_int64(st, 0);
         if (ns > 0 && (v = malloc(ns * sizeof *v))) {
             if (db_column_series(st, 1, ns, v) == BLOB_OK) {
@@ -599,7 +620,7 @@ static double *load_channel(stmts *s, long long trial, long long chan1, size_t *
 /* The vertical force of one plate: channel Fz (position 2) of types 1, 2 and 4 (through the
  * calibration matrix's Fz row for type 4), the sum of fz1..fz4 (positions 4-7) for type 3. */
 static double *plate_fz(stmts *s, long long trial, int type, const long long *chan, size_t nchan, const char *cal,
-                        size_t *n)
+                        size_t *n, int *rc, pl_err *err)
 {
     double w[8] = {0};
     if ((type == 1 || type == 2) && nchan >= 3) {
@@ -613,13 +634,16 @@ static double *plate_fz(stmts *s, long long trial, int type, const long long *ch
             double cv[KIN_MAX_CAL] = {0};
             size_t ncv = 0;
             sqlite3_bind_text(s->cal, 1, cal, -1, SQLITE_STATIC);
-            while (sqlite3_step(s->cal) == SQLITE_ROW) {
+            int r;
+            while ((r = sqlite3_step(s->cal)) == SQLITE_ROW) {
                 long long k = sqlite3_column_int64(s->cal, 0);
                 if (k >= 0 && k < KIN_MAX_CAL) {
                     cv[k] = sqlite3_column_double(s->cal, 1);
                     ncv = (size_t)k + 1 > ncv ? (size_t)k + 1 : ncv;
                 }
             }
+            if (!*rc)
+                *rc = read_end(s->cal, r, "reading a force plate's calibration matrix", err);
             sqlite3_reset(s->cal);
             size_t cols = kin_lower_cal_columns(ncv, nchan);
             for (size_t c = 0; cols && c < nchan && c < 8; c++)
@@ -634,7 +658,7 @@ static double *plate_fz(stmts *s, long long trial, int type, const long long *ch
         if (w[c] == 0)
             continue;
         size_t nc = 0;
-        double *v = load_channel(s, trial, chan[c], &nc);
+        double *v = load_channel(s, trial, chan[c], &nc, rc, err);
         if (!v || (fz && nc != nfz)) {
             free(v);
             free(fz);
@@ -658,14 +682,15 @@ static double *plate_fz(stmts *s, long long trial, int type, const long long *ch
 
 /* The lead-foot plate: of the plates whose |Fz| ever exceeds the threshold, the one loaded
  * last (the rear foot stands on its plate from the start; the lead foot lands later). */
-static void load_plates(stmts *s, kin_job *j, double analog_rate)
+static int load_plates(stmts *s, kin_job *j, double analog_rate, pl_err *err)
 {
     if (!(analog_rate > 0) || !(j->rate > 0))
-        return;
+        return PL_OK;
     double ratio = analog_rate / j->rate;
     size_t apf = (size_t)llround(ratio);
     if (apf < 1 || fabs(ratio - (double)apf) > 1e-6 * ratio)
-        return;
+        return PL_OK;
+    int rc = PL_OK;
     sqlite3_stmt *st = s->plates;
     sqlite3_bind_int64(st, 1, j->id);
     long long chans[16];
@@ -677,10 +702,12 @@ static void load_plates(stmts *s, kin_job *j, double analog_rate)
     int more = 1;
     while (more) {
         int r = sqlite3_step(st);
+        if (r != SQLITE_ROW && !rc)
+            rc = read_end(st, r, "reading force plates", err);
         long long idx = r == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -2;
         if (idx != plate && plate >= 0) {
             size_t nf = 0;
-            double *fz = plate_fz(s, j->id, type, chans, nchan, cal, &nf);
+            double *fz = plate_fz(s, j->id, type, chans, nchan, cal, &nf, &rc, err);
             size_t onset = 0;
             int crosses = 0;
             for (size_t k = 0; fz && k < nf; k++)
@@ -715,6 +742,7 @@ static void load_plates(stmts *s, kin_job *j, double analog_rate)
     }
     free(cal);
     sqlite3_reset(st);
+    return rc;
 }
 
 /* The numbers of a JSON array (nested or not) in order, at most cap; returns the count. */
@@ -742,14 +770,15 @@ static size_t json_numbers(const char *t, double *out, size_t cap)
  * the plate loaded last past fc_force_threshold_n under the lead foot and the one loaded
  * first under the rear foot (kin_trial_compute mirrors and low-passes them).  A plate that
  * cannot be read is left out. */
-static void load_grf(stmts *s, kin_job *j, double analog_rate)
+static int load_grf(stmts *s, kin_job *j, double analog_rate, pl_err *err)
 {
     if (!(analog_rate > 0))
-        return;
+        return PL_OK;
     sqlite3_stmt *st = s->grf_plates;
     sqlite3_bind_int64(st, 1, j->id);
     size_t onset[2] = {0, 0};
-    while (sqlite3_step(st) == SQLITE_ROW) {
+    int rc = PL_OK, r;
+    while (!rc && (r = sqlite3_step(st)) == SQLITE_ROW) {
         long long idx = sqlite3_column_int64(st, 0);
         int type = sqlite3_column_int(st, 1);
         double chn[16], corners[12], cal[KIN_MAX_CAL];
@@ -762,7 +791,7 @@ static void load_grf(stmts *s, kin_job *j, double analog_rate)
         size_t n = 0, ok = 1;
         for (size_t c = 0; c < nch && ok; c++) {
             size_t nc = 0;
-            ch[c] = load_channel(s, j->id, (long long)chn[c], &nc);
+            ch[c] = load_channel(s, j->id, (long long)chn[c], &nc, &rc, err);
             ok = ch[c] && (c == 0 || nc == n);
             n = nc;
         }
@@ -799,12 +828,15 @@ static void load_grf(stmts *s, kin_job *j, double analog_rate)
         for (size_t c = 0; c < nch; c++)
             free(ch[c]);
     }
+    if (!rc)
+        rc = read_end(st, r, "reading force plates", err);
     sqlite3_reset(st);
     if (j->grf[1] && j->n_grf == 0) {
         free(j->grf[1]);
         j->grf[1] = NULL;
     }
     j->analog_rate = analog_rate;
+    return rc;
 }
 
 static void parse_dir(const char *d, int left, double out[3])
@@ -851,12 +883,9 @@ static int load_job(stmts *s, const trial_row *t, const kin_params *p, const nam
         return 0;
     j->mass_kg = t->mass_kg;
     j->height_m = t->height_m;
-    if (j->is_pitch) {
-        load_events(s, j);
-        load_plates(s, j, t->analog_rate);
-        load_grf(s, j, t->analog_rate);
-    }
-    return 0;
+    if (j->is_pitch && !(rc = load_events(s, j, err)) && !(rc = load_plates(s, j, t->analog_rate, err)))
+        rc = load_grf(s, j, t->analog_rate, err);
+    return rc;
 }
 
 /* The pose_ parameters of 013_poses.sql. */
@@ -906,9 +935,11 @@ static int fit_session(stmts *s, long long session_id, const trial_row *t, const
     long long ids[MAX_CANDIDATES], frames[MAX_CANDIDATES];
     double rates[MAX_CANDIDATES];
     size_t n = 0;
+    int rc = PL_OK;
     if (session_id) {
+        int r;
         sqlite3_bind_int64(s->cand, 1, session_id);
-        while (sqlite3_step(s->cand) == SQLITE_ROW) {
+        while ((r = sqlite3_step(s->cand)) == SQLITE_ROW) {
             if (n < MAX_CANDIDATES) {
                 ids[n] = sqlite3_column_int64(s->cand, 0);
                 frames[n] = sqlite3_column_int64(s->cand, 2);
@@ -916,7 +947,12 @@ static int fit_session(stmts *s, long long session_id, const trial_row *t, const
             }
             sbuf_addf(&hs, "%s;", (const char *)sqlite3_column_text(s->cand, 1));
         }
+        rc = read_end(s->cand, r, "reading the session's GHJC trials", err);
         sqlite3_reset(s->cand);
+    }
+    if (rc) {
+        sbuf_free(&hs);
+        return rc;
     }
     hash128_hex(sbuf_str(&hs), hs.len, g->inputs_hash);
     sbuf_free(&hs);
@@ -927,7 +963,7 @@ static int fit_session(stmts *s, long long session_id, const trial_row *t, const
         ct.id = ids[c];
         snprintf(ct.kind, sizeof ct.kind, "rom"); /* no events are needed for the fit */
         kin_job *j = NULL;
-        int rc = load_job(s, &ct, p, map, NULL, "", &j, err);
+        rc = load_job(s, &ct, p, map, NULL, "", &j, err);
         if (rc) {
             job_free(j);
             return rc;
@@ -1069,6 +1105,12 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding trial %lld's kinematics", j->id);
             for (int k = 0; k < 3; k++)
                 db_bind_real(st, 44 + k, j->r.ghjc_trunk[k]);
+            for (int k = 0; j->r.has_landmarks && k < 3; k++) {
+                db_bind_real(st, 47 + k, j->r.rsac[k]);
+                db_bind_real(st, 50 + k, j->r.clav[k]);
+                db_bind_real(st, 53 + k, j->r.rsaa[k]);
+            }
+            db_bind_text(st, 56, j->r.landmark_note);
         }
         if (!rc)
             rc = db_step_reset(db, st, "storing trial_kinematics", err);
@@ -1556,9 +1598,12 @@ int compute_kin_export_csv(sqlite3 *db, long long trial_id, FILE *out, pl_err *e
     if (rc)
         return rc;
     sqlite3_bind_int64(st, 1, trial_id);
-    if (sqlite3_step(st) != SQLITE_ROW) {
+    int r = sqlite3_step(st);
+    if (r != SQLITE_ROW) {
+        rc = r == SQLITE_DONE ? pl_fail(err, PL_ENOTFOUND, "trial %lld has no kinematics (run: pitchlab compute)", trial_id)
+                              : read_end(st, r, "reading kinematics", err);
         sqlite3_finalize(st);
-        return pl_fail(err, PL_ENOTFOUND, "trial %lld has no kinematics (run: pitchlab compute)", trial_id);
+        return rc;
     }
     if (strcmp((const char *)sqlite3_column_text(st, 0), "ok") != 0) {
         rc = pl_fail(err, PL_EDATA, "trial %lld: kinematics could not be computed: %s", trial_id,
