@@ -210,81 +210,22 @@ static void add_people(sqlite3 *db)
              "INSERT INTO session (id, pitcher_id, date) VALUES (1, 1, '2026-01-05'), (2, 2, '2026-01-05');");
 }
 
-/* Marker positions of the static geometry: the trunk frame is the lab frame moved to O, the
- * arm abducted 90 deg (the EJC lateral of the GHJC by L4 along -Y). */
-enum { MK_C7, MK_T10, MK_CLAV, MK_STRN, MK_RSAA, MK_RSAC, MK_RELB, MK_REMP, MK_N };
-static const char *const mk_names[MK_N] = {"C7", "T10", "CLAV", "STRN", "RSAA", "RSAC", "RELB", "REMP"};
+/* The trial-mean landmarks the kinematics store (016_kin_landmarks.sql) for the static
+ * geometry: the trunk frame is the lab frame moved to O, so RSAC, CLAV and RSAA in T are
+ * these; the GHJC is GH.  The dynamics read them, never a marker (no test writes one). */
+static const double RSAC_T[3] = {-0.0112, -0.1955, 0.4893}, CLAV_T[3] = {0.1, 0, 0.2},
+                    RSAA_T[3] = {-0.0396, -0.1768, 0.4905};
 
-static void marker_pos(int m, double p[3])
-{
-    static const double rel[MK_N][3] = {
-        {-0.1, 0, 0.25},   {-0.1, 0, -0.2},          {0.1, 0, 0.2},            {0.08, 0, -0.2},
-        {-0.0396, -0.1768, 0.4905}, {-0.0112, -0.1955, 0.4893}, {0, 0, 0.035}, {0, 0, -0.035}};
-    for (int k = 0; k < 3; k++)
-        p[k] = O[k] + rel[m][k];
-    if (m == MK_RELB || m == MK_REMP) {
-        p[0] += GH[0];
-        p[1] += GH[1] - Ls[3];
-        p[2] += GH[2];
-    }
-}
+enum { XF_NONE, XF_ROT90 };
 
-enum { XF_NONE, XF_MIRROR_Y, XF_ROT90 };
-
-/* A lab point as a trial of transform xf records it: mirrored in lab Y (a left-hander's raw
- * markers) or turned +90 deg about the vertical (a session throwing along +Y). */
+/* A lab point as a session throwing along +Y records it: turned +90 deg about the vertical. */
 static void transform(int xf, double p[3])
 {
-    if (xf == XF_MIRROR_Y) {
-        p[1] = -p[1];
-    } else if (xf == XF_ROT90) {
+    if (xf == XF_ROT90) {
         double x = p[0];
         p[0] = -p[1];
         p[1] = x;
     }
-}
-
-/* Writes the landmark markers of trial `trial` under `labels` (NULL: the model names), with
- * import-time model names `models` (NULL entries: unknown to the built-in map), transformed
- * by xf. */
-static void add_markers_as(sqlite3 *db, long long trial, size_t n, int skip_marker, const char *const *labels,
-                           const char *const *models, int xf)
-{
-    sqlite3_stmt *st = prep(db, "INSERT INTO marker (trial_id, idx, label, bare_label, model_name, n_valid, samples) "
-                                "VALUES (?1, ?2, ?3, ?3, ?4, ?5, ?6)");
-    unsigned char *b = malloc(16 * n);
-    assert_non_null(b);
-    for (int m = 0; m < MK_N; m++) {
-        if (m == skip_marker)
-            continue;
-        double p[3];
-        marker_pos(m, p);
-        transform(xf, p);
-        for (size_t i = 0; i < n; i++) {
-            float f[4] = {(float)p[0], (float)p[1], (float)p[2], 0.4f};
-            memcpy(b + 16 * i, f, sizeof f); /* the test host is little-endian, as C3D data are */
-        }
-        sqlite3_bind_int64(st, 1, trial);
-        sqlite3_bind_int(st, 2, m);
-        sqlite3_bind_text(st, 3, labels ? labels[m] : mk_names[m], -1, SQLITE_STATIC);
-        if (models && models[m])
-            sqlite3_bind_text(st, 4, models[m], -1, SQLITE_STATIC);
-        else if (!models)
-            sqlite3_bind_text(st, 4, mk_names[m], -1, SQLITE_STATIC);
-        else
-            sqlite3_bind_null(st, 4);
-        sqlite3_bind_int64(st, 5, (long long)n);
-        sqlite3_bind_blob(st, 6, b, (int)(16 * n), SQLITE_TRANSIENT);
-        assert_int_equal(sqlite3_step(st), SQLITE_DONE);
-        sqlite3_reset(st);
-    }
-    free(b);
-    sqlite3_finalize(st);
-}
-
-static void add_markers(sqlite3 *db, long long trial, size_t n, int skip_marker)
-{
-    add_markers_as(db, trial, n, skip_marker, NULL, NULL, 0);
 }
 
 /* The pitch's coordinates: q_c = a + b sin(w t + ph), exact derivatives. */
@@ -316,14 +257,28 @@ static void static_state(double q[NQ], double qd[NQ], double qdd[NQ])
  * frames, sines, events at FC/MER/BR/MIR, NULL_FRAME without kinematics). */
 static void add_trial_only(sqlite3 *db, long long id, long long session, const char *kind, int mirrored, int xf);
 
-static void add_trial(sqlite3 *db, long long id, long long session, const char *kind, int skip_marker)
+/* The kinematics' note of a trial whose frames gave no landmarks (kin/trial.c's text). */
+#define NO_LANDMARKS "no frame with valid kinematics and the trunk, shoulder and elbow markers: the trial-mean GHJC " \
+                     "and muscle origins cannot be placed"
+
+/* no_landmarks: the kinematics found no frame to place the landmarks (they are NULL, the
+ * note says why). */
+static void add_trial(sqlite3 *db, long long id, long long session, const char *kind, int no_landmarks)
 {
     add_trial_only(db, id, session, kind, 0, XF_NONE);
-    add_markers(db, id, !strcmp(kind, "pitch") ? NB : NA, skip_marker);
+    if (no_landmarks) {
+        char sql[512];
+        snprintf(sql, sizeof sql, "UPDATE trial_kinematics SET rsac_trunk_x_m = NULL, rsac_trunk_y_m = NULL, "
+                 "rsac_trunk_z_m = NULL, clav_trunk_x_m = NULL, clav_trunk_y_m = NULL, clav_trunk_z_m = NULL, "
+                 "rsaa_trunk_x_m = NULL, rsaa_trunk_y_m = NULL, rsaa_trunk_z_m = NULL, landmark_note = '%s' "
+                 "WHERE trial_id = %lld", NO_LANDMARKS, id);
+        exec(db, sql);
+    }
 }
 
 /* The trial row, its kinematics (mirrored flag as given; the trunk origin transformed by
- * xf, the angles, measured in the heading frame, as they are) and events, without markers. */
+ * xf, the angles, measured in the heading frame, as they are), the landmarks in T and
+ * events. */
 static void add_trial_only(sqlite3 *db, long long id, long long session, const char *kind, int mirrored, int xf)
 {
     int pitch = !strcmp(kind, "pitch");
@@ -358,9 +313,13 @@ static void add_trial_only(sqlite3 *db, long long id, long long session, const c
     sqlite3_stmt *st = prep(db, "INSERT INTO trial_kinematics (trial_id, status, events_status, frames, rate_hz, "
                                 "filter_cutoff_hz, filter_order, max_gap, deriv_method, cycle_registration, L1_m, L2_m, "
                                 "L3_m, L4_m, L5_m, L6_m, L7_m, L8_m, q, qd, qdd, valid, input_hash, param_hash, "
-                                "pitchlab_version, computed_at, mirrored) VALUES (?1, 'ok', ?2, ?3, ?4, 15, 4, 10, "
+                                "pitchlab_version, computed_at, mirrored, ghjc_trunk_x_m, ghjc_trunk_y_m, ghjc_trunk_z_m, "
+                                "rsac_trunk_x_m, rsac_trunk_y_m, rsac_trunk_z_m, clav_trunk_x_m, clav_trunk_y_m, "
+                                "clav_trunk_z_m, rsaa_trunk_x_m, rsaa_trunk_y_m, rsaa_trunk_z_m, landmark_note) "
+                                "VALUES (?1, 'ok', ?2, ?3, ?4, 15, 4, 10, "
                                 "'central', 'linear', ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, 'p', "
-                                "'test', '2026-01-05T10:00:00Z', ?18)");
+                                "'test', '2026-01-05T10:00:00Z', ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, "
+                                "?29, ?30, 'markers')");
     sqlite3_bind_int64(st, 1, id);
     sqlite3_bind_text(st, 2, pitch ? "ok" : "not_pitch", -1, SQLITE_STATIC);
     sqlite3_bind_int64(st, 3, (long long)n);
@@ -375,6 +334,10 @@ static void add_trial_only(sqlite3 *db, long long id, long long session, const c
     snprintf(kh, sizeof kh, "kin%lld", id);
     sqlite3_bind_text(st, 17, kh, -1, SQLITE_TRANSIENT);
     sqlite3_bind_int(st, 18, mirrored);
+    const double *lm[4] = {GH, RSAC_T, CLAV_T, RSAA_T};
+    for (int k = 0; k < 4; k++)
+        for (int c = 0; c < 3; c++)
+            sqlite3_bind_double(st, 19 + 3 * k + c, lm[k][c]);
     assert_int_equal(sqlite3_step(st), SQLITE_DONE);
     sqlite3_finalize(st);
     free(q);
@@ -413,7 +376,7 @@ static void test_static_closed_form(void **state)
     (void)state;
     sqlite3 *db = fresh_db("static.db");
     add_people(db);
-    add_trial(db, 1, 1, "static", -1);
+    add_trial(db, 1, 1, "static", 0);
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
     assert_int_equal(st.trials, 2);
@@ -474,7 +437,7 @@ static void test_pitch(void **state)
     (void)state;
     sqlite3 *db = fresh_db("pitch.db");
     add_people(db);
-    add_trial(db, 2, 1, "pitch", -1);
+    add_trial(db, 2, 1, "pitch", 0);
     exec(db, "UPDATE model_param SET value = 0 WHERE name = 'ball_mass_newton'");
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
@@ -638,7 +601,7 @@ static void test_mass_scaling_and_skip(void **state)
     (void)state;
     sqlite3 *db = fresh_db("scale.db");
     add_people(db);
-    add_trial(db, 2, 1, "pitch", -1);
+    add_trial(db, 2, 1, "pitch", 0);
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
     assert_int_equal(st.computed, 1);
@@ -716,9 +679,9 @@ static void test_no_mass(void **state)
     (void)state;
     sqlite3 *db = fresh_db("nomass.db");
     add_people(db);
-    add_trial(db, 2, 1, "pitch", -1);
-    add_trial(db, 3, 2, "pitch", -1);
-    add_trial(db, 4, 2, "static", -1);
+    add_trial(db, 2, 1, "pitch", 0);
+    add_trial(db, 3, 2, "pitch", 0);
+    add_trial(db, 4, 2, "static", 0);
     char *out = NULL;
     size_t outn = 0;
     FILE *msg = open_memstream(&out, &outn);
@@ -767,7 +730,7 @@ static void test_ball(void **state)
     (void)state;
     sqlite3 *db = fresh_db("ball.db");
     add_people(db);
-    add_trial(db, 2, 1, "pitch", -1);
+    add_trial(db, 2, 1, "pitch", 0);
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
     assert_int_equal(q_int(db, "SELECT ball FROM trial_dynamics WHERE trial_id = 2 AND model = 'newton'"), 1);
@@ -799,20 +762,27 @@ static void test_ball(void **state)
     db_close(db);
 }
 
-/* A missing landmark marker fails the trial with the marker's name; refused parameters and
+/* Kinematics without landmarks fail the trial with the kinematics' reason, kinematics stored
+ * before there were landmarks fail it asking for a recompute; refused parameters and
  * arguments. */
 static void test_errors(void **state)
 {
     (void)state;
     sqlite3 *db = fresh_db("errors.db");
     add_people(db);
-    add_trial(db, 5, 1, "static", MK_RSAA);
+    add_trial(db, 5, 1, "static", 1);
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_EPARTIAL);
     assert_int_equal(st.failed, 1);
     char *why = q_text(db, "SELECT reason FROM trial_dynamics WHERE trial_id = 5");
     assert_non_null(why);
-    assert_non_null(strstr(why, "RSAA"));
+    assert_string_equal(why, NO_LANDMARKS);
+    free(why);
+    exec(db, "UPDATE trial_kinematics SET landmark_note = NULL, input_hash = 'old' WHERE trial_id = 5");
+    assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_EPARTIAL);
+    why = q_text(db, "SELECT reason FROM trial_dynamics WHERE trial_id = 5");
+    assert_non_null(why);
+    assert_non_null(strstr(why, "recompute them"));
     free(why);
     pl_err err;
     compute_dyn_options o = {.models = COMPUTE_DYN_LAGRANGE};
@@ -871,14 +841,6 @@ static void test_errors(void **state)
         }
         exec(db, bad[k].undo);
     }
-    /* A database whose kinematics lack the GHJC path cannot follow it. */
-    if (db_column_exists(db, "trial_kinematics", "ghjc")) {
-        exec(db, "ALTER TABLE trial_kinematics DROP COLUMN ghjc");
-        exec(db, "UPDATE model_param SET value = 1 WHERE name = 'ghjc_path'");
-        assert_int_equal(compute_dyn_run(db, &o, &st, &err), PL_EDATA);
-        assert_non_null(strstr(err.msg, "trial_kinematics.ghjc"));
-        exec(db, "UPDATE model_param SET value = 0 WHERE name = 'ghjc_path'");
-    }
     /* A trial not linked to a pitcher has no mass either. */
     exec(db, "INSERT INTO trial (id, session_id, path, content_hash, bytes, point_rate, frames, kind, n_markers, "
              "n_analog, imported_at, pitchlab_version) VALUES (6, NULL, '/data/t6.c3d', 'h6', 1, 250, 20, 'static', 8, "
@@ -928,29 +890,19 @@ static double static_abd(double M)
     return G * (mu * Ls[3] / 2 + mf * (Ls[3] + Ls[4] / 2) + mh * (Ls[3] + Ls[4] + Ls[6] / 2));
 }
 
-/* A left-hander's raw markers (lab Y mirrored, L labels, RSAC's mirror LSHO) and a session
- * marker map with lab labels give the same landmarks and moments as the right-arm view. */
-static void test_mirror_and_marker_map(void **state)
+/* A left-hander's kinematics (mirrored, already in the right-arm view) give the right-arm
+ * moments; the dynamics read no marker (the database holds none). */
+static void test_mirror_and_no_markers(void **state)
 {
     (void)state;
     sqlite3 *db = fresh_db("mirror.db");
     add_people(db);
     exec(db, "INSERT INTO pitcher (id, code, throws) VALUES (3, 'P03', 'L');"
              "INSERT INTO anthropometrics (pitcher_id, measured_on, mass_kg, source) VALUES (3, '2026-01-05', 77.71, 'lab');"
-             "INSERT INTO session (id, pitcher_id, date) VALUES (3, 3, '2026-01-05');"
-             "INSERT INTO marker_map (id, name, source) VALUES (1, 'lab', 'map.csv');"
-             "INSERT INTO marker_map_entry (marker_map_id, label, model_name) VALUES (1, 'Neck', 'C7'), (1, 'Back', 'T10'),"
-             " (1, 'Clav', 'CLAV'), (1, 'Stern', 'STRN'), (1, 'ShAnt', 'RSAA'), (1, 'Acro', 'RSAC'), (1, 'ElbL', 'RELB'),"
-             " (1, 'ElbM', 'REMP');"
-             "INSERT INTO session (id, pitcher_id, date, marker_map_id) VALUES (4, 1, '2026-02-01', 1);");
-    static const char *const left[MK_N] = {"C7", "T10", "CLAV", "STRN", "LSAA", "LSHO", "LELB", "LEMP"};
+             "INSERT INTO session (id, pitcher_id, date) VALUES (3, 3, '2026-01-05');");
     add_trial_only(db, 7, 3, "static", 1, XF_NONE);
-    add_markers_as(db, 7, NA, -1, left, left, XF_MIRROR_Y);
-    static const char *const lab[MK_N] = {"Sub:Neck", "Sub:Back", "Sub:Clav", "Sub:Stern",
-                                          "Sub:ShAnt", "Sub:Acro", "Sub:ElbL", "Sub:ElbM"};
-    static const char *const none[MK_N] = {0};
-    add_trial_only(db, 8, 4, "static", 0, XF_NONE);
-    add_markers_as(db, 8, NA, -1, lab, none, XF_NONE);
+    add_trial_only(db, 8, 1, "static", 0, XF_NONE);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM marker"), 0);
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
     assert_int_equal(st.computed, 2);
@@ -959,7 +911,7 @@ static void test_mirror_and_marker_map(void **state)
     static const char *const gc[3] = {"ghjc_x_m", "ghjc_y_m", "ghjc_z_m"};
     for (int t = 0; t < 2; t++) {
         for (int k = 0; k < 3; k++)
-            ASSERT_NEAR(q_dbl(db, "SELECT %s FROM trial_dynamics WHERE trial_id = %lld", gc[k], ids[t]), GH[k], 2e-7);
+            ASSERT_NEAR(q_dbl(db, "SELECT %s FROM trial_dynamics WHERE trial_id = %lld", gc[k], ids[t]), GH[k], 1e-15);
         size_t n;
         double *net = q_blob(db, "net", ids[t], "lagrange", &n);
         assert_non_null(net);
@@ -976,7 +928,7 @@ static void test_landmark_registration(void **state)
     (void)state;
     sqlite3 *db = fresh_db("landmark.db");
     add_people(db);
-    add_trial(db, 2, 1, "pitch", -1);
+    add_trial(db, 2, 1, "pitch", 0);
     exec(db, "UPDATE trial_kinematics SET cycle_registration = 'landmark'");
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
@@ -999,7 +951,7 @@ static void test_refused_frames(void **state)
     (void)state;
     sqlite3 *db = fresh_db("refused.db");
     add_people(db);
-    add_trial(db, 9, 1, "static", -1);
+    add_trial(db, 9, 1, "static", 0);
     exec(db, "UPDATE trial_kinematics SET L4_m = 0.02, valid = X'0001010101010101010101010101010101010101'");
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
@@ -1028,9 +980,8 @@ static void test_heading(void **state)
     sqlite3 *db = fresh_db("heading.db");
     add_people(db);
     exec(db, "INSERT INTO session (id, pitcher_id, date, throw_direction) VALUES (5, 1, '2026-03-01', '+Y')");
-    add_trial(db, 2, 1, "pitch", -1);
+    add_trial(db, 2, 1, "pitch", 0);
     add_trial_only(db, 10, 5, "pitch", 0, XF_ROT90);
-    add_markers_as(db, 10, NB, -1, NULL, NULL, XF_ROT90);
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE, &st, NULL), PL_OK);
     assert_int_equal(st.computed, 2);
@@ -1051,23 +1002,17 @@ static void test_heading(void **state)
     db_close(db);
 }
 
-/* The kinematics' own GHJC (trial_kinematics.ghjc_trunk_* and the lab path ghjc), when the
- * schema has those columns: the stored mean wins over the reconstruction; with ghjc_path = 1
- * the base follows the path.  A GHJC rising at constant acceleration a under a still arm is
+/* The kinematics' own GHJC (trial_kinematics.ghjc_trunk_* and the lab path ghjc): the stored
+ * mean is the arm's base; with ghjc_path = 1 the base follows the path.  A GHJC rising at constant acceleration a under a still arm is
  * gravity g + a (the moment is m (g + a) d summed), and Lagrange = Newton-Euler holds on a
  * moving base. */
 static void test_kinematics_ghjc(void **state)
 {
     (void)state;
     sqlite3 *db = fresh_db("ghjc.db");
-    if (!db_column_exists(db, "trial_kinematics", "ghjc_trunk_x_m") || !db_column_exists(db, "trial_kinematics", "ghjc")) {
-        db_close(db);
-        fprintf(stderr, "SKIP: trial_kinematics has no GHJC columns in this schema\n");
-        skip();
-    }
     add_people(db);
-    add_trial(db, 1, 1, "static", -1);
-    add_trial(db, 2, 1, "pitch", -1);
+    add_trial(db, 1, 1, "static", 0);
+    add_trial(db, 2, 1, "pitch", 0);
     const double shift[3] = {0.0031, -0.0027, 0.0019};
     char sql[400];
     snprintf(sql, sizeof sql, "UPDATE trial_kinematics SET ghjc_trunk_x_m = %.17g, ghjc_trunk_y_m = %.17g, "
@@ -1082,7 +1027,7 @@ static void test_kinematics_ghjc(void **state)
     assert_string_equal(src, "kinematics");
     free(src);
     src = q_text(db, "SELECT ghjc_source FROM trial_dynamics WHERE trial_id = 2");
-    assert_string_equal(src, "reconstructed");
+    assert_string_equal(src, "kinematics");
     free(src);
 
     /* The paths: the static arm's GHJC rises at a = 3.7 m/s^2; the pitch's wobbles. */
@@ -1177,7 +1122,7 @@ static void test_kinematics_ghjc(void **state)
 }
 
 /* Measured widths win for the radii; a pitch whose events were not found gets no ball and no
- * cycle; trials whose markers or frames cannot place the landmarks fail with their reason;
+ * cycle; trials whose kinematics hold no landmarks or GHJC fail with their reason;
  * a check tolerance nothing can meet flags every pair. */
 static void test_more_inputs(void **state)
 {
@@ -1185,8 +1130,8 @@ static void test_more_inputs(void **state)
     sqlite3 *db = fresh_db("more.db");
     add_people(db);
     exec(db, "UPDATE anthropometrics SET elbow_width_m = 0.0918, wrist_width_m = 0.0611 WHERE pitcher_id = 1");
-    add_trial(db, 1, 1, "static", -1);
-    add_trial(db, 2, 1, "pitch", -1);
+    add_trial(db, 1, 1, "static", 0);
+    add_trial(db, 2, 1, "pitch", 0);
     exec(db, "UPDATE trial_kinematics SET events_status = 'missing' WHERE trial_id = 2; DELETE FROM trial_event;");
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
@@ -1216,17 +1161,14 @@ static void test_more_inputs(void **state)
     exec(db, "UPDATE model_param SET value = 1e-9 WHERE name = 'dyn_check_tolerance'");
 
     struct { const char *sql, *needle; } bad[] = {
-        {"UPDATE trial_kinematics SET valid = zeroblob(20) WHERE trial_id = 3", "no frame with valid kinematics"},
-        {"UPDATE marker SET samples = X'00' WHERE trial_id = 3 AND label = 'RSAC'", "RSAC"},
+        {"UPDATE trial_kinematics SET rsaa_trunk_y_m = NULL, landmark_note = 'no frame had them' WHERE trial_id = 3",
+         "no frame had them"},
+        {"UPDATE trial_kinematics SET ghjc_trunk_z_m = NULL, landmark_note = NULL WHERE trial_id = 3", "recompute"},
         {"UPDATE trial_kinematics SET frames = 0 WHERE trial_id = 3", "outside 1..10,000,000"},
-        {"INSERT OR IGNORE INTO marker_map (id, name, source) VALUES (1, 'lab', 'x');"
-         "UPDATE session SET marker_map_id = 1 WHERE id = 1;"
-         "INSERT INTO marker_map_entry (marker_map_id, label, model_name) VALUES (1, 'Neck', 'NOT_A_MARKER')",
-         "marker map 1"},
     };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         exec(db, "DELETE FROM trial WHERE id = 3");
-        add_trial(db, 3, 1, "static", -1);
+        add_trial(db, 3, 1, "static", 0);
         exec(db, bad[k].sql);
         compute_dyn_options o = {.models = COMPUTE_DYN_LAGRANGE, .trial_id = 3};
         pl_err err;
@@ -1255,7 +1197,7 @@ static void test_cycle_gap(void **state)
     (void)state;
     sqlite3 *db = fresh_db("gap.db");
     add_people(db);
-    add_trial(db, 2, 1, "pitch", -1);
+    add_trial(db, 2, 1, "pitch", 0);
     unsigned char valid[NB];
     memset(valid, 1, sizeof valid);
     valid[NULL_FRAME] = 0;
@@ -1379,11 +1321,16 @@ static void test_end_to_end_static(void **state)
         ASSERT_NEAR(q_dbl(db, "SELECT %s FROM trial_dynamics WHERE model = 'newton'", gc[k]), GH[k], 1e-6);
     const double abd = G * (mu * L4 / 2 + mf * (L4 + L5 / 2) + mh * (L4 + L5 + L7 / 2));
     long long id = q_int(db, "SELECT id FROM trial");
-    if (db_column_exists(db, "trial_kinematics", "ghjc_trunk_x_m")) {
-        char *src = q_text(db, "SELECT group_concat(ghjc_source) FROM trial_dynamics");
-        assert_string_equal(src, "kinematics,kinematics");
-        free(src);
-    }
+    char *src = q_text(db, "SELECT group_concat(ghjc_source) FROM trial_dynamics");
+    assert_string_equal(src, "kinematics,kinematics");
+    free(src);
+    /* The landmarks the kinematics stored: the markers written, in T (O and identity axes). */
+    static const char *const lc[9] = {"rsac_trunk_x_m", "rsac_trunk_y_m", "rsac_trunk_z_m",
+                                      "clav_trunk_x_m", "clav_trunk_y_m", "clav_trunk_z_m",
+                                      "rsaa_trunk_x_m", "rsaa_trunk_y_m", "rsaa_trunk_z_m"};
+    const int lm_marker[3] = {RSAC, CLAV, RSAA};
+    for (int k = 0; k < 9; k++)
+        ASSERT_NEAR(q_dbl(db, "SELECT %s FROM trial_kinematics", lc[k]), rel[lm_marker[k / 3]][k % 3], 1e-6);
     static const char *const models[2] = {"lagrange", "newton"};
     for (int m = 0; m < 2; m++) {
         size_t n;
@@ -1442,7 +1389,7 @@ static void test_loads(void **state)
     (void)state;
     sqlite3 *db = fresh_db("loads.db");
     add_people(db);
-    add_trial(db, 2, 1, "pitch", -1);
+    add_trial(db, 2, 1, "pitch", 0);
     compute_dyn_stats st;
     assert_int_equal(run(db, COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, &st, NULL), PL_OK);
     assert_int_equal(st.computed, 2);
@@ -1656,7 +1603,7 @@ int main(void)
         cmocka_unit_test(test_static_closed_form), cmocka_unit_test(test_pitch),
         cmocka_unit_test(test_mass_scaling_and_skip), cmocka_unit_test(test_no_mass),
         cmocka_unit_test(test_ball),               cmocka_unit_test(test_errors),
-        cmocka_unit_test(test_mirror_and_marker_map), cmocka_unit_test(test_landmark_registration),
+        cmocka_unit_test(test_mirror_and_no_markers), cmocka_unit_test(test_landmark_registration),
         cmocka_unit_test(test_refused_frames),     cmocka_unit_test(test_heading),
         cmocka_unit_test(test_end_to_end_static),  cmocka_unit_test(test_kinematics_ghjc),
         cmocka_unit_test(test_more_inputs),        cmocka_unit_test(test_cycle_gap),
