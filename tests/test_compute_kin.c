@@ -30,6 +30,7 @@
 #include <unistd.h>
 
 #include "c3d_write.h"
+#include "compute/compute_dyn.h"
 #include "compute/compute_kin.h"
 #include "base/blob.h"
 #include "base/db.h"
@@ -943,8 +944,11 @@ static void assert_same_results(sqlite3 *db, const char *a, const char *b)
  * cluster left out) and with Driveline OpenBiomechanics / Plug-in Gait names (Subject:
  * prefixes, lower case, RSHO, RMELB, RUPA, RFRM) gives identical results, for either throwing
  * arm; without the cluster the GHJC is the MODEL.md 2 offset, which the trial records, and the
- * angles are the analytic ones (markers_at places the offset's GHJC).  A trial lacking what a
- * frame needs fails naming the markers and the frame. */
+ * angles are the analytic ones (markers_at places the offset's GHJC).  The trial-mean RSAC
+ * and CLAV in the trunk frame are the ones written; RSAA, absent, sits at the pose_rsaa offset
+ * from the trial-mean GHJC, so both dynamics models compute (the infraspinatus has its
+ * origin) and give identical moments, loads and muscle lengths for both labellings.  A trial
+ * lacking what a frame needs fails naming the markers and the frame. */
 static void test_lab_marker_sets(void **state)
 {
     (void)state;
@@ -1004,6 +1008,47 @@ static void test_lab_marker_sets(void **state)
     assert_string_equal(r, "missing marker(s) RWRB (built-in marker names): no wrist centre WJC and forearm frame F "
                            "(from RWRA RWRB), no hand frame W (from RWRA RWRB RFIN)");
     free(r);
+
+    /* The landmarks: RSAC and CLAV as written (float32 millimetres: 1e-6 m), RSAA from the GHJC
+     * and pose_rsaa_* (0.03, 0, 0.035 m in T). */
+    static const char *const xyz = "xyz";
+    const double rsaa_off[3] = {0.03, 0.0, 0.035};
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_kinematics WHERE status = 'ok' AND landmark_note LIKE "
+                               "'markers; no RSAA%'"), 4);
+    for (int c = 0; c < 3; c++) {
+        char sql[300];
+        snprintf(sql, sizeof sql, "SELECT max(abs(rsac_trunk_%c_m - %.17g)) FROM trial_kinematics WHERE status = 'ok'",
+                 xyz[c], RSAC_T[c]);
+        KT_NEAR(q_double(db, sql), 0.0, 1e-6);
+        snprintf(sql, sizeof sql, "SELECT max(abs(clav_trunk_%c_m - %.17g)) FROM trial_kinematics WHERE status = 'ok'",
+                 xyz[c], CLAV_T[c]);
+        KT_NEAR(q_double(db, sql), 0.0, 1e-6);
+        snprintf(sql, sizeof sql, "SELECT max(abs(rsaa_trunk_%c_m - ghjc_trunk_%c_m - %.17g)) FROM trial_kinematics "
+                 "WHERE status = 'ok'", xyz[c], xyz[c], rsaa_off[c]);
+        KT_NEAR(q_double(db, sql), 0.0, 1e-15);
+    }
+    /* Both dynamics models. */
+    compute_dyn_options dopt = {.models = COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, .jobs = 1};
+    compute_dyn_stats ds;
+    pl_err err;
+    int drc = compute_dyn_run(db, &dopt, &ds, &err);
+    if (drc)
+        print_error("dynamics: %s\n", err.msg);
+    assert_int_equal(drc, PL_OK);
+    assert_int_equal(ds.computed, 8);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_dynamics WHERE status = 'ok' AND muscle_length IS NOT NULL "
+                               "AND ghjc_source = 'kinematics'"), 8);
+    static const char *const pairs[2][2] = {{"r_appb.c3d", "r_obp.c3d"}, {"l_appb.c3d", "l_obp.c3d"}};
+    for (int k = 0; k < 2; k++) {
+        char sql[800];
+        snprintf(sql, sizeof sql,
+                 "SELECT count(*) FROM trial_dynamics x JOIN trial_dynamics y USING (model) WHERE x.trial_id = "
+                 "(SELECT id FROM trial WHERE path LIKE '%%%s') AND y.trial_id = (SELECT id FROM trial WHERE path LIKE "
+                 "'%%%s') AND x.net = y.net AND x.drive = y.drive AND x.muscle_q = y.muscle_q AND x.muscle_length = "
+                 "y.muscle_length AND x.loads = y.loads AND x.ghjc_x_m = y.ghjc_x_m",
+                 pairs[k][0], pairs[k][1]);
+        assert_int_equal(q_int(db, sql), 2);
+    }
     db_close(db);
 }
 
