@@ -343,7 +343,7 @@ typedef struct dyn_inputs {
     char mass_source[200];
     double elbow_width, wrist_width; /* NaN: not measured */
     double ghjc[3], rsac[3], clav[3], rsaa[3]; /* trial means, trunk frame */
-    const char *ghjc_source;      /* "kinematics", "reconstructed" or "path" */
+    const char *ghjc_source;      /* "kinematics" or "path" */
     double *gpath, *gvel, *gacc;  /* with ghjc_path: n x 3, the GHJC in T and its rates */
     size_t ev_frame[4];
     double ev_pct[4];

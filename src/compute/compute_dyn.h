@@ -6,21 +6,22 @@
  * 4b (src/dyn/loads.h) from each frame's Newton-Euler pass, stored at full rate and in
  * cycle_load, event_load, load_peak and trial_load (schema/007_loads.sql).
  *
- * ARCHITECTURE.md "src/dyn": the stage reads one trial's kinematics (trial_kinematics,
- * trial_event, the stored GHJC), its markers (for the trial-mean muscle origins), the
- * pitcher's anthropometrics and model_param, builds the arm of src/dyn/model.h, runs the
- * engines of src/dyn on every frame and writes the results of all the trial's models in one
- * transaction, so a trial's moments are stored whole or not at all.
+ * ARCHITECTURE.md "src/dyn": the stage reads one trial's kinematics (trial_kinematics with
+ * the trial-mean GHJC and landmarks the kinematics stored, 016_kin_landmarks.sql;
+ * trial_event), the pitcher's anthropometrics and model_param (no marker), hands them to the
+ * leaf dyn_trial_compute (src/dyn/trial.h) once per model and writes the results of all the
+ * trial's models in one transaction, so a trial's moments are stored whole or not at all.
  *
  * Per trial and model: the body mass (the pitcher's latest anthropometrics row with a
  * mass; none fails every trial of that pitcher with a reason saying so), segment masses from
  * the selected table, the kinematics' L1..L8 (measured elbow and wrist widths win for the
- * radii), the trial-mean GHJC in the trunk frame (the kinematics' stored mean; for
- * kinematics stored without it, reconstructed from the markers and GH angles; with
+ * radii), the trial-mean GHJC in the trunk frame (the kinematics' stored mean; with
  * model_param ghjc_path = 1 the stored GHJC path itself, MODEL.md 4's measured-GHJC option),
- * the muscle origins from trial-mean markers in the trunk frame, the muscle laws of
- * MODEL.md 5 with rest lengths scaled by L4, the ball (MODEL.md 4: per model switch, at the
- * hand's end until ball release; only pitching trials whose events were found carry it).
+ * the muscle origins from the kinematics' trial-mean RSAC, CLAV and RSAA in the trunk frame,
+ * the muscle laws of MODEL.md 5 with rest lengths scaled by L4, the ball (MODEL.md 4: per
+ * model switch, at the hand's end until ball release; only pitching trials whose events were
+ * found carry it).  Kinematics stored without the landmarks (before 016) fail the trial,
+ * asking for a recompute.
  * Every frame runs both engines on the same bodies; the model's own engine gives `net`, the
  * other checks it (trial_dynamics.check_max_rel_diff).  Frames without kinematics give NaN
  * outputs, counted with a reason.  A trial whose input_hash is unchanged is skipped unless

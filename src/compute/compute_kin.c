@@ -1,14 +1,13 @@
 /* compute_kin.c - the kinematics stage (compute_kin.h; MODEL.md 1-3, 6, 7).
  *
  * The calling thread reads each trial's rows into a kin_job (markers decoded to doubles,
- * C3D events, the lead-foot plate's vertical force), hands it to the worker threads, and
- * stores the finished jobs in trial order, one transaction each.  Workers run the pure part
- * (compute_job) with workspaces of their own; only the calling thread touches SQLite.  The
- * functional GHJC of a session is fitted by the calling thread when it meets the session's
+ * C3D events, the lead-foot plate's vertical force, every plate's lab ground reaction force),
+ * hands it to the worker threads, and stores the finished jobs in trial order, one
+ * transaction each.  Workers run the leaf kin_trial_compute (src/kin/trial.h) with
+ * workspaces of their own; only the calling thread touches SQLite.  The functional GHJC of a
+ * session is fitted (kin_trial_ghjc_fit) by the calling thread when it meets the session's
  * first trial, before any of the session's trials is handed out, so every worker sees the
- * finished fit.  Pitching trials also get Driveline OpenBiomechanics' foot-plant events and
- * lower-body measures (kin/events.h, kin/lower.h; 008_lower_body.sql): the reader turns every
- * force plate into a lab ground reaction force, the worker finds the events and peaks. */
+ * finished fit.  Every read tells the end of the rows from an error, which stops the stage. */
 #include <math.h>
 #include <pthread.h>
 #include <stdarg.h>

@@ -3,10 +3,11 @@
  * curves, stored in trial_kinematics, trial_event and cycle (MODEL.md sections 1-3,
  * 6 and 7; schema/003_kinematics.sql documents every column).
  *
- * ARCHITECTURE.md "src/kin": the stage reads one trial's rows, calls the leaves of src/kin
- * (gapfill, filter, frames, ghjc, cardan, deriv, events, cycle) and writes the results in one
- * transaction per trial, so a trial's kinematics are stored whole or not at all.  Worker
- * threads compute; the calling thread alone reads and writes the database.
+ * ARCHITECTURE.md "src/kin": the stage reads one trial's rows into arrays, calls the leaf
+ * kin_trial_compute (src/kin/trial.h: the whole per-trial computation) and writes the
+ * results in one transaction per trial, so a trial's kinematics are stored whole or not at
+ * all.  Worker threads compute; the calling thread alone reads and writes the database, and a
+ * read error (not the end of the rows) stops the stage with its message.
  *
  * Per trial: the session's marker map (else the import-time model names of the built-in
  * map), the left-handed mirror (lab Y -> -Y and L/R names swapped), gap filling up to
@@ -14,7 +15,9 @@
  * (functional from the session's rom/model/static trial, fitted once per session, else the
  * offset fallback; the method is stored), the Cardan angles with clinical signs, unwrapped,
  * their derivatives (central or smoothing spline), the segment angular velocities, the
- * segment lengths L1..L8, and for pitching trials the four events and the pitch cycle.  A
+ * segment lengths L1..L8, the trial-mean GHJC, RSAC, CLAV and RSAA in the trunk frame that the
+ * dynamics need (016_kin_landmarks.sql), and for pitching trials the four events and the
+ * pitch cycle.  A
  * trial that cannot be computed (a required marker missing, a marker jumping further than
  * marker_jump_max_m between frames, no frame with usable markers) is stored as status
  * 'failed' with its reason and nothing else; a pitching trial whose events cannot all be
