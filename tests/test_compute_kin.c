@@ -1709,6 +1709,46 @@ static void test_fc_from_foot_markers(void **state)
     db_close(db);
 }
 
+/* A read error is not the end of the rows: a table the stage reads replaced by a view whose
+ * rows fail as SQLite steps to them (json() of a non-JSON text raises "malformed JSON")
+ * stops the stage with the read and SQLite's message, and stores nothing.  Read as "no more
+ * rows" instead, the events would vanish and the trial compute without them. */
+static void test_read_errors(void **state)
+{
+    (void)state;
+    static const struct { const char *table, *columns, *what; } cases[] = {
+        {"event", "id, trial_id, CASE WHEN json_valid('x') THEN label ELSE json('x') END AS label, context, time_s, "
+                  "frame, source", "reading C3D events"},
+        {"marker", "id, trial_id, idx, CASE WHEN json_valid('x') THEN label ELSE json('x') END AS label, bare_label, "
+                   "model_name, point_kind, n_valid, samples", "reading markers"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        char dir[300], f[400], buf[800], sql[600];
+        sqlite3 *db = fresh(k ? "rerr_m" : "rerr_e", dir, sizeof dir);
+        synth s = synth_default();
+        s.fc_event = 1;
+        file_in(f, sizeof f, dir, "t.c3d");
+        write_trial(f, &s);
+        snprintf(buf, sizeof buf, "file,pitcher,session_date,pitch_type\n%s/t.c3d,PE,2026-04-01,FF\n", dir);
+        write_subjects_and_trials(dir, "pitcher,throws,height_m,mass_kg\nPE,R,1.8,80\n", buf);
+        import_dir(db, dir);
+        import_csvs(db, dir);
+        snprintf(sql, sizeof sql, "ALTER TABLE %s RENAME TO %s_rows; CREATE VIEW %s AS SELECT %s FROM %s_rows;",
+                 cases[k].table, cases[k].table, cases[k].table, cases[k].columns, cases[k].table);
+        assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
+        compute_kin_options o = {.jobs = 1, .msg = quiet()};
+        compute_kin_stats st;
+        pl_err err;
+        pl_clear(&err);
+        int rc = compute_kin(db, &o, &st, &err);
+        assert_true(rc != PL_OK && rc != PL_EPARTIAL);
+        if (!strstr(err.msg, cases[k].what) || !strstr(err.msg, "malformed JSON"))
+            fail_msg("message \"%s\" lacks \"%s\" or SQLite's", err.msg, cases[k].what);
+        assert_int_equal(q_int(db, "SELECT count(*) FROM trial_kinematics"), 0);
+        db_close(db);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1729,6 +1769,7 @@ int main(void)
         cmocka_unit_test(test_fc_from_foot_markers),
         cmocka_unit_test(test_lab_marker_sets),
         cmocka_unit_test(test_lower_body),
+        cmocka_unit_test(test_read_errors),
     };
     return cmocka_run_group_tests(tests, setup, getenv("KEEP_TMP") ? NULL : teardown);
 }
