@@ -9,7 +9,6 @@
  * first trial, before any of the session's trials is handed out, so every worker sees the
  * finished fit.  Every read tells the end of the rows from an error, which stops the stage. */
 #include <math.h>
-#include <pthread.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -27,7 +26,9 @@
 #include "kin/segpose.h"
 #include "kin/trial.h"
 #include "names.h"
+#include "base/pool.h"
 #include "base/progress.h"
+#include "base/stage.h"
 #include "base/sbuf.h"
 #include "base/version.h"
 
@@ -37,7 +38,6 @@
 #define KIN_MAX_JOBS 64
 #define KIN_WINDOW_PER_JOB 4
 #define KIN_MAX_FRAMES 1000000u  /* over an hour at 250 Hz: a longer trial is refused, not allocated (~2 KiB a frame) */
-#define KIN_MAX_DELETES 8          /* statements in kin_delete.sql, at most */
 #define KIN_CHECKPOINT_PAGES 16384 /* WAL pages between checkpoints (64 MiB at 4 KiB pages) */
 #define KIN_MAX_CAL 256          /* entries of a stored calibration matrix (16 x 16, the C3D reader's cap) */
 
@@ -57,17 +57,7 @@ typedef struct kin_params {
     kin_segpose_map pose_map;  /* pose_labels, pose_axes: which pose is which segment */
 } kin_params;
 
-static int param_num(sqlite3 *db, const char *name, double *v, pl_err *err)
-{
-    int rc = db_param_double(db, name, v, err);
-    if (rc)
-        return pl_fail(err, PL_EDATA, "model parameter %s is missing or not a number", name);
-    if (!isfinite(*v))
-        return pl_fail(err, PL_EDATA, "model parameter %s is not finite", name);
-    return PL_OK;
-}
-
-static int load_params(sqlite3 *db, kin_params *p, pl_err *err)
+static int load_params(const stage_params *pp, kin_params *p, pl_err *err)
 {
     double v[16];
     static const char *const names[] = {"max_gap",          "filter_cutoff_hz",     "filter_order",
@@ -77,16 +67,16 @@ static int load_params(sqlite3 *db, kin_params *p, pl_err *err)
                                         "event_max_iterations", "cycle_points",     "marker_jump_max_m",
                                         "ghjc_min_rcond"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        int rc = param_num(db, names[i], &v[i], err);
+        int rc = stage_param(pp, names[i], &v[i], err);
         if (rc)
             return rc;
     }
     double lm_mer, lm_br, min_frames;
-    int rc = param_num(db, "cycle_landmark_mer_pct", &lm_mer, err);
+    int rc = stage_param(pp, "cycle_landmark_mer_pct", &lm_mer, err);
     if (!rc)
-        rc = param_num(db, "cycle_landmark_br_pct", &lm_br, err);
+        rc = stage_param(pp, "cycle_landmark_br_pct", &lm_br, err);
     if (!rc)
-        rc = param_num(db, "ghjc_min_frames", &min_frames, err);
+        rc = stage_param(pp, "ghjc_min_frames", &min_frames, err);
     if (rc)
         return rc;
     if (v[0] < 0 || v[0] != floor(v[0]))
@@ -122,20 +112,20 @@ static int load_params(sqlite3 *db, kin_params *p, pl_err *err)
     if (min_frames < 1 || min_frames != floor(min_frames))
         return pl_fail(err, PL_EDATA, "ghjc_min_frames must be a whole number >= 1, not %g", min_frames);
     p->t.ghjc_opts.min_frames = (size_t)min_frames;
-    if ((rc = param_num(db, "gravity", &p->t.gravity, err)) ||
-        (rc = param_num(db, "grf_filter_cutoff_hz", &p->t.grf_cutoff_hz, err)))
+    if ((rc = stage_param(pp, "gravity", &p->t.gravity, err)) ||
+        (rc = stage_param(pp, "grf_filter_cutoff_hz", &p->t.grf_cutoff_hz, err)))
         return rc;
     if (!(p->t.grf_cutoff_hz > 0))
         return pl_fail(err, PL_EDATA, "grf_filter_cutoff_hz must be positive, not %g", p->t.grf_cutoff_hz);
     p->t.landmark_mer_pct = lm_mer;
     p->t.landmark_br_pct = lm_br;
-    if ((rc = db_param_text(db, "deriv_method", p->deriv_method, sizeof p->deriv_method, err)))
-        return pl_fail(err, PL_EDATA, "model parameter deriv_method is missing or not text");
+    if ((rc = stage_param_text(pp, "deriv_method", p->deriv_method, sizeof p->deriv_method, err)))
+        return rc;
     if (strcmp(p->deriv_method, "central") && strcmp(p->deriv_method, "spline"))
         return pl_fail(err, PL_EDATA, "deriv_method must be central or spline, not \"%s\"", p->deriv_method);
     p->t.spline = !strcmp(p->deriv_method, "spline");
-    if ((rc = db_param_text(db, "cycle_registration", p->registration, sizeof p->registration, err)))
-        return pl_fail(err, PL_EDATA, "model parameter cycle_registration is missing or not text");
+    if ((rc = stage_param_text(pp, "cycle_registration", p->registration, sizeof p->registration, err)))
+        return rc;
     if (strcmp(p->registration, "linear") && strcmp(p->registration, "landmark"))
         return pl_fail(err, PL_EDATA, "cycle_registration must be linear or landmark, not \"%s\"", p->registration);
     p->t.landmark = !strcmp(p->registration, "landmark");
@@ -153,8 +143,7 @@ static int load_params(sqlite3 *db, kin_params *p, pl_err *err)
         if (kin_deriv_spline_lambda(p->t.spline_cutoff_hz, 4.0 * (p->t.spline_cutoff_hz + 1.0), &lam))
             return pl_fail(err, PL_EDATA, "deriv_spline_cutoff_hz must be positive, not %g", p->t.spline_cutoff_hz);
     }
-    if ((rc = db_param_set_hash(db, p->param_hash, err)))
-        return rc;
+    snprintf(p->param_hash, sizeof p->param_hash, "%s", stage_param_hash(pp));
     p->version = pitchlab_version();
     return PL_OK;
 }
@@ -282,86 +271,21 @@ static void compute_job(kin_job *j, kin_trial_ws *ws)
 
 /* ---- reading a trial (calling thread) ---------------------------------------------------- */
 
-typedef struct stmts {
-    sqlite3_stmt *markers, *map, *events, *plates, *cal, *analog, *cand, *ins_kin, *ins_ev, *ins_cyc;
-    sqlite3_stmt *poses;
-    sqlite3_stmt *grf_plates, *ins_lb;
-    sqlite3_stmt *del[KIN_MAX_DELETES]; /* the statements of kin_delete.sql */
-    size_t n_del;
-} stmts;
-
-static int prep(sqlite3 *db, const char *name, sqlite3_stmt **st, pl_err *err)
-{
-    const char *sql = db_query_text(name);
-    if (!sql)
-        return pl_fail(err, PL_ENOTFOUND, "no compiled-in SQL file %s", name);
-    return db_prepare(db, sql, st, err);
-}
-
-static int stmts_open(sqlite3 *db, stmts *s, pl_err *err)
-{
-    memset(s, 0, sizeof *s);
-    int rc = prep(db, "sql/queries/kin_markers.sql", &s->markers, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_marker_map.sql", &s->map, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_c3d_events.sql", &s->events, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_plate_channels.sql", &s->plates, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_cal_matrix.sql", &s->cal, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_analog.sql", &s->analog, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_ghjc_candidates.sql", &s->cand, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_insert_kinematics.sql", &s->ins_kin, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_insert_event.sql", &s->ins_ev, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_insert_cycle.sql", &s->ins_cyc, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_poses.sql", &s->poses, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_plates.sql", &s->grf_plates, err);
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_insert_lower_body.sql", &s->ins_lb, err);
-    /* kin_delete.sql holds several statements; each is prepared once, not once per trial. */
-    const char *tail = rc ? NULL : db_query_text("sql/queries/kin_delete.sql");
-    if (!rc && !tail)
-        rc = pl_fail(err, PL_ENOTFOUND, "no compiled-in SQL file sql/queries/kin_delete.sql");
-    while (!rc && tail && *tail) {
-        sqlite3_stmt *st = NULL;
-        if (sqlite3_prepare_v2(db, tail, -1, &st, &tail) != SQLITE_OK)
-            rc = db_fail(db, "sql/queries/kin_delete.sql", err);
-        else if (st && s->n_del == KIN_MAX_DELETES)
-            rc = pl_fail(err, PL_EDB, "sql/queries/kin_delete.sql has more than %d statements", KIN_MAX_DELETES);
-        if (st && !rc)
-            s->del[s->n_del++] = st;
-        else
-            sqlite3_finalize(st);
-    }
-    return rc;
-}
-
-static void stmts_close(stmts *s)
-{
-    sqlite3_finalize(s->markers);
-    sqlite3_finalize(s->map);
-    sqlite3_finalize(s->events);
-    sqlite3_finalize(s->plates);
-    sqlite3_finalize(s->cal);
-    sqlite3_finalize(s->analog);
-    sqlite3_finalize(s->cand);
-    sqlite3_finalize(s->ins_kin);
-    sqlite3_finalize(s->ins_ev);
-    sqlite3_finalize(s->ins_cyc);
-    sqlite3_finalize(s->poses);
-    sqlite3_finalize(s->grf_plates);
-    sqlite3_finalize(s->ins_lb);
-    for (size_t k = 0; k < s->n_del; k++)
-        sqlite3_finalize(s->del[k]);
-}
+/* The stage's statements (base/stage.h), by index. */
+enum {
+    KQ_MARKERS, KQ_MAP, KQ_EVENTS, KQ_PLATES, KQ_CAL, KQ_ANALOG, KQ_CAND, KQ_INS_KIN, KQ_INS_EV, KQ_INS_CYC,
+    KQ_POSES, KQ_GRF_PLATES, KQ_INS_LB, KQ_DELETE, KQ_TRIALS, KQ_STORED, KQ_N
+};
+static const char *const kin_queries[KQ_N] = {
+    "sql/queries/kin_markers.sql",           "sql/queries/kin_marker_map.sql",   "sql/queries/kin_c3d_events.sql",
+    "sql/queries/kin_plate_channels.sql",    "sql/queries/kin_cal_matrix.sql",   "sql/queries/kin_analog.sql",
+    "sql/queries/kin_ghjc_candidates.sql",   "sql/queries/kin_insert_kinematics.sql",
+    "sql/queries/kin_insert_event.sql",      "sql/queries/kin_insert_cycle.sql", "sql/queries/kin_poses.sql",
+    "sql/queries/kin_plates.sql",            "sql/queries/kin_insert_lower_body.sql",
+    "sql/queries/kin_delete.sql", /* several statements, run in order */
+    "sql/queries/kin_trials.sql",            "sql/queries/kin_stored.sql",
+};
+#define Q(s, i) stage_sql_get((s), (i))
 
 /* The trial row as kin_trials.sql selects it. */
 typedef struct trial_row {
@@ -381,18 +305,18 @@ static int read_end(sqlite3_stmt *st, int r, const char *what, pl_err *err)
 }
 
 /* The session's marker map (NULL when it has none: the import-time model names apply). */
-static int load_map(stmts *s, long long map_id, names_map **out, sbuf *text, pl_err *err)
+static int load_map(stage_sql *s, long long map_id, names_map **out, sbuf *text, pl_err *err)
 {
     *out = NULL;
     if (!map_id)
         return PL_OK;
     if (names_map_alloc(out))
         return pl_fail(err, PL_ENOMEM, "out of memory for a marker map");
-    sqlite3_bind_int64(s->map, 1, map_id);
+    sqlite3_bind_int64(Q(s, KQ_MAP), 1, map_id);
     int rc = PL_OK, r;
-    while (!rc && (r = sqlite3_step(s->map)) == SQLITE_ROW) {
-        const char *label = (const char *)sqlite3_column_text(s->map, 0);
-        const char *model = (const char *)sqlite3_column_text(s->map, 1);
+    while (!rc && (r = sqlite3_step(Q(s, KQ_MAP))) == SQLITE_ROW) {
+        const char *label = (const char *)sqlite3_column_text(Q(s, KQ_MAP), 0);
+        const char *model = (const char *)sqlite3_column_text(Q(s, KQ_MAP), 1);
         names_error ne;
         if (names_map_set(*out, label, model, &ne))
             rc = pl_fail(err, PL_EDATA, "marker map %lld: %s", map_id, ne.message);
@@ -400,16 +324,16 @@ static int load_map(stmts *s, long long map_id, names_map **out, sbuf *text, pl_
             sbuf_addf(text, "%s=%s;", label ? label : "", model ? model : "");
     }
     if (!rc)
-        rc = read_end(s->map, r, "reading the marker map", err);
-    sqlite3_reset(s->map);
+        rc = read_end(Q(s, KQ_MAP), r, "reading the marker map", err);
+    sqlite3_reset(Q(s, KQ_MAP));
     return rc;
 }
 
 /* Reads the markers of trial `id` into j->mk by model name.  Returns -1 with j->reason for a
  * trial that cannot be computed, 0 on success, a pl_code for database trouble. */
-static int load_markers(stmts *s, long long id, const names_map *map, kin_job *j, pl_err *err)
+static int load_markers(stage_sql *s, long long id, const names_map *map, kin_job *j, pl_err *err)
 {
-    sqlite3_stmt *st = s->markers;
+    sqlite3_stmt *st = Q(s, KQ_MARKERS);
     sqlite3_bind_int64(st, 1, id);
     const char *owner[M_COUNT] = {0};
     char owner_buf[M_COUNT][64];
@@ -476,9 +400,9 @@ static int load_markers(stmts *s, long long id, const names_map *map, kin_job *j
 }
 
 /* C3D events of the lead side's foot contact and of the release. */
-static int load_events(stmts *s, kin_job *j, pl_err *err)
+static int load_events(stage_sql *s, kin_job *j, pl_err *err)
 {
-    sqlite3_stmt *st = s->events;
+    sqlite3_stmt *st = Q(s, KQ_EVENTS);
     sqlite3_bind_int64(st, 1, j->id);
     const char *lead = j->left ? "Right" : "Left";
     int r;
@@ -507,7 +431,7 @@ static int load_events(stmts *s, kin_job *j, pl_err *err)
  * filled (and the markers' failure cleared), -1 leaving the failure as it is when the poses
  * are not there, a pl_code for memory trouble.  The lead foot's and toes' pose origins stand
  * in for the heel and toe markers of the foot-contact search when those are absent. */
-static int load_poses(stmts *s, kin_job *j, pl_err *err)
+static int load_poses(stage_sql *s, kin_job *j, pl_err *err)
 {
     const kin_segpose_map *m = &j->p->pose_map;
     const int arm = j->left ? KIN_SP_L_UPPER_ARM : KIN_SP_R_UPPER_ARM;
@@ -516,7 +440,7 @@ static int load_poses(stmts *s, kin_job *j, pl_err *err)
     size_t n = j->n;
     double *got[KIN_NSEG + 3] = {0}; /* the four segments, pelvis, lead foot, lead toes (origins) */
     const int slot_seg[KIN_NSEG + 3] = {want[0], want[1], want[2], want[3], KIN_SP_PELVIS, foot, foot + 1};
-    sqlite3_stmt *st = s->poses;
+    sqlite3_stmt *st = Q(s, KQ_POSES);
     sqlite3_bind_int64(st, 1, j->id);
     int rc = 0, r;
     while (!rc && (r = sqlite3_step(st)) == SQLITE_ROW) {
@@ -592,9 +516,9 @@ static int load_poses(stmts *s, kin_job *j, pl_err *err)
 
 /* One analog channel (chan1 1-based), or NULL when it is absent or does not decode; a read
  * error sets *rc (a pl_code, err filled). */
-static double *load_channel(stmts *s, long long trial, long long chan1, size_t *n, int *rc, pl_err *err)
+static double *load_channel(stage_sql *s, long long trial, long long chan1, size_t *n, int *rc, pl_err *err)
 {
-    sqlite3_stmt *st = s->analog;
+    sqlite3_stmt *st = Q(s, KQ_ANALOG);
     sqlite3_bind_int64(st, 1, trial);
     sqlite3_bind_int64(st, 2, chan1 - 1);
     double *v = NULL;
@@ -618,7 +542,7 @@ static double *load_channel(stmts *s, long long trial, long long chan1, size_t *
 
 /* The vertical force of one plate: channel Fz (position 2) of types 1, 2 and 4 (through the
  * calibration matrix's Fz row for type 4), the sum of fz1..fz4 (positions 4-7) for type 3. */
-static double *plate_fz(stmts *s, long long trial, int type, const long long *chan, size_t nchan, const char *cal,
+static double *plate_fz(stage_sql *s, long long trial, int type, const long long *chan, size_t nchan, const char *cal,
                         size_t *n, int *rc, pl_err *err)
 {
     double w[8] = {0};
@@ -632,18 +556,18 @@ static double *plate_fz(stmts *s, long long trial, int type, const long long *ch
             /* The Fz row of the matrix, whose rows C3D pads to the file's largest plate. */
             double cv[KIN_MAX_CAL] = {0};
             size_t ncv = 0;
-            sqlite3_bind_text(s->cal, 1, cal, -1, SQLITE_STATIC);
+            sqlite3_bind_text(Q(s, KQ_CAL), 1, cal, -1, SQLITE_STATIC);
             int r;
-            while ((r = sqlite3_step(s->cal)) == SQLITE_ROW) {
-                long long k = sqlite3_column_int64(s->cal, 0);
+            while ((r = sqlite3_step(Q(s, KQ_CAL))) == SQLITE_ROW) {
+                long long k = sqlite3_column_int64(Q(s, KQ_CAL), 0);
                 if (k >= 0 && k < KIN_MAX_CAL) {
-                    cv[k] = sqlite3_column_double(s->cal, 1);
+                    cv[k] = sqlite3_column_double(Q(s, KQ_CAL), 1);
                     ncv = (size_t)k + 1 > ncv ? (size_t)k + 1 : ncv;
                 }
             }
             if (!*rc)
-                *rc = read_end(s->cal, r, "reading a force plate's calibration matrix", err);
-            sqlite3_reset(s->cal);
+                *rc = read_end(Q(s, KQ_CAL), r, "reading a force plate's calibration matrix", err);
+            sqlite3_reset(Q(s, KQ_CAL));
             size_t cols = kin_lower_cal_columns(ncv, nchan);
             for (size_t c = 0; cols && c < nchan && c < 8; c++)
                 w[c] = cv[2 * cols + c];
@@ -681,7 +605,7 @@ static double *plate_fz(stmts *s, long long trial, int type, const long long *ch
 
 /* The lead-foot plate: of the plates whose |Fz| ever exceeds the threshold, the one loaded
  * last (the rear foot stands on its plate from the start; the lead foot lands later). */
-static int load_plates(stmts *s, kin_job *j, double analog_rate, pl_err *err)
+static int load_plates(stage_sql *s, kin_job *j, double analog_rate, pl_err *err)
 {
     if (!(analog_rate > 0) || !(j->rate > 0))
         return PL_OK;
@@ -690,7 +614,7 @@ static int load_plates(stmts *s, kin_job *j, double analog_rate, pl_err *err)
     if (apf < 1 || fabs(ratio - (double)apf) > 1e-6 * ratio)
         return PL_OK;
     int rc = PL_OK;
-    sqlite3_stmt *st = s->plates;
+    sqlite3_stmt *st = Q(s, KQ_PLATES);
     sqlite3_bind_int64(st, 1, j->id);
     long long chans[16];
     size_t nchan = 0;
@@ -769,11 +693,11 @@ static size_t json_numbers(const char *t, double *out, size_t cap)
  * the plate loaded last past fc_force_threshold_n under the lead foot and the one loaded
  * first under the rear foot (kin_trial_compute mirrors and low-passes them).  A plate that
  * cannot be read is left out. */
-static int load_grf(stmts *s, kin_job *j, double analog_rate, pl_err *err)
+static int load_grf(stage_sql *s, kin_job *j, double analog_rate, pl_err *err)
 {
     if (!(analog_rate > 0))
         return PL_OK;
-    sqlite3_stmt *st = s->grf_plates;
+    sqlite3_stmt *st = Q(s, KQ_GRF_PLATES);
     sqlite3_bind_int64(st, 1, j->id);
     size_t onset[2] = {0, 0};
     int rc = PL_OK, r;
@@ -849,7 +773,7 @@ static void parse_dir(const char *d, int left, double out[3])
 
 /* Builds a job for trial row t.  Returns 0 with the job in *out (its failed flag set when the
  * trial's own data make it fail), or a pl_code for database or memory trouble. */
-static int load_job(stmts *s, const trial_row *t, const kin_params *p, const names_map *map, const ghjc_session *g,
+static int load_job(stage_sql *s, const trial_row *t, const kin_params *p, const names_map *map, const ghjc_session *g,
                     const char *input_hash, kin_job **out, pl_err *err)
 {
     kin_job *j = calloc(1, sizeof *j);
@@ -888,12 +812,12 @@ static int load_job(stmts *s, const trial_row *t, const kin_params *p, const nam
 }
 
 /* The pose_ parameters of 013_poses.sql. */
-static int load_pose_params(sqlite3 *db, kin_params *p, pl_err *err)
+static int load_pose_params(const stage_params *pp, kin_params *p, pl_err *err)
 {
     char labels[1024], axes[64], why[200];
-    int rc = db_param_text(db, "pose_labels", labels, sizeof labels, err);
+    int rc = stage_param_text(pp, "pose_labels", labels, sizeof labels, err);
     if (!rc)
-        rc = db_param_text(db, "pose_axes", axes, sizeof axes, err);
+        rc = stage_param_text(pp, "pose_axes", axes, sizeof axes, err);
     if (rc)
         return pl_fail(err, PL_EDATA, "model parameters pose_labels and pose_axes are needed (text values)");
     if (kin_segpose_map_parse(labels, axes, &p->pose_map, why, sizeof why))
@@ -902,7 +826,7 @@ static int load_pose_params(sqlite3 *db, kin_params *p, pl_err *err)
                                          "pose_wrist_radius_m", "pose_hand_length_m"};
     double v[5];
     for (int k = 0; k < 5; k++) {
-        if ((rc = param_num(db, names[k], &v[k], err)))
+        if ((rc = stage_param(pp, names[k], &v[k], err)))
             return rc;
         if (!(v[k] > 0))
             return pl_fail(err, PL_EDATA, "model parameter %s must be positive, not %g", names[k], v[k]);
@@ -915,7 +839,7 @@ static int load_pose_params(sqlite3 *db, kin_params *p, pl_err *err)
         for (int c = 0; c < 3; c++) {
             char name[48];
             snprintf(name, sizeof name, "pose_%s_%c_m", lm[k], "xyz"[c]);
-            if ((rc = param_num(db, name, &p->t.pose_lm[k][c], err)))
+            if ((rc = stage_param(pp, name, &p->t.pose_lm[k][c], err)))
                 return rc;
         }
     return PL_OK;
@@ -923,7 +847,7 @@ static int load_pose_params(sqlite3 *db, kin_params *p, pl_err *err)
 
 /* ---- the session's functional GHJC -------------------------------------------------------- */
 
-static int fit_session(stmts *s, long long session_id, const trial_row *t, const kin_params *p,
+static int fit_session(stage_sql *s, long long session_id, const trial_row *t, const kin_params *p,
                        const names_map *map, ghjc_session *g, pl_err *err)
 {
     memset(g, 0, sizeof *g);
@@ -937,17 +861,17 @@ static int fit_session(stmts *s, long long session_id, const trial_row *t, const
     int rc = PL_OK;
     if (session_id) {
         int r;
-        sqlite3_bind_int64(s->cand, 1, session_id);
-        while ((r = sqlite3_step(s->cand)) == SQLITE_ROW) {
+        sqlite3_bind_int64(Q(s, KQ_CAND), 1, session_id);
+        while ((r = sqlite3_step(Q(s, KQ_CAND))) == SQLITE_ROW) {
             if (n < MAX_CANDIDATES) {
-                ids[n] = sqlite3_column_int64(s->cand, 0);
-                frames[n] = sqlite3_column_int64(s->cand, 2);
-                rates[n++] = sqlite3_column_double(s->cand, 3);
+                ids[n] = sqlite3_column_int64(Q(s, KQ_CAND), 0);
+                frames[n] = sqlite3_column_int64(Q(s, KQ_CAND), 2);
+                rates[n++] = sqlite3_column_double(Q(s, KQ_CAND), 3);
             }
-            sbuf_addf(&hs, "%s;", (const char *)sqlite3_column_text(s->cand, 1));
+            sbuf_addf(&hs, "%s;", (const char *)sqlite3_column_text(Q(s, KQ_CAND), 1));
         }
-        rc = read_end(s->cand, r, "reading the session's GHJC trials", err);
-        sqlite3_reset(s->cand);
+        rc = read_end(Q(s, KQ_CAND), r, "reading the session's GHJC trials", err);
+        sqlite3_reset(Q(s, KQ_CAND));
     }
     if (rc) {
         sbuf_free(&hs);
@@ -1011,7 +935,7 @@ static int bind_doubles(sqlite3_stmt *st, int i, const double *v, size_t n, size
  * trial whose stored input hash already equals j's, stored meanwhile by another pitchlab, is
  * left as it is and *skipped set: the check runs inside the write transaction, so of two
  * processes computing the same trial exactly one stores it. */
-static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *p, sqlite3_stmt *recheck, int *skipped,
+static int store_job(sqlite3 *db, stage_sql *s, const kin_job *j, const kin_params *p, sqlite3_stmt *recheck, int *skipped,
                      pl_err *err)
 {
     char now[32];
@@ -1033,11 +957,12 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
             return rc;
         }
     }
-    for (size_t k = 0; !rc && k < s->n_del; k++) {
-        sqlite3_bind_int64(s->del[k], 1, j->id);
-        rc = db_step_reset(db, s->del[k], "removing earlier kinematics", err);
+    for (size_t k = 0; !rc && k < stage_sql_count(s, KQ_DELETE); k++) {
+        sqlite3_stmt *del = stage_sql_at(s, KQ_DELETE, k);
+        sqlite3_bind_int64(del, 1, j->id);
+        rc = db_step_reset(db, del, "removing earlier kinematics", err);
     }
-    sqlite3_stmt *st = s->ins_kin;
+    sqlite3_stmt *st = Q(s, KQ_INS_KIN);
     if (!rc) {
         sqlite3_bind_int64(st, 1, j->id);
         sqlite3_bind_text(st, 2, j->r.failed ? "failed" : "ok", -1, SQLITE_STATIC);
@@ -1120,7 +1045,7 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
     }
     for (int e = 0; !rc && !j->r.failed && j->r.events_ok && e < KIN_EVENT_N; e++) {
         const kin_event *ev = &j->r.ev.ev[e];
-        st = s->ins_ev;
+        st = Q(s, KQ_INS_EV);
         sqlite3_bind_int64(st, 1, j->id);
         sqlite3_bind_text(st, 2, kin_event_name((kin_event_id)e), -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 3, (sqlite3_int64)ev->frame);
@@ -1138,7 +1063,7 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
         const kin_event *ev = &j->r.foot.ev[e];
         if (!ev->found)
             continue;
-        st = s->ins_ev;
+        st = Q(s, KQ_INS_EV);
         sqlite3_bind_int64(st, 1, j->id);
         sqlite3_bind_text(st, 2, kin_foot_event_name((kin_foot_event_id)e), -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 3, (sqlite3_int64)ev->frame);
@@ -1153,7 +1078,7 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
         rc = db_step_reset(db, st, "storing trial_event", err);
     }
     if (!rc && !j->r.failed && j->r.events_ok && j->r.has_lower) {
-        st = s->ins_lb;
+        st = Q(s, KQ_INS_LB);
         sqlite3_bind_int64(st, 1, j->id);
         sqlite3_bind_text(st, 2, j->r.lb.fp_is_fp100 ? "FP100" : "FC", -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 3, (sqlite3_int64)j->r.lb.fp_frame);
@@ -1186,7 +1111,7 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
         rc = db_step_reset(db, st, "storing trial_lower_body", err);
     }
     if (!rc && !j->r.failed && j->r.events_ok) {
-        st = s->ins_cyc;
+        st = Q(s, KQ_INS_CYC);
         rc = db_cycle_points(db, p->t.cycle_points, err);
         if (!rc) {
             sqlite3_bind_int64(st, 1, j->id);
@@ -1208,42 +1133,8 @@ static int store_job(sqlite3 *db, stmts *s, const kin_job *j, const kin_params *
 
 /* ---- the batch: reader, workers, writer -------------------------------------------------- */
 
-typedef struct pool {
-    kin_job **slots;           /* slot i % window: job i, handed in by the reader */
-    unsigned char *done;       /* per slot: computed */
-    size_t window;
-    size_t next_claim, loaded; /* jobs claimed by workers / handed in */
-    int stop;
-    pthread_mutex_t mu;
-    pthread_cond_t work, finished;
-} pool;
-
-static void *worker_main(void *arg)
-{
-    pool *pl = arg;
-    kin_trial_ws *ws = NULL;
-    if (kin_trial_ws_alloc(&ws))
-        ws = NULL; /* every trial then fails naming the missing workspace */
-    for (;;) {
-        pthread_mutex_lock(&pl->mu);
-        while (!pl->stop && pl->next_claim >= pl->loaded)
-            pthread_cond_wait(&pl->work, &pl->mu);
-        if (pl->next_claim >= pl->loaded) {
-            pthread_mutex_unlock(&pl->mu);
-            break;
-        }
-        size_t i = pl->next_claim++;
-        kin_job *j = pl->slots[i % pl->window];
-        pthread_mutex_unlock(&pl->mu);
-        compute_job(j, ws);
-        pthread_mutex_lock(&pl->mu);
-        pl->done[i % pl->window] = 1;
-        pthread_cond_broadcast(&pl->finished);
-        pthread_mutex_unlock(&pl->mu);
-    }
-    kin_trial_ws_free(ws);
-    return NULL;
-}
+/* The worker's part of job seq (base/pool.h): the job waits in slot seq % window. */
+static int run_job(void *arg, size_t seq, size_t worker);
 
 static int ncores(void)
 {
@@ -1307,14 +1198,15 @@ typedef struct batch {
     const compute_kin_options *o;
     compute_kin_stats *st;
     kin_params p;
-    stmts s;
-    sqlite3_stmt *tq;
-    sqlite3_stmt *stored_q;    /* kin_stored.sql */
+    stage_sql *s;
     int stored_ok;             /* the last trial stored_hash_now read has status 'ok' */
     int file_checked;          /* db_quick_check ran (once per run, see store_next) */
     trial_row *rows;           /* the work list, read whole before any write (see compute_kin) */
     size_t n_rows, next_row;
-    pool pl;
+    pool *workers;             /* base/pool.h: jobs computed in order of hand-in */
+    kin_job **slots;           /* slot seq % window: job seq, handed in by the reader */
+    size_t window;
+    kin_trial_ws **ws;         /* one per worker */
     ghjc_session **sessions;   /* each allocated alone, so jobs may point at them */
     size_t n_sessions;
     names_map *map;
@@ -1328,15 +1220,22 @@ typedef struct batch {
  * list was read), "" when it has none. */
 static int stored_hash_now(batch *b, long long id, char *buf, size_t n, pl_err *err)
 {
-    sqlite3_bind_int64(b->stored_q, 1, id);
-    int r = sqlite3_step(b->stored_q);
-    const char *h = r == SQLITE_ROW ? (const char *)sqlite3_column_text(b->stored_q, 0) : NULL;
-    const char *status = r == SQLITE_ROW ? (const char *)sqlite3_column_text(b->stored_q, 1) : NULL;
+    sqlite3_bind_int64(Q(b->s, KQ_STORED), 1, id);
+    int r = sqlite3_step(Q(b->s, KQ_STORED));
+    const char *h = r == SQLITE_ROW ? (const char *)sqlite3_column_text(Q(b->s, KQ_STORED), 0) : NULL;
+    const char *status = r == SQLITE_ROW ? (const char *)sqlite3_column_text(Q(b->s, KQ_STORED), 1) : NULL;
     b->stored_ok = status && !strcmp(status, "ok");
     snprintf(buf, n, "%s", h ? h : "");
     int rc = r == SQLITE_ROW || r == SQLITE_DONE ? PL_OK : db_fail(b->db, "reading stored kinematics", err);
-    sqlite3_reset(b->stored_q);
+    sqlite3_reset(Q(b->s, KQ_STORED));
     return rc;
+}
+
+static int run_job(void *arg, size_t seq, size_t worker)
+{
+    batch *b = arg;
+    compute_job(b->slots[seq % b->window], b->ws[worker]);
+    return 0;
 }
 
 /* Reads trials until one job is handed to the workers (*handed_one = 1) or the trials end
@@ -1357,7 +1256,7 @@ static int hand_in_next(batch *b, int *more, pl_err *err)
             b->map = NULL;
             sbuf_reset(&b->map_text);
             b->map_id = t.map_id;
-            rc = load_map(&b->s, t.map_id, &b->map, &b->map_text, err);
+            rc = load_map(b->s, t.map_id, &b->map, &b->map_text, err);
         }
         ghjc_session *g = NULL;
         for (size_t k = 0; !rc && k < b->n_sessions; k++)
@@ -1374,7 +1273,7 @@ static int hand_in_next(batch *b, int *more, pl_err *err)
                 rc = pl_fail(err, PL_ENOMEM, "out of memory");
             } else {
                 b->sessions[b->n_sessions++] = g;
-                rc = fit_session(&b->s, t.session_id, &t, &b->p, b->map, g, err);
+                rc = fit_session(b->s, t.session_id, &t, &b->p, b->map, g, err);
             }
         }
         if (rc) {
@@ -1390,20 +1289,22 @@ static int hand_in_next(batch *b, int *more, pl_err *err)
             continue;
         }
         kin_job *j = NULL;
-        rc = load_job(&b->s, &t, &b->p, b->map, g, ih, &j, err);
+        rc = load_job(b->s, &t, &b->p, b->map, g, ih, &j, err);
         if (rc) {
             job_free(j);
             free(t.path);
             return rc;
         }
         j->path = t.path;
-        size_t slot = b->handed % b->pl.window;
-        pthread_mutex_lock(&b->pl.mu);
-        b->pl.slots[slot] = j;
-        b->pl.done[slot] = 0;
-        b->pl.loaded = ++b->handed;
-        pthread_cond_broadcast(&b->pl.work);
-        pthread_mutex_unlock(&b->pl.mu);
+        b->slots[b->handed % b->window] = j;
+        size_t seq;
+        int prc = pool_submit(b->workers, run_job, b, 0, &seq);
+        if (prc != POOL_OK) {
+            b->slots[b->handed % b->window] = NULL;
+            job_free(j);
+            return pl_fail(err, PL_ENOMEM, "handing a trial to the workers: %s", pool_strerror(prc));
+        }
+        b->handed++;
         return PL_OK;
     }
 }
@@ -1411,13 +1312,13 @@ static int hand_in_next(batch *b, int *more, pl_err *err)
 /* Waits for the oldest handed-in job and stores it. */
 static int store_next(batch *b, pl_err *err)
 {
-    size_t slot = b->stored % b->pl.window;
-    pthread_mutex_lock(&b->pl.mu);
-    while (!b->pl.done[slot])
-        pthread_cond_wait(&b->pl.finished, &b->pl.mu);
-    kin_job *j = b->pl.slots[slot];
-    b->pl.slots[slot] = NULL;
-    pthread_mutex_unlock(&b->pl.mu);
+    size_t seq;
+    int status;
+    int prc = pool_next(b->workers, &seq, &status);
+    if (prc != POOL_OK) /* store_next runs only while jobs are pending */
+        return pl_fail(err, PL_EDATA, "the compute threads: %s", pool_strerror(prc));
+    kin_job *j = b->slots[seq % b->window];
+    b->slots[seq % b->window] = NULL;
     pl_err werr;
     pl_clear(&werr);
     int skipped = 0;
@@ -1433,7 +1334,7 @@ static int store_next(batch *b, pl_err *err)
         }
     }
     if (!rc)
-        rc = store_job(b->db, &b->s, j, &b->p, b->o->force ? NULL : b->stored_q, &skipped, &werr);
+        rc = store_job(b->db, b->s, j, &b->p, b->o->force ? NULL : Q(b->s, KQ_STORED), &skipped, &werr);
     if (!rc && skipped) {
         /* Stored meanwhile by another pitchlab with the same inputs: done once is enough. */
         b->st->unchanged++;
@@ -1473,28 +1374,28 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
     b->st = st;
     b->map_id = -1;
     sbuf_init(&b->map_text);
-    int rc = load_params(db, &b->p, err);
+    stage_params *pp = NULL;
+    int rc = stage_params_open(db, &pp, err);
     if (!rc)
-        rc = load_pose_params(db, &b->p, err);
+        rc = load_params(pp, &b->p, err);
     if (!rc)
-        rc = stmts_open(db, &b->s, err);
+        rc = load_pose_params(pp, &b->p, err);
+    stage_params_close(pp);
     if (!rc)
-        rc = prep(db, "sql/queries/kin_trials.sql", &b->tq, err);
+        rc = stage_sql_open(db, kin_queries, KQ_N, &b->s, err);
     if (!rc && o->trial_id > 0)
-        sqlite3_bind_int64(b->tq, 1, o->trial_id);
+        sqlite3_bind_int64(Q(b->s, KQ_TRIALS), 1, o->trial_id);
     if (!rc) {
-        sqlite3_bind_int64(b->tq, 2, o->shard.n);
-        sqlite3_bind_int64(b->tq, 3, o->shard.k);
+        sqlite3_bind_int64(Q(b->s, KQ_TRIALS), 2, o->shard.n);
+        sqlite3_bind_int64(Q(b->s, KQ_TRIALS), 3, o->shard.k);
     }
-    if (!rc)
-        rc = prep(db, "sql/queries/kin_stored.sql", &b->stored_q, err);
     /* The work list is read whole and the statement reset before the first trial is stored:
      * a statement still reading would hold its snapshot across BEGIN IMMEDIATE, and once
      * another pitchlab committed, SQLite could only answer SQLITE_BUSY_SNAPSHOT, which no
      * busy timeout waits out. */
     size_t cap = 0;
     int step = SQLITE_DONE;
-    while (!rc && (step = sqlite3_step(b->tq)) == SQLITE_ROW) {
+    while (!rc && (step = sqlite3_step(Q(b->s, KQ_TRIALS))) == SQLITE_ROW) {
         if (b->n_rows == cap) {
             cap = cap ? 2 * cap : 256;
             trial_row *nr = realloc(b->rows, cap * sizeof *nr);
@@ -1504,37 +1405,33 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
             }
             b->rows = nr;
         }
-        if (read_row(b->tq, &b->rows[b->n_rows]))
+        if (read_row(Q(b->s, KQ_TRIALS), &b->rows[b->n_rows]))
             rc = pl_fail(err, PL_ENOMEM, "out of memory for the list of trials");
         else
             b->n_rows++;
     }
     if (!rc && step != SQLITE_DONE)
         rc = db_fail(db, "reading trials", err);
-    if (b->tq)
-        sqlite3_reset(b->tq);
+    if (b->s)
+        sqlite3_reset(Q(b->s, KQ_TRIALS));
     size_t total = b->n_rows;
     if (!rc && o->trial_id > 0 && total == 0)
         rc = pl_fail(err, PL_ENOTFOUND, "no trial %lld", o->trial_id);
     st->trials = total;
 
     int jobs = o->jobs > 0 ? (o->jobs > KIN_MAX_JOBS ? KIN_MAX_JOBS : o->jobs) : ncores();
-    pool *pl = &b->pl;
-    pl->window = (size_t)jobs * KIN_WINDOW_PER_JOB;
-    pl->slots = calloc(pl->window, sizeof *pl->slots);
-    pl->done = calloc(pl->window, 1);
-    if (!rc && (!pl->slots || !pl->done))
+    b->window = (size_t)jobs * KIN_WINDOW_PER_JOB;
+    if (!rc) {
+        int prc = pool_open((size_t)jobs, b->window, 0, &b->workers);
+        if (prc != POOL_OK)
+            rc = pl_fail(err, PL_ENOMEM, "cannot start the compute threads: %s", pool_strerror(prc));
+    }
+    size_t nws = b->workers ? pool_threads(b->workers) : 0;
+    if (!rc && (!(b->slots = calloc(b->window, sizeof *b->slots)) || !(b->ws = calloc(nws, sizeof *b->ws))))
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
-    pthread_mutex_init(&pl->mu, NULL);
-    pthread_cond_init(&pl->work, NULL);
-    pthread_cond_init(&pl->finished, NULL);
-    pthread_t tid[KIN_MAX_JOBS];
-    int started = 0;
-    for (; !rc && started < jobs; started++)
-        if (pthread_create(&tid[started], NULL, worker_main, pl) != 0)
-            break;
-    if (!rc && started == 0)
-        rc = pl_fail(err, PL_ENOMEM, "cannot start a compute thread");
+    for (size_t k = 0; !rc && k < nws; k++)
+        if (kin_trial_ws_alloc(&b->ws[k]))
+            rc = pl_fail(err, PL_ENOMEM, "out of memory for the workers' workspaces");
 
     /* As the importer does: checkpoint the WAL every KIN_CHECKPOINT_PAGES rather than every
      * 1,000 pages, since each checkpoint syncs and a trial writes some 30 pages. */
@@ -1542,7 +1439,7 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
     progress_start(&b->bar, o->progress ? o->msg : NULL, "compute", total);
     int more = 1;
     while (!rc && (more || b->stored < b->handed)) {
-        if (more && b->handed - b->stored < pl->window)
+        if (more && pool_room(b->workers, 0))
             rc = hand_in_next(b, &more, err);
         else
             rc = store_next(b, err);
@@ -1550,27 +1447,19 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
     progress_end(&b->bar);
     sqlite3_wal_autocheckpoint(db, 1000);
 
-    pthread_mutex_lock(&pl->mu);
-    pl->stop = 1;
-    pthread_cond_broadcast(&pl->work);
-    pthread_mutex_unlock(&pl->mu);
-    for (int k = 0; k < started; k++)
-        pthread_join(tid[k], NULL);
-    for (size_t k = 0; pl->slots && k < pl->window; k++)
-        job_free(pl->slots[k]);
-    pthread_mutex_destroy(&pl->mu);
-    pthread_cond_destroy(&pl->work);
-    pthread_cond_destroy(&pl->finished);
-    free(pl->slots);
-    free(pl->done);
+    pool_close(b->workers);
+    for (size_t k = 0; b->slots && k < b->window; k++)
+        job_free(b->slots[k]);
+    free(b->slots);
+    for (size_t k = 0; b->ws && k < nws; k++)
+        kin_trial_ws_free(b->ws[k]);
+    free(b->ws);
     for (size_t k = 0; k < b->n_sessions; k++)
         free(b->sessions[k]);
     free(b->sessions);
     names_map_free(b->map);
     sbuf_free(&b->map_text);
-    stmts_close(&b->s);
-    sqlite3_finalize(b->tq);
-    sqlite3_finalize(b->stored_q);
+    stage_sql_close(b->s);
     for (size_t k = b->next_row; k < b->n_rows; k++)
         free(b->rows[k].path);
     free(b->rows);
@@ -1593,7 +1482,7 @@ static void put_value(FILE *out, double v, double scale)
 int compute_kin_export_csv(sqlite3 *db, long long trial_id, FILE *out, pl_err *err)
 {
     sqlite3_stmt *st;
-    int rc = prep(db, "sql/queries/kin_export.sql", &st, err);
+    int rc = stage_prepare(db, "sql/queries/kin_export.sql", &st, err);
     if (rc)
         return rc;
     sqlite3_bind_int64(st, 1, trial_id);
