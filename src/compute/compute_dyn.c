@@ -9,7 +9,6 @@
  * trial's own data fails before the transaction begins, so a failed pair leaves only its
  * 'failed' row. */
 #include <math.h>
-#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,7 +18,9 @@
 #include "base/blob.h"
 #include "base/db.h"
 #include "base/hash.h"
+#include "base/pool.h"
 #include "base/progress.h"
+#include "base/stage.h"
 #include "base/version.h"
 #include "dyn/loads.h"
 #include "dyn/model.h"
@@ -37,7 +38,6 @@
 #define NPOW DYN_LOAD_NPOWER   /* 6 joint powers */
 #define NFIELD 5              /* the field's names of five load components (export) */
 #define NEXPORT (NANG * (2 + NM) + 3 + 3 * NM + NLOAD + NFIELD)
-#define NDEL 7                /* statements of dyn_delete.sql */
 #define DYN_MAX_FRAMES 10000000u
 #define DYN_MAX_JOBS 64
 #define DYN_TRIALS_PER_JOB 4 /* trials read per worker thread and batch */
@@ -84,16 +84,7 @@ typedef struct dyn_params {
     const char *version;
 } dyn_params;
 
-static int param(sqlite3 *db, const char *name, double *v, pl_err *err)
-{
-    if (db_param_double(db, name, v, err))
-        return pl_fail(err, PL_EDATA, "model parameter %s is missing or not a number", name);
-    if (!isfinite(*v))
-        return pl_fail(err, PL_EDATA, "model parameter %s is not finite", name);
-    return PL_OK;
-}
-
-static int load_params(sqlite3 *db, dyn_params *p, pl_err *err)
+static int load_params(const stage_params *pp, dyn_params *p, pl_err *err)
 {
     double ball_l, ball_n, ghjc_path, points;
     struct { const char *name; double *v; } num[] = {
@@ -125,27 +116,28 @@ static int load_params(sqlite3 *db, dyn_params *p, pl_err *err)
         {"dyn_check_tolerance", &p->tol},
     };
     for (size_t i = 0; i < sizeof num / sizeof num[0]; i++) {
-        int rc = param(db, num[i].name, num[i].v, err);
+        int rc = stage_param(pp, num[i].name, num[i].v, err);
         if (rc)
             return rc;
     }
     char name[96];
     for (size_t k = 0; k < NM; k++) {
         snprintf(name, sizeof name, "muscle_%s_pcsa_cm2", muscle_names[k]);
-        int rc = param(db, name, &p->t.pcsa[k], err);
+        int rc = stage_param(pp, name, &p->t.pcsa[k], err);
         if (!rc) {
             snprintf(name, sizeof name, "muscle_%s_rest_m", muscle_names[k]);
-            rc = param(db, name, &p->t.rest[k], err);
+            rc = stage_param(pp, name, &p->t.rest[k], err);
         }
         if (rc)
             return rc;
     }
-    if (db_param_text(db, "segment_table", p->table, sizeof p->table, err))
-        return pl_fail(err, PL_EDATA, "model parameter segment_table is missing or not text");
+    int trc = stage_param_text(pp, "segment_table", p->table, sizeof p->table, err);
+    if (trc)
+        return trc;
     static const char *const bodies[4] = {"trunk", "upper_arm", "forearm", "hand"};
     for (size_t k = 0; k < 4; k++) {
         snprintf(name, sizeof name, "mass_fraction_%s_%s", bodies[k], p->table);
-        if (db_param_double(db, name, &p->t.frac[k], err))
+        if (!stage_param_has(pp, name) || stage_param(pp, name, &p->t.frac[k], err))
             return pl_fail(err, PL_EDATA, "segment_table \"%s\": no model parameter %s", p->table, name);
         if (!(p->t.frac[k] >= 0 && p->t.frac[k] < 1))
             return pl_fail(err, PL_EDATA, "model parameter %s must lie in [0, 1), not %g", name, p->t.frac[k]);
@@ -162,7 +154,7 @@ static int load_params(sqlite3 *db, dyn_params *p, pl_err *err)
         return pl_fail(err, PL_EDATA, "ghjc_path must be 0 or 1, not %g", ghjc_path);
     p->ghjc_path = ghjc_path == 1;
     if (p->ghjc_path) {
-        int rc = param(db, "deriv_spline_cutoff_hz", &p->spline_cutoff_hz, err);
+        int rc = stage_param(pp, "deriv_spline_cutoff_hz", &p->spline_cutoff_hz, err);
         if (rc)
             return rc;
     }
@@ -183,13 +175,22 @@ static int load_params(sqlite3 *db, dyn_params *p, pl_err *err)
         if (mrc)
             return pl_fail(err, PL_EDATA, "muscle %s constants: %s", muscle_names[k], dyn_muscle_strerror(mrc));
     }
-    if (db_param_text(db, "muscle_set", p->muscle_set, sizeof p->muscle_set, err))
-        snprintf(p->muscle_set, sizeof p->muscle_set, "default");
-    int rc = db_param_set_hash(db, p->param_hash, err);
-    if (rc)
-        return rc;
+    const char *set = stage_param_str(pp, "muscle_set");
+    snprintf(p->muscle_set, sizeof p->muscle_set, "%s", set ? set : "default");
+    snprintf(p->param_hash, sizeof p->param_hash, "%s", stage_param_hash(pp));
     p->version = pitchlab_version();
     return PL_OK;
+}
+
+/* Reads every model parameter once (base/stage.h) into p. */
+static int read_params(sqlite3 *db, dyn_params *p, pl_err *err)
+{
+    stage_params *pp = NULL;
+    int rc = stage_params_open(db, &pp, err);
+    if (!rc)
+        rc = load_params(pp, p, err);
+    stage_params_close(pp);
+    return rc;
 }
 
 /* Reads the constants of the named muscle_param_set into p (nothing for "default").  A set
@@ -202,11 +203,8 @@ static int load_muscle_set(sqlite3 *db, const char *set_name, dyn_params *p, pl_
     snprintf(p->muscle_set, sizeof p->muscle_set, "%s", name);
     if (!strcmp(name, "default"))
         return PL_OK;
-    const char *sql = db_query_text("sql/queries/explore_muscle_set.sql");
-    if (!sql)
-        return pl_fail(err, PL_ENOTFOUND, "no compiled-in SQL file sql/queries/explore_muscle_set.sql");
     sqlite3_stmt *st;
-    int rc = db_prepare(db, sql, &st, err);
+    int rc = stage_prepare(db, "sql/queries/explore_muscle_set.sql", &st, err);
     if (rc)
         return rc;
     sqlite3_bind_text(st, 1, name, -1, SQLITE_TRANSIENT);
@@ -240,90 +238,23 @@ static int load_muscle_set(sqlite3 *db, const char *set_name, dyn_params *p, pl_
 
 /* ---- statements ---------------------------------------------------------------------------- */
 
-typedef struct stmts {
-    sqlite3_stmt *trials, *anthro, *kin, *events, *stored, *ins, *ins_cyc, *ins_ev;
-    sqlite3_stmt *ins_lcyc, *ins_lev, *ins_lpeak, *ins_tload;
-    sqlite3_stmt *del[NDEL];
-} stmts;
-
-static int prep(sqlite3 *db, const char *name, sqlite3_stmt **st, pl_err *err)
-{
-    const char *sql = db_query_text(name);
-    if (!sql)
-        return pl_fail(err, PL_ENOTFOUND, "no compiled-in SQL file %s", name);
-    return db_prepare(db, sql, st, err);
-}
-
-static int stmts_open(sqlite3 *db, stmts *s, pl_err *err)
-{
-    memset(s, 0, sizeof *s);
-    struct { const char *name; sqlite3_stmt **st; } q[] = {
-        {"sql/queries/dyn_trials.sql", &s->trials},         {"sql/queries/dyn_anthro.sql", &s->anthro},
-        {"sql/queries/dyn_kin.sql", &s->kin},               {"sql/queries/dyn_events.sql", &s->events},
-        {"sql/queries/dyn_stored.sql", &s->stored},         {"sql/queries/dyn_insert.sql", &s->ins},
-        {"sql/queries/dyn_insert_cycle.sql", &s->ins_cyc},  {"sql/queries/dyn_insert_event.sql", &s->ins_ev},
-        {"sql/queries/dyn_insert_load_cycle.sql", &s->ins_lcyc}, {"sql/queries/dyn_insert_load_event.sql", &s->ins_lev},
-        {"sql/queries/dyn_insert_load_peak.sql", &s->ins_lpeak}, {"sql/queries/dyn_insert_trial_load.sql", &s->ins_tload},
-    };
-    for (size_t i = 0; i < sizeof q / sizeof q[0]; i++) {
-        int rc = prep(db, q[i].name, q[i].st, err);
-        if (rc)
-            return rc;
-    }
-    const char *tail = db_query_text("sql/queries/dyn_delete.sql");
-    if (!tail)
-        return pl_fail(err, PL_ENOTFOUND, "no compiled-in SQL file sql/queries/dyn_delete.sql");
-    for (size_t k = 0; k < NDEL; k++) {
-        if (sqlite3_prepare_v2(db, tail, -1, &s->del[k], &tail) != SQLITE_OK || !s->del[k])
-            return db_fail(db, "sql/queries/dyn_delete.sql", err);
-    }
-    return PL_OK;
-}
-
-static void stmts_close(stmts *s)
-{
-    sqlite3_stmt *all[] = {s->trials, s->anthro, s->kin,     s->events,  s->stored,   s->ins,
-                           s->ins_cyc, s->ins_ev, s->ins_lcyc, s->ins_lev, s->ins_lpeak, s->ins_tload};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
-        sqlite3_finalize(all[i]);
-    for (size_t k = 0; k < NDEL; k++)
-        sqlite3_finalize(s->del[k]);
-}
+/* The stage's statements (base/stage.h), by index. */
+enum {
+    DQ_TRIALS, DQ_ANTHRO, DQ_KIN, DQ_EVENTS, DQ_STORED, DQ_INS, DQ_INS_CYC, DQ_INS_EV, DQ_INS_LCYC, DQ_INS_LEV,
+    DQ_INS_LPEAK, DQ_INS_TLOAD, DQ_DELETE, DQ_N
+};
+static const char *const dyn_queries[DQ_N] = {
+    "sql/queries/dyn_trials.sql",             "sql/queries/dyn_anthro.sql",
+    "sql/queries/dyn_kin.sql",                "sql/queries/dyn_events.sql",
+    "sql/queries/dyn_stored.sql",             "sql/queries/dyn_insert.sql",
+    "sql/queries/dyn_insert_cycle.sql",       "sql/queries/dyn_insert_event.sql",
+    "sql/queries/dyn_insert_load_cycle.sql",  "sql/queries/dyn_insert_load_event.sql",
+    "sql/queries/dyn_insert_load_peak.sql",   "sql/queries/dyn_insert_trial_load.sql",
+    "sql/queries/dyn_delete.sql", /* several statements, run in order */
+};
+#define Q(s, i) stage_sql_get((s), (i))
 
 /* ---- stored series (blob.h) ------------------------------------------------------------------ */
-
-/* Binds n = frames x columns doubles as a stored series (SQLite takes the encoded copy). */
-static int bind_f64(sqlite3_stmt *st, const char *name, const double *v, size_t n, size_t columns)
-{
-    return db_bind_series(st, sqlite3_bind_parameter_index(st, name), v, n, columns);
-}
-
-static void bind_num(sqlite3_stmt *st, int idx, double v)
-{
-    if (isfinite(v))
-        sqlite3_bind_double(st, idx, v);
-    else
-        sqlite3_bind_null(st, idx);
-}
-
-static void bind_d(sqlite3_stmt *st, const char *name, double v)
-{
-    bind_num(st, sqlite3_bind_parameter_index(st, name), v);
-}
-
-static void bind_i(sqlite3_stmt *st, const char *name, long long v)
-{
-    sqlite3_bind_int64(st, sqlite3_bind_parameter_index(st, name), v);
-}
-
-static void bind_t(sqlite3_stmt *st, const char *name, const char *v)
-{
-    int idx = sqlite3_bind_parameter_index(st, name);
-    if (v)
-        sqlite3_bind_text(st, idx, v, -1, SQLITE_TRANSIENT);
-    else
-        sqlite3_bind_null(st, idx);
-}
 
 /* ---- one trial's shared inputs ----------------------------------------------------------------- */
 
@@ -366,13 +297,13 @@ static void inputs_free(dyn_inputs *in)
 
 /* Reads the pitcher's body mass and measured widths.  Returns SQLITE_OK, or SQLite's code
  * when the read failed (a damaged page must not read as "no body mass"). */
-static int load_anthro(stmts *s, const trial_row *t, dyn_inputs *in)
+static int load_anthro(stage_sql *s, const trial_row *t, dyn_inputs *in)
 {
     in->mass = 0;
     in->elbow_width = in->wrist_width = NAN;
     if (!t->has_pitcher)
         return SQLITE_OK;
-    sqlite3_stmt *st = s->anthro;
+    sqlite3_stmt *st = Q(s, DQ_ANTHRO);
     sqlite3_bind_int64(st, 1, t->pitcher_id);
     int r;
     while ((r = sqlite3_step(st)) == SQLITE_ROW) {
@@ -409,10 +340,10 @@ static int decode_f64(sqlite3_stmt *st, int col, size_t n, double **out)
  * with why, or DYN_READ_FAILED when SQLite could not read the row (a damaged page is not
  * "missing kinematics"). */
 #define DYN_READ_FAILED 2
-static int load_kin(stmts *s, const dyn_params *p, const trial_row *t, const double dir[3], dyn_inputs *in, char *why,
+static int load_kin(stage_sql *s, const dyn_params *p, const trial_row *t, const double dir[3], dyn_inputs *in, char *why,
                     size_t nwhy)
 {
-    sqlite3_stmt *st = s->kin;
+    sqlite3_stmt *st = Q(s, DQ_KIN);
     sqlite3_bind_int64(st, 1, t->id);
     int rc = -1;
     int step = sqlite3_step(st);
@@ -484,11 +415,11 @@ static int load_kin(stmts *s, const dyn_params *p, const trial_row *t, const dou
 }
 
 /* Returns SQLITE_OK, or SQLite's code when the read failed. */
-static int load_events(stmts *s, const trial_row *t, dyn_inputs *in)
+static int load_events(stage_sql *s, const trial_row *t, dyn_inputs *in)
 {
     int seen[4] = {0};
     in->fp100 = -1;
-    sqlite3_stmt *st = s->events;
+    sqlite3_stmt *st = Q(s, DQ_EVENTS);
     sqlite3_bind_int64(st, 1, t->id);
     int r;
     while ((r = sqlite3_step(st)) == SQLITE_ROW) {
@@ -593,13 +524,13 @@ static double *pack_muscle_q(const dyn_trial_result *r, size_t n, size_t *width)
 }
 
 /* The loads' cycle, event, peak and energy rows of a pair with events (schema/007_loads.sql). */
-static int write_loads(sqlite3 *db, stmts *s, const dyn_params *p, const trial_row *t, const dyn_inputs *in,
+static int write_loads(sqlite3 *db, stage_sql *s, const dyn_params *p, const trial_row *t, const dyn_inputs *in,
                        const char *mname, const dyn_trial_result *r, pl_err *err)
 {
     int rc = PL_OK;
     const size_t np = p->t.cycle_points;
     {
-        sqlite3_stmt *st = s->ins_lcyc;
+        sqlite3_stmt *st = Q(s, DQ_INS_LCYC);
         rc = db_cycle_points(db, np, err);
         if (!rc) {
             sqlite3_bind_int64(st, 1, t->id);
@@ -614,18 +545,18 @@ static int write_loads(sqlite3 *db, stmts *s, const dyn_params *p, const trial_r
         }
     }
     for (int e = 0; e < 4 && !rc; e++) {
-        sqlite3_stmt *st = s->ins_lev;
+        sqlite3_stmt *st = Q(s, DQ_INS_LEV);
         sqlite3_bind_int64(st, 1, t->id);
         sqlite3_bind_text(st, 2, mname, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 3, event_names[e], -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 4, (long long)in->ev_frame[e]);
         sqlite3_bind_double(st, 5, in->ev_pct[e]);
         for (size_t c = 0; c < NLOAD; c++)
-            bind_num(st, 6 + (int)c, r->ev_load[e][c]);
+            db_bind_real(st, 6 + (int)c, r->ev_load[e][c]);
         rc = step_done(db, st, "storing event_load", err);
     }
     for (size_t c = 0; c < NLOAD && !rc; c++) {
-        sqlite3_stmt *st = s->ins_lpeak;
+        sqlite3_stmt *st = Q(s, DQ_INS_LPEAK);
         char name[48];
         load_name(c, name, sizeof name);
         sqlite3_bind_int64(st, 1, t->id);
@@ -633,7 +564,7 @@ static int write_loads(sqlite3 *db, stmts *s, const dyn_params *p, const trial_r
         sqlite3_bind_text(st, 3, name, -1, SQLITE_TRANSIENT);
         for (int m = 0; m < 2; m++) {
             const double v = r->peak[c][2 * m], f = r->peak[c][2 * m + 1];
-            bind_num(st, 4 + 3 * m, v);
+            db_bind_real(st, 4 + 3 * m, v);
             if (f >= 0) {
                 sqlite3_bind_int64(st, 5 + 3 * m, (long long)f);
                 sqlite3_bind_double(st, 6 + 3 * m, dyn_loads_frame_pct(f, in->ev_frame, in->ev_pct));
@@ -642,104 +573,105 @@ static int write_loads(sqlite3 *db, stmts *s, const dyn_params *p, const trial_r
         rc = step_done(db, st, "storing load_peak", err);
     }
     if (!rc) {
-        sqlite3_stmt *st = s->ins_tload;
-        bind_i(st, ":trial_id", t->id);
-        bind_t(st, ":model", mname);
-        bind_t(st, ":start_event", r->start_event);
-        bind_i(st, ":start_frame", r->start_frame);
-        bind_i(st, ":end_frame", (long long)in->ev_frame[2]);
+        sqlite3_stmt *st = Q(s, DQ_INS_TLOAD);
+        stage_bind_int(st, ":trial_id", t->id);
+        stage_bind_text(st, ":model", mname);
+        stage_bind_text(st, ":start_event", r->start_event);
+        stage_bind_int(st, ":start_frame", r->start_frame);
+        stage_bind_int(st, ":end_frame", (long long)in->ev_frame[2]);
         static const char *const what[3] = {"transfer", "generation", "absorption"};
         for (int j = 0; j < 2; j++)
             for (int k = 0; k < 3; k++) {
                 char name[48];
                 snprintf(name, sizeof name, ":%s_%s_j", joint_names[j], what[k]);
-                bind_d(st, name, r->energy[j][k]);
+                stage_bind_real(st, name, r->energy[j][k]);
             }
-        bind_d(st, ":arm_slot_deg", r->arm_slot);
-        bind_i(st, ":frames_skipped", (long long)r->energy_skipped);
+        stage_bind_real(st, ":arm_slot_deg", r->arm_slot);
+        stage_bind_int(st, ":frames_skipped", (long long)r->energy_skipped);
         rc = step_done(db, st, "storing trial_load", err);
     }
     return rc;
 }
 
 /* Replaces the stored results of one pair; the caller holds the transaction. */
-static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const trial_row *t, const dyn_inputs *in,
+static int write_result(sqlite3 *db, stage_sql *s, const dyn_params *p, const trial_row *t, const dyn_inputs *in,
                         int model, const char *input_hash, const dyn_trial_result *r, pl_err *err)
 {
     const char *mname = model_names[model];
     int rc = PL_OK;
-    for (size_t k = 0; k < NDEL && !rc; k++) {
-        sqlite3_bind_int64(s->del[k], 1, t->id);
-        sqlite3_bind_text(s->del[k], 2, mname, -1, SQLITE_STATIC);
-        rc = step_done(db, s->del[k], "deleting old dynamics", err);
+    for (size_t k = 0; k < stage_sql_count(s, DQ_DELETE) && !rc; k++) {
+        sqlite3_stmt *del = stage_sql_at(s, DQ_DELETE, k);
+        sqlite3_bind_int64(del, 1, t->id);
+        sqlite3_bind_text(del, 2, mname, -1, SQLITE_STATIC);
+        rc = step_done(db, del, "deleting old dynamics", err);
     }
-    sqlite3_stmt *st = s->ins;
+    sqlite3_stmt *st = Q(s, DQ_INS);
     char now[32];
     db_now(now, sizeof now);
     if (!rc) {
-        bind_i(st, ":trial_id", t->id);
-        bind_t(st, ":model", mname);
-        bind_t(st, ":status", r->failed ? "failed" : "ok");
-        bind_t(st, ":reason", r->failed ? r->reason : NULL);
-        bind_i(st, ":frames", t->frames);
-        bind_t(st, ":kin_input_hash", t->kin_hash);
-        bind_t(st, ":input_hash", input_hash);
-        bind_t(st, ":param_hash", p->param_hash);
-        bind_t(st, ":pitchlab_version", p->version);
-        bind_t(st, ":computed_at", now);
+        stage_bind_int(st, ":trial_id", t->id);
+        stage_bind_text(st, ":model", mname);
+        stage_bind_text(st, ":status", r->failed ? "failed" : "ok");
+        stage_bind_text(st, ":reason", r->failed ? r->reason : NULL);
+        stage_bind_int(st, ":frames", t->frames);
+        stage_bind_text(st, ":kin_input_hash", t->kin_hash);
+        stage_bind_text(st, ":input_hash", input_hash);
+        stage_bind_text(st, ":param_hash", p->param_hash);
+        stage_bind_text(st, ":pitchlab_version", p->version);
+        stage_bind_text(st, ":computed_at", now);
         if (!r->failed) {
             const dyn_arm_param *a = &r->arm;
-            bind_d(st, ":body_mass_kg", a->body_mass);
-            bind_t(st, ":body_mass_source", in->mass_source);
-            bind_t(st, ":segment_table", p->table);
-            bind_d(st, ":mass_trunk_kg", a->frac_trunk * a->body_mass);
-            bind_d(st, ":mass_upper_arm_kg", a->frac_upper * a->body_mass);
-            bind_d(st, ":mass_forearm_kg", a->frac_fore * a->body_mass);
-            bind_d(st, ":mass_hand_kg", a->frac_hand * a->body_mass);
+            stage_bind_real(st, ":body_mass_kg", a->body_mass);
+            stage_bind_text(st, ":body_mass_source", in->mass_source);
+            stage_bind_text(st, ":segment_table", p->table);
+            stage_bind_real(st, ":mass_trunk_kg", a->frac_trunk * a->body_mass);
+            stage_bind_real(st, ":mass_upper_arm_kg", a->frac_upper * a->body_mass);
+            stage_bind_real(st, ":mass_forearm_kg", a->frac_fore * a->body_mass);
+            stage_bind_real(st, ":mass_hand_kg", a->frac_hand * a->body_mass);
             const double L[8] = {a->trunk_length, a->trunk_radius, a->upper_radius, a->upper_length,
                                  a->fore_length,  a->fore_radius,  a->hand_length,  a->hand_radius};
             for (int k = 0; k < 8; k++) {
                 char nm[16];
                 snprintf(nm, sizeof nm, ":L%d", k + 1);
-                bind_d(st, nm, L[k]);
+                stage_bind_real(st, nm, L[k]);
             }
-            bind_t(st, ":radii_source", r->radii_source);
-            bind_d(st, ":ghjc_x", a->ghjc[0]);
-            bind_d(st, ":ghjc_y", a->ghjc[1]);
-            bind_d(st, ":ghjc_z", a->ghjc[2]);
-            bind_t(st, ":ghjc_source", in->ghjc_source);
-            bind_i(st, ":ball", r->ball);
-            bind_d(st, ":ball_mass_kg", r->ball ? a->ball_mass : 0.0);
+            stage_bind_text(st, ":radii_source", r->radii_source);
+            stage_bind_real(st, ":ghjc_x", a->ghjc[0]);
+            stage_bind_real(st, ":ghjc_y", a->ghjc[1]);
+            stage_bind_real(st, ":ghjc_z", a->ghjc[2]);
+            stage_bind_text(st, ":ghjc_source", in->ghjc_source);
+            stage_bind_int(st, ":ball", r->ball);
+            stage_bind_real(st, ":ball_mass_kg", r->ball ? a->ball_mass : 0.0);
             if (r->ball_release >= 0)
-                bind_i(st, ":ball_release_frame", r->ball_release);
-            bind_t(st, ":ball_note", r->ball ? NULL : r->ball_note);
-            bind_i(st, ":frames_null", (long long)r->frames_null);
-            bind_t(st, ":null_reason", r->frames_null ? r->null_reason : NULL);
+                stage_bind_int(st, ":ball_release_frame", r->ball_release);
+            stage_bind_text(st, ":ball_note", r->ball ? NULL : r->ball_note);
+            stage_bind_int(st, ":frames_null", (long long)r->frames_null);
+            stage_bind_text(st, ":null_reason", r->frames_null ? r->null_reason : NULL);
             size_t n = in->n;
-            int brc = bind_f64(st, ":net", r->net, n * NQ, NQ);
+            int brc = stage_bind_series(st, ":net", r->net, n * NQ, NQ);
             if (!brc)
-                brc = bind_f64(st, ":drive", r->drive, n * NQ, NQ);
+                brc = stage_bind_series(st, ":drive", r->drive, n * NQ, NQ);
             if (!brc)
             {
                 size_t w = 0;
                 double *packed = pack_muscle_q(r, n, &w);
-                brc = packed ? bind_f64(st, ":muscle_q", packed, n * w, w) : SQLITE_NOMEM;
+                brc = packed ? stage_bind_series(st, ":muscle_q", packed, n * w, w) : SQLITE_NOMEM;
                 free(packed);
             }
             if (!brc)
-                brc = bind_f64(st, ":muscle_length", r->len, n * NM, NM);
+                brc = stage_bind_series(st, ":muscle_length", r->len, n * NM, NM);
             if (!brc)
-                brc = bind_f64(st, ":muscle_velocity", r->vel, n * NM, NM);
+                brc = stage_bind_series(st, ":muscle_velocity", r->vel, n * NM, NM);
             if (!brc)
-                brc = bind_f64(st, ":muscle_force", r->force, n * NM, NM);
+                brc = stage_bind_series(st, ":muscle_force", r->force, n * NM, NM);
             if (!brc)
-                brc = bind_f64(st, ":loads", r->loads, n * NLOAD, NLOAD);
+                brc = stage_bind_series(st, ":loads", r->loads, n * NLOAD, NLOAD);
             if (!brc)
-                brc = bind_f64(st, ":power", r->power, n * NPOW, NPOW);
+                brc = stage_bind_series(st, ":power", r->power, n * NPOW, NPOW);
             if (brc)
                 rc = pl_fail(err, PL_ENOMEM, "out of memory binding the moments of trial %lld", t->id);
-            bind_d(st, ":check_max_rel_diff", r->check);
-            bind_d(st, ":check_tolerance", p->tol);
+            stage_bind_real(st, ":check_max_rel_diff", r->check);
+            stage_bind_real(st, ":check_tolerance", p->tol);
         }
         if (rc) {
             sqlite3_reset(st);
@@ -752,25 +684,25 @@ static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const trial_
         size_t np = p->t.cycle_points;
         rc = db_cycle_points(db, np, err);
         if (!rc) {
-            sqlite3_bind_int64(s->ins_cyc, 1, t->id);
-            sqlite3_bind_text(s->ins_cyc, 2, mname, -1, SQLITE_STATIC);
-            sqlite3_bind_int64(s->ins_cyc, 3, (long long)np);
-            if (db_bind_series(s->ins_cyc, 4, r->cyc, np * NCYCCOL, NCYCCOL)) {
-                sqlite3_clear_bindings(s->ins_cyc);
+            sqlite3_bind_int64(Q(s, DQ_INS_CYC), 1, t->id);
+            sqlite3_bind_text(Q(s, DQ_INS_CYC), 2, mname, -1, SQLITE_STATIC);
+            sqlite3_bind_int64(Q(s, DQ_INS_CYC), 3, (long long)np);
+            if (db_bind_series(Q(s, DQ_INS_CYC), 4, r->cyc, np * NCYCCOL, NCYCCOL)) {
+                sqlite3_clear_bindings(Q(s, DQ_INS_CYC));
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding the cycle_moment of trial %lld", t->id);
             } else {
-                rc = step_done(db, s->ins_cyc, "storing cycle_moment", err);
+                rc = step_done(db, Q(s, DQ_INS_CYC), "storing cycle_moment", err);
             }
         }
         for (int e = 0; e < 4 && !rc; e++) {
-            sqlite3_bind_int64(s->ins_ev, 1, t->id);
-            sqlite3_bind_text(s->ins_ev, 2, mname, -1, SQLITE_STATIC);
-            sqlite3_bind_text(s->ins_ev, 3, event_names[e], -1, SQLITE_STATIC);
-            sqlite3_bind_int64(s->ins_ev, 4, (long long)in->ev_frame[e]);
-            sqlite3_bind_double(s->ins_ev, 5, in->ev_pct[e]);
+            sqlite3_bind_int64(Q(s, DQ_INS_EV), 1, t->id);
+            sqlite3_bind_text(Q(s, DQ_INS_EV), 2, mname, -1, SQLITE_STATIC);
+            sqlite3_bind_text(Q(s, DQ_INS_EV), 3, event_names[e], -1, SQLITE_STATIC);
+            sqlite3_bind_int64(Q(s, DQ_INS_EV), 4, (long long)in->ev_frame[e]);
+            sqlite3_bind_double(Q(s, DQ_INS_EV), 5, in->ev_pct[e]);
             for (size_t c = 0; c < NCYCCOL; c++)
-                bind_num(s->ins_ev, 6 + (int)c, r->ev[e][c]);
-            rc = step_done(db, s->ins_ev, "storing event_moment", err);
+                db_bind_real(Q(s, DQ_INS_EV), 6 + (int)c, r->ev[e][c]);
+            rc = step_done(db, Q(s, DQ_INS_EV), "storing event_moment", err);
         }
         if (!rc)
             rc = write_loads(db, s, p, t, in, mname, r, err);
@@ -796,13 +728,13 @@ static void input_hash_of(const dyn_params *p, const trial_row *t, const dyn_inp
     hash128_hex(buf, len > 0 ? (size_t)len < sizeof buf ? (size_t)len : sizeof buf - 1 : 0, out);
 }
 
-static int read_trials(stmts *s, long long only, const shard_spec *shard, trial_row **out, size_t *count,
+static int read_trials(stage_sql *s, long long only, const shard_spec *shard, trial_row **out, size_t *count,
                        pl_err *err)
 {
     *out = NULL;
     *count = 0;
     size_t cap = 0;
-    sqlite3_stmt *st = s->trials;
+    sqlite3_stmt *st = Q(s, DQ_TRIALS);
     sqlite3_bind_int64(st, 1, only);
     sqlite3_bind_int64(st, 2, shard ? shard->n : 0);
     sqlite3_bind_int64(st, 3, shard ? shard->k : 0);
@@ -858,12 +790,11 @@ typedef struct dyn_task {
     dyn_trial_result r;
 } dyn_task;
 
-typedef struct dyn_pool {
+/* What the pool's jobs share: the parameters and the batch's tasks. */
+typedef struct dyn_batch {
     const dyn_params *p;
     dyn_task *tasks;
-    size_t ntask, next;
-    pthread_mutex_t lock;
-} dyn_pool;
+} dyn_batch;
 
 static void run_task(const dyn_params *p, dyn_task *k)
 {
@@ -877,42 +808,19 @@ static void run_task(const dyn_params *p, dyn_task *k)
     }
 }
 
-static void *worker(void *arg)
+/* Task seq of the batch (base/pool.h job). */
+static int run_job(void *arg, size_t seq, size_t worker)
 {
-    dyn_pool *pool = arg;
-    for (;;) {
-        pthread_mutex_lock(&pool->lock);
-        size_t i = pool->next < pool->ntask ? pool->next++ : pool->ntask;
-        pthread_mutex_unlock(&pool->lock);
-        if (i == pool->ntask)
-            return NULL;
-        run_task(pool->p, &pool->tasks[i]);
-    }
-}
-
-/* Computes every task, on up to `jobs` threads (the calling thread alone when threads
- * cannot be started). */
-static void run_tasks(const dyn_params *p, dyn_task *tasks, size_t ntask, size_t jobs)
-{
-    dyn_pool pool = {.p = p, .tasks = tasks, .ntask = ntask, .next = 0};
-    pthread_t th[DYN_MAX_JOBS];
-    size_t started = 0;
-    if (jobs > 1 && ntask > 1 && pthread_mutex_init(&pool.lock, NULL) == 0) {
-        size_t want = jobs < ntask ? jobs : ntask;
-        while (started < want && pthread_create(&th[started], NULL, worker, &pool) == 0)
-            started++;
-        for (size_t k = 0; k < started; k++)
-            pthread_join(th[k], NULL);
-        pthread_mutex_destroy(&pool.lock);
-    }
-    for (size_t i = pool.next; i < ntask; i++) /* everything when no thread ran */
-        run_task(p, &tasks[i]);
+    (void)worker;
+    const dyn_batch *b = arg;
+    run_task(b->p, &b->tasks[seq]);
+    return 0;
 }
 
 /* Reads what the models of trial t share into *in (after load_anthro).  Returns 1 with why
  * when the trial cannot be computed for its own data, else 0; database or memory trouble
  * goes to *rc (a pl_code, err filled). */
-static int load_inputs(stmts *s, const dyn_params *p, const trial_row *t, dyn_inputs *in, char *why, size_t nwhy,
+static int load_inputs(stage_sql *s, const dyn_params *p, const trial_row *t, dyn_inputs *in, char *why, size_t nwhy,
                        int *rc, pl_err *err)
 {
     if (t->frames < 1 || (unsigned long long)t->frames > DYN_MAX_FRAMES) {
@@ -936,13 +844,13 @@ static int load_inputs(stmts *s, const dyn_params *p, const trial_row *t, dyn_in
     }
     int krc = load_kin(s, p, t, dir, in, why, nwhy);
     if (krc == DYN_READ_FAILED) {
-        *rc = db_fail(sqlite3_db_handle(s->kin), "reading kinematics", err);
+        *rc = db_fail(sqlite3_db_handle(Q(s, DQ_KIN)), "reading kinematics", err);
         return 1;
     }
     if (krc)
         return 1;
     if (load_events(s, t, in) != SQLITE_OK) {
-        *rc = db_fail(sqlite3_db_handle(s->events), "reading events", err);
+        *rc = db_fail(sqlite3_db_handle(Q(s, DQ_EVENTS)), "reading events", err);
         return 1;
     }
     return 0;
@@ -978,17 +886,17 @@ static void report_pair(const compute_dyn_options *o, const dyn_params *p, const
 
 /* *same = 1 when the stored result of task k's pair has k's input hash; *ok = 1 when that
  * result has status 'ok'. */
-static int stored_same(stmts *s, const dyn_task *k, unsigned char *same, int *ok, pl_err *err)
+static int stored_same(stage_sql *s, const dyn_task *k, unsigned char *same, int *ok, pl_err *err)
 {
-    sqlite3_bind_int64(s->stored, 1, k->t->id);
-    sqlite3_bind_text(s->stored, 2, model_names[k->model], -1, SQLITE_STATIC);
-    int r = sqlite3_step(s->stored);
-    const char *h = r == SQLITE_ROW ? (const char *)sqlite3_column_text(s->stored, 0) : NULL;
-    const char *status = r == SQLITE_ROW ? (const char *)sqlite3_column_text(s->stored, 1) : NULL;
+    sqlite3_bind_int64(Q(s, DQ_STORED), 1, k->t->id);
+    sqlite3_bind_text(Q(s, DQ_STORED), 2, model_names[k->model], -1, SQLITE_STATIC);
+    int r = sqlite3_step(Q(s, DQ_STORED));
+    const char *h = r == SQLITE_ROW ? (const char *)sqlite3_column_text(Q(s, DQ_STORED), 0) : NULL;
+    const char *status = r == SQLITE_ROW ? (const char *)sqlite3_column_text(Q(s, DQ_STORED), 1) : NULL;
     *same = h && !strcmp(h, k->hash);
     *ok = status && !strcmp(status, "ok");
-    int rc = r == SQLITE_ROW || r == SQLITE_DONE ? PL_OK : db_fail(sqlite3_db_handle(s->stored), "reading stored dynamics", err);
-    sqlite3_reset(s->stored);
+    int rc = r == SQLITE_ROW || r == SQLITE_DONE ? PL_OK : db_fail(sqlite3_db_handle(Q(s, DQ_STORED)), "reading stored dynamics", err);
+    sqlite3_reset(Q(s, DQ_STORED));
     return rc;
 }
 
@@ -1015,17 +923,23 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
         jobs = DYN_MAX_JOBS;
     dyn_params p;
     memset(&p, 0, sizeof p);
-    int rc = load_params(db, &p, err);
+    int rc = read_params(db, &p, err);
     if (!rc)
         rc = load_muscle_set(db, p.muscle_set, &p, err);
     if (rc)
         return rc;
-    stmts s;
-    rc = stmts_open(db, &s, err);
+    stage_sql *s = NULL;
+    pool *workers = NULL;
+    rc = stage_sql_open(db, dyn_queries, DQ_N, &s, err);
+    if (!rc) {
+        int prc = pool_open(jobs, 0, 0, &workers);
+        if (prc != POOL_OK)
+            rc = pl_fail(err, PL_ENOMEM, "cannot start the dynamics threads: %s", pool_strerror(prc));
+    }
     trial_row *trials = NULL;
     size_t nt = 0;
     if (!rc)
-        rc = read_trials(&s, o->trial_id, &o->shard, &trials, &nt, err);
+        rc = read_trials(s, o->trial_id, &o->shard, &trials, &nt, err);
     if (!rc && o->trial_id > 0 && nt == 0)
         rc = pl_fail(err, PL_ENOTFOUND, "trial %lld has no kinematics with status ok (run the kinematics first)",
                      o->trial_id);
@@ -1051,7 +965,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
             const trial_row *t = &trials[ti];
             dyn_inputs *in = &ins[nin];
             memset(in, 0, sizeof *in);
-            if (load_anthro(&s, t, in) != SQLITE_OK) {
+            if (load_anthro(s, t, in) != SQLITE_OK) {
                 rc = db_fail(db, "reading anthropometrics", err);
                 break;
             }
@@ -1068,11 +982,11 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                 input_hash_of(&p, t, in, m, k->hash);
                 int same = 0;
                 if (!o->force) {
-                    sqlite3_bind_int64(s.stored, 1, t->id);
-                    sqlite3_bind_text(s.stored, 2, model_names[m], -1, SQLITE_STATIC);
-                    same = sqlite3_step(s.stored) == SQLITE_ROW &&
-                           !strcmp((const char *)sqlite3_column_text(s.stored, 0), k->hash);
-                    sqlite3_reset(s.stored);
+                    sqlite3_bind_int64(Q(s, DQ_STORED), 1, t->id);
+                    sqlite3_bind_text(Q(s, DQ_STORED), 2, model_names[m], -1, SQLITE_STATIC);
+                    same = sqlite3_step(Q(s, DQ_STORED)) == SQLITE_ROW &&
+                           !strcmp((const char *)sqlite3_column_text(Q(s, DQ_STORED), 0), k->hash);
+                    sqlite3_reset(Q(s, DQ_STORED));
                 }
                 if (same)
                     S->unchanged++;
@@ -1084,7 +998,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                 continue;
             }
             whys[nin][0] = '\0';
-            int bad = load_inputs(&s, &p, t, in, whys[nin], sizeof whys[nin], &rc, err);
+            int bad = load_inputs(s, &p, t, in, whys[nin], sizeof whys[nin], &rc, err);
             for (size_t k = first; k < ntask; k++) {
                 tasks[k].bad = bad;
                 tasks[k].why = whys[nin];
@@ -1092,7 +1006,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
             nin++;
         }
         if (!rc)
-            run_tasks(&p, tasks, ntask, jobs);
+            (void)pool_for(workers, ntask, run_job, &(dyn_batch){&p, tasks}, NULL);
         for (size_t i = 0; i < ntask;) {
             /* One transaction per trial: its models' pairs are consecutive tasks. */
             size_t j = i;
@@ -1105,7 +1019,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                  * batch was read: then it is done, once. */
                 skipped[q] = 0;
                 int was_ok = 0;
-                rc = stored_same(&s, &tasks[q], &skipped[q], &was_ok, err);
+                rc = stored_same(s, &tasks[q], &skipped[q], &was_ok, err);
                 if (!rc && o->force)
                     skipped[q] = 0;
                 if (!rc && skipped[q])
@@ -1117,7 +1031,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                     rc = db_quick_check(db, err);
                 }
                 if (!rc)
-                    rc = write_result(db, &s, &p, tasks[q].t, tasks[q].in, tasks[q].model, tasks[q].hash,
+                    rc = write_result(db, s, &p, tasks[q].t, tasks[q].in, tasks[q].model, tasks[q].hash,
                                       &tasks[q].r, err);
             }
             if (!rc)
@@ -1144,7 +1058,8 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     free(tasks);
     free(skipped);
     free(trials);
-    stmts_close(&s);
+    pool_close(workers);
+    stage_sql_close(s);
     if (!rc && S->failed)
         rc = pl_fail(err, PL_EPARTIAL, "dynamics of %zu of %zu trial-model pairs failed", S->failed, S->trials);
     return rc;
@@ -1177,7 +1092,7 @@ int compute_dyn_load_trial(sqlite3 *db, long long trial_id, const char *model, c
         return pl_fail(err, PL_EUSAGE, "trial id %lld is not a trial id", trial_id);
     dyn_params p;
     memset(&p, 0, sizeof p);
-    int rc = load_params(db, &p, err);
+    int rc = read_params(db, &p, err);
     if (!rc)
         rc = load_muscle_set(db, muscle_set ? muscle_set : p.muscle_set, &p, err);
     if (rc)
@@ -1185,12 +1100,12 @@ int compute_dyn_load_trial(sqlite3 *db, long long trial_id, const char *model, c
     if (p.ghjc_path)
         return pl_fail(err, PL_EUNSUPPORTED, "ghjc_path = 1 moves the arm's base frame by frame; the explorer needs "
                                              "the fixed trial-mean GHJC (pitchlab param set ghjc_path 0)");
-    stmts s;
+    stage_sql *s = NULL;
     trial_row *trials = NULL;
     size_t nt = 0;
-    rc = stmts_open(db, &s, err);
+    rc = stage_sql_open(db, dyn_queries, DQ_N, &s, err);
     if (!rc)
-        rc = read_trials(&s, trial_id, NULL, &trials, &nt, err);
+        rc = read_trials(s, trial_id, NULL, &trials, &nt, err);
     if (!rc && nt == 0)
         rc = pl_fail(err, PL_ENOTFOUND, "trial %lld has no kinematics with status ok (run pitchlab compute first)",
                      trial_id);
@@ -1202,8 +1117,8 @@ int compute_dyn_load_trial(sqlite3 *db, long long trial_id, const char *model, c
         rc = pl_fail(err, PL_ENOMEM, "out of memory loading trial %lld", trial_id);
     if (!rc) {
         char why[512] = "";
-        load_anthro(&s, &trials[0], &in);
-        if (load_inputs(&s, &p, &trials[0], &in, why, sizeof why, &rc, err) && !rc)
+        load_anthro(s, &trials[0], &in);
+        if (load_inputs(s, &p, &trials[0], &in, why, sizeof why, &rc, err) && !rc)
             rc = pl_fail(err, PL_EDATA, "trial %lld: %s", trial_id, why);
         r->ball_release = -1;
         dyn_trial_input li;
@@ -1243,7 +1158,7 @@ int compute_dyn_load_trial(sqlite3 *db, long long trial_id, const char *model, c
     free(r);
     compute_dyn_trial_free(ct);
     free(trials);
-    stmts_close(&s);
+    stage_sql_close(s);
     return rc;
 }
 
@@ -1298,7 +1213,7 @@ int compute_dyn_export_columns(sqlite3 *db, long long trial_id, const char *mode
     if (arm_spans(spans))
         return pl_fail(err, PL_EDATA, "the arm model could not be built");
     sqlite3_stmt *st;
-    int rc = prep(db, "sql/queries/dyn_export.sql", &st, err);
+    int rc = stage_prepare(db, "sql/queries/dyn_export.sql", &st, err);
     if (rc)
         return rc;
     sqlite3_bind_int64(st, 1, trial_id);
