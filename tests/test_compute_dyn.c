@@ -1,8 +1,9 @@
 /* test_compute_dyn.c - the dynamics stage through a database (src/compute/compute_dyn.h; MODEL.md 3-5).
  *
  * Most tests write the stage's inputs straight into the tables the kinematics stage fills
- * (trial_kinematics, trial_event) and the import tables it reads (pitcher, anthropometrics,
- * session, trial, marker), so each input is exactly known: a static arm held horizontal
+ * (trial_kinematics with the trial-mean landmarks, trial_event) and the import tables it
+ * reads (pitcher, anthropometrics, session, trial; never marker), so each input is exactly
+ * known: a static arm held horizontal
  * (closed form: the GH abduction moment is the sum of m g d over the distal bodies, the
  * trunk base carries the whole weight) and a pitch whose coordinates are sums of sines with
  * exact derivatives.  test_end_to_end_static runs the whole chain instead: a C3D file from
@@ -403,8 +404,8 @@ static void test_static_closed_form(void **state)
             ASSERT_NEAR(Q[1], 0.0, 1e-9);
         }
         free(net);
-        /* The stored bodies: Clauser masses, the kinematics' lengths, the GHJC recovered from
-         * the float32 markers (to their precision) and no ball (not a pitch). */
+        /* The stored bodies: Clauser masses, the kinematics' lengths, the kinematics' GHJC
+         * and no ball (not a pitch). */
         char *where = NULL;
         ASSERT_NEAR(q_dbl(db, "SELECT mass_upper_arm_kg FROM trial_dynamics WHERE trial_id = 1 AND model = '%s'",
                           models[m]), mu, 1e-12);
@@ -972,7 +973,7 @@ static void test_refused_frames(void **state)
 }
 
 /* The arm's lab is the throw's heading frame: the same pitch recorded in a session throwing
- * along +Y (markers and trunk origin turned 90 deg about the vertical, angles unchanged since
+ * along +Y (the trunk origin turned 90 deg about the vertical, angles unchanged since
  * they are measured against the heading) gives the same moments and heading-frame forces. */
 static void test_heading(void **state)
 {
