@@ -1405,6 +1405,16 @@ static void test_skip_and_recompute(void **state)
     free(t2);
     assert_int_equal(compute(db, 1, &st), PL_OK);
     assert_int_equal(st.computed, 2);
+    /* A good row stored before the kinematics stored landmarks (016_kin_landmarks.sql) is
+     * computed again, the other one is left. */
+    assert_int_equal(sqlite3_exec(db, "UPDATE trial_kinematics SET landmark_note = NULL, rsac_trunk_x_m = NULL "
+                                      "WHERE trial_id = (SELECT min(trial_id) FROM trial_kinematics)", NULL, NULL, NULL),
+                     SQLITE_OK);
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.computed, 1);
+    assert_int_equal(st.unchanged, 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_kinematics WHERE landmark_note = 'markers' AND "
+                               "rsac_trunk_x_m IS NOT NULL"), 2);
     /* One trial only. */
     compute_kin_options o = {.trial_id = trial_id(db, "k2.c3d"), .force = 1, .jobs = 1, .msg = quiet()};
     pl_err err;

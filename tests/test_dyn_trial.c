@@ -6,6 +6,7 @@
  *     Lagrangian and Newton-Euler engines agree to 1e-9 on every frame, the cycle starts at
  *     FC, the ball changes the moments only while it is held;
  *   - the GHJC path: a point fixed in the moving trunk comes back as that point with rates 0;
+ *   - the heading frame of a session throwing along +Y;
  *   - a trial without a body mass fails saying so. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -279,12 +280,35 @@ static void test_ghjc_path(void **state)
     assert_non_null(strstr(why, "no frame has a GHJC path"));
 }
 
+/* The heading frame of a session throwing along +Y (H's columns: +Y, -X, +Z): the trunk's
+ * lab position (x, y, z) becomes (y, -x, z) in it, angles are left alone, and a frame with a
+ * value that is not finite is no longer valid. */
+static void test_heading_frames(void **state)
+{
+    (void)state;
+    const double H[9] = {0, -1, 0, 1, 0, 0, 0, 0, 1};
+    double q[2 * NQ], qd[2 * NQ], qdd[2 * NQ];
+    for (size_t k = 0; k < 2 * NQ; k++)
+        q[k] = qd[k] = qdd[k] = 0.1 * (double)k + 0.37;
+    qdd[NQ + 11] = NAN;
+    unsigned char valid[2] = {1, 1};
+    dyn_trial_heading_frames(H, 2, q, qd, qdd, valid);
+    KT_NEAR(q[0], 0.1 * 1 + 0.37, 1e-15);
+    KT_NEAR(q[1], -0.37, 1e-15);
+    KT_NEAR(qd[2], 0.1 * 2 + 0.37, 1e-15);
+    KT_NEAR(qdd[NQ + 0], 0.1 * (NQ + 1) + 0.37, 1e-15);
+    KT_NEAR(q[7], 0.1 * 7 + 0.37, 0.0);
+    assert_int_equal(valid[0], 1);
+    assert_int_equal(valid[1], 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_static_closed_form),
         cmocka_unit_test(test_pitch_engines_agree),
         cmocka_unit_test(test_ghjc_path),
+        cmocka_unit_test(test_heading_frames),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

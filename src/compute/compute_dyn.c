@@ -1143,14 +1143,7 @@ int compute_dyn_load_trial(sqlite3 *db, long long trial_id, const char *model, c
         ct->valid = in.valid;
         in.q = in.qd = in.qdd = NULL;
         in.valid = NULL;
-        for (size_t i = 0; i < n; i++) {
-            double *q = &ct->q[i * NQ], *qd = &ct->qd[i * NQ], *qdd = &ct->qdd[i * NQ];
-            dyn_trial_to_heading(in.H, q, qd, qdd);
-            int ok = ct->valid[i] != 0;
-            for (size_t c = 0; ok && c < NQ; c++)
-                ok = isfinite(q[c]) && isfinite(qd[c]) && isfinite(qdd[c]);
-            ct->valid[i] = (unsigned char)ok;
-        }
+        dyn_trial_heading_frames(in.H, n, ct->q, ct->qd, ct->qdd, ct->valid);
         *out = ct;
         ct = NULL;
     }

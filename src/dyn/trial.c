@@ -356,6 +356,18 @@ int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int 
 }
 
 
+void dyn_trial_heading_frames(const double H[9], size_t n, double *q, double *qd, double *qdd, unsigned char *valid)
+{
+    for (size_t i = 0; i < n; i++) {
+        double *qi = &q[i * NQ], *qdi = &qd[i * NQ], *qddi = &qdd[i * NQ];
+        dyn_trial_to_heading(H, qi, qdi, qddi);
+        int ok = valid[i] != 0;
+        for (size_t c = 0; ok && c < NQ; c++)
+            ok = isfinite(qi[c]) && isfinite(qdi[c]) && isfinite(qddi[c]);
+        valid[i] = (unsigned char)ok;
+    }
+}
+
 int dyn_trial_ghjc_path(const double *ghjc, const double *q, size_t n, const double dir[3], double rate, int spline,
                         double spline_cutoff_hz, double **path, double **vel, double **acc, double mean[3], char *why,
                         size_t nwhy)

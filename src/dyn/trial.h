@@ -126,6 +126,10 @@ double dyn_trial_series(const dyn_trial_result *r, size_t n, size_t c, size_t k,
  * constant), angles unchanged.  q, qd, qdd: one frame's 13 values each, changed in place. */
 void dyn_trial_to_heading(const double H[9], double *q, double *qd, double *qdd);
 
+/* The same for n frames (n x 13 each), and valid[i] cleared where frame i has a value that
+ * is not finite: the inputs of the explorer's simulations, as dyn_trial_compute sees them. */
+void dyn_trial_heading_frames(const double H[9], size_t n, double *q, double *qd, double *qdd, unsigned char *valid);
+
 /* The GHJC path in the trunk frame and its rates (the ghjc_path option): the lab path
  * ghjc (n x 3, the kinematics' stored path) taken into T frame by frame (R_T from the
  * stored trunk angles q[3..5] and the unit throw direction dir, origin q[0..2]), then
