@@ -10,7 +10,8 @@
  *   - without the shoulder cluster (Plug-in-Gait / OBP marker sets) the GHJC is the offset
  *     and RSAA sits at the pose_rsaa offset from the trial-mean GHJC, RSAC and CLAV unchanged;
  *   - the mirror image of the trial, computed as a left-hander, gives the same results;
- *   - missing markers, too few frames and an absurd jump fail with their reason. */
+ *   - missing markers, too few frames and an absurd jump fail with their reason;
+ *   - stored segment poses become the points the leaf filters. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -364,12 +365,35 @@ static void test_failures(void **state)
     kin_trial_ws_free(ws);
 }
 
+/* Stored poses as the leaf takes them: with the model's axes a pose of axes (x, y, z) and
+ * origin o gives the points o, o + x, o + y, o + z; its origin alone for origin_only; NaN
+ * where the pose is unreliable. */
+static void test_pose_points(void **state)
+{
+    (void)state;
+    const float rows[2][13] = {{0, 1, 0, -1, 0, 0, 0, 0, 1, 0.25f, -0.5f, 1.125f, 3},
+                               {1, 0, 0, 0, 1, 0, 0, 0, 1, 0.75f, 0.5f, 1.5f, -1}};
+    double pts[2 * 12], org[2 * 3];
+    kin_trial_pose_points(&rows[0][0], 2, KIN_SP_AXES_MODEL, 0, pts);
+    kin_trial_pose_points(&rows[0][0], 2, KIN_SP_AXES_MODEL, 1, org);
+    const double want[12] = {0.25, -0.5, 1.125, 0.25, 0.5, 1.125, -0.75, -0.5, 1.125, 0.25, -0.5, 2.125};
+    for (int k = 0; k < 12; k++) {
+        KT_NEAR(pts[k], want[k], 1e-15);
+        assert_true(isnan(pts[12 + k]));
+    }
+    for (int k = 0; k < 3; k++) {
+        KT_NEAR(org[k], want[k], 0.0);
+        assert_true(isnan(org[3 + k]));
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_pitch_against_truth),
         cmocka_unit_test(test_mirror),
         cmocka_unit_test(test_failures),
+        cmocka_unit_test(test_pose_points),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

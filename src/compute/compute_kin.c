@@ -465,23 +465,7 @@ static int load_poses(stage_sql *s, kin_job *j, pl_err *err)
                 rc = pl_fail(err, PL_ENOMEM, "out of memory for segment poses");
                 break;
             }
-            for (size_t i = 0; i < n; i++) {
-                double pose[12];
-                for (int v = 0; v < 12; v++)
-                    pose[v] = b[13 * i + (size_t)v];
-                kin_frame fr;
-                int ok = b[13 * i + 12] >= 0 && kin_segpose_frame(pose, m->axes, &fr) == 0;
-                if (k < KIN_NSEG) {
-                    if (ok)
-                        kin_segpose_points(&fr, &got[k][12 * i]);
-                    else
-                        for (int v = 0; v < 12; v++)
-                            got[k][12 * i + (size_t)v] = NAN;
-                } else {
-                    for (int v = 0; v < 3; v++)
-                        got[k][3 * i + (size_t)v] = ok ? pose[9 + v] : NAN;
-                }
-            }
+            kin_trial_pose_points(b, n, m->axes, k >= KIN_NSEG, got[k]);
         }
         free(b);
     }

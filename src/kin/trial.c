@@ -71,6 +71,27 @@ int kin_trial_missing(const double *const mk[KIN_TM_COUNT], const char *source, 
     return 1;
 }
 
+void kin_trial_pose_points(const float *samples, size_t n, kin_segpose_axes axes, int origin_only, double *out)
+{
+    for (size_t i = 0; i < n; i++) {
+        double pose[12];
+        for (int v = 0; v < 12; v++)
+            pose[v] = samples[13 * i + (size_t)v];
+        kin_frame fr;
+        int ok = samples[13 * i + 12] >= 0 && kin_segpose_frame(pose, axes, &fr) == 0;
+        if (!origin_only) {
+            if (ok)
+                kin_segpose_points(&fr, &out[12 * i]);
+            else
+                for (int v = 0; v < 12; v++)
+                    out[12 * i + (size_t)v] = NAN;
+        } else {
+            for (int v = 0; v < 3; v++)
+                out[3 * i + (size_t)v] = ok ? pose[9 + v] : NAN;
+        }
+    }
+}
+
 /* ---- the work copy of one trial ---------------------------------------------------------- */
 
 typedef struct kin_job {

@@ -158,6 +158,12 @@ typedef struct kin_trial_ws kin_trial_ws;
 int kin_trial_ws_alloc(kin_trial_ws **out) __attribute__((warn_unused_result));
 void kin_trial_ws_free(kin_trial_ws *w);
 
+/* A stored pose series (013_poses.sql: n frames x 13 floats, the rotation's three axes, the
+ * origin, the reliability) as kin_trial_input wants it: the four points of
+ * kin_segpose_points per frame (out: n x 12), or with origin_only the origin alone (n x 3);
+ * NaN at frames without a pose (negative reliability) or whose axes make no frame. */
+void kin_trial_pose_points(const float *samples, size_t n, kin_segpose_axes axes, int origin_only, double *out);
+
 /* Names the required markers in->mk lacks and the frames they define into why ("missing
  * marker(s) RWRB: no wrist centre WJC and forearm frame F (from RWRA RWRB), ..."), with
  * `source` in parentheses after the list.  Returns 1 when some are missing, else 0. */
