@@ -11,7 +11,8 @@
  *     and RSAA sits at the pose_rsaa offset from the trial-mean GHJC, RSAC and CLAV unchanged;
  *   - the mirror image of the trial, computed as a left-hander, gives the same results;
  *   - missing markers, too few frames and an absurd jump fail with their reason;
- *   - stored segment poses become the points the leaf filters. */
+ *   - stored segment poses become the points the leaf filters;
+ *   - the lead and rear feet's force plates. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -387,6 +388,57 @@ static void test_pose_points(void **state)
     }
 }
 
+/* Which plate is under which foot: the lead foot's plate is loaded last, the rear foot's
+ * first (written here as step functions of the sample index). */
+static void test_plates(void **state)
+{
+    (void)state;
+    enum { N = 400 };
+    static double rear[N], lead[N], never[N], late[N], rear3[N * 3], lead3[N * 3], short3[100 * 3];
+    for (size_t s = 0; s < N; s++) {
+        rear[s] = -650.0;                 /* a plate whose z axis points down */
+        lead[s] = s >= 300 ? 900.0 : 0.0;
+        never[s] = 5.0;
+        late[s] = s >= 300 ? 30.0 : 0.0; /* the same onset as lead */
+        for (int c = 0; c < 3; c++) {
+            rear3[3 * s + (size_t)c] = c == 2 ? 650.0 : 10.0;
+            lead3[3 * s + (size_t)c] = c == 2 && s >= 300 ? 900.0 : 0.0;
+        }
+    }
+    for (size_t s = 0; s < 100; s++)
+        for (int c = 0; c < 3; c++)
+            short3[3 * s + (size_t)c] = c == 2 ? 700.0 : 0.0;
+    const size_t n[4] = {N, N, N, N};
+    const double *a[4] = {NULL, rear, lead, never};
+    assert_int_equal(kin_trial_lead_plate(a, n, 4, 20.0), 2);
+    const double *b[3] = {lead, rear, never};
+    assert_int_equal(kin_trial_lead_plate(b, n, 3, 20.0), 0);
+    const double *c[2] = {never, never};
+    assert_int_equal(kin_trial_lead_plate(c, n, 2, 20.0), 0);
+    const double *d[2] = {lead, late};
+    assert_int_equal(kin_trial_lead_plate(d, n, 2, 20.0), 1);
+    const double *e[1] = {NULL};
+    assert_int_equal(kin_trial_lead_plate(e, n, 1, 20.0), -1);
+    int pick[2];
+    const double *g[3] = {rear3, lead3, NULL};
+    kin_trial_foot_plates(g, n, 3, 20.0, pick);
+    assert_int_equal(pick[0], 1);
+    assert_int_equal(pick[1], 0);
+    const double *h[2] = {lead3, rear3};
+    kin_trial_foot_plates(h, n, 2, 20.0, pick);
+    assert_int_equal(pick[0], 0);
+    assert_int_equal(pick[1], 1);
+    const size_t m[2] = {100, N};
+    const double *k[2] = {short3, lead3};
+    kin_trial_foot_plates(k, m, 2, 20.0, pick);
+    assert_int_equal(pick[0], 1);
+    assert_int_equal(pick[1], -1); /* another length than the lead's */
+    const double *z[1] = {lead3};
+    kin_trial_foot_plates(z, n, 1, 1000.0, pick);
+    assert_int_equal(pick[0], -1);
+    assert_int_equal(pick[1], -1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -394,6 +446,7 @@ int main(void)
         cmocka_unit_test(test_mirror),
         cmocka_unit_test(test_failures),
         cmocka_unit_test(test_pose_points),
+        cmocka_unit_test(test_plates),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -39,6 +39,7 @@
 #define KIN_WINDOW_PER_JOB 4
 #define KIN_MAX_FRAMES 1000000u  /* over an hour at 250 Hz: a longer trial is refused, not allocated (~2 KiB a frame) */
 #define KIN_CHECKPOINT_PAGES 16384 /* WAL pages between checkpoints (64 MiB at 4 KiB pages) */
+#define KIN_MAX_PLATES 64        /* force plates of a trial considered (C3D files carry a few) */
 #define KIN_MAX_CAL 256          /* entries of a stored calibration matrix (16 x 16, the C3D reader's cap) */
 
 static const char *const angle_names[KIN_NANG] = {
@@ -605,7 +606,8 @@ static int load_plates(stage_sql *s, kin_job *j, double analog_rate, pl_err *err
     long long plate = -1;
     int type = 0;
     char *cal = NULL;
-    size_t best_onset = 0;
+    double *fz[KIN_MAX_PLATES] = {0};
+    size_t nfz[KIN_MAX_PLATES] = {0}, nplates = 0;
     int more = 1;
     while (more) {
         int r = sqlite3_step(st);
@@ -613,24 +615,9 @@ static int load_plates(stage_sql *s, kin_job *j, double analog_rate, pl_err *err
             rc = read_end(st, r, "reading force plates", err);
         long long idx = r == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -2;
         if (idx != plate && plate >= 0) {
-            size_t nf = 0;
-            double *fz = plate_fz(s, j->id, type, chans, nchan, cal, &nf, &rc, err);
-            size_t onset = 0;
-            int crosses = 0;
-            for (size_t k = 0; fz && k < nf; k++)
-                if (fabs(fz[k]) > j->p->t.ev.fc_force_threshold_n) {
-                    onset = k;
-                    crosses = 1;
-                    break;
-                }
-            if (fz && (!j->fz || (crosses && onset >= best_onset))) {
-                free(j->fz);
-                j->fz = fz;
-                j->n_analog = nf;
-                j->analog_per_frame = apf;
-                best_onset = crosses ? onset : 0;
-            } else {
-                free(fz);
+            if (nplates < KIN_MAX_PLATES) {
+                fz[nplates] = plate_fz(s, j->id, type, chans, nchan, cal, &nfz[nplates], &rc, err);
+                nplates++;
             }
             nchan = 0;
             free(cal);
@@ -649,6 +636,15 @@ static int load_plates(stage_sql *s, kin_job *j, double analog_rate, pl_err *err
     }
     free(cal);
     sqlite3_reset(st);
+    int lead = kin_trial_lead_plate((const double *const *)fz, nfz, nplates, j->p->t.ev.fc_force_threshold_n);
+    if (lead >= 0) {
+        j->fz = fz[lead];
+        j->n_analog = nfz[lead];
+        j->analog_per_frame = apf;
+        fz[lead] = NULL;
+    }
+    for (size_t k = 0; k < nplates; k++)
+        free(fz[k]);
     return rc;
 }
 
@@ -683,7 +679,9 @@ static int load_grf(stage_sql *s, kin_job *j, double analog_rate, pl_err *err)
         return PL_OK;
     sqlite3_stmt *st = Q(s, KQ_GRF_PLATES);
     sqlite3_bind_int64(st, 1, j->id);
-    size_t onset[2] = {0, 0};
+    double *grfs[KIN_MAX_PLATES] = {0};
+    size_t ns[KIN_MAX_PLATES] = {0}, nplates = 0;
+    long long idxs[KIN_MAX_PLATES];
     int rc = PL_OK, r;
     while (!rc && (r = sqlite3_step(st)) == SQLITE_ROW) {
         long long idx = sqlite3_column_int64(st, 0);
@@ -702,34 +700,12 @@ static int load_grf(stage_sql *s, kin_job *j, double analog_rate, pl_err *err)
             ok = ch[c] && (c == 0 || nc == n);
             n = nc;
         }
-        if (ok && (grf = malloc(n * 3 * sizeof *grf)) &&
+        if (ok && nplates < KIN_MAX_PLATES && (grf = malloc((n ? n : 1) * 3 * sizeof *grf)) &&
             kin_lower_plate_grf(type, (const double *const *)ch, nch, n, cal, ncal, corners, grf) == KIN_LOWER_OK) {
-            size_t first = n;
-            for (size_t k = 0; k < n; k++)
-                if (first == n && grf[3 * k + 2] > j->p->t.ev.fc_force_threshold_n)
-                    first = k;
-            if (first < n && (!j->grf[0] || first >= onset[0])) {
-                /* The lead plate so far becomes the rear candidate if it was loaded first. */
-                if (j->grf[0] && (!j->grf[1] || onset[0] < onset[1])) {
-                    free(j->grf[1]);
-                    j->grf[1] = j->grf[0];
-                    j->grf_plate[1] = j->grf_plate[0];
-                    onset[1] = onset[0];
-                } else {
-                    free(j->grf[0]);
-                }
-                j->grf[0] = grf;
-                j->grf_plate[0] = idx;
-                onset[0] = first;
-                j->n_grf = n;
-                grf = NULL;
-            } else if (first < n && n == j->n_grf && (!j->grf[1] || first < onset[1])) {
-                free(j->grf[1]);
-                j->grf[1] = grf;
-                j->grf_plate[1] = idx;
-                onset[1] = first;
-                grf = NULL;
-            }
+            grfs[nplates] = grf;
+            ns[nplates] = n;
+            idxs[nplates++] = idx;
+            grf = NULL;
         }
         free(grf);
         for (size_t c = 0; c < nch; c++)
@@ -738,10 +714,18 @@ static int load_grf(stage_sql *s, kin_job *j, double analog_rate, pl_err *err)
     if (!rc)
         rc = read_end(st, r, "reading force plates", err);
     sqlite3_reset(st);
-    if (j->grf[1] && j->n_grf == 0) {
-        free(j->grf[1]);
-        j->grf[1] = NULL;
-    }
+    int pick[2];
+    kin_trial_foot_plates((const double *const *)grfs, ns, nplates, j->p->t.ev.fc_force_threshold_n, pick);
+    for (int f = 0; f < 2; f++)
+        if (pick[f] >= 0) {
+            j->grf[f] = grfs[pick[f]];
+            j->grf_plate[f] = idxs[pick[f]];
+            grfs[pick[f]] = NULL;
+        }
+    if (pick[0] >= 0)
+        j->n_grf = ns[pick[0]];
+    for (size_t k = 0; k < nplates; k++)
+        free(grfs[k]);
     j->analog_rate = analog_rate;
     return rc;
 }

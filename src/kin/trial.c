@@ -92,6 +92,59 @@ void kin_trial_pose_points(const float *samples, size_t n, kin_segpose_axes axes
     }
 }
 
+int kin_trial_lead_plate(const double *const *fz, const size_t *n, size_t nplates, double threshold)
+{
+    int pick = -1;
+    size_t best = 0;
+    for (size_t k = 0; k < nplates; k++) {
+        if (!fz[k])
+            continue;
+        size_t onset = 0;
+        int crosses = 0;
+        for (size_t s = 0; s < n[k]; s++)
+            if (fabs(fz[k][s]) > threshold) {
+                onset = s;
+                crosses = 1;
+                break;
+            }
+        if (pick < 0 || (crosses && onset >= best)) {
+            pick = (int)k;
+            best = crosses ? onset : 0;
+        }
+    }
+    return pick;
+}
+
+void kin_trial_foot_plates(const double *const *grf, const size_t *n, size_t nplates, double threshold, int pick[2])
+{
+    int lead = -1, rear = -1;
+    size_t onset[2] = {0, 0}, n_lead = 0;
+    for (size_t k = 0; k < nplates; k++) {
+        if (!grf[k])
+            continue;
+        size_t first = n[k];
+        for (size_t s = 0; s < n[k] && first == n[k]; s++)
+            if (grf[k][3 * s + 2] > threshold)
+                first = s;
+        if (first < n[k] && (lead < 0 || first >= onset[0])) {
+            if (lead >= 0 && (rear < 0 || onset[0] < onset[1])) {
+                rear = lead;
+                onset[1] = onset[0];
+            }
+            lead = (int)k;
+            onset[0] = first;
+            n_lead = n[k];
+        } else if (first < n[k] && n[k] == n_lead && (rear < 0 || first < onset[1])) {
+            rear = (int)k;
+            onset[1] = first;
+        }
+    }
+    if (rear >= 0 && (n_lead == 0 || n[rear] != n_lead))
+        rear = -1;
+    pick[0] = lead;
+    pick[1] = rear;
+}
+
 /* ---- the work copy of one trial ---------------------------------------------------------- */
 
 typedef struct kin_job {

@@ -164,6 +164,21 @@ void kin_trial_ws_free(kin_trial_ws *w);
  * NaN at frames without a pose (negative reliability) or whose axes make no frame. */
 void kin_trial_pose_points(const float *samples, size_t n, kin_segpose_axes axes, int origin_only, double *out);
 
+/* The lead-foot plate among nplates vertical-force series (fz[k], n[k] samples; NULL for a
+ * plate that could not be read), MODEL.md 7: of the plates whose |Fz| ever exceeds threshold
+ * the one loaded last (the rear foot stands on its plate from the start, the lead foot lands
+ * later; a tie goes to the later plate), else the first readable plate.  Returns its index,
+ * -1 when no plate is readable. */
+int kin_trial_lead_plate(const double *const *fz, const size_t *n, size_t nplates, double threshold);
+
+/* The plates under the lead [0] and rear [1] feet among nplates lab ground reaction forces
+ * (grf[k]: n[k] x 3, NULL when unreadable), for OBP's lower-body measures: only plates whose
+ * vertical force exceeds threshold count; taken in order, a plate loaded no earlier than the
+ * lead so far becomes the lead (the lead so far becoming the rear when it was loaded before
+ * the rear so far), another of the lead's length loaded before the rear so far becomes the
+ * rear.  pick[] gets the indices, -1 for none; a rear whose length is not the lead's is none. */
+void kin_trial_foot_plates(const double *const *grf, const size_t *n, size_t nplates, double threshold, int pick[2]);
+
 /* Names the required markers in->mk lacks and the frames they define into why ("missing
  * marker(s) RWRB: no wrist centre WJC and forearm frame F (from RWRA RWRB), ..."), with
  * `source` in parentheses after the list.  Returns 1 when some are missing, else 0. */
