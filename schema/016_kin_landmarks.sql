@@ -27,6 +27,9 @@
 -- dynamics take it into T with the stored trunk angles and derive its rates with kin/deriv
 -- by the kinematics' own deriv_method, only under the ghjc_path option (off by default), so
 -- no rate series is stored for an option most studies leave off.
+-- trial_dynamics.ghjc_source (005_dynamics.sql) is now 'kinematics' or 'path': the
+-- 'reconstructed' GHJC (from the markers, for kinematics without ghjc_trunk_*) is gone with
+-- the dynamics' reading of markers; such kinematics are recomputed first.
 
 ALTER TABLE trial_kinematics ADD COLUMN rsac_trunk_x_m REAL;
 ALTER TABLE trial_kinematics ADD COLUMN rsac_trunk_y_m REAL;
