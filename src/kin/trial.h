@@ -153,7 +153,9 @@ typedef struct kin_trial_result {
 } kin_trial_result;
 
 /* A thread's workspaces (the filter designed for the last rate seen, the smoothing-spline
- * workspace); one per thread, reused across trials. */
+ * workspace); one per thread, reused across trials, never shared between threads at once.
+ * kin_trial_ws_alloc returns 0 with *out, or -1 (out of memory); kin_trial_ws_free accepts
+ * NULL. */
 typedef struct kin_trial_ws kin_trial_ws;
 int kin_trial_ws_alloc(kin_trial_ws **out) __attribute__((warn_unused_result));
 void kin_trial_ws_free(kin_trial_ws *w);
