@@ -208,8 +208,8 @@ static int load_muscle_set(sqlite3 *db, const char *set_name, dyn_params *p, pl_
     if (rc)
         return rc;
     sqlite3_bind_text(st, 1, name, -1, SQLITE_TRANSIENT);
-    int found = 0, unknown = 0;
-    while (sqlite3_step(st) == SQLITE_ROW) {
+    int found = 0, unknown = 0, r;
+    while ((r = sqlite3_step(st)) == SQLITE_ROW) {
         found = 1;
         const char *units = (const char *)sqlite3_column_text(st, 0);
         unknown = unknown || !units || strcmp(units, "SI");
@@ -225,7 +225,10 @@ static int load_muscle_set(sqlite3 *db, const char *set_name, dyn_params *p, pl_
             }
         }
     }
+    rc = r == SQLITE_DONE ? PL_OK : db_fail(db, "reading the muscle set", err);
     sqlite3_finalize(st);
+    if (rc)
+        return rc;
     if (!found)
         return pl_fail(err, PL_EDATA, "muscle set \"%s\" does not exist (see table muscle_param_set)", name);
     if (unknown == 2)
@@ -259,7 +262,7 @@ static const char *const dyn_queries[DQ_N] = {
 /* ---- one trial's shared inputs ----------------------------------------------------------------- */
 
 typedef struct trial_row {
-    long long id, frames, map_id, pitcher_id;
+    long long id, frames, pitcher_id;
     int has_pitcher, mirrored, is_pitch, events_ok, landmark, spline;
     double rate, L[8];
     int L_null;
@@ -769,14 +772,14 @@ static int read_trials(stage_sql *s, long long only, const shard_spec *shard, tr
         const char *kind = (const char *)sqlite3_column_text(st, 15);
         t->is_pitch = kind && !strcmp(kind, "pitch");
         snprintf(t->dir, sizeof t->dir, "%s", (const char *)sqlite3_column_text(st, 16));
-        t->map_id = sqlite3_column_int64(st, 17);
         t->has_pitcher = sqlite3_column_type(st, 18) != SQLITE_NULL;
         t->pitcher_id = sqlite3_column_int64(st, 18);
         const char *code = (const char *)sqlite3_column_text(st, 19);
         snprintf(t->pitcher, sizeof t->pitcher, "%s", code ? code : "?");
     }
+    int rc = r == SQLITE_DONE ? PL_OK : db_fail(sqlite3_db_handle(st), "reading the trials", err);
     sqlite3_reset(st);
-    return PL_OK;
+    return rc;
 }
 
 /* One (trial, model) pair to compute: the worker threads fill r. */
@@ -1211,9 +1214,12 @@ int compute_dyn_export_columns(sqlite3 *db, long long trial_id, const char *mode
         return rc;
     sqlite3_bind_int64(st, 1, trial_id);
     sqlite3_bind_text(st, 2, model, -1, SQLITE_STATIC);
-    if (sqlite3_step(st) != SQLITE_ROW) {
+    int r = sqlite3_step(st);
+    if (r != SQLITE_ROW) {
+        rc = r == SQLITE_DONE ? pl_fail(err, PL_ENOTFOUND, "trial %lld has no stored %s dynamics", trial_id, model)
+                              : db_fail(db, "reading stored dynamics", err);
         sqlite3_finalize(st);
-        return pl_fail(err, PL_ENOTFOUND, "trial %lld has no stored %s dynamics", trial_id, model);
+        return rc;
     }
     const char *status = (const char *)sqlite3_column_text(st, 0);
     if (!status || strcmp(status, "ok")) {
