@@ -598,7 +598,7 @@ static void lower_body(kin_job *j)
                                                               &j->lb.peak[k]);
 }
 
-/* Everything of one trial that needs no database.  Sets j->failed and j->reason when the
+/* The per-trial computation of trial.h on the work copy.  Sets j->failed and j->reason when the
  * trial cannot be computed. */
 static void compute_job(kin_job *j, kin_trial_ws *ws)
 {
