@@ -113,6 +113,9 @@ static int load_params(const stage_params *pp, kin_params *p, pl_err *err)
     if (min_frames < 1 || min_frames != floor(min_frames))
         return pl_fail(err, PL_EDATA, "ghjc_min_frames must be a whole number >= 1, not %g", min_frames);
     p->t.ghjc_opts.min_frames = (size_t)min_frames;
+    for (size_t i = 0; i < kin_com_param_count(); i++)
+        if ((rc = stage_param(pp, kin_com_param_name(i), kin_com_param_slot(&p->t.com, i), err)))
+            return rc;
     if ((rc = stage_param(pp, "gravity", &p->t.gravity, err)) ||
         (rc = stage_param(pp, "grf_filter_cutoff_hz", &p->t.grf_cutoff_hz, err)))
         return rc;
@@ -1076,6 +1079,15 @@ static int store_job(sqlite3 *db, stage_sql *s, const kin_job *j, const kin_para
                 db_bind_real(st, 26 + f, j->r.lb.peak[f].angle_at_mag);
         db_bind_real(st, 28, j->r.lb.pelvis_vel_max);
         db_bind_real(st, 29, j->r.lb.pelvis_to_torso_s);
+        const kin_com_result *cr = &j->r.lb.com;
+        const double com_v[] = {cr->knee_flexion_fp, cr->knee_flexion_br, cr->knee_ext_vel_fp, cr->knee_ext_vel_br,
+                                cr->knee_ext_vel_max, cr->knee_ext_fp_br, cr->cog_vel_max, cr->cog_vel_pkh,
+                                cr->torso_rotation_min, cr->hip[0][0][0], cr->hip[0][0][1], cr->hip[0][0][2],
+                                cr->hip[0][1][0], cr->hip[0][1][1], cr->hip[0][1][2], cr->hip[1][0][0],
+                                cr->hip[1][0][1], cr->hip[1][0][2], cr->hip[1][1][0], cr->hip[1][1][1],
+                                cr->hip[1][1][2]};
+        for (int k = 0; k < (int)(sizeof com_v / sizeof com_v[0]); k++)
+            db_bind_real(st, 30 + k, com_v[k]);
         rc = db_step_reset(db, st, "storing trial_lower_body", err);
     }
     if (!rc && !j->r.failed && j->r.events_ok) {

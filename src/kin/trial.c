@@ -23,7 +23,9 @@
 static const char *const marker_names[KIN_TM_COUNT] = {"C7",   "T10",  "CLAV", "STRN", "RSAA", "RSAC",
                                                        "RSPC", "RELB", "REMP", "RWRA", "RWRB", "RFIN",
                                                        "LHEE", "LTOE", "BALL1", "BALL2",
-                                                       "LKNE", "LANK", "RANK", "LASI", "RASI", "LPSI", "RPSI"};
+                                                       "LKNE", "LANK", "RANK", "LASI", "RASI", "LPSI", "RPSI",
+                                                       "LTHI", "LTIB", "RTHI", "RKNE", "RTIB", "RHEE", "RTOE", "LFHD",
+                                                       "RFHD", "LBHD", "RBHD", "LSHO", "LELB", "LWRA", "LWRB", "LFIN"};
 
 const char *kin_trial_marker_name(int m)
 {
@@ -596,6 +598,21 @@ static void lower_body(kin_job *j)
     for (int k = 0; k < 2; k++)
         j->lb.has_peak[k] = j->grf[k] && !kin_lower_grf_peaks(j->grf[k], j->n_grf, j->analog_rate, j->throw_dir, k == 0,
                                                               &j->lb.peak[k]);
+    double *const *m = j->mk;
+    const kin_com_trial ct = {
+        .n = j->n, .rate_hz = j->rate, .lasi = m[KIN_TM_LASI], .rasi = m[KIN_TM_RASI], .lpsi = m[KIN_TM_LPSI],
+        .rpsi = m[KIN_TM_RPSI], .lthi = m[KIN_TM_LTHI], .lkne = m[KIN_TM_LKNE], .ltib = m[KIN_TM_LTIB],
+        .lank = m[KIN_TM_LANK], .lhee = m[KIN_TM_LHEE], .ltoe = m[KIN_TM_LTOE], .rthi = m[KIN_TM_RTHI],
+        .rkne = m[KIN_TM_RKNE], .rtib = m[KIN_TM_RTIB], .rank = m[KIN_TM_RANK], .rhee = m[KIN_TM_RHEE],
+        .rtoe = m[KIN_TM_RTOE], .lfhd = m[KIN_TM_LFHD], .rfhd = m[KIN_TM_RFHD], .lbhd = m[KIN_TM_LBHD],
+        .rbhd = m[KIN_TM_RBHD], .c7 = m[KIN_TM_C7], .t10 = m[KIN_TM_T10], .clav = m[KIN_TM_CLAV],
+        .ghjc = j->ghjc_path, .relb = m[KIN_TM_RELB], .remp = m[KIN_TM_REMP], .rwra = m[KIN_TM_RWRA],
+        .rwrb = m[KIN_TM_RWRB], .rfin = m[KIN_TM_RFIN], .lsho = m[KIN_TM_LSHO], .lelb = m[KIN_TM_LELB],
+        .lwra = m[KIN_TM_LWRA], .lwrb = m[KIN_TM_LWRB], .lfin = m[KIN_TM_LFIN], .trunk_rotation = j->q + 5,
+        .rot_stride = KIN_NQ, .throw_dir = j->throw_dir, .fp = fp, .br = br, .mir = mir,
+        .pkh = j->foot.ev[KIN_FOOT_PKH].found ? j->foot.ev[KIN_FOOT_PKH].frame : (size_t)-1};
+    if (kin_com_run(&ct, &p->com, &j->lb.com))
+        kin_com_result_nan(&j->lb.com);
 }
 
 /* The per-trial computation of trial.h on the work copy.  Sets j->failed and j->reason when the

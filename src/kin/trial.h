@@ -11,7 +11,7 @@
  * Cardan angles of MODEL.md 3; the trial-mean lengths L1..L8; the angles unwrapped and
  * differentiated (central differences or smoothing spline); the segments' angular
  * velocities; for a pitch the events of MODEL.md 7, the pitch cycle, the peak velocities and
- * OBP's foot events and lower-body measures (kin/events.h, kin/lower.h).
+ * OBP's foot events and lower-body measures (kin/events.h, kin/lower.h, kin/com.h).
  *
  * The trial-mean landmarks in the trunk frame (MODEL.md 4 and 5: the GHJC, RSAC, CLAV and
  * RSAA that place the arm's base and the muscle origins) are computed here so the dynamics
@@ -29,6 +29,7 @@
 
 #include <stddef.h>
 
+#include "kin/com.h"
 #include "kin/events.h"
 #include "kin/gapfill.h"
 #include "kin/ghjc.h"
@@ -47,6 +48,9 @@ typedef enum kin_trial_marker {
     KIN_TM_REMP, KIN_TM_RWRA, KIN_TM_RWRB, KIN_TM_RFIN,
     KIN_TM_LHEE, KIN_TM_LTOE, KIN_TM_BALL1, KIN_TM_BALL2,
     KIN_TM_LKNE, KIN_TM_LANK, KIN_TM_RANK, KIN_TM_LASI, KIN_TM_RASI, KIN_TM_LPSI, KIN_TM_RPSI,
+    /* kin/com.h: the legs, the head and the glove-side arm */
+    KIN_TM_LTHI, KIN_TM_LTIB, KIN_TM_RTHI, KIN_TM_RKNE, KIN_TM_RTIB, KIN_TM_RHEE, KIN_TM_RTOE, KIN_TM_LFHD,
+    KIN_TM_RFHD, KIN_TM_LBHD, KIN_TM_RBHD, KIN_TM_LSHO, KIN_TM_LELB, KIN_TM_LWRA, KIN_TM_LWRB, KIN_TM_LFIN,
     KIN_TM_COUNT
 } kin_trial_marker;
 #define KIN_TRIAL_NREQ 12
@@ -72,6 +76,7 @@ typedef struct kin_trial_params {
     double grf_cutoff_hz;       /* low-pass cutoff of the ground reaction forces */
     kin_segpose_dims pose_dims; /* markerless trials: what poses do not give */
     double pose_lm[3][3];       /* RSAC, CLAV, RSAA minus the GHJC in the trunk frame (pose_*_m) */
+    kin_com_params com;         /* the lead knee and the centre of mass (kin/com.h) */
 } kin_trial_params;
 
 /* The session's functional GHJC (kin_trial_ghjc_fit): the centre in the cluster frame. */
@@ -117,6 +122,7 @@ typedef struct kin_trial_lower {
     double stride, stride_angle, pelvis[3], sep_fp, sep_max, pelvis_vel_max, pelvis_to_torso_s;
     kin_lower_peaks peak[2];    /* lead, rear */
     int has_peak[2];
+    kin_com_result com;         /* lead knee, centre of mass, hips (kin/com.h; NaN when not computed) */
 } kin_trial_lower;
 
 /* One trial's results.  Arrays are NULL when the step that makes them was not reached. */
