@@ -30,6 +30,7 @@
 #include <unistd.h>
 
 #include "c3d_write.h"
+#include "compute/compute_dyn.h"
 #include "compute/compute_kin.h"
 #include "base/blob.h"
 #include "base/db.h"
@@ -943,8 +944,11 @@ static void assert_same_results(sqlite3 *db, const char *a, const char *b)
  * cluster left out) and with Driveline OpenBiomechanics / Plug-in Gait names (Subject:
  * prefixes, lower case, RSHO, RMELB, RUPA, RFRM) gives identical results, for either throwing
  * arm; without the cluster the GHJC is the MODEL.md 2 offset, which the trial records, and the
- * angles are the analytic ones (markers_at places the offset's GHJC).  A trial lacking what a
- * frame needs fails naming the markers and the frame. */
+ * angles are the analytic ones (markers_at places the offset's GHJC).  The trial-mean RSAC
+ * and CLAV in the trunk frame are the ones written; RSAA, absent, sits at the pose_rsaa offset
+ * from the trial-mean GHJC, so both dynamics models compute (the infraspinatus has its
+ * origin) and give identical moments, loads and muscle lengths for both labellings.  A trial
+ * lacking what a frame needs fails naming the markers and the frame. */
 static void test_lab_marker_sets(void **state)
 {
     (void)state;
@@ -1004,6 +1008,47 @@ static void test_lab_marker_sets(void **state)
     assert_string_equal(r, "missing marker(s) RWRB (built-in marker names): no wrist centre WJC and forearm frame F "
                            "(from RWRA RWRB), no hand frame W (from RWRA RWRB RFIN)");
     free(r);
+
+    /* The landmarks: RSAC and CLAV as written (float32 millimetres: 1e-6 m), RSAA from the GHJC
+     * and pose_rsaa_* (0.03, 0, 0.035 m in T). */
+    static const char *const xyz = "xyz";
+    const double rsaa_off[3] = {0.03, 0.0, 0.035};
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_kinematics WHERE status = 'ok' AND landmark_note LIKE "
+                               "'markers; no RSAA%'"), 4);
+    for (int c = 0; c < 3; c++) {
+        char sql[300];
+        snprintf(sql, sizeof sql, "SELECT max(abs(rsac_trunk_%c_m - %.17g)) FROM trial_kinematics WHERE status = 'ok'",
+                 xyz[c], RSAC_T[c]);
+        KT_NEAR(q_double(db, sql), 0.0, 1e-6);
+        snprintf(sql, sizeof sql, "SELECT max(abs(clav_trunk_%c_m - %.17g)) FROM trial_kinematics WHERE status = 'ok'",
+                 xyz[c], CLAV_T[c]);
+        KT_NEAR(q_double(db, sql), 0.0, 1e-6);
+        snprintf(sql, sizeof sql, "SELECT max(abs(rsaa_trunk_%c_m - ghjc_trunk_%c_m - %.17g)) FROM trial_kinematics "
+                 "WHERE status = 'ok'", xyz[c], xyz[c], rsaa_off[c]);
+        KT_NEAR(q_double(db, sql), 0.0, 1e-15);
+    }
+    /* Both dynamics models. */
+    compute_dyn_options dopt = {.models = COMPUTE_DYN_LAGRANGE | COMPUTE_DYN_NEWTON, .jobs = 1};
+    compute_dyn_stats ds;
+    pl_err err;
+    int drc = compute_dyn_run(db, &dopt, &ds, &err);
+    if (drc)
+        print_error("dynamics: %s\n", err.msg);
+    assert_int_equal(drc, PL_OK);
+    assert_int_equal(ds.computed, 8);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_dynamics WHERE status = 'ok' AND muscle_length IS NOT NULL "
+                               "AND ghjc_source = 'kinematics'"), 8);
+    static const char *const pairs[2][2] = {{"r_appb.c3d", "r_obp.c3d"}, {"l_appb.c3d", "l_obp.c3d"}};
+    for (int k = 0; k < 2; k++) {
+        char sql[800];
+        snprintf(sql, sizeof sql,
+                 "SELECT count(*) FROM trial_dynamics x JOIN trial_dynamics y USING (model) WHERE x.trial_id = "
+                 "(SELECT id FROM trial WHERE path LIKE '%%%s') AND y.trial_id = (SELECT id FROM trial WHERE path LIKE "
+                 "'%%%s') AND x.net = y.net AND x.drive = y.drive AND x.muscle_q = y.muscle_q AND x.muscle_length = "
+                 "y.muscle_length AND x.loads = y.loads AND x.ghjc_x_m = y.ghjc_x_m",
+                 pairs[k][0], pairs[k][1]);
+        assert_int_equal(q_int(db, sql), 2);
+    }
     db_close(db);
 }
 
@@ -1360,6 +1405,16 @@ static void test_skip_and_recompute(void **state)
     free(t2);
     assert_int_equal(compute(db, 1, &st), PL_OK);
     assert_int_equal(st.computed, 2);
+    /* A good row stored before the kinematics stored landmarks (016_kin_landmarks.sql) is
+     * computed again, the other one is left. */
+    assert_int_equal(sqlite3_exec(db, "UPDATE trial_kinematics SET landmark_note = NULL, rsac_trunk_x_m = NULL "
+                                      "WHERE trial_id = (SELECT min(trial_id) FROM trial_kinematics)", NULL, NULL, NULL),
+                     SQLITE_OK);
+    assert_int_equal(compute(db, 0, &st), PL_OK);
+    assert_int_equal(st.computed, 1);
+    assert_int_equal(st.unchanged, 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial_kinematics WHERE landmark_note = 'markers' AND "
+                               "rsac_trunk_x_m IS NOT NULL"), 2);
     /* One trial only. */
     compute_kin_options o = {.trial_id = trial_id(db, "k2.c3d"), .force = 1, .jobs = 1, .msg = quiet()};
     pl_err err;
@@ -1664,6 +1719,46 @@ static void test_fc_from_foot_markers(void **state)
     db_close(db);
 }
 
+/* A read error is not the end of the rows: a table the stage reads replaced by a view whose
+ * rows fail as SQLite steps to them (json() of a non-JSON text raises "malformed JSON")
+ * stops the stage with the read and SQLite's message, and stores nothing.  Read as "no more
+ * rows" instead, the events would vanish and the trial compute without them. */
+static void test_read_errors(void **state)
+{
+    (void)state;
+    static const struct { const char *table, *columns, *what; } cases[] = {
+        {"event", "id, trial_id, CASE WHEN json_valid('x') THEN label ELSE json('x') END AS label, context, time_s, "
+                  "frame, source", "reading C3D events"},
+        {"marker", "id, trial_id, idx, CASE WHEN json_valid('x') THEN label ELSE json('x') END AS label, bare_label, "
+                   "model_name, point_kind, n_valid, samples", "reading markers"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        char dir[300], f[400], buf[800], sql[600];
+        sqlite3 *db = fresh(k ? "rerr_m" : "rerr_e", dir, sizeof dir);
+        synth s = synth_default();
+        s.fc_event = 1;
+        file_in(f, sizeof f, dir, "t.c3d");
+        write_trial(f, &s);
+        snprintf(buf, sizeof buf, "file,pitcher,session_date,pitch_type\n%s/t.c3d,PE,2026-04-01,FF\n", dir);
+        write_subjects_and_trials(dir, "pitcher,throws,height_m,mass_kg\nPE,R,1.8,80\n", buf);
+        import_dir(db, dir);
+        import_csvs(db, dir);
+        snprintf(sql, sizeof sql, "ALTER TABLE %s RENAME TO %s_rows; CREATE VIEW %s AS SELECT %s FROM %s_rows;",
+                 cases[k].table, cases[k].table, cases[k].table, cases[k].columns, cases[k].table);
+        assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
+        compute_kin_options o = {.jobs = 1, .msg = quiet()};
+        compute_kin_stats st;
+        pl_err err;
+        pl_clear(&err);
+        int rc = compute_kin(db, &o, &st, &err);
+        assert_true(rc != PL_OK && rc != PL_EPARTIAL);
+        if (!strstr(err.msg, cases[k].what) || !strstr(err.msg, "malformed JSON"))
+            fail_msg("message \"%s\" lacks \"%s\" or SQLite's", err.msg, cases[k].what);
+        assert_int_equal(q_int(db, "SELECT count(*) FROM trial_kinematics"), 0);
+        db_close(db);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1684,6 +1779,7 @@ int main(void)
         cmocka_unit_test(test_fc_from_foot_markers),
         cmocka_unit_test(test_lab_marker_sets),
         cmocka_unit_test(test_lower_body),
+        cmocka_unit_test(test_read_errors),
     };
     return cmocka_run_group_tests(tests, setup, getenv("KEEP_TMP") ? NULL : teardown);
 }
