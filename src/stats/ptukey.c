@@ -27,6 +27,12 @@
 #define PTUKEY_GL_POINTS 16
 #define PTUKEY_INNER_PANEL 1.25
 #define PTUKEY_OUTER_PANELS 28
+/* From PTUKEY_LARGE_DF on, the density of log s is close to a normal of SD 1/sqrt(2 df) and
+ * W(q s) is smooth across its width, so fewer panels give the same integral (to 1e-14, by the
+ * same doubling check, df 1e3..1e7): the Tukey quantiles of a model of 600,000 rows cost a
+ * third as much. */
+#define PTUKEY_LARGE_DF 1000.0
+#define PTUKEY_LARGE_DF_PANELS 8
 /* The outer range ends where the log density is this far below its mode (e^-46 = 1e-20). */
 #define PTUKEY_OUTER_LOGCUT 46.0
 /* The inner integrand is below 1e-18 beyond this distance from w/2. */
@@ -149,9 +155,10 @@ int ptukey_cdf(double q, double nmeans, double df, double *p)
         r = range_cdf(q, nmeans, gl);
     } else {
         const double lo = outer_limit(df, -1.0), hi = outer_limit(df, 1.0);
-        const double width = (hi - lo) / PTUKEY_OUTER_PANELS;
+        const size_t panels = df >= PTUKEY_LARGE_DF ? PTUKEY_LARGE_DF_PANELS : PTUKEY_OUTER_PANELS;
+        const double width = (hi - lo) / (double)panels;
         double num = 0.0, den = 0.0;
-        for (size_t j = 0; j < PTUKEY_OUTER_PANELS; j++) {
+        for (size_t j = 0; j < panels; j++) {
             const double a = lo + width * (double)j, b = a + width;
             for (size_t i = 0; i < PTUKEY_GL_POINTS; i++) {
                 double x, wt;
