@@ -14,6 +14,9 @@
 #define BLOB_CODEC_DELTA1 2 /* order-1 difference of the ordered bits, then shuffle + zstd */
 #define BLOB_CODEC_DELTA2 3 /* order-2 (linear extrapolation), then shuffle + zstd */
 #define BLOB_CODEC_ZSTD 4   /* bytes, zstd alone (type u8) */
+#define BLOB_TYPE_QUANT 3
+#define BLOB_CODEC_QUANT 5 /* integers on a per-column grid, predicted per column, then shuffle + zstd */
+#define BLOB_CODEC_QREF 6  /* the same, as integer differences from a reference series */
 /* zstd's level 3 (its default) compresses these series within a few percent of level 19 at
  * a fraction of the time. */
 #define BLOB_ZSTD_LEVEL 3
@@ -23,6 +26,7 @@ static const char *const messages[BLOB_STATUS_COUNT] = {
     "out of memory",
     "the BLOB holds another number of values than expected",
     "the BLOB is damaged (its header or compressed data do not decode)",
+    "the series is stored as a difference from a reference series that was not given or has changed",
 };
 
 const char *blob_strerror(int status)
@@ -115,6 +119,9 @@ static int has_header(const unsigned char *b, size_t len)
     return len >= BLOB_HEADER && memcmp(b, "PLS1", 4) == 0;
 }
 
+static int decode_quant(const unsigned char *b, size_t len, const unsigned char *ref, size_t reflen, size_t n,
+                        double *out);
+
 /* The shared encoder over ordered bits s[n]. */
 static int encode_bits(const uint32_t *s, size_t n, size_t columns, unsigned char **out, size_t *len)
 {
@@ -155,22 +162,6 @@ static int encode_bits(const uint32_t *s, size_t n, size_t columns, unsigned cha
     *out = b;
     *len = BLOB_HEADER + z;
     return BLOB_OK;
-}
-
-int blob_encode(const double *v, size_t n, size_t columns, unsigned char **out, size_t *len)
-{
-    *out = NULL;
-    *len = 0;
-    if (columns == 0 || columns > 65535)
-        columns = 1;
-    uint32_t *s = malloc((n ? n : 1) * sizeof *s);
-    if (!s)
-        return BLOB_E_NOMEM;
-    for (size_t i = 0; i < n; i++)
-        s[i] = ordered(f32_bits((float)v[i]));
-    int rc = encode_bits(s, n, columns, out, len);
-    free(s);
-    return rc;
 }
 
 int blob_encode_f32(const float *v, size_t n, size_t columns, unsigned char **out, size_t *len)
@@ -272,6 +263,8 @@ int blob_decode(const void *blob, size_t len, size_t n, double *out)
         }
         return BLOB_E_SIZE;
     }
+    if (b[4] == BLOB_TYPE_QUANT)
+        return decode_quant(b, len, NULL, 0, n, out);
     uint32_t *bits = malloc(n * sizeof *bits);
     if (!bits)
         return BLOB_E_NOMEM;
@@ -306,6 +299,15 @@ int blob_decode_f32(const void *blob, size_t len, size_t n, float *out)
             return BLOB_OK;
         }
         return BLOB_E_SIZE;
+    }
+    if (b[4] == BLOB_TYPE_QUANT) {
+        double *d = malloc(n * sizeof *d);
+        int rc = d ? decode_quant(b, len, NULL, 0, n, d) : BLOB_E_NOMEM;
+        if (rc == BLOB_OK)
+            for (size_t i = 0; i < n; i++)
+                out[i] = (float)d[i];
+        free(d);
+        return rc;
     }
     uint32_t *bits = malloc(n * sizeof *bits);
     if (!bits)
@@ -362,4 +364,369 @@ int blob_decode_u8(const void *blob, size_t len, size_t n, unsigned char *out)
         return BLOB_E_CORRUPT;
     size_t got = ZSTD_decompress(out, n, b + BLOB_HEADER, len - BLOB_HEADER);
     return ZSTD_isError(got) || got != n ? BLOB_E_CORRUPT : BLOB_OK;
+}
+
+/* ---- derived series: integers on a per-column grid (codecs 5 and 6) ------------------------- */
+
+/* Value = q x 2^e: e per column from the column's largest magnitude M, so that the step 2^e
+ * lies in (M 2^-17, M 2^-16] and |q| < 2^17; a missing value is QUANT_NAN. */
+#define QUANT_BITS 16
+#define QUANT_NAN 0x80000000u
+/* A difference from a reference keeps the reference's grid while |q| stays below this. */
+#define QUANT_REF_LIMIT 1073741824.0
+#define QUANT_COL_BYTES 3 /* per column: i16 exponent, u8 prediction order */
+
+static uint64_t fnv1a64(const unsigned char *b, size_t len)
+{
+    uint64_t h = 1469598103934665603ull;
+    for (size_t i = 0; i < len; i++)
+        h = (h ^ b[i]) * 1099511628211ull;
+    return h;
+}
+
+static int column_exponent(const double *v, size_t rows, size_t columns, size_t c)
+{
+    double m = 0;
+    for (size_t r = 0; r < rows; r++) {
+        double x = v[r * columns + c];
+        if (isfinite(x) && fabs(x) > m)
+            m = fabs(x);
+    }
+    if (!(m > 0) || !isfinite((float)m))
+        return 0;
+    int ex;
+    (void)frexp(m, &ex); /* m = f 2^ex, f in [0.5, 1): floor(log2 m) = ex - 1 */
+    return ex - 1 - QUANT_BITS;
+}
+
+/* The value predicted for row r of one column from its earlier rows h[] (a missing value
+ * counts as 0 there): the polynomial through the previous `order` (0-3) values, in wrapping
+ * integer arithmetic, exact to invert.  (A linear predictor fitted per column, as FLAC's,
+ * was measured too: 5 % smaller loads at 2.5 times the encoding time.) */
+static uint32_t qpredict(const int32_t *h, size_t r, int order)
+{
+    if (order > (int)r)
+        order = (int)r;
+    switch (order) {
+    case 1:
+        return (uint32_t)h[r - 1];
+    case 2:
+        return 2u * (uint32_t)h[r - 1] - (uint32_t)h[r - 2];
+    case 3:
+        return 3u * (uint32_t)h[r - 1] - 3u * (uint32_t)h[r - 2] + (uint32_t)h[r - 3];
+    default:
+        return 0;
+    }
+}
+
+static int32_t history(uint32_t q)
+{
+    return q == QUANT_NAN ? 0 : (int32_t)q;
+}
+
+/* Encodes integers q[n] (row-major, n = rows x columns) with exponents e[columns] as codec
+ * 5, or as codec 6 (then q holds the differences from the reference, whose hash is given).
+ * Per column: i16 exponent, u8 prediction order. */
+static int encode_ints(const uint32_t *q, size_t n, size_t columns, const int *e, int codec, uint64_t hash,
+                       unsigned char **out, size_t *len)
+{
+    size_t rows = n / columns, raw = 4 * n;
+    unsigned char *orders = calloc(columns, 1);
+    uint32_t *cols = malloc((n ? n : 1) * sizeof *cols);
+    int32_t *h = malloc((rows ? rows : 1) * sizeof *h);
+    if (!orders || !cols || !h) {
+        free(orders);
+        free(cols);
+        free(h);
+        return BLOB_E_NOMEM;
+    }
+    size_t head = BLOB_HEADER + (codec == BLOB_CODEC_QREF ? 8 : 0);
+    for (size_t c = 0; c < columns; c++) {
+        uint32_t *col = cols + c * rows;
+        for (size_t r = 0; r < rows; r++) {
+            col[r] = q[r * columns + c];
+            h[r] = history(col[r]);
+        }
+        /* The order whose residuals are shortest in bits (a stand-in for the compressed
+         * size): 2-3 for smooth angles, 1 or 0 for noisy series and differences. */
+        uint64_t cost[4] = {0};
+        for (size_t r = 0; r < rows; r++)
+            for (int o = 0; o <= 3; o++)
+                cost[o] += (uint64_t)bit_length(zigzag(col[r] - qpredict(h, r, o)));
+        int best = 0;
+        for (int o = 1; o <= 3; o++)
+            if (cost[o] < cost[best])
+                best = o;
+        orders[c] = (unsigned char)best;
+        head += QUANT_COL_BYTES;
+    }
+    size_t bound = ZSTD_compressBound(raw);
+    unsigned char *b = malloc(head + bound);
+    unsigned char *shuffled = malloc(raw ? raw : 1);
+    if (!b || !shuffled) {
+        free(b);
+        free(shuffled);
+        free(orders);
+        free(cols);
+        free(h);
+        return BLOB_E_NOMEM;
+    }
+    memcpy(b, "PLS1", 4);
+    b[4] = BLOB_TYPE_QUANT;
+    b[5] = (unsigned char)codec;
+    put_u16(b + 6, (unsigned)columns);
+    put_u64(b + 8, n);
+    unsigned char *w = b + BLOB_HEADER;
+    for (size_t c = 0; c < columns; c++) {
+        put_u16(w, (unsigned)(uint16_t)(int16_t)e[c]);
+        w[2] = orders[c];
+        w += QUANT_COL_BYTES;
+        /* Column-major residuals, byte k of every residual together: the high bytes of
+         * small residuals are runs of 0. */
+        const uint32_t *col = cols + c * rows;
+        for (size_t r = 0; r < rows; r++)
+            h[r] = history(col[r]);
+        for (size_t r = 0; r < rows; r++) {
+            uint32_t z = zigzag(col[r] - qpredict(h, r, orders[c]));
+            size_t i = c * rows + r;
+            for (int k = 0; k < 4; k++)
+                shuffled[(size_t)k * n + i] = (unsigned char)(z >> (8 * k));
+        }
+    }
+    if (codec == BLOB_CODEC_QREF)
+        put_u64(w, hash);
+    size_t z = ZSTD_compress(b + head, bound, shuffled, raw, BLOB_ZSTD_LEVEL);
+    free(shuffled);
+    free(orders);
+    free(cols);
+    free(h);
+    if (ZSTD_isError(z)) {
+        free(b);
+        return BLOB_E_NOMEM;
+    }
+    *out = b;
+    *len = head + z;
+    return BLOB_OK;
+}
+
+/* Decodes a codec 5 or 6 BLOB into integers q[n] and exponents e[columns]; for codec 6 the
+ * differences are added to the reference's integers (ref, reflen: a codec 5 BLOB whose bytes
+ * hash to the stored hash). */
+static int decode_ints(const unsigned char *b, size_t len, size_t n, const unsigned char *ref, size_t reflen,
+                       uint32_t *q, int *e)
+{
+    size_t columns = (size_t)b[6] | (size_t)b[7] << 8;
+    int codec = b[5];
+    if (b[4] != BLOB_TYPE_QUANT || (codec != BLOB_CODEC_QUANT && codec != BLOB_CODEC_QREF) || columns == 0 ||
+        n % columns)
+        return BLOB_E_CORRUPT;
+    size_t rows = n / columns, raw = 4 * n;
+    unsigned char *orders = malloc(columns);
+    if (!orders)
+        return BLOB_E_NOMEM;
+    /* The column headers, each checked before it is read. */
+    size_t at = BLOB_HEADER;
+    for (size_t c = 0; c < columns; c++) {
+        if (len < at + QUANT_COL_BYTES) {
+            free(orders);
+            return BLOB_E_CORRUPT;
+        }
+        e[c] = (int16_t)(uint16_t)(b[at] | b[at + 1] << 8);
+        orders[c] = b[at + 2];
+        at += QUANT_COL_BYTES;
+        if (e[c] < -1200 || e[c] > 1100 || orders[c] > 3) {
+            free(orders);
+            return BLOB_E_CORRUPT;
+        }
+    }
+    if (codec == BLOB_CODEC_QREF) {
+        if (len < at + 8) {
+            free(orders);
+            return BLOB_E_CORRUPT;
+        }
+        if (!ref || !has_header(ref, reflen) || ref[4] != BLOB_TYPE_QUANT || ref[5] != BLOB_CODEC_QUANT ||
+            get_u64(ref + 8) != n || memcmp(ref + 6, b + 6, 2) || fnv1a64(ref, reflen) != get_u64(b + at)) {
+            free(orders);
+            return BLOB_E_REF;
+        }
+        int *er = malloc(columns * sizeof *er);
+        int rc = er ? decode_ints(ref, reflen, n, NULL, 0, q, er) : BLOB_E_NOMEM;
+        free(er);
+        if (rc) {
+            free(orders);
+            return rc == BLOB_E_NOMEM ? rc : BLOB_E_REF;
+        }
+        at += 8;
+    }
+    unsigned char *shuffled = NULL;
+    int32_t *h = NULL;
+    int rc = BLOB_OK;
+    if (ZSTD_getFrameContentSize(b + at, len - at) != raw)
+        rc = BLOB_E_CORRUPT;
+    else if (!(shuffled = malloc(raw ? raw : 1)) || !(h = malloc((rows ? rows : 1) * sizeof *h)))
+        rc = BLOB_E_NOMEM;
+    else {
+        size_t got = ZSTD_decompress(shuffled, raw, b + at, len - at);
+        if (ZSTD_isError(got) || got != raw)
+            rc = BLOB_E_CORRUPT;
+    }
+    for (size_t c = 0; c < columns && rc == BLOB_OK; c++) {
+        for (size_t r = 0; r < rows; r++) {
+            size_t i = c * rows + r;
+            uint32_t z = 0;
+            for (int k = 0; k < 4; k++)
+                z |= (uint32_t)shuffled[(size_t)k * n + i] << (8 * k);
+            uint32_t v = unzigzag(z) + qpredict(h, r, orders[c]);
+            h[r] = history(v);
+            if (codec == BLOB_CODEC_QREF)
+                q[r * columns + c] += v;
+            else
+                q[r * columns + c] = v;
+        }
+    }
+    free(shuffled);
+    free(h);
+    free(orders);
+    return rc;
+}
+
+static void ints_to_doubles(const uint32_t *q, size_t n, size_t columns, const int *e, double *out)
+{
+    for (size_t i = 0; i < n; i++)
+        out[i] = q[i] == QUANT_NAN ? NAN : ldexp((double)(int32_t)q[i], e[i % columns]);
+}
+
+/* Quantizes v on the grids e (NULL: each column's own); 0 when a value does not fit. */
+static int quantize(const double *v, size_t n, size_t columns, int *e, int given, uint32_t *q)
+{
+    size_t rows = n / columns;
+    if (!given)
+        for (size_t c = 0; c < columns; c++)
+            e[c] = column_exponent(v, rows, columns, c);
+    for (size_t i = 0; i < n; i++) {
+        double x = v[i];
+        if (!isfinite(x) || !isfinite((float)x)) {
+            q[i] = QUANT_NAN;
+            continue;
+        }
+        double s = nearbyint(ldexp(x, -e[i % columns]));
+        if (!(fabs(s) < QUANT_REF_LIMIT))
+            return 0;
+        q[i] = (uint32_t)(int32_t)s;
+    }
+    return 1;
+}
+
+static int encode_quant(const double *v, size_t n, size_t columns, const unsigned char *ref, size_t reflen,
+                        unsigned char **out, size_t *len)
+{
+    *out = NULL;
+    *len = 0;
+    if (columns == 0 || columns > 65535 || n % columns)
+        columns = 1;
+    uint32_t *q = malloc((n ? n : 1) * sizeof *q);
+    uint32_t *qr = NULL;
+    int *e = malloc(columns * sizeof *e), *er = NULL;
+    if (!q || !e) {
+        free(q);
+        free(e);
+        return BLOB_E_NOMEM;
+    }
+    int rc = BLOB_OK;
+    if (ref && has_header(ref, reflen) && ref[4] == BLOB_TYPE_QUANT && ref[5] == BLOB_CODEC_QUANT &&
+        get_u64(ref + 8) == n && ((size_t)ref[6] | (size_t)ref[7] << 8) == columns && n) {
+        qr = malloc(n * sizeof *qr);
+        er = malloc(columns * sizeof *er);
+        if (!qr || !er) {
+            rc = BLOB_E_NOMEM;
+        } else if (decode_ints(ref, reflen, n, NULL, 0, qr, er) == BLOB_OK) {
+            /* The reference's grid serves when it is at least as fine as the series' own. */
+            int fine = 1;
+            for (size_t c = 0; c < columns && fine; c++)
+                fine = er[c] <= column_exponent(v, n / columns, columns, c);
+            if (fine && quantize(v, n, columns, er, 1, q)) {
+                for (size_t i = 0; i < n; i++)
+                    q[i] -= qr[i];
+                rc = encode_ints(q, n, columns, er, BLOB_CODEC_QREF, fnv1a64(ref, reflen), out, len);
+                free(q);
+                free(qr);
+                free(e);
+                free(er);
+                return rc;
+            }
+        }
+    }
+    free(qr);
+    free(er);
+    if (rc == BLOB_OK) {
+        quantize(v, n, columns, e, 0, q);
+        rc = encode_ints(q, n, columns, e, BLOB_CODEC_QUANT, 0, out, len);
+    }
+    free(q);
+    free(e);
+    return rc;
+}
+
+int blob_encode(const double *v, size_t n, size_t columns, unsigned char **out, size_t *len)
+{
+    return encode_quant(v, n, columns, NULL, 0, out, len);
+}
+
+int blob_encode_ref(const double *v, size_t n, size_t columns, const void *ref, size_t reflen, unsigned char **out,
+                    size_t *len)
+{
+    return encode_quant(v, n, columns, ref, reflen, out, len);
+}
+
+int blob_is_relative(const void *blob, size_t len)
+{
+    const unsigned char *b = blob;
+    return b && has_header(b, len) && b[4] == BLOB_TYPE_QUANT && b[5] == BLOB_CODEC_QREF;
+}
+
+/* Decodes a quantized BLOB of n values (ref for codec 6) into doubles. */
+static int decode_quant(const unsigned char *b, size_t len, const unsigned char *ref, size_t reflen, size_t n,
+                        double *out)
+{
+    if (get_u64(b + 8) != n)
+        return BLOB_E_SIZE;
+    size_t columns = (size_t)b[6] | (size_t)b[7] << 8;
+    if (columns == 0)
+        return BLOB_E_CORRUPT;
+    uint32_t *q = malloc(n * sizeof *q);
+    int *e = malloc(columns * sizeof *e);
+    int rc = q && e ? decode_ints(b, len, n, ref, reflen, q, e) : BLOB_E_NOMEM;
+    if (rc == BLOB_OK)
+        ints_to_doubles(q, n, columns, e, out);
+    free(q);
+    free(e);
+    return rc;
+}
+
+int blob_decode_ref(const void *blob, size_t len, const void *ref, size_t reflen, size_t n, double *out)
+{
+    const unsigned char *b = blob;
+    if (n && b && has_header(b, len) && b[4] == BLOB_TYPE_QUANT)
+        return decode_quant(b, len, ref, reflen, n, out);
+    return blob_decode(blob, len, n, out);
+}
+
+int blob_resolve(const void *blob, size_t len, const void *ref, size_t reflen, unsigned char **out, size_t *outlen)
+{
+    *out = NULL;
+    *outlen = 0;
+    const unsigned char *b = blob;
+    if (!blob_is_relative(b, len))
+        return BLOB_E_CORRUPT;
+    size_t n = (size_t)get_u64(b + 8), columns = (size_t)b[6] | (size_t)b[7] << 8;
+    if (columns == 0 || n % columns || n > SIZE_MAX / 8)
+        return BLOB_E_CORRUPT;
+    uint32_t *q = malloc((n ? n : 1) * sizeof *q);
+    int *e = malloc(columns * sizeof *e);
+    int rc = q && e ? decode_ints(b, len, n, ref, reflen, q, e) : BLOB_E_NOMEM;
+    if (rc == BLOB_OK)
+        rc = encode_ints(q, n, columns, e, BLOB_CODEC_QUANT, 0, out, outlen);
+    free(q);
+    free(e);
+    return rc;
 }

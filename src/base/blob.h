@@ -33,22 +33,46 @@ typedef enum blob_status {
     BLOB_E_NOMEM,      /* allocation failed */
     BLOB_E_SIZE,       /* the BLOB does not hold the number of values the caller expects */
     BLOB_E_CORRUPT,    /* a header or compressed payload that does not decode */
+    BLOB_E_REF,        /* stored relative to a reference series not given, or not that one */
     BLOB_STATUS_COUNT
 } blob_status;
 
 /* Message for a status; never NULL. */
 const char *blob_strerror(int status);
 
-/* Encodes n = frames x columns values (row-major, columns >= 1) as a compressed float32
- * BLOB into a new buffer *out of *len bytes (free with free()).  A value that is not finite
- * is stored as NaN (a missing value); finite values beyond float32's range become +-inf,
- * which no physical series of pitchlab reaches.  Returns BLOB_OK or BLOB_E_NOMEM. */
+/* Encodes n = frames x columns derived values (row-major, columns >= 1) as a compressed
+ * BLOB into a new buffer *out of *len bytes (free with free()): each column rounded to a
+ * multiple of 2^e, the power of two in (M 2^-17, M 2^-16] for the column's largest magnitude
+ * M (a rounding of at most 2^-17 M = 7.6e-6 M; exact for 0).  A value that is not finite, or
+ * beyond float32's range, is stored as missing (NaN).  Returns BLOB_OK or BLOB_E_NOMEM. */
 int blob_encode(const double *v, size_t n, size_t columns, unsigned char **out, size_t *len)
+    __attribute__((warn_unused_result));
+
+/* The same, stored as the difference from a reference BLOB of as many values and columns
+ * written by blob_encode (ref, reflen), on the reference's grid, when that grid is at least
+ * as fine as v's own; otherwise (or with no usable reference) exactly as blob_encode.  A
+ * series that nearly equals another (the Newton-Euler moments beside the Lagrangian ones)
+ * then costs little more than its differences.  Reading it needs the same reference bytes
+ * (their hash is stored): blob_decode_ref. */
+int blob_encode_ref(const double *v, size_t n, size_t columns, const void *ref, size_t reflen,
+                    unsigned char **out, size_t *len) __attribute__((warn_unused_result));
+
+/* 1 when the BLOB is stored relative to a reference (blob_encode_ref chose the difference). */
+int blob_is_relative(const void *blob, size_t len);
+
+/* blob_decode for any BLOB, with the reference a relative one needs (ignored otherwise);
+ * BLOB_E_REF when it is relative and ref is NULL or not the bytes it was encoded against. */
+int blob_decode_ref(const void *blob, size_t len, const void *ref, size_t reflen, size_t n, double *out)
+    __attribute__((warn_unused_result));
+
+/* A relative BLOB rewritten to stand alone (the same values, bit for bit) into a new *out;
+ * BLOB_E_CORRUPT when it is not relative, BLOB_E_REF when ref is not its reference. */
+int blob_resolve(const void *blob, size_t len, const void *ref, size_t reflen, unsigned char **out, size_t *outlen)
     __attribute__((warn_unused_result));
 
 /* Decodes a BLOB of exactly n values into out[n] (doubles), whichever layout it has.
  * BLOB_E_SIZE when it holds another number of values, BLOB_E_CORRUPT when it does not
- * decode; out is then unspecified. */
+ * decode, BLOB_E_REF when it is relative (blob_decode_ref); out is then unspecified. */
 int blob_decode(const void *blob, size_t len, size_t n, double *out) __attribute__((warn_unused_result));
 
 /* The same for values that are float32 already (markers, analog channels): stored bit for

@@ -7,6 +7,7 @@
  * (its hash is kept in meta), so a new binary brings its views without a migration. */
 #include "base/db.h"
 #include "base/blob.h"
+#include "base/blob_sql.h"
 #include "base/shard.h"
 
 #include <errno.h>
@@ -332,175 +333,6 @@ static int install_views(sqlite3 *db, int readonly, pl_err *err)
     return rc;
 }
 
-/* SQL pitchlab_shard(key, n): the partition (1..n) of a pitcher code or path (shard.h), so that
- * a stage's work-list query can keep the trials of one shard; NULL for a NULL key or n < 1. */
-static void sql_shard(sqlite3_context *ctx, int argc, sqlite3_value **argv)
-{
-    (void)argc;
-    const unsigned char *key = sqlite3_value_text(argv[0]);
-    sqlite3_int64 n = sqlite3_value_int64(argv[1]);
-    if (!key || n < 1 || n > SHARD_MAX)
-        sqlite3_result_null(ctx);
-    else
-        sqlite3_result_int(ctx, (int)shard_of((const char *)key, (unsigned)n));
-}
-
-/* SQL pitchlab_series(blob, i): value i (0-based, row-major frames x columns) of a stored
- * series in any layout blob.h reads, as a REAL; NULL for a NULL BLOB, an i out of range, a
- * missing value (not finite, as db_bind_real stores it) or a BLOB that does not decode.
- * pitchlab_series(blob) is the number of values.  The views of the cycle curves call it once
- * per column and point, so the connection keeps the last BLOB it decoded (a copy of its bytes
- * and its values): the points of one series cost one decode. */
-typedef struct series_entry {
-    unsigned char *bytes;
-    size_t len, n;
-    double *v;
-} series_entry;
-
-/* A few entries, so that a query joining two cycle views (two BLOBs per row) still decodes
- * each series once; replaced round-robin. */
-#define SERIES_CACHE_N 4
-typedef struct series_cache {
-    series_entry e[SERIES_CACHE_N];
-    size_t next;
-} series_cache;
-
-static void series_cache_free(void *p)
-{
-    series_cache *c = p;
-    if (c) {
-        for (size_t k = 0; k < SERIES_CACHE_N; k++) {
-            free(c->e[k].bytes);
-            free(c->e[k].v);
-        }
-        free(c);
-    }
-}
-
-static void sql_series(sqlite3_context *ctx, int argc, sqlite3_value **argv)
-{
-    if (sqlite3_value_type(argv[0]) == SQLITE_NULL) {
-        sqlite3_result_null(ctx);
-        return;
-    }
-    const void *b = sqlite3_value_blob(argv[0]);
-    size_t len = (size_t)sqlite3_value_bytes(argv[0]);
-    size_t n = blob_count(b, len, 8);
-    if (n == (size_t)-1 && (n = blob_count(b, len, 4)) == (size_t)-1) {
-        sqlite3_result_null(ctx);
-        return;
-    }
-    if (argc == 1) {
-        sqlite3_result_int64(ctx, (sqlite3_int64)n);
-        return;
-    }
-    sqlite3_int64 i = sqlite3_value_int64(argv[1]);
-    if (sqlite3_value_type(argv[1]) == SQLITE_NULL || i < 0 || (size_t)i >= n) {
-        sqlite3_result_null(ctx);
-        return;
-    }
-    series_cache *c = sqlite3_user_data(ctx);
-    series_entry *hit = NULL;
-    for (size_t k = 0; k < SERIES_CACHE_N && !hit; k++) {
-        series_entry *e = &c->e[k];
-        if (e->v && e->len == len && e->n == n && (len == 0 || memcmp(e->bytes, b, len) == 0))
-            hit = e;
-    }
-    if (!hit) {
-        unsigned char *nb = malloc(len ? len : 1);
-        double *nv = malloc(n * sizeof *nv);
-        if (!nb || !nv) {
-            free(nb);
-            free(nv);
-            sqlite3_result_error_nomem(ctx);
-            return;
-        }
-        if (blob_decode(b, len, n, nv) != BLOB_OK) {
-            free(nb);
-            free(nv);
-            sqlite3_result_null(ctx);
-            return;
-        }
-        if (len)
-            memcpy(nb, b, len);
-        hit = &c->e[c->next];
-        c->next = (c->next + 1) % SERIES_CACHE_N;
-        free(hit->bytes);
-        free(hit->v);
-        hit->bytes = nb;
-        hit->v = nv;
-        hit->len = len;
-        hit->n = n;
-    }
-    if (isfinite(hit->v[i]))
-        sqlite3_result_double(ctx, hit->v[i]);
-    else
-        sqlite3_result_null(ctx);
-}
-
-/* SQL aggregate pitchlab_pack(columns, row, v1, ..., v_columns): the rows (0-based row
- * numbers, any order) as one stored series of (largest row + 1) x columns values; a row never
- * given and a NULL are missing (NaN).  Migration 015 packs the per-point cycle rows with it. */
-typedef struct pack_state {
-    double *v;
-    size_t rows, cap, columns;
-    int failed;
-} pack_state;
-
-static void sql_pack_step(sqlite3_context *ctx, int argc, sqlite3_value **argv)
-{
-    pack_state *ps = sqlite3_aggregate_context(ctx, sizeof *ps);
-    if (!ps)
-        return;
-    sqlite3_int64 columns = sqlite3_value_int64(argv[0]), row = sqlite3_value_int64(argv[1]);
-    if (ps->failed || columns < 1 || columns != argc - 2 || row < 0 || row > 10000000 ||
-        (ps->columns && (size_t)columns != ps->columns)) {
-        ps->failed = 1;
-        return;
-    }
-    ps->columns = (size_t)columns;
-    size_t need = ((size_t)row + 1) * ps->columns;
-    if (need > ps->cap) {
-        size_t cap = ps->cap ? ps->cap : 64 * ps->columns;
-        while (cap < need)
-            cap *= 2;
-        double *nv = realloc(ps->v, cap * sizeof *nv);
-        if (!nv) {
-            ps->failed = 1;
-            return;
-        }
-        for (size_t k = ps->cap; k < cap; k++)
-            nv[k] = NAN;
-        ps->v = nv;
-        ps->cap = cap;
-    }
-    for (size_t c = 0; c < ps->columns; c++)
-        ps->v[(size_t)row * ps->columns + c] =
-            sqlite3_value_type(argv[2 + c]) == SQLITE_NULL ? NAN : sqlite3_value_double(argv[2 + c]);
-    if ((size_t)row + 1 > ps->rows)
-        ps->rows = (size_t)row + 1;
-}
-
-static void sql_pack_final(sqlite3_context *ctx)
-{
-    pack_state *ps = sqlite3_aggregate_context(ctx, 0);
-    if (ps && ps->failed) {
-        sqlite3_result_error(ctx, "pitchlab_pack: takes (columns, row >= 0, then columns values), the same columns "
-                                  "in every row", -1);
-    } else if (!ps || !ps->rows) {
-        sqlite3_result_null(ctx);
-    } else {
-        unsigned char *b;
-        size_t len;
-        if (blob_encode(ps->v, ps->rows * ps->columns, ps->columns, &b, &len) != BLOB_OK)
-            sqlite3_result_error_nomem(ctx);
-        else
-            sqlite3_result_blob64(ctx, b, (sqlite3_uint64)len, free);
-    }
-    if (ps)
-        free(ps->v);
-}
-
 int db_cycle_points(sqlite3 *db, size_t points, pl_err *err)
 {
     char sql[200];
@@ -516,6 +348,16 @@ int db_bind_series(sqlite3_stmt *st, int i, const double *v, size_t n, size_t co
     unsigned char *b;
     size_t len;
     if (blob_encode(v, n, columns, &b, &len) != BLOB_OK)
+        return SQLITE_NOMEM;
+    return sqlite3_bind_blob64(st, i, b, (sqlite3_uint64)len, free);
+}
+
+int db_bind_series_ref(sqlite3_stmt *st, int i, const double *v, size_t n, size_t columns, const void *ref,
+                       size_t reflen)
+{
+    unsigned char *b;
+    size_t len;
+    if (blob_encode_ref(v, n, columns, ref, reflen, &b, &len) != BLOB_OK)
         return SQLITE_NOMEM;
     return sqlite3_bind_blob64(st, i, b, (sqlite3_uint64)len, free);
 }
@@ -541,6 +383,12 @@ int db_bind_bytes(sqlite3_stmt *st, int i, const unsigned char *v, size_t n)
 int db_column_series(sqlite3_stmt *st, int col, size_t n, double *out)
 {
     return blob_decode(sqlite3_column_blob(st, col), (size_t)sqlite3_column_bytes(st, col), n, out);
+}
+
+int db_column_series_ref(sqlite3_stmt *st, int col, int refcol, size_t n, double *out)
+{
+    return blob_decode_ref(sqlite3_column_blob(st, col), (size_t)sqlite3_column_bytes(st, col),
+                           sqlite3_column_blob(st, refcol), (size_t)sqlite3_column_bytes(st, refcol), n, out);
 }
 
 int db_column_series_f32(sqlite3_stmt *st, int col, size_t n, float *out)
@@ -644,17 +492,10 @@ static int open_connection(const char *path, int flags, int immutable, sqlite3 *
     }
     sqlite3_busy_timeout(db, DB_BUSY_TIMEOUT_MS);
     sqlite3_extended_result_codes(db, 1);
-    sqlite3_create_function(db, "pitchlab_shard", 2, SQLITE_UTF8 | SQLITE_DETERMINISTIC, NULL, sql_shard, NULL,
-                            NULL);
-    series_cache *cache = calloc(1, sizeof *cache);
-    if (!cache || sqlite3_create_function_v2(db, "pitchlab_series", 2, SQLITE_UTF8 | SQLITE_DETERMINISTIC, cache,
-                                             sql_series, NULL, NULL, series_cache_free) != SQLITE_OK) {
+    if (blob_sql_register(db) != SQLITE_OK) {
         sqlite3_close_v2(db);
-        return pl_fail(err, PL_ENOMEM, "%s: out of memory registering pitchlab_series", path);
+        return pl_fail(err, PL_ENOMEM, "%s: out of memory registering the pitchlab_* SQL functions", path);
     }
-    sqlite3_create_function(db, "pitchlab_series", 1, SQLITE_UTF8 | SQLITE_DETERMINISTIC, cache, sql_series, NULL,
-                            NULL);
-    sqlite3_create_function(db, "pitchlab_pack", -1, SQLITE_UTF8, NULL, NULL, sql_pack_step, sql_pack_final);
     *out = db;
     return PL_OK;
 }

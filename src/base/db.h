@@ -109,11 +109,18 @@ int db_column_exists(sqlite3 *db, const char *rel, const char *column);
 int db_bind_series(sqlite3_stmt *st, int i, const double *v, size_t n, size_t columns);
 int db_bind_series_f32(sqlite3_stmt *st, int i, const float *v, size_t n, size_t columns);
 int db_bind_bytes(sqlite3_stmt *st, int i, const unsigned char *v, size_t n);
+/* db_bind_series relative to a stored reference series (ref, reflen: its BLOB, NULL for
+ * none), as blob_encode_ref: read it back with db_column_series_ref. */
+int db_bind_series_ref(sqlite3_stmt *st, int i, const double *v, size_t n, size_t columns, const void *ref,
+                       size_t reflen);
 
 /* Decodes column col of the current row, a series of exactly n values in any layout blob.h
  * reads, into out[n]; a blob_status (BLOB_OK = 0; blob_strerror says what was wrong). */
 int db_column_series(sqlite3_stmt *st, int col, size_t n, double *out) __attribute__((warn_unused_result));
 int db_column_series_f32(sqlite3_stmt *st, int col, size_t n, float *out) __attribute__((warn_unused_result));
+/* The same for a series that may be stored relative to the BLOB in column refcol. */
+int db_column_series_ref(sqlite3_stmt *st, int col, int refcol, size_t n, double *out)
+    __attribute__((warn_unused_result));
 
 /* The number of values column col holds (blob_count), (size_t)-1 when none of the layouts. */
 size_t db_column_series_count(sqlite3_stmt *st, int col, size_t bytes_per_legacy_value);

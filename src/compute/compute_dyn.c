@@ -339,10 +339,52 @@ static void stmts_close(stmts *s)
 
 /* ---- stored series (blob.h) ------------------------------------------------------------------ */
 
-/* Binds n = frames x columns doubles as a stored series (SQLite takes the encoded copy). */
-static int bind_f64(sqlite3_stmt *st, const char *name, const double *v, size_t n, size_t columns)
+/* The Lagrangian row's stored series a Newton-Euler row is written relative to
+ * (sql/queries/dyn_reference.sql, in its column order; all NULL for the Lagrangian row or
+ * when none is stored). */
+#define NREF 10
+typedef struct dyn_ref {
+    unsigned char *b[NREF];
+    size_t len[NREF];
+} dyn_ref;
+
+static int ref_load(sqlite3 *db, long long trial_id, int model, dyn_ref *ref, pl_err *err)
 {
-    return db_bind_series(st, sqlite3_bind_parameter_index(st, name), v, n, columns);
+    memset(ref, 0, sizeof *ref);
+    if (model != 1)
+        return PL_OK;
+    sqlite3_stmt *st;
+    int rc = prep(db, "sql/queries/dyn_reference.sql", &st, err);
+    if (rc)
+        return rc;
+    sqlite3_bind_int64(st, 1, trial_id);
+    if (sqlite3_step(st) == SQLITE_ROW)
+        for (int k = 0; k < NREF && !rc; k++) {
+            size_t len = (size_t)sqlite3_column_bytes(st, k);
+            const void *b = sqlite3_column_blob(st, k);
+            if (b && len && !(ref->b[k] = malloc(len)))
+                rc = pl_fail(err, PL_ENOMEM, "out of memory reading the Lagrangian series of trial %lld", trial_id);
+            else if (b && len) {
+                memcpy(ref->b[k], b, len);
+                ref->len[k] = len;
+            }
+        }
+    sqlite3_finalize(st);
+    return rc;
+}
+
+static void ref_free(dyn_ref *ref)
+{
+    for (int k = 0; k < NREF; k++)
+        free(ref->b[k]);
+}
+
+/* Binds n = frames x columns doubles as a stored series (SQLite takes the encoded copy),
+ * relative to reference k of ref. */
+static int bind_f64(sqlite3_stmt *st, const char *name, const double *v, size_t n, size_t columns, const dyn_ref *ref,
+                    int k)
+{
+    return db_bind_series_ref(st, sqlite3_bind_parameter_index(st, name), v, n, columns, ref->b[k], ref->len[k]);
 }
 
 static void bind_num(sqlite3_stmt *st, int idx, double v)
@@ -1181,7 +1223,7 @@ static double *pack_muscle_q(const dyn_result *r, size_t n, size_t *width)
 
 /* The loads' cycle, event, peak and energy rows of a pair with events (schema/007_loads.sql). */
 static int write_loads(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_trial *t, const dyn_inputs *in,
-                       const char *mname, const dyn_result *r, pl_err *err)
+                       const char *mname, const dyn_result *r, const dyn_ref *ref, pl_err *err)
 {
     int rc = PL_OK;
     const size_t np = p->cycle_points;
@@ -1192,7 +1234,7 @@ static int write_loads(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tri
             sqlite3_bind_int64(st, 1, t->id);
             sqlite3_bind_text(st, 2, mname, -1, SQLITE_STATIC);
             sqlite3_bind_int64(st, 3, (long long)np);
-            if (db_bind_series(st, 4, r->cyc_load, np * NLOAD, NLOAD)) {
+            if (db_bind_series_ref(st, 4, r->cyc_load, np * NLOAD, NLOAD, ref->b[9], ref->len[9])) {
                 sqlite3_clear_bindings(st);
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding the cycle_load of trial %lld", t->id);
             } else {
@@ -1260,6 +1302,11 @@ static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tr
         sqlite3_bind_text(s->del[k], 2, mname, -1, SQLITE_STATIC);
         rc = step_done(db, s->del[k], "deleting old dynamics", err);
     }
+    dyn_ref ref;
+    if (!rc)
+        rc = ref_load(db, t->id, model, &ref, err);
+    else
+        memset(&ref, 0, sizeof ref);
     sqlite3_stmt *st = s->ins;
     char now[32];
     db_now(now, sizeof now);
@@ -1303,26 +1350,26 @@ static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tr
             bind_i(st, ":frames_null", (long long)r->frames_null);
             bind_t(st, ":null_reason", r->frames_null ? r->null_reason : NULL);
             size_t n = in->n;
-            int brc = bind_f64(st, ":net", r->net, n * NQ, NQ);
+            int brc = bind_f64(st, ":net", r->net, n * NQ, NQ, &ref, 0);
             if (!brc)
-                brc = bind_f64(st, ":drive", r->drive, n * NQ, NQ);
+                brc = bind_f64(st, ":drive", r->drive, n * NQ, NQ, &ref, 1);
             if (!brc)
             {
                 size_t w = 0;
                 double *packed = pack_muscle_q(r, n, &w);
-                brc = packed ? bind_f64(st, ":muscle_q", packed, n * w, w) : SQLITE_NOMEM;
+                brc = packed ? bind_f64(st, ":muscle_q", packed, n * w, w, &ref, 2) : SQLITE_NOMEM;
                 free(packed);
             }
             if (!brc)
-                brc = bind_f64(st, ":muscle_length", r->len, n * NM, NM);
+                brc = bind_f64(st, ":muscle_length", r->len, n * NM, NM, &ref, 3);
             if (!brc)
-                brc = bind_f64(st, ":muscle_velocity", r->vel, n * NM, NM);
+                brc = bind_f64(st, ":muscle_velocity", r->vel, n * NM, NM, &ref, 4);
             if (!brc)
-                brc = bind_f64(st, ":muscle_force", r->force, n * NM, NM);
+                brc = bind_f64(st, ":muscle_force", r->force, n * NM, NM, &ref, 5);
             if (!brc)
-                brc = bind_f64(st, ":loads", r->loads, n * NLOAD, NLOAD);
+                brc = bind_f64(st, ":loads", r->loads, n * NLOAD, NLOAD, &ref, 6);
             if (!brc)
-                brc = bind_f64(st, ":power", r->power, n * NPOW, NPOW);
+                brc = bind_f64(st, ":power", r->power, n * NPOW, NPOW, &ref, 7);
             if (brc)
                 rc = pl_fail(err, PL_ENOMEM, "out of memory binding the moments of trial %lld", t->id);
             bind_d(st, ":check_max_rel_diff", r->check);
@@ -1342,7 +1389,7 @@ static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tr
             sqlite3_bind_int64(s->ins_cyc, 1, t->id);
             sqlite3_bind_text(s->ins_cyc, 2, mname, -1, SQLITE_STATIC);
             sqlite3_bind_int64(s->ins_cyc, 3, (long long)np);
-            if (db_bind_series(s->ins_cyc, 4, r->cyc, np * NCYCCOL, NCYCCOL)) {
+            if (db_bind_series_ref(s->ins_cyc, 4, r->cyc, np * NCYCCOL, NCYCCOL, ref.b[8], ref.len[8])) {
                 sqlite3_clear_bindings(s->ins_cyc);
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding the cycle_moment of trial %lld", t->id);
             } else {
@@ -1360,8 +1407,9 @@ static int write_result(sqlite3 *db, stmts *s, const dyn_params *p, const dyn_tr
             rc = step_done(db, s->ins_ev, "storing event_moment", err);
         }
         if (!rc)
-            rc = write_loads(db, s, p, t, in, mname, r, err);
+            rc = write_loads(db, s, p, t, in, mname, r, &ref, err);
     }
+    ref_free(&ref);
     return rc;
 }
 
@@ -1921,7 +1969,7 @@ int compute_dyn_export_columns(sqlite3 *db, long long trial_id, const char *mode
             continue; /* dynamics stored before the loads existed: those columns stay empty */
         int brc = !n || sqlite3_column_type(st, 3 + k) == SQLITE_NULL ? BLOB_E_SIZE
                   : !(b[k] = malloc(want[k] * sizeof *b[k]))          ? BLOB_E_NOMEM
-                                                                       : db_column_series(st, 3 + k, want[k], b[k]);
+                                                                       : db_column_series_ref(st, 3 + k, 10 + k, want[k], b[k]);
         if (brc) {
             sqlite3_finalize(st);
             for (int f = 0; f <= k; f++)
