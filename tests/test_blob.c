@@ -1,9 +1,11 @@
 /* test_blob.c - the stored layout of per-frame series (src/base/blob.h).
  *
- * Expected values come from the C conversion itself: a stored value must read back as
- * exactly (double)(float)x, the nearest float32, and legacy BLOBs (raw float64, raw float32,
- * as pitchlab wrote them before) as the bytes say.  Compression is checked on a smooth
- * series, where the predictor must pay off, and damage is provoked byte by byte. */
+ * Expected values are computed here from the layout's definition, not by the codec: a
+ * derived value must read back as the nearest multiple of its column's step 2^e, with e
+ * found by log2 of the column's largest magnitude (floor(log2 M) - 16), a float32 series as
+ * its bits, legacy BLOBs (raw float64, raw float32, as pitchlab wrote them before) as the
+ * bytes say.  Compression is checked on a smooth series, where the predictor must pay off,
+ * a relative series against its reference, and damage is provoked byte by byte. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -25,7 +27,21 @@ static void fill(double *v, size_t frames, size_t cols, unsigned seed)
                               1e-4 * ((double)rand() / RAND_MAX - 0.5);
 }
 
-static void test_round_trip_is_float32(void **state)
+/* The grid of a column, by the definition in blob.h, computed independently of blob.c. */
+static double grid_value(const double *v, size_t frames, size_t cols, size_t c, double x)
+{
+    double m = 0;
+    for (size_t f = 0; f < frames; f++)
+        if (isfinite(v[f * cols + c]) && fabs(v[f * cols + c]) > m)
+            m = fabs(v[f * cols + c]);
+    if (m == 0)
+        return round(x);
+    double step = pow(2.0, floor(log2(m)) - 16);
+    assert_true(step <= m / 65536.0 && step > m / 131072.0);
+    return nearbyint(x / step) * step;
+}
+
+static void test_round_trip_on_grid(void **state)
 {
     (void)state;
     const size_t frames = 1201, cols = 13, n = frames * cols;
@@ -36,29 +52,117 @@ static void test_round_trip_is_float32(void **state)
     v[5] = NAN;
     v[17] = 0.0;
     v[18] = -0.0;
-    v[40] = 1e-40; /* a float32 subnormal */
-    v[41] = 3.5e38;
+    v[40] = 1e-40; /* far below its column's step: 0 */
+    v[41] = INFINITY; /* not finite: missing */
+    for (size_t f = 0; f < frames; f++)
+        v[f * cols + 12] = 0.0; /* a column of zeros */
     unsigned char *b;
     size_t len;
     assert_int_equal(blob_encode(v, n, cols, &b, &len), BLOB_OK);
     assert_int_equal(blob_count(b, len, 8), n);
+    assert_false(blob_is_relative(b, len));
     assert_int_equal(blob_decode(b, len, n, back), BLOB_OK);
     for (size_t i = 0; i < n; i++) {
-        if (i == 5) {
+        if (i == 5 || i == 41) {
             assert_true(isnan(back[i]));
             continue;
         }
-        double want = (double)(float)v[i];
-        assert_memory_equal(&back[i], &want, sizeof want);
+        double want = grid_value(v, frames, cols, i % cols, v[i]);
+        assert_true(back[i] == want);
+        assert_true(fabs(back[i] - v[i]) <= 7.63e-6 * (i % cols + 1.37) + 1e-4);
     }
-    /* Sinusoids with white noise of 1e-4: the noise fills the low 10-20 bits of each value
-     * (more where a column crosses 0 and float32's steps shrink), which no lossless coder
-     * removes; what the prediction takes away is the rest (measured 0.74 of raw float32; the
-     * xor-previous-frame coder it replaced gave 0.79). */
-    assert_true(len < 0.75 * 4 * n);
+    /* Sinusoids with white noise of 1e-4 (about 2^-14 of the largest column's scale): the
+     * noise costs its bits; the rest the prediction takes away (measured 0.47 of raw float32;
+     * float32 values with the same prediction took 0.74). */
+    assert_true(len < 0.5 * 4 * n);
+    free(b);
+    /* The same BLOB through blob_decode_f32: the grid values rounded to float32. */
+    float *f = malloc(n * sizeof *f);
+    assert_non_null(f);
+    assert_int_equal(blob_decode_f32(b = NULL, 0, 0, f), BLOB_OK);
+    assert_int_equal(blob_encode(v, n, cols, &b, &len), BLOB_OK);
+    assert_int_equal(blob_decode_f32(b, len, n, f), BLOB_OK);
+    for (size_t i = 0; i < n; i++)
+        assert_true(i == 5 || i == 41 ? isnan(f[i]) : f[i] == (float)back[i]);
+    free(f);
     free(b);
     free(v);
     free(back);
+}
+
+/* A series stored relative to a close reference: its values on the reference's grid, far
+ * smaller than standalone; unreadable without that very reference; resolved to stand alone
+ * with the same values; and stored standalone when the reference's grid is coarser. */
+static void test_relative(void **state)
+{
+    (void)state;
+    const size_t frames = 900, cols = 6, n = frames * cols;
+    double *v = malloc(n * sizeof *v), *w = malloc(n * sizeof *w), *back = malloc(n * sizeof *back),
+           *alone = malloc(n * sizeof *alone);
+    assert_non_null(v);
+    assert_non_null(w);
+    assert_non_null(back);
+    assert_non_null(alone);
+    fill(v, frames, cols, 5);
+    for (size_t i = 0; i < n; i++)
+        w[i] = v[i] + (i / cols < 300 ? 1e-3 * sin(0.02 * (double)(i / cols)) : 1e-12);
+    w[7] = NAN;
+    unsigned char *ref, *rel, *solo, *res;
+    size_t reflen, rellen, sololen, reslen;
+    assert_int_equal(blob_encode(v, n, cols, &ref, &reflen), BLOB_OK);
+    assert_int_equal(blob_encode(w, n, cols, &solo, &sololen), BLOB_OK);
+    assert_int_equal(blob_encode_ref(w, n, cols, ref, reflen, &rel, &rellen), BLOB_OK);
+    assert_true(blob_is_relative(rel, rellen));
+    assert_true(rellen < sololen / 4);
+    assert_int_equal(blob_decode_ref(rel, rellen, ref, reflen, n, back), BLOB_OK);
+    for (size_t i = 0; i < n; i++) {
+        if (i == 7) {
+            assert_true(isnan(back[i]));
+            continue;
+        }
+        /* On the reference's grid (v's columns' largest magnitudes). */
+        assert_true(back[i] == grid_value(v, frames, cols, i % cols, w[i]));
+    }
+    /* Without its reference, or with another one (or a damaged one), it does not read. */
+    assert_int_equal(blob_decode(rel, rellen, n, back), BLOB_E_REF);
+    assert_int_equal(blob_decode_ref(rel, rellen, NULL, 0, n, back), BLOB_E_REF);
+    assert_int_equal(blob_decode_ref(rel, rellen, solo, sololen, n, back), BLOB_E_REF);
+    ref[reflen - 1] ^= 1;
+    assert_int_equal(blob_decode_ref(rel, rellen, ref, reflen, n, back), BLOB_E_REF);
+    ref[reflen - 1] ^= 1;
+    /* Resolved, it stands alone with the same values bit for bit. */
+    assert_int_equal(blob_decode_ref(rel, rellen, ref, reflen, n, alone), BLOB_OK);
+    assert_int_equal(blob_resolve(rel, rellen, ref, reflen, &res, &reslen), BLOB_OK);
+    assert_false(blob_is_relative(res, reslen));
+    assert_int_equal(blob_decode(res, reslen, n, back), BLOB_OK);
+    for (size_t i = 0; i < n; i++)
+        assert_true(i == 7 ? isnan(back[i]) : back[i] == alone[i]);
+    unsigned char *again;
+    size_t againlen;
+    assert_int_equal(blob_resolve(res, reslen, ref, reflen, &again, &againlen), BLOB_E_CORRUPT);
+    assert_int_equal(blob_resolve(rel, rellen, solo, sololen, &again, &againlen), BLOB_E_REF);
+    free(res);
+    free(rel);
+    /* A reference on a coarser grid (10 times larger values), or of another shape: standalone. */
+    for (size_t i = 0; i < n; i++)
+        back[i] = 10 * v[i];
+    unsigned char *coarse;
+    size_t coarselen;
+    assert_int_equal(blob_encode(back, n, cols, &coarse, &coarselen), BLOB_OK);
+    assert_int_equal(blob_encode_ref(w, n, cols, coarse, coarselen, &rel, &rellen), BLOB_OK);
+    assert_false(blob_is_relative(rel, rellen));
+    assert_true(rellen == sololen && memcmp(rel, solo, sololen) == 0);
+    free(rel);
+    assert_int_equal(blob_encode_ref(w, n, 3, ref, reflen, &rel, &rellen), BLOB_OK);
+    assert_false(blob_is_relative(rel, rellen));
+    free(rel);
+    free(coarse);
+    free(solo);
+    free(ref);
+    free(v);
+    free(w);
+    free(back);
+    free(alone);
 }
 
 static void test_one_column_and_empty(void **state)
@@ -69,8 +173,8 @@ static void test_one_column_and_empty(void **state)
     size_t len;
     assert_int_equal(blob_encode(v, 3, 1, &b, &len), BLOB_OK);
     assert_int_equal(blob_decode(b, len, 3, back), BLOB_OK);
-    for (int i = 0; i < 3; i++)
-        assert_true(back[i] == (double)(float)v[i]);
+    /* M = 1e6 + 0.5: step 2^(19 - 16) = 8. */
+    assert_true(back[0] == 0 && back[1] == -8 && back[2] == 1e6);
     /* A wrong expected count is a size error, not a short read. */
     assert_int_equal(blob_decode(b, len, 2, back), BLOB_E_SIZE);
     assert_int_equal(blob_decode(b, len, 4, back), BLOB_E_SIZE);
@@ -174,7 +278,7 @@ static void test_f32_and_predictable(void **state)
     for (size_t i = 0; i < n; i++)
         assert_true(dback[i] == (double)v[i]);
     free(b);
-    /* A straight line is order 2's exact prediction up to float32 rounding. */
+    /* A straight line on the grid (steps of 2^-10, grid 2^-15) is order 2's exact prediction. */
     for (size_t i = 0; i < frames; i++)
         d[i] = 1.0 + (double)i / 1024.0;
     assert_int_equal(blob_encode(d, frames, 1, &b, &len), BLOB_OK);
@@ -225,7 +329,8 @@ static void test_strerror(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_round_trip_is_float32), cmocka_unit_test(test_one_column_and_empty),
+        cmocka_unit_test(test_round_trip_on_grid), cmocka_unit_test(test_relative),
+        cmocka_unit_test(test_one_column_and_empty),
         cmocka_unit_test(test_legacy_layouts), cmocka_unit_test(test_damage), cmocka_unit_test(test_f32_and_predictable),
         cmocka_unit_test(test_bytes),        cmocka_unit_test(test_strerror),
     };

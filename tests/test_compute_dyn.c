@@ -140,13 +140,14 @@ static char *q_text(sqlite3 *db, const char *fmt, ...)
 }
 
 /* A stored series of trial_dynamics as doubles (*n values); NULL when SQL NULL.  The series
- * are float32 (blob.h), so a comparison with a value kept as a double (cycle and event rows,
- * closed forms) allows float32 rounding: 1.2e-7 relative, two units in the last place. */
+ * are on a grid of at most 2^-16 of each column's largest magnitude (blob.h), so a comparison
+ * with a value kept as a double (event rows, closed forms) allows grid_tol; a Newton-Euler
+ * series is read with its Lagrangian reference. */
 static double *q_blob(sqlite3 *db, const char *col, long long trial, const char *model, size_t *n)
 {
-    char sql[256];
-    snprintf(sql, sizeof sql, "SELECT %s FROM trial_dynamics WHERE trial_id = %lld AND model = '%s'", col, trial,
-             model);
+    char sql[400];
+    snprintf(sql, sizeof sql, "SELECT d.%s, r.%s FROM trial_dynamics d LEFT JOIN trial_dynamics r ON r.trial_id = "
+             "d.trial_id AND r.model = 'lagrange' WHERE d.trial_id = %lld AND d.model = '%s'", col, col, trial, model);
     sqlite3_stmt *st = prep(db, sql);
     double *v = NULL;
     *n = 0;
@@ -157,10 +158,29 @@ static double *q_blob(sqlite3 *db, const char *col, long long trial, const char 
         assert_true(*n != (size_t)-1);
         v = malloc((*n ? *n : 1) * sizeof *v);
         assert_non_null(v);
-        assert_int_equal(blob_decode(b, bytes, *n, v), BLOB_OK);
+        assert_int_equal(blob_decode_ref(b, bytes, sqlite3_column_blob(st, 1), (size_t)sqlite3_column_bytes(st, 1), *n,
+                                         v),
+                         BLOB_OK);
     }
     sqlite3_finalize(st);
     return v;
+}
+
+/* The rounding bound of column c of a stored series v (n values, cols per frame): 2^-17 of
+ * the column's largest magnitude (blob.h), plus a little for the closed forms' own rounding. */
+static double grid_tol(const double *v, size_t n, size_t cols, size_t c)
+{
+    double m = 0;
+    for (size_t i = c; i < n; i += cols)
+        if (isfinite(v[i]))
+            m = fmax(m, fabs(v[i]));
+    return 7.63e-6 * m + 1e-12;
+}
+
+/* The same bound for every column of v at once: 2^-17 of its largest magnitude. */
+static double grid_all(const double *v, size_t n)
+{
+    return grid_tol(v, n, 1, 0);
 }
 
 static void bind_doubles(sqlite3_stmt *st, int idx, const double *v, size_t n)
@@ -431,11 +451,11 @@ static void test_static_closed_form(void **state)
         assert_int_equal(n, NA * NQ);
         for (size_t i = 0; i < NA; i++) {
             const double *Q = &net[i * NQ];
-            ASSERT_NEAR(Q[6], abd, 1.2e-7 * abd); /* stored as float32 (blob.h): 6e-8 rounding */
+            ASSERT_NEAR(Q[6], abd, grid_tol(net, n, NQ, 6)); /* on the stored grid (blob.h) */
             ASSERT_NEAR(Q[7], 0.0, 1e-9);
             ASSERT_NEAR(Q[8], 0.0, 1e-9);
             ASSERT_NEAR(Q[9], 0.0, 1e-9);
-            ASSERT_NEAR(Q[2], weight, 1.2e-7 * weight);
+            ASSERT_NEAR(Q[2], weight, grid_tol(net, n, NQ, 2));
             ASSERT_NEAR(Q[0], 0.0, 1e-9);
             ASSERT_NEAR(Q[1], 0.0, 1e-9);
         }
@@ -505,14 +525,17 @@ static void test_pitch(void **state)
             double a = nl[i * NQ + c], b = nn[i * NQ + c];
             assert_true(isfinite(a));
             /* The two models agree to 1e-9 in memory (check_max_rel_diff); stored, each value is
-             * rounded to float32 (relative 6e-8), and drive and the muscle terms each once. */
-            ASSERT_NEAR(a, b, 1.2e-7 * fmax(fabs(b), 1e-6 * big) + 1e-12);
+             * on its column's grid (the Newton-Euler row on the Lagrangian one), and drive and
+             * the muscle terms each on theirs. */
+            (void)big;
+            ASSERT_NEAR(a, b, 2 * grid_tol(nl, n1, NQ, (size_t)c));
             double sm = 0, mag = fabs(a);
             for (int k = 0; k < NM; k++) {
                 sm += mq_at(ml, i, k, c);
                 mag += fabs(mq_at(ml, i, k, c));
             }
-            ASSERT_NEAR(dl[i * NQ + c], a - sm, 1.2e-7 * fmax(1.0, mag + fabs(dl[i * NQ + c])));
+            (void)mag;
+            ASSERT_NEAR(dl[i * NQ + c], a - sm, grid_all(dl, n3) + grid_all(nl, n1) + NM * grid_all(ml, n4));
         }
     }
     char *why = q_text(db, "SELECT null_reason FROM trial_dynamics WHERE trial_id = 2 AND model = 'lagrange'");
@@ -530,7 +553,7 @@ static void test_pitch(void **state)
         for (int c = 0; c < 4; c++) {
             double v = q_dbl(db, "SELECT %s_net_nm FROM cycle_moment WHERE trial_id = 2 AND model = 'lagrange' "
                                  "AND point = %d", cnames[c], j);
-            ASSERT_NEAR(v, nl[i * NQ + (size_t)coords[c]], 1.2e-7 * fmax(1.0, fabs(v)));
+            ASSERT_NEAR(v, nl[i * NQ + (size_t)coords[c]], 2 * grid_tol(nl, n1, NQ, (size_t)coords[c]));
             v = q_dbl(db, "SELECT %s_drive_nm FROM cycle_moment WHERE trial_id = 2 AND model = 'newton' AND point = %d",
                       cnames[c], j);
             double sm = 0, mag = fabs(nn[i * NQ + (size_t)coords[c]]);
@@ -538,13 +561,14 @@ static void test_pitch(void **state)
                 sm += mq_at(ml, i, k, coords[c]);
                 mag += fabs(mq_at(ml, i, k, coords[c]));
             }
-            ASSERT_NEAR(v, nn[i * NQ + (size_t)coords[c]] - sm, 1.2e-7 * fmax(1.0, mag));
+            (void)mag; /* the cycle's drive on its grid, the BLOBs' values on theirs */
+            ASSERT_NEAR(v, nn[i * NQ + (size_t)coords[c]] - sm, 2 * (grid_all(dl, n3) + grid_all(nl, n1)) + NM * grid_all(ml, n4));
             for (int k = 0; k < NM; k++) {
                 int spans = k < 2 ? c == 3 : c < 3;
                 v = q_dbl(db, "SELECT %s_%s_nm FROM cycle_moment WHERE trial_id = 2 AND model = 'lagrange' "
                               "AND point = %d", cnames[c], mnames[k], j);
                 if (spans)
-                    ASSERT_NEAR(v, mq_at(ml, i, k, coords[c]), 1.2e-7 * fmax(1.0, fabs(v)));
+                    ASSERT_NEAR(v, mq_at(ml, i, k, coords[c]), 2 * grid_all(ml, n4));
                 else
                     assert_true(isnan(v)); /* SQL NULL */
             }
@@ -574,15 +598,15 @@ static void test_pitch(void **state)
         }
     }
     const char *w = "FROM moment_summary WHERE trial_id = 2 AND model = 'lagrange'";
-    ASSERT_NEAR(q_dbl(db, "SELECT peak_gh_ir_net_nm %s", w), ir, 1.2e-7 * fabs(ir));
+    ASSERT_NEAR(q_dbl(db, "SELECT peak_gh_ir_net_nm %s", w), ir, grid_all(nl, n1));
     ASSERT_NEAR(q_dbl(db, "SELECT peak_gh_ir_net_pct %s", w), ir_at, 1e-12);
-    ASSERT_NEAR(q_dbl(db, "SELECT peak_elbow_extension_net_nm %s", w), ext, 1.2e-7 * fabs(ext));
+    ASSERT_NEAR(q_dbl(db, "SELECT peak_elbow_extension_net_nm %s", w), ext, grid_all(nl, n1));
     ASSERT_NEAR(q_dbl(db, "SELECT peak_elbow_extension_net_pct %s", w), ext_at, 1e-12);
-    ASSERT_NEAR(q_dbl(db, "SELECT peak_triceps_elbow_flexion_nm %s", w), tri, 1.2e-7 * fabs(tri));
+    ASSERT_NEAR(q_dbl(db, "SELECT peak_triceps_elbow_flexion_nm %s", w), tri, grid_all(ml, n4));
     ASSERT_NEAR(q_dbl(db, "SELECT peak_triceps_elbow_flexion_pct %s", w), tri_at, 1e-12);
-    ASSERT_NEAR(q_dbl(db, "SELECT gh_rotation_net_nm_at_mer %s", w), nl[MER * NQ + 8], 1.2e-7 * fabs(nl[MER * NQ + 8]));
-    ASSERT_NEAR(q_dbl(db, "SELECT elbow_flexion_net_nm_at_br %s", w), nl[BR * NQ + 9], 1.2e-7 * fabs(nl[BR * NQ + 9]));
-    ASSERT_NEAR(q_dbl(db, "SELECT gh_abduction_net_nm_at_fc %s", w), nl[FC * NQ + 6], 1.2e-7 * fabs(nl[FC * NQ + 6]));
+    ASSERT_NEAR(q_dbl(db, "SELECT gh_rotation_net_nm_at_mer %s", w), nl[MER * NQ + 8], grid_all(nl, n1));
+    ASSERT_NEAR(q_dbl(db, "SELECT elbow_flexion_net_nm_at_br %s", w), nl[BR * NQ + 9], grid_all(nl, n1));
+    ASSERT_NEAR(q_dbl(db, "SELECT gh_abduction_net_nm_at_fc %s", w), nl[FC * NQ + 6], grid_all(nl, n1));
     assert_int_equal(q_int(db, "SELECT count(*) FROM event_moment WHERE trial_id = 2"), 8);
     assert_int_equal(q_int(db, "SELECT frame FROM event_moment WHERE trial_id = 2 AND model = 'newton' AND event = 'BR'"),
                      BR);
@@ -665,12 +689,10 @@ static void test_mass_scaling_and_skip(void **state)
     for (size_t i = 0; i < NB; i++) {
         if (i == NULL_FRAME)
             continue;
-        /* Exact up to rounding, which is relative to the frame's largest moment. */
-        double big = 0;
+        /* Exact up to the two series' grids (blob.h), each relative to its column's scale. */
         for (size_t c = 0; c < NQ; c++)
-            big = fmax(big, fabs(net1[i * NQ + c]));
-        for (size_t c = 0; c < NQ; c++)
-            ASSERT_NEAR(net2[i * NQ + c], f * net1[i * NQ + c], 2.4e-7 * f * big); /* two float32 roundings */
+            ASSERT_NEAR(net2[i * NQ + c], f * net1[i * NQ + c],
+                        grid_tol(net2, n, NQ, c) + f * grid_tol(net1, n, NQ, c));
     }
     char *hash2 = q_text(db, "SELECT input_hash FROM trial_dynamics WHERE trial_id = 2");
     assert_string_not_equal(hash1, hash2);
@@ -789,10 +811,13 @@ static void test_ball(void **state)
         if (i == NULL_FRAME)
             continue;
         double d = fabs(with[i * NQ + 9] - without[i * NQ + 9]);
+        /* After release the same, up to the two series' grids (each set by its own largest
+         * value); before it the ball's moment, far above them. */
+        double tol = grid_tol(with, n, NQ, 9) + grid_tol(without, n, NQ, 9);
         if (i >= BR)
-            ASSERT_NEAR(with[i * NQ + 9], without[i * NQ + 9], 0);
+            ASSERT_NEAR(with[i * NQ + 9], without[i * NQ + 9], tol);
         else
-            assert_true(d > 1e-6);
+            assert_true(d > tol);
     }
     free(with);
     free(without);
@@ -963,7 +988,7 @@ static void test_mirror_and_marker_map(void **state)
         size_t n;
         double *net = q_blob(db, "net", ids[t], "lagrange", &n);
         assert_non_null(net);
-        ASSERT_NEAR(net[5 * NQ + 6], static_abd(mass[t]), 1.2e-7 * static_abd(mass[t])); /* float32 */
+        ASSERT_NEAR(net[5 * NQ + 6], static_abd(mass[t]), grid_tol(net, n, NQ, 6)); /* the stored grid */
         free(net);
     }
     db_close(db);
@@ -985,7 +1010,7 @@ static void test_landmark_registration(void **state)
     assert_non_null(net);
     for (int j = 0; j <= 100; j += 3) {
         double v = q_dbl(db, "SELECT gh_rotation_net_nm FROM cycle_moment WHERE trial_id = 2 AND point = %d", j);
-        ASSERT_NEAR(v, net[(size_t)(FC + j) * NQ + 8], 1.2e-7 * fmax(1.0, fabs(v)));
+        ASSERT_NEAR(v, net[(size_t)(FC + j) * NQ + 8], 2 * grid_tol(net, n, NQ, 8));
     }
     free(net);
     db_close(db);
@@ -1121,7 +1146,7 @@ static void test_kinematics_ghjc(void **state)
     assert_non_null(net);
     const double abd = static_abd(MASS1) * (G + acc) / G;
     for (size_t i = 0; i < NA; i++)
-        ASSERT_NEAR(net[i * NQ + 6], abd, 1.2e-7 * abd);
+        ASSERT_NEAR(net[i * NQ + 6], abd, grid_tol(net, n, NQ, 6));
     free(net);
     ASSERT_NEAR(q_dbl(db, "SELECT ghjc_x_m FROM trial_dynamics WHERE trial_id = 1 AND model = 'lagrange'"), GH[0], 1e-15);
     /* Under deriv_method spline the path's rates come from the smoothing spline: a smooth
@@ -1275,7 +1300,7 @@ static void test_cycle_gap(void **state)
     assert_int_equal(q_int(db, "SELECT count(*) FROM cycle_moment WHERE gh_rotation_net_nm IS NULL"), 1);
     for (int j = 39; j <= 41; j += 2) {
         double v = q_dbl(db, "SELECT elbow_flexion_net_nm FROM cycle_moment WHERE point = %d", j);
-        ASSERT_NEAR(v, net[(size_t)(FC + j) * NQ + 9], 1.2e-7 * fmax(1.0, fabs(v)));
+        ASSERT_NEAR(v, net[(size_t)(FC + j) * NQ + 9], 2 * grid_tol(net, n, NQ, 9));
     }
     free(net);
     db_close(db);
@@ -1487,20 +1512,22 @@ static void test_loads(void **state)
                         bigm = fmax(bigm, fabs(rv[12 * j + k]));
                 }
                 for (int k = 0; k < 12; k++)
-                    ASSERT_NEAR(L[i * 36 + (size_t)(12 * j + k)], rv[12 * j + k], 1e-6 * (k % 6 < 3 ? bigf : bigm));
+                    ASSERT_NEAR(L[i * 36 + (size_t)(12 * j + k)], rv[12 * j + k],
+                                1e-6 * (k % 6 < 3 ? bigf : bigm) + grid_tol(L, nl, 36, (size_t)(12 * j + k)));
                 for (int k = 0; k < 3; k++)
-                    ASSERT_NEAR(P[i * 9 + (size_t)(3 * k + j)], rp[3 * k + j], 1e-6 * sc[3 * k + j]);
+                    ASSERT_NEAR(P[i * 9 + (size_t)(3 * k + j)], rp[3 * k + j],
+                                1e-6 * sc[3 * k + j] + grid_tol(P, np, 9, (size_t)(3 * k + j)));
             }
         }
         /* cycle point j is frame FC + j; event rows at their frames */
         for (int j = 0; j <= 100; j += 11) {
             ASSERT_NEAR(q_dbl(db, "SELECT elbow_moment_x_nm FROM cycle_load WHERE trial_id = 2 AND model = '%s' AND "
-                                  "point = %d", w, j), L[(size_t)(FC + j) * 36 + 15], 1.2e-7 * fabs(L[(size_t)(FC + j) * 36 + 15]));
+                                  "point = %d", w, j), L[(size_t)(FC + j) * 36 + 15], 2 * grid_tol(L, nl, 36, 15));
             ASSERT_NEAR(q_dbl(db, "SELECT shoulder_prox_moment_z_nm FROM cycle_load WHERE trial_id = 2 AND model = '%s' "
-                                  "AND point = %d", w, j), L[(size_t)(FC + j) * 36 + 11], 1.2e-7 * fabs(L[(size_t)(FC + j) * 36 + 11]));
+                                  "AND point = %d", w, j), L[(size_t)(FC + j) * 36 + 11], 2 * grid_tol(L, nl, 36, 11));
         }
         ASSERT_NEAR(q_dbl(db, "SELECT wrist_force_y_n FROM event_load WHERE trial_id = 2 AND model = '%s' AND event = 'BR'",
-                          w), L[BR * 36 + 25], 1.2e-7 * fabs(L[BR * 36 + 25]));
+                          w), L[BR * 36 + 25], grid_tol(L, nl, 36, 25));
         assert_int_equal(q_int(db, "SELECT count(*) FROM load_peak WHERE trial_id = 2 AND model = '%s'", w), 36);
         /* peaks of the shoulder compressive force over FC..MIR, with frame and percent */
         double mx = -INFINITY, mn = INFINITY;
@@ -1519,13 +1546,13 @@ static void test_loads(void **state)
         const char *pk = "FROM load_peak WHERE trial_id = 2 AND model = '%s' AND component = 'shoulder_force_z_n'";
         char sql[256];
         snprintf(sql, sizeof sql, "SELECT max_value %s", pk);
-        ASSERT_NEAR(q_dbl(db, sql, w), mx, 1.2e-7 * fabs(mx));
+        ASSERT_NEAR(q_dbl(db, sql, w), mx, grid_tol(L, nl, 36, 2));
         snprintf(sql, sizeof sql, "SELECT max_frame %s", pk);
         assert_int_equal(q_int(db, sql, w), ax);
         snprintf(sql, sizeof sql, "SELECT max_pct %s", pk);
         ASSERT_NEAR(q_dbl(db, sql, w), (double)(ax - FC), 1e-12);
         snprintf(sql, sizeof sql, "SELECT min_value %s", pk);
-        ASSERT_NEAR(q_dbl(db, sql, w), mn, 1.2e-7 * fabs(mn));
+        ASSERT_NEAR(q_dbl(db, sql, w), mn, grid_tol(L, nl, 36, 2));
         snprintf(sql, sizeof sql, "SELECT min_frame %s", pk);
         assert_int_equal(q_int(db, sql, w), an);
         /* energies FC..BR (no FP100 event here) by the second implementation */
@@ -1542,12 +1569,15 @@ static void test_loads(void **state)
             assert_true(opos > 0 && oneg > 0);
             pl_integral(P + 3 + j, NULL, 9, FC, BR, 1.0 / RATE, &pos, &neg);
             const double tr = q_dbl(db, "SELECT %s_transfer_j FROM trial_load WHERE trial_id = 2 AND model = '%s'", jn[j], w);
-            /* P is the stored float32 power, the energies integrate the in-memory doubles. */
-            ASSERT_NEAR(tr, opos - oneg - neg, 1.2e-7 * (opos + oneg + neg));
+            /* P is the stored power (on its grid), the energies integrate the in-memory
+             * doubles: each integral over FC..BR differs by at most the grid over as many
+             * frames. */
+            const double gi = 3 * grid_all(P, np) * (BR - FC + 1) / RATE;
+            ASSERT_NEAR(tr, opos - oneg - neg, 1.2e-7 * (opos + oneg + neg) + gi);
             ASSERT_NEAR(q_dbl(db, "SELECT %s_generation_j FROM trial_load WHERE trial_id = 2 AND model = '%s'", jn[j], w),
-                        pos, 1.2e-7 * (pos + neg));
+                        pos, 1.2e-7 * (pos + neg) + gi);
             ASSERT_NEAR(q_dbl(db, "SELECT %s_absorption_j FROM trial_load WHERE trial_id = 2 AND model = '%s'", jn[j], w),
-                        neg, 1.2e-7 * (pos + neg));
+                        neg, 1.2e-7 * (pos + neg) + gi);
             assert_true(pos > 0 && neg > 0);
         }
         /* export: the 36 columns and the field's names */

@@ -609,6 +609,18 @@ static double *stored(sqlite3 *db, long long id, const char *col, size_t *n)
     return v;
 }
 
+/* The stored series are on a grid of at most 2^-16 of each column's largest magnitude
+ * (src/base/blob.h): the rounding bound of column c of v (n frames x 13), which a comparison
+ * of a stored value with an analytic one adds to the kinematics' own error. */
+static double grid13(const double *v, size_t n, size_t c)
+{
+    double m = 0;
+    for (size_t i = 0; i < n; i++)
+        if (isfinite(v[i * 13 + c]))
+            m = fmax(m, fabs(v[i * 13 + c]));
+    return 7.63e-6 * m;
+}
+
 static void set_param(sqlite3 *db, const char *name, double v)
 {
     char sql[200];
@@ -675,18 +687,18 @@ static void test_pitch_exact(void **state)
         double t = (double)i * h, o[3];
         trunk_origin(0, t, o);
         for (int c = 0; c < 3; c++)
-            KT_NEAR(q[i * 13 + (size_t)c], o[c], 1e-6);
+            KT_NEAR(q[i * 13 + (size_t)c], o[c], 1e-6 + grid13(q, n, (size_t)c));
         for (int k = 0; k < 10; k++) {
             if (getenv("KIN_DEBUG") && fabs(q[i * 13 + 3 + (size_t)k] - angle(0, k, t)) > 3e-7)
                 fprintf(stderr, "frame %zu angle %d err %.3g\n", i, k, q[i * 13 + 3 + (size_t)k] - angle(0, k, t));
         }
         for (int k = 0; k < 10; k++)
-            KT_NEAR(q[i * 13 + 3 + (size_t)k], angle(0, k, t), 1e-6);
+            KT_NEAR(q[i * 13 + 3 + (size_t)k], angle(0, k, t), 1e-6 + grid13(q, n, 3 + (size_t)k));
         if (i == 0 || i + 1 == n)
             continue;
         for (int k = 0; k < 10; k++) {
             double cd = (angle(0, k, t + h) - angle(0, k, t - h)) / (2 * h);
-            KT_NEAR(qd[i * 13 + 3 + (size_t)k], cd, 2.5e-4);
+            KT_NEAR(qd[i * 13 + 3 + (size_t)k], cd, 2.5e-4 + grid13(qd, n, 3 + (size_t)k));
         }
     }
     /* Events at the analytic frames. */
@@ -718,19 +730,19 @@ static void test_pitch_exact(void **state)
         KT_NEAR(sqlite3_column_double(cs, 1), (double)j, 1e-12);
         double t = (FC_FRAME + j / 100.0 * span) * h;
         for (int k = 0; k < 10; k++)
-            KT_NEAR(sqlite3_column_double(cs, 2 + k), angle(0, k, t), j == 0 || j == 100 ? 1e-6 : 1e-3);
+            KT_NEAR(sqlite3_column_double(cs, 2 + k), angle(0, k, t), j == 0 || j == 100 ? 1e-6 + 2 * grid13(q, n, 3 + (size_t)k) : 1e-3);
     }
     sqlite3_finalize(cs);
     /* Velocities in the cycle and at the events are the full-rate ones at whole frames; the
-     * full-rate series is stored as float32 (blob.h), so it matches to float32's rounding
-     * (relative 6e-8), not to the double the cycle row keeps. */
+     * full-rate series is stored on its grid (blob.h), so it matches to the grid's rounding
+     * (the cycle's on its own grid, at most as coarse), not to the double the event row keeps. */
     KT_NEAR(q_double(db, "SELECT gh_rotation_vel FROM cycle WHERE point = 0"), qd[FC_FRAME * 13 + 8],
-            1e-9 + 1.2e-7 * fabs(qd[FC_FRAME * 13 + 8]));
+            1e-9 + 2 * grid13(qd, n, 8));
     KT_NEAR(q_double(db, "SELECT elbow_flexion_vel FROM cycle WHERE point = 100"), qd[mir * 13 + 9],
-            1e-9 + 1.2e-7 * fabs(qd[mir * 13 + 9]));
+            1e-9 + 2 * grid13(qd, n, 9));
     KT_NEAR(q_double(db, "SELECT wrist_pronation_vel FROM trial_event WHERE event = 'BR'"), qd[BR_FRAME * 13 + 12],
-            1e-9 + 1.2e-7 * fabs(qd[BR_FRAME * 13 + 12]));
-    KT_NEAR(q_double(db, "SELECT trunk_rotation FROM trial_event WHERE event = 'MER'"), q[mer * 13 + 5], 1.2e-7 * fabs(q[mer * 13 + 5]));
+            1e-9 + grid13(qd, n, 12));
+    KT_NEAR(q_double(db, "SELECT trunk_rotation FROM trial_event WHERE event = 'MER'"), q[mer * 13 + 5], grid13(q, n, 5));
     /* trial_summary: exact full-rate values at the events, in degrees. */
     KT_NEAR(q_double(db, "SELECT max_external_rotation_deg FROM trial_summary"), -angle(0, 5, (double)mer * h) / DEG, 1e-4);
     KT_NEAR(q_double(db, "SELECT trunk_lean_br_deg FROM trial_summary"), angle(0, 1, BR_FRAME * h) / DEG, 1e-4);
@@ -755,12 +767,16 @@ static void test_pitch_exact(void **state)
     assert_int_equal(sqlite3_step(gs), SQLITE_ROW);
     double gb[NF * 3];
     assert_int_equal(blob_decode(sqlite3_column_blob(gs, 0), (size_t)sqlite3_column_bytes(gs, 0), NF * 3, gb), BLOB_OK);
+    double gmax[3] = {0, 0, 0}; /* the stored grid: 2^-17 of each column's largest magnitude */
+    for (size_t i = 0; i < NF; i++)
+        for (size_t c = 0; c < 3; c++)
+            gmax[c] = fmax(gmax[c], fabs(gb[3 * i + c]));
     for (size_t i = 0; i < NF; i += 7) {
         double p[NMK][3], gh[3];
         markers_at(0, i, 0, p, gh);
         for (size_t c = 0; c < 3; c++) {
             double v = gb[3 * i + c];
-            KT_NEAR(v, gh[c], 1e-6);
+            KT_NEAR(v, gh[c], 1e-6 + 7.63e-6 * gmax[c]);
         }
     }
     sqlite3_finalize(gs);
@@ -791,7 +807,7 @@ static void test_pitch_exact(void **state)
         }
         assert_int_equal((size_t)v[0], rows);
         KT_NEAR(v[1], (double)rows / RATE, 1e-9);
-        KT_NEAR(v[15], angle(0, 5, (double)rows / RATE) / DEG, 1e-4);
+        KT_NEAR(v[15], angle(0, 5, (double)rows / RATE) / DEG, 1e-4 + grid13(q, n, 8) / DEG);
         KT_NEAR(v[16], qd[rows * 13 + 8] / DEG, 1e-5 * fabs(v[16]) + 1e-6);
         rows++;
     }
@@ -994,8 +1010,8 @@ static void test_lab_marker_sets(void **state)
     double *ql = stored(db, trial_id(db, "l_obp.c3d"), "q", &n);
     for (size_t i = 0; i < n; i++)
         for (int k = 0; k < 10; k++) {
-            KT_NEAR(q[i * 13 + 3 + (size_t)k], angle(0, k, (double)i / RATE), 1e-6);
-            KT_NEAR(ql[i * 13 + 3 + (size_t)k], q[i * 13 + 3 + (size_t)k], 1e-9);
+            KT_NEAR(q[i * 13 + 3 + (size_t)k], angle(0, k, (double)i / RATE), 1e-6 + grid13(q, n, 3 + (size_t)k));
+            KT_NEAR(ql[i * 13 + 3 + (size_t)k], q[i * 13 + 3 + (size_t)k], 1e-9 + 2 * grid13(q, n, 3 + (size_t)k));
         }
     free(q);
     free(ql);
@@ -1158,8 +1174,8 @@ static void test_gaps(void **state)
             } else {
                 /* In the filled frames the wrist marker is a cubic spline through 4 + 4
                  * samples of a motion below 1 Hz: error O(h^4 x'''') ~ 1e-9 m, far below the
-                 * 1e-6 rad of the float32 markers. */
-                KT_NEAR(v, angle(0, k, t), i >= 40 && i < 45 ? 5e-4 : 1e-6);
+                 * 1e-6 rad of the float32 markers (plus the stored grid). */
+                KT_NEAR(v, angle(0, k, t), (i >= 40 && i < 45 ? 5e-4 : 1e-6) + grid13(q, n, 3 + (size_t)k));
             }
         }
     }
@@ -1512,8 +1528,11 @@ static void test_landmark_cycle(void **state)
     KT_NEAR(q_double(db, "SELECT pct FROM trial_event WHERE event = 'MER'"), 40, 0);
     KT_NEAR(q_double(db, "SELECT pct FROM trial_event WHERE event = 'BR'"), 70, 0);
     size_t mer = analytic_extremum(0, FC_FRAME, BR_FRAME, -1);
-    KT_NEAR(q_double(db, "SELECT gh_rotation FROM cycle WHERE point = 40"), angle(0, 5, (double)mer / RATE), 1e-6);
-    KT_NEAR(q_double(db, "SELECT elbow_flexion FROM cycle WHERE point = 70"), angle(0, 6, BR_FRAME / RATE), 1e-6);
+    /* The cycle series' grid: 2^-17 of its columns' largest magnitudes, at most 3.3 rad here. */
+    KT_NEAR(q_double(db, "SELECT gh_rotation FROM cycle WHERE point = 40"), angle(0, 5, (double)mer / RATE),
+            1e-6 + 7.63e-6 * 3.3);
+    KT_NEAR(q_double(db, "SELECT elbow_flexion FROM cycle WHERE point = 70"), angle(0, 6, BR_FRAME / RATE),
+            1e-6 + 7.63e-6 * 3.3);
     char *r = q_text(db, "SELECT cycle_registration FROM trial_kinematics");
     assert_string_equal(r, "landmark");
     free(r);

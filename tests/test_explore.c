@@ -629,13 +629,23 @@ static void test_simulate_calibrate_compute(void **state)
     unsigned char *L = q_blob(db, "SELECT muscle_length FROM trial_dynamics WHERE trial_id = ?1", pitch_id, &bl);
     unsigned char *V = q_blob(db, "SELECT muscle_velocity FROM trial_dynamics WHERE trial_id = ?1", pitch_id, &bv);
     unsigned char *F = q_blob(db, "SELECT muscle_force FROM trial_dynamics WHERE trial_id = ?1", pitch_id, &bf);
+    /* l, v and f are stored on grids of 2^-17 of each column's largest magnitude
+     * (src/base/blob.h), roundings which the law's terms carry into want. */
+    double gl = 0, gv = 0, gf = 0;
+    for (size_t i = 0; i < bl / 8 / NM; i++) {
+        gl = fmax(gl, fabs(get_f64(L + 8 * (i * NM))));
+        gv = fmax(gv, fabs(get_f64(V + 8 * (i * NM))));
+        gf = fmax(gf, fabs(get_f64(F + 8 * (i * NM))));
+    }
+    gl *= 7.63e-6;
+    gv *= 7.63e-6;
+    gf *= 7.63e-6;
     for (size_t i = i0; i < i1; i++) {
         double l = get_f64(L + 8 * (i * NM)), v = get_f64(V + 8 * (i * NM)), f = get_f64(F + 8 * (i * NM));
         double want = fitted_k1 * (l - law->e1) + law->k2 * (l - law->e2) + dyn_muscle_alpha(law, v) * fitted_mu * v;
-        /* l, v and f are stored as float32 (src/base/blob.h): each carries a rounding of 6e-8
-         * relative, which the law's terms (larger than f where they cancel) carry into want. */
         double scale = fabs(fitted_k1 * l) + fabs(law->k2 * l) + fabs(dyn_muscle_alpha(law, v) * fitted_mu * v);
-        ASSERT_NEAR(f, want, 2.4e-7 * (scale + fabs(want)) + 1e-9);
+        ASSERT_NEAR(f, want, 2.4e-7 * (scale + fabs(want)) + (fabs(fitted_k1) + fabs(law->k2)) * gl +
+                                 2 * fabs(fitted_mu) * gv + gf + 1e-9);
     }
     free(L);
     free(V);

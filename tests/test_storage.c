@@ -1,8 +1,11 @@
-/* test_storage.c - the stored series through SQLite (schema/015_storage.sql, src/base/db.c): a
- * database written before migration 015 (raw float64 BLOBs, one cycle row per point) still
- * reads after it (the BLOBs exactly, the cycle rows packed into series, so as the nearest
- * float32), the cycle views spell out the per-trial series point by point, and
- * pitchlab_series() reads any layout.  Expected values are the inputs themselves. */
+/* test_storage.c - the stored series through SQLite (schema/015_storage.sql,
+ * schema/018_storage.sql, src/base/blob_sql.c): a database written before migration 015 (raw
+ * float64 BLOBs, one cycle row per point) still reads after it (the BLOBs exactly, the cycle
+ * rows packed into series, so on the derived series' grid), the cycle views spell out the
+ * per-trial series point by point, Newton-Euler rows stored relative to the Lagrangian ones
+ * read through the views and survive the deletion of their reference, and pitchlab_series()
+ * reads any layout.  Expected values are the inputs put on the grid blob.h defines, computed
+ * here. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -21,6 +24,23 @@
 #include "testutil.h"
 
 static char tmpdir[256];
+
+/* x on the grid of a column whose largest magnitude is m (blob.h): the nearest multiple of
+ * 2^(floor(log2 m) - 16). */
+static double on_grid(double m, double x)
+{
+    double step = m > 0 ? pow(2.0, floor(log2(m)) - 16) : 1;
+    return nearbyint(x / step) * step;
+}
+
+static double column_max(const double *v, size_t rows, size_t cols, size_t c)
+{
+    double m = 0;
+    for (size_t r = 0; r < rows; r++)
+        if (isfinite(v[r * cols + c]))
+            m = fmax(m, fabs(v[r * cols + c]));
+    return m;
+}
 
 static int setup(void **state)
 {
@@ -135,20 +155,20 @@ static void test_legacy_database_reads(void **state)
     assert_true(null);
     q_real(db, "SELECT pitchlab_series(x'0102', 0)", &null);
     assert_true(null);
-    /* The old cycle rows, packed into series, through the views: float32 of what they held. */
+    /* The old cycle rows, packed into series, through the views: what they held on the grid. */
     assert_int_equal(q_int(db, "SELECT count(*) FROM cycle"), 2);
     assert_int_equal(q_int(db, "SELECT count(*) FROM cycle_series"), 1);
     assert_true(q_real(db, "SELECT trunk_tilt FROM cycle WHERE trial_id = 1 AND point = 0", &null) ==
-                (double)(float)0.123456789012345);
+                on_grid(2.5, 0.123456789012345)); /* the column also holds -2.5 */
     assert_true(q_real(db, "SELECT wrist_pronation_vel FROM cycle WHERE point = 1", &null) ==
-                (double)(float)7.000000000001);
+                on_grid(7.000000000001, 7.000000000001));
     assert_true(q_real(db, "SELECT pct FROM cycle WHERE point = 1", &null) == 100);
     q_real(db, "SELECT wrist_pronation_vel FROM cycle WHERE point = 0", &null);
     assert_true(null);
     q_real(db, "SELECT trunk_lean FROM cycle WHERE point = 0", &null); /* never written */
     assert_true(null);
     assert_true(q_real(db, "SELECT gh_rotation_net_nm FROM cycle_moment WHERE model = 'newton'", &null) ==
-                (double)(float)41.0000000001);
+                on_grid(41.0000000001, 41.0000000001));
     assert_int_equal(q_int(db, "SELECT count(*) FROM cycle_load"), 4);
     assert_true(q_real(db, "SELECT pct FROM cycle_load WHERE point = 3", &null) == 100);
     assert_true(q_real(db, "SELECT wrist_prox_moment_z_nm FROM cycle_load WHERE point = 3", &null) == -3.25);
@@ -200,12 +220,12 @@ static void test_cycle_series_views(void **state)
     while (sqlite3_step(st) == SQLITE_ROW) {
         assert_int_equal(sqlite3_column_int64(st, 0), (long long)p);
         assert_true(sqlite3_column_double(st, 1) == 100.0 * (double)p / (double)(np - 1));
-        assert_true(sqlite3_column_double(st, 2) == (double)(float)v[p * nc]);
+        assert_true(sqlite3_column_double(st, 2) == on_grid(column_max(v, np, nc, 0), v[p * nc]));
         if (p == 17)
             assert_int_equal(sqlite3_column_type(st, 3), SQLITE_NULL);
         else
-            assert_true(sqlite3_column_double(st, 3) == (double)(float)v[p * nc + 3]);
-        assert_true(sqlite3_column_double(st, 4) == (double)(float)v[p * nc + 19]);
+            assert_true(sqlite3_column_double(st, 3) == on_grid(column_max(v, np, nc, 3), v[p * nc + 3]));
+        assert_true(sqlite3_column_double(st, 4) == on_grid(column_max(v, np, nc, 19), v[p * nc + 19]));
         p++;
     }
     sqlite3_finalize(st);
@@ -214,7 +234,7 @@ static void test_cycle_series_views(void **state)
     int null;
     double mx = -INFINITY;
     for (size_t k = 0; k < np; k++)
-        mx = fmax(mx, (double)(float)v[k * nc + 15]); /* gh_rotation_vel */
+        mx = fmax(mx, on_grid(column_max(v, np, nc, 15), v[k * nc + 15])); /* gh_rotation_vel */
     assert_true(q_real(db, "SELECT max(gh_rotation_vel) FROM cycle WHERE trial_id = 7", &null) == mx);
     /* pitchlab_pack refuses rows of another width and negative rows. */
     assert_int_not_equal(sqlite3_exec(db, "SELECT pitchlab_pack(2, 0, 1.0)", NULL, NULL, NULL), SQLITE_OK);
@@ -229,11 +249,91 @@ static void test_cycle_series_views(void **state)
     db_close(db);
 }
 
+/* A Newton-Euler cycle_moment series stored relative to the Lagrangian one reads through the
+ * view on the Lagrangian grid, reads as NULL without its reference, and keeps its values when
+ * the Lagrangian row is changed or deleted (the triggers of migration 018 resolve it first). */
+static void test_relative_rows(void **state)
+{
+    (void)state;
+    char path[300];
+    snprintf(path, sizeof path, "%s/rel.db", tmpdir);
+    sqlite3 *db;
+    pl_err err;
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    exec(db, "INSERT INTO trial (id, path, content_hash, bytes, frames, n_markers, n_analog, imported_at, "
+             "pitchlab_version) VALUES (3, '/r.c3d', 'h', 1, 3, 0, 0, 'now', 'v')");
+    const size_t np = 101, nc = 28;
+    double *lag = malloc(np * nc * sizeof *lag), *newt = malloc(np * nc * sizeof *newt);
+    assert_non_null(lag);
+    assert_non_null(newt);
+    for (size_t p = 0; p < np; p++)
+        for (size_t c = 0; c < nc; c++) {
+            lag[p * nc + c] = 40 * sin(0.07 * (double)p + (double)c) + (double)c;
+            newt[p * nc + c] = lag[p * nc + c] * (1 + 1e-10) + (p < 70 && c % 7 == 0 ? 0.3 * sin(0.1 * (double)p) : 0);
+        }
+    assert_int_equal(db_cycle_points(db, np, &err), PL_OK);
+    sqlite3_stmt *st;
+    assert_int_equal(sqlite3_prepare_v2(db, "INSERT INTO cycle_moment_series (trial_id, model, points, data) "
+                                            "VALUES (3, ?1, ?2, ?3)", -1, &st, NULL),
+                     SQLITE_OK);
+    sqlite3_bind_text(st, 1, "lagrange", -1, SQLITE_STATIC);
+    sqlite3_bind_int64(st, 2, (sqlite3_int64)np);
+    assert_int_equal(db_bind_series(st, 3, lag, np * nc, nc), SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_DONE);
+    sqlite3_reset(st);
+    sqlite3_stmt *ref;
+    assert_int_equal(sqlite3_prepare_v2(db, "SELECT data FROM cycle_moment_series WHERE model = 'lagrange'", -1, &ref,
+                                        NULL),
+                     SQLITE_OK);
+    assert_int_equal(sqlite3_step(ref), SQLITE_ROW);
+    sqlite3_bind_text(st, 1, "newton", -1, SQLITE_STATIC);
+    assert_int_equal(db_bind_series_ref(st, 3, newt, np * nc, nc, sqlite3_column_blob(ref, 0),
+                                        (size_t)sqlite3_column_bytes(ref, 0)),
+                     SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_DONE);
+    sqlite3_finalize(ref);
+    sqlite3_finalize(st);
+    /* Stored relative, and smaller than the reference. */
+    assert_int_equal(q_int(db, "SELECT hex(substr(data, 6, 1)) = '06' FROM cycle_moment_series WHERE model = 'newton'"),
+                     1);
+    assert_int_equal(q_int(db, "SELECT (SELECT length(data) FROM cycle_moment_series WHERE model = 'newton') * 2 < "
+                               "(SELECT length(data) FROM cycle_moment_series WHERE model = 'lagrange')"),
+                     1);
+    int null;
+    q_real(db, "SELECT pitchlab_series(data, 0) FROM cycle_moment_series WHERE model = 'newton'", &null);
+    assert_true(null); /* no reference given: NULL, not a wrong number */
+    const char *check = "SELECT point, gh_abduction_net_nm, elbow_flexion_infraspinatus_nm FROM cycle_moment "
+                        "WHERE model = 'newton' ORDER BY point";
+    for (int round = 0; round < 3; round++) {
+        if (round == 1)
+            exec(db, "UPDATE cycle_moment_series SET data = x'00' WHERE model = 'lagrange'");
+        if (round == 2)
+            exec(db, "DELETE FROM cycle_moment_series WHERE model = 'lagrange'");
+        assert_int_equal(sqlite3_prepare_v2(db, check, -1, &st, NULL), SQLITE_OK);
+        size_t p = 0;
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            assert_int_equal(sqlite3_column_int64(st, 0), (long long)p);
+            /* On the Lagrangian grid, also after the reference is gone. */
+            assert_true(sqlite3_column_double(st, 1) == on_grid(column_max(lag, np, nc, 0), newt[p * nc]));
+            assert_true(sqlite3_column_double(st, 2) == on_grid(column_max(lag, np, nc, 27), newt[p * nc + 27]));
+            p++;
+        }
+        sqlite3_finalize(st);
+        assert_int_equal(p, np);
+        assert_int_equal(q_int(db, "SELECT hex(substr(data, 6, 1)) = '06' FROM cycle_moment_series WHERE model = 'newton'"),
+                         round == 0);
+    }
+    free(lag);
+    free(newt);
+    db_close(db);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_legacy_database_reads),
         cmocka_unit_test(test_cycle_series_views),
+        cmocka_unit_test(test_relative_rows),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

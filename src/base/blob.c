@@ -392,7 +392,7 @@ static int column_exponent(const double *v, size_t rows, size_t columns, size_t 
         if (isfinite(x) && fabs(x) > m)
             m = fabs(x);
     }
-    if (!(m > 0) || !isfinite((float)m))
+    if (!(m > 0))
         return 0;
     int ex;
     (void)frexp(m, &ex); /* m = f 2^ex, f in [0.5, 1): floor(log2 m) = ex - 1 */
@@ -605,7 +605,7 @@ static int quantize(const double *v, size_t n, size_t columns, int *e, int given
             e[c] = column_exponent(v, rows, columns, c);
     for (size_t i = 0; i < n; i++) {
         double x = v[i];
-        if (!isfinite(x) || !isfinite((float)x)) {
+        if (!isfinite(x)) {
             q[i] = QUANT_NAN;
             continue;
         }

@@ -1,29 +1,38 @@
 /* blob.h - the one byte layout of the per-frame series pitchlab stores as BLOBs.
  *
  * Derived series (kinematics, moments, loads) are frames x columns of doubles in memory.
- * Stored, they are float32, which keeps 24 significant bits (relative rounding <= 6e-8):
- * far finer than the error of filtered, differentiated motion capture, whose derived values
- * are uncertain in the 4th digit or earlier.  Checks that need more (the Lagrange/Newton-Euler
- * agreement to 1e-9) are made in memory, before storing.  Markers and analog channels arrive
- * as float32 and are stored bit for bit.  The float32 values are then compressed without
- * loss: each value's bits are mapped to an integer that grows with the value, predicted from
- * the same column's earlier frames (order 1: the previous frame; order 2: the line through
- * the two previous frames; the encoder takes the order whose residuals are shorter), the
- * residuals zigzag-coded (small of either sign -> small unsigned), their bytes regrouped by
- * position (all first bytes, then all second bytes, ...) and the result compressed with
- * zstd.  Byte series (validity masks, camera masks) are zstd alone.  Layout, little-endian:
+ * Stored, each column is rounded to a grid: a multiple of 2^e, the power of two between
+ * 2^-17 and 2^-16 of the column's largest magnitude M (a rounding of at most 7.6e-6 M), far
+ * finer than the error of filtered, differentiated motion capture (of the order of 1e-3 of
+ * the value or more); the digits below it are that error's noise, which no lossless coder
+ * removes.  Checks that need more (the Lagrange/Newton-Euler agreement to 1e-9) are made in
+ * memory, before storing.  The grid's integers are predicted per column from the previous
+ * frames (the polynomial through the previous 0-3 values, the order whose residuals are
+ * shortest), zigzag-coded (small of either sign -> small unsigned), their bytes regrouped by
+ * position (all first bytes, then all second bytes, ...) and compressed with zstd.  A series
+ * close to another (the Newton-Euler rows beside the Lagrangian ones) can be stored as its
+ * integer differences from that reference on the reference's grid (codec 6).
+ * Markers, analog channels and segment poses arrive as float32 and are stored bit for bit:
+ * the bits mapped to an integer that grows with the value, predicted (order 1 or 2), zigzag,
+ * shuffle and zstd.  Byte series (validity masks, camera masks) are zstd alone.  Layout,
+ * little-endian:
  *
  *   0  "PLS1"        magic
- *   4  u8 type       1 = float32, 2 = u8
- *   5  u8 codec      0 = raw float32 values (read, not written); 2 = order-1 and 3 =
- *                    order-2 prediction + zigzag + byte shuffle + zstd; 4 = zstd (type u8)
- *   6  u16 columns   the row length the predictor used
+ *   4  u8 type       1 = float32, 2 = u8, 3 = integers on a per-column grid
+ *   5  u8 codec      type 1: 0 = raw float32 values (read, not written); 2 = order-1 and
+ *                    3 = order-2 prediction + zigzag + byte shuffle + zstd; type 2: 4 = zstd;
+ *                    type 3: 5 = standalone, 6 = differences from a reference
+ *   6  u16 columns   the row length
  *   8  u64 count     number of values (frames x columns)
- *   16 payload       count x 4 bytes raw, or the zstd frame
+ *   16 payload       type 1, 2: count x 4 bytes raw, or the zstd frame.  Type 3: per column
+ *                    an i16 exponent e (value = integer x 2^e) and a u8 prediction order
+ *                    (0-3); codec 6 then the u64 FNV-1a hash of the reference BLOB's bytes;
+ *                    then the zstd frame of count x 4 bytes: the residuals column by column,
+ *                    byte-shuffled.  The integer 0x80000000 is a missing value (NaN).
  *
  * A BLOB without the magic is read as the layouts pitchlab wrote before: raw little-endian
  * float64 (8 x count bytes) or float32 (4 x count bytes), or raw bytes.  Leaf module: no
- * SQLite.  db.c registers the SQL function pitchlab_series(blob, i) over blob_decode. */
+ * SQLite; blob_sql.c gives the SQL functions over it (pitchlab_series, ...). */
 #ifndef PITCHLAB_BLOB_H
 #define PITCHLAB_BLOB_H
 #include <stddef.h>
@@ -43,8 +52,8 @@ const char *blob_strerror(int status);
 /* Encodes n = frames x columns derived values (row-major, columns >= 1) as a compressed
  * BLOB into a new buffer *out of *len bytes (free with free()): each column rounded to a
  * multiple of 2^e, the power of two in (M 2^-17, M 2^-16] for the column's largest magnitude
- * M (a rounding of at most 2^-17 M = 7.6e-6 M; exact for 0).  A value that is not finite, or
- * beyond float32's range, is stored as missing (NaN).  Returns BLOB_OK or BLOB_E_NOMEM. */
+ * M (a rounding of at most 2^-17 M = 7.6e-6 M; exact for 0).  A value that is not finite is
+ * stored as missing (NaN).  Returns BLOB_OK or BLOB_E_NOMEM. */
 int blob_encode(const double *v, size_t n, size_t columns, unsigned char **out, size_t *len)
     __attribute__((warn_unused_result));
 

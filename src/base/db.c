@@ -566,8 +566,13 @@ int db_open(const char *path, int flags, sqlite3 **out, pl_err *err)
         if (!rc && (flags & DB_OPEN_READONLY))
             rc = pl_fail(err, PL_ENOTDB, "%s: empty database opened read-only", path);
         if (!rc) {
-            char sql[80];
-            snprintf(sql, sizeof sql, "PRAGMA application_id = %d", DB_APPLICATION_ID);
+            /* 16 KiB pages: a marker row (about 3 KB compressed) left a quarter of a 4 KiB page
+             * empty, 16 KiB pages hold five; measured on a 1,008-trial cohort, the database
+             * shrank from 1.25 to 1.19 times its C3D bytes (8 KiB: 1.34, 64 KiB: 1.29, as
+             * the larger rows' last overflow pages then waste more).  It must precede the
+             * first write. */
+            char sql[96];
+            snprintf(sql, sizeof sql, "PRAGMA page_size = 16384; PRAGMA application_id = %d", DB_APPLICATION_ID);
             rc = db_exec(db, sql, "marking the database", err);
             appid = DB_APPLICATION_ID;
         }
