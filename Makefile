@@ -16,7 +16,7 @@ CPPFLAGS += -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Isrc -Iimporters -Irepo
 SAN     ?=
 B       ?= build/rel
 PKGS     = sqlite3 gsl plplot cmocka libcjson libzstd
-DEBS     = libsqlite3-dev libgsl-dev libcsv-dev libplplot-dev plplot-driver-cairo libcmocka-dev libcjson-dev libzstd-dev pkg-config chromium
+DEBS     = libsqlite3-dev libgsl-dev libcsv-dev libplplot-dev plplot-driver-cairo libcmocka-dev libcjson-dev libzstd-dev pkg-config chromium sqlite3
 
 # Resolve libraries only when building: `make help` etc. need no packages.
 PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
@@ -34,7 +34,7 @@ SQL_FILES = $(sort $(wildcard schema/*.sql)) $(sort $(wildcard sql/*.sql)) $(sor
             $(sort $(wildcard reports/*.sql))
 
 .PHONY: all deps test check check-san bench bench-scale demo fuzz fuzz-long clean
-all: deps pitchlab
+all: deps pitchlab $(B)/pitchlab_sqlite.so
 
 # Install missing packages (root or sudo), else stop naming them.
 deps:
@@ -42,7 +42,7 @@ deps:
 	for p in $(PKGS); do pkg-config --exists $$p 2>/dev/null || missing=1; done; \
 	[ -f /usr/include/csv.h ] || missing=1; command -v pkg-config >/dev/null || missing=1; \
 	ls /usr/lib/*/plplot*/drivers*/cairo.so >/dev/null 2>&1 || missing=1; \
-	command -v chromium >/dev/null || missing=1; \
+	command -v chromium >/dev/null || missing=1; command -v sqlite3 >/dev/null || missing=1; \
 	if [ -n "$$missing" ]; then \
 	  if [ "$$(id -u)" = 0 ]; then SUDO=; elif command -v sudo >/dev/null; then SUDO=sudo; \
 	  else echo "pitchlab: missing packages; as root run: apt-get install $(DEBS)" >&2; exit 1; fi; \
@@ -82,6 +82,17 @@ $(B)/src/base/version.o: src/base/version.c src/base/version.h
 $(B)/embedded_sql.o: $(B)/embedded_sql.c src/base/embedded_sql.h
 	$(CC) $(CPPFLAGS) $(ALL_CFLAGS) -c $< -o $@
 
+# The loadable SQLite extension with pitchlab's SQL functions (ext/pitchlab_sqlite.c), for
+# the sqlite3 shell, R and Python: position-independent copies of the modules it needs.
+# Never with the sanitizers: the shell and the other clients that load it are not built
+# with them (the sanitizer tests load this build's copy into their own process only).
+EXT_SRC = ext/pitchlab_sqlite.c src/base/blob_sql.c src/base/blob.c src/base/shard.c
+$(B)/ext/%.pic.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(WARN) $(CFLAGS) $(PKG_CFLAGS) -MMD -MP -fPIC -DPITCHLAB_SQLITE_EXTENSION -c $< -o $@
+$(B)/pitchlab_sqlite.so: $(patsubst %.c,$(B)/ext/%.pic.o,$(EXT_SRC))
+	$(CC) $(CFLAGS) -shared -o $@ $^ $(shell pkg-config --libs libzstd 2>/dev/null) -lm
+
 # ---- tests -------------------------------------------------------------------------
 # Every module but main.c in one static library: a test program or benchmark links its own
 # object and the library, and the linker takes only the modules it needs.  (A test that
@@ -94,6 +105,7 @@ $(B)/libpitchlab.a: $(LIB_OBJ)
 TEST_BINS = $(addprefix $(B)/tests/,$(TESTS))
 $(TEST_BINS): $(B)/tests/%: $(B)/tests/%.o $(B)/libpitchlab.a
 	$(CC) $(CFLAGS) $(SAN) -o $@ $< $(B)/libpitchlab.a $(CMOCKA_LIBS) $(LDLIBS)
+$(B)/tests/test_sqlite_ext: $(B)/pitchlab_sqlite.so
 
 # check: build and run every test program (in this build's flavour).
 # Per program and in total: tests run, passed, skipped; with ../shared present a skip fails.

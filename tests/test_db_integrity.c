@@ -182,7 +182,8 @@ static void test_file_size_limit_is_named(void **state)
     lim.rlim_cur = (rlim_t)sb.st_size + 8192;
     lim.rlim_max = old.rlim_max;
     assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
-    int rc = db_exec(db, "WITH RECURSIVE n(i) AS (SELECT 1 UNION ALL SELECT i + 1 FROM n WHERE i < 2000) "
+    /* More than the database file holds (16 KiB pages: a few MB), so the WAL passes the limit. */
+    int rc = db_exec(db, "WITH RECURSIVE n(i) AS (SELECT 1 UNION ALL SELECT i + 1 FROM n WHERE i < 20000) "
                          "INSERT INTO t(v) SELECT printf('%.900c', 'w') FROM n",
                      "filling", &err);
     setrlimit(RLIMIT_FSIZE, &old);

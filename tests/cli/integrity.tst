@@ -70,7 +70,7 @@ $ echo "SELECT (SELECT count(*) FROM trial) || ' trials, ' || (SELECT count(*) F
 # A damaged page that the kinematics read as "no markers" (the marker table's root page
 # overwritten, in a copy): the failure would replace good kinematics, so the file is checked
 # first, and compute stops naming the page.
-$ cp $T/pitchlab.db $T/m.db && echo "SELECT rootpage FROM sqlite_master WHERE name = 'marker';" > $T/q_mroot.sql && pitchlab sql --db $T/m.db $T/q_mroot.sql | tail -1 > $T/mroot && head -c 4096 /dev/urandom > $T/junk && dd if=$T/junk of=$T/m.db bs=4096 seek=$(( $(cat $T/mroot) - 1 )) conv=notrunc 2>/dev/null && echo "marker root page $(cat $T/mroot)"
+$ cp $T/pitchlab.db $T/m.db && echo "SELECT rootpage FROM sqlite_master WHERE name = 'marker';" > $T/q_mroot.sql && pitchlab sql --db $T/m.db $T/q_mroot.sql | tail -1 > $T/mroot && echo "PRAGMA page_size;" > $T/q_ps.sql && pitchlab sql --db $T/m.db $T/q_ps.sql | tail -1 > $T/ps && head -c $(cat $T/ps) /dev/urandom > $T/junk && dd if=$T/junk of=$T/m.db bs=$(cat $T/ps) seek=$(( $(cat $T/mroot) - 1 )) conv=notrunc 2>/dev/null && echo "marker root page $(cat $T/mroot)"
 ? 0
 > marker root page
 $ pitchlab compute --force --model none --db $T/m.db
@@ -81,7 +81,7 @@ $ echo "SELECT count(*) || ' ok kinematics' FROM trial_kinematics WHERE status =
 > 42 ok kinematics
 # A damaged page (anthropometrics' root page overwritten): check names it, compute stops
 # with the damage instead of storing "no body mass" failures over good moments.
-$ echo "SELECT rootpage FROM sqlite_master WHERE name = 'anthropometrics';" > $T/q_root.sql && pitchlab sql $T/q_root.sql | tail -1 > $T/root && echo "SELECT count(*) FROM trial_dynamics WHERE status = 'ok';" > $T/q_ok.sql && pitchlab sql $T/q_ok.sql | tail -1 > $T/ok_before && head -c 4096 /dev/urandom > $T/junk && dd if=$T/junk of=$T/pitchlab.db bs=4096 seek=$(( $(cat $T/root) - 1 )) conv=notrunc 2>/dev/null && echo "root page $(cat $T/root)"
+$ echo "SELECT rootpage FROM sqlite_master WHERE name = 'anthropometrics';" > $T/q_root.sql && pitchlab sql $T/q_root.sql | tail -1 > $T/root && echo "SELECT count(*) FROM trial_dynamics WHERE status = 'ok';" > $T/q_ok.sql && pitchlab sql $T/q_ok.sql | tail -1 > $T/ok_before && echo "PRAGMA page_size;" > $T/q_ps.sql && pitchlab sql $T/q_ps.sql | tail -1 > $T/ps && head -c $(cat $T/ps) /dev/urandom > $T/junk && dd if=$T/junk of=$T/pitchlab.db bs=$(cat $T/ps) seek=$(( $(cat $T/root) - 1 )) conv=notrunc 2>/dev/null && echo "root page $(cat $T/root)"
 ? 0
 > root page
 $ pitchlab check
