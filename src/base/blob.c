@@ -21,6 +21,30 @@
  * a fraction of the time. */
 #define BLOB_ZSTD_LEVEL 3
 
+/* zstd at BLOB_ZSTD_LEVEL with small match tables: ZSTD_compress sizes its context for any
+ * input (about 1 MB at level 3), which each call allocates and frees; pitchlab's mmap
+ * threshold (main.c) turns that into a fresh mapping and its page faults per BLOB, 4.5 times
+ * the encoding itself (measured: 1.46 ms per 12,000-value BLOB).  Hash and chain tables of
+ * 2^12 entries and a 128 KiB window keep the context small for the series' few kilobytes to
+ * a few hundred (0.39 ms; the frames 0.3 % larger).  The frame format is the same. */
+static size_t zstd_pack(void *dst, size_t cap, const void *src, size_t n)
+{
+    ZSTD_CCtx *c = ZSTD_createCCtx();
+    if (!c)
+        return (size_t)-1;
+    size_t z = ZSTD_CCtx_setParameter(c, ZSTD_c_compressionLevel, BLOB_ZSTD_LEVEL);
+    if (!ZSTD_isError(z))
+        z = ZSTD_CCtx_setParameter(c, ZSTD_c_windowLog, 17);
+    if (!ZSTD_isError(z))
+        z = ZSTD_CCtx_setParameter(c, ZSTD_c_hashLog, 12);
+    if (!ZSTD_isError(z))
+        z = ZSTD_CCtx_setParameter(c, ZSTD_c_chainLog, 12);
+    if (!ZSTD_isError(z))
+        z = ZSTD_compress2(c, dst, cap, src, n);
+    ZSTD_freeCCtx(c);
+    return z;
+}
+
 static const char *const messages[BLOB_STATUS_COUNT] = {
     "ok",
     "out of memory",
@@ -153,7 +177,7 @@ static int encode_bits(const uint32_t *s, size_t n, size_t columns, unsigned cha
     b[5] = order == 2 ? BLOB_CODEC_DELTA2 : BLOB_CODEC_DELTA1;
     put_u16(b + 6, (unsigned)columns);
     put_u64(b + 8, n);
-    size_t z = ZSTD_compress(b + BLOB_HEADER, bound, shuffled, raw, BLOB_ZSTD_LEVEL);
+    size_t z = zstd_pack(b + BLOB_HEADER, bound, shuffled, raw);
     free(shuffled);
     if (ZSTD_isError(z)) {
         free(b);
@@ -333,7 +357,7 @@ int blob_encode_u8(const unsigned char *v, size_t n, unsigned char **out, size_t
     b[5] = BLOB_CODEC_ZSTD;
     put_u16(b + 6, 1);
     put_u64(b + 8, n);
-    size_t z = ZSTD_compress(b + BLOB_HEADER, bound, v, n, BLOB_ZSTD_LEVEL);
+    size_t z = zstd_pack(b + BLOB_HEADER, bound, v, n);
     if (ZSTD_isError(z)) {
         free(b);
         return BLOB_E_NOMEM;
@@ -495,7 +519,7 @@ static int encode_ints(const uint32_t *q, size_t n, size_t columns, const int *e
     }
     if (codec == BLOB_CODEC_QREF)
         put_u64(w, hash);
-    size_t z = ZSTD_compress(b + head, bound, shuffled, raw, BLOB_ZSTD_LEVEL);
+    size_t z = zstd_pack(b + head, bound, shuffled, raw);
     free(shuffled);
     free(orders);
     free(cols);
