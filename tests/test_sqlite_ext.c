@@ -216,11 +216,11 @@ int main(int argc, char **argv)
     else
         snprintf(s.so, sizeof s.so, "../pitchlab_sqlite.so");
     if (s.so[0] != '/') { /* the shell runs elsewhere: an absolute path */
-        char cwd[512], rel[1024];
-        assert_true(strlen(s.so) < sizeof rel);
+        char cwd[512], rel[sizeof s.so];
         assert_non_null(getcwd(cwd, sizeof cwd));
-        snprintf(rel, sizeof rel, "%s", s.so);
-        snprintf(s.so, sizeof s.so, "%s/%s", cwd, rel);
+        memcpy(rel, s.so, sizeof rel);
+        int w = snprintf(s.so, sizeof s.so, "%.511s/%.1400s", cwd, rel);
+        assert_true(w > 0 && (size_t)w < sizeof s.so);
     }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_prestate_setup_teardown(test_shell_reads_views, setup, teardown, &s),
