@@ -12,18 +12,22 @@ cohort=$work/cohort; db=$work/cohort.db
 cores=$(nproc)
 now() { date +%s.%N; }
 calc() { awk "BEGIN { print $1 }"; }
-step() { # step NAME CMD...: runs CMD, records seconds and peak RSS (MB) in $secs and $rss
+step() { # step NAME CMD...: runs CMD, records seconds, peak RSS (MB) and CPU seconds in $secs, $rss, $cpu
   name=$1; shift
   t0=$(now)
-  if [ -x /usr/bin/time ]; then # GNU time (Debian package time) gives the peak RSS
-    /usr/bin/time -f %M -o "$work/.rss" "$@" > "$work/.out" 2> "$work/.err" || { echo "bench: $name failed:"; tail -5 "$work/.err"; exit 1; }
+  if [ -x /usr/bin/time ]; then # GNU time (Debian package time) gives the peak RSS and CPU time
+    /usr/bin/time -f '%M %U %S' -o "$work/.rss" "$@" > "$work/.out" 2> "$work/.err" || { echo "bench: $name failed:"; tail -5 "$work/.err"; exit 1; }
   else
-    echo 0 > "$work/.rss"
+    echo 0 0 0 > "$work/.rss"
     "$@" > "$work/.out" 2> "$work/.err" || { echo "bench: $name failed:"; tail -5 "$work/.err"; exit 1; }
   fi
   secs=$(calc "$(now) - $t0")
-  rss=$(( $(cat "$work/.rss") / 1024 ))
-  printf '  %-28s %8.1f s   peak %5d MB\n' "$name" "$secs" "$rss"
+  rss=$(( $(cut -d' ' -f1 "$work/.rss") / 1024 ))
+  cpu=$(awk '{ print $2 + $3 }' "$work/.rss")
+  # CPU time (user + system, all threads) beside the wall time: on a shared machine the wall
+  # time also measures the other load.
+  printf '  %-28s %8.1f s   cpu %7.1f s   peak %5d MB   (load %s)\n' "$name" "$secs" "$cpu" "$rss" \
+    "$(cut -d' ' -f1 /proc/loadavg)"
 }
 echo "full-scale cohort ($cores cores)"
 if [ ! -f "$cohort/trials.csv" ]; then
