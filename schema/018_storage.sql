@@ -17,15 +17,18 @@
 --                              BLOB: a rounding of at most 2^-17 M = 7.6e-6 M (e.g. 0.76 mN m
 --                              on a 100 N m moment, 2.3e-5 rad on 3 rad).  Their own error is
 --                              far larger: marker noise of ~0.5 mm through the low-pass filter
---                              and the derivatives leaves ~1e-3 of the value in the angles and
---                              more in the moments, so the grid adds less than 1 % to it.
+--                              and the derivatives leaves errors of the order of 1e-3 of a
+--                              column's scale in the angles and more in the moments, which the
+--                              grid's rounding, 100 times smaller, hardly adds to.
 --                              float32 (015) kept 24 bits of each value; the grid keeps 17 of
 --                              the column's scale, and the rest was noise that no lossless
---                              coder removes (the derived series now take 0.4 of their float32
---                              size).  Checks that need more are made in memory on the double
+--                              coder removes (the derived series now take 0.44 of their
+--                              float32 size, 0.34 with the relative rows below).  Checks that need more are made in memory on the double
 --                              values before storing: the Lagrange/Newton-Euler agreement
 --                              (trial_dynamics.check_max_rel_diff, 1e-9), never from these.
 --   Scalar REAL columns (events, peaks, energies, summaries) stay float64 as computed.
+--   A database older than 015 that migrates now packs its cycle rows with pitchlab_pack,
+--   which writes this grid too (015's comment says float32: what it wrote at the time).
 --
 -- Newton-Euler rows relative to the Lagrangian rows.  The two models' series of one trial
 -- agree to ~1e-9 and differ otherwise only by the ball before release (and the muscles are
