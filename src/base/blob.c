@@ -614,10 +614,19 @@ static int decode_ints(const unsigned char *b, size_t len, size_t n, const unsig
     return rc;
 }
 
+/* Value = q x 2^e: a multiplication by the power of two, exact while the result is normal,
+ * or ldexp for the exponents whose 2^e is not itself a normal double. */
 static void ints_to_doubles(const uint32_t *q, size_t n, size_t columns, const int *e, double *out)
 {
-    for (size_t i = 0; i < n; i++)
-        out[i] = q[i] == QUANT_NAN ? NAN : ldexp((double)(int32_t)q[i], e[i % columns]);
+    size_t rows = n / columns;
+    for (size_t c = 0; c < columns; c++) {
+        int exact = e[c] >= -1000 && e[c] <= 1000;
+        double f = exact ? ldexp(1.0, e[c]) : 0;
+        for (size_t r = 0; r < rows; r++) {
+            size_t i = r * columns + c;
+            out[i] = q[i] == QUANT_NAN ? NAN : exact ? (double)(int32_t)q[i] * f : ldexp((double)(int32_t)q[i], e[c]);
+        }
+    }
 }
 
 /* Quantizes v on the grids e (NULL: each column's own); 0 when a value does not fit. */

@@ -38,9 +38,9 @@ typedef struct series_entry {
     double *v;
 } series_entry;
 
-/* A few entries, so that a query joining two cycle views (two BLOBs per row) still decodes
- * each series once; replaced round-robin. */
-#define SERIES_CACHE_N 4
+/* A few entries, so that a query joining the cycle views (a BLOB per view and row, and a
+ * Newton-Euler one's reference) still decodes each series once; replaced round-robin. */
+#define SERIES_CACHE_N 8
 typedef struct series_cache {
     series_entry e[SERIES_CACHE_N];
     size_t next;
