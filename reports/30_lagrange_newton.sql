@@ -12,17 +12,20 @@
 -- r_with_muscles, r_with_muscles_fc_br, r_rigid, r_rigid_fc_br.
 -- The group-mean curves come from one aggregation per grouping (pitch type, and all pitches)
 -- over cycle_moment, each model's columns averaged separately; only the 101-point means are
--- then laid out per coordinate.
+-- then laid out per coordinate.  The cycle rows are decoded once into a MATERIALIZED table
+-- first (grouped straight from the view, SQLite sorts the series' BLOBs by point and decodes
+-- one per row).
 DROP VIEW IF EXISTS report_moment_long;
 DROP VIEW IF EXISTS report_lagrange_newton;
 CREATE VIEW report_lagrange_newton AS
-WITH per AS MATERIALIZED (
+WITH cyc_rows AS MATERIALIZED (SELECT * FROM cycle_moment),
+per AS MATERIALIZED (
     SELECT p.pitch_type AS grp, c.point, avg(c.pct) AS pct,
            avg(CASE WHEN c.model = 'lagrange' THEN c.gh_abduction_drive_nm END) AS ld1, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_abduction_net_nm END) AS ln1, avg(CASE WHEN c.model = 'newton' THEN c.gh_abduction_net_nm END) AS nn1,
            avg(CASE WHEN c.model = 'lagrange' THEN c.gh_horizontal_abduction_drive_nm END) AS ld2, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_horizontal_abduction_net_nm END) AS ln2, avg(CASE WHEN c.model = 'newton' THEN c.gh_horizontal_abduction_net_nm END) AS nn2,
            avg(CASE WHEN c.model = 'lagrange' THEN c.gh_rotation_drive_nm END) AS ld3, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_rotation_net_nm END) AS ln3, avg(CASE WHEN c.model = 'newton' THEN c.gh_rotation_net_nm END) AS nn3,
            avg(CASE WHEN c.model = 'lagrange' THEN c.elbow_flexion_drive_nm END) AS ld4, avg(CASE WHEN c.model = 'lagrange' THEN c.elbow_flexion_net_nm END) AS ln4, avg(CASE WHEN c.model = 'newton' THEN c.elbow_flexion_net_nm END) AS nn4
-    FROM cycle_moment c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
+    FROM cyc_rows c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
     WHERE p.pitch_type IS NOT NULL GROUP BY p.pitch_type, c.point
     UNION ALL
     SELECT 'all', c.point, avg(c.pct),
@@ -30,7 +33,7 @@ WITH per AS MATERIALIZED (
            avg(CASE WHEN c.model = 'lagrange' THEN c.gh_horizontal_abduction_drive_nm END) AS ld2, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_horizontal_abduction_net_nm END) AS ln2, avg(CASE WHEN c.model = 'newton' THEN c.gh_horizontal_abduction_net_nm END) AS nn2,
            avg(CASE WHEN c.model = 'lagrange' THEN c.gh_rotation_drive_nm END) AS ld3, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_rotation_net_nm END) AS ln3, avg(CASE WHEN c.model = 'newton' THEN c.gh_rotation_net_nm END) AS nn3,
            avg(CASE WHEN c.model = 'lagrange' THEN c.elbow_flexion_drive_nm END) AS ld4, avg(CASE WHEN c.model = 'lagrange' THEN c.elbow_flexion_net_nm END) AS ln4, avg(CASE WHEN c.model = 'newton' THEN c.elbow_flexion_net_nm END) AS nn4
-    FROM cycle_moment c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
+    FROM cyc_rows c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
     GROUP BY c.point
 ),
 means AS (

@@ -9,8 +9,12 @@
 -- fall on average, drawn as ticks on the x axis.
 -- report_cycle_n, report_cycle_moment_n: series (pitch type), pitchers, pitches with a pitch
 -- cycle of angles, of Lagrangian moments (the n of the captions).
+-- The cycle rows are decoded once into a MATERIALIZED table first: grouped straight from the
+-- view, SQLite sorts the stored series' BLOBs by point and decodes one per row (30 s per
+-- figure on 6,516 trials; measured 4.4 s against 0.7 s on 1,008).
 DROP VIEW IF EXISTS report_curve_angle_stats;
 CREATE VIEW report_curve_angle_stats AS
+WITH cyc_rows AS MATERIALIZED (SELECT * FROM cycle)
 SELECT p.pitch_type, c.point, avg(c.pct) AS pct,
        count(c.trunk_tilt) AS n_trunk_tilt, avg(c.trunk_tilt) AS m_trunk_tilt, avg(c.trunk_tilt * c.trunk_tilt) AS s_trunk_tilt,
        count(c.trunk_lean) AS n_trunk_lean, avg(c.trunk_lean) AS m_trunk_lean, avg(c.trunk_lean * c.trunk_lean) AS s_trunk_lean,
@@ -19,11 +23,12 @@ SELECT p.pitch_type, c.point, avg(c.pct) AS pct,
        count(c.gh_horizontal_abduction) AS n_gh_horizontal_abduction, avg(c.gh_horizontal_abduction) AS m_gh_horizontal_abduction, avg(c.gh_horizontal_abduction * c.gh_horizontal_abduction) AS s_gh_horizontal_abduction,
        count(c.gh_rotation) AS n_gh_rotation, avg(c.gh_rotation) AS m_gh_rotation, avg(c.gh_rotation * c.gh_rotation) AS s_gh_rotation,
        count(c.elbow_flexion) AS n_elbow_flexion, avg(c.elbow_flexion) AS m_elbow_flexion, avg(c.elbow_flexion * c.elbow_flexion) AS s_elbow_flexion
-FROM cycle c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL WHERE p.pitch_type IS NOT NULL
+FROM cyc_rows c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL WHERE p.pitch_type IS NOT NULL
 GROUP BY p.pitch_type, c.point;
 
 DROP VIEW IF EXISTS report_curve_moment_stats;
 CREATE VIEW report_curve_moment_stats AS
+WITH cyc_rows AS MATERIALIZED (SELECT * FROM cycle_moment WHERE model = 'lagrange')
 SELECT p.pitch_type, c.point, avg(c.pct) AS pct,
        count(c.gh_abduction_net_nm) AS n_gh_abduction_net_nm, avg(c.gh_abduction_net_nm) AS m_gh_abduction_net_nm, avg(c.gh_abduction_net_nm * c.gh_abduction_net_nm) AS s_gh_abduction_net_nm,
        count(c.gh_horizontal_abduction_net_nm) AS n_gh_horizontal_abduction_net_nm, avg(c.gh_horizontal_abduction_net_nm) AS m_gh_horizontal_abduction_net_nm, avg(c.gh_horizontal_abduction_net_nm * c.gh_horizontal_abduction_net_nm) AS s_gh_horizontal_abduction_net_nm,
@@ -38,7 +43,7 @@ SELECT p.pitch_type, c.point, avg(c.pct) AS pct,
        count(c.gh_abduction_deltoid_nm) AS n_gh_abduction_deltoid_nm, avg(c.gh_abduction_deltoid_nm) AS m_gh_abduction_deltoid_nm, avg(c.gh_abduction_deltoid_nm * c.gh_abduction_deltoid_nm) AS s_gh_abduction_deltoid_nm,
        count(c.gh_horizontal_abduction_pectoralis_major_nm) AS n_gh_horizontal_abduction_pectoralis_major_nm, avg(c.gh_horizontal_abduction_pectoralis_major_nm) AS m_gh_horizontal_abduction_pectoralis_major_nm, avg(c.gh_horizontal_abduction_pectoralis_major_nm * c.gh_horizontal_abduction_pectoralis_major_nm) AS s_gh_horizontal_abduction_pectoralis_major_nm,
        count(c.gh_rotation_infraspinatus_nm) AS n_gh_rotation_infraspinatus_nm, avg(c.gh_rotation_infraspinatus_nm) AS m_gh_rotation_infraspinatus_nm, avg(c.gh_rotation_infraspinatus_nm * c.gh_rotation_infraspinatus_nm) AS s_gh_rotation_infraspinatus_nm
-FROM cycle_moment c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
+FROM cyc_rows c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
 WHERE c.model = 'lagrange' AND p.pitch_type IS NOT NULL
 GROUP BY p.pitch_type, c.point;
 

@@ -3,8 +3,12 @@
 -- `cycle_load` (the Newton-Euler model, ball while held), in one pass; the load figures turn
 -- them into mean and SD.  report_cycle_load_n: series (pitch type), pitchers, pitches with a
 -- pitch cycle of loads (the n of the captions).
+-- The cycle rows are decoded once into a MATERIALIZED table first: grouped straight from the
+-- view, SQLite sorts the stored series' BLOBs by point and decodes one per row (30 s per
+-- figure on 6,516 trials; measured 4.4 s against 0.7 s on 1,008).
 DROP VIEW IF EXISTS report_curve_load_stats;
 CREATE VIEW report_curve_load_stats AS
+WITH cyc_rows AS MATERIALIZED (SELECT * FROM cycle_load WHERE model = 'newton')
 SELECT p.pitch_type, c.point, avg(c.pct) AS pct,
        count(c.shoulder_force_x_n) AS n_shoulder_force_x_n, avg(c.shoulder_force_x_n) AS m_shoulder_force_x_n, avg(c.shoulder_force_x_n * c.shoulder_force_x_n) AS s_shoulder_force_x_n,
        count(c.shoulder_force_y_n) AS n_shoulder_force_y_n, avg(c.shoulder_force_y_n) AS m_shoulder_force_y_n, avg(c.shoulder_force_y_n * c.shoulder_force_y_n) AS s_shoulder_force_y_n,
@@ -24,7 +28,7 @@ SELECT p.pitch_type, c.point, avg(c.pct) AS pct,
        count(c.wrist_moment_x_nm) AS n_wrist_moment_x_nm, avg(c.wrist_moment_x_nm) AS m_wrist_moment_x_nm, avg(c.wrist_moment_x_nm * c.wrist_moment_x_nm) AS s_wrist_moment_x_nm,
        count(c.wrist_moment_y_nm) AS n_wrist_moment_y_nm, avg(c.wrist_moment_y_nm) AS m_wrist_moment_y_nm, avg(c.wrist_moment_y_nm * c.wrist_moment_y_nm) AS s_wrist_moment_y_nm,
        count(c.wrist_moment_z_nm) AS n_wrist_moment_z_nm, avg(c.wrist_moment_z_nm) AS m_wrist_moment_z_nm, avg(c.wrist_moment_z_nm * c.wrist_moment_z_nm) AS s_wrist_moment_z_nm
-FROM cycle_load c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
+FROM cyc_rows c JOIN trial p ON p.id = c.trial_id AND p.kind = 'pitch' AND p.session_id IS NOT NULL
 WHERE c.model = 'newton' AND p.pitch_type IS NOT NULL
 GROUP BY p.pitch_type, c.point;
 

@@ -89,8 +89,36 @@ BEGIN
   UPDATE cycle_load_series SET data = pitchlab_resolve(data, OLD.data) WHERE trial_id = OLD.trial_id AND model = 'newton';
 END;
 
--- cycle_moment and cycle_load as in 015_storage.sql (the same columns and rows), each
--- Newton-Euler series read with its Lagrangian reference.
+-- cycle, cycle_moment and cycle_load as in 015_storage.sql (the same columns and rows), each
+-- Newton-Euler series read with its Lagrangian reference.  CROSS JOIN keeps the series the
+-- outer loop: with a plain join SQLite's planner may take cycle_point outside (it did for the
+-- report's per-point averages over one model), and then every row is another trial's series,
+-- decoded again (30 s per figure on 6,516 trials instead of under a second).
+DROP VIEW cycle;
+CREATE VIEW cycle AS
+SELECT s.trial_id, p.point, 100.0 * p.point / (s.points - 1) AS pct,
+       pitchlab_series(s.data, p.point * 20 + 0) AS trunk_tilt,
+       pitchlab_series(s.data, p.point * 20 + 1) AS trunk_lean,
+       pitchlab_series(s.data, p.point * 20 + 2) AS trunk_rotation,
+       pitchlab_series(s.data, p.point * 20 + 3) AS gh_abduction,
+       pitchlab_series(s.data, p.point * 20 + 4) AS gh_horizontal_abduction,
+       pitchlab_series(s.data, p.point * 20 + 5) AS gh_rotation,
+       pitchlab_series(s.data, p.point * 20 + 6) AS elbow_flexion,
+       pitchlab_series(s.data, p.point * 20 + 7) AS wrist_flexion,
+       pitchlab_series(s.data, p.point * 20 + 8) AS wrist_ulnar_deviation,
+       pitchlab_series(s.data, p.point * 20 + 9) AS wrist_pronation,
+       pitchlab_series(s.data, p.point * 20 + 10) AS trunk_tilt_vel,
+       pitchlab_series(s.data, p.point * 20 + 11) AS trunk_lean_vel,
+       pitchlab_series(s.data, p.point * 20 + 12) AS trunk_rotation_vel,
+       pitchlab_series(s.data, p.point * 20 + 13) AS gh_abduction_vel,
+       pitchlab_series(s.data, p.point * 20 + 14) AS gh_horizontal_abduction_vel,
+       pitchlab_series(s.data, p.point * 20 + 15) AS gh_rotation_vel,
+       pitchlab_series(s.data, p.point * 20 + 16) AS elbow_flexion_vel,
+       pitchlab_series(s.data, p.point * 20 + 17) AS wrist_flexion_vel,
+       pitchlab_series(s.data, p.point * 20 + 18) AS wrist_ulnar_deviation_vel,
+       pitchlab_series(s.data, p.point * 20 + 19) AS wrist_pronation_vel
+FROM cycle_series s CROSS JOIN cycle_point p ON p.point < s.points;
+
 DROP VIEW cycle_moment;
 CREATE VIEW cycle_moment AS
 SELECT s.trial_id, s.model, p.point, 100.0 * p.point / (s.points - 1) AS pct,
@@ -122,7 +150,7 @@ SELECT s.trial_id, s.model, p.point, 100.0 * p.point / (s.points - 1) AS pct,
        pitchlab_series(s.data, p.point * 28 + 25, r.data) AS elbow_flexion_deltoid_nm,
        pitchlab_series(s.data, p.point * 28 + 26, r.data) AS elbow_flexion_pectoralis_major_nm,
        pitchlab_series(s.data, p.point * 28 + 27, r.data) AS elbow_flexion_infraspinatus_nm
-FROM cycle_moment_series s JOIN cycle_point p ON p.point < s.points
+FROM cycle_moment_series s CROSS JOIN cycle_point p ON p.point < s.points
 LEFT JOIN cycle_moment_series r ON r.trial_id = s.trial_id AND r.model = 'lagrange' AND s.model = 'newton';
 
 DROP VIEW cycle_load;
@@ -164,7 +192,7 @@ SELECT s.trial_id, s.model, p.point, 100.0 * p.point / (s.points - 1) AS pct,
        pitchlab_series(s.data, p.point * 36 + 33, r.data) AS wrist_prox_moment_x_nm,
        pitchlab_series(s.data, p.point * 36 + 34, r.data) AS wrist_prox_moment_y_nm,
        pitchlab_series(s.data, p.point * 36 + 35, r.data) AS wrist_prox_moment_z_nm
-FROM cycle_load_series s JOIN cycle_point p ON p.point < s.points
+FROM cycle_load_series s CROSS JOIN cycle_point p ON p.point < s.points
 LEFT JOIN cycle_load_series r ON r.trial_id = s.trial_id AND r.model = 'lagrange' AND s.model = 'newton';
 
 -- Foreign keys without an index: deleting or re-importing a trial scanned these tables once
