@@ -281,10 +281,14 @@ static void test_wiring(void **state)
         double *g = series(sql, 8, &ng);
         assert_non_null(g);
         assert_true(pkh >= 1 && 3 * (pkh + 2) <= ng);
-        /* the GHJC path is stored as float32 (base/blob.h: relative rounding <= 6e-8), the
-         * stage used it in double: about 1e-8 m/s here */
+        /* the GHJC path is stored on the derived series' grid (base/blob.h: a rounding of at
+         * most 2^-17 of each column's largest magnitude), the stage used it in double: the
+         * central difference carries two such roundings times rate / 2 */
+        double gmax = 0;
+        for (size_t k = 0; k < ng; k++)
+            gmax = fmax(gmax, fabs(g[k]));
         double v = (com_x(id, left, &p, g, pkh + 1) - com_x(id, left, &p, g, pkh - 1)) * rate / 2;
-        KT_NEAR(sqlite3_column_double(st, 8), v, 1e-6);
+        KT_NEAR(sqlite3_column_double(st, 8), v, 1e-6 + 7.63e-6 * gmax * rate);
         free(g);
         /* a pitcher's centre of gravity moves toward the plate at a few metres a second */
         double vmax = sqlite3_column_double(st, 10);
@@ -313,12 +317,15 @@ static void test_wiring(void **state)
     assert_non_null(q);
     snprintf(sql, sizeof sql, "SELECT fp_frame FROM trial_lower_body WHERE trial_id = %lld", id);
     size_t fp = (size_t)q_double(sql);
-    double rmin = INFINITY;
+    double rmin = INFINITY, qmax = 0;
     for (size_t i = 0; i <= fp; i++)
         rmin = fmin(rmin, q[13 * i + 5]);
+    for (size_t i = 0; 13 * i + 5 < nq; i++)
+        qmax = fmax(qmax, fabs(q[13 * i + 5]));
     free(q);
     snprintf(sql, sizeof sql, "SELECT torso_rotation_min FROM poi_lower_body WHERE trial_id = %lld", id);
-    KT_NEAR(q_double(sql), rmin * deg, 1e-5); /* q is stored as float32 */
+    /* q is stored on its grid (base/blob.h): at most 2^-17 of the column's largest magnitude */
+    KT_NEAR(q_double(sql), rmin * deg, 1e-5 + 7.63e-6 * qmax * deg);
 }
 
 /* Table 4b's steps on the balanced cohort: FF - CB is the difference of the types' means. */

@@ -154,8 +154,13 @@ static void test_bind_by_name(void **state)
     assert_int_equal(sqlite3_column_type(st, 4), SQLITE_NULL);
     double back[6];
     assert_int_equal(db_column_series(st, 5, 6, back), 0);
-    for (size_t k = 0; k < 6; k++)
-        assert_true(back[k] == (double)(float)series[k]);
+    /* Stored on the derived series' grid (base/blob.h): each of the 2 columns rounded to a
+     * multiple of 2^(floor(log2 M) - 16), M its largest magnitude (2.385 and 7.75 here). */
+    for (size_t k = 0; k < 6; k++) {
+        double m = fmax(fmax(fabs(series[k % 2]), fabs(series[k % 2 + 2])), fabs(series[k % 2 + 4]));
+        double step = pow(2.0, floor(log2(m)) - 16);
+        assert_true(back[k] == nearbyint(series[k] / step) * step);
+    }
     assert_int_equal(sqlite3_step(st), SQLITE_ROW);
     /* The one rule: NaN, "" and NULL all bind NULL. */
     assert_string_equal((const char *)sqlite3_column_text(st, 6), "null");
