@@ -33,13 +33,13 @@
  * MER 174 +/- 3 (165-180), trunk rotation 1,100 +/- 41 deg/s (950-1,300), internal
  * rotation 4,740 +/- 143 deg/s (4,500-7,500; the truth's 5,750 loses a sixth to the
  * filter), elbow extension 2,310 +/- 75 deg/s (2,000-2,800), internal-rotation moment
- * 88 +/- 17 N m and elbow varus 90 +/- 17 N m in late cocking (60-120), shoulder
+ * 89 +/- 17 N m and elbow varus 91 +/- 17 N m in late cocking (60-120), shoulder
  * compression 106 +/- 9 % body weight after release (80-130); curveballs and change-ups
  * 1.4-1.5 m/s slower at the hand with 250-480 deg/s less internal rotation and 4-7 N m less
  * internal-rotation and varus moment.  What the shapes do not give: the hand end moves at
- * 25 +/- 2 m/s at release (33-42; the ball is launched at the pitch speed regardless), the
+ * 26 +/- 2 m/s at release (33-42; the ball is launched at the pitch speed regardless), the
  * horizontal-abduction moment after release is 108 +/- 34 N m (70-120), and the shoulder's
- * moments about the humerus's transverse axes (M.x_h, M.y_h) reach 400 +/- 77 N m in the
+ * moments about the humerus's transverse axes (M.x_h, M.y_h) reach 404 +/- 74 N m in the
  * 10 ms around release (no published joint moment passes 150).  The three pull against
  * each other through the rigid arm itself.  Hand speed from the arm's swing about the
  * shoulder or the trunk is centripetal force along the humerus: the compression grows as
@@ -54,7 +54,19 @@
  * along the forearm, but the spin then flexes the elbow back within about 10 ms of its
  * straightest (w^2 sin(theta) cos(theta), 5,000 rad/s^2 at 120 rad/s and 20 deg): the
  * hand's 31-39 m/s peak is too short for the 15 Hz filter, which leaves 25-28 m/s at
- * release, and the measured loads near release stayed at 500-800 N m.
+ * release, and the measured loads near release stayed at 500-800 N m.  Speed that needs no
+ * compression, the shoulder's own forward speed from the body's travel and the trunk's tilt
+ * (real pitchers' trunk and shoulder move forward at 2-3 m/s and more at release), adds
+ * only along the hand's path, and these shapes send the hand across the chest: at release
+ * its velocity is about (15, 18, -6) m/s in the lab (+X to the plate), the trunk rotated
+ * some 55 deg past square and the arm swinging across it.  Measured through the test's
+ * pipeline (fastballs, mean +/- SD): the trunk origin's travel at release raised from
+ * 1.5-1.9 m/s to 2.6-3.0 m/s (now the shapes') gave 0.7 m/s more hand speed and the same
+ * loads; on top of the earlier shapes, a 1.5 times larger tilt (220 -> 400 deg/s at release) 0.9 m/s
+ * and 12 % body weight more compression; turning the hand towards the plate (the trunk
+ * 30 deg less rotated and the arm 20 deg less across the chest at release) 28.5 m/s, but
+ * internal-rotation moment 115 +/- 24 N m, compression 132 % and horizontal abduction
+ * 172 N m; all three together 30.6 m/s with 144 % compression and 529 N m transverse.
  *
  * Only the trunk, shoulder cluster and throwing arm carry the model's geometry exactly; the
  * head, glove arm, pelvis and legs are placed plausibly (the glove arm as a mirrored arm
@@ -604,6 +616,7 @@ typedef struct plan {
     coord glove[G_N];
     coord lead[F_N], pivot[F_N];
     double pelvis_lead_s;        /* pelvis rotation leads the trunk's by this much */
+    coord pelvis_dx;             /* the pelvis's lag behind the trunk origin's travel, m */
     double ghjc[3];              /* trunk frame */
     double trunk_m[4][3];        /* C7, T10, CLAV, STRN in the trunk frame */
     double L4, L5, L7, ew, ww, thigh, shank;
@@ -666,11 +679,19 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     double j6 = rng_norm(r), j7 = rng_norm(r);
     coord *q = P->q;
 
-    /* Trunk origin: forward through the stride, down into it, on down in follow-through. */
+    /* Trunk origin: forward through the stride, down into it, on down in follow-through; a
+     * second forward push peaking 10 ms after release keeps it moving at about 3 m/s there
+     * (the body's forward speed in real pitchers), which adds to the hand's speed without
+     * loading the arm (file comment, "Loads"). */
     double stride = p->stride * (1.0 + 0.01 * j1);
     coord_init(&q[SYNTH_Q_TRUNK_X], 0.05 * s);
     coord_move(&q[SYNTH_Q_TRUNK_X], L - 0.05, -0.02, R + 0.25, 0.76 * stride, 2);
-    coord_move(&q[SYNTH_Q_TRUNK_X], -0.05, R - 0.02, R + 0.15, 0.05 * s, 1);
+    coord_move(&q[SYNTH_Q_TRUNK_X], -0.05, R + 0.01, R + 0.30, 0.35 * s, 1);
+    /* The pelvis follows a gentler push (0.05 body scale, peaking 20 ms before release), so
+     * the trunk pivots forward over a braced lead leg rather than carrying the hips on. */
+    coord_init(&P->pelvis_dx, 0.0);
+    coord_move(&P->pelvis_dx, -0.05, R - 0.02, R + 0.15, 0.05 * s, 1);
+    coord_move(&P->pelvis_dx, -0.05, R + 0.01, R + 0.30, -0.35 * s, 1);
     coord_init(&q[SYNTH_Q_TRUNK_Y], 0.0);
     coord_move(&q[SYNTH_Q_TRUNK_Y], L, 0.0, R + 0.2, -0.03 * s, 1);
     coord_init(&q[SYNTH_Q_TRUNK_Z], 0.735 * H);
@@ -841,7 +862,7 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
     coord_move(&P->pivot[F_PITCH], -0.1, 0.1, R + 0.1, 25.0, 1);
 
     /* Shift every coordinate from contact-relative to trial time. */
-    coord *all[SYNTH_NQ + G_N + 2 * F_N];
+    coord *all[SYNTH_NQ + G_N + 2 * F_N + 1];
     size_t n = 0;
     for (size_t i = 0; i < SYNTH_NQ; i++)
         all[n++] = &P->q[i];
@@ -851,6 +872,7 @@ static void plan_pitch(const pitcher_fx *p, int type, rng *r, double tc, plan *P
         all[n++] = &P->lead[i];
         all[n++] = &P->pivot[i];
     }
+    all[n++] = &P->pelvis_dx;
     P->ir_t0 += tc;
     for (size_t i = 0; i < n; i++)
         for (int k = 0; k < all[i]->nb; k++) {
@@ -1078,6 +1100,7 @@ static void pose(const plan *P, double t, double pts[SYNTH_NPOINTS][3], double q
     double Rtl[9], Pc[3], Rp[9], down[3] = {0, 0, -0.25 * s};
     seq3(1, 0, 2, qq[SYNTH_Q_TILT] * d, -qq[SYNTH_Q_LEAN] * d, 0.0, Rtl);
     place(O, Rtl, down, Pc);
+    Pc[0] += coord_at(&P->pelvis_dx, t);
     double rot_p = coord_at(&P->q[SYNTH_Q_ROTATION], t + P->pelvis_lead_s);
     seq3(1, 0, 2, 0.3 * qq[SYNTH_Q_TILT] * d, 0.0, rot_p * d, Rp);
     double pv[4][3] = {{-0.10 * s, 0.045 * s, 0.06 * s}, {-0.10 * s, -0.045 * s, 0.06 * s},
