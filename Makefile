@@ -33,7 +33,7 @@ TESTS    = $(basename $(notdir $(wildcard tests/test_*.c)))
 SQL_FILES = $(sort $(wildcard schema/*.sql)) $(sort $(wildcard sql/*.sql)) $(sort $(wildcard sql/queries/*.sql)) \
             $(sort $(wildcard reports/*.sql))
 
-.PHONY: all deps test check check-san bench bench-scale demo fuzz fuzz-long clean
+.PHONY: FORCE all deps test check check-san bench bench-scale demo fuzz fuzz-long clean
 all: deps pitchlab $(B)/pitchlab_sqlite.so
 
 # Install missing packages (root or sudo), else stop naming them.
@@ -73,9 +73,13 @@ $(B)/embedded_sql.c: $(SQL_FILES) Makefile
 	  echo '};'; \
 	  echo 'const size_t embedded_sql_count = sizeof embedded_sql_files / sizeof embedded_sql_files[0];'; } > $@
 
-# Only version.c sees the git commit, so a new commit recompiles one file.
+# Only version.c sees the git commit, so a new commit recompiles one file: $(B)/git_rev is
+# rewritten only when the commit (or the dirty mark) changes, and version.o depends on it.
 GIT_REV := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
-$(B)/src/base/version.o: src/base/version.c src/base/version.h
+$(B)/git_rev: FORCE
+	@mkdir -p $(dir $@); echo '$(GIT_REV)' | cmp -s - $@ || echo '$(GIT_REV)' > $@
+FORCE:
+$(B)/src/base/version.o: src/base/version.c src/base/version.h $(B)/git_rev
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(ALL_CFLAGS) -DPITCHLAB_GIT='"$(GIT_REV)"' -c $< -o $@
 
