@@ -139,56 +139,59 @@ WHERE p.pitch_type IS NOT NULL;
 
 DROP VIEW IF EXISTS report_poi_long;
 CREATE VIEW report_poi_long AS
-SELECT pitcher, pitch_type, 1 AS ord, 'max_shoulder_internal_rotational_velo' AS metric, 'deg/s' AS unit, max_shoulder_internal_rotational_velo AS value FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 2, 'max_elbow_extension_velo', 'deg/s', max_elbow_extension_velo FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 3, 'max_torso_rotational_velo', 'deg/s', max_torso_rotational_velo FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 4, 'max_shoulder_external_rotation', 'deg', max_shoulder_external_rotation FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 5, 'max_elbow_flexion', 'deg', max_elbow_flexion FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 6, 'max_shoulder_horizontal_abduction', 'deg', max_shoulder_horizontal_abduction FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 7, 'shoulder_abduction_fp', 'deg', shoulder_abduction_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 8, 'shoulder_horizontal_abduction_fp', 'deg', shoulder_horizontal_abduction_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 9, 'shoulder_external_rotation_fp', 'deg', shoulder_external_rotation_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 10, 'elbow_flexion_fp', 'deg', elbow_flexion_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 11, 'elbow_pronation_fp', 'deg', elbow_pronation_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 12, 'torso_anterior_tilt_fp', 'deg', torso_anterior_tilt_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 13, 'torso_lateral_tilt_fp', 'deg', torso_lateral_tilt_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 14, 'torso_rotation_fp', 'deg', torso_rotation_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 15, 'shoulder_abduction_mer', 'deg', shoulder_abduction_mer FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 16, 'shoulder_horizontal_abduction_mer', 'deg', shoulder_horizontal_abduction_mer FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 17, 'shoulder_external_rotation_mer', 'deg', shoulder_external_rotation_mer FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 18, 'elbow_flexion_mer', 'deg', elbow_flexion_mer FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 19, 'elbow_pronation_mer', 'deg', elbow_pronation_mer FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 20, 'torso_anterior_tilt_mer', 'deg', torso_anterior_tilt_mer FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 21, 'torso_lateral_tilt_mer', 'deg', torso_lateral_tilt_mer FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 22, 'torso_rotation_mer', 'deg', torso_rotation_mer FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 23, 'shoulder_abduction_br', 'deg', shoulder_abduction_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 24, 'shoulder_horizontal_abduction_br', 'deg', shoulder_horizontal_abduction_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 25, 'shoulder_external_rotation_br', 'deg', shoulder_external_rotation_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 26, 'elbow_flexion_br', 'deg', elbow_flexion_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 27, 'elbow_pronation_br', 'deg', elbow_pronation_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 28, 'torso_anterior_tilt_br', 'deg', torso_anterior_tilt_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 29, 'torso_lateral_tilt_br', 'deg', torso_lateral_tilt_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 30, 'torso_rotation_br', 'deg', torso_rotation_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 31, 'elbow_varus_moment', 'N m', elbow_varus_moment FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 32, 'shoulder_internal_rotation_moment', 'N m', shoulder_internal_rotation_moment FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 33, 'arm_slot', 'deg', arm_slot FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 34, 'shoulder_transfer_fp_br', 'J', shoulder_transfer_fp_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 35, 'shoulder_generation_fp_br', 'J', shoulder_generation_fp_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 36, 'shoulder_absorption_fp_br', 'J', shoulder_absorption_fp_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 37, 'elbow_transfer_fp_br', 'J', elbow_transfer_fp_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 38, 'elbow_generation_fp_br', 'J', elbow_generation_fp_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 39, 'elbow_absorption_fp_br', 'J', elbow_absorption_fp_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 40, 'thorax_distal_transfer_fp_br', 'J', thorax_distal_transfer_fp_br FROM report_poi_dataset;
+-- The dataset (poi joined to its pitcher and lower body) is computed once, not once per metric.
+WITH d AS MATERIALIZED (SELECT * FROM report_poi_dataset)
+SELECT pitcher, pitch_type, 1 AS ord, 'max_shoulder_internal_rotational_velo' AS metric, 'deg/s' AS unit, max_shoulder_internal_rotational_velo AS value FROM d
+UNION ALL SELECT pitcher, pitch_type, 2, 'max_elbow_extension_velo', 'deg/s', max_elbow_extension_velo FROM d
+UNION ALL SELECT pitcher, pitch_type, 3, 'max_torso_rotational_velo', 'deg/s', max_torso_rotational_velo FROM d
+UNION ALL SELECT pitcher, pitch_type, 4, 'max_shoulder_external_rotation', 'deg', max_shoulder_external_rotation FROM d
+UNION ALL SELECT pitcher, pitch_type, 5, 'max_elbow_flexion', 'deg', max_elbow_flexion FROM d
+UNION ALL SELECT pitcher, pitch_type, 6, 'max_shoulder_horizontal_abduction', 'deg', max_shoulder_horizontal_abduction FROM d
+UNION ALL SELECT pitcher, pitch_type, 7, 'shoulder_abduction_fp', 'deg', shoulder_abduction_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 8, 'shoulder_horizontal_abduction_fp', 'deg', shoulder_horizontal_abduction_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 9, 'shoulder_external_rotation_fp', 'deg', shoulder_external_rotation_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 10, 'elbow_flexion_fp', 'deg', elbow_flexion_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 11, 'elbow_pronation_fp', 'deg', elbow_pronation_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 12, 'torso_anterior_tilt_fp', 'deg', torso_anterior_tilt_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 13, 'torso_lateral_tilt_fp', 'deg', torso_lateral_tilt_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 14, 'torso_rotation_fp', 'deg', torso_rotation_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 15, 'shoulder_abduction_mer', 'deg', shoulder_abduction_mer FROM d
+UNION ALL SELECT pitcher, pitch_type, 16, 'shoulder_horizontal_abduction_mer', 'deg', shoulder_horizontal_abduction_mer FROM d
+UNION ALL SELECT pitcher, pitch_type, 17, 'shoulder_external_rotation_mer', 'deg', shoulder_external_rotation_mer FROM d
+UNION ALL SELECT pitcher, pitch_type, 18, 'elbow_flexion_mer', 'deg', elbow_flexion_mer FROM d
+UNION ALL SELECT pitcher, pitch_type, 19, 'elbow_pronation_mer', 'deg', elbow_pronation_mer FROM d
+UNION ALL SELECT pitcher, pitch_type, 20, 'torso_anterior_tilt_mer', 'deg', torso_anterior_tilt_mer FROM d
+UNION ALL SELECT pitcher, pitch_type, 21, 'torso_lateral_tilt_mer', 'deg', torso_lateral_tilt_mer FROM d
+UNION ALL SELECT pitcher, pitch_type, 22, 'torso_rotation_mer', 'deg', torso_rotation_mer FROM d
+UNION ALL SELECT pitcher, pitch_type, 23, 'shoulder_abduction_br', 'deg', shoulder_abduction_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 24, 'shoulder_horizontal_abduction_br', 'deg', shoulder_horizontal_abduction_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 25, 'shoulder_external_rotation_br', 'deg', shoulder_external_rotation_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 26, 'elbow_flexion_br', 'deg', elbow_flexion_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 27, 'elbow_pronation_br', 'deg', elbow_pronation_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 28, 'torso_anterior_tilt_br', 'deg', torso_anterior_tilt_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 29, 'torso_lateral_tilt_br', 'deg', torso_lateral_tilt_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 30, 'torso_rotation_br', 'deg', torso_rotation_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 31, 'elbow_varus_moment', 'N m', elbow_varus_moment FROM d
+UNION ALL SELECT pitcher, pitch_type, 32, 'shoulder_internal_rotation_moment', 'N m', shoulder_internal_rotation_moment FROM d
+UNION ALL SELECT pitcher, pitch_type, 33, 'arm_slot', 'deg', arm_slot FROM d
+UNION ALL SELECT pitcher, pitch_type, 34, 'shoulder_transfer_fp_br', 'J', shoulder_transfer_fp_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 35, 'shoulder_generation_fp_br', 'J', shoulder_generation_fp_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 36, 'shoulder_absorption_fp_br', 'J', shoulder_absorption_fp_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 37, 'elbow_transfer_fp_br', 'J', elbow_transfer_fp_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 38, 'elbow_generation_fp_br', 'J', elbow_generation_fp_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 39, 'elbow_absorption_fp_br', 'J', elbow_absorption_fp_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 40, 'thorax_distal_transfer_fp_br', 'J', thorax_distal_transfer_fp_br FROM d;
 
 DROP VIEW IF EXISTS report_poi;
 CREATE VIEW report_poi AS
-WITH lv AS (
+WITH long AS MATERIALIZED (SELECT * FROM report_poi_long),
+lv AS (
     SELECT l.ord, l.metric, l.metric || ' (' || l.unit || ')' AS quantity, l.pitch_type AS level,
            count(l.value) AS n, count(DISTINCT CASE WHEN l.value IS NOT NULL THEN l.pitcher END) AS n_groups,
            avg(l.value) AS mean,
            sqrt((sum(l.value * l.value) - sum(l.value) * sum(l.value) / count(l.value)) / nullif(count(l.value) - 1, 0)) AS sd
-    FROM report_poi_long l
-    WHERE l.metric IN (SELECT x.metric FROM report_poi_long x WHERE x.value IS NOT NULL)
+    FROM long l
+    WHERE l.metric IN (SELECT x.metric FROM long x WHERE x.value IS NOT NULL)
     GROUP BY l.ord, l.metric, l.unit, l.pitch_type
 ),
 q AS (SELECT DISTINCT ord, metric, quantity FROM lv)

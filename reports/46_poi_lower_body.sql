@@ -44,44 +44,47 @@
 -- report_poi_lower_body: the comparison table (layout compare; reports/report.h), as report_poi.
 DROP VIEW IF EXISTS report_poi_lower_body_long;
 CREATE VIEW report_poi_lower_body_long AS
-SELECT pitcher, pitch_type, 1 AS ord, 'stride_length' AS metric, '% height' AS unit, stride_length AS value FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 2, 'stride_angle', 'deg', stride_angle FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 3, 'pelvis_anterior_tilt_fp', 'deg', pelvis_anterior_tilt_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 4, 'pelvis_lateral_tilt_fp', 'deg', pelvis_lateral_tilt_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 5, 'pelvis_rotation_fp', 'deg', pelvis_rotation_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 6, 'rotation_hip_shoulder_separation_fp', 'deg', rotation_hip_shoulder_separation_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 7, 'max_rotation_hip_shoulder_separation', 'deg', max_rotation_hip_shoulder_separation FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 8, 'max_pelvis_rotational_velo', 'deg/s', max_pelvis_rotational_velo FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 9, 'timing_peak_torso_to_peak_pelvis_rot_velo', 's', timing_peak_torso_to_peak_pelvis_rot_velo FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 10, 'torso_rotation_min', 'deg', torso_rotation_min FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 11, 'lead_knee_extension_angular_velo_fp', 'deg/s', lead_knee_extension_angular_velo_fp FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 12, 'lead_knee_extension_angular_velo_br', 'deg/s', lead_knee_extension_angular_velo_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 13, 'lead_knee_extension_angular_velo_max', 'deg/s', lead_knee_extension_angular_velo_max FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 14, 'lead_knee_extension_from_fp_to_br', 'deg', lead_knee_extension_from_fp_to_br FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 15, 'max_cog_velo_x', 'm/s', max_cog_velo_x FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 16, 'cog_velo_pkh', 'm/s', cog_velo_pkh FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 17, 'lead_grf_x_max', 'N', lead_grf_x_max FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 18, 'lead_grf_y_max', 'N', lead_grf_y_max FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 19, 'lead_grf_z_max', 'N', lead_grf_z_max FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 20, 'lead_grf_mag_max', 'N', lead_grf_mag_max FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 21, 'lead_grf_angle_at_max', 'deg', lead_grf_angle_at_max FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 22, 'peak_rfd_lead', 'N/s', peak_rfd_lead FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 23, 'rear_grf_x_max', 'N', rear_grf_x_max FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 24, 'rear_grf_y_max', 'N', rear_grf_y_max FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 25, 'rear_grf_z_max', 'N', rear_grf_z_max FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 26, 'rear_grf_mag_max', 'N', rear_grf_mag_max FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 27, 'rear_grf_angle_at_max', 'deg', rear_grf_angle_at_max FROM report_poi_dataset
-UNION ALL SELECT pitcher, pitch_type, 28, 'peak_rfd_rear', 'N/s', peak_rfd_rear FROM report_poi_dataset;
+-- The dataset (poi joined to its pitcher and lower body) is computed once, not once per metric.
+WITH d AS MATERIALIZED (SELECT * FROM report_poi_dataset)
+SELECT pitcher, pitch_type, 1 AS ord, 'stride_length' AS metric, '% height' AS unit, stride_length AS value FROM d
+UNION ALL SELECT pitcher, pitch_type, 2, 'stride_angle', 'deg', stride_angle FROM d
+UNION ALL SELECT pitcher, pitch_type, 3, 'pelvis_anterior_tilt_fp', 'deg', pelvis_anterior_tilt_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 4, 'pelvis_lateral_tilt_fp', 'deg', pelvis_lateral_tilt_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 5, 'pelvis_rotation_fp', 'deg', pelvis_rotation_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 6, 'rotation_hip_shoulder_separation_fp', 'deg', rotation_hip_shoulder_separation_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 7, 'max_rotation_hip_shoulder_separation', 'deg', max_rotation_hip_shoulder_separation FROM d
+UNION ALL SELECT pitcher, pitch_type, 8, 'max_pelvis_rotational_velo', 'deg/s', max_pelvis_rotational_velo FROM d
+UNION ALL SELECT pitcher, pitch_type, 9, 'timing_peak_torso_to_peak_pelvis_rot_velo', 's', timing_peak_torso_to_peak_pelvis_rot_velo FROM d
+UNION ALL SELECT pitcher, pitch_type, 10, 'torso_rotation_min', 'deg', torso_rotation_min FROM d
+UNION ALL SELECT pitcher, pitch_type, 11, 'lead_knee_extension_angular_velo_fp', 'deg/s', lead_knee_extension_angular_velo_fp FROM d
+UNION ALL SELECT pitcher, pitch_type, 12, 'lead_knee_extension_angular_velo_br', 'deg/s', lead_knee_extension_angular_velo_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 13, 'lead_knee_extension_angular_velo_max', 'deg/s', lead_knee_extension_angular_velo_max FROM d
+UNION ALL SELECT pitcher, pitch_type, 14, 'lead_knee_extension_from_fp_to_br', 'deg', lead_knee_extension_from_fp_to_br FROM d
+UNION ALL SELECT pitcher, pitch_type, 15, 'max_cog_velo_x', 'm/s', max_cog_velo_x FROM d
+UNION ALL SELECT pitcher, pitch_type, 16, 'cog_velo_pkh', 'm/s', cog_velo_pkh FROM d
+UNION ALL SELECT pitcher, pitch_type, 17, 'lead_grf_x_max', 'N', lead_grf_x_max FROM d
+UNION ALL SELECT pitcher, pitch_type, 18, 'lead_grf_y_max', 'N', lead_grf_y_max FROM d
+UNION ALL SELECT pitcher, pitch_type, 19, 'lead_grf_z_max', 'N', lead_grf_z_max FROM d
+UNION ALL SELECT pitcher, pitch_type, 20, 'lead_grf_mag_max', 'N', lead_grf_mag_max FROM d
+UNION ALL SELECT pitcher, pitch_type, 21, 'lead_grf_angle_at_max', 'deg', lead_grf_angle_at_max FROM d
+UNION ALL SELECT pitcher, pitch_type, 22, 'peak_rfd_lead', 'N/s', peak_rfd_lead FROM d
+UNION ALL SELECT pitcher, pitch_type, 23, 'rear_grf_x_max', 'N', rear_grf_x_max FROM d
+UNION ALL SELECT pitcher, pitch_type, 24, 'rear_grf_y_max', 'N', rear_grf_y_max FROM d
+UNION ALL SELECT pitcher, pitch_type, 25, 'rear_grf_z_max', 'N', rear_grf_z_max FROM d
+UNION ALL SELECT pitcher, pitch_type, 26, 'rear_grf_mag_max', 'N', rear_grf_mag_max FROM d
+UNION ALL SELECT pitcher, pitch_type, 27, 'rear_grf_angle_at_max', 'deg', rear_grf_angle_at_max FROM d
+UNION ALL SELECT pitcher, pitch_type, 28, 'peak_rfd_rear', 'N/s', peak_rfd_rear FROM d;
 
 DROP VIEW IF EXISTS report_poi_lower_body;
 CREATE VIEW report_poi_lower_body AS
-WITH lv AS (
+WITH long AS MATERIALIZED (SELECT * FROM report_poi_lower_body_long),
+lv AS (
     SELECT l.ord, l.metric, l.metric || ' (' || l.unit || ')' AS quantity, l.pitch_type AS level,
            count(l.value) AS n, count(DISTINCT CASE WHEN l.value IS NOT NULL THEN l.pitcher END) AS n_groups,
            avg(l.value) AS mean,
            sqrt((sum(l.value * l.value) - sum(l.value) * sum(l.value) / count(l.value)) / nullif(count(l.value) - 1, 0)) AS sd
-    FROM report_poi_lower_body_long l
-    WHERE l.metric IN (SELECT x.metric FROM report_poi_lower_body_long x WHERE x.value IS NOT NULL)
+    FROM long l
+    WHERE l.metric IN (SELECT x.metric FROM long x WHERE x.value IS NOT NULL)
     GROUP BY l.ord, l.metric, l.unit, l.pitch_type
 ),
 q AS (SELECT DISTINCT ord, metric, quantity FROM lv)
