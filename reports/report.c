@@ -1555,7 +1555,7 @@ static int draw_residuals(sqlite3 *db, doc *d, report_stats *stats)
         double th[REPORT_QQ_POINTS], sm[REPORT_QQ_POINTS];
         size_t nb = 0, nq = 0;
         char title[700], name[96], cap_text[900];
-        if (n >= 2 && lmmstat_binned_residuals(fv, rv, n, REPORT_RESID_BINS, bx, by, bsd, &nb) == LMM_OK) {
+        if (n >= 2 && stats_lmmstat_binned_residuals(fv, rv, n, REPORT_RESID_BINS, bx, by, bsd, &nb) == STATS_LMM_OK) {
             for (size_t i = 0; i < nb; i++)
                 zero[i] = 0;
             plot_series series[2] = {{"mean residual +/- SD", bx, by, bsd, nb}, {"zero", bx, zero, NULL, nb}};
@@ -1569,7 +1569,7 @@ static int draw_residuals(sqlite3 *db, doc *d, report_stats *stats)
             snprintf(name, sizeof name, "fit_%lld_residuals", id);
             stats->figures += emit_figure(d, &fig, name, title, cap_text);
         }
-        if (n >= 2 && lmmstat_qq(rv, n, REPORT_QQ_POINTS, th, sm, &nq) == LMM_OK) {
+        if (n >= 2 && stats_lmmstat_qq(rv, n, REPORT_QQ_POINTS, th, sm, &nq) == STATS_LMM_OK) {
             plot_series series[2] = {{"standardized residuals", th, sm, NULL, nq}, {"normal", th, th, NULL, nq}};
             plot_panel panel = {"standardized residual against normal quantile", "SD", series, 2};
             const char *legend[2] = {"standardized residuals", "normal"};

@@ -12,7 +12,7 @@
 #include "cmd/cli.h"
 #include "base/version.h"
 
-const struct cli_command cli_commands[] = {
+const struct cmd_cli_command cmd_cli_commands[] = {
     {"help", cmd_help, "list the commands, or print one command's usage",
      "usage: pitchlab help [COMMAND]\n\nexample: pitchlab help import\n", 0},
     {"init", cmd_init, "create (or migrate) a pitchlab database",
@@ -320,14 +320,14 @@ int main(int argc, char **argv)
 #endif
     pl_err err;
     pl_clear(&err);
-    cli_ctx ctx = {.out = stdout, .msg = stderr};
+    cmd_cli_ctx ctx = {.out = stdout, .msg = stderr};
 
     if (argc < 2) {
         cmd_help(&ctx, 1, argv, &err);
         return 2;
     }
     const char *db_opt = NULL;
-    if (cli_take_value(&argc, argv, "--db", &db_opt, &err) < 0) {
+    if (cmd_cli_take_value(&argc, argv, "--db", &db_opt, &err) < 0) {
         fprintf(stderr, "pitchlab: %s\n", err.msg);
         return 2;
     }
@@ -345,7 +345,7 @@ int main(int argc, char **argv)
         printf("pitchlab %s\n", pitchlab_version());
         return 0;
     }
-    const struct cli_command *cmd = cli_find(sub_argv[0]);
+    const struct cmd_cli_command *cmd = cmd_cli_find(sub_argv[0]);
     if (!cmd) {
         fprintf(stderr, "pitchlab: no command %s (see: pitchlab help)\n", sub_argv[0]);
         return 2;

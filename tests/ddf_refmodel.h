@@ -43,7 +43,7 @@ typedef struct refmodel {
     double *x, *y;
     char *coef_names[RM_MAXCOLS];
     size_t nterms;
-    ddf_reterm terms[RM_MAXTERMS];
+    stats_ddf_reterm terms[RM_MAXTERMS];
     size_t *level[RM_MAXTERMS];
     double *z[RM_MAXTERMS];
     double *sigma_t[RM_MAXTERMS];
@@ -323,7 +323,7 @@ static inline int rm_eval(refmodel *m, const double *varpar, double *dev, double
             for (size_t j = 0; j <= i; j++) {
                 double s = i == j ? 1.0 : 0.0;
                 for (size_t t = 0; t < m->nterms; t++) {
-                    const ddf_reterm *rt = &m->terms[t];
+                    const stats_ddf_reterm *rt = &m->terms[t];
                     if (rt->level[obs[i]] != rt->level[obs[j]])
                         continue;
                     size_t k = rt->k;
@@ -579,10 +579,10 @@ static inline int rm_load(refmodel *m, const char *stem, const char *id)
     return 0;
 }
 
-/* The ddf_model view of a loaded record. */
-static inline ddf_model rm_model(refmodel *m)
+/* The stats_ddf_model view of a loaded record. */
+static inline stats_ddf_model rm_model(refmodel *m)
 {
-    ddf_model d;
+    stats_ddf_model d;
     memset(&d, 0, sizeof d);
     d.n = m->n;
     d.p = m->p;

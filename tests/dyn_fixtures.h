@@ -33,9 +33,9 @@ static inline dyn_muscle_law fx_law(double pcsa, double rest)
 
 /* Arm parameters: Clauser fractions (MODEL.md 4), segment sizes of a tall pitcher, and
  * (with muscles) the MODEL.md 5 attachment table and Holzbaur constants. */
-static inline dyn_arm_param fx_arm(double body_mass, double ball_mass, int with_muscles)
+static inline dyn_model_arm_param fx_arm(double body_mass, double ball_mass, int with_muscles)
 {
-    dyn_arm_param p;
+    dyn_model_arm_param p;
     memset(&p, 0, sizeof p);
     p.body_mass = body_mass;
     p.frac_trunk = 0.5070;
@@ -56,7 +56,7 @@ static inline dyn_arm_param fx_arm(double body_mass, double ball_mass, int with_
     p.ball_mass = ball_mass;
     p.gravity[2] = -9.81;
     p.with_muscles = with_muscles;
-    dyn_arm_landmarks lm = {
+    dyn_model_arm_landmarks lm = {
         .upper_length = p.upper_length,
         .rsac = {-0.0112, -0.1955, 0.4893},
         .clav = {0.0731, 0.0034, 0.4012},
@@ -70,12 +70,12 @@ static inline dyn_arm_param fx_arm(double body_mass, double ball_mass, int with_
         .pec_fraction = 0.15,
         .infra_insertion = {-0.018, -0.018, 0.0},
     };
-    if (dyn_arm_attachments(&lm, &p) != DYN_MODEL_OK) p.body_mass = -1;
-    p.muscle[DYN_ARM_BICEPS].law = fx_law(8.2, 0.270);
-    p.muscle[DYN_ARM_TRICEPS].law = fx_law(40.0, 0.270);
-    p.muscle[DYN_ARM_DELTOID].law = fx_law(25.0, 0.181);
-    p.muscle[DYN_ARM_PEC_MAJOR].law = fx_law(15.9, 0.202);
-    p.muscle[DYN_ARM_INFRASPINATUS].law = fx_law(11.9, 0.140);
+    if (dyn_model_arm_attachments(&lm, &p) != DYN_MODEL_OK) p.body_mass = -1;
+    p.muscle[DYN_MODEL_ARM_BICEPS].law = fx_law(8.2, 0.270);
+    p.muscle[DYN_MODEL_ARM_TRICEPS].law = fx_law(40.0, 0.270);
+    p.muscle[DYN_MODEL_ARM_DELTOID].law = fx_law(25.0, 0.181);
+    p.muscle[DYN_MODEL_ARM_PEC_MAJOR].law = fx_law(15.9, 0.202);
+    p.muscle[DYN_MODEL_ARM_INFRASPINATUS].law = fx_law(11.9, 0.140);
     return p;
 }
 

@@ -1,5 +1,5 @@
 /* stats_fixture.h - reading the lme4 reference fixtures of ../shared/data/stats (a CSV
- * without quoting plus its .ref.json) into a design_frame, for test_lmm.c and
+ * without quoting plus its .ref.json) into a stats_design_frame, for test_lmm.c and
  * test_design.c.  Column types and factor level orders come from the JSON's `columns`.
  * Include after cmocka.h: failures to read a fixture are cmocka assertion failures. */
 #ifndef PITCHLAB_STATS_FIXTURE_H
@@ -21,7 +21,7 @@ typedef struct table {
     double **num;    /* [col][row], NULL for text columns */
     const char ***levels;
     size_t *nlevels;
-    design_column *cols;
+    stats_design_column *cols;
     char *buf;
 } table;
 
@@ -96,15 +96,15 @@ static inline void table_read(table *t, const char *path, const cJSON *columns)
         const cJSON *info = cJSON_GetObjectItemCaseSensitive(columns, t->names[c]);
         const char *type = cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(info, "type"));
         assert_non_null(type);
-        design_column *dc = &t->cols[c];
+        stats_design_column *dc = &t->cols[c];
         dc->name = t->names[c];
         if (strcmp(type, "numeric") == 0 || strcmp(type, "integer") == 0) {
-            dc->type = DESIGN_NUMERIC;
+            dc->type = STATS_DESIGN_NUMERIC;
             t->num[c] = malloc(n * sizeof *t->num[c]);
             for (size_t i = 0; i < n; i++) t->num[c][i] = strtod(t->cells[c][i], NULL);
             dc->num = t->num[c];
         } else {
-            dc->type = DESIGN_TEXT;
+            dc->type = STATS_DESIGN_TEXT;
             dc->text = (const char *const *)t->cells[c];
             const cJSON *lv = cJSON_GetObjectItemCaseSensitive(info, "levels");
             if (cJSON_IsArray(lv)) {

@@ -225,7 +225,7 @@ static void test_hip(void **state)
                 kjc[r] = hjc[r] - 0.42 * Rt[3 * r + 2];
                 kne[r] = kjc[r] + sgn * 0.05 * Rt[3 * r + 1];
             }
-            kin_frame th;
+            kin_frames_frame th;
             assert_int_equal(kin_com_thigh(hjc, kjc, kne, left, &th), KIN_COM_OK);
             for (int k = 0; k < 9; k++)
                 KT_NEAR(th.R[k], Rt[k], 1e-12);
@@ -238,7 +238,7 @@ static void test_hip(void **state)
     const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, f = 0.7, a = 0.25;
     for (int left = 0; left <= 1; left++) {
         double sgn = left ? 1 : -1, ang[3];
-        kin_frame th;
+        kin_frames_frame th;
         double kf[3] = {hjc[0] + 0.42 * sin(f), hjc[1], hjc[2] - 0.42 * cos(f)};
         double nf[3] = {kf[0], kf[1] + sgn * 0.05, kf[2]};
         assert_int_equal(kin_com_thigh(hjc, kf, nf, left, &th), KIN_COM_OK);
@@ -256,7 +256,7 @@ static void test_hip(void **state)
         KT_NEAR(ang[2], 0, 1e-12);
     }
     double ang[3];
-    kin_frame th;
+    kin_frames_frame th;
     assert_int_equal(kin_com_thigh(hjc, hjc, hjc, 1, &th), KIN_COM_EGEOM);
     const double bad[3] = {NAN, 0, 0};
     assert_int_equal(kin_com_thigh(hjc, bad, hjc, 1, &th), KIN_COM_ENAN);

@@ -1074,7 +1074,7 @@ static void test_lab_marker_sets(void **state)
  * the plate forces (the 40 Hz filter leaves smooth ramps and plateaus within 0.5 %). */
 #define R_ID "(SELECT id FROM trial WHERE path LIKE '%/low.c3d')"
 #define L_ID "(SELECT id FROM trial WHERE path LIKE '%/l_low.c3d')"
-static double view_col(sqlite3 *db, const char *col)
+static double fit_view_col(sqlite3 *db, const char *col)
 {
     char sql[200];
     snprintf(sql, sizeof sql, "SELECT %s FROM poi_lower_body b JOIN trial t ON t.id = b.trial_id WHERE t.path LIKE '%%low.c3d' "
@@ -1130,32 +1130,32 @@ static void test_lower_body(void **state)
     lower_at(f100, low);
     double dx = low[L_LANK][0] - low[L_RANK][0], dy = low[L_LANK][1] - low[L_RANK][1];
     const double deg = 180.0 / PI;
-    KT_NEAR(view_col(db, "stride_length"), 100.0 * dx / 1.85, 1e-4);
-    KT_NEAR(view_col(db, "stride_angle"), atan2(-dy, dx) * deg, 1e-4);
-    KT_NEAR(view_col(db, "pelvis_anterior_tilt_fp"), PEL_TILT * deg, 1e-4);
-    KT_NEAR(view_col(db, "pelvis_lateral_tilt_fp"), PEL_LEAN * deg, 1e-4);
-    KT_NEAR(view_col(db, "pelvis_rotation_fp"), pelvis_rotation(t) * deg, 1e-4);
-    KT_NEAR(view_col(db, "rotation_hip_shoulder_separation_fp"), (pelvis_rotation(t) - angle(0, 2, t)) * deg, 1e-4);
+    KT_NEAR(fit_view_col(db, "stride_length"), 100.0 * dx / 1.85, 1e-4);
+    KT_NEAR(fit_view_col(db, "stride_angle"), atan2(-dy, dx) * deg, 1e-4);
+    KT_NEAR(fit_view_col(db, "pelvis_anterior_tilt_fp"), PEL_TILT * deg, 1e-4);
+    KT_NEAR(fit_view_col(db, "pelvis_lateral_tilt_fp"), PEL_LEAN * deg, 1e-4);
+    KT_NEAR(fit_view_col(db, "pelvis_rotation_fp"), pelvis_rotation(t) * deg, 1e-4);
+    KT_NEAR(fit_view_col(db, "rotation_hip_shoulder_separation_fp"), (pelvis_rotation(t) - angle(0, 2, t)) * deg, 1e-4);
     double best = -INFINITY;
     for (long long i = fc; i <= br; i++) {
         double ti = (double)i / RATE;
         best = fmax(best, pelvis_rotation(ti) - angle(0, 2, ti));
     }
-    KT_NEAR(view_col(db, "max_rotation_hip_shoulder_separation"), best * deg, 1e-4);
-    KT_NEAR(view_col(db, "lead_grf_z_max"), LEAD_FZ, 0.005 * LEAD_FZ);
-    KT_NEAR(view_col(db, "lead_grf_x_max"), 300, 1.5);
-    KT_NEAR(view_col(db, "lead_grf_y_max"), 80, 0.4);
+    KT_NEAR(fit_view_col(db, "max_rotation_hip_shoulder_separation"), best * deg, 1e-4);
+    KT_NEAR(fit_view_col(db, "lead_grf_z_max"), LEAD_FZ, 0.005 * LEAD_FZ);
+    KT_NEAR(fit_view_col(db, "lead_grf_x_max"), 300, 1.5);
+    KT_NEAR(fit_view_col(db, "lead_grf_y_max"), 80, 0.4);
     double lead_mag = sqrt(1500.0 * 1500.0 + 300.0 * 300.0 + 80.0 * 80.0);
-    KT_NEAR(view_col(db, "lead_grf_mag_max"), lead_mag, 0.005 * lead_mag);
-    KT_NEAR(view_col(db, "rear_grf_z_max"), 650, 3.25);
-    KT_NEAR(view_col(db, "rear_grf_x_max"), 120, 0.6);
-    KT_NEAR(view_col(db, "rear_grf_mag_max"), sqrt(650.0 * 650.0 + 120.0 * 120.0), 3.5);
+    KT_NEAR(fit_view_col(db, "lead_grf_mag_max"), lead_mag, 0.005 * lead_mag);
+    KT_NEAR(fit_view_col(db, "rear_grf_z_max"), 650, 3.25);
+    KT_NEAR(fit_view_col(db, "rear_grf_x_max"), 120, 0.6);
+    KT_NEAR(fit_view_col(db, "rear_grf_mag_max"), sqrt(650.0 * 650.0 + 120.0 * 120.0), 3.5);
     /* smootherstep's steepest slope is 15/8 per ramp length (60 samples at 1000 Hz). */
     double rfd = lead_mag * 1.875 * RATE * APF / LEAD_RAMP;
-    KT_NEAR(view_col(db, "peak_rfd_lead"), rfd, 0.03 * rfd);
-    assert_true(fabs(view_col(db, "peak_rfd_rear")) < 0.01 * rfd);
-    KT_NEAR(view_col(db, "lead_grf_angle_at_max"), atan2(1500.0, 300.0) * deg, 0.05);
-    KT_NEAR(view_col(db, "rear_grf_angle_at_max"), atan2(650.0, 120.0) * deg, 0.05);
+    KT_NEAR(fit_view_col(db, "peak_rfd_lead"), rfd, 0.03 * rfd);
+    assert_true(fabs(fit_view_col(db, "peak_rfd_rear")) < 0.01 * rfd);
+    KT_NEAR(fit_view_col(db, "lead_grf_angle_at_max"), atan2(1500.0, 300.0) * deg, 0.05);
+    KT_NEAR(fit_view_col(db, "rear_grf_angle_at_max"), atan2(650.0, 120.0) * deg, 0.05);
     /* Pelvis rotation velocity: the logistic's derivative 1.7 L (1 - L) / 0.05 peaks at
      * t = 0.36 s (frame 90), the trunk's 1.8 L (1 - L) / 0.05 at 0.42 s (frame 105). */
     double vmax = 0;
@@ -1163,8 +1163,8 @@ static void test_lower_body(void **state)
         double L = logistic((double)i / RATE, 0.36, 0.05);
         vmax = fmax(vmax, 1.7 * L * (1 - L) / 0.05);
     }
-    KT_NEAR(view_col(db, "max_pelvis_rotational_velo"), vmax * deg, 0.5);
-    KT_NEAR(view_col(db, "timing_peak_torso_to_peak_pelvis_rot_velo"), 15.0 / RATE, 1e-12);
+    KT_NEAR(fit_view_col(db, "max_pelvis_rotational_velo"), vmax * deg, 0.5);
+    KT_NEAR(fit_view_col(db, "timing_peak_torso_to_peak_pelvis_rot_velo"), 15.0 / RATE, 1e-12);
     /* The left-hander's mirrored scene reads as the right-hander's: the same events and the
      * same columns (the lateral force mirrored back with the markers). */
     assert_int_equal(q_int(db, "SELECT count(*) FROM trial_event a JOIN trial_event b ON b.event = a.event AND "

@@ -41,14 +41,14 @@ static void check(const char *id, const char *what, const char *label, double go
     }
 }
 
-static void compare_rows(const char *id, const cJSON *arr, const contrast_set *cs, int which, double dftol)
+static void compare_rows(const char *id, const cJSON *arr, const stats_contrast_set *cs, int which, double dftol)
 {
     size_t k = 0;
     const cJSON *r;
     cJSON_ArrayForEach(r, arr)
     {
-        const contrast_row *row = which == 0 ? contrast_emmean(cs, k) : which == 1 ? contrast_pair(cs, k)
-                                                                                   : contrast_pair_tukey(cs, k);
+        const stats_contrast_row *row = which == 0 ? stats_contrast_emmean(cs, k) : which == 1 ? stats_contrast_pair(cs, k)
+                                                                                   : stats_contrast_pair_tukey(cs, k);
         assert_non_null(row);
         const char *lab = rm_get(r, which == 0 ? "level" : "contrast")->valuestring;
         assert_string_equal(row->label, lab);
@@ -64,7 +64,7 @@ static void compare_rows(const char *id, const cJSON *arr, const contrast_set *c
         check(id, "upper_CL", lab, row->upper, rm_num(r, "upper_CL"), 1e-6 * row->se, 0);
         k++;
     }
-    assert_int_equal(k, which == 0 ? contrast_nlevels(cs) : contrast_npairs(cs));
+    assert_int_equal(k, which == 0 ? stats_contrast_nlevels(cs) : stats_contrast_npairs(cs));
 }
 
 /* Reference grid rows from the block's reference_grid_levels. */
@@ -116,12 +116,12 @@ static void test_record(void **state)
         fail();
     }
     fails = 0;
-    ddf_model dm = rm_model(&m);
-    ddf_satt *s = NULL;
-    ddf_kr *k = NULL;
-    assert_int_equal(ddf_satt_alloc(&dm, &s), DDF_OK);
+    stats_ddf_model dm = rm_model(&m);
+    stats_ddf_satt *s = NULL;
+    stats_ddf_kr *k = NULL;
+    assert_int_equal(stats_ddf_satt_alloc(&dm, &s), STATS_DDF_OK);
     if (m.reml)
-        assert_int_equal(ddf_kr_alloc(&dm, &k), DDF_OK);
+        assert_int_equal(stats_ddf_kr_alloc(&dm, &k), STATS_DDF_OK);
     const cJSON *pw;
     int blocks = 0;
     cJSON_ArrayForEach(pw, rm_get(m.rec, "pairwise"))
@@ -137,24 +137,24 @@ static void test_record(void **state)
             const char *factor, **names;
             size_t nl;
             double *grid = make_grid(&m, blk, &factor, &nl, &names);
-            contrast_input in = {nl,         m.p, grid, names, m.beta, method == 0 ? m.vcov : ddf_kr_vcov_adj(k),
-                                 method == 0 ? ddf_satt_df : ddf_kr_df, method == 0 ? (void *)s : (void *)k, 0.95,
-                                 CONTRAST_ADJUST_TUKEY};
-            contrast_set *cs = NULL;
-            assert_int_equal(contrast_compute(&in, &cs), CONTRAST_OK);
+            stats_contrast_input in = {nl,         m.p, grid, names, m.beta, method == 0 ? m.vcov : stats_ddf_kr_vcov_adj(k),
+                                 method == 0 ? stats_ddf_satt_df : stats_ddf_kr_df, method == 0 ? (void *)s : (void *)k, 0.95,
+                                 STATS_CONTRAST_ADJUST_TUKEY};
+            stats_contrast_set *cs = NULL;
+            assert_int_equal(stats_contrast_compute(&in, &cs), STATS_CONTRAST_OK);
             double dftol = method == 0 ? 1e-5 : 1e-6;
             compare_rows(id, rm_get(blk, "emmeans"), cs, 0, dftol);
             compare_rows(id, rm_get(blk, "pairwise_unadjusted"), cs, 1, dftol);
             compare_rows(id, rm_get(blk, "pairwise_tukey"), cs, 2, dftol);
-            contrast_set_free(cs);
+            stats_contrast_set_free(cs);
             free(grid);
             free(names);
             blocks++;
         }
     }
     assert_true(blocks >= 1);
-    ddf_satt_free(s);
-    ddf_kr_free(k);
+    stats_ddf_satt_free(s);
+    stats_ddf_kr_free(k);
     rm_free(&m);
     assert_int_equal(fails, 0);
 }
@@ -172,96 +172,96 @@ static void test_closed_forms(void **state)
     /* Two levels, cell-means coding: emmeans are the betas, the contrast their difference. */
     double grid[4] = {1, 0, 0, 1}, beta[2] = {12.5, 9.1}, vcov[4] = {0.64, 0.1, 0.1, 0.81}, df = 17.25;
     const char *names[2] = {"FF", "CU"};
-    contrast_input in = {2, 2, grid, names, beta, vcov, contrast_fixed_df, &df, 0.95, CONTRAST_ADJUST_TUKEY};
-    contrast_set *cs = NULL;
-    assert_int_equal(contrast_compute(&in, &cs), CONTRAST_OK);
-    assert_int_equal(contrast_nlevels(cs), 2);
-    assert_int_equal(contrast_npairs(cs), 1);
-    const contrast_row *e0 = contrast_emmean(cs, 0), *pr = contrast_pair(cs, 0), *tk = contrast_pair_tukey(cs, 0);
+    stats_contrast_input in = {2, 2, grid, names, beta, vcov, stats_contrast_fixed_df, &df, 0.95, STATS_CONTRAST_ADJUST_TUKEY};
+    stats_contrast_set *cs = NULL;
+    assert_int_equal(stats_contrast_compute(&in, &cs), STATS_CONTRAST_OK);
+    assert_int_equal(stats_contrast_nlevels(cs), 2);
+    assert_int_equal(stats_contrast_npairs(cs), 1);
+    const stats_contrast_row *e0 = stats_contrast_emmean(cs, 0), *pr = stats_contrast_pair(cs, 0), *tk = stats_contrast_pair_tukey(cs, 0);
     assert_string_equal(e0->label, "FF");
     assert_string_equal(pr->label, "FF - CU");
     assert_true(e0->estimate == 12.5 && fabs(e0->se - 0.8) < 1e-15 && e0->df == 17.25);
     double se = sqrt(0.64 + 0.81 - 0.2), t = 3.4 / se;
     assert_true(fabs(pr->estimate - 3.4) < 1e-14 && rm_rel(pr->se, se) < 1e-15 && rm_rel(pr->t, t) < 1e-14);
-    assert_true(rm_rel(pr->p, ddf_pvalue_t(t, 17.25)) < 1e-15);
-    double q = ddf_qt(0.975, 17.25);
+    assert_true(rm_rel(pr->p, stats_ddf_pvalue_t(t, 17.25)) < 1e-15);
+    double q = stats_ddf_qt(0.975, 17.25);
     assert_true(fabs(pr->lower - (3.4 - q * se)) < 1e-12 && fabs(pr->upper - (3.4 + q * se)) < 1e-12);
     /* With two means the Tukey adjustment is no adjustment: Q = sqrt 2 |T|. */
     assert_true(fabs(tk->p - pr->p) < 1e-11);
     assert_true(fabs(tk->lower - pr->lower) < 1e-9 && fabs(tk->upper - pr->upper) < 1e-9);
-    assert_null(contrast_emmean(cs, 2));
-    assert_null(contrast_pair(cs, 1));
-    assert_null(contrast_pair_tukey(cs, 1));
-    contrast_set_free(cs);
-    contrast_set_free(NULL);
-    assert_int_equal(contrast_nlevels(NULL), 0);
-    assert_int_equal(contrast_npairs(NULL), 0);
+    assert_null(stats_contrast_emmean(cs, 2));
+    assert_null(stats_contrast_pair(cs, 1));
+    assert_null(stats_contrast_pair_tukey(cs, 1));
+    stats_contrast_set_free(cs);
+    stats_contrast_set_free(NULL);
+    assert_int_equal(stats_contrast_nlevels(NULL), 0);
+    assert_int_equal(stats_contrast_npairs(NULL), 0);
 
     /* Three levels: three pairs in emmeans order, and Tukey p above the unadjusted one. */
     double g3[9] = {1, 0, 0, 1, 1, 0, 1, 0, 1}, b3[3] = {30.1, -1.4, 2.2};
     double v3[9] = {0.5, -0.2, -0.2, -0.2, 0.4, 0.2, -0.2, 0.2, 0.4};
     const char *n3[3] = {"A", "B", "C"};
-    contrast_input in3 = {3, 3, g3, n3, b3, v3, contrast_fixed_df, &df, 0.9, CONTRAST_ADJUST_TUKEY};
-    assert_int_equal(contrast_compute(&in3, &cs), CONTRAST_OK);
-    assert_string_equal(contrast_pair(cs, 0)->label, "A - B");
-    assert_string_equal(contrast_pair(cs, 1)->label, "A - C");
-    assert_string_equal(contrast_pair(cs, 2)->label, "B - C");
-    assert_true(fabs(contrast_pair(cs, 2)->estimate - (-3.6)) < 1e-13); /* (b1) - (b2) */
+    stats_contrast_input in3 = {3, 3, g3, n3, b3, v3, stats_contrast_fixed_df, &df, 0.9, STATS_CONTRAST_ADJUST_TUKEY};
+    assert_int_equal(stats_contrast_compute(&in3, &cs), STATS_CONTRAST_OK);
+    assert_string_equal(stats_contrast_pair(cs, 0)->label, "A - B");
+    assert_string_equal(stats_contrast_pair(cs, 1)->label, "A - C");
+    assert_string_equal(stats_contrast_pair(cs, 2)->label, "B - C");
+    assert_true(fabs(stats_contrast_pair(cs, 2)->estimate - (-3.6)) < 1e-13); /* (b1) - (b2) */
     for (size_t k = 0; k < 3; k++) {
-        const contrast_row *u = contrast_pair(cs, k), *a = contrast_pair_tukey(cs, k);
+        const stats_contrast_row *u = stats_contrast_pair(cs, k), *a = stats_contrast_pair_tukey(cs, k);
         double pt;
-        assert_int_equal(ptukey_upper(fabs(u->t) * M_SQRT2, 3.0, df, &pt), PTUKEY_OK);
+        assert_int_equal(stats_ptukey_upper(fabs(u->t) * M_SQRT2, 3.0, df, &pt), STATS_PTUKEY_OK);
         assert_true(a->p > u->p && fabs(a->p - pt) < 1e-15);
         assert_true(a->upper - a->lower > u->upper - u->lower);
     }
-    contrast_set_free(cs);
+    stats_contrast_set_free(cs);
 }
 
 static void test_errors(void **state)
 {
     (void)state;
-    for (int c = 0; c < CONTRAST_STATUS_COUNT; c++)
-        assert_true(strcmp(contrast_strerror(c), "unknown status") != 0);
-    assert_string_equal(contrast_strerror(-1), "unknown status");
-    assert_string_equal(contrast_strerror(CONTRAST_STATUS_COUNT), "unknown status");
+    for (int c = 0; c < STATS_CONTRAST_STATUS_COUNT; c++)
+        assert_true(strcmp(stats_contrast_strerror(c), "unknown status") != 0);
+    assert_string_equal(stats_contrast_strerror(-1), "unknown status");
+    assert_string_equal(stats_contrast_strerror(STATS_CONTRAST_STATUS_COUNT), "unknown status");
     double grid[4] = {1, 0, 0, 1}, beta[2] = {12.5, 9.1}, vcov[4] = {0.64, 0.1, 0.1, 0.81}, df = 17.25;
     const char *names[2] = {"FF", "CU"};
-    contrast_input in = {2, 2, grid, names, beta, vcov, contrast_fixed_df, &df, 0.95, CONTRAST_ADJUST_TUKEY};
-    contrast_set *cs = (contrast_set *)&df; /* must be reset to NULL on failure */
-    assert_int_equal(contrast_compute(NULL, &cs), CONTRAST_E_ARG);
+    stats_contrast_input in = {2, 2, grid, names, beta, vcov, stats_contrast_fixed_df, &df, 0.95, STATS_CONTRAST_ADJUST_TUKEY};
+    stats_contrast_set *cs = (stats_contrast_set *)&df; /* must be reset to NULL on failure */
+    assert_int_equal(stats_contrast_compute(NULL, &cs), STATS_CONTRAST_E_ARG);
     assert_null(cs);
-    assert_int_equal(contrast_compute(&in, NULL), CONTRAST_E_ARG);
-    contrast_input b = in;
+    assert_int_equal(stats_contrast_compute(&in, NULL), STATS_CONTRAST_E_ARG);
+    stats_contrast_input b = in;
     b.nlevels = 1;
-    assert_int_equal(contrast_compute(&b, &cs), CONTRAST_E_ARG);
+    assert_int_equal(stats_contrast_compute(&b, &cs), STATS_CONTRAST_E_ARG);
     b = in;
     b.conf_level = 1.0;
-    assert_int_equal(contrast_compute(&b, &cs), CONTRAST_E_ARG);
+    assert_int_equal(stats_contrast_compute(&b, &cs), STATS_CONTRAST_E_ARG);
     b = in;
     b.df = NULL;
-    assert_int_equal(contrast_compute(&b, &cs), CONTRAST_E_ARG);
+    assert_int_equal(stats_contrast_compute(&b, &cs), STATS_CONTRAST_E_ARG);
     double gnan[4] = {1, NAN, 0, 1};
     b = in;
     b.grid = gnan;
-    assert_int_equal(contrast_compute(&b, &cs), CONTRAST_E_ARG);
+    assert_int_equal(stats_contrast_compute(&b, &cs), STATS_CONTRAST_E_ARG);
     const char *n1[2] = {"FF", NULL};
     b = in;
     b.levels = n1;
-    assert_int_equal(contrast_compute(&b, &cs), CONTRAST_E_ARG);
+    assert_int_equal(stats_contrast_compute(&b, &cs), STATS_CONTRAST_E_ARG);
     double fail_df = 2.385, neg_df = -3.0;
     b = in;
     b.df = bad_df;
     b.df_ctx = &fail_df;
-    assert_int_equal(contrast_compute(&b, &cs), CONTRAST_E_DF);
+    assert_int_equal(stats_contrast_compute(&b, &cs), STATS_CONTRAST_E_DF);
     b.df_ctx = &neg_df;
-    assert_int_equal(contrast_compute(&b, &cs), CONTRAST_E_DF);
+    assert_int_equal(stats_contrast_compute(&b, &cs), STATS_CONTRAST_E_DF);
     double gsame[4] = {1, 0, 1, 0}; /* identical rows: the contrast has no variance */
     b = in;
     b.grid = gsame;
-    assert_int_equal(contrast_compute(&b, &cs), CONTRAST_E_SINGULAR);
+    assert_int_equal(stats_contrast_compute(&b, &cs), STATS_CONTRAST_E_SINGULAR);
     assert_null(cs);
     double out;
-    assert_int_equal(contrast_fixed_df(NULL, grid, &out), CONTRAST_E_ARG);
+    assert_int_equal(stats_contrast_fixed_df(NULL, grid, &out), STATS_CONTRAST_E_ARG);
 }
 
 int main(void)

@@ -1,9 +1,9 @@
-/* test_curve.c - curve statistics over the pitch cycle (src/stats/curve.c, src/fit/curve_fit.c).
+/* test_curve.c - curve statistics over the pitch cycle (src/stats/curve.c, src/fit/fit_curve.c).
  *
  * 1. At every point the curve's contrast equals what `fit` (fit_run) gives for a view of that
  *    point's rows: the pairwise contrast "CB - FF" (estimate, SE, Satterthwaite df, t, p).
  * 2. The smoothness is spm1d's estimator over the conditional residuals, computed here from
- *    fits of each point (lmm_fit_formula, y - X beta - Z b); the RFT threshold and cluster p
+ *    fits of each point (stats_lmm_fit_formula, y - X beta - Z b); the RFT threshold and cluster p
  *    solve and evaluate the 1-D closed forms written out here (rft1d.h).
  * 1b. A formula without random effects equals fit's linear model at every point.
  * 2b. With no random effect and one curve per pitcher the model is spm1d's two-sample t
@@ -35,7 +35,7 @@
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_errno.h>
 
-#include "fit/curve_fit.h"
+#include "fit/fit_curve.h"
 #include "base/db.h"
 #include "fit/fit.h"
 #include "ingest/ingest.h"
@@ -163,17 +163,17 @@ static void cohort_make(cohort *c, rng *r, size_t P, size_t K, double effect, in
     }
 }
 
-static int run_leaf(const cohort *c, size_t nperm, uint64_t seed, size_t jobs, curve_result **res, curve_error *ce)
+static int run_leaf(const cohort *c, size_t nperm, uint64_t seed, size_t jobs, stats_curve_result **res, stats_curve_error *ce)
 {
-    design_column cols[3] = {{.name = "y", .type = DESIGN_NUMERIC, .num = c->y},
-                             {.name = "pitch_type", .type = DESIGN_TEXT, .text = c->type},
-                             {.name = "pitcher", .type = DESIGN_TEXT, .text = c->pitcher}};
-    design_frame fr = {.n = c->n, .ncol = 3, .cols = cols};
-    curve_input in = {.formula = "y ~ pitch_type + (1 | pitcher)", .frame = &fr, .npoints = Q, .point = c->point,
+    stats_design_column cols[3] = {{.name = "y", .type = STATS_DESIGN_NUMERIC, .num = c->y},
+                             {.name = "pitch_type", .type = STATS_DESIGN_TEXT, .text = c->type},
+                             {.name = "pitcher", .type = STATS_DESIGN_TEXT, .text = c->pitcher}};
+    stats_design_frame fr = {.n = c->n, .ncol = 3, .cols = cols};
+    stats_curve_input in = {.formula = "y ~ pitch_type + (1 | pitcher)", .frame = &fr, .npoints = Q, .point = c->point,
                       .point_pct = c->pct, .ncurves = c->ncurves, .curve = c->curve, .factor = "pitch_type",
                       .level_a = "CB", .level_b = "FF", .alpha = 0.05, .two_tailed = 1, .nperm = nperm,
                       .seed = seed, .block = "pitcher", .jobs = jobs};
-    return curve_run(&in, res, ce);
+    return stats_curve_run(&in, res, ce);
 }
 
 static void write_csv(const cohort *c, const char *path)
@@ -212,11 +212,11 @@ static void test_points_equal_fit(void **state)
     cohort c = {0};
     cohort_make(&c, &r, 9, 6, 3.1, 0);
     sqlite3 *db = db_with(&c, "points");
-    curve_fit_options o;
-    curve_fit_options_default(&o);
-    curve_fit_result *res = NULL;
+    fit_curve_options o;
+    fit_curve_options_default(&o);
+    fit_curve_result *res = NULL;
     pl_err err;
-    int rc = curve_fit_run(db, "cyc", "y", "~ pitch_type + (1 | pitcher)", "CB - FF", &o, &res, &err);
+    int rc = fit_curve_run(db, "cyc", "y", "~ pitch_type + (1 | pitcher)", "CB - FF", &o, &res, &err);
     if (rc)
         fail_msg("curve_fit_run: %s", err.msg);
     assert_int_equal(res->res->npoints, Q);
@@ -229,7 +229,7 @@ static void test_points_equal_fit(void **state)
         if (fit_run(db, "cyc_q", "y ~ pitch_type + (1 | pitcher)", NULL, &fr, &err))
             fail_msg("fit_run at %zu: %s", q, err.msg);
         const fit_contrast *ct = &fr->inference[0].pairwise[0].contrasts[0];
-        const curve_point *p = &res->res->points[q];
+        const stats_curve_point *p = &res->res->points[q];
         assert_string_equal(ct->contrast, "CB - FF");
         if (rel(p->estimate, ct->estimate) > 1e-12 || rel(p->se, ct->std_error) > 1e-12 || rel(p->df, ct->df) > 1e-10 ||
             rel(p->t, ct->t_value) > 1e-12 || rel(p->p, ct->p_value) > 1e-9)
@@ -276,12 +276,12 @@ static void test_points_equal_fit(void **state)
     assert_true(rel(res->res->points[10].mean_a, s / (double)m) < 1e-12);
     sbuf b;
     sbuf_init(&b);
-    curve_fit_result_json(res, &b);
+    fit_curve_result_json(res, &b);
     assert_false(sbuf_failed(&b));
     assert_non_null(strstr(sbuf_str(&b), "\"threshold_rft\":"));
     assert_non_null(strstr(sbuf_str(&b), "\"threshold_perm\":null"));
     sbuf_free(&b);
-    curve_fit_result_free(res);
+    fit_curve_result_free(res);
     db_close(db);
     cohort_free(&c);
 }
@@ -294,9 +294,9 @@ static void test_points_equal_fit_lm(void **state)
     cohort c = {0};
     cohort_make(&c, &r, 14, 1, 2.0, 1);
     sqlite3 *db = db_with(&c, "points_lm");
-    curve_fit_result *res = NULL;
+    fit_curve_result *res = NULL;
     pl_err err;
-    if (curve_fit_run(db, "cyc", "y", "~ pitch_type", "CB - FF", NULL, &res, &err))
+    if (fit_curve_run(db, "cyc", "y", "~ pitch_type", "CB - FF", NULL, &res, &err))
         fail_msg("curve_fit_run: %s", err.msg);
     for (size_t q = 0; q < Q; q += 7) {
         char sql[256];
@@ -306,7 +306,7 @@ static void test_points_equal_fit_lm(void **state)
         if (fit_run(db, "cyc_q", "y ~ pitch_type", NULL, &fr, &err))
             fail_msg("fit_run at %zu: %s", q, err.msg);
         const fit_coef *k = &fr->inference[0].coef[1]; /* pitch_typeFF: FF - CB */
-        const curve_point *p = &res->res->points[q];
+        const stats_curve_point *p = &res->res->points[q];
         assert_string_equal(k->term, "pitch_typeFF");
         if (rel(p->estimate, -k->estimate) > 1e-10 || rel(p->se, k->std_error) > 1e-10 || rel(p->df, k->df) > 1e-12 ||
             rel(p->t, -k->t_value) > 1e-10 || rel(p->p, k->p_value) > 1e-8)
@@ -314,7 +314,7 @@ static void test_points_equal_fit_lm(void **state)
                      k->estimate, k->std_error, k->df);
         fit_result_free(fr);
     }
-    curve_fit_result_free(res);
+    fit_curve_result_free(res);
     db_close(db);
     cohort_free(&c);
 }
@@ -326,8 +326,8 @@ static void test_smoothness_and_rft(void **state)
     rng r = {4242};
     cohort c = {0};
     cohort_make(&c, &r, 8, 4, 4.0, 0);
-    curve_result *res = NULL;
-    curve_error ce;
+    stats_curve_result *res = NULL;
+    stats_curve_error ce;
     if (run_leaf(&c, 0, 1, 1, &res, &ce))
         fail_msg("curve_run: %s", ce.msg);
     /* Residual curves: one fit per point, rows of the point in order. */
@@ -345,20 +345,20 @@ static void test_smoothness_and_rft(void **state)
                 pi[k] = c.pitcher[i];
                 k++;
             }
-        design_column cols[3] = {{.name = "y", .type = DESIGN_NUMERIC, .num = y},
-                                 {.name = "pitch_type", .type = DESIGN_TEXT, .text = ty},
-                                 {.name = "pitcher", .type = DESIGN_TEXT, .text = pi}};
-        design_frame fr = {.n = m, .ncol = 3, .cols = cols};
-        lmm_fit *fit = NULL;
-        assert_int_equal(lmm_fit_formula("y ~ pitch_type + (1 | pitcher)", &fr, NULL, &fit, NULL), LMM_OK);
-        const double *beta = lmm_beta(fit);
+        stats_design_column cols[3] = {{.name = "y", .type = STATS_DESIGN_NUMERIC, .num = y},
+                                 {.name = "pitch_type", .type = STATS_DESIGN_TEXT, .text = ty},
+                                 {.name = "pitcher", .type = STATS_DESIGN_TEXT, .text = pi}};
+        stats_design_frame fr = {.n = m, .ncol = 3, .cols = cols};
+        stats_lmm_fit *fit = NULL;
+        assert_int_equal(stats_lmm_fit_formula("y ~ pitch_type + (1 | pitcher)", &fr, NULL, &fit, NULL), STATS_LMM_OK);
+        const double *beta = stats_lmm_beta(fit);
         for (size_t j = 0; j < m; j++) {
             double b;
-            assert_int_equal(lmm_ranef(fit, 0, lmm_re_index(fit, 0)[j], 0, &b, NULL), LMM_OK);
+            assert_int_equal(stats_lmm_ranef(fit, 0, stats_lmm_re_index(fit, 0)[j], 0, &b, NULL), STATS_LMM_OK);
             double fitted = beta[0] + (strcmp(ty[j], "FF") == 0 ? beta[1] : 0) + b;
             R[j * Q + q] = y[j] - fitted;
         }
-        lmm_free(fit);
+        stats_lmm_free(fit);
     }
     double sum = 0;
     for (size_t q = 0; q < Q; q++) {
@@ -390,7 +390,7 @@ static void test_smoothness_and_rft(void **state)
     /* Cluster p: Friston's extent probability at the threshold, doubled for two tails. */
     assert_true(res->nclusters >= 1);
     for (size_t k = 0; k < res->nclusters; k++) {
-        const curve_cluster *cl = &res->clusters[k];
+        const stats_curve_cluster *cl = &res->clusters[k];
         double h = cl->height, kr = cl->extent_pct / fwhm;
         double rr1 = sqrt(4 * log(2.0)) / (2 * M_PI) * pow(1 + h * h / v, -(v - 1) / 2), rr0 = gsl_cdf_tdist_Q(h, v);
         double ech = rr0 + (Q - 1) / fwhm * rr1, beta = pow(tgamma(1.5) * rr1 / rr0, 2);
@@ -398,7 +398,7 @@ static void test_smoothness_and_rft(void **state)
         assert_true(fabs(cl->p - p) < 1e-12);
         assert_true(cl->extent_pct == cl->end_pct - cl->start_pct || cl->start_pct == cl->end_pct);
     }
-    curve_result_free(res);
+    stats_curve_result_free(res);
     cohort_free(&c);
 }
 
@@ -418,15 +418,15 @@ static void test_two_sample_spm1d(void **state)
     for (size_t i = 0; i < c.n; i++)  /* a bump on the curveballs around 62 % */
         if (strcmp(c.type[i], "CB") == 0)
             c.y[i] += 4.5 * exp(-0.5 * ((double)c.point[i] - 62) * ((double)c.point[i] - 62) / 36);
-    design_column cols[2] = {{.name = "y", .type = DESIGN_NUMERIC, .num = c.y},
-                             {.name = "pitch_type", .type = DESIGN_TEXT, .text = c.type}};
-    design_frame fr = {.n = c.n, .ncol = 2, .cols = cols};
-    curve_input in = {.formula = "y ~ pitch_type", .frame = &fr, .npoints = Q, .point = c.point, .point_pct = c.pct,
+    stats_design_column cols[2] = {{.name = "y", .type = STATS_DESIGN_NUMERIC, .num = c.y},
+                             {.name = "pitch_type", .type = STATS_DESIGN_TEXT, .text = c.type}};
+    stats_design_frame fr = {.n = c.n, .ncol = 2, .cols = cols};
+    stats_curve_input in = {.formula = "y ~ pitch_type", .frame = &fr, .npoints = Q, .point = c.point, .point_pct = c.pct,
                       .ncurves = c.ncurves, .curve = c.curve, .factor = "pitch_type", .level_a = "CB", .level_b = "FF",
                       .alpha = 0.05, .two_tailed = 1};
-    curve_result *res = NULL;
-    curve_error ce;
-    if (curve_run(&in, &res, &ce))
+    stats_curve_result *res = NULL;
+    stats_curve_error ce;
+    if (stats_curve_run(&in, &res, &ce))
         fail_msg("curve_run: %s", ce.msg);
     /* Two-sample t with pooled variance, residuals about the group means. */
     double R[18 * Q], t[Q];
@@ -498,7 +498,7 @@ static void test_two_sample_spm1d(void **state)
     }
     assert_int_equal(k, res->nclusters);
     assert_true(k >= 1);
-    curve_result_free(res);
+    stats_curve_result_free(res);
     cohort_free(&c);
 }
 
@@ -511,12 +511,12 @@ static void test_false_positive_rate(void **state)
     for (size_t s = 0; s < NSIM; s++) {
         cohort c = {0};
         cohort_make(&c, &r, 8, 4, 0, 0);
-        curve_result *res = NULL;
-        curve_error ce;
+        stats_curve_result *res = NULL;
+        stats_curve_error ce;
         if (run_leaf(&c, 0, 1, 1, &res, &ce))
             fail_msg("simulation %zu: %s", s, ce.msg);
         hits += res->nclusters > 0;
-        curve_result_free(res);
+        stats_curve_result_free(res);
         cohort_free(&c);
     }
     double rate = (double)hits / NSIM;
@@ -531,31 +531,31 @@ static void test_permutation(void **state)
     rng r = {777};
     cohort c = {0};
     cohort_make(&c, &r, 8, 4, 0, 0);
-    curve_result *a = NULL, *b = NULL;
-    curve_error ce;
-    assert_int_equal(run_leaf(&c, 200, 5, 1, &a, &ce), CURVE_OK);
-    assert_int_equal(run_leaf(&c, 200, 5, 2, &b, &ce), CURVE_OK); /* two threads: the same permutations */
+    stats_curve_result *a = NULL, *b = NULL;
+    stats_curve_error ce;
+    assert_int_equal(run_leaf(&c, 200, 5, 1, &a, &ce), STATS_CURVE_OK);
+    assert_int_equal(run_leaf(&c, 200, 5, 2, &b, &ce), STATS_CURVE_OK); /* two threads: the same permutations */
     assert_int_equal(a->nperm, 200);
     assert_true(a->threshold_perm == b->threshold_perm);
     print_message("within pitchers: RFT %.4f, permutation %.4f\n", a->threshold_rft, a->threshold_perm);
     assert_true(a->threshold_perm > 2 && a->threshold_perm < 1.3 * a->threshold_rft);
-    curve_result_free(a);
-    curve_result_free(b);
+    stats_curve_result_free(a);
+    stats_curve_result_free(b);
     cohort_free(&c);
     /* A between-pitcher factor: pitchers swap labels; the maximum is still near RFT's. */
     cohort_make(&c, &r, 12, 3, 0, 1);
-    assert_int_equal(run_leaf(&c, 150, 9, 3, &a, &ce), CURVE_OK);
+    assert_int_equal(run_leaf(&c, 150, 9, 3, &a, &ce), STATS_CURVE_OK);
     print_message("between pitchers: RFT %.4f, permutation %.4f\n", a->threshold_rft, a->threshold_perm);
     assert_true(a->threshold_perm > 1.5 && a->threshold_perm < 1.5 * a->threshold_rft);
-    curve_result_free(a);
+    stats_curve_result_free(a);
     cohort_free(&c);
     /* With an effect: its cluster above the permutation threshold, with the cluster-extent
      * p of 100 permutations no smaller than 1/100. */
     cohort_make(&c, &r, 8, 4, 3.0, 0);
-    assert_int_equal(run_leaf(&c, 100, 4, 2, &a, &ce), CURVE_OK);
+    assert_int_equal(run_leaf(&c, 100, 4, 2, &a, &ce), STATS_CURVE_OK);
     int found = 0;
     for (size_t k = 0; k < a->nclusters_perm; k++) {
-        const curve_cluster *cl = &a->clusters_perm[k];
+        const stats_curve_cluster *cl = &a->clusters_perm[k];
         assert_true(cl->p >= 0.01 && cl->p <= 1 && isnan(cl->extent_resels));
         /* inside the cluster the curve is above the threshold */
         for (size_t q = (size_t)ceil(cl->start_pct); (double)q <= cl->end_pct; q++)
@@ -568,17 +568,17 @@ static void test_permutation(void **state)
         }
     }
     assert_true(found);
-    curve_result_free(a);
+    stats_curve_result_free(a);
     cohort_free(&c);
 }
 
 static void expect_error(sqlite3 *db, const char *view, const char *outcome, const char *rhs, const char *contrast,
                          int code, const char *needle)
 {
-    curve_fit_result *res = NULL;
+    fit_curve_result *res = NULL;
     pl_err err;
     pl_clear(&err);
-    int rc = curve_fit_run(db, view, outcome, rhs, contrast, NULL, &res, &err);
+    int rc = fit_curve_run(db, view, outcome, rhs, contrast, NULL, &res, &err);
     if (rc != code || !strstr(err.msg, needle))
         fail_msg("%s / %s: got %d \"%s\", expected %d containing \"%s\"", rhs, contrast, rc, err.msg, code, needle);
     assert_null(res);
@@ -594,15 +594,15 @@ static void test_null_rows(void **state)
     sqlite3 *db = db_with(&c, "nulls");
     pl_err err;
     assert_int_equal(db_exec(db, "UPDATE cyc SET y = NULL WHERE trial_id = 103 AND pct = 40", "null", &err), PL_OK);
-    curve_fit_result *res = NULL;
-    if (curve_fit_run(db, "cyc", "y", "~ pitch_type + (1 | pitcher)", "CB - FF", NULL, &res, &err))
+    fit_curve_result *res = NULL;
+    if (fit_curve_run(db, "cyc", "y", "~ pitch_type + (1 | pitcher)", "CB - FF", NULL, &res, &err))
         fail_msg("curve_fit_run: %s", err.msg);
     assert_int_equal(res->n_dropped, 1);
     assert_int_equal(res->n_curves, 24);
     assert_int_equal(res->res->points[40].n, 23);
     assert_int_equal(res->res->points[41].n, 24);
     assert_int_equal(res->res->ncurves_fwhm, 23);
-    curve_fit_result_free(res);
+    fit_curve_result_free(res);
     db_close(db);
     cohort_free(&c);
 }
@@ -634,8 +634,8 @@ static void test_errors(void **state)
     assert_int_equal(sqlite3_step(st), SQLITE_ROW);
     assert_int_equal(sqlite3_column_int(st, 0), 0);
     sqlite3_finalize(st);
-    for (int s = 0; s < CURVE_STATUS_COUNT; s++)
-        assert_true(strlen(curve_strerror(s)) > 1);
+    for (int s = 0; s < STATS_CURVE_STATUS_COUNT; s++)
+        assert_true(strlen(stats_curve_strerror(s)) > 1);
     db_close(db);
     cohort_free(&c);
 }
@@ -647,12 +647,12 @@ static void test_report(void **state)
     cohort c = {0};
     cohort_make(&c, &r, 6, 4, 4.0, 0);
     sqlite3 *db = db_with(&c, "report");
-    curve_fit_options o;
-    curve_fit_options_default(&o);
+    fit_curve_options o;
+    fit_curve_options_default(&o);
     o.nperm = 20;
-    curve_fit_result *res = NULL;
+    fit_curve_result *res = NULL;
     pl_err err;
-    if (curve_fit_run(db, "cyc", "y", "~ pitch_type + (1 | pitcher)", "CB - FF", &o, &res, &err))
+    if (fit_curve_run(db, "cyc", "y", "~ pitch_type + (1 | pitcher)", "CB - FF", &o, &res, &err))
         fail_msg("curve_fit_run: %s", err.msg);
     char dir[400], path[500];
     snprintf(dir, sizeof dir, "%s/report", tmpdir);
@@ -681,7 +681,7 @@ static void test_report(void **state)
     }
     fclose(f);
     assert_true(table && row);
-    curve_fit_result_free(res);
+    fit_curve_result_free(res);
     db_close(db);
     cohort_free(&c);
 }

@@ -75,7 +75,7 @@ static size_t term_coefs(const refmodel *m, const char *term, size_t *coef)
  * and the type 3 contrasts from it; terms are the anova rows' terms in order. */
 typedef struct t3set {
     size_t nterms;
-    ddf_term terms[8];
+    stats_ddf_term terms[8];
     size_t coef[8][RM_MAXCOLS];
     char vars[8][4][64];
     const char *varp[8][4];
@@ -109,7 +109,7 @@ static void build_type3(const refmodel *m, const cJSON *rows, t3set *ts)
             nv++;
         }
         prd += combos;
-        ts->terms[t] = (ddf_term){term, nc, ts->coef[t], nv, ts->varp[t], ts->numeric[t], NULL, 0};
+        ts->terms[t] = (stats_ddf_term){term, nc, ts->coef[t], nv, ts->varp[t], ts->numeric[t], NULL, 0};
     }
     if (ts->nterms == 0)
         return;
@@ -122,7 +122,7 @@ static void build_type3(const refmodel *m, const cJSON *rows, t3set *ts)
         rdx[r * prd] = 1.0;
     c++;
     for (size_t t = 0; t < ts->nterms; t++) {
-        const ddf_term *tt = &ts->terms[t];
+        const stats_ddf_term *tt = &ts->terms[t];
         size_t nlev[4], idx[4] = {0};
         for (size_t v = 0; v < tt->nvars; v++)
             nlev[v] = tt->numeric[v] ? 1
@@ -165,8 +165,8 @@ static void build_type3(const refmodel *m, const cJSON *rows, t3set *ts)
         }
     }
     assert_true(c == prd);
-    assert_int_equal(ddf_type3_contrasts(m->n, m->p, m->x, prd, rdx, map, ts->nterms, ts->terms, ts->L, ts->nrows),
-                     DDF_OK);
+    assert_int_equal(stats_ddf_type3_contrasts(m->n, m->p, m->x, prd, rdx, map, ts->nterms, ts->terms, ts->L, ts->nrows),
+                     STATS_DDF_OK);
     size_t row0 = 0;
     for (size_t t = 0; t < ts->nterms; t++) {
         ts->terms[t].L = ts->L + row0 * m->p;
@@ -177,7 +177,7 @@ static void build_type3(const refmodel *m, const cJSON *rows, t3set *ts)
     free(map);
 }
 
-static void check_anova(const refmodel *m, const cJSON *rows, int kr, const ddf_satt *s, const ddf_kr *k,
+static void check_anova(const refmodel *m, const cJSON *rows, int kr, const stats_ddf_satt *s, const stats_ddf_kr *k,
                         double dftol, const char *id)
 {
     static t3set ts;
@@ -186,11 +186,11 @@ static void check_anova(const refmodel *m, const cJSON *rows, int kr, const ddf_
     size_t t = 0;
     cJSON_ArrayForEach(row, rows)
     {
-        ddf_ftest f;
+        stats_ddf_ftest f;
         if (kr)
-            assert_int_equal(ddf_kr_ftest(k, ts.terms[t].L, ts.terms[t].nrows, &f), DDF_OK);
+            assert_int_equal(stats_ddf_kr_ftest(k, ts.terms[t].L, ts.terms[t].nrows, &f), STATS_DDF_OK);
         else
-            assert_int_equal(ddf_satt_ftest(s, ts.terms[t].L, ts.terms[t].nrows, &f), DDF_OK);
+            assert_int_equal(stats_ddf_satt_ftest(s, ts.terms[t].L, ts.terms[t].nrows, &f), STATS_DDF_OK);
         t++;
         assert_true(f.num_df == rm_num(row, "num_df"));
         CHECK_REL(f.f_value, rm_num(row, "F_value"), 1e-6, "F");
@@ -230,32 +230,32 @@ static void test_record(void **state)
         }
     }
 
-    ddf_model dm = rm_model(&m);
-    ddf_satt *s = NULL;
-    assert_int_equal(ddf_satt_alloc(&dm, &s), DDF_OK);
+    stats_ddf_model dm = rm_model(&m);
+    stats_ddf_satt *s = NULL;
+    assert_int_equal(stats_ddf_satt_alloc(&dm, &s), STATS_DDF_OK);
     double worst_df = 0.0;
     for (size_t j = 0; j < m.p; j++) {
         const cJSON *fe = cJSON_GetArrayItem(fixef, (int)j);
         double l[RM_MAXCOLS] = {0};
         l[j] = 1.0;
-        ddf_ttest t;
-        assert_int_equal(ddf_satt_contrast(s, l, &t), DDF_OK);
+        stats_ddf_ttest t;
+        assert_int_equal(stats_ddf_satt_contrast(s, l, &t), STATS_DDF_OK);
         CHECK_REL(t.se, rm_num(fe, "std_error"), 1e-6, "SE");
         CHECK_REL(t.t, rm_num(fe, "t_value"), 1e-6, "t");
         CHECK_REL(t.df, rm_num(fe, "df_satterthwaite"), 1e-5, "Satterthwaite df");
         CHECK_ABS(t.p, rm_num(fe, "p_satterthwaite"), 1e-6, "Satterthwaite p");
         worst_df = fmax(worst_df, rm_rel(t.df, rm_num(fe, "df_satterthwaite")));
         double df2;
-        assert_int_equal(ddf_satt_df(s, l, &df2), DDF_OK);
+        assert_int_equal(stats_ddf_satt_df(s, l, &df2), STATS_DDF_OK);
         assert_true(df2 == t.df);
     }
     check_anova(&m, rm_get(rm_get(rec, "anova_type3_satterthwaite"), "rows"), 0, s, NULL, 1e-5, id);
     size_t nneg, nzero;
-    ddf_satt_hessian_notes(s, &nneg, &nzero);
+    stats_ddf_satt_hessian_notes(s, &nneg, &nzero);
     assert_int_equal(nneg, 0); /* no record carries lmerTest's convergence warning */
     fprintf(stderr, "%-18s Satterthwaite df max rel diff %.2e, Hessian zero eigenvalues %zu\n", id, worst_df,
             nzero);
-    ddf_satt_free(s);
+    stats_ddf_satt_free(s);
 
     /* The same at the tight refit's optimum (orth_slope_ML's default fit stopped early). */
     const cJSON *tight = rm_get(rec, "tight_refit");
@@ -265,31 +265,31 @@ static void test_record(void **state)
             mt.varpar[i] = cJSON_GetArrayItem(rm_get(tight, "theta"), (int)i)->valuedouble;
         mt.varpar[m.ntheta] = rm_num(tight, "sigma");
         assert_int_equal(rm_eval(&mt, mt.varpar, NULL, mt.vcov, mt.beta), 0);
-        ddf_model dt = rm_model(&mt);
-        ddf_satt *st = NULL;
-        assert_int_equal(ddf_satt_alloc(&dt, &st), DDF_OK);
+        stats_ddf_model dt = rm_model(&mt);
+        stats_ddf_satt *st = NULL;
+        assert_int_equal(stats_ddf_satt_alloc(&dt, &st), STATS_DDF_OK);
         for (size_t j = 0; j < m.p; j++) {
             const cJSON *fe = cJSON_GetArrayItem(rm_get(tight, "fixef"), (int)j);
             double l[RM_MAXCOLS] = {0};
             l[j] = 1.0;
-            ddf_ttest t;
-            assert_int_equal(ddf_satt_contrast(st, l, &t), DDF_OK);
+            stats_ddf_ttest t;
+            assert_int_equal(stats_ddf_satt_contrast(st, l, &t), STATS_DDF_OK);
             CHECK_REL(t.df, rm_num(fe, "df_satterthwaite"), 1e-5, "tight_refit Satterthwaite df");
             CHECK_REL(t.se, rm_num(fe, "std_error"), 1e-6, "tight_refit SE");
             CHECK_ABS(t.p, rm_num(fe, "p_satterthwaite"), 1e-6, "tight_refit p");
         }
-        ddf_satt_free(st);
+        stats_ddf_satt_free(st);
     }
 
-    ddf_kr *k = NULL;
+    stats_ddf_kr *k = NULL;
     if (!m.reml) {
-        assert_int_equal(ddf_kr_alloc(&dm, &k), DDF_E_NOTREML);
+        assert_int_equal(stats_ddf_kr_alloc(&dm, &k), STATS_DDF_E_NOTREML);
         assert_null(k);
         rm_free(&m);
         return;
     }
-    assert_int_equal(ddf_kr_alloc(&dm, &k), DDF_OK);
-    const double *pa = ddf_kr_vcov_adj(k);
+    assert_int_equal(stats_ddf_kr_alloc(&dm, &k), STATS_DDF_OK);
+    const double *pa = stats_ddf_kr_vcov_adj(k);
     const cJSON *adj = rm_get(rm_get(rec, "vcov_fixef"), "kenward_roger_adjusted");
     double worst_kr = 0.0;
     for (size_t j = 0; j < m.p; j++) {
@@ -300,31 +300,31 @@ static void test_record(void **state)
         const cJSON *fe = cJSON_GetArrayItem(fixef, (int)j);
         double l[RM_MAXCOLS] = {0};
         l[j] = 1.0;
-        ddf_ttest t;
-        assert_int_equal(ddf_kr_contrast(k, l, &t), DDF_OK);
+        stats_ddf_ttest t;
+        assert_int_equal(stats_ddf_kr_contrast(k, l, &t), STATS_DDF_OK);
         CHECK_REL(t.se, rm_num(fe, "se_kenward_roger"), 1e-6, "KR SE");
         CHECK_REL(t.df, rm_num(fe, "df_kenward_roger"), 1e-6, "KR df");
         CHECK_REL(t.t, rm_num(fe, "t_kenward_roger"), 1e-6, "KR t");
         CHECK_ABS(t.p, rm_num(fe, "p_kenward_roger"), 1e-6, "KR p");
         worst_kr = fmax(worst_kr, rm_rel(t.df, rm_num(fe, "df_kenward_roger")));
         double df2;
-        assert_int_equal(ddf_kr_df(k, l, &df2), DDF_OK);
+        assert_int_equal(stats_ddf_kr_df(k, l, &df2), STATS_DDF_OK);
         assert_true(df2 == t.df);
     }
     check_anova(&m, rm_get(rm_get(rec, "anova_type3_kenward_roger"), "rows"), 1, NULL, k, 1e-6, id);
     fprintf(stderr, "%-18s Kenward-Roger df max rel diff %.2e\n", id, worst_kr);
-    ddf_kr_free(k);
+    stats_ddf_kr_free(k);
     rm_free(&m);
 }
 
 /* ---- containment on balanced designs with closed-form df ---------------------------- */
 
-typedef struct design {
+typedef struct stats_design {
     size_t n, p;
     double x[2000];
     size_t lev[3][200];
     double one[200], wz[200];
-    ddf_reterm terms[3];
+    stats_ddf_reterm terms[3];
     double sig[3];
 } design;
 
@@ -348,13 +348,13 @@ static void make_groups(design *d, size_t G, size_t mm, int with_b)
             d->wz[i] = w;
         }
     d->sig[0] = 1.0;
-    d->terms[0] = (ddf_reterm){1, G, d->lev[0], d->one, &d->sig[0]};
-    d->terms[1] = (ddf_reterm){1, G, d->lev[0], d->wz, &d->sig[1]};
+    d->terms[0] = (stats_ddf_reterm){1, G, d->lev[0], d->one, &d->sig[0]};
+    d->terms[1] = (stats_ddf_reterm){1, G, d->lev[0], d->wz, &d->sig[1]};
 }
 
-static ddf_model design_model(design *d, size_t nterms)
+static stats_ddf_model design_model(design *d, size_t nterms)
 {
-    ddf_model m;
+    stats_ddf_model m;
     memset(&m, 0, sizeof m);
     m.n = d->n;
     m.p = d->p;
@@ -370,19 +370,19 @@ static void test_contain_intercept_within(void **state)
     design d;
     const size_t G = 9, mm = 7;
     make_groups(&d, G, mm, 0);
-    ddf_model m = design_model(&d, 1);
+    stats_ddf_model m = design_model(&d, 1);
     static const char *const vw[] = {"w"}, *const vg[] = {"g"};
     size_t c0 = 0, c1 = 1;
-    ddf_term fix[2] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0}, {"w", 1, &c1, 1, vw, NULL, NULL, 0}};
+    stats_ddf_term fix[2] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0}, {"w", 1, &c1, 1, vw, NULL, NULL, 0}};
     size_t col0 = 0;
-    ddf_reffect eff = {0, 1, &col0, 1, vg};
+    stats_ddf_reffect eff = {0, 1, &col0, 1, vg};
     double df[2];
-    assert_int_equal(ddf_contain(&m, 2, fix, 1, &eff, df), DDF_OK);
+    assert_int_equal(stats_ddf_contain(&m, 2, fix, 1, &eff, df), STATS_DDF_OK);
     /* Intercept: rank contribution of g = (G + 1) - 2; w: residual N - rank([X Z]). */
     assert_true(df[0] == (double)(G - 1));
     assert_true(df[1] == (double)(G * mm - G - 1));
     /* No random effect: everything gets N - rank(X). */
-    assert_int_equal(ddf_contain(&m, 2, fix, 0, NULL, df), DDF_OK);
+    assert_int_equal(stats_ddf_contain(&m, 2, fix, 0, NULL, df), STATS_DDF_OK);
     assert_true(df[0] == (double)(G * mm - 2) && df[1] == (double)(G * mm - 2));
 }
 
@@ -392,21 +392,21 @@ static void test_contain_between(void **state)
     design d;
     const size_t G = 11, mm = 5;
     make_groups(&d, G, mm, 1);
-    ddf_model m = design_model(&d, 1);
+    stats_ddf_model m = design_model(&d, 1);
     static const char *const vb[] = {"b"}, *const vw[] = {"w"}, *const vbg[] = {"b", "g"},
                              *const vg[] = {"g"};
     size_t c0 = 0, c1 = 1, c2 = 2, col0 = 0;
-    ddf_term fix[3] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0}, {"b", 1, &c1, 1, vb, NULL, NULL, 0}, {"w", 1, &c2, 1, vw, NULL, NULL, 0}};
+    stats_ddf_term fix[3] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0}, {"b", 1, &c1, 1, vb, NULL, NULL, 0}, {"w", 1, &c2, 1, vw, NULL, NULL, 0}};
     /* (1 | b:g): the grouping names b, so it contains the between-group term. */
-    ddf_reffect eff = {0, 1, &col0, 2, vbg};
+    stats_ddf_reffect eff = {0, 1, &col0, 2, vbg};
     double df[3];
-    assert_int_equal(ddf_contain(&m, 3, fix, 1, &eff, df), DDF_OK);
+    assert_int_equal(stats_ddf_contain(&m, 3, fix, 1, &eff, df), STATS_DDF_OK);
     assert_true(df[0] == (double)(G - 2)); /* groups - rank of X's between part (1, b) */
     assert_true(df[1] == (double)(G - 2));
     assert_true(df[2] == (double)(G * mm - G - 1));
     /* (1 | g): syntactically b is not contained, so it gets the residual df as in SAS. */
-    ddf_reffect eff2 = {0, 1, &col0, 1, vg};
-    assert_int_equal(ddf_contain(&m, 3, fix, 1, &eff2, df), DDF_OK);
+    stats_ddf_reffect eff2 = {0, 1, &col0, 1, vg};
+    assert_int_equal(stats_ddf_contain(&m, 3, fix, 1, &eff2, df), STATS_DDF_OK);
     assert_true(df[0] == (double)(G - 2) && df[1] == (double)(G * mm - G - 1) && df[2] == df[1]);
 }
 
@@ -423,15 +423,15 @@ static void test_contain_random_slope(void **state)
         zz[2 * i + 1] = d.wz[i];
     }
     double sig[4] = {1.0, 0.1, 0.1, 0.5};
-    d.terms[0] = (ddf_reterm){2, G, d.lev[0], zz, sig};
-    ddf_model m = design_model(&d, 1);
+    d.terms[0] = (stats_ddf_reterm){2, G, d.lev[0], zz, sig};
+    stats_ddf_model m = design_model(&d, 1);
     static const char *const vw[] = {"w"}, *const vg[] = {"g"}, *const vwg[] = {"w", "g"};
     size_t c0 = 0, c1 = 1, col0 = 0, col1 = 1;
-    ddf_term fix[2] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0}, {"w", 1, &c1, 1, vw, NULL, NULL, 0}};
+    stats_ddf_term fix[2] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0}, {"w", 1, &c1, 1, vw, NULL, NULL, 0}};
     /* given slope first: the fewer-variables-first rule must still take g first */
-    ddf_reffect eff[2] = {{0, 1, &col1, 2, vwg}, {0, 1, &col0, 1, vg}};
+    stats_ddf_reffect eff[2] = {{0, 1, &col1, 2, vwg}, {0, 1, &col0, 1, vg}};
     double df[2];
-    assert_int_equal(ddf_contain(&m, 2, fix, 2, eff, df), DDF_OK);
+    assert_int_equal(stats_ddf_contain(&m, 2, fix, 2, eff, df), STATS_DDF_OK);
     assert_true(df[0] == (double)(G - 1)); /* min(G - 1, G - 1) */
     assert_true(df[1] == (double)(G - 1)); /* w*g adds G - 1 (w itself is in span already) */
 }
@@ -488,8 +488,8 @@ static void test_contain_unbalanced(void **state)
         }
     }
     double sig[4] = {1.0, 0.0, 0.0, 1.0};
-    ddf_reterm term = {2, G, lev, zz, sig};
-    ddf_model m;
+    stats_ddf_reterm term = {2, G, lev, zz, sig};
+    stats_ddf_model m;
     memset(&m, 0, sizeof m);
     m.n = n;
     m.p = 3;
@@ -498,12 +498,12 @@ static void test_contain_unbalanced(void **state)
     m.terms = &term;
     static const char *const vb[] = {"b"}, *const vw[] = {"w"}, *const vg[] = {"g"}, *const vwg[] = {"w", "g"};
     size_t c0 = 0, c1 = 1, c2 = 2, col0 = 0, col1 = 1;
-    ddf_term fix[3] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0},
+    stats_ddf_term fix[3] = {{"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0},
                        {"b", 1, &c1, 1, vb, NULL, NULL, 0},
                        {"w", 1, &c2, 1, vw, NULL, NULL, 0}};
-    ddf_reffect eff[2] = {{0, 1, &col0, 1, vg}, {0, 1, &col1, 2, vwg}};
+    stats_ddf_reffect eff[2] = {{0, 1, &col0, 1, vg}, {0, 1, &col1, 2, vwg}};
     double df[3];
-    assert_int_equal(ddf_contain(&m, 3, fix, 2, eff, df), DDF_OK);
+    assert_int_equal(stats_ddf_contain(&m, 3, fix, 2, eff, df), STATS_DDF_OK);
     /* dense prefixes: [X], [X Z_g], [X Z_g Z_wg] */
     size_t mcol[3] = {3, 3 + G, 3 + 2 * G}, rk[3];
     for (size_t s = 0; s < 3; s++) {
@@ -550,8 +550,8 @@ static void test_contain_split_plot(void **state)
                 lbv[i] = b * NV + v;
             }
     double s1 = 2.0, s2 = 3.0;
-    ddf_reterm terms[2] = {{1, NB * NV, lbv, one, &s2}, {1, NB, lb, one, &s1}};
-    ddf_model m;
+    stats_ddf_reterm terms[2] = {{1, NB * NV, lbv, one, &s2}, {1, NB, lb, one, &s1}};
+    stats_ddf_model m;
     memset(&m, 0, sizeof m);
     m.n = N;
     m.p = P;
@@ -561,12 +561,12 @@ static void test_contain_split_plot(void **state)
     static const char *const vV[] = {"V"}, *const vN[] = {"N"}, *const vVN[] = {"V", "N"},
                              *const vB[] = {"B"}, *const vBV[] = {"B", "V"};
     size_t ci[1] = {0}, cv[2] = {1, 2}, cn[3] = {3, 4, 5}, cvn[6] = {6, 7, 8, 9, 10, 11}, col0 = 0;
-    ddf_term fix[4] = {{"(Intercept)", 1, ci, 0, NULL, NULL, NULL, 0}, {"V", 2, cv, 1, vV, NULL, NULL, 0}, {"N", 3, cn, 1, vN, NULL, NULL, 0},
+    stats_ddf_term fix[4] = {{"(Intercept)", 1, ci, 0, NULL, NULL, NULL, 0}, {"V", 2, cv, 1, vV, NULL, NULL, 0}, {"N", 3, cn, 1, vN, NULL, NULL, 0},
                        {"V:N", 6, cvn, 2, vVN, NULL, NULL, 0}};
     /* lme4 orders the B:V term first; the rule orders by variable count itself. */
-    ddf_reffect eff[2] = {{0, 1, &col0, 2, vBV}, {1, 1, &col0, 1, vB}};
+    stats_ddf_reffect eff[2] = {{0, 1, &col0, 2, vBV}, {1, 1, &col0, 1, vB}};
     double df[4];
-    assert_int_equal(ddf_contain(&m, 4, fix, 2, eff, df), DDF_OK);
+    assert_int_equal(stats_ddf_contain(&m, 4, fix, 2, eff, df), STATS_DDF_OK);
     assert_true(df[0] == 5.0 && df[1] == 10.0 && df[2] == 45.0 && df[3] == 45.0);
 
     /* Type III with containment: F for a single coefficient is beta^2 / C_jj. */
@@ -579,12 +579,12 @@ static void test_contain_split_plot(void **state)
     m.beta = beta;
     m.vcov = vcov;
     m.sigma2 = 2.385;
-    ddf_term one_t = {"V:N one", 1, &cvn[2], 2, vVN, NULL, NULL, 0};
-    ddf_ftest row;
+    stats_ddf_term one_t = {"V:N one", 1, &cvn[2], 2, vVN, NULL, NULL, 0};
+    stats_ddf_ftest row;
     double one_df, one_L[P] = {0};
     one_L[8] = 1.0;
-    assert_int_equal(ddf_contain(&m, 1, &one_t, 2, eff, &one_df), DDF_OK);
-    assert_int_equal(ddf_wald_ftest(P, beta, vcov, one_L, 1, one_df, m.sigma2, &row), DDF_OK);
+    assert_int_equal(stats_ddf_contain(&m, 1, &one_t, 2, eff, &one_df), STATS_DDF_OK);
+    assert_int_equal(stats_ddf_wald_ftest(P, beta, vcov, one_L, 1, one_df, m.sigma2, &row), STATS_DDF_OK);
     double f = beta[8] * beta[8] / vcov[8 * P + 8];
     assert_true(rm_rel(row.f_value, f) < 1e-14);
     assert_true(row.den_df == 45.0 && row.num_df == 1.0);
@@ -593,8 +593,8 @@ static void test_contain_split_plot(void **state)
     /* and the matching Wald t */
     double l[P] = {0};
     l[8] = 1.0;
-    ddf_ttest t;
-    assert_int_equal(ddf_wald_contrast(P, beta, vcov, l, 45.0, &t), DDF_OK);
+    stats_ddf_ttest t;
+    assert_int_equal(stats_ddf_wald_contrast(P, beta, vcov, l, 45.0, &t), STATS_DDF_OK);
     assert_true(rm_rel(t.t * t.t, f) < 1e-14);
     assert_true(fabs(t.p - row.p_value) < 1e-14);
 }
@@ -612,34 +612,34 @@ static void test_tails(void **state)
         double c2 = 1.0 - t / sqrt(2.0 + t * t);
         if (t > 10.0) /* avoid the cancellation in the closed form itself */
             c2 = 2.0 / (sqrt(2.0 + t * t) * (sqrt(2.0 + t * t) + t));
-        assert_true(rm_rel(ddf_pvalue_t(t, 1.0), c1) < 1e-12);
-        assert_true(rm_rel(ddf_pvalue_t(-t, 2.0), c2) < 1e-12);
-        assert_true(rm_rel(ddf_pvalue_t(t, INFINITY), erfc(t / M_SQRT2)) < 1e-15 || t > 30.0);
+        assert_true(rm_rel(stats_ddf_pvalue_t(t, 1.0), c1) < 1e-12);
+        assert_true(rm_rel(stats_ddf_pvalue_t(-t, 2.0), c2) < 1e-12);
+        assert_true(rm_rel(stats_ddf_pvalue_t(t, INFINITY), erfc(t / M_SQRT2)) < 1e-15 || t > 30.0);
     }
     /* Against GSL's cdf where that is accurate (moderate arguments). */
     const double dfs[] = {3.5, 24.0, 161.00000005, 6149.25};
     for (size_t i = 0; i < 4; i++) {
         for (double t = 0.25; t < 6.0; t += 1.1) {
-            assert_true(fabs(ddf_pvalue_t(t, dfs[i]) - 2.0 * gsl_cdf_tdist_Q(t, dfs[i])) < 1e-9);
-            assert_true(fabs(ddf_pvalue_f(t, 3.0, dfs[i]) - gsl_cdf_fdist_Q(t, 3.0, dfs[i])) < 1e-11);
+            assert_true(fabs(stats_ddf_pvalue_t(t, dfs[i]) - 2.0 * gsl_cdf_tdist_Q(t, dfs[i])) < 1e-9);
+            assert_true(fabs(stats_ddf_pvalue_f(t, 3.0, dfs[i]) - gsl_cdf_fdist_Q(t, 3.0, dfs[i])) < 1e-11);
         }
-        double q = ddf_qt(0.975, dfs[i]);
-        assert_true(fabs(ddf_pvalue_t(q, dfs[i]) - 0.05) < 1e-12);
+        double q = stats_ddf_qt(0.975, dfs[i]);
+        assert_true(fabs(stats_ddf_pvalue_t(q, dfs[i]) - 0.05) < 1e-12);
     }
     /* df = 1 and 2 quantiles in closed form. */
-    assert_true(rm_rel(ddf_qt(0.9, 1.0), tan(M_PI * 0.4)) < 1e-13);
-    assert_true(rm_rel(ddf_qt(0.2, 2.0), (0.4 - 1.0) / sqrt(2.0 * 0.2 * 0.8)) < 1e-13);
-    assert_true(rm_rel(ddf_qt(0.975, INFINITY), 1.959963984540054) < 1e-14);
+    assert_true(rm_rel(stats_ddf_qt(0.9, 1.0), tan(M_PI * 0.4)) < 1e-13);
+    assert_true(rm_rel(stats_ddf_qt(0.2, 2.0), (0.4 - 1.0) / sqrt(2.0 * 0.2 * 0.8)) < 1e-13);
+    assert_true(rm_rel(stats_ddf_qt(0.975, INFINITY), 1.959963984540054) < 1e-14);
     /* F far tail: R's pf for sim_main_REML's pitch_type row (4.17e-314, a subnormal). */
-    double pf = ddf_pvalue_f(410.5633568924392, 4.0, 6171.314563543452);
+    double pf = stats_ddf_pvalue_f(410.5633568924392, 4.0, 6171.314563543452);
     assert_true(rm_rel(pf, 4.1689231667e-314) < 1e-6);
-    assert_true(rm_rel(ddf_pvalue_f(2.385, 2.0, INFINITY), exp(-2.385)) < 1e-14); /* chi2(2)/2 */
-    assert_true(ddf_pvalue_f(0.0, 2.0, 5.0) == 1.0 && ddf_pvalue_f(INFINITY, 2.0, 5.0) == 0.0);
-    assert_true(ddf_pvalue_t(INFINITY, 5.0) == 0.0 && ddf_pvalue_t(0.0, 5.0) == 1.0);
+    assert_true(rm_rel(stats_ddf_pvalue_f(2.385, 2.0, INFINITY), exp(-2.385)) < 1e-14); /* chi2(2)/2 */
+    assert_true(stats_ddf_pvalue_f(0.0, 2.0, 5.0) == 1.0 && stats_ddf_pvalue_f(INFINITY, 2.0, 5.0) == 0.0);
+    assert_true(stats_ddf_pvalue_t(INFINITY, 5.0) == 0.0 && stats_ddf_pvalue_t(0.0, 5.0) == 1.0);
     /* bad arguments */
-    assert_true(isnan(ddf_pvalue_t(1.0, 0.0)) && isnan(ddf_pvalue_t(NAN, 3.0)));
-    assert_true(isnan(ddf_pvalue_f(1.0, -1.0, 3.0)) && isnan(ddf_pvalue_f(1.0, 1.0, 0.0)));
-    assert_true(isnan(ddf_qt(1.0, 3.0)) && isnan(ddf_qt(0.5, -2.0)));
+    assert_true(isnan(stats_ddf_pvalue_t(1.0, 0.0)) && isnan(stats_ddf_pvalue_t(NAN, 3.0)));
+    assert_true(isnan(stats_ddf_pvalue_f(1.0, -1.0, 3.0)) && isnan(stats_ddf_pvalue_f(1.0, 1.0, 0.0)));
+    assert_true(isnan(stats_ddf_qt(1.0, 3.0)) && isnan(stats_ddf_qt(0.5, -2.0)));
 }
 
 /* ---- error paths -------------------------------------------------------------------- */
@@ -673,111 +673,111 @@ static int toy_vcov(void *ctx, const double *vp, double *v)
 static void test_errors(void **state)
 {
     (void)state;
-    for (int c = 0; c < DDF_STATUS_COUNT; c++)
-        assert_true(strlen(ddf_strerror(c)) > 0 && strcmp(ddf_strerror(c), "unknown status") != 0);
-    assert_string_equal(ddf_strerror(-1), "unknown status");
-    assert_string_equal(ddf_strerror(DDF_STATUS_COUNT), "unknown status");
+    for (int c = 0; c < STATS_DDF_STATUS_COUNT; c++)
+        assert_true(strlen(stats_ddf_strerror(c)) > 0 && strcmp(stats_ddf_strerror(c), "unknown status") != 0);
+    assert_string_equal(stats_ddf_strerror(-1), "unknown status");
+    assert_string_equal(stats_ddf_strerror(STATS_DDF_STATUS_COUNT), "unknown status");
 
     toy ty = {0, 0, 0};
     double beta[2] = {1.2, -0.4}, vp[2] = {0.8, 1.1}, vc[4];
     assert_int_equal(toy_vcov(&ty, vp, vc), 0);
     double x[6] = {1, 0.5, 1, -0.3, 1, 2.0};
-    ddf_model m = {.n = 3, .p = 2, .x = x, .beta = beta, .vcov = vc, .reml = 1, .sigma2 = 1.21, .nvarpar = 2,
+    stats_ddf_model m = {.n = 3, .p = 2, .x = x, .beta = beta, .vcov = vc, .reml = 1, .sigma2 = 1.21, .nvarpar = 2,
                    .varpar = vp, .devfun_vp = toy_dev, .vcov_vp = toy_vcov, .ctx = &ty};
-    ddf_satt *s = NULL;
-    assert_int_equal(ddf_satt_alloc(NULL, &s), DDF_E_ARG);
-    assert_int_equal(ddf_satt_alloc(&m, NULL), DDF_E_ARG);
-    ddf_model bad = m;
+    stats_ddf_satt *s = NULL;
+    assert_int_equal(stats_ddf_satt_alloc(NULL, &s), STATS_DDF_E_ARG);
+    assert_int_equal(stats_ddf_satt_alloc(&m, NULL), STATS_DDF_E_ARG);
+    stats_ddf_model bad = m;
     bad.sigma2 = 0.0;
-    assert_int_equal(ddf_satt_alloc(&bad, &s), DDF_E_ARG);
+    assert_int_equal(stats_ddf_satt_alloc(&bad, &s), STATS_DDF_E_ARG);
     bad = m;
     bad.devfun_vp = NULL;
-    assert_int_equal(ddf_satt_alloc(&bad, &s), DDF_E_ARG);
+    assert_int_equal(stats_ddf_satt_alloc(&bad, &s), STATS_DDF_E_ARG);
     ty.fail_dev = 1;
-    assert_int_equal(ddf_satt_alloc(&m, &s), DDF_E_CALLBACK);
+    assert_int_equal(stats_ddf_satt_alloc(&m, &s), STATS_DDF_E_CALLBACK);
     ty.fail_dev = 0;
     ty.fail_vcov = 1;
-    assert_int_equal(ddf_satt_alloc(&m, &s), DDF_E_CALLBACK);
+    assert_int_equal(stats_ddf_satt_alloc(&m, &s), STATS_DDF_E_CALLBACK);
     ty.fail_vcov = 0;
     ty.nan_dev = 1;
-    assert_int_equal(ddf_satt_alloc(&m, &s), DDF_E_NUMERIC);
+    assert_int_equal(stats_ddf_satt_alloc(&m, &s), STATS_DDF_E_NUMERIC);
     assert_null(s);
     ty.nan_dev = 0;
-    assert_int_equal(ddf_satt_alloc(&m, &s), DDF_OK);
+    assert_int_equal(stats_ddf_satt_alloc(&m, &s), STATS_DDF_OK);
     /* The toy in closed form: H = diag(6, d2/ds2 of 40 log s + 25/s^2) at (0.8, 1.1). */
-    const double *a = ddf_satt_vcov_varpar(s);
+    const double *a = stats_ddf_satt_vcov_varpar(s);
     double hs = -40.0 / (1.1 * 1.1) + 150.0 / pow(1.1, 4);
     assert_true(rm_rel(a[0], 2.0 / 6.0) < 1e-8 && fabs(a[1]) < 1e-8 && rm_rel(a[3], 2.0 / hs) < 1e-8);
     /* df of l = e_1: var = s^2 (1 + th^2), g = (2 th s^2, 2 s (1 + th^2)). */
     double l[2] = {1.0, 0.0}, var = 1.21 * 1.64, g0 = 2 * 0.8 * 1.21, g1 = 2 * 1.1 * 1.64;
-    ddf_ttest t;
-    assert_int_equal(ddf_satt_contrast(s, l, &t), DDF_OK);
+    stats_ddf_ttest t;
+    assert_int_equal(stats_ddf_satt_contrast(s, l, &t), STATS_DDF_OK);
     assert_true(rm_rel(t.df, 2 * var * var / (g0 * g0 * 2.0 / 6.0 + g1 * g1 * 2.0 / hs)) < 1e-8);
-    assert_int_equal(ddf_satt_contrast(NULL, l, &t), DDF_E_ARG);
-    assert_int_equal(ddf_satt_contrast(s, NULL, &t), DDF_E_ARG);
+    assert_int_equal(stats_ddf_satt_contrast(NULL, l, &t), STATS_DDF_E_ARG);
+    assert_int_equal(stats_ddf_satt_contrast(s, NULL, &t), STATS_DDF_E_ARG);
     double zero[2] = {0.0, 0.0}, nanl[2] = {NAN, 1.0};
-    assert_int_equal(ddf_satt_contrast(s, zero, &t), DDF_E_SINGULAR);
-    assert_int_equal(ddf_satt_contrast(s, nanl, &t), DDF_E_ARG);
+    assert_int_equal(stats_ddf_satt_contrast(s, zero, &t), STATS_DDF_E_SINGULAR);
+    assert_int_equal(stats_ddf_satt_contrast(s, nanl, &t), STATS_DDF_E_ARG);
     double dfv;
-    assert_int_equal(ddf_satt_df(NULL, l, &dfv), DDF_E_ARG);
-    assert_int_equal(ddf_satt_df(s, zero, &dfv), DDF_E_SINGULAR);
-    ddf_ftest f;
-    assert_int_equal(ddf_satt_ftest(s, zero, 1, &f), DDF_E_SINGULAR);
-    assert_int_equal(ddf_satt_ftest(s, l, 0, &f), DDF_E_ARG);
+    assert_int_equal(stats_ddf_satt_df(NULL, l, &dfv), STATS_DDF_E_ARG);
+    assert_int_equal(stats_ddf_satt_df(s, zero, &dfv), STATS_DDF_E_SINGULAR);
+    stats_ddf_ftest f;
+    assert_int_equal(stats_ddf_satt_ftest(s, zero, 1, &f), STATS_DDF_E_SINGULAR);
+    assert_int_equal(stats_ddf_satt_ftest(s, l, 0, &f), STATS_DDF_E_ARG);
     /* A repeated row: rank 1, tested on its one direction with num_df 1. */
     double L2[4] = {1.0, 0.0, 2.0, 0.0};
-    assert_int_equal(ddf_satt_ftest(s, L2, 2, &f), DDF_OK);
+    assert_int_equal(stats_ddf_satt_ftest(s, L2, 2, &f), STATS_DDF_OK);
     assert_true(f.num_df == 1.0 && rm_rel(f.f_value, t.t * t.t) < 1e-12 && rm_rel(f.den_df, t.df) < 1e-8);
-    ddf_satt_free(s);
-    ddf_satt_free(NULL);
+    stats_ddf_satt_free(s);
+    stats_ddf_satt_free(NULL);
     size_t nn = 9, nz = 9;
-    ddf_satt_hessian_notes(NULL, &nn, &nz);
+    stats_ddf_satt_hessian_notes(NULL, &nn, &nz);
     assert_true(nn == 0 && nz == 0);
-    assert_null(ddf_satt_vcov_varpar(NULL));
+    assert_null(stats_ddf_satt_vcov_varpar(NULL));
 
     /* Kenward-Roger argument errors. */
     size_t lev[3] = {0, 1, 1};
     double one[3] = {1, 1, 1}, sg = 0.7;
-    ddf_reterm term = {1, 2, lev, one, &sg};
+    stats_ddf_reterm term = {1, 2, lev, one, &sg};
     m.nterms = 1;
     m.terms = &term;
-    ddf_kr *k = NULL;
-    assert_int_equal(ddf_kr_alloc(&m, NULL), DDF_E_ARG);
-    assert_int_equal(ddf_kr_alloc(NULL, &k), DDF_E_ARG);
+    stats_ddf_kr *k = NULL;
+    assert_int_equal(stats_ddf_kr_alloc(&m, NULL), STATS_DDF_E_ARG);
+    assert_int_equal(stats_ddf_kr_alloc(NULL, &k), STATS_DDF_E_ARG);
     bad = m;
     bad.reml = 0;
-    assert_int_equal(ddf_kr_alloc(&bad, &k), DDF_E_NOTREML);
+    assert_int_equal(stats_ddf_kr_alloc(&bad, &k), STATS_DDF_E_NOTREML);
     bad = m;
     bad.nterms = 0;
-    assert_int_equal(ddf_kr_alloc(&bad, &k), DDF_E_ARG);
+    assert_int_equal(stats_ddf_kr_alloc(&bad, &k), STATS_DDF_E_ARG);
     size_t badlev[3] = {0, 2, 1};
-    ddf_reterm tb = term;
+    stats_ddf_reterm tb = term;
     tb.level = badlev;
     bad = m;
     bad.terms = &tb;
-    assert_int_equal(ddf_kr_alloc(&bad, &k), DDF_E_ARG);
+    assert_int_equal(stats_ddf_kr_alloc(&bad, &k), STATS_DDF_E_ARG);
     double neg = -0.5;
     tb = term;
     tb.sigma = &neg;
     bad.terms = &tb;
-    assert_int_equal(ddf_kr_alloc(&bad, &k), DDF_E_SINGULAR);
+    assert_int_equal(stats_ddf_kr_alloc(&bad, &k), STATS_DDF_E_SINGULAR);
     assert_null(k);
-    assert_int_equal(ddf_kr_alloc(&m, &k), DDF_OK);
-    assert_int_equal(ddf_kr_contrast(k, zero, &t), DDF_E_SINGULAR);
-    assert_int_equal(ddf_kr_contrast(k, NULL, &t), DDF_E_ARG);
-    assert_int_equal(ddf_kr_ftest(k, zero, 1, &f), DDF_E_SINGULAR);
-    assert_int_equal(ddf_kr_ftest(k, L2, 2, &f), DDF_E_SINGULAR); /* rank-deficient L */
-    assert_int_equal(ddf_kr_ftest(k, l, 0, &f), DDF_E_ARG);
-    assert_int_equal(ddf_kr_df(NULL, l, &dfv), DDF_E_ARG);
-    ddf_kr_free(k);
-    ddf_kr_free(NULL);
-    assert_null(ddf_kr_vcov_adj(NULL));
+    assert_int_equal(stats_ddf_kr_alloc(&m, &k), STATS_DDF_OK);
+    assert_int_equal(stats_ddf_kr_contrast(k, zero, &t), STATS_DDF_E_SINGULAR);
+    assert_int_equal(stats_ddf_kr_contrast(k, NULL, &t), STATS_DDF_E_ARG);
+    assert_int_equal(stats_ddf_kr_ftest(k, zero, 1, &f), STATS_DDF_E_SINGULAR);
+    assert_int_equal(stats_ddf_kr_ftest(k, L2, 2, &f), STATS_DDF_E_SINGULAR); /* rank-deficient L */
+    assert_int_equal(stats_ddf_kr_ftest(k, l, 0, &f), STATS_DDF_E_ARG);
+    assert_int_equal(stats_ddf_kr_df(NULL, l, &dfv), STATS_DDF_E_ARG);
+    stats_ddf_kr_free(k);
+    stats_ddf_kr_free(NULL);
+    assert_null(stats_ddf_kr_vcov_adj(NULL));
 
     /* Size caps: a crossed design whose one block has more columns than allowed. */
     {
-        /* n x (n + 1) cells is above DDF_CONTAIN_MAX_CELLS, n columns above the KR cap */
-        size_t n = DDF_KR_MAX_BLOCK_COLS + 2;
-        while ((double)n * (double)(n + 1) <= (double)DDF_CONTAIN_MAX_CELLS)
+        /* n x (n + 1) cells is above STATS_DDF_CONTAIN_MAX_CELLS, n columns above the KR cap */
+        size_t n = STATS_DDF_KR_MAX_BLOCK_COLS + 2;
+        while ((double)n * (double)(n + 1) <= (double)STATS_DDF_CONTAIN_MAX_CELLS)
             n += 500;
         size_t *la = malloc(n * sizeof *la), *lb2 = malloc(n * sizeof *lb2);
         double *ones = malloc(n * sizeof *ones), *xx = malloc(n * sizeof *xx);
@@ -788,18 +788,18 @@ static void test_errors(void **state)
             xx[i] = 1.0;
         }
         double s1 = 1.0, b1 = 0.3, v1 = 0.01;
-        ddf_reterm tt[2] = {{1, n, la, ones, &s1}, {1, 1, lb2, ones, &s1}};
-        ddf_model big = {.n = n, .p = 1, .x = xx, .beta = &b1, .vcov = &v1, .reml = 1, .sigma2 = 1.0,
+        stats_ddf_reterm tt[2] = {{1, n, la, ones, &s1}, {1, 1, lb2, ones, &s1}};
+        stats_ddf_model big = {.n = n, .p = 1, .x = xx, .beta = &b1, .vcov = &v1, .reml = 1, .sigma2 = 1.0,
                          .nterms = 2, .terms = tt};
-        assert_int_equal(ddf_kr_alloc(&big, &k), DDF_E_TOO_LARGE);
+        assert_int_equal(stats_ddf_kr_alloc(&big, &k), STATS_DDF_E_TOO_LARGE);
         size_t col0 = 0;
-        ddf_reffect e[2] = {{0, 1, &col0, 0, NULL}, {1, 1, &col0, 0, NULL}}; /* two groupings: dense */
+        stats_ddf_reffect e[2] = {{0, 1, &col0, 0, NULL}, {1, 1, &col0, 0, NULL}}; /* two groupings: dense */
         double df1;
         size_t c0 = 0;
-        ddf_term ft = {"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0};
-        assert_int_equal(ddf_contain(&big, 1, &ft, 2, e, &df1), DDF_E_TOO_LARGE);
+        stats_ddf_term ft = {"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0};
+        assert_int_equal(stats_ddf_contain(&big, 1, &ft, 2, e, &df1), STATS_DDF_E_TOO_LARGE);
         /* one grouping: the blockwise path has no cap; n groups of one row leave no residual */
-        assert_int_equal(ddf_contain(&big, 1, &ft, 1, e, &df1), DDF_OK);
+        assert_int_equal(stats_ddf_contain(&big, 1, &ft, 1, e, &df1), STATS_DDF_OK);
         assert_true(df1 == (double)(n - 1));
         free(la);
         free(lb2);
@@ -809,33 +809,33 @@ static void test_errors(void **state)
     /* containment argument errors */
     {
         size_t c0 = 0, col0 = 0, col9 = 9;
-        ddf_term ft = {"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0};
-        ddf_reffect e = {0, 1, &col0, 0, NULL}, e2 = {3, 1, &col0, 0, NULL}, e3 = {0, 1, &col9, 0, NULL};
+        stats_ddf_term ft = {"(Intercept)", 1, &c0, 0, NULL, NULL, NULL, 0};
+        stats_ddf_reffect e = {0, 1, &col0, 0, NULL}, e2 = {3, 1, &col0, 0, NULL}, e3 = {0, 1, &col9, 0, NULL};
         double df1;
-        assert_int_equal(ddf_contain(NULL, 1, &ft, 1, &e, &df1), DDF_E_ARG);
-        assert_int_equal(ddf_contain(&m, 1, &ft, 1, &e2, &df1), DDF_E_ARG);
-        assert_int_equal(ddf_contain(&m, 1, &ft, 1, &e3, &df1), DDF_E_ARG);
-        assert_int_equal(ddf_contain(&m, 1, &ft, 1, &e, NULL), DDF_E_ARG);
-        assert_int_equal(ddf_wald_contrast(2, beta, vc, l, 0.0, &t), DDF_E_ARG);
-        assert_int_equal(ddf_wald_contrast(2, beta, vc, zero, 5.0, &t), DDF_E_SINGULAR);
-        assert_int_equal(ddf_wald_ftest(2, beta, vc, zero, 1, 5.0, 1.0, &f), DDF_E_SINGULAR);
-        assert_int_equal(ddf_wald_ftest(2, beta, vc, l, 1, -1.0, 1.0, &f), DDF_E_ARG);
+        assert_int_equal(stats_ddf_contain(NULL, 1, &ft, 1, &e, &df1), STATS_DDF_E_ARG);
+        assert_int_equal(stats_ddf_contain(&m, 1, &ft, 1, &e2, &df1), STATS_DDF_E_ARG);
+        assert_int_equal(stats_ddf_contain(&m, 1, &ft, 1, &e3, &df1), STATS_DDF_E_ARG);
+        assert_int_equal(stats_ddf_contain(&m, 1, &ft, 1, &e, NULL), STATS_DDF_E_ARG);
+        assert_int_equal(stats_ddf_wald_contrast(2, beta, vc, l, 0.0, &t), STATS_DDF_E_ARG);
+        assert_int_equal(stats_ddf_wald_contrast(2, beta, vc, zero, 5.0, &t), STATS_DDF_E_SINGULAR);
+        assert_int_equal(stats_ddf_wald_ftest(2, beta, vc, zero, 1, 5.0, 1.0, &f), STATS_DDF_E_SINGULAR);
+        assert_int_equal(stats_ddf_wald_ftest(2, beta, vc, l, 1, -1.0, 1.0, &f), STATS_DDF_E_ARG);
     }
     /* type 3 contrast errors */
     {
         double xs[6] = {1, 0.5, 1, -0.3, 1, 2.0}, xsing[6] = {1, 1, 1, 1, 1, 1}, Lo[4];
         size_t c0 = 0, c1 = 1, nr[2];
         static const char *const va[] = {"a"}, *const vb2[] = {"b"};
-        ddf_term t2[2] = {{"a", 1, &c1, 1, va, NULL, NULL, 0}, {"b", 1, &c0, 1, vb2, NULL, NULL, 0}};
-        assert_int_equal(ddf_type3_contrasts(3, 2, NULL, 0, NULL, NULL, 1, t2, Lo, nr), DDF_E_ARG);
-        assert_int_equal(ddf_type3_contrasts(3, 2, xsing, 0, NULL, NULL, 1, t2, Lo, nr), DDF_E_SINGULAR);
-        assert_int_equal(ddf_type3_contrasts(3, 2, xs, 0, NULL, NULL, 2, t2, Lo, nr), DDF_E_ARG); /* no rdX */
+        stats_ddf_term t2[2] = {{"a", 1, &c1, 1, va, NULL, NULL, 0}, {"b", 1, &c0, 1, vb2, NULL, NULL, 0}};
+        assert_int_equal(stats_ddf_type3_contrasts(3, 2, NULL, 0, NULL, NULL, 1, t2, Lo, nr), STATS_DDF_E_ARG);
+        assert_int_equal(stats_ddf_type3_contrasts(3, 2, xsing, 0, NULL, NULL, 1, t2, Lo, nr), STATS_DDF_E_SINGULAR);
+        assert_int_equal(stats_ddf_type3_contrasts(3, 2, xs, 0, NULL, NULL, 2, t2, Lo, nr), STATS_DDF_E_ARG); /* no rdX */
         size_t c7 = 7;
-        ddf_term tb2 = t2[0];
+        stats_ddf_term tb2 = t2[0];
         tb2.coef = &c7;
-        assert_int_equal(ddf_type3_contrasts(3, 2, xs, 0, NULL, NULL, 1, &tb2, Lo, nr), DDF_E_ARG);
+        assert_int_equal(stats_ddf_type3_contrasts(3, 2, xs, 0, NULL, NULL, 1, &tb2, Lo, nr), STATS_DDF_E_ARG);
         /* single term: type 1, the Doolittle row of a slope after the intercept is (0, 1) */
-        assert_int_equal(ddf_type3_contrasts(3, 2, xs, 0, NULL, NULL, 1, t2, Lo, nr), DDF_OK);
+        assert_int_equal(stats_ddf_type3_contrasts(3, 2, xs, 0, NULL, NULL, 1, t2, Lo, nr), STATS_DDF_OK);
         assert_true(nr[0] == 1 && Lo[0] == 0.0 && Lo[1] == 1.0);
     }
 }

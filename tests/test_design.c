@@ -19,39 +19,39 @@
 #include "stats_fixture.h"
 #include "testutil.h"
 
-static design *build_ok(const char *text, const design_frame *fr)
+static design *build_ok(const char *text, const stats_design_frame *fr)
 {
     formula *f;
-    formula_error fe;
-    assert_int_equal(formula_parse(text, &f, &fe), 0);
+    stats_formula_error fe;
+    assert_int_equal(stats_formula_parse(text, &f, &fe), 0);
     design *d = NULL;
-    design_error de;
-    int rc = design_build(f, fr, &d, &de);
-    if (rc) fprintf(stderr, "'%s': %s: %s\n", text, design_strerror(rc), de.msg);
+    stats_design_error de;
+    int rc = stats_design_build(f, fr, &d, &de);
+    if (rc) fprintf(stderr, "'%s': %s: %s\n", text, stats_design_strerror(rc), de.msg);
     assert_int_equal(rc, 0);
-    formula_free(f);
+    stats_formula_free(f);
     return d;
 }
 
-static int build_err(const char *text, const design_frame *fr, char *msg, size_t len)
+static int build_err(const char *text, const stats_design_frame *fr, char *msg, size_t len)
 {
     formula *f;
-    assert_int_equal(formula_parse(text, &f, NULL), 0);
+    assert_int_equal(stats_formula_parse(text, &f, NULL), 0);
     design *d = (design *)f;
-    design_error de;
-    int rc = design_build(f, fr, &d, &de);
+    stats_design_error de;
+    int rc = stats_design_build(f, fr, &d, &de);
     assert_null(d);
     snprintf(msg, len, "%s", de.msg);
-    formula_free(f);
+    stats_formula_free(f);
     return rc;
 }
 
 static void names_str(const design *d, char *buf, size_t len)
 {
     buf[0] = 0;
-    for (size_t j = 0; j < design_p(d); j++) {
+    for (size_t j = 0; j < stats_design_p(d); j++) {
         if (j) strncat(buf, ",", len - strlen(buf) - 1);
-        strncat(buf, design_colname(d, j), len - strlen(buf) - 1);
+        strncat(buf, stats_design_colname(d, j), len - strlen(buf) - 1);
     }
 }
 
@@ -63,22 +63,22 @@ static const double D1[12] = {10, 2, 2.5, 10, 2, 2.5, 10, 2, 2.5, 10, 2, 2.5};
 static const double Y[12] = {3.2, 4.1, 5.3, 4.4, 6.1, 5.0, 7.9, 6.2, 8.8, 7.1, 9.4, 8.3};
 static const char *G[12] = {"g1", "g1", "g1", "g2", "g2", "g2", "g3", "g3", "g3", "g4", "g4", "g4"};
 
-static design_frame small_frame(design_column *cols)
+static stats_design_frame small_frame(stats_design_column *cols)
 {
-    cols[0] = (design_column){"f1", DESIGN_TEXT, NULL, F1, NULL, 0};
-    cols[1] = (design_column){"f2", DESIGN_TEXT, NULL, F2, NULL, 0};
-    cols[2] = (design_column){"x", DESIGN_NUMERIC, X1, NULL, NULL, 0};
-    cols[3] = (design_column){"d", DESIGN_NUMERIC, D1, NULL, NULL, 0};
-    cols[4] = (design_column){"y", DESIGN_NUMERIC, Y, NULL, NULL, 0};
-    cols[5] = (design_column){"g", DESIGN_TEXT, NULL, G, NULL, 0};
-    return (design_frame){12, 6, cols};
+    cols[0] = (stats_design_column){"f1", STATS_DESIGN_TEXT, NULL, F1, NULL, 0};
+    cols[1] = (stats_design_column){"f2", STATS_DESIGN_TEXT, NULL, F2, NULL, 0};
+    cols[2] = (stats_design_column){"x", STATS_DESIGN_NUMERIC, X1, NULL, NULL, 0};
+    cols[3] = (stats_design_column){"d", STATS_DESIGN_NUMERIC, D1, NULL, NULL, 0};
+    cols[4] = (stats_design_column){"y", STATS_DESIGN_NUMERIC, Y, NULL, NULL, 0};
+    cols[5] = (stats_design_column){"g", STATS_DESIGN_TEXT, NULL, G, NULL, 0};
+    return (stats_design_frame){12, 6, cols};
 }
 
 static void test_coding(void **state)
 {
     (void)state;
-    design_column cols[6];
-    design_frame fr = small_frame(cols);
+    stats_design_column cols[6];
+    stats_design_frame fr = small_frame(cols);
     struct { const char *f, *names; } cases[] = {
         {"y ~ f1", "(Intercept),f1b,f1c"},
         {"y ~ 0 + f1", "f1a,f1b,f1c"},
@@ -97,7 +97,7 @@ static void test_coding(void **state)
         names_str(d, buf, sizeof buf);
         if (strcmp(buf, cases[i].names) != 0) fprintf(stderr, "'%s' -> %s\n", cases[i].f, buf);
         assert_string_equal(buf, cases[i].names);
-        design_free(d);
+        stats_design_free(d);
     }
     /* Values: row 0 is f1 = b, f2 = u, x = 0.5; row 1 is f1 = a, f2 = v, x = 1.25. */
     design *d = build_ok("y ~ f1 * x + f1:f2", &fr);
@@ -105,32 +105,32 @@ static void test_coding(void **state)
     assert_string_equal(buf, "(Intercept),f1b,f1c,x,f1b:x,f1c:x,f1a:f2v,f1b:f2v,f1c:f2v");
     const double r0[9] = {1, 1, 0, 0.5, 0.5, 0, 0, 0, 0};
     const double r1[9] = {1, 0, 0, 1.25, 0, 0, 1, 0, 0};
-    const double *X = design_X(d);
-    assert_int_equal(design_p(d), 9);
+    const double *X = stats_design_X(d);
+    assert_int_equal(stats_design_p(d), 9);
     for (size_t j = 0; j < 9; j++) {
         assert_true(X[j] == r0[j]);
         assert_true(X[9 + j] == r1[j]);
     }
     /* assign: intercept 0, then term numbers in R's order f1, x, f1:x, f1:f2 */
     const size_t assign[9] = {0, 1, 1, 2, 3, 3, 4, 4, 4};
-    for (size_t j = 0; j < 9; j++) assert_int_equal(design_col_term(d, j), assign[j]);
-    assert_int_equal(design_nterms(d), 4);
-    assert_string_equal(design_term_label(d, 2), "f1:x");
-    assert_string_equal(design_term_label(d, 3), "f1:f2");
-    assert_null(design_term_label(d, 4));
-    assert_null(design_colname(d, 9));
-    assert_true(design_has_intercept(d));
-    assert_string_equal(design_response(d), "y");
-    assert_true(design_y(d)[2] == 5.3);
-    assert_int_equal(design_n(d), 12);
-    design_free(d);
+    for (size_t j = 0; j < 9; j++) assert_int_equal(stats_design_col_term(d, j), assign[j]);
+    assert_int_equal(stats_design_nterms(d), 4);
+    assert_string_equal(stats_design_term_label(d, 2), "f1:x");
+    assert_string_equal(stats_design_term_label(d, 3), "f1:f2");
+    assert_null(stats_design_term_label(d, 4));
+    assert_null(stats_design_colname(d, 9));
+    assert_true(stats_design_has_intercept(d));
+    assert_string_equal(stats_design_response(d), "y");
+    assert_true(stats_design_y(d)[2] == 5.3);
+    assert_int_equal(stats_design_n(d), 12);
+    stats_design_free(d);
 }
 
 static void test_levels(void **state)
 {
     (void)state;
-    design_column cols[6];
-    design_frame fr = small_frame(cols);
+    stats_design_column cols[6];
+    stats_design_frame fr = small_frame(cols);
     /* caller's order: c is the reference; an unused level is dropped */
     const char *const order[4] = {"c", "zz", "a", "b"};
     cols[0].levels = order;
@@ -139,81 +139,81 @@ static void test_levels(void **state)
     char buf[128];
     names_str(d, buf, sizeof buf);
     assert_string_equal(buf, "(Intercept),f1a,f1b");
-    assert_string_equal(design_factor_level(d, "f1", 0), "c");
-    assert_string_equal(design_factor_level(d, "f1", 2), "b");
-    assert_null(design_factor_level(d, "f1", 3));
-    assert_null(design_factor_level(d, "x", 0));
-    design_free(d);
+    assert_string_equal(stats_design_factor_level(d, "f1", 0), "c");
+    assert_string_equal(stats_design_factor_level(d, "f1", 2), "b");
+    assert_null(stats_design_factor_level(d, "f1", 3));
+    assert_null(stats_design_factor_level(d, "x", 0));
+    stats_design_free(d);
     const char *const partial[2] = {"a", "b"};
     cols[0].levels = partial;
     cols[0].nlevels = 2;
     char msg[256];
-    assert_int_equal(build_err("y ~ f1 + (1 | g)", &fr, msg, sizeof msg), DESIGN_E_LEVEL);
+    assert_int_equal(build_err("y ~ f1 + (1 | g)", &fr, msg, sizeof msg), STATS_DESIGN_E_LEVEL);
     assert_non_null(strstr(msg, "'c'"));
     cols[0].levels = NULL;
     cols[0].nlevels = 0;
 
     /* random terms: factor lhs coded as R does, group interaction levels first-slowest */
     d = build_ok("y ~ x + (0 + f2 | g) + (1 | f1:f2) + (1 | g)", &fr);
-    assert_int_equal(design_nre(d), 3);
+    assert_int_equal(stats_design_nre(d), 3);
     /* levels 4, 6, 4 increase once, so lme4 reorders by rev(order(nlevels)) */
-    assert_string_equal(design_re_group(d, 0), "f1:f2");
-    assert_string_equal(design_re_group(d, 1), "g");
-    assert_string_equal(design_re_group(d, 2), "g");
-    assert_string_equal(design_re_name(d, 1), "g");
-    assert_string_equal(design_re_name(d, 2), "g.1");
-    assert_int_equal(design_re_k(d, 2), 2);
-    assert_string_equal(design_re_colname(d, 2, 0), "f2u");
-    assert_string_equal(design_re_colname(d, 2, 1), "f2v");
-    assert_int_equal(design_re_k(d, 1), 1);
-    assert_int_equal(design_re_nlevels(d, 0), 6);
-    assert_string_equal(design_re_level(d, 0, 0), "a:u");
-    assert_string_equal(design_re_level(d, 0, 1), "a:v");
-    assert_string_equal(design_re_level(d, 0, 5), "c:v");
-    assert_null(design_re_level(d, 0, 6));
-    assert_int_equal(design_re_index(d, 0)[0], 2);   /* b:u */
-    assert_int_equal(design_re_index(d, 0)[1], 1);   /* a:v */
-    assert_true(design_re_Z(d, 2)[0] == 1.0 && design_re_Z(d, 2)[1] == 0.0);
-    assert_true(design_re_Z(d, 2)[2] == 0.0 && design_re_Z(d, 2)[3] == 1.0);
-    assert_null(design_re_group(d, 3));
-    assert_null(design_re_Z(d, 3));
-    assert_int_equal(design_re_k(d, 3), 0);
-    design_free(d);
+    assert_string_equal(stats_design_re_group(d, 0), "f1:f2");
+    assert_string_equal(stats_design_re_group(d, 1), "g");
+    assert_string_equal(stats_design_re_group(d, 2), "g");
+    assert_string_equal(stats_design_re_name(d, 1), "g");
+    assert_string_equal(stats_design_re_name(d, 2), "g.1");
+    assert_int_equal(stats_design_re_k(d, 2), 2);
+    assert_string_equal(stats_design_re_colname(d, 2, 0), "f2u");
+    assert_string_equal(stats_design_re_colname(d, 2, 1), "f2v");
+    assert_int_equal(stats_design_re_k(d, 1), 1);
+    assert_int_equal(stats_design_re_nlevels(d, 0), 6);
+    assert_string_equal(stats_design_re_level(d, 0, 0), "a:u");
+    assert_string_equal(stats_design_re_level(d, 0, 1), "a:v");
+    assert_string_equal(stats_design_re_level(d, 0, 5), "c:v");
+    assert_null(stats_design_re_level(d, 0, 6));
+    assert_int_equal(stats_design_re_index(d, 0)[0], 2);   /* b:u */
+    assert_int_equal(stats_design_re_index(d, 0)[1], 1);   /* a:v */
+    assert_true(stats_design_re_Z(d, 2)[0] == 1.0 && stats_design_re_Z(d, 2)[1] == 0.0);
+    assert_true(stats_design_re_Z(d, 2)[2] == 0.0 && stats_design_re_Z(d, 2)[3] == 1.0);
+    assert_null(stats_design_re_group(d, 3));
+    assert_null(stats_design_re_Z(d, 3));
+    assert_int_equal(stats_design_re_k(d, 3), 0);
+    stats_design_free(d);
 
     /* a numeric column as a grouping factor sorts numerically */
     d = build_ok("y ~ x + (1 | d)", &fr);
-    assert_string_equal(design_re_level(d, 0, 0), "2");
-    assert_string_equal(design_re_level(d, 0, 1), "2.5");
-    assert_string_equal(design_re_level(d, 0, 2), "10");
-    design_free(d);
+    assert_string_equal(stats_design_re_level(d, 0, 0), "2");
+    assert_string_equal(stats_design_re_level(d, 0, 1), "2.5");
+    assert_string_equal(stats_design_re_level(d, 0, 2), "10");
+    stats_design_free(d);
 }
 
 static void test_errors(void **state)
 {
     (void)state;
-    design_column cols[8];
-    design_frame fr = small_frame(cols);
+    stats_design_column cols[8];
+    stats_design_frame fr = small_frame(cols);
     static const double yc[12] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
     static const double xn[12] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, INFINITY};
-    cols[6] = (design_column){"yc", DESIGN_NUMERIC, yc, NULL, NULL, 0};
-    cols[7] = (design_column){"xn", DESIGN_NUMERIC, xn, NULL, NULL, 0};
+    cols[6] = (stats_design_column){"yc", STATS_DESIGN_NUMERIC, yc, NULL, NULL, 0};
+    cols[7] = (stats_design_column){"xn", STATS_DESIGN_NUMERIC, xn, NULL, NULL, 0};
     fr.ncol = 8;
     struct { const char *f; int rc; const char *msg; } cases[] = {
-        {"nosuch ~ x", DESIGN_E_NO_COLUMN, "nosuch"},
-        {"y ~ nosuch", DESIGN_E_NO_COLUMN, "nosuch"},
-        {"y ~ I(nosuch * 2)", DESIGN_E_NO_COLUMN, "nosuch"},
-        {"y ~ x + (1 | nosuch)", DESIGN_E_NO_COLUMN, "nosuch"},
-        {"f1 ~ x", DESIGN_E_OUTCOME_TEXT, "f1"},
-        {"yc ~ x", DESIGN_E_CONSTANT_OUTCOME, "yc"},
-        {"y ~ I(f1 * 2)", DESIGN_E_TEXT_IN_EXPR, "f1"},
-        {"y ~ xn", DESIGN_E_NONFINITE, "row 12"},
-        {"xn ~ x", DESIGN_E_NONFINITE, "row 12"},
-        {"y ~ factor(xn)", DESIGN_E_NONFINITE, "row 12"},
-        {"y ~ I(x / (x - 0.5))", DESIGN_E_NONFINITE, "row 1"},
-        {"y ~ x + I(2 * x)", DESIGN_E_RANK, "'I(2 * x)' is a linear combination of 'x'"},
-        {"y ~ f1 + I(x - x)", DESIGN_E_RANK, "'I(x - x)' is all zero"},
-        {"y ~ 0 + f1 + f2 + I(x * 0 + 1)", DESIGN_E_RANK, "'f1a', 'f1b', 'f1c'"},
-        {"y ~ x + (1 | f1:f2:x)", DESIGN_E_TOO_MANY_LEVELS, "12 coefficients for 12 rows"},
+        {"nosuch ~ x", STATS_DESIGN_E_NO_COLUMN, "nosuch"},
+        {"y ~ nosuch", STATS_DESIGN_E_NO_COLUMN, "nosuch"},
+        {"y ~ I(nosuch * 2)", STATS_DESIGN_E_NO_COLUMN, "nosuch"},
+        {"y ~ x + (1 | nosuch)", STATS_DESIGN_E_NO_COLUMN, "nosuch"},
+        {"f1 ~ x", STATS_DESIGN_E_OUTCOME_TEXT, "f1"},
+        {"yc ~ x", STATS_DESIGN_E_CONSTANT_OUTCOME, "yc"},
+        {"y ~ I(f1 * 2)", STATS_DESIGN_E_TEXT_IN_EXPR, "f1"},
+        {"y ~ xn", STATS_DESIGN_E_NONFINITE, "row 12"},
+        {"xn ~ x", STATS_DESIGN_E_NONFINITE, "row 12"},
+        {"y ~ factor(xn)", STATS_DESIGN_E_NONFINITE, "row 12"},
+        {"y ~ I(x / (x - 0.5))", STATS_DESIGN_E_NONFINITE, "row 1"},
+        {"y ~ x + I(2 * x)", STATS_DESIGN_E_RANK, "'I(2 * x)' is a linear combination of 'x'"},
+        {"y ~ f1 + I(x - x)", STATS_DESIGN_E_RANK, "'I(x - x)' is all zero"},
+        {"y ~ 0 + f1 + f2 + I(x * 0 + 1)", STATS_DESIGN_E_RANK, "'f1a', 'f1b', 'f1c'"},
+        {"y ~ x + (1 | f1:f2:x)", STATS_DESIGN_E_TOO_MANY_LEVELS, "12 coefficients for 12 rows"},
     };
     char msg[256];
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
@@ -226,28 +226,28 @@ static void test_errors(void **state)
     /* single-level factors: fixed and grouping */
     static const char *one[12] = {"k", "k", "k", "k", "k", "k", "k", "k", "k", "k", "k", "k"};
     cols[5].text = one;
-    assert_int_equal(build_err("y ~ x + (1 | g)", &fr, msg, sizeof msg), DESIGN_E_ONE_LEVEL);
+    assert_int_equal(build_err("y ~ x + (1 | g)", &fr, msg, sizeof msg), STATS_DESIGN_E_ONE_LEVEL);
     assert_non_null(strstr(msg, "grouping factor 'g'"));
-    assert_int_equal(build_err("y ~ x + g", &fr, msg, sizeof msg), DESIGN_E_ONE_LEVEL);
+    assert_int_equal(build_err("y ~ x + g", &fr, msg, sizeof msg), STATS_DESIGN_E_ONE_LEVEL);
     assert_non_null(strstr(msg, "factor 'g'"));
     cols[5].text = G;
     /* empty frame, column without data, NULL arguments */
-    design_frame empty = {0, 8, cols};
-    assert_int_equal(build_err("y ~ x", &empty, msg, sizeof msg), DESIGN_E_EMPTY);
+    stats_design_frame empty = {0, 8, cols};
+    assert_int_equal(build_err("y ~ x", &empty, msg, sizeof msg), STATS_DESIGN_E_EMPTY);
     cols[2].num = NULL;
-    assert_int_equal(build_err("y ~ x", &fr, msg, sizeof msg), DESIGN_E_ARG);
+    assert_int_equal(build_err("y ~ x", &fr, msg, sizeof msg), STATS_DESIGN_E_ARG);
     cols[2].num = X1;
     cols[0].text = NULL;
-    assert_int_equal(build_err("y ~ x + (1 | f1)", &fr, msg, sizeof msg), DESIGN_E_ARG);
+    assert_int_equal(build_err("y ~ x + (1 | f1)", &fr, msg, sizeof msg), STATS_DESIGN_E_ARG);
     cols[0].text = F1;
     formula *f;
-    assert_int_equal(formula_parse("y ~ x", &f, NULL), 0);
+    assert_int_equal(stats_formula_parse("y ~ x", &f, NULL), 0);
     design *d;
-    assert_int_equal(design_build(NULL, &fr, &d, NULL), DESIGN_E_ARG);
-    assert_int_equal(design_build(f, NULL, &d, NULL), DESIGN_E_ARG);
-    assert_int_equal(design_build(f, &fr, NULL, NULL), DESIGN_E_ARG);
-    formula_free(f);
-    design_free(NULL);
+    assert_int_equal(stats_design_build(NULL, &fr, &d, NULL), STATS_DESIGN_E_ARG);
+    assert_int_equal(stats_design_build(f, NULL, &d, NULL), STATS_DESIGN_E_ARG);
+    assert_int_equal(stats_design_build(f, &fr, NULL, NULL), STATS_DESIGN_E_ARG);
+    stats_formula_free(f);
+    stats_design_free(NULL);
 }
 
 /* emmeans' default grid rows times lme4's beta give emmeans' emmean and SE. */
@@ -261,7 +261,7 @@ static void check_grid_dataset(const char *stem)
     TU_REQUIRE_SHARED(path, rel);
     table t;
     table_read(&t, path, jget(ref, "columns"));
-    design_frame fr = {t.n, t.ncol, t.cols};
+    stats_design_frame fr = {t.n, t.ncol, t.cols};
     const cJSON *models = jget(ref, "models");
     size_t checked = 0;
     for (int i = 0; i < cJSON_GetArraySize(models); i++) {
@@ -269,7 +269,7 @@ static void check_grid_dataset(const char *stem)
         const cJSON *pw = cJSON_GetObjectItemCaseSensitive(m, "pairwise");
         if (!cJSON_IsArray(pw) || cJSON_GetArraySize(pw) == 0) continue;
         design *d = build_ok(cJSON_GetStringValue(jget(m, "formula")), &fr);
-        size_t p = design_p(d);
+        size_t p = stats_design_p(d);
         const cJSON *fe = jget(m, "fixef");
         const cJSON *V = jget(jget(m, "vcov_fixef"), "unadjusted");
         for (int k = 0; k < cJSON_GetArraySize(pw); k++) {
@@ -278,14 +278,14 @@ static void check_grid_dataset(const char *stem)
             assert_true(spec[0] == '~');
             const cJSON *em = jget(jget(blk, "satterthwaite"), "emmeans");
             size_t nl;
-            assert_int_equal(design_ref_grid_size(d, spec + 1, &nl), 0);
+            assert_int_equal(stats_design_ref_grid_size(d, spec + 1, &nl), 0);
             assert_int_equal(nl, (size_t)cJSON_GetArraySize(em));
             double *L = calloc(nl * p, sizeof *L);
-            design_error de;
-            assert_int_equal(design_ref_grid(d, spec + 1, L, &de), 0);
+            stats_design_error de;
+            assert_int_equal(stats_design_ref_grid(d, spec + 1, L, &de), 0);
             for (size_t l = 0; l < nl; l++) {
                 const cJSON *e = cJSON_GetArrayItem(em, (int)l);
-                assert_string_equal(design_factor_level(d, spec + 1, l),
+                assert_string_equal(stats_design_factor_level(d, spec + 1, l),
                                     cJSON_GetStringValue(jget(e, "level")));
                 double est = 0, var = 0;
                 for (size_t a = 0; a < p; a++) {
@@ -304,7 +304,7 @@ static void check_grid_dataset(const char *stem)
             }
             free(L);
         }
-        design_free(d);
+        stats_design_free(d);
     }
     assert_true(checked > 0);
     table_free(&t);
@@ -325,14 +325,14 @@ static void test_grid_references(void **state)
 static void test_grid_rules(void **state)
 {
     (void)state;
-    design_column cols[6];
-    design_frame fr = small_frame(cols);
+    stats_design_column cols[6];
+    stats_design_frame fr = small_frame(cols);
     design *d = build_ok("y ~ f1 * f2 + I(x^2)", &fr);
-    size_t nl, p = design_p(d);
-    assert_int_equal(design_ref_grid_size(d, "f2", &nl), 0);
+    size_t nl, p = stats_design_p(d);
+    assert_int_equal(stats_design_ref_grid_size(d, "f2", &nl), 0);
     assert_int_equal(nl, 2);
     double L[2 * 7];
-    assert_int_equal(design_ref_grid(d, "f2", L, NULL), 0);
+    assert_int_equal(stats_design_ref_grid(d, "f2", L, NULL), 0);
     /* columns (Intercept), f1b, f1c, f2v, I(x^2), f1b:f2v, f1c:f2v */
     double xbar = 0;
     for (int i = 0; i < 12; i++) xbar += X1[i];
@@ -344,17 +344,17 @@ static void test_grid_rules(void **state)
     assert_string_equal(buf, "(Intercept),f1b,f1c,f2v,I(x^2),f1b:f2v,f1c:f2v");
     for (size_t l = 0; l < 2; l++)
         for (size_t j = 0; j < p; j++) assert_true(fabs(L[l * p + j] - want[l][j]) < 1e-14);
-    design_error de;
-    assert_int_equal(design_ref_grid(d, "x", L, &de), DESIGN_E_NOT_FACTOR);
+    stats_design_error de;
+    assert_int_equal(stats_design_ref_grid(d, "x", L, &de), STATS_DESIGN_E_NOT_FACTOR);
     assert_non_null(strstr(de.msg, "'x'"));
-    assert_int_equal(design_ref_grid_size(d, "nosuch", &nl), DESIGN_E_NOT_FACTOR);
-    assert_int_equal(design_ref_grid(d, NULL, L, &de), DESIGN_E_NOT_FACTOR);
-    assert_int_equal(design_ref_grid(d, "f1", NULL, &de), DESIGN_E_ARG);
-    assert_int_equal(design_ref_grid_size(d, "f1", NULL), DESIGN_E_ARG);
-    design_free(d);
+    assert_int_equal(stats_design_ref_grid_size(d, "nosuch", &nl), STATS_DESIGN_E_NOT_FACTOR);
+    assert_int_equal(stats_design_ref_grid(d, NULL, L, &de), STATS_DESIGN_E_NOT_FACTOR);
+    assert_int_equal(stats_design_ref_grid(d, "f1", NULL, &de), STATS_DESIGN_E_ARG);
+    assert_int_equal(stats_design_ref_grid_size(d, "f1", NULL), STATS_DESIGN_E_ARG);
+    stats_design_free(d);
 }
 
-/* Four 32-level factors: 32^4 > DESIGN_MAX_GRID_CELLS grid cells. */
+/* Four 32-level factors: 32^4 > STATS_DESIGN_MAX_GRID_CELLS grid cells. */
 static void test_grid_too_large(void **state)
 {
     (void)state;
@@ -362,7 +362,7 @@ static void test_grid_too_large(void **state)
     static char lab[32][16];
     const char **f[4];
     double *y = malloc(N * sizeof *y);
-    design_column cols[5];
+    stats_design_column cols[5];
     uint64_t s = 88172645463325252ULL;
     for (int l = 0; l < 32; l++) snprintf(lab[l], sizeof lab[l], "L%02d", l);
     for (int k = 0; k < 4; k++) {
@@ -376,16 +376,16 @@ static void test_grid_too_large(void **state)
     }
     for (int i = 0; i < N; i++) y[i] = (double)(i % 17) * 0.37;
     static const char *names[4] = {"a", "b", "c", "e"};
-    for (int k = 0; k < 4; k++) cols[k] = (design_column){names[k], DESIGN_TEXT, NULL, f[k], NULL, 0};
-    cols[4] = (design_column){"y", DESIGN_NUMERIC, y, NULL, NULL, 0};
-    design_frame fr = {N, 5, cols};
+    for (int k = 0; k < 4; k++) cols[k] = (stats_design_column){names[k], STATS_DESIGN_TEXT, NULL, f[k], NULL, 0};
+    cols[4] = (stats_design_column){"y", STATS_DESIGN_NUMERIC, y, NULL, NULL, 0};
+    stats_design_frame fr = {N, 5, cols};
     design *d = build_ok("y ~ a + b + c + e", &fr);
-    double *L = malloc(32 * design_p(d) * sizeof *L);
-    design_error de;
-    assert_int_equal(design_ref_grid(d, "a", L, &de), DESIGN_E_TOO_LARGE);
+    double *L = malloc(32 * stats_design_p(d) * sizeof *L);
+    stats_design_error de;
+    assert_int_equal(stats_design_ref_grid(d, "a", L, &de), STATS_DESIGN_E_TOO_LARGE);
     assert_non_null(strstr(de.msg, "1000000"));
     free(L);
-    design_free(d);
+    stats_design_free(d);
     for (int k = 0; k < 4; k++) free(f[k]);
     free(y);
 }
@@ -395,13 +395,13 @@ static void test_grid_too_large(void **state)
 static void test_decomposed(void **state)
 {
     (void)state;
-    design_column cols[6];
-    design_frame fr = small_frame(cols);
+    stats_design_column cols[6];
+    stats_design_frame fr = small_frame(cols);
     design *d = build_ok("y ~ within(x, g) + between(x, g) + (1 | g)", &fr);
     char buf[256];
     names_str(d, buf, sizeof buf);
     assert_string_equal(buf, "(Intercept),within(x, g),between(x, g)");
-    const double *X = design_X(d);
+    const double *X = stats_design_X(d);
     for (size_t i = 0; i < 12; i++) {
         size_t g0 = i / 3 * 3;
         double m = (X1[g0] + X1[g0 + 1] + X1[g0 + 2]) / 3;
@@ -409,20 +409,20 @@ static void test_decomposed(void **state)
         assert_true(fabs(X[i * 3 + 1] - (X1[i] - m)) < 1e-14);
         assert_true(fabs(X[i * 3 + 1] + X[i * 3 + 2] - X1[i]) < 1e-14);
     }
-    design_free(d);
+    stats_design_free(d);
     char msg[256];
-    assert_int_equal(build_err("y ~ within(f1, g)", &fr, msg, sizeof msg), DESIGN_E_TEXT_IN_EXPR);
+    assert_int_equal(build_err("y ~ within(f1, g)", &fr, msg, sizeof msg), STATS_DESIGN_E_TEXT_IN_EXPR);
     assert_non_null(strstr(msg, "within(f1, g)"));
-    assert_int_equal(build_err("y ~ between(x, nosuch)", &fr, msg, sizeof msg), DESIGN_E_NO_COLUMN);
+    assert_int_equal(build_err("y ~ between(x, nosuch)", &fr, msg, sizeof msg), STATS_DESIGN_E_NO_COLUMN);
     assert_non_null(strstr(msg, "nosuch"));
 }
 
 static void test_strerror(void **state)
 {
     (void)state;
-    for (int s = 0; s < DESIGN_STATUS_COUNT; s++) assert_null(strstr(design_strerror(s), "unknown"));
-    assert_non_null(strstr(design_strerror(DESIGN_STATUS_COUNT), "unknown"));
-    assert_non_null(strstr(design_strerror(-1), "unknown"));
+    for (int s = 0; s < STATS_DESIGN_STATUS_COUNT; s++) assert_null(strstr(stats_design_strerror(s), "unknown"));
+    assert_non_null(strstr(stats_design_strerror(STATS_DESIGN_STATUS_COUNT), "unknown"));
+    assert_non_null(strstr(stats_design_strerror(-1), "unknown"));
 }
 
 int main(void)

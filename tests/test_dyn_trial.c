@@ -111,7 +111,7 @@ static void test_static_closed_form(void **state)
         assert_string_equal(r.ball_note, model ? "not a pitching trial: no ball" : "ball_mass_lagrange = 0");
         for (size_t i = 0; i < N; i++) {
             KT_NEAR(r.net[i * NQ + 6], abd, 1e-9 * abd);
-            const double *F = &r.loads[i * DYN_LOAD_NVAL + DYN_LOAD_SHOULDER * DYN_LOAD_NCOMP];
+            const double *F = &r.loads[i * DYN_LOADS_NVAL + DYN_LOADS_SHOULDER * DYN_LOADS_NCOMP];
             KT_NEAR(sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]), w, 1e-9 * w);
         }
         assert_true(r.check <= 1e-9);
@@ -176,8 +176,8 @@ static void test_pitch_engines_agree(void **state)
         assert_non_null(r[model].cyc);
         assert_non_null(r[model].cyc_load);
         /* The cycle's first point is FC's frame, its last MIR's (GH abduction, net). */
-        KT_NEAR(r[model].cyc[0], r[model].net[ev->fc * NQ + DYN_ARM_GH_ABD], 1e-12 * fabs(r[model].cyc[0]));
-        KT_NEAR(r[model].ev[3][0], r[model].net[ev->mir * NQ + DYN_ARM_GH_ABD], 0.0);
+        KT_NEAR(r[model].cyc[0], r[model].net[ev->fc * NQ + DYN_MODEL_ARM_GH_ABD], 1e-12 * fabs(r[model].cyc[0]));
+        KT_NEAR(r[model].ev[3][0], r[model].net[ev->mir * NQ + DYN_MODEL_ARM_GH_ABD], 0.0);
         assert_true(r[model].start_frame == (long long)ev->fc);
     }
     /* Without the ball the two models' net moments are the two engines' own. */

@@ -35,8 +35,8 @@ static void test_against_gsl(void **state)
                 for (size_t j = 0; j <= i; j++)
                     a0[i * n + j] = a0[j * n + i] = next_u(&seed) * (rep % 3 == 0 ? 1e3 : 1.0);
             memcpy(a, a0, n * n * sizeof *a);
-            eigen_jacobi(n, a, w, v, 1e-30);
-            eigen_sort_desc(n, w, v);
+            stats_eigen_jacobi(n, a, w, v, 1e-30);
+            stats_eigen_sort_desc(n, w, v);
             double scale = 0;
             for (size_t i = 0; i < n * n; i++)
                 scale = fmax(scale, fabs(a0[i]));
@@ -80,27 +80,27 @@ static void test_closed_form(void **state)
     (void)state;
     /* [[2, 1], [1, 2]]: eigenvalues 3 and 1, vectors (1, 1)/sqrt 2 and (1, -1)/sqrt 2. */
     double a[4] = {2, 1, 1, 2}, w[2], v[4];
-    eigen_jacobi(2, a, w, v, 1e-30);
-    eigen_sort_desc(2, w, v);
+    stats_eigen_jacobi(2, a, w, v, 1e-30);
+    stats_eigen_sort_desc(2, w, v);
     assert_true(fabs(w[0] - 3) < 1e-15 && fabs(w[1] - 1) < 1e-15);
     assert_true(fabs(fabs(v[0]) - M_SQRT1_2) < 1e-15 && fabs(v[0] - v[2]) < 1e-15);
     assert_true(fabs(v[1] + v[3]) < 1e-15);
     /* a diagonal matrix is left as it is, in its order, with V = I */
     double d[9] = {1, 0, 0, 0, 5, 0, 0, 0, -2}, wd[3], vd[9];
-    eigen_jacobi(3, d, wd, vd, 1e-30);
+    stats_eigen_jacobi(3, d, wd, vd, 1e-30);
     assert_true(wd[0] == 1 && wd[1] == 5 && wd[2] == -2);
     for (size_t i = 0; i < 9; i++)
         assert_true(vd[i] == (i % 4 == 0 ? 1.0 : 0.0));
-    eigen_sort_desc(3, wd, vd);
+    stats_eigen_sort_desc(3, wd, vd);
     assert_true(wd[0] == 5 && wd[1] == 1 && wd[2] == -2);
     assert_true(vd[1] == 1 && vd[3] == 1 && vd[8] == 1);
     /* rtol = 1: no rotation at all (the off-diagonal part is below the whole) */
     double b[4] = {2, 1, 1, 2}, wb[2], vb[4];
-    eigen_jacobi(2, b, wb, vb, 1.0);
+    stats_eigen_jacobi(2, b, wb, vb, 1.0);
     assert_true(wb[0] == 2 && wb[1] == 2 && vb[0] == 1 && vb[1] == 0);
     /* n = 0 touches nothing */
-    eigen_jacobi(0, NULL, NULL, NULL, 1e-30);
-    eigen_sort_desc(0, NULL, NULL);
+    stats_eigen_jacobi(0, NULL, NULL, NULL, 1e-30);
+    stats_eigen_sort_desc(0, NULL, NULL);
 }
 
 int main(void)

@@ -33,8 +33,8 @@ typedef struct {
     double hand[3 * N], ball1[3 * N], ball2[3 * N];
     double heel[3 * N], toe[3 * N];
     double wrist[3 * N];
-    kin_event_input in;
-    kin_event_params p;
+    kin_events_input in;
+    kin_events_params p;
 } trial;
 
 static trial *make_trial(void)
@@ -128,8 +128,8 @@ static trial *make_trial(void)
     return t;
 }
 
-static void expect_event(const kin_event_set *s, kin_event_id id, size_t frame,
-                         kin_event_method m)
+static void expect_event(const kin_events_set *s, kin_events_id id, size_t frame,
+                         kin_events_method m)
 {
     assert_int_equal(s->ev[id].found, 1);
     assert_int_equal(s->ev[id].frame, frame);
@@ -140,28 +140,28 @@ static void expect_event(const kin_event_set *s, kin_event_id id, size_t frame,
 static void test_names(void **state)
 {
     (void)state;
-    const char *unknown = kin_event_strerror(KIN_EVENT_ECOUNT);
-    assert_string_equal(unknown, kin_event_strerror(-1));
-    for (int c = 0; c < KIN_EVENT_ECOUNT; c++) {
-        assert_true(strcmp(kin_event_strerror(c), unknown) != 0);
+    const char *unknown = kin_events_strerror(KIN_EVENTS_ECOUNT);
+    assert_string_equal(unknown, kin_events_strerror(-1));
+    for (int c = 0; c < KIN_EVENTS_ECOUNT; c++) {
+        assert_true(strcmp(kin_events_strerror(c), unknown) != 0);
         for (int d = 0; d < c; d++)
-            assert_true(strcmp(kin_event_strerror(c), kin_event_strerror(d)) != 0);
+            assert_true(strcmp(kin_events_strerror(c), kin_events_strerror(d)) != 0);
     }
-    assert_string_equal(kin_event_name(KIN_EVENT_FC), "FC");
-    assert_string_equal(kin_event_name(KIN_EVENT_MER), "MER");
-    assert_string_equal(kin_event_name(KIN_EVENT_BR), "BR");
-    assert_string_equal(kin_event_name(KIN_EVENT_MIR), "MIR");
-    assert_null(kin_event_name(KIN_EVENT_N));
+    assert_string_equal(kin_events_name(KIN_EVENTS_FC), "FC");
+    assert_string_equal(kin_events_name(KIN_EVENTS_MER), "MER");
+    assert_string_equal(kin_events_name(KIN_EVENTS_BR), "BR");
+    assert_string_equal(kin_events_name(KIN_EVENTS_MIR), "MIR");
+    assert_null(kin_events_name(KIN_EVENTS_N));
     const char *want[] = {"none", "force_plate", "c3d_event", "marker_speed", "ball_markers",
                           "wrist_speed_lag", "angle_extremum", "force_plate_10pct_bw",
                           "force_plate_100pct_bw", "knee_marker_height", "ankle_marker_height"};
-    for (int m = 0; m < KIN_EVM_COUNT; m++)
-        assert_string_equal(kin_event_method_name((kin_event_method)m), want[m]);
-    assert_null(kin_event_method_name(KIN_EVM_COUNT));
-    assert_string_equal(kin_foot_event_name(KIN_FOOT_FP10), "FP10");
-    assert_string_equal(kin_foot_event_name(KIN_FOOT_FP100), "FP100");
-    assert_string_equal(kin_foot_event_name(KIN_FOOT_PKH), "PKH");
-    assert_null(kin_foot_event_name(KIN_FOOT_N));
+    for (int m = 0; m < KIN_EVENTS_EVM_COUNT; m++)
+        assert_string_equal(kin_events_method_name((kin_events_method)m), want[m]);
+    assert_null(kin_events_method_name(KIN_EVENTS_EVM_COUNT));
+    assert_string_equal(kin_events_foot_event_name(KIN_EVENTS_FOOT_FP10), "FP10");
+    assert_string_equal(kin_events_foot_event_name(KIN_EVENTS_FOOT_FP100), "FP100");
+    assert_string_equal(kin_events_foot_event_name(KIN_EVENTS_FOOT_PKH), "PKH");
+    assert_null(kin_events_foot_event_name(KIN_EVENTS_FOOT_N));
 }
 
 /* Plate FC, ball-marker BR, angle extrema: all at the constructed frames; MER settles on the
@@ -170,20 +170,20 @@ static void test_full_trial(void **state)
 {
     (void)state;
     trial *t = make_trial();
-    kin_event_set s;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
-    expect_event(&s, KIN_EVENT_FC, F_FC, KIN_EVM_FORCE_PLATE);
-    expect_event(&s, KIN_EVENT_MER, F_MER, KIN_EVM_ANGLE_EXTREMUM);
-    expect_event(&s, KIN_EVENT_BR, F_BR, KIN_EVM_BALL_MARKERS);
-    expect_event(&s, KIN_EVENT_MIR, F_MIR, KIN_EVM_ANGLE_EXTREMUM);
+    kin_events_set s;
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_OK);
+    expect_event(&s, KIN_EVENTS_FC, F_FC, KIN_EVENTS_EVM_FORCE_PLATE);
+    expect_event(&s, KIN_EVENTS_MER, F_MER, KIN_EVENTS_EVM_ANGLE_EXTREMUM);
+    expect_event(&s, KIN_EVENTS_BR, F_BR, KIN_EVENTS_EVM_BALL_MARKERS);
+    expect_event(&s, KIN_EVENTS_MIR, F_MIR, KIN_EVENTS_EVM_ANGLE_EXTREMUM);
     assert_int_equal(s.iterations, 1);
-    for (int e = 0; e < KIN_EVENT_N; e++)
+    for (int e = 0; e < KIN_EVENTS_N; e++)
         assert_int_equal(s.ev[e].estimated, 0);
     /* One ball marker missing throughout: the other alone is the centroid's stand-in, and
      * it sits 2 cm off the centroid, far below the 5 cm threshold's effect on the frame. */
     t->in.ball2 = NULL;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
-    expect_event(&s, KIN_EVENT_BR, F_BR, KIN_EVM_BALL_MARKERS);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_OK);
+    expect_event(&s, KIN_EVENTS_BR, F_BR, KIN_EVENTS_EVM_BALL_MARKERS);
     free(t);
 }
 
@@ -197,9 +197,9 @@ static void test_plate_sample_rule(void **state)
     for (size_t j = 0; j < 3; j++) {
         for (size_t k = 0; k < N * APF; k++)
             t->fz[k] = k < ks[j] ? 19.99 : 20.01; /* threshold 20 N is exceeded, not met */
-        kin_event_set s;
-        assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
-        assert_int_equal(s.ev[KIN_EVENT_FC].frame, ks[j] / APF);
+        kin_events_set s;
+        assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_OK);
+        assert_int_equal(s.ev[KIN_EVENTS_FC].frame, ks[j] / APF);
     }
     free(t);
 }
@@ -212,20 +212,20 @@ static void test_iteration(void **state)
     trial *t = make_trial();
     t->gh[350] = -4.0; /* provisional MER 350 -> BR 340 -> MER 250 -> BR 262 -> MER 250 */
     t->p.mer_window_s = 1.5; /* the provisional window reaches the decoy */
-    kin_event_set s;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
-    expect_event(&s, KIN_EVENT_MER, F_MER, KIN_EVM_ANGLE_EXTREMUM);
-    expect_event(&s, KIN_EVENT_BR, F_BR, KIN_EVM_BALL_MARKERS);
+    kin_events_set s;
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_OK);
+    expect_event(&s, KIN_EVENTS_MER, F_MER, KIN_EVENTS_EVM_ANGLE_EXTREMUM);
+    expect_event(&s, KIN_EVENTS_BR, F_BR, KIN_EVENTS_EVM_BALL_MARKERS);
     assert_int_equal(s.iterations, 2);
     t->p.mer_window_s = 1e300; /* clipped to the trial, no overflow */
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
-    expect_event(&s, KIN_EVENT_MER, F_MER, KIN_EVM_ANGLE_EXTREMUM);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_OK);
+    expect_event(&s, KIN_EVENTS_MER, F_MER, KIN_EVENTS_EVM_ANGLE_EXTREMUM);
     assert_int_equal(s.iterations, 2);
     t->p.max_iterations = 1;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_ENOTCONV);
-    assert_int_equal(s.ev[KIN_EVENT_FC].found, 1);
-    assert_int_equal(s.ev[KIN_EVENT_MER].found, 0);
-    assert_int_equal(s.ev[KIN_EVENT_BR].found, 0);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_ENOTCONV);
+    assert_int_equal(s.ev[KIN_EVENTS_FC].found, 1);
+    assert_int_equal(s.ev[KIN_EVENTS_MER].found, 0);
+    assert_int_equal(s.ev[KIN_EVENTS_BR].found, 0);
     free(t);
 }
 
@@ -240,19 +240,19 @@ static void test_c3d_events_win(void **state)
     t->in.ball1 = t->in.ball2 = NULL;
     t->in.has_c3d_release = 1;
     t->in.c3d_release_frame = 245; /* before the angle minimum: MER is then BR's frame */
-    kin_event_set s;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
-    expect_event(&s, KIN_EVENT_FC, 131, KIN_EVM_C3D_EVENT);
-    expect_event(&s, KIN_EVENT_BR, 245, KIN_EVM_C3D_EVENT);
-    expect_event(&s, KIN_EVENT_MER, 245, KIN_EVM_ANGLE_EXTREMUM);
+    kin_events_set s;
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_OK);
+    expect_event(&s, KIN_EVENTS_FC, 131, KIN_EVENTS_EVM_C3D_EVENT);
+    expect_event(&s, KIN_EVENTS_BR, 245, KIN_EVENTS_EVM_C3D_EVENT);
+    expect_event(&s, KIN_EVENTS_MER, 245, KIN_EVENTS_EVM_ANGLE_EXTREMUM);
     assert_int_equal(s.iterations, 0);
     t->in.c3d_release_frame = 130; /* before the C3D foot contact */
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_EORDER);
-    assert_int_equal(s.ev[KIN_EVENT_MER].found, 0);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_EORDER);
+    assert_int_equal(s.ev[KIN_EVENTS_MER].found, 0);
     t->in.c3d_release_frame = F_BR;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
-    expect_event(&s, KIN_EVENT_MER, F_MER, KIN_EVM_ANGLE_EXTREMUM);
-    expect_event(&s, KIN_EVENT_MIR, F_MIR, KIN_EVM_ANGLE_EXTREMUM);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_OK);
+    expect_event(&s, KIN_EVENTS_MER, F_MER, KIN_EVENTS_EVM_ANGLE_EXTREMUM);
+    expect_event(&s, KIN_EVENTS_MIR, F_MIR, KIN_EVENTS_EVM_ANGLE_EXTREMUM);
     free(t);
 }
 
@@ -262,21 +262,21 @@ static void test_marker_speed_fc(void **state)
     (void)state;
     trial *t = make_trial();
     t->in.plate_fz = NULL;
-    kin_event_set s;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
-    expect_event(&s, KIN_EVENT_FC, 123, KIN_EVM_MARKER_SPEED);
+    kin_events_set s;
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_OK);
+    expect_event(&s, KIN_EVENTS_FC, 123, KIN_EVENTS_EVM_MARKER_SPEED);
     t->in.lead_toe = NULL; /* heel alone */
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
-    expect_event(&s, KIN_EVENT_FC, 123, KIN_EVM_MARKER_SPEED);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_OK);
+    expect_event(&s, KIN_EVENTS_FC, 123, KIN_EVENTS_EVM_MARKER_SPEED);
     /* A foot that never stops after the lift. */
     for (size_t i = 96; i < N; i++)
         t->heel[3 * i] = 0.01 * (double)i;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_EFC);
-    assert_int_equal(s.ev[KIN_EVENT_FC].found, 0);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_EFC);
+    assert_int_equal(s.ev[KIN_EVENTS_FC].found, 0);
     /* No valid foot frame at all. */
     for (size_t i = 0; i < N; i++)
         t->heel[3 * i + 2] = NAN;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_EFC);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_EFC);
     free(t);
 }
 
@@ -287,17 +287,17 @@ static void test_wrist_speed_lag(void **state)
     (void)state;
     trial *t = make_trial();
     t->in.ball1 = t->in.ball2 = NULL;
-    kin_event_set s;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
+    kin_events_set s;
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_OK);
     /* speed(i) = (x[i+1]-x[i-1]) rate/2 = (v(i) + v(i-1))/2: largest at i = 258 */
-    expect_event(&s, KIN_EVENT_BR, 258 + 4, KIN_EVM_WRIST_SPEED_LAG);
-    assert_int_equal(s.ev[KIN_EVENT_BR].estimated, 1);
-    expect_event(&s, KIN_EVENT_MER, F_MER, KIN_EVM_ANGLE_EXTREMUM);
+    expect_event(&s, KIN_EVENTS_BR, 258 + 4, KIN_EVENTS_EVM_WRIST_SPEED_LAG);
+    assert_int_equal(s.ev[KIN_EVENTS_BR].estimated, 1);
+    expect_event(&s, KIN_EVENTS_MER, F_MER, KIN_EVENTS_EVM_ANGLE_EXTREMUM);
     t->p.br_wrist_lag_s = 1.0; /* beyond the trial */
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_EBR);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_EBR);
     t->in.wrist = NULL;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_ENOBRSRC);
-    assert_int_equal(s.ev[KIN_EVENT_FC].found, 1);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_ENOBRSRC);
+    assert_int_equal(s.ev[KIN_EVENTS_FC].found, 1);
     free(t);
 }
 
@@ -305,48 +305,48 @@ static void test_missing_inputs(void **state)
 {
     (void)state;
     trial *t = make_trial();
-    kin_event_set s;
-    assert_int_equal(kin_events_find(NULL, &t->p, &s), KIN_EVENT_EINVAL);
-    assert_int_equal(kin_events_find(&t->in, NULL, &s), KIN_EVENT_EINVAL);
-    assert_int_equal(kin_events_find(&t->in, &t->p, NULL), KIN_EVENT_EINVAL);
-    kin_event_input in = t->in;
+    kin_events_set s;
+    assert_int_equal(kin_events_find(NULL, &t->p, &s), KIN_EVENTS_EINVAL);
+    assert_int_equal(kin_events_find(&t->in, NULL, &s), KIN_EVENTS_EINVAL);
+    assert_int_equal(kin_events_find(&t->in, &t->p, NULL), KIN_EVENTS_EINVAL);
+    kin_events_input in = t->in;
     in.n_frames = 0;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_EINVAL);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_EINVAL);
     in = t->in;
     in.rate_hz = -200.0;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_EINVAL);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_EINVAL);
     in = t->in;
     in.hand_end = NULL;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_EINVAL);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_EINVAL);
     in = t->in;
     in.analog_per_frame = 0;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_ESIZE);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_ESIZE);
     in = t->in;
     in.has_c3d_foot_contact = 1;
     in.c3d_foot_contact_frame = N;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_ESIZE);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_ESIZE);
     in = t->in;
     in.ball1 = in.ball2 = NULL;
     in.has_c3d_release = 1;
     in.c3d_release_frame = N + 3;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_ESIZE);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_ESIZE);
     in = t->in;
     in.plate_fz = NULL;
     in.lead_heel = in.lead_toe = NULL;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_ENOFCSRC);
-    assert_int_equal(s.ev[KIN_EVENT_FC].found, 0);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_ENOFCSRC);
+    assert_int_equal(s.ev[KIN_EVENTS_FC].found, 0);
     in = t->in;
     in.n_analog = K_FC; /* the plate never reaches the threshold */
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_EFC);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_EFC);
     in = t->in;
     in.analog_per_frame = 1; /* the sample above threshold maps past the last frame */
     in.plate_fz = t->fz + K_FC - N - 5;
     in.n_analog = N + 10;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_EFC);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_EFC);
     in = t->in;
     in.gh_axial = NULL;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_ENOGH);
-    expect_event(&s, KIN_EVENT_FC, F_FC, KIN_EVM_FORCE_PLATE);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_ENOGH);
+    expect_event(&s, KIN_EVENTS_FC, F_FC, KIN_EVENTS_EVM_FORCE_PLATE);
     free(t);
 }
 
@@ -354,9 +354,9 @@ static void test_bad_params(void **state)
 {
     (void)state;
     trial *t = make_trial();
-    kin_event_set s;
+    kin_events_set s;
     for (int k = 0; k < 10; k++) {
-        kin_event_params p = t->p;
+        kin_events_params p = t->p;
         switch (k) {
         case 0: p.fc_force_threshold_n = 0.0; break;
         case 1: p.fc_foot_speed_threshold_mps = NAN; break;
@@ -366,10 +366,10 @@ static void test_bad_params(void **state)
         case 5: p.br_wrist_lag_s = -0.01; break;
         case 6: p.mir_window_s = INFINITY; break;
         case 7: p.max_iterations = 0; break;
-        case 8: p.br_baseline_frames = KIN_EVENT_MAX_BASELINE + 1; break;
+        case 8: p.br_baseline_frames = KIN_EVENTS_MAX_BASELINE + 1; break;
         default: p.fc_force_threshold_n = -20.0; break;
         }
-        assert_int_equal(kin_events_find(&t->in, &p, &s), KIN_EVENT_EPARAM);
+        assert_int_equal(kin_events_find(&t->in, &p, &s), KIN_EVENTS_EPARAM);
     }
     free(t);
 }
@@ -379,34 +379,34 @@ static void test_angle_and_ball_failures(void **state)
 {
     (void)state;
     trial *t = make_trial();
-    kin_event_set s;
+    kin_events_set s;
     /* No valid angle from FC on. */
     double saved[N];
     memcpy(saved, t->gh, sizeof saved);
     for (size_t i = F_FC; i < N; i++)
         t->gh[i] = NAN;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_EMER);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_EMER);
     memcpy(t->gh, saved, sizeof saved);
     /* Baseline: longer than the trial; then MER too close to the start for it. */
     t->p.br_baseline_frames = N;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_EBRBASE);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_EBRBASE);
     t->p.br_baseline_frames = 20;
-    kin_event_input in = t->in;
+    kin_events_input in = t->in;
     in.has_c3d_foot_contact = 1;
     in.c3d_foot_contact_frame = 2;
     for (size_t i = 0; i < 40; i++)
         t->gh[i] = -2.9 + 0.01 * fabs((double)i - 10.0); /* minimum at frame 10 */
     t->p.mer_window_s = 0.1;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_EBRBASE);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_EBRBASE);
     memcpy(t->gh, saved, sizeof saved);
     t->p.mer_window_s = 0.8;
     /* Baseline with fewer than half its frames valid. */
     for (size_t i = F_MER - 20; i < F_MER - 9; i++)
         t->hand[3 * i] = NAN;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_EBRBASE);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_EBRBASE);
     for (size_t i = F_MER - 20; i < F_MER - 9; i++)
         t->hand[3 * i] = 0.5 + 0.01 * (double)i;
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_OK);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_OK);
     /* A ball-marker glitch in the baseline window before a late FC: BR would precede FC. */
     in = t->in;
     in.has_c3d_foot_contact = 1;
@@ -414,17 +414,17 @@ static void test_angle_and_ball_failures(void **state)
     double keep = t->ball1[3 * 232];
     t->ball1[3 * 232] += 0.5;
     t->ball2[3 * 232] += 0.5;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_EORDER);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_EORDER);
     t->ball1[3 * 232] = t->ball2[3 * 232] = keep;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_OK);
-    expect_event(&s, KIN_EVENT_BR, F_BR, KIN_EVM_BALL_MARKERS);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_OK);
+    expect_event(&s, KIN_EVENTS_BR, F_BR, KIN_EVENTS_EVM_BALL_MARKERS);
     /* The ball never leaves the hand. */
     for (size_t i = 0; i < N; i++) {
         t->ball1[3 * i] = t->hand[3 * i] + 0.03;
         t->ball2[3 * i] = t->hand[3 * i] + 0.03;
     }
-    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENT_EBR);
-    assert_int_equal(s.ev[KIN_EVENT_BR].found, 0);
+    assert_int_equal(kin_events_find(&t->in, &t->p, &s), KIN_EVENTS_EBR);
+    assert_int_equal(s.ev[KIN_EVENTS_BR].found, 0);
     free(t);
 }
 
@@ -436,55 +436,55 @@ static void test_mir_window(void **state)
     trial *t = make_trial();
     t->in.ball1 = t->in.ball2 = NULL;
     t->in.has_c3d_release = 1;
-    kin_event_set s;
-    kin_event_input in = t->in;
+    kin_events_set s;
+    kin_events_input in = t->in;
     in.n_frames = F_BR + 10; /* window 263..272 clipped; angle still rising at 271 */
     in.c3d_release_frame = F_BR;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_EMIR);
-    expect_event(&s, KIN_EVENT_MER, F_MER, KIN_EVM_ANGLE_EXTREMUM);
-    assert_int_equal(s.ev[KIN_EVENT_MIR].found, 0);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_EMIR);
+    expect_event(&s, KIN_EVENTS_MER, F_MER, KIN_EVENTS_EVM_ANGLE_EXTREMUM);
+    assert_int_equal(s.ev[KIN_EVENTS_MIR].found, 0);
     in.n_frames = F_MIR + 5; /* clipped, but the maximum at 275 lies inside */
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_OK);
-    expect_event(&s, KIN_EVENT_MIR, F_MIR, KIN_EVM_ANGLE_EXTREMUM);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_OK);
+    expect_event(&s, KIN_EVENTS_MIR, F_MIR, KIN_EVENTS_EVM_ANGLE_EXTREMUM);
     in.n_frames = N;
     in.c3d_release_frame = N - 1;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_EMIR);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_EMIR);
     in.c3d_release_frame = F_BR;
     for (size_t i = F_BR + 1; i <= F_BR + 20; i++)
         t->gh[i] = NAN;
-    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENT_EMIR);
+    assert_int_equal(kin_events_find(&in, &t->p, &s), KIN_EVENTS_EMIR);
     free(t);
 }
 
 static void test_c3d_labels(void **state)
 {
     (void)state;
-    kin_c3d_label_kind k;
-    assert_int_equal(kin_event_c3d_label(NULL, "Left", "Left", &k), KIN_EVENT_EINVAL);
-    assert_int_equal(kin_event_c3d_label("Foot Strike", "Left", NULL, &k), KIN_EVENT_EINVAL);
-    assert_int_equal(kin_event_c3d_label("Foot Strike", "Left", "Left", NULL), KIN_EVENT_EINVAL);
+    kin_events_c3d_label_kind k;
+    assert_int_equal(kin_events_c3d_label(NULL, "Left", "Left", &k), KIN_EVENTS_EINVAL);
+    assert_int_equal(kin_events_c3d_label("Foot Strike", "Left", NULL, &k), KIN_EVENTS_EINVAL);
+    assert_int_equal(kin_events_c3d_label("Foot Strike", "Left", "Left", NULL), KIN_EVENTS_EINVAL);
     struct {
         const char *label, *context, *lead;
-        kin_c3d_label_kind want;
+        kin_events_c3d_label_kind want;
     } cases[] = {
-        {"Foot Strike", "Left", "Left", KIN_C3D_LABEL_FOOT_CONTACT},
-        {"foot strike", "LEFT", "Left", KIN_C3D_LABEL_FOOT_CONTACT},
-        {"Foot Strike", "Right", "Left", KIN_C3D_LABEL_OTHER},
-        {"Foot Off", "Left", "Left", KIN_C3D_LABEL_OTHER},
-        {"Foot_Contact", "Right", "Right", KIN_C3D_LABEL_FOOT_CONTACT},
-        {"Left Foot Contact", "General", "Left", KIN_C3D_LABEL_FOOT_CONTACT},
-        {"Left Foot Contact", NULL, "Left", KIN_C3D_LABEL_FOOT_CONTACT},
-        {"Right Foot Contact", "", "Left", KIN_C3D_LABEL_OTHER},
-        {"FS", "Left", "Left", KIN_C3D_LABEL_FOOT_CONTACT},
-        {"FSX", "Left", "Left", KIN_C3D_LABEL_OTHER},
-        {"Ball Release", "General", "Left", KIN_C3D_LABEL_RELEASE},
-        {"RELEASE", "Right", "Left", KIN_C3D_LABEL_RELEASE},
-        {"Event", "Left", "Left", KIN_C3D_LABEL_OTHER},
+        {"Foot Strike", "Left", "Left", KIN_EVENTS_C3D_LABEL_FOOT_CONTACT},
+        {"foot strike", "LEFT", "Left", KIN_EVENTS_C3D_LABEL_FOOT_CONTACT},
+        {"Foot Strike", "Right", "Left", KIN_EVENTS_C3D_LABEL_OTHER},
+        {"Foot Off", "Left", "Left", KIN_EVENTS_C3D_LABEL_OTHER},
+        {"Foot_Contact", "Right", "Right", KIN_EVENTS_C3D_LABEL_FOOT_CONTACT},
+        {"Left Foot Contact", "General", "Left", KIN_EVENTS_C3D_LABEL_FOOT_CONTACT},
+        {"Left Foot Contact", NULL, "Left", KIN_EVENTS_C3D_LABEL_FOOT_CONTACT},
+        {"Right Foot Contact", "", "Left", KIN_EVENTS_C3D_LABEL_OTHER},
+        {"FS", "Left", "Left", KIN_EVENTS_C3D_LABEL_FOOT_CONTACT},
+        {"FSX", "Left", "Left", KIN_EVENTS_C3D_LABEL_OTHER},
+        {"Ball Release", "General", "Left", KIN_EVENTS_C3D_LABEL_RELEASE},
+        {"RELEASE", "Right", "Left", KIN_EVENTS_C3D_LABEL_RELEASE},
+        {"Event", "Left", "Left", KIN_EVENTS_C3D_LABEL_OTHER},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        k = (kin_c3d_label_kind)99;
-        assert_int_equal(kin_event_c3d_label(cases[i].label, cases[i].context, cases[i].lead, &k),
-                         KIN_EVENT_OK);
+        k = (kin_events_c3d_label_kind)99;
+        assert_int_equal(kin_events_c3d_label(cases[i].label, cases[i].context, cases[i].lead, &k),
+                         KIN_EVENTS_OK);
         if (k != cases[i].want)
             fail_msg("label '%s' context '%s': kind %d, expected %d", cases[i].label,
                      cases[i].context ? cases[i].context : "(null)", (int)k, (int)cases[i].want);
@@ -521,56 +521,56 @@ static void test_foot_events(void **state)
     size_t f10 = (size_t)ceil(t10 * fa) / FAPF, f100 = (size_t)ceil(t100 * fa) / FAPF;
     size_t fpk = (size_t)lround(tp * rate);
     assert_true(f10 < f100 && f100 < FNF && fpk == 31);
-    kin_foot_input in = {.n_frames = FNF, .rate_hz = rate, .plate_fz = fz, .n_analog = FNF * FAPF,
+    kin_events_foot_input in = {.n_frames = FNF, .rate_hz = rate, .plate_fz = fz, .n_analog = FNF * FAPF,
                          .analog_per_frame = FAPF, .body_weight_n = W, .lead_knee = knee,
                          .lead_ankle = ankle, .pkh_last_frame = f10};
-    kin_foot_set fs;
-    assert_int_equal(kin_foot_events_find(&in, &fs), KIN_EVENT_OK);
-    assert_true(fs.ev[KIN_FOOT_FP10].found && fs.ev[KIN_FOOT_FP100].found && fs.ev[KIN_FOOT_PKH].found);
-    assert_int_equal(fs.ev[KIN_FOOT_FP10].frame, f10);
-    assert_int_equal(fs.ev[KIN_FOOT_FP100].frame, f100);
-    assert_int_equal(fs.ev[KIN_FOOT_PKH].frame, fpk);
-    assert_int_equal(fs.ev[KIN_FOOT_FP10].method, KIN_EVM_PLATE_10PCT_BW);
-    assert_int_equal(fs.ev[KIN_FOOT_FP100].method, KIN_EVM_PLATE_100PCT_BW);
-    assert_int_equal(fs.ev[KIN_FOOT_PKH].method, KIN_EVM_KNEE_HEIGHT);
-    assert_true(fabs(fs.ev[KIN_FOOT_FP100].time_s - (double)f100 / rate) < 1e-15);
+    kin_events_foot_set fs;
+    assert_int_equal(kin_events_foot_events_find(&in, &fs), KIN_EVENTS_OK);
+    assert_true(fs.ev[KIN_EVENTS_FOOT_FP10].found && fs.ev[KIN_EVENTS_FOOT_FP100].found && fs.ev[KIN_EVENTS_FOOT_PKH].found);
+    assert_int_equal(fs.ev[KIN_EVENTS_FOOT_FP10].frame, f10);
+    assert_int_equal(fs.ev[KIN_EVENTS_FOOT_FP100].frame, f100);
+    assert_int_equal(fs.ev[KIN_EVENTS_FOOT_PKH].frame, fpk);
+    assert_int_equal(fs.ev[KIN_EVENTS_FOOT_FP10].method, KIN_EVENTS_EVM_PLATE_10PCT_BW);
+    assert_int_equal(fs.ev[KIN_EVENTS_FOOT_FP100].method, KIN_EVENTS_EVM_PLATE_100PCT_BW);
+    assert_int_equal(fs.ev[KIN_EVENTS_FOOT_PKH].method, KIN_EVENTS_EVM_KNEE_HEIGHT);
+    assert_true(fabs(fs.ev[KIN_EVENTS_FOOT_FP100].time_s - (double)f100 / rate) < 1e-15);
     /* Without a knee marker the ankle gives the same peak. */
     in.lead_knee = NULL;
-    assert_int_equal(kin_foot_events_find(&in, &fs), KIN_EVENT_OK);
-    assert_int_equal(fs.ev[KIN_FOOT_PKH].frame, fpk);
-    assert_int_equal(fs.ev[KIN_FOOT_PKH].method, KIN_EVM_ANKLE_HEIGHT);
+    assert_int_equal(kin_events_foot_events_find(&in, &fs), KIN_EVENTS_OK);
+    assert_int_equal(fs.ev[KIN_EVENTS_FOOT_PKH].frame, fpk);
+    assert_int_equal(fs.ev[KIN_EVENTS_FOOT_PKH].method, KIN_EVENTS_EVM_ANKLE_HEIGHT);
     /* A window ending while the knee still rises (or a trial starting after the peak) has
      * no peak; missing frames at the window's end do not make one. */
     in.lead_knee = knee;
     in.pkh_last_frame = 20;
-    assert_int_equal(kin_foot_events_find(&in, &fs), KIN_EVENT_OK);
-    assert_false(fs.ev[KIN_FOOT_PKH].found);
+    assert_int_equal(kin_events_foot_events_find(&in, &fs), KIN_EVENTS_OK);
+    assert_false(fs.ev[KIN_EVENTS_FOOT_PKH].found);
     in.pkh_last_frame = f10;
     for (size_t i = 0; i < 40; i++)
         knee[3 * i + 2] = NAN;
-    assert_int_equal(kin_foot_events_find(&in, &fs), KIN_EVENT_OK);
-    assert_false(fs.ev[KIN_FOOT_PKH].found);
+    assert_int_equal(kin_events_foot_events_find(&in, &fs), KIN_EVENTS_OK);
+    assert_false(fs.ev[KIN_EVENTS_FOOT_PKH].found);
     in.lead_knee = NULL;
     in.lead_ankle = NULL;
     /* A pitcher heavier than the plate's peak: FP10 without FP100; no body weight: neither. */
     in.body_weight_n = 1.2 * A;
-    assert_int_equal(kin_foot_events_find(&in, &fs), KIN_EVENT_OK);
-    assert_true(fs.ev[KIN_FOOT_FP10].found);
-    assert_false(fs.ev[KIN_FOOT_FP100].found);
-    assert_false(fs.ev[KIN_FOOT_PKH].found);
+    assert_int_equal(kin_events_foot_events_find(&in, &fs), KIN_EVENTS_OK);
+    assert_true(fs.ev[KIN_EVENTS_FOOT_FP10].found);
+    assert_false(fs.ev[KIN_EVENTS_FOOT_FP100].found);
+    assert_false(fs.ev[KIN_EVENTS_FOOT_PKH].found);
     in.body_weight_n = NAN;
-    assert_int_equal(kin_foot_events_find(&in, &fs), KIN_EVENT_OK);
-    assert_false(fs.ev[KIN_FOOT_FP10].found || fs.ev[KIN_FOOT_FP100].found);
+    assert_int_equal(kin_events_foot_events_find(&in, &fs), KIN_EVENTS_OK);
+    assert_false(fs.ev[KIN_EVENTS_FOOT_FP10].found || fs.ev[KIN_EVENTS_FOOT_FP100].found);
     /* Bad input. */
     in.body_weight_n = W;
     in.analog_per_frame = 0;
-    assert_int_equal(kin_foot_events_find(&in, &fs), KIN_EVENT_ESIZE);
+    assert_int_equal(kin_events_foot_events_find(&in, &fs), KIN_EVENTS_ESIZE);
     in.analog_per_frame = FAPF;
     in.rate_hz = 0;
-    assert_int_equal(kin_foot_events_find(&in, &fs), KIN_EVENT_EINVAL);
-    assert_int_equal(kin_foot_events_find(NULL, &fs), KIN_EVENT_EINVAL);
+    assert_int_equal(kin_events_foot_events_find(&in, &fs), KIN_EVENTS_EINVAL);
+    assert_int_equal(kin_events_foot_events_find(NULL, &fs), KIN_EVENTS_EINVAL);
     in.rate_hz = rate;
-    assert_int_equal(kin_foot_events_find(&in, NULL), KIN_EVENT_EINVAL);
+    assert_int_equal(kin_events_foot_events_find(&in, NULL), KIN_EVENTS_EINVAL);
 }
 
 int main(void)

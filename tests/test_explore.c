@@ -241,7 +241,7 @@ static int group_teardown(void **state)
     return 0;
 }
 
-static const explore_peak *find_peak(const explore_whatif_result *r, const char *quantity)
+static const explore_whatif_peak *find_peak(const explore_whatif_result *r, const char *quantity)
 {
     for (size_t k = 0; k < r->npeak; k++)
         if (!strcmp(r->peaks[k].quantity, quantity))
@@ -254,7 +254,7 @@ static size_t quantity_coord(const char *q)
 {
     size_t best = NQ, blen = 0;
     for (size_t c = 0; c < NQ; c++) {
-        const char *n = whatif_coord_name(c);
+        const char *n = sim_whatif_coord_name(c);
         size_t l = strlen(n);
         if (l > blen && !strncmp(q, n, l) && q[l] == '_') {
             best = c;
@@ -288,7 +288,7 @@ static void test_whatif_body_mass(void **state)
     /* Every coordinate: net and drive, plus the muscles that span it (2 + 2 + 3 x 3 + ...). */
     size_t nnet = 0;
     for (size_t k = 0; k < r->npeak; k++) {
-        const explore_peak *p = &r->peaks[k];
+        const explore_whatif_peak *p = &r->peaks[k];
         size_t len = strlen(p->quantity);
         assert_true(isfinite(p->baseline));
         if (len > 4 && !strcmp(p->quantity + len - 4, "_net")) {
@@ -325,16 +325,16 @@ static void test_whatif_stiffness(void **state)
     compute_dyn_trial *ct = NULL;
     pl_err err;
     assert_int_equal(compute_dyn_load_trial(db, pitch_id, "lagrange", NULL, &ct, &err), PL_OK);
-    unsigned char spans[DYN_MAX_COORDS];
-    assert_int_equal(dyn_model_muscle_spans(&ct->model, DYN_ARM_INFRASPINATUS, spans), 0);
+    unsigned char spans[DYN_MODEL_MAX_COORDS];
+    assert_int_equal(dyn_model_muscle_spans(&ct->model, DYN_MODEL_ARM_INFRASPINATUS, spans), 0);
     compute_dyn_trial_free(ct);
     explore_whatif_result *r = NULL;
     assert_int_equal(run_whatif(db, "infraspinatus.stiffness*=2", &r, &err), PL_OK);
     size_t changed = 0;
     for (size_t k = 0; k < r->npeak; k++) {
-        const explore_peak *p = &r->peaks[k];
+        const explore_whatif_peak *p = &r->peaks[k];
         size_t c = quantity_coord(p->quantity);
-        const char *comp = p->quantity + strlen(whatif_coord_name(c)) + 1;
+        const char *comp = p->quantity + strlen(sim_whatif_coord_name(c)) + 1;
         int moves = spans[c] && (!strcmp(comp, "infraspinatus") || !strcmp(comp, "drive"));
         if (moves) {
             assert_true(p->changed != p->baseline);
@@ -388,16 +388,16 @@ static void test_whatif_angle_velocity(void **state)
     assert_int_equal(r->frame_to, mir + 1);
     memcpy(q, ct->q, n * NQ * sizeof *q);
     for (size_t i = fc; i <= mir; i++)
-        q[i * NQ + DYN_ARM_TRUNK_LEAN] += 10.0 * M_PI / 180.0;
+        q[i * NQ + DYN_MODEL_ARM_TRUNK_LEAN] += 10.0 * M_PI / 180.0;
     net_peaks(&ct->model, q, ct->qd, ct->qdd, ct->valid, fc, mir + 1, peak);
     for (size_t c = 0; c < NQ; c++) {
         char name[64];
-        snprintf(name, sizeof name, "%s_net", whatif_coord_name(c));
-        const explore_peak *p = find_peak(r, name);
+        snprintf(name, sizeof name, "%s_net", sim_whatif_coord_name(c));
+        const explore_whatif_peak *p = find_peak(r, name);
         assert_non_null(p);
         ASSERT_NEAR(p->changed, peak[c], 1e-12 * fabs(peak[c]) + 1e-12);
     }
-    const explore_peak *lean = find_peak(r, "trunk_lean_net");
+    const explore_whatif_peak *lean = find_peak(r, "trunk_lean_net");
     assert_true(lean->changed != lean->baseline);
     explore_whatif_free(r);
 
@@ -408,14 +408,14 @@ static void test_whatif_angle_velocity(void **state)
     memcpy(qd, ct->qd, n * NQ * sizeof *qd);
     for (size_t i = fc; i <= mir; i++) {
         double W = ramp / 2 + ((double)i / rate - t_fc);
-        q[i * NQ + DYN_ARM_GH_AXIAL] += d * W;
-        qd[i * NQ + DYN_ARM_GH_AXIAL] += d;
+        q[i * NQ + DYN_MODEL_ARM_GH_AXIAL] += d * W;
+        qd[i * NQ + DYN_MODEL_ARM_GH_AXIAL] += d;
     }
     net_peaks(&ct->model, q, qd, ct->qdd, ct->valid, fc, mir + 1, peak);
     for (size_t c = 0; c < NQ; c++) {
         char name[64];
-        snprintf(name, sizeof name, "%s_net", whatif_coord_name(c));
-        const explore_peak *p = find_peak(r, name);
+        snprintf(name, sizeof name, "%s_net", sim_whatif_coord_name(c));
+        const explore_whatif_peak *p = find_peak(r, name);
         ASSERT_NEAR(p->changed, peak[c], 1e-9 * fabs(peak[c]) + 1e-9);
     }
     explore_whatif_free(r);
@@ -436,11 +436,11 @@ static void test_whatif_angle_velocity(void **state)
     assert_non_null(q);
     memcpy(q, ct->q, ct->nframes * NQ * sizeof *q);
     for (size_t i = 0; i < ct->nframes; i++)
-        q[i * NQ + DYN_ARM_TRUNK_LEAN] += 10.0 * M_PI / 180.0;
+        q[i * NQ + DYN_MODEL_ARM_TRUNK_LEAN] += 10.0 * M_PI / 180.0;
     net_peaks(&ct->model, q, ct->qd, ct->qdd, ct->valid, 0, ct->nframes, peak);
-    ASSERT_NEAR(find_peak(r, "trunk_lean_net")->changed, peak[DYN_ARM_TRUNK_LEAN],
-                1e-12 * fabs(peak[DYN_ARM_TRUNK_LEAN]));
-    ASSERT_NEAR(find_peak(r, "gh_rotation_net")->changed, peak[DYN_ARM_GH_AXIAL], 1e-12 * fabs(peak[DYN_ARM_GH_AXIAL]));
+    ASSERT_NEAR(find_peak(r, "trunk_lean_net")->changed, peak[DYN_MODEL_ARM_TRUNK_LEAN],
+                1e-12 * fabs(peak[DYN_MODEL_ARM_TRUNK_LEAN]));
+    ASSERT_NEAR(find_peak(r, "gh_rotation_net")->changed, peak[DYN_MODEL_ARM_GH_AXIAL], 1e-12 * fabs(peak[DYN_MODEL_ARM_GH_AXIAL]));
     explore_whatif_free(r);
     free(q);
     compute_dyn_trial_free(ct);
@@ -528,18 +528,18 @@ static void test_simulate_calibrate_compute(void **state)
     assert_int_equal(compute_dyn_load_trial(db, pitch_id, "lagrange", NULL, &ct, &err), PL_OK);
     /* Known constants, well away from the defaults the fit starts at. */
     double k1[2], mu[2];
-    k1[0] = 2.5 * ct->model.muscle[DYN_ARM_BICEPS].law.k1;
-    mu[0] = 0.6 * ct->model.muscle[DYN_ARM_BICEPS].law.mu;
-    k1[1] = 0.5 * ct->model.muscle[DYN_ARM_TRICEPS].law.k1;
-    mu[1] = 1.8 * ct->model.muscle[DYN_ARM_TRICEPS].law.mu;
+    k1[0] = 2.5 * ct->model.muscle[DYN_MODEL_ARM_BICEPS].law.k1;
+    mu[0] = 0.6 * ct->model.muscle[DYN_MODEL_ARM_BICEPS].law.mu;
+    k1[1] = 0.5 * ct->model.muscle[DYN_MODEL_ARM_TRICEPS].law.k1;
+    mu[1] = 1.8 * ct->model.muscle[DYN_MODEL_ARM_TRICEPS].law.mu;
     const size_t n = ct->nframes;
     compute_dyn_trial_free(ct);
     insert_set(db, "truth", k1, mu);
 
     /* The elbow motion those constants produce replaces the stored one. */
-    explore_sim_opts so = {.trial_id = pitch_id, .free_coords = "elbow_flexion", .rtol = 1e-10, .atol = 1e-12,
+    explore_simulate_opts so = {.trial_id = pitch_id, .free_coords = "elbow_flexion", .rtol = 1e-10, .atol = 1e-12,
                            .muscle_set = "truth"};
-    explore_sim_result *sr = NULL;
+    explore_simulate_result *sr = NULL;
     assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_OK);
     assert_int_equal(sr->simulation_id, 0);
     assert_int_equal(sr->ncoord, 1);
@@ -550,10 +550,10 @@ static void test_simulate_calibrate_compute(void **state)
     unsigned char *QD = q_blob(db, "SELECT qd FROM trial_kinematics WHERE trial_id = ?1", pitch_id, &bd);
     assert_int_equal(bq, 8 * n * NQ);
     for (size_t i = i0; i < i1; i++) {
-        put_f64(Q + 8 * (i * NQ + DYN_ARM_ELBOW_FLEX), sr->coord[0].simulated[i - i0]);
-        put_f64(QD + 8 * (i * NQ + DYN_ARM_ELBOW_FLEX), sr->coord[0].simulated_rate[i - i0]);
+        put_f64(Q + 8 * (i * NQ + DYN_MODEL_ARM_ELBOW_FLEX), sr->coord[0].simulated[i - i0]);
+        put_f64(QD + 8 * (i * NQ + DYN_MODEL_ARM_ELBOW_FLEX), sr->coord[0].simulated_rate[i - i0]);
     }
-    explore_sim_free(sr);
+    explore_simulate_free(sr);
     sqlite3_stmt *st;
     assert_int_equal(sqlite3_prepare_v2(db, "UPDATE trial_kinematics SET q = ?1, qd = ?2 WHERE trial_id = ?3", -1,
                                         &st, NULL), SQLITE_OK);
@@ -571,12 +571,12 @@ static void test_simulate_calibrate_compute(void **state)
     assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_OK);
     const double r_default = sr->coord[0].pearson_r, rms_default = sr->coord[0].rms;
     assert_true(sr->simulation_id > 0);
-    explore_sim_free(sr);
+    explore_simulate_free(sr);
     assert_true(rms_default > 1e-3);
 
     /* A fit that cannot converge in one iteration stores nothing. */
-    explore_cal_opts co = {.trial_id = pitch_id, .name = "fitted", .rtol = 1e-10, .atol = 1e-12, .max_iter = 1};
-    explore_cal_result *cr = NULL;
+    explore_calibrate_opts co = {.trial_id = pitch_id, .name = "fitted", .rtol = 1e-10, .atol = 1e-12, .max_iter = 1};
+    explore_calibrate_result *cr = NULL;
     assert_int_equal(explore_calibrate(db, &co, &cr, &err), PL_EDATA);
     assert_non_null(strstr(err.msg, "did not converge"));
     assert_null(cr);
@@ -614,7 +614,7 @@ static void test_simulate_calibrate_compute(void **state)
     assert_true(sr->coord[0].pearson_r > 0.999);
     assert_true(sr->coord[0].pearson_r > r_default || !isfinite(r_default));
     assert_true(sr->coord[0].rms < 0.01 * rms_default);
-    explore_sim_free(sr);
+    explore_simulate_free(sr);
 
     /* compute with the fitted set: the stored biceps tension is MODEL.md 5's law with it. */
     exec(db, "UPDATE model_param SET text_value = 'fitted' WHERE name = 'muscle_set'");
@@ -623,7 +623,7 @@ static void test_simulate_calibrate_compute(void **state)
     assert_int_equal(compute_dyn_run(db, &dopt, &ds, &err), PL_OK);
     assert_int_equal(ds.computed, 1);
     assert_int_equal(compute_dyn_load_trial(db, pitch_id, "lagrange", NULL, &ct, &err), PL_OK);
-    const dyn_muscle_law *law = &ct->model.muscle[DYN_ARM_BICEPS].law;
+    const dyn_muscle_law *law = &ct->model.muscle[DYN_MODEL_ARM_BICEPS].law;
     assert_true(law->k1 == fitted_k1 && law->mu == fitted_mu);
     size_t bl, bv, bf;
     unsigned char *L = q_blob(db, "SELECT muscle_length FROM trial_dynamics WHERE trial_id = ?1", pitch_id, &bl);
@@ -662,14 +662,14 @@ static void test_simulate_calibrate_compute(void **state)
 }
 
 /* Writes simulated elbow angles and rates over [i0, i1) into the stored kinematics. */
-static void replace_elbow(sqlite3 *db, const explore_sim_result *sr)
+static void replace_elbow(sqlite3 *db, const explore_simulate_result *sr)
 {
     size_t bq, bd;
     unsigned char *Q = q_blob(db, "SELECT q FROM trial_kinematics WHERE trial_id = ?1", pitch_id, &bq);
     unsigned char *QD = q_blob(db, "SELECT qd FROM trial_kinematics WHERE trial_id = ?1", pitch_id, &bd);
     for (size_t i = sr->frame_from; i < sr->frame_to; i++) {
-        put_f64(Q + 8 * (i * NQ + DYN_ARM_ELBOW_FLEX), sr->coord[0].simulated[i - sr->frame_from]);
-        put_f64(QD + 8 * (i * NQ + DYN_ARM_ELBOW_FLEX), sr->coord[0].simulated_rate[i - sr->frame_from]);
+        put_f64(Q + 8 * (i * NQ + DYN_MODEL_ARM_ELBOW_FLEX), sr->coord[0].simulated[i - sr->frame_from]);
+        put_f64(QD + 8 * (i * NQ + DYN_MODEL_ARM_ELBOW_FLEX), sr->coord[0].simulated_rate[i - sr->frame_from]);
     }
     sqlite3_stmt *st;
     assert_int_equal(sqlite3_prepare_v2(db, "UPDATE trial_kinematics SET q = ?1, qd = ?2 WHERE trial_id = ?3", -1,
@@ -689,8 +689,8 @@ static void test_calibrate_switch(void **state)
     (void)state;
     sqlite3 *db = open_copy("switch.db");
     pl_err err;
-    explore_sim_opts so = {.trial_id = pitch_id, .free_coords = "elbow_flexion", .rtol = 1e-10, .atol = 1e-12};
-    explore_sim_result *sr = NULL;
+    explore_simulate_opts so = {.trial_id = pitch_id, .free_coords = "elbow_flexion", .rtol = 1e-10, .atol = 1e-12};
+    explore_simulate_result *sr = NULL;
     assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_OK);
     /* A threshold half way through the elbow's excursion, so the switch fires inside. */
     const double *e = sr->coord[0].simulated;
@@ -701,7 +701,7 @@ static void test_calibrate_switch(void **state)
     }
     int rising = hi - e[0] >= e[0] - lo;
     double thr = rising ? 0.5 * (e[0] + hi) : 0.5 * (e[0] + lo);
-    explore_sim_free(sr);
+    explore_simulate_free(sr);
     char truth[128], start[128];
     snprintf(truth, sizeof truth, "elbow_flexion%c%.6f:biceps.damping*=3", rising ? '>' : '<', thr);
     snprintf(start, sizeof start, "elbow_flexion%c%.6f:biceps.damping*=1", rising ? '>' : '<', thr);
@@ -711,16 +711,16 @@ static void test_calibrate_switch(void **state)
     assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_OK);
     assert_true(isfinite(sr->switch_time[0]));
     replace_elbow(db, sr);
-    explore_sim_free(sr);
+    explore_simulate_free(sr);
 
     compute_dyn_trial *ct = NULL;
     assert_int_equal(compute_dyn_load_trial(db, pitch_id, "lagrange", NULL, &ct, &err), PL_OK);
-    const double mu0 = ct->model.muscle[DYN_ARM_BICEPS].law.mu;
+    const double mu0 = ct->model.muscle[DYN_MODEL_ARM_BICEPS].law.mu;
     compute_dyn_trial_free(ct);
     sw[0] = start;
-    explore_cal_opts co = {.trial_id = pitch_id, .name = "phased", .muscles = "biceps", .fields = "mu",
+    explore_calibrate_opts co = {.trial_id = pitch_id, .name = "phased", .muscles = "biceps", .fields = "mu",
                            .switches = sw, .nswitch = 1, .rtol = 1e-10, .atol = 1e-12};
-    explore_cal_result *cr = NULL;
+    explore_calibrate_result *cr = NULL;
     int crc = explore_calibrate(db, &co, &cr, &err);
     if (crc)
         print_error("calibrate: %s\n", err.msg);
@@ -743,7 +743,7 @@ static void test_calibrate_switch(void **state)
     assert_int_equal(sr->nswitch, 1);
     assert_true(isfinite(sr->switch_time[0]));
     assert_true(sr->coord[0].pearson_r > 0.999);
-    explore_sim_free(sr);
+    explore_simulate_free(sr);
     db_close(db);
 }
 
@@ -752,8 +752,8 @@ static void test_simulate_bad(void **state)
     (void)state;
     sqlite3 *db = open_copy("sbad.db");
     pl_err err;
-    explore_sim_result *sr = NULL;
-    explore_sim_opts so = {.trial_id = pitch_id, .free_coords = "elbow_flexion", .locked_coords = "elbow_flexion",
+    explore_simulate_result *sr = NULL;
+    explore_simulate_opts so = {.trial_id = pitch_id, .free_coords = "elbow_flexion", .locked_coords = "elbow_flexion",
                            .rtol = NAN, .atol = NAN, .store = 1};
     assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_EUSAGE);
     assert_string_equal(err.msg, "coordinate elbow_flexion is both free and locked");
@@ -803,7 +803,7 @@ static void test_simulate_bad(void **state)
     assert_int_equal(q_int(db, "SELECT count(*) FROM simulation WHERE load_mass_kg > 4.5 AND switches IS NOT NULL"),
                      1);
     assert_int_equal(q_int(db, "SELECT count(*) FROM simulation_coord WHERE length(simulated) = 8 * 40"), 1);
-    explore_sim_free(sr);
+    explore_simulate_free(sr);
     /* Given initial conditions: the start is exactly them (a start at rest). */
     so.initial_q = "elbow_flexion=31.5deg";
     so.initial_qdot = "elbow_flexion=0dps,trunk_x=0m/s";
@@ -811,7 +811,7 @@ static void test_simulate_bad(void **state)
     assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_OK);
     ASSERT_NEAR(sr->coord[0].simulated[0], 31.5 * M_PI / 180.0, 1e-15);
     ASSERT_NEAR(sr->coord[0].simulated_rate[0], 0.0, 0);
-    explore_sim_free(sr);
+    explore_simulate_free(sr);
     so.initial_q = "elbow=1rad";
     assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_EUSAGE);
     so.initial_q = "elbow_flexion=1kg";
@@ -822,8 +822,8 @@ static void test_simulate_bad(void **state)
     so.initial_qdot = NULL;
     assert_null(sr);
     assert_int_equal(q_int(db, "SELECT count(*) FROM simulation"), 1);
-    explore_cal_opts co = {.trial_id = pitch_id, .name = "c", .muscles = "elbow", .rtol = NAN, .atol = NAN};
-    explore_cal_result *cr = NULL;
+    explore_calibrate_opts co = {.trial_id = pitch_id, .name = "c", .muscles = "elbow", .rtol = NAN, .atol = NAN};
+    explore_calibrate_result *cr = NULL;
     assert_int_equal(explore_calibrate(db, &co, &cr, &err), PL_EUSAGE);
     co.muscles = NULL;
     co.fields = "k3";
@@ -917,7 +917,7 @@ static void test_emg(void **state)
     for (size_t f = 0; f < ct->nframes; f++)
         mx = fmax(mx, env[f]);
     ASSERT_NEAR(er->m[0].mvc_max, mx, 1e-12 * mx);
-    const dyn_muscle_law *law = &ct->model.muscle[DYN_ARM_BICEPS].law;
+    const dyn_muscle_law *law = &ct->model.muscle[DYN_MODEL_ARM_BICEPS].law;
     const double gain = 35, pcsa = q_dbl(db, "SELECT value FROM model_param WHERE name = 'muscle_biceps_pcsa_cm2'");
     for (size_t i = er->frame_from; i < er->frame_to; i++) {
         dyn_lagrange_result lr;
@@ -928,9 +928,9 @@ static void test_emg(void **state)
         else
             fv = law->hill_len_max - (law->hill_len_max - 1) / (1 + vp / law->hill_len);
         double x = l / law->e1 - 1, F = env[i] / mx * gain * pcsa * exp(-x * x / 0.45) * fv;
-        double want = -F * lr.moment_arm[0][DYN_ARM_ELBOW_FLEX];
-        ASSERT_NEAR(er->m[0].emg_moment[i - er->frame_from], want, 1e-9 * fabs(want) + 1e-12);
-        ASSERT_NEAR(er->m[0].model_moment[i - er->frame_from], lr.muscle_q[0][DYN_ARM_ELBOW_FLEX], 1e-9);
+        double want = -F * lr.moment_arm[0][DYN_MODEL_ARM_ELBOW_FLEX];
+        ASSERT_NEAR(er->m[0].sim_emg_moment[i - er->frame_from], want, 1e-9 * fabs(want) + 1e-12);
+        ASSERT_NEAR(er->m[0].model_moment[i - er->frame_from], lr.muscle_q[0][DYN_MODEL_ARM_ELBOW_FLEX], 1e-9);
     }
     free(env);
     free(v);
@@ -970,9 +970,9 @@ static void test_emg(void **state)
     explore_emg_free(er);
 
     /* A calibration to the EMG-based moments stores a set fitted to that target. */
-    explore_cal_opts co = {.trial_id = pitch_id, .name = "emgfit", .target_emg = 1, .muscles = "biceps",
+    explore_calibrate_opts co = {.trial_id = pitch_id, .name = "emgfit", .target_emg = 1, .muscles = "biceps",
                            .map = "biceps=Biceps", .rtol = NAN, .atol = NAN};
-    explore_cal_result *cr = NULL;
+    explore_calibrate_result *cr = NULL;
     int crc = explore_calibrate(db, &co, &cr, &err);
     if (crc)
         print_error("calibrate --target emg: %s\n", err.msg);

@@ -673,7 +673,7 @@ static void test_write_events(void **state)
     snprintf(out, sizeof out, "%s/events.c3d", tmpdir);
     size_t n;
     pl_err err;
-    assert_int_equal(c3d_events_write(db, 1, out, &n, &err), PL_OK);
+    assert_int_equal(ingest_c3d_events_write(db, 1, out, &n, &err), PL_OK);
     assert_int_equal(n, 4);
     FILE *fp = fopen(out, "rb");
     assert_non_null(fp);
@@ -760,7 +760,7 @@ static void test_write_events(void **state)
     snprintf(out2, sizeof out2, "%s/events2.c3d", tmpdir);
     snprintf(sql, sizeof sql, "UPDATE trial SET path = '%s' WHERE id = 1", out);
     assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
-    assert_int_equal(c3d_events_write(db, 1, out2, &n, &err), PL_OK);
+    assert_int_equal(ingest_c3d_events_write(db, 1, out2, &n, &err), PL_OK);
     snprintf(sql, sizeof sql, "UPDATE trial SET path = '%s' WHERE id = 1", orig);
     assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
     assert_int_equal(c3d_open_path(out2, NULL, &c, &ce), C3D_OK);
@@ -770,7 +770,7 @@ static void test_write_events(void **state)
         group += evs[k].source == C3D_EVENT_GROUP;
     assert_int_equal(group, 4);
     c3d_close(c);
-    assert_int_equal(c3d_events_write(db, 99, out2, &n, &err), PL_ENOTFOUND);
+    assert_int_equal(ingest_c3d_events_write(db, 99, out2, &n, &err), PL_ENOTFOUND);
 }
 
 int main(void)

@@ -20,10 +20,10 @@
 #include "kin/filter.h"
 
 /* tan(pi fd / fs) of the single-pass design for the stated rule (filter.h). */
-static double design_w(size_t order, double fc, double fs, kin_filt_cutoff_rule rule)
+static double design_w(size_t order, double fc, double fs, kin_filter_cutoff_rule rule)
 {
     double w = tan(M_PI * fc / fs);
-    if (rule == KIN_FILT_CUTOFF_ZERO_LAG)
+    if (rule == KIN_FILTER_CUTOFF_ZERO_LAG)
         w /= pow(sqrt(2.0) - 1.0, 1.0 / (2.0 * (double)order));
     return w;
 }
@@ -34,10 +34,10 @@ static double formula_gain(size_t order, double w, double f, double fs)
     return 1.0 / sqrt(1.0 + pow(r, 2.0 * (double)order));
 }
 
-static kin_filt *make(size_t order, double fc, double fs, kin_filt_cutoff_rule rule)
+static kin_filter *make(size_t order, double fc, double fs, kin_filter_cutoff_rule rule)
 {
-    kin_filt *f = NULL;
-    assert_int_equal(kin_filt_alloc(&f, order, fc, fs, rule), KIN_FILT_OK);
+    kin_filter *f = NULL;
+    assert_int_equal(kin_filter_alloc(&f, order, fc, fs, rule), KIN_FILTER_OK);
     assert_non_null(f);
     return f;
 }
@@ -45,62 +45,62 @@ static kin_filt *make(size_t order, double fc, double fs, kin_filt_cutoff_rule r
 static void test_strerror(void **state)
 {
     (void)state;
-    const char *unknown = kin_filt_strerror(-1);
+    const char *unknown = kin_filter_strerror(-1);
     assert_non_null(unknown);
-    assert_string_equal(unknown, kin_filt_strerror(KIN_FILT_ECOUNT));
-    for (int c = 0; c < KIN_FILT_ECOUNT; c++) {
-        const char *m = kin_filt_strerror(c);
+    assert_string_equal(unknown, kin_filter_strerror(KIN_FILTER_ECOUNT));
+    for (int c = 0; c < KIN_FILTER_ECOUNT; c++) {
+        const char *m = kin_filter_strerror(c);
         assert_non_null(m);
         assert_true(strcmp(m, unknown) != 0);
         for (int d = 0; d < c; d++)
-            assert_true(strcmp(m, kin_filt_strerror(d)) != 0);
+            assert_true(strcmp(m, kin_filter_strerror(d)) != 0);
     }
 }
 
 static void test_alloc_errors(void **state)
 {
     (void)state;
-    kin_filt *f = (kin_filt *)&f; /* must be reset to NULL on failure */
-    assert_int_equal(kin_filt_alloc(NULL, 2, 15, 200, KIN_FILT_CUTOFF_ZERO_LAG), KIN_FILT_EINVAL);
-    assert_int_equal(kin_filt_alloc(&f, 0, 15, 200, KIN_FILT_CUTOFF_ZERO_LAG), KIN_FILT_EORDER);
+    kin_filter *f = (kin_filter *)&f; /* must be reset to NULL on failure */
+    assert_int_equal(kin_filter_alloc(NULL, 2, 15, 200, KIN_FILTER_CUTOFF_ZERO_LAG), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_alloc(&f, 0, 15, 200, KIN_FILTER_CUTOFF_ZERO_LAG), KIN_FILTER_EORDER);
     assert_null(f);
-    assert_int_equal(kin_filt_alloc(&f, KIN_FILT_MAX_ORDER + 1, 15, 200, 0), KIN_FILT_EORDER);
-    assert_int_equal(kin_filt_alloc(&f, 2, 15, 0.0, 0), KIN_FILT_ERATE);
-    assert_int_equal(kin_filt_alloc(&f, 2, 15, NAN, 0), KIN_FILT_ERATE);
-    assert_int_equal(kin_filt_alloc(&f, 2, -1.0, 200, 0), KIN_FILT_ECUTOFF);
-    assert_int_equal(kin_filt_alloc(&f, 2, 100.0, 200, 0), KIN_FILT_ECUTOFF);
-    assert_int_equal(kin_filt_alloc(&f, 2, INFINITY, 200, 0), KIN_FILT_ECUTOFF);
-    assert_int_equal(kin_filt_alloc(&f, 2, NAN, 200, 0), KIN_FILT_ECUTOFF);
-    assert_int_equal(kin_filt_alloc(&f, 2, 15, 200, (kin_filt_cutoff_rule)7), KIN_FILT_ERULE);
+    assert_int_equal(kin_filter_alloc(&f, KIN_FILTER_MAX_ORDER + 1, 15, 200, 0), KIN_FILTER_EORDER);
+    assert_int_equal(kin_filter_alloc(&f, 2, 15, 0.0, 0), KIN_FILTER_ERATE);
+    assert_int_equal(kin_filter_alloc(&f, 2, 15, NAN, 0), KIN_FILTER_ERATE);
+    assert_int_equal(kin_filter_alloc(&f, 2, -1.0, 200, 0), KIN_FILTER_ECUTOFF);
+    assert_int_equal(kin_filter_alloc(&f, 2, 100.0, 200, 0), KIN_FILTER_ECUTOFF);
+    assert_int_equal(kin_filter_alloc(&f, 2, INFINITY, 200, 0), KIN_FILTER_ECUTOFF);
+    assert_int_equal(kin_filter_alloc(&f, 2, NAN, 200, 0), KIN_FILTER_ECUTOFF);
+    assert_int_equal(kin_filter_alloc(&f, 2, 15, 200, (kin_filter_cutoff_rule)7), KIN_FILTER_ERULE);
     assert_null(f);
-    kin_filt_free(NULL);
+    kin_filter_free(NULL);
 }
 
 static void test_accessor_errors(void **state)
 {
     (void)state;
-    kin_filt *f = make(3, 12.5, 240.0, KIN_FILT_CUTOFF_ZERO_LAG);
+    kin_filter *f = make(3, 12.5, 240.0, KIN_FILTER_CUTOFF_ZERO_LAG);
     double b[3], a[3], g, x[4] = {1, 2, 3, 4};
-    assert_int_equal(kin_filt_sections(f), 2);
-    assert_int_equal(kin_filt_sections(NULL), 0);
-    assert_int_equal(kin_filt_pad_length(NULL), 0);
-    assert_int_equal(kin_filt_section(NULL, 0, b, a), KIN_FILT_EINVAL);
-    assert_int_equal(kin_filt_section(f, 0, NULL, a), KIN_FILT_EINVAL);
-    assert_int_equal(kin_filt_section(f, 0, b, NULL), KIN_FILT_EINVAL);
-    assert_int_equal(kin_filt_section(f, 2, b, a), KIN_FILT_ERANGE);
-    assert_int_equal(kin_filt_section(f, 1, b, a), KIN_FILT_OK);
+    assert_int_equal(kin_filter_sections(f), 2);
+    assert_int_equal(kin_filter_sections(NULL), 0);
+    assert_int_equal(kin_filter_pad_length(NULL), 0);
+    assert_int_equal(kin_filter_section(NULL, 0, b, a), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_section(f, 0, NULL, a), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_section(f, 0, b, NULL), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_section(f, 2, b, a), KIN_FILTER_ERANGE);
+    assert_int_equal(kin_filter_section(f, 1, b, a), KIN_FILTER_OK);
     assert_true(b[2] == 0.0 && a[2] == 0.0); /* odd order: the last section is first order */
-    assert_int_equal(kin_filt_gain(NULL, 1.0, &g), KIN_FILT_EINVAL);
-    assert_int_equal(kin_filt_gain(f, 1.0, NULL), KIN_FILT_EINVAL);
-    assert_int_equal(kin_filt_gain(f, -1.0, &g), KIN_FILT_ERANGE);
-    assert_int_equal(kin_filt_gain(f, 120.1, &g), KIN_FILT_ERANGE);
-    assert_int_equal(kin_filt_gain(f, NAN, &g), KIN_FILT_ERANGE);
-    assert_int_equal(kin_filt_run(NULL, x, NULL, 4, NULL), KIN_FILT_EINVAL);
-    assert_int_equal(kin_filt_run(f, NULL, NULL, 4, NULL), KIN_FILT_EINVAL);
-    assert_int_equal(kin_filt_run(f, x, NULL, 0, NULL), KIN_FILT_EINVAL);
-    assert_int_equal(kin_filt_run_xyz(f, NULL, NULL, 1, NULL), KIN_FILT_EINVAL);
-    assert_int_equal(kin_filt_run_xyz(f, x, NULL, SIZE_MAX / 2, NULL), KIN_FILT_ENOMEM);
-    kin_filt_free(f);
+    assert_int_equal(kin_filter_gain(NULL, 1.0, &g), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_gain(f, 1.0, NULL), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_gain(f, -1.0, &g), KIN_FILTER_ERANGE);
+    assert_int_equal(kin_filter_gain(f, 120.1, &g), KIN_FILTER_ERANGE);
+    assert_int_equal(kin_filter_gain(f, NAN, &g), KIN_FILTER_ERANGE);
+    assert_int_equal(kin_filter_run(NULL, x, NULL, 4, NULL), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_run(f, NULL, NULL, 4, NULL), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_run(f, x, NULL, 0, NULL), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_run_xyz(f, NULL, NULL, 1, NULL), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_run_xyz(f, x, NULL, SIZE_MAX / 2, NULL), KIN_FILTER_ENOMEM);
+    kin_filter_free(f);
 }
 
 /* Section magnitudes against the prewarped digital Butterworth formula, orders 1-8, both
@@ -112,21 +112,21 @@ static void test_magnitude_formula(void **state)
     const double freqs[] = {0.0, 1.7, 7.3, 15.0, 18.77, 33.3, 61.0, 99.9};
     for (size_t order = 1; order <= 8; order++) {
         for (int rule = 0; rule < 2; rule++) {
-            kin_filt *f = make(order, fc, fs, (kin_filt_cutoff_rule)rule);
-            double w = design_w(order, fc, fs, (kin_filt_cutoff_rule)rule);
-            assert_int_equal(kin_filt_sections(f), (order + 1) / 2);
+            kin_filter *f = make(order, fc, fs, (kin_filter_cutoff_rule)rule);
+            double w = design_w(order, fc, fs, (kin_filter_cutoff_rule)rule);
+            assert_int_equal(kin_filter_sections(f), (order + 1) / 2);
             for (size_t k = 0; k < sizeof freqs / sizeof freqs[0]; k++) {
                 double g;
-                assert_int_equal(kin_filt_gain(f, freqs[k], &g), KIN_FILT_OK);
+                assert_int_equal(kin_filter_gain(f, freqs[k], &g), KIN_FILTER_OK);
                 KT_NEAR(g, formula_gain(order, w, freqs[k], fs), 1e-12);
             }
             double g;
-            assert_int_equal(kin_filt_gain(f, fc, &g), KIN_FILT_OK);
-            if (rule == KIN_FILT_CUTOFF_ZERO_LAG)
+            assert_int_equal(kin_filter_gain(f, fc, &g), KIN_FILTER_OK);
+            if (rule == KIN_FILTER_CUTOFF_ZERO_LAG)
                 KT_NEAR(g * g, 1.0 / sqrt(2.0), 1e-12); /* whole filter -3 dB */
             else
                 KT_NEAR(g, 1.0 / sqrt(2.0), 1e-12); /* each pass -3 dB */
-            kin_filt_free(f);
+            kin_filter_free(f);
         }
     }
 }
@@ -139,8 +139,8 @@ static void test_poles_and_pad(void **state)
     const size_t orders[] = {1, 2, 3, 4, 7};
     for (size_t t = 0; t < sizeof orders / sizeof orders[0]; t++) {
         size_t n = orders[t];
-        kin_filt *f = make(n, 9.5, 150.0, KIN_FILT_CUTOFF_ZERO_LAG);
-        double w = design_w(n, 9.5, 150.0, KIN_FILT_CUTOFF_ZERO_LAG), rmax = 0.0;
+        kin_filter *f = make(n, 9.5, 150.0, KIN_FILTER_CUTOFF_ZERO_LAG);
+        double w = design_w(n, 9.5, 150.0, KIN_FILTER_CUTOFF_ZERO_LAG), rmax = 0.0;
         for (size_t k = 0; k < n; k++) {
             double complex p = cexp(I * M_PI * (double)(2 * k + n + 1) / (double)(2 * n));
             double complex z = (1.0 + w * p) / (1.0 - w * p);
@@ -148,9 +148,9 @@ static void test_poles_and_pad(void **state)
                 rmax = cabs(z);
             /* z must be a root of one section's denominator. */
             double best = INFINITY;
-            for (size_t s = 0; s < kin_filt_sections(f); s++) {
+            for (size_t s = 0; s < kin_filter_sections(f); s++) {
                 double b[3], a[3];
-                assert_int_equal(kin_filt_section(f, s, b, a), KIN_FILT_OK);
+                assert_int_equal(kin_filter_section(f, s, b, a), KIN_FILTER_OK);
                 double r = cabs(z * z + a[1] * z + a[2]);
                 if (a[2] == 0.0)
                     r = cabs(z + a[1]);
@@ -162,8 +162,8 @@ static void test_poles_and_pad(void **state)
         double p = ceil(log(1e-4) / log(rmax));
         if (p < 3.0 * (double)n)
             p = 3.0 * (double)n;
-        assert_int_equal(kin_filt_pad_length(f), (size_t)p);
-        kin_filt_free(f);
+        assert_int_equal(kin_filter_pad_length(f), (size_t)p);
+        kin_filter_free(f);
     }
 }
 
@@ -192,16 +192,16 @@ static void test_zero_phase_sinusoid(void **state)
     const double fs = 200.0, f0 = 4.3, amp = 0.0237;
     const size_t n = 2000;
     for (size_t order = 2; order <= 3; order++) {
-        kin_filt *f = make(order, 15.0, fs, KIN_FILT_CUTOFF_ZERO_LAG);
+        kin_filter *f = make(order, 15.0, fs, KIN_FILTER_CUTOFF_ZERO_LAG);
         double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y);
         assert_non_null(x);
         assert_non_null(y);
         double om = 2.0 * M_PI * f0 / fs;
         for (size_t i = 0; i < n; i++)
             x[i] = y[i] = amp * sin(om * (double)i);
-        assert_int_equal(kin_filt_run(f, y, NULL, n, NULL), KIN_FILT_OK);
+        assert_int_equal(kin_filter_run(f, y, NULL, n, NULL), KIN_FILTER_OK);
         double g;
-        assert_int_equal(kin_filt_gain(f, f0, &g), KIN_FILT_OK);
+        assert_int_equal(kin_filter_gain(f, f0, &g), KIN_FILTER_OK);
         double a, ph;
         sine_fit(y, 200, n - 200, om, &a, &ph);
         KT_NEAR(a, amp * g * g, amp * 1e-9);
@@ -221,7 +221,7 @@ static void test_zero_phase_sinusoid(void **state)
         assert_int_equal(best_lag, 0);
         free(x);
         free(y);
-        kin_filt_free(f);
+        kin_filter_free(f);
     }
 }
 
@@ -232,11 +232,11 @@ static void test_impulse(void **state)
     (void)state;
     const double fs = 250.0;
     const size_t n = 1001, k0 = 500;
-    kin_filt *f = make(2, 11.0, fs, KIN_FILT_CUTOFF_ZERO_LAG);
+    kin_filter *f = make(2, 11.0, fs, KIN_FILTER_CUTOFF_ZERO_LAG);
     double *y = calloc(n, sizeof *y);
     assert_non_null(y);
     y[k0] = 1.0;
-    assert_int_equal(kin_filt_run(f, y, NULL, n, NULL), KIN_FILT_OK);
+    assert_int_equal(kin_filter_run(f, y, NULL, n, NULL), KIN_FILTER_OK);
     double sum = 0.0;
     for (size_t i = 0; i < n; i++)
         sum += y[i];
@@ -248,13 +248,13 @@ static void test_impulse(void **state)
         double complex h = 0.0;
         for (size_t i = 0; i < n; i++)
             h += y[i] * cexp(-I * 2.0 * M_PI * fr[t] / fs * ((double)i - (double)k0));
-        double w = design_w(2, 11.0, fs, KIN_FILT_CUTOFF_ZERO_LAG);
+        double w = design_w(2, 11.0, fs, KIN_FILTER_CUTOFF_ZERO_LAG);
         double g = formula_gain(2, w, fr[t], fs);
         KT_NEAR(creal(h), g * g, 1e-12);
         assert_true(fabs(cimag(h)) < 1e-12);
     }
     free(y);
-    kin_filt_free(f);
+    kin_filter_free(f);
 }
 
 /* Step in the middle: constant parts are kept and the response passes through one half
@@ -263,19 +263,19 @@ static void test_step_and_constant(void **state)
 {
     (void)state;
     const size_t n = 800, k0 = 400;
-    kin_filt *f = make(2, 15.0, 200.0, KIN_FILT_CUTOFF_ZERO_LAG);
+    kin_filter *f = make(2, 15.0, 200.0, KIN_FILTER_CUTOFF_ZERO_LAG);
     double *y = malloc(n * sizeof *y);
     assert_non_null(y);
     for (size_t i = 0; i < n; i++)
         y[i] = i < k0 ? 1.25 : 3.75;
-    assert_int_equal(kin_filt_run(f, y, NULL, n, NULL), KIN_FILT_OK);
+    assert_int_equal(kin_filter_run(f, y, NULL, n, NULL), KIN_FILTER_OK);
     KT_NEAR(y[k0 - 1] + y[k0], 1.25 + 3.75, 1e-12);
     for (size_t i = 0; i < 100; i++) {
         KT_NEAR(y[i], 1.25, 1e-12);
         KT_NEAR(y[n - 1 - i], 3.75, 1e-12);
     }
     free(y);
-    kin_filt_free(f);
+    kin_filter_free(f);
 }
 
 /* Odd reflection keeps the ends from ringing.  A ramp continues through an odd reflection
@@ -287,26 +287,26 @@ static void test_edges(void **state)
     (void)state;
     const double fs = 200.0;
     const size_t n = 300;
-    kin_filt *f = make(2, 15.0, fs, KIN_FILT_CUTOFF_ZERO_LAG);
+    kin_filter *f = make(2, 15.0, fs, KIN_FILTER_CUTOFF_ZERO_LAG);
     double *y = malloc(n * sizeof *y);
     assert_non_null(y);
     const double slope = 0.0173;
     for (size_t i = 0; i < n; i++)
         y[i] = 0.41 + slope * (double)i;
-    assert_int_equal(kin_filt_run(f, y, NULL, n, NULL), KIN_FILT_OK);
+    assert_int_equal(kin_filter_run(f, y, NULL, n, NULL), KIN_FILTER_OK);
     for (size_t i = 0; i < n; i++)
-        KT_NEAR(y[i], 0.41 + slope * (double)i, 1e-4 * slope * (double)kin_filt_pad_length(f));
+        KT_NEAR(y[i], 0.41 + slope * (double)i, 1e-4 * slope * (double)kin_filter_pad_length(f));
 
     const double om = 2.0 * M_PI * 2.1 / fs, amp = 0.31, phase = 0.7;
     double g;
-    assert_int_equal(kin_filt_gain(f, 2.1, &g), KIN_FILT_OK);
+    assert_int_equal(kin_filter_gain(f, 2.1, &g), KIN_FILTER_OK);
     for (size_t i = 0; i < n; i++)
         y[i] = amp * sin(om * (double)i + phase);
-    assert_int_equal(kin_filt_run(f, y, NULL, n, NULL), KIN_FILT_OK);
+    assert_int_equal(kin_filter_run(f, y, NULL, n, NULL), KIN_FILTER_OK);
     for (size_t i = 0; i < n; i++)
         KT_NEAR(y[i], g * g * amp * sin(om * (double)i + phase), 0.01 * amp);
     free(y);
-    kin_filt_free(f);
+    kin_filter_free(f);
 }
 
 /* Invalid samples split the signal; each run is filtered as if alone; a run shorter than
@@ -314,8 +314,8 @@ static void test_edges(void **state)
 static void test_runs_and_mask(void **state)
 {
     (void)state;
-    kin_filt *f = make(2, 15.0, 200.0, KIN_FILT_CUTOFF_ZERO_LAG);
-    size_t p = kin_filt_pad_length(f);
+    kin_filter *f = make(2, 15.0, 200.0, KIN_FILTER_CUTOFF_ZERO_LAG);
+    size_t p = kin_filter_pad_length(f);
     const size_t n = 400;
     double *x = malloc(n * sizeof *x), *ref = malloc(n * sizeof *ref);
     unsigned char *v = malloc(n);
@@ -333,8 +333,8 @@ static void test_runs_and_mask(void **state)
     size_t short_end = 200 + p;
     v[199] = 0;
     v[short_end] = 0;
-    kin_filt_stats st;
-    assert_int_equal(kin_filt_run(f, x, v, n, &st), KIN_FILT_OK);
+    kin_filter_stats st;
+    assert_int_equal(kin_filter_run(f, x, v, n, &st), KIN_FILTER_OK);
     /* Run [200, short_end) has P samples and must be dropped; [151,170) and [171,199)
      * may be short as well, depending on P. */
     size_t expect_drop = 0, expect_frames = 0, expect_ok = 0;
@@ -353,7 +353,7 @@ static void test_runs_and_mask(void **state)
             double *seg = malloc(len * sizeof *seg);
             assert_non_null(seg);
             memcpy(seg, ref + rs[r], len * sizeof *seg);
-            assert_int_equal(kin_filt_run(f, seg, NULL, len, NULL), KIN_FILT_OK);
+            assert_int_equal(kin_filter_run(f, seg, NULL, len, NULL), KIN_FILTER_OK);
             for (size_t i = 0; i < len; i++)
                 assert_true(seg[i] == x[rs[r] + i]);
             free(seg);
@@ -368,34 +368,34 @@ static void test_runs_and_mask(void **state)
     free(x);
     free(ref);
     free(v);
-    kin_filt_free(f);
+    kin_filter_free(f);
 }
 
 /* Cutoff 0: the identity on valid samples, NaN elsewhere. */
 static void test_off(void **state)
 {
     (void)state;
-    kin_filt *f = make(2, 0.0, 200.0, KIN_FILT_CUTOFF_ZERO_LAG);
-    assert_int_equal(kin_filt_sections(f), 0);
-    assert_int_equal(kin_filt_pad_length(f), 0);
+    kin_filter *f = make(2, 0.0, 200.0, KIN_FILTER_CUTOFF_ZERO_LAG);
+    assert_int_equal(kin_filter_sections(f), 0);
+    assert_int_equal(kin_filter_pad_length(f), 0);
     double g;
-    assert_int_equal(kin_filt_gain(f, 50.0, &g), KIN_FILT_OK);
+    assert_int_equal(kin_filter_gain(f, 50.0, &g), KIN_FILTER_OK);
     assert_true(g == 1.0);
     double x[5] = {1.5, 2.5, 3.5, 4.5, 5.5};
     unsigned char v[5] = {1, 1, 0, 1, 1};
-    kin_filt_stats st;
-    assert_int_equal(kin_filt_run(f, x, v, 5, &st), KIN_FILT_OK);
+    kin_filter_stats st;
+    assert_int_equal(kin_filter_run(f, x, v, 5, &st), KIN_FILTER_OK);
     assert_true(x[0] == 1.5 && x[1] == 2.5 && x[3] == 4.5 && x[4] == 5.5);
     assert_true(isnan(x[2]));
     assert_int_equal(st.runs_filtered + st.runs_dropped + st.frames_dropped, 0);
-    kin_filt_free(f);
+    kin_filter_free(f);
 }
 
 /* xyz: each coordinate as a single signal; a NaN coordinate invalidates the frame. */
 static void test_xyz(void **state)
 {
     (void)state;
-    kin_filt *f = make(2, 15.0, 200.0, KIN_FILT_CUTOFF_ZERO_LAG);
+    kin_filter *f = make(2, 15.0, 200.0, KIN_FILTER_CUTOFF_ZERO_LAG);
     const size_t n = 240;
     double *xyz = malloc(3 * n * sizeof *xyz), *c = malloc(n * sizeof *c);
     unsigned char *v = malloc(n);
@@ -408,20 +408,20 @@ static void test_xyz(void **state)
         v[i] = 1;
     }
     xyz[3 * 120 + 1] = NAN;
-    assert_int_equal(kin_filt_run_xyz(f, xyz, v, n, NULL), KIN_FILT_OK);
+    assert_int_equal(kin_filter_run_xyz(f, xyz, v, n, NULL), KIN_FILTER_OK);
     assert_int_equal(v[120], 0);
     for (size_t k = 0; k < 3; k++) {
         assert_true(isnan(xyz[3 * 120 + k]));
         for (size_t i = 0; i < 120; i++)
             c[i] = sin(0.03 * (double)(i * (k + 1))) + 0.1 * (double)k;
-        assert_int_equal(kin_filt_run(f, c, NULL, 120, NULL), KIN_FILT_OK);
+        assert_int_equal(kin_filter_run(f, c, NULL, 120, NULL), KIN_FILTER_OK);
         for (size_t i = 0; i < 120; i++)
             assert_true(c[i] == xyz[3 * i + k]);
     }
     free(xyz);
     free(c);
     free(v);
-    kin_filt_free(f);
+    kin_filter_free(f);
 }
 
 int main(void)

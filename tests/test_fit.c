@@ -862,8 +862,8 @@ static void test_formula_features(void **state)
     assert_null(a);
 
     /* An optimizer stopped after one iteration: stored, and flagged. */
-    lmm_options lmo;
-    lmm_options_default(&lmo);
+    stats_lmm_options lmo;
+    stats_lmm_options_default(&lmo);
     lmo.max_iter = 1;
     fit_options_default(&o);
     o.lmm = &lmo;

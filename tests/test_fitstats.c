@@ -73,7 +73,7 @@ typedef struct slope_table {
     size_t n, ncol;
     char **pitcher, *buf;
     double *x, *y, *w;
-    design_column cols[4];
+    stats_design_column cols[4];
 } slope_table;
 
 static void table_read_csv(slope_table *t)
@@ -101,10 +101,10 @@ static void table_read_csv(slope_table *t)
         t->n++;
     }
     t->ncol = 4;
-    t->cols[0] = (design_column){"pitcher", DESIGN_TEXT, NULL, (const char *const *)t->pitcher, NULL, 0};
-    t->cols[1] = (design_column){"x", DESIGN_NUMERIC, t->x, NULL, NULL, 0};
-    t->cols[2] = (design_column){"y", DESIGN_NUMERIC, t->y, NULL, NULL, 0};
-    t->cols[3] = (design_column){"w", DESIGN_NUMERIC, t->w, NULL, NULL, 0};
+    t->cols[0] = (stats_design_column){"pitcher", STATS_DESIGN_TEXT, NULL, (const char *const *)t->pitcher, NULL, 0};
+    t->cols[1] = (stats_design_column){"x", STATS_DESIGN_NUMERIC, t->x, NULL, NULL, 0};
+    t->cols[2] = (stats_design_column){"y", STATS_DESIGN_NUMERIC, t->y, NULL, NULL, 0};
+    t->cols[3] = (stats_design_column){"w", STATS_DESIGN_NUMERIC, t->w, NULL, NULL, 0};
 }
 
 static void table_free_csv(slope_table *t)
@@ -469,7 +469,7 @@ static void test_adjust(void **state)
         const char *name = jstr(a, "adjust");
         fit_options o;
         fit_options_default(&o);
-        assert_int_equal(contrast_adjust_parse(name, &o.adjust), 0);
+        assert_int_equal(stats_contrast_adjust_parse(name, &o.adjust), 0);
         fit_result *r = NULL;
         pl_err err;
         if (fit_compare(db, "ergo", "effort", "Type", "Subject", &o, &r, &err))
@@ -495,8 +495,8 @@ static void test_adjust(void **state)
         assert_int_equal(k, 6);
         cJSON_Delete(j);
     }
-    contrast_adjust x;
-    assert_int_equal(contrast_adjust_parse("scheffe", &x), -1);
+    stats_contrast_adjust x;
+    assert_int_equal(stats_contrast_adjust_parse("scheffe", &x), -1);
     db_close(db);
 }
 
@@ -713,7 +713,7 @@ static void test_at_trend(void **state)
     import_path(db, "cake", path);
     fit_options o;
     fit_options_default(&o);
-    design_at at = {"temp", 190};
+    stats_design_at at = {"temp", 190};
     o.at = &at;
     o.nat = 1;
     o.trend = "temp";
@@ -848,23 +848,23 @@ static void test_profile_fixed_closed_form(void **state)
     (void)state;
     slope_table t;
     table_read_csv(&t);
-    design_frame fr = {t.n, t.ncol, t.cols};
-    lmm_options lo;
-    lmm_options_default(&lo);
+    stats_design_frame fr = {t.n, t.ncol, t.cols};
+    stats_lmm_options lo;
+    stats_lmm_options_default(&lo);
     lo.reml = 0;
-    lmm_fit *fit = NULL;
-    lmm_error le;
-    assert_int_equal(lmm_fit_formula("y ~ x + (1 + x | pitcher)", &fr, &lo, &fit, &le), LMM_OK);
+    stats_lmm_fit *fit = NULL;
+    stats_lmm_error le;
+    assert_int_equal(stats_lmm_fit_formula("y ~ x + (1 + x | pitcher)", &fr, &lo, &fit, &le), STATS_LMM_OK);
     double dev;
     for (size_t j = 0; j < 2; j++) {
-        assert_int_equal(lmm_profile_fixed_at(fit, lmm_theta(fit), j, lmm_beta(fit)[j], &dev), LMM_OK);
-        check_num("profile", "deviance at the estimate", dev, lmm_criterion(fit), 1e-11);
-        double se = lmm_se(fit, j), n = (double)lmm_n(fit);
-        assert_int_equal(lmm_profile_fixed_at(fit, lmm_theta(fit), j, lmm_beta(fit)[j] + 2 * se, &dev), LMM_OK);
+        assert_int_equal(stats_lmm_profile_fixed_at(fit, stats_lmm_theta(fit), j, stats_lmm_beta(fit)[j], &dev), STATS_LMM_OK);
+        check_num("profile", "deviance at the estimate", dev, stats_lmm_criterion(fit), 1e-11);
+        double se = stats_lmm_se(fit, j), n = (double)stats_lmm_n(fit);
+        assert_int_equal(stats_lmm_profile_fixed_at(fit, stats_lmm_theta(fit), j, stats_lmm_beta(fit)[j] + 2 * se, &dev), STATS_LMM_OK);
         /* sigma^2 re-profiled: dev = dev0 + n log(1 + (2 se)^2 / (se^2 n)) = dev0 + n log(1 + 4 / n) */
-        check_num("profile", "deviance 2 SE away", dev, lmm_criterion(fit) + n * log1p(4 / n), 1e-10);
+        check_num("profile", "deviance 2 SE away", dev, stats_lmm_criterion(fit) + n * log1p(4 / n), 1e-10);
     }
-    lmm_free(fit);
+    stats_lmm_free(fit);
     table_free_csv(&t);
 }
 

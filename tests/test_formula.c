@@ -17,7 +17,7 @@
 #include "stats/formula.h"
 
 /* "label1,label2,..." of the fixed terms, or of bar r's lhs terms. */
-static void terms_str(const formula_terms *t, char *buf, size_t len)
+static void terms_str(const stats_formula_terms *t, char *buf, size_t len)
 {
     buf[0] = 0;
     for (size_t i = 0; i < t->nterms; i++) {
@@ -29,10 +29,10 @@ static void terms_str(const formula_terms *t, char *buf, size_t len)
 static formula *parse_ok(const char *text)
 {
     formula *f = NULL;
-    formula_error e;
-    int rc = formula_parse(text, &f, &e);
-    if (rc) fprintf(stderr, "'%s': %s at %zu: %s\n", text, formula_strerror(rc), e.pos, e.msg);
-    assert_int_equal(rc, FORMULA_OK);
+    stats_formula_error e;
+    int rc = stats_formula_parse(text, &f, &e);
+    if (rc) fprintf(stderr, "'%s': %s at %zu: %s\n", text, stats_formula_strerror(rc), e.pos, e.msg);
+    assert_int_equal(rc, STATS_FORMULA_OK);
     assert_non_null(f);
     return f;
 }
@@ -68,7 +68,7 @@ static void test_fixed_terms(void **state)
         assert_int_equal(f->fixed.intercept, cases[i].icpt);
         assert_string_equal(f->response, "y");
         assert_int_equal(f->nranef, 0);
-        formula_free(f);
+        stats_formula_free(f);
     }
 }
 
@@ -98,20 +98,20 @@ static void test_deparse(void **state)
         formula *f = parse_ok(text);
         assert_int_equal(f->fixed.nterms, 1);
         assert_string_equal(f->fixed.terms[0].label, cases[i].label);
-        formula_free(f);
+        stats_formula_free(f);
     }
     /* The tree: precedence of ^ over unary minus over * over +. */
     formula *f = parse_ok("y ~ I(-a^2 * 3 + b)");
-    const formula_expr *e = f->vars[0].expr;
-    assert_int_equal(f->vars[0].kind, FORMULA_VAR_EXPR);
-    assert_int_equal(e->kind, FORMULA_EX_ADD);
-    assert_int_equal(e->a->kind, FORMULA_EX_MUL);
-    assert_int_equal(e->a->a->kind, FORMULA_EX_NEG);
-    assert_int_equal(e->a->a->a->kind, FORMULA_EX_POW);
+    const stats_formula_expr *e = f->vars[0].expr;
+    assert_int_equal(f->vars[0].kind, STATS_FORMULA_VAR_EXPR);
+    assert_int_equal(e->kind, STATS_FORMULA_EX_ADD);
+    assert_int_equal(e->a->kind, STATS_FORMULA_EX_MUL);
+    assert_int_equal(e->a->a->kind, STATS_FORMULA_EX_NEG);
+    assert_int_equal(e->a->a->a->kind, STATS_FORMULA_EX_POW);
     assert_string_equal(e->a->a->a->a->column, "a");
     assert_true(e->a->b->number == 3.0);
     assert_string_equal(e->b->column, "b");
-    formula_free(f);
+    stats_formula_free(f);
 }
 
 static void test_number_format(void **state)
@@ -125,7 +125,7 @@ static void test_number_format(void **state)
     };
     char buf[40];
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        formula_format_number(cases[i].x, buf, sizeof buf);
+        stats_formula_format_number(cases[i].x, buf, sizeof buf);
         if (strcmp(buf, cases[i].s) != 0) fprintf(stderr, "%.17g -> %s\n", cases[i].x, buf);
         assert_string_equal(buf, cases[i].s);
     }
@@ -141,7 +141,7 @@ static void test_bars(void **state)
     assert_int_equal(f->ranef[0].lhs.intercept, 1);
     terms_str(&f->ranef[0].lhs, buf, sizeof buf);
     assert_string_equal(buf, "Days");
-    formula_free(f);
+    stats_formula_free(f);
 
     f = parse_ok("Reaction ~ Days + (1 | Subject) + (0 + Days | Subject)");
     assert_int_equal(f->nranef, 2);
@@ -150,7 +150,7 @@ static void test_bars(void **state)
     assert_int_equal(f->ranef[1].lhs.intercept, 0);
     terms_str(&f->ranef[1].lhs, buf, sizeof buf);
     assert_string_equal(buf, "Days");
-    formula_free(f);
+    stats_formula_free(f);
 
     /* lme4's expandSlash: (1 | a/b) = (1 | b:a) + (1 | a) */
     f = parse_ok("strength ~ 1 + (1 | batch/cask)");
@@ -161,7 +161,7 @@ static void test_bars(void **state)
     assert_string_equal(f->ranef[0].group[1], "batch");
     assert_string_equal(f->ranef[1].group_label, "batch");
     assert_int_equal(f->ranef[1].ngroup, 1);
-    formula_free(f);
+    stats_formula_free(f);
 
     f = parse_ok("y ~ x + (1 + x | a/b/c) + (1 | s:t)");
     assert_int_equal(f->nranef, 4);
@@ -174,61 +174,61 @@ static void test_bars(void **state)
         assert_string_equal(buf, "x");
         assert_int_equal(f->ranef[r].lhs.intercept, 1);
     }
-    formula_free(f);
+    stats_formula_free(f);
 
     f = parse_ok("y ~ (1 | g) + x:z + (0 + factor(t) | g)");
     terms_str(&f->fixed, buf, sizeof buf);
     assert_string_equal(buf, "x:z");
     terms_str(&f->ranef[1].lhs, buf, sizeof buf);
     assert_string_equal(buf, "factor(t)");
-    formula_free(f);
+    stats_formula_free(f);
 
     f = parse_ok("  y~x+(1|g)  ");
     assert_int_equal(f->nranef, 1);
     assert_string_equal(f->text, "  y~x+(1|g)  ");
-    formula_free(f);
+    stats_formula_free(f);
 }
 
 static void test_errors(void **state)
 {
     (void)state;
     struct { const char *f; int rc; size_t pos; const char *msg; } cases[] = {
-        {"", FORMULA_E_SYNTAX, 1, "expected the outcome column name"},
-        {"~ x", FORMULA_E_SYNTAX, 1, "expected the outcome"},
-        {"y x", FORMULA_E_SYNTAX, 3, "expected '~', found 'x'"},
-        {"y ~", FORMULA_E_SYNTAX, 4, "found end of formula"},
-        {"y ~ x +", FORMULA_E_SYNTAX, 8, "expected a term"},
-        {"y ~ x + + z", FORMULA_E_SYNTAX, 9, "found '+'"},
-        {"y ~ x z", FORMULA_E_SYNTAX, 7, "found 'z'"},
-        {"y ~ (x + z", FORMULA_E_SYNTAX, 11, "expected ')' or '|'"},
-        {"y ~ x + (1 | g", FORMULA_E_SYNTAX, 15, "expected ')' closing the random-effects term"},
-        {"y ~ x + (1 | )", FORMULA_E_SYNTAX, 14, "expected a grouping factor name"},
-        {"y ~ x + (1 | g) : z", FORMULA_E_SYNTAX, 17, "cannot be an operand"},
-        {"y ~ z:(1 | g)", FORMULA_E_SYNTAX, 10, "whole term"},
-        {"y ~ (x + (1 | g))", FORMULA_E_SYNTAX, 13, "whole term"},
-        {"y ~ x + (1 | g) * z", FORMULA_E_SYNTAX, 17, "cannot be an operand"},
-        {"y ~ x + 2", FORMULA_E_SYNTAX, 9, "only 0 and 1"},
-        {"y ~ x # z", FORMULA_E_SYNTAX, 7, "found '#'"},
-        {"y ~ I(x / )", FORMULA_E_SYNTAX, 11, "in I()"},
-        {"y ~ I(x", FORMULA_E_SYNTAX, 8, "')' closing I("},
-        {"y ~ I((x + 1)", FORMULA_E_SYNTAX, 14, "')' closing I("},
-        {"y ~ I((x + 1)", FORMULA_E_SYNTAX, 14, "found end of formula"},
-        {"y ~ factor(1)", FORMULA_E_SYNTAX, 12, "a column name in factor()"},
-        {"y ~ factor(x", FORMULA_E_SYNTAX, 13, "')' closing factor("},
-        {"y ~ x + (0 | g)", FORMULA_E_SYNTAX, 9, "has no columns"},
-        {"y ~ log(x)", FORMULA_E_UNSUPPORTED, 5, "function 'log'"},
-        {"y ~ I(log(x))", FORMULA_E_UNSUPPORTED, 7, "function 'log'"},
-        {"y ~ I(+x)", FORMULA_E_UNSUPPORTED, 7, "unary '+'"},
-        {"y ~ (a + b)^2", FORMULA_E_UNSUPPORTED, 12, "'^'"},
-        {"y ~ a:1", FORMULA_E_UNSUPPORTED, 6, "0 or 1 inside an interaction"},
-        {"y ~ 1*a", FORMULA_E_UNSUPPORTED, 6, "0 or 1 inside an interaction"},
-        {"y ~ x + (x || g)", FORMULA_E_UNSUPPORTED, 12, "'||'"},
-        {"log(y) ~ x", FORMULA_E_SYNTAX, 1, "outcome column name"},
+        {"", STATS_FORMULA_E_SYNTAX, 1, "expected the outcome column name"},
+        {"~ x", STATS_FORMULA_E_SYNTAX, 1, "expected the outcome"},
+        {"y x", STATS_FORMULA_E_SYNTAX, 3, "expected '~', found 'x'"},
+        {"y ~", STATS_FORMULA_E_SYNTAX, 4, "found end of formula"},
+        {"y ~ x +", STATS_FORMULA_E_SYNTAX, 8, "expected a term"},
+        {"y ~ x + + z", STATS_FORMULA_E_SYNTAX, 9, "found '+'"},
+        {"y ~ x z", STATS_FORMULA_E_SYNTAX, 7, "found 'z'"},
+        {"y ~ (x + z", STATS_FORMULA_E_SYNTAX, 11, "expected ')' or '|'"},
+        {"y ~ x + (1 | g", STATS_FORMULA_E_SYNTAX, 15, "expected ')' closing the random-effects term"},
+        {"y ~ x + (1 | )", STATS_FORMULA_E_SYNTAX, 14, "expected a grouping factor name"},
+        {"y ~ x + (1 | g) : z", STATS_FORMULA_E_SYNTAX, 17, "cannot be an operand"},
+        {"y ~ z:(1 | g)", STATS_FORMULA_E_SYNTAX, 10, "whole term"},
+        {"y ~ (x + (1 | g))", STATS_FORMULA_E_SYNTAX, 13, "whole term"},
+        {"y ~ x + (1 | g) * z", STATS_FORMULA_E_SYNTAX, 17, "cannot be an operand"},
+        {"y ~ x + 2", STATS_FORMULA_E_SYNTAX, 9, "only 0 and 1"},
+        {"y ~ x # z", STATS_FORMULA_E_SYNTAX, 7, "found '#'"},
+        {"y ~ I(x / )", STATS_FORMULA_E_SYNTAX, 11, "in I()"},
+        {"y ~ I(x", STATS_FORMULA_E_SYNTAX, 8, "')' closing I("},
+        {"y ~ I((x + 1)", STATS_FORMULA_E_SYNTAX, 14, "')' closing I("},
+        {"y ~ I((x + 1)", STATS_FORMULA_E_SYNTAX, 14, "found end of formula"},
+        {"y ~ factor(1)", STATS_FORMULA_E_SYNTAX, 12, "a column name in factor()"},
+        {"y ~ factor(x", STATS_FORMULA_E_SYNTAX, 13, "')' closing factor("},
+        {"y ~ x + (0 | g)", STATS_FORMULA_E_SYNTAX, 9, "has no columns"},
+        {"y ~ log(x)", STATS_FORMULA_E_UNSUPPORTED, 5, "function 'log'"},
+        {"y ~ I(log(x))", STATS_FORMULA_E_UNSUPPORTED, 7, "function 'log'"},
+        {"y ~ I(+x)", STATS_FORMULA_E_UNSUPPORTED, 7, "unary '+'"},
+        {"y ~ (a + b)^2", STATS_FORMULA_E_UNSUPPORTED, 12, "'^'"},
+        {"y ~ a:1", STATS_FORMULA_E_UNSUPPORTED, 6, "0 or 1 inside an interaction"},
+        {"y ~ 1*a", STATS_FORMULA_E_UNSUPPORTED, 6, "0 or 1 inside an interaction"},
+        {"y ~ x + (x || g)", STATS_FORMULA_E_UNSUPPORTED, 12, "'||'"},
+        {"log(y) ~ x", STATS_FORMULA_E_SYNTAX, 1, "outcome column name"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         formula *f = (formula *)&cases;
-        formula_error e;
-        int rc = formula_parse(cases[i].f, &f, &e);
+        stats_formula_error e;
+        int rc = stats_formula_parse(cases[i].f, &f, &e);
         if (rc != cases[i].rc || e.pos != cases[i].pos || !strstr(e.msg, cases[i].msg))
             fprintf(stderr, "'%s': rc %d pos %zu msg '%s'\n", cases[i].f, rc, e.pos, e.msg);
         assert_int_equal(rc, cases[i].rc);
@@ -238,11 +238,11 @@ static void test_errors(void **state)
     }
     /* NULL err is allowed; NULL text / out are argument errors. */
     formula *f;
-    assert_int_equal(formula_parse("y ~", &f, NULL), FORMULA_E_SYNTAX);
-    assert_int_equal(formula_parse(NULL, &f, NULL), FORMULA_E_ARG);
+    assert_int_equal(stats_formula_parse("y ~", &f, NULL), STATS_FORMULA_E_SYNTAX);
+    assert_int_equal(stats_formula_parse(NULL, &f, NULL), STATS_FORMULA_E_ARG);
     assert_null(f);
-    assert_int_equal(formula_parse("y ~ x", NULL, NULL), FORMULA_E_ARG);
-    formula_free(NULL);
+    assert_int_equal(stats_formula_parse("y ~ x", NULL, NULL), STATS_FORMULA_E_ARG);
+    stats_formula_free(NULL);
 }
 
 static void test_limits(void **state)
@@ -250,25 +250,25 @@ static void test_limits(void **state)
     (void)state;
     /* 65 distinct variables: one too many. */
     char text[2048] = "y ~ v0";
-    for (int v = 1; v <= FORMULA_MAX_VARS; v++) {
+    for (int v = 1; v <= STATS_FORMULA_MAX_VARS; v++) {
         char t[16];
         snprintf(t, sizeof t, " + v%d", v);
         strcat(text, t);
     }
     formula *f;
-    formula_error e;
-    assert_int_equal(formula_parse(text, &f, &e), FORMULA_E_TOO_LARGE);
+    stats_formula_error e;
+    assert_int_equal(stats_formula_parse(text, &f, &e), STATS_FORMULA_E_TOO_LARGE);
     assert_non_null(strstr(e.msg, "more than 64 variables"));
     /* exactly 64 is fine */
     *strrchr(text, '+') = 0;
     f = parse_ok(text);
-    assert_int_equal(f->nvars, FORMULA_MAX_VARS);
-    formula_free(f);
-    char *longtext = malloc(FORMULA_MAX_LENGTH + 2);
-    memset(longtext, ' ', FORMULA_MAX_LENGTH + 1);
+    assert_int_equal(f->nvars, STATS_FORMULA_MAX_VARS);
+    stats_formula_free(f);
+    char *longtext = malloc(STATS_FORMULA_MAX_LENGTH + 2);
+    memset(longtext, ' ', STATS_FORMULA_MAX_LENGTH + 1);
     longtext[0] = 'y';
-    longtext[FORMULA_MAX_LENGTH + 1] = 0;
-    assert_int_equal(formula_parse(longtext, &f, &e), FORMULA_E_TOO_LARGE);
+    longtext[STATS_FORMULA_MAX_LENGTH + 1] = 0;
+    assert_int_equal(stats_formula_parse(longtext, &f, &e), STATS_FORMULA_E_TOO_LARGE);
     free(longtext);
 }
 
@@ -287,32 +287,32 @@ static void crossed(char *text, size_t len, int k)
     snprintf(text + strlen(text), len - strlen(text), " + (1 | g)");
 }
 
-/* Crossing k names gives 2^k - 1 terms: ten names (1023) fit FORMULA_MAX_TERMS, eleven do
+/* Crossing k names gives 2^k - 1 terms: ten names (1023) fit STATS_FORMULA_MAX_TERMS, eleven do
  * not, and 18, 20 or 64 crossed names are refused at once (they used to take minutes). */
 static void test_term_limit(void **state)
 {
     (void)state;
     char text[1024];
     formula *f;
-    formula_error e;
+    stats_formula_error e;
     crossed(text, sizeof text, 10);
     f = parse_ok(text);
     assert_int_equal(f->fixed.nterms, 1023);
     assert_string_equal(f->fixed.terms[1022].label, "v0:v1:v2:v3:v4:v5:v6:v7:v8:v9");
-    formula_free(f);
+    stats_formula_free(f);
     const int ks[] = {11, 18, 20, 40, 64};
     for (size_t i = 0; i < sizeof ks / sizeof ks[0]; i++) {
         crossed(text, sizeof text, ks[i]);
         double t0 = now_s();
         f = (formula *)&e;
-        assert_int_equal(formula_parse(text, &f, &e), FORMULA_E_TOO_LARGE);
+        assert_int_equal(stats_formula_parse(text, &f, &e), STATS_FORMULA_E_TOO_LARGE);
         double dt = now_s() - t0;
         assert_null(f);
         assert_non_null(strstr(e.msg, "more than 1024 terms"));
         assert_true(dt < 0.5);
         /* the names-only parse lists every name, in linear time */
         t0 = now_s();
-        assert_int_equal(formula_parse_names(text, &f, &e), FORMULA_OK);
+        assert_int_equal(stats_formula_parse_names(text, &f, &e), STATS_FORMULA_OK);
         assert_true(now_s() - t0 < 0.5);
         assert_int_equal(f->nvars, (size_t)ks[i]);
         assert_int_equal(f->fixed.nterms, (size_t)ks[i]);
@@ -322,21 +322,21 @@ static void test_term_limit(void **state)
         assert_string_equal(f->response, "y");
         assert_int_equal(f->nranef, 1);
         assert_string_equal(f->ranef[0].group[0], "g");
-        formula_free(f);
+        stats_formula_free(f);
     }
     /* a/b and (a + b):(c + d) forms stay exact under the sort-based expansion */
     f = parse_ok("y ~ (a + b):(c + d) + a:c");
     char buf[256];
     terms_str(&f->fixed, buf, sizeof buf);
     assert_string_equal(buf, "a:c,a:d,b:c,b:d");
-    formula_free(f);
+    stats_formula_free(f);
     f = parse_ok("y ~ a*b*c - a:b:c");
     terms_str(&f->fixed, buf, sizeof buf);
     assert_string_equal(buf, "a,b,c,a:b,a:c,b:c");
-    formula_free(f);
+    stats_formula_free(f);
     /* the left side of a bar has the same limit */
     snprintf(text, sizeof text, "y ~ 1 + (a*b*c*d*e*f*g*h*i*j*k | s)");
-    assert_int_equal(formula_parse(text, &f, &e), FORMULA_E_TOO_LARGE);
+    assert_int_equal(stats_formula_parse(text, &f, &e), STATS_FORMULA_E_TOO_LARGE);
 }
 
 /* within(x, g) / between(x, g): one variable each, labelled as the fixef rows are named. */
@@ -348,18 +348,18 @@ static void test_decomposed(void **state)
     terms_str(&f->fixed, buf, sizeof buf);
     assert_string_equal(buf, "within(x, g),between(x, g),within(x, g):t");
     assert_int_equal(f->nvars, 3);
-    assert_int_equal(f->vars[0].kind, FORMULA_VAR_WITHIN);
-    assert_int_equal(f->vars[1].kind, FORMULA_VAR_BETWEEN);
+    assert_int_equal(f->vars[0].kind, STATS_FORMULA_VAR_WITHIN);
+    assert_int_equal(f->vars[1].kind, STATS_FORMULA_VAR_BETWEEN);
     assert_string_equal(f->vars[0].column, "x");
     assert_string_equal(f->vars[0].group, "g");
     assert_string_equal(f->vars[1].group, "g");
     assert_null(f->vars[2].group);
-    formula_free(f);
-    formula_error e;
+    stats_formula_free(f);
+    stats_formula_error e;
     const char *bad[] = {"y ~ within(x)", "y ~ within(x, )", "y ~ between(x, g, h)", "y ~ within(I(x), g)",
                          "y ~ within(x g)"};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-        assert_int_equal(formula_parse(bad[i], &f, &e), FORMULA_E_SYNTAX);
+        assert_int_equal(stats_formula_parse(bad[i], &f, &e), STATS_FORMULA_E_SYNTAX);
         assert_null(f);
         assert_true(e.pos > 0);
     }
@@ -368,10 +368,10 @@ static void test_decomposed(void **state)
 static void test_strerror(void **state)
 {
     (void)state;
-    for (int s = 0; s < FORMULA_STATUS_COUNT; s++)
-        assert_null(strstr(formula_strerror(s), "unknown"));
-    assert_non_null(strstr(formula_strerror(FORMULA_STATUS_COUNT), "unknown"));
-    assert_non_null(strstr(formula_strerror(-3), "unknown"));
+    for (int s = 0; s < STATS_FORMULA_STATUS_COUNT; s++)
+        assert_null(strstr(stats_formula_strerror(s), "unknown"));
+    assert_non_null(strstr(stats_formula_strerror(STATS_FORMULA_STATUS_COUNT), "unknown"));
+    assert_non_null(strstr(stats_formula_strerror(-3), "unknown"));
 }
 
 int main(void)

@@ -62,7 +62,7 @@ static const double ELB_L[3] = {0.0, -0.0365, 0.0071}, WR_L[3] = {0.0, -0.0281, 
 /* Builds a complete, random but anatomically shaped marker set and remembers the frames it
  * was built from. */
 struct pose {
-    kin_markers m;
+    kin_frames_markers m;
     double ghjc[3];
     double ot[3], Rt[9], Rh[9], Rf[9], Rw[9];
     double ejc[3], wjc[3];
@@ -178,7 +178,7 @@ static void test_build_random(void **state)
     (void)state;
     for (int t = 0; t < 300; t++) {
         struct pose p;
-        kin_segments s;
+        kin_frames_segments s;
         make_pose(&p);
         assert_int_equal(kin_frames_build(&p.m, p.ghjc, NULL, &s), KIN_FRAMES_OK);
         expect_vec(s.trunk.o, p.ot, 3, 1e-12);
@@ -199,7 +199,7 @@ static void test_straight_elbow(void **state)
 {
     (void)state;
     const kin_frames_tol tol = KIN_FRAMES_TOL_DEFAULT;
-    kin_frame h, f;
+    kin_frames_frame h, f;
     const double g[3] = {0.1, -0.2, 1.4}, e[3] = {0.1, -0.2, 1.1}, w[3] = {0.1, -0.2, 0.83};
     const double relb[3] = {0.1, -0.235, 1.1}, remp[3] = {0.1, -0.165, 1.1};
     assert_int_equal(kin_frames_humerus(g, e, relb, remp, &tol, &h), KIN_FRAMES_OK);
@@ -215,7 +215,7 @@ static void test_degenerate(void **state)
     (void)state;
     struct pose p0;
     make_pose(&p0);
-    kin_segments s;
+    kin_frames_segments s;
     struct pose p;
     const kin_frames_tol tol = KIN_FRAMES_TOL_DEFAULT;
 
@@ -307,7 +307,7 @@ static void test_degenerate(void **state)
     assert_int_equal(kin_frames_forearm(p.ejc, p.wjc, NULL, &tol, &s.forearm), KIN_FRAMES_EARG);
     assert_int_equal(kin_frames_hand(p.wjc, p.m.rfin, p.m.rwra, p.m.rwrb, &bad, &s.hand),
                      KIN_FRAMES_EARG);
-    kin_frame hn;
+    kin_frames_frame hn;
     assert_int_equal(kin_frames_humerus(p.ghjc, p.ejc, p.m.relb, p.m.remp, &tol, &hn),
                      KIN_FRAMES_OK);
     hn.R[4] = NAN;
@@ -328,7 +328,7 @@ static void test_mirror(void **state)
     kin_frames_mirror_markers(NULL);
     struct pose p;
     make_pose(&p);
-    kin_markers m = p.m;
+    kin_frames_markers m = p.m;
     kin_frames_mirror_markers(&m);
     const double *a = (const double *)&p.m, *b = (const double *)&m;
     size_t n = sizeof m / sizeof(double);
@@ -343,8 +343,8 @@ static void test_lengths(void **state)
 {
     (void)state;
     enum { N = 60 };
-    kin_markers m[N];
-    kin_segments s[N];
+    kin_frames_markers m[N];
+    kin_frames_segments s[N];
     double g[N * 3];
     unsigned char valid[N];
     for (int i = 0; i < N; i++) {

@@ -110,7 +110,7 @@ static void test_formula(void **state)
 {
     (void)state;
     /* tests/fuzz/regress/formula holds the two crossed-term formulas the parser once expanded
-     * in exponential time (hangs the fuzzer found; FORMULA_MAX_TERMS now refuses them). */
+     * in exponential time (hangs the fuzzer found; STATS_FORMULA_MAX_TERMS now refuses them). */
     replay("formula", fuzz_formula_one, 3);
 }
 

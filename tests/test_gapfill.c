@@ -67,13 +67,13 @@ static double nspline_eval(const nspline *s, double x)
 static void test_strerror(void **state)
 {
     (void)state;
-    const char *unknown = kin_gap_strerror(99);
-    assert_string_equal(unknown, kin_gap_strerror(-1));
-    for (int c = 0; c < KIN_GAP_ECOUNT; c++) {
-        assert_non_null(kin_gap_strerror(c));
-        assert_true(strcmp(kin_gap_strerror(c), unknown) != 0);
+    const char *unknown = kin_gapfill_strerror(99);
+    assert_string_equal(unknown, kin_gapfill_strerror(-1));
+    for (int c = 0; c < KIN_GAPFILL_ECOUNT; c++) {
+        assert_non_null(kin_gapfill_strerror(c));
+        assert_true(strcmp(kin_gapfill_strerror(c), unknown) != 0);
         for (int d = 0; d < c; d++)
-            assert_true(strcmp(kin_gap_strerror(c), kin_gap_strerror(d)) != 0);
+            assert_true(strcmp(kin_gapfill_strerror(c), kin_gapfill_strerror(d)) != 0);
     }
 }
 
@@ -81,14 +81,14 @@ static void test_errors(void **state)
 {
     (void)state;
     double x[3] = {1, 2, 3};
-    kin_gap_stats st;
-    assert_int_equal(kin_gap_fill(NULL, NULL, 3, 5, &st), KIN_GAP_EINVAL);
-    assert_int_equal(kin_gap_fill(x, NULL, 0, 5, &st), KIN_GAP_EINVAL);
-    assert_int_equal(kin_gap_fill_xyz(NULL, NULL, 1, 5, &st), KIN_GAP_EINVAL);
-    assert_int_equal(kin_gap_fill_xyz(x, NULL, SIZE_MAX / 4, 5, &st), KIN_GAP_ENOMEM);
+    kin_gapfill_stats st;
+    assert_int_equal(kin_gapfill_fill(NULL, NULL, 3, 5, &st), KIN_GAPFILL_EINVAL);
+    assert_int_equal(kin_gapfill_fill(x, NULL, 0, 5, &st), KIN_GAPFILL_EINVAL);
+    assert_int_equal(kin_gapfill_fill_xyz(NULL, NULL, 1, 5, &st), KIN_GAPFILL_EINVAL);
+    assert_int_equal(kin_gapfill_fill_xyz(x, NULL, SIZE_MAX / 4, 5, &st), KIN_GAPFILL_ENOMEM);
     /* Knots out of order make GSL fail; the module reports it rather than aborting. */
     double t[4] = {3.0, 2.0, 5.0, 6.0}, sig[8] = {0, 1, 2, 3, 4, 5, 6, 7};
-    assert_int_equal(kin_gap_spline(sig, 1, t, 4, 4, 5), KIN_GAP_EGSL);
+    assert_int_equal(kin_gapfill_spline(sig, 1, t, 4, 4, 5), KIN_GAPFILL_EGSL);
 }
 
 /* The trial of the issue: a 5-frame gap (filled, equal to the independent spline through
@@ -115,8 +115,8 @@ static void test_5_and_40_frame_gaps(void **state)
     }
     for (size_t i = b0; i < b1; i++)
         x[i] = NAN;
-    kin_gap_stats st;
-    assert_int_equal(kin_gap_fill(x, v, n, max_gap, &st), KIN_GAP_OK);
+    kin_gapfill_stats st;
+    assert_int_equal(kin_gapfill_fill(x, v, n, max_gap, &st), KIN_GAPFILL_OK);
     assert_int_equal(st.gaps_filled, 1);
     assert_int_equal(st.frames_filled, 5);
     assert_int_equal(st.gaps_left, 1);
@@ -196,8 +196,8 @@ static void test_linear_exact(void **state)
         x[i] = -1.37 + 0.0219 * (double)i;
     for (size_t i = 17; i < 24; i++)
         x[i] = NAN;
-    kin_gap_stats st;
-    assert_int_equal(kin_gap_fill(x, NULL, 40, 7, &st), KIN_GAP_OK);
+    kin_gapfill_stats st;
+    assert_int_equal(kin_gapfill_fill(x, NULL, 40, 7, &st), KIN_GAPFILL_OK);
     assert_int_equal(st.gaps_filled, 1);
     for (size_t i = 0; i < 40; i++)
         KT_NEAR(x[i], -1.37 + 0.0219 * (double)i, 1e-13);
@@ -222,8 +222,8 @@ static void test_edges_and_support(void **state)
     const size_t bad[] = {0, 1, 38, 39, 10, 12, 13, 20, 21, 22, 25};
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++)
         v[bad[k]] = 0;
-    kin_gap_stats st;
-    assert_int_equal(kin_gap_fill(x, v, n, 5, &st), KIN_GAP_OK);
+    kin_gapfill_stats st;
+    assert_int_equal(kin_gapfill_fill(x, v, n, 5, &st), KIN_GAPFILL_OK);
     assert_int_equal(st.edge_gaps, 2);
     assert_int_equal(st.unsupported_gaps, 2);
     assert_int_equal(st.gaps_left, 4);
@@ -253,27 +253,27 @@ static void test_max_gap(void **state)
 {
     (void)state;
     double x[30];
-    kin_gap_stats st;
+    kin_gapfill_stats st;
     for (size_t len = 5; len <= 7; len++) {
         for (size_t i = 0; i < 30; i++)
             x[i] = i >= 10 && i < 10 + len ? NAN : sin(0.2 * (double)i);
-        assert_int_equal(kin_gap_fill(x, NULL, 30, 6, &st), KIN_GAP_OK);
+        assert_int_equal(kin_gapfill_fill(x, NULL, 30, 6, &st), KIN_GAPFILL_OK);
         assert_int_equal(st.gaps_filled, len <= 6 ? 1 : 0);
         assert_int_equal(st.gaps_left, len <= 6 ? 0 : 1);
         assert_true(isnan(x[10]) == (len > 6));
     }
     for (size_t i = 0; i < 30; i++)
         x[i] = i == 15 ? NAN : 1.0;
-    assert_int_equal(kin_gap_fill(x, NULL, 30, 0, &st), KIN_GAP_OK);
+    assert_int_equal(kin_gapfill_fill(x, NULL, 30, 0, &st), KIN_GAPFILL_OK);
     assert_int_equal(st.gaps_left, 1);
     assert_true(isnan(x[15]));
     for (size_t i = 0; i < 30; i++)
         x[i] = NAN;
-    assert_int_equal(kin_gap_fill(x, NULL, 30, 50, &st), KIN_GAP_OK);
+    assert_int_equal(kin_gapfill_fill(x, NULL, 30, 50, &st), KIN_GAPFILL_OK);
     assert_int_equal(st.gaps_left, 1);
     assert_int_equal(st.edge_gaps, 1);
     assert_int_equal(st.frames_left, 30);
-    assert_int_equal(kin_gap_fill(x, NULL, 30, 50, NULL), KIN_GAP_OK);
+    assert_int_equal(kin_gapfill_fill(x, NULL, 30, 50, NULL), KIN_GAPFILL_OK);
 }
 
 /* xyz: a frame with one bad coordinate is a gap for all three; each coordinate is filled
@@ -292,8 +292,8 @@ static void test_xyz(void **state)
     xyz[3 * 20 + 2] = NAN;
     v[21] = 0;
     xyz[3 * 22 + 0] = INFINITY;
-    kin_gap_stats st;
-    assert_int_equal(kin_gap_fill_xyz(xyz, v, n, 3, &st), KIN_GAP_OK);
+    kin_gapfill_stats st;
+    assert_int_equal(kin_gapfill_fill_xyz(xyz, v, n, 3, &st), KIN_GAPFILL_OK);
     assert_int_equal(st.gaps_filled, 1);
     assert_int_equal(st.frames_filled, 3);
     for (size_t k = 0; k < 3; k++) {
@@ -301,7 +301,7 @@ static void test_xyz(void **state)
             c[i] = cos(0.11 * (double)i * (double)(k + 1)) + (double)k;
             vc[i] = !(i >= 20 && i <= 22);
         }
-        assert_int_equal(kin_gap_fill(c, vc, n, 3, NULL), KIN_GAP_OK);
+        assert_int_equal(kin_gapfill_fill(c, vc, n, 3, NULL), KIN_GAPFILL_OK);
         for (size_t i = 0; i < n; i++)
             assert_true(c[i] == xyz[3 * i + k]);
     }

@@ -179,7 +179,7 @@ static double rom_error(const struct rom *r, const double centre[3])
 {
     double worst = 0.0;
     for (size_t i = 0; i < r->n; i++) {
-        kin_frame cl;
+        kin_frames_frame cl;
         double g[3];
         assert_int_equal(kin_ghjc_cluster_frame(r->clean_a + 3 * i, r->clean_c + 3 * i,
                                                 r->clean_p + 3 * i, NULL, &cl),
@@ -219,7 +219,7 @@ static void test_cluster_frame(void **state)
     put(c, Q, la, a);
     put(c, Q, lp, p);
     put(c, Q, l0, cc);
-    kin_frame f;
+    kin_frames_frame f;
     assert_int_equal(kin_ghjc_cluster_frame(a, cc, p, NULL, &f), KIN_GHJC_OK);
     for (int k = 0; k < 9; k++)
         assert_true(fabs(f.R[k] - Q[k]) < 1e-14);
@@ -359,7 +359,7 @@ static void test_converged_past_tolerances(void **state)
     double *e = malloc(r.n * 3 * sizeof *e);
     assert_non_null(e);
     for (size_t i = 0; i < r.n; i++) {
-        kin_frame cl;
+        kin_frames_frame cl;
         assert_int_equal(kin_ghjc_cluster_frame(r.rsaa + 3 * i, r.rsac + 3 * i, r.rspc + 3 * i, NULL, &cl), 0);
         double d[3] = {r.ejc[3 * i] - cl.o[0], r.ejc[3 * i + 1] - cl.o[1], r.ejc[3 * i + 2] - cl.o[2]};
         for (int k = 0; k < 3; k++)
@@ -509,7 +509,7 @@ static void test_trunk_mean_and_place(void **state)
 {
     (void)state;
     enum { N = 41 };
-    kin_frame t[N];
+    kin_frames_frame t[N];
     double g[3 * N];
     const double pt[3] = {-0.0123, -0.1874, 0.2291};
     rng_state = 777;

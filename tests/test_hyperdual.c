@@ -27,19 +27,19 @@ static const double QDD[3] = {12.9, -7.31, 0.644};
 static void test_q_type(void **state)
 {
     (void)state;
-    hd_q q0, q1, q2, s, c, a, b, f, three;
-    hd_q_coord(&q0, 0, Q[0], QD[0]);
-    hd_q_coord(&q1, 1, Q[1], QD[1]);
-    hd_q_coord(&q2, 2, Q[2], QD[2]);
-    hd_q_sincos(&s, &c, &q0);
-    hd_q_mul(&a, &q1, &q1);
-    hd_q_mul(&a, &s, &a); /* aliasing the result with an operand */
-    hd_q_mul(&b, &q0, &q0);
-    hd_q_add(&b, &b, &q2);
-    hd_q_const(&three, 3.0);
-    hd_q_add(&b, &b, &three);
-    hd_q_sqrt(&b, &b);
-    hd_q_add(&f, &a, &b);
+    dyn_hyperdual_q q0, q1, q2, s, c, a, b, f, three;
+    dyn_hyperdual_q_coord(&q0, 0, Q[0], QD[0]);
+    dyn_hyperdual_q_coord(&q1, 1, Q[1], QD[1]);
+    dyn_hyperdual_q_coord(&q2, 2, Q[2], QD[2]);
+    dyn_hyperdual_q_sincos(&s, &c, &q0);
+    dyn_hyperdual_q_mul(&a, &q1, &q1);
+    dyn_hyperdual_q_mul(&a, &s, &a); /* aliasing the result with an operand */
+    dyn_hyperdual_q_mul(&b, &q0, &q0);
+    dyn_hyperdual_q_add(&b, &b, &q2);
+    dyn_hyperdual_q_const(&three, 3.0);
+    dyn_hyperdual_q_add(&b, &b, &three);
+    dyn_hyperdual_q_sqrt(&b, &b);
+    dyn_hyperdual_q_add(&f, &a, &b);
 
     const double r = sqrt(Q[0] * Q[0] + Q[2] + 3);
     const double want = sin(Q[0]) * Q[1] * Q[1] + r;
@@ -51,27 +51,27 @@ static void test_q_type(void **state)
     assert_close(f.q[1], d1, 1e-15);
     assert_close(f.q[2], d2, 1e-15);
     assert_close(f.t, d0 * QD[0] + d1 * QD[1] + d2 * QD[2], 1e-14);
-    for (size_t k = 3; k < HD_N; k++) assert_close(f.q[k], 0.0, 0.0);
+    for (size_t k = 3; k < DYN_HYPERDUAL_N; k++) assert_close(f.q[k], 0.0, 0.0);
     assert_close(c.v, cos(Q[0]), 0.0);
     assert_close(c.q[0], -sin(Q[0]), 0.0);
 
     /* mul2 = a b + c d; sub; scale; axpy. */
-    hd_q m2, p1, p2, diff, sc, ax;
-    hd_q_mul2(&m2, &s, &q1, &c, &q2);
-    hd_q_mul(&p1, &s, &q1);
-    hd_q_mul(&p2, &c, &q2);
-    hd_q_add(&p1, &p1, &p2);
+    dyn_hyperdual_q m2, p1, p2, diff, sc, ax;
+    dyn_hyperdual_q_mul2(&m2, &s, &q1, &c, &q2);
+    dyn_hyperdual_q_mul(&p1, &s, &q1);
+    dyn_hyperdual_q_mul(&p2, &c, &q2);
+    dyn_hyperdual_q_add(&p1, &p1, &p2);
     assert_close(m2.v, p1.v, 1e-15);
     assert_close(m2.t, p1.t, 1e-15);
-    for (size_t k = 0; k < HD_N; k++) assert_close(m2.q[k], p1.q[k], 1e-15);
-    hd_q_sub(&diff, &q0, &q1);
+    for (size_t k = 0; k < DYN_HYPERDUAL_N; k++) assert_close(m2.q[k], p1.q[k], 1e-15);
+    dyn_hyperdual_q_sub(&diff, &q0, &q1);
     assert_close(diff.q[0], 1.0, 0.0);
     assert_close(diff.q[1], -1.0, 0.0);
     assert_close(diff.t, QD[0] - QD[1], 0.0);
-    hd_q_scale(&sc, -2.5, &q2);
+    dyn_hyperdual_q_scale(&sc, -2.5, &q2);
     assert_close(sc.v, -2.5 * Q[2], 0.0);
     assert_close(sc.q[2], -2.5, 0.0);
-    hd_q_axpy(&ax, &q0, 4.0, &q1);
+    dyn_hyperdual_q_axpy(&ax, &q0, 4.0, &q1);
     assert_close(ax.v, Q[0] + 4 * Q[1], 1e-15);
     assert_close(ax.q[1], 4.0, 0.0);
     assert_close(ax.t, QD[0] + 4 * QD[1], 1e-15);
@@ -81,23 +81,23 @@ static void test_q_type(void **state)
 static void test_x_type(void **state)
 {
     (void)state;
-    hd_q q0, q1, q2, s1, c1, s2, c2;
-    hd_q_coord(&q0, 0, Q[0], QD[0]);
-    hd_q_coord(&q1, 1, Q[1], QD[1]);
-    hd_q_coord(&q2, 2, Q[2], QD[2]);
-    hd_q_sincos(&s1, &c1, &q1);
-    hd_q_sincos(&s2, &c2, &q2);
-    hd_x u0, u1, u2, t1, t2, t3, L;
-    hd_x_rate(&u0, 0, QD[0], QDD[0]);
-    hd_x_rate(&u1, 1, QD[1], QDD[1]);
-    hd_x_rate(&u2, 2, QD[2], QDD[2]);
-    hd_x_mul(&t1, &u0, &u0);
-    hd_x_mul_q(&t1, &s1, &t1);
-    hd_x_mul_q(&t2, &q0, &u1);
-    hd_x_mul(&t3, &u2, &u0);
-    hd_x_mul_q(&t3, &c2, &t3);
-    hd_x_add(&L, &t1, &t2);
-    hd_x_add(&L, &L, &t3);
+    dyn_hyperdual_q q0, q1, q2, s1, c1, s2, c2;
+    dyn_hyperdual_q_coord(&q0, 0, Q[0], QD[0]);
+    dyn_hyperdual_q_coord(&q1, 1, Q[1], QD[1]);
+    dyn_hyperdual_q_coord(&q2, 2, Q[2], QD[2]);
+    dyn_hyperdual_q_sincos(&s1, &c1, &q1);
+    dyn_hyperdual_q_sincos(&s2, &c2, &q2);
+    dyn_hyperdual_x u0, u1, u2, t1, t2, t3, L;
+    dyn_hyperdual_x_rate(&u0, 0, QD[0], QDD[0]);
+    dyn_hyperdual_x_rate(&u1, 1, QD[1], QDD[1]);
+    dyn_hyperdual_x_rate(&u2, 2, QD[2], QDD[2]);
+    dyn_hyperdual_x_mul(&t1, &u0, &u0);
+    dyn_hyperdual_x_mul_q(&t1, &s1, &t1);
+    dyn_hyperdual_x_mul_q(&t2, &q0, &u1);
+    dyn_hyperdual_x_mul(&t3, &u2, &u0);
+    dyn_hyperdual_x_mul_q(&t3, &c2, &t3);
+    dyn_hyperdual_x_add(&L, &t1, &t2);
+    dyn_hyperdual_x_add(&L, &L, &t3);
 
     const double a = QD[0], b = QD[1], c = QD[2];
     assert_close(L.v, a * a * sin(Q[1]) + Q[0] * b + cos(Q[2]) * c * a, 1e-14);
@@ -124,16 +124,16 @@ static void test_x_type(void **state)
 static void test_x_helpers(void **state)
 {
     (void)state;
-    hd_q q0, s, c;
-    hd_q_coord(&q0, 0, Q[0], QD[0]);
-    hd_q_sincos(&s, &c, &q0);
-    hd_x u0, u1, w, x, sq, r;
-    hd_x_rate(&u0, 0, QD[0], QDD[0]);
-    hd_x_rate(&u1, 1, QD[1], QDD[1]);
+    dyn_hyperdual_q q0, s, c;
+    dyn_hyperdual_q_coord(&q0, 0, Q[0], QD[0]);
+    dyn_hyperdual_q_sincos(&s, &c, &q0);
+    dyn_hyperdual_x u0, u1, w, x, sq, r;
+    dyn_hyperdual_x_rate(&u0, 0, QD[0], QDD[0]);
+    dyn_hyperdual_x_rate(&u1, 1, QD[1], QDD[1]);
     /* mul2_q = s u0 + c u1, also written into one of its operands. */
-    hd_x_mul2_q(&w, &s, &u0, &c, &u1);
+    dyn_hyperdual_x_mul2_q(&w, &s, &u0, &c, &u1);
     x = u1;
-    hd_x_mul2_q(&x, &s, &u0, &c, &x);
+    dyn_hyperdual_x_mul2_q(&x, &s, &u0, &c, &x);
     assert_close(w.v, sin(Q[0]) * QD[0] + cos(Q[0]) * QD[1], 1e-15);
     assert_close(w.d[0], sin(Q[0]), 0.0);
     assert_close(w.d[1], cos(Q[0]), 0.0);
@@ -141,39 +141,39 @@ static void test_x_helpers(void **state)
     assert_close(w.dt[0], cos(Q[0]) * QD[0], 1e-15);
     assert_close(w.dt[1], -sin(Q[0]) * QD[0], 1e-15);
     assert_close(x.v, w.v, 0.0);
-    for (size_t k = 0; k < HD_N; k++) {
+    for (size_t k = 0; k < DYN_HYPERDUAL_N; k++) {
         assert_close(x.q[k], w.q[k], 0.0);
         assert_close(x.d[k], w.d[k], 0.0);
         assert_close(x.dt[k], w.dt[k], 0.0);
     }
     /* add_sq: r += s a^2 equals a separate multiply and axpy. */
-    hd_x_const(&r, 0.25);
-    hd_x_add_sq(&r, 1.7, &w);
-    hd_x_mul(&sq, &w, &w);
-    hd_x acc;
-    hd_x_const(&acc, 0.25);
-    hd_x_axpy(&acc, &acc, 1.7, &sq);
+    dyn_hyperdual_x_const(&r, 0.25);
+    dyn_hyperdual_x_add_sq(&r, 1.7, &w);
+    dyn_hyperdual_x_mul(&sq, &w, &w);
+    dyn_hyperdual_x acc;
+    dyn_hyperdual_x_const(&acc, 0.25);
+    dyn_hyperdual_x_axpy(&acc, &acc, 1.7, &sq);
     assert_close(r.v, acc.v, 1e-15);
     assert_close(r.t, acc.t, 1e-14);
-    for (size_t k = 0; k < HD_N; k++) {
+    for (size_t k = 0; k < DYN_HYPERDUAL_N; k++) {
         assert_close(r.q[k], acc.q[k], 1e-14);
         assert_close(r.d[k], acc.d[k], 1e-14);
         assert_close(r.dt[k], acc.dt[k], 1e-14);
     }
     /* from_q, add_q, scale, add_rate. */
-    hd_x fq, aq, scx;
-    hd_x_from_q(&fq, &s);
+    dyn_hyperdual_x fq, aq, scx;
+    dyn_hyperdual_x_from_q(&fq, &s);
     assert_close(fq.v, sin(Q[0]), 0.0);
     assert_close(fq.q[0], cos(Q[0]), 0.0);
     assert_close(fq.d[0], 0.0, 0.0);
-    hd_x_add_q(&aq, &u0, &s);
+    dyn_hyperdual_x_add_q(&aq, &u0, &s);
     assert_close(aq.v, QD[0] + sin(Q[0]), 1e-15);
     assert_close(aq.d[0], 1.0, 0.0);
     assert_close(aq.q[0], cos(Q[0]), 0.0);
-    hd_x_scale(&scx, -3.0, &aq);
+    dyn_hyperdual_x_scale(&scx, -3.0, &aq);
     assert_close(scx.d[0], -3.0, 0.0);
     assert_close(scx.t, -3.0 * (QDD[0] + cos(Q[0]) * QD[0]), 1e-14);
-    hd_x_add_rate(&scx, 2, 0.5, QD[2], QDD[2]);
+    dyn_hyperdual_x_add_rate(&scx, 2, 0.5, QD[2], QDD[2]);
     assert_close(scx.d[2], 0.5, 0.0);
     assert_close(scx.t, -3.0 * (QDD[0] + cos(Q[0]) * QD[0]) + 0.5 * QDD[2], 1e-14);
 }
@@ -182,41 +182,41 @@ static void test_x_helpers(void **state)
 static void test_rotate(void **state)
 {
     (void)state;
-    hd_q q0, q2, s, c;
-    hd_q_coord(&q0, 0, Q[0], QD[0]);
-    hd_q_coord(&q2, 2, Q[2], QD[2]);
-    hd_q_sincos(&s, &c, &q0);
-    hd_q ms;
-    hd_q_scale(&ms, -1.0, &s);
+    dyn_hyperdual_q q0, q2, s, c;
+    dyn_hyperdual_q_coord(&q0, 0, Q[0], QD[0]);
+    dyn_hyperdual_q_coord(&q2, 2, Q[2], QD[2]);
+    dyn_hyperdual_q_sincos(&s, &c, &q0);
+    dyn_hyperdual_q ms;
+    dyn_hyperdual_q_scale(&ms, -1.0, &s);
 
-    hd_q x = q2, y = q0, wx, wy;
-    hd_q_mul2(&wx, &c, &x, &s, &y);
-    hd_q_mul2(&wy, &ms, &x, &c, &y);
-    hd_q_rotate(&x, &y, &c, &s);
+    dyn_hyperdual_q x = q2, y = q0, wx, wy;
+    dyn_hyperdual_q_mul2(&wx, &c, &x, &s, &y);
+    dyn_hyperdual_q_mul2(&wy, &ms, &x, &c, &y);
+    dyn_hyperdual_q_rotate(&x, &y, &c, &s);
     assert_close(x.v, wx.v, 1e-15);
     assert_close(y.v, wy.v, 1e-15);
     assert_close(x.t, wx.t, 1e-14);
     assert_close(y.t, wy.t, 1e-14);
-    for (size_t k = 0; k < HD_N; k++) {
+    for (size_t k = 0; k < DYN_HYPERDUAL_N; k++) {
         assert_close(x.q[k], wx.q[k], 1e-15);
         assert_close(y.q[k], wy.q[k], 1e-15);
     }
     /* By hand for one entry: x = cos(q0) q2 + sin(q0) q0, dx/dq0 = -sin q0 q2 + cos q0 q0 + sin q0. */
     assert_close(x.q[0], -sin(Q[0]) * Q[2] + cos(Q[0]) * Q[0] + sin(Q[0]), 1e-15);
 
-    hd_x u0, u1, a, b, ra, rb;
-    hd_x_rate(&u0, 0, QD[0], QDD[0]);
-    hd_x_rate(&u1, 1, QD[1], QDD[1]);
-    hd_x_mul_q(&a, &q2, &u0); /* a function of both q and qdot */
-    hd_x_mul_q(&b, &s, &u1);
-    hd_x_mul2_q(&ra, &c, &a, &s, &b);
-    hd_x_mul2_q(&rb, &ms, &a, &c, &b);
-    hd_x_rotate(&a, &b, &c, &s);
+    dyn_hyperdual_x u0, u1, a, b, ra, rb;
+    dyn_hyperdual_x_rate(&u0, 0, QD[0], QDD[0]);
+    dyn_hyperdual_x_rate(&u1, 1, QD[1], QDD[1]);
+    dyn_hyperdual_x_mul_q(&a, &q2, &u0); /* a function of both q and qdot */
+    dyn_hyperdual_x_mul_q(&b, &s, &u1);
+    dyn_hyperdual_x_mul2_q(&ra, &c, &a, &s, &b);
+    dyn_hyperdual_x_mul2_q(&rb, &ms, &a, &c, &b);
+    dyn_hyperdual_x_rotate(&a, &b, &c, &s);
     assert_close(a.v, ra.v, 1e-15);
     assert_close(b.v, rb.v, 1e-15);
     assert_close(a.t, ra.t, 1e-13);
     assert_close(b.t, rb.t, 1e-13);
-    for (size_t k = 0; k < HD_N; k++) {
+    for (size_t k = 0; k < DYN_HYPERDUAL_N; k++) {
         assert_close(a.q[k], ra.q[k], 1e-14);
         assert_close(b.q[k], rb.q[k], 1e-14);
         assert_close(a.d[k], ra.d[k], 1e-15);

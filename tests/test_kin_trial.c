@@ -82,7 +82,7 @@ static kin_trial_params params(void)
     p.spline_cutoff_hz = 15;
     p.ghjc_offset_factor = 0.17;
     p.ghjc_opts = KIN_GHJC_OPTS_DEFAULT;
-    p.ev = (kin_event_params){20, 0.2, 0.25, 20, 0.05, 0.0, 0.1, 10};
+    p.ev = (kin_events_params){20, 0.2, 0.25, 20, 0.05, 0.0, 0.1, 10};
     p.cycle_points = 101;
     p.landmark_mer_pct = 55;
     p.landmark_br_pct = 68;
@@ -97,14 +97,14 @@ static kin_trial_params params(void)
 
 /* A trial's markers by model index (n x 3 each, owned) and its lead-plate Fz. */
 typedef struct trial_arrays {
-    double *mk[KIN_TM_COUNT];
+    double *mk[KIN_TRIAL_TM_COUNT];
     double *fz;
     kin_trial_input in;
 } trial_arrays;
 
 static void arrays_free(trial_arrays *a)
 {
-    for (int m = 0; m < KIN_TM_COUNT; m++)
+    for (int m = 0; m < KIN_TRIAL_TM_COUNT; m++)
         free(a->mk[m]);
     free(a->fz);
 }
@@ -118,7 +118,7 @@ static void arrays_of(const synth_trial *t, int mirror, trial_arrays *a)
     const double *pts = synth_trial_points(t);
     for (size_t k = 0; k < np; k++) {
         const char *label = synth_trial_label(t, k);
-        for (int m = 0; m < KIN_TM_COUNT; m++) {
+        for (int m = 0; m < KIN_TRIAL_TM_COUNT; m++) {
             if (strcmp(label, kin_trial_marker_name(m)))
                 continue;
             a->mk[m] = malloc(n * 3 * sizeof(double));
@@ -136,7 +136,7 @@ static void arrays_of(const synth_trial *t, int mirror, trial_arrays *a)
     in->is_pitch = synth_trial_kind(t) == SYNTH_KIND_PITCH;
     in->left = mirror;
     in->throw_dir[0] = 1;
-    for (int m = 0; m < KIN_TM_COUNT; m++)
+    for (int m = 0; m < KIN_TRIAL_TM_COUNT; m++)
         in->mk[m] = a->mk[m];
     size_t na = synth_trial_nanalog(t), apf = synth_trial_analog_per_frame(t);
     if (na > 0) {
@@ -232,18 +232,18 @@ static void test_pitch_against_truth(void **state)
      * speeds (0.05 m at >= 12.5 m/s in 4 ms); MIR within 0.1 s of that BR. */
     const synth_events *ev = synth_trial_events(f->pitch);
     assert_true(r.events_ok);
-    assert_int_equal(r.ev.ev[KIN_EVENT_FC].frame, ev->fc);
-    assert_int_equal(r.ev.ev[KIN_EVENT_MER].frame, ev->mer);
-    assert_in_range(r.ev.ev[KIN_EVENT_BR].frame, ev->br, ev->br + 1);
-    assert_in_range(r.ev.ev[KIN_EVENT_MIR].frame, ev->mir > 0 ? ev->mir - 1 : 0, ev->mir + 1);
-    const size_t mir = r.ev.ev[KIN_EVENT_MIR].frame;
-    KT_NEAR(r.pct[KIN_EVENT_MER], 100.0 * (double)(ev->mer - ev->fc) / (double)(mir - ev->fc), 1e-12);
+    assert_int_equal(r.ev.ev[KIN_EVENTS_FC].frame, ev->fc);
+    assert_int_equal(r.ev.ev[KIN_EVENTS_MER].frame, ev->mer);
+    assert_in_range(r.ev.ev[KIN_EVENTS_BR].frame, ev->br, ev->br + 1);
+    assert_in_range(r.ev.ev[KIN_EVENTS_MIR].frame, ev->mir > 0 ? ev->mir - 1 : 0, ev->mir + 1);
+    const size_t mir = r.ev.ev[KIN_EVENTS_MIR].frame;
+    KT_NEAR(r.pct[KIN_EVENTS_MER], 100.0 * (double)(ev->mer - ev->fc) / (double)(mir - ev->fc), 1e-12);
     assert_non_null(r.cycle);
     /* The cycle starts at FC and ends at MIR (GH axial angle, column 5). */
     KT_NEAR(r.cycle[5], r.q[ev->fc * KIN_TRIAL_NQ + 8], 1e-12);
     KT_NEAR(r.cycle[100 * 2 * KIN_TRIAL_NANG + 5], r.q[mir * KIN_TRIAL_NQ + 8], 1e-12);
     /* The landmarks: each marker in the generator's trunk frame, averaged over the trial. */
-    const int lm[3] = {KIN_TM_RSAC, KIN_TM_CLAV, KIN_TM_RSAA};
+    const int lm[3] = {KIN_TRIAL_TM_RSAC, KIN_TRIAL_TM_CLAV, KIN_TRIAL_TM_RSAA};
     const double *got[3] = {r.rsac, r.clav, r.rsaa};
     assert_true(r.has_landmarks);
     assert_string_equal(r.landmark_note, "markers");
@@ -265,10 +265,10 @@ static void test_pitch_against_truth(void **state)
 
     /* The same trial without the shoulder cluster: the offset GHJC, RSAA at the pose_rsaa
      * offset from the trial-mean GHJC, RSAC and CLAV from the same markers and frames. */
-    free(a.mk[KIN_TM_RSAA]);
-    free(a.mk[KIN_TM_RSPC]);
-    a.mk[KIN_TM_RSAA] = a.mk[KIN_TM_RSPC] = NULL;
-    a.in.mk[KIN_TM_RSAA] = a.in.mk[KIN_TM_RSPC] = NULL;
+    free(a.mk[KIN_TRIAL_TM_RSAA]);
+    free(a.mk[KIN_TRIAL_TM_RSPC]);
+    a.mk[KIN_TRIAL_TM_RSAA] = a.mk[KIN_TRIAL_TM_RSPC] = NULL;
+    a.in.mk[KIN_TRIAL_TM_RSAA] = a.in.mk[KIN_TRIAL_TM_RSPC] = NULL;
     kin_trial_result r2;
     assert_int_equal(kin_trial_compute(&p, &a.in, ws, &r2), 0);
     assert_false(r2.ghjc_functional);
@@ -315,7 +315,7 @@ static void test_mirror(void **state)
         KT_NEAR(rb.clav[c], ra.clav[c], 0.0);
         KT_NEAR(rb.rsaa[c], ra.rsaa[c], 0.0);
     }
-    assert_int_equal(rb.ev.ev[KIN_EVENT_BR].frame, ra.ev.ev[KIN_EVENT_BR].frame);
+    assert_int_equal(rb.ev.ev[KIN_EVENTS_BR].frame, ra.ev.ev[KIN_EVENTS_BR].frame);
     kin_trial_result_free(&ra);
     kin_trial_result_free(&rb);
     arrays_free(&a);
@@ -334,24 +334,24 @@ static void test_failures(void **state)
     arrays_of(f->pitch, 0, &a);
     char why[400];
     assert_int_equal(kin_trial_missing(a.in.mk, "built-in marker names", why, sizeof why), 0);
-    a.in.mk[KIN_TM_RWRB] = NULL;
+    a.in.mk[KIN_TRIAL_TM_RWRB] = NULL;
     assert_int_equal(kin_trial_missing(a.in.mk, "built-in marker names", why, sizeof why), 1);
     assert_string_equal(why, "missing marker(s) RWRB (built-in marker names): no wrist centre WJC and forearm frame F "
                              "(from RWRA RWRB), no hand frame W (from RWRA RWRB RFIN)");
-    a.in.mk[KIN_TM_RWRB] = a.mk[KIN_TM_RWRB];
+    a.in.mk[KIN_TRIAL_TM_RWRB] = a.mk[KIN_TRIAL_TM_RWRB];
     kin_ghjc_fit fit;
-    a.in.mk[KIN_TM_RSPC] = NULL;
+    a.in.mk[KIN_TRIAL_TM_RSPC] = NULL;
     assert_int_equal(kin_trial_ghjc_fit(&p, &a.in, ws, &fit, why, sizeof why), -1);
     assert_string_equal(why, "no shoulder cluster (RSAA, RSPC) for the functional fit");
-    a.in.mk[KIN_TM_RSPC] = a.mk[KIN_TM_RSPC];
+    a.in.mk[KIN_TRIAL_TM_RSPC] = a.mk[KIN_TRIAL_TM_RSPC];
     kin_trial_result r;
     /* A marker jumping 1 m between two frames. */
-    a.mk[KIN_TM_RFIN][3 * 50 + 2] += 1.0;
+    a.mk[KIN_TRIAL_TM_RFIN][3 * 50 + 2] += 1.0;
     assert_int_equal(kin_trial_compute(&p, &a.in, ws, &r), -1);
     assert_true(r.failed);
     assert_non_null(strstr(r.reason, "absurd data: marker RFIN jumps"));
     kin_trial_result_free(&r);
-    a.mk[KIN_TM_RFIN][3 * 50 + 2] -= 1.0;
+    a.mk[KIN_TRIAL_TM_RFIN][3 * 50 + 2] -= 1.0;
     a.in.n = 2;
     assert_int_equal(kin_trial_compute(&p, &a.in, ws, &r), -1);
     assert_true(r.failed);
@@ -360,8 +360,8 @@ static void test_failures(void **state)
     kin_trial_result_free(&r);
     kin_trial_result_free(NULL);
     kin_trial_ws_free(NULL);
-    assert_null(kin_trial_marker_name(KIN_TM_COUNT));
-    assert_string_equal(kin_trial_marker_name(KIN_TM_RSAA), "RSAA");
+    assert_null(kin_trial_marker_name(KIN_TRIAL_TM_COUNT));
+    assert_string_equal(kin_trial_marker_name(KIN_TRIAL_TM_RSAA), "RSAA");
     arrays_free(&a);
     kin_trial_ws_free(ws);
 }
@@ -375,8 +375,8 @@ static void test_pose_points(void **state)
     const float rows[2][13] = {{0, 1, 0, -1, 0, 0, 0, 0, 1, 0.25f, -0.5f, 1.125f, 3},
                                {1, 0, 0, 0, 1, 0, 0, 0, 1, 0.75f, 0.5f, 1.5f, -1}};
     double pts[2 * 12], org[2 * 3];
-    kin_trial_pose_points(&rows[0][0], 2, KIN_SP_AXES_MODEL, 0, pts);
-    kin_trial_pose_points(&rows[0][0], 2, KIN_SP_AXES_MODEL, 1, org);
+    kin_trial_pose_points(&rows[0][0], 2, KIN_SEGPOSE_AXES_MODEL, 0, pts);
+    kin_trial_pose_points(&rows[0][0], 2, KIN_SEGPOSE_AXES_MODEL, 1, org);
     const double want[12] = {0.25, -0.5, 1.125, 0.25, 0.5, 1.125, -0.75, -0.5, 1.125, 0.25, -0.5, 2.125};
     for (int k = 0; k < 12; k++) {
         KT_NEAR(pts[k], want[k], 1e-15);

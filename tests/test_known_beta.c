@@ -30,7 +30,7 @@
 #include <string.h>
 
 #include "compute/compute_kin.h"
-#include "fit/curve_fit.h"
+#include "fit/fit_curve.h"
 #include "base/db.h"
 #include "fit/fit.h"
 #include "ingest/ingest.h"
@@ -161,20 +161,20 @@ static void test_known_beta(void **state)
     fit_result_free(pipe);
     fit_result_free(truth);
 
-    curve_fit_result *cr = NULL;
-    if (curve_fit_run(db, "pitch_cycle", "trunk_lean_deg", "~ pitch_type + (1 | pitcher)", "CB - FF", NULL, &cr, &err))
+    fit_curve_result *cr = NULL;
+    if (fit_curve_run(db, "pitch_cycle", "trunk_lean_deg", "~ pitch_type + (1 | pitcher)", "CB - FF", NULL, &cr, &err))
         fail_msg("curve on pitch_cycle: %s", err.msg);
-    const curve_result *cv = cr->res;
+    const stats_curve_result *cv = cr->res;
     assert_int_equal(cr->n_curves, N_PITCHERS * 2 * PITCHES);
     int late = 0;
     for (size_t k = 0; k < cv->nclusters; k++)
         late |= cv->clusters[k].sign > 0 && cv->clusters[k].end_pct == 100 && cv->clusters[k].p < 0.05;
-    const curve_point *last = &cv->points[cv->npoints - 1];
+    const stats_curve_point *last = &cv->points[cv->npoints - 1];
     print_message("trunk lean CB - FF at MIR %.3f deg (SE %.3f), %zu clusters, threshold %.3f\n", last->estimate, last->se,
                   cv->nclusters, cv->threshold_rft);
     assert_true(late);
     assert_true(fabs(last->estimate - DESIGN_CB_LEAN) < 3 * last->se + 0.5);
-    curve_fit_result_free(cr);
+    fit_curve_result_free(cr);
     db_close(db);
 }
 

@@ -22,9 +22,9 @@ static void assert_close(double got, double want, double tol)
     }
 }
 
-static dyn_prim rot(int axis, double sign, size_t coord)
+static dyn_model_prim rot(int axis, double sign, size_t coord)
 {
-    dyn_prim p = {DYN_PRIM_ROT, axis, sign, coord};
+    dyn_model_prim p = {DYN_MODEL_PRIM_ROT, axis, sign, coord};
     return p;
 }
 
@@ -35,9 +35,9 @@ static dyn_model cylinder_pendulum(int axis, double sign, double m, double l, do
     dyn_model md;
     const double g[3] = {0, 0, -G};
     assert_int_equal(dyn_model_init(&md, 1, g), DYN_MODEL_OK);
-    dyn_body b;
+    dyn_model_body b;
     memset(&b, 0, sizeof b);
-    b.parent = DYN_GROUND;
+    b.parent = DYN_MODEL_GROUND;
     b.offset[0] = 0.31;
     b.offset[1] = -0.27;
     b.offset[2] = 1.43;
@@ -45,7 +45,7 @@ static dyn_model cylinder_pendulum(int axis, double sign, double m, double l, do
     b.prim[0] = rot(axis, sign, 0);
     b.mass = m;
     b.com[2] = -0.5 * l;
-    dyn_cylinder_inertia(m, r, l, b.inertia);
+    dyn_model_cylinder_inertia(m, r, l, b.inertia);
     assert_int_equal(dyn_model_add_body(&md, &b, NULL), DYN_MODEL_OK);
     return md;
 }
@@ -63,7 +63,7 @@ static void test_simple_pendulum(void **state)
             double q = fx_uniform(&s, -3, 3), qd = fx_uniform(&s, -20, 20);
             double qdd = fx_uniform(&s, -300, 300);
             dyn_lagrange_result res;
-            assert_int_equal(dyn_lagrange_inverse(&md, &q, &qd, &qdd, &res), DYN_LAG_OK);
+            assert_int_equal(dyn_lagrange_inverse(&md, &q, &qd, &qdd, &res), DYN_LAGRANGE_OK);
             const double want = ipivot * qdd + m * G * 0.5 * l * sin(q);
             assert_close(res.net[0], want, 1e-12 * (fabs(want) + ipivot * 300));
             assert_close(res.drive[0], res.net[0], 0.0);
@@ -83,9 +83,9 @@ static void test_moving_pivot(void **state)
     dyn_model md;
     const double g[3] = {0, 0, -G};
     assert_int_equal(dyn_model_init(&md, 1, g), DYN_MODEL_OK);
-    dyn_body b;
+    dyn_model_body b;
     memset(&b, 0, sizeof b);
-    b.parent = DYN_GROUND;
+    b.parent = DYN_MODEL_GROUND;
     b.nprim = 1;
     b.prim[0] = rot(1, 1.0, 0);
     b.mass = m;
@@ -101,7 +101,7 @@ static void test_moving_pivot(void **state)
         double q = fx_uniform(&s, -3, 3), qd = fx_uniform(&s, -15, 15);
         double qdd = fx_uniform(&s, -200, 200);
         dyn_lagrange_result r;
-        assert_int_equal(dyn_lagrange_inverse(&md, &q, &qd, &qdd, &r), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_inverse(&md, &q, &qd, &qdd, &r), DYN_LAGRANGE_OK);
         const double *acc = md.body[0].offset_accel;
         const double want = m * l * l * qdd + m * l * ((G + acc[2]) * sin(q) - acc[0] * cos(q));
         assert_close(r.net[0], want, 1e-12 * (fabs(want) + m * l * l * 200));
@@ -116,9 +116,9 @@ static void test_double_pendulum(void **state)
     dyn_model md;
     const double g[3] = {0, 0, -G};
     assert_int_equal(dyn_model_init(&md, 2, g), DYN_MODEL_OK);
-    dyn_body b;
+    dyn_model_body b;
     memset(&b, 0, sizeof b);
-    b.parent = DYN_GROUND;
+    b.parent = DYN_MODEL_GROUND;
     b.nprim = 1;
     b.prim[0] = rot(1, 1.0, 0);
     b.mass = m1;
@@ -146,7 +146,7 @@ static void test_double_pendulum(void **state)
                           m2 * l1 * l2 * w1 * w1 * sin(d) + m2 * G * l2 * sin(p2);
         /* ... and by virtual work Q_rel1 = E1 + E2, Q_rel2 = E2. */
         dyn_lagrange_result res;
-        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAGRANGE_OK);
         const double tol = 1e-12 * (fabs(e1) + fabs(e2) + 1e3);
         assert_close(res.net[0], e1 + e2, tol);
         assert_close(res.net[1], e2, tol);
@@ -160,20 +160,20 @@ static dyn_model spring_pendulum(double m, double k, double rest, double c)
     dyn_model md;
     const double g[3] = {0, 0, -G};
     assert_int_equal(dyn_model_init(&md, 2, g), DYN_MODEL_OK);
-    dyn_body b;
+    dyn_model_body b;
     memset(&b, 0, sizeof b);
-    b.parent = DYN_GROUND;
+    b.parent = DYN_MODEL_GROUND;
     b.nprim = 2;
     b.prim[0] = rot(1, 1.0, 0);
-    b.prim[1].kind = DYN_PRIM_TRANS;
+    b.prim[1].kind = DYN_MODEL_PRIM_TRANS;
     b.prim[1].axis = 2;
     b.prim[1].sign = -1.0;
     b.prim[1].coord = 1;
     b.mass = m;
     assert_int_equal(dyn_model_add_body(&md, &b, NULL), DYN_MODEL_OK);
-    dyn_muscle mu;
+    dyn_model_muscle mu;
     memset(&mu, 0, sizeof mu);
-    mu.origin_body = DYN_GROUND;
+    mu.origin_body = DYN_MODEL_GROUND;
     mu.insertion_body = 0;
     mu.law.k1 = k;
     mu.law.e1 = rest;
@@ -202,7 +202,7 @@ static void test_spring_pendulum(void **state)
         double qdd[2];
         eq38_39(m, k, rest, c, q, qd, qdd);
         dyn_lagrange_result res;
-        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAGRANGE_OK);
         /* Free motion: the joints supply nothing once the spring-dashpot is included. */
         const double scale = m * (G + 100.0) * 2.0 + k;
         assert_close(res.drive[0], 0.0, 1e-12 * scale);
@@ -216,8 +216,8 @@ static void test_spring_pendulum(void **state)
 
         /* The forward-dynamics terms: M qddot = -h must give the same accelerations. */
         double mass[4], h[2];
-        assert_int_equal(dyn_lagrange_mass_matrix(&md, q, mass), DYN_LAG_OK);
-        assert_int_equal(dyn_lagrange_bias(&md, q, qd, h), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_mass_matrix(&md, q, mass), DYN_LAGRANGE_OK);
+        assert_int_equal(dyn_lagrange_bias(&md, q, qd, h), DYN_LAGRANGE_OK);
         assert_close(mass[0], m * q[1] * q[1], 1e-14);
         assert_close(mass[1], 0.0, 1e-14);
         assert_close(mass[2], 0.0, 1e-14);
@@ -225,11 +225,11 @@ static void test_spring_pendulum(void **state)
         assert_close(-h[0] / mass[0], qdd[0], 1e-10 * (fabs(qdd[0]) + 1));
         assert_close(-h[1] / mass[3], qdd[1], 1e-10 * (fabs(qdd[1]) + 1));
         double x[2] = {0.713, -1.29}, mx[2];
-        assert_int_equal(dyn_lagrange_mass_times(&md, q, x, mx), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_mass_times(&md, q, x, mx), DYN_LAGRANGE_OK);
         assert_close(mx[0], mass[0] * x[0], 1e-14);
         assert_close(mx[1], mass[3] * x[1], 1e-14);
         double T, V;
-        assert_int_equal(dyn_lagrange_energy(&md, q, qd, &T, &V), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_energy(&md, q, qd, &T, &V), DYN_LAGRANGE_OK);
         assert_close(T, 0.5 * m * (qd[1] * qd[1] + q[1] * q[1] * qd[0] * qd[0]), 1e-12 * m * 100);
         assert_close(V, -m * G * q[1] * cos(q[0]) + 0.5 * k * (q[1] - rest) * (q[1] - rest),
                      1e-12 * k);
@@ -240,17 +240,17 @@ static void test_spring_pendulum(void **state)
 static void test_mass_scaling(void **state)
 {
     (void)state;
-    dyn_arm_param p1 = fx_arm(78.43, 0.0, 0), p2 = fx_arm(78.43 * 1.3719, 0.0, 0);
+    dyn_model_arm_param p1 = fx_arm(78.43, 0.0, 0), p2 = fx_arm(78.43 * 1.3719, 0.0, 0);
     dyn_model m1, m2;
-    assert_int_equal(dyn_arm_build(&p1, &m1), DYN_MODEL_OK);
-    assert_int_equal(dyn_arm_build(&p2, &m2), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p1, &m1), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p2, &m2), DYN_MODEL_OK);
     uint64_t s = 0x5151ULL;
     for (int i = 0; i < 300; i++) {
         double q[13], qd[13], qdd[13];
         fx_state(&s, 13, q, qd, qdd);
         dyn_lagrange_result r1, r2;
-        assert_int_equal(dyn_lagrange_inverse(&m1, q, qd, qdd, &r1), DYN_LAG_OK);
-        assert_int_equal(dyn_lagrange_inverse(&m2, q, qd, qdd, &r2), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_inverse(&m1, q, qd, qdd, &r1), DYN_LAGRANGE_OK);
+        assert_int_equal(dyn_lagrange_inverse(&m2, q, qd, qdd, &r2), DYN_LAGRANGE_OK);
         double big = 0;
         for (size_t k = 0; k < 13; k++) big = fmax(big, fabs(r1.net[k]));
         for (size_t k = 0; k < 13; k++)
@@ -264,41 +264,41 @@ static void test_static_arm(void **state)
 {
     (void)state;
     const double bm = 91.7, ball = 0.145;
-    dyn_arm_param p = fx_arm(bm, ball, 0);
+    dyn_model_arm_param p = fx_arm(bm, ball, 0);
     dyn_model md;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     double q[13] = {0}, qd[13] = {0}, qdd[13] = {0};
-    q[DYN_ARM_TRUNK_X] = 0.41;
-    q[DYN_ARM_TRUNK_Y] = -1.2;
-    q[DYN_ARM_TRUNK_Z] = 1.07;
-    q[DYN_ARM_GH_ABD] = M_PI / 2;
+    q[DYN_MODEL_ARM_TRUNK_X] = 0.41;
+    q[DYN_MODEL_ARM_TRUNK_Y] = -1.2;
+    q[DYN_MODEL_ARM_TRUNK_Z] = 1.07;
+    q[DYN_MODEL_ARM_GH_ABD] = M_PI / 2;
     dyn_lagrange_result res;
-    assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAG_OK);
+    assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAGRANGE_OK);
     const double l4 = p.upper_length, l5 = p.fore_length, l7 = p.hand_length;
     const double mu = 0.0263 * bm, mf = 0.0161 * bm, mh = 0.0065 * bm;
     const double want = G * (mu * l4 / 2 + mf * (l4 + l5 / 2) + mh * (l4 + l5 + l7 / 2) +
                              ball * (l4 + l5 + l7));
-    assert_close(res.net[DYN_ARM_GH_ABD], want, 1e-12 * want);
+    assert_close(res.net[DYN_MODEL_ARM_GH_ABD], want, 1e-12 * want);
     /* The elbow and horizontal-abduction axes are vertical and the long axis holds every
      * centre of mass: no gravity moment about them. */
-    assert_close(res.net[DYN_ARM_GH_HABD], 0.0, 1e-12 * want);
-    assert_close(res.net[DYN_ARM_GH_AXIAL], 0.0, 1e-12 * want);
-    assert_close(res.net[DYN_ARM_ELBOW_FLEX], 0.0, 1e-12 * want);
+    assert_close(res.net[DYN_MODEL_ARM_GH_HABD], 0.0, 1e-12 * want);
+    assert_close(res.net[DYN_MODEL_ARM_GH_AXIAL], 0.0, 1e-12 * want);
+    assert_close(res.net[DYN_MODEL_ARM_ELBOW_FLEX], 0.0, 1e-12 * want);
     const double total = (0.5070 + 0.0263 + 0.0161 + 0.0065) * bm + ball;
-    assert_close(res.net[DYN_ARM_TRUNK_Z], total * G, 1e-12 * total * G);
-    assert_close(res.net[DYN_ARM_TRUNK_X], 0.0, 1e-12 * total * G);
-    assert_close(res.net[DYN_ARM_TRUNK_Y], 0.0, 1e-12 * total * G);
+    assert_close(res.net[DYN_MODEL_ARM_TRUNK_Z], total * G, 1e-12 * total * G);
+    assert_close(res.net[DYN_MODEL_ARM_TRUNK_X], 0.0, 1e-12 * total * G);
+    assert_close(res.net[DYN_MODEL_ARM_TRUNK_Y], 0.0, 1e-12 * total * G);
 }
 
 /* With the five elements: their bookkeeping, and M qddot + h = drive. */
 static void test_arm_muscles(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(84.6, 0.145, 1);
+    dyn_model_arm_param p = fx_arm(84.6, 0.145, 1);
     dyn_model md, rigid;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     p.with_muscles = 0;
-    assert_int_equal(dyn_arm_build(&p, &rigid), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &rigid), DYN_MODEL_OK);
     assert_int_equal(md.nmuscle, 5);
     uint64_t s = 0x777ULL;
     for (int i = 0; i < 200; i++) {
@@ -306,8 +306,8 @@ static void test_arm_muscles(void **state)
         fx_state(&s, 13, q, qd, qdd);
         for (size_t k = 6; k < 13; k++) q[k] *= 0.5; /* keep the muscle ends apart */
         dyn_lagrange_result res, rr;
-        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAG_OK);
-        assert_int_equal(dyn_lagrange_inverse(&rigid, q, qd, qdd, &rr), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAGRANGE_OK);
+        assert_int_equal(dyn_lagrange_inverse(&rigid, q, qd, qdd, &rr), DYN_LAGRANGE_OK);
         assert_int_equal(res.nmuscle, 5);
         double big = 0;
         for (size_t k = 0; k < 13; k++) {
@@ -315,7 +315,7 @@ static void test_arm_muscles(void **state)
             big = fmax(big, fabs(res.drive[k]));
         }
         for (size_t j = 0; j < 5; j++) {
-            unsigned char spans[DYN_MAX_COORDS];
+            unsigned char spans[DYN_MODEL_MAX_COORDS];
             assert_int_equal(dyn_model_muscle_spans(&md, j, spans), DYN_MODEL_OK);
             double ldot = 0;
             for (size_t k = 0; k < 13; k++) {
@@ -334,8 +334,8 @@ static void test_arm_muscles(void **state)
             assert_close(res.drive[k], res.net[k] - sum, 1e-12 * big);
         }
         double mass[169], h[13];
-        assert_int_equal(dyn_lagrange_mass_matrix(&md, q, mass), DYN_LAG_OK);
-        assert_int_equal(dyn_lagrange_bias(&md, q, qd, h), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_mass_matrix(&md, q, mass), DYN_LAGRANGE_OK);
+        assert_int_equal(dyn_lagrange_bias(&md, q, qd, h), DYN_LAGRANGE_OK);
         for (size_t k = 0; k < 13; k++) {
             double mq = 0;
             for (size_t j = 0; j < 13; j++) {
@@ -347,65 +347,65 @@ static void test_arm_muscles(void **state)
     }
     /* The biceps and triceps span only the elbow; the shoulder elements the three GH
      * angles. */
-    unsigned char spans[DYN_MAX_COORDS];
-    assert_int_equal(dyn_model_muscle_spans(&md, DYN_ARM_BICEPS, spans), DYN_MODEL_OK);
-    for (size_t k = 0; k < 13; k++) assert_int_equal(spans[k], k == DYN_ARM_ELBOW_FLEX);
-    assert_int_equal(dyn_model_muscle_spans(&md, DYN_ARM_INFRASPINATUS, spans), DYN_MODEL_OK);
+    unsigned char spans[DYN_MODEL_MAX_COORDS];
+    assert_int_equal(dyn_model_muscle_spans(&md, DYN_MODEL_ARM_BICEPS, spans), DYN_MODEL_OK);
+    for (size_t k = 0; k < 13; k++) assert_int_equal(spans[k], k == DYN_MODEL_ARM_ELBOW_FLEX);
+    assert_int_equal(dyn_model_muscle_spans(&md, DYN_MODEL_ARM_INFRASPINATUS, spans), DYN_MODEL_OK);
     for (size_t k = 0; k < 13; k++)
-        assert_int_equal(spans[k], k >= DYN_ARM_GH_ABD && k <= DYN_ARM_GH_AXIAL);
+        assert_int_equal(spans[k], k >= DYN_MODEL_ARM_GH_ABD && k <= DYN_MODEL_ARM_GH_AXIAL);
 }
 
 static void test_errors(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(80.2, 0.0, 1);
+    dyn_model_arm_param p = fx_arm(80.2, 0.0, 1);
     dyn_model md;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     double q[13] = {0}, qd[13] = {0}, qdd[13] = {0}, mass[169], h[13], T, V;
-    q[DYN_ARM_ELBOW_FLEX] = 0.8;
+    q[DYN_MODEL_ARM_ELBOW_FLEX] = 0.8;
     dyn_lagrange_result res;
-    assert_int_equal(dyn_lagrange_inverse(NULL, q, qd, qdd, &res), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_inverse(&md, NULL, qd, qdd, &res), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_inverse(&md, q, NULL, qdd, &res), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_inverse(&md, q, qd, NULL, &res), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, NULL), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_mass_matrix(&md, q, NULL), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_mass_matrix(NULL, q, mass), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_mass_times(&md, q, NULL, h), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_bias(&md, q, qd, NULL), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_bias(NULL, q, qd, h), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_energy(&md, q, qd, NULL, &V), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_energy(&md, q, qd, &T, NULL), DYN_LAG_EINVAL);
+    assert_int_equal(dyn_lagrange_inverse(NULL, q, qd, qdd, &res), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_inverse(&md, NULL, qd, qdd, &res), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_inverse(&md, q, NULL, qdd, &res), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_inverse(&md, q, qd, NULL, &res), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, NULL), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_mass_matrix(&md, q, NULL), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_mass_matrix(NULL, q, mass), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_mass_times(&md, q, NULL, h), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_bias(&md, q, qd, NULL), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_bias(NULL, q, qd, h), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_energy(&md, q, qd, NULL, &V), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_energy(&md, q, qd, &T, NULL), DYN_LAGRANGE_EINVAL);
     qd[4] = NAN;
-    assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAG_EINVAL);
+    assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAGRANGE_EINVAL);
     qd[4] = 0;
     qdd[12] = INFINITY;
-    assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAG_EINVAL);
+    assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAGRANGE_EINVAL);
     qdd[12] = 0;
     q[0] = NAN;
-    assert_int_equal(dyn_lagrange_mass_matrix(&md, q, mass), DYN_LAG_EINVAL);
-    assert_int_equal(dyn_lagrange_mass_times(&md, q, qd, h), DYN_LAG_EINVAL);
+    assert_int_equal(dyn_lagrange_mass_matrix(&md, q, mass), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_mass_times(&md, q, qd, h), DYN_LAGRANGE_EINVAL);
     q[0] = 0;
 
     dyn_model bad = md;
-    bad.body[DYN_ARM_FORE].mass = -1.0;
-    assert_int_equal(dyn_lagrange_inverse(&bad, q, qd, qdd, &res), DYN_LAG_EMODEL);
-    assert_int_equal(dyn_lagrange_mass_matrix(&bad, q, mass), DYN_LAG_EMODEL);
-    assert_int_equal(dyn_lagrange_mass_times(&bad, q, qd, h), DYN_LAG_EMODEL);
-    assert_int_equal(dyn_lagrange_energy(&bad, q, qd, &T, &V), DYN_LAG_EMODEL);
+    bad.body[DYN_MODEL_ARM_FORE].mass = -1.0;
+    assert_int_equal(dyn_lagrange_inverse(&bad, q, qd, qdd, &res), DYN_LAGRANGE_EMODEL);
+    assert_int_equal(dyn_lagrange_mass_matrix(&bad, q, mass), DYN_LAGRANGE_EMODEL);
+    assert_int_equal(dyn_lagrange_mass_times(&bad, q, qd, h), DYN_LAGRANGE_EMODEL);
+    assert_int_equal(dyn_lagrange_energy(&bad, q, qd, &T, &V), DYN_LAGRANGE_EMODEL);
 
     /* A biceps inserted exactly at its origin has no direction. */
     bad = md;
-    memset(bad.muscle[DYN_ARM_BICEPS].insertion, 0, sizeof bad.muscle[0].insertion);
-    bad.muscle[DYN_ARM_BICEPS].insertion_body = DYN_ARM_UPPER;
-    assert_int_equal(dyn_lagrange_inverse(&bad, q, qd, qdd, &res), DYN_LAG_EGEOMETRY);
-    assert_int_equal(dyn_lagrange_bias(&bad, q, qd, h), DYN_LAG_EGEOMETRY);
+    memset(bad.muscle[DYN_MODEL_ARM_BICEPS].insertion, 0, sizeof bad.muscle[0].insertion);
+    bad.muscle[DYN_MODEL_ARM_BICEPS].insertion_body = DYN_MODEL_ARM_UPPER;
+    assert_int_equal(dyn_lagrange_inverse(&bad, q, qd, qdd, &res), DYN_LAGRANGE_EGEOMETRY);
+    assert_int_equal(dyn_lagrange_bias(&bad, q, qd, h), DYN_LAGRANGE_EGEOMETRY);
 
-    for (int c = 0; c < DYN_LAG_NSTATUS; c++) {
+    for (int c = 0; c < DYN_LAGRANGE_NSTATUS; c++) {
         assert_non_null(dyn_lagrange_strerror(c));
         assert_true(strlen(dyn_lagrange_strerror(c)) > 0);
     }
-    assert_string_equal(dyn_lagrange_strerror(DYN_LAG_NSTATUS), "lagrange: unknown status");
+    assert_string_equal(dyn_lagrange_strerror(DYN_LAGRANGE_NSTATUS), "lagrange: unknown status");
     assert_string_equal(dyn_lagrange_strerror(-1), "lagrange: unknown status");
 }
 

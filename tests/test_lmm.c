@@ -57,26 +57,26 @@ static void check_str(const char *model, const char *what, const char *got, cons
 
 /* Fixed effects, SEs and the VarCorr table against a block with `fixef[]` and a varcorr
  * table; names checked unless names == 0 (the nested-formula variant renames a term). */
-static void compare_estimates(const char *id, const lmm_fit *fit, const cJSON *fixef,
+static void compare_estimates(const char *id, const stats_lmm_fit *fit, const cJSON *fixef,
                               const cJSON *vctable, double tol_fe, double tol_vc, int names)
 {
-    size_t p = lmm_p(fit);
+    size_t p = stats_lmm_p(fit);
     assert_int_equal((size_t)cJSON_GetArraySize(fixef), p);
     for (size_t j = 0; j < p; j++) {
         const cJSON *fe = cJSON_GetArrayItem(fixef, (int)j);
         char what[96];
-        check_str(id, "fixef term", lmm_fixef_name(fit, j),
+        check_str(id, "fixef term", stats_lmm_fixef_name(fit, j),
                   cJSON_GetStringValue(jget(fe, "term")));
         snprintf(what, sizeof what, "beta[%zu]", j);
-        check_rel(id, what, lmm_beta(fit)[j], jnum(fe, "estimate"), tol_fe);
+        check_rel(id, what, stats_lmm_beta(fit)[j], jnum(fe, "estimate"), tol_fe);
         snprintf(what, sizeof what, "se[%zu]", j);
-        check_rel(id, what, lmm_se(fit, j), jnum(fe, "std_error"), tol_fe);
+        check_rel(id, what, stats_lmm_se(fit, j), jnum(fe, "std_error"), tol_fe);
     }
-    assert_int_equal((size_t)cJSON_GetArraySize(vctable), lmm_nvarcorr(fit));
-    for (size_t i = 0; i < lmm_nvarcorr(fit); i++) {
+    assert_int_equal((size_t)cJSON_GetArraySize(vctable), stats_lmm_nvarcorr(fit));
+    for (size_t i = 0; i < stats_lmm_nvarcorr(fit); i++) {
         const cJSON *row = cJSON_GetArrayItem(vctable, (int)i);
-        lmm_varcorr_row vr;
-        assert_int_equal(lmm_varcorr(fit, i, &vr), 0);
+        stats_lmm_varcorr_row vr;
+        assert_int_equal(stats_lmm_varcorr(fit, i, &vr), 0);
         char what[96];
         if (names) {
             check_str(id, "varcorr grp", vr.grp, cJSON_GetStringValue(jget(row, "grp")));
@@ -103,30 +103,30 @@ static int is_slope_model(const char *id)
 }
 
 /* One model record: fit (with `formula_text`, or the record's own formula when NULL). */
-static void check_model(const cJSON *m, const design_frame *fr, const char *formula_text)
+static void check_model(const cJSON *m, const stats_design_frame *fr, const char *formula_text)
 {
     const char *id = cJSON_GetStringValue(jget(m, "id"));
     const char *ftext = formula_text ? formula_text : cJSON_GetStringValue(jget(m, "formula"));
     int reml = cJSON_IsTrue(jget(m, "REML"));
     int names = formula_text == NULL;
-    lmm_options opt;
-    lmm_options_default(&opt);
+    stats_lmm_options opt;
+    stats_lmm_options_default(&opt);
     opt.reml = reml;
-    lmm_fit *fit = NULL;
-    lmm_error err;
-    int rc = lmm_fit_formula(ftext, fr, &opt, &fit, &err);
-    if (rc) fprintf(stderr, "%s: %s (%s)\n", id, lmm_strerror(rc), err.msg);
-    assert_int_equal(rc, LMM_OK);
-    assert_int_equal(lmm_reml(fit), reml);
+    stats_lmm_fit *fit = NULL;
+    stats_lmm_error err;
+    int rc = stats_lmm_fit_formula(ftext, fr, &opt, &fit, &err);
+    if (rc) fprintf(stderr, "%s: %s (%s)\n", id, stats_lmm_strerror(rc), err.msg);
+    assert_int_equal(rc, STATS_LMM_OK);
+    assert_int_equal(stats_lmm_reml(fit), reml);
     const cJSON *tight = jget(m, "tight_refit");
     double crit_ref = jnum(m, reml ? "REMLcrit" : "deviance_ML");
     double crit_tight = jnum(tight, "objective");
-    double crit = lmm_criterion(fit);
+    double crit = stats_lmm_criterion(fit);
     int slope = is_slope_model(id);
     int use_tight = strcmp(id, "orth_slope_ML") == 0;
     fprintf(stderr, "  %-18s %-6s crit %.10f  lme4 %+.3e  tight %+.3e  iter %zu eval %zu%s\n",
             id, formula_text ? "alt" : "", crit, crit - crit_ref, crit - crit_tight,
-            lmm_convergence_info(fit)->iterations, lmm_convergence_info(fit)->evaluations,
+            stats_lmm_convergence_info(fit)->iterations, stats_lmm_convergence_info(fit)->evaluations,
             crit < crit_ref - 1e-10 ? "  (lower than lme4's: compared with tight_refit)" : "");
     /* README: where the criterion is below lme4's, lme4 stopped early; the tight refit is
      * then the reference for everything. */
@@ -135,61 +135,61 @@ static void check_model(const cJSON *m, const design_frame *fr, const char *form
         check_abs(id, "criterion vs lme4", crit, crit_ref, 1e-6);
         compare_estimates(id, fit, jget(m, "fixef"), jget(jget(m, "varcorr"), "table"), 1e-6,
                           slope ? 1e-3 : 1e-4, names);
-        check_abs(id, "logLik", lmm_loglik(fit), jnum(m, "logLik"), 1e-6);
-        check_abs(id, "AIC", lmm_aic(fit), jnum(m, "AIC"), 1e-6);
-        check_abs(id, "BIC", lmm_bic(fit), jnum(m, "BIC"), 1e-6);
+        check_abs(id, "logLik", stats_lmm_loglik(fit), jnum(m, "logLik"), 1e-6);
+        check_abs(id, "AIC", stats_lmm_aic(fit), jnum(m, "AIC"), 1e-6);
+        check_abs(id, "BIC", stats_lmm_bic(fit), jnum(m, "BIC"), 1e-6);
     }
     /* Against the tight refit: 1e-6 throughout. */
     check_abs(id, "criterion vs tight", crit, crit_tight, 1e-6);
     assert_true(crit <= crit_tight + 1e-7);
     compare_estimates(id, fit, jget(tight, "fixef"), jget(tight, "varcorr_table"), 1e-6, 1e-6,
                       names);
-    check_rel(id, "sigma vs tight", lmm_sigma(fit), jnum(tight, "sigma"), 1e-6);
+    check_rel(id, "sigma vs tight", stats_lmm_sigma(fit), jnum(tight, "sigma"), 1e-6);
     const cJSON *tth = jget(tight, "theta");
-    assert_int_equal((size_t)cJSON_GetArraySize(tth), lmm_ntheta(fit));
-    for (size_t i = 0; i < lmm_ntheta(fit); i++) {
+    assert_int_equal((size_t)cJSON_GetArraySize(tth), stats_lmm_ntheta(fit));
+    for (size_t i = 0; i < stats_lmm_ntheta(fit); i++) {
         char what[64];
         snprintf(what, sizeof what, "theta[%zu] vs tight", i);
         double want = cJSON_GetArrayItem(tth, (int)i)->valuedouble;
-        if (fabs(want) < 1e-3) check_abs(id, what, lmm_theta(fit)[i], want, 1e-6);
-        else check_rel(id, what, lmm_theta(fit)[i], want, 1e-6);
+        if (fabs(want) < 1e-3) check_abs(id, what, stats_lmm_theta(fit)[i], want, 1e-6);
+        else check_rel(id, what, stats_lmm_theta(fit)[i], want, 1e-6);
     }
-    check_abs(id, "logLik vs tight", lmm_loglik(fit), jnum(tight, "logLik"), 1e-6);
-    check_abs(id, "AIC vs tight", lmm_aic(fit), jnum(tight, "AIC"), 1e-6);
-    check_abs(id, "BIC vs tight", lmm_bic(fit), jnum(tight, "BIC"), 1e-6);
+    check_abs(id, "logLik vs tight", stats_lmm_loglik(fit), jnum(tight, "logLik"), 1e-6);
+    check_abs(id, "AIC vs tight", stats_lmm_aic(fit), jnum(tight, "AIC"), 1e-6);
+    check_abs(id, "BIC vs tight", stats_lmm_bic(fit), jnum(tight, "BIC"), 1e-6);
 
     /* Counts, names, flags. */
-    assert_int_equal(lmm_n(fit), (size_t)jnum(m, "nobs"));
-    assert_int_equal(lmm_loglik_df(fit), (size_t)jnum(m, "logLik_df"));
-    assert_int_equal(lmm_singular(fit), cJSON_IsTrue(jget(m, "singular")));
-    assert_true(lmm_convergence_info(fit)->converged);
+    assert_int_equal(stats_lmm_n(fit), (size_t)jnum(m, "nobs"));
+    assert_int_equal(stats_lmm_loglik_df(fit), (size_t)jnum(m, "logLik_df"));
+    assert_int_equal(stats_lmm_singular(fit), cJSON_IsTrue(jget(m, "singular")));
+    assert_true(stats_lmm_convergence_info(fit)->converged);
     const cJSON *ng = jget(m, "ngroups");
     if (names) {
-        assert_int_equal(lmm_ngroupfactors(fit), (size_t)cJSON_GetArraySize(ng));
-        for (size_t g = 0; g < lmm_ngroupfactors(fit); g++) {
-            const cJSON *e = cJSON_GetObjectItemCaseSensitive(ng, lmm_groupfactor_name(fit, g));
+        assert_int_equal(stats_lmm_ngroupfactors(fit), (size_t)cJSON_GetArraySize(ng));
+        for (size_t g = 0; g < stats_lmm_ngroupfactors(fit); g++) {
+            const cJSON *e = cJSON_GetObjectItemCaseSensitive(ng, stats_lmm_groupfactor_name(fit, g));
             assert_non_null(e);
-            assert_int_equal(lmm_groupfactor_nlevels(fit, g), (size_t)e->valuedouble);
+            assert_int_equal(stats_lmm_groupfactor_nlevels(fit, g), (size_t)e->valuedouble);
         }
         const cJSON *tn = jget(m, "theta_names"), *tl = jget(m, "theta_lower");
-        for (size_t i = 0; i < lmm_ntheta(fit); i++) {
-            check_str(id, "theta name", lmm_theta_name(fit, i),
+        for (size_t i = 0; i < stats_lmm_ntheta(fit); i++) {
+            check_str(id, "theta name", stats_lmm_theta_name(fit, i),
                       cJSON_GetStringValue(cJSON_GetArrayItem(tn, (int)i)));
             double lo = cJSON_GetArrayItem(tl, (int)i)->valuedouble;
             if (cJSON_IsNumber(cJSON_GetArrayItem(tl, (int)i)) && lo == 0)
-                assert_true(lmm_theta_lower(fit, i) == 0);
+                assert_true(stats_lmm_theta_lower(fit, i) == 0);
             else
-                assert_true(isinf(lmm_theta_lower(fit, i)));
+                assert_true(isinf(stats_lmm_theta_lower(fit, i)));
         }
     }
 
     /* Deviance components at lme4's own theta: the profiled deviance step by step. */
     const cJSON *th = jget(m, "theta"), *dc = jget(m, "devcomp_cmp");
-    size_t nt = lmm_ntheta(fit);
+    size_t nt = stats_lmm_ntheta(fit);
     double *theta = calloc(nt + 1, sizeof *theta);
     for (size_t i = 0; i < nt; i++) theta[i] = cJSON_GetArrayItem(th, (int)i)->valuedouble;
-    lmm_devcomp comp;
-    assert_int_equal(lmm_devcomp_at(fit, theta, &comp), 0);
+    stats_lmm_devcomp comp;
+    assert_int_equal(stats_lmm_devcomp_at(fit, theta, &comp), 0);
     check_rel(id, "ldL2", comp.ldL2, jnum(dc, "ldL2"), 1e-9);
     check_rel(id, "ldRX2", comp.ldRX2, jnum(dc, "ldRX2"), 1e-9);
     check_rel(id, "wrss", comp.wrss, jnum(dc, "wrss"), 1e-9);
@@ -201,26 +201,26 @@ static void check_model(const cJSON *m, const design_frame *fr, const char *form
     check_abs(id, "criterion at lme4 theta", comp.crit, crit_ref, 1e-8);
 
     /* The varpar interface at the optimum reproduces the criterion and vcov. */
-    size_t nv = lmm_nvarpar(fit);
+    size_t nv = stats_lmm_nvarpar(fit);
     assert_int_equal(nv, nt + 1);
     double *vp = calloc(nv, sizeof *vp);
-    assert_int_equal(lmm_varpar(fit, vp), 0);
+    assert_int_equal(stats_lmm_varpar(fit, vp), 0);
     double dev;
-    assert_int_equal(lmm_devfun_varpar(fit, vp, &dev), 0);
+    assert_int_equal(stats_lmm_devfun_varpar(fit, vp, &dev), 0);
     check_abs(id, "devfun_varpar at optimum", dev, crit, 1e-8);
-    size_t p = lmm_p(fit);
+    size_t p = stats_lmm_p(fit);
     double *V = calloc(p * p, sizeof *V);
-    assert_int_equal(lmm_vcov_varpar(fit, vp, V), 0);
-    for (size_t a = 0; a < p * p; a++) check_rel(id, "vcov_varpar", V[a], lmm_vcov(fit)[a], 1e-10);
+    assert_int_equal(stats_lmm_vcov_varpar(fit, vp, V), 0);
+    for (size_t a = 0; a < p * p; a++) check_rel(id, "vcov_varpar", V[a], stats_lmm_vcov(fit)[a], 1e-10);
     /* Off the optimum, devfun_varpar is the unprofiled deviance: at lme4's theta with
      * sigma from the same components it equals lme4's criterion. */
     theta[nt] = reml ? comp.sigma_reml : comp.sigma_ml;
-    assert_int_equal(lmm_devfun_varpar(fit, theta, &dev), 0);
+    assert_int_equal(stats_lmm_devfun_varpar(fit, theta, &dev), 0);
     check_abs(id, "devfun_varpar at lme4 theta", dev, crit_ref, 1e-8);
     /* and a different sigma raises it (sigma is optimal for the profile). */
     theta[nt] *= 1.1;
     double dev2;
-    assert_int_equal(lmm_devfun_varpar(fit, theta, &dev2), 0);
+    assert_int_equal(stats_lmm_devfun_varpar(fit, theta, &dev2), 0);
     assert_true(dev2 > dev);
 
     /* Conditional modes against lme4's ranef (same theta up to lme4's optimizer
@@ -236,14 +236,14 @@ static void check_model(const cJSON *m, const design_frame *fr, const char *form
             const char *term = cJSON_GetStringValue(jget(e, "term"));
             const char *lev = cJSON_GetStringValue(jget(e, "level"));
             int found = 0;
-            for (size_t r = 0; r < lmm_nre(fit) && !found; r++) {
-                if (strcmp(lmm_re_group(fit, r), grp) != 0) continue;
-                for (size_t j = 0; j < lmm_re_k(fit, r) && !found; j++) {
-                    if (strcmp(lmm_re_colname(fit, r, j), term) != 0) continue;
-                    for (size_t l = 0; l < lmm_re_nlevels(fit, r); l++) {
-                        if (strcmp(lmm_re_level(fit, r, l), lev) != 0) continue;
+            for (size_t r = 0; r < stats_lmm_nre(fit) && !found; r++) {
+                if (strcmp(stats_lmm_re_group(fit, r), grp) != 0) continue;
+                for (size_t j = 0; j < stats_lmm_re_k(fit, r) && !found; j++) {
+                    if (strcmp(stats_lmm_re_colname(fit, r, j), term) != 0) continue;
+                    for (size_t l = 0; l < stats_lmm_re_nlevels(fit, r); l++) {
+                        if (strcmp(stats_lmm_re_level(fit, r, l), lev) != 0) continue;
                         double cv, cs;
-                        assert_int_equal(lmm_ranef(fit, r, l, j, &cv, &cs), 0);
+                        assert_int_equal(stats_lmm_ranef(fit, r, l, j, &cv, &cs), 0);
                         /* orth_slope_ML: lme4's theta is 2.6e-3 from the optimum. */
                         double tol = strcmp(id, "orth_slope_ML") == 0 ? 1e-2
                                    : slope || use_tight ? 1e-3 : 1e-5;
@@ -263,7 +263,7 @@ static void check_model(const cJSON *m, const design_frame *fr, const char *form
     free(theta);
     free(vp);
     free(V);
-    lmm_free(fit);
+    stats_lmm_free(fit);
 }
 
 /* An equivalent formula to fit beside a record: the same model written another way. */
@@ -289,7 +289,7 @@ static void run_dataset(const char *stem)
     TU_REQUIRE_SHARED(path, rel);
     table t;
     table_read(&t, path, jget(ref, "columns"));
-    design_frame fr = {t.n, t.ncol, t.cols};
+    stats_design_frame fr = {t.n, t.ncol, t.cols};
     g_failures = 0;
     const cJSON *models = jget(ref, "models");
     for (int i = 0; i < cJSON_GetArraySize(models); i++) {
@@ -328,19 +328,19 @@ static void test_boundary_exact(void **state)
     TU_REQUIRE_SHARED(path, "data/stats/dyestuff2.csv");
     table t;
     table_read(&t, path, jget(ref, "columns"));
-    design_frame fr = {t.n, t.ncol, t.cols};
+    stats_design_frame fr = {t.n, t.ncol, t.cols};
     for (int reml = 0; reml <= 1; reml++) {
-        lmm_options o;
-        lmm_options_default(&o);
+        stats_lmm_options o;
+        stats_lmm_options_default(&o);
         o.reml = reml;
-        lmm_fit *fit;
-        assert_int_equal(lmm_fit_formula("Yield ~ 1 + (1 | Batch)", &fr, &o, &fit, NULL), 0);
-        assert_true(lmm_theta(fit)[0] == 0.0);
-        assert_true(lmm_singular(fit));
-        lmm_varcorr_row vr;
-        assert_int_equal(lmm_varcorr(fit, 0, &vr), 0);
+        stats_lmm_fit *fit;
+        assert_int_equal(stats_lmm_fit_formula("Yield ~ 1 + (1 | Batch)", &fr, &o, &fit, NULL), 0);
+        assert_true(stats_lmm_theta(fit)[0] == 0.0);
+        assert_true(stats_lmm_singular(fit));
+        stats_lmm_varcorr_row vr;
+        assert_int_equal(stats_lmm_varcorr(fit, 0, &vr), 0);
         assert_true(vr.vcov == 0.0);
-        lmm_free(fit);
+        stats_lmm_free(fit);
     }
     table_free(&t);
     cJSON_Delete(ref);
@@ -437,7 +437,7 @@ typedef struct cohort {
     char *pidbuf;
     double *lean, *moment;
     const char **type, **session;
-    design_column cols[5];
+    stats_design_column cols[5];
 } cohort;
 
 /* pitchers x 35 pitches, 5 types, truth as the 6,335-row fixture's README gives it. */
@@ -468,11 +468,11 @@ static void cohort_make(cohort *c, size_t pitchers, uint64_t seed)
             }
     }
     static const char *const levels[5] = {"FF", "SI", "SL", "CU", "CH"};
-    c->cols[0] = (design_column){"pitcher", DESIGN_TEXT, NULL, (const char *const *)c->pid, NULL, 0};
-    c->cols[1] = (design_column){"pitch_type", DESIGN_TEXT, NULL, c->type, levels, 5};
-    c->cols[2] = (design_column){"trunk_lean", DESIGN_NUMERIC, c->lean, NULL, NULL, 0};
-    c->cols[3] = (design_column){"moment", DESIGN_NUMERIC, c->moment, NULL, NULL, 0};
-    c->cols[4] = (design_column){"session", DESIGN_TEXT, NULL, c->session, NULL, 0};
+    c->cols[0] = (stats_design_column){"pitcher", STATS_DESIGN_TEXT, NULL, (const char *const *)c->pid, NULL, 0};
+    c->cols[1] = (stats_design_column){"pitch_type", STATS_DESIGN_TEXT, NULL, c->type, levels, 5};
+    c->cols[2] = (stats_design_column){"trunk_lean", STATS_DESIGN_NUMERIC, c->lean, NULL, NULL, 0};
+    c->cols[3] = (stats_design_column){"moment", STATS_DESIGN_NUMERIC, c->moment, NULL, NULL, 0};
+    c->cols[4] = (stats_design_column){"session", STATS_DESIGN_TEXT, NULL, c->session, NULL, 0};
 }
 
 static void cohort_free(cohort *c)
@@ -491,43 +491,43 @@ static void check_cohort(size_t pitchers, uint64_t seed)
 {
     cohort c;
     cohort_make(&c, pitchers, seed);
-    design_frame fr = {c.n, 5, c.cols};
+    stats_design_frame fr = {c.n, 5, c.cols};
     for (int reml = 0; reml <= 1; reml++) {
-        lmm_options o;
-        lmm_options_default(&o);
+        stats_lmm_options o;
+        stats_lmm_options_default(&o);
         o.reml = reml;
-        lmm_fit *fit;
-        lmm_error err;
-        int rc = lmm_fit_formula("moment ~ pitch_type + I(trunk_lean/10) + (1 | pitcher)", &fr,
+        stats_lmm_fit *fit;
+        stats_lmm_error err;
+        int rc = stats_lmm_fit_formula("moment ~ pitch_type + I(trunk_lean/10) + (1 | pitcher)", &fr,
                                  &o, &fit, &err);
         if (rc) fprintf(stderr, "%s\n", err.msg);
         assert_int_equal(rc, 0);
-        assert_string_equal(lmm_fixef_name(fit, 5), "I(trunk_lean/10)");
-        assert_string_equal(lmm_fixef_name(fit, 1), "pitch_typeSI");
-        size_t n = lmm_n(fit), p = lmm_p(fit);
-        const size_t *g = lmm_re_index(fit, 0);
-        double th = lmm_theta(fit)[0];
+        assert_string_equal(stats_lmm_fixef_name(fit, 5), "I(trunk_lean/10)");
+        assert_string_equal(stats_lmm_fixef_name(fit, 1), "pitch_typeSI");
+        size_t n = stats_lmm_n(fit), p = stats_lmm_p(fit);
+        const size_t *g = stats_lmm_re_index(fit, 0);
+        double th = stats_lmm_theta(fit)[0];
         for (int k = -1; k <= 1; k++) {
             double t = th * (1 + 0.2 * k);
-            lmm_devcomp dc;
-            assert_int_equal(lmm_devcomp_at(fit, &t, &dc), 0);
-            double want = ri_criterion(n, p, lmm_X(fit), lmm_y(fit), g, lmm_re_nlevels(fit, 0), t, reml);
+            stats_lmm_devcomp dc;
+            assert_int_equal(stats_lmm_devcomp_at(fit, &t, &dc), 0);
+            double want = ri_criterion(n, p, stats_lmm_X(fit), stats_lmm_y(fit), g, stats_lmm_re_nlevels(fit, 0), t, reml);
             check_abs("cohort", "criterion vs closed form", dc.crit, want, 1e-9 * fabs(want));
         }
         /* stationary: the closed form does not decrease on either side */
-        double c0 = ri_criterion(n, p, lmm_X(fit), lmm_y(fit), g, lmm_re_nlevels(fit, 0), th, reml);
-        double cp = ri_criterion(n, p, lmm_X(fit), lmm_y(fit), g, lmm_re_nlevels(fit, 0), th * (1 + 1e-4), reml);
-        double cm = ri_criterion(n, p, lmm_X(fit), lmm_y(fit), g, lmm_re_nlevels(fit, 0), th * (1 - 1e-4), reml);
+        double c0 = ri_criterion(n, p, stats_lmm_X(fit), stats_lmm_y(fit), g, stats_lmm_re_nlevels(fit, 0), th, reml);
+        double cp = ri_criterion(n, p, stats_lmm_X(fit), stats_lmm_y(fit), g, stats_lmm_re_nlevels(fit, 0), th * (1 + 1e-4), reml);
+        double cm = ri_criterion(n, p, stats_lmm_X(fit), stats_lmm_y(fit), g, stats_lmm_re_nlevels(fit, 0), th * (1 - 1e-4), reml);
         assert_true(cp >= c0 - 1e-9 * fabs(c0) && cm >= c0 - 1e-9 * fabs(c0));
         /* truth: slope 4.5 per 10 deg, pitcher SD 11, residual SD 6.5 */
-        double se = lmm_se(fit, 5);
-        assert_true(fabs(lmm_beta(fit)[5] - 4.5) < 5 * se);
-        assert_true(fabs(lmm_sigma(fit) - 6.5) < 0.05 * 6.5);
-        lmm_varcorr_row vr;
-        assert_int_equal(lmm_varcorr(fit, 0, &vr), 0);
+        double se = stats_lmm_se(fit, 5);
+        assert_true(fabs(stats_lmm_beta(fit)[5] - 4.5) < 5 * se);
+        assert_true(fabs(stats_lmm_sigma(fit) - 6.5) < 0.05 * 6.5);
+        stats_lmm_varcorr_row vr;
+        assert_int_equal(stats_lmm_varcorr(fit, 0, &vr), 0);
         assert_true(fabs(vr.sdcor - 11) < (pitchers > 1000 ? 0.05 : 0.3) * 11);
-        assert_true(lmm_convergence_info(fit)->converged);
-        lmm_free(fit);
+        assert_true(stats_lmm_convergence_info(fit)->converged);
+        stats_lmm_free(fit);
     }
     cohort_free(&c);
 }
@@ -549,46 +549,46 @@ static void test_big_cohort(void **state)
      * minimum; the generating model has no slope variance, so it is small. */
     cohort c;
     cohort_make(&c, 18100, 778);
-    design_frame fr = {c.n, 5, c.cols};
-    lmm_fit *fit;
-    lmm_error err;
-    int rc = lmm_fit_formula("moment ~ pitch_type + trunk_lean + (trunk_lean | pitcher)", &fr,
+    stats_design_frame fr = {c.n, 5, c.cols};
+    stats_lmm_fit *fit;
+    stats_lmm_error err;
+    int rc = stats_lmm_fit_formula("moment ~ pitch_type + trunk_lean + (trunk_lean | pitcher)", &fr,
                              NULL, &fit, &err);
     if (rc) fprintf(stderr, "%s\n", err.msg);
     assert_int_equal(rc, 0);
-    assert_true(lmm_convergence_info(fit)->converged);
-    size_t nt = lmm_ntheta(fit);
+    assert_true(stats_lmm_convergence_info(fit)->converged);
+    size_t nt = stats_lmm_ntheta(fit);
     assert_int_equal(nt, 3);
     for (size_t i = 0; i < nt; i++)
         for (int sg = -1; sg <= 1; sg += 2) {
             double t[3];
-            memcpy(t, lmm_theta(fit), sizeof t);
+            memcpy(t, stats_lmm_theta(fit), sizeof t);
             t[i] += sg * 1e-3 * fmax(fabs(t[i]), 0.05);
-            if (t[i] < lmm_theta_lower(fit, i)) continue;
-            lmm_devcomp dc;
-            assert_int_equal(lmm_devcomp_at(fit, t, &dc), 0);
-            assert_true(dc.crit >= lmm_criterion(fit) - 1e-10 * fabs(lmm_criterion(fit)));
+            if (t[i] < stats_lmm_theta_lower(fit, i)) continue;
+            stats_lmm_devcomp dc;
+            assert_int_equal(stats_lmm_devcomp_at(fit, t, &dc), 0);
+            assert_true(dc.crit >= stats_lmm_criterion(fit) - 1e-10 * fabs(stats_lmm_criterion(fit)));
         }
-    assert_true(lmm_re_sigma(fit, 0)[3] < 0.01); /* slope variance (Nm/deg)^2 */
-    assert_true(fabs(lmm_beta(fit)[5] - 0.45) < 5 * lmm_se(fit, 5));
-    lmm_free(fit);
+    assert_true(stats_lmm_re_sigma(fit, 0)[3] < 0.01); /* slope variance (Nm/deg)^2 */
+    assert_true(fabs(stats_lmm_beta(fit)[5] - 0.45) < 5 * stats_lmm_se(fit, 5));
+    stats_lmm_free(fit);
     /* sessions nested in pitchers: 36,200 + 18,100 random effects, the second factor in the
      * envelope (block diagonal), never a dense 18,100^2 matrix; no session variance in
      * the generating model, pitcher SD 11 */
-    rc = lmm_fit_formula("moment ~ pitch_type + trunk_lean + (1 | pitcher/session)", &fr, NULL,
+    rc = stats_lmm_fit_formula("moment ~ pitch_type + trunk_lean + (1 | pitcher/session)", &fr, NULL,
                          &fit, &err);
     if (rc) fprintf(stderr, "%s\n", err.msg);
     assert_int_equal(rc, 0);
-    assert_string_equal(lmm_re_group(fit, 0), "session:pitcher");
-    assert_int_equal(lmm_re_nlevels(fit, 0), 36200);
-    assert_true(lmm_convergence_info(fit)->converged);
-    lmm_varcorr_row vr;
-    assert_int_equal(lmm_varcorr(fit, 1, &vr), 0);
+    assert_string_equal(stats_lmm_re_group(fit, 0), "session:pitcher");
+    assert_int_equal(stats_lmm_re_nlevels(fit, 0), 36200);
+    assert_true(stats_lmm_convergence_info(fit)->converged);
+    stats_lmm_varcorr_row vr;
+    assert_int_equal(stats_lmm_varcorr(fit, 1, &vr), 0);
     assert_string_equal(vr.grp, "pitcher");
     assert_true(fabs(vr.sdcor - 11) < 0.05 * 11);
-    assert_int_equal(lmm_varcorr(fit, 0, &vr), 0);
+    assert_int_equal(stats_lmm_varcorr(fit, 0, &vr), 0);
     assert_true(vr.sdcor < 1.0);
-    lmm_free(fit);
+    stats_lmm_free(fit);
     cohort_free(&c);
 }
 
@@ -600,20 +600,20 @@ static void test_big_cohort(void **state)
  * beta, A = X'W^-1X and rss = r'W^-1 r; returns -2 log-likelihood (REML or ML). */
 typedef struct dense_out { double crit, logdetW, logdetA, rss; double beta[8], A[64]; } dense_out;
 
-static void dense_eval(const lmm_fit *fit, const double *theta, int reml, dense_out *o)
+static void dense_eval(const stats_lmm_fit *fit, const double *theta, int reml, dense_out *o)
 {
-    size_t n = lmm_n(fit), p = lmm_p(fit);
+    size_t n = stats_lmm_n(fit), p = stats_lmm_p(fit);
     assert_true(p <= 8);
     double *W = calloc(n * n, sizeof *W);
     for (size_t i = 0; i < n; i++) W[i * n + i] = 1;
     size_t off = 0;
-    for (size_t r = 0; r < lmm_nre(fit); r++) {
-        size_t k = lmm_re_k(fit, r);
+    for (size_t r = 0; r < stats_lmm_nre(fit); r++) {
+        size_t k = stats_lmm_re_k(fit, r);
         double T[64] = {0};
         for (size_t c = 0; c < k; c++)
             for (size_t row = c; row < k; row++) T[row * k + c] = theta[off++];
-        const double *Z = lmm_re_Z(fit, r);
-        const size_t *g = lmm_re_index(fit, r);
+        const double *Z = stats_lmm_re_Z(fit, r);
+        const size_t *g = stats_lmm_re_index(fit, r);
         double *B = calloc(n * k, sizeof *B); /* rows z_i' T */
         for (size_t i = 0; i < n; i++)
             for (size_t c = 0; c < k; c++)
@@ -644,7 +644,7 @@ static void dense_eval(const lmm_fit *fit, const double *theta, int reml, dense_
     }
     /* U = L^-1 [X y] */
     double *U = calloc(n * (p + 1), sizeof *U);
-    const double *X = lmm_X(fit), *y = lmm_y(fit);
+    const double *X = stats_lmm_X(fit), *y = stats_lmm_y(fit);
     for (size_t i = 0; i < n; i++) {
         for (size_t c = 0; c <= p; c++) {
             double s = c < p ? X[i * p + c] : y[i];
@@ -722,7 +722,7 @@ typedef struct small_data {
     double y[216], x[216], z[216];
     const char *subj[216], *sess[216], *unit[216];
     char names[24][16];
-    design_column cols[6];
+    stats_design_column cols[6];
 } small_data;
 
 static void small_make(small_data *s, uint64_t seed, double sd_sess)
@@ -746,12 +746,12 @@ static void small_make(small_data *s, uint64_t seed, double sd_sess)
                       2 * rng_norm(&r);
         }
     }
-    s->cols[0] = (design_column){"y", DESIGN_NUMERIC, s->y, NULL, NULL, 0};
-    s->cols[1] = (design_column){"x", DESIGN_NUMERIC, s->x, NULL, NULL, 0};
-    s->cols[2] = (design_column){"z", DESIGN_NUMERIC, s->z, NULL, NULL, 0};
-    s->cols[3] = (design_column){"subj", DESIGN_TEXT, NULL, s->subj, NULL, 0};
-    s->cols[4] = (design_column){"sess", DESIGN_TEXT, NULL, s->sess, NULL, 0};
-    s->cols[5] = (design_column){"unit", DESIGN_TEXT, NULL, s->unit, NULL, 0};
+    s->cols[0] = (stats_design_column){"y", STATS_DESIGN_NUMERIC, s->y, NULL, NULL, 0};
+    s->cols[1] = (stats_design_column){"x", STATS_DESIGN_NUMERIC, s->x, NULL, NULL, 0};
+    s->cols[2] = (stats_design_column){"z", STATS_DESIGN_NUMERIC, s->z, NULL, NULL, 0};
+    s->cols[3] = (stats_design_column){"subj", STATS_DESIGN_TEXT, NULL, s->subj, NULL, 0};
+    s->cols[4] = (stats_design_column){"sess", STATS_DESIGN_TEXT, NULL, s->sess, NULL, 0};
+    s->cols[5] = (stats_design_column){"unit", STATS_DESIGN_TEXT, NULL, s->unit, NULL, 0};
 }
 
 /* Each structure the blockwise factorization distinguishes, checked against the dense
@@ -772,32 +772,32 @@ static void test_dense_reference(void **state)
     for (int variant = 0; variant < 2; variant++) {
         small_data s;
         small_make(&s, variant ? 99 : 2024, variant ? 0.0 : 1.2);
-        design_frame fr = {216, 6, s.cols};
+        stats_design_frame fr = {216, 6, s.cols};
         for (size_t mi = 0; mi < sizeof models / sizeof models[0]; mi++) {
             for (int reml = 0; reml <= 1; reml++) {
-                lmm_options o;
-                lmm_options_default(&o);
+                stats_lmm_options o;
+                stats_lmm_options_default(&o);
                 o.reml = reml;
-                lmm_fit *fit;
-                lmm_error err;
-                int rc = lmm_fit_formula(models[mi], &fr, &o, &fit, &err);
+                stats_lmm_fit *fit;
+                stats_lmm_error err;
+                int rc = stats_lmm_fit_formula(models[mi], &fr, &o, &fit, &err);
                 if (rc) fprintf(stderr, "%s: %s\n", models[mi], err.msg);
                 assert_int_equal(rc, 0);
                 const char *id = models[mi];
-                size_t nt = lmm_ntheta(fit), p = lmm_p(fit);
-                double th[16], crit = lmm_criterion(fit);
-                memcpy(th, lmm_theta(fit), nt * sizeof *th);
+                size_t nt = stats_lmm_ntheta(fit), p = stats_lmm_p(fit);
+                double th[16], crit = stats_lmm_criterion(fit);
+                memcpy(th, stats_lmm_theta(fit), nt * sizeof *th);
                 dense_out d;
                 dense_eval(fit, th, reml, &d);
                 check_abs(id, "criterion vs dense", crit, d.crit, 1e-9 * fabs(crit));
                 double Ai[64];
                 small_inverse(d.A, p, Ai);
                 double s2 = d.rss / (double)(reml ? 216 - p : 216);
-                check_rel(id, "sigma^2 vs dense", lmm_sigma2(fit), s2, 1e-9);
+                check_rel(id, "sigma^2 vs dense", stats_lmm_sigma2(fit), s2, 1e-9);
                 for (size_t a = 0; a < p; a++) {
-                    check_rel(id, "beta vs dense", lmm_beta(fit)[a], d.beta[a], 1e-9);
+                    check_rel(id, "beta vs dense", stats_lmm_beta(fit)[a], d.beta[a], 1e-9);
                     for (size_t c = 0; c < p; c++)
-                        check_rel(id, "vcov vs dense", lmm_vcov(fit)[a * p + c], s2 * Ai[a * p + c], 1e-8);
+                        check_rel(id, "vcov vs dense", stats_lmm_vcov(fit)[a * p + c], s2 * Ai[a * p + c], 1e-8);
                 }
                 /* local minimum of the independent criterion */
                 for (size_t i = 0; i < nt; i++) {
@@ -805,7 +805,7 @@ static void test_dense_reference(void **state)
                         double t2[16];
                         memcpy(t2, th, nt * sizeof *t2);
                         t2[i] += sg * 1e-3 * fmax(fabs(th[i]), 0.05);
-                        if (t2[i] < lmm_theta_lower(fit, i)) continue;
+                        if (t2[i] < stats_lmm_theta_lower(fit, i)) continue;
                         dense_out e;
                         dense_eval(fit, t2, reml, &e);
                         if (e.crit < crit - 1e-10 * fabs(crit)) {
@@ -818,23 +818,23 @@ static void test_dense_reference(void **state)
                 /* unprofiled deviance at a point off the optimum */
                 double vp[17];
                 for (size_t i = 0; i < nt; i++) vp[i] = th[i] * 1.01 + 0.002;
-                vp[nt] = lmm_sigma(fit) * 0.97;
+                vp[nt] = stats_lmm_sigma(fit) * 0.97;
                 dense_eval(fit, vp, reml, &d);
                 double sg2 = vp[nt] * vp[nt], l2 = log(2 * M_PI * sg2);
                 double want = d.logdetW + d.rss / sg2 + 216.0 * l2;
                 if (reml) want += d.logdetA - (double)p * l2;
                 double dev;
-                assert_int_equal(lmm_devfun_varpar(fit, vp, &dev), 0);
+                assert_int_equal(stats_lmm_devfun_varpar(fit, vp, &dev), 0);
                 check_abs(id, "devfun_varpar vs dense", dev, want, 1e-9 * fabs(want));
                 double V[64];
-                assert_int_equal(lmm_vcov_varpar(fit, vp, V), 0);
+                assert_int_equal(stats_lmm_vcov_varpar(fit, vp, V), 0);
                 small_inverse(d.A, p, Ai);
                 for (size_t a = 0; a < p * p; a++)
                     check_rel(id, "vcov_varpar vs dense", V[a], sg2 * Ai[a], 1e-8);
                 /* Sigma of each term is sigma^2 T T' */
                 size_t off = 0;
-                for (size_t r = 0; r < lmm_nre(fit); r++) {
-                    size_t k = lmm_re_k(fit, r);
+                for (size_t r = 0; r < stats_lmm_nre(fit); r++) {
+                    size_t k = stats_lmm_re_k(fit, r);
                     double T[64] = {0};
                     for (size_t c = 0; c < k; c++)
                         for (size_t row = c; row < k; row++) T[row * k + c] = th[off++];
@@ -842,12 +842,12 @@ static void test_dense_reference(void **state)
                         for (size_t c = 0; c < k; c++) {
                             double v = 0;
                             for (size_t e = 0; e < k; e++) v += T[a * k + e] * T[c * k + e];
-                            check_abs(id, "Sigma", lmm_re_sigma(fit, r)[a * k + c],
-                                      lmm_sigma2(fit) * v, 1e-10 * (1 + fabs(lmm_sigma2(fit) * v)));
+                            check_abs(id, "Sigma", stats_lmm_re_sigma(fit, r)[a * k + c],
+                                      stats_lmm_sigma2(fit) * v, 1e-10 * (1 + fabs(stats_lmm_sigma2(fit) * v)));
                         }
                 }
-                assert_true(lmm_convergence_info(fit)->converged);
-                lmm_free(fit);
+                assert_true(stats_lmm_convergence_info(fit)->converged);
+                stats_lmm_free(fit);
             }
         }
     }
@@ -866,97 +866,97 @@ static void test_errors(void **state)
     const char *g1[8] = {"a", "a", "a", "a", "a", "a", "a", "a"};
     const char *yt[8] = {"hi", "lo", "hi", "lo", "hi", "lo", "hi", "lo"};
     double xnan[8] = {1, 2, NAN, 4, 5, 6, 7, 8};
-    design_column cols[] = {
-        {"y", DESIGN_NUMERIC, y, NULL, NULL, 0},      {"yc", DESIGN_NUMERIC, yc, NULL, NULL, 0},
-        {"x", DESIGN_NUMERIC, x, NULL, NULL, 0},      {"x2", DESIGN_NUMERIC, x, NULL, NULL, 0},
-        {"g", DESIGN_TEXT, NULL, g, NULL, 0},         {"g1", DESIGN_TEXT, NULL, g1, NULL, 0},
-        {"yt", DESIGN_TEXT, NULL, yt, NULL, 0},       {"xnan", DESIGN_NUMERIC, xnan, NULL, NULL, 0},
+    stats_design_column cols[] = {
+        {"y", STATS_DESIGN_NUMERIC, y, NULL, NULL, 0},      {"yc", STATS_DESIGN_NUMERIC, yc, NULL, NULL, 0},
+        {"x", STATS_DESIGN_NUMERIC, x, NULL, NULL, 0},      {"x2", STATS_DESIGN_NUMERIC, x, NULL, NULL, 0},
+        {"g", STATS_DESIGN_TEXT, NULL, g, NULL, 0},         {"g1", STATS_DESIGN_TEXT, NULL, g1, NULL, 0},
+        {"yt", STATS_DESIGN_TEXT, NULL, yt, NULL, 0},       {"xnan", STATS_DESIGN_NUMERIC, xnan, NULL, NULL, 0},
     };
-    design_frame fr = {8, 8, cols};
-    design_frame empty = {0, 8, cols};
-    lmm_fit *fit = (lmm_fit *)&fr;
-    lmm_error err;
-    struct { const char *f; const design_frame *fr; int rc; const char *msg; size_t pos; } cases[] = {
-        {"y ~ x + (1 | g)", &empty, LMM_E_EMPTY, "no data", 0},
-        {"yc ~ x + (1 | g)", &fr, LMM_E_CONSTANT_OUTCOME, "constant", 0},
-        {"y ~ x + x2 + (1 | g)", &fr, LMM_E_RANK, "'x2' is a linear combination of 'x'", 0},
-        {"y ~ x + (1 | g1)", &fr, LMM_E_ONE_LEVEL, "single level", 0},
-        {"y ~ x + (1 | g", &fr, LMM_E_PARSE, "expected ')'", 15},
-        {"y ~ x + * (1 | g)", &fr, LMM_E_PARSE, "expected a term", 9},
-        {"y x + (1 | g)", &fr, LMM_E_PARSE, "expected '~'", 3},
-        {"yt ~ x + (1 | g)", &fr, LMM_E_OUTCOME_TEXT, "'yt'", 0},
-        {"y ~ x + (1 | nosuch)", &fr, LMM_E_NO_COLUMN, "nosuch", 0},
-        {"y ~ x", &fr, LMM_E_NO_RANEF, "random-effects", 0},
-        {"y ~ (x + g)^2 + (1 | g)", &fr, LMM_E_UNSUPPORTED, "'^'", 0},
-        {"y ~ xnan + (1 | g)", &fr, LMM_E_DATA, "not finite", 0},
-        {"y ~ x + (x | g)", &fr, LMM_E_DATA, "coefficients for 8 rows", 0},
+    stats_design_frame fr = {8, 8, cols};
+    stats_design_frame empty = {0, 8, cols};
+    stats_lmm_fit *fit = (stats_lmm_fit *)&fr;
+    stats_lmm_error err;
+    struct { const char *f; const stats_design_frame *fr; int rc; const char *msg; size_t pos; } cases[] = {
+        {"y ~ x + (1 | g)", &empty, STATS_LMM_E_EMPTY, "no data", 0},
+        {"yc ~ x + (1 | g)", &fr, STATS_LMM_E_CONSTANT_OUTCOME, "constant", 0},
+        {"y ~ x + x2 + (1 | g)", &fr, STATS_LMM_E_RANK, "'x2' is a linear combination of 'x'", 0},
+        {"y ~ x + (1 | g1)", &fr, STATS_LMM_E_ONE_LEVEL, "single level", 0},
+        {"y ~ x + (1 | g", &fr, STATS_LMM_E_PARSE, "expected ')'", 15},
+        {"y ~ x + * (1 | g)", &fr, STATS_LMM_E_PARSE, "expected a term", 9},
+        {"y x + (1 | g)", &fr, STATS_LMM_E_PARSE, "expected '~'", 3},
+        {"yt ~ x + (1 | g)", &fr, STATS_LMM_E_OUTCOME_TEXT, "'yt'", 0},
+        {"y ~ x + (1 | nosuch)", &fr, STATS_LMM_E_NO_COLUMN, "nosuch", 0},
+        {"y ~ x", &fr, STATS_LMM_E_NO_RANEF, "random-effects", 0},
+        {"y ~ (x + g)^2 + (1 | g)", &fr, STATS_LMM_E_UNSUPPORTED, "'^'", 0},
+        {"y ~ xnan + (1 | g)", &fr, STATS_LMM_E_DATA, "not finite", 0},
+        {"y ~ x + (x | g)", &fr, STATS_LMM_E_DATA, "coefficients for 8 rows", 0},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        fit = (lmm_fit *)&fr;
-        int rc = lmm_fit_formula(cases[i].f, cases[i].fr, NULL, &fit, &err);
+        fit = (stats_lmm_fit *)&fr;
+        int rc = stats_lmm_fit_formula(cases[i].f, cases[i].fr, NULL, &fit, &err);
         if (rc != cases[i].rc || !strstr(err.msg, cases[i].msg))
-            fprintf(stderr, "case '%s': rc %d (%s) msg '%s'\n", cases[i].f, rc, lmm_strerror(rc), err.msg);
+            fprintf(stderr, "case '%s': rc %d (%s) msg '%s'\n", cases[i].f, rc, stats_lmm_strerror(rc), err.msg);
         assert_int_equal(rc, cases[i].rc);
         assert_null(fit);
         assert_non_null(strstr(err.msg, cases[i].msg));
         if (cases[i].pos) assert_int_equal(err.pos, cases[i].pos);
     }
-    assert_int_equal(lmm_fit_formula(NULL, &fr, NULL, &fit, &err), LMM_E_ARG);
-    assert_int_equal(lmm_fit_formula("y ~ x + (1 | g)", &fr, NULL, NULL, &err), LMM_E_ARG);
-    assert_int_equal(lmm_fit_design(NULL, NULL, &fit, &err), LMM_E_ARG);
+    assert_int_equal(stats_lmm_fit_formula(NULL, &fr, NULL, &fit, &err), STATS_LMM_E_ARG);
+    assert_int_equal(stats_lmm_fit_formula("y ~ x + (1 | g)", &fr, NULL, NULL, &err), STATS_LMM_E_ARG);
+    assert_int_equal(stats_lmm_fit_design(NULL, NULL, &fit, &err), STATS_LMM_E_ARG);
 
-    /* A design without random effects given straight to lmm_fit_design. */
+    /* A design without random effects given straight to stats_lmm_fit_design. */
     formula *fo;
-    assert_int_equal(formula_parse("y ~ x", &fo, NULL), 0);
+    assert_int_equal(stats_formula_parse("y ~ x", &fo, NULL), 0);
     design *d;
-    assert_int_equal(design_build(fo, &fr, &d, NULL), 0);
-    assert_int_equal(lmm_fit_design(d, NULL, &fit, &err), LMM_E_NO_RANEF);
+    assert_int_equal(stats_design_build(fo, &fr, &d, NULL), 0);
+    assert_int_equal(stats_lmm_fit_design(d, NULL, &fit, &err), STATS_LMM_E_NO_RANEF);
     assert_null(fit);
-    design_free(d);
-    formula_free(fo);
+    stats_design_free(d);
+    stats_formula_free(fo);
 
     /* A good fit, then bad arguments to the evaluation interface. */
-    assert_int_equal(lmm_fit_formula("y ~ x + (1 | g)", &fr, NULL, &fit, &err), 0);
+    assert_int_equal(stats_lmm_fit_formula("y ~ x + (1 | g)", &fr, NULL, &fit, &err), 0);
     double vp[2] = {0.5, 0.0}, dev, V[4];
-    assert_int_equal(lmm_devfun_varpar(fit, vp, &dev), LMM_E_ARG);
+    assert_int_equal(stats_lmm_devfun_varpar(fit, vp, &dev), STATS_LMM_E_ARG);
     vp[1] = -1;
-    assert_int_equal(lmm_vcov_varpar(fit, vp, V), LMM_E_ARG);
-    assert_int_equal(lmm_devfun_varpar(NULL, vp, &dev), LMM_E_ARG);
-    assert_int_equal(lmm_varpar(fit, NULL), LMM_E_ARG);
-    assert_int_equal(lmm_devcomp_at(fit, NULL, NULL), LMM_E_ARG);
-    lmm_varcorr_row vr;
-    assert_int_equal(lmm_varcorr(fit, lmm_nvarcorr(fit), &vr), LMM_E_ARG);
+    assert_int_equal(stats_lmm_vcov_varpar(fit, vp, V), STATS_LMM_E_ARG);
+    assert_int_equal(stats_lmm_devfun_varpar(NULL, vp, &dev), STATS_LMM_E_ARG);
+    assert_int_equal(stats_lmm_varpar(fit, NULL), STATS_LMM_E_ARG);
+    assert_int_equal(stats_lmm_devcomp_at(fit, NULL, NULL), STATS_LMM_E_ARG);
+    stats_lmm_varcorr_row vr;
+    assert_int_equal(stats_lmm_varcorr(fit, stats_lmm_nvarcorr(fit), &vr), STATS_LMM_E_ARG);
     double cv;
-    assert_int_equal(lmm_ranef(fit, 0, 99, 0, &cv, NULL), LMM_E_ARG);
-    assert_int_equal(lmm_ranef(fit, 1, 0, 0, &cv, NULL), LMM_E_ARG);
-    assert_null(lmm_theta_name(fit, 5));
-    assert_true(isnan(lmm_se(fit, 9)));
-    lmm_free(fit);
-    lmm_free(NULL);
+    assert_int_equal(stats_lmm_ranef(fit, 0, 99, 0, &cv, NULL), STATS_LMM_E_ARG);
+    assert_int_equal(stats_lmm_ranef(fit, 1, 0, 0, &cv, NULL), STATS_LMM_E_ARG);
+    assert_null(stats_lmm_theta_name(fit, 5));
+    assert_true(isnan(stats_lmm_se(fit, 9)));
+    stats_lmm_free(fit);
+    stats_lmm_free(NULL);
 
     /* The iteration limit: no convergence, but the last iterate is handed back. */
-    lmm_options o;
-    lmm_options_default(&o);
+    stats_lmm_options o;
+    stats_lmm_options_default(&o);
     o.max_iter = 1;
     o.gtol = 0;
     o.xtol = 0;
-    int rc = lmm_fit_formula("y ~ x + (1 | g)", &fr, &o, &fit, &err);
-    assert_int_equal(rc, LMM_E_NO_CONVERGENCE);
+    int rc = stats_lmm_fit_formula("y ~ x + (1 | g)", &fr, &o, &fit, &err);
+    assert_int_equal(rc, STATS_LMM_E_NO_CONVERGENCE);
     assert_non_null(fit);
-    assert_false(lmm_convergence_info(fit)->converged);
+    assert_false(stats_lmm_convergence_info(fit)->converged);
     assert_non_null(strstr(err.msg, "iteration limit"));
-    lmm_free(fit);
+    stats_lmm_free(fit);
 }
 
 static void test_strerror(void **state)
 {
     (void)state;
-    for (int s = 0; s < LMM_STATUS_COUNT; s++) {
-        assert_non_null(lmm_strerror(s));
-        assert_null(strstr(lmm_strerror(s), "unknown"));
+    for (int s = 0; s < STATS_LMM_STATUS_COUNT; s++) {
+        assert_non_null(stats_lmm_strerror(s));
+        assert_null(strstr(stats_lmm_strerror(s), "unknown"));
     }
-    assert_non_null(strstr(lmm_strerror(LMM_STATUS_COUNT), "unknown"));
-    assert_non_null(strstr(lmm_strerror(-1), "unknown"));
+    assert_non_null(strstr(stats_lmm_strerror(STATS_LMM_STATUS_COUNT), "unknown"));
+    assert_non_null(strstr(stats_lmm_strerror(-1), "unknown"));
 }
 
 int main(void)

@@ -17,21 +17,21 @@ static void test_wald_lrt(void **state)
 {
     (void)state;
     double lo, hi;
-    lmmstat_wald(10, 2, 0.95, &lo, &hi);
+    stats_lmmstat_wald(10, 2, 0.95, &lo, &hi);
     assert_true(fabs(lo - (10 - 2 * 1.959963984540054)) < 1e-12);
     assert_true(fabs(hi - (10 + 2 * 1.959963984540054)) < 1e-12);
-    lmmstat_wald(0, 1, 0.9, &lo, &hi);
+    stats_lmmstat_wald(0, 1, 0.9, &lo, &hi);
     assert_true(fabs(hi - 1.6448536269514722) < 1e-12);
     double chisq, df, p;
     /* chi-square with 2 df: P[X > x] = exp(-x / 2) */
-    assert_int_equal(lmmstat_lrt(110, 4, 100, 6, &chisq, &df, &p), LMM_OK);
+    assert_int_equal(stats_lmmstat_lrt(110, 4, 100, 6, &chisq, &df, &p), STATS_LMM_OK);
     assert_true(chisq == 10 && df == 2);
     assert_true(fabs(p - exp(-5)) < 1e-15);
     /* a larger model with a higher deviance (optimizer noise) prints chisq 0, p 1 */
-    assert_int_equal(lmmstat_lrt(100, 4, 100.5, 5, &chisq, &df, &p), LMM_OK);
+    assert_int_equal(stats_lmmstat_lrt(100, 4, 100.5, 5, &chisq, &df, &p), STATS_LMM_OK);
     assert_true(chisq == 0 && p == 1);
-    assert_int_equal(lmmstat_lrt(100, 5, 90, 5, &chisq, &df, &p), LMM_E_ARG);
-    assert_int_equal(lmmstat_lrt(NAN, 4, 90, 5, &chisq, &df, &p), LMM_E_ARG);
+    assert_int_equal(stats_lmmstat_lrt(100, 5, 90, 5, &chisq, &df, &p), STATS_LMM_E_ARG);
+    assert_int_equal(stats_lmmstat_lrt(NAN, 4, 90, 5, &chisq, &df, &p), STATS_LMM_E_ARG);
 }
 
 static void test_binned(void **state)
@@ -44,7 +44,7 @@ static void test_binned(void **state)
         r[i] = (double)((10 - i) % 2);
     }
     size_t nb;
-    assert_int_equal(lmmstat_binned_residuals(f, r, 10, 4, bx, by, bsd, &nb), LMM_OK);
+    assert_int_equal(stats_lmmstat_binned_residuals(f, r, 10, 4, bx, by, bsd, &nb), STATS_LMM_OK);
     assert_int_equal(nb, 4);
     /* bins [0,2) [2,5) [5,7) [7,10) of the sorted fitted 1..10 */
     const double wx[4] = {1.5, 4, 6.5, 9}, wy[4] = {0.5, 2.0 / 3, 0.5, 1.0 / 3};
@@ -56,12 +56,12 @@ static void test_binned(void **state)
     assert_true(fabs(bsd[1] - sqrt(1.0 / 3)) < 1e-15); /* residuals 1, 0, 1 at fitted 3, 4, 5: variance 1/3 */
     /* more bins than rows: one per row, SD 0 */
     double bx2[12], by2[12], bsd2[12];
-    assert_int_equal(lmmstat_binned_residuals(f, r, 10, 12, bx2, by2, bsd2, &nb), LMM_OK);
+    assert_int_equal(stats_lmmstat_binned_residuals(f, r, 10, 12, bx2, by2, bsd2, &nb), STATS_LMM_OK);
     assert_int_equal(nb, 10);
     assert_true(bsd2[3] == 0 && bx2[3] == 4);
     r[2] = NAN;
-    assert_int_equal(lmmstat_binned_residuals(f, r, 10, 4, bx, by, bsd, &nb), LMM_E_ARG);
-    assert_int_equal(lmmstat_binned_residuals(f, r, 1, 4, bx, by, bsd, &nb), LMM_E_ARG);
+    assert_int_equal(stats_lmmstat_binned_residuals(f, r, 10, 4, bx, by, bsd, &nb), STATS_LMM_E_ARG);
+    assert_int_equal(stats_lmmstat_binned_residuals(f, r, 1, 4, bx, by, bsd, &nb), STATS_LMM_E_ARG);
 }
 
 static void test_qq(void **state)
@@ -71,7 +71,7 @@ static void test_qq(void **state)
     const double r[5] = {3, -1, 0, 2, 1};
     double th[5], sm[5];
     size_t m;
-    assert_int_equal(lmmstat_qq(r, 5, 100, th, sm, &m), LMM_OK);
+    assert_int_equal(stats_lmmstat_qq(r, 5, 100, th, sm, &m), STATS_LMM_OK);
     assert_int_equal(m, 5);
     const double q5[5] = {-1.17976111761186031, -0.49720057068155399, 0, 0.49720057068155399, 1.17976111761186031};
     double sd = sqrt(2.5); /* mean 1, sum of squares 10, n - 1 = 4 */
@@ -85,7 +85,7 @@ static void test_qq(void **state)
     double v[101], th2[11], sm2[11];
     for (int i = 0; i <= 100; i++)
         v[i] = 100 - i;
-    assert_int_equal(lmmstat_qq(v, 101, 11, th2, sm2, &m), LMM_OK);
+    assert_int_equal(stats_lmmstat_qq(v, 101, 11, th2, sm2, &m), STATS_LMM_OK);
     assert_int_equal(m, 11);
     double sd2 = sqrt(101.0 * 102.0 / 12.0); /* SD of 0..100 with n - 1: sqrt(n (n + 1) / 12) */
     for (int i = 0; i < 11; i++) {
@@ -94,7 +94,7 @@ static void test_qq(void **state)
     }
     assert_true(fabs(th2[5]) < 1e-15);
     const double flat[3] = {2, 2, 2};
-    assert_int_equal(lmmstat_qq(flat, 3, 3, th, sm, &m), LMM_E_ARG);
+    assert_int_equal(stats_lmmstat_qq(flat, 3, 3, th, sm, &m), STATS_LMM_E_ARG);
 }
 
 int main(void)

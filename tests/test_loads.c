@@ -43,9 +43,9 @@ static void test_static_closed_form(void **state)
 {
     (void)state;
     const double bm = 86.2, mb = 0.145;
-    dyn_arm_param p = fx_arm(bm, mb, 0);
+    dyn_model_arm_param p = fx_arm(bm, mb, 0);
     dyn_model m;
-    assert_int_equal(dyn_arm_build(&p, &m), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &m), DYN_MODEL_OK);
     const double mu = 0.0263 * bm, mf = 0.0161 * bm, mh = 0.0065 * bm;
     const double L4 = p.upper_length, L5 = p.fore_length, L7 = p.hand_length;
     const double zero[13] = {0};
@@ -160,9 +160,9 @@ static void test_moving_newton_euler(void **state)
     uint64_t seed = 0x10ad5eedULL;
     for (int ball = 0; ball < 2; ball++) {
         const double bm = 78.9;
-        dyn_arm_param p = fx_arm(bm, ball ? 0.145 : 0.0, 0);
+        dyn_model_arm_param p = fx_arm(bm, ball ? 0.145 : 0.0, 0);
         dyn_model m;
-        assert_int_equal(dyn_arm_build(&p, &m), DYN_MODEL_OK);
+        assert_int_equal(dyn_model_arm_build(&p, &m), DYN_MODEL_OK);
         ref_arm ra = {.m = {0.5070 * bm, 0.0263 * bm, 0.0161 * bm, 0.0065 * bm},
                       .L4 = p.upper_length, .L5 = p.fore_length, .L7 = p.hand_length,
                       .r3 = p.upper_radius, .r6 = p.fore_radius, .r8 = p.hand_radius,
@@ -213,9 +213,9 @@ static void test_energy_balance(void **state)
     (void)state;
     uint64_t seed = 0xe4e59ULL;
     const double bm = 91.4;
-    dyn_arm_param p = fx_arm(bm, 0.145, 0);
+    dyn_model_arm_param p = fx_arm(bm, 0.145, 0);
     dyn_model m;
-    assert_int_equal(dyn_arm_build(&p, &m), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &m), DYN_MODEL_OK);
     ref_arm ra = {.m = {0.5070 * bm, 0.0263 * bm, 0.0161 * bm, 0.0065 * bm},
                   .L4 = p.upper_length, .L5 = p.fore_length, .L7 = p.hand_length,
                   .r3 = p.upper_radius, .r6 = p.fore_radius, .r8 = p.hand_radius,
@@ -230,15 +230,15 @@ static void test_energy_balance(void **state)
     }
     const size_t n = 4001;
     const double T = 0.4, h = T / (double)(n - 1);
-    double *pw = malloc(n * DYN_LOAD_NPOWER * sizeof *pw);
+    double *pw = malloc(n * DYN_LOADS_NPOWER * sizeof *pw);
     assert_non_null(pw);
     for (size_t i = 0; i < n; i++) {
         double q[13], qd[13], qdd[13], v[36];
         sines_all(&s, h * (double)i, q, qd, qdd);
         dyn_newton_result nr;
-        run_frame(&m, q, qd, qdd, v, &pw[i * DYN_LOAD_NPOWER], &nr);
+        run_frame(&m, q, qd, qdd, v, &pw[i * DYN_LOADS_NPOWER], &nr);
     }
-    double e[DYN_LOAD_NJOINT][3];
+    double e[DYN_LOADS_NJOINT][3];
     size_t skipped;
     assert_int_equal(dyn_loads_arm_energy(pw, n, 0, n - 1, h, e, &skipped), DYN_LOADS_OK);
     assert_int_equal(skipped, 0);
@@ -340,9 +340,9 @@ static void test_energy(void **state)
 static void test_errors(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(80, 0.145, 0);
+    dyn_model_arm_param p = fx_arm(80, 0.145, 0);
     dyn_model m;
-    assert_int_equal(dyn_arm_build(&p, &m), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &m), DYN_MODEL_OK);
     const double z[13] = {0};
     dyn_newton_result nr;
     double v[36], pw[9], deg;
@@ -353,7 +353,7 @@ static void test_errors(void **state)
     assert_int_equal(dyn_loads_arm(&m, &nr, v, NULL), DYN_LOADS_EINVAL);
     assert_int_equal(dyn_loads_arm_slot(NULL, &deg), DYN_LOADS_EINVAL);
     dyn_model other = m;
-    other.body[DYN_ARM_HAND].parent = DYN_ARM_UPPER; /* not the arm's tree */
+    other.body[DYN_MODEL_ARM_HAND].parent = DYN_MODEL_ARM_UPPER; /* not the arm's tree */
     assert_int_equal(dyn_loads_arm(&other, &nr, v, pw), DYN_LOADS_EINVAL);
     for (int s = 0; s <= DYN_LOADS_NSTATUS; s++) assert_non_null(dyn_loads_strerror(s));
     assert_string_equal(dyn_loads_strerror(-1), "loads: unknown status");

@@ -70,7 +70,7 @@ static void test_pelvis(void **state)
     place(o, Q, ra, RA);
     place(o, Q, lp, LP);
     place(o, Q, rp, RP);
-    kin_frame p;
+    kin_frames_frame p;
     assert_int_equal(kin_lower_pelvis(LA, RA, LP, RP, NULL, &p), KIN_LOWER_OK);
     for (int k = 0; k < 9; k++)
         KT_NEAR(p.R[k], Q[k], 1e-14);

@@ -273,11 +273,11 @@ static void test_merge_equals_single(void **state)
     assert_int_equal(trials, count(single, "SELECT count(*) FROM trial"));
 
     pl_err err;
-    merge_stats ms;
+    ingest_merge_stats ms;
     char path[400];
     for (unsigned k = 1; k <= 4; k++) {
         snprintf(path, sizeof path, "%s/shard%u.db", tmpdir, k);
-        if (merge_database(all, path, &ms, &err) != PL_OK)
+        if (ingest_merge_database(all, path, &ms, &err) != PL_OK)
             fail_msg("merge %s: %s", path, err.msg);
         assert_true(ms.copied > 0);
     }
@@ -294,7 +294,7 @@ static void test_merge_equals_single(void **state)
     /* Again: nothing new. */
     long long before = count(all, "SELECT count(*) FROM marker");
     snprintf(path, sizeof path, "%s/shard2.db", tmpdir);
-    assert_int_equal(merge_database(all, path, &ms, &err), PL_OK);
+    assert_int_equal(ingest_merge_database(all, path, &ms, &err), PL_OK);
     assert_int_equal(ms.copied, 0);
     assert_true(ms.matched > 0);
     assert_int_equal(count(all, "SELECT count(*) FROM marker"), before);
@@ -307,7 +307,7 @@ static void test_merge_equals_single(void **state)
     db_close(s3);
     long long rows = count(all, "SELECT count(*) FROM trial") + count(all, "SELECT count(*) FROM cycle");
     snprintf(path, sizeof path, "%s/shard3.db", tmpdir);
-    assert_int_equal(merge_database(all, path, &ms, &err), PL_EDATA);
+    assert_int_equal(ingest_merge_database(all, path, &ms, &err), PL_EDATA);
     assert_non_null(strstr(err.msg, "shard3.db"));
     assert_non_null(strstr(err.msg, "trial"));
     assert_non_null(strstr(err.msg, "frames"));
@@ -315,9 +315,9 @@ static void test_merge_equals_single(void **state)
 
     /* Not a database, not there. */
     snprintf(path, sizeof path, "%s/subjects.csv", dir);
-    assert_int_not_equal(merge_database(all, path, &ms, &err), PL_OK);
+    assert_int_not_equal(ingest_merge_database(all, path, &ms, &err), PL_OK);
     snprintf(path, sizeof path, "%s/none.db", tmpdir);
-    assert_int_equal(merge_database(all, path, &ms, &err), PL_EIO);
+    assert_int_equal(ingest_merge_database(all, path, &ms, &err), PL_EIO);
     assert_non_null(strstr(err.msg, "none.db"));
 
     db_close(all);

@@ -35,9 +35,9 @@ static dyn_model hinge(double l4, double ib, double it)
     dyn_model md;
     const double g[3] = {0, 0, -9.81};
     assert_int_equal(dyn_model_init(&md, 1, g), DYN_MODEL_OK);
-    dyn_body b;
+    dyn_model_body b;
     memset(&b, 0, sizeof b);
-    b.parent = DYN_GROUND;
+    b.parent = DYN_MODEL_GROUND;
     b.offset[2] = 1.41;
     b.mass = 2.2;
     b.com[2] = -l4 / 2;
@@ -46,12 +46,12 @@ static dyn_model hinge(double l4, double ib, double it)
     b.parent = 0;
     b.offset[2] = -l4;
     b.nprim = 1;
-    b.prim[0] = (dyn_prim){DYN_PRIM_ROT, 1, -1.0, 0};
+    b.prim[0] = (dyn_model_prim){DYN_MODEL_PRIM_ROT, 1, -1.0, 0};
     b.mass = 1.37;
     b.com[2] = -0.13;
     b.inertia[0] = b.inertia[1] = 0.0081;
     assert_int_equal(dyn_model_add_body(&md, &b, NULL), DYN_MODEL_OK);
-    dyn_muscle mu;
+    dyn_model_muscle mu;
     memset(&mu, 0, sizeof mu);
     mu.origin_body = 0;
     mu.insertion_body = 1;
@@ -72,7 +72,7 @@ static void test_single_hinge_law_of_cosines(void **state)
     for (double f = -0.15; f < 2.7; f += 0.0373) {
         const double fd = 1.917, fdd = -43.1;
         dyn_lagrange_result r;
-        assert_int_equal(dyn_lagrange_inverse(&md, &f, &fd, &fdd, &r), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_inverse(&md, &f, &fd, &fdd, &r), DYN_LAGRANGE_OK);
         const double lb = law_of_cosines(l4, ib, f, 1.0), lt = law_of_cosines(l4, it, f, -1.0);
         assert_close(r.length[0], lb, 1e-15);
         assert_close(r.length[1], lt, 1e-15);
@@ -112,24 +112,24 @@ static void test_single_hinge_law_of_cosines(void **state)
 static void test_arm_biceps(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(82.1, 0, 1);
+    dyn_model_arm_param p = fx_arm(82.1, 0, 1);
     dyn_model md;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     uint64_t s = 0xb1cebULL;
     for (int i = 0; i < 300; i++) {
         double q[13], qd[13], qdd[13];
         fx_state(&s, 13, q, qd, qdd);
         for (size_t k = 6; k < 13; k++) q[k] *= 0.5;
         dyn_lagrange_result r;
-        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &r), DYN_LAG_OK);
-        const double f = q[DYN_ARM_ELBOW_FLEX];
-        assert_close(r.length[DYN_ARM_BICEPS], law_of_cosines(p.upper_length, 0.02, f, 1), 1e-14);
-        assert_close(r.length[DYN_ARM_TRICEPS], law_of_cosines(p.upper_length, 0.02, f, -1),
+        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &r), DYN_LAGRANGE_OK);
+        const double f = q[DYN_MODEL_ARM_ELBOW_FLEX];
+        assert_close(r.length[DYN_MODEL_ARM_BICEPS], law_of_cosines(p.upper_length, 0.02, f, 1), 1e-14);
+        assert_close(r.length[DYN_MODEL_ARM_TRICEPS], law_of_cosines(p.upper_length, 0.02, f, -1),
                      1e-14);
         for (size_t k = 0; k < 13; k++) {
-            if (k == DYN_ARM_ELBOW_FLEX) continue;
-            assert_close(r.moment_arm[DYN_ARM_BICEPS][k], 0.0, 0.0);
-            assert_close(r.muscle_q[DYN_ARM_TRICEPS][k], 0.0, 0.0);
+            if (k == DYN_MODEL_ARM_ELBOW_FLEX) continue;
+            assert_close(r.moment_arm[DYN_MODEL_ARM_BICEPS][k], 0.0, 0.0);
+            assert_close(r.muscle_q[DYN_MODEL_ARM_TRICEPS][k], 0.0, 0.0);
         }
     }
 }
@@ -251,7 +251,7 @@ static void test_errors(void **state)
 
     /* A model refuses a bad law. */
     dyn_model md = hinge(0.31, 0.02, 0.02);
-    dyn_muscle mu = md.muscle[0];
+    dyn_model_muscle mu = md.muscle[0];
     mu.law.k1 = -3;
     assert_int_equal(dyn_model_add_muscle(&md, &mu, NULL), DYN_MODEL_EMUSCLE);
 

@@ -35,13 +35,13 @@ static void test_sliding_rod(void **state)
     dyn_model md;
     const double g[3] = {0, 0, -G};
     assert_int_equal(dyn_model_init(&md, 2, g), DYN_MODEL_OK);
-    dyn_body b;
+    dyn_model_body b;
     memset(&b, 0, sizeof b);
-    b.parent = DYN_GROUND;
+    b.parent = DYN_MODEL_GROUND;
     b.offset[2] = 0.87;
     b.nprim = 2;
-    b.prim[0] = (dyn_prim){DYN_PRIM_ROT, 1, 1.0, 0};
-    b.prim[1] = (dyn_prim){DYN_PRIM_TRANS, 2, -1.0, 1};
+    b.prim[0] = (dyn_model_prim){DYN_MODEL_PRIM_ROT, 1, 1.0, 0};
+    b.prim[1] = (dyn_model_prim){DYN_MODEL_PRIM_TRANS, 2, -1.0, 1};
     b.mass = m;
     b.inertia[0] = 0.031;
     b.inertia[1] = j;
@@ -61,7 +61,7 @@ static void test_sliding_rod(void **state)
         assert_close(res.q[0], want_th, 1e-12 * (fabs(want_th) + 1e3));
         assert_close(res.q[1], want_r, 1e-12 * (fabs(want_r) + 1e3));
         dyn_lagrange_result lr;
-        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &lr), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &lr), DYN_LAGRANGE_OK);
         assert_close(lr.net[0], want_th, 1e-12 * (fabs(want_th) + 1e3));
         assert_close(lr.net[1], want_r, 1e-12 * (fabs(want_r) + 1e3));
     }
@@ -82,9 +82,9 @@ enum { NSTATE = 10000 };
 static void test_lagrange_equals_newton(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(88.45, 0.145, 1);
+    dyn_model_arm_param p = fx_arm(88.45, 0.145, 1);
     dyn_model md;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     static double q[NSTATE][13], qd[NSTATE][13], qdd[NSTATE][13];
     static double ql[NSTATE][13], qn[NSTATE][13];
     uint64_t s = 0x9e3779b97f4a7c15ULL;
@@ -95,7 +95,7 @@ static void test_lagrange_equals_newton(void **state)
     double t0 = seconds();
     for (size_t i = 0; i < NSTATE; i++) {
         dyn_lagrange_result lr;
-        assert_int_equal(dyn_lagrange_inverse(&md, q[i], qd[i], qdd[i], &lr), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_inverse(&md, q[i], qd[i], qdd[i], &lr), DYN_LAGRANGE_OK);
         memcpy(ql[i], lr.net, sizeof ql[i]);
     }
     double t1 = seconds();
@@ -140,15 +140,15 @@ static void test_lagrange_equals_newton(void **state)
 static void test_moving_ghjc(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(81.3, 0.145, 0);
+    dyn_model_arm_param p = fx_arm(81.3, 0.145, 0);
     dyn_model md;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     uint64_t s = 0x6a09e667f3bcc908ULL;
     double worst = 0;
     for (int i = 0; i < 2000; i++) {
         double q[13], qd[13], qdd[13];
         fx_state(&s, 13, q, qd, qdd);
-        dyn_body *ua = &md.body[DYN_ARM_UPPER];
+        dyn_model_body *ua = &md.body[DYN_MODEL_ARM_UPPER];
         for (int k = 0; k < 3; k++) {
             ua->offset[k] = p.ghjc[k] + fx_uniform(&s, -0.03, 0.03);
             ua->offset_rate[k] = fx_uniform(&s, -1.5, 1.5);
@@ -156,7 +156,7 @@ static void test_moving_ghjc(void **state)
         }
         dyn_lagrange_result lr;
         dyn_newton_result nr;
-        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &lr), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &lr), DYN_LAGRANGE_OK);
         assert_int_equal(dyn_newton_inverse(&md, q, qd, qdd, &nr), DYN_NEWTON_OK);
         double big = 0;
         for (size_t k = 0; k < 13; k++) big = fmax(big, fabs(nr.q[k]));
@@ -170,9 +170,9 @@ static void test_moving_ghjc(void **state)
     double q[13] = {0}, qd[13] = {0}, qdd[13] = {0};
     dyn_newton_result moving, still;
     assert_int_equal(dyn_newton_inverse(&md, q, qd, qdd, &moving), DYN_NEWTON_OK);
-    memset(md.body[DYN_ARM_UPPER].offset_accel, 0, sizeof md.body[0].offset_accel);
+    memset(md.body[DYN_MODEL_ARM_UPPER].offset_accel, 0, sizeof md.body[0].offset_accel);
     assert_int_equal(dyn_newton_inverse(&md, q, qd, qdd, &still), DYN_NEWTON_OK);
-    assert_true(fabs(moving.q[DYN_ARM_GH_ABD] - still.q[DYN_ARM_GH_ABD]) > 1e-3);
+    assert_true(fabs(moving.q[DYN_MODEL_ARM_GH_ABD] - still.q[DYN_MODEL_ARM_GH_ABD]) > 1e-3);
 }
 
 /* lagrange.c's M and h from Newton-Euler: with gravity off, NE(q, 0, e_j) is column j of
@@ -180,17 +180,17 @@ static void test_moving_ghjc(void **state)
 static void test_mass_matrix_and_bias(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(75.9, 0.145, 0);
+    dyn_model_arm_param p = fx_arm(75.9, 0.145, 0);
     dyn_model md, weightless;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     p.gravity[2] = 0;
-    assert_int_equal(dyn_arm_build(&p, &weightless), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &weightless), DYN_MODEL_OK);
     uint64_t s = 0x13579bdfULL;
     for (int i = 0; i < 100; i++) {
         double q[13], qd[13], qdd[13], mass[169], h[13], zero[13] = {0};
         fx_state(&s, 13, q, qd, qdd);
-        assert_int_equal(dyn_lagrange_mass_matrix(&md, q, mass), DYN_LAG_OK);
-        assert_int_equal(dyn_lagrange_bias(&md, q, qd, h), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_mass_matrix(&md, q, mass), DYN_LAGRANGE_OK);
+        assert_int_equal(dyn_lagrange_bias(&md, q, qd, h), DYN_LAGRANGE_OK);
         dyn_newton_result nr;
         for (size_t j = 0; j < 13; j++) {
             double unit[13] = {0};
@@ -211,38 +211,38 @@ static void test_reactions_at_rest(void **state)
 {
     (void)state;
     const double bm = 69.8, ball = 0.145;
-    dyn_arm_param p = fx_arm(bm, ball, 0);
+    dyn_model_arm_param p = fx_arm(bm, ball, 0);
     dyn_model md;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     double q[13] = {0}, zero[13] = {0};
-    q[DYN_ARM_TRUNK_ROT] = -1.43;
-    q[DYN_ARM_GH_ABD] = 1.21;
-    q[DYN_ARM_ELBOW_FLEX] = 1.62;
+    q[DYN_MODEL_ARM_TRUNK_ROT] = -1.43;
+    q[DYN_MODEL_ARM_GH_ABD] = 1.21;
+    q[DYN_MODEL_ARM_ELBOW_FLEX] = 1.62;
     dyn_newton_result nr;
     assert_int_equal(dyn_newton_inverse(&md, q, zero, zero, &nr), DYN_NEWTON_OK);
-    assert_int_equal(nr.nbody, DYN_ARM_NBODY);
+    assert_int_equal(nr.nbody, DYN_MODEL_ARM_NBODY);
     const double below_elbow = (0.0161 + 0.0065) * bm + ball;
-    assert_close(nr.force[DYN_ARM_FORE][2], below_elbow * G, 1e-12);
-    assert_close(nr.force[DYN_ARM_FORE][0], 0.0, 1e-12);
+    assert_close(nr.force[DYN_MODEL_ARM_FORE][2], below_elbow * G, 1e-12);
+    assert_close(nr.force[DYN_MODEL_ARM_FORE][0], 0.0, 1e-12);
     const double total = (0.5070 + 0.0263 + 0.0161 + 0.0065) * bm + ball;
-    assert_close(nr.force[DYN_ARM_TRUNK][2], total * G, 1e-10);
-    assert_close(nr.q[DYN_ARM_TRUNK_Z], total * G, 1e-10);
+    assert_close(nr.force[DYN_MODEL_ARM_TRUNK][2], total * G, 1e-10);
+    assert_close(nr.q[DYN_MODEL_ARM_TRUNK_Z], total * G, 1e-10);
     /* Upper arm hanging, forearm raised: the flexion moment is the weight below the elbow
      * times its lever arms, by hand. */
     const double l5 = p.fore_length, l7 = p.hand_length;
     const double lever = 0.0161 * bm * l5 / 2 + 0.0065 * bm * (l5 + l7 / 2) + ball * (l5 + l7);
     double q2[13] = {0};
-    q2[DYN_ARM_ELBOW_FLEX] = 0.93;
+    q2[DYN_MODEL_ARM_ELBOW_FLEX] = 0.93;
     assert_int_equal(dyn_newton_inverse(&md, q2, zero, zero, &nr), DYN_NEWTON_OK);
-    assert_close(nr.q[DYN_ARM_ELBOW_FLEX], G * lever * sin(0.93), 1e-12);
+    assert_close(nr.q[DYN_MODEL_ARM_ELBOW_FLEX], G * lever * sin(0.93), 1e-12);
 }
 
 static void test_errors(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(80.2, 0.0, 0);
+    dyn_model_arm_param p = fx_arm(80.2, 0.0, 0);
     dyn_model md;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     double q[13] = {0}, qd[13] = {0}, qdd[13] = {0};
     dyn_newton_result r;
     assert_int_equal(dyn_newton_inverse(NULL, q, qd, qdd, &r), DYN_NEWTON_EINVAL);
@@ -259,7 +259,7 @@ static void test_errors(void **state)
     qdd[0] = NAN;
     assert_int_equal(dyn_newton_inverse(&md, q, qd, qdd, &r), DYN_NEWTON_EINVAL);
     qdd[0] = 0;
-    md.body[DYN_ARM_HAND].parent = DYN_ARM_BALL; /* a parent after its child */
+    md.body[DYN_MODEL_ARM_HAND].parent = DYN_MODEL_ARM_BALL; /* a parent after its child */
     assert_int_equal(dyn_newton_inverse(&md, q, qd, qdd, &r), DYN_NEWTON_EMODEL);
     for (int c = 0; c < DYN_NEWTON_NSTATUS; c++)
         assert_true(strlen(dyn_newton_strerror(c)) > 0);

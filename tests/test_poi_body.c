@@ -206,7 +206,7 @@ static void hip_at(long long id, int left, const kin_com_params *p, size_t i, in
     marker(id, left, leg ? "RKNE" : "LKNE", i, kn);
     assert_int_equal(kin_com_hjc(la, ra, lp, rp, p, hl, hr), KIN_COM_OK);
     assert_int_equal(kin_com_chord(leg ? hr : hl, th, kn, p->knee_offset_m, k), KIN_COM_OK);
-    kin_frame pf, tf;
+    kin_frames_frame pf, tf;
     assert_int_equal(kin_lower_pelvis(la, ra, lp, rp, NULL, &pf), KIN_LOWER_OK);
     assert_int_equal(kin_com_thigh(leg ? hr : hl, k, kn, !leg, &tf), KIN_COM_OK);
     assert_int_equal(kin_com_hip(pf.R, tf.R, !leg, ang), KIN_COM_OK);

@@ -79,7 +79,7 @@ static void set3(double d[3], double x, double y, double z)
 
 /* An upright trunk whose chest faces +X (the throw direction), GHJC 0.18 m to the right of
  * the sternum line at 1.40 m. */
-static void upright_trunk(kin_markers *m)
+static void upright_trunk(kin_frames_markers *m)
 {
     set3(m->t10, -0.10, 0.0, 1.05);
     set3(m->c7, -0.10, 0.0, 1.45);
@@ -94,10 +94,10 @@ struct angles {
     double trunk[3], gh[3], flex, wrist[3];
 };
 
-static void angles_of(const kin_markers *m, const double ghjc[3], const double throw_dir[3],
+static void angles_of(const kin_frames_markers *m, const double ghjc[3], const double throw_dir[3],
                       struct angles *a)
 {
-    kin_segments s;
+    kin_frames_segments s;
     assert_int_equal(kin_frames_build(m, ghjc, NULL, &s), KIN_FRAMES_OK);
     assert_int_equal(kin_cardan_trunk(s.trunk.R, throw_dir, LOCK, a->trunk), KIN_CARDAN_OK);
     assert_int_equal(kin_cardan_gh(s.trunk.R, s.humerus.R, LOCK, a->gh), KIN_CARDAN_OK);
@@ -122,7 +122,7 @@ static void expect_angles(const struct angles *a, const double trunk[3], const d
 static const double ZERO3[3] = {0, 0, 0};
 
 /* Arm hanging, palm forward (thumb-side styloid lateral), fingers down. */
-static void anatomical_arm(kin_markers *m, double ghjc[3])
+static void anatomical_arm(kin_frames_markers *m, double ghjc[3])
 {
     set3(ghjc, 0.0, -0.18, 1.40);
     set3(m->relb, 0.0, -0.215, 1.11);
@@ -135,7 +135,7 @@ static void anatomical_arm(kin_markers *m, double ghjc[3])
 static void test_anatomical(void **state)
 {
     (void)state;
-    kin_markers m;
+    kin_frames_markers m;
     double g[3];
     struct angles a;
     upright_trunk(&m);
@@ -148,7 +148,7 @@ static void test_anatomical(void **state)
 static void test_abduction_90(void **state)
 {
     (void)state;
-    kin_markers m;
+    kin_frames_markers m;
     double g[3];
     struct angles a;
     upright_trunk(&m);
@@ -168,7 +168,7 @@ static void test_abduction_90(void **state)
 static void test_external_rotation_90(void **state)
 {
     (void)state;
-    kin_markers m;
+    kin_frames_markers m;
     double g[3];
     struct angles a;
     upright_trunk(&m);
@@ -189,7 +189,7 @@ static void test_external_rotation_90(void **state)
 static void test_external_rotation_170(void **state)
 {
     (void)state;
-    kin_markers m;
+    kin_frames_markers m;
     double g[3];
     struct angles a;
     upright_trunk(&m);
@@ -219,7 +219,7 @@ static void test_external_rotation_170(void **state)
 static void test_elbow_and_wrist(void **state)
 {
     (void)state;
-    kin_markers m;
+    kin_frames_markers m;
     double g[3];
     struct angles a;
     upright_trunk(&m);
@@ -262,7 +262,7 @@ static void test_elbow_and_wrist(void **state)
 static void test_trunk_lean_30(void **state)
 {
     (void)state;
-    kin_markers m;
+    kin_frames_markers m;
     double g[3];
     struct angles a;
     upright_trunk(&m);
@@ -290,7 +290,7 @@ static void test_trunk_lean_30(void **state)
 static void test_set_position(void **state)
 {
     (void)state;
-    kin_markers m;
+    kin_frames_markers m;
     double g[3];
     struct angles a;
     set3(m.t10, 0.0, 0.10, 1.05);
@@ -309,7 +309,7 @@ static void test_set_position(void **state)
     expect_angles(&a, tr, ZERO3, 0.0, ZERO3);
 
     /* Facing the target and bent forward (head toward +X) by 0.2 rad: anterior tilt. */
-    kin_markers f;
+    kin_frames_markers f;
     double gf[3];
     upright_trunk(&f);
     anatomical_arm(&f, gf);
@@ -365,7 +365,7 @@ static void test_worked_example(void **state)
         remp[k] = E[k] + 0.036 * n[k];
         ejc[k] = 0.5 * (relb[k] + remp[k]);
     }
-    kin_frame h, f;
+    kin_frames_frame h, f;
     assert_int_equal(kin_frames_humerus(S, ejc, relb, remp, &tol, &h), KIN_FRAMES_OK);
     assert_int_equal(kin_frames_forearm(ejc, W, &h, &tol, &f), KIN_FRAMES_OK);
     double flex, oop;
@@ -421,7 +421,7 @@ static void pitch_angles(double t, struct pitch_q *q)
 struct pitch_frame {
     double R[4][9];   /* trunk, humerus, forearm, hand */
     double w[4][3];   /* lab angular velocity */
-    kin_markers m;
+    kin_frames_markers m;
     double ghjc[3];
 };
 
@@ -522,12 +522,12 @@ struct chain {
     double R[4][NFR * 9];
 };
 
-static void run_chain(const kin_markers *m, const double *ghjc, const double throw_dir[3],
+static void run_chain(const kin_frames_markers *m, const double *ghjc, const double throw_dir[3],
                       struct chain *c, int *wraps)
 {
     *wraps = 0;
     for (int i = 0; i < NFR; i++) {
-        kin_segments s;
+        kin_frames_segments s;
         double tr[3], gh[3], wr[3], flex;
         assert_int_equal(kin_frames_build(m + i, ghjc + 3 * i, NULL, &s), KIN_FRAMES_OK);
         assert_int_equal(kin_cardan_trunk(s.trunk.R, throw_dir, LOCK, tr), KIN_CARDAN_OK);
@@ -555,7 +555,7 @@ static void run_chain(const kin_markers *m, const double *ghjc, const double thr
 static void test_pitch(void **state)
 {
     (void)state;
-    static kin_markers m[NFR];
+    static kin_frames_markers m[NFR];
     static double g[NFR * 3];
     static struct chain c;
     static struct pitch_frame pf[NFR];
@@ -632,7 +632,7 @@ static void test_pitch(void **state)
 static void test_left_handed_mirror(void **state)
 {
     (void)state;
-    static kin_markers mr[NFR], ml[NFR];
+    static kin_frames_markers mr[NFR], ml[NFR];
     static double gr[NFR * 3], gl[NFR * 3];
     static struct chain cr, cl;
     const double heading = 23.0 * DEG, h = 1.0 / RATE;

@@ -22,8 +22,8 @@ static void test_two_means(void **state)
     for (size_t i = 0; i < sizeof qs / sizeof qs[0]; i++)
         for (size_t j = 0; j < sizeof dfs / sizeof dfs[0]; j++) {
             double p, u;
-            assert_int_equal(ptukey_cdf(qs[i], 2.0, dfs[j], &p), PTUKEY_OK);
-            assert_int_equal(ptukey_upper(qs[i], 2.0, dfs[j], &u), PTUKEY_OK);
+            assert_int_equal(stats_ptukey_cdf(qs[i], 2.0, dfs[j], &p), STATS_PTUKEY_OK);
+            assert_int_equal(stats_ptukey_upper(qs[i], 2.0, dfs[j], &u), STATS_PTUKEY_OK);
             double x = qs[i] / M_SQRT2;
             double ex = isinf(dfs[j]) ? 1.0 - 2.0 * gsl_cdf_ugaussian_Q(x) : 1.0 - 2.0 * gsl_cdf_tdist_Q(x, dfs[j]);
             double tol = dfs[j] == 1.0 ? 1e-10 : 1e-12; /* Cauchy-tailed outer integral */
@@ -33,7 +33,7 @@ static void test_two_means(void **state)
             assert_true(fabs(u - (1.0 - p)) < 1e-15);
         }
     double q;
-    assert_int_equal(ptukey_quantile(0.95, 2.0, 17.5, &q), PTUKEY_OK);
+    assert_int_equal(stats_ptukey_quantile(0.95, 2.0, 17.5, &q), STATS_PTUKEY_OK);
     assert_true(rm_rel(q, M_SQRT2 * gsl_cdf_tdist_Pinv(0.975, 17.5)) < 1e-9);
 }
 
@@ -50,23 +50,23 @@ static void test_tables(void **state)
     };
     for (size_t i = 0; i < sizeof tab / sizeof tab[0]; i++) {
         double q, p;
-        assert_int_equal(ptukey_quantile(tab[i].prob, tab[i].k, tab[i].df, &q), PTUKEY_OK);
+        assert_int_equal(stats_ptukey_quantile(tab[i].prob, tab[i].k, tab[i].df, &q), STATS_PTUKEY_OK);
         if (fabs(q - tab[i].q) > 6e-4)
             print_error("k %g df %g: %.6f vs table %.3f\n", tab[i].k, tab[i].df, q, tab[i].q);
         assert_true(fabs(q - tab[i].q) <= 6e-4);
-        assert_int_equal(ptukey_cdf(q, tab[i].k, tab[i].df, &p), PTUKEY_OK);
+        assert_int_equal(stats_ptukey_cdf(q, tab[i].k, tab[i].df, &p), STATS_PTUKEY_OK);
         assert_true(fabs(p - tab[i].prob) < 1e-12);
     }
     /* monotone in q, decreasing in the number of means */
     double a, b, c;
-    assert_int_equal(ptukey_cdf(3.1, 4, 12.5, &a), PTUKEY_OK);
-    assert_int_equal(ptukey_cdf(3.2, 4, 12.5, &b), PTUKEY_OK);
-    assert_int_equal(ptukey_cdf(3.1, 5, 12.5, &c), PTUKEY_OK);
+    assert_int_equal(stats_ptukey_cdf(3.1, 4, 12.5, &a), STATS_PTUKEY_OK);
+    assert_int_equal(stats_ptukey_cdf(3.2, 4, 12.5, &b), STATS_PTUKEY_OK);
+    assert_int_equal(stats_ptukey_cdf(3.1, 5, 12.5, &c), STATS_PTUKEY_OK);
     assert_true(a < b && c < a);
-    assert_int_equal(ptukey_cdf(0.0, 4, 12.5, &a), PTUKEY_OK);
-    assert_int_equal(ptukey_cdf(INFINITY, 4, 12.5, &b), PTUKEY_OK);
+    assert_int_equal(stats_ptukey_cdf(0.0, 4, 12.5, &a), STATS_PTUKEY_OK);
+    assert_int_equal(stats_ptukey_cdf(INFINITY, 4, 12.5, &b), STATS_PTUKEY_OK);
     assert_true(a == 0.0 && b == 1.0);
-    assert_int_equal(ptukey_quantile(0.0, 4, 12.5, &a), PTUKEY_OK);
+    assert_int_equal(stats_ptukey_quantile(0.0, 4, 12.5, &a), STATS_PTUKEY_OK);
     assert_true(a == 0.0);
 }
 
@@ -104,14 +104,14 @@ static void test_references(void **state)
                     {
                         double t = rm_num(r, "t_ratio"), df = rm_num(r, "df"), pref = rm_num(r, "p_value");
                         double p, q;
-                        assert_int_equal(ptukey_upper(fabs(t) * M_SQRT2, nmeans, df, &p), PTUKEY_OK);
+                        assert_int_equal(stats_ptukey_upper(fabs(t) * M_SQRT2, nmeans, df, &p), STATS_PTUKEY_OK);
                         assert_true(fabs(p - pref) < 1e-8);
                         /* Below 1e-10 R's own 1 - cdf is rounding noise (it gives 2.2e-12
                          * where the Bonferroni bound is 2e-19), so only absolute agreement. */
                         if (pref > 1e-10)
                             assert_true(rm_rel(p, pref) < 1e-5);
                         worst_p = fmax(worst_p, fabs(p - pref));
-                        assert_int_equal(ptukey_quantile(0.95, nmeans, df, &q), PTUKEY_OK);
+                        assert_int_equal(stats_ptukey_quantile(0.95, nmeans, df, &q), STATS_PTUKEY_OK);
                         double qref = (rm_num(r, "upper_CL") - rm_num(r, "estimate")) / rm_num(r, "SE") * M_SQRT2;
                         assert_true(rm_rel(q, qref) < 1e-7);
                         worst_q = fmax(worst_q, rm_rel(q, qref));
@@ -130,23 +130,23 @@ static void test_references(void **state)
 static void test_errors(void **state)
 {
     (void)state;
-    for (int c = 0; c < PTUKEY_STATUS_COUNT; c++)
-        assert_true(strcmp(ptukey_strerror(c), "unknown status") != 0);
-    assert_string_equal(ptukey_strerror(-1), "unknown status");
-    assert_string_equal(ptukey_strerror(PTUKEY_STATUS_COUNT), "unknown status");
+    for (int c = 0; c < STATS_PTUKEY_STATUS_COUNT; c++)
+        assert_true(strcmp(stats_ptukey_strerror(c), "unknown status") != 0);
+    assert_string_equal(stats_ptukey_strerror(-1), "unknown status");
+    assert_string_equal(stats_ptukey_strerror(STATS_PTUKEY_STATUS_COUNT), "unknown status");
     double p;
-    assert_int_equal(ptukey_cdf(2.0, 1.5, 10.0, &p), PTUKEY_E_DOMAIN);
-    assert_int_equal(ptukey_cdf(2.0, 3.0, 0.0, &p), PTUKEY_E_DOMAIN);
-    assert_int_equal(ptukey_cdf(2.0, 3.0, NAN, &p), PTUKEY_E_DOMAIN);
-    assert_int_equal(ptukey_cdf(NAN, 3.0, 10.0, &p), PTUKEY_E_DOMAIN);
-    assert_int_equal(ptukey_cdf(2.0, INFINITY, 10.0, &p), PTUKEY_E_DOMAIN);
-    assert_int_equal(ptukey_cdf(2.0, 3.0, 10.0, NULL), PTUKEY_E_DOMAIN);
-    assert_int_equal(ptukey_upper(2.0, 3.0, -1.0, &p), PTUKEY_E_DOMAIN);
-    assert_int_equal(ptukey_upper(2.0, 3.0, 10.0, NULL), PTUKEY_E_DOMAIN);
-    assert_int_equal(ptukey_quantile(1.0, 3.0, 10.0, &p), PTUKEY_E_DOMAIN);
-    assert_int_equal(ptukey_quantile(-0.1, 3.0, 10.0, &p), PTUKEY_E_DOMAIN);
-    assert_int_equal(ptukey_quantile(0.5, 1.0, 10.0, &p), PTUKEY_E_DOMAIN);
-    assert_int_equal(ptukey_quantile(0.5, 3.0, 10.0, NULL), PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_cdf(2.0, 1.5, 10.0, &p), STATS_PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_cdf(2.0, 3.0, 0.0, &p), STATS_PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_cdf(2.0, 3.0, NAN, &p), STATS_PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_cdf(NAN, 3.0, 10.0, &p), STATS_PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_cdf(2.0, INFINITY, 10.0, &p), STATS_PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_cdf(2.0, 3.0, 10.0, NULL), STATS_PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_upper(2.0, 3.0, -1.0, &p), STATS_PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_upper(2.0, 3.0, 10.0, NULL), STATS_PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_quantile(1.0, 3.0, 10.0, &p), STATS_PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_quantile(-0.1, 3.0, 10.0, &p), STATS_PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_quantile(0.5, 1.0, 10.0, &p), STATS_PTUKEY_E_DOMAIN);
+    assert_int_equal(stats_ptukey_quantile(0.5, 3.0, 10.0, NULL), STATS_PTUKEY_E_DOMAIN);
 }
 
 int main(void)

@@ -32,23 +32,23 @@ static void test_spm1d_published(void **state)
     (void)state;
     double p, ec;
     /* rft1d.norm.sf(height, 101, FWHM) as the docstring prints it (3 or 4 digits). */
-    rft1d_field g = {.nodes = 101, .fwhm = 1.5, .df = INFINITY, .bonferroni = 0};
-    assert_int_equal(rft1d_sf(&g, 3, &p), RFT1D_OK);
+    stats_rft1d_field g = {.nodes = 101, .fwhm = 1.5, .df = INFINITY, .bonferroni = 0};
+    assert_int_equal(stats_rft1d_sf(&g, 3, &p), STATS_RFT1D_OK);
     assert_true(fabs(p - 0.179) < 5e-4);
     g.bonferroni = 1;
-    assert_int_equal(rft1d_sf(&g, 3, &p), RFT1D_OK);
+    assert_int_equal(stats_rft1d_sf(&g, 3, &p), STATS_RFT1D_OK);
     assert_true(fabs(p - 0.136) < 5e-4);
     static const double fw[4] = {10, 100, 1000, 10000}, ref[4] = {0.31710, 0.05693, 0.02599, 0.02284};
     for (int i = 0; i < 4; i++) {
-        g = (rft1d_field){.nodes = 101, .fwhm = fw[i], .df = INFINITY};
-        assert_int_equal(rft1d_sf(&g, 2, &p), RFT1D_OK);
+        g = (stats_rft1d_field){.nodes = 101, .fwhm = fw[i], .df = INFINITY};
+        assert_int_equal(stats_rft1d_sf(&g, 2, &p), STATS_RFT1D_OK);
         assert_true(fabs(p - ref[i]) < 5e-6);
     }
     /* RFTCalculator('T', (1, 8), 101, 15.0).expected.number_of_upcrossings(1.0) = 1.343, (4.5) = 0.0223. */
-    rft1d_field t = {.nodes = 101, .fwhm = 15, .df = 8};
-    assert_int_equal(rft1d_expected_ec(&t, 1.0, &ec), RFT1D_OK);
+    stats_rft1d_field t = {.nodes = 101, .fwhm = 15, .df = 8};
+    assert_int_equal(stats_rft1d_expected_ec(&t, 1.0, &ec), STATS_RFT1D_OK);
     assert_true(fabs(ec - 1.343) < 5e-4);
-    assert_int_equal(rft1d_expected_ec(&t, 4.5, &ec), RFT1D_OK);
+    assert_int_equal(stats_rft1d_expected_ec(&t, 4.5, &ec), STATS_RFT1D_OK);
     assert_true(fabs(ec - 0.0223) < 1e-4); /* printed to three digits: 0.02235 */
 }
 
@@ -57,24 +57,24 @@ static void test_closed_forms(void **state)
     (void)state;
     /* 12 pitchers, one curve each per group: a two-sample t field with 22 df. */
     const double v = 22, Q = 101, fwhm = 13.7;
-    rft1d_field f = {.nodes = 101, .fwhm = fwhm, .df = v, .bonferroni = 1};
+    stats_rft1d_field f = {.nodes = 101, .fwhm = fwhm, .df = v, .bonferroni = 1};
     double ec;
     for (double u = 0.5; u < 5; u += 0.61) {
-        assert_int_equal(rft1d_expected_ec(&f, u, &ec), RFT1D_OK);
+        assert_int_equal(stats_rft1d_expected_ec(&f, u, &ec), STATS_RFT1D_OK);
         assert_true(fabs(ec - ec_closed(u, v, Q, fwhm)) < 1e-12 * fmax(1, ec));
     }
     /* Threshold: 1 - exp(-E[EC](u)) = alpha, one- and two-tailed. */
     double u;
-    assert_int_equal(rft1d_isf(&f, 0.05, &u), RFT1D_OK);
+    assert_int_equal(stats_rft1d_isf(&f, 0.05, &u), STATS_RFT1D_OK);
     assert_true(fabs(1 - exp(-ec_closed(u, v, Q, fwhm)) - 0.05) < 1e-10);
     assert_true(u > gsl_cdf_tdist_Qinv(0.05, v) && u < gsl_cdf_tdist_Qinv(0.05 / 101, v));
     double u2;
-    assert_int_equal(rft1d_isf(&f, 0.025, &u2), RFT1D_OK);
+    assert_int_equal(stats_rft1d_isf(&f, 0.025, &u2), STATS_RFT1D_OK);
     assert_true(fabs(1 - exp(-ec_closed(u2, v, Q, fwhm)) - 0.025) < 1e-10);
     assert_true(u2 > u);
     /* Cluster p of a cluster 8.3 nodes wide at the threshold. */
     double k = 8.3 / fwhm, p;
-    assert_int_equal(rft1d_p_cluster(&f, k, u, &p), RFT1D_OK);
+    assert_int_equal(stats_rft1d_p_cluster(&f, k, u, &p), STATS_RFT1D_OK);
     double r0 = gsl_cdf_tdist_Q(u, v), r1 = sqrt(4 * log(2.0)) / (2 * M_PI) * pow(1 + u * u / v, -(v - 1) / 2);
     double beta = pow(tgamma(1.5) * r1 / r0, 2);
     double ref = 1 - exp(-ec_closed(u, v, Q, fwhm) * exp(-beta * k * k));
@@ -82,11 +82,11 @@ static void test_closed_forms(void **state)
     assert_true(p < 0.05);
     /* Wider clusters are rarer. */
     double p2;
-    assert_int_equal(rft1d_p_cluster(&f, 2 * k, u, &p2), RFT1D_OK);
+    assert_int_equal(stats_rft1d_p_cluster(&f, 2 * k, u, &p2), STATS_RFT1D_OK);
     assert_true(p2 < p);
     /* A very rough field: Bonferroni's bound replaces the RFT probability. */
-    rft1d_field rough = {.nodes = 101, .fwhm = 1.1, .df = v, .bonferroni = 1};
-    assert_int_equal(rft1d_sf(&rough, 3.5, &p), RFT1D_OK);
+    stats_rft1d_field rough = {.nodes = 101, .fwhm = 1.1, .df = v, .bonferroni = 1};
+    assert_int_equal(stats_rft1d_sf(&rough, 3.5, &p), STATS_RFT1D_OK);
     assert_true(fabs(p - 101 * gsl_cdf_tdist_Q(3.5, v)) < 1e-14);
 }
 
@@ -107,10 +107,10 @@ static void test_fwhm_closed(void **state)
         sum += sqrt(dsq / ssq / (4 * log(2.0)));
     }
     double w;
-    assert_int_equal(rft1d_fwhm(r, 2, 5, &w), RFT1D_OK);
+    assert_int_equal(stats_rft1d_fwhm(r, 2, 5, &w), STATS_RFT1D_OK);
     assert_true(fabs(w - 5 / sum) < 1e-12);
     double flat[6] = {0};
-    assert_int_equal(rft1d_fwhm(flat, 2, 3, &w), RFT1D_E_ARG);
+    assert_int_equal(stats_rft1d_fwhm(flat, 2, 3, &w), STATS_RFT1D_E_ARG);
 }
 
 /* Smooth Gaussian noise as rft1d.randn1d makes it: white noise convolved with a Gaussian
@@ -158,9 +158,9 @@ static void test_simulated_fields(void **state)
     const size_t Q = 101, J = 10, nsim = 2000;
     double *y = malloc(J * Q * sizeof *y);
     assert_non_null(y);
-    rft1d_field g = {.nodes = Q, .fwhm = 12, .df = INFINITY};
+    stats_rft1d_field g = {.nodes = Q, .fwhm = 12, .df = INFINITY};
     double u, wsum = 0;
-    assert_int_equal(rft1d_isf(&g, 0.05, &u), RFT1D_OK);
+    assert_int_equal(stats_rft1d_isf(&g, 0.05, &u), STATS_RFT1D_OK);
     size_t hits = 0;
     for (size_t s = 0; s < nsim; s++) {
         for (size_t j = 0; j < J; j++)
@@ -169,7 +169,7 @@ static void test_simulated_fields(void **state)
         for (size_t q = 0; q < Q; q++)
             mx = fmax(mx, y[q]);
         hits += mx > u;
-        assert_int_equal(rft1d_fwhm(y, J, Q, &w), RFT1D_OK);
+        assert_int_equal(stats_rft1d_fwhm(y, J, Q, &w), STATS_RFT1D_OK);
         wsum += w;
     }
     free(y);
@@ -184,40 +184,40 @@ static void test_clusters(void **state)
     (void)state;
     /* Above 2 between nodes 1 and 3 (crossings at 0.5 and 3.25), below -2 at the end. */
     const double z[8] = {1.0, 3.0, 4.0, 2.5, 0.5, -1.0, -2.5, -3.0};
-    rft1d_cluster c[4];
+    stats_rft1d_cluster c[4];
     size_t n;
-    assert_int_equal(rft1d_clusters(z, 8, 2.0, 1, c, 4, &n), RFT1D_OK);
+    assert_int_equal(stats_rft1d_clusters(z, 8, 2.0, 1, c, 4, &n), STATS_RFT1D_OK);
     assert_int_equal(n, 2);
     assert_true(fabs(c[0].start - 0.5) < 1e-15 && fabs(c[0].end - 3.25) < 1e-15);
     assert_true(fabs(c[0].extent - 2.75) < 1e-15 && c[0].height == 2.0 && c[0].sign == 1);
     assert_true(fabs(c[1].start - (5 + 1.0 / 1.5)) < 1e-14 && c[1].end == 7 && c[1].sign == -1);
-    assert_int_equal(rft1d_clusters(z, 8, 2.0, 0, c, 4, &n), RFT1D_OK);
+    assert_int_equal(stats_rft1d_clusters(z, 8, 2.0, 0, c, 4, &n), STATS_RFT1D_OK);
     assert_int_equal(n, 1);
     /* An edge cluster not interpolated on either side keeps its lowest height. */
     const double e[3] = {5.0, 4.0, 3.5};
-    assert_int_equal(rft1d_clusters(e, 3, 2.0, 0, c, 4, &n), RFT1D_OK);
+    assert_int_equal(stats_rft1d_clusters(e, 3, 2.0, 0, c, 4, &n), STATS_RFT1D_OK);
     assert_true(n == 1 && c[0].start == 0 && c[0].end == 2 && c[0].height == 3.5);
 }
 
 static void test_errors(void **state)
 {
     (void)state;
-    rft1d_field f = {.nodes = 1, .fwhm = 10, .df = 5};
+    stats_rft1d_field f = {.nodes = 1, .fwhm = 10, .df = 5};
     double x;
-    assert_int_equal(rft1d_sf(&f, 1, &x), RFT1D_E_ARG);
+    assert_int_equal(stats_rft1d_sf(&f, 1, &x), STATS_RFT1D_E_ARG);
     f.nodes = 101;
     f.df = 0;
-    assert_int_equal(rft1d_sf(&f, 1, &x), RFT1D_E_ARG);
+    assert_int_equal(stats_rft1d_sf(&f, 1, &x), STATS_RFT1D_E_ARG);
     f.df = 5;
     f.fwhm = 0;
-    assert_int_equal(rft1d_isf(&f, 0.05, &x), RFT1D_E_ARG);
+    assert_int_equal(stats_rft1d_isf(&f, 0.05, &x), STATS_RFT1D_E_ARG);
     f.fwhm = 10;
-    assert_int_equal(rft1d_isf(&f, 1.5, &x), RFT1D_E_ARG);
-    assert_int_equal(rft1d_p_cluster(&f, -1, 2, &x), RFT1D_E_ARG);
-    assert_int_equal(rft1d_fwhm(NULL, 1, 5, &x), RFT1D_E_ARG);
-    for (int s = 0; s < RFT1D_STATUS_COUNT; s++)
-        assert_true(strlen(rft1d_strerror(s)) > 1);
-    assert_string_equal(rft1d_strerror(99), "unknown status");
+    assert_int_equal(stats_rft1d_isf(&f, 1.5, &x), STATS_RFT1D_E_ARG);
+    assert_int_equal(stats_rft1d_p_cluster(&f, -1, 2, &x), STATS_RFT1D_E_ARG);
+    assert_int_equal(stats_rft1d_fwhm(NULL, 1, 5, &x), STATS_RFT1D_E_ARG);
+    for (int s = 0; s < STATS_RFT1D_STATUS_COUNT; s++)
+        assert_true(strlen(stats_rft1d_strerror(s)) > 1);
+    assert_string_equal(stats_rft1d_strerror(99), "unknown status");
 }
 
 int main(void)

@@ -59,22 +59,22 @@ static void test_frame_and_axes(void **state)
     double R[9], o[3] = {0.125, -0.5, 1.375}, pose[12];
     rot_z(37 * DEG, R);
     to_pose(R, o, pose);
-    kin_frame f;
-    assert_int_equal(kin_segpose_frame(pose, KIN_SP_AXES_MODEL, &f), KIN_SEGPOSE_OK);
+    kin_frames_frame f;
+    assert_int_equal(kin_segpose_frame(pose, KIN_SEGPOSE_AXES_MODEL, &f), KIN_SEGPOSE_OK);
     for (int k = 0; k < 9; k++)
         KT_NEAR(f.R[k], R[k], 1e-15);
     for (int k = 0; k < 3; k++)
         KT_NEAR(f.o[k], o[k], 0);
     /* x right / y anterior / z proximal: model x = pose y, model y = -pose x. */
-    assert_int_equal(kin_segpose_frame(pose, KIN_SP_AXES_XRIGHT_YANT_ZPROX, &f), KIN_SEGPOSE_OK);
+    assert_int_equal(kin_segpose_frame(pose, KIN_SEGPOSE_AXES_XRIGHT_YANT_ZPROX, &f), KIN_SEGPOSE_OK);
     for (int r = 0; r < 3; r++) {
         KT_NEAR(f.R[3 * r], R[3 * r + 1], 1e-15);
         KT_NEAR(f.R[3 * r + 1], -R[3 * r], 1e-15);
         KT_NEAR(f.R[3 * r + 2], R[3 * r + 2], 1e-15);
     }
     pose[4] = NAN;
-    assert_int_equal(kin_segpose_frame(pose, KIN_SP_AXES_MODEL, &f), KIN_SEGPOSE_ENAN);
-    assert_int_equal(kin_segpose_frame(NULL, KIN_SP_AXES_MODEL, &f), KIN_SEGPOSE_EARG);
+    assert_int_equal(kin_segpose_frame(pose, KIN_SEGPOSE_AXES_MODEL, &f), KIN_SEGPOSE_ENAN);
+    assert_int_equal(kin_segpose_frame(NULL, KIN_SEGPOSE_AXES_MODEL, &f), KIN_SEGPOSE_EARG);
 }
 
 static void test_points_round_trip(void **state)
@@ -84,7 +84,7 @@ static void test_points_round_trip(void **state)
     rot_y(-23 * DEG, A);
     rot_z(71 * DEG, B);
     mat_mul(A, B, R);
-    kin_frame f = {{0.3, 0.2, 1.1}, {0}}, g;
+    kin_frames_frame f = {{0.3, 0.2, 1.1}, {0}}, g;
     memcpy(f.R, R, sizeof R);
     double pts[12];
     kin_segpose_points(&f, pts);
@@ -120,13 +120,13 @@ static void test_segments(void **state)
     (void)state;
     /* Humerus hanging along -Z with identity axes; the wrist 0.25 m away at 50 deg of
      * flexion about y_h (forward), and a forearm pose carrying a pronation of its own. */
-    kin_frame T = {{0, 0, 1.4}, {1, 0, 0, 0, 1, 0, 0, 0, 1}};
-    kin_frame H = {{0, -0.2, 1.4}, {1, 0, 0, 0, 1, 0, 0, 0, 1}};
-    kin_frame F = {{0, -0.2, 1.1}, {0}};
+    kin_frames_frame T = {{0, 0, 1.4}, {1, 0, 0, 0, 1, 0, 0, 0, 1}};
+    kin_frames_frame H = {{0, -0.2, 1.4}, {1, 0, 0, 0, 1, 0, 0, 0, 1}};
+    kin_frames_frame F = {{0, -0.2, 1.1}, {0}};
     rot_z(40 * DEG, F.R);
     const double flex = 50 * DEG;
-    kin_frame W = {{0.25 * sin(flex), -0.2, 1.1 - 0.25 * cos(flex)}, {1, 0, 0, 0, 1, 0, 0, 0, 1}};
-    kin_segments seg;
+    kin_frames_frame W = {{0.25 * sin(flex), -0.2, 1.1 - 0.25 * cos(flex)}, {1, 0, 0, 0, 1, 0, 0, 0, 1}};
+    kin_frames_segments seg;
     assert_int_equal(kin_segpose_segments(&T, &H, &F, &W, 1e-4, &seg), KIN_SEGPOSE_OK);
     KT_NEAR(seg.ejc[2], 1.1, 0);
     KT_NEAR(seg.wjc[0], 0.25 * sin(flex), 0);
@@ -136,13 +136,13 @@ static void test_segments(void **state)
     /* The forearm's y is the humerus's y (no pronation of its own). */
     KT_NEAR(seg.forearm.R[4], 1, 1e-12);
     /* Coincident EJC and WJC. */
-    kin_frame W2 = W;
+    kin_frames_frame W2 = W;
     memcpy(W2.o, F.o, sizeof W2.o);
     assert_int_equal(kin_segpose_segments(&T, &H, &F, &W2, 1e-4, &seg), KIN_SEGPOSE_EDEGEN);
     assert_int_equal(kin_segpose_segments(&T, &H, &F, &W, 0, &seg), KIN_SEGPOSE_EARG);
 
     /* Lengths: L4 = 0.3, L5 = 0.25; L1 from the pelvis 0.45 m below the GHJC along Z_T. */
-    kin_segments s2[3];
+    kin_frames_segments s2[3];
     unsigned char valid[3] = {1, 0, 1};
     double pelvis[9] = {0, -0.2, 0.95, NAN, NAN, NAN, 0, -0.2, 0.95};
     assert_int_equal(kin_segpose_segments(&T, &H, &F, &W, 1e-4, &s2[0]), KIN_SEGPOSE_OK);
@@ -170,21 +170,21 @@ static void test_map(void **state)
     kin_segpose_map m;
     char why[200];
     assert_int_equal(kin_segpose_map_parse("theia", "model", &m, why, sizeof why), KIN_SEGPOSE_OK);
-    assert_string_equal(m.label[KIN_SP_TRUNK], "torso_4X4");
-    assert_string_equal(m.label[KIN_SP_R_UPPER_ARM], "r_uarm_4X4");
-    assert_string_equal(m.label[KIN_SP_R_FOREARM], "r_larm_4X4");
-    assert_string_equal(m.label[KIN_SP_R_HAND], "r_hand_4X4");
-    assert_string_equal(m.label[KIN_SP_L_HAND], "l_hand_4X4");
-    assert_string_equal(m.label[KIN_SP_L_TOES], "l_toes_4X4");
-    assert_int_equal(m.axes, KIN_SP_AXES_MODEL);
+    assert_string_equal(m.label[KIN_SEGPOSE_TRUNK], "torso_4X4");
+    assert_string_equal(m.label[KIN_SEGPOSE_R_UPPER_ARM], "r_uarm_4X4");
+    assert_string_equal(m.label[KIN_SEGPOSE_R_FOREARM], "r_larm_4X4");
+    assert_string_equal(m.label[KIN_SEGPOSE_R_HAND], "r_hand_4X4");
+    assert_string_equal(m.label[KIN_SEGPOSE_L_HAND], "l_hand_4X4");
+    assert_string_equal(m.label[KIN_SEGPOSE_L_TOES], "l_toes_4X4");
+    assert_int_equal(m.axes, KIN_SEGPOSE_AXES_MODEL);
     assert_int_equal(kin_segpose_map_parse(" trunk = Thorax ; r_upper_arm=RUA;r_forearm=RFA; r_hand=RHD;;", "xright_yanterior_zproximal",
                                            &m, why, sizeof why),
                      KIN_SEGPOSE_OK);
-    assert_string_equal(m.label[KIN_SP_TRUNK], "Thorax");
-    assert_string_equal(m.label[KIN_SP_R_UPPER_ARM], "RUA");
-    assert_string_equal(m.label[KIN_SP_R_HAND], "RHD");
-    assert_string_equal(m.label[KIN_SP_PELVIS], "");
-    assert_int_equal(m.axes, KIN_SP_AXES_XRIGHT_YANT_ZPROX);
+    assert_string_equal(m.label[KIN_SEGPOSE_TRUNK], "Thorax");
+    assert_string_equal(m.label[KIN_SEGPOSE_R_UPPER_ARM], "RUA");
+    assert_string_equal(m.label[KIN_SEGPOSE_R_HAND], "RHD");
+    assert_string_equal(m.label[KIN_SEGPOSE_PELVIS], "");
+    assert_int_equal(m.axes, KIN_SEGPOSE_AXES_XRIGHT_YANT_ZPROX);
     assert_int_equal(kin_segpose_map_parse("torso=A", "model", &m, why, sizeof why), KIN_SEGPOSE_EMAP);
     assert_non_null(strstr(why, "torso=A"));
     assert_int_equal(kin_segpose_map_parse("trunk", "model", &m, why, sizeof why), KIN_SEGPOSE_EMAP);
@@ -192,8 +192,8 @@ static void test_map(void **state)
     assert_int_equal(kin_segpose_map_parse("theia", "sideways", &m, why, sizeof why), KIN_SEGPOSE_EMAP);
     assert_non_null(strstr(why, "sideways"));
     assert_int_equal(kin_segpose_map_parse(NULL, "model", &m, why, sizeof why), KIN_SEGPOSE_EARG);
-    assert_string_equal(kin_segpose_segment_name(KIN_SP_R_FOREARM), "r_forearm");
-    assert_null(kin_segpose_segment_name(KIN_SP_N));
+    assert_string_equal(kin_segpose_segment_name(KIN_SEGPOSE_R_FOREARM), "r_forearm");
+    assert_null(kin_segpose_segment_name(KIN_SEGPOSE_N));
     for (int k = 0; k < KIN_SEGPOSE_NSTATUS; k++)
         assert_true(strlen(kin_segpose_strerror(k)) > 0);
     assert_string_equal(kin_segpose_strerror(-1), "unknown segment-pose status");

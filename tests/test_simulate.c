@@ -30,7 +30,7 @@ static void assert_close(double got, double want, double tol)
     }
 }
 
-static const dyn_forward_opts TIGHT = {DYN_FWD_RK8PD, 1e-4, 1e-11, 1e-11, 0};
+static const dyn_forward_opts TIGHT = {DYN_FORWARD_RK8PD, 1e-4, 1e-11, 1e-11, 0};
 
 /* The elbow pendulum of the test, closed forms: forearm and hand cylinders and the load
  * on the forearm's axis below the elbow. */
@@ -40,7 +40,7 @@ typedef struct {
     dyn_muscle_law bic, tri; /* current constants (hill off) */
 } elbow_par;
 
-static elbow_par elbow_closed_form(const dyn_arm_param *p, double load)
+static elbow_par elbow_closed_form(const dyn_model_arm_param *p, double load)
 {
     elbow_par e;
     memset(&e, 0, sizeof e);
@@ -84,16 +84,16 @@ static void arm_state(double *q, double elbow)
 {
     const double q0[13] = {0.113, -0.247, 1.021, 0, 0, -1.37, 0, 0, 0.61, 0, 0, 0, 0.4};
     memcpy(q, q0, sizeof q0);
-    q[DYN_ARM_ELBOW_FLEX] = elbow;
+    q[DYN_MODEL_ARM_ELBOW_FLEX] = elbow;
 }
 
-static sim_config elbow_config(const unsigned char *free_mask, const unsigned char *locked)
+static sim_simulate_config elbow_config(const unsigned char *free_mask, const unsigned char *locked)
 {
-    sim_config c;
+    sim_simulate_config c;
     memset(&c, 0, sizeof c);
     c.free_mask = free_mask;
     c.locked_mask = locked;
-    c.load_body = DYN_ARM_BALL;
+    c.load_body = DYN_MODEL_ARM_BALL;
     c.load_mass = 10 * LB;
     c.ode = TIGHT;
     c.switch_tol = 1e-10;
@@ -105,9 +105,9 @@ enum { NF = 145, NS = 361 };
 static void test_elbow_pendulum(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(83.7, 0.0, 0);
+    dyn_model_arm_param p = fx_arm(83.7, 0.0, 0);
     dyn_model md;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     elbow_par e = elbow_closed_form(&p, 10 * LB);
 
     double t[NF], truth[NF];
@@ -128,28 +128,28 @@ static void test_elbow_pendulum(void **state)
     double *qds = calloc(NF * 13, sizeof *qds);
     for (size_t i = 0; i < NF; i++) {
         arm_state(qm + i * 13, truth[i] + 0.013 * sin(7.1 * t[i]));
-        if (i) qm[i * 13 + DYN_ARM_GH_ABD] = 0.2 * t[i];
+        if (i) qm[i * 13 + DYN_MODEL_ARM_GH_ABD] = 0.2 * t[i];
     }
-    qm[DYN_ARM_ELBOW_FLEX] = 0.55;
+    qm[DYN_MODEL_ARM_ELBOW_FLEX] = 0.55;
     unsigned char fr[13] = {0}, lk[13];
-    fr[DYN_ARM_ELBOW_FLEX] = 1;
+    fr[DYN_MODEL_ARM_ELBOW_FLEX] = 1;
     memset(lk, 1, sizeof lk);
-    lk[DYN_ARM_ELBOW_FLEX] = 0;
-    sim_config c = elbow_config(fr, lk);
+    lk[DYN_MODEL_ARM_ELBOW_FLEX] = 0;
+    sim_simulate_config c = elbow_config(fr, lk);
     const double qd0[13] = {0};
     c.qdot0 = qd0;
-    sim_report rep;
-    assert_int_equal(sim_run(&md, &c, t, NF, qm, qs, qds, &rep), SIM_OK);
+    sim_simulate_report rep;
+    assert_int_equal(sim_simulate_run(&md, &c, t, NF, qm, qs, qds, &rep), SIM_SIMULATE_OK);
     assert_int_equal(rep.nframe_done, NF);
     double ss = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
     for (size_t i = 0; i < NF; i++) {
-        assert_close(qs[i * 13 + DYN_ARM_ELBOW_FLEX], truth[i], 1e-8);
+        assert_close(qs[i * 13 + DYN_MODEL_ARM_ELBOW_FLEX], truth[i], 1e-8);
         for (size_t k = 0; k < 13; k++)
-            if (k != DYN_ARM_ELBOW_FLEX) {
+            if (k != DYN_MODEL_ARM_ELBOW_FLEX) {
                 assert_close(qs[i * 13 + k], qm[k], 0.0);
                 assert_close(qds[i * 13 + k], 0.0, 0.0);
             }
-        const double a = qs[i * 13 + DYN_ARM_ELBOW_FLEX], b = qm[i * 13 + DYN_ARM_ELBOW_FLEX];
+        const double a = qs[i * 13 + DYN_MODEL_ARM_ELBOW_FLEX], b = qm[i * 13 + DYN_MODEL_ARM_ELBOW_FLEX];
         ss += (a - b) * (a - b);
         sa += a;
         sb += b;
@@ -160,15 +160,15 @@ static void test_elbow_pendulum(void **state)
     /* Second implementation: the one-pass textbook formula. */
     const double n = NF;
     const double r = (n * sab - sa * sb) / sqrt((n * saa - sa * sa) * (n * sbb - sb * sb));
-    assert_close(rep.rms[DYN_ARM_ELBOW_FLEX], sqrt(ss / n), 1e-9);
-    assert_close(rep.pearson_r[DYN_ARM_ELBOW_FLEX], r, 1e-9);
-    assert_true(rep.pearson_r[DYN_ARM_ELBOW_FLEX] > 0.99 && rep.pearson_r[DYN_ARM_ELBOW_FLEX] < 1);
-    assert_true(isnan(rep.rms[DYN_ARM_GH_ABD]) && isnan(rep.pearson_r[DYN_ARM_GH_ABD]));
+    assert_close(rep.rms[DYN_MODEL_ARM_ELBOW_FLEX], sqrt(ss / n), 1e-9);
+    assert_close(rep.pearson_r[DYN_MODEL_ARM_ELBOW_FLEX], r, 1e-9);
+    assert_true(rep.pearson_r[DYN_MODEL_ARM_ELBOW_FLEX] > 0.99 && rep.pearson_r[DYN_MODEL_ARM_ELBOW_FLEX] < 1);
+    assert_true(isnan(rep.rms[DYN_MODEL_ARM_GH_ABD]) && isnan(rep.pearson_r[DYN_MODEL_ARM_GH_ABD]));
     assert_close(rep.switch_tol, 1e-10, 0.0);
     assert_close(rep.ode.epsrel, 1e-11, 0.0);
     assert_true(isnan(rep.switch_time[0]));
     /* The caller's model is untouched (the load acted on a copy). */
-    assert_close(md.body[DYN_ARM_BALL].mass, 0.0, 0.0);
+    assert_close(md.body[DYN_MODEL_ARM_BALL].mass, 0.0, 0.0);
     free(qm);
     free(qs);
     free(qds);
@@ -178,9 +178,9 @@ static void test_elbow_pendulum(void **state)
 static void test_phase_switch(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(83.7, 0.0, 1);
+    dyn_model_arm_param p = fx_arm(83.7, 0.0, 1);
     const dyn_muscle_law zero = {0};
-    for (int i = 0; i < DYN_ARM_NMUSCLE; i++) p.muscle[i].law = zero;
+    for (int i = 0; i < DYN_MODEL_ARM_NMUSCLE; i++) p.muscle[i].law = zero;
     dyn_muscle_law bic = zero, tri = zero, bic2 = zero, tri2 = zero;
     bic.k1 = 4413.0;
     bic.mu = 15.0;
@@ -192,10 +192,10 @@ static void test_phase_switch(void **state)
     tri2.k1 = 4100.0;
     tri2.e1 = 0.26;
     tri2.mu = 5200.0;
-    p.muscle[DYN_ARM_BICEPS].law = bic;
-    p.muscle[DYN_ARM_TRICEPS].law = tri;
+    p.muscle[DYN_MODEL_ARM_BICEPS].law = bic;
+    p.muscle[DYN_MODEL_ARM_TRICEPS].law = tri;
     dyn_model md;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     elbow_par e = elbow_closed_form(&p, 10 * LB);
     e.bic = bic;
     e.tri = tri;
@@ -264,39 +264,39 @@ static void test_phase_switch(void **state)
     double *qm = calloc(NS * 13, sizeof *qm), *qs = calloc(NS * 13, sizeof *qs);
     for (size_t i = 0; i < NS; i++) arm_state(qm + i * 13, truth[i]);
     unsigned char fr[13] = {0}, lk[13];
-    fr[DYN_ARM_ELBOW_FLEX] = 1;
+    fr[DYN_MODEL_ARM_ELBOW_FLEX] = 1;
     memset(lk, 1, sizeof lk);
-    lk[DYN_ARM_ELBOW_FLEX] = 0;
-    sim_config c = elbow_config(fr, lk);
+    lk[DYN_MODEL_ARM_ELBOW_FLEX] = 0;
+    sim_simulate_config c = elbow_config(fr, lk);
     const double qd0[13] = {0};
     c.qdot0 = qd0;
     /* The last two put in the law already there, both within one frame interval: their
      * times are located in order, nothing changes. */
-    sim_switch sw[4] = {
-        {DYN_ARM_BICEPS, DYN_ARM_ELBOW_FLEX, 2.3, 1, bic2},
-        {DYN_ARM_TRICEPS, DYN_ARM_ELBOW_FLEX, 2.3, 1, tri2},
-        {DYN_ARM_BICEPS, DYN_ARM_ELBOW_FLEX, noop_at[0], 1, bic},
-        {DYN_ARM_TRICEPS, DYN_ARM_ELBOW_FLEX, noop_at[1], 1, tri},
+    sim_simulate_switch sw[4] = {
+        {DYN_MODEL_ARM_BICEPS, DYN_MODEL_ARM_ELBOW_FLEX, 2.3, 1, bic2},
+        {DYN_MODEL_ARM_TRICEPS, DYN_MODEL_ARM_ELBOW_FLEX, 2.3, 1, tri2},
+        {DYN_MODEL_ARM_BICEPS, DYN_MODEL_ARM_ELBOW_FLEX, noop_at[0], 1, bic},
+        {DYN_MODEL_ARM_TRICEPS, DYN_MODEL_ARM_ELBOW_FLEX, noop_at[1], 1, tri},
     };
     c.switches = sw;
     c.nswitch = 4;
-    sim_report rep;
-    assert_int_equal(sim_run(&md, &c, t, NS, qm, qs, NULL, &rep), SIM_OK);
+    sim_simulate_report rep;
+    assert_int_equal(sim_simulate_run(&md, &c, t, NS, qm, qs, NULL, &rep), SIM_SIMULATE_OK);
     assert_close(rep.switch_time[0], tswitch, 1e-9);
     assert_close(rep.switch_time[1], tswitch, 1e-9);
     assert_close(rep.switch_time[2], tnoop[0], 1e-9);
     assert_close(rep.switch_time[3], tnoop[1], 1e-9);
     assert_true(rep.switch_time[3] < rep.switch_time[2]);
     assert_true(floor(rep.switch_time[3] * 120) == floor(rep.switch_time[2] * 120));
-    for (size_t i = 0; i < NS; i++) assert_close(qs[i * 13 + DYN_ARM_ELBOW_FLEX], truth[i], 1e-7);
-    assert_true(rep.rms[DYN_ARM_ELBOW_FLEX] < 1e-7);
-    assert_true(rep.pearson_r[DYN_ARM_ELBOW_FLEX] > 1 - 1e-12);
+    for (size_t i = 0; i < NS; i++) assert_close(qs[i * 13 + DYN_MODEL_ARM_ELBOW_FLEX], truth[i], 1e-7);
+    assert_true(rep.rms[DYN_MODEL_ARM_ELBOW_FLEX] < 1e-7);
+    assert_true(rep.pearson_r[DYN_MODEL_ARM_ELBOW_FLEX] > 1 - 1e-12);
 
     /* A falling switch that already holds at the start fires at t[0]. */
     sw[1].rising = 0;
     sw[1].threshold = 0.9;
     sw[1].law = tri;
-    assert_int_equal(sim_run(&md, &c, t, NS, qm, qs, NULL, &rep), SIM_OK);
+    assert_int_equal(sim_simulate_run(&md, &c, t, NS, qm, qs, NULL, &rep), SIM_SIMULATE_OK);
     assert_close(rep.switch_time[1], 0.0, 0.0);
     assert_close(rep.switch_time[0], tswitch, 1e-9);
     free(qm);
@@ -312,18 +312,18 @@ typedef struct {
 static int abd_exact(void *vctx, double tm, double *q, double *qdot, double *qddot)
 {
     const abd_ctx *c = vctx;
-    q[DYN_ARM_GH_ABD] = c->a0 + c->a1 * sin(c->w * tm);
-    qdot[DYN_ARM_GH_ABD] = c->a1 * c->w * cos(c->w * tm);
-    qddot[DYN_ARM_GH_ABD] = -c->a1 * c->w * c->w * sin(c->w * tm);
+    q[DYN_MODEL_ARM_GH_ABD] = c->a0 + c->a1 * sin(c->w * tm);
+    qdot[DYN_MODEL_ARM_GH_ABD] = c->a1 * c->w * cos(c->w * tm);
+    qddot[DYN_MODEL_ARM_GH_ABD] = -c->a1 * c->w * c->w * sin(c->w * tm);
     return 0;
 }
 
 static void test_prescribed(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(91.3, 0.0, 0);
+    dyn_model_arm_param p = fx_arm(91.3, 0.0, 0);
     dyn_model md;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     const abd_ctx ac = {0.31, 0.22, 3.7};
     enum { N = 241 };
     double *t = malloc(N * sizeof *t), *qm = calloc(N * 13, sizeof *qm);
@@ -335,35 +335,35 @@ static void test_prescribed(void **state)
         abd_exact((void *)&ac, t[i], qm + i * 13, qd, qdd);
     }
     unsigned char fr[13] = {0}, lk[13];
-    fr[DYN_ARM_ELBOW_FLEX] = 1;
+    fr[DYN_MODEL_ARM_ELBOW_FLEX] = 1;
     memset(lk, 1, sizeof lk);
-    lk[DYN_ARM_ELBOW_FLEX] = 0;
-    lk[DYN_ARM_GH_ABD] = 0;
-    sim_config c = elbow_config(fr, lk);
+    lk[DYN_MODEL_ARM_ELBOW_FLEX] = 0;
+    lk[DYN_MODEL_ARM_GH_ABD] = 0;
+    sim_simulate_config c = elbow_config(fr, lk);
     c.load_mass = 5 * LB;
-    sim_report rep;
-    assert_int_equal(sim_run(&md, &c, t, N, qm, qs, NULL, &rep), SIM_OK);
+    sim_simulate_report rep;
+    assert_int_equal(sim_simulate_run(&md, &c, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_OK);
 
-    md.body[DYN_ARM_BALL].mass = 5 * LB;
+    md.body[DYN_MODEL_ARM_BALL].mass = 5 * LB;
     dyn_forward *f = NULL;
-    assert_int_equal(dyn_forward_alloc(&md, fr, &TIGHT, &f), DYN_FWD_OK);
+    assert_int_equal(dyn_forward_alloc(&md, fr, &TIGHT, &f), DYN_FORWARD_OK);
     dyn_forward_set_callbacks(f, abd_exact, NULL, (void *)&ac);
     double q[13], qd[13] = {0}, qdd[13];
     memcpy(q, qm, sizeof q);
     abd_exact((void *)&ac, t[0], q, qd, qdd);
-    assert_int_equal(dyn_forward_reset(f, t[0], q, qd), DYN_FWD_OK);
+    assert_int_equal(dyn_forward_reset(f, t[0], q, qd), DYN_FORWARD_OK);
     double worst = 0;
     for (size_t i = 1; i < N; i++) {
-        assert_int_equal(dyn_forward_advance(f, t[i], q, qd), DYN_FWD_OK);
-        worst = fmax(worst, fabs(qs[i * 13 + DYN_ARM_ELBOW_FLEX] - q[DYN_ARM_ELBOW_FLEX]));
-        assert_close(qs[i * 13 + DYN_ARM_GH_ABD], qm[i * 13 + DYN_ARM_GH_ABD], 1e-12);
+        assert_int_equal(dyn_forward_advance(f, t[i], q, qd), DYN_FORWARD_OK);
+        worst = fmax(worst, fabs(qs[i * 13 + DYN_MODEL_ARM_ELBOW_FLEX] - q[DYN_MODEL_ARM_ELBOW_FLEX]));
+        assert_close(qs[i * 13 + DYN_MODEL_ARM_GH_ABD], qm[i * 13 + DYN_MODEL_ARM_GH_ABD], 1e-12);
     }
     /* The natural spline's zero end accelerations differ from the sine's: that, not the
      * interior interpolation error (h^4), sets the bound. */
     print_message("spline vs analytic prescription: %.3g rad\n", worst);
     assert_true(worst < 2e-4);
     /* The swing was real: the elbow moved. */
-    assert_true(fabs(q[DYN_ARM_ELBOW_FLEX] - 0.8) > 0.05);
+    assert_true(fabs(q[DYN_MODEL_ARM_ELBOW_FLEX] - 0.8) > 0.05);
     dyn_forward_free(f);
     free(t);
     free(qm);
@@ -375,27 +375,27 @@ static void test_agreement(void **state)
     (void)state;
     const double a[5] = {1.5, 2.5, NAN, 4.0, 3.0}, b[5] = {1.0, 3.0, 7.0, INFINITY, 2.0};
     double r, rms;
-    assert_int_equal(sim_agreement(a, b, 5, 1, &r, &rms), SIM_OK);
+    assert_int_equal(sim_simulate_agreement(a, b, 5, 1, &r, &rms), SIM_SIMULATE_OK);
     /* pairs (1.5,1) (2.5,3) (3,2): means 7/3, 2 */
     const double sab = (1.5 - 7.0 / 3) * -1 + (2.5 - 7.0 / 3) * 1 + (3 - 7.0 / 3) * 0;
     const double saa = pow(1.5 - 7.0 / 3, 2) + pow(2.5 - 7.0 / 3, 2) + pow(3 - 7.0 / 3, 2);
     assert_close(r, sab / sqrt(saa * 2.0), 1e-14);
     assert_close(rms, sqrt((0.25 + 0.25 + 1.0) / 3), 1e-14);
     const double c[3] = {2, 2, 2};
-    assert_int_equal(sim_agreement(a, c, 3, 1, &r, &rms), SIM_OK);
+    assert_int_equal(sim_simulate_agreement(a, c, 3, 1, &r, &rms), SIM_SIMULATE_OK);
     assert_true(isnan(r));
-    assert_int_equal(sim_agreement(a + 2, c, 1, 1, &r, &rms), SIM_OK);
+    assert_int_equal(sim_simulate_agreement(a + 2, c, 1, 1, &r, &rms), SIM_SIMULATE_OK);
     assert_true(isnan(r) && isnan(rms));
-    assert_int_equal(sim_agreement(NULL, c, 3, 1, &r, &rms), SIM_EINVAL);
-    assert_int_equal(sim_agreement(a, c, 3, 0, &r, &rms), SIM_EINVAL);
+    assert_int_equal(sim_simulate_agreement(NULL, c, 3, 1, &r, &rms), SIM_SIMULATE_EINVAL);
+    assert_int_equal(sim_simulate_agreement(a, c, 3, 0, &r, &rms), SIM_SIMULATE_EINVAL);
 }
 
 static void test_errors(void **state)
 {
     (void)state;
-    dyn_arm_param p = fx_arm(83.7, 0.0, 0);
+    dyn_model_arm_param p = fx_arm(83.7, 0.0, 0);
     dyn_model md;
-    assert_int_equal(dyn_arm_build(&p, &md), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p, &md), DYN_MODEL_OK);
     enum { N = 25 };
     double t[N], qm[N * 13], qs[N * 13];
     for (size_t i = 0; i < N; i++) {
@@ -403,153 +403,153 @@ static void test_errors(void **state)
         arm_state(qm + i * 13, 0.55);
     }
     unsigned char fr[13] = {0}, lk[13], none[13] = {0};
-    fr[DYN_ARM_ELBOW_FLEX] = 1;
+    fr[DYN_MODEL_ARM_ELBOW_FLEX] = 1;
     memset(lk, 1, sizeof lk);
-    lk[DYN_ARM_ELBOW_FLEX] = 0;
-    sim_config c = elbow_config(fr, lk);
-    sim_report rep;
-    assert_int_equal(sim_run(&md, &c, t, N, qm, qs, NULL, &rep), SIM_OK);
-    assert_int_equal(sim_run(NULL, &c, t, N, qm, qs, NULL, &rep), SIM_EINVAL);
-    assert_int_equal(sim_run(&md, NULL, t, N, qm, qs, NULL, &rep), SIM_EINVAL);
-    assert_int_equal(sim_run(&md, &c, NULL, N, qm, qs, NULL, &rep), SIM_EINVAL);
-    assert_int_equal(sim_run(&md, &c, t, N, NULL, qs, NULL, &rep), SIM_EINVAL);
-    assert_int_equal(sim_run(&md, &c, t, N, qm, NULL, NULL, &rep), SIM_EINVAL);
-    assert_int_equal(sim_run(&md, &c, t, N, qm, qs, NULL, NULL), SIM_EINVAL);
+    lk[DYN_MODEL_ARM_ELBOW_FLEX] = 0;
+    sim_simulate_config c = elbow_config(fr, lk);
+    sim_simulate_report rep;
+    assert_int_equal(sim_simulate_run(&md, &c, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_OK);
+    assert_int_equal(sim_simulate_run(NULL, &c, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, NULL, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &c, NULL, N, qm, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &c, t, N, NULL, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &c, t, N, qm, NULL, NULL, &rep), SIM_SIMULATE_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &c, t, N, qm, qs, NULL, NULL), SIM_SIMULATE_EINVAL);
 
-    sim_config b = c;
+    sim_simulate_config b = c;
     b.locked_mask = NULL;
     b.free_mask = NULL;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
     b = c;
     unsigned char both[13];
     memset(both, 1, sizeof both); /* the elbow locked and free */
     b.locked_mask = both;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_ECONFLICT);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ECONFLICT);
     b = c;
     b.free_mask = none;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_ENOFREE);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ENOFREE);
     b = c;
     b.load_mass = -2.3;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_EMASS);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EMASS);
     b.load_mass = NAN;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_EMASS);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EMASS);
     b = c;
-    b.load_body = DYN_ARM_HAND; /* a cylinder, not a point */
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_ELOAD);
+    b.load_body = DYN_MODEL_ARM_HAND; /* a cylinder, not a point */
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ELOAD);
     b.load_body = 9;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_ELOAD);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ELOAD);
     b.load_body = -1;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_ELOAD);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ELOAD);
     b.load_body = -2;
     b.load_mass = 0;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_ELOAD);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ELOAD);
     b.load_body = -1; /* no load */
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_OK);
-    assert_int_equal(sim_run(&md, &c, t, 2, qm, qs, NULL, &rep), SIM_ETIME);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_OK);
+    assert_int_equal(sim_simulate_run(&md, &c, t, 2, qm, qs, NULL, &rep), SIM_SIMULATE_ETIME);
     double tb[N];
     memcpy(tb, t, sizeof tb);
     tb[7] = tb[6];
-    assert_int_equal(sim_run(&md, &c, tb, N, qm, qs, NULL, &rep), SIM_ETIME);
+    assert_int_equal(sim_simulate_run(&md, &c, tb, N, qm, qs, NULL, &rep), SIM_SIMULATE_ETIME);
     tb[7] = NAN;
-    assert_int_equal(sim_run(&md, &c, tb, N, qm, qs, NULL, &rep), SIM_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &c, tb, N, qm, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
     qm[40] = INFINITY;
-    assert_int_equal(sim_run(&md, &c, t, N, qm, qs, NULL, &rep), SIM_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &c, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
     qm[40] = qm[40 + 13];
     double bad0[13] = {0};
     bad0[3] = NAN;
     b = c;
     b.q0 = bad0;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
     b = c;
     b.qdot0 = bad0;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
 
     /* Switches: a muscle the rigid model lacks, a bad coordinate, a bad law, too many. */
-    sim_switch sw;
+    sim_simulate_switch sw;
     memset(&sw, 0, sizeof sw);
-    sw.coord = DYN_ARM_ELBOW_FLEX;
+    sw.coord = DYN_MODEL_ARM_ELBOW_FLEX;
     sw.threshold = 2.3;
     sw.rising = 1;
     b = c;
     b.switches = &sw;
     b.nswitch = 1;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_ESWITCH);
-    dyn_arm_param pm = fx_arm(83.7, 0.0, 1);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ESWITCH);
+    dyn_model_arm_param pm = fx_arm(83.7, 0.0, 1);
     dyn_model mm;
-    assert_int_equal(dyn_arm_build(&pm, &mm), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&pm, &mm), DYN_MODEL_OK);
     sw.law = pm.muscle[0].law;
-    assert_int_equal(sim_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_OK);
+    assert_int_equal(sim_simulate_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_OK);
     sw.coord = 13;
-    assert_int_equal(sim_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_ESWITCH);
-    sw.coord = DYN_ARM_ELBOW_FLEX;
+    assert_int_equal(sim_simulate_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ESWITCH);
+    sw.coord = DYN_MODEL_ARM_ELBOW_FLEX;
     sw.law.k1 = -1;
-    assert_int_equal(sim_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_ESWITCH);
+    assert_int_equal(sim_simulate_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ESWITCH);
     sw.law = pm.muscle[0].law;
     sw.threshold = NAN;
-    assert_int_equal(sim_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_ESWITCH);
+    assert_int_equal(sim_simulate_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ESWITCH);
     sw.threshold = 2.3;
-    b.nswitch = SIM_MAX_SWITCHES + 1;
-    assert_int_equal(sim_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_ESWITCH);
+    b.nswitch = SIM_SIMULATE_MAX_SWITCHES + 1;
+    assert_int_equal(sim_simulate_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ESWITCH);
     b.nswitch = 1;
     b.switches = NULL;
-    assert_int_equal(sim_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_ESWITCH);
+    assert_int_equal(sim_simulate_run(&mm, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_ESWITCH);
 
     b = c;
     b.switch_tol = 0;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
     b = c;
     b.max_speed = -1;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
     b = c;
     b.ode.h0 = 0;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_EINVAL);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EINVAL);
     dyn_model bad = md;
     bad.body[1].mass = -1;
-    assert_int_equal(sim_run(&bad, &c, t, N, qm, qs, NULL, &rep), SIM_EMODEL);
+    assert_int_equal(sim_simulate_run(&bad, &c, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EMODEL);
 
     /* Divergence: the step limit, and a speed above the limit; the frames before stay. */
     b = c;
     b.ode.max_steps = 1;
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_EDIVERGE);
-    assert_int_equal(rep.forward_status, DYN_FWD_ESTEP);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EDIVERGE);
+    assert_int_equal(rep.forward_status, DYN_FORWARD_ESTEP);
     assert_int_equal(rep.nframe_done, 1);
     b = c;
     b.max_speed = 0.5; /* rad/s: the swing from 0.55 rad passes it */
-    assert_int_equal(sim_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_EDIVERGE);
+    assert_int_equal(sim_simulate_run(&md, &b, t, N, qm, qs, NULL, &rep), SIM_SIMULATE_EDIVERGE);
     assert_true(rep.nframe_done > 1 && rep.nframe_done < N);
 
     /* A free coordinate without inertia: singular. */
     dyn_model sg;
     const double g[3] = {0, 0, -G};
     assert_int_equal(dyn_model_init(&sg, 1, g), DYN_MODEL_OK);
-    dyn_body bd;
+    dyn_model_body bd;
     memset(&bd, 0, sizeof bd);
-    bd.parent = DYN_GROUND;
+    bd.parent = DYN_MODEL_GROUND;
     bd.nprim = 1;
-    bd.prim[0] = (dyn_prim){DYN_PRIM_ROT, 1, 1.0, 0};
+    bd.prim[0] = (dyn_model_prim){DYN_MODEL_PRIM_ROT, 1, 1.0, 0};
     assert_int_equal(dyn_model_add_body(&sg, &bd, NULL), DYN_MODEL_OK);
     memset(&bd, 0, sizeof bd); /* the point at the end of a massless rod */
     bd.parent = 0;
     bd.offset[2] = -0.43;
     assert_int_equal(dyn_model_add_body(&sg, &bd, NULL), DYN_MODEL_OK);
     const unsigned char one[1] = {1};
-    sim_config s1 = elbow_config(one, NULL);
+    sim_simulate_config s1 = elbow_config(one, NULL);
     s1.load_body = 1;
     s1.load_mass = 0;
     double q1[N];
     for (size_t i = 0; i < N; i++) q1[i] = 0.1 * i;
-    assert_int_equal(sim_run(&sg, &s1, t, N, q1, qs, NULL, &rep), SIM_ESINGULAR);
-    assert_int_equal(rep.forward_status, DYN_FWD_ESINGULAR);
+    assert_int_equal(sim_simulate_run(&sg, &s1, t, N, q1, qs, NULL, &rep), SIM_SIMULATE_ESINGULAR);
+    assert_int_equal(rep.forward_status, DYN_FORWARD_ESINGULAR);
     /* With the load it swings: and the initial slope of the measured data (the spline's)
      * starts it, 1 rad/s. */
     s1.load_mass = 1.7;
     double qd1[N];
-    assert_int_equal(sim_run(&sg, &s1, t, N, q1, qs, qd1, &rep), SIM_OK);
+    assert_int_equal(sim_simulate_run(&sg, &s1, t, N, q1, qs, qd1, &rep), SIM_SIMULATE_OK);
     assert_close(qd1[0], 10.0, 1e-9);
 
-    for (int k = 0; k < SIM_NSTATUS; k++) assert_true(strlen(sim_strerror(k)) > 0);
-    assert_string_equal(sim_strerror(SIM_NSTATUS), "simulate: unknown status");
-    assert_string_equal(sim_strerror(-1), "simulate: unknown status");
+    for (int k = 0; k < SIM_SIMULATE_NSTATUS; k++) assert_true(strlen(sim_simulate_strerror(k)) > 0);
+    assert_string_equal(sim_simulate_strerror(SIM_SIMULATE_NSTATUS), "simulate: unknown status");
+    assert_string_equal(sim_simulate_strerror(-1), "simulate: unknown status");
 }
 
 int main(void)

@@ -867,7 +867,7 @@ static void test_model_trial(void **state)
     /* the pipeline's functional fit finds the true centre */
     kin_ghjc_fit fit;
     assert_int_equal(kin_ghjc_functional(saa, sac, spc, ejc, n, NULL, &fit), 0);
-    kin_frame cl;
+    kin_frames_frame cl;
     assert_int_equal(kin_ghjc_cluster_frame(saa, sac, spc, NULL, &cl), 0);
     double g[3];
     assert_int_equal(kin_ghjc_place(&cl, fit.centre, g), 0);

@@ -34,7 +34,7 @@
 
 #define NQ SYNTH_NQ
 #define NCH SYNTH_EMG_NCHANNEL
-#define WINDOW 30u  /* EMG_DEFAULT_WINDOW, the dissertation's */
+#define WINDOW 30u  /* SIM_EMG_DEFAULT_WINDOW, the dissertation's */
 #define TONIC 0.05  /* synth_emg.h's documented default */
 #define VOLTS 1.5e-3
 
@@ -141,7 +141,7 @@ static void reference(const synth_cohort *c, size_t pi, const synth_trial *t, re
 {
     const synth_pitcher *pp = synth_cohort_pitcher(c, pi);
     const synth_segments *sg = synth_trial_segments(t);
-    dyn_arm_param a;
+    dyn_model_arm_param a;
     memset(&a, 0, sizeof a);
     a.body_mass = pp->mass_kg;
     a.frac_trunk = 0.5070;
@@ -165,7 +165,7 @@ static void reference(const synth_cohort *c, size_t pi, const synth_trial *t, re
         assert_int_equal(dyn_muscle_defaults(&in, &a.muscle[k].law), DYN_MUSCLE_OK);
     }
     int left = pp->left;
-    dyn_arm_landmarks lm = {
+    dyn_model_arm_landmarks lm = {
         .upper_length = sg->L[3],
         .infra_origin_offset = {-0.01, 0.08, -0.05},
         .biceps_insertion = 0.02,
@@ -179,9 +179,9 @@ static void reference(const synth_cohort *c, size_t pi, const synth_trial *t, re
     landmark(t, point_index(t, left ? "LSAC" : "RSAC", NULL), left, lm.rsac);
     landmark(t, point_index(t, "CLAV", NULL), left, lm.clav);
     landmark(t, point_index(t, left ? "LSAA" : "RSAA", NULL), left, lm.rsaa);
-    assert_int_equal(dyn_arm_attachments(&lm, &a), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_attachments(&lm, &a), DYN_MODEL_OK);
     dyn_model m;
-    assert_int_equal(dyn_arm_build(&a, &m), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&a, &m), DYN_MODEL_OK);
     size_t n = out->n = synth_trial_nframes(t);
     out->force = malloc(n * NCH * sizeof *out->force);
     out->act = malloc(n * NCH * sizeof *out->act);
@@ -200,7 +200,7 @@ static void reference(const synth_cohort *c, size_t pi, const synth_trial *t, re
         for (size_t i = 0; i < NQ; i++)
             qdd[i] = (qd[g * NQ + i] - qd[f * NQ + i]) * 250.0 * (g > f ? 1.0 : -1.0);
         dyn_lagrange_result r;
-        assert_int_equal(dyn_lagrange_inverse(&m, q + f * NQ, qd + f * NQ, qdd, &r), DYN_LAG_OK);
+        assert_int_equal(dyn_lagrange_inverse(&m, q + f * NQ, qd + f * NQ, qdd, &r), DYN_LAGRANGE_OK);
         for (size_t k = 0; k < NCH; k++) {
             out->force[f * NCH + k] = r.force[k];
             lo[k] = fmin(lo[k], r.force[k]);
@@ -321,12 +321,12 @@ static double check_channel(const ref_trial *ref, const float *analog, size_t st
     assert_non_null(F);
     for (size_t k = 0; k < ns; k++)
         raw[k] = analog[k * stride + col];
-    assert_int_equal(emg_envelope(raw, ns, 0.0, 1.0, 1.0, WINDOW, spf, n, env), EMG_OK);
+    assert_int_equal(sim_emg_envelope(raw, ns, 0.0, 1.0, 1.0, WINDOW, spf, n, env), SIM_EMG_OK);
     for (size_t f = 0; f < n; f++)
         F[f] = ref->force[f * NCH + ch];
     smooth_activation(ref->act, n, ch, spf, WINDOW, s);
     double r;
-    assert_int_equal(emg_pearson(env, F, n, &r, NULL), EMG_OK);
+    assert_int_equal(sim_emg_pearson(env, F, n, &r, NULL), SIM_EMG_OK);
     double sigma = carrier_sigma(WINDOW, spf), ms = mean_of(s, n), ms2 = 0;
     for (size_t f = 0; f < n; f++)
         ms2 += s[f] * s[f] / (double)n;

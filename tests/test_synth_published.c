@@ -122,14 +122,14 @@ static size_t col_of(const compute_dyn_columns *c, const char *name)
 static double hand_speed(const compute_dyn_trial *t, size_t f)
 {
     dyn_newton_result nr;
-    const size_t n = DYN_ARM_NCOORD;
+    const size_t n = DYN_MODEL_ARM_NCOORD;
     assert_true(t->valid[f]);
     assert_int_equal(dyn_newton_inverse(&t->model, t->q + f * n, t->qd + f * n, t->qdd + f * n, &nr), DYN_NEWTON_OK);
     const double L7 = t->arm.hand_length;
     double r[3], v[3];
     for (int i = 0; i < 3; i++)
-        r[i] = -L7 * nr.rot[DYN_ARM_HAND][i][2];
-    const double *w = nr.omega[DYN_ARM_HAND], *o = nr.origin_vel[DYN_ARM_HAND];
+        r[i] = -L7 * nr.rot[DYN_MODEL_ARM_HAND][i][2];
+    const double *w = nr.omega[DYN_MODEL_ARM_HAND], *o = nr.origin_vel[DYN_MODEL_ARM_HAND];
     v[0] = o[0] + w[1] * r[2] - w[2] * r[1];
     v[1] = o[1] + w[2] * r[0] - w[0] * r[2];
     v[2] = o[2] + w[0] * r[1] - w[1] * r[0];

@@ -1,5 +1,5 @@
--- curve_store.sql - the statements `pitchlab curve` (src/fit/curve_fit.c) stores a run with, in
--- this order: curve, curve_point, curve_cluster.  src/fit/curve_fit.c prepares them one after the
+-- curve_store.sql - the statements `pitchlab curve` (src/fit/fit_curve.c) stores a run with, in
+-- this order: curve, curve_point, curve_cluster.  src/fit/fit_curve.c prepares them one after the
 -- other, so their order and parameter numbers are its interface; it runs them in one
 -- transaction.
 

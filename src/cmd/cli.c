@@ -6,9 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-const struct cli_command *cli_find(const char *name)
+const struct cmd_cli_command *cmd_cli_find(const char *name)
 {
-    for (const struct cli_command *c = cli_commands; c->name; c++)
+    for (const struct cmd_cli_command *c = cmd_cli_commands; c->name; c++)
         if (strcmp(c->name, name) == 0)
             return c;
     return NULL;
@@ -21,7 +21,7 @@ static void remove_args(int *argc, char **argv, int at, int n)
     *argc -= n;
 }
 
-int cli_take_value(int *argc, char **argv, const char *name, const char **value, pl_err *err)
+int cmd_cli_take_value(int *argc, char **argv, const char *name, const char **value, pl_err *err)
 {
     size_t len = strlen(name);
     for (int i = 1; i < *argc; i++) {
@@ -47,7 +47,7 @@ int cli_take_value(int *argc, char **argv, const char *name, const char **value,
     return 0;
 }
 
-int cli_take_flag(int *argc, char **argv, const char *name)
+int cmd_cli_take_flag(int *argc, char **argv, const char *name)
 {
     for (int i = 1; i < *argc; i++) {
         if (strcmp(argv[i], "--") == 0)
@@ -60,7 +60,7 @@ int cli_take_flag(int *argc, char **argv, const char *name)
     return 0;
 }
 
-int cli_no_more_options(int argc, char **argv, const char *cmd, pl_err *err)
+int cmd_cli_no_more_options(int argc, char **argv, const char *cmd, pl_err *err)
 {
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--") == 0)
@@ -71,7 +71,7 @@ int cli_no_more_options(int argc, char **argv, const char *cmd, pl_err *err)
     return PL_OK;
 }
 
-void cli_end_options(int *argc, char **argv)
+void cmd_cli_end_options(int *argc, char **argv)
 {
     for (int i = 1; i < *argc; i++)
         if (strcmp(argv[i], "--") == 0) {
@@ -80,7 +80,7 @@ void cli_end_options(int *argc, char **argv)
         }
 }
 
-int cli_parse_id(const char *opt, const char *text, long long *id, pl_err *err)
+int cmd_cli_parse_id(const char *opt, const char *text, long long *id, pl_err *err)
 {
     char *end;
     long long v = strtoll(text, &end, 10);
@@ -90,7 +90,7 @@ int cli_parse_id(const char *opt, const char *text, long long *id, pl_err *err)
     return PL_OK;
 }
 
-int cli_parse_double(const char *opt, const char *text, double *x, pl_err *err)
+int cmd_cli_parse_double(const char *opt, const char *text, double *x, pl_err *err)
 {
     char *end;
     double v = strtod(text, &end);
@@ -100,7 +100,7 @@ int cli_parse_double(const char *opt, const char *text, double *x, pl_err *err)
     return PL_OK;
 }
 
-int cli_parse_size(const char *opt, const char *text, size_t *x, pl_err *err)
+int cmd_cli_parse_size(const char *opt, const char *text, size_t *x, pl_err *err)
 {
     char *end;
     long long v = strtoll(text, &end, 10);
@@ -110,17 +110,17 @@ int cli_parse_size(const char *opt, const char *text, size_t *x, pl_err *err)
     return PL_OK;
 }
 
-int cli_parse_jobs(const char *opt, const char *text, int *jobs, pl_err *err)
+int cmd_cli_parse_jobs(const char *opt, const char *text, int *jobs, pl_err *err)
 {
     char *end;
     long v = strtol(text, &end, 10);
-    if (*end || end == text || v < 1 || v > CLI_MAX_JOBS)
-        return pl_fail(err, PL_EUSAGE, "%s takes a number from 1 to %d, not \"%s\"", opt, CLI_MAX_JOBS, text);
+    if (*end || end == text || v < 1 || v > CMD_CLI_MAX_JOBS)
+        return pl_fail(err, PL_EUSAGE, "%s takes a number from 1 to %d, not \"%s\"", opt, CMD_CLI_MAX_JOBS, text);
     *jobs = (int)v;
     return PL_OK;
 }
 
-int cli_parse_shard(const char *opt, const char *text, shard_spec *shard, pl_err *err)
+int cmd_cli_parse_shard(const char *opt, const char *text, shard_spec *shard, pl_err *err)
 {
     if (!text || shard_parse(text, shard) != 0)
         return pl_fail(err, PL_EUSAGE, "%s takes K/N with 1 <= K <= N <= %u (the K-th of N partitions), not \"%s\"",
@@ -128,10 +128,10 @@ int cli_parse_shard(const char *opt, const char *text, shard_spec *shard, pl_err
     return PL_OK;
 }
 
-int cmd_help(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_help(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     if (argc > 1) {
-        const struct cli_command *c = cli_find(argv[1]);
+        const struct cmd_cli_command *c = cmd_cli_find(argv[1]);
         if (!c)
             return pl_fail(err, PL_EUSAGE, "no command %s (see: pitchlab help)", argv[1]);
         fputs(c->usage, ctx->out);
@@ -140,7 +140,7 @@ int cmd_help(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     fputs("pitchlab - biomechanics of baseball pitching, from C3D files to mixed models\n\n"
           "usage: pitchlab COMMAND [--db PATH] [ARGS...]\n\n"
           "commands:\n", ctx->out);
-    for (const struct cli_command *c = cli_commands; c->name; c++)
+    for (const struct cmd_cli_command *c = cmd_cli_commands; c->name; c++)
         fprintf(ctx->out, "  %-10s %s\n", c->name, c->summary);
     fputs("\nThe database is --db PATH, else $PITCHLAB_DB, else ./pitchlab.db.\n"
           "pitchlab help COMMAND (or COMMAND alone) prints its usage with an example.\n", ctx->out);

@@ -9,40 +9,40 @@
 #include "cmd/cli.h"
 #include "base/db.h"
 
-int cmd_c3d(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_c3d(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     if (argc < 2) {
-        fputs(cli_find("c3d")->usage, ctx->out);
+        fputs(cmd_cli_find("c3d")->usage, ctx->out);
         return PL_EUSAGE;
     }
     if (!strcmp(argv[1], "write-events")) {
         const char *trial = NULL, *outpath = NULL;
-        if (cli_take_value(&argc, argv, "--trial", &trial, err) < 0 ||
-            cli_take_value(&argc, argv, "--out", &outpath, err) < 0)
+        if (cmd_cli_take_value(&argc, argv, "--trial", &trial, err) < 0 ||
+            cmd_cli_take_value(&argc, argv, "--out", &outpath, err) < 0)
             return PL_EUSAGE;
-        int rc = cli_no_more_options(argc, argv, "c3d", err);
+        int rc = cmd_cli_no_more_options(argc, argv, "c3d", err);
         if (rc)
             return rc;
         if (argc != 2 || !trial || !outpath)
             return pl_fail(err, PL_EUSAGE, "c3d write-events takes --trial ID --out FILE.c3d (see: pitchlab help c3d)");
         long long id;
-        if ((rc = cli_parse_id("--trial", trial, &id, err)))
+        if ((rc = cmd_cli_parse_id("--trial", trial, &id, err)))
             return rc;
         sqlite3 *db;
         if ((rc = db_open(db_default_path(ctx->db_path), 0, &db, err)))
             return rc;
         size_t n = 0;
-        rc = c3d_events_write(db, id, outpath, &n, err);
+        rc = ingest_c3d_events_write(db, id, outpath, &n, err);
         db_close(db);
         if (!rc)
             fprintf(ctx->out, "%s: %zu pitch events written\n", outpath, n);
         return rc;
     }
-    int json = cli_take_flag(&argc, argv, "--json");
-    int rc = cli_no_more_options(argc, argv, "c3d", err);
+    int json = cmd_cli_take_flag(&argc, argv, "--json");
+    int rc = cmd_cli_no_more_options(argc, argv, "c3d", err);
     if (rc)
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     if (strcmp(argv[1], "dump") != 0 || argc != 3)
         return pl_fail(err, PL_EUSAGE, "c3d takes `dump FILE [--json]` or `write-events --trial ID --out FILE` (see: pitchlab help c3d)");
     const char *path = argv[2];

@@ -66,7 +66,7 @@ static int invariants(sqlite3 *db, const char *path, int *checked, pl_err *err)
     return PL_OK;
 }
 
-static int list_warnings(cli_ctx *ctx, sqlite3 *db, size_t *n_warned, size_t *n_damaged, pl_err *err)
+static int list_warnings(cmd_cli_ctx *ctx, sqlite3 *db, size_t *n_warned, size_t *n_damaged, pl_err *err)
 {
     sqlite3_stmt *st;
     int rc = db_prepare(db, db_query_text("sql/queries/check_warnings.sql"), &st, err);
@@ -93,12 +93,12 @@ static int list_warnings(cli_ctx *ctx, sqlite3 *db, size_t *n_warned, size_t *n_
     return rc;
 }
 
-int cmd_check(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_check(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
-    int rc = cli_no_more_options(argc, argv, "check", err);
+    int rc = cmd_cli_no_more_options(argc, argv, "check", err);
     if (rc)
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     if (argc > 1)
         return pl_fail(err, PL_EUSAGE, "check takes no arguments; the database is --db PATH (see: pitchlab help check)");
     const char *path = db_default_path(ctx->db_path);

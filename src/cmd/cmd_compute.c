@@ -21,11 +21,11 @@ static int parse_options(int argc, char **argv, compute_options *co, pl_err *err
 {
     const char *trial = NULL, *jobs = NULL, *model = NULL, *shard = NULL;
     memset(co, 0, sizeof *co);
-    co->force = cli_take_flag(&argc, argv, "--force");
-    if (cli_take_value(&argc, argv, "--trial", &trial, err) < 0 || cli_take_value(&argc, argv, "--jobs", &jobs, err) < 0 ||
-        cli_take_value(&argc, argv, "--model", &model, err) < 0 || cli_take_value(&argc, argv, "--shard", &shard, err) < 0)
+    co->force = cmd_cli_take_flag(&argc, argv, "--force");
+    if (cmd_cli_take_value(&argc, argv, "--trial", &trial, err) < 0 || cmd_cli_take_value(&argc, argv, "--jobs", &jobs, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--model", &model, err) < 0 || cmd_cli_take_value(&argc, argv, "--shard", &shard, err) < 0)
         return PL_EUSAGE;
-    if (shard && cli_parse_shard("--shard", shard, &co->shard, err))
+    if (shard && cmd_cli_parse_shard("--shard", shard, &co->shard, err))
         return PL_EUSAGE;
     if (!model || !strcmp(model, "lagrange"))
         co->models = COMPUTE_DYN_LAGRANGE;
@@ -37,20 +37,20 @@ static int parse_options(int argc, char **argv, compute_options *co, pl_err *err
         co->models = 0;
     else
         return pl_fail(err, PL_EUSAGE, "--model takes lagrange, newton, both or none, not \"%s\"", model);
-    int rc = cli_no_more_options(argc, argv, "compute", err);
+    int rc = cmd_cli_no_more_options(argc, argv, "compute", err);
     if (rc)
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     if (argc > 1)
         return pl_fail(err, PL_EUSAGE, "compute takes no arguments, not \"%s\" (see: pitchlab help compute)", argv[1]);
-    if (trial && (rc = cli_parse_id("--trial", trial, &co->trial_id, err)))
+    if (trial && (rc = cmd_cli_parse_id("--trial", trial, &co->trial_id, err)))
         return rc;
-    if (jobs && (rc = cli_parse_jobs("--jobs", jobs, &co->jobs, err)))
+    if (jobs && (rc = cmd_cli_parse_jobs("--jobs", jobs, &co->jobs, err)))
         return rc;
     return PL_OK;
 }
 
-static int run_kinematics(cli_ctx *ctx, sqlite3 *db, const compute_options *co, pl_err *err)
+static int run_kinematics(cmd_cli_ctx *ctx, sqlite3 *db, const compute_options *co, pl_err *err)
 {
     compute_kin_options o = {.trial_id = co->trial_id, .force = co->force, .jobs = co->jobs, .msg = ctx->msg,
                              .progress = 1, .shard = co->shard};
@@ -62,7 +62,7 @@ static int run_kinematics(cli_ctx *ctx, sqlite3 *db, const compute_options *co, 
     return rc;
 }
 
-static int run_dynamics(cli_ctx *ctx, sqlite3 *db, const compute_options *co, pl_err *err)
+static int run_dynamics(cmd_cli_ctx *ctx, sqlite3 *db, const compute_options *co, pl_err *err)
 {
     compute_dyn_options o = {.models = co->models, .trial_id = co->trial_id, .force = co->force, .jobs = co->jobs,
                              .msg = ctx->msg, .shard = co->shard,
@@ -78,7 +78,7 @@ static int run_dynamics(cli_ctx *ctx, sqlite3 *db, const compute_options *co, pl
     return rc;
 }
 
-int cmd_compute(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_compute(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     compute_options co;
     int rc = parse_options(argc, argv, &co, err);

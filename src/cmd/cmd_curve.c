@@ -1,19 +1,19 @@
 /* cmd_curve.c - `pitchlab curve`: mixed models over the pitch cycle (the stage is
- * curve_fit.h).  Prints the t curve's summary (smoothness, thresholds, clusters and the
+ * fit_curve.h).  Prints the t curve's summary (smoothness, thresholds, clusters and the
  * points where |t| passes the threshold) or, with --json, the object of
- * curve_fit_result_json. */
+ * fit_curve_result_json. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cmd/cli.h"
-#include "fit/curve_fit.h"
+#include "fit/fit_curve.h"
 #include "base/db.h"
 
-static void print_result(FILE *f, const curve_fit_result *r)
+static void print_result(FILE *f, const fit_curve_result *r)
 {
-    const curve_result *c = r->res;
+    const stats_curve_result *c = r->res;
     fprintf(f, "curve %lld%s%s%s: %s  contrast %s  (from %s)\n", r->id, r->label ? " \"" : "", r->label ? r->label : "",
             r->label ? "\"" : "", r->formula, r->contrast, r->view);
     fprintf(f, "%s fits at %zu points, %zu curves, %zu rows used, %zu dropped (NULL)\n",
@@ -30,7 +30,7 @@ static void print_result(FILE *f, const curve_fit_result *r)
     if (c->nclusters)
         fprintf(f, " %10s %10s %12s %5s %10s\n", "start %", "end %", "extent %", "sign", "p");
     for (size_t k = 0; k < c->nclusters; k++) {
-        const curve_cluster *cl = &c->clusters[k];
+        const stats_curve_cluster *cl = &c->clusters[k];
         fprintf(f, " %10.2f %10.2f %12.2f %5s %10.3g\n", cl->start_pct, cl->end_pct, cl->extent_pct,
                 cl->sign > 0 ? "+" : "-", cl->p);
     }
@@ -39,61 +39,61 @@ static void print_result(FILE *f, const curve_fit_result *r)
         if (c->nclusters_perm)
             fprintf(f, " %10s %10s %12s %5s %10s\n", "start %", "end %", "extent %", "sign", "p");
         for (size_t k = 0; k < c->nclusters_perm; k++) {
-            const curve_cluster *cl = &c->clusters_perm[k];
+            const stats_curve_cluster *cl = &c->clusters_perm[k];
             fprintf(f, " %10.2f %10.2f %12.2f %5s %10.3g\n", cl->start_pct, cl->end_pct, cl->extent_pct,
                     cl->sign > 0 ? "+" : "-", cl->p);
         }
     }
     fprintf(f, "\n %6s %12s %10s %8s %9s %10s\n", "pct", "estimate", "SE", "df", "t", "p");
     for (size_t q = 0; q < c->npoints; q++) {
-        const curve_point *p = &c->points[q];
+        const stats_curve_point *p = &c->points[q];
         fprintf(f, " %6.1f %12.5g %10.4g %8.4g %9.4f %10.3g%s\n", p->pct, p->estimate, p->se, p->df, p->t, p->p,
                 fabs(p->t) > c->threshold_rft && (r->two_tailed || p->t > 0) ? "  > RFT" : "");
     }
 }
 
-int cmd_curve(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_curve(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
-    curve_fit_options o;
-    curve_fit_options_default(&o);
+    fit_curve_options o;
+    fit_curve_options_default(&o);
     const char *view = NULL, *outcome = NULL, *rhs = NULL, *contrast = NULL, *perm = NULL, *seed = NULL,
                *alpha = NULL, *jobs = NULL;
     int rc = PL_OK;
-    if (cli_take_value(&argc, argv, "--view", &view, err) < 0 || cli_take_value(&argc, argv, "--outcome", &outcome, err) < 0 ||
-        cli_take_value(&argc, argv, "--formula", &rhs, err) < 0 ||
-        cli_take_value(&argc, argv, "--contrast", &contrast, err) < 0 || cli_take_value(&argc, argv, "--perm", &perm, err) < 0 ||
-        cli_take_value(&argc, argv, "--seed", &seed, err) < 0 || cli_take_value(&argc, argv, "--alpha", &alpha, err) < 0 ||
-        cli_take_value(&argc, argv, "--factor", &o.factor, err) < 0 || cli_take_value(&argc, argv, "--name", &o.label, err) < 0 ||
-        cli_take_value(&argc, argv, "--jobs", &jobs, err) < 0)
+    if (cmd_cli_take_value(&argc, argv, "--view", &view, err) < 0 || cmd_cli_take_value(&argc, argv, "--outcome", &outcome, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--formula", &rhs, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--contrast", &contrast, err) < 0 || cmd_cli_take_value(&argc, argv, "--perm", &perm, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--seed", &seed, err) < 0 || cmd_cli_take_value(&argc, argv, "--alpha", &alpha, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--factor", &o.factor, err) < 0 || cmd_cli_take_value(&argc, argv, "--name", &o.label, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--jobs", &jobs, err) < 0)
         rc = PL_EUSAGE;
-    int json = cli_take_flag(&argc, argv, "--json");
-    o.two_tailed = !cli_take_flag(&argc, argv, "--one-tailed");
-    o.reml = !cli_take_flag(&argc, argv, "--ml");
+    int json = cmd_cli_take_flag(&argc, argv, "--json");
+    o.two_tailed = !cmd_cli_take_flag(&argc, argv, "--one-tailed");
+    o.reml = !cmd_cli_take_flag(&argc, argv, "--ml");
     if (!rc)
-        rc = cli_no_more_options(argc, argv, "curve", err);
+        rc = cmd_cli_no_more_options(argc, argv, "curve", err);
     if (!rc && argc > 1)
         rc = pl_fail(err, PL_EUSAGE, "curve takes no argument \"%s\" (see: pitchlab help curve)", argv[1]);
     if (!rc && (!view || !outcome || !rhs || !contrast))
         rc = pl_fail(err, PL_EUSAGE, "curve needs --view, --outcome, --formula and --contrast (see: pitchlab help curve)");
     size_t n;
     if (!rc && perm)
-        rc = cli_parse_size("--perm", perm, &o.nperm, err);
-    if (!rc && seed && !(rc = cli_parse_size("--seed", seed, &n, err)))
+        rc = cmd_cli_parse_size("--perm", perm, &o.nperm, err);
+    if (!rc && seed && !(rc = cmd_cli_parse_size("--seed", seed, &n, err)))
         o.seed = (uint64_t)n;
     if (!rc && alpha)
-        rc = cli_parse_double("--alpha", alpha, &o.alpha, err);
+        rc = cmd_cli_parse_double("--alpha", alpha, &o.alpha, err);
     if (!rc && jobs)
-        rc = cli_parse_jobs("--jobs", jobs, &o.jobs, err);
+        rc = cmd_cli_parse_jobs("--jobs", jobs, &o.jobs, err);
     sqlite3 *db = NULL;
     if (!rc)
         rc = db_open(db_default_path(ctx->db_path), DB_OPEN_CREATE, &db, err);
-    curve_fit_result *r = NULL;
+    fit_curve_result *r = NULL;
     if (!rc)
-        rc = curve_fit_run(db, view, outcome, rhs, contrast, &o, &r, err);
+        rc = fit_curve_run(db, view, outcome, rhs, contrast, &o, &r, err);
     if (!rc && json) {
         sbuf b;
         sbuf_init(&b);
-        curve_fit_result_json(r, &b);
+        fit_curve_result_json(r, &b);
         if (sbuf_failed(&b))
             rc = pl_fail(err, PL_ENOMEM, "out of memory writing JSON");
         else
@@ -108,7 +108,7 @@ int cmd_curve(cli_ctx *ctx, int argc, char **argv, pl_err *err)
                     r->res->points[q].pct);
             break;
         }
-    curve_fit_result_free(r);
+    fit_curve_result_free(r);
     db_close(db);
     return rc;
 }

@@ -8,12 +8,12 @@
 #include "cmd/cli.h"
 #include "base/db.h"
 
-int cmd_init(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_init(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
-    int rc = cli_no_more_options(argc, argv, "init", err);
+    int rc = cmd_cli_no_more_options(argc, argv, "init", err);
     if (rc)
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     if (argc > 1)
         return pl_fail(err, PL_EUSAGE, "init takes no arguments; the path is --db PATH (see: pitchlab help init)");
     const char *path = db_default_path(ctx->db_path);
@@ -26,7 +26,7 @@ int cmd_init(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     return PL_OK;
 }
 
-static int param_list(cli_ctx *ctx, sqlite3 *db, pl_err *err)
+static int param_list(cmd_cli_ctx *ctx, sqlite3 *db, pl_err *err)
 {
     sqlite3_stmt *st;
     int rc = db_prepare(db,
@@ -43,7 +43,7 @@ static int param_list(cli_ctx *ctx, sqlite3 *db, pl_err *err)
     return PL_OK;
 }
 
-static int param_set(cli_ctx *ctx, sqlite3 *db, const char *name, const char *text, pl_err *err)
+static int param_set(cmd_cli_ctx *ctx, sqlite3 *db, const char *name, const char *text, pl_err *err)
 {
     sqlite3_stmt *st;
     int rc = db_prepare(db, "SELECT value IS NOT NULL FROM model_param WHERE name = ?1", &st, err);
@@ -85,17 +85,17 @@ static int param_set(cli_ctx *ctx, sqlite3 *db, const char *name, const char *te
     return rc;
 }
 
-int cmd_param(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_param(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
-    const struct cli_command *self = cli_find("param");
+    const struct cmd_cli_command *self = cmd_cli_find("param");
     if (argc < 2) {
         fputs(self->usage, ctx->out);
         return PL_EUSAGE;
     }
-    int rc = cli_no_more_options(argc, argv, "param", err);
+    int rc = cmd_cli_no_more_options(argc, argv, "param", err);
     if (rc)
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     int list = strcmp(argv[1], "list") == 0 && argc == 2;
     int set = strcmp(argv[1], "set") == 0 && argc == 4;
     if (!list && !set)
@@ -132,7 +132,7 @@ static void print_csv_field(FILE *out, const char *s)
     fputc('"', out);
 }
 
-static int run_statements(cli_ctx *ctx, sqlite3 *db, const char *sql, const char *file, pl_err *err)
+static int run_statements(cmd_cli_ctx *ctx, sqlite3 *db, const char *sql, const char *file, pl_err *err)
 {
     const char *tail = sql;
     while (*tail) {
@@ -173,16 +173,16 @@ static int run_statements(cli_ctx *ctx, sqlite3 *db, const char *sql, const char
     return PL_OK;
 }
 
-int cmd_sql(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_sql(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     if (argc < 2) {
-        fputs(cli_find("sql")->usage, ctx->out);
+        fputs(cmd_cli_find("sql")->usage, ctx->out);
         return PL_EUSAGE;
     }
-    int rc = cli_no_more_options(argc, argv, "sql", err);
+    int rc = cmd_cli_no_more_options(argc, argv, "sql", err);
     if (rc)
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     if (argc != 2)
         return pl_fail(err, PL_EUSAGE, "sql takes one file (see: pitchlab help sql)");
     FILE *f = fopen(argv[1], "rb");

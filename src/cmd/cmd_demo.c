@@ -22,7 +22,7 @@
 #include "report.h"
 #include "synth/synth.h"
 
-static int synth_step(cli_ctx *ctx, const char *dir, int full, pl_err *err)
+static int synth_step(cmd_cli_ctx *ctx, const char *dir, int full, pl_err *err)
 {
     synth_options o;
     synth_options_default(&o);
@@ -51,7 +51,7 @@ static int synth_step(cli_ctx *ctx, const char *dir, int full, pl_err *err)
     return rc;
 }
 
-static int import_step(cli_ctx *ctx, sqlite3 *db, const char *dir, pl_err *err)
+static int import_step(cmd_cli_ctx *ctx, sqlite3 *db, const char *dir, pl_err *err)
 {
     char csv[4096];
     size_t n;
@@ -75,7 +75,7 @@ static int import_step(cli_ctx *ctx, sqlite3 *db, const char *dir, pl_err *err)
     return rc;
 }
 
-static int compute_step(cli_ctx *ctx, sqlite3 *db, pl_err *err)
+static int compute_step(cmd_cli_ctx *ctx, sqlite3 *db, pl_err *err)
 {
     compute_kin_options ko = {.msg = ctx->msg, .progress = 1};
     compute_kin_stats ks;
@@ -97,7 +97,7 @@ static int compute_step(cli_ctx *ctx, sqlite3 *db, pl_err *err)
 }
 
 /* The report's fits, once. */
-static int plan_step(cli_ctx *ctx, sqlite3 *db, pl_err *err)
+static int plan_step(cmd_cli_ctx *ctx, sqlite3 *db, pl_err *err)
 {
     fit_plan_step *steps = calloc(FIT_PLAN_MAX_STEPS, sizeof *steps);
     if (!steps)
@@ -121,7 +121,7 @@ static int plan_step(cli_ctx *ctx, sqlite3 *db, pl_err *err)
  * EMG, for Tables 7 and 8 (`pitchlab simulate`, `pitchlab emg` do the same per trial). */
 #define DEMO_EXPLORE_TRIALS 3
 
-static int explore_step(cli_ctx *ctx, sqlite3 *db, pl_err *err)
+static int explore_step(cmd_cli_ctx *ctx, sqlite3 *db, pl_err *err)
 {
     sqlite3_stmt *st;
     /* A demo run again on its folder adds no second copy of these runs. */
@@ -146,13 +146,13 @@ static int explore_step(cli_ctx *ctx, sqlite3 *db, pl_err *err)
     for (size_t i = 0; i < n; i++) {
         pl_err e;
         pl_clear(&e);
-        explore_sim_opts so = {.trial_id = ids[i], .free_coords = "elbow_flexion", .rtol = NAN, .atol = NAN, .store = 1};
-        explore_sim_result *sr = NULL;
+        explore_simulate_opts so = {.trial_id = ids[i], .free_coords = "elbow_flexion", .rtol = NAN, .atol = NAN, .store = 1};
+        explore_simulate_result *sr = NULL;
         if (done_sim[i] || explore_simulate(db, &so, &sr, &e) == PL_OK)
             sims++;
         else
             fprintf(ctx->msg, "pitchlab: demo: simulation of trial %lld: %s\n", ids[i], e.msg);
-        explore_sim_free(sr);
+        explore_simulate_free(sr);
         pl_clear(&e);
         explore_emg_opts eo = {.trial_id = ids[i], .gain = NAN, .store = 1};
         explore_emg_result *er = NULL;
@@ -167,16 +167,16 @@ static int explore_step(cli_ctx *ctx, sqlite3 *db, pl_err *err)
     return PL_OK;
 }
 
-int cmd_demo(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_demo(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     const char *dir = NULL;
-    if (cli_take_value(&argc, argv, "--dir", &dir, err) < 0)
+    if (cmd_cli_take_value(&argc, argv, "--dir", &dir, err) < 0)
         return PL_EUSAGE;
-    int full = cli_take_flag(&argc, argv, "--full");
-    int rc = cli_no_more_options(argc, argv, "demo", err);
+    int full = cmd_cli_take_flag(&argc, argv, "--full");
+    int rc = cmd_cli_no_more_options(argc, argv, "demo", err);
     if (rc)
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     if (argc > 1)
         return pl_fail(err, PL_EUSAGE, "demo takes only --dir DIR, --full and --db (see: pitchlab help demo)");
     if (!dir)

@@ -18,7 +18,7 @@
 static int take(int *argc, char **argv, const char *name, const char **v, pl_err *err)
 {
     *v = NULL;
-    return cli_take_value(argc, argv, name, v, err) < 0 ? PL_EUSAGE : PL_OK;
+    return cmd_cli_take_value(argc, argv, name, v, err) < 0 ? PL_EUSAGE : PL_OK;
 }
 
 /* Every occurrence of a repeatable option, in order. */
@@ -27,7 +27,7 @@ static int take_all(int *argc, char **argv, const char *name, const char **v, si
     *n = 0;
     for (;;) {
         const char *x = NULL;
-        int r = cli_take_value(argc, argv, name, &x, err);
+        int r = cmd_cli_take_value(argc, argv, name, &x, err);
         if (r < 0)
             return PL_EUSAGE;
         if (r == 0)
@@ -41,10 +41,10 @@ static int take_all(int *argc, char **argv, const char *name, const char **v, si
 /* The checks every explorer command ends its parsing with. */
 static int finish(int argc, char **argv, const char *cmd, const char *trial, pl_err *err)
 {
-    int rc = cli_no_more_options(argc, argv, cmd, err);
+    int rc = cmd_cli_no_more_options(argc, argv, cmd, err);
     if (rc)
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     if (argc > 1)
         return pl_fail(err, PL_EUSAGE, "%s takes no arguments, not \"%s\" (see: pitchlab help %s)", cmd, argv[1], cmd);
     if (!trial)
@@ -90,11 +90,11 @@ static void text_number(FILE *out, const char *fmt, double v)
 
 /* ---- whatif --------------------------------------------------------------------------------- */
 
-int cmd_whatif(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_whatif(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     const char *trial, *save, *set_name, *changes[EXPLORE_MAX_CHANGES];
     size_t nchange = 0;
-    int json = cli_take_flag(&argc, argv, "--json");
+    int json = cmd_cli_take_flag(&argc, argv, "--json");
     int rc = take(&argc, argv, "--trial", &trial, err);
     if (!rc)
         rc = take(&argc, argv, "--save", &save, err);
@@ -108,7 +108,7 @@ int cmd_whatif(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         rc = pl_fail(err, PL_EUSAGE, "whatif needs at least one --set CHANGE, e.g. --set 'trunk_lean+=10deg'");
     explore_whatif_opts o = {.changes = changes, .nchange = nchange, .muscle_set = set_name, .save_name = save};
     if (!rc)
-        rc = cli_parse_id("--trial", trial, &o.trial_id, err);
+        rc = cmd_cli_parse_id("--trial", trial, &o.trial_id, err);
     if (rc)
         return rc;
     sqlite3 *db;
@@ -149,7 +149,7 @@ int cmd_whatif(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         fprintf(out, "\n%-40s %12s %12s %12s\n", "peak moment (N m; N for trunk_x/y/z)", "baseline", "changed",
                 "difference");
         for (size_t k = 0; k < r->npeak; k++) {
-            const explore_peak *p = &r->peaks[k];
+            const explore_whatif_peak *p = &r->peaks[k];
             fprintf(out, "%-40s ", p->quantity);
             text_number(out, "%12.3f", p->baseline);
             fputc(' ', out);
@@ -174,13 +174,13 @@ static int frames_opt(const char *text, size_t *from, size_t *to, pl_err *err)
     return text ? explore_parse_frames(text, from, to, err) : PL_OK;
 }
 
-int cmd_simulate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_simulate(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     const char *trial, *free_c, *lock, *mass_lb, *mass_kg, *rtol, *atol, *stepper, *steps, *set_name, *frames, *q0,
         *qd0;
     const char *sw[EXPLORE_MAX_SWITCHES];
     size_t nsw = 0;
-    int json = cli_take_flag(&argc, argv, "--json");
+    int json = cmd_cli_take_flag(&argc, argv, "--json");
     struct { const char *name; const char **v; } opt[] = {
         {"--trial", &trial}, {"--free", &free_c}, {"--lock", &lock}, {"--mass-lb", &mass_lb},
         {"--mass-kg", &mass_kg}, {"--rtol", &rtol}, {"--atol", &atol}, {"--stepper", &stepper},
@@ -194,25 +194,25 @@ int cmd_simulate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         rc = take_all(&argc, argv, "--switch", sw, EXPLORE_MAX_SWITCHES, &nsw, err);
     if (!rc)
         rc = finish(argc, argv, "simulate", trial, err);
-    explore_sim_opts o = {.free_coords = free_c, .locked_coords = lock, .switches = sw, .nswitch = nsw,
+    explore_simulate_opts o = {.free_coords = free_c, .locked_coords = lock, .switches = sw, .nswitch = nsw,
                           .rtol = NAN, .atol = NAN, .stepper = stepper, .muscle_set = set_name, .initial_q = q0,
                           .initial_qdot = qd0, .store = 1};
     if (!rc)
-        rc = cli_parse_id("--trial", trial, &o.trial_id, err);
+        rc = cmd_cli_parse_id("--trial", trial, &o.trial_id, err);
     if (!rc && !free_c)
         rc = pl_fail(err, PL_EUSAGE, "simulate needs --free COORD[,COORD...], e.g. --free elbow_flexion");
     if (!rc && mass_lb && mass_kg)
         rc = pl_fail(err, PL_EUSAGE, "give --mass-lb or --mass-kg, not both");
-    if (!rc && mass_lb && !(rc = cli_parse_double("--mass-lb", mass_lb, &o.load_mass_kg, err)))
+    if (!rc && mass_lb && !(rc = cmd_cli_parse_double("--mass-lb", mass_lb, &o.load_mass_kg, err)))
         o.load_mass_kg *= LB_KG;
     if (!rc && mass_kg)
-        rc = cli_parse_double("--mass-kg", mass_kg, &o.load_mass_kg, err);
+        rc = cmd_cli_parse_double("--mass-kg", mass_kg, &o.load_mass_kg, err);
     if (!rc && rtol)
-        rc = cli_parse_double("--rtol", rtol, &o.rtol, err);
+        rc = cmd_cli_parse_double("--rtol", rtol, &o.rtol, err);
     if (!rc && atol)
-        rc = cli_parse_double("--atol", atol, &o.atol, err);
+        rc = cmd_cli_parse_double("--atol", atol, &o.atol, err);
     if (!rc && steps)
-        rc = cli_parse_size("--max-steps", steps, &o.max_steps, err);
+        rc = cmd_cli_parse_size("--max-steps", steps, &o.max_steps, err);
     if (!rc)
         rc = frames_opt(frames, &o.frame_from, &o.frame_to, err);
     if (rc)
@@ -220,7 +220,7 @@ int cmd_simulate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     sqlite3 *db;
     if ((rc = db_open(db_default_path(ctx->db_path), DB_OPEN_CREATE, &db, err)))
         return rc;
-    explore_sim_result *r = NULL;
+    explore_simulate_result *r = NULL;
     rc = explore_simulate(db, &o, &r, err);
     db_close(db);
     if (rc)
@@ -232,7 +232,7 @@ int cmd_simulate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         json_array(out, r->time, r->frames);
         fputs(", \"coords\": [", out);
         for (size_t k = 0; k < r->ncoord; k++) {
-            const explore_sim_coord *c = &r->coord[k];
+            const explore_simulate_coord *c = &r->coord[k];
             fprintf(out, "%s{\"coord\": ", k ? ", " : "");
             json_string(out, c->name);
             fputs(", \"pearson_r\": ", out);
@@ -251,7 +251,7 @@ int cmd_simulate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
                 r->frame_from, r->frame_to - 1, r->frames);
         fprintf(out, "%-26s %10s %14s\n", "free coordinate", "Pearson r", "RMS error");
         for (size_t k = 0; k < r->ncoord; k++) {
-            const explore_sim_coord *c = &r->coord[k];
+            const explore_simulate_coord *c = &r->coord[k];
             int trans = !strncmp(c->name, "trunk_x", 7) || !strncmp(c->name, "trunk_y", 7) ||
                         !strncmp(c->name, "trunk_z", 7);
             fprintf(out, "%-26s %10.4f %10.4f %-3s\n", c->name, c->pearson_r,
@@ -265,13 +265,13 @@ int cmd_simulate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
                 fprintf(out, "switch %zu (%s) never fired\n", k + 1, what);
         }
     }
-    explore_sim_free(r);
+    explore_simulate_free(r);
     return PL_OK;
 }
 
 /* ---- calibrate ------------------------------------------------------------------------------ */
 
-int cmd_calibrate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_calibrate(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     const char *trial, *name, *muscles, *fields, *target, *free_c, *map, *mvc, *window, *factor, *iters, *set_name,
         *frames, *rtol, *atol;
@@ -290,10 +290,10 @@ int cmd_calibrate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         rc = take_all(&argc, argv, "--switch", sw, EXPLORE_MAX_SWITCHES, &nsw, err);
     if (!rc)
         rc = finish(argc, argv, "calibrate", trial, err);
-    explore_cal_opts o = {.name = name, .muscles = muscles, .fields = fields, .free_coords = free_c, .map = map,
+    explore_calibrate_opts o = {.name = name, .muscles = muscles, .fields = fields, .free_coords = free_c, .map = map,
                           .switches = sw, .nswitch = nsw, .rtol = NAN, .atol = NAN, .muscle_set = set_name};
     if (!rc)
-        rc = cli_parse_id("--trial", trial, &o.trial_id, err);
+        rc = cmd_cli_parse_id("--trial", trial, &o.trial_id, err);
     if (!rc && !name)
         rc = pl_fail(err, PL_EUSAGE, "calibrate needs --name SET: the fitted constants are stored under it");
     if (!rc && target && strcmp(target, "motion") && strcmp(target, "emg"))
@@ -304,19 +304,19 @@ int cmd_calibrate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     if (!rc && o.target_emg && free_c)
         rc = pl_fail(err, PL_EUSAGE, "--free belongs to --target motion");
     if (!rc && mvc)
-        rc = cli_parse_id("--mvc-trial", mvc, &o.mvc_trial_id, err);
+        rc = cmd_cli_parse_id("--mvc-trial", mvc, &o.mvc_trial_id, err);
     if (!rc && window)
-        rc = cli_parse_size("--window", window, &o.window, err);
+        rc = cmd_cli_parse_size("--window", window, &o.window, err);
     if (!rc && factor)
-        rc = cli_parse_double("--bound-factor", factor, &o.bound_factor, err);
+        rc = cmd_cli_parse_double("--bound-factor", factor, &o.bound_factor, err);
     if (!rc && factor && !(o.bound_factor > 1))
         rc = pl_fail(err, PL_EUSAGE, "--bound-factor must be > 1, not %s", factor);
     if (!rc && iters)
-        rc = cli_parse_size("--max-iter", iters, &o.max_iter, err);
+        rc = cmd_cli_parse_size("--max-iter", iters, &o.max_iter, err);
     if (!rc && rtol)
-        rc = cli_parse_double("--rtol", rtol, &o.rtol, err);
+        rc = cmd_cli_parse_double("--rtol", rtol, &o.rtol, err);
     if (!rc && atol)
-        rc = cli_parse_double("--atol", atol, &o.atol, err);
+        rc = cmd_cli_parse_double("--atol", atol, &o.atol, err);
     if (!rc)
         rc = frames_opt(frames, &o.frame_from, &o.frame_to, err);
     if (rc)
@@ -324,7 +324,7 @@ int cmd_calibrate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     sqlite3 *db;
     if ((rc = db_open(db_default_path(ctx->db_path), DB_OPEN_CREATE, &db, err)))
         return rc;
-    explore_cal_result *r = NULL;
+    explore_calibrate_result *r = NULL;
     rc = explore_calibrate(db, &o, &r, err);
     db_close(db);
     if (rc)
@@ -343,10 +343,10 @@ int cmd_calibrate(cli_ctx *ctx, int argc, char **argv, pl_err *err)
 
 /* ---- emg ------------------------------------------------------------------------------------ */
 
-int cmd_emg(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_emg(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     const char *trial, *map, *mvc, *window, *gain, *set_name, *frames;
-    int json = cli_take_flag(&argc, argv, "--json");
+    int json = cmd_cli_take_flag(&argc, argv, "--json");
     struct { const char *name; const char **v; } opt[] = {
         {"--trial", &trial}, {"--map", &map}, {"--mvc-trial", &mvc}, {"--window", &window},
         {"--gain", &gain}, {"--muscle-set", &set_name}, {"--frames", &frames},
@@ -358,13 +358,13 @@ int cmd_emg(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         rc = finish(argc, argv, "emg", trial, err);
     explore_emg_opts o = {.map = map, .gain = NAN, .muscle_set = set_name, .store = 1};
     if (!rc)
-        rc = cli_parse_id("--trial", trial, &o.trial_id, err);
+        rc = cmd_cli_parse_id("--trial", trial, &o.trial_id, err);
     if (!rc && mvc)
-        rc = cli_parse_id("--mvc-trial", mvc, &o.mvc_trial_id, err);
+        rc = cmd_cli_parse_id("--mvc-trial", mvc, &o.mvc_trial_id, err);
     if (!rc && window)
-        rc = cli_parse_size("--window", window, &o.window, err);
+        rc = cmd_cli_parse_size("--window", window, &o.window, err);
     if (!rc && gain)
-        rc = cli_parse_double("--gain", gain, &o.gain, err);
+        rc = cmd_cli_parse_double("--gain", gain, &o.gain, err);
     if (!rc)
         rc = frames_opt(frames, &o.frame_from, &o.frame_to, err);
     if (rc)

@@ -32,7 +32,7 @@ static int parse_list(const char *text, long long **ids, size_t *n, pl_err *err)
             return pl_fail(err, PL_EUSAGE, "--trials takes trial ids separated by commas, not \"%s\"", text);
         }
         snprintf(buf, sizeof buf, "%.*s", (int)(e - p), p);
-        int rc = cli_parse_id("--trials", buf, &id, err);
+        int rc = cmd_cli_parse_id("--trials", buf, &id, err);
         if (rc) {
             free(*ids);
             return rc;
@@ -60,23 +60,23 @@ static const char *base_name(const char *path)
     return s ? s + 1 : path;
 }
 
-int cmd_export(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_export(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     const char *trial = NULL, *trials = NULL, *view = NULL, *model = NULL, *format = NULL, *outpath = NULL;
-    int csv = cli_take_flag(&argc, argv, "--csv");
-    int cycle = cli_take_flag(&argc, argv, "--cycle");
-    int all = cli_take_flag(&argc, argv, "--all-columns");
-    if (cli_take_value(&argc, argv, "--trial", &trial, err) < 0 ||
-        cli_take_value(&argc, argv, "--trials", &trials, err) < 0 ||
-        cli_take_value(&argc, argv, "--view", &view, err) < 0 ||
-        cli_take_value(&argc, argv, "--model", &model, err) < 0 ||
-        cli_take_value(&argc, argv, "--format", &format, err) < 0 ||
-        cli_take_value(&argc, argv, "--out", &outpath, err) < 0)
+    int csv = cmd_cli_take_flag(&argc, argv, "--csv");
+    int cycle = cmd_cli_take_flag(&argc, argv, "--cycle");
+    int all = cmd_cli_take_flag(&argc, argv, "--all-columns");
+    if (cmd_cli_take_value(&argc, argv, "--trial", &trial, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--trials", &trials, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--view", &view, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--model", &model, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--format", &format, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--out", &outpath, err) < 0)
         return PL_EUSAGE;
-    int rc = cli_no_more_options(argc, argv, "export", err);
+    int rc = cmd_cli_no_more_options(argc, argv, "export", err);
     if (rc)
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     if (argc > 1)
         return pl_fail(err, PL_EUSAGE, "export takes no arguments, not \"%s\" (see: pitchlab help export)", argv[1]);
     if (!trial && !trials && !view)
@@ -104,7 +104,7 @@ int cmd_export(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     long long one = 0, *ids = NULL;
     size_t n = 0;
     if (trial) {
-        if ((rc = cli_parse_id("--trial", trial, &one, err)))
+        if ((rc = cmd_cli_parse_id("--trial", trial, &one, err)))
             return rc;
     } else if (trials && (rc = parse_list(trials, &ids, &n, err))) {
         return rc;

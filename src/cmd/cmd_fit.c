@@ -36,7 +36,7 @@ static int take_orders(int *argc, char **argv, const char *opt, int many, order_
 {
     const char *v;
     int got;
-    while ((got = cli_take_value(argc, argv, opt, &v, err)) == 1) {
+    while ((got = cmd_cli_take_value(argc, argv, opt, &v, err)) == 1) {
         if (oa->n == CMD_FIT_MAX_ORDERS)
             return pl_fail(err, PL_EUSAGE, "at most %d level orders", CMD_FIT_MAX_ORDERS);
         const char *eq = strchr(v, '=');
@@ -71,20 +71,20 @@ static int take_common(int *argc, char **argv, fit_options *o, order_args *oa, c
 {
     const char *ddf = NULL, *adjust = NULL;
     fit_options_default(o);
-    if (cli_take_value(argc, argv, "--adjust", &adjust, err) < 0)
+    if (cmd_cli_take_value(argc, argv, "--adjust", &adjust, err) < 0)
         return PL_EUSAGE;
-    if (adjust && contrast_adjust_parse(adjust, &o->adjust))
+    if (adjust && stats_contrast_adjust_parse(adjust, &o->adjust))
         return pl_fail(err, PL_EUSAGE, "--adjust takes tukey, bonferroni, holm, sidak or none, not \"%s\"", adjust);
-    if (cli_take_value(argc, argv, "--view", view, err) < 0 || cli_take_value(argc, argv, "--ddf", &ddf, err) < 0 ||
-        cli_take_value(argc, argv, "--name", &o->label, err) < 0)
+    if (cmd_cli_take_value(argc, argv, "--view", view, err) < 0 || cmd_cli_take_value(argc, argv, "--ddf", &ddf, err) < 0 ||
+        cmd_cli_take_value(argc, argv, "--name", &o->label, err) < 0)
         return PL_EUSAGE;
     int rc = take_orders(argc, argv, "--relevel", 0, oa, err);
     if (!rc)
         rc = take_orders(argc, argv, "--levels", 1, oa, err);
     if (rc)
         return rc;
-    o->reml = !cli_take_flag(argc, argv, "--ml");
-    *json = cli_take_flag(argc, argv, "--json");
+    o->reml = !cmd_cli_take_flag(argc, argv, "--ml");
+    *json = cmd_cli_take_flag(argc, argv, "--json");
     if (ddf && fit_ddf_parse(ddf, &o->ddf))
         return pl_fail(err, PL_EUSAGE, "--ddf takes satterthwaite, kenward-roger or containment, not \"%s\"", ddf);
     o->orders = oa->orders;
@@ -213,13 +213,13 @@ static void print_result(FILE *f, const fit_result *r)
                 fputc('\n', f);
             }
             w = name_width(pw->ncontrasts, con_name, pw->contrasts, 8);
-            int extra = pw->adjust != CONTRAST_ADJUST_TUKEY && pw->adjust != CONTRAST_ADJUST_NONE;
+            int extra = pw->adjust != STATS_CONTRAST_ADJUST_TUKEY && pw->adjust != STATS_CONTRAST_ADJUST_NONE;
             char adjname[32];
-            snprintf(adjname, sizeof adjname, "p.%s", contrast_adjust_name(pw->adjust));
+            snprintf(adjname, sizeof adjname, "p.%s", stats_contrast_adjust_name(pw->adjust));
             fprintf(f, "\npairwise contrasts of %s (p: unadjusted; p.tukey: Tukey for %zu means%s%s%s):\n"
                        " %-*s %12s %10s %10s %10s %10s %10s%s%*s\n",
                     pw->factor, pw->nlevels, extra ? "; " : "", extra ? adjname : "",
-                    extra ? (pw->adjust == CONTRAST_ADJUST_SIDAK ? ": Sidak" : pw->adjust == CONTRAST_ADJUST_HOLM ? ": Holm" : ": Bonferroni") : "",
+                    extra ? (pw->adjust == STATS_CONTRAST_ADJUST_SIDAK ? ": Sidak" : pw->adjust == STATS_CONTRAST_ADJUST_HOLM ? ": Holm" : ": Bonferroni") : "",
                     w, "contrast", "estimate", "SE", "df", "t.ratio", "p", "p.tukey", extra ? " " : "", extra ? 10 : 0,
                     extra ? adjname : "");
             for (size_t c = 0; c < pw->ncontrasts; c++) {
@@ -297,7 +297,7 @@ static void print_extras(FILE *f, const fit_result *r)
     }
 }
 
-static int finish(cli_ctx *ctx, const fit_result *r, int json, pl_err *err)
+static int finish(cmd_cli_ctx *ctx, const fit_result *r, int json, pl_err *err)
 {
     if (json) {
         sbuf b;
@@ -320,7 +320,7 @@ static int finish(cli_ctx *ctx, const fit_result *r, int json, pl_err *err)
 }
 
 /* fit --compare NAME1 NAME2 [--json]: the likelihood-ratio test of two stored fits. */
-static int run_lrt(cli_ctx *ctx, const char *name1, const char *name2, int json, pl_err *err)
+static int run_lrt(cmd_cli_ctx *ctx, const char *name1, const char *name2, int json, pl_err *err)
 {
     sqlite3 *db = NULL;
     fit_lrt *t = NULL;
@@ -360,17 +360,17 @@ static int run_lrt(cli_ctx *ctx, const char *name1, const char *name2, int json,
     return rc;
 }
 
-int cmd_fit(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_fit(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     for (int i = 1; i < argc; i++)
         if (!strcmp(argv[i], "--plan"))
             return cmd_fit_plan(ctx, argc, argv, err); /* the study plan: fit_plan.h */
     const char *compare1 = NULL;
-    if (cli_take_value(&argc, argv, "--compare", &compare1, err) < 0)
+    if (cmd_cli_take_value(&argc, argv, "--compare", &compare1, err) < 0)
         return PL_EUSAGE;
     if (compare1) {
-        int json = cli_take_flag(&argc, argv, "--json");
-        int rc = cli_no_more_options(argc, argv, "fit", err);
+        int json = cmd_cli_take_flag(&argc, argv, "--json");
+        int rc = cmd_cli_no_more_options(argc, argv, "fit", err);
         if (!rc && argc != 2)
             rc = pl_fail(err, PL_EUSAGE, "fit --compare takes two fit names: --compare NAME1 NAME2");
         return rc ? rc : run_lrt(ctx, compare1, argv[1], json, err);
@@ -381,19 +381,19 @@ int cmd_fit(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     int json = 0;
     const char *outcome = NULL, *confint = NULL, *level = NULL, *atv;
     char built[512];
-    design_at at[CMD_FIT_MAX_AT];
+    stats_design_at at[CMD_FIT_MAX_AT];
     int got;
     int rc = take_common(&argc, argv, &o, &oa, &view, &json, err);
-    if (!rc && (cli_take_value(&argc, argv, "--formula", &formula_text, err) < 0 ||
-                cli_take_value(&argc, argv, "--decompose", &o.decompose, err) < 0 ||
-                cli_take_value(&argc, argv, "--group", &o.decompose_group, err) < 0 ||
-                cli_take_value(&argc, argv, "--outcome", &outcome, err) < 0 ||
-                cli_take_value(&argc, argv, "--confint", &confint, err) < 0 ||
-                cli_take_value(&argc, argv, "--level", &level, err) < 0 ||
-                cli_take_value(&argc, argv, "--weights", &o.weights, err) < 0 ||
-                cli_take_value(&argc, argv, "--trend", &o.trend, err) < 0))
+    if (!rc && (cmd_cli_take_value(&argc, argv, "--formula", &formula_text, err) < 0 ||
+                cmd_cli_take_value(&argc, argv, "--decompose", &o.decompose, err) < 0 ||
+                cmd_cli_take_value(&argc, argv, "--group", &o.decompose_group, err) < 0 ||
+                cmd_cli_take_value(&argc, argv, "--outcome", &outcome, err) < 0 ||
+                cmd_cli_take_value(&argc, argv, "--confint", &confint, err) < 0 ||
+                cmd_cli_take_value(&argc, argv, "--level", &level, err) < 0 ||
+                cmd_cli_take_value(&argc, argv, "--weights", &o.weights, err) < 0 ||
+                cmd_cli_take_value(&argc, argv, "--trend", &o.trend, err) < 0))
         rc = PL_EUSAGE;
-    while (!rc && (got = cli_take_value(&argc, argv, "--at", &atv, err)) != 0) {
+    while (!rc && (got = cmd_cli_take_value(&argc, argv, "--at", &atv, err)) != 0) {
         const char *eq = got > 0 ? strchr(atv, '=') : NULL;
         char *end = NULL;
         if (got < 0)
@@ -405,16 +405,16 @@ int cmd_fit(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         else {
             /* the name is the text before '=' in argv itself, cut there */
             *(char *)eq = '\0';
-            at[o.nat++] = (design_at){atv, strtod(eq + 1, NULL)};
+            at[o.nat++] = (stats_design_at){atv, strtod(eq + 1, NULL)};
             o.at = at;
         }
     }
     if (!rc)
-        o.store_obs = cli_take_flag(&argc, argv, "--residuals");
+        o.store_obs = cmd_cli_take_flag(&argc, argv, "--residuals");
     if (!rc)
-        rc = cli_no_more_options(argc, argv, "fit", err);
+        rc = cmd_cli_no_more_options(argc, argv, "fit", err);
     if (!rc)
-        cli_end_options(&argc, argv);
+        cmd_cli_end_options(&argc, argv);
     if (!rc && argc > 1)
         rc = pl_fail(err, PL_EUSAGE, "fit takes no argument \"%s\" (see: pitchlab help fit)", argv[1]);
     if (!rc && confint) {
@@ -457,21 +457,21 @@ int cmd_fit(cli_ctx *ctx, int argc, char **argv, pl_err *err)
     return rc;
 }
 
-int cmd_compare(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_compare(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     fit_options o;
     order_args oa = {0};
     const char *view = NULL, *outcome = NULL, *by = NULL, *group = NULL;
     int json = 0;
     int rc = take_common(&argc, argv, &o, &oa, &view, &json, err);
-    if (!rc && (cli_take_value(&argc, argv, "--outcome", &outcome, err) < 0 ||
-                cli_take_value(&argc, argv, "--by", &by, err) < 0 ||
-                cli_take_value(&argc, argv, "--group", &group, err) < 0))
+    if (!rc && (cmd_cli_take_value(&argc, argv, "--outcome", &outcome, err) < 0 ||
+                cmd_cli_take_value(&argc, argv, "--by", &by, err) < 0 ||
+                cmd_cli_take_value(&argc, argv, "--group", &group, err) < 0))
         rc = PL_EUSAGE;
     if (!rc)
-        rc = cli_no_more_options(argc, argv, "compare", err);
+        rc = cmd_cli_no_more_options(argc, argv, "compare", err);
     if (!rc)
-        cli_end_options(&argc, argv);
+        cmd_cli_end_options(&argc, argv);
     if (!rc && argc > 1)
         rc = pl_fail(err, PL_EUSAGE, "compare takes no argument \"%s\" (see: pitchlab help compare)", argv[1]);
     if (!rc && (!view || !outcome || !by || !group))

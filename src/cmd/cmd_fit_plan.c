@@ -50,14 +50,14 @@ static char *read_all(const char *path, pl_err *err)
     return buf;
 }
 
-int cmd_fit_plan(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_fit_plan(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     const char *only = NULL;
-    if (cli_take_value(&argc, argv, "--step", &only, err) < 0)
+    if (cmd_cli_take_value(&argc, argv, "--step", &only, err) < 0)
         return PL_EUSAGE;
-    int list = cli_take_flag(&argc, argv, "--list");
-    (void)cli_take_flag(&argc, argv, "--plan");
-    int rc = cli_no_more_options(argc, argv, "fit --plan", err);
+    int list = cmd_cli_take_flag(&argc, argv, "--list");
+    (void)cmd_cli_take_flag(&argc, argv, "--plan");
+    int rc = cmd_cli_no_more_options(argc, argv, "fit --plan", err);
     if (rc)
         return rc;
     if (argc > 2)

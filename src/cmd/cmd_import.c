@@ -6,26 +6,26 @@
 #include "base/db.h"
 #include "ingest/ingest.h"
 
-static int import_c3d(cli_ctx *ctx, sqlite3 *db, int argc, char **argv, int trc, pl_err *err)
+static int import_c3d(cmd_cli_ctx *ctx, sqlite3 *db, int argc, char **argv, int trc, pl_err *err)
 {
     ingest_options o = {.msg = ctx->msg, .progress = 1, .trc = trc};
     const char *pattern = NULL, *jobs = NULL, *shard = NULL;
-    o.replace = cli_take_flag(&argc, argv, "--replace");
-    o.accept_damaged = cli_take_flag(&argc, argv, "--accept-damaged");
-    if (cli_take_value(&argc, argv, "--name-pattern", &pattern, err) < 0 ||
-        cli_take_value(&argc, argv, "--jobs", &jobs, err) < 0 || cli_take_value(&argc, argv, "--shard", &shard, err) < 0)
+    o.replace = cmd_cli_take_flag(&argc, argv, "--replace");
+    o.accept_damaged = cmd_cli_take_flag(&argc, argv, "--accept-damaged");
+    if (cmd_cli_take_value(&argc, argv, "--name-pattern", &pattern, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--jobs", &jobs, err) < 0 || cmd_cli_take_value(&argc, argv, "--shard", &shard, err) < 0)
         return PL_EUSAGE;
-    if (shard && cli_parse_shard("--shard", shard, &o.shard, err))
+    if (shard && cmd_cli_parse_shard("--shard", shard, &o.shard, err))
         return PL_EUSAGE;
-    int rc = cli_no_more_options(argc, argv, "import", err);
+    int rc = cmd_cli_no_more_options(argc, argv, "import", err);
     if (rc)
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     if (argc < 2)
         return pl_fail(err, PL_EUSAGE, "import %s needs at least one file or directory (see: pitchlab help import)",
                        trc ? "trc" : "c3d");
     o.name_pattern = pattern;
-    if (jobs && (rc = cli_parse_jobs("--jobs", jobs, &o.jobs, err)))
+    if (jobs && (rc = cmd_cli_parse_jobs("--jobs", jobs, &o.jobs, err)))
         return rc;
     ingest_stats st;
     rc = ingest_c3d(db, argv + 1, argc - 1, &o, &st, err);
@@ -40,10 +40,10 @@ static int import_c3d(cli_ctx *ctx, sqlite3 *db, int argc, char **argv, int trc,
     return rc;
 }
 
-int cmd_import(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_import(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     if (argc < 2) {
-        fputs(cli_find("import")->usage, ctx->out);
+        fputs(cmd_cli_find("import")->usage, ctx->out);
         return PL_EUSAGE;
     }
     const char *what = argv[1];
@@ -63,16 +63,16 @@ int cmd_import(cli_ctx *ctx, int argc, char **argv, pl_err *err)
         shard_spec shard = {0, 0};
         int sub_argc = argc - 1;
         char **sub_argv = argv + 1;
-        if (!strcmp(what, "markers") && cli_take_value(&sub_argc, sub_argv, "--name", &map_name, err) < 0)
+        if (!strcmp(what, "markers") && cmd_cli_take_value(&sub_argc, sub_argv, "--name", &map_name, err) < 0)
             rc = PL_EUSAGE;
         if (!rc && (!strcmp(what, "trials") || !strcmp(what, "subjects")) &&
-            (cli_take_value(&sub_argc, sub_argv, "--shard", &shard_text, err) < 0 ||
-             (shard_text && cli_parse_shard("--shard", shard_text, &shard, err))))
+            (cmd_cli_take_value(&sub_argc, sub_argv, "--shard", &shard_text, err) < 0 ||
+             (shard_text && cmd_cli_parse_shard("--shard", shard_text, &shard, err))))
             rc = PL_EUSAGE;
         if (!rc)
-            rc = cli_no_more_options(sub_argc, sub_argv, "import", err);
+            rc = cmd_cli_no_more_options(sub_argc, sub_argv, "import", err);
         if (!rc)
-            cli_end_options(&sub_argc, sub_argv);
+            cmd_cli_end_options(&sub_argc, sub_argv);
         int want = !strcmp(what, "table") ? 3 : 2;
         if (!rc && sub_argc != want)
             rc = pl_fail(err, PL_EUSAGE, "import %s takes %s (see: pitchlab help import)", what,

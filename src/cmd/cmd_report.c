@@ -3,17 +3,17 @@
 #include "base/db.h"
 #include "report.h"
 
-int cmd_report(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_report(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     const char *out = NULL;
-    if (cli_take_value(&argc, argv, "--out", &out, err) < 0)
+    if (cmd_cli_take_value(&argc, argv, "--out", &out, err) < 0)
         return PL_EUSAGE;
-    int echo = cli_take_flag(&argc, argv, "--print");
-    int no_pdf = cli_take_flag(&argc, argv, "--no-pdf");
-    int rc = cli_no_more_options(argc, argv, "report", err);
+    int echo = cmd_cli_take_flag(&argc, argv, "--print");
+    int no_pdf = cmd_cli_take_flag(&argc, argv, "--no-pdf");
+    int rc = cmd_cli_no_more_options(argc, argv, "report", err);
     if (rc)
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     if (!out || argc > 1)
         return pl_fail(err, PL_EUSAGE, "report takes --out DIR (see: pitchlab help report)");
     sqlite3 *db;

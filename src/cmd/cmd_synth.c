@@ -13,7 +13,7 @@
 static int take_count(int *argc, char **argv, const char *name, long lo, long hi, long *value, pl_err *err)
 {
     const char *s = NULL;
-    int found = cli_take_value(argc, argv, name, &s, err);
+    int found = cmd_cli_take_value(argc, argv, name, &s, err);
     if (found < 0)
         return PL_EUSAGE;
     if (!found)
@@ -27,34 +27,34 @@ static int take_count(int *argc, char **argv, const char *name, long lo, long hi
     return PL_OK;
 }
 
-int cmd_synth(cli_ctx *ctx, int argc, char **argv, pl_err *err)
+int cmd_synth(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     synth_options o;
     synth_options_default(&o);
     const char *dir = NULL, *types = NULL, *seed = NULL, *noise = NULL, *cb_lean = NULL, *mer_lean = NULL;
     long pitchers = (long)o.n_pitchers, pitches = (long)o.pitches, threads = 0;
-    o.subject_prefix = cli_take_flag(&argc, argv, "--subject-prefix");
-    o.emg = cli_take_flag(&argc, argv, "--emg");
-    o.c3d_events = cli_take_flag(&argc, argv, "--c3d-events");
-    int no_gaps = cli_take_flag(&argc, argv, "--no-gaps");
+    o.subject_prefix = cmd_cli_take_flag(&argc, argv, "--subject-prefix");
+    o.emg = cmd_cli_take_flag(&argc, argv, "--emg");
+    o.c3d_events = cmd_cli_take_flag(&argc, argv, "--c3d-events");
+    int no_gaps = cmd_cli_take_flag(&argc, argv, "--no-gaps");
     int rc = PL_OK;
-    if (cli_take_value(&argc, argv, "--out", &dir, err) < 0 ||
-        cli_take_value(&argc, argv, "--pitch-types", &types, err) < 0 ||
-        cli_take_value(&argc, argv, "--seed", &seed, err) < 0 ||
-        cli_take_value(&argc, argv, "--noise-mm", &noise, err) < 0 ||
-        cli_take_value(&argc, argv, "--design-cb-lean", &cb_lean, err) < 0 ||
-        cli_take_value(&argc, argv, "--design-mer-per-lean", &mer_lean, err) < 0)
+    if (cmd_cli_take_value(&argc, argv, "--out", &dir, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--pitch-types", &types, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--seed", &seed, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--noise-mm", &noise, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--design-cb-lean", &cb_lean, err) < 0 ||
+        cmd_cli_take_value(&argc, argv, "--design-mer-per-lean", &mer_lean, err) < 0)
         return PL_EUSAGE;
-    if ((cb_lean && (rc = cli_parse_double("--design-cb-lean", cb_lean, &o.design_cb_lean_deg, err))) ||
-        (mer_lean && (rc = cli_parse_double("--design-mer-per-lean", mer_lean, &o.design_mer_per_lean, err))))
+    if ((cb_lean && (rc = cmd_cli_parse_double("--design-cb-lean", cb_lean, &o.design_cb_lean_deg, err))) ||
+        (mer_lean && (rc = cmd_cli_parse_double("--design-mer-per-lean", mer_lean, &o.design_mer_per_lean, err))))
         return rc;
     if ((rc = take_count(&argc, argv, "--pitchers", 1, 999, &pitchers, err)) ||
         (rc = take_count(&argc, argv, "--pitches", 1, 99, &pitches, err)) ||
         (rc = take_count(&argc, argv, "--jobs", 1, 256, &threads, err)))
         return rc;
-    if ((rc = cli_no_more_options(argc, argv, "synth", err)))
+    if ((rc = cmd_cli_no_more_options(argc, argv, "synth", err)))
         return rc;
-    cli_end_options(&argc, argv);
+    cmd_cli_end_options(&argc, argv);
     if (argc > 1)
         return pl_fail(err, PL_EUSAGE, "synth takes options only, not \"%s\" (see: pitchlab help synth)", argv[1]);
     if (!dir)

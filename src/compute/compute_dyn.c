@@ -28,14 +28,14 @@
 #include "dyn/trial.h"
 #include "kin/cardan.h"
 
-#define NQ DYN_ARM_NCOORD     /* 13 skeletal coordinates, the order of 003_kinematics.sql */
-#define NM DYN_ARM_NMUSCLE    /* 5 muscle elements */
+#define NQ DYN_MODEL_ARM_NCOORD     /* 13 skeletal coordinates, the order of 003_kinematics.sql */
+#define NM DYN_MODEL_ARM_NMUSCLE    /* 5 muscle elements */
 #define NCYC DYN_TRIAL_NCYC   /* coordinates of cycle_moment / event_moment */
 #define NKIND (2 + NM)        /* net, drive, one per muscle */
 #define NCYCCOL DYN_TRIAL_NCYCCOL
 #define NANG 10               /* angles of the export: coordinates 3..12 */
-#define NLOAD DYN_LOAD_NVAL   /* 36 joint-load components (schema/007_loads.sql) */
-#define NPOW DYN_LOAD_NPOWER   /* 6 joint powers */
+#define NLOAD DYN_LOADS_NVAL   /* 36 joint-load components (schema/007_loads.sql) */
+#define NPOW DYN_LOADS_NPOWER   /* 6 joint powers */
 #define NFIELD 5              /* the field's names of five load components (export) */
 #define NEXPORT (NANG * (2 + NM) + 3 + 3 * NM + NLOAD + NFIELD)
 #define DYN_MAX_FRAMES 10000000u
@@ -51,12 +51,12 @@ static const char *const muscle_names[NM] = {"biceps", "triceps", "deltoid", "pe
                                              "infraspinatus"};
 static const char *const model_names[2] = {"lagrange", "newton"};
 static const char *const event_names[4] = {"FC", "MER", "BR", "MIR"};
-static const char *const joint_names[DYN_LOAD_NJOINT] = {"shoulder", "elbow", "wrist"};
+static const char *const joint_names[DYN_LOADS_NJOINT] = {"shoulder", "elbow", "wrist"};
 
 /* The name of load component k (loads.h order): <joint>_[prox_]<force|moment>_<axis>_<unit>. */
 static void load_name(size_t k, char *out, size_t size)
 {
-    const size_t j = k / DYN_LOAD_NCOMP, c = k % DYN_LOAD_NCOMP;
+    const size_t j = k / DYN_LOADS_NCOMP, c = k % DYN_LOADS_NCOMP;
     const int moment = (c % 6) >= 3;
     snprintf(out, size, "%s_%s%s_%c_%s", joint_names[j], c >= 6 ? "prox_" : "", moment ? "moment" : "force",
              "xyz"[c % 3], moment ? "nm" : "n");
@@ -64,11 +64,11 @@ static void load_name(size_t k, char *out, size_t size)
 
 /* The field's names for five components (MODEL.md 4b), in export order. */
 static const struct { const char *name; size_t comp; } field_loads[NFIELD] = {
-    {"elbow_varus_moment_nm", DYN_LOAD_ELBOW * DYN_LOAD_NCOMP + 3},
-    {"elbow_compressive_force_n", DYN_LOAD_ELBOW * DYN_LOAD_NCOMP + 2},
-    {"shoulder_compressive_force_n", DYN_LOAD_SHOULDER * DYN_LOAD_NCOMP + 2},
-    {"shoulder_anterior_force_n", DYN_LOAD_SHOULDER * DYN_LOAD_NCOMP + 0},
-    {"shoulder_internal_rotation_moment_nm", DYN_LOAD_SHOULDER * DYN_LOAD_NCOMP + 5},
+    {"elbow_varus_moment_nm", DYN_LOADS_ELBOW * DYN_LOADS_NCOMP + 3},
+    {"elbow_compressive_force_n", DYN_LOADS_ELBOW * DYN_LOADS_NCOMP + 2},
+    {"shoulder_compressive_force_n", DYN_LOADS_SHOULDER * DYN_LOADS_NCOMP + 2},
+    {"shoulder_anterior_force_n", DYN_LOADS_SHOULDER * DYN_LOADS_NCOMP + 0},
+    {"shoulder_internal_rotation_moment_nm", DYN_LOADS_SHOULDER * DYN_LOADS_NCOMP + 5},
 };
 
 /* ---- parameters ------------------------------------------------------------------------- */
@@ -679,7 +679,7 @@ static int write_result(sqlite3 *db, stage_sql *s, const dyn_params *p, const tr
         stage_bind_text(st, ":pitchlab_version", p->version);
         stage_bind_text(st, ":computed_at", now);
         if (!r->failed) {
-            const dyn_arm_param *a = &r->arm;
+            const dyn_model_arm_param *a = &r->arm;
             stage_bind_real(st, ":body_mass_kg", a->body_mass);
             stage_bind_text(st, ":body_mass_source", in->mass_source);
             stage_bind_text(st, ":segment_table", p->table);
@@ -1232,9 +1232,9 @@ void compute_dyn_columns_free(compute_dyn_columns *c)
 }
 
 /* Which coordinates each muscle spans depends on the tree alone, so any valid arm tells. */
-static int arm_spans(unsigned char spans[NM][DYN_MAX_COORDS])
+static int arm_spans(unsigned char spans[NM][DYN_MODEL_MAX_COORDS])
 {
-    dyn_arm_param a;
+    dyn_model_arm_param a;
     memset(&a, 0, sizeof a);
     a.body_mass = 1;
     a.trunk_length = a.trunk_radius = a.upper_length = a.upper_radius = 0.3;
@@ -1245,7 +1245,7 @@ static int arm_spans(unsigned char spans[NM][DYN_MAX_COORDS])
         a.muscle[k].origin[2] = 0.05;
     }
     dyn_model m;
-    if (dyn_arm_build(&a, &m))
+    if (dyn_model_arm_build(&a, &m))
         return -1;
     for (size_t k = 0; k < NM; k++)
         if (dyn_model_muscle_spans(&m, k, spans[k]))
@@ -1262,7 +1262,7 @@ int compute_dyn_export_columns(sqlite3 *db, long long trial_id, const char *mode
         return pl_fail(err, PL_EUSAGE, "compute_dyn_export_columns: NULL argument");
     if (strcmp(model, "lagrange") && strcmp(model, "newton"))
         return pl_fail(err, PL_EUSAGE, "unknown model \"%s\" (lagrange or newton)", model);
-    unsigned char spans[NM][DYN_MAX_COORDS];
+    unsigned char spans[NM][DYN_MODEL_MAX_COORDS];
     if (arm_spans(spans))
         return pl_fail(err, PL_EDATA, "the arm model could not be built");
     sqlite3_stmt *st;

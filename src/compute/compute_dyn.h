@@ -111,8 +111,8 @@ typedef struct compute_dyn_trial {
     long long trial_id;
     size_t nframes;
     double rate;               /* point rate, Hz */
-    dyn_arm_param arm;         /* masses, L1..L8, GHJC, ball, muscle laws and attachments */
-    dyn_model model;           /* dyn_arm_build(&arm); the ball's mass is on from frame 0 */
+    dyn_model_arm_param arm;         /* masses, L1..L8, GHJC, ball, muscle laws and attachments */
+    dyn_model model;           /* dyn_model_arm_build(&arm); the ball's mass is on from frame 0 */
     long long ball_release;    /* frame from which the ball's mass is 0 (as compute does), or -1 */
     double *q, *qd, *qdd;      /* nframes x 13, coordinates 0-2 in the heading frame (the arm's lab) */
     unsigned char *valid;      /* nframes: 1 where q, qd, qdd are all finite and valid */

@@ -1,6 +1,6 @@
 /* compute_kin.c - the kinematics stage (compute_kin.h; MODEL.md 1-3, 6, 7).
  *
- * The calling thread reads each trial's rows into a kin_job (markers decoded to doubles,
+ * The calling thread reads each trial's rows into a kin_trial_job (markers decoded to doubles,
  * C3D events, the lead-foot plate's vertical force, every plate's lab ground reaction force),
  * hands it to the worker threads, and stores the finished jobs in trial order, one
  * transaction each.  Workers run the leaf kin_trial_compute (src/kin/trial.h) with
@@ -84,17 +84,17 @@ static int load_params(const stage_params *pp, kin_params *p, pl_err *err)
         return pl_fail(err, PL_EDATA, "max_gap must be a whole number of frames >= 0, not %g", v[0]);
     p->t.max_gap = (size_t)v[0];
     p->t.cutoff_hz = v[1];
-    if (v[2] < 2 || v[2] > 2 * KIN_FILT_MAX_ORDER || fmod(v[2], 2.0) != 0)
+    if (v[2] < 2 || v[2] > 2 * KIN_FILTER_MAX_ORDER || fmod(v[2], 2.0) != 0)
         return pl_fail(err, PL_EDATA, "filter_order must be even (a zero-lag filter runs each pass at half the order), "
-                                      "2..%d, not %g", 2 * KIN_FILT_MAX_ORDER, v[2]);
+                                      "2..%d, not %g", 2 * KIN_FILTER_MAX_ORDER, v[2]);
     p->t.filter_order = (int)v[2];
     p->t.spline_cutoff_hz = v[3];
     p->t.ghjc_offset_factor = v[4];
     p->t.ev.fc_force_threshold_n = v[5];
     p->t.ev.fc_foot_speed_threshold_mps = v[6];
     p->t.ev.mer_window_s = v[7];
-    if (v[8] < 1 || v[8] > KIN_EVENT_MAX_BASELINE || v[8] != floor(v[8]))
-        return pl_fail(err, PL_EDATA, "br_median_frames must be a whole number 1..%d, not %g", KIN_EVENT_MAX_BASELINE, v[8]);
+    if (v[8] < 1 || v[8] > KIN_EVENTS_MAX_BASELINE || v[8] != floor(v[8]))
+        return pl_fail(err, PL_EDATA, "br_median_frames must be a whole number 1..%d, not %g", KIN_EVENTS_MAX_BASELINE, v[8]);
     p->t.ev.br_baseline_frames = (size_t)v[8];
     p->t.ev.br_distance_threshold_m = v[9];
     p->t.ev.br_wrist_lag_s = v[10];
@@ -136,12 +136,12 @@ static int load_params(const stage_params *pp, kin_params *p, pl_err *err)
     if (p->t.landmark && !(0 < lm_mer && lm_mer < lm_br && lm_br < 100))
         return pl_fail(err, PL_EDATA, "cycle landmarks need 0 < cycle_landmark_mer_pct < cycle_landmark_br_pct < 100");
     /* Settings the leaves would refuse for every trial are refused once, here. */
-    kin_filt *f = NULL;
-    int frc = kin_filt_alloc(&f, (size_t)p->t.filter_order / 2, p->t.cutoff_hz, 4.0 * (p->t.cutoff_hz + 1.0),
-                             KIN_FILT_CUTOFF_ZERO_LAG);
-    kin_filt_free(f);
+    kin_filter *f = NULL;
+    int frc = kin_filter_alloc(&f, (size_t)p->t.filter_order / 2, p->t.cutoff_hz, 4.0 * (p->t.cutoff_hz + 1.0),
+                             KIN_FILTER_CUTOFF_ZERO_LAG);
+    kin_filter_free(f);
     if (frc)
-        return pl_fail(err, PL_EDATA, "filter_cutoff_hz %g: %s", p->t.cutoff_hz, kin_filt_strerror(frc));
+        return pl_fail(err, PL_EDATA, "filter_cutoff_hz %g: %s", p->t.cutoff_hz, kin_filter_strerror(frc));
     if (p->t.spline) {
         double lam;
         if (kin_deriv_spline_lambda(p->t.spline_cutoff_hz, 4.0 * (p->t.spline_cutoff_hz + 1.0), &lam))
@@ -155,7 +155,7 @@ static int load_params(const stage_params *pp, kin_params *p, pl_err *err)
 
 
 /* The model markers, by kin/trial.h's index. */
-#define M_COUNT KIN_TM_COUNT
+#define M_COUNT KIN_TRIAL_TM_COUNT
 
 /* ---- one trial's inputs and results ------------------------------------------------------ */
 
@@ -169,7 +169,7 @@ typedef struct ghjc_session {
 } ghjc_session;
 
 /* A trial as read (the kin_trial_input's arrays, owned) and as computed (r). */
-typedef struct kin_job {
+typedef struct kin_trial_job {
     long long id;
     char *path;                /* owned */
     size_t n;                  /* frames */
@@ -197,9 +197,9 @@ typedef struct kin_job {
     int failed;                /* the trial's rows cannot be computed: reason says why */
     char reason[512];
     kin_trial_result r;        /* filled by the worker */
-} kin_job;
+} kin_trial_job;
 
-static void job_free(kin_job *j)
+static void job_free(kin_trial_job *j)
 {
     if (!j)
         return;
@@ -217,8 +217,8 @@ static void job_free(kin_job *j)
 }
 
 /* Marks the trial failed with a one-line reason; returns -1 (the "trial's own data" result). */
-static int job_fail(kin_job *j, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static int job_fail(kin_job *j, const char *fmt, ...)
+static int job_fail(kin_trial_job *j, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static int job_fail(kin_trial_job *j, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -229,7 +229,7 @@ static int job_fail(kin_job *j, const char *fmt, ...)
 }
 
 /* The leaf's view of job j. */
-static void job_input(const kin_job *j, kin_trial_input *in)
+static void job_input(const kin_trial_job *j, kin_trial_input *in)
 {
     memset(in, 0, sizeof *in);
     in->n = j->n;
@@ -259,7 +259,7 @@ static void job_input(const kin_job *j, kin_trial_input *in)
 }
 
 /* The worker's part: the leaf, or the reader's failure carried into the result. */
-static void compute_job(kin_job *j, kin_trial_ws *ws)
+static void compute_job(kin_trial_job *j, kin_trial_ws *ws)
 {
     if (j->failed) {
         memset(&j->r, 0, sizeof j->r);
@@ -335,7 +335,7 @@ static int load_map(stage_sql *s, long long map_id, names_map **out, sbuf *text,
 
 /* Reads the markers of trial `id` into j->mk by model name.  Returns -1 with j->reason for a
  * trial that cannot be computed, 0 on success, a pl_code for database trouble. */
-static int load_markers(stage_sql *s, long long id, const names_map *map, kin_job *j, pl_err *err)
+static int load_markers(stage_sql *s, long long id, const names_map *map, kin_trial_job *j, pl_err *err)
 {
     sqlite3_stmt *st = Q(s, KQ_MARKERS);
     sqlite3_bind_int64(st, 1, id);
@@ -404,7 +404,7 @@ static int load_markers(stage_sql *s, long long id, const names_map *map, kin_jo
 }
 
 /* C3D events of the lead side's foot contact and of the release. */
-static int load_events(stage_sql *s, kin_job *j, pl_err *err)
+static int load_events(stage_sql *s, kin_trial_job *j, pl_err *err)
 {
     sqlite3_stmt *st = Q(s, KQ_EVENTS);
     sqlite3_bind_int64(st, 1, j->id);
@@ -414,13 +414,13 @@ static int load_events(stage_sql *s, kin_job *j, pl_err *err)
         const char *label = (const char *)sqlite3_column_text(st, 0);
         const char *ctx = (const char *)sqlite3_column_text(st, 1);
         long long f = sqlite3_column_int64(st, 2);
-        kin_c3d_label_kind kind;
-        if (f < 0 || (size_t)f >= j->n || kin_event_c3d_label(label, ctx, lead, &kind))
+        kin_events_c3d_label_kind kind;
+        if (f < 0 || (size_t)f >= j->n || kin_events_c3d_label(label, ctx, lead, &kind))
             continue;
-        if (kind == KIN_C3D_LABEL_FOOT_CONTACT && !j->has_fc_event) {
+        if (kind == KIN_EVENTS_C3D_LABEL_FOOT_CONTACT && !j->has_fc_event) {
             j->has_fc_event = 1;
             j->fc_event_frame = (size_t)f;
-        } else if (kind == KIN_C3D_LABEL_RELEASE && !j->has_release) {
+        } else if (kind == KIN_EVENTS_C3D_LABEL_RELEASE && !j->has_release) {
             j->has_release = 1;
             j->release_frame = (size_t)f;
         }
@@ -435,15 +435,15 @@ static int load_events(stage_sql *s, kin_job *j, pl_err *err)
  * filled (and the markers' failure cleared), -1 leaving the failure as it is when the poses
  * are not there, a pl_code for memory trouble.  The lead foot's and toes' pose origins stand
  * in for the heel and toe markers of the foot-contact search when those are absent. */
-static int load_poses(stage_sql *s, kin_job *j, pl_err *err)
+static int load_poses(stage_sql *s, kin_trial_job *j, pl_err *err)
 {
     const kin_segpose_map *m = &j->p->pose_map;
-    const int arm = j->left ? KIN_SP_L_UPPER_ARM : KIN_SP_R_UPPER_ARM;
-    const int want[KIN_NSEG] = {KIN_SP_TRUNK, arm, arm + 1, arm + 2};
-    const int foot = j->left ? KIN_SP_R_FOOT : KIN_SP_L_FOOT;
+    const int arm = j->left ? KIN_SEGPOSE_L_UPPER_ARM : KIN_SEGPOSE_R_UPPER_ARM;
+    const int want[KIN_NSEG] = {KIN_SEGPOSE_TRUNK, arm, arm + 1, arm + 2};
+    const int foot = j->left ? KIN_SEGPOSE_R_FOOT : KIN_SEGPOSE_L_FOOT;
     size_t n = j->n;
     double *got[KIN_NSEG + 3] = {0}; /* the four segments, pelvis, lead foot, lead toes (origins) */
-    const int slot_seg[KIN_NSEG + 3] = {want[0], want[1], want[2], want[3], KIN_SP_PELVIS, foot, foot + 1};
+    const int slot_seg[KIN_NSEG + 3] = {want[0], want[1], want[2], want[3], KIN_SEGPOSE_PELVIS, foot, foot + 1};
     sqlite3_stmt *st = Q(s, KQ_POSES);
     sqlite3_bind_int64(st, 1, j->id);
     int rc = 0, r;
@@ -487,12 +487,12 @@ static int load_poses(stage_sql *s, kin_job *j, pl_err *err)
     for (int k = 0; k < KIN_NSEG; k++)
         j->pose[k] = got[k];
     j->pelvis = got[KIN_NSEG];
-    if (!j->mk[KIN_TM_LHEE]) {
-        j->mk[KIN_TM_LHEE] = got[KIN_NSEG + 1];
+    if (!j->mk[KIN_TRIAL_TM_LHEE]) {
+        j->mk[KIN_TRIAL_TM_LHEE] = got[KIN_NSEG + 1];
         got[KIN_NSEG + 1] = NULL;
     }
-    if (!j->mk[KIN_TM_LTOE]) {
-        j->mk[KIN_TM_LTOE] = got[KIN_NSEG + 2];
+    if (!j->mk[KIN_TRIAL_TM_LTOE]) {
+        j->mk[KIN_TRIAL_TM_LTOE] = got[KIN_NSEG + 2];
         got[KIN_NSEG + 2] = NULL;
     }
     free(got[KIN_NSEG + 1]);
@@ -593,7 +593,7 @@ static double *plate_fz(stage_sql *s, long long trial, int type, const long long
 
 /* The lead-foot plate: of the plates whose |Fz| ever exceeds the threshold, the one loaded
  * last (the rear foot stands on its plate from the start; the lead foot lands later). */
-static int load_plates(stage_sql *s, kin_job *j, double analog_rate, pl_err *err)
+static int load_plates(stage_sql *s, kin_trial_job *j, double analog_rate, pl_err *err)
 {
     if (!(analog_rate > 0) || !(j->rate > 0))
         return PL_OK;
@@ -676,7 +676,7 @@ static size_t json_numbers(const char *t, double *out, size_t cap)
  * the plate loaded last past fc_force_threshold_n under the lead foot and the one loaded
  * first under the rear foot (kin_trial_compute mirrors and low-passes them).  A plate that
  * cannot be read is left out. */
-static int load_grf(stage_sql *s, kin_job *j, double analog_rate, pl_err *err)
+static int load_grf(stage_sql *s, kin_trial_job *j, double analog_rate, pl_err *err)
 {
     if (!(analog_rate > 0))
         return PL_OK;
@@ -745,9 +745,9 @@ static void parse_dir(const char *d, int left, double out[3])
 /* Builds a job for trial row t.  Returns 0 with the job in *out (its failed flag set when the
  * trial's own data make it fail), or a pl_code for database or memory trouble. */
 static int load_job(stage_sql *s, const trial_row *t, const kin_params *p, const names_map *map, const ghjc_session *g,
-                    const char *input_hash, kin_job **out, pl_err *err)
+                    const char *input_hash, kin_trial_job **out, pl_err *err)
 {
-    kin_job *j = calloc(1, sizeof *j);
+    kin_trial_job *j = calloc(1, sizeof *j);
     *out = j;
     if (!j)
         return pl_fail(err, PL_ENOMEM, "out of memory");
@@ -856,7 +856,7 @@ static int fit_session(stage_sql *s, long long session_id, const trial_row *t, c
         ct.rate = rates[c];
         ct.id = ids[c];
         snprintf(ct.kind, sizeof ct.kind, "rom"); /* no events are needed for the fit */
-        kin_job *j = NULL;
+        kin_trial_job *j = NULL;
         rc = load_job(s, &ct, p, map, NULL, "", &j, err);
         if (rc) {
             job_free(j);
@@ -906,7 +906,7 @@ static int bind_doubles(sqlite3_stmt *st, int i, const double *v, size_t n, size
  * trial whose stored input hash already equals j's, stored meanwhile by another pitchlab, is
  * left as it is and *skipped set: the check runs inside the write transaction, so of two
  * processes computing the same trial exactly one stores it. */
-static int store_job(sqlite3 *db, stage_sql *s, const kin_job *j, const kin_params *p, sqlite3_stmt *recheck, int *skipped,
+static int store_job(sqlite3 *db, stage_sql *s, const kin_trial_job *j, const kin_params *p, sqlite3_stmt *recheck, int *skipped,
                      pl_err *err)
 {
     char now[32];
@@ -956,7 +956,7 @@ static int store_job(sqlite3 *db, stage_sql *s, const kin_job *j, const kin_para
             }
             if (j->pose[0])
                 sqlite3_bind_text(st, 11,
-                                  p->pose_map.axes == KIN_SP_AXES_MODEL
+                                  p->pose_map.axes == KIN_SEGPOSE_AXES_MODEL
                                       ? "segment poses (pose_axes model): the GHJC is the upper-arm pose's origin"
                                       : "segment poses (pose_axes xright_yanterior_zproximal): the GHJC is the "
                                         "upper-arm pose's origin",
@@ -1014,15 +1014,15 @@ static int store_job(sqlite3 *db, stage_sql *s, const kin_job *j, const kin_para
             sqlite3_clear_bindings(st);
         }
     }
-    for (int e = 0; !rc && !j->r.failed && j->r.events_ok && e < KIN_EVENT_N; e++) {
-        const kin_event *ev = &j->r.ev.ev[e];
+    for (int e = 0; !rc && !j->r.failed && j->r.events_ok && e < KIN_EVENTS_N; e++) {
+        const kin_events *ev = &j->r.ev.ev[e];
         st = Q(s, KQ_INS_EV);
         sqlite3_bind_int64(st, 1, j->id);
-        sqlite3_bind_text(st, 2, kin_event_name((kin_event_id)e), -1, SQLITE_STATIC);
+        sqlite3_bind_text(st, 2, kin_events_name((kin_events_id)e), -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 3, (sqlite3_int64)ev->frame);
         sqlite3_bind_double(st, 4, (double)ev->frame / j->rate);
         sqlite3_bind_double(st, 5, j->r.pct[e]);
-        sqlite3_bind_text(st, 6, kin_event_method_name(ev->method), -1, SQLITE_STATIC);
+        sqlite3_bind_text(st, 6, kin_events_method_name(ev->method), -1, SQLITE_STATIC);
         sqlite3_bind_int(st, 7, ev->estimated);
         for (int a = 0; a < KIN_NANG; a++) {
             db_bind_real(st, 8 + a, j->r.q[ev->frame * KIN_NQ + 3 + (size_t)a]);
@@ -1030,17 +1030,17 @@ static int store_job(sqlite3 *db, stage_sql *s, const kin_job *j, const kin_para
         }
         rc = db_step_reset(db, st, "storing trial_event", err);
     }
-    for (int e = 0; !rc && !j->r.failed && j->r.events_ok && e < KIN_FOOT_N; e++) {
-        const kin_event *ev = &j->r.foot.ev[e];
+    for (int e = 0; !rc && !j->r.failed && j->r.events_ok && e < KIN_EVENTS_FOOT_N; e++) {
+        const kin_events *ev = &j->r.foot.ev[e];
         if (!ev->found)
             continue;
         st = Q(s, KQ_INS_EV);
         sqlite3_bind_int64(st, 1, j->id);
-        sqlite3_bind_text(st, 2, kin_foot_event_name((kin_foot_event_id)e), -1, SQLITE_STATIC);
+        sqlite3_bind_text(st, 2, kin_events_foot_event_name((kin_events_foot_event_id)e), -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 3, (sqlite3_int64)ev->frame);
         sqlite3_bind_double(st, 4, (double)ev->frame / j->rate);
         sqlite3_bind_double(st, 5, j->r.foot_pct[e]);
-        sqlite3_bind_text(st, 6, kin_event_method_name(ev->method), -1, SQLITE_STATIC);
+        sqlite3_bind_text(st, 6, kin_events_method_name(ev->method), -1, SQLITE_STATIC);
         sqlite3_bind_int(st, 7, 0);
         for (int a = 0; a < KIN_NANG; a++) {
             db_bind_real(st, 8 + a, j->r.q[ev->frame * KIN_NQ + 3 + (size_t)a]);
@@ -1134,7 +1134,7 @@ static void input_hash(const trial_row *t, const ghjc_session *g, const char *ma
     sbuf_free(&b);
 }
 
-static void report_job(const compute_kin_options *o, const kin_job *j)
+static void report_job(const compute_kin_options *o, const kin_trial_job *j)
 {
     if (!o->msg)
         return;
@@ -1184,7 +1184,7 @@ typedef struct batch {
     trial_row *rows;           /* the work list, read whole before any write (see compute_kin) */
     size_t n_rows, next_row;
     pool *workers;             /* base/pool.h: jobs computed in order of hand-in */
-    kin_job **slots;           /* slot seq % window: job seq, handed in by the reader */
+    kin_trial_job **slots;           /* slot seq % window: job seq, handed in by the reader */
     size_t window;
     kin_trial_ws **ws;         /* one per worker */
     ghjc_session **sessions;   /* each allocated alone, so jobs may point at them */
@@ -1268,7 +1268,7 @@ static int hand_in_next(batch *b, int *more, pl_err *err)
             progress_update(&b->bar, b->considered, 0);
             continue;
         }
-        kin_job *j = NULL;
+        kin_trial_job *j = NULL;
         rc = load_job(b->s, &t, &b->p, b->map, g, ih, &j, err);
         if (rc) {
             job_free(j);
@@ -1297,7 +1297,7 @@ static int store_next(batch *b, pl_err *err)
     int prc = pool_next(b->workers, &seq, &status);
     if (prc != POOL_OK) /* store_next runs only while jobs are pending */
         return pl_fail(err, PL_EDATA, "the compute threads: %s", pool_strerror(prc));
-    kin_job *j = b->slots[seq % b->window];
+    kin_trial_job *j = b->slots[seq % b->window];
     b->slots[seq % b->window] = NULL;
     pl_err werr;
     pl_clear(&werr);

@@ -18,20 +18,20 @@
 #include "dyn/model.h"
 
 typedef enum {
-    DYN_FWD_OK = 0,
-    DYN_FWD_EINVAL,    /* NULL pointer, non-finite number, bad option */
-    DYN_FWD_EMODEL,    /* the model fails dyn_model_check, has a moving joint centre
+    DYN_FORWARD_OK = 0,
+    DYN_FORWARD_EINVAL,    /* NULL pointer, non-finite number, bad option */
+    DYN_FORWARD_EMODEL,    /* the model fails dyn_model_check, has a moving joint centre
                           (offset_rate / offset_accel not 0), or cannot be evaluated */
-    DYN_FWD_ENOFREE,   /* no coordinate is free */
-    DYN_FWD_ENOMEM,
-    DYN_FWD_ESINGULAR, /* M_ff is not positive definite at some state */
-    DYN_FWD_ECALLBACK, /* a prescribe or applied callback returned non-zero */
-    DYN_FWD_ESTEP,     /* the driver failed: step size underflow or too many steps */
-    DYN_FWD_NSTATUS
+    DYN_FORWARD_ENOFREE,   /* no coordinate is free */
+    DYN_FORWARD_ENOMEM,
+    DYN_FORWARD_ESINGULAR, /* M_ff is not positive definite at some state */
+    DYN_FORWARD_ECALLBACK, /* a prescribe or applied callback returned non-zero */
+    DYN_FORWARD_ESTEP,     /* the driver failed: step size underflow or too many steps */
+    DYN_FORWARD_NSTATUS
 } dyn_forward_status;
 
 /* Explicit steppers only: the right-hand side has no Jacobian. */
-typedef enum { DYN_FWD_RK8PD = 0, DYN_FWD_RKF45, DYN_FWD_RKCK, DYN_FWD_MSADAMS } dyn_forward_stepper;
+typedef enum { DYN_FORWARD_RK8PD = 0, DYN_FORWARD_RKF45, DYN_FORWARD_RKCK, DYN_FORWARD_MSADAMS } dyn_forward_stepper;
 
 typedef struct {
     int stepper;         /* dyn_forward_stepper */

@@ -1,8 +1,8 @@
 /* lagrange.c - Lagrange's equation over automatic differentiation (MODEL.md 4-5).
  *
  * The energies are written once, in body_energies(): an outward pass carries each body's
- * rotation and origin (functions of q: hd_q) and its angular and origin velocity in its own
- * axes (functions of q and qdot: hd_x) through the joint primitives, and each body adds
+ * rotation and origin (functions of q: dyn_hyperdual_q) and its angular and origin velocity in its own
+ * axes (functions of q and qdot: dyn_hyperdual_x) through the joint primitives, and each body adds
  * 1/2 m vG.vG + 1/2 w'Iw to T and m g . x_G to V.  Every derivative Lagrange's equation
  * needs is then read off T and V (hyperdual.h explains the parts).  Muscle lengths are
  * differentiated the same way from the bodies' positions.  See lagrange.h. */
@@ -11,25 +11,25 @@
 #include <math.h>
 #include <string.h>
 
-static const char *const lag_messages[DYN_LAG_NSTATUS] = {
-    [DYN_LAG_OK] = "success",
-    [DYN_LAG_EINVAL] = "lagrange: NULL pointer or non-finite state",
-    [DYN_LAG_EMODEL] = "lagrange: invalid model",
-    [DYN_LAG_EGEOMETRY] = "lagrange: a muscle's origin and insertion coincide",
+static const char *const lag_messages[DYN_LAGRANGE_NSTATUS] = {
+    [DYN_LAGRANGE_OK] = "success",
+    [DYN_LAGRANGE_EINVAL] = "lagrange: NULL pointer or non-finite state",
+    [DYN_LAGRANGE_EMODEL] = "lagrange: invalid model",
+    [DYN_LAGRANGE_EGEOMETRY] = "lagrange: a muscle's origin and insertion coincide",
 };
 
 const char *dyn_lagrange_strerror(int status)
 {
-    if (status < 0 || status >= DYN_LAG_NSTATUS) return "lagrange: unknown status";
+    if (status < 0 || status >= DYN_LAGRANGE_NSTATUS) return "lagrange: unknown status";
     return lag_messages[status];
 }
 
 /* A body frame as the outward pass knows it. */
 typedef struct {
-    hd_q R[3][3]; /* lab <- body rotation: column c is the body's axis c in lab axes */
-    hd_q p[3];    /* origin in the lab */
-    hd_x w[3];    /* angular velocity in body axes */
-    hd_x v[3];    /* velocity of the origin in body axes */
+    dyn_hyperdual_q R[3][3]; /* lab <- body rotation: column c is the body's axis c in lab axes */
+    dyn_hyperdual_q p[3];    /* origin in the lab */
+    dyn_hyperdual_x w[3];    /* angular velocity in body axes */
+    dyn_hyperdual_x v[3];    /* velocity of the origin in body axes */
 } lag_frame;
 
 /* The axes following `a` in cyclic order: a rotation about a mixes these two. */
@@ -38,17 +38,17 @@ static const int next1[3] = {1, 2, 0}, next2[3] = {2, 0, 1};
 static void ground_frame(lag_frame *f)
 {
     for (int r = 0; r < 3; r++) {
-        for (int c = 0; c < 3; c++) hd_q_const(&f->R[r][c], r == c ? 1.0 : 0.0);
-        hd_q_const(&f->p[r], 0.0);
-        hd_x_const(&f->w[r], 0.0);
-        hd_x_const(&f->v[r], 0.0);
+        for (int c = 0; c < 3; c++) dyn_hyperdual_q_const(&f->R[r][c], r == c ? 1.0 : 0.0);
+        dyn_hyperdual_q_const(&f->p[r], 0.0);
+        dyn_hyperdual_x_const(&f->w[r], 0.0);
+        dyn_hyperdual_x_const(&f->v[r], 0.0);
     }
 }
 
 /* Moves frame f to a body's joint origin at offset r (in f's axes): the origin's velocity
  * gains w x r.  A moving offset (rate rd, acceleration rdd, explicit functions of time)
  * also adds rd itself, and r carries rd as its time derivative. */
-static void shift(lag_frame *f, const dyn_body *body)
+static void shift(lag_frame *f, const dyn_model_body *body)
 {
     const double *r = body->offset, *rd = body->offset_rate, *rdd = body->offset_accel;
     int moving = 0;
@@ -56,66 +56,66 @@ static void shift(lag_frame *f, const dyn_body *body)
     if (!moving) {
         for (int a = 0; a < 3; a++) {
             const int i = next1[a], j = next2[a];
-            hd_x_axpy(&f->v[a], &f->v[a], r[j], &f->w[i]);
-            hd_x_axpy(&f->v[a], &f->v[a], -r[i], &f->w[j]);
-            for (int b = 0; b < 3; b++) hd_q_axpy(&f->p[a], &f->p[a], r[b], &f->R[a][b]);
+            dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], r[j], &f->w[i]);
+            dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], -r[i], &f->w[j]);
+            for (int b = 0; b < 3; b++) dyn_hyperdual_q_axpy(&f->p[a], &f->p[a], r[b], &f->R[a][b]);
         }
         return;
     }
-    hd_q rq[3];
+    dyn_hyperdual_q rq[3];
     for (int a = 0; a < 3; a++) {
-        hd_q_const(&rq[a], r[a]);
+        dyn_hyperdual_q_const(&rq[a], r[a]);
         rq[a].t = rd[a];
     }
-    hd_x t;
-    hd_q u;
+    dyn_hyperdual_x t;
+    dyn_hyperdual_q u;
     for (int a = 0; a < 3; a++) {
         const int i = next1[a], j = next2[a];
-        hd_x_mul_q(&t, &rq[j], &f->w[i]);
-        hd_x_add(&f->v[a], &f->v[a], &t);
-        hd_x_mul_q(&t, &rq[i], &f->w[j]);
-        hd_x_axpy(&f->v[a], &f->v[a], -1.0, &t);
+        dyn_hyperdual_x_mul_q(&t, &rq[j], &f->w[i]);
+        dyn_hyperdual_x_add(&f->v[a], &f->v[a], &t);
+        dyn_hyperdual_x_mul_q(&t, &rq[i], &f->w[j]);
+        dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], -1.0, &t);
         f->v[a].v += rd[a];
         f->v[a].t += rdd[a];
         for (int b = 0; b < 3; b++) {
-            hd_q_mul(&u, &f->R[a][b], &rq[b]);
-            hd_q_add(&f->p[a], &f->p[a], &u);
+            dyn_hyperdual_q_mul(&u, &f->R[a][b], &rq[b]);
+            dyn_hyperdual_q_add(&f->p[a], &f->p[a], &u);
         }
     }
 }
 
 /* Applies one joint primitive: rotation about, or translation along, f's axis a by
  * sign * q[c] at rate sign * qdot[c]. */
-static void move(lag_frame *f, const dyn_prim *pr, const double *q, const double *qdot,
+static void move(lag_frame *f, const dyn_model_prim *pr, const double *q, const double *qdot,
                  const double *qddot)
 {
     const int a = pr->axis, i = next1[a], j = next2[a];
     const size_t c = pr->coord;
     const double s = pr->sign;
-    hd_q amount;
-    hd_q_coord(&amount, c, s * q[c], s * qdot[c]);
+    dyn_hyperdual_q amount;
+    dyn_hyperdual_q_coord(&amount, c, s * q[c], s * qdot[c]);
     amount.q[c] = s;
-    if (pr->kind == DYN_PRIM_ROT) {
-        hd_q sn, cs;
-        hd_q_sincos(&sn, &cs, &amount);
+    if (pr->kind == DYN_MODEL_PRIM_ROT) {
+        dyn_hyperdual_q sn, cs;
+        dyn_hyperdual_q_sincos(&sn, &cs, &amount);
         /* The new axes i', j' are cos e_i + sin e_j and -sin e_i + cos e_j; a vector's
          * components in the new axes follow the same formula. */
-        for (int r = 0; r < 3; r++) hd_q_rotate(&f->R[r][i], &f->R[r][j], &cs, &sn);
-        hd_x_rotate(&f->w[i], &f->w[j], &cs, &sn);
-        hd_x_rotate(&f->v[i], &f->v[j], &cs, &sn);
-        hd_x_add_rate(&f->w[a], c, s, qdot[c], qddot[c]);
+        for (int r = 0; r < 3; r++) dyn_hyperdual_q_rotate(&f->R[r][i], &f->R[r][j], &cs, &sn);
+        dyn_hyperdual_x_rotate(&f->w[i], &f->w[j], &cs, &sn);
+        dyn_hyperdual_x_rotate(&f->v[i], &f->v[j], &cs, &sn);
+        dyn_hyperdual_x_add_rate(&f->w[a], c, s, qdot[c], qddot[c]);
     } else {
         /* The origin slides along axis a of a frame turning at w: v += w x (d e_a) + ddot e_a. */
-        hd_x t;
-        hd_x_mul_q(&t, &amount, &f->w[j]);
-        hd_x_add(&f->v[i], &f->v[i], &t);
-        hd_x_mul_q(&t, &amount, &f->w[i]);
-        hd_x_axpy(&f->v[j], &f->v[j], -1.0, &t);
-        hd_x_add_rate(&f->v[a], c, s, qdot[c], qddot[c]);
-        hd_q t2;
+        dyn_hyperdual_x t;
+        dyn_hyperdual_x_mul_q(&t, &amount, &f->w[j]);
+        dyn_hyperdual_x_add(&f->v[i], &f->v[i], &t);
+        dyn_hyperdual_x_mul_q(&t, &amount, &f->w[i]);
+        dyn_hyperdual_x_axpy(&f->v[j], &f->v[j], -1.0, &t);
+        dyn_hyperdual_x_add_rate(&f->v[a], c, s, qdot[c], qddot[c]);
+        dyn_hyperdual_q t2;
         for (int r = 0; r < 3; r++) {
-            hd_q_mul(&t2, &f->R[r][a], &amount);
-            hd_q_add(&f->p[r], &f->p[r], &t2);
+            dyn_hyperdual_q_mul(&t2, &f->R[r][a], &amount);
+            dyn_hyperdual_q_add(&f->p[r], &f->p[r], &t2);
         }
     }
 }
@@ -123,14 +123,14 @@ static void move(lag_frame *f, const dyn_prim *pr, const double *q, const double
 /* The model's energies: the outward pass over all bodies, filling frame[] (one per body),
  * T (kinetic) and V (gravity only; muscle springs are added by the callers from lengths). */
 static void body_energies(const dyn_model *m, const double *q, const double *qdot,
-                          const double *qddot, lag_frame *frame, hd_x *T, hd_q *V)
+                          const double *qddot, lag_frame *frame, dyn_hyperdual_x *T, dyn_hyperdual_q *V)
 {
-    hd_x_const(T, 0.0);
-    hd_q_const(V, 0.0);
+    dyn_hyperdual_x_const(T, 0.0);
+    dyn_hyperdual_q_const(V, 0.0);
     for (size_t b = 0; b < m->nbody; b++) {
-        const dyn_body *body = &m->body[b];
+        const dyn_model_body *body = &m->body[b];
         lag_frame *f = &frame[b];
-        if (body->parent == DYN_GROUND)
+        if (body->parent == DYN_MODEL_GROUND)
             ground_frame(f);
         else
             *f = frame[body->parent];
@@ -142,50 +142,50 @@ static void body_energies(const dyn_model *m, const double *q, const double *qdo
         for (int a = 0; a < 3; a++) {
             const int i = next1[a], j = next2[a];
             if (body->mass != 0.0) {
-                hd_x vg;
-                hd_x_axpy(&vg, &f->v[a], body->com[j], &f->w[i]);
-                hd_x_axpy(&vg, &vg, -body->com[i], &f->w[j]);
-                hd_x_add_sq(T, 0.5 * body->mass, &vg);
+                dyn_hyperdual_x vg;
+                dyn_hyperdual_x_axpy(&vg, &f->v[a], body->com[j], &f->w[i]);
+                dyn_hyperdual_x_axpy(&vg, &vg, -body->com[i], &f->w[j]);
+                dyn_hyperdual_x_add_sq(T, 0.5 * body->mass, &vg);
             }
-            if (body->inertia[a] != 0.0) hd_x_add_sq(T, 0.5 * body->inertia[a], &f->w[a]);
+            if (body->inertia[a] != 0.0) dyn_hyperdual_x_add_sq(T, 0.5 * body->inertia[a], &f->w[a]);
         }
         /* V -= m g . x_G (gravity points down, so the potential grows upward). */
         for (int r = 0; r < 3; r++) {
             if (m->gravity[r] == 0.0) continue;
-            hd_q_axpy(V, V, -body->mass * m->gravity[r], &f->p[r]);
+            dyn_hyperdual_q_axpy(V, V, -body->mass * m->gravity[r], &f->p[r]);
             for (int c = 0; c < 3; c++)
-                hd_q_axpy(V, V, -body->mass * m->gravity[r] * body->com[c], &f->R[r][c]);
+                dyn_hyperdual_q_axpy(V, V, -body->mass * m->gravity[r] * body->com[c], &f->R[r][c]);
         }
     }
 }
 
 /* Length of muscle mu from the frames (value, rate ldot, and dl/dq in len->q). */
-static int muscle_length(const dyn_muscle *mu, const lag_frame *frame, hd_q *len)
+static int muscle_length(const dyn_model_muscle *mu, const lag_frame *frame, dyn_hyperdual_q *len)
 {
-    hd_q end[2][3];
+    dyn_hyperdual_q end[2][3];
     const int body[2] = {mu->origin_body, mu->insertion_body};
     const double *pt[2] = {mu->origin, mu->insertion};
     for (int e = 0; e < 2; e++) {
         for (int r = 0; r < 3; r++) {
-            if (body[e] == DYN_GROUND) {
-                hd_q_const(&end[e][r], pt[e][r]);
+            if (body[e] == DYN_MODEL_GROUND) {
+                dyn_hyperdual_q_const(&end[e][r], pt[e][r]);
                 continue;
             }
             const lag_frame *f = &frame[body[e]];
             end[e][r] = f->p[r];
-            for (int c = 0; c < 3; c++) hd_q_axpy(&end[e][r], &end[e][r], pt[e][c], &f->R[r][c]);
+            for (int c = 0; c < 3; c++) dyn_hyperdual_q_axpy(&end[e][r], &end[e][r], pt[e][c], &f->R[r][c]);
         }
     }
-    hd_q sum, d, sq;
-    hd_q_const(&sum, 0.0);
+    dyn_hyperdual_q sum, d, sq;
+    dyn_hyperdual_q_const(&sum, 0.0);
     for (int r = 0; r < 3; r++) {
-        hd_q_sub(&d, &end[1][r], &end[0][r]);
-        hd_q_mul(&sq, &d, &d);
-        hd_q_add(&sum, &sum, &sq);
+        dyn_hyperdual_q_sub(&d, &end[1][r], &end[0][r]);
+        dyn_hyperdual_q_mul(&sq, &d, &d);
+        dyn_hyperdual_q_add(&sum, &sum, &sq);
     }
-    if (!(sum.v > 0.0)) return DYN_LAG_EGEOMETRY;
-    hd_q_sqrt(len, &sum);
-    return DYN_LAG_OK;
+    if (!(sum.v > 0.0)) return DYN_LAGRANGE_EGEOMETRY;
+    dyn_hyperdual_q_sqrt(len, &sum);
+    return DYN_LAGRANGE_OK;
 }
 
 static int finite_n(const double *x, size_t n)
@@ -199,14 +199,14 @@ static int finite_n(const double *x, size_t n)
 static int evaluate(const dyn_model *m, const double *q, const double *qdot,
                     const double *qddot, dyn_lagrange_result *out)
 {
-    if (!m || !q || !qdot || !qddot || !out) return DYN_LAG_EINVAL;
-    if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_LAG_EMODEL;
+    if (!m || !q || !qdot || !qddot || !out) return DYN_LAGRANGE_EINVAL;
+    if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_LAGRANGE_EMODEL;
     const size_t n = m->ncoord;
-    if (!finite_n(q, n) || !finite_n(qdot, n) || !finite_n(qddot, n)) return DYN_LAG_EINVAL;
+    if (!finite_n(q, n) || !finite_n(qdot, n) || !finite_n(qddot, n)) return DYN_LAGRANGE_EINVAL;
 
-    lag_frame frame[DYN_MAX_BODIES];
-    hd_x T;
-    hd_q V;
+    lag_frame frame[DYN_MODEL_MAX_BODIES];
+    dyn_hyperdual_x T;
+    dyn_hyperdual_q V;
     body_energies(m, q, qdot, qddot, frame, &T, &V);
 
     memset(out, 0, sizeof *out);
@@ -218,8 +218,8 @@ static int evaluate(const dyn_model *m, const double *q, const double *qdot,
 
     memcpy(out->drive, out->net, sizeof out->drive);
     for (size_t i = 0; i < m->nmuscle; i++) {
-        const dyn_muscle *mu = &m->muscle[i];
-        hd_q len;
+        const dyn_model_muscle *mu = &m->muscle[i];
+        dyn_hyperdual_q len;
         int rc = muscle_length(mu, frame, &len);
         if (rc) return rc;
         out->length[i] = len.v;
@@ -228,15 +228,15 @@ static int evaluate(const dyn_model *m, const double *q, const double *qdot,
         out->spring_energy += dyn_muscle_energy(&mu->law, len.v);
         /* Coordinates off the path between the two bodies move both ends alike; their
          * derivative is zero exactly, not the rounding residue the sum leaves. */
-        unsigned char spans[DYN_MAX_COORDS];
-        if (dyn_model_muscle_spans(m, i, spans) != DYN_MODEL_OK) return DYN_LAG_EMODEL;
+        unsigned char spans[DYN_MODEL_MAX_COORDS];
+        if (dyn_model_muscle_spans(m, i, spans) != DYN_MODEL_OK) return DYN_LAGRANGE_EMODEL;
         for (size_t k = 0; k < n; k++) {
             out->moment_arm[i][k] = spans[k] ? len.q[k] : 0.0;
             out->muscle_q[i][k] = -out->force[i] * out->moment_arm[i][k];
             out->drive[k] -= out->muscle_q[i][k];
         }
     }
-    return DYN_LAG_OK;
+    return DYN_LAGRANGE_OK;
 }
 
 int dyn_lagrange_inverse(const dyn_model *m, const double *q, const double *qdot,
@@ -247,14 +247,14 @@ int dyn_lagrange_inverse(const dyn_model *m, const double *q, const double *qdot
 
 int dyn_lagrange_mass_matrix(const dyn_model *m, const double *q, double *mass)
 {
-    if (!m || !q || !mass) return DYN_LAG_EINVAL;
-    if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_LAG_EMODEL;
+    if (!m || !q || !mass) return DYN_LAGRANGE_EINVAL;
+    if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_LAGRANGE_EMODEL;
     const size_t n = m->ncoord;
-    if (!finite_n(q, n)) return DYN_LAG_EINVAL;
-    double unit[DYN_MAX_COORDS] = {0}, zero[DYN_MAX_COORDS] = {0};
-    lag_frame frame[DYN_MAX_BODIES];
-    hd_x T;
-    hd_q V;
+    if (!finite_n(q, n)) return DYN_LAGRANGE_EINVAL;
+    double unit[DYN_MODEL_MAX_COORDS] = {0}, zero[DYN_MODEL_MAX_COORDS] = {0};
+    lag_frame frame[DYN_MODEL_MAX_BODIES];
+    dyn_hyperdual_x T;
+    dyn_hyperdual_q V;
     for (size_t j = 0; j < n; j++) {
         unit[j] = 1.0;
         /* T = 1/2 qdot' M qdot, so dT/dqdot = M qdot = column j of M. */
@@ -269,44 +269,44 @@ int dyn_lagrange_mass_matrix(const dyn_model *m, const double *q, double *mass)
             const double s = 0.5 * (mass[i * n + j] + mass[j * n + i]);
             mass[i * n + j] = mass[j * n + i] = s;
         }
-    return DYN_LAG_OK;
+    return DYN_LAGRANGE_OK;
 }
 
 int dyn_lagrange_mass_times(const dyn_model *m, const double *q, const double *x, double *mx)
 {
-    if (!m || !q || !x || !mx) return DYN_LAG_EINVAL;
-    if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_LAG_EMODEL;
+    if (!m || !q || !x || !mx) return DYN_LAGRANGE_EINVAL;
+    if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_LAGRANGE_EMODEL;
     const size_t n = m->ncoord;
-    if (!finite_n(q, n) || !finite_n(x, n)) return DYN_LAG_EINVAL;
-    const double zero[DYN_MAX_COORDS] = {0};
-    lag_frame frame[DYN_MAX_BODIES];
-    hd_x T;
-    hd_q V;
+    if (!finite_n(q, n) || !finite_n(x, n)) return DYN_LAGRANGE_EINVAL;
+    const double zero[DYN_MODEL_MAX_COORDS] = {0};
+    lag_frame frame[DYN_MODEL_MAX_BODIES];
+    dyn_hyperdual_x T;
+    dyn_hyperdual_q V;
     body_energies(m, q, x, zero, frame, &T, &V);
     for (size_t i = 0; i < n; i++) mx[i] = T.d[i];
-    return DYN_LAG_OK;
+    return DYN_LAGRANGE_OK;
 }
 
 int dyn_lagrange_bias(const dyn_model *m, const double *q, const double *qdot, double *h)
 {
-    if (!h) return DYN_LAG_EINVAL;
-    const double zero[DYN_MAX_COORDS] = {0};
+    if (!h) return DYN_LAGRANGE_EINVAL;
+    const double zero[DYN_MODEL_MAX_COORDS] = {0};
     dyn_lagrange_result r;
     int rc = evaluate(m, q, qdot, zero, &r);
     if (rc) return rc;
     for (size_t k = 0; k < m->ncoord; k++) h[k] = r.drive[k];
-    return DYN_LAG_OK;
+    return DYN_LAGRANGE_OK;
 }
 
 int dyn_lagrange_energy(const dyn_model *m, const double *q, const double *qdot,
                         double *kinetic, double *potential)
 {
-    if (!kinetic || !potential) return DYN_LAG_EINVAL;
-    const double zero[DYN_MAX_COORDS] = {0};
+    if (!kinetic || !potential) return DYN_LAGRANGE_EINVAL;
+    const double zero[DYN_MODEL_MAX_COORDS] = {0};
     dyn_lagrange_result r;
     int rc = evaluate(m, q, qdot, zero, &r);
     if (rc) return rc;
     *kinetic = r.kinetic;
     *potential = r.gravity_energy + r.spring_energy;
-    return DYN_LAG_OK;
+    return DYN_LAGRANGE_OK;
 }

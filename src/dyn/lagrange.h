@@ -26,24 +26,24 @@
 #include "dyn/model.h"
 
 typedef enum {
-    DYN_LAG_OK = 0,
-    DYN_LAG_EINVAL,   /* NULL pointer or non-finite state */
-    DYN_LAG_EMODEL,   /* the model fails dyn_model_check */
-    DYN_LAG_EGEOMETRY,/* a muscle's two ends coincide: its length has no derivative there */
-    DYN_LAG_NSTATUS
+    DYN_LAGRANGE_OK = 0,
+    DYN_LAGRANGE_EINVAL,   /* NULL pointer or non-finite state */
+    DYN_LAGRANGE_EMODEL,   /* the model fails dyn_model_check */
+    DYN_LAGRANGE_EGEOMETRY,/* a muscle's two ends coincide: its length has no derivative there */
+    DYN_LAGRANGE_NSTATUS
 } dyn_lagrange_status;
 
 /* One frame's results; entries at and beyond ncoord / nmuscle are zero. */
 typedef struct {
     size_t ncoord, nmuscle;
-    double net[DYN_MAX_COORDS];       /* rigid-body Q (N m or N) */
-    double drive[DYN_MAX_COORDS];     /* net - sum over muscles of muscle_q */
-    double muscle_q[DYN_MAX_MUSCLES][DYN_MAX_COORDS]; /* Q_m of each element */
-    double moment_arm[DYN_MAX_MUSCLES][DYN_MAX_COORDS]; /* dl/dq (m, or 1 for lengths);
+    double net[DYN_MODEL_MAX_COORDS];       /* rigid-body Q (N m or N) */
+    double drive[DYN_MODEL_MAX_COORDS];     /* net - sum over muscles of muscle_q */
+    double muscle_q[DYN_MODEL_MAX_MUSCLES][DYN_MODEL_MAX_COORDS]; /* Q_m of each element */
+    double moment_arm[DYN_MODEL_MAX_MUSCLES][DYN_MODEL_MAX_COORDS]; /* dl/dq (m, or 1 for lengths);
                                        exactly 0 off dyn_model_muscle_spans */
-    double length[DYN_MAX_MUSCLES];   /* m */
-    double velocity[DYN_MAX_MUSCLES]; /* m/s, positive lengthening */
-    double force[DYN_MAX_MUSCLES];    /* tension, N */
+    double length[DYN_MODEL_MAX_MUSCLES];   /* m */
+    double velocity[DYN_MODEL_MAX_MUSCLES]; /* m/s, positive lengthening */
+    double force[DYN_MODEL_MAX_MUSCLES];    /* tension, N */
     double kinetic;                   /* T, J */
     double gravity_energy;            /* sum of m g . x_G, J (zero at the lab origin) */
     double spring_energy;             /* sum of muscle spring energies, J */

@@ -17,9 +17,9 @@ const char *dyn_loads_strerror(int status)
     return loads_messages[status];
 }
 
-/* The distal and proximal body of each joint in dyn_arm_build's tree. */
-static const int joint_distal[DYN_LOAD_NJOINT] = {DYN_ARM_UPPER, DYN_ARM_FORE, DYN_ARM_HAND};
-static const int joint_proximal[DYN_LOAD_NJOINT] = {DYN_ARM_TRUNK, DYN_ARM_UPPER, DYN_ARM_FORE};
+/* The distal and proximal body of each joint in dyn_model_arm_build's tree. */
+static const int joint_distal[DYN_LOADS_NJOINT] = {DYN_MODEL_ARM_UPPER, DYN_MODEL_ARM_FORE, DYN_MODEL_ARM_HAND};
+static const int joint_proximal[DYN_LOADS_NJOINT] = {DYN_MODEL_ARM_TRUNK, DYN_MODEL_ARM_UPPER, DYN_MODEL_ARM_FORE};
 
 /* out = R' x: a lab vector in the axes of the body whose lab <- body matrix is R. */
 static void to_body(const double R[3][3], const double x[3], double out[3])
@@ -34,20 +34,20 @@ static double dot3(const double a[3], const double b[3])
 
 static int is_arm(const dyn_model *m)
 {
-    if (m->nbody != DYN_ARM_NBODY) return 0;
-    for (int j = 0; j < DYN_LOAD_NJOINT; j++)
+    if (m->nbody != DYN_MODEL_ARM_NBODY) return 0;
+    for (int j = 0; j < DYN_LOADS_NJOINT; j++)
         if (m->body[joint_distal[j]].parent != joint_proximal[j]) return 0;
-    return m->body[DYN_ARM_TRUNK].parent == DYN_GROUND;
+    return m->body[DYN_MODEL_ARM_TRUNK].parent == DYN_MODEL_GROUND;
 }
 
-int dyn_loads_arm(const dyn_model *m, const dyn_newton_result *nr, double val[DYN_LOAD_NVAL],
-                  double power[DYN_LOAD_NPOWER])
+int dyn_loads_arm(const dyn_model *m, const dyn_newton_result *nr, double val[DYN_LOADS_NVAL],
+                  double power[DYN_LOADS_NPOWER])
 {
     if (!m || !nr || !val || !power || !is_arm(m) || nr->nbody != m->nbody) return DYN_LOADS_EINVAL;
-    for (int j = 0; j < DYN_LOAD_NJOINT; j++) {
+    for (int j = 0; j < DYN_LOADS_NJOINT; j++) {
         const int d = joint_distal[j], p = joint_proximal[j];
         const double *F = nr->force[d], *M = nr->moment[d];
-        double *v = &val[j * DYN_LOAD_NCOMP];
+        double *v = &val[j * DYN_LOADS_NCOMP];
         to_body(nr->rot[d], F, &v[0]);
         to_body(nr->rot[d], M, &v[3]);
         to_body(nr->rot[p], F, &v[6]);
@@ -55,17 +55,17 @@ int dyn_loads_arm(const dyn_model *m, const dyn_newton_result *nr, double val[DY
         double wrel[3];
         for (int k = 0; k < 3; k++) wrel[k] = nr->omega[d][k] - nr->omega[p][k];
         power[j] = dot3(F, nr->origin_vel[d]);
-        power[DYN_LOAD_NJOINT + j] = dot3(M, wrel);
-        power[2 * DYN_LOAD_NJOINT + j] = dot3(M, nr->omega[p]);
+        power[DYN_LOADS_NJOINT + j] = dot3(M, wrel);
+        power[2 * DYN_LOADS_NJOINT + j] = dot3(M, nr->omega[p]);
     }
     return DYN_LOADS_OK;
 }
 
 int dyn_loads_arm_slot(const dyn_newton_result *nr, double *deg)
 {
-    if (!nr || !deg || nr->nbody <= DYN_ARM_FORE) return DYN_LOADS_EINVAL;
+    if (!nr || !deg || nr->nbody <= DYN_MODEL_ARM_FORE) return DYN_LOADS_EINVAL;
     /* d = -z_f, the forearm from elbow to wrist; z_f is column 2 of the forearm's matrix. */
-    const double dy = -nr->rot[DYN_ARM_FORE][1][2], dz = -nr->rot[DYN_ARM_FORE][2][2];
+    const double dy = -nr->rot[DYN_MODEL_ARM_FORE][1][2], dz = -nr->rot[DYN_MODEL_ARM_FORE][2][2];
     *deg = atan2(dz, -dy) * (180.0 / M_PI);
     return DYN_LOADS_OK;
 }
@@ -141,19 +141,19 @@ int dyn_loads_energy(const double *p, const double *p2, size_t n, size_t stride,
 }
 
 int dyn_loads_arm_energy(const double *power, size_t n, size_t from, size_t to, double h,
-                         double out[DYN_LOAD_NJOINT][3], size_t *skipped)
+                         double out[DYN_LOADS_NJOINT][3], size_t *skipped)
 {
     if (!power || !out || !skipped) return DYN_LOADS_EINVAL;
     *skipped = 0;
-    for (int j = 0; j < DYN_LOAD_NJOINT; j++) {
+    for (int j = 0; j < DYN_LOADS_NJOINT; j++) {
         double net, pos, neg;
         size_t sk;
-        int rc = dyn_loads_energy(power + j, power + 2 * DYN_LOAD_NJOINT + j, n, DYN_LOAD_NPOWER, from, to, h,
+        int rc = dyn_loads_energy(power + j, power + 2 * DYN_LOADS_NJOINT + j, n, DYN_LOADS_NPOWER, from, to, h,
                                   &net, &pos, &neg, &sk);
         if (rc) return rc;
         const double given_up = net;
         *skipped += sk;
-        rc = dyn_loads_energy(power + DYN_LOAD_NJOINT + j, NULL, n, DYN_LOAD_NPOWER, from, to, h, &net, &pos,
+        rc = dyn_loads_energy(power + DYN_LOADS_NJOINT + j, NULL, n, DYN_LOADS_NPOWER, from, to, h, &net, &pos,
                               &neg, &sk);
         if (rc) return rc;
         out[j][0] = given_up - neg;

@@ -30,32 +30,32 @@
 #include "dyn/model.h"
 #include "dyn/newton.h"
 
-enum { DYN_LOAD_SHOULDER, DYN_LOAD_ELBOW, DYN_LOAD_WRIST, DYN_LOAD_NJOINT };
+enum { DYN_LOADS_SHOULDER, DYN_LOADS_ELBOW, DYN_LOADS_WRIST, DYN_LOADS_NJOINT };
 
 /* Per joint, 12 components in this order: force x, y, z and moment x, y, z in the distal
  * frame, then force x, y, z and moment x, y, z in the proximal frame (N, N m). */
-#define DYN_LOAD_NCOMP 12
-#define DYN_LOAD_NVAL (DYN_LOAD_NJOINT * DYN_LOAD_NCOMP)
+#define DYN_LOADS_NCOMP 12
+#define DYN_LOADS_NVAL (DYN_LOADS_NJOINT * DYN_LOADS_NCOMP)
 /* Per frame power values (W): the joint force power F . v_c of shoulder, elbow, wrist, then
  * the joint moment power M . (w_distal - w_proximal) of the same three, then M . w_proximal
  * of the same three. */
-#define DYN_LOAD_NPOWER (3 * DYN_LOAD_NJOINT)
+#define DYN_LOADS_NPOWER (3 * DYN_LOADS_NJOINT)
 
 typedef enum {
     DYN_LOADS_OK = 0,
-    DYN_LOADS_EINVAL,  /* NULL pointer, a model that is not dyn_arm_build's arm, bad range */
+    DYN_LOADS_EINVAL,  /* NULL pointer, a model that is not dyn_model_arm_build's arm, bad range */
     DYN_LOADS_NSTATUS
 } dyn_loads_status;
 
 /* Message for a status code; never NULL. */
 const char *dyn_loads_strerror(int status);
 
-/* Resolves one frame's loads and powers of the arm m (built by dyn_arm_build) from
+/* Resolves one frame's loads and powers of the arm m (built by dyn_model_arm_build) from
  * dyn_newton_inverse's result nr of that frame: val[j * 12 + k] as above, power[9].
  * Returns DYN_LOADS_EINVAL for NULL pointers or a model with other bodies than the arm's. */
 __attribute__((warn_unused_result))
-int dyn_loads_arm(const dyn_model *m, const dyn_newton_result *nr, double val[DYN_LOAD_NVAL],
-                  double power[DYN_LOAD_NPOWER]);
+int dyn_loads_arm(const dyn_model *m, const dyn_newton_result *nr, double val[DYN_LOADS_NVAL],
+                  double power[DYN_LOADS_NPOWER]);
 
 /* The arm slot of one frame (degrees): the elevation of the forearm (elbow to wrist) above
  * the horizontal, in the plane normal to the throw (the arm's lab x axis, the heading
@@ -90,7 +90,7 @@ int dyn_loads_energy(const double *p, const double *p2, size_t n, size_t stride,
                      double h, double *net, double *pos, double *neg, size_t *skipped);
 
 /* The OBP energies of the shoulder and elbow (and wrist) from a power array (n frames x
- * DYN_LOAD_NPOWER, dyn_loads_arm's layout) over frames from..to: out[j][1] generation and
+ * DYN_LOADS_NPOWER, dyn_loads_arm's layout) over frames from..to: out[j][1] generation and
  * out[j][2] absorption = the integrals of the positive and negative parts of the joint
  * moment power; out[j][0] transfer = the energy that passed through the joint neither
  * generated nor absorbed there: the integral of F . v_c + M . w_proximal (what the proximal
@@ -101,6 +101,6 @@ int dyn_loads_energy(const double *p, const double *p2, size_t n, size_t stride,
  * NaN.  Errors as dyn_loads_energy. */
 __attribute__((warn_unused_result))
 int dyn_loads_arm_energy(const double *power, size_t n, size_t from, size_t to, double h,
-                         double out[DYN_LOAD_NJOINT][3], size_t *skipped);
+                         double out[DYN_LOADS_NJOINT][3], size_t *skipped);
 
 #endif

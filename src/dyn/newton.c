@@ -79,15 +79,15 @@ int dyn_newton_inverse(const dyn_model *m, const double *q, const double *qdot,
     const size_t n = m->ncoord, nb = m->nbody;
     if (!finite_n(q, n) || !finite_n(qdot, n) || !finite_n(qddot, n)) return DYN_NEWTON_EINVAL;
 
-    ne_frame fr[DYN_MAX_BODIES];
-    ne_axis ax[DYN_MAX_BODIES][DYN_MAX_PRIMS];
-    double fb[DYN_MAX_BODIES][3], nbm[DYN_MAX_BODIES][3]; /* inertial wrench, about origin */
+    ne_frame fr[DYN_MODEL_MAX_BODIES];
+    ne_axis ax[DYN_MODEL_MAX_BODIES][DYN_MODEL_MAX_PRIMS];
+    double fb[DYN_MODEL_MAX_BODIES][3], nbm[DYN_MODEL_MAX_BODIES][3]; /* inertial wrench, about origin */
 
     /* Outward: kinematics of every frame, then each body's m aG and its moment. */
     for (size_t b = 0; b < nb; b++) {
-        const dyn_body *body = &m->body[b];
+        const dyn_model_body *body = &m->body[b];
         ne_frame f;
-        if (body->parent == DYN_GROUND) {
+        if (body->parent == DYN_MODEL_GROUND) {
             memset(&f, 0, sizeof f);
             for (int k = 0; k < 3; k++) {
                 f.R[k][k] = 1.0;
@@ -110,13 +110,13 @@ int dyn_newton_inverse(const dyn_model *m, const double *q, const double *qdot,
         for (int k = 0; k < 3; k++) f.a[k] += 2.0 * wrd[k] + rdd[k];
 
         for (size_t j = 0; j < body->nprim; j++) {
-            const dyn_prim *pr = &body->prim[j];
+            const dyn_model_prim *pr = &body->prim[j];
             const size_t c = pr->coord;
             const double s = pr->sign;
             double u[3] = {f.R[0][pr->axis], f.R[1][pr->axis], f.R[2][pr->axis]};
             memcpy(ax[b][j].u, u, sizeof u);
             memcpy(ax[b][j].at, f.p, sizeof f.p);
-            if (pr->kind == DYN_PRIM_ROT) {
+            if (pr->kind == DYN_MODEL_PRIM_ROT) {
                 double wrel[3], t[3];
                 for (int k = 0; k < 3; k++) wrel[k] = u[k] * s * qdot[c];
                 cross(f.w, wrel, t);
@@ -186,7 +186,7 @@ int dyn_newton_inverse(const dyn_model *m, const double *q, const double *qdot,
     }
     for (size_t b = nb; b-- > 0;) {
         const int parent = m->body[b].parent;
-        if (parent != DYN_GROUND) {
+        if (parent != DYN_MODEL_GROUND) {
             double arm[3], t[3];
             for (int k = 0; k < 3; k++) arm[k] = fr[b].p[k] - fr[parent].p[k];
             cross(arm, out->force[b], t);
@@ -197,11 +197,11 @@ int dyn_newton_inverse(const dyn_model *m, const double *q, const double *qdot,
         }
     }
     for (size_t b = 0; b < nb; b++) {
-        const dyn_body *body = &m->body[b];
+        const dyn_model_body *body = &m->body[b];
         for (size_t j = 0; j < body->nprim; j++) {
-            const dyn_prim *pr = &body->prim[j];
+            const dyn_model_prim *pr = &body->prim[j];
             double qk;
-            if (pr->kind == DYN_PRIM_ROT) {
+            if (pr->kind == DYN_MODEL_PRIM_ROT) {
                 double arm[3], t[3], nk[3];
                 for (int k = 0; k < 3; k++) arm[k] = fr[b].p[k] - ax[b][j].at[k];
                 cross(arm, out->force[b], t);

@@ -7,7 +7,7 @@
  * projected on that primitive's own axis (the joint-coordinate-system moment of a Cardan
  * angle, the force along a translation), so for rigid bodies the result equals
  * dyn_lagrange_inverse's `net` to rounding.  Muscle elements in the model are ignored here.
- * With the arm's ball body given the ball's mass (dyn_arm_param.ball_mass) this is the
+ * With the arm's ball body given the ball's mass (dyn_model_arm_param.ball_mass) this is the
  * Newtonian pitching model; the project's default is ball on for `newton`, off for
  * `lagrange`, a choice the caller makes when building the model. */
 #ifndef PITCHLAB_DYN_NEWTON_H
@@ -26,16 +26,16 @@ typedef enum {
 
 typedef struct {
     size_t ncoord, nbody;
-    double q[DYN_MAX_COORDS];            /* generalized forces, entries >= ncoord zero */
-    double force[DYN_MAX_BODIES][3];     /* force of the parent on each body, lab axes, N */
-    double moment[DYN_MAX_BODIES][3];    /* moment of the parent on each body about the
+    double q[DYN_MODEL_MAX_COORDS];            /* generalized forces, entries >= ncoord zero */
+    double force[DYN_MODEL_MAX_BODIES][3];     /* force of the parent on each body, lab axes, N */
+    double moment[DYN_MODEL_MAX_BODIES][3];    /* moment of the parent on each body about the
                                             body's origin (its joint centre), lab axes, N m */
     /* The outward pass's kinematics of each body, for the joint loads and powers of
      * src/dyn/loads.h: */
-    double rot[DYN_MAX_BODIES][3][3];    /* lab <- body axes (columns are the body's axes) */
-    double origin[DYN_MAX_BODIES][3];    /* the body's origin (joint centre) in the lab, m */
-    double origin_vel[DYN_MAX_BODIES][3];/* its velocity, m/s */
-    double omega[DYN_MAX_BODIES][3];     /* the body's angular velocity, lab axes, rad/s */
+    double rot[DYN_MODEL_MAX_BODIES][3][3];    /* lab <- body axes (columns are the body's axes) */
+    double origin[DYN_MODEL_MAX_BODIES][3];    /* the body's origin (joint centre) in the lab, m */
+    double origin_vel[DYN_MODEL_MAX_BODIES][3];/* its velocity, m/s */
+    double omega[DYN_MODEL_MAX_BODIES][3];     /* the body's angular velocity, lab axes, rad/s */
 } dyn_newton_result;
 
 /* Message for a status code; never NULL. */

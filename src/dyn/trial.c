@@ -17,11 +17,11 @@
 #define NCYC DYN_TRIAL_NCYC
 #define NKIND DYN_TRIAL_NKIND
 #define NCYCCOL DYN_TRIAL_NCYCCOL
-#define NLOAD DYN_LOAD_NVAL
-#define NPOW DYN_LOAD_NPOWER
+#define NLOAD DYN_LOADS_NVAL
+#define NPOW DYN_LOADS_NPOWER
 
-const size_t dyn_trial_cycle_coord[DYN_TRIAL_NCYC] = {DYN_ARM_GH_ABD, DYN_ARM_GH_HABD, DYN_ARM_GH_AXIAL,
-                                                     DYN_ARM_ELBOW_FLEX};
+const size_t dyn_trial_cycle_coord[DYN_TRIAL_NCYC] = {DYN_MODEL_ARM_GH_ABD, DYN_MODEL_ARM_GH_HABD, DYN_MODEL_ARM_GH_AXIAL,
+                                                     DYN_MODEL_ARM_ELBOW_FLEX};
 
 const char *dyn_trial_model_name(int model)
 {
@@ -75,7 +75,7 @@ int dyn_trial_arm(const dyn_trial_params *p, const dyn_trial_input *in, int mode
         return fail(r, "%s", "dyn_trial_arm: no parameters or input, or an unknown model");
     if (!(in->mass > 0))
         return fail(r, "%s", "no body mass");
-    dyn_arm_param *a = &r->arm;
+    dyn_model_arm_param *a = &r->arm;
     a->body_mass = in->mass;
     a->frac_trunk = p->frac[0];
     a->frac_upper = p->frac[1];
@@ -125,7 +125,7 @@ int dyn_trial_arm(const dyn_trial_params *p, const dyn_trial_input *in, int mode
             if (p->set_has[k][f])
                 *field[f] = p->set_val[k][f];
     }
-    dyn_arm_landmarks lm = {
+    dyn_model_arm_landmarks lm = {
         .upper_length = a->upper_length,
         .biceps_insertion = -p->bi_z,
         .triceps_insertion = p->tri_z,
@@ -139,9 +139,9 @@ int dyn_trial_arm(const dyn_trial_params *p, const dyn_trial_input *in, int mode
     memcpy(lm.clav, in->clav, sizeof lm.clav);
     memcpy(lm.rsaa, in->rsaa, sizeof lm.rsaa);
     memcpy(lm.infra_origin_offset, p->infra_o, sizeof lm.infra_origin_offset);
-    int mrc = dyn_arm_attachments(&lm, a);
+    int mrc = dyn_model_arm_attachments(&lm, a);
     if (!mrc)
-        mrc = dyn_arm_build(a, m);
+        mrc = dyn_model_arm_build(a, m);
     if (mrc)
         return fail(r, "arm model: %s", dyn_model_strerror(mrc));
     for (size_t k = 0; k < NM; k++)
@@ -171,7 +171,7 @@ static int load_reductions(const dyn_trial_input *in, double rate, dyn_trial_res
         r->start_event = "FP100";
         r->start_frame = in->fp100;
     }
-    double e[DYN_LOAD_NJOINT][3];
+    double e[DYN_LOADS_NJOINT][3];
     if (!(rate > 0) || dyn_loads_arm_energy(r->power, n, (size_t)r->start_frame, br, 1.0 / rate, e, &r->energy_skipped))
         return fail(r, "%s", "loads: the energies need a point rate and FC/FP100 before BR");
     memcpy(r->energy, e, sizeof r->energy);
@@ -215,10 +215,10 @@ int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int 
     const char *engine_msg = "";
     for (size_t i = 0; i < n; i++) {
         if (r->ball && (long long)i == r->ball_release)
-            m.body[DYN_ARM_BALL].mass = 0; /* from ball release on the hand is empty */
+            m.body[DYN_MODEL_ARM_BALL].mass = 0; /* from ball release on the hand is empty */
         int path_ok = 1;
         if (in->gpath) {
-            dyn_body *up = &m.body[DYN_ARM_UPPER];
+            dyn_model_body *up = &m.body[DYN_MODEL_ARM_UPPER];
             memcpy(up->offset, &in->gpath[3 * i], sizeof up->offset);
             memcpy(up->offset_rate, &in->gvel[3 * i], sizeof up->offset_rate);
             memcpy(up->offset_accel, &in->gacc[3 * i], sizeof up->offset_accel);

@@ -24,8 +24,8 @@
 #include "dyn/model.h"
 #include "dyn/muscle.h"
 
-#define DYN_TRIAL_NQ DYN_ARM_NCOORD    /* 13 skeletal coordinates, MODEL.md 3's order */
-#define DYN_TRIAL_NM DYN_ARM_NMUSCLE   /* 5 muscle elements: biceps, triceps, deltoid, pectoralis major, infraspinatus */
+#define DYN_TRIAL_NQ DYN_MODEL_ARM_NCOORD    /* 13 skeletal coordinates, MODEL.md 3's order */
+#define DYN_TRIAL_NM DYN_MODEL_ARM_NMUSCLE   /* 5 muscle elements: biceps, triceps, deltoid, pectoralis major, infraspinatus */
 #define DYN_TRIAL_NCYC 4               /* coordinates of the cycle: GH abduction, horizontal abduction, axial, elbow */
 #define DYN_TRIAL_NKIND (2 + DYN_TRIAL_NM) /* per coordinate: net, drive, one per muscle */
 #define DYN_TRIAL_NCYCCOL (DYN_TRIAL_NCYC * DYN_TRIAL_NKIND)
@@ -37,7 +37,7 @@ typedef enum dyn_trial_model { DYN_TRIAL_LAGRANGE = 0, DYN_TRIAL_NEWTON = 1 } dy
 /* "lagrange", "newton"; NULL outside the enum. */
 const char *dyn_trial_model_name(int model);
 
-/* The coordinates of the cycle columns, in order (DYN_ARM_GH_ABD, ...). */
+/* The coordinates of the cycle columns, in order (DYN_MODEL_ARM_GH_ABD, ...). */
 extern const size_t dyn_trial_cycle_coord[DYN_TRIAL_NCYC];
 
 /* The settings (model_param values, checked by the caller). */
@@ -81,7 +81,7 @@ typedef struct dyn_trial_input {
 typedef struct dyn_trial_result {
     int failed;
     char reason[512];
-    dyn_arm_param arm;          /* the arm as built */
+    dyn_model_arm_param arm;          /* the arm as built */
     int ball;                   /* the ball rode with the hand */
     long long ball_release;     /* its release frame, -1: none */
     char ball_note[160];        /* why there was no ball */
@@ -92,13 +92,13 @@ typedef struct dyn_trial_result {
     double *mq;                 /* 5 x n x 13: each muscle's Q on every coordinate */
     double *len, *vel, *force;  /* n x 5 */
     double check;               /* largest relative Lagrange/Newton-Euler difference */
-    unsigned char spans[DYN_TRIAL_NM][DYN_MAX_COORDS];
+    unsigned char spans[DYN_TRIAL_NM][DYN_MODEL_MAX_COORDS];
     double *cyc;                /* cycle_points x 28 (coordinate-major: net, drive, muscles), or NULL without events */
     double ev[4][DYN_TRIAL_NCYCCOL];
     double *loads, *power;      /* n x 36, n x 6 (src/dyn/loads.h) */
     double *cyc_load;           /* cycle_points x 36, or NULL */
-    double ev_load[4][DYN_LOAD_NVAL];
-    double peak[DYN_LOAD_NVAL][4]; /* max, its frame, min, its frame (frames as doubles; -1: none) */
+    double ev_load[4][DYN_LOADS_NVAL];
+    double peak[DYN_LOADS_NVAL][4]; /* max, its frame, min, its frame (frames as doubles; -1: none) */
     long long start_frame;      /* energies: FP100 or FC .. BR */
     const char *start_event;
     double energy[2][3];        /* shoulder, elbow: transfer, generation, absorption */

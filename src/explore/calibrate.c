@@ -37,13 +37,13 @@ static int parse_fields(const char *text, int fields[3], pl_err *err)
 
 static double *law_field(dyn_muscle_law *law, int f)
 {
-    return f == CAL_K1 ? &law->k1 : f == CAL_K2 ? &law->k2 : &law->mu;
+    return f == SIM_CALIBRATE_K1 ? &law->k1 : f == SIM_CALIBRATE_K2 ? &law->k2 : &law->mu;
 }
 
-static int store_set(sqlite3 *db, const stage_sql *q, const explore_cal_opts *o, const compute_dyn_trial *ct,
+static int store_set(sqlite3 *db, const stage_sql *q, const explore_calibrate_opts *o, const compute_dyn_trial *ct,
                      size_t i0, size_t i1, const char *free_list, double factor, double rtol, double atol,
-                     const cal_param *params, const cal_report *rep,
-                     const double *resid, size_t nresid, explore_cal_result *res, pl_err *err)
+                     const sim_calibrate_param *params, const sim_calibrate_report *rep,
+                     const double *resid, size_t nresid, explore_calibrate_result *res, pl_err *err)
 {
     static const char *const fnames[3] = {"k1", "k2", "mu"};
     sqlite3_stmt *ss = stage_sql_get(q, EXPLORE_Q_INSERT_SET), *sv = stage_sql_get(q, EXPLORE_Q_INSERT_SET_VALUE);
@@ -117,7 +117,7 @@ static int store_set(sqlite3 *db, const stage_sql *q, const explore_cal_opts *o,
     return rc;
 }
 
-int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result **out, pl_err *err)
+int explore_calibrate(sqlite3 *db, const explore_calibrate_opts *o, explore_calibrate_result **out, pl_err *err)
 {
     static const char *const fnames[3] = {"k1", "k2", "mu"};
     if (out)
@@ -138,8 +138,8 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
     if (!rc && !(factor > 1 && isfinite(factor)))
         rc = pl_fail(err, PL_EUSAGE, "--bound-factor must be > 1, not %g", o->bound_factor);
     const size_t nparam = rc ? 0 : nmus * (size_t)(fields[0] + fields[1] + fields[2]);
-    if (!rc && nparam > CAL_MAX_PARAMS)
-        rc = pl_fail(err, PL_EUSAGE, "%zu constants to fit: at most %d", nparam, CAL_MAX_PARAMS);
+    if (!rc && nparam > SIM_CALIBRATE_MAX_PARAMS)
+        rc = pl_fail(err, PL_EUSAGE, "%zu constants to fit: at most %d", nparam, SIM_CALIBRATE_MAX_PARAMS);
     explore_sim_setup *s = rc ? NULL : calloc(1, sizeof *s);
     if (!rc && !s)
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the calibration");
@@ -158,7 +158,7 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
     if (!rc)
         rc = explore_sql_open(db, which, &q, err);
     if (!rc && !o->target_emg) {
-        rc = explore_sim_options(free_list, NULL, 0.0, o->switches, o->nswitch, s, ps, err);
+        rc = explore_simulate_options(free_list, NULL, 0.0, o->switches, o->nswitch, s, ps, err);
         if (!rc)
             rc = explore_tolerances(pp, o->rtol, o->atol, &rtol, &atol, err);
     }
@@ -179,12 +179,12 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
     const size_t nf = i1 - i0;
     if (!rc && nf < 3)
         rc = pl_fail(err, PL_EUSAGE, "a calibration needs at least 3 frames, not %zu", nf);
-    explore_cal_result *res = rc ? NULL : calloc(1, sizeof *res);
+    explore_calibrate_result *res = rc ? NULL : calloc(1, sizeof *res);
     if (!rc && !res)
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the calibration");
     if (!rc)
-        rc = explore_setup_sim(pp, ct, ps, o->nswitch, 0.0, rtol, atol, DYN_FWD_RK8PD, 0, s, err);
-    cal_param params[CAL_MAX_PARAMS];
+        rc = explore_setup_sim(pp, ct, ps, o->nswitch, 0.0, rtol, atol, DYN_FORWARD_RK8PD, 0, s, err);
+    sim_calibrate_param params[SIM_CALIBRATE_MAX_PARAMS];
     size_t np = 0;
     /* The base laws, then each switch's law of a fitted muscle (phase s). */
     for (long ph = -1; ph < (long)o->nswitch && !rc; ph++)
@@ -192,8 +192,8 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
             for (int f = 0; f < 3 && !rc; f++) {
                 if (!mmask[k] || !fields[f] || (ph >= 0 && s->sw[ph].muscle != k))
                     continue;
-                if (np == CAL_MAX_PARAMS) {
-                    rc = pl_fail(err, PL_EUSAGE, "more than %d constants to fit", CAL_MAX_PARAMS);
+                if (np == SIM_CALIBRATE_MAX_PARAMS) {
+                    rc = pl_fail(err, PL_EUSAGE, "more than %d constants to fit", SIM_CALIBRATE_MAX_PARAMS);
                     break;
                 }
                 dyn_muscle_law *law = ph < 0 ? &ct->model.muscle[k].law : &s->sw[ph].law;
@@ -201,7 +201,7 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
                 if (!(init > 0))
                     rc = pl_fail(err, PL_EDATA, "%s.%s starts at %g: its bounds are relative to it, so it must be > 0",
                                  explore_muscle_names[k], fnames[f], init);
-                params[np] = (cal_param){.muscle = k, .field = f, .phase = (int)ph, .lower = init / factor,
+                params[np] = (sim_calibrate_param){.muscle = k, .field = f, .phase = (int)ph, .lower = init / factor,
                                          .upper = init * factor, .initial = init};
                 if (ph < 0)
                     snprintf(res->param[np], sizeof res->param[np], "%s.%s", explore_muscle_names[k], fnames[f]);
@@ -211,9 +211,9 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
                 res->initial[np] = init;
                 np++;
             }
-    cal_opts co = {.max_iter = o->max_iter ? o->max_iter : 100, .xtol = 1e-8, .gtol = 1e-8, .ftol = 1e-10,
+    sim_calibrate_opts co = {.max_iter = o->max_iter ? o->max_iter : 100, .xtol = 1e-8, .gtol = 1e-8, .ftol = 1e-10,
                    .fd_step = 1e-4};
-    cal_report rep;
+    sim_calibrate_report rep;
     memset(&rep, 0, sizeof rep);
     double *resid = NULL, *t = NULL;
     size_t nresid = 0;
@@ -232,24 +232,24 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
         if (!rc && !(resid = malloc(nresid * sizeof *resid)))
             rc = pl_fail(err, PL_ENOMEM, "out of memory for the calibration");
         if (!rc) {
-            int crc = cal_fit_motion(&ct->model, &s->cfg, t, nf, &ct->q[i0 * NQ], params, np, NULL, &co, &rep, NULL,
+            int crc = sim_calibrate_fit_motion(&ct->model, &s->cfg, t, nf, &ct->q[i0 * NQ], params, np, NULL, &co, &rep, NULL,
                                      NULL, resid);
-            if (crc == CAL_ENOCONV)
+            if (crc == SIM_CALIBRATE_ENOCONV)
                 rc = pl_fail(err, PL_EDATA, "the calibration did not converge in %zu iterations (cost %g -> %g): "
                              "nothing stored", rep.iterations, rep.initial_cost, rep.cost);
-            else if (crc == CAL_ESIM)
+            else if (crc == SIM_CALIBRATE_ESIM)
                 rc = pl_fail(err, PL_EDATA, "the calibration's simulation failed: %s: nothing stored",
-                             sim_strerror(rep.sim_status));
+                             sim_simulate_strerror(rep.sim_simulate_status));
             else if (crc)
-                rc = pl_fail(err, PL_EDATA, "calibration: %s", cal_strerror(crc));
+                rc = pl_fail(err, PL_EDATA, "calibration: %s", sim_calibrate_strerror(crc));
         }
     } else if (!rc) {
         rc = explore_emg_compute(q, pp, ct, o->map, o->mvc_trial_id, window, gain, i0, i1, &w, err);
-        cal_target targets[NM];
+        sim_calibrate_target targets[NM];
         size_t nt = 0;
         for (size_t j = 0; j < w.nmuscle && !rc; j++)
             if (mmask[w.muscle[j]])
-                targets[nt++] = (cal_target){.muscle = w.muscle[j], .coord = explore_muscle_coord[w.muscle[j]]};
+                targets[nt++] = (sim_calibrate_target){.muscle = w.muscle[j], .coord = explore_muscle_coord[w.muscle[j]]};
         for (size_t k = 0; k < NM && !rc; k++) {
             int mapped = 0;
             for (size_t j = 0; j < nt; j++)
@@ -272,13 +272,13 @@ int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result
             }
             memcpy(qq, &ct->q[i0 * NQ], nf * NQ * sizeof *qq);
             memcpy(qv, &ct->qd[i0 * NQ], nf * NQ * sizeof *qv);
-            int crc = cal_fit_moments(&ct->model, qq, qv, nf, targets, nt, vals, s->sw, o->nswitch, params, np, NULL,
+            int crc = sim_calibrate_fit_moments(&ct->model, qq, qv, nf, targets, nt, vals, s->sw, o->nswitch, params, np, NULL,
                                       &co, &rep, NULL, NULL, resid);
-            if (crc == CAL_ENOCONV)
+            if (crc == SIM_CALIBRATE_ENOCONV)
                 rc = pl_fail(err, PL_EDATA, "the calibration did not converge in %zu iterations (cost %g -> %g): "
                              "nothing stored", rep.iterations, rep.initial_cost, rep.cost);
             else if (crc)
-                rc = pl_fail(err, PL_EDATA, "calibration: %s", cal_strerror(crc));
+                rc = pl_fail(err, PL_EDATA, "calibration: %s", sim_calibrate_strerror(crc));
         }
         free(vals);
         free(qq);

@@ -8,7 +8,7 @@
 #include "base/err.h"
 #include "explore/explore.h"
 
-typedef struct explore_cal_opts {
+typedef struct explore_calibrate_opts {
     long long trial_id;
     const char *name;           /* the new muscle_param_set's name (required, not yet stored) */
     const char *muscles;        /* comma-separated; NULL: "biceps,triceps" */
@@ -29,9 +29,9 @@ typedef struct explore_cal_opts {
     size_t max_iter;            /* 0: 100 */
     const char *muscle_set;     /* the starting constants; NULL: model_param muscle_set */
     size_t frame_from, frame_to;
-} explore_cal_opts;
+} explore_calibrate_opts;
 
-typedef struct explore_cal_result {
+typedef struct explore_calibrate_result {
     long long set_id;
     size_t nparam;
     char param[16][EXPLORE_NAME_MAX]; /* "biceps.k1", "biceps.mu@1" (the law of switch 1) ... */
@@ -39,7 +39,7 @@ typedef struct explore_cal_result {
     int at_bound[16];
     double rms, initial_cost, cost;
     size_t iterations, nresid;
-} explore_cal_result;
+} explore_calibrate_result;
 
 /* Fits the constants and stores them as muscle_param_set `name` (source 'calibrated', units
  * SI) with standard errors, residuals and the data used; a switch's fitted law is stored as
@@ -48,7 +48,7 @@ typedef struct explore_cal_result {
  * nothing stored.  *out is caller-owned (free()).  Success does not promise identifiable or
  * physiological constants: a value the bound decided is flagged at_bound, and a large
  * standard error says the data hardly constrain it. */
-int explore_calibrate(sqlite3 *db, const explore_cal_opts *o, explore_cal_result **out, pl_err *err)
+int explore_calibrate(sqlite3 *db, const explore_calibrate_opts *o, explore_calibrate_result **out, pl_err *err)
     __attribute__((warn_unused_result));
 
 #endif

@@ -68,12 +68,12 @@ static int channel_envelope(sqlite3_stmt *st, long long trial, const char *label
         return pl_fail(err, PL_EDATA, "trial %lld, channel \"%s\": %s", trial, label, blob_strerror(brc));
     }
     /* The C3D values are already (raw - offset) x scale x gen_scale. */
-    int erc = emg_envelope(raw, n, 0.0, 1.0, 1.0, window, spf, nframe, e);
+    int erc = sim_emg_envelope(raw, n, 0.0, 1.0, 1.0, window, spf, nframe, e);
     free(raw);
     if (erc) {
         free(e);
-        return pl_fail(err, erc == EMG_EWINDOW ? PL_EUSAGE : PL_EDATA, "trial %lld, EMG channel \"%s\": %s", trial,
-                       label, emg_strerror(erc));
+        return pl_fail(err, erc == SIM_EMG_EWINDOW ? PL_EUSAGE : PL_EDATA, "trial %lld, EMG channel \"%s\": %s", trial,
+                       label, sim_emg_strerror(erc));
     }
     *env = e;
     if (nframe_out)
@@ -161,12 +161,12 @@ int explore_emg_compute(const stage_sql *q, const stage_params *pp, const comput
         if (!rc && mvc_trial && mvc_trial != ct->trial_id)
             rc = channel_envelope(stage_sql_get(q, EXPLORE_Q_ANALOG), mvc_trial, chan[k], window, &mvc, &nmvc, err);
         if (!rc) {
-            int erc = mvc ? emg_max(mvc, nmvc, &w->mvc_max[j]) : emg_max(env, nframe, &w->mvc_max[j]);
+            int erc = mvc ? sim_emg_max(mvc, nmvc, &w->mvc_max[j]) : sim_emg_max(env, nframe, &w->mvc_max[j]);
             if (!erc && !(w->mvc_max[j] > 0))
-                erc = EMG_ERANGE;
+                erc = SIM_EMG_ERANGE;
             if (erc)
                 rc = pl_fail(err, PL_EDATA, "MVC trial %lld, channel \"%s\": no signal to normalise by (%s)",
-                             mvc ? mvc_trial : ct->trial_id, chan[k], emg_strerror(erc));
+                             mvc ? mvc_trial : ct->trial_id, chan[k], sim_emg_strerror(erc));
         }
         if (!rc) {
             w->emg_q[j] = malloc(nf * sizeof(double));
@@ -181,7 +181,7 @@ int explore_emg_compute(const stage_sql *q, const stage_params *pp, const comput
             snprintf(name, sizeof name, "muscle_%s_pcsa_cm2", explore_muscle_names[k]);
             rc = stage_param(pp, name, &pcsa, err);
         }
-        emg_moment_param mp = {.gain = gain, .pcsa_cm2 = pcsa, .rest_length = law->e1, .gamma = gamma,
+        sim_emg_moment_param mp = {.gain = gain, .pcsa_cm2 = pcsa, .rest_length = law->e1, .gamma = gamma,
                                .vmax = law->vmax, .c_short = law->hill_short, .c_max = law->hill_len_max,
                                .c_len = law->hill_len};
         const size_t c = explore_muscle_coord[k];
@@ -190,9 +190,9 @@ int explore_emg_compute(const stage_sql *q, const stage_params *pp, const comput
             w->model_q[j][i] = r->muscle_q[k][c];
             double a = env[i0 + i] / w->mvc_max[j], Q = NAN;
             if (isfinite(r->length[k]) && isfinite(a)) {
-                int erc = emg_moment(&mp, a, r->length[k], r->velocity[k], r->moment_arm[k][c], &Q, NULL);
+                int erc = sim_emg_moment(&mp, a, r->length[k], r->velocity[k], r->moment_arm[k][c], &Q, NULL);
                 if (erc)
-                    rc = pl_fail(err, PL_EDATA, "EMG moment of %s: %s", explore_muscle_names[k], emg_strerror(erc));
+                    rc = pl_fail(err, PL_EDATA, "EMG moment of %s: %s", explore_muscle_names[k], sim_emg_strerror(erc));
             }
             w->emg_q[j][i] = Q;
         }
@@ -210,7 +210,7 @@ void explore_emg_free(explore_emg_result *r)
     if (!r)
         return;
     for (size_t k = 0; k < r->nmuscle; k++) {
-        free(r->m[k].emg_moment);
+        free(r->m[k].sim_emg_moment);
         free(r->m[k].model_moment);
     }
     free(r);
@@ -243,7 +243,7 @@ static int store_emg(sqlite3 *db, const stage_sql *q, const explore_emg_opts *o,
         stage_bind_text(st, ":param_hash", ct->param_hash);
         stage_bind_text(st, ":pitchlab_version", pitchlab_version());
         stage_bind_text(st, ":created_at", now);
-        if (explore_bind_blob(st, ":emg_moment", m->emg_moment, res->frames, 1) ||
+        if (explore_bind_blob(st, ":emg_moment", m->sim_emg_moment, res->frames, 1) ||
             explore_bind_blob(st, ":model_moment", m->model_moment, res->frames, 1))
             rc = pl_fail(err, PL_ENOMEM, "out of memory storing the EMG result");
         if (!rc)
@@ -323,12 +323,12 @@ int explore_emg(sqlite3 *db, const explore_emg_opts *o, explore_emg_result **out
             size_t k = w.muscle[j];
             snprintf(m->muscle, sizeof m->muscle, "%s", explore_muscle_names[k]);
             snprintf(m->channel, sizeof m->channel, "%s", w.channel[j]);
-            snprintf(m->coord, sizeof m->coord, "%s", whatif_coord_name(explore_muscle_coord[k]));
+            snprintf(m->coord, sizeof m->coord, "%s", sim_whatif_coord_name(explore_muscle_coord[k]));
             m->mvc_max = w.mvc_max[j];
-            m->emg_moment = w.emg_q[j];
+            m->sim_emg_moment = w.emg_q[j];
             m->model_moment = w.model_q[j];
             w.emg_q[j] = w.model_q[j] = NULL;
-            if (emg_pearson(m->emg_moment, m->model_moment, res->frames, &m->pearson_r, &m->npair))
+            if (sim_emg_pearson(m->sim_emg_moment, m->model_moment, res->frames, &m->pearson_r, &m->npair))
                 m->pearson_r = NAN;
         }
     }

@@ -23,7 +23,7 @@ typedef struct explore_emg_muscle {
     char muscle[EXPLORE_NAME_MAX], channel[EXPLORE_NAME_MAX], coord[EXPLORE_NAME_MAX];
     double mvc_max, pearson_r;  /* r NaN when degenerate */
     size_t npair;
-    double *emg_moment, *model_moment; /* frames values (N m) */
+    double *sim_emg_moment, *model_moment; /* frames values (N m) */
 } explore_emg_muscle;
 
 typedef struct explore_emg_result {

@@ -18,8 +18,8 @@
 #include "explore/explore_int.h"
 
 const char *const explore_muscle_names[NM] = {"biceps", "triceps", "deltoid", "pectoralis_major", "infraspinatus"};
-const size_t explore_muscle_coord[NM] = {DYN_ARM_ELBOW_FLEX, DYN_ARM_ELBOW_FLEX, DYN_ARM_GH_ABD, DYN_ARM_GH_HABD,
-                                         DYN_ARM_GH_AXIAL};
+const size_t explore_muscle_coord[NM] = {DYN_MODEL_ARM_ELBOW_FLEX, DYN_MODEL_ARM_ELBOW_FLEX, DYN_MODEL_ARM_GH_ABD, DYN_MODEL_ARM_GH_HABD,
+                                         DYN_MODEL_ARM_GH_AXIAL};
 
 /* ---- small helpers -------------------------------------------------------------------------- */
 
@@ -83,7 +83,7 @@ int explore_row_exists(sqlite3 *db, const char *sql, const char *text, long long
 int explore_coord_index(const char *name, size_t len, size_t *k)
 {
     for (size_t c = 0; c < NQ; c++) {
-        const char *cn = whatif_coord_name(c);
+        const char *cn = sim_whatif_coord_name(c);
         if (cn && strlen(cn) == len && !strncmp(cn, name, len)) {
             *k = c;
             return 1;
@@ -118,7 +118,7 @@ int explore_parse_coords(const char *text, const char *what, unsigned char mask[
                            "gh_abduction, gh_horizontal_abduction, gh_rotation, elbow_flexion, wrist_flexion, "
                            "wrist_ulnar_deviation, wrist_pronation, trunk_x, trunk_y, trunk_z)", what, (int)len, p);
         if (mask[k])
-            return pl_fail(err, PL_EUSAGE, "%s: coordinate %s given twice", what, whatif_coord_name(k));
+            return pl_fail(err, PL_EUSAGE, "%s: coordinate %s given twice", what, sim_whatif_coord_name(k));
         mask[k] = 1;
         (*count)++;
         if (!e)
@@ -215,12 +215,12 @@ int explore_range_valid(const compute_dyn_trial *ct, size_t i0, size_t i1, pl_er
 
 static void lagrange_nan(dyn_lagrange_result *r)
 {
-    for (size_t c = 0; c < DYN_MAX_COORDS; c++) {
+    for (size_t c = 0; c < DYN_MODEL_MAX_COORDS; c++) {
         r->net[c] = r->drive[c] = NAN;
-        for (size_t k = 0; k < DYN_MAX_MUSCLES; k++)
+        for (size_t k = 0; k < DYN_MODEL_MAX_MUSCLES; k++)
             r->muscle_q[k][c] = r->moment_arm[k][c] = NAN;
     }
-    for (size_t k = 0; k < DYN_MAX_MUSCLES; k++)
+    for (size_t k = 0; k < DYN_MODEL_MAX_MUSCLES; k++)
         r->length[k] = r->velocity[k] = r->force[k] = NAN;
 }
 
@@ -233,7 +233,7 @@ void explore_run_inverse(const dyn_model *m0, long long ball_release, const doub
     dyn_model m = *m0;
     for (size_t i = 0; i < i1; i++) {
         if (ball_release >= 0 && (long long)i == ball_release)
-            m.body[DYN_ARM_BALL].mass = 0;
+            m.body[DYN_MODEL_ARM_BALL].mass = 0;
         if (i < i0)
             continue;
         dyn_lagrange_result *r = &out[i - i0];

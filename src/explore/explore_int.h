@@ -15,8 +15,8 @@
 #include "sim/simulate.h"
 #include "sim/whatif.h"
 
-#define NQ DYN_ARM_NCOORD
-#define NM DYN_ARM_NMUSCLE
+#define NQ DYN_MODEL_ARM_NCOORD
+#define NM DYN_MODEL_ARM_NMUSCLE
 
 /* The muscles by their dyn_arm index, and the coordinate each muscle's EMG moment is
  * compared on: its main action in the arm. */
@@ -54,7 +54,7 @@ int explore_bind_blob(sqlite3_stmt *st, const char *name, const double *v, size_
 /* Is there a row for one-parameter query sql with ?1 = text (or id when text is NULL)? */
 int explore_row_exists(sqlite3 *db, const char *sql, const char *text, long long id);
 
-/* The index of the coordinate (whatif_coord_name) or muscle named by the len bytes at name:
+/* The index of the coordinate (sim_whatif_coord_name) or muscle named by the len bytes at name:
  * 1 and *k, or 0 when there is none. */
 int explore_coord_index(const char *name, size_t len, size_t *k);
 int explore_muscle_index(const char *name, size_t len, size_t *k);
@@ -89,15 +89,15 @@ typedef struct explore_switch {
     size_t coord;
     int rising;
     double threshold;
-    whatif_change change;
+    sim_whatif_change change;
 } explore_switch;
 
 /* The simulation setup shared by simulate and calibrate --target motion. */
 typedef struct explore_sim_setup {
     unsigned char free_mask[NQ], locked_mask[NQ];
     size_t nfree, nlocked;
-    sim_switch sw[EXPLORE_MAX_SWITCHES];
-    sim_config cfg;
+    sim_simulate_switch sw[EXPLORE_MAX_SWITCHES];
+    sim_simulate_config cfg;
 } explore_sim_setup;
 
 /* "COORD>VALUE[deg|rad]:MUSCLE.PROP OP VALUE[unit]" (or "<" for a falling threshold);
@@ -108,7 +108,7 @@ int explore_parse_switch(const char *text, explore_switch *s, pl_err *err);
 int explore_tolerances(const stage_params *pp, double rtol, double atol, double *r, double *a, pl_err *err);
 
 /* Options of simulate (and calibrate's motion target) that need no trial, into s and ps. */
-int explore_sim_options(const char *free_coords, const char *locked_coords, double load_kg,
+int explore_simulate_options(const char *free_coords, const char *locked_coords, double load_kg,
                         const char *const *switches, size_t nswitch, explore_sim_setup *s, explore_switch *ps,
                         pl_err *err);
 

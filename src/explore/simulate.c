@@ -42,11 +42,11 @@ int explore_parse_switch(const char *text, explore_switch *s, pl_err *err)
         return pl_fail(err, PL_EUSAGE, "--switch \"%s\": threshold \"%s\" is not a number", text, num);
     s->threshold = v * scale;
     size_t pos = 0;
-    int wrc = whatif_parse(colon + 1, &s->change, &pos);
+    int wrc = sim_whatif_parse(colon + 1, &s->change, &pos);
     if (wrc)
-        return pl_fail(err, PL_EUSAGE, "--switch \"%s\": %s at position %zu of \"%s\"", text, whatif_strerror(wrc), pos,
+        return pl_fail(err, PL_EUSAGE, "--switch \"%s\": %s at position %zu of \"%s\"", text, sim_whatif_strerror(wrc), pos,
                        colon + 1);
-    if (s->change.target != WHATIF_MUSCLE)
+    if (s->change.target != SIM_WHATIF_MUSCLE)
         return pl_fail(err, PL_EUSAGE, "--switch \"%s\": a switch changes a muscle property (MUSCLE.stiffness, "
                        ".damping or .rest_length)", text);
     return PL_OK;
@@ -55,7 +55,7 @@ int explore_parse_switch(const char *text, explore_switch *s, pl_err *err)
 static int parse_stepper(const char *name, int *stepper, pl_err *err)
 {
     static const char *const names[4] = {"rk8pd", "rkf45", "rkck", "msadams"};
-    static const int codes[4] = {DYN_FWD_RK8PD, DYN_FWD_RKF45, DYN_FWD_RKCK, DYN_FWD_MSADAMS};
+    static const int codes[4] = {DYN_FORWARD_RK8PD, DYN_FORWARD_RKF45, DYN_FORWARD_RKCK, DYN_FORWARD_MSADAMS};
     for (int k = 0; k < 4; k++)
         if (!strcmp(name ? name : "rk8pd", names[k])) {
             *stepper = codes[k];
@@ -84,10 +84,10 @@ int explore_setup_sim(const stage_params *pp, const compute_dyn_trial *ct, const
                       pl_err *err)
 {
     for (size_t k = 0; k < nswitch; k++) {
-        dyn_arm_param a = ct->arm;
-        int wrc = whatif_apply_param(&ps[k].change, &a);
+        dyn_model_arm_param a = ct->arm;
+        int wrc = sim_whatif_apply_param(&ps[k].change, &a);
         if (wrc)
-            return pl_fail(err, PL_EUSAGE, "--switch %zu: %s", k + 1, whatif_strerror(wrc));
+            return pl_fail(err, PL_EUSAGE, "--switch %zu: %s", k + 1, sim_whatif_strerror(wrc));
         s->sw[k].muscle = ps[k].change.muscle;
         s->sw[k].coord = ps[k].coord;
         s->sw[k].threshold = ps[k].threshold;
@@ -98,12 +98,12 @@ int explore_setup_sim(const stage_params *pp, const compute_dyn_trial *ct, const
     int rc = stage_param(pp, "sim_max_speed_rad_s", &max_speed, err);
     if (rc)
         return rc;
-    sim_config *c = &s->cfg;
+    sim_simulate_config *c = &s->cfg;
     memset(c, 0, sizeof *c);
     c->free_mask = s->free_mask;
     c->locked_mask = s->nlocked ? s->locked_mask : NULL;
     /* The hand-held load takes the ball's place at the hand's end for the whole run. */
-    c->load_body = DYN_ARM_BALL;
+    c->load_body = DYN_MODEL_ARM_BALL;
     c->load_mass = load_kg;
     c->nswitch = nswitch;
     c->switches = s->sw;
@@ -134,12 +134,12 @@ static int set_switches(const stage_sql *q, const compute_dyn_trial *ct, explore
             break;
         }
         rc = explore_parse_switch(text, &ps, err);
-        dyn_arm_param a = ct->arm;
-        if (!rc && whatif_apply_param(&ps.change, &a))
+        dyn_model_arm_param a = ct->arm;
+        if (!rc && sim_whatif_apply_param(&ps.change, &a))
             rc = pl_fail(err, PL_EDATA, "muscle set \"%s\": switch \"%s\" cannot be applied", ct->muscle_set, text);
         if (rc)
             break;
-        sim_switch *w = &s->sw[s->cfg.nswitch++];
+        sim_simulate_switch *w = &s->sw[s->cfg.nswitch++];
         w->muscle = ps.change.muscle;
         w->coord = ps.coord;
         w->threshold = ps.threshold;
@@ -172,7 +172,7 @@ static int parse_initial(const char *text, int rate, double v[NQ], pl_err *err)
         num[len - (size_t)(eq - p) - 1] = '\0';
         char *end;
         double x = strtod(num, &end);
-        int trans = k < DYN_ARM_TRUNK_TILT;
+        int trans = k < DYN_MODEL_ARM_TRUNK_TILT;
         double scale = -1;
         if (end == num || !isfinite(x))
             scale = -1;
@@ -190,7 +190,7 @@ static int parse_initial(const char *text, int rate, double v[NQ], pl_err *err)
     return PL_OK;
 }
 
-void explore_sim_free(explore_sim_result *r)
+void explore_simulate_free(explore_simulate_result *r)
 {
     if (!r)
         return;
@@ -203,14 +203,14 @@ void explore_sim_free(explore_sim_result *r)
     free(r);
 }
 
-static int store_sim(sqlite3 *db, const stage_sql *q, const explore_sim_opts *o, const compute_dyn_trial *ct,
-                     const explore_sim_setup *s, explore_sim_result *res, pl_err *err)
+static int store_sim(sqlite3 *db, const stage_sql *q, const explore_simulate_opts *o, const compute_dyn_trial *ct,
+                     const explore_sim_setup *s, explore_simulate_result *res, pl_err *err)
 {
     char locked[512] = "", sw[2048] = "";
     for (size_t k = 0; k < NQ; k++)
         if (s->locked_mask[k]) {
             size_t l = strlen(locked);
-            snprintf(locked + l, sizeof locked - l, "%s%s", l ? "," : "", whatif_coord_name(k));
+            snprintf(locked + l, sizeof locked - l, "%s%s", l ? "," : "", sim_whatif_coord_name(k));
         }
     for (size_t k = 0; k < o->nswitch; k++) {
         size_t l = strlen(sw);
@@ -254,7 +254,7 @@ static int store_sim(sqlite3 *db, const stage_sql *q, const explore_sim_opts *o,
         if (!rc)
             rc = stage_step(db, si, "storing simulation", &res->simulation_id, err);
         for (size_t k = 0; k < res->ncoord && !rc; k++) {
-            const explore_sim_coord *c = &res->coord[k];
+            const explore_simulate_coord *c = &res->coord[k];
             stage_bind_int(sc, ":simulation_id", res->simulation_id);
             stage_bind_text(sc, ":coord", c->name);
             stage_bind_real(sc, ":pearson_r", c->pearson_r);
@@ -276,7 +276,7 @@ static int store_sim(sqlite3 *db, const stage_sql *q, const explore_sim_opts *o,
 }
 
 /* Options of simulate (and calibrate's motion target) that need no trial. */
-int explore_sim_options(const char *free_coords, const char *locked_coords, double load_kg,
+int explore_simulate_options(const char *free_coords, const char *locked_coords, double load_kg,
                         const char *const *switches, size_t nswitch, explore_sim_setup *s, explore_switch *ps,
                         pl_err *err)
 {
@@ -288,7 +288,7 @@ int explore_sim_options(const char *free_coords, const char *locked_coords, doub
         rc = explore_parse_coords(locked_coords, "--lock", s->locked_mask, &s->nlocked, err);
     for (size_t k = 0; k < NQ && !rc; k++)
         if (s->free_mask[k] && s->locked_mask[k])
-            rc = pl_fail(err, PL_EUSAGE, "coordinate %s is both free and locked", whatif_coord_name(k));
+            rc = pl_fail(err, PL_EUSAGE, "coordinate %s is both free and locked", sim_whatif_coord_name(k));
     if (!rc && (!(load_kg >= 0) || !isfinite(load_kg)))
         rc = pl_fail(err, PL_EUSAGE, "the hand-held mass must be >= 0 kg, not %g", load_kg);
     if (!rc && nswitch > EXPLORE_MAX_SWITCHES)
@@ -298,19 +298,19 @@ int explore_sim_options(const char *free_coords, const char *locked_coords, doub
     return rc;
 }
 
-/* A sim_run failure as a one-line error. */
-static int sim_failure(int src, const sim_report *rep, const double *t, size_t i0, pl_err *err)
+/* A sim_simulate_run failure as a one-line error. */
+static int sim_failure(int src, const sim_simulate_report *rep, const double *t, size_t i0, pl_err *err)
 {
-    if (src == SIM_EDIVERGE || src == SIM_ESINGULAR || src == SIM_EMODEL) {
+    if (src == SIM_SIMULATE_EDIVERGE || src == SIM_SIMULATE_ESINGULAR || src == SIM_SIMULATE_EMODEL) {
         size_t f = rep->nframe_done;
         return pl_fail(err, PL_EDATA, "the simulation diverged after frame %zu (t = %.4f s): %s (%s); nothing stored",
-                       i0 + (f ? f - 1 : 0), t[f ? f - 1 : 0], sim_strerror(src),
+                       i0 + (f ? f - 1 : 0), t[f ? f - 1 : 0], sim_simulate_strerror(src),
                        rep->forward_status ? dyn_forward_strerror(rep->forward_status) : "no driver error");
     }
-    return pl_fail(err, src == SIM_ETIME ? PL_EUSAGE : PL_EDATA, "simulation: %s", sim_strerror(src));
+    return pl_fail(err, src == SIM_SIMULATE_ETIME ? PL_EUSAGE : PL_EDATA, "simulation: %s", sim_simulate_strerror(src));
 }
 
-int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result **out, pl_err *err)
+int explore_simulate(sqlite3 *db, const explore_simulate_opts *o, explore_simulate_result **out, pl_err *err)
 {
     if (out)
         *out = NULL;
@@ -322,7 +322,7 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
     explore_switch ps[EXPLORE_MAX_SWITCHES];
     int stepper = 0;
     double rtol = 0, atol = 0;
-    int rc = explore_sim_options(o->free_coords, o->locked_coords, o->load_mass_kg, o->switches, o->nswitch, s, ps,
+    int rc = explore_simulate_options(o->free_coords, o->locked_coords, o->load_mass_kg, o->switches, o->nswitch, s, ps,
                                  err);
     if (!rc)
         rc = parse_stepper(o->stepper, &stepper, err);
@@ -352,13 +352,13 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
     const size_t nf = i1 - i0;
     if (!rc && nf < 3)
         rc = pl_fail(err, PL_EUSAGE, "a simulation needs at least 3 frames, not %zu", nf);
-    explore_sim_result *res = rc ? NULL : calloc(1, sizeof *res);
+    explore_simulate_result *res = rc ? NULL : calloc(1, sizeof *res);
     double *qs = rc ? NULL : malloc(nf * NQ * sizeof *qs), *qv = rc ? NULL : malloc(nf * NQ * sizeof *qv);
     if (!rc && (!res || !qs || !qv))
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the simulation");
     if (!rc && !(res->time = malloc(nf * sizeof *res->time)))
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the simulation");
-    sim_report rep;
+    sim_simulate_report rep;
     memset(&rep, 0, sizeof rep);
     double q0[NQ], qd0[NQ];
     if (!rc) {
@@ -380,15 +380,15 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
         s->cfg.qdot0 = qd0;
     }
     if (!rc) {
-        int src = sim_run(&ct->model, &s->cfg, res->time, nf, &ct->q[i0 * NQ], qs, qv, &rep);
+        int src = sim_simulate_run(&ct->model, &s->cfg, res->time, nf, &ct->q[i0 * NQ], qs, qv, &rep);
         if (src)
             rc = sim_failure(src, &rep, res->time, i0, err);
     }
     for (size_t k = 0; k < NQ && !rc; k++) {
         if (!s->free_mask[k])
             continue;
-        explore_sim_coord *c = &res->coord[res->ncoord++];
-        snprintf(c->name, sizeof c->name, "%s", whatif_coord_name(k));
+        explore_simulate_coord *c = &res->coord[res->ncoord++];
+        snprintf(c->name, sizeof c->name, "%s", sim_whatif_coord_name(k));
         c->pearson_r = rep.pearson_r[k];
         c->rms = rep.rms[k];
         c->simulated = malloc(nf * sizeof *c->simulated);
@@ -417,7 +417,7 @@ int explore_simulate(sqlite3 *db, const explore_sim_opts *o, explore_sim_result 
     stage_sql_close(q);
     stage_params_close(pp);
     if (rc) {
-        explore_sim_free(res);
+        explore_simulate_free(res);
         return rc;
     }
     *out = res;

@@ -62,7 +62,7 @@ static int store_scenario(sqlite3 *db, const explore_whatif_opts *o, const compu
         stage_bind_text(sc, ":created_at", now);
         rc = stage_step(db, sc, "storing whatif_scenario", &res->scenario_id, err);
         for (size_t k = 0; k < res->npeak && !rc; k++) {
-            const explore_peak *p = &res->peaks[k];
+            const explore_whatif_peak *p = &res->peaks[k];
             stage_bind_int(pk, ":scenario_id", res->scenario_id);
             stage_bind_text(pk, ":quantity", p->quantity);
             stage_bind_real(pk, ":baseline", p->baseline);
@@ -94,13 +94,13 @@ int explore_whatif(sqlite3 *db, const explore_whatif_opts *o, explore_whatif_res
     if (o->nchange < 1 || o->nchange > EXPLORE_MAX_CHANGES)
         return pl_fail(err, PL_EUSAGE, "whatif takes 1 to %d changes (--set), not %zu", EXPLORE_MAX_CHANGES,
                        o->nchange);
-    whatif_change ch[EXPLORE_MAX_CHANGES];
+    sim_whatif_change ch[EXPLORE_MAX_CHANGES];
     for (size_t i = 0; i < o->nchange; i++) {
         size_t pos = 0;
-        int wrc = o->changes[i] ? whatif_parse(o->changes[i], &ch[i], &pos) : WHATIF_EINVAL;
+        int wrc = o->changes[i] ? sim_whatif_parse(o->changes[i], &ch[i], &pos) : SIM_WHATIF_EINVAL;
         if (wrc)
             return pl_fail(err, PL_EUSAGE, "change \"%s\": %s at position %zu", o->changes[i] ? o->changes[i] : "",
-                           whatif_strerror(wrc), pos);
+                           sim_whatif_strerror(wrc), pos);
     }
     if (o->save_name && (!o->save_name[0] ||
                          explore_row_exists(db, "SELECT 1 FROM whatif_scenario WHERE name = ?1", o->save_name, 0)))
@@ -121,22 +121,22 @@ int explore_whatif(sqlite3 *db, const explore_whatif_opts *o, explore_whatif_res
     double *t = malloc(n * sizeof *t);
     double *q = malloc(n * NQ * sizeof *q), *qd = malloc(n * NQ * sizeof *qd), *qdd = malloc(n * NQ * sizeof *qdd);
     dyn_lagrange_result *base = NULL, *chg = NULL;
-    whatif_peak *rows = malloc(MAX_PEAKS * sizeof *rows);
+    sim_whatif_peak *rows = malloc(MAX_PEAKS * sizeof *rows);
     if (!res || !t || !q || !qd || !qdd || !rows)
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the what-if of trial %lld", o->trial_id);
-    dyn_arm_param arm = ct->arm;
+    dyn_model_arm_param arm = ct->arm;
     dyn_model m2;
     for (size_t i = 0; i < o->nchange && !rc; i++) {
-        int wrc = whatif_apply_param(&ch[i], &arm);
+        int wrc = sim_whatif_apply_param(&ch[i], &arm);
         if (wrc)
-            rc = pl_fail(err, PL_EDATA, "change \"%s\": %s", o->changes[i], whatif_strerror(wrc));
+            rc = pl_fail(err, PL_EDATA, "change \"%s\": %s", o->changes[i], sim_whatif_strerror(wrc));
     }
     if (!rc) {
-        int mrc = dyn_arm_build(&arm, &m2);
+        int mrc = dyn_model_arm_build(&arm, &m2);
         if (mrc)
             rc = pl_fail(err, PL_EDATA, "the changed arm: %s", dyn_model_strerror(mrc));
     }
-    whatif_window w;
+    sim_whatif_window w;
     memset(&w, 0, sizeof w);
     if (!rc) {
         for (size_t i = 0; i < n; i++)
@@ -149,27 +149,27 @@ int explore_whatif(sqlite3 *db, const explore_whatif_opts *o, explore_whatif_res
     }
     if (!rc && ct->have_events) {
         rc = stage_param(pp, "whatif_ramp_s", &res->ramp_s, err);
-        int wrc = rc ? 0 : whatif_window_cycle(t[ct->ev_frame[EV_FC]], t[ct->ev_frame[EV_MIR]], res->ramp_s, &w);
+        int wrc = rc ? 0 : sim_whatif_window_cycle(t[ct->ev_frame[EV_FC]], t[ct->ev_frame[EV_MIR]], res->ramp_s, &w);
         if (wrc)
-            rc = pl_fail(err, PL_EDATA, "the what-if window: %s (whatif_ramp_s = %g)", whatif_strerror(wrc),
+            rc = pl_fail(err, PL_EDATA, "the what-if window: %s (whatif_ramp_s = %g)", sim_whatif_strerror(wrc),
                          res->ramp_s);
         res->cycle_window = 1;
     } else {
         w.constant = 1;
     }
     for (size_t i = 0; i < o->nchange && !rc; i++) {
-        int wrc = whatif_apply_motion(&ch[i], &w, t, n, NQ, q, qd, qdd);
+        int wrc = sim_whatif_apply_motion(&ch[i], &w, t, n, NQ, q, qd, qdd);
         if (wrc)
-            rc = pl_fail(err, PL_EDATA, "change \"%s\": %s", o->changes[i], whatif_strerror(wrc));
+            rc = pl_fail(err, PL_EDATA, "change \"%s\": %s", o->changes[i], sim_whatif_strerror(wrc));
     }
     /* Every changed angle stays within its joint's range (model_param joint_range_*).  A
      * velocity change moves its angle by the integral of the change, which the check leaves
      * alone: the dissertation's +500 deg/s internal-rotation scenario (MODEL.md 10) turns the
      * arm about 135 deg further over the cycle, beyond any anatomical range. */
     for (size_t i = 0; i < o->nchange && !rc; i++) {
-        if (ch[i].target != WHATIF_ANGLE)
+        if (ch[i].target != SIM_WHATIF_ANGLE)
             continue;
-        const char *cn = whatif_coord_name(ch[i].coord);
+        const char *cn = sim_whatif_coord_name(ch[i].coord);
         char lo_name[96], hi_name[96];
         snprintf(lo_name, sizeof lo_name, "joint_range_%s_min_deg", cn);
         snprintf(hi_name, sizeof hi_name, "joint_range_%s_max_deg", cn);
@@ -178,13 +178,13 @@ int explore_whatif(sqlite3 *db, const explore_whatif_opts *o, explore_whatif_res
         rc = stage_param(pp, lo_name, &lo, err);
         if (!rc)
             rc = stage_param(pp, hi_name, &hi, err);
-        int wrc = rc ? 0 : whatif_check_range(q, ct->valid, n, NQ, ch[i].coord, lo * DEG, hi * DEG, &f, &x);
-        if (wrc == WHATIF_EVALUE)
+        int wrc = rc ? 0 : sim_whatif_check_range(q, ct->valid, n, NQ, ch[i].coord, lo * DEG, hi * DEG, &f, &x);
+        if (wrc == SIM_WHATIF_EVALUE)
             rc = pl_fail(err, PL_EUSAGE, "change \"%s\" takes %s to %.4g deg at frame %zu (measured %.4g deg), outside "
                          "the joint's range %g..%g deg (model_param %s, %s)", o->changes[i], cn, x / DEG, f,
                          ct->q[f * NQ + ch[i].coord] / DEG, lo, hi, lo_name, hi_name);
         else if (wrc)
-            rc = pl_fail(err, PL_EDATA, "%s, %s: %s", lo_name, hi_name, whatif_strerror(wrc));
+            rc = pl_fail(err, PL_EDATA, "%s, %s: %s", lo_name, hi_name, sim_whatif_strerror(wrc));
     }
     const size_t i0 = res ? res->frame_from : 0, i1 = res ? res->frame_to : 0;
     if (!rc) {
@@ -199,17 +199,17 @@ int explore_whatif(sqlite3 *db, const explore_whatif_opts *o, explore_whatif_res
     if (!rc) {
         explore_run_inverse(&ct->model, ct->ball_release, ct->q, ct->qd, ct->qdd, ct->valid, 0, i1, base);
         explore_run_inverse(&m2, ct->ball_release, q, qd, qdd, ct->valid, 0, i1, chg);
-        int wrc = whatif_peaks(&ct->model, base, chg, i1, i0, i1, rows, MAX_PEAKS, &nrows);
+        int wrc = sim_whatif_peaks(&ct->model, base, chg, i1, i0, i1, rows, MAX_PEAKS, &nrows);
         if (wrc)
-            rc = pl_fail(err, PL_EDATA, "what-if peaks: %s", whatif_strerror(wrc));
+            rc = pl_fail(err, PL_EDATA, "what-if peaks: %s", sim_whatif_strerror(wrc));
     }
     if (!rc && !(res->peaks = calloc(nrows ? nrows : 1, sizeof *res->peaks)))
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the what-if peaks");
     for (size_t k = 0; k < nrows && !rc; k++) {
-        explore_peak *p = &res->peaks[k];
-        int wrc = whatif_peak_name(&ct->model, &rows[k], p->quantity, sizeof p->quantity);
+        explore_whatif_peak *p = &res->peaks[k];
+        int wrc = sim_whatif_peak_name(&ct->model, &rows[k], p->quantity, sizeof p->quantity);
         if (wrc)
-            rc = pl_fail(err, PL_EDATA, "what-if peak name: %s", whatif_strerror(wrc));
+            rc = pl_fail(err, PL_EDATA, "what-if peak name: %s", sim_whatif_strerror(wrc));
         p->baseline = rows[k].baseline;
         p->changed = rows[k].changed;
         p->baseline_frame = rows[k].baseline_frame;

@@ -16,11 +16,11 @@ typedef struct explore_whatif_opts {
     const char *save_name;      /* NULL: store nothing; else a new whatif_scenario name */
 } explore_whatif_opts;
 
-typedef struct explore_peak {
+typedef struct explore_whatif_peak {
     char quantity[EXPLORE_NAME_MAX]; /* "<coord>_<component>", component net, drive or a muscle */
     double baseline, changed;        /* the signed value of largest magnitude (NaN: none) */
     size_t baseline_frame, changed_frame;
-} explore_peak;
+} explore_whatif_peak;
 
 typedef struct explore_whatif_result {
     long long trial_id;
@@ -28,7 +28,7 @@ typedef struct explore_whatif_result {
     double ramp_s;
     size_t frame_from, frame_to; /* peaks over these frames */
     size_t npeak;
-    explore_peak *peaks;         /* every coordinate (13), then net, drive, each spanning muscle */
+    explore_whatif_peak *peaks;         /* every coordinate (13), then net, drive, each spanning muscle */
     long long scenario_id;       /* the stored whatif_scenario, 0 when not saved */
 } explore_whatif_result;
 

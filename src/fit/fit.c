@@ -28,7 +28,7 @@
 #include "stats/formula.h"
 #include "base/strpool.h"
 #include "base/version.h"
-#include "fit/view_rows.h"
+#include "fit/fit_view.h"
 #include "stats/bigmem.h"
 
 /* The optimizer the stored rows name (lmm.h: projected Levenberg-Marquardt Newton). */
@@ -146,7 +146,7 @@ void fit_result_free(fit_result *r)
 
 /* ---- reading the data ------------------------------------------------------------------ */
 
-/* The columns as read (fit/view_rows.h: text cells pooled, one copy per distinct value), and
+/* The columns as read (fit/fit_fit_view.h: text cells pooled, one copy per distinct value), and
  * per column the level order asked for it (apply_orders), or none. */
 typedef struct col_order {
     char **levels;
@@ -154,7 +154,7 @@ typedef struct col_order {
 } col_order;
 
 typedef struct frame_data {
-    view_rows rows;
+    fit_view_rows rows;
     col_order *order;   /* rows.ncol entries */
 } frame_data;
 
@@ -166,15 +166,15 @@ static void frame_free(frame_data *fd)
         free(fd->order[c].levels);
     }
     free(fd->order);
-    view_rows_free(&fd->rows);
+    fit_view_rows_free(&fd->rows);
     memset(fd, 0, sizeof *fd);
 }
 
-static int add_expr_names(view_rows *vr, const formula_expr *e)
+static int add_expr_names(fit_view_rows *vr, const stats_formula_expr *e)
 {
     if (!e)
         return 0;
-    if (e->kind == FORMULA_EX_COLUMN && view_rows_add(vr, e->column))
+    if (e->kind == STATS_FORMULA_EX_COLUMN && fit_view_rows_add(vr, e->column))
         return -1;
     return add_expr_names(vr, e->a) || add_expr_names(vr, e->b) ? -1 : 0;
 }
@@ -182,17 +182,17 @@ static int add_expr_names(view_rows *vr, const formula_expr *e)
 /* The distinct columns formula f names: outcome first, then variables, then grouping columns. */
 static int formula_columns(const formula *f, const char *extra, frame_data *fd, pl_err *err)
 {
-    view_rows *vr = &fd->rows;
-    int bad = view_rows_add(vr, f->response);
+    fit_view_rows *vr = &fd->rows;
+    int bad = fit_view_rows_add(vr, f->response);
     for (size_t v = 0; !bad && v < f->nvars; v++)
-        bad = f->vars[v].kind == FORMULA_VAR_EXPR ? add_expr_names(vr, f->vars[v].expr)
-                                                   : view_rows_add(vr, f->vars[v].column) ||
-                                                         (f->vars[v].group && view_rows_add(vr, f->vars[v].group));
+        bad = f->vars[v].kind == STATS_FORMULA_VAR_EXPR ? add_expr_names(vr, f->vars[v].expr)
+                                                   : fit_view_rows_add(vr, f->vars[v].column) ||
+                                                         (f->vars[v].group && fit_view_rows_add(vr, f->vars[v].group));
     for (size_t r = 0; !bad && r < f->nranef; r++)
         for (size_t g = 0; !bad && g < f->ranef[r].ngroup; g++)
-            bad = view_rows_add(vr, f->ranef[r].group[g]);
+            bad = fit_view_rows_add(vr, f->ranef[r].group[g]);
     if (!bad && extra)
-        bad = view_rows_add(vr, extra);
+        bad = fit_view_rows_add(vr, extra);
     if (!bad && !(fd->order = calloc(vr->ncol ? vr->ncol : 1, sizeof *fd->order)))
         bad = 1;
     return bad ? pl_fail(err, PL_ENOMEM, "out of memory") : PL_OK;
@@ -206,7 +206,7 @@ static int cmp_dbl(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static int column_levels(const view_col *cd, size_t n, char ***out, size_t *nout)
+static int column_levels(const fit_view_col *cd, size_t n, char ***out, size_t *nout)
 {
     *out = NULL;
     *nout = 0;
@@ -239,7 +239,7 @@ static int column_levels(const view_col *cd, size_t n, char ***out, size_t *nout
         for (size_t i = 0; i < n; i++)
             if (i == 0 || tmp[i] != tmp[i - 1]) {
                 char buf[40];
-                formula_format_number(tmp[i], buf, sizeof buf);
+                stats_formula_format_number(tmp[i], buf, sizeof buf);
                 lab[nu++] = xstrdup(buf);
             }
         free(tmp);
@@ -272,11 +272,11 @@ static int apply_orders(frame_data *fd, const formula *f, const fit_options *o, 
             name[len - 1] = '\0';
             memmove(name, name + 7, len - 7);
         }
-        size_t at_col = view_rows_find(&fd->rows, name);
-        view_col *cd = at_col < fd->rows.ncol ? &fd->rows.col[at_col] : NULL;
+        size_t at_col = fit_view_rows_find(&fd->rows, name);
+        fit_view_col *cd = at_col < fd->rows.ncol ? &fd->rows.col[at_col] : NULL;
         int factor_var = 0;
         for (size_t v = 0; v < f->nvars; v++)
-            factor_var |= f->vars[v].kind == FORMULA_VAR_FACTOR && strcmp(f->vars[v].column, name) == 0;
+            factor_var |= f->vars[v].kind == STATS_FORMULA_VAR_FACTOR && strcmp(f->vars[v].column, name) == 0;
         if (!cd)
             return pl_fail(err, PL_EUSAGE, "level order for %s: the formula names no such column", lo->column);
         if (!cd->is_text && !factor_var) {
@@ -338,7 +338,7 @@ static int apply_orders(frame_data *fd, const formula *f, const fit_options *o, 
 
 /* The hash of a text column: its cells, each with its terminating NUL, one after another
  * (lengths taken once per run of equal pooled pointers); -1 when out of memory. */
-static int text_hash(const view_col *cd, size_t n, uint64_t h[2])
+static int text_hash(const fit_view_col *cd, size_t n, uint64_t h[2])
 {
     size_t total = 0, len = 0;
     for (size_t i = 0; i < n; i++) {
@@ -346,7 +346,7 @@ static int text_hash(const view_col *cd, size_t n, uint64_t h[2])
             len = strlen(cd->text[i]) + 1;
         total += len;
     }
-    char *buf = bigmem_alloc(total), *at = buf;
+    char *buf = stats_bigmem_alloc(total), *at = buf;
     if (!buf)
         return -1;
     for (size_t i = 0; i < n; i++) {
@@ -367,7 +367,7 @@ static int data_hash(const frame_data *fd, char hex[33])
     sbuf_init(&b);
     int bad = 0;
     for (size_t c = 0; c < fd->rows.ncol; c++) {
-        const view_col *cd = &fd->rows.col[c];
+        const fit_view_col *cd = &fd->rows.col[c];
         uint64_t h[2] = {0, 0};
         if (cd->is_text)
             bad |= text_hash(cd, fd->rows.n, h);
@@ -387,9 +387,9 @@ static int data_hash(const frame_data *fd, char hex[33])
 static int design_code(int s)
 {
     switch (s) {
-    case DESIGN_E_NOMEM: return PL_ENOMEM;
-    case DESIGN_E_NO_COLUMN: return PL_ENOTFOUND;
-    case DESIGN_E_TOO_LARGE: return PL_EUNSUPPORTED;
+    case STATS_DESIGN_E_NOMEM: return PL_ENOMEM;
+    case STATS_DESIGN_E_NO_COLUMN: return PL_ENOTFOUND;
+    case STATS_DESIGN_E_TOO_LARGE: return PL_EUNSUPPORTED;
     default: return PL_EDATA;
     }
 }
@@ -397,58 +397,58 @@ static int design_code(int s)
 static int lmm_code(int s)
 {
     switch (s) {
-    case LMM_E_NOMEM: return PL_ENOMEM;
-    case LMM_E_PARSE: return PL_EUSAGE;
-    case LMM_E_UNSUPPORTED: case LMM_E_NO_RANEF: return PL_EUNSUPPORTED;
-    case LMM_E_NO_COLUMN: return PL_ENOTFOUND;
+    case STATS_LMM_E_NOMEM: return PL_ENOMEM;
+    case STATS_LMM_E_PARSE: return PL_EUSAGE;
+    case STATS_LMM_E_UNSUPPORTED: case STATS_LMM_E_NO_RANEF: return PL_EUNSUPPORTED;
+    case STATS_LMM_E_NO_COLUMN: return PL_ENOTFOUND;
     default: return PL_EDATA;
     }
 }
 
-/* Every infer_method is a fit_ddf_method of the same number. */
-static infer_method infer_of(fit_ddf_method m)
+/* Every stats_infer_method is a fit_ddf_method of the same number. */
+static stats_infer_method infer_of(fit_ddf_method m)
 {
     switch (m) {
-    case FIT_DDF_KENWARD_ROGER: return INFER_KENWARD_ROGER;
-    case FIT_DDF_CONTAINMENT: return INFER_CONTAINMENT;
-    default: return INFER_SATTERTHWAITE;
+    case FIT_DDF_KENWARD_ROGER: return STATS_INFER_KENWARD_ROGER;
+    case FIT_DDF_CONTAINMENT: return STATS_INFER_CONTAINMENT;
+    default: return STATS_INFER_SATTERTHWAITE;
     }
 }
 
 static int infer_code(int s)
 {
     switch (s) {
-    case INFER_E_NOMEM: return PL_ENOMEM;
-    case INFER_E_UNSUPPORTED: return PL_EUNSUPPORTED;
-    case INFER_E_USAGE: return PL_EUSAGE;
-    case INFER_E_NOTFOUND: return PL_ENOTFOUND;
+    case STATS_INFER_E_NOMEM: return PL_ENOMEM;
+    case STATS_INFER_E_UNSUPPORTED: return PL_EUNSUPPORTED;
+    case STATS_INFER_E_USAGE: return PL_EUSAGE;
+    case STATS_INFER_E_NOTFOUND: return PL_ENOTFOUND;
     default: return PL_EDATA;
     }
 }
 
-static int infer_fail(int s, const infer_error *ie, pl_err *err) { return pl_fail(err, infer_code(s), "%s", ie->msg); }
+static int infer_fail(int s, const stats_infer_error *ie, pl_err *err) { return pl_fail(err, infer_code(s), "%s", ie->msg); }
 
 /* emmeans and pairwise contrasts of one factor (stats/infer) into the result's rows. */
 static int fill_pairwise(const infer *ic, fit_ddf_method method, const fit_options *o, const char *factor,
-                         contrast_adjust adjust, fit_pairwise *pw, pl_err *err)
+                         stats_contrast_adjust adjust, fit_pairwise *pw, pl_err *err)
 {
-    contrast_set *cs = NULL;
-    infer_error ie;
-    int s = infer_emmeans(ic, infer_of(method), factor, o->at, o->nat, FIT_CONF_LEVEL, adjust, &cs, &ie);
+    stats_contrast_set *cs = NULL;
+    stats_infer_error ie;
+    int s = stats_infer_emmeans(ic, infer_of(method), factor, o->at, o->nat, FIT_CONF_LEVEL, adjust, &cs, &ie);
     if (s)
         return infer_fail(s, &ie, err);
-    size_t nl = contrast_nlevels(cs);
+    size_t nl = stats_contrast_nlevels(cs);
     pw->factor = xstrdup(factor);
     pw->adjust = adjust;
     pw->nlevels = nl;
     pw->emmeans = calloc(nl, sizeof *pw->emmeans);
-    pw->ncontrasts = contrast_npairs(cs);
+    pw->ncontrasts = stats_contrast_npairs(cs);
     pw->contrasts = calloc(pw->ncontrasts, sizeof *pw->contrasts);
     int rc = PL_OK;
     if (!pw->factor || !pw->emmeans || !pw->contrasts)
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
     for (size_t i = 0; !rc && i < nl; i++) {
-        const contrast_row *t = contrast_emmean(cs, i);
+        const stats_contrast_row *t = stats_contrast_emmean(cs, i);
         fit_emmean *e = &pw->emmeans[i];
         *e = (fit_emmean){.level = xstrdup(t->label), .emmean = t->estimate, .std_error = t->se, .df = t->df,
                           .lower_cl = t->lower, .upper_cl = t->upper, .t_value = t->t, .p_value = t->p};
@@ -456,7 +456,7 @@ static int fill_pairwise(const infer *ic, fit_ddf_method method, const fit_optio
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
     }
     for (size_t c = 0; !rc && c < pw->ncontrasts; c++) {
-        const contrast_row *t = contrast_pair(cs, c), *tk = contrast_pair_tukey(cs, c), *ad = contrast_pair_adjusted(cs, c);
+        const stats_contrast_row *t = stats_contrast_pair(cs, c), *tk = stats_contrast_pair_tukey(cs, c), *ad = stats_contrast_pair_adjusted(cs, c);
         fit_contrast *ct = &pw->contrasts[c];
         *ct = (fit_contrast){.contrast = xstrdup(t->label), .estimate = t->estimate, .std_error = t->se, .df = t->df,
                              .t_value = t->t, .p_value = t->p, .lower_cl = t->lower, .upper_cl = t->upper,
@@ -465,7 +465,7 @@ static int fill_pairwise(const infer *ic, fit_ddf_method method, const fit_optio
         if (!ct->contrast)
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
     }
-    contrast_set_free(cs);
+    stats_contrast_set_free(cs);
     return rc;
 }
 
@@ -479,27 +479,27 @@ static int fill_inference(const infer *ic, const design *d, fit_ddf_method metho
     in->anova = calloc(r->nanova ? r->nanova : 1, sizeof *in->anova);
     in->pairwise = calloc(r->npairwise ? r->npairwise : 1, sizeof *in->pairwise);
     int rc = PL_OK, s;
-    infer_error ie;
+    stats_infer_error ie;
     if (!in->coef || !in->anova || !in->pairwise)
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
     for (size_t j = 0; !rc && j < r->p; j++) {
-        ddf_ttest t;
-        if ((s = infer_coef(ic, infer_of(method), j, &t, &ie))) {
+        stats_ddf_ttest t;
+        if ((s = stats_infer_coef(ic, infer_of(method), j, &t, &ie))) {
             rc = infer_fail(s, &ie, err);
             break;
         }
-        in->coef[j] = (fit_coef){.term = xstrdup(design_colname(d, j)), .estimate = t.estimate,
+        in->coef[j] = (fit_coef){.term = xstrdup(stats_design_colname(d, j)), .estimate = t.estimate,
                                  .std_error = t.se, .df = t.df, .t_value = t.t, .p_value = t.p};
         if (!in->coef[j].term)
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
     }
     for (size_t t = 0; !rc && t < r->nanova; t++) {
-        ddf_ftest row;
-        if ((s = infer_anova(ic, infer_of(method), t, &row, &ie))) {
+        stats_ddf_ftest row;
+        if ((s = stats_infer_anova(ic, infer_of(method), t, &row, &ie))) {
             rc = infer_fail(s, &ie, err);
             break;
         }
-        in->anova[t] = (fit_ftest){.term = xstrdup(infer_term_label(ic, t)), .sum_sq = row.sum_sq,
+        in->anova[t] = (fit_ftest){.term = xstrdup(stats_infer_term_label(ic, t)), .sum_sq = row.sum_sq,
                                    .mean_sq = row.mean_sq, .num_df = row.num_df, .den_df = row.den_df,
                                    .f_value = row.f_value, .p_value = row.p_value};
         if (!in->anova[t].term)
@@ -525,14 +525,14 @@ static int cmp_lab_row(const void *a, const void *b)
 static int level_stats(const frame_data *fd, const design *d, const char *outcome, const char *by,
                        const char *group, fit_result *r, pl_err *err)
 {
-    const view_col *cy = NULL, *cb = NULL, *cg = NULL;
+    const fit_view_col *cy = NULL, *cb = NULL, *cg = NULL;
     for (size_t c = 0; c < fd->rows.ncol; c++) {
         if (!strcmp(fd->rows.col[c].name, outcome)) cy = &fd->rows.col[c];
         if (!strcmp(fd->rows.col[c].name, by)) cb = &fd->rows.col[c];
         if (!strcmp(fd->rows.col[c].name, group)) cg = &fd->rows.col[c];
     }
     size_t nl = 0;
-    if (!cy || !cb || !cg || design_ref_grid_size(d, by, &nl) != DESIGN_OK)
+    if (!cy || !cb || !cg || stats_design_ref_grid_size(d, by, &nl) != STATS_DESIGN_OK)
         return pl_fail(err, PL_EDATA, "compare: %s is not a categorical column of the model", by);
     r->level_stats = calloc(nl, sizeof *r->level_stats);
     lab_row *rows = malloc((fd->rows.n ? fd->rows.n : 1) * sizeof *rows);
@@ -545,16 +545,16 @@ static int level_stats(const frame_data *fd, const design *d, const char *outcom
     for (size_t i = 0; !rc && i < fd->rows.n; i++) {
         char buf[40];
         if (!cb->is_text)
-            formula_format_number(cb->num[i], buf, sizeof buf);
+            stats_formula_format_number(cb->num[i], buf, sizeof buf);
         bylab[i] = xstrdup(cb->is_text ? cb->text[i] : buf);
         if (!cg->is_text)
-            formula_format_number(cg->num[i], buf, sizeof buf);
+            stats_formula_format_number(cg->num[i], buf, sizeof buf);
         glab[i] = xstrdup(cg->is_text ? cg->text[i] : buf);
         if (!bylab[i] || !glab[i])
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
     }
     for (size_t k = 0; !rc && k < nl; k++) {
-        const char *lev = design_factor_level(d, by, k);
+        const char *lev = stats_design_factor_level(d, by, k);
         size_t m = 0;
         double sum = 0;
         for (size_t i = 0; i < fd->rows.n; i++)
@@ -850,7 +850,7 @@ static int store(sqlite3 *db, fit_result *r, pl_err *err)
 
 /* ---- the stage -------------------------------------------------------------------------- */
 
-static void options_json(const fit_options *o, const lmm_options *lo, sbuf *b)
+static void options_json(const fit_options *o, const stats_lmm_options *lo, sbuf *b)
 {
     sbuf_addf(b, "{\"reml\":%s,\"ddf\":", o->reml ? "true" : "false");
     sbuf_add_json_string(b, fit_ddf_name(o->ddf));
@@ -876,7 +876,7 @@ static void options_json(const fit_options *o, const lmm_options *lo, sbuf *b)
         sbuf_add_json_number(b, o->at[a].value);
     }
     sbuf_adds(b, "},\"adjust\":");
-    sbuf_add_json_string(b, contrast_adjust_name(o->adjust));
+    sbuf_add_json_string(b, stats_contrast_adjust_name(o->adjust));
     if (o->weights) {
         sbuf_adds(b, ",\"weights\":");
         sbuf_add_json_string(b, o->weights);
@@ -892,32 +892,32 @@ static void options_json(const fit_options *o, const lmm_options *lo, sbuf *b)
     sbuf_adds(b, "}}");
 }
 
-static int fill_fit(fit_result *r, const lmm_fit *fit, pl_err *err)
+static int fill_fit(fit_result *r, const stats_lmm_fit *fit, pl_err *err)
 {
-    r->p = lmm_p(fit);
-    r->n_used = lmm_n(fit);
-    r->sigma = lmm_sigma(fit);
-    r->criterion = lmm_criterion(fit);
-    r->loglik = lmm_loglik(fit);
-    r->loglik_df = lmm_loglik_df(fit);
-    r->aic = lmm_aic(fit);
-    r->bic = lmm_bic(fit);
-    r->singular = lmm_singular(fit) != 0;
-    const lmm_convergence *cv = lmm_convergence_info(fit);
+    r->p = stats_lmm_p(fit);
+    r->n_used = stats_lmm_n(fit);
+    r->sigma = stats_lmm_sigma(fit);
+    r->criterion = stats_lmm_criterion(fit);
+    r->loglik = stats_lmm_loglik(fit);
+    r->loglik_df = stats_lmm_loglik_df(fit);
+    r->aic = stats_lmm_aic(fit);
+    r->bic = stats_lmm_bic(fit);
+    r->singular = stats_lmm_singular(fit) != 0;
+    const stats_lmm_convergence *cv = stats_lmm_convergence_info(fit);
     r->converged = cv->converged != 0;
     r->iterations = cv->iterations;
     r->evaluations = cv->evaluations;
     r->max_grad = cv->max_grad;
     r->optimizer_message = xstrdup(cv->message ? cv->message : "");
-    r->nvarcomp = lmm_nvarcorr(fit);
+    r->nvarcomp = stats_lmm_nvarcorr(fit);
     r->varcomp = calloc(r->nvarcomp ? r->nvarcomp : 1, sizeof *r->varcomp);
-    r->ngroups = lmm_ngroupfactors(fit);
+    r->ngroups = stats_lmm_ngroupfactors(fit);
     r->groups = calloc(r->ngroups ? r->ngroups : 1, sizeof *r->groups);
     if (!r->optimizer_message || !r->varcomp || !r->groups)
         return pl_fail(err, PL_ENOMEM, "out of memory");
     for (size_t i = 0; i < r->nvarcomp; i++) {
-        lmm_varcorr_row row;
-        if (lmm_varcorr(fit, i, &row) != LMM_OK)
+        stats_lmm_varcorr_row row;
+        if (stats_lmm_varcorr(fit, i, &row) != STATS_LMM_OK)
             return pl_fail(err, PL_EDATA, "variance component %zu missing", i);
         fit_varcomp *v = &r->varcomp[i];
         *v = (fit_varcomp){.grp = xstrdup(row.grp), .var1 = xstrdup(row.var1), .var2 = xstrdup(row.var2),
@@ -926,8 +926,8 @@ static int fill_fit(fit_result *r, const lmm_fit *fit, pl_err *err)
             return pl_fail(err, PL_ENOMEM, "out of memory");
     }
     for (size_t g = 0; g < r->ngroups; g++) {
-        r->groups[g] = (fit_group){.factor = xstrdup(lmm_groupfactor_name(fit, g)),
-                                   .nlevels = lmm_groupfactor_nlevels(fit, g)};
+        r->groups[g] = (fit_group){.factor = xstrdup(stats_lmm_groupfactor_name(fit, g)),
+                                   .nlevels = stats_lmm_groupfactor_nlevels(fit, g)};
         if (!r->groups[g].factor)
             return pl_fail(err, PL_ENOMEM, "out of memory");
     }
@@ -937,8 +937,8 @@ static int fill_fit(fit_result *r, const lmm_fit *fit, pl_err *err)
 /* Column j named `name`, or p when there is none. */
 static size_t coef_named(const design *d, const char *name)
 {
-    size_t p = design_p(d), j = 0;
-    while (j < p && strcmp(design_colname(d, j), name) != 0)
+    size_t p = stats_design_p(d), j = 0;
+    while (j < p && strcmp(stats_design_colname(d, j), name) != 0)
         j++;
     return j;
 }
@@ -950,11 +950,11 @@ static int fill_trends(const infer *ic, const design *d, const fit_options *o, f
 {
     size_t nf = r->npairwise, total = 0, nl;
     for (size_t k = 0; k < nf; k++)
-        if (design_ref_grid_size(d, factors[k], &nl) == DESIGN_OK)
+        if (stats_design_ref_grid_size(d, factors[k], &nl) == STATS_DESIGN_OK)
             total += nl;
     if (nf == 0)
         total = 1;
-    infer_trend_row *rows = malloc(total * sizeof *rows);
+    stats_infer_trend_row *rows = malloc(total * sizeof *rows);
     if (!rows || !(r->trend_var = xstrdup(o->trend)) || !(r->trends = calloc(total, sizeof *r->trends))) {
         free(rows);
         return pl_fail(err, PL_ENOMEM, "out of memory");
@@ -962,17 +962,17 @@ static int fill_trends(const infer *ic, const design *d, const fit_options *o, f
     int rc = PL_OK;
     for (size_t k = 0; !rc && k < (nf ? nf : 1); k++) {
         const char *factor = nf ? factors[k] : NULL;
-        infer_error ie;
-        int s = infer_trend(ic, o->trend, factor, o->at, o->nat, FIT_CONF_LEVEL, rows, total - r->ntrends, &nl, &ie);
+        stats_infer_error ie;
+        int s = stats_infer_trend(ic, o->trend, factor, o->at, o->nat, FIT_CONF_LEVEL, rows, total - r->ntrends, &nl, &ie);
         if (s) {
             rc = infer_fail(s, &ie, err);
             break;
         }
         for (size_t i = 0; !rc && i < nl; i++) {
-            const infer_trend_row *w = &rows[i];
+            const stats_infer_trend_row *w = &rows[i];
             fit_trend *tr = &r->trends[r->ntrends++];
             *tr = (fit_trend){.factor = factor ? xstrdup(factor) : NULL,
-                              .level = xstrdup(factor ? design_factor_level(d, factor, i) : "overall"),
+                              .level = xstrdup(factor ? stats_design_factor_level(d, factor, i) : "overall"),
                               .trend = w->estimate, .se = w->se, .df = w->df, .lower = w->lower,
                               .upper = w->upper, .t = w->t, .p = w->p};
             if ((factor && !tr->factor) || !tr->level)
@@ -984,16 +984,16 @@ static int fill_trends(const infer *ic, const design *d, const fit_options *o, f
 }
 
 /* The result of a linear model: its fit statistics and the residual as the one variance. */
-static int fill_fit_lm(fit_result *r, const lm_fit *lm, pl_err *err)
+static int fill_fit_lm(fit_result *r, const stats_lm_fit *lm, pl_err *err)
 {
-    r->p = lm_p(lm);
-    r->n_used = design_n(lm_design(lm));
-    r->sigma = lm_sigma(lm);
-    r->loglik = lm_loglik(lm);
+    r->p = stats_lm_p(lm);
+    r->n_used = stats_design_n(stats_lm_design(lm));
+    r->sigma = stats_lm_sigma(lm);
+    r->loglik = stats_lm_loglik(lm);
     r->criterion = -2 * r->loglik;
-    r->loglik_df = lm_npar(lm);
-    r->aic = lm_aic(lm);
-    r->bic = lm_bic(lm);
+    r->loglik_df = stats_lm_npar(lm);
+    r->aic = stats_lm_aic(lm);
+    r->bic = stats_lm_bic(lm);
     r->converged = 1;
     r->optimizer_message = xstrdup("closed form: weighted least squares");
     r->nvarcomp = 1;
@@ -1006,22 +1006,22 @@ static int fill_fit_lm(fit_result *r, const lm_fit *lm, pl_err *err)
 }
 
 /* The conditional modes of every term, coefficient and level (lme4's ranef order). */
-static int fill_ranef(fit_result *r, const lmm_fit *fit, pl_err *err)
+static int fill_ranef(fit_result *r, const stats_lmm_fit *fit, pl_err *err)
 {
     size_t n = 0;
-    for (size_t t = 0; t < lmm_nre(fit); t++)
-        n += lmm_re_k(fit, t) * lmm_re_nlevels(fit, t);
+    for (size_t t = 0; t < stats_lmm_nre(fit); t++)
+        n += stats_lmm_re_k(fit, t) * stats_lmm_re_nlevels(fit, t);
     if (!(r->ranef = calloc(n ? n : 1, sizeof *r->ranef)))
         return pl_fail(err, PL_ENOMEM, "out of memory");
-    for (size_t t = 0; t < lmm_nre(fit); t++)
-        for (size_t j = 0; j < lmm_re_k(fit, t); j++)
-            for (size_t l = 0; l < lmm_re_nlevels(fit, t); l++) {
+    for (size_t t = 0; t < stats_lmm_nre(fit); t++)
+        for (size_t j = 0; j < stats_lmm_re_k(fit, t); j++)
+            for (size_t l = 0; l < stats_lmm_re_nlevels(fit, t); l++) {
                 fit_ranef_row *b = &r->ranef[r->nranef++];
-                if (lmm_ranef(fit, t, l, j, &b->condval, &b->condsd))
-                    return pl_fail(err, PL_EDATA, "no conditional mode of %s", lmm_re_name(fit, t));
-                b->grp = xstrdup(lmm_re_group(fit, t));
-                b->term = xstrdup(lmm_re_colname(fit, t, j));
-                b->level = xstrdup(lmm_re_level(fit, t, l));
+                if (stats_lmm_ranef(fit, t, l, j, &b->condval, &b->condsd))
+                    return pl_fail(err, PL_EDATA, "no conditional mode of %s", stats_lmm_re_name(fit, t));
+                b->grp = xstrdup(stats_lmm_re_group(fit, t));
+                b->term = xstrdup(stats_lmm_re_colname(fit, t, j));
+                b->level = xstrdup(stats_lmm_re_level(fit, t, l));
                 if (!b->grp || !b->term || !b->level)
                     return pl_fail(err, PL_ENOMEM, "out of memory");
             }
@@ -1029,22 +1029,22 @@ static int fill_ranef(fit_result *r, const lmm_fit *fit, pl_err *err)
 }
 
 /* Each row's outcome, fitted value and fixed part (fit_options.store_obs). */
-static int fill_obs(fit_result *r, const lmm_fit *fit, const lm_fit *lm, pl_err *err)
+static int fill_obs(fit_result *r, const stats_lmm_fit *fit, const stats_lm_fit *lm, pl_err *err)
 {
-    const design *d = fit ? lmm_design(fit) : lm_design(lm);
-    size_t n = design_n(d);
+    const design *d = fit ? stats_lmm_design(fit) : stats_lm_design(lm);
+    size_t n = stats_design_n(d);
     r->obs_y = malloc(n * sizeof *r->obs_y);
     r->obs_fitted = malloc(n * sizeof *r->obs_fitted);
     r->obs_fixed = malloc(n * sizeof *r->obs_fixed);
     if (!r->obs_y || !r->obs_fitted || !r->obs_fixed)
         return pl_fail(err, PL_ENOMEM, "out of memory");
-    memcpy(r->obs_y, design_y(d), n * sizeof *r->obs_y);
+    memcpy(r->obs_y, stats_design_y(d), n * sizeof *r->obs_y);
     if (fit) {
-        if (lmmstat_fitted(fit, r->obs_fixed, r->obs_fitted))
+        if (stats_lmmstat_fitted(fit, r->obs_fixed, r->obs_fitted))
             return pl_fail(err, PL_EDATA, "fitted values");
     } else {
-        memcpy(r->obs_fitted, lm_fitted(lm), n * sizeof *r->obs_fitted);
-        memcpy(r->obs_fixed, lm_fitted(lm), n * sizeof *r->obs_fixed);
+        memcpy(r->obs_fitted, stats_lm_fitted(lm), n * sizeof *r->obs_fitted);
+        memcpy(r->obs_fixed, stats_lm_fitted(lm), n * sizeof *r->obs_fixed);
     }
     r->nobs = n;
     return PL_OK;
@@ -1052,30 +1052,30 @@ static int fill_obs(fit_result *r, const lmm_fit *fit, const lm_fit *lm, pl_err 
 
 /* Profile-likelihood intervals of every parameter on the ML deviance (stats/lmmstat.h),
  * refitting a REML fit by ML on the same design first. */
-static int profile_intervals(const lmm_fit *fit, double level, fit_result *r, pl_err *err)
+static int profile_intervals(const stats_lmm_fit *fit, double level, fit_result *r, pl_err *err)
 {
-    lmm_fit *ml = NULL;
-    const lmm_fit *use = fit;
+    stats_lmm_fit *ml = NULL;
+    const stats_lmm_fit *use = fit;
     int s;
-    if (lmm_reml(fit)) {
-        lmm_options lo = *lmm_options_used(fit);
+    if (stats_lmm_reml(fit)) {
+        stats_lmm_options lo = *stats_lmm_options_used(fit);
         lo.reml = 0;
-        lmm_error le = {0};
-        if ((s = lmm_fit_design_weighted(lmm_design(fit), lmm_weights(fit), &lo, &ml, &le))) {
-            lmm_free(ml);
-            return pl_fail(err, lmm_code(s), "ML refit for profile intervals: %s%s%s", lmm_strerror(s),
+        stats_lmm_error le = {0};
+        if ((s = stats_lmm_fit_design_weighted(stats_lmm_design(fit), stats_lmm_weights(fit), &lo, &ml, &le))) {
+            stats_lmm_free(ml);
+            return pl_fail(err, lmm_code(s), "ML refit for profile intervals: %s%s%s", stats_lmm_strerror(s),
                            le.msg[0] ? ": " : "", le.msg);
         }
         use = ml;
     }
-    size_t n = lmmstat_profile_count(use);
-    lmmstat_ci *ci = calloc(n, sizeof *ci);
+    size_t n = stats_lmmstat_profile_count(use);
+    stats_lmmstat_ci *ci = calloc(n, sizeof *ci);
     r->confint = calloc(n, sizeof *r->confint);
     int rc = PL_OK;
     if (!ci || !r->confint)
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
-    else if ((s = lmmstat_profile_ci(use, level, ci)))
-        rc = pl_fail(err, s == LMM_E_NOMEM ? PL_ENOMEM : PL_EDATA, "profile intervals: %s", lmm_strerror(s));
+    else if ((s = stats_lmmstat_profile_ci(use, level, ci)))
+        rc = pl_fail(err, s == STATS_LMM_E_NOMEM ? PL_ENOMEM : PL_EDATA, "profile intervals: %s", stats_lmm_strerror(s));
     for (size_t i = 0; !rc && i < n; i++) {
         fit_ci *c = &r->confint[r->nconfint++];
         *c = (fit_ci){.term = xstrdup(ci[i].term), .lower = ci[i].lower, .upper = ci[i].upper, .level = level,
@@ -1084,34 +1084,34 @@ static int profile_intervals(const lmm_fit *fit, double level, fit_result *r, pl
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
     }
     free(ci);
-    lmm_free(ml);
+    stats_lmm_free(ml);
     return rc;
 }
 
 /* R^2, ICC, the intervals asked for and the equal-slopes test of a decomposition. */
-static int fill_summaries(const infer *ic, const design *d, const lmm_fit *fit, const lm_fit *lm,
+static int fill_summaries(const infer *ic, const design *d, const stats_lmm_fit *fit, const stats_lm_fit *lm,
                           const fit_options *o, fit_result *r, pl_err *err)
 {
-    const double *beta = lm ? lm_beta(lm) : lmm_beta(fit), *vcov = lm ? lm_vcov(lm) : lmm_vcov(fit);
+    const double *beta = lm ? stats_lm_beta(lm) : stats_lmm_beta(fit), *vcov = lm ? stats_lm_vcov(lm) : stats_lmm_vcov(fit);
     int s;
     r->conf_level = o->conf_level;
     if (lm) {
         /* A linear model has one R^2 (summary.lm's) for both, and no grouping. */
-        r->r2_marginal = r->r2_conditional = lm_r2(lm);
+        r->r2_marginal = r->r2_conditional = stats_lm_r2(lm);
     } else {
-        lmmstat_r2 r2;
-        if ((s = lmmstat_r2_compute(fit, &r2)))
-            return pl_fail(err, s == LMM_E_NOMEM ? PL_ENOMEM : PL_EDATA, "R^2: %s", lmm_strerror(s));
+        stats_lmmstat_r2 r2;
+        if ((s = stats_lmmstat_r2_compute(fit, &r2)))
+            return pl_fail(err, s == STATS_LMM_E_NOMEM ? PL_ENOMEM : PL_EDATA, "R^2: %s", stats_lmm_strerror(s));
         r->r2_marginal = r2.marginal;
         r->r2_conditional = r2.conditional;
     }
-    r->nicc = fit ? lmm_ngroupfactors(fit) : 0;
+    r->nicc = fit ? stats_lmm_ngroupfactors(fit) : 0;
     if (!(r->icc = calloc(r->nicc ? r->nicc : 1, sizeof *r->icc)))
         return pl_fail(err, PL_ENOMEM, "out of memory");
     for (size_t g = 0; g < r->nicc; g++) {
-        if (!(r->icc[g].group = xstrdup(lmm_groupfactor_name(fit, g))))
+        if (!(r->icc[g].group = xstrdup(stats_lmm_groupfactor_name(fit, g))))
             return pl_fail(err, PL_ENOMEM, "out of memory");
-        if (lmmstat_icc(fit, g, &r->icc[g].icc))
+        if (stats_lmmstat_icc(fit, g, &r->icc[g].icc))
             return pl_fail(err, PL_EDATA, "ICC of %s", r->icc[g].group);
     }
     if (o->confint == FIT_CI_WALD) {
@@ -1122,9 +1122,9 @@ static int fill_summaries(const infer *ic, const design *d, const lmm_fit *fit, 
             return pl_fail(err, PL_ENOMEM, "out of memory");
         for (size_t j = 0; j < r->p; j++) {
             fit_ci *c = &r->confint[j];
-            if (!(c->term = xstrdup(design_colname(d, j))))
+            if (!(c->term = xstrdup(stats_design_colname(d, j))))
                 return pl_fail(err, PL_ENOMEM, "out of memory");
-            lmmstat_wald(beta[j], sqrt(vcov[j * r->p + j]), o->conf_level, &c->lower, &c->upper);
+            stats_lmmstat_wald(beta[j], sqrt(vcov[j * r->p + j]), o->conf_level, &c->lower, &c->upper);
             c->level = o->conf_level;
             c->method = "wald";
         }
@@ -1148,16 +1148,16 @@ static int fill_summaries(const infer *ic, const design *d, const lmm_fit *fit, 
             return pl_fail(err, PL_ENOMEM, "out of memory");
         l[jw] = 1;
         l[jb] = -1;
-        ddf_ttest t;
-        infer_error ie;
-        s = infer_contrast(ic, l, "equal-slopes test", &t, &ie);
+        stats_ddf_ttest t;
+        stats_infer_error ie;
+        s = stats_infer_contrast(ic, l, "equal-slopes test", &t, &ie);
         free(l);
         if (s)
             return infer_fail(s, &ie, err);
         size_t js[2] = {jw, jb};
         for (int k = 0; k < 2; k++) {
             const fit_coef *c = &r->inference[0].coef[js[k]];
-            double q = ddf_qt(0.5 + 0.5 * o->conf_level, c->df);
+            double q = stats_ddf_qt(0.5 + 0.5 * o->conf_level, c->df);
             r->slope_coef[k] = js[k];
             r->slope_lower[k] = c->estimate - q * c->std_error;
             r->slope_upper[k] = c->estimate + q * c->std_error;
@@ -1171,16 +1171,16 @@ static int fill_summaries(const infer *ic, const design *d, const lmm_fit *fit, 
     return PL_OK;
 }
 
-/* formula_parse (or, names_only, formula_parse_names) with its errors as pl codes. */
+/* stats_formula_parse (or, names_only, stats_formula_parse_names) with its errors as pl codes. */
 static int parse_checked(const char *formula_text, int names_only, formula **f, pl_err *err)
 {
-    formula_error fe = {0};
-    int s = names_only ? formula_parse_names(formula_text, f, &fe) : formula_parse(formula_text, f, &fe);
-    if (s == FORMULA_E_SYNTAX)
+    stats_formula_error fe = {0};
+    int s = names_only ? stats_formula_parse_names(formula_text, f, &fe) : stats_formula_parse(formula_text, f, &fe);
+    if (s == STATS_FORMULA_E_SYNTAX)
         return pl_fail(err, PL_EUSAGE, "formula \"%s\": at position %zu: %s", formula_text, fe.pos, fe.msg);
     if (s)
-        return pl_fail(err, s == FORMULA_E_NOMEM ? PL_ENOMEM : s == FORMULA_E_UNSUPPORTED ? PL_EUNSUPPORTED : PL_EUSAGE,
-                       "formula \"%s\": %s%s%s", formula_text, formula_strerror(s), fe.msg[0] ? ": " : "", fe.msg);
+        return pl_fail(err, s == STATS_FORMULA_E_NOMEM ? PL_ENOMEM : s == STATS_FORMULA_E_UNSUPPORTED ? PL_EUNSUPPORTED : PL_EUSAGE,
+                       "formula \"%s\": %s%s%s", formula_text, stats_formula_strerror(s), fe.msg[0] ? ": " : "", fe.msg);
     return PL_OK;
 }
 
@@ -1200,7 +1200,7 @@ static int formula_name_ok(const char *s)
 }
 
 static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_text, const fit_options *op,
-                           const lmm_options *lop, const compare_spec *cmp, formula *f, fit_result **out, pl_err *err);
+                           const stats_lmm_options *lop, const compare_spec *cmp, formula *f, fit_result **out, pl_err *err);
 
 static int fit_core(sqlite3 *db, const char *view, const char *formula_text, const fit_options *opt,
                     const compare_spec *cmp, fit_result **out, pl_err *err)
@@ -1217,8 +1217,8 @@ static int fit_core(sqlite3 *db, const char *view, const char *formula_text, con
         return pl_fail(err, PL_EUSAGE, "unknown df method %d", (int)o.ddf);
     if (o.ddf == FIT_DDF_KENWARD_ROGER && !o.reml)
         return pl_fail(err, PL_EUSAGE, "Kenward-Roger df exist only for REML fits (drop --ml or choose another --ddf)");
-    lmm_options lo;
-    lmm_options_default(&lo);
+    stats_lmm_options lo;
+    stats_lmm_options_default(&lo);
     if (o.lmm)
         lo = *o.lmm;
     lo.reml = o.reml != 0;
@@ -1252,36 +1252,36 @@ static int fit_core(sqlite3 *db, const char *view, const char *formula_text, con
 typedef struct prepared {
     frame_data fd;
     formula *f;
-    design_column *dcols;
+    stats_design_column *dcols;
     design *d;
-    lmm_fit *fit;       /* a mixed model, or */
-    lm_fit *lm;         /* a linear model (no random-effects term) */
+    stats_lmm_fit *fit;       /* a mixed model, or */
+    stats_lm_fit *lm;         /* a linear model (no random-effects term) */
     double *w;          /* the prior weights, or NULL */
-    int fit_status;     /* LMM_OK or LMM_E_NO_CONVERGENCE */
+    int fit_status;     /* STATS_LMM_OK or STATS_LMM_E_NO_CONVERGENCE */
 } prepared;
 
 static void prepared_free(prepared *pp)
 {
-    lmm_free(pp->fit);
-    lm_free(pp->lm);
+    stats_lmm_free(pp->fit);
+    stats_lm_free(pp->lm);
     free(pp->w);
-    design_free(pp->d);
+    stats_design_free(pp->d);
     free(pp->dcols);
     frame_free(&pp->fd);
-    formula_free(pp->f);
+    stats_formula_free(pp->f);
     memset(pp, 0, sizeof *pp);
 }
 
 /* Checks the names of the names-only parse fn (which it frees) against the view, parses the
  * formula, reads the rows, builds the design and fits it with lo.  On error *pp is freed. */
 static int prepare(sqlite3 *db, const char *view, const char *formula_text, const fit_options *o,
-                   const lmm_options *lo, formula *fn, prepared *pp, pl_err *err)
+                   const stats_lmm_options *lo, formula *fn, prepared *pp, pl_err *err)
 {
     memset(pp, 0, sizeof *pp);
     int rc = PL_OK, s;
     int is_lm = fn->nranef == 0;
     if (o->weights && !is_lm && o->ddf == FIT_DDF_KENWARD_ROGER) {
-        formula_free(fn);
+        stats_formula_free(fn);
         return pl_fail(err, PL_EUNSUPPORTED, "--weights: Kenward-Roger df of a weighted mixed model are not supported (use Satterthwaite or containment)");
     }
     frame_data *fd = &pp->fd;
@@ -1292,11 +1292,11 @@ static int prepare(sqlite3 *db, const char *view, const char *formula_text, cons
     for (size_t c = 0; !rc && c < fd->rows.ncol; c++)
         if (!db_column_exists(db, view, fd->rows.col[c].name))
             rc = pl_fail(err, PL_ENOTFOUND, "%s has no column %s (named by the formula)", view, fd->rows.col[c].name);
-    formula_free(fn);
+    stats_formula_free(fn);
     if (!rc)
         rc = parse_checked(formula_text, 0, &pp->f, err);
     if (!rc)
-        rc = view_rows_read(db, view, &fd->rows, err);
+        rc = fit_view_rows_read(db, view, &fd->rows, err);
     if (!rc && fd->rows.n == 0)
         rc = fd->rows.dropped ? pl_fail(err, PL_EDATA, "%s: all %zu rows have NULL in a column of the formula", view, fd->rows.dropped)
                          : pl_fail(err, PL_EDATA, "%s has no rows", view);
@@ -1306,15 +1306,15 @@ static int prepare(sqlite3 *db, const char *view, const char *formula_text, cons
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
     if (!rc) {
         for (size_t c = 0; c < fd->rows.ncol; c++)
-            pp->dcols[c] = (design_column){.name = fd->rows.col[c].name,
-                                           .type = fd->rows.col[c].is_text ? DESIGN_TEXT : DESIGN_NUMERIC,
+            pp->dcols[c] = (stats_design_column){.name = fd->rows.col[c].name,
+                                           .type = fd->rows.col[c].is_text ? STATS_DESIGN_TEXT : STATS_DESIGN_NUMERIC,
                                            .num = fd->rows.col[c].num, .text = (const char *const *)fd->rows.col[c].text,
                                            .levels = (const char *const *)fd->order[c].levels,
                                            .nlevels = fd->order[c].nlevels};
-        design_frame fr = {.n = fd->rows.n, .ncol = fd->rows.ncol, .cols = pp->dcols};
-        design_error de = {{0}};
-        if ((s = design_build(pp->f, &fr, &pp->d, &de)))
-            rc = pl_fail(err, design_code(s), "%s: %s", view, de.msg[0] ? de.msg : design_strerror(s));
+        stats_design_frame fr = {.n = fd->rows.n, .ncol = fd->rows.ncol, .cols = pp->dcols};
+        stats_design_error de = {{0}};
+        if ((s = stats_design_build(pp->f, &fr, &pp->d, &de)))
+            rc = pl_fail(err, design_code(s), "%s: %s", view, de.msg[0] ? de.msg : stats_design_strerror(s));
     }
     size_t wc = 0;
     while (!rc && o->weights && strcmp(fd->rows.col[wc].name, o->weights) != 0)
@@ -1328,16 +1328,16 @@ static int prepare(sqlite3 *db, const char *view, const char *formula_text, cons
             memcpy(pp->w, fd->rows.col[wc].num, fd->rows.n * sizeof *pp->w);
     }
     if (!rc && is_lm) {
-        lm_error le = {{0}};
-        if ((s = lm_fit_design(pp->d, pp->w, &pp->lm, &le)))
-            rc = pl_fail(err, s == LM_E_NOMEM ? PL_ENOMEM : PL_EDATA, "%s: %s%s%s", view, lm_strerror(s),
+        stats_lm_error le = {{0}};
+        if ((s = stats_lm_fit_design(pp->d, pp->w, &pp->lm, &le)))
+            rc = pl_fail(err, s == STATS_LM_E_NOMEM ? PL_ENOMEM : PL_EDATA, "%s: %s%s%s", view, stats_lm_strerror(s),
                          le.msg[0] ? ": " : "", le.msg);
     } else if (!rc) {
-        lmm_error le = {0};
-        s = lmm_fit_design_weighted(pp->d, pp->w, lo, &pp->fit, &le);
+        stats_lmm_error le = {0};
+        s = stats_lmm_fit_design_weighted(pp->d, pp->w, lo, &pp->fit, &le);
         pp->fit_status = s;
-        if (s && s != LMM_E_NO_CONVERGENCE)
-            rc = pl_fail(err, lmm_code(s), "%s: %s%s%s", view, lmm_strerror(s), le.msg[0] ? ": " : "", le.msg);
+        if (s && s != STATS_LMM_E_NO_CONVERGENCE)
+            rc = pl_fail(err, lmm_code(s), "%s: %s%s%s", view, stats_lmm_strerror(s), le.msg[0] ? ": " : "", le.msg);
     }
     if (rc)
         prepared_free(pp);
@@ -1346,7 +1346,7 @@ static int prepare(sqlite3 *db, const char *view, const char *formula_text, cons
 
 /* fit_core after the names-only parse fn (which it frees). */
 static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_text, const fit_options *op,
-                           const lmm_options *lop, const compare_spec *cmp, formula *fn, fit_result **out, pl_err *err)
+                           const stats_lmm_options *lop, const compare_spec *cmp, formula *fn, fit_result **out, pl_err *err)
 {
     fit_options o = *op;
     prepared pp;
@@ -1356,8 +1356,8 @@ static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_te
     frame_data fd = pp.fd;
     formula *f = pp.f;
     design *d = pp.d;
-    lmm_fit *fit = pp.fit;
-    const lm_fit *lm = pp.lm;
+    stats_lmm_fit *fit = pp.fit;
+    const stats_lm_fit *lm = pp.lm;
     fit_result *r = NULL;
     infer *ic = NULL;
     const char **factors = NULL;
@@ -1371,7 +1371,7 @@ static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_te
         r->view = xstrdup(view);
         r->formula = xstrdup(formula_text);
         r->label = o.label ? xstrdup(o.label) : NULL;
-        options_json(&o, fit ? lmm_options_used(fit) : lop, &ob);
+        options_json(&o, fit ? stats_lmm_options_used(fit) : lop, &ob);
         r->options_json = xstrdup(sbuf_str(&ob));
         /* A linear model has one set of tests, on the residual df. */
         r->model = lm ? "lm" : "lmm";
@@ -1390,19 +1390,19 @@ static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_te
     if (!rc)
         rc = lm ? fill_fit_lm(r, lm, err) : fill_fit(r, fit, err);
     if (!rc) {
-        infer_error ie;
-        int s = lm ? infer_alloc_lm(lm, f, &ic, &ie) : infer_alloc_lmm(fit, f, infer_of(o.ddf), &ic, &ie);
+        stats_infer_error ie;
+        int s = lm ? stats_infer_alloc_lm(lm, f, &ic, &ie) : stats_infer_alloc_lmm(fit, f, infer_of(o.ddf), &ic, &ie);
         if (s)
             rc = infer_fail(s, &ie, err);
     }
     if (!rc) {
         /* Type III rows for every term; emmeans for every categorical main effect. */
-        r->nanova = infer_nterms(ic);
+        r->nanova = stats_infer_nterms(ic);
         factors = calloc(r->nanova ? r->nanova : 1, sizeof *factors);
         if (!factors)
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
         else
-            infer_factors(ic, factors, &r->npairwise);
+            stats_infer_factors(ic, factors, &r->npairwise);
     }
     if (!rc)
         rc = fill_inference(ic, d, FIT_DDF_SATTERTHWAITE, &o, r, factors, err);
@@ -1424,7 +1424,7 @@ static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_te
     if (!rc)
         rc = store(db, r, err);
 
-    infer_free(ic);
+    stats_infer_free(ic);
     free(factors);
     sbuf_free(&ob);
     prepared_free(&pp);
@@ -1517,8 +1517,8 @@ int fit_lrt_run(sqlite3 *db, const char *name1, const char *name2, fit_lrt **out
     const char *names[2] = {name1, name2};
     fit_options o;
     fit_options_default(&o);
-    lmm_options lo;
-    lmm_options_default(&lo);
+    stats_lmm_options lo;
+    stats_lmm_options_default(&lo);
     lo.reml = 0;
     int rc = PL_OK;
     for (int k = 0; !rc && k < 2; k++) {
@@ -1536,22 +1536,22 @@ int fit_lrt_run(sqlite3 *db, const char *name1, const char *name2, fit_lrt **out
         if (pp.lm) {
             /* a linear model beside a mixed one, as anova(lmer, lm) allows */
             m->model = "lm";
-            m->nobs = design_n(pp.d);
-            m->npar = lm_npar(pp.lm);
-            m->loglik = lm_loglik(pp.lm);
+            m->nobs = stats_design_n(pp.d);
+            m->npar = stats_lm_npar(pp.lm);
+            m->loglik = stats_lm_loglik(pp.lm);
             m->deviance = -2 * m->loglik;
-            m->aic = lm_aic(pp.lm);
-            m->bic = lm_bic(pp.lm);
+            m->aic = stats_lm_aic(pp.lm);
+            m->bic = stats_lm_bic(pp.lm);
         } else {
             m->model = "lmm";
-            m->nobs = lmm_n(pp.fit);
-            m->npar = lmm_loglik_df(pp.fit);
-            m->deviance = lmm_criterion(pp.fit);
-            m->loglik = lmm_loglik(pp.fit);
-            m->aic = lmm_aic(pp.fit);
-            m->bic = lmm_bic(pp.fit);
+            m->nobs = stats_lmm_n(pp.fit);
+            m->npar = stats_lmm_loglik_df(pp.fit);
+            m->deviance = stats_lmm_criterion(pp.fit);
+            m->loglik = stats_lmm_loglik(pp.fit);
+            m->aic = stats_lmm_aic(pp.fit);
+            m->bic = stats_lmm_bic(pp.fit);
         }
-        if (pp.fit_status == LMM_E_NO_CONVERGENCE)
+        if (pp.fit_status == STATS_LMM_E_NO_CONVERGENCE)
             rc = pl_fail(err, PL_EDATA, "%s: the ML refit did not converge", names[k]);
         prepared_free(&pp);
     }
@@ -1566,7 +1566,7 @@ int fit_lrt_run(sqlite3 *db, const char *name1, const char *name2, fit_lrt **out
         t->models[0] = t->models[1];
         t->models[1] = m;
     }
-    if (!rc && lmmstat_lrt(t->models[0].deviance, t->models[0].npar, t->models[1].deviance, t->models[1].npar,
+    if (!rc && stats_lmmstat_lrt(t->models[0].deviance, t->models[0].npar, t->models[1].deviance, t->models[1].npar,
                            &t->chisq, &t->df, &t->p))
         rc = pl_fail(err, PL_EDATA, "likelihood-ratio test: non-finite deviance");
     if (rc) {
@@ -1871,10 +1871,10 @@ void fit_result_json(const fit_result *r, sbuf *b)
             json_contrasts(b, pw, 0);
             jkey(b, "pairwise_tukey");
             json_contrasts(b, pw, 1);
-            jstr(b, "adjust", contrast_adjust_name(pw->adjust));
-            if (pw->adjust != CONTRAST_ADJUST_TUKEY && pw->adjust != CONTRAST_ADJUST_NONE) {
+            jstr(b, "adjust", stats_contrast_adjust_name(pw->adjust));
+            if (pw->adjust != STATS_CONTRAST_ADJUST_TUKEY && pw->adjust != STATS_CONTRAST_ADJUST_NONE) {
                 char key[64];
-                snprintf(key, sizeof key, "pairwise_%s", contrast_adjust_name(pw->adjust));
+                snprintf(key, sizeof key, "pairwise_%s", stats_contrast_adjust_name(pw->adjust));
                 jkey(b, key);
                 json_contrasts(b, pw, 2);
             }

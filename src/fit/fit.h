@@ -69,16 +69,16 @@ typedef struct fit_options {
     const char *label;               /* stored in fit.label; NULL for none */
     const fit_level_order *orders;   /* norders entries, borrowed during the call */
     size_t norders;
-    const lmm_options *lmm;          /* optimizer settings; NULL = lmm_options_default */
+    const stats_lmm_options *lmm;          /* optimizer settings; NULL = stats_lmm_options_default */
     fit_ci_method confint;           /* intervals to add (FIT_CI_NONE) */
     double conf_level;               /* their level (0.95) */
     /* Within/between decomposition (fit --decompose X --group G): the formula gets the
      * terms within(X, G) + between(X, G) and the result the test that their slopes are
      * equal.  NULL for none. */
     const char *decompose, *decompose_group;
-    contrast_adjust adjust;          /* pairwise adjustment besides Tukey (CONTRAST_ADJUST_TUKEY) */
+    stats_contrast_adjust adjust;          /* pairwise adjustment besides Tukey (STATS_CONTRAST_ADJUST_TUKEY) */
     const char *weights;             /* column of prior weights (lm and lmer weights = ); NULL none */
-    const design_at *at;             /* emmeans at these covariate values (fit --at x=V), nat */
+    const stats_design_at *at;             /* emmeans at these covariate values (fit --at x=V), nat */
     size_t nat;
     const char *trend;               /* emtrends of this covariate (fit --trend x); NULL none */
     int store_obs;                   /* 1: keep and store each row's fitted value and residual */
@@ -113,7 +113,7 @@ typedef struct fit_contrast {
 /* emmeans and pairwise contrasts of one categorical main effect. */
 typedef struct fit_pairwise {
     char *factor;                /* R's label of the factor: "Type", "factor(x)" */
-    contrast_adjust adjust;      /* the adjustment of the *_adjusted fields (fit_options.adjust) */
+    stats_contrast_adjust adjust;      /* the adjustment of the *_adjusted fields (fit_options.adjust) */
     size_t nlevels;
     fit_emmean *emmeans;         /* nlevels */
     size_t ncontrasts;           /* nlevels (nlevels - 1) / 2 */
@@ -180,7 +180,7 @@ typedef struct fit_result {
     char created_at[32];
     int reml;
     fit_ddf_method ddf;
-    contrast_adjust adjust;
+    stats_contrast_adjust adjust;
     size_t n_used, n_dropped, p;
     double sigma, loglik, criterion, aic, bic; /* criterion: REMLcrit (REML) or deviance (ML) */
     size_t loglik_df;

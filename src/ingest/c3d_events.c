@@ -50,7 +50,7 @@ typedef struct ev_row {
     long long frame;
 } ev_row;
 
-int c3d_events_write(sqlite3 *db, long long trial_id, const char *out_path, size_t *n_written, pl_err *err)
+int ingest_c3d_events_write(sqlite3 *db, long long trial_id, const char *out_path, size_t *n_written, pl_err *err)
 {
     *n_written = 0;
     sqlite3_stmt *st;

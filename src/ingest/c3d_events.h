@@ -16,7 +16,7 @@
  * number of computed events written.  PL_ENOTFOUND for an unknown trial, PL_EDATA when it has
  * no computed events, PL_EUNSUPPORTED when it did not come from a C3D file, PL_EIO when the
  * file cannot be read or the copy written.  c3d_events.c says what the copy carries over. */
-int c3d_events_write(sqlite3 *db, long long trial_id, const char *out_path, size_t *n_written, pl_err *err)
+int ingest_c3d_events_write(sqlite3 *db, long long trial_id, const char *out_path, size_t *n_written, pl_err *err)
     __attribute__((warn_unused_result));
 
 #endif

@@ -177,7 +177,7 @@ typedef struct batch {
     names_pattern *pattern;      /* compiled --name-pattern, or NULL */
     names_map *map;              /* marker map for model names */
     qty_ranges ranges;           /* plausibility of the file-name fields */
-    trial_rec **slots;           /* slot i % window holds the result of file i */
+    ingest_trial_rec **slots;           /* slot i % window holds the result of file i */
     size_t window;
     uint64_t *sizes;             /* bytes of file i (0 when it cannot be read: the worker says why) */
     double parse_seconds[INGEST_MAX_JOBS]; /* per worker */
@@ -188,9 +188,9 @@ static int decode_job(void *arg, size_t i, size_t worker)
 {
     batch *b = arg;
     double t0 = progress_now();
-    trial_rec *r = b->opt->trc ? trial_rec_decode_trc(b->files->v[i], b->known[i].hash, b->map, b->pattern,
+    ingest_trial_rec *r = b->opt->trc ? ingest_trial_rec_decode_trc(b->files->v[i], b->known[i].hash, b->map, b->pattern,
                                                       &b->ranges)
-                               : trial_rec_decode(b->files->v[i], b->known[i].hash, b->map, b->pattern, &b->ranges);
+                               : ingest_trial_rec_decode(b->files->v[i], b->known[i].hash, b->map, b->pattern, &b->ranges);
     b->parse_seconds[worker] += progress_now() - t0;
     b->slots[i % b->window] = r;
     return 0;
@@ -268,7 +268,7 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
             goto out;
         }
         char why[512];
-        if (trial_rec_check_pattern(b.pattern, why, sizeof why) != 0) {
+        if (ingest_trial_rec_check_pattern(b.pattern, why, sizeof why) != 0) {
             rc = pl_fail(err, PL_EUSAGE, "--name-pattern: %s", why);
             goto out;
         }
@@ -312,7 +312,7 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
             int status;
             if (pool_next(workers, &seq, &status) != POOL_OK)
                 break; /* cannot happen: file i was submitted above */
-            trial_rec *r = b.slots[i % b.window];
+            ingest_trial_rec *r = b.slots[i % b.window];
             b.slots[i % b.window] = NULL;
             if (!r) {
                 /* Only an allocation failure in a worker yields no record at all. */
@@ -321,9 +321,9 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
                 continue;
             }
             st->bytes += r->bytes;
-            if (r->status == TRIAL_REC_UNCHANGED) {
+            if (r->status == INGEST_TRIAL_REC_UNCHANGED) {
                 st->unchanged++;
-            } else if (r->status == TRIAL_REC_FAILED) {
+            } else if (r->status == INGEST_TRIAL_REC_FAILED) {
                 st->failed++;
                 report(o, "%s: %s", files.v[i], r->error);
                 ingest_record_error(db, files.v[i], r->error_offset, 0, 0, r->error);
@@ -372,14 +372,14 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
                     }
                 }
             }
-            trial_rec_free(r);
+            ingest_trial_rec_free(r);
             progress_update(&bar, i + 1, st->bytes);
         }
         progress_end(&bar);
     }
     pool_close(workers);
     for (size_t s = 0; s < b.window; s++)
-        trial_rec_free(b.slots[s]);
+        ingest_trial_rec_free(b.slots[s]);
     ingest_writer_close(&w);
     sqlite3_wal_autocheckpoint(db, 1000);
     for (int t = 0; t < jobs; t++)

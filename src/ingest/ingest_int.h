@@ -16,62 +16,62 @@
 #include "quantity.h"
 #include "base/shard.h"
 
-enum trial_rec_status { TRIAL_REC_NEW = 0, TRIAL_REC_UNCHANGED, TRIAL_REC_FAILED };
+enum ingest_trial_rec_status { INGEST_TRIAL_REC_NEW = 0, INGEST_TRIAL_REC_UNCHANGED, INGEST_TRIAL_REC_FAILED };
 
-typedef struct rec_marker {
+typedef struct ingest_trial_rec_marker {
     char *label, *subject, *bare_label, *description;
     const char *model_name;   /* static text of the built-in map, or NULL */
     const char *kind;         /* c3d_point_kind_name */
     size_t n_valid;
     float *samples;           /* frames x 4: x, y, z, residual (stored as blob.h says) */
     uint8_t *cameras;         /* frames */
-} rec_marker;
+} ingest_trial_rec_marker;
 
-typedef struct rec_analog {
+typedef struct ingest_trial_rec_analog {
     char *label, *description, *units;
     double rate, scale, offset, gen_scale;
     size_t n_samples;
     float *samples;
-} rec_analog;
+} ingest_trial_rec_analog;
 
-typedef struct rec_event {
+typedef struct ingest_trial_rec_event {
     char *label, *context;
     double time;
     long long frame;          /* 0-based within the trial, -1 when outside it */
     const char *source;       /* "header" or "EVENT" */
-} rec_event;
+} ingest_trial_rec_event;
 
-typedef struct rec_plate {
+typedef struct ingest_trial_rec_plate {
     int type;
     char *corners, *origin, *channels, *cal_matrix; /* JSON; cal_matrix may be NULL */
-} rec_plate;
+} ingest_trial_rec_plate;
 
-typedef struct rec_param {
+typedef struct ingest_trial_rec_param {
     char *group, *name, *dims, *value, *description;
     int type, locked;
-} rec_param;
+} ingest_trial_rec_param;
 
 /* One segment pose series (C3D ROTATION data), as 013_poses.sql stores it. */
-typedef struct rec_pose {
+typedef struct ingest_trial_rec_pose {
     char *label;
     size_t ratio, n_valid;
     float *samples;           /* frames x 13: x, y, z axes, origin (m), reliability */
-} rec_pose;
+} ingest_trial_rec_pose;
 
 /* Fields a --name-pattern took from the file name (NULL/NaN/0 when absent). */
-typedef struct rec_naming {
+typedef struct ingest_trial_rec_naming {
     char *pitcher, *session, *pitch_type, *kind;
     long long pitch_number;   /* 0 when absent */
     int session_is_date;      /* session is an ISO 8601 date (not a session number) */
     double ball_speed_mps, height_m, mass_kg; /* NaN when absent */
-} rec_naming;
+} ingest_trial_rec_naming;
 
-typedef struct trial_rec {
-    int status;               /* enum trial_rec_status */
+typedef struct ingest_trial_rec {
+    int status;               /* enum ingest_trial_rec_status */
     char *path;
     uint64_t bytes;
     char hash[33];
-    char error[512];          /* one line, for TRIAL_REC_FAILED */
+    char error[512];          /* one line, for INGEST_TRIAL_REC_FAILED */
     long long error_offset;   /* byte offset of the problem, -1 when none */
 
     double point_rate, analog_rate;
@@ -86,15 +86,15 @@ typedef struct trial_rec {
     const char *kind_from_name; /* model/static/rom by the file-name rule, or NULL */
 
     size_t n_markers, n_analog, n_events, n_plates, n_params;
-    rec_marker *markers;
-    rec_analog *analog;
-    rec_event *events;
-    rec_plate *plates;
-    rec_param *params;
-    rec_naming naming;
+    ingest_trial_rec_marker *markers;
+    ingest_trial_rec_analog *analog;
+    ingest_trial_rec_event *events;
+    ingest_trial_rec_plate *plates;
+    ingest_trial_rec_param *params;
+    ingest_trial_rec_naming naming;
     size_t n_poses;
-    rec_pose *poses;
-} trial_rec;
+    ingest_trial_rec_pose *poses;
+} ingest_trial_rec;
 
 /* Reads, hashes and (unless the hash equals known_hash, "" for a new path) decodes the file
  * at path.  Returns NULL only when memory runs out before a record exists; otherwise the
@@ -102,33 +102,33 @@ typedef struct trial_rec {
  * from map (NULL: none); pattern (NULL: none) gives the file-name fields.  Both are only
  * read, so threads share them.  A pattern's fields are range-checked against ranges (NULL:
  * not checked); a mismatch or a rejected field fails the record with "metadata: ...". */
-trial_rec *trial_rec_decode(const char *path, const char *known_hash, const names_map *map,
+ingest_trial_rec *ingest_trial_rec_decode(const char *path, const char *known_hash, const names_map *map,
                             const names_pattern *pattern, const qty_ranges *ranges);
 
-/* As trial_rec_decode over the len bytes at buf (borrowed) standing for the file at path:
+/* As ingest_trial_rec_decode over the len bytes at buf (borrowed) standing for the file at path:
  * the decode and conversion alone, for tests and the fuzzer.  A pattern's fields are
  * checked against ranges (NULL: not range-checked); a file name that does not match, or a
  * field that is not what it says, makes the record FAILED with a "metadata: ..." error. */
-trial_rec *trial_rec_from_mem(const char *path, const unsigned char *buf, size_t len, const names_map *map,
+ingest_trial_rec *ingest_trial_rec_from_mem(const char *path, const unsigned char *buf, size_t len, const names_map *map,
                               const names_pattern *pattern, const qty_ranges *ranges);
 
 /* 0 when every placeholder of p is one trial_rec understands (pitcher, session, ...; see
  * `pitchlab help import`; {_name} skips a part), each role at most once; else -1 with a
  * one-line message in msg (n bytes). */
-int trial_rec_check_pattern(const names_pattern *p, char *msg, size_t n);
+int ingest_trial_rec_check_pattern(const names_pattern *p, char *msg, size_t n);
 
-/* As trial_rec_decode for a TRC marker file (importers/trc.h): markers converted from the
+/* As ingest_trial_rec_decode for a TRC marker file (importers/trc.h): markers converted from the
  * file's Units to metres, residual 0 for present samples, no analog, events or parameters.
  * A file the TRC reader refuses is FAILED with "line L, column C: what". */
-trial_rec *trial_rec_decode_trc(const char *path, const char *known_hash, const names_map *map,
+ingest_trial_rec *ingest_trial_rec_decode_trc(const char *path, const char *known_hash, const names_map *map,
                                 const names_pattern *pattern, const qty_ranges *ranges);
 
 /* Frees a record; accepts NULL. */
-void trial_rec_free(trial_rec *r);
+void ingest_trial_rec_free(ingest_trial_rec *r);
 
 /* The pitcher code that `pattern` reads from the file name of `path` (malloc'd), or NULL
  * when there is no pattern, no match or no pitcher placeholder. */
-char *trial_rec_name_pitcher(const names_pattern *pattern, const char *path);
+char *ingest_trial_rec_name_pitcher(const names_pattern *pattern, const char *path);
 
 /* Keeps, of the n sorted absolute paths in paths[], those of shard s (shard.h): a file's
  * pitcher is what `pattern` reads from its name, else the trial manifest's pitcher_code for
@@ -151,7 +151,7 @@ void ingest_writer_close(ingest_writer *w);
 
 /* Stores r in one transaction (replacing trial old_id when it is not 0) and links it to its
  * manifest row.  On failure nothing of r remains in the database. */
-int ingest_writer_store(ingest_writer *w, const trial_rec *r, long long old_id, pl_err *err)
+int ingest_writer_store(ingest_writer *w, const ingest_trial_rec *r, long long old_id, pl_err *err)
     __attribute__((warn_unused_result));
 
 /* Links every trial whose path has a trial_manifest row to its pitcher and session

@@ -24,7 +24,7 @@ int ingest_shard_files(sqlite3 *db, const shard_spec *s, const names_pattern *pa
         return rc;
     size_t w = 0;
     for (size_t i = 0; i < *n; i++) {
-        char *code = trial_rec_name_pitcher(pattern, paths[i]);
+        char *code = ingest_trial_rec_name_pitcher(pattern, paths[i]);
         if (!code) {
             sqlite3_bind_text(st, 1, paths[i], -1, SQLITE_STATIC);
             if (sqlite3_step(st) == SQLITE_ROW)

@@ -67,7 +67,7 @@ static int step(ingest_writer *w, sqlite3_stmt *st, const char *what, pl_err *er
     return db_step_reset(w->db, st, what, err);
 }
 
-static int store_trial_row(ingest_writer *w, const trial_rec *r, long long *id, pl_err *err)
+static int store_trial_row(ingest_writer *w, const ingest_trial_rec *r, long long *id, pl_err *err)
 {
     sqlite3_stmt *st = w->ins_trial;
     char now[32];
@@ -92,11 +92,11 @@ static int store_trial_row(ingest_writer *w, const trial_rec *r, long long *id, 
     return rc;
 }
 
-static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err *err)
+static int store_rows(ingest_writer *w, const ingest_trial_rec *r, long long id, pl_err *err)
 {
     int rc = PL_OK;
     for (size_t i = 0; !rc && i < r->n_markers; i++) {
-        const rec_marker *m = &r->markers[i];
+        const ingest_trial_rec_marker *m = &r->markers[i];
         sqlite3_stmt *st = w->ins_marker;
         sqlite3_bind_int64(st, 1, id);
         sqlite3_bind_int64(st, 2, (sqlite3_int64)i);
@@ -116,7 +116,7 @@ static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err
         }
     }
     for (size_t i = 0; !rc && i < r->n_analog; i++) {
-        const rec_analog *a = &r->analog[i];
+        const ingest_trial_rec_analog *a = &r->analog[i];
         sqlite3_stmt *st = w->ins_analog;
         sqlite3_bind_int64(st, 1, id);
         sqlite3_bind_int64(st, 2, (sqlite3_int64)i);
@@ -137,7 +137,7 @@ static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err
         }
     }
     for (size_t i = 0; !rc && i < r->n_poses; i++) {
-        const rec_pose *q = &r->poses[i];
+        const ingest_trial_rec_pose *q = &r->poses[i];
         sqlite3_stmt *st = w->ins_pose;
         sqlite3_bind_int64(st, 1, id);
         sqlite3_bind_int64(st, 2, (sqlite3_int64)i);
@@ -153,7 +153,7 @@ static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err
         }
     }
     for (size_t i = 0; !rc && i < r->n_events; i++) {
-        const rec_event *e = &r->events[i];
+        const ingest_trial_rec_event *e = &r->events[i];
         sqlite3_stmt *st = w->ins_event;
         sqlite3_bind_int64(st, 1, id);
         sqlite3_bind_text(st, 2, e->label, -1, SQLITE_STATIC);
@@ -165,7 +165,7 @@ static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err
         rc = step(w, st, "storing an event", err);
     }
     for (size_t i = 0; !rc && i < r->n_plates; i++) {
-        const rec_plate *p = &r->plates[i];
+        const ingest_trial_rec_plate *p = &r->plates[i];
         sqlite3_stmt *st = w->ins_plate;
         sqlite3_bind_int64(st, 1, id);
         sqlite3_bind_int64(st, 2, (sqlite3_int64)i);
@@ -177,7 +177,7 @@ static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err
         rc = step(w, st, "storing a force platform", err);
     }
     for (size_t i = 0; !rc && i < r->n_params; i++) {
-        const rec_param *p = &r->params[i];
+        const ingest_trial_rec_param *p = &r->params[i];
         sqlite3_stmt *st = w->ins_param;
         sqlite3_bind_int64(st, 1, id);
         sqlite3_bind_text(st, 2, p->group, -1, SQLITE_STATIC);
@@ -194,9 +194,9 @@ static int store_rows(ingest_writer *w, const trial_rec *r, long long id, pl_err
 
 /* A --name-pattern match becomes a manifest row unless trials.csv already described the
  * file (the CSV is the more deliberate source), plus the anthropometrics it carried. */
-static int store_naming(ingest_writer *w, const trial_rec *r, pl_err *err)
+static int store_naming(ingest_writer *w, const ingest_trial_rec *r, pl_err *err)
 {
-    const rec_naming *nm = &r->naming;
+    const ingest_trial_rec_naming *nm = &r->naming;
     if (!nm->pitcher)
         return PL_OK;
     sqlite3_stmt *st = w->ins_manifest;
@@ -235,7 +235,7 @@ static int store_naming(ingest_writer *w, const trial_rec *r, pl_err *err)
     return s == SQLITE_DONE ? PL_OK : db_fail(w->db, "storing anthropometrics from the file name", err);
 }
 
-int ingest_writer_store(ingest_writer *w, const trial_rec *r, long long old_id, pl_err *err)
+int ingest_writer_store(ingest_writer *w, const ingest_trial_rec *r, long long old_id, pl_err *err)
 {
     int rc = db_begin(w->db, err);
     if (rc)

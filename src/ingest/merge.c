@@ -15,7 +15,7 @@
 #include "base/db.h"
 #include "base/sbuf.h"
 
-#define MERGE_MAX_KEY 16
+#define INGEST_MERGE_MAX_KEY 16
 
 /* Shard id -> target id.  Shard rows are read in id order, so the shard ids arrive sorted
  * and a binary search finds them. */
@@ -31,23 +31,23 @@ typedef struct table_info {
     char **col;
     int idcol;            /* the INTEGER PRIMARY KEY that is a row id of its own, or -1 */
     int *parent;          /* per column: index of the referenced table, or -1 */
-    int key[MERGE_MAX_KEY];
+    int key[INGEST_MERGE_MAX_KEY];
     int nkey;             /* natural key columns; 0 = all columns */
     int entity_col, entity_id_col; /* extra_value's polymorphic reference, or -1 */
     int skip, state;      /* state: 0 new, 1 being ordered, 2 ordered */
     id_map map;
 } table_info;
 
-typedef struct merge_ctx {
+typedef struct ingest_merge_ctx {
     sqlite3 *db;
     const char *src_path;
     table_info *t;
     size_t nt;
     int *order;
     size_t norder;
-    merge_stats *st;
+    ingest_merge_stats *st;
     pl_err *err;
-} merge_ctx;
+} ingest_merge_ctx;
 
 /* ---- the id maps -------------------------------------------------------------------- */
 
@@ -97,7 +97,7 @@ static void map_free(id_map *m)
 
 /* ---- reading the schema ------------------------------------------------------------- */
 
-static int find_table(const merge_ctx *c, const char *name)
+static int find_table(const ingest_merge_ctx *c, const char *name)
 {
     for (size_t i = 0; i < c->nt; i++)
         if (!strcmp(c->t[i].name, name))
@@ -125,7 +125,7 @@ static void quote_ident(sbuf *b, const char *s)
 }
 
 /* Prepares a PRAGMA over one table of the target, e.g. "table_info". */
-static int pragma(merge_ctx *c, const char *what, const char *table, sqlite3_stmt **st)
+static int pragma(ingest_merge_ctx *c, const char *what, const char *table, sqlite3_stmt **st)
 {
     sbuf q = {0};
     sbuf_addf(&q, "PRAGMA main.%s(", what);
@@ -136,7 +136,7 @@ static int pragma(merge_ctx *c, const char *what, const char *table, sqlite3_stm
     return rc;
 }
 
-static int load_columns(merge_ctx *c, table_info *t)
+static int load_columns(ingest_merge_ctx *c, table_info *t)
 {
     sqlite3_stmt *st;
     int rc = pragma(c, "table_info", t->name, &st);
@@ -151,7 +151,7 @@ static int load_columns(merge_ctx *c, table_info *t)
         }
         t->col = v;
         int pk = sqlite3_column_int(st, 5);
-        if (pk > 0 && pk <= MERGE_MAX_KEY) {
+        if (pk > 0 && pk <= INGEST_MERGE_MAX_KEY) {
             npk++;
             t->key[pk - 1] = (int)t->ncol;
             if (pk == 1) {
@@ -181,7 +181,7 @@ static int load_columns(merge_ctx *c, table_info *t)
     return PL_OK;
 }
 
-static int load_foreign_keys(merge_ctx *c, table_info *t)
+static int load_foreign_keys(ingest_merge_ctx *c, table_info *t)
 {
     sqlite3_stmt *st;
     int rc = pragma(c, "foreign_key_list", t->name, &st);
@@ -202,7 +202,7 @@ static int load_foreign_keys(merge_ctx *c, table_info *t)
 }
 
 /* A table with a row id of its own is matched by its first UNIQUE constraint. */
-static int load_unique_key(merge_ctx *c, table_info *t)
+static int load_unique_key(ingest_merge_ctx *c, table_info *t)
 {
     if (t->idcol < 0)
         return PL_OK;
@@ -214,7 +214,7 @@ static int load_unique_key(merge_ctx *c, table_info *t)
             continue;
         if ((rc = pragma(c, "index_info", (const char *)sqlite3_column_text(st, 1), &ix)))
             break;
-        while (sqlite3_step(ix) == SQLITE_ROW && t->nkey < MERGE_MAX_KEY) {
+        while (sqlite3_step(ix) == SQLITE_ROW && t->nkey < INGEST_MERGE_MAX_KEY) {
             int col = find_col(t, (const char *)sqlite3_column_text(ix, 2));
             if (col >= 0)
                 t->key[t->nkey++] = col;
@@ -227,7 +227,7 @@ static int load_unique_key(merge_ctx *c, table_info *t)
 
 /* Tables the shard has and the target lacks (`import table`) are created from the shard's
  * own statement. */
-static int create_missing_tables(merge_ctx *c)
+static int create_missing_tables(ingest_merge_ctx *c)
 {
     sqlite3_stmt *st;
     int rc = db_prepare(c->db,
@@ -241,7 +241,7 @@ static int create_missing_tables(merge_ctx *c)
 }
 
 /* Results of the whole cohort: meta, fit, curve and whatever refers to a skipped table. */
-static int skipped(merge_ctx *c, table_info *t)
+static int skipped(ingest_merge_ctx *c, table_info *t)
 {
     if (!strcmp(t->name, "meta") || !strcmp(t->name, "fit") || !strcmp(t->name, "curve"))
         return 1;
@@ -251,7 +251,7 @@ static int skipped(merge_ctx *c, table_info *t)
     return 0;
 }
 
-static void order_table(merge_ctx *c, int i)
+static void order_table(ingest_merge_ctx *c, int i)
 {
     table_info *t = &c->t[i];
     if (t->state)
@@ -264,7 +264,7 @@ static void order_table(merge_ctx *c, int i)
     c->order[c->norder++] = i;
 }
 
-static int load_tables(merge_ctx *c)
+static int load_tables(ingest_merge_ctx *c)
 {
     sqlite3_stmt *st;
     int rc = db_prepare(c->db,
@@ -365,14 +365,14 @@ static void where_key(sbuf *b, const table_info *t, int full)
         sbuf_adds(b, "0");
 }
 
-static int prepare_sbuf(merge_ctx *c, sbuf *q, sqlite3_stmt **st)
+static int prepare_sbuf(ingest_merge_ctx *c, sbuf *q, sqlite3_stmt **st)
 {
     int rc = sbuf_failed(q) ? pl_fail(c->err, PL_ENOMEM, "out of memory") : db_prepare(c->db, sbuf_str(q), st, c->err);
     sbuf_free(q);
     return rc;
 }
 
-static int prepare_table(merge_ctx *c, const table_info *t, table_stmts *s)
+static int prepare_table(ingest_merge_ctx *c, const table_info *t, table_stmts *s)
 {
     sbuf q = {0};
     sbuf_adds(&q, "SELECT ");
@@ -424,7 +424,7 @@ static void finalize_table(table_stmts *s)
 /* Binds the shard row's values to st, references rewritten to the target's ids.  *fresh
  * says whether a referenced row was inserted by this merge (so this row cannot be in the
  * target yet). */
-static int bind_row(merge_ctx *c, const table_info *t, sqlite3_stmt *row, sqlite3_stmt *st, int *fresh,
+static int bind_row(ingest_merge_ctx *c, const table_info *t, sqlite3_stmt *row, sqlite3_stmt *st, int *fresh,
                     long long src_id)
 {
     for (size_t i = 0; i < t->ncol; i++) {
@@ -453,7 +453,7 @@ static int bind_row(merge_ctx *c, const table_info *t, sqlite3_stmt *row, sqlite
     return PL_OK;
 }
 
-static int merge_table(merge_ctx *c, table_info *t)
+static int ingest_merge_table(ingest_merge_ctx *c, table_info *t)
 {
     table_stmts s = {0};
     int rc = prepare_table(c, t, &s);
@@ -541,7 +541,7 @@ static int merge_table(merge_ctx *c, table_info *t)
 
 /* ---- the whole merge ---------------------------------------------------------------- */
 
-static int check_shard(merge_ctx *c)
+static int check_shard(ingest_merge_ctx *c)
 {
     sqlite3_stmt *st;
     long long app = 0, ver = -1, want = -1;
@@ -571,13 +571,13 @@ static int check_shard(merge_ctx *c)
     return PL_OK;
 }
 
-int merge_database(sqlite3 *into, const char *src_path, merge_stats *st, pl_err *err)
+int ingest_merge_database(sqlite3 *into, const char *src_path, ingest_merge_stats *st, pl_err *err)
 {
     memset(st, 0, sizeof *st);
     struct stat sb;
     if (stat(src_path, &sb) != 0 || !S_ISREG(sb.st_mode))
         return pl_fail(err, PL_EIO, "%s: no such database file", src_path);
-    merge_ctx c = {.db = into, .src_path = src_path, .st = st, .err = err};
+    ingest_merge_ctx c = {.db = into, .src_path = src_path, .st = st, .err = err};
     sqlite3_stmt *at;
     int rc = db_prepare(into, "ATTACH DATABASE ?1 AS src", &at, err);
     if (rc)
@@ -598,7 +598,7 @@ int merge_database(sqlite3 *into, const char *src_path, merge_stats *st, pl_err 
             table_info *t = &c.t[c.order[i]];
             if (t->skip)
                 continue;
-            rc = merge_table(&c, t);
+            rc = ingest_merge_table(&c, t);
             st->tables++;
         }
         if (rc)

@@ -21,18 +21,18 @@
 
 #include "base/err.h"
 
-typedef struct merge_stats {
+typedef struct ingest_merge_stats {
     size_t tables;   /* tables merged */
     size_t copied;   /* rows inserted into the target */
     size_t matched;  /* rows already in the target, equal, not copied again */
-} merge_stats;
+} ingest_merge_stats;
 
 /* Merges the pitchlab database at src_path into the open database `into`, in one
  * transaction.  The shard must be a pitchlab database at the same schema version as the
  * target (PL_ENOTDB otherwise; open it with this pitchlab once to migrate it); the shard
  * file is only read.  Returns PL_OK, or PL_EDATA (nothing of this shard kept) on a
  * conflicting duplicate, PL_EDB on a database error. */
-int merge_database(sqlite3 *into, const char *src_path, merge_stats *st, pl_err *err)
+int ingest_merge_database(sqlite3 *into, const char *src_path, ingest_merge_stats *st, pl_err *err)
     __attribute__((warn_unused_result));
 
 #endif

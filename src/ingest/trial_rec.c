@@ -99,7 +99,7 @@ static double spelled_out_unit(const char *u)
     return 0.0;
 }
 
-static int fill_markers(trial_rec *r, const c3d_file *f, const c3d_info *in, const names_map *map)
+static int fill_markers(ingest_trial_rec *r, const c3d_file *f, const c3d_info *in, const names_map *map)
 {
     const c3d_point *pts = c3d_points(f);
     size_t np = in->n_points, nf = in->n_frames;
@@ -108,7 +108,7 @@ static int fill_markers(trial_rec *r, const c3d_file *f, const c3d_info *in, con
         return -1;
     r->n_markers = np;
     for (size_t p = 0; p < np; p++) {
-        rec_marker *m = &r->markers[p];
+        ingest_trial_rec_marker *m = &r->markers[p];
         m->label = dup_text(pts[p].label);
         m->subject = dup_or_null(pts[p].subject);
         m->bare_label = dup_text(pts[p].name);
@@ -126,7 +126,7 @@ static int fill_markers(trial_rec *r, const c3d_file *f, const c3d_info *in, con
     return 0;
 }
 
-static int fill_analog(trial_rec *r, const c3d_file *f, const c3d_info *in)
+static int fill_analog(ingest_trial_rec *r, const c3d_file *f, const c3d_info *in)
 {
     const c3d_analog_channel *ch = c3d_analog_channels(f);
     size_t nc = in->n_analog, ns = in->n_frames * in->analog_samples;
@@ -135,7 +135,7 @@ static int fill_analog(trial_rec *r, const c3d_file *f, const c3d_info *in)
         return -1;
     r->n_analog = nc;
     for (size_t c = 0; c < nc; c++) {
-        rec_analog *a = &r->analog[c];
+        ingest_trial_rec_analog *a = &r->analog[c];
         a->label = dup_text(ch[c].label);
         a->description = dup_or_null(ch[c].description);
         a->units = dup_or_null(ch[c].units);
@@ -152,18 +152,18 @@ static int fill_analog(trial_rec *r, const c3d_file *f, const c3d_info *in)
 }
 
 /* Frames decoded per block: the decoding buffers are this many frames, whatever the trial. */
-#define TRIAL_REC_BLOCK_FRAMES 256
+#define INGEST_TRIAL_REC_BLOCK_FRAMES 256
 
-/* Decodes the samples of every marker and channel, TRIAL_REC_BLOCK_FRAMES frames at a time,
+/* Decodes the samples of every marker and channel, INGEST_TRIAL_REC_BLOCK_FRAMES frames at a time,
  * from the mapped file straight into the record's arrays, and hands each block's pages back
  * to the kernel once read, so a file costs its record plus one block, not its bytes plus a
  * decoded copy plus the record. */
-static int fill_samples(trial_rec *r, const c3d_file *f, const c3d_info *in, double to_metres, unsigned char *buf,
+static int fill_samples(ingest_trial_rec *r, const c3d_file *f, const c3d_info *in, double to_metres, unsigned char *buf,
                         uint64_t len, int mapped)
 {
     size_t np = in->n_points, nc = in->n_analog, nf = in->n_frames, spf = in->analog_samples;
     size_t pv = nc * spf;
-    size_t block = nf < TRIAL_REC_BLOCK_FRAMES ? nf : TRIAL_REC_BLOCK_FRAMES;
+    size_t block = nf < INGEST_TRIAL_REC_BLOCK_FRAMES ? nf : INGEST_TRIAL_REC_BLOCK_FRAMES;
     if (block == 0 || (np == 0 && pv == 0))
         return 0;
     c3d_frames_out o = {
@@ -183,7 +183,7 @@ static int fill_samples(trial_rec *r, const c3d_file *f, const c3d_info *in, dou
             break;
         }
         for (size_t p = 0; p < np; p++) {
-            rec_marker *m = &r->markers[p];
+            ingest_trial_rec_marker *m = &r->markers[p];
             /* Only marker positions are lengths; model outputs (angles, forces...) keep their units. */
             float k = pts[p].kind == C3D_POINT_MARKER ? (float)to_metres : 1.0f;
             for (size_t t = 0; t < count; t++) {
@@ -238,7 +238,7 @@ static long long event_frame(double time, const c3d_info *in)
     return (rel >= 0 && rel < (double)in->n_frames) ? (long long)rel : -1;
 }
 
-static int fill_events(trial_rec *r, const c3d_file *f, const c3d_info *in)
+static int fill_events(ingest_trial_rec *r, const c3d_file *f, const c3d_info *in)
 {
     size_t n;
     const c3d_event *ev = c3d_events(f, &n);
@@ -247,7 +247,7 @@ static int fill_events(trial_rec *r, const c3d_file *f, const c3d_info *in)
         return -1;
     r->n_events = n;
     for (size_t i = 0; i < n; i++) {
-        rec_event *e = &r->events[i];
+        ingest_trial_rec_event *e = &r->events[i];
         e->label = dup_text(ev[i].label);
         e->context = dup_or_null(ev[i].context);
         e->time = ev[i].time;
@@ -259,7 +259,7 @@ static int fill_events(trial_rec *r, const c3d_file *f, const c3d_info *in)
     return 0;
 }
 
-static int fill_plates(trial_rec *r, const c3d_file *f, const c3d_info *in)
+static int fill_plates(ingest_trial_rec *r, const c3d_file *f, const c3d_info *in)
 {
     size_t n;
     const c3d_force_plate *fp = c3d_force_plates(f, &n);
@@ -271,7 +271,7 @@ static int fill_plates(trial_rec *r, const c3d_file *f, const c3d_info *in)
     sbuf_init(&b);
     double k = in->units_to_metres > 0 ? in->units_to_metres : 1.0;
     for (size_t i = 0; i < n; i++) {
-        rec_plate *p = &r->plates[i];
+        ingest_trial_rec_plate *p = &r->plates[i];
         p->type = fp[i].type;
         double corners[12];
         for (int c = 0; c < 4; c++)
@@ -299,7 +299,7 @@ static int fill_plates(trial_rec *r, const c3d_file *f, const c3d_info *in)
     return 0;
 }
 
-static int fill_params(trial_rec *r, const c3d_file *f)
+static int fill_params(ingest_trial_rec *r, const c3d_file *f)
 {
     size_t n = c3d_param_count(f);
     r->params = calloc(n ? n : 1, sizeof *r->params);
@@ -310,7 +310,7 @@ static int fill_params(trial_rec *r, const c3d_file *f)
     sbuf_init(&b);
     for (size_t i = 0; i < n; i++) {
         const c3d_param *cp = c3d_param_at(f, i);
-        rec_param *p = &r->params[i];
+        ingest_trial_rec_param *p = &r->params[i];
         p->group = dup_text(cp->group);
         p->name = dup_text(cp->name);
         p->description = dup_or_null(cp->description);
@@ -342,7 +342,7 @@ static int fill_params(trial_rec *r, const c3d_file *f)
 }
 
 /* The ROTATION poses: the first subframe of each frame, origins in metres (013_poses.sql). */
-static int fill_poses(trial_rec *r, const c3d_file *f, const c3d_info *in, double to_metres)
+static int fill_poses(ingest_trial_rec *r, const c3d_file *f, const c3d_info *in, double to_metres)
 {
     const c3d_rotation_info *ri = c3d_rotation_info_of(f);
     const float *v = c3d_rotations(f);
@@ -356,7 +356,7 @@ static int fill_poses(trial_rec *r, const c3d_file *f, const c3d_info *in, doubl
     r->n_poses = nr;
     float k = (float)(to_metres > 0 ? to_metres : 1e-3);
     for (size_t p = 0; p < nr; p++) {
-        rec_pose *q = &r->poses[p];
+        ingest_trial_rec_pose *q = &r->poses[p];
         q->label = dup_text(labels[p]);
         q->ratio = ri->ratio;
         q->samples = malloc((nf ? nf : 1) * 13 * sizeof(float));
@@ -385,7 +385,7 @@ static int fill_poses(trial_rec *r, const c3d_file *f, const c3d_info *in, doubl
 
 /* All warnings into r->warnings; the data-losing ones also into r->damage (with the offset
  * of the first), the others counted by kind in r->notes. */
-static int fill_warnings(trial_rec *r, const c3d_file *f)
+static int fill_warnings(ingest_trial_rec *r, const c3d_file *f)
 {
     size_t dropped = 0, n = c3d_warning_count(f, &dropped);
     size_t losses = c3d_data_losses(f), kept_losses = 0;
@@ -472,7 +472,7 @@ static int field_role(const char *name, const names_unit **unit, size_t *stem_le
     return F_UNKNOWN;
 }
 
-int trial_rec_check_pattern(const names_pattern *p, char *msg, size_t n)
+int ingest_trial_rec_check_pattern(const names_pattern *p, char *msg, size_t n)
 {
     int seen[F_NROLES] = {0};
     for (size_t i = 0; i < names_pattern_nfields(p); i++) {
@@ -529,7 +529,7 @@ static int field_si(const char *name, const char *v, const names_unit *unit, siz
     return 0;
 }
 
-char *trial_rec_name_pitcher(const names_pattern *pattern, const char *path)
+char *ingest_trial_rec_name_pitcher(const names_pattern *pattern, const char *path)
 {
     names_match *m;
     if (!pattern || names_match_alloc(pattern, &m) != NAMES_OK)
@@ -552,9 +552,9 @@ char *trial_rec_name_pitcher(const names_pattern *pattern, const char *path)
 
 /* The fields of the file name into r->naming.  Returns 0, or -1 with a "metadata: ..."
  * message in r->error when the name does not match or a field is not what it says. */
-static int fill_naming(trial_rec *r, const names_pattern *pattern, const qty_ranges *ranges)
+static int fill_naming(ingest_trial_rec *r, const names_pattern *pattern, const qty_ranges *ranges)
 {
-    rec_naming *nm = &r->naming;
+    ingest_trial_rec_naming *nm = &r->naming;
     nm->ball_speed_mps = nm->height_m = nm->mass_kg = NAN;
     names_kind k = names_trial_kind(r->path);
     r->kind_from_name = k == NAMES_KIND_PITCH ? NULL : names_kind_name(k);
@@ -638,9 +638,9 @@ static int fill_naming(trial_rec *r, const names_pattern *pattern, const qty_ran
     return rc;
 }
 
-static trial_rec *new_rec(const char *path)
+static ingest_trial_rec *new_rec(const char *path)
 {
-    trial_rec *r = calloc(1, sizeof *r);
+    ingest_trial_rec *r = calloc(1, sizeof *r);
     if (!r)
         return NULL;
     r->error_offset = -1;
@@ -656,13 +656,13 @@ static trial_rec *new_rec(const char *path)
 /* Names, decodes and converts the len bytes at buf into r (status NEW or FAILED).  mapped:
  * buf is r's private mapping of the file, whose pages are handed back to the kernel as they
  * are read and which is unmapped here; otherwise buf is the caller's and left alone. */
-static void convert(trial_rec *r, unsigned char *buf, size_t len, int mapped, const names_map *map,
+static void convert(ingest_trial_rec *r, unsigned char *buf, size_t len, int mapped, const names_map *map,
                     const names_pattern *pattern, const qty_ranges *ranges)
 {
     if (fill_naming(r, pattern, ranges) != 0) {
         if (mapped)
             unmap_file(buf, len);
-        r->status = TRIAL_REC_FAILED;
+        r->status = INGEST_TRIAL_REC_FAILED;
         return;
     }
     /* The hash read every page; they go back to the kernel (and stay in the page cache)
@@ -676,7 +676,7 @@ static void convert(trial_rec *r, unsigned char *buf, size_t len, int mapped, co
     if (rc != C3D_OK) {
         if (mapped)
             unmap_file(buf, len);
-        r->status = TRIAL_REC_FAILED;
+        r->status = INGEST_TRIAL_REC_FAILED;
         r->error_offset = cerr.offset == C3D_NO_OFFSET ? -1 : (long long)cerr.offset;
         if (r->error_offset >= 0)
             snprintf(r->error, sizeof r->error, "offset %lld: %s", r->error_offset, cerr.message);
@@ -693,7 +693,7 @@ static void convert(trial_rec *r, unsigned char *buf, size_t len, int mapped, co
     int bad = !r->point_units;
     double to_metres = in->units_to_metres > 0 ? in->units_to_metres : spelled_out_unit(in->point_units);
     if (!bad && !(to_metres > 0) && in->n_points) {
-        r->status = TRIAL_REC_FAILED;
+        r->status = INGEST_TRIAL_REC_FAILED;
         snprintf(r->error, sizeof r->error, "POINT:UNITS \"%s\" is not a length unit pitchlab knows", in->point_units);
         c3d_close(f);
         if (mapped)
@@ -707,38 +707,38 @@ static void convert(trial_rec *r, unsigned char *buf, size_t len, int mapped, co
     if (mapped)
         unmap_file(buf, len);
     if (bad) {
-        r->status = TRIAL_REC_FAILED;
+        r->status = INGEST_TRIAL_REC_FAILED;
         snprintf(r->error, sizeof r->error, "out of memory while converting the trial");
         return;
     }
-    r->status = TRIAL_REC_NEW;
+    r->status = INGEST_TRIAL_REC_NEW;
 }
 
-trial_rec *trial_rec_decode(const char *path, const char *known_hash, const names_map *map, const names_pattern *pattern,
+ingest_trial_rec *ingest_trial_rec_decode(const char *path, const char *known_hash, const names_map *map, const names_pattern *pattern,
                             const qty_ranges *ranges)
 {
-    trial_rec *r = new_rec(path);
+    ingest_trial_rec *r = new_rec(path);
     if (!r)
         return NULL;
     unsigned char *buf = NULL;
     if (map_file(path, &buf, &r->bytes, r->error, sizeof r->error) != 0) {
-        r->status = TRIAL_REC_FAILED;
+        r->status = INGEST_TRIAL_REC_FAILED;
         return r;
     }
     hash128_hex(buf ? buf : (const unsigned char *)"", (size_t)r->bytes, r->hash);
     if (known_hash && *known_hash && strcmp(known_hash, r->hash) == 0) {
         unmap_file(buf, r->bytes);
-        r->status = TRIAL_REC_UNCHANGED;
+        r->status = INGEST_TRIAL_REC_UNCHANGED;
         return r;
     }
     convert(r, buf, (size_t)r->bytes, 1, map, pattern, ranges);
     return r;
 }
 
-trial_rec *trial_rec_from_mem(const char *path, const unsigned char *buf, size_t len, const names_map *map,
+ingest_trial_rec *ingest_trial_rec_from_mem(const char *path, const unsigned char *buf, size_t len, const names_map *map,
                               const names_pattern *pattern, const qty_ranges *ranges)
 {
-    trial_rec *r = new_rec(path);
+    ingest_trial_rec *r = new_rec(path);
     if (!r)
         return NULL;
     r->bytes = len;
@@ -748,12 +748,12 @@ trial_rec *trial_rec_from_mem(const char *path, const unsigned char *buf, size_t
     return r;
 }
 
-void trial_rec_free(trial_rec *r)
+void ingest_trial_rec_free(ingest_trial_rec *r)
 {
     if (!r)
         return;
     for (size_t i = 0; i < r->n_markers; i++) {
-        rec_marker *m = &r->markers[i];
+        ingest_trial_rec_marker *m = &r->markers[i];
         free(m->label);
         free(m->subject);
         free(m->bare_label);
@@ -807,10 +807,10 @@ void trial_rec_free(trial_rec *r)
 
 /* ---- TRC marker files ------------------------------------------------------------------ */
 
-trial_rec *trial_rec_decode_trc(const char *path, const char *known_hash, const names_map *map,
+ingest_trial_rec *ingest_trial_rec_decode_trc(const char *path, const char *known_hash, const names_map *map,
                                 const names_pattern *pattern, const qty_ranges *ranges)
 {
-    trial_rec *r = calloc(1, sizeof *r);
+    ingest_trial_rec *r = calloc(1, sizeof *r);
     if (!r)
         return NULL;
     r->error_offset = -1;
@@ -821,13 +821,13 @@ trial_rec *trial_rec_decode_trc(const char *path, const char *known_hash, const 
     }
     unsigned char *buf = NULL;
     if (map_file(path, &buf, &r->bytes, r->error, sizeof r->error) != 0) {
-        r->status = TRIAL_REC_FAILED;
+        r->status = INGEST_TRIAL_REC_FAILED;
         return r;
     }
     hash128_hex(buf ? buf : (const unsigned char *)"", (size_t)r->bytes, r->hash);
     if (known_hash && *known_hash && strcmp(known_hash, r->hash) == 0) {
         unmap_file(buf, r->bytes);
-        r->status = TRIAL_REC_UNCHANGED;
+        r->status = INGEST_TRIAL_REC_UNCHANGED;
         return r;
     }
     trc_data *t = NULL;
@@ -835,7 +835,7 @@ trial_rec *trial_rec_decode_trc(const char *path, const char *known_hash, const 
     int rc = trc_read_mem(buf ? (const char *)buf : "", (size_t)r->bytes, &t, &terr);
     unmap_file(buf, r->bytes);
     if (rc != TRC_OK) {
-        r->status = TRIAL_REC_FAILED;
+        r->status = INGEST_TRIAL_REC_FAILED;
         if (terr.line > 0 && terr.column > 0)
             snprintf(r->error, sizeof r->error, "line %ld, column %ld: %s", terr.line, terr.column, terr.message);
         else if (terr.line > 0)
@@ -848,7 +848,7 @@ trial_rec *trial_rec_decode_trc(const char *path, const char *known_hash, const 
     if (c3d_units_to_metres(t->units, &to_metres) != C3D_OK)
         to_metres = spelled_out_unit(t->units);
     if (!(to_metres > 0)) {
-        r->status = TRIAL_REC_FAILED;
+        r->status = INGEST_TRIAL_REC_FAILED;
         snprintf(r->error, sizeof r->error, "line 3: Units \"%s\" is not a length unit pitchlab knows", t->units);
         trc_free(t);
         return r;
@@ -866,7 +866,7 @@ trial_rec *trial_rec_decode_trc(const char *path, const char *known_hash, const 
     r->params = calloc(1, sizeof *r->params);
     int bad = !r->point_units || !r->markers || !r->analog || !r->events || !r->plates || !r->params;
     for (size_t p = 0; !bad && p < np; p++) {
-        rec_marker *m = &r->markers[p];
+        ingest_trial_rec_marker *m = &r->markers[p];
         r->n_markers = p + 1;
         const char *colon = strchr(t->labels[p], ':');
         m->label = dup_text(t->labels[p]);
@@ -898,14 +898,14 @@ trial_rec *trial_rec_decode_trc(const char *path, const char *known_hash, const 
     }
     trc_free(t);
     if (bad) {
-        r->status = TRIAL_REC_FAILED;
+        r->status = INGEST_TRIAL_REC_FAILED;
         snprintf(r->error, sizeof r->error, "out of memory while converting the trial");
         return r;
     }
     if (fill_naming(r, pattern, ranges) != 0) {
-        r->status = TRIAL_REC_FAILED;
+        r->status = INGEST_TRIAL_REC_FAILED;
         return r;
     }
-    r->status = TRIAL_REC_NEW;
+    r->status = INGEST_TRIAL_REC_NEW;
     return r;
 }

@@ -118,7 +118,7 @@ int kin_com_hjc(const double lasi[3], const double rasi[3], const double lpsi[3]
 {
     if (!lasi || !rasi || !lpsi || !rpsi || !p || !left || !right)
         return KIN_COM_EARG;
-    kin_frame pf;
+    kin_frames_frame pf;
     int rc = kin_lower_pelvis(lasi, rasi, lpsi, rpsi, NULL, &pf);
     if (rc == KIN_LOWER_ENAN)
         return KIN_COM_ENAN;
@@ -195,7 +195,7 @@ int kin_com_knee_flexion(const double hjc[3], const double kjc[3], const double 
     return KIN_COM_OK;
 }
 
-int kin_com_thigh(const double hjc[3], const double kjc[3], const double kne[3], int left, kin_frame *thigh)
+int kin_com_thigh(const double hjc[3], const double kjc[3], const double kne[3], int left, kin_frames_frame *thigh)
 {
     if (!hjc || !kjc || !kne || !thigh)
         return KIN_COM_EARG;
@@ -386,7 +386,7 @@ int kin_com_run(const kin_com_trial *in, const kin_com_params *p, kin_com_result
         for (int e = 0; e < 2 && hip; e++) {
             if (i != (e ? in->br : in->fp))
                 continue;
-            kin_frame pf, th;
+            kin_frames_frame pf, th;
             double ang[3];
             if (kin_lower_pelvis(in->lasi + 3 * i, in->rasi + 3 * i, in->lpsi + 3 * i, in->rpsi + 3 * i, NULL, &pf))
                 continue;

@@ -105,7 +105,7 @@ int kin_com_knee_flexion(const double hjc[3], const double kjc[3], const double 
                          double *flexion) KIN_COM_WUR;
 
 /* The thigh frame of one hip (definition above); left = 1 for the left thigh. */
-int kin_com_thigh(const double hjc[3], const double kjc[3], const double kne[3], int left, kin_frame *thigh)
+int kin_com_thigh(const double hjc[3], const double kjc[3], const double kne[3], int left, kin_frames_frame *thigh)
     KIN_COM_WUR;
 
 /* Hip flexion, abduction and internal rotation (rad, definition above) of a thigh frame in a

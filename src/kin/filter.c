@@ -11,39 +11,39 @@
 #include <string.h>
 
 /* The padding ends where the slowest pole has decayed to this fraction of its start. */
-#define KIN_FILT_PAD_DECAY 1e-4
+#define KIN_FILTER_PAD_DECAY 1e-4
 
-struct kin_filt {
+struct kin_filter {
     size_t order;
     size_t nsec;
     double rate_hz;
-    double b[KIN_FILT_MAX_ORDER][3];
-    double a[KIN_FILT_MAX_ORDER][3];
+    double b[KIN_FILTER_MAX_ORDER][3];
+    double a[KIN_FILTER_MAX_ORDER][3];
     size_t pad;
     double *work;     /* padded copy of one run; grown on demand */
     size_t work_cap;  /* doubles in work */
 };
 
-static const char *const kin_filt_messages[KIN_FILT_ECOUNT] = {
-    [KIN_FILT_OK] = "success",
-    [KIN_FILT_EINVAL] = "invalid argument (NULL pointer or empty signal)",
-    [KIN_FILT_EORDER] = "filter order outside 1..KIN_FILT_MAX_ORDER",
-    [KIN_FILT_ECUTOFF] = "cutoff frequency negative, not finite or not below the Nyquist frequency",
-    [KIN_FILT_ERATE] = "sampling rate not positive and finite",
-    [KIN_FILT_ERULE] = "unknown cutoff rule",
-    [KIN_FILT_ERANGE] = "section index or frequency out of range",
-    [KIN_FILT_ENOMEM] = "out of memory or size overflow",
+static const char *const kin_filt_messages[KIN_FILTER_ECOUNT] = {
+    [KIN_FILTER_OK] = "success",
+    [KIN_FILTER_EINVAL] = "invalid argument (NULL pointer or empty signal)",
+    [KIN_FILTER_EORDER] = "filter order outside 1..KIN_FILT_MAX_ORDER",
+    [KIN_FILTER_ECUTOFF] = "cutoff frequency negative, not finite or not below the Nyquist frequency",
+    [KIN_FILTER_ERATE] = "sampling rate not positive and finite",
+    [KIN_FILTER_ERULE] = "unknown cutoff rule",
+    [KIN_FILTER_ERANGE] = "section index or frequency out of range",
+    [KIN_FILTER_ENOMEM] = "out of memory or size overflow",
 };
 
-const char *kin_filt_strerror(int status)
+const char *kin_filter_strerror(int status)
 {
-    if (status < 0 || status >= KIN_FILT_ECOUNT || !kin_filt_messages[status])
+    if (status < 0 || status >= KIN_FILTER_ECOUNT || !kin_filt_messages[status])
         return "unknown filter status";
     return kin_filt_messages[status];
 }
 
 /* Largest modulus of the roots of z^2 + a1 z + a2 (or z + a1 when first order). */
-static double kin_filt_pole_radius(const double a[3], int second_order)
+static double kin_filter_pole_radius(const double a[3], int second_order)
 {
     if (!second_order)
         return fabs(a[1]);
@@ -55,34 +55,34 @@ static double kin_filt_pole_radius(const double a[3], int second_order)
     return r1 > r2 ? r1 : r2;
 }
 
-int kin_filt_alloc(kin_filt **out, size_t order, double cutoff_hz, double rate_hz,
-                   kin_filt_cutoff_rule rule)
+int kin_filter_alloc(kin_filter **out, size_t order, double cutoff_hz, double rate_hz,
+                   kin_filter_cutoff_rule rule)
 {
     if (!out)
-        return KIN_FILT_EINVAL;
+        return KIN_FILTER_EINVAL;
     *out = NULL;
-    if (order < 1 || order > KIN_FILT_MAX_ORDER)
-        return KIN_FILT_EORDER;
+    if (order < 1 || order > KIN_FILTER_MAX_ORDER)
+        return KIN_FILTER_EORDER;
     if (!isfinite(rate_hz) || rate_hz <= 0.0)
-        return KIN_FILT_ERATE;
+        return KIN_FILTER_ERATE;
     if (!isfinite(cutoff_hz) || cutoff_hz < 0.0 || cutoff_hz >= rate_hz / 2.0)
-        return KIN_FILT_ECUTOFF;
-    if (rule != KIN_FILT_CUTOFF_ZERO_LAG && rule != KIN_FILT_CUTOFF_PER_PASS)
-        return KIN_FILT_ERULE;
+        return KIN_FILTER_ECUTOFF;
+    if (rule != KIN_FILTER_CUTOFF_ZERO_LAG && rule != KIN_FILTER_CUTOFF_PER_PASS)
+        return KIN_FILTER_ERULE;
 
-    kin_filt *f = calloc(1, sizeof *f);
+    kin_filter *f = calloc(1, sizeof *f);
     if (!f)
-        return KIN_FILT_ENOMEM;
+        return KIN_FILTER_ENOMEM;
     f->order = order;
     f->rate_hz = rate_hz;
     if (cutoff_hz == 0.0) {
         *out = f;
-        return KIN_FILT_OK;
+        return KIN_FILTER_OK;
     }
 
     /* w = Omega_c / (2 fs): the prewarped analog cutoff in the bilinear transform's units. */
     double w = tan(M_PI * cutoff_hz / rate_hz);
-    if (rule == KIN_FILT_CUTOFF_ZERO_LAG)
+    if (rule == KIN_FILTER_CUTOFF_ZERO_LAG)
         w /= pow(sqrt(2.0) - 1.0, 1.0 / (2.0 * (double)order));
 
     size_t npair = order / 2;
@@ -98,7 +98,7 @@ int kin_filt_alloc(kin_filt **out, size_t order, double cutoff_hz, double rate_h
         f->a[k][0] = 1.0;
         f->a[k][1] = 2.0 * (w * w - 1.0) / a0;
         f->a[k][2] = (1.0 + 2.0 * c * w + w * w) / a0;
-        double r = kin_filt_pole_radius(f->a[k], 1);
+        double r = kin_filter_pole_radius(f->a[k], 1);
         if (r > rmax)
             rmax = r;
     }
@@ -112,7 +112,7 @@ int kin_filt_alloc(kin_filt **out, size_t order, double cutoff_hz, double rate_h
         f->a[k][0] = 1.0;
         f->a[k][1] = (w - 1.0) / a0;
         f->a[k][2] = 0.0;
-        double r = kin_filt_pole_radius(f->a[k], 0);
+        double r = kin_filter_pole_radius(f->a[k], 0);
         if (r > rmax)
             rmax = r;
     }
@@ -121,16 +121,16 @@ int kin_filt_alloc(kin_filt **out, size_t order, double cutoff_hz, double rate_h
      * cutoff near Nyquist, where any short padding suffices. */
     size_t pad = 3 * order;
     if (rmax > 1e-12) {
-        double p = ceil(log(KIN_FILT_PAD_DECAY) / log(rmax));
+        double p = ceil(log(KIN_FILTER_PAD_DECAY) / log(rmax));
         if (p > (double)pad)
             pad = (size_t)p;
     }
     f->pad = pad;
     *out = f;
-    return KIN_FILT_OK;
+    return KIN_FILTER_OK;
 }
 
-void kin_filt_free(kin_filt *f)
+void kin_filter_free(kin_filter *f)
 {
     if (!f)
         return;
@@ -138,28 +138,28 @@ void kin_filt_free(kin_filt *f)
     free(f);
 }
 
-size_t kin_filt_sections(const kin_filt *f)
+size_t kin_filter_sections(const kin_filter *f)
 {
     return f ? f->nsec : 0;
 }
 
-int kin_filt_section(const kin_filt *f, size_t i, double b[3], double a[3])
+int kin_filter_section(const kin_filter *f, size_t i, double b[3], double a[3])
 {
     if (!f || !b || !a)
-        return KIN_FILT_EINVAL;
+        return KIN_FILTER_EINVAL;
     if (i >= f->nsec)
-        return KIN_FILT_ERANGE;
+        return KIN_FILTER_ERANGE;
     memcpy(b, f->b[i], sizeof f->b[i]);
     memcpy(a, f->a[i], sizeof f->a[i]);
-    return KIN_FILT_OK;
+    return KIN_FILTER_OK;
 }
 
-int kin_filt_gain(const kin_filt *f, double f_hz, double *gain)
+int kin_filter_gain(const kin_filter *f, double f_hz, double *gain)
 {
     if (!f || !gain)
-        return KIN_FILT_EINVAL;
+        return KIN_FILTER_EINVAL;
     if (!isfinite(f_hz) || f_hz < 0.0 || f_hz > f->rate_hz / 2.0)
-        return KIN_FILT_ERANGE;
+        return KIN_FILTER_ERANGE;
     double complex z1 = cexp(-I * 2.0 * M_PI * f_hz / f->rate_hz); /* z^-1 */
     double complex h = 1.0;
     for (size_t k = 0; k < f->nsec; k++) {
@@ -167,10 +167,10 @@ int kin_filt_gain(const kin_filt *f, double f_hz, double *gain)
         h *= (b[0] + b[1] * z1 + b[2] * z1 * z1) / (a[0] + a[1] * z1 + a[2] * z1 * z1);
     }
     *gain = cabs(h);
-    return KIN_FILT_OK;
+    return KIN_FILTER_OK;
 }
 
-size_t kin_filt_pad_length(const kin_filt *f)
+size_t kin_filter_pad_length(const kin_filter *f)
 {
     return f && f->nsec ? f->pad : 0;
 }
@@ -178,7 +178,7 @@ size_t kin_filt_pad_length(const kin_filt *f)
 /* One section over buf[0..m-1] in place (transposed direct form II), forward when dir > 0,
  * else backward, starting from the steady state of the first sample met: for a unit-DC-gain
  * section fed a constant c, s1 = (1 - b0) c and s2 = (b2 - a2) c. */
-static void kin_filt_section_pass(const double b[3], const double a[3], double *buf, size_t m,
+static void kin_filter_section_pass(const double b[3], const double a[3], double *buf, size_t m,
                                   int dir)
 {
     double c = dir > 0 ? buf[0] : buf[m - 1];
@@ -193,7 +193,7 @@ static void kin_filt_section_pass(const double b[3], const double a[3], double *
     }
 }
 
-static int kin_filt_frame_valid(const double *x, size_t stride, size_t ncomp,
+static int kin_filter_frame_valid(const double *x, size_t stride, size_t ncomp,
                                 const unsigned char *valid, size_t i)
 {
     if (valid && !valid[i])
@@ -205,22 +205,22 @@ static int kin_filt_frame_valid(const double *x, size_t stride, size_t ncomp,
 }
 
 /* Grows the work buffer to m doubles. */
-static int kin_filt_reserve(kin_filt *f, size_t m)
+static int kin_filter_reserve(kin_filter *f, size_t m)
 {
     if (m <= f->work_cap)
-        return KIN_FILT_OK;
+        return KIN_FILTER_OK;
     if (m > SIZE_MAX / sizeof(double))
-        return KIN_FILT_ENOMEM;
+        return KIN_FILTER_ENOMEM;
     double *w = realloc(f->work, m * sizeof(double));
     if (!w)
-        return KIN_FILT_ENOMEM;
+        return KIN_FILTER_ENOMEM;
     f->work = w;
     f->work_cap = m;
-    return KIN_FILT_OK;
+    return KIN_FILTER_OK;
 }
 
 /* Filters component c of the run [s, s+len) of a strided signal. */
-static void kin_filt_one_run(kin_filt *f, double *x, size_t stride, size_t c, size_t s,
+static void kin_filter_one_run(kin_filter *f, double *x, size_t stride, size_t c, size_t s,
                              size_t len)
 {
     size_t p = f->pad, m = len + 2 * p;
@@ -233,35 +233,35 @@ static void kin_filt_one_run(kin_filt *f, double *x, size_t stride, size_t c, si
         buf[p + len - 1 + k] = 2.0 * xe - x[(s + len - 1 - k) * stride + c];
     }
     for (size_t k = 0; k < f->nsec; k++)
-        kin_filt_section_pass(f->b[k], f->a[k], buf, m, +1);
+        kin_filter_section_pass(f->b[k], f->a[k], buf, m, +1);
     for (size_t k = 0; k < f->nsec; k++)
-        kin_filt_section_pass(f->b[k], f->a[k], buf, m, -1);
+        kin_filter_section_pass(f->b[k], f->a[k], buf, m, -1);
     for (size_t i = 0; i < len; i++)
         x[(s + i) * stride + c] = buf[p + i];
 }
 
-static int kin_filt_run_strided(kin_filt *f, double *x, size_t ncomp, unsigned char *valid,
-                                size_t n, kin_filt_stats *stats)
+static int kin_filter_run_strided(kin_filter *f, double *x, size_t ncomp, unsigned char *valid,
+                                size_t n, kin_filter_stats *stats)
 {
     if (!f || !x || n == 0)
-        return KIN_FILT_EINVAL;
-    kin_filt_stats st = {0, 0, 0};
+        return KIN_FILTER_EINVAL;
+    kin_filter_stats st = {0, 0, 0};
     size_t stride = ncomp;
     if (f->nsec) {
         size_t p = f->pad;
         if (n > SIZE_MAX - 2 * p)
-            return KIN_FILT_ENOMEM;
-        int rc = kin_filt_reserve(f, n + 2 * p);
+            return KIN_FILTER_ENOMEM;
+        int rc = kin_filter_reserve(f, n + 2 * p);
         if (rc)
             return rc;
         size_t i = 0;
         while (i < n) {
-            if (!kin_filt_frame_valid(x, stride, ncomp, valid, i)) {
+            if (!kin_filter_frame_valid(x, stride, ncomp, valid, i)) {
                 i++;
                 continue;
             }
             size_t s = i;
-            while (i < n && kin_filt_frame_valid(x, stride, ncomp, valid, i))
+            while (i < n && kin_filter_frame_valid(x, stride, ncomp, valid, i))
                 i++;
             size_t len = i - s;
             if (len < p + 1) {
@@ -276,12 +276,12 @@ static int kin_filt_run_strided(kin_filt *f, double *x, size_t ncomp, unsigned c
                 continue;
             }
             for (size_t c = 0; c < ncomp; c++)
-                kin_filt_one_run(f, x, stride, c, s, len);
+                kin_filter_one_run(f, x, stride, c, s, len);
             st.runs_filtered++;
         }
     }
     for (size_t i = 0; i < n; i++) {
-        if (kin_filt_frame_valid(x, stride, ncomp, valid, i))
+        if (kin_filter_frame_valid(x, stride, ncomp, valid, i))
             continue;
         for (size_t c = 0; c < ncomp; c++)
             x[i * stride + c] = NAN;
@@ -290,18 +290,18 @@ static int kin_filt_run_strided(kin_filt *f, double *x, size_t ncomp, unsigned c
     }
     if (stats)
         *stats = st;
-    return KIN_FILT_OK;
+    return KIN_FILTER_OK;
 }
 
-int kin_filt_run(kin_filt *f, double *x, unsigned char *valid, size_t n, kin_filt_stats *stats)
+int kin_filter_run(kin_filter *f, double *x, unsigned char *valid, size_t n, kin_filter_stats *stats)
 {
-    return kin_filt_run_strided(f, x, 1, valid, n, stats);
+    return kin_filter_run_strided(f, x, 1, valid, n, stats);
 }
 
-int kin_filt_run_xyz(kin_filt *f, double *xyz, unsigned char *valid, size_t n,
-                     kin_filt_stats *stats)
+int kin_filter_run_xyz(kin_filter *f, double *xyz, unsigned char *valid, size_t n,
+                     kin_filter_stats *stats)
 {
     if (n > SIZE_MAX / 3)
-        return KIN_FILT_ENOMEM;
-    return kin_filt_run_strided(f, xyz, 3, valid, n, stats);
+        return KIN_FILTER_ENOMEM;
+    return kin_filter_run_strided(f, xyz, 3, valid, n, stats);
 }

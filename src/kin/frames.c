@@ -127,7 +127,7 @@ int kin_frames_line_midpoint(const double a0[3], const double a1[3], const doubl
     return KIN_FRAMES_OK;
 }
 
-int kin_frames_trunk(const kin_markers *m, const kin_frames_tol *tol, kin_frame *trunk)
+int kin_frames_trunk(const kin_frames_markers *m, const kin_frames_tol *tol, kin_frames_frame *trunk)
 {
     if (!m || !trunk || !tol_ok(tol))
         return KIN_FRAMES_EARG;
@@ -157,7 +157,7 @@ int kin_frames_trunk(const kin_markers *m, const kin_frames_tol *tol, kin_frame 
     return KIN_FRAMES_OK;
 }
 
-int kin_frames_joint_centres(const kin_markers *m, const kin_frames_tol *tol, double ejc[3],
+int kin_frames_joint_centres(const kin_frames_markers *m, const kin_frames_tol *tol, double ejc[3],
                              double wjc[3])
 {
     if (!m || !ejc || !wjc || !tol_ok(tol))
@@ -172,7 +172,7 @@ int kin_frames_joint_centres(const kin_markers *m, const kin_frames_tol *tol, do
 }
 
 int kin_frames_humerus(const double ghjc[3], const double ejc[3], const double relb[3],
-                       const double remp[3], const kin_frames_tol *tol, kin_frame *humerus)
+                       const double remp[3], const kin_frames_tol *tol, kin_frames_frame *humerus)
 {
     if (!ghjc || !ejc || !relb || !remp || !humerus || !tol_ok(tol))
         return KIN_FRAMES_EARG;
@@ -190,8 +190,8 @@ int kin_frames_humerus(const double ghjc[3], const double ejc[3], const double r
     return KIN_FRAMES_OK;
 }
 
-int kin_frames_forearm(const double ejc[3], const double wjc[3], const kin_frame *humerus,
-                       const kin_frames_tol *tol, kin_frame *forearm)
+int kin_frames_forearm(const double ejc[3], const double wjc[3], const kin_frames_frame *humerus,
+                       const kin_frames_tol *tol, kin_frames_frame *forearm)
 {
     if (!ejc || !wjc || !humerus || !forearm || !tol_ok(tol))
         return KIN_FRAMES_EARG;
@@ -213,7 +213,7 @@ int kin_frames_forearm(const double ejc[3], const double wjc[3], const kin_frame
 }
 
 int kin_frames_hand(const double wjc[3], const double rfin[3], const double rwra[3],
-                    const double rwrb[3], const kin_frames_tol *tol, kin_frame *hand)
+                    const double rwrb[3], const kin_frames_tol *tol, kin_frames_frame *hand)
 {
     if (!wjc || !rfin || !rwra || !rwrb || !hand || !tol_ok(tol))
         return KIN_FRAMES_EARG;
@@ -231,8 +231,8 @@ int kin_frames_hand(const double wjc[3], const double rfin[3], const double rwra
     return KIN_FRAMES_OK;
 }
 
-int kin_frames_build(const kin_markers *m, const double ghjc[3], const kin_frames_tol *tol,
-                     kin_segments *out)
+int kin_frames_build(const kin_frames_markers *m, const double ghjc[3], const kin_frames_tol *tol,
+                     kin_frames_segments *out)
 {
     const kin_frames_tol def = KIN_FRAMES_TOL_DEFAULT;
     if (!tol)
@@ -259,7 +259,7 @@ void kin_frames_mirror_points(double *xyz, size_t n)
         xyz[3 * i + 1] = -xyz[3 * i + 1];
 }
 
-void kin_frames_mirror_markers(kin_markers *m)
+void kin_frames_mirror_markers(kin_frames_markers *m)
 {
     if (!m)
         return;
@@ -269,8 +269,8 @@ void kin_frames_mirror_markers(kin_markers *m)
         kin_frames_mirror_points(pts[k], 1);
 }
 
-/* The parts of a kin_segments the lengths read. */
-static int segments_finite(const kin_segments *s)
+/* The parts of a kin_frames_segments the lengths read. */
+static int segments_finite(const kin_frames_segments *s)
 {
     if (!finite3(s->ejc) || !finite3(s->wjc) || !finite3(s->trunk.o))
         return 0;
@@ -280,7 +280,7 @@ static int segments_finite(const kin_segments *s)
     return 1;
 }
 
-int kin_frames_lengths(const kin_markers *m, const kin_segments *seg, const double *ghjc,
+int kin_frames_lengths(const kin_frames_markers *m, const kin_frames_segments *seg, const double *ghjc,
                        const unsigned char *valid, size_t n, double L[8], size_t *n_used)
 {
     if (!m || !seg || !ghjc || !L)
@@ -291,8 +291,8 @@ int kin_frames_lengths(const kin_markers *m, const kin_segments *seg, const doub
     for (size_t i = 0; i < n; i++) {
         if (valid && !valid[i])
             continue;
-        const kin_markers *mi = m + i;
-        const kin_segments *si = seg + i;
+        const kin_frames_markers *mi = m + i;
+        const kin_frames_segments *si = seg + i;
         const double *g = ghjc + 3 * i;
         if (!finite3(g) || !segments_finite(si) || !finite3(mi->clav) || !finite3(mi->c7) ||
             !finite3(mi->relb) || !finite3(mi->remp) || !finite3(mi->rwra) ||

@@ -43,7 +43,7 @@ static double dot3(const double a[3], const double b[3])
 }
 
 int kin_ghjc_cluster_frame(const double rsaa[3], const double rsac[3], const double rspc[3],
-                           const kin_frames_tol *tol, kin_frame *cluster)
+                           const kin_frames_tol *tol, kin_frames_frame *cluster)
 {
     const kin_frames_tol def = KIN_FRAMES_TOL_DEFAULT;
     if (!tol)
@@ -285,7 +285,7 @@ int kin_ghjc_functional(const double *rsaa, const double *rsac, const double *rs
         return KIN_GHJC_ENOMEM;
     size_t m = 0;
     for (size_t i = 0; i < n; i++) {
-        kin_frame cl;
+        kin_frames_frame cl;
         const double *ej = ejc + 3 * i;
         if (!finite3(ej) ||
             kin_ghjc_cluster_frame(rsaa + 3 * i, rsac + 3 * i, rspc + 3 * i, &opts->tol, &cl))
@@ -324,7 +324,7 @@ int kin_ghjc_offset(const double rsac[3], const double ejc[3], const double z_tr
     return KIN_GHJC_OK;
 }
 
-int kin_ghjc_place(const kin_frame *f, const double p[3], double out[3])
+int kin_ghjc_place(const kin_frames_frame *f, const double p[3], double out[3])
 {
     if (!f || !p || !out)
         return KIN_GHJC_EARG;
@@ -338,7 +338,7 @@ int kin_ghjc_place(const kin_frame *f, const double p[3], double out[3])
     return KIN_GHJC_OK;
 }
 
-int kin_ghjc_trunk_mean(const kin_frame *trunk, const double *ghjc, size_t n,
+int kin_ghjc_trunk_mean(const kin_frames_frame *trunk, const double *ghjc, size_t n,
                         double p_trunk[3], size_t *n_used)
 {
     if (!trunk || !ghjc || !p_trunk)
@@ -346,7 +346,7 @@ int kin_ghjc_trunk_mean(const kin_frame *trunk, const double *ghjc, size_t n,
     double s[3] = {0, 0, 0};
     size_t used = 0;
     for (size_t i = 0; i < n; i++) {
-        const kin_frame *t = trunk + i;
+        const kin_frames_frame *t = trunk + i;
         const double *g = ghjc + 3 * i;
         int ok = finite3(g) && finite3(t->o);
         for (int k = 0; ok && k < 9; k++)

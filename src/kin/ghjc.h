@@ -66,7 +66,7 @@ typedef struct kin_ghjc_fit {
 /* Cluster frame of one frame's RSAA, RSAC, RSPC (definition above).  tol may be NULL for
  * the defaults.  ENAN for non-finite input, EGEOM for coincident or collinear markers. */
 int kin_ghjc_cluster_frame(const double rsaa[3], const double rsac[3], const double rspc[3],
-                           const kin_frames_tol *tol, kin_frame *cluster) KIN_GHJC_WUR;
+                           const kin_frames_tol *tol, kin_frames_frame *cluster) KIN_GHJC_WUR;
 
 /* Functional GHJC: over n frames (flat n x 3 arrays, lab), finds the point fixed in the
  * cluster frame minimising the variance of its distance to the EJC, i.e. a sphere fit of the
@@ -95,12 +95,12 @@ int kin_ghjc_offset(const double rsac[3], const double ejc[3], const double z_tr
 
 /* The point p given in frame f, in the lab: f.o + f.R p (places a cluster-frame GHJC in a
  * pitching trial, or a trunk-frame GHJC in the trunk).  ENAN for non-finite input. */
-int kin_ghjc_place(const kin_frame *f, const double p[3], double out[3]) KIN_GHJC_WUR;
+int kin_ghjc_place(const kin_frames_frame *f, const double p[3], double out[3]) KIN_GHJC_WUR;
 
 /* Trial-mean GHJC in the trunk frame: the mean of trunk[i].R^T (ghjc_i - trunk[i].o) over the
  * n frames (ghjc flat n x 3, lab) where both are finite.  *n_used (may be NULL) receives the
  * count; EFEW when it is zero. */
-int kin_ghjc_trunk_mean(const kin_frame *trunk, const double *ghjc, size_t n,
+int kin_ghjc_trunk_mean(const kin_frames_frame *trunk, const double *ghjc, size_t n,
                         double p_trunk[3], size_t *n_used) KIN_GHJC_WUR;
 
 #endif

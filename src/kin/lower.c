@@ -65,7 +65,7 @@ static int axes(const double a[3], const double b[3], double min_len, double R[9
 }
 
 int kin_lower_pelvis(const double lasi[3], const double rasi[3], const double lpsi[3],
-                     const double rpsi[3], const kin_frames_tol *tol, kin_frame *pelvis)
+                     const double rpsi[3], const kin_frames_tol *tol, kin_frames_frame *pelvis)
 {
     const kin_frames_tol def = KIN_FRAMES_TOL_DEFAULT;
     if (!tol)

@@ -52,7 +52,7 @@ const char *kin_lower_strerror(int status);
 
 /* The pelvis frame of one frame's markers (definition above); tol NULL for the defaults. */
 int kin_lower_pelvis(const double lasi[3], const double rasi[3], const double lpsi[3],
-                     const double rpsi[3], const kin_frames_tol *tol, kin_frame *pelvis)
+                     const double rpsi[3], const kin_frames_tol *tol, kin_frames_frame *pelvis)
     KIN_LOWER_WUR;
 
 /* Stride of a right-arm (mirrored) trial at one frame: d = lead_ankle - rear_ankle, the

@@ -13,22 +13,22 @@ const char *kin_segpose_strerror(int status)
     return status >= 0 && status < KIN_SEGPOSE_NSTATUS ? messages[status] : "unknown segment-pose status";
 }
 
-static const char *const seg_names[KIN_SP_N] = {"trunk",     "pelvis",      "r_upper_arm", "r_forearm",
+static const char *const seg_names[KIN_SEGPOSE_N] = {"trunk",     "pelvis",      "r_upper_arm", "r_forearm",
                                                 "r_hand",    "l_upper_arm", "l_forearm",   "l_hand",
                                                 "r_foot",    "r_toes",      "l_foot",      "l_toes"};
-static const char *const theia[KIN_SP_N] = {"torso_4X4",  "pelvis_4X4", "r_uarm_4X4", "r_larm_4X4",
+static const char *const theia[KIN_SEGPOSE_N] = {"torso_4X4",  "pelvis_4X4", "r_uarm_4X4", "r_larm_4X4",
                                             "r_hand_4X4", "l_uarm_4X4", "l_larm_4X4", "l_hand_4X4",
                                             "r_foot_4X4", "r_toes_4X4", "l_foot_4X4", "l_toes_4X4"};
 
 const char *kin_segpose_segment_name(kin_segpose_segment s)
 {
-    return (int)s >= 0 && s < KIN_SP_N ? seg_names[s] : NULL;
+    return (int)s >= 0 && s < KIN_SEGPOSE_N ? seg_names[s] : NULL;
 }
 
 void kin_segpose_map_theia(kin_segpose_map *m, kin_segpose_axes axes)
 {
     memset(m, 0, sizeof *m);
-    for (int k = 0; k < KIN_SP_N; k++)
+    for (int k = 0; k < KIN_SEGPOSE_N; k++)
         snprintf(m->label[k], sizeof m->label[k], "%s", theia[k]);
     m->axes = axes;
 }
@@ -47,9 +47,9 @@ int kin_segpose_map_parse(const char *labels, const char *axes, kin_segpose_map 
         return KIN_SEGPOSE_EARG;
     kin_segpose_axes ax;
     if (!strcmp(axes, "model")) {
-        ax = KIN_SP_AXES_MODEL;
+        ax = KIN_SEGPOSE_AXES_MODEL;
     } else if (!strcmp(axes, "xright_yanterior_zproximal")) {
-        ax = KIN_SP_AXES_XRIGHT_YANT_ZPROX;
+        ax = KIN_SEGPOSE_AXES_XRIGHT_YANT_ZPROX;
     } else {
         if (why)
             snprintf(why, n, "pose_axes \"%s\" is neither model nor xright_yanterior_zproximal", axes);
@@ -74,7 +74,7 @@ int kin_segpose_map_parse(const char *labels, const char *axes, kin_segpose_map 
             continue;
         }
         int seg = -1;
-        for (int k = 0; k < KIN_SP_N; k++)
+        for (int k = 0; k < KIN_SEGPOSE_N; k++)
             if ((size_t)(b - a) == strlen(seg_names[k]) && !strncmp(a, seg_names[k], (size_t)(b - a)))
                 seg = k;
         const char *la = eq ? eq + 1 : e, *lb = e;
@@ -91,7 +91,7 @@ int kin_segpose_map_parse(const char *labels, const char *axes, kin_segpose_map 
     return KIN_SEGPOSE_OK;
 }
 
-int kin_segpose_frame(const double pose[12], kin_segpose_axes axes, kin_frame *out)
+int kin_segpose_frame(const double pose[12], kin_segpose_axes axes, kin_frames_frame *out)
 {
     if (!pose || !out)
         return KIN_SEGPOSE_EARG;
@@ -100,7 +100,7 @@ int kin_segpose_frame(const double pose[12], kin_segpose_axes axes, kin_frame *o
             return KIN_SEGPOSE_ENAN;
     double x[3], y[3], z[3];
     for (int k = 0; k < 3; k++) {
-        if (axes == KIN_SP_AXES_XRIGHT_YANT_ZPROX) {
+        if (axes == KIN_SEGPOSE_AXES_XRIGHT_YANT_ZPROX) {
             x[k] = pose[3 + k];  /* anterior = the pose's y */
             y[k] = -pose[k];     /* left = minus the pose's x (right) */
         } else {
@@ -118,7 +118,7 @@ int kin_segpose_frame(const double pose[12], kin_segpose_axes axes, kin_frame *o
     return KIN_SEGPOSE_OK;
 }
 
-void kin_segpose_points(const kin_frame *f, double pts[12])
+void kin_segpose_points(const kin_frames_frame *f, double pts[12])
 {
     for (int k = 0; k < 3; k++) {
         pts[k] = f->o[k];
@@ -137,7 +137,7 @@ static void cross3(const double a[3], const double b[3], double c[3])
 }
 
 /* Frame from an origin, a long axis direction z and a lateral direction y (made orthogonal). */
-static int frame_zy(const double o[3], const double zr[3], const double yr[3], double min_len, kin_frame *f)
+static int frame_zy(const double o[3], const double zr[3], const double yr[3], double min_len, kin_frames_frame *f)
 {
     double z[3], y[3], x[3];
     double nz = norm3(zr);
@@ -163,7 +163,7 @@ static int frame_zy(const double o[3], const double zr[3], const double yr[3], d
     return KIN_SEGPOSE_OK;
 }
 
-int kin_segpose_from_points(const double pts[12], int mirrored, kin_frame *f)
+int kin_segpose_from_points(const double pts[12], int mirrored, kin_frames_frame *f)
 {
     if (!pts || !f)
         return KIN_SEGPOSE_EARG;
@@ -178,8 +178,8 @@ int kin_segpose_from_points(const double pts[12], int mirrored, kin_frame *f)
     return frame_zy(pts, z, y, 1e-3, f);
 }
 
-int kin_segpose_segments(const kin_frame *trunk, const kin_frame *upper_arm, const kin_frame *forearm,
-                         const kin_frame *hand, double min_len, kin_segments *seg)
+int kin_segpose_segments(const kin_frames_frame *trunk, const kin_frames_frame *upper_arm, const kin_frames_frame *forearm,
+                         const kin_frames_frame *hand, double min_len, kin_frames_segments *seg)
 {
     if (!trunk || !upper_arm || !forearm || !hand || !seg || !(min_len > 0))
         return KIN_SEGPOSE_EARG;
@@ -194,7 +194,7 @@ int kin_segpose_segments(const kin_frame *trunk, const kin_frame *upper_arm, con
     return frame_zy(seg->ejc, z, yh, min_len, &seg->forearm);
 }
 
-int kin_segpose_lengths(const kin_segments *seg, const unsigned char *valid, const double *pelvis, size_t n,
+int kin_segpose_lengths(const kin_frames_segments *seg, const unsigned char *valid, const double *pelvis, size_t n,
                         const kin_segpose_dims *d, double L[8])
 {
     if (!seg || !valid || !d || !L)
@@ -204,7 +204,7 @@ int kin_segpose_lengths(const kin_segments *seg, const unsigned char *valid, con
     for (size_t i = 0; i < n; i++) {
         if (!valid[i])
             continue;
-        const kin_segments *s = &seg[i];
+        const kin_frames_segments *s = &seg[i];
         double gh[3], ew[3];
         for (int k = 0; k < 3; k++) {
             gh[k] = s->humerus.o[k] - s->ejc[k];

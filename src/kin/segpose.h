@@ -40,31 +40,31 @@ const char *kin_segpose_strerror(int status);
 
 /* The segments a map names. */
 typedef enum kin_segpose_segment {
-    KIN_SP_TRUNK = 0,
-    KIN_SP_PELVIS,
-    KIN_SP_R_UPPER_ARM,
-    KIN_SP_R_FOREARM,
-    KIN_SP_R_HAND,
-    KIN_SP_L_UPPER_ARM,
-    KIN_SP_L_FOREARM,
-    KIN_SP_L_HAND,
-    KIN_SP_R_FOOT,
-    KIN_SP_R_TOES,
-    KIN_SP_L_FOOT,
-    KIN_SP_L_TOES,
-    KIN_SP_N
+    KIN_SEGPOSE_TRUNK = 0,
+    KIN_SEGPOSE_PELVIS,
+    KIN_SEGPOSE_R_UPPER_ARM,
+    KIN_SEGPOSE_R_FOREARM,
+    KIN_SEGPOSE_R_HAND,
+    KIN_SEGPOSE_L_UPPER_ARM,
+    KIN_SEGPOSE_L_FOREARM,
+    KIN_SEGPOSE_L_HAND,
+    KIN_SEGPOSE_R_FOOT,
+    KIN_SEGPOSE_R_TOES,
+    KIN_SEGPOSE_L_FOOT,
+    KIN_SEGPOSE_L_TOES,
+    KIN_SEGPOSE_N
 } kin_segpose_segment;
 
 /* Name of a segment as the map text spells it ("trunk", "r_upper_arm", ...); NULL when unknown. */
 const char *kin_segpose_segment_name(kin_segpose_segment s);
 
 typedef enum kin_segpose_axes {
-    KIN_SP_AXES_MODEL = 0,             /* pose x, y, z = MODEL.md 2 x, y, z */
-    KIN_SP_AXES_XRIGHT_YANT_ZPROX      /* pose x right, y anterior, z proximal */
+    KIN_SEGPOSE_AXES_MODEL = 0,             /* pose x, y, z = MODEL.md 2 x, y, z */
+    KIN_SEGPOSE_AXES_XRIGHT_YANT_ZPROX      /* pose x right, y anterior, z proximal */
 } kin_segpose_axes;
 
 typedef struct kin_segpose_map {
-    char label[KIN_SP_N][KIN_SEGPOSE_MAX_LABEL + 1]; /* "" = not mapped */
+    char label[KIN_SEGPOSE_N][KIN_SEGPOSE_MAX_LABEL + 1]; /* "" = not mapped */
     kin_segpose_axes axes;
 } kin_segpose_map;
 
@@ -82,23 +82,23 @@ int kin_segpose_map_parse(const char *labels, const char *axes, kin_segpose_map 
 
 /* One stored pose (013_poses.sql layout: x, y, z axes, origin in metres, 12 values) as a
  * frame in MODEL.md axes under the map's convention.  ENAN when a value is not finite. */
-int kin_segpose_frame(const double pose[12], kin_segpose_axes axes, kin_frame *out) KIN_SEGPOSE_WUR;
+int kin_segpose_frame(const double pose[12], kin_segpose_axes axes, kin_frames_frame *out) KIN_SEGPOSE_WUR;
 
 /* The four points of a frame: origin, origin + x, origin + y, origin + z (unit axes). */
-void kin_segpose_points(const kin_frame *f, double pts[12]);
+void kin_segpose_points(const kin_frames_frame *f, double pts[12]);
 
 /* The frame back from four (filtered) points: the origin, z = unit(p_z - o), y = (p_y - o)
  * made orthogonal to z and unit, x = y x z.  mirrored: the points were mirrored (lab Y -> -Y,
  * kin_frames_mirror_points) and y is negated, so that the frame is R' = M R M (M = diag(1, -1,
  * 1)), the frame markers give after the same mirror (x and z mirrored, y mirrored and
  * reversed).  ENAN / EDEGEN for missing or collapsed points. */
-int kin_segpose_from_points(const double pts[12], int mirrored, kin_frame *f) KIN_SEGPOSE_WUR;
+int kin_segpose_from_points(const double pts[12], int mirrored, kin_frames_frame *f) KIN_SEGPOSE_WUR;
 
 /* The segments of MODEL.md 2 from the throwing side's trunk, upper-arm, forearm and hand
  * frames (in the right-arm view, already mirrored for a left-hander), as described at the
  * top.  min_len (m): shortest EJC-WJC distance and projected y accepted (EDEGEN below). */
-int kin_segpose_segments(const kin_frame *trunk, const kin_frame *upper_arm, const kin_frame *forearm,
-                         const kin_frame *hand, double min_len, kin_segments *seg) KIN_SEGPOSE_WUR;
+int kin_segpose_segments(const kin_frames_frame *trunk, const kin_frames_frame *upper_arm, const kin_frames_frame *forearm,
+                         const kin_frames_frame *hand, double min_len, kin_frames_segments *seg) KIN_SEGPOSE_WUR;
 
 /* Widths and lengths poses do not give (model_param pose_*). */
 typedef struct kin_segpose_dims {
@@ -113,7 +113,7 @@ typedef struct kin_segpose_dims {
  * pelvis (n x 3, NaN where missing) is given and has frames, else d->trunk_length; L4 = mean
  * |GHJC - EJC|; L5 = mean |EJC - WJC|; L2, L3, L6, L7, L8 from d.  EDEGEN when no frame is
  * valid. */
-int kin_segpose_lengths(const kin_segments *seg, const unsigned char *valid, const double *pelvis, size_t n,
+int kin_segpose_lengths(const kin_frames_segments *seg, const unsigned char *valid, const double *pelvis, size_t n,
                         const kin_segpose_dims *d, double L[8]) KIN_SEGPOSE_WUR;
 
 #endif

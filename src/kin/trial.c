@@ -1,6 +1,6 @@
 /* trial.c - the kinematics of one trial on plain arrays (trial.h; MODEL.md 1-3, 6, 7).
  *
- * The work copy of a trial (kin_job) holds the input's scalars, filtered copies of its
+ * The work copy of a trial (kin_trial_job) holds the input's scalars, filtered copies of its
  * trajectories and the results as they are built; kin_trial_compute hands the results over
  * to the caller's kin_trial_result at the end. */
 #include <math.h>
@@ -20,7 +20,7 @@
 #define KIN_NANG KIN_TRIAL_NANG
 #define KIN_NSEG KIN_TRIAL_NSEG
 
-static const char *const marker_names[KIN_TM_COUNT] = {"C7",   "T10",  "CLAV", "STRN", "RSAA", "RSAC",
+static const char *const marker_names[KIN_TRIAL_TM_COUNT] = {"C7",   "T10",  "CLAV", "STRN", "RSAA", "RSAC",
                                                        "RSPC", "RELB", "REMP", "RWRA", "RWRB", "RFIN",
                                                        "LHEE", "LTOE", "BALL1", "BALL2",
                                                        "LKNE", "LANK", "RANK", "LASI", "RASI", "LPSI", "RPSI",
@@ -29,7 +29,7 @@ static const char *const marker_names[KIN_TM_COUNT] = {"C7",   "T10",  "CLAV", "
 
 const char *kin_trial_marker_name(int m)
 {
-    return m >= 0 && m < KIN_TM_COUNT ? marker_names[m] : NULL;
+    return m >= 0 && m < KIN_TRIAL_TM_COUNT ? marker_names[m] : NULL;
 }
 
 /* The landmarks and frames of MODEL.md 2 and the markers each needs, for the message of a
@@ -39,18 +39,18 @@ static const struct {
     const char *what;
     int marker[4];  /* KIN_TM_ indices, -1 past the last */
 } marker_needs[] = {
-    {"trunk frame T", {KIN_TM_C7, KIN_TM_T10, KIN_TM_CLAV, KIN_TM_STRN}},
-    {"GHJC offset from the acromion", {KIN_TM_RSAC, -1, -1, -1}},
-    {"elbow centre EJC and humerus frame H", {KIN_TM_RELB, KIN_TM_REMP, -1, -1}},
-    {"wrist centre WJC and forearm frame F", {KIN_TM_RWRA, KIN_TM_RWRB, -1, -1}},
-    {"hand frame W", {KIN_TM_RWRA, KIN_TM_RWRB, KIN_TM_RFIN, -1}},
+    {"trunk frame T", {KIN_TRIAL_TM_C7, KIN_TRIAL_TM_T10, KIN_TRIAL_TM_CLAV, KIN_TRIAL_TM_STRN}},
+    {"GHJC offset from the acromion", {KIN_TRIAL_TM_RSAC, -1, -1, -1}},
+    {"elbow centre EJC and humerus frame H", {KIN_TRIAL_TM_RELB, KIN_TRIAL_TM_REMP, -1, -1}},
+    {"wrist centre WJC and forearm frame F", {KIN_TRIAL_TM_RWRA, KIN_TRIAL_TM_RWRB, -1, -1}},
+    {"hand frame W", {KIN_TRIAL_TM_RWRA, KIN_TRIAL_TM_RWRB, KIN_TRIAL_TM_RFIN, -1}},
 };
 
-int kin_trial_missing(const double *const mk[KIN_TM_COUNT], const char *source, char *why, size_t nwhy)
+int kin_trial_missing(const double *const mk[KIN_TRIAL_TM_COUNT], const char *source, char *why, size_t nwhy)
 {
     char missing[128] = "", needs[360] = "";
     for (int m = 0; m < KIN_TRIAL_NREQ; m++)
-        if (!mk[m] && m != KIN_TM_RSAA && m != KIN_TM_RSPC) {
+        if (!mk[m] && m != KIN_TRIAL_TM_RSAA && m != KIN_TRIAL_TM_RSPC) {
             size_t len = strlen(missing);
             snprintf(missing + len, sizeof missing - len, "%s%s", len ? ", " : "", marker_names[m]);
         }
@@ -79,7 +79,7 @@ void kin_trial_pose_points(const float *samples, size_t n, kin_segpose_axes axes
         double pose[12];
         for (int v = 0; v < 12; v++)
             pose[v] = samples[13 * i + (size_t)v];
-        kin_frame fr;
+        kin_frames_frame fr;
         int ok = samples[13 * i + 12] >= 0 && kin_segpose_frame(pose, axes, &fr) == 0;
         if (!origin_only) {
             if (ok)
@@ -149,15 +149,15 @@ void kin_trial_foot_plates(const double *const *grf, const size_t *n, size_t npl
 
 /* ---- the work copy of one trial ---------------------------------------------------------- */
 
-typedef struct kin_job {
+typedef struct kin_trial_job {
     /* inputs: scalars copied, trajectories copied to be mirrored, filled and filtered */
     size_t n;
     double rate;
     int is_pitch;
     int left;
     double throw_dir[3];
-    double *mk[KIN_TM_COUNT];
-    double *raw[KIN_TM_COUNT]; /* the unfiltered (mirrored) landmark markers, or NULL */
+    double *mk[KIN_TRIAL_TM_COUNT];
+    double *raw[KIN_TRIAL_TM_COUNT]; /* the unfiltered (mirrored) landmark markers, or NULL */
     int has_fc_event, has_release;
     size_t fc_event_frame, release_frame;
     int no_cluster;
@@ -177,29 +177,29 @@ typedef struct kin_job {
     char reason[512];
     int events_ok;
     char events_reason[300];
-    kin_gap_stats gaps;
+    kin_gapfill_stats gaps;
     size_t frames_invalid;
     double L[8];
     double *q, *qd, *qdd, *omega;
     double *ghjc_path;
     double ghjc_trunk[3];
     unsigned char *valid;
-    kin_event_set ev;
-    double pct[KIN_EVENT_N];
+    kin_events_set ev;
+    double pct[KIN_EVENTS_N];
     double *cycle;
     double peak_ir, peak_elbow_ext;
-    kin_foot_set foot;
-    double foot_pct[KIN_FOOT_N];
+    kin_events_foot_set foot;
+    double foot_pct[KIN_EVENTS_FOOT_N];
     int has_lower;
     kin_trial_lower lb;
     int has_landmarks;
     double rsac[3], clav[3], rsaa[3];
     char landmark_note[200];
-} kin_job;
+} kin_trial_job;
 
-static void job_free(kin_job *j)
+static void job_free(kin_trial_job *j)
 {
-    for (int m = 0; m < KIN_TM_COUNT; m++) {
+    for (int m = 0; m < KIN_TRIAL_TM_COUNT; m++) {
         free(j->mk[m]);
         free(j->raw[m]);
     }
@@ -218,8 +218,8 @@ static void job_free(kin_job *j)
 }
 
 /* Marks the trial failed with a one-line reason; returns -1. */
-static int job_fail(kin_job *j, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static int job_fail(kin_job *j, const char *fmt, ...)
+static int job_fail(kin_trial_job *j, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static int job_fail(kin_trial_job *j, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -250,26 +250,26 @@ static void get3(const double *a, size_t i, double o[3])
     o[2] = a[3 * i + 2];
 }
 
-static void fill_markers(const kin_job *j, size_t i, kin_markers *m)
+static void fill_markers(const kin_trial_job *j, size_t i, kin_frames_markers *m)
 {
-    get3(j->mk[KIN_TM_C7], i, m->c7);
-    get3(j->mk[KIN_TM_T10], i, m->t10);
-    get3(j->mk[KIN_TM_CLAV], i, m->clav);
-    get3(j->mk[KIN_TM_STRN], i, m->strn);
-    get3(j->mk[KIN_TM_RSAA], i, m->rsaa);
-    get3(j->mk[KIN_TM_RSAC], i, m->rsac);
-    get3(j->mk[KIN_TM_RSPC], i, m->rspc);
-    get3(j->mk[KIN_TM_RELB], i, m->relb);
-    get3(j->mk[KIN_TM_REMP], i, m->remp);
-    get3(j->mk[KIN_TM_RWRA], i, m->rwra);
-    get3(j->mk[KIN_TM_RWRB], i, m->rwrb);
-    get3(j->mk[KIN_TM_RFIN], i, m->rfin);
+    get3(j->mk[KIN_TRIAL_TM_C7], i, m->c7);
+    get3(j->mk[KIN_TRIAL_TM_T10], i, m->t10);
+    get3(j->mk[KIN_TRIAL_TM_CLAV], i, m->clav);
+    get3(j->mk[KIN_TRIAL_TM_STRN], i, m->strn);
+    get3(j->mk[KIN_TRIAL_TM_RSAA], i, m->rsaa);
+    get3(j->mk[KIN_TRIAL_TM_RSAC], i, m->rsac);
+    get3(j->mk[KIN_TRIAL_TM_RSPC], i, m->rspc);
+    get3(j->mk[KIN_TRIAL_TM_RELB], i, m->relb);
+    get3(j->mk[KIN_TRIAL_TM_REMP], i, m->remp);
+    get3(j->mk[KIN_TRIAL_TM_RWRA], i, m->rwra);
+    get3(j->mk[KIN_TRIAL_TM_RWRB], i, m->rwrb);
+    get3(j->mk[KIN_TRIAL_TM_RFIN], i, m->rfin);
 }
 
 /* A thread's workspaces: the filter designed for the last rate seen (designing one costs
  * more than filtering a trial) and the smoothing-spline workspace. */
 struct kin_trial_ws {
-    kin_filt *filt;
+    kin_filter *filt;
     double filt_rate;
     kin_deriv_ws *deriv;
     size_t deriv_n;
@@ -285,18 +285,18 @@ void kin_trial_ws_free(kin_trial_ws *w)
 {
     if (!w)
         return;
-    kin_filt_free(w->filt);
+    kin_filter_free(w->filt);
     kin_deriv_ws_free(w->deriv);
     free(w);
 }
 
 /* Checks raw data for absurd jumps, mirrors, fills gaps and filters every marker present.
  * Used for computed trials and for the GHJC fit trial alike. */
-static int prepare_markers(kin_job *j, kin_trial_ws *ws, char *why, size_t nwhy)
+static int prepare_markers(kin_trial_job *j, kin_trial_ws *ws, char *why, size_t nwhy)
 {
     const kin_trial_params *p = j->p;
     const double jump2 = p->jump_max_m * p->jump_max_m;
-    for (int m = 0; m < KIN_TM_BALL1; m++) {
+    for (int m = 0; m < KIN_TRIAL_TM_BALL1; m++) {
         const double *x = j->mk[m];
         if (!x)
             continue;
@@ -319,22 +319,22 @@ static int prepare_markers(kin_job *j, kin_trial_ws *ws, char *why, size_t nwhy)
     }
     int rc = 0;
     if (!ws->filt || ws->filt_rate != j->rate) {
-        kin_filt_free(ws->filt);
+        kin_filter_free(ws->filt);
         ws->filt = NULL;
-        rc = kin_filt_alloc(&ws->filt, (size_t)p->filter_order / 2, p->cutoff_hz, j->rate, KIN_FILT_CUTOFF_ZERO_LAG);
+        rc = kin_filter_alloc(&ws->filt, (size_t)p->filter_order / 2, p->cutoff_hz, j->rate, KIN_FILTER_CUTOFF_ZERO_LAG);
         if (rc) {
-            snprintf(why, nwhy, "filter (cutoff %g Hz at %g Hz): %s", p->cutoff_hz, j->rate, kin_filt_strerror(rc));
+            snprintf(why, nwhy, "filter (cutoff %g Hz at %g Hz): %s", p->cutoff_hz, j->rate, kin_filter_strerror(rc));
             return -1;
         }
         ws->filt_rate = j->rate;
     }
-    kin_filt *f = ws->filt;
+    kin_filter *f = ws->filt;
     unsigned char *valid = malloc(j->n);
     if (!valid) {
         snprintf(why, nwhy, "out of memory");
         return -1;
     }
-    for (int m = 0; m < KIN_TM_COUNT && !rc; m++) {
+    for (int m = 0; m < KIN_TRIAL_TM_COUNT && !rc; m++) {
         double *x = j->mk[m];
         if (!x)
             continue;
@@ -342,31 +342,31 @@ static int prepare_markers(kin_job *j, kin_trial_ws *ws, char *why, size_t nwhy)
             kin_frames_mirror_points(x, j->n);
         for (size_t i = 0; i < j->n; i++)
             valid[i] = !isnan(x[3 * i]);
-        kin_gap_stats gs;
-        rc = kin_gap_fill_xyz(x, valid, j->n, p->max_gap, &gs);
+        kin_gapfill_stats gs;
+        rc = kin_gapfill_fill_xyz(x, valid, j->n, p->max_gap, &gs);
         if (rc) {
-            snprintf(why, nwhy, "gap fill of %s: %s", marker_names[m], kin_gap_strerror(rc));
+            snprintf(why, nwhy, "gap fill of %s: %s", marker_names[m], kin_gapfill_strerror(rc));
             break;
         }
-        if (m < KIN_TM_BALL1) {
+        if (m < KIN_TRIAL_TM_BALL1) {
             j->gaps.gaps_filled += gs.gaps_filled;
             j->gaps.frames_filled += gs.frames_filled;
             j->gaps.gaps_left += gs.gaps_left;
             j->gaps.frames_left += gs.frames_left;
         }
-        rc = kin_filt_run_xyz(f, x, valid, j->n, NULL);
+        rc = kin_filter_run_xyz(f, x, valid, j->n, NULL);
         if (rc)
-            snprintf(why, nwhy, "filter of %s: %s", marker_names[m], kin_filt_strerror(rc));
+            snprintf(why, nwhy, "filter of %s: %s", marker_names[m], kin_filter_strerror(rc));
     }
     free(valid);
     return rc ? -1 : 0;
 }
 
-static int place_ghjc(const kin_job *j, const kin_markers *m, const double ejc[3], const kin_frame *trunk,
+static int place_ghjc(const kin_trial_job *j, const kin_frames_markers *m, const double ejc[3], const kin_frames_frame *trunk,
                       double ghjc[3])
 {
     if (j->ghjc && j->ghjc->functional && !j->no_cluster) {
-        kin_frame cl;
+        kin_frames_frame cl;
         if (kin_ghjc_cluster_frame(m->rsaa, m->rsac, m->rspc, NULL, &cl))
             return -1;
         return kin_ghjc_place(&cl, j->ghjc->centre, ghjc) ? -1 : 0;
@@ -382,22 +382,22 @@ static double *column(const double *a, size_t stride, size_t c, size_t n, double
     return out;
 }
 
-static void events_and_cycle(kin_job *j, const double *hand_end, const double *wjc, double *tmp)
+static void events_and_cycle(kin_trial_job *j, const double *hand_end, const double *wjc, double *tmp)
 {
     const kin_trial_params *p = j->p;
     size_t n = j->n;
-    kin_event_input in = {.n_frames = n, .rate_hz = j->rate};
+    kin_events_input in = {.n_frames = n, .rate_hz = j->rate};
     in.has_c3d_foot_contact = j->has_fc_event;
     in.c3d_foot_contact_frame = j->fc_event_frame;
     in.plate_fz = j->fz;
     in.n_analog = j->fz ? j->n_analog : 0;
     in.analog_per_frame = j->analog_per_frame;
-    in.lead_heel = j->mk[KIN_TM_LHEE];
-    in.lead_toe = j->mk[KIN_TM_LTOE];
+    in.lead_heel = j->mk[KIN_TRIAL_TM_LHEE];
+    in.lead_toe = j->mk[KIN_TRIAL_TM_LTOE];
     double *gh = column(j->q, KIN_NQ, 8, n, tmp);
     in.gh_axial = gh;
-    in.ball1 = j->mk[KIN_TM_BALL1];
-    in.ball2 = j->mk[KIN_TM_BALL2];
+    in.ball1 = j->mk[KIN_TRIAL_TM_BALL1];
+    in.ball2 = j->mk[KIN_TRIAL_TM_BALL2];
     in.hand_end = (in.ball1 || in.ball2) ? hand_end : NULL;
     in.has_c3d_release = j->has_release;
     in.c3d_release_frame = j->release_frame;
@@ -405,16 +405,16 @@ static void events_and_cycle(kin_job *j, const double *hand_end, const double *w
     int rc = kin_events_find(&in, &p->ev, &j->ev);
     if (rc) {
         const char *which = "FC";
-        for (int e = 0; e < KIN_EVENT_N; e++)
+        for (int e = 0; e < KIN_EVENTS_N; e++)
             if (!j->ev.ev[e].found) {
-                which = kin_event_name((kin_event_id)e);
+                which = kin_events_name((kin_events_id)e);
                 break;
             }
-        snprintf(j->events_reason, sizeof j->events_reason, "%s not found: %s", which, kin_event_strerror(rc));
+        snprintf(j->events_reason, sizeof j->events_reason, "%s not found: %s", which, kin_events_strerror(rc));
         return;
     }
-    kin_cycle_events ce = {j->ev.ev[KIN_EVENT_FC].frame, j->ev.ev[KIN_EVENT_MER].frame,
-                           j->ev.ev[KIN_EVENT_BR].frame, j->ev.ev[KIN_EVENT_MIR].frame};
+    kin_cycle_events ce = {j->ev.ev[KIN_EVENTS_FC].frame, j->ev.ev[KIN_EVENTS_MER].frame,
+                           j->ev.ev[KIN_EVENTS_BR].frame, j->ev.ev[KIN_EVENTS_MIR].frame};
     double pm, pb;
     rc = kin_cycle_event_pct(&ce, &pm, &pb);
     if (rc) {
@@ -425,10 +425,10 @@ static void events_and_cycle(kin_job *j, const double *hand_end, const double *w
         pm = p->landmark_mer_pct;
         pb = p->landmark_br_pct;
     }
-    j->pct[KIN_EVENT_FC] = 0;
-    j->pct[KIN_EVENT_MER] = pm;
-    j->pct[KIN_EVENT_BR] = pb;
-    j->pct[KIN_EVENT_MIR] = 100;
+    j->pct[KIN_EVENTS_FC] = 0;
+    j->pct[KIN_EVENTS_MER] = pm;
+    j->pct[KIN_EVENTS_BR] = pb;
+    j->pct[KIN_EVENTS_MIR] = 100;
     size_t np = p->cycle_points;
     j->cycle = malloc(np * 2 * KIN_NANG * sizeof *j->cycle);
     double *out = malloc(np * sizeof *out);
@@ -465,7 +465,7 @@ static void events_and_cycle(kin_job *j, const double *hand_end, const double *w
 
 /* Mirrors (left-handers), gap-fills and filters the pose points like marker trajectories;
  * prepare_markers has designed the filter for this rate. */
-static int prepare_poses(kin_job *j, kin_trial_ws *ws, char *why, size_t nwhy)
+static int prepare_poses(kin_trial_job *j, kin_trial_ws *ws, char *why, size_t nwhy)
 {
     const kin_trial_params *p = j->p;
     size_t n = j->n;
@@ -487,12 +487,12 @@ static int prepare_poses(kin_job *j, kin_trial_ws *ws, char *why, size_t nwhy)
                 kin_frames_mirror_points(x, n);
             for (size_t i = 0; i < n; i++)
                 valid[i] = !isnan(x[3 * i]);
-            kin_gap_stats gs;
-            int e = kin_gap_fill_xyz(x, valid, n, p->max_gap, &gs);
+            kin_gapfill_stats gs;
+            int e = kin_gapfill_fill_xyz(x, valid, n, p->max_gap, &gs);
             if (!e)
-                e = kin_filt_run_xyz(ws->filt, x, valid, n, NULL);
+                e = kin_filter_run_xyz(ws->filt, x, valid, n, NULL);
             if (e) {
-                snprintf(why, nwhy, "smoothing the segment poses: %s", kin_filt_strerror(e));
+                snprintf(why, nwhy, "smoothing the segment poses: %s", kin_filter_strerror(e));
                 rc = -1;
             }
             for (size_t i = 0; i < n; i++)
@@ -506,9 +506,9 @@ static int prepare_poses(kin_job *j, kin_trial_ws *ws, char *why, size_t nwhy)
 }
 
 /* Frame i's segments from the poses; the GHJC is the upper-arm pose's origin. */
-static int pose_segments(const kin_job *j, size_t i, const kin_frames_tol *tol, kin_segments *seg, double ghjc[3])
+static int pose_segments(const kin_trial_job *j, size_t i, const kin_frames_tol *tol, kin_frames_segments *seg, double ghjc[3])
 {
-    kin_frame f[KIN_NSEG];
+    kin_frames_frame f[KIN_NSEG];
     for (int s = 0; s < KIN_NSEG; s++) {
         int rc = kin_segpose_from_points(&j->pose[s][12 * i], j->left, &f[s]);
         if (rc)
@@ -522,28 +522,28 @@ static int pose_segments(const kin_job *j, size_t i, const kin_frames_tol *tol, 
 
 /* OBP's foot events (FP10, FP100, PKH) and the trial_lower_body measures of a trial whose
  * four events were found (kin/events.h, kin/lower.h; 008_lower_body.sql). */
-static void lower_body(kin_job *j)
+static void lower_body(kin_trial_job *j)
 {
     const kin_trial_params *p = j->p;
-    size_t fc = j->ev.ev[KIN_EVENT_FC].frame, br = j->ev.ev[KIN_EVENT_BR].frame, mir = j->ev.ev[KIN_EVENT_MIR].frame;
-    kin_foot_input fi = {.n_frames = j->n, .rate_hz = j->rate, .plate_fz = j->fz, .n_analog = j->fz ? j->n_analog : 0,
+    size_t fc = j->ev.ev[KIN_EVENTS_FC].frame, br = j->ev.ev[KIN_EVENTS_BR].frame, mir = j->ev.ev[KIN_EVENTS_MIR].frame;
+    kin_events_foot_input fi = {.n_frames = j->n, .rate_hz = j->rate, .plate_fz = j->fz, .n_analog = j->fz ? j->n_analog : 0,
                          .analog_per_frame = j->analog_per_frame, .body_weight_n = j->mass_kg * p->gravity,
-                         .lead_knee = j->mk[KIN_TM_LKNE], .lead_ankle = j->mk[KIN_TM_LANK], .pkh_last_frame = fc};
-    if (kin_foot_events_find(&fi, &j->foot))
+                         .lead_knee = j->mk[KIN_TRIAL_TM_LKNE], .lead_ankle = j->mk[KIN_TRIAL_TM_LANK], .pkh_last_frame = fc};
+    if (kin_events_foot_events_find(&fi, &j->foot))
         memset(&j->foot, 0, sizeof j->foot);
-    for (int e = 0; e < KIN_FOOT_N; e++)
+    for (int e = 0; e < KIN_EVENTS_FOOT_N; e++)
         j->foot_pct[e] = 100.0 * ((double)j->foot.ev[e].frame - (double)fc) / (double)(mir - fc);
-    int pelvis = j->mk[KIN_TM_LASI] && j->mk[KIN_TM_RASI] && j->mk[KIN_TM_LPSI] && j->mk[KIN_TM_RPSI];
-    int ankles = j->mk[KIN_TM_LANK] && j->mk[KIN_TM_RANK];
+    int pelvis = j->mk[KIN_TRIAL_TM_LASI] && j->mk[KIN_TRIAL_TM_RASI] && j->mk[KIN_TRIAL_TM_LPSI] && j->mk[KIN_TRIAL_TM_RPSI];
+    int ankles = j->mk[KIN_TRIAL_TM_LANK] && j->mk[KIN_TRIAL_TM_RANK];
     if (!j->grf[0] && !pelvis && !ankles)
         return;
     j->has_lower = 1;
-    j->lb.fp_is_fp100 = j->foot.ev[KIN_FOOT_FP100].found;
-    size_t fp = j->lb.fp_frame = j->lb.fp_is_fp100 ? j->foot.ev[KIN_FOOT_FP100].frame : fc;
+    j->lb.fp_is_fp100 = j->foot.ev[KIN_EVENTS_FOOT_FP100].found;
+    size_t fp = j->lb.fp_frame = j->lb.fp_is_fp100 ? j->foot.ev[KIN_EVENTS_FOOT_FP100].frame : fc;
     j->lb.stride = j->lb.stride_angle = NAN;
     double r[3], l[3];
-    get3(j->mk[KIN_TM_RANK], fp, r);
-    get3(j->mk[KIN_TM_LANK], fp, l);
+    get3(j->mk[KIN_TRIAL_TM_RANK], fp, r);
+    get3(j->mk[KIN_TRIAL_TM_LANK], fp, l);
     if (ankles && kin_lower_stride(r, l, j->throw_dir, &j->lb.stride, &j->lb.stride_angle))
         j->lb.stride = j->lb.stride_angle = NAN;
     j->lb.pelvis[0] = j->lb.pelvis[1] = j->lb.pelvis[2] = j->lb.sep_fp = j->lb.sep_max = NAN;
@@ -554,11 +554,11 @@ static void lower_body(kin_job *j)
     double *rot = pelvis ? malloc(2 * (b - a + 1) * sizeof *rot) : NULL;
     for (size_t i = a; rot && i <= b; i++) {
         double la[3], ra[3], lp[3], rp[3], ang[3];
-        kin_frame pf;
-        get3(j->mk[KIN_TM_LASI], i, la);
-        get3(j->mk[KIN_TM_RASI], i, ra);
-        get3(j->mk[KIN_TM_LPSI], i, lp);
-        get3(j->mk[KIN_TM_RPSI], i, rp);
+        kin_frames_frame pf;
+        get3(j->mk[KIN_TRIAL_TM_LASI], i, la);
+        get3(j->mk[KIN_TRIAL_TM_RASI], i, ra);
+        get3(j->mk[KIN_TRIAL_TM_LPSI], i, lp);
+        get3(j->mk[KIN_TRIAL_TM_RPSI], i, rp);
         rot[i - a] = NAN;
         if (!kin_lower_pelvis(la, ra, lp, rp, NULL, &pf) &&
             !kin_cardan_trunk(pf.R, j->throw_dir, KIN_CARDAN_LOCK_COS_DEFAULT, ang)) {
@@ -600,24 +600,24 @@ static void lower_body(kin_job *j)
                                                               &j->lb.peak[k]);
     double *const *m = j->mk;
     const kin_com_trial ct = {
-        .n = j->n, .rate_hz = j->rate, .lasi = m[KIN_TM_LASI], .rasi = m[KIN_TM_RASI], .lpsi = m[KIN_TM_LPSI],
-        .rpsi = m[KIN_TM_RPSI], .lthi = m[KIN_TM_LTHI], .lkne = m[KIN_TM_LKNE], .ltib = m[KIN_TM_LTIB],
-        .lank = m[KIN_TM_LANK], .lhee = m[KIN_TM_LHEE], .ltoe = m[KIN_TM_LTOE], .rthi = m[KIN_TM_RTHI],
-        .rkne = m[KIN_TM_RKNE], .rtib = m[KIN_TM_RTIB], .rank = m[KIN_TM_RANK], .rhee = m[KIN_TM_RHEE],
-        .rtoe = m[KIN_TM_RTOE], .lfhd = m[KIN_TM_LFHD], .rfhd = m[KIN_TM_RFHD], .lbhd = m[KIN_TM_LBHD],
-        .rbhd = m[KIN_TM_RBHD], .c7 = m[KIN_TM_C7], .t10 = m[KIN_TM_T10], .clav = m[KIN_TM_CLAV],
-        .ghjc = j->ghjc_path, .relb = m[KIN_TM_RELB], .remp = m[KIN_TM_REMP], .rwra = m[KIN_TM_RWRA],
-        .rwrb = m[KIN_TM_RWRB], .rfin = m[KIN_TM_RFIN], .lsho = m[KIN_TM_LSHO], .lelb = m[KIN_TM_LELB],
-        .lwra = m[KIN_TM_LWRA], .lwrb = m[KIN_TM_LWRB], .lfin = m[KIN_TM_LFIN], .trunk_rotation = j->q + 5,
+        .n = j->n, .rate_hz = j->rate, .lasi = m[KIN_TRIAL_TM_LASI], .rasi = m[KIN_TRIAL_TM_RASI], .lpsi = m[KIN_TRIAL_TM_LPSI],
+        .rpsi = m[KIN_TRIAL_TM_RPSI], .lthi = m[KIN_TRIAL_TM_LTHI], .lkne = m[KIN_TRIAL_TM_LKNE], .ltib = m[KIN_TRIAL_TM_LTIB],
+        .lank = m[KIN_TRIAL_TM_LANK], .lhee = m[KIN_TRIAL_TM_LHEE], .ltoe = m[KIN_TRIAL_TM_LTOE], .rthi = m[KIN_TRIAL_TM_RTHI],
+        .rkne = m[KIN_TRIAL_TM_RKNE], .rtib = m[KIN_TRIAL_TM_RTIB], .rank = m[KIN_TRIAL_TM_RANK], .rhee = m[KIN_TRIAL_TM_RHEE],
+        .rtoe = m[KIN_TRIAL_TM_RTOE], .lfhd = m[KIN_TRIAL_TM_LFHD], .rfhd = m[KIN_TRIAL_TM_RFHD], .lbhd = m[KIN_TRIAL_TM_LBHD],
+        .rbhd = m[KIN_TRIAL_TM_RBHD], .c7 = m[KIN_TRIAL_TM_C7], .t10 = m[KIN_TRIAL_TM_T10], .clav = m[KIN_TRIAL_TM_CLAV],
+        .ghjc = j->ghjc_path, .relb = m[KIN_TRIAL_TM_RELB], .remp = m[KIN_TRIAL_TM_REMP], .rwra = m[KIN_TRIAL_TM_RWRA],
+        .rwrb = m[KIN_TRIAL_TM_RWRB], .rfin = m[KIN_TRIAL_TM_RFIN], .lsho = m[KIN_TRIAL_TM_LSHO], .lelb = m[KIN_TRIAL_TM_LELB],
+        .lwra = m[KIN_TRIAL_TM_LWRA], .lwrb = m[KIN_TRIAL_TM_LWRB], .lfin = m[KIN_TRIAL_TM_LFIN], .trunk_rotation = j->q + 5,
         .rot_stride = KIN_NQ, .throw_dir = j->throw_dir, .fp = fp, .br = br, .mir = mir,
-        .pkh = j->foot.ev[KIN_FOOT_PKH].found ? j->foot.ev[KIN_FOOT_PKH].frame : (size_t)-1};
+        .pkh = j->foot.ev[KIN_EVENTS_FOOT_PKH].found ? j->foot.ev[KIN_EVENTS_FOOT_PKH].frame : (size_t)-1};
     if (kin_com_run(&ct, &p->com, &j->lb.com))
         kin_com_result_nan(&j->lb.com);
 }
 
 /* The per-trial computation of trial.h on the work copy.  Sets j->failed and j->reason when the
  * trial cannot be computed. */
-static void compute_job(kin_job *j, kin_trial_ws *ws)
+static void compute_job(kin_trial_job *j, kin_trial_ws *ws)
 {
     const kin_trial_params *p = j->p;
     size_t n = j->n;
@@ -628,15 +628,15 @@ static void compute_job(kin_job *j, kin_trial_ws *ws)
     }
     double *R = malloc(n * KIN_NSEG * 9 * sizeof *R);
     double *ghjc = j->ghjc_path = malloc(n * 3 * sizeof *ghjc);
-    kin_frame *trunks = malloc(n * sizeof *trunks);
+    kin_frames_frame *trunks = malloc(n * sizeof *trunks);
     double *hand_end = malloc(n * 3 * sizeof *hand_end);
     double *wjc = malloc(n * 3 * sizeof *wjc);
     double *tmp = malloc(n * sizeof *tmp);
     double *tmp2 = malloc(n * sizeof *tmp2);
     double *tmp3 = malloc(n * sizeof *tmp3);
     double *om = malloc(n * 3 * sizeof *om);
-    kin_markers *mk = malloc(n * sizeof *mk);
-    kin_segments *seg = malloc(n * sizeof *seg);
+    kin_frames_markers *mk = malloc(n * sizeof *mk);
+    kin_frames_segments *seg = malloc(n * sizeof *seg);
     j->q = malloc(n * KIN_NQ * sizeof *j->q);
     j->qd = malloc(n * KIN_NQ * sizeof *j->qd);
     j->qdd = malloc(n * KIN_NQ * sizeof *j->qdd);
@@ -657,7 +657,7 @@ static void compute_job(kin_job *j, kin_trial_ws *ws)
             fill_markers(j, i, &mk[i]);
         double *q = &j->q[i * KIN_NQ];
         double ejc[3], w[3];
-        kin_frame trunk;
+        kin_frames_frame trunk;
         double ang[3], flex;
         const char *step = NULL, *msg = NULL;
         int src;
@@ -804,7 +804,7 @@ out:
 }
 /* ---- the trial-mean landmarks (trial.h) ----------------------------------------------------- */
 
-static void to_trunk(const kin_frame *T, const double p[3], double out[3])
+static void to_trunk(const kin_frames_frame *T, const double p[3], double out[3])
 {
     for (int c = 0; c < 3; c++)
         out[c] = T->R[c] * (p[0] - T->o[0]) + T->R[3 + c] * (p[1] - T->o[1]) + T->R[6 + c] * (p[2] - T->o[2]);
@@ -814,7 +814,7 @@ static void to_trunk(const kin_frame *T, const double p[3], double out[3])
  * whose unfiltered trunk, shoulder and elbow markers are all present; RSAA at the pose_rsaa_
  * offset from the trial-mean GHJC when the trial has no RSAA; all three at their pose_
  * offsets for a markerless trial.  Needs j->valid, j->q and j->ghjc_trunk. */
-static void landmarks(kin_job *j)
+static void landmarks(kin_trial_job *j)
 {
     const kin_trial_params *p = j->p;
     if (j->pose[0]) {
@@ -828,9 +828,9 @@ static void landmarks(kin_job *j)
                  "segment poses: RSAC, CLAV and RSAA at the pose_ offsets from the trial-mean GHJC");
         return;
     }
-    static const int need[] = {KIN_TM_C7,   KIN_TM_T10,  KIN_TM_CLAV, KIN_TM_STRN,
-                               KIN_TM_RSAA, KIN_TM_RSAC, KIN_TM_RELB, KIN_TM_REMP};
-    const int with_rsaa = j->raw[KIN_TM_RSAA] != NULL;
+    static const int need[] = {KIN_TRIAL_TM_C7,   KIN_TRIAL_TM_T10,  KIN_TRIAL_TM_CLAV, KIN_TRIAL_TM_STRN,
+                               KIN_TRIAL_TM_RSAA, KIN_TRIAL_TM_RSAC, KIN_TRIAL_TM_RELB, KIN_TRIAL_TM_REMP};
+    const int with_rsaa = j->raw[KIN_TRIAL_TM_RSAA] != NULL;
     size_t used = 0;
     double sum[3][3] = {{0}};
     for (size_t i = 0; i < j->n; i++) {
@@ -840,31 +840,31 @@ static void landmarks(kin_job *j)
         int ok = 1;
         for (size_t k = 0; ok && k < sizeof need / sizeof need[0]; k++) {
             const double *x = j->raw[need[k]];
-            if (need[k] == KIN_TM_RSAA && !with_rsaa)
+            if (need[k] == KIN_TRIAL_TM_RSAA && !with_rsaa)
                 continue;
             ok = x && isfinite(x[3 * i]) && isfinite(x[3 * i + 1]) && isfinite(x[3 * i + 2]);
         }
         if (!ok)
             continue;
-        kin_markers km;
+        kin_frames_markers km;
         memset(&km, 0, sizeof km);
-        memcpy(km.c7, &j->raw[KIN_TM_C7][3 * i], sizeof km.c7);
-        memcpy(km.t10, &j->raw[KIN_TM_T10][3 * i], sizeof km.t10);
-        memcpy(km.clav, &j->raw[KIN_TM_CLAV][3 * i], sizeof km.clav);
-        memcpy(km.strn, &j->raw[KIN_TM_STRN][3 * i], sizeof km.strn);
-        kin_frame T;
+        memcpy(km.c7, &j->raw[KIN_TRIAL_TM_C7][3 * i], sizeof km.c7);
+        memcpy(km.t10, &j->raw[KIN_TRIAL_TM_T10][3 * i], sizeof km.t10);
+        memcpy(km.clav, &j->raw[KIN_TRIAL_TM_CLAV][3 * i], sizeof km.clav);
+        memcpy(km.strn, &j->raw[KIN_TRIAL_TM_STRN][3 * i], sizeof km.strn);
+        kin_frames_frame T;
         const kin_frames_tol tol = KIN_FRAMES_TOL_DEFAULT;
         if (kin_frames_trunk(&km, &tol, &T))
             continue;
         double v[3];
-        to_trunk(&T, &j->raw[KIN_TM_RSAC][3 * i], v);
+        to_trunk(&T, &j->raw[KIN_TRIAL_TM_RSAC][3 * i], v);
         for (size_t c = 0; c < 3; c++)
             sum[0][c] += v[c];
-        to_trunk(&T, &j->raw[KIN_TM_CLAV][3 * i], v);
+        to_trunk(&T, &j->raw[KIN_TRIAL_TM_CLAV][3 * i], v);
         for (size_t c = 0; c < 3; c++)
             sum[1][c] += v[c];
         if (with_rsaa) {
-            to_trunk(&T, &j->raw[KIN_TM_RSAA][3 * i], v);
+            to_trunk(&T, &j->raw[KIN_TRIAL_TM_RSAA][3 * i], v);
             for (size_t c = 0; c < 3; c++)
                 sum[2][c] += v[c];
         }
@@ -889,10 +889,10 @@ static void landmarks(kin_job *j)
 /* ---- the entry points --------------------------------------------------------------------- */
 
 /* Copies the input into the work copy j (zeroed by the caller).  Returns 0, or -1 (memory). */
-static int job_init(kin_job *j, const kin_trial_params *p, const kin_trial_input *in)
+static int job_init(kin_trial_job *j, const kin_trial_params *p, const kin_trial_input *in)
 {
-    static const int landmark_markers[] = {KIN_TM_C7,   KIN_TM_T10,  KIN_TM_CLAV, KIN_TM_STRN,
-                                           KIN_TM_RSAA, KIN_TM_RSAC, KIN_TM_RELB, KIN_TM_REMP};
+    static const int landmark_markers[] = {KIN_TRIAL_TM_C7,   KIN_TRIAL_TM_T10,  KIN_TRIAL_TM_CLAV, KIN_TRIAL_TM_STRN,
+                                           KIN_TRIAL_TM_RSAA, KIN_TRIAL_TM_RSAC, KIN_TRIAL_TM_RELB, KIN_TRIAL_TM_REMP};
     size_t n = in->n;
     j->p = p;
     j->n = n;
@@ -912,7 +912,7 @@ static int job_init(kin_job *j, const kin_trial_params *p, const kin_trial_input
     j->height_m = in->height_m;
     j->n_grf = in->n_grf;
     j->analog_rate = in->analog_rate;
-    for (int m = 0; m < KIN_TM_COUNT; m++)
+    for (int m = 0; m < KIN_TRIAL_TM_COUNT; m++)
         if (in->mk[m] && !(j->mk[m] = copy_of(in->mk[m], n * 3)))
             return -1;
     for (int s = 0; s < KIN_NSEG; s++)
@@ -921,7 +921,7 @@ static int job_init(kin_job *j, const kin_trial_params *p, const kin_trial_input
     if (in->pelvis && !(j->pelvis = copy_of(in->pelvis, n * 3)))
         return -1;
     if (!j->pose[0]) {
-        j->no_cluster = !j->mk[KIN_TM_RSAA] || !j->mk[KIN_TM_RSPC];
+        j->no_cluster = !j->mk[KIN_TRIAL_TM_RSAA] || !j->mk[KIN_TRIAL_TM_RSPC];
         for (size_t k = 0; k < sizeof landmark_markers / sizeof landmark_markers[0]; k++) {
             int m = landmark_markers[k];
             if (j->mk[m] && !(j->raw[m] = copy_of(j->mk[m], n * 3)))
@@ -938,11 +938,11 @@ static int job_init(kin_job *j, const kin_trial_params *p, const kin_trial_input
     for (int k = 0; k < 2; k++)
         for (size_t s = 0; j->left && j->grf[k] && s < j->n_grf; s++)
             j->grf[k][3 * s + 1] = -j->grf[k][3 * s + 1];
-    kin_filt *f = NULL;
-    if (j->grf[0] && kin_filt_alloc(&f, (size_t)p->filter_order / 2, p->grf_cutoff_hz, in->analog_rate,
-                                    KIN_FILT_CUTOFF_ZERO_LAG) == 0) {
+    kin_filter *f = NULL;
+    if (j->grf[0] && kin_filter_alloc(&f, (size_t)p->filter_order / 2, p->grf_cutoff_hz, in->analog_rate,
+                                    KIN_FILTER_CUTOFF_ZERO_LAG) == 0) {
         for (int k = 0; k < 2; k++)
-            if (j->grf[k] && kin_filt_run_xyz(f, j->grf[k], NULL, j->n_grf, NULL)) {
+            if (j->grf[k] && kin_filter_run_xyz(f, j->grf[k], NULL, j->n_grf, NULL)) {
                 free(j->grf[k]);
                 j->grf[k] = NULL;
             }
@@ -952,12 +952,12 @@ static int job_init(kin_job *j, const kin_trial_params *p, const kin_trial_input
             j->grf[k] = NULL;
         }
     }
-    kin_filt_free(f);
+    kin_filter_free(f);
     return 0;
 }
 
 /* Hands the results of j over to r. */
-static void job_results(kin_job *j, kin_trial_result *r)
+static void job_results(kin_trial_job *j, kin_trial_result *r)
 {
     r->failed = j->failed;
     memcpy(r->reason, j->reason, sizeof r->reason);
@@ -996,7 +996,7 @@ static void job_results(kin_job *j, kin_trial_result *r)
 int kin_trial_compute(const kin_trial_params *p, const kin_trial_input *in, kin_trial_ws *ws, kin_trial_result *r)
 {
     memset(r, 0, sizeof *r);
-    kin_job *j = calloc(1, sizeof *j);
+    kin_trial_job *j = calloc(1, sizeof *j);
     if (!j) {
         r->failed = 1;
         snprintf(r->reason, sizeof r->reason, "out of memory");
@@ -1034,7 +1034,7 @@ void kin_trial_result_free(kin_trial_result *r)
 int kin_trial_ghjc_fit(const kin_trial_params *p, const kin_trial_input *in, kin_trial_ws *ws, kin_ghjc_fit *fit,
                        char *why, size_t nwhy)
 {
-    kin_job *j = calloc(1, sizeof *j);
+    kin_trial_job *j = calloc(1, sizeof *j);
     int rc = -1;
     if (!j || job_init(j, p, in)) {
         snprintf(why, nwhy, "out of memory");
@@ -1047,13 +1047,13 @@ int kin_trial_ghjc_fit(const kin_trial_params *p, const kin_trial_input *in, kin
         } else {
             const kin_frames_tol tol = KIN_FRAMES_TOL_DEFAULT;
             for (size_t i = 0; i < j->n; i++) {
-                kin_markers m;
+                kin_frames_markers m;
                 double w[3];
                 fill_markers(j, i, &m);
                 if (kin_frames_joint_centres(&m, &tol, &ejc[3 * i], w))
                     ejc[3 * i] = ejc[3 * i + 1] = ejc[3 * i + 2] = NAN;
             }
-            int frc = kin_ghjc_functional(j->mk[KIN_TM_RSAA], j->mk[KIN_TM_RSAC], j->mk[KIN_TM_RSPC], ejc, j->n,
+            int frc = kin_ghjc_functional(j->mk[KIN_TRIAL_TM_RSAA], j->mk[KIN_TRIAL_TM_RSAC], j->mk[KIN_TRIAL_TM_RSPC], ejc, j->n,
                                           &p->ghjc_opts, fit);
             free(ejc);
             if (frc == 0)

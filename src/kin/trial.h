@@ -44,14 +44,14 @@
  * KIN_TRIAL_NREQ are the upper-body markers of MODEL.md 2; RSAA and RSPC among them are not
  * required (without them the GHJC is the offset of MODEL.md 2). */
 typedef enum kin_trial_marker {
-    KIN_TM_C7, KIN_TM_T10, KIN_TM_CLAV, KIN_TM_STRN, KIN_TM_RSAA, KIN_TM_RSAC, KIN_TM_RSPC, KIN_TM_RELB,
-    KIN_TM_REMP, KIN_TM_RWRA, KIN_TM_RWRB, KIN_TM_RFIN,
-    KIN_TM_LHEE, KIN_TM_LTOE, KIN_TM_BALL1, KIN_TM_BALL2,
-    KIN_TM_LKNE, KIN_TM_LANK, KIN_TM_RANK, KIN_TM_LASI, KIN_TM_RASI, KIN_TM_LPSI, KIN_TM_RPSI,
+    KIN_TRIAL_TM_C7, KIN_TRIAL_TM_T10, KIN_TRIAL_TM_CLAV, KIN_TRIAL_TM_STRN, KIN_TRIAL_TM_RSAA, KIN_TRIAL_TM_RSAC, KIN_TRIAL_TM_RSPC, KIN_TRIAL_TM_RELB,
+    KIN_TRIAL_TM_REMP, KIN_TRIAL_TM_RWRA, KIN_TRIAL_TM_RWRB, KIN_TRIAL_TM_RFIN,
+    KIN_TRIAL_TM_LHEE, KIN_TRIAL_TM_LTOE, KIN_TRIAL_TM_BALL1, KIN_TRIAL_TM_BALL2,
+    KIN_TRIAL_TM_LKNE, KIN_TRIAL_TM_LANK, KIN_TRIAL_TM_RANK, KIN_TRIAL_TM_LASI, KIN_TRIAL_TM_RASI, KIN_TRIAL_TM_LPSI, KIN_TRIAL_TM_RPSI,
     /* kin/com.h: the legs, the head and the glove-side arm */
-    KIN_TM_LTHI, KIN_TM_LTIB, KIN_TM_RTHI, KIN_TM_RKNE, KIN_TM_RTIB, KIN_TM_RHEE, KIN_TM_RTOE, KIN_TM_LFHD,
-    KIN_TM_RFHD, KIN_TM_LBHD, KIN_TM_RBHD, KIN_TM_LSHO, KIN_TM_LELB, KIN_TM_LWRA, KIN_TM_LWRB, KIN_TM_LFIN,
-    KIN_TM_COUNT
+    KIN_TRIAL_TM_LTHI, KIN_TRIAL_TM_LTIB, KIN_TRIAL_TM_RTHI, KIN_TRIAL_TM_RKNE, KIN_TRIAL_TM_RTIB, KIN_TRIAL_TM_RHEE, KIN_TRIAL_TM_RTOE, KIN_TRIAL_TM_LFHD,
+    KIN_TRIAL_TM_RFHD, KIN_TRIAL_TM_LBHD, KIN_TRIAL_TM_RBHD, KIN_TRIAL_TM_LSHO, KIN_TRIAL_TM_LELB, KIN_TRIAL_TM_LWRA, KIN_TRIAL_TM_LWRB, KIN_TRIAL_TM_LFIN,
+    KIN_TRIAL_TM_COUNT
 } kin_trial_marker;
 #define KIN_TRIAL_NREQ 12
 
@@ -62,12 +62,12 @@ const char *kin_trial_marker_name(int m);
 typedef struct kin_trial_params {
     size_t max_gap;             /* frames a cubic spline may fill */
     double cutoff_hz;           /* low-pass cutoff of the markers; 0 = no filter (kin/filter.h) */
-    int filter_order;           /* of the whole zero-lag filter: even, 2 .. 2 KIN_FILT_MAX_ORDER */
+    int filter_order;           /* of the whole zero-lag filter: even, 2 .. 2 KIN_FILTER_MAX_ORDER */
     int spline;                 /* 1: derivatives by smoothing spline, 0: central differences */
     double spline_cutoff_hz;
     double ghjc_offset_factor;  /* MODEL.md 2 offset GHJC */
     kin_ghjc_opts ghjc_opts;    /* the functional fit */
-    kin_event_params ev;
+    kin_events_params ev;
     size_t cycle_points;
     int landmark;               /* 1: landmark-registered cycle at the two percentages below */
     double landmark_mer_pct, landmark_br_pct;
@@ -94,7 +94,7 @@ typedef struct kin_trial_input {
     double throw_dir[3];        /* unit lab axis of the throw, already mirrored for a left-hander */
     /* Markers by kin_trial_marker, n x 3 each in metres in the lab as stored (not mirrored),
      * NaN for a missing sample, NULL when the trial has none of that name. */
-    const double *mk[KIN_TM_COUNT];
+    const double *mk[KIN_TRIAL_TM_COUNT];
     /* A markerless trial: the four points (kin_segpose_points) of the throwing side's trunk,
      * upper-arm, forearm and hand poses, n x 12 each, and the pelvis origin (n x 3, may be
      * NULL); all NULL for a marker trial.  Not mirrored. */
@@ -131,7 +131,7 @@ typedef struct kin_trial_result {
     char reason[512];
     int ghjc_functional;        /* the GHJC came from the session's fit (else the offset, or poses) */
     int no_cluster;             /* RSAA or RSPC absent (a marker trial) */
-    kin_gap_stats gaps;         /* summed over the body markers */
+    kin_gapfill_stats gaps;         /* summed over the body markers */
     size_t frames_invalid;
     double L[8];                /* L1..L8, m */
     double *q, *qd, *qdd;       /* n x 13: coordinates (unwrapped), their first and second rates */
@@ -148,12 +148,12 @@ typedef struct kin_trial_result {
     /* A pitch: events, cycle (cycle_points x 20: the 10 angles, then their 10 rates), peaks. */
     int events_ok;
     char events_reason[300];
-    kin_event_set ev;
-    double pct[KIN_EVENT_N];
+    kin_events_set ev;
+    double pct[KIN_EVENTS_N];
     double *cycle;
     double peak_ir, peak_elbow_ext; /* rad/s over FC..MIR */
-    kin_foot_set foot;          /* FP10, FP100, PKH */
-    double foot_pct[KIN_FOOT_N];
+    kin_events_foot_set foot;          /* FP10, FP100, PKH */
+    double foot_pct[KIN_EVENTS_FOOT_N];
     int has_lower;
     kin_trial_lower lb;
 } kin_trial_result;
@@ -190,7 +190,7 @@ void kin_trial_foot_plates(const double *const *grf, const size_t *n, size_t npl
 /* Names the required markers in->mk lacks and the frames they define into why ("missing
  * marker(s) RWRB: no wrist centre WJC and forearm frame F (from RWRA RWRB), ..."), with
  * `source` in parentheses after the list.  Returns 1 when some are missing, else 0. */
-int kin_trial_missing(const double *const mk[KIN_TM_COUNT], const char *source, char *why, size_t nwhy);
+int kin_trial_missing(const double *const mk[KIN_TRIAL_TM_COUNT], const char *source, char *why, size_t nwhy);
 
 /* Computes trial in into *r (zeroed first).  Returns 0 when the trial was computed (events
  * may still be missing: r->events_ok), -1 with r->failed and r->reason when it could not be

@@ -15,22 +15,22 @@
 
 #include "dyn/lagrange.h"
 
-static const char *const cal_messages[CAL_NSTATUS] = {
-    [CAL_OK] = "success",
-    [CAL_EINVAL] = "calibrate: NULL pointer, non-finite input or bad option",
-    [CAL_ENOMEM] = "calibrate: out of memory",
-    [CAL_EPARAM] = "calibrate: parameter names a missing muscle, field or switch, or repeats",
-    [CAL_EBOUNDS] = "calibrate: bounds not ordered, not finite or negative, or the initial "
+static const char *const cal_messages[SIM_CALIBRATE_NSTATUS] = {
+    [SIM_CALIBRATE_OK] = "success",
+    [SIM_CALIBRATE_EINVAL] = "calibrate: NULL pointer, non-finite input or bad option",
+    [SIM_CALIBRATE_ENOMEM] = "calibrate: out of memory",
+    [SIM_CALIBRATE_EPARAM] = "calibrate: parameter names a missing muscle, field or switch, or repeats",
+    [SIM_CALIBRATE_EBOUNDS] = "calibrate: bounds not ordered, not finite or negative, or the initial "
                     "value not strictly inside",
-    [CAL_EDOF] = "calibrate: fewer usable residuals than parameters",
-    [CAL_ETARGET] = "calibrate: target names a missing muscle or coordinate",
-    [CAL_ESIM] = "calibrate: the simulation failed for a candidate parameter set",
-    [CAL_ENOCONV] = "calibrate: the fit did not converge",
+    [SIM_CALIBRATE_EDOF] = "calibrate: fewer usable residuals than parameters",
+    [SIM_CALIBRATE_ETARGET] = "calibrate: target names a missing muscle or coordinate",
+    [SIM_CALIBRATE_ESIM] = "calibrate: the simulation failed for a candidate parameter set",
+    [SIM_CALIBRATE_ENOCONV] = "calibrate: the fit did not converge",
 };
 
-const char *cal_strerror(int status)
+const char *sim_calibrate_strerror(int status)
 {
-    if (status < 0 || status >= CAL_NSTATUS) return "calibrate: unknown status";
+    if (status < 0 || status >= SIM_CALIBRATE_NSTATUS) return "calibrate: unknown status";
     return cal_messages[status];
 }
 
@@ -39,68 +39,68 @@ enum { MODE_MOTION, MODE_MOMENTS };
 typedef struct {
     int mode;
     dyn_model work;                      /* the model with the candidate base laws */
-    sim_switch sw[SIM_MAX_SWITCHES];     /* the switches with the candidate phase laws */
+    sim_simulate_switch sw[SIM_SIMULATE_MAX_SWITCHES];     /* the switches with the candidate phase laws */
     size_t nsw;
-    const cal_param *params;
+    const sim_calibrate_param *params;
     size_t np;
     /* motion */
-    sim_config cfg;
+    sim_simulate_config cfg;
     const double *t, *q_meas;
     size_t nframe;
     double *q_sim;
     /* moments */
-    const cal_target *targets;
+    const sim_calibrate_target *targets;
     size_t ntarget;
     const double *target_values;
     double *len, *vel, *arm;             /* nframe x nmuscle, nframe x nmuscle, nframe x ntarget */
     int *law_of;                         /* nframe x nmuscle: -1 base, else switch index */
     const double *weights;               /* per free coordinate (motion, ncoord entries) or
                                             per target (moments); NULL = all 1 */
-    int sim_status;
-} cal_ctx;
+    int sim_simulate_status;
+} sim_calibrate_ctx;
 
 static double logistic(double u)
 {
     return u >= 0 ? 1.0 / (1.0 + exp(-u)) : exp(u) / (1.0 + exp(u));
 }
 
-static double to_p(const cal_param *p, double u)
+static double to_p(const sim_calibrate_param *p, double u)
 {
     return p->lower + (p->upper - p->lower) * logistic(u);
 }
 
-static double dp_du(const cal_param *p, double u)
+static double dp_du(const sim_calibrate_param *p, double u)
 {
     const double s = logistic(u);
     return (p->upper - p->lower) * s * (1.0 - s);
 }
 
-static double to_u(const cal_param *p, double v)
+static double to_u(const sim_calibrate_param *p, double v)
 {
     return log((v - p->lower) / (p->upper - p->lower)) -
            log((p->upper - v) / (p->upper - p->lower));
 }
 
-static void set_params(cal_ctx *c, const gsl_vector *x)
+static void set_params(sim_calibrate_ctx *c, const gsl_vector *x)
 {
     for (size_t j = 0; j < c->np; j++) {
-        const cal_param *p = &c->params[j];
+        const sim_calibrate_param *p = &c->params[j];
         dyn_muscle_law *law =
             p->phase < 0 ? &c->work.muscle[p->muscle].law : &c->sw[p->phase].law;
         const double v = to_p(p, gsl_vector_get(x, j));
-        if (p->field == CAL_K1) law->k1 = v;
-        else if (p->field == CAL_K2) law->k2 = v;
+        if (p->field == SIM_CALIBRATE_K1) law->k1 = v;
+        else if (p->field == SIM_CALIBRATE_K2) law->k2 = v;
         else law->mu = v;
     }
 }
 
-static int resid_motion(cal_ctx *c, gsl_vector *f)
+static int resid_motion(sim_calibrate_ctx *c, gsl_vector *f)
 {
-    sim_report rep;
+    sim_simulate_report rep;
     const size_t n = c->work.ncoord;
-    int rc = sim_run(&c->work, &c->cfg, c->t, c->nframe, c->q_meas, c->q_sim, NULL, &rep);
+    int rc = sim_simulate_run(&c->work, &c->cfg, c->t, c->nframe, c->q_meas, c->q_sim, NULL, &rep);
     if (rc) {
-        c->sim_status = rc;
+        c->sim_simulate_status = rc;
         return GSL_EBADFUNC;
     }
     size_t r = 0;
@@ -113,7 +113,7 @@ static int resid_motion(cal_ctx *c, gsl_vector *f)
     return GSL_SUCCESS;
 }
 
-static int resid_moments(cal_ctx *c, gsl_vector *f)
+static int resid_moments(sim_calibrate_ctx *c, gsl_vector *f)
 {
     const size_t nm = c->work.nmuscle;
     for (size_t i = 0; i < c->nframe; i++)
@@ -136,42 +136,42 @@ static int resid_moments(cal_ctx *c, gsl_vector *f)
 
 static int resid(const gsl_vector *x, void *params, gsl_vector *f)
 {
-    cal_ctx *c = params;
+    sim_calibrate_ctx *c = params;
     for (size_t j = 0; j < c->np; j++)
         if (!isfinite(gsl_vector_get(x, j))) return GSL_EBADFUNC;
     set_params(c, x);
     return c->mode == MODE_MOTION ? resid_motion(c, f) : resid_moments(c, f);
 }
 
-static int check_params(const dyn_model *m, const sim_switch *sw, size_t nsw,
-                        const cal_param *params, size_t np)
+static int check_params(const dyn_model *m, const sim_simulate_switch *sw, size_t nsw,
+                        const sim_calibrate_param *params, size_t np)
 {
-    if (!np || np > CAL_MAX_PARAMS || !params) return CAL_EPARAM;
+    if (!np || np > SIM_CALIBRATE_MAX_PARAMS || !params) return SIM_CALIBRATE_EPARAM;
     for (size_t j = 0; j < np; j++) {
-        const cal_param *p = &params[j];
-        if (p->muscle >= m->nmuscle || p->field < CAL_K1 || p->field > CAL_MU || p->phase < -1 ||
+        const sim_calibrate_param *p = &params[j];
+        if (p->muscle >= m->nmuscle || p->field < SIM_CALIBRATE_K1 || p->field > SIM_CALIBRATE_MU || p->phase < -1 ||
             (p->phase >= 0 && ((size_t)p->phase >= nsw || sw[p->phase].muscle != p->muscle)))
-            return CAL_EPARAM;
+            return SIM_CALIBRATE_EPARAM;
         for (size_t i = 0; i < j; i++)
             if (params[i].muscle == p->muscle && params[i].field == p->field &&
                 params[i].phase == p->phase)
-                return CAL_EPARAM;
+                return SIM_CALIBRATE_EPARAM;
         if (!isfinite(p->lower) || !isfinite(p->upper) || !isfinite(p->initial) ||
             p->lower < 0 || !(p->lower < p->upper) || !(p->initial > p->lower) ||
             !(p->initial < p->upper))
-            return CAL_EBOUNDS;
+            return SIM_CALIBRATE_EBOUNDS;
     }
-    return CAL_OK;
+    return SIM_CALIBRATE_OK;
 }
 
-static int check_opts(const cal_opts *o)
+static int check_opts(const sim_calibrate_opts *o)
 {
     return o->max_iter > 0 && o->xtol > 0 && o->gtol > 0 && o->ftol > 0 && o->fd_step > 0 &&
            isfinite(o->xtol) && isfinite(o->gtol) && isfinite(o->ftol) && isfinite(o->fd_step);
 }
 
 /* sqrt of the weight of residual i (the order of resid_motion / resid_moments). */
-static double residual_weight_sqrt(const cal_ctx *c, size_t i)
+static double residual_weight_sqrt(const sim_calibrate_ctx *c, size_t i)
 {
     if (!c->weights) return 1.0;
     if (c->mode == MODE_MOMENTS) return sqrt(c->weights[i % c->ntarget]);
@@ -184,13 +184,13 @@ static double residual_weight_sqrt(const cal_ctx *c, size_t i)
 }
 
 /* The solver and the report; c is set up, nresid residuals of which nuse count. */
-static int solve(cal_ctx *c, size_t nresid, size_t nuse, const cal_opts *opts, cal_report *rep,
-                 dyn_model *fitted, sim_switch *fitted_switches, double *residuals)
+static int solve(sim_calibrate_ctx *c, size_t nresid, size_t nuse, const sim_calibrate_opts *opts, sim_calibrate_report *rep,
+                 dyn_model *fitted, sim_simulate_switch *fitted_switches, double *residuals)
 {
     const size_t np = c->np;
     rep->nparam = np;
     rep->nresid = nresid;
-    if (nuse <= np) return CAL_EDOF;
+    if (nuse <= np) return SIM_CALIBRATE_EDOF;
     rep->dof = nuse - np;
 
     gsl_multifit_nlinear_parameters fp = gsl_multifit_nlinear_default_parameters();
@@ -216,13 +216,13 @@ static int solve(cal_ctx *c, size_t nresid, size_t nuse, const cal_opts *opts, c
         if (w) gsl_multifit_nlinear_free(w);
         if (x) gsl_vector_free(x);
         if (cov) gsl_matrix_free(cov);
-        return CAL_ENOMEM;
+        return SIM_CALIBRATE_ENOMEM;
     }
     for (size_t j = 0; j < np; j++) gsl_vector_set(x, j, to_u(&c->params[j], c->params[j].initial));
-    int rc = CAL_OK;
+    int rc = SIM_CALIBRATE_OK;
     int gs = gsl_multifit_nlinear_init(x, &fdf, w);
     if (gs) {
-        rc = c->sim_status ? CAL_ESIM : CAL_EINVAL;
+        rc = c->sim_simulate_status ? SIM_CALIBRATE_ESIM : SIM_CALIBRATE_EINVAL;
         goto done;
     }
     double ss;
@@ -234,8 +234,8 @@ static int solve(cal_ctx *c, size_t nresid, size_t nuse, const cal_opts *opts, c
     rep->iterations = gsl_multifit_nlinear_niter(w);
     rep->nfev = fdf.nevalf;
     rep->solver_info = info;
-    if (c->sim_status && gs == GSL_EBADFUNC) {
-        rc = CAL_ESIM;
+    if (c->sim_simulate_status && gs == GSL_EBADFUNC) {
+        rc = SIM_CALIBRATE_ESIM;
         goto done;
     }
     /* The workspace's position, residual and Jacobian belong to the last accepted
@@ -244,7 +244,7 @@ static int solve(cal_ctx *c, size_t nresid, size_t nuse, const cal_opts *opts, c
     const gsl_vector *xf = gsl_multifit_nlinear_position(w);
     gsl_vector *f = gsl_multifit_nlinear_residual(w);
     if (resid(xf, c, f) != GSL_SUCCESS) {
-        rc = CAL_ESIM;
+        rc = SIM_CALIBRATE_ESIM;
         goto done;
     }
     gsl_blas_ddot(f, f, &ss);
@@ -261,7 +261,7 @@ static int solve(cal_ctx *c, size_t nresid, size_t nuse, const cal_opts *opts, c
     const gsl_matrix *J = gsl_multifit_nlinear_jac(w);
     const int cs = gsl_multifit_nlinear_covar(J, 0.0, cov);
     for (size_t j = 0; j < np; j++) {
-        const cal_param *p = &c->params[j];
+        const sim_calibrate_param *p = &c->params[j];
         const double u = gsl_vector_get(xf, j);
         rep->value[j] = to_p(p, u);
         const double span = p->upper - p->lower;
@@ -275,7 +275,7 @@ static int solve(cal_ctx *c, size_t nresid, size_t nuse, const cal_opts *opts, c
         rep->se[j] = sqrt(rep->covar[j * np + j]);
     }
     if (gs != GSL_SUCCESS) {
-        rc = CAL_ENOCONV;
+        rc = SIM_CALIBRATE_ENOCONV;
         goto done;
     }
     rep->converged = 1;
@@ -288,32 +288,32 @@ done:
     return rc;
 }
 
-static void report_init(cal_report *rep, const cal_opts *opts)
+static void report_init(sim_calibrate_report *rep, const sim_calibrate_opts *opts)
 {
     memset(rep, 0, sizeof *rep);
-    for (size_t j = 0; j < CAL_MAX_PARAMS; j++) rep->value[j] = rep->se[j] = NAN;
+    for (size_t j = 0; j < SIM_CALIBRATE_MAX_PARAMS; j++) rep->value[j] = rep->se[j] = NAN;
     rep->cost = rep->initial_cost = rep->rms = rep->sigma = NAN;
     if (opts) rep->opts = *opts;
 }
 
-int cal_fit_motion(const dyn_model *m, const sim_config *cfg, const double *t, size_t nframe,
-                   const double *q_meas, const cal_param *params, size_t nparam,
-                   const double *weights, const cal_opts *opts, cal_report *rep,
-                   dyn_model *fitted, sim_switch *fitted_switches, double *residuals)
+int sim_calibrate_fit_motion(const dyn_model *m, const sim_simulate_config *cfg, const double *t, size_t nframe,
+                   const double *q_meas, const sim_calibrate_param *params, size_t nparam,
+                   const double *weights, const sim_calibrate_opts *opts, sim_calibrate_report *rep,
+                   dyn_model *fitted, sim_simulate_switch *fitted_switches, double *residuals)
 {
-    if (!m || !cfg || !cfg->free_mask || !t || !q_meas || !opts || !rep) return CAL_EINVAL;
+    if (!m || !cfg || !cfg->free_mask || !t || !q_meas || !opts || !rep) return SIM_CALIBRATE_EINVAL;
     report_init(rep, opts);
-    if (!check_opts(opts)) return CAL_EINVAL;
-    if (dyn_model_check(m) != DYN_MODEL_OK) return CAL_EINVAL;
-    if (cfg->nswitch > SIM_MAX_SWITCHES || (cfg->nswitch && !cfg->switches)) return CAL_EPARAM;
+    if (!check_opts(opts)) return SIM_CALIBRATE_EINVAL;
+    if (dyn_model_check(m) != DYN_MODEL_OK) return SIM_CALIBRATE_EINVAL;
+    if (cfg->nswitch > SIM_SIMULATE_MAX_SWITCHES || (cfg->nswitch && !cfg->switches)) return SIM_CALIBRATE_EPARAM;
     int rc = check_params(m, cfg->switches, cfg->nswitch, params, nparam);
     if (rc) return rc;
     if (weights)
         for (size_t k = 0; k < m->ncoord; k++)
             if (cfg->free_mask[k] && (!isfinite(weights[k]) || !(weights[k] > 0)))
-                return CAL_EINVAL;
-    cal_ctx *c = calloc(1, sizeof *c);
-    if (!c) return CAL_ENOMEM;
+                return SIM_CALIBRATE_EINVAL;
+    sim_calibrate_ctx *c = calloc(1, sizeof *c);
+    if (!c) return SIM_CALIBRATE_ENOMEM;
     c->mode = MODE_MOTION;
     c->weights = weights;
     c->work = *m;
@@ -333,64 +333,64 @@ int cal_fit_motion(const dyn_model *m, const sim_config *cfg, const double *t, s
     c->q_sim = nframe ? malloc(nframe * m->ncoord * sizeof *c->q_sim) : NULL;
     if (!c->q_sim) {
         free(c);
-        return nframe ? CAL_ENOMEM : CAL_EINVAL;
+        return nframe ? SIM_CALIBRATE_ENOMEM : SIM_CALIBRATE_EINVAL;
     }
     gsl_vector *x0 = gsl_vector_alloc(nparam);
     if (!x0) {
         free(c->q_sim);
         free(c);
-        return CAL_ENOMEM;
+        return SIM_CALIBRATE_ENOMEM;
     }
     for (size_t j = 0; j < nparam; j++) gsl_vector_set(x0, j, to_u(&params[j], params[j].initial));
     set_params(c, x0);
     gsl_vector_free(x0);
-    sim_report srep;
-    rc = sim_run(&c->work, &c->cfg, t, nframe, q_meas, c->q_sim, NULL, &srep);
+    sim_simulate_report srep;
+    rc = sim_simulate_run(&c->work, &c->cfg, t, nframe, q_meas, c->q_sim, NULL, &srep);
     if (rc) {
-        rep->sim_status = rc;
-        rc = CAL_ESIM;
+        rep->sim_simulate_status = rc;
+        rc = SIM_CALIBRATE_ESIM;
     } else {
         const size_t nres = (nframe - 1) * nfree;
         rc = solve(c, nres, nres, opts, rep, fitted, fitted_switches, residuals);
-        rep->sim_status = c->sim_status;
+        rep->sim_simulate_status = c->sim_simulate_status;
     }
     free(c->q_sim);
     free(c);
     return rc;
 }
 
-int cal_fit_moments(const dyn_model *m, const double *q, const double *qdot, size_t nframe,
-                    const cal_target *targets, size_t ntarget, const double *target_values,
-                    const sim_switch *switches, size_t nswitch, const cal_param *params,
-                    size_t nparam, const double *weights, const cal_opts *opts,
-                    cal_report *rep, dyn_model *fitted, sim_switch *fitted_switches,
+int sim_calibrate_fit_moments(const dyn_model *m, const double *q, const double *qdot, size_t nframe,
+                    const sim_calibrate_target *targets, size_t ntarget, const double *target_values,
+                    const sim_simulate_switch *switches, size_t nswitch, const sim_calibrate_param *params,
+                    size_t nparam, const double *weights, const sim_calibrate_opts *opts,
+                    sim_calibrate_report *rep, dyn_model *fitted, sim_simulate_switch *fitted_switches,
                     double *residuals)
 {
     if (!m || !q || !qdot || !targets || !target_values || !opts || !rep || !nframe || !ntarget)
-        return CAL_EINVAL;
+        return SIM_CALIBRATE_EINVAL;
     report_init(rep, opts);
-    if (!check_opts(opts)) return CAL_EINVAL;
-    if (dyn_model_check(m) != DYN_MODEL_OK) return CAL_EINVAL;
-    if (nswitch > SIM_MAX_SWITCHES || (nswitch && !switches)) return CAL_EPARAM;
+    if (!check_opts(opts)) return SIM_CALIBRATE_EINVAL;
+    if (dyn_model_check(m) != DYN_MODEL_OK) return SIM_CALIBRATE_EINVAL;
+    if (nswitch > SIM_SIMULATE_MAX_SWITCHES || (nswitch && !switches)) return SIM_CALIBRATE_EPARAM;
     for (size_t s = 0; s < nswitch; s++)
         if (switches[s].muscle >= m->nmuscle || switches[s].coord >= m->ncoord ||
             !isfinite(switches[s].threshold) || dyn_muscle_check(&switches[s].law))
-            return CAL_EPARAM;
+            return SIM_CALIBRATE_EPARAM;
     for (size_t j = 0; j < ntarget; j++)
-        if (targets[j].muscle >= m->nmuscle || targets[j].coord >= m->ncoord) return CAL_ETARGET;
+        if (targets[j].muscle >= m->nmuscle || targets[j].coord >= m->ncoord) return SIM_CALIBRATE_ETARGET;
     int rc = check_params(m, switches, nswitch, params, nparam);
     if (rc) return rc;
     const size_t n = m->ncoord, nm = m->nmuscle;
     for (size_t i = 0; i < nframe * n; i++)
-        if (!isfinite(q[i]) || !isfinite(qdot[i])) return CAL_EINVAL;
+        if (!isfinite(q[i]) || !isfinite(qdot[i])) return SIM_CALIBRATE_EINVAL;
     for (size_t i = 0; i < nframe * ntarget; i++)
-        if (isinf(target_values[i])) return CAL_EINVAL;
+        if (isinf(target_values[i])) return SIM_CALIBRATE_EINVAL;
     if (weights)
         for (size_t j = 0; j < ntarget; j++)
-            if (!isfinite(weights[j]) || !(weights[j] > 0)) return CAL_EINVAL;
+            if (!isfinite(weights[j]) || !(weights[j] > 0)) return SIM_CALIBRATE_EINVAL;
 
-    cal_ctx *c = calloc(1, sizeof *c);
-    if (!c) return CAL_ENOMEM;
+    sim_calibrate_ctx *c = calloc(1, sizeof *c);
+    if (!c) return SIM_CALIBRATE_ENOMEM;
     c->mode = MODE_MOMENTS;
     c->weights = weights;
     c->work = *m;
@@ -407,17 +407,17 @@ int cal_fit_moments(const dyn_model *m, const double *q, const double *qdot, siz
     c->arm = malloc(nframe * ntarget * sizeof *c->arm);
     c->law_of = malloc(nframe * (nm ? nm : 1) * sizeof *c->law_of);
     if (!c->len || !c->vel || !c->arm || !c->law_of) {
-        rc = CAL_ENOMEM;
+        rc = SIM_CALIBRATE_ENOMEM;
         goto out;
     }
     /* Geometry does not depend on the constants: one inverse-dynamics pass. */
-    size_t since[SIM_MAX_SWITCHES];
+    size_t since[SIM_SIMULATE_MAX_SWITCHES];
     for (size_t s = 0; s < nswitch; s++) since[s] = SIZE_MAX;
-    double zero[DYN_MAX_COORDS] = {0};
+    double zero[DYN_MODEL_MAX_COORDS] = {0};
     for (size_t i = 0; i < nframe; i++) {
         dyn_lagrange_result r;
         if (dyn_lagrange_inverse(m, q + i * n, qdot + i * n, zero, &r)) {
-            rc = CAL_EINVAL;
+            rc = SIM_CALIBRATE_EINVAL;
             goto out;
         }
         for (size_t mu = 0; mu < nm; mu++) {

@@ -6,17 +6,17 @@
 #include <string.h>
 #include <sys/mman.h>
 
-#define BIGMEM_PAGE ((size_t)2 << 20)
+#define STATS_BIGMEM_PAGE ((size_t)2 << 20)
 
-void *bigmem_alloc(size_t bytes)
+void *stats_bigmem_alloc(size_t bytes)
 {
-    if (bytes < BIGMEM_MIN_BYTES)
+    if (bytes < STATS_BIGMEM_MIN_BYTES)
         return malloc(bytes ? bytes : 1);
-    if (bytes > SIZE_MAX - BIGMEM_PAGE)
+    if (bytes > SIZE_MAX - STATS_BIGMEM_PAGE)
         return NULL;
-    size_t whole = (bytes + BIGMEM_PAGE - 1) / BIGMEM_PAGE * BIGMEM_PAGE;
+    size_t whole = (bytes + STATS_BIGMEM_PAGE - 1) / STATS_BIGMEM_PAGE * STATS_BIGMEM_PAGE;
     void *p = NULL;
-    if (posix_memalign(&p, BIGMEM_PAGE, whole) != 0)
+    if (posix_memalign(&p, STATS_BIGMEM_PAGE, whole) != 0)
         return NULL;
 #ifdef MADV_HUGEPAGE
     (void)madvise(p, whole, MADV_HUGEPAGE); /* advice only: a refusal changes nothing */
@@ -24,24 +24,24 @@ void *bigmem_alloc(size_t bytes)
     return p;
 }
 
-void *bigmem_calloc(size_t n, size_t size)
+void *stats_bigmem_calloc(size_t n, size_t size)
 {
     if (size && n > SIZE_MAX / size)
         return NULL;
     size_t bytes = n * size;
-    if (bytes < BIGMEM_MIN_BYTES)
+    if (bytes < STATS_BIGMEM_MIN_BYTES)
         return calloc(n ? n : 1, size ? size : 1);
-    void *p = bigmem_alloc(bytes);
+    void *p = stats_bigmem_alloc(bytes);
     if (p)
         memset(p, 0, bytes);
     return p;
 }
 
-void *bigmem_realloc(void *p, size_t old_bytes, size_t bytes)
+void *stats_bigmem_realloc(void *p, size_t old_bytes, size_t bytes)
 {
-    if (bytes < BIGMEM_MIN_BYTES)
+    if (bytes < STATS_BIGMEM_MIN_BYTES)
         return realloc(p, bytes ? bytes : 1);
-    void *q = bigmem_alloc(bytes);
+    void *q = stats_bigmem_alloc(bytes);
     if (!q)
         return NULL;
     if (p)

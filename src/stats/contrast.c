@@ -16,37 +16,37 @@
 #include "stats/ptukey.h"
 
 /* Secant steps of the Tukey quantile from a nearby df before falling back to the search. */
-#define CONTRAST_TUKEY_SECANT_STEPS 8
+#define STATS_CONTRAST_TUKEY_SECANT_STEPS 8
 /* A first step from a nearby df's quantile, with that df's slope dq/dp, of at most this
  * (relative) is taken as the quantile: its error is the step times the slope's relative error
- * (about 1e-6, the slope being a secant over ptukey_cdf values good to 1e-12) plus the step
+ * (about 1e-6, the slope being a secant over stats_ptukey_cdf values good to 1e-12) plus the step
  * squared, below 1e-13 relative, far inside the 1e-11 to which the secant converges. */
-#define CONTRAST_TUKEY_ACCEPT_STEP 1e-7
+#define STATS_CONTRAST_TUKEY_ACCEPT_STEP 1e-7
 
-struct contrast_set {
+struct stats_contrast_set {
     size_t nlevels, npairs;
-    contrast_adjust adjust;
-    contrast_row *emm, *pair, *tukey, *adj;
+    stats_contrast_adjust adjust;
+    stats_contrast_row *emm, *pair, *tukey, *adj;
     char **labels; /* nlevels + npairs strings */
 };
 
-static const char *const contrast_messages[CONTRAST_STATUS_COUNT] = {
-    [CONTRAST_OK] = "ok",
-    [CONTRAST_E_ARG] = "invalid argument (NULL, fewer than two levels, bad confidence level, non-finite)",
-    [CONTRAST_E_NOMEM] = "out of memory",
-    [CONTRAST_E_DF] = "the degrees-of-freedom callback failed or returned a non-positive df",
-    [CONTRAST_E_SINGULAR] = "an estimate has zero or negative variance",
-    [CONTRAST_E_TUKEY] = "studentized range distribution failed",
+static const char *const contrast_messages[STATS_CONTRAST_STATUS_COUNT] = {
+    [STATS_CONTRAST_OK] = "ok",
+    [STATS_CONTRAST_E_ARG] = "invalid argument (NULL, fewer than two levels, bad confidence level, non-finite)",
+    [STATS_CONTRAST_E_NOMEM] = "out of memory",
+    [STATS_CONTRAST_E_DF] = "the degrees-of-freedom callback failed or returned a non-positive df",
+    [STATS_CONTRAST_E_SINGULAR] = "an estimate has zero or negative variance",
+    [STATS_CONTRAST_E_TUKEY] = "studentized range distribution failed",
 };
 
-const char *contrast_strerror(int status)
+const char *stats_contrast_strerror(int status)
 {
-    if (status < 0 || status >= CONTRAST_STATUS_COUNT || !contrast_messages[status])
+    if (status < 0 || status >= STATS_CONTRAST_STATUS_COUNT || !contrast_messages[status])
         return "unknown status";
     return contrast_messages[status];
 }
 
-void contrast_set_free(contrast_set *s)
+void stats_contrast_set_free(stats_contrast_set *s)
 {
     if (!s)
         return;
@@ -61,43 +61,43 @@ void contrast_set_free(contrast_set *s)
     free(s);
 }
 
-size_t contrast_nlevels(const contrast_set *s) { return s ? s->nlevels : 0; }
-size_t contrast_npairs(const contrast_set *s) { return s ? s->npairs : 0; }
+size_t stats_contrast_nlevels(const stats_contrast_set *s) { return s ? s->nlevels : 0; }
+size_t stats_contrast_npairs(const stats_contrast_set *s) { return s ? s->npairs : 0; }
 
-const contrast_row *contrast_emmean(const contrast_set *s, size_t i)
+const stats_contrast_row *stats_contrast_emmean(const stats_contrast_set *s, size_t i)
 {
     return s && i < s->nlevels ? &s->emm[i] : NULL;
 }
 
-const contrast_row *contrast_pair(const contrast_set *s, size_t k)
+const stats_contrast_row *stats_contrast_pair(const stats_contrast_set *s, size_t k)
 {
     return s && k < s->npairs ? &s->pair[k] : NULL;
 }
 
-const contrast_row *contrast_pair_tukey(const contrast_set *s, size_t k)
+const stats_contrast_row *stats_contrast_pair_tukey(const stats_contrast_set *s, size_t k)
 {
     return s && k < s->npairs ? &s->tukey[k] : NULL;
 }
 
-const contrast_row *contrast_pair_adjusted(const contrast_set *s, size_t k)
+const stats_contrast_row *stats_contrast_pair_adjusted(const stats_contrast_set *s, size_t k)
 {
     if (!s || k >= s->npairs)
         return NULL;
-    return s->adjust == CONTRAST_ADJUST_TUKEY ? &s->tukey[k] : s->adjust == CONTRAST_ADJUST_NONE ? &s->pair[k] : &s->adj[k];
+    return s->adjust == STATS_CONTRAST_ADJUST_TUKEY ? &s->tukey[k] : s->adjust == STATS_CONTRAST_ADJUST_NONE ? &s->pair[k] : &s->adj[k];
 }
 
-static const char *const adjust_names[CONTRAST_ADJUST_COUNT] = {"tukey", "bonferroni", "holm", "sidak", "none"};
+static const char *const adjust_names[STATS_CONTRAST_ADJUST_COUNT] = {"tukey", "bonferroni", "holm", "sidak", "none"};
 
-const char *contrast_adjust_name(contrast_adjust a)
+const char *stats_contrast_adjust_name(stats_contrast_adjust a)
 {
-    return (unsigned)a < CONTRAST_ADJUST_COUNT ? adjust_names[a] : NULL;
+    return (unsigned)a < STATS_CONTRAST_ADJUST_COUNT ? adjust_names[a] : NULL;
 }
 
-int contrast_adjust_parse(const char *s, contrast_adjust *a)
+int stats_contrast_adjust_parse(const char *s, stats_contrast_adjust *a)
 {
-    for (int i = 0; s && i < CONTRAST_ADJUST_COUNT; i++)
+    for (int i = 0; s && i < STATS_CONTRAST_ADJUST_COUNT; i++)
         if (strcmp(s, adjust_names[i]) == 0) {
-            *a = (contrast_adjust)i;
+            *a = (stats_contrast_adjust)i;
             return 0;
         }
     return -1;
@@ -111,17 +111,17 @@ static double tukey_quantile(double level, double nmeans, double df, double q0, 
     double q = NAN;
     if (isfinite(q0) && q0 > 0) {
         double a = q0, fa, fb;
-        int ok = ptukey_cdf(a, nmeans, df, &fa) == PTUKEY_OK;
+        int ok = stats_ptukey_cdf(a, nmeans, df, &fa) == STATS_PTUKEY_OK;
         fa -= level;
         double b = isfinite(*dqdp) ? a - fa * *dqdp : a * (1 + 1e-4);
-        if (ok && isfinite(*dqdp) && fabs(b - a) <= CONTRAST_TUKEY_ACCEPT_STEP * b)
+        if (ok && isfinite(*dqdp) && fabs(b - a) <= STATS_CONTRAST_TUKEY_ACCEPT_STEP * b)
             return b;
         if (b == a)
             b = a * (1 + 1e-9);
-        ok = ok && b > 0 && ptukey_cdf(b, nmeans, df, &fb) == PTUKEY_OK;
+        ok = ok && b > 0 && stats_ptukey_cdf(b, nmeans, df, &fb) == STATS_PTUKEY_OK;
         fb -= level;
-        for (int it = 0; ok && it < CONTRAST_TUKEY_SECANT_STEPS && fb != fa; it++) {
-            /* ptukey_cdf is good to about 1e-12, so q is good to about 1e-11: stop there. */
+        for (int it = 0; ok && it < STATS_CONTRAST_TUKEY_SECANT_STEPS && fb != fa; it++) {
+            /* stats_ptukey_cdf is good to about 1e-12, so q is good to about 1e-11: stop there. */
             if (fabs(b - a) <= 1e-10 * b || fabs(fb) <= 1e-13) {
                 *dqdp = (b - a) / (fb - fa);
                 return b;
@@ -131,11 +131,11 @@ static double tukey_quantile(double level, double nmeans, double df, double q0, 
             a = b;
             fa = fb;
             b = c;
-            ok = b > 0 && ptukey_cdf(b, nmeans, df, &fb) == PTUKEY_OK;
+            ok = b > 0 && stats_ptukey_cdf(b, nmeans, df, &fb) == STATS_PTUKEY_OK;
             fb -= level;
         }
     }
-    return ptukey_quantile(level, nmeans, df, &q) == PTUKEY_OK ? q : NAN;
+    return stats_ptukey_quantile(level, nmeans, df, &q) == STATS_PTUKEY_OK ? q : NAN;
 }
 
 typedef struct pval_ix {
@@ -150,28 +150,28 @@ static int by_p(const void *x, const void *y)
 }
 
 /* Bonferroni, Holm or Sidak rows from the unadjusted ones (R's p.adjust, emmeans' limits). */
-static int adjust_rows(contrast_set *s, double level)
+static int adjust_rows(stats_contrast_set *s, double level)
 {
     size_t m = s->npairs;
     double dm = (double)m;
     for (size_t k = 0; k < m; k++) {
-        contrast_row *a = &s->adj[k];
+        stats_contrast_row *a = &s->adj[k];
         *a = s->pair[k];
         double crit;
-        if (s->adjust == CONTRAST_ADJUST_SIDAK) {
+        if (s->adjust == STATS_CONTRAST_ADJUST_SIDAK) {
             a->p = -expm1(dm * log1p(-a->p));
-            crit = ddf_qt(0.5 + 0.5 * pow(level, 1.0 / dm), a->df);
+            crit = stats_ddf_qt(0.5 + 0.5 * pow(level, 1.0 / dm), a->df);
         } else {
             a->p = fmin(1.0, a->p * dm);
-            crit = ddf_qt(1.0 - 0.5 * (1.0 - level) / dm, a->df);
+            crit = stats_ddf_qt(1.0 - 0.5 * (1.0 - level) / dm, a->df);
         }
         a->lower = a->estimate - crit * a->se;
         a->upper = a->estimate + crit * a->se;
     }
-    if (s->adjust == CONTRAST_ADJUST_HOLM) {
+    if (s->adjust == STATS_CONTRAST_ADJUST_HOLM) {
         pval_ix *o = malloc((m ? m : 1) * sizeof *o);
         if (!o)
-            return CONTRAST_E_NOMEM;
+            return STATS_CONTRAST_E_NOMEM;
         for (size_t k = 0; k < m; k++)
             o[k] = (pval_ix){s->pair[k].p, k};
         qsort(o, m, sizeof *o, by_p);
@@ -183,16 +183,16 @@ static int adjust_rows(contrast_set *s, double level)
         }
         free(o);
     }
-    return CONTRAST_OK;
+    return STATS_CONTRAST_OK;
 }
 
-int contrast_fixed_df(void *ctx, const double *l, double *df)
+int stats_contrast_fixed_df(void *ctx, const double *l, double *df)
 {
     (void)l;
     if (!ctx || !df)
-        return CONTRAST_E_ARG;
+        return STATS_CONTRAST_E_ARG;
     *df = *(const double *)ctx;
-    return CONTRAST_OK;
+    return STATS_CONTRAST_OK;
 }
 
 static char *dupstr(const char *s)
@@ -205,7 +205,7 @@ static char *dupstr(const char *s)
 }
 
 /* estimate, SE, df, t-based CI, t and p of l'beta. */
-static int estimate(const contrast_input *in, const double *l, contrast_row *r)
+static int estimate(const stats_contrast_input *in, const double *l, stats_contrast_row *r)
 {
     const size_t p = in->p;
     double est = 0.0, var = 0.0;
@@ -217,19 +217,19 @@ static int estimate(const contrast_input *in, const double *l, contrast_row *r)
         var += l[i] * s;
     }
     if (!(var > 0.0) || !isfinite(var))
-        return CONTRAST_E_SINGULAR;
+        return STATS_CONTRAST_E_SINGULAR;
     double df;
     if (in->df(in->df_ctx, l, &df) || !(df > 0.0))
-        return CONTRAST_E_DF;
+        return STATS_CONTRAST_E_DF;
     r->estimate = est;
     r->se = sqrt(var);
     r->df = df;
     r->t = est / r->se;
-    r->p = ddf_pvalue_t(r->t, df);
-    double crit = ddf_qt(0.5 + 0.5 * in->conf_level, df);
+    r->p = stats_ddf_pvalue_t(r->t, df);
+    double crit = stats_ddf_qt(0.5 + 0.5 * in->conf_level, df);
     r->lower = est - crit * r->se;
     r->upper = est + crit * r->se;
-    return CONTRAST_OK;
+    return STATS_CONTRAST_OK;
 }
 
 static int all_finite(size_t n, const double *a)
@@ -240,23 +240,23 @@ static int all_finite(size_t n, const double *a)
     return 1;
 }
 
-int contrast_compute(const contrast_input *in, contrast_set **out)
+int stats_contrast_compute(const stats_contrast_input *in, stats_contrast_set **out)
 {
     if (!out)
-        return CONTRAST_E_ARG;
+        return STATS_CONTRAST_E_ARG;
     *out = NULL;
     if (!in || in->nlevels < 2 || in->p == 0 || !in->grid || !in->levels || !in->beta || !in->vcov || !in->df ||
-        !(in->conf_level > 0.0 && in->conf_level < 1.0) || (unsigned)in->adjust >= CONTRAST_ADJUST_COUNT)
-        return CONTRAST_E_ARG;
+        !(in->conf_level > 0.0 && in->conf_level < 1.0) || (unsigned)in->adjust >= STATS_CONTRAST_ADJUST_COUNT)
+        return STATS_CONTRAST_E_ARG;
     const size_t nl = in->nlevels, p = in->p, np = nl * (nl - 1) / 2;
     if (!all_finite(nl * p, in->grid) || !all_finite(p, in->beta) || !all_finite(p * p, in->vcov))
-        return CONTRAST_E_ARG;
+        return STATS_CONTRAST_E_ARG;
     for (size_t i = 0; i < nl; i++)
         if (!in->levels[i])
-            return CONTRAST_E_ARG;
-    contrast_set *s = calloc(1, sizeof *s);
+            return STATS_CONTRAST_E_ARG;
+    stats_contrast_set *s = calloc(1, sizeof *s);
     double *d = malloc(p * sizeof *d), *qcache = malloc((np ? np : 1) * sizeof *qcache), dqdp = NAN;
-    int rc = CONTRAST_E_NOMEM;
+    int rc = STATS_CONTRAST_E_NOMEM;
     if (!s || !d || !qcache)
         goto done;
     s->nlevels = nl;
@@ -271,7 +271,7 @@ int contrast_compute(const contrast_input *in, contrast_set **out)
         goto done;
     for (size_t i = 0; i < nl; i++) {
         if (!(s->labels[i] = dupstr(in->levels[i]))) {
-            rc = CONTRAST_E_NOMEM;
+            rc = STATS_CONTRAST_E_NOMEM;
             goto done;
         }
         if ((rc = estimate(in, in->grid + i * p, &s->emm[i])))
@@ -283,7 +283,7 @@ int contrast_compute(const contrast_input *in, contrast_set **out)
         for (size_t j = i + 1; j < nl; j++, k++) {
             size_t len = strlen(in->levels[i]) + strlen(in->levels[j]) + 4;
             char *lab = malloc(len);
-            rc = CONTRAST_E_NOMEM;
+            rc = STATS_CONTRAST_E_NOMEM;
             if (!lab)
                 goto done;
             snprintf(lab, len, "%s - %s", in->levels[i], in->levels[j]);
@@ -294,15 +294,15 @@ int contrast_compute(const contrast_input *in, contrast_set **out)
                 goto done;
             s->pair[k].label = lab;
             /* Tukey: the same estimate, p and CI from the studentized range of nl means. */
-            contrast_row *t = &s->tukey[k];
+            stats_contrast_row *t = &s->tukey[k];
             *t = s->pair[k];
-            rc = CONTRAST_E_TUKEY;
-            if (ptukey_upper(fabs(t->t) * M_SQRT2, (double)nl, t->df, &t->p))
+            rc = STATS_CONTRAST_E_TUKEY;
+            if (stats_ptukey_upper(fabs(t->t) * M_SQRT2, (double)nl, t->df, &t->p))
                 goto done;
             /* The quantile starts from the one of the nearest df already found (the first
              * from infinite df, which needs only the inner integral). */
             double start = NAN, best = INFINITY;
-            if (k == 0 && ptukey_quantile(in->conf_level, (double)nl, INFINITY, &start) != PTUKEY_OK)
+            if (k == 0 && stats_ptukey_quantile(in->conf_level, (double)nl, INFINITY, &start) != STATS_PTUKEY_OK)
                 start = NAN;
             for (size_t h = 0; h < k; h++)
                 if (fabs(s->tukey[h].df - t->df) < best) {
@@ -316,16 +316,16 @@ int contrast_compute(const contrast_input *in, contrast_set **out)
             t->lower = t->estimate - q / M_SQRT2 * t->se;
             t->upper = t->estimate + q / M_SQRT2 * t->se;
         }
-    if (in->adjust != CONTRAST_ADJUST_TUKEY && in->adjust != CONTRAST_ADJUST_NONE && (rc = adjust_rows(s, in->conf_level)))
+    if (in->adjust != STATS_CONTRAST_ADJUST_TUKEY && in->adjust != STATS_CONTRAST_ADJUST_NONE && (rc = adjust_rows(s, in->conf_level)))
         goto done;
-    rc = CONTRAST_OK;
+    rc = STATS_CONTRAST_OK;
 done:
     free(d);
     free(qcache);
     if (rc) {
-        contrast_set_free(s);
+        stats_contrast_set_free(s);
         return rc;
     }
     *out = s;
-    return CONTRAST_OK;
+    return STATS_CONTRAST_OK;
 }

@@ -16,7 +16,7 @@
 #include "stats/formula.h"
 #include "stats/rft1d.h"
 
-static const char *const messages[CURVE_STATUS_COUNT] = {
+static const char *const messages[STATS_CURVE_STATUS_COUNT] = {
     "ok",
     "out of memory",
     "invalid argument",
@@ -27,13 +27,13 @@ static const char *const messages[CURVE_STATUS_COUNT] = {
     "smoothness undefined",
 };
 
-const char *curve_strerror(int status)
+const char *stats_curve_strerror(int status)
 {
-    return status >= 0 && status < CURVE_STATUS_COUNT ? messages[status] : "unknown status";
+    return status >= 0 && status < STATS_CURVE_STATUS_COUNT ? messages[status] : "unknown status";
 }
 
-static int fail(curve_error *err, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-static int fail(curve_error *err, int code, const char *fmt, ...)
+static int fail(stats_curve_error *err, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static int fail(stats_curve_error *err, int code, const char *fmt, ...)
 {
     if (err) {
         va_list ap;
@@ -75,13 +75,13 @@ static void shuffle(size_t *a, size_t n, uint64_t *s)
 /* ---- the work of one run -------------------------------------------------------------- */
 
 typedef struct work {
-    const curve_input *in;
+    const stats_curve_input *in;
     formula *f;
     size_t fcol, bcol;            /* frame columns of the factor and the blocks */
     char label[300];              /* the factor's design label ("pitch_type", "factor(x)") */
     size_t *start, *rows;         /* rows of point q: rows[start[q] .. start[q+1]-1] */
     size_t maxrows;
-    design_column *cols;          /* the point's frame: columns over the point's rows */
+    stats_design_column *cols;          /* the point's frame: columns over the point's rows */
     double **num;                 /* per column: the point's numeric values (or NULL) */
     const char ***text;           /* per column: the point's text values (or NULL) */
     size_t *rep;                  /* ncurves: one row of each curve */
@@ -93,7 +93,7 @@ typedef struct work {
 /* The buffers a point's frame is assembled in (one set per thread). */
 static int alloc_buffers(work *w)
 {
-    const design_frame *fr = w->in->frame;
+    const stats_design_frame *fr = w->in->frame;
     w->num = calloc(fr->ncol, sizeof *w->num);
     w->text = calloc(fr->ncol, sizeof *w->text);
     w->cols = calloc(fr->ncol, sizeof *w->cols);
@@ -101,11 +101,11 @@ static int alloc_buffers(work *w)
         return -1;
     for (size_t c = 0; c < fr->ncol; c++) {
         w->cols[c] = fr->cols[c];
-        if (fr->cols[c].type == DESIGN_TEXT)
+        if (fr->cols[c].type == STATS_DESIGN_TEXT)
             w->text[c] = malloc((w->maxrows ? w->maxrows : 1) * sizeof **w->text);
         else
             w->num[c] = malloc((w->maxrows ? w->maxrows : 1) * sizeof **w->num);
-        if (fr->cols[c].type == DESIGN_TEXT ? !w->text[c] : !w->num[c])
+        if (fr->cols[c].type == STATS_DESIGN_TEXT ? !w->text[c] : !w->num[c])
             return -1;
     }
     return 0;
@@ -127,7 +127,7 @@ static void free_buffers(work *w)
 
 static void work_free(work *w)
 {
-    formula_free(w->f);
+    stats_formula_free(w->f);
     free(w->start);
     free(w->rows);
     free_buffers(w);
@@ -137,7 +137,7 @@ static void work_free(work *w)
     free(w->side);
 }
 
-static int find_col(const design_frame *fr, const char *name, size_t *c)
+static int find_col(const stats_design_frame *fr, const char *name, size_t *c)
 {
     for (size_t k = 0; k < fr->ncol; k++)
         if (strcmp(fr->cols[k].name, name) == 0) {
@@ -148,37 +148,37 @@ static int find_col(const design_frame *fr, const char *name, size_t *c)
 }
 
 /* The factor's value of row i as the design labels it. */
-static const char *value_label(const design_column *c, size_t i, char buf[40])
+static const char *value_label(const stats_design_column *c, size_t i, char buf[40])
 {
-    if (c->type == DESIGN_TEXT)
+    if (c->type == STATS_DESIGN_TEXT)
         return c->text[i];
-    formula_format_number(c->num[i], buf, 40);
+    stats_formula_format_number(c->num[i], buf, 40);
     return buf;
 }
 
-static int same_value(const design_column *c, size_t i, size_t j)
+static int same_value(const stats_design_column *c, size_t i, size_t j)
 {
-    return c->type == DESIGN_TEXT ? strcmp(c->text[i], c->text[j]) == 0 : c->num[i] == c->num[j];
+    return c->type == STATS_DESIGN_TEXT ? strcmp(c->text[i], c->text[j]) == 0 : c->num[i] == c->num[j];
 }
 
-static int work_init(work *w, const curve_input *in, curve_error *err)
+static int work_init(work *w, const stats_curve_input *in, stats_curve_error *err)
 {
-    const design_frame *fr = in->frame;
+    const stats_design_frame *fr = in->frame;
     size_t n = fr->n;
     w->in = in;
-    formula_error fe = {0};
-    int s = formula_parse(in->formula, &w->f, &fe);
-    if (s == FORMULA_E_NOMEM)
-        return fail(err, CURVE_E_NOMEM, "out of memory");
+    stats_formula_error fe = {0};
+    int s = stats_formula_parse(in->formula, &w->f, &fe);
+    if (s == STATS_FORMULA_E_NOMEM)
+        return fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     if (s)
-        return fail(err, CURVE_E_FORMULA, "formula \"%s\": %s%s%s", in->formula, formula_strerror(s),
+        return fail(err, STATS_CURVE_E_FORMULA, "formula \"%s\": %s%s%s", in->formula, stats_formula_strerror(s),
                     fe.msg[0] ? ": " : "", fe.msg);
     if (find_col(fr, in->factor, &w->fcol))
-        return fail(err, CURVE_E_FACTOR, "the data have no column %s (the contrast's factor)", in->factor);
+        return fail(err, STATS_CURVE_E_FACTOR, "the data have no column %s (the contrast's factor)", in->factor);
     w->bcol = SIZE_MAX;
     if (in->nperm && in->block && find_col(fr, in->block, &w->bcol))
-        return fail(err, CURVE_E_ARG, "permutation blocks: the data have no column %s", in->block);
-    snprintf(w->label, sizeof w->label, fr->cols[w->fcol].type == DESIGN_TEXT ? "%s" : "factor(%s)", in->factor);
+        return fail(err, STATS_CURVE_E_ARG, "permutation blocks: the data have no column %s", in->block);
+    snprintf(w->label, sizeof w->label, fr->cols[w->fcol].type == STATS_DESIGN_TEXT ? "%s" : "factor(%s)", in->factor);
 
     w->start = calloc(in->npoints + 1, sizeof *w->start);
     w->rows = malloc((n ? n : 1) * sizeof *w->rows);
@@ -187,10 +187,10 @@ static int work_init(work *w, const curve_input *in, curve_error *err)
     w->resid = malloc(in->ncurves * in->npoints * sizeof *w->resid);
     w->side = malloc((n ? n : 1) * sizeof *w->side);
     if (!w->start || !w->rows || !w->rep || !w->source || !w->resid || !w->side)
-        return fail(err, CURVE_E_NOMEM, "out of memory");
+        return fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     for (size_t i = 0; i < n; i++) {
         if (in->point[i] >= in->npoints || in->curve[i] >= in->ncurves)
-            return fail(err, CURVE_E_ARG, "row %zu: point or curve index out of range", i + 1);
+            return fail(err, STATS_CURVE_E_ARG, "row %zu: point or curve index out of range", i + 1);
         w->start[in->point[i] + 1]++;
     }
     for (size_t q = 0; q < in->npoints; q++) {
@@ -200,16 +200,16 @@ static int work_init(work *w, const curve_input *in, curve_error *err)
     }
     size_t *fill = calloc(in->npoints, sizeof *fill);
     if (!fill)
-        return fail(err, CURVE_E_NOMEM, "out of memory");
+        return fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     for (size_t i = 0; i < n; i++)
         w->rows[w->start[in->point[i]] + fill[in->point[i]]++] = i;
     free(fill);
     if (alloc_buffers(w))
-        return fail(err, CURVE_E_NOMEM, "out of memory");
+        return fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     /* One row per curve; every row of a curve must carry its factor level and block. */
     for (size_t k = 0; k < in->ncurves; k++)
         w->rep[k] = SIZE_MAX;
-    const design_column *fc = &fr->cols[w->fcol];
+    const stats_design_column *fc = &fr->cols[w->fcol];
     for (size_t i = 0; i < n; i++) {
         size_t k = in->curve[i];
         if (w->rep[k] == SIZE_MAX) {
@@ -217,13 +217,13 @@ static int work_init(work *w, const curve_input *in, curve_error *err)
             continue;
         }
         if (!same_value(fc, i, w->rep[k]))
-            return fail(err, CURVE_E_LABELS, "curve %zu has more than one level of %s along the cycle", k + 1, in->factor);
+            return fail(err, STATS_CURVE_E_LABELS, "curve %zu has more than one level of %s along the cycle", k + 1, in->factor);
         if (in->nperm && w->bcol != SIZE_MAX && !same_value(&fr->cols[w->bcol], i, w->rep[k]))
-            return fail(err, CURVE_E_LABELS, "curve %zu has more than one value of %s along the cycle", k + 1, in->block);
+            return fail(err, STATS_CURVE_E_LABELS, "curve %zu has more than one value of %s along the cycle", k + 1, in->block);
     }
     for (size_t k = 0; k < in->ncurves; k++) {
         if (w->rep[k] == SIZE_MAX)
-            return fail(err, CURVE_E_ARG, "curve %zu has no rows", k + 1);
+            return fail(err, STATS_CURVE_E_ARG, "curve %zu has no rows", k + 1);
         w->source[k] = k;
     }
     for (size_t i = 0; i < n; i++) {
@@ -233,38 +233,38 @@ static int work_init(work *w, const curve_input *in, curve_error *err)
     }
     for (size_t x = 0; x < in->ncurves * in->npoints; x++)
         w->resid[x] = NAN;
-    return CURVE_OK;
+    return STATS_CURVE_OK;
 }
 
 /* The frame of point q, the factor of each curve taken from curve source[curve]. */
-static void point_frame(work *w, size_t q, design_frame *out)
+static void point_frame(work *w, size_t q, stats_design_frame *out)
 {
-    const design_frame *fr = w->in->frame;
+    const stats_design_frame *fr = w->in->frame;
     size_t a = w->start[q], m = w->start[q + 1] - a;
     for (size_t c = 0; c < fr->ncol; c++) {
-        const design_column *src = &fr->cols[c];
+        const stats_design_column *src = &fr->cols[c];
         for (size_t r = 0; r < m; r++) {
             size_t i = w->rows[a + r];
             if (c == w->fcol)
                 i = w->rep[w->source[w->in->curve[i]]];
-            if (src->type == DESIGN_TEXT)
+            if (src->type == STATS_DESIGN_TEXT)
                 w->text[c][r] = src->text[i];
             else
                 w->num[c][r] = src->num[i];
         }
-        if (src->type == DESIGN_TEXT)
+        if (src->type == STATS_DESIGN_TEXT)
             w->cols[c].text = w->text[c];
         else
             w->cols[c].num = w->num[c];
     }
-    *out = (design_frame){.n = m, .ncol = fr->ncol, .cols = w->cols};
+    *out = (stats_design_frame){.n = m, .ncol = fr->ncol, .cols = w->cols};
 }
 
-static int cb_devfun(void *ctx, const double *varpar, double *dev) { return lmm_devfun_varpar(ctx, varpar, dev); }
-static int cb_vcov(void *ctx, const double *varpar, double *vcov) { return lmm_vcov_varpar(ctx, varpar, vcov); }
+static int cb_devfun(void *ctx, const double *varpar, double *dev) { return stats_lmm_devfun_varpar(ctx, varpar, dev); }
+static int cb_vcov(void *ctx, const double *varpar, double *vcov) { return stats_lmm_vcov_varpar(ctx, varpar, vcov); }
 
 /* The outcome's mean and SD per level at point q (rows of the frame fr, outcome y). */
-static void level_stats(const work *w, size_t q, const double *y, size_t n, curve_point *pt)
+static void level_stats(const work *w, size_t q, const double *y, size_t n, stats_curve_point *pt)
 {
     double sum[2] = {0, 0}, ssq[2] = {0, 0};
     size_t cnt[2] = {0, 0};
@@ -292,53 +292,53 @@ static void level_stats(const work *w, size_t q, const double *y, size_t n, curv
 
 /* The contrast vector level_a - level_b of the factor's reference grid into *lout (p values,
  * the caller frees it). */
-static int contrast_vector(const work *w, const design *d, size_t q, double **lout, curve_error *err)
+static int contrast_vector(const work *w, const design *d, size_t q, double **lout, stats_curve_error *err)
 {
-    const curve_input *in = w->in;
-    size_t p = design_p(d), nl = 0, ia = SIZE_MAX, ib = SIZE_MAX;
+    const stats_curve_input *in = w->in;
+    size_t p = stats_design_p(d), nl = 0, ia = SIZE_MAX, ib = SIZE_MAX;
     *lout = NULL;
-    if (design_ref_grid_size(d, w->label, &nl) != DESIGN_OK)
-        return fail(err, CURVE_E_FACTOR, "%s is not a factor term of the formula", w->label);
+    if (stats_design_ref_grid_size(d, w->label, &nl) != STATS_DESIGN_OK)
+        return fail(err, STATS_CURVE_E_FACTOR, "%s is not a factor term of the formula", w->label);
     for (size_t k = 0; k < nl; k++) {
-        const char *lv = design_factor_level(d, w->label, k);
+        const char *lv = stats_design_factor_level(d, w->label, k);
         if (lv && strcmp(lv, in->level_a) == 0)
             ia = k;
         if (lv && strcmp(lv, in->level_b) == 0)
             ib = k;
     }
     if (ia == SIZE_MAX || ib == SIZE_MAX || ia == ib)
-        return fail(err, CURVE_E_FACTOR, "point %zu (%g %%): %s has no level \"%s\"", q, in->point_pct[q], w->label,
+        return fail(err, STATS_CURVE_E_FACTOR, "point %zu (%g %%): %s has no level \"%s\"", q, in->point_pct[q], w->label,
                     ia == SIZE_MAX ? in->level_a : in->level_b);
     double *L = malloc(nl * p * sizeof *L), *l = malloc((p ? p : 1) * sizeof *l);
-    design_error de = {{0}};
+    stats_design_error de = {{0}};
     if (!L || !l) {
         free(L);
         free(l);
-        return fail(err, CURVE_E_NOMEM, "out of memory");
+        return fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     }
-    if (design_ref_grid(d, w->label, L, &de)) {
+    if (stats_design_ref_grid(d, w->label, L, &de)) {
         free(L);
         free(l);
-        return fail(err, CURVE_E_FACTOR, "reference grid of %s: %s", w->label, de.msg);
+        return fail(err, STATS_CURVE_E_FACTOR, "reference grid of %s: %s", w->label, de.msg);
     }
     for (size_t j = 0; j < p; j++)
         l[j] = L[ia * p + j] - L[ib * p + j];
     free(L);
     *lout = l;
-    return CURVE_OK;
+    return STATS_CURVE_OK;
 }
 
 /* A formula without a random-effects term: ordinary least squares (R's lm), t with the
  * residual df n - p, residuals y - X beta. */
-static int fit_point_lm(work *w, size_t q, int full, const design *d, curve_point *pt, curve_error *err)
+static int fit_point_lm(work *w, size_t q, int full, const design *d, stats_curve_point *pt, stats_curve_error *err)
 {
-    const curve_input *in = w->in;
-    size_t n = design_n(d), p = design_p(d);
+    const stats_curve_input *in = w->in;
+    size_t n = stats_design_n(d), p = stats_design_p(d);
     if (n <= p)
-        return fail(err, CURVE_E_FIT, "point %zu (%g %%): %zu rows for %zu coefficients", q, in->point_pct[q], n, p);
-    const double *X = design_X(d), *y = design_y(d);
+        return fail(err, STATS_CURVE_E_FIT, "point %zu (%g %%): %zu rows for %zu coefficients", q, in->point_pct[q], n, p);
+    const double *X = stats_design_X(d), *y = stats_design_y(d);
     double *l = NULL, *A = calloc(p * p, sizeof *A), *b = calloc(p, sizeof *b);
-    int rc = A && b ? contrast_vector(w, d, q, &l, err) : fail(err, CURVE_E_NOMEM, "out of memory");
+    int rc = A && b ? contrast_vector(w, d, q, &l, err) : fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     if (!rc) {
         for (size_t i = 0; i < n; i++)
             for (size_t j = 0; j < p; j++) {
@@ -358,7 +358,7 @@ static int fit_point_lm(work *w, size_t q, int full, const design *d, curve_poin
         if (!gs)
             gs = gsl_linalg_cholesky_invert(&Am.matrix);
         if (gs)
-            rc = fail(err, CURVE_E_FIT, "point %zu (%g %%): X'X is not positive definite", q, in->point_pct[q]);
+            rc = fail(err, STATS_CURVE_E_FIT, "point %zu (%g %%): X'X is not positive definite", q, in->point_pct[q]);
     }
     if (!rc) {
         double rss = 0;
@@ -396,38 +396,38 @@ static int fit_point_lm(work *w, size_t q, int full, const design *d, curve_poin
 
 /* Fits point q.  full: Satterthwaite df, conditional residuals and level statistics into
  * *pt and w->resid; otherwise only pt->estimate, se and t. */
-static int fit_point(work *w, size_t q, int full, curve_point *pt, curve_error *err)
+static int fit_point(work *w, size_t q, int full, stats_curve_point *pt, stats_curve_error *err)
 {
-    const curve_input *in = w->in;
-    design_frame fr;
+    const stats_curve_input *in = w->in;
+    stats_design_frame fr;
     point_frame(w, q, &fr);
     design *d = NULL;
-    lmm_fit *fit = NULL;
+    stats_lmm_fit *fit = NULL;
     double *l = NULL, *varpar = NULL;
-    ddf_satt *satt = NULL;
-    design_error de = {{0}};
-    lmm_error le = {0};
-    int rc = CURVE_OK, s;
+    stats_ddf_satt *satt = NULL;
+    stats_design_error de = {{0}};
+    stats_lmm_error le = {0};
+    int rc = STATS_CURVE_OK, s;
     if (fr.n == 0)
-        return fail(err, CURVE_E_FIT, "point %zu (%g %%): no rows", q, in->point_pct[q]);
-    if ((s = design_build(w->f, &fr, &d, &de)))
-        return fail(err, s == DESIGN_E_NOMEM ? CURVE_E_NOMEM : CURVE_E_FIT, "point %zu (%g %%): %s", q,
-                    in->point_pct[q], de.msg[0] ? de.msg : design_strerror(s));
+        return fail(err, STATS_CURVE_E_FIT, "point %zu (%g %%): no rows", q, in->point_pct[q]);
+    if ((s = stats_design_build(w->f, &fr, &d, &de)))
+        return fail(err, s == STATS_DESIGN_E_NOMEM ? STATS_CURVE_E_NOMEM : STATS_CURVE_E_FIT, "point %zu (%g %%): %s", q,
+                    in->point_pct[q], de.msg[0] ? de.msg : stats_design_strerror(s));
     if (w->f->nranef == 0) {
         rc = fit_point_lm(w, q, full, d, pt, err);
-        design_free(d);
+        stats_design_free(d);
         return rc;
     }
-    s = lmm_fit_design(d, in->lmm, &fit, &le);
-    if (s && s != LMM_E_NO_CONVERGENCE) {
-        design_free(d);
-        return fail(err, s == LMM_E_NOMEM ? CURVE_E_NOMEM : CURVE_E_FIT, "point %zu (%g %%): %s%s%s", q,
-                    in->point_pct[q], lmm_strerror(s), le.msg[0] ? ": " : "", le.msg);
+    s = stats_lmm_fit_design(d, in->lmm, &fit, &le);
+    if (s && s != STATS_LMM_E_NO_CONVERGENCE) {
+        stats_design_free(d);
+        return fail(err, s == STATS_LMM_E_NOMEM ? STATS_CURVE_E_NOMEM : STATS_CURVE_E_FIT, "point %zu (%g %%): %s%s%s", q,
+                    in->point_pct[q], stats_lmm_strerror(s), le.msg[0] ? ": " : "", le.msg);
     }
-    size_t p = lmm_p(fit);
+    size_t p = stats_lmm_p(fit);
     rc = contrast_vector(w, d, q, &l, err);
     if (!rc) {
-        const double *beta = lmm_beta(fit), *V = lmm_vcov(fit);
+        const double *beta = stats_lmm_beta(fit), *V = stats_lmm_vcov(fit);
         double est = 0, var = 0;
         for (size_t j = 0; j < p; j++) {
             est += l[j] * beta[j];
@@ -439,23 +439,23 @@ static int fit_point(work *w, size_t q, int full, curve_point *pt, curve_error *
         pt->t = est / pt->se;
         pt->n = fr.n;
         pt->pct = in->point_pct[q];
-        pt->converged = lmm_convergence_info(fit)->converged != 0;
-        pt->singular = lmm_singular(fit) != 0;
+        pt->converged = stats_lmm_convergence_info(fit)->converged != 0;
+        pt->singular = stats_lmm_singular(fit) != 0;
     }
     if (!rc && full) {
-        size_t nvp = lmm_nvarpar(fit);
+        size_t nvp = stats_lmm_nvarpar(fit);
         if (!(varpar = malloc(nvp * sizeof *varpar)))
-            rc = fail(err, CURVE_E_NOMEM, "out of memory");
-        else if (lmm_varpar(fit, varpar) != LMM_OK)
-            rc = fail(err, CURVE_E_FIT, "point %zu: the fit has no variance parameters", q);
+            rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
+        else if (stats_lmm_varpar(fit, varpar) != STATS_LMM_OK)
+            rc = fail(err, STATS_CURVE_E_FIT, "point %zu: the fit has no variance parameters", q);
         if (!rc) {
-            ddf_model m = {.n = lmm_n(fit), .p = p, .x = lmm_X(fit), .beta = lmm_beta(fit), .vcov = lmm_vcov(fit),
-                           .reml = lmm_reml(fit), .sigma2 = lmm_sigma2(fit), .nvarpar = nvp, .varpar = varpar,
+            stats_ddf_model m = {.n = stats_lmm_n(fit), .p = p, .x = stats_lmm_X(fit), .beta = stats_lmm_beta(fit), .vcov = stats_lmm_vcov(fit),
+                           .reml = stats_lmm_reml(fit), .sigma2 = stats_lmm_sigma2(fit), .nvarpar = nvp, .varpar = varpar,
                            .devfun_vp = cb_devfun, .vcov_vp = cb_vcov, .ctx = (void *)fit};
-            ddf_ttest t;
-            if ((s = ddf_satt_alloc(&m, &satt)) || (s = ddf_satt_contrast(satt, l, &t)))
-                rc = fail(err, s == DDF_E_NOMEM ? CURVE_E_NOMEM : CURVE_E_FIT, "point %zu (%g %%): Satterthwaite df: %s",
-                          q, in->point_pct[q], ddf_strerror(s));
+            stats_ddf_ttest t;
+            if ((s = stats_ddf_satt_alloc(&m, &satt)) || (s = stats_ddf_satt_contrast(satt, l, &t)))
+                rc = fail(err, s == STATS_DDF_E_NOMEM ? STATS_CURVE_E_NOMEM : STATS_CURVE_E_FIT, "point %zu (%g %%): Satterthwaite df: %s",
+                          q, in->point_pct[q], stats_ddf_strerror(s));
             else {
                 pt->estimate = t.estimate;
                 pt->se = t.se;
@@ -465,17 +465,17 @@ static int fit_point(work *w, size_t q, int full, curve_point *pt, curve_error *
             }
         }
         /* Conditional residuals y - X beta - Z b of the point's rows, and the level statistics. */
-        const double *X = lmm_X(fit), *y = lmm_y(fit), *beta = lmm_beta(fit);
+        const double *X = stats_lmm_X(fit), *y = stats_lmm_y(fit), *beta = stats_lmm_beta(fit);
         for (size_t r = 0; !rc && r < fr.n; r++) {
             double e = y[r];
             for (size_t j = 0; j < p; j++)
                 e -= X[r * p + j] * beta[j];
-            for (size_t t = 0; t < lmm_nre(fit); t++) {
-                size_t k = lmm_re_k(fit, t), lev = lmm_re_index(fit, t)[r];
-                const double *z = lmm_re_Z(fit, t) + r * k;
+            for (size_t t = 0; t < stats_lmm_nre(fit); t++) {
+                size_t k = stats_lmm_re_k(fit, t), lev = stats_lmm_re_index(fit, t)[r];
+                const double *z = stats_lmm_re_Z(fit, t) + r * k;
                 for (size_t j = 0; j < k; j++) {
                     double b = 0;
-                    if (lmm_ranef(fit, t, lev, j, &b, NULL) == LMM_OK)
+                    if (stats_lmm_ranef(fit, t, lev, j, &b, NULL) == STATS_LMM_OK)
                         e -= z[j] * b;
                 }
             }
@@ -484,16 +484,16 @@ static int fit_point(work *w, size_t q, int full, curve_point *pt, curve_error *
         if (!rc)
             level_stats(w, q, y, fr.n, pt);
     }
-    ddf_satt_free(satt);
+    stats_ddf_satt_free(satt);
     free(varpar);
     free(l);
-    lmm_free(fit);
-    design_free(d);
+    stats_lmm_free(fit);
+    stats_design_free(d);
     return rc;
 }
 
 /* pct of a fractional node position, linear between points. */
-static double pct_at(const curve_input *in, double x)
+static double pct_at(const stats_curve_input *in, double x)
 {
     if (x <= 0)
         return in->point_pct[0];
@@ -507,14 +507,14 @@ static double pct_at(const curve_input *in, double x)
 /* Block id of every curve (0..nblocks-1, by first appearance) into bid. */
 static size_t block_ids(const work *w, size_t *bid)
 {
-    const curve_input *in = w->in;
+    const stats_curve_input *in = w->in;
     if (w->bcol == SIZE_MAX) {
         /* No blocks (a model without random effects): every curve is exchangeable. */
         for (size_t k = 0; k < in->ncurves; k++)
             bid[k] = 0;
         return 1;
     }
-    const design_column *bc = &in->frame->cols[w->bcol];
+    const stats_design_column *bc = &in->frame->cols[w->bcol];
     size_t nb = 0;
     size_t *first = malloc(in->ncurves * sizeof *first);
     if (!first)
@@ -555,7 +555,7 @@ typedef struct perm_ws {
     size_t *src, *bperm;
     int rc;
     size_t err_seq;
-    curve_error err;
+    stats_curve_error err;
 } perm_ws;
 
 /* Permutation it's labelling into source: its own stream (splitmix64 seeded from the seed
@@ -605,14 +605,14 @@ static int perm_job(void *arg, size_t seq, size_t worker)
 {
     perm_plan *pl = arg;
     perm_ws *ws = &pl->ws[worker];
-    const curve_input *in = pl->w->in;
+    const stats_curve_input *in = pl->w->in;
     size_t it = seq + 1;
     relabel(pl, it, ws->w.source, ws->src, ws->bperm);
-    curve_error e = {{0}};
-    int rc = CURVE_OK;
+    stats_curve_error e = {{0}};
+    int rc = STATS_CURVE_OK;
     double mx = -INFINITY;
     for (size_t q = 0; !rc && q < in->npoints; q++) {
-        curve_point pt;
+        stats_curve_point pt;
         memset(&pt, 0, sizeof pt);
         rc = fit_point(&ws->w, q, 0, &pt, &e);
         mx = fmax(mx, in->two_tailed ? fabs(pt.t) : pt.t);
@@ -632,13 +632,13 @@ static int perm_job(void *arg, size_t seq, size_t worker)
 static int max_extent(const double *t, size_t Q, double u, int two_tailed, double *ext)
 {
     size_t n = 0;
-    if (rft1d_clusters(t, Q, u, two_tailed, NULL, 0, &n))
+    if (stats_rft1d_clusters(t, Q, u, two_tailed, NULL, 0, &n))
         return -1;
     *ext = 0;
     if (n == 0)
         return 0;
-    rft1d_cluster *c = malloc(n * sizeof *c);
-    if (!c || rft1d_clusters(t, Q, u, two_tailed, c, n, &n)) {
+    stats_rft1d_cluster *c = malloc(n * sizeof *c);
+    if (!c || stats_rft1d_clusters(t, Q, u, two_tailed, c, n, &n)) {
         free(c);
         return -1;
     }
@@ -652,25 +652,25 @@ static int max_extent(const double *t, size_t Q, double u, int two_tailed, doubl
  * permutations (the observed one included) whose largest cluster at that threshold is at
  * least as wide: the cluster-extent permutation p (Nichols & Holmes 2002; spm1d's
  * nonparametric cluster inference with the extent metric). */
-static int perm_clusters(const curve_input *in, curve_result *res, const double *tcurves, curve_error *err)
+static int perm_clusters(const stats_curve_input *in, stats_curve_result *res, const double *tcurves, stats_curve_error *err)
 {
     size_t Q = in->npoints, nperm = res->nperm, n = 0;
     double u = res->threshold_perm, *maxext = malloc(nperm * sizeof *maxext);
-    rft1d_cluster *c = NULL;
-    int rc = maxext ? CURVE_OK : fail(err, CURVE_E_NOMEM, "out of memory");
+    stats_rft1d_cluster *c = NULL;
+    int rc = maxext ? STATS_CURVE_OK : fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     for (size_t it = 0; !rc && it < nperm; it++)
         if (max_extent(tcurves + it * Q, Q, u, in->two_tailed, &maxext[it]))
-            rc = fail(err, CURVE_E_NOMEM, "out of memory");
-    if (!rc && (rft1d_clusters(tcurves, Q, u, in->two_tailed, NULL, 0, &n) ||
+            rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
+    if (!rc && (stats_rft1d_clusters(tcurves, Q, u, in->two_tailed, NULL, 0, &n) ||
                 !(c = calloc(n ? n : 1, sizeof *c)) || !(res->clusters_perm = calloc(n ? n : 1, sizeof *res->clusters_perm)) ||
-                rft1d_clusters(tcurves, Q, u, in->two_tailed, c, n, &n)))
-        rc = fail(err, CURVE_E_NOMEM, "out of memory");
+                stats_rft1d_clusters(tcurves, Q, u, in->two_tailed, c, n, &n)))
+        rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     double span = (in->point_pct[Q - 1] - in->point_pct[0]) / (double)(Q - 1);
     for (size_t k = 0; !rc && k < n; k++) {
         size_t ge = 0;
         for (size_t it = 0; it < nperm; it++)
             ge += maxext[it] >= c[k].extent;
-        res->clusters_perm[k] = (curve_cluster){.start_pct = pct_at(in, c[k].start), .end_pct = pct_at(in, c[k].end),
+        res->clusters_perm[k] = (stats_curve_cluster){.start_pct = pct_at(in, c[k].start), .end_pct = pct_at(in, c[k].end),
                                                 .extent_pct = c[k].extent * span, .extent_resels = NAN,
                                                 .height = c[k].height, .p = (double)ge / (double)nperm,
                                                 .sign = c[k].sign};
@@ -681,20 +681,20 @@ static int perm_clusters(const curve_input *in, curve_result *res, const double 
     return rc;
 }
 
-static int permutations(work *w, curve_result *res, curve_error *err)
+static int permutations(work *w, stats_curve_result *res, stats_curve_error *err)
 {
-    const curve_input *in = w->in;
+    const stats_curve_input *in = w->in;
     size_t C = in->ncurves, nperm = in->nperm;
     size_t *bid = malloc(C * sizeof *bid), *order = malloc(C * sizeof *order), *bstart = NULL;
     double *maxima = malloc(nperm * sizeof *maxima), *tcurves = malloc(nperm * in->npoints * sizeof *tcurves);
-    int rc = CURVE_OK;
+    int rc = STATS_CURVE_OK;
     if (!bid || !order || !maxima || !tcurves)
-        rc = fail(err, CURVE_E_NOMEM, "out of memory");
+        rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     size_t nb = rc ? 0 : block_ids(w, bid);
     if (!rc && nb == 0)
-        rc = fail(err, CURVE_E_NOMEM, "out of memory");
+        rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     if (!rc && !(bstart = calloc(nb + 1, sizeof *bstart)))
-        rc = fail(err, CURVE_E_NOMEM, "out of memory");
+        rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     int within = 0;
     if (!rc) {
         /* order: curves grouped by block; does the factor vary inside any block? */
@@ -704,11 +704,11 @@ static int permutations(work *w, curve_result *res, curve_error *err)
             bstart[b + 1] += bstart[b];
         size_t *fill = calloc(nb, sizeof *fill);
         if (!fill)
-            rc = fail(err, CURVE_E_NOMEM, "out of memory");
+            rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
         for (size_t k = 0; !rc && k < C; k++)
             order[bstart[bid[k]] + fill[bid[k]]++] = k;
         free(fill);
-        const design_column *fc = &in->frame->cols[w->fcol];
+        const stats_design_column *fc = &in->frame->cols[w->fcol];
         for (size_t b = 0; !rc && b < nb; b++)
             for (size_t x = bstart[b] + 1; x < bstart[b + 1]; x++)
                 within |= !same_value(fc, w->rep[order[x]], w->rep[order[bstart[b]]]);
@@ -731,10 +731,10 @@ static int permutations(work *w, curve_result *res, curve_error *err)
         size_t nws = prc ? 0 : pool_threads(workers);
         pl.ws = prc ? NULL : calloc(nws, sizeof *pl.ws);
         if (!pl.ws)
-            rc = fail(err, CURVE_E_NOMEM, "out of memory");
+            rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
         for (size_t k = 0; !rc && k < nws; k++)
             if (perm_ws_open(&pl, &pl.ws[k]))
-                rc = fail(err, CURVE_E_NOMEM, "out of memory");
+                rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
         size_t failed = 0;
         if (!rc && (rc = pool_for(workers, nperm - 1, perm_job, &pl, &failed)))
             for (size_t k = 0; k < nws; k++)
@@ -760,7 +760,7 @@ static int permutations(work *w, curve_result *res, curve_error *err)
     return rc;
 }
 
-void curve_result_free(curve_result *r)
+void stats_curve_result_free(stats_curve_result *r)
 {
     if (!r)
         return;
@@ -770,38 +770,38 @@ void curve_result_free(curve_result *r)
     free(r);
 }
 
-int curve_run(const curve_input *in, curve_result **out, curve_error *err)
+int stats_curve_run(const stats_curve_input *in, stats_curve_result **out, stats_curve_error *err)
 {
     if (err)
         err->msg[0] = '\0';
     if (!out)
-        return fail(err, CURVE_E_ARG, "no result pointer");
+        return fail(err, STATS_CURVE_E_ARG, "no result pointer");
     *out = NULL;
     if (!in || !in->formula || !in->frame || !in->point || !in->curve || !in->point_pct || !in->factor ||
         !in->level_a || !in->level_b)
-        return fail(err, CURVE_E_ARG, "NULL argument");
+        return fail(err, STATS_CURVE_E_ARG, "NULL argument");
     if (in->npoints < 2 || in->ncurves == 0)
-        return fail(err, CURVE_E_ARG, "a curve analysis needs at least 2 points and one curve");
+        return fail(err, STATS_CURVE_E_ARG, "a curve analysis needs at least 2 points and one curve");
     if (!(in->alpha > 0 && in->alpha < 1))
-        return fail(err, CURVE_E_ARG, "alpha %g is not between 0 and 1", in->alpha);
+        return fail(err, STATS_CURVE_E_ARG, "alpha %g is not between 0 and 1", in->alpha);
     if (strcmp(in->level_a, in->level_b) == 0)
-        return fail(err, CURVE_E_FACTOR, "the contrast compares level %s with itself", in->level_a);
+        return fail(err, STATS_CURVE_E_FACTOR, "the contrast compares level %s with itself", in->level_a);
     work w;
     memset(&w, 0, sizeof w);
-    curve_result *res = calloc(1, sizeof *res);
-    int rc = res ? work_init(&w, in, err) : fail(err, CURVE_E_NOMEM, "out of memory");
+    stats_curve_result *res = calloc(1, sizeof *res);
+    int rc = res ? work_init(&w, in, err) : fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     if (!rc) {
         res->npoints = in->npoints;
         res->threshold_perm = NAN;
         if (!(res->points = calloc(in->npoints, sizeof *res->points)))
-            rc = fail(err, CURVE_E_NOMEM, "out of memory");
+            rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     }
     for (size_t q = 0; !rc && q < in->npoints; q++)
         rc = fit_point(&w, q, 1, &res->points[q], err);
     /* Smoothness from the curves present at every point. */
     double *R = NULL;
     if (!rc && !(R = malloc(in->ncurves * in->npoints * sizeof *R)))
-        rc = fail(err, CURVE_E_NOMEM, "out of memory");
+        rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     size_t nc = 0;
     for (size_t k = 0; !rc && k < in->ncurves; k++) {
         int complete = 1;
@@ -810,45 +810,45 @@ int curve_run(const curve_input *in, curve_result **out, curve_error *err)
         if (complete)
             memcpy(R + nc++ * in->npoints, w.resid + k * in->npoints, in->npoints * sizeof *R);
     }
-    if (!rc && (nc == 0 || rft1d_fwhm(R, nc, in->npoints, &res->fwhm)))
-        rc = fail(err, CURVE_E_SMOOTHNESS, "%s", nc ? "the residual curves are flat: smoothness undefined"
+    if (!rc && (nc == 0 || stats_rft1d_fwhm(R, nc, in->npoints, &res->fwhm)))
+        rc = fail(err, STATS_CURVE_E_SMOOTHNESS, "%s", nc ? "the residual curves are flat: smoothness undefined"
                                                   : "no curve has rows at every point: smoothness undefined");
     free(R);
-    rft1d_field field = {0};
+    stats_rft1d_field field = {0};
     if (!rc) {
         res->ncurves_fwhm = nc;
         res->fwhm_pct = res->fwhm * (in->point_pct[in->npoints - 1] - in->point_pct[0]) / (double)(in->npoints - 1);
         res->df_rft = INFINITY;
         for (size_t q = 0; q < in->npoints; q++)
             res->df_rft = fmin(res->df_rft, res->points[q].df);
-        field = (rft1d_field){.nodes = in->npoints, .fwhm = res->fwhm, .df = res->df_rft, .bonferroni = 1};
-        if (rft1d_isf(&field, in->two_tailed ? in->alpha / 2 : in->alpha, &res->threshold_rft))
-            rc = fail(err, CURVE_E_SMOOTHNESS, "no RFT threshold for FWHM %g and df %g", res->fwhm, res->df_rft);
+        field = (stats_rft1d_field){.nodes = in->npoints, .fwhm = res->fwhm, .df = res->df_rft, .bonferroni = 1};
+        if (stats_rft1d_isf(&field, in->two_tailed ? in->alpha / 2 : in->alpha, &res->threshold_rft))
+            rc = fail(err, STATS_CURVE_E_SMOOTHNESS, "no RFT threshold for FWHM %g and df %g", res->fwhm, res->df_rft);
     }
     double *t = NULL;
     if (!rc && !(t = malloc(in->npoints * sizeof *t)))
-        rc = fail(err, CURVE_E_NOMEM, "out of memory");
+        rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     size_t ncl = 0;
-    rft1d_cluster *cl = NULL;
+    stats_rft1d_cluster *cl = NULL;
     if (!rc) {
         for (size_t q = 0; q < in->npoints; q++)
             t[q] = res->points[q].t;
-        if (rft1d_clusters(t, in->npoints, res->threshold_rft, in->two_tailed, NULL, 0, &ncl) ||
+        if (stats_rft1d_clusters(t, in->npoints, res->threshold_rft, in->two_tailed, NULL, 0, &ncl) ||
             !(cl = calloc(ncl ? ncl : 1, sizeof *cl)) ||
             !(res->clusters = calloc(ncl ? ncl : 1, sizeof *res->clusters)) ||
-            rft1d_clusters(t, in->npoints, res->threshold_rft, in->two_tailed, cl, ncl, &ncl))
-            rc = fail(err, CURVE_E_NOMEM, "out of memory");
+            stats_rft1d_clusters(t, in->npoints, res->threshold_rft, in->two_tailed, cl, ncl, &ncl))
+            rc = fail(err, STATS_CURVE_E_NOMEM, "out of memory");
     }
     for (size_t c = 0; !rc && c < ncl; c++) {
         double p;
         double k = cl[c].extent / res->fwhm;
-        if (rft1d_p_cluster(&field, k, cl[c].height, &p))
-            rc = fail(err, CURVE_E_SMOOTHNESS, "cluster p undefined");
+        if (stats_rft1d_p_cluster(&field, k, cl[c].height, &p))
+            rc = fail(err, STATS_CURVE_E_SMOOTHNESS, "cluster p undefined");
         else {
             if (in->two_tailed)
                 p = fmin(1, 2 * p);
             double s = pct_at(in, cl[c].start), e = pct_at(in, cl[c].end);
-            res->clusters[c] = (curve_cluster){.start_pct = s, .end_pct = e,
+            res->clusters[c] = (stats_curve_cluster){.start_pct = s, .end_pct = e,
                                                .extent_pct = cl[c].extent * (in->point_pct[in->npoints - 1] - in->point_pct[0]) /
                                                              (double)(in->npoints - 1),
                                                .extent_resels = k, .height = cl[c].height, .p = p, .sign = cl[c].sign};
@@ -861,9 +861,9 @@ int curve_run(const curve_input *in, curve_result **out, curve_error *err)
         rc = permutations(&w, res, err);
     work_free(&w);
     if (rc) {
-        curve_result_free(res);
+        stats_curve_result_free(res);
         return rc;
     }
     *out = res;
-    return CURVE_OK;
+    return STATS_CURVE_OK;
 }

@@ -5,7 +5,7 @@
  *
  * At every point the rows of that point are fitted exactly as the statistics stage fits a
  * view holding only them: the formula parsed once, the design built over the point's rows
- * (stats/design.h), REML or ML by lmm_fit_design, the contrast l = grid(level_a) -
+ * (stats/design.h), REML or ML by stats_lmm_fit_design, the contrast l = grid(level_a) -
  * grid(level_b) of the factor's emmeans reference grid tested with Satterthwaite df
  * (stats/ddf.h), as the pairwise contrast "level_a - level_b" of a fit.  A formula without
  * a random-effects term is fitted by ordinary least squares (R's lm): t with the residual
@@ -31,7 +31,7 @@
  * widest cluster at the same threshold is at least as wide (Nichols & Holmes 2002).  Each permutation draws from its own splitmix64
  * stream seeded from the seed and its number, so the threshold does not depend on jobs.
  *
- * A leaf module: no I/O, no global state; the frame is borrowed during curve_run (and read
+ * A leaf module: no I/O, no global state; the frame is borrowed during stats_curve_run (and read
  * by the permutation threads, which share nothing else that they write).
  */
 #ifndef PITCHLAB_CURVE_H
@@ -43,27 +43,27 @@
 #include "stats/design.h"
 #include "stats/lmm.h"
 
-typedef enum curve_status {
-    CURVE_OK = 0,
-    CURVE_E_NOMEM,
-    CURVE_E_ARG,        /* NULL, fewer than 2 points, a point or curve index out of range, alpha */
-    CURVE_E_FORMULA,    /* the formula does not parse */
-    CURVE_E_FACTOR,     /* the contrast's factor is no fixed factor of the model, or a level is missing */
-    CURVE_E_LABELS,     /* a curve changes factor level or block along the cycle */
-    CURVE_E_FIT,        /* the fit at some point failed (msg names the point and the reason) */
-    CURVE_E_SMOOTHNESS, /* no complete residual curve, or a flat one (FWHM undefined) */
-    CURVE_STATUS_COUNT
-} curve_status;
+typedef enum stats_curve_status {
+    STATS_CURVE_OK = 0,
+    STATS_CURVE_E_NOMEM,
+    STATS_CURVE_E_ARG,        /* NULL, fewer than 2 points, a point or curve index out of range, alpha */
+    STATS_CURVE_E_FORMULA,    /* the formula does not parse */
+    STATS_CURVE_E_FACTOR,     /* the contrast's factor is no fixed factor of the model, or a level is missing */
+    STATS_CURVE_E_LABELS,     /* a curve changes factor level or block along the cycle */
+    STATS_CURVE_E_FIT,        /* the fit at some point failed (msg names the point and the reason) */
+    STATS_CURVE_E_SMOOTHNESS, /* no complete residual curve, or a flat one (FWHM undefined) */
+    STATS_CURVE_STATUS_COUNT
+} stats_curve_status;
 
-const char *curve_strerror(int status);
+const char *stats_curve_strerror(int status);
 
-typedef struct curve_error {
+typedef struct stats_curve_error {
     char msg[320];
-} curve_error;
+} stats_curve_error;
 
-typedef struct curve_input {
+typedef struct stats_curve_input {
     const char *formula;          /* "y ~ pitch_type + (1 | pitcher)" */
-    const design_frame *frame;    /* every row of every point */
+    const stats_design_frame *frame;    /* every row of every point */
     size_t npoints;
     const size_t *point;          /* n: the row's point, 0..npoints-1 */
     const double *point_pct;      /* npoints: % of the cycle of each point (cluster limits) */
@@ -77,27 +77,27 @@ typedef struct curve_input {
     uint64_t seed;
     const char *block;            /* permutation blocks: a column of the frame (e.g. pitcher), or NULL */
     size_t jobs;                  /* threads for the permutations (0 or 1: the calling thread) */
-    const lmm_options *lmm;       /* NULL: defaults */
-} curve_input;
+    const stats_lmm_options *lmm;       /* NULL: defaults */
+} stats_curve_input;
 
-typedef struct curve_point {
+typedef struct stats_curve_point {
     double pct;
     size_t n;                     /* rows fitted */
     double estimate, se, df, t, p;
     int converged, singular;
     double mean_a, sd_a, mean_b, sd_b; /* outcome per level at this point (sd: n - 1) */
     size_t n_a, n_b;
-} curve_point;
+} stats_curve_point;
 
-typedef struct curve_cluster {
+typedef struct stats_curve_cluster {
     double start_pct, end_pct, extent_pct;
     double extent_resels, height, p;
     int sign;                     /* +1 above the threshold, -1 below minus it */
-} curve_cluster;
+} stats_curve_cluster;
 
-typedef struct curve_result {
+typedef struct stats_curve_result {
     size_t npoints;
-    curve_point *points;
+    stats_curve_point *points;
     size_t ncurves_fwhm;          /* complete residual curves used for the FWHM */
     double fwhm;                  /* in points */
     double fwhm_pct;              /* in % of the cycle */
@@ -106,17 +106,17 @@ typedef struct curve_result {
     size_t nperm;                 /* permutations done (observed included), 0 = none */
     double threshold_perm;        /* NaN without permutations */
     size_t nclusters;
-    curve_cluster *clusters;      /* above the RFT threshold, RFT cluster p */
+    stats_curve_cluster *clusters;      /* above the RFT threshold, RFT cluster p */
     size_t nclusters_perm;
-    curve_cluster *clusters_perm; /* above the permutation threshold, permutation p
+    stats_curve_cluster *clusters_perm; /* above the permutation threshold, permutation p
                                      (extent_resels NaN); none without permutations */
-} curve_result;
+} stats_curve_result;
 
-/* Runs the whole analysis.  On success *out is a new result (curve_result_free); on failure
+/* Runs the whole analysis.  On success *out is a new result (stats_curve_result_free); on failure
  * *out is NULL and err (may be NULL) says why.  A point whose optimizer stops before
  * converging is kept with converged = 0. */
-int curve_run(const curve_input *in, curve_result **out, curve_error *err) __attribute__((warn_unused_result));
+int stats_curve_run(const stats_curve_input *in, stats_curve_result **out, stats_curve_error *err) __attribute__((warn_unused_result));
 
-void curve_result_free(curve_result *r);
+void stats_curve_result_free(stats_curve_result *r);
 
 #endif

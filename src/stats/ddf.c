@@ -19,20 +19,20 @@
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_sf_gamma.h>
 
-static const char *const ddf_messages[DDF_STATUS_COUNT] = {
-    [DDF_OK] = "ok",
-    [DDF_E_ARG] = "invalid argument (NULL, empty, out of range or non-finite)",
-    [DDF_E_NOMEM] = "out of memory",
-    [DDF_E_CALLBACK] = "the deviance or vcov callback failed",
-    [DDF_E_NOTREML] = "Kenward-Roger's method is only available for REML model fits",
-    [DDF_E_TOO_LARGE] = "unsupported: problem too large for the dense computation",
-    [DDF_E_SINGULAR] = "matrix not positive definite (contrast without variance or singular covariance)",
-    [DDF_E_NUMERIC] = "non-finite value in a derivative or statistic",
+static const char *const ddf_messages[STATS_DDF_STATUS_COUNT] = {
+    [STATS_DDF_OK] = "ok",
+    [STATS_DDF_E_ARG] = "invalid argument (NULL, empty, out of range or non-finite)",
+    [STATS_DDF_E_NOMEM] = "out of memory",
+    [STATS_DDF_E_CALLBACK] = "the deviance or vcov callback failed",
+    [STATS_DDF_E_NOTREML] = "Kenward-Roger's method is only available for REML model fits",
+    [STATS_DDF_E_TOO_LARGE] = "unsupported: problem too large for the dense computation",
+    [STATS_DDF_E_SINGULAR] = "matrix not positive definite (contrast without variance or singular covariance)",
+    [STATS_DDF_E_NUMERIC] = "non-finite value in a derivative or statistic",
 };
 
-const char *ddf_strerror(int status)
+const char *stats_ddf_strerror(int status)
 {
-    if (status < 0 || status >= DDF_STATUS_COUNT || !ddf_messages[status])
+    if (status < 0 || status >= STATS_DDF_STATUS_COUNT || !ddf_messages[status])
         return "unknown status";
     return ddf_messages[status];
 }
@@ -92,7 +92,7 @@ static double log_ibeta(double a, double b, double x, double y)
     return log1p(-exp(lc));
 }
 
-double ddf_pvalue_t(double t, double df)
+double stats_ddf_pvalue_t(double t, double df)
 {
     if (isnan(t) || !(df > 0.0))
         return NAN;
@@ -105,7 +105,7 @@ double ddf_pvalue_t(double t, double df)
     return exp(log_ibeta(0.5 * df, 0.5, df / (df + t2), t2 / (df + t2)));
 }
 
-double ddf_pvalue_f(double f, double df1, double df2)
+double stats_ddf_pvalue_f(double f, double df1, double df2)
 {
     if (isnan(f) || !(df1 > 0.0) || isinf(df1) || !(df2 > 0.0))
         return NAN;
@@ -121,11 +121,11 @@ double ddf_pvalue_f(double f, double df1, double df2)
 
 static double t_cdf(double x, double df)
 {
-    double p2 = ddf_pvalue_t(x, df);
+    double p2 = stats_ddf_pvalue_t(x, df);
     return x > 0.0 ? 1.0 - 0.5 * p2 : 0.5 * p2;
 }
 
-double ddf_qt(double prob, double df)
+double stats_ddf_qt(double prob, double df)
 {
     if (!(prob > 0.0) || !(prob < 1.0) || !(df > 0.0))
         return NAN;
@@ -194,8 +194,8 @@ static void chol_solve(size_t n, const double *l, double *b, size_t m)
  * (descending, like R's eigen) and eigenvectors in the columns of v. */
 static void sym_eigen(size_t n, double *a, double *w, double *v)
 {
-    eigen_jacobi(n, a, w, v, DBL_EPSILON * DBL_EPSILON * 1e-4);
-    eigen_sort_desc(n, w, v);
+    stats_eigen_jacobi(n, a, w, v, DBL_EPSILON * DBL_EPSILON * 1e-4);
+    stats_eigen_sort_desc(n, w, v);
 }
 
 /* x' A y for A n x n. */
@@ -257,24 +257,24 @@ static int all_finite(size_t n, const double *a)
 }
 
 /* sum_sq / mean_sq / p of an F row in lmerTest's layout. */
-static void fill_ftest(ddf_ftest *out, double f, double ndf, double ddf, double sigma2, double scaling)
+static void fill_ftest(stats_ddf_ftest *out, double f, double ndf, double ddf, double sigma2, double scaling)
 {
     out->f_value = f;
     out->num_df = ndf;
     out->den_df = ddf;
     out->mean_sq = f * sigma2;
     out->sum_sq = f * sigma2 * ndf;
-    out->p_value = ddf_pvalue_f(f, ndf, ddf);
+    out->p_value = stats_ddf_pvalue_f(f, ndf, ddf);
     out->f_scaling = scaling;
 }
 
-static void fill_ttest(ddf_ttest *out, double est, double var, double df)
+static void fill_ttest(stats_ddf_ttest *out, double est, double var, double df)
 {
     out->estimate = est;
     out->se = sqrt(var);
     out->df = df;
     out->t = est / out->se;
-    out->p = ddf_pvalue_t(out->t, df);
+    out->p = stats_ddf_pvalue_t(out->t, df);
 }
 
 static double dot(size_t n, const double *a, const double *b)
@@ -287,7 +287,7 @@ static double dot(size_t n, const double *a, const double *b)
 
 /* ---- Satterthwaite ------------------------------------------------------------------ */
 
-struct ddf_satt {
+struct stats_ddf_satt {
     size_t p, nvp;
     double sigma2;
     double *beta;  /* p */
@@ -320,24 +320,24 @@ static void richardson(double *d, size_t stride, size_t len)
     }
 }
 
-static int satt_hessian(const ddf_model *m, double *x, const double *h0, double *hess)
+static int satt_hessian(const stats_ddf_model *m, double *x, const double *h0, double *hess)
 {
     const size_t n = m->nvarpar;
     double f0, f1, f2;
     double hd[ND_R], dd[ND_R];
     double *hdiag = hess; /* diagonal first, kept in place */
     if (m->devfun_vp(m->ctx, m->varpar, &f0))
-        return DDF_E_CALLBACK;
+        return STATS_DDF_E_CALLBACK;
     for (size_t i = 0; i < n; i++) {
         double h = h0[i];
         for (int k = 0; k < ND_R; k++) {
             memcpy(x, m->varpar, n * sizeof *x);
             x[i] = m->varpar[i] + h;
             if (m->devfun_vp(m->ctx, x, &f1))
-                return DDF_E_CALLBACK;
+                return STATS_DDF_E_CALLBACK;
             x[i] = m->varpar[i] - h;
             if (m->devfun_vp(m->ctx, x, &f2))
-                return DDF_E_CALLBACK;
+                return STATS_DDF_E_CALLBACK;
             hd[k] = (f1 - 2.0 * f0 + f2) / (h * h);
             h /= 2.0;
         }
@@ -352,12 +352,12 @@ static int satt_hessian(const ddf_model *m, double *x, const double *h0, double 
                 x[i] += hi;
                 x[j] += hj;
                 if (m->devfun_vp(m->ctx, x, &f1))
-                    return DDF_E_CALLBACK;
+                    return STATS_DDF_E_CALLBACK;
                 memcpy(x, m->varpar, n * sizeof *x);
                 x[i] -= hi;
                 x[j] -= hj;
                 if (m->devfun_vp(m->ctx, x, &f2))
-                    return DDF_E_CALLBACK;
+                    return STATS_DDF_E_CALLBACK;
                 dd[k] = (f1 - 2.0 * f0 + f2 - hdiag[i * n + i] * hi * hi - hdiag[j * n + j] * hj * hj) /
                         (2.0 * hi * hj);
                 hi /= 2.0;
@@ -366,10 +366,10 @@ static int satt_hessian(const ddf_model *m, double *x, const double *h0, double 
             richardson(dd, 1, 1);
             hess[i * n + j] = hess[j * n + i] = dd[0];
         }
-    return all_finite(n * n, hess) ? DDF_OK : DDF_E_NUMERIC;
+    return all_finite(n * n, hess) ? STATS_DDF_OK : STATS_DDF_E_NUMERIC;
 }
 
-static int satt_jacobian(const ddf_model *m, double *x, const double *h0, double *jac, double *work)
+static int satt_jacobian(const stats_ddf_model *m, double *x, const double *h0, double *jac, double *work)
 {
     const size_t n = m->nvarpar, pp = m->p * m->p;
     double *f1 = work, *f2 = work + pp, *a = work + 2 * pp; /* a: ND_R x pp */
@@ -379,10 +379,10 @@ static int satt_jacobian(const ddf_model *m, double *x, const double *h0, double
             memcpy(x, m->varpar, n * sizeof *x);
             x[i] = m->varpar[i] + h;
             if (m->vcov_vp(m->ctx, x, f1))
-                return DDF_E_CALLBACK;
+                return STATS_DDF_E_CALLBACK;
             x[i] = m->varpar[i] - h;
             if (m->vcov_vp(m->ctx, x, f2))
-                return DDF_E_CALLBACK;
+                return STATS_DDF_E_CALLBACK;
             for (size_t j = 0; j < pp; j++)
                 a[k * pp + j] = (f1[j] - f2[j]) / (2.0 * h);
             h /= 2.0;
@@ -390,10 +390,10 @@ static int satt_jacobian(const ddf_model *m, double *x, const double *h0, double
         richardson(a, pp, pp);
         memcpy(jac + i * pp, a, pp * sizeof *a);
     }
-    return all_finite(n * pp, jac) ? DDF_OK : DDF_E_NUMERIC;
+    return all_finite(n * pp, jac) ? STATS_DDF_OK : STATS_DDF_E_NUMERIC;
 }
 
-void ddf_satt_free(ddf_satt *s)
+void stats_ddf_satt_free(stats_ddf_satt *s)
 {
     if (!s)
         return;
@@ -405,18 +405,18 @@ void ddf_satt_free(ddf_satt *s)
     free(s);
 }
 
-int ddf_satt_alloc(const ddf_model *m, ddf_satt **out)
+int stats_ddf_satt_alloc(const stats_ddf_model *m, stats_ddf_satt **out)
 {
     if (!m || !out || m->p == 0 || m->nvarpar == 0 || !m->beta || !m->vcov || !m->varpar || !m->devfun_vp ||
         !m->vcov_vp || !(m->sigma2 > 0.0) || !isfinite(m->sigma2) || !all_finite(m->nvarpar, m->varpar))
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     *out = NULL;
     const size_t p = m->p, n = m->nvarpar, pp = p * p;
-    ddf_satt *s = calloc(1, sizeof *s);
+    stats_ddf_satt *s = calloc(1, sizeof *s);
     double *x = malloc(n * sizeof *x), *h0 = malloc(n * sizeof *h0);
     double *work = malloc((2 + ND_R) * pp * sizeof *work);
     double *ev = malloc(n * sizeof *ev), *evec = malloc(n * n * sizeof *evec), *tmp = malloc(n * n * sizeof *tmp);
-    int rc = DDF_E_NOMEM;
+    int rc = STATS_DDF_E_NOMEM;
     if (!s || !x || !h0 || !work || !ev || !evec || !tmp)
         goto done;
     s->p = p;
@@ -455,7 +455,7 @@ int ddf_satt_alloc(const ddf_model *m, ddf_satt **out)
             for (size_t j = 0; j < n; j++)
                 s->a[i * n + j] += 2.0 * evec[i * n + k] * evec[j * n + k] / ev[k];
     }
-    rc = DDF_OK;
+    rc = STATS_DDF_OK;
 done:
     free(x);
     free(h0);
@@ -464,14 +464,14 @@ done:
     free(evec);
     free(tmp);
     if (rc) {
-        ddf_satt_free(s);
+        stats_ddf_satt_free(s);
         return rc;
     }
     *out = s;
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
-void ddf_satt_hessian_notes(const ddf_satt *s, size_t *nnegative, size_t *nzero)
+void stats_ddf_satt_hessian_notes(const stats_ddf_satt *s, size_t *nnegative, size_t *nzero)
 {
     if (nnegative)
         *nnegative = s ? s->nneg : 0;
@@ -479,49 +479,49 @@ void ddf_satt_hessian_notes(const ddf_satt *s, size_t *nnegative, size_t *nzero)
         *nzero = s ? s->nzero : 0;
 }
 
-const double *ddf_satt_vcov_varpar(const ddf_satt *s) { return s ? s->a : NULL; }
+const double *stats_ddf_satt_vcov_varpar(const stats_ddf_satt *s) { return s ? s->a : NULL; }
 
 /* Variance of l'beta and its Satterthwaite df; g: nvp scratch. */
-static int satt_var_df(const ddf_satt *s, const double *l, double *var, double *df, double *g)
+static int satt_var_df(const stats_ddf_satt *s, const double *l, double *var, double *df, double *g)
 {
     const size_t p = s->p, pp = p * p;
     double v = qform2(p, l, s->vcov, l);
     if (!(v > 0.0) || !isfinite(v))
-        return DDF_E_SINGULAR;
+        return STATS_DDF_E_SINGULAR;
     for (size_t i = 0; i < s->nvp; i++)
         g[i] = qform2(p, l, s->jac + i * pp, l);
     double den = qform2(s->nvp, g, s->a, g);
     *var = v;
     *df = den > 0.0 ? 2.0 * v * v / den : INFINITY;
-    return isfinite(*df) || den <= 0.0 ? DDF_OK : DDF_E_NUMERIC;
+    return isfinite(*df) || den <= 0.0 ? STATS_DDF_OK : STATS_DDF_E_NUMERIC;
 }
 
-int ddf_satt_contrast(const ddf_satt *s, const double *l, ddf_ttest *out)
+int stats_ddf_satt_contrast(const stats_ddf_satt *s, const double *l, stats_ddf_ttest *out)
 {
     if (!s || !l || !out || !all_finite(s->p, l))
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     double *g = malloc(s->nvp * sizeof *g);
     if (!g)
-        return DDF_E_NOMEM;
+        return STATS_DDF_E_NOMEM;
     double var, df;
     int rc = satt_var_df(s, l, &var, &df, g);
     free(g);
     if (rc)
         return rc;
     fill_ttest(out, dot(s->p, l, s->beta), var, df);
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
-int ddf_satt_df(void *ctx, const double *l, double *df)
+int stats_ddf_satt_df(void *ctx, const double *l, double *df)
 {
     if (!ctx || !df)
-        return DDF_E_ARG;
-    ddf_ttest t;
-    int rc = ddf_satt_contrast((const ddf_satt *)ctx, l, &t);
+        return STATS_DDF_E_ARG;
+    stats_ddf_ttest t;
+    int rc = stats_ddf_satt_contrast((const stats_ddf_satt *)ctx, l, &t);
     if (rc)
         return rc;
     *df = t.df;
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
 /* lmerTest's get_Fstat_ddf. */
@@ -557,15 +557,15 @@ static void lcl(size_t p, size_t q, const double *L, const double *c, double *lc
             v[i * q + j] = dot(p, lc + i * p, L + j * p);
 }
 
-int ddf_satt_ftest(const ddf_satt *s, const double *L, size_t q, ddf_ftest *out)
+int stats_ddf_satt_ftest(const stats_ddf_satt *s, const double *L, size_t q, stats_ddf_ftest *out)
 {
     if (!s || !L || !out || q == 0 || !all_finite(q * s->p, L))
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     const size_t p = s->p;
     double *lc = malloc(q * p * sizeof *lc), *v = malloc(q * q * sizeof *v), *d = malloc(q * sizeof *d);
     double *pv = malloc(q * q * sizeof *pv), *ptl = malloc(q * p * sizeof *ptl), *nu = malloc(q * sizeof *nu);
     double *g = malloc(s->nvp * sizeof *g);
-    int rc = DDF_E_NOMEM;
+    int rc = STATS_DDF_E_NOMEM;
     if (!lc || !v || !d || !pv || !ptl || !nu || !g)
         goto done;
     lcl(p, q, L, s->vcov, lc, v);
@@ -574,7 +574,7 @@ int ddf_satt_ftest(const ddf_satt *s, const double *L, size_t q, ddf_ftest *out)
     size_t qr = 0;
     while (qr < q && d[qr] > tol)
         qr++;
-    rc = DDF_E_SINGULAR;
+    rc = STATS_DDF_E_SINGULAR;
     if (qr == 0)
         goto done;
     /* Rows of P'L along the positive-variance directions. */
@@ -596,7 +596,7 @@ int ddf_satt_ftest(const ddf_satt *s, const double *L, size_t q, ddf_ftest *out)
         fsum += est * est / (qr == 1 ? var : d[mm]);
     }
     fill_ftest(out, fsum / (double)qr, (double)qr, fstat_ddf(nu, qr), s->sigma2, 1.0);
-    rc = DDF_OK;
+    rc = STATS_DDF_OK;
 done:
     free(lc);
     free(v);
@@ -610,7 +610,7 @@ done:
 
 /* ---- Kenward-Roger ------------------------------------------------------------------ */
 
-struct ddf_kr {
+struct stats_ddf_kr {
     size_t p, npar;
     double sigma2;
     double *beta; /* p */
@@ -620,7 +620,7 @@ struct ddf_kr {
     double *w;    /* npar x npar: 2 IE^-1 */
 };
 
-void ddf_kr_free(ddf_kr *k)
+void stats_ddf_kr_free(stats_ddf_kr *k)
 {
     if (!k)
         return;
@@ -632,7 +632,7 @@ void ddf_kr_free(ddf_kr *k)
     free(k);
 }
 
-const double *ddf_kr_vcov_adj(const ddf_kr *k) { return k ? k->phia : NULL; }
+const double *stats_ddf_kr_vcov_adj(const stats_ddf_kr *k) { return k ? k->phia : NULL; }
 
 static size_t uf_find(size_t *parent, size_t i)
 {
@@ -694,9 +694,9 @@ static int kr_work_alloc(kr_work *w, size_t nb, size_t qb, size_t p, size_t nran
     if (!w->zb || !w->wb || !w->xb || !w->kk || !w->kinv || !w->y || !w->mm || !w->sy || !w->a || !w->b ||
         !w->c2 || !w->d2 || !w->tq || !w->ea || !w->bea) {
         kr_work_free(w);
-        return DDF_E_NOMEM;
+        return STATS_DDF_E_NOMEM;
     }
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
 /* out = V_b^-1 r for r nb x m: sigma^-2 (r - W K^-1 W' r), with K's Cholesky in kk. */
@@ -748,13 +748,13 @@ static void kr_layout_free(kr_layout *lay)
 }
 
 /* Blocks = connected components of the observation / random-effect-level graph. */
-static int kr_layout_build(const ddf_model *m, kr_layout *lay)
+static int kr_layout_build(const stats_ddf_model *m, kr_layout *lay)
 {
     memset(lay, 0, sizeof *lay);
     const size_t nt = m->nterms, n = m->n;
     lay->node_off = malloc((nt + 1) * sizeof(size_t));
     if (!lay->node_off)
-        return DDF_E_NOMEM;
+        return STATS_DDF_E_NOMEM;
     lay->node_off[0] = 0;
     for (size_t t = 0; t < nt; t++)
         lay->node_off[t + 1] = lay->node_off[t] + m->terms[t].ngroups;
@@ -765,7 +765,7 @@ static int kr_layout_build(const ddf_model *m, kr_layout *lay)
     lay->node_col = malloc(G * sizeof(size_t));
     lay->obs_list = malloc((n ? n : 1) * sizeof(size_t));
     lay->node_list = malloc((G ? G : 1) * sizeof(size_t));
-    int rc = DDF_E_NOMEM;
+    int rc = STATS_DDF_E_NOMEM;
     if (!parent || !root_block || !lay->node_block || !lay->node_col || !lay->obs_list || !lay->node_list)
         goto fail;
     for (size_t g = 0; g < G; g++) {
@@ -830,7 +830,7 @@ static int kr_layout_build(const ddf_model *m, kr_layout *lay)
     }
     free(parent);
     free(root_block);
-    return DDF_OK;
+    return STATS_DDF_OK;
 fail:
     free(parent);
     free(root_block);
@@ -847,7 +847,7 @@ static size_t node_term(const kr_layout *lay, size_t nt, size_t node)
 }
 
 /* F_t with F F' = Sigma_t / sigma^2 (symmetric square root; semi-definite Sigma allowed). */
-static int kr_factor(const ddf_reterm *t, double sigma2, double *f, double *scratch)
+static int kr_factor(const stats_ddf_reterm *t, double sigma2, double *f, double *scratch)
 {
     const size_t k = t->k;
     double *a = scratch, *w = scratch + k * k, *v = scratch + k * k + k;
@@ -856,44 +856,44 @@ static int kr_factor(const ddf_reterm *t, double sigma2, double *f, double *scra
     for (size_t i = 0; i < k; i++)
         for (size_t j = 0; j < i; j++)
             if (fabs(a[i * k + j] - a[j * k + i]) > 1e-10 * (fabs(a[i * k + j]) + fabs(a[j * k + i]) + 1e-300))
-                return DDF_E_SINGULAR;
+                return STATS_DDF_E_SINGULAR;
     sym_eigen(k, a, w, v);
     double big = fmax(fabs(w[0]), 1.0);
     for (size_t j = 0; j < k; j++)
         if (w[j] < -1e-10 * big)
-            return DDF_E_SINGULAR;
+            return STATS_DDF_E_SINGULAR;
     for (size_t i = 0; i < k; i++)
         for (size_t j = 0; j < k; j++)
             f[i * k + j] = v[i * k + j] * sqrt(fmax(w[j], 0.0));
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
-static int kr_check_model(const ddf_model *m)
+static int kr_check_model(const stats_ddf_model *m)
 {
     if (!m || m->n == 0 || m->p == 0 || !m->x || !m->beta || !m->vcov || m->nterms == 0 || !m->terms ||
         !(m->sigma2 > 0.0) || !isfinite(m->sigma2))
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     if (!m->reml)
-        return DDF_E_NOTREML;
+        return STATS_DDF_E_NOTREML;
     for (size_t t = 0; t < m->nterms; t++) {
-        const ddf_reterm *rt = &m->terms[t];
+        const stats_ddf_reterm *rt = &m->terms[t];
         if (rt->k == 0 || rt->ngroups == 0 || !rt->level || !rt->z || !rt->sigma || !all_finite(rt->k * rt->k, rt->sigma))
-            return DDF_E_ARG;
+            return STATS_DDF_E_ARG;
         for (size_t i = 0; i < m->n; i++)
             if (rt->level[i] >= rt->ngroups)
-                return DDF_E_ARG;
+                return STATS_DDF_E_ARG;
         if (!all_finite(m->n * rt->k, rt->z))
-            return DDF_E_ARG;
+            return STATS_DDF_E_ARG;
     }
     if (!all_finite(m->n * m->p, m->x) || !all_finite(m->p * m->p, m->vcov) || !all_finite(m->p, m->beta))
-        return DDF_E_ARG;
-    return DDF_OK;
+        return STATS_DDF_E_ARG;
+    return STATS_DDF_OK;
 }
 
-int ddf_kr_alloc(const ddf_model *m, ddf_kr **out)
+int stats_ddf_kr_alloc(const stats_ddf_model *m, stats_ddf_kr **out)
 {
     if (!out)
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     *out = NULL;
     int rc = kr_check_model(m);
     if (rc)
@@ -912,10 +912,10 @@ int ddf_kr_alloc(const ddf_model *m, ddf_kr **out)
         return rc;
     size_t nbmax = 0, qbmax = 0;
     for (size_t b = 0; b < lay.nblocks; b++) {
-        if (lay.block_ncol[b] > DDF_KR_MAX_BLOCK_COLS ||
-            (double)lay.block_nobs[b] * (double)lay.block_ncol[b] > (double)DDF_KR_MAX_BLOCK_CELLS) {
+        if (lay.block_ncol[b] > STATS_DDF_KR_MAX_BLOCK_COLS ||
+            (double)lay.block_nobs[b] * (double)lay.block_ncol[b] > (double)STATS_DDF_KR_MAX_BLOCK_CELLS) {
             kr_layout_free(&lay);
-            return DDF_E_TOO_LARGE;
+            return STATS_DDF_E_TOO_LARGE;
         }
         if (lay.block_nobs[b] > nbmax)
             nbmax = lay.block_nobs[b];
@@ -931,11 +931,11 @@ int ddf_kr_alloc(const ddf_model *m, ddf_kr **out)
            *par_j = malloc(npar * sizeof *par_j);
     double *fac = malloc(nt * kmax * kmax * sizeof *fac), *scr = malloc((2 * kmax * kmax + kmax) * sizeof *scr);
     double *kt = calloc(npar * npar, sizeof *kt), *qm = calloc(npar * npar * pp, sizeof *qm);
-    ddf_kr *k = calloc(1, sizeof *k);
+    stats_ddf_kr *k = calloc(1, sizeof *k);
     double *ie = malloc(npar * npar * sizeof *ie), *iev = malloc(npar * sizeof *iev),
            *ievec = malloc(npar * npar * sizeof *ievec);
     double *u = calloc(pp, sizeof *u), *t1 = malloc(pp * sizeof *t1), *t2 = malloc(pp * sizeof *t2);
-    rc = DDF_E_NOMEM;
+    rc = STATS_DDF_E_NOMEM;
     if (!par_t || !par_i || !par_j || !fac || !scr || !kt || !qm || !k || !ie || !iev || !ievec || !u || !t1 || !t2)
         goto done;
     k->p = p;
@@ -977,7 +977,7 @@ int ddf_kr_alloc(const ddf_model *m, ddf_kr **out)
             size_t i = obs[r];
             memcpy(w.xb + r * p, m->x + i * p, p * sizeof(double));
             for (size_t t = 0; t < nt; t++) {
-                const ddf_reterm *rt = &m->terms[t];
+                const stats_ddf_reterm *rt = &m->terms[t];
                 size_t c0 = lay.node_col[lay.node_off[t] + rt->level[i]];
                 const double *f = fac + t * kmax * kmax;
                 for (size_t c = 0; c < rt->k; c++) {
@@ -995,7 +995,7 @@ int ddf_kr_alloc(const ddf_model *m, ddf_kr **out)
         for (size_t c = 0; c < qb; c++)
             w.kk[c * qb + c] += 1.0;
         if (chol(qb, w.kk)) {
-            rc = DDF_E_SINGULAR;
+            rc = STATS_DDF_E_SINGULAR;
             goto done;
         }
         for (size_t i = 0; i < qb * qb; i++)
@@ -1093,7 +1093,7 @@ int ddf_kr_alloc(const ddf_model *m, ddf_kr **out)
             ie[r * npar + s] = ie[s * npar + r] = kt[r * npar + s] - 2.0 * tq + trace_prod(p, t1, t2);
         }
     if (!all_finite(npar * npar, ie)) {
-        rc = DDF_E_NUMERIC;
+        rc = STATS_DDF_E_NUMERIC;
         goto done;
     }
     sym_eigen(npar, ie, iev, ievec);
@@ -1129,7 +1129,7 @@ int ddf_kr_alloc(const ddf_model *m, ddf_kr **out)
     matmul(p, p, p, t1, k->phi, t2);
     for (size_t i = 0; i < pp; i++)
         k->phia[i] = k->phi[i] + 2.0 * t2[i];
-    rc = all_finite(pp, k->phia) ? DDF_OK : DDF_E_NUMERIC;
+    rc = all_finite(pp, k->phia) ? STATS_DDF_OK : STATS_DDF_E_NUMERIC;
 done:
     kr_work_free(&w);
     kr_layout_free(&lay);
@@ -1147,25 +1147,25 @@ done:
     free(t1);
     free(t2);
     if (rc) {
-        ddf_kr_free(k);
+        stats_ddf_kr_free(k);
         return rc;
     }
     *out = k;
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
 /* pbkrtest's .KR_adjust / Lb_ddf for L (q x p, full row rank): df2 and the F scaling. */
-static int kr_df(const ddf_kr *k, const double *L, size_t q, double *df2, double *fscale)
+static int kr_df(const stats_ddf_kr *k, const double *L, size_t q, double *df2, double *fscale)
 {
     const size_t p = k->p, pp = p * p, np = k->npar;
     double *lc = malloc(q * p * sizeof *lc), *v = malloc(q * q * sizeof *v), *sl = malloc(q * p * sizeof *sl);
     double *theta = malloc(pp * sizeof *theta), *tp = malloc(pp * sizeof *tp), *t1 = malloc(pp * sizeof *t1);
     double *uu = malloc(np * pp * sizeof *uu), *tr = malloc(np * sizeof *tr);
-    int rc = DDF_E_NOMEM;
+    int rc = STATS_DDF_E_NOMEM;
     if (!lc || !v || !sl || !theta || !tp || !t1 || !uu || !tr)
         goto done;
     lcl(p, q, L, k->phi, lc, v);
-    rc = DDF_E_SINGULAR;
+    rc = STATS_DDF_E_SINGULAR;
     if (chol(q, v))
         goto done;
     memcpy(sl, L, q * p * sizeof *sl);
@@ -1201,7 +1201,7 @@ static int kr_df(const ddf_kr *k, const double *L, size_t q, double *df2, double
     double d2 = 4.0 + (qd + 2.0) / (qd * rho - 1.0);
     *df2 = d2;
     *fscale = fabs(d2 - 4.0) < 1e-2 ? 1.0 : d2 * (1.0 - a2 / qd) / (d2 - 2.0);
-    rc = isnan(d2) || isnan(*fscale) ? DDF_E_NUMERIC : DDF_OK;
+    rc = isnan(d2) || isnan(*fscale) ? STATS_DDF_E_NUMERIC : STATS_DDF_OK;
 done:
     free(lc);
     free(v);
@@ -1214,31 +1214,31 @@ done:
     return rc;
 }
 
-int ddf_kr_contrast(const ddf_kr *k, const double *l, ddf_ttest *out)
+int stats_ddf_kr_contrast(const stats_ddf_kr *k, const double *l, stats_ddf_ttest *out)
 {
     if (!k || !l || !out || !all_finite(k->p, l))
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     double var = qform2(k->p, l, k->phia, l);
     if (!(var > 0.0))
-        return DDF_E_SINGULAR;
+        return STATS_DDF_E_SINGULAR;
     double df, fs;
     int rc = kr_df(k, l, 1, &df, &fs);
     if (rc)
         return rc;
     fill_ttest(out, dot(k->p, l, k->beta), var, df);
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
-int ddf_kr_df(void *ctx, const double *l, double *df)
+int stats_ddf_kr_df(void *ctx, const double *l, double *df)
 {
     if (!ctx || !df)
-        return DDF_E_ARG;
-    ddf_ttest t;
-    int rc = ddf_kr_contrast((const ddf_kr *)ctx, l, &t);
+        return STATS_DDF_E_ARG;
+    stats_ddf_ttest t;
+    int rc = stats_ddf_kr_contrast((const stats_ddf_kr *)ctx, l, &t);
     if (rc)
         return rc;
     *df = t.df;
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
 /* Wald = b'(L C L')^-1 b, b = L beta. */
@@ -1246,18 +1246,18 @@ static int wald(size_t p, const double *beta, const double *c, const double *L, 
 {
     double *lc = malloc(q * p * sizeof *lc), *v = malloc(q * q * sizeof *v), *b = malloc(q * sizeof *b);
     double *bs = malloc(q * sizeof *bs);
-    int rc = DDF_E_NOMEM;
+    int rc = STATS_DDF_E_NOMEM;
     if (!lc || !v || !b || !bs)
         goto done;
     lcl(p, q, L, c, lc, v);
-    rc = DDF_E_SINGULAR;
+    rc = STATS_DDF_E_SINGULAR;
     if (chol(q, v))
         goto done;
     for (size_t i = 0; i < q; i++)
         bs[i] = b[i] = dot(p, L + i * p, beta);
     chol_solve(q, v, bs, 1);
     *out = dot(q, b, bs);
-    rc = DDF_OK;
+    rc = STATS_DDF_OK;
 done:
     free(lc);
     free(v);
@@ -1266,10 +1266,10 @@ done:
     return rc;
 }
 
-int ddf_kr_ftest(const ddf_kr *k, const double *L, size_t q, ddf_ftest *out)
+int stats_ddf_kr_ftest(const stats_ddf_kr *k, const double *L, size_t q, stats_ddf_ftest *out)
 {
     if (!k || !L || !out || q == 0 || !all_finite(q * k->p, L))
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     double df2, fs, w;
     int rc = kr_df(k, L, q, &df2, &fs);
     if (rc)
@@ -1277,34 +1277,34 @@ int ddf_kr_ftest(const ddf_kr *k, const double *L, size_t q, ddf_ftest *out)
     if ((rc = wald(k->p, k->beta, k->phia, L, q, &w)))
         return rc;
     fill_ftest(out, fs * w / (double)q, (double)q, df2, k->sigma2, fs);
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
 /* ---- Wald tests with a given df ----------------------------------------------------- */
 
-int ddf_wald_contrast(size_t p, const double *beta, const double *vcov, const double *l, double df,
-                      ddf_ttest *out)
+int stats_ddf_wald_contrast(size_t p, const double *beta, const double *vcov, const double *l, double df,
+                      stats_ddf_ttest *out)
 {
     if (p == 0 || !beta || !vcov || !l || !out || !(df > 0.0) || !all_finite(p, l))
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     double var = qform2(p, l, vcov, l);
     if (!(var > 0.0))
-        return DDF_E_SINGULAR;
+        return STATS_DDF_E_SINGULAR;
     fill_ttest(out, dot(p, l, beta), var, df);
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
-int ddf_wald_ftest(size_t p, const double *beta, const double *vcov, const double *L, size_t q, double df,
-                   double sigma2, ddf_ftest *out)
+int stats_ddf_wald_ftest(size_t p, const double *beta, const double *vcov, const double *L, size_t q, double df,
+                   double sigma2, stats_ddf_ftest *out)
 {
     if (p == 0 || !beta || !vcov || !L || !out || q == 0 || !(df > 0.0) || !all_finite(q * p, L))
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     double w;
     int rc = wald(p, beta, vcov, L, q, &w);
     if (rc)
         return rc;
     fill_ftest(out, w / (double)q, (double)q, df, sigma2, 1.0);
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
 /* ---- containment -------------------------------------------------------------------- */
@@ -1364,11 +1364,11 @@ static int basis_add_ref(size_t n, double *qb, size_t *rank, double *c, double r
 
 /* All effects on terms with the same grouping (equal level vectors): Z is block diagonal
  * by group, so ranks can be taken group by group. */
-static int one_grouping(const ddf_model *m, size_t neff, const ddf_reffect *eff)
+static int one_grouping(const stats_ddf_model *m, size_t neff, const stats_ddf_reffect *eff)
 {
-    const ddf_reterm *t0 = &m->terms[eff[0].term];
+    const stats_ddf_reterm *t0 = &m->terms[eff[0].term];
     for (size_t e = 1; e < neff; e++) {
-        const ddf_reterm *t = &m->terms[eff[e].term];
+        const stats_ddf_reterm *t = &m->terms[eff[e].term];
         if (t->ngroups != t0->ngroups)
             return 0;
         if (t->level != t0->level && memcmp(t->level, t0->level, m->n * sizeof *t->level) != 0)
@@ -1378,7 +1378,7 @@ static int one_grouping(const ddf_model *m, size_t neff, const ddf_reffect *eff)
 }
 
 /* Sequential rank contributions by dense Gram-Schmidt over [X Z_1 Z_2 ...]. */
-static int contain_dense(const ddf_model *m, size_t neff, const ddf_reffect *eff, const size_t *order,
+static int contain_dense(const stats_ddf_model *m, size_t neff, const stats_ddf_reffect *eff, const size_t *order,
                          size_t maxrank, double *contrib, size_t *rank_out)
 {
     const size_t n = m->n, p = m->p;
@@ -1386,7 +1386,7 @@ static int contain_dense(const ddf_model *m, size_t neff, const ddf_reffect *eff
     if (!qb || !col) {
         free(qb);
         free(col);
-        return DDF_E_NOMEM;
+        return STATS_DDF_E_NOMEM;
     }
     size_t rank = 0;
     for (size_t j = 0; j < p; j++) {
@@ -1396,8 +1396,8 @@ static int contain_dense(const ddf_model *m, size_t neff, const ddf_reffect *eff
             basis_add(n, qb, &rank, col);
     }
     for (size_t o = 0; o < neff; o++) {
-        const ddf_reffect *ef = &eff[order[o]];
-        const ddf_reterm *rt = &m->terms[ef->term];
+        const stats_ddf_reffect *ef = &eff[order[o]];
+        const stats_ddf_reterm *rt = &m->terms[ef->term];
         size_t before = rank;
         for (size_t g = 0; g < rt->ngroups; g++)
             for (size_t c = 0; c < ef->ncols; c++) {
@@ -1411,16 +1411,16 @@ static int contain_dense(const ddf_model *m, size_t neff, const ddf_reffect *eff
     free(qb);
     free(col);
     *rank_out = rank;
-    return DDF_OK;
+    return STATS_DDF_OK;
 }
 
 /* The same for one grouping factor, in O(n (p^2 + k^2)) per effect:
  * rank([X Z]) = rank(Z) + rank((I - P_Z) X), with Z's rank and projection per group. */
-static int contain_grouped(const ddf_model *m, size_t neff, const ddf_reffect *eff, const size_t *order,
+static int contain_grouped(const stats_ddf_model *m, size_t neff, const stats_ddf_reffect *eff, const size_t *order,
                            double *contrib, size_t *rank_out)
 {
     const size_t n = m->n, p = m->p;
-    const ddf_reterm *t0 = &m->terms[eff[0].term];
+    const stats_ddf_reterm *t0 = &m->terms[eff[0].term];
     const size_t G = t0->ngroups;
     size_t ktot = 0;
     for (size_t e = 0; e < neff; e++)
@@ -1429,7 +1429,7 @@ static int contain_grouped(const ddf_model *m, size_t neff, const ddf_reffect *e
     size_t *rg = calloc(G, sizeof *rg);
     double *bas = malloc(n * ktot * sizeof *bas), *v = malloc(n * sizeof *v), *xb = malloc(n * p * sizeof *xb);
     double *xres = malloc(n * sizeof *xres), *xnorm = malloc(p * sizeof *xnorm);
-    int rc = DDF_E_NOMEM;
+    int rc = STATS_DDF_E_NOMEM;
     if (!gstart || !rows || !fill || !rg || !bas || !v || !xb || !xres || !xnorm)
         goto done;
     for (size_t i = 0; i < n; i++)
@@ -1448,8 +1448,8 @@ static int contain_grouped(const ddf_model *m, size_t neff, const ddf_reffect *e
     size_t zrank = 0, prev = 0;
     for (size_t step = 0; step <= neff; step++) {
         if (step > 0) {
-            const ddf_reffect *ef = &eff[order[step - 1]];
-            const ddf_reterm *rt = &m->terms[ef->term];
+            const stats_ddf_reffect *ef = &eff[order[step - 1]];
+            const stats_ddf_reterm *rt = &m->terms[ef->term];
             for (size_t g = 0; g < G; g++) {
                 size_t ng = gstart[g + 1] - gstart[g];
                 double *bg = bas + gstart[g] * ktot;
@@ -1485,7 +1485,7 @@ static int contain_grouped(const ddf_model *m, size_t neff, const ddf_reffect *e
         prev = total;
     }
     *rank_out = prev;
-    rc = DDF_OK;
+    rc = STATS_DDF_OK;
 done:
     free(gstart);
     free(rows);
@@ -1499,7 +1499,7 @@ done:
     return rc;
 }
 
-static int vars_subset(const ddf_term *f, const ddf_reffect *e)
+static int vars_subset(const stats_ddf_term *f, const stats_ddf_reffect *e)
 {
     for (size_t i = 0; i < f->nvars; i++) {
         int found = 0;
@@ -1511,35 +1511,35 @@ static int vars_subset(const ddf_term *f, const ddf_reffect *e)
     return 1;
 }
 
-int ddf_contain(const ddf_model *m, size_t nfix, const ddf_term *fix, size_t neff, const ddf_reffect *eff,
+int stats_ddf_contain(const stats_ddf_model *m, size_t nfix, const stats_ddf_term *fix, size_t neff, const stats_ddf_reffect *eff,
                 double *df_out)
 {
     if (!m || !m->x || m->n == 0 || m->p == 0 || !df_out || (nfix && !fix) || (neff && !eff) ||
         (neff && !m->terms))
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     const size_t n = m->n, p = m->p;
     size_t mcols = p;
     for (size_t e = 0; e < neff; e++) {
         if (eff[e].term >= m->nterms || eff[e].ncols == 0 || !eff[e].cols || (eff[e].nvars && !eff[e].vars))
-            return DDF_E_ARG;
-        const ddf_reterm *rt = &m->terms[eff[e].term];
+            return STATS_DDF_E_ARG;
+        const stats_ddf_reterm *rt = &m->terms[eff[e].term];
         if (!rt->level || !rt->z)
-            return DDF_E_ARG;
+            return STATS_DDF_E_ARG;
         for (size_t c = 0; c < eff[e].ncols; c++)
             if (eff[e].cols[c] >= rt->k)
-                return DDF_E_ARG;
+                return STATS_DDF_E_ARG;
         for (size_t i = 0; i < n; i++)
             if (rt->level[i] >= rt->ngroups)
-                return DDF_E_ARG;
+                return STATS_DDF_E_ARG;
         mcols += rt->ngroups * eff[e].ncols;
     }
     for (size_t f = 0; f < nfix; f++)
         if (fix[f].nvars && !fix[f].vars)
-            return DDF_E_ARG;
+            return STATS_DDF_E_ARG;
     size_t *order = malloc((neff ? neff : 1) * sizeof *order);
     double *contrib = malloc((neff ? neff : 1) * sizeof *contrib);
     size_t rank = 0;
-    int rc = DDF_E_NOMEM;
+    int rc = STATS_DDF_E_NOMEM;
     if (!order || !contrib)
         goto done;
     /* Stable order: fewer variables first, then as given. */
@@ -1555,8 +1555,8 @@ int ddf_contain(const ddf_model *m, size_t nfix, const ddf_term *fix, size_t nef
         rc = contain_grouped(m, neff, eff, order, contrib, &rank);
     } else {
         size_t maxrank = mcols < n ? mcols : n;
-        rc = DDF_E_TOO_LARGE;
-        if ((double)n * (double)(maxrank + 1) > (double)DDF_CONTAIN_MAX_CELLS)
+        rc = STATS_DDF_E_TOO_LARGE;
+        if ((double)n * (double)(maxrank + 1) > (double)STATS_DDF_CONTAIN_MAX_CELLS)
             goto done;
         rc = contain_dense(m, neff, eff, order, maxrank, contrib, &rank);
     }
@@ -1570,7 +1570,7 @@ int ddf_contain(const ddf_model *m, size_t nfix, const ddf_term *fix, size_t nef
                 best = contrib[e];
         df_out[f] = isinf(best) ? resid : best;
     }
-    rc = DDF_OK;
+    rc = STATS_DDF_OK;
 done:
     free(order);
     free(contrib);
@@ -1597,7 +1597,7 @@ static void zapsmall7(double *a, size_t len)
         a[i] = round(a[i] * sc) / sc;
 }
 
-static int has_var(const ddf_term *t, const char *v, int numeric_only)
+static int has_var(const stats_ddf_term *t, const char *v, int numeric_only)
 {
     for (size_t i = 0; i < t->nvars; i++)
         if (strcmp(t->vars[i], v) == 0 && (!numeric_only || (t->numeric && t->numeric[i])))
@@ -1606,7 +1606,7 @@ static int has_var(const ddf_term *t, const char *v, int numeric_only)
 }
 
 /* lmerTest's term_contain: a is contained in b. */
-static int t3_contained(const ddf_term *a, const ddf_term *b)
+static int t3_contained(const stats_ddf_term *a, const stats_ddf_term *b)
 {
     if (b->nvars <= a->nvars)
         return 0;
@@ -1622,35 +1622,35 @@ static int t3_contained(const ddf_term *a, const ddf_term *b)
     return 1;
 }
 
-int ddf_type3_contrasts(size_t n, size_t p, const double *x, size_t prd, const double *rdx, const long *rd_to_x,
-                        size_t nterms, const ddf_term *terms, double *L, size_t *nrows)
+int stats_ddf_type3_contrasts(size_t n, size_t p, const double *x, size_t prd, const double *rdx, const long *rd_to_x,
+                        size_t nterms, const stats_ddf_term *terms, double *L, size_t *nrows)
 {
     if (n == 0 || p == 0 || !x || !L || !nrows || (nterms && !terms) || !all_finite(n * p, x))
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     size_t total = 0;
     for (size_t t = 0; t < nterms; t++) {
         if (!terms[t].coef || terms[t].ncoef == 0 || (terms[t].nvars && !terms[t].vars))
-            return DDF_E_ARG;
+            return STATS_DDF_E_ARG;
         for (size_t i = 0; i < terms[t].ncoef; i++)
             if (terms[t].coef[i] >= p)
-                return DDF_E_ARG;
+                return STATS_DDF_E_ARG;
         total += terms[t].ncoef;
     }
     const int type1 = p <= 1 || nterms <= 1;
     if (!type1 && (prd == 0 || !rdx || !rd_to_x || !all_finite(n * prd, rdx)))
-        return DDF_E_ARG;
+        return STATS_DDF_E_ARG;
     double *xtx = malloc(p * p * sizeof *xtx);
     double *g = type1 ? NULL : malloc(p * prd * sizeof *g);     /* (X'X)^-1 X' rdX, then L0' */
     double *l0 = type1 ? NULL : malloc(prd * p * sizeof *l0);   /* prd x p */
     double *lp = malloc(p * p * sizeof *lp);
     double *qb = type1 ? NULL : malloc(prd * p * sizeof *qb), *col = type1 ? NULL : malloc(prd * sizeof *col);
     size_t *order = malloc((nterms ? nterms : 1) * sizeof *order);
-    int rc = DDF_E_NOMEM;
+    int rc = STATS_DDF_E_NOMEM;
     if (!xtx || !lp || !order || (!type1 && (!g || !l0 || !qb || !col)))
         goto done;
     memset(xtx, 0, p * p * sizeof *xtx);
     matmul_tn_acc(n, p, p, 1.0, x, x, xtx);
-    rc = DDF_E_SINGULAR;
+    rc = STATS_DDF_E_SINGULAR;
     if (chol(p, xtx))
         goto done;
     if (type1) {
@@ -1668,7 +1668,7 @@ int ddf_type3_contrasts(size_t n, size_t p, const double *x, size_t prd, const d
             nrows[t] = terms[t].ncoef;
             row += terms[t].ncoef;
         }
-        rc = DDF_OK;
+        rc = STATS_DDF_OK;
         goto done;
     }
     memset(g, 0, p * prd * sizeof *g);
@@ -1688,7 +1688,7 @@ int ddf_type3_contrasts(size_t n, size_t p, const double *x, size_t prd, const d
         order[j] = t;
     }
     for (size_t o = 0; o < nterms; o++) {
-        const ddf_term *tt = &terms[order[o]];
+        const stats_ddf_term *tt = &terms[order[o]];
         size_t rank = 0;
         int any = 0;
         for (size_t u = 0; u < nterms; u++) {
@@ -1723,7 +1723,7 @@ int ddf_type3_contrasts(size_t n, size_t p, const double *x, size_t prd, const d
                 l0[j * p + tt->coef[i]] = blk[j * tt->ncoef + i];
     }
     /* Rows of L0 that are columns of X, in X's order. */
-    rc = DDF_E_ARG;
+    rc = STATS_DDF_E_ARG;
     for (size_t c = 0; c < p; c++) {
         size_t j = 0;
         while (j < prd && rd_to_x[j] != (long)c)
@@ -1749,7 +1749,7 @@ int ddf_type3_contrasts(size_t n, size_t p, const double *x, size_t prd, const d
             row += terms[t].ncoef;
         }
     }
-    rc = DDF_OK;
+    rc = STATS_DDF_OK;
 done:
     free(xtx);
     free(g);

@@ -18,28 +18,28 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const design_messages[DESIGN_STATUS_COUNT] = {
-    [DESIGN_OK] = "success",
-    [DESIGN_E_NOMEM] = "out of memory",
-    [DESIGN_E_ARG] = "invalid argument",
-    [DESIGN_E_EMPTY] = "no data rows",
-    [DESIGN_E_NO_COLUMN] = "formula names a column that is not in the data",
-    [DESIGN_E_OUTCOME_TEXT] = "outcome column is not numeric",
-    [DESIGN_E_CONSTANT_OUTCOME] = "outcome is constant",
-    [DESIGN_E_TEXT_IN_EXPR] = "text column used in an arithmetic expression",
-    [DESIGN_E_NONFINITE] = "non-finite value in the data",
-    [DESIGN_E_LEVEL] = "value not among the given factor levels",
-    [DESIGN_E_RANK] = "fixed-effects design matrix is rank deficient",
-    [DESIGN_E_ONE_LEVEL] = "factor with a single level",
-    [DESIGN_E_TOO_MANY_LEVELS] = "random-effects term has at least as many coefficients as rows",
-    [DESIGN_E_NOT_FACTOR] = "not a factor of the fixed effects",
-    [DESIGN_E_TOO_LARGE] = "reference grid too large",
-    [DESIGN_E_AT] = "a grid value names no plain numeric variable of the fixed effects",
+static const char *const design_messages[STATS_DESIGN_STATUS_COUNT] = {
+    [STATS_DESIGN_OK] = "success",
+    [STATS_DESIGN_E_NOMEM] = "out of memory",
+    [STATS_DESIGN_E_ARG] = "invalid argument",
+    [STATS_DESIGN_E_EMPTY] = "no data rows",
+    [STATS_DESIGN_E_NO_COLUMN] = "formula names a column that is not in the data",
+    [STATS_DESIGN_E_OUTCOME_TEXT] = "outcome column is not numeric",
+    [STATS_DESIGN_E_CONSTANT_OUTCOME] = "outcome is constant",
+    [STATS_DESIGN_E_TEXT_IN_EXPR] = "text column used in an arithmetic expression",
+    [STATS_DESIGN_E_NONFINITE] = "non-finite value in the data",
+    [STATS_DESIGN_E_LEVEL] = "value not among the given factor levels",
+    [STATS_DESIGN_E_RANK] = "fixed-effects design matrix is rank deficient",
+    [STATS_DESIGN_E_ONE_LEVEL] = "factor with a single level",
+    [STATS_DESIGN_E_TOO_MANY_LEVELS] = "random-effects term has at least as many coefficients as rows",
+    [STATS_DESIGN_E_NOT_FACTOR] = "not a factor of the fixed effects",
+    [STATS_DESIGN_E_TOO_LARGE] = "reference grid too large",
+    [STATS_DESIGN_E_AT] = "a grid value names no plain numeric variable of the fixed effects",
 };
 
-const char *design_strerror(int status)
+const char *stats_design_strerror(int status)
 {
-    if (status < 0 || status >= DESIGN_STATUS_COUNT || !design_messages[status])
+    if (status < 0 || status >= STATS_DESIGN_STATUS_COUNT || !design_messages[status])
         return "unknown design status";
     return design_messages[status];
 }
@@ -86,7 +86,7 @@ typedef struct dre {
     double *Z;
 } dre;
 
-struct design {
+struct stats_design {
     size_t n, p;
     char *response;
     double *y;
@@ -102,7 +102,7 @@ struct design {
     size_t maxcols; /* widest term, for row scratch */
 };
 
-static int seterr(design_error *err, int status, const char *fmt, ...)
+static int seterr(stats_design_error *err, int status, const char *fmt, ...)
 {
     if (err) {
         va_list ap;
@@ -128,7 +128,7 @@ static void free_strv(char **v, size_t n)
     free(v);
 }
 
-static const design_column *find_col(const design_frame *fr, const char *name)
+static const stats_design_column *find_col(const stats_design_frame *fr, const char *name)
 {
     for (size_t c = 0; c < fr->ncol; c++)
         if (fr->cols[c].name && strcmp(fr->cols[c].name, name) == 0) return &fr->cols[c];
@@ -167,8 +167,8 @@ static int cmp_krow(const void *a, const void *b)
 /* Distinct strings by hashing (FNV-1a, open addressing), then only the distinct ones are
  * sorted: O(n + u log u) instead of sorting all n rows.  Fills code (n, sorted level
  * index) and *lab (*nu copies of the labels). */
-static int encode_text(const design_column *c, size_t n, size_t *code, char ***lab, size_t *nu,
-                       design_error *err)
+static int encode_text(const stats_design_column *c, size_t n, size_t *code, char ***lab, size_t *nu,
+                       stats_design_error *err)
 {
     size_t cap = 64, used = 0;
     size_t *tab = malloc(cap * sizeof *tab);       /* slot -> unique index + 1, 0 = empty */
@@ -176,14 +176,14 @@ static int encode_text(const design_column *c, size_t n, size_t *code, char ***l
     uint64_t *uh = malloc(cap / 2 * sizeof *uh);
     int rc = 0;
     if (!tab || !uniq || !uh) {
-        rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+        rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         goto out;
     }
     memset(tab, 0, cap * sizeof *tab);
     for (size_t i = 0; i < n; i++) {
         const char *str = c->text[i];
         if (!str) {
-            rc = seterr(err, DESIGN_E_ARG, "column '%s' row %zu has no value", c->name, i + 1);
+            rc = seterr(err, STATS_DESIGN_E_ARG, "column '%s' row %zu has no value", c->name, i + 1);
             goto out;
         }
         /* The same pointer as the row before (pooled text, rows of one group together). */
@@ -210,7 +210,7 @@ static int encode_text(const design_column *c, size_t n, size_t *code, char ***l
                 if (nh) uh = nh;
                 if (!nt || !nu2 || !nh) {
                     free(nt);
-                    rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+                    rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
                     goto out;
                 }
                 for (size_t u = 0; u < used; u++) {
@@ -239,7 +239,7 @@ static int encode_text(const design_column *c, size_t n, size_t *code, char ***l
             free(sr);
             free(rank);
             free(l);
-            rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+            rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
             goto out;
         }
         for (size_t u = 0; u < used; u++) sr[u] = (srow){uniq[u], u};
@@ -250,7 +250,7 @@ static int encode_text(const design_column *c, size_t n, size_t *code, char ***l
                 free(sr);
                 free(rank);
                 free_strv(l, used);
-                rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+                rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
                 goto out;
             }
         }
@@ -269,33 +269,33 @@ out:
 
 /* Level codes for column c: *codes (n), *levels (*nlev labels), in sort order or the
  * column's own order, unused levels dropped. */
-static int encode_column(const design_column *c, size_t n, size_t **codes, char ***levels,
-                         size_t *nlev, design_error *err)
+static int encode_column(const stats_design_column *c, size_t n, size_t **codes, char ***levels,
+                         size_t *nlev, stats_design_error *err)
 {
     *codes = NULL;
     *levels = NULL;
     *nlev = 0;
-    size_t *code = bigmem_alloc(n * sizeof *code);
+    size_t *code = stats_bigmem_alloc(n * sizeof *code);
     char **lab = NULL;
     size_t nu = 0;
-    if (!code) return seterr(err, DESIGN_E_NOMEM, "out of memory");
-    if (c->type == DESIGN_TEXT) {
+    if (!code) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
+    if (c->type == STATS_DESIGN_TEXT) {
         int rc = encode_text(c, n, code, &lab, &nu, err);
         if (rc) {
             free(code);
             return rc;
         }
     } else {
-        nrow *s = bigmem_alloc(n * sizeof *s);
+        nrow *s = stats_bigmem_alloc(n * sizeof *s);
         if (!s) {
             free(code);
-            return seterr(err, DESIGN_E_NOMEM, "out of memory");
+            return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         }
         for (size_t i = 0; i < n; i++) {
             if (!isfinite(c->num[i])) {
                 free(s);
                 free(code);
-                return seterr(err, DESIGN_E_NONFINITE, "column '%s' row %zu is not finite",
+                return seterr(err, STATS_DESIGN_E_NONFINITE, "column '%s' row %zu is not finite",
                               c->name, i + 1);
             }
             s[i] = (nrow){c->num[i], i};
@@ -311,7 +311,7 @@ static int encode_column(const design_column *c, size_t n, size_t **codes, char 
             for (size_t i = 0; i < n && lab; i++) {
                 if (i == 0 || s[i].v != s[i - 1].v) {
                     char buf[40];
-                    formula_format_number(s[i].v, buf, sizeof buf);
+                    stats_formula_format_number(s[i].v, buf, sizeof buf);
                     if (!(lab[u++] = xstrdup(buf))) {
                         free_strv(lab, nu);
                         lab = NULL;
@@ -323,7 +323,7 @@ static int encode_column(const design_column *c, size_t n, size_t **codes, char 
     }
     if (!lab) {
         free(code);
-        return seterr(err, DESIGN_E_NOMEM, "out of memory");
+        return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
     }
     if (c->levels) {
         /* Map each sorted level to its place in the caller's order; keep used ones only. */
@@ -335,7 +335,7 @@ static int encode_column(const design_column *c, size_t n, size_t **codes, char 
             free(pos); free(used); free(rank); free(nlab);
             free_strv(lab, nu);
             free(code);
-            return seterr(err, DESIGN_E_NOMEM, "out of memory");
+            return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         }
         /* Both lists sorted, then one merge: O(u + L log L), not O(u L). */
         srow *ov = malloc((c->nlevels ? c->nlevels : 1) * sizeof *ov);
@@ -343,7 +343,7 @@ static int encode_column(const design_column *c, size_t n, size_t **codes, char 
             free(pos); free(used); free(rank); free(nlab);
             free_strv(lab, nu);
             free(code);
-            return seterr(err, DESIGN_E_NOMEM, "out of memory");
+            return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         }
         size_t nov = 0;
         for (size_t k = 0; k < c->nlevels; k++)
@@ -352,12 +352,12 @@ static int encode_column(const design_column *c, size_t n, size_t **codes, char 
         for (size_t u = 0, j = 0; u < nu; u++) {
             while (j < nov && strcmp(ov[j].s, lab[u]) < 0) j++;
             if (j == nov || strcmp(ov[j].s, lab[u]) != 0) {
-                seterr(err, DESIGN_E_LEVEL, "column '%s': value '%s' is not among its levels",
+                seterr(err, STATS_DESIGN_E_LEVEL, "column '%s': value '%s' is not among its levels",
                        c->name, lab[u]);
                 free(ov); free(pos); free(used); free(rank); free(nlab);
                 free_strv(lab, nu);
                 free(code);
-                return DESIGN_E_LEVEL;
+                return STATS_DESIGN_E_LEVEL;
             }
             pos[u] = ov[j].row;
             used[ov[j].row] = 1;
@@ -379,37 +379,37 @@ static int encode_column(const design_column *c, size_t n, size_t **codes, char 
 
 /* ---- I() expressions ----------------------------------------------------------------- */
 
-static double apply_op(formula_expr_kind k, double a, double b)
+static double apply_op(stats_formula_expr_kind k, double a, double b)
 {
     switch (k) {
-    case FORMULA_EX_ADD: return a + b;
-    case FORMULA_EX_SUB: return a - b;
-    case FORMULA_EX_MUL: return a * b;
-    case FORMULA_EX_DIV: return a / b;
-    case FORMULA_EX_POW: return pow(a, b);
-    case FORMULA_EX_NEG: return -a;
+    case STATS_FORMULA_EX_ADD: return a + b;
+    case STATS_FORMULA_EX_SUB: return a - b;
+    case STATS_FORMULA_EX_MUL: return a * b;
+    case STATS_FORMULA_EX_DIV: return a / b;
+    case STATS_FORMULA_EX_POW: return pow(a, b);
+    case STATS_FORMULA_EX_NEG: return -a;
     default: return a;
     }
 }
 
 /* Evaluates e over all n rows into a new array (*out). */
-static int eval_expr(const formula_expr *e, const design_frame *fr, double **out, design_error *err)
+static int eval_expr(const stats_formula_expr *e, const stats_design_frame *fr, double **out, stats_design_error *err)
 {
     size_t n = fr->n;
     *out = NULL;
-    double *r = bigmem_alloc(n * sizeof *r);
-    if (!r) return seterr(err, DESIGN_E_NOMEM, "out of memory");
-    if (e->kind == FORMULA_EX_NUMBER) {
+    double *r = stats_bigmem_alloc(n * sizeof *r);
+    if (!r) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
+    if (e->kind == STATS_FORMULA_EX_NUMBER) {
         for (size_t i = 0; i < n; i++) r[i] = e->number;
-    } else if (e->kind == FORMULA_EX_COLUMN) {
-        const design_column *c = find_col(fr, e->column);
+    } else if (e->kind == STATS_FORMULA_EX_COLUMN) {
+        const stats_design_column *c = find_col(fr, e->column);
         if (!c) {
             free(r);
-            return seterr(err, DESIGN_E_NO_COLUMN, "no column '%s'", e->column);
+            return seterr(err, STATS_DESIGN_E_NO_COLUMN, "no column '%s'", e->column);
         }
-        if (c->type != DESIGN_NUMERIC) {
+        if (c->type != STATS_DESIGN_NUMERIC) {
             free(r);
-            return seterr(err, DESIGN_E_TEXT_IN_EXPR, "column '%s' is text, used inside I()",
+            return seterr(err, STATS_DESIGN_E_TEXT_IN_EXPR, "column '%s' is text, used inside I()",
                           e->column);
         }
         memcpy(r, c->num, n * sizeof *r);
@@ -429,7 +429,7 @@ static int eval_expr(const formula_expr *e, const design_frame *fr, double **out
     return 0;
 }
 
-static double column_mean(const design_column *c, size_t n)
+static double column_mean(const stats_design_column *c, size_t n)
 {
     double s = 0;
     for (size_t i = 0; i < n; i++) s += c->num[i];
@@ -437,11 +437,11 @@ static double column_mean(const design_column *c, size_t n)
 }
 
 /* The expression at the column means (emmeans' reference grid holds columns at means). */
-static double eval_at_means(const formula_expr *e, const design_frame *fr)
+static double eval_at_means(const stats_formula_expr *e, const stats_design_frame *fr)
 {
     switch (e->kind) {
-    case FORMULA_EX_NUMBER: return e->number;
-    case FORMULA_EX_COLUMN: return column_mean(find_col(fr, e->column), fr->n);
+    case STATS_FORMULA_EX_NUMBER: return e->number;
+    case STATS_FORMULA_EX_COLUMN: return column_mean(find_col(fr, e->column), fr->n);
     default: {
         double a = eval_at_means(e->a, fr);
         double b = e->b ? eval_at_means(e->b, fr) : 0;
@@ -467,22 +467,22 @@ static void lin_free(dlin *l)
 /* R's TermCode: a factor is coded by contrasts when the term without it is empty or is
  * contained in a preceding term; without an intercept the first factor of the first term
  * that has one is coded by indicators. */
-static int lin_setup(design *d, dlin *l, const formula_terms *ft, design_error *err)
+static int lin_setup(design *d, dlin *l, const stats_formula_terms *ft, stats_design_error *err)
 {
     l->intercept = ft->intercept;
     l->nterms = ft->nterms;
     l->terms = calloc(ft->nterms ? ft->nterms : 1, sizeof *l->terms);
-    if (!l->terms) return seterr(err, DESIGN_E_NOMEM, "out of memory");
+    if (!l->terms) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
     int first_factor_done = l->intercept;
     l->ncols = l->intercept ? 1 : 0;
     for (size_t t = 0; t < ft->nterms; t++) {
-        const formula_term *src = &ft->terms[t];
+        const stats_formula_term *src = &ft->terms[t];
         dterm *dt = &l->terms[t];
         dt->mask = src->mask;
         dt->nvars = src->nvars;
         dt->var = malloc(src->nvars * sizeof *dt->var);
         dt->code = malloc(src->nvars * sizeof *dt->code);
-        if (!dt->var || !dt->code) return seterr(err, DESIGN_E_NOMEM, "out of memory");
+        if (!dt->var || !dt->code) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         dt->ncols = 1;
         for (size_t k = 0; k < src->nvars; k++) {
             size_t v = src->var[k];
@@ -493,7 +493,7 @@ static int lin_setup(design *d, dlin *l, const formula_terms *ft, design_error *
                 continue;
             }
             if (dv->nlevels < 2)
-                return seterr(err, DESIGN_E_ONE_LEVEL, "factor '%s' has a single level ('%s')",
+                return seterr(err, STATS_DESIGN_E_ONE_LEVEL, "factor '%s' has a single level ('%s')",
                               d->var_labels[v], dv->levels[0]);
             uint64_t rest = src->mask & ~((uint64_t)1 << v);
             int contr = rest == 0;
@@ -516,10 +516,10 @@ static int lin_setup(design *d, dlin *l, const formula_terms *ft, design_error *
     }
     l->colnames = calloc(l->ncols ? l->ncols : 1, sizeof *l->colnames);
     l->assign = calloc(l->ncols ? l->ncols : 1, sizeof *l->assign);
-    if (!l->colnames || !l->assign) return seterr(err, DESIGN_E_NOMEM, "out of memory");
+    if (!l->colnames || !l->assign) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
     size_t j = 0;
     if (l->intercept) {
-        if (!(l->colnames[j] = xstrdup("(Intercept)"))) return seterr(err, DESIGN_E_NOMEM, "out of memory");
+        if (!(l->colnames[j] = xstrdup("(Intercept)"))) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         l->assign[j++] = 0;
     }
     for (size_t t = 0; t < l->nterms; t++) {
@@ -553,7 +553,7 @@ static int lin_setup(design *d, dlin *l, const formula_terms *ft, design_error *
                 }
                 if (pass == 0) {
                     name = malloc(len);
-                    if (!name) return seterr(err, DESIGN_E_NOMEM, "out of memory");
+                    if (!name) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
                 } else {
                     name[pos] = 0;
                 }
@@ -613,14 +613,14 @@ static void lin_row(const design *d, const dlin *l, const double *xv, const size
 
 /* Incremental Cholesky of the correlation form of X'X: a column whose pivot vanishes is a
  * combination of earlier ones, and the solve gives which. */
-static int check_rank(const design *d, design_error *err)
+static int check_rank(const design *d, stats_design_error *err)
 {
     size_t n = d->n, p = d->p;
     if (p == 0) return 0;
     double *G = calloc(p * p, sizeof *G), *R = calloc(p * p, sizeof *R), *a = calloc(p, sizeof *a);
     int rc = 0;
     if (!G || !R || !a) {
-        rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+        rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         goto out;
     }
     /* X'X, four rows per pass over the triangle; each element still takes its terms row
@@ -642,7 +642,7 @@ static int check_rank(const design *d, design_error *err)
     }
     for (size_t j = 0; j < p; j++) {
         if (!(G[j * p + j] > 0)) {
-            rc = seterr(err, DESIGN_E_RANK, "rank-deficient design: column '%s' is all zero",
+            rc = seterr(err, STATS_DESIGN_E_RANK, "rank-deficient design: column '%s' is all zero",
                         d->fixed.colnames[j]);
             goto out;
         }
@@ -671,7 +671,7 @@ static int check_rank(const design *d, design_error *err)
                     if (w < 0 || (size_t)w >= sizeof list - pos) break;
                     pos += (size_t)w;
                 }
-                rc = seterr(err, DESIGN_E_RANK,
+                rc = seterr(err, STATS_DESIGN_E_RANK,
                             "rank-deficient design: column '%s' is a linear combination of %s",
                             d->fixed.colnames[j], pos ? list : "earlier columns");
                 goto out;
@@ -689,7 +689,7 @@ out:
 
 /* ---- building ------------------------------------------------------------------------- */
 
-void design_free(design *d)
+void stats_design_free(design *d)
 {
     if (!d) return;
     free(d->response);
@@ -720,16 +720,16 @@ void design_free(design *d)
 
 /* within(x, g) or between(x, g) over the rows: the mean of x per level of g (summed in row
  * order), subtracted from x for within. */
-static int decompose_column(const formula_var *fv, const design_column *x, const design_frame *fr,
-                            double **out, design_error *err)
+static int decompose_column(const stats_formula_var *fv, const stats_design_column *x, const stats_design_frame *fr,
+                            double **out, stats_design_error *err)
 {
     size_t n = fr->n;
-    if (x->type != DESIGN_NUMERIC)
-        return seterr(err, DESIGN_E_TEXT_IN_EXPR, "%s: column '%s' is not numeric", fv->label, x->name);
-    const design_column *g = find_col(fr, fv->group);
-    if (!g) return seterr(err, DESIGN_E_NO_COLUMN, "no column '%s'", fv->group);
-    if ((g->type == DESIGN_NUMERIC && !g->num) || (g->type == DESIGN_TEXT && !g->text))
-        return seterr(err, DESIGN_E_ARG, "column '%s' has no data", g->name);
+    if (x->type != STATS_DESIGN_NUMERIC)
+        return seterr(err, STATS_DESIGN_E_TEXT_IN_EXPR, "%s: column '%s' is not numeric", fv->label, x->name);
+    const stats_design_column *g = find_col(fr, fv->group);
+    if (!g) return seterr(err, STATS_DESIGN_E_NO_COLUMN, "no column '%s'", fv->group);
+    if ((g->type == STATS_DESIGN_NUMERIC && !g->num) || (g->type == STATS_DESIGN_TEXT && !g->text))
+        return seterr(err, STATS_DESIGN_E_ARG, "column '%s' has no data", g->name);
     size_t *code = NULL, nlev = 0;
     char **levels = NULL;
     int rc = encode_column(g, n, &code, &levels, &nlev, err);
@@ -737,20 +737,20 @@ static int decompose_column(const formula_var *fv, const design_column *x, const
     free_strv(levels, nlev);
     double *sum = calloc(nlev ? nlev : 1, sizeof *sum);
     size_t *cnt = calloc(nlev ? nlev : 1, sizeof *cnt);
-    double *v = bigmem_alloc((n ? n : 1) * sizeof *v);
+    double *v = stats_bigmem_alloc((n ? n : 1) * sizeof *v);
     if (!sum || !cnt || !v) {
         free(sum); free(cnt); free(v); free(code);
-        return seterr(err, DESIGN_E_NOMEM, "out of memory");
+        return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
     }
     for (size_t i = 0; i < n; i++) {
         if (!isfinite(x->num[i])) {
             free(sum); free(cnt); free(v); free(code);
-            return seterr(err, DESIGN_E_NONFINITE, "column '%s' row %zu is not finite", x->name, i + 1);
+            return seterr(err, STATS_DESIGN_E_NONFINITE, "column '%s' row %zu is not finite", x->name, i + 1);
         }
         sum[code[i]] += x->num[i];
         cnt[code[i]]++;
     }
-    int within = fv->kind == FORMULA_VAR_WITHIN;
+    int within = fv->kind == STATS_FORMULA_VAR_WITHIN;
     for (size_t i = 0; i < n; i++) {
         double m = sum[code[i]] / (double)cnt[code[i]];
         v[i] = within ? x->num[i] - m : m;
@@ -763,60 +763,60 @@ static int decompose_column(const formula_var *fv, const design_column *x, const
 }
 
 /* Appends the column names of expression e to dv->reads (cap entries at most). */
-static int expr_reads(dvar *dv, const formula_expr *e, size_t cap)
+static int expr_reads(dvar *dv, const stats_formula_expr *e, size_t cap)
 {
     if (!e) return 0;
-    if (e->kind == FORMULA_EX_COLUMN) {
+    if (e->kind == STATS_FORMULA_EX_COLUMN) {
         if (dv->nreads >= cap || !(dv->reads[dv->nreads] = xstrdup(e->column))) return -1;
         dv->nreads++;
     }
     return expr_reads(dv, e->a, cap) || expr_reads(dv, e->b, cap);
 }
 
-static size_t expr_ncols(const formula_expr *e)
+static size_t expr_ncols(const stats_formula_expr *e)
 {
-    return e ? (e->kind == FORMULA_EX_COLUMN) + expr_ncols(e->a) + expr_ncols(e->b) : 0;
+    return e ? (e->kind == STATS_FORMULA_EX_COLUMN) + expr_ncols(e->a) + expr_ncols(e->b) : 0;
 }
 
-static int resolve_vars(design *d, const formula *f, const design_frame *fr, design_error *err)
+static int resolve_vars(design *d, const formula *f, const stats_design_frame *fr, stats_design_error *err)
 {
     size_t n = fr->n;
     d->nvars = f->nvars;
     d->vars = calloc(f->nvars ? f->nvars : 1, sizeof *d->vars);
     d->var_labels = calloc(f->nvars ? f->nvars : 1, sizeof *d->var_labels);
-    if (!d->vars || !d->var_labels) return seterr(err, DESIGN_E_NOMEM, "out of memory");
+    if (!d->vars || !d->var_labels) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
     for (size_t v = 0; v < f->nvars; v++) {
-        const formula_var *fv = &f->vars[v];
+        const stats_formula_var *fv = &f->vars[v];
         dvar *dv = &d->vars[v];
-        if (!(d->var_labels[v] = xstrdup(fv->label))) return seterr(err, DESIGN_E_NOMEM, "out of memory");
-        if (fv->kind == FORMULA_VAR_EXPR || fv->kind == FORMULA_VAR_WITHIN || fv->kind == FORMULA_VAR_BETWEEN) {
-            size_t cap = fv->kind == FORMULA_VAR_EXPR ? expr_ncols(fv->expr) : 2;
+        if (!(d->var_labels[v] = xstrdup(fv->label))) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
+        if (fv->kind == STATS_FORMULA_VAR_EXPR || fv->kind == STATS_FORMULA_VAR_WITHIN || fv->kind == STATS_FORMULA_VAR_BETWEEN) {
+            size_t cap = fv->kind == STATS_FORMULA_VAR_EXPR ? expr_ncols(fv->expr) : 2;
             if (!(dv->reads = calloc(cap ? cap : 1, sizeof *dv->reads)))
-                return seterr(err, DESIGN_E_NOMEM, "out of memory");
-            int bad = fv->kind == FORMULA_VAR_EXPR ? expr_reads(dv, fv->expr, cap) : 0;
-            if (fv->kind != FORMULA_VAR_EXPR) {
+                return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
+            int bad = fv->kind == STATS_FORMULA_VAR_EXPR ? expr_reads(dv, fv->expr, cap) : 0;
+            if (fv->kind != STATS_FORMULA_VAR_EXPR) {
                 dv->reads[0] = xstrdup(fv->column);
                 dv->reads[1] = xstrdup(fv->group);
                 dv->nreads = 2;
                 bad = !dv->reads[0] || !dv->reads[1];
             }
-            if (bad) return seterr(err, DESIGN_E_NOMEM, "out of memory");
+            if (bad) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         }
-        if (fv->kind == FORMULA_VAR_EXPR) {
+        if (fv->kind == STATS_FORMULA_VAR_EXPR) {
             int rc = eval_expr(fv->expr, fr, &dv->val, err);
             if (rc) return rc;
             for (size_t i = 0; i < n; i++)
                 if (!isfinite(dv->val[i]))
-                    return seterr(err, DESIGN_E_NONFINITE, "%s is not finite at row %zu",
+                    return seterr(err, STATS_DESIGN_E_NONFINITE, "%s is not finite at row %zu",
                                   fv->label, i + 1);
             dv->grid = eval_at_means(fv->expr, fr);
             continue;
         }
-        const design_column *c = find_col(fr, fv->column);
-        if (!c) return seterr(err, DESIGN_E_NO_COLUMN, "no column '%s'", fv->column);
-        if ((c->type == DESIGN_NUMERIC && !c->num) || (c->type == DESIGN_TEXT && !c->text))
-            return seterr(err, DESIGN_E_ARG, "column '%s' has no data", c->name);
-        if (fv->kind == FORMULA_VAR_WITHIN || fv->kind == FORMULA_VAR_BETWEEN) {
+        const stats_design_column *c = find_col(fr, fv->column);
+        if (!c) return seterr(err, STATS_DESIGN_E_NO_COLUMN, "no column '%s'", fv->column);
+        if ((c->type == STATS_DESIGN_NUMERIC && !c->num) || (c->type == STATS_DESIGN_TEXT && !c->text))
+            return seterr(err, STATS_DESIGN_E_ARG, "column '%s' has no data", c->name);
+        if (fv->kind == STATS_FORMULA_VAR_WITHIN || fv->kind == STATS_FORMULA_VAR_BETWEEN) {
             int rc = decompose_column(fv, c, fr, &dv->val, err);
             if (rc) return rc;
             double m = 0;
@@ -824,16 +824,16 @@ static int resolve_vars(design *d, const formula *f, const design_frame *fr, des
             dv->grid = m / (double)n;
             continue;
         }
-        if (fv->kind == FORMULA_VAR_FACTOR || c->type == DESIGN_TEXT) {
+        if (fv->kind == STATS_FORMULA_VAR_FACTOR || c->type == STATS_DESIGN_TEXT) {
             dv->categorical = 1;
             int rc = encode_column(c, n, &dv->code, &dv->levels, &dv->nlevels, err);
             if (rc) return rc;
         } else {
-            dv->val = bigmem_alloc(n * sizeof *dv->val);
-            if (!dv->val) return seterr(err, DESIGN_E_NOMEM, "out of memory");
+            dv->val = stats_bigmem_alloc(n * sizeof *dv->val);
+            if (!dv->val) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
             for (size_t i = 0; i < n; i++) {
                 if (!isfinite(c->num[i]))
-                    return seterr(err, DESIGN_E_NONFINITE, "column '%s' row %zu is not finite",
+                    return seterr(err, STATS_DESIGN_E_NONFINITE, "column '%s' row %zu is not finite",
                                   c->name, i + 1);
                 dv->val[i] = c->num[i];
             }
@@ -876,10 +876,10 @@ static int lin_main_effects(const design *d, const dlin *l, double *M)
 }
 
 /* Fills out (n x l->ncols) with the rows of l over the data. */
-static int lin_matrix(const design *d, const dlin *l, double **out, design_error *err)
+static int lin_matrix(const design *d, const dlin *l, double **out, stats_design_error *err)
 {
     size_t n = d->n, w = l->ncols, nv = d->nvars ? d->nvars : 1;
-    double *M = bigmem_alloc((n * w > 0 ? n * w : 1) * sizeof *M);
+    double *M = stats_bigmem_alloc((n * w > 0 ? n * w : 1) * sizeof *M);
     if (M && n * w > 0 && lin_main_effects(d, l, M)) {
         *out = M;
         return 0;
@@ -889,7 +889,7 @@ static int lin_matrix(const design *d, const dlin *l, double **out, design_error
     double *scratch = malloc((d->maxcols ? d->maxcols : 1) * sizeof *scratch);
     if (!M || !xv || !cv || !scratch) {
         free(M); free(xv); free(cv); free(scratch);
-        return seterr(err, DESIGN_E_NOMEM, "out of memory");
+        return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
     }
     for (size_t i = 0; i < n; i++) {
         for (size_t v = 0; v < d->nvars; v++) {
@@ -906,28 +906,28 @@ static int lin_matrix(const design *d, const dlin *l, double **out, design_error
 }
 
 /* Grouping factor of bar r: interaction of its columns, first column slowest (R's `:`). */
-static int build_group(design *d, dre *e, const formula_ranef *fr_re, const design_frame *fr,
-                       design_error *err)
+static int build_group(design *d, dre *e, const stats_formula_ranef *fr_re, const stats_design_frame *fr,
+                       stats_design_error *err)
 {
     size_t n = fr->n, m = fr_re->ngroup;
     size_t **codes = calloc(m, sizeof *codes);
     char ***labs = calloc(m, sizeof *labs);
     size_t *nl = calloc(m, sizeof *nl);
-    krow *k = bigmem_alloc(n * sizeof *k);
+    krow *k = stats_bigmem_alloc(n * sizeof *k);
     int rc = 0;
     (void)d;
     if (!codes || !labs || !nl || !k) {
-        rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+        rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         goto out;
     }
     for (size_t g = 0; g < m; g++) {
-        const design_column *c = find_col(fr, fr_re->group[g]);
+        const stats_design_column *c = find_col(fr, fr_re->group[g]);
         if (!c) {
-            rc = seterr(err, DESIGN_E_NO_COLUMN, "no grouping column '%s'", fr_re->group[g]);
+            rc = seterr(err, STATS_DESIGN_E_NO_COLUMN, "no grouping column '%s'", fr_re->group[g]);
             goto out;
         }
-        if ((c->type == DESIGN_NUMERIC && !c->num) || (c->type == DESIGN_TEXT && !c->text)) {
-            rc = seterr(err, DESIGN_E_ARG, "column '%s' has no data", c->name);
+        if ((c->type == STATS_DESIGN_NUMERIC && !c->num) || (c->type == STATS_DESIGN_TEXT && !c->text)) {
+            rc = seterr(err, STATS_DESIGN_E_ARG, "column '%s' has no data", c->name);
             goto out;
         }
         if ((rc = encode_column(c, n, &codes[g], &labs[g], &nl[g], err))) goto out;
@@ -946,7 +946,7 @@ static int build_group(design *d, dre *e, const formula_ranef *fr_re, const desi
         size_t key = 0;
         for (size_t g = 0; g < m; g++) {
             if (nl[g] && key > (SIZE_MAX - codes[g][i]) / nl[g]) {
-                rc = seterr(err, DESIGN_E_TOO_LARGE, "grouping '%s' has too many combinations",
+                rc = seterr(err, STATS_DESIGN_E_TOO_LARGE, "grouping '%s' has too many combinations",
                             fr_re->group_label);
                 goto out;
             }
@@ -955,9 +955,9 @@ static int build_group(design *d, dre *e, const formula_ranef *fr_re, const desi
         k[i] = (krow){key, i};
     }
     qsort(k, n, sizeof *k, cmp_krow);
-    e->index = bigmem_alloc(n * sizeof *e->index);
+    e->index = stats_bigmem_alloc(n * sizeof *e->index);
     if (!e->index) {
-        rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+        rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         goto out;
     }
     size_t nu = 0;
@@ -967,7 +967,7 @@ static int build_group(design *d, dre *e, const formula_ranef *fr_re, const desi
     }
     e->levels = calloc(nu ? nu : 1, sizeof *e->levels);
     if (!e->levels) {
-        rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+        rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         goto out;
     }
     e->nlevels = nu;
@@ -977,7 +977,7 @@ static int build_group(design *d, dre *e, const formula_ranef *fr_re, const desi
         for (size_t g = 0; g < m; g++) len += strlen(labs[g][codes[g][row]]) + 1;
         char *s = malloc(len);
         if (!s) {
-            rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+            rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
             goto out;
         }
         s[0] = 0;
@@ -999,38 +999,38 @@ out:
     return rc;
 }
 
-int design_build(const formula *f, const design_frame *fr, design **out, design_error *err)
+int stats_design_build(const formula *f, const stats_design_frame *fr, design **out, stats_design_error *err)
 {
     if (err) err->msg[0] = 0;
-    if (!out) return DESIGN_E_ARG;
+    if (!out) return STATS_DESIGN_E_ARG;
     *out = NULL;
-    if (!f || !fr || (fr->ncol && !fr->cols)) return seterr(err, DESIGN_E_ARG, "NULL argument");
-    if (fr->n == 0) return seterr(err, DESIGN_E_EMPTY, "no data rows");
-    const design_column *yc = find_col(fr, f->response);
-    if (!yc) return seterr(err, DESIGN_E_NO_COLUMN, "no outcome column '%s'", f->response);
-    if (yc->type != DESIGN_NUMERIC)
-        return seterr(err, DESIGN_E_OUTCOME_TEXT, "outcome '%s' is a text column", f->response);
-    if (!yc->num) return seterr(err, DESIGN_E_ARG, "column '%s' has no data", yc->name);
+    if (!f || !fr || (fr->ncol && !fr->cols)) return seterr(err, STATS_DESIGN_E_ARG, "NULL argument");
+    if (fr->n == 0) return seterr(err, STATS_DESIGN_E_EMPTY, "no data rows");
+    const stats_design_column *yc = find_col(fr, f->response);
+    if (!yc) return seterr(err, STATS_DESIGN_E_NO_COLUMN, "no outcome column '%s'", f->response);
+    if (yc->type != STATS_DESIGN_NUMERIC)
+        return seterr(err, STATS_DESIGN_E_OUTCOME_TEXT, "outcome '%s' is a text column", f->response);
+    if (!yc->num) return seterr(err, STATS_DESIGN_E_ARG, "column '%s' has no data", yc->name);
     size_t n = fr->n;
     for (size_t i = 0; i < n; i++)
         if (!isfinite(yc->num[i]))
-            return seterr(err, DESIGN_E_NONFINITE, "outcome '%s' row %zu is not finite",
+            return seterr(err, STATS_DESIGN_E_NONFINITE, "outcome '%s' row %zu is not finite",
                           f->response, i + 1);
     {
         size_t i = 1;
         while (i < n && yc->num[i] == yc->num[0]) i++;
         if (i == n)
-            return seterr(err, DESIGN_E_CONSTANT_OUTCOME, "outcome '%s' is constant (%g)",
+            return seterr(err, STATS_DESIGN_E_CONSTANT_OUTCOME, "outcome '%s' is constant (%g)",
                           f->response, yc->num[0]);
     }
     design *d = calloc(1, sizeof *d);
-    if (!d) return seterr(err, DESIGN_E_NOMEM, "out of memory");
+    if (!d) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
     int rc = 0;
     d->n = n;
     d->response = xstrdup(f->response);
-    d->y = bigmem_alloc(n * sizeof *d->y);
+    d->y = stats_bigmem_alloc(n * sizeof *d->y);
     if (!d->response || !d->y) {
-        rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+        rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         goto fail;
     }
     memcpy(d->y, yc->num, n * sizeof *d->y);
@@ -1043,12 +1043,12 @@ int design_build(const formula *f, const design_frame *fr, design **out, design_
     d->nterms = f->fixed.nterms;
     d->term_labels = calloc(d->nterms ? d->nterms : 1, sizeof *d->term_labels);
     if (!d->term_labels) {
-        rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+        rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         goto fail;
     }
     for (size_t t = 0; t < d->nterms; t++)
         if (!(d->term_labels[t] = xstrdup(f->fixed.terms[t].label))) {
-            rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+            rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
             goto fail;
         }
     if ((rc = lin_matrix(d, &d->fixed, &d->X, err))) goto fail;
@@ -1061,25 +1061,25 @@ int design_build(const formula *f, const design_frame *fr, design **out, design_
     d->re = calloc(nre ? nre : 1, sizeof *d->re);
     if (!tmp || !d->re) {
         free(tmp);
-        rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+        rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         goto fail;
     }
     for (size_t r = 0; r < nre; r++) {
         dre *e = &tmp[r];
-        const formula_ranef *fre = &f->ranef[r];
-        if (!(e->group = xstrdup(fre->group_label))) rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+        const stats_formula_ranef *fre = &f->ranef[r];
+        if (!(e->group = xstrdup(fre->group_label))) rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         if (!rc) rc = build_group(d, e, fre, fr, err);
         if (!rc) rc = lin_setup(d, &e->lin, &fre->lhs, err);
         if (!rc) rc = lin_matrix(d, &e->lin, &e->Z, err);
         if (!rc && e->nlevels < 2)
-            rc = seterr(err, DESIGN_E_ONE_LEVEL, "grouping factor '%s' has a single level ('%s')",
+            rc = seterr(err, STATS_DESIGN_E_ONE_LEVEL, "grouping factor '%s' has a single level ('%s')",
                         e->group, e->levels[0]);
         if (!rc && e->nlevels * e->lin.ncols >= n)
-            rc = seterr(err, DESIGN_E_TOO_MANY_LEVELS,
+            rc = seterr(err, STATS_DESIGN_E_TOO_MANY_LEVELS,
                         "term (... | %s) has %zu coefficients for %zu rows", e->group,
                         e->nlevels * e->lin.ncols, n);
         if (rc) {
-            /* hand everything built so far to d so design_free releases it */
+            /* hand everything built so far to d so stats_design_free releases it */
             for (size_t q = 0; q <= r; q++) d->re[q] = tmp[q];
             d->nre = r + 1;
             free(tmp);
@@ -1091,7 +1091,7 @@ int design_build(const formula *f, const design_frame *fr, design **out, design_
         for (size_t q = 0; q < nre; q++) d->re[q] = tmp[q];
         d->nre = nre;
         free(tmp);
-        rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+        rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         goto fail;
     }
     for (size_t r = 0; r < nre; r++) ord[r] = r;
@@ -1126,7 +1126,7 @@ int design_build(const formula *f, const design_frame *fr, design **out, design_
         size_t len = strlen(d->re[r].group) + 24;
         d->re[r].name = malloc(len);
         if (!d->re[r].name) {
-            rc = seterr(err, DESIGN_E_NOMEM, "out of memory");
+            rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
             goto fail;
         }
         if (dup) snprintf(d->re[r].name, len, "%s.%zu", d->re[r].group, dup);
@@ -1135,34 +1135,34 @@ int design_build(const formula *f, const design_frame *fr, design **out, design_
     *out = d;
     return 0;
 fail:
-    design_free(d);
+    stats_design_free(d);
     return rc;
 }
 
 /* ---- accessors -------------------------------------------------------------------------- */
 
-size_t design_n(const design *d) { return d->n; }
-size_t design_p(const design *d) { return d->p; }
-const char *design_response(const design *d) { return d->response; }
-const double *design_y(const design *d) { return d->y; }
-const double *design_X(const design *d) { return d->X; }
-const char *design_colname(const design *d, size_t j) { return j < d->p ? d->fixed.colnames[j] : NULL; }
-size_t design_nterms(const design *d) { return d->nterms; }
-const char *design_term_label(const design *d, size_t t) { return t < d->nterms ? d->term_labels[t] : NULL; }
-size_t design_col_term(const design *d, size_t j) { return j < d->p ? d->fixed.assign[j] : 0; }
-int design_has_intercept(const design *d) { return d->fixed.intercept; }
-size_t design_nre(const design *d) { return d->nre; }
-const char *design_re_group(const design *d, size_t r) { return r < d->nre ? d->re[r].group : NULL; }
-const char *design_re_name(const design *d, size_t r) { return r < d->nre ? d->re[r].name : NULL; }
-size_t design_re_nlevels(const design *d, size_t r) { return r < d->nre ? d->re[r].nlevels : 0; }
-const char *design_re_level(const design *d, size_t r, size_t l)
+size_t stats_design_n(const design *d) { return d->n; }
+size_t stats_design_p(const design *d) { return d->p; }
+const char *stats_design_response(const design *d) { return d->response; }
+const double *stats_design_y(const design *d) { return d->y; }
+const double *stats_design_X(const design *d) { return d->X; }
+const char *stats_design_colname(const design *d, size_t j) { return j < d->p ? d->fixed.colnames[j] : NULL; }
+size_t stats_design_nterms(const design *d) { return d->nterms; }
+const char *stats_design_term_label(const design *d, size_t t) { return t < d->nterms ? d->term_labels[t] : NULL; }
+size_t stats_design_col_term(const design *d, size_t j) { return j < d->p ? d->fixed.assign[j] : 0; }
+int stats_design_has_intercept(const design *d) { return d->fixed.intercept; }
+size_t stats_design_nre(const design *d) { return d->nre; }
+const char *stats_design_re_group(const design *d, size_t r) { return r < d->nre ? d->re[r].group : NULL; }
+const char *stats_design_re_name(const design *d, size_t r) { return r < d->nre ? d->re[r].name : NULL; }
+size_t stats_design_re_nlevels(const design *d, size_t r) { return r < d->nre ? d->re[r].nlevels : 0; }
+const char *stats_design_re_level(const design *d, size_t r, size_t l)
 {
     return r < d->nre && l < d->re[r].nlevels ? d->re[r].levels[l] : NULL;
 }
-const size_t *design_re_index(const design *d, size_t r) { return r < d->nre ? d->re[r].index : NULL; }
-size_t design_re_k(const design *d, size_t r) { return r < d->nre ? d->re[r].lin.ncols : 0; }
-const double *design_re_Z(const design *d, size_t r) { return r < d->nre ? d->re[r].Z : NULL; }
-const char *design_re_colname(const design *d, size_t r, size_t j)
+const size_t *stats_design_re_index(const design *d, size_t r) { return r < d->nre ? d->re[r].index : NULL; }
+size_t stats_design_re_k(const design *d, size_t r) { return r < d->nre ? d->re[r].lin.ncols : 0; }
+const double *stats_design_re_Z(const design *d, size_t r) { return r < d->nre ? d->re[r].Z : NULL; }
+const char *stats_design_re_colname(const design *d, size_t r, size_t j)
 {
     return r < d->nre && j < d->re[r].lin.ncols ? d->re[r].lin.colnames[j] : NULL;
 }
@@ -1181,51 +1181,51 @@ static const dvar *find_factor(const design *d, const char *factor, size_t *vi)
     return NULL;
 }
 
-int design_ref_grid_size(const design *d, const char *factor, size_t *nlevels)
+int stats_design_ref_grid_size(const design *d, const char *factor, size_t *nlevels)
 {
     size_t v;
-    if (!d || !nlevels) return DESIGN_E_ARG;
+    if (!d || !nlevels) return STATS_DESIGN_E_ARG;
     const dvar *dv = find_factor(d, factor, &v);
-    if (!dv) return DESIGN_E_NOT_FACTOR;
+    if (!dv) return STATS_DESIGN_E_NOT_FACTOR;
     *nlevels = dv->nlevels;
     return 0;
 }
 
-const char *design_factor_level(const design *d, const char *factor, size_t i)
+const char *stats_design_factor_level(const design *d, const char *factor, size_t i)
 {
     size_t v;
     const dvar *dv = d ? find_factor(d, factor, &v) : NULL;
     return dv && i < dv->nlevels ? dv->levels[i] : NULL;
 }
 
-int design_ref_grid(const design *d, const char *factor, double *L, design_error *err)
+int stats_design_ref_grid(const design *d, const char *factor, double *L, stats_design_error *err)
 {
     if (err) err->msg[0] = 0;
-    if (!d || !L) return seterr(err, DESIGN_E_ARG, "NULL argument");
+    if (!d || !L) return seterr(err, STATS_DESIGN_E_ARG, "NULL argument");
     size_t target;
     if (!find_factor(d, factor, &target))
-        return seterr(err, DESIGN_E_NOT_FACTOR, "'%s' is not a factor of the fixed effects",
+        return seterr(err, STATS_DESIGN_E_NOT_FACTOR, "'%s' is not a factor of the fixed effects",
                       factor ? factor : "(null)");
-    return design_ref_grid_at(d, factor, NULL, 0, L, err);
+    return stats_design_ref_grid_at(d, factor, NULL, 0, L, err);
 }
 
-int design_ref_grid_at(const design *d, const char *factor, const design_at *at, size_t nat, double *L,
-                       design_error *err)
+int stats_design_ref_grid_at(const design *d, const char *factor, const stats_design_at *at, size_t nat, double *L,
+                       stats_design_error *err)
 {
     if (err) err->msg[0] = 0;
-    if (!d || !L || (nat && !at)) return seterr(err, DESIGN_E_ARG, "NULL argument");
+    if (!d || !L || (nat && !at)) return seterr(err, STATS_DESIGN_E_ARG, "NULL argument");
     size_t target = 0;
     const dvar *tv = NULL;
     if (factor && !(tv = find_factor(d, factor, &target)))
-        return seterr(err, DESIGN_E_NOT_FACTOR, "'%s' is not a factor of the fixed effects", factor);
+        return seterr(err, STATS_DESIGN_E_NOT_FACTOR, "'%s' is not a factor of the fixed effects", factor);
     size_t nrows = tv ? tv->nlevels : 1;
     size_t p = d->p, nv = d->nvars ? d->nvars : 1;
     size_t cells = 1;
     for (size_t v = 0; v < d->nvars; v++) {
         if (!d->vars[v].categorical || !d->vars[v].in_fixed) continue;
-        if (cells > DESIGN_MAX_GRID_CELLS / d->vars[v].nlevels)
-            return seterr(err, DESIGN_E_TOO_LARGE, "reference grid above %d cells",
-                          DESIGN_MAX_GRID_CELLS);
+        if (cells > STATS_DESIGN_MAX_GRID_CELLS / d->vars[v].nlevels)
+            return seterr(err, STATS_DESIGN_E_TOO_LARGE, "reference grid above %d cells",
+                          STATS_DESIGN_MAX_GRID_CELLS);
         cells *= d->vars[v].nlevels;
     }
     double *xv = calloc(nv, sizeof *xv), *row = malloc((p ? p : 1) * sizeof *row);
@@ -1233,7 +1233,7 @@ int design_ref_grid_at(const design *d, const char *factor, const design_at *at,
     double *scratch = malloc((d->maxcols ? d->maxcols : 1) * sizeof *scratch);
     if (!xv || !row || !cv || !scratch) {
         free(xv); free(row); free(cv); free(scratch);
-        return seterr(err, DESIGN_E_NOMEM, "out of memory");
+        return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
     }
     for (size_t v = 0; v < d->nvars; v++) xv[v] = d->vars[v].grid;
     int rc = 0;
@@ -1243,17 +1243,17 @@ int design_ref_grid_at(const design *d, const char *factor, const design_at *at,
             const dvar *dv = &d->vars[v];
             if (dv->plain && strcmp(d->var_labels[v], at[a].name) == 0) {
                 if (!isfinite(at[a].value))
-                    rc = seterr(err, DESIGN_E_AT, "%s=%g is not a finite value", at[a].name, at[a].value);
+                    rc = seterr(err, STATS_DESIGN_E_AT, "%s=%g is not a finite value", at[a].name, at[a].value);
                 xv[v] = at[a].value;
                 found = 1;
             }
             for (size_t k = 0; !rc && k < dv->nreads; k++)
                 if (strcmp(dv->reads[k], at[a].name) == 0)
-                    rc = seterr(err, DESIGN_E_AT, "%s is used in %s: a grid value needs it as a plain term",
+                    rc = seterr(err, STATS_DESIGN_E_AT, "%s is used in %s: a grid value needs it as a plain term",
                                 at[a].name, d->var_labels[v]);
         }
         if (!rc && !found)
-            rc = seterr(err, DESIGN_E_AT, "%s is not a numeric variable of the fixed effects", at[a].name);
+            rc = seterr(err, STATS_DESIGN_E_AT, "%s is not a numeric variable of the fixed effects", at[a].name);
     }
     if (rc) {
         free(xv); free(row); free(cv); free(scratch);

@@ -12,7 +12,7 @@
  * byte value (C locale); numeric values used as factors sort numerically and are labelled as
  * R's as.character writes them.
  *
- * A design copies what it needs: the frame may be freed after design_build returns.
+ * A design copies what it needs: the frame may be freed after stats_design_build returns.
  */
 #ifndef PITCHLAB_DESIGN_H
 #define PITCHLAB_DESIGN_H
@@ -22,116 +22,116 @@
 #include "stats/formula.h"
 
 /* Reference grids with more cells (product of the factors' level counts) are refused. */
-#define DESIGN_MAX_GRID_CELLS 1000000
+#define STATS_DESIGN_MAX_GRID_CELLS 1000000
 
-typedef enum design_status {
-    DESIGN_OK = 0,
-    DESIGN_E_NOMEM,
-    DESIGN_E_ARG,             /* NULL argument or inconsistent frame (column without data) */
-    DESIGN_E_EMPTY,           /* no rows */
-    DESIGN_E_NO_COLUMN,       /* the formula names a column the frame does not have */
-    DESIGN_E_OUTCOME_TEXT,    /* the outcome column is not numeric */
-    DESIGN_E_CONSTANT_OUTCOME, /* every outcome value is the same */
-    DESIGN_E_TEXT_IN_EXPR,    /* a text column inside I() */
-    DESIGN_E_NONFINITE,       /* NaN or infinite value (data, or I() result) */
-    DESIGN_E_LEVEL,           /* a value missing from the caller's level order */
-    DESIGN_E_RANK,            /* X is rank deficient; the message names the columns */
-    DESIGN_E_ONE_LEVEL,       /* a grouping factor (or a fixed factor) with a single level */
-    DESIGN_E_TOO_MANY_LEVELS, /* a random-effects term has as many coefficients as rows */
-    DESIGN_E_NOT_FACTOR,      /* reference grid asked for a label that is no fixed factor */
-    DESIGN_E_TOO_LARGE,       /* reference grid above DESIGN_MAX_GRID_CELLS */
-    DESIGN_E_AT,              /* a grid value for a name that is no plain numeric variable */
-    DESIGN_STATUS_COUNT
-} design_status;
+typedef enum stats_design_status {
+    STATS_DESIGN_OK = 0,
+    STATS_DESIGN_E_NOMEM,
+    STATS_DESIGN_E_ARG,             /* NULL argument or inconsistent frame (column without data) */
+    STATS_DESIGN_E_EMPTY,           /* no rows */
+    STATS_DESIGN_E_NO_COLUMN,       /* the formula names a column the frame does not have */
+    STATS_DESIGN_E_OUTCOME_TEXT,    /* the outcome column is not numeric */
+    STATS_DESIGN_E_CONSTANT_OUTCOME, /* every outcome value is the same */
+    STATS_DESIGN_E_TEXT_IN_EXPR,    /* a text column inside I() */
+    STATS_DESIGN_E_NONFINITE,       /* NaN or infinite value (data, or I() result) */
+    STATS_DESIGN_E_LEVEL,           /* a value missing from the caller's level order */
+    STATS_DESIGN_E_RANK,            /* X is rank deficient; the message names the columns */
+    STATS_DESIGN_E_ONE_LEVEL,       /* a grouping factor (or a fixed factor) with a single level */
+    STATS_DESIGN_E_TOO_MANY_LEVELS, /* a random-effects term has as many coefficients as rows */
+    STATS_DESIGN_E_NOT_FACTOR,      /* reference grid asked for a label that is no fixed factor */
+    STATS_DESIGN_E_TOO_LARGE,       /* reference grid above STATS_DESIGN_MAX_GRID_CELLS */
+    STATS_DESIGN_E_AT,              /* a grid value for a name that is no plain numeric variable */
+    STATS_DESIGN_STATUS_COUNT
+} stats_design_status;
 
-typedef struct design_error {
+typedef struct stats_design_error {
     char msg[256]; /* what went wrong, naming the column, row (1-based) or X columns */
-} design_error;
+} stats_design_error;
 
-typedef enum design_coltype { DESIGN_NUMERIC, DESIGN_TEXT } design_coltype;
+typedef enum stats_design_coltype { STATS_DESIGN_NUMERIC, STATS_DESIGN_TEXT } stats_design_coltype;
 
-/* One input column of n rows, borrowed for the duration of design_build. */
-typedef struct design_column {
+/* One input column of n rows, borrowed for the duration of stats_design_build. */
+typedef struct stats_design_column {
     const char *name;
-    design_coltype type;
-    const double *num;        /* DESIGN_NUMERIC: n values */
-    const char *const *text;  /* DESIGN_TEXT: n strings */
+    stats_design_coltype type;
+    const double *num;        /* STATS_DESIGN_NUMERIC: n values */
+    const char *const *text;  /* STATS_DESIGN_TEXT: n strings */
     /* Optional level order (R's relevel / factor(levels=)): levels[0] is the reference.
      * NULL = sort order.  Every value used must be listed. */
     const char *const *levels;
     size_t nlevels;
-} design_column;
+} stats_design_column;
 
-typedef struct design_frame {
+typedef struct stats_design_frame {
     size_t n;
     size_t ncol;
-    const design_column *cols;
-} design_frame;
+    const stats_design_column *cols;
+} stats_design_frame;
 
-typedef struct design design;
+typedef struct stats_design design;
 
 /* Builds the model matrices for formula f over frame fr.  On success *out is a new design
- * (design_free); on failure *out is NULL and err (when not NULL) says why. */
+ * (stats_design_free); on failure *out is NULL and err (when not NULL) says why. */
 __attribute__((warn_unused_result))
-int design_build(const formula *f, const design_frame *fr, design **out, design_error *err);
+int stats_design_build(const formula *f, const stats_design_frame *fr, design **out, stats_design_error *err);
 
 /* Frees a design; accepts NULL. */
-void design_free(design *d);
+void stats_design_free(design *d);
 
-/* Static English message for a design_status; never NULL. */
-const char *design_strerror(int status);
+/* Static English message for a stats_design_status; never NULL. */
+const char *stats_design_strerror(int status);
 
-/* ---- fixed part (pointers stay valid until design_free) ---- */
-size_t design_n(const design *d);
-size_t design_p(const design *d);
-const char *design_response(const design *d);
-const double *design_y(const design *d);           /* n values */
-const double *design_X(const design *d);           /* n x p, row-major */
-const char *design_colname(const design *d, size_t j); /* R's name: "(Intercept)", "recipeB:temp" */
+/* ---- fixed part (pointers stay valid until stats_design_free) ---- */
+size_t stats_design_n(const design *d);
+size_t stats_design_p(const design *d);
+const char *stats_design_response(const design *d);
+const double *stats_design_y(const design *d);           /* n values */
+const double *stats_design_X(const design *d);           /* n x p, row-major */
+const char *stats_design_colname(const design *d, size_t j); /* R's name: "(Intercept)", "recipeB:temp" */
 /* Number of fixed terms (without the intercept) and R's label of term t ("recipe:temp"). */
-size_t design_nterms(const design *d);
-const char *design_term_label(const design *d, size_t t);
+size_t stats_design_nterms(const design *d);
+const char *stats_design_term_label(const design *d, size_t t);
 /* R's "assign": 0 for the intercept column, t + 1 when column j belongs to term t. */
-size_t design_col_term(const design *d, size_t j);
-int design_has_intercept(const design *d);
+size_t stats_design_col_term(const design *d, size_t j);
+int stats_design_has_intercept(const design *d);
 
 /* ---- random-effects terms, in lme4's order (decreasing number of levels) ---- */
-size_t design_nre(const design *d);
-const char *design_re_group(const design *d, size_t r);  /* grouping factor: "Subject", "cask:batch" */
-const char *design_re_name(const design *d, size_t r);   /* VarCorr name: "Subject", "Subject.1" */
-size_t design_re_nlevels(const design *d, size_t r);
-const char *design_re_level(const design *d, size_t r, size_t l); /* level label */
-const size_t *design_re_index(const design *d, size_t r);  /* n level indices */
-size_t design_re_k(const design *d, size_t r);              /* columns of the term */
-const double *design_re_Z(const design *d, size_t r);       /* n x k, row-major */
-const char *design_re_colname(const design *d, size_t r, size_t j); /* "(Intercept)", "Days" */
+size_t stats_design_nre(const design *d);
+const char *stats_design_re_group(const design *d, size_t r);  /* grouping factor: "Subject", "cask:batch" */
+const char *stats_design_re_name(const design *d, size_t r);   /* VarCorr name: "Subject", "Subject.1" */
+size_t stats_design_re_nlevels(const design *d, size_t r);
+const char *stats_design_re_level(const design *d, size_t r, size_t l); /* level label */
+const size_t *stats_design_re_index(const design *d, size_t r);  /* n level indices */
+size_t stats_design_re_k(const design *d, size_t r);              /* columns of the term */
+const double *stats_design_re_Z(const design *d, size_t r);       /* n x k, row-major */
+const char *stats_design_re_colname(const design *d, size_t r, size_t j); /* "(Intercept)", "Days" */
 
 /* ---- reference grid (emmeans' default) ----
  * For the fixed factor whose label is `factor` ("Type", "factor(x)"): one row per level of
  * X at the grid point where that factor is at the level, every numeric column is at its
  * sample mean (I() expressions evaluated at the means, as emmeans does), and each other
- * factor is averaged over its levels with equal weights.  design_ref_grid writes
+ * factor is averaged over its levels with equal weights.  stats_design_ref_grid writes
  * nlevels x p values (row-major) into L, which the caller provides. */
 __attribute__((warn_unused_result))
-int design_ref_grid_size(const design *d, const char *factor, size_t *nlevels);
+int stats_design_ref_grid_size(const design *d, const char *factor, size_t *nlevels);
 __attribute__((warn_unused_result))
-int design_ref_grid(const design *d, const char *factor, double *L, design_error *err);
+int stats_design_ref_grid(const design *d, const char *factor, double *L, stats_design_error *err);
 /* A value a numeric variable takes in the reference grid instead of its mean (emmeans'
  * `at = list(x = 90)`). */
-typedef struct design_at {
+typedef struct stats_design_at {
     const char *name;   /* a numeric column used as a plain term of the fixed effects */
     double value;
-} design_at;
+} stats_design_at;
 
-/* design_ref_grid with the variables of at[0..nat-1] at the given values.  factor NULL
- * gives one row averaged over every factor (emmeans' ~1).  DESIGN_E_AT when a name is no
+/* stats_design_ref_grid with the variables of at[0..nat-1] at the given values.  factor NULL
+ * gives one row averaged over every factor (emmeans' ~1).  STATS_DESIGN_E_AT when a name is no
  * plain numeric variable, or when it also enters the model through I(), within() or
  * between() (whose grid values this module cannot recompute). */
 __attribute__((warn_unused_result))
-int design_ref_grid_at(const design *d, const char *factor, const design_at *at, size_t nat, double *L,
-                       design_error *err);
+int stats_design_ref_grid_at(const design *d, const char *factor, const stats_design_at *at, size_t nat, double *L,
+                       stats_design_error *err);
 
 /* Label of level i of the fixed factor `factor`, or NULL when there is no such level. */
-const char *design_factor_level(const design *d, const char *factor, size_t i);
+const char *stats_design_factor_level(const design *d, const char *factor, size_t i);
 
 #endif

@@ -3,7 +3,7 @@
 
 #include <math.h>
 
-void eigen_jacobi(size_t n, double *a, double *w, double *v, double rtol)
+void stats_eigen_jacobi(size_t n, double *a, double *w, double *v, double rtol)
 {
     for (size_t i = 0; i < n; i++)
         for (size_t j = 0; j < n; j++)
@@ -47,7 +47,7 @@ void eigen_jacobi(size_t n, double *a, double *w, double *v, double rtol)
         w[i] = a[i * n + i];
 }
 
-void eigen_sort_desc(size_t n, double *w, double *v)
+void stats_eigen_sort_desc(size_t n, double *w, double *v)
 {
     /* Selection sort, moving eigenvector columns along. */
     for (size_t i = 0; i < n; i++) {

@@ -11,10 +11,10 @@
  * stop once the off-diagonal sum of squares is zero or at most rtol times the sum of squares
  * of the whole matrix.  Cost O(n^3) per sweep: for the handful of variance parameters of a
  * mixed model. */
-void eigen_jacobi(size_t n, double *a, double *w, double *v, double rtol);
+void stats_eigen_jacobi(size_t n, double *a, double *w, double *v, double rtol);
 
 /* Sorts eigenvalues w into descending order (like R's eigen), moving the columns of v
  * (n x n) along. */
-void eigen_sort_desc(size_t n, double *w, double *v);
+void stats_eigen_sort_desc(size_t n, double *w, double *v);
 
 #endif

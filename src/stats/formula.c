@@ -14,25 +14,25 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const formula_messages[FORMULA_STATUS_COUNT] = {
-    [FORMULA_OK] = "success",
-    [FORMULA_E_NOMEM] = "out of memory",
-    [FORMULA_E_SYNTAX] = "formula syntax error",
-    [FORMULA_E_UNSUPPORTED] = "formula construct not supported",
-    [FORMULA_E_TOO_LARGE] = "formula too large",
-    [FORMULA_E_ARG] = "invalid argument",
+static const char *const formula_messages[STATS_FORMULA_STATUS_COUNT] = {
+    [STATS_FORMULA_OK] = "success",
+    [STATS_FORMULA_E_NOMEM] = "out of memory",
+    [STATS_FORMULA_E_SYNTAX] = "formula syntax error",
+    [STATS_FORMULA_E_UNSUPPORTED] = "formula construct not supported",
+    [STATS_FORMULA_E_TOO_LARGE] = "formula too large",
+    [STATS_FORMULA_E_ARG] = "invalid argument",
 };
 
-const char *formula_strerror(int status)
+const char *stats_formula_strerror(int status)
 {
-    if (status < 0 || status >= FORMULA_STATUS_COUNT || !formula_messages[status])
+    if (status < 0 || status >= STATS_FORMULA_STATUS_COUNT || !formula_messages[status])
         return "unknown formula status";
     return formula_messages[status];
 }
 
 /* ---- number formatting as R's formatReal with 15 digits ------------------------------ */
 
-void formula_format_number(double x, char *buf, size_t len)
+void stats_formula_format_number(double x, char *buf, size_t len)
 {
     if (len < 2) {
         if (len) buf[0] = 0;
@@ -117,11 +117,11 @@ typedef struct parser {
     size_t i;
     token tok;
     formula *f;
-    formula_error *err;
+    stats_formula_error *err;
     int status;
     size_t nranef_cap;
     int last_was_bar; /* the primary just parsed was a bar: no operator may follow */
-    int names_only;   /* formula_parse_names: interactions become unions, nothing is crossed */
+    int names_only;   /* stats_formula_parse_names: interactions become unions, nothing is crossed */
 } parser;
 
 static const char *tok_name(tok_kind k)
@@ -164,9 +164,9 @@ static int fail_at(parser *p, int status, size_t pos0, const char *fmt, ...)
 static int expected(parser *p, const char *what)
 {
     if (p->tok.kind == TK_NAME || p->tok.kind == TK_NUM || p->tok.kind == TK_BAD)
-        return fail_at(p, FORMULA_E_SYNTAX, p->tok.start, "expected %s, found '%.*s'", what,
+        return fail_at(p, STATS_FORMULA_E_SYNTAX, p->tok.start, "expected %s, found '%.*s'", what,
                        (int)(p->tok.len > 40 ? 40 : p->tok.len), p->s + p->tok.start);
-    return fail_at(p, FORMULA_E_SYNTAX, p->tok.start, "expected %s, found %s", what,
+    return fail_at(p, STATS_FORMULA_E_SYNTAX, p->tok.start, "expected %s, found %s", what,
                    tok_name(p->tok.kind));
 }
 
@@ -231,7 +231,7 @@ static char *tok_dup(parser *p)
 {
     char *r = malloc(p->tok.len + 1);
     if (!r) {
-        fail_at(p, FORMULA_E_NOMEM, p->tok.start, "out of memory");
+        fail_at(p, STATS_FORMULA_E_NOMEM, p->tok.start, "out of memory");
         return NULL;
     }
     memcpy(r, p->s + p->tok.start, p->tok.len);
@@ -244,7 +244,7 @@ static char *str_dup(parser *p, const char *s)
     size_t n = strlen(s);
     char *r = malloc(n + 1);
     if (!r) {
-        fail_at(p, FORMULA_E_NOMEM, 0, "out of memory");
+        fail_at(p, STATS_FORMULA_E_NOMEM, 0, "out of memory");
         return NULL;
     }
     memcpy(r, s, n + 1);
@@ -253,7 +253,7 @@ static char *str_dup(parser *p, const char *s)
 
 /* ---- expressions inside I() ------------------------------------------------------------ */
 
-static void expr_free(formula_expr *e)
+static void expr_free(stats_formula_expr *e)
 {
     if (!e) return;
     expr_free(e->a);
@@ -262,11 +262,11 @@ static void expr_free(formula_expr *e)
     free(e);
 }
 
-static formula_expr *expr_new(parser *p, formula_expr_kind k, formula_expr *a, formula_expr *b)
+static stats_formula_expr *expr_new(parser *p, stats_formula_expr_kind k, stats_formula_expr *a, stats_formula_expr *b)
 {
-    formula_expr *e = calloc(1, sizeof *e);
+    stats_formula_expr *e = calloc(1, sizeof *e);
     if (!e) {
-        fail_at(p, FORMULA_E_NOMEM, p->tok.start, "out of memory");
+        fail_at(p, STATS_FORMULA_E_NOMEM, p->tok.start, "out of memory");
         expr_free(a);
         expr_free(b);
         return NULL;
@@ -277,25 +277,25 @@ static formula_expr *expr_new(parser *p, formula_expr_kind k, formula_expr *a, f
     return e;
 }
 
-static formula_expr *parse_aexpr(parser *p);
+static stats_formula_expr *parse_aexpr(parser *p);
 
-static formula_expr *parse_aprimary(parser *p)
+static stats_formula_expr *parse_aprimary(parser *p)
 {
     if (p->status) return NULL;
     if (p->tok.kind == TK_NUM) {
-        formula_expr *e = expr_new(p, FORMULA_EX_NUMBER, NULL, NULL);
+        stats_formula_expr *e = expr_new(p, STATS_FORMULA_EX_NUMBER, NULL, NULL);
         if (e) e->number = p->tok.num;
         next(p);
         return e;
     }
     if (p->tok.kind == TK_NAME) {
         if (followed_by(p, '(')) {
-            fail_at(p, FORMULA_E_UNSUPPORTED, p->tok.start,
+            fail_at(p, STATS_FORMULA_E_UNSUPPORTED, p->tok.start,
                     "function '%.*s' is not supported inside I() (only + - * / ^)",
                     (int)p->tok.len, p->s + p->tok.start);
             return NULL;
         }
-        formula_expr *e = expr_new(p, FORMULA_EX_COLUMN, NULL, NULL);
+        stats_formula_expr *e = expr_new(p, STATS_FORMULA_EX_COLUMN, NULL, NULL);
         if (!e) return NULL;
         e->column = tok_dup(p);
         if (!e->column) {
@@ -307,7 +307,7 @@ static formula_expr *parse_aprimary(parser *p)
     }
     if (p->tok.kind == TK_LPAREN) {
         next(p);
-        formula_expr *in = parse_aexpr(p);
+        stats_formula_expr *in = parse_aexpr(p);
         if (!in) return NULL;
         if (p->tok.kind != TK_RPAREN) {
             expected(p, "')'");
@@ -315,54 +315,54 @@ static formula_expr *parse_aprimary(parser *p)
             return NULL;
         }
         next(p);
-        return expr_new(p, FORMULA_EX_PAREN, in, NULL);
+        return expr_new(p, STATS_FORMULA_EX_PAREN, in, NULL);
     }
     expected(p, "a number, a column name or '(' in I()");
     return NULL;
 }
 
-static formula_expr *parse_aunary(parser *p);
+static stats_formula_expr *parse_aunary(parser *p);
 
 /* R: `^` binds tighter than unary minus and is right-associative; its exponent may be
  * signed (2^-1). */
-static formula_expr *parse_apow(parser *p)
+static stats_formula_expr *parse_apow(parser *p)
 {
-    formula_expr *a = parse_aprimary(p);
+    stats_formula_expr *a = parse_aprimary(p);
     if (!a) return NULL;
     if (p->tok.kind == TK_CARET) {
         next(p);
-        formula_expr *b = parse_aunary(p);
+        stats_formula_expr *b = parse_aunary(p);
         if (!b) {
             expr_free(a);
             return NULL;
         }
-        return expr_new(p, FORMULA_EX_POW, a, b);
+        return expr_new(p, STATS_FORMULA_EX_POW, a, b);
     }
     return a;
 }
 
-static formula_expr *parse_aunary(parser *p)
+static stats_formula_expr *parse_aunary(parser *p)
 {
     if (p->status) return NULL;
     if (p->tok.kind == TK_MINUS) {
         next(p);
-        formula_expr *a = parse_aunary(p);
-        return a ? expr_new(p, FORMULA_EX_NEG, a, NULL) : NULL;
+        stats_formula_expr *a = parse_aunary(p);
+        return a ? expr_new(p, STATS_FORMULA_EX_NEG, a, NULL) : NULL;
     }
     if (p->tok.kind == TK_PLUS) { /* unary plus is a no-op in value; R keeps it, rarely used */
-        fail_at(p, FORMULA_E_UNSUPPORTED, p->tok.start, "unary '+' is not supported in I()");
+        fail_at(p, STATS_FORMULA_E_UNSUPPORTED, p->tok.start, "unary '+' is not supported in I()");
         return NULL;
     }
     return parse_apow(p);
 }
 
-static formula_expr *parse_aterm(parser *p)
+static stats_formula_expr *parse_aterm(parser *p)
 {
-    formula_expr *a = parse_aunary(p);
+    stats_formula_expr *a = parse_aunary(p);
     while (a && (p->tok.kind == TK_STAR || p->tok.kind == TK_SLASH)) {
-        formula_expr_kind k = p->tok.kind == TK_STAR ? FORMULA_EX_MUL : FORMULA_EX_DIV;
+        stats_formula_expr_kind k = p->tok.kind == TK_STAR ? STATS_FORMULA_EX_MUL : STATS_FORMULA_EX_DIV;
         next(p);
-        formula_expr *b = parse_aunary(p);
+        stats_formula_expr *b = parse_aunary(p);
         if (!b) {
             expr_free(a);
             return NULL;
@@ -372,13 +372,13 @@ static formula_expr *parse_aterm(parser *p)
     return a;
 }
 
-static formula_expr *parse_aexpr(parser *p)
+static stats_formula_expr *parse_aexpr(parser *p)
 {
-    formula_expr *a = parse_aterm(p);
+    stats_formula_expr *a = parse_aterm(p);
     while (a && (p->tok.kind == TK_PLUS || p->tok.kind == TK_MINUS)) {
-        formula_expr_kind k = p->tok.kind == TK_PLUS ? FORMULA_EX_ADD : FORMULA_EX_SUB;
+        stats_formula_expr_kind k = p->tok.kind == TK_PLUS ? STATS_FORMULA_EX_ADD : STATS_FORMULA_EX_SUB;
         next(p);
-        formula_expr *b = parse_aterm(p);
+        stats_formula_expr *b = parse_aterm(p);
         if (!b) {
             expr_free(a);
             return NULL;
@@ -389,22 +389,22 @@ static formula_expr *parse_aexpr(parser *p)
 }
 
 /* R's deparse: spaces around binary + - *, none around / and ^. */
-static void deparse(sbuf *b, const formula_expr *e)
+static void deparse(sbuf *b, const stats_formula_expr *e)
 {
     char num[40];
     switch (e->kind) {
-    case FORMULA_EX_NUMBER:
-        formula_format_number(e->number, num, sizeof num);
+    case STATS_FORMULA_EX_NUMBER:
+        stats_formula_format_number(e->number, num, sizeof num);
         sb_put(b, num);
         break;
-    case FORMULA_EX_COLUMN: sb_put(b, e->column); break;
-    case FORMULA_EX_NEG: sb_put(b, "-"); deparse(b, e->a); break;
-    case FORMULA_EX_PAREN: sb_put(b, "("); deparse(b, e->a); sb_put(b, ")"); break;
-    case FORMULA_EX_ADD: deparse(b, e->a); sb_put(b, " + "); deparse(b, e->b); break;
-    case FORMULA_EX_SUB: deparse(b, e->a); sb_put(b, " - "); deparse(b, e->b); break;
-    case FORMULA_EX_MUL: deparse(b, e->a); sb_put(b, " * "); deparse(b, e->b); break;
-    case FORMULA_EX_DIV: deparse(b, e->a); sb_put(b, "/"); deparse(b, e->b); break;
-    case FORMULA_EX_POW: deparse(b, e->a); sb_put(b, "^"); deparse(b, e->b); break;
+    case STATS_FORMULA_EX_COLUMN: sb_put(b, e->column); break;
+    case STATS_FORMULA_EX_NEG: sb_put(b, "-"); deparse(b, e->a); break;
+    case STATS_FORMULA_EX_PAREN: sb_put(b, "("); deparse(b, e->a); sb_put(b, ")"); break;
+    case STATS_FORMULA_EX_ADD: deparse(b, e->a); sb_put(b, " + "); deparse(b, e->b); break;
+    case STATS_FORMULA_EX_SUB: deparse(b, e->a); sb_put(b, " - "); deparse(b, e->b); break;
+    case STATS_FORMULA_EX_MUL: deparse(b, e->a); sb_put(b, " * "); deparse(b, e->b); break;
+    case STATS_FORMULA_EX_DIV: deparse(b, e->a); sb_put(b, "/"); deparse(b, e->b); break;
+    case STATS_FORMULA_EX_POW: deparse(b, e->a); sb_put(b, "^"); deparse(b, e->b); break;
     }
 }
 
@@ -412,7 +412,7 @@ static void deparse(sbuf *b, const formula_expr *e)
 
 /* Returns the index of the variable with this label, adding it (taking ownership of
  * column/expr/label) when new; (size_t)-1 on error (ownership released). */
-static size_t add_var(parser *p, formula_var_kind kind, char *column, formula_expr *expr,
+static size_t add_var(parser *p, stats_formula_var_kind kind, char *column, stats_formula_expr *expr,
                       char *label, size_t pos0)
 {
     formula *f = p->f;
@@ -424,23 +424,23 @@ static size_t add_var(parser *p, formula_var_kind kind, char *column, formula_ex
             return v;
         }
     }
-    if (f->nvars >= FORMULA_MAX_VARS) {
-        fail_at(p, FORMULA_E_TOO_LARGE, pos0, "more than %d variables", FORMULA_MAX_VARS);
+    if (f->nvars >= STATS_FORMULA_MAX_VARS) {
+        fail_at(p, STATS_FORMULA_E_TOO_LARGE, pos0, "more than %d variables", STATS_FORMULA_MAX_VARS);
         free(column);
         expr_free(expr);
         free(label);
         return (size_t)-1;
     }
-    formula_var *nv = realloc(f->vars, (f->nvars + 1) * sizeof *nv);
+    stats_formula_var *nv = realloc(f->vars, (f->nvars + 1) * sizeof *nv);
     if (!nv) {
-        fail_at(p, FORMULA_E_NOMEM, pos0, "out of memory");
+        fail_at(p, STATS_FORMULA_E_NOMEM, pos0, "out of memory");
         free(column);
         expr_free(expr);
         free(label);
         return (size_t)-1;
     }
     f->vars = nv;
-    nv[f->nvars] = (formula_var){kind, column, expr, label, NULL};
+    nv[f->nvars] = (stats_formula_var){kind, column, expr, label, NULL};
     return f->nvars++;
 }
 
@@ -452,19 +452,19 @@ static void tl_free(tlist *l)
 }
 
 /* Adds a term unless already present (R's term sets have no duplicates); refuses to grow
- * beyond FORMULA_MAX_TERMS. */
+ * beyond STATS_FORMULA_MAX_TERMS. */
 static int tl_add(parser *p, tlist *l, uint64_t m)
 {
     for (size_t i = 0; i < l->n; i++)
         if (l->t[i] == m) return 0;
-    if (l->n >= FORMULA_MAX_TERMS)
-        return fail_at(p, FORMULA_E_TOO_LARGE, p->tok.start,
+    if (l->n >= STATS_FORMULA_MAX_TERMS)
+        return fail_at(p, STATS_FORMULA_E_TOO_LARGE, p->tok.start,
                        "the formula expands to more than %d terms (each name crossed with '*' "
-                       "doubles them)", FORMULA_MAX_TERMS);
+                       "doubles them)", STATS_FORMULA_MAX_TERMS);
     if (l->n == l->cap) {
         size_t cap = l->cap ? 2 * l->cap : 8;
         uint64_t *t = realloc(l->t, cap * sizeof *t);
-        if (!t) return fail_at(p, FORMULA_E_NOMEM, p->tok.start, "out of memory");
+        if (!t) return fail_at(p, STATS_FORMULA_E_NOMEM, p->tok.start, "out of memory");
         l->t = t;
         l->cap = cap;
     }
@@ -500,7 +500,7 @@ static int prod_by_first(const void *x, const void *y)
 }
 
 /* a:b: every union of a term of a with a term of b, in R's order (first occurrence).  Both
- * lists hold at most FORMULA_MAX_TERMS terms, so the products are sorted once to drop
+ * lists hold at most STATS_FORMULA_MAX_TERMS terms, so the products are sorted once to drop
  * duplicates (n log n) instead of being compared pairwise.  In names-only mode a:b is the
  * union of a and b. */
 static int tl_interact(parser *p, tlist *out, const tlist *a, const tlist *b)
@@ -514,7 +514,7 @@ static int tl_interact(parser *p, tlist *out, const tlist *a, const tlist *b)
     size_t n = a->n * b->n;
     if (n == 0) return 0;
     tl_prod *pr = malloc(n * sizeof *pr);
-    if (!pr) return fail_at(p, FORMULA_E_NOMEM, p->tok.start, "out of memory");
+    if (!pr) return fail_at(p, STATS_FORMULA_E_NOMEM, p->tok.start, "out of memory");
     size_t k = 0;
     for (size_t i = 0; i < a->n; i++)
         for (size_t j = 0; j < b->n; j++, k++) pr[k] = (tl_prod){a->t[i] | b->t[j], k};
@@ -572,9 +572,9 @@ static int parse_decomposed(parser *p, tlist *out, size_t pos0)
         free(b.s);
         free(names[0]);
         free(names[1]);
-        return fail_at(p, FORMULA_E_NOMEM, pos0, "out of memory");
+        return fail_at(p, STATS_FORMULA_E_NOMEM, pos0, "out of memory");
     }
-    size_t v = add_var(p, within ? FORMULA_VAR_WITHIN : FORMULA_VAR_BETWEEN, names[0], NULL, b.s, pos0);
+    size_t v = add_var(p, within ? STATS_FORMULA_VAR_WITHIN : STATS_FORMULA_VAR_BETWEEN, names[0], NULL, b.s, pos0);
     if (v == (size_t)-1) {
         free(names[1]);
         return p->status;
@@ -596,7 +596,7 @@ static int parse_primary(parser *p, tlist *out, int top)
         if (p->tok.num == 1) out->icpt = ICPT_ADD;
         else if (p->tok.num == 0) out->icpt = ICPT_DROP;
         else
-            return fail_at(p, FORMULA_E_SYNTAX, pos0,
+            return fail_at(p, STATS_FORMULA_E_SYNTAX, pos0,
                            "expected a term, found the number '%.*s' (only 0 and 1 mean an intercept)",
                            (int)p->tok.len, p->s + p->tok.start);
         next(p);
@@ -606,7 +606,7 @@ static int parse_primary(parser *p, tlist *out, int top)
         if (tok_is_name(p, "I") && followed_by(p, '(')) {
             next(p);
             next(p);
-            formula_expr *e = parse_aexpr(p);
+            stats_formula_expr *e = parse_aexpr(p);
             if (!e) return p->status;
             if (p->tok.kind != TK_RPAREN) {
                 expr_free(e);
@@ -620,9 +620,9 @@ static int parse_primary(parser *p, tlist *out, int top)
             if (b.oom) {
                 free(b.s);
                 expr_free(e);
-                return fail_at(p, FORMULA_E_NOMEM, pos0, "out of memory");
+                return fail_at(p, STATS_FORMULA_E_NOMEM, pos0, "out of memory");
             }
-            size_t v = add_var(p, FORMULA_VAR_EXPR, NULL, e, b.s, pos0);
+            size_t v = add_var(p, STATS_FORMULA_VAR_EXPR, NULL, e, b.s, pos0);
             if (v == (size_t)-1) return p->status;
             return tl_add(p, out, (uint64_t)1 << v);
         }
@@ -645,16 +645,16 @@ static int parse_primary(parser *p, tlist *out, int top)
             if (b.oom) {
                 free(b.s);
                 free(col);
-                return fail_at(p, FORMULA_E_NOMEM, pos0, "out of memory");
+                return fail_at(p, STATS_FORMULA_E_NOMEM, pos0, "out of memory");
             }
-            size_t v = add_var(p, FORMULA_VAR_FACTOR, col, NULL, b.s, pos0);
+            size_t v = add_var(p, STATS_FORMULA_VAR_FACTOR, col, NULL, b.s, pos0);
             if (v == (size_t)-1) return p->status;
             return tl_add(p, out, (uint64_t)1 << v);
         }
         if ((tok_is_name(p, "within") || tok_is_name(p, "between")) && followed_by(p, '('))
             return parse_decomposed(p, out, pos0);
         if (followed_by(p, '('))
-            return fail_at(p, FORMULA_E_UNSUPPORTED, pos0,
+            return fail_at(p, STATS_FORMULA_E_UNSUPPORTED, pos0,
                            "function '%.*s' is not supported (use I(), factor(), within(), between())",
                            (int)p->tok.len, p->s + p->tok.start);
         char *col = tok_dup(p);
@@ -665,7 +665,7 @@ static int parse_primary(parser *p, tlist *out, int top)
             return p->status;
         }
         next(p);
-        size_t v = add_var(p, FORMULA_VAR_COLUMN, col, NULL, label, pos0);
+        size_t v = add_var(p, STATS_FORMULA_VAR_COLUMN, col, NULL, label, pos0);
         if (v == (size_t)-1) return p->status;
         return tl_add(p, out, (uint64_t)1 << v);
     }
@@ -681,18 +681,18 @@ static int parse_primary(parser *p, tlist *out, int top)
         if (p->tok.kind == TK_BAR) {
             if (!top) {
                 tl_free(&in);
-                return fail_at(p, FORMULA_E_SYNTAX, p->tok.start,
+                return fail_at(p, STATS_FORMULA_E_SYNTAX, p->tok.start,
                                "a random-effects bar must be a whole term of the formula");
             }
             if (followed_by(p, '|')) {
                 tl_free(&in);
-                return fail_at(p, FORMULA_E_UNSUPPORTED, p->tok.start,
+                return fail_at(p, STATS_FORMULA_E_UNSUPPORTED, p->tok.start,
                                "'||' (uncorrelated shorthand) is not supported: write "
                                "(1 | g) + (0 + x | g)");
             }
             if (in.icpt == ICPT_DROP && in.n == 0) {
                 tl_free(&in);
-                return fail_at(p, FORMULA_E_SYNTAX, pos0,
+                return fail_at(p, STATS_FORMULA_E_SYNTAX, pos0,
                                "random-effects term has no columns (0 with nothing else)");
             }
             next(p);
@@ -711,13 +711,13 @@ static int parse_primary(parser *p, tlist *out, int top)
             p->last_was_bar = 1;
             /* Store the lhs in every bar the group expanded to (a/b gives two). */
             for (size_t r = first; r < f->nranef; r++) {
-                formula_terms *t = &f->ranef[r].lhs;
+                stats_formula_terms *t = &f->ranef[r].lhs;
                 t->intercept = in.icpt != ICPT_DROP;
                 t->nterms = in.n;
                 t->terms = calloc(in.n ? in.n : 1, sizeof *t->terms);
                 if (!t->terms) {
                     tl_free(&in);
-                    return fail_at(p, FORMULA_E_NOMEM, pos0, "out of memory");
+                    return fail_at(p, STATS_FORMULA_E_NOMEM, pos0, "out of memory");
                 }
                 for (size_t i = 0; i < in.n; i++) t->terms[i].mask = in.t[i];
             }
@@ -741,13 +741,13 @@ static int parse_primary(parser *p, tlist *out, int top)
 static int parse_group(parser *p)
 {
     formula *f = p->f;
-    char *names[FORMULA_MAX_VARS];
-    size_t segstart[FORMULA_MAX_VARS];
+    char *names[STATS_FORMULA_MAX_VARS];
+    size_t segstart[STATS_FORMULA_MAX_VARS];
     size_t nn = 0, nseg = 0;
     int rc = 0;
     for (;;) {
-        if (nseg >= FORMULA_MAX_VARS) {
-            rc = fail_at(p, FORMULA_E_TOO_LARGE, p->tok.start, "grouping too deep");
+        if (nseg >= STATS_FORMULA_MAX_VARS) {
+            rc = fail_at(p, STATS_FORMULA_E_TOO_LARGE, p->tok.start, "grouping too deep");
             goto out;
         }
         segstart[nseg++] = nn;
@@ -756,8 +756,8 @@ static int parse_group(parser *p)
                 rc = expected(p, "a grouping factor name");
                 goto out;
             }
-            if (nn >= FORMULA_MAX_VARS) {
-                rc = fail_at(p, FORMULA_E_TOO_LARGE, p->tok.start, "grouping too long");
+            if (nn >= STATS_FORMULA_MAX_VARS) {
+                rc = fail_at(p, STATS_FORMULA_E_TOO_LARGE, p->tok.start, "grouping too long");
                 goto out;
             }
             names[nn] = tok_dup(p);
@@ -776,9 +776,9 @@ static int parse_group(parser *p)
     if (f->nranef + nseg > p->nranef_cap) {
         size_t cap = p->nranef_cap;
         while (cap < f->nranef + nseg) cap = cap ? 2 * cap : 4;
-        formula_ranef *r = realloc(f->ranef, cap * sizeof *r);
+        stats_formula_ranef *r = realloc(f->ranef, cap * sizeof *r);
         if (!r) {
-            rc = fail_at(p, FORMULA_E_NOMEM, p->tok.start, "out of memory");
+            rc = fail_at(p, STATS_FORMULA_E_NOMEM, p->tok.start, "out of memory");
             goto out;
         }
         f->ranef = r;
@@ -787,11 +787,11 @@ static int parse_group(parser *p)
     /* Bar s (innermost first) groups by seg[s] : seg[s-1] : ... : seg[0]. */
     for (size_t s = nseg; s-- > 0;) {
         size_t cnt = s + 1 < nseg ? segstart[s + 1] : nn;
-        formula_ranef *r = &f->ranef[f->nranef];
+        stats_formula_ranef *r = &f->ranef[f->nranef];
         memset(r, 0, sizeof *r);
         r->group = calloc(cnt, sizeof *r->group);
         if (!r->group) {
-            rc = fail_at(p, FORMULA_E_NOMEM, p->tok.start, "out of memory");
+            rc = fail_at(p, STATS_FORMULA_E_NOMEM, p->tok.start, "out of memory");
             goto out;
         }
         f->nranef++;
@@ -814,7 +814,7 @@ static int parse_group(parser *p)
         }
         if (b.oom) {
             free(b.s);
-            rc = fail_at(p, FORMULA_E_NOMEM, p->tok.start, "out of memory");
+            rc = fail_at(p, STATS_FORMULA_E_NOMEM, p->tok.start, "out of memory");
             goto out;
         }
         r->group_label = b.s;
@@ -826,7 +826,7 @@ out:
 
 static int bar_operand(parser *p, size_t opos)
 {
-    return fail_at(p, FORMULA_E_SYNTAX, opos,
+    return fail_at(p, STATS_FORMULA_E_SYNTAX, opos,
                    "a random-effects bar cannot be an operand of ':', '*' or '/'");
 }
 
@@ -847,14 +847,14 @@ static int parse_term1(parser *p, tlist *out, int top)
         tlist b = {0}, c = {0};
         rc = parse_primary(p, &b, 0);
         if (!rc && (a.icpt || b.icpt))
-            rc = fail_at(p, FORMULA_E_UNSUPPORTED, opos, "0 or 1 inside an interaction");
+            rc = fail_at(p, STATS_FORMULA_E_UNSUPPORTED, opos, "0 or 1 inside an interaction");
         if (!rc) rc = tl_interact(p, &c, &a, &b);
         tl_free(&a);
         tl_free(&b);
         a = c;
     }
     if (!rc && p->tok.kind == TK_CARET)
-        rc = fail_at(p, FORMULA_E_UNSUPPORTED, p->tok.start,
+        rc = fail_at(p, STATS_FORMULA_E_UNSUPPORTED, p->tok.start,
                      "'^' between terms is not supported (write the interactions out)");
     if (!rc && bar && (p->tok.kind == TK_STAR || p->tok.kind == TK_SLASH))
         rc = bar_operand(p, p->tok.start);
@@ -875,7 +875,7 @@ static int parse_term2(parser *p, tlist *out, int top)
         tlist b = {0}, c = {0};
         rc = parse_term1(p, &b, 0);
         if (!rc && (a.icpt || b.icpt))
-            rc = fail_at(p, FORMULA_E_UNSUPPORTED, opos, "0 or 1 inside an interaction");
+            rc = fail_at(p, STATS_FORMULA_E_UNSUPPORTED, opos, "0 or 1 inside an interaction");
         if (!rc) rc = tl_union(p, &c, &a);
         if (star) {
             if (!rc) rc = tl_union(p, &c, &b);
@@ -935,21 +935,21 @@ static int parse_sum(parser *p, tlist *out, int top)
 }
 
 /* Sorts terms by degree, stably (R's keep.order = FALSE), and fills var[] and labels. */
-static int finish_terms(parser *p, formula_terms *ft, const uint64_t *masks, size_t n,
+static int finish_terms(parser *p, stats_formula_terms *ft, const uint64_t *masks, size_t n,
                         int intercept)
 {
     ft->intercept = intercept;
     ft->nterms = 0;
     ft->terms = calloc(n ? n : 1, sizeof *ft->terms);
-    if (!ft->terms) return fail_at(p, FORMULA_E_NOMEM, 0, "out of memory");
-    for (unsigned deg = 1; deg <= FORMULA_MAX_VARS; deg++) {
+    if (!ft->terms) return fail_at(p, STATS_FORMULA_E_NOMEM, 0, "out of memory");
+    for (unsigned deg = 1; deg <= STATS_FORMULA_MAX_VARS; deg++) {
         for (size_t i = 0; i < n; i++) {
             if ((unsigned)__builtin_popcountll(masks[i]) != deg) continue;
-            formula_term *t = &ft->terms[ft->nterms++];
+            stats_formula_term *t = &ft->terms[ft->nterms++];
             t->mask = masks[i];
             t->nvars = deg;
             t->var = calloc(deg, sizeof *t->var);
-            if (!t->var) return fail_at(p, FORMULA_E_NOMEM, 0, "out of memory");
+            if (!t->var) return fail_at(p, STATS_FORMULA_E_NOMEM, 0, "out of memory");
             sbuf b = {0};
             size_t k = 0;
             for (size_t v = 0; v < p->f->nvars; v++) {
@@ -960,7 +960,7 @@ static int finish_terms(parser *p, formula_terms *ft, const uint64_t *masks, siz
             }
             if (b.oom) {
                 free(b.s);
-                return fail_at(p, FORMULA_E_NOMEM, 0, "out of memory");
+                return fail_at(p, STATS_FORMULA_E_NOMEM, 0, "out of memory");
             }
             t->label = b.s;
         }
@@ -968,7 +968,7 @@ static int finish_terms(parser *p, formula_terms *ft, const uint64_t *masks, siz
     return 0;
 }
 
-static void terms_free(formula_terms *t)
+static void terms_free(stats_formula_terms *t)
 {
     for (size_t i = 0; i < t->nterms; i++) {
         free(t->terms[i].var);
@@ -977,7 +977,7 @@ static void terms_free(formula_terms *t)
     free(t->terms);
 }
 
-void formula_free(formula *f)
+void stats_formula_free(formula *f)
 {
     if (!f) return;
     free(f->text);
@@ -1000,39 +1000,39 @@ void formula_free(formula *f)
     free(f);
 }
 
-static int parse_mode(const char *text, formula **out, formula_error *err, int names_only);
+static int parse_mode(const char *text, formula **out, stats_formula_error *err, int names_only);
 
-int formula_parse(const char *text, formula **out, formula_error *err)
+int stats_formula_parse(const char *text, formula **out, stats_formula_error *err)
 {
     return parse_mode(text, out, err, 0);
 }
 
-int formula_parse_names(const char *text, formula **out, formula_error *err)
+int stats_formula_parse_names(const char *text, formula **out, stats_formula_error *err)
 {
     return parse_mode(text, out, err, 1);
 }
 
-static int parse_mode(const char *text, formula **out, formula_error *err, int names_only)
+static int parse_mode(const char *text, formula **out, stats_formula_error *err, int names_only)
 {
     if (err) {
         err->pos = 0;
         err->msg[0] = 0;
     }
-    if (!out) return FORMULA_E_ARG;
+    if (!out) return STATS_FORMULA_E_ARG;
     *out = NULL;
-    if (!text) return FORMULA_E_ARG;
+    if (!text) return STATS_FORMULA_E_ARG;
     size_t len = strlen(text);
-    if (len > FORMULA_MAX_LENGTH) {
+    if (len > STATS_FORMULA_MAX_LENGTH) {
         if (err) snprintf(err->msg, sizeof err->msg, "formula longer than %d characters",
-                          FORMULA_MAX_LENGTH);
-        return FORMULA_E_TOO_LARGE;
+                          STATS_FORMULA_MAX_LENGTH);
+        return STATS_FORMULA_E_TOO_LARGE;
     }
     parser p = {0};
     p.s = text;
     p.err = err;
     p.names_only = names_only;
     p.f = calloc(1, sizeof *p.f);
-    if (!p.f) return FORMULA_E_NOMEM;
+    if (!p.f) return STATS_FORMULA_E_NOMEM;
     p.f->text = str_dup(&p, text);
     tlist fixed = {0};
     if (p.status) goto done;
@@ -1056,12 +1056,12 @@ static int parse_mode(const char *text, formula **out, formula_error *err, int n
     }
     if (finish_terms(&p, &p.f->fixed, fixed.t, fixed.n, fixed.icpt != ICPT_DROP)) goto done;
     for (size_t r = 0; r < p.f->nranef; r++) {
-        formula_terms *lhs = &p.f->ranef[r].lhs;
+        stats_formula_terms *lhs = &p.f->ranef[r].lhs;
         size_t n = lhs->nterms;
-        uint64_t masks[FORMULA_MAX_VARS * 4];
+        uint64_t masks[STATS_FORMULA_MAX_VARS * 4];
         uint64_t *m = n <= sizeof masks / sizeof masks[0] ? masks : malloc(n * sizeof *m);
         if (!m) {
-            fail_at(&p, FORMULA_E_NOMEM, 0, "out of memory");
+            fail_at(&p, STATS_FORMULA_E_NOMEM, 0, "out of memory");
             goto done;
         }
         for (size_t i = 0; i < n; i++) m[i] = lhs->terms[i].mask;
@@ -1074,9 +1074,9 @@ static int parse_mode(const char *text, formula **out, formula_error *err, int n
 done:
     tl_free(&fixed);
     if (p.status) {
-        formula_free(p.f);
+        stats_formula_free(p.f);
         return p.status;
     }
     *out = p.f;
-    return FORMULA_OK;
+    return STATS_FORMULA_OK;
 }

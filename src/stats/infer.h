@@ -5,10 +5,10 @@
  *
  * A leaf module over the other stats leaves: it takes a mixed model (lmm.h) or a linear
  * model (lm.h) with the formula it was fitted from (formula.h), builds what the df methods
- * need (ddf.h) once, and answers each question with plain rows (ddf_ttest, ddf_ftest,
- * contrast_set).  It keeps borrowed pointers to the fit and the formula: both must outlive
+ * need (ddf.h) once, and answers each question with plain rows (stats_ddf_ttest, stats_ddf_ftest,
+ * stats_contrast_set).  It keeps borrowed pointers to the fit and the formula: both must outlive
  * the handle.  Nothing here prints, exits or keeps global state.  Errors return a status and
- * fill an infer_error with a one-line message. */
+ * fill an stats_infer_error with a one-line message. */
 #ifndef PITCHLAB_INFER_H
 #define PITCHLAB_INFER_H
 
@@ -21,56 +21,56 @@
 #include "lm.h"
 #include "lmm.h"
 
-typedef enum infer_method {
-    INFER_SATTERTHWAITE = 0, /* lmerTest's default; every mixed-model handle has it */
-    INFER_KENWARD_ROGER,     /* pbkrtest; REML fits, asked for at infer_alloc_lmm */
-    INFER_CONTAINMENT,       /* SAS PROC MIXED DDFM=CONTAIN, asked for at infer_alloc_lmm */
-    INFER_METHOD_COUNT
-} infer_method;
+typedef enum stats_infer_method {
+    STATS_INFER_SATTERTHWAITE = 0, /* lmerTest's default; every mixed-model handle has it */
+    STATS_INFER_KENWARD_ROGER,     /* pbkrtest; REML fits, asked for at stats_infer_alloc_lmm */
+    STATS_INFER_CONTAINMENT,       /* SAS PROC MIXED DDFM=CONTAIN, asked for at stats_infer_alloc_lmm */
+    STATS_INFER_METHOD_COUNT
+} stats_infer_method;
 
-typedef enum infer_status {
-    INFER_OK = 0,
-    INFER_E_NOMEM,
-    INFER_E_DATA,        /* a statistic cannot be computed for these data (message says why) */
-    INFER_E_UNSUPPORTED, /* a size cap or a model this module cannot map (message says which) */
-    INFER_E_USAGE,       /* a reference-grid value (design_at) names no plain numeric variable */
-    INFER_E_NOTFOUND     /* a named column is not in the design */
-} infer_status;
+typedef enum stats_infer_status {
+    STATS_INFER_OK = 0,
+    STATS_INFER_E_NOMEM,
+    STATS_INFER_E_DATA,        /* a statistic cannot be computed for these data (message says why) */
+    STATS_INFER_E_UNSUPPORTED, /* a size cap or a model this module cannot map (message says which) */
+    STATS_INFER_E_USAGE,       /* a reference-grid value (stats_design_at) names no plain numeric variable */
+    STATS_INFER_E_NOTFOUND     /* a named column is not in the design */
+} stats_infer_status;
 
-typedef struct infer_error {
+typedef struct stats_infer_error {
     char msg[512]; /* one line, naming the statistic and what went wrong */
-} infer_error;
+} stats_infer_error;
 
-typedef struct infer infer;
+typedef struct stats_infer infer;
 
 /* A mixed model's inference: Satterthwaite always, plus Kenward-Roger or containment when
- * extra names it (INFER_SATTERTHWAITE: nothing more).  On success *out is a new handle owned
- * by the caller (infer_free). */
-int infer_alloc_lmm(const lmm_fit *fit, const formula *f, infer_method extra, infer **out, infer_error *err)
+ * extra names it (STATS_INFER_SATTERTHWAITE: nothing more).  On success *out is a new handle owned
+ * by the caller (stats_infer_free). */
+int stats_infer_alloc_lmm(const stats_lmm_fit *fit, const formula *f, stats_infer_method extra, infer **out, stats_infer_error *err)
     __attribute__((warn_unused_result));
 /* A linear model's inference: every t and F test on the residual df, whatever the method. */
-int infer_alloc_lm(const lm_fit *lm, const formula *f, infer **out, infer_error *err)
+int stats_infer_alloc_lm(const stats_lm_fit *lm, const formula *f, infer **out, stats_infer_error *err)
     __attribute__((warn_unused_result));
-void infer_free(infer *ic);
+void stats_infer_free(infer *ic);
 
 /* The fixed-effect terms (the design's, without the intercept): how many, and the label of
  * term t (design order). */
-size_t infer_nterms(const infer *ic);
-const char *infer_term_label(const infer *ic, size_t t);
+size_t stats_infer_nterms(const infer *ic);
+const char *stats_infer_term_label(const infer *ic, size_t t);
 
 /* The categorical main effects (one-variable factor terms with at least two levels) in
- * design order, the factors emmeans are computed for: up to infer_nterms labels into out,
+ * design order, the factors emmeans are computed for: up to stats_infer_nterms labels into out,
  * their number into *n.  The labels are the design's. */
-void infer_factors(const infer *ic, const char **out, size_t *n);
+void stats_infer_factors(const infer *ic, const char **out, size_t *n);
 
 /* t test of coefficient j (design column) by method (containment: the df of the term the
  * column belongs to). */
-int infer_coef(const infer *ic, infer_method method, size_t j, ddf_ttest *out, infer_error *err)
+int stats_infer_coef(const infer *ic, stats_infer_method method, size_t j, stats_ddf_ttest *out, stats_infer_error *err)
     __attribute__((warn_unused_result));
 
 /* t test of the contrast l'beta (l: p values) with Satterthwaite df (a linear model: the
  * residual df).  what names the contrast in an error message. */
-int infer_contrast(const infer *ic, const double *l, const char *what, ddf_ttest *out, infer_error *err)
+int stats_infer_contrast(const infer *ic, const double *l, const char *what, stats_ddf_ttest *out, stats_infer_error *err)
     __attribute__((warn_unused_result));
 
 /* lmerTest's Type III F test of term t (design order) by method.  The hypothesis, with
@@ -80,30 +80,30 @@ int infer_contrast(const infer *ic, const double *l, const char *what, ddf_ttest
  * factor is tested at its slope averaged over the factor (cake: temp in recipe * temp),
  * while a factor in an interaction with a covariate is tested at covariate = 0, as lmerTest
  * does. */
-int infer_anova(const infer *ic, infer_method method, size_t t, ddf_ftest *out, infer_error *err)
+int stats_infer_anova(const infer *ic, stats_infer_method method, size_t t, stats_ddf_ftest *out, stats_infer_error *err)
     __attribute__((warn_unused_result));
 
 /* emmeans and pairwise contrasts of one factor over the design's reference grid (numeric
  * variables at their means, or at the values of at[0..nat-1]), by stats/contrast with the
  * df of each contrast by method (Kenward-Roger also with its adjusted vcov) and intervals at
- * conf_level.  On success *out is a new set owned by the caller (contrast_set_free). */
-int infer_emmeans(const infer *ic, infer_method method, const char *factor, const design_at *at, size_t nat,
-                  double conf_level, contrast_adjust adjust, contrast_set **out, infer_error *err)
+ * conf_level.  On success *out is a new set owned by the caller (stats_contrast_set_free). */
+int stats_infer_emmeans(const infer *ic, stats_infer_method method, const char *factor, const stats_design_at *at, size_t nat,
+                  double conf_level, stats_contrast_adjust adjust, stats_contrast_set **out, stats_infer_error *err)
     __attribute__((warn_unused_result));
 
 /* One emtrends row: the slope of a variable at one level. */
-typedef struct infer_trend_row {
+typedef struct stats_infer_trend_row {
     double estimate, se, df, t, p, lower, upper;
-} infer_trend_row;
+} stats_infer_trend_row;
 
 /* emtrends: the change of the reference-grid prediction per unit of var at each level of
  * factor (factor NULL: one row averaged over every factor), the other numeric variables at
  * their means or at at[] (an entry for var itself is ignored).  The model is linear in a
  * plain variable, so the difference of the grid rows at var = 1 and var = 0 is the exact
- * derivative; t tests and intervals (at conf_level) as infer_contrast.  rows: one per level
+ * derivative; t tests and intervals (at conf_level) as stats_infer_contrast.  rows: one per level
  * of factor (1 when factor is NULL); *nrows receives their number. */
-int infer_trend(const infer *ic, const char *var, const char *factor, const design_at *at, size_t nat,
-                double conf_level, infer_trend_row *rows, size_t maxrows, size_t *nrows, infer_error *err)
+int stats_infer_trend(const infer *ic, const char *var, const char *factor, const stats_design_at *at, size_t nat,
+                double conf_level, stats_infer_trend_row *rows, size_t maxrows, size_t *nrows, stats_infer_error *err)
     __attribute__((warn_unused_result));
 
 #endif

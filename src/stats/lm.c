@@ -6,28 +6,28 @@
 #include <stdlib.h>
 #include <string.h>
 
-struct lm_fit {
+struct stats_lm_fit {
     const design *d;
     size_t n_all, n, p;
     double *beta, *vcov, *fitted, *resid;
     double sigma, df, loglik, r2, r2adj;
 };
 
-static const char *const lm_messages[LM_STATUS_COUNT] = {
-    [LM_OK] = "ok",
-    [LM_E_NOMEM] = "out of memory",
-    [LM_E_ARG] = "invalid argument",
-    [LM_E_WEIGHT] = "a weight is negative or not finite",
-    [LM_E_DF] = "no residual degrees of freedom (as many coefficients as rows)",
-    [LM_E_NUMERIC] = "X'WX is not positive definite",
+static const char *const lm_messages[STATS_LM_STATUS_COUNT] = {
+    [STATS_LM_OK] = "ok",
+    [STATS_LM_E_NOMEM] = "out of memory",
+    [STATS_LM_E_ARG] = "invalid argument",
+    [STATS_LM_E_WEIGHT] = "a weight is negative or not finite",
+    [STATS_LM_E_DF] = "no residual degrees of freedom (as many coefficients as rows)",
+    [STATS_LM_E_NUMERIC] = "X'WX is not positive definite",
 };
 
-const char *lm_strerror(int status)
+const char *stats_lm_strerror(int status)
 {
-    return status >= 0 && status < LM_STATUS_COUNT ? lm_messages[status] : "unknown status";
+    return status >= 0 && status < STATS_LM_STATUS_COUNT ? lm_messages[status] : "unknown status";
 }
 
-void lm_free(lm_fit *fit)
+void stats_lm_free(stats_lm_fit *fit)
 {
     if (!fit)
         return;
@@ -38,7 +38,7 @@ void lm_free(lm_fit *fit)
     free(fit);
 }
 
-static int fail(lm_error *err, int status, const char *msg)
+static int fail(stats_lm_error *err, int status, const char *msg)
 {
     if (err)
         snprintf(err->msg, sizeof err->msg, "%s", msg);
@@ -87,31 +87,31 @@ static void chol_inverse(const double *R, size_t p, double *out, double *Rinv)
         }
 }
 
-int lm_fit_design(const design *d, const double *w, lm_fit **out, lm_error *err)
+int stats_lm_fit_design(const design *d, const double *w, stats_lm_fit **out, stats_lm_error *err)
 {
     if (err)
         err->msg[0] = 0;
     if (!out)
-        return LM_E_ARG;
+        return STATS_LM_E_ARG;
     *out = NULL;
     if (!d)
-        return LM_E_ARG;
-    size_t n = design_n(d), p = design_p(d), nw = 0;
-    const double *X = design_X(d), *y = design_y(d);
+        return STATS_LM_E_ARG;
+    size_t n = stats_design_n(d), p = stats_design_p(d), nw = 0;
+    const double *X = stats_design_X(d), *y = stats_design_y(d);
     for (size_t i = 0; i < n; i++) {
         double wi = w ? w[i] : 1;
         if (!isfinite(wi) || wi < 0) {
             if (err)
                 snprintf(err->msg, sizeof err->msg, "weight %g at row %zu is negative or not finite", wi, i + 1);
-            return LM_E_WEIGHT;
+            return STATS_LM_E_WEIGHT;
         }
         nw += wi > 0;
     }
     if (nw <= p)
-        return fail(err, LM_E_DF, lm_messages[LM_E_DF]);
-    lm_fit *f = calloc(1, sizeof *f);
+        return fail(err, STATS_LM_E_DF, lm_messages[STATS_LM_E_DF]);
+    stats_lm_fit *f = calloc(1, sizeof *f);
     double *A = calloc(p * p, sizeof *A), *Rinv = malloc(p * p * sizeof *Rinv), *xty = calloc(p, sizeof *xty);
-    int rc = LM_E_NOMEM;
+    int rc = STATS_LM_E_NOMEM;
     if (!f || !A || !Rinv || !xty)
         goto done;
     f->d = d;
@@ -139,7 +139,7 @@ int lm_fit_design(const design *d, const double *w, lm_fit **out, lm_error *err)
         swy += wi * y[i];
         slogw += log(wi);
     }
-    rc = LM_E_NUMERIC;
+    rc = STATS_LM_E_NUMERIC;
     if (cholesky(A, p)) {
         fail(err, rc, lm_messages[rc]);
         goto done;
@@ -152,7 +152,7 @@ int lm_fit_design(const design *d, const double *w, lm_fit **out, lm_error *err)
             s += f->vcov[a * p + b] * xty[b];
         f->beta[a] = s;
     }
-    double rss = 0, tss = 0, ybar = design_has_intercept(d) ? swy / sw : 0;
+    double rss = 0, tss = 0, ybar = stats_design_has_intercept(d) ? swy / sw : 0;
     for (size_t i = 0; i < n; i++) {
         double e = 0, wi = w ? w[i] : 1;
         for (size_t j = 0; j < p; j++)
@@ -170,36 +170,36 @@ int lm_fit_design(const design *d, const double *w, lm_fit **out, lm_error *err)
     double dn = (double)nw;
     f->loglik = 0.5 * (slogw - dn * (log(2 * M_PI) + 1 - log(dn) + log(rss)));
     f->r2 = 1 - rss / tss;
-    double dfint = design_has_intercept(d) ? 1 : 0;
+    double dfint = stats_design_has_intercept(d) ? 1 : 0;
     f->r2adj = 1 - (1 - f->r2) * ((dn - dfint) / f->df);
-    rc = LM_OK;
+    rc = STATS_LM_OK;
 done:
     free(A);
     free(Rinv);
     free(xty);
     if (rc) {
-        if (rc == LM_E_NOMEM)
+        if (rc == STATS_LM_E_NOMEM)
             fail(err, rc, lm_messages[rc]);
-        lm_free(f);
+        stats_lm_free(f);
         return rc;
     }
     *out = f;
-    return LM_OK;
+    return STATS_LM_OK;
 }
 
-const design *lm_design(const lm_fit *fit) { return fit->d; }
-size_t lm_n(const lm_fit *fit) { return fit->n; }
-size_t lm_p(const lm_fit *fit) { return fit->p; }
-const double *lm_beta(const lm_fit *fit) { return fit->beta; }
-const double *lm_vcov(const lm_fit *fit) { return fit->vcov; }
-double lm_se(const lm_fit *fit, size_t j) { return j < fit->p ? sqrt(fit->vcov[j * fit->p + j]) : NAN; }
-double lm_sigma(const lm_fit *fit) { return fit->sigma; }
-double lm_df_resid(const lm_fit *fit) { return fit->df; }
-double lm_loglik(const lm_fit *fit) { return fit->loglik; }
-size_t lm_npar(const lm_fit *fit) { return fit->p + 1; }
-double lm_aic(const lm_fit *fit) { return -2 * fit->loglik + 2 * (double)(fit->p + 1); }
-double lm_bic(const lm_fit *fit) { return -2 * fit->loglik + log((double)fit->n) * (double)(fit->p + 1); }
-double lm_r2(const lm_fit *fit) { return fit->r2; }
-double lm_r2_adjusted(const lm_fit *fit) { return fit->r2adj; }
-const double *lm_fitted(const lm_fit *fit) { return fit->fitted; }
-const double *lm_residuals(const lm_fit *fit) { return fit->resid; }
+const design *stats_lm_design(const stats_lm_fit *fit) { return fit->d; }
+size_t stats_lm_n(const stats_lm_fit *fit) { return fit->n; }
+size_t stats_lm_p(const stats_lm_fit *fit) { return fit->p; }
+const double *stats_lm_beta(const stats_lm_fit *fit) { return fit->beta; }
+const double *stats_lm_vcov(const stats_lm_fit *fit) { return fit->vcov; }
+double stats_lm_se(const stats_lm_fit *fit, size_t j) { return j < fit->p ? sqrt(fit->vcov[j * fit->p + j]) : NAN; }
+double stats_lm_sigma(const stats_lm_fit *fit) { return fit->sigma; }
+double stats_lm_df_resid(const stats_lm_fit *fit) { return fit->df; }
+double stats_lm_loglik(const stats_lm_fit *fit) { return fit->loglik; }
+size_t stats_lm_npar(const stats_lm_fit *fit) { return fit->p + 1; }
+double stats_lm_aic(const stats_lm_fit *fit) { return -2 * fit->loglik + 2 * (double)(fit->p + 1); }
+double stats_lm_bic(const stats_lm_fit *fit) { return -2 * fit->loglik + log((double)fit->n) * (double)(fit->p + 1); }
+double stats_lm_r2(const stats_lm_fit *fit) { return fit->r2; }
+double stats_lm_r2_adjusted(const stats_lm_fit *fit) { return fit->r2adj; }
+const double *stats_lm_fitted(const stats_lm_fit *fit) { return fit->fitted; }
+const double *stats_lm_residuals(const stats_lm_fit *fit) { return fit->resid; }

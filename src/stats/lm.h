@@ -18,47 +18,47 @@
 
 #include "stats/design.h"
 
-typedef enum lm_status {
-    LM_OK = 0,
-    LM_E_NOMEM,
-    LM_E_ARG,      /* NULL design or output */
-    LM_E_WEIGHT,   /* a weight negative or not finite (lm_error.msg names the row) */
-    LM_E_DF,       /* no residual df: n_w <= p */
-    LM_E_NUMERIC,  /* X'WX not positive definite */
-    LM_STATUS_COUNT
-} lm_status;
+typedef enum stats_lm_status {
+    STATS_LM_OK = 0,
+    STATS_LM_E_NOMEM,
+    STATS_LM_E_ARG,      /* NULL design or output */
+    STATS_LM_E_WEIGHT,   /* a weight negative or not finite (stats_lm_error.msg names the row) */
+    STATS_LM_E_DF,       /* no residual df: n_w <= p */
+    STATS_LM_E_NUMERIC,  /* X'WX not positive definite */
+    STATS_LM_STATUS_COUNT
+} stats_lm_status;
 
-typedef struct lm_error {
+typedef struct stats_lm_error {
     char msg[160];
-} lm_error;
+} stats_lm_error;
 
-typedef struct lm_fit lm_fit;
+typedef struct stats_lm_fit stats_lm_fit;
 
 /* Fits y ~ X of design d with weights w (n values, NULL for none; copied).  On success *out
- * is a new fit (lm_free); on failure *out is NULL and err (may be NULL) says why. */
-int lm_fit_design(const design *d, const double *w, lm_fit **out, lm_error *err) __attribute__((warn_unused_result));
+ * is a new fit (stats_lm_free); on failure *out is NULL and err (may be NULL) says why. */
+int stats_lm_fit_design(const design *d, const double *w, stats_lm_fit **out, stats_lm_error *err) __attribute__((warn_unused_result));
 
-void lm_free(lm_fit *fit);
+void stats_lm_free(stats_lm_fit *fit);
 
-/* Static message for an lm_status; never NULL. */
-const char *lm_strerror(int status);
+/* Static message for an stats_lm_status; never NULL. */
+const char *stats_lm_strerror(int status);
 
 /* Accessors: pointers belong to the fit. */
-const design *lm_design(const lm_fit *fit);
-size_t lm_n(const lm_fit *fit);         /* rows with positive weight */
-size_t lm_p(const lm_fit *fit);
-const double *lm_beta(const lm_fit *fit);
-const double *lm_vcov(const lm_fit *fit); /* p x p */
-double lm_se(const lm_fit *fit, size_t j);
-double lm_sigma(const lm_fit *fit);
-double lm_df_resid(const lm_fit *fit);  /* n_w - p */
-double lm_loglik(const lm_fit *fit);
-size_t lm_npar(const lm_fit *fit);      /* p + 1 */
-double lm_aic(const lm_fit *fit);
-double lm_bic(const lm_fit *fit);
-double lm_r2(const lm_fit *fit);
-double lm_r2_adjusted(const lm_fit *fit);
-const double *lm_fitted(const lm_fit *fit);    /* all n rows of the design */
-const double *lm_residuals(const lm_fit *fit); /* y - fitted, unweighted */
+const design *stats_lm_design(const stats_lm_fit *fit);
+size_t stats_lm_n(const stats_lm_fit *fit);         /* rows with positive weight */
+size_t stats_lm_p(const stats_lm_fit *fit);
+const double *stats_lm_beta(const stats_lm_fit *fit);
+const double *stats_lm_vcov(const stats_lm_fit *fit); /* p x p */
+double stats_lm_se(const stats_lm_fit *fit, size_t j);
+double stats_lm_sigma(const stats_lm_fit *fit);
+double stats_lm_df_resid(const stats_lm_fit *fit);  /* n_w - p */
+double stats_lm_loglik(const stats_lm_fit *fit);
+size_t stats_lm_npar(const stats_lm_fit *fit);      /* p + 1 */
+double stats_lm_aic(const stats_lm_fit *fit);
+double stats_lm_bic(const stats_lm_fit *fit);
+double stats_lm_r2(const stats_lm_fit *fit);
+double stats_lm_r2_adjusted(const stats_lm_fit *fit);
+const double *stats_lm_fitted(const stats_lm_fit *fit);    /* all n rows of the design */
+const double *stats_lm_residuals(const stats_lm_fit *fit); /* y - fitted, unweighted */
 
 #endif

@@ -29,34 +29,34 @@
 #include <string.h>
 
 /* Columns of [X, y] up to which M'M is summed four rows at a time (mtm_rows). */
-#define LMM_MTM_BATCH_COLS 64
+#define STATS_LMM_MTM_BATCH_COLS 64
 
-static const char *const lmm_messages[LMM_STATUS_COUNT] = {
-    [LMM_OK] = "success",
-    [LMM_E_NOMEM] = "out of memory",
-    [LMM_E_ARG] = "invalid argument",
-    [LMM_E_PARSE] = "formula does not parse",
-    [LMM_E_UNSUPPORTED] = "formula construct not supported",
-    [LMM_E_EMPTY] = "no data rows",
-    [LMM_E_NO_COLUMN] = "formula names a column that is not in the data",
-    [LMM_E_OUTCOME_TEXT] = "outcome is not numeric",
-    [LMM_E_CONSTANT_OUTCOME] = "outcome is constant",
-    [LMM_E_RANK] = "fixed-effects design is rank deficient",
-    [LMM_E_ONE_LEVEL] = "factor with a single level",
-    [LMM_E_DATA] = "invalid data for this model",
-    [LMM_E_NO_RANEF] = "formula has no random-effects term",
-    [LMM_E_NUMERIC] = "numerically singular system",
-    [LMM_E_NO_CONVERGENCE] = "optimizer did not converge",
+static const char *const lmm_messages[STATS_LMM_STATUS_COUNT] = {
+    [STATS_LMM_OK] = "success",
+    [STATS_LMM_E_NOMEM] = "out of memory",
+    [STATS_LMM_E_ARG] = "invalid argument",
+    [STATS_LMM_E_PARSE] = "formula does not parse",
+    [STATS_LMM_E_UNSUPPORTED] = "formula construct not supported",
+    [STATS_LMM_E_EMPTY] = "no data rows",
+    [STATS_LMM_E_NO_COLUMN] = "formula names a column that is not in the data",
+    [STATS_LMM_E_OUTCOME_TEXT] = "outcome is not numeric",
+    [STATS_LMM_E_CONSTANT_OUTCOME] = "outcome is constant",
+    [STATS_LMM_E_RANK] = "fixed-effects design is rank deficient",
+    [STATS_LMM_E_ONE_LEVEL] = "factor with a single level",
+    [STATS_LMM_E_DATA] = "invalid data for this model",
+    [STATS_LMM_E_NO_RANEF] = "formula has no random-effects term",
+    [STATS_LMM_E_NUMERIC] = "numerically singular system",
+    [STATS_LMM_E_NO_CONVERGENCE] = "optimizer did not converge",
 };
 
-const char *lmm_strerror(int status)
+const char *stats_lmm_strerror(int status)
 {
-    if (status < 0 || status >= LMM_STATUS_COUNT || !lmm_messages[status])
+    if (status < 0 || status >= STATS_LMM_STATUS_COUNT || !lmm_messages[status])
         return "unknown lmm status";
     return lmm_messages[status];
 }
 
-void lmm_options_default(lmm_options *o)
+void stats_lmm_options_default(stats_lmm_options *o)
 {
     o->reml = 1;
     o->xtol = 1e-10;
@@ -78,11 +78,11 @@ typedef struct reterm {
     const double *Z;
 } reterm;
 
-struct lmm_fit {
+struct stats_lmm_fit {
     const design *d;
     design *own_d;
     formula *own_f;
-    lmm_options opt;
+    stats_lmm_options opt;
     size_t n, p, m, nre, ntheta, K, l1, q2, q;
     reterm *re;
     double yshift;
@@ -101,16 +101,16 @@ struct lmm_fit {
     char **theta_names;
     double sigma, crit, ldL2, ldRX2, pwrss;
     int singular;
-    lmm_convergence conv;
+    stats_lmm_convergence conv;
     size_t nvc;
-    lmm_varcorr_row *vc;
+    stats_lmm_varcorr_row *vc;
     size_t ngf;
     const char **gf_name;
     size_t *gf_nl;
     size_t evals;
 };
 
-static int seterr(lmm_error *err, int status, const char *fmt, ...)
+static int seterr(stats_lmm_error *err, int status, const char *fmt, ...)
 {
     if (err) {
         va_list ap;
@@ -173,7 +173,7 @@ static void back_solve_t(const double *L, size_t n, double *x)
 
 /* ---- construction ------------------------------------------------------------------- */
 
-static void fit_release(lmm_fit *f)
+static void fit_release(stats_lmm_fit *f)
 {
     free(f->re);
     free(f->blk_start); free(f->blk_term); free(f->col_blk); free(f->efirst); free(f->eoff);
@@ -191,12 +191,12 @@ static void fit_release(lmm_fit *f)
     free(f->gf_nl);
 }
 
-void lmm_free(lmm_fit *fit)
+void stats_lmm_free(stats_lmm_fit *fit)
 {
     if (!fit) return;
     fit_release(fit);
-    design_free(fit->own_d);
-    formula_free(fit->own_f);
+    stats_design_free(fit->own_d);
+    stats_formula_free(fit->own_f);
     free(fit);
 }
 
@@ -220,7 +220,7 @@ static int cmp_gbpair(const void *x, const void *y)
 }
 
 /* Dense blocks, the columns each block-1 level touches, and the envelope of L22. */
-static int dense_layout(lmm_fit *f, lmm_error *err)
+static int dense_layout(stats_lmm_fit *f, stats_lmm_error *err)
 {
     size_t n = f->n, l1 = f->l1, q2 = f->q2, nb = 0, nd = 0;
     for (size_t r = 0; r < f->nre; r++)
@@ -242,7 +242,7 @@ static int dense_layout(lmm_fit *f, lmm_error *err)
         !f->c1off || !base || !pr) {
         free(base);
         free(pr);
-        return seterr(err, LMM_E_NOMEM, "out of memory");
+        return seterr(err, STATS_LMM_E_NOMEM, "out of memory");
     }
     size_t b = 0;
     for (size_t r = 0; r < f->nre; r++) {
@@ -275,7 +275,7 @@ static int dense_layout(lmm_fit *f, lmm_error *err)
     if (!f->c1col) {
         free(base);
         free(pr);
-        return seterr(err, LMM_E_NOMEM, "out of memory");
+        return seterr(err, STATS_LMM_E_NOMEM, "out of memory");
     }
     {
         size_t w = 0;
@@ -319,8 +319,8 @@ static void mtm_rows(const double *X, const double *y, const double *w, size_t n
                      double *MtM)
 {
     size_t m = p + 1, i = 0;
-    double R[4][LMM_MTM_BATCH_COLS];
-    if (m > LMM_MTM_BATCH_COLS) {
+    double R[4][STATS_LMM_MTM_BATCH_COLS];
+    if (m > STATS_LMM_MTM_BATCH_COLS) {
         i = n; /* too wide for the batch rows: all of them below, one by one */
         for (size_t r = 0; r < n; r++) {
             double sw = w ? sqrt(w[r]) : 1.0;
@@ -359,32 +359,32 @@ static void mtm_rows(const double *X, const double *y, const double *w, size_t n
     }
 }
 
-static int fit_setup(lmm_fit *f, lmm_error *err)
+static int fit_setup(stats_lmm_fit *f, stats_lmm_error *err)
 {
     const design *d = f->d;
-    size_t n = f->n = design_n(d), p = f->p = design_p(d), m = f->m = p + 1;
-    size_t nre = f->nre = design_nre(d);
-    if (nre == 0) return seterr(err, LMM_E_NO_RANEF, "no random-effects term: write (1 | group)");
-    if (n <= p) return seterr(err, LMM_E_DATA, "%zu rows for %zu fixed effects", n, p);
+    size_t n = f->n = stats_design_n(d), p = f->p = stats_design_p(d), m = f->m = p + 1;
+    size_t nre = f->nre = stats_design_nre(d);
+    if (nre == 0) return seterr(err, STATS_LMM_E_NO_RANEF, "no random-effects term: write (1 | group)");
+    if (n <= p) return seterr(err, STATS_LMM_E_DATA, "%zu rows for %zu fixed effects", n, p);
     f->re = calloc(nre, sizeof *f->re);
-    if (!f->re) return seterr(err, LMM_E_NOMEM, "out of memory");
-    const char *g1 = design_re_group(d, 0);
+    if (!f->re) return seterr(err, STATS_LMM_E_NOMEM, "out of memory");
+    const char *g1 = stats_design_re_group(d, 0);
     size_t th = 0, toff = 0, K = 0, q2 = 0;
     for (size_t r = 0; r < nre; r++) {
         reterm *t = &f->re[r];
-        t->k = design_re_k(d, r);
-        if (t->k > LMM_MAX_TERM_COLUMNS)
-            return seterr(err, LMM_E_UNSUPPORTED, "random-effects term on '%s' has %zu columns "
-                          "(at most %d)", design_re_group(d, r), t->k, LMM_MAX_TERM_COLUMNS);
-        t->nl = design_re_nlevels(d, r);
-        t->idx = design_re_index(d, r);
-        t->Z = design_re_Z(d, r);
+        t->k = stats_design_re_k(d, r);
+        if (t->k > STATS_LMM_MAX_TERM_COLUMNS)
+            return seterr(err, STATS_LMM_E_UNSUPPORTED, "random-effects term on '%s' has %zu columns "
+                          "(at most %d)", stats_design_re_group(d, r), t->k, STATS_LMM_MAX_TERM_COLUMNS);
+        t->nl = stats_design_re_nlevels(d, r);
+        t->idx = stats_design_re_index(d, r);
+        t->Z = stats_design_re_Z(d, r);
         t->th_off = th;
         t->nth = t->k * (t->k + 1) / 2;
         th += t->nth;
         t->t_off = toff;
         toff += t->k * t->k;
-        t->block1 = strcmp(design_re_group(d, r), g1) == 0;
+        t->block1 = strcmp(stats_design_re_group(d, r), g1) == 0;
         if (t->block1) {
             t->col1 = K;
             K += t->k;
@@ -400,9 +400,9 @@ static int fit_setup(lmm_fit *f, lmm_error *err)
     f->q2 = q2;
     f->q = l1 * K + q2;
     size_t big = K > m ? K : m;
-    f->wklen = big * big + big * m + 2 * LMM_MAX_TERM_COLUMNS + 64;
+    f->wklen = big * big + big * m + 2 * STATS_LMM_MAX_TERM_COLUMNS + 64;
 #define ALLOC(ptr, cnt) do { if (!((ptr) = calloc((cnt) > 0 ? (cnt) : 1, sizeof *(ptr)))) \
-        return seterr(err, LMM_E_NOMEM, "out of memory"); } while (0)
+        return seterr(err, STATS_LMM_E_NOMEM, "out of memory"); } while (0)
     ALLOC(f->ZtZ1, l1 * K * K);
     ALLOC(f->ZtM1, l1 * K * m);
     {
@@ -443,20 +443,20 @@ static int fit_setup(lmm_fit *f, lmm_error *err)
     for (size_t r = 0; r < nre; r++) {
         const reterm *t = &f->re[r];
         size_t i = t->th_off;
-        const char *grp = design_re_group(d, r);
+        const char *grp = stats_design_re_group(d, r);
         for (size_t c = 0; c < t->k; c++) {
             for (size_t row = c; row < t->k; row++, i++) {
                 f->lower[i] = row == c ? 0.0 : -HUGE_VAL;
                 f->theta[i] = row == c ? 1.0 : 0.0;
                 f->theta_names[i] = row == c
-                    ? name_join(grp, design_re_colname(d, r, c), NULL)
-                    : name_join(grp, design_re_colname(d, r, row), design_re_colname(d, r, c));
-                if (!f->theta_names[i]) return seterr(err, LMM_E_NOMEM, "out of memory");
+                    ? name_join(grp, stats_design_re_colname(d, r, c), NULL)
+                    : name_join(grp, stats_design_re_colname(d, r, row), stats_design_re_colname(d, r, c));
+                if (!f->theta_names[i]) return seterr(err, STATS_LMM_E_NOMEM, "out of memory");
             }
         }
     }
     for (size_t r = 0; r < nre; r++) {
-        const char *g = design_re_group(d, r);
+        const char *g = stats_design_re_group(d, r);
         size_t k = 0;
         while (k < f->ngf && strcmp(f->gf_name[k], g) != 0) k++;
         if (k == f->ngf) {
@@ -466,9 +466,9 @@ static int fit_setup(lmm_fit *f, lmm_error *err)
         }
     }
     /* Cross-products in one pass over the rows. */
-    const double *X = design_X(d), *y = design_y(d);
+    const double *X = stats_design_X(d), *y = stats_design_y(d);
     double shift = 0;
-    if (design_has_intercept(d)) {
+    if (stats_design_has_intercept(d)) {
         for (size_t i = 0; i < n; i++) shift += y[i];
         shift /= (double)n;
     }
@@ -482,7 +482,7 @@ static int fit_setup(lmm_fit *f, lmm_error *err)
     if (!nzc || !nzv) {
         free(nzc);
         free(nzv);
-        return seterr(err, LMM_E_NOMEM, "out of memory");
+        return seterr(err, STATS_LMM_E_NOMEM, "out of memory");
     }
     for (size_t i = 0; i < n; i++) {
         /* prior weights: every row of [X y] and Z times sqrt(w), as lme4's weighted PLS */
@@ -540,7 +540,7 @@ static int fit_setup(lmm_fit *f, lmm_error *err)
 
 /* ---- one evaluation ----------------------------------------------------------------- */
 
-static void build_lambda(const lmm_fit *f, const double *theta)
+static void build_lambda(const stats_lmm_fit *f, const double *theta)
 {
     size_t K = f->K;
     memset(f->Lam1, 0, K * K * sizeof *f->Lam1);
@@ -559,14 +559,14 @@ static void build_lambda(const lmm_fit *f, const double *theta)
 
 /* ---- envelope storage of the dense part: row i holds columns efirst[i]..i ---- */
 
-static double *env_row(const lmm_fit *f, double *E, size_t i)
+static double *env_row(const stats_lmm_fit *f, double *E, size_t i)
 {
     return E + f->eoff[i] - f->efirst[i];
 }
 
 /* In-place Cholesky of the envelope matrix; 0 or index + 1 of a non-positive pivot.  No
  * fill leaves the envelope (George and Liu), so the storage is final. */
-static size_t env_chol(const lmm_fit *f, double *E)
+static size_t env_chol(const stats_lmm_fit *f, double *E)
 {
     for (size_t i = 0; i < f->q2; i++) {
         size_t fi = f->efirst[i];
@@ -587,7 +587,7 @@ static size_t env_chol(const lmm_fit *f, double *E)
 }
 
 /* Solves L X = B in place, B q2 x nc (leading dimension nc). */
-static void env_fwd(const lmm_fit *f, const double *E, double *B, size_t nc)
+static void env_fwd(const stats_lmm_fit *f, const double *E, double *B, size_t nc)
 {
     for (size_t i = 0; i < f->q2; i++) {
         const double *Li = E + f->eoff[i] - f->efirst[i];
@@ -603,7 +603,7 @@ static void env_fwd(const lmm_fit *f, const double *E, double *B, size_t nc)
 }
 
 /* Solves L' x = b in place. */
-static void env_back_t(const lmm_fit *f, const double *E, double *x)
+static void env_back_t(const stats_lmm_fit *f, const double *E, double *x)
 {
     for (size_t i = f->q2; i-- > 0;) {
         const double *Li = E + f->eoff[i] - f->efirst[i];
@@ -616,7 +616,7 @@ static void env_back_t(const lmm_fit *f, const double *E, double *x)
 /* Forward solve L X = B for a right-hand side that is zero above row r0 (X q2 x nc, zero
  * on entry outside rows r0..): only the rows the envelope reaches are visited.  Returns
  * the last row written, for the caller to clear. */
-static size_t env_fwd_sparse(const lmm_fit *f, const double *E, double *X, size_t nc, size_t r0)
+static size_t env_fwd_sparse(const stats_lmm_fit *f, const double *E, double *X, size_t nc, size_t r0)
 {
     size_t reach = f->lastrow[r0], last = r0;
     for (size_t i = r0; i < f->q2 && i <= reach; i++) {
@@ -643,7 +643,7 @@ static size_t env_fwd_sparse(const lmm_fit *f, const double *E, double *X, size_
 }
 
 /* B := Lam2' B for a matrix with q2 rows (q2 x nc, leading dimension nc). */
-static void lam2_left(const lmm_fit *f, double *B, size_t nc)
+static void lam2_left(const stats_lmm_fit *f, double *B, size_t nc)
 {
     for (size_t r = 0; r < f->nre; r++) {
         const reterm *t = &f->re[r];
@@ -653,7 +653,7 @@ static void lam2_left(const lmm_fit *f, double *B, size_t nc)
         for (size_t l = 0; l < t->nl; l++) {
             size_t c0 = t->doff + l * k;
             for (size_t c = 0; c < nc; c++) {
-                double tmp[LMM_MAX_TERM_COLUMNS];
+                double tmp[STATS_LMM_MAX_TERM_COLUMNS];
                 for (size_t j = 0; j < k; j++) {
                     double s = 0;
                     for (size_t a = j; a < k; a++) s += T[a * k + j] * B[(c0 + a) * nc + c];
@@ -665,8 +665,8 @@ static void lam2_left(const lmm_fit *f, double *B, size_t nc)
     }
 }
 
-/* Factors the system at theta (results in the workspace).  Returns 0 or LMM_E_NUMERIC. */
-static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double *ldRX2,
+/* Factors the system at theta (results in the workspace).  Returns 0 or STATS_LMM_E_NUMERIC. */
+static int factor_at(const stats_lmm_fit *f, const double *theta, double *ldL2, double *ldRX2,
                      double *pwrss)
 {
     size_t K = f->K, m = f->m, p = f->p, q2 = f->q2, l1 = f->l1;
@@ -708,7 +708,7 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
         const double lam = Lam[0];
         for (size_t g = 0; g < l1; g++) {
             double v = lam * (f->ZtZ1[g] * lam) + 1.0;
-            if (!(v > 0)) return LMM_E_NUMERIC;
+            if (!(v > 0)) return STATS_LMM_E_NUMERIC;
             double l = sqrt(v);
             f->L1[g] = l;
             dprod *= l;
@@ -757,7 +757,7 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
                 for (size_t e = a; e < K; e++) s += Lam[e * K + a] * W[e * K + c];
                 Lg[a * K + c] = s + (a == c ? 1.0 : 0.0);
             }
-        if (chol_lower(Lg, K)) return LMM_E_NUMERIC;
+        if (chol_lower(Lg, K)) return STATS_LMM_E_NUMERIC;
         /* Pivots of a matrix >= I are >= 1: multiply them up and take one log per 1e280
          * (the log was a tenth of an evaluation). */
         for (size_t a = 0; a < K; a++) {
@@ -801,7 +801,7 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
                 const double *T = f->T + t->t_off;
                 size_t k = t->k;
                 for (size_t a = 0; a < K; a++) {
-                    double *row = C12 + a * cg + q, tmp[LMM_MAX_TERM_COLUMNS];
+                    double *row = C12 + a * cg + q, tmp[STATS_LMM_MAX_TERM_COLUMNS];
                     for (size_t j = 0; j < k; j++) {
                         double s = 0;
                         for (size_t e = j; e < k; e++) s += row[e] * T[e * k + j];
@@ -825,7 +825,7 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
         }
     }
     if (q2) {
-        if (env_chol(f, A22)) return LMM_E_NUMERIC;
+        if (env_chol(f, A22)) return STATS_LMM_E_NUMERIC;
         for (size_t a = 0; a < q2; a++) {
             dprod *= env_row(f, A22, a)[a];
             if (dprod > 1e280) {
@@ -844,7 +844,7 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
     ld += 2.0 * log(dprod);
     /* The outcome pivot is the penalized residual: zero only for an exact fit. */
     size_t bad = chol_lower(S, m);
-    if (bad && bad <= p) return LMM_E_NUMERIC;
+    if (bad && bad <= p) return STATS_LMM_E_NUMERIC;
     double ldrx = 0;
     for (size_t a = 0; a < p; a++) ldrx += 2.0 * log(S[a * m + a]);
     *ldL2 = ld;
@@ -853,7 +853,7 @@ static int factor_at(const lmm_fit *f, const double *theta, double *ldL2, double
     return 0;
 }
 
-static double profiled(const lmm_fit *f, double ldL2, double ldRX2, double pwrss)
+static double profiled(const stats_lmm_fit *f, double ldL2, double ldRX2, double pwrss)
 {
     double n = (double)f->n, p = (double)f->p;
     const double two_pi = 6.283185307179586476925286766559;
@@ -865,7 +865,7 @@ static double profiled(const lmm_fit *f, double ldL2, double ldRX2, double pwrss
 }
 
 /* Coefficients at the factored theta: beta (shifted intercept, as in M) and u. */
-static void solve_coef(const lmm_fit *f, double *beta, double *u)
+static void solve_coef(const stats_lmm_fit *f, double *beta, double *u)
 {
     size_t K = f->K, m = f->m, p = f->p, q2 = f->q2, l1 = f->l1;
     const double *S = f->Lm;
@@ -902,7 +902,7 @@ static void solve_coef(const lmm_fit *f, double *beta, double *u)
 }
 
 /* b = Lambda u (same layout as u). */
-static void lambda_times(const lmm_fit *f, const double *u, double *b)
+static void lambda_times(const stats_lmm_fit *f, const double *u, double *b)
 {
     size_t K = f->K;
     for (size_t g = 0; g < f->l1; g++)
@@ -927,7 +927,7 @@ static void lambda_times(const lmm_fit *f, const double *u, double *b)
 }
 
 /* Index into u / b of coefficient j of term r at level l. */
-static size_t coef_index(const lmm_fit *f, size_t r, size_t l, size_t j)
+static size_t coef_index(const stats_lmm_fit *f, size_t r, size_t l, size_t j)
 {
     const reterm *t = &f->re[r];
     if (t->block1) return l * f->K + t->col1 + j;
@@ -936,9 +936,9 @@ static size_t coef_index(const lmm_fit *f, size_t r, size_t l, size_t j)
 
 /* ---- public evaluation entry points -------------------------------------------------- */
 
-int lmm_devcomp_at(const lmm_fit *fit, const double *theta, lmm_devcomp *out)
+int stats_lmm_devcomp_at(const stats_lmm_fit *fit, const double *theta, stats_lmm_devcomp *out)
 {
-    if (!fit || !theta || !out) return LMM_E_ARG;
+    if (!fit || !theta || !out) return STATS_LMM_E_ARG;
     double ldL2, ldRX2, pwrss;
     int rc = factor_at(fit, theta, &ldL2, &ldRX2, &pwrss);
     if (rc) return rc;
@@ -948,7 +948,7 @@ int lmm_devcomp_at(const lmm_fit *fit, const double *theta, lmm_devcomp *out)
     double *tmp = NULL;
     if (fit->wklen < p + 2 * fit->q) {
         tmp = malloc((p + 2 * fit->q) * sizeof *tmp);
-        if (!tmp) return LMM_E_NOMEM;
+        if (!tmp) return STATS_LMM_E_NOMEM;
         beta = tmp;
         b = tmp + p;
     }
@@ -957,8 +957,8 @@ int lmm_devcomp_at(const lmm_fit *fit, const double *theta, lmm_devcomp *out)
     double ussq = 0;
     for (size_t i = 0; i < fit->q; i++) ussq += u[i] * u[i];
     lambda_times(fit, u, b);
-    if (design_has_intercept(fit->d)) beta[0] += fit->yshift;
-    const double *X = design_X(fit->d), *y = design_y(fit->d);
+    if (stats_design_has_intercept(fit->d)) beta[0] += fit->yshift;
+    const double *X = stats_design_X(fit->d), *y = stats_design_y(fit->d);
     double wrss = 0;
     for (size_t i = 0; i < n; i++) {
         double e = y[i];
@@ -982,11 +982,11 @@ int lmm_devcomp_at(const lmm_fit *fit, const double *theta, lmm_devcomp *out)
     return 0;
 }
 
-int lmm_devfun_varpar(const lmm_fit *fit, const double *varpar, double *dev)
+int stats_lmm_devfun_varpar(const stats_lmm_fit *fit, const double *varpar, double *dev)
 {
-    if (!fit || !varpar || !dev) return LMM_E_ARG;
+    if (!fit || !varpar || !dev) return STATS_LMM_E_ARG;
     double sigma = varpar[fit->ntheta];
-    if (!(sigma > 0) || !isfinite(sigma)) return LMM_E_ARG;
+    if (!(sigma > 0) || !isfinite(sigma)) return STATS_LMM_E_ARG;
     double ldL2, ldRX2, pwrss;
     int rc = factor_at(fit, varpar, &ldL2, &ldRX2, &pwrss);
     if (rc) return rc;
@@ -999,7 +999,7 @@ int lmm_devfun_varpar(const lmm_fit *fit, const double *varpar, double *dev)
 }
 
 /* vcov = s2 (Lxx Lxx')^-1 from the factored workspace. */
-static void vcov_from_factor(const lmm_fit *f, double s2, double *V)
+static void vcov_from_factor(const stats_lmm_fit *f, double s2, double *V)
 {
     size_t p = f->p, m = f->m;
     double *Li = f->wk2; /* p x p inverse of Lxx, lower */
@@ -1020,11 +1020,11 @@ static void vcov_from_factor(const lmm_fit *f, double s2, double *V)
         }
 }
 
-int lmm_vcov_varpar(const lmm_fit *fit, const double *varpar, double *vcov)
+int stats_lmm_vcov_varpar(const stats_lmm_fit *fit, const double *varpar, double *vcov)
 {
-    if (!fit || !varpar || !vcov) return LMM_E_ARG;
+    if (!fit || !varpar || !vcov) return STATS_LMM_E_ARG;
     double sigma = varpar[fit->ntheta];
-    if (!(sigma > 0) || !isfinite(sigma)) return LMM_E_ARG;
+    if (!(sigma > 0) || !isfinite(sigma)) return STATS_LMM_E_ARG;
     double a, b, c;
     int rc = factor_at(fit, varpar, &a, &b, &c);
     if (rc) return rc;
@@ -1032,33 +1032,33 @@ int lmm_vcov_varpar(const lmm_fit *fit, const double *varpar, double *vcov)
     return 0;
 }
 
-int lmm_profile_fixed_at(const lmm_fit *fit, const double *theta, size_t j, double b, double *dev)
+int stats_lmm_profile_fixed_at(const stats_lmm_fit *fit, const double *theta, size_t j, double b, double *dev)
 {
-    if (!fit || !theta || !dev || j >= fit->p || !isfinite(b)) return LMM_E_ARG;
+    if (!fit || !theta || !dev || j >= fit->p || !isfinite(b)) return STATS_LMM_E_ARG;
     double ldL2, ldRX2, pwrss;
     int rc = factor_at(fit, theta, &ldL2, &ldRX2, &pwrss);
     if (rc) return rc;
     size_t p = fit->p;
     double *tmp = malloc((p + fit->q + p * p) * sizeof *tmp);
-    if (!tmp) return LMM_E_NOMEM;
+    if (!tmp) return STATS_LMM_E_NOMEM;
     double *beta = tmp, *u = tmp + p, *V = tmp + p + fit->q;
     solve_coef(fit, beta, u);
-    if (design_has_intercept(fit->d)) beta[0] += fit->yshift;
+    if (stats_design_has_intercept(fit->d)) beta[0] += fit->yshift;
     vcov_from_factor(fit, 1.0, V);
     double d = b - beta[j], c = V[j * p + j];
     free(tmp);
-    if (!(c > 0)) return LMM_E_NUMERIC;
+    if (!(c > 0)) return STATS_LMM_E_NUMERIC;
     double q = pwrss + d * d / c, n = (double)fit->n;
     const double two_pi = 6.283185307179586476925286766559;
     *dev = ldL2 + n * (1 + log(two_pi * q / n)) - fit->ldW;
-    return isfinite(*dev) ? 0 : LMM_E_NUMERIC;
+    return isfinite(*dev) ? 0 : STATS_LMM_E_NUMERIC;
 }
 
-size_t lmm_nvarpar(const lmm_fit *fit) { return fit->ntheta + 1; }
+size_t stats_lmm_nvarpar(const stats_lmm_fit *fit) { return fit->ntheta + 1; }
 
-int lmm_varpar(const lmm_fit *fit, double *varpar)
+int stats_lmm_varpar(const stats_lmm_fit *fit, double *varpar)
 {
-    if (!fit || !varpar) return LMM_E_ARG;
+    if (!fit || !varpar) return STATS_LMM_E_ARG;
     memcpy(varpar, fit->theta, fit->ntheta * sizeof *varpar);
     varpar[fit->ntheta] = fit->sigma;
     return 0;
@@ -1066,22 +1066,22 @@ int lmm_varpar(const lmm_fit *fit, double *varpar)
 
 /* ---- optimizer ----------------------------------------------------------------------- */
 
-static int crit_eval(lmm_fit *f, const double *theta, double *out)
+static int crit_eval(stats_lmm_fit *f, const double *theta, double *out)
 {
     double a, b, c;
     f->evals++;
     int rc = factor_at(f, theta, &a, &b, &c);
     if (rc) return rc;
-    if (!(c > 0)) return LMM_E_NUMERIC;
+    if (!(c > 0)) return STATS_LMM_E_NUMERIC;
     *out = profiled(f, a, b, c);
-    return isfinite(*out) ? 0 : LMM_E_NUMERIC;
+    return isfinite(*out) ? 0 : STATS_LMM_E_NUMERIC;
 }
 
 /* Interior steps approach a boundary optimum geometrically; this puts diagonal elements
  * below singular_tol exactly on their bound when that does not raise the criterion beyond
  * rounding (all together, else one at a time).  *snapped tells the caller to iterate
  * again from the new point. */
-static int snap_to_bounds(lmm_fit *f, double *th, double *tt, double *f0, int *snapped)
+static int snap_to_bounds(stats_lmm_fit *f, double *th, double *tt, double *f0, int *snapped)
 {
     size_t m = f->ntheta;
     double tol = 1e-13 * fabs(*f0) + 1e-12;
@@ -1096,7 +1096,7 @@ static int snap_to_bounds(lmm_fit *f, double *th, double *tt, double *f0, int *s
     if (!any) return 0;
     double fs;
     int rc = crit_eval(f, tt, &fs);
-    if (rc && rc != LMM_E_NUMERIC) return rc;
+    if (rc && rc != STATS_LMM_E_NUMERIC) return rc;
     if (!rc && fs <= *f0 + tol) {
         memcpy(th, tt, m * sizeof *th);
         *f0 = fs < *f0 ? fs : *f0;
@@ -1109,7 +1109,7 @@ static int snap_to_bounds(lmm_fit *f, double *th, double *tt, double *f0, int *s
         memcpy(tt, th, m * sizeof *tt);
         tt[i] = 0;
         rc = crit_eval(f, tt, &fs);
-        if (rc && rc != LMM_E_NUMERIC) return rc;
+        if (rc && rc != STATS_LMM_E_NUMERIC) return rc;
         if (!rc && fs <= *f0 + tol) {
             memcpy(th, tt, m * sizeof *th);
             *f0 = fs < *f0 ? fs : *f0;
@@ -1122,7 +1122,7 @@ static int snap_to_bounds(lmm_fit *f, double *th, double *tt, double *f0, int *s
 /* The optimiser in GSL's shape (gsl_multimin: alloc, set, iterate, test): the workspace of
  * one descent, the criterion at the current theta (f->theta) in f0. */
 typedef struct descent {
-    lmm_fit *f;
+    stats_lmm_fit *f;
     size_t m;
     double *g, *H, *A, *V, *w, *d, *tt, *h;
     size_t *ix;
@@ -1134,7 +1134,7 @@ static void descent_free(descent *s)
     free(s->g); free(s->H); free(s->A); free(s->V); free(s->w); free(s->d); free(s->tt); free(s->h); free(s->ix);
 }
 
-static int descent_alloc(descent *s, lmm_fit *f)
+static int descent_alloc(descent *s, stats_lmm_fit *f)
 {
     size_t m = f->ntheta;
     *s = (descent){.f = f, .m = m, .f0 = HUGE_VAL};
@@ -1149,7 +1149,7 @@ static int descent_alloc(descent *s, lmm_fit *f)
     s->ix = malloc(m * sizeof *s->ix);
     if (!s->g || !s->H || !s->A || !s->V || !s->w || !s->d || !s->tt || !s->h || !s->ix) {
         descent_free(s);
-        return LMM_E_NOMEM;
+        return STATS_LMM_E_NOMEM;
     }
     return 0;
 }
@@ -1162,7 +1162,7 @@ static int descent_set(descent *s) { return crit_eval(s->f, s->f->theta, &s->f0)
  * holds: projected gradient below gtol, a step below xtol, or no decrease at all. */
 static int descent_iterate(descent *ds)
 {
-    lmm_fit *f = ds->f;
+    stats_lmm_fit *f = ds->f;
     size_t m = ds->m;
     double *th = f->theta, *lo = f->lower, *g = ds->g, *H = ds->H, *A = ds->A, *V = ds->V, *w = ds->w, *d = ds->d;
     double *tt = ds->tt, *h = ds->h, f0 = ds->f0;
@@ -1214,7 +1214,7 @@ static int descent_iterate(descent *ds)
     for (size_t a = 0; a < nf; a++)
         for (size_t c = 0; c < nf; c++) A[a * nf + c] = H[ix[a] * m + ix[c]];
     /* the free elements are few: the O(n^3) sweeps cost nothing next to the evaluations */
-    eigen_jacobi(nf, A, w, V, 1e-30);
+    stats_eigen_jacobi(nf, A, w, V, 1e-30);
     double wmax = 0;
     for (size_t k = 0; k < nf; k++) wmax = fmax(wmax, fabs(w[k]));
     double floor_w = fmax(wmax * 1e-10, 1e-300);
@@ -1274,7 +1274,7 @@ static int descent_iterate(descent *ds)
         }
         double ft;
         rc = crit_eval(f, tt, &ft);
-        if (rc == LMM_E_NUMERIC) {
+        if (rc == STATS_LMM_E_NUMERIC) {
             rc = 0;
             ft = HUGE_VAL;
         } else if (rc) {
@@ -1307,7 +1307,7 @@ static int descent_iterate(descent *ds)
  * exactly zero with the optimum inside).  Steps stop short of the bounds and are halved
  * until the criterion decreases; at convergence snap_to_bounds puts vanishing variances
  * exactly at zero and the iteration resumes from there, so boundary optima are exact. */
-static int descend(lmm_fit *f, double *fout, size_t *iters)
+static int descend(stats_lmm_fit *f, double *fout, size_t *iters)
 {
     size_t m = f->ntheta;
     descent s;
@@ -1340,7 +1340,7 @@ out:
  * convex: a fit that ends with a variance at zero may sit in a poor boundary minimum, so
  * it is restarted once with those diagonal elements back at 1, and the lower of the two
  * optima is kept. */
-static int optimize(lmm_fit *f)
+static int optimize(stats_lmm_fit *f)
 {
     size_t m = f->ntheta, iters = 0;
     double f0 = HUGE_VAL;
@@ -1351,9 +1351,9 @@ static int optimize(lmm_fit *f)
         if (f->lower[i] == 0 && f->theta[i] == 0) sing = 1;
     if (sing && f->conv.converged) {
         double *keep = malloc(m * sizeof *keep);
-        if (!keep) return LMM_E_NOMEM;
+        if (!keep) return STATS_LMM_E_NOMEM;
         memcpy(keep, f->theta, m * sizeof *keep);
-        lmm_convergence ck = f->conv;
+        stats_lmm_convergence ck = f->conv;
         for (size_t i = 0; i < m; i++)
             if (f->lower[i] == 0 && f->theta[i] == 0) f->theta[i] = 1.0;
         double f1 = HUGE_VAL;
@@ -1374,7 +1374,7 @@ static int optimize(lmm_fit *f)
 
 /* ---- results ------------------------------------------------------------------------- */
 
-static int finish(lmm_fit *f)
+static int finish(stats_lmm_fit *f)
 {
     double ldL2, ldRX2, pwrss;
     int rc = factor_at(f, f->theta, &ldL2, &ldRX2, &pwrss);
@@ -1387,7 +1387,7 @@ static int finish(lmm_fit *f)
     double s2 = pwrss / (double)(f->opt.reml ? n - p : n);
     f->sigma = sqrt(s2);
     solve_coef(f, f->beta, f->u);
-    if (design_has_intercept(f->d)) f->beta[0] += f->yshift;
+    if (stats_design_has_intercept(f->d)) f->beta[0] += f->yshift;
     lambda_times(f, f->u, f->b);
     vcov_from_factor(f, s2, f->vcov);
     f->singular = 0;
@@ -1408,10 +1408,10 @@ static int finish(lmm_fit *f)
             }
         for (size_t c = 0; c < k; c++)
             for (size_t a = c; a < k; a++) {
-                lmm_varcorr_row *v = &f->vc[row++];
-                v->grp = design_re_name(f->d, r);
-                v->var1 = design_re_colname(f->d, r, c);
-                v->var2 = a == c ? NULL : design_re_colname(f->d, r, a);
+                stats_lmm_varcorr_row *v = &f->vc[row++];
+                v->grp = stats_design_re_name(f->d, r);
+                v->var1 = stats_design_re_colname(f->d, r, c);
+                v->var2 = a == c ? NULL : stats_design_re_colname(f->d, r, a);
                 v->vcov = Sg[a * k + c];
                 if (a == c) {
                     v->sdcor = sqrt(Sg[a * k + a]);
@@ -1421,7 +1421,7 @@ static int finish(lmm_fit *f)
                 }
             }
     }
-    f->vc[row] = (lmm_varcorr_row){"Residual", NULL, NULL, s2, f->sigma};
+    f->vc[row] = (stats_lmm_varcorr_row){"Residual", NULL, NULL, s2, f->sigma};
     /* Conditional SDs: diagonal of s2 Lambda (Lambda'Z'Z Lambda + I)^-1 Lambda'.  For a
      * block-1 level, (A^-1)_gg = Lg^-T (I + E'E) Lg^-1 with E = L22^-1 C12_g'; for a dense
      * block, (A^-1)_bb = X'X with X = L22^-1 [columns of the block]; both solves are
@@ -1435,7 +1435,7 @@ static int finish(lmm_fit *f)
     double *Mb = malloc(kd * kd * sizeof *Mb), *w = malloc(K * sizeof *w);
     if (!X || !P || !Q || !Mb || !w) {
         free(X); free(P); free(Q); free(Mb); free(w);
-        return LMM_E_NOMEM;
+        return STATS_LMM_E_NOMEM;
     }
     for (size_t g = 0; g < f->l1; g++) {
         for (size_t a = 0; a < K; a++)
@@ -1496,112 +1496,112 @@ static int finish(lmm_fit *f)
 static int map_design_status(int st)
 {
     switch (st) {
-    case DESIGN_E_NOMEM: return LMM_E_NOMEM;
-    case DESIGN_E_ARG: return LMM_E_ARG;
-    case DESIGN_E_EMPTY: return LMM_E_EMPTY;
-    case DESIGN_E_NO_COLUMN: return LMM_E_NO_COLUMN;
-    case DESIGN_E_OUTCOME_TEXT: return LMM_E_OUTCOME_TEXT;
-    case DESIGN_E_CONSTANT_OUTCOME: return LMM_E_CONSTANT_OUTCOME;
-    case DESIGN_E_RANK: return LMM_E_RANK;
-    case DESIGN_E_ONE_LEVEL: return LMM_E_ONE_LEVEL;
-    default: return LMM_E_DATA;
+    case STATS_DESIGN_E_NOMEM: return STATS_LMM_E_NOMEM;
+    case STATS_DESIGN_E_ARG: return STATS_LMM_E_ARG;
+    case STATS_DESIGN_E_EMPTY: return STATS_LMM_E_EMPTY;
+    case STATS_DESIGN_E_NO_COLUMN: return STATS_LMM_E_NO_COLUMN;
+    case STATS_DESIGN_E_OUTCOME_TEXT: return STATS_LMM_E_OUTCOME_TEXT;
+    case STATS_DESIGN_E_CONSTANT_OUTCOME: return STATS_LMM_E_CONSTANT_OUTCOME;
+    case STATS_DESIGN_E_RANK: return STATS_LMM_E_RANK;
+    case STATS_DESIGN_E_ONE_LEVEL: return STATS_LMM_E_ONE_LEVEL;
+    default: return STATS_LMM_E_DATA;
     }
 }
 
-static int fit_run(lmm_fit *f, lmm_error *err)
+static int fit_run(stats_lmm_fit *f, stats_lmm_error *err)
 {
     int rc = fit_setup(f, err);
     if (rc) return rc;
     rc = optimize(f);
-    if (rc == LMM_E_NOMEM) return seterr(err, rc, "out of memory");
+    if (rc == STATS_LMM_E_NOMEM) return seterr(err, rc, "out of memory");
     if (rc) return seterr(err, rc, "factorization failed during optimization");
     f->conv.evaluations = f->evals;
     rc = finish(f);
-    if (rc == LMM_E_NOMEM) return seterr(err, rc, "out of memory");
+    if (rc == STATS_LMM_E_NOMEM) return seterr(err, rc, "out of memory");
     if (rc) return seterr(err, rc, "factorization failed at the optimum");
     if (!f->conv.converged)
-        return seterr(err, LMM_E_NO_CONVERGENCE, "optimizer stopped: %s", f->conv.message);
+        return seterr(err, STATS_LMM_E_NO_CONVERGENCE, "optimizer stopped: %s", f->conv.message);
     return 0;
 }
 
-int lmm_fit_design(const design *d, const lmm_options *opt, lmm_fit **out, lmm_error *err)
+int stats_lmm_fit_design(const design *d, const stats_lmm_options *opt, stats_lmm_fit **out, stats_lmm_error *err)
 {
-    return lmm_fit_design_weighted(d, NULL, opt, out, err);
+    return stats_lmm_fit_design_weighted(d, NULL, opt, out, err);
 }
 
-int lmm_fit_design_weighted(const design *d, const double *w, const lmm_options *opt, lmm_fit **out,
-                            lmm_error *err)
+int stats_lmm_fit_design_weighted(const design *d, const double *w, const stats_lmm_options *opt, stats_lmm_fit **out,
+                            stats_lmm_error *err)
 {
     if (err) {
         err->pos = 0;
         err->msg[0] = 0;
     }
-    if (!out) return LMM_E_ARG;
+    if (!out) return STATS_LMM_E_ARG;
     *out = NULL;
-    if (!d) return seterr(err, LMM_E_ARG, "NULL design");
-    size_t n = design_n(d);
+    if (!d) return seterr(err, STATS_LMM_E_ARG, "NULL design");
+    size_t n = stats_design_n(d);
     for (size_t i = 0; w && i < n; i++)
         if (!(w[i] > 0) || !isfinite(w[i]))
-            return seterr(err, LMM_E_DATA, "weight %g at row %zu is not positive and finite", w[i], i + 1);
-    lmm_fit *f = calloc(1, sizeof *f);
-    if (!f) return seterr(err, LMM_E_NOMEM, "out of memory");
+            return seterr(err, STATS_LMM_E_DATA, "weight %g at row %zu is not positive and finite", w[i], i + 1);
+    stats_lmm_fit *f = calloc(1, sizeof *f);
+    if (!f) return seterr(err, STATS_LMM_E_NOMEM, "out of memory");
     f->d = d;
     if (w) {
         if (!(f->w = malloc((n ? n : 1) * sizeof *f->w))) {
             free(f);
-            return seterr(err, LMM_E_NOMEM, "out of memory");
+            return seterr(err, STATS_LMM_E_NOMEM, "out of memory");
         }
         memcpy(f->w, w, n * sizeof *f->w);
         for (size_t i = 0; i < n; i++) f->ldW += log(w[i]);
     }
     if (opt) f->opt = *opt;
-    else lmm_options_default(&f->opt);
+    else stats_lmm_options_default(&f->opt);
     int rc = fit_run(f, err);
-    if (rc && rc != LMM_E_NO_CONVERGENCE) {
-        lmm_free(f);
+    if (rc && rc != STATS_LMM_E_NO_CONVERGENCE) {
+        stats_lmm_free(f);
         return rc;
     }
     *out = f;
     return rc;
 }
 
-int lmm_fit_formula(const char *formula_text, const design_frame *fr, const lmm_options *opt,
-                    lmm_fit **out, lmm_error *err)
+int stats_lmm_fit_formula(const char *formula_text, const stats_design_frame *fr, const stats_lmm_options *opt,
+                    stats_lmm_fit **out, stats_lmm_error *err)
 {
     if (err) {
         err->pos = 0;
         err->msg[0] = 0;
     }
-    if (!out) return LMM_E_ARG;
+    if (!out) return STATS_LMM_E_ARG;
     *out = NULL;
-    if (!formula_text || !fr) return seterr(err, LMM_E_ARG, "NULL argument");
+    if (!formula_text || !fr) return seterr(err, STATS_LMM_E_ARG, "NULL argument");
     formula *fo = NULL;
-    formula_error fe;
-    int st = formula_parse(formula_text, &fo, &fe);
+    stats_formula_error fe;
+    int st = stats_formula_parse(formula_text, &fo, &fe);
     if (st) {
         if (err) {
             err->pos = fe.pos;
             snprintf(err->msg, sizeof err->msg, "%s", fe.msg);
         }
-        return st == FORMULA_E_NOMEM ? LMM_E_NOMEM
-             : st == FORMULA_E_UNSUPPORTED ? LMM_E_UNSUPPORTED : LMM_E_PARSE;
+        return st == STATS_FORMULA_E_NOMEM ? STATS_LMM_E_NOMEM
+             : st == STATS_FORMULA_E_UNSUPPORTED ? STATS_LMM_E_UNSUPPORTED : STATS_LMM_E_PARSE;
     }
     if (fo->nranef == 0) {
-        formula_free(fo);
-        return seterr(err, LMM_E_NO_RANEF, "no random-effects term: write (1 | group)");
+        stats_formula_free(fo);
+        return seterr(err, STATS_LMM_E_NO_RANEF, "no random-effects term: write (1 | group)");
     }
     design *d = NULL;
-    design_error de;
-    st = design_build(fo, fr, &d, &de);
+    stats_design_error de;
+    st = stats_design_build(fo, fr, &d, &de);
     if (st) {
-        formula_free(fo);
+        stats_formula_free(fo);
         return seterr(err, map_design_status(st), "%s", de.msg);
     }
-    lmm_fit *f = NULL;
-    int rc = lmm_fit_design(d, opt, &f, err);
+    stats_lmm_fit *f = NULL;
+    int rc = stats_lmm_fit_design(d, opt, &f, err);
     if (!f) {
-        design_free(d);
-        formula_free(fo);
+        stats_design_free(d);
+        stats_formula_free(fo);
         return rc;
     }
     f->own_d = d;
@@ -1612,66 +1612,66 @@ int lmm_fit_formula(const char *formula_text, const design_frame *fr, const lmm_
 
 /* ---- accessors ----------------------------------------------------------------------- */
 
-const design *lmm_design(const lmm_fit *fit) { return fit->d; }
-size_t lmm_n(const lmm_fit *fit) { return fit->n; }
-size_t lmm_p(const lmm_fit *fit) { return fit->p; }
-const double *lmm_X(const lmm_fit *fit) { return design_X(fit->d); }
-const double *lmm_y(const lmm_fit *fit) { return design_y(fit->d); }
-const char *lmm_fixef_name(const lmm_fit *fit, size_t j) { return design_colname(fit->d, j); }
-int lmm_reml(const lmm_fit *fit) { return fit->opt.reml; }
-const double *lmm_weights(const lmm_fit *fit) { return fit->w; }
-const lmm_options *lmm_options_used(const lmm_fit *fit) { return &fit->opt; }
-const double *lmm_beta(const lmm_fit *fit) { return fit->beta; }
-const double *lmm_vcov(const lmm_fit *fit) { return fit->vcov; }
-double lmm_se(const lmm_fit *fit, size_t j)
+const design *stats_lmm_design(const stats_lmm_fit *fit) { return fit->d; }
+size_t stats_lmm_n(const stats_lmm_fit *fit) { return fit->n; }
+size_t stats_lmm_p(const stats_lmm_fit *fit) { return fit->p; }
+const double *stats_lmm_X(const stats_lmm_fit *fit) { return stats_design_X(fit->d); }
+const double *stats_lmm_y(const stats_lmm_fit *fit) { return stats_design_y(fit->d); }
+const char *stats_lmm_fixef_name(const stats_lmm_fit *fit, size_t j) { return stats_design_colname(fit->d, j); }
+int stats_lmm_reml(const stats_lmm_fit *fit) { return fit->opt.reml; }
+const double *stats_lmm_weights(const stats_lmm_fit *fit) { return fit->w; }
+const stats_lmm_options *stats_lmm_options_used(const stats_lmm_fit *fit) { return &fit->opt; }
+const double *stats_lmm_beta(const stats_lmm_fit *fit) { return fit->beta; }
+const double *stats_lmm_vcov(const stats_lmm_fit *fit) { return fit->vcov; }
+double stats_lmm_se(const stats_lmm_fit *fit, size_t j)
 {
     return j < fit->p ? sqrt(fit->vcov[j * fit->p + j]) : NAN;
 }
-size_t lmm_ntheta(const lmm_fit *fit) { return fit->ntheta; }
-const double *lmm_theta(const lmm_fit *fit) { return fit->theta; }
-const char *lmm_theta_name(const lmm_fit *fit, size_t i)
+size_t stats_lmm_ntheta(const stats_lmm_fit *fit) { return fit->ntheta; }
+const double *stats_lmm_theta(const stats_lmm_fit *fit) { return fit->theta; }
+const char *stats_lmm_theta_name(const stats_lmm_fit *fit, size_t i)
 {
     return i < fit->ntheta ? fit->theta_names[i] : NULL;
 }
-double lmm_theta_lower(const lmm_fit *fit, size_t i) { return i < fit->ntheta ? fit->lower[i] : NAN; }
-double lmm_sigma(const lmm_fit *fit) { return fit->sigma; }
-double lmm_sigma2(const lmm_fit *fit) { return fit->sigma * fit->sigma; }
-double lmm_criterion(const lmm_fit *fit) { return fit->crit; }
-double lmm_loglik(const lmm_fit *fit) { return -0.5 * fit->crit; }
-size_t lmm_loglik_df(const lmm_fit *fit) { return fit->p + fit->ntheta + 1; }
-double lmm_aic(const lmm_fit *fit) { return fit->crit + 2.0 * (double)lmm_loglik_df(fit); }
-double lmm_bic(const lmm_fit *fit)
+double stats_lmm_theta_lower(const stats_lmm_fit *fit, size_t i) { return i < fit->ntheta ? fit->lower[i] : NAN; }
+double stats_lmm_sigma(const stats_lmm_fit *fit) { return fit->sigma; }
+double stats_lmm_sigma2(const stats_lmm_fit *fit) { return fit->sigma * fit->sigma; }
+double stats_lmm_criterion(const stats_lmm_fit *fit) { return fit->crit; }
+double stats_lmm_loglik(const stats_lmm_fit *fit) { return -0.5 * fit->crit; }
+size_t stats_lmm_loglik_df(const stats_lmm_fit *fit) { return fit->p + fit->ntheta + 1; }
+double stats_lmm_aic(const stats_lmm_fit *fit) { return fit->crit + 2.0 * (double)stats_lmm_loglik_df(fit); }
+double stats_lmm_bic(const stats_lmm_fit *fit)
 {
-    return fit->crit + log((double)fit->n) * (double)lmm_loglik_df(fit);
+    return fit->crit + log((double)fit->n) * (double)stats_lmm_loglik_df(fit);
 }
-int lmm_singular(const lmm_fit *fit) { return fit->singular; }
-const lmm_convergence *lmm_convergence_info(const lmm_fit *fit) { return &fit->conv; }
-size_t lmm_nvarcorr(const lmm_fit *fit) { return fit->nvc; }
-int lmm_varcorr(const lmm_fit *fit, size_t i, lmm_varcorr_row *row)
+int stats_lmm_singular(const stats_lmm_fit *fit) { return fit->singular; }
+const stats_lmm_convergence *stats_lmm_convergence_info(const stats_lmm_fit *fit) { return &fit->conv; }
+size_t stats_lmm_nvarcorr(const stats_lmm_fit *fit) { return fit->nvc; }
+int stats_lmm_varcorr(const stats_lmm_fit *fit, size_t i, stats_lmm_varcorr_row *row)
 {
-    if (!fit || !row || i >= fit->nvc) return LMM_E_ARG;
+    if (!fit || !row || i >= fit->nvc) return STATS_LMM_E_ARG;
     *row = fit->vc[i];
     return 0;
 }
-size_t lmm_ngroupfactors(const lmm_fit *fit) { return fit->ngf; }
-const char *lmm_groupfactor_name(const lmm_fit *fit, size_t i) { return i < fit->ngf ? fit->gf_name[i] : NULL; }
-size_t lmm_groupfactor_nlevels(const lmm_fit *fit, size_t i) { return i < fit->ngf ? fit->gf_nl[i] : 0; }
-size_t lmm_nre(const lmm_fit *fit) { return fit->nre; }
-const char *lmm_re_group(const lmm_fit *fit, size_t r) { return design_re_group(fit->d, r); }
-const char *lmm_re_name(const lmm_fit *fit, size_t r) { return design_re_name(fit->d, r); }
-size_t lmm_re_nlevels(const lmm_fit *fit, size_t r) { return design_re_nlevels(fit->d, r); }
-const char *lmm_re_level(const lmm_fit *fit, size_t r, size_t l) { return design_re_level(fit->d, r, l); }
-const size_t *lmm_re_index(const lmm_fit *fit, size_t r) { return design_re_index(fit->d, r); }
-size_t lmm_re_k(const lmm_fit *fit, size_t r) { return design_re_k(fit->d, r); }
-const double *lmm_re_Z(const lmm_fit *fit, size_t r) { return design_re_Z(fit->d, r); }
-const char *lmm_re_colname(const lmm_fit *fit, size_t r, size_t j) { return design_re_colname(fit->d, r, j); }
-const double *lmm_re_sigma(const lmm_fit *fit, size_t r)
+size_t stats_lmm_ngroupfactors(const stats_lmm_fit *fit) { return fit->ngf; }
+const char *stats_lmm_groupfactor_name(const stats_lmm_fit *fit, size_t i) { return i < fit->ngf ? fit->gf_name[i] : NULL; }
+size_t stats_lmm_groupfactor_nlevels(const stats_lmm_fit *fit, size_t i) { return i < fit->ngf ? fit->gf_nl[i] : 0; }
+size_t stats_lmm_nre(const stats_lmm_fit *fit) { return fit->nre; }
+const char *stats_lmm_re_group(const stats_lmm_fit *fit, size_t r) { return stats_design_re_group(fit->d, r); }
+const char *stats_lmm_re_name(const stats_lmm_fit *fit, size_t r) { return stats_design_re_name(fit->d, r); }
+size_t stats_lmm_re_nlevels(const stats_lmm_fit *fit, size_t r) { return stats_design_re_nlevels(fit->d, r); }
+const char *stats_lmm_re_level(const stats_lmm_fit *fit, size_t r, size_t l) { return stats_design_re_level(fit->d, r, l); }
+const size_t *stats_lmm_re_index(const stats_lmm_fit *fit, size_t r) { return stats_design_re_index(fit->d, r); }
+size_t stats_lmm_re_k(const stats_lmm_fit *fit, size_t r) { return stats_design_re_k(fit->d, r); }
+const double *stats_lmm_re_Z(const stats_lmm_fit *fit, size_t r) { return stats_design_re_Z(fit->d, r); }
+const char *stats_lmm_re_colname(const stats_lmm_fit *fit, size_t r, size_t j) { return stats_design_re_colname(fit->d, r, j); }
+const double *stats_lmm_re_sigma(const stats_lmm_fit *fit, size_t r)
 {
     return r < fit->nre ? fit->Sigma + fit->re[r].t_off : NULL;
 }
-int lmm_ranef(const lmm_fit *fit, size_t r, size_t l, size_t j, double *condval, double *condsd)
+int stats_lmm_ranef(const stats_lmm_fit *fit, size_t r, size_t l, size_t j, double *condval, double *condsd)
 {
-    if (!fit || r >= fit->nre || l >= fit->re[r].nl || j >= fit->re[r].k) return LMM_E_ARG;
+    if (!fit || r >= fit->nre || l >= fit->re[r].nl || j >= fit->re[r].k) return STATS_LMM_E_ARG;
     size_t c = coef_index(fit, r, l, j);
     if (condval) *condval = fit->b[c];
     if (condsd) *condsd = fit->condsd[c];

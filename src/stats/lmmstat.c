@@ -12,10 +12,10 @@
 #include <gsl/gsl_multimin.h>
 
 /* Mean over the rows of z_i' Sigma z_i for random-effects term r. */
-static double term_variance(const lmm_fit *fit, size_t r)
+static double term_variance(const stats_lmm_fit *fit, size_t r)
 {
-    size_t n = lmm_n(fit), k = lmm_re_k(fit, r);
-    const double *Z = lmm_re_Z(fit, r), *S = lmm_re_sigma(fit, r);
+    size_t n = stats_lmm_n(fit), k = stats_lmm_re_k(fit, r);
+    const double *Z = stats_lmm_re_Z(fit, r), *S = stats_lmm_re_sigma(fit, r);
     double s = 0;
     for (size_t i = 0; i < n; i++) {
         const double *z = Z + i * k;
@@ -28,15 +28,15 @@ static double term_variance(const lmm_fit *fit, size_t r)
     return s / (double)n;
 }
 
-int lmmstat_r2_compute(const lmm_fit *fit, lmmstat_r2 *out)
+int stats_lmmstat_r2_compute(const stats_lmm_fit *fit, stats_lmmstat_r2 *out)
 {
     if (!fit || !out)
-        return LMM_E_ARG;
-    size_t n = lmm_n(fit), p = lmm_p(fit);
-    const double *X = lmm_X(fit), *beta = lmm_beta(fit);
-    double *eta = bigmem_alloc((n ? n : 1) * sizeof *eta);
+        return STATS_LMM_E_ARG;
+    size_t n = stats_lmm_n(fit), p = stats_lmm_p(fit);
+    const double *X = stats_lmm_X(fit), *beta = stats_lmm_beta(fit);
+    double *eta = stats_bigmem_alloc((n ? n : 1) * sizeof *eta);
     if (!eta)
-        return LMM_E_NOMEM;
+        return STATS_LMM_E_NOMEM;
     double mean = 0;
     for (size_t i = 0; i < n; i++) {
         double e = 0;
@@ -50,49 +50,49 @@ int lmmstat_r2_compute(const lmm_fit *fit, lmmstat_r2 *out)
     for (size_t i = 0; i < n; i++)
         ss += (eta[i] - mean) * (eta[i] - mean);
     free(eta);
-    double vf = n > 1 ? ss / (double)(n - 1) : 0, vr = 0, ve = lmm_sigma2(fit);
-    for (size_t r = 0; r < lmm_nre(fit); r++)
+    double vf = n > 1 ? ss / (double)(n - 1) : 0, vr = 0, ve = stats_lmm_sigma2(fit);
+    for (size_t r = 0; r < stats_lmm_nre(fit); r++)
         vr += term_variance(fit, r);
     double tot = vf + vr + ve;
-    *out = (lmmstat_r2){.marginal = vf / tot, .conditional = (vf + vr) / tot, .var_fixed = vf, .var_random = vr,
+    *out = (stats_lmmstat_r2){.marginal = vf / tot, .conditional = (vf + vr) / tot, .var_fixed = vf, .var_random = vr,
                         .var_resid = ve};
-    return LMM_OK;
+    return STATS_LMM_OK;
 }
 
-int lmmstat_icc(const lmm_fit *fit, size_t g, double *icc)
+int stats_lmmstat_icc(const stats_lmm_fit *fit, size_t g, double *icc)
 {
-    if (!fit || !icc || g >= lmm_ngroupfactors(fit))
-        return LMM_E_ARG;
-    const char *name = lmm_groupfactor_name(fit, g);
+    if (!fit || !icc || g >= stats_lmm_ngroupfactors(fit))
+        return STATS_LMM_E_ARG;
+    const char *name = stats_lmm_groupfactor_name(fit, g);
     double vg = 0, vr = 0;
-    for (size_t r = 0; r < lmm_nre(fit); r++) {
+    for (size_t r = 0; r < stats_lmm_nre(fit); r++) {
         double v = term_variance(fit, r);
         vr += v;
-        if (strcmp(name, lmm_re_group(fit, r)) == 0)
+        if (strcmp(name, stats_lmm_re_group(fit, r)) == 0)
             vg += v;
     }
-    *icc = vg / (vr + lmm_sigma2(fit));
-    return LMM_OK;
+    *icc = vg / (vr + stats_lmm_sigma2(fit));
+    return STATS_LMM_OK;
 }
 
-int lmmstat_fitted(const lmm_fit *fit, double *fixed, double *fitted)
+int stats_lmmstat_fitted(const stats_lmm_fit *fit, double *fixed, double *fitted)
 {
     if (!fit)
-        return LMM_E_ARG;
-    size_t n = lmm_n(fit), p = lmm_p(fit);
-    const double *X = lmm_X(fit), *beta = lmm_beta(fit);
+        return STATS_LMM_E_ARG;
+    size_t n = stats_lmm_n(fit), p = stats_lmm_p(fit);
+    const double *X = stats_lmm_X(fit), *beta = stats_lmm_beta(fit);
     for (size_t i = 0; i < n; i++) {
         double e = 0;
         for (size_t j = 0; j < p; j++)
             e += X[i * p + j] * beta[j];
         double c = e;
-        for (size_t r = 0; fitted && r < lmm_nre(fit); r++) {
-            size_t k = lmm_re_k(fit, r), l = lmm_re_index(fit, r)[i];
-            const double *z = lmm_re_Z(fit, r) + i * k;
+        for (size_t r = 0; fitted && r < stats_lmm_nre(fit); r++) {
+            size_t k = stats_lmm_re_k(fit, r), l = stats_lmm_re_index(fit, r)[i];
+            const double *z = stats_lmm_re_Z(fit, r) + i * k;
             for (size_t j = 0; j < k; j++) {
                 double b = 0;
-                if (lmm_ranef(fit, r, l, j, &b, NULL))
-                    return LMM_E_ARG;
+                if (stats_lmm_ranef(fit, r, l, j, &b, NULL))
+                    return STATS_LMM_E_ARG;
                 c += z[j] * b;
             }
         }
@@ -101,41 +101,41 @@ int lmmstat_fitted(const lmm_fit *fit, double *fixed, double *fitted)
         if (fitted)
             fitted[i] = c;
     }
-    return LMM_OK;
+    return STATS_LMM_OK;
 }
 
-void lmmstat_wald(double estimate, double se, double level, double *lower, double *upper)
+void stats_lmmstat_wald(double estimate, double se, double level, double *lower, double *upper)
 {
     double z = gsl_cdf_ugaussian_Pinv(0.5 + 0.5 * level);
     *lower = estimate - z * se;
     *upper = estimate + z * se;
 }
 
-int lmmstat_lrt(double dev0, size_t npar0, double dev1, size_t npar1, double *chisq, double *df, double *p)
+int stats_lmmstat_lrt(double dev0, size_t npar0, double dev1, size_t npar1, double *chisq, double *df, double *p)
 {
     if (npar1 <= npar0 || !chisq || !df || !p || !isfinite(dev0) || !isfinite(dev1))
-        return LMM_E_ARG;
+        return STATS_LMM_E_ARG;
     double c = dev0 - dev1;
     *chisq = c > 0 ? c : 0;
     *df = (double)(npar1 - npar0);
     *p = gsl_cdf_chisq_Q(*chisq, *df);
-    return LMM_OK;
+    return STATS_LMM_OK;
 }
 
 /* ---- profile-likelihood intervals ---------------------------------------------------------- */
 
 /* Relative size of the simplex at which the inner minimization stops, and its budget. */
-#define LMMSTAT_NM_TOL 1e-10
-#define LMMSTAT_NM_MAX_ITER 4000
+#define STATS_LMMSTAT_NM_TOL 1e-10
+#define STATS_LMMSTAT_NM_MAX_ITER 4000
 /* Bisection steps of a limit, and expansions of its bracket. */
-#define LMMSTAT_ROOT_STEPS 200
-#define LMMSTAT_BRACKET_STEPS 60
+#define STATS_LMMSTAT_ROOT_STEPS 200
+#define STATS_LMMSTAT_BRACKET_STEPS 60
 
 typedef enum pkind { PK_SD, PK_COR, PK_SIGMA } pkind;
 
 /* The problem: the ML fit, the parameter held fixed (a varpar index, or a fixed effect). */
 typedef struct profile {
-    const lmm_fit *fit;
+    const stats_lmm_fit *fit;
     size_t ntheta, nvp, p;
     pkind *kind;        /* nvp kinds of the sd/cor/sigma vector */
     size_t *term_of;    /* term of each of the first ntheta entries */
@@ -158,13 +158,13 @@ static int sdcor_to_theta(profile *pr, const double *s)
     double sigma = s[pr->ntheta];
     if (!(sigma > 0) || !isfinite(sigma))
         return -1;
-    for (size_t r = 0; r < lmm_nre(pr->fit); r++) {
-        size_t k = lmm_re_k(pr->fit, r);
+    for (size_t r = 0; r < stats_lmm_nre(pr->fit); r++) {
+        size_t k = stats_lmm_re_k(pr->fit, r);
         const double *sr = s + off;
         /* entries in column-major lower-triangle order: sd on the diagonal, cor below */
         double *S = pr->Sg, *L = pr->Lc;
         size_t idx = 0;
-        double sd[LMM_MAX_TERM_COLUMNS];
+        double sd[STATS_LMM_MAX_TERM_COLUMNS];
         for (size_t j = 0; j < k; j++)
             for (size_t i = j; i < k; i++, idx++)
                 if (i == j)
@@ -224,16 +224,16 @@ static double inner_f(const gsl_vector *u, void *ctx)
     if (pr->fixed_beta) {
         for (size_t i = 0; i < pr->ntheta; i++) {
             double v = gsl_vector_get(u, i);
-            pr->theta[i] = lmm_theta_lower(pr->fit, i) == 0 ? fabs(v) : v;
+            pr->theta[i] = stats_lmm_theta_lower(pr->fit, i) == 0 ? fabs(v) : v;
         }
-        if (lmm_profile_fixed_at(pr->fit, pr->theta, pr->which, pr->value, &dev))
+        if (stats_lmm_profile_fixed_at(pr->fit, pr->theta, pr->which, pr->value, &dev))
             return HUGE_VAL;
         return dev;
     }
     size_t m = 0;
     for (size_t i = 0; i < pr->nvp; i++)
         pr->vp[i] = i == pr->which ? pr->value : from_free(pr->kind[i], gsl_vector_get(u, m++));
-    if (sdcor_to_theta(pr, pr->vp) || lmm_devfun_varpar(pr->fit, pr->theta, &dev) || !isfinite(dev))
+    if (sdcor_to_theta(pr, pr->vp) || stats_lmm_devfun_varpar(pr->fit, pr->theta, &dev) || !isfinite(dev))
         return HUGE_VAL;
     return dev;
 }
@@ -248,7 +248,7 @@ static int inner_min(profile *pr, double *start, size_t n, double *fmin)
         gsl_vector_free(x);
         gsl_vector_free(step);
         gsl_multimin_fminimizer_free(mz);
-        return LMM_E_NOMEM;
+        return STATS_LMM_E_NOMEM;
     }
     double best = HUGE_VAL;
     /* two rounds: a restart from the first minimizer guards against a collapsed simplex */
@@ -258,10 +258,10 @@ static int inner_min(profile *pr, double *start, size_t n, double *fmin)
             gsl_vector_set(step, i, round ? 0.02 * (fabs(start[i]) + 0.05) : 0.1 * (fabs(start[i]) + 0.1));
         }
         gsl_multimin_fminimizer_set(mz, &fn, x, step);
-        for (int it = 0; it < LMMSTAT_NM_MAX_ITER; it++) {
+        for (int it = 0; it < STATS_LMMSTAT_NM_MAX_ITER; it++) {
             if (gsl_multimin_fminimizer_iterate(mz))
                 break;
-            if (gsl_multimin_test_size(gsl_multimin_fminimizer_size(mz), LMMSTAT_NM_TOL) == GSL_SUCCESS)
+            if (gsl_multimin_test_size(gsl_multimin_fminimizer_size(mz), STATS_LMMSTAT_NM_TOL) == GSL_SUCCESS)
                 break;
         }
         if (mz->fval < best) {
@@ -274,7 +274,7 @@ static int inner_min(profile *pr, double *start, size_t n, double *fmin)
     gsl_vector_free(step);
     gsl_multimin_fminimizer_free(mz);
     *fmin = best;
-    return isfinite(best) ? LMM_OK : LMM_E_NUMERIC;
+    return isfinite(best) ? STATS_LMM_OK : STATS_LMM_E_NUMERIC;
 }
 
 /* The profiled deviance minus the minimum minus crit at value v of the held parameter. */
@@ -286,7 +286,7 @@ static int excess(profile *pr, double v, double *start, size_t n, double crit, d
     if (rc)
         return rc;
     *g = f - pr->dev_min - crit;
-    return LMM_OK;
+    return STATS_LMM_OK;
 }
 
 /* One limit: from the estimate in direction dir (+1 / -1), the value where excess turns
@@ -296,11 +296,11 @@ static int one_limit(profile *pr, double est, double step, int dir, double bound
 {
     double *start = malloc((n ? n : 1) * sizeof *start);
     if (!start)
-        return LMM_E_NOMEM;
+        return STATS_LMM_E_NOMEM;
     memcpy(start, start0, n * sizeof *start);
     double a = est, b = est, gb = -crit;
-    int rc = LMM_E_NO_CONVERGENCE;
-    for (int k = 0; k < LMMSTAT_BRACKET_STEPS; k++) {
+    int rc = STATS_LMM_E_NO_CONVERGENCE;
+    for (int k = 0; k < STATS_LMMSTAT_BRACKET_STEPS; k++) {
         double nb = est + dir * step * pow(1.6, k);
         int at_bound = isfinite(bound) && (dir > 0 ? nb >= bound : nb <= bound);
         if (at_bound)
@@ -312,20 +312,20 @@ static int one_limit(profile *pr, double est, double step, int dir, double bound
         }
         if (gb > 0) {
             b = nb;
-            rc = LMM_OK;
+            rc = STATS_LMM_OK;
             break;
         }
         a = nb;
         if (at_bound) {
             *limit = bound;
-            rc = LMM_OK;
+            rc = STATS_LMM_OK;
             goto done;
         }
     }
     if (rc)
         goto done;
     /* bisection with the warm start of the last inside point */
-    for (int k = 0; k < LMMSTAT_ROOT_STEPS && fabs(b - a) > 1e-9 * (fabs(a) + step); k++) {
+    for (int k = 0; k < STATS_LMMSTAT_ROOT_STEPS && fabs(b - a) > 1e-9 * (fabs(a) + step); k++) {
         double m = 0.5 * (a + b), gm;
         if ((rc = excess(pr, m, start, n, crit, &gm)))
             goto done;
@@ -340,17 +340,17 @@ done:
     return rc;
 }
 
-size_t lmmstat_profile_count(const lmm_fit *fit) { return fit ? lmm_ntheta(fit) + 1 + lmm_p(fit) : 0; }
+size_t stats_lmmstat_profile_count(const stats_lmm_fit *fit) { return fit ? stats_lmm_ntheta(fit) + 1 + stats_lmm_p(fit) : 0; }
 
-int lmmstat_profile_ci(const lmm_fit *ml, double level, lmmstat_ci *out)
+int stats_lmmstat_profile_ci(const stats_lmm_fit *ml, double level, stats_lmmstat_ci *out)
 {
-    if (!ml || !out || lmm_reml(ml) || !(level > 0 && level < 1))
-        return LMM_E_ARG;
-    profile pr = {.fit = ml, .ntheta = lmm_ntheta(ml), .p = lmm_p(ml)};
+    if (!ml || !out || stats_lmm_reml(ml) || !(level > 0 && level < 1))
+        return STATS_LMM_E_ARG;
+    profile pr = {.fit = ml, .ntheta = stats_lmm_ntheta(ml), .p = stats_lmm_p(ml)};
     pr.nvp = pr.ntheta + 1;
-    for (size_t r = 0; r < lmm_nre(ml); r++)
-        if (lmm_re_k(ml, r) > pr.kmax)
-            pr.kmax = lmm_re_k(ml, r);
+    for (size_t r = 0; r < stats_lmm_nre(ml); r++)
+        if (stats_lmm_re_k(ml, r) > pr.kmax)
+            pr.kmax = stats_lmm_re_k(ml, r);
     pr.kind = malloc(pr.nvp * sizeof *pr.kind);
     pr.hat = malloc(pr.nvp * sizeof *pr.hat);
     pr.vp = malloc(pr.nvp * sizeof *pr.vp);
@@ -359,24 +359,24 @@ int lmmstat_profile_ci(const lmm_fit *ml, double level, lmmstat_ci *out)
     pr.Sg = malloc(pr.kmax * pr.kmax * sizeof *pr.Sg);
     pr.Lc = calloc(pr.kmax * pr.kmax, sizeof *pr.Lc);
     double *free0 = malloc(pr.nvp * sizeof *free0);
-    int rc = LMM_E_NOMEM;
+    int rc = STATS_LMM_E_NOMEM;
     if (!pr.kind || !pr.hat || !pr.vp || !pr.theta || !pr.theta_hat || !pr.Sg || !pr.Lc || !free0)
         goto done;
     /* the estimates on the sd/cor/sigma scale, in VarCorr order (residual last); a term
      * contributes k (k + 1) / 2 rows and is named by its grouping factor, as lme4 does */
-    size_t term = 0, left = lmm_nre(ml) ? lmm_re_k(ml, 0) * (lmm_re_k(ml, 0) + 1) / 2 : 0;
+    size_t term = 0, left = stats_lmm_nre(ml) ? stats_lmm_re_k(ml, 0) * (stats_lmm_re_k(ml, 0) + 1) / 2 : 0;
     for (size_t i = 0; i < pr.nvp; i++) {
-        lmm_varcorr_row row;
-        if ((rc = lmm_varcorr(ml, i, &row)))
+        stats_lmm_varcorr_row row;
+        if ((rc = stats_lmm_varcorr(ml, i, &row)))
             goto done;
-        while (i < pr.ntheta && left == 0 && ++term < lmm_nre(ml))
-            left = lmm_re_k(ml, term) * (lmm_re_k(ml, term) + 1) / 2;
-        const char *grp = i < pr.ntheta ? lmm_re_group(ml, term) : row.grp;
+        while (i < pr.ntheta && left == 0 && ++term < stats_lmm_nre(ml))
+            left = stats_lmm_re_k(ml, term) * (stats_lmm_re_k(ml, term) + 1) / 2;
+        const char *grp = i < pr.ntheta ? stats_lmm_re_group(ml, term) : row.grp;
         if (i < pr.ntheta)
             left--;
         pr.kind[i] = i == pr.ntheta ? PK_SIGMA : row.var2 ? PK_COR : PK_SD;
         pr.hat[i] = row.sdcor;
-        lmmstat_ci *c = &out[i];
+        stats_lmmstat_ci *c = &out[i];
         if (pr.kind[i] == PK_SIGMA)
             snprintf(c->term, sizeof c->term, "sigma");
         else if (pr.kind[i] == PK_COR)
@@ -385,8 +385,8 @@ int lmmstat_profile_ci(const lmm_fit *ml, double level, lmmstat_ci *out)
             snprintf(c->term, sizeof c->term, "sd_%s|%s", row.var1, grp);
         c->estimate = row.sdcor;
     }
-    memcpy(pr.theta_hat, lmm_theta(ml), pr.ntheta * sizeof *pr.theta_hat);
-    pr.dev_min = lmm_criterion(ml);
+    memcpy(pr.theta_hat, stats_lmm_theta(ml), pr.ntheta * sizeof *pr.theta_hat);
+    pr.dev_min = stats_lmm_criterion(ml);
     double z = gsl_cdf_ugaussian_Pinv(0.5 + 0.5 * level), crit = z * z;
     /* variance parameters */
     pr.fixed_beta = 0;
@@ -407,17 +407,17 @@ int lmmstat_profile_ci(const lmm_fit *ml, double level, lmmstat_ci *out)
     /* fixed effects: beta_j held, theta free (sigma and the other betas in closed form) */
     pr.fixed_beta = 1;
     for (size_t j = 0; j < pr.p; j++) {
-        lmmstat_ci *c = &out[pr.nvp + j];
-        snprintf(c->term, sizeof c->term, "%s", lmm_fixef_name(ml, j));
-        c->estimate = lmm_beta(ml)[j];
+        stats_lmmstat_ci *c = &out[pr.nvp + j];
+        snprintf(c->term, sizeof c->term, "%s", stats_lmm_fixef_name(ml, j));
+        c->estimate = stats_lmm_beta(ml)[j];
         pr.which = j;
-        double se = lmm_se(ml, j);
+        double se = stats_lmm_se(ml, j);
         if ((rc = one_limit(&pr, c->estimate, 0.5 * se, -1, -HUGE_VAL, pr.ntheta, pr.theta_hat, crit, &c->lower)))
             goto done;
         if ((rc = one_limit(&pr, c->estimate, 0.5 * se, 1, HUGE_VAL, pr.ntheta, pr.theta_hat, crit, &c->upper)))
             goto done;
     }
-    rc = LMM_OK;
+    rc = STATS_LMM_OK;
 done:
     free(pr.kind);
     free(pr.hat);
@@ -448,18 +448,18 @@ static int by_value(const void *a, const void *b)
     return u < v ? -1 : u > v;
 }
 
-int lmmstat_binned_residuals(const double *fitted, const double *resid, size_t n, size_t nbins, double *bx,
+int stats_lmmstat_binned_residuals(const double *fitted, const double *resid, size_t n, size_t nbins, double *bx,
                              double *by, double *bsd, size_t *nout)
 {
     if (!fitted || !resid || !bx || !by || !bsd || !nout || n < 2 || nbins == 0)
-        return LMM_E_ARG;
+        return STATS_LMM_E_ARG;
     xy_pair *v = malloc(n * sizeof *v);
     if (!v)
-        return LMM_E_NOMEM;
+        return STATS_LMM_E_NOMEM;
     for (size_t i = 0; i < n; i++) {
         if (!isfinite(fitted[i]) || !isfinite(resid[i])) {
             free(v);
-            return LMM_E_ARG;
+            return STATS_LMM_E_ARG;
         }
         v[i] = (xy_pair){fitted[i], resid[i]};
     }
@@ -482,20 +482,20 @@ int lmmstat_binned_residuals(const double *fitted, const double *resid, size_t n
     }
     free(v);
     *nout = nbins;
-    return LMM_OK;
+    return STATS_LMM_OK;
 }
 
-int lmmstat_qq(const double *resid, size_t n, size_t npts, double *theo, double *samp, size_t *nout)
+int stats_lmmstat_qq(const double *resid, size_t n, size_t npts, double *theo, double *samp, size_t *nout)
 {
     if (!resid || !theo || !samp || !nout || n < 2 || npts == 0)
-        return LMM_E_ARG;
+        return STATS_LMM_E_ARG;
     double *s = malloc(n * sizeof *s), mean = 0, ss = 0;
     if (!s)
-        return LMM_E_NOMEM;
+        return STATS_LMM_E_NOMEM;
     for (size_t i = 0; i < n; i++) {
         if (!isfinite(resid[i])) {
             free(s);
-            return LMM_E_ARG;
+            return STATS_LMM_E_ARG;
         }
         s[i] = resid[i];
         mean += s[i];
@@ -506,7 +506,7 @@ int lmmstat_qq(const double *resid, size_t n, size_t npts, double *theo, double 
     double sd = sqrt(ss / (double)(n - 1));
     if (!(sd > 0)) {
         free(s);
-        return LMM_E_ARG;
+        return STATS_LMM_E_ARG;
     }
     for (size_t i = 0; i < n; i++)
         s[i] = (s[i] - mean) / sd;
@@ -527,5 +527,5 @@ int lmmstat_qq(const double *resid, size_t n, size_t npts, double *theo, double 
     }
     free(s);
     *nout = m;
-    return LMM_OK;
+    return STATS_LMM_OK;
 }

@@ -24,31 +24,31 @@
 
 /* Gauss-Legendre points per panel and panel widths: chosen so that doubling either changes
  * no result by more than 1e-14 (checked by hand over nmeans 2..20, df 2..1e6). */
-#define PTUKEY_GL_POINTS 16
-#define PTUKEY_INNER_PANEL 1.25
-#define PTUKEY_OUTER_PANELS 28
-/* From PTUKEY_LARGE_DF on, the density of log s is close to a normal of SD 1/sqrt(2 df) and
+#define STATS_PTUKEY_GL_POINTS 16
+#define STATS_PTUKEY_INNER_PANEL 1.25
+#define STATS_PTUKEY_OUTER_PANELS 28
+/* From STATS_PTUKEY_LARGE_DF on, the density of log s is close to a normal of SD 1/sqrt(2 df) and
  * W(q s) is smooth across its width, so fewer panels give the same integral (to 1e-14, by the
  * same doubling check, df 1e3..1e7): the Tukey quantiles of a model of 600,000 rows cost a
  * third as much. */
-#define PTUKEY_LARGE_DF 1000.0
-#define PTUKEY_LARGE_DF_PANELS 8
+#define STATS_PTUKEY_LARGE_DF 1000.0
+#define STATS_PTUKEY_LARGE_DF_PANELS 8
 /* The outer range ends where the log density is this far below its mode (e^-46 = 1e-20). */
-#define PTUKEY_OUTER_LOGCUT 46.0
+#define STATS_PTUKEY_OUTER_LOGCUT 46.0
 /* The inner integrand is below 1e-18 beyond this distance from w/2. */
-#define PTUKEY_INNER_TAIL 9.0
-#define PTUKEY_MAXITER 200
+#define STATS_PTUKEY_INNER_TAIL 9.0
+#define STATS_PTUKEY_MAXITER 200
 
-static const char *const ptukey_messages[PTUKEY_STATUS_COUNT] = {
-    [PTUKEY_OK] = "ok",
-    [PTUKEY_E_DOMAIN] = "argument outside the domain of the studentized range distribution",
-    [PTUKEY_E_NOMEM] = "out of memory",
-    [PTUKEY_E_NOCONV] = "studentized range quantile search did not converge",
+static const char *const ptukey_messages[STATS_PTUKEY_STATUS_COUNT] = {
+    [STATS_PTUKEY_OK] = "ok",
+    [STATS_PTUKEY_E_DOMAIN] = "argument outside the domain of the studentized range distribution",
+    [STATS_PTUKEY_E_NOMEM] = "out of memory",
+    [STATS_PTUKEY_E_NOCONV] = "studentized range quantile search did not converge",
 };
 
-const char *ptukey_strerror(int status)
+const char *stats_ptukey_strerror(int status)
 {
-    if (status < 0 || status >= PTUKEY_STATUS_COUNT || !ptukey_messages[status])
+    if (status < 0 || status >= STATS_PTUKEY_STATUS_COUNT || !ptukey_messages[status])
         return "unknown status";
     return ptukey_messages[status];
 }
@@ -84,13 +84,13 @@ static double range_cdf(double w, double k, const gsl_integration_glfixed_table 
     if (k * (k - 1.0) * norm_q(w / M_SQRT2) < 1e-19)
         return 1.0;
     const double h = 0.5 * w;
-    const double end = h + PTUKEY_INNER_TAIL;
-    const size_t panels = (size_t)ceil(end / PTUKEY_INNER_PANEL);
+    const double end = h + STATS_PTUKEY_INNER_TAIL;
+    const size_t panels = (size_t)ceil(end / STATS_PTUKEY_INNER_PANEL);
     const double width = end / (double)panels;
     double sum = 0.0;
     for (size_t j = 0; j < panels; j++) {
         const double a = width * (double)j, b = a + width;
-        for (size_t i = 0; i < PTUKEY_GL_POINTS; i++) {
+        for (size_t i = 0; i < STATS_PTUKEY_GL_POINTS; i++) {
             double y, wt;
             gsl_integration_glfixed_point(a, b, i, &y, &wt, gl);
             double br;
@@ -113,11 +113,11 @@ static double outer_logdens(double x, double nu) { return nu * (x - 0.5 * expm1(
 static double outer_limit(double nu, double dir)
 {
     double inside = 0.0, outside = dir;
-    while (outer_logdens(outside, nu) > -PTUKEY_OUTER_LOGCUT)
+    while (outer_logdens(outside, nu) > -STATS_PTUKEY_OUTER_LOGCUT)
         outside *= 2.0;
     for (int it = 0; it < 200 && fabs(outside - inside) > 1e-12 * (1.0 + fabs(outside)); it++) {
         double mid = 0.5 * (inside + outside);
-        if (outer_logdens(mid, nu) > -PTUKEY_OUTER_LOGCUT)
+        if (outer_logdens(mid, nu) > -STATS_PTUKEY_OUTER_LOGCUT)
             inside = mid;
         else
             outside = mid;
@@ -128,39 +128,39 @@ static double outer_limit(double nu, double dir)
 static int check_args(double nmeans, double df)
 {
     if (!(nmeans >= 2.0) || !isfinite(nmeans) || !(df > 0.0))
-        return PTUKEY_E_DOMAIN;
-    return PTUKEY_OK;
+        return STATS_PTUKEY_E_DOMAIN;
+    return STATS_PTUKEY_OK;
 }
 
-int ptukey_cdf(double q, double nmeans, double df, double *p)
+int stats_ptukey_cdf(double q, double nmeans, double df, double *p)
 {
     if (!p || isnan(q))
-        return PTUKEY_E_DOMAIN;
+        return STATS_PTUKEY_E_DOMAIN;
     int rc = check_args(nmeans, df);
     if (rc)
         return rc;
     if (q <= 0.0) {
         *p = 0.0;
-        return PTUKEY_OK;
+        return STATS_PTUKEY_OK;
     }
     if (isinf(q)) {
         *p = 1.0;
-        return PTUKEY_OK;
+        return STATS_PTUKEY_OK;
     }
-    gsl_integration_glfixed_table *gl = gsl_integration_glfixed_table_alloc(PTUKEY_GL_POINTS);
+    gsl_integration_glfixed_table *gl = gsl_integration_glfixed_table_alloc(STATS_PTUKEY_GL_POINTS);
     if (!gl)
-        return PTUKEY_E_NOMEM;
+        return STATS_PTUKEY_E_NOMEM;
     double r;
     if (isinf(df)) {
         r = range_cdf(q, nmeans, gl);
     } else {
         const double lo = outer_limit(df, -1.0), hi = outer_limit(df, 1.0);
-        const size_t panels = df >= PTUKEY_LARGE_DF ? PTUKEY_LARGE_DF_PANELS : PTUKEY_OUTER_PANELS;
+        const size_t panels = df >= STATS_PTUKEY_LARGE_DF ? STATS_PTUKEY_LARGE_DF_PANELS : STATS_PTUKEY_OUTER_PANELS;
         const double width = (hi - lo) / (double)panels;
         double num = 0.0, den = 0.0;
         for (size_t j = 0; j < panels; j++) {
             const double a = lo + width * (double)j, b = a + width;
-            for (size_t i = 0; i < PTUKEY_GL_POINTS; i++) {
+            for (size_t i = 0; i < STATS_PTUKEY_GL_POINTS; i++) {
                 double x, wt;
                 gsl_integration_glfixed_point(a, b, i, &x, &wt, gl);
                 const double f = wt * exp(outer_logdens(x, df));
@@ -173,38 +173,38 @@ int ptukey_cdf(double q, double nmeans, double df, double *p)
     }
     gsl_integration_glfixed_table_free(gl);
     *p = r < 0.0 ? 0.0 : (r > 1.0 ? 1.0 : r);
-    return PTUKEY_OK;
+    return STATS_PTUKEY_OK;
 }
 
-int ptukey_upper(double q, double nmeans, double df, double *p)
+int stats_ptukey_upper(double q, double nmeans, double df, double *p)
 {
     if (!p)
-        return PTUKEY_E_DOMAIN;
+        return STATS_PTUKEY_E_DOMAIN;
     double c;
-    int rc = ptukey_cdf(q, nmeans, df, &c);
+    int rc = stats_ptukey_cdf(q, nmeans, df, &c);
     if (rc)
         return rc;
     *p = 1.0 - c;
-    return PTUKEY_OK;
+    return STATS_PTUKEY_OK;
 }
 
-int ptukey_quantile(double prob, double nmeans, double df, double *q)
+int stats_ptukey_quantile(double prob, double nmeans, double df, double *q)
 {
     if (!q || !(prob >= 0.0) || !(prob < 1.0))
-        return PTUKEY_E_DOMAIN;
+        return STATS_PTUKEY_E_DOMAIN;
     int rc = check_args(nmeans, df);
     if (rc)
         return rc;
     if (prob == 0.0) {
         *q = 0.0;
-        return PTUKEY_OK;
+        return STATS_PTUKEY_OK;
     }
     /* Bracket [a, b] with F(a) < prob <= F(b), then the Illinois variant of regula falsi,
      * which keeps the bracket and converges superlinearly on this smooth monotone cdf. */
     double a = 0.0, fa = -prob, b = 1.0, fb;
     for (int it = 0;; it++) {
         double c;
-        if ((rc = ptukey_cdf(b, nmeans, df, &c)))
+        if ((rc = stats_ptukey_cdf(b, nmeans, df, &c)))
             return rc;
         fb = c - prob;
         if (fb >= 0.0)
@@ -213,20 +213,20 @@ int ptukey_quantile(double prob, double nmeans, double df, double *q)
         fa = fb;
         b *= 2.0;
         if (it > 60)
-            return PTUKEY_E_NOCONV;
+            return STATS_PTUKEY_E_NOCONV;
     }
     int side = 0;
-    for (int it = 0; it < PTUKEY_MAXITER; it++) {
+    for (int it = 0; it < STATS_PTUKEY_MAXITER; it++) {
         double c = (a * fb - b * fa) / (fb - fa);
         if (!(c > a && c < b))
             c = 0.5 * (a + b);
         double fc;
-        if ((rc = ptukey_cdf(c, nmeans, df, &fc)))
+        if ((rc = stats_ptukey_cdf(c, nmeans, df, &fc)))
             return rc;
         fc -= prob;
         if (fc == 0.0 || (b - a) < 1e-13 * b) {
             *q = c;
-            return PTUKEY_OK;
+            return STATS_PTUKEY_OK;
         }
         if (fc > 0.0) {
             b = c;
@@ -243,8 +243,8 @@ int ptukey_quantile(double prob, double nmeans, double df, double *q)
         }
         if (fabs(fc) < 1e-15 && (b - a) < 1e-10 * b) {
             *q = c;
-            return PTUKEY_OK;
+            return STATS_PTUKEY_OK;
         }
     }
-    return PTUKEY_E_NOCONV;
+    return STATS_PTUKEY_E_NOCONV;
 }

@@ -12,30 +12,30 @@
 #ifndef PITCHLAB_PTUKEY_H
 #define PITCHLAB_PTUKEY_H
 
-typedef enum ptukey_status {
-    PTUKEY_OK = 0,
-    PTUKEY_E_DOMAIN,  /* nmeans < 2, df <= 0 or NaN, probability outside [0, 1], NULL output */
-    PTUKEY_E_NOMEM,   /* the quadrature table could not be allocated */
-    PTUKEY_E_NOCONV,  /* the quantile search did not converge */
-    PTUKEY_STATUS_COUNT
-} ptukey_status;
+typedef enum stats_ptukey_status {
+    STATS_PTUKEY_OK = 0,
+    STATS_PTUKEY_E_DOMAIN,  /* nmeans < 2, df <= 0 or NaN, probability outside [0, 1], NULL output */
+    STATS_PTUKEY_E_NOMEM,   /* the quadrature table could not be allocated */
+    STATS_PTUKEY_E_NOCONV,  /* the quantile search did not converge */
+    STATS_PTUKEY_STATUS_COUNT
+} stats_ptukey_status;
 
 /* Message for a status code; never NULL ("unknown status" for codes out of range). */
-const char *ptukey_strerror(int status);
+const char *stats_ptukey_strerror(int status);
 
 /* P[Q <= q] for nmeans means and df degrees of freedom into *p.  df may be INFINITY (the
  * range of standard normals).  q <= 0 gives 0, q = +INFINITY gives 1.  nmeans need not be an
- * integer (as in R).  Returns PTUKEY_OK or PTUKEY_E_DOMAIN / PTUKEY_E_NOMEM, leaving *p unset. */
-int ptukey_cdf(double q, double nmeans, double df, double *p) __attribute__((warn_unused_result));
+ * integer (as in R).  Returns STATS_PTUKEY_OK or STATS_PTUKEY_E_DOMAIN / STATS_PTUKEY_E_NOMEM, leaving *p unset. */
+int stats_ptukey_cdf(double q, double nmeans, double df, double *p) __attribute__((warn_unused_result));
 
-/* P[Q > q] = 1 - ptukey_cdf, R's ptukey(q, nmeans, df, lower.tail = FALSE).  Computed as a
+/* P[Q > q] = 1 - stats_ptukey_cdf, R's ptukey(q, nmeans, df, lower.tail = FALSE).  Computed as a
  * difference from 1 (like R), so its relative accuracy is limited below about 1e-12. */
-int ptukey_upper(double q, double nmeans, double df, double *p) __attribute__((warn_unused_result));
+int stats_ptukey_upper(double q, double nmeans, double df, double *p) __attribute__((warn_unused_result));
 
 /* The quantile: the q with P[Q <= q] = prob, 0 <= prob < 1, into *q, found by a bracketing
  * secant search to 1e-12 relative (R's qtukey stops at 1e-4 between iterates, so the two
- * agree to about 1e-8).  prob = 0 gives 0.  Returns PTUKEY_OK, PTUKEY_E_DOMAIN,
- * PTUKEY_E_NOMEM or PTUKEY_E_NOCONV. */
-int ptukey_quantile(double prob, double nmeans, double df, double *q) __attribute__((warn_unused_result));
+ * agree to about 1e-8).  prob = 0 gives 0.  Returns STATS_PTUKEY_OK, STATS_PTUKEY_E_DOMAIN,
+ * STATS_PTUKEY_E_NOMEM or STATS_PTUKEY_E_NOCONV. */
+int stats_ptukey_quantile(double prob, double nmeans, double df, double *q) __attribute__((warn_unused_result));
 
 #endif

@@ -8,19 +8,19 @@
 #include <gsl/gsl_cdf.h>
 
 /* sqrt(4 ln 2) / (2 pi): the 1-D EC density's constant. */
-#define RFT1D_RHO1_CONST 0.2650103635193969
+#define STATS_RFT1D_RHO1_CONST 0.2650103635193969
 /* Gamma(3/2) = sqrt(pi) / 2. */
-#define RFT1D_GAMMA_3_2 0.88622692545275801
-#define RFT1D_FOUR_LN2 2.772588722239781
+#define STATS_RFT1D_GAMMA_3_2 0.88622692545275801
+#define STATS_RFT1D_FOUR_LN2 2.772588722239781
 /* Bisection steps of the threshold search (the bracket is at most [0, 1e3]). */
-#define RFT1D_ISF_STEPS 200
+#define STATS_RFT1D_ISF_STEPS 200
 
-static const char *const messages[RFT1D_STATUS_COUNT] = {
+static const char *const messages[STATS_RFT1D_STATUS_COUNT] = {
     "ok", "invalid argument (df, nodes, FWHM or alpha out of range)", "threshold search found no bracket"};
 
-const char *rft1d_strerror(int status)
+const char *stats_rft1d_strerror(int status)
 {
-    return status >= 0 && status < RFT1D_STATUS_COUNT ? messages[status] : "unknown status";
+    return status >= 0 && status < STATS_RFT1D_STATUS_COUNT ? messages[status] : "unknown status";
 }
 
 static int bad_df(double df) { return !(df > 0); }
@@ -28,49 +28,49 @@ static int bad_df(double df) { return !(df > 0); }
 /* P[T_df > u]; the normal for infinite df. */
 static double t_sf(double u, double df) { return isinf(df) ? gsl_cdf_ugaussian_Q(u) : gsl_cdf_tdist_Q(u, df); }
 
-int rft1d_ec_density(double u, double df, double rho[2])
+int stats_rft1d_ec_density(double u, double df, double rho[2])
 {
     if (!rho || bad_df(df) || isnan(u))
-        return RFT1D_E_ARG;
+        return STATS_RFT1D_E_ARG;
     rho[0] = t_sf(u, df);
-    rho[1] = isinf(df) ? RFT1D_RHO1_CONST * exp(-0.5 * u * u) : RFT1D_RHO1_CONST * pow(1 + u * u / df, (1 - df) / 2);
-    return RFT1D_OK;
+    rho[1] = isinf(df) ? STATS_RFT1D_RHO1_CONST * exp(-0.5 * u * u) : STATS_RFT1D_RHO1_CONST * pow(1 + u * u / df, (1 - df) / 2);
+    return STATS_RFT1D_OK;
 }
 
-static int field_ok(const rft1d_field *f) { return f && f->nodes >= 2 && f->fwhm > 0 && !bad_df(f->df); }
+static int field_ok(const stats_rft1d_field *f) { return f && f->nodes >= 2 && f->fwhm > 0 && !bad_df(f->df); }
 
 /* E[EC] and the floored densities at u. */
-static int expected(const rft1d_field *f, double u, double *ec, double rho[2])
+static int expected(const stats_rft1d_field *f, double u, double *ec, double rho[2])
 {
     if (!field_ok(f))
-        return RFT1D_E_ARG;
-    int s = rft1d_ec_density(u, f->df, rho);
+        return STATS_RFT1D_E_ARG;
+    int s = stats_rft1d_ec_density(u, f->df, rho);
     if (s)
         return s;
     rho[0] = fmax(rho[0], DBL_EPSILON);
     rho[1] = fmax(rho[1], DBL_EPSILON);
     double r1 = (double)(f->nodes - 1) / f->fwhm;
     *ec = rho[0] + r1 * rho[1];
-    return RFT1D_OK;
+    return STATS_RFT1D_OK;
 }
 
-int rft1d_expected_ec(const rft1d_field *f, double u, double *ec)
+int stats_rft1d_expected_ec(const stats_rft1d_field *f, double u, double *ec)
 {
     double rho[2];
-    return ec ? expected(f, u, ec, rho) : RFT1D_E_ARG;
+    return ec ? expected(f, u, ec, rho) : STATS_RFT1D_E_ARG;
 }
 
-int rft1d_p_cluster(const rft1d_field *f, double k_resels, double h, double *p)
+int stats_rft1d_p_cluster(const stats_rft1d_field *f, double k_resels, double h, double *p)
 {
     double ec, rho[2];
     if (!p || !(k_resels >= 0))
-        return RFT1D_E_ARG;
+        return STATS_RFT1D_E_ARG;
     int s = expected(f, h, &ec, rho);
     if (s)
         return s;
     double pk = 1;
     if (k_resels > 0) {
-        double ek = rho[0] / rho[1], beta = (RFT1D_GAMMA_3_2 / ek) * (RFT1D_GAMMA_3_2 / ek);
+        double ek = rho[0] / rho[1], beta = (STATS_RFT1D_GAMMA_3_2 / ek) * (STATS_RFT1D_GAMMA_3_2 / ek);
         pk = exp(-beta * k_resels * k_resels);
     }
     double P = pk == 0 ? 0 : 1 - exp(-(ec + DBL_EPSILON) * pk);
@@ -81,30 +81,30 @@ int rft1d_p_cluster(const rft1d_field *f, double k_resels, double h, double *p)
         P = fmax(P, p0);
     }
     *p = P;
-    return RFT1D_OK;
+    return STATS_RFT1D_OK;
 }
 
-int rft1d_sf(const rft1d_field *f, double u, double *p) { return rft1d_p_cluster(f, 0, u, p); }
+int stats_rft1d_sf(const stats_rft1d_field *f, double u, double *p) { return stats_rft1d_p_cluster(f, 0, u, p); }
 
-int rft1d_isf(const rft1d_field *f, double alpha, double *u)
+int stats_rft1d_isf(const stats_rft1d_field *f, double alpha, double *u)
 {
     if (!u || !(alpha > 0 && alpha < 1) || !field_ok(f))
-        return RFT1D_E_ARG;
+        return STATS_RFT1D_E_ARG;
     /* P[max > u] >= P[T > u], so the root is above the single-node quantile; P falls with u. */
     double lo = isinf(f->df) ? gsl_cdf_ugaussian_Qinv(alpha) : gsl_cdf_tdist_Qinv(alpha, f->df), hi, p;
     if (!isfinite(lo))
-        return RFT1D_E_NOCONV;
+        return STATS_RFT1D_E_NOCONV;
     hi = fmax(2 * fabs(lo), 1);
     int s;
-    while ((s = rft1d_sf(f, hi, &p)) == RFT1D_OK && p > alpha && hi < 1e6)
+    while ((s = stats_rft1d_sf(f, hi, &p)) == STATS_RFT1D_OK && p > alpha && hi < 1e6)
         hi *= 2;
     if (s)
         return s;
     if (p > alpha)
-        return RFT1D_E_NOCONV;
-    for (int it = 0; it < RFT1D_ISF_STEPS && hi - lo > 1e-13 * fmax(1, fabs(hi)); it++) {
+        return STATS_RFT1D_E_NOCONV;
+    for (int it = 0; it < STATS_RFT1D_ISF_STEPS && hi - lo > 1e-13 * fmax(1, fabs(hi)); it++) {
         double mid = 0.5 * (lo + hi);
-        if ((s = rft1d_sf(f, mid, &p)))
+        if ((s = stats_rft1d_sf(f, mid, &p)))
             return s;
         if (p > alpha)
             lo = mid;
@@ -112,13 +112,13 @@ int rft1d_isf(const rft1d_field *f, double alpha, double *u)
             hi = mid;
     }
     *u = 0.5 * (lo + hi);
-    return RFT1D_OK;
+    return STATS_RFT1D_OK;
 }
 
-int rft1d_fwhm(const double *r, size_t ncurves, size_t nodes, double *fwhm)
+int stats_rft1d_fwhm(const double *r, size_t ncurves, size_t nodes, double *fwhm)
 {
     if (!r || !fwhm || ncurves == 0 || nodes < 2)
-        return RFT1D_E_ARG;
+        return STATS_RFT1D_E_ARG;
     double sum = 0;
     size_t used = 0;
     for (size_t q = 0; q < nodes; q++) {
@@ -132,26 +132,26 @@ int rft1d_fwhm(const double *r, size_t ncurves, size_t nodes, double *fwhm)
         double v = dsq / (ssq + DBL_EPSILON);
         if (isnan(v))
             continue;
-        sum += sqrt(v / RFT1D_FOUR_LN2);
+        sum += sqrt(v / STATS_RFT1D_FOUR_LN2);
         used++;
     }
     if (used == 0 || !(sum > 0) || !isfinite(sum))
-        return RFT1D_E_ARG;
+        return STATS_RFT1D_E_ARG;
     *fwhm = (double)used / sum;
-    return RFT1D_OK;
+    return STATS_RFT1D_OK;
 }
 
 static int cmp_cluster(const void *a, const void *b)
 {
-    double x = ((const rft1d_cluster *)a)->start, y = ((const rft1d_cluster *)b)->start;
+    double x = ((const stats_rft1d_cluster *)a)->start, y = ((const stats_rft1d_cluster *)b)->start;
     return (x > y) - (x < y);
 }
 
-int rft1d_clusters(const double *z, size_t nodes, double u, int two_tailed, rft1d_cluster *out, size_t max,
+int stats_rft1d_clusters(const double *z, size_t nodes, double u, int two_tailed, stats_rft1d_cluster *out, size_t max,
                    size_t *nclusters)
 {
     if (!z || !nclusters || (max && !out) || nodes < 1 || isnan(u))
-        return RFT1D_E_ARG;
+        return STATS_RFT1D_E_ARG;
     size_t n = 0;
     for (int sign = 1; sign >= (two_tailed ? -1 : 1); sign -= 2) {
         size_t q = 0;
@@ -182,12 +182,12 @@ int rft1d_clusters(const double *z, size_t nodes, double u, int two_tailed, rft1
             if (extent == 0)
                 extent = 1;
             if (n < max)
-                out[n] = (rft1d_cluster){.start = start, .end = end, .extent = extent, .height = h, .sign = sign};
+                out[n] = (stats_rft1d_cluster){.start = start, .end = end, .extent = extent, .height = h, .sign = sign};
             n++;
         }
     }
     if (out && n > 1)
         qsort(out, n < max ? n : max, sizeof *out, cmp_cluster);
     *nclusters = n;
-    return RFT1D_OK;
+    return STATS_RFT1D_OK;
 }

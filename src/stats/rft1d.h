@@ -30,60 +30,60 @@
 
 #include <stddef.h>
 
-typedef enum rft1d_status {
-    RFT1D_OK = 0,
-    RFT1D_E_ARG,      /* df <= 0 or NaN, fewer than 2 nodes, FWHM <= 0, alpha outside (0, 1), NULL */
-    RFT1D_E_NOCONV,   /* the threshold search found no bracket */
-    RFT1D_STATUS_COUNT
-} rft1d_status;
+typedef enum stats_rft1d_status {
+    STATS_RFT1D_OK = 0,
+    STATS_RFT1D_E_ARG,      /* df <= 0 or NaN, fewer than 2 nodes, FWHM <= 0, alpha outside (0, 1), NULL */
+    STATS_RFT1D_E_NOCONV,   /* the threshold search found no bracket */
+    STATS_RFT1D_STATUS_COUNT
+} stats_rft1d_status;
 
 /* Message for a status code; never NULL. */
-const char *rft1d_strerror(int status);
+const char *stats_rft1d_strerror(int status);
 
 /* The search region and field type: Q nodes, smoothness in node units, t field with df
  * (INFINITY for a Gaussian field), Bonferroni replacement of the field-maximum probability. */
-typedef struct rft1d_field {
+typedef struct stats_rft1d_field {
     size_t nodes;
     double fwhm;
     double df;
     int bonferroni;
-} rft1d_field;
+} stats_rft1d_field;
 
 /* The EC densities rho0, rho1 at height u (before the DBL_EPSILON floor). */
-int rft1d_ec_density(double u, double df, double rho[2]) __attribute__((warn_unused_result));
+int stats_rft1d_ec_density(double u, double df, double rho[2]) __attribute__((warn_unused_result));
 
 /* Expected Euler characteristic of the excursion set above u (spm1d's "expected number of
  * upcrossings") into *ec. */
-int rft1d_expected_ec(const rft1d_field *f, double u, double *ec) __attribute__((warn_unused_result));
+int stats_rft1d_expected_ec(const stats_rft1d_field *f, double u, double *ec) __attribute__((warn_unused_result));
 
 /* P[max of the field > u] into *p. */
-int rft1d_sf(const rft1d_field *f, double u, double *p) __attribute__((warn_unused_result));
+int stats_rft1d_sf(const stats_rft1d_field *f, double u, double *p) __attribute__((warn_unused_result));
 
 /* The height u with P[max > u] = alpha (one-tailed) into *u, to about 1e-12 relative. */
-int rft1d_isf(const rft1d_field *f, double alpha, double *u) __attribute__((warn_unused_result));
+int stats_rft1d_isf(const stats_rft1d_field *f, double alpha, double *u) __attribute__((warn_unused_result));
 
 /* Cluster-level p (one-tailed) of a supra-threshold cluster of extent k_resels (extent in
  * nodes / FWHM) whose lowest height is h.  k_resels = 0 gives the field-maximum p at h. */
-int rft1d_p_cluster(const rft1d_field *f, double k_resels, double h, double *p) __attribute__((warn_unused_result));
+int stats_rft1d_p_cluster(const stats_rft1d_field *f, double k_resels, double h, double *p) __attribute__((warn_unused_result));
 
 /* Smoothness of ncurves residual curves of nodes values each (row-major, curve by curve)
- * into *fwhm.  RFT1D_E_ARG when fewer than 2 nodes, no curve, or every node has zero
+ * into *fwhm.  STATS_RFT1D_E_ARG when fewer than 2 nodes, no curve, or every node has zero
  * variance or zero gradient (an infinitely smooth or empty field). */
-int rft1d_fwhm(const double *r, size_t ncurves, size_t nodes, double *fwhm) __attribute__((warn_unused_result));
+int stats_rft1d_fwhm(const double *r, size_t ncurves, size_t nodes, double *fwhm) __attribute__((warn_unused_result));
 
 /* One supra-threshold cluster of a statistic curve z (nodes values) above u (sign +1) or
  * below -u (sign -1).  start/end are node positions interpolated linearly to where the curve
  * crosses the threshold (a cluster touching an end of the curve starts or ends there);
  * extent = end - start in node units (1 when a cluster is a single node that touches no
  * crossing); height = the lowest |z| in the cluster, u when it is interpolated. */
-typedef struct rft1d_cluster {
+typedef struct stats_rft1d_cluster {
     double start, end, extent, height;
     int sign;
-} rft1d_cluster;
+} stats_rft1d_cluster;
 
 /* The clusters of z above u and, when two_tailed, below -u, ordered by start; at most
  * max clusters are written to out, *nclusters is the total found. */
-int rft1d_clusters(const double *z, size_t nodes, double u, int two_tailed, rft1d_cluster *out, size_t max,
+int stats_rft1d_clusters(const double *z, size_t nodes, double u, int two_tailed, stats_rft1d_cluster *out, size_t max,
                    size_t *nclusters) __attribute__((warn_unused_result));
 
 #endif

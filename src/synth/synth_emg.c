@@ -2,7 +2,7 @@
  *
  * The arm is MODEL.md 4's four cylinders with MODEL.md 5's five elements, built the way
  * the dynamics stage builds a trial's arm (src/compute/compute_dyn.c): segment masses from the
- * truth, rest lengths scaled by L4 / rest_reference, attachments by dyn_arm_attachments,
+ * truth, rest lengths scaled by L4 / rest_reference, attachments by dyn_model_arm_attachments,
  * laws by dyn_muscle_defaults.  The ball is left out: it changes net moments, never an
  * element's tension, which depends on l and ldot alone.
  *
@@ -18,7 +18,7 @@
 #include "dyn/model.h"
 #include "dyn/muscle.h"
 
-#define NQ DYN_ARM_NCOORD
+#define NQ DYN_MODEL_ARM_NCOORD
 
 static const char *const messages[SYNTH_EMG_NSTATUS] = {
     [SYNTH_EMG_OK] = "success",
@@ -116,7 +116,7 @@ static int check_truth(const synth_emg_truth *tr)
 static int build_arm(const synth_emg_params *p, const synth_emg_truth *tr, dyn_model *m,
                      double fmax[SYNTH_EMG_NMUSCLE])
 {
-    dyn_arm_param a;
+    dyn_model_arm_param a;
     memset(&a, 0, sizeof a);
     double total = tr->mass_kg[0] + tr->mass_kg[1] + tr->mass_kg[2] + tr->mass_kg[3];
     /* Only the segment masses are known: their sum stands in for the body mass, so the
@@ -154,7 +154,7 @@ static int build_arm(const synth_emg_params *p, const synth_emg_truth *tr, dyn_m
             return SYNTH_EMG_E_RANGE;
         fmax[k] = p->sigma_n_cm2 * p->pcsa_cm2[k];
     }
-    dyn_arm_landmarks lm = {
+    dyn_model_arm_landmarks lm = {
         .upper_length = tr->L[3],
         .biceps_insertion = p->biceps_insertion,
         .triceps_insertion = p->triceps_insertion,
@@ -168,7 +168,7 @@ static int build_arm(const synth_emg_params *p, const synth_emg_truth *tr, dyn_m
     memcpy(lm.rsaa, tr->rsaa, sizeof lm.rsaa);
     memcpy(lm.infra_origin_offset, p->infra_origin_offset, sizeof lm.infra_origin_offset);
     memcpy(lm.infra_insertion, p->infra_insertion, sizeof lm.infra_insertion);
-    if (dyn_arm_attachments(&lm, &a) != DYN_MODEL_OK || dyn_arm_build(&a, m) != DYN_MODEL_OK)
+    if (dyn_model_arm_attachments(&lm, &a) != DYN_MODEL_OK || dyn_model_arm_build(&a, m) != DYN_MODEL_OK)
         return SYNTH_EMG_E_MODEL;
     return SYNTH_EMG_OK;
 }
@@ -213,7 +213,7 @@ static int frame_force(const frame_ctx *c, size_t f, double F[SYNTH_EMG_NCHANNEL
     if (!finite_all(q, NQ) || !finite_all(qd, NQ) || !finite_all(qdd, NQ))
         return SYNTH_EMG_E_RANGE;
     dyn_lagrange_result r;
-    if (dyn_lagrange_inverse(&c->m, q, qd, qdd, &r) != DYN_LAG_OK)
+    if (dyn_lagrange_inverse(&c->m, q, qd, qdd, &r) != DYN_LAGRANGE_OK)
         return SYNTH_EMG_E_DYNAMICS;
     memcpy(F, r.force, SYNTH_EMG_NCHANNEL * sizeof *F);
     return SYNTH_EMG_OK;

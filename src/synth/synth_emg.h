@@ -60,7 +60,7 @@ typedef enum synth_emg_status {
     SYNTH_EMG_OK = 0,
     SYNTH_EMG_E_ARG,      /* NULL pointer, zero frames or spf, rate <= 0, stride too small */
     SYNTH_EMG_E_RANGE,    /* a parameter or input outside its range, or not finite */
-    SYNTH_EMG_E_MODEL,    /* the arm model refused the parameters (dyn_arm_build) */
+    SYNTH_EMG_E_MODEL,    /* the arm model refused the parameters (dyn_model_arm_build) */
     SYNTH_EMG_E_DYNAMICS, /* inverse dynamics failed at a frame (dyn_lagrange_inverse) */
     SYNTH_EMG_NSTATUS     /* number of codes; not a code */
 } synth_emg_status;

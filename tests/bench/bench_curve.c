@@ -3,7 +3,7 @@
  * The pitching cohort of ../shared/data/stats/sim_cohort_6335.csv (181 pitchers x 35
  * pitches, 5 pitch types) with a 101-point curve per pitch (the pitch's elbow varus moment
  * times a half sine, plus a smooth per-pitch wobble, made here from a fixed stream):
- * 639,835 rows in one table.  Times `pitchlab curve` (curve_fit_run: reading, 101 fits with
+ * 639,835 rows in one table.  Times `pitchlab curve` (fit_curve_run: reading, 101 fits with
  * Satterthwaite df, residuals, FWHM, RFT, storing) for
  *   y ~ pitch_type + (1 | pitcher_id), contrast SL - FF
  * against the reference measured in the same run: the same analysis as separate `fit` runs
@@ -17,7 +17,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
-#include "fit/curve_fit.h"
+#include "fit/fit_curve.h"
 #include "base/db.h"
 #include "fit/fit.h"
 #include "ingest/ingest.h"
@@ -99,18 +99,18 @@ int main(int argc, char **argv)
         return 1;
     }
     const char *rhs = "~ pitch_type + (1 | pitcher_id)";
-    curve_fit_result *r = NULL;
+    fit_curve_result *r = NULL;
     double best = INFINITY;
     for (int rep = 0; rep < 3; rep++) {
         double t0 = now();
-        if (curve_fit_run(db, "cohort_cycle", "y", rhs, "SL - FF", NULL, &r, &err)) {
+        if (fit_curve_run(db, "cohort_cycle", "y", rhs, "SL - FF", NULL, &r, &err)) {
             fprintf(stderr, "bench_curve: %s\n", err.msg);
             db_close(db);
             return 1;
         }
         best = fmin(best, now() - t0);
         if (rep < 2)
-            curve_fit_result_free(r);
+            fit_curve_result_free(r);
     }
     double ref = 0;
     for (int k = 0; k < BENCH_REF_POINTS; k++) {
@@ -121,7 +121,7 @@ int main(int argc, char **argv)
         double t0 = now();
         if (db_exec(db, sql, "view", &err) || fit_run(db, "cohort_point", "y ~ pitch_type + (1 | pitcher_id)", NULL, &fr, &err)) {
             fprintf(stderr, "bench_curve: %s\n", err.msg);
-            curve_fit_result_free(r);
+            fit_curve_result_free(r);
             db_close(db);
             return 1;
         }
@@ -134,7 +134,7 @@ int main(int argc, char **argv)
            r->res->threshold_rft, r->res->nclusters);
     printf("  pitchlab curve %8.3f s (target < 2 s)   101 separate fits (reference, %d timed) %8.3f s   ratio %.1fx faster\n",
            best, BENCH_REF_POINTS, ref, ref / best);
-    curve_fit_result_free(r);
+    fit_curve_result_free(r);
     db_close(db);
     return 0;
 }

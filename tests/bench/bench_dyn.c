@@ -64,7 +64,7 @@ static int time_lagrange(const dyn_model *m, double *us, double *check)
         for (size_t i = 0; i < NFRAME; i++) {
             dyn_lagrange_result r;
             if (dyn_lagrange_inverse(m, q[i], qd[i], qdd[i], &r)) return 1;
-            *check += r.drive[DYN_ARM_GH_AXIAL];
+            *check += r.drive[DYN_MODEL_ARM_GH_AXIAL];
         }
         best = fmin(best, seconds() - t0);
     }
@@ -80,7 +80,7 @@ static int time_newton(const dyn_model *m, double *us, double *check)
         for (size_t i = 0; i < NFRAME; i++) {
             dyn_newton_result r;
             if (dyn_newton_inverse(m, q[i], qd[i], qdd[i], &r)) return 1;
-            *check += r.q[DYN_ARM_GH_AXIAL];
+            *check += r.q[DYN_MODEL_ARM_GH_AXIAL];
         }
         best = fmin(best, seconds() - t0);
     }
@@ -100,9 +100,9 @@ static int time_loads(const dyn_model *m, double *us, double *check)
     for (int p = 0; p < NPASS; p++) {
         const double t0 = seconds();
         for (size_t i = 0; i < NFRAME; i++) {
-            double v[DYN_LOAD_NVAL], pw[DYN_LOAD_NPOWER];
+            double v[DYN_LOADS_NVAL], pw[DYN_LOADS_NPOWER];
             if (dyn_loads_arm(m, &results[i], v, pw)) return 1;
-            *check += v[DYN_LOAD_ELBOW * DYN_LOAD_NCOMP + 3] + pw[0];
+            *check += v[DYN_LOADS_ELBOW * DYN_LOADS_NCOMP + 3] + pw[0];
         }
         best = fmin(best, seconds() - t0);
     }
@@ -113,13 +113,13 @@ static int time_loads(const dyn_model *m, double *us, double *check)
 int main(void)
 {
     make_frames();
-    dyn_arm_param p = fx_arm(86.2, 0.145, 1);
+    dyn_model_arm_param p = fx_arm(86.2, 0.145, 1);
     dyn_model with_ball_muscles, rigid_ball, rigid;
-    if (dyn_arm_build(&p, &with_ball_muscles)) return 2;
+    if (dyn_model_arm_build(&p, &with_ball_muscles)) return 2;
     p.with_muscles = 0;
-    if (dyn_arm_build(&p, &rigid_ball)) return 2;
+    if (dyn_model_arm_build(&p, &rigid_ball)) return 2;
     p.ball_mass = 0;
-    if (dyn_arm_build(&p, &rigid)) return 2;
+    if (dyn_model_arm_build(&p, &rigid)) return 2;
 
     double ne, lr, lm, ld, check = 0;
     if (time_newton(&rigid_ball, &ne, &check) || /* warm-up: caches, clock frequency */

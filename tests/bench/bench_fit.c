@@ -8,7 +8,7 @@
  *   y ~ pitch_type + trunk_lean_deg + (trunk_lean_deg | pitcher_id)    (random slope)
  * Every time is CPU time (user + system), so that a machine shared with other work measures
  * the work done, not the wait; the load average is printed beside it.  Three pitchlab times
- * per model: the fitter alone (lmm_fit_formula on columns in memory), the stage in this
+ * per model: the fitter alone (stats_lmm_fit_formula on columns in memory), the stage in this
  * process (fit_run: reading the view, fit, Satterthwaite df, Type III, emmeans and pairwise,
  * storing), and the whole `pitchlab fit` command run as a child process on the same database
  * (its CPU time from wait4, start-up and schema check included).  When Rscript with lme4 is
@@ -168,26 +168,26 @@ static int read_csv(cohort *c, const char *csv)
 
 static double time_fitter(const cohort *c, const char *formula_text, int reps, double *crit)
 {
-    design_column cols[4] = {
-        {.name = "pitcher_id", .type = DESIGN_TEXT, .text = (const char *const *)c->pitcher},
-        {.name = "pitch_type", .type = DESIGN_TEXT, .text = c->type, .levels = pitch_types, .nlevels = 5},
-        {.name = "trunk_lean_deg", .type = DESIGN_NUMERIC, .num = c->lean},
-        {.name = "elbow_varus_moment_nm", .type = DESIGN_NUMERIC, .num = c->y}};
-    design_frame fr = {.n = c->n, .ncol = 4, .cols = cols};
+    stats_design_column cols[4] = {
+        {.name = "pitcher_id", .type = STATS_DESIGN_TEXT, .text = (const char *const *)c->pitcher},
+        {.name = "pitch_type", .type = STATS_DESIGN_TEXT, .text = c->type, .levels = pitch_types, .nlevels = 5},
+        {.name = "trunk_lean_deg", .type = STATS_DESIGN_NUMERIC, .num = c->lean},
+        {.name = "elbow_varus_moment_nm", .type = STATS_DESIGN_NUMERIC, .num = c->y}};
+    stats_design_frame fr = {.n = c->n, .ncol = 4, .cols = cols};
     double best = INFINITY;
     for (int r = 0; r < reps; r++) {
-        lmm_fit *fit = NULL;
-        lmm_error e;
+        stats_lmm_fit *fit = NULL;
+        stats_lmm_error e;
         double t0 = now();
-        int s = lmm_fit_formula(formula_text, &fr, NULL, &fit, &e);
+        int s = stats_lmm_fit_formula(formula_text, &fr, NULL, &fit, &e);
         double t = now() - t0;
         if (s) {
-            fprintf(stderr, "bench: fit: %s %s\n", lmm_strerror(s), e.msg);
-            lmm_free(fit);
+            fprintf(stderr, "bench: fit: %s %s\n", stats_lmm_strerror(s), e.msg);
+            stats_lmm_free(fit);
             return NAN;
         }
-        *crit = lmm_criterion(fit);
-        lmm_free(fit);
+        *crit = stats_lmm_criterion(fit);
+        stats_lmm_free(fit);
         best = fmin(best, t);
     }
     return best;

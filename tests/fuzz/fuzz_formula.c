@@ -21,13 +21,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     memcpy(text, data, size);
     text[size] = '\0';
     formula *f = NULL;
-    formula_error e;
+    stats_formula_error e;
     memset(&e, 0, sizeof e);
-    int rc = formula_parse(text, &f, &e);
-    if (rc != FORMULA_OK) {
-        if (f || (rc != FORMULA_E_NOMEM && !e.msg[0]))
+    int rc = stats_formula_parse(text, &f, &e);
+    if (rc != STATS_FORMULA_OK) {
+        if (f || (rc != STATS_FORMULA_E_NOMEM && !e.msg[0]))
             __builtin_trap();
-    } else if (!f || !f->response || f->nvars > FORMULA_MAX_VARS) {
+    } else if (!f || !f->response || f->nvars > STATS_FORMULA_MAX_VARS) {
         __builtin_trap();
     } else {
         for (size_t t = 0; t < f->fixed.nterms; t++)
@@ -39,7 +39,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 __builtin_trap();
     }
     formula_sink = (size_t)rc + e.pos;
-    formula_free(f);
+    stats_formula_free(f);
     free(text);
     return 0;
 }

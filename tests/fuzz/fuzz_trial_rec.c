@@ -1,5 +1,5 @@
 /* fuzz_trial_rec.c - libFuzzer harness over the step from a decoded C3D file to the rows
- * of a trial (src/ingest/trial_rec.c: trial_rec_from_mem), file-name fields included.
+ * of a trial (src/ingest/trial_rec.c: ingest_trial_rec_from_mem), file-name fields included.
  *
  * The input's first line is a file name (up to 200 bytes), matched against Driveline's
  * --name-pattern with the default plausibility ranges; the rest is the C3D file.  Every
@@ -37,19 +37,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     /* The defaults of schema/010_plausibility.sql. */
     const qty_ranges rg = {.min = {1.0, 30, 0.03, 0.03, 0.005, 5, 5}, .max = {2.5, 250, 0.15, 0.12, 2.5, 50, 100}};
     size_t off = (size_t)(nl - data) + 1;
-    trial_rec *r = trial_rec_from_mem(path, data + off, size - off, map, pattern, &rg);
+    ingest_trial_rec *r = ingest_trial_rec_from_mem(path, data + off, size - off, map, pattern, &rg);
     names_pattern_free(pattern);
     names_map_free(map);
     if (!r)
         return 0;
     size_t acc = 0;
     double sum = 0; /* the samples' values, read so that a short array shows */
-    if (r->status == TRIAL_REC_FAILED) {
+    if (r->status == INGEST_TRIAL_REC_FAILED) {
         if (!r->error[0])
             __builtin_trap();
     } else {
         for (size_t i = 0; i < r->n_markers; i++) {
-            const rec_marker *m = &r->markers[i];
+            const ingest_trial_rec_marker *m = &r->markers[i];
             acc += strlen(m->label) + strlen(m->bare_label) + m->n_valid;
             if (m->n_valid > r->frames)
                 __builtin_trap();
@@ -71,6 +71,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     trial_rec_sink = acc;
     trial_rec_sum = sum;
-    trial_rec_free(r);
+    ingest_trial_rec_free(r);
     return 0;
 }

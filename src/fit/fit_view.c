@@ -1,5 +1,5 @@
-/* view_rows.c - see view_rows.h. */
-#include "fit/view_rows.h"
+/* fit_fit_view.c - see fit_fit_view.h. */
+#include "fit/fit_view.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -10,9 +10,9 @@
 #include "stats/bigmem.h"
 #include "stats/formula.h"
 
-void view_rows_init(view_rows *vr) { memset(vr, 0, sizeof *vr); }
+void fit_view_rows_init(fit_view_rows *vr) { memset(vr, 0, sizeof *vr); }
 
-void view_rows_free(view_rows *vr)
+void fit_view_rows_free(fit_view_rows *vr)
 {
     for (size_t c = 0; c < vr->ncol; c++) {
         free(vr->col[c].name);
@@ -21,10 +21,10 @@ void view_rows_free(view_rows *vr)
         strpool_free(vr->col[c].pool);
     }
     free(vr->col);
-    view_rows_init(vr);
+    fit_view_rows_init(vr);
 }
 
-size_t view_rows_find(const view_rows *vr, const char *name)
+size_t fit_view_rows_find(const fit_view_rows *vr, const char *name)
 {
     size_t c = 0;
     while (c < vr->ncol && strcmp(vr->col[c].name, name) != 0)
@@ -32,15 +32,15 @@ size_t view_rows_find(const view_rows *vr, const char *name)
     return c;
 }
 
-int view_rows_add(view_rows *vr, const char *name)
+int fit_view_rows_add(fit_view_rows *vr, const char *name)
 {
     if (!name)
         return -1;
-    if (view_rows_find(vr, name) < vr->ncol)
+    if (fit_view_rows_find(vr, name) < vr->ncol)
         return 0;
     if (vr->ncol == vr->colcap) {
         size_t cap = vr->colcap ? 2 * vr->colcap : 8;
-        view_col *col = realloc(vr->col, cap * sizeof *col);
+        fit_view_col *col = realloc(vr->col, cap * sizeof *col);
         if (!col)
             return -1;
         vr->col = col;
@@ -51,7 +51,7 @@ int view_rows_add(view_rows *vr, const char *name)
     if (!copy)
         return -1;
     memcpy(copy, name, len);
-    vr->col[vr->ncol++] = (view_col){.name = copy};
+    vr->col[vr->ncol++] = (fit_view_col){.name = copy};
     return 0;
 }
 
@@ -70,19 +70,19 @@ static void add_quoted(sbuf *b, const char *name)
 
 /* Room for twice the rows in every array a column has (a text column holds no numbers
  * until its first numeric cell, a numeric one no text). */
-static int grow(view_rows *vr)
+static int grow(fit_view_rows *vr)
 {
     size_t cap = vr->cap ? 2 * vr->cap : 4096;
     for (size_t c = 0; c < vr->ncol; c++) {
-        view_col *vc = &vr->col[c];
+        fit_view_col *vc = &vr->col[c];
         if (vc->num) {
-            double *num = bigmem_realloc(vc->num, vr->cap * sizeof *num, cap * sizeof *num);
+            double *num = stats_bigmem_realloc(vc->num, vr->cap * sizeof *num, cap * sizeof *num);
             if (!num)
                 return -1;
             vc->num = num;
         }
         if (vc->text) {
-            const char **text = bigmem_realloc((void *)vc->text, vr->cap * sizeof *text, cap * sizeof *text);
+            const char **text = stats_bigmem_realloc((void *)vc->text, vr->cap * sizeof *text, cap * sizeof *text);
             if (!text)
                 return -1;
             vc->text = text;
@@ -92,43 +92,43 @@ static int grow(view_rows *vr)
     return 0;
 }
 
-/* The texts a column stored last (up to VIEW_ROWS_RECENT distinct ones, the newest at
+/* The texts a column stored last (up to FIT_VIEW_ROWS_RECENT distinct ones, the newest at
  * `at`): a cell with the same bytes as one of them is that pooled string, found without
  * hashing.  A pitch-type column (five values) never reaches the pool's hash after its first
  * rows; a pitcher column (rows of one pitcher together) matches its previous row. */
-#define VIEW_ROWS_RECENT 8
+#define FIT_VIEW_ROWS_RECENT 8
 
 typedef struct last_text {
-    const char *s[VIEW_ROWS_RECENT];
-    size_t len[VIEW_ROWS_RECENT];
+    const char *s[FIT_VIEW_ROWS_RECENT];
+    size_t len[FIT_VIEW_ROWS_RECENT];
     unsigned at, used;
 } last_text;
 
-static const char *recent_text(view_col *vc, last_text *last, const char *s, size_t len)
+static const char *recent_text(fit_view_col *vc, last_text *last, const char *s, size_t len)
 {
-    for (unsigned k = 0, j = last->at; k < last->used; k++, j = (j + VIEW_ROWS_RECENT - 1) % VIEW_ROWS_RECENT)
+    for (unsigned k = 0, j = last->at; k < last->used; k++, j = (j + FIT_VIEW_ROWS_RECENT - 1) % FIT_VIEW_ROWS_RECENT)
         if (last->len[j] == len && memcmp(last->s[j], s, len) == 0)
             return last->s[j];
     if (!vc->pool && !(vc->pool = strpool_alloc()))
         return NULL;
     const char *p = strpool_intern(vc->pool, s, len);
     if (p) {
-        last->at = (last->at + 1) % VIEW_ROWS_RECENT;
+        last->at = (last->at + 1) % FIT_VIEW_ROWS_RECENT;
         last->s[last->at] = p;
         last->len[last->at] = len;
-        if (last->used < VIEW_ROWS_RECENT)
+        if (last->used < FIT_VIEW_ROWS_RECENT)
             last->used++;
     }
     return p;
 }
 
 /* Stores the non-NULL cell v of column vc at row i (< cap). */
-static int put_cell(view_rows *vr, view_col *vc, last_text *last, sqlite3_value *v, int type, size_t i)
+static int put_cell(fit_view_rows *vr, fit_view_col *vc, last_text *last, sqlite3_value *v, int type, size_t i)
 {
     if (type == SQLITE_INTEGER || type == SQLITE_FLOAT) {
         if (!vc->num) {
             /* The first number of the column: its earlier cells were text. */
-            if (!(vc->num = bigmem_alloc(vr->cap * sizeof *vc->num)))
+            if (!(vc->num = stats_bigmem_alloc(vr->cap * sizeof *vc->num)))
                 return -1;
             for (size_t k = 0; k < i; k++)
                 vc->num[k] = NAN;
@@ -138,7 +138,7 @@ static int put_cell(view_rows *vr, view_col *vc, last_text *last, sqlite3_value 
             vc->text[i] = NULL;
         return 0;
     }
-    if (!vc->text && !(vc->text = bigmem_calloc(vr->cap, sizeof *vc->text)))
+    if (!vc->text && !(vc->text = stats_bigmem_calloc(vr->cap, sizeof *vc->text)))
         return -1; /* the first text cell: earlier numeric cells get their labels at the end */
     if (vc->num)
         vc->num[i] = NAN;
@@ -154,7 +154,7 @@ static int put_cell(view_rows *vr, view_col *vc, last_text *last, sqlite3_value 
 
 /* One read in progress. */
 typedef struct reading {
-    view_rows *vr;
+    fit_view_rows *vr;
     last_text *last;
     int *type;
     int failed;         /* out of memory inside take_row */
@@ -164,7 +164,7 @@ typedef struct reading {
  * of memory. */
 static int take_row(reading *rd, sqlite3_value **val)
 {
-    view_rows *vr = rd->vr;
+    fit_view_rows *vr = rd->vr;
     size_t nc = vr->ncol;
     int has_null = 0;
     for (size_t c = 0; c < nc; c++)
@@ -196,9 +196,9 @@ static void row_fn(sqlite3_context *ctx, int argc, sqlite3_value **argv)
     sqlite3_result_null(ctx);
 }
 
-#define VIEW_ROWS_FN "pitchlab_view_rows_take"
+#define FIT_VIEW_ROWS_FN "pitchlab_view_rows_take"
 
-int view_rows_read(sqlite3 *db, const char *view, view_rows *vr, pl_err *err)
+int fit_view_rows_read(sqlite3 *db, const char *view, fit_view_rows *vr, pl_err *err)
 {
     if (!vr->ncol)
         return pl_fail(err, PL_EUSAGE, "%s: no columns to read", view);
@@ -209,7 +209,7 @@ int view_rows_read(sqlite3 *db, const char *view, view_rows *vr, pl_err *err)
     int by_fn = nc <= (size_t)sqlite3_limit(db, SQLITE_LIMIT_FUNCTION_ARG, -1);
     sbuf q;
     sbuf_init(&q);
-    sbuf_adds(&q, by_fn ? "SELECT " VIEW_ROWS_FN "(" : "SELECT ");
+    sbuf_adds(&q, by_fn ? "SELECT " FIT_VIEW_ROWS_FN "(" : "SELECT ");
     for (size_t c = 0; c < nc; c++) {
         if (c)
             sbuf_adds(&q, ", ");
@@ -222,7 +222,7 @@ int view_rows_read(sqlite3 *db, const char *view, view_rows *vr, pl_err *err)
     if (sbuf_failed(&q) || !rd.last || !rd.type || (!by_fn && !val))
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
     if (!rc && by_fn &&
-        sqlite3_create_function_v2(db, VIEW_ROWS_FN, (int)nc, SQLITE_UTF8 | SQLITE_DIRECTONLY, &rd, row_fn, NULL, NULL,
+        sqlite3_create_function_v2(db, FIT_VIEW_ROWS_FN, (int)nc, SQLITE_UTF8 | SQLITE_DIRECTONLY, &rd, row_fn, NULL, NULL,
                                    NULL) != SQLITE_OK)
         rc = db_fail(db, "registering the view reader", err);
     sqlite3_stmt *st = NULL;
@@ -246,7 +246,7 @@ int view_rows_read(sqlite3 *db, const char *view, view_rows *vr, pl_err *err)
         rc = db_fail(db, view, err);
     sqlite3_finalize(st);
     if (by_fn)
-        sqlite3_create_function_v2(db, VIEW_ROWS_FN, (int)nc, SQLITE_UTF8, NULL, NULL, NULL, NULL, NULL);
+        sqlite3_create_function_v2(db, FIT_VIEW_ROWS_FN, (int)nc, SQLITE_UTF8, NULL, NULL, NULL, NULL, NULL);
     free(val);
     free(rd.type);
     free(rd.last);
@@ -255,11 +255,11 @@ int view_rows_read(sqlite3 *db, const char *view, view_rows *vr, pl_err *err)
     /* A column with any text is categorical as a whole; its numbers (if it has any) become
      * labels as R writes them. */
     for (size_t c = 0; c < nc; c++) {
-        view_col *vc = &vr->col[c];
+        fit_view_col *vc = &vr->col[c];
         for (size_t i = 0; vc->is_text && vc->num && i < vr->n; i++)
             if (!vc->text[i]) {
                 char buf[40];
-                formula_format_number(vc->num[i], buf, sizeof buf);
+                stats_formula_format_number(vc->num[i], buf, sizeof buf);
                 if (!(vc->text[i] = strpool_intern(vc->pool, buf, strlen(buf))))
                     return pl_fail(err, PL_ENOMEM, "out of memory");
             }

@@ -1,11 +1,11 @@
-/* curve_fit.c - the curve-statistics stage: view -> columns -> stats/curve -> the curve
- * tables (curve_fit.h is the contract; schema/014_curve.sql the tables).
+/* fit_curve.c - the curve-statistics stage: view -> columns -> stats/curve -> the curve
+ * tables (fit_curve.h is the contract; schema/014_curve.sql the tables).
  *
  * Names are checked against the schema, then the rows are read into plain columns by the
- * stages' one view reader (fit/view_rows.h: categorical text pooled, one copy per distinct
+ * stages' one view reader (fit/fit_fit_view.h: categorical text pooled, one copy per distinct
  * value), the points and trials numbered, and every result written with the statements of
  * sql/queries/curve_store.sql in one transaction. */
-#include "fit/curve_fit.h"
+#include "fit/fit_curve.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -16,11 +16,11 @@
 #include "base/db.h"
 #include "stats/formula.h"
 #include "base/version.h"
-#include "fit/view_rows.h"
+#include "fit/fit_view.h"
 
-#define CURVE_FIT_NSTMT 3
+#define FIT_CURVE_NSTMT 3
 
-void curve_fit_options_default(curve_fit_options *o)
+void fit_curve_options_default(fit_curve_options *o)
 {
     memset(o, 0, sizeof *o);
     o->alpha = 0.05;
@@ -40,7 +40,7 @@ static char *xstrdup(const char *s)
     return d;
 }
 
-void curve_fit_result_free(curve_fit_result *r)
+void fit_curve_result_free(fit_curve_result *r)
 {
     if (!r)
         return;
@@ -53,30 +53,30 @@ void curve_fit_result_free(curve_fit_result *r)
     free(r->contrast);
     free(r->label);
     free(r->block);
-    curve_result_free(r->res);
+    stats_curve_result_free(r->res);
     free(r);
 }
 
 /* ---- reading ------------------------------------------------------------------------------ */
 
-static int add_expr(view_rows *d, const formula_expr *e)
+static int add_expr(fit_view_rows *d, const stats_formula_expr *e)
 {
     if (!e)
         return 0;
-    if (e->kind == FORMULA_EX_COLUMN && view_rows_add(d, e->column))
+    if (e->kind == STATS_FORMULA_EX_COLUMN && fit_view_rows_add(d, e->column))
         return -1;
     return add_expr(d, e->a) || add_expr(d, e->b) ? -1 : 0;
 }
 
 /* The columns read: [0] trial_id, [1] pct, then the formula's columns. */
-static int columns_of(const formula *f, view_rows *d)
+static int columns_of(const formula *f, fit_view_rows *d)
 {
-    int bad = view_rows_add(d, "trial_id") || view_rows_add(d, "pct") || view_rows_add(d, f->response);
+    int bad = fit_view_rows_add(d, "trial_id") || fit_view_rows_add(d, "pct") || fit_view_rows_add(d, f->response);
     for (size_t v = 0; !bad && v < f->nvars; v++)
-        bad = f->vars[v].kind == FORMULA_VAR_EXPR ? add_expr(d, f->vars[v].expr) : view_rows_add(d, f->vars[v].column);
+        bad = f->vars[v].kind == STATS_FORMULA_VAR_EXPR ? add_expr(d, f->vars[v].expr) : fit_view_rows_add(d, f->vars[v].column);
     for (size_t r = 0; !bad && r < f->nranef; r++)
         for (size_t g = 0; !bad && g < f->ranef[r].ngroup; g++)
-            bad = view_rows_add(d, f->ranef[r].group[g]);
+            bad = fit_view_rows_add(d, f->ranef[r].group[g]);
     return bad;
 }
 
@@ -118,7 +118,7 @@ static size_t index_of(const double *s, size_t m, double x)
 
 /* ---- storing ------------------------------------------------------------------------------ */
 
-static void options_json(const curve_fit_options *o, const lmm_options *lo, sbuf *b)
+static void options_json(const fit_curve_options *o, const stats_lmm_options *lo, sbuf *b)
 {
     sbuf_addf(b, "{\"reml\":%s,\"alpha\":", o->reml ? "true" : "false");
     sbuf_add_json_number(b, o->alpha);
@@ -131,23 +131,23 @@ static void options_json(const curve_fit_options *o, const lmm_options *lo, sbuf
     sbuf_addf(b, ",\"max_iter\":%zu,\"max_eval\":%zu}}", lo->max_iter, lo->max_eval);
 }
 
-static int store(sqlite3 *db, curve_fit_result *r, const char *options, pl_err *err)
+static int store(sqlite3 *db, fit_curve_result *r, const char *options, pl_err *err)
 {
     const char *text = db_query_text("sql/queries/curve_store.sql");
     if (!text)
         return pl_fail(err, PL_ENOTFOUND, "no compiled-in sql/queries/curve_store.sql");
-    sqlite3_stmt *st[CURVE_FIT_NSTMT] = {0};
+    sqlite3_stmt *st[FIT_CURVE_NSTMT] = {0};
     int rc = PL_OK;
-    for (size_t k = 0; !rc && k < CURVE_FIT_NSTMT; k++)
+    for (size_t k = 0; !rc && k < FIT_CURVE_NSTMT; k++)
         while (!rc && !st[k]) {
             if (!*text)
-                rc = pl_fail(err, PL_EDB, "sql/queries/curve_store.sql has fewer than %d statements", CURVE_FIT_NSTMT);
+                rc = pl_fail(err, PL_EDB, "sql/queries/curve_store.sql has fewer than %d statements", FIT_CURVE_NSTMT);
             else if (sqlite3_prepare_v2(db, text, -1, &st[k], &text) != SQLITE_OK)
                 rc = db_fail(db, "sql/queries/curve_store.sql", err);
         }
     if (!rc)
         rc = db_begin(db, err);
-    const curve_result *c = r->res;
+    const stats_curve_result *c = r->res;
     if (!rc) {
         sqlite3_stmt *s = st[0];
         db_bind_text(s, 1, r->label);
@@ -183,7 +183,7 @@ static int store(sqlite3 *db, curve_fit_result *r, const char *options, pl_err *
             r->id = (long long)sqlite3_last_insert_rowid(db);
     }
     for (size_t q = 0; !rc && q < c->npoints; q++) {
-        const curve_point *p = &c->points[q];
+        const stats_curve_point *p = &c->points[q];
         sqlite3_stmt *s = st[1];
         sqlite3_bind_int64(s, 1, r->id);
         sqlite3_bind_int64(s, 2, (sqlite3_int64)q);
@@ -206,7 +206,7 @@ static int store(sqlite3 *db, curve_fit_result *r, const char *options, pl_err *
     }
     for (int m = 0; m < 2; m++)
         for (size_t k = 0; !rc && k < (m ? c->nclusters_perm : c->nclusters); k++) {
-            const curve_cluster *cl = m ? &c->clusters_perm[k] : &c->clusters[k];
+            const stats_curve_cluster *cl = m ? &c->clusters_perm[k] : &c->clusters[k];
             sqlite3_stmt *s = st[2];
             sqlite3_bind_int64(s, 1, r->id);
             db_bind_text(s, 2, m ? "permutation" : "rft");
@@ -220,7 +220,7 @@ static int store(sqlite3 *db, curve_fit_result *r, const char *options, pl_err *
             db_bind_real(s, 10, cl->p);
             rc = db_step_reset(db, s, "storing the curve clusters", err);
         }
-    for (size_t k = 0; k < CURVE_FIT_NSTMT; k++)
+    for (size_t k = 0; k < FIT_CURVE_NSTMT; k++)
         sqlite3_finalize(st[k]);
     if (!rc)
         rc = db_commit(db, err);
@@ -268,37 +268,37 @@ static int parse_contrast(const char *text, char **a, char **b)
 }
 
 /* Does column cd (n rows) hold the label lv? */
-static int has_level(const view_col *cd, size_t n, const char *lv)
+static int has_level(const fit_view_col *cd, size_t n, const char *lv)
 {
     char buf[40];
     for (size_t i = 0; i < n; i++) {
-        const char *v = cd->is_text ? cd->text[i] : (formula_format_number(cd->num[i], buf, sizeof buf), buf);
+        const char *v = cd->is_text ? cd->text[i] : (stats_formula_format_number(cd->num[i], buf, sizeof buf), buf);
         if (strcmp(v, lv) == 0)
             return 1;
     }
     return 0;
 }
 
-int curve_fit_run(sqlite3 *db, const char *view, const char *outcome, const char *rhs, const char *contrast,
-                  const curve_fit_options *opt, curve_fit_result **out, pl_err *err)
+int fit_curve_run(sqlite3 *db, const char *view, const char *outcome, const char *rhs, const char *contrast,
+                  const fit_curve_options *opt, fit_curve_result **out, pl_err *err)
 {
     if (!out)
         return pl_fail(err, PL_EUSAGE, "curve: no result pointer");
     *out = NULL;
     if (!db || !view || !outcome || !rhs || !contrast)
         return pl_fail(err, PL_EUSAGE, "curve needs a database, a view, an outcome, a formula and a contrast");
-    curve_fit_options o;
+    fit_curve_options o;
     if (opt)
         o = *opt;
     else
-        curve_fit_options_default(&o);
+        fit_curve_options_default(&o);
     if (!(o.alpha > 0 && o.alpha < 1))
         return pl_fail(err, PL_EUSAGE, "--alpha %g is not between 0 and 1", o.alpha);
     while (*rhs == ' ')
         rhs++;
     if (*rhs != '~')
         return pl_fail(err, PL_EUSAGE, "--formula takes the right-hand side '~ X + (1 | G)', not \"%s\"", rhs);
-    curve_fit_result *r = calloc(1, sizeof *r);
+    fit_curve_result *r = calloc(1, sizeof *r);
     if (!r)
         return pl_fail(err, PL_ENOMEM, "out of memory");
     sbuf ft, ob;
@@ -323,17 +323,17 @@ int curve_fit_run(sqlite3 *db, const char *view, const char *outcome, const char
         rc = pc == -1 ? pl_fail(err, PL_EUSAGE, "--contrast takes 'LEVEL - LEVEL' (e.g. 'CB - FF'), not \"%s\"", contrast)
                       : pl_fail(err, PL_ENOMEM, "out of memory");
     formula *f = NULL;
-    formula_error fe = {0};
+    stats_formula_error fe = {0};
     if (!rc) {
-        int s = formula_parse(r->formula, &f, &fe);
-        if (s == FORMULA_E_SYNTAX)
+        int s = stats_formula_parse(r->formula, &f, &fe);
+        if (s == STATS_FORMULA_E_SYNTAX)
             rc = pl_fail(err, PL_EUSAGE, "formula \"%s\": at position %zu: %s", r->formula, fe.pos, fe.msg);
         else if (s)
-            rc = pl_fail(err, s == FORMULA_E_NOMEM ? PL_ENOMEM : s == FORMULA_E_UNSUPPORTED ? PL_EUNSUPPORTED : PL_EUSAGE,
-                         "formula \"%s\": %s%s%s", r->formula, formula_strerror(s), fe.msg[0] ? ": " : "", fe.msg);
+            rc = pl_fail(err, s == STATS_FORMULA_E_NOMEM ? PL_ENOMEM : s == STATS_FORMULA_E_UNSUPPORTED ? PL_EUNSUPPORTED : PL_EUSAGE,
+                         "formula \"%s\": %s%s%s", r->formula, stats_formula_strerror(s), fe.msg[0] ? ": " : "", fe.msg);
     }
-    view_rows d;
-    view_rows_init(&d);
+    fit_view_rows d;
+    fit_view_rows_init(&d);
     if (!rc && !db_relation_exists(db, view))
         rc = pl_fail(err, PL_ENOTFOUND, "no view or table named %s (list them with: pitchlab sql)", view);
     if (!rc && columns_of(f, &d))
@@ -343,7 +343,7 @@ int curve_fit_run(sqlite3 *db, const char *view, const char *outcome, const char
             rc = pl_fail(err, PL_ENOTFOUND, "%s has no column %s (%s)", view, d.col[c].name,
                          c < 2 ? "a curve view needs trial_id and pct" : "named by the formula");
     if (!rc)
-        rc = view_rows_read(db, view, &d, err);
+        rc = fit_view_rows_read(db, view, &d, err);
     if (!rc && (d.col[0].is_text || d.col[1].is_text))
         rc = pl_fail(err, PL_EDATA, "%s: trial_id and pct must be numbers", view);
     if (!rc && d.n == 0)
@@ -352,11 +352,11 @@ int curve_fit_run(sqlite3 *db, const char *view, const char *outcome, const char
     /* The contrast's factor: given, or the first categorical main effect with both levels. */
     size_t fcol = SIZE_MAX;
     for (size_t v = 0; !rc && v < f->nvars && fcol == SIZE_MAX; v++) {
-        const formula_var *fv = &f->vars[v];
-        if (fv->kind == FORMULA_VAR_EXPR || (o.factor && strcmp(fv->column, o.factor) != 0))
+        const stats_formula_var *fv = &f->vars[v];
+        if (fv->kind == STATS_FORMULA_VAR_EXPR || (o.factor && strcmp(fv->column, o.factor) != 0))
             continue;
         for (size_t c = 2; c < d.ncol; c++)
-            if (strcmp(d.col[c].name, fv->column) == 0 && (d.col[c].is_text || fv->kind == FORMULA_VAR_FACTOR) &&
+            if (strcmp(d.col[c].name, fv->column) == 0 && (d.col[c].is_text || fv->kind == STATS_FORMULA_VAR_FACTOR) &&
                 has_level(&d.col[c], d.n, r->level_a) && has_level(&d.col[c], d.n, r->level_b))
                 fcol = c;
     }
@@ -374,7 +374,7 @@ int curve_fit_run(sqlite3 *db, const char *view, const char *outcome, const char
     double *pcts = NULL, *ids = NULL;
     size_t npts = 0, ncur = 0;
     size_t *point = NULL, *curve = NULL;
-    design_column *dcols = NULL;
+    stats_design_column *dcols = NULL;
     if (!rc && (distinct(d.col[1].num, d.n, &pcts, &npts) || distinct(d.col[0].num, d.n, &ids, &ncur) ||
                 !(point = malloc(d.n * sizeof *point)) || !(curve = malloc(d.n * sizeof *curve)) ||
                 !(dcols = calloc(d.ncol - 2, sizeof *dcols))))
@@ -388,26 +388,26 @@ int curve_fit_run(sqlite3 *db, const char *view, const char *outcome, const char
             curve[i] = index_of(ids, ncur, d.col[0].num[i]);
         }
         for (size_t c = 2; c < d.ncol; c++)
-            dcols[c - 2] = (design_column){.name = d.col[c].name, .type = d.col[c].is_text ? DESIGN_TEXT : DESIGN_NUMERIC,
+            dcols[c - 2] = (stats_design_column){.name = d.col[c].name, .type = d.col[c].is_text ? STATS_DESIGN_TEXT : STATS_DESIGN_NUMERIC,
                                            .num = d.col[c].num, .text = d.col[c].text};
         r->n_rows = d.n;
         r->n_dropped = d.dropped;
         r->n_curves = ncur;
-        lmm_options lo;
-        lmm_options_default(&lo);
+        stats_lmm_options lo;
+        stats_lmm_options_default(&lo);
         lo.reml = r->reml;
         options_json(&o, &lo, &ob);
-        design_frame fr = {.n = d.n, .ncol = d.ncol - 2, .cols = dcols};
+        stats_design_frame fr = {.n = d.n, .ncol = d.ncol - 2, .cols = dcols};
         long cores = o.jobs > 0 ? o.jobs : sysconf(_SC_NPROCESSORS_ONLN);
-        curve_input in = {.formula = r->formula, .frame = &fr, .npoints = npts, .point = point, .point_pct = pcts,
+        stats_curve_input in = {.formula = r->formula, .frame = &fr, .npoints = npts, .point = point, .point_pct = pcts,
                           .ncurves = ncur, .curve = curve, .factor = r->factor, .level_a = r->level_a,
                           .level_b = r->level_b, .alpha = o.alpha, .two_tailed = r->two_tailed, .nperm = o.nperm,
                           .seed = o.seed, .block = r->block, .jobs = cores > 0 ? (size_t)cores : 1, .lmm = &lo};
-        curve_error ce = {{0}};
-        int s = curve_run(&in, &r->res, &ce);
+        stats_curve_error ce = {{0}};
+        int s = stats_curve_run(&in, &r->res, &ce);
         if (s)
-            rc = pl_fail(err, s == CURVE_E_NOMEM ? PL_ENOMEM : s == CURVE_E_FACTOR || s == CURVE_E_FORMULA ? PL_EUSAGE : PL_EDATA,
-                         "%s: %s", view, ce.msg[0] ? ce.msg : curve_strerror(s));
+            rc = pl_fail(err, s == STATS_CURVE_E_NOMEM ? PL_ENOMEM : s == STATS_CURVE_E_FACTOR || s == STATS_CURVE_E_FORMULA ? PL_EUSAGE : PL_EDATA,
+                         "%s: %s", view, ce.msg[0] ? ce.msg : stats_curve_strerror(s));
     }
     if (!rc && sbuf_failed(&ob))
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
@@ -418,12 +418,12 @@ int curve_fit_run(sqlite3 *db, const char *view, const char *outcome, const char
     free(point);
     free(curve);
     free(dcols);
-    view_rows_free(&d);
-    formula_free(f);
+    fit_view_rows_free(&d);
+    stats_formula_free(f);
     sbuf_free(&ft);
     sbuf_free(&ob);
     if (rc) {
-        curve_fit_result_free(r);
+        fit_curve_result_free(r);
         return rc;
     }
     *out = r;
@@ -452,9 +452,9 @@ static void jstr(sbuf *b, const char *k, const char *v)
     sbuf_adds(b, ",");
 }
 
-void curve_fit_result_json(const curve_fit_result *r, sbuf *b)
+void fit_curve_result_json(const fit_curve_result *r, sbuf *b)
 {
-    const curve_result *c = r->res;
+    const stats_curve_result *c = r->res;
     sbuf_addf(b, "{\"curve_id\":%lld,", r->id);
     jstr(b, "label", r->label);
     jstr(b, "view", r->view);
@@ -463,7 +463,7 @@ void curve_fit_result_json(const curve_fit_result *r, sbuf *b)
     jstr(b, "contrast", r->contrast);
     sbuf_addf(b, "\"n_rows\":%zu,\"n_dropped\":%zu,\"n_curves\":%zu,\"points\":[", r->n_rows, r->n_dropped, r->n_curves);
     for (size_t q = 0; q < c->npoints; q++) {
-        const curve_point *p = &c->points[q];
+        const stats_curve_point *p = &c->points[q];
         sbuf_adds(b, q ? ",{" : "{");
         jnum(b, "pct", p->pct, 1);
         jnum(b, "estimate", p->estimate, 1);
@@ -490,7 +490,7 @@ void curve_fit_result_json(const curve_fit_result *r, sbuf *b)
     for (int m = 0; m < 2; m++) {
         sbuf_adds(b, m ? ",\"clusters_perm\":[" : "\"clusters\":[");
         for (size_t k = 0; k < (m ? c->nclusters_perm : c->nclusters); k++) {
-            const curve_cluster *cl = m ? &c->clusters_perm[k] : &c->clusters[k];
+            const stats_curve_cluster *cl = m ? &c->clusters_perm[k] : &c->clusters[k];
             sbuf_adds(b, k ? ",{" : "{");
             jnum(b, "start_pct", cl->start_pct, 1);
             jnum(b, "end_pct", cl->end_pct, 1);
