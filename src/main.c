@@ -312,11 +312,15 @@ int main(int argc, char **argv)
      * ignored, the write fails with EFBIG and is reported per file, as a full disk is. */
     signal(SIGXFSZ, SIG_IGN);
 #ifdef __GLIBC__
-    /* Trials' sample arrays (100 KB and up) are mapped and unmapped one by one, so memory
-     * freed after a trial is stored goes back to the system: glibc's adaptive threshold
-     * would otherwise move them into the heap, where an import of many large files kept
-     * growing (README, "Memory"). */
-    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+    /* Large trials' sample arrays (4 MiB and up) are mapped and unmapped one by one, so
+     * memory freed after a trial is stored goes back to the system: glibc's adaptive
+     * threshold would otherwise move them into the heap, where an import of many large files
+     * kept growing (README, "Memory").  Smaller arrays (a typical 250 Hz pitch: 0.1-2 MB)
+     * stay in the heap, and the heap keeps up to 64 MiB free at its top: mapping, zeroing
+     * and unmapping them for every trial, and trimming the heap after each, cost a quarter
+     * of the dynamics' CPU time in page faults and TLB flushes (README, "Speed"). */
+    mallopt(M_MMAP_THRESHOLD, 4 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 64 * 1024 * 1024);
 #endif
     pl_err err;
     pl_clear(&err);

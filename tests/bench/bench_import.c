@@ -258,7 +258,8 @@ static double import_peak_rss(const char *dbpath, char **paths, int npaths, unsi
     if (pid == 0) {
         close(fds[0]);
 #ifdef __GLIBC__
-        mallopt(M_MMAP_THRESHOLD, 128 * 1024); /* as pitchlab's main() does */
+        mallopt(M_MMAP_THRESHOLD, 4 * 1024 * 1024); /* as pitchlab's main() does */
+        mallopt(M_TRIM_THRESHOLD, 64 * 1024 * 1024);
 #endif
         unlink(dbpath);
         sqlite3 *db;
