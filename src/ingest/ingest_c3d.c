@@ -191,6 +191,11 @@ static int decode_job(void *arg, size_t i, size_t worker)
     ingest_trial_rec *r = b->opt->trc ? ingest_trial_rec_decode_trc(b->files->v[i], b->known[i].hash, b->map, b->pattern,
                                                       &b->ranges)
                                : ingest_trial_rec_decode(b->files->v[i], b->known[i].hash, b->map, b->pattern, &b->ranges);
+    /* The BLOBs are encoded here, in parallel, for a record the writer will store: not for
+     * one it refuses (damaged without --accept-damaged, changed without --replace). */
+    if (r && r->status == INGEST_TRIAL_REC_NEW && (!r->damage || b->opt->accept_damaged) &&
+        (!b->known[i].id || b->opt->replace))
+        (void)ingest_trial_rec_encode(r); /* out of memory: the writer encodes what is left */
     b->parse_seconds[worker] += progress_now() - t0;
     b->slots[i % b->window] = r;
     return 0;

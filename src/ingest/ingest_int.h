@@ -25,6 +25,8 @@ typedef struct ingest_trial_rec_marker {
     size_t n_valid;
     float *samples;           /* frames x 4: x, y, z, residual (stored as blob.h says) */
     uint8_t *cameras;         /* frames */
+    unsigned char *blob, *cameras_blob; /* both encoded (ingest_trial_rec_encode), or NULL */
+    size_t blob_len, cameras_blob_len;
 } ingest_trial_rec_marker;
 
 typedef struct ingest_trial_rec_analog {
@@ -32,6 +34,8 @@ typedef struct ingest_trial_rec_analog {
     double rate, scale, offset, gen_scale;
     size_t n_samples;
     float *samples;
+    unsigned char *blob;      /* samples encoded (ingest_trial_rec_encode), or NULL */
+    size_t blob_len;
 } ingest_trial_rec_analog;
 
 typedef struct ingest_trial_rec_event {
@@ -56,6 +60,8 @@ typedef struct ingest_trial_rec_pose {
     char *label;
     size_t ratio, n_valid;
     float *samples;           /* frames x 13: x, y, z axes, origin (m), reliability */
+    unsigned char *blob;      /* samples encoded (ingest_trial_rec_encode), or NULL */
+    size_t blob_len;
 } ingest_trial_rec_pose;
 
 /* Fields a --name-pattern took from the file name (NULL/NaN/0 when absent). */
@@ -122,6 +128,12 @@ int ingest_trial_rec_check_pattern(const names_pattern *p, char *msg, size_t n);
  * A file the TRC reader refuses is FAILED with "line L, column C: what". */
 ingest_trial_rec *ingest_trial_rec_decode_trc(const char *path, const char *known_hash, const names_map *map,
                                 const names_pattern *pattern, const qty_ranges *ranges);
+
+/* Encodes a NEW record's series into the BLOBs the writer stores (blob.h: markers, camera
+ * masks, analog channels, segment poses) and frees each decoded array as its BLOB is made,
+ * so the encoding runs in the worker threads and not in the one writer.  0, or -1 when
+ * memory ran out: the series not yet encoded keep their arrays, and the writer encodes them. */
+int ingest_trial_rec_encode(ingest_trial_rec *r);
 
 /* Frees a record; accepts NULL. */
 void ingest_trial_rec_free(ingest_trial_rec *r);

@@ -92,6 +92,10 @@ static int store_trial_row(ingest_writer *w, const ingest_trial_rec *r, long lon
     return rc;
 }
 
+/* A series the worker encoded already (ingest_trial_rec_encode) is bound as it is. */
+#define bind_encoded(st, i, blob, len, otherwise)                                                        \
+    ((blob) ? sqlite3_bind_blob64((st), (i), (blob), (sqlite3_uint64)(len), SQLITE_STATIC) : (otherwise))
+
 static int store_rows(ingest_writer *w, const ingest_trial_rec *r, long long id, pl_err *err)
 {
     int rc = PL_OK;
@@ -107,7 +111,8 @@ static int store_rows(ingest_writer *w, const ingest_trial_rec *r, long long id,
         db_bind_text(st, 7, m->description);
         sqlite3_bind_text(st, 8, m->kind, -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 9, (sqlite3_int64)m->n_valid);
-        if (db_bind_series_f32(st, 10, m->samples, r->frames * 4, 4) || db_bind_bytes(st, 11, m->cameras, r->frames)) {
+        if (bind_encoded(st, 10, m->blob, m->blob_len, db_bind_series_f32(st, 10, m->samples, r->frames * 4, 4)) ||
+            bind_encoded(st, 11, m->cameras_blob, m->cameras_blob_len, db_bind_bytes(st, 11, m->cameras, r->frames))) {
             sqlite3_reset(st);
             sqlite3_clear_bindings(st);
             rc = pl_fail(err, PL_ENOMEM, "out of memory encoding marker %s", m->label);
@@ -128,7 +133,7 @@ static int store_rows(ingest_writer *w, const ingest_trial_rec *r, long long id,
         sqlite3_bind_double(st, 8, a->offset);
         sqlite3_bind_double(st, 9, a->gen_scale);
         sqlite3_bind_int64(st, 10, (sqlite3_int64)a->n_samples);
-        if (db_bind_series_f32(st, 11, a->samples, a->n_samples, 1)) {
+        if (bind_encoded(st, 11, a->blob, a->blob_len, db_bind_series_f32(st, 11, a->samples, a->n_samples, 1))) {
             sqlite3_reset(st);
             sqlite3_clear_bindings(st);
             rc = pl_fail(err, PL_ENOMEM, "out of memory encoding analog channel %s", a->label);
@@ -144,7 +149,7 @@ static int store_rows(ingest_writer *w, const ingest_trial_rec *r, long long id,
         sqlite3_bind_text(st, 3, q->label, -1, SQLITE_STATIC);
         sqlite3_bind_int64(st, 4, (sqlite3_int64)q->ratio);
         sqlite3_bind_int64(st, 5, (sqlite3_int64)q->n_valid);
-        if (db_bind_series_f32(st, 6, q->samples, r->frames * 13, 13)) {
+        if (bind_encoded(st, 6, q->blob, q->blob_len, db_bind_series_f32(st, 6, q->samples, r->frames * 13, 13))) {
             sqlite3_reset(st);
             sqlite3_clear_bindings(st);
             rc = pl_fail(err, PL_ENOMEM, "out of memory encoding segment pose %s", q->label);

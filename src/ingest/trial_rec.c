@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "c3d.h"
+#include "base/blob.h"
 #include "base/hash.h"
 #include "ingest/ingest_int.h"
 #include "base/sbuf.h"
@@ -748,6 +749,46 @@ ingest_trial_rec *ingest_trial_rec_from_mem(const char *path, const unsigned cha
     return r;
 }
 
+int ingest_trial_rec_encode(ingest_trial_rec *r)
+{
+    if (!r || r->status != INGEST_TRIAL_REC_NEW)
+        return 0;
+    for (size_t i = 0; i < r->n_markers; i++) {
+        ingest_trial_rec_marker *m = &r->markers[i];
+        if (!m->blob && m->samples) {
+            if (blob_encode_f32(m->samples, r->frames * 4, 4, &m->blob, &m->blob_len) != BLOB_OK)
+                return -1;
+            free(m->samples);
+            m->samples = NULL;
+        }
+        if (!m->cameras_blob && m->cameras) {
+            if (blob_encode_u8(m->cameras, r->frames, &m->cameras_blob, &m->cameras_blob_len) != BLOB_OK)
+                return -1;
+            free(m->cameras);
+            m->cameras = NULL;
+        }
+    }
+    for (size_t i = 0; i < r->n_analog; i++) {
+        ingest_trial_rec_analog *a = &r->analog[i];
+        if (!a->blob && a->samples) {
+            if (blob_encode_f32(a->samples, a->n_samples, 1, &a->blob, &a->blob_len) != BLOB_OK)
+                return -1;
+            free(a->samples);
+            a->samples = NULL;
+        }
+    }
+    for (size_t i = 0; i < r->n_poses; i++) {
+        ingest_trial_rec_pose *q = &r->poses[i];
+        if (!q->blob && q->samples) {
+            if (blob_encode_f32(q->samples, r->frames * 13, 13, &q->blob, &q->blob_len) != BLOB_OK)
+                return -1;
+            free(q->samples);
+            q->samples = NULL;
+        }
+    }
+    return 0;
+}
+
 void ingest_trial_rec_free(ingest_trial_rec *r)
 {
     if (!r)
@@ -760,12 +801,15 @@ void ingest_trial_rec_free(ingest_trial_rec *r)
         free(m->description);
         free(m->samples);
         free(m->cameras);
+        free(m->blob);
+        free(m->cameras_blob);
     }
     for (size_t i = 0; i < r->n_analog; i++) {
         free(r->analog[i].label);
         free(r->analog[i].description);
         free(r->analog[i].units);
         free(r->analog[i].samples);
+        free(r->analog[i].blob);
     }
     for (size_t i = 0; i < r->n_events; i++) {
         free(r->events[i].label);
@@ -787,6 +831,7 @@ void ingest_trial_rec_free(ingest_trial_rec *r)
     for (size_t i = 0; i < r->n_poses; i++) {
         free(r->poses[i].label);
         free(r->poses[i].samples);
+        free(r->poses[i].blob);
     }
     free(r->poses);
     free(r->markers);
