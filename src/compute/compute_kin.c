@@ -168,6 +168,9 @@ typedef struct ghjc_session {
     char inputs_hash[33];      /* hash of the candidate trials' content hashes */
 } ghjc_session;
 
+/* The result's series the worker encodes (blob.h) for the writer. */
+enum { KE_Q, KE_QD, KE_QDD, KE_OMEGA, KE_VALID, KE_GHJC, KE_CYCLE, KE_N };
+
 /* A trial as read (the kin_trial_input's arrays, owned) and as computed (r). */
 typedef struct kin_trial_job {
     long long id;
@@ -197,6 +200,8 @@ typedef struct kin_trial_job {
     int failed;                /* the trial's rows cannot be computed: reason says why */
     char reason[512];
     kin_trial_result r;        /* filled by the worker */
+    unsigned char *enc[KE_N];  /* r's series as stored BLOBs, encoded by the worker (NULL: not) */
+    size_t enc_len[KE_N];
 } kin_trial_job;
 
 static void job_free(kin_trial_job *j)
@@ -213,6 +218,8 @@ static void job_free(kin_trial_job *j)
         free(j->pose[s]);
     free(j->pelvis);
     kin_trial_result_free(&j->r);
+    for (int k = 0; k < KE_N; k++)
+        free(j->enc[k]);
     free(j);
 }
 
@@ -270,6 +277,19 @@ static void compute_job(kin_trial_job *j, kin_trial_ws *ws)
     kin_trial_input in;
     job_input(j, &in);
     (void)kin_trial_compute(&j->p->t, &in, ws, &j->r);
+    if (j->r.failed)
+        return;
+    /* The BLOBs are encoded here, in parallel, not by the one writer; a series whose encoding
+     * runs out of memory stays NULL and the writer encodes it (or reports it). */
+    const double *v[KE_N] = {j->r.q, j->r.qd, j->r.qdd, j->r.omega, NULL, j->r.ghjc_path,
+                             j->r.events_ok ? j->r.cycle : NULL};
+    const size_t cols[KE_N] = {KIN_NQ, KIN_NQ, KIN_NQ, KIN_NSEG * 3, 1, 3, 2 * KIN_NANG};
+    const size_t rows[KE_N] = {j->n, j->n, j->n, j->n, j->n, j->n, j->p->t.cycle_points};
+    for (int k = 0; k < KE_N; k++)
+        if (v[k] && blob_encode(v[k], rows[k] * cols[k], cols[k], &j->enc[k], &j->enc_len[k]) != BLOB_OK)
+            j->enc[k] = NULL;
+    if (j->r.valid && blob_encode_u8(j->r.valid, j->n, &j->enc[KE_VALID], &j->enc_len[KE_VALID]) != BLOB_OK)
+        j->enc[KE_VALID] = NULL;
 }
 
 
@@ -902,6 +922,11 @@ static int bind_doubles(sqlite3_stmt *st, int i, const double *v, size_t n, size
     return v ? db_bind_series(st, i, v, n, columns) : sqlite3_bind_null(st, i);
 }
 
+/* A series the worker encoded (compute_job) is bound as it is, else `otherwise` binds it. */
+#define bind_enc(st, i, j, k, otherwise)                                                                     \
+    ((j)->enc[k] ? sqlite3_bind_blob64((st), (i), (j)->enc[k], (sqlite3_uint64)(j)->enc_len[k], SQLITE_STATIC) \
+                 : (otherwise))
+
 /* Stores job j in one transaction.  With recheck (kin_stored.sql; NULL under --force), a
  * trial whose stored input hash already equals j's, stored meanwhile by another pitchlab, is
  * left as it is and *skipped set: the check runs inside the write transaction, so of two
@@ -980,11 +1005,12 @@ static int store_job(sqlite3 *db, stage_sql *s, const kin_trial_job *j, const ki
         if (!j->r.failed) {
             for (int k = 0; k < 8; k++)
                 db_bind_real(st, 24 + k, j->r.L[k]);
-            if (bind_doubles(st, 32, j->r.q, j->n * KIN_NQ, KIN_NQ) ||
-                bind_doubles(st, 33, j->r.qd, j->n * KIN_NQ, KIN_NQ) ||
-                bind_doubles(st, 34, j->r.qdd, j->n * KIN_NQ, KIN_NQ) ||
-                bind_doubles(st, 35, j->r.omega, j->n * KIN_NSEG * 3, KIN_NSEG * 3) ||
-                (j->r.valid ? db_bind_bytes(st, 36, j->r.valid, j->n) : sqlite3_bind_null(st, 36)))
+            if (bind_enc(st, 32, j, KE_Q, bind_doubles(st, 32, j->r.q, j->n * KIN_NQ, KIN_NQ)) ||
+                bind_enc(st, 33, j, KE_QD, bind_doubles(st, 33, j->r.qd, j->n * KIN_NQ, KIN_NQ)) ||
+                bind_enc(st, 34, j, KE_QDD, bind_doubles(st, 34, j->r.qdd, j->n * KIN_NQ, KIN_NQ)) ||
+                bind_enc(st, 35, j, KE_OMEGA, bind_doubles(st, 35, j->r.omega, j->n * KIN_NSEG * 3, KIN_NSEG * 3)) ||
+                bind_enc(st, 36, j, KE_VALID,
+                         j->r.valid ? db_bind_bytes(st, 36, j->r.valid, j->n) : sqlite3_bind_null(st, 36)))
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding trial %lld's kinematics", j->id);
             if (j->r.events_ok) {
                 db_bind_real(st, 37, j->r.peak_ir);
@@ -996,7 +1022,7 @@ static int store_job(sqlite3 *db, stage_sql *s, const kin_trial_job *j, const ki
         sqlite3_bind_text(st, 41, p->version, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 42, now, -1, SQLITE_STATIC);
         if (!j->r.failed) {
-            if (!rc && bind_doubles(st, 43, j->r.ghjc_path, j->n * 3, 3))
+            if (!rc && bind_enc(st, 43, j, KE_GHJC, bind_doubles(st, 43, j->r.ghjc_path, j->n * 3, 3)))
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding trial %lld's kinematics", j->id);
             for (int k = 0; k < 3; k++)
                 db_bind_real(st, 44 + k, j->r.ghjc_trunk[k]);
@@ -1096,7 +1122,8 @@ static int store_job(sqlite3 *db, stage_sql *s, const kin_trial_job *j, const ki
         if (!rc) {
             sqlite3_bind_int64(st, 1, j->id);
             sqlite3_bind_int64(st, 2, (sqlite3_int64)p->t.cycle_points);
-            if (db_bind_series(st, 3, j->r.cycle, p->t.cycle_points * 2 * KIN_NANG, 2 * KIN_NANG)) {
+            if (bind_enc(st, 3, j, KE_CYCLE,
+                         db_bind_series(st, 3, j->r.cycle, p->t.cycle_points * 2 * KIN_NANG, 2 * KIN_NANG))) {
                 sqlite3_clear_bindings(st);
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding trial %lld's cycle", j->id);
             } else {
