@@ -579,7 +579,7 @@ static double *pack_muscle_q(const dyn_trial_result *r, size_t n, size_t *width)
 
 /* The loads' cycle, event, peak and energy rows of a pair with events (schema/007_loads.sql). */
 static int write_loads(sqlite3 *db, stage_sql *s, const dyn_params *p, const trial_row *t, const dyn_inputs *in,
-                       const char *mname, const dyn_trial_result *r, const dyn_ref *ref, pl_err *err)
+                       const char *mname, const dyn_trial_result *r, const dyn_ref *ref, const dyn_ref *enc, pl_err *err)
 {
     int rc = PL_OK;
     const size_t np = p->t.cycle_points;
@@ -590,7 +590,8 @@ static int write_loads(sqlite3 *db, stage_sql *s, const dyn_params *p, const tri
             sqlite3_bind_int64(st, 1, t->id);
             sqlite3_bind_text(st, 2, mname, -1, SQLITE_STATIC);
             sqlite3_bind_int64(st, 3, (long long)np);
-            if (db_bind_series_ref(st, 4, r->cyc_load, np * NLOAD, NLOAD, ref->b[9], ref->len[9])) {
+            if (enc ? sqlite3_bind_blob64(st, 4, enc->b[9], (sqlite3_uint64)enc->len[9], SQLITE_STATIC)
+                    : db_bind_series_ref(st, 4, r->cyc_load, np * NLOAD, NLOAD, ref->b[9], ref->len[9])) {
                 sqlite3_clear_bindings(st);
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding the cycle_load of trial %lld", t->id);
             } else {
@@ -647,9 +648,11 @@ static int write_loads(sqlite3 *db, stage_sql *s, const dyn_params *p, const tri
     return rc;
 }
 
-/* Replaces the stored results of one pair; the caller holds the transaction. */
+/* Replaces the stored results of one pair; the caller holds the transaction.  enc (NULL:
+ * encode here) holds the pair's series as encode_pair made them, a Newton-Euler pair's
+ * relative to the Lagrangian BLOBs the caller has just stored in this transaction. */
 static int write_result(sqlite3 *db, stage_sql *s, const dyn_params *p, const trial_row *t, const dyn_inputs *in,
-                        int model, const char *input_hash, const dyn_trial_result *r, pl_err *err)
+                        int model, const char *input_hash, const dyn_trial_result *r, const dyn_ref *enc, pl_err *err)
 {
     const char *mname = model_names[model];
     int rc = PL_OK;
@@ -660,7 +663,7 @@ static int write_result(sqlite3 *db, stage_sql *s, const dyn_params *p, const tr
         rc = step_done(db, del, "deleting old dynamics", err);
     }
     dyn_ref ref;
-    if (!rc)
+    if (!rc && !enc)
         rc = ref_load(db, t->id, model, &ref, err);
     else
         memset(&ref, 0, sizeof ref);
@@ -707,25 +710,32 @@ static int write_result(sqlite3 *db, stage_sql *s, const dyn_params *p, const tr
             stage_bind_int(st, ":frames_null", (long long)r->frames_null);
             stage_bind_text(st, ":null_reason", r->frames_null ? r->null_reason : NULL);
             size_t n = in->n;
-            int brc = bind_f64(st, ":net", r->net, n * NQ, NQ, &ref, 0);
-            if (!brc)
+            static const char *const names[8] = {":net", ":drive", ":muscle_q", ":muscle_length", ":muscle_velocity",
+                                                 ":muscle_force", ":loads", ":power"};
+            int brc = SQLITE_OK;
+            for (int k = 0; enc && k < 8 && !brc; k++)
+                brc = sqlite3_bind_blob64(st, sqlite3_bind_parameter_index(st, names[k]), enc->b[k],
+                                          (sqlite3_uint64)enc->len[k], SQLITE_STATIC);
+            if (!enc)
+                brc = bind_f64(st, ":net", r->net, n * NQ, NQ, &ref, 0);
+            if (!enc && !brc)
                 brc = bind_f64(st, ":drive", r->drive, n * NQ, NQ, &ref, 1);
-            if (!brc)
+            if (!enc && !brc)
             {
                 size_t w = 0;
                 double *packed = pack_muscle_q(r, n, &w);
                 brc = packed ? bind_f64(st, ":muscle_q", packed, n * w, w, &ref, 2) : SQLITE_NOMEM;
                 free(packed);
             }
-            if (!brc)
+            if (!enc && !brc)
                 brc = bind_f64(st, ":muscle_length", r->len, n * NM, NM, &ref, 3);
-            if (!brc)
+            if (!enc && !brc)
                 brc = bind_f64(st, ":muscle_velocity", r->vel, n * NM, NM, &ref, 4);
-            if (!brc)
+            if (!enc && !brc)
                 brc = bind_f64(st, ":muscle_force", r->force, n * NM, NM, &ref, 5);
-            if (!brc)
+            if (!enc && !brc)
                 brc = bind_f64(st, ":loads", r->loads, n * NLOAD, NLOAD, &ref, 6);
-            if (!brc)
+            if (!enc && !brc)
                 brc = bind_f64(st, ":power", r->power, n * NPOW, NPOW, &ref, 7);
             if (brc)
                 rc = pl_fail(err, PL_ENOMEM, "out of memory binding the moments of trial %lld", t->id);
@@ -746,7 +756,8 @@ static int write_result(sqlite3 *db, stage_sql *s, const dyn_params *p, const tr
             sqlite3_bind_int64(Q(s, DQ_INS_CYC), 1, t->id);
             sqlite3_bind_text(Q(s, DQ_INS_CYC), 2, mname, -1, SQLITE_STATIC);
             sqlite3_bind_int64(Q(s, DQ_INS_CYC), 3, (long long)np);
-            if (db_bind_series_ref(Q(s, DQ_INS_CYC), 4, r->cyc, np * NCYCCOL, NCYCCOL, ref.b[8], ref.len[8])) {
+            if (enc ? sqlite3_bind_blob64(Q(s, DQ_INS_CYC), 4, enc->b[8], (sqlite3_uint64)enc->len[8], SQLITE_STATIC)
+                    : db_bind_series_ref(Q(s, DQ_INS_CYC), 4, r->cyc, np * NCYCCOL, NCYCCOL, ref.b[8], ref.len[8])) {
                 sqlite3_clear_bindings(Q(s, DQ_INS_CYC));
                 rc = pl_fail(err, PL_ENOMEM, "out of memory encoding the cycle_moment of trial %lld", t->id);
             } else {
@@ -764,7 +775,7 @@ static int write_result(sqlite3 *db, stage_sql *s, const dyn_params *p, const tr
             rc = step_done(db, Q(s, DQ_INS_EV), "storing event_moment", err);
         }
         if (!rc)
-            rc = write_loads(db, s, p, t, in, mname, r, &ref, err);
+            rc = write_loads(db, s, p, t, in, mname, r, &ref, enc, err);
     }
     ref_free(&ref);
     return rc;
@@ -848,6 +859,8 @@ typedef struct dyn_task {
     const char *why;
     char hash[33];
     dyn_trial_result r;
+    dyn_ref enc;            /* r's series encoded by encode_job, when `encoded` */
+    int encoded;
 } dyn_task;
 
 /* What the pool's jobs share: the parameters and the batch's tasks. */
@@ -874,6 +887,65 @@ static int run_job(void *arg, size_t seq, size_t worker)
     (void)worker;
     const dyn_batch *b = arg;
     run_task(b->p, &b->tasks[seq]);
+    return 0;
+}
+
+/* Encodes a computed pair's stored series into k->enc (blob.h), relative to ref's (the
+ * Lagrangian pair's encoded BLOBs; NULL for a Lagrangian pair): the bytes write_result would
+ * make, as the reference it reads back is the one stored from ref.  Sets k->encoded, or
+ * leaves nothing when the pair failed or memory ran out (the writer then encodes). */
+static void encode_pair(const dyn_params *p, dyn_task *k, const dyn_ref *ref)
+{
+    const dyn_trial_result *r = &k->r;
+    memset(&k->enc, 0, sizeof k->enc);
+    k->encoded = 0;
+    if (r->failed)
+        return;
+    size_t n = k->in->n, np = p->t.cycle_points, w = 0;
+    double *packed = pack_muscle_q(r, n, &w);
+    const double *v[NREF] = {r->net, r->drive, packed, r->len, r->vel, r->force, r->loads, r->power, r->cyc,
+                             r->cyc ? r->cyc_load : NULL};
+    const size_t cols[NREF] = {NQ, NQ, w, NM, NM, NM, NLOAD, NPOW, NCYCCOL, NLOAD};
+    const size_t rows[NREF] = {n, n, n, n, n, n, n, n, np, np};
+    int ok = packed != NULL;
+    for (int i = 0; i < NREF && ok; i++) {
+        if (!v[i])
+            ok = i >= 8 && !r->cyc; /* only the cycle series are absent, and only without a cycle */
+        else if (blob_encode_ref(v[i], rows[i] * cols[i], cols[i], ref ? ref->b[i] : NULL, ref ? ref->len[i] : 0,
+                                 &k->enc.b[i], &k->enc.len[i]) != BLOB_OK)
+            ok = 0;
+    }
+    free(packed);
+    if (ok)
+        k->encoded = 1;
+    else
+        ref_free(&k->enc), memset(&k->enc, 0, sizeof k->enc);
+}
+
+/* One trial's pairs, tasks[first[seq]] .. tasks[first[seq + 1] - 1] (base/pool.h job): the
+ * Lagrangian pair, then the Newton-Euler one relative to it when both are in the batch. */
+typedef struct dyn_encode_batch {
+    const dyn_params *p;
+    dyn_task *tasks;
+    const size_t *first;
+} dyn_encode_batch;
+
+static int encode_job(void *arg, size_t seq, size_t worker)
+{
+    (void)worker;
+    const dyn_encode_batch *b = arg;
+    dyn_task *lag = NULL;
+    for (size_t q = b->first[seq]; q < b->first[seq + 1]; q++) {
+        dyn_task *k = &b->tasks[q];
+        if (k->model == 0) {
+            encode_pair(b->p, k, NULL);
+            lag = k;
+        } else if (lag && lag->encoded) {
+            encode_pair(b->p, k, &lag->enc);
+        } else if (lag && lag->r.failed) {
+            encode_pair(b->p, k, NULL); /* a failed Lagrangian row stores no series: no reference */
+        }
+    }
     return 0;
 }
 
@@ -1010,7 +1082,8 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     char (*whys)[512] = rc ? NULL : calloc(batch, sizeof *whys);
     dyn_task *tasks = rc ? NULL : calloc(2 * batch, sizeof *tasks);
     unsigned char *skipped = rc ? NULL : calloc(2 * batch, 1);
-    if (!rc && (!ins || !whys || !tasks || !skipped))
+    size_t *group_first = rc ? NULL : calloc(2 * batch + 1, sizeof *group_first);
+    if (!rc && (!ins || !whys || !tasks || !skipped || !group_first))
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the dynamics batch");
     /* As the importer and the kinematics do: a trial writes some 100 pages, and each
      * checkpoint syncs, so checkpoint every DYN_CHECKPOINT_PAGES rather than every 1,000. */
@@ -1067,6 +1140,17 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
         }
         if (!rc)
             (void)pool_for(workers, ntask, run_job, &(dyn_batch){&p, tasks}, NULL);
+        /* The stored BLOBs are encoded on the workers too, a trial's pairs in one job (the
+         * Newton-Euler series relative to the Lagrangian ones), so the writer only stores. */
+        size_t ngroup = 0;
+        for (size_t i = 0; i < ntask; i++)
+            if (i == 0 || tasks[i].t != tasks[i - 1].t)
+                group_first[ngroup++] = i;
+        group_first[ngroup] = ntask;
+        for (size_t i = 0; i < ntask; i++)
+            tasks[i].encoded = 0;
+        if (!rc)
+            (void)pool_for(workers, ngroup, encode_job, &(dyn_encode_batch){&p, tasks, group_first}, NULL);
         for (size_t i = 0; i < ntask;) {
             /* One transaction per trial: its models' pairs are consecutive tasks. */
             size_t j = i;
@@ -1074,6 +1158,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                 j++;
             if (!rc)
                 rc = db_begin(db, err);
+            int lag_fresh = 0; /* the trial's Lagrangian pair was stored just now, from its task */
             for (size_t q = i; q < j && !rc; q++) {
                 /* Another pitchlab may have stored this pair, from the same inputs, since the
                  * batch was read: then it is done, once. */
@@ -1090,9 +1175,14 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                     file_checked = 1;
                     rc = db_quick_check(db, err);
                 }
+                /* A Newton-Euler pair's BLOBs were encoded against its task's Lagrangian ones:
+                 * they are used only when those are what this transaction stored. */
+                const dyn_task *k = &tasks[q];
+                const dyn_ref *enc = k->encoded && (k->model == 0 || lag_fresh) ? &k->enc : NULL;
                 if (!rc)
-                    rc = write_result(db, s, &p, tasks[q].t, tasks[q].in, tasks[q].model, tasks[q].hash,
-                                      &tasks[q].r, err);
+                    rc = write_result(db, s, &p, k->t, k->in, k->model, k->hash, &k->r, enc, err);
+                if (!rc && k->model == 0)
+                    lag_fresh = k->encoded || k->r.failed;
             }
             if (!rc)
                 rc = db_commit(db, err);
@@ -1104,6 +1194,9 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                 else if (!rc)
                     report_pair(o, &p, &tasks[q], S);
                 dyn_trial_result_free(&tasks[q].r);
+                if (tasks[q].encoded)
+                    ref_free(&tasks[q].enc);
+                tasks[q].encoded = 0;
             }
             i = j;
         }
@@ -1117,6 +1210,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     free(whys);
     free(tasks);
     free(skipped);
+    free(group_first);
     free(trials);
     pool_close(workers);
     stage_sql_close(s);
