@@ -837,6 +837,41 @@ static void test_readme_queries(void **state)
     db_close(db);
 }
 
+/* The statements each imported trial runs to link it to its manifest row reach their rows
+ * through an index: no step of any query plan is a SCAN, so the import's cost per trial
+ * does not grow with the manifest (the form "?1 IS NULL OR m.path = ?1" scanned it). */
+static void test_link_manifest_indexed(void **state)
+{
+    (void)state;
+    sqlite3 *db = fresh_db("plan.db");
+    const char *tail = db_query_text("sql/queries/link_manifest_path.sql");
+    assert_non_null(tail);
+    int statements = 0;
+    while (*tail) {
+        sqlite3_stmt *st = NULL;
+        const char *sql = tail;
+        assert_int_equal(sqlite3_prepare_v2(db, sql, -1, &st, &tail), SQLITE_OK);
+        if (!st)
+            continue;
+        sqlite3_finalize(st);
+        char *explain = sqlite3_mprintf("EXPLAIN QUERY PLAN %.*s", (int)(tail - sql), sql);
+        assert_int_equal(sqlite3_prepare_v2(db, explain, -1, &st, NULL), SQLITE_OK);
+        int steps = 0;
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            const char *detail = (const char *)sqlite3_column_text(st, 3);
+            if (strncmp(detail, "SCAN ", 5) == 0)
+                fail_msg("link_manifest_path.sql statement %d scans: %s", statements + 1, detail);
+            steps++;
+        }
+        assert_true(steps > 0);
+        sqlite3_finalize(st);
+        sqlite3_free(explain);
+        statements++;
+    }
+    assert_int_equal(statements, 3);
+    db_close(db);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -848,6 +883,7 @@ int main(void)
         cmocka_unit_test(test_name_pattern),     cmocka_unit_test(test_name_pattern_refusals),
         cmocka_unit_test(test_kill_during_import),
         cmocka_unit_test(test_readme_queries),
+        cmocka_unit_test(test_link_manifest_indexed),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

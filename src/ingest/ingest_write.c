@@ -267,5 +267,6 @@ int ingest_writer_store(ingest_writer *w, const ingest_trial_rec *r, long long o
 
 int ingest_link_manifest(sqlite3 *db, const char *path, pl_err *err)
 {
-    return db_run_script(db, "sql/queries/link_manifest.sql", path, err);
+    /* One trial: the form that reaches its rows through the path index (not a manifest scan). */
+    return db_run_script(db, path ? "sql/queries/link_manifest_path.sql" : "sql/queries/link_manifest.sql", path, err);
 }
