@@ -472,11 +472,19 @@ static int encode_ints(const uint32_t *q, size_t n, size_t columns, const int *e
             h[r] = history(col[r]);
         }
         /* The order whose residuals are shortest in bits (a stand-in for the compressed
-         * size): 2-3 for smooth angles, 1 or 0 for noisy series and differences. */
+         * size): 2-3 for smooth angles, 1 or 0 for noisy series and differences.  From row
+         * 3 on, the four predictions of qpredict written out (the same wrapping arithmetic). */
         uint64_t cost[4] = {0};
-        for (size_t r = 0; r < rows; r++)
+        for (size_t r = 0; r < rows && r < 3; r++)
             for (int o = 0; o <= 3; o++)
                 cost[o] += (uint64_t)bit_length(zigzag(col[r] - qpredict(h, r, o)));
+        for (size_t r = 3; r < rows; r++) {
+            const uint32_t x = col[r], h1 = (uint32_t)h[r - 1], h2 = (uint32_t)h[r - 2], h3 = (uint32_t)h[r - 3];
+            cost[0] += (uint64_t)bit_length(zigzag(x));
+            cost[1] += (uint64_t)bit_length(zigzag(x - h1));
+            cost[2] += (uint64_t)bit_length(zigzag(x - (2u * h1 - h2)));
+            cost[3] += (uint64_t)bit_length(zigzag(x - (3u * h1 - 3u * h2 + h3)));
+        }
         int best = 0;
         for (int o = 1; o <= 3; o++)
             if (cost[o] < cost[best])
@@ -629,23 +637,29 @@ static void ints_to_doubles(const uint32_t *q, size_t n, size_t columns, const i
     }
 }
 
-/* Quantizes v on the grids e (NULL: each column's own); 0 when a value does not fit. */
+/* Quantizes v on the grids e (NULL: each column's own); 0 when a value does not fit.
+ * x 2^-e is a multiplication by the power of two when that is a normal double (the product
+ * rounded once, as ldexp rounds it), ldexp otherwise. */
 static int quantize(const double *v, size_t n, size_t columns, int *e, int given, uint32_t *q)
 {
     size_t rows = n / columns;
     if (!given)
         for (size_t c = 0; c < columns; c++)
             e[c] = column_exponent(v, rows, columns, c);
-    for (size_t i = 0; i < n; i++) {
-        double x = v[i];
-        if (!isfinite(x)) {
-            q[i] = QUANT_NAN;
-            continue;
+    for (size_t c = 0; c < columns; c++) {
+        const int exact = e[c] >= -1000 && e[c] <= 1000;
+        const double f = exact ? ldexp(1.0, -e[c]) : 0;
+        for (size_t i = c; i < n; i += columns) {
+            double x = v[i];
+            if (!isfinite(x)) {
+                q[i] = QUANT_NAN;
+                continue;
+            }
+            double s = nearbyint(exact ? x * f : ldexp(x, -e[c]));
+            if (!(fabs(s) < QUANT_REF_LIMIT))
+                return 0;
+            q[i] = (uint32_t)(int32_t)s;
         }
-        double s = nearbyint(ldexp(x, -e[i % columns]));
-        if (!(fabs(s) < QUANT_REF_LIMIT))
-            return 0;
-        q[i] = (uint32_t)(int32_t)s;
     }
     return 1;
 }
