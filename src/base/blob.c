@@ -153,9 +153,14 @@ static int encode_bits(const uint32_t *s, size_t n, size_t columns, unsigned cha
      * camera counts); the residuals' total bit length decides, a cheap stand-in for the
      * compressed size. */
     uint64_t cost[3] = {0, 0, 0};
-    for (size_t i = 0; i < n; i++)
+    size_t i0 = 0;
+    for (; i0 < n && i0 < 2 * columns; i0++)
         for (int o = 1; o <= 2; o++)
-            cost[o] += (uint64_t)bit_length(zigzag(s[i] - predict(s, i, columns, o)));
+            cost[o] += (uint64_t)bit_length(zigzag(s[i0] - predict(s, i0, columns, o)));
+    for (size_t i = i0; i < n; i++) { /* predict's cases from the third frame on, written out */
+        cost[1] += (uint64_t)bit_length(zigzag(s[i] - s[i - columns]));
+        cost[2] += (uint64_t)bit_length(zigzag(s[i] - (2u * s[i - columns] - s[i - 2 * columns])));
+    }
     int order = cost[2] < cost[1] ? 2 : 1;
     size_t raw = 4 * n;
     unsigned char *shuffled = malloc(raw ? raw : 1);
@@ -251,13 +256,22 @@ static int decode_bits(const unsigned char *b, size_t len, size_t n, uint32_t *b
     }
     /* Undo the shuffle, then the predictor, frame by frame: the values a prediction needs
      * are restored before it. */
-    for (size_t i = 0; i < n; i++) {
-        uint32_t u = 0;
-        for (int k = 0; k < 4; k++)
-            u |= (uint32_t)shuffled[(size_t)k * n + i] << (8 * k);
-        bits[i] = unzigzag(u) + predict(bits, i, columns, codec == BLOB_CODEC_DELTA2 ? 2 : 1);
-    }
-    for (size_t i = 0; i < n; i++)
+    const int order = codec == BLOB_CODEC_DELTA2 ? 2 : 1;
+    const unsigned char *s0 = shuffled, *s1 = shuffled + n, *s2 = shuffled + 2 * n, *s3 = shuffled + 3 * n;
+    size_t i = 0;
+    for (; i < n && i < 2 * columns; i++)
+        bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
+                  predict(bits, i, columns, order);
+    /* From the third frame on, predict's two cases written out. */
+    if (order == 2)
+        for (; i < n; i++)
+            bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
+                      (2u * bits[i - columns] - bits[i - 2 * columns]);
+    else
+        for (; i < n; i++)
+            bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
+                      bits[i - columns];
+    for (i = 0; i < n; i++)
         bits[i] = ordered_inv(bits[i]);
     free(shuffled);
     return BLOB_OK;
