@@ -11,6 +11,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "base/blob.h"
 #include "base/db.h"
 #include "base/embedded_sql.h"
 #include "fit/fit_plan.h"
@@ -1312,17 +1313,14 @@ static int draw_file_figure(sqlite3 *db, doc *d, const report_file *t, report_st
 /* A little-endian float64 BLOB into a new array of *n values (NULL when empty or odd). */
 static double *blob_doubles(sqlite3_stmt *st, int col, size_t *n)
 {
-    const unsigned char *b = sqlite3_column_blob(st, col);
-    size_t bytes = (size_t)sqlite3_column_bytes(st, col);
-    *n = bytes / 8;
-    if (!b || bytes % 8 || *n == 0)
+    /* A stored series (base/blob.h), or the raw float64 BLOB of an older database. */
+    *n = db_column_series_count(st, col, 8);
+    if (*n == 0 || *n == (size_t)-1)
         return NULL;
     double *v = malloc(*n * sizeof *v);
-    for (size_t i = 0; v && i < *n; i++) {
-        uint64_t u = 0;
-        for (int k = 7; k >= 0; k--)
-            u = (u << 8) | b[8 * i + (size_t)k];
-        memcpy(&v[i], &u, sizeof u);
+    if (v && db_column_series(st, col, *n, v) != BLOB_OK) {
+        free(v);
+        v = NULL;
     }
     return v;
 }

@@ -143,13 +143,31 @@ static unsigned char *q_blob(sqlite3 *db, const char *sql, long long id, size_t 
     return b;
 }
 
-static double *as_doubles(const unsigned char *b, size_t bytes)
+/* A stored explorer series (blob.h's layout) of n values, decoded into a new array. */
+static double *stored_series(sqlite3_stmt *st, int col, size_t n)
 {
-    double *v = malloc((bytes / 8 ? bytes / 8 : 1) * sizeof *v);
+    double *v = malloc((n ? n : 1) * sizeof *v);
     assert_non_null(v);
-    for (size_t i = 0; i < bytes / 8; i++)
-        v[i] = get_f64(b + 8 * i);
+    assert_int_equal(db_column_series_count(st, col, 8), n);
+    assert_int_equal(db_column_series(st, col, n, v), BLOB_OK);
     return v;
+}
+
+/* Stored x against the computed series c: each value on the series' grid (blob.h: within
+ * 2^-17 of the largest magnitude), NaN where c is NaN. */
+static void assert_on_grid(const double *x, const double *c, size_t n)
+{
+    double m = 0;
+    for (size_t i = 0; i < n; i++)
+        if (isfinite(c[i]))
+            m = fmax(m, fabs(c[i]));
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(c[i])) {
+            assert_true(isnan(x[i]));
+            continue;
+        }
+        assert_true(fabs(x[i] - c[i]) <= ldexp(m, -17));
+    }
 }
 
 /* A private copy of the computed database. */
@@ -602,7 +620,7 @@ static void test_simulate_calibrate_compute(void **state)
     assert_int_equal(q_int(db, "SELECT count(*) FROM muscle_param_set WHERE name = 'fitted' AND source = 'calibrated' "
                                "AND target = 'motion' AND free_coords = 'elbow_flexion' AND units = 'SI' "
                                "AND rtol = 1e-10 AND atol = 1e-12 AND max_iter = 100 AND xtol > 0 "
-                               "AND length(residuals) = 8 * nresid"), 1);
+                               "AND pitchlab_series(residuals) = nresid"), 1);
     const double fitted_k1 = cr->value[0], fitted_mu = cr->value[1];
     free(cr);
     assert_int_equal(explore_calibrate(db, &co, &cr, &err), PL_EUSAGE); /* the name is taken */
@@ -802,7 +820,7 @@ static void test_simulate_bad(void **state)
     assert_int_equal(explore_simulate(db, &so, &sr, &err), PL_OK);
     assert_int_equal(q_int(db, "SELECT count(*) FROM simulation WHERE load_mass_kg > 4.5 AND switches IS NOT NULL"),
                      1);
-    assert_int_equal(q_int(db, "SELECT count(*) FROM simulation_coord WHERE length(simulated) = 8 * 40"), 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM simulation_coord WHERE pitchlab_series(simulated) = 40"), 1);
     explore_simulate_free(sr);
     /* Given initial conditions: the start is exactly them (a start at rest). */
     so.initial_q = "elbow_flexion=31.5deg";
@@ -944,12 +962,16 @@ static void test_emg(void **state)
                  er->m[k].muscle);
         assert_int_equal(sqlite3_prepare_v2(db, sql, -1, &st, NULL), SQLITE_OK);
         assert_int_equal(sqlite3_step(st), SQLITE_ROW);
-        double *x = as_doubles(sqlite3_column_blob(st, 0), (size_t)sqlite3_column_bytes(st, 0));
-        double *y = as_doubles(sqlite3_column_blob(st, 1), (size_t)sqlite3_column_bytes(st, 1));
-        assert_int_equal((size_t)sqlite3_column_bytes(st, 0), 8 * er->frames);
-        double r = pearson(x, y, er->frames);
+        /* Stored on the derived series' grid (migration 020); r is computed before storing, from
+         * the values in memory, and the stored series give it to the grid's rounding. */
+        double *x = stored_series(st, 0, er->frames);
+        double *y = stored_series(st, 1, er->frames);
+        assert_on_grid(x, er->m[k].sim_emg_moment, er->frames);
+        assert_on_grid(y, er->m[k].model_moment, er->frames);
+        double r = pearson(er->m[k].sim_emg_moment, er->m[k].model_moment, er->frames);
         ASSERT_NEAR(sqlite3_column_double(st, 2), r, 1e-12);
         ASSERT_NEAR(er->m[k].pearson_r, r, 1e-12);
+        ASSERT_NEAR(pearson(x, y, er->frames), r, 1e-4);
         assert_true(fabs(r) <= 1);
         sqlite3_finalize(st);
         free(x);

@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/db.h"
 #include "explore/explore_int.h"
 
 const char *const explore_muscle_names[NM] = {"biceps", "triceps", "deltoid", "pectoralis_major", "infraspinatus"};
@@ -43,24 +44,17 @@ int explore_sql_open(sqlite3 *db, unsigned which, stage_sql **q, pl_err *err)
     return stage_sql_open(db, names, EXPLORE_Q_N, q, err);
 }
 
-static void put_f64(unsigned char *b, double d)
-{
-    uint64_t u;
-    memcpy(&u, &d, sizeof u);
-    for (int k = 0; k < 8; k++, u >>= 8)
-        b[k] = (unsigned char)(u & 0xff);
-}
-
-/* n doubles (stride apart) as a little-endian float64 BLOB; SQLITE_NOMEM when out of memory. */
+/* n doubles (stride apart) as a stored series (base/blob.h: the derived series' grid of
+ * 2^-16 of the largest magnitude, predicted and compressed; migration 020);
+ * SQLITE_NOMEM when out of memory. */
 int explore_bind_blob(sqlite3_stmt *st, const char *name, const double *v, size_t n, size_t stride)
 {
-    unsigned char *b = malloc(n ? 8 * n : 1);
+    double *b = malloc(n ? n * sizeof *b : 1);
     if (!b)
         return SQLITE_NOMEM;
     for (size_t i = 0; i < n; i++)
-        put_f64(b + 8 * i, v[i * stride]);
-    int rc = sqlite3_bind_blob64(st, sqlite3_bind_parameter_index(st, name), b, (sqlite3_uint64)(8 * n),
-                                 SQLITE_TRANSIENT);
+        b[i] = v[i * stride];
+    int rc = db_bind_series(st, sqlite3_bind_parameter_index(st, name), b, n, 1);
     free(b);
     return rc;
 }

@@ -47,8 +47,8 @@ enum {
  * into a table indexed by the enum (the others stay empty); stage_sql_open's errors. */
 int explore_sql_open(sqlite3 *db, unsigned which, stage_sql **q, pl_err *err);
 
-/* Binds n doubles (stride apart) to parameter `name` as a little-endian float64 BLOB, the
- * layout the explorer tables hold; SQLITE_NOMEM when out of memory. */
+/* Binds n doubles (stride apart) to parameter `name` as a stored series (base/blob.h, the
+ * derived series' codec and precision: migration 020); SQLITE_NOMEM when out of memory. */
 int explore_bind_blob(sqlite3_stmt *st, const char *name, const double *v, size_t n, size_t stride);
 
 /* Is there a row for one-parameter query sql with ?1 = text (or id when text is NULL)? */

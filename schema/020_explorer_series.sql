@@ -1,0 +1,12 @@
+-- 020_explorer_series.sql - the explorer's series are stored as the other derived series are.
+--
+-- From this version on pitchlab writes muscle_param_set.residuals (a calibration's fit),
+-- simulation.time_s, simulation_coord.simulated and .measured, and emg_result.emg_moment and
+-- .model_moment with the codec of base/blob.h: each series rounded to a multiple of 2^e, the
+-- power of two in (M 2^-17, M 2^-16] for its largest magnitude M (a rounding of at most
+-- 7.6e-6 M; NaN kept as missing), predicted from the previous values and compressed with
+-- zstd - the precision rule of the kinematics, moments and loads (015_storage.sql), far finer
+-- than a forward simulation's or an EMG estimate's own error.  Pearson r, RMS and the fits'
+-- statistics are computed in memory, before storing, as the Lagrange/Newton-Euler check is.
+-- Rows written before keep their float64 BLOBs: every reader decodes both layouts
+-- (blob_decode; in SQL pitchlab_series(blob, i)).  Nothing to convert, so no statement.
