@@ -532,11 +532,26 @@ static int encode_ints(const uint32_t *q, size_t n, size_t columns, const int *e
         const uint32_t *col = cols + c * rows;
         for (size_t r = 0; r < rows; r++)
             h[r] = history(col[r]);
+        const int o = orders[c];
+        unsigned char *s0 = shuffled + c * rows, *s1 = s0 + n, *s2 = s1 + n, *s3 = s2 + n;
         for (size_t r = 0; r < rows; r++) {
-            uint32_t z = zigzag(col[r] - qpredict(h, r, orders[c]));
-            size_t i = c * rows + r;
-            for (int k = 0; k < 4; k++)
-                shuffled[(size_t)k * n + i] = (unsigned char)(z >> (8 * k));
+            /* qpredict's cases written out from row 3 on (the same wrapping arithmetic) */
+            uint32_t p;
+            if (r < 3)
+                p = qpredict(h, r, o);
+            else if (o == 0)
+                p = 0;
+            else if (o == 1)
+                p = (uint32_t)h[r - 1];
+            else if (o == 2)
+                p = 2u * (uint32_t)h[r - 1] - (uint32_t)h[r - 2];
+            else
+                p = 3u * (uint32_t)h[r - 1] - 3u * (uint32_t)h[r - 2] + (uint32_t)h[r - 3];
+            uint32_t z = zigzag(col[r] - p);
+            s0[r] = (unsigned char)z;
+            s1[r] = (unsigned char)(z >> 8);
+            s2[r] = (unsigned char)(z >> 16);
+            s3[r] = (unsigned char)(z >> 24);
         }
     }
     if (codec == BLOB_CODEC_QREF)
