@@ -128,13 +128,18 @@ test: deps
 # make fuzz [FUZZ_SECONDS=60]: builds every harness tests/fuzz/fuzz_NAME.c with libFuzzer +
 # ASan + UBSan and runs each for FUZZ_SECONDS over its corpus (build/fuzz/corpus_NAME: the
 # committed seeds of tests/fuzz/seeds/NAME, the regressions, and for the C3D readers the
-# shared C3D files, minimised and cut to the harness's input bound on first use).
-# make fuzz-long: each harness for FUZZ_RUNS executions (10 M; the overnight run, README).
+# shared C3D files cut to header, parameters and a few frames, merged on first use).
+# make fuzz-long: each harness for FUZZ_RUNS executions (10 M; about 2.5 CPU-hours, README).
 # A crashing or hanging input lands in tests/fuzz/crashes/ (C3D reader, replayed by
 # test_c3d_malformed) or tests/fuzz/regress/NAME/ (replayed by test_fuzz_replay): commit it.
 FUZZ_SECONDS ?= 60
 FUZZ_RUNS    ?= 10000000
 FUZZ_SHARED  ?= ../shared/data/c3d
+# A 16 MB quarantine instead of ASan's 256 MB: a use after free is still caught while the
+# block is among the last 16 MB freed, many times what one execution allocates (inputs are
+# at most 32 KiB), and memory is reused instead of faulted in fresh: 10-40% less CPU per
+# execution, a quarter of the resident memory (README, "Fuzzing").
+FUZZ_ASAN_OPTIONS ?= quarantine_size_mb=16
 FUZZ_HARNESSES = c3d csv names formula whatif trial_rec
 FUZZ_CC = clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all $(CPPFLAGS) -Itests -Ibuild/fuzz
 fuzz_c3d_SRC       = importers/c3d.c importers/c3d_dump.c
@@ -154,20 +159,33 @@ fuzz_whatif_LEN = 256
 fuzz_trial_rec_LEN = 32768
 
 .SECONDEXPANSION:
-build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $$(fuzz_$$*_SRC)
+# The harness binaries are kept (make would otherwise delete them as intermediates of seeded_%).
+.PRECIOUS: build/fuzz/fuzz_%
+# tests/fuzz/NAME.ignore, when present, lists functions built without coverage
+# instrumentation for that harness (the file says which and why).
+build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $$(fuzz_$$*_SRC) $$(wildcard tests/fuzz/$$*.ignore)
 	@mkdir -p build/fuzz
-	$(FUZZ_CC) $^ -o $@ $(PKG_CFLAGS) -lcsv -lm
+	$(FUZZ_CC) $(if $(wildcard tests/fuzz/$*.ignore),-fsanitize-coverage-ignorelist=tests/fuzz/$*.ignore) \
+	  $(filter %.c,$^) -o $@ $(PKG_CFLAGS) -lcsv -lm
 
-# The C3D harnesses start from the shared files up to 200 KB, merged (cut to the bound);
+# The C3D harnesses start from every shared file cut by build/fuzz/c3d_cut to its header,
+# its parameters and its first FUZZ_SEED_FRAMES frames (within the input bound), merged;
 # trial_rec's inputs carry a file-name line first.
-build/fuzz/seeded_%: build/fuzz/fuzz_%
+FUZZ_SEED_FRAMES ?= 4
+build/fuzz/c3d_cut: tests/fuzz/c3d_cut.c importers/c3d.c
+	@mkdir -p build/fuzz
+	$(CC) -O1 $(CPPFLAGS) $^ -o $@ -lm
+
+build/fuzz/seeded_%: build/fuzz/fuzz_% build/fuzz/c3d_cut
 	@mkdir -p build/fuzz/corpus_$* build/fuzz/raw_$* tests/fuzz/regress/$*
 	@if [ -d tests/fuzz/seeds/$* ]; then cp tests/fuzz/seeds/$*/* build/fuzz/raw_$*/ 2>/dev/null || true; fi
 	@if [ -d $(FUZZ_SHARED) ] && { [ $* = c3d ] || [ $* = trial_rec ]; }; then \
-	  find $(FUZZ_SHARED) -type f -iname '*.c3d' -size -200k | while read f; do \
-	    b=$$(basename "$$f" .c3d); \
-	    if [ $* = c3d ]; then cp "$$f" build/fuzz/raw_c3d/"$$b.c3d"; \
-	    else { printf 'P1_20240501_74_190_1_FF_85\n'; cat "$$f"; } > build/fuzz/raw_trial_rec/"$$b"; fi; done; fi
+	  find $(FUZZ_SHARED) -type f -iname '*.c3d' | while read f; do \
+	    b=$$(basename "$$f" .c3d); out=build/fuzz/raw_$*/"$$b.cut"; len=$(fuzz_$*_LEN); \
+	    [ $* = trial_rec ] && len=$$((len - 64)); \
+	    build/fuzz/c3d_cut $(FUZZ_SEED_FRAMES) $$len "$$f" "$$out" 2>>build/fuzz/cut_$*.log || exit 1; \
+	    if [ $* = trial_rec ] && [ -f "$$out" ]; then \
+	      { printf 'P1_20240501_74_190_1_FF_85\n'; cat "$$out"; } > "$$out.named" && mv "$$out.named" "$$out"; fi; done; fi
 	build/fuzz/fuzz_$* -merge=1 -max_len=$(fuzz_$*_LEN) build/fuzz/corpus_$* build/fuzz/raw_$* >build/fuzz/merge_$*.log 2>&1
 	@touch $@
 
@@ -180,7 +198,7 @@ fuzz fuzz-long: $(addprefix build/fuzz/seeded_,$(FUZZ_HARNESSES))
 	    formula) echo $(fuzz_formula_LEN);; whatif) echo $(fuzz_whatif_LEN);; trial_rec) echo $(fuzz_trial_rec_LEN);; esac); \
 	  regress=tests/fuzz/regress/$$h; [ $$h = c3d ] && regress=tests/fuzz/crashes; \
 	  echo "== fuzz_$$h ($$limit, inputs up to $$len bytes)"; \
-	  build/fuzz/fuzz_$$h $$limit -max_len=$$len -timeout=10 -rss_limit_mb=2048 $$dict -artifact_prefix=$$art \
+	  ASAN_OPTIONS=$(FUZZ_ASAN_OPTIONS) build/fuzz/fuzz_$$h $$limit -max_len=$$len -timeout=10 -rss_limit_mb=2048 $$dict -artifact_prefix=$$art \
 	    -print_final_stats=1 build/fuzz/corpus_$$h $$regress 2>build/fuzz/$$h.log || { fail=1; tail -n 40 build/fuzz/$$h.log; }; \
 	  grep -E '^stat::(number_of_executed_units|average_exec_per_sec)' build/fuzz/$$h.log; \
 	done; exit $$fail

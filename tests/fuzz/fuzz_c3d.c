@@ -5,6 +5,7 @@
  * checks shows up under AddressSanitizer as an out-of-bounds read.  `make fuzz` builds
  * and runs it; inputs that crashed it are kept in tests/fuzz/crashes and replayed by
  * tests/test_c3d_malformed.c. */
+#define _GNU_SOURCE /* fopencookie */
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -15,6 +16,36 @@
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 static volatile double sink;
+
+/* The dumps run for handles of up to this many points and channels.  Their code paths
+ * (string escapes, the three number forms, the parameter listing, the frame picks) are the
+ * same for 8 points as for 300, but the JSON dump prints each point of four frames with
+ * "%.17g": for a Vicon file's 300 points it cost more than decoding the input, and half of
+ * the harness's time went to printf.  The arrays themselves are walked above, whatever
+ * their size. */
+#define FUZZ_C3D_DUMP_POINTS 64
+
+/* The dumps go to a stream that drops its bytes: opened once (not an fopen of /dev/null per
+ * input, which cost a file descriptor, a buffer and two system calls each time), with a
+ * buffer large enough that a dump is formatted without a write call. */
+static ssize_t drop_bytes(void *cookie, const char *buf, size_t n)
+{
+    (void)cookie;
+    (void)buf;
+    return (ssize_t)n;
+}
+
+static FILE *dump_sink(void)
+{
+    static FILE *out;
+    static char buf[1 << 16];
+    if (!out) {
+        out = fopencookie(NULL, "w", (cookie_io_functions_t){.write = drop_bytes});
+        if (out)
+            setvbuf(out, buf, _IOFBF, sizeof buf);
+    }
+    return out;
+}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -50,12 +81,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (size_t i = 0; i < n; i++)
         acc += fp[i].corners[3][2] + fp[i].cal_matrix[0];
     sink = acc;
-    FILE *devnull = fopen("/dev/null", "w");
-    if (devnull) {
+    FILE *out = dump_sink();
+    if (out && in->n_points <= FUZZ_C3D_DUMP_POINTS && in->n_analog <= FUZZ_C3D_DUMP_POINTS) {
         c3d_dump_options o = {.max_values = 4};
-        if (c3d_dump_json(devnull, f, &o) != 0 || c3d_dump_summary(devnull, f) != 0)
+        if (c3d_dump_json(out, f, &o) != 0 || c3d_dump_summary(out, f) != 0)
             sink = 0;
-        fclose(devnull);
+        clearerr(out);
     }
     c3d_close(f);
     return 0;

@@ -27,19 +27,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     snprintf(path, sizeof path, "/fuzz/%.*s.c3d", (int)(nl - data), (const char *)data);
     if (memchr(data, '\0', (size_t)(nl - data)))
         return 0;
-    names_pattern *pattern = NULL;
-    names_map *map = NULL;
-    names_error e;
-    if (names_pattern_compile("{pitcher}_{session}_{height_in}_{weight_lb}_{pitch}_{type}_{speed}", &pattern, &e) !=
-            NAMES_OK ||
-        names_map_default(&map) != NAMES_OK)
-        __builtin_trap();
+    /* The pattern and the marker map are the same for every input: built once (they are
+     * only read), not per execution, where building the map was a quarter of the time. */
+    static names_pattern *pattern;
+    static names_map *map;
+    if (!pattern) {
+        names_error e;
+        if (names_pattern_compile("{pitcher}_{session}_{height_in}_{weight_lb}_{pitch}_{type}_{speed}", &pattern, &e) !=
+                NAMES_OK ||
+            names_map_default(&map) != NAMES_OK)
+            __builtin_trap();
+    }
     /* The defaults of schema/010_plausibility.sql. */
     const qty_ranges rg = {.min = {1.0, 30, 0.03, 0.03, 0.005, 5, 5}, .max = {2.5, 250, 0.15, 0.12, 2.5, 50, 100}};
     size_t off = (size_t)(nl - data) + 1;
     ingest_trial_rec *r = ingest_trial_rec_from_mem(path, data + off, size - off, map, pattern, &rg);
-    names_pattern_free(pattern);
-    names_map_free(map);
     if (!r)
         return 0;
     size_t acc = 0;
