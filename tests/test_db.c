@@ -190,6 +190,42 @@ static void test_hash(void **state)
     assert_int_equal(strlen(g), 32);
 }
 
+/* The hash given in pieces equals the hash of the whole, for every split of the bytes into
+ * three pieces, and both equal the values the one-piece hash gave before the piecewise form
+ * existed (computed by the hash.c of that day, so stored file hashes stay valid). */
+static void test_hash_pieces(void **state)
+{
+    (void)state;
+    unsigned char buf[1000];
+    for (size_t i = 0; i < sizeof buf; i++)
+        buf[i] = (unsigned char)(i * 37u + 11u);
+    static const struct {
+        size_t len;
+        const char *hex;
+    } known[] = {{0, "c3f49c40543bf2b7c001f26eaae4d7e5"},   {1, "f9f498b48a08215e1450ac73278cccc0"},
+                 {15, "e7b8da39cc0411da07f6dfd311ff7e87"},  {16, "f96f8ff7e248e370cf3eacab4a798af2"},
+                 {17, "3a3b6ecaea261126f455a6b7f81b0a07"},  {31, "8a8133d063f6eac77c6ba13c8452e84a"},
+                 {32, "f511f72c4bd53fb439c0572dc2609b5c"},  {33, "1cf6f73c2be4fa3f4a2ff75e1fc9b7af"},
+                 {999, "634efa5cd8085e08dccf1fc62dc49ddf"}, {1000, "1a1d2ff95dcfa21a294d17004999e589"}};
+    for (size_t k = 0; k < sizeof known / sizeof known[0]; k++) {
+        size_t n = known[k].len;
+        char h[33];
+        hash128_hex(buf, n, h);
+        assert_string_equal(h, known[k].hex);
+        size_t step = n > 40 ? 7 : 1;
+        for (size_t a = 0; a <= n; a += step)
+            for (size_t b = a; b <= n; b += step) {
+                hash128_state s;
+                hash128_begin(&s, n);
+                hash128_add(&s, buf, a);
+                hash128_add(&s, buf + a, b - a);
+                hash128_add(&s, buf + b, n - b);
+                hash128_end_hex(&s, h);
+                assert_string_equal(h, known[k].hex);
+            }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -198,6 +234,7 @@ int main(void)
         cmocka_unit_test(test_params),
         cmocka_unit_test(test_error_table),
         cmocka_unit_test(test_hash),
+        cmocka_unit_test(test_hash_pieces),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -29,25 +29,55 @@ static uint64_t load_le64(const unsigned char *p)
     return v;
 }
 
-void hash128(const void *data, size_t len, uint64_t out[2])
+static const uint64_t hash_c1 = 0x87c37b91114253d5ULL, hash_c2 = 0x4cf5ad432745937fULL;
+
+/* One 16-byte word into the two lanes. */
+static void hash_word(uint64_t *h1, uint64_t *h2, const unsigned char *p)
+{
+    uint64_t k1 = load_le64(p), k2 = load_le64(p + 8);
+    *h1 ^= rotl64(k1 * hash_c1, 31) * hash_c2;
+    *h1 = rotl64(*h1, 27) + *h2;
+    *h1 = *h1 * 5 + 0x52dce729;
+    *h2 ^= rotl64(k2 * hash_c2, 33) * hash_c1;
+    *h2 = rotl64(*h2, 31) + *h1;
+    *h2 = *h2 * 5 + 0x38495ab5;
+}
+
+void hash128_begin(hash128_state *s, size_t len)
+{
+    s->h1 = 0x9e3779b97f4a7c15ULL ^ len;
+    s->h2 = 0x6a09e667f3bcc909ULL ^ (len * 31);
+    s->len = len;
+    s->npart = 0;
+}
+
+void hash128_add(hash128_state *s, const void *data, size_t n)
 {
     const unsigned char *p = data;
-    uint64_t h1 = 0x9e3779b97f4a7c15ULL ^ len, h2 = 0x6a09e667f3bcc909ULL ^ (len * 31);
-    const uint64_t c1 = 0x87c37b91114253d5ULL, c2 = 0x4cf5ad432745937fULL;
-    size_t i = 0;
-    for (; i + 16 <= len; i += 16) {
-        uint64_t k1 = load_le64(p + i), k2 = load_le64(p + i + 8);
-        h1 ^= rotl64(k1 * c1, 31) * c2;
-        h1 = rotl64(h1, 27) + h2;
-        h1 = h1 * 5 + 0x52dce729;
-        h2 ^= rotl64(k2 * c2, 33) * c1;
-        h2 = rotl64(h2, 31) + h1;
-        h2 = h2 * 5 + 0x38495ab5;
+    if (s->npart) {
+        size_t take = 16 - s->npart < n ? 16 - s->npart : n;
+        memcpy(s->part + s->npart, p, take);
+        s->npart += take;
+        p += take;
+        n -= take;
+        if (s->npart < 16)
+            return;
+        hash_word(&s->h1, &s->h2, s->part);
+        s->npart = 0;
     }
+    for (; n >= 16; p += 16, n -= 16)
+        hash_word(&s->h1, &s->h2, p);
+    memcpy(s->part, p, n);
+    s->npart = n;
+}
+
+void hash128_end(hash128_state *s, uint64_t out[2])
+{
     unsigned char tail[16] = {0};
-    memcpy(tail, p + i, len - i);
-    h1 ^= rotl64(load_le64(tail) * c1, 31) * c2;
-    h2 ^= rotl64(load_le64(tail + 8) * c2, 33) * c1;
+    memcpy(tail, s->part, s->npart);
+    uint64_t h1 = s->h1, h2 = s->h2;
+    h1 ^= rotl64(load_le64(tail) * hash_c1, 31) * hash_c2;
+    h2 ^= rotl64(load_le64(tail + 8) * hash_c2, 33) * hash_c1;
     h1 += h2;
     h2 += h1;
     h1 = fmix64(h1);
@@ -56,6 +86,21 @@ void hash128(const void *data, size_t len, uint64_t out[2])
     h2 += h1;
     out[0] = h1;
     out[1] = h2;
+}
+
+void hash128_end_hex(hash128_state *s, char hex[33])
+{
+    uint64_t h[2];
+    hash128_end(s, h);
+    snprintf(hex, 33, "%016llx%016llx", (unsigned long long)h[0], (unsigned long long)h[1]);
+}
+
+void hash128(const void *data, size_t len, uint64_t out[2])
+{
+    hash128_state s;
+    hash128_begin(&s, len);
+    hash128_add(&s, data, len);
+    hash128_end(&s, out);
 }
 
 void hash128_hex(const void *p, size_t len, char hex[33])
