@@ -67,6 +67,44 @@
  * 30 deg less rotated and the arm 20 deg less across the chest at release) 28.5 m/s, but
  * internal-rotation moment 115 +/- 24 N m, compression 132 % and horizontal abduction
  * 172 N m; all three together 30.6 m/s with 144 % compression and 529 N m transverse.
+ * Why, measured on the ground truth of the same fastballs (Newton-Euler on the generator's
+ * own q, qdot): the truth is as slow as what the pipeline measures (22-29 m/s at the hand at
+ * release), so the filter is not what costs the speed.  Of that speed, projected on the
+ * hand's path, the axial rotation gives 10-16 m/s, the elbow's extension 7-9, the trunk's
+ * travel, tilt and rotation 1-2 each, the wrist's flexion -2.5: at release the humerus
+ * points at the plate (its long axis within 25 deg of lab X: the trunk 50-70 deg past square,
+ * the arm 6-14 deg across the chest, the tilt only 11-19 deg), the elbow moves at about
+ * 5 m/s and the shoulder at about 4, so the hand's speed is the forearm's whip about an upper
+ * arm that has stopped.  That is also most of the measured transverse moment: M.y_h passes
+ * 300 N m in the 4 frames before release, while the axial rotation is still below
+ * 2,000 deg/s; the extending forearm and hand build some 20 N m s of angular momentum about
+ * the shoulder in 40 ms and no proximal segment carries any to hand over.  The truth's own
+ * transverse moments peak at 450-760 N m, the pipeline's at 404: the loads measured are
+ * those of the filtered motion, which is why bounding the truth's loads does not bound
+ * them.  Tried: GH abduction and horizontal abduction corrected at 2 kHz so that the truth's
+ * transverse moment never passes 110 N m (the 2 x 2 sensitivity of M.x_h, M.y_h to the two
+ * accelerations from the Newton-Euler pass, a saturated pull back to the bumps) measures
+ * 260-290 N m, the correction (about 1 deg over 20 ms) being what the 15 Hz filter removes;
+ * the same correction computed against an emulation of the pipeline (the angles low-passed
+ * at 15 Hz, central differences, six passes) measures 210 +/- 55 N m, but it swings the
+ * humerus backwards (up to 500 deg/s of horizontal abduction at release), and the hand falls
+ * to 21 m/s, the compression to 69 % body weight, the cocking internal-rotation moment to
+ * 69 +/- 10 N m.  A trunk rotation peaking 50 ms after contact and ending 300 ms after it
+ * (37 deg past square at release) with the tilt rising to 25 deg at release gives 31.2 +/-
+ * 2.2 m/s, compression 141 +/- 13 %, horizontal abduction 187 +/- 42 N m and trunk rotation
+ * 920 deg/s; peaking at 60-80 ms with the same amplitude, 28-32 m/s with a cocking
+ * internal-rotation moment of 131-167 N m and 1,280-1,510 deg/s of trunk rotation.  The
+ * follow-through's sweep across the chest is what keeps the horizontal-abduction moment down
+ * (the arm's momentum after release asks for it): peaking 40-50 ms after release instead of 22 raises it to 370-480 N m; ending it at
+ * -88 deg instead of -84 gives 104 +/- 26 N m, the spread being the arms' speed (the two
+ * pitchers with 27-30 m/s at the hand reach 130-150 N m).  What the numbers point to: the
+ * shoulder's transverse moment is the rate of change of the distal chain's angular momentum
+ * about the GHJC less the pseudo-moment of the GHJC's own acceleration, so a fast hand with
+ * small moments needs a proximal body that carries the momentum and then stops (a shoulder
+ * moving forward at several m/s that decelerates just before release, an upper arm swinging
+ * forward that the elbow's extension brakes), and a humerus abducted to the side rather than
+ * pointing at the plate at release; the arm's shapes would have to be designed together by
+ * its dynamics, not as independent bumps.
  *
  * Only the trunk, shoulder cluster and throwing arm carry the model's geometry exactly; the
  * head, glove arm, pelvis and legs are placed plausibly (the glove arm as a mirrored arm
