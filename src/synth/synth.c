@@ -93,7 +93,13 @@
  * (37 deg past square at release) with the tilt rising to 25 deg at release gives 31.2 +/-
  * 2.2 m/s, compression 141 +/- 13 %, horizontal abduction 187 +/- 42 N m and trunk rotation
  * 920 deg/s; peaking at 60-80 ms with the same amplitude, 28-32 m/s with a cocking
- * internal-rotation moment of 131-167 N m and 1,280-1,510 deg/s of trunk rotation.  The
+ * internal-rotation moment of 131-167 N m and 1,280-1,510 deg/s of trunk rotation.  Turned
+ * towards the plate (the trunk 15 deg past square and the arm square to it at release, the
+ * rotation's bump from 100 ms before contact to 200 ms after it so that it still peaks near
+ * 1,020 deg/s, the tilt 28 deg at release): 29.4 +/- 2.0 m/s, compression 106 +/- 6 %, but a
+ * cocking internal-rotation moment of 105 +/- 24 N m, horizontal abduction 161 +/- 21 N m
+ * (ending the sweep at -72 or -88 deg, or moving its peak from 22 to 18 or 30 ms after
+ * release, gives 160-186) and 493 N m transverse.  The
  * follow-through's sweep across the chest is what keeps the horizontal-abduction moment down
  * (the arm's momentum after release asks for it): peaking 40-50 ms after release instead of 22 raises it to 370-480 N m; ending it at
  * -88 deg instead of -84 gives 104 +/- 26 N m, the spread being the arms' speed (the two
