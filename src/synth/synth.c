@@ -99,7 +99,10 @@
  * 1,020 deg/s, the tilt 28 deg at release): 29.4 +/- 2.0 m/s, compression 106 +/- 6 %, but a
  * cocking internal-rotation moment of 105 +/- 24 N m, horizontal abduction 161 +/- 21 N m
  * (ending the sweep at -72 or -88 deg, or moving its peak from 22 to 18 or 30 ms after
- * release, gives 160-186) and 493 N m transverse.  The
+ * release, gives 160-186) and 493 N m transverse; with the arm's sweep across the chest
+ * moved 30 ms earlier, so that it passes 1,200 deg/s at release, the hand reaches 38.8 +/-
+ * 1.7 m/s, and the compression 224 %, the horizontal-abduction moment 464 N m and the
+ * transverse ones 929: the 0.14 % body weight per (m/s)^2 above, again.  The
  * follow-through's sweep across the chest is what keeps the horizontal-abduction moment down
  * (the arm's momentum after release asks for it): peaking 40-50 ms after release instead of 22 raises it to 370-480 N m; ending it at
  * -88 deg instead of -84 gives 104 +/- 26 N m, the spread being the arms' speed (the two
