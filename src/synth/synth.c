@@ -102,7 +102,12 @@
  * release, gives 160-186) and 493 N m transverse; with the arm's sweep across the chest
  * moved 30 ms earlier, so that it passes 1,200 deg/s at release, the hand reaches 38.8 +/-
  * 1.7 m/s, and the compression 224 %, the horizontal-abduction moment 464 N m and the
- * transverse ones 929: the 0.14 % body weight per (m/s)^2 above, again.  The
+ * transverse ones 929: the 0.14 % body weight per (m/s)^2 above, again.  A random search
+ * over 16 timings and sizes from the turned shapes (trunk rotation, tilt, the trunk's second
+ * forward push, the arm's square angle and sweep), holding the nine met ranges: the hand at
+ * best 33.3 +/- 1.9 m/s (the push at its 0.9 body-scale limit, the trunk at 4-5 m/s), the
+ * cocking internal-rotation moment 95 +/- 19 N m, compression 116 +/- 9 %, and the
+ * horizontal-abduction moment 208 +/- 48 N m, the transverse ones 579 +/- 86.  The
  * follow-through's sweep across the chest is what keeps the horizontal-abduction moment down
  * (the arm's momentum after release asks for it): peaking 40-50 ms after release instead of 22 raises it to 370-480 N m; ending it at
  * -88 deg instead of -84 gives 104 +/- 26 N m, the spread being the arms' speed (the two
