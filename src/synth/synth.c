@@ -75,16 +75,18 @@
  * points at the plate (its long axis within 25 deg of lab X: the trunk 50-70 deg past square,
  * the arm 6-14 deg across the chest, the tilt only 11-19 deg), the elbow moves at about
  * 5 m/s and the shoulder at about 4, so the hand's speed is the forearm's whip about an upper
- * arm that has stopped.  That is also most of the measured transverse moment: M.y_h passes
- * 300 N m in the 4 frames before release, while the axial rotation is still below
- * 2,000 deg/s; the extending forearm and hand build some 20 N m s of angular momentum about
- * the shoulder in 40 ms and no proximal segment carries any to hand over.  The truth's own
- * transverse moments peak at 450-760 N m, the pipeline's at 404: the loads measured are
+ * arm that has stopped.  That is also most of the measured transverse moment: in a fastball
+ * of the test's cohort M.y_h is 270-310 N m in the 4 frames before release, while the axial
+ * rotation is still below 2,000 deg/s; the extending forearm and hand build (by estimate)
+ * some 20 N m s of angular momentum about the shoulder in 40 ms and no proximal segment
+ * carries any to hand over.  The truth's own largest arm moments peak at 450-760 N m, the
+ * pipeline's at 404: the loads measured are
  * those of the filtered motion, which is why bounding the truth's loads does not bound
  * them.  Tried: GH abduction and horizontal abduction corrected at 2 kHz so that the truth's
  * transverse moment never passes 110 N m (the 2 x 2 sensitivity of M.x_h, M.y_h to the two
  * accelerations from the Newton-Euler pass, a saturated pull back to the bumps) measures
- * 260-290 N m, the correction (about 1 deg over 20 ms) being what the 15 Hz filter removes;
+ * 260-290 N m (bounds of 80-150 N m), the correction (of the order of a degree over 20 ms)
+ * being what the 15 Hz filter removes;
  * the same correction computed against an emulation of the pipeline (the angles low-passed
  * at 15 Hz, central differences, six passes) measures 210 +/- 55 N m, but it swings the
  * humerus backwards (up to 500 deg/s of horizontal abduction at release), and the hand falls
@@ -109,9 +111,11 @@
  * cocking internal-rotation moment 95 +/- 19 N m, compression 116 +/- 9 %, and the
  * horizontal-abduction moment 208 +/- 48 N m, the transverse ones 579 +/- 86.  The
  * follow-through's sweep across the chest is what keeps the horizontal-abduction moment down
- * (the arm's momentum after release asks for it): peaking 40-50 ms after release instead of 22 raises it to 370-480 N m; ending it at
- * -88 deg instead of -84 gives 104 +/- 26 N m, the spread being the arms' speed (the two
- * pitchers with 27-30 m/s at the hand reach 130-150 N m).  What the numbers point to: the
+ * (the arm's momentum after release asks for it): with the later rotation above, peaking
+ * 40-50 ms after release instead of 22 raises it to 370-480 N m; on the generator's shapes,
+ * peaking at 30 ms raises it to 132 +/- 56 N m and ending it at -88 deg instead of -84 gives
+ * 104 +/- 26, the spread being the arms' speed (the two pitchers with 27-30 m/s at the hand
+ * reach 130-150 N m).  What the numbers point to: the
  * shoulder's transverse moment is the rate of change of the distal chain's angular momentum
  * about the GHJC less the pseudo-moment of the GHJC's own acceleration, so a fast hand with
  * small moments needs a proximal body that carries the momentum and then stops (a shoulder
