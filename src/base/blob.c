@@ -632,12 +632,23 @@ static int decode_ints(const unsigned char *b, size_t len, size_t n, const unsig
             rc = BLOB_E_CORRUPT;
     }
     for (size_t c = 0; c < columns && rc == BLOB_OK; c++) {
+        const unsigned char *s0 = shuffled + c * rows, *s1 = s0 + n, *s2 = s1 + n, *s3 = s2 + n;
+        const int o = orders[c];
         for (size_t r = 0; r < rows; r++) {
-            size_t i = c * rows + r;
-            uint32_t z = 0;
-            for (int k = 0; k < 4; k++)
-                z |= (uint32_t)shuffled[(size_t)k * n + i] << (8 * k);
-            uint32_t v = unzigzag(z) + qpredict(h, r, orders[c]);
+            uint32_t z = (uint32_t)s0[r] | (uint32_t)s1[r] << 8 | (uint32_t)s2[r] << 16 | (uint32_t)s3[r] << 24;
+            /* qpredict's cases written out from row 3 on (the same wrapping arithmetic) */
+            uint32_t p;
+            if (r < 3)
+                p = qpredict(h, r, o);
+            else if (o == 0)
+                p = 0;
+            else if (o == 1)
+                p = (uint32_t)h[r - 1];
+            else if (o == 2)
+                p = 2u * (uint32_t)h[r - 1] - (uint32_t)h[r - 2];
+            else
+                p = 3u * (uint32_t)h[r - 1] - 3u * (uint32_t)h[r - 2] + (uint32_t)h[r - 3];
+            uint32_t v = unzigzag(z) + p;
             h[r] = history(v);
             if (codec == BLOB_CODEC_QREF)
                 q[r * columns + c] += v;
