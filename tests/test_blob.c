@@ -318,6 +318,68 @@ static void test_bytes(void **state)
     assert_int_equal(blob_decode_u8(m, 5, 6, back), BLOB_E_SIZE);
 }
 
+/* One codec context kept over many BLOBs of every kind, sizes growing and shrinking and a
+ * damaged one among them, writes the same bytes as a context per call (the frames compared
+ * byte for byte) and reads back the same values. */
+static void test_context_reuse(void **state)
+{
+    (void)state;
+    blob_ctx *cx;
+    assert_int_equal(blob_ctx_open(&cx), BLOB_OK);
+    const size_t sizes[] = {300, 4000, 17, 1, 2500, 300};
+    for (size_t k = 0; k < sizeof sizes / sizeof *sizes; k++) {
+        const size_t frames = sizes[k], cols = 3 + k % 4, n = frames * cols;
+        double *v = malloc(n * sizeof *v), *v2 = malloc(n * sizeof *v2), *a = malloc(n * sizeof *a),
+               *b2 = malloc(n * sizeof *b2);
+        float *f = malloc(n * sizeof *f), *fa = malloc(n * sizeof *fa), *fb = malloc(n * sizeof *fb);
+        unsigned char *m = malloc(n), *ma = malloc(n), *mb = malloc(n);
+        assert_true(v && v2 && a && b2 && f && fa && fb && m && ma && mb);
+        fill(v, frames, cols, (unsigned)k + 21);
+        for (size_t i = 0; i < n; i++) {
+            v2[i] = v[i] + 1e-7 * (double)(i % 5);
+            f[i] = (float)v[i];
+            m[i] = (unsigned char)(i % 3 == 0);
+        }
+        unsigned char *p[2][5];
+        size_t len[2][5];
+        for (int w = 0; w < 2; w++) {
+            blob_ctx *c = w ? cx : NULL;
+            assert_int_equal(blob_encode_cx(c, v, n, cols, &p[w][0], &len[w][0]), BLOB_OK);
+            assert_int_equal(blob_encode_ref_cx(c, v2, n, cols, p[w][0], len[w][0], &p[w][1], &len[w][1]), BLOB_OK);
+            assert_int_equal(blob_encode_f32_cx(c, f, n, cols, &p[w][2], &len[w][2]), BLOB_OK);
+            assert_int_equal(blob_encode_u8_cx(c, m, n, &p[w][3], &len[w][3]), BLOB_OK);
+            assert_int_equal(blob_resolve_cx(c, p[w][1], len[w][1], p[w][0], len[w][0], &p[w][4], &len[w][4]),
+                             BLOB_OK);
+        }
+        for (int j = 0; j < 5; j++) {
+            assert_int_equal(len[0][j], len[1][j]);
+            assert_memory_equal(p[0][j], p[1][j], len[0][j]);
+        }
+        /* A truncated frame fails on the context and leaves it fit for the next one. */
+        assert_int_not_equal(blob_decode_cx(cx, p[1][0], len[1][0] - 3, n, a), BLOB_OK);
+        assert_int_equal(blob_decode_cx(cx, p[1][0], len[1][0], n, a), BLOB_OK);
+        assert_int_equal(blob_decode(p[0][0], len[0][0], n, b2), BLOB_OK);
+        assert_memory_equal(a, b2, n * sizeof *a);
+        assert_int_equal(blob_decode_ref_cx(cx, p[1][1], len[1][1], p[1][0], len[1][0], n, a), BLOB_OK);
+        assert_int_equal(blob_decode_ref(p[0][1], len[0][1], p[0][0], len[0][0], n, b2), BLOB_OK);
+        assert_memory_equal(a, b2, n * sizeof *a);
+        assert_int_equal(blob_decode_f32_cx(cx, p[1][2], len[1][2], n, fa), BLOB_OK);
+        assert_int_equal(blob_decode_f32(p[0][2], len[0][2], n, fb), BLOB_OK);
+        assert_memory_equal(fa, f, n * sizeof *fa);
+        assert_memory_equal(fb, f, n * sizeof *fb);
+        assert_int_equal(blob_decode_u8_cx(cx, p[1][3], len[1][3], n, ma), BLOB_OK);
+        assert_memory_equal(ma, m, n);
+        assert_int_equal(blob_decode_u8(p[0][3], len[0][3], n, mb), BLOB_OK);
+        assert_memory_equal(mb, m, n);
+        for (int w = 0; w < 2; w++)
+            for (int j = 0; j < 5; j++)
+                free(p[w][j]);
+        free(v), free(v2), free(a), free(b2), free(f), free(fa), free(fb), free(m), free(ma), free(mb);
+    }
+    blob_ctx_close(cx);
+    blob_ctx_close(NULL);
+}
+
 static void test_strerror(void **state)
 {
     (void)state;
@@ -332,7 +394,7 @@ int main(void)
         cmocka_unit_test(test_round_trip_on_grid), cmocka_unit_test(test_relative),
         cmocka_unit_test(test_one_column_and_empty),
         cmocka_unit_test(test_legacy_layouts), cmocka_unit_test(test_damage), cmocka_unit_test(test_f32_and_predictable),
-        cmocka_unit_test(test_bytes),        cmocka_unit_test(test_strerror),
+        cmocka_unit_test(test_bytes),        cmocka_unit_test(test_strerror), cmocka_unit_test(test_context_reuse),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

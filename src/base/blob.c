@@ -27,11 +27,13 @@
  * the encoding itself (measured: 1.46 ms per 12,000-value BLOB).  Hash and chain tables of
  * 2^12 entries and a 128 KiB window keep the context small for the series' few kilobytes to
  * a few hundred (0.39 ms; the frames 0.3 % larger).  The frame format is the same. */
-static size_t zstd_pack(void *dst, size_t cap, const void *src, size_t n)
+struct blob_ctx {
+    ZSTD_CCtx *c; /* zstd_params set once: ZSTD_compress2 keeps them from frame to frame */
+    ZSTD_DCtx *d;
+};
+
+static size_t zstd_params(ZSTD_CCtx *c)
 {
-    ZSTD_CCtx *c = ZSTD_createCCtx();
-    if (!c)
-        return (size_t)-1;
     size_t z = ZSTD_CCtx_setParameter(c, ZSTD_c_compressionLevel, BLOB_ZSTD_LEVEL);
     if (!ZSTD_isError(z))
         z = ZSTD_CCtx_setParameter(c, ZSTD_c_windowLog, 17);
@@ -39,10 +41,52 @@ static size_t zstd_pack(void *dst, size_t cap, const void *src, size_t n)
         z = ZSTD_CCtx_setParameter(c, ZSTD_c_hashLog, 12);
     if (!ZSTD_isError(z))
         z = ZSTD_CCtx_setParameter(c, ZSTD_c_chainLog, 12);
+    return z;
+}
+
+int blob_ctx_open(blob_ctx **out)
+{
+    *out = NULL;
+    blob_ctx *cx = calloc(1, sizeof *cx);
+    if (!cx)
+        return BLOB_E_NOMEM;
+    cx->c = ZSTD_createCCtx();
+    cx->d = ZSTD_createDCtx();
+    if (!cx->c || !cx->d || ZSTD_isError(zstd_params(cx->c))) {
+        blob_ctx_close(cx);
+        return BLOB_E_NOMEM;
+    }
+    *out = cx;
+    return BLOB_OK;
+}
+
+void blob_ctx_close(blob_ctx *cx)
+{
+    if (!cx)
+        return;
+    ZSTD_freeCCtx(cx->c);
+    ZSTD_freeDCtx(cx->d);
+    free(cx);
+}
+
+/* One frame with cx's compression context, or (cx NULL) a context made for the call. */
+static size_t zstd_pack(blob_ctx *cx, void *dst, size_t cap, const void *src, size_t n)
+{
+    if (cx)
+        return ZSTD_compress2(cx->c, dst, cap, src, n);
+    ZSTD_CCtx *c = ZSTD_createCCtx();
+    if (!c)
+        return (size_t)-1;
+    size_t z = zstd_params(c);
     if (!ZSTD_isError(z))
         z = ZSTD_compress2(c, dst, cap, src, n);
     ZSTD_freeCCtx(c);
     return z;
+}
+
+static size_t zstd_unpack(blob_ctx *cx, void *dst, size_t cap, const void *src, size_t n)
+{
+    return cx ? ZSTD_decompressDCtx(cx->d, dst, cap, src, n) : ZSTD_decompress(dst, cap, src, n);
 }
 
 static const char *const messages[BLOB_STATUS_COUNT] = {
@@ -143,11 +187,11 @@ static int has_header(const unsigned char *b, size_t len)
     return len >= BLOB_HEADER && memcmp(b, "PLS1", 4) == 0;
 }
 
-static int decode_quant(const unsigned char *b, size_t len, const unsigned char *ref, size_t reflen, size_t n,
+static int decode_quant(blob_ctx *cx, const unsigned char *b, size_t len, const unsigned char *ref, size_t reflen, size_t n,
                         double *out);
 
 /* The shared encoder over ordered bits s[n]. */
-static int encode_bits(const uint32_t *s, size_t n, size_t columns, unsigned char **out, size_t *len)
+static int encode_bits(blob_ctx *cx, const uint32_t *s, size_t n, size_t columns, unsigned char **out, size_t *len)
 {
     /* Order 2 wins on smooth series, order 1 on noisy or stepped ones (markers' residuals,
      * camera counts); the residuals' total bit length decides, a cheap stand-in for the
@@ -182,7 +226,7 @@ static int encode_bits(const uint32_t *s, size_t n, size_t columns, unsigned cha
     b[5] = order == 2 ? BLOB_CODEC_DELTA2 : BLOB_CODEC_DELTA1;
     put_u16(b + 6, (unsigned)columns);
     put_u64(b + 8, n);
-    size_t z = zstd_pack(b + BLOB_HEADER, bound, shuffled, raw);
+    size_t z = zstd_pack(cx, b + BLOB_HEADER, bound, shuffled, raw);
     free(shuffled);
     if (ZSTD_isError(z)) {
         free(b);
@@ -193,7 +237,7 @@ static int encode_bits(const uint32_t *s, size_t n, size_t columns, unsigned cha
     return BLOB_OK;
 }
 
-int blob_encode_f32(const float *v, size_t n, size_t columns, unsigned char **out, size_t *len)
+int blob_encode_f32_cx(blob_ctx *cx, const float *v, size_t n, size_t columns, unsigned char **out, size_t *len)
 {
     *out = NULL;
     *len = 0;
@@ -204,7 +248,7 @@ int blob_encode_f32(const float *v, size_t n, size_t columns, unsigned char **ou
         return BLOB_E_NOMEM;
     for (size_t i = 0; i < n; i++)
         s[i] = ordered(f32_bits(v[i]));
-    int rc = encode_bits(s, n, columns, out, len);
+    int rc = encode_bits(cx, s, n, columns, out, len);
     free(s);
     return rc;
 }
@@ -222,7 +266,7 @@ size_t blob_count(const void *blob, size_t len, size_t bytes_per_legacy_value)
 }
 
 /* Decodes into float32 bits (bits[n]); legacy float64 BLOBs are not handled here. */
-static int decode_bits(const unsigned char *b, size_t len, size_t n, uint32_t *bits)
+static int decode_bits(blob_ctx *cx, const unsigned char *b, size_t len, size_t n, uint32_t *bits)
 {
     if (get_u64(b + 8) != n)
         return BLOB_E_SIZE;
@@ -249,7 +293,7 @@ static int decode_bits(const unsigned char *b, size_t len, size_t n, uint32_t *b
     unsigned char *shuffled = malloc(raw);
     if (!shuffled)
         return BLOB_E_NOMEM;
-    size_t got = ZSTD_decompress(shuffled, raw, payload, plen);
+    size_t got = zstd_unpack(cx, shuffled, raw, payload, plen);
     if (ZSTD_isError(got) || got != raw) {
         free(shuffled);
         return BLOB_E_CORRUPT;
@@ -277,7 +321,7 @@ static int decode_bits(const unsigned char *b, size_t len, size_t n, uint32_t *b
     return BLOB_OK;
 }
 
-int blob_decode(const void *blob, size_t len, size_t n, double *out)
+int blob_decode_cx(blob_ctx *cx, const void *blob, size_t len, size_t n, double *out)
 {
     const unsigned char *b = blob;
     if (n == 0)
@@ -302,11 +346,11 @@ int blob_decode(const void *blob, size_t len, size_t n, double *out)
         return BLOB_E_SIZE;
     }
     if (b[4] == BLOB_TYPE_QUANT)
-        return decode_quant(b, len, NULL, 0, n, out);
+        return decode_quant(cx, b, len, NULL, 0, n, out);
     uint32_t *bits = malloc(n * sizeof *bits);
     if (!bits)
         return BLOB_E_NOMEM;
-    int rc = decode_bits(b, len, n, bits);
+    int rc = decode_bits(cx, b, len, n, bits);
     if (rc == BLOB_OK)
         for (size_t i = 0; i < n; i++)
             out[i] = (double)bits_f32(bits[i]);
@@ -314,7 +358,7 @@ int blob_decode(const void *blob, size_t len, size_t n, double *out)
     return rc;
 }
 
-int blob_decode_f32(const void *blob, size_t len, size_t n, float *out)
+int blob_decode_f32_cx(blob_ctx *cx, const void *blob, size_t len, size_t n, float *out)
 {
     const unsigned char *b = blob;
     if (n == 0)
@@ -340,7 +384,7 @@ int blob_decode_f32(const void *blob, size_t len, size_t n, float *out)
     }
     if (b[4] == BLOB_TYPE_QUANT) {
         double *d = malloc(n * sizeof *d);
-        int rc = d ? decode_quant(b, len, NULL, 0, n, d) : BLOB_E_NOMEM;
+        int rc = d ? decode_quant(cx, b, len, NULL, 0, n, d) : BLOB_E_NOMEM;
         if (rc == BLOB_OK)
             for (size_t i = 0; i < n; i++)
                 out[i] = (float)d[i];
@@ -350,7 +394,7 @@ int blob_decode_f32(const void *blob, size_t len, size_t n, float *out)
     uint32_t *bits = malloc(n * sizeof *bits);
     if (!bits)
         return BLOB_E_NOMEM;
-    int rc = decode_bits(b, len, n, bits);
+    int rc = decode_bits(cx, b, len, n, bits);
     if (rc == BLOB_OK)
         for (size_t i = 0; i < n; i++)
             out[i] = bits_f32(bits[i]);
@@ -358,7 +402,7 @@ int blob_decode_f32(const void *blob, size_t len, size_t n, float *out)
     return rc;
 }
 
-int blob_encode_u8(const unsigned char *v, size_t n, unsigned char **out, size_t *len)
+int blob_encode_u8_cx(blob_ctx *cx, const unsigned char *v, size_t n, unsigned char **out, size_t *len)
 {
     *out = NULL;
     *len = 0;
@@ -371,7 +415,7 @@ int blob_encode_u8(const unsigned char *v, size_t n, unsigned char **out, size_t
     b[5] = BLOB_CODEC_ZSTD;
     put_u16(b + 6, 1);
     put_u64(b + 8, n);
-    size_t z = zstd_pack(b + BLOB_HEADER, bound, v, n);
+    size_t z = zstd_pack(cx, b + BLOB_HEADER, bound, v, n);
     if (ZSTD_isError(z)) {
         free(b);
         return BLOB_E_NOMEM;
@@ -381,7 +425,7 @@ int blob_encode_u8(const unsigned char *v, size_t n, unsigned char **out, size_t
     return BLOB_OK;
 }
 
-int blob_decode_u8(const void *blob, size_t len, size_t n, unsigned char *out)
+int blob_decode_u8_cx(blob_ctx *cx, const void *blob, size_t len, size_t n, unsigned char *out)
 {
     const unsigned char *b = blob;
     if (!b || !has_header(b, len)) {
@@ -400,7 +444,7 @@ int blob_decode_u8(const void *blob, size_t len, size_t n, unsigned char *out)
                                                                                                       : BLOB_E_CORRUPT;
     if (ZSTD_getFrameContentSize(b + BLOB_HEADER, len - BLOB_HEADER) != n)
         return BLOB_E_CORRUPT;
-    size_t got = ZSTD_decompress(out, n, b + BLOB_HEADER, len - BLOB_HEADER);
+    size_t got = zstd_unpack(cx, out, n, b + BLOB_HEADER, len - BLOB_HEADER);
     return ZSTD_isError(got) || got != n ? BLOB_E_CORRUPT : BLOB_OK;
 }
 
@@ -465,7 +509,7 @@ static int32_t history(uint32_t q)
 /* Encodes integers q[n] (row-major, n = rows x columns) with exponents e[columns] as codec
  * 5, or as codec 6 (then q holds the differences from the reference, whose hash is given).
  * Per column: i16 exponent, u8 prediction order. */
-static int encode_ints(const uint32_t *q, size_t n, size_t columns, const int *e, int codec, uint64_t hash,
+static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns, const int *e, int codec, uint64_t hash,
                        unsigned char **out, size_t *len)
 {
     size_t rows = n / columns, raw = 4 * n;
@@ -556,7 +600,7 @@ static int encode_ints(const uint32_t *q, size_t n, size_t columns, const int *e
     }
     if (codec == BLOB_CODEC_QREF)
         put_u64(w, hash);
-    size_t z = zstd_pack(b + head, bound, shuffled, raw);
+    size_t z = zstd_pack(cx, b + head, bound, shuffled, raw);
     free(shuffled);
     free(orders);
     free(cols);
@@ -573,7 +617,7 @@ static int encode_ints(const uint32_t *q, size_t n, size_t columns, const int *e
 /* Decodes a codec 5 or 6 BLOB into integers q[n] and exponents e[columns]; for codec 6 the
  * differences are added to the reference's integers (ref, reflen: a codec 5 BLOB whose bytes
  * hash to the stored hash). */
-static int decode_ints(const unsigned char *b, size_t len, size_t n, const unsigned char *ref, size_t reflen,
+static int decode_ints(blob_ctx *cx, const unsigned char *b, size_t len, size_t n, const unsigned char *ref, size_t reflen,
                        uint32_t *q, int *e)
 {
     size_t columns = (size_t)b[6] | (size_t)b[7] << 8;
@@ -611,7 +655,7 @@ static int decode_ints(const unsigned char *b, size_t len, size_t n, const unsig
             return BLOB_E_REF;
         }
         int *er = malloc(columns * sizeof *er);
-        int rc = er ? decode_ints(ref, reflen, n, NULL, 0, q, er) : BLOB_E_NOMEM;
+        int rc = er ? decode_ints(cx, ref, reflen, n, NULL, 0, q, er) : BLOB_E_NOMEM;
         free(er);
         if (rc) {
             free(orders);
@@ -627,7 +671,7 @@ static int decode_ints(const unsigned char *b, size_t len, size_t n, const unsig
     else if (!(shuffled = malloc(raw ? raw : 1)) || !(h = malloc((rows ? rows : 1) * sizeof *h)))
         rc = BLOB_E_NOMEM;
     else {
-        size_t got = ZSTD_decompress(shuffled, raw, b + at, len - at);
+        size_t got = zstd_unpack(cx, shuffled, raw, b + at, len - at);
         if (ZSTD_isError(got) || got != raw)
             rc = BLOB_E_CORRUPT;
     }
@@ -704,7 +748,7 @@ static int quantize(const double *v, size_t n, size_t columns, int *e, int given
     return 1;
 }
 
-static int encode_quant(const double *v, size_t n, size_t columns, const unsigned char *ref, size_t reflen,
+static int encode_quant(blob_ctx *cx, const double *v, size_t n, size_t columns, const unsigned char *ref, size_t reflen,
                         unsigned char **out, size_t *len)
 {
     *out = NULL;
@@ -726,7 +770,7 @@ static int encode_quant(const double *v, size_t n, size_t columns, const unsigne
         er = malloc(columns * sizeof *er);
         if (!qr || !er) {
             rc = BLOB_E_NOMEM;
-        } else if (decode_ints(ref, reflen, n, NULL, 0, qr, er) == BLOB_OK) {
+        } else if (decode_ints(cx, ref, reflen, n, NULL, 0, qr, er) == BLOB_OK) {
             /* The reference's grid serves when it is at least as fine as the series' own. */
             int fine = 1;
             for (size_t c = 0; c < columns && fine; c++)
@@ -734,7 +778,7 @@ static int encode_quant(const double *v, size_t n, size_t columns, const unsigne
             if (fine && quantize(v, n, columns, er, 1, q)) {
                 for (size_t i = 0; i < n; i++)
                     q[i] -= qr[i];
-                rc = encode_ints(q, n, columns, er, BLOB_CODEC_QREF, fnv1a64(ref, reflen), out, len);
+                rc = encode_ints(cx, q, n, columns, er, BLOB_CODEC_QREF, fnv1a64(ref, reflen), out, len);
                 free(q);
                 free(qr);
                 free(e);
@@ -747,22 +791,22 @@ static int encode_quant(const double *v, size_t n, size_t columns, const unsigne
     free(er);
     if (rc == BLOB_OK) {
         quantize(v, n, columns, e, 0, q);
-        rc = encode_ints(q, n, columns, e, BLOB_CODEC_QUANT, 0, out, len);
+        rc = encode_ints(cx, q, n, columns, e, BLOB_CODEC_QUANT, 0, out, len);
     }
     free(q);
     free(e);
     return rc;
 }
 
-int blob_encode(const double *v, size_t n, size_t columns, unsigned char **out, size_t *len)
+int blob_encode_cx(blob_ctx *cx, const double *v, size_t n, size_t columns, unsigned char **out, size_t *len)
 {
-    return encode_quant(v, n, columns, NULL, 0, out, len);
+    return encode_quant(cx, v, n, columns, NULL, 0, out, len);
 }
 
-int blob_encode_ref(const double *v, size_t n, size_t columns, const void *ref, size_t reflen, unsigned char **out,
+int blob_encode_ref_cx(blob_ctx *cx, const double *v, size_t n, size_t columns, const void *ref, size_t reflen, unsigned char **out,
                     size_t *len)
 {
-    return encode_quant(v, n, columns, ref, reflen, out, len);
+    return encode_quant(cx, v, n, columns, ref, reflen, out, len);
 }
 
 int blob_is_relative(const void *blob, size_t len)
@@ -772,7 +816,7 @@ int blob_is_relative(const void *blob, size_t len)
 }
 
 /* Decodes a quantized BLOB of n values (ref for codec 6) into doubles. */
-static int decode_quant(const unsigned char *b, size_t len, const unsigned char *ref, size_t reflen, size_t n,
+static int decode_quant(blob_ctx *cx, const unsigned char *b, size_t len, const unsigned char *ref, size_t reflen, size_t n,
                         double *out)
 {
     if (get_u64(b + 8) != n)
@@ -782,7 +826,7 @@ static int decode_quant(const unsigned char *b, size_t len, const unsigned char 
         return BLOB_E_CORRUPT;
     uint32_t *q = malloc(n * sizeof *q);
     int *e = malloc(columns * sizeof *e);
-    int rc = q && e ? decode_ints(b, len, n, ref, reflen, q, e) : BLOB_E_NOMEM;
+    int rc = q && e ? decode_ints(cx, b, len, n, ref, reflen, q, e) : BLOB_E_NOMEM;
     if (rc == BLOB_OK)
         ints_to_doubles(q, n, columns, e, out);
     free(q);
@@ -790,15 +834,15 @@ static int decode_quant(const unsigned char *b, size_t len, const unsigned char 
     return rc;
 }
 
-int blob_decode_ref(const void *blob, size_t len, const void *ref, size_t reflen, size_t n, double *out)
+int blob_decode_ref_cx(blob_ctx *cx, const void *blob, size_t len, const void *ref, size_t reflen, size_t n, double *out)
 {
     const unsigned char *b = blob;
     if (n && b && has_header(b, len) && b[4] == BLOB_TYPE_QUANT)
-        return decode_quant(b, len, ref, reflen, n, out);
-    return blob_decode(blob, len, n, out);
+        return decode_quant(cx, b, len, ref, reflen, n, out);
+    return blob_decode_cx(cx, blob, len, n, out);
 }
 
-int blob_resolve(const void *blob, size_t len, const void *ref, size_t reflen, unsigned char **out, size_t *outlen)
+int blob_resolve_cx(blob_ctx *cx, const void *blob, size_t len, const void *ref, size_t reflen, unsigned char **out, size_t *outlen)
 {
     *out = NULL;
     *outlen = 0;
@@ -810,10 +854,57 @@ int blob_resolve(const void *blob, size_t len, const void *ref, size_t reflen, u
         return BLOB_E_CORRUPT;
     uint32_t *q = malloc((n ? n : 1) * sizeof *q);
     int *e = malloc(columns * sizeof *e);
-    int rc = q && e ? decode_ints(b, len, n, ref, reflen, q, e) : BLOB_E_NOMEM;
+    int rc = q && e ? decode_ints(cx, b, len, n, ref, reflen, q, e) : BLOB_E_NOMEM;
     if (rc == BLOB_OK)
-        rc = encode_ints(q, n, columns, e, BLOB_CODEC_QUANT, 0, out, outlen);
+        rc = encode_ints(cx, q, n, columns, e, BLOB_CODEC_QUANT, 0, out, outlen);
     free(q);
     free(e);
     return rc;
+}
+
+/* The entry points without a context: each call makes its own (the same bytes). */
+int blob_encode(const double *v, size_t n, size_t columns, unsigned char **out, size_t *len)
+{
+    return blob_encode_cx(NULL, v, n, columns, out, len);
+}
+
+int blob_encode_ref(const double *v, size_t n, size_t columns, const void *ref, size_t reflen, unsigned char **out,
+                    size_t *len)
+{
+    return blob_encode_ref_cx(NULL, v, n, columns, ref, reflen, out, len);
+}
+
+int blob_decode_ref(const void *blob, size_t len, const void *ref, size_t reflen, size_t n, double *out)
+{
+    return blob_decode_ref_cx(NULL, blob, len, ref, reflen, n, out);
+}
+
+int blob_resolve(const void *blob, size_t len, const void *ref, size_t reflen, unsigned char **out, size_t *outlen)
+{
+    return blob_resolve_cx(NULL, blob, len, ref, reflen, out, outlen);
+}
+
+int blob_decode(const void *blob, size_t len, size_t n, double *out)
+{
+    return blob_decode_cx(NULL, blob, len, n, out);
+}
+
+int blob_encode_f32(const float *v, size_t n, size_t columns, unsigned char **out, size_t *len)
+{
+    return blob_encode_f32_cx(NULL, v, n, columns, out, len);
+}
+
+int blob_decode_f32(const void *blob, size_t len, size_t n, float *out)
+{
+    return blob_decode_f32_cx(NULL, blob, len, n, out);
+}
+
+int blob_encode_u8(const unsigned char *v, size_t n, unsigned char **out, size_t *len)
+{
+    return blob_encode_u8_cx(NULL, v, n, out, len);
+}
+
+int blob_decode_u8(const void *blob, size_t len, size_t n, unsigned char *out)
+{
+    return blob_decode_u8_cx(NULL, blob, len, n, out);
 }

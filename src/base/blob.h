@@ -102,4 +102,35 @@ int blob_decode_u8(const void *blob, size_t len, size_t n, unsigned char *out) _
  * BLOB without the magic, len / bytes_per_legacy_value. */
 size_t blob_count(const void *blob, size_t len, size_t bytes_per_legacy_value);
 
+/* A codec context: one zstd compression and one decompression context, kept from BLOB to
+ * BLOB instead of made and freed per call (their tables allocated and cleared each time).
+ * Not shared between threads: each thread (a pool worker, the reading thread) opens its
+ * own.  The bytes written are the same as without one. */
+typedef struct blob_ctx blob_ctx;
+
+/* Opens a context into *out; BLOB_OK or BLOB_E_NOMEM (*out NULL).  Close with blob_ctx_close
+ * (accepts NULL). */
+int blob_ctx_open(blob_ctx **out) __attribute__((warn_unused_result));
+void blob_ctx_close(blob_ctx *cx);
+
+/* The functions below with a context cx (NULL: one made for the call, as without _cx). */
+int blob_encode_cx(blob_ctx *cx, const double *v, size_t n, size_t columns, unsigned char **out, size_t *len)
+    __attribute__((warn_unused_result));
+int blob_encode_ref_cx(blob_ctx *cx, const double *v, size_t n, size_t columns, const void *ref, size_t reflen,
+                       unsigned char **out, size_t *len) __attribute__((warn_unused_result));
+int blob_decode_ref_cx(blob_ctx *cx, const void *blob, size_t len, const void *ref, size_t reflen, size_t n,
+                       double *out) __attribute__((warn_unused_result));
+int blob_resolve_cx(blob_ctx *cx, const void *blob, size_t len, const void *ref, size_t reflen, unsigned char **out,
+                    size_t *outlen) __attribute__((warn_unused_result));
+int blob_decode_cx(blob_ctx *cx, const void *blob, size_t len, size_t n, double *out)
+    __attribute__((warn_unused_result));
+int blob_encode_f32_cx(blob_ctx *cx, const float *v, size_t n, size_t columns, unsigned char **out, size_t *len)
+    __attribute__((warn_unused_result));
+int blob_decode_f32_cx(blob_ctx *cx, const void *blob, size_t len, size_t n, float *out)
+    __attribute__((warn_unused_result));
+int blob_encode_u8_cx(blob_ctx *cx, const unsigned char *v, size_t n, unsigned char **out, size_t *len)
+    __attribute__((warn_unused_result));
+int blob_decode_u8_cx(blob_ctx *cx, const void *blob, size_t len, size_t n, unsigned char *out)
+    __attribute__((warn_unused_result));
+
 #endif
