@@ -382,11 +382,14 @@ static int load_anthro(stage_sql *s, const trial_row *t, dyn_inputs *in)
     return r == SQLITE_DONE ? SQLITE_OK : r;
 }
 
-static int decode_f64(sqlite3_stmt *st, int col, size_t n, double **out)
+static int decode_f64(blob_ctx *cx, sqlite3_stmt *st, int col, size_t n, double **out)
 {
     if (sqlite3_column_type(st, col) == SQLITE_NULL || !(*out = malloc(n * NQ * sizeof **out)))
         return -1;
-    return db_column_series(st, col, n * NQ, *out) == BLOB_OK ? 0 : -1;
+    return blob_decode_cx(cx, sqlite3_column_blob(st, col), (size_t)sqlite3_column_bytes(st, col), n * NQ, *out) ==
+                   BLOB_OK
+               ? 0
+               : -1;
 }
 
 /* Reads q, qd, qdd, valid and the landmarks the kinematics stored (016_kin_landmarks.sql),
@@ -394,7 +397,7 @@ static int decode_f64(sqlite3_stmt *st, int col, size_t n, double **out)
  * with why, or DYN_READ_FAILED when SQLite could not read the row (a damaged page is not
  * "missing kinematics"). */
 #define DYN_READ_FAILED 2
-static int load_kin(stage_sql *s, const dyn_params *p, const trial_row *t, const double dir[3], dyn_inputs *in, char *why,
+static int load_kin(stage_sql *s, blob_ctx *cx, const dyn_params *p, const trial_row *t, const double dir[3], dyn_inputs *in, char *why,
                     size_t nwhy)
 {
     sqlite3_stmt *st = Q(s, DQ_KIN);
@@ -407,17 +410,17 @@ static int load_kin(stage_sql *s, const dyn_params *p, const trial_row *t, const
     }
     size_t n = in->n;
     if (step == SQLITE_ROW) {
-        rc = decode_f64(st, 0, n, &in->q);
+        rc = decode_f64(cx, st, 0, n, &in->q);
         if (!rc)
-            rc = decode_f64(st, 1, n, &in->qd);
+            rc = decode_f64(cx, st, 1, n, &in->qd);
         if (!rc)
-            rc = decode_f64(st, 2, n, &in->qdd);
+            rc = decode_f64(cx, st, 2, n, &in->qdd);
         if (!rc) {
             in->valid = malloc(n ? n : 1);
             if (!in->valid)
                 rc = -1;
             else if (sqlite3_column_type(st, 3) == SQLITE_NULL ||
-                     blob_decode_u8(sqlite3_column_blob(st, 3), (size_t)sqlite3_column_bytes(st, 3), n, in->valid))
+                     blob_decode_u8_cx(cx, sqlite3_column_blob(st, 3), (size_t)sqlite3_column_bytes(st, 3), n, in->valid))
                 memset(in->valid, 1, n);
         }
     }
@@ -894,7 +897,7 @@ static int run_job(void *arg, size_t seq, size_t worker)
  * Lagrangian pair's encoded BLOBs; NULL for a Lagrangian pair): the bytes write_result would
  * make, as the reference it reads back is the one stored from ref.  Sets k->encoded, or
  * leaves nothing when the pair failed or memory ran out (the writer then encodes). */
-static void encode_pair(const dyn_params *p, dyn_task *k, const dyn_ref *ref)
+static void encode_pair(const dyn_params *p, blob_ctx *cx, dyn_task *k, const dyn_ref *ref)
 {
     const dyn_trial_result *r = &k->r;
     memset(&k->enc, 0, sizeof k->enc);
@@ -911,7 +914,7 @@ static void encode_pair(const dyn_params *p, dyn_task *k, const dyn_ref *ref)
     for (int i = 0; i < NREF && ok; i++) {
         if (!v[i])
             ok = i >= 8 && !r->cyc; /* only the cycle series are absent, and only without a cycle */
-        else if (blob_encode_ref(v[i], rows[i] * cols[i], cols[i], ref ? ref->b[i] : NULL, ref ? ref->len[i] : 0,
+        else if (blob_encode_ref_cx(cx, v[i], rows[i] * cols[i], cols[i], ref ? ref->b[i] : NULL, ref ? ref->len[i] : 0,
                                  &k->enc.b[i], &k->enc.len[i]) != BLOB_OK)
             ok = 0;
     }
@@ -928,22 +931,23 @@ typedef struct dyn_encode_batch {
     const dyn_params *p;
     dyn_task *tasks;
     const size_t *first;
+    blob_ctx *const *cx; /* one codec context per worker */
 } dyn_encode_batch;
 
 static int encode_job(void *arg, size_t seq, size_t worker)
 {
-    (void)worker;
     const dyn_encode_batch *b = arg;
+    blob_ctx *cx = b->cx[worker];
     dyn_task *lag = NULL;
     for (size_t q = b->first[seq]; q < b->first[seq + 1]; q++) {
         dyn_task *k = &b->tasks[q];
         if (k->model == 0) {
-            encode_pair(b->p, k, NULL);
+            encode_pair(b->p, cx, k, NULL);
             lag = k;
         } else if (lag && lag->encoded) {
-            encode_pair(b->p, k, &lag->enc);
+            encode_pair(b->p, cx, k, &lag->enc);
         } else if (lag && lag->r.failed) {
-            encode_pair(b->p, k, NULL); /* a failed Lagrangian row stores no series: no reference */
+            encode_pair(b->p, cx, k, NULL); /* a failed Lagrangian row stores no series: no reference */
         }
     }
     return 0;
@@ -952,7 +956,7 @@ static int encode_job(void *arg, size_t seq, size_t worker)
 /* Reads what the models of trial t share into *in (after load_anthro).  Returns 1 with why
  * when the trial cannot be computed for its own data, else 0; database or memory trouble
  * goes to *rc (a pl_code, err filled). */
-static int load_inputs(stage_sql *s, const dyn_params *p, const trial_row *t, dyn_inputs *in, char *why, size_t nwhy,
+static int load_inputs(stage_sql *s, blob_ctx *cx, const dyn_params *p, const trial_row *t, dyn_inputs *in, char *why, size_t nwhy,
                        int *rc, pl_err *err)
 {
     if (t->frames < 1 || (unsigned long long)t->frames > DYN_MAX_FRAMES) {
@@ -974,7 +978,7 @@ static int load_inputs(stage_sql *s, const dyn_params *p, const trial_row *t, dy
         snprintf(why, nwhy, "throw direction %s gives no heading", t->dir);
         return 1;
     }
-    int krc = load_kin(s, p, t, dir, in, why, nwhy);
+    int krc = load_kin(s, cx, p, t, dir, in, why, nwhy);
     if (krc == DYN_READ_FAILED) {
         *rc = db_fail(sqlite3_db_handle(Q(s, DQ_KIN)), "reading kinematics", err);
         return 1;
@@ -1068,6 +1072,15 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
         if (prc != POOL_OK)
             rc = pl_fail(err, PL_ENOMEM, "cannot start the dynamics threads: %s", pool_strerror(prc));
     }
+    /* A codec context per worker for the BLOBs it encodes, and one (the last) for the
+     * kinematics this thread decodes. */
+    const size_t nthreads = rc ? 0 : pool_threads(workers);
+    blob_ctx **cxs = rc ? NULL : calloc(nthreads + 1, sizeof *cxs);
+    for (size_t i = 0; cxs && i <= nthreads && !rc; i++)
+        if (blob_ctx_open(&cxs[i]) != BLOB_OK)
+            rc = pl_fail(err, PL_ENOMEM, "out of memory for the dynamics' codec contexts");
+    if (!rc && !cxs)
+        rc = pl_fail(err, PL_ENOMEM, "out of memory for the dynamics' codec contexts");
     trial_row *trials = NULL;
     size_t nt = 0;
     if (!rc)
@@ -1131,7 +1144,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                 continue;
             }
             whys[nin][0] = '\0';
-            int bad = load_inputs(s, &p, t, in, whys[nin], sizeof whys[nin], &rc, err);
+            int bad = load_inputs(s, cxs[nthreads], &p, t, in, whys[nin], sizeof whys[nin], &rc, err);
             for (size_t k = first; k < ntask; k++) {
                 tasks[k].bad = bad;
                 tasks[k].why = whys[nin];
@@ -1150,7 +1163,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
         for (size_t i = 0; i < ntask; i++)
             tasks[i].encoded = 0;
         if (!rc)
-            (void)pool_for(workers, ngroup, encode_job, &(dyn_encode_batch){&p, tasks, group_first}, NULL);
+            (void)pool_for(workers, ngroup, encode_job, &(dyn_encode_batch){&p, tasks, group_first, cxs}, NULL);
         for (size_t i = 0; i < ntask;) {
             /* One transaction per trial: its models' pairs are consecutive tasks. */
             size_t j = i;
@@ -1213,6 +1226,9 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     free(group_first);
     free(trials);
     pool_close(workers);
+    for (size_t i = 0; cxs && i <= nthreads; i++)
+        blob_ctx_close(cxs[i]);
+    free(cxs);
     stage_sql_close(s);
     if (!rc && S->failed)
         rc = pl_fail(err, PL_EPARTIAL, "dynamics of %zu of %zu trial-model pairs failed", S->failed, S->trials);
@@ -1272,7 +1288,7 @@ int compute_dyn_load_trial(sqlite3 *db, long long trial_id, const char *model, c
     if (!rc) {
         char why[512] = "";
         load_anthro(s, &trials[0], &in);
-        if (load_inputs(s, &p, &trials[0], &in, why, sizeof why, &rc, err) && !rc)
+        if (load_inputs(s, NULL, &p, &trials[0], &in, why, sizeof why, &rc, err) && !rc)
             rc = pl_fail(err, PL_EDATA, "trial %lld: %s", trial_id, why);
         r->ball_release = -1;
         dyn_trial_input li;

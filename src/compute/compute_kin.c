@@ -266,7 +266,7 @@ static void job_input(const kin_trial_job *j, kin_trial_input *in)
 }
 
 /* The worker's part: the leaf, or the reader's failure carried into the result. */
-static void compute_job(kin_trial_job *j, kin_trial_ws *ws)
+static void compute_job(kin_trial_job *j, kin_trial_ws *ws, blob_ctx *cx)
 {
     if (j->failed) {
         memset(&j->r, 0, sizeof j->r);
@@ -286,9 +286,9 @@ static void compute_job(kin_trial_job *j, kin_trial_ws *ws)
     const size_t cols[KE_N] = {KIN_NQ, KIN_NQ, KIN_NQ, KIN_NSEG * 3, 1, 3, 2 * KIN_NANG};
     const size_t rows[KE_N] = {j->n, j->n, j->n, j->n, j->n, j->n, j->p->t.cycle_points};
     for (int k = 0; k < KE_N; k++)
-        if (v[k] && blob_encode(v[k], rows[k] * cols[k], cols[k], &j->enc[k], &j->enc_len[k]) != BLOB_OK)
+        if (v[k] && blob_encode_cx(cx, v[k], rows[k] * cols[k], cols[k], &j->enc[k], &j->enc_len[k]) != BLOB_OK)
             j->enc[k] = NULL;
-    if (j->r.valid && blob_encode_u8(j->r.valid, j->n, &j->enc[KE_VALID], &j->enc_len[KE_VALID]) != BLOB_OK)
+    if (j->r.valid && blob_encode_u8_cx(cx, j->r.valid, j->n, &j->enc[KE_VALID], &j->enc_len[KE_VALID]) != BLOB_OK)
         j->enc[KE_VALID] = NULL;
 }
 
@@ -355,7 +355,7 @@ static int load_map(stage_sql *s, long long map_id, names_map **out, sbuf *text,
 
 /* Reads the markers of trial `id` into j->mk by model name.  Returns -1 with j->reason for a
  * trial that cannot be computed, 0 on success, a pl_code for database trouble. */
-static int load_markers(stage_sql *s, long long id, const names_map *map, kin_trial_job *j, pl_err *err)
+static int load_markers(stage_sql *s, blob_ctx *cx, long long id, const names_map *map, kin_trial_job *j, pl_err *err)
 {
     sqlite3_stmt *st = Q(s, KQ_MARKERS);
     sqlite3_bind_int64(st, 1, id);
@@ -397,7 +397,7 @@ static int load_markers(stage_sql *s, long long id, const names_map *map, kin_tr
             rc = pl_fail(err, PL_ENOMEM, "out of memory for markers");
             break;
         }
-        int brc = db_column_series_f32(st, 2, j->n * 4, b);
+        int brc = blob_decode_f32_cx(cx, sqlite3_column_blob(st, 2), (size_t)sqlite3_column_bytes(st, 2), j->n * 4, b);
         if (brc) {
             free(b);
             rc = job_fail(j, "marker %s: %s", label, blob_strerror(brc));
@@ -455,7 +455,7 @@ static int load_events(stage_sql *s, kin_trial_job *j, pl_err *err)
  * filled (and the markers' failure cleared), -1 leaving the failure as it is when the poses
  * are not there, a pl_code for memory trouble.  The lead foot's and toes' pose origins stand
  * in for the heel and toe markers of the foot-contact search when those are absent. */
-static int load_poses(stage_sql *s, kin_trial_job *j, pl_err *err)
+static int load_poses(stage_sql *s, blob_ctx *cx, kin_trial_job *j, pl_err *err)
 {
     const kin_segpose_map *m = &j->p->pose_map;
     const int arm = j->left ? KIN_SEGPOSE_L_UPPER_ARM : KIN_SEGPOSE_R_UPPER_ARM;
@@ -476,7 +476,7 @@ static int load_poses(stage_sql *s, kin_trial_job *j, pl_err *err)
             rc = pl_fail(err, PL_ENOMEM, "out of memory for segment poses");
             break;
         }
-        if (db_column_series_f32(st, 1, n * 13, b) != BLOB_OK) {
+        if (blob_decode_f32_cx(cx, sqlite3_column_blob(st, 1), (size_t)sqlite3_column_bytes(st, 1), n * 13, b) != BLOB_OK) {
             free(b);
             continue;
         }
@@ -524,7 +524,7 @@ static int load_poses(stage_sql *s, kin_trial_job *j, pl_err *err)
 
 /* One analog channel (chan1 1-based), or NULL when it is absent or does not decode; a read
  * error sets *rc (a pl_code, err filled). */
-static double *load_channel(stage_sql *s, long long trial, long long chan1, size_t *n, int *rc, pl_err *err)
+static double *load_channel(stage_sql *s, blob_ctx *cx, long long trial, long long chan1, size_t *n, int *rc, pl_err *err)
 {
     sqlite3_stmt *st = Q(s, KQ_ANALOG);
     sqlite3_bind_int64(st, 1, trial);
@@ -536,7 +536,7 @@ static double *load_channel(stage_sql *s, long long trial, long long chan1, size
     if (r == SQLITE_ROW) {
         size_t ns = (size_t)sqlite3_column_int64(st, 0);
         if (ns > 0 && (v = malloc(ns * sizeof *v))) {
-            if (db_column_series(st, 1, ns, v) == BLOB_OK) {
+            if (blob_decode_cx(cx, sqlite3_column_blob(st, 1), (size_t)sqlite3_column_bytes(st, 1), ns, v) == BLOB_OK) {
                 *n = ns;
             } else {
                 free(v);
@@ -550,7 +550,7 @@ static double *load_channel(stage_sql *s, long long trial, long long chan1, size
 
 /* The vertical force of one plate: channel Fz (position 2) of types 1, 2 and 4 (through the
  * calibration matrix's Fz row for type 4), the sum of fz1..fz4 (positions 4-7) for type 3. */
-static double *plate_fz(stage_sql *s, long long trial, int type, const long long *chan, size_t nchan, const char *cal,
+static double *plate_fz(stage_sql *s, blob_ctx *cx, long long trial, int type, const long long *chan, size_t nchan, const char *cal,
                         size_t *n, int *rc, pl_err *err)
 {
     double w[8] = {0};
@@ -589,7 +589,7 @@ static double *plate_fz(stage_sql *s, long long trial, int type, const long long
         if (w[c] == 0)
             continue;
         size_t nc = 0;
-        double *v = load_channel(s, trial, chan[c], &nc, rc, err);
+        double *v = load_channel(s, cx, trial, chan[c], &nc, rc, err);
         if (!v || (fz && nc != nfz)) {
             free(v);
             free(fz);
@@ -613,7 +613,7 @@ static double *plate_fz(stage_sql *s, long long trial, int type, const long long
 
 /* The lead-foot plate: of the plates whose |Fz| ever exceeds the threshold, the one loaded
  * last (the rear foot stands on its plate from the start; the lead foot lands later). */
-static int load_plates(stage_sql *s, kin_trial_job *j, double analog_rate, pl_err *err)
+static int load_plates(stage_sql *s, blob_ctx *cx, kin_trial_job *j, double analog_rate, pl_err *err)
 {
     if (!(analog_rate > 0) || !(j->rate > 0))
         return PL_OK;
@@ -639,7 +639,7 @@ static int load_plates(stage_sql *s, kin_trial_job *j, double analog_rate, pl_er
         long long idx = r == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -2;
         if (idx != plate && plate >= 0) {
             if (nplates < KIN_MAX_PLATES) {
-                fz[nplates] = plate_fz(s, j->id, type, chans, nchan, cal, &nfz[nplates], &rc, err);
+                fz[nplates] = plate_fz(s, cx, j->id, type, chans, nchan, cal, &nfz[nplates], &rc, err);
                 nplates++;
             }
             nchan = 0;
@@ -696,7 +696,7 @@ static size_t json_numbers(const char *t, double *out, size_t cap)
  * the plate loaded last past fc_force_threshold_n under the lead foot and the one loaded
  * first under the rear foot (kin_trial_compute mirrors and low-passes them).  A plate that
  * cannot be read is left out. */
-static int load_grf(stage_sql *s, kin_trial_job *j, double analog_rate, pl_err *err)
+static int load_grf(stage_sql *s, blob_ctx *cx, kin_trial_job *j, double analog_rate, pl_err *err)
 {
     if (!(analog_rate > 0))
         return PL_OK;
@@ -719,7 +719,7 @@ static int load_grf(stage_sql *s, kin_trial_job *j, double analog_rate, pl_err *
         size_t n = 0, ok = 1;
         for (size_t c = 0; c < nch && ok; c++) {
             size_t nc = 0;
-            ch[c] = load_channel(s, j->id, (long long)chn[c], &nc, &rc, err);
+            ch[c] = load_channel(s, cx, j->id, (long long)chn[c], &nc, &rc, err);
             ok = ch[c] && (c == 0 || nc == n);
             n = nc;
         }
@@ -764,7 +764,7 @@ static void parse_dir(const char *d, int left, double out[3])
 
 /* Builds a job for trial row t.  Returns 0 with the job in *out (its failed flag set when the
  * trial's own data make it fail), or a pl_code for database or memory trouble. */
-static int load_job(stage_sql *s, const trial_row *t, const kin_params *p, const names_map *map, const ghjc_session *g,
+static int load_job(stage_sql *s, blob_ctx *cx, const trial_row *t, const kin_params *p, const names_map *map, const ghjc_session *g,
                     const char *input_hash, kin_trial_job **out, pl_err *err)
 {
     kin_trial_job *j = calloc(1, sizeof *j);
@@ -788,17 +788,17 @@ static int load_job(stage_sql *s, const trial_row *t, const kin_params *p, const
         return 0;
     }
     j->n = (size_t)t->frames;
-    int rc = load_markers(s, t->id, map, j, err);
+    int rc = load_markers(s, cx, t->id, map, j, err);
     if (rc > 0)
         return rc;
-    if (rc < 0 && (rc = load_poses(s, j, err)) > 0)
+    if (rc < 0 && (rc = load_poses(s, cx, j, err)) > 0)
         return rc;
     if (rc < 0)
         return 0;
     j->mass_kg = t->mass_kg;
     j->height_m = t->height_m;
-    if (j->is_pitch && !(rc = load_events(s, j, err)) && !(rc = load_plates(s, j, t->analog_rate, err)))
-        rc = load_grf(s, j, t->analog_rate, err);
+    if (j->is_pitch && !(rc = load_events(s, j, err)) && !(rc = load_plates(s, cx, j, t->analog_rate, err)))
+        rc = load_grf(s, cx, j, t->analog_rate, err);
     return rc;
 }
 
@@ -877,7 +877,7 @@ static int fit_session(stage_sql *s, long long session_id, const trial_row *t, c
         ct.id = ids[c];
         snprintf(ct.kind, sizeof ct.kind, "rom"); /* no events are needed for the fit */
         kin_trial_job *j = NULL;
-        rc = load_job(s, &ct, p, map, NULL, "", &j, err);
+        rc = load_job(s, NULL, &ct, p, map, NULL, "", &j, err);
         if (rc) {
             job_free(j);
             return rc;
@@ -1214,6 +1214,7 @@ typedef struct batch {
     kin_trial_job **slots;           /* slot seq % window: job seq, handed in by the reader */
     size_t window;
     kin_trial_ws **ws;         /* one per worker */
+    blob_ctx **cx;             /* a codec context per worker, and the last one the reader's */
     ghjc_session **sessions;   /* each allocated alone, so jobs may point at them */
     size_t n_sessions;
     names_map *map;
@@ -1241,7 +1242,7 @@ static int stored_hash_now(batch *b, long long id, char *buf, size_t n, pl_err *
 static int run_job(void *arg, size_t seq, size_t worker)
 {
     batch *b = arg;
-    compute_job(b->slots[seq % b->window], b->ws[worker]);
+    compute_job(b->slots[seq % b->window], b->ws[worker], b->cx[worker]);
     return 0;
 }
 
@@ -1296,7 +1297,7 @@ static int hand_in_next(batch *b, int *more, pl_err *err)
             continue;
         }
         kin_trial_job *j = NULL;
-        rc = load_job(b->s, &t, &b->p, b->map, g, ih, &j, err);
+        rc = load_job(b->s, b->cx[b->workers ? pool_threads(b->workers) : 0], &t, &b->p, b->map, g, ih, &j, err);
         if (rc) {
             job_free(j);
             free(t.path);
@@ -1439,6 +1440,11 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
     for (size_t k = 0; !rc && k < nws; k++)
         if (kin_trial_ws_alloc(&b->ws[k]))
             rc = pl_fail(err, PL_ENOMEM, "out of memory for the workers' workspaces");
+    if (!rc && !(b->cx = calloc(nws + 1, sizeof *b->cx)))
+        rc = pl_fail(err, PL_ENOMEM, "out of memory");
+    for (size_t k = 0; !rc && k <= nws; k++)
+        if (blob_ctx_open(&b->cx[k]) != BLOB_OK)
+            rc = pl_fail(err, PL_ENOMEM, "out of memory for the codec contexts");
 
     /* As the importer does: checkpoint the WAL every KIN_CHECKPOINT_PAGES rather than every
      * 1,000 pages, since each checkpoint syncs and a trial writes some 30 pages. */
@@ -1461,6 +1467,9 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
     for (size_t k = 0; b->ws && k < nws; k++)
         kin_trial_ws_free(b->ws[k]);
     free(b->ws);
+    for (size_t k = 0; b->cx && k <= nws; k++)
+        blob_ctx_close(b->cx[k]);
+    free(b->cx);
     for (size_t k = 0; k < b->n_sessions; k++)
         free(b->sessions[k]);
     free(b->sessions);

@@ -181,6 +181,7 @@ typedef struct batch {
     size_t window;
     uint64_t *sizes;             /* bytes of file i (0 when it cannot be read: the worker says why) */
     double parse_seconds[INGEST_MAX_JOBS]; /* per worker */
+    blob_ctx *cx[INGEST_MAX_JOBS]; /* per worker, opened by it on its first file (NULL: none) */
 } batch;
 
 /* The pool's job: decodes file i into its slot (NULL only when out of memory). */
@@ -194,8 +195,12 @@ static int decode_job(void *arg, size_t i, size_t worker)
     /* The BLOBs are encoded here, in parallel, for a record the writer will store: not for
      * one it refuses (damaged without --accept-damaged, changed without --replace). */
     if (r && r->status == INGEST_TRIAL_REC_NEW && (!r->damage || b->opt->accept_damaged) &&
-        (!b->known[i].id || b->opt->replace))
-        (void)ingest_trial_rec_encode(r); /* out of memory: the writer encodes what is left */
+        (!b->known[i].id || b->opt->replace)) {
+        /* Without a context (out of memory) each BLOB makes its own. */
+        if (!b->cx[worker] && blob_ctx_open(&b->cx[worker]) != BLOB_OK)
+            b->cx[worker] = NULL;
+        (void)ingest_trial_rec_encode(r, b->cx[worker]); /* out of memory: the writer encodes what is left */
+    }
     b->parse_seconds[worker] += progress_now() - t0;
     b->slots[i % b->window] = r;
     return 0;
@@ -383,6 +388,8 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
         progress_end(&bar);
     }
     pool_close(workers);
+    for (int t = 0; t < INGEST_MAX_JOBS; t++)
+        blob_ctx_close(b.cx[t]);
     for (size_t s = 0; s < b.window; s++)
         ingest_trial_rec_free(b.slots[s]);
     ingest_writer_close(&w);

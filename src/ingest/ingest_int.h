@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "base/blob.h"
 #include "base/err.h"
 #include "ingest/ingest.h"
 #include "names.h"
@@ -131,9 +132,10 @@ ingest_trial_rec *ingest_trial_rec_decode_trc(const char *path, const char *know
 
 /* Encodes a NEW record's series into the BLOBs the writer stores (blob.h: markers, camera
  * masks, analog channels, segment poses) and frees each decoded array as its BLOB is made,
- * so the encoding runs in the worker threads and not in the one writer.  0, or -1 when
+ * so the encoding runs in the worker threads and not in the one writer; cx is the worker's
+ * codec context (blob.h; NULL: one per BLOB).  0, or -1 when
  * memory ran out: the series not yet encoded keep their arrays, and the writer encodes them. */
-int ingest_trial_rec_encode(ingest_trial_rec *r);
+int ingest_trial_rec_encode(ingest_trial_rec *r, blob_ctx *cx);
 
 /* Frees a record; accepts NULL. */
 void ingest_trial_rec_free(ingest_trial_rec *r);

@@ -749,20 +749,20 @@ ingest_trial_rec *ingest_trial_rec_from_mem(const char *path, const unsigned cha
     return r;
 }
 
-int ingest_trial_rec_encode(ingest_trial_rec *r)
+int ingest_trial_rec_encode(ingest_trial_rec *r, blob_ctx *cx)
 {
     if (!r || r->status != INGEST_TRIAL_REC_NEW)
         return 0;
     for (size_t i = 0; i < r->n_markers; i++) {
         ingest_trial_rec_marker *m = &r->markers[i];
         if (!m->blob && m->samples) {
-            if (blob_encode_f32(m->samples, r->frames * 4, 4, &m->blob, &m->blob_len) != BLOB_OK)
+            if (blob_encode_f32_cx(cx, m->samples, r->frames * 4, 4, &m->blob, &m->blob_len) != BLOB_OK)
                 return -1;
             free(m->samples);
             m->samples = NULL;
         }
         if (!m->cameras_blob && m->cameras) {
-            if (blob_encode_u8(m->cameras, r->frames, &m->cameras_blob, &m->cameras_blob_len) != BLOB_OK)
+            if (blob_encode_u8_cx(cx, m->cameras, r->frames, &m->cameras_blob, &m->cameras_blob_len) != BLOB_OK)
                 return -1;
             free(m->cameras);
             m->cameras = NULL;
@@ -771,7 +771,7 @@ int ingest_trial_rec_encode(ingest_trial_rec *r)
     for (size_t i = 0; i < r->n_analog; i++) {
         ingest_trial_rec_analog *a = &r->analog[i];
         if (!a->blob && a->samples) {
-            if (blob_encode_f32(a->samples, a->n_samples, 1, &a->blob, &a->blob_len) != BLOB_OK)
+            if (blob_encode_f32_cx(cx, a->samples, a->n_samples, 1, &a->blob, &a->blob_len) != BLOB_OK)
                 return -1;
             free(a->samples);
             a->samples = NULL;
@@ -780,7 +780,7 @@ int ingest_trial_rec_encode(ingest_trial_rec *r)
     for (size_t i = 0; i < r->n_poses; i++) {
         ingest_trial_rec_pose *q = &r->poses[i];
         if (!q->blob && q->samples) {
-            if (blob_encode_f32(q->samples, r->frames * 13, 13, &q->blob, &q->blob_len) != BLOB_OK)
+            if (blob_encode_f32_cx(cx, q->samples, r->frames * 13, 13, &q->blob, &q->blob_len) != BLOB_OK)
                 return -1;
             free(q->samples);
             q->samples = NULL;
