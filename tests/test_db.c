@@ -77,6 +77,30 @@ static void test_create_marks_and_migrates(void **state)
     db_close(db);
 }
 
+/* The bulk-write checkpoint interval is 64 MiB of WAL whatever the page size: 4,096 pages of
+ * the 16 KiB a new database gets, 16,384 of a file made with 4 KiB pages; off, SQLite's 1,000. */
+static void test_bulk_checkpoint(void **state)
+{
+    (void)state;
+    char path[300];
+    path_in_tmp(path, sizeof path, "bulk.db");
+    sqlite3 *db;
+    pl_err err;
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    assert_int_equal(query_int(db, "PRAGMA page_size"), 16384);
+    db_bulk_writes(db, 1);
+    assert_int_equal(query_int(db, "PRAGMA wal_autocheckpoint"), 4096);
+    db_bulk_writes(db, 0);
+    assert_int_equal(query_int(db, "PRAGMA wal_autocheckpoint"), 1000);
+    db_close(db);
+    path_in_tmp(path, sizeof path, "bulk4k.db");
+    assert_int_equal(sqlite3_open(path, &db), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(db, "PRAGMA page_size = 4096; CREATE TABLE t(x)", NULL, NULL, NULL), SQLITE_OK);
+    db_bulk_writes(db, 1);
+    assert_int_equal(query_int(db, "PRAGMA wal_autocheckpoint"), 16384);
+    sqlite3_close(db);
+}
+
 static void test_refuses_foreign_files(void **state)
 {
     (void)state;
@@ -194,6 +218,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_create_marks_and_migrates),
+        cmocka_unit_test(test_bulk_checkpoint),
         cmocka_unit_test(test_refuses_foreign_files),
         cmocka_unit_test(test_params),
         cmocka_unit_test(test_error_table),

@@ -202,6 +202,18 @@ int db_schema_version(void)
     return v;
 }
 
+void db_bulk_writes(sqlite3 *db, int on)
+{
+    int pages = 1000;
+    sqlite3_stmt *st;
+    if (on && sqlite3_prepare_v2(db, "PRAGMA page_size", -1, &st, NULL) == SQLITE_OK) {
+        int size = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int(st, 0) : 0;
+        sqlite3_finalize(st);
+        pages = size > 0 ? DB_BULK_CHECKPOINT_BYTES / size : DB_BULK_CHECKPOINT_BYTES / 16384;
+    }
+    sqlite3_wal_autocheckpoint(db, pages);
+}
+
 static int pragma_int(sqlite3 *db, const char *sql, int *out, pl_err *err)
 {
     sqlite3_stmt *st;

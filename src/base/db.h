@@ -34,6 +34,15 @@ const char *db_default_path(const char *opt);
 /* Runs SQL text (several statements) and turns a failure into PL_EDB naming `what`. */
 int db_exec(sqlite3 *db, const char *sql, const char *what, pl_err *err) __attribute__((warn_unused_result));
 
+/* A bulk write (an import, the kinematics or the dynamics stage) checkpoints the WAL every
+ * DB_BULK_CHECKPOINT_BYTES rather than every 1,000 pages, SQLite's default: each checkpoint
+ * syncs, and a trial writes some 30 (kinematics) to 100 (dynamics) pages.  The interval is
+ * counted in pages, so db_bulk_writes divides the bytes by the file's page size (db_open gives a
+ * new database 16 KiB pages: 4,096 pages; a file made with 4 KiB pages gets 16,384); with
+ * on = 0 it restores the default. */
+#define DB_BULK_CHECKPOINT_BYTES (64 << 20)
+void db_bulk_writes(sqlite3 *db, int on);
+
 /* Prepares one statement; on failure fills err (PL_EDB) with SQLite's message. */
 int db_prepare(sqlite3 *db, const char *sql, sqlite3_stmt **st, pl_err *err) __attribute__((warn_unused_result));
 

@@ -41,7 +41,6 @@
 #define DYN_MAX_FRAMES 10000000u
 #define DYN_MAX_JOBS 64
 #define DYN_TRIALS_PER_JOB 4 /* trials read per worker thread and batch */
-#define DYN_CHECKPOINT_PAGES 16384 /* WAL pages between checkpoints (64 MiB at 4 KiB pages) */
 
 static const char *const coord_names[NQ] = {
     "trunk_x",      "trunk_y",       "trunk_z",       "trunk_tilt",       "trunk_lean",
@@ -1012,9 +1011,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     unsigned char *skipped = rc ? NULL : calloc(2 * batch, 1);
     if (!rc && (!ins || !whys || !tasks || !skipped))
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the dynamics batch");
-    /* As the importer and the kinematics do: a trial writes some 100 pages, and each
-     * checkpoint syncs, so checkpoint every DYN_CHECKPOINT_PAGES rather than every 1,000. */
-    sqlite3_wal_autocheckpoint(db, DYN_CHECKPOINT_PAGES);
+    db_bulk_writes(db, 1); /* checkpoints every 64 MiB of WAL (base/db.h) */
     progress pg;
     progress_start(&pg, o->progress ? o->msg : NULL, "dynamics", nt);
     size_t ti = 0;
@@ -1112,7 +1109,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
         progress_update(&pg, ti, 0);
     }
     progress_end(&pg);
-    sqlite3_wal_autocheckpoint(db, 1000);
+    db_bulk_writes(db, 0);
     free(ins);
     free(whys);
     free(tasks);

@@ -38,7 +38,6 @@
 #define KIN_MAX_JOBS 64
 #define KIN_WINDOW_PER_JOB 4
 #define KIN_MAX_FRAMES 1000000u  /* over an hour at 250 Hz: a longer trial is refused, not allocated (~2 KiB a frame) */
-#define KIN_CHECKPOINT_PAGES 16384 /* WAL pages between checkpoints (64 MiB at 4 KiB pages) */
 #define KIN_MAX_PLATES 64        /* force plates of a trial considered (C3D files carry a few) */
 #define KIN_MAX_CAL 256          /* entries of a stored calibration matrix (16 x 16, the C3D reader's cap) */
 
@@ -1413,9 +1412,7 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
         if (kin_trial_ws_alloc(&b->ws[k]))
             rc = pl_fail(err, PL_ENOMEM, "out of memory for the workers' workspaces");
 
-    /* As the importer does: checkpoint the WAL every KIN_CHECKPOINT_PAGES rather than every
-     * 1,000 pages, since each checkpoint syncs and a trial writes some 30 pages. */
-    sqlite3_wal_autocheckpoint(db, KIN_CHECKPOINT_PAGES);
+    db_bulk_writes(db, 1); /* checkpoints every 64 MiB of WAL (base/db.h) */
     progress_start(&b->bar, o->progress ? o->msg : NULL, "compute", total);
     int more = 1;
     while (!rc && (more || b->stored < b->handed)) {
@@ -1425,7 +1422,7 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
             rc = store_next(b, err);
     }
     progress_end(&b->bar);
-    sqlite3_wal_autocheckpoint(db, 1000);
+    db_bulk_writes(db, 0);
 
     pool_close(b->workers);
     for (size_t k = 0; b->slots && k < b->window; k++)

@@ -36,8 +36,6 @@
  * in flight stay below about 2.1 x this budget whatever the number or size of the files. */
 #define INGEST_WINDOW_BYTES ((uint64_t)128 << 20)
 #define INGEST_MAX_JOBS 64
-/* WAL pages between checkpoints during an import (64 MiB at 4 KiB pages). */
-#define INGEST_CHECKPOINT_PAGES 16384
 
 /* ---- the file list ----------------------------------------------------------------- */
 
@@ -290,9 +288,9 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
     ingest_writer w;
     if ((rc = ingest_writer_open(db, &w, err)))
         goto out;
-    /* Checkpoint the WAL every INGEST_CHECKPOINT_PAGES instead of SQLite's 1,000 pages: each
+    /* Checkpoint every 64 MiB of WAL instead of SQLite's 1,000 pages (base/db.h): each
      * checkpoint syncs, and at 1,000 pages a batch of trials would sync every few trials. */
-    sqlite3_wal_autocheckpoint(db, INGEST_CHECKPOINT_PAGES);
+    db_bulk_writes(db, 1);
 
     /* Workers stay at most a window ahead of the writer, in files and in bytes of the files
      * being decoded or waiting (the bytes of file i leave the budget once it is written). */
@@ -381,7 +379,7 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
     for (size_t s = 0; s < b.window; s++)
         ingest_trial_rec_free(b.slots[s]);
     ingest_writer_close(&w);
-    sqlite3_wal_autocheckpoint(db, 1000);
+    db_bulk_writes(db, 0);
     for (int t = 0; t < jobs; t++)
         st->parse_seconds += b.parse_seconds[t];
     report_notes(o, st);
