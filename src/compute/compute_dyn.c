@@ -48,7 +48,6 @@ static const char *const coord_names[NQ] = {
     "wrist_flexion", "wrist_ulnar_deviation", "wrist_pronation"};
 static const char *const muscle_names[NM] = {"biceps", "triceps", "deltoid", "pectoralis_major",
                                              "infraspinatus"};
-static const char *const model_names[2] = {"lagrange", "newton"};
 static const char *const event_names[4] = {"FC", "MER", "BR", "MIR"};
 static const char *const joint_names[DYN_LOADS_NJOINT] = {"shoulder", "elbow", "wrist"};
 
@@ -650,7 +649,7 @@ static int write_loads(sqlite3 *db, stage_sql *s, const dyn_params *p, const tri
 static int write_result(sqlite3 *db, stage_sql *s, const dyn_params *p, const trial_row *t, const dyn_inputs *in,
                         int model, const char *input_hash, const dyn_trial_result *r, pl_err *err)
 {
-    const char *mname = model_names[model];
+    const char *mname = dyn_trial_model_name(model);
     int rc = PL_OK;
     for (size_t k = 0; k < stage_sql_count(s, DQ_DELETE) && !rc; k++) {
         sqlite3_stmt *del = stage_sql_at(s, DQ_DELETE, k);
@@ -776,7 +775,7 @@ static int write_result(sqlite3 *db, stage_sql *s, const dyn_params *p, const tr
 static void input_hash_of(const dyn_params *p, const trial_row *t, const dyn_inputs *in, int model, char out[33])
 {
     char buf[1536];
-    int len = snprintf(buf, sizeof buf, "%s|%s|%.17g|%.17g|%.17g|%s|%s", t->kin_hash, model_names[model], in->mass,
+    int len = snprintf(buf, sizeof buf, "%s|%s|%.17g|%.17g|%.17g|%s|%s", t->kin_hash, dyn_trial_model_name(model), in->mass,
                        in->elbow_width, in->wrist_width, p->param_hash, p->version);
     /* A named set's values enter by value (the default set adds nothing, so hashes of
      * results computed before sets existed stay valid). */
@@ -921,7 +920,7 @@ static int load_inputs(stage_sql *s, const dyn_params *p, const trial_row *t, dy
 static void report_pair(const compute_dyn_options *o, const dyn_params *p, const dyn_task *k, compute_dyn_stats *S)
 {
     const dyn_trial_result *r = &k->r;
-    const char *mname = model_names[k->model];
+    const char *mname = dyn_trial_model_name(k->model);
     if (r->failed) {
         S->failed++;
         if (o->msg)
@@ -948,7 +947,7 @@ static void report_pair(const compute_dyn_options *o, const dyn_params *p, const
 static int stored_same(stage_sql *s, const dyn_task *k, unsigned char *same, int *ok, pl_err *err)
 {
     sqlite3_bind_int64(Q(s, DQ_STORED), 1, k->t->id);
-    sqlite3_bind_text(Q(s, DQ_STORED), 2, model_names[k->model], -1, SQLITE_STATIC);
+    sqlite3_bind_text(Q(s, DQ_STORED), 2, dyn_trial_model_name(k->model), -1, SQLITE_STATIC);
     int r = sqlite3_step(Q(s, DQ_STORED));
     const char *h = r == SQLITE_ROW ? (const char *)sqlite3_column_text(Q(s, DQ_STORED), 0) : NULL;
     const char *status = r == SQLITE_ROW ? (const char *)sqlite3_column_text(Q(s, DQ_STORED), 1) : NULL;
@@ -1040,7 +1039,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                 int same = 0;
                 if (!o->force) {
                     sqlite3_bind_int64(Q(s, DQ_STORED), 1, t->id);
-                    sqlite3_bind_text(Q(s, DQ_STORED), 2, model_names[m], -1, SQLITE_STATIC);
+                    sqlite3_bind_text(Q(s, DQ_STORED), 2, dyn_trial_model_name(m), -1, SQLITE_STATIC);
                     same = sqlite3_step(Q(s, DQ_STORED)) == SQLITE_ROW &&
                            !strcmp((const char *)sqlite3_column_text(Q(s, DQ_STORED), 0), k->hash);
                     sqlite3_reset(Q(s, DQ_STORED));
