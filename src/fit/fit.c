@@ -23,6 +23,7 @@
 
 #include "base/db.h"
 #include "base/hash.h"
+#include "base/str.h"
 #include "stats/ddf.h"
 #include "stats/design.h"
 #include "stats/formula.h"
@@ -58,17 +59,6 @@ void fit_options_default(fit_options *o)
     o->reml = 1;
     o->ddf = FIT_DDF_SATTERTHWAITE;
     o->conf_level = 0.95;
-}
-
-static char *xstrdup(const char *s)
-{
-    if (!s)
-        return NULL;
-    size_t n = strlen(s) + 1;
-    char *d = malloc(n);
-    if (d)
-        memcpy(d, s, n);
-    return d;
 }
 
 static void free_pairwise(fit_pairwise *pw, size_t n)
@@ -226,7 +216,7 @@ static int column_levels(const fit_view_col *cd, size_t n, char ***out, size_t *
             tmp[i] = strpool_at(cd->pool, i);
         qsort(tmp, m, sizeof *tmp, cmp_str);
         for (size_t i = 0; i < m; i++)
-            lab[nu++] = xstrdup(tmp[i]);
+            lab[nu++] = str_dup(tmp[i]);
         free((void *)tmp);
     } else {
         double *tmp = malloc((n ? n : 1) * sizeof *tmp);
@@ -240,7 +230,7 @@ static int column_levels(const fit_view_col *cd, size_t n, char ***out, size_t *
             if (i == 0 || tmp[i] != tmp[i - 1]) {
                 char buf[40];
                 stats_formula_format_number(tmp[i], buf, sizeof buf);
-                lab[nu++] = xstrdup(buf);
+                lab[nu++] = str_dup(buf);
             }
         free(tmp);
     }
@@ -438,7 +428,7 @@ static int fill_pairwise(const infer *ic, fit_ddf_method method, const fit_optio
     if (s)
         return infer_fail(s, &ie, err);
     size_t nl = stats_contrast_nlevels(cs);
-    pw->factor = xstrdup(factor);
+    pw->factor = str_dup(factor);
     pw->adjust = adjust;
     pw->nlevels = nl;
     pw->emmeans = calloc(nl, sizeof *pw->emmeans);
@@ -450,7 +440,7 @@ static int fill_pairwise(const infer *ic, fit_ddf_method method, const fit_optio
     for (size_t i = 0; !rc && i < nl; i++) {
         const stats_contrast_row *t = stats_contrast_emmean(cs, i);
         fit_emmean *e = &pw->emmeans[i];
-        *e = (fit_emmean){.level = xstrdup(t->label), .emmean = t->estimate, .std_error = t->se, .df = t->df,
+        *e = (fit_emmean){.level = str_dup(t->label), .emmean = t->estimate, .std_error = t->se, .df = t->df,
                           .lower_cl = t->lower, .upper_cl = t->upper, .t_value = t->t, .p_value = t->p};
         if (!e->level)
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
@@ -458,7 +448,7 @@ static int fill_pairwise(const infer *ic, fit_ddf_method method, const fit_optio
     for (size_t c = 0; !rc && c < pw->ncontrasts; c++) {
         const stats_contrast_row *t = stats_contrast_pair(cs, c), *tk = stats_contrast_pair_tukey(cs, c), *ad = stats_contrast_pair_adjusted(cs, c);
         fit_contrast *ct = &pw->contrasts[c];
-        *ct = (fit_contrast){.contrast = xstrdup(t->label), .estimate = t->estimate, .std_error = t->se, .df = t->df,
+        *ct = (fit_contrast){.contrast = str_dup(t->label), .estimate = t->estimate, .std_error = t->se, .df = t->df,
                              .t_value = t->t, .p_value = t->p, .lower_cl = t->lower, .upper_cl = t->upper,
                              .p_tukey = tk->p, .lower_cl_tukey = tk->lower, .upper_cl_tukey = tk->upper,
                              .p_adjusted = ad->p, .lower_cl_adjusted = ad->lower, .upper_cl_adjusted = ad->upper};
@@ -488,7 +478,7 @@ static int fill_inference(const infer *ic, const design *d, fit_ddf_method metho
             rc = infer_fail(s, &ie, err);
             break;
         }
-        in->coef[j] = (fit_coef){.term = xstrdup(stats_design_colname(d, j)), .estimate = t.estimate,
+        in->coef[j] = (fit_coef){.term = str_dup(stats_design_colname(d, j)), .estimate = t.estimate,
                                  .std_error = t.se, .df = t.df, .t_value = t.t, .p_value = t.p};
         if (!in->coef[j].term)
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
@@ -499,7 +489,7 @@ static int fill_inference(const infer *ic, const design *d, fit_ddf_method metho
             rc = infer_fail(s, &ie, err);
             break;
         }
-        in->anova[t] = (fit_ftest){.term = xstrdup(stats_infer_term_label(ic, t)), .sum_sq = row.sum_sq,
+        in->anova[t] = (fit_ftest){.term = str_dup(stats_infer_term_label(ic, t)), .sum_sq = row.sum_sq,
                                    .mean_sq = row.mean_sq, .num_df = row.num_df, .den_df = row.den_df,
                                    .f_value = row.f_value, .p_value = row.p_value};
         if (!in->anova[t].term)
@@ -546,10 +536,10 @@ static int level_stats(const frame_data *fd, const design *d, const char *outcom
         char buf[40];
         if (!cb->is_text)
             stats_formula_format_number(cb->num[i], buf, sizeof buf);
-        bylab[i] = xstrdup(cb->is_text ? cb->text[i] : buf);
+        bylab[i] = str_dup(cb->is_text ? cb->text[i] : buf);
         if (!cg->is_text)
             stats_formula_format_number(cg->num[i], buf, sizeof buf);
-        glab[i] = xstrdup(cg->is_text ? cg->text[i] : buf);
+        glab[i] = str_dup(cg->is_text ? cg->text[i] : buf);
         if (!bylab[i] || !glab[i])
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
     }
@@ -569,7 +559,7 @@ static int level_stats(const frame_data *fd, const design *d, const char *outcom
         size_t ng = 0;
         for (size_t i = 0; i < m; i++)
             ng += i == 0 || strcmp(rows[i].group, rows[i - 1].group) != 0;
-        r->level_stats[k] = (fit_level_stat){.level = xstrdup(lev), .n_groups = ng, .n_obs = m, .mean = mean,
+        r->level_stats[k] = (fit_level_stat){.level = str_dup(lev), .n_groups = ng, .n_obs = m, .mean = mean,
                                              .sd = m > 1 ? sqrt(ss / (double)(m - 1)) : NAN};
         if (!r->level_stats[k].level)
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
@@ -908,7 +898,7 @@ static int fill_fit(fit_result *r, const stats_lmm_fit *fit, pl_err *err)
     r->iterations = cv->iterations;
     r->evaluations = cv->evaluations;
     r->max_grad = cv->max_grad;
-    r->optimizer_message = xstrdup(cv->message ? cv->message : "");
+    r->optimizer_message = str_dup(cv->message ? cv->message : "");
     r->nvarcomp = stats_lmm_nvarcorr(fit);
     r->varcomp = calloc(r->nvarcomp ? r->nvarcomp : 1, sizeof *r->varcomp);
     r->ngroups = stats_lmm_ngroupfactors(fit);
@@ -920,13 +910,13 @@ static int fill_fit(fit_result *r, const stats_lmm_fit *fit, pl_err *err)
         if (stats_lmm_varcorr(fit, i, &row) != STATS_LMM_OK)
             return pl_fail(err, PL_EDATA, "variance component %zu missing", i);
         fit_varcomp *v = &r->varcomp[i];
-        *v = (fit_varcomp){.grp = xstrdup(row.grp), .var1 = xstrdup(row.var1), .var2 = xstrdup(row.var2),
+        *v = (fit_varcomp){.grp = str_dup(row.grp), .var1 = str_dup(row.var1), .var2 = str_dup(row.var2),
                            .vcov = row.vcov, .sdcor = row.sdcor};
         if (!v->grp || (row.var1 && !v->var1) || (row.var2 && !v->var2))
             return pl_fail(err, PL_ENOMEM, "out of memory");
     }
     for (size_t g = 0; g < r->ngroups; g++) {
-        r->groups[g] = (fit_group){.factor = xstrdup(stats_lmm_groupfactor_name(fit, g)),
+        r->groups[g] = (fit_group){.factor = str_dup(stats_lmm_groupfactor_name(fit, g)),
                                    .nlevels = stats_lmm_groupfactor_nlevels(fit, g)};
         if (!r->groups[g].factor)
             return pl_fail(err, PL_ENOMEM, "out of memory");
@@ -955,7 +945,7 @@ static int fill_trends(const infer *ic, const design *d, const fit_options *o, f
     if (nf == 0)
         total = 1;
     stats_infer_trend_row *rows = malloc(total * sizeof *rows);
-    if (!rows || !(r->trend_var = xstrdup(o->trend)) || !(r->trends = calloc(total, sizeof *r->trends))) {
+    if (!rows || !(r->trend_var = str_dup(o->trend)) || !(r->trends = calloc(total, sizeof *r->trends))) {
         free(rows);
         return pl_fail(err, PL_ENOMEM, "out of memory");
     }
@@ -971,8 +961,8 @@ static int fill_trends(const infer *ic, const design *d, const fit_options *o, f
         for (size_t i = 0; !rc && i < nl; i++) {
             const stats_infer_trend_row *w = &rows[i];
             fit_trend *tr = &r->trends[r->ntrends++];
-            *tr = (fit_trend){.factor = factor ? xstrdup(factor) : NULL,
-                              .level = xstrdup(factor ? stats_design_factor_level(d, factor, i) : "overall"),
+            *tr = (fit_trend){.factor = factor ? str_dup(factor) : NULL,
+                              .level = str_dup(factor ? stats_design_factor_level(d, factor, i) : "overall"),
                               .trend = w->estimate, .se = w->se, .df = w->df, .lower = w->lower,
                               .upper = w->upper, .t = w->t, .p = w->p};
             if ((factor && !tr->factor) || !tr->level)
@@ -995,13 +985,13 @@ static int fill_fit_lm(fit_result *r, const stats_lm_fit *lm, pl_err *err)
     r->aic = stats_lm_aic(lm);
     r->bic = stats_lm_bic(lm);
     r->converged = 1;
-    r->optimizer_message = xstrdup("closed form: weighted least squares");
+    r->optimizer_message = str_dup("closed form: weighted least squares");
     r->nvarcomp = 1;
     r->varcomp = calloc(1, sizeof *r->varcomp);
     r->groups = calloc(1, sizeof *r->groups);
     if (!r->optimizer_message || !r->varcomp || !r->groups)
         return pl_fail(err, PL_ENOMEM, "out of memory");
-    r->varcomp[0] = (fit_varcomp){.grp = xstrdup("Residual"), .vcov = r->sigma * r->sigma, .sdcor = r->sigma};
+    r->varcomp[0] = (fit_varcomp){.grp = str_dup("Residual"), .vcov = r->sigma * r->sigma, .sdcor = r->sigma};
     return r->varcomp[0].grp ? PL_OK : pl_fail(err, PL_ENOMEM, "out of memory");
 }
 
@@ -1019,9 +1009,9 @@ static int fill_ranef(fit_result *r, const stats_lmm_fit *fit, pl_err *err)
                 fit_ranef_row *b = &r->ranef[r->nranef++];
                 if (stats_lmm_ranef(fit, t, l, j, &b->condval, &b->condsd))
                     return pl_fail(err, PL_EDATA, "no conditional mode of %s", stats_lmm_re_name(fit, t));
-                b->grp = xstrdup(stats_lmm_re_group(fit, t));
-                b->term = xstrdup(stats_lmm_re_colname(fit, t, j));
-                b->level = xstrdup(stats_lmm_re_level(fit, t, l));
+                b->grp = str_dup(stats_lmm_re_group(fit, t));
+                b->term = str_dup(stats_lmm_re_colname(fit, t, j));
+                b->level = str_dup(stats_lmm_re_level(fit, t, l));
                 if (!b->grp || !b->term || !b->level)
                     return pl_fail(err, PL_ENOMEM, "out of memory");
             }
@@ -1078,7 +1068,7 @@ static int profile_intervals(const stats_lmm_fit *fit, double level, fit_result 
         rc = pl_fail(err, s == STATS_LMM_E_NOMEM ? PL_ENOMEM : PL_EDATA, "profile intervals: %s", stats_lmm_strerror(s));
     for (size_t i = 0; !rc && i < n; i++) {
         fit_ci *c = &r->confint[r->nconfint++];
-        *c = (fit_ci){.term = xstrdup(ci[i].term), .lower = ci[i].lower, .upper = ci[i].upper, .level = level,
+        *c = (fit_ci){.term = str_dup(ci[i].term), .lower = ci[i].lower, .upper = ci[i].upper, .level = level,
                       .method = "profile"};
         if (!c->term)
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
@@ -1109,7 +1099,7 @@ static int fill_summaries(const infer *ic, const design *d, const stats_lmm_fit 
     if (!(r->icc = calloc(r->nicc ? r->nicc : 1, sizeof *r->icc)))
         return pl_fail(err, PL_ENOMEM, "out of memory");
     for (size_t g = 0; g < r->nicc; g++) {
-        if (!(r->icc[g].group = xstrdup(stats_lmm_groupfactor_name(fit, g))))
+        if (!(r->icc[g].group = str_dup(stats_lmm_groupfactor_name(fit, g))))
             return pl_fail(err, PL_ENOMEM, "out of memory");
         if (stats_lmmstat_icc(fit, g, &r->icc[g].icc))
             return pl_fail(err, PL_EDATA, "ICC of %s", r->icc[g].group);
@@ -1122,7 +1112,7 @@ static int fill_summaries(const infer *ic, const design *d, const stats_lmm_fit 
             return pl_fail(err, PL_ENOMEM, "out of memory");
         for (size_t j = 0; j < r->p; j++) {
             fit_ci *c = &r->confint[j];
-            if (!(c->term = xstrdup(stats_design_colname(d, j))))
+            if (!(c->term = str_dup(stats_design_colname(d, j))))
                 return pl_fail(err, PL_ENOMEM, "out of memory");
             stats_lmmstat_wald(beta[j], sqrt(vcov[j * r->p + j]), o->conf_level, &c->lower, &c->upper);
             c->level = o->conf_level;
@@ -1163,7 +1153,7 @@ static int fill_summaries(const infer *ic, const design *d, const stats_lmm_fit 
             r->slope_upper[k] = c->estimate + q * c->std_error;
         }
         r->has_equal_slopes = 1;
-        r->equal_slopes = (fit_coef){.term = xstrdup("within - between"), .estimate = t.estimate,
+        r->equal_slopes = (fit_coef){.term = str_dup("within - between"), .estimate = t.estimate,
                                      .std_error = t.se, .df = t.df, .t_value = t.t, .p_value = t.p};
         if (!r->equal_slopes.term)
             return pl_fail(err, PL_ENOMEM, "out of memory");
@@ -1367,17 +1357,17 @@ static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_te
     if (!rc && !(r = calloc(1, sizeof *r)))
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
     if (!rc) {
-        r->kind = xstrdup(cmp ? "compare" : "fit");
-        r->view = xstrdup(view);
-        r->formula = xstrdup(formula_text);
-        r->label = o.label ? xstrdup(o.label) : NULL;
+        r->kind = str_dup(cmp ? "compare" : "fit");
+        r->view = str_dup(view);
+        r->formula = str_dup(formula_text);
+        r->label = o.label ? str_dup(o.label) : NULL;
         options_json(&o, fit ? stats_lmm_options_used(fit) : lop, &ob);
-        r->options_json = xstrdup(sbuf_str(&ob));
+        r->options_json = str_dup(sbuf_str(&ob));
         /* A linear model has one set of tests, on the residual df. */
         r->model = lm ? "lm" : "lmm";
         r->reml = lm ? 0 : o.reml != 0;
         r->ddf = lm ? FIT_DDF_SATTERTHWAITE : o.ddf;
-        r->weights = o.weights ? xstrdup(o.weights) : NULL;
+        r->weights = o.weights ? str_dup(o.weights) : NULL;
         r->adjust = o.adjust;
         r->n_dropped = fd.rows.dropped;
         if (data_hash(&fd, r->data_hash))
@@ -1417,7 +1407,7 @@ static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_te
     if (!rc && o.store_obs)
         rc = fill_obs(r, fit, lm, err);
     if (!rc && cmp) {
-        r->compare_factor = xstrdup(cmp->by);
+        r->compare_factor = str_dup(cmp->by);
         rc = r->compare_factor ? level_stats(&fd, d, cmp->outcome, cmp->by, cmp->group, r, err)
                                : pl_fail(err, PL_ENOMEM, "out of memory");
     }
@@ -1490,11 +1480,11 @@ static int lookup_fit(sqlite3 *db, const char *name, fit_lrt_model *m, pl_err *e
     int rc = PL_OK, s = sqlite3_step(st);
     if (s == SQLITE_ROW) {
         m->fit_id = sqlite3_column_int64(st, 0);
-        m->name = xstrdup(name);
-        m->view = xstrdup((const char *)sqlite3_column_text(st, 2));
-        m->formula = xstrdup((const char *)sqlite3_column_text(st, 3));
+        m->name = str_dup(name);
+        m->view = str_dup((const char *)sqlite3_column_text(st, 2));
+        m->formula = str_dup((const char *)sqlite3_column_text(st, 3));
         const char *w = (const char *)sqlite3_column_text(st, 4);
-        m->weights = w ? xstrdup(w) : NULL;
+        m->weights = w ? str_dup(w) : NULL;
         if (!m->name || !m->view || !m->formula || (w && !m->weights))
             rc = pl_fail(err, PL_ENOMEM, "out of memory");
     } else if (s == SQLITE_DONE) {

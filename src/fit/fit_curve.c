@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "base/db.h"
+#include "base/str.h"
 #include "stats/formula.h"
 #include "base/version.h"
 #include "fit/fit_view.h"
@@ -27,17 +28,6 @@ void fit_curve_options_default(fit_curve_options *o)
     o->two_tailed = 1;
     o->reml = 1;
     o->seed = 1;
-}
-
-static char *xstrdup(const char *s)
-{
-    if (!s)
-        return NULL;
-    size_t n = strlen(s) + 1;
-    char *d = malloc(n);
-    if (d)
-        memcpy(d, s, n);
-    return d;
 }
 
 void fit_curve_result_free(fit_curve_result *r)
@@ -305,11 +295,11 @@ int fit_curve_run(sqlite3 *db, const char *view, const char *outcome, const char
     sbuf_init(&ft);
     sbuf_init(&ob);
     sbuf_addf(&ft, "%s %s", outcome, rhs);
-    r->view = xstrdup(view);
-    r->outcome = xstrdup(outcome);
-    r->formula = xstrdup(sbuf_str(&ft));
-    r->contrast = xstrdup(contrast);
-    r->label = o.label ? xstrdup(o.label) : NULL;
+    r->view = str_dup(view);
+    r->outcome = str_dup(outcome);
+    r->formula = str_dup(sbuf_str(&ft));
+    r->contrast = str_dup(contrast);
+    r->label = o.label ? str_dup(o.label) : NULL;
     r->alpha = o.alpha;
     r->two_tailed = o.two_tailed != 0;
     r->reml = o.reml != 0;
@@ -363,12 +353,12 @@ int fit_curve_run(sqlite3 *db, const char *view, const char *outcome, const char
     if (!rc && fcol == SIZE_MAX)
         rc = pl_fail(err, PL_EUSAGE, "contrast %s: no categorical variable of the formula%s%s has both levels %s and %s in %s",
                      contrast, o.factor ? " named " : "", o.factor ? o.factor : "", r->level_a, r->level_b, view);
-    if (!rc && !(r->factor = xstrdup(d.col[fcol].name)))
+    if (!rc && !(r->factor = str_dup(d.col[fcol].name)))
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
     if (!rc && o.nperm && f->nranef && f->ranef[0].ngroup != 1)
         rc = pl_fail(err, PL_EUNSUPPORTED, "--perm: the first random-effects term must group by one column (not %s)",
                      f->ranef[0].group_label);
-    if (!rc && o.nperm && f->nranef && !(r->block = xstrdup(f->ranef[0].group[0])))
+    if (!rc && o.nperm && f->nranef && !(r->block = str_dup(f->ranef[0].group[0])))
         rc = pl_fail(err, PL_ENOMEM, "out of memory");
 
     double *pcts = NULL, *ids = NULL;

@@ -113,14 +113,6 @@ static int seterr(stats_design_error *err, int status, const char *fmt, ...)
     return status;
 }
 
-static char *xstrdup(const char *s)
-{
-    size_t n = strlen(s) + 1;
-    char *r = malloc(n);
-    if (r) memcpy(r, s, n);
-    return r;
-}
-
 static void free_strv(char **v, size_t n)
 {
     if (!v) return;
@@ -246,7 +238,7 @@ static int encode_text(const stats_design_column *c, size_t n, size_t *code, cha
         qsort(sr, used, sizeof *sr, cmp_srow);
         for (size_t u = 0; u < used; u++) {
             rank[sr[u].row] = u;
-            if (!(l[u] = xstrdup(sr[u].s))) {
+            if (!(l[u] = strdup(sr[u].s))) {
                 free(sr);
                 free(rank);
                 free_strv(l, used);
@@ -312,7 +304,7 @@ static int encode_column(const stats_design_column *c, size_t n, size_t **codes,
                 if (i == 0 || s[i].v != s[i - 1].v) {
                     char buf[40];
                     stats_formula_format_number(s[i].v, buf, sizeof buf);
-                    if (!(lab[u++] = xstrdup(buf))) {
+                    if (!(lab[u++] = strdup(buf))) {
                         free_strv(lab, nu);
                         lab = NULL;
                     }
@@ -519,7 +511,7 @@ static int lin_setup(design *d, dlin *l, const stats_formula_terms *ft, stats_de
     if (!l->colnames || !l->assign) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
     size_t j = 0;
     if (l->intercept) {
-        if (!(l->colnames[j] = xstrdup("(Intercept)"))) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
+        if (!(l->colnames[j] = strdup("(Intercept)"))) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         l->assign[j++] = 0;
     }
     for (size_t t = 0; t < l->nterms; t++) {
@@ -767,7 +759,7 @@ static int expr_reads(dvar *dv, const stats_formula_expr *e, size_t cap)
 {
     if (!e) return 0;
     if (e->kind == STATS_FORMULA_EX_COLUMN) {
-        if (dv->nreads >= cap || !(dv->reads[dv->nreads] = xstrdup(e->column))) return -1;
+        if (dv->nreads >= cap || !(dv->reads[dv->nreads] = strdup(e->column))) return -1;
         dv->nreads++;
     }
     return expr_reads(dv, e->a, cap) || expr_reads(dv, e->b, cap);
@@ -788,15 +780,15 @@ static int resolve_vars(design *d, const formula *f, const stats_design_frame *f
     for (size_t v = 0; v < f->nvars; v++) {
         const stats_formula_var *fv = &f->vars[v];
         dvar *dv = &d->vars[v];
-        if (!(d->var_labels[v] = xstrdup(fv->label))) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
+        if (!(d->var_labels[v] = strdup(fv->label))) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         if (fv->kind == STATS_FORMULA_VAR_EXPR || fv->kind == STATS_FORMULA_VAR_WITHIN || fv->kind == STATS_FORMULA_VAR_BETWEEN) {
             size_t cap = fv->kind == STATS_FORMULA_VAR_EXPR ? expr_ncols(fv->expr) : 2;
             if (!(dv->reads = calloc(cap ? cap : 1, sizeof *dv->reads)))
                 return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
             int bad = fv->kind == STATS_FORMULA_VAR_EXPR ? expr_reads(dv, fv->expr, cap) : 0;
             if (fv->kind != STATS_FORMULA_VAR_EXPR) {
-                dv->reads[0] = xstrdup(fv->column);
-                dv->reads[1] = xstrdup(fv->group);
+                dv->reads[0] = strdup(fv->column);
+                dv->reads[1] = strdup(fv->group);
                 dv->nreads = 2;
                 bad = !dv->reads[0] || !dv->reads[1];
             }
@@ -1027,7 +1019,7 @@ int stats_design_build(const formula *f, const stats_design_frame *fr, design **
     if (!d) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
     int rc = 0;
     d->n = n;
-    d->response = xstrdup(f->response);
+    d->response = strdup(f->response);
     d->y = stats_bigmem_alloc(n * sizeof *d->y);
     if (!d->response || !d->y) {
         rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
@@ -1047,7 +1039,7 @@ int stats_design_build(const formula *f, const stats_design_frame *fr, design **
         goto fail;
     }
     for (size_t t = 0; t < d->nterms; t++)
-        if (!(d->term_labels[t] = xstrdup(f->fixed.terms[t].label))) {
+        if (!(d->term_labels[t] = strdup(f->fixed.terms[t].label))) {
             rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
             goto fail;
         }
@@ -1067,7 +1059,7 @@ int stats_design_build(const formula *f, const stats_design_frame *fr, design **
     for (size_t r = 0; r < nre; r++) {
         dre *e = &tmp[r];
         const stats_formula_ranef *fre = &f->ranef[r];
-        if (!(e->group = xstrdup(fre->group_label))) rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
+        if (!(e->group = strdup(fre->group_label))) rc = seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
         if (!rc) rc = build_group(d, e, fre, fr, err);
         if (!rc) rc = lin_setup(d, &e->lin, &fre->lhs, err);
         if (!rc) rc = lin_matrix(d, &e->lin, &e->Z, err);
