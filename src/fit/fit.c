@@ -597,6 +597,29 @@ static int step(sqlite3 *db, sqlite3_stmt *st, pl_err *err)
     return rc;
 }
 
+/* Stores one row of a per-method result table (coefficients, ANOVA, emmeans, contrasts):
+ * the fit's id, the inference method, the factor when the table has one (with_factor), the
+ * row's index and label (a level keeps "" as text, other labels store it as NULL), then the nv
+ * values v, in the statement's parameter order. */
+static int store_method_row(sqlite3 *db, sqlite3_stmt *s, long long id, const char *method, int with_factor,
+                            const char *factor, size_t idx, const char *label, int label_is_level, const double *v,
+                            size_t nv, pl_err *err)
+{
+    int c = 1;
+    sqlite3_bind_int64(s, c++, id);
+    db_bind_text(s, c++, method);
+    if (with_factor)
+        db_bind_text(s, c++, factor);
+    sqlite3_bind_int64(s, c++, (sqlite3_int64)idx);
+    if (label_is_level)
+        bind_level(s, c++, label);
+    else
+        db_bind_text(s, c++, label);
+    for (size_t k = 0; k < nv; k++)
+        db_bind_real(s, c++, v[k]);
+    return step(db, s, err);
+}
+
 /* The statements of sql/queries/fit_store_summaries.sql, in their order. */
 #define FIT_NSUMSTMT 5
 
@@ -732,71 +755,27 @@ static int store(sqlite3 *db, fit_result *r, pl_err *err)
         const char *m = fit_ddf_name(in->method);
         for (size_t j = 0; !rc && j < r->p; j++) {
             const fit_coef *c = &in->coef[j];
-            s = st[2];
-            sqlite3_bind_int64(s, 1, r->id);
-            db_bind_text(s, 2, m);
-            sqlite3_bind_int64(s, 3, (sqlite3_int64)j);
-            db_bind_text(s, 4, c->term);
-            db_bind_real(s, 5, c->estimate);
-            db_bind_real(s, 6, c->std_error);
-            db_bind_real(s, 7, c->df);
-            db_bind_real(s, 8, c->t_value);
-            db_bind_real(s, 9, c->p_value);
-            rc = step(db, s, err);
+            const double v[] = {c->estimate, c->std_error, c->df, c->t_value, c->p_value};
+            rc = store_method_row(db, st[2], r->id, m, 0, NULL, j, c->term, 0, v, sizeof v / sizeof v[0], err);
         }
         for (size_t j = 0; !rc && j < r->nanova; j++) {
             const fit_ftest *a = &in->anova[j];
-            s = st[4];
-            sqlite3_bind_int64(s, 1, r->id);
-            db_bind_text(s, 2, m);
-            sqlite3_bind_int64(s, 3, (sqlite3_int64)j);
-            db_bind_text(s, 4, a->term);
-            db_bind_real(s, 5, a->sum_sq);
-            db_bind_real(s, 6, a->mean_sq);
-            db_bind_real(s, 7, a->num_df);
-            db_bind_real(s, 8, a->den_df);
-            db_bind_real(s, 9, a->f_value);
-            db_bind_real(s, 10, a->p_value);
-            rc = step(db, s, err);
+            const double v[] = {a->sum_sq, a->mean_sq, a->num_df, a->den_df, a->f_value, a->p_value};
+            rc = store_method_row(db, st[4], r->id, m, 0, NULL, j, a->term, 0, v, sizeof v / sizeof v[0], err);
         }
         for (size_t q = 0; !rc && q < r->npairwise; q++) {
             const fit_pairwise *pw = &in->pairwise[q];
             for (size_t i = 0; !rc && i < pw->nlevels; i++) {
                 const fit_emmean *e = &pw->emmeans[i];
-                s = st[5];
-                sqlite3_bind_int64(s, 1, r->id);
-                db_bind_text(s, 2, m);
-                db_bind_text(s, 3, pw->factor);
-                sqlite3_bind_int64(s, 4, (sqlite3_int64)i);
-                bind_level(s, 5, e->level);
-                db_bind_real(s, 6, e->emmean);
-                db_bind_real(s, 7, e->std_error);
-                db_bind_real(s, 8, e->df);
-                db_bind_real(s, 9, e->lower_cl);
-                db_bind_real(s, 10, e->upper_cl);
-                db_bind_real(s, 11, e->t_value);
-                db_bind_real(s, 12, e->p_value);
-                rc = step(db, s, err);
+                const double v[] = {e->emmean, e->std_error, e->df, e->lower_cl, e->upper_cl, e->t_value, e->p_value};
+                rc = store_method_row(db, st[5], r->id, m, 1, pw->factor, i, e->level, 1, v, sizeof v / sizeof v[0], err);
             }
             for (size_t i = 0; !rc && i < pw->ncontrasts; i++) {
                 const fit_contrast *c = &pw->contrasts[i];
-                s = st[6];
-                sqlite3_bind_int64(s, 1, r->id);
-                db_bind_text(s, 2, m);
-                db_bind_text(s, 3, pw->factor);
-                sqlite3_bind_int64(s, 4, (sqlite3_int64)i);
-                db_bind_text(s, 5, c->contrast);
-                db_bind_real(s, 6, c->estimate);
-                db_bind_real(s, 7, c->std_error);
-                db_bind_real(s, 8, c->df);
-                db_bind_real(s, 9, c->t_value);
-                db_bind_real(s, 10, c->p_value);
-                db_bind_real(s, 11, c->p_tukey);
-                db_bind_real(s, 12, c->lower_cl);
-                db_bind_real(s, 13, c->upper_cl);
-                db_bind_real(s, 14, c->lower_cl_tukey);
-                db_bind_real(s, 15, c->upper_cl_tukey);
-                rc = step(db, s, err);
+                const double v[] = {c->estimate, c->std_error,  c->df,          c->t_value,       c->p_value,
+                                    c->p_tukey,  c->lower_cl,   c->upper_cl,    c->lower_cl_tukey, c->upper_cl_tukey};
+                rc = store_method_row(db, st[6], r->id, m, 1, pw->factor, i, c->contrast, 0, v, sizeof v / sizeof v[0],
+                                      err);
             }
         }
     }
