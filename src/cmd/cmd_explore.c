@@ -15,11 +15,19 @@
 
 /* ---- option parsing ------------------------------------------------------------------------- */
 
-static int take(int *argc, char **argv, const char *name, const char **v, pl_err *err)
-{
-    *v = NULL;
-    return cmd_cli_take_value(argc, argv, name, v, err) < 0 ? PL_EUSAGE : PL_OK;
-}
+/* One option of an explorer command: how its value is read and where it goes.  *text gets
+ * the value as given (NULL when absent); a number or a frame range goes to value (and value2,
+ * the range's end), written only when the option is given; a repeatable option (OPT_LIST)
+ * takes every occurrence, in order and at most cap, into the array text points at, and their
+ * count into value (size_t). */
+typedef enum { OPT_TEXT, OPT_ID, OPT_SIZE, OPT_DOUBLE, OPT_FRAMES, OPT_LIST } opt_kind;
+typedef struct opt {
+    const char *name;
+    opt_kind kind;
+    const char **text;
+    void *value, *value2;  /* OPT_ID long long, OPT_SIZE size_t, OPT_DOUBLE double, OPT_FRAMES size_t and size_t */
+    size_t cap;
+} opt;
 
 /* Every occurrence of a repeatable option, in order. */
 static int take_all(int *argc, char **argv, const char *name, const char **v, size_t cap, size_t *n, pl_err *err)
@@ -38,10 +46,25 @@ static int take_all(int *argc, char **argv, const char *name, const char **v, si
     }
 }
 
-/* The checks every explorer command ends its parsing with. */
-static int finish(int argc, char **argv, const char *cmd, const char *trial, pl_err *err)
+/* Parses command cmd's options (flags taken beforehand): takes the single-valued ones in
+ * table order, then the repeatable ones; refuses unknown options, arguments and a missing
+ * --trial; then reads the numbers and ranges, in table order. */
+static int parse_options(int argc, char **argv, const char *cmd, const opt *o, size_t n, pl_err *err)
 {
-    int rc = cmd_cli_no_more_options(argc, argv, cmd, err);
+    int rc = PL_OK;
+    const char *trial = NULL;
+    for (size_t k = 0; k < n && !rc; k++)
+        if (o[k].kind != OPT_LIST) {
+            *o[k].text = NULL;
+            rc = cmd_cli_take_value(&argc, argv, o[k].name, o[k].text, err) < 0 ? PL_EUSAGE : PL_OK;
+            if (!strcmp(o[k].name, "--trial"))
+                trial = *o[k].text;
+        }
+    for (size_t k = 0; k < n && !rc; k++)
+        if (o[k].kind == OPT_LIST)
+            rc = take_all(&argc, argv, o[k].name, o[k].text, o[k].cap, o[k].value, err);
+    if (!rc)
+        rc = cmd_cli_no_more_options(argc, argv, cmd, err);
     if (rc)
         return rc;
     cmd_cli_end_options(&argc, argv);
@@ -49,8 +72,23 @@ static int finish(int argc, char **argv, const char *cmd, const char *trial, pl_
         return pl_fail(err, PL_EUSAGE, "%s takes no arguments, not \"%s\" (see: pitchlab help %s)", cmd, argv[1], cmd);
     if (!trial)
         return pl_fail(err, PL_EUSAGE, "%s needs --trial ID (see: pitchlab help %s)", cmd, cmd);
-    return PL_OK;
+    for (size_t k = 0; k < n && !rc; k++) {
+        const char *t = *o[k].text;
+        if (!t || o[k].kind == OPT_TEXT || o[k].kind == OPT_LIST)
+            continue;
+        if (o[k].kind == OPT_ID)
+            rc = cmd_cli_parse_id(o[k].name, t, o[k].value, err);
+        else if (o[k].kind == OPT_SIZE)
+            rc = cmd_cli_parse_size(o[k].name, t, o[k].value, err);
+        else if (o[k].kind == OPT_DOUBLE)
+            rc = cmd_cli_parse_double(o[k].name, t, o[k].value, err);
+        else
+            rc = explore_parse_frames(t, o[k].value, o[k].value2, err);
+    }
+    return rc;
 }
+
+#define NOPT(a) (sizeof(a) / sizeof(a)[0])
 
 static void json_string(FILE *out, const char *s)
 {
@@ -92,23 +130,21 @@ static void text_number(FILE *out, const char *fmt, double v)
 
 int cmd_whatif(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
-    const char *trial, *save, *set_name, *changes[EXPLORE_MAX_CHANGES];
+    const char *trial = NULL, *save = NULL, *changes[EXPLORE_MAX_CHANGES];
     size_t nchange = 0;
     int json = cmd_cli_take_flag(&argc, argv, "--json");
-    int rc = take(&argc, argv, "--trial", &trial, err);
-    if (!rc)
-        rc = take(&argc, argv, "--save", &save, err);
-    if (!rc)
-        rc = take(&argc, argv, "--muscle-set", &set_name, err);
-    if (!rc)
-        rc = take_all(&argc, argv, "--set", changes, EXPLORE_MAX_CHANGES, &nchange, err);
-    if (!rc)
-        rc = finish(argc, argv, "whatif", trial, err);
+    explore_whatif_opts o = {.changes = changes};
+    const opt spec[] = {
+        {"--trial", OPT_ID, &trial, &o.trial_id, NULL, 0},
+        {"--save", OPT_TEXT, &save, NULL, NULL, 0},
+        {"--muscle-set", OPT_TEXT, &o.muscle_set, NULL, NULL, 0},
+        {"--set", OPT_LIST, changes, &nchange, NULL, EXPLORE_MAX_CHANGES},
+    };
+    int rc = parse_options(argc, argv, "whatif", spec, NOPT(spec), err);
     if (!rc && nchange == 0)
         rc = pl_fail(err, PL_EUSAGE, "whatif needs at least one --set CHANGE, e.g. --set 'trunk_lean+=10deg'");
-    explore_whatif_opts o = {.changes = changes, .nchange = nchange, .muscle_set = set_name, .save_name = save};
-    if (!rc)
-        rc = cmd_cli_parse_id("--trial", trial, &o.trial_id, err);
+    o.nchange = nchange;
+    o.save_name = save;
     if (rc)
         return rc;
     sqlite3 *db;
@@ -167,54 +203,39 @@ int cmd_whatif(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 
 /* ---- simulate ------------------------------------------------------------------------------- */
 
-/* --frames A:B into the options' range. */
-static int frames_opt(const char *text, size_t *from, size_t *to, pl_err *err)
-{
-    *from = *to = 0;
-    return text ? explore_parse_frames(text, from, to, err) : PL_OK;
-}
-
 int cmd_simulate(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
-    const char *trial, *free_c, *lock, *mass_lb, *mass_kg, *rtol, *atol, *stepper, *steps, *set_name, *frames, *q0,
-        *qd0;
+    const char *trial = NULL, *mass_lb = NULL, *mass_kg = NULL, *rtol = NULL, *atol = NULL, *steps = NULL,
+               *frames = NULL;
     const char *sw[EXPLORE_MAX_SWITCHES];
     size_t nsw = 0;
+    double lb = 0;
     int json = cmd_cli_take_flag(&argc, argv, "--json");
-    struct { const char *name; const char **v; } opt[] = {
-        {"--trial", &trial}, {"--free", &free_c}, {"--lock", &lock}, {"--mass-lb", &mass_lb},
-        {"--mass-kg", &mass_kg}, {"--rtol", &rtol}, {"--atol", &atol}, {"--stepper", &stepper},
-        {"--max-steps", &steps}, {"--muscle-set", &set_name}, {"--frames", &frames}, {"--q0", &q0},
-        {"--qdot0", &qd0},
+    explore_simulate_opts o = {.switches = sw, .rtol = NAN, .atol = NAN, .store = 1};
+    const opt spec[] = {
+        {"--trial", OPT_ID, &trial, &o.trial_id, NULL, 0},
+        {"--free", OPT_TEXT, &o.free_coords, NULL, NULL, 0},
+        {"--lock", OPT_TEXT, &o.locked_coords, NULL, NULL, 0},
+        {"--mass-lb", OPT_DOUBLE, &mass_lb, &lb, NULL, 0},
+        {"--mass-kg", OPT_DOUBLE, &mass_kg, &o.load_mass_kg, NULL, 0},
+        {"--rtol", OPT_DOUBLE, &rtol, &o.rtol, NULL, 0},
+        {"--atol", OPT_DOUBLE, &atol, &o.atol, NULL, 0},
+        {"--stepper", OPT_TEXT, &o.stepper, NULL, NULL, 0},
+        {"--max-steps", OPT_SIZE, &steps, &o.max_steps, NULL, 0},
+        {"--muscle-set", OPT_TEXT, &o.muscle_set, NULL, NULL, 0},
+        {"--frames", OPT_FRAMES, &frames, &o.frame_from, &o.frame_to, 0},
+        {"--q0", OPT_TEXT, &o.initial_q, NULL, NULL, 0},
+        {"--qdot0", OPT_TEXT, &o.initial_qdot, NULL, NULL, 0},
+        {"--switch", OPT_LIST, sw, &nsw, NULL, EXPLORE_MAX_SWITCHES},
     };
-    int rc = PL_OK;
-    for (size_t k = 0; k < sizeof opt / sizeof opt[0] && !rc; k++)
-        rc = take(&argc, argv, opt[k].name, opt[k].v, err);
-    if (!rc)
-        rc = take_all(&argc, argv, "--switch", sw, EXPLORE_MAX_SWITCHES, &nsw, err);
-    if (!rc)
-        rc = finish(argc, argv, "simulate", trial, err);
-    explore_simulate_opts o = {.free_coords = free_c, .locked_coords = lock, .switches = sw, .nswitch = nsw,
-                          .rtol = NAN, .atol = NAN, .stepper = stepper, .muscle_set = set_name, .initial_q = q0,
-                          .initial_qdot = qd0, .store = 1};
-    if (!rc)
-        rc = cmd_cli_parse_id("--trial", trial, &o.trial_id, err);
-    if (!rc && !free_c)
+    int rc = parse_options(argc, argv, "simulate", spec, NOPT(spec), err);
+    if (!rc && !o.free_coords)
         rc = pl_fail(err, PL_EUSAGE, "simulate needs --free COORD[,COORD...], e.g. --free elbow_flexion");
     if (!rc && mass_lb && mass_kg)
         rc = pl_fail(err, PL_EUSAGE, "give --mass-lb or --mass-kg, not both");
-    if (!rc && mass_lb && !(rc = cmd_cli_parse_double("--mass-lb", mass_lb, &o.load_mass_kg, err)))
-        o.load_mass_kg *= LB_KG;
-    if (!rc && mass_kg)
-        rc = cmd_cli_parse_double("--mass-kg", mass_kg, &o.load_mass_kg, err);
-    if (!rc && rtol)
-        rc = cmd_cli_parse_double("--rtol", rtol, &o.rtol, err);
-    if (!rc && atol)
-        rc = cmd_cli_parse_double("--atol", atol, &o.atol, err);
-    if (!rc && steps)
-        rc = cmd_cli_parse_size("--max-steps", steps, &o.max_steps, err);
-    if (!rc)
-        rc = frames_opt(frames, &o.frame_from, &o.frame_to, err);
+    if (mass_lb)
+        o.load_mass_kg = lb * LB_KG;
+    o.nswitch = nsw;
     if (rc)
         return rc;
     sqlite3 *db;
@@ -273,27 +294,34 @@ int cmd_simulate(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 
 int cmd_calibrate(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
-    const char *trial, *name, *muscles, *fields, *target, *free_c, *map, *mvc, *window, *factor, *iters, *set_name,
-        *frames, *rtol, *atol;
-    struct { const char *name; const char **v; } opt[] = {
-        {"--trial", &trial}, {"--name", &name}, {"--muscles", &muscles}, {"--fields", &fields},
-        {"--target", &target}, {"--free", &free_c}, {"--map", &map}, {"--mvc-trial", &mvc},
-        {"--window", &window}, {"--bound-factor", &factor}, {"--max-iter", &iters},
-        {"--muscle-set", &set_name}, {"--frames", &frames}, {"--rtol", &rtol}, {"--atol", &atol},
-    };
+    const char *trial = NULL, *name = NULL, *target = NULL, *free_c = NULL, *map = NULL, *mvc = NULL, *window = NULL,
+               *factor = NULL, *iters = NULL, *frames = NULL, *rtol = NULL, *atol = NULL;
     const char *sw[EXPLORE_MAX_SWITCHES];
     size_t nsw = 0;
-    int rc = PL_OK;
-    for (size_t k = 0; k < sizeof opt / sizeof opt[0] && !rc; k++)
-        rc = take(&argc, argv, opt[k].name, opt[k].v, err);
-    if (!rc)
-        rc = take_all(&argc, argv, "--switch", sw, EXPLORE_MAX_SWITCHES, &nsw, err);
-    if (!rc)
-        rc = finish(argc, argv, "calibrate", trial, err);
-    explore_calibrate_opts o = {.name = name, .muscles = muscles, .fields = fields, .free_coords = free_c, .map = map,
-                          .switches = sw, .nswitch = nsw, .rtol = NAN, .atol = NAN, .muscle_set = set_name};
-    if (!rc)
-        rc = cmd_cli_parse_id("--trial", trial, &o.trial_id, err);
+    explore_calibrate_opts o = {.switches = sw, .rtol = NAN, .atol = NAN};
+    const opt spec[] = {
+        {"--trial", OPT_ID, &trial, &o.trial_id, NULL, 0},
+        {"--name", OPT_TEXT, &name, NULL, NULL, 0},
+        {"--muscles", OPT_TEXT, &o.muscles, NULL, NULL, 0},
+        {"--fields", OPT_TEXT, &o.fields, NULL, NULL, 0},
+        {"--target", OPT_TEXT, &target, NULL, NULL, 0},
+        {"--free", OPT_TEXT, &free_c, NULL, NULL, 0},
+        {"--map", OPT_TEXT, &map, NULL, NULL, 0},
+        {"--mvc-trial", OPT_ID, &mvc, &o.mvc_trial_id, NULL, 0},
+        {"--window", OPT_SIZE, &window, &o.window, NULL, 0},
+        {"--bound-factor", OPT_DOUBLE, &factor, &o.bound_factor, NULL, 0},
+        {"--max-iter", OPT_SIZE, &iters, &o.max_iter, NULL, 0},
+        {"--muscle-set", OPT_TEXT, &o.muscle_set, NULL, NULL, 0},
+        {"--frames", OPT_FRAMES, &frames, &o.frame_from, &o.frame_to, 0},
+        {"--rtol", OPT_DOUBLE, &rtol, &o.rtol, NULL, 0},
+        {"--atol", OPT_DOUBLE, &atol, &o.atol, NULL, 0},
+        {"--switch", OPT_LIST, sw, &nsw, NULL, EXPLORE_MAX_SWITCHES},
+    };
+    int rc = parse_options(argc, argv, "calibrate", spec, NOPT(spec), err);
+    o.name = name;
+    o.free_coords = free_c;
+    o.map = map;
+    o.nswitch = nsw;
     if (!rc && !name)
         rc = pl_fail(err, PL_EUSAGE, "calibrate needs --name SET: the fitted constants are stored under it");
     if (!rc && target && strcmp(target, "motion") && strcmp(target, "emg"))
@@ -303,22 +331,8 @@ int cmd_calibrate(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
         rc = pl_fail(err, PL_EUSAGE, "--map, --mvc-trial and --window belong to --target emg");
     if (!rc && o.target_emg && free_c)
         rc = pl_fail(err, PL_EUSAGE, "--free belongs to --target motion");
-    if (!rc && mvc)
-        rc = cmd_cli_parse_id("--mvc-trial", mvc, &o.mvc_trial_id, err);
-    if (!rc && window)
-        rc = cmd_cli_parse_size("--window", window, &o.window, err);
-    if (!rc && factor)
-        rc = cmd_cli_parse_double("--bound-factor", factor, &o.bound_factor, err);
     if (!rc && factor && !(o.bound_factor > 1))
         rc = pl_fail(err, PL_EUSAGE, "--bound-factor must be > 1, not %s", factor);
-    if (!rc && iters)
-        rc = cmd_cli_parse_size("--max-iter", iters, &o.max_iter, err);
-    if (!rc && rtol)
-        rc = cmd_cli_parse_double("--rtol", rtol, &o.rtol, err);
-    if (!rc && atol)
-        rc = cmd_cli_parse_double("--atol", atol, &o.atol, err);
-    if (!rc)
-        rc = frames_opt(frames, &o.frame_from, &o.frame_to, err);
     if (rc)
         return rc;
     sqlite3 *db;
@@ -345,28 +359,19 @@ int cmd_calibrate(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 
 int cmd_emg(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
-    const char *trial, *map, *mvc, *window, *gain, *set_name, *frames;
+    const char *trial = NULL, *mvc = NULL, *window = NULL, *gain = NULL, *frames = NULL;
     int json = cmd_cli_take_flag(&argc, argv, "--json");
-    struct { const char *name; const char **v; } opt[] = {
-        {"--trial", &trial}, {"--map", &map}, {"--mvc-trial", &mvc}, {"--window", &window},
-        {"--gain", &gain}, {"--muscle-set", &set_name}, {"--frames", &frames},
+    explore_emg_opts o = {.gain = NAN, .store = 1};
+    const opt spec[] = {
+        {"--trial", OPT_ID, &trial, &o.trial_id, NULL, 0},
+        {"--map", OPT_TEXT, &o.map, NULL, NULL, 0},
+        {"--mvc-trial", OPT_ID, &mvc, &o.mvc_trial_id, NULL, 0},
+        {"--window", OPT_SIZE, &window, &o.window, NULL, 0},
+        {"--gain", OPT_DOUBLE, &gain, &o.gain, NULL, 0},
+        {"--muscle-set", OPT_TEXT, &o.muscle_set, NULL, NULL, 0},
+        {"--frames", OPT_FRAMES, &frames, &o.frame_from, &o.frame_to, 0},
     };
-    int rc = PL_OK;
-    for (size_t k = 0; k < sizeof opt / sizeof opt[0] && !rc; k++)
-        rc = take(&argc, argv, opt[k].name, opt[k].v, err);
-    if (!rc)
-        rc = finish(argc, argv, "emg", trial, err);
-    explore_emg_opts o = {.map = map, .gain = NAN, .muscle_set = set_name, .store = 1};
-    if (!rc)
-        rc = cmd_cli_parse_id("--trial", trial, &o.trial_id, err);
-    if (!rc && mvc)
-        rc = cmd_cli_parse_id("--mvc-trial", mvc, &o.mvc_trial_id, err);
-    if (!rc && window)
-        rc = cmd_cli_parse_size("--window", window, &o.window, err);
-    if (!rc && gain)
-        rc = cmd_cli_parse_double("--gain", gain, &o.gain, err);
-    if (!rc)
-        rc = frames_opt(frames, &o.frame_from, &o.frame_to, err);
+    int rc = parse_options(argc, argv, "emg", spec, NOPT(spec), err);
     if (rc)
         return rc;
     sqlite3 *db;
