@@ -19,10 +19,12 @@
 #include "base/blob.h"
 #include "base/db.h"
 #include "base/hash.h"
+#include "base/jsonnum.h"
 #include "kin/deriv.h"
 #include "kin/events.h"
 #include "kin/filter.h"
 #include "kin/lower.h"
+#include "kin/plates.h"
 #include "kin/segpose.h"
 #include "kin/trial.h"
 #include "names.h"
@@ -276,12 +278,12 @@ static void compute_job(kin_trial_job *j, kin_trial_ws *ws)
 
 /* The stage's statements (base/stage.h), by index. */
 enum {
-    KQ_MARKERS, KQ_MAP, KQ_EVENTS, KQ_PLATES, KQ_CAL, KQ_ANALOG, KQ_CAND, KQ_INS_KIN, KQ_INS_EV, KQ_INS_CYC,
-    KQ_POSES, KQ_GRF_PLATES, KQ_INS_LB, KQ_DELETE, KQ_TRIALS, KQ_STORED, KQ_N
+    KQ_MARKERS, KQ_MAP, KQ_EVENTS, KQ_ANALOG, KQ_CAND, KQ_INS_KIN, KQ_INS_EV, KQ_INS_CYC,
+    KQ_POSES, KQ_PLATES, KQ_INS_LB, KQ_DELETE, KQ_TRIALS, KQ_STORED, KQ_N
 };
 static const char *const kin_queries[KQ_N] = {
     "sql/queries/kin_markers.sql",           "sql/queries/kin_marker_map.sql",   "sql/queries/kin_c3d_events.sql",
-    "sql/queries/kin_plate_channels.sql",    "sql/queries/kin_cal_matrix.sql",   "sql/queries/kin_analog.sql",
+    "sql/queries/kin_analog.sql",
     "sql/queries/kin_ghjc_candidates.sql",   "sql/queries/kin_insert_kinematics.sql",
     "sql/queries/kin_insert_event.sql",      "sql/queries/kin_insert_cycle.sql", "sql/queries/kin_poses.sql",
     "sql/queries/kin_plates.sql",            "sql/queries/kin_insert_lower_body.sql",
@@ -430,72 +432,72 @@ static int load_events(stage_sql *s, kin_trial_job *j, pl_err *err)
 }
 
 /* A trial without the markers MODEL.md 2 needs: its segment poses (013_poses.sql), when the
- * throwing side's trunk, upper arm, forearm and hand are all there.  Returns 0 with j->pose
- * filled (and the markers' failure cleared), -1 leaving the failure as it is when the poses
- * are not there, a pl_code for memory trouble.  The lead foot's and toes' pose origins stand
- * in for the heel and toe markers of the foot-contact search when those are absent. */
+ * throwing side's trunk, upper arm, forearm and hand are all there (kin_trial_poses).  Returns
+ * 0 with j->pose filled (and the markers' failure cleared), -1 leaving the failure as it is
+ * when the poses are not there, a pl_code for database or memory trouble.  A pose row whose
+ * samples do not decode to the trial's frames is passed over. */
 static int load_poses(stage_sql *s, kin_trial_job *j, pl_err *err)
 {
-    const kin_segpose_map *m = &j->p->pose_map;
-    const int arm = j->left ? KIN_SEGPOSE_L_UPPER_ARM : KIN_SEGPOSE_R_UPPER_ARM;
-    const int want[KIN_NSEG] = {KIN_SEGPOSE_TRUNK, arm, arm + 1, arm + 2};
-    const int foot = j->left ? KIN_SEGPOSE_R_FOOT : KIN_SEGPOSE_L_FOOT;
-    size_t n = j->n;
-    double *got[KIN_NSEG + 3] = {0}; /* the four segments, pelvis, lead foot, lead toes (origins) */
-    const int slot_seg[KIN_NSEG + 3] = {want[0], want[1], want[2], want[3], KIN_SEGPOSE_PELVIS, foot, foot + 1};
+    size_t n = j->n, nrows = 0, cap = 0;
+    char **label = NULL;
+    float **samples = NULL;
     sqlite3_stmt *st = Q(s, KQ_POSES);
     sqlite3_bind_int64(st, 1, j->id);
     int rc = 0, r;
     while (!rc && (r = sqlite3_step(st)) == SQLITE_ROW) {
-        const char *label = (const char *)sqlite3_column_text(st, 0);
-        if (!label || db_column_series_count(st, 1, 4) != n * 13)
+        const char *l = (const char *)sqlite3_column_text(st, 0);
+        if (!l || db_column_series_count(st, 1, 4) != n * 13)
             continue;
+        if (nrows == cap) {
+            size_t nc = cap ? 2 * cap : 16;
+            char **nl = realloc(label, nc * sizeof *nl);
+            if (nl)
+                label = nl;
+            float **ns = nl ? realloc(samples, nc * sizeof *ns) : NULL;
+            if (ns)
+                samples = ns;
+            if (!nl || !ns) {
+                rc = pl_fail(err, PL_ENOMEM, "out of memory for segment poses");
+                break;
+            }
+            cap = nc;
+        }
         float *b = malloc((n ? n : 1) * 13 * sizeof *b);
-        if (!b) {
+        char *lc = strdup(l);
+        if (!b || !lc) {
+            free(b);
+            free(lc);
             rc = pl_fail(err, PL_ENOMEM, "out of memory for segment poses");
             break;
         }
         if (db_column_series_f32(st, 1, n * 13, b) != BLOB_OK) {
             free(b);
+            free(lc);
             continue;
         }
-        for (int k = 0; k < KIN_NSEG + 3; k++) {
-            if (got[k] || !m->label[slot_seg[k]][0] || strcmp(label, m->label[slot_seg[k]]))
-                continue;
-            size_t stride = k < KIN_NSEG ? 12 : 3;
-            got[k] = malloc(n * stride * sizeof(double));
-            if (!got[k]) {
-                rc = pl_fail(err, PL_ENOMEM, "out of memory for segment poses");
-                break;
-            }
-            kin_trial_pose_points(b, n, m->axes, k >= KIN_NSEG, got[k]);
-        }
-        free(b);
+        label[nrows] = lc;
+        samples[nrows++] = b;
     }
     if (!rc)
         rc = read_end(st, r, "reading segment poses", err);
     sqlite3_reset(st);
-    int complete = !rc;
-    for (int k = 0; k < KIN_NSEG; k++)
-        complete = complete && got[k];
-    if (!complete) {
-        for (int k = 0; k < KIN_NSEG + 3; k++)
-            free(got[k]);
-        return rc ? rc : -1;
+    int got = 1;
+    if (!rc) {
+        got = kin_trial_poses(&j->p->pose_map, j->left, n, (const char *const *)label, (const float *const *)samples,
+                              nrows, j->pose, &j->pelvis, &j->mk[KIN_TRIAL_TM_LHEE], &j->mk[KIN_TRIAL_TM_LTOE]);
+        if (got < 0)
+            rc = pl_fail(err, PL_ENOMEM, "out of memory for segment poses");
     }
-    for (int k = 0; k < KIN_NSEG; k++)
-        j->pose[k] = got[k];
-    j->pelvis = got[KIN_NSEG];
-    if (!j->mk[KIN_TRIAL_TM_LHEE]) {
-        j->mk[KIN_TRIAL_TM_LHEE] = got[KIN_NSEG + 1];
-        got[KIN_NSEG + 1] = NULL;
+    for (size_t k = 0; k < nrows; k++) {
+        free(label[k]);
+        free(samples[k]);
     }
-    if (!j->mk[KIN_TRIAL_TM_LTOE]) {
-        j->mk[KIN_TRIAL_TM_LTOE] = got[KIN_NSEG + 2];
-        got[KIN_NSEG + 2] = NULL;
-    }
-    free(got[KIN_NSEG + 1]);
-    free(got[KIN_NSEG + 2]);
+    free(label);
+    free(samples);
+    if (rc)
+        return rc;
+    if (got)
+        return -1;
     j->failed = 0;
     j->reason[0] = '\0';
     return 0;
@@ -527,218 +529,69 @@ static double *load_channel(stage_sql *s, long long trial, long long chan1, size
     return v;
 }
 
-/* The vertical force of one plate: channel Fz (position 2) of types 1, 2 and 4 (through the
- * calibration matrix's Fz row for type 4), the sum of fz1..fz4 (positions 4-7) for type 3. */
-static double *plate_fz(stage_sql *s, long long trial, int type, const long long *chan, size_t nchan, const char *cal,
-                        size_t *n, int *rc, pl_err *err)
-{
-    double w[8] = {0};
-    if ((type == 1 || type == 2) && nchan >= 3) {
-        w[2] = 1;
-    } else if (type == 3 && nchan >= 8) {
-        w[4] = w[5] = w[6] = w[7] = 1;
-    } else if (type == 4 && nchan >= 6) {
-        w[2] = 1;
-        if (cal) {
-            /* The Fz row of the matrix, whose rows C3D pads to the file's largest plate. */
-            double cv[KIN_MAX_CAL] = {0};
-            size_t ncv = 0;
-            sqlite3_bind_text(Q(s, KQ_CAL), 1, cal, -1, SQLITE_STATIC);
-            int r;
-            while ((r = sqlite3_step(Q(s, KQ_CAL))) == SQLITE_ROW) {
-                long long k = sqlite3_column_int64(Q(s, KQ_CAL), 0);
-                if (k >= 0 && k < KIN_MAX_CAL) {
-                    cv[k] = sqlite3_column_double(Q(s, KQ_CAL), 1);
-                    ncv = (size_t)k + 1 > ncv ? (size_t)k + 1 : ncv;
-                }
-            }
-            if (!*rc)
-                *rc = read_end(Q(s, KQ_CAL), r, "reading a force plate's calibration matrix", err);
-            sqlite3_reset(Q(s, KQ_CAL));
-            size_t cols = kin_lower_cal_columns(ncv, nchan);
-            for (size_t c = 0; cols && c < nchan && c < 8; c++)
-                w[c] = cv[2 * cols + c];
-        }
-    } else {
-        return NULL;
-    }
-    double *fz = NULL;
-    size_t nfz = 0;
-    for (size_t c = 0; c < nchan && c < 8; c++) {
-        if (w[c] == 0)
-            continue;
-        size_t nc = 0;
-        double *v = load_channel(s, trial, chan[c], &nc, rc, err);
-        if (!v || (fz && nc != nfz)) {
-            free(v);
-            free(fz);
-            return NULL;
-        }
-        if (!fz) {
-            fz = calloc(nc, sizeof *fz);
-            nfz = nc;
-            if (!fz) {
-                free(v);
-                return NULL;
-            }
-        }
-        for (size_t k = 0; k < nc; k++)
-            fz[k] += w[c] * v[k];
-        free(v);
-    }
-    *n = nfz;
-    return fz;
-}
-
-/* The lead-foot plate: of the plates whose |Fz| ever exceeds the threshold, the one loaded
- * last (the rear foot stands on its plate from the start; the lead foot lands later). */
+/* The force plates of a pitch (kin/plates.h): each plate's channels, calibration matrix and
+ * corners read into arrays, then kin_plates_feet gives the lead-foot plate's vertical force
+ * (when the analog rate is a whole multiple of the point rate: foot contact is searched
+ * frame by frame) and every plate's lab ground reaction force under the feet.  A plate that
+ * cannot be read is left out; at most KIN_MAX_PLATES plates are considered. */
 static int load_plates(stage_sql *s, kin_trial_job *j, double analog_rate, pl_err *err)
-{
-    if (!(analog_rate > 0) || !(j->rate > 0))
-        return PL_OK;
-    double ratio = analog_rate / j->rate;
-    size_t apf = (size_t)llround(ratio);
-    if (apf < 1 || fabs(ratio - (double)apf) > 1e-6 * ratio)
-        return PL_OK;
-    int rc = PL_OK;
-    sqlite3_stmt *st = Q(s, KQ_PLATES);
-    sqlite3_bind_int64(st, 1, j->id);
-    long long chans[16];
-    size_t nchan = 0;
-    long long plate = -1;
-    int type = 0;
-    char *cal = NULL;
-    double *fz[KIN_MAX_PLATES] = {0};
-    size_t nfz[KIN_MAX_PLATES] = {0}, nplates = 0;
-    int more = 1;
-    while (more) {
-        int r = sqlite3_step(st);
-        if (r != SQLITE_ROW && !rc)
-            rc = read_end(st, r, "reading force plates", err);
-        long long idx = r == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -2;
-        if (idx != plate && plate >= 0) {
-            if (nplates < KIN_MAX_PLATES) {
-                fz[nplates] = plate_fz(s, j->id, type, chans, nchan, cal, &nfz[nplates], &rc, err);
-                nplates++;
-            }
-            nchan = 0;
-            free(cal);
-            cal = NULL;
-        }
-        if (r != SQLITE_ROW) {
-            more = 0;
-            continue;
-        }
-        plate = idx;
-        type = sqlite3_column_int(st, 1);
-        if (!cal && sqlite3_column_type(st, 4) == SQLITE_TEXT)
-            cal = strdup((const char *)sqlite3_column_text(st, 4));
-        if (nchan < 16)
-            chans[nchan++] = sqlite3_column_int64(st, 3);
-    }
-    free(cal);
-    sqlite3_reset(st);
-    int lead = kin_trial_lead_plate((const double *const *)fz, nfz, nplates, j->p->t.ev.fc_force_threshold_n);
-    if (lead >= 0) {
-        j->fz = fz[lead];
-        j->n_analog = nfz[lead];
-        j->analog_per_frame = apf;
-        fz[lead] = NULL;
-    }
-    for (size_t k = 0; k < nplates; k++)
-        free(fz[k]);
-    return rc;
-}
-
-/* The numbers of a JSON array (nested or not) in order, at most cap; returns the count. */
-static size_t json_numbers(const char *t, double *out, size_t cap)
-{
-    size_t n = 0;
-    while (t && *t && n < cap) {
-        if ((*t >= '0' && *t <= '9') || *t == '-' || *t == '+' || *t == '.') {
-            char *end;
-            double v = strtod(t, &end);
-            if (end == t) {
-                t++;
-                continue;
-            }
-            out[n++] = v;
-            t = end;
-        } else {
-            t++;
-        }
-    }
-    return n;
-}
-
-/* The ground reaction force on the lead and rear feet (kin/lower.h): every plate's lab force,
- * the plate loaded last past fc_force_threshold_n under the lead foot and the one loaded
- * first under the rear foot (kin_trial_compute mirrors and low-passes them).  A plate that
- * cannot be read is left out. */
-static int load_grf(stage_sql *s, kin_trial_job *j, double analog_rate, pl_err *err)
 {
     if (!(analog_rate > 0))
         return PL_OK;
-    sqlite3_stmt *st = Q(s, KQ_GRF_PLATES);
+    double ratio = j->rate > 0 ? analog_rate / j->rate : 0;
+    size_t apf = (size_t)llround(ratio);
+    int with_fz = j->rate > 0 && apf >= 1 && !(fabs(ratio - (double)apf) > 1e-6 * ratio);
+    sqlite3_stmt *st = Q(s, KQ_PLATES);
     sqlite3_bind_int64(st, 1, j->id);
-    double *grfs[KIN_MAX_PLATES] = {0};
-    size_t ns[KIN_MAX_PLATES] = {0}, nplates = 0;
-    long long idxs[KIN_MAX_PLATES];
-    int rc = PL_OK, r;
-    while (!rc && (r = sqlite3_step(st)) == SQLITE_ROW) {
-        long long idx = sqlite3_column_int64(st, 0);
-        int type = sqlite3_column_int(st, 1);
-        double chn[16], corners[12], cal[KIN_MAX_CAL];
-        size_t nch = json_numbers((const char *)sqlite3_column_text(st, 2), chn, 16);
-        size_t nco = json_numbers((const char *)sqlite3_column_text(st, 3), corners, 12);
-        size_t ncal = json_numbers((const char *)sqlite3_column_text(st, 4), cal, KIN_MAX_CAL);
-        if (nco != 12 || nch == 0)
+    kin_plates_plate *pl = calloc(KIN_MAX_PLATES, sizeof *pl);
+    double (*cal)[KIN_MAX_CAL] = malloc(KIN_MAX_PLATES * sizeof *cal);
+    double (*corners)[12] = malloc(KIN_MAX_PLATES * sizeof *corners);
+    long long idx[KIN_MAX_PLATES];
+    size_t np = 0;
+    int rc = pl && cal && corners ? PL_OK : pl_fail(err, PL_ENOMEM, "out of memory for force plates"), r = SQLITE_DONE;
+    while (!rc && np < KIN_MAX_PLATES && (r = sqlite3_step(st)) == SQLITE_ROW) {
+        kin_plates_plate *p = &pl[np];
+        double chn[KIN_PLATES_MAX_CHANNELS];
+        p->n_chan = jsonnum_read((const char *)sqlite3_column_text(st, 2), chn, KIN_PLATES_MAX_CHANNELS);
+        if (p->n_chan == 0)
             continue;
-        double *ch[16] = {0}, *grf = NULL;
-        size_t n = 0, ok = 1;
-        for (size_t c = 0; c < nch && ok; c++) {
-            size_t nc = 0;
-            ch[c] = load_channel(s, j->id, (long long)chn[c], &nc, &rc, err);
-            ok = ch[c] && (c == 0 || nc == n);
-            n = nc;
-        }
-        if (ok && nplates < KIN_MAX_PLATES && (grf = malloc((n ? n : 1) * 3 * sizeof *grf)) &&
-            kin_lower_plate_grf(type, (const double *const *)ch, nch, n, cal, ncal, corners, grf) == KIN_LOWER_OK) {
-            grfs[nplates] = grf;
-            ns[nplates] = n;
-            idxs[nplates++] = idx;
-            grf = NULL;
-        }
-        free(grf);
-        for (size_t c = 0; c < nch; c++)
-            free(ch[c]);
+        idx[np] = sqlite3_column_int64(st, 0);
+        p->type = sqlite3_column_int(st, 1);
+        if (jsonnum_read((const char *)sqlite3_column_text(st, 3), corners[np], 12) == 12)
+            p->corners = corners[np];
+        p->n_cal = jsonnum_read((const char *)sqlite3_column_text(st, 4), cal[np], KIN_MAX_CAL);
+        p->cal = p->n_cal ? cal[np] : NULL;
+        for (size_t c = 0; c < p->n_chan; c++)
+            p->chan[c] = load_channel(s, j->id, (long long)chn[c], &p->n[c], &rc, err);
+        np++;
     }
-    if (!rc)
+    if (!rc && r != SQLITE_ROW)
         rc = read_end(st, r, "reading force plates", err);
     sqlite3_reset(st);
-    int pick[2];
-    kin_trial_foot_plates((const double *const *)grfs, ns, nplates, j->p->t.ev.fc_force_threshold_n, pick);
-    for (int f = 0; f < 2; f++)
-        if (pick[f] >= 0) {
-            j->grf[f] = grfs[pick[f]];
-            j->grf_plate[f] = idxs[pick[f]];
-            grfs[pick[f]] = NULL;
+    kin_plates_result fr;
+    if (!rc && kin_plates_feet(pl, np, with_fz, j->p->t.ev.fc_force_threshold_n, &fr))
+        rc = pl_fail(err, PL_ENOMEM, "out of memory for force plates");
+    if (!rc) {
+        if (fr.fz) {
+            j->fz = fr.fz;
+            j->n_analog = fr.n_fz;
+            j->analog_per_frame = apf;
         }
-    if (pick[0] >= 0)
-        j->n_grf = ns[pick[0]];
-    for (size_t k = 0; k < nplates; k++)
-        free(grfs[k]);
-    j->analog_rate = analog_rate;
+        for (int f = 0; f < 2; f++) {
+            j->grf[f] = fr.grf[f];
+            if (fr.grf_plate[f] >= 0)
+                j->grf_plate[f] = idx[fr.grf_plate[f]];
+        }
+        j->n_grf = fr.n_grf;
+        j->analog_rate = analog_rate;
+    }
+    for (size_t k = 0; pl && k < np; k++)
+        for (size_t c = 0; c < pl[k].n_chan; c++)
+            free((double *)pl[k].chan[c]);
+    free(pl);
+    free(cal);
+    free(corners);
     return rc;
-}
-
-static void parse_dir(const char *d, int left, double out[3])
-{
-    out[0] = out[1] = out[2] = 0;
-    int axis = d[1] == 'Y' ? 1 : 0;
-    out[axis] = d[0] == '-' ? -1.0 : 1.0;
-    if (left)
-        out[1] = -out[1];
 }
 
 /* Builds a job for trial row t.  Returns 0 with the job in *out (its failed flag set when the
@@ -756,7 +609,7 @@ static int load_job(stage_sql *s, const trial_row *t, const kin_params *p, const
     j->rate = t->rate;
     j->is_pitch = !strcmp(t->kind, "pitch");
     j->left = !strcmp(t->throws, "L");
-    parse_dir(t->dir, j->left, j->throw_dir);
+    kin_trial_throw_dir(t->dir, j->left, j->throw_dir);
     snprintf(j->input_hash, sizeof j->input_hash, "%s", input_hash);
     if (t->frames < 3 || (unsigned long long)t->frames > KIN_MAX_FRAMES) {
         job_fail(j, "%lld frames: too %s to compute", t->frames, t->frames < 3 ? "few" : "many");
@@ -776,8 +629,8 @@ static int load_job(stage_sql *s, const trial_row *t, const kin_params *p, const
         return 0;
     j->mass_kg = t->mass_kg;
     j->height_m = t->height_m;
-    if (j->is_pitch && !(rc = load_events(s, j, err)) && !(rc = load_plates(s, j, t->analog_rate, err)))
-        rc = load_grf(s, j, t->analog_rate, err);
+    if (j->is_pitch && !(rc = load_events(s, j, err)))
+        rc = load_plates(s, j, t->analog_rate, err);
     return rc;
 }
 

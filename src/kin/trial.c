@@ -94,6 +94,61 @@ void kin_trial_pose_points(const float *samples, size_t n, kin_segpose_axes axes
     }
 }
 
+int kin_trial_poses(const kin_segpose_map *m, int left, size_t n, const char *const *label,
+                    const float *const *samples, size_t nrows, double *pose[KIN_TRIAL_NSEG], double **pelvis,
+                    double **heel, double **toe)
+{
+    const int arm = left ? KIN_SEGPOSE_L_UPPER_ARM : KIN_SEGPOSE_R_UPPER_ARM;
+    const int foot = left ? KIN_SEGPOSE_R_FOOT : KIN_SEGPOSE_L_FOOT;
+    enum { NSLOT = KIN_TRIAL_NSEG + 3 }; /* the four segments, pelvis, lead foot, lead toes (origins) */
+    const int slot_seg[NSLOT] = {KIN_SEGPOSE_TRUNK, arm, arm + 1, arm + 2, KIN_SEGPOSE_PELVIS, foot, foot + 1};
+    double *got[NSLOT] = {0};
+    int rc = 0;
+    for (size_t r = 0; !rc && r < nrows; r++) {
+        if (!label[r] || !samples[r])
+            continue;
+        for (int k = 0; k < NSLOT; k++) {
+            if (got[k] || !m->label[slot_seg[k]][0] || strcmp(label[r], m->label[slot_seg[k]]))
+                continue;
+            size_t stride = k < KIN_TRIAL_NSEG ? 12 : 3;
+            if (!(got[k] = malloc((n ? n : 1) * stride * sizeof(double)))) {
+                rc = -1;
+                break;
+            }
+            kin_trial_pose_points(samples[r], n, m->axes, k >= KIN_TRIAL_NSEG, got[k]);
+        }
+    }
+    for (int k = 0; !rc && k < KIN_TRIAL_NSEG; k++)
+        if (!got[k])
+            rc = 1;
+    if (rc) {
+        for (int k = 0; k < NSLOT; k++)
+            free(got[k]);
+        return rc;
+    }
+    for (int k = 0; k < KIN_TRIAL_NSEG; k++)
+        pose[k] = got[k];
+    *pelvis = got[KIN_TRIAL_NSEG];
+    double **stand_in[2] = {heel, toe};
+    for (int f = 0; f < 2; f++) {
+        if (!*stand_in[f]) {
+            *stand_in[f] = got[KIN_TRIAL_NSEG + 1 + f];
+            got[KIN_TRIAL_NSEG + 1 + f] = NULL;
+        }
+        free(got[KIN_TRIAL_NSEG + 1 + f]);
+    }
+    return 0;
+}
+
+void kin_trial_throw_dir(const char *d, int left, double out[3])
+{
+    out[0] = out[1] = out[2] = 0;
+    int axis = d[0] && d[1] == 'Y' ? 1 : 0;
+    out[axis] = d[0] == '-' ? -1.0 : 1.0;
+    if (left)
+        out[1] = -out[1];
+}
+
 int kin_trial_lead_plate(const double *const *fz, const size_t *n, size_t nplates, double threshold)
 {
     int pick = -1;

@@ -172,6 +172,24 @@ void kin_trial_ws_free(kin_trial_ws *w);
  * NaN at frames without a pose (negative reliability) or whose axes make no frame. */
 void kin_trial_pose_points(const float *samples, size_t n, kin_segpose_axes axes, int origin_only, double *out);
 
+/* The poses of a markerless trial by the map's labels (m): of nrows stored pose series
+ * (label[r], samples[r]: n frames x 13 floats each, 013_poses.sql), the first whose label the
+ * map gives the throwing side's (left != 0: the left arm's) trunk, upper arm, forearm and
+ * hand go to pose[] as their four points (n x 12 each, kin_trial_pose_points), the pelvis's
+ * to *pelvis as its origin (n x 3, NULL when the map or the rows lack it), and the lead
+ * foot's and toes' origins (n x 3) to *heel and *toe where these are NULL: they stand in for
+ * the heel and toe markers of the foot-contact search.  Returns 0 with the outputs allocated
+ * (the caller frees them), 1 when one of the four arm and trunk segments is not there
+ * (nothing allocated, *heel and *toe untouched), -1 when out of memory (likewise). */
+int kin_trial_poses(const kin_segpose_map *m, int left, size_t n, const char *const *label,
+                    const float *const *samples, size_t nrows, double *pose[KIN_TRIAL_NSEG], double **pelvis,
+                    double **heel, double **toe) __attribute__((warn_unused_result));
+
+/* The unit throw direction of a trial stored as "+X", "-X", "+Y" or "-Y" (trial.throw_dir;
+ * any other second character reads as X), mirrored for a left-handed pitcher (left != 0) as
+ * the markers are: y negated. */
+void kin_trial_throw_dir(const char *dir, int left, double out[3]);
+
 /* The lead-foot plate among nplates vertical-force series (fz[k], n[k] samples; NULL for a
  * plate that could not be read), MODEL.md 7: of the plates whose |Fz| ever exceeds threshold
  * the one loaded last (the rear foot stands on its plate from the start, the lead foot lands
