@@ -991,11 +991,68 @@ static void toc_entry(doc *d, const char *anchor, const char *title)
     sbuf_adds(&d->toc_html, "</a></li>\n");
 }
 
-/* Plan steps of t whose results are not in the database, as "a, b"; how many. */
-static size_t missing_steps(sqlite3 *db, const report_file *t, char *buf, size_t n)
+static int plain_identifier(const char *x)
+{
+    if (!x || !*x)
+        return 0;
+    for (; *x; x++)
+        if (!isalnum((unsigned char)*x) && *x != '_')
+            return 0;
+    return 1;
+}
+
+/* Whether plan step s cannot be fitted on the data in the database: its view has no row with
+ * the columns the fit needs (the outcome, the formula's response for a fit step; and of a
+ * comparison its factor and group), as when a cohort has no rear force plate or no
+ * Newton-Euler model.  Then why gets "no row of VIEW has COLUMNS" and 1 is returned; 0 when
+ * such rows are there, or when the columns cannot be told from the step (a response that is
+ * an expression: fit --plan then says itself why it cannot fit). */
+static int step_unfittable(sqlite3 *db, const fit_plan_step *s, char *why, size_t n)
+{
+    char resp[64] = "";
+    if (s->compare) {
+        snprintf(resp, sizeof resp, "%s", s->outcome);
+    } else {
+        const char *tilde = strchr(s->formula, '~');
+        const char *a = s->formula;
+        while (tilde && a < tilde && isspace((unsigned char)*a))
+            a++;
+        size_t len = tilde ? (size_t)(tilde - a) : 0;
+        while (len && isspace((unsigned char)a[len - 1]))
+            len--;
+        if (len < sizeof resp)
+            snprintf(resp, sizeof resp, "%.*s", (int)len, a);
+    }
+    if (!plain_identifier(s->view) || !plain_identifier(resp) ||
+        (s->compare && (!plain_identifier(s->by) || !plain_identifier(s->group))))
+        return 0;
+    char sql[512];
+    if (s->compare)
+        snprintf(sql, sizeof sql, "SELECT EXISTS (SELECT 1 FROM \"%s\" WHERE \"%s\" IS NOT NULL AND \"%s\" IS NOT NULL "
+                 "AND \"%s\" IS NOT NULL)", s->view, resp, s->by, s->group);
+    else
+        snprintf(sql, sizeof sql, "SELECT EXISTS (SELECT 1 FROM \"%s\" WHERE \"%s\" IS NOT NULL)", s->view, resp);
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db, sql, -1, &st, NULL) != SQLITE_OK)
+        return 0;
+    int none = sqlite3_step(st) == SQLITE_ROW && sqlite3_column_int(st, 0) == 0;
+    sqlite3_finalize(st);
+    if (none && s->compare)
+        snprintf(why, n, "no row of %s has %s, %s and %s", s->view, resp, s->by, s->group);
+    else if (none)
+        snprintf(why, n, "no row of %s has %s", s->view, resp);
+    return none;
+}
+
+/* Plan steps of t whose results are not in the database: those fit --plan can fit as "a, b"
+ * in run (how many: the return value), those it cannot as "a (why), b (why)" in cannot
+ * (*ncannot of them). */
+static size_t missing_steps(sqlite3 *db, const report_file *t, char *run, size_t n, char *cannot, size_t ncan,
+                            size_t *ncannot)
 {
     size_t k = 0;
-    buf[0] = '\0';
+    run[0] = cannot[0] = '\0';
+    *ncannot = 0;
     sqlite3_stmt *st;
     if (sqlite3_prepare_v2(db, "SELECT 1 FROM fit WHERE label = ?1", -1, &st, NULL) != SQLITE_OK)
         return 0;
@@ -1003,9 +1060,16 @@ static size_t missing_steps(sqlite3 *db, const report_file *t, char *buf, size_t
         sqlite3_bind_text(st, 1, t->steps[i].label, -1, SQLITE_STATIC);
         int found = sqlite3_step(st) == SQLITE_ROW;
         sqlite3_reset(st);
-        if (!found) {
-            size_t len = strlen(buf);
-            snprintf(buf + len, n - len, "%s%s", k ? ", " : "", t->steps[i].label);
+        if (found)
+            continue;
+        char why[256];
+        if (step_unfittable(db, &t->steps[i], why, sizeof why)) {
+            size_t len = strlen(cannot);
+            snprintf(cannot + len, ncan - len, "%s%s (%s)", *ncannot ? ", " : "", t->steps[i].label, why);
+            ++*ncannot;
+        } else {
+            size_t len = strlen(run);
+            snprintf(run + len, n - len, "%s%s", k ? ", " : "", t->steps[i].label);
             k++;
         }
     }
@@ -1048,16 +1112,24 @@ static int emit_table(sqlite3 *db, doc *d, const report_file *t, const names *nm
             if (d->o->echo)
                 render_echo(t, &g, d->o->echo);
         }
-        char miss[2048];
-        size_t nmiss = missing_steps(db, t, miss, sizeof miss);
+        char miss[2048], cannot[8192];
+        size_t ncannot = 0, nmiss = missing_steps(db, t, miss, sizeof miss, cannot, sizeof cannot, &ncannot);
         sbuf msg;
         sbuf_init(&msg);
+        if (nmiss || ncannot)
+            sbuf_addf(&msg, "%s: ", rows ? "Rows missing" : "No rows");
         if (nmiss) {
-            sbuf_addf(&msg, "%s: the plan step%s %s %s not in the database: run `pitchlab fit --plan`",
-                      rows ? "Rows missing" : "No rows", nmiss > 1 ? "s" : "", miss, nmiss > 1 ? "are" : "is");
+            sbuf_addf(&msg, "the plan step%s %s %s not in the database: run `pitchlab fit --plan`",
+                      nmiss > 1 ? "s" : "", miss, nmiss > 1 ? "are" : "is");
             if (nmiss == 1)
                 sbuf_addf(&msg, " (or `pitchlab fit --plan --step %s`)", miss);
             sbuf_adds(&msg, ".");
+        }
+        if (ncannot)
+            sbuf_addf(&msg, "%s plan step%s cannot be fitted, %s no usable rows: %s.",
+                      nmiss ? (ncannot > 1 ? " These" : " This") : (ncannot > 1 ? "these" : "this"),
+                      ncannot > 1 ? "s" : "", ncannot > 1 ? "their view has" : "its view has", cannot);
+        if (nmiss || ncannot) {
             problem(d, t->title, sbuf_str(&msg));
         } else if (rows == 0) {
             if (t->empty[0])
@@ -1627,8 +1699,14 @@ static void plan_section(sqlite3 *db, doc *d, const report_file *files, size_t n
                          sqlite3_column_int(st, 2) ? "" : " (not converged)");
                 grid_set(&g, (size_t)r, 4, buf);
             } else {
+                char why[256];
                 grid_set(&g, (size_t)r, 3, "-");
-                grid_set(&g, (size_t)r, 4, "not fitted: run pitchlab fit --plan");
+                if (step_unfittable(db, s, why, sizeof why)) {
+                    snprintf(buf, sizeof buf, "cannot be fitted: %s", why);
+                    grid_set(&g, (size_t)r, 4, buf);
+                } else {
+                    grid_set(&g, (size_t)r, 4, "not fitted: run pitchlab fit --plan");
+                }
             }
             sqlite3_reset(st);
         }

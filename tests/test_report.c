@@ -239,9 +239,18 @@ static void test_compare_and_read_only(void **state)
     assert_null(strstr(t4, "CB - FF"));
     assert_null(strstr(t4, "CB - SL"));
     assert_non_null(strstr(t4, "83.5 ± 18.4 | 11 (10)"));
-    /* The two other sources of Table 4 have no fit: the report names their steps. */
-    assert_non_null(strstr(t4, "t4\\_drive, t4\\_newton"));
-    assert_non_null(strstr(t4, "pitchlab fit --plan"));
+    /* The two other sources of Table 4 have no fit, and the view has no rows to fit them on:
+     * the report names their steps and says why, and does not send the reader to fit --plan. */
+    char *why = strstr(t4, "Rows missing: these plan steps cannot be fitted, their view has no usable rows: "
+                           "t4\\_drive (no row of pitch\\_dataset has peak\\_gh\\_ir\\_drive\\_nm, pitch\\_type and "
+                           "pitcher), t4\\_newton (no row of pitch\\_dataset has newton\\_peak\\_gh\\_ir\\_net\\_nm, "
+                           "pitch\\_type and pitcher).");
+    assert_non_null(why);
+    char *end = strchr(why, '\n');
+    assert_non_null(end);
+    *end = '\0';
+    assert_null(strstr(why, "fit --plan"));
+    *end = '\n';
     free(md);
 
     /* In HTML the row group of a quantity and its pairs is a tbody of its own (a printed page

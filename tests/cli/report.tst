@@ -26,9 +26,13 @@ $ sh -c 'pitchlab --db r.db init >/dev/null && cp r.db before.db && pitchlab --d
 ? 0
 > same
 > r/report.html: 12 tables
-$ sh -c 'pitchlab --db r.db report --out r2 --no-pdf 2>&1 >/dev/null | grep -c "fit --plan"'
+# with no data no step can be fitted: the report says why instead of sending the reader to fit --plan
+$ sh -c 'pitchlab --db r.db report --out r2 --no-pdf 2>&1 >/dev/null | grep -c "cannot be fitted, .* no usable rows: .*(no row of "'
 ? 0
 > 6
+$ sh -c 'pitchlab --db r.db report --out r2 --no-pdf 2>&1 >/dev/null | grep -c "fit --plan"; true'
+? 0
+> 0
 # a plan on no data fits nothing (exit 1, each step's reason), and the report draws no figure
 $ sh -c 'pitchlab --db r.db fit --plan 2>/dev/null; echo "status $?"; pitchlab --db r.db report --out r3 --no-pdf >/dev/null 2>&1; grep -q "Figure 1" r3/report.md || echo "no figure"'
 ? 0
