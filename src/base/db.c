@@ -266,6 +266,29 @@ const char *db_query_text(const char *name)
     return NULL;
 }
 
+int db_prepare_script(sqlite3 *db, const char *name, sqlite3_stmt **st, size_t n, pl_err *err)
+{
+    for (size_t k = 0; k < n; k++)
+        st[k] = NULL;
+    const char *text = db_query_text(name);
+    if (!text)
+        return pl_fail(err, PL_ENOTFOUND, "no compiled-in %s", name);
+    int rc = PL_OK;
+    for (size_t k = 0; !rc && k < n; k++)
+        while (!rc && !st[k]) {
+            if (!*text)
+                rc = pl_fail(err, PL_EDB, "%s has fewer than %zu statements", name, n);
+            else if (sqlite3_prepare_v2(db, text, -1, &st[k], &text) != SQLITE_OK)
+                rc = db_fail(db, name, err);
+        }
+    if (rc)
+        for (size_t k = 0; k < n; k++) {
+            sqlite3_finalize(st[k]);
+            st[k] = NULL;
+        }
+    return rc;
+}
+
 int db_run_script(sqlite3 *db, const char *name, const char *arg1, pl_err *err)
 {
     const char *tail = db_query_text(name);

@@ -8,6 +8,7 @@
 #ifndef PITCHLAB_DB_H
 #define PITCHLAB_DB_H
 #include <sqlite3.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "base/err.h"
@@ -77,6 +78,12 @@ void db_rollback(sqlite3 *db);
 
 /* The text of a compiled-in SQL file ("sql/queries/link_manifest.sql"), or NULL. */
 const char *db_query_text(const char *name);
+
+/* Prepares the first n statements of the compiled-in file `name` into st[0..n-1] (the
+ * caller finalizes them; on failure none is left prepared).  PL_ENOTFOUND without the file,
+ * PL_EDB when it does not prepare or holds fewer than n statements. */
+int db_prepare_script(sqlite3 *db, const char *name, sqlite3_stmt **st, size_t n, pl_err *err)
+    __attribute__((warn_unused_result));
 
 /* Runs every statement of the compiled-in file `name`, binding arg1 (NULL binds NULL) to
  * parameter ?1 of each statement that has one; rows of SELECTs are discarded. */

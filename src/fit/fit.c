@@ -626,18 +626,8 @@ static int store_method_row(sqlite3 *db, sqlite3_stmt *s, long long id, const ch
 /* The rows of schema/012 for the stored fit r->id, inside store()'s transaction. */
 static int store_summaries(sqlite3 *db, const fit_result *r, pl_err *err)
 {
-    const char *text = db_query_text("sql/queries/fit_store_summaries.sql");
-    if (!text)
-        return pl_fail(err, PL_ENOTFOUND, "no compiled-in sql/queries/fit_store_summaries.sql");
-    sqlite3_stmt *st[FIT_NSUMSTMT] = {0};
-    int rc = PL_OK;
-    for (size_t k = 0; !rc && k < FIT_NSUMSTMT; k++)
-        while (!rc && !st[k]) {
-            if (!*text)
-                rc = pl_fail(err, PL_EDB, "sql/queries/fit_store_summaries.sql has fewer than %d statements", FIT_NSUMSTMT);
-            else if (sqlite3_prepare_v2(db, text, -1, &st[k], &text) != SQLITE_OK)
-                rc = db_fail(db, "sql/queries/fit_store_summaries.sql", err);
-        }
+    sqlite3_stmt *st[FIT_NSUMSTMT];
+    int rc = db_prepare_script(db, "sql/queries/fit_store_summaries.sql", st, FIT_NSUMSTMT, err);
     sqlite3_stmt *s = st[0];
     if (!rc) {
         sqlite3_bind_int64(s, 1, r->id);
@@ -693,19 +683,8 @@ static int store_summaries(sqlite3 *db, const fit_result *r, pl_err *err)
 
 static int store(sqlite3 *db, fit_result *r, pl_err *err)
 {
-    const char *text = db_query_text("sql/queries/fit_store.sql");
-    if (!text)
-        return pl_fail(err, PL_ENOTFOUND, "no compiled-in sql/queries/fit_store.sql");
-    sqlite3_stmt *st[FIT_NSTMT] = {0};
-    int rc = PL_OK;
-    for (size_t k = 0; !rc && k < FIT_NSTMT; k++) {
-        while (!rc && !st[k]) {
-            if (!*text)
-                rc = pl_fail(err, PL_EDB, "sql/queries/fit_store.sql has fewer than %d statements", FIT_NSTMT);
-            else if (sqlite3_prepare_v2(db, text, -1, &st[k], &text) != SQLITE_OK)
-                rc = db_fail(db, "sql/queries/fit_store.sql", err);
-        }
-    }
+    sqlite3_stmt *st[FIT_NSTMT];
+    int rc = db_prepare_script(db, "sql/queries/fit_store.sql", st, FIT_NSTMT, err);
     if (!rc)
         rc = db_begin(db, err);
     if (rc) {

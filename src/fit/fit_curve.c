@@ -123,18 +123,8 @@ static void options_json(const fit_curve_options *o, const stats_lmm_options *lo
 
 static int store(sqlite3 *db, fit_curve_result *r, const char *options, pl_err *err)
 {
-    const char *text = db_query_text("sql/queries/curve_store.sql");
-    if (!text)
-        return pl_fail(err, PL_ENOTFOUND, "no compiled-in sql/queries/curve_store.sql");
-    sqlite3_stmt *st[FIT_CURVE_NSTMT] = {0};
-    int rc = PL_OK;
-    for (size_t k = 0; !rc && k < FIT_CURVE_NSTMT; k++)
-        while (!rc && !st[k]) {
-            if (!*text)
-                rc = pl_fail(err, PL_EDB, "sql/queries/curve_store.sql has fewer than %d statements", FIT_CURVE_NSTMT);
-            else if (sqlite3_prepare_v2(db, text, -1, &st[k], &text) != SQLITE_OK)
-                rc = db_fail(db, "sql/queries/curve_store.sql", err);
-        }
+    sqlite3_stmt *st[FIT_CURVE_NSTMT];
+    int rc = db_prepare_script(db, "sql/queries/curve_store.sql", st, FIT_CURVE_NSTMT, err);
     if (!rc)
         rc = db_begin(db, err);
     const stats_curve_result *c = r->res;
