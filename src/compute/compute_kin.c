@@ -754,6 +754,25 @@ static int bind_doubles(sqlite3_stmt *st, int i, const double *v, size_t n, size
     return v ? db_bind_series(st, i, v, n, columns) : sqlite3_bind_null(st, i);
 }
 
+/* One trial_event row of job j: event `name` at ev's frame (time, cycle percentage pct, how
+ * it was found, whether estimated) with the angles and their rates there. */
+static int store_event(sqlite3 *db, sqlite3_stmt *st, const kin_trial_job *j, const char *name, const kin_events *ev,
+                       double pct, int estimated, pl_err *err)
+{
+    sqlite3_bind_int64(st, 1, j->id);
+    sqlite3_bind_text(st, 2, name, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(st, 3, (sqlite3_int64)ev->frame);
+    sqlite3_bind_double(st, 4, (double)ev->frame / j->rate);
+    sqlite3_bind_double(st, 5, pct);
+    sqlite3_bind_text(st, 6, kin_events_method_name(ev->method), -1, SQLITE_STATIC);
+    sqlite3_bind_int(st, 7, estimated);
+    for (int a = 0; a < KIN_NANG; a++) {
+        db_bind_real(st, 8 + a, j->r.q[ev->frame * KIN_NQ + 3 + (size_t)a]);
+        db_bind_real(st, 8 + KIN_NANG + a, j->r.qd[ev->frame * KIN_NQ + 3 + (size_t)a]);
+    }
+    return db_step_reset(db, st, "storing trial_event", err);
+}
+
 /* Stores job j in one transaction.  With recheck (kin_stored.sql; NULL under --force), a
  * trial whose stored input hash already equals j's, stored meanwhile by another pitchlab, is
  * left as it is and *skipped set: the check runs inside the write transaction, so of two
@@ -866,40 +885,13 @@ static int store_job(sqlite3 *db, stage_sql *s, const kin_trial_job *j, const ki
             sqlite3_clear_bindings(st);
         }
     }
-    for (int e = 0; !rc && !j->r.failed && j->r.events_ok && e < KIN_EVENTS_N; e++) {
-        const kin_events *ev = &j->r.ev.ev[e];
-        st = Q(s, KQ_INS_EV);
-        sqlite3_bind_int64(st, 1, j->id);
-        sqlite3_bind_text(st, 2, kin_events_name((kin_events_id)e), -1, SQLITE_STATIC);
-        sqlite3_bind_int64(st, 3, (sqlite3_int64)ev->frame);
-        sqlite3_bind_double(st, 4, (double)ev->frame / j->rate);
-        sqlite3_bind_double(st, 5, j->r.pct[e]);
-        sqlite3_bind_text(st, 6, kin_events_method_name(ev->method), -1, SQLITE_STATIC);
-        sqlite3_bind_int(st, 7, ev->estimated);
-        for (int a = 0; a < KIN_NANG; a++) {
-            db_bind_real(st, 8 + a, j->r.q[ev->frame * KIN_NQ + 3 + (size_t)a]);
-            db_bind_real(st, 8 + KIN_NANG + a, j->r.qd[ev->frame * KIN_NQ + 3 + (size_t)a]);
-        }
-        rc = db_step_reset(db, st, "storing trial_event", err);
-    }
-    for (int e = 0; !rc && !j->r.failed && j->r.events_ok && e < KIN_EVENTS_FOOT_N; e++) {
-        const kin_events *ev = &j->r.foot.ev[e];
-        if (!ev->found)
-            continue;
-        st = Q(s, KQ_INS_EV);
-        sqlite3_bind_int64(st, 1, j->id);
-        sqlite3_bind_text(st, 2, kin_events_foot_event_name((kin_events_foot_event_id)e), -1, SQLITE_STATIC);
-        sqlite3_bind_int64(st, 3, (sqlite3_int64)ev->frame);
-        sqlite3_bind_double(st, 4, (double)ev->frame / j->rate);
-        sqlite3_bind_double(st, 5, j->r.foot_pct[e]);
-        sqlite3_bind_text(st, 6, kin_events_method_name(ev->method), -1, SQLITE_STATIC);
-        sqlite3_bind_int(st, 7, 0);
-        for (int a = 0; a < KIN_NANG; a++) {
-            db_bind_real(st, 8 + a, j->r.q[ev->frame * KIN_NQ + 3 + (size_t)a]);
-            db_bind_real(st, 8 + KIN_NANG + a, j->r.qd[ev->frame * KIN_NQ + 3 + (size_t)a]);
-        }
-        rc = db_step_reset(db, st, "storing trial_event", err);
-    }
+    for (int e = 0; !rc && !j->r.failed && j->r.events_ok && e < KIN_EVENTS_N; e++)
+        rc = store_event(db, Q(s, KQ_INS_EV), j, kin_events_name((kin_events_id)e), &j->r.ev.ev[e], j->r.pct[e],
+                         j->r.ev.ev[e].estimated, err);
+    for (int e = 0; !rc && !j->r.failed && j->r.events_ok && e < KIN_EVENTS_FOOT_N; e++)
+        if (j->r.foot.ev[e].found)
+            rc = store_event(db, Q(s, KQ_INS_EV), j, kin_events_foot_event_name((kin_events_foot_event_id)e),
+                             &j->r.foot.ev[e], j->r.foot_pct[e], 0, err);
     if (!rc && !j->r.failed && j->r.events_ok && j->r.has_lower) {
         st = Q(s, KQ_INS_LB);
         sqlite3_bind_int64(st, 1, j->id);
