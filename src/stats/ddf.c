@@ -1310,35 +1310,9 @@ int stats_ddf_wald_ftest(size_t p, const double *beta, const double *vcov, const
 /* ---- containment -------------------------------------------------------------------- */
 
 /* Adds column c (length n) to the orthonormal basis qb (n x *rank, column-major by basis
- * vector) if it is independent; classical Gram-Schmidt applied twice for stability.
+ * vector) if its part outside the basis exceeds 1e-7 of ref, the norm of the column before
+ * anything was projected out of it; classical Gram-Schmidt applied twice for stability.
  * Returns 1 when the rank grew. */
-static int basis_add(size_t n, double *qb, size_t *rank, double *c)
-{
-    double norm0 = sqrt(dot(n, c, c));
-    if (norm0 == 0.0)
-        return 0;
-    for (size_t i = 0; i < n; i++)
-        c[i] /= norm0;
-    for (int pass = 0; pass < 2; pass++)
-        for (size_t k = 0; k < *rank; k++) {
-            const double *q = qb + k * n;
-            double t = dot(n, q, c);
-            for (size_t i = 0; i < n; i++)
-                c[i] -= t * q[i];
-        }
-    double nr = sqrt(dot(n, c, c));
-    if (!(nr > 1e-7))
-        return 0;
-    double *dst = qb + *rank * n;
-    for (size_t i = 0; i < n; i++)
-        dst[i] = c[i] / nr;
-    (*rank)++;
-    return 1;
-}
-
-
-/* Adds column c (length n) to the basis if its part outside the basis exceeds 1e-7 of ref,
- * the norm of the column before anything was projected out of it. */
 static int basis_add_ref(size_t n, double *qb, size_t *rank, double *c, double ref)
 {
     if (!(ref > 0.0))
@@ -1360,6 +1334,12 @@ static int basis_add_ref(size_t n, double *qb, size_t *rank, double *c, double r
         dst[i] = c[i] / nr;
     (*rank)++;
     return 1;
+}
+
+/* basis_add_ref against c's own norm: c is added when it is independent of the basis. */
+static int basis_add(size_t n, double *qb, size_t *rank, double *c)
+{
+    return basis_add_ref(n, qb, rank, c, sqrt(dot(n, c, c)));
 }
 
 /* All effects on terms with the same grouping (equal level vectors): Z is block diagonal
