@@ -47,6 +47,15 @@ int cmd_cli_take_value(int *argc, char **argv, const char *name, const char **va
     return 0;
 }
 
+int cmd_cli_put_json(FILE *out, sbuf *b, pl_err *err)
+{
+    int bad = sbuf_failed(b);
+    if (!bad)
+        fprintf(out, "%s\n", sbuf_str(b));
+    sbuf_free(b);
+    return bad ? pl_fail(err, PL_ENOMEM, "out of memory writing JSON") : PL_OK;
+}
+
 int cmd_cli_take_flag(int *argc, char **argv, const char *name)
 {
     for (int i = 1; i < *argc; i++) {

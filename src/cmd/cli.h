@@ -9,6 +9,7 @@
 #include <stdio.h>
 
 #include "base/err.h"
+#include "base/sbuf.h"
 #include "base/shard.h"
 
 typedef struct cmd_cli_ctx {
@@ -36,6 +37,10 @@ const struct cmd_cli_command *cmd_cli_find(const char *name);
 /* Removes "--name VALUE" or "--name=VALUE" from argv (updating *argc) and stores VALUE in
  * *value; returns 1 when found, 0 when absent, -1 when the value is missing (err filled). */
 int cmd_cli_take_value(int *argc, char **argv, const char *name, const char **value, pl_err *err);
+
+/* Prints the JSON text in b and a newline to out, and frees b; PL_ENOMEM (nothing printed)
+ * when b ran out of memory while it was written. */
+int cmd_cli_put_json(FILE *out, sbuf *b, pl_err *err);
 
 /* Removes a flag "--name" from argv; returns 1 when it was present. */
 int cmd_cli_take_flag(int *argc, char **argv, const char *name);

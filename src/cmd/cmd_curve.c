@@ -94,11 +94,7 @@ int cmd_curve(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
         sbuf b;
         sbuf_init(&b);
         fit_curve_result_json(r, &b);
-        if (sbuf_failed(&b))
-            rc = pl_fail(err, PL_ENOMEM, "out of memory writing JSON");
-        else
-            fprintf(ctx->out, "%s\n", sbuf_str(&b));
-        sbuf_free(&b);
+        rc = cmd_cli_put_json(ctx->out, &b, err);
     } else if (!rc) {
         print_result(ctx->out, r);
     }

@@ -303,12 +303,9 @@ static int finish(cmd_cli_ctx *ctx, const fit_result *r, int json, pl_err *err)
         sbuf b;
         sbuf_init(&b);
         fit_result_json(r, &b);
-        int bad = sbuf_failed(&b);
-        if (!bad)
-            fprintf(ctx->out, "%s\n", sbuf_str(&b));
-        sbuf_free(&b);
-        if (bad)
-            return pl_fail(err, PL_ENOMEM, "out of memory writing JSON");
+        int rc = cmd_cli_put_json(ctx->out, &b, err);
+        if (rc)
+            return rc;
     } else {
         print_result(ctx->out, r);
         print_extras(ctx->out, r);
@@ -331,11 +328,7 @@ static int run_lrt(cmd_cli_ctx *ctx, const char *name1, const char *name2, int j
         sbuf b;
         sbuf_init(&b);
         fit_lrt_json(t, &b);
-        if (sbuf_failed(&b))
-            rc = pl_fail(err, PL_ENOMEM, "out of memory writing JSON");
-        else
-            fprintf(ctx->out, "%s\n", sbuf_str(&b));
-        sbuf_free(&b);
+        rc = cmd_cli_put_json(ctx->out, &b, err);
     } else if (!rc) {
         fprintf(ctx->out, "Likelihood-ratio test (both models refitted by ML, as lme4's anova):\n"
                           " %-16s %6s %12s %12s %12s %12s\n", "model", "npar", "AIC", "BIC", "logLik", "deviance");
