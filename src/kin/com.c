@@ -10,6 +10,7 @@
 #include "kin/deriv.h"
 #include "kin/frames.h"
 #include "kin/lower.h"
+#include "kin/vec3.h"
 
 static const char *const com_msg[KIN_COM_NSTATUS] = {
     [KIN_COM_OK] = "success",
@@ -81,18 +82,6 @@ static int finite3(const double *a)
     return a && isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]);
 }
 
-static double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static void cross3(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 static void sub3(const double a[3], const double b[3], double c[3])
 {
     for (int k = 0; k < 3; k++)
@@ -101,7 +90,7 @@ static void sub3(const double a[3], const double b[3], double c[3])
 
 static double norm3(const double a[3])
 {
-    return sqrt(dot3(a, a));
+    return sqrt(kin_vec3_dot(a, a));
 }
 
 /* out = a + f (b - a) */
@@ -154,7 +143,7 @@ int kin_com_chord(const double a[3], const double w[3], const double m[3], doubl
     for (int k = 0; k < 3; k++)
         e1[k] /= d;
     sub3(w, m, e2);
-    double p = dot3(e2, e1);
+    double p = kin_vec3_dot(e2, e1);
     for (int k = 0; k < 3; k++)
         e2[k] -= p * e1[k];
     double n = norm3(e2);
@@ -182,7 +171,7 @@ int kin_com_knee_flexion(const double hjc[3], const double kjc[3], const double 
         k[i] /= left ? nk : -nk;
     sub3(hjc, kjc, t);
     sub3(kjc, ajc, s);
-    double pt = dot3(t, k), ps = dot3(s, k);
+    double pt = kin_vec3_dot(t, k), ps = kin_vec3_dot(s, k);
     for (int i = 0; i < 3; i++) {
         t[i] -= pt * k[i];
         s[i] -= ps * k[i];
@@ -190,8 +179,8 @@ int kin_com_knee_flexion(const double hjc[3], const double kjc[3], const double 
     if (!(norm3(t) > 1e-9) || !(norm3(s) > 1e-9))
         return KIN_COM_EGEOM;
     double ts[3];
-    cross3(t, s, ts);
-    *flexion = atan2(dot3(ts, k), dot3(t, s));
+    kin_vec3_cross(t, s, ts);
+    *flexion = atan2(kin_vec3_dot(ts, k), kin_vec3_dot(t, s));
     return KIN_COM_OK;
 }
 
@@ -212,7 +201,7 @@ int kin_com_thigh(const double hjc[3], const double kjc[3], const double kne[3],
         sub3(kne, kjc, y);
     else
         sub3(kjc, kne, y);
-    double py = dot3(y, z);
+    double py = kin_vec3_dot(y, z);
     for (int k = 0; k < 3; k++)
         y[k] -= py * z[k];
     double ny = norm3(y);
@@ -220,7 +209,7 @@ int kin_com_thigh(const double hjc[3], const double kjc[3], const double kne[3],
         return KIN_COM_EGEOM;
     for (int k = 0; k < 3; k++)
         y[k] /= ny;
-    cross3(y, z, x);
+    kin_vec3_cross(y, z, x);
     for (int r = 0; r < 3; r++) {
         thigh->R[3 * r] = x[r];
         thigh->R[3 * r + 1] = y[r];
@@ -407,7 +396,7 @@ int kin_com_run(const kin_com_trial *in, const kin_com_params *p, kin_com_result
                 .lsho = at(in->lsho, i), .lelb = at(in->lelb, i), .lwra = at(in->lwra, i), .lwrb = at(in->lwrb, i),
                 .lfin = at(in->lfin, i)};
             if (!kin_com_body(&pt, p, c))
-                cu[i] = dot3(c, u);
+                cu[i] = kin_vec3_dot(c, u);
         }
     }
     const double dt = 1.0 / in->rate_hz;

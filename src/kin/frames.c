@@ -5,6 +5,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "kin/vec3.h"
+
 static const char *const frames_msg[KIN_FRAMES_NSTATUS] = {
     [KIN_FRAMES_OK] = "success",
     [KIN_FRAMES_EARG] = "invalid argument (NULL pointer or tolerance)",
@@ -22,22 +24,10 @@ const char *kin_frames_strerror(int status)
     return frames_msg[status];
 }
 
-static double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 static void sub3(const double a[3], const double b[3], double c[3])
 {
     for (int k = 0; k < 3; k++)
         c[k] = a[k] - b[k];
-}
-
-static void cross3(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
 static void mid3(const double a[3], const double b[3], double c[3])
@@ -50,7 +40,7 @@ static double dist3(const double a[3], const double b[3])
 {
     double d[3];
     sub3(a, b, d);
-    return sqrt(dot3(d, d));
+    return sqrt(kin_vec3_dot(d, d));
 }
 
 static int finite3(const double a[3])
@@ -68,7 +58,7 @@ static int tol_ok(const kin_frames_tol *tol)
 static int unit_from(const double a[3], const double b[3], double min_len, double u[3])
 {
     sub3(a, b, u);
-    double n = sqrt(dot3(u, u));
+    double n = sqrt(kin_vec3_dot(u, u));
     if (!(n >= min_len))
         return KIN_FRAMES_ECOINCIDENT;
     for (int k = 0; k < 3; k++)
@@ -82,18 +72,18 @@ static int unit_from(const double a[3], const double b[3], double min_len, doubl
 static int complete_frame(const double z[3], const double v[3], const kin_frames_tol *tol,
                           double R[9])
 {
-    double nv = sqrt(dot3(v, v));
+    double nv = sqrt(kin_vec3_dot(v, v));
     if (!(nv >= tol->min_len))
         return KIN_FRAMES_ECOINCIDENT;
-    double p = dot3(v, z), y[3], x[3];
+    double p = kin_vec3_dot(v, z), y[3], x[3];
     for (int k = 0; k < 3; k++)
         y[k] = v[k] - p * z[k];
-    double ny = sqrt(dot3(y, y));
+    double ny = sqrt(kin_vec3_dot(y, y));
     if (!(ny >= tol->min_sin * nv))
         return KIN_FRAMES_ECOLLINEAR;
     for (int k = 0; k < 3; k++)
         y[k] /= ny;
-    cross3(y, z, x);
+    kin_vec3_cross(y, z, x);
     for (int r = 0; r < 3; r++) {
         R[3 * r] = x[r];
         R[3 * r + 1] = y[r];
@@ -113,7 +103,7 @@ int kin_frames_line_midpoint(const double a0[3], const double a1[3], const doubl
     sub3(a1, a0, u);
     sub3(b1, b0, v);
     sub3(a0, b0, w);
-    double a = dot3(u, u), b = dot3(u, v), c = dot3(v, v), d = dot3(u, w), e = dot3(v, w);
+    double a = kin_vec3_dot(u, u), b = kin_vec3_dot(u, v), c = kin_vec3_dot(v, v), d = kin_vec3_dot(u, w), e = kin_vec3_dot(v, w);
     double ml2 = tol->min_len * tol->min_len;
     if (!(a >= ml2) || !(c >= ml2))
         return KIN_FRAMES_ECOINCIDENT;
@@ -139,16 +129,16 @@ int kin_frames_trunk(const kin_frames_markers *m, const kin_frames_tol *tol, kin
     if (st)
         return st;
     sub3(m->clav, m->c7, fwd);
-    double nf = sqrt(dot3(fwd, fwd));
+    double nf = sqrt(kin_vec3_dot(fwd, fwd));
     if (!(nf >= tol->min_len))
         return KIN_FRAMES_ECOINCIDENT;
-    cross3(z, fwd, y);
-    double ny = sqrt(dot3(y, y));
+    kin_vec3_cross(z, fwd, y);
+    double ny = sqrt(kin_vec3_dot(y, y));
     if (!(ny >= tol->min_sin * nf))
         return KIN_FRAMES_ECOLLINEAR;
     for (int k = 0; k < 3; k++)
         y[k] /= ny;
-    cross3(y, z, x);
+    kin_vec3_cross(y, z, x);
     for (int r = 0; r < 3; r++) {
         trunk->R[3 * r] = x[r];
         trunk->R[3 * r + 1] = y[r];
@@ -301,7 +291,7 @@ int kin_frames_lengths(const kin_frames_markers *m, const kin_frames_segments *s
         double d[3];
         const double zt[3] = {si->trunk.R[2], si->trunk.R[5], si->trunk.R[8]};
         sub3(g, si->trunk.o, d);
-        sum[0] += dot3(d, zt);
+        sum[0] += kin_vec3_dot(d, zt);
         sum[1] += 0.5 * dist3(mi->clav, mi->c7);
         sum[2] += 0.5 * dist3(mi->relb, mi->remp);
         sum[3] += dist3(g, si->ejc);

@@ -14,6 +14,8 @@
 #include <gsl/gsl_multifit_nlinear.h>
 #include <gsl/gsl_vector.h>
 
+#include "kin/vec3.h"
+
 static const char *const ghjc_msg[KIN_GHJC_NSTATUS] = {
     [KIN_GHJC_OK] = "success",
     [KIN_GHJC_EARG] = "invalid argument (NULL pointer, option or parameter)",
@@ -37,11 +39,6 @@ static int finite3(const double a[3])
     return isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]);
 }
 
-static double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 int kin_ghjc_cluster_frame(const double rsaa[3], const double rsac[3], const double rspc[3],
                            const kin_frames_tol *tol, kin_frames_frame *cluster)
 {
@@ -58,13 +55,13 @@ int kin_ghjc_cluster_frame(const double rsaa[3], const double rsac[3], const dou
         a[k] = rsaa[k] - rsac[k];
         b[k] = rspc[k] - rsac[k];
     }
-    double na = sqrt(dot3(a, a)), nb = sqrt(dot3(b, b));
+    double na = sqrt(kin_vec3_dot(a, a)), nb = sqrt(kin_vec3_dot(b, b));
     if (!(na >= tol->min_len) || !(nb >= tol->min_len))
         return KIN_GHJC_EGEOM;
     z[0] = a[1] * b[2] - a[2] * b[1];
     z[1] = a[2] * b[0] - a[0] * b[2];
     z[2] = a[0] * b[1] - a[1] * b[0];
-    double nz = sqrt(dot3(z, z));
+    double nz = sqrt(kin_vec3_dot(z, z));
     if (!(nz >= tol->min_sin * na * nb))
         return KIN_GHJC_EGEOM;
     for (int k = 0; k < 3; k++) {
@@ -109,7 +106,7 @@ static int sphere_df(const gsl_vector *x, void *params, gsl_matrix *J)
     for (size_t i = 0; i < d->n; i++) {
         const double *ei = d->e + 3 * i;
         double v[3] = {p[0] - ei[0], p[1] - ei[1], p[2] - ei[2]};
-        double len = sqrt(dot3(v, v));
+        double len = sqrt(kin_vec3_dot(v, v));
         for (int k = 0; k < 3; k++)
             /* At the centre itself the distance has no gradient; 0 keeps J finite. */
             gsl_matrix_set(J, i, (size_t)k, len > 0.0 ? v[k] / len : 0.0);
@@ -142,7 +139,7 @@ static int algebraic_fit(const double *e, size_t n, double p[3], double *r, doub
         for (int k = 0; k < 3; k++)
             gsl_matrix_set(A, i, (size_t)k, 2.0 * d[k]);
         gsl_matrix_set(A, i, 3, 1.0);
-        gsl_vector_set(b, i, dot3(d, d));
+        gsl_vector_set(b, i, kin_vec3_dot(d, d));
     }
     gsl_linalg_SV_decomp(A, V, S, work);
     double smax = gsl_vector_get(S, 0), smin = gsl_vector_get(S, 3);
@@ -154,7 +151,7 @@ static int algebraic_fit(const double *e, size_t n, double p[3], double *r, doub
     }
     gsl_linalg_SV_solve(A, V, S, b, sol);
     double q[3] = {gsl_vector_get(sol, 0), gsl_vector_get(sol, 1), gsl_vector_get(sol, 2)};
-    double k2 = gsl_vector_get(sol, 3) + dot3(q, q);
+    double k2 = gsl_vector_get(sol, 3) + kin_vec3_dot(q, q);
     for (int k = 0; k < 3; k++)
         p[k] = c[k] + q[k];
     *r = k2 > 0.0 ? sqrt(k2) : 0.0;
@@ -315,10 +312,10 @@ int kin_ghjc_offset(const double rsac[3], const double ejc[3], const double z_tr
         return KIN_GHJC_EARG;
     if (!finite3(rsac) || !finite3(ejc) || !finite3(z_trunk))
         return KIN_GHJC_ENAN;
-    if (fabs(dot3(z_trunk, z_trunk) - 1.0) > 1e-6)
+    if (fabs(kin_vec3_dot(z_trunk, z_trunk) - 1.0) > 1e-6)
         return KIN_GHJC_EARG;
     double d[3] = {rsac[0] - ejc[0], rsac[1] - ejc[1], rsac[2] - ejc[2]};
-    double off = factor * sqrt(dot3(d, d));
+    double off = factor * sqrt(kin_vec3_dot(d, d));
     for (int k = 0; k < 3; k++)
         ghjc[k] = rsac[k] - off * z_trunk[k];
     return KIN_GHJC_OK;

@@ -5,6 +5,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "kin/vec3.h"
+
 static const char *const lower_msg[KIN_LOWER_NSTATUS] = {
     [KIN_LOWER_OK] = "success",
     [KIN_LOWER_EARG] = "invalid argument (NULL pointer, zero size or bad rate)",
@@ -27,35 +29,23 @@ static int finite3(const double a[3])
     return isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]);
 }
 
-static double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static void cross3(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 /* x = unit(a); y = unit(part of b normal to x); z = x y.  Columns of R.  -1 when a or the
  * normal part of b is shorter than min_len (relative to |b| for b). */
 static int axes(const double a[3], const double b[3], double min_len, double R[9])
 {
-    double na = sqrt(dot3(a, a));
+    double na = sqrt(kin_vec3_dot(a, a));
     if (!(na >= min_len))
         return -1;
     double x[3] = {a[0] / na, a[1] / na, a[2] / na}, y[3], z[3];
-    double p = dot3(b, x);
+    double p = kin_vec3_dot(b, x);
     for (int k = 0; k < 3; k++)
         y[k] = b[k] - p * x[k];
-    double ny = sqrt(dot3(y, y));
+    double ny = sqrt(kin_vec3_dot(y, y));
     if (!(ny >= min_len))
         return -1;
     for (int k = 0; k < 3; k++)
         y[k] /= ny;
-    cross3(x, y, z);
+    kin_vec3_cross(x, y, z);
     for (int r = 0; r < 3; r++) {
         R[3 * r] = x[r];
         R[3 * r + 1] = y[r];
@@ -121,8 +111,8 @@ int kin_lower_stride(const double rear_ankle[3], const double lead_ankle[3],
     if (!finite3(rear_ankle) || !finite3(lead_ankle))
         return KIN_LOWER_ENAN;
     double d[3] = {lead_ankle[0] - rear_ankle[0], lead_ankle[1] - rear_ankle[1], 0};
-    *length = dot3(d, u);
-    *angle = atan2(-dot3(d, v), dot3(d, u));
+    *length = kin_vec3_dot(d, u);
+    *angle = atan2(-kin_vec3_dot(d, v), kin_vec3_dot(d, u));
     return KIN_LOWER_OK;
 }
 
@@ -215,21 +205,21 @@ int kin_lower_grf_peaks(const double *grf, size_t n, double rate_hz, const doubl
         if (!finite3(F))
             continue;
         used++;
-        p.x_max = fmax(p.x_max, sx * dot3(F, u));
-        p.y_max = fmax(p.y_max, sy * dot3(F, v));
+        p.x_max = fmax(p.x_max, sx * kin_vec3_dot(F, u));
+        p.y_max = fmax(p.y_max, sy * kin_vec3_dot(F, v));
         p.z_max = fmax(p.z_max, F[2]);
-        double m = sqrt(dot3(F, F));
+        double m = sqrt(kin_vec3_dot(F, F));
         if (m > p.mag_max) {
             p.mag_max = m;
             p.at_mag = i;
-            p.angle_at_mag = atan2(F[2], sx * dot3(F, u));
+            p.angle_at_mag = atan2(F[2], sx * kin_vec3_dot(F, u));
         }
         /* d|F|/dt: central inside a finite run, one-sided at its ends. */
         size_t a = i > 0 && finite3(F - 3) ? i - 1 : i;
         size_t b = i + 1 < n && finite3(F + 3) ? i + 1 : i;
         if (a != b) {
             const double *Fa = grf + 3 * a, *Fb = grf + 3 * b;
-            double rfd = (sqrt(dot3(Fb, Fb)) - sqrt(dot3(Fa, Fa))) * rate_hz / (double)(b - a);
+            double rfd = (sqrt(kin_vec3_dot(Fb, Fb)) - sqrt(kin_vec3_dot(Fa, Fa))) * rate_hz / (double)(b - a);
             p.rfd_max = fmax(p.rfd_max, rfd);
         }
     }

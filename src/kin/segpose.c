@@ -5,6 +5,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "kin/vec3.h"
+
 static const char *const messages[KIN_SEGPOSE_NSTATUS] = {
     "success", "invalid argument", "missing pose value", "degenerate pose geometry", "unreadable pose map"};
 
@@ -129,13 +131,6 @@ void kin_segpose_points(const kin_frames_frame *f, double pts[12])
 
 static double norm3(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
-static void cross3(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 /* Frame from an origin, a long axis direction z and a lateral direction y (made orthogonal). */
 static int frame_zy(const double o[3], const double zr[3], const double yr[3], double min_len, kin_frames_frame *f)
 {
@@ -153,7 +148,7 @@ static int frame_zy(const double o[3], const double zr[3], const double yr[3], d
         return KIN_SEGPOSE_EDEGEN;
     for (int k = 0; k < 3; k++)
         y[k] /= ny;
-    cross3(y, z, x);
+    kin_vec3_cross(y, z, x);
     for (int r = 0; r < 3; r++) {
         f->o[r] = o[r];
         f->R[3 * r] = x[r];
