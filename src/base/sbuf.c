@@ -94,6 +94,17 @@ void sbuf_add_json_number(sbuf *b, double v)
         sbuf_adds(b, "null");
 }
 
+void sbuf_add_sql_identifier(sbuf *b, const char *s)
+{
+    sbuf_add(b, "\"", 1);
+    for (; *s; s++) {
+        if (*s == '"')
+            sbuf_add(b, "\"", 1);
+        sbuf_add(b, s, 1);
+    }
+    sbuf_add(b, "\"", 1);
+}
+
 const char *sbuf_str(const sbuf *b) { return b->s ? b->s : ""; }
 
 int sbuf_failed(const sbuf *b) { return b->failed; }

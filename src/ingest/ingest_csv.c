@@ -830,17 +830,6 @@ static int is_identifier(const char *s)
     return 1;
 }
 
-static void add_quoted_identifier(sbuf *b, const char *s)
-{
-    sbuf_add(b, "\"", 1);
-    for (; *s; s++) {
-        if (*s == '"')
-            sbuf_add(b, "\"", 1);
-        sbuf_add(b, s, 1);
-    }
-    sbuf_add(b, "\"", 1);
-}
-
 int ingest_table_csv(sqlite3 *db, const char *table, const char *path, size_t *nrows, pl_err *err)
 {
     *nrows = 0;
@@ -859,17 +848,17 @@ int ingest_table_csv(sqlite3 *db, const char *table, const char *path, size_t *n
     sbuf_init(&create);
     sbuf_init(&insert);
     sbuf_adds(&create, "CREATE TABLE ");
-    add_quoted_identifier(&create, table);
+    sbuf_add_sql_identifier(&create, table);
     sbuf_adds(&create, " (");
     sbuf_adds(&insert, "INSERT INTO ");
-    add_quoted_identifier(&insert, table);
+    sbuf_add_sql_identifier(&insert, table);
     sbuf_adds(&insert, " VALUES (");
     for (size_t c = 0; c < ncol; c++) {
         if (c) {
             sbuf_adds(&create, ", ");
             sbuf_adds(&insert, ", ");
         }
-        add_quoted_identifier(&create, csv_in_column_name(r, c));
+        sbuf_add_sql_identifier(&create, csv_in_column_name(r, c));
         sbuf_addf(&insert, "?%zu", c + 1);
     }
     sbuf_adds(&create, ")");
