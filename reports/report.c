@@ -213,15 +213,8 @@ void report_md_escape(sbuf *out, const char *s)
 
 void report_csv_field(sbuf *b, const char *s)
 {
-    if (!s)
-        return;
-    sbuf_add(b, "\"", 1);
-    for (; *s; s++) {
-        if (*s == '"')
-            sbuf_add(b, "\"", 1);
-        sbuf_add(b, s, 1);
-    }
-    sbuf_add(b, "\"", 1);
+    if (s)
+        sbuf_add_quoted(b, s);
 }
 
 /* ---- the number formatter: one rule for every table ---------------------------------------- */

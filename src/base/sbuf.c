@@ -94,7 +94,7 @@ void sbuf_add_json_number(sbuf *b, double v)
         sbuf_adds(b, "null");
 }
 
-void sbuf_add_sql_identifier(sbuf *b, const char *s)
+void sbuf_add_quoted(sbuf *b, const char *s)
 {
     sbuf_add(b, "\"", 1);
     for (; *s; s++) {

@@ -24,8 +24,8 @@ void sbuf_addf(sbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3
 void sbuf_add_json_string(sbuf *b, const char *s);
 /* Appends a double as JSON: %.17g, or null when it is not finite. */
 void sbuf_add_json_number(sbuf *b, double v);
-/* s as an SQL identifier: in double quotes, each double quote in it doubled. */
-void sbuf_add_sql_identifier(sbuf *b, const char *s);
+/* s in double quotes, each double quote in it doubled: an SQL identifier, a CSV field. */
+void sbuf_add_quoted(sbuf *b, const char *s);
 /* The text ("" when empty); valid until the next append or sbuf_free. */
 const char *sbuf_str(const sbuf *b);
 int sbuf_failed(const sbuf *b);

@@ -848,17 +848,17 @@ int ingest_table_csv(sqlite3 *db, const char *table, const char *path, size_t *n
     sbuf_init(&create);
     sbuf_init(&insert);
     sbuf_adds(&create, "CREATE TABLE ");
-    sbuf_add_sql_identifier(&create, table);
+    sbuf_add_quoted(&create, table);
     sbuf_adds(&create, " (");
     sbuf_adds(&insert, "INSERT INTO ");
-    sbuf_add_sql_identifier(&insert, table);
+    sbuf_add_quoted(&insert, table);
     sbuf_adds(&insert, " VALUES (");
     for (size_t c = 0; c < ncol; c++) {
         if (c) {
             sbuf_adds(&create, ", ");
             sbuf_adds(&insert, ", ");
         }
-        sbuf_add_sql_identifier(&create, csv_in_column_name(r, c));
+        sbuf_add_quoted(&create, csv_in_column_name(r, c));
         sbuf_addf(&insert, "?%zu", c + 1);
     }
     sbuf_adds(&create, ")");

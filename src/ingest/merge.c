@@ -118,7 +118,7 @@ static int pragma(ingest_merge_ctx *c, const char *what, const char *table, sqli
 {
     sbuf q = {0};
     sbuf_addf(&q, "PRAGMA main.%s(", what);
-    sbuf_add_sql_identifier(&q, table);
+    sbuf_add_quoted(&q, table);
     sbuf_adds(&q, ")");
     int rc = sbuf_failed(&q) ? pl_fail(c->err, PL_ENOMEM, "out of memory") : db_prepare(c->db, sbuf_str(&q), st, c->err);
     sbuf_free(&q);
@@ -329,7 +329,7 @@ static void list_columns(sbuf *b, const table_info *t, int skip_id)
             continue;
         if (!first)
             sbuf_adds(b, ", ");
-        sbuf_add_sql_identifier(b, t->col[i]);
+        sbuf_add_quoted(b, t->col[i]);
         first = 0;
     }
 }
@@ -346,7 +346,7 @@ static void where_key(sbuf *b, const table_info *t, int full)
             continue;
         if (!first)
             sbuf_adds(b, " AND ");
-        sbuf_add_sql_identifier(b, t->col[col]);
+        sbuf_add_quoted(b, t->col[col]);
         sbuf_addf(b, " IS ?%d", col + 1);
         first = 0;
     }
@@ -367,10 +367,10 @@ static int prepare_table(ingest_merge_ctx *c, const table_info *t, table_stmts *
     sbuf_adds(&q, "SELECT ");
     list_columns(&q, t, 0);
     sbuf_adds(&q, " FROM src.");
-    sbuf_add_sql_identifier(&q, t->name);
+    sbuf_add_quoted(&q, t->name);
     sbuf_adds(&q, t->idcol >= 0 ? " ORDER BY " : " ORDER BY rowid");
     if (t->idcol >= 0)
-        sbuf_add_sql_identifier(&q, t->col[t->idcol]);
+        sbuf_add_quoted(&q, t->col[t->idcol]);
     int rc = prepare_sbuf(c, &q, &s->read);
     for (int full = 0; !rc && full < 2; full++) {
         if (!full && t->nkey == 0)
@@ -378,14 +378,14 @@ static int prepare_table(ingest_merge_ctx *c, const table_info *t, table_stmts *
         sbuf_adds(&q, "SELECT ");
         list_columns(&q, t, 0);
         sbuf_adds(&q, " FROM main.");
-        sbuf_add_sql_identifier(&q, t->name);
+        sbuf_add_quoted(&q, t->name);
         where_key(&q, t, full);
         sbuf_adds(&q, " LIMIT 1");
         rc = prepare_sbuf(c, &q, full ? &s->find_full : &s->find);
     }
     if (!rc) {
         sbuf_adds(&q, "INSERT INTO main.");
-        sbuf_add_sql_identifier(&q, t->name);
+        sbuf_add_quoted(&q, t->name);
         sbuf_adds(&q, "(");
         list_columns(&q, t, 1);
         sbuf_adds(&q, ") VALUES (");
