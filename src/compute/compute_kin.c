@@ -1,8 +1,9 @@
 /* compute_kin.c - the kinematics stage (compute_kin.h; MODEL.md 1-3, 6, 7).
  *
  * The calling thread reads each trial's rows into a kin_trial_job (markers decoded to doubles,
- * C3D events, the lead-foot plate's vertical force, every plate's lab ground reaction force),
- * hands it to the worker threads, and stores the finished jobs in trial order, one
+ * or a markerless trial's poses picked by kin_trial_poses; C3D events; the force plates'
+ * channels, from which kin_plates_feet gives the lead-foot plate's vertical force and the
+ * ground reaction force under each foot), hands it to the worker threads, and stores the finished jobs in trial order, one
  * transaction each.  Workers run the leaf kin_trial_compute (src/kin/trial.h) with
  * workspaces of their own; only the calling thread touches SQLite.  The functional GHJC of a
  * session is fitted (kin_trial_ghjc_fit) by the calling thread when it meets the session's
