@@ -73,8 +73,10 @@ static int parse_options(int argc, char **argv, const char *cmd, const opt *o, s
     if (!trial)
         return pl_fail(err, PL_EUSAGE, "%s needs --trial ID (see: pitchlab help %s)", cmd, cmd);
     for (size_t k = 0; k < n && !rc; k++) {
+        if (o[k].kind == OPT_TEXT || o[k].kind == OPT_LIST)
+            continue;
         const char *t = *o[k].text;
-        if (!t || o[k].kind == OPT_TEXT || o[k].kind == OPT_LIST)
+        if (!t)
             continue;
         if (o[k].kind == OPT_ID)
             rc = cmd_cli_parse_id(o[k].name, t, o[k].value, err);
