@@ -10,16 +10,47 @@
 --   <joint>_[prox_]moment_<axis>_pct_bw_ht    100 M / (m g h): % body weight x height
 --   <joint>_[prox_]moment_<axis>_nm_per_kg    M / m: N m / kg
 
--- load_normalised: the rows of cycle_load and of event_load with the keys of both tables
--- (point NULL on an event's row; event and frame NULL on a cycle point's row): trial_id, model,
--- point, pct, the 36 raw components, event, frame, then body_mass_kg, height_m and the
--- normalised forms above.  The two views after it are its halves, so that the normalised forms
--- are written once.
+-- cycle_load_normalised: every row of cycle_load (trial_id, model, point, pct, the 36 raw
+-- components), then body_mass_kg, height_m and the normalised forms above.
 DROP VIEW IF EXISTS cycle_load_normalised;
-DROP VIEW IF EXISTS event_load_normalised;
-DROP VIEW IF EXISTS load_normalised;
-CREATE VIEW load_normalised AS
-SELECT x.*, d.body_mass_kg, h.height_m,
+CREATE VIEW cycle_load_normalised AS
+SELECT x.trial_id, x.model, x.point, x.pct, d.body_mass_kg, h.height_m,
+       x.shoulder_force_x_n,
+       x.shoulder_force_y_n,
+       x.shoulder_force_z_n,
+       x.shoulder_moment_x_nm,
+       x.shoulder_moment_y_nm,
+       x.shoulder_moment_z_nm,
+       x.shoulder_prox_force_x_n,
+       x.shoulder_prox_force_y_n,
+       x.shoulder_prox_force_z_n,
+       x.shoulder_prox_moment_x_nm,
+       x.shoulder_prox_moment_y_nm,
+       x.shoulder_prox_moment_z_nm,
+       x.elbow_force_x_n,
+       x.elbow_force_y_n,
+       x.elbow_force_z_n,
+       x.elbow_moment_x_nm,
+       x.elbow_moment_y_nm,
+       x.elbow_moment_z_nm,
+       x.elbow_prox_force_x_n,
+       x.elbow_prox_force_y_n,
+       x.elbow_prox_force_z_n,
+       x.elbow_prox_moment_x_nm,
+       x.elbow_prox_moment_y_nm,
+       x.elbow_prox_moment_z_nm,
+       x.wrist_force_x_n,
+       x.wrist_force_y_n,
+       x.wrist_force_z_n,
+       x.wrist_moment_x_nm,
+       x.wrist_moment_y_nm,
+       x.wrist_moment_z_nm,
+       x.wrist_prox_force_x_n,
+       x.wrist_prox_force_y_n,
+       x.wrist_prox_force_z_n,
+       x.wrist_prox_moment_x_nm,
+       x.wrist_prox_moment_y_nm,
+       x.wrist_prox_moment_z_nm,
        100.0 * x.shoulder_force_x_n / (d.body_mass_kg * g.value) AS shoulder_force_x_pct_bw,
        100.0 * x.shoulder_force_y_n / (d.body_mass_kg * g.value) AS shoulder_force_y_pct_bw,
        100.0 * x.shoulder_force_z_n / (d.body_mass_kg * g.value) AS shoulder_force_z_pct_bw,
@@ -74,17 +105,7 @@ SELECT x.*, d.body_mass_kg, h.height_m,
        x.wrist_prox_moment_x_nm / d.body_mass_kg AS wrist_prox_moment_x_nm_per_kg,
        x.wrist_prox_moment_y_nm / d.body_mass_kg AS wrist_prox_moment_y_nm_per_kg,
        x.wrist_prox_moment_z_nm / d.body_mass_kg AS wrist_prox_moment_z_nm_per_kg
-FROM (SELECT c.*, NULL AS event, NULL AS frame FROM cycle_load c
-      UNION ALL
-      SELECT e.trial_id, e.model, NULL, e.pct,
-             e.shoulder_force_x_n, e.shoulder_force_y_n, e.shoulder_force_z_n, e.shoulder_moment_x_nm, e.shoulder_moment_y_nm, e.shoulder_moment_z_nm,
-             e.shoulder_prox_force_x_n, e.shoulder_prox_force_y_n, e.shoulder_prox_force_z_n, e.shoulder_prox_moment_x_nm, e.shoulder_prox_moment_y_nm, e.shoulder_prox_moment_z_nm,
-             e.elbow_force_x_n, e.elbow_force_y_n, e.elbow_force_z_n, e.elbow_moment_x_nm, e.elbow_moment_y_nm, e.elbow_moment_z_nm,
-             e.elbow_prox_force_x_n, e.elbow_prox_force_y_n, e.elbow_prox_force_z_n, e.elbow_prox_moment_x_nm, e.elbow_prox_moment_y_nm, e.elbow_prox_moment_z_nm,
-             e.wrist_force_x_n, e.wrist_force_y_n, e.wrist_force_z_n, e.wrist_moment_x_nm, e.wrist_moment_y_nm, e.wrist_moment_z_nm,
-             e.wrist_prox_force_x_n, e.wrist_prox_force_y_n, e.wrist_prox_force_z_n, e.wrist_prox_moment_x_nm, e.wrist_prox_moment_y_nm, e.wrist_prox_moment_z_nm,
-             e.event, e.frame
-      FROM event_load e) x
+FROM cycle_load x
 JOIN trial_dynamics d ON d.trial_id = x.trial_id AND d.model = x.model
 JOIN trial t ON t.id = x.trial_id
 LEFT JOIN session s ON s.id = t.session_id
@@ -95,8 +116,108 @@ LEFT JOIN (SELECT a.pitcher_id, a.height_m FROM anthropometrics a
        ON h.pitcher_id = s.pitcher_id
 CROSS JOIN (SELECT value FROM model_param WHERE name = 'gravity') g;
 
--- cycle_load_normalised: the rows of cycle_load (event and frame NULL).
-CREATE VIEW cycle_load_normalised AS SELECT * FROM load_normalised WHERE point IS NOT NULL;
-
--- event_load_normalised: the rows of event_load (point NULL).
-CREATE VIEW event_load_normalised AS SELECT * FROM load_normalised WHERE event IS NOT NULL;
+-- event_load_normalised: every row of event_load (trial_id, model, event, frame, pct, the 36
+-- raw components), then body_mass_kg, height_m and the normalised forms above.
+DROP VIEW IF EXISTS event_load_normalised;
+CREATE VIEW event_load_normalised AS
+SELECT x.trial_id, x.model, x.event, x.frame, x.pct, d.body_mass_kg, h.height_m,
+       x.shoulder_force_x_n,
+       x.shoulder_force_y_n,
+       x.shoulder_force_z_n,
+       x.shoulder_moment_x_nm,
+       x.shoulder_moment_y_nm,
+       x.shoulder_moment_z_nm,
+       x.shoulder_prox_force_x_n,
+       x.shoulder_prox_force_y_n,
+       x.shoulder_prox_force_z_n,
+       x.shoulder_prox_moment_x_nm,
+       x.shoulder_prox_moment_y_nm,
+       x.shoulder_prox_moment_z_nm,
+       x.elbow_force_x_n,
+       x.elbow_force_y_n,
+       x.elbow_force_z_n,
+       x.elbow_moment_x_nm,
+       x.elbow_moment_y_nm,
+       x.elbow_moment_z_nm,
+       x.elbow_prox_force_x_n,
+       x.elbow_prox_force_y_n,
+       x.elbow_prox_force_z_n,
+       x.elbow_prox_moment_x_nm,
+       x.elbow_prox_moment_y_nm,
+       x.elbow_prox_moment_z_nm,
+       x.wrist_force_x_n,
+       x.wrist_force_y_n,
+       x.wrist_force_z_n,
+       x.wrist_moment_x_nm,
+       x.wrist_moment_y_nm,
+       x.wrist_moment_z_nm,
+       x.wrist_prox_force_x_n,
+       x.wrist_prox_force_y_n,
+       x.wrist_prox_force_z_n,
+       x.wrist_prox_moment_x_nm,
+       x.wrist_prox_moment_y_nm,
+       x.wrist_prox_moment_z_nm,
+       100.0 * x.shoulder_force_x_n / (d.body_mass_kg * g.value) AS shoulder_force_x_pct_bw,
+       100.0 * x.shoulder_force_y_n / (d.body_mass_kg * g.value) AS shoulder_force_y_pct_bw,
+       100.0 * x.shoulder_force_z_n / (d.body_mass_kg * g.value) AS shoulder_force_z_pct_bw,
+       100.0 * x.shoulder_prox_force_x_n / (d.body_mass_kg * g.value) AS shoulder_prox_force_x_pct_bw,
+       100.0 * x.shoulder_prox_force_y_n / (d.body_mass_kg * g.value) AS shoulder_prox_force_y_pct_bw,
+       100.0 * x.shoulder_prox_force_z_n / (d.body_mass_kg * g.value) AS shoulder_prox_force_z_pct_bw,
+       100.0 * x.elbow_force_x_n / (d.body_mass_kg * g.value) AS elbow_force_x_pct_bw,
+       100.0 * x.elbow_force_y_n / (d.body_mass_kg * g.value) AS elbow_force_y_pct_bw,
+       100.0 * x.elbow_force_z_n / (d.body_mass_kg * g.value) AS elbow_force_z_pct_bw,
+       100.0 * x.elbow_prox_force_x_n / (d.body_mass_kg * g.value) AS elbow_prox_force_x_pct_bw,
+       100.0 * x.elbow_prox_force_y_n / (d.body_mass_kg * g.value) AS elbow_prox_force_y_pct_bw,
+       100.0 * x.elbow_prox_force_z_n / (d.body_mass_kg * g.value) AS elbow_prox_force_z_pct_bw,
+       100.0 * x.wrist_force_x_n / (d.body_mass_kg * g.value) AS wrist_force_x_pct_bw,
+       100.0 * x.wrist_force_y_n / (d.body_mass_kg * g.value) AS wrist_force_y_pct_bw,
+       100.0 * x.wrist_force_z_n / (d.body_mass_kg * g.value) AS wrist_force_z_pct_bw,
+       100.0 * x.wrist_prox_force_x_n / (d.body_mass_kg * g.value) AS wrist_prox_force_x_pct_bw,
+       100.0 * x.wrist_prox_force_y_n / (d.body_mass_kg * g.value) AS wrist_prox_force_y_pct_bw,
+       100.0 * x.wrist_prox_force_z_n / (d.body_mass_kg * g.value) AS wrist_prox_force_z_pct_bw,
+       100.0 * x.shoulder_moment_x_nm / (d.body_mass_kg * g.value * h.height_m) AS shoulder_moment_x_pct_bw_ht,
+       100.0 * x.shoulder_moment_y_nm / (d.body_mass_kg * g.value * h.height_m) AS shoulder_moment_y_pct_bw_ht,
+       100.0 * x.shoulder_moment_z_nm / (d.body_mass_kg * g.value * h.height_m) AS shoulder_moment_z_pct_bw_ht,
+       100.0 * x.shoulder_prox_moment_x_nm / (d.body_mass_kg * g.value * h.height_m) AS shoulder_prox_moment_x_pct_bw_ht,
+       100.0 * x.shoulder_prox_moment_y_nm / (d.body_mass_kg * g.value * h.height_m) AS shoulder_prox_moment_y_pct_bw_ht,
+       100.0 * x.shoulder_prox_moment_z_nm / (d.body_mass_kg * g.value * h.height_m) AS shoulder_prox_moment_z_pct_bw_ht,
+       100.0 * x.elbow_moment_x_nm / (d.body_mass_kg * g.value * h.height_m) AS elbow_moment_x_pct_bw_ht,
+       100.0 * x.elbow_moment_y_nm / (d.body_mass_kg * g.value * h.height_m) AS elbow_moment_y_pct_bw_ht,
+       100.0 * x.elbow_moment_z_nm / (d.body_mass_kg * g.value * h.height_m) AS elbow_moment_z_pct_bw_ht,
+       100.0 * x.elbow_prox_moment_x_nm / (d.body_mass_kg * g.value * h.height_m) AS elbow_prox_moment_x_pct_bw_ht,
+       100.0 * x.elbow_prox_moment_y_nm / (d.body_mass_kg * g.value * h.height_m) AS elbow_prox_moment_y_pct_bw_ht,
+       100.0 * x.elbow_prox_moment_z_nm / (d.body_mass_kg * g.value * h.height_m) AS elbow_prox_moment_z_pct_bw_ht,
+       100.0 * x.wrist_moment_x_nm / (d.body_mass_kg * g.value * h.height_m) AS wrist_moment_x_pct_bw_ht,
+       100.0 * x.wrist_moment_y_nm / (d.body_mass_kg * g.value * h.height_m) AS wrist_moment_y_pct_bw_ht,
+       100.0 * x.wrist_moment_z_nm / (d.body_mass_kg * g.value * h.height_m) AS wrist_moment_z_pct_bw_ht,
+       100.0 * x.wrist_prox_moment_x_nm / (d.body_mass_kg * g.value * h.height_m) AS wrist_prox_moment_x_pct_bw_ht,
+       100.0 * x.wrist_prox_moment_y_nm / (d.body_mass_kg * g.value * h.height_m) AS wrist_prox_moment_y_pct_bw_ht,
+       100.0 * x.wrist_prox_moment_z_nm / (d.body_mass_kg * g.value * h.height_m) AS wrist_prox_moment_z_pct_bw_ht,
+       x.shoulder_moment_x_nm / d.body_mass_kg AS shoulder_moment_x_nm_per_kg,
+       x.shoulder_moment_y_nm / d.body_mass_kg AS shoulder_moment_y_nm_per_kg,
+       x.shoulder_moment_z_nm / d.body_mass_kg AS shoulder_moment_z_nm_per_kg,
+       x.shoulder_prox_moment_x_nm / d.body_mass_kg AS shoulder_prox_moment_x_nm_per_kg,
+       x.shoulder_prox_moment_y_nm / d.body_mass_kg AS shoulder_prox_moment_y_nm_per_kg,
+       x.shoulder_prox_moment_z_nm / d.body_mass_kg AS shoulder_prox_moment_z_nm_per_kg,
+       x.elbow_moment_x_nm / d.body_mass_kg AS elbow_moment_x_nm_per_kg,
+       x.elbow_moment_y_nm / d.body_mass_kg AS elbow_moment_y_nm_per_kg,
+       x.elbow_moment_z_nm / d.body_mass_kg AS elbow_moment_z_nm_per_kg,
+       x.elbow_prox_moment_x_nm / d.body_mass_kg AS elbow_prox_moment_x_nm_per_kg,
+       x.elbow_prox_moment_y_nm / d.body_mass_kg AS elbow_prox_moment_y_nm_per_kg,
+       x.elbow_prox_moment_z_nm / d.body_mass_kg AS elbow_prox_moment_z_nm_per_kg,
+       x.wrist_moment_x_nm / d.body_mass_kg AS wrist_moment_x_nm_per_kg,
+       x.wrist_moment_y_nm / d.body_mass_kg AS wrist_moment_y_nm_per_kg,
+       x.wrist_moment_z_nm / d.body_mass_kg AS wrist_moment_z_nm_per_kg,
+       x.wrist_prox_moment_x_nm / d.body_mass_kg AS wrist_prox_moment_x_nm_per_kg,
+       x.wrist_prox_moment_y_nm / d.body_mass_kg AS wrist_prox_moment_y_nm_per_kg,
+       x.wrist_prox_moment_z_nm / d.body_mass_kg AS wrist_prox_moment_z_nm_per_kg
+FROM event_load x
+JOIN trial_dynamics d ON d.trial_id = x.trial_id AND d.model = x.model
+JOIN trial t ON t.id = x.trial_id
+LEFT JOIN session s ON s.id = t.session_id
+LEFT JOIN (SELECT a.pitcher_id, a.height_m FROM anthropometrics a
+           WHERE a.height_m IS NOT NULL
+             AND a.id = (SELECT a2.id FROM anthropometrics a2 WHERE a2.pitcher_id = a.pitcher_id AND a2.height_m IS NOT NULL
+                         ORDER BY a2.measured_on IS NULL, a2.measured_on DESC, a2.id DESC LIMIT 1)) h
+       ON h.pitcher_id = s.pitcher_id
+CROSS JOIN (SELECT value FROM model_param WHERE name = 'gravity') g;
