@@ -202,6 +202,18 @@ int db_schema_version(void)
     return v;
 }
 
+void db_bulk_writes(sqlite3 *db, int on)
+{
+    int pages = 1000;
+    sqlite3_stmt *st;
+    if (on && sqlite3_prepare_v2(db, "PRAGMA page_size", -1, &st, NULL) == SQLITE_OK) {
+        int size = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int(st, 0) : 0;
+        sqlite3_finalize(st);
+        pages = size > 0 ? DB_BULK_CHECKPOINT_BYTES / size : DB_BULK_CHECKPOINT_BYTES / 16384;
+    }
+    sqlite3_wal_autocheckpoint(db, pages);
+}
+
 static int pragma_int(sqlite3 *db, const char *sql, int *out, pl_err *err)
 {
     sqlite3_stmt *st;
@@ -252,6 +264,29 @@ const char *db_query_text(const char *name)
         if (strcmp(embedded_sql_files[i].name, name) == 0)
             return embedded_sql_files[i].text;
     return NULL;
+}
+
+int db_prepare_script(sqlite3 *db, const char *name, sqlite3_stmt **st, size_t n, pl_err *err)
+{
+    for (size_t k = 0; k < n; k++)
+        st[k] = NULL;
+    const char *text = db_query_text(name);
+    if (!text)
+        return pl_fail(err, PL_ENOTFOUND, "no compiled-in %s", name);
+    int rc = PL_OK;
+    for (size_t k = 0; !rc && k < n; k++)
+        while (!rc && !st[k]) {
+            if (!*text)
+                rc = pl_fail(err, PL_EDB, "%s has fewer than %zu statements", name, n);
+            else if (sqlite3_prepare_v2(db, text, -1, &st[k], &text) != SQLITE_OK)
+                rc = db_fail(db, name, err);
+        }
+    if (rc)
+        for (size_t k = 0; k < n; k++) {
+            sqlite3_finalize(st[k]);
+            st[k] = NULL;
+        }
+    return rc;
 }
 
 int db_run_script(sqlite3 *db, const char *name, const char *arg1, pl_err *err)
