@@ -19,6 +19,7 @@
 #include <string.h>
 #include <stddef.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 /* ---- messages ---------------------------------------------------------------------------- */
 
@@ -127,8 +128,10 @@ static const char *arena_str(c3d_file *f, const uint8_t *s, size_t n)
 /* ---- the decoding context ------------------------------------------------------------------- */
 
 typedef struct rd {
-    const uint8_t *p;
-    uint64_t n;
+    const uint8_t *p;  /* the bytes read so far: all of them, or the prefix a source gave */
+    uint64_t n;        /* the file's size */
+    uint64_t plen;     /* bytes at p (n unless the bytes come from a source) */
+    const c3d_source *src; /* NULL: p holds the whole file */
     c3d_processor proc;
     c3d_file *f;
     c3d_error *err;
@@ -1270,10 +1273,23 @@ static int build_rotations(rd *r)
     f->rotations = malloc(nval * sizeof(float));
     if (!f->rotations)
         return fail(r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory for %zu rotation values", nval);
-    const uint8_t *d = r->p + ri->data_offset;
     size_t nread = complete * (size_t)(per_frame / 4);
-    for (size_t k = 0; k < nread; k++)
-        f->rotations[k] = get_f32(d + 4 * k, r->proc);
+    if (r->src) {
+        /* Read into the array itself and convert each word where it lies (a float is as
+         * long as the word it comes from). */
+        int rc = nread ? r->src->read(r->src->ctx, ri->data_offset, f->rotations, nread * 4, r->err) : 0;
+        if (rc) {
+            r->status = rc;
+            return rc;
+        }
+        unsigned char *w = (unsigned char *)f->rotations;
+        for (size_t k = 0; k < nread; k++)
+            f->rotations[k] = get_f32(w + 4 * k, r->proc);
+    } else {
+        const uint8_t *d = r->p + ri->data_offset;
+        for (size_t k = 0; k < nread; k++)
+            f->rotations[k] = get_f32(d + 4 * k, r->proc);
+    }
     for (size_t k = nread; k < nval; k++)
         f->rotations[k] = (k % C3D_ROTATION_FLOATS == C3D_ROTATION_FLOATS - 1) ? -1.0f : NAN;
     return 0;
@@ -1521,10 +1537,12 @@ static int resolve_and_decode(rd *r, uint64_t param_off)
     return build_rotations(r);
 }
 
-static int open_bytes(const uint8_t *p, uint64_t n, const c3d_options *opt, c3d_file **out,
-                      c3d_error *err)
+/* Opens the file of n bytes whose first plen bytes are at p: all of them (src NULL), or the
+ * header and parameter prefix that c3d_open_source read, the rest to come from src. */
+static int open_bytes(const uint8_t *p, uint64_t plen, uint64_t n, const c3d_source *src,
+                      const c3d_options *opt, c3d_file **out, c3d_error *err)
 {
-    rd r = {.p = p, .n = n, .err = err, .empty_budget = C3D_MAX_EMPTY_STRINGS};
+    rd r = {.p = p, .n = n, .plen = plen, .src = src, .err = err, .empty_budget = C3D_MAX_EMPTY_STRINGS};
     if (err) {
         err->code = 0;
         err->offset = C3D_NO_OFFSET;
@@ -1544,6 +1562,8 @@ static int open_bytes(const uint8_t *p, uint64_t n, const c3d_options *opt, c3d_
     if (param_off + 4 > n)
         return fail(&r, C3D_E_TRUNCATED, n, "file ends before the parameter section at byte "
                     "%llu", (unsigned long long)param_off);
+    if (param_off + 4 > plen)
+        return fail(&r, C3D_E_ARG, C3D_NO_OFFSET, "the bytes read do not reach the parameter section");
     unsigned proc = p[param_off + 3];
     if (proc < C3D_PROC_INTEL || proc > C3D_PROC_MIPS)
         return fail(&r, proc >= 84 && proc < 100 ? C3D_E_UNSUPPORTED : C3D_E_MALFORMED,
@@ -1556,6 +1576,8 @@ static int open_bytes(const uint8_t *p, uint64_t n, const c3d_options *opt, c3d_
         return fail(&r, C3D_E_NOMEM, C3D_NO_OFFSET, "out of memory");
     r.f = f;
     f->flags_open = opt ? opt->flags : 0;
+    if (src && !(f->flags_open & C3D_OPEN_METADATA_ONLY))
+        f->flags_open |= C3D_OPEN_FRAMES_ON_DEMAND; /* frames come with c3d_read_frames */
 
     c3d_header *h = &f->header;
     h->param_block = p[0];
@@ -1586,6 +1608,8 @@ static int open_bytes(const uint8_t *p, uint64_t n, const c3d_options *opt, c3d_
         end = data_hdr;
     if (end > n)
         end = n;
+    if (end > plen)
+        end = plen; /* a source's prefix holds the same section (c3d_open_source) */
     if (declared > end)
         declared = end;
     int rc = parse_params(&r, param_off + 4, declared, end);
@@ -1623,7 +1647,188 @@ int c3d_open_mem(const void *data, size_t size, const c3d_options *opt, c3d_file
         return C3D_E_ARG;
     }
     static const uint8_t none[1];
-    return open_bytes(size ? data : none, size, opt, out, err);
+    return open_bytes(size ? data : none, size, size, NULL, opt, out, err);
+}
+
+/* ---- reading from a source ------------------------------------------------------------------ */
+
+static int src_read(const c3d_source *src, uint64_t off, void *buf, size_t n, c3d_error *err)
+{
+    if (n == 0)
+        return 0;
+    return src->read(src->ctx, off, buf, n, err);
+}
+
+int c3d_open_source(const c3d_source *src, const c3d_options *opt, c3d_file **out, c3d_error *err)
+{
+    if (err) {
+        err->code = 0;
+        err->offset = C3D_NO_OFFSET;
+        err->message[0] = 0;
+    }
+    if (!out || !src || !src->read) {
+        if (out)
+            *out = NULL;
+        if (err) {
+            err->code = C3D_E_ARG;
+            snprintf(err->message, sizeof err->message, "no source or no place for the handle");
+        }
+        return C3D_E_ARG;
+    }
+    *out = NULL;
+    uint64_t n = src->size;
+    if (n > C3D_MAX_FILE_BYTES || n < C3D_BLOCK) /* open_bytes says which */
+        return open_bytes((const uint8_t *)"", 0, n, src, opt, out, err);
+    /* The prefix open_bytes parses: the header block, and the parameter section up to its
+     * declared end or the header's data start, whichever is further (as open_bytes bounds
+     * it), within the file. */
+    uint8_t hdr[C3D_BLOCK];
+    int rc = src_read(src, 0, hdr, C3D_BLOCK, err);
+    if (rc)
+        return rc;
+    uint64_t plen = C3D_BLOCK;
+    if (hdr[1] == 0x50 && hdr[0] != 0) {
+        uint64_t param_off = ((uint64_t)hdr[0] - 1) * C3D_BLOCK;
+        uint8_t ph[4];
+        if (param_off + 4 <= n) {
+            if ((rc = src_read(src, param_off, ph, 4, err)))
+                return rc;
+            uint64_t end = param_off + (uint64_t)(ph[2] ? ph[2] : 1) * C3D_BLOCK;
+            unsigned ds = ph[3] == C3D_PROC_MIPS ? (unsigned)hdr[16] << 8 | hdr[17] : (unsigned)hdr[17] << 8 | hdr[16];
+            uint64_t data_hdr = ds ? ((uint64_t)ds - 1) * C3D_BLOCK : 0;
+            if (data_hdr > end)
+                end = data_hdr;
+            if (end < param_off + 4)
+                end = param_off + 4;
+            plen = end < n ? end : n;
+        }
+    }
+    uint8_t *p = malloc((size_t)plen);
+    if (!p) {
+        if (err) {
+            err->code = C3D_E_NOMEM;
+            snprintf(err->message, sizeof err->message, "out of memory for %llu bytes of parameters",
+                     (unsigned long long)plen);
+        }
+        return C3D_E_NOMEM;
+    }
+    memcpy(p, hdr, C3D_BLOCK);
+    rc = src_read(src, C3D_BLOCK, p + C3D_BLOCK, (size_t)(plen - C3D_BLOCK), err);
+    if (!rc)
+        rc = open_bytes(p, plen, n, src, opt, out, err);
+    free(p);
+    return rc;
+}
+
+int c3d_read_frames(const c3d_file *f, const c3d_source *src, size_t first, size_t count,
+                    const c3d_frames_out *out, c3d_error *err)
+{
+    if (!f || !src || !src->read || !out)
+        return C3D_E_ARG;
+    const c3d_info *in = &f->info;
+    if (first > in->n_frames || count > in->n_frames - first)
+        return C3D_E_ARG;
+    if (count == 0)
+        return C3D_OK;
+    if (in->n_points && (!out->xyz || !out->residual || !out->cameras || !out->flags || !out->fourth))
+        return C3D_E_ARG;
+    if (in->n_analog && in->analog_samples && (!out->analog_raw || !out->analog_scaled))
+        return C3D_E_ARG;
+    size_t fb = frame_size(in);
+    if (fb == 0)
+        return decode_frames(f, NULL, count, out->xyz, out->residual, out->cameras, out->flags, out->fourth,
+                             out->analog_raw, out->analog_scaled);
+    /* n_frames x frame_size is data_bytes, which open checked against the file's size. */
+    uint8_t *buf = malloc(count * fb);
+    if (!buf) {
+        if (err) {
+            err->code = C3D_E_NOMEM;
+            err->offset = C3D_NO_OFFSET;
+            snprintf(err->message, sizeof err->message, "out of memory for %zu frames", count);
+        }
+        return C3D_E_NOMEM;
+    }
+    int rc = src_read(src, in->data_offset + (uint64_t)first * fb, buf, count * fb, err);
+    if (!rc)
+        rc = decode_frames(f, buf, count, out->xyz, out->residual, out->cameras, out->flags, out->fourth,
+                           out->analog_raw, out->analog_scaled);
+    free(buf);
+    return rc;
+}
+
+/* pread() until n bytes are in or the file ends. */
+static int file_source_read(void *ctx, uint64_t off, void *buf, size_t n, c3d_error *err)
+{
+    const c3d_file_source *s = ctx;
+    size_t got = 0;
+    while (got < n) {
+        ssize_t k = pread(s->fd, (unsigned char *)buf + got, n - got, (off_t)(off + got));
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k < 0) {
+            int e = errno;
+            if (err) {
+                char why[128];
+                if (strerror_r(e, why, sizeof why) != 0)
+                    snprintf(why, sizeof why, "error %d", e);
+                err->code = C3D_E_IO;
+                err->offset = off + got;
+                snprintf(err->message, sizeof err->message, "cannot read %s at byte %llu: %s", s->path,
+                         (unsigned long long)(off + got), why);
+            }
+            return C3D_E_IO;
+        }
+        if (k == 0) {
+            if (err) {
+                err->code = C3D_E_TRUNCATED;
+                err->offset = off + got;
+                snprintf(err->message, sizeof err->message,
+                         "%s ends at byte %llu, within the %zu bytes read from byte %llu: the file was "
+                         "shortened while it was read (it had %llu bytes)",
+                         s->path, (unsigned long long)(off + got), n, (unsigned long long)off,
+                         (unsigned long long)s->src.size);
+            }
+            return C3D_E_TRUNCATED;
+        }
+        got += (size_t)k;
+    }
+    return 0;
+}
+
+int c3d_file_source_init(c3d_file_source *s, int fd, const char *path, c3d_error *err)
+{
+    struct stat st;
+    int e = 0;
+    if (fstat(fd, &st) != 0)
+        e = errno;
+    else if (!S_ISREG(st.st_mode))
+        e = S_ISDIR(st.st_mode) ? EISDIR : EINVAL;
+    if (e) {
+        if (err) {
+            char why[128];
+            if (strerror_r(e, why, sizeof why) != 0)
+                snprintf(why, sizeof why, "error %d", e);
+            err->code = C3D_E_IO;
+            err->offset = C3D_NO_OFFSET;
+            snprintf(err->message, sizeof err->message, "cannot read %s: %s", path, why);
+        }
+        return C3D_E_IO;
+    }
+    if ((uint64_t)st.st_size > C3D_MAX_FILE_BYTES) {
+        if (err) {
+            err->code = C3D_E_LIMIT;
+            err->offset = 0;
+            snprintf(err->message, sizeof err->message, "%s: file of %lld bytes exceeds the cap", path,
+                     (long long)st.st_size);
+        }
+        return C3D_E_LIMIT;
+    }
+    s->fd = fd;
+    s->path = path;
+    s->src.read = file_source_read;
+    s->src.ctx = s;
+    s->src.size = (uint64_t)st.st_size;
+    return 0;
 }
 
 /* Fills err for an I/O failure with errno value e; strerror_r because parsing runs in

@@ -307,6 +307,48 @@ typedef struct c3d_frames_out {
 C3D_WUR int c3d_decode_frames(const c3d_file *f, const void *data, size_t size, size_t first,
                               size_t count, const c3d_frames_out *out);
 
+/* ---- reading from a byte source ------------------------------------------------------- */
+/* For callers that must not hold (or map) the whole file: the reader asks a source for the
+ * bytes it needs.  c3d_open_source() reads the header, the parameter section and the
+ * rotation data, and opens as C3D_OPEN_FRAMES_ON_DEMAND does whatever opt says about that
+ * flag (C3D_OPEN_METADATA_ONLY and C3D_OPEN_STRICT keep their meaning); c3d_read_frames()
+ * then reads and decodes a range of frames.  A source that holds fewer bytes than its size
+ * said (a file truncated by another process meanwhile) gives an error, never a fault.  The
+ * handle is only read, so threads may read ranges of one handle at once when the source's
+ * read allows it (the file source's does). */
+typedef struct c3d_source {
+    /* Reads exactly n bytes at offset into buf: returns 0, or a c3d_status with *err filled
+     * (C3D_E_TRUNCATED when the source ends before offset + n, C3D_E_IO for a read error). */
+    int (*read)(void *ctx, uint64_t offset, void *buf, size_t n, c3d_error *err);
+    void *ctx;
+    uint64_t size; /* bytes the source holds (the file's size when it was opened) */
+} c3d_source;
+
+/* The source of an open file: reads with pread() (so one descriptor serves several threads);
+ * errors name path and byte offset.  fd and path must outlive the source, which owns
+ * neither. */
+typedef struct c3d_file_source {
+    c3d_source src;
+    int fd;
+    const char *path;
+} c3d_file_source;
+
+/* Fills *s for the open descriptor fd of path: its size from fstat().  Returns 0, C3D_E_IO
+ * (fstat failed, or not a regular file) or C3D_E_LIMIT (beyond C3D_MAX_FILE_BYTES), with
+ * *err filled. */
+C3D_WUR int c3d_file_source_init(c3d_file_source *s, int fd, const char *path, c3d_error *err);
+
+/* As c3d_open_mem() over the bytes of src (see above for the flags). */
+C3D_WUR int c3d_open_source(const c3d_source *src, const c3d_options *opt, c3d_file **out,
+                            c3d_error *err);
+
+/* Reads frames [first, first + count) of f from src (the source f was opened from) and
+ * decodes them into out as c3d_decode_frames() does.  Returns 0, C3D_E_ARG, C3D_E_NOMEM, or
+ * the source's error (C3D_E_TRUNCATED, C3D_E_IO) with *err filled: offset is the byte the
+ * read started at. */
+C3D_WUR int c3d_read_frames(const c3d_file *f, const c3d_source *src, size_t first, size_t count,
+                            const c3d_frames_out *out, c3d_error *err);
+
 /* ---- events ---------------------------------------------------------------------------- */
 typedef enum c3d_event_source {
     C3D_EVENT_HEADER = 1, /* the header's event block */

@@ -11,6 +11,7 @@
 #include <stdint.h>
 
 #include "base/err.h"
+#include "c3d.h"
 #include "ingest/ingest.h"
 #include "names.h"
 #include "quantity.h"
@@ -104,6 +105,14 @@ typedef struct ingest_trial_rec {
  * not checked); a mismatch or a rejected field fails the record with "metadata: ...". */
 ingest_trial_rec *ingest_trial_rec_decode(const char *path, const char *known_hash, const names_map *map,
                             const names_pattern *pattern, const qty_ranges *ranges);
+
+/* As ingest_trial_rec_decode over the bytes of src (importers/c3d.h) standing for the file at
+ * path: hashed in blocks, then decoded and converted (unless the hash equals known_hash, NULL
+ * or "" for none).  A source that turns out shorter than its size (the file was truncated
+ * while it was read) fails the record with the reader's error, naming the byte offset. */
+ingest_trial_rec *ingest_trial_rec_from_source(const char *path, const c3d_source *src, const char *known_hash,
+                                               const names_map *map, const names_pattern *pattern,
+                                               const qty_ranges *ranges);
 
 /* As ingest_trial_rec_decode over the len bytes at buf (borrowed) standing for the file at path:
  * the decode and conversion alone, for tests and the fuzzer.  A pattern's fields are

@@ -1,7 +1,12 @@
 /* trial_rec.c - one C3D file to the rows of one trial (ingest_int.h).  Runs in the
  * import's worker threads: it reads the file, hashes it, decodes it with the C3D reader and
  * converts it (markers to metres, float32 series for the BLOBs of src/base/blob.h, parameters to JSON).  No
- * SQLite here, so a failure leaves nothing behind but the record's error. */
+ * SQLite here, so a failure leaves nothing behind but the record's error.
+ *
+ * Files are read with pread() in blocks (the C3D reader's file source, importers/c3d.h), never
+ * mapped: a file that another process truncates while it is read gives a short read, which
+ * fails the record naming the file and the byte offset, where a mapping would have faulted
+ * (SIGBUS) on the first page past the new end. */
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -9,7 +14,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -24,12 +28,11 @@ static char *dup_or_null(const char *s) { return s && *s ? strdup(s) : NULL; }
 /* strdup that keeps "" (labels must not be NULL). */
 static char *dup_text(const char *s) { return strdup(s ? s : ""); }
 
-/* Maps the whole file read-only (the reader only reads it, and mapping saves a copy of
- * every byte through the kernel; the pages read are handed back as decoding goes, see
- * fill_samples).  *buf is NULL for an empty file; unmap with unmap_file. */
-static int map_file(const char *path, unsigned char **buf, uint64_t *len, char *msg, size_t n)
+/* Opens path for reading and checks that it is a regular file of a plausible size:
+ * returns the descriptor and sets *len, or -1 with a message in msg (n bytes). */
+static int open_file(const char *path, uint64_t *len, char *msg, size_t n)
 {
-    int fd = open(path, O_RDONLY);
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
     if (fd < 0) {
         snprintf(msg, n, "cannot open: %s", strerror(errno));
         return -1;
@@ -46,24 +49,68 @@ static int map_file(const char *path, unsigned char **buf, uint64_t *len, char *
         return -1;
     }
     *len = (uint64_t)sb.st_size;
-    *buf = NULL;
-    if (sb.st_size > 0) {
-        void *p = mmap(NULL, (size_t)sb.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
-        if (p == MAP_FAILED) {
-            snprintf(msg, n, "cannot map: %s", strerror(errno));
-            close(fd);
-            return -1;
-        }
-        *buf = p;
+    return fd;
+}
+
+/* Bytes read per call while hashing. */
+#define INGEST_TRIAL_REC_HASH_BLOCK ((size_t)1 << 20)
+
+/* The content hash of the source's bytes, read in blocks into one buffer.  Returns 0, or a
+ * c3d_status with *err filled (a short read: the file shrank). */
+static int hash_source(const c3d_source *src, char hex[33], c3d_error *err)
+{
+    size_t bs = src->size < INGEST_TRIAL_REC_HASH_BLOCK ? (size_t)src->size : INGEST_TRIAL_REC_HASH_BLOCK;
+    unsigned char *buf = malloc(bs ? bs : 1);
+    if (!buf) {
+        err->code = C3D_E_NOMEM;
+        err->offset = C3D_NO_OFFSET;
+        snprintf(err->message, sizeof err->message, "out of memory for the hash buffer");
+        return C3D_E_NOMEM;
     }
-    close(fd);
+    hash128_state h;
+    hash128_begin(&h, (size_t)src->size);
+    int rc = 0;
+    for (uint64_t off = 0; !rc && off < src->size; off += bs) {
+        size_t k = src->size - off < bs ? (size_t)(src->size - off) : bs;
+        rc = src->read(src->ctx, off, buf, k, err);
+        if (!rc)
+            hash128_add(&h, buf, k);
+    }
+    free(buf);
+    if (!rc)
+        hash128_end_hex(&h, hex);
+    return rc;
+}
+
+/* A source over bytes in memory (ingest_trial_rec_from_mem). */
+typedef struct mem_source {
+    c3d_source src;
+    const unsigned char *p;
+} mem_source;
+
+static int mem_read(void *ctx, uint64_t off, void *buf, size_t n, c3d_error *err)
+{
+    const mem_source *m = ctx;
+    if (off > m->src.size || n > m->src.size - off) {
+        err->code = C3D_E_TRUNCATED;
+        err->offset = off;
+        snprintf(err->message, sizeof err->message, "the bytes end at %llu, within the %zu read from byte %llu",
+                 (unsigned long long)m->src.size, n, (unsigned long long)off);
+        return C3D_E_TRUNCATED;
+    }
+    memcpy(buf, m->p + off, n);
     return 0;
 }
 
-static void unmap_file(unsigned char *buf, uint64_t len)
+/* Fails r with the reader's error: "offset N: message" (the offset alone when known). */
+static void fail_c3d(ingest_trial_rec *r, const c3d_error *cerr)
 {
-    if (buf)
-        munmap(buf, (size_t)len);
+    r->status = INGEST_TRIAL_REC_FAILED;
+    r->error_offset = cerr->offset == C3D_NO_OFFSET ? -1 : (long long)cerr->offset;
+    if (r->error_offset >= 0)
+        snprintf(r->error, sizeof r->error, "offset %lld: %s", r->error_offset, cerr->message);
+    else
+        snprintf(r->error, sizeof r->error, "%s", cerr->message);
 }
 
 static void json_numbers(sbuf *b, const double *v, size_t n)
@@ -154,12 +201,13 @@ static int fill_analog(ingest_trial_rec *r, const c3d_file *f, const c3d_info *i
 /* Frames decoded per block: the decoding buffers are this many frames, whatever the trial. */
 #define INGEST_TRIAL_REC_BLOCK_FRAMES 256
 
-/* Decodes the samples of every marker and channel, INGEST_TRIAL_REC_BLOCK_FRAMES frames at a time,
- * from the mapped file straight into the record's arrays, and hands each block's pages back
- * to the kernel once read, so a file costs its record plus one block, not its bytes plus a
- * decoded copy plus the record. */
-static int fill_samples(ingest_trial_rec *r, const c3d_file *f, const c3d_info *in, double to_metres, unsigned char *buf,
-                        uint64_t len, int mapped)
+/* Reads and decodes the samples of every marker and channel, INGEST_TRIAL_REC_BLOCK_FRAMES
+ * frames at a time, from the source straight into the record's arrays, so a file costs its
+ * record plus one block (its bytes and their decoded form), not its bytes plus a decoded
+ * copy plus the record.  Returns 0, or a c3d_status with *cerr filled (C3D_E_NOMEM with an
+ * empty message when a buffer could not be had). */
+static int fill_samples(ingest_trial_rec *r, const c3d_file *f, const c3d_info *in, double to_metres,
+                        const c3d_source *src, c3d_error *cerr)
 {
     size_t np = in->n_points, nc = in->n_analog, nf = in->n_frames, spf = in->analog_samples;
     size_t pv = nc * spf;
@@ -171,17 +219,13 @@ static int fill_samples(ingest_trial_rec *r, const c3d_file *f, const c3d_info *
         .cameras = malloc(block * np + 1), .flags = malloc(block * np + 1),
         .fourth = malloc((block * np + 1) * sizeof(float)), .analog_raw = malloc((block * pv + 1) * sizeof(float)),
         .analog_scaled = malloc((block * pv + 1) * sizeof(float))};
-    int rc = o.xyz && o.residual && o.cameras && o.flags && o.fourth && o.analog_raw && o.analog_scaled ? 0 : -1;
+    int rc = o.xyz && o.residual && o.cameras && o.flags && o.fourth && o.analog_raw && o.analog_scaled ? 0 : C3D_E_NOMEM;
+    cerr->message[0] = 0;
     const c3d_point *pts = c3d_points(f);
-    long page = sysconf(_SC_PAGESIZE);
-    size_t frame_bytes = nf ? (size_t)(in->data_bytes / nf) : 0;
-    size_t released = 0;
     for (size_t first = 0; !rc && first < nf; first += block) {
         size_t count = nf - first < block ? nf - first : block;
-        if (c3d_decode_frames(f, buf, (size_t)len, first, count, &o) != C3D_OK) {
-            rc = -1;
+        if ((rc = c3d_read_frames(f, src, first, count, &o, cerr)) != C3D_OK)
             break;
-        }
         for (size_t p = 0; p < np; p++) {
             ingest_trial_rec_marker *m = &r->markers[p];
             /* Only marker positions are lengths; model outputs (angles, forces...) keep their units. */
@@ -207,14 +251,6 @@ static int fill_samples(ingest_trial_rec *r, const c3d_file *f, const c3d_info *
             float *dst = r->analog[c].samples + first * spf;
             for (size_t k = 0; k < count * spf; k++)
                 dst[k] = o.analog_scaled[k * nc + c];
-        }
-        /* The pages wholly before the next block are read: give them back (they stay in
-         * the page cache, so this costs no I/O). */
-        size_t done = (size_t)in->data_offset + (first + count) * frame_bytes;
-        size_t upto = page > 0 ? done / (size_t)page * (size_t)page : 0;
-        if (buf && mapped && upto > released) {
-            madvise(buf + released, upto - released, MADV_DONTNEED);
-            released = upto;
         }
     }
     free(o.xyz);
@@ -653,35 +689,19 @@ static ingest_trial_rec *new_rec(const char *path)
     return r;
 }
 
-/* Names, decodes and converts the len bytes at buf into r (status NEW or FAILED).  mapped:
- * buf is r's private mapping of the file, whose pages are handed back to the kernel as they
- * are read and which is unmapped here; otherwise buf is the caller's and left alone. */
-static void convert(ingest_trial_rec *r, unsigned char *buf, size_t len, int mapped, const names_map *map,
-                    const names_pattern *pattern, const qty_ranges *ranges)
+/* Names, decodes and converts the bytes of src into r (status NEW or FAILED). */
+static void convert(ingest_trial_rec *r, const c3d_source *src, const names_map *map, const names_pattern *pattern,
+                    const qty_ranges *ranges)
 {
     if (fill_naming(r, pattern, ranges) != 0) {
-        if (mapped)
-            unmap_file(buf, len);
         r->status = INGEST_TRIAL_REC_FAILED;
         return;
     }
-    /* The hash read every page; they go back to the kernel (and stay in the page cache)
-     * until the blocks of fill_samples read them again. */
-    if (buf && mapped)
-        madvise(buf, len, MADV_DONTNEED);
     c3d_file *f = NULL;
     c3d_error cerr;
-    c3d_options mo = {.flags = C3D_OPEN_FRAMES_ON_DEMAND};
-    int rc = c3d_open_mem(buf ? buf : (const unsigned char *)"", len, &mo, &f, &cerr);
+    int rc = c3d_open_source(src, NULL, &f, &cerr);
     if (rc != C3D_OK) {
-        if (mapped)
-            unmap_file(buf, len);
-        r->status = INGEST_TRIAL_REC_FAILED;
-        r->error_offset = cerr.offset == C3D_NO_OFFSET ? -1 : (long long)cerr.offset;
-        if (r->error_offset >= 0)
-            snprintf(r->error, sizeof r->error, "offset %lld: %s", r->error_offset, cerr.message);
-        else
-            snprintf(r->error, sizeof r->error, "%s", cerr.message);
+        fail_c3d(r, &cerr);
         return;
     }
     const c3d_info *in = c3d_get_info(f);
@@ -696,16 +716,22 @@ static void convert(ingest_trial_rec *r, unsigned char *buf, size_t len, int map
         r->status = INGEST_TRIAL_REC_FAILED;
         snprintf(r->error, sizeof r->error, "POINT:UNITS \"%s\" is not a length unit pitchlab knows", in->point_units);
         c3d_close(f);
-        if (mapped)
-            unmap_file(buf, len);
         return;
     }
-    bad = bad || fill_markers(r, f, in, map) || fill_analog(r, f, in) ||
-          fill_samples(r, f, in, to_metres, buf, len, mapped) || fill_events(r, f, in) || fill_plates(r, f, in) ||
-          fill_params(r, f) || fill_warnings(r, f) || fill_poses(r, f, in, to_metres);
+    bad = bad || fill_markers(r, f, in, map) || fill_analog(r, f, in);
+    if (!bad && (rc = fill_samples(r, f, in, to_metres, src, &cerr)) != C3D_OK) {
+        c3d_close(f);
+        if (rc == C3D_E_NOMEM && !cerr.message[0]) {
+            r->status = INGEST_TRIAL_REC_FAILED;
+            snprintf(r->error, sizeof r->error, "out of memory while converting the trial");
+        } else {
+            fail_c3d(r, &cerr); /* the file changed while it was read: nothing of it is kept */
+        }
+        return;
+    }
+    bad = bad || fill_events(r, f, in) || fill_plates(r, f, in) || fill_params(r, f) || fill_warnings(r, f) ||
+          fill_poses(r, f, in, to_metres);
     c3d_close(f);
-    if (mapped)
-        unmap_file(buf, len);
     if (bad) {
         r->status = INGEST_TRIAL_REC_FAILED;
         snprintf(r->error, sizeof r->error, "out of memory while converting the trial");
@@ -714,38 +740,59 @@ static void convert(ingest_trial_rec *r, unsigned char *buf, size_t len, int map
     r->status = INGEST_TRIAL_REC_NEW;
 }
 
-ingest_trial_rec *ingest_trial_rec_decode(const char *path, const char *known_hash, const names_map *map, const names_pattern *pattern,
-                            const qty_ranges *ranges)
+ingest_trial_rec *ingest_trial_rec_from_source(const char *path, const c3d_source *src, const char *known_hash,
+                                               const names_map *map, const names_pattern *pattern,
+                                               const qty_ranges *ranges)
 {
     ingest_trial_rec *r = new_rec(path);
     if (!r)
         return NULL;
-    unsigned char *buf = NULL;
-    if (map_file(path, &buf, &r->bytes, r->error, sizeof r->error) != 0) {
-        r->status = INGEST_TRIAL_REC_FAILED;
+    r->bytes = src->size;
+    c3d_error cerr;
+    if (hash_source(src, r->hash, &cerr) != C3D_OK) {
+        fail_c3d(r, &cerr);
         return r;
     }
-    hash128_hex(buf ? buf : (const unsigned char *)"", (size_t)r->bytes, r->hash);
     if (known_hash && *known_hash && strcmp(known_hash, r->hash) == 0) {
-        unmap_file(buf, r->bytes);
         r->status = INGEST_TRIAL_REC_UNCHANGED;
         return r;
     }
-    convert(r, buf, (size_t)r->bytes, 1, map, pattern, ranges);
+    convert(r, src, map, pattern, ranges);
+    return r;
+}
+
+ingest_trial_rec *ingest_trial_rec_decode(const char *path, const char *known_hash, const names_map *map, const names_pattern *pattern,
+                            const qty_ranges *ranges)
+{
+    char msg[sizeof ((ingest_trial_rec *)0)->error];
+    uint64_t len = 0;
+    int fd = open_file(path, &len, msg, sizeof msg);
+    c3d_file_source fs;
+    c3d_error cerr;
+    if (fd >= 0 && c3d_file_source_init(&fs, fd, path, &cerr) != C3D_OK) {
+        snprintf(msg, sizeof msg, "%s", cerr.message);
+        close(fd);
+        fd = -1;
+    }
+    if (fd < 0) {
+        ingest_trial_rec *r = new_rec(path);
+        if (r) {
+            r->status = INGEST_TRIAL_REC_FAILED;
+            snprintf(r->error, sizeof r->error, "%s", msg);
+        }
+        return r;
+    }
+    ingest_trial_rec *r = ingest_trial_rec_from_source(path, &fs.src, known_hash, map, pattern, ranges);
+    close(fd);
     return r;
 }
 
 ingest_trial_rec *ingest_trial_rec_from_mem(const char *path, const unsigned char *buf, size_t len, const names_map *map,
                               const names_pattern *pattern, const qty_ranges *ranges)
 {
-    ingest_trial_rec *r = new_rec(path);
-    if (!r)
-        return NULL;
-    r->bytes = len;
-    hash128_hex(buf ? buf : (const unsigned char *)"", len, r->hash);
-    /* Not mapped: convert only reads buf (its pages are handed back only for a mapping). */
-    convert(r, (unsigned char *)(uintptr_t)buf, len, 0, map, pattern, ranges);
-    return r;
+    mem_source m = {.src = {.read = mem_read, .size = len}, .p = buf};
+    m.src.ctx = &m;
+    return ingest_trial_rec_from_source(path, &m.src, NULL, map, pattern, ranges);
 }
 
 void ingest_trial_rec_free(ingest_trial_rec *r)
@@ -819,21 +866,44 @@ ingest_trial_rec *ingest_trial_rec_decode_trc(const char *path, const char *know
         free(r);
         return NULL;
     }
-    unsigned char *buf = NULL;
-    if (map_file(path, &buf, &r->bytes, r->error, sizeof r->error) != 0) {
+    /* TRC is text, parsed whole: read it into memory (never mapped, see the top). */
+    uint64_t len = 0;
+    int fd = open_file(path, &len, r->error, sizeof r->error);
+    if (fd < 0) {
         r->status = INGEST_TRIAL_REC_FAILED;
         return r;
     }
-    hash128_hex(buf ? buf : (const unsigned char *)"", (size_t)r->bytes, r->hash);
+    r->bytes = len;
+    c3d_file_source fs;
+    c3d_error cerr;
+    unsigned char *buf = NULL;
+    int rrc = c3d_file_source_init(&fs, fd, path, &cerr);
+    if (rrc == C3D_OK) {
+        buf = malloc(len ? (size_t)len : 1);
+        if (!buf) {
+            rrc = C3D_E_NOMEM;
+            snprintf(cerr.message, sizeof cerr.message, "out of memory for %llu bytes", (unsigned long long)len);
+            cerr.offset = C3D_NO_OFFSET;
+        } else if (len) {
+            rrc = fs.src.read(fs.src.ctx, 0, buf, (size_t)len, &cerr);
+        }
+    }
+    close(fd);
+    if (rrc != C3D_OK) {
+        free(buf);
+        fail_c3d(r, &cerr);
+        return r;
+    }
+    hash128_hex(buf, (size_t)len, r->hash);
     if (known_hash && *known_hash && strcmp(known_hash, r->hash) == 0) {
-        unmap_file(buf, r->bytes);
+        free(buf);
         r->status = INGEST_TRIAL_REC_UNCHANGED;
         return r;
     }
     trc_data *t = NULL;
     trc_error terr;
-    int rc = trc_read_mem(buf ? (const char *)buf : "", (size_t)r->bytes, &t, &terr);
-    unmap_file(buf, r->bytes);
+    int rc = trc_read_mem((const char *)buf, (size_t)len, &t, &terr);
+    free(buf);
     if (rc != TRC_OK) {
         r->status = INGEST_TRIAL_REC_FAILED;
         if (terr.line > 0 && terr.column > 0)
