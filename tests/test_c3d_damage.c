@@ -12,7 +12,12 @@
  * Also c3d_decode_frames(): frames decoded on demand, in ranges, from a metadata-only handle
  * equal bit for bit what a full open decodes (the full decode being the reader's path
  * checked against ezc3d in test_c3d), over every file of the shared corpus when it is
- * present and the generated trial always; and its argument checks. */
+ * present and the generated trial always; and its argument checks.
+ *
+ * Also the file source (c3d_open_source, c3d_read_frames over pread): the same handle and the
+ * same frames as a full open of the same file, over the corpus and the generated trial; and a
+ * file truncated by "another process" (ftruncate) after the open and before the frames are
+ * read gives C3D_E_TRUNCATED naming the file and the byte offset, no signal. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -25,6 +30,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include "c3d.h"
 #include "c3d_write.h"
@@ -254,6 +262,73 @@ static void compare_ranges(const unsigned char *b, size_t n, size_t block, const
     c3d_close(meta);
 }
 
+/* Opens path through the file source and compares handle and frames (read in blocks of
+ * `block`) with a full open of the bytes b (n of them) of the same file. */
+static void compare_source(const char *path, const unsigned char *b, size_t n, size_t block)
+{
+    c3d_file *full = NULL, *src_f = NULL;
+    c3d_error err, serr;
+    int frc = c3d_open_mem(b, n, NULL, &full, &err);
+    int fd = open(path, O_RDONLY);
+    assert_true(fd >= 0);
+    c3d_file_source fs;
+    assert_int_equal(c3d_file_source_init(&fs, fd, path, &serr), 0);
+    assert_int_equal(fs.src.size, n);
+    int src_rc = c3d_open_source(&fs.src, NULL, &src_f, &serr);
+    assert_int_equal(src_rc, frc); /* the same verdict, and for a refusal the same words */
+    if (frc != 0) {
+        assert_int_equal(serr.offset, err.offset);
+        assert_string_equal(serr.message, err.message);
+        close(fd);
+        return;
+    }
+    const c3d_info *in = c3d_get_info(full), *si = c3d_get_info(src_f);
+    assert_int_equal(si->n_frames, in->n_frames);
+    assert_int_equal(si->n_points, in->n_points);
+    assert_int_equal(si->n_analog, in->n_analog);
+    assert_int_equal(si->data_offset, in->data_offset);
+    assert_int_equal(c3d_param_count(src_f), c3d_param_count(full));
+    size_t d1, d2;
+    assert_int_equal(c3d_warning_count(src_f, &d1), c3d_warning_count(full, &d2));
+    assert_int_equal(d1, d2);
+    for (size_t i = 0; i < c3d_warning_count(full, NULL); i++)
+        assert_string_equal(c3d_warning_at(src_f, i)->message, c3d_warning_at(full, i)->message);
+    const c3d_rotation_info *ri = c3d_rotation_info_of(full);
+    if (ri->n_rotations) {
+        size_t nv = in->n_frames * ri->ratio * ri->n_rotations * C3D_ROTATION_FLOATS;
+        assert_memory_equal(c3d_rotations(src_f), c3d_rotations(full), nv * sizeof(float));
+    }
+    size_t np = in->n_points, pv = in->n_analog * in->analog_samples;
+    c3d_frames_out o = {
+        .xyz = malloc((block * np * 3 + 1) * sizeof(float)), .residual = malloc((block * np + 1) * sizeof(float)),
+        .cameras = malloc(block * np + 1), .flags = malloc(block * np + 1),
+        .fourth = malloc((block * np + 1) * sizeof(float)), .analog_raw = malloc((block * pv + 1) * sizeof(float)),
+        .analog_scaled = malloc((block * pv + 1) * sizeof(float))};
+    assert_true(o.xyz && o.residual && o.cameras && o.flags && o.fourth && o.analog_raw && o.analog_scaled);
+    for (size_t first = 0; first < in->n_frames; first += block) {
+        size_t count = in->n_frames - first < block ? in->n_frames - first : block;
+        assert_int_equal(c3d_read_frames(src_f, &fs.src, first, count, &o, &serr), 0);
+        size_t s0 = first * np, ns = count * np;
+        if (ns && (memcmp(o.xyz, c3d_point_xyz(full) + 3 * s0, ns * 3 * sizeof(float)) ||
+                   memcmp(o.residual, c3d_point_residual(full) + s0, ns * sizeof(float)) ||
+                   memcmp(o.flags, c3d_point_flags(full) + s0, ns)))
+            fail_msg("%s: points of frames %zu..%zu read from the file differ", path, first, first + count);
+        size_t a0 = first * pv, na = count * pv;
+        if (na && memcmp(o.analog_scaled, c3d_analog_scaled(full) + a0, na * sizeof(float)))
+            fail_msg("%s: analog of frames %zu..%zu read from the file differs", path, first, first + count);
+    }
+    free(o.xyz);
+    free(o.residual);
+    free(o.cameras);
+    free(o.flags);
+    free(o.fourth);
+    free(o.analog_raw);
+    free(o.analog_scaled);
+    c3d_close(full);
+    c3d_close(src_f);
+    close(fd);
+}
+
 static size_t corpus_walk(const char *dir)
 {
     size_t files = 0;
@@ -273,6 +348,7 @@ static size_t corpus_walk(const char *dir)
             if (b) {
                 compare_ranges((const unsigned char *)b, n, 7, p);
                 compare_ranges((const unsigned char *)b, n, 1000, p);
+                compare_source(p, (const unsigned char *)b, n, 256);
                 free(b);
                 files++;
             }
@@ -299,6 +375,87 @@ static void test_decode_frames_equals_full_open(void **state)
     } else {
         fprintf(stderr, "note: %s not found; the shared corpus part is skipped\n", dir);
     }
+}
+
+static int write_file(const char *path, const unsigned char *b, size_t n)
+{
+    FILE *o = fopen(path, "wb");
+    if (!o)
+        return -1;
+    int bad = fwrite(b, 1, n, o) != n;
+    return (fclose(o) != 0 || bad) ? -1 : 0;
+}
+
+/* The generated trial through the file source equals its full open. */
+static void test_file_source_equals_full_open(void **state)
+{
+    (void)state;
+    char dir[256], path[300];
+    assert_int_equal(tu_mkdtemp(dir, sizeof dir, "c3dsrc"), 0);
+    snprintf(path, sizeof path, "%s/clean.c3d", dir);
+    size_t n;
+    unsigned char *b = clean_file(&n);
+    assert_int_equal(write_file(path, b, n), 0);
+    compare_source(path, b, n, 3);
+    compare_source(path, b, n, NF);
+    free(b);
+    tu_rmtree(dir);
+}
+
+/* Another process truncates the file after it was opened: the frames past the new end are
+ * an error naming the file and the byte where it now ends, those before it still read; a cut
+ * before the parameters are read fails the open the same way.  No signal either time. */
+static void test_truncated_while_reading(void **state)
+{
+    (void)state;
+    char dir[256], path[300];
+    assert_int_equal(tu_mkdtemp(dir, sizeof dir, "c3dcut"), 0);
+    snprintf(path, sizeof path, "%s/cut.c3d", dir);
+    size_t n;
+    unsigned char *b = clean_file(&n);
+    assert_int_equal(write_file(path, b, n), 0);
+
+    int fd = open(path, O_RDONLY);
+    assert_true(fd >= 0);
+    c3d_file_source fs;
+    c3d_error err;
+    assert_int_equal(c3d_file_source_init(&fs, fd, path, &err), 0);
+    c3d_file *f = NULL;
+    assert_int_equal(c3d_open_source(&fs.src, NULL, &f, &err), 0);
+    const c3d_info *in = c3d_get_info(f);
+    assert_int_equal(in->n_frames, NF);
+    size_t frame = (size_t)(in->data_bytes / NF);
+    off_t cut = (off_t)(in->data_offset + 5 * frame + frame / 2); /* inside frame 5 */
+    assert_int_equal(truncate(path, cut), 0);
+
+    static float xyz[NF * NP * 3], res[NF * NP], fourth[NF * NP], raw[NF * NS * NA], sc[NF * NS * NA];
+    static uint8_t cam[NF * NP], fl[NF * NP];
+    c3d_frames_out o = {xyz, res, cam, fl, fourth, raw, sc};
+    assert_int_equal(c3d_read_frames(f, &fs.src, 0, 5, &o, &err), 0); /* frames 0-4 are all there */
+    assert_true(fabsf(xyz[3 * 1] - 11.5f) < 1e-3f);                  /* frame 0, point 1 as written */
+    memset(&err, 0, sizeof err);
+    assert_int_equal(c3d_read_frames(f, &fs.src, 0, NF, &o, &err), C3D_E_TRUNCATED);
+    assert_int_equal(err.code, C3D_E_TRUNCATED);
+    assert_int_equal(err.offset, (uint64_t)cut);
+    assert_non_null(strstr(err.message, path));
+    char at[64];
+    snprintf(at, sizeof at, "ends at byte %lld", (long long)cut);
+    assert_non_null(strstr(err.message, at));
+    c3d_close(f);
+
+    /* Cut to 600 bytes (inside the parameter section) after the size was taken. */
+    assert_int_equal(write_file(path, b, n), 0);
+    assert_int_equal(c3d_file_source_init(&fs, fd, path, &err), 0);
+    assert_int_equal(fs.src.size, n);
+    assert_int_equal(truncate(path, 600), 0);
+    f = NULL;
+    assert_int_equal(c3d_open_source(&fs.src, NULL, &f, &err), C3D_E_TRUNCATED);
+    assert_null(f);
+    assert_int_equal(err.offset, 600);
+    assert_non_null(strstr(err.message, path));
+    close(fd);
+    free(b);
+    tu_rmtree(dir);
 }
 
 static void test_decode_frames_checks_arguments(void **state)
@@ -339,6 +496,8 @@ int main(void)
         cmocka_unit_test(test_header_analog_65535_is_a_warning),
         cmocka_unit_test(test_decode_frames_equals_full_open),
         cmocka_unit_test(test_decode_frames_checks_arguments),
+        cmocka_unit_test(test_file_source_equals_full_open),
+        cmocka_unit_test(test_truncated_while_reading),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

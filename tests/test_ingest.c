@@ -1,7 +1,8 @@
 /* test_ingest.c - the import stage end to end: the shared corpus against its reference
  * dumps, idempotency, changed files and --replace, a batch with bad files, trials and
  * subjects CSVs in either order, CSV errors, plain tables, file-name patterns, a kill -9
- * in the middle of a batch, and the README's ad-hoc query examples.
+ * in the middle of a batch, a file truncated by another process while it is read, and the
+ * README's ad-hoc query examples.
  *
  * Generated trials are written with the C3D writer from values chosen here, so every
  * expected number comes from the test's own inputs or from the ezc3d reference dumps. */
@@ -12,6 +13,8 @@
 #include <cmocka.h>
 
 #include <cJSON.h>
+#include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -26,6 +29,7 @@
 #include "base/blob.h"
 #include "base/db.h"
 #include "ingest/ingest.h"
+#include "ingest/ingest_int.h"
 #include "testutil.h"
 
 
@@ -360,6 +364,75 @@ static void test_bad_files_in_batch(void **state)
     snprintf(missing, sizeof missing, "%s/none.c3d", dir);
     char *p2[] = {missing};
     assert_int_equal(import_paths(db, p2, 1, 0, &st, NULL), PL_EIO);
+    db_close(db);
+}
+
+/* A file source that truncates its file to `cut` bytes just before the first read at or past
+ * `trigger` (the data section): another process shortening the file after the import opened,
+ * hashed and parsed it, before its frames were read. */
+typedef struct cutting_source {
+    c3d_source src;
+    c3d_file_source file;
+    const char *path;
+    uint64_t trigger;
+    off_t cut;
+    int done;
+} cutting_source;
+
+static int cutting_read(void *ctx, uint64_t off, void *buf, size_t n, c3d_error *err)
+{
+    cutting_source *c = ctx;
+    if (!c->done && off >= c->trigger) {
+        c->done = 1;
+        if (truncate(c->path, c->cut) != 0)
+            fail_msg("truncate %s: %s", c->path, strerror(errno));
+    }
+    return c->file.src.read(c->file.src.ctx, off, buf, n, err);
+}
+
+static void test_truncated_while_importing(void **state)
+{
+    (void)state;
+    char file[450];
+    tmp_path(file, sizeof file, "shrinking.c3d");
+    write_generated(file, 30, 7);
+    size_t n = 0;
+    char *b = tu_read_file(file, &n);
+    assert_non_null(b);
+    c3d_file *f = NULL;
+    c3d_error ce;
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &ce), 0);
+    uint64_t data = c3d_get_info(f)->data_offset, frame = c3d_get_info(f)->data_bytes / 30;
+    c3d_close(f);
+    free(b);
+
+    int fd = open(file, O_RDONLY);
+    assert_true(fd >= 0);
+    cutting_source c = {.path = file, .trigger = data, .cut = (off_t)(data + 12 * frame + 3)};
+    assert_int_equal(c3d_file_source_init(&c.file, fd, file, &ce), 0);
+    c.src = (c3d_source){.read = cutting_read, .ctx = &c, .size = c.file.src.size};
+    ingest_trial_rec *r = ingest_trial_rec_from_source(file, &c.src, NULL, NULL, NULL, NULL);
+    close(fd);
+    assert_non_null(r);
+    assert_int_equal(c.done, 1); /* the cut came after the open, at the frames */
+    assert_int_equal(r->status, INGEST_TRIAL_REC_FAILED);
+    assert_int_equal(r->error_offset, (long long)c.cut);
+    char want[64];
+    snprintf(want, sizeof want, "offset %lld: ", (long long)c.cut);
+    assert_true(strncmp(r->error, want, strlen(want)) == 0);
+    assert_non_null(strstr(r->error, file));
+    assert_non_null(strstr(r->error, "shortened while it was read"));
+    ingest_trial_rec_free(r);
+
+    /* The import of what is left: refused as damaged, nothing of it stored. */
+    sqlite3 *db = fresh_db("shrinking.db");
+    char *paths[] = {file};
+    ingest_stats st;
+    assert_int_equal(import_paths(db, paths, 1, 0, &st, NULL), PL_EPARTIAL);
+    assert_int_equal(st.failed, 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial"), 0);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM marker"), 0);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM import_error WHERE file LIKE '%/shrinking.c3d'"), 1);
     db_close(db);
 }
 
@@ -847,6 +920,7 @@ int main(void)
         cmocka_unit_test(test_plain_table),
         cmocka_unit_test(test_name_pattern),     cmocka_unit_test(test_name_pattern_refusals),
         cmocka_unit_test(test_kill_during_import),
+        cmocka_unit_test(test_truncated_while_importing),
         cmocka_unit_test(test_readme_queries),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
