@@ -1779,8 +1779,10 @@ static int file_source_read(void *ctx, uint64_t off, void *buf, size_t n, c3d_er
             return C3D_E_IO;
         }
         if (k == 0) {
+            /* Not C3D_E_TRUNCATED: the file had these bytes when it was opened, so this is
+             * a read that failed (another process cut the file), not a cut C3D file. */
             if (err) {
-                err->code = C3D_E_TRUNCATED;
+                err->code = C3D_E_IO;
                 err->offset = off + got;
                 snprintf(err->message, sizeof err->message,
                          "%s ends at byte %llu, within the %zu bytes read from byte %llu: the file was "
@@ -1788,7 +1790,7 @@ static int file_source_read(void *ctx, uint64_t off, void *buf, size_t n, c3d_er
                          s->path, (unsigned long long)(off + got), n, (unsigned long long)off,
                          (unsigned long long)s->src.size);
             }
-            return C3D_E_TRUNCATED;
+            return C3D_E_IO;
         }
         got += (size_t)k;
     }

@@ -318,14 +318,16 @@ C3D_WUR int c3d_decode_frames(const c3d_file *f, const void *data, size_t size, 
  * read allows it (the file source's does). */
 typedef struct c3d_source {
     /* Reads exactly n bytes at offset into buf: returns 0, or a c3d_status with *err filled
-     * (C3D_E_TRUNCATED when the source ends before offset + n, C3D_E_IO for a read error). */
+     * (C3D_E_IO when the bytes cannot be read, including a source that now ends before
+     * offset + n although its size said otherwise). */
     int (*read)(void *ctx, uint64_t offset, void *buf, size_t n, c3d_error *err);
     void *ctx;
     uint64_t size; /* bytes the source holds (the file's size when it was opened) */
 } c3d_source;
 
 /* The source of an open file: reads with pread() (so one descriptor serves several threads);
- * errors name path and byte offset.  fd and path must outlive the source, which owns
+ * errors name path and byte offset, and a file found shorter than it was at init (another
+ * process truncated it) is C3D_E_IO, "PATH ends at byte N ... shortened while it was read".  fd and path must outlive the source, which owns
  * neither. */
 typedef struct c3d_file_source {
     c3d_source src;
@@ -344,8 +346,7 @@ C3D_WUR int c3d_open_source(const c3d_source *src, const c3d_options *opt, c3d_f
 
 /* Reads frames [first, first + count) of f from src (the source f was opened from) and
  * decodes them into out as c3d_decode_frames() does.  Returns 0, C3D_E_ARG, C3D_E_NOMEM, or
- * the source's error (C3D_E_TRUNCATED, C3D_E_IO) with *err filled: offset is the byte the
- * read started at. */
+ * the source's error with *err filled (offset: where the read failed). */
 C3D_WUR int c3d_read_frames(const c3d_file *f, const c3d_source *src, size_t first, size_t count,
                             const c3d_frames_out *out, c3d_error *err);
 

@@ -17,7 +17,7 @@
  * Also the file source (c3d_open_source, c3d_read_frames over pread): the same handle and the
  * same frames as a full open of the same file, over the corpus and the generated trial; and a
  * file truncated by "another process" (ftruncate) after the open and before the frames are
- * read gives C3D_E_TRUNCATED naming the file and the byte offset, no signal. */
+ * read gives C3D_E_IO naming the file and the byte offset, no signal. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -434,8 +434,8 @@ static void test_truncated_while_reading(void **state)
     assert_int_equal(c3d_read_frames(f, &fs.src, 0, 5, &o, &err), 0); /* frames 0-4 are all there */
     assert_true(fabsf(xyz[3 * 1] - 11.5f) < 1e-3f);                  /* frame 0, point 1 as written */
     memset(&err, 0, sizeof err);
-    assert_int_equal(c3d_read_frames(f, &fs.src, 0, NF, &o, &err), C3D_E_TRUNCATED);
-    assert_int_equal(err.code, C3D_E_TRUNCATED);
+    assert_int_equal(c3d_read_frames(f, &fs.src, 0, NF, &o, &err), C3D_E_IO);
+    assert_int_equal(err.code, C3D_E_IO);
     assert_int_equal(err.offset, (uint64_t)cut);
     assert_non_null(strstr(err.message, path));
     char at[64];
@@ -449,7 +449,7 @@ static void test_truncated_while_reading(void **state)
     assert_int_equal(fs.src.size, n);
     assert_int_equal(truncate(path, 600), 0);
     f = NULL;
-    assert_int_equal(c3d_open_source(&fs.src, NULL, &f, &err), C3D_E_TRUNCATED);
+    assert_int_equal(c3d_open_source(&fs.src, NULL, &f, &err), C3D_E_IO);
     assert_null(f);
     assert_int_equal(err.offset, 600);
     assert_non_null(strstr(err.message, path));

@@ -226,6 +226,65 @@ static void test_hash_pieces(void **state)
     }
 }
 
+/* Migration 019 on rows recorded before it: the category where the message's words tell it,
+ * NULL where they do not.  The messages are those the import wrote before 019 (the same
+ * words it writes now). */
+static void test_import_error_category_backfill(void **state)
+{
+    (void)state;
+    char path[300];
+    path_in_tmp(path, sizeof path, "backfill.db");
+    unlink(path);
+    sqlite3 *db;
+    pl_err err;
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    /* Back to the table as 001 made it, with old rows. */
+    assert_int_equal(sqlite3_exec(db, "DROP INDEX import_error_category; ALTER TABLE import_error DROP COLUMN category",
+                                  NULL, NULL, NULL), SQLITE_OK);
+    static const struct {
+        const char *message, *category;
+    } rows[] = {
+        {"offset 120000: damaged, data lost: data holds 167 complete frames of the 338 declared; not imported "
+         "(--accept-damaged imports what is complete)", "damaged"},
+        {"offset 1100: file ends at byte 1100, before the first of 30 declared frames", "damaged"},
+        {"offset 1: byte 2 is 0x78, not the C3D key 0x50", "format"},
+        {"POINT:UNITS \"furlong\" is not a length unit pitchlab knows", "format"},
+        {"line 4, column 3: not a number", "format"},
+        {"metadata: Static01: the file name does not match the pattern", "metadata"},
+        {"cannot open: No such file or directory", "io"},
+        {"not a regular file", "io"},
+        {"s.csv:5:1: pitcher \"P1\" measured on 2024-01-01 is already on line 2", "duplicate"},
+        {"s.csv:2:2: 185 in height_m is outside 1-2.5 m: centimetres? use height_cm", NULL}, /* csv or metadata */
+        {"storing trial: database or disk is full", NULL},
+    };
+    size_t n = sizeof rows / sizeof rows[0];
+    for (size_t i = 0; i < n; i++) {
+        sqlite3_stmt *st;
+        assert_int_equal(sqlite3_prepare_v2(db, "INSERT INTO import_error(file, message, time) VALUES ('f', ?1, 't')",
+                                            -1, &st, NULL), SQLITE_OK);
+        sqlite3_bind_text(st, 1, rows[i].message, -1, SQLITE_STATIC);
+        assert_int_equal(sqlite3_step(st), SQLITE_DONE);
+        sqlite3_finalize(st);
+    }
+    const char *mig = db_query_text("schema/019_import_error_category.sql");
+    assert_non_null(mig);
+    assert_int_equal(sqlite3_exec(db, mig, NULL, NULL, NULL), SQLITE_OK);
+    for (size_t i = 0; i < n; i++) {
+        sqlite3_stmt *st;
+        assert_int_equal(sqlite3_prepare_v2(db, "SELECT category FROM import_error WHERE id = ?1", -1, &st, NULL),
+                         SQLITE_OK);
+        sqlite3_bind_int64(st, 1, (long long)i + 1);
+        assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+        const char *got = (const char *)sqlite3_column_text(st, 0);
+        if (rows[i].category ? !got || strcmp(got, rows[i].category) != 0 : got != NULL)
+            fail_msg("\"%s\": category %s, expected %s", rows[i].message, got ? got : "NULL",
+                     rows[i].category ? rows[i].category : "NULL");
+        sqlite3_finalize(st);
+    }
+    db_close(db);
+    unlink(path);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -235,6 +294,7 @@ int main(void)
         cmocka_unit_test(test_error_table),
         cmocka_unit_test(test_hash),
         cmocka_unit_test(test_hash_pieces),
+        cmocka_unit_test(test_import_error_category_backfill),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

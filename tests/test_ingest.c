@@ -440,6 +440,86 @@ static void test_truncated_while_importing(void **state)
 
 static void write_text(const char *path, const char *text) { write_bytes(path, text, strlen(text)); }
 
+/* The category of import_error (schema/019_import_error_category.sql): each one written by
+ * the case that makes it, and only by it. */
+static long long category_count(sqlite3 *db, const char *category, const char *file_like)
+{
+    char sql[400];
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM import_error WHERE category = '%s' AND file LIKE '%s'", category,
+             file_like);
+    return q_int(db, sql);
+}
+
+static void test_error_categories(void **state)
+{
+    (void)state;
+    char dir[400], named[400], file[450];
+    tmp_path(dir, sizeof dir, "categories");
+    mkdir(dir, 0777);
+    tmp_path(named, sizeof named, "categories_named");
+    mkdir(named, 0777);
+    /* damaged: a good file cut inside its data. */
+    snprintf(file, sizeof file, "%s/good.c3d", dir);
+    write_generated(file, 30, 3);
+    size_t n = 0;
+    char *b = tu_read_file(file, &n);
+    assert_non_null(b);
+    assert_true(n > 3000);
+    snprintf(file, sizeof file, "%s/cut.c3d", dir);
+    write_bytes(file, b, n - 2000);
+    free(b);
+    /* format: text with a C3D name. */
+    char text[2048];
+    memset(text, 'x', sizeof text);
+    snprintf(file, sizeof file, "%s/text.c3d", dir);
+    write_bytes(file, text, sizeof text);
+    sqlite3 *db = fresh_db("categories.db");
+    /* io: a path named on the command line that is not a regular file. */
+    char *paths[] = {dir, "/dev/null"};
+    ingest_stats st;
+    assert_int_equal(import_paths(db, paths, 2, 0, &st, NULL), PL_EPARTIAL);
+    assert_int_equal(st.imported, 1);
+    assert_int_equal(st.failed, 3);
+    assert_int_equal(category_count(db, "damaged", "%/cut.c3d"), 1);
+    assert_int_equal(category_count(db, "format", "%/text.c3d"), 1);
+    assert_int_equal(category_count(db, "io", "/dev/null"), 1);
+    /* metadata: a file name the pattern does not match. */
+    snprintf(file, sizeof file, "%s/Static01.c3d", named);
+    write_generated(file, 20, 4);
+    char *p2[] = {named};
+    assert_int_equal(import_paths(db, p2, 1, 0, &st, "{pitcher}_{session}_{pitch}_{type}"), PL_EPARTIAL);
+    assert_int_equal(category_count(db, "metadata", "%/Static01.c3d"), 1);
+    /* csv: an implausible value and a CSV that cannot be read; duplicate: a pitcher twice;
+     * metadata: a trials CSV naming a file that does not exist. */
+    char csv[450];
+    pl_err err;
+    snprintf(csv, sizeof csv, "%s/value.csv", dir);
+    write_text(csv, "pitcher,height_m,mass_kg\nP1,185,80\n");
+    assert_int_equal(ingest_subjects_csv(db, csv, &n, &err), PL_ECSV);
+    assert_int_equal(category_count(db, "csv", "%/value.csv"), 1);
+    snprintf(csv, sizeof csv, "%s/quote.csv", dir);
+    write_text(csv, "pitcher,height_m,mass_kg\n\"P1,1.8,80\n");
+    assert_int_equal(ingest_subjects_csv(db, csv, &n, &err), PL_ECSV);
+    assert_int_equal(category_count(db, "csv", "%/quote.csv"), 1);
+    snprintf(csv, sizeof csv, "%s/twice.csv", dir);
+    write_text(csv, "pitcher,height_m,mass_kg\nP2,1.8,80\nP2,1.8,80\n");
+    assert_int_equal(ingest_subjects_csv(db, csv, &n, &err), PL_ECSV);
+    assert_int_equal(category_count(db, "duplicate", "%/twice.csv"), 1);
+    snprintf(csv, sizeof csv, "%s/trials.csv", dir);
+    write_text(csv, "file,pitch_type\nnone.c3d,FF\n");
+    assert_int_equal(ingest_trials_csv(db, csv, &n, &err), PL_ECSV);
+    assert_int_equal(category_count(db, "metadata", "%/trials.csv"), 1);
+    /* A CSV that is not there is io. */
+    snprintf(csv, sizeof csv, "%s/missing.csv", dir);
+    assert_int_equal(ingest_subjects_csv(db, csv, &n, &err), PL_EIO);
+    assert_int_equal(category_count(db, "io", "%/missing.csv"), 1);
+    /* Every row has one of the six, and each case wrote only its own. */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM import_error WHERE category IS NULL OR category NOT IN "
+                               "('damaged', 'format', 'io', 'metadata', 'csv', 'duplicate')"), 0);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM import_error"), 9);
+    db_close(db);
+}
+
 static void test_trials_and_subjects(void **state)
 {
     (void)state;
@@ -921,6 +1001,7 @@ int main(void)
         cmocka_unit_test(test_name_pattern),     cmocka_unit_test(test_name_pattern_refusals),
         cmocka_unit_test(test_kill_during_import),
         cmocka_unit_test(test_truncated_while_importing),
+        cmocka_unit_test(test_error_categories),
         cmocka_unit_test(test_readme_queries),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -4,7 +4,9 @@
  * lengths equal to frames x record size, results newer than their inputs), each reporting
  * its first violation; the first problem found is the command's error (exit 1).  A sound
  * database lists the import warnings its trials carry (sql/queries/check_warnings.sql):
- * those that lose nothing, and the data lost by files imported with --accept-damaged. */
+ * those that lose nothing, and the data lost by files imported with --accept-damaged; then the
+ * inputs an import refused (table import_error) by category, each with its latest five
+ * (sql/queries/check_import_errors.sql). */
 #include <stdio.h>
 #include <string.h>
 
@@ -93,6 +95,33 @@ static int list_warnings(cmd_cli_ctx *ctx, sqlite3 *db, size_t *n_warned, size_t
     return rc;
 }
 
+/* The refused inputs by category: "import errors, CATEGORY: N" and the latest five rows. */
+static int list_import_errors(cmd_cli_ctx *ctx, sqlite3 *db, size_t *n_errors, pl_err *err)
+{
+    sqlite3_stmt *st;
+    int rc = db_prepare(db, db_query_text("sql/queries/check_import_errors.sql"), &st, err);
+    if (rc)
+        return rc;
+    *n_errors = 0;
+    int r;
+    while ((r = sqlite3_step(st)) == SQLITE_ROW) {
+        const char *cat = (const char *)sqlite3_column_text(st, 0);
+        long long n = sqlite3_column_int64(st, 1), k = sqlite3_column_int64(st, 2);
+        const char *file = (const char *)sqlite3_column_text(st, 3);
+        const char *msg = (const char *)sqlite3_column_text(st, 4);
+        if (k == 1) {
+            *n_errors += (size_t)n;
+            fprintf(ctx->out, "import errors, %s: %lld%s\n", cat && *cat ? cat : "no category (recorded before 019)", n,
+                    n > 5 ? " (the latest 5; all in table import_error)" : "");
+        }
+        fprintf(ctx->out, "  %s: %s\n", file ? file : "?", msg ? msg : "?");
+    }
+    if (r != SQLITE_DONE)
+        rc = db_fail(db, "listing import errors", err);
+    sqlite3_finalize(st);
+    return rc;
+}
+
 int cmd_check(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
 {
     int rc = cmd_cli_no_more_options(argc, argv, "check", err);
@@ -106,16 +135,18 @@ int cmd_check(cmd_cli_ctx *ctx, int argc, char **argv, pl_err *err)
     if ((rc = db_open(path, DB_OPEN_READONLY, &db, err)))
         return rc;
     int checked = 0;
-    size_t warned = 0, damaged = 0;
+    size_t warned = 0, damaged = 0, refused = 0;
     rc = integrity(db, path, err);
     if (!rc)
         rc = invariants(db, path, &checked, err);
     if (!rc)
         rc = list_warnings(ctx, db, &warned, &damaged, err);
+    if (!rc)
+        rc = list_import_errors(ctx, db, &refused, err);
     db_close(db);
     if (!rc)
         fprintf(ctx->out, "%s: sound (integrity_check ok, %d invariants hold); %zu trials with warnings that lose "
-                          "nothing, %zu imported damaged\n",
-                path, checked, warned, damaged);
+                          "nothing, %zu imported damaged; %zu import errors\n",
+                path, checked, warned, damaged, refused);
     return rc;
 }

@@ -98,7 +98,18 @@ int ingest_markers_csv(sqlite3 *db, const char *path, const char *map_name, size
 int ingest_table_csv(sqlite3 *db, const char *table, const char *path, size_t *nrows,
                      pl_err *err) __attribute__((warn_unused_result));
 
-/* Records a rejected input in import_error (its own transaction; best effort). */
-void ingest_record_error(sqlite3 *db, const char *file, long long offset, long line, long field, const char *message);
+/* The categories of import_error (schema/019_import_error_category.sql says what each
+ * one covers). */
+#define INGEST_ERR_DAMAGED "damaged"
+#define INGEST_ERR_FORMAT "format"
+#define INGEST_ERR_IO "io"
+#define INGEST_ERR_METADATA "metadata"
+#define INGEST_ERR_CSV "csv"
+#define INGEST_ERR_DUPLICATE "duplicate"
+
+/* Records a rejected input in import_error with its category (one of INGEST_ERR_*); its own
+ * transaction unless the caller's is open; best effort. */
+void ingest_record_error(sqlite3 *db, const char *file, const char *category, long long offset, long line, long field,
+                         const char *message);
 
 #endif

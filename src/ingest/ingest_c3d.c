@@ -326,7 +326,8 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
             } else if (r->status == INGEST_TRIAL_REC_FAILED) {
                 st->failed++;
                 report(o, "%s: %s", files.v[i], r->error);
-                ingest_record_error(db, files.v[i], r->error_offset, 0, 0, r->error);
+                ingest_record_error(db, files.v[i], r->error_category ? r->error_category : INGEST_ERR_FORMAT, r->error_offset,
+                                    0, 0, r->error);
             } else if (r->damage && !o->accept_damaged) {
                 /* Refused before the --replace decision, so a complete stored trial is never
                  * replaced by a damaged file. */
@@ -341,7 +342,7 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
                     snprintf(msg, sizeof msg, "damaged, data lost: %s; not imported%s (--accept-damaged "
                              "imports what is complete)", r->damage, b.known[i].id ? ", the stored trial is kept" : "");
                 report(o, "%s: %s", files.v[i], msg);
-                ingest_record_error(db, files.v[i], r->damage_offset, 0, 0, msg);
+                ingest_record_error(db, files.v[i], INGEST_ERR_DAMAGED, r->damage_offset, 0, 0, msg);
             } else if (b.known[i].id && !o->replace) {
                 st->changed++;
                 report(o, "%s: %s", files.v[i], "changed since it was imported; not replaced (use --replace)");
@@ -352,7 +353,7 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
                 if (wrc) {
                     st->failed++;
                     report(o, "%s: %s", files.v[i], werr.msg);
-                    ingest_record_error(db, files.v[i], -1, 0, 0, werr.msg);
+                    ingest_record_error(db, files.v[i], INGEST_ERR_IO, -1, 0, 0, werr.msg);
                 } else {
                     if (b.known[i].id)
                         st->replaced++;
@@ -397,13 +398,12 @@ out:
     return rc;
 }
 
-void ingest_record_error(sqlite3 *db, const char *file, long long offset, long line, long field, const char *message)
+void ingest_record_error(sqlite3 *db, const char *file, const char *category, long long offset, long line, long field,
+                         const char *message)
 {
     sqlite3_stmt *st;
-    if (sqlite3_prepare_v2(db,
-                           "INSERT INTO import_error(file, offset, line, field, message, time) "
-                           "VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
-                           -1, &st, NULL) != SQLITE_OK)
+    const char *sql = db_query_text("sql/queries/import_error_insert.sql");
+    if (!sql || sqlite3_prepare_v2(db, sql, -1, &st, NULL) != SQLITE_OK)
         return;
     char now[32];
     db_now(now, sizeof now);
@@ -416,6 +416,7 @@ void ingest_record_error(sqlite3 *db, const char *file, long long offset, long l
         sqlite3_bind_int64(st, 4, field);
     sqlite3_bind_text(st, 5, message, -1, SQLITE_STATIC);
     sqlite3_bind_text(st, 6, now, -1, SQLITE_STATIC);
+    sqlite3_bind_text(st, 7, category, -1, SQLITE_STATIC);
     sqlite3_step(st);
     sqlite3_finalize(st);
 }

@@ -41,9 +41,19 @@ static int cell_fail(csv_in *r, size_t col, pl_err *err, const char *what)
 static int open_csv(const char *path, csv_in **r, pl_err *err)
 {
     csv_in_error e;
-    if (csv_in_open_path(path, r, &e) != CSV_IN_OK)
-        return pl_fail(err, PL_ECSV, "%s", e.message);
+    int rc = csv_in_open_path(path, r, &e);
+    if (rc != CSV_IN_OK)
+        return pl_fail(err, rc == CSV_IN_E_IO ? PL_EIO : rc == CSV_IN_E_NOMEM ? PL_ENOMEM : PL_ECSV, "%s", e.message);
     return PL_OK;
+}
+
+/* The import_error category of an error that ended a CSV import: a file that cannot be
+ * opened, read or written (the database included) or memory that cannot be had is io, any
+ * other is the file's (csv, or metadata for a trials CSV). */
+static const char *error_category(const pl_err *err, const char *file_kind)
+{
+    int c = err->code;
+    return c == PL_EIO || c == PL_ENOMEM || c == PL_EDB ? INGEST_ERR_IO : file_kind;
 }
 
 /* Column index by any of the names (NULL-terminated), or -1. */
@@ -76,7 +86,7 @@ static int finish(sqlite3 *db, const char *path, int rc, pl_err *err)
         rc = db_commit(db, err);
     if (rc) {
         db_rollback(db);
-        ingest_record_error(db, path, -1, 0, 0, err->msg);
+        ingest_record_error(db, path, error_category(err, INGEST_ERR_CSV), -1, 0, 0, err->msg);
     }
     return rc;
 }
@@ -115,14 +125,16 @@ static int store_extras(sqlite3 *db, csv_in *r, const char *entity, long long id
 typedef struct csv_problem {
     size_t line, col, seq;
     char *text;
+    const char *category; /* INGEST_ERR_* */
 } csv_problem;
 
 typedef struct problems {
     csv_problem v[CSV_MAX_PROBLEMS];
     size_t n, more;
+    const char *kind; /* the category of a refused value: csv, or metadata in a trials CSV */
 } problems;
 
-static void problem_add(problems *p, size_t line, size_t col, const char *text)
+static void problem_add_as(problems *p, const char *category, size_t line, size_t col, const char *text)
 {
     if (p->n == CSV_MAX_PROBLEMS || !(p->v[p->n].text = strdup(text))) {
         p->more++;
@@ -131,7 +143,13 @@ static void problem_add(problems *p, size_t line, size_t col, const char *text)
     p->v[p->n].line = line;
     p->v[p->n].col = col;
     p->v[p->n].seq = p->n;
+    p->v[p->n].category = category;
     p->n++;
+}
+
+static void problem_add(problems *p, size_t line, size_t col, const char *text)
+{
+    problem_add_as(p, p->kind ? p->kind : INGEST_ERR_CSV, line, col, text);
 }
 
 __attribute__((format(printf, 5, 6)))
@@ -154,11 +172,12 @@ static void problem_at(problems *p, const char *file, size_t line, size_t col, c
 /* A problem at cell col (0-based) of the current row. */
 #define problem_cell(p, r, col, ...) problem_at((p), csv_in_name(r), csv_in_row_line(r), (size_t)(col) + 1, __VA_ARGS__)
 
-/* The reader's last error (a bad number, a ragged row...) as a problem. */
+/* The reader's last error (a bad number, a ragged row...) as a problem: a csv one, whatever
+ * the file. */
 static void problem_csv(problems *p, csv_in *r)
 {
     const csv_in_error *e = csv_in_last_error(r);
-    problem_add(p, e->line, e->column, e->message);
+    problem_add_as(p, INGEST_ERR_CSV, e->line, e->column, e->message);
 }
 
 static size_t nproblems(const problems *p) { return p->n + p->more; }
@@ -182,17 +201,17 @@ static int finish_checked(sqlite3 *db, const char *path, FILE *msg, problems *p,
         rc = db_commit(db, err);
     if (rc) {
         db_rollback(db);
-        ingest_record_error(db, path, -1, 0, 0, err->msg);
+        ingest_record_error(db, path, error_category(err, p && p->kind ? p->kind : INGEST_ERR_CSV), -1, 0, 0, err->msg);
     } else if (nproblems(p)) {
         db_rollback(db);
         qsort(p->v, p->n, sizeof p->v[0], problem_cmp);
         int tx = sqlite3_exec(db, "BEGIN", NULL, NULL, NULL) == SQLITE_OK;
         for (size_t i = 0; i < p->n; i++)
-            ingest_record_error(db, path, -1, (long)p->v[i].line, (long)p->v[i].col, p->v[i].text);
+            ingest_record_error(db, path, p->v[i].category, -1, (long)p->v[i].line, (long)p->v[i].col, p->v[i].text);
         if (p->more) {
             char more[128];
             snprintf(more, sizeof more, "%zu more problems not listed", p->more);
-            ingest_record_error(db, path, -1, 0, 0, more);
+            ingest_record_error(db, path, p->kind ? p->kind : INGEST_ERR_CSV, -1, 0, 0, more);
         }
         if (tx)
             sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
@@ -392,8 +411,12 @@ static void keys_report(row_keys *k, const char *file, size_t col, problems *pb)
         size_t first = i - 1;
         while (first > 0 && strcmp(k->v[first - 1].key, k->v[i].key) == 0)
             first--;
-        if (strcmp(k->v[first].key, k->v[i].key) == 0)
+        if (strcmp(k->v[first].key, k->v[i].key) == 0) {
+            const char *kind = pb->kind;
+            pb->kind = INGEST_ERR_DUPLICATE;
             problem_at(pb, file, k->v[i].line, col, "%s is already on line %zu", k->v[i].label, k->v[first].line);
+            pb->kind = kind;
+        }
     }
     for (size_t i = 0; i < k->n; i++) {
         free(k->v[i].key);
@@ -460,7 +483,7 @@ int ingest_trials_csv_to(sqlite3 *db, const char *path, const shard_spec *shard,
     csv_in *r;
     int rc = open_csv(path, &r, err);
     if (rc) {
-        ingest_record_error(db, path, -1, 0, 0, err->msg);
+        ingest_record_error(db, path, error_category(err, INGEST_ERR_CSV), -1, 0, 0, err->msg);
         return rc;
     }
     static const char *const c_file[] = {"file", "path", "filename", NULL};
@@ -474,10 +497,12 @@ int ingest_trials_csv_to(sqlite3 *db, const char *path, const shard_spec *shard,
     if (cf < 0) {
         rc = pl_fail(err, PL_ECSV, "%s:1: no `file` column (trials.csv needs file, pitcher, session_date, ...)", path);
         csv_in_close(r);
-        ingest_record_error(db, path, -1, 1, 0, err->msg);
+        ingest_record_error(db, path, INGEST_ERR_METADATA, -1, 1, 0, err->msg);
         return rc;
     }
     problems *pb = calloc(1, sizeof *pb);
+    if (pb)
+        pb->kind = INGEST_ERR_METADATA; /* what the trials are: file, pitcher, session, pitch */
     size_t ncol = csv_in_ncolumns(r);
     unsigned char *known = calloc(ncol, 1);
     long cols[] = {cf, cp, cd, ct, cn, ck};
@@ -624,7 +649,7 @@ int ingest_subjects_csv_to(sqlite3 *db, const char *path, const shard_spec *shar
     csv_in *r;
     int rc = open_csv(path, &r, err);
     if (rc) {
-        ingest_record_error(db, path, -1, 0, 0, err->msg);
+        ingest_record_error(db, path, error_category(err, INGEST_ERR_CSV), -1, 0, 0, err->msg);
         return rc;
     }
     static const char *const c_pitcher[] = {"pitcher", NULL};
@@ -638,10 +663,12 @@ int ingest_subjects_csv_to(sqlite3 *db, const char *path, const shard_spec *shar
     if (cp < 0) {
         rc = pl_fail(err, PL_ECSV, "%s:1: no `pitcher` column (subjects.csv needs pitcher, throws, height, mass)", path);
         csv_in_close(r);
-        ingest_record_error(db, path, -1, 1, 0, err->msg);
+        ingest_record_error(db, path, INGEST_ERR_CSV, -1, 1, 0, err->msg);
         return rc;
     }
     problems *pb = calloc(1, sizeof *pb);
+    if (pb)
+        pb->kind = INGEST_ERR_CSV;
     size_t ncol = csv_in_ncolumns(r);
     unsigned char *known = calloc(ncol, 1), *row_known = calloc(ncol, 1);
     long cols[] = {cp, ct, cb, ca, cl, co};
@@ -851,7 +878,7 @@ int ingest_table_csv(sqlite3 *db, const char *table, const char *path, size_t *n
     csv_in *r;
     int rc = open_csv(path, &r, err);
     if (rc) {
-        ingest_record_error(db, path, -1, 0, 0, err->msg);
+        ingest_record_error(db, path, error_category(err, INGEST_ERR_CSV), -1, 0, 0, err->msg);
         return rc;
     }
     size_t ncol = csv_in_ncolumns(r);
@@ -947,7 +974,7 @@ int ingest_markers_csv(sqlite3 *db, const char *path, const char *map_name, size
     names_map_free(m);
     csv_in_close(r);
     if (rc) {
-        ingest_record_error(db, path, -1, 0, 0, err->msg);
+        ingest_record_error(db, path, error_category(err, INGEST_ERR_CSV), -1, 0, 0, err->msg);
         return rc;
     }
     /* Second pass: store the rows (same column names as names_map_read_csv accepts). */

@@ -74,6 +74,7 @@ typedef struct ingest_trial_rec {
     char hash[33];
     char error[512];          /* one line, for INGEST_TRIAL_REC_FAILED */
     long long error_offset;   /* byte offset of the problem, -1 when none */
+    const char *error_category; /* INGEST_ERR_* (ingest.h) of a FAILED record */
 
     double point_rate, analog_rate;
     size_t frames;

@@ -29,9 +29,11 @@ static char *dup_or_null(const char *s) { return s && *s ? strdup(s) : NULL; }
 static char *dup_text(const char *s) { return strdup(s ? s : ""); }
 
 /* Opens path for reading and checks that it is a regular file of a plausible size:
- * returns the descriptor and sets *len, or -1 with a message in msg (n bytes). */
-static int open_file(const char *path, uint64_t *len, char *msg, size_t n)
+ * returns the descriptor and sets *len, or -1 with a message in msg (n bytes) and its
+ * category in *category. */
+static int open_file(const char *path, uint64_t *len, char *msg, size_t n, const char **category)
 {
+    *category = INGEST_ERR_IO;
     int fd = open(path, O_RDONLY | O_CLOEXEC);
     if (fd < 0) {
         snprintf(msg, n, "cannot open: %s", strerror(errno));
@@ -45,6 +47,7 @@ static int open_file(const char *path, uint64_t *len, char *msg, size_t n)
     }
     if ((uint64_t)sb.st_size > C3D_MAX_FILE_BYTES) {
         snprintf(msg, n, "size %lld is not that of a motion trial", (long long)sb.st_size);
+        *category = INGEST_ERR_FORMAT;
         close(fd);
         return -1;
     }
@@ -102,10 +105,15 @@ static int mem_read(void *ctx, uint64_t off, void *buf, size_t n, c3d_error *err
     return 0;
 }
 
-/* Fails r with the reader's error: "offset N: message" (the offset alone when known). */
+/* Fails r with the reader's error: "offset N: message" (the offset alone when known).  A
+ * file that ends before what it declares lost data (damaged); one that cannot be read, or
+ * memory that cannot be had, is io; anything else the reader refuses is format. */
 static void fail_c3d(ingest_trial_rec *r, const c3d_error *cerr)
 {
     r->status = INGEST_TRIAL_REC_FAILED;
+    r->error_category = cerr->code == C3D_E_TRUNCATED                         ? INGEST_ERR_DAMAGED
+                        : cerr->code == C3D_E_IO || cerr->code == C3D_E_NOMEM ? INGEST_ERR_IO
+                                                                              : INGEST_ERR_FORMAT;
     r->error_offset = cerr->offset == C3D_NO_OFFSET ? -1 : (long long)cerr->offset;
     if (r->error_offset >= 0)
         snprintf(r->error, sizeof r->error, "offset %lld: %s", r->error_offset, cerr->message);
@@ -695,6 +703,7 @@ static void convert(ingest_trial_rec *r, const c3d_source *src, const names_map 
 {
     if (fill_naming(r, pattern, ranges) != 0) {
         r->status = INGEST_TRIAL_REC_FAILED;
+        r->error_category = INGEST_ERR_METADATA;
         return;
     }
     c3d_file *f = NULL;
@@ -714,6 +723,7 @@ static void convert(ingest_trial_rec *r, const c3d_source *src, const names_map 
     double to_metres = in->units_to_metres > 0 ? in->units_to_metres : spelled_out_unit(in->point_units);
     if (!bad && !(to_metres > 0) && in->n_points) {
         r->status = INGEST_TRIAL_REC_FAILED;
+        r->error_category = INGEST_ERR_FORMAT;
         snprintf(r->error, sizeof r->error, "POINT:UNITS \"%s\" is not a length unit pitchlab knows", in->point_units);
         c3d_close(f);
         return;
@@ -723,6 +733,7 @@ static void convert(ingest_trial_rec *r, const c3d_source *src, const names_map 
         c3d_close(f);
         if (rc == C3D_E_NOMEM && !cerr.message[0]) {
             r->status = INGEST_TRIAL_REC_FAILED;
+            r->error_category = INGEST_ERR_IO;
             snprintf(r->error, sizeof r->error, "out of memory while converting the trial");
         } else {
             fail_c3d(r, &cerr); /* the file changed while it was read: nothing of it is kept */
@@ -734,6 +745,7 @@ static void convert(ingest_trial_rec *r, const c3d_source *src, const names_map 
     c3d_close(f);
     if (bad) {
         r->status = INGEST_TRIAL_REC_FAILED;
+        r->error_category = INGEST_ERR_IO;
         snprintf(r->error, sizeof r->error, "out of memory while converting the trial");
         return;
     }
@@ -766,11 +778,13 @@ ingest_trial_rec *ingest_trial_rec_decode(const char *path, const char *known_ha
 {
     char msg[sizeof ((ingest_trial_rec *)0)->error];
     uint64_t len = 0;
-    int fd = open_file(path, &len, msg, sizeof msg);
+    const char *category = NULL;
+    int fd = open_file(path, &len, msg, sizeof msg, &category);
     c3d_file_source fs;
     c3d_error cerr;
     if (fd >= 0 && c3d_file_source_init(&fs, fd, path, &cerr) != C3D_OK) {
         snprintf(msg, sizeof msg, "%s", cerr.message);
+        category = cerr.code == C3D_E_LIMIT ? INGEST_ERR_FORMAT : INGEST_ERR_IO;
         close(fd);
         fd = -1;
     }
@@ -778,6 +792,7 @@ ingest_trial_rec *ingest_trial_rec_decode(const char *path, const char *known_ha
         ingest_trial_rec *r = new_rec(path);
         if (r) {
             r->status = INGEST_TRIAL_REC_FAILED;
+            r->error_category = category;
             snprintf(r->error, sizeof r->error, "%s", msg);
         }
         return r;
@@ -868,7 +883,7 @@ ingest_trial_rec *ingest_trial_rec_decode_trc(const char *path, const char *know
     }
     /* TRC is text, parsed whole: read it into memory (never mapped, see the top). */
     uint64_t len = 0;
-    int fd = open_file(path, &len, r->error, sizeof r->error);
+    int fd = open_file(path, &len, r->error, sizeof r->error, &r->error_category);
     if (fd < 0) {
         r->status = INGEST_TRIAL_REC_FAILED;
         return r;
@@ -906,6 +921,7 @@ ingest_trial_rec *ingest_trial_rec_decode_trc(const char *path, const char *know
     free(buf);
     if (rc != TRC_OK) {
         r->status = INGEST_TRIAL_REC_FAILED;
+        r->error_category = rc == TRC_E_TRUNCATED ? INGEST_ERR_DAMAGED : rc == TRC_E_NOMEM ? INGEST_ERR_IO : INGEST_ERR_FORMAT;
         if (terr.line > 0 && terr.column > 0)
             snprintf(r->error, sizeof r->error, "line %ld, column %ld: %s", terr.line, terr.column, terr.message);
         else if (terr.line > 0)
@@ -919,6 +935,7 @@ ingest_trial_rec *ingest_trial_rec_decode_trc(const char *path, const char *know
         to_metres = spelled_out_unit(t->units);
     if (!(to_metres > 0)) {
         r->status = INGEST_TRIAL_REC_FAILED;
+        r->error_category = INGEST_ERR_FORMAT;
         snprintf(r->error, sizeof r->error, "line 3: Units \"%s\" is not a length unit pitchlab knows", t->units);
         trc_free(t);
         return r;
@@ -969,11 +986,13 @@ ingest_trial_rec *ingest_trial_rec_decode_trc(const char *path, const char *know
     trc_free(t);
     if (bad) {
         r->status = INGEST_TRIAL_REC_FAILED;
+        r->error_category = INGEST_ERR_IO;
         snprintf(r->error, sizeof r->error, "out of memory while converting the trial");
         return r;
     }
     if (fill_naming(r, pattern, ranges) != 0) {
         r->status = INGEST_TRIAL_REC_FAILED;
+        r->error_category = INGEST_ERR_METADATA;
         return r;
     }
     r->status = INGEST_TRIAL_REC_NEW;

@@ -37,7 +37,10 @@ $ pitchlab import c3d --replace --accept-damaged -- $T/s/c3d/P001/P001_FF_02.c3d
 $ pitchlab check
 ? 0
 > imported damaged (--accept-damaged), lost: data holds
-> sound (integrity_check ok, 10 invariants hold); 0 trials with warnings that lose nothing, 1 imported damaged
+> sound (integrity_check ok, 10 invariants hold); 0 trials with warnings that lose nothing, 1 imported damaged; 2 import errors
+# ... and lists what imports refused, by category (import_error.category).
+> import errors, damaged: 2
+> half.c3d: offset 120000: damaged, data lost: data holds
 $ pitchlab help check
 ? 0
 > usage: pitchlab check [--db PATH]
