@@ -1269,6 +1269,18 @@ static int build_rotations(rd *r)
         warn(r, C3D_W_FRAMES, C3D_LOSS, r->n, "rotation data holds %zu complete frames of %zu; the rest are missing",
              complete, nf);
     }
+    /* The frames without a pose are filled in (NaN, reliability -1): bytes the file does not
+     * hold.  More of them than the file's own size (a few bytes declaring 65,535 frames of a
+     * thousand segments asked for gigabytes) leave the poses out instead, so that what is
+     * allocated stays bounded by the file. */
+    if ((uint64_t)(nf - complete) * per_frame > r->n) {
+        warn(r, C3D_W_FRAMES, C3D_LOSS, ri->data_offset, "rotation data holds %zu of %zu frames; the %zu without a "
+             "pose would take %llu bytes, more than the file's %llu: the poses are left out",
+             complete, nf, nf - complete, (unsigned long long)((uint64_t)(nf - complete) * per_frame),
+             (unsigned long long)r->n);
+        ri->n_rotations = 0;
+        return 0;
+    }
     size_t nval = (size_t)(want / 4);
     f->rotations = malloc(nval * sizeof(float));
     if (!f->rotations)

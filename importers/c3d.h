@@ -396,7 +396,10 @@ const c3d_force_plate *c3d_force_plates(const c3d_file *f, size_t *n);
  * ROTATION:LABELS (LABELS2, ... beyond 255).  A ROTATION group with USED > 0 whose DATA_START
  * is missing, 0 or inside the header or parameter blocks is C3D_E_MALFORMED (the data cannot
  * be located); data cut short, or a ROTATION:FRAMES below the point frames, keeps the frames
- * there are, the rest missing, with a warning. */
+ * there are, the rest missing, with a warning.  When the frames without a pose would take
+ * more bytes than the whole file (a small file declaring many frames of many segments), the
+ * poses are left out instead (n_rotations 0, a data-losing warning): nothing the reader
+ * allocates grows beyond what the file's size bounds. */
 typedef struct c3d_rotation_info {
     size_t n_rotations;      /* ROTATION:USED, 0 when the file has none */
     size_t ratio;            /* subframes per point frame (>= 1 when n_rotations > 0) */

@@ -458,6 +458,56 @@ static void test_truncated_while_reading(void **state)
     tu_rmtree(dir);
 }
 
+/* A file of 1 frame and 100 segment poses whose POINT:FRAMES is made 65,534: the poses of
+ * the frames the file does not hold would take 445 MB for a file of 10 KB.  The poses are left
+ * out with a data-losing warning instead of being allocated and filled. */
+static void test_rotation_filler_bounded(void **state)
+{
+    (void)state;
+    enum { NRS = 100 };
+    static char names[NRS][8];
+    static const char *labels[NRS];
+    for (int i = 0; i < NRS; i++) {
+        snprintf(names[i], sizeof names[i], "S%d", i);
+        labels[i] = names[i];
+    }
+    static float rot[NRS * 17];
+    c3dw_trial t = {.point_rate = 100, .n_frames = 1, .n_rotations = NRS, .rotation_labels = labels, .rotations = rot};
+    unsigned char *b = NULL;
+    size_t n = 0;
+    c3dw_error e;
+    assert_int_equal(c3dw_write_mem(&t, &b, &n, &e), 0);
+    c3d_file *f = NULL;
+    c3d_error err;
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &err), 0);
+    assert_int_equal(c3d_rotation_info_of(f)->n_rotations, NRS); /* as written: poses kept */
+    assert_non_null(c3d_rotations(f));
+    /* POINT:FRAMES, an INT of one dimension: record = name length, group id, name, next
+     * offset (2), type, dimension count, dimension, then the value (C3D User Guide). */
+    const c3d_param *p = c3d_param_find(f, "POINT", "FRAMES");
+    assert_non_null(p);
+    assert_int_equal(p->type, C3D_TYPE_INT);
+    size_t o = (size_t)p->offset, nlen = (size_t)abs((signed char)b[o]);
+    assert_int_equal(b[o + 2 + nlen + 3], 1);
+    size_t d = o + 2 + nlen + 2 + 1 + 1 + 1;
+    assert_int_equal(b[d] | b[d + 1] << 8, 1);
+    c3d_close(f);
+    b[d] = 0xfe; /* 65534 as the unsigned 16-bit count POINT:FRAMES is */
+    b[d + 1] = 0xff;
+    f = NULL;
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &err), 0);
+    assert_int_equal(c3d_get_info(f)->n_frames, 65534);
+    assert_int_equal(c3d_rotation_info_of(f)->n_rotations, 0);
+    assert_null(c3d_rotations(f));
+    assert_true(c3d_data_losses(f) >= 1);
+    int found = 0;
+    for (size_t i = 0; i < c3d_warning_count(f, NULL); i++)
+        found |= strstr(c3d_warning_at(f, i)->message, "the poses are left out") != NULL;
+    assert_true(found);
+    c3d_close(f);
+    free(b);
+}
+
 static void test_decode_frames_checks_arguments(void **state)
 {
     (void)state;
@@ -498,6 +548,7 @@ int main(void)
         cmocka_unit_test(test_decode_frames_checks_arguments),
         cmocka_unit_test(test_file_source_equals_full_open),
         cmocka_unit_test(test_truncated_while_reading),
+        cmocka_unit_test(test_rotation_filler_bounded),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
