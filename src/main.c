@@ -279,14 +279,16 @@ const struct cmd_cli_command cmd_cli_commands[] = {
      "\"peaks\": [{\"quantity\": \"<coord>_<component>\", \"baseline\", \"changed\"}]}.  The stored trial\n"
      "never changes; --save stores the comparison as a named scenario (whatif_scenario, whatif_peak).\n\n"
      "example: pitchlab whatif --trial 3 --set 'trunk_lean+=10deg' --set 'body_mass+=10kg'\n", 1},
-    {"check", cmd_check, "check the database: SQLite's integrity_check, pitchlab's invariants, import warnings",
+    {"check", cmd_check, "check the database: SQLite's integrity_check, pitchlab's invariants, import warnings and errors",
      "usage: pitchlab check [--db PATH]\n\n"
      "Opens the database read-only and runs PRAGMA integrity_check, then the invariants of\n"
      "sql/queries/check_invariants.sql: every trial's markers and analog channels are stored,\n"
      "BLOB lengths equal frames x record size (markers, channels, kinematics, moments), results\n"
      "are newer than the trials they came from.  Exits 1 naming the first problem; on a sound\n"
      "database lists the trials whose C3D files had warnings that lose nothing, and those\n"
-     "imported damaged (--accept-damaged) with what was lost, and exits 0.\n\n"
+     "imported damaged (--accept-damaged) with what was lost, then the inputs imports refused\n"
+     "(table import_error) by category: damaged, format, io, metadata, csv, duplicate, each\n"
+     "with its count and latest five, and exits 0.\n\n"
      "example: pitchlab check --db study.db\n", 0},
     {"merge", cmd_merge, "combine shard databases (import/compute --shard K/N) into one",
      "usage: pitchlab merge SHARD.db... --into TARGET.db\n\n"

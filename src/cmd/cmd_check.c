@@ -114,7 +114,11 @@ static int list_import_errors(cmd_cli_ctx *ctx, sqlite3 *db, size_t *n_errors, p
             fprintf(ctx->out, "import errors, %s: %lld%s\n", cat && *cat ? cat : "no category (recorded before 019)", n,
                     n > 5 ? " (the latest 5; all in table import_error)" : "");
         }
-        fprintf(ctx->out, "  %s: %s\n", file ? file : "?", msg ? msg : "?");
+        /* A CSV problem's message starts with its file already. */
+        if (file && msg && strncmp(msg, file, strlen(file)) == 0)
+            fprintf(ctx->out, "  %s\n", msg);
+        else
+            fprintf(ctx->out, "  %s: %s\n", file ? file : "?", msg ? msg : "?");
     }
     if (r != SQLITE_DONE)
         rc = db_fail(db, "listing import errors", err);

@@ -57,6 +57,17 @@ $ sh -c 'printf "SELECT count(*) AS n FROM trial_manifest;\n" > m.sql; pitchlab 
 $ sh -c 'printf "file,pitch_type,ball_speed_kmh,session_date\na.c3d,FF,140,20240501\nb_static.c3d,,,\n" > t3.csv; pitchlab import trials t3.csv'
 ? 0
 > t3.csv: 2 rows imported
+# `pitchlab check` lists what was refused by category (import_error.category): values of
+# subjects CSVs are csv, of trials CSVs metadata, a key twice duplicate.
+$ pitchlab check
+? 0
+> import errors, metadata: 6 (the latest 5; all in table import_error)
+>   t.csv:5:2: a pitch needs its pitch_type (or kind model, static or rom)
+> import errors, csv: 11 (the latest 5; all in table import_error)
+>   k.csv:2:3: 25 in mass_kg is outside 30-250 kg
+> import errors, duplicate: 2
+>   s.csv:5:1: pitcher "P1" is already on line 2
+> 0 imported damaged; 19 import errors
 # --name-pattern: fields that are not what they say are metadata problems (file refused,
 # recorded, exit 1); an unknown field is a usage error.
 $ pitchlab synth --out $T/s --pitchers 1 --pitch-types FF --pitches 1 --seed 5
