@@ -232,8 +232,15 @@ static int fill_samples(ingest_trial_rec *r, const c3d_file *f, const c3d_info *
     const c3d_point *pts = c3d_points(f);
     for (size_t first = 0; !rc && first < nf; first += block) {
         size_t count = nf - first < block ? nf - first : block;
-        if ((rc = c3d_read_frames(f, src, first, count, &o, cerr)) != C3D_OK)
+        if ((rc = c3d_read_frames(f, src, first, count, &o, cerr)) != C3D_OK) {
+            if (!cerr->message[0] && rc != C3D_E_NOMEM) { /* an argument error names nothing itself */
+                cerr->code = rc;
+                cerr->offset = C3D_NO_OFFSET;
+                snprintf(cerr->message, sizeof cerr->message, "frames %zu to %zu: %s", first, first + count - 1,
+                         c3d_strerror(rc));
+            }
             break;
+        }
         for (size_t p = 0; p < np; p++) {
             ingest_trial_rec_marker *m = &r->markers[p];
             /* Only marker positions are lengths; model outputs (angles, forces...) keep their units. */
