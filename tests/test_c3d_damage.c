@@ -465,7 +465,7 @@ static void test_rotation_filler_bounded(void **state)
 {
     (void)state;
     enum { NRS = 100 };
-    static char names[NRS][8];
+    static char names[NRS][16];
     static const char *labels[NRS];
     for (int i = 0; i < NRS; i++) {
         snprintf(names[i], sizeof names[i], "S%d", i);
