@@ -153,9 +153,14 @@ static int encode_bits(const uint32_t *s, size_t n, size_t columns, unsigned cha
      * camera counts); the residuals' total bit length decides, a cheap stand-in for the
      * compressed size. */
     uint64_t cost[3] = {0, 0, 0};
-    for (size_t i = 0; i < n; i++)
+    size_t i0 = 0;
+    for (; i0 < n && i0 < 2 * columns; i0++)
         for (int o = 1; o <= 2; o++)
-            cost[o] += (uint64_t)bit_length(zigzag(s[i] - predict(s, i, columns, o)));
+            cost[o] += (uint64_t)bit_length(zigzag(s[i0] - predict(s, i0, columns, o)));
+    for (size_t i = i0; i < n; i++) { /* predict's cases from the third frame on, written out */
+        cost[1] += (uint64_t)bit_length(zigzag(s[i] - s[i - columns]));
+        cost[2] += (uint64_t)bit_length(zigzag(s[i] - (2u * s[i - columns] - s[i - 2 * columns])));
+    }
     int order = cost[2] < cost[1] ? 2 : 1;
     size_t raw = 4 * n;
     unsigned char *shuffled = malloc(raw ? raw : 1);
@@ -251,13 +256,22 @@ static int decode_bits(const unsigned char *b, size_t len, size_t n, uint32_t *b
     }
     /* Undo the shuffle, then the predictor, frame by frame: the values a prediction needs
      * are restored before it. */
-    for (size_t i = 0; i < n; i++) {
-        uint32_t u = 0;
-        for (int k = 0; k < 4; k++)
-            u |= (uint32_t)shuffled[(size_t)k * n + i] << (8 * k);
-        bits[i] = unzigzag(u) + predict(bits, i, columns, codec == BLOB_CODEC_DELTA2 ? 2 : 1);
-    }
-    for (size_t i = 0; i < n; i++)
+    const int order = codec == BLOB_CODEC_DELTA2 ? 2 : 1;
+    const unsigned char *s0 = shuffled, *s1 = shuffled + n, *s2 = shuffled + 2 * n, *s3 = shuffled + 3 * n;
+    size_t i = 0;
+    for (; i < n && i < 2 * columns; i++)
+        bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
+                  predict(bits, i, columns, order);
+    /* From the third frame on, predict's two cases written out. */
+    if (order == 2)
+        for (; i < n; i++)
+            bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
+                      (2u * bits[i - columns] - bits[i - 2 * columns]);
+    else
+        for (; i < n; i++)
+            bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
+                      bits[i - columns];
+    for (i = 0; i < n; i++)
         bits[i] = ordered_inv(bits[i]);
     free(shuffled);
     return BLOB_OK;
@@ -472,11 +486,19 @@ static int encode_ints(const uint32_t *q, size_t n, size_t columns, const int *e
             h[r] = history(col[r]);
         }
         /* The order whose residuals are shortest in bits (a stand-in for the compressed
-         * size): 2-3 for smooth angles, 1 or 0 for noisy series and differences. */
+         * size): 2-3 for smooth angles, 1 or 0 for noisy series and differences.  From row
+         * 3 on, the four predictions of qpredict written out (the same wrapping arithmetic). */
         uint64_t cost[4] = {0};
-        for (size_t r = 0; r < rows; r++)
+        for (size_t r = 0; r < rows && r < 3; r++)
             for (int o = 0; o <= 3; o++)
                 cost[o] += (uint64_t)bit_length(zigzag(col[r] - qpredict(h, r, o)));
+        for (size_t r = 3; r < rows; r++) {
+            const uint32_t x = col[r], h1 = (uint32_t)h[r - 1], h2 = (uint32_t)h[r - 2], h3 = (uint32_t)h[r - 3];
+            cost[0] += (uint64_t)bit_length(zigzag(x));
+            cost[1] += (uint64_t)bit_length(zigzag(x - h1));
+            cost[2] += (uint64_t)bit_length(zigzag(x - (2u * h1 - h2)));
+            cost[3] += (uint64_t)bit_length(zigzag(x - (3u * h1 - 3u * h2 + h3)));
+        }
         int best = 0;
         for (int o = 1; o <= 3; o++)
             if (cost[o] < cost[best])
@@ -510,11 +532,26 @@ static int encode_ints(const uint32_t *q, size_t n, size_t columns, const int *e
         const uint32_t *col = cols + c * rows;
         for (size_t r = 0; r < rows; r++)
             h[r] = history(col[r]);
+        const int o = orders[c];
+        unsigned char *s0 = shuffled + c * rows, *s1 = s0 + n, *s2 = s1 + n, *s3 = s2 + n;
         for (size_t r = 0; r < rows; r++) {
-            uint32_t z = zigzag(col[r] - qpredict(h, r, orders[c]));
-            size_t i = c * rows + r;
-            for (int k = 0; k < 4; k++)
-                shuffled[(size_t)k * n + i] = (unsigned char)(z >> (8 * k));
+            /* qpredict's cases written out from row 3 on (the same wrapping arithmetic) */
+            uint32_t p;
+            if (r < 3)
+                p = qpredict(h, r, o);
+            else if (o == 0)
+                p = 0;
+            else if (o == 1)
+                p = (uint32_t)h[r - 1];
+            else if (o == 2)
+                p = 2u * (uint32_t)h[r - 1] - (uint32_t)h[r - 2];
+            else
+                p = 3u * (uint32_t)h[r - 1] - 3u * (uint32_t)h[r - 2] + (uint32_t)h[r - 3];
+            uint32_t z = zigzag(col[r] - p);
+            s0[r] = (unsigned char)z;
+            s1[r] = (unsigned char)(z >> 8);
+            s2[r] = (unsigned char)(z >> 16);
+            s3[r] = (unsigned char)(z >> 24);
         }
     }
     if (codec == BLOB_CODEC_QREF)
@@ -595,12 +632,23 @@ static int decode_ints(const unsigned char *b, size_t len, size_t n, const unsig
             rc = BLOB_E_CORRUPT;
     }
     for (size_t c = 0; c < columns && rc == BLOB_OK; c++) {
+        const unsigned char *s0 = shuffled + c * rows, *s1 = s0 + n, *s2 = s1 + n, *s3 = s2 + n;
+        const int o = orders[c];
         for (size_t r = 0; r < rows; r++) {
-            size_t i = c * rows + r;
-            uint32_t z = 0;
-            for (int k = 0; k < 4; k++)
-                z |= (uint32_t)shuffled[(size_t)k * n + i] << (8 * k);
-            uint32_t v = unzigzag(z) + qpredict(h, r, orders[c]);
+            uint32_t z = (uint32_t)s0[r] | (uint32_t)s1[r] << 8 | (uint32_t)s2[r] << 16 | (uint32_t)s3[r] << 24;
+            /* qpredict's cases written out from row 3 on (the same wrapping arithmetic) */
+            uint32_t p;
+            if (r < 3)
+                p = qpredict(h, r, o);
+            else if (o == 0)
+                p = 0;
+            else if (o == 1)
+                p = (uint32_t)h[r - 1];
+            else if (o == 2)
+                p = 2u * (uint32_t)h[r - 1] - (uint32_t)h[r - 2];
+            else
+                p = 3u * (uint32_t)h[r - 1] - 3u * (uint32_t)h[r - 2] + (uint32_t)h[r - 3];
+            uint32_t v = unzigzag(z) + p;
             h[r] = history(v);
             if (codec == BLOB_CODEC_QREF)
                 q[r * columns + c] += v;
@@ -629,23 +677,29 @@ static void ints_to_doubles(const uint32_t *q, size_t n, size_t columns, const i
     }
 }
 
-/* Quantizes v on the grids e (NULL: each column's own); 0 when a value does not fit. */
+/* Quantizes v on the grids e (NULL: each column's own); 0 when a value does not fit.
+ * x 2^-e is a multiplication by the power of two when that is a normal double (the product
+ * rounded once, as ldexp rounds it), ldexp otherwise. */
 static int quantize(const double *v, size_t n, size_t columns, int *e, int given, uint32_t *q)
 {
     size_t rows = n / columns;
     if (!given)
         for (size_t c = 0; c < columns; c++)
             e[c] = column_exponent(v, rows, columns, c);
-    for (size_t i = 0; i < n; i++) {
-        double x = v[i];
-        if (!isfinite(x)) {
-            q[i] = QUANT_NAN;
-            continue;
+    for (size_t c = 0; c < columns; c++) {
+        const int exact = e[c] >= -1000 && e[c] <= 1000;
+        const double f = exact ? ldexp(1.0, -e[c]) : 0;
+        for (size_t i = c; i < n; i += columns) {
+            double x = v[i];
+            if (!isfinite(x)) {
+                q[i] = QUANT_NAN;
+                continue;
+            }
+            double s = nearbyint(exact ? x * f : ldexp(x, -e[c]));
+            if (!(fabs(s) < QUANT_REF_LIMIT))
+                return 0;
+            q[i] = (uint32_t)(int32_t)s;
         }
-        double s = nearbyint(ldexp(x, -e[i % columns]));
-        if (!(fabs(s) < QUANT_REF_LIMIT))
-            return 0;
-        q[i] = (uint32_t)(int32_t)s;
     }
     return 1;
 }
