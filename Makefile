@@ -147,8 +147,8 @@ fuzz_csv_SRC       = importers/csv_in.c
 fuzz_names_SRC     = importers/names.c importers/csv_in.c importers/quantity.c
 fuzz_formula_SRC   = src/stats/formula.c
 fuzz_whatif_SRC    = src/sim/whatif.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c
-fuzz_trial_rec_SRC = src/ingest/trial_rec.c src/base/hash.c src/base/sbuf.c importers/c3d.c importers/trc.c importers/names.c importers/csv_in.c \
-                     importers/quantity.c
+fuzz_trial_rec_SRC = src/ingest/trial_rec.c src/base/hash.c src/base/sbuf.c src/base/blob.c importers/c3d.c importers/trc.c \
+                     importers/names.c importers/csv_in.c importers/quantity.c
 # Input bound per harness (bytes): large enough for every structure the parser has, small
 # enough that an execution stays short (README, "Fuzzing").
 fuzz_c3d_LEN = 32768
@@ -166,7 +166,7 @@ fuzz_trial_rec_LEN = 32768
 build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $$(fuzz_$$*_SRC) $$(wildcard tests/fuzz/$$*.ignore)
 	@mkdir -p build/fuzz
 	$(FUZZ_CC) $(if $(wildcard tests/fuzz/$*.ignore),-fsanitize-coverage-ignorelist=tests/fuzz/$*.ignore) \
-	  $(filter %.c,$^) -o $@ $(PKG_CFLAGS) -lcsv -lm
+	  $(filter %.c,$^) -o $@ $(PKG_CFLAGS) -lcsv $(shell pkg-config --libs libzstd 2>/dev/null) -lm
 
 # The C3D harnesses start from every shared file cut by build/fuzz/c3d_cut to its header,
 # its parameters and its first FUZZ_SEED_FRAMES frames (within the input bound), merged;

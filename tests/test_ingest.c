@@ -1,7 +1,8 @@
 /* test_ingest.c - the import stage end to end: the shared corpus against its reference
  * dumps, idempotency, changed files and --replace, a batch with bad files, trials and
  * subjects CSVs in either order, CSV errors, plain tables, file-name patterns, a kill -9
- * in the middle of a batch, and the README's ad-hoc query examples.
+ * in the middle of a batch, a file truncated by another process while it is read, and the
+ * README's ad-hoc query examples.
  *
  * Generated trials are written with the C3D writer from values chosen here, so every
  * expected number comes from the test's own inputs or from the ezc3d reference dumps. */
@@ -12,6 +13,8 @@
 #include <cmocka.h>
 
 #include <cJSON.h>
+#include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -26,6 +29,7 @@
 #include "base/blob.h"
 #include "base/db.h"
 #include "ingest/ingest.h"
+#include "ingest/ingest_int.h"
 #include "testutil.h"
 
 
@@ -363,9 +367,158 @@ static void test_bad_files_in_batch(void **state)
     db_close(db);
 }
 
+/* A file source that truncates its file to `cut` bytes just before the first read at or past
+ * `trigger` (the data section): another process shortening the file after the import opened,
+ * hashed and parsed it, before its frames were read. */
+typedef struct cutting_source {
+    c3d_source src;
+    c3d_file_source file;
+    const char *path;
+    uint64_t trigger;
+    off_t cut;
+    int done;
+} cutting_source;
+
+static int cutting_read(void *ctx, uint64_t off, void *buf, size_t n, c3d_error *err)
+{
+    cutting_source *c = ctx;
+    if (!c->done && off >= c->trigger) {
+        c->done = 1;
+        if (truncate(c->path, c->cut) != 0)
+            fail_msg("truncate %s: %s", c->path, strerror(errno));
+    }
+    return c->file.src.read(c->file.src.ctx, off, buf, n, err);
+}
+
+static void test_truncated_while_importing(void **state)
+{
+    (void)state;
+    char file[450];
+    tmp_path(file, sizeof file, "shrinking.c3d");
+    write_generated(file, 30, 7);
+    size_t n = 0;
+    char *b = tu_read_file(file, &n);
+    assert_non_null(b);
+    c3d_file *f = NULL;
+    c3d_error ce;
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &ce), 0);
+    uint64_t data = c3d_get_info(f)->data_offset, frame = c3d_get_info(f)->data_bytes / 30;
+    c3d_close(f);
+    free(b);
+
+    int fd = open(file, O_RDONLY);
+    assert_true(fd >= 0);
+    cutting_source c = {.path = file, .trigger = data, .cut = (off_t)(data + 12 * frame + 3)};
+    assert_int_equal(c3d_file_source_init(&c.file, fd, file, &ce), 0);
+    c.src = (c3d_source){.read = cutting_read, .ctx = &c, .size = c.file.src.size};
+    ingest_trial_rec *r = ingest_trial_rec_from_source(file, &c.src, NULL, NULL, NULL, NULL);
+    close(fd);
+    assert_non_null(r);
+    assert_int_equal(c.done, 1); /* the cut came after the open, at the frames */
+    assert_int_equal(r->status, INGEST_TRIAL_REC_FAILED);
+    assert_int_equal(r->error_offset, (long long)c.cut);
+    char want[64];
+    snprintf(want, sizeof want, "offset %lld: ", (long long)c.cut);
+    assert_true(strncmp(r->error, want, strlen(want)) == 0);
+    assert_non_null(strstr(r->error, file));
+    assert_non_null(strstr(r->error, "shortened while it was read"));
+    ingest_trial_rec_free(r);
+
+    /* The import of what is left: refused as damaged, nothing of it stored. */
+    sqlite3 *db = fresh_db("shrinking.db");
+    char *paths[] = {file};
+    ingest_stats st;
+    assert_int_equal(import_paths(db, paths, 1, 0, &st, NULL), PL_EPARTIAL);
+    assert_int_equal(st.failed, 1);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM trial"), 0);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM marker"), 0);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM import_error WHERE file LIKE '%/shrinking.c3d'"), 1);
+    db_close(db);
+}
+
 /* ---- CSV imports ---------------------------------------------------------------------- */
 
 static void write_text(const char *path, const char *text) { write_bytes(path, text, strlen(text)); }
+
+/* The category of import_error (schema/019_import_error_category.sql): each one written by
+ * the case that makes it, and only by it. */
+static long long category_count(sqlite3 *db, const char *category, const char *file_like)
+{
+    char sql[400];
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM import_error WHERE category = '%s' AND file LIKE '%s'", category,
+             file_like);
+    return q_int(db, sql);
+}
+
+static void test_error_categories(void **state)
+{
+    (void)state;
+    char dir[400], named[400], file[450];
+    tmp_path(dir, sizeof dir, "categories");
+    mkdir(dir, 0777);
+    tmp_path(named, sizeof named, "categories_named");
+    mkdir(named, 0777);
+    /* damaged: a good file cut inside its data. */
+    snprintf(file, sizeof file, "%s/good.c3d", dir);
+    write_generated(file, 30, 3);
+    size_t n = 0;
+    char *b = tu_read_file(file, &n);
+    assert_non_null(b);
+    assert_true(n > 3000);
+    snprintf(file, sizeof file, "%s/cut.c3d", dir);
+    write_bytes(file, b, n - 2000);
+    free(b);
+    /* format: text with a C3D name. */
+    char text[2048];
+    memset(text, 'x', sizeof text);
+    snprintf(file, sizeof file, "%s/text.c3d", dir);
+    write_bytes(file, text, sizeof text);
+    sqlite3 *db = fresh_db("categories.db");
+    /* io: a path named on the command line that is not a regular file. */
+    char *paths[] = {dir, "/dev/null"};
+    ingest_stats st;
+    assert_int_equal(import_paths(db, paths, 2, 0, &st, NULL), PL_EPARTIAL);
+    assert_int_equal(st.imported, 1);
+    assert_int_equal(st.failed, 3);
+    assert_int_equal(category_count(db, "damaged", "%/cut.c3d"), 1);
+    assert_int_equal(category_count(db, "format", "%/text.c3d"), 1);
+    assert_int_equal(category_count(db, "io", "/dev/null"), 1);
+    /* metadata: a file name the pattern does not match. */
+    snprintf(file, sizeof file, "%s/Static01.c3d", named);
+    write_generated(file, 20, 4);
+    char *p2[] = {named};
+    assert_int_equal(import_paths(db, p2, 1, 0, &st, "{pitcher}_{session}_{pitch}_{type}"), PL_EPARTIAL);
+    assert_int_equal(category_count(db, "metadata", "%/Static01.c3d"), 1);
+    /* csv: an implausible value and a CSV that cannot be read; duplicate: a pitcher twice;
+     * metadata: a trials CSV naming a file that does not exist. */
+    char csv[450];
+    pl_err err;
+    snprintf(csv, sizeof csv, "%s/value.csv", dir);
+    write_text(csv, "pitcher,height_m,mass_kg\nP1,185,80\n");
+    assert_int_equal(ingest_subjects_csv(db, csv, &n, &err), PL_ECSV);
+    assert_int_equal(category_count(db, "csv", "%/value.csv"), 1);
+    snprintf(csv, sizeof csv, "%s/quote.csv", dir);
+    write_text(csv, "pitcher,height_m,mass_kg\n\"P1,1.8,80\n");
+    assert_int_equal(ingest_subjects_csv(db, csv, &n, &err), PL_ECSV);
+    assert_int_equal(category_count(db, "csv", "%/quote.csv"), 1);
+    snprintf(csv, sizeof csv, "%s/twice.csv", dir);
+    write_text(csv, "pitcher,height_m,mass_kg\nP2,1.8,80\nP2,1.8,80\n");
+    assert_int_equal(ingest_subjects_csv(db, csv, &n, &err), PL_ECSV);
+    assert_int_equal(category_count(db, "duplicate", "%/twice.csv"), 1);
+    snprintf(csv, sizeof csv, "%s/trials.csv", dir);
+    write_text(csv, "file,pitch_type\nnone.c3d,FF\n");
+    assert_int_equal(ingest_trials_csv(db, csv, &n, &err), PL_ECSV);
+    assert_int_equal(category_count(db, "metadata", "%/trials.csv"), 1);
+    /* A CSV that is not there is io. */
+    snprintf(csv, sizeof csv, "%s/missing.csv", dir);
+    assert_int_equal(ingest_subjects_csv(db, csv, &n, &err), PL_EIO);
+    assert_int_equal(category_count(db, "io", "%/missing.csv"), 1);
+    /* Every row has one of the six, and each case wrote only its own. */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM import_error WHERE category IS NULL OR category NOT IN "
+                               "('damaged', 'format', 'io', 'metadata', 'csv', 'duplicate')"), 0);
+    assert_int_equal(q_int(db, "SELECT count(*) FROM import_error"), 9);
+    db_close(db);
+}
 
 static void test_trials_and_subjects(void **state)
 {
@@ -882,6 +1035,8 @@ int main(void)
         cmocka_unit_test(test_plain_table),
         cmocka_unit_test(test_name_pattern),     cmocka_unit_test(test_name_pattern_refusals),
         cmocka_unit_test(test_kill_during_import),
+        cmocka_unit_test(test_truncated_while_importing),
+        cmocka_unit_test(test_error_categories),
         cmocka_unit_test(test_readme_queries),
         cmocka_unit_test(test_link_manifest_indexed),
     };
