@@ -41,7 +41,6 @@
 #define DYN_MAX_FRAMES 10000000u
 #define DYN_MAX_JOBS 64
 #define DYN_TRIALS_PER_JOB 4 /* trials read per worker thread and batch */
-#define DYN_CHECKPOINT_PAGES 16384 /* WAL pages between checkpoints (64 MiB at 4 KiB pages) */
 
 static const char *const coord_names[NQ] = {
     "trunk_x",      "trunk_y",       "trunk_z",       "trunk_tilt",       "trunk_lean",
@@ -49,7 +48,6 @@ static const char *const coord_names[NQ] = {
     "wrist_flexion", "wrist_ulnar_deviation", "wrist_pronation"};
 static const char *const muscle_names[NM] = {"biceps", "triceps", "deltoid", "pectoralis_major",
                                              "infraspinatus"};
-static const char *const model_names[2] = {"lagrange", "newton"};
 static const char *const event_names[4] = {"FC", "MER", "BR", "MIR"};
 static const char *const joint_names[DYN_LOADS_NJOINT] = {"shoulder", "elbow", "wrist"};
 
@@ -455,7 +453,7 @@ static int load_kin(stage_sql *s, blob_ctx *cx, const dyn_params *p, const trial
         } else if (!(b = malloc((n ? n : 1) * 3 * sizeof *b))) {
             snprintf(why, nwhy, "out of memory for the GHJC path");
             rc = -1;
-        } else if (db_column_series(st, 17, n * 3, b) != BLOB_OK) {
+        } else if (blob_decode_cx(cx, sqlite3_column_blob(st, 17), (size_t)sqlite3_column_bytes(st, 17), n * 3, b) != BLOB_OK) {
             snprintf(why, nwhy, "the kinematics' GHJC path does not decode (recompute them)");
             rc = -1;
         }
@@ -657,7 +655,7 @@ static int write_loads(sqlite3 *db, stage_sql *s, const dyn_params *p, const tri
 static int write_result(sqlite3 *db, stage_sql *s, const dyn_params *p, const trial_row *t, const dyn_inputs *in,
                         int model, const char *input_hash, const dyn_trial_result *r, const dyn_ref *enc, pl_err *err)
 {
-    const char *mname = model_names[model];
+    const char *mname = dyn_trial_model_name(model);
     int rc = PL_OK;
     for (size_t k = 0; k < stage_sql_count(s, DQ_DELETE) && !rc; k++) {
         sqlite3_stmt *del = stage_sql_at(s, DQ_DELETE, k);
@@ -791,7 +789,7 @@ static int write_result(sqlite3 *db, stage_sql *s, const dyn_params *p, const tr
 static void input_hash_of(const dyn_params *p, const trial_row *t, const dyn_inputs *in, int model, char out[33])
 {
     char buf[1536];
-    int len = snprintf(buf, sizeof buf, "%s|%s|%.17g|%.17g|%.17g|%s|%s", t->kin_hash, model_names[model], in->mass,
+    int len = snprintf(buf, sizeof buf, "%s|%s|%.17g|%.17g|%.17g|%s|%s", t->kin_hash, dyn_trial_model_name(model), in->mass,
                        in->elbow_width, in->wrist_width, p->param_hash, p->version);
     /* A named set's values enter by value (the default set adds nothing, so hashes of
      * results computed before sets existed stay valid). */
@@ -998,7 +996,7 @@ static int load_inputs(stage_sql *s, blob_ctx *cx, const dyn_params *p, const tr
 static void report_pair(const compute_dyn_options *o, const dyn_params *p, const dyn_task *k, compute_dyn_stats *S)
 {
     const dyn_trial_result *r = &k->r;
-    const char *mname = model_names[k->model];
+    const char *mname = dyn_trial_model_name(k->model);
     if (r->failed) {
         S->failed++;
         if (o->msg)
@@ -1025,7 +1023,7 @@ static void report_pair(const compute_dyn_options *o, const dyn_params *p, const
 static int stored_same(stage_sql *s, const dyn_task *k, unsigned char *same, int *ok, pl_err *err)
 {
     sqlite3_bind_int64(Q(s, DQ_STORED), 1, k->t->id);
-    sqlite3_bind_text(Q(s, DQ_STORED), 2, model_names[k->model], -1, SQLITE_STATIC);
+    sqlite3_bind_text(Q(s, DQ_STORED), 2, dyn_trial_model_name(k->model), -1, SQLITE_STATIC);
     int r = sqlite3_step(Q(s, DQ_STORED));
     const char *h = r == SQLITE_ROW ? (const char *)sqlite3_column_text(Q(s, DQ_STORED), 0) : NULL;
     const char *status = r == SQLITE_ROW ? (const char *)sqlite3_column_text(Q(s, DQ_STORED), 1) : NULL;
@@ -1098,9 +1096,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     size_t *group_first = rc ? NULL : calloc(2 * batch + 1, sizeof *group_first);
     if (!rc && (!ins || !whys || !tasks || !skipped || !group_first))
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the dynamics batch");
-    /* As the importer and the kinematics do: a trial writes some 100 pages, and each
-     * checkpoint syncs, so checkpoint every DYN_CHECKPOINT_PAGES rather than every 1,000. */
-    sqlite3_wal_autocheckpoint(db, DYN_CHECKPOINT_PAGES);
+    db_bulk_writes(db, 1); /* checkpoints every 64 MiB of WAL (base/db.h) */
     progress pg;
     progress_start(&pg, o->progress ? o->msg : NULL, "dynamics", nt);
     size_t ti = 0;
@@ -1129,7 +1125,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                 int same = 0;
                 if (!o->force) {
                     sqlite3_bind_int64(Q(s, DQ_STORED), 1, t->id);
-                    sqlite3_bind_text(Q(s, DQ_STORED), 2, model_names[m], -1, SQLITE_STATIC);
+                    sqlite3_bind_text(Q(s, DQ_STORED), 2, dyn_trial_model_name(m), -1, SQLITE_STATIC);
                     same = sqlite3_step(Q(s, DQ_STORED)) == SQLITE_ROW &&
                            !strcmp((const char *)sqlite3_column_text(Q(s, DQ_STORED), 0), k->hash);
                     sqlite3_reset(Q(s, DQ_STORED));
@@ -1218,7 +1214,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
         progress_update(&pg, ti, 0);
     }
     progress_end(&pg);
-    sqlite3_wal_autocheckpoint(db, 1000);
+    db_bulk_writes(db, 0);
     free(ins);
     free(whys);
     free(tasks);
