@@ -147,7 +147,7 @@ fuzz_csv_SRC       = importers/csv_in.c
 fuzz_names_SRC     = importers/names.c importers/csv_in.c importers/quantity.c
 fuzz_formula_SRC   = src/stats/formula.c
 fuzz_whatif_SRC    = src/sim/whatif.c src/dyn/model.c src/dyn/lagrange.c src/dyn/muscle.c
-fuzz_trial_rec_SRC = src/ingest/trial_rec.c src/base/hash.c src/base/sbuf.c src/base/blob.c importers/c3d.c importers/trc.c \
+fuzz_trial_rec_SRC = src/ingest/trial_rec.c src/base/hash.c src/base/sbuf.c src/base/blob.c src/base/jsonnum.c importers/c3d.c importers/trc.c \
                      importers/names.c importers/csv_in.c importers/quantity.c
 # Input bound per harness (bytes): large enough for every structure the parser has, small
 # enough that an execution stays short (README, "Fuzzing").

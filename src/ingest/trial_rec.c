@@ -20,6 +20,7 @@
 #include "c3d.h"
 #include "base/blob.h"
 #include "base/hash.h"
+#include "base/jsonnum.h"
 #include "ingest/ingest_int.h"
 #include "base/sbuf.h"
 #include "trc.h"
@@ -120,17 +121,6 @@ static void fail_c3d(ingest_trial_rec *r, const c3d_error *cerr)
         snprintf(r->error, sizeof r->error, "offset %lld: %s", r->error_offset, cerr->message);
     else
         snprintf(r->error, sizeof r->error, "%s", cerr->message);
-}
-
-static void json_numbers(sbuf *b, const double *v, size_t n)
-{
-    sbuf_add(b, "[", 1);
-    for (size_t i = 0; i < n; i++) {
-        if (i)
-            sbuf_add(b, ",", 1);
-        sbuf_add_json_number(b, v[i]);
-    }
-    sbuf_add(b, "]", 1);
 }
 
 static char *take(sbuf *b)
@@ -329,17 +319,17 @@ static int fill_plates(ingest_trial_rec *r, const c3d_file *f, const c3d_info *i
         for (int c = 0; c < 4; c++)
             for (int j = 0; j < 3; j++)
                 corners[3 * c + j] = fp[i].corners[c][j] * k;
-        json_numbers(&b, corners, 12);
+        jsonnum_write(&b, corners, 12);
         p->corners = take(&b);
-        json_numbers(&b, fp[i].origin, 3);
+        jsonnum_write(&b, fp[i].origin, 3);
         p->origin = take(&b);
         double chan[C3D_FP_MAX_CHANNELS];
         for (size_t c = 0; c < fp[i].n_channels && c < C3D_FP_MAX_CHANNELS; c++)
             chan[c] = fp[i].channel[c];
-        json_numbers(&b, chan, fp[i].n_channels);
+        jsonnum_write(&b, chan, fp[i].n_channels);
         p->channels = take(&b);
         if (fp[i].has_cal_matrix) {
-            json_numbers(&b, fp[i].cal_matrix, fp[i].cal_rows * fp[i].cal_cols);
+            jsonnum_write(&b, fp[i].cal_matrix, fp[i].cal_rows * fp[i].cal_cols);
             p->cal_matrix = take(&b);
         }
         if (!p->corners || !p->origin || !p->channels) {
