@@ -213,28 +213,94 @@ static int in_schema(sqlite3 *db, const char *sql, const char *name)
     return found;
 }
 
-/* The views of the main schema the steps read are evaluated once into temporary tables of
- * the same name: the temp schema comes first in name resolution, so every fit reads the
- * snapshot instead of evaluating the view again (pitch_dataset's moment peaks are costly),
- * and all fits of one run see the same rows.  Views of the temp schema are read as they are. */
-static void snapshot_views(sqlite3 *db, const fit_plan_step *steps, size_t n, int drop)
+/* Runs fmt with name for each of its %w (at most two). */
+static int exec_quiet(sqlite3 *db, const char *fmt, const char *name)
+{
+    char *sql = sqlite3_mprintf(fmt, name, name);
+    int rc = sql ? sqlite3_exec(db, sql, NULL, NULL, NULL) : SQLITE_NOMEM;
+    sqlite3_free(sql);
+    return rc;
+}
+
+/* A view evaluated into a table of the same name in the temp schema, which comes first in
+ * name resolution: a main view is shadowed by it, a temp view (a plan's or a report's) is
+ * replaced (its text kept to re-create it).  The copy goes through a scratch table because
+ * a view and a table of one schema cannot share a name. */
+int fit_plan_materialize(sqlite3 *db, const char *name, char **temp_view_sql)
+{
+    *temp_view_sql = NULL;
+    if (!is_plain_name(name) || strlen(name) > 200)
+        return 0;
+    int in_temp = in_schema(db, "SELECT 1 FROM sqlite_temp_master WHERE type = 'view' AND name = ?1", name);
+    if (!in_temp && (!in_schema(db, "SELECT 1 FROM sqlite_master WHERE type = 'view' AND name = ?1", name) ||
+                     in_schema(db, "SELECT 1 FROM sqlite_temp_master WHERE name = ?1", name)))
+        return 0; /* no view, or a main view already shadowed by a temp relation */
+    if (!in_temp)
+        return exec_quiet(db, "CREATE TEMP TABLE \"%w\" AS SELECT * FROM main.\"%w\"", name) == SQLITE_OK;
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db, "SELECT sql FROM sqlite_temp_master WHERE type = 'view' AND name = ?1", -1, &st, NULL) !=
+        SQLITE_OK)
+        return 0;
+    sqlite3_bind_text(st, 1, name, -1, SQLITE_STATIC);
+    char *text = NULL;
+    if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0)) {
+        size_t len = (size_t)sqlite3_column_bytes(st, 0);
+        if ((text = malloc(len + 1)))
+            memcpy(text, sqlite3_column_text(st, 0), len + 1);
+    }
+    sqlite3_finalize(st);
+    if (!text)
+        return 0;
+    int ok = sqlite3_exec(db, "SAVEPOINT pitchlab_materialize", NULL, NULL, NULL) == SQLITE_OK;
+    if (ok) {
+        ok = exec_quiet(db, "DROP TABLE IF EXISTS temp.pitchlab_materializing", name) == SQLITE_OK &&
+             exec_quiet(db, "CREATE TEMP TABLE pitchlab_materializing AS SELECT * FROM temp.\"%w\"", name) == SQLITE_OK &&
+             exec_quiet(db, "DROP VIEW temp.\"%w\"", name) == SQLITE_OK &&
+             exec_quiet(db, "CREATE TEMP TABLE \"%w\" AS SELECT * FROM temp.pitchlab_materializing", name) == SQLITE_OK &&
+             sqlite3_exec(db, "DROP TABLE temp.pitchlab_materializing", NULL, NULL, NULL) == SQLITE_OK;
+        if (!ok)
+            sqlite3_exec(db, "ROLLBACK TO pitchlab_materialize", NULL, NULL, NULL);
+        sqlite3_exec(db, "RELEASE pitchlab_materialize", NULL, NULL, NULL);
+    }
+    if (!ok) {
+        free(text);
+        return 0;
+    }
+    *temp_view_sql = text;
+    return 1;
+}
+
+int fit_plan_unmaterialize(sqlite3 *db, const char *name, char *temp_view_sql)
+{
+    int rc = exec_quiet(db, "DROP TABLE IF EXISTS temp.\"%w\"", name) == SQLITE_OK ? PL_OK : PL_EDB;
+    if (temp_view_sql) {
+        pl_err e;
+        pl_clear(&e);
+        if (fit_plan_exec_temp(db, temp_view_sql, name, &e)) /* the same text made the view before */
+            rc = PL_EDB;
+        free(temp_view_sql);
+    }
+    return rc;
+}
+
+/* The views the steps read are evaluated once into temporary tables of the same name
+ * (fit_plan_materialize), so every fit reads the snapshot instead of evaluating the view
+ * again (pitch_dataset's moment peaks and the poi dataset are costly), and all fits of one
+ * run see the same rows.  made[i] is set for the first step naming each materialised view,
+ * view_sql[i] to a temp view's text; with drop set, those views are restored. */
+static void snapshot_views(sqlite3 *db, const fit_plan_step *steps, size_t n, int drop, int *made, char **view_sql)
 {
     for (size_t i = 0; i < n; i++) {
         const char *v = steps[i].view;
+        if (drop) {
+            if (made[i]) /* a failure shows when the next statement names the view */
+                fit_plan_unmaterialize(db, v, view_sql[i]);
+            continue;
+        }
         int seen = 0;
         for (size_t j = 0; j < i; j++)
             seen |= !strcmp(steps[j].view, v);
-        if (seen || !is_plain_name(v))
-            continue;
-        char sql[256];
-        if (drop)
-            snprintf(sql, sizeof sql, "DROP TABLE IF EXISTS temp.\"%s\"", v);
-        else if (in_schema(db, "SELECT 1 FROM sqlite_master WHERE type = 'view' AND name = ?1", v) &&
-                 !in_schema(db, "SELECT 1 FROM sqlite_temp_master WHERE name = ?1", v))
-            snprintf(sql, sizeof sql, "CREATE TEMP TABLE \"%s\" AS SELECT * FROM main.\"%s\"", v, v);
-        else
-            continue;
-        sqlite3_exec(db, sql, NULL, NULL, NULL); /* without the snapshot the fits read the view */
+        made[i] = !seen && fit_plan_materialize(db, v, &view_sql[i]); /* without it the fits read the view */
     }
 }
 
@@ -262,8 +328,15 @@ int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *
         if (!found)
             return pl_fail(err, PL_ENOTFOUND, "the plan has no step %s (see: pitchlab fit --plan --list)", only);
     }
+    int *made = calloc(n ? n : 1, sizeof *made);
+    char **view_sql = calloc(n ? n : 1, sizeof *view_sql);
+    if (!made || !view_sql) {
+        free(made);
+        free(view_sql);
+        return pl_fail(err, PL_ENOMEM, "out of memory");
+    }
     int rc = PL_OK;
-    snapshot_views(db, steps, n, 0);
+    snapshot_views(db, steps, n, 0, made, view_sql);
     for (size_t i = 0; !rc && i < n; i++) {
         const fit_plan_step *s = &steps[i];
         if (only && strcmp(s->label, only) != 0) {
@@ -290,7 +363,9 @@ int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *
         }
         fit_result_free(r);
     }
-    snapshot_views(db, steps, n, 1);
+    snapshot_views(db, steps, n, 1, made, view_sql);
+    free(made);
+    free(view_sql);
     if (!rc && st->failed)
         rc = PL_EPARTIAL;
     return rc;

@@ -46,6 +46,18 @@ int fit_plan_exec_temp(sqlite3 *db, const char *sql, const char *what, pl_err *e
 /* Is `name` a table or view of the main or the temp schema (1), else 0. */
 int fit_plan_relation_exists(sqlite3 *db, const char *name);
 
+/* Evaluates the view `name` (of the main or the temp schema) once into a temporary table of
+ * the same name, which the following queries of this connection read instead of the view.
+ * Returns 1 when it did: fit_plan_unmaterialize(db, name, *temp_view_sql) then restores the
+ * view (*temp_view_sql: a temp view's CREATE text, else NULL).  Returns 0 (and nothing
+ * changes) when name is no view, a main view already shadowed in the temp schema, or the
+ * view could not be evaluated: its readers then evaluate the view, and report its error. */
+int fit_plan_materialize(sqlite3 *db, const char *name, char **temp_view_sql);
+
+/* Drops the table fit_plan_materialize made and re-creates the temp view from its text
+ * (which it frees); PL_EDB when either fails. */
+int fit_plan_unmaterialize(sqlite3 *db, const char *name, char *temp_view_sql);
+
 typedef struct fit_plan_stats {
     size_t run, failed, skipped;
 } fit_plan_stats;
