@@ -14,11 +14,13 @@
 -- over cycle_moment, each model's columns averaged separately; only the 101-point means are
 -- then laid out per coordinate.  The cycle rows are decoded once into a MATERIALIZED table
 -- first (grouped straight from the view, SQLite sorts the series' BLOBs by point and decodes
--- one per row).
+-- one per row), of the columns used only (each is a pitchlab_series call per point and trial).
 DROP VIEW IF EXISTS report_moment_long;
 DROP VIEW IF EXISTS report_lagrange_newton;
 CREATE VIEW report_lagrange_newton AS
-WITH cyc_rows AS MATERIALIZED (SELECT * FROM cycle_moment),
+WITH cyc_rows AS MATERIALIZED (SELECT trial_id, model, point, pct, gh_abduction_net_nm,
+    gh_abduction_drive_nm, gh_horizontal_abduction_net_nm, gh_horizontal_abduction_drive_nm,
+    gh_rotation_net_nm, gh_rotation_drive_nm, elbow_flexion_net_nm, elbow_flexion_drive_nm FROM cycle_moment),
 per AS MATERIALIZED (
     SELECT p.pitch_type AS grp, c.point, avg(c.pct) AS pct,
            avg(CASE WHEN c.model = 'lagrange' THEN c.gh_abduction_drive_nm END) AS ld1, avg(CASE WHEN c.model = 'lagrange' THEN c.gh_abduction_net_nm END) AS ln1, avg(CASE WHEN c.model = 'newton' THEN c.gh_abduction_net_nm END) AS nn1,

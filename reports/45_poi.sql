@@ -53,7 +53,9 @@
 --
 -- report_poi_dataset: one row per pitch (poi, with poi_lower_body's columns where the trial has
 -- them) linked to a pitcher with a pitch type: pitcher, pitch_type, trial_id and every metric of
--- this table and the next (46_poi_lower_body.sql) under OBP's name.  The plan's comparisons read it.
+-- this table and the next (46_poi_lower_body.sql) under OBP's name.  The plan's comparisons read it;
+-- the report evaluates it once for both tables (`-- once:`, reports/report.h).
+-- once: report_poi_dataset
 -- report_poi_long: one row per pitch and metric: pitcher, pitch_type, ord, metric (OBP's name),
 -- unit, value.
 -- report_poi: the comparison table (layout compare; reports/report.h): level rows (quantity

@@ -11,10 +11,15 @@
 -- cycle of angles, of Lagrangian moments (the n of the captions).
 -- The cycle rows are decoded once into a MATERIALIZED table first: grouped straight from the
 -- view, SQLite sorts the stored series' BLOBs by point and decodes one per row (30 s per
--- figure on 6,516 trials; measured 4.4 s against 0.7 s on 1,008).
+-- figure on 6,516 trials; measured 4.4 s against 0.7 s on 1,008).  That table keeps only the
+-- columns the statistics use: each column is a pitchlab_series call per point and trial.
+-- report_curve_moment_stats is read by three figures (92, 93, 94): `-- once:` makes the report
+-- evaluate it once (reports/report.h).
+-- once: report_curve_moment_stats
 DROP VIEW IF EXISTS report_curve_angle_stats;
 CREATE VIEW report_curve_angle_stats AS
-WITH cyc_rows AS MATERIALIZED (SELECT * FROM cycle)
+WITH cyc_rows AS MATERIALIZED (SELECT trial_id, point, pct, trunk_tilt, trunk_lean, trunk_rotation,
+    gh_abduction, gh_horizontal_abduction, gh_rotation, elbow_flexion FROM cycle)
 SELECT p.pitch_type, c.point, avg(c.pct) AS pct,
        count(c.trunk_tilt) AS n_trunk_tilt, avg(c.trunk_tilt) AS m_trunk_tilt, avg(c.trunk_tilt * c.trunk_tilt) AS s_trunk_tilt,
        count(c.trunk_lean) AS n_trunk_lean, avg(c.trunk_lean) AS m_trunk_lean, avg(c.trunk_lean * c.trunk_lean) AS s_trunk_lean,
@@ -28,7 +33,11 @@ GROUP BY p.pitch_type, c.point;
 
 DROP VIEW IF EXISTS report_curve_moment_stats;
 CREATE VIEW report_curve_moment_stats AS
-WITH cyc_rows AS MATERIALIZED (SELECT * FROM cycle_moment WHERE model = 'lagrange')
+WITH cyc_rows AS MATERIALIZED (SELECT trial_id, model, point, pct, gh_abduction_net_nm,
+    gh_abduction_drive_nm, gh_abduction_deltoid_nm, gh_horizontal_abduction_net_nm,
+    gh_horizontal_abduction_drive_nm, gh_horizontal_abduction_pectoralis_major_nm, gh_rotation_net_nm,
+    gh_rotation_drive_nm, gh_rotation_infraspinatus_nm, elbow_flexion_net_nm, elbow_flexion_drive_nm,
+    elbow_flexion_biceps_nm, elbow_flexion_triceps_nm FROM cycle_moment WHERE model = 'lagrange')
 SELECT p.pitch_type, c.point, avg(c.pct) AS pct,
        count(c.gh_abduction_net_nm) AS n_gh_abduction_net_nm, avg(c.gh_abduction_net_nm) AS m_gh_abduction_net_nm, avg(c.gh_abduction_net_nm * c.gh_abduction_net_nm) AS s_gh_abduction_net_nm,
        count(c.gh_horizontal_abduction_net_nm) AS n_gh_horizontal_abduction_net_nm, avg(c.gh_horizontal_abduction_net_nm) AS m_gh_horizontal_abduction_net_nm, avg(c.gh_horizontal_abduction_net_nm * c.gh_horizontal_abduction_net_nm) AS s_gh_horizontal_abduction_net_nm,

@@ -5,10 +5,18 @@
 -- pitch cycle of loads (the n of the captions).
 -- The cycle rows are decoded once into a MATERIALIZED table first: grouped straight from the
 -- view, SQLite sorts the stored series' BLOBs by point and decodes one per row (30 s per
--- figure on 6,516 trials; measured 4.4 s against 0.7 s on 1,008).
+-- figure on 6,516 trials; measured 4.4 s against 0.7 s on 1,008).  That table keeps only the
+-- columns the statistics use: each column is a pitchlab_series call per point and trial.
+-- report_curve_load_stats is read by three figures (96, 97, 98): `-- once:` makes the report
+-- evaluate it once (reports/report.h).
+-- once: report_curve_load_stats
 DROP VIEW IF EXISTS report_curve_load_stats;
 CREATE VIEW report_curve_load_stats AS
-WITH cyc_rows AS MATERIALIZED (SELECT * FROM cycle_load WHERE model = 'newton')
+WITH cyc_rows AS MATERIALIZED (SELECT trial_id, model, point, pct, shoulder_force_x_n, shoulder_force_y_n,
+    shoulder_force_z_n, shoulder_moment_x_nm, shoulder_moment_y_nm, shoulder_moment_z_nm, elbow_force_x_n,
+    elbow_force_y_n, elbow_force_z_n, elbow_moment_x_nm, elbow_moment_y_nm, elbow_moment_z_nm,
+    wrist_force_x_n, wrist_force_y_n, wrist_force_z_n, wrist_moment_x_nm, wrist_moment_y_nm,
+    wrist_moment_z_nm FROM cycle_load WHERE model = 'newton')
 SELECT p.pitch_type, c.point, avg(c.pct) AS pct,
        count(c.shoulder_force_x_n) AS n_shoulder_force_x_n, avg(c.shoulder_force_x_n) AS m_shoulder_force_x_n, avg(c.shoulder_force_x_n * c.shoulder_force_x_n) AS s_shoulder_force_x_n,
        count(c.shoulder_force_y_n) AS n_shoulder_force_y_n, avg(c.shoulder_force_y_n) AS m_shoulder_force_y_n, avg(c.shoulder_force_y_n * c.shoulder_force_y_n) AS s_shoulder_force_y_n,

@@ -23,6 +23,8 @@
 #define REPORT_MAX_COLS 64
 #define REPORT_MAX_LEVELS 16
 #define REPORT_MAX_NAMES 512
+#define REPORT_MAX_ONCE 4       /* `-- once:` views of one file */
+#define REPORT_MAX_ONCE_ALL 32  /* of the whole report (more are read as views) */
 
 /* ---- the declarative header of a report file ------------------------------------------- */
 
@@ -36,6 +38,8 @@ typedef struct report_file {
     char unit[64];                   /* -- unit: the unit of every value of a compare table */
     char empty[256];                 /* -- empty: the command that fills the table */
     char marks[64];                  /* -- marks: the view of a figure's event marks */
+    char once[REPORT_MAX_ONCE][64];  /* -- once: views evaluated once, when the file has run */
+    size_t nonce;
     int compare;                     /* -- layout: compare */
     sbuf note, caption;
     size_t nsteps;
@@ -107,6 +111,10 @@ static int parse_file(const struct embedded_sql *f, report_file *t, pl_err *err)
             snprintf(t->empty, sizeof t->empty, "%.255s", v);
         } else if (header_value(buf, "-- marks:", v, sizeof v)) {
             snprintf(t->marks, sizeof t->marks, "%.63s", v);
+        } else if (header_value(buf, "-- once:", v, sizeof v)) {
+            if (t->nonce == REPORT_MAX_ONCE)
+                return pl_fail(err, PL_EMALFORMED, "%s: more than %d `-- once:` views", f->name, REPORT_MAX_ONCE);
+            snprintf(t->once[t->nonce++], sizeof t->once[0], "%.63s", v);
         } else if (header_value(buf, "-- layout:", v, sizeof v)) {
             if (strcmp(v, "compare") != 0)
                 return pl_fail(err, PL_EMALFORMED, "%s: unknown layout \"%s\" (compare or none)", f->name, v);
@@ -1721,11 +1729,18 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
     progress_start(&bar, o->progress ? o->msg : NULL, "report", nf);
     int names_loaded = 0;
     int figures_started = 0;
+    /* The `-- once:` views made tables (fit_plan_materialize), restored at the end. */
+    size_t nonce = 0;
+    const char *once_name[REPORT_MAX_ONCE_ALL];
+    char *once_sql[REPORT_MAX_ONCE_ALL];
     for (size_t i = 0; !rc && i < nf; i++) {
         report_file *t = &files[i];
         pl_err e;
         pl_clear(&e);
         int erc = fit_plan_exec_temp(db, t->sql, t->path, &e);
+        for (size_t k = 0; !erc && k < t->nonce && nonce < sizeof once_name / sizeof once_name[0]; k++)
+            if (fit_plan_materialize(db, t->once[k], &once_sql[nonce]))
+                once_name[nonce++] = t->once[k];
         if (!names_loaded && fit_plan_relation_exists(db, "report_name")) {
             names_load(db, nm);
             names_loaded = 1;
@@ -1758,6 +1773,10 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
         rc = draw_curve_stats(db, &d, st);
     if (!rc)
         plan_section(db, &d, files, nf, st);
+    while (nonce > 0) {
+        nonce--;
+        fit_plan_unmaterialize(db, once_name[nonce], once_sql[nonce]);
+    }
     sqlite3_set_authorizer(db, NULL, NULL);
 
     sbuf md, html;

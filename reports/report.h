@@ -21,6 +21,9 @@
  *   -- empty: COMMAND                the command that fills the table, printed when it is empty
  *   -- marks: VIEW                   a figure's event marks: series, label, pct
  *   -- layout: compare               the comparison layout below
+ *   -- once: VIEW                    a view several later files read, evaluated once into a
+ *                                    temporary table when this file has run (fit_plan.h's
+ *                                    fit_plan_materialize; the view again after the report)
  *   -- fit: / -- compare:            plan steps (fit_plan.h), run by `pitchlab fit --plan`
  *
  * A plain table prints each view row; its column names are looked up in report_name
