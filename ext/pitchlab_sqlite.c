@@ -1,7 +1,8 @@
 /* pitchlab_sqlite.c - the loadable SQLite extension build/rel/pitchlab_sqlite.so: registers
  * pitchlab's SQL functions (src/base/blob_sql.h: pitchlab_series, pitchlab_resolve,
- * pitchlab_pack, pitchlab_shard) in any SQLite client, so that the views which read stored
- * series (cycle, cycle_moment, cycle_load and the views over them) work in the sqlite3 shell,
+ * pitchlab_pack, pitchlab_shard, the table-valued pitchlab_points) in any SQLite client, so
+ * that the views which read stored series (cycle, cycle_moment, cycle_load and the views
+ * over them) work in the sqlite3 shell,
  * R (RSQLite) or Python:
  *   sqlite3 study.db '.load build/rel/pitchlab_sqlite' 'SELECT * FROM cycle LIMIT 3'
  * Built by `make` from this file with src/base/blob_sql.c, blob.c and shard.c compiled for

@@ -169,7 +169,7 @@ static void test_shell_reads_views(void **state)
     /* Without the extension: a clear stop, never a value. */
     snprintf(script, strlen(query) + 4096, "SELECT count(gh_rotation_net_nm) FROM cycle_moment;\n");
     assert_int_not_equal(run_shell(s, path, script, out, n), 0);
-    assert_non_null(strstr(out, "no such function: pitchlab_series"));
+    assert_non_null(strstr(out, "no such table: main.pitchlab_points")); /* the views read series through it */
     free(script);
     free(out);
     free(want);

@@ -3,8 +3,9 @@
  * float64 BLOBs, one cycle row per point) still reads after it (the BLOBs exactly, the cycle
  * rows packed into series, so on the derived series' grid), the cycle views spell out the
  * per-trial series point by point, Newton-Euler rows stored relative to the Lagrangian ones
- * read through the views and survive the deletion of their reference, and pitchlab_series()
- * reads any layout.  Expected values are the inputs put on the grid blob.h defines, computed
+ * read through the views and survive the deletion of their reference, pitchlab_series()
+ * reads any layout, and the table-valued pitchlab_points() the views read gives exactly
+ * pitchlab_series()'s values, row for row.  Expected values are the inputs put on the grid blob.h defines, computed
  * here. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -328,12 +329,112 @@ static void test_relative_rows(void **state)
     db_close(db);
 }
 
+/* pitchlab_points(data, columns, points [, ref]) against pitchlab_series, value by value: a
+ * plain and a relative series (with and without its reference), a series shorter than
+ * points x columns, a NULL and a malformed BLOB (rows of NULLs), two series read at once,
+ * and a column count out of range (an error). */
+static void test_points_function(void **state)
+{
+    (void)state;
+    char path[300];
+    snprintf(path, sizeof path, "%s/points.db", tmpdir);
+    sqlite3 *db;
+    pl_err err;
+    assert_int_equal(db_open(path, DB_OPEN_CREATE, &db, &err), PL_OK);
+    exec(db, "INSERT INTO trial (id, path, content_hash, bytes, frames, n_markers, n_analog, imported_at, "
+             "pitchlab_version) VALUES (4, '/p.c3d', 'h', 1, 3, 0, 0, 'now', 'v')");
+    const size_t np = 31, nc = 5;
+    double lag[31 * 5], newt[31 * 5];
+    for (size_t k = 0; k < np * nc; k++) {
+        lag[k] = 12 * cos(0.3 * (double)k) - 0.5 * (double)(k % nc);
+        newt[k] = lag[k] * (1 + 1e-9) + (k % 3 == 0 ? 0.01 : 0);
+    }
+    lag[7] = NAN;       /* missing in the reference only */
+    newt[40] = INFINITY; /* missing in the relative series only */
+    exec(db, "CREATE TEMP TABLE s (id INTEGER PRIMARY KEY, points INTEGER, data BLOB, ref BLOB)");
+    sqlite3_stmt *st;
+    assert_int_equal(sqlite3_prepare_v2(db, "INSERT INTO s (id, points, data) VALUES (?1, ?2, ?3)", -1, &st, NULL),
+                     SQLITE_OK);
+    sqlite3_bind_int(st, 1, 1);
+    sqlite3_bind_int64(st, 2, (sqlite3_int64)np);
+    assert_int_equal(db_bind_series(st, 3, lag, np * nc, nc), SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_DONE);
+    sqlite3_reset(st);
+    sqlite3_stmt *rd;
+    assert_int_equal(sqlite3_prepare_v2(db, "SELECT data FROM s WHERE id = 1", -1, &rd, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(rd), SQLITE_ROW);
+    sqlite3_bind_int(st, 1, 2);
+    assert_int_equal(db_bind_series_ref(st, 3, newt, np * nc, nc, sqlite3_column_blob(rd, 0),
+                                        (size_t)sqlite3_column_bytes(rd, 0)),
+                     SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_DONE);
+    sqlite3_finalize(rd);
+    sqlite3_finalize(st);
+    exec(db, "UPDATE s SET ref = (SELECT data FROM s WHERE id = 1) WHERE id = 2");
+    assert_int_equal(q_int(db, "SELECT hex(substr(data, 6, 1)) = '06' FROM s WHERE id = 2"), 1); /* relative */
+    /* 3: the relative series without its reference; 4: more points than it holds; 5: NULL;
+     * 6: not a series. */
+    exec(db, "INSERT INTO s (id, points, data, ref) SELECT 3, points, data, NULL FROM s WHERE id = 2");
+    exec(db, "INSERT INTO s (id, points, data, ref) SELECT 4, points + 4, data, NULL FROM s WHERE id = 1");
+    exec(db, "INSERT INTO s (id, points, data, ref) VALUES (5, 3, NULL, NULL), (6, 2, x'0102', NULL)");
+    /* Every value of every series, through both functions. */
+    long long rows = 0, same = 0, nulls = 0;
+    assert_int_equal(sqlite3_prepare_v2(db,
+                                        "SELECT s.id, p.point, p.v0, p.v1, p.v2, p.v3, p.v4, p.v5, "
+                                        "pitchlab_series(s.data, p.point * 5 + 0, s.ref), "
+                                        "pitchlab_series(s.data, p.point * 5 + 1, s.ref), "
+                                        "pitchlab_series(s.data, p.point * 5 + 2, s.ref), "
+                                        "pitchlab_series(s.data, p.point * 5 + 3, s.ref), "
+                                        "pitchlab_series(s.data, p.point * 5 + 4, s.ref) "
+                                        "FROM s CROSS JOIN pitchlab_points(s.data, 5, s.points, s.ref) p ORDER BY s.id",
+                                        -1, &st, NULL),
+                     SQLITE_OK);
+    long long expect_point = 0, last_id = 0;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        long long id = sqlite3_column_int64(st, 0);
+        if (id != last_id)
+            expect_point = 0;
+        last_id = id;
+        assert_int_equal(sqlite3_column_int64(st, 1), expect_point++); /* in point order */
+        for (int c = 0; c < 5; c++) {
+            int ta = sqlite3_column_type(st, 2 + c), tb = sqlite3_column_type(st, 8 + c);
+            assert_int_equal(ta, tb);
+            if (ta == SQLITE_NULL)
+                nulls++;
+            else
+                assert_true(sqlite3_column_double(st, 2 + c) == sqlite3_column_double(st, 8 + c));
+            same++;
+        }
+        assert_int_equal(sqlite3_column_type(st, 7), SQLITE_NULL); /* v5: past the 5 columns */
+        rows++;
+    }
+    sqlite3_finalize(st);
+    assert_int_equal(rows, 31 + 31 + 31 + 35 + 3 + 2);
+    assert_int_equal(same, 5 * rows);
+    /* NULLs: lag[7] and newt[40], series 3 (no reference), 4's last 4 points, 5 and 6. */
+    assert_int_equal(nulls, 1 + 1 + 31 * 5 + (1 + 4 * 5) + 3 * 5 + 2 * 5);
+    int null;
+    assert_true(q_real(db, "SELECT p.v2 FROM s, pitchlab_points(s.data, 5, s.points, s.ref) p WHERE s.id = 2 "
+                           "AND p.point = 30", &null) == on_grid(column_max(lag, np, nc, 2), newt[30 * 5 + 2]));
+    /* Two series at once (a self-join of the views reads two cursors). */
+    assert_int_equal(q_int(db, "SELECT count(*) FROM s a, pitchlab_points(a.data, 5, a.points) p, s b, "
+                               "pitchlab_points(b.data, 5, b.points, b.ref) q WHERE a.id = 1 AND b.id = 2 "
+                               "AND q.point = p.point AND p.v1 < q.v1 + 1"),
+                     31);
+    assert_int_not_equal(sqlite3_exec(db, "SELECT * FROM s, pitchlab_points(s.data, 65, s.points) p", NULL, NULL, NULL),
+                         SQLITE_OK);
+    assert_int_not_equal(sqlite3_exec(db, "SELECT * FROM s, pitchlab_points(s.data, 0, s.points) p", NULL, NULL, NULL),
+                         SQLITE_OK);
+    db_close(db);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_legacy_database_reads),
         cmocka_unit_test(test_cycle_series_views),
         cmocka_unit_test(test_relative_rows),
+        cmocka_unit_test(test_points_function),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

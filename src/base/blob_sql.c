@@ -10,6 +10,7 @@ SQLITE_EXTENSION_INIT3
 
 #include <math.h>
 #include <stdlib.h>
+#include <stdio.h>
 #include <string.h>
 
 /* SQL pitchlab_shard(key, n): the partition (1..n) of a pitcher code or path (shard.h), so that
@@ -229,6 +230,233 @@ static void sql_pack_final(sqlite3_context *ctx)
         free(ps->v);
 }
 
+/* Table-valued pitchlab_points(data, columns, points [, ref]): the stored series `data` of
+ * points x columns values (row-major) as `points` rows: point (0 .. points - 1) and v0 ..
+ * v<columns - 1>, each exactly pitchlab_series(data, point * columns + k [, ref]) (NULL where
+ * that is NULL: a missing or non-finite value, an index past the series, a BLOB that does not
+ * decode).  The cycle views read their series through it: one decode and one copy of the
+ * BLOB per series instead of a call (with the BLOB's bytes) per point and column.  The last
+ * few decoded series are kept, as pitchlab_series keeps them, for queries (the per-trial
+ * peaks of moment_summary) that read one series through several subqueries. */
+#define POINTS_MAX_COLUMNS 64
+enum { POINTS_POINT = 0, POINTS_V0 = 1, POINTS_DATA = POINTS_V0 + POINTS_MAX_COLUMNS, POINTS_NCOL, POINTS_NPOINT, POINTS_REF };
+
+typedef struct points_vtab {
+    sqlite3_vtab base;
+    series_cache cache;
+} points_vtab;
+
+typedef struct points_cursor {
+    sqlite3_vtab_cursor base;
+    double *v;            /* the decoded values (a copy), or NULL when the BLOB does not decode */
+    size_t n, columns;
+    sqlite3_int64 point, points;
+} points_cursor;
+
+static int points_connect(sqlite3 *db, void *aux, int argc, const char *const *argv, sqlite3_vtab **out, char **err)
+{
+    (void)aux;
+    (void)argc;
+    (void)argv;
+    (void)err;
+    char schema[2048];
+    size_t at = (size_t)snprintf(schema, sizeof schema, "CREATE TABLE x(point INTEGER");
+    for (int k = 0; k < POINTS_MAX_COLUMNS; k++)
+        at += (size_t)snprintf(schema + at, sizeof schema - at, ", v%d REAL", k);
+    snprintf(schema + at, sizeof schema - at, ", data HIDDEN, columns HIDDEN, points HIDDEN, ref HIDDEN)");
+    int rc = sqlite3_declare_vtab(db, schema);
+    if (rc != SQLITE_OK)
+        return rc;
+    sqlite3_vtab_config(db, SQLITE_VTAB_INNOCUOUS); /* it reads only its arguments: usable in views */
+    points_vtab *t = sqlite3_malloc(sizeof *t);
+    if (!t)
+        return SQLITE_NOMEM;
+    memset(t, 0, sizeof *t);
+    *out = &t->base;
+    return SQLITE_OK;
+}
+
+static int points_disconnect(sqlite3_vtab *vt)
+{
+    points_vtab *t = (points_vtab *)vt;
+    for (size_t k = 0; k < SERIES_CACHE_N; k++) {
+        free(t->cache.e[k].bytes);
+        free(t->cache.e[k].ref);
+        free(t->cache.e[k].v);
+    }
+    sqlite3_free(t);
+    return SQLITE_OK;
+}
+
+/* data, columns and points are required (as equality constraints: the function's
+ * arguments), ref optional; idxNum says whether ref was given. */
+static int points_best_index(sqlite3_vtab *vt, sqlite3_index_info *ix)
+{
+    (void)vt;
+    int at[4] = {-1, -1, -1, -1};
+    for (int i = 0; i < ix->nConstraint; i++) {
+        const struct sqlite3_index_constraint *c = &ix->aConstraint[i];
+        if (c->iColumn < POINTS_DATA || c->op != SQLITE_INDEX_CONSTRAINT_EQ)
+            continue;
+        if (!c->usable)
+            return SQLITE_CONSTRAINT;
+        at[c->iColumn - POINTS_DATA] = i;
+    }
+    if (at[0] < 0 || at[1] < 0 || at[2] < 0)
+        return SQLITE_CONSTRAINT;
+    for (int k = 0; k < 4; k++)
+        if (at[k] >= 0) {
+            ix->aConstraintUsage[at[k]].argvIndex = k + 1;
+            ix->aConstraintUsage[at[k]].omit = 1;
+        }
+    ix->idxNum = at[3] >= 0;
+    ix->estimatedCost = 100.0;
+    ix->estimatedRows = 100;
+    return SQLITE_OK;
+}
+
+static int points_open(sqlite3_vtab *vt, sqlite3_vtab_cursor **out)
+{
+    (void)vt;
+    points_cursor *c = sqlite3_malloc(sizeof *c);
+    if (!c)
+        return SQLITE_NOMEM;
+    memset(c, 0, sizeof *c);
+    *out = &c->base;
+    return SQLITE_OK;
+}
+
+static int points_close(sqlite3_vtab_cursor *cur)
+{
+    points_cursor *c = (points_cursor *)cur;
+    free(c->v);
+    sqlite3_free(c);
+    return SQLITE_OK;
+}
+
+/* The decoded values of b (with ref when b is relative) from the cache or decoded into it;
+ * NULL when b does not decode (*nomem set when memory ran out). */
+static const series_entry *points_lookup(series_cache *cache, const void *b, size_t len, const void *ref,
+                                         size_t reflen, size_t n, int *nomem)
+{
+    for (size_t k = 0; k < SERIES_CACHE_N; k++) {
+        series_entry *e = &cache->e[k];
+        if (e->v && e->n == n && same_bytes(e->bytes, e->len, b, len) && same_bytes(e->ref, e->reflen, ref, reflen))
+            return e;
+    }
+    unsigned char *nb = copy_bytes(b, len), *nr = copy_bytes(ref, reflen);
+    double *nv = malloc((n ? n : 1) * sizeof *nv);
+    if (!nb || !nr || !nv || blob_decode_ref(b, len, ref, reflen, n, nv) != BLOB_OK) {
+        *nomem = !nb || !nr || !nv;
+        free(nb);
+        free(nr);
+        free(nv);
+        return NULL;
+    }
+    series_entry *hit = &cache->e[cache->next];
+    cache->next = (cache->next + 1) % SERIES_CACHE_N;
+    free(hit->bytes);
+    free(hit->ref);
+    free(hit->v);
+    *hit = (series_entry){.bytes = nb, .ref = nr, .len = len, .reflen = reflen, .n = n, .v = nv};
+    return hit;
+}
+
+static int points_filter(sqlite3_vtab_cursor *cur, int idx_num, const char *idx_str, int argc, sqlite3_value **argv)
+{
+    (void)idx_str;
+    (void)argc;
+    points_cursor *c = (points_cursor *)cur;
+    points_vtab *t = (points_vtab *)cur->pVtab;
+    free(c->v);
+    c->v = NULL;
+    c->n = 0;
+    c->point = 0;
+    sqlite3_int64 columns = sqlite3_value_int64(argv[1]);
+    c->points = sqlite3_value_type(argv[2]) == SQLITE_NULL ? 0 : sqlite3_value_int64(argv[2]);
+    if (sqlite3_value_type(argv[1]) == SQLITE_NULL || columns < 1 || columns > POINTS_MAX_COLUMNS) {
+        sqlite3_free(t->base.zErrMsg);
+        t->base.zErrMsg = sqlite3_mprintf("pitchlab_points: columns must be 1 to %d", POINTS_MAX_COLUMNS);
+        return SQLITE_ERROR;
+    }
+    c->columns = (size_t)columns;
+    if (c->points < 0)
+        c->points = 0;
+    if (sqlite3_value_type(argv[0]) == SQLITE_NULL)
+        return SQLITE_OK; /* rows of NULLs, as pitchlab_series gives for a NULL BLOB */
+    const void *b = sqlite3_value_blob(argv[0]);
+    size_t len = (size_t)sqlite3_value_bytes(argv[0]);
+    size_t n = blob_count(b, len, 8);
+    if (n == (size_t)-1 && (n = blob_count(b, len, 4)) == (size_t)-1)
+        return SQLITE_OK;
+    const void *ref = NULL;
+    size_t reflen = 0;
+    if (idx_num && blob_is_relative(b, len) && sqlite3_value_type(argv[3]) != SQLITE_NULL) {
+        ref = sqlite3_value_blob(argv[3]);
+        reflen = (size_t)sqlite3_value_bytes(argv[3]);
+    }
+    int nomem = 0;
+    const series_entry *e = points_lookup(&t->cache, b, len, ref, reflen, n, &nomem);
+    if (nomem)
+        return SQLITE_NOMEM;
+    if (e && n) {
+        if (!(c->v = malloc(n * sizeof *c->v)))
+            return SQLITE_NOMEM;
+        memcpy(c->v, e->v, n * sizeof *c->v);
+        c->n = n;
+    }
+    return SQLITE_OK;
+}
+
+static int points_next(sqlite3_vtab_cursor *cur)
+{
+    ((points_cursor *)cur)->point++;
+    return SQLITE_OK;
+}
+
+static int points_eof(sqlite3_vtab_cursor *cur)
+{
+    points_cursor *c = (points_cursor *)cur;
+    return c->point >= c->points;
+}
+
+static int points_column(sqlite3_vtab_cursor *cur, sqlite3_context *ctx, int col)
+{
+    points_cursor *c = (points_cursor *)cur;
+    if (col == POINTS_POINT) {
+        sqlite3_result_int64(ctx, c->point);
+    } else if (col >= POINTS_V0 && col < POINTS_V0 + (int)c->columns && c->v) {
+        size_t i = (size_t)c->point * c->columns + (size_t)(col - POINTS_V0);
+        if (i < c->n && isfinite(c->v[i]))
+            sqlite3_result_double(ctx, c->v[i]);
+        else
+            sqlite3_result_null(ctx);
+    } else {
+        sqlite3_result_null(ctx); /* a column past `columns`, or the hidden arguments */
+    }
+    return SQLITE_OK;
+}
+
+static int points_rowid(sqlite3_vtab_cursor *cur, sqlite3_int64 *rowid)
+{
+    *rowid = ((points_cursor *)cur)->point;
+    return SQLITE_OK;
+}
+
+static const sqlite3_module points_module = {
+    .iVersion = 0,
+    .xConnect = points_connect,
+    .xBestIndex = points_best_index,
+    .xDisconnect = points_disconnect,
+    .xOpen = points_open,
+    .xClose = points_close,
+    .xFilter = points_filter,
+    .xNext = points_next,
+    .xEof = points_eof,
+    .xColumn = points_column,
+    .xRowid = points_rowid,
+};
+
 int blob_sql_register(sqlite3 *db)
 {
     int rc = sqlite3_create_function(db, "pitchlab_shard", 2, SQLITE_UTF8 | SQLITE_DETERMINISTIC, NULL, sql_shard,
@@ -253,5 +481,7 @@ int blob_sql_register(sqlite3 *db)
                                      NULL, NULL);
     if (rc == SQLITE_OK)
         rc = sqlite3_create_function(db, "pitchlab_pack", -1, SQLITE_UTF8, NULL, NULL, sql_pack_step, sql_pack_final);
+    if (rc == SQLITE_OK)
+        rc = sqlite3_create_module(db, "pitchlab_points", &points_module, NULL);
     return rc;
 }

@@ -7,6 +7,8 @@
  *   pitchlab_series(blob, i, ref)  the same for a BLOB stored relative to ref (blob_encode_ref)
  *   pitchlab_resolve(blob, ref)    a relative BLOB rewritten to stand alone (others unchanged)
  *   pitchlab_pack(columns, row, v1, ...)  aggregate: rows packed into one stored series
+ *   pitchlab_points(blob, columns, points [, ref])  table-valued: the series as `points` rows
+ *                                  (point, v0, v1, ...), as the cycle views read it
  *   pitchlab_shard(key, n)         the shard (1..n) of a pitcher code or path (shard.h) */
 #ifndef PITCHLAB_BLOB_SQL_H
 #define PITCHLAB_BLOB_SQL_H
