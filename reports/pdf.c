@@ -45,6 +45,44 @@ static int rm_entry(const char *p, const struct stat *sb, int flag, struct FTW *
     return 0;
 }
 
+/* Runs Chromium with argv (output to /dev/null): 1 when pdf_path then holds a PDF, -1 when
+ * it was stopped after PDF_TIME_LIMIT_S (not worth a second try), else 0.  *spawn_rc:
+ * posix_spawn's result. */
+static int run_chromium(const char *prog, char **argv, const char *pdf_path, int *spawn_rc)
+{
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    pid_t pid;
+    int src = posix_spawn(&pid, prog, &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    *spawn_rc = src;
+    if (src != 0)
+        return 0;
+    time_t start = time(NULL);
+    int status = 0, stopped = 0;
+    for (;;) {
+        pid_t w = waitpid(pid, &status, WNOHANG);
+        if (w == pid)
+            break;
+        if (w < 0 && errno != EINTR)
+            break;
+        if (time(NULL) - start > PDF_TIME_LIMIT_S) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &status, 0);
+            stopped = 1;
+            break;
+        }
+        struct timespec ts = {0, 100 * 1000 * 1000};
+        nanosleep(&ts, NULL);
+    }
+    struct stat sb;
+    if (stat(pdf_path, &sb) == 0 && sb.st_size > 0)
+        return 1;
+    return stopped ? -1 : 0;
+}
+
 int pdf_from_html(const char *html_path, const char *pdf_path, char *why, size_t n)
 {
     char prog[PATH_MAX];
@@ -65,37 +103,32 @@ int pdf_from_html(const char *html_path, const char *pdf_path, char *why, size_t
     snprintf(url, sizeof url, "file://%s", abs_html);
     snprintf(out_opt, sizeof out_opt, "--print-to-pdf=%s", pdf_path);
     snprintf(prof_opt, sizeof prof_opt, "--user-data-dir=%s", profile);
-    remove(pdf_path);
-    char *argv[] = {prog, "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-                    "--no-first-run", "--no-pdf-header-footer", prof_opt, out_opt, url, NULL};
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-    pid_t pid;
-    int src = posix_spawn(&pid, prog, &fa, NULL, argv, environ);
-    posix_spawn_file_actions_destroy(&fa);
-    int ok = 0;
-    if (src == 0) {
-        time_t start = time(NULL);
-        int status = 0;
-        for (;;) {
-            pid_t w = waitpid(pid, &status, WNOHANG);
-            if (w == pid)
-                break;
-            if (w < 0 && errno != EINTR)
-                break;
-            if (time(NULL) - start > PDF_TIME_LIMIT_S) {
-                kill(pid, SIGKILL);
-                waitpid(pid, &status, 0);
-                break;
-            }
-            struct timespec ts = {0, 100 * 1000 * 1000};
-            nanosleep(&ts, NULL);
+    /* One process first: the browser, renderer and GPU processes of a default start cost
+     * about 2 s of CPU more for the same PDF (the same text and fonts, each font embedded
+     * once); Chromium calls --single-process unsupported, so a run that writes no PDF is
+     * repeated the default way. */
+    int ok = 0, src = -1;
+    for (int attempt = 0; attempt < 2 && ok == 0; attempt++) {
+        char *argv[24];
+        int k = 0;
+        char *common[] = {"--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--no-first-run",
+                          "--no-pdf-header-footer", "--disable-extensions", "--disable-background-networking",
+                          "--disable-component-update", "--disable-sync", "--no-default-browser-check"};
+        argv[k++] = prog;
+        for (size_t c = 0; c < sizeof common / sizeof common[0]; c++)
+            argv[k++] = common[c];
+        if (attempt == 0) {
+            argv[k++] = "--single-process";
+            argv[k++] = "--no-zygote";
         }
-        struct stat sb;
-        ok = stat(pdf_path, &sb) == 0 && sb.st_size > 0;
+        argv[k++] = prof_opt;
+        argv[k++] = out_opt;
+        argv[k++] = url;
+        argv[k] = NULL;
+        remove(pdf_path);
+        ok = run_chromium(prog, argv, pdf_path, &src);
     }
+    ok = ok == 1;
     nftw(profile, rm_entry, 16, FTW_DEPTH | FTW_PHYS);
     if (!ok) {
         snprintf(why, n, "%s ran but wrote no PDF%s", prog, src ? " (it could not be started)" : "");

@@ -1,6 +1,7 @@
 /* report.c - see report.h.  One pass over the compiled-in reports/NN_name.sql files: install
  * each file's views (TEMP, on this connection only), read a table's rows or a figure's
- * curves, and render them as Markdown, HTML and CSV; then the PDF from the HTML. */
+ * curves, and render them as Markdown, HTML and CSV; then the PDF from the HTML.  The figure
+ * files after the last table are drawn meanwhile on a second connection (figure_job). */
 #include "report.h"
 
 #include <ctype.h>
@@ -9,6 +10,8 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <pthread.h>
+#include <stdio.h>
 #include <sys/stat.h>
 
 #include "base/db.h"
@@ -1696,6 +1699,158 @@ static const char *const css =
     "h2#figures+figure{break-before:avoid}"
     "figure img{width:auto;max-width:100%;max-height:158mm}}";
 
+/* What running the report's files in order keeps: the names (loaded once report_name
+ * exists), whether the figures' heading is written, and the `-- once:` views made tables
+ * (fit_plan_materialize), restored at the end. */
+typedef struct file_run {
+    names *nm;
+    int names_loaded, figures_started;
+    size_t nonce;
+    const char *once_name[REPORT_MAX_ONCE_ALL];
+    char *once_sql[REPORT_MAX_ONCE_ALL];
+} file_run;
+
+/* Runs one file's SQL (its views on this connection) and writes its table or figure into d. */
+static int run_file(sqlite3 *db, doc *d, const report_file *t, file_run *fr, report_stats *st, pl_err *err)
+{
+    pl_err e;
+    pl_clear(&e);
+    int erc = fit_plan_exec_temp(db, t->sql, t->path, &e);
+    for (size_t k = 0; !erc && k < t->nonce && fr->nonce < REPORT_MAX_ONCE_ALL; k++)
+        if (fit_plan_materialize(db, t->once[k], &fr->once_sql[fr->nonce]))
+            fr->once_name[fr->nonce++] = t->once[k];
+    if (fr->nm && !fr->names_loaded && fit_plan_relation_exists(db, "report_name")) {
+        names_load(db, fr->nm);
+        fr->names_loaded = 1;
+    }
+    if (t->kind == FILE_FIGURE && !fr->figures_started) {
+        sbuf_adds(&d->md, "\n## Figures\n");
+        sbuf_adds(&d->html, "<h2 id=\"figures\">Figures</h2>\n");
+        fr->figures_started = 1;
+    }
+    if (erc) {
+        problem(d, t->kind == FILE_HELPER ? t->path : t->title, e.msg);
+        return PL_OK;
+    }
+    if (t->kind == FILE_TABLE)
+        return emit_table(db, d, t, fr->nm, st, err);
+    if (t->kind == FILE_FIGURE)
+        return draw_file_figure(db, d, t, st, err);
+    return PL_OK;
+}
+
+static void once_restore(sqlite3 *db, file_run *fr)
+{
+    while (fr->nonce > 0) {
+        fr->nonce--;
+        fit_plan_unmaterialize(db, fr->once_name[fr->nonce], fr->once_sql[fr->nonce]);
+    }
+}
+
+/* The figure files drawn on a second connection to the same database, in a thread: the
+ * helper files before `split` (their views), then every file from split on, into a
+ * document of their own; problems go to a buffer printed after the join. */
+typedef struct figure_job {
+    pthread_t tid;
+    char *path;
+    const report_file *files;
+    size_t nf, split;
+    report_options o;
+    char *msg_text;
+    size_t msg_len;
+    doc d;
+    file_run fr;
+    report_stats st;
+    pl_err err;
+    int rc;
+} figure_job;
+
+static void *figures_run(void *arg)
+{
+    figure_job *j = arg;
+    sqlite3 *db = NULL;
+    j->rc = db_open(j->path, DB_OPEN_READONLY, &db, &j->err);
+    if (!j->rc) {
+        sqlite3_set_authorizer(db, deny_main_writes, NULL);
+        for (size_t i = 0; !j->rc && i < j->nf; i++)
+            if (i >= j->split || j->files[i].kind == FILE_HELPER)
+                j->rc = run_file(db, &j->d, &j->files[i], &j->fr, &j->st, &j->err);
+        once_restore(db, &j->fr);
+        sqlite3_set_authorizer(db, NULL, NULL);
+        db_close(db);
+    }
+    if (j->o.msg)
+        fclose(j->o.msg);
+    return NULL;
+}
+
+/* Starts the job when there are figure files after split and the database is a file this
+ * connection has no open transaction on (so a second connection reads the same rows);
+ * returns 0 (draw them here) otherwise. */
+static int figures_start(figure_job *j, sqlite3 *db, const report_file *files, size_t nf, size_t split,
+                         const report_options *o)
+{
+    memset(j, 0, sizeof *j);
+    const char *path = sqlite3_db_filename(db, "main");
+    int figures = 0;
+    for (size_t i = split; i < nf; i++)
+        figures |= files[i].kind == FILE_FIGURE;
+    if (!figures || !path || !*path || !sqlite3_get_autocommit(db) || !(j->path = strdup(path)))
+        return 0;
+    j->files = files;
+    j->nf = nf;
+    j->split = split;
+    j->o = *o;
+    j->o.echo = NULL;
+    j->o.msg = o->msg ? open_memstream(&j->msg_text, &j->msg_len) : NULL;
+    j->d.o = &j->o;
+    sbuf_init(&j->d.md);
+    sbuf_init(&j->d.html);
+    sbuf_init(&j->d.toc_md);
+    sbuf_init(&j->d.toc_html);
+    pl_clear(&j->err);
+    if ((o->msg && !j->o.msg) || pthread_create(&j->tid, NULL, figures_run, j) != 0) {
+        if (j->o.msg)
+            fclose(j->o.msg);
+        free(j->msg_text);
+        sbuf_free(&j->d.md);
+        sbuf_free(&j->d.html);
+        sbuf_free(&j->d.toc_md);
+        sbuf_free(&j->d.toc_html);
+        free(j->path);
+        return 0;
+    }
+    return 1;
+}
+
+/* Waits for the job and appends its document, figure count, statistics and messages to the
+ * main ones; returns its error code. */
+static int figures_join(figure_job *j, doc *d, file_run *fr, report_stats *st, const report_options *o)
+{
+    pthread_join(j->tid, NULL);
+    if (o->msg && j->msg_text && j->msg_len)
+        fwrite(j->msg_text, 1, j->msg_len, o->msg);
+    sbuf_add(&d->md, sbuf_str(&j->d.md), j->d.md.len);
+    sbuf_add(&d->html, sbuf_str(&j->d.html), j->d.html.len);
+    sbuf_add(&d->toc_md, sbuf_str(&j->d.toc_md), j->d.toc_md.len);
+    sbuf_add(&d->toc_html, sbuf_str(&j->d.toc_html), j->d.toc_html.len);
+    if (sbuf_failed(&j->d.md) || sbuf_failed(&j->d.html) || sbuf_failed(&j->d.toc_md) || sbuf_failed(&j->d.toc_html))
+        d->md.failed = 1; /* out of memory: report_write says so */
+    d->nfig += j->d.nfig;
+    fr->figures_started |= j->fr.figures_started;
+    st->figures += j->st.figures;
+    st->tables += j->st.tables;
+    st->tables_empty += j->st.tables_empty;
+    st->fits += j->st.fits;
+    free(j->msg_text);
+    sbuf_free(&j->d.md);
+    sbuf_free(&j->d.html);
+    sbuf_free(&j->d.toc_md);
+    sbuf_free(&j->d.toc_html);
+    free(j->path);
+    return j->rc;
+}
+
 int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err *err)
 {
     memset(st, 0, sizeof *st);
@@ -1727,41 +1882,30 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
     sqlite3_set_authorizer(db, deny_main_writes, NULL);
     progress bar;
     progress_start(&bar, o->progress ? o->msg : NULL, "report", nf);
-    int names_loaded = 0;
-    int figures_started = 0;
-    /* The `-- once:` views made tables (fit_plan_materialize), restored at the end. */
-    size_t nonce = 0;
-    const char *once_name[REPORT_MAX_ONCE_ALL];
-    char *once_sql[REPORT_MAX_ONCE_ALL];
-    for (size_t i = 0; !rc && i < nf; i++) {
-        report_file *t = &files[i];
-        pl_err e;
-        pl_clear(&e);
-        int erc = fit_plan_exec_temp(db, t->sql, t->path, &e);
-        for (size_t k = 0; !erc && k < t->nonce && nonce < sizeof once_name / sizeof once_name[0]; k++)
-            if (fit_plan_materialize(db, t->once[k], &once_sql[nonce]))
-                once_name[nonce++] = t->once[k];
-        if (!names_loaded && fit_plan_relation_exists(db, "report_name")) {
-            names_load(db, nm);
-            names_loaded = 1;
-        }
-        if (t->kind == FILE_FIGURE && !figures_started) {
-            sbuf_adds(&d.md, "\n## Figures\n");
-            sbuf_adds(&d.html, "<h2 id=\"figures\">Figures</h2>\n");
-            figures_started = 1;
-        }
-        if (erc) {
-            problem(&d, t->kind == FILE_HELPER ? t->path : t->title, e.msg);
-        } else if (t->kind == FILE_TABLE) {
-            rc = emit_table(db, &d, t, nm, st, err);
-        } else if (t->kind == FILE_FIGURE) {
-            rc = draw_file_figure(db, &d, t, st, err);
-        }
+    file_run fr = {.nm = nm};
+    /* The figure files after the last table read no fits: a second connection draws them
+     * while this one writes the tables (figures_start), and its part of the document follows
+     * the tables' as before. */
+    size_t split = 0;
+    for (size_t i = 0; i < nf; i++)
+        if (files[i].kind == FILE_TABLE)
+            split = i + 1;
+    figure_job job;
+    int parallel = !rc && figures_start(&job, db, files, nf, split, o);
+    size_t upto = parallel ? split : nf;
+    for (size_t i = 0; !rc && i < upto; i++) {
+        rc = run_file(db, &d, &files[i], &fr, st, err);
         progress_update(&bar, i + 1, 0);
+    }
+    if (parallel) {
+        int wrc = figures_join(&job, &d, &fr, st, o);
+        if (!rc && wrc)
+            rc = pl_fail(err, wrc, "%s", job.err.msg);
+        progress_update(&bar, nf, 0);
     }
     progress_end(&bar);
     if (!rc) {
-        if (!figures_started) {
+        if (!fr.figures_started) {
             sbuf_adds(&d.md, "\n## Figures\n");
             sbuf_adds(&d.html, "<h2 id=\"figures\">Figures</h2>\n");
         }
@@ -1773,10 +1917,7 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
         rc = draw_curve_stats(db, &d, st);
     if (!rc)
         plan_section(db, &d, files, nf, st);
-    while (nonce > 0) {
-        nonce--;
-        fit_plan_unmaterialize(db, once_name[nonce], once_sql[nonce]);
-    }
+    once_restore(db, &fr);
     sqlite3_set_authorizer(db, NULL, NULL);
 
     sbuf md, html;
