@@ -1762,15 +1762,16 @@ typedef struct figure_job {
     file_run fr;
     report_stats st;
     pl_err err;
-    int rc;
+    int rc, opened;
 } figure_job;
 
 static void *figures_run(void *arg)
 {
     figure_job *j = arg;
     sqlite3 *db = NULL;
-    j->rc = db_open(j->path, DB_OPEN_READONLY, &db, &j->err);
-    if (!j->rc) {
+    j->opened = db_open(j->path, DB_OPEN_READONLY, &db, &j->err) == PL_OK;
+    pl_clear(&j->err); /* not opened: the figures are drawn on the caller's connection instead */
+    if (j->opened) {
         sqlite3_set_authorizer(db, deny_main_writes, NULL);
         for (size_t i = 0; !j->rc && i < j->nf; i++)
             if (i >= j->split || j->files[i].kind == FILE_HELPER)
@@ -1824,10 +1825,12 @@ static int figures_start(figure_job *j, sqlite3 *db, const report_file *files, s
 }
 
 /* Waits for the job and appends its document, figure count, statistics and messages to the
- * main ones; returns its error code. */
-static int figures_join(figure_job *j, doc *d, file_run *fr, report_stats *st, const report_options *o)
+ * main ones; returns its error code.  *opened: 0 when the second connection could not be
+ * opened (nothing was drawn). */
+static int figures_join(figure_job *j, doc *d, file_run *fr, report_stats *st, const report_options *o, int *opened)
 {
     pthread_join(j->tid, NULL);
+    *opened = j->opened;
     if (o->msg && j->msg_text && j->msg_len)
         fwrite(j->msg_text, 1, j->msg_len, o->msg);
     sbuf_add(&d->md, sbuf_str(&j->d.md), j->d.md.len);
@@ -1898,9 +1901,11 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
         progress_update(&bar, i + 1, 0);
     }
     if (parallel) {
-        int wrc = figures_join(&job, &d, &fr, st, o);
+        int opened, wrc = figures_join(&job, &d, &fr, st, o, &opened);
         if (!rc && wrc)
             rc = pl_fail(err, wrc, "%s", job.err.msg);
+        for (size_t i = split; !rc && !opened && i < nf; i++)
+            rc = run_file(db, &d, &files[i], &fr, st, err);
         progress_update(&bar, nf, 0);
     }
     progress_end(&bar);

@@ -317,11 +317,75 @@ static void test_bad_folder(void **state)
     tu_rmtree(dir);
 }
 
+/* report.md with its "Generated <time>" lines cut (the only text that changes between runs). */
+static char *md_without_time(const char *out)
+{
+    char path[600];
+    snprintf(path, sizeof path, "%s/report.md", out);
+    char *md = tu_read_file(path, NULL);
+    assert_non_null(md);
+    char *g;
+    while ((g = strstr(md, "Generated ")) != NULL) {
+        char *end = strchr(g, '\n');
+        memmove(g, end ? end : g + strlen(g), strlen(end ? end : g + strlen(g)) + 1);
+    }
+    return md;
+}
+
+/* The figures are drawn on a second connection while the tables are written; the document
+ * is the same when that connection cannot be opened (the database file renamed under the
+ * open one: the figures are then drawn on the caller's connection) and when the caller holds
+ * a transaction (no second connection is tried). */
+static void test_figures_connection(void **state)
+{
+    (void)state;
+    char d2[256], dbpath[512], moved[512], out[3][512];
+    assert_int_equal(tu_mkdtemp(d2, sizeof d2, "test_report_fig"), 0);
+    snprintf(dbpath, sizeof dbpath, "%s/f.db", d2);
+    snprintf(moved, sizeof moved, "%s/moved.db", d2);
+    sqlite3 *db;
+    pl_err err;
+    assert_int_equal(db_open(dbpath, DB_OPEN_CREATE, &db, &err), PL_OK);
+    report_stats st[3];
+    for (int k = 0; k < 3; k++) {
+        snprintf(out[k], sizeof out[k], "%s/out%d", d2, k);
+        report_options o = {.out_dir = out[k], .msg = NULL, .no_pdf = 1};
+        if (k == 1)
+            assert_int_equal(rename(dbpath, moved), 0);
+        if (k == 2)
+            assert_int_equal(db_exec(db, "BEGIN", "test", &err), PL_OK);
+        assert_int_equal(report_write(db, &o, &st[k], &err), PL_OK);
+    }
+    assert_int_equal(db_exec(db, "COMMIT", "test", &err), PL_OK);
+    char *md0 = md_without_time(out[0]), *md1 = md_without_time(out[1]), *md2 = md_without_time(out[2]);
+    assert_non_null(strstr(md0, "## Figures"));
+    /* Without cycle curves every figure file writes its note, under the heading, before the
+     * plan section that follows the figures. */
+    const char *fig = strstr(md0, "## Figures"), *plan = strstr(md0, "## Study plan");
+    assert_non_null(plan);
+    assert_true(plan > fig);
+    int notes = 0;
+    for (const char *p = fig; (p = strstr(p, "No figure: no pitch-cycle curves")) != NULL && p < plan; p++)
+        notes++;
+    assert_true(notes >= 7); /* reports/91..98: seven figure files */
+    assert_string_equal(md0, md1);
+    assert_string_equal(md0, md2);
+    for (int k = 1; k < 3; k++) {
+        assert_int_equal(st[k].figures, st[0].figures);
+        assert_int_equal(st[k].tables, st[0].tables);
+    }
+    free(md0);
+    free(md1);
+    free(md2);
+    db_close(db);
+    assert_int_equal(tu_rmtree(d2), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_escape), cmocka_unit_test(test_format),
                                        cmocka_unit_test(test_md_escape), cmocka_unit_test(test_cohort_table),
                                        cmocka_unit_test(test_compare_and_read_only), cmocka_unit_test(test_pdf_without_chromium),
-                                       cmocka_unit_test(test_bad_folder)};
+                                       cmocka_unit_test(test_bad_folder), cmocka_unit_test(test_figures_connection)};
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
