@@ -1,6 +1,7 @@
 /* test_fit_plan.c - the study plan (src/fit/fit_plan.h): header parsing and its errors, views made
  * TEMP (the database's schema unchanged), one stored fit per label however often the plan
- * runs, a step that cannot be fitted reported while the others run, --step on one label. */
+ * runs, a step that cannot be fitted reported while the others run, --step on one label, and
+ * the views a run reads evaluated once (fit_plan_materialize) with the fit of the view itself. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -12,6 +13,7 @@
 #include <string.h>
 
 #include "base/db.h"
+#include "fit/fit.h"
 #include "fit/fit_plan.h"
 #include "testutil.h"
 
@@ -121,8 +123,33 @@ static void test_run(void **state)
     assert_int_equal(count(db, "SELECT id FROM fit WHERE label = 'c1'"), c1);
     assert_int_equal(fit_plan_run(db, s, n, "nope", devnull, &st, &err), PL_ENOTFOUND);
     fclose(devnull);
-    /* The snapshot tables are gone again. */
+    /* The snapshot tables are gone again, and dv is the plan's temp view again. */
     assert_int_equal(count(db, "SELECT count(*) FROM sqlite_temp_master WHERE type = 'table'"), 0);
+    assert_int_equal(count(db, "SELECT count(*) FROM sqlite_temp_master WHERE name = 'dv' AND type = 'view'"), 1);
+    /* The plan's fit (read from the snapshot) is the fit of the view itself. */
+    fit_options fo;
+    fit_options_default(&fo);
+    fo.label = "c1_direct";
+    fit_result *r = NULL;
+    assert_int_equal(fit_compare(db, "dv", "y", "pitch_type", "pitcher", &fo, &r, &err), PL_OK);
+    fit_result_free(r);
+    assert_int_equal(count(db, "SELECT count(*) FROM fit a JOIN fit b ON a.label = 'c1' AND b.label = 'c1_direct' "
+                               "AND a.loglik = b.loglik AND a.data_hash = b.data_hash AND a.n_used = b.n_used"),
+                     1);
+    /* fit_plan_materialize: a temp view becomes a table of its rows and comes back; a table or
+     * a missing name is left alone. */
+    char *text = NULL;
+    assert_int_equal(fit_plan_materialize(db, "dv", &text), 1);
+    assert_non_null(text);
+    assert_int_equal(count(db, "SELECT count(*) FROM sqlite_temp_master WHERE name = 'dv' AND type = 'table'"), 1);
+    assert_int_equal(count(db, "SELECT count(*) FROM dv"), 48);
+    assert_int_equal(fit_plan_unmaterialize(db, "dv", text), PL_OK);
+    assert_int_equal(count(db, "SELECT count(*) FROM sqlite_temp_master WHERE name = 'dv' AND type = 'view'"), 1);
+    assert_int_equal(fit_plan_materialize(db, "d", &text), 0);
+    assert_null(text);
+    assert_int_equal(fit_plan_materialize(db, "no_such_view", &text), 0);
+    assert_int_equal(fit_plan_materialize(db, "dv; DROP TABLE d", &text), 0);
+    assert_int_equal(count(db, "SELECT count(*) FROM d"), 48);
     db_close(db);
     tu_rmtree(dir);
 }
