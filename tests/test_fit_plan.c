@@ -150,6 +150,28 @@ static void test_run(void **state)
     assert_int_equal(fit_plan_materialize(db, "no_such_view", &text), 0);
     assert_int_equal(fit_plan_materialize(db, "dv; DROP TABLE d", &text), 0);
     assert_int_equal(count(db, "SELECT count(*) FROM d"), 48);
+    /* A step over a view of the database itself runs on a second connection beside the
+     * plan's own: the same fit as over the temp view of the same rows. */
+    assert_int_equal(db_exec(db, "CREATE VIEW mv AS SELECT * FROM d", "mv", &err), PL_OK);
+    const char *plan2 = "-- compare: c2 | mv | y | pitch_type | pitcher\n"
+                        "-- compare: c3 | dv | y | pitch_type | pitcher\n"
+                        "-- fit: bad2 | mv | no_such_column ~ x + (1 | pitcher)\n";
+    n = 0;
+    assert_int_equal(fit_plan_parse(plan2, "plan2.sql", s, 8, &n, &err), PL_OK);
+    char *buf = NULL;
+    size_t buflen = 0;
+    FILE *mem = open_memstream(&buf, &buflen);
+    assert_non_null(mem);
+    assert_int_equal(fit_plan_run(db, s, n, NULL, mem, &st, &err), PL_EPARTIAL);
+    fclose(mem);
+    assert_int_equal(st.run, 2);
+    assert_int_equal(st.failed, 1);
+    assert_non_null(strstr(buf, "plan step bad2 (plan2.sql): not fitted")); /* the second connection's message */
+    free(buf);
+    assert_int_equal(count(db, "SELECT count(*) FROM fit a JOIN fit b ON a.label = 'c2' AND b.label = 'c3' "
+                               "AND a.loglik = b.loglik AND a.data_hash = b.data_hash AND a.n_used = b.n_used"),
+                     1);
+    assert_int_equal(count(db, "SELECT count(*) FROM sqlite_temp_master WHERE type = 'table'"), 0);
     db_close(db);
     tu_rmtree(dir);
 }

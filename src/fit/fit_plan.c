@@ -3,6 +3,8 @@
 #include "fit/fit_plan.h"
 
 #include <ctype.h>
+#include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -283,12 +285,13 @@ int fit_plan_unmaterialize(sqlite3 *db, const char *name, char *temp_view_sql)
     return rc;
 }
 
-/* The views the steps read are evaluated once into temporary tables of the same name
- * (fit_plan_materialize), so every fit reads the snapshot instead of evaluating the view
- * again (pitch_dataset's moment peaks and the poi dataset are costly), and all fits of one
- * run see the same rows.  made[i] is set for the first step naming each materialised view,
- * view_sql[i] to a temp view's text; with drop set, those views are restored. */
-static void snapshot_views(sqlite3 *db, const fit_plan_step *steps, size_t n, int drop, int *made, char **view_sql)
+/* The views the steps to run (run[i] set) read are evaluated once into temporary tables of
+ * the same name (fit_plan_materialize), so every fit reads the snapshot instead of evaluating
+ * the view again (pitch_dataset's moment peaks and the poi dataset are costly), and all fits
+ * of one run see the same rows.  made[i] is set for the first step naming each materialised
+ * view, view_sql[i] to a temp view's text; with drop set, those views are restored. */
+static void snapshot_views(sqlite3 *db, const fit_plan_step *steps, size_t n, const unsigned char *run, int drop,
+                           int *made, char **view_sql)
 {
     for (size_t i = 0; i < n; i++) {
         const char *v = steps[i].view;
@@ -297,9 +300,9 @@ static void snapshot_views(sqlite3 *db, const fit_plan_step *steps, size_t n, in
                 fit_plan_unmaterialize(db, v, view_sql[i]);
             continue;
         }
-        int seen = 0;
-        for (size_t j = 0; j < i; j++)
-            seen |= !strcmp(steps[j].view, v);
+        int seen = !run[i];
+        for (size_t j = 0; j < i && !seen; j++)
+            seen = run[j] && !strcmp(steps[j].view, v);
         made[i] = !seen && fit_plan_materialize(db, v, &view_sql[i]); /* without it the fits read the view */
     }
 }
@@ -317,17 +320,10 @@ static int forget_older(sqlite3 *db, const char *label, long long keep, pl_err *
     return rc;
 }
 
-int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *only, FILE *msg,
-                 fit_plan_stats *st, pl_err *err)
+/* Runs the steps with run[i] set on db: the views they read evaluated once, then the fits. */
+static int run_steps(sqlite3 *db, const fit_plan_step *steps, size_t n, const unsigned char *run, FILE *msg,
+                     fit_plan_stats *st, pl_err *err)
 {
-    memset(st, 0, sizeof *st);
-    if (only) {
-        int found = 0;
-        for (size_t i = 0; i < n; i++)
-            found |= !strcmp(steps[i].label, only);
-        if (!found)
-            return pl_fail(err, PL_ENOTFOUND, "the plan has no step %s (see: pitchlab fit --plan --list)", only);
-    }
     int *made = calloc(n ? n : 1, sizeof *made);
     char **view_sql = calloc(n ? n : 1, sizeof *view_sql);
     if (!made || !view_sql) {
@@ -336,13 +332,11 @@ int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *
         return pl_fail(err, PL_ENOMEM, "out of memory");
     }
     int rc = PL_OK;
-    snapshot_views(db, steps, n, 0, made, view_sql);
+    snapshot_views(db, steps, n, run, 0, made, view_sql);
     for (size_t i = 0; !rc && i < n; i++) {
         const fit_plan_step *s = &steps[i];
-        if (only && strcmp(s->label, only) != 0) {
-            st->skipped++;
+        if (!run[i])
             continue;
-        }
         fit_options fo;
         fit_options_default(&fo);
         fo.label = s->label;
@@ -363,9 +357,117 @@ int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *
         }
         fit_result_free(r);
     }
-    snapshot_views(db, steps, n, 1, made, view_sql);
+    snapshot_views(db, steps, n, run, 1, made, view_sql);
     free(made);
     free(view_sql);
+    return rc;
+}
+
+/* The steps that read a view of the database itself (pitch_dataset: no view of the plan's
+ * own, which live on the caller's connection only), fitted on a second connection in a
+ * thread while the caller's fits the others: the two views' evaluations, the longest parts
+ * of a plan run, then take both cores.  Its messages go to a buffer printed after the join. */
+typedef struct plan_job {
+    pthread_t tid;
+    char *path;
+    const fit_plan_step *steps;
+    size_t n;
+    const unsigned char *run;
+    FILE *msg;
+    char *msg_text;
+    size_t msg_len;
+    fit_plan_stats st;
+    pl_err err;
+    int rc, opened;
+} plan_job;
+
+static void *plan_job_run(void *arg)
+{
+    plan_job *j = arg;
+    sqlite3 *db = NULL;
+    j->opened = db_open(j->path, 0, &db, &j->err) == PL_OK;
+    if (j->opened) {
+        j->rc = run_steps(db, j->steps, j->n, j->run, j->msg, &j->st, &j->err);
+        db_close(db);
+    } else {
+        pl_clear(&j->err); /* the caller's connection fits these steps instead */
+    }
+    if (j->msg)
+        fclose(j->msg);
+    return NULL;
+}
+
+int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *only, FILE *msg,
+                 fit_plan_stats *st, pl_err *err)
+{
+    memset(st, 0, sizeof *st);
+    if (only) {
+        int found = 0;
+        for (size_t i = 0; i < n; i++)
+            found |= !strcmp(steps[i].label, only);
+        if (!found)
+            return pl_fail(err, PL_ENOTFOUND, "the plan has no step %s (see: pitchlab fit --plan --list)", only);
+    }
+    unsigned char *here = calloc(n ? n : 1, 1), *there = calloc(n ? n : 1, 1);
+    if (!here || !there) {
+        free(here);
+        free(there);
+        return pl_fail(err, PL_ENOMEM, "out of memory");
+    }
+    size_t nhere = 0, nthere = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (only && strcmp(steps[i].label, only) != 0) {
+            st->skipped++;
+            continue;
+        }
+        int main_view = is_plain_name(steps[i].view) &&
+                        in_schema(db, "SELECT 1 FROM sqlite_master WHERE type = 'view' AND name = ?1", steps[i].view) &&
+                        !in_schema(db, "SELECT 1 FROM sqlite_temp_master WHERE name = ?1", steps[i].view);
+        if (main_view) {
+            there[i] = 1;
+            nthere++;
+        } else {
+            here[i] = 1;
+            nhere++;
+        }
+    }
+    const char *path = sqlite3_db_filename(db, "main");
+    plan_job job;
+    memset(&job, 0, sizeof job);
+    int parallel = nhere && nthere && path && *path && sqlite3_get_autocommit(db) && (job.path = strdup(path));
+    if (parallel) {
+        job.steps = steps;
+        job.n = n;
+        job.run = there;
+        job.msg = msg ? open_memstream(&job.msg_text, &job.msg_len) : NULL;
+        pl_clear(&job.err);
+        if ((msg && !job.msg) || pthread_create(&job.tid, NULL, plan_job_run, &job) != 0) {
+            if (job.msg)
+                fclose(job.msg);
+            free(job.msg_text);
+            free(job.path);
+            parallel = 0;
+        }
+    }
+    if (!parallel)
+        for (size_t i = 0; i < n; i++)
+            here[i] |= there[i];
+    int rc = run_steps(db, steps, n, here, msg, st, err);
+    if (parallel) {
+        pthread_join(job.tid, NULL);
+        if (msg && job.msg_text && job.msg_len)
+            fwrite(job.msg_text, 1, job.msg_len, msg);
+        free(job.msg_text);
+        free(job.path);
+        st->run += job.st.run;
+        st->failed += job.st.failed;
+        if (!rc && job.rc)
+            rc = pl_fail(err, job.rc, "%s", job.err.msg);
+        if (!rc && !job.opened)
+            rc = run_steps(db, steps, n, there, msg, st, err);
+    }
+    free(here);
+    free(there);
     if (!rc && st->failed)
         rc = PL_EPARTIAL;
     return rc;

@@ -63,7 +63,9 @@ typedef struct fit_plan_stats {
 } fit_plan_stats;
 
 /* Runs the steps (only the one labelled `only` when it is not NULL: PL_ENOTFOUND when no
- * step has that label).  A step that cannot be fitted (too little data, a missing column)
+ * step has that label).  Each view the steps read is evaluated once per run; the steps over
+ * views of the database itself (not the plan's temp views) are fitted on a second connection
+ * to the same file in a thread meanwhile, when db is a file without an open transaction.  A step that cannot be fitted (too little data, a missing column)
  * is reported on msg (when not NULL) with its label and reason and counted as failed; the
  * others still run.  Returns PL_OK, PL_EPARTIAL when a step failed, or an error of the
  * database. */
