@@ -279,14 +279,16 @@ const struct cmd_cli_command cmd_cli_commands[] = {
      "\"peaks\": [{\"quantity\": \"<coord>_<component>\", \"baseline\", \"changed\"}]}.  The stored trial\n"
      "never changes; --save stores the comparison as a named scenario (whatif_scenario, whatif_peak).\n\n"
      "example: pitchlab whatif --trial 3 --set 'trunk_lean+=10deg' --set 'body_mass+=10kg'\n", 1},
-    {"check", cmd_check, "check the database: SQLite's integrity_check, pitchlab's invariants, import warnings",
+    {"check", cmd_check, "check the database: SQLite's integrity_check, pitchlab's invariants, import warnings and errors",
      "usage: pitchlab check [--db PATH]\n\n"
      "Opens the database read-only and runs PRAGMA integrity_check, then the invariants of\n"
      "sql/queries/check_invariants.sql: every trial's markers and analog channels are stored,\n"
      "BLOB lengths equal frames x record size (markers, channels, kinematics, moments), results\n"
      "are newer than the trials they came from.  Exits 1 naming the first problem; on a sound\n"
      "database lists the trials whose C3D files had warnings that lose nothing, and those\n"
-     "imported damaged (--accept-damaged) with what was lost, and exits 0.\n\n"
+     "imported damaged (--accept-damaged) with what was lost, then the inputs imports refused\n"
+     "(table import_error) by category: damaged, format, io, metadata, csv, duplicate, each\n"
+     "with its count and latest five, and exits 0.\n\n"
      "example: pitchlab check --db study.db\n", 0},
     {"merge", cmd_merge, "combine shard databases (import/compute --shard K/N) into one",
      "usage: pitchlab merge SHARD.db... --into TARGET.db\n\n"
@@ -312,11 +314,15 @@ int main(int argc, char **argv)
      * ignored, the write fails with EFBIG and is reported per file, as a full disk is. */
     signal(SIGXFSZ, SIG_IGN);
 #ifdef __GLIBC__
-    /* Trials' sample arrays (100 KB and up) are mapped and unmapped one by one, so memory
-     * freed after a trial is stored goes back to the system: glibc's adaptive threshold
-     * would otherwise move them into the heap, where an import of many large files kept
-     * growing (README, "Memory"). */
-    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+    /* Large trials' sample arrays (4 MiB and up) are mapped and unmapped one by one, so
+     * memory freed after a trial is stored goes back to the system: glibc's adaptive
+     * threshold would otherwise move them into the heap, where an import of many large files
+     * kept growing (README, "Memory").  Smaller arrays (a typical 250 Hz pitch: 0.1-2 MB)
+     * stay in the heap, and the heap keeps up to 64 MiB free at its top: mapping, zeroing
+     * and unmapping them for every trial, and trimming the heap after each, cost a quarter
+     * of the dynamics' CPU time in page faults and TLB flushes (README, "Speed"). */
+    mallopt(M_MMAP_THRESHOLD, 4 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 64 * 1024 * 1024);
 #endif
     pl_err err;
     pl_clear(&err);

@@ -8,6 +8,7 @@
 #ifndef PITCHLAB_DB_H
 #define PITCHLAB_DB_H
 #include <sqlite3.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "base/err.h"
@@ -33,6 +34,15 @@ const char *db_default_path(const char *opt);
 
 /* Runs SQL text (several statements) and turns a failure into PL_EDB naming `what`. */
 int db_exec(sqlite3 *db, const char *sql, const char *what, pl_err *err) __attribute__((warn_unused_result));
+
+/* A bulk write (an import, the kinematics or the dynamics stage) checkpoints the WAL every
+ * DB_BULK_CHECKPOINT_BYTES rather than every 1,000 pages, SQLite's default: each checkpoint
+ * syncs, and a trial writes some 30 (kinematics) to 100 (dynamics) pages.  The interval is
+ * counted in pages, so db_bulk_writes divides the bytes by the file's page size (db_open gives a
+ * new database 16 KiB pages: 4,096 pages; a file made with 4 KiB pages gets 16,384); with
+ * on = 0 it restores the default. */
+#define DB_BULK_CHECKPOINT_BYTES (64 << 20)
+void db_bulk_writes(sqlite3 *db, int on);
 
 /* Prepares one statement; on failure fills err (PL_EDB) with SQLite's message. */
 int db_prepare(sqlite3 *db, const char *sql, sqlite3_stmt **st, pl_err *err) __attribute__((warn_unused_result));
@@ -68,6 +78,12 @@ void db_rollback(sqlite3 *db);
 
 /* The text of a compiled-in SQL file ("sql/queries/link_manifest.sql"), or NULL. */
 const char *db_query_text(const char *name);
+
+/* Prepares the first n statements of the compiled-in file `name` into st[0..n-1] (the
+ * caller finalizes them; on failure none is left prepared).  PL_ENOTFOUND without the file,
+ * PL_EDB when it does not prepare or holds fewer than n statements. */
+int db_prepare_script(sqlite3 *db, const char *name, sqlite3_stmt **st, size_t n, pl_err *err)
+    __attribute__((warn_unused_result));
 
 /* Runs every statement of the compiled-in file `name`, binding arg1 (NULL binds NULL) to
  * parameter ?1 of each statement that has one; rows of SELECTs are discarded. */

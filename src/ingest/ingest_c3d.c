@@ -36,8 +36,6 @@
  * in flight stay below about 2.1 x this budget whatever the number or size of the files. */
 #define INGEST_WINDOW_BYTES ((uint64_t)128 << 20)
 #define INGEST_MAX_JOBS 64
-/* WAL pages between checkpoints during an import (64 MiB at 4 KiB pages). */
-#define INGEST_CHECKPOINT_PAGES 16384
 
 /* ---- the file list ----------------------------------------------------------------- */
 
@@ -191,6 +189,11 @@ static int decode_job(void *arg, size_t i, size_t worker)
     ingest_trial_rec *r = b->opt->trc ? ingest_trial_rec_decode_trc(b->files->v[i], b->known[i].hash, b->map, b->pattern,
                                                       &b->ranges)
                                : ingest_trial_rec_decode(b->files->v[i], b->known[i].hash, b->map, b->pattern, &b->ranges);
+    /* The BLOBs are encoded here, in parallel, for a record the writer will store: not for
+     * one it refuses (damaged without --accept-damaged, changed without --replace). */
+    if (r && r->status == INGEST_TRIAL_REC_NEW && (!r->damage || b->opt->accept_damaged) &&
+        (!b->known[i].id || b->opt->replace))
+        (void)ingest_trial_rec_encode(r); /* out of memory: the writer encodes what is left */
     b->parse_seconds[worker] += progress_now() - t0;
     b->slots[i % b->window] = r;
     return 0;
@@ -290,9 +293,9 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
     ingest_writer w;
     if ((rc = ingest_writer_open(db, &w, err)))
         goto out;
-    /* Checkpoint the WAL every INGEST_CHECKPOINT_PAGES instead of SQLite's 1,000 pages: each
+    /* Checkpoint every 64 MiB of WAL instead of SQLite's 1,000 pages (base/db.h): each
      * checkpoint syncs, and at 1,000 pages a batch of trials would sync every few trials. */
-    sqlite3_wal_autocheckpoint(db, INGEST_CHECKPOINT_PAGES);
+    db_bulk_writes(db, 1);
 
     /* Workers stay at most a window ahead of the writer, in files and in bytes of the files
      * being decoded or waiting (the bytes of file i leave the budget once it is written). */
@@ -326,7 +329,8 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
             } else if (r->status == INGEST_TRIAL_REC_FAILED) {
                 st->failed++;
                 report(o, "%s: %s", files.v[i], r->error);
-                ingest_record_error(db, files.v[i], r->error_offset, 0, 0, r->error);
+                ingest_record_error(db, files.v[i], r->error_category ? r->error_category : INGEST_ERR_FORMAT, r->error_offset,
+                                    0, 0, r->error);
             } else if (r->damage && !o->accept_damaged) {
                 /* Refused before the --replace decision, so a complete stored trial is never
                  * replaced by a damaged file. */
@@ -341,7 +345,7 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
                     snprintf(msg, sizeof msg, "damaged, data lost: %s; not imported%s (--accept-damaged "
                              "imports what is complete)", r->damage, b.known[i].id ? ", the stored trial is kept" : "");
                 report(o, "%s: %s", files.v[i], msg);
-                ingest_record_error(db, files.v[i], r->damage_offset, 0, 0, msg);
+                ingest_record_error(db, files.v[i], INGEST_ERR_DAMAGED, r->damage_offset, 0, 0, msg);
             } else if (b.known[i].id && !o->replace) {
                 st->changed++;
                 report(o, "%s: %s", files.v[i], "changed since it was imported; not replaced (use --replace)");
@@ -352,7 +356,7 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
                 if (wrc) {
                     st->failed++;
                     report(o, "%s: %s", files.v[i], werr.msg);
-                    ingest_record_error(db, files.v[i], -1, 0, 0, werr.msg);
+                    ingest_record_error(db, files.v[i], INGEST_ERR_IO, -1, 0, 0, werr.msg);
                 } else {
                     if (b.known[i].id)
                         st->replaced++;
@@ -381,7 +385,7 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
     for (size_t s = 0; s < b.window; s++)
         ingest_trial_rec_free(b.slots[s]);
     ingest_writer_close(&w);
-    sqlite3_wal_autocheckpoint(db, 1000);
+    db_bulk_writes(db, 0);
     for (int t = 0; t < jobs; t++)
         st->parse_seconds += b.parse_seconds[t];
     report_notes(o, st);
@@ -397,13 +401,12 @@ out:
     return rc;
 }
 
-void ingest_record_error(sqlite3 *db, const char *file, long long offset, long line, long field, const char *message)
+void ingest_record_error(sqlite3 *db, const char *file, const char *category, long long offset, long line, long field,
+                         const char *message)
 {
     sqlite3_stmt *st;
-    if (sqlite3_prepare_v2(db,
-                           "INSERT INTO import_error(file, offset, line, field, message, time) "
-                           "VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
-                           -1, &st, NULL) != SQLITE_OK)
+    const char *sql = db_query_text("sql/queries/import_error_insert.sql");
+    if (!sql || sqlite3_prepare_v2(db, sql, -1, &st, NULL) != SQLITE_OK)
         return;
     char now[32];
     db_now(now, sizeof now);
@@ -416,6 +419,7 @@ void ingest_record_error(sqlite3 *db, const char *file, long long offset, long l
         sqlite3_bind_int64(st, 4, field);
     sqlite3_bind_text(st, 5, message, -1, SQLITE_STATIC);
     sqlite3_bind_text(st, 6, now, -1, SQLITE_STATIC);
+    sqlite3_bind_text(st, 7, category, -1, SQLITE_STATIC);
     sqlite3_step(st);
     sqlite3_finalize(st);
 }

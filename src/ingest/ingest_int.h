@@ -11,6 +11,7 @@
 #include <stdint.h>
 
 #include "base/err.h"
+#include "c3d.h"
 #include "ingest/ingest.h"
 #include "names.h"
 #include "quantity.h"
@@ -25,6 +26,8 @@ typedef struct ingest_trial_rec_marker {
     size_t n_valid;
     float *samples;           /* frames x 4: x, y, z, residual (stored as blob.h says) */
     uint8_t *cameras;         /* frames */
+    unsigned char *blob, *cameras_blob; /* both encoded (ingest_trial_rec_encode), or NULL */
+    size_t blob_len, cameras_blob_len;
 } ingest_trial_rec_marker;
 
 typedef struct ingest_trial_rec_analog {
@@ -32,6 +35,8 @@ typedef struct ingest_trial_rec_analog {
     double rate, scale, offset, gen_scale;
     size_t n_samples;
     float *samples;
+    unsigned char *blob;      /* samples encoded (ingest_trial_rec_encode), or NULL */
+    size_t blob_len;
 } ingest_trial_rec_analog;
 
 typedef struct ingest_trial_rec_event {
@@ -56,6 +61,8 @@ typedef struct ingest_trial_rec_pose {
     char *label;
     size_t ratio, n_valid;
     float *samples;           /* frames x 13: x, y, z axes, origin (m), reliability */
+    unsigned char *blob;      /* samples encoded (ingest_trial_rec_encode), or NULL */
+    size_t blob_len;
 } ingest_trial_rec_pose;
 
 /* Fields a --name-pattern took from the file name (NULL/NaN/0 when absent). */
@@ -73,6 +80,7 @@ typedef struct ingest_trial_rec {
     char hash[33];
     char error[512];          /* one line, for INGEST_TRIAL_REC_FAILED */
     long long error_offset;   /* byte offset of the problem, -1 when none */
+    const char *error_category; /* INGEST_ERR_* (ingest.h) of a FAILED record */
 
     double point_rate, analog_rate;
     size_t frames;
@@ -105,6 +113,14 @@ typedef struct ingest_trial_rec {
 ingest_trial_rec *ingest_trial_rec_decode(const char *path, const char *known_hash, const names_map *map,
                             const names_pattern *pattern, const qty_ranges *ranges);
 
+/* As ingest_trial_rec_decode over the bytes of src (importers/c3d.h) standing for the file at
+ * path: hashed in blocks, then decoded and converted (unless the hash equals known_hash, NULL
+ * or "" for none).  A source that turns out shorter than its size (the file was truncated
+ * while it was read) fails the record with the reader's error, naming the byte offset. */
+ingest_trial_rec *ingest_trial_rec_from_source(const char *path, const c3d_source *src, const char *known_hash,
+                                               const names_map *map, const names_pattern *pattern,
+                                               const qty_ranges *ranges);
+
 /* As ingest_trial_rec_decode over the len bytes at buf (borrowed) standing for the file at path:
  * the decode and conversion alone, for tests and the fuzzer.  A pattern's fields are
  * checked against ranges (NULL: not range-checked); a file name that does not match, or a
@@ -122,6 +138,12 @@ int ingest_trial_rec_check_pattern(const names_pattern *p, char *msg, size_t n);
  * A file the TRC reader refuses is FAILED with "line L, column C: what". */
 ingest_trial_rec *ingest_trial_rec_decode_trc(const char *path, const char *known_hash, const names_map *map,
                                 const names_pattern *pattern, const qty_ranges *ranges);
+
+/* Encodes a NEW record's series into the BLOBs the writer stores (blob.h: markers, camera
+ * masks, analog channels, segment poses) and frees each decoded array as its BLOB is made,
+ * so the encoding runs in the worker threads and not in the one writer.  0, or -1 when
+ * memory ran out: the series not yet encoded keep their arrays, and the writer encodes them. */
+int ingest_trial_rec_encode(ingest_trial_rec *r);
 
 /* Frees a record; accepts NULL. */
 void ingest_trial_rec_free(ingest_trial_rec *r);
