@@ -55,7 +55,7 @@ floor_db=$work/floor.db
 rm -f "$floor_db" "$floor_db-wal" "$floor_db-shm" "$work/floor.sql"
 {
   echo "PRAGMA page_size = 16384; PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;"
-  echo "PRAGMA wal_autocheckpoint = 16384; CREATE TABLE blob_floor(id INTEGER PRIMARY KEY, path TEXT, data BLOB);"
+  echo "PRAGMA wal_autocheckpoint = 4096; CREATE TABLE blob_floor(id INTEGER PRIMARY KEY, path TEXT, data BLOB);"
   find "$cohort" -iname '*.c3d' | sort | sed "s/'/''/g; s/.*/BEGIN; INSERT INTO blob_floor(path, data) VALUES ('&', readfile('&')); COMMIT;/"
 } > "$work/floor.sql"
 step "floor (C3D as plain BLOBs)" sqlite3 -batch "$floor_db" ".read $work/floor.sql"; t_floor=$secs; c_floor=$cpu
