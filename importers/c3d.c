@@ -1224,14 +1224,18 @@ static int build_rotations(rd *r)
     if (v > C3D_MAX_POINTS)
         return fail(r, C3D_E_LIMIT, c3d_param_find(f, "ROTATION", "USED")->offset,
                     "ROTATION:USED %.0f exceeds %u", v, C3D_MAX_POINTS);
-    size_t nr = (size_t)v, ratio = 1;
+    size_t nr = (size_t)v;
+    /* The ratio is checked as a double before it becomes a count: a RATE far above the point
+     * rate gives a quotient no size_t holds (found by make fuzz-long). */
+    double ratio_d = 1;
     if (pcount(f, "ROTATION", "RATIO", 0, &v) && v >= 1)
-        ratio = (size_t)v;
+        ratio_d = v;
     else if (pnum(f, "ROTATION", "RATE", 0, &v) && f->info.point_rate > 0 && v > 0)
-        ratio = (size_t)fmax(1.0, floor(v / f->info.point_rate + 0.5));
-    if (ratio > C3D_MAX_ROTATION_RATIO)
+        ratio_d = fmax(1.0, floor(v / f->info.point_rate + 0.5));
+    if (!(ratio_d <= C3D_MAX_ROTATION_RATIO))
         return fail(r, C3D_E_LIMIT, c3d_param_find(f, "ROTATION", "USED")->offset,
-                    "ROTATION ratio %zu exceeds %u subframes", ratio, C3D_MAX_ROTATION_RATIO);
+                    "ROTATION ratio %.0f exceeds %u subframes", ratio_d, C3D_MAX_ROTATION_RATIO);
+    size_t ratio = (size_t)ratio_d;
     const c3d_header *h = &f->header;
     uint64_t param_end_block = (uint64_t)h->param_block + (h->n_param_blocks ? h->n_param_blocks : 1);
     const c3d_param *ds = c3d_param_find(f, "ROTATION", "DATA_START");

@@ -543,6 +543,23 @@ static void test_synthetic_extremes(void **state)
     free(b);
 }
 
+/* A ROTATION:RATE some 1e26 times the point rate (make fuzz-long found it): the ratio of
+ * subframes is refused as a limit with the file's own quotient, not converted to a size_t
+ * first (out of range: undefined, on x86-64 the value 2^63). */
+static void test_rotation_rate_overflow(void **state)
+{
+    (void)state;
+    size_t n;
+    uint8_t *b = slurp("tests/fuzz/crashes/crash-30349c86f6cdd98403fb991e286c4b7348c33dae", &n);
+    assert_non_null(b);
+    c3d_file *f = NULL;
+    c3d_error err;
+    assert_int_equal(c3d_open_mem(b, n, NULL, &f, &err), C3D_E_LIMIT);
+    assert_null(f);
+    assert_non_null(strstr(err.message, "ROTATION ratio 175948486052383254030319616 exceeds 64"));
+    free(b);
+}
+
 /* Every input that ever crashed the fuzzer. */
 static void test_fuzz_crashes(void **state)
 {
@@ -574,6 +591,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_synthetic_extremes),
         cmocka_unit_test(test_fuzz_crashes),
+        cmocka_unit_test(test_rotation_rate_overflow),
         cmocka_unit_test(test_truncations),
         cmocka_unit_test(test_corruptions),
     };
