@@ -319,17 +319,17 @@ static void test_record(void **state)
 
 /* ---- containment on balanced designs with closed-form df ---------------------------- */
 
-typedef struct stats_design {
+typedef struct test_design {
     size_t n, p;
     double x[2000];
     size_t lev[3][200];
     double one[200], wz[200];
     stats_ddf_reterm terms[3];
     double sig[3];
-} design;
+} test_design;
 
 /* G groups x m observations; X = [1, b (between), w (within)] as asked. */
-static void make_groups(design *d, size_t G, size_t mm, int with_b)
+static void make_groups(test_design *d, size_t G, size_t mm, int with_b)
 {
     memset(d, 0, sizeof *d);
     d->n = G * mm;
@@ -352,7 +352,7 @@ static void make_groups(design *d, size_t G, size_t mm, int with_b)
     d->terms[1] = (stats_ddf_reterm){1, G, d->lev[0], d->wz, &d->sig[1]};
 }
 
-static stats_ddf_model design_model(design *d, size_t nterms)
+static stats_ddf_model design_model(test_design *d, size_t nterms)
 {
     stats_ddf_model m;
     memset(&m, 0, sizeof m);
@@ -367,7 +367,7 @@ static stats_ddf_model design_model(design *d, size_t nterms)
 static void test_contain_intercept_within(void **state)
 {
     (void)state;
-    design d;
+    test_design d;
     const size_t G = 9, mm = 7;
     make_groups(&d, G, mm, 0);
     stats_ddf_model m = design_model(&d, 1);
@@ -389,7 +389,7 @@ static void test_contain_intercept_within(void **state)
 static void test_contain_between(void **state)
 {
     (void)state;
-    design d;
+    test_design d;
     const size_t G = 11, mm = 5;
     make_groups(&d, G, mm, 1);
     stats_ddf_model m = design_model(&d, 1);
@@ -413,7 +413,7 @@ static void test_contain_between(void **state)
 static void test_contain_random_slope(void **state)
 {
     (void)state;
-    design d;
+    test_design d;
     const size_t G = 8, mm = 6;
     make_groups(&d, G, mm, 0);
     /* (1 + w | g) as one two-column term: SAS effects g (column 0) and w*g (column 1). */

@@ -19,12 +19,12 @@
 #include "stats_fixture.h"
 #include "testutil.h"
 
-static design *build_ok(const char *text, const stats_design_frame *fr)
+static stats_design *build_ok(const char *text, const stats_design_frame *fr)
 {
-    formula *f;
+    stats_formula *f;
     stats_formula_error fe;
     assert_int_equal(stats_formula_parse(text, &f, &fe), 0);
-    design *d = NULL;
+    stats_design *d = NULL;
     stats_design_error de;
     int rc = stats_design_build(f, fr, &d, &de);
     if (rc) fprintf(stderr, "'%s': %s: %s\n", text, stats_design_strerror(rc), de.msg);
@@ -35,9 +35,9 @@ static design *build_ok(const char *text, const stats_design_frame *fr)
 
 static int build_err(const char *text, const stats_design_frame *fr, char *msg, size_t len)
 {
-    formula *f;
+    stats_formula *f;
     assert_int_equal(stats_formula_parse(text, &f, NULL), 0);
-    design *d = (design *)f;
+    stats_design *d = (stats_design *)f;
     stats_design_error de;
     int rc = stats_design_build(f, fr, &d, &de);
     assert_null(d);
@@ -46,7 +46,7 @@ static int build_err(const char *text, const stats_design_frame *fr, char *msg, 
     return rc;
 }
 
-static void names_str(const design *d, char *buf, size_t len)
+static void names_str(const stats_design *d, char *buf, size_t len)
 {
     buf[0] = 0;
     for (size_t j = 0; j < stats_design_p(d); j++) {
@@ -93,14 +93,14 @@ static void test_coding(void **state)
     };
     char buf[256];
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        design *d = build_ok(cases[i].f, &fr);
+        stats_design *d = build_ok(cases[i].f, &fr);
         names_str(d, buf, sizeof buf);
         if (strcmp(buf, cases[i].names) != 0) fprintf(stderr, "'%s' -> %s\n", cases[i].f, buf);
         assert_string_equal(buf, cases[i].names);
         stats_design_free(d);
     }
     /* Values: row 0 is f1 = b, f2 = u, x = 0.5; row 1 is f1 = a, f2 = v, x = 1.25. */
-    design *d = build_ok("y ~ f1 * x + f1:f2", &fr);
+    stats_design *d = build_ok("y ~ f1 * x + f1:f2", &fr);
     names_str(d, buf, sizeof buf);
     assert_string_equal(buf, "(Intercept),f1b,f1c,x,f1b:x,f1c:x,f1a:f2v,f1b:f2v,f1c:f2v");
     const double r0[9] = {1, 1, 0, 0.5, 0.5, 0, 0, 0, 0};
@@ -135,7 +135,7 @@ static void test_levels(void **state)
     const char *const order[4] = {"c", "zz", "a", "b"};
     cols[0].levels = order;
     cols[0].nlevels = 4;
-    design *d = build_ok("y ~ f1 + (1 | g)", &fr);
+    stats_design *d = build_ok("y ~ f1 + (1 | g)", &fr);
     char buf[128];
     names_str(d, buf, sizeof buf);
     assert_string_equal(buf, "(Intercept),f1a,f1b");
@@ -240,9 +240,9 @@ static void test_errors(void **state)
     cols[0].text = NULL;
     assert_int_equal(build_err("y ~ x + (1 | f1)", &fr, msg, sizeof msg), STATS_DESIGN_E_ARG);
     cols[0].text = F1;
-    formula *f;
+    stats_formula *f;
     assert_int_equal(stats_formula_parse("y ~ x", &f, NULL), 0);
-    design *d;
+    stats_design *d;
     assert_int_equal(stats_design_build(NULL, &fr, &d, NULL), STATS_DESIGN_E_ARG);
     assert_int_equal(stats_design_build(f, NULL, &d, NULL), STATS_DESIGN_E_ARG);
     assert_int_equal(stats_design_build(f, &fr, NULL, NULL), STATS_DESIGN_E_ARG);
@@ -268,7 +268,7 @@ static void check_grid_dataset(const char *stem)
         const cJSON *m = cJSON_GetArrayItem(models, i);
         const cJSON *pw = cJSON_GetObjectItemCaseSensitive(m, "pairwise");
         if (!cJSON_IsArray(pw) || cJSON_GetArraySize(pw) == 0) continue;
-        design *d = build_ok(cJSON_GetStringValue(jget(m, "formula")), &fr);
+        stats_design *d = build_ok(cJSON_GetStringValue(jget(m, "formula")), &fr);
         size_t p = stats_design_p(d);
         const cJSON *fe = jget(m, "fixef");
         const cJSON *V = jget(jget(m, "vcov_fixef"), "unadjusted");
@@ -327,7 +327,7 @@ static void test_grid_rules(void **state)
     (void)state;
     stats_design_column cols[6];
     stats_design_frame fr = small_frame(cols);
-    design *d = build_ok("y ~ f1 * f2 + I(x^2)", &fr);
+    stats_design *d = build_ok("y ~ f1 * f2 + I(x^2)", &fr);
     size_t nl, p = stats_design_p(d);
     assert_int_equal(stats_design_ref_grid_size(d, "f2", &nl), 0);
     assert_int_equal(nl, 2);
@@ -379,7 +379,7 @@ static void test_grid_too_large(void **state)
     for (int k = 0; k < 4; k++) cols[k] = (stats_design_column){names[k], STATS_DESIGN_TEXT, NULL, f[k], NULL, 0};
     cols[4] = (stats_design_column){"y", STATS_DESIGN_NUMERIC, y, NULL, NULL, 0};
     stats_design_frame fr = {N, 5, cols};
-    design *d = build_ok("y ~ a + b + c + e", &fr);
+    stats_design *d = build_ok("y ~ a + b + c + e", &fr);
     double *L = malloc(32 * stats_design_p(d) * sizeof *L);
     stats_design_error de;
     assert_int_equal(stats_design_ref_grid(d, "a", L, &de), STATS_DESIGN_E_TOO_LARGE);
@@ -397,7 +397,7 @@ static void test_decomposed(void **state)
     (void)state;
     stats_design_column cols[6];
     stats_design_frame fr = small_frame(cols);
-    design *d = build_ok("y ~ within(x, g) + between(x, g) + (1 | g)", &fr);
+    stats_design *d = build_ok("y ~ within(x, g) + between(x, g) + (1 | g)", &fr);
     char buf[256];
     names_str(d, buf, sizeof buf);
     assert_string_equal(buf, "(Intercept),within(x, g),between(x, g)");

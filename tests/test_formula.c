@@ -26,9 +26,9 @@ static void terms_str(const stats_formula_terms *t, char *buf, size_t len)
     }
 }
 
-static formula *parse_ok(const char *text)
+static stats_formula *parse_ok(const char *text)
 {
-    formula *f = NULL;
+    stats_formula *f = NULL;
     stats_formula_error e;
     int rc = stats_formula_parse(text, &f, &e);
     if (rc) fprintf(stderr, "'%s': %s at %zu: %s\n", text, stats_formula_strerror(rc), e.pos, e.msg);
@@ -61,7 +61,7 @@ static void test_fixed_terms(void **state)
     };
     char buf[256];
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        formula *f = parse_ok(cases[i].f);
+        stats_formula *f = parse_ok(cases[i].f);
         terms_str(&f->fixed, buf, sizeof buf);
         if (strcmp(buf, cases[i].terms) != 0) fprintf(stderr, "'%s' -> '%s'\n", cases[i].f, buf);
         assert_string_equal(buf, cases[i].terms);
@@ -95,13 +95,13 @@ static void test_deparse(void **state)
     char text[128];
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         snprintf(text, sizeof text, "y ~ %s", cases[i].in);
-        formula *f = parse_ok(text);
+        stats_formula *f = parse_ok(text);
         assert_int_equal(f->fixed.nterms, 1);
         assert_string_equal(f->fixed.terms[0].label, cases[i].label);
         stats_formula_free(f);
     }
     /* The tree: precedence of ^ over unary minus over * over +. */
-    formula *f = parse_ok("y ~ I(-a^2 * 3 + b)");
+    stats_formula *f = parse_ok("y ~ I(-a^2 * 3 + b)");
     const stats_formula_expr *e = f->vars[0].expr;
     assert_int_equal(f->vars[0].kind, STATS_FORMULA_VAR_EXPR);
     assert_int_equal(e->kind, STATS_FORMULA_EX_ADD);
@@ -135,7 +135,7 @@ static void test_bars(void **state)
 {
     (void)state;
     char buf[128];
-    formula *f = parse_ok("Reaction ~ Days + (Days | Subject)");
+    stats_formula *f = parse_ok("Reaction ~ Days + (Days | Subject)");
     assert_int_equal(f->nranef, 1);
     assert_string_equal(f->ranef[0].group_label, "Subject");
     assert_int_equal(f->ranef[0].lhs.intercept, 1);
@@ -226,7 +226,7 @@ static void test_errors(void **state)
         {"log(y) ~ x", STATS_FORMULA_E_SYNTAX, 1, "outcome column name"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        formula *f = (formula *)&cases;
+        stats_formula *f = (stats_formula *)&cases;
         stats_formula_error e;
         int rc = stats_formula_parse(cases[i].f, &f, &e);
         if (rc != cases[i].rc || e.pos != cases[i].pos || !strstr(e.msg, cases[i].msg))
@@ -237,7 +237,7 @@ static void test_errors(void **state)
         assert_non_null(strstr(e.msg, cases[i].msg));
     }
     /* NULL err is allowed; NULL text / out are argument errors. */
-    formula *f;
+    stats_formula *f;
     assert_int_equal(stats_formula_parse("y ~", &f, NULL), STATS_FORMULA_E_SYNTAX);
     assert_int_equal(stats_formula_parse(NULL, &f, NULL), STATS_FORMULA_E_ARG);
     assert_null(f);
@@ -255,7 +255,7 @@ static void test_limits(void **state)
         snprintf(t, sizeof t, " + v%d", v);
         strcat(text, t);
     }
-    formula *f;
+    stats_formula *f;
     stats_formula_error e;
     assert_int_equal(stats_formula_parse(text, &f, &e), STATS_FORMULA_E_TOO_LARGE);
     assert_non_null(strstr(e.msg, "more than 64 variables"));
@@ -293,7 +293,7 @@ static void test_term_limit(void **state)
 {
     (void)state;
     char text[1024];
-    formula *f;
+    stats_formula *f;
     stats_formula_error e;
     crossed(text, sizeof text, 10);
     f = parse_ok(text);
@@ -304,7 +304,7 @@ static void test_term_limit(void **state)
     for (size_t i = 0; i < sizeof ks / sizeof ks[0]; i++) {
         crossed(text, sizeof text, ks[i]);
         double t0 = now_s();
-        f = (formula *)&e;
+        f = (stats_formula *)&e;
         assert_int_equal(stats_formula_parse(text, &f, &e), STATS_FORMULA_E_TOO_LARGE);
         double dt = now_s() - t0;
         assert_null(f);
@@ -343,7 +343,7 @@ static void test_term_limit(void **state)
 static void test_decomposed(void **state)
 {
     (void)state;
-    formula *f = parse_ok("y ~ within(x,g) + between( x , g ) + within(x, g):t + (1 | g)");
+    stats_formula *f = parse_ok("y ~ within(x,g) + between( x , g ) + within(x, g):t + (1 | g)");
     char buf[256];
     terms_str(&f->fixed, buf, sizeof buf);
     assert_string_equal(buf, "within(x, g),between(x, g),within(x, g):t");

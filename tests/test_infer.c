@@ -96,7 +96,7 @@ static void frame_build(const rm_csv *csv, const cJSON *columns, frame_buf *b, s
     *fr = (stats_design_frame){.n = csv->nrow, .ncol = csv->ncol, .cols = b->cols};
 }
 
-static void check_anova(const char *id, const infer *ic, stats_infer_method method, const cJSON *rows, double df_tol)
+static void check_anova(const char *id, const stats_infer *ic, stats_infer_method method, const cJSON *rows, double df_tol)
 {
     assert_int_equal(stats_infer_nterms(ic), (size_t)cJSON_GetArraySize(rows));
     for (size_t t = 0; t < stats_infer_nterms(ic); t++) {
@@ -149,11 +149,11 @@ static void test_record(void **state)
     stats_lmm_fit *fit = NULL;
     stats_lmm_error le;
     assert_int_equal(stats_lmm_fit_formula(ftext, &fr, &lo, &fit, &le), STATS_LMM_OK);
-    formula *f = NULL;
+    stats_formula *f = NULL;
     stats_formula_error fe;
     assert_int_equal(stats_formula_parse(ftext, &f, &fe), 0);
 
-    infer *sa = NULL, *kr = NULL;
+    stats_infer *sa = NULL, *kr = NULL;
     stats_infer_error ie;
     assert_int_equal(stats_infer_alloc_lmm(fit, f, STATS_INFER_SATTERTHWAITE, &sa, &ie), STATS_INFER_OK);
     check_anova(id, sa, STATS_INFER_SATTERTHWAITE, rm_get(rm_get(rec, "anova_type3_satterthwaite"), "rows"), r->df_tol);
@@ -235,15 +235,15 @@ static void test_linear(void **state)
                              {.name = "x", .type = STATS_DESIGN_NUMERIC, .num = x},
                              {.name = "g", .type = STATS_DESIGN_TEXT, .text = g}};
     stats_design_frame fr = {.n = N, .ncol = 3, .cols = cols};
-    formula *f = NULL;
+    stats_formula *f = NULL;
     stats_formula_error fe;
     assert_int_equal(stats_formula_parse("y ~ x + g", &f, &fe), 0);
-    design *d = NULL;
+    stats_design *d = NULL;
     stats_design_error de;
     assert_int_equal(stats_design_build(f, &fr, &d, &de), STATS_DESIGN_OK);
     stats_lm_fit *lm = NULL;
     assert_int_equal(stats_lm_fit_design(d, NULL, &lm, NULL), 0);
-    infer *ic = NULL;
+    stats_infer *ic = NULL;
     stats_infer_error ie;
     assert_int_equal(stats_infer_alloc_lm(lm, f, &ic, &ie), STATS_INFER_OK);
     assert_int_equal(stats_infer_nterms(ic), 2);
@@ -274,7 +274,7 @@ static void test_linear(void **state)
     assert_int_equal(stats_infer_trend(ic, "x", "g", NULL, 0, 0.95, tr, 2, &nr, &ie), STATS_INFER_E_DATA);
     stats_design_at bad = {"g", 1};
     assert_int_equal(stats_infer_trend(ic, "x", NULL, &bad, 1, 0.95, tr, 3, &nr, &ie), STATS_INFER_E_USAGE);
-    infer *none = NULL;
+    stats_infer *none = NULL;
     assert_int_equal(stats_infer_alloc_lm(NULL, f, &none, &ie), STATS_INFER_E_DATA);
     assert_int_equal(stats_infer_alloc_lmm(NULL, f, STATS_INFER_SATTERTHWAITE, &none, &ie), STATS_INFER_E_DATA);
     assert_null(none);

@@ -906,9 +906,9 @@ static void test_errors(void **state)
     assert_int_equal(stats_lmm_fit_design(NULL, NULL, &fit, &err), STATS_LMM_E_ARG);
 
     /* A design without random effects given straight to stats_lmm_fit_design. */
-    formula *fo;
+    stats_formula *fo;
     assert_int_equal(stats_formula_parse("y ~ x", &fo, NULL), 0);
-    design *d;
+    stats_design *d;
     assert_int_equal(stats_design_build(fo, &fr, &d, NULL), 0);
     assert_int_equal(stats_lmm_fit_design(d, NULL, &fit, &err), STATS_LMM_E_NO_RANEF);
     assert_null(fit);

@@ -170,7 +170,7 @@ static int add_expr_names(fit_view_rows *vr, const stats_formula_expr *e)
 }
 
 /* The distinct columns formula f names: outcome first, then variables, then grouping columns. */
-static int formula_columns(const formula *f, const char *extra, frame_data *fd, pl_err *err)
+static int formula_columns(const stats_formula *f, const char *extra, frame_data *fd, pl_err *err)
 {
     fit_view_rows *vr = &fd->rows;
     int bad = fit_view_rows_add(vr, f->response);
@@ -249,7 +249,7 @@ static int column_levels(const fit_view_col *cd, size_t n, char ***out, size_t *
 }
 
 /* Applies o's level orders: given levels first, the others in sort order. */
-static int apply_orders(frame_data *fd, const formula *f, const fit_options *o, pl_err *err)
+static int apply_orders(frame_data *fd, const stats_formula *f, const fit_options *o, pl_err *err)
 {
     for (size_t k = 0; k < o->norders; k++) {
         const fit_level_order *lo = &o->orders[k];
@@ -419,7 +419,7 @@ static int infer_code(int s)
 static int infer_fail(int s, const stats_infer_error *ie, pl_err *err) { return pl_fail(err, infer_code(s), "%s", ie->msg); }
 
 /* emmeans and pairwise contrasts of one factor (stats/infer) into the result's rows. */
-static int fill_pairwise(const infer *ic, fit_ddf_method method, const fit_options *o, const char *factor,
+static int fill_pairwise(const stats_infer *ic, fit_ddf_method method, const fit_options *o, const char *factor,
                          stats_contrast_adjust adjust, fit_pairwise *pw, pl_err *err)
 {
     stats_contrast_set *cs = NULL;
@@ -460,7 +460,7 @@ static int fill_pairwise(const infer *ic, fit_ddf_method method, const fit_optio
 }
 
 /* One method's t tests, Type III rows and emmeans (stats/infer) into the result's rows. */
-static int fill_inference(const infer *ic, const design *d, fit_ddf_method method, const fit_options *o,
+static int fill_inference(const stats_infer *ic, const stats_design *d, fit_ddf_method method, const fit_options *o,
                           fit_result *r, const char *const *factors, pl_err *err)
 {
     fit_inference *in = &r->inference[r->ninference++];
@@ -512,7 +512,7 @@ static int cmp_lab_row(const void *a, const void *b)
     return strcmp(((const lab_row *)a)->group, ((const lab_row *)b)->group);
 }
 
-static int level_stats(const frame_data *fd, const design *d, const char *outcome, const char *by,
+static int level_stats(const frame_data *fd, const stats_design *d, const char *outcome, const char *by,
                        const char *group, fit_result *r, pl_err *err)
 {
     const fit_view_col *cy = NULL, *cb = NULL, *cg = NULL;
@@ -883,7 +883,7 @@ static int fill_fit(fit_result *r, const stats_lmm_fit *fit, pl_err *err)
 }
 
 /* Column j named `name`, or p when there is none. */
-static size_t coef_named(const design *d, const char *name)
+static size_t coef_named(const stats_design *d, const char *name)
 {
     size_t p = stats_design_p(d), j = 0;
     while (j < p && strcmp(stats_design_colname(d, j), name) != 0)
@@ -893,7 +893,7 @@ static size_t coef_named(const design *d, const char *name)
 
 /* emtrends (stats/infer) at each level of each categorical main effect, or one "overall"
  * row without one. */
-static int fill_trends(const infer *ic, const design *d, const fit_options *o, fit_result *r,
+static int fill_trends(const stats_infer *ic, const stats_design *d, const fit_options *o, fit_result *r,
                        const char *const *factors, pl_err *err)
 {
     size_t nf = r->npairwise, total = 0, nl;
@@ -979,7 +979,7 @@ static int fill_ranef(fit_result *r, const stats_lmm_fit *fit, pl_err *err)
 /* Each row's outcome, fitted value and fixed part (fit_options.store_obs). */
 static int fill_obs(fit_result *r, const stats_lmm_fit *fit, const stats_lm_fit *lm, pl_err *err)
 {
-    const design *d = fit ? stats_lmm_design(fit) : stats_lm_design(lm);
+    const stats_design *d = fit ? stats_lmm_design(fit) : stats_lm_design(lm);
     size_t n = stats_design_n(d);
     r->obs_y = malloc(n * sizeof *r->obs_y);
     r->obs_fitted = malloc(n * sizeof *r->obs_fitted);
@@ -1037,7 +1037,7 @@ static int profile_intervals(const stats_lmm_fit *fit, double level, fit_result 
 }
 
 /* R^2, ICC, the intervals asked for and the equal-slopes test of a decomposition. */
-static int fill_summaries(const infer *ic, const design *d, const stats_lmm_fit *fit, const stats_lm_fit *lm,
+static int fill_summaries(const stats_infer *ic, const stats_design *d, const stats_lmm_fit *fit, const stats_lm_fit *lm,
                           const fit_options *o, fit_result *r, pl_err *err)
 {
     const double *beta = lm ? stats_lm_beta(lm) : stats_lmm_beta(fit), *vcov = lm ? stats_lm_vcov(lm) : stats_lmm_vcov(fit);
@@ -1120,7 +1120,7 @@ static int fill_summaries(const infer *ic, const design *d, const stats_lmm_fit 
 }
 
 /* stats_formula_parse (or, names_only, stats_formula_parse_names) with its errors as pl codes. */
-static int parse_checked(const char *formula_text, int names_only, formula **f, pl_err *err)
+static int parse_checked(const char *formula_text, int names_only, stats_formula **f, pl_err *err)
 {
     stats_formula_error fe = {0};
     int s = names_only ? stats_formula_parse_names(formula_text, f, &fe) : stats_formula_parse(formula_text, f, &fe);
@@ -1148,7 +1148,7 @@ static int formula_name_ok(const char *s)
 }
 
 static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_text, const fit_options *op,
-                           const stats_lmm_options *lop, const compare_spec *cmp, formula *f, fit_result **out, pl_err *err);
+                           const stats_lmm_options *lop, const compare_spec *cmp, stats_formula *f, fit_result **out, pl_err *err);
 
 static int fit_core(sqlite3 *db, const char *view, const char *formula_text, const fit_options *opt,
                     const compare_spec *cmp, fit_result **out, pl_err *err)
@@ -1185,7 +1185,7 @@ static int fit_core(sqlite3 *db, const char *view, const char *formula_text, con
     }
     /* The names are checked against the view before the formula is expanded: a misspelt
      * name is reported as such even in a formula too large to expand. */
-    formula *f = NULL;
+    stats_formula *f = NULL;
     int rc = parse_checked(formula_text, 1, &f, err);
     if (rc) {
         free(decomposed);
@@ -1199,9 +1199,9 @@ static int fit_core(sqlite3 *db, const char *view, const char *formula_text, con
 /* The data, formula, design and fit of one model, as prepare() leaves them. */
 typedef struct prepared {
     frame_data fd;
-    formula *f;
+    stats_formula *f;
     stats_design_column *dcols;
-    design *d;
+    stats_design *d;
     stats_lmm_fit *fit;       /* a mixed model, or */
     stats_lm_fit *lm;         /* a linear model (no random-effects term) */
     double *w;          /* the prior weights, or NULL */
@@ -1223,7 +1223,7 @@ static void prepared_free(prepared *pp)
 /* Checks the names of the names-only parse fn (which it frees) against the view, parses the
  * formula, reads the rows, builds the design and fits it with lo.  On error *pp is freed. */
 static int prepare(sqlite3 *db, const char *view, const char *formula_text, const fit_options *o,
-                   const stats_lmm_options *lo, formula *fn, prepared *pp, pl_err *err)
+                   const stats_lmm_options *lo, stats_formula *fn, prepared *pp, pl_err *err)
 {
     memset(pp, 0, sizeof *pp);
     int rc = PL_OK, s;
@@ -1294,7 +1294,7 @@ static int prepare(sqlite3 *db, const char *view, const char *formula_text, cons
 
 /* fit_core after the names-only parse fn (which it frees). */
 static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_text, const fit_options *op,
-                           const stats_lmm_options *lop, const compare_spec *cmp, formula *fn, fit_result **out, pl_err *err)
+                           const stats_lmm_options *lop, const compare_spec *cmp, stats_formula *fn, fit_result **out, pl_err *err)
 {
     fit_options o = *op;
     prepared pp;
@@ -1302,12 +1302,12 @@ static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_te
     if (rc)
         return rc;
     frame_data fd = pp.fd;
-    formula *f = pp.f;
-    design *d = pp.d;
+    stats_formula *f = pp.f;
+    stats_design *d = pp.d;
     stats_lmm_fit *fit = pp.fit;
     const stats_lm_fit *lm = pp.lm;
     fit_result *r = NULL;
-    infer *ic = NULL;
+    stats_infer *ic = NULL;
     const char **factors = NULL;
     sbuf ob;
     sbuf_init(&ob);
@@ -1472,7 +1472,7 @@ int fit_lrt_run(sqlite3 *db, const char *name1, const char *name2, fit_lrt **out
     for (int k = 0; !rc && k < 2; k++) {
         fit_lrt_model *m = &t->models[k];
         rc = lookup_fit(db, names[k], m, err);
-        formula *fn = NULL;
+        stats_formula *fn = NULL;
         if (!rc)
             rc = parse_checked(m->formula, 1, &fn, err);
         prepared pp;

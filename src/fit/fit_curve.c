@@ -59,7 +59,7 @@ static int add_expr(fit_view_rows *d, const stats_formula_expr *e)
 }
 
 /* The columns read: [0] trial_id, [1] pct, then the formula's columns. */
-static int columns_of(const formula *f, fit_view_rows *d)
+static int columns_of(const stats_formula *f, fit_view_rows *d)
 {
     int bad = fit_view_rows_add(d, "trial_id") || fit_view_rows_add(d, "pct") || fit_view_rows_add(d, f->response);
     for (size_t v = 0; !bad && v < f->nvars; v++)
@@ -302,7 +302,7 @@ int fit_curve_run(sqlite3 *db, const char *view, const char *outcome, const char
     if (pc)
         rc = pc == -1 ? pl_fail(err, PL_EUSAGE, "--contrast takes 'LEVEL - LEVEL' (e.g. 'CB - FF'), not \"%s\"", contrast)
                       : pl_fail(err, PL_ENOMEM, "out of memory");
-    formula *f = NULL;
+    stats_formula *f = NULL;
     stats_formula_error fe = {0};
     if (!rc) {
         int s = stats_formula_parse(r->formula, &f, &fe);

@@ -76,7 +76,7 @@ static void shuffle(size_t *a, size_t n, uint64_t *s)
 
 typedef struct work {
     const stats_curve_input *in;
-    formula *f;
+    stats_formula *f;
     size_t fcol, bcol;            /* frame columns of the factor and the blocks */
     char label[300];              /* the factor's design label ("pitch_type", "factor(x)") */
     size_t *start, *rows;         /* rows of point q: rows[start[q] .. start[q+1]-1] */
@@ -292,7 +292,7 @@ static void level_stats(const work *w, size_t q, const double *y, size_t n, stat
 
 /* The contrast vector level_a - level_b of the factor's reference grid into *lout (p values,
  * the caller frees it). */
-static int contrast_vector(const work *w, const design *d, size_t q, double **lout, stats_curve_error *err)
+static int contrast_vector(const work *w, const stats_design *d, size_t q, double **lout, stats_curve_error *err)
 {
     const stats_curve_input *in = w->in;
     size_t p = stats_design_p(d), nl = 0, ia = SIZE_MAX, ib = SIZE_MAX;
@@ -330,7 +330,7 @@ static int contrast_vector(const work *w, const design *d, size_t q, double **lo
 
 /* A formula without a random-effects term: ordinary least squares (R's lm), t with the
  * residual df n - p, residuals y - X beta. */
-static int fit_point_lm(work *w, size_t q, int full, const design *d, stats_curve_point *pt, stats_curve_error *err)
+static int fit_point_lm(work *w, size_t q, int full, const stats_design *d, stats_curve_point *pt, stats_curve_error *err)
 {
     const stats_curve_input *in = w->in;
     size_t n = stats_design_n(d), p = stats_design_p(d);
@@ -401,7 +401,7 @@ static int fit_point(work *w, size_t q, int full, stats_curve_point *pt, stats_c
     const stats_curve_input *in = w->in;
     stats_design_frame fr;
     point_frame(w, q, &fr);
-    design *d = NULL;
+    stats_design *d = NULL;
     stats_lmm_fit *fit = NULL;
     double *l = NULL, *varpar = NULL;
     stats_ddf_satt *satt = NULL;

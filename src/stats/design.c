@@ -459,7 +459,7 @@ static void lin_free(dlin *l)
 /* R's TermCode: a factor is coded by contrasts when the term without it is empty or is
  * contained in a preceding term; without an intercept the first factor of the first term
  * that has one is coded by indicators. */
-static int lin_setup(design *d, dlin *l, const stats_formula_terms *ft, stats_design_error *err)
+static int lin_setup(stats_design *d, dlin *l, const stats_formula_terms *ft, stats_design_error *err)
 {
     l->intercept = ft->intercept;
     l->nterms = ft->nterms;
@@ -559,7 +559,7 @@ static int lin_setup(design *d, dlin *l, const stats_formula_terms *ft, stats_de
 
 /* Writes the row of linear predictor l for variable values xv (numeric) and cv (codes),
  * or, when wv is not NULL, with categorical variable v given by level weights wv[v]. */
-static void lin_row(const design *d, const dlin *l, const double *xv, const size_t *cv,
+static void lin_row(const stats_design *d, const dlin *l, const double *xv, const size_t *cv,
                     double *out, double *scratch)
 {
     size_t j = 0;
@@ -605,7 +605,7 @@ static void lin_row(const design *d, const dlin *l, const double *xv, const size
 
 /* Incremental Cholesky of the correlation form of X'X: a column whose pivot vanishes is a
  * combination of earlier ones, and the solve gives which. */
-static int check_rank(const design *d, stats_design_error *err)
+static int check_rank(const stats_design *d, stats_design_error *err)
 {
     size_t n = d->n, p = d->p;
     if (p == 0) return 0;
@@ -681,7 +681,7 @@ out:
 
 /* ---- building ------------------------------------------------------------------------- */
 
-void stats_design_free(design *d)
+void stats_design_free(stats_design *d)
 {
     if (!d) return;
     free(d->response);
@@ -770,7 +770,7 @@ static size_t expr_ncols(const stats_formula_expr *e)
     return e ? (e->kind == STATS_FORMULA_EX_COLUMN) + expr_ncols(e->a) + expr_ncols(e->b) : 0;
 }
 
-static int resolve_vars(design *d, const formula *f, const stats_design_frame *fr, stats_design_error *err)
+static int resolve_vars(stats_design *d, const stats_formula *f, const stats_design_frame *fr, stats_design_error *err)
 {
     size_t n = fr->n;
     d->nvars = f->nvars;
@@ -838,7 +838,7 @@ static int resolve_vars(design *d, const formula *f, const stats_design_frame *f
 
 /* lin_matrix when every term of l is a main effect (most models): the rows lin_row would
  * write, made term by term over all rows (a value, or the indicator of the row's level). */
-static int lin_main_effects(const design *d, const dlin *l, double *M)
+static int lin_main_effects(const stats_design *d, const dlin *l, double *M)
 {
     size_t n = d->n, w = l->ncols, j = 0;
     for (size_t t = 0; t < l->nterms; t++)
@@ -868,7 +868,7 @@ static int lin_main_effects(const design *d, const dlin *l, double *M)
 }
 
 /* Fills out (n x l->ncols) with the rows of l over the data. */
-static int lin_matrix(const design *d, const dlin *l, double **out, stats_design_error *err)
+static int lin_matrix(const stats_design *d, const dlin *l, double **out, stats_design_error *err)
 {
     size_t n = d->n, w = l->ncols, nv = d->nvars ? d->nvars : 1;
     double *M = stats_bigmem_alloc((n * w > 0 ? n * w : 1) * sizeof *M);
@@ -898,7 +898,7 @@ static int lin_matrix(const design *d, const dlin *l, double **out, stats_design
 }
 
 /* Grouping factor of bar r: interaction of its columns, first column slowest (R's `:`). */
-static int build_group(design *d, dre *e, const stats_formula_ranef *fr_re, const stats_design_frame *fr,
+static int build_group(stats_design *d, dre *e, const stats_formula_ranef *fr_re, const stats_design_frame *fr,
                        stats_design_error *err)
 {
     size_t n = fr->n, m = fr_re->ngroup;
@@ -991,7 +991,7 @@ out:
     return rc;
 }
 
-int stats_design_build(const formula *f, const stats_design_frame *fr, design **out, stats_design_error *err)
+int stats_design_build(const stats_formula *f, const stats_design_frame *fr, stats_design **out, stats_design_error *err)
 {
     if (err) err->msg[0] = 0;
     if (!out) return STATS_DESIGN_E_ARG;
@@ -1015,7 +1015,7 @@ int stats_design_build(const formula *f, const stats_design_frame *fr, design **
             return seterr(err, STATS_DESIGN_E_CONSTANT_OUTCOME, "outcome '%s' is constant (%g)",
                           f->response, yc->num[0]);
     }
-    design *d = calloc(1, sizeof *d);
+    stats_design *d = calloc(1, sizeof *d);
     if (!d) return seterr(err, STATS_DESIGN_E_NOMEM, "out of memory");
     int rc = 0;
     d->n = n;
@@ -1133,35 +1133,35 @@ fail:
 
 /* ---- accessors -------------------------------------------------------------------------- */
 
-size_t stats_design_n(const design *d) { return d->n; }
-size_t stats_design_p(const design *d) { return d->p; }
-const char *stats_design_response(const design *d) { return d->response; }
-const double *stats_design_y(const design *d) { return d->y; }
-const double *stats_design_X(const design *d) { return d->X; }
-const char *stats_design_colname(const design *d, size_t j) { return j < d->p ? d->fixed.colnames[j] : NULL; }
-size_t stats_design_nterms(const design *d) { return d->nterms; }
-const char *stats_design_term_label(const design *d, size_t t) { return t < d->nterms ? d->term_labels[t] : NULL; }
-size_t stats_design_col_term(const design *d, size_t j) { return j < d->p ? d->fixed.assign[j] : 0; }
-int stats_design_has_intercept(const design *d) { return d->fixed.intercept; }
-size_t stats_design_nre(const design *d) { return d->nre; }
-const char *stats_design_re_group(const design *d, size_t r) { return r < d->nre ? d->re[r].group : NULL; }
-const char *stats_design_re_name(const design *d, size_t r) { return r < d->nre ? d->re[r].name : NULL; }
-size_t stats_design_re_nlevels(const design *d, size_t r) { return r < d->nre ? d->re[r].nlevels : 0; }
-const char *stats_design_re_level(const design *d, size_t r, size_t l)
+size_t stats_design_n(const stats_design *d) { return d->n; }
+size_t stats_design_p(const stats_design *d) { return d->p; }
+const char *stats_design_response(const stats_design *d) { return d->response; }
+const double *stats_design_y(const stats_design *d) { return d->y; }
+const double *stats_design_X(const stats_design *d) { return d->X; }
+const char *stats_design_colname(const stats_design *d, size_t j) { return j < d->p ? d->fixed.colnames[j] : NULL; }
+size_t stats_design_nterms(const stats_design *d) { return d->nterms; }
+const char *stats_design_term_label(const stats_design *d, size_t t) { return t < d->nterms ? d->term_labels[t] : NULL; }
+size_t stats_design_col_term(const stats_design *d, size_t j) { return j < d->p ? d->fixed.assign[j] : 0; }
+int stats_design_has_intercept(const stats_design *d) { return d->fixed.intercept; }
+size_t stats_design_nre(const stats_design *d) { return d->nre; }
+const char *stats_design_re_group(const stats_design *d, size_t r) { return r < d->nre ? d->re[r].group : NULL; }
+const char *stats_design_re_name(const stats_design *d, size_t r) { return r < d->nre ? d->re[r].name : NULL; }
+size_t stats_design_re_nlevels(const stats_design *d, size_t r) { return r < d->nre ? d->re[r].nlevels : 0; }
+const char *stats_design_re_level(const stats_design *d, size_t r, size_t l)
 {
     return r < d->nre && l < d->re[r].nlevels ? d->re[r].levels[l] : NULL;
 }
-const size_t *stats_design_re_index(const design *d, size_t r) { return r < d->nre ? d->re[r].index : NULL; }
-size_t stats_design_re_k(const design *d, size_t r) { return r < d->nre ? d->re[r].lin.ncols : 0; }
-const double *stats_design_re_Z(const design *d, size_t r) { return r < d->nre ? d->re[r].Z : NULL; }
-const char *stats_design_re_colname(const design *d, size_t r, size_t j)
+const size_t *stats_design_re_index(const stats_design *d, size_t r) { return r < d->nre ? d->re[r].index : NULL; }
+size_t stats_design_re_k(const stats_design *d, size_t r) { return r < d->nre ? d->re[r].lin.ncols : 0; }
+const double *stats_design_re_Z(const stats_design *d, size_t r) { return r < d->nre ? d->re[r].Z : NULL; }
+const char *stats_design_re_colname(const stats_design *d, size_t r, size_t j)
 {
     return r < d->nre && j < d->re[r].lin.ncols ? d->re[r].lin.colnames[j] : NULL;
 }
 
 /* ---- reference grid ---------------------------------------------------------------------- */
 
-static const dvar *find_factor(const design *d, const char *factor, size_t *vi)
+static const dvar *find_factor(const stats_design *d, const char *factor, size_t *vi)
 {
     if (!factor) return NULL;
     for (size_t v = 0; v < d->nvars; v++) {
@@ -1173,7 +1173,7 @@ static const dvar *find_factor(const design *d, const char *factor, size_t *vi)
     return NULL;
 }
 
-int stats_design_ref_grid_size(const design *d, const char *factor, size_t *nlevels)
+int stats_design_ref_grid_size(const stats_design *d, const char *factor, size_t *nlevels)
 {
     size_t v;
     if (!d || !nlevels) return STATS_DESIGN_E_ARG;
@@ -1183,14 +1183,14 @@ int stats_design_ref_grid_size(const design *d, const char *factor, size_t *nlev
     return 0;
 }
 
-const char *stats_design_factor_level(const design *d, const char *factor, size_t i)
+const char *stats_design_factor_level(const stats_design *d, const char *factor, size_t i)
 {
     size_t v;
     const dvar *dv = d ? find_factor(d, factor, &v) : NULL;
     return dv && i < dv->nlevels ? dv->levels[i] : NULL;
 }
 
-int stats_design_ref_grid(const design *d, const char *factor, double *L, stats_design_error *err)
+int stats_design_ref_grid(const stats_design *d, const char *factor, double *L, stats_design_error *err)
 {
     if (err) err->msg[0] = 0;
     if (!d || !L) return seterr(err, STATS_DESIGN_E_ARG, "NULL argument");
@@ -1201,7 +1201,7 @@ int stats_design_ref_grid(const design *d, const char *factor, double *L, stats_
     return stats_design_ref_grid_at(d, factor, NULL, 0, L, err);
 }
 
-int stats_design_ref_grid_at(const design *d, const char *factor, const stats_design_at *at, size_t nat, double *L,
+int stats_design_ref_grid_at(const stats_design *d, const char *factor, const stats_design_at *at, size_t nat, double *L,
                        stats_design_error *err)
 {
     if (err) err->msg[0] = 0;

@@ -68,43 +68,43 @@ typedef struct stats_design_frame {
     const stats_design_column *cols;
 } stats_design_frame;
 
-typedef struct stats_design design;
+typedef struct stats_design stats_design;
 
 /* Builds the model matrices for formula f over frame fr.  On success *out is a new design
  * (stats_design_free); on failure *out is NULL and err (when not NULL) says why. */
 __attribute__((warn_unused_result))
-int stats_design_build(const formula *f, const stats_design_frame *fr, design **out, stats_design_error *err);
+int stats_design_build(const stats_formula *f, const stats_design_frame *fr, stats_design **out, stats_design_error *err);
 
 /* Frees a design; accepts NULL. */
-void stats_design_free(design *d);
+void stats_design_free(stats_design *d);
 
 /* Static English message for a stats_design_status; never NULL. */
 const char *stats_design_strerror(int status);
 
 /* ---- fixed part (pointers stay valid until stats_design_free) ---- */
-size_t stats_design_n(const design *d);
-size_t stats_design_p(const design *d);
-const char *stats_design_response(const design *d);
-const double *stats_design_y(const design *d);           /* n values */
-const double *stats_design_X(const design *d);           /* n x p, row-major */
-const char *stats_design_colname(const design *d, size_t j); /* R's name: "(Intercept)", "recipeB:temp" */
+size_t stats_design_n(const stats_design *d);
+size_t stats_design_p(const stats_design *d);
+const char *stats_design_response(const stats_design *d);
+const double *stats_design_y(const stats_design *d);           /* n values */
+const double *stats_design_X(const stats_design *d);           /* n x p, row-major */
+const char *stats_design_colname(const stats_design *d, size_t j); /* R's name: "(Intercept)", "recipeB:temp" */
 /* Number of fixed terms (without the intercept) and R's label of term t ("recipe:temp"). */
-size_t stats_design_nterms(const design *d);
-const char *stats_design_term_label(const design *d, size_t t);
+size_t stats_design_nterms(const stats_design *d);
+const char *stats_design_term_label(const stats_design *d, size_t t);
 /* R's "assign": 0 for the intercept column, t + 1 when column j belongs to term t. */
-size_t stats_design_col_term(const design *d, size_t j);
-int stats_design_has_intercept(const design *d);
+size_t stats_design_col_term(const stats_design *d, size_t j);
+int stats_design_has_intercept(const stats_design *d);
 
 /* ---- random-effects terms, in lme4's order (decreasing number of levels) ---- */
-size_t stats_design_nre(const design *d);
-const char *stats_design_re_group(const design *d, size_t r);  /* grouping factor: "Subject", "cask:batch" */
-const char *stats_design_re_name(const design *d, size_t r);   /* VarCorr name: "Subject", "Subject.1" */
-size_t stats_design_re_nlevels(const design *d, size_t r);
-const char *stats_design_re_level(const design *d, size_t r, size_t l); /* level label */
-const size_t *stats_design_re_index(const design *d, size_t r);  /* n level indices */
-size_t stats_design_re_k(const design *d, size_t r);              /* columns of the term */
-const double *stats_design_re_Z(const design *d, size_t r);       /* n x k, row-major */
-const char *stats_design_re_colname(const design *d, size_t r, size_t j); /* "(Intercept)", "Days" */
+size_t stats_design_nre(const stats_design *d);
+const char *stats_design_re_group(const stats_design *d, size_t r);  /* grouping factor: "Subject", "cask:batch" */
+const char *stats_design_re_name(const stats_design *d, size_t r);   /* VarCorr name: "Subject", "Subject.1" */
+size_t stats_design_re_nlevels(const stats_design *d, size_t r);
+const char *stats_design_re_level(const stats_design *d, size_t r, size_t l); /* level label */
+const size_t *stats_design_re_index(const stats_design *d, size_t r);  /* n level indices */
+size_t stats_design_re_k(const stats_design *d, size_t r);              /* columns of the term */
+const double *stats_design_re_Z(const stats_design *d, size_t r);       /* n x k, row-major */
+const char *stats_design_re_colname(const stats_design *d, size_t r, size_t j); /* "(Intercept)", "Days" */
 
 /* ---- reference grid (emmeans' default) ----
  * For the fixed factor whose label is `factor` ("Type", "factor(x)"): one row per level of
@@ -113,9 +113,9 @@ const char *stats_design_re_colname(const design *d, size_t r, size_t j); /* "(I
  * factor is averaged over its levels with equal weights.  stats_design_ref_grid writes
  * nlevels x p values (row-major) into L, which the caller provides. */
 __attribute__((warn_unused_result))
-int stats_design_ref_grid_size(const design *d, const char *factor, size_t *nlevels);
+int stats_design_ref_grid_size(const stats_design *d, const char *factor, size_t *nlevels);
 __attribute__((warn_unused_result))
-int stats_design_ref_grid(const design *d, const char *factor, double *L, stats_design_error *err);
+int stats_design_ref_grid(const stats_design *d, const char *factor, double *L, stats_design_error *err);
 /* A value a numeric variable takes in the reference grid instead of its mean (emmeans'
  * `at = list(x = 90)`). */
 typedef struct stats_design_at {
@@ -128,10 +128,10 @@ typedef struct stats_design_at {
  * plain numeric variable, or when it also enters the model through I(), within() or
  * between() (whose grid values this module cannot recompute). */
 __attribute__((warn_unused_result))
-int stats_design_ref_grid_at(const design *d, const char *factor, const stats_design_at *at, size_t nat, double *L,
+int stats_design_ref_grid_at(const stats_design *d, const char *factor, const stats_design_at *at, size_t nat, double *L,
                        stats_design_error *err);
 
 /* Label of level i of the fixed factor `factor`, or NULL when there is no such level. */
-const char *stats_design_factor_level(const design *d, const char *factor, size_t i);
+const char *stats_design_factor_level(const stats_design *d, const char *factor, size_t i);
 
 #endif

@@ -116,7 +116,7 @@ typedef struct parser {
     const char *s;
     size_t i;
     token tok;
-    formula *f;
+    stats_formula *f;
     stats_formula_error *err;
     int status;
     size_t nranef_cap;
@@ -415,7 +415,7 @@ static void deparse(sbuf *b, const stats_formula_expr *e)
 static size_t add_var(parser *p, stats_formula_var_kind kind, char *column, stats_formula_expr *expr,
                       char *label, size_t pos0)
 {
-    formula *f = p->f;
+    stats_formula *f = p->f;
     for (size_t v = 0; v < f->nvars; v++) {
         if (strcmp(f->vars[v].label, label) == 0) {
             free(column);
@@ -696,7 +696,7 @@ static int parse_primary(parser *p, tlist *out, int top)
                                "random-effects term has no columns (0 with nothing else)");
             }
             next(p);
-            formula *f = p->f;
+            stats_formula *f = p->f;
             size_t first = f->nranef;
             rc = parse_group(p);
             if (rc) {
@@ -740,7 +740,7 @@ static int parse_primary(parser *p, tlist *out, int top)
  * that order, as lme4's expandSlash does. */
 static int parse_group(parser *p)
 {
-    formula *f = p->f;
+    stats_formula *f = p->f;
     char *names[STATS_FORMULA_MAX_VARS];
     size_t segstart[STATS_FORMULA_MAX_VARS];
     size_t nn = 0, nseg = 0;
@@ -977,7 +977,7 @@ static void terms_free(stats_formula_terms *t)
     free(t->terms);
 }
 
-void stats_formula_free(formula *f)
+void stats_formula_free(stats_formula *f)
 {
     if (!f) return;
     free(f->text);
@@ -1000,19 +1000,19 @@ void stats_formula_free(formula *f)
     free(f);
 }
 
-static int parse_mode(const char *text, formula **out, stats_formula_error *err, int names_only);
+static int parse_mode(const char *text, stats_formula **out, stats_formula_error *err, int names_only);
 
-int stats_formula_parse(const char *text, formula **out, stats_formula_error *err)
+int stats_formula_parse(const char *text, stats_formula **out, stats_formula_error *err)
 {
     return parse_mode(text, out, err, 0);
 }
 
-int stats_formula_parse_names(const char *text, formula **out, stats_formula_error *err)
+int stats_formula_parse_names(const char *text, stats_formula **out, stats_formula_error *err)
 {
     return parse_mode(text, out, err, 1);
 }
 
-static int parse_mode(const char *text, formula **out, stats_formula_error *err, int names_only)
+static int parse_mode(const char *text, stats_formula **out, stats_formula_error *err, int names_only)
 {
     if (err) {
         err->pos = 0;

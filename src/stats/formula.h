@@ -112,23 +112,23 @@ typedef struct stats_formula {
     stats_formula_terms fixed;
     size_t nranef;
     stats_formula_ranef *ranef;
-} formula;
+} stats_formula;
 
 /* Parses text.  On success *out is a new formula the caller frees with stats_formula_free.  On
  * failure *out is NULL and, when err is not NULL, err holds the position and the reason.
  * Success does not mean the names exist in any data set. */
 __attribute__((warn_unused_result))
-int stats_formula_parse(const char *text, formula **out, stats_formula_error *err);
+int stats_formula_parse(const char *text, stats_formula **out, stats_formula_error *err);
 
 /* Parses text as stats_formula_parse does but crosses nothing (a*b and a:b give a + b), so it
  * runs in time linear in the text whatever the formula expands to.  The result names every
  * variable, the response and every grouping column, for checking names against the data
  * before the full parse; its terms are not the model's.  Same contract for *out and err. */
 __attribute__((warn_unused_result))
-int stats_formula_parse_names(const char *text, formula **out, stats_formula_error *err);
+int stats_formula_parse_names(const char *text, stats_formula **out, stats_formula_error *err);
 
 /* Frees a formula from stats_formula_parse; accepts NULL. */
-void stats_formula_free(formula *f);
+void stats_formula_free(stats_formula *f);
 
 /* Static English message for a stats_formula_status; never NULL. */
 const char *stats_formula_strerror(int status);

@@ -45,8 +45,8 @@ struct stats_infer {
     const stats_lm_fit *lm;          /* the linear model, else NULL */
     const double *beta, *vcov; /* of either */
     double sigma2, lm_df;      /* lm: residual variance and df */
-    const design *d;
-    const formula *f;
+    const stats_design *d;
+    const stats_formula *f;
     size_t p, nterms;
     double *varpar;
     stats_ddf_reterm *reterms;
@@ -63,7 +63,7 @@ struct stats_infer {
     stats_ddf_kr *kr;
 };
 
-void stats_infer_free(infer *ic)
+void stats_infer_free(stats_infer *ic)
 {
     if (!ic)
         return;
@@ -96,16 +96,16 @@ static const stats_formula_term *find_term(const stats_formula_terms *ts, const 
     return NULL;
 }
 
-static const char *var_name(const formula *f, size_t v)
+static const char *var_name(const stats_formula *f, size_t v)
 {
     return f->vars[v].kind == STATS_FORMULA_VAR_EXPR ? f->vars[v].label : f->vars[v].column;
 }
 
 /* SAS random effects for containment: one per Z column of every term, each made of the
  * grouping columns plus (for a slope) the variables of the lhs term it comes from. */
-static int build_effects(infer *ic, stats_infer_error *err)
+static int build_effects(stats_infer *ic, stats_infer_error *err)
 {
-    const formula *f = ic->f;
+    const stats_formula *f = ic->f;
     size_t nre = stats_lmm_nre(ic->fit), total = 0;
     for (size_t r = 0; r < nre; r++)
         total += stats_lmm_re_k(ic->fit, r);
@@ -185,7 +185,7 @@ static int build_effects(infer *ic, stats_infer_error *err)
 }
 
 /* The terms of the design with their coefficients and variables (ic->d, f and p set). */
-static int stats_infer_terms(infer *ic, const formula *f, stats_infer_error *err)
+static int stats_infer_terms(stats_infer *ic, const stats_formula *f, stats_infer_error *err)
 {
     ic->nterms = stats_design_nterms(ic->d);
     ic->terms = calloc(ic->nterms + 1, sizeof *ic->terms);
@@ -217,7 +217,7 @@ static int stats_infer_terms(infer *ic, const formula *f, stats_infer_error *err
 }
 
 /* A linear model's inference: every t and F test on the residual df. */
-static int init_lm(infer *ic, const stats_lm_fit *lm, const formula *f, stats_infer_error *err)
+static int init_lm(stats_infer *ic, const stats_lm_fit *lm, const stats_formula *f, stats_infer_error *err)
 {
     ic->lm = lm;
     ic->f = f;
@@ -230,7 +230,7 @@ static int init_lm(infer *ic, const stats_lm_fit *lm, const formula *f, stats_in
     return stats_infer_terms(ic, f, err);
 }
 
-static int init_lmm(infer *ic, const stats_lmm_fit *fit, const formula *f, stats_infer_method method, stats_infer_error *err)
+static int init_lmm(stats_infer *ic, const stats_lmm_fit *fit, const stats_formula *f, stats_infer_method method, stats_infer_error *err)
 {
     ic->fit = fit;
     ic->f = f;
@@ -273,7 +273,7 @@ static int init_lmm(infer *ic, const stats_lmm_fit *fit, const formula *f, stats
 }
 
 /* Number of levels of a fixed factor variable (R label), or 0 when it is numeric. */
-static size_t factor_levels(const design *d, const char *label)
+static size_t factor_levels(const stats_design *d, const char *label)
 {
     size_t nl = 0;
     return stats_design_ref_grid_size(d, label, &nl) == STATS_DESIGN_OK ? nl : 0;
@@ -306,7 +306,7 @@ static int split_colname(const char *name, size_t nparts, const char **start, si
  * covariate in an interaction with a factor is tested at its slope averaged over the factor
  * (cake: temp in recipe * temp), while a factor in an interaction with a covariate is tested
  * at covariate = 0 (the covariate is not averaged, as lmerTest does). */
-static void anova_L(const infer *ic, size_t tt, double *L)
+static void anova_L(const stats_infer *ic, size_t tt, double *L)
 {
     const stats_ddf_term *term = &ic->terms[tt];
     size_t p = ic->p;
@@ -355,7 +355,7 @@ static void anova_L(const infer *ic, size_t tt, double *L)
 }
 
 /* t test of l'beta by the given method (containment: on contain_df). */
-static int method_contrast(const infer *ic, stats_infer_method method, const double *l, double contain_df, stats_ddf_ttest *t)
+static int method_contrast(const stats_infer *ic, stats_infer_method method, const double *l, double contain_df, stats_ddf_ttest *t)
 {
     if (ic->lm)
         return stats_ddf_wald_contrast(ic->p, ic->beta, ic->vcov, l, ic->lm_df, t);
@@ -368,7 +368,7 @@ static int method_contrast(const infer *ic, stats_infer_method method, const dou
 }
 
 /* The term index (into ic->terms) of a main-effect factor label, or 0. */
-static size_t term_of_label(const infer *ic, const char *label)
+static size_t term_of_label(const stats_infer *ic, const char *label)
 {
     for (size_t t = 1; t <= ic->nterms; t++)
         if (strcmp(ic->terms[t].name, label) == 0)
@@ -378,7 +378,7 @@ static size_t term_of_label(const infer *ic, const char *label)
 
 /* The df of a contrast by a fit's method, as a stats_contrast_df_fn. */
 typedef struct method_df {
-    const infer *ic;
+    const stats_infer *ic;
     stats_infer_method method;
     double contain_df;
 } method_df;
@@ -401,11 +401,11 @@ static int method_df_fn(void *ctx, const double *l, double *df)
 
 /* ---- the contract ----------------------------------------------------------------------- */
 
-int stats_infer_alloc_lmm(const stats_lmm_fit *fit, const formula *f, stats_infer_method extra, infer **out, stats_infer_error *err)
+int stats_infer_alloc_lmm(const stats_lmm_fit *fit, const stats_formula *f, stats_infer_method extra, stats_infer **out, stats_infer_error *err)
 {
     if (!fit || !f || !out || (unsigned)extra >= STATS_INFER_METHOD_COUNT)
         return ifail(err, STATS_INFER_E_DATA, "inference: no fit, formula or method");
-    infer *ic = calloc(1, sizeof *ic);
+    stats_infer *ic = calloc(1, sizeof *ic);
     if (!ic)
         return ifail(err, STATS_INFER_E_NOMEM, "out of memory");
     int rc = init_lmm(ic, fit, f, extra, err);
@@ -417,11 +417,11 @@ int stats_infer_alloc_lmm(const stats_lmm_fit *fit, const formula *f, stats_infe
     return STATS_INFER_OK;
 }
 
-int stats_infer_alloc_lm(const stats_lm_fit *lm, const formula *f, infer **out, stats_infer_error *err)
+int stats_infer_alloc_lm(const stats_lm_fit *lm, const stats_formula *f, stats_infer **out, stats_infer_error *err)
 {
     if (!lm || !f || !out)
         return ifail(err, STATS_INFER_E_DATA, "inference: no fit or formula");
-    infer *ic = calloc(1, sizeof *ic);
+    stats_infer *ic = calloc(1, sizeof *ic);
     if (!ic)
         return ifail(err, STATS_INFER_E_NOMEM, "out of memory");
     int rc = init_lm(ic, lm, f, err);
@@ -433,11 +433,11 @@ int stats_infer_alloc_lm(const stats_lm_fit *lm, const formula *f, infer **out, 
     return STATS_INFER_OK;
 }
 
-size_t stats_infer_nterms(const infer *ic) { return ic->nterms; }
+size_t stats_infer_nterms(const stats_infer *ic) { return ic->nterms; }
 
-const char *stats_infer_term_label(const infer *ic, size_t t) { return t < ic->nterms ? ic->terms[t + 1].name : NULL; }
+const char *stats_infer_term_label(const stats_infer *ic, size_t t) { return t < ic->nterms ? ic->terms[t + 1].name : NULL; }
 
-void stats_infer_factors(const infer *ic, const char **out, size_t *n)
+void stats_infer_factors(const stats_infer *ic, const char **out, size_t *n)
 {
     *n = 0;
     for (size_t t = 0; t < ic->nterms; t++) {
@@ -449,7 +449,7 @@ void stats_infer_factors(const infer *ic, const char **out, size_t *n)
     }
 }
 
-int stats_infer_coef(const infer *ic, stats_infer_method method, size_t j, stats_ddf_ttest *out, stats_infer_error *err)
+int stats_infer_coef(const stats_infer *ic, stats_infer_method method, size_t j, stats_ddf_ttest *out, stats_infer_error *err)
 {
     if (j >= ic->p)
         return ifail(err, STATS_INFER_E_DATA, "fixed-effect t test: no coefficient %zu", j);
@@ -462,13 +462,13 @@ int stats_infer_coef(const infer *ic, stats_infer_method method, size_t j, stats
     return s ? ddf_fail(s, "fixed-effect t test", err) : STATS_INFER_OK;
 }
 
-int stats_infer_contrast(const infer *ic, const double *l, const char *what, stats_ddf_ttest *out, stats_infer_error *err)
+int stats_infer_contrast(const stats_infer *ic, const double *l, const char *what, stats_ddf_ttest *out, stats_infer_error *err)
 {
     int s = method_contrast(ic, STATS_INFER_SATTERTHWAITE, l, NAN, out);
     return s ? ddf_fail(s, what, err) : STATS_INFER_OK;
 }
 
-int stats_infer_anova(const infer *ic, stats_infer_method method, size_t t, stats_ddf_ftest *out, stats_infer_error *err)
+int stats_infer_anova(const stats_infer *ic, stats_infer_method method, size_t t, stats_ddf_ftest *out, stats_infer_error *err)
 {
     if (t >= ic->nterms)
         return ifail(err, STATS_INFER_E_DATA, "Type III test: no term %zu", t);
@@ -491,7 +491,7 @@ int stats_infer_anova(const infer *ic, stats_infer_method method, size_t t, stat
     return s ? ddf_fail(s, "Type III test", err) : STATS_INFER_OK;
 }
 
-int stats_infer_emmeans(const infer *ic, stats_infer_method method, const char *factor, const stats_design_at *at, size_t nat,
+int stats_infer_emmeans(const stats_infer *ic, stats_infer_method method, const char *factor, const stats_design_at *at, size_t nat,
                   double conf_level, stats_contrast_adjust adjust, stats_contrast_set **out, stats_infer_error *err)
 {
     size_t nl = 0, p = ic->p;
@@ -521,7 +521,7 @@ int stats_infer_emmeans(const infer *ic, stats_infer_method method, const char *
     return rc;
 }
 
-int stats_infer_trend(const infer *ic, const char *var, const char *factor, const stats_design_at *at, size_t nat,
+int stats_infer_trend(const stats_infer *ic, const char *var, const char *factor, const stats_design_at *at, size_t nat,
                 double conf_level, stats_infer_trend_row *rows, size_t maxrows, size_t *nrows, stats_infer_error *err)
 {
     size_t p = ic->p, nl = 1;

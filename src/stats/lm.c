@@ -7,7 +7,7 @@
 #include <string.h>
 
 struct stats_lm_fit {
-    const design *d;
+    const stats_design *d;
     size_t n_all, n, p;
     double *beta, *vcov, *fitted, *resid;
     double sigma, df, loglik, r2, r2adj;
@@ -87,7 +87,7 @@ static void chol_inverse(const double *R, size_t p, double *out, double *Rinv)
         }
 }
 
-int stats_lm_fit_design(const design *d, const double *w, stats_lm_fit **out, stats_lm_error *err)
+int stats_lm_fit_design(const stats_design *d, const double *w, stats_lm_fit **out, stats_lm_error *err)
 {
     if (err)
         err->msg[0] = 0;
@@ -187,7 +187,7 @@ done:
     return STATS_LM_OK;
 }
 
-const design *stats_lm_design(const stats_lm_fit *fit) { return fit->d; }
+const stats_design *stats_lm_design(const stats_lm_fit *fit) { return fit->d; }
 size_t stats_lm_n(const stats_lm_fit *fit) { return fit->n; }
 size_t stats_lm_p(const stats_lm_fit *fit) { return fit->p; }
 const double *stats_lm_beta(const stats_lm_fit *fit) { return fit->beta; }

@@ -36,7 +36,7 @@ typedef struct stats_lm_fit stats_lm_fit;
 
 /* Fits y ~ X of design d with weights w (n values, NULL for none; copied).  On success *out
  * is a new fit (stats_lm_free); on failure *out is NULL and err (may be NULL) says why. */
-int stats_lm_fit_design(const design *d, const double *w, stats_lm_fit **out, stats_lm_error *err) __attribute__((warn_unused_result));
+int stats_lm_fit_design(const stats_design *d, const double *w, stats_lm_fit **out, stats_lm_error *err) __attribute__((warn_unused_result));
 
 void stats_lm_free(stats_lm_fit *fit);
 
@@ -44,7 +44,7 @@ void stats_lm_free(stats_lm_fit *fit);
 const char *stats_lm_strerror(int status);
 
 /* Accessors: pointers belong to the fit. */
-const design *stats_lm_design(const stats_lm_fit *fit);
+const stats_design *stats_lm_design(const stats_lm_fit *fit);
 size_t stats_lm_n(const stats_lm_fit *fit);         /* rows with positive weight */
 size_t stats_lm_p(const stats_lm_fit *fit);
 const double *stats_lm_beta(const stats_lm_fit *fit);

@@ -79,9 +79,9 @@ typedef struct reterm {
 } reterm;
 
 struct stats_lmm_fit {
-    const design *d;
-    design *own_d;
-    formula *own_f;
+    const stats_design *d;
+    stats_design *own_d;
+    stats_formula *own_f;
     stats_lmm_options opt;
     size_t n, p, m, nre, ntheta, K, l1, q2, q;
     reterm *re;
@@ -361,7 +361,7 @@ static void mtm_rows(const double *X, const double *y, const double *w, size_t n
 
 static int fit_setup(stats_lmm_fit *f, stats_lmm_error *err)
 {
-    const design *d = f->d;
+    const stats_design *d = f->d;
     size_t n = f->n = stats_design_n(d), p = f->p = stats_design_p(d), m = f->m = p + 1;
     size_t nre = f->nre = stats_design_nre(d);
     if (nre == 0) return seterr(err, STATS_LMM_E_NO_RANEF, "no random-effects term: write (1 | group)");
@@ -1524,12 +1524,12 @@ static int fit_run(stats_lmm_fit *f, stats_lmm_error *err)
     return 0;
 }
 
-int stats_lmm_fit_design(const design *d, const stats_lmm_options *opt, stats_lmm_fit **out, stats_lmm_error *err)
+int stats_lmm_fit_design(const stats_design *d, const stats_lmm_options *opt, stats_lmm_fit **out, stats_lmm_error *err)
 {
     return stats_lmm_fit_design_weighted(d, NULL, opt, out, err);
 }
 
-int stats_lmm_fit_design_weighted(const design *d, const double *w, const stats_lmm_options *opt, stats_lmm_fit **out,
+int stats_lmm_fit_design_weighted(const stats_design *d, const double *w, const stats_lmm_options *opt, stats_lmm_fit **out,
                             stats_lmm_error *err)
 {
     if (err) {
@@ -1575,7 +1575,7 @@ int stats_lmm_fit_formula(const char *formula_text, const stats_design_frame *fr
     if (!out) return STATS_LMM_E_ARG;
     *out = NULL;
     if (!formula_text || !fr) return seterr(err, STATS_LMM_E_ARG, "NULL argument");
-    formula *fo = NULL;
+    stats_formula *fo = NULL;
     stats_formula_error fe;
     int st = stats_formula_parse(formula_text, &fo, &fe);
     if (st) {
@@ -1590,7 +1590,7 @@ int stats_lmm_fit_formula(const char *formula_text, const stats_design_frame *fr
         stats_formula_free(fo);
         return seterr(err, STATS_LMM_E_NO_RANEF, "no random-effects term: write (1 | group)");
     }
-    design *d = NULL;
+    stats_design *d = NULL;
     stats_design_error de;
     st = stats_design_build(fo, fr, &d, &de);
     if (st) {
@@ -1612,7 +1612,7 @@ int stats_lmm_fit_formula(const char *formula_text, const stats_design_frame *fr
 
 /* ---- accessors ----------------------------------------------------------------------- */
 
-const design *stats_lmm_design(const stats_lmm_fit *fit) { return fit->d; }
+const stats_design *stats_lmm_design(const stats_lmm_fit *fit) { return fit->d; }
 size_t stats_lmm_n(const stats_lmm_fit *fit) { return fit->n; }
 size_t stats_lmm_p(const stats_lmm_fit *fit) { return fit->p; }
 const double *stats_lmm_X(const stats_lmm_fit *fit) { return stats_design_X(fit->d); }

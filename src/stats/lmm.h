@@ -117,14 +117,14 @@ typedef struct stats_lmm_fit stats_lmm_fit;
  * is the one error that still sets *out, to the fit at the last iterate, for reporting;
  * on every other error *out is NULL.  err (may be NULL) receives details. */
 __attribute__((warn_unused_result))
-int stats_lmm_fit_design(const design *d, const stats_lmm_options *opt, stats_lmm_fit **out, stats_lmm_error *err);
+int stats_lmm_fit_design(const stats_design *d, const stats_lmm_options *opt, stats_lmm_fit **out, stats_lmm_error *err);
 
 /* stats_lmm_fit_design with prior weights w (n values, each positive and finite; NULL for none;
  * copied): the residual variance of row i is sigma^2 / w[i], as lmer(weights = w).  The
  * penalized least squares run on the rows of X, y and Z times sqrt(w), and the criterion
  * (REML or ML deviance, -2 log-likelihood) includes -sum(log w), as lme4's does. */
 __attribute__((warn_unused_result))
-int stats_lmm_fit_design_weighted(const design *d, const double *w, const stats_lmm_options *opt, stats_lmm_fit **out,
+int stats_lmm_fit_design_weighted(const stats_design *d, const double *w, const stats_lmm_options *opt, stats_lmm_fit **out,
                             stats_lmm_error *err);
 
 /* Parses formula_text, builds the design over fr and fits it; the fit owns the formula and
@@ -145,7 +145,7 @@ const char *stats_lmm_strerror(int status);
  * and stay valid until stats_lmm_free. */
 
 /* ---- data and design ---- */
-const design *stats_lmm_design(const stats_lmm_fit *fit);
+const stats_design *stats_lmm_design(const stats_lmm_fit *fit);
 size_t stats_lmm_n(const stats_lmm_fit *fit);
 size_t stats_lmm_p(const stats_lmm_fit *fit);
 const double *stats_lmm_X(const stats_lmm_fit *fit);          /* n x p row-major */

@@ -20,7 +20,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     memcpy(text, data, size);
     text[size] = '\0';
-    formula *f = NULL;
+    stats_formula *f = NULL;
     stats_formula_error e;
     memset(&e, 0, sizeof e);
     int rc = stats_formula_parse(text, &f, &e);
