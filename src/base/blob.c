@@ -501,6 +501,22 @@ static uint32_t qpredict(const int32_t *h, size_t r, int order)
     }
 }
 
+/* qpredict in the encoder's and decoder's row loops: from row 3 on every order has its rows,
+ * so the cases are written out without qpredict's clamp and switch (the same wrapping
+ * arithmetic, the same values). */
+static inline uint32_t qpredict_rows(const int32_t *h, size_t r, int o)
+{
+    if (r < 3)
+        return qpredict(h, r, o);
+    if (o == 0)
+        return 0;
+    if (o == 1)
+        return (uint32_t)h[r - 1];
+    if (o == 2)
+        return 2u * (uint32_t)h[r - 1] - (uint32_t)h[r - 2];
+    return 3u * (uint32_t)h[r - 1] - 3u * (uint32_t)h[r - 2] + (uint32_t)h[r - 3];
+}
+
 static int32_t history(uint32_t q)
 {
     return q == QUANT_NAN ? 0 : (int32_t)q;
@@ -579,18 +595,7 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
         const int o = orders[c];
         unsigned char *s0 = shuffled + c * rows, *s1 = s0 + n, *s2 = s1 + n, *s3 = s2 + n;
         for (size_t r = 0; r < rows; r++) {
-            /* qpredict's cases written out from row 3 on (the same wrapping arithmetic) */
-            uint32_t p;
-            if (r < 3)
-                p = qpredict(h, r, o);
-            else if (o == 0)
-                p = 0;
-            else if (o == 1)
-                p = (uint32_t)h[r - 1];
-            else if (o == 2)
-                p = 2u * (uint32_t)h[r - 1] - (uint32_t)h[r - 2];
-            else
-                p = 3u * (uint32_t)h[r - 1] - 3u * (uint32_t)h[r - 2] + (uint32_t)h[r - 3];
+            uint32_t p = qpredict_rows(h, r, o);
             uint32_t z = zigzag(col[r] - p);
             s0[r] = (unsigned char)z;
             s1[r] = (unsigned char)(z >> 8);
@@ -680,18 +685,7 @@ static int decode_ints(blob_ctx *cx, const unsigned char *b, size_t len, size_t 
         const int o = orders[c];
         for (size_t r = 0; r < rows; r++) {
             uint32_t z = (uint32_t)s0[r] | (uint32_t)s1[r] << 8 | (uint32_t)s2[r] << 16 | (uint32_t)s3[r] << 24;
-            /* qpredict's cases written out from row 3 on (the same wrapping arithmetic) */
-            uint32_t p;
-            if (r < 3)
-                p = qpredict(h, r, o);
-            else if (o == 0)
-                p = 0;
-            else if (o == 1)
-                p = (uint32_t)h[r - 1];
-            else if (o == 2)
-                p = 2u * (uint32_t)h[r - 1] - (uint32_t)h[r - 2];
-            else
-                p = 3u * (uint32_t)h[r - 1] - 3u * (uint32_t)h[r - 2] + (uint32_t)h[r - 3];
+            uint32_t p = qpredict_rows(h, r, o);
             uint32_t v = unzigzag(z) + p;
             h[r] = history(v);
             if (codec == BLOB_CODEC_QREF)
