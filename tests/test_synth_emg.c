@@ -11,6 +11,7 @@
  * - determinism for a seed, a different carrier for another seed, channels other than the
  *   four untouched, no EMG channels without the emg option, a constant tension giving the
  *   tonic level;
+ * - a truth longer than the frames the writer keeps between its passes: the same carrier;
  * - every error path. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -586,6 +587,64 @@ static void test_constant_tension(void **state)
     assert_close(a[2], TONIC, 0);
 }
 
+/* A truth longer than the frames synth_emg_write keeps between its passes (1,024): a pitch
+ * repeated four times.  The carrier is one stream per channel whatever the truth, so the
+ * signal divided by volts times the interpolated activation (synth_emg_activation's, which
+ * test_forces_and_activation checks against this file's own arm) must give, sample by
+ * sample, the carrier that a constant tension of the same length gives divided by volts
+ * times the tonic level: past frame 1,024 as before it. */
+static void test_long_truth(void **state)
+{
+    (void)state;
+    synth_cohort *c = make_cohort(1, 1u << SYNTH_FF, 5, 0, 0.0);
+    synth_trial *t = make_pitch(c, 0, SYNTH_FF);
+    ref_trial ref;
+    reference(c, 0, t, &ref);
+    const size_t reps = 4, n = reps * ref.n, ns = n * 4;
+    assert_true(n > 1100);
+    double *q = malloc(n * NQ * sizeof *q), *qd = malloc(n * NQ * sizeof *qd), *qc = malloc(n * NQ * sizeof *qc);
+    double *qdc = calloc(n * NQ, sizeof *qdc), *a = malloc(n * NCH * sizeof *a);
+    float *out = malloc(ns * NCH * sizeof *out), *outc = malloc(ns * NCH * sizeof *outc);
+    assert_non_null(q && qd && qc && qdc && a && out && outc);
+    for (size_t r = 0; r < reps; r++) {
+        memcpy(q + r * ref.n * NQ, ref.tr.q, ref.n * NQ * sizeof *q);
+        memcpy(qd + r * ref.n * NQ, ref.tr.qdot, ref.n * NQ * sizeof *qd);
+    }
+    for (size_t i = 0; i < n * NQ; i++)
+        qc[i] = q[i % NQ];
+    synth_emg_truth tl = ref.tr, tc = ref.tr;
+    tl.n_frames = tc.n_frames = n;
+    tl.q = q;
+    tl.qdot = qd;
+    tc.q = qc;
+    tc.qdot = qdc;
+    synth_emg_params p;
+    synth_emg_params_default(&p);
+    assert_int_equal(synth_emg_activation(&p, &tl, a, NULL), SYNTH_EMG_OK);
+    assert_int_equal(synth_emg_write(&p, &tl, 4, 77, out, NCH, 0), SYNTH_EMG_OK);
+    assert_int_equal(synth_emg_write(&p, &tc, 4, 77, outc, NCH, 0), SYNTH_EMG_OK);
+    for (size_t k = 0; k < ns; k++) {
+        size_t f = k / 4;
+        double x = (double)(k % 4) / 4.0;
+        for (size_t m = 0; m < NCH; m++) {
+            double a0 = a[f * NCH + m], a1 = f + 1 < n ? a[(f + 1) * NCH + m] : a0;
+            double z = out[k * NCH + m] / (VOLTS * ((1 - x) * a0 + x * a1));
+            double zc = outc[k * NCH + m] / (VOLTS * TONIC);
+            assert_close(z, zc, 1e-6 * fmax(1.0, fabs(zc)));
+        }
+    }
+    free(q);
+    free(qd);
+    free(qc);
+    free(qdc);
+    free(a);
+    free(out);
+    free(outc);
+    ref_free(&ref);
+    synth_trial_free(t);
+    synth_cohort_free(c);
+}
+
 static void test_errors(void **state)
 {
     (void)state;
@@ -708,6 +767,7 @@ int main(void)
         cmocka_unit_test(test_through_c3d),
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_constant_tension),
+        cmocka_unit_test(test_long_truth),
         cmocka_unit_test(test_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

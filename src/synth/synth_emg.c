@@ -19,6 +19,8 @@
 #include "dyn/muscle.h"
 
 #define NQ DYN_MODEL_ARM_NCOORD
+/* Frames whose tensions synth_emg_write keeps between its two passes (32 bytes each). */
+#define SYNTH_EMG_KEEP_FRAMES 1024u
 
 static const char *const messages[SYNTH_EMG_NSTATUS] = {
     [SYNTH_EMG_OK] = "success",
@@ -335,26 +337,32 @@ int synth_emg_write(const synth_emg_params *p, const synth_emg_truth *tr, size_t
     int rc = ctx_init(&c, p, tr);
     if (rc)
         return rc;
-    /* Two passes over the dynamics (the range, then the signal) cost a few microseconds a
-     * frame and keep the function free of allocation. */
+    /* Two passes over the tensions: the range, then the signal.  The range pass keeps the
+     * tensions of the first SYNTH_EMG_KEEP_FRAMES frames (a pitch has about 400) on the stack
+     * for the signal pass, so each frame's inverse dynamics runs once and nothing is
+     * allocated; a longer trial's later frames are evaluated again, to the same numbers (the
+     * dynamics is a pure function of the frame). */
+    double kept[SYNTH_EMG_KEEP_FRAMES][SYNTH_EMG_NCHANNEL];
     double lo[SYNTH_EMG_NCHANNEL], hi[SYNTH_EMG_NCHANNEL], F[SYNTH_EMG_NCHANNEL];
     minmax_init(lo, hi);
     for (size_t f = 0; f < tr->n_frames; f++) {
         if ((rc = frame_force(&c, f, F)))
             return rc;
         minmax_add(F, lo, hi);
+        if (f < SYNTH_EMG_KEEP_FRAMES)
+            memcpy(kept[f], F, sizeof F);
     }
     ctx_range(&c, lo, hi);
     gauss_stream g[SYNTH_EMG_NCHANNEL];
     for (size_t m = 0; m < SYNTH_EMG_NCHANNEL; m++)
         gauss_seed(&g[m], seed, m);
     double a0[SYNTH_EMG_NCHANNEL], a1[SYNTH_EMG_NCHANNEL];
-    if ((rc = frame_force(&c, 0, F)))
-        return rc;
-    activation_of(&c, F, a0);
+    activation_of(&c, kept[0], a0);
     for (size_t f = 0; f < tr->n_frames; f++) {
         if (f + 1 < tr->n_frames) {
-            if ((rc = frame_force(&c, f + 1, F)))
+            if (f + 1 < SYNTH_EMG_KEEP_FRAMES)
+                memcpy(F, kept[f + 1], sizeof F);
+            else if ((rc = frame_force(&c, f + 1, F)))
                 return rc;
             activation_of(&c, F, a1);
         } else {
