@@ -28,8 +28,10 @@
 #include "base/sbuf.h"
 #include "base/version.h"
 
-/* Results decoded ahead of the writer, per worker. */
-#define INGEST_WINDOW_PER_JOB 4
+/* Results decoded ahead of the writer, per worker: enough that the workers go on through
+ * the writer's short stops (a commit, the last part of a checkpoint, a time slice lost to
+ * other processes) instead of waiting with a full window; the bytes below bound the memory. */
+#define INGEST_WINDOW_PER_JOB 16
 /* Bytes of files being decoded or waiting for the writer, at most (one file is always let
  * through, however large).  A decoded trial takes 17 bytes per marker sample and 4 per analog
  * value, about 1.1 times a floating-point file and 2.1 times an integer one, so the results
@@ -299,8 +301,9 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
     if ((rc = ingest_writer_open(db, &w, err)))
         goto out;
     /* Checkpoint every 64 MiB of WAL instead of SQLite's 1,000 pages (base/db.h): each
-     * checkpoint syncs, and at 1,000 pages a batch of trials would sync every few trials. */
-    db_bulk_writes(db, 1);
+     * checkpoint syncs, and at 1,000 pages a batch of trials would sync every few trials.
+     * The checkpoints run on a thread of their own, so the writer does not wait for them. */
+    ingest_ckpt *ckpt = ingest_ckpt_start(db, DB_BULK_CHECKPOINT_BYTES);
 
     /* Workers stay at most a window ahead of the writer, in files and in bytes of the files
      * being decoded or waiting (the bytes of file i leave the budget once it is written). */
@@ -392,6 +395,7 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
     for (size_t s = 0; s < b.window; s++)
         ingest_trial_rec_free(b.slots[s]);
     ingest_writer_close(&w);
+    ingest_ckpt_stop(ckpt, NULL, NULL);
     db_bulk_writes(db, 0);
     for (int t = 0; t < jobs; t++)
         st->parse_seconds += b.parse_seconds[t];
