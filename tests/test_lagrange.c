@@ -1,6 +1,7 @@
 /* test_lagrange.c - the Lagrangian engine (src/dyn/lagrange.c) against textbook equations
  * of motion, the dissertation's spring pendulum (Eq. 38-39), exact mass scaling, the static
- * arm by hand, and its own error paths.  MODEL.md 4-5. */
+ * arm by hand, the muscles-only pass (dyn_lagrange_muscles) equal to the full one to the
+ * bit, and its own error paths.  MODEL.md 4-5. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -91,6 +92,18 @@ static void test_moving_pivot(void **state)
     b.mass = m;
     b.com[2] = -l;
     assert_int_equal(dyn_model_add_body(&md, &b, NULL), DYN_MODEL_OK);
+    /* An element from a ground point to the bob: dyn_lagrange_muscles (the poses alone) must
+     * give dyn_lagrange_inverse's length, velocity and tension to the bit, the moving
+     * pivot's offset rate included. */
+    dyn_model_muscle mu;
+    memset(&mu, 0, sizeof mu);
+    mu.origin_body = DYN_MODEL_GROUND;
+    mu.origin[0] = 0.31;
+    mu.origin[2] = 0.9;
+    mu.insertion_body = 0;
+    mu.insertion[2] = -l;
+    mu.law = fx_law(10.0, 1.2);
+    assert_int_equal(dyn_model_add_muscle(&md, &mu, NULL), DYN_MODEL_OK);
     uint64_t s = 0x0badcafeULL;
     for (int i = 0; i < 300; i++) {
         for (int k = 0; k < 3; k++) {
@@ -105,6 +118,9 @@ static void test_moving_pivot(void **state)
         const double *acc = md.body[0].offset_accel;
         const double want = m * l * l * qdd + m * l * ((G + acc[2]) * sin(q) - acc[0] * cos(q));
         assert_close(r.net[0], want, 1e-12 * (fabs(want) + m * l * l * 200));
+        double len, vel, force;
+        assert_int_equal(dyn_lagrange_muscles(&md, &q, &qd, &len, &vel, &force), DYN_LAGRANGE_OK);
+        assert_true(len == r.length[0] && vel == r.velocity[0] && force == r.force[0]);
     }
 }
 
@@ -309,6 +325,10 @@ static void test_arm_muscles(void **state)
         assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAGRANGE_OK);
         assert_int_equal(dyn_lagrange_inverse(&rigid, q, qd, qdd, &rr), DYN_LAGRANGE_OK);
         assert_int_equal(res.nmuscle, 5);
+        double len[5], vel[5], force[5];
+        assert_int_equal(dyn_lagrange_muscles(&md, q, qd, len, vel, force), DYN_LAGRANGE_OK);
+        for (size_t j = 0; j < 5; j++)
+            assert_true(len[j] == res.length[j] && vel[j] == res.velocity[j] && force[j] == res.force[j]);
         double big = 0;
         for (size_t k = 0; k < 13; k++) {
             assert_close(res.net[k], rr.net[k], 0.0); /* net excludes the muscles */
@@ -376,14 +396,23 @@ static void test_errors(void **state)
     assert_int_equal(dyn_lagrange_bias(NULL, q, qd, h), DYN_LAGRANGE_EINVAL);
     assert_int_equal(dyn_lagrange_energy(&md, q, qd, NULL, &V), DYN_LAGRANGE_EINVAL);
     assert_int_equal(dyn_lagrange_energy(&md, q, qd, &T, NULL), DYN_LAGRANGE_EINVAL);
+    double ml[5], mv[5], mf[5];
+    assert_int_equal(dyn_lagrange_muscles(NULL, q, qd, ml, mv, mf), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_muscles(&md, NULL, qd, ml, mv, mf), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_muscles(&md, q, NULL, ml, mv, mf), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_muscles(&md, q, qd, NULL, mv, mf), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_muscles(&md, q, qd, ml, NULL, mf), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_muscles(&md, q, qd, ml, mv, NULL), DYN_LAGRANGE_EINVAL);
     qd[4] = NAN;
     assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_muscles(&md, q, qd, ml, mv, mf), DYN_LAGRANGE_EINVAL);
     qd[4] = 0;
     qdd[12] = INFINITY;
     assert_int_equal(dyn_lagrange_inverse(&md, q, qd, qdd, &res), DYN_LAGRANGE_EINVAL);
     qdd[12] = 0;
     q[0] = NAN;
     assert_int_equal(dyn_lagrange_mass_matrix(&md, q, mass), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_muscles(&md, q, qd, ml, mv, mf), DYN_LAGRANGE_EINVAL);
     assert_int_equal(dyn_lagrange_mass_times(&md, q, qd, h), DYN_LAGRANGE_EINVAL);
     q[0] = 0;
 
@@ -393,6 +422,7 @@ static void test_errors(void **state)
     assert_int_equal(dyn_lagrange_mass_matrix(&bad, q, mass), DYN_LAGRANGE_EMODEL);
     assert_int_equal(dyn_lagrange_mass_times(&bad, q, qd, h), DYN_LAGRANGE_EMODEL);
     assert_int_equal(dyn_lagrange_energy(&bad, q, qd, &T, &V), DYN_LAGRANGE_EMODEL);
+    assert_int_equal(dyn_lagrange_muscles(&bad, q, qd, ml, mv, mf), DYN_LAGRANGE_EMODEL);
 
     /* A biceps inserted exactly at its origin has no direction. */
     bad = md;
@@ -400,6 +430,7 @@ static void test_errors(void **state)
     bad.muscle[DYN_MODEL_ARM_BICEPS].insertion_body = DYN_MODEL_ARM_UPPER;
     assert_int_equal(dyn_lagrange_inverse(&bad, q, qd, qdd, &res), DYN_LAGRANGE_EGEOMETRY);
     assert_int_equal(dyn_lagrange_bias(&bad, q, qd, h), DYN_LAGRANGE_EGEOMETRY);
+    assert_int_equal(dyn_lagrange_muscles(&bad, q, qd, ml, mv, mf), DYN_LAGRANGE_EGEOMETRY);
 
     for (int c = 0; c < DYN_LAGRANGE_NSTATUS; c++) {
         assert_non_null(dyn_lagrange_strerror(c));

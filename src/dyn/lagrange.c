@@ -48,7 +48,7 @@ static void ground_frame(lag_frame *f)
 /* Moves frame f to a body's joint origin at offset r (in f's axes): the origin's velocity
  * gains w x r.  A moving offset (rate rd, acceleration rdd, explicit functions of time)
  * also adds rd itself, and r carries rd as its time derivative. */
-static void shift(lag_frame *f, const dyn_model_body *body)
+static inline __attribute__((always_inline)) void shift(lag_frame *f, const dyn_model_body *body, int velocities)
 {
     const double *r = body->offset, *rd = body->offset_rate, *rdd = body->offset_accel;
     int moving = 0;
@@ -56,8 +56,10 @@ static void shift(lag_frame *f, const dyn_model_body *body)
     if (!moving) {
         for (int a = 0; a < 3; a++) {
             const int i = next1[a], j = next2[a];
-            dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], r[j], &f->w[i]);
-            dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], -r[i], &f->w[j]);
+            if (velocities) {
+                dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], r[j], &f->w[i]);
+                dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], -r[i], &f->w[j]);
+            }
             for (int b = 0; b < 3; b++) dyn_hyperdual_q_axpy(&f->p[a], &f->p[a], r[b], &f->R[a][b]);
         }
         return;
@@ -71,12 +73,14 @@ static void shift(lag_frame *f, const dyn_model_body *body)
     dyn_hyperdual_q u;
     for (int a = 0; a < 3; a++) {
         const int i = next1[a], j = next2[a];
-        dyn_hyperdual_x_mul_q(&t, &rq[j], &f->w[i]);
-        dyn_hyperdual_x_add(&f->v[a], &f->v[a], &t);
-        dyn_hyperdual_x_mul_q(&t, &rq[i], &f->w[j]);
-        dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], -1.0, &t);
-        f->v[a].v += rd[a];
-        f->v[a].t += rdd[a];
+        if (velocities) {
+            dyn_hyperdual_x_mul_q(&t, &rq[j], &f->w[i]);
+            dyn_hyperdual_x_add(&f->v[a], &f->v[a], &t);
+            dyn_hyperdual_x_mul_q(&t, &rq[i], &f->w[j]);
+            dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], -1.0, &t);
+            f->v[a].v += rd[a];
+            f->v[a].t += rdd[a];
+        }
         for (int b = 0; b < 3; b++) {
             dyn_hyperdual_q_mul(&u, &f->R[a][b], &rq[b]);
             dyn_hyperdual_q_add(&f->p[a], &f->p[a], &u);
@@ -85,9 +89,10 @@ static void shift(lag_frame *f, const dyn_model_body *body)
 }
 
 /* Applies one joint primitive: rotation about, or translation along, f's axis a by
- * sign * q[c] at rate sign * qdot[c]. */
-static void move(lag_frame *f, const dyn_model_prim *pr, const double *q, const double *qdot,
-                 const double *qddot)
+ * sign * q[c] at rate sign * qdot[c].  With velocities 0 only the pose (R and p, functions
+ * of q) moves; w and v are left as they are and qddot is not read. */
+static inline __attribute__((always_inline)) void move(lag_frame *f, const dyn_model_prim *pr, const double *q, const double *qdot,
+                 const double *qddot, int velocities)
 {
     const int a = pr->axis, i = next1[a], j = next2[a];
     const size_t c = pr->coord;
@@ -101,17 +106,21 @@ static void move(lag_frame *f, const dyn_model_prim *pr, const double *q, const 
         /* The new axes i', j' are cos e_i + sin e_j and -sin e_i + cos e_j; a vector's
          * components in the new axes follow the same formula. */
         for (int r = 0; r < 3; r++) dyn_hyperdual_q_rotate(&f->R[r][i], &f->R[r][j], &cs, &sn);
-        dyn_hyperdual_x_rotate(&f->w[i], &f->w[j], &cs, &sn);
-        dyn_hyperdual_x_rotate(&f->v[i], &f->v[j], &cs, &sn);
-        dyn_hyperdual_x_add_rate(&f->w[a], c, s, qdot[c], qddot[c]);
+        if (velocities) {
+            dyn_hyperdual_x_rotate(&f->w[i], &f->w[j], &cs, &sn);
+            dyn_hyperdual_x_rotate(&f->v[i], &f->v[j], &cs, &sn);
+            dyn_hyperdual_x_add_rate(&f->w[a], c, s, qdot[c], qddot[c]);
+        }
     } else {
         /* The origin slides along axis a of a frame turning at w: v += w x (d e_a) + ddot e_a. */
-        dyn_hyperdual_x t;
-        dyn_hyperdual_x_mul_q(&t, &amount, &f->w[j]);
-        dyn_hyperdual_x_add(&f->v[i], &f->v[i], &t);
-        dyn_hyperdual_x_mul_q(&t, &amount, &f->w[i]);
-        dyn_hyperdual_x_axpy(&f->v[j], &f->v[j], -1.0, &t);
-        dyn_hyperdual_x_add_rate(&f->v[a], c, s, qdot[c], qddot[c]);
+        if (velocities) {
+            dyn_hyperdual_x t;
+            dyn_hyperdual_x_mul_q(&t, &amount, &f->w[j]);
+            dyn_hyperdual_x_add(&f->v[i], &f->v[i], &t);
+            dyn_hyperdual_x_mul_q(&t, &amount, &f->w[i]);
+            dyn_hyperdual_x_axpy(&f->v[j], &f->v[j], -1.0, &t);
+            dyn_hyperdual_x_add_rate(&f->v[a], c, s, qdot[c], qddot[c]);
+        }
         dyn_hyperdual_q t2;
         for (int r = 0; r < 3; r++) {
             dyn_hyperdual_q_mul(&t2, &f->R[r][a], &amount);
@@ -134,8 +143,8 @@ static void body_energies(const dyn_model *m, const double *q, const double *qdo
             ground_frame(f);
         else
             *f = frame[body->parent];
-        shift(f, body);
-        for (size_t k = 0; k < body->nprim; k++) move(f, &body->prim[k], q, qdot, qddot);
+        shift(f, body, 1);
+        for (size_t k = 0; k < body->nprim; k++) move(f, &body->prim[k], q, qdot, qddot, 1);
 
         /* T += 1/2 m vG.vG + 1/2 sum I_k w_k^2, with vG = v + w x com.  Zero masses and
          * inertias (point masses, massless frames) contribute exactly nothing: skip them. */
@@ -156,6 +165,24 @@ static void body_energies(const dyn_model *m, const double *q, const double *qdo
             for (int c = 0; c < 3; c++)
                 dyn_hyperdual_q_axpy(V, V, -body->mass * m->gravity[r] * body->com[c], &f->R[r][c]);
         }
+    }
+}
+
+/* The outward pass of body_energies for the poses alone: each frame's R and p, computed by
+ * the same operations in the same order (so to the same bits), without w, v or the energies. */
+static void body_poses(const dyn_model *m, const double *q, const double *qdot, lag_frame *frame)
+{
+    for (size_t b = 0; b < m->nbody; b++) {
+        const dyn_model_body *body = &m->body[b];
+        lag_frame *f = &frame[b];
+        if (body->parent == DYN_MODEL_GROUND) {
+            ground_frame(f);
+        } else {
+            memcpy(f->R, frame[body->parent].R, sizeof f->R);
+            memcpy(f->p, frame[body->parent].p, sizeof f->p);
+        }
+        shift(f, body, 0);
+        for (size_t k = 0; k < body->nprim; k++) move(f, &body->prim[k], q, qdot, NULL, 0);
     }
 }
 
@@ -243,6 +270,27 @@ int dyn_lagrange_inverse(const dyn_model *m, const double *q, const double *qdot
                          const double *qddot, dyn_lagrange_result *out)
 {
     return evaluate(m, q, qdot, qddot, out);
+}
+
+int dyn_lagrange_muscles(const dyn_model *m, const double *q, const double *qdot, double *length,
+                         double *velocity, double *force)
+{
+    if (!m || !q || !qdot || !length || !velocity || !force) return DYN_LAGRANGE_EINVAL;
+    if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_LAGRANGE_EMODEL;
+    const size_t n = m->ncoord;
+    if (!finite_n(q, n) || !finite_n(qdot, n)) return DYN_LAGRANGE_EINVAL;
+    lag_frame frame[DYN_MODEL_MAX_BODIES];
+    body_poses(m, q, qdot, frame);
+    for (size_t i = 0; i < m->nmuscle; i++) {
+        const dyn_model_muscle *mu = &m->muscle[i];
+        dyn_hyperdual_q len;
+        int rc = muscle_length(mu, frame, &len);
+        if (rc) return rc;
+        length[i] = len.v;
+        velocity[i] = len.t;
+        force[i] = dyn_muscle_tension(&mu->law, len.v, len.t, NULL, NULL);
+    }
+    return DYN_LAGRANGE_OK;
 }
 
 int dyn_lagrange_mass_matrix(const dyn_model *m, const double *q, double *mass)

@@ -58,6 +58,15 @@ __attribute__((warn_unused_result))
 int dyn_lagrange_inverse(const dyn_model *m, const double *q, const double *qdot,
                          const double *qddot, dyn_lagrange_result *out);
 
+/* The muscle elements alone at a state (q, qdot: m->ncoord values each): each element's
+ * length, lengthening velocity and tension into length, velocity and force (m->nmuscle
+ * values each), the same numbers to the bit as dyn_lagrange_inverse's `length`, `velocity`
+ * and `force`, from the bodies' poses alone: no energies, so about a third of its work (for
+ * synthetic EMG, which needs the tensions only).  Errors as dyn_lagrange_inverse's. */
+__attribute__((warn_unused_result))
+int dyn_lagrange_muscles(const dyn_model *m, const double *q, const double *qdot, double *length,
+                         double *velocity, double *force);
+
 /* The mass matrix M(q) (ncoord x ncoord, row-major, symmetric), computed exactly as
  * M_ij = dT/dqdot_i at qdot = e_j. */
 __attribute__((warn_unused_result))
