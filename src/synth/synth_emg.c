@@ -214,10 +214,12 @@ static int frame_force(const frame_ctx *c, size_t f, double F[SYNTH_EMG_NCHANNEL
     }
     if (!finite_all(q, NQ) || !finite_all(qd, NQ) || !finite_all(qdd, NQ))
         return SYNTH_EMG_E_RANGE;
-    dyn_lagrange_result r;
-    if (dyn_lagrange_inverse(&c->m, q, qd, qdd, &r) != DYN_LAGRANGE_OK)
+    /* The tensions alone (the same numbers as dyn_lagrange_inverse's, without the energies
+     * the net moments need). */
+    double len[DYN_MODEL_MAX_MUSCLES], vel[DYN_MODEL_MAX_MUSCLES], force[DYN_MODEL_MAX_MUSCLES];
+    if (dyn_lagrange_muscles(&c->m, q, qd, len, vel, force) != DYN_LAGRANGE_OK)
         return SYNTH_EMG_E_DYNAMICS;
-    memcpy(F, r.force, SYNTH_EMG_NCHANNEL * sizeof *F);
+    memcpy(F, force, SYNTH_EMG_NCHANNEL * sizeof *F);
     return SYNTH_EMG_OK;
 }
 

@@ -4,9 +4,10 @@
  *
  * From a trial's ground truth (q, qdot, qddot at the point rate, segment lengths, masses,
  * GHJC and the trial-mean shoulder landmarks) the four-cylinder arm of MODEL.md 4-5 is
- * built with MODEL.md 5's pre-calibration muscle laws, and dyn_lagrange_inverse gives each
- * element's tension F(t) per frame.  The activation of the biceps, triceps, deltoid and
- * pectoralis major is the tension placed within the range it spans over the trial:
+ * built with MODEL.md 5's pre-calibration muscle laws, and dyn_lagrange_muscles gives each
+ * element's tension F(t) per frame (dyn_lagrange_inverse's tension, without the energies).
+ * The activation of the biceps, triceps, deltoid and pectoralis major is the tension placed
+ * within the range it spans over the trial:
  *     a(t) = tonic + (1 - tonic) * (F(t) - F_lo) / (F_hi - F_lo),
  * F_lo and F_hi the least and greatest tension of the element over the trial's frames, so
  * the most tensed instant is full activation and the least tensed one tonic activity (the
@@ -61,7 +62,7 @@ typedef enum synth_emg_status {
     SYNTH_EMG_E_ARG,      /* NULL pointer, zero frames or spf, rate <= 0, stride too small */
     SYNTH_EMG_E_RANGE,    /* a parameter or input outside its range, or not finite */
     SYNTH_EMG_E_MODEL,    /* the arm model refused the parameters (dyn_model_arm_build) */
-    SYNTH_EMG_E_DYNAMICS, /* inverse dynamics failed at a frame (dyn_lagrange_inverse) */
+    SYNTH_EMG_E_DYNAMICS, /* an element's length failed at a frame (dyn_lagrange_muscles) */
     SYNTH_EMG_NSTATUS     /* number of codes; not a code */
 } synth_emg_status;
 
@@ -105,8 +106,8 @@ typedef struct synth_emg_truth {
     const double *qdot;        /* n_frames x 13 (m/s, rad/s) */
     const double *qddot;       /* n_frames x 13, or NULL: central differences of qdot
                                 * (one-sided at the ends).  The tensions do not depend on
-                                * it (they are functions of l and ldot); it is passed for
-                                * the inverse dynamics to be of the real motion. */
+                                * it (they are functions of l and ldot); given, it must
+                                * be finite, as the motion's. */
     double L[8];               /* L1..L8, m, > 0 */
     double mass_kg[4];         /* trunk, upper arm, forearm, hand, > 0 */
     double ghjc[3];            /* trunk frame, m */
