@@ -48,7 +48,7 @@ static void ground_frame(lag_frame *f)
 /* Moves frame f to a body's joint origin at offset r (in f's axes): the origin's velocity
  * gains w x r.  A moving offset (rate rd, acceleration rdd, explicit functions of time)
  * also adds rd itself, and r carries rd as its time derivative. */
-static inline __attribute__((always_inline)) void shift(lag_frame *f, const dyn_model_body *body, int velocities)
+static void shift(lag_frame *f, const dyn_model_body *body)
 {
     const double *r = body->offset, *rd = body->offset_rate, *rdd = body->offset_accel;
     int moving = 0;
@@ -56,10 +56,8 @@ static inline __attribute__((always_inline)) void shift(lag_frame *f, const dyn_
     if (!moving) {
         for (int a = 0; a < 3; a++) {
             const int i = next1[a], j = next2[a];
-            if (velocities) {
-                dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], r[j], &f->w[i]);
-                dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], -r[i], &f->w[j]);
-            }
+            dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], r[j], &f->w[i]);
+            dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], -r[i], &f->w[j]);
             for (int b = 0; b < 3; b++) dyn_hyperdual_q_axpy(&f->p[a], &f->p[a], r[b], &f->R[a][b]);
         }
         return;
@@ -73,14 +71,12 @@ static inline __attribute__((always_inline)) void shift(lag_frame *f, const dyn_
     dyn_hyperdual_q u;
     for (int a = 0; a < 3; a++) {
         const int i = next1[a], j = next2[a];
-        if (velocities) {
-            dyn_hyperdual_x_mul_q(&t, &rq[j], &f->w[i]);
-            dyn_hyperdual_x_add(&f->v[a], &f->v[a], &t);
-            dyn_hyperdual_x_mul_q(&t, &rq[i], &f->w[j]);
-            dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], -1.0, &t);
-            f->v[a].v += rd[a];
-            f->v[a].t += rdd[a];
-        }
+        dyn_hyperdual_x_mul_q(&t, &rq[j], &f->w[i]);
+        dyn_hyperdual_x_add(&f->v[a], &f->v[a], &t);
+        dyn_hyperdual_x_mul_q(&t, &rq[i], &f->w[j]);
+        dyn_hyperdual_x_axpy(&f->v[a], &f->v[a], -1.0, &t);
+        f->v[a].v += rd[a];
+        f->v[a].t += rdd[a];
         for (int b = 0; b < 3; b++) {
             dyn_hyperdual_q_mul(&u, &f->R[a][b], &rq[b]);
             dyn_hyperdual_q_add(&f->p[a], &f->p[a], &u);
@@ -89,10 +85,9 @@ static inline __attribute__((always_inline)) void shift(lag_frame *f, const dyn_
 }
 
 /* Applies one joint primitive: rotation about, or translation along, f's axis a by
- * sign * q[c] at rate sign * qdot[c].  With velocities 0 only the pose (R and p, functions
- * of q) moves; w and v are left as they are and qddot is not read. */
-static inline __attribute__((always_inline)) void move(lag_frame *f, const dyn_model_prim *pr, const double *q, const double *qdot,
-                 const double *qddot, int velocities)
+ * sign * q[c] at rate sign * qdot[c]. */
+static void move(lag_frame *f, const dyn_model_prim *pr, const double *q, const double *qdot,
+                 const double *qddot)
 {
     const int a = pr->axis, i = next1[a], j = next2[a];
     const size_t c = pr->coord;
@@ -106,21 +101,17 @@ static inline __attribute__((always_inline)) void move(lag_frame *f, const dyn_m
         /* The new axes i', j' are cos e_i + sin e_j and -sin e_i + cos e_j; a vector's
          * components in the new axes follow the same formula. */
         for (int r = 0; r < 3; r++) dyn_hyperdual_q_rotate(&f->R[r][i], &f->R[r][j], &cs, &sn);
-        if (velocities) {
-            dyn_hyperdual_x_rotate(&f->w[i], &f->w[j], &cs, &sn);
-            dyn_hyperdual_x_rotate(&f->v[i], &f->v[j], &cs, &sn);
-            dyn_hyperdual_x_add_rate(&f->w[a], c, s, qdot[c], qddot[c]);
-        }
+        dyn_hyperdual_x_rotate(&f->w[i], &f->w[j], &cs, &sn);
+        dyn_hyperdual_x_rotate(&f->v[i], &f->v[j], &cs, &sn);
+        dyn_hyperdual_x_add_rate(&f->w[a], c, s, qdot[c], qddot[c]);
     } else {
         /* The origin slides along axis a of a frame turning at w: v += w x (d e_a) + ddot e_a. */
-        if (velocities) {
-            dyn_hyperdual_x t;
-            dyn_hyperdual_x_mul_q(&t, &amount, &f->w[j]);
-            dyn_hyperdual_x_add(&f->v[i], &f->v[i], &t);
-            dyn_hyperdual_x_mul_q(&t, &amount, &f->w[i]);
-            dyn_hyperdual_x_axpy(&f->v[j], &f->v[j], -1.0, &t);
-            dyn_hyperdual_x_add_rate(&f->v[a], c, s, qdot[c], qddot[c]);
-        }
+        dyn_hyperdual_x t;
+        dyn_hyperdual_x_mul_q(&t, &amount, &f->w[j]);
+        dyn_hyperdual_x_add(&f->v[i], &f->v[i], &t);
+        dyn_hyperdual_x_mul_q(&t, &amount, &f->w[i]);
+        dyn_hyperdual_x_axpy(&f->v[j], &f->v[j], -1.0, &t);
+        dyn_hyperdual_x_add_rate(&f->v[a], c, s, qdot[c], qddot[c]);
         dyn_hyperdual_q t2;
         for (int r = 0; r < 3; r++) {
             dyn_hyperdual_q_mul(&t2, &f->R[r][a], &amount);
@@ -143,8 +134,8 @@ static void body_energies(const dyn_model *m, const double *q, const double *qdo
             ground_frame(f);
         else
             *f = frame[body->parent];
-        shift(f, body, 1);
-        for (size_t k = 0; k < body->nprim; k++) move(f, &body->prim[k], q, qdot, qddot, 1);
+        shift(f, body);
+        for (size_t k = 0; k < body->nprim; k++) move(f, &body->prim[k], q, qdot, qddot);
 
         /* T += 1/2 m vG.vG + 1/2 sum I_k w_k^2, with vG = v + w x com.  Zero masses and
          * inertias (point masses, massless frames) contribute exactly nothing: skip them. */
@@ -165,24 +156,6 @@ static void body_energies(const dyn_model *m, const double *q, const double *qdo
             for (int c = 0; c < 3; c++)
                 dyn_hyperdual_q_axpy(V, V, -body->mass * m->gravity[r] * body->com[c], &f->R[r][c]);
         }
-    }
-}
-
-/* The outward pass of body_energies for the poses alone: each frame's R and p, computed by
- * the same operations in the same order (so to the same bits), without w, v or the energies. */
-static void body_poses(const dyn_model *m, const double *q, const double *qdot, lag_frame *frame)
-{
-    for (size_t b = 0; b < m->nbody; b++) {
-        const dyn_model_body *body = &m->body[b];
-        lag_frame *f = &frame[b];
-        if (body->parent == DYN_MODEL_GROUND) {
-            ground_frame(f);
-        } else {
-            memcpy(f->R, frame[body->parent].R, sizeof f->R);
-            memcpy(f->p, frame[body->parent].p, sizeof f->p);
-        }
-        shift(f, body, 0);
-        for (size_t k = 0; k < body->nprim; k++) move(f, &body->prim[k], q, qdot, NULL, 0);
     }
 }
 
@@ -212,6 +185,116 @@ static int muscle_length(const dyn_model_muscle *mu, const lag_frame *frame, dyn
     }
     if (!(sum.v > 0.0)) return DYN_LAGRANGE_EGEOMETRY;
     dyn_hyperdual_q_sqrt(len, &sum);
+    return DYN_LAGRANGE_OK;
+}
+
+/* ---- the poses alone, for the muscles-only pass ----------------------------------------
+ * A value and its time derivative: the v and t parts of a dyn_hyperdual_q, which its
+ * operations compute from the v and t parts alone.  The helpers below repeat those
+ * operations' v and t lines (hyperdual.h) expression for expression, so the poses, lengths
+ * and velocities come out to the same bits as body_energies' and muscle_length's. */
+typedef struct {
+    double v, t;
+} lag_dual;
+
+typedef struct {
+    lag_dual R[3][3], p[3];
+} lag_pose;
+
+static void dual_axpy(lag_dual *r, const lag_dual *a, double s, const lag_dual *b)
+{
+    r->v = a->v + s * b->v;
+    r->t = a->t + s * b->t;
+}
+
+/* r += a b */
+static void dual_add_mul(lag_dual *r, const lag_dual *a, const lag_dual *b)
+{
+    const double av = a->v, bv = b->v;
+    const double t = av * b->t + a->t * bv, v = av * bv;
+    r->v = r->v + v;
+    r->t = r->t + t;
+}
+
+static void dual_rotate(lag_dual *x, lag_dual *y, const lag_dual *c, const lag_dual *s)
+{
+    const double xv = x->v, yv = y->v, cv = c->v, sv = s->v;
+    const double xt = x->t, yt = y->t;
+    x->t = cv * xt + c->t * xv + sv * yt + s->t * yv;
+    y->t = -sv * xt - s->t * xv + cv * yt + c->t * yv;
+    x->v = cv * xv + sv * yv;
+    y->v = -sv * xv + cv * yv;
+}
+
+/* The outward pass of body_energies (ground_frame, shift, move) for R and p alone. */
+static void body_poses(const dyn_model *m, const double *q, const double *qdot, lag_pose *pose)
+{
+    for (size_t b = 0; b < m->nbody; b++) {
+        const dyn_model_body *body = &m->body[b];
+        lag_pose *f = &pose[b];
+        if (body->parent == DYN_MODEL_GROUND) {
+            for (int r = 0; r < 3; r++) {
+                for (int c = 0; c < 3; c++) f->R[r][c] = (lag_dual){r == c ? 1.0 : 0.0, 0.0};
+                f->p[r] = (lag_dual){0.0, 0.0};
+            }
+        } else {
+            *f = pose[body->parent];
+        }
+        const double *r = body->offset, *rd = body->offset_rate, *rdd = body->offset_accel;
+        int moving = 0;
+        for (int a = 0; a < 3; a++) moving |= rd[a] != 0.0 || rdd[a] != 0.0;
+        for (int a = 0; a < 3; a++) {
+            if (!moving) {
+                for (int c = 0; c < 3; c++) dual_axpy(&f->p[a], &f->p[a], r[c], &f->R[a][c]);
+            } else {
+                for (int c = 0; c < 3; c++) {
+                    const lag_dual rq = {r[c], rd[c]};
+                    dual_add_mul(&f->p[a], &f->R[a][c], &rq);
+                }
+            }
+        }
+        for (size_t k = 0; k < body->nprim; k++) {
+            const dyn_model_prim *pr = &body->prim[k];
+            const int a = pr->axis, i = next1[a], j = next2[a];
+            const size_t c = pr->coord;
+            const lag_dual amount = {pr->sign * q[c], pr->sign * qdot[c]};
+            if (pr->kind == DYN_MODEL_PRIM_ROT) {
+                const double sv = sin(amount.v), cv = cos(amount.v);
+                const lag_dual sn = {sv, cv * amount.t}, cs = {cv, -sv * amount.t};
+                for (int row = 0; row < 3; row++) dual_rotate(&f->R[row][i], &f->R[row][j], &cs, &sn);
+            } else {
+                for (int row = 0; row < 3; row++) dual_add_mul(&f->p[row], &f->R[row][a], &amount);
+            }
+        }
+    }
+}
+
+/* muscle_length's value and rate from the poses. */
+static int muscle_length_rate(const dyn_model_muscle *mu, const lag_pose *pose, double *len, double *rate)
+{
+    lag_dual end[2][3];
+    const int body[2] = {mu->origin_body, mu->insertion_body};
+    const double *pt[2] = {mu->origin, mu->insertion};
+    for (int e = 0; e < 2; e++) {
+        for (int r = 0; r < 3; r++) {
+            if (body[e] == DYN_MODEL_GROUND) {
+                end[e][r] = (lag_dual){pt[e][r], 0.0};
+                continue;
+            }
+            const lag_pose *f = &pose[body[e]];
+            end[e][r] = f->p[r];
+            for (int c = 0; c < 3; c++) dual_axpy(&end[e][r], &end[e][r], pt[e][c], &f->R[r][c]);
+        }
+    }
+    lag_dual sum = {0.0, 0.0};
+    for (int r = 0; r < 3; r++) {
+        const lag_dual d = {end[1][r].v - end[0][r].v, end[1][r].t - end[0][r].t};
+        dual_add_mul(&sum, &d, &d);
+    }
+    if (!(sum.v > 0.0)) return DYN_LAGRANGE_EGEOMETRY;
+    const double sv = sqrt(sum.v), g = 0.5 / sv;
+    *len = sv;
+    *rate = g * sum.t;
     return DYN_LAGRANGE_OK;
 }
 
@@ -279,16 +362,12 @@ int dyn_lagrange_muscles(const dyn_model *m, const double *q, const double *qdot
     if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_LAGRANGE_EMODEL;
     const size_t n = m->ncoord;
     if (!finite_n(q, n) || !finite_n(qdot, n)) return DYN_LAGRANGE_EINVAL;
-    lag_frame frame[DYN_MODEL_MAX_BODIES];
-    body_poses(m, q, qdot, frame);
+    lag_pose pose[DYN_MODEL_MAX_BODIES];
+    body_poses(m, q, qdot, pose);
     for (size_t i = 0; i < m->nmuscle; i++) {
-        const dyn_model_muscle *mu = &m->muscle[i];
-        dyn_hyperdual_q len;
-        int rc = muscle_length(mu, frame, &len);
+        int rc = muscle_length_rate(&m->muscle[i], pose, &length[i], &velocity[i]);
         if (rc) return rc;
-        length[i] = len.v;
-        velocity[i] = len.t;
-        force[i] = dyn_muscle_tension(&mu->law, len.v, len.t, NULL, NULL);
+        force[i] = dyn_muscle_tension(&m->muscle[i].law, length[i], velocity[i], NULL, NULL);
     }
     return DYN_LAGRANGE_OK;
 }

@@ -61,8 +61,9 @@ int dyn_lagrange_inverse(const dyn_model *m, const double *q, const double *qdot
 /* The muscle elements alone at a state (q, qdot: m->ncoord values each): each element's
  * length, lengthening velocity and tension into length, velocity and force (m->nmuscle
  * values each), the same numbers to the bit as dyn_lagrange_inverse's `length`, `velocity`
- * and `force`, from the bodies' poses alone: no energies, so about a third of its work (for
- * synthetic EMG, which needs the tensions only).  Errors as dyn_lagrange_inverse's. */
+ * and `force`, from the bodies' poses alone as values and rates (no derivatives by q, no
+ * velocities or energies): a small part of its work, for synthetic EMG, which needs the
+ * tensions only.  Errors as dyn_lagrange_inverse's. */
 __attribute__((warn_unused_result))
 int dyn_lagrange_muscles(const dyn_model *m, const double *q, const double *qdot, double *length,
                          double *velocity, double *force);
