@@ -162,11 +162,15 @@ int ingest_shard_files(sqlite3 *db, const shard_spec *s, const names_pattern *pa
                        size_t *outside, pl_err *err) __attribute__((warn_unused_result));
 
 /* The writer: prepared statements reused over a batch. */
+#define INGEST_WRITER_LINK_MAX 8
 typedef struct ingest_writer {
     sqlite3 *db;
     sqlite3_stmt *del_trial, *ins_trial, *ins_marker, *ins_analog, *ins_event, *ins_plate, *ins_param,
         *ins_manifest;
     sqlite3_stmt *ins_pose;
+    /* link_manifest_path.sql's statements, prepared once (each trial runs them all) */
+    sqlite3_stmt *link[INGEST_WRITER_LINK_MAX];
+    size_t n_link;
     char version[64];
 } ingest_writer;
 

@@ -50,6 +50,29 @@ int ingest_writer_open(sqlite3 *db, ingest_writer *w, pl_err *err)
             return rc;
         }
     }
+    /* The manifest link of one trial, prepared here once rather than parsed for every trial
+     * (its UPDATE with five subqueries costs more to prepare than to run). */
+    const char *name = "sql/queries/link_manifest_path.sql", *tail = db_query_text(name);
+    if (!tail) {
+        ingest_writer_close(w);
+        return pl_fail(err, PL_ENOTFOUND, "no compiled-in SQL file %s", name);
+    }
+    while (*tail) {
+        sqlite3_stmt *st = NULL;
+        if (sqlite3_prepare_v2(db, tail, -1, &st, &tail) != SQLITE_OK) {
+            int rc = db_fail(db, name, err);
+            ingest_writer_close(w);
+            return rc;
+        }
+        if (!st)
+            continue;
+        if (w->n_link == INGEST_WRITER_LINK_MAX) {
+            sqlite3_finalize(st);
+            ingest_writer_close(w);
+            return pl_fail(err, PL_EDB, "%s: more than %d statements", name, INGEST_WRITER_LINK_MAX);
+        }
+        w->link[w->n_link++] = st;
+    }
     return PL_OK;
 }
 
@@ -59,6 +82,8 @@ void ingest_writer_close(ingest_writer *w)
                            w->ins_event,  w->ins_plate, w->ins_param,  w->ins_manifest, w->ins_pose};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
         sqlite3_finalize(all[i]);
+    for (size_t i = 0; i < w->n_link; i++)
+        sqlite3_finalize(w->link[i]);
     memset(w, 0, sizeof *w);
 }
 
@@ -256,8 +281,12 @@ int ingest_writer_store(ingest_writer *w, const ingest_trial_rec *r, long long o
         rc = store_rows(w, r, id, err);
     if (!rc)
         rc = store_naming(w, r, err);
-    if (!rc)
-        rc = ingest_link_manifest(w->db, r->path, err);
+    for (size_t i = 0; !rc && i < w->n_link; i++) {
+        sqlite3_stmt *st = w->link[i];
+        if (sqlite3_bind_parameter_count(st) >= 1)
+            sqlite3_bind_text(st, 1, r->path, -1, SQLITE_STATIC);
+        rc = step(w, st, "linking the trial to its manifest row", err);
+    }
     if (!rc)
         rc = db_commit(w->db, err);
     if (rc)
