@@ -1613,10 +1613,20 @@ static char *put_fixed(char *p, double v, int decimals)
     while (n)
         *p++ = tmp[--n];
     *p++ = '.';
-    for (int k = decimals - 1; k >= 0; k--) {
-        p[k] = (char)('0' + fp % 10);
-        fp /= 10;
+    /* The decimals two at a time from the right (half the divisions). */
+    static const char pairs[201] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+                                   "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+                                   "8081828384858687888990919293949596979899";
+    int k = decimals;
+    while (k >= 2) {
+        int d = (int)(fp % 100);
+        fp /= 100;
+        k -= 2;
+        p[k] = pairs[2 * d];
+        p[k + 1] = pairs[2 * d + 1];
     }
+    if (k == 1)
+        p[0] = (char)('0' + fp);
     return p + decimals;
 }
 
