@@ -341,9 +341,9 @@ int synth_emg_write(const synth_emg_params *p, const synth_emg_truth *tr, size_t
         return rc;
     /* Two passes over the tensions: the range, then the signal.  The range pass keeps the
      * tensions of the first SYNTH_EMG_KEEP_FRAMES frames (a pitch has about 400) on the stack
-     * for the signal pass, so each frame's inverse dynamics runs once and nothing is
+     * for the signal pass, so each frame's tensions are computed once and nothing is
      * allocated; a longer trial's later frames are evaluated again, to the same numbers (the
-     * dynamics is a pure function of the frame). */
+     * tensions are a pure function of the frame). */
     double kept[SYNTH_EMG_KEEP_FRAMES][SYNTH_EMG_NCHANNEL];
     double lo[SYNTH_EMG_NCHANNEL], hi[SYNTH_EMG_NCHANNEL], F[SYNTH_EMG_NCHANNEL];
     minmax_init(lo, hi);
