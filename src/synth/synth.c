@@ -123,6 +123,32 @@
  * forward that the elbow's extension brakes), and a humerus abducted to the side rather than
  * pointing at the plate at release; the arm's shapes would have to be designed together by
  * its dynamics, not as independent bumps.
+ * Designed by its dynamics (tried next, in a probe outside the build): the four arm angles
+ * integrated by src/dyn/forward.h under joint moments of at most 100 N m, the trunk and wrist
+ * prescribed by these shapes, measured through an emulation of the pipeline (the angles
+ * low-passed at 15 Hz, central differences, Newton-Euler and the MODEL.md 4b loads; on these
+ * shapes it gives 26 m/s, 401 N m and an 83 N m internal-rotation moment where the test gives
+ * 26, 404 and 89).  These shapes tracked under the bound (saturated PD on a clipped computed
+ * torque): 21-24 m/s at the hand, and 300-430 N m transverse measured, 156 N m from the same
+ * motion differentiated unfiltered.  Near release the pipeline's velocity-product terms alone
+ * are -610 N m on M.x_h (the spin times the elbow's extension) and +410 on M.y_h (320 of it
+ * the spin squared on the bent elbow, at only 2,850 deg/s); the truth's accelerations cancel
+ * them to within about 150 N m, the filtered ones do not.  A tilt of 31-44 deg at release adds
+ * 1-2 m/s and 15-30 % body weight of compression.  Internal rotation and elbow extension left
+ * to one moment bump each (100 and 80 N m, MER to release), the GH angles tracked under the
+ * bound: the trunk does deliver the energy through the shoulder's force, 29 m/s at release
+ * with these shapes, 33-35 with the trunk rotation's bump peaking 30 ms later and 40 with it
+ * 60 ms later (1,160 deg/s), but such an arm whips (the truth's internal rotation reaches
+ * 8,600-13,300 deg/s as the elbow straightens) and the pipeline reads its bounded moments as
+ * 240-400 N m of internal rotation and of varus and 600 N m or more transverse.  A random
+ * search (one pitcher, about 90 runs each) over the two bumps' sizes and timings, the
+ * rotation's timing, the tilt, the GH damping and brakes after release, scored on the emulated
+ * table: loads first, the hand at 25.5 m/s with 81 N m internal rotation, 80 varus, 112 %
+ * compression, 110 horizontal abduction and still 307 transverse; the hand held at 33 m/s,
+ * 174 N m internal rotation, 184 varus and 437 transverse.  What this points to: a pipeline that
+ * filters at 15 Hz measures bounded loads only on a motion that is dynamically consistent
+ * under bounded moments and also nearly unchanged by the filter; the whips that take this
+ * four-body arm past 33 m/s are the first and not the second.
  *
  * Only the trunk, shoulder cluster and throwing arm carry the model's geometry exactly; the
  * head, glove arm, pelvis and legs are placed plausibly (the glove arm as a mirrored arm
