@@ -141,14 +141,16 @@
  * 60 ms later (1,160 deg/s), but such an arm whips (the truth's internal rotation reaches
  * 8,600-13,300 deg/s as the elbow straightens) and the pipeline reads its bounded moments as
  * 240-400 N m of internal rotation and of varus and 600 N m or more transverse.  A random
- * search (one pitcher, about 90 runs each) over the two bumps' sizes and timings, the
- * rotation's timing, the tilt, the GH damping and brakes after release, scored on the emulated
- * table: loads first, the hand at 25.5 m/s with 81 N m internal rotation, 80 varus, 112 %
+ * search (one pitcher, 80 and 90 runs) over the two bumps' sizes and timings, the rotation's
+ * timing, the tilt, the GH damping and brakes after release, scored on the emulated table:
+ * loads first, the hand at 25.5 m/s with 81 N m internal rotation, 80 varus, 112 %
  * compression, 110 horizontal abduction and still 307 transverse; the hand held at 33 m/s,
- * 174 N m internal rotation, 184 varus and 437 transverse.  What this points to: a pipeline that
- * filters at 15 Hz measures bounded loads only on a motion that is dynamically consistent
- * under bounded moments and also nearly unchanged by the filter; the whips that take this
- * four-body arm past 33 m/s are the first and not the second.
+ * 161 N m internal rotation, 166 varus and 438 transverse.  On four pitchers the two give
+ * 24.3 +/- 1.5 m/s with 364 +/- 93 N m transverse and 252 +/- 130 horizontal abduction, and
+ * 30.0 +/- 2.7 m/s with 146 +/- 22 internal rotation and 405 +/- 66 transverse.  What this
+ * points to: a pipeline that filters at 15 Hz measures bounded loads only on a motion that is
+ * dynamically consistent under bounded moments and also nearly unchanged by the filter; the
+ * whips that take this four-body arm past 33 m/s are the first and not the second.
  *
  * Only the trunk, shoulder cluster and throwing arm carry the model's geometry exactly; the
  * head, glove arm, pelvis and legs are placed plausibly (the glove arm as a mirrored arm
