@@ -25,60 +25,38 @@
 DROP VIEW IF EXISTS moment_summary;
 CREATE VIEW moment_summary AS
 SELECT d.trial_id, d.model, d.body_mass_kg,
-       (SELECT c.gh_rotation_net_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.gh_rotation_net_nm IS NOT NULL
-          ORDER BY c.gh_rotation_net_nm DESC, c.point LIMIT 1) AS peak_gh_ir_net_nm,
-       (SELECT c.pct FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.gh_rotation_net_nm IS NOT NULL
-          ORDER BY c.gh_rotation_net_nm DESC, c.point LIMIT 1) AS peak_gh_ir_net_pct,
-       (SELECT c.gh_rotation_drive_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.gh_rotation_drive_nm IS NOT NULL
-          ORDER BY c.gh_rotation_drive_nm DESC, c.point LIMIT 1) AS peak_gh_ir_drive_nm,
-       (SELECT c.pct FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.gh_rotation_drive_nm IS NOT NULL
-          ORDER BY c.gh_rotation_drive_nm DESC, c.point LIMIT 1) AS peak_gh_ir_drive_pct,
-       (SELECT c.elbow_flexion_net_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.elbow_flexion_net_nm IS NOT NULL
-          ORDER BY c.elbow_flexion_net_nm DESC, c.point LIMIT 1) AS peak_elbow_flexion_net_nm,
-       (SELECT c.pct FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.elbow_flexion_net_nm IS NOT NULL
-          ORDER BY c.elbow_flexion_net_nm DESC, c.point LIMIT 1) AS peak_elbow_flexion_net_pct,
-       (SELECT -c.elbow_flexion_net_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND -c.elbow_flexion_net_nm IS NOT NULL
-          ORDER BY -c.elbow_flexion_net_nm DESC, c.point LIMIT 1) AS peak_elbow_extension_net_nm,
-       (SELECT c.pct FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND -c.elbow_flexion_net_nm IS NOT NULL
-          ORDER BY -c.elbow_flexion_net_nm DESC, c.point LIMIT 1) AS peak_elbow_extension_net_pct,
-       (SELECT c.elbow_flexion_biceps_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.elbow_flexion_biceps_nm IS NOT NULL
-          ORDER BY abs(c.elbow_flexion_biceps_nm) DESC, c.point LIMIT 1) AS peak_biceps_elbow_flexion_nm,
-       (SELECT c.pct FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.elbow_flexion_biceps_nm IS NOT NULL
-          ORDER BY abs(c.elbow_flexion_biceps_nm) DESC, c.point LIMIT 1) AS peak_biceps_elbow_flexion_pct,
-       (SELECT c.elbow_flexion_triceps_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.elbow_flexion_triceps_nm IS NOT NULL
-          ORDER BY abs(c.elbow_flexion_triceps_nm) DESC, c.point LIMIT 1) AS peak_triceps_elbow_flexion_nm,
-       (SELECT c.pct FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.elbow_flexion_triceps_nm IS NOT NULL
-          ORDER BY abs(c.elbow_flexion_triceps_nm) DESC, c.point LIMIT 1) AS peak_triceps_elbow_flexion_pct,
-       (SELECT c.gh_abduction_deltoid_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.gh_abduction_deltoid_nm IS NOT NULL
-          ORDER BY abs(c.gh_abduction_deltoid_nm) DESC, c.point LIMIT 1) AS peak_deltoid_gh_abduction_nm,
-       (SELECT c.pct FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.gh_abduction_deltoid_nm IS NOT NULL
-          ORDER BY abs(c.gh_abduction_deltoid_nm) DESC, c.point LIMIT 1) AS peak_deltoid_gh_abduction_pct,
-       (SELECT c.gh_horizontal_abduction_pectoralis_major_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.gh_horizontal_abduction_pectoralis_major_nm IS NOT NULL
-          ORDER BY abs(c.gh_horizontal_abduction_pectoralis_major_nm) DESC, c.point LIMIT 1) AS peak_pectoralis_major_gh_horizontal_abduction_nm,
-       (SELECT c.pct FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.gh_horizontal_abduction_pectoralis_major_nm IS NOT NULL
-          ORDER BY abs(c.gh_horizontal_abduction_pectoralis_major_nm) DESC, c.point LIMIT 1) AS peak_pectoralis_major_gh_horizontal_abduction_pct,
-       (SELECT c.gh_rotation_infraspinatus_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.gh_rotation_infraspinatus_nm IS NOT NULL
-          ORDER BY abs(c.gh_rotation_infraspinatus_nm) DESC, c.point LIMIT 1) AS peak_infraspinatus_gh_rotation_nm,
-       (SELECT c.pct FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
-          AND c.gh_rotation_infraspinatus_nm IS NOT NULL
-          ORDER BY abs(c.gh_rotation_infraspinatus_nm) DESC, c.point LIMIT 1) AS peak_infraspinatus_gh_rotation_pct,
+       CASE WHEN pk.m0 <> 0 OR pk.m0 IS NULL THEN pk.m0 ELSE (SELECT c.gh_rotation_net_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
+                 AND c.gh_rotation_net_nm IS NOT NULL ORDER BY c.gh_rotation_net_nm DESC, c.point LIMIT 1) END AS peak_gh_ir_net_nm,
+       pk.m0_pct AS peak_gh_ir_net_pct,
+       CASE WHEN pk.m1 <> 0 OR pk.m1 IS NULL THEN pk.m1 ELSE (SELECT c.gh_rotation_drive_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
+                 AND c.gh_rotation_drive_nm IS NOT NULL ORDER BY c.gh_rotation_drive_nm DESC, c.point LIMIT 1) END AS peak_gh_ir_drive_nm,
+       pk.m1_pct AS peak_gh_ir_drive_pct,
+       CASE WHEN pk.m2 <> 0 OR pk.m2 IS NULL THEN pk.m2 ELSE (SELECT c.elbow_flexion_net_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
+                 AND c.elbow_flexion_net_nm IS NOT NULL ORDER BY c.elbow_flexion_net_nm DESC, c.point LIMIT 1) END AS peak_elbow_flexion_net_nm,
+       pk.m2_pct AS peak_elbow_flexion_net_pct,
+       CASE WHEN pk.m3 <> 0 OR pk.m3 IS NULL THEN -pk.m3 ELSE (SELECT -c.elbow_flexion_net_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
+                 AND -c.elbow_flexion_net_nm IS NOT NULL ORDER BY -c.elbow_flexion_net_nm DESC, c.point LIMIT 1) END AS peak_elbow_extension_net_nm,
+       pk.m3_pct AS peak_elbow_extension_net_pct,
+       CASE WHEN pk.m4 <> 0 OR pk.m4 IS NULL THEN CASE WHEN (pk.m4_neg IS NULL OR pk.m4_pos < pk.m4_neg) THEN pk.m4 ELSE -pk.m4 END
+            ELSE (SELECT c.elbow_flexion_biceps_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
+                 AND c.elbow_flexion_biceps_nm IS NOT NULL ORDER BY abs(c.elbow_flexion_biceps_nm) DESC, c.point LIMIT 1) END AS peak_biceps_elbow_flexion_nm,
+       CASE WHEN (pk.m4_neg IS NULL OR pk.m4_pos < pk.m4_neg) THEN pk.m4_pos ELSE pk.m4_neg END AS peak_biceps_elbow_flexion_pct,
+       CASE WHEN pk.m5 <> 0 OR pk.m5 IS NULL THEN CASE WHEN (pk.m5_neg IS NULL OR pk.m5_pos < pk.m5_neg) THEN pk.m5 ELSE -pk.m5 END
+            ELSE (SELECT c.elbow_flexion_triceps_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
+                 AND c.elbow_flexion_triceps_nm IS NOT NULL ORDER BY abs(c.elbow_flexion_triceps_nm) DESC, c.point LIMIT 1) END AS peak_triceps_elbow_flexion_nm,
+       CASE WHEN (pk.m5_neg IS NULL OR pk.m5_pos < pk.m5_neg) THEN pk.m5_pos ELSE pk.m5_neg END AS peak_triceps_elbow_flexion_pct,
+       CASE WHEN pk.m6 <> 0 OR pk.m6 IS NULL THEN CASE WHEN (pk.m6_neg IS NULL OR pk.m6_pos < pk.m6_neg) THEN pk.m6 ELSE -pk.m6 END
+            ELSE (SELECT c.gh_abduction_deltoid_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
+                 AND c.gh_abduction_deltoid_nm IS NOT NULL ORDER BY abs(c.gh_abduction_deltoid_nm) DESC, c.point LIMIT 1) END AS peak_deltoid_gh_abduction_nm,
+       CASE WHEN (pk.m6_neg IS NULL OR pk.m6_pos < pk.m6_neg) THEN pk.m6_pos ELSE pk.m6_neg END AS peak_deltoid_gh_abduction_pct,
+       CASE WHEN pk.m7 <> 0 OR pk.m7 IS NULL THEN CASE WHEN (pk.m7_neg IS NULL OR pk.m7_pos < pk.m7_neg) THEN pk.m7 ELSE -pk.m7 END
+            ELSE (SELECT c.gh_horizontal_abduction_pectoralis_major_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
+                 AND c.gh_horizontal_abduction_pectoralis_major_nm IS NOT NULL ORDER BY abs(c.gh_horizontal_abduction_pectoralis_major_nm) DESC, c.point LIMIT 1) END AS peak_pectoralis_major_gh_horizontal_abduction_nm,
+       CASE WHEN (pk.m7_neg IS NULL OR pk.m7_pos < pk.m7_neg) THEN pk.m7_pos ELSE pk.m7_neg END AS peak_pectoralis_major_gh_horizontal_abduction_pct,
+       CASE WHEN pk.m8 <> 0 OR pk.m8 IS NULL THEN CASE WHEN (pk.m8_neg IS NULL OR pk.m8_pos < pk.m8_neg) THEN pk.m8 ELSE -pk.m8 END
+            ELSE (SELECT c.gh_rotation_infraspinatus_nm FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model
+                 AND c.gh_rotation_infraspinatus_nm IS NOT NULL ORDER BY abs(c.gh_rotation_infraspinatus_nm) DESC, c.point LIMIT 1) END AS peak_infraspinatus_gh_rotation_nm,
+       CASE WHEN (pk.m8_neg IS NULL OR pk.m8_pos < pk.m8_neg) THEN pk.m8_pos ELSE pk.m8_neg END AS peak_infraspinatus_gh_rotation_pct,
        (SELECT e.gh_abduction_net_nm FROM event_moment e WHERE e.trial_id = d.trial_id AND e.model = d.model
         AND e.event = 'FC') AS gh_abduction_net_nm_at_fc,
        (SELECT e.gh_horizontal_abduction_net_nm FROM event_moment e WHERE e.trial_id = d.trial_id AND e.model = d.model
@@ -115,9 +93,45 @@ SELECT d.trial_id, d.model, d.body_mass_kg,
        l.peak_elbow_compressive_force_n, l.peak_elbow_compressive_force_frame, l.peak_elbow_compressive_force_pct,
        l.peak_elbow_compressive_force_pct_bw
 FROM trial_dynamics d
+CROSS JOIN (SELECT c.trial_id, c.model,
+              min(CASE WHEN c.gh_rotation_net_nm = m.m0 THEN c.pct END) AS m0_pct,
+              min(CASE WHEN c.gh_rotation_drive_nm = m.m1 THEN c.pct END) AS m1_pct,
+              min(CASE WHEN c.elbow_flexion_net_nm = m.m2 THEN c.pct END) AS m2_pct,
+              min(CASE WHEN c.elbow_flexion_net_nm = m.m3 THEN c.pct END) AS m3_pct,
+              min(CASE WHEN c.elbow_flexion_biceps_nm = m.m4 THEN c.pct END) AS m4_pos,
+              min(CASE WHEN c.elbow_flexion_biceps_nm = -m.m4 THEN c.pct END) AS m4_neg,
+              m.m4 AS m4,
+              min(CASE WHEN c.elbow_flexion_triceps_nm = m.m5 THEN c.pct END) AS m5_pos,
+              min(CASE WHEN c.elbow_flexion_triceps_nm = -m.m5 THEN c.pct END) AS m5_neg,
+              m.m5 AS m5,
+              min(CASE WHEN c.gh_abduction_deltoid_nm = m.m6 THEN c.pct END) AS m6_pos,
+              min(CASE WHEN c.gh_abduction_deltoid_nm = -m.m6 THEN c.pct END) AS m6_neg,
+              m.m6 AS m6,
+              min(CASE WHEN c.gh_horizontal_abduction_pectoralis_major_nm = m.m7 THEN c.pct END) AS m7_pos,
+              min(CASE WHEN c.gh_horizontal_abduction_pectoralis_major_nm = -m.m7 THEN c.pct END) AS m7_neg,
+              m.m7 AS m7,
+              min(CASE WHEN c.gh_rotation_infraspinatus_nm = m.m8 THEN c.pct END) AS m8_pos,
+              min(CASE WHEN c.gh_rotation_infraspinatus_nm = -m.m8 THEN c.pct END) AS m8_neg,
+              m.m8 AS m8,
+              m.m0 AS m0,
+              m.m1 AS m1,
+              m.m2 AS m2,
+              m.m3 AS m3
+      FROM cycle_moment c
+      CROSS JOIN (SELECT trial_id, model,
+                   max(gh_rotation_net_nm) AS m0,
+                   max(gh_rotation_drive_nm) AS m1,
+                   max(elbow_flexion_net_nm) AS m2,
+                   min(elbow_flexion_net_nm) AS m3,
+                   max(abs(elbow_flexion_biceps_nm)) AS m4,
+                   max(abs(elbow_flexion_triceps_nm)) AS m5,
+                   max(abs(gh_abduction_deltoid_nm)) AS m6,
+                   max(abs(gh_horizontal_abduction_pectoralis_major_nm)) AS m7,
+                   max(abs(gh_rotation_infraspinatus_nm)) AS m8
+            FROM cycle_moment GROUP BY trial_id, model) m ON m.trial_id = c.trial_id AND m.model = c.model
+      GROUP BY c.trial_id, c.model) pk ON pk.trial_id = d.trial_id AND pk.model = d.model
 LEFT JOIN load_summary l ON l.trial_id = d.trial_id AND l.model = d.model
-WHERE d.status = 'ok'
-  AND EXISTS (SELECT 1 FROM cycle_moment c WHERE c.trial_id = d.trial_id AND c.model = d.model);
+WHERE d.status = 'ok';
 
 -- load_peak_normalised: every row of load_peak (schema/007_loads.sql: the largest and smallest
 --   value of each of the 36 joint-load components over FC..MIR at full rate, with frame and
