@@ -172,6 +172,35 @@ static void test_run(void **state)
                                "AND a.loglik = b.loglik AND a.data_hash = b.data_hash AND a.n_used = b.n_used"),
                      1);
     assert_int_equal(count(db, "SELECT count(*) FROM sqlite_temp_master WHERE type = 'table'"), 0);
+    /* The results of both connections are stored after the run in the plan's order: c3 (the
+     * caller's connection) gets a larger id than c2 (the second one's), whichever finished
+     * first, and a plan with them the other way round stores them the other way round. */
+    assert_int_equal(count(db, "SELECT (SELECT id FROM fit WHERE label = 'c2') < (SELECT id FROM fit WHERE label = 'c3')"), 1);
+    const char *plan3 = "-- compare: c3 | dv | y | pitch_type | pitcher\n"
+                        "-- compare: c2 | mv | y | pitch_type | pitcher\n";
+    n = 0;
+    assert_int_equal(fit_plan_parse(plan3, "plan3.sql", s, 8, &n, &err), PL_OK);
+    assert_int_equal(fit_plan_run(db, s, n, NULL, NULL, &st, &err), PL_OK);
+    assert_int_equal(st.run, 2);
+    assert_int_equal(count(db, "SELECT (SELECT id FROM fit WHERE label = 'c3') < (SELECT id FROM fit WHERE label = 'c2')"), 1);
+    assert_int_equal(count(db, "SELECT count(*) FROM fit WHERE label IN ('c2', 'c3')"), 2);
+    /* defer_store: computed, nothing written, id 0; fit_result_store writes it once. */
+    int before = count(db, "SELECT count(*) FROM fit");
+    fit_options_default(&fo);
+    fo.label = "deferred";
+    fo.defer_store = 1;
+    r = NULL;
+    assert_int_equal(fit_compare(db, "mv", "y", "pitch_type", "pitcher", &fo, &r, &err), PL_OK);
+    assert_true(r->id == 0);
+    assert_int_equal(count(db, "SELECT count(*) FROM fit"), before);
+    assert_int_equal(fit_result_store(db, r, &err), PL_OK);
+    assert_true(r->id > 0);
+    assert_int_equal(count(db, "SELECT count(*) FROM fit a JOIN fit b ON a.label = 'deferred' AND b.label = 'c2' "
+                               "AND a.loglik = b.loglik AND a.data_hash = b.data_hash AND a.n_used = b.n_used"),
+                     1);
+    assert_int_equal(fit_result_store(db, r, &err), PL_EUSAGE);
+    assert_int_equal(count(db, "SELECT count(*) FROM fit"), before + 1);
+    fit_result_free(r);
     db_close(db);
     tu_rmtree(dir);
 }

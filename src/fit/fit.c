@@ -1369,7 +1369,7 @@ static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_te
         rc = r->compare_factor ? level_stats(&fd, d, cmp->outcome, cmp->by, cmp->group, r, err)
                                : pl_fail(err, PL_ENOMEM, "out of memory");
     }
-    if (!rc)
+    if (!rc && !o.defer_store)
         rc = store(db, r, err);
 
     stats_infer_free(ic);
@@ -1382,6 +1382,15 @@ static int fit_core_parsed(sqlite3 *db, const char *view, const char *formula_te
     }
     *out = r;
     return PL_OK;
+}
+
+int fit_result_store(sqlite3 *db, fit_result *r, pl_err *err)
+{
+    if (!db || !r)
+        return pl_fail(err, PL_EUSAGE, "fit_result_store: no database or result");
+    if (r->id)
+        return pl_fail(err, PL_EUSAGE, "fit_result_store: the result is stored already (fit %lld)", r->id);
+    return store(db, r, err);
 }
 
 int fit_run(sqlite3 *db, const char *view, const char *formula_text, const fit_options *o, fit_result **out,

@@ -82,6 +82,8 @@ typedef struct fit_options {
     size_t nat;
     const char *trend;               /* emtrends of this covariate (fit --trend x); NULL none */
     int store_obs;                   /* 1: keep and store each row's fitted value and residual */
+    int defer_store;                 /* 1: compute only, nothing written (r->id 0); fit_result_store
+                                        writes the result later, e.g. several in a fixed order */
 } fit_options;
 
 /* Fills o with the defaults: REML, Satterthwaite, no label, sort-order levels. */
@@ -241,6 +243,11 @@ int fit_run(sqlite3 *db, const char *view, const char *formula_text, const fit_o
  * the outcome (fit_level_summary).  Same errors as fit_run. */
 int fit_compare(sqlite3 *db, const char *view, const char *outcome, const char *by, const char *group,
                 const fit_options *o, fit_result **out, pl_err *err) __attribute__((warn_unused_result));
+
+/* Writes a result computed with fit_options.defer_store into the fit tables in one
+ * transaction (as fit_run would have) and sets r->id; on error nothing is written and r->id
+ * stays 0.  PL_EUSAGE for a result already stored. */
+int fit_result_store(sqlite3 *db, fit_result *r, pl_err *err) __attribute__((warn_unused_result));
 
 /* One model of a likelihood-ratio test, refitted by ML. */
 typedef struct fit_lrt_model {

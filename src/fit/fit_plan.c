@@ -320,9 +320,17 @@ static int forget_older(sqlite3 *db, const char *label, long long keep, pl_err *
     return rc;
 }
 
-/* Runs the steps with run[i] set on db: the views they read evaluated once, then the fits. */
-static int run_steps(sqlite3 *db, const fit_plan_step *steps, size_t n, const unsigned char *run, FILE *msg,
-                     fit_plan_stats *st, pl_err *err)
+/* What computing one step gave: its result (computed, not yet stored) or why it could not
+ * be fitted. */
+typedef struct step_out {
+    fit_result *r;
+    char *why;
+} step_out;
+
+/* Computes the steps with run[i] set on db (the views they read evaluated once) into out[i],
+ * storing nothing: fit_plan_run stores the results in the plan's order. */
+static int run_steps(sqlite3 *db, const fit_plan_step *steps, size_t n, const unsigned char *run, step_out *out,
+                     pl_err *err)
 {
     int *made = calloc(n ? n : 1, sizeof *made);
     char **view_sql = calloc(n ? n : 1, sizeof *view_sql);
@@ -340,6 +348,7 @@ static int run_steps(sqlite3 *db, const fit_plan_step *steps, size_t n, const un
         fit_options fo;
         fit_options_default(&fo);
         fo.label = s->label;
+        fo.defer_store = 1;
         fit_result *r = NULL;
         pl_err e;
         pl_clear(&e);
@@ -348,12 +357,11 @@ static int run_steps(sqlite3 *db, const fit_plan_step *steps, size_t n, const un
         if (frc == PL_ENOMEM) {
             rc = pl_fail(err, frc, "plan step %s: %s", s->label, e.msg);
         } else if (frc) {
-            st->failed++;
-            if (msg)
-                fprintf(msg, "pitchlab: plan step %s (%s): not fitted: %s\n", s->label, s->source, e.msg);
+            if (!(out[i].why = strdup(e.msg)))
+                rc = pl_fail(err, PL_ENOMEM, "out of memory");
         } else {
-            rc = forget_older(db, s->label, r->id, err);
-            st->run++;
+            out[i].r = r;
+            r = NULL;
         }
         fit_result_free(r);
     }
@@ -364,19 +372,18 @@ static int run_steps(sqlite3 *db, const fit_plan_step *steps, size_t n, const un
 }
 
 /* The steps that read a view of the database itself (pitch_dataset: no view of the plan's
- * own, which live on the caller's connection only), fitted on a second connection in a
- * thread while the caller's fits the others: the two views' evaluations, the longest parts
- * of a plan run, then take both cores.  Its messages go to a buffer printed after the join. */
+ * own, which live on the caller's connection only), computed on a second connection in a
+ * thread while the caller's computes the others: the two views' evaluations, the longest
+ * parts of a plan run, then take both cores.  Nothing is written there: the caller stores
+ * every result afterwards in the plan's order, so the fit ids do not depend on which thread
+ * finished first. */
 typedef struct plan_job {
     pthread_t tid;
     char *path;
     const fit_plan_step *steps;
     size_t n;
     const unsigned char *run;
-    FILE *msg;
-    char *msg_text;
-    size_t msg_len;
-    fit_plan_stats st;
+    step_out *out;
     pl_err err;
     int rc, opened;
 } plan_job;
@@ -385,16 +392,43 @@ static void *plan_job_run(void *arg)
 {
     plan_job *j = arg;
     sqlite3 *db = NULL;
-    j->opened = db_open(j->path, 0, &db, &j->err) == PL_OK;
+    j->opened = db_open(j->path, DB_OPEN_READONLY, &db, &j->err) == PL_OK;
     if (j->opened) {
-        j->rc = run_steps(db, j->steps, j->n, j->run, j->msg, &j->st, &j->err);
+        j->rc = run_steps(db, j->steps, j->n, j->run, j->out, &j->err);
         db_close(db);
     } else {
-        pl_clear(&j->err); /* the caller's connection fits these steps instead */
+        pl_clear(&j->err); /* the caller's connection computes these steps instead */
     }
-    if (j->msg)
-        fclose(j->msg);
     return NULL;
+}
+
+/* Stores the computed results in the plan's order, each replacing the earlier fits of its
+ * label, and reports the steps that could not be fitted, also in the plan's order. */
+static int store_steps(sqlite3 *db, const fit_plan_step *steps, size_t n, step_out *out, FILE *msg,
+                       fit_plan_stats *st, pl_err *err)
+{
+    int rc = PL_OK;
+    for (size_t i = 0; !rc && i < n; i++) {
+        const fit_plan_step *s = &steps[i];
+        pl_err e;
+        pl_clear(&e);
+        const char *why = out[i].why;
+        if (out[i].r) {
+            int frc = fit_result_store(db, out[i].r, &e);
+            if (frc == PL_ENOMEM)
+                rc = pl_fail(err, frc, "plan step %s: %s", s->label, e.msg);
+            else if (frc)
+                why = e.msg;
+            else if (!(rc = forget_older(db, s->label, out[i].r->id, err)))
+                st->run++;
+        }
+        if (!rc && why) {
+            st->failed++;
+            if (msg)
+                fprintf(msg, "pitchlab: plan step %s (%s): not fitted: %s\n", s->label, s->source, why);
+        }
+    }
+    return rc;
 }
 
 int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *only, FILE *msg,
@@ -409,9 +443,11 @@ int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *
             return pl_fail(err, PL_ENOTFOUND, "the plan has no step %s (see: pitchlab fit --plan --list)", only);
     }
     unsigned char *here = calloc(n ? n : 1, 1), *there = calloc(n ? n : 1, 1);
-    if (!here || !there) {
+    step_out *out = calloc(n ? n : 1, sizeof *out);
+    if (!here || !there || !out) {
         free(here);
         free(there);
+        free(out);
         return pl_fail(err, PL_ENOMEM, "out of memory");
     }
     size_t nhere = 0, nthere = 0;
@@ -439,12 +475,9 @@ int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *
         job.steps = steps;
         job.n = n;
         job.run = there;
-        job.msg = msg ? open_memstream(&job.msg_text, &job.msg_len) : NULL;
+        job.out = out;
         pl_clear(&job.err);
-        if ((msg && !job.msg) || pthread_create(&job.tid, NULL, plan_job_run, &job) != 0) {
-            if (job.msg)
-                fclose(job.msg);
-            free(job.msg_text);
+        if (pthread_create(&job.tid, NULL, plan_job_run, &job) != 0) {
             free(job.path);
             parallel = 0;
         }
@@ -452,20 +485,22 @@ int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *
     if (!parallel)
         for (size_t i = 0; i < n; i++)
             here[i] |= there[i];
-    int rc = run_steps(db, steps, n, here, msg, st, err);
+    int rc = run_steps(db, steps, n, here, out, err);
     if (parallel) {
         pthread_join(job.tid, NULL);
-        if (msg && job.msg_text && job.msg_len)
-            fwrite(job.msg_text, 1, job.msg_len, msg);
-        free(job.msg_text);
         free(job.path);
-        st->run += job.st.run;
-        st->failed += job.st.failed;
         if (!rc && job.rc)
             rc = pl_fail(err, job.rc, "%s", job.err.msg);
         if (!rc && !job.opened)
-            rc = run_steps(db, steps, n, there, msg, st, err);
+            rc = run_steps(db, steps, n, there, out, err);
     }
+    if (!rc)
+        rc = store_steps(db, steps, n, out, msg, st, err);
+    for (size_t i = 0; i < n; i++) {
+        fit_result_free(out[i].r);
+        free(out[i].why);
+    }
+    free(out);
     free(here);
     free(there);
     if (!rc && st->failed)

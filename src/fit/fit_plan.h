@@ -64,11 +64,13 @@ typedef struct fit_plan_stats {
 
 /* Runs the steps (only the one labelled `only` when it is not NULL: PL_ENOTFOUND when no
  * step has that label).  Each view the steps read is evaluated once per run; the steps over
- * views of the database itself (not the plan's temp views) are fitted on a second connection
- * to the same file in a thread meanwhile, when db is a file without an open transaction.  A step that cannot be fitted (too little data, a missing column)
- * is reported on msg (when not NULL) with its label and reason and counted as failed; the
- * others still run.  Returns PL_OK, PL_EPARTIAL when a step failed, or an error of the
- * database. */
+ * views of the database itself (not the plan's temp views) are computed on a second
+ * connection to the same file in a thread meanwhile, when db is a file without an open
+ * transaction.  Every result is stored afterwards on db in the plan's order, so the fit ids
+ * follow the steps whichever connection computed them.  A step that cannot be fitted (too
+ * little data, a missing column) is reported on msg (when not NULL, in the plan's order) with
+ * its label and reason and counted as failed; the others still run.  Returns PL_OK,
+ * PL_EPARTIAL when a step failed, or an error of the database. */
 int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *only, FILE *msg,
                  fit_plan_stats *st, pl_err *err) __attribute__((warn_unused_result));
 
