@@ -22,19 +22,25 @@ WITH pp AS (
 br AS (
     SELECT e.trial_id, e.pct FROM trial_event e WHERE e.event = 'BR'
 ),
-after_br AS (
-    SELECT c.trial_id, max(c.shoulder_force_z_pct_bw) AS compression_pct_bw
-    FROM cycle_load_normalised c JOIN br ON br.trial_id = c.trial_id
-    WHERE c.model = 'newton' AND c.pct >= br.pct GROUP BY c.trial_id
+-- The two load peaks in one pass over the Newtonian cycle rows of cycle_load: the compressive
+-- force after BR in % body weight is cycle_load_normalised's shoulder_force_z_pct_bw,
+-- 100 F / (m g), taken of the largest F (a positive scale preserves the order of doubles,
+-- so it is the same number as the largest scaled value), NULL without the mass, gravity or
+-- a row after BR, as the normalised view's inner joins give.
+loads AS (
+    SELECT c.trial_id,
+           100.0 * max(CASE WHEN c.pct >= br.pct THEN c.shoulder_force_z_n END) / (d.body_mass_kg * g.value)
+               AS compression_pct_bw,
+           max(max(abs(c.shoulder_moment_x_nm), abs(c.shoulder_moment_y_nm))) AS moment_nm
+    FROM cycle_load c LEFT JOIN br ON br.trial_id = c.trial_id
+    LEFT JOIN trial_dynamics d ON d.trial_id = c.trial_id AND d.model = c.model
+    LEFT JOIN (SELECT value FROM model_param WHERE name = 'gravity') g
+    WHERE c.model = 'newton' GROUP BY c.trial_id
 ),
 habd AS (
     SELECT c.trial_id, max(c.gh_horizontal_abduction_net_nm) AS habd_nm
     FROM cycle_moment c JOIN br ON br.trial_id = c.trial_id
     WHERE c.model = 'newton' AND c.pct >= br.pct GROUP BY c.trial_id
-),
-transverse AS (
-    SELECT c.trial_id, max(max(abs(c.shoulder_moment_x_nm), abs(c.shoulder_moment_y_nm))) AS moment_nm
-    FROM cycle_load c WHERE c.model = 'newton' GROUP BY c.trial_id
 )
 SELECT pitch_type, 1 AS ord, 'elbow flexion at foot contact (elbow_flexion_fp)' AS metric, 'deg' AS unit, 85 AS lo, 100 AS hi, elbow_flexion_fp AS value FROM pp
 UNION ALL SELECT pitch_type, 2, 'elbow flexion at MER (elbow_flexion_mer)', 'deg', 90, 100, elbow_flexion_mer FROM pp
@@ -45,9 +51,9 @@ UNION ALL SELECT pitch_type, 6, 'peak elbow extension velocity', 'deg/s', 2000, 
 UNION ALL SELECT pitch_type, 7, 'ball speed', 'm/s', 33, 42, ball_speed_mps FROM pp
 UNION ALL SELECT pitch_type, 8, 'peak shoulder internal-rotation moment', 'N m', 60, 120, shoulder_internal_rotation_moment FROM pp
 UNION ALL SELECT pitch_type, 9, 'peak elbow varus moment', 'N m', 60, 120, elbow_varus_moment FROM pp
-UNION ALL SELECT pp.pitch_type, 10, 'shoulder compressive force after BR', '% BW', 80, 130, a.compression_pct_bw FROM pp LEFT JOIN after_br a ON a.trial_id = pp.trial_id
+UNION ALL SELECT pp.pitch_type, 10, 'shoulder compressive force after BR', '% BW', 80, 130, a.compression_pct_bw FROM pp LEFT JOIN loads a ON a.trial_id = pp.trial_id
 UNION ALL SELECT pp.pitch_type, 11, 'horizontal-abduction moment after BR', 'N m', 70, 120, h.habd_nm FROM pp LEFT JOIN habd h ON h.trial_id = pp.trial_id
-UNION ALL SELECT pp.pitch_type, 12, 'shoulder transverse moment (M.x_h, M.y_h, absolute)', 'N m', 0, 150, x.moment_nm FROM pp LEFT JOIN transverse x ON x.trial_id = pp.trial_id;
+UNION ALL SELECT pp.pitch_type, 12, 'shoulder transverse moment (M.x_h, M.y_h, absolute)', 'N m', 0, 150, x.moment_nm FROM pp LEFT JOIN loads x ON x.trial_id = pp.trial_id;
 
 DROP VIEW IF EXISTS report_published;
 CREATE VIEW report_published AS
