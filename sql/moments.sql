@@ -22,6 +22,15 @@
 --                                     frame of each event (event_moment)
 --     and the joint-load peaks of load_summary below (peak_elbow_varus_moment_nm ...), NULL
 --     for dynamics stored before the loads existed.
+--   How: two aggregate passes over cycle_moment, series by series in key order (no sort):
+--   m, the largest value of each column (the smallest for the extension peak, the largest
+--   magnitude for a muscle); pk, the smallest pct where the column equals it (pct grows with
+--   the point, so that is the first point on a tie) and, for a magnitude, the first pct of +v
+--   and of -v, whichever comes first giving the sign.  The value is m's own double, except
+--   for a peak of exactly zero, where the per-trial subquery gives the first row's value and
+--   with it the sign of its zero.  A correlated subquery per peak read and sorted the trial's
+--   101 rows 17 times per trial and model (4.7 CPU-s on 6,516 trials against 2.8 s now); the
+--   price is that a query of one trial's row evaluates both passes over every series.
 DROP VIEW IF EXISTS moment_summary;
 CREATE VIEW moment_summary AS
 SELECT d.trial_id, d.model, d.body_mass_kg,
