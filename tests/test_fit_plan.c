@@ -184,6 +184,30 @@ static void test_run(void **state)
     assert_int_equal(st.run, 2);
     assert_int_equal(count(db, "SELECT (SELECT id FROM fit WHERE label = 'c3') < (SELECT id FROM fit WHERE label = 'c2')"), 1);
     assert_int_equal(count(db, "SELECT count(*) FROM fit WHERE label IN ('c2', 'c3')"), 2);
+    /* Many steps over the plan's own view and one over the database's: the second connection,
+     * done with its own, takes steps of the plan's view too (made again on it); every result
+     * is the same fit and the ids follow the plan. */
+    const char *plan4 = "-- compare: q1 | dv | y | pitch_type | pitcher\n"
+                        "-- fit: q2 | dv | y ~ x + (1 | pitcher)\n"
+                        "-- compare: q3 | dv | y | pitch_type | pitcher\n"
+                        "-- fit: q4 | dv | y ~ x + (1 | pitcher)\n"
+                        "-- compare: p1 | mv | y | pitch_type | pitcher\n"
+                        "-- compare: q5 | dv | y | pitch_type | pitcher\n"
+                        "-- fit: q6 | dv | y ~ x + (1 | pitcher)\n"
+                        "-- compare: q7 | dv | y | pitch_type | pitcher\n";
+    n = 0;
+    assert_int_equal(fit_plan_parse(plan4, "plan4.sql", s, 8, &n, &err), PL_OK);
+    assert_int_equal(fit_plan_run(db, s, n, NULL, NULL, &st, &err), PL_OK);
+    assert_int_equal(st.run, 8);
+    assert_int_equal(count(db, "SELECT group_concat(label, ',') = 'q1,q2,q3,q4,p1,q5,q6,q7' FROM "
+                               "(SELECT label FROM fit WHERE label IN ('q1','q2','q3','q4','p1','q5','q6','q7') ORDER BY id)"),
+                     1);
+    assert_int_equal(count(db, "SELECT count(*) FROM fit a JOIN fit b ON a.label = 'c3' AND b.label IN ('q1', 'q3', 'p1', 'q5', 'q7') "
+                               "AND a.loglik = b.loglik AND a.data_hash = b.data_hash AND a.n_used = b.n_used"),
+                     5);
+    assert_int_equal(count(db, "SELECT count(DISTINCT printf('%.17g', loglik)) FROM fit WHERE label IN ('q2', 'q4', 'q6')"), 1);
+    assert_int_equal(count(db, "SELECT count(*) FROM sqlite_temp_master WHERE type = 'table'"), 0);
+    assert_int_equal(count(db, "SELECT count(*) FROM sqlite_temp_master WHERE name = 'dv' AND type = 'view'"), 1);
     /* defer_store: computed, nothing written, id 0; fit_result_store writes it once. */
     int before = count(db, "SELECT count(*) FROM fit");
     fit_options_default(&fo);

@@ -285,28 +285,6 @@ int fit_plan_unmaterialize(sqlite3 *db, const char *name, char *temp_view_sql)
     return rc;
 }
 
-/* The views the steps to run (run[i] set) read are evaluated once into temporary tables of
- * the same name (fit_plan_materialize), so every fit reads the snapshot instead of evaluating
- * the view again (pitch_dataset's moment peaks and the poi dataset are costly), and all fits
- * of one run see the same rows.  made[i] is set for the first step naming each materialised
- * view, view_sql[i] to a temp view's text; with drop set, those views are restored. */
-static void snapshot_views(sqlite3 *db, const fit_plan_step *steps, size_t n, const unsigned char *run, int drop,
-                           int *made, char **view_sql)
-{
-    for (size_t i = 0; i < n; i++) {
-        const char *v = steps[i].view;
-        if (drop) {
-            if (made[i]) /* a failure shows when the next statement names the view */
-                fit_plan_unmaterialize(db, v, view_sql[i]);
-            continue;
-        }
-        int seen = !run[i];
-        for (size_t j = 0; j < i && !seen; j++)
-            seen = run[j] && !strcmp(steps[j].view, v);
-        made[i] = !seen && fit_plan_materialize(db, v, &view_sql[i]); /* without it the fits read the view */
-    }
-}
-
 static int forget_older(sqlite3 *db, const char *label, long long keep, pl_err *err)
 {
     sqlite3_stmt *st;
@@ -327,62 +305,120 @@ typedef struct step_out {
     char *why;
 } step_out;
 
-/* Computes the steps with run[i] set on db (the views they read evaluated once) into out[i],
- * storing nothing: fit_plan_run stores the results in the plan's order. */
-static int run_steps(sqlite3 *db, const fit_plan_step *steps, size_t n, const unsigned char *run, step_out *out,
-                     pl_err *err)
+/* The views one connection has evaluated into temporary tables of the same name
+ * (fit_plan_materialize), so that its fits read that snapshot instead of evaluating the view
+ * again (pitch_dataset's moment peaks and the poi dataset are costly).  Nothing is written
+ * while the steps are computed, so every snapshot of a view, on either connection, holds the
+ * same rows.  seen[i]: the view of step i was looked at; made[i] and view_sql[i] as
+ * fit_plan_materialize left them, for the first step naming each view. */
+typedef struct snapshots {
+    sqlite3 *db;
+    const fit_plan_step *steps;
+    size_t n;
+    unsigned char *seen;
+    int *made;
+    char **view_sql;
+} snapshots;
+
+static int snapshots_init(snapshots *sn, sqlite3 *db, const fit_plan_step *steps, size_t n)
 {
-    int *made = calloc(n ? n : 1, sizeof *made);
-    char **view_sql = calloc(n ? n : 1, sizeof *view_sql);
-    if (!made || !view_sql) {
-        free(made);
-        free(view_sql);
-        return pl_fail(err, PL_ENOMEM, "out of memory");
-    }
-    int rc = PL_OK;
-    snapshot_views(db, steps, n, run, 0, made, view_sql);
-    for (size_t i = 0; !rc && i < n; i++) {
-        const fit_plan_step *s = &steps[i];
-        if (!run[i])
-            continue;
-        fit_options fo;
-        fit_options_default(&fo);
-        fo.label = s->label;
-        fo.defer_store = 1;
-        fit_result *r = NULL;
-        pl_err e;
-        pl_clear(&e);
-        int frc = s->compare ? fit_compare(db, s->view, s->outcome, s->by, s->group, &fo, &r, &e)
-                             : fit_run(db, s->view, s->formula, &fo, &r, &e);
-        if (frc == PL_ENOMEM) {
-            rc = pl_fail(err, frc, "plan step %s: %s", s->label, e.msg);
-        } else if (frc) {
-            if (!(out[i].why = strdup(e.msg)))
-                rc = pl_fail(err, PL_ENOMEM, "out of memory");
-        } else {
-            out[i].r = r;
-            r = NULL;
-        }
-        fit_result_free(r);
-    }
-    snapshot_views(db, steps, n, run, 1, made, view_sql);
-    free(made);
-    free(view_sql);
-    return rc;
+    sn->db = db;
+    sn->steps = steps;
+    sn->n = n;
+    sn->seen = calloc(n ? n : 1, 1);
+    sn->made = calloc(n ? n : 1, sizeof *sn->made);
+    sn->view_sql = calloc(n ? n : 1, sizeof *sn->view_sql);
+    return sn->seen && sn->made && sn->view_sql;
 }
 
-/* The steps that read a view of the database itself (pitch_dataset: no view of the plan's
- * own, which live on the caller's connection only), computed on a second connection in a
- * thread while the caller's computes the others: the two views' evaluations, the longest
- * parts of a plan run, then take both cores.  Nothing is written there: the caller stores
- * every result afterwards in the plan's order, so the fit ids do not depend on which thread
- * finished first. */
+/* Evaluates step i's view once on this connection, before its first fit there. */
+static void snapshots_need(snapshots *sn, size_t i)
+{
+    const char *v = sn->steps[i].view;
+    for (size_t j = 0; j < sn->n; j++)
+        if (sn->seen[j] && !strcmp(sn->steps[j].view, v))
+            return;
+    sn->seen[i] = 1;
+    sn->made[i] = fit_plan_materialize(sn->db, v, &sn->view_sql[i]); /* without it the fits read the view */
+}
+
+/* Restores the views (a failure shows when the next statement names the view) and frees. */
+static void snapshots_free(snapshots *sn)
+{
+    for (size_t i = 0; sn->made && i < sn->n; i++)
+        if (sn->made[i])
+            fit_plan_unmaterialize(sn->db, sn->steps[i].view, sn->view_sql[i]);
+    free(sn->seen);
+    free(sn->made);
+    free(sn->view_sql);
+}
+
+/* Computes step i on the connection of sn into out[i], storing nothing: fit_plan_run stores
+ * the results in the plan's order.  Returns PL_ENOMEM only; a step that cannot be fitted
+ * keeps its reason in out[i].why. */
+static int compute_step(snapshots *sn, size_t i, step_out *out, pl_err *err)
+{
+    const fit_plan_step *s = &sn->steps[i];
+    snapshots_need(sn, i);
+    fit_options fo;
+    fit_options_default(&fo);
+    fo.label = s->label;
+    fo.defer_store = 1;
+    fit_result *r = NULL;
+    pl_err e;
+    pl_clear(&e);
+    int frc = s->compare ? fit_compare(sn->db, s->view, s->outcome, s->by, s->group, &fo, &r, &e)
+                         : fit_run(sn->db, s->view, s->formula, &fo, &r, &e);
+    if (frc == PL_ENOMEM)
+        return pl_fail(err, frc, "plan step %s: %s", s->label, e.msg);
+    if (frc)
+        return (out[i].why = strdup(e.msg)) ? PL_OK : pl_fail(err, PL_ENOMEM, "out of memory");
+    out[i].r = r;
+    return PL_OK;
+}
+
+/* The steps over the plan's own views, in plan order, shared by the two connections: the
+ * caller's takes them from the back, the second one from the front once its own steps are
+ * done, so both stay busy to the end whichever part costs more. */
+typedef struct step_queue {
+    pthread_mutex_t lock;
+    size_t *idx;
+    size_t lo, hi;
+    int stop;            /* an error on either side: take no more */
+} step_queue;
+
+/* The next step index from the front or the back; 0 when none is left. */
+static int queue_take(step_queue *q, int back, size_t *i)
+{
+    pthread_mutex_lock(&q->lock);
+    int got = !q->stop && q->lo < q->hi;
+    if (got)
+        *i = back ? q->idx[--q->hi] : q->idx[q->lo++];
+    pthread_mutex_unlock(&q->lock);
+    return got;
+}
+
+static void queue_stop(step_queue *q)
+{
+    pthread_mutex_lock(&q->lock);
+    q->stop = 1;
+    pthread_mutex_unlock(&q->lock);
+}
+
+/* The second connection: it computes the steps over views of the database itself
+ * (pitch_dataset: the plan's own views live on the caller's connection only), then, with
+ * the plan's views made again on it (their text copied from the caller's connection), takes
+ * steps of the shared queue.  Nothing is written there: the caller stores every result
+ * afterwards in the plan's order, so the fit ids do not depend on which connection computed
+ * what or finished first. */
 typedef struct plan_job {
     pthread_t tid;
     char *path;
+    char *views_sql;     /* the plan's temp views, or NULL: then it takes no shared steps */
     const fit_plan_step *steps;
     size_t n;
     const unsigned char *run;
+    step_queue *q;
     step_out *out;
     pl_err err;
     int rc, opened;
@@ -393,13 +429,49 @@ static void *plan_job_run(void *arg)
     plan_job *j = arg;
     sqlite3 *db = NULL;
     j->opened = db_open(j->path, DB_OPEN_READONLY, &db, &j->err) == PL_OK;
-    if (j->opened) {
-        j->rc = run_steps(db, j->steps, j->n, j->run, j->out, &j->err);
-        db_close(db);
-    } else {
+    if (!j->opened) {
         pl_clear(&j->err); /* the caller's connection computes these steps instead */
+        return NULL;
     }
+    snapshots sn;
+    if (!snapshots_init(&sn, db, j->steps, j->n))
+        j->rc = pl_fail(&j->err, PL_ENOMEM, "out of memory");
+    for (size_t i = 0; !j->rc && i < j->n; i++)
+        if (j->run[i])
+            j->rc = compute_step(&sn, i, j->out, &j->err);
+    pl_err e;
+    pl_clear(&e);
+    int shared = !j->rc && j->views_sql && fit_plan_exec_temp(db, j->views_sql, "the plan's views", &e) == PL_OK;
+    size_t i;
+    while (shared && !j->rc && queue_take(j->q, 0, &i))
+        j->rc = compute_step(&sn, i, j->out, &j->err);
+    if (j->rc)
+        queue_stop(j->q);
+    snapshots_free(&sn);
+    db_close(db);
     return NULL;
+}
+
+/* The CREATE text of the temp views of db, in the order they were made; NULL when there is
+ * none or on any failure (the second connection then takes no shared steps). */
+static char *temp_views_sql(sqlite3 *db)
+{
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db, "SELECT sql FROM sqlite_temp_master WHERE type = 'view' AND sql IS NOT NULL ORDER BY rowid",
+                           -1, &st, NULL) != SQLITE_OK)
+        return NULL;
+    sbuf b;
+    sbuf_init(&b);
+    int any = 0;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        sbuf_adds(&b, (const char *)sqlite3_column_text(st, 0));
+        sbuf_adds(&b, ";\n");
+        any = 1;
+    }
+    sqlite3_finalize(st);
+    char *text = any && !sbuf_failed(&b) ? strdup(sbuf_str(&b)) : NULL;
+    sbuf_free(&b);
+    return text;
 }
 
 /* Stores the computed results in the plan's order, each replacing the earlier fits of its
@@ -442,15 +514,18 @@ int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *
         if (!found)
             return pl_fail(err, PL_ENOTFOUND, "the plan has no step %s (see: pitchlab fit --plan --list)", only);
     }
-    unsigned char *here = calloc(n ? n : 1, 1), *there = calloc(n ? n : 1, 1);
+    unsigned char *there = calloc(n ? n : 1, 1);
     step_out *out = calloc(n ? n : 1, sizeof *out);
-    if (!here || !there || !out) {
-        free(here);
+    step_queue q;
+    memset(&q, 0, sizeof q);
+    q.idx = calloc(n ? n : 1, sizeof *q.idx);
+    if (!there || !out || !q.idx) {
         free(there);
         free(out);
+        free(q.idx);
         return pl_fail(err, PL_ENOMEM, "out of memory");
     }
-    size_t nhere = 0, nthere = 0;
+    size_t nthere = 0;
     for (size_t i = 0; i < n; i++) {
         if (only && strcmp(steps[i].label, only) != 0) {
             st->skipped++;
@@ -463,46 +538,60 @@ int fit_plan_run(sqlite3 *db, const fit_plan_step *steps, size_t n, const char *
             there[i] = 1;
             nthere++;
         } else {
-            here[i] = 1;
-            nhere++;
+            q.idx[q.hi++] = i;
         }
     }
+    pthread_mutex_init(&q.lock, NULL);
     const char *path = sqlite3_db_filename(db, "main");
     plan_job job;
     memset(&job, 0, sizeof job);
-    int parallel = nhere && nthere && path && *path && sqlite3_get_autocommit(db) && (job.path = strdup(path));
+    int parallel = (nthere || q.hi > 1) && path && *path && sqlite3_get_autocommit(db) && (job.path = strdup(path));
     if (parallel) {
+        job.views_sql = temp_views_sql(db);
         job.steps = steps;
         job.n = n;
         job.run = there;
+        job.q = &q;
         job.out = out;
         pl_clear(&job.err);
         if (pthread_create(&job.tid, NULL, plan_job_run, &job) != 0) {
             free(job.path);
+            free(job.views_sql);
             parallel = 0;
         }
     }
-    if (!parallel)
-        for (size_t i = 0; i < n; i++)
-            here[i] |= there[i];
-    int rc = run_steps(db, steps, n, here, out, err);
+    snapshots sn;
+    int rc = snapshots_init(&sn, db, steps, n) ? PL_OK : pl_fail(err, PL_ENOMEM, "out of memory");
+    size_t i;
+    while (!rc && queue_take(&q, 1, &i))
+        rc = compute_step(&sn, i, out, err);
+    if (rc)
+        queue_stop(&q);
     if (parallel) {
         pthread_join(job.tid, NULL);
         free(job.path);
+        free(job.views_sql);
         if (!rc && job.rc)
             rc = pl_fail(err, job.rc, "%s", job.err.msg);
-        if (!rc && !job.opened)
-            rc = run_steps(db, steps, n, there, out, err);
     }
+    /* Without the second connection (or when it could not be opened) this one computes its
+     * steps, and whatever of the queue is left. */
+    for (size_t k = 0; !rc && (!parallel || !job.opened) && k < n; k++)
+        if (there[k])
+            rc = compute_step(&sn, k, out, err);
+    while (!rc && queue_take(&q, 1, &i))
+        rc = compute_step(&sn, i, out, err);
+    snapshots_free(&sn);
+    pthread_mutex_destroy(&q.lock);
     if (!rc)
         rc = store_steps(db, steps, n, out, msg, st, err);
-    for (size_t i = 0; i < n; i++) {
-        fit_result_free(out[i].r);
-        free(out[i].why);
+    for (size_t k = 0; k < n; k++) {
+        fit_result_free(out[k].r);
+        free(out[k].why);
     }
     free(out);
-    free(here);
     free(there);
+    free(q.idx);
     if (!rc && st->failed)
         rc = PL_EPARTIAL;
     return rc;

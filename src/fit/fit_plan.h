@@ -63,11 +63,12 @@ typedef struct fit_plan_stats {
 } fit_plan_stats;
 
 /* Runs the steps (only the one labelled `only` when it is not NULL: PL_ENOTFOUND when no
- * step has that label).  Each view the steps read is evaluated once per run; the steps over
- * views of the database itself (not the plan's temp views) are computed on a second
- * connection to the same file in a thread meanwhile, when db is a file without an open
- * transaction.  Every result is stored afterwards on db in the plan's order, so the fit ids
- * follow the steps whichever connection computed them.  A step that cannot be fitted (too
+ * step has that label).  Each view the steps read is evaluated once per run and connection;
+ * when db is a file without an open transaction, a second connection to it in a thread
+ * computes the steps over views of the database itself (not the plan's temp views) and
+ * then, with the plan's views made on it too, takes steps over them from the front while db
+ * takes them from the back.  Every result is stored afterwards on db in the plan's order,
+ * so the fit ids follow the steps whichever connection computed them.  A step that cannot be fitted (too
  * little data, a missing column) is reported on msg (when not NULL, in the plan's order) with
  * its label and reason and counted as failed; the others still run.  Returns PL_OK,
  * PL_EPARTIAL when a step failed, or an error of the database. */
