@@ -40,7 +40,7 @@
 #define NEXPORT (NANG * (2 + NM) + 3 + 3 * NM + NLOAD + NFIELD)
 #define DYN_MAX_FRAMES 10000000u
 #define DYN_MAX_JOBS 64
-#define DYN_TRIALS_PER_JOB 4 /* trials read per worker thread and batch */
+#define DYN_TRIALS_PER_JOB 4 /* trials in flight per worker thread */
 
 static const char *const coord_names[NQ] = {
     "trunk_x",      "trunk_y",       "trunk_z",       "trunk_tilt",       "trunk_lean",
@@ -864,12 +864,6 @@ typedef struct dyn_task {
     int encoded;
 } dyn_task;
 
-/* What the pool's jobs share: the parameters and the batch's tasks. */
-typedef struct dyn_batch {
-    const dyn_params *p;
-    dyn_task *tasks;
-} dyn_batch;
-
 static void run_task(const dyn_params *p, dyn_task *k)
 {
     if (k->bad) {
@@ -880,15 +874,6 @@ static void run_task(const dyn_params *p, dyn_task *k)
         leaf_input(k->t, k->in, &li);
         (void)dyn_trial_compute(&p->t, &li, k->model, &k->r);
     }
-}
-
-/* Task seq of the batch (base/pool.h job). */
-static int run_job(void *arg, size_t seq, size_t worker)
-{
-    (void)worker;
-    const dyn_batch *b = arg;
-    run_task(b->p, &b->tasks[seq]);
-    return 0;
 }
 
 /* Encodes a computed pair's stored series into k->enc (blob.h), relative to ref's (the
@@ -923,22 +908,38 @@ static void encode_pair(const dyn_params *p, blob_ctx *cx, dyn_task *k, const dy
         ref_free(&k->enc), memset(&k->enc, 0, sizeof k->enc);
 }
 
-/* One trial's pairs, tasks[first[seq]] .. tasks[first[seq + 1] - 1] (base/pool.h job): the
- * Lagrangian pair, then the Newton-Euler one relative to it when both are in the batch. */
-typedef struct dyn_encode_batch {
-    const dyn_params *p;
-    dyn_task *tasks;
-    const size_t *first;
-    blob_ctx *const *cx; /* one codec context per worker */
-} dyn_encode_batch;
+/* One trial in flight: what the calling thread read, and its pairs (at most one per model,
+ * the Lagrangian first) as a worker computes and encodes them. */
+typedef struct dyn_slot {
+    const trial_row *t;
+    dyn_inputs in;
+    char why[512];
+    dyn_task tasks[2];
+    size_t ntask;
+} dyn_slot;
 
-static int encode_job(void *arg, size_t seq, size_t worker)
+/* What the pool's jobs share: the parameters, the ring of trials in flight (job seq is
+ * slot seq % window) and a codec context per worker. */
+typedef struct dyn_ring {
+    const dyn_params *p;
+    dyn_slot *slots;
+    size_t window;
+    blob_ctx *const *cx;
+} dyn_ring;
+
+/* One trial (base/pool.h job): its pairs computed, then their stored series encoded, the
+ * Lagrangian pair first and the Newton-Euler one relative to it, so the writer only stores. */
+static int trial_job(void *arg, size_t seq, size_t worker)
 {
-    const dyn_encode_batch *b = arg;
+    const dyn_ring *b = arg;
+    dyn_slot *sl = &b->slots[seq % b->window];
     blob_ctx *cx = b->cx[worker];
+    for (size_t q = 0; q < sl->ntask; q++)
+        run_task(b->p, &sl->tasks[q]);
     dyn_task *lag = NULL;
-    for (size_t q = b->first[seq]; q < b->first[seq + 1]; q++) {
-        dyn_task *k = &b->tasks[q];
+    for (size_t q = 0; q < sl->ntask; q++) {
+        dyn_task *k = &sl->tasks[q];
+        k->encoded = 0;
         if (k->model == 0) {
             encode_pair(b->p, cx, k, NULL);
             lag = k;
@@ -1066,7 +1067,7 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     pool *workers = NULL;
     rc = stage_sql_open(db, dyn_queries, DQ_N, &s, err);
     if (!rc) {
-        int prc = pool_open(jobs, 0, 0, &workers);
+        int prc = pool_open(jobs, DYN_TRIALS_PER_JOB * jobs, 0, &workers);
         if (prc != POOL_OK)
             rc = pl_fail(err, PL_ENOMEM, "cannot start the dynamics threads: %s", pool_strerror(prc));
     }
@@ -1086,37 +1087,39 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     if (!rc && o->trial_id > 0 && nt == 0)
         rc = pl_fail(err, PL_ENOTFOUND, "trial %lld has no kinematics with status ok (run the kinematics first)",
                      o->trial_id);
-    /* Batches of a few trials per thread: the calling thread reads a batch, the workers
-     * compute it, the calling thread writes it in trial order. */
-    const size_t batch = DYN_TRIALS_PER_JOB * jobs;
-    dyn_inputs *ins = rc ? NULL : calloc(batch, sizeof *ins);
-    char (*whys)[512] = rc ? NULL : calloc(batch, sizeof *whys);
-    dyn_task *tasks = rc ? NULL : calloc(2 * batch, sizeof *tasks);
-    unsigned char *skipped = rc ? NULL : calloc(2 * batch, 1);
-    size_t *group_first = rc ? NULL : calloc(2 * batch + 1, sizeof *group_first);
-    if (!rc && (!ins || !whys || !tasks || !skipped || !group_first))
-        rc = pl_fail(err, PL_ENOMEM, "out of memory for the dynamics batch");
+    /* A stream of trials: the calling thread reads trial after trial into a ring of `window`
+     * slots and hands each to the workers (its pairs computed and encoded in one job), and
+     * stores the oldest finished one whenever the ring is full or the trials have ended, in
+     * trial order, one transaction per trial.  Reading, computing and writing overlap, so
+     * no core waits for a batch's slowest trial or for the writer. */
+    const size_t window = DYN_TRIALS_PER_JOB * jobs; /* the pool's window: at most that many in flight */
+    dyn_slot *slots = rc ? NULL : calloc(window, sizeof *slots);
+    if (!rc && !slots)
+        rc = pl_fail(err, PL_ENOMEM, "out of memory for the dynamics' trials in flight");
+    dyn_ring ring = {&p, slots, window, cxs};
     db_bulk_writes(db, 1); /* checkpoints every 64 MiB of WAL (base/db.h) */
     progress pg;
     progress_start(&pg, o->progress ? o->msg : NULL, "dynamics", nt);
-    size_t ti = 0;
+    size_t ti = 0, handed = 0, stored = 0;
     int file_checked = 0;
-    while (ti < nt && !rc) {
-        size_t nin = 0, ntask = 0;
-        for (; ti < nt && nin < batch && !rc; ti++) {
-            const trial_row *t = &trials[ti];
-            dyn_inputs *in = &ins[nin];
-            memset(in, 0, sizeof *in);
+    while (!rc && (ti < nt || stored < handed)) {
+        if (ti < nt && pool_room(workers, 0)) {
+            /* Reads trial ti into the next slot and hands it in, unless all its pairs are
+             * unchanged. */
+            const trial_row *t = &trials[ti++];
+            dyn_slot *sl = &slots[handed % ring.window];
+            memset(sl, 0, sizeof *sl);
+            sl->t = t;
+            dyn_inputs *in = &sl->in;
             if (load_anthro(s, t, in) != SQLITE_OK) {
                 rc = db_fail(db, "reading anthropometrics", err);
                 break;
             }
-            size_t first = ntask;
             for (int m = 0; m < 2; m++) {
                 if (!(models & (1 << m)))
                     continue;
                 S->trials++;
-                dyn_task *k = &tasks[ntask];
+                dyn_task *k = &sl->tasks[sl->ntask];
                 memset(k, 0, sizeof *k);
                 k->t = t;
                 k->in = in;
@@ -1133,95 +1136,102 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
                 if (same)
                     S->unchanged++;
                 else
-                    ntask++;
+                    sl->ntask++;
             }
-            if (ntask == first) {
+            if (sl->ntask == 0) {
                 inputs_free(in);
+                progress_update(&pg, ti - (handed - stored), 0);
                 continue;
             }
-            whys[nin][0] = '\0';
-            int bad = load_inputs(s, cxs[nthreads], &p, t, in, whys[nin], sizeof whys[nin], &rc, err);
-            for (size_t k = first; k < ntask; k++) {
-                tasks[k].bad = bad;
-                tasks[k].why = whys[nin];
+            int bad = load_inputs(s, cxs[nthreads], &p, t, in, sl->why, sizeof sl->why, &rc, err);
+            for (size_t k = 0; k < sl->ntask; k++) {
+                sl->tasks[k].bad = bad;
+                sl->tasks[k].why = sl->why;
             }
-            nin++;
+            if (rc) {
+                inputs_free(in);
+                break;
+            }
+            int prc = pool_submit(workers, trial_job, &ring, 0, NULL);
+            if (prc != POOL_OK) {
+                inputs_free(in);
+                rc = pl_fail(err, PL_ENOMEM, "handing a trial to the dynamics threads: %s", pool_strerror(prc));
+                break;
+            }
+            handed++;
+            continue;
         }
-        if (!rc)
-            (void)pool_for(workers, ntask, run_job, &(dyn_batch){&p, tasks}, NULL);
-        /* The stored BLOBs are encoded on the workers too, a trial's pairs in one job (the
-         * Newton-Euler series relative to the Lagrangian ones), so the writer only stores. */
-        size_t ngroup = 0;
-        for (size_t i = 0; i < ntask; i++)
-            if (i == 0 || tasks[i].t != tasks[i - 1].t)
-                group_first[ngroup++] = i;
-        group_first[ngroup] = ntask;
-        for (size_t i = 0; i < ntask; i++)
-            tasks[i].encoded = 0;
-        if (!rc)
-            (void)pool_for(workers, ngroup, encode_job, &(dyn_encode_batch){&p, tasks, group_first, cxs}, NULL);
-        for (size_t i = 0; i < ntask;) {
-            /* One transaction per trial: its models' pairs are consecutive tasks. */
-            size_t j = i;
-            while (j < ntask && tasks[j].t == tasks[i].t)
-                j++;
-            if (!rc)
-                rc = db_begin(db, err);
-            int lag_fresh = 0; /* the trial's Lagrangian pair was stored just now, from its task */
-            for (size_t q = i; q < j && !rc; q++) {
-                /* Another pitchlab may have stored this pair, from the same inputs, since the
-                 * batch was read: then it is done, once. */
+        size_t seq;
+        int status;
+        int prc = pool_next(workers, &seq, &status);
+        if (prc != POOL_OK) { /* only while trials are pending */
+            rc = pl_fail(err, PL_EDATA, "the dynamics threads: %s", pool_strerror(prc));
+            break;
+        }
+        dyn_slot *sl = &slots[seq % ring.window];
+        dyn_task *tasks = sl->tasks;
+        unsigned char skipped[2] = {0, 0};
+        rc = db_begin(db, err);
+        int lag_fresh = 0; /* the trial's Lagrangian pair was stored just now, from its task */
+        for (size_t q = 0; q < sl->ntask && !rc; q++) {
+            /* Another pitchlab may have stored this pair, from the same inputs, since the
+             * trial was read: then it is done, once. */
+            int was_ok = 0;
+            rc = stored_same(s, &tasks[q], &skipped[q], &was_ok, err);
+            if (!rc && o->force)
                 skipped[q] = 0;
-                int was_ok = 0;
-                rc = stored_same(s, &tasks[q], &skipped[q], &was_ok, err);
-                if (!rc && o->force)
-                    skipped[q] = 0;
-                if (!rc && skipped[q])
-                    continue;
-                /* A failure about to replace a good result may come from a damaged page read
-                 * as missing input: the file is checked once before anything good is replaced. */
-                if (!rc && tasks[q].r.failed && was_ok && !file_checked) {
-                    file_checked = 1;
-                    rc = db_quick_check(db, err);
-                }
-                /* A Newton-Euler pair's BLOBs were encoded against its task's Lagrangian ones:
-                 * they are used only when those are what this transaction stored. */
-                const dyn_task *k = &tasks[q];
-                const dyn_ref *enc = k->encoded && (k->model == 0 || lag_fresh) ? &k->enc : NULL;
-                if (!rc)
-                    rc = write_result(db, s, &p, k->t, k->in, k->model, k->hash, &k->r, enc, err);
-                if (!rc && k->model == 0)
-                    lag_fresh = k->encoded || k->r.failed;
+            if (!rc && skipped[q])
+                continue;
+            /* A failure about to replace a good result may come from a damaged page read
+             * as missing input: the file is checked once before anything good is replaced. */
+            if (!rc && tasks[q].r.failed && was_ok && !file_checked) {
+                file_checked = 1;
+                rc = db_quick_check(db, err);
             }
+            /* A Newton-Euler pair's BLOBs were encoded against its task's Lagrangian ones:
+             * they are used only when those are what this transaction stored. */
+            const dyn_task *k = &tasks[q];
+            const dyn_ref *enc = k->encoded && (k->model == 0 || lag_fresh) ? &k->enc : NULL;
             if (!rc)
-                rc = db_commit(db, err);
-            if (rc && !sqlite3_get_autocommit(db))
-                db_rollback(db);
-            for (size_t q = i; q < j; q++) {
-                if (!rc && skipped[q])
-                    S->unchanged++;
-                else if (!rc)
-                    report_pair(o, &p, &tasks[q], S);
-                dyn_trial_result_free(&tasks[q].r);
-                if (tasks[q].encoded)
-                    ref_free(&tasks[q].enc);
-                tasks[q].encoded = 0;
-            }
-            i = j;
+                rc = write_result(db, s, &p, k->t, k->in, k->model, k->hash, &k->r, enc, err);
+            if (!rc && k->model == 0)
+                lag_fresh = k->encoded || k->r.failed;
         }
-        for (size_t i = 0; i < nin; i++)
-            inputs_free(&ins[i]);
-        progress_update(&pg, ti, 0);
+        if (!rc)
+            rc = db_commit(db, err);
+        if (rc && !sqlite3_get_autocommit(db))
+            db_rollback(db);
+        for (size_t q = 0; q < sl->ntask; q++) {
+            if (!rc && skipped[q])
+                S->unchanged++;
+            else if (!rc)
+                report_pair(o, &p, &tasks[q], S);
+            dyn_trial_result_free(&tasks[q].r);
+            if (tasks[q].encoded)
+                ref_free(&tasks[q].enc);
+            tasks[q].encoded = 0;
+        }
+        sl->ntask = 0;
+        inputs_free(&sl->in);
+        stored++;
+        progress_update(&pg, ti - (handed - stored), 0);
     }
     progress_end(&pg);
     db_bulk_writes(db, 0);
-    free(ins);
-    free(whys);
-    free(tasks);
-    free(skipped);
-    free(group_first);
-    free(trials);
+    /* After a failure the trials still in flight are finished or dropped by the pool, then
+     * freed here. */
     pool_close(workers);
+    for (size_t i = stored; slots && i < handed; i++) {
+        dyn_slot *sl = &slots[i % ring.window];
+        for (size_t q = 0; q < sl->ntask; q++) {
+            dyn_trial_result_free(&sl->tasks[q].r);
+            if (sl->tasks[q].encoded)
+                ref_free(&sl->tasks[q].enc);
+        }
+        inputs_free(&sl->in);
+    }
+    free(slots);
+    free(trials);
     for (size_t i = 0; cxs && i <= nthreads; i++)
         blob_ctx_close(cxs[i]);
     free(cxs);
