@@ -204,7 +204,26 @@ typedef struct kin_trial_job {
     kin_trial_result r;        /* filled by the worker */
     unsigned char *enc[KE_N];  /* r's series as stored BLOBs, encoded by the worker (NULL: not) */
     size_t enc_len[KE_N];
+    /* Markers read but not yet decoded (decode_markers), in the order of their rows: the
+     * reader copies the stored bytes, a worker decodes them into mk. */
+    size_t n_raw;
+    int raw_m[M_COUNT];        /* the model marker of each */
+    char *raw_label[M_COUNT];  /* its label (owned) */
+    unsigned char *raw[M_COUNT]; /* the BLOB's bytes (owned) */
+    size_t raw_len[M_COUNT];
+    int need_poses;            /* a marker did not decode on the worker: the writer tries the poses */
+    int oom;                   /* memory ran out decoding them: the writer stops the stage */
 } kin_trial_job;
+
+/* Frees the markers not decoded. */
+static void raw_free(kin_trial_job *j)
+{
+    for (size_t k = 0; k < j->n_raw; k++) {
+        free(j->raw[k]);
+        free(j->raw_label[k]);
+    }
+    j->n_raw = 0;
+}
 
 static void job_free(kin_trial_job *j)
 {
@@ -222,6 +241,7 @@ static void job_free(kin_trial_job *j)
     kin_trial_result_free(&j->r);
     for (int k = 0; k < KE_N; k++)
         free(j->enc[k]);
+    raw_free(j);
     free(j);
 }
 
@@ -267,9 +287,54 @@ static void job_input(const kin_trial_job *j, kin_trial_input *in)
     in->height_m = j->height_m;
 }
 
+/* Decodes the markers read as bytes into j->mk, in the order of their rows: metres, NaN where
+ * a sample is missing.  Returns 0; -1 with j->reason for the first that does not decode
+ * (decoded before it stay; its own array is all NaN; none after it is decoded); a pl_code when
+ * memory runs out.  Frees the bytes either way. */
+static int decode_markers(kin_trial_job *j, blob_ctx *cx)
+{
+    int rc = 0;
+    float *b = j->n_raw ? malloc((j->n ? j->n : 1) * 4 * sizeof *b) : NULL;
+    if (j->n_raw && !b)
+        rc = PL_ENOMEM;
+    for (size_t r = 0; r < j->n_raw && !rc; r++) {
+        int m = j->raw_m[r];
+        if (!(j->mk[m] = malloc(j->n * 3 * sizeof(double)))) {
+            rc = PL_ENOMEM;
+            break;
+        }
+        int brc = blob_decode_f32_cx(cx, j->raw[r], j->raw_len[r], j->n * 4, b);
+        if (brc) {
+            for (size_t i = 0; i < 3 * j->n; i++)
+                j->mk[m][i] = NAN;
+            rc = job_fail(j, "marker %s: %s", j->raw_label[r], blob_strerror(brc));
+            break;
+        }
+        for (size_t i = 0; i < j->n; i++) {
+            int missing = b[4 * i + 3] < 0;
+            for (int k = 0; k < 3; k++)
+                j->mk[m][3 * i + (size_t)k] = missing ? NAN : b[4 * i + (size_t)k];
+        }
+    }
+    free(b);
+    raw_free(j);
+    return rc;
+}
+
 /* The worker's part: the leaf, or the reader's failure carried into the result. */
 static void compute_job(kin_trial_job *j, kin_trial_ws *ws, blob_ctx *cx)
 {
+    if (!j->failed && j->n_raw) {
+        int drc = decode_markers(j, cx);
+        if (drc < 0) {
+            j->need_poses = 1; /* the writer reads the poses, as the reader would have */
+            return;
+        }
+        if (drc > 0) {
+            j->oom = 1; /* the writer stops the stage, as the reader would have */
+            return;
+        }
+    }
     if (j->failed) {
         memset(&j->r, 0, sizeof j->r);
         j->r.failed = 1;
@@ -355,8 +420,11 @@ static int load_map(stage_sql *s, long long map_id, names_map **out, sbuf *text,
     return rc;
 }
 
-/* Reads the markers of trial `id` into j->mk by model name.  Returns -1 with j->reason for a
- * trial that cannot be computed, 0 on success, a pl_code for database trouble. */
+/* Reads the markers of trial `id` by model name: their stored bytes into j->raw, which a
+ * worker decodes into j->mk (decode_markers), so this thread only copies them.  Returns -1
+ * with j->reason for a trial that cannot be computed, 0 on success, a pl_code for database
+ * trouble.  Whatever fails here is decided as if every marker before it had been decoded
+ * first: a marker that does not decode, in row order, is the reason before a later row's. */
 static int load_markers(stage_sql *s, blob_ctx *cx, long long id, const names_map *map, kin_trial_job *j, pl_err *err)
 {
     sqlite3_stmt *st = Q(s, KQ_MARKERS);
@@ -382,46 +450,54 @@ static int load_markers(stage_sql *s, blob_ctx *cx, long long id, const names_ma
         if (m < 0)
             continue;
         if (owner[m]) {
-            rc = job_fail(j, "markers %s and %s both map to %s", owner[m], label, kin_trial_marker_name(m));
+            if (!(rc = decode_markers(j, cx)))
+                rc = job_fail(j, "markers %s and %s both map to %s", owner[m], label, kin_trial_marker_name(m));
             break;
         }
         snprintf(owner_buf[m], sizeof owner_buf[m], "%s", label);
         owner[m] = owner_buf[m];
         size_t count = db_column_series_count(st, 2, 4);
         if (count != j->n * 4) {
-            rc = job_fail(j, "marker %s holds samples of another length than %zu frames", label, j->n);
+            if (!(rc = decode_markers(j, cx)))
+                rc = job_fail(j, "marker %s holds samples of another length than %zu frames", label, j->n);
             break;
         }
-        float *b = malloc((j->n ? j->n : 1) * 4 * sizeof *b);
-        j->mk[m] = malloc(j->n * 3 * sizeof(double));
-        if (!j->mk[m] || !b) {
-            free(b);
-            rc = pl_fail(err, PL_ENOMEM, "out of memory for markers");
+        size_t len = (size_t)sqlite3_column_bytes(st, 2);
+        const void *bytes = sqlite3_column_blob(st, 2);
+        size_t k = j->n_raw;
+        j->raw[k] = malloc(len ? len : 1);
+        j->raw_label[k] = strdup(label ? label : "");
+        if (!j->raw[k] || !j->raw_label[k]) {
+            free(j->raw[k]);
+            free(j->raw_label[k]);
+            rc = PL_ENOMEM;
             break;
         }
-        int brc = blob_decode_f32_cx(cx, sqlite3_column_blob(st, 2), (size_t)sqlite3_column_bytes(st, 2), j->n * 4, b);
-        if (brc) {
-            free(b);
-            rc = job_fail(j, "marker %s: %s", label, blob_strerror(brc));
-            break;
-        }
-        for (size_t i = 0; i < j->n; i++) {
-            int missing = b[4 * i + 3] < 0;
-            for (int k = 0; k < 3; k++)
-                j->mk[m][3 * i + (size_t)k] = missing ? NAN : b[4 * i + (size_t)k];
-        }
-        free(b);
+        if (len)
+            memcpy(j->raw[k], bytes, len);
+        j->raw_len[k] = len;
+        j->raw_m[k] = m;
+        j->n_raw++;
     }
-    if (!rc)
+    if (rc == PL_ENOMEM)
+        rc = pl_fail(err, PL_ENOMEM, "out of memory for markers");
+    else if (!rc)
         rc = read_end(st, r, "reading markers", err);
     sqlite3_reset(st);
     if (rc)
         return rc;
+    /* The required markers are there when their rows are, decoded or not. */
+    const double *present[M_COUNT] = {0};
+    for (size_t k = 0; k < j->n_raw; k++)
+        present[j->raw_m[k]] = (const double *)j->raw[k];
     char why[sizeof j->reason];
-    if (kin_trial_missing((const double *const *)j->mk,
-                          map ? "the session's marker map does not name them" : "built-in marker names", why,
-                          sizeof why))
-        return job_fail(j, "%s", why);
+    if (kin_trial_missing(present, map ? "the session's marker map does not name them" : "built-in marker names", why,
+                          sizeof why)) {
+        int drc = decode_markers(j, cx);
+        if (drc > 0)
+            return pl_fail(err, PL_ENOMEM, "out of memory for markers");
+        return drc ? drc : job_fail(j, "%s", why);
+    }
     return 0;
 }
 
@@ -616,9 +692,10 @@ static int load_plates(stage_sql *s, blob_ctx *cx, kin_trial_job *j, double anal
 }
 
 /* Builds a job for trial row t.  Returns 0 with the job in *out (its failed flag set when the
- * trial's own data make it fail), or a pl_code for database or memory trouble. */
+ * trial's own data make it fail), or a pl_code for database or memory trouble.  With defer
+ * the markers stay as bytes for a worker to decode (compute_job), else they are decoded here. */
 static int load_job(stage_sql *s, blob_ctx *cx, const trial_row *t, const kin_params *p, const names_map *map, const ghjc_session *g,
-                    const char *input_hash, kin_trial_job **out, pl_err *err)
+                    const char *input_hash, int defer, kin_trial_job **out, pl_err *err)
 {
     kin_trial_job *j = calloc(1, sizeof *j);
     *out = j;
@@ -642,6 +719,8 @@ static int load_job(stage_sql *s, blob_ctx *cx, const trial_row *t, const kin_pa
     }
     j->n = (size_t)t->frames;
     int rc = load_markers(s, cx, t->id, map, j, err);
+    if (!rc && !defer && (rc = decode_markers(j, cx)) > 0)
+        return pl_fail(err, PL_ENOMEM, "out of memory for markers");
     if (rc > 0)
         return rc;
     if (rc < 0 && (rc = load_poses(s, cx, j, err)) > 0)
@@ -730,7 +809,7 @@ static int fit_session(stage_sql *s, long long session_id, const trial_row *t, c
         ct.id = ids[c];
         snprintf(ct.kind, sizeof ct.kind, "rom"); /* no events are needed for the fit */
         kin_trial_job *j = NULL;
-        rc = load_job(s, NULL, &ct, p, map, NULL, "", &j, err);
+        rc = load_job(s, NULL, &ct, p, map, NULL, "", 0, &j, err);
         if (rc) {
             job_free(j);
             return rc;
@@ -1059,6 +1138,7 @@ typedef struct batch {
     kin_trial_job **slots;           /* slot seq % window: job seq, handed in by the reader */
     size_t window;
     kin_trial_ws **ws;         /* one per worker */
+    kin_trial_ws *own_ws;      /* this thread's, for a trial computed from its poses (store_next) */
     blob_ctx **cx;             /* a codec context per worker, and the last one the reader's */
     ghjc_session **sessions;   /* each allocated alone, so jobs may point at them */
     size_t n_sessions;
@@ -1142,7 +1222,7 @@ static int hand_in_next(batch *b, int *more, pl_err *err)
             continue;
         }
         kin_trial_job *j = NULL;
-        rc = load_job(b->s, b->cx[b->workers ? pool_threads(b->workers) : 0], &t, &b->p, b->map, g, ih, &j, err);
+        rc = load_job(b->s, b->cx[b->workers ? pool_threads(b->workers) : 0], &t, &b->p, b->map, g, ih, 1, &j, err);
         if (rc) {
             job_free(j);
             free(t.path);
@@ -1176,6 +1256,26 @@ static int store_next(batch *b, pl_err *err)
     pl_clear(&werr);
     int skipped = 0;
     int rc = PL_OK;
+    if (j->oom) {
+        job_free(j);
+        return pl_fail(err, PL_ENOMEM, "out of memory for markers");
+    }
+    if (j->need_poses) {
+        /* A marker did not decode: the trial's segment poses are tried, as for a trial without
+         * markers (load_job), and it is computed here from them, or stays failed. */
+        size_t nws = pool_threads(b->workers);
+        int prc2 = load_poses(b->s, b->cx[nws], j, err);
+        if (prc2 > 0) {
+            job_free(j);
+            return prc2;
+        }
+        if (!b->own_ws && kin_trial_ws_alloc(&b->own_ws)) {
+            job_free(j);
+            return pl_fail(err, PL_ENOMEM, "out of memory for the workers' workspaces");
+        }
+        j->need_poses = 0;
+        compute_job(j, b->own_ws, b->cx[nws]);
+    }
     if (j->r.failed && !b->file_checked) {
         /* A failure about to replace a good result may come from a damaged page read as
          * missing input: the file is checked once before anything good is replaced. */
@@ -1310,6 +1410,7 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
     for (size_t k = 0; b->ws && k < nws; k++)
         kin_trial_ws_free(b->ws[k]);
     free(b->ws);
+    kin_trial_ws_free(b->own_ws);
     for (size_t k = 0; b->cx && k <= nws; k++)
         blob_ctx_close(b->cx[k]);
     free(b->cx);
