@@ -1641,6 +1641,45 @@ static void test_more_bad_input(void **state)
     db_close(db);
 }
 
+/* A marker whose stored bytes do not decode (the header intact, the compressed payload cut
+ * short): the workers decode the markers, and the trial fails naming the marker and the
+ * codec's reason, as when the reader decoded them; the other trial of the session computes. */
+static void test_marker_not_decoding(void **state)
+{
+    (void)state;
+    char dir[300], f[400], buf[2000];
+    sqlite3 *db = fresh("undecodable", dir, sizeof dir);
+    synth s = synth_default();
+    file_in(f, sizeof f, dir, "cut.c3d");
+    write_trial(f, &s);
+    file_in(f, sizeof f, dir, "whole.c3d");
+    write_trial(f, &s);
+    snprintf(buf, sizeof buf, "file,pitcher,session_date,kind,pitch_type\n%s/cut.c3d,PU,2026-04-01,pitch,FF\n"
+             "%s/whole.c3d,PU,2026-04-01,pitch,FF\n", dir, dir);
+    write_subjects_and_trials(dir, "pitcher,throws,height_m,mass_kg\nPU,R,1.8,80\n", buf);
+    import_dir(db, dir);
+    import_csvs(db, dir);
+    assert_int_equal(sqlite3_exec(db, "UPDATE marker SET samples = substr(samples, 1, 40) WHERE label = 'RELB' AND "
+                                      "trial_id = (SELECT id FROM trial WHERE path LIKE '%cut.c3d')", NULL, NULL, NULL),
+                     SQLITE_OK);
+    assert_int_equal(sqlite3_changes(db), 1);
+    compute_kin_stats st;
+    assert_int_equal(compute(db, 0, &st), PL_EPARTIAL);
+    assert_int_equal(st.failed, 1);
+    assert_int_equal(st.computed, 1);
+    char want[200];
+    snprintf(want, sizeof want, "marker RELB: %s", blob_strerror(BLOB_E_CORRUPT));
+    char *r = q_text(db, "SELECT status || ': ' || reason FROM trial_kinematics k JOIN trial t ON t.id = k.trial_id "
+                         "WHERE t.path LIKE '%cut.c3d'");
+    assert_non_null(strstr(r, "failed: "));
+    assert_non_null(strstr(r, want));
+    free(r);
+    r = q_text(db, "SELECT status FROM trial_kinematics k JOIN trial t ON t.id = k.trial_id WHERE t.path LIKE '%whole.c3d'");
+    assert_string_equal(r, "ok");
+    free(r);
+    db_close(db);
+}
+
 /* Trunk rotation is measured against the session's throw direction: the scene turned by
  * +90 deg about lab Z in a '+Y' session gives the '+X' angles, and its mirror image, a
  * left-hander throwing along -Y, gives them too (mirrored, -Y becomes +Y). */
@@ -1795,6 +1834,7 @@ int main(void)
         cmocka_unit_test(test_landmark_cycle),
         cmocka_unit_test(test_more_bad_input),
         cmocka_unit_test(test_throw_direction),
+        cmocka_unit_test(test_marker_not_decoding),
         cmocka_unit_test(test_fc_from_foot_markers),
         cmocka_unit_test(test_lab_marker_sets),
         cmocka_unit_test(test_lower_body),
