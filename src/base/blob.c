@@ -20,21 +20,28 @@
 /* zstd's level 3 (its default) compresses these series within a few percent of level 19 at
  * a fraction of the time. */
 #define BLOB_ZSTD_LEVEL 3
+/* The derived series (codecs 5 and 6: kinematics, moments, loads) at level 1: on 1,008
+ * trials' kinematics and dynamics BLOBs it compresses in 0.68-0.77 of level 3's CPU time
+ * into frames 0.4-0.9 % larger, and decompresses as fast; their predicted, shuffled
+ * residuals leave level 3's longer match search little to find.  Markers and analog channels
+ * (codecs 2, 3) and bytes (codec 4) stay at level 3. */
+#define BLOB_ZSTD_LEVEL_DERIVED 1
 
-/* zstd at BLOB_ZSTD_LEVEL with small match tables: ZSTD_compress sizes its context for any
+/* zstd with small match tables: ZSTD_compress sizes its context for any
  * input (about 1 MB at level 3), which each call allocates and frees; pitchlab's mmap
  * threshold (main.c) turns that into a fresh mapping and its page faults per BLOB, 4.5 times
  * the encoding itself (measured: 1.46 ms per 12,000-value BLOB).  Hash and chain tables of
  * 2^12 entries and a 128 KiB window keep the context small for the series' few kilobytes to
  * a few hundred (0.39 ms; the frames 0.3 % larger).  The frame format is the same. */
 struct blob_ctx {
-    ZSTD_CCtx *c; /* zstd_params set once: ZSTD_compress2 keeps them from frame to frame */
+    ZSTD_CCtx *c; /* BLOB_ZSTD_LEVEL, zstd_params set once: ZSTD_compress2 keeps them from frame to frame */
+    ZSTD_CCtx *q; /* the same at BLOB_ZSTD_LEVEL_DERIVED */
     ZSTD_DCtx *d;
 };
 
-static size_t zstd_params(ZSTD_CCtx *c)
+static size_t zstd_params(ZSTD_CCtx *c, int level)
 {
-    size_t z = ZSTD_CCtx_setParameter(c, ZSTD_c_compressionLevel, BLOB_ZSTD_LEVEL);
+    size_t z = ZSTD_CCtx_setParameter(c, ZSTD_c_compressionLevel, level);
     if (!ZSTD_isError(z))
         z = ZSTD_CCtx_setParameter(c, ZSTD_c_windowLog, 17);
     if (!ZSTD_isError(z))
@@ -51,8 +58,10 @@ int blob_ctx_open(blob_ctx **out)
     if (!cx)
         return BLOB_E_NOMEM;
     cx->c = ZSTD_createCCtx();
+    cx->q = ZSTD_createCCtx();
     cx->d = ZSTD_createDCtx();
-    if (!cx->c || !cx->d || ZSTD_isError(zstd_params(cx->c))) {
+    if (!cx->c || !cx->q || !cx->d || ZSTD_isError(zstd_params(cx->c, BLOB_ZSTD_LEVEL)) ||
+        ZSTD_isError(zstd_params(cx->q, BLOB_ZSTD_LEVEL_DERIVED))) {
         blob_ctx_close(cx);
         return BLOB_E_NOMEM;
     }
@@ -65,19 +74,21 @@ void blob_ctx_close(blob_ctx *cx)
     if (!cx)
         return;
     ZSTD_freeCCtx(cx->c);
+    ZSTD_freeCCtx(cx->q);
     ZSTD_freeDCtx(cx->d);
     free(cx);
 }
 
-/* One frame with cx's compression context, or (cx NULL) a context made for the call. */
-static size_t zstd_pack(blob_ctx *cx, void *dst, size_t cap, const void *src, size_t n)
+/* One frame with cx's compression context for the level (derived: BLOB_ZSTD_LEVEL_DERIVED,
+ * else BLOB_ZSTD_LEVEL), or (cx NULL) a context made for the call. */
+static size_t zstd_pack(blob_ctx *cx, int derived, void *dst, size_t cap, const void *src, size_t n)
 {
     if (cx)
-        return ZSTD_compress2(cx->c, dst, cap, src, n);
+        return ZSTD_compress2(derived ? cx->q : cx->c, dst, cap, src, n);
     ZSTD_CCtx *c = ZSTD_createCCtx();
     if (!c)
         return (size_t)-1;
-    size_t z = zstd_params(c);
+    size_t z = zstd_params(c, derived ? BLOB_ZSTD_LEVEL_DERIVED : BLOB_ZSTD_LEVEL);
     if (!ZSTD_isError(z))
         z = ZSTD_compress2(c, dst, cap, src, n);
     ZSTD_freeCCtx(c);
@@ -226,7 +237,7 @@ static int encode_bits(blob_ctx *cx, const uint32_t *s, size_t n, size_t columns
     b[5] = order == 2 ? BLOB_CODEC_DELTA2 : BLOB_CODEC_DELTA1;
     put_u16(b + 6, (unsigned)columns);
     put_u64(b + 8, n);
-    size_t z = zstd_pack(cx, b + BLOB_HEADER, bound, shuffled, raw);
+    size_t z = zstd_pack(cx, 0, b + BLOB_HEADER, bound, shuffled, raw);
     free(shuffled);
     if (ZSTD_isError(z)) {
         free(b);
@@ -415,7 +426,7 @@ int blob_encode_u8_cx(blob_ctx *cx, const unsigned char *v, size_t n, unsigned c
     b[5] = BLOB_CODEC_ZSTD;
     put_u16(b + 6, 1);
     put_u64(b + 8, n);
-    size_t z = zstd_pack(cx, b + BLOB_HEADER, bound, v, n);
+    size_t z = zstd_pack(cx, 0, b + BLOB_HEADER, bound, v, n);
     if (ZSTD_isError(z)) {
         free(b);
         return BLOB_E_NOMEM;
@@ -605,7 +616,7 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
     }
     if (codec == BLOB_CODEC_QREF)
         put_u64(w, hash);
-    size_t z = zstd_pack(cx, b + head, bound, shuffled, raw);
+    size_t z = zstd_pack(cx, 1, b + head, bound, shuffled, raw);
     free(shuffled);
     free(orders);
     free(cols);
