@@ -4,8 +4,9 @@
  * line); a sinusoid matches its analytic values at the 101 percentages within the cubic
  * spline's interpolation error 5/384 h^4 max|f''''| (plus a natural-end term decaying by
  * (2 - sqrt 3) per frame, made negligible by valid data beyond FC and MIR); MER/BR
- * percentages and the registered warp are computed here from their definitions.  The file
- * includes cycle.c to provoke the GSL failure path. */
+ * percentages and the registered warp are computed here from their definitions; the spline
+ * is compared bit for bit with GSL's gsl_interp_cspline.  The file includes cycle.c to reach
+ * its evaluator and workspace. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -15,6 +16,7 @@
 #include "kin_testutil.h"
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_interp.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -62,24 +64,93 @@ static void test_errors(void **state)
     for (size_t k = 0; k < 6; k++)
         assert_int_equal(kin_cycle_register(x, NF, &ev, pcts[k][0], pcts[k][1], out, 101),
                          KIN_CYCLE_EPCT);
-    /* GSL refuses a non-increasing abscissa; the module reports rather than aborts. */
-    kin_cycle_run run = {NULL, 0, 0, NULL};
-    double v;
-    run.ip = gsl_interp_alloc(gsl_interp_cspline, 3);
-    assert_non_null(run.ip);
-    double tt[3] = {0.0, 1.0, 2.0}, yy[3] = {1, 2, 3};
-    run.t = tt;
-    run.r0 = 0;
-    run.r1 = 3;
-    assert_int_equal(gsl_interp_init(run.ip, tt, yy, 3), GSL_SUCCESS);
-    assert_int_equal(kin_cycle_eval(yy, 3, 0.5, &run, &v), KIN_CYCLE_OK);
-    KT_NEAR(v, 1.5, 1e-15);
-    /* Claim the cached run reaches frame 3: t = 2.5 passes the bracket check but lies past
-     * the interpolator's last knot, and GSL's domain error comes back as a status. */
-    double y4[4] = {1, 2, 3, 4};
-    run.r1 = 4;
-    assert_int_equal(kin_cycle_eval(y4, 4, 2.5, &run, &v), KIN_CYCLE_EGSL);
-    kin_cycle_run_clear(&run);
+    kin_cycle_ws *ws = kin_cycle_ws_alloc();
+    assert_non_null(ws);
+    assert_int_equal(kin_cycle_normalise_ws(NULL, x, NF, &ev, out, 101), KIN_CYCLE_EINVAL);
+    assert_int_equal(kin_cycle_register_ws(NULL, x, NF, &ev, 40, 60, out, 101), KIN_CYCLE_EINVAL);
+    assert_int_equal(kin_cycle_normalise_ws(ws, x, NF, &bad, out, 101), KIN_CYCLE_EORDER);
+    kin_cycle_ws_free(ws);
+    kin_cycle_ws_free(NULL);
+}
+
+/* The spline is GSL's natural cubic spline bit for bit: random signals with NaN gaps (runs of
+ * every length 1 .. 400), each point evaluated here by gsl_interp_cspline over the point's run
+ * (abscissae the frame numbers, as the module used GSL before) and by the module through one
+ * workspace kept across all the signals, longer and shorter ones mixed, so its cached
+ * factorisation serves runs of other lengths; and the public functions with and without a
+ * workspace give the same bits. */
+static void test_gsl_identity(void **state)
+{
+    (void)state;
+    uint64_t seed = 0x9e3779b97f4a7c15ull;
+    kin_cycle_ws *ws = kin_cycle_ws_alloc();
+    assert_non_null(ws);
+    const size_t lens[] = {3, 400, 4, 17, 250, 5, 399, 1, 2, 64, 128, 300, 7, 400, 33};
+    size_t checked = 0;
+    for (size_t L = 0; L < sizeof lens / sizeof lens[0]; L++)
+        for (size_t rep = 0; rep < 3; rep++) {
+            const size_t run = lens[L] + rep, n = run + 12;
+            double *x = malloc(n * sizeof *x), *tt = malloc(n * sizeof *tt);
+            assert_non_null(x);
+            assert_non_null(tt);
+            for (size_t i = 0; i < n; i++) {
+                seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+                x[i] = ((double)(seed >> 11) / 9007199254740992.0 - 0.5) * 37.0;
+            }
+            /* NaN at 5 and at 6 + run: one run of `run` samples 6 .. 5 + run, short ones around it. */
+            x[5] = NAN;
+            x[6 + run] = NAN;
+            for (size_t i = 0; i < n; i++)
+                tt[i] = (double)i;
+            for (double t = 0.0; t <= (double)(n - 1); t += 0.37) {
+                size_t i0 = (size_t)floor(t);
+                double want;
+                if (!isfinite(x[i0]) || (i0 + 1 < n && (double)i0 != t && !isfinite(x[i0 + 1]))) {
+                    want = NAN;
+                } else if ((double)i0 == t) {
+                    want = x[i0];
+                } else {
+                    size_t r0 = i0, r1 = i0 + 2;
+                    while (r0 > 0 && isfinite(x[r0 - 1]))
+                        r0--;
+                    while (r1 < n && isfinite(x[r1]))
+                        r1++;
+                    if (r1 - r0 < 3) {
+                        want = NAN;
+                    } else {
+                        gsl_interp *ip = gsl_interp_alloc(gsl_interp_cspline, r1 - r0);
+                        assert_non_null(ip);
+                        assert_int_equal(gsl_interp_init(ip, tt + r0, x + r0, r1 - r0), GSL_SUCCESS);
+                        assert_int_equal(gsl_interp_eval_e(ip, tt + r0, x + r0, t, NULL, &want), GSL_SUCCESS);
+                        gsl_interp_free(ip);
+                    }
+                }
+                double got;
+                assert_int_equal(kin_cycle_eval(x, n, t, ws, &got), KIN_CYCLE_OK);
+                if (isnan(want))
+                    assert_true(isnan(got));
+                else
+                    assert_memory_equal(&got, &want, sizeof got);
+                checked++;
+            }
+            ws->x = NULL; /* the next signal is a new one */
+            ws->r1 = 0;
+            free(x);
+            free(tt);
+        }
+    assert_true(checked > 5000);
+    /* The public functions: with and without a workspace, the same bits. */
+    double x[NF], a[101], b[101];
+    for (size_t i = 0; i < NF; i++)
+        x[i] = sin(0.05 * (double)i) + (i == 70 ? NAN : 0.0);
+    kin_cycle_events ev = {40, 100, 115, 140};
+    assert_int_equal(kin_cycle_normalise(x, NF, &ev, a, 101), KIN_CYCLE_OK);
+    assert_int_equal(kin_cycle_normalise_ws(ws, x, NF, &ev, b, 101), KIN_CYCLE_OK);
+    assert_memory_equal(a, b, sizeof a);
+    assert_int_equal(kin_cycle_register(x, NF, &ev, 40, 60, a, 101), KIN_CYCLE_OK);
+    assert_int_equal(kin_cycle_register_ws(ws, x, NF, &ev, 40, 60, b, 101), KIN_CYCLE_OK);
+    assert_memory_equal(a, b, sizeof a);
+    kin_cycle_ws_free(ws);
 }
 
 static void test_event_pct(void **state)
@@ -221,6 +292,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_strerror),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_gsl_identity),
         cmocka_unit_test(test_event_pct),
         cmocka_unit_test(test_linear_exact),
         cmocka_unit_test(test_sinusoid),

@@ -305,9 +305,11 @@ int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int 
     r->cyc = malloc(np * NCYCCOL * sizeof(double));
     r->cyc_load = malloc(np * NLOAD * sizeof(double));
     double *x = malloc(n * sizeof *x), *out = malloc(np * sizeof *out);
-    if (!r->cyc || !r->cyc_load || !x || !out) {
+    kin_cycle_ws *cws = kin_cycle_ws_alloc(); /* one spline factorisation for every curve */
+    if (!r->cyc || !r->cyc_load || !x || !out || !cws) {
         free(x);
         free(out);
+        kin_cycle_ws_free(cws);
         fail(r, "%s", "out of memory for the pitch cycle");
         return -1;
     }
@@ -324,8 +326,8 @@ int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int 
                 for (size_t j = 0; j < np; j++)
                     out[j] = NAN;
             } else {
-                crc = in->landmark ? kin_cycle_register(x, n, &ce, in->ev_pct[1], in->ev_pct[2], out, np)
-                                  : kin_cycle_normalise(x, n, &ce, out, np);
+                crc = in->landmark ? kin_cycle_register_ws(cws, x, n, &ce, in->ev_pct[1], in->ev_pct[2], out, np)
+                                  : kin_cycle_normalise_ws(cws, x, n, &ce, out, np);
             }
             if (crc) {
                 fail(r, "pitch cycle: %s", kin_cycle_strerror(crc));
@@ -339,8 +341,8 @@ int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int 
             x[i] = r->loads[i * NLOAD + c];
         for (int e = 0; e < 4; e++)
             r->ev_load[e][c] = x[in->ev_frame[e]];
-        int crc = in->landmark ? kin_cycle_register(x, n, &ce, in->ev_pct[1], in->ev_pct[2], out, np)
-                              : kin_cycle_normalise(x, n, &ce, out, np);
+        int crc = in->landmark ? kin_cycle_register_ws(cws, x, n, &ce, in->ev_pct[1], in->ev_pct[2], out, np)
+                              : kin_cycle_normalise_ws(cws, x, n, &ce, out, np);
         if (crc) {
             fail(r, "pitch cycle of the loads: %s", kin_cycle_strerror(crc));
             break;
@@ -350,6 +352,7 @@ int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int 
     }
     free(x);
     free(out);
+    kin_cycle_ws_free(cws);
     if (r->failed)
         return -1;
     return load_reductions(in, in->rate, r);

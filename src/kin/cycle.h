@@ -10,8 +10,9 @@
  *   Registered (kin_cycle_register): t_j is piecewise linear in p through the landmarks
  *   (0 %, FC), (P_MER, MER), (P_BR, BR), (100 %, MIR), with 0 < P_MER < P_BR < 100 fixed
  *   by the caller, so every trial's MER and BR land on the same percentages.
- * The value at a fractional frame position t is a natural cubic spline (GSL
- * gsl_interp_cspline) through the unbroken run of valid samples that contains t's two
+ * The value at a fractional frame position t is a natural cubic spline (GSL's
+ * gsl_interp_cspline, computed as GSL does, bit for bit: cycle.c) through the unbroken
+ * run of valid samples that contains t's two
  * bracketing frames floor(t) and floor(t) + 1.  The output is NaN when either bracketing
  * frame is invalid (non-finite), or the run holds fewer than 3 samples (too few for a
  * cubic); a t that is a whole frame needs that frame alone.  The spline's natural ends make
@@ -29,7 +30,6 @@ typedef enum {
     KIN_CYCLE_EORDER, /* events not FC <= MER <= BR <= MIR with FC < MIR, or MIR >= n */
     KIN_CYCLE_EPCT,   /* registration percentages not 0 < P_MER < P_BR < 100 */
     KIN_CYCLE_ENOMEM, /* allocation failed */
-    KIN_CYCLE_EGSL,   /* GSL's interpolation reported an error */
     KIN_CYCLE_ECOUNT  /* number of codes; not an error */
 } kin_cycle_status;
 
@@ -55,5 +55,20 @@ int kin_cycle_normalise(const double *x, size_t n, const kin_cycle_events *ev, d
 int kin_cycle_register(const double *x, size_t n, const kin_cycle_events *ev, double pct_mer,
                        double pct_br, double *out, size_t n_out)
     __attribute__((warn_unused_result));
+
+/* A workspace for many signals (the columns of a trial): the spline's factorisation, which
+ * depends on the sample positions alone, is computed once and kept, and no call allocates
+ * unless a run is longer than any before.  Not shared between threads.  NULL when out of
+ * memory; kin_cycle_ws_free accepts NULL. */
+typedef struct kin_cycle_ws kin_cycle_ws;
+kin_cycle_ws *kin_cycle_ws_alloc(void);
+void kin_cycle_ws_free(kin_cycle_ws *ws);
+
+/* kin_cycle_normalise and kin_cycle_register with a workspace (the same values, bit for
+ * bit); KIN_CYCLE_EINVAL for a NULL ws. */
+int kin_cycle_normalise_ws(kin_cycle_ws *ws, const double *x, size_t n, const kin_cycle_events *ev, double *out,
+                           size_t n_out) __attribute__((warn_unused_result));
+int kin_cycle_register_ws(kin_cycle_ws *ws, const double *x, size_t n, const kin_cycle_events *ev, double pct_mer,
+                          double pct_br, double *out, size_t n_out) __attribute__((warn_unused_result));
 
 #endif

@@ -487,17 +487,21 @@ static void events_and_cycle(kin_trial_job *j, const double *hand_end, const dou
     size_t np = p->cycle_points;
     j->cycle = malloc(np * 2 * KIN_NANG * sizeof *j->cycle);
     double *out = malloc(np * sizeof *out);
-    if (!j->cycle || !out) {
+    kin_cycle_ws *cws = kin_cycle_ws_alloc(); /* one spline factorisation for the 20 curves */
+    if (!j->cycle || !out || !cws) {
         free(out);
+        kin_cycle_ws_free(cws);
         snprintf(j->events_reason, sizeof j->events_reason, "out of memory for the pitch cycle");
         return;
     }
     for (int s = 0; s < 2 * KIN_NANG; s++) {
         const double *src = s < KIN_NANG ? j->q : j->qd;
         double *x = column(src, KIN_NQ, 3 + (size_t)(s % KIN_NANG), n, tmp);
-        rc = p->landmark ? kin_cycle_register(x, n, &ce, pm, pb, out, np) : kin_cycle_normalise(x, n, &ce, out, np);
+        rc = p->landmark ? kin_cycle_register_ws(cws, x, n, &ce, pm, pb, out, np)
+                         : kin_cycle_normalise_ws(cws, x, n, &ce, out, np);
         if (rc) {
             free(out);
+            kin_cycle_ws_free(cws);
             snprintf(j->events_reason, sizeof j->events_reason, "pitch cycle: %s", kin_cycle_strerror(rc));
             return;
         }
@@ -505,6 +509,7 @@ static void events_and_cycle(kin_trial_job *j, const double *hand_end, const dou
             j->cycle[k * 2 * KIN_NANG + (size_t)s] = out[k];
     }
     free(out);
+    kin_cycle_ws_free(cws);
     j->peak_ir = j->peak_elbow_ext = NAN;
     for (size_t i = ce.fc; i <= ce.mir; i++) {
         double ir = j->qd[i * KIN_NQ + 8], ext = -j->qd[i * KIN_NQ + 9];
