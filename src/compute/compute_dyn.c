@@ -1,11 +1,12 @@
 /* compute_dyn.c - the dynamics stage (compute_dyn.h; MODEL.md 3-5, 7).
  *
- * The calling thread reads a batch of trials: for each, what every model shares (the
+ * The calling thread reads trial after trial: for each, what every model shares (the
  * kinematics' BLOBs, the trial-mean GHJC and landmarks they stored (016_kin_landmarks.sql),
- * events, the pitcher's anthropometrics); no marker is read.  Worker threads then compute each
- * (trial, model) pair with the leaf dyn_trial_compute (src/dyn/trial.h: the arm, both engines
- * on every frame, joint loads and powers, the pitch cycle, peaks and energies).  The calling
- * thread writes each trial's pairs in one transaction.  Everything that can fail for the
+ * events, the pitcher's anthropometrics); no marker is read.  It hands each trial to a worker
+ * thread, which computes its (trial, model) pairs with the leaf dyn_trial_compute
+ * (src/dyn/trial.h: the arm, both engines on every frame, joint loads and powers, the pitch
+ * cycle, peaks and energies) and encodes their BLOBs, while the calling thread reads the next
+ * trials and writes the finished ones, in trial order, each trial's pairs in one transaction.  Everything that can fail for the
  * trial's own data fails before the transaction begins, so a failed pair leaves only its
  * 'failed' row. */
 #include <math.h>

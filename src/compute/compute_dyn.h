@@ -25,8 +25,8 @@
  * Every frame runs both engines on the same bodies; the model's own engine gives `net`, the
  * other checks it (trial_dynamics.check_max_rel_diff).  Frames without kinematics give NaN
  * outputs, counted with a reason.  A trial whose input_hash is unchanged is skipped unless
- * forced.  Worker threads compute batches of trials; only the calling thread touches SQLite,
- * and results are written in trial order. */
+ * forced.  Worker threads compute and encode the trials (a few per thread in flight); only
+ * the calling thread touches SQLite, and results are written in trial order. */
 #ifndef PITCHLAB_COMPUTE_DYN_H
 #define PITCHLAB_COMPUTE_DYN_H
 #include <sqlite3.h>
