@@ -380,6 +380,50 @@ static void test_context_reuse(void **state)
     blob_ctx_close(NULL);
 }
 
+/* A context keeps the integers of the standalone BLOBs it encoded and serves a relative
+ * encoding from them when its reference is one of those BLOBs, byte for byte; against a
+ * reference it did not encode (another series, or a copy of its own with one byte changed)
+ * it decodes the reference.  Every way, the bytes are those of a context made for the call. */
+static void test_context_reference_cache(void **state)
+{
+    (void)state;
+    blob_ctx *cx;
+    assert_int_equal(blob_ctx_open(&cx), BLOB_OK);
+    const size_t frames = 360, cols = 13, n = frames * cols;
+    double *a1 = malloc(n * sizeof *a1), *a2 = malloc(n * sizeof *a2), *v = malloc(n * sizeof *v),
+           *back = malloc(n * sizeof *back);
+    assert_true(a1 && a2 && v && back);
+    fill(a1, frames, cols, 5);
+    fill(a2, frames, cols, 6);
+    for (size_t i = 0; i < n; i++)
+        v[i] = a1[i] + 1e-9 * (double)(i % 7);
+    unsigned char *r1, *r2, *bad, *x, *y;
+    size_t l1, l2, lx, ly;
+    assert_int_equal(blob_encode_cx(cx, a1, n, cols, &r1, &l1), BLOB_OK);  /* kept by cx */
+    assert_int_equal(blob_encode_cx(NULL, a2, n, cols, &r2, &l2), BLOB_OK); /* not */
+    assert_non_null(bad = malloc(l1));
+    memcpy(bad, r1, l1);
+    bad[l1 - 5] ^= 0x5a;
+    const unsigned char *refs[3] = {r1, r2, bad};
+    const size_t lens[3] = {l1, l2, l1};
+    for (int k = 0; k < 3; k++) {
+        assert_int_equal(blob_encode_ref_cx(cx, v, n, cols, refs[k], lens[k], &x, &lx), BLOB_OK);
+        assert_int_equal(blob_encode_ref_cx(NULL, v, n, cols, refs[k], lens[k], &y, &ly), BLOB_OK);
+        assert_int_equal(lx, ly);
+        assert_memory_equal(x, y, lx);
+        if (k == 0) {
+            assert_true(blob_is_relative(x, lx));
+            assert_int_equal(blob_decode_ref(x, lx, r1, l1, n, back), BLOB_OK);
+            for (size_t i = 0; i < n; i++)
+                assert_true(fabs(back[i] - v[i]) <= 1e-4 * (fabs(v[i]) + 1.0));
+        }
+        free(x);
+        free(y);
+    }
+    free(r1), free(r2), free(bad), free(a1), free(a2), free(v), free(back);
+    blob_ctx_close(cx);
+}
+
 static void test_strerror(void **state)
 {
     (void)state;
@@ -395,6 +439,7 @@ int main(void)
         cmocka_unit_test(test_one_column_and_empty),
         cmocka_unit_test(test_legacy_layouts), cmocka_unit_test(test_damage), cmocka_unit_test(test_f32_and_predictable),
         cmocka_unit_test(test_bytes),        cmocka_unit_test(test_strerror), cmocka_unit_test(test_context_reuse),
+        cmocka_unit_test(test_context_reference_cache),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

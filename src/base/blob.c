@@ -33,11 +33,73 @@
  * the encoding itself (measured: 1.46 ms per 12,000-value BLOB).  Hash and chain tables of
  * 2^12 entries and a 128 KiB window keep the context small for the series' few kilobytes to
  * a few hundred (0.39 ms; the frames 0.3 % larger).  The frame format is the same. */
+/* The last standalone derived BLOBs a context encoded, with the integers and exponents they
+ * hold: a series encoded relative to one of them (the Newton-Euler rows against the
+ * Lagrangian ones just encoded) takes its integers from here instead of decoding the
+ * reference, when the reference's bytes are these bytes (compared in full), so the same
+ * integers and the same output. */
+#define BLOB_QCACHE 16
+#define BLOB_QCACHE_MAX_VALUES (1u << 20) /* larger series (4 MiB of integers) are not kept */
+typedef struct qcache_entry {
+    unsigned char *bytes;
+    size_t len, n, columns;
+    uint32_t *q;
+    int *e;
+} qcache_entry;
+
 struct blob_ctx {
     ZSTD_CCtx *c; /* BLOB_ZSTD_LEVEL, zstd_params set once: ZSTD_compress2 keeps them from frame to frame */
     ZSTD_CCtx *q; /* the same at BLOB_ZSTD_LEVEL_DERIVED */
     ZSTD_DCtx *d;
+    qcache_entry qc[BLOB_QCACHE];
+    size_t qnext; /* the entry replaced next */
 };
+
+static void qcache_clear(qcache_entry *en)
+{
+    free(en->bytes);
+    free(en->q);
+    free(en->e);
+    memset(en, 0, sizeof *en);
+}
+
+/* Keeps a copy of a standalone BLOB just encoded from q and e (nothing when memory runs out:
+ * the reference is then decoded, as without the cache). */
+static void qcache_put(blob_ctx *cx, const unsigned char *b, size_t len, size_t n, size_t columns, const uint32_t *q,
+                       const int *e)
+{
+    qcache_entry *en = &cx->qc[cx->qnext];
+    cx->qnext = (cx->qnext + 1) % BLOB_QCACHE;
+    qcache_clear(en);
+    en->bytes = malloc(len ? len : 1);
+    en->q = malloc((n ? n : 1) * sizeof *en->q);
+    en->e = malloc(columns * sizeof *en->e);
+    if (!en->bytes || !en->q || !en->e) {
+        qcache_clear(en);
+        return;
+    }
+    memcpy(en->bytes, b, len);
+    memcpy(en->q, q, n * sizeof *q);
+    memcpy(en->e, e, columns * sizeof *e);
+    en->len = len;
+    en->n = n;
+    en->columns = columns;
+}
+
+/* The integers and exponents of reference BLOB ref when the context encoded those very bytes. */
+static int qcache_get(const blob_ctx *cx, const unsigned char *ref, size_t reflen, size_t n, size_t columns, uint32_t *q,
+                      int *e)
+{
+    for (size_t k = 0; cx && k < BLOB_QCACHE; k++) {
+        const qcache_entry *en = &cx->qc[k];
+        if (en->bytes && en->len == reflen && en->n == n && en->columns == columns && !memcmp(en->bytes, ref, reflen)) {
+            memcpy(q, en->q, n * sizeof *q);
+            memcpy(e, en->e, columns * sizeof *e);
+            return 1;
+        }
+    }
+    return 0;
+}
 
 static size_t zstd_params(ZSTD_CCtx *c, int level)
 {
@@ -76,6 +138,8 @@ void blob_ctx_close(blob_ctx *cx)
     ZSTD_freeCCtx(cx->c);
     ZSTD_freeCCtx(cx->q);
     ZSTD_freeDCtx(cx->d);
+    for (size_t k = 0; k < BLOB_QCACHE; k++)
+        qcache_clear(&cx->qc[k]);
     free(cx);
 }
 
@@ -775,7 +839,7 @@ static int encode_quant(blob_ctx *cx, const double *v, size_t n, size_t columns,
         er = malloc(columns * sizeof *er);
         if (!qr || !er) {
             rc = BLOB_E_NOMEM;
-        } else if (decode_ints(cx, ref, reflen, n, NULL, 0, qr, er) == BLOB_OK) {
+        } else if (qcache_get(cx, ref, reflen, n, columns, qr, er) || decode_ints(cx, ref, reflen, n, NULL, 0, qr, er) == BLOB_OK) {
             /* The reference's grid serves when it is at least as fine as the series' own. */
             int fine = 1;
             for (size_t c = 0; c < columns && fine; c++)
@@ -797,6 +861,8 @@ static int encode_quant(blob_ctx *cx, const double *v, size_t n, size_t columns,
     if (rc == BLOB_OK) {
         quantize(v, n, columns, e, 0, q);
         rc = encode_ints(cx, q, n, columns, e, BLOB_CODEC_QUANT, 0, out, len);
+        if (rc == BLOB_OK && cx && n <= BLOB_QCACHE_MAX_VALUES)
+            qcache_put(cx, *out, *len, n, columns, q, e);
     }
     free(q);
     free(e);
