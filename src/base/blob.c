@@ -20,21 +20,90 @@
 /* zstd's level 3 (its default) compresses these series within a few percent of level 19 at
  * a fraction of the time. */
 #define BLOB_ZSTD_LEVEL 3
+/* The derived series (codecs 5 and 6: kinematics, moments, loads) at level 1: on 1,008
+ * trials' kinematics and dynamics BLOBs it compresses in 0.68-0.77 of level 3's CPU time
+ * into frames 0.4-0.9 % larger, and decompresses as fast; their predicted, shuffled
+ * residuals leave level 3's longer match search little to find.  Markers and analog channels
+ * (codecs 2, 3) and bytes (codec 4) stay at level 3. */
+#define BLOB_ZSTD_LEVEL_DERIVED 1
 
-/* zstd at BLOB_ZSTD_LEVEL with small match tables: ZSTD_compress sizes its context for any
+/* zstd with small match tables: ZSTD_compress sizes its context for any
  * input (about 1 MB at level 3), which each call allocates and frees; pitchlab's mmap
  * threshold (main.c) turns that into a fresh mapping and its page faults per BLOB, 4.5 times
  * the encoding itself (measured: 1.46 ms per 12,000-value BLOB).  Hash and chain tables of
  * 2^12 entries and a 128 KiB window keep the context small for the series' few kilobytes to
  * a few hundred (0.39 ms; the frames 0.3 % larger).  The frame format is the same. */
+/* The last standalone derived BLOBs a context encoded, with the integers and exponents they
+ * hold: a series encoded relative to one of them (the Newton-Euler rows against the
+ * Lagrangian ones just encoded) takes its integers from here instead of decoding the
+ * reference, when the reference's bytes are these bytes (compared in full), so the same
+ * integers and the same output. */
+#define BLOB_QCACHE 16
+#define BLOB_QCACHE_MAX_VALUES (1u << 20) /* larger series (4 MiB of integers) are not kept */
+typedef struct qcache_entry {
+    unsigned char *bytes;
+    size_t len, n, columns;
+    uint32_t *q;
+    int *e;
+} qcache_entry;
+
 struct blob_ctx {
-    ZSTD_CCtx *c; /* zstd_params set once: ZSTD_compress2 keeps them from frame to frame */
+    ZSTD_CCtx *c; /* BLOB_ZSTD_LEVEL, zstd_params set once: ZSTD_compress2 keeps them from frame to frame */
+    ZSTD_CCtx *q; /* the same at BLOB_ZSTD_LEVEL_DERIVED */
     ZSTD_DCtx *d;
+    qcache_entry qc[BLOB_QCACHE];
+    size_t qnext; /* the entry replaced next */
 };
 
-static size_t zstd_params(ZSTD_CCtx *c)
+static void qcache_clear(qcache_entry *en)
 {
-    size_t z = ZSTD_CCtx_setParameter(c, ZSTD_c_compressionLevel, BLOB_ZSTD_LEVEL);
+    free(en->bytes);
+    free(en->q);
+    free(en->e);
+    memset(en, 0, sizeof *en);
+}
+
+/* Keeps a copy of a standalone BLOB just encoded from q and e (nothing when memory runs out:
+ * the reference is then decoded, as without the cache). */
+static void qcache_put(blob_ctx *cx, const unsigned char *b, size_t len, size_t n, size_t columns, const uint32_t *q,
+                       const int *e)
+{
+    qcache_entry *en = &cx->qc[cx->qnext];
+    cx->qnext = (cx->qnext + 1) % BLOB_QCACHE;
+    qcache_clear(en);
+    en->bytes = malloc(len ? len : 1);
+    en->q = malloc((n ? n : 1) * sizeof *en->q);
+    en->e = malloc(columns * sizeof *en->e);
+    if (!en->bytes || !en->q || !en->e) {
+        qcache_clear(en);
+        return;
+    }
+    memcpy(en->bytes, b, len);
+    memcpy(en->q, q, n * sizeof *q);
+    memcpy(en->e, e, columns * sizeof *e);
+    en->len = len;
+    en->n = n;
+    en->columns = columns;
+}
+
+/* The integers and exponents of reference BLOB ref when the context encoded those very bytes. */
+static int qcache_get(const blob_ctx *cx, const unsigned char *ref, size_t reflen, size_t n, size_t columns, uint32_t *q,
+                      int *e)
+{
+    for (size_t k = 0; cx && k < BLOB_QCACHE; k++) {
+        const qcache_entry *en = &cx->qc[k];
+        if (en->bytes && en->len == reflen && en->n == n && en->columns == columns && !memcmp(en->bytes, ref, reflen)) {
+            memcpy(q, en->q, n * sizeof *q);
+            memcpy(e, en->e, columns * sizeof *e);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static size_t zstd_params(ZSTD_CCtx *c, int level)
+{
+    size_t z = ZSTD_CCtx_setParameter(c, ZSTD_c_compressionLevel, level);
     if (!ZSTD_isError(z))
         z = ZSTD_CCtx_setParameter(c, ZSTD_c_windowLog, 17);
     if (!ZSTD_isError(z))
@@ -51,8 +120,10 @@ int blob_ctx_open(blob_ctx **out)
     if (!cx)
         return BLOB_E_NOMEM;
     cx->c = ZSTD_createCCtx();
+    cx->q = ZSTD_createCCtx();
     cx->d = ZSTD_createDCtx();
-    if (!cx->c || !cx->d || ZSTD_isError(zstd_params(cx->c))) {
+    if (!cx->c || !cx->q || !cx->d || ZSTD_isError(zstd_params(cx->c, BLOB_ZSTD_LEVEL)) ||
+        ZSTD_isError(zstd_params(cx->q, BLOB_ZSTD_LEVEL_DERIVED))) {
         blob_ctx_close(cx);
         return BLOB_E_NOMEM;
     }
@@ -65,19 +136,23 @@ void blob_ctx_close(blob_ctx *cx)
     if (!cx)
         return;
     ZSTD_freeCCtx(cx->c);
+    ZSTD_freeCCtx(cx->q);
     ZSTD_freeDCtx(cx->d);
+    for (size_t k = 0; k < BLOB_QCACHE; k++)
+        qcache_clear(&cx->qc[k]);
     free(cx);
 }
 
-/* One frame with cx's compression context, or (cx NULL) a context made for the call. */
-static size_t zstd_pack(blob_ctx *cx, void *dst, size_t cap, const void *src, size_t n)
+/* One frame with cx's compression context for the level (derived: BLOB_ZSTD_LEVEL_DERIVED,
+ * else BLOB_ZSTD_LEVEL), or (cx NULL) a context made for the call. */
+static size_t zstd_pack(blob_ctx *cx, int derived, void *dst, size_t cap, const void *src, size_t n)
 {
     if (cx)
-        return ZSTD_compress2(cx->c, dst, cap, src, n);
+        return ZSTD_compress2(derived ? cx->q : cx->c, dst, cap, src, n);
     ZSTD_CCtx *c = ZSTD_createCCtx();
     if (!c)
         return (size_t)-1;
-    size_t z = zstd_params(c);
+    size_t z = zstd_params(c, derived ? BLOB_ZSTD_LEVEL_DERIVED : BLOB_ZSTD_LEVEL);
     if (!ZSTD_isError(z))
         z = ZSTD_compress2(c, dst, cap, src, n);
     ZSTD_freeCCtx(c);
@@ -226,7 +301,7 @@ static int encode_bits(blob_ctx *cx, const uint32_t *s, size_t n, size_t columns
     b[5] = order == 2 ? BLOB_CODEC_DELTA2 : BLOB_CODEC_DELTA1;
     put_u16(b + 6, (unsigned)columns);
     put_u64(b + 8, n);
-    size_t z = zstd_pack(cx, b + BLOB_HEADER, bound, shuffled, raw);
+    size_t z = zstd_pack(cx, 0, b + BLOB_HEADER, bound, shuffled, raw);
     free(shuffled);
     if (ZSTD_isError(z)) {
         free(b);
@@ -415,7 +490,7 @@ int blob_encode_u8_cx(blob_ctx *cx, const unsigned char *v, size_t n, unsigned c
     b[5] = BLOB_CODEC_ZSTD;
     put_u16(b + 6, 1);
     put_u64(b + 8, n);
-    size_t z = zstd_pack(cx, b + BLOB_HEADER, bound, v, n);
+    size_t z = zstd_pack(cx, 0, b + BLOB_HEADER, bound, v, n);
     if (ZSTD_isError(z)) {
         free(b);
         return BLOB_E_NOMEM;
@@ -605,7 +680,7 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
     }
     if (codec == BLOB_CODEC_QREF)
         put_u64(w, hash);
-    size_t z = zstd_pack(cx, b + head, bound, shuffled, raw);
+    size_t z = zstd_pack(cx, 1, b + head, bound, shuffled, raw);
     free(shuffled);
     free(orders);
     free(cols);
@@ -764,7 +839,7 @@ static int encode_quant(blob_ctx *cx, const double *v, size_t n, size_t columns,
         er = malloc(columns * sizeof *er);
         if (!qr || !er) {
             rc = BLOB_E_NOMEM;
-        } else if (decode_ints(cx, ref, reflen, n, NULL, 0, qr, er) == BLOB_OK) {
+        } else if (qcache_get(cx, ref, reflen, n, columns, qr, er) || decode_ints(cx, ref, reflen, n, NULL, 0, qr, er) == BLOB_OK) {
             /* The reference's grid serves when it is at least as fine as the series' own. */
             int fine = 1;
             for (size_t c = 0; c < columns && fine; c++)
@@ -786,6 +861,8 @@ static int encode_quant(blob_ctx *cx, const double *v, size_t n, size_t columns,
     if (rc == BLOB_OK) {
         quantize(v, n, columns, e, 0, q);
         rc = encode_ints(cx, q, n, columns, e, BLOB_CODEC_QUANT, 0, out, len);
+        if (rc == BLOB_OK && cx && n <= BLOB_QCACHE_MAX_VALUES)
+            qcache_put(cx, *out, *len, n, columns, q, e);
     }
     free(q);
     free(e);
