@@ -1854,6 +1854,18 @@ static void *figures_run(void *arg)
     return NULL;
 }
 
+/* Frees what figures_start allocated for the job (its message text, document buffers and
+ * database path); the job's thread has ended or never started. */
+static void figure_job_release(figure_job *j)
+{
+    free(j->msg_text);
+    sbuf_free(&j->d.md);
+    sbuf_free(&j->d.html);
+    sbuf_free(&j->d.toc_md);
+    sbuf_free(&j->d.toc_html);
+    free(j->path);
+}
+
 /* Starts the job when there are figure files after split and the database is a file this
  * connection has no open transaction on (so a second connection reads the same rows);
  * returns 0 (draw them here) otherwise. */
@@ -1882,12 +1894,7 @@ static int figures_start(figure_job *j, sqlite3 *db, const report_file *files, s
     if ((o->msg && !j->o.msg) || pthread_create(&j->tid, NULL, figures_run, j) != 0) {
         if (j->o.msg)
             fclose(j->o.msg);
-        free(j->msg_text);
-        sbuf_free(&j->d.md);
-        sbuf_free(&j->d.html);
-        sbuf_free(&j->d.toc_md);
-        sbuf_free(&j->d.toc_html);
-        free(j->path);
+        figure_job_release(j);
         return 0;
     }
     return 1;
@@ -1914,12 +1921,7 @@ static int figures_join(figure_job *j, doc *d, file_run *fr, report_stats *st, c
     st->tables += j->st.tables;
     st->tables_empty += j->st.tables_empty;
     st->fits += j->st.fits;
-    free(j->msg_text);
-    sbuf_free(&j->d.md);
-    sbuf_free(&j->d.html);
-    sbuf_free(&j->d.toc_md);
-    sbuf_free(&j->d.toc_html);
-    free(j->path);
+    figure_job_release(j);
     return j->rc;
 }
 
