@@ -20,7 +20,7 @@ DEBS     = libsqlite3-dev libgsl-dev libcsv-dev libplplot-dev plplot-driver-cair
 
 # Resolve libraries only when building: `make help` etc. need no packages.
 PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
-PKG_LIBS   = $(shell pkg-config --libs sqlite3 gsl plplot libzstd 2>/dev/null)
+PKG_LIBS   = $(shell pkg-config --libs sqlite3 gsl plplot libzstd libcjson 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka libcjson 2>/dev/null)
 LDLIBS     = $(PKG_LIBS) -lcsv -lpthread -lm
 

@@ -1942,6 +1942,9 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
         free(nm);
         return pl_fail(err, PL_ENOMEM, "out of memory for the report");
     }
+    /* Chromium starts now and waits for the page: its start-up (about 1.6 CPU-s) overlaps the
+     * tables and figures instead of following them (pdf.h). */
+    pdf_printer *printer = o->no_pdf ? NULL : pdf_printer_start();
     int rc = PL_OK;
     size_t nf = 0;
     for (size_t i = 0; !rc && i < embedded_sql_count; i++)
@@ -2018,11 +2021,13 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
         char in[4096], out[4096], why[512];
         snprintf(in, sizeof in, "%s/report.html", o->out_dir);
         snprintf(out, sizeof out, "%s/report.pdf", o->out_dir);
-        int prc = pdf_from_html(in, out, why, sizeof why);
+        int prc = pdf_printer_print(printer, in, out, why, sizeof why);
+        printer = NULL;
         st->pdf = prc == PDF_OK;
         if (prc != PDF_OK && o->msg)
             fprintf(o->msg, "report: report.pdf not written: %s\n", why);
     }
+    pdf_printer_free(printer);
     sbuf_free(&md);
     sbuf_free(&html);
     sbuf_free(&d.md);
