@@ -313,6 +313,98 @@ int plot_figure_draw(const plot_figure *f, const char *path, plot_format fmt)
     return stat(path, &sb) == 0 && sb.st_size > 0 ? PLOT_OK : PLOT_EIO;
 }
 
+/* plot_figure_copy's one block: a sizing pass with base NULL (nothing written, pointers NULL)
+ * counts the bytes, a second pass with the block copies into it. */
+typedef struct copy_arena {
+    char *base;
+    size_t used;
+} copy_arena;
+
+static void *arena_take(copy_arena *a, size_t n)
+{
+    size_t off = (a->used + 15) & ~(size_t)15;
+    a->used = off + n;
+    return a->base ? a->base + off : NULL;
+}
+
+static const char *arena_str(copy_arena *a, const char *s)
+{
+    if (!s)
+        return NULL;
+    size_t n = strlen(s) + 1;
+    char *d = arena_take(a, n);
+    if (d)
+        memcpy(d, s, n);
+    return d;
+}
+
+static const double *arena_doubles(copy_arena *a, const double *v, size_t n)
+{
+    if (!v)
+        return NULL;
+    double *d = arena_take(a, n * sizeof *d);
+    if (d && n)
+        memcpy(d, v, n * sizeof *d);
+    return d;
+}
+
+static plot_figure *copy_figure(copy_arena *a, const plot_figure *f)
+{
+    plot_figure *c = arena_take(a, sizeof *c);
+    plot_panel *pn = f->panels ? arena_take(a, f->npanels * sizeof *pn) : NULL;
+    const char **lg = f->legend ? arena_take(a, f->nlegend * sizeof *lg) : NULL;
+    plot_mark *mk = f->marks ? arena_take(a, f->nmarks * sizeof *mk) : NULL;
+    if (c) {
+        *c = *f;
+        c->panels = pn;
+        c->legend = lg;
+        c->marks = mk;
+    }
+    const char *xl = arena_str(a, f->xlabel), *note = arena_str(a, f->legend_note);
+    if (c) {
+        c->xlabel = xl;
+        c->legend_note = note;
+    }
+    for (size_t p = 0; f->panels && p < f->npanels; p++) {
+        const plot_panel *src = &f->panels[p];
+        plot_series *se = src->series ? arena_take(a, src->nseries * sizeof *se) : NULL;
+        const char *title = arena_str(a, src->title), *ylabel = arena_str(a, src->ylabel);
+        if (pn)
+            pn[p] = (plot_panel){title, ylabel, se, src->nseries};
+        for (size_t k = 0; src->series && k < src->nseries; k++) {
+            const plot_series *q = &src->series[k];
+            const char *name = arena_str(a, q->name);
+            const double *x = arena_doubles(a, q->x, q->n), *y = arena_doubles(a, q->y, q->n),
+                         *sd = arena_doubles(a, q->sd, q->n);
+            if (se)
+                se[k] = (plot_series){name, x, y, sd, q->n};
+        }
+    }
+    for (size_t k = 0; f->legend && k < f->nlegend; k++) {
+        const char *name = arena_str(a, f->legend[k]);
+        if (lg)
+            lg[k] = name;
+    }
+    for (size_t m = 0; f->marks && m < f->nmarks; m++) {
+        const char *label = arena_str(a, f->marks[m].label);
+        if (mk)
+            mk[m] = (plot_mark){label, f->marks[m].x, f->marks[m].series};
+    }
+    return c;
+}
+
+plot_figure *plot_figure_copy(const plot_figure *f)
+{
+    if (!f)
+        return NULL;
+    copy_arena a = {NULL, 0};
+    copy_figure(&a, f);
+    if (!(a.base = malloc(a.used)))
+        return NULL;
+    a.used = 0;
+    return copy_figure(&a, f);
+}
+
 int plot_curves(const plot_spec *s, const char *path, plot_format fmt)
 {
     if (!s || s->nseries == 0 || s->nseries > PLOT_MAX_SERIES || s->nmarks > PLOT_MAX_MARKS)

@@ -70,6 +70,11 @@ typedef struct plot_figure {
  * PLOT_MAX_PANELS, a legend over PLOT_MAX_SERIES, a panel without a finite point). */
 int plot_figure_draw(const plot_figure *fig, const char *path, plot_format fmt) __attribute__((warn_unused_result));
 
+/* A deep copy of fig (its panels, series arrays, legend, marks and text) in one allocation,
+ * which free() releases; NULL when out of memory.  For drawing a figure again after the
+ * caller's arrays are gone. */
+plot_figure *plot_figure_copy(const plot_figure *fig);
+
 typedef struct plot_spec {
     const char *title, *xlabel, *ylabel;
     const plot_series *series;

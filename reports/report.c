@@ -920,11 +920,60 @@ static int write_text(const char *dir, const char *name, const sbuf *b, pl_err *
     return bad ? pl_fail(err, PL_EIO, "%s: write error", path) : PL_OK;
 }
 
+/* A figure whose PNG and PDF files are drawn after report.html is written, while Chromium
+ * prints it (report_write): a copy of its data, its file name and title, and where its
+ * Markdown ends (for the note when a file cannot be written then). */
+typedef struct later_figure {
+    plot_figure *fig;
+    char *name, *title;
+    size_t md_end;
+} later_figure;
+
 typedef struct doc {
     const report_options *o;
     sbuf md, html, toc_md, toc_html;
     int nfig;
+    int later_on;            /* 1: PNG and PDF files drawn later (later_figure) */
+    later_figure *later;
+    size_t nlater, later_cap;
 } doc;
+
+static void later_free(doc *d)
+{
+    for (size_t i = 0; i < d->nlater; i++) {
+        free(d->later[i].fig);
+        free(d->later[i].name);
+        free(d->later[i].title);
+    }
+    free(d->later);
+    d->later = NULL;
+    d->nlater = d->later_cap = 0;
+}
+
+/* Queues fig's PNG and PDF; 0 when out of memory (they are drawn now instead). */
+static int later_add(doc *d, const plot_figure *fig, const char *name, const char *title)
+{
+    if (d->nlater == d->later_cap) {
+        size_t cap = d->later_cap ? 2 * d->later_cap : 16;
+        later_figure *l = realloc(d->later, cap * sizeof *l);
+        if (!l)
+            return 0;
+        d->later = l;
+        d->later_cap = cap;
+    }
+    later_figure *l = &d->later[d->nlater];
+    l->fig = plot_figure_copy(fig);
+    l->name = strdup(name);
+    l->title = strdup(title);
+    if (!l->fig || !l->name || !l->title) {
+        free(l->fig);
+        free(l->name);
+        free(l->title);
+        return 0;
+    }
+    d->nlater++;
+    return 1;
+}
 
 /* The report's own words in Markdown: inline HTML made text, code spans kept as they are. */
 static void md_own_text(sbuf *out, const char *s)
@@ -1173,17 +1222,26 @@ static void base64(sbuf *out, const unsigned char *p, size_t n)
 /* Draws fig as figures/<name>.svg, .png and .pdf, numbers it, links the PNG from the Markdown
  * and embeds the SVG in the HTML as an image (so nothing of the SVG's own markup enters the
  * page).  A figure that cannot be drawn is a note in the report, not an error. */
+static const char *const figure_ext[3] = {"svg", "png", "pdf"};
+
 static int emit_figure(doc *d, const plot_figure *fig, const char *name, const char *title, const char *caption)
 {
-    static const char *const ext[3] = {"svg", "png", "pdf"};
+    const char *const *ext = figure_ext;
     char path[4096];
-    for (int f = 0; f < 3; f++) {
+    int later = d->later_on && later_add(d, fig, name, title);
+    for (int f = 0; f < (later ? 1 : 3); f++) {
         snprintf(path, sizeof path, "%s/figures/%s.%s", d->o->out_dir, name, ext[f]);
         int prc = plot_figure_draw(fig, path, (plot_format)f);
         if (prc != PLOT_OK) {
             char msg[512];
             snprintf(msg, sizeof msg, "figure %s: %s", name, plot_strerror(prc));
             problem(d, title, msg);
+            if (later) { /* the SVG failed: nothing of the figure is drawn, as before */
+                d->nlater--;
+                free(d->later[d->nlater].fig);
+                free(d->later[d->nlater].name);
+                free(d->later[d->nlater].title);
+            }
             return 0;
         }
     }
@@ -1219,6 +1277,8 @@ static int emit_figure(doc *d, const plot_figure *fig, const char *name, const c
     sbuf_adds(&d->html, ". ");
     report_html_escape(&d->html, caption);
     sbuf_adds(&d->html, "</figcaption>\n</figure>\n");
+    if (later)
+        d->later[d->nlater - 1].md_end = d->md.len;
     return 1;
 }
 
@@ -1863,6 +1923,7 @@ static void figure_job_release(figure_job *j)
     sbuf_free(&j->d.html);
     sbuf_free(&j->d.toc_md);
     sbuf_free(&j->d.toc_html);
+    later_free(&j->d);
     free(j->path);
 }
 
@@ -1886,6 +1947,7 @@ static int figures_start(figure_job *j, sqlite3 *db, const report_file *files, s
     j->o.echo = NULL;
     j->o.msg = o->msg ? open_memstream(&j->msg_text, &j->msg_len) : NULL;
     j->d.o = &j->o;
+    j->d.later_on = !o->no_pdf;
     sbuf_init(&j->d.md);
     sbuf_init(&j->d.html);
     sbuf_init(&j->d.toc_md);
@@ -1909,8 +1971,26 @@ static int figures_join(figure_job *j, doc *d, file_run *fr, report_stats *st, c
     *opened = j->opened;
     if (o->msg && j->msg_text && j->msg_len)
         fwrite(j->msg_text, 1, j->msg_len, o->msg);
+    size_t md_base = d->md.len;
     sbuf_add(&d->md, sbuf_str(&j->d.md), j->d.md.len);
     sbuf_add(&d->html, sbuf_str(&j->d.html), j->d.html.len);
+    for (size_t i = 0; i < j->d.nlater; i++) {
+        later_figure *l = &j->d.later[i];
+        if (d->nlater == d->later_cap) {
+            size_t cap = d->later_cap ? 2 * d->later_cap : 16;
+            later_figure *nl = realloc(d->later, cap * sizeof *nl);
+            if (!nl) { /* out of memory: report_write says so */
+                d->md.failed = 1;
+                break;
+            }
+            d->later = nl;
+            d->later_cap = cap;
+        }
+        d->later[d->nlater] = *l;
+        d->later[d->nlater++].md_end = md_base + l->md_end;
+        l->fig = NULL;
+        l->name = l->title = NULL;
+    }
     sbuf_add(&d->toc_md, sbuf_str(&j->d.toc_md), j->d.toc_md.len);
     sbuf_add(&d->toc_html, sbuf_str(&j->d.toc_html), j->d.toc_html.len);
     if (sbuf_failed(&j->d.md) || sbuf_failed(&j->d.html) || sbuf_failed(&j->d.toc_md) || sbuf_failed(&j->d.toc_html))
@@ -1923,6 +2003,61 @@ static int figures_join(figure_job *j, doc *d, file_run *fr, report_stats *st, c
     st->fits += j->st.fits;
     figure_job_release(j);
     return j->rc;
+}
+
+typedef struct print_job {
+    pthread_t tid;
+    pdf_printer *printer;
+    char in[4096], out[4096], why[512];
+    int rc; /* a PDF_ code once run, -1 before */
+} print_job;
+
+static void *print_run(void *arg)
+{
+    print_job *j = arg;
+    j->rc = pdf_printer_print(j->printer, j->in, j->out, j->why, sizeof j->why);
+    j->printer = NULL;
+    return NULL;
+}
+
+/* Draws the queued PNG and PDF files (the SVGs are drawn and in the page).  A file that
+ * cannot be written is reported on o->msg, as a figure that cannot be drawn is, and as a
+ * note below its figure in report.md; report.html and report.pdf show the figure, whose
+ * SVG they hold.  With such notes, *with_notes is md (the report.md written, whose first
+ * prefix bytes precede d->md) with them, and the count of notes is returned; else 0. */
+static int draw_later(doc *d, const sbuf *md, size_t prefix, sbuf *with_notes)
+{
+    int nnotes = 0;
+    size_t copied = 0; /* bytes of md already in with_notes */
+    char path[4096];
+    for (size_t i = 0; i < d->nlater; i++) {
+        const later_figure *l = &d->later[i];
+        for (int f = 1; f < 3; f++) {
+            snprintf(path, sizeof path, "%s/figures/%s.%s", d->o->out_dir, l->name, figure_ext[f]);
+            int prc = plot_figure_draw(l->fig, path, (plot_format)f);
+            if (prc == PLOT_OK)
+                continue;
+            char msg[512];
+            snprintf(msg, sizeof msg, "figure %s: %s", l->name, plot_strerror(prc));
+            if (d->o->msg)
+                fprintf(d->o->msg, "report: %s: %s\n", l->title, msg);
+            size_t at = prefix + l->md_end;
+            if (at > md->len)
+                at = md->len;
+            if (at > copied) {
+                sbuf_add(with_notes, sbuf_str(md) + copied, at - copied);
+                copied = at;
+            }
+            sbuf_adds(with_notes, "\n> ");
+            report_md_escape(with_notes, msg);
+            sbuf_adds(with_notes, "\n");
+            nnotes++;
+            break;
+        }
+    }
+    if (nnotes)
+        sbuf_add(with_notes, sbuf_str(md) + copied, md->len - copied);
+    return nnotes;
 }
 
 int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err *err)
@@ -1951,7 +2086,7 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
         if (strncmp(embedded_sql_files[i].name, "reports/", 8) == 0)
             rc = parse_file(&embedded_sql_files[i], &files[nf++], err);
 
-    doc d = {.o = o};
+    doc d = {.o = o, .later_on = !o->no_pdf};
     sbuf_init(&d.md);
     sbuf_init(&d.html);
     sbuf_init(&d.toc_md);
@@ -2017,17 +2152,37 @@ int report_write(sqlite3 *db, const report_options *o, report_stats *st, pl_err 
         rc = write_text(o->out_dir, "report.md", &md, err);
     if (!rc)
         rc = write_text(o->out_dir, "report.html", &html, err);
+    /* Chromium prints report.html in a thread while this one draws the figures' PNG and PDF
+     * files, which the page does not use (its figures are the SVGs). */
+    print_job pj = {.printer = printer, .rc = -1};
+    printer = NULL;
+    int printing = 0;
     if (!rc && !o->no_pdf) {
-        char in[4096], out[4096], why[512];
-        snprintf(in, sizeof in, "%s/report.html", o->out_dir);
-        snprintf(out, sizeof out, "%s/report.pdf", o->out_dir);
-        int prc = pdf_printer_print(printer, in, out, why, sizeof why);
-        printer = NULL;
-        st->pdf = prc == PDF_OK;
-        if (prc != PDF_OK && o->msg)
-            fprintf(o->msg, "report: report.pdf not written: %s\n", why);
+        snprintf(pj.in, sizeof pj.in, "%s/report.html", o->out_dir);
+        snprintf(pj.out, sizeof pj.out, "%s/report.pdf", o->out_dir);
+        printing = pthread_create(&pj.tid, NULL, print_run, &pj) == 0;
+        if (!printing)
+            print_run(&pj);
+    } else {
+        pdf_printer_free(pj.printer);
     }
-    pdf_printer_free(printer);
+    size_t prefix = md.len - d.md.len;
+    sbuf notes;
+    sbuf_init(&notes);
+    int nlate = draw_later(&d, &md, prefix, &notes);
+    if (printing)
+        pthread_join(pj.tid, NULL);
+    if (pj.rc >= 0) {
+        st->pdf = pj.rc == PDF_OK;
+        if (pj.rc != PDF_OK && o->msg)
+            fprintf(o->msg, "report: report.pdf not written: %s\n", pj.why);
+    }
+    if (nlate && sbuf_failed(&notes) && !rc)
+        rc = pl_fail(err, PL_ENOMEM, "out of memory writing the report");
+    else if (nlate && !rc)
+        rc = write_text(o->out_dir, "report.md", &notes, err);
+    sbuf_free(&notes);
+    later_free(&d);
     sbuf_free(&md);
     sbuf_free(&html);
     sbuf_free(&d.md);
