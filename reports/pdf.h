@@ -7,9 +7,9 @@
  * before report.html exists, so that its start-up overlaps the caller's work: it waits on
  * its DevTools pipe (--remote-debugging-pipe: fds 3 and 4, one JSON message per NUL) until
  * pdf_printer_print loads the page and asks for the PDF with the parameters of
- * `chromium --headless --print-to-pdf --no-pdf-header-footer` (the same file but for its
- * dates).  When that fails the page is printed the one-shot way (pdf_from_html).  Nothing
- * global. */
+ * `chromium --headless --print-to-pdf --no-pdf-header-footer`: the same pages, text, fonts
+ * and tags; only the dates and the numbering of the structure tree's element ids differ.
+ * When that fails the page is printed the one-shot way (pdf_from_html).  Nothing global. */
 #ifndef PITCHLAB_PDF_H
 #define PITCHLAB_PDF_H
 #include <stddef.h>

@@ -1,6 +1,7 @@
 /* test_plot.c - the report's figures: each format is written and is what it claims to be
- * (SVG markup, PNG and PDF signatures), gaps in a series do not stop the figure, and every
- * bad request gets its status. */
+ * (SVG markup, PNG and PDF signatures), gaps in a series do not stop the figure, every
+ * bad request gets its status, and a copy (plot_figure_copy) draws the same files as the
+ * figure it was made from after that figure's arrays and text are overwritten. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -109,9 +110,61 @@ static void test_errors(void **state)
     assert_string_equal(plot_strerror(PLOT_NSTATUS), "unknown plot status");
 }
 
+/* The copy owns everything: the source's arrays and strings are overwritten before the copy
+ * is drawn, and its SVG and PNG are byte for byte those of the source drawn before. */
+static void test_copy(void **state)
+{
+    (void)state;
+    assert_int_equal(tu_mkdtemp(dir, sizeof dir, "test_plot"), 0);
+    double x[101], y[101], sd[101], y2[101];
+    build(x, y, sd, 101);
+    for (size_t i = 0; i < 101; i++)
+        y2[i] = y[i] * 0.7 + 1.5;
+    char n0[8] = "FF", n1[8] = "CB", t0[32] = "Shoulder", t1[32] = "Elbow", yl[16] = "N m", xl[32] = "pitch cycle (%)",
+         mer[8] = "MER", note[40] = "ticks: mean MER of each type";
+    plot_series s0[2] = {{n0, x, y, sd, 101}, {n1, x, y2, NULL, 101}}, s1[1] = {{n1, x, y2, sd, 101}};
+    plot_panel p[2] = {{t0, yl, s0, 2}, {t1, yl, s1, 1}};
+    const char *legend[2] = {n0, n1};
+    plot_mark m[2] = {{mer, 55.0, 0}, {mer, 57.0, 1}};
+    plot_figure f = {xl, p, 2, legend, 2, m, 2, note};
+    char path[512];
+    size_t len[2][2];
+    char *data[2][2];
+    for (int fmt = 0; fmt < 2; fmt++) {
+        snprintf(path, sizeof path, "%s/src.%s", dir, fmt ? "png" : "svg");
+        assert_int_equal(plot_figure_draw(&f, path, (plot_format)fmt), PLOT_OK);
+        data[0][fmt] = tu_read_file(path, &len[0][fmt]);
+        assert_non_null(data[0][fmt]);
+    }
+    plot_figure *c = plot_figure_copy(&f);
+    assert_non_null(c);
+    assert_ptr_not_equal(c->panels, p);
+    assert_ptr_not_equal(c->panels[0].series[0].x, x);
+    for (size_t i = 0; i < 101; i++)
+        x[i] = y[i] = y2[i] = sd[i] = -1.0;
+    memset(n0, 'x', sizeof n0 - 1);
+    memset(t0, 'y', sizeof t0 - 1);
+    memset(mer, 'z', sizeof mer - 1);
+    memset(note, 'w', sizeof note - 1);
+    p[1].nseries = 0;
+    for (int fmt = 0; fmt < 2; fmt++) {
+        snprintf(path, sizeof path, "%s/copy.%s", dir, fmt ? "png" : "svg");
+        assert_int_equal(plot_figure_draw(c, path, (plot_format)fmt), PLOT_OK);
+        data[1][fmt] = tu_read_file(path, &len[1][fmt]);
+        assert_non_null(data[1][fmt]);
+        assert_int_equal(len[0][fmt], len[1][fmt]);
+        assert_memory_equal(data[0][fmt], data[1][fmt], len[0][fmt]);
+        free(data[0][fmt]);
+        free(data[1][fmt]);
+    }
+    free(c);
+    assert_null(plot_figure_copy(NULL));
+    tu_rmtree(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_formats), cmocka_unit_test(test_panels),
-                                       cmocka_unit_test(test_errors)};
+                                       cmocka_unit_test(test_errors), cmocka_unit_test(test_copy)};
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

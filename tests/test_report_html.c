@@ -6,8 +6,10 @@
  * headings, paragraphs and lists (as the SVG DOCTYPE once was); text before a figure's image
  * or directly before a figure; a figure without a caption "Figure N." in order, or whose
  * image does not load; Tables 4 and 5 without every pair of the pitch types in their column
- * order.  Also the PDF is a PDF and the database is unchanged by the report.  Without
- * Chromium the test skips with a message. */
+ * order.  Also the PDF is a PDF, the same file (but for its dates and structure-tree ids) as
+ * Chromium's one-shot --print-to-pdf of the page (pdf_from_html), the figures' PNG and PDF
+ * files are written, and the database is unchanged by the report.  Without Chromium the test
+ * skips with a message. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -24,6 +26,7 @@
 #include "base/db.h"
 #include "fit/fit_plan.h"
 #include "ingest/ingest.h"
+#include "pdf.h"
 #include "report.h"
 #include "synth/synth.h"
 #include "testutil.h"
@@ -125,7 +128,7 @@ static void test_rendered(void **state)
     free(steps);
     db_close(db);
 
-    size_t len0, len1;
+    size_t len0 = 0, len1 = 0;
     char *before = tu_read_file(dbpath, &len0);
     assert_int_equal(db_open(dbpath, 0, &db, &err), PL_OK);
     snprintf(out, sizeof out, "%s/report", dir);
@@ -144,7 +147,44 @@ static void test_rendered(void **state)
     char *pdf = tu_read_file(path, &len0);
     assert_non_null(pdf);
     assert_memory_equal(pdf, "%PDF", 4);
+    /* The printer started with the report (its DevTools pipe) writes the file Chromium's own
+     * --print-to-pdf writes from the same page, but for the dates and the numbers of the
+     * structure tree's element ids ("(node00000068)": the page's nodes are counted from the
+     * first page the browser showed), which no reader sees. */
+    char html_path[500], pdf2[500], why[512];
+    snprintf(html_path, sizeof html_path, "%s/report.html", out);
+    snprintf(pdf2, sizeof pdf2, "%s/oneshot.pdf", dir);
+    assert_int_equal(pdf_from_html(html_path, pdf2, why, sizeof why), PDF_OK);
+    char *one = tu_read_file(pdf2, &len1);
+    assert_non_null(one);
+    assert_int_equal(len0, len1);
+    size_t differ = 0;
+    for (size_t i = 0; i < len0; i++)
+        if (pdf[i] != one[i]) {
+            assert_true(pdf[i] >= '0' && pdf[i] <= '9' && one[i] >= '0' && one[i] <= '9');
+            size_t b = i;
+            while (b > 0 && pdf[b - 1] >= '0' && pdf[b - 1] <= '9')
+                b--;
+            int node = b >= 5 && !memcmp(pdf + b - 5, "(node", 5) && !memcmp(one + b - 5, "(node", 5);
+            int date = b >= 3 && !memcmp(pdf + b - 3, "(D:", 3) && !memcmp(one + b - 3, "(D:", 3);
+            assert_true(node || date);
+            differ++;
+        }
+    assert_true(differ < len0 / 20);
+    free(one);
     free(pdf);
+    /* The figures' PNG and PDF files, drawn while Chromium printed, are there when the report
+     * returns. */
+    static const char *const fig_names[] = {"fig_angles", "fig_net"};
+    for (size_t k = 0; k < sizeof fig_names / sizeof fig_names[0]; k++)
+        for (int f = 0; f < 2; f++) {
+            snprintf(path, sizeof path, "%s/figures/%s.%s", out, fig_names[k], f ? "pdf" : "png");
+            char *data = tu_read_file(path, &len1);
+            assert_non_null(data);
+            assert_true(len1 > 1000);
+            assert_memory_equal(data, f ? "%PDF" : "\x89PNG", 4);
+            free(data);
+        }
 
     /* A copy of the page with the checking script at its end. */
     snprintf(path, sizeof path, "%s/report.html", out);
