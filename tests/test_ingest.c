@@ -917,75 +917,6 @@ static void test_kill_during_import(void **state)
     db_close(db);
 }
 
-/* ---- the checkpoints on their own thread (ingest_ckpt.c) ---------------------------------- */
-
-/* 3,000 transactions of one 15 KiB row each, with a checkpoint asked for every 16 pages: the
- * thread checkpoints, the WAL is wholly copied and written from its start again (it never
- * holds more than the 64 pages of 4 x the interval, plus one transaction), and every row
- * reads back as written, before and after the connection is closed. */
-static void test_checkpoint_thread(void **state)
-{
-    (void)state;
-    sqlite3 *db = fresh_db("ckpt.db");
-    char path[400], wal[420];
-    tmp_path(path, sizeof path, "ckpt.db");
-    snprintf(wal, sizeof wal, "%s-wal", path);
-    assert_int_equal(sqlite3_exec(db, "CREATE TABLE ck(id INTEGER PRIMARY KEY, x BLOB)", NULL, NULL, NULL), SQLITE_OK);
-    /* The schema's pages out of the WAL first, so that its size measures the rows alone. */
-    assert_int_equal(sqlite3_wal_checkpoint_v2(db, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL), SQLITE_OK);
-    const long long page = q_int(db, "PRAGMA page_size");
-    enum { ROWS = 3000, LEN = 15 * 1024, EVERY = 16 };
-    ingest_ckpt *ck = ingest_ckpt_start(db, (size_t)(EVERY * page));
-    assert_non_null(ck);
-    unsigned char *buf = malloc(LEN);
-    assert_non_null(buf);
-    sqlite3_stmt *ins;
-    assert_int_equal(sqlite3_prepare_v2(db, "INSERT INTO ck(id, x) VALUES (?1, ?2)", -1, &ins, NULL), SQLITE_OK);
-    long long most = 0;
-    for (int i = 0; i < ROWS; i++) {
-        for (int k = 0; k < LEN; k++)
-            buf[k] = (unsigned char)(i * 31 + k * 7);
-        sqlite3_bind_int(ins, 1, i);
-        sqlite3_bind_blob(ins, 2, buf, LEN, SQLITE_STATIC);
-        assert_int_equal(sqlite3_step(ins), SQLITE_DONE);
-        sqlite3_reset(ins);
-        struct stat sb;
-        if (stat(wal, &sb) == 0 && sb.st_size > most)
-            most = sb.st_size;
-    }
-    sqlite3_finalize(ins);
-    size_t runs = 0, finished = 0;
-    ingest_ckpt_stop(ck, &runs, &finished);
-    db_bulk_writes(db, 0);
-    assert_true(runs > 0);
-    assert_true(finished > 0);
-    /* The WAL file keeps its largest size: 32 header bytes, 24 per frame besides the page. */
-    assert_true(most <= 32 + (4 * EVERY + 4) * (page + 24));
-    assert_true(most < (long long)ROWS * LEN / 10);
-    for (int pass = 0; pass < 2; pass++) {
-        sqlite3_stmt *sel;
-        assert_int_equal(sqlite3_prepare_v2(db, "SELECT id, x FROM ck ORDER BY id", -1, &sel, NULL), SQLITE_OK);
-        int n = 0;
-        while (sqlite3_step(sel) == SQLITE_ROW) {
-            int i = sqlite3_column_int(sel, 0);
-            assert_int_equal(i, n);
-            for (int k = 0; k < LEN; k++)
-                buf[k] = (unsigned char)(i * 31 + k * 7);
-            assert_int_equal(sqlite3_column_bytes(sel, 1), LEN);
-            assert_memory_equal(sqlite3_column_blob(sel, 1), buf, LEN);
-            n++;
-        }
-        sqlite3_finalize(sel);
-        assert_int_equal(n, ROWS);
-        assert_int_equal(q_int(db, "SELECT count(*) FROM pragma_integrity_check WHERE integrity_check <> 'ok'"), 0);
-        db_close(db);
-        pl_err err;
-        if (pass == 0)
-            assert_int_equal(db_open(path, 0, &db, &err), PL_OK);
-    }
-    free(buf);
-}
-
 /* ---- the README's query examples ------------------------------------------------------------ */
 
 /* Runs every ```sql block of README.md against a database holding a generated cohort; each
@@ -1104,7 +1035,6 @@ int main(void)
         cmocka_unit_test(test_plain_table),
         cmocka_unit_test(test_name_pattern),     cmocka_unit_test(test_name_pattern_refusals),
         cmocka_unit_test(test_kill_during_import),
-        cmocka_unit_test(test_checkpoint_thread),
         cmocka_unit_test(test_truncated_while_importing),
         cmocka_unit_test(test_error_categories),
         cmocka_unit_test(test_readme_queries),

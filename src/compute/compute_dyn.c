@@ -18,6 +18,7 @@
 #include "compute/compute_dyn.h"
 #include "base/blob.h"
 #include "base/db.h"
+#include "base/db_ckpt.h"
 #include "base/hash.h"
 #include "base/pool.h"
 #include "base/progress.h"
@@ -1098,7 +1099,11 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
     if (!rc && !slots)
         rc = pl_fail(err, PL_ENOMEM, "out of memory for the dynamics' trials in flight");
     dyn_ring ring = {&p, slots, window, cxs};
-    db_bulk_writes(db, 1); /* checkpoints every 64 MiB of WAL (base/db.h) */
+    /* The WAL checkpointed every 64 MiB (base/db.h) on a thread of its own, so this thread,
+     * the only writer, does not stop for the copying and syncing (base/db_ckpt.h). */
+    db_ckpt *ckpt = NULL;
+    if (!rc)
+        rc = db_ckpt_start(db, DB_BULK_CHECKPOINT_BYTES, &ckpt, err);
     progress pg;
     progress_start(&pg, o->progress ? o->msg : NULL, "dynamics", nt);
     size_t ti = 0, handed = 0, stored = 0;
@@ -1216,9 +1221,13 @@ int compute_dyn_run(sqlite3 *db, const compute_dyn_options *o, compute_dyn_stats
         inputs_free(&sl->in);
         stored++;
         progress_update(&pg, ti - (handed - stored), 0);
+        if (!rc)
+            rc = db_ckpt_check(ckpt, err); /* a failed checkpoint stops the stage */
     }
     progress_end(&pg);
-    db_bulk_writes(db, 0);
+    int crc = db_ckpt_stop(ckpt, NULL, rc ? NULL : err);
+    if (!rc)
+        rc = crc;
     /* After a failure the trials still in flight are finished or dropped by the pool, then
      * freed here. */
     pool_close(workers);

@@ -19,6 +19,7 @@
 #include "compute/compute_kin.h"
 #include "base/blob.h"
 #include "base/db.h"
+#include "base/db_ckpt.h"
 #include "base/hash.h"
 #include "base/jsonnum.h"
 #include "kin/deriv.h"
@@ -1391,17 +1392,26 @@ int compute_kin(sqlite3 *db, const compute_kin_options *o, compute_kin_stats *st
         if (blob_ctx_open(&b->cx[k]) != BLOB_OK)
             rc = pl_fail(err, PL_ENOMEM, "out of memory for the codec contexts");
 
-    db_bulk_writes(db, 1); /* checkpoints every 64 MiB of WAL (base/db.h) */
+    /* The WAL checkpointed every 64 MiB (base/db.h) on a thread of its own, so this thread,
+     * the only writer, does not stop for the copying and syncing (base/db_ckpt.h). */
+    db_ckpt *ckpt = NULL;
+    if (!rc)
+        rc = db_ckpt_start(db, DB_BULK_CHECKPOINT_BYTES, &ckpt, err);
     progress_start(&b->bar, o->progress ? o->msg : NULL, "compute", total);
     int more = 1;
     while (!rc && (more || b->stored < b->handed)) {
-        if (more && pool_room(b->workers, 0))
+        if (more && pool_room(b->workers, 0)) {
             rc = hand_in_next(b, &more, err);
-        else
+        } else {
             rc = store_next(b, err);
+            if (!rc)
+                rc = db_ckpt_check(ckpt, err); /* a failed checkpoint stops the stage */
+        }
     }
     progress_end(&b->bar);
-    db_bulk_writes(db, 0);
+    int crc = db_ckpt_stop(ckpt, NULL, rc ? NULL : err);
+    if (!rc)
+        rc = crc;
 
     pool_close(b->workers);
     for (size_t k = 0; b->slots && k < b->window; k++)

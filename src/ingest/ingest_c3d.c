@@ -19,6 +19,7 @@
 
 #include "c3d.h"
 #include "base/db.h"
+#include "base/db_ckpt.h"
 #include "base/hash.h"
 #include "base/pool.h"
 #include "ingest/ingest.h"
@@ -302,16 +303,17 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
         goto out;
     /* Checkpoint every 64 MiB of WAL instead of SQLite's 1,000 pages (base/db.h): each
      * checkpoint syncs, and at 1,000 pages a batch of trials would sync every few trials.
-     * The checkpoints run on a thread of their own, so the writer does not wait for them. */
-    ingest_ckpt *ckpt = ingest_ckpt_start(db, DB_BULK_CHECKPOINT_BYTES);
+     * The checkpoints run on a thread of their own, so the writer does not wait for them
+     * (base/db_ckpt.h). */
+    db_ckpt *ckpt = NULL;
+    rc = db_ckpt_start(db, DB_BULK_CHECKPOINT_BYTES, &ckpt, err);
 
     /* Workers stay at most a window ahead of the writer, in files and in bytes of the files
      * being decoded or waiting (the bytes of file i leave the budget once it is written). */
     pool *workers = NULL;
-    int prc = pool_open((size_t)jobs, b.window, INGEST_WINDOW_BYTES, &workers);
-    if (prc) {
+    if (!rc && pool_open((size_t)jobs, b.window, INGEST_WINDOW_BYTES, &workers))
         rc = pl_fail(err, PL_ENOMEM, "cannot start a parser thread");
-    } else {
+    if (!rc) {
         progress bar;
         progress_start(&bar, o->progress ? o->msg : NULL, o->trc ? "import trc" : "import c3d", files.n);
         size_t submitted = 0;
@@ -386,6 +388,9 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
             }
             ingest_trial_rec_free(r);
             progress_update(&bar, i + 1, st->bytes);
+            /* A failed checkpoint (a full disk) stops the import; the trials stored stay. */
+            if ((rc = db_ckpt_check(ckpt, err)))
+                break;
         }
         progress_end(&bar);
     }
@@ -395,8 +400,9 @@ int ingest_c3d(sqlite3 *db, char *const *paths, int npaths, const ingest_options
     for (size_t s = 0; s < b.window; s++)
         ingest_trial_rec_free(b.slots[s]);
     ingest_writer_close(&w);
-    ingest_ckpt_stop(ckpt, NULL, NULL);
-    db_bulk_writes(db, 0);
+    int crc = db_ckpt_stop(ckpt, NULL, rc ? NULL : err);
+    if (!rc)
+        rc = crc;
     for (int t = 0; t < jobs; t++)
         st->parse_seconds += b.parse_seconds[t];
     report_notes(o, st);

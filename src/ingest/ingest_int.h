@@ -186,18 +186,6 @@ int ingest_writer_store(ingest_writer *w, const ingest_trial_rec *r, long long o
  * (creating them), inside the caller's transaction.  path NULL = all trials. */
 int ingest_link_manifest(sqlite3 *db, const char *path, pl_err *err) __attribute__((warn_unused_result));
 
-/* WAL checkpoints of a bulk write on a thread of their own (ingest_ckpt.c): from
- * ingest_ckpt_start until ingest_ckpt_stop, a second connection copies the WAL of db into the
- * database file whenever every_bytes more of it are committed (DB_BULK_CHECKPOINT_BYTES for
- * an import), so db's writer does not stop for the copying and syncing; the WAL stays below
- * 4 x every_bytes.  NULL when no connection or thread could be made: then db checkpoints
- * itself (db_bulk_writes(db, 1)).  Stop before closing db, then db_bulk_writes(db, 0);
- * runs and finished (either may be NULL) receive the thread's checkpoints and how often the
- * WAL was wholly copied. */
-typedef struct ingest_ckpt ingest_ckpt;
-ingest_ckpt *ingest_ckpt_start(sqlite3 *db, size_t every_bytes);
-void ingest_ckpt_stop(ingest_ckpt *ck, size_t *runs, size_t *finished);
-
 /* The plausibility ranges of model_param (plausible_<quantity>_min / _max) into *rg;
  * PL_EDATA naming the parameter when one is missing or not a number. */
 int ingest_load_ranges(sqlite3 *db, qty_ranges *rg, pl_err *err) __attribute__((warn_unused_result));
