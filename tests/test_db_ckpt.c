@@ -95,9 +95,10 @@ static void rows_read_back(sqlite3 *db, int rows)
 }
 
 /* 3,000 transactions of one 15 KiB row each, with a checkpoint asked for every 16 pages: the
- * thread checkpoints, the WAL is wholly copied and written from its start again (it never
- * holds more than the 64 pages of 4 x the interval, plus one transaction), and every row
- * reads back as written, before and after the connection is closed. */
+ * thread checkpoints, the WAL is wholly copied and written from its start again once it
+ * holds twice the interval (it then holds at least those 32 pages, and never more than the
+ * 64 of 4 x the interval, plus one transaction), and every row reads back as written, before
+ * and after the connection is closed. */
 static void test_checkpoint_thread(void **state)
 {
     (void)state;
@@ -134,6 +135,7 @@ static void test_checkpoint_thread(void **state)
     /* Stopped, the connection has SQLite's default auto-checkpoint again. */
     assert_int_equal(q_int(db, "PRAGMA wal_autocheckpoint"), 1000);
     /* The WAL file keeps its largest size: 32 header bytes, 24 per frame besides the page. */
+    assert_true(most >= 32 + 2 * EVERY * (page + 24));
     assert_true(most <= 32 + (4 * EVERY + 4) * (page + 24));
     assert_true(most < (long long)ROWS * LEN / 10);
     rows_read_back(db, ROWS);

@@ -40,7 +40,8 @@ int db_exec(sqlite3 *db, const char *sql, const char *what, pl_err *err) __attri
  * syncs, and a trial writes some 30 (kinematics) to 100 (dynamics) pages.  The interval is
  * counted in pages, so db_bulk_writes divides the bytes by the file's page size (db_open gives a
  * new database 16 KiB pages: 4,096 pages; a file made with 4 KiB pages gets 16,384); with
- * on = 0 it restores the default. */
+ * on = 0 it restores the default.  The stages run these checkpoints on a thread of their own
+ * (base/db_ckpt.h), which falls back to this when it cannot start one. */
 #define DB_BULK_CHECKPOINT_BYTES (64 << 20)
 void db_bulk_writes(sqlite3 *db, int on);
 

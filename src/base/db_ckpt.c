@@ -10,11 +10,15 @@
  *
  * The WAL is written from its start again only once every frame in it is in the database
  * file (SQLite restarts it at the next write transaction).  The thread copies what was
- * committed when it started, and the writer commits more meanwhile; so when a checkpoint
- * leaves little behind (`small` frames), the writer copies that rest itself after its next
- * commit (a few MiB: a short stop), and the WAL starts over.  If the thread falls behind,
- * the writer waits for it once the WAL holds `limit` frames and then copies the rest itself:
- * the WAL never holds much more than `limit` frames. */
+ * committed when it started, and the writer commits more meanwhile; so once the WAL holds
+ * `restart` frames and a checkpoint leaves little behind (`small` frames), the writer copies
+ * that rest itself after its next commit (a few MiB, but two syncs: a stop of 20-50 ms),
+ * and the WAL starts over.  `restart` is twice the interval, so that the writer stops once
+ * per 128 MiB rather than per 64: measured on the full cohort, its syncs took 0.24 s instead
+ * of 0.57 in the kinematics and 1.3 s instead of 2.1 in the dynamics, for a WAL file of
+ * about 140 MB instead of 75 during the stage.  If the thread falls behind, the writer waits
+ * for it once the WAL holds `limit` frames and then copies the rest itself: the WAL never
+ * holds much more than `limit` frames. */
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,7 +33,7 @@ struct db_ckpt {
     pthread_mutex_t mu;
     pthread_cond_t cv;    /* a checkpoint asked for, stop, or a checkpoint finished */
     int run, busy, stop;
-    int every, small, limit; /* frames: start a checkpoint, copy the rest, wait */
+    int every, small, restart, limit; /* frames: start a checkpoint, copy the rest, start over, wait */
     int done;             /* frames of this WAL the last checkpoint left copied */
     db_ckpt_stats stats;
     int fail;             /* the first failed checkpoint's SQLite code, 0 when none */
@@ -99,11 +103,11 @@ static int ckpt_hook(void *arg, sqlite3 *db, const char *name, int frames)
         int pending = frames - base;
         if (frames >= ck->limit) {
             copy_rest = 1; /* the thread does not catch up: the writer finishes the copy */
-        } else if (pending >= ck->every || (base > 0 && pending > ck->small)) {
+        } else if (pending >= ck->every || (frames >= ck->restart && base > 0 && pending > ck->small)) {
             ck->busy = 1;
             ck->run = 1;
             pthread_cond_broadcast(&ck->cv);
-        } else if (base > 0) {
+        } else if (frames >= ck->restart && base > 0) {
             copy_rest = 1;
         }
     }
@@ -185,6 +189,7 @@ int db_ckpt_start(sqlite3 *db, size_t every_bytes, db_ckpt **out, pl_err *err)
     ck->every = pages > 1 ? (pages < 1 << 24 ? (int)pages : 1 << 24) : 2;
     ck->small = ck->every / 16 > 1 ? ck->every / 16 : 1;
     ck->limit = 4 * ck->every;
+    ck->restart = 2 * ck->every;
     if (page > 0 && start_thread(ck) == 0)
         sqlite3_wal_hook(db, ckpt_hook, ck); /* replaces the auto-checkpoint (the same slot) */
     else

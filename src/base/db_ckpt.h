@@ -9,8 +9,9 @@
  * every stage, base/db.h), so the writer goes on committing.  What is stored and how durable
  * it is are the same: the writer's connection keeps synchronous = NORMAL, the checkpointing
  * connection uses it too, and a passive checkpoint copies only committed frames and takes no
- * lock a writer needs.  The WAL stays below about 4 x every_bytes: past that the writer waits
- * for the thread and copies the rest itself.
+ * lock a writer needs.  The WAL is written from its start again about every 2 x every_bytes
+ * (the writer copying the last few MiB itself: a stop of some 20-50 ms), and stays below
+ * about 4 x every_bytes: past that the writer waits for the thread and copies the rest.
  *
  * A checkpoint that fails (a full disk, an I/O error, a damaged file; not SQLITE_BUSY, which
  * another process's checkpoint causes and the next commit retries) is kept, the first one,
