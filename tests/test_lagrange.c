@@ -1,7 +1,8 @@
 /* test_lagrange.c - the Lagrangian engine (src/dyn/lagrange.c) against textbook equations
  * of motion, the dissertation's spring pendulum (Eq. 38-39), exact mass scaling, the static
  * arm by hand, the muscles-only pass (dyn_lagrange_muscles) equal to the full one to the
- * bit, and its own error paths.  MODEL.md 4-5. */
+ * bit, the two-model pass (dyn_lagrange_inverse_pair) equal to two single ones to the bit, and
+ * its own error paths.  MODEL.md 4-5. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -375,6 +376,48 @@ static void test_arm_muscles(void **state)
         assert_int_equal(spans[k], k >= DYN_MODEL_ARM_GH_ABD && k <= DYN_MODEL_ARM_GH_AXIAL);
 }
 
+/* The arm without and with the ball (and with a moving GHJC): dyn_lagrange_inverse_pair gives
+ * each model's dyn_lagrange_inverse to the bit, in either order, and the ball changes Q. */
+static void test_inverse_pair(void **state)
+{
+    (void)state;
+    dyn_model_arm_param p0 = fx_arm(84.6, 0.0, 1), p1 = fx_arm(84.6, 0.145, 1);
+    dyn_model m0, m1;
+    assert_int_equal(dyn_model_arm_build(&p0, &m0), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p1, &m1), DYN_MODEL_OK);
+    uint64_t s = 0x5eedULL;
+    double changed = 0;
+    for (int i = 0; i < 100; i++) {
+        if (i == 50) { /* the ghjc_path option: the upper arm's origin moves */
+            const double rd[3] = {0.3, -0.2, 0.1}, rdd[3] = {-4.0, 2.5, 7.0};
+            for (dyn_model *m = &m0; m; m = m == &m0 ? &m1 : NULL) {
+                memcpy(m->body[DYN_MODEL_ARM_UPPER].offset_rate, rd, sizeof rd);
+                memcpy(m->body[DYN_MODEL_ARM_UPPER].offset_accel, rdd, sizeof rdd);
+            }
+        }
+        double q[13], qd[13], qdd[13];
+        fx_state(&s, 13, q, qd, qdd);
+        for (size_t k = 6; k < 13; k++) q[k] *= 0.5; /* keep the muscle ends apart */
+        dyn_lagrange_result one[2], pair[2], back[2];
+        assert_int_equal(dyn_lagrange_inverse(&m0, q, qd, qdd, &one[0]), DYN_LAGRANGE_OK);
+        assert_int_equal(dyn_lagrange_inverse(&m1, q, qd, qdd, &one[1]), DYN_LAGRANGE_OK);
+        assert_int_equal(dyn_lagrange_inverse_pair(&m0, 0.145, q, qd, qdd, pair), DYN_LAGRANGE_OK);
+        assert_int_equal(dyn_lagrange_inverse_pair(&m1, 0.0, q, qd, qdd, back), DYN_LAGRANGE_OK);
+        assert_memory_equal(&pair[0], &one[0], sizeof one[0]);
+        assert_memory_equal(&pair[1], &one[1], sizeof one[1]);
+        assert_memory_equal(&back[0], &one[1], sizeof one[1]);
+        assert_memory_equal(&back[1], &one[0], sizeof one[0]);
+        for (size_t k = 0; k < 13; k++) changed = fmax(changed, fabs(one[1].net[k] - one[0].net[k]));
+    }
+    assert_true(changed > 0.1); /* N m: the ball is in the pair's second model */
+    double q[13] = {0}, qd[13] = {0}, qdd[13] = {0};
+    dyn_lagrange_result out[2];
+    assert_int_equal(dyn_lagrange_inverse_pair(&m0, -0.1, q, qd, qdd, out), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_inverse_pair(&m0, NAN, q, qd, qdd, out), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_inverse_pair(&m0, 0.1, q, qd, qdd, NULL), DYN_LAGRANGE_EINVAL);
+    assert_int_equal(dyn_lagrange_inverse_pair(NULL, 0.1, q, qd, qdd, out), DYN_LAGRANGE_EINVAL);
+}
+
 static void test_errors(void **state)
 {
     (void)state;
@@ -447,7 +490,7 @@ int main(void)
         cmocka_unit_test(test_double_pendulum),
         cmocka_unit_test(test_spring_pendulum), cmocka_unit_test(test_mass_scaling),
         cmocka_unit_test(test_static_arm),      cmocka_unit_test(test_arm_muscles),
-        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_inverse_pair),    cmocka_unit_test(test_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -935,8 +935,20 @@ static int trial_job(void *arg, size_t seq, size_t worker)
     const dyn_ring *b = arg;
     dyn_slot *sl = &b->slots[seq % b->window];
     blob_ctx *cx = b->cx[worker];
-    for (size_t q = 0; q < sl->ntask; q++)
-        run_task(b->p, &sl->tasks[q]);
+    dyn_task *k0 = &sl->tasks[0], *k1 = &sl->tasks[1];
+    if (sl->ntask == 2 && k0->model == 0 && k1->model == 1 && !k0->bad && !k1->bad && k0->in == k1->in &&
+        k0->t == k1->t && !no_mass(k0->t, k0->in, &k0->r)) {
+        /* Both models: the Lagrangian pass once per frame for the two (dyn_trial_compute_pair). */
+        dyn_trial_input li;
+        leaf_input(k0->t, k0->in, &li);
+        dyn_trial_result r2[2];
+        (void)dyn_trial_compute_pair(&b->p->t, &li, r2);
+        k0->r = r2[0];
+        k1->r = r2[1];
+    } else {
+        for (size_t q = 0; q < sl->ntask; q++)
+            run_task(b->p, &sl->tasks[q]);
+    }
     dyn_task *lag = NULL;
     for (size_t q = 0; q < sl->ntask; q++) {
         dyn_task *k = &sl->tasks[q];

@@ -120,42 +120,56 @@ static void move(lag_frame *f, const dyn_model_prim *pr, const double *q, const 
     }
 }
 
-/* The model's energies: the outward pass over all bodies, filling frame[] (one per body),
- * T (kinetic) and V (gravity only; muscle springs are added by the callers from lengths). */
-static void body_energies(const dyn_model *m, const double *q, const double *qdot,
+/* Body b's frame from its parent's (or the ground's): its offset, then its primitives. */
+static void body_frame(const dyn_model *m, size_t b, const double *q, const double *qdot, const double *qddot,
+                       lag_frame *frame)
+{
+    const dyn_model_body *body = &m->body[b];
+    lag_frame *f = &frame[b];
+    if (body->parent == DYN_MODEL_GROUND)
+        ground_frame(f);
+    else
+        *f = frame[body->parent];
+    shift(f, body);
+    for (size_t k = 0; k < body->nprim; k++) move(f, &body->prim[k], q, qdot, qddot);
+}
+
+/* Adds a body of mass `mass` (its com and inertia from *body) in frame f to T and V. */
+static void body_energy(const dyn_model *m, const dyn_model_body *body, double mass, const lag_frame *f,
+                        dyn_hyperdual_x *T, dyn_hyperdual_q *V)
+{
+    /* T += 1/2 m vG.vG + 1/2 sum I_k w_k^2, with vG = v + w x com.  Zero masses and
+     * inertias (point masses, massless frames) contribute exactly nothing: skip them. */
+    for (int a = 0; a < 3; a++) {
+        const int i = next1[a], j = next2[a];
+        if (mass != 0.0) {
+            dyn_hyperdual_x vg;
+            dyn_hyperdual_x_axpy(&vg, &f->v[a], body->com[j], &f->w[i]);
+            dyn_hyperdual_x_axpy(&vg, &vg, -body->com[i], &f->w[j]);
+            dyn_hyperdual_x_add_sq(T, 0.5 * mass, &vg);
+        }
+        if (body->inertia[a] != 0.0) dyn_hyperdual_x_add_sq(T, 0.5 * body->inertia[a], &f->w[a]);
+    }
+    /* V -= m g . x_G (gravity points down, so the potential grows upward). */
+    for (int r = 0; r < 3; r++) {
+        if (m->gravity[r] == 0.0) continue;
+        dyn_hyperdual_q_axpy(V, V, -mass * m->gravity[r], &f->p[r]);
+        for (int c = 0; c < 3; c++)
+            dyn_hyperdual_q_axpy(V, V, -mass * m->gravity[r] * body->com[c], &f->R[r][c]);
+    }
+}
+
+/* The model's energies: the outward pass over bodies [0, nbody), filling frame[] (one per
+ * body), T (kinetic) and V (gravity only; muscle springs are added by the callers from
+ * lengths), each body's terms added in body order. */
+static void body_energies(const dyn_model *m, size_t nbody, const double *q, const double *qdot,
                           const double *qddot, lag_frame *frame, dyn_hyperdual_x *T, dyn_hyperdual_q *V)
 {
     dyn_hyperdual_x_const(T, 0.0);
     dyn_hyperdual_q_const(V, 0.0);
-    for (size_t b = 0; b < m->nbody; b++) {
-        const dyn_model_body *body = &m->body[b];
-        lag_frame *f = &frame[b];
-        if (body->parent == DYN_MODEL_GROUND)
-            ground_frame(f);
-        else
-            *f = frame[body->parent];
-        shift(f, body);
-        for (size_t k = 0; k < body->nprim; k++) move(f, &body->prim[k], q, qdot, qddot);
-
-        /* T += 1/2 m vG.vG + 1/2 sum I_k w_k^2, with vG = v + w x com.  Zero masses and
-         * inertias (point masses, massless frames) contribute exactly nothing: skip them. */
-        for (int a = 0; a < 3; a++) {
-            const int i = next1[a], j = next2[a];
-            if (body->mass != 0.0) {
-                dyn_hyperdual_x vg;
-                dyn_hyperdual_x_axpy(&vg, &f->v[a], body->com[j], &f->w[i]);
-                dyn_hyperdual_x_axpy(&vg, &vg, -body->com[i], &f->w[j]);
-                dyn_hyperdual_x_add_sq(T, 0.5 * body->mass, &vg);
-            }
-            if (body->inertia[a] != 0.0) dyn_hyperdual_x_add_sq(T, 0.5 * body->inertia[a], &f->w[a]);
-        }
-        /* V -= m g . x_G (gravity points down, so the potential grows upward). */
-        for (int r = 0; r < 3; r++) {
-            if (m->gravity[r] == 0.0) continue;
-            dyn_hyperdual_q_axpy(V, V, -body->mass * m->gravity[r], &f->p[r]);
-            for (int c = 0; c < 3; c++)
-                dyn_hyperdual_q_axpy(V, V, -body->mass * m->gravity[r] * body->com[c], &f->R[r][c]);
-        }
+    for (size_t b = 0; b < nbody; b++) {
+        body_frame(m, b, q, qdot, qddot, frame);
+        body_energy(m, &m->body[b], m->body[b].mass, &frame[b], T, V);
     }
 }
 
@@ -305,28 +319,33 @@ static int finite_n(const double *x, size_t n)
     return 1;
 }
 
-/* Everything the public entry points share: checks, the energies, Q and the muscles. */
-static int evaluate(const dyn_model *m, const double *q, const double *qdot,
-                    const double *qddot, dyn_lagrange_result *out)
+/* The checks every entry point with a full state makes. */
+static int check_state(const dyn_model *m, const double *q, const double *qdot, const double *qddot)
 {
-    if (!m || !q || !qdot || !qddot || !out) return DYN_LAGRANGE_EINVAL;
+    if (!m || !q || !qdot || !qddot) return DYN_LAGRANGE_EINVAL;
     if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_LAGRANGE_EMODEL;
     const size_t n = m->ncoord;
     if (!finite_n(q, n) || !finite_n(qdot, n) || !finite_n(qddot, n)) return DYN_LAGRANGE_EINVAL;
+    return DYN_LAGRANGE_OK;
+}
 
-    lag_frame frame[DYN_MODEL_MAX_BODIES];
-    dyn_hyperdual_x T;
-    dyn_hyperdual_q V;
-    body_energies(m, q, qdot, qddot, frame, &T, &V);
-
+/* out's energies and Q from T and V; drive starts as Q (fill_muscles takes the muscles off). */
+static void fill_net(const dyn_model *m, const dyn_hyperdual_x *T, const dyn_hyperdual_q *V, dyn_lagrange_result *out)
+{
+    const size_t n = m->ncoord;
     memset(out, 0, sizeof *out);
     out->ncoord = n;
     out->nmuscle = m->nmuscle;
-    out->kinetic = T.v;
-    out->gravity_energy = V.v;
-    for (size_t k = 0; k < n; k++) out->net[k] = T.dt[k] - T.q[k] + V.q[k];
-
+    out->kinetic = T->v;
+    out->gravity_energy = V->v;
+    for (size_t k = 0; k < n; k++) out->net[k] = T->dt[k] - T->q[k] + V->q[k];
     memcpy(out->drive, out->net, sizeof out->drive);
+}
+
+/* The muscle elements of out from the bodies' frames, and drive = net - their Q. */
+static int fill_muscles(const dyn_model *m, const lag_frame *frame, dyn_lagrange_result *out)
+{
+    const size_t n = m->ncoord;
     for (size_t i = 0; i < m->nmuscle; i++) {
         const dyn_model_muscle *mu = &m->muscle[i];
         dyn_hyperdual_q len;
@@ -349,10 +368,67 @@ static int evaluate(const dyn_model *m, const double *q, const double *qdot,
     return DYN_LAGRANGE_OK;
 }
 
+/* The muscle terms of `from` (the same frames: the muscles do not depend on any mass) into
+ * out, and out's drive taken off its own net in fill_muscles' order. */
+static void copy_muscles(const dyn_model *m, const dyn_lagrange_result *from, dyn_lagrange_result *out)
+{
+    memcpy(out->length, from->length, sizeof out->length);
+    memcpy(out->velocity, from->velocity, sizeof out->velocity);
+    memcpy(out->force, from->force, sizeof out->force);
+    memcpy(out->moment_arm, from->moment_arm, sizeof out->moment_arm);
+    memcpy(out->muscle_q, from->muscle_q, sizeof out->muscle_q);
+    out->spring_energy = from->spring_energy;
+    for (size_t i = 0; i < m->nmuscle; i++)
+        for (size_t k = 0; k < m->ncoord; k++) out->drive[k] -= out->muscle_q[i][k];
+}
+
+/* Everything the public entry points share: checks, the energies, Q and the muscles. */
+static int evaluate(const dyn_model *m, const double *q, const double *qdot,
+                    const double *qddot, dyn_lagrange_result *out)
+{
+    int rc = check_state(m, q, qdot, qddot);
+    if (rc) return rc;
+    if (!out) return DYN_LAGRANGE_EINVAL;
+    lag_frame frame[DYN_MODEL_MAX_BODIES];
+    dyn_hyperdual_x T;
+    dyn_hyperdual_q V;
+    body_energies(m, m->nbody, q, qdot, qddot, frame, &T, &V);
+    fill_net(m, &T, &V, out);
+    return fill_muscles(m, frame, out);
+}
+
 int dyn_lagrange_inverse(const dyn_model *m, const double *q, const double *qdot,
                          const double *qddot, dyn_lagrange_result *out)
 {
     return evaluate(m, q, qdot, qddot, out);
+}
+
+int dyn_lagrange_inverse_pair(const dyn_model *m, double last_mass, const double *q, const double *qdot,
+                              const double *qddot, dyn_lagrange_result out[2])
+{
+    int rc = check_state(m, q, qdot, qddot);
+    if (rc) return rc;
+    if (!out || !(isfinite(last_mass) && last_mass >= 0.0)) return DYN_LAGRANGE_EINVAL;
+    if (m->nbody == 0) return DYN_LAGRANGE_EMODEL;
+    /* The last body has no children (a parent comes before its child), so the bodies before
+     * it, every frame and the muscles are the same in both models; only its own terms, added
+     * last, differ. */
+    const size_t last = m->nbody - 1;
+    lag_frame frame[DYN_MODEL_MAX_BODIES];
+    dyn_hyperdual_x T[2];
+    dyn_hyperdual_q V[2];
+    body_energies(m, last, q, qdot, qddot, frame, &T[0], &V[0]);
+    T[1] = T[0];
+    V[1] = V[0];
+    body_frame(m, last, q, qdot, qddot, frame);
+    const double mass[2] = {m->body[last].mass, last_mass};
+    for (int k = 0; k < 2; k++) {
+        body_energy(m, &m->body[last], mass[k], &frame[last], &T[k], &V[k]);
+        fill_net(m, &T[k], &V[k], &out[k]);
+    }
+    if ((rc = fill_muscles(m, frame, &out[0]))) return rc;
+    copy_muscles(m, &out[0], &out[1]);
+    return DYN_LAGRANGE_OK;
 }
 
 int dyn_lagrange_muscles(const dyn_model *m, const double *q, const double *qdot, double *length,
@@ -385,7 +461,7 @@ int dyn_lagrange_mass_matrix(const dyn_model *m, const double *q, double *mass)
     for (size_t j = 0; j < n; j++) {
         unit[j] = 1.0;
         /* T = 1/2 qdot' M qdot, so dT/dqdot = M qdot = column j of M. */
-        body_energies(m, q, unit, zero, frame, &T, &V);
+        body_energies(m, m->nbody, q, unit, zero, frame, &T, &V);
         for (size_t i = 0; i < n; i++) mass[i * n + j] = T.d[i];
         unit[j] = 0.0;
     }
@@ -409,7 +485,7 @@ int dyn_lagrange_mass_times(const dyn_model *m, const double *q, const double *x
     lag_frame frame[DYN_MODEL_MAX_BODIES];
     dyn_hyperdual_x T;
     dyn_hyperdual_q V;
-    body_energies(m, q, x, zero, frame, &T, &V);
+    body_energies(m, m->nbody, q, x, zero, frame, &T, &V);
     for (size_t i = 0; i < n; i++) mx[i] = T.d[i];
     return DYN_LAGRANGE_OK;
 }

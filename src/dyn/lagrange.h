@@ -58,6 +58,16 @@ __attribute__((warn_unused_result))
 int dyn_lagrange_inverse(const dyn_model *m, const double *q, const double *qdot,
                          const double *qddot, dyn_lagrange_result *out);
 
+/* The same frame for two models that differ only in the mass of their last body (the ball
+ * of MODEL.md 4: no body hangs from it): out[0] is dyn_lagrange_inverse of m, out[1] that of m
+ * with the last body's mass replaced by last_mass (finite, >= 0), both to the same bits, from
+ * one outward pass (the bodies' frames and the muscles depend on no mass, and the last body's
+ * terms are the last ones added).  Errors as dyn_lagrange_inverse's; EINVAL also for a
+ * negative or non-finite last_mass. */
+__attribute__((warn_unused_result))
+int dyn_lagrange_inverse_pair(const dyn_model *m, double last_mass, const double *q, const double *qdot,
+                              const double *qddot, dyn_lagrange_result out[2]);
+
 /* The muscle elements alone at a state (q, qdot: m->ncoord values each): each element's
  * length, lengthening velocity and tension into length, velocity and force (m->nmuscle
  * values each), the same numbers to the bit as dyn_lagrange_inverse's `length`, `velocity`

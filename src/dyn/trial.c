@@ -190,14 +190,9 @@ void dyn_trial_to_heading(const double H[9], double *q, double *qd, double *qdd)
     }
 }
 
-/* Builds the arm and runs every frame into *r.  Returns 0, or -1 with r->failed and
- * r->reason set when the pair cannot be computed (its data, or memory). */
-int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int model, dyn_trial_result *r)
+/* Allocates r's per-frame arrays for n frames.  Returns 0, or -1 with r->failed. */
+static int alloc_frames(dyn_trial_result *r, size_t n)
 {
-    dyn_model m;
-    if (dyn_trial_arm(p, in, model, r, &m))
-        return -1;
-    size_t n = in->n;
     r->net = malloc(n * NQ * sizeof(double));
     r->drive = malloc(n * NQ * sizeof(double));
     r->mq = malloc(NM * n * NQ * sizeof(double));
@@ -207,89 +202,164 @@ int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int 
     r->loads = malloc(n * NLOAD * sizeof(double));
     r->power = malloc(n * NPOW * sizeof(double));
     r->arm_slot = NAN;
-    if (!r->net || !r->drive || !r->mq || !r->len || !r->vel || !r->force || !r->loads || !r->power) {
-        fail(r, "%s", "out of memory for the moments");
-        return -1;
+    if (!r->net || !r->drive || !r->mq || !r->len || !r->vel || !r->force || !r->loads || !r->power)
+        return fail(r, "%s", "out of memory for the moments");
+    return 0;
+}
+
+/* Frames without results, and why (the last engine message). */
+typedef struct frame_tally {
+    size_t no_kin, no_engine;
+    const char *engine_msg;
+} frame_tally;
+
+/* Frame i's inputs: the GHJC path into m's upper arm (with the ghjc_path option), q, qd, qdd
+ * in the heading frame.  Returns 1 when the frame has every value (valid, all finite). */
+static int frame_state(const dyn_trial_input *in, size_t i, dyn_model *m, double *q, double *qd, double *qdd)
+{
+    int ok = in->valid[i] != 0;
+    if (in->gpath) {
+        dyn_model_body *up = &m->body[DYN_MODEL_ARM_UPPER];
+        memcpy(up->offset, &in->gpath[3 * i], sizeof up->offset);
+        memcpy(up->offset_rate, &in->gvel[3 * i], sizeof up->offset_rate);
+        memcpy(up->offset_accel, &in->gacc[3 * i], sizeof up->offset_accel);
+        for (size_t k = 0; k < 3; k++)
+            ok = ok && isfinite(up->offset[k]) && isfinite(up->offset_rate[k]) && isfinite(up->offset_accel[k]);
     }
-    size_t no_kin = 0, no_engine = 0;
-    const char *engine_msg = "";
-    for (size_t i = 0; i < n; i++) {
+    memcpy(q, &in->q[i * NQ], NQ * sizeof *q);
+    memcpy(qd, &in->qd[i * NQ], NQ * sizeof *qd);
+    memcpy(qdd, &in->qdd[i * NQ], NQ * sizeof *qdd);
+    dyn_trial_to_heading(in->H, q, qd, qdd);
+    for (size_t c = 0; ok && c < NQ; c++)
+        ok = isfinite(q[c]) && isfinite(qd[c]) && isfinite(qdd[c]);
+    return ok;
+}
+
+/* Stores frame i of `model` into r: the Lagrangian result lr (status lrc; neither used when
+ * the frame is not ok), the Newton-Euler pass on m, the loads, the check between the two. */
+static void frame_store(dyn_trial_result *r, int model, const dyn_trial_input *in, size_t i, int ok, int lrc,
+                        const dyn_lagrange_result *lr, const dyn_model *m, const double *q, const double *qd,
+                        const double *qdd, frame_tally *ft)
+{
+    const size_t n = in->n;
+    dyn_newton_result nr;
+    int erc = 0;
+    if (ok) {
+        if ((erc = lrc))
+            ft->engine_msg = dyn_lagrange_strerror(erc);
+        else if ((erc = dyn_newton_inverse(m, q, qd, qdd, &nr)))
+            ft->engine_msg = dyn_newton_strerror(erc);
+        else if ((erc = dyn_loads_arm(m, &nr, &r->loads[i * NLOAD], &r->power[i * NPOW])))
+            ft->engine_msg = dyn_loads_strerror(erc);
+        else if (in->have_events && i == in->ev_frame[2] && dyn_loads_arm_slot(&nr, &r->arm_slot))
+            r->arm_slot = NAN;
+    }
+    if (!ok || erc) {
+        if (!ok)
+            ft->no_kin++;
+        else
+            ft->no_engine++;
+        for (size_t c = 0; c < NQ; c++)
+            r->net[i * NQ + c] = r->drive[i * NQ + c] = NAN;
+        for (size_t k = 0; k < NM; k++) {
+            for (size_t c = 0; c < NQ; c++)
+                r->mq[(k * n + i) * NQ + c] = NAN;
+            r->len[i * NM + k] = r->vel[i * NM + k] = r->force[i * NM + k] = NAN;
+        }
+        for (size_t k = 0; k < NLOAD; k++)
+            r->loads[i * NLOAD + k] = NAN;
+        for (size_t k = 0; k < NPOW; k++)
+            r->power[i * NPOW + k] = NAN;
+        return;
+    }
+    const double *own = model == 0 ? lr->net : nr.q, *other = model == 0 ? nr.q : lr->net;
+    double big = 0;
+    for (size_t c = 0; c < NQ; c++)
+        big = fmax(big, fabs(own[c]));
+    for (size_t c = 0; c < NQ && big > 0; c++) {
+        double rel = fabs(own[c] - other[c]) / fmax(fabs(own[c]), 1e-6 * big);
+        if (!(rel <= r->check))
+            r->check = rel;
+    }
+    for (size_t c = 0; c < NQ; c++) {
+        double sm = 0;
+        for (size_t k = 0; k < NM; k++) {
+            r->mq[(k * n + i) * NQ + c] = lr->muscle_q[k][c];
+            sm += lr->muscle_q[k][c];
+        }
+        r->net[i * NQ + c] = own[c];
+        r->drive[i * NQ + c] = own[c] - sm;
+    }
+    for (size_t k = 0; k < NM; k++) {
+        r->len[i * NM + k] = lr->length[k];
+        r->vel[i * NM + k] = lr->velocity[k];
+        r->force[i * NM + k] = lr->force[k];
+    }
+}
+
+static int finish(const dyn_trial_params *p, const dyn_trial_input *in, dyn_trial_result *r, const frame_tally *ft);
+
+/* Builds the arm and runs every frame into *r.  Returns 0, or -1 with r->failed and
+ * r->reason set when the pair cannot be computed (its data, or memory). */
+int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int model, dyn_trial_result *r)
+{
+    dyn_model m;
+    if (dyn_trial_arm(p, in, model, r, &m) || alloc_frames(r, in->n))
+        return -1;
+    frame_tally ft = {0, 0, ""};
+    for (size_t i = 0; i < in->n; i++) {
         if (r->ball && (long long)i == r->ball_release)
             m.body[DYN_MODEL_ARM_BALL].mass = 0; /* from ball release on the hand is empty */
-        int path_ok = 1;
-        if (in->gpath) {
-            dyn_model_body *up = &m.body[DYN_MODEL_ARM_UPPER];
-            memcpy(up->offset, &in->gpath[3 * i], sizeof up->offset);
-            memcpy(up->offset_rate, &in->gvel[3 * i], sizeof up->offset_rate);
-            memcpy(up->offset_accel, &in->gacc[3 * i], sizeof up->offset_accel);
-            for (size_t k = 0; k < 3; k++)
-                path_ok = path_ok && isfinite(up->offset[k]) && isfinite(up->offset_rate[k]) &&
-                          isfinite(up->offset_accel[k]);
-        }
         double q[NQ], qd[NQ], qdd[NQ];
-        memcpy(q, &in->q[i * NQ], sizeof q);
-        memcpy(qd, &in->qd[i * NQ], sizeof qd);
-        memcpy(qdd, &in->qdd[i * NQ], sizeof qdd);
-        dyn_trial_to_heading(in->H, q, qd, qdd);
-        int ok = in->valid[i] != 0 && path_ok;
-        for (size_t c = 0; ok && c < NQ; c++)
-            ok = isfinite(q[c]) && isfinite(qd[c]) && isfinite(qdd[c]);
         dyn_lagrange_result lr;
-        dyn_newton_result nr;
-        int erc = 0;
-        if (ok) {
-            erc = dyn_lagrange_inverse(&m, q, qd, qdd, &lr);
-            if (erc)
-                engine_msg = dyn_lagrange_strerror(erc);
-            else if ((erc = dyn_newton_inverse(&m, q, qd, qdd, &nr)))
-                engine_msg = dyn_newton_strerror(erc);
-            else if ((erc = dyn_loads_arm(&m, &nr, &r->loads[i * NLOAD], &r->power[i * NPOW])))
-                engine_msg = dyn_loads_strerror(erc);
-            else if (in->have_events && i == in->ev_frame[2] && dyn_loads_arm_slot(&nr, &r->arm_slot))
-                r->arm_slot = NAN;
-        }
-        if (!ok || erc) {
-            if (!ok)
-                no_kin++;
-            else
-                no_engine++;
-            for (size_t c = 0; c < NQ; c++)
-                r->net[i * NQ + c] = r->drive[i * NQ + c] = NAN;
-            for (size_t k = 0; k < NM; k++) {
-                for (size_t c = 0; c < NQ; c++)
-                    r->mq[(k * n + i) * NQ + c] = NAN;
-                r->len[i * NM + k] = r->vel[i * NM + k] = r->force[i * NM + k] = NAN;
-            }
-            for (size_t k = 0; k < NLOAD; k++)
-                r->loads[i * NLOAD + k] = NAN;
-            for (size_t k = 0; k < NPOW; k++)
-                r->power[i * NPOW + k] = NAN;
-            continue;
-        }
-        const double *own = model == 0 ? lr.net : nr.q, *other = model == 0 ? nr.q : lr.net;
-        double big = 0;
-        for (size_t c = 0; c < NQ; c++)
-            big = fmax(big, fabs(own[c]));
-        for (size_t c = 0; c < NQ && big > 0; c++) {
-            double rel = fabs(own[c] - other[c]) / fmax(fabs(own[c]), 1e-6 * big);
-            if (!(rel <= r->check))
-                r->check = rel;
-        }
-        for (size_t c = 0; c < NQ; c++) {
-            double sm = 0;
-            for (size_t k = 0; k < NM; k++) {
-                r->mq[(k * n + i) * NQ + c] = lr.muscle_q[k][c];
-                sm += lr.muscle_q[k][c];
-            }
-            r->net[i * NQ + c] = own[c];
-            r->drive[i * NQ + c] = own[c] - sm;
-        }
-        for (size_t k = 0; k < NM; k++) {
-            r->len[i * NM + k] = lr.length[k];
-            r->vel[i * NM + k] = lr.velocity[k];
-            r->force[i * NM + k] = lr.force[k];
-        }
+        int ok = frame_state(in, i, &m, q, qd, qdd);
+        int lrc = ok ? dyn_lagrange_inverse(&m, q, qd, qdd, &lr) : 0;
+        frame_store(r, model, in, i, ok, lrc, &lr, &m, q, qd, qdd, &ft);
     }
+    return finish(p, in, r, &ft);
+}
+
+int dyn_trial_compute_pair(const dyn_trial_params *p, const dyn_trial_input *in, dyn_trial_result r[2])
+{
+    dyn_model m[2];
+    int bad = 0;
+    for (int k = 0; k < 2; k++)
+        bad |= dyn_trial_arm(p, in, k, &r[k], &m[k]) != 0;
+    /* The two arms differ only in the ball, their last body (dyn_trial_arm); anything else,
+     * or an arm that could not be built, and each model is computed on its own. */
+    if (bad || m[0].nbody != DYN_MODEL_ARM_BALL + 1 || m[1].nbody != m[0].nbody) {
+        int rc0 = dyn_trial_compute(p, in, 0, &r[0]), rc1 = dyn_trial_compute(p, in, 1, &r[1]);
+        return rc0 || rc1 ? -1 : 0;
+    }
+    if (alloc_frames(&r[0], in->n) | alloc_frames(&r[1], in->n)) {
+        fail(&r[0], "%s", "out of memory for the moments");
+        fail(&r[1], "%s", "out of memory for the moments");
+        return -1;
+    }
+    frame_tally ft[2] = {{0, 0, ""}, {0, 0, ""}};
+    for (size_t i = 0; i < in->n; i++) {
+        for (int k = 0; k < 2; k++)
+            if (r[k].ball && (long long)i == r[k].ball_release)
+                m[k].body[DYN_MODEL_ARM_BALL].mass = 0;
+        double q[NQ], qd[NQ], qdd[NQ];
+        dyn_lagrange_result lr[2];
+        int ok = frame_state(in, i, &m[0], q, qd, qdd);
+        (void)frame_state(in, i, &m[1], q, qd, qdd);
+        /* Model 1's Lagrangian is model 0's arm with model 1's ball; its Newton-Euler pass
+         * runs on its own arm, so the check between them still compares two builds. */
+        int lrc = ok ? dyn_lagrange_inverse_pair(&m[0], m[1].body[DYN_MODEL_ARM_BALL].mass, q, qd, qdd, lr) : 0;
+        for (int k = 0; k < 2; k++)
+            frame_store(&r[k], k, in, i, ok, lrc, &lr[k], &m[k], q, qd, qdd, &ft[k]);
+    }
+    int rc0 = finish(p, in, &r[0], &ft[0]), rc1 = finish(p, in, &r[1], &ft[1]);
+    return rc0 || rc1 ? -1 : 0;
+}
+
+/* After the frames: why frames have no results, the pitch cycle, the loads' reductions. */
+static int finish(const dyn_trial_params *p, const dyn_trial_input *in, dyn_trial_result *r, const frame_tally *ft)
+{
+    const size_t n = in->n, no_kin = ft->no_kin, no_engine = ft->no_engine;
+    const char *engine_msg = ft->engine_msg;
     r->frames_null = no_kin + no_engine;
     if (no_kin && no_engine)
         snprintf(r->null_reason, sizeof r->null_reason, "%zu frames without kinematics (long marker gaps or invalid "
