@@ -5,6 +5,8 @@
  *   - the synthetic cohort's pitch (src/synth ground truth: angles and their rates): the
  *     Lagrangian and Newton-Euler engines agree to 1e-9 on every frame, the cycle starts at
  *     FC, the ball changes the moments only while it is held;
+ *   - both models at once (dyn_trial_compute_pair) equal to each computed alone, to the bit,
+ *     with and without the ball and with a moving GHJC;
  *   - the GHJC path: a point fixed in the moving trunk comes back as that point with rates 0;
  *   - the heading frame of a session throwing along +Y;
  *   - a trial without a body mass fails saying so. */
@@ -218,6 +220,135 @@ static void test_pitch_engines_agree(void **state)
     synth_cohort_free(c);
 }
 
+/* Every output of two results of n frames the same to the bit. */
+static void assert_same_result(const dyn_trial_result *a, const dyn_trial_result *b, size_t n, size_t np)
+{
+    assert_int_equal(a->failed, b->failed);
+    assert_string_equal(a->reason, b->reason);
+    assert_int_equal(a->ball, b->ball);
+    assert_true(a->ball_release == b->ball_release);
+    assert_string_equal(a->ball_note, b->ball_note);
+    assert_string_equal(a->radii_source, b->radii_source);
+    assert_int_equal(a->frames_null, b->frames_null);
+    assert_string_equal(a->null_reason, b->null_reason);
+    assert_memory_equal(&a->check, &b->check, sizeof a->check);
+    assert_memory_equal(a->spans, b->spans, sizeof a->spans);
+    const double *pa[] = {a->net, a->drive, a->mq, a->len, a->vel, a->force, a->loads, a->power, a->cyc, a->cyc_load};
+    const double *pb[] = {b->net, b->drive, b->mq, b->len, b->vel, b->force, b->loads, b->power, b->cyc, b->cyc_load};
+    const size_t len[] = {n * NQ, n * NQ, DYN_TRIAL_NM * n * NQ, n * DYN_TRIAL_NM, n * DYN_TRIAL_NM, n * DYN_TRIAL_NM,
+                          n * DYN_LOADS_NVAL, n * DYN_LOADS_NPOWER, np * DYN_TRIAL_NCYCCOL, np * DYN_LOADS_NVAL};
+    for (size_t k = 0; k < sizeof len / sizeof len[0]; k++) {
+        assert_true((pa[k] == NULL) == (pb[k] == NULL));
+        if (pa[k])
+            assert_memory_equal(pa[k], pb[k], len[k] * sizeof(double));
+    }
+    assert_memory_equal(a->ev, b->ev, sizeof a->ev);
+    assert_memory_equal(a->ev_load, b->ev_load, sizeof a->ev_load);
+    assert_memory_equal(a->peak, b->peak, sizeof a->peak);
+    assert_true(a->start_frame == b->start_frame);
+    assert_true((a->start_event == NULL) == (b->start_event == NULL));
+    if (a->start_event)
+        assert_string_equal(a->start_event, b->start_event);
+    assert_memory_equal(a->energy, b->energy, sizeof a->energy);
+    assert_memory_equal(&a->arm_slot, &b->arm_slot, sizeof a->arm_slot);
+    assert_int_equal(a->energy_skipped, b->energy_skipped);
+}
+
+/* The synthetic pitch as test_pitch_engines_agree builds it, computed by dyn_trial_compute_pair
+ * and by dyn_trial_compute per model: the same results, with the ball off and on, with a GHJC
+ * path that moves in the trunk, and for a trial whose first frames have no kinematics. */
+static void test_pair_equals_single(void **state)
+{
+    (void)state;
+    synth_options o;
+    synth_options_default(&o);
+    o.n_pitchers = 1;
+    o.type_mask = 1u << SYNTH_FF;
+    o.pitches = 1;
+    o.noise_m = 0;
+    o.gap_probability = 0;
+    o.left_fraction = 0;
+    synth_cohort *c = NULL;
+    synth_trial *t = NULL;
+    synth_error e;
+    assert_int_equal(synth_cohort_alloc(&o, &c, &e), 0);
+    assert_int_equal(synth_trial_pitch(c, 0, SYNTH_FF, 1, &t, &e), 0);
+    size_t n = synth_trial_nframes(t);
+    const double *tq = synth_trial_q(t), *tqd = synth_trial_qdot(t);
+    const double h = 1.0 / synth_trial_rate(t);
+    double *qdd = calloc(n * NQ, sizeof *qdd), *gp = malloc(n * 3 * sizeof *gp), *gv = malloc(n * 3 * sizeof *gv),
+           *ga = malloc(n * 3 * sizeof *ga);
+    unsigned char *valid = malloc(n);
+    assert_true(qdd && valid && gp && gv && ga);
+    const synth_segments *seg = synth_trial_segments(t);
+    for (size_t i = 0; i < n; i++) {
+        size_t a = i > 0 ? i - 1 : i, b = i + 1 < n ? i + 1 : i;
+        for (size_t k = 0; k < NQ; k++)
+            qdd[i * NQ + k] = (tqd[b * SYNTH_NQ + k] - tqd[a * SYNTH_NQ + k]) / ((double)(b - a) * h);
+        valid[i] = i >= 3; /* three frames without kinematics */
+        const double w = 2 * M_PI * 2.0, s = sin(w * (double)i * h), cs = cos(w * (double)i * h);
+        for (size_t k = 0; k < 3; k++) {
+            const double amp = 0.004 * (double)(k + 1);
+            gp[3 * i + k] = seg->ghjc_trunk[k] + amp * s;
+            gv[3 * i + k] = amp * w * cs;
+            ga[3 * i + k] = -amp * w * w * s;
+        }
+    }
+    const synth_events *ev = synth_trial_events(t);
+    dyn_trial_input in = input_base(n);
+    in.rate = synth_trial_rate(t);
+    in.q = tq;
+    in.qd = tqd;
+    in.qdd = qdd;
+    in.valid = valid;
+    memcpy(in.L, seg->L, sizeof in.L);
+    memcpy(in.ghjc, seg->ghjc_trunk, sizeof in.ghjc);
+    in.mass = synth_cohort_pitcher(c, 0)->mass_kg;
+    in.is_pitch = 1;
+    in.have_events = 1;
+    const size_t evf[4] = {ev->fc, ev->mer, ev->br, ev->mir};
+    for (int k = 0; k < 4; k++) {
+        in.ev_frame[k] = evf[k];
+        in.ev_pct[k] = 100.0 * (double)(evf[k] - ev->fc) / (double)(ev->mir - ev->fc);
+    }
+    dyn_trial_params p = params();
+    for (int variant = 0; variant < 4; variant++) {
+        p.ball_on[DYN_TRIAL_NEWTON] = variant & 1;
+        p.ball_on[DYN_TRIAL_LAGRANGE] = variant == 3; /* both models carrying the ball */
+        in.gpath = variant >= 2 ? gp : NULL;
+        in.gvel = variant >= 2 ? gv : NULL;
+        in.gacc = variant >= 2 ? ga : NULL;
+        dyn_trial_result one[2], two[2];
+        for (int model = 0; model < 2; model++)
+            assert_int_equal(dyn_trial_compute(&p, &in, model, &one[model]), 0);
+        assert_int_equal(dyn_trial_compute_pair(&p, &in, two), 0);
+        for (int model = 0; model < 2; model++) {
+            assert_int_equal(two[model].frames_null, 3);
+            assert_same_result(&two[model], &one[model], n, p.cycle_points);
+        }
+        assert_int_equal(two[DYN_TRIAL_NEWTON].ball, variant & 1);
+        dyn_trial_result_free(&one[0]);
+        dyn_trial_result_free(&one[1]);
+        dyn_trial_result_free(&two[0]);
+        dyn_trial_result_free(&two[1]);
+    }
+    /* A trial that cannot build an arm fails in both results, as alone. */
+    in.mass = 0;
+    dyn_trial_result two[2];
+    assert_int_equal(dyn_trial_compute_pair(&p, &in, two), -1);
+    assert_string_equal(two[0].reason, "no body mass");
+    assert_string_equal(two[1].reason, "no body mass");
+    dyn_trial_result_free(&two[0]);
+    dyn_trial_result_free(&two[1]);
+    free(qdd);
+    free(valid);
+    free(gp);
+    free(gv);
+    free(ga);
+    synth_trial_free(t);
+    synth_cohort_free(c);
+}
+
 /* A point fixed in a trunk that moves and turns: its lab path taken back into T is the point,
  * its rates zero; the trunk frame composed here (MODEL.md 3, heading +X). */
 static void test_ghjc_path(void **state)
@@ -307,6 +438,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_static_closed_form),
         cmocka_unit_test(test_pitch_engines_agree),
+        cmocka_unit_test(test_pair_equals_single),
         cmocka_unit_test(test_ghjc_path),
         cmocka_unit_test(test_heading_frames),
     };
