@@ -1,6 +1,7 @@
 /* test_newton.c - the Newton-Euler twin (src/dyn/newton.c): closed forms of a rotating,
  * sliding body, Lagrange = Newton-Euler on 10,000 random states of the arm, the mass matrix
- * and bias of lagrange.c against it, joint reactions at rest, error paths, and the time
+ * and bias of lagrange.c against it, joint reactions at rest, the two-model pass
+ * (dyn_newton_inverse_pair) equal to two single ones to the bit, error paths, and the time
  * per frame of both engines (printed for the lead).  MODEL.md 4. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -237,6 +238,46 @@ static void test_reactions_at_rest(void **state)
     assert_close(nr.q[DYN_MODEL_ARM_ELBOW_FLEX], G * lever * sin(0.93), 1e-12);
 }
 
+/* The arm without and with the ball, the GHJC still and moving: dyn_newton_inverse_pair gives
+ * each model's dyn_newton_inverse to the bit, in either order, and the ball changes Q. */
+static void test_inverse_pair(void **state)
+{
+    (void)state;
+    dyn_model_arm_param p0 = fx_arm(84.6, 0.0, 1), p1 = fx_arm(84.6, 0.145, 1);
+    dyn_model m0, m1;
+    assert_int_equal(dyn_model_arm_build(&p0, &m0), DYN_MODEL_OK);
+    assert_int_equal(dyn_model_arm_build(&p1, &m1), DYN_MODEL_OK);
+    uint64_t s = 0xba11ULL;
+    double changed = 0;
+    for (int i = 0; i < 100; i++) {
+        if (i == 50) {
+            const double rd[3] = {0.3, -0.2, 0.1}, rdd[3] = {-4.0, 2.5, 7.0};
+            for (dyn_model *m = &m0; m; m = m == &m0 ? &m1 : NULL) {
+                memcpy(m->body[DYN_MODEL_ARM_UPPER].offset_rate, rd, sizeof rd);
+                memcpy(m->body[DYN_MODEL_ARM_UPPER].offset_accel, rdd, sizeof rdd);
+            }
+        }
+        double q[13], qd[13], qdd[13];
+        fx_state(&s, 13, q, qd, qdd);
+        dyn_newton_result one[2], pair[2], back[2];
+        assert_int_equal(dyn_newton_inverse(&m0, q, qd, qdd, &one[0]), DYN_NEWTON_OK);
+        assert_int_equal(dyn_newton_inverse(&m1, q, qd, qdd, &one[1]), DYN_NEWTON_OK);
+        assert_int_equal(dyn_newton_inverse_pair(&m0, 0.145, q, qd, qdd, pair), DYN_NEWTON_OK);
+        assert_int_equal(dyn_newton_inverse_pair(&m1, 0.0, q, qd, qdd, back), DYN_NEWTON_OK);
+        assert_memory_equal(&pair[0], &one[0], sizeof one[0]);
+        assert_memory_equal(&pair[1], &one[1], sizeof one[1]);
+        assert_memory_equal(&back[0], &one[1], sizeof one[1]);
+        assert_memory_equal(&back[1], &one[0], sizeof one[0]);
+        for (size_t k = 0; k < 13; k++) changed = fmax(changed, fabs(one[1].q[k] - one[0].q[k]));
+    }
+    assert_true(changed > 0.1); /* N m */
+    double q[13] = {0}, qd[13] = {0}, qdd[13] = {0};
+    dyn_newton_result out[2];
+    assert_int_equal(dyn_newton_inverse_pair(&m0, -0.1, q, qd, qdd, out), DYN_NEWTON_EINVAL);
+    assert_int_equal(dyn_newton_inverse_pair(&m0, INFINITY, q, qd, qdd, out), DYN_NEWTON_EINVAL);
+    assert_int_equal(dyn_newton_inverse_pair(&m0, 0.1, q, qd, qdd, NULL), DYN_NEWTON_EINVAL);
+}
+
 static void test_errors(void **state)
 {
     (void)state;
@@ -275,6 +316,7 @@ int main(void)
         cmocka_unit_test(test_moving_ghjc),
         cmocka_unit_test(test_mass_matrix_and_bias),
         cmocka_unit_test(test_reactions_at_rest),
+        cmocka_unit_test(test_inverse_pair),
         cmocka_unit_test(test_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -71,20 +71,39 @@ static int finite_n(const double *x, size_t n)
     return 1;
 }
 
-int dyn_newton_inverse(const dyn_model *m, const double *q, const double *qdot,
-                       const double *qddot, dyn_newton_result *out)
+/* A body of mass `mass` (com and inertia from *body) in frame f: its inertial force m aG and
+ * moment about its origin. */
+static void body_wrench(const dyn_model_body *body, double mass, const ne_frame *f, double fb[3], double nbm[3])
 {
-    if (!m || !q || !qdot || !qddot || !out) return DYN_NEWTON_EINVAL;
-    if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_NEWTON_EMODEL;
-    const size_t n = m->ncoord, nb = m->nbody;
-    if (!finite_n(q, n) || !finite_n(qdot, n) || !finite_n(qddot, n)) return DYN_NEWTON_EINVAL;
+    double rc[3], ag[3];
+    rotate(f->R, body->com, rc);
+    memcpy(ag, f->a, sizeof ag);
+    add_rigid_accel(f->w, f->dw, rc, ag);
+    /* I in the lab is R diag(I) R'; apply it as R (I (R' x)). */
+    double wl[3], dwl[3], iw[3], idw[3], t[3];
+    for (int k = 0; k < 3; k++) {
+        wl[k] = f->R[0][k] * f->w[0] + f->R[1][k] * f->w[1] + f->R[2][k] * f->w[2];
+        dwl[k] = f->R[0][k] * f->dw[0] + f->R[1][k] * f->dw[1] + f->R[2][k] * f->dw[2];
+        wl[k] *= body->inertia[k];
+        dwl[k] *= body->inertia[k];
+    }
+    rotate(f->R, wl, iw);
+    rotate(f->R, dwl, idw);
+    cross(f->w, iw, t);
+    for (int k = 0; k < 3; k++) {
+        fb[k] = mass * ag[k];
+        nbm[k] = idw[k] + t[k];
+    }
+    cross(rc, fb, t);
+    for (int k = 0; k < 3; k++) nbm[k] += t[k];
+}
 
-    ne_frame fr[DYN_MODEL_MAX_BODIES];
-    ne_axis ax[DYN_MODEL_MAX_BODIES][DYN_MODEL_MAX_PRIMS];
-    double fb[DYN_MODEL_MAX_BODIES][3], nbm[DYN_MODEL_MAX_BODIES][3]; /* inertial wrench, about origin */
-
-    /* Outward: kinematics of every frame, then each body's m aG and its moment. */
-    for (size_t b = 0; b < nb; b++) {
+/* Outward: kinematics of every frame into fr and ax, then each body's m aG and its moment
+ * into fb and nbm. */
+static void outward(const dyn_model *m, const double *q, const double *qdot, const double *qddot,
+                    ne_frame *fr, ne_axis (*ax)[DYN_MODEL_MAX_PRIMS], double (*fb)[3], double (*nbm)[3])
+{
+    for (size_t b = 0; b < m->nbody; b++) {
         const dyn_model_body *body = &m->body[b];
         ne_frame f;
         if (body->parent == DYN_MODEL_GROUND) {
@@ -148,36 +167,20 @@ int dyn_newton_inverse(const dyn_model *m, const double *q, const double *qdot,
             }
         }
         fr[b] = f;
-
-        double rc[3], ag[3];
-        rotate(f.R, body->com, rc);
-        memcpy(ag, f.a, sizeof ag);
-        add_rigid_accel(f.w, f.dw, rc, ag);
-        /* I in the lab is R diag(I) R'; apply it as R (I (R' x)). */
-        double wl[3], dwl[3], iw[3], idw[3], t[3];
-        for (int k = 0; k < 3; k++) {
-            wl[k] = f.R[0][k] * f.w[0] + f.R[1][k] * f.w[1] + f.R[2][k] * f.w[2];
-            dwl[k] = f.R[0][k] * f.dw[0] + f.R[1][k] * f.dw[1] + f.R[2][k] * f.dw[2];
-            wl[k] *= body->inertia[k];
-            dwl[k] *= body->inertia[k];
-        }
-        rotate(f.R, wl, iw);
-        rotate(f.R, dwl, idw);
-        cross(f.w, iw, t);
-        for (int k = 0; k < 3; k++) {
-            fb[b][k] = body->mass * ag[k];
-            nbm[b][k] = idw[k] + t[k];
-        }
-        cross(rc, fb[b], t);
-        for (int k = 0; k < 3; k++) nbm[b][k] += t[k];
+        body_wrench(body, body->mass, &f, fb[b], nbm[b]);
     }
+}
 
-    /* Inward: each body's joint carries its own wrench plus its children's. */
+/* Inward: each body's joint carries its own wrench plus its children's; then Q. */
+static void inward(const dyn_model *m, const ne_frame *fr, ne_axis (*ax)[DYN_MODEL_MAX_PRIMS], double (*fb)[3],
+                   double (*nbm)[3], dyn_newton_result *out)
+{
+    const size_t n = m->ncoord, nb = m->nbody;
     memset(out, 0, sizeof *out);
     out->ncoord = n;
     out->nbody = nb;
-    memcpy(out->force, fb, sizeof fb);
-    memcpy(out->moment, nbm, sizeof nbm);
+    memcpy(out->force, fb, nb * sizeof fb[0]);
+    memcpy(out->moment, nbm, nb * sizeof nbm[0]);
     for (size_t b = 0; b < nb; b++) {
         memcpy(out->rot[b], fr[b].R, sizeof fr[b].R);
         memcpy(out->origin[b], fr[b].p, sizeof fr[b].p);
@@ -213,5 +216,45 @@ int dyn_newton_inverse(const dyn_model *m, const double *q, const double *qdot,
             out->q[pr->coord] += pr->sign * qk;
         }
     }
+}
+
+static int check_state(const dyn_model *m, const double *q, const double *qdot, const double *qddot, const void *out)
+{
+    if (!m || !q || !qdot || !qddot || !out) return DYN_NEWTON_EINVAL;
+    if (dyn_model_check(m) != DYN_MODEL_OK) return DYN_NEWTON_EMODEL;
+    const size_t n = m->ncoord;
+    if (!finite_n(q, n) || !finite_n(qdot, n) || !finite_n(qddot, n)) return DYN_NEWTON_EINVAL;
+    return DYN_NEWTON_OK;
+}
+
+int dyn_newton_inverse(const dyn_model *m, const double *q, const double *qdot,
+                       const double *qddot, dyn_newton_result *out)
+{
+    int rc = check_state(m, q, qdot, qddot, out);
+    if (rc) return rc;
+    ne_frame fr[DYN_MODEL_MAX_BODIES];
+    ne_axis ax[DYN_MODEL_MAX_BODIES][DYN_MODEL_MAX_PRIMS];
+    double fb[DYN_MODEL_MAX_BODIES][3], nbm[DYN_MODEL_MAX_BODIES][3]; /* inertial wrench, about origin */
+    outward(m, q, qdot, qddot, fr, ax, fb, nbm);
+    inward(m, fr, ax, fb, nbm, out);
+    return DYN_NEWTON_OK;
+}
+
+int dyn_newton_inverse_pair(const dyn_model *m, double last_mass, const double *q, const double *qdot,
+                            const double *qddot, dyn_newton_result out[2])
+{
+    int rc = check_state(m, q, qdot, qddot, out);
+    if (rc) return rc;
+    if (!(isfinite(last_mass) && last_mass >= 0.0)) return DYN_NEWTON_EINVAL;
+    if (m->nbody == 0) return DYN_NEWTON_EMODEL;
+    ne_frame fr[DYN_MODEL_MAX_BODIES];
+    ne_axis ax[DYN_MODEL_MAX_BODIES][DYN_MODEL_MAX_PRIMS];
+    double fb[DYN_MODEL_MAX_BODIES][3], nbm[DYN_MODEL_MAX_BODIES][3];
+    outward(m, q, qdot, qddot, fr, ax, fb, nbm);
+    inward(m, fr, ax, fb, nbm, &out[0]);
+    /* The last body has no children: only its own wrench changes with its mass. */
+    const size_t last = m->nbody - 1;
+    body_wrench(&m->body[last], last_mass, &fr[last], fb[last], nbm[last]);
+    inward(m, fr, ax, fb, nbm, &out[1]);
     return DYN_NEWTON_OK;
 }

@@ -47,4 +47,12 @@ __attribute__((warn_unused_result))
 int dyn_newton_inverse(const dyn_model *m, const double *q, const double *qdot,
                        const double *qddot, dyn_newton_result *out);
 
+/* The same frame for two models that differ only in the mass of their last body (the ball:
+ * no body hangs from it): out[0] is dyn_newton_inverse of m, out[1] that of m with the last
+ * body's mass replaced by last_mass (finite, >= 0), both to the same bits, from one outward
+ * pass.  Errors as dyn_newton_inverse's; EINVAL also for a negative or non-finite last_mass. */
+__attribute__((warn_unused_result))
+int dyn_newton_inverse_pair(const dyn_model *m, double last_mass, const double *q, const double *qdot,
+                            const double *qddot, dyn_newton_result out[2]);
+
 #endif

@@ -235,23 +235,23 @@ static int frame_state(const dyn_trial_input *in, size_t i, dyn_model *m, double
     return ok;
 }
 
-/* Stores frame i of `model` into r: the Lagrangian result lr (status lrc; neither used when
- * the frame is not ok), the Newton-Euler pass on m, the loads, the check between the two. */
+/* Stores frame i of `model` into r: the Lagrangian result lr (status lrc) and the
+ * Newton-Euler one nr (status nrc, made only after lrc = 0; neither used when the frame is
+ * not ok), the loads on arm m, the check between the two engines. */
 static void frame_store(dyn_trial_result *r, int model, const dyn_trial_input *in, size_t i, int ok, int lrc,
-                        const dyn_lagrange_result *lr, const dyn_model *m, const double *q, const double *qd,
-                        const double *qdd, frame_tally *ft)
+                        const dyn_lagrange_result *lr, int nrc, const dyn_newton_result *nr, const dyn_model *m,
+                        frame_tally *ft)
 {
     const size_t n = in->n;
-    dyn_newton_result nr;
     int erc = 0;
     if (ok) {
         if ((erc = lrc))
             ft->engine_msg = dyn_lagrange_strerror(erc);
-        else if ((erc = dyn_newton_inverse(m, q, qd, qdd, &nr)))
+        else if ((erc = nrc))
             ft->engine_msg = dyn_newton_strerror(erc);
-        else if ((erc = dyn_loads_arm(m, &nr, &r->loads[i * NLOAD], &r->power[i * NPOW])))
+        else if ((erc = dyn_loads_arm(m, nr, &r->loads[i * NLOAD], &r->power[i * NPOW])))
             ft->engine_msg = dyn_loads_strerror(erc);
-        else if (in->have_events && i == in->ev_frame[2] && dyn_loads_arm_slot(&nr, &r->arm_slot))
+        else if (in->have_events && i == in->ev_frame[2] && dyn_loads_arm_slot(nr, &r->arm_slot))
             r->arm_slot = NAN;
     }
     if (!ok || erc) {
@@ -272,7 +272,7 @@ static void frame_store(dyn_trial_result *r, int model, const dyn_trial_input *i
             r->power[i * NPOW + k] = NAN;
         return;
     }
-    const double *own = model == 0 ? lr->net : nr.q, *other = model == 0 ? nr.q : lr->net;
+    const double *own = model == 0 ? lr->net : nr->q, *other = model == 0 ? nr->q : lr->net;
     double big = 0;
     for (size_t c = 0; c < NQ; c++)
         big = fmax(big, fabs(own[c]));
@@ -312,9 +312,11 @@ int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int 
             m.body[DYN_MODEL_ARM_BALL].mass = 0; /* from ball release on the hand is empty */
         double q[NQ], qd[NQ], qdd[NQ];
         dyn_lagrange_result lr;
+        dyn_newton_result nr;
         int ok = frame_state(in, i, &m, q, qd, qdd);
         int lrc = ok ? dyn_lagrange_inverse(&m, q, qd, qdd, &lr) : 0;
-        frame_store(r, model, in, i, ok, lrc, &lr, &m, q, qd, qdd, &ft);
+        int nrc = ok && !lrc ? dyn_newton_inverse(&m, q, qd, qdd, &nr) : 0;
+        frame_store(r, model, in, i, ok, lrc, &lr, nrc, &nr, &m, &ft);
     }
     return finish(p, in, r, &ft);
 }
@@ -343,13 +345,16 @@ int dyn_trial_compute_pair(const dyn_trial_params *p, const dyn_trial_input *in,
                 m[k].body[DYN_MODEL_ARM_BALL].mass = 0;
         double q[NQ], qd[NQ], qdd[NQ];
         dyn_lagrange_result lr[2];
+        dyn_newton_result nr[2];
         int ok = frame_state(in, i, &m[0], q, qd, qdd);
         (void)frame_state(in, i, &m[1], q, qd, qdd);
-        /* Model 1's Lagrangian is model 0's arm with model 1's ball; its Newton-Euler pass
-         * runs on its own arm, so the check between them still compares two builds. */
-        int lrc = ok ? dyn_lagrange_inverse_pair(&m[0], m[1].body[DYN_MODEL_ARM_BALL].mass, q, qd, qdd, lr) : 0;
+        /* Both engines on model 0's arm with each model's ball (test_pair_equals_single: the
+         * same bits as each model's own arm). */
+        const double ball1 = m[1].body[DYN_MODEL_ARM_BALL].mass;
+        int lrc = ok ? dyn_lagrange_inverse_pair(&m[0], ball1, q, qd, qdd, lr) : 0;
+        int nrc = ok && !lrc ? dyn_newton_inverse_pair(&m[0], ball1, q, qd, qdd, nr) : 0;
         for (int k = 0; k < 2; k++)
-            frame_store(&r[k], k, in, i, ok, lrc, &lr[k], &m[k], q, qd, qdd, &ft[k]);
+            frame_store(&r[k], k, in, i, ok, lrc, &lr[k], nrc, &nr[k], &m[k], &ft[k]);
     }
     int rc0 = finish(p, in, &r[0], &ft[0]), rc1 = finish(p, in, &r[1], &ft[1]);
     return rc0 || rc1 ? -1 : 0;

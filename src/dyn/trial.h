@@ -116,9 +116,9 @@ int dyn_trial_arm(const dyn_trial_params *p, const dyn_trial_input *in, int mode
 int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int model, dyn_trial_result *r);
 
 /* Both models of trial `in` at once: r[0] the Lagrangian model, r[1] the Newton-Euler one,
- * each the same to the bit as dyn_trial_compute's, with the Lagrangian pass made once per frame
- * for the two (dyn_lagrange_inverse_pair: the arms differ only in the ball, which no body hangs
- * from); each model's Newton-Euler pass, loads and check run on its own arm.  Returns 0, or -1
+ * each the same to the bit as dyn_trial_compute's, with each engine's pass made once per frame
+ * for the two (dyn_lagrange_inverse_pair, dyn_newton_inverse_pair: the arms differ only in the
+ * ball, which no body hangs from); each model's loads and check are its own.  Returns 0, or -1
  * when either result failed (its failed and reason set; the other may be complete).  Free both
  * with dyn_trial_result_free in every case. */
 int dyn_trial_compute_pair(const dyn_trial_params *p, const dyn_trial_input *in, dyn_trial_result r[2]);
