@@ -2,8 +2,9 @@
  * computed here from the rows the test itself imported, escaping of text that came from the
  * data (HTML, Markdown, CSV), the number formatter against hand-written strings, the
  * comparison layout (every pair of the pitch types, turned to the column order) from fit rows
- * the test writes itself, the note naming a missing plan step, and the database file
- * byte-identical before and after the report. */
+ * the test writes itself, the note naming a missing plan step, the database file
+ * byte-identical before and after the report, and a started PDF printer whose browser fails
+ * falling back to the one-shot run. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -309,6 +310,59 @@ static void test_pdf_without_chromium(void **state)
 }
 
 /* An unwritable output folder is an error, not a crash. */
+/* A started printer whose browser fails (here a stand-in `chromium` on PATH that ends at
+ * once in pipe mode) falls back to the one-shot run: the stand-in writes a PDF when asked
+ * with --print-to-pdf, and without one the failure says Chromium wrote none. */
+static void test_printer_fallback(void **state)
+{
+    (void)state;
+    char d2[256], bin[400], script[500], html[400], pdf[400];
+    assert_int_equal(tu_mkdtemp(d2, sizeof d2, "test_report_printer"), 0);
+    snprintf(bin, sizeof bin, "%s/bin", d2);
+    assert_int_equal(mkdir(bin, 0755), 0);
+    snprintf(script, sizeof script, "%s/chromium", bin);
+    snprintf(html, sizeof html, "%s/r.html", d2);
+    snprintf(pdf, sizeof pdf, "%s/r.pdf", d2);
+    write_text(html, "<!DOCTYPE html><html><body><p>x</p></body></html>\n");
+    const char *old = getenv("PATH");
+    char *saved = old ? strdup(old) : NULL;
+    setenv("PATH", bin, 1);
+    for (int writes = 1; writes >= 0; writes--) {
+        write_text(script, writes ? "#!/bin/sh\nfor a in \"$@\"; do case \"$a\" in --print-to-pdf=*) "
+                                    "printf '%%PDF-stand-in\\n' > \"${a#--print-to-pdf=}\";; esac; done\nexit 0\n"
+                                  : "#!/bin/sh\nexit 0\n");
+        assert_int_equal(chmod(script, 0755), 0);
+        remove(pdf);
+        pdf_printer *p = pdf_printer_start();
+        assert_non_null(p);
+        char why[512] = "";
+        int rc = pdf_printer_print(p, html, pdf, why, sizeof why);
+        if (writes) {
+            assert_int_equal(rc, PDF_OK);
+            char *text = file_bytes(pdf, NULL);
+            assert_non_null(text);
+            assert_string_equal(text, "%PDF-stand-in\n");
+            free(text);
+        } else {
+            assert_int_equal(rc, PDF_EFAILED);
+            assert_non_null(strstr(why, "wrote no PDF"));
+        }
+    }
+    /* Without a browser there is no printer, and printing without one says what to install. */
+    setenv("PATH", "/nonexistent_pitchlab_path", 1);
+    assert_null(pdf_printer_start());
+    char why[512];
+    assert_int_equal(pdf_printer_print(NULL, html, pdf, why, sizeof why), PDF_ENOTFOUND);
+    assert_non_null(strstr(why, "apt-get install chromium"));
+    pdf_printer_free(NULL);
+    if (saved)
+        setenv("PATH", saved, 1);
+    else
+        unsetenv("PATH");
+    free(saved);
+    assert_int_equal(tu_rmtree(d2), 0);
+}
+
 static void test_bad_folder(void **state)
 {
     (void)state;
@@ -395,6 +449,7 @@ int main(void)
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_escape), cmocka_unit_test(test_format),
                                        cmocka_unit_test(test_md_escape), cmocka_unit_test(test_cohort_table),
                                        cmocka_unit_test(test_compare_and_read_only), cmocka_unit_test(test_pdf_without_chromium),
+                                       cmocka_unit_test(test_printer_fallback),
                                        cmocka_unit_test(test_bad_folder), cmocka_unit_test(test_figures_connection)};
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
