@@ -1219,18 +1219,18 @@ static void base64(sbuf *out, const unsigned char *p, size_t n)
     }
 }
 
-/* Draws fig as figures/<name>.svg, .png and .pdf, numbers it, links the PNG from the Markdown
- * and embeds the SVG in the HTML as an image (so nothing of the SVG's own markup enters the
- * page).  A figure that cannot be drawn is a note in the report, not an error. */
 static const char *const figure_ext[3] = {"svg", "png", "pdf"};
 
+/* Draws fig as figures/<name>.svg, .png and .pdf (the PNG and PDF once report.html is written
+ * when d->later_on: draw_later), numbers it, links the PNG from the Markdown and embeds the
+ * SVG in the HTML as an image (so nothing of the SVG's own markup enters the page).  A figure
+ * that cannot be drawn is a note in the report, not an error. */
 static int emit_figure(doc *d, const plot_figure *fig, const char *name, const char *title, const char *caption)
 {
-    const char *const *ext = figure_ext;
     char path[4096];
     int later = d->later_on && later_add(d, fig, name, title);
     for (int f = 0; f < (later ? 1 : 3); f++) {
-        snprintf(path, sizeof path, "%s/figures/%s.%s", d->o->out_dir, name, ext[f]);
+        snprintf(path, sizeof path, "%s/figures/%s.%s", d->o->out_dir, name, figure_ext[f]);
         int prc = plot_figure_draw(fig, path, (plot_format)f);
         if (prc != PLOT_OK) {
             char msg[512];
