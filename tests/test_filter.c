@@ -424,6 +424,153 @@ static void test_xyz(void **state)
     kin_filter_free(f);
 }
 
+/* ---- the channels filtered side by side against the one-channel filter, bit for bit ---- */
+
+static uint64_t lcg_state;
+static double lcg_unif(void) /* in [0, 1) */
+{
+    lcg_state = lcg_state * 6364136223846793005ull + 1442695040888963407ull;
+    return (double)(lcg_state >> 11) * 0x1.0p-53;
+}
+
+/* A random walk plus noise, n frames of xyz, with frames removed (whole, or one coordinate
+ * NaN or infinite), runs of several lengths (some shorter than the padding), and validity
+ * zeros; a seed per signal, so two signals made with the same gap seed share their gaps. */
+static void random_xyz(double *xyz, unsigned char *v, size_t n, uint64_t value_seed, uint64_t gap_seed, int gaps)
+{
+    lcg_state = value_seed;
+    double w[3] = {lcg_unif(), lcg_unif(), lcg_unif()};
+    for (size_t i = 0; i < n; i++)
+        for (size_t k = 0; k < 3; k++) {
+            w[k] += 0.01 * (lcg_unif() - 0.5);
+            xyz[3 * i + k] = w[k] + 0.002 * (lcg_unif() - 0.5);
+        }
+    for (size_t i = 0; i < n; i++)
+        v[i] = 1;
+    if (!gaps)
+        return;
+    lcg_state = gap_seed;
+    for (size_t g = 0; g < 6; g++) {
+        size_t at = (size_t)(lcg_unif() * (double)n), len = 1 + (size_t)(lcg_unif() * 12.0);
+        int kind = (int)(lcg_unif() * 4.0);
+        for (size_t i = at; i < at + len && i < n; i++) {
+            if (kind == 0)
+                v[i] = 0;
+            else if (kind == 1)
+                xyz[3 * i] = xyz[3 * i + 1] = xyz[3 * i + 2] = NAN;
+            else if (kind == 2)
+                xyz[3 * i + 1] = NAN;
+            else
+                xyz[3 * i + 2] = (i % 2) ? INFINITY : -INFINITY;
+        }
+    }
+}
+
+/* kin_filter_run_xyz on one signal, checked against kin_filter_run on each coordinate with
+ * the frame validity of kin_filter_run_xyz (valid and all three finite): the same bits,
+ * validity and counts. */
+static void check_xyz_vs_one_channel(kin_filter *f, const double *in, const unsigned char *vin, size_t n)
+{
+    double *x = malloc(3 * n * sizeof *x), *c = malloc(n * sizeof *c), *ref = malloc(3 * n * sizeof *ref);
+    unsigned char *v = malloc(n), *vc = malloc(n), *vref = malloc(n);
+    assert_true(x && c && ref && v && vc && vref);
+    memcpy(x, in, 3 * n * sizeof *x);
+    memcpy(v, vin, n);
+    kin_filter_stats st, stc = {0, 0, 0};
+    assert_int_equal(kin_filter_run_xyz(f, x, v, n, &st), KIN_FILTER_OK);
+    for (size_t k = 0; k < 3; k++) {
+        for (size_t i = 0; i < n; i++) {
+            c[i] = in[3 * i + k];
+            vc[i] = vin[i] && isfinite(in[3 * i]) && isfinite(in[3 * i + 1]) && isfinite(in[3 * i + 2]);
+        }
+        assert_int_equal(kin_filter_run(f, c, vc, n, &stc), KIN_FILTER_OK);
+        for (size_t i = 0; i < n; i++)
+            ref[3 * i + k] = c[i];
+        memcpy(vref, vc, n);
+    }
+    assert_memory_equal(x, ref, 3 * n * sizeof *x);
+    assert_memory_equal(v, vref, n);
+    assert_int_equal(st.runs_filtered, stc.runs_filtered);
+    assert_int_equal(st.runs_dropped, stc.runs_dropped);
+    assert_int_equal(st.frames_dropped, stc.frames_dropped);
+    free(x);
+    free(c);
+    free(ref);
+    free(v);
+    free(vc);
+    free(vref);
+}
+
+static void test_lanes_bit_for_bit(void **state)
+{
+    (void)state;
+    /* Orders 1-4 of one pass (a first-order section, one and two second-order ones), off,
+     * a short and a long padding. */
+    const size_t orders[] = {1, 2, 3, 4, 2};
+    const double cutoffs[] = {15.0, 15.0, 10.0, 20.0, 0.0};
+    const double rates[] = {250.0, 200.0, 500.0, 250.0, 250.0};
+    const size_t ns[] = {1, 5, 37, 300, 1201};
+    for (size_t t = 0; t < sizeof orders / sizeof orders[0]; t++) {
+        kin_filter *f = make(orders[t], cutoffs[t], rates[t], KIN_FILTER_CUTOFF_ZERO_LAG);
+        for (size_t q = 0; q < sizeof ns / sizeof ns[0]; q++) {
+            const size_t n = ns[q], count = 7;
+            double *in[7], *x[7], *ref[7];
+            unsigned char *vin[7], *v[7], *vref[7];
+            for (size_t g = 0; g < count; g++) {
+                in[g] = malloc(3 * n * sizeof(double));
+                x[g] = malloc(3 * n * sizeof(double));
+                ref[g] = malloc(3 * n * sizeof(double));
+                vin[g] = malloc(n);
+                v[g] = malloc(n);
+                vref[g] = malloc(n);
+                assert_true(in[g] && x[g] && ref[g] && vin[g] && v[g] && vref[g]);
+                /* Signals 0, 2, 3 and 5 share their gaps, 1 and 4 have gaps of their own, 6 none. */
+                uint64_t gap_seed = (g == 0 || g == 2 || g == 3 || g == 5) ? 99 : 1000 + g;
+                random_xyz(in[g], vin[g], n, 17 + 31 * g + 1000 * t + 7 * q, gap_seed, g != 6);
+                check_xyz_vs_one_channel(f, in[g], vin[g], n);
+            }
+            /* Several at once (a NULL validity for one of them) against one at a time. */
+            kin_filter_stats st[7], stref[7];
+            unsigned char *vp[7];
+            for (size_t g = 0; g < count; g++) {
+                memcpy(x[g], in[g], 3 * n * sizeof(double));
+                memcpy(ref[g], in[g], 3 * n * sizeof(double));
+                memcpy(v[g], vin[g], n);
+                memcpy(vref[g], vin[g], n);
+                vp[g] = g == 6 ? NULL : v[g];
+                assert_int_equal(kin_filter_run_xyz(f, ref[g], g == 6 ? NULL : vref[g], n, &stref[g]), KIN_FILTER_OK);
+            }
+            assert_int_equal(kin_filter_run_xyz_many(f, x, vp, count, n, st), KIN_FILTER_OK);
+            for (size_t g = 0; g < count; g++) {
+                assert_memory_equal(x[g], ref[g], 3 * n * sizeof(double));
+                assert_memory_equal(v[g], vref[g], n);
+                assert_int_equal(st[g].runs_filtered, stref[g].runs_filtered);
+                assert_int_equal(st[g].runs_dropped, stref[g].runs_dropped);
+                assert_int_equal(st[g].frames_dropped, stref[g].frames_dropped);
+            }
+            for (size_t g = 0; g < count; g++) {
+                free(in[g]);
+                free(x[g]);
+                free(ref[g]);
+                free(vin[g]);
+                free(v[g]);
+                free(vref[g]);
+            }
+        }
+        kin_filter_free(f);
+    }
+    /* The argument checks. */
+    kin_filter *f = make(2, 15.0, 250.0, KIN_FILTER_CUTOFF_ZERO_LAG);
+    double a[6] = {0}, *xs[2] = {a, NULL};
+    unsigned char *vs[2] = {NULL, NULL};
+    assert_int_equal(kin_filter_run_xyz_many(NULL, xs, vs, 1, 2, NULL), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_run_xyz_many(f, xs, vs, 0, 2, NULL), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_run_xyz_many(f, xs, vs, 2, 2, NULL), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_run_xyz_many(f, xs, vs, 1, 0, NULL), KIN_FILTER_EINVAL);
+    assert_int_equal(kin_filter_run_xyz_many(f, xs, vs, KIN_FILTER_MANY_MAX + 1, 2, NULL), KIN_FILTER_EINVAL);
+    kin_filter_free(f);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -439,6 +586,7 @@ int main(void)
         cmocka_unit_test(test_runs_and_mask),
         cmocka_unit_test(test_off),
         cmocka_unit_test(test_xyz),
+        cmocka_unit_test(test_lanes_bit_for_bit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

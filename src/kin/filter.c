@@ -22,6 +22,8 @@ struct kin_filter {
     size_t pad;
     double *work;     /* padded copy of one run; grown on demand */
     size_t work_cap;  /* doubles in work */
+    unsigned char *mask; /* the valid frames of the signals filtered together; grown on demand */
+    size_t mask_cap;
 };
 
 static const char *const kin_filt_messages[KIN_FILTER_ECOUNT] = {
@@ -135,6 +137,7 @@ void kin_filter_free(kin_filter *f)
     if (!f)
         return;
     free(f->work);
+    free(f->mask);
     free(f);
 }
 
@@ -240,11 +243,247 @@ static void kin_filter_one_run(kin_filter *f, double *x, size_t stride, size_t c
         x[(s + i) * stride + c] = buf[p + i];
 }
 
+/* ---- several channels at once ---------------------------------------------------------------
+ * The recursion of one section is a chain of dependent multiplies and adds, so one channel
+ * keeps the processor waiting on each sample.  Channels that share their runs (the x, y and
+ * z of a marker; several markers with the same valid frames) are filtered side by side
+ * instead: the padded runs are interleaved, lane l of row i being channel l's sample i, and
+ * one loop advances every lane's section by one sample.  Each lane does exactly the
+ * operations of kin_filter_section_pass on its own values, in the same order (the compiler
+ * may pack lanes into vector registers, which changes no result: each lane's arithmetic is
+ * the same IEEE operations, and C11 without FP_CONTRACT does not fuse them), so the output
+ * is bit for bit that of kin_filter_one_run per channel. */
+
+#define KIN_FILTER_LANES 6 /* lanes of one kernel call: 2 markers' xyz; 12 registers of state */
+
+/* One section over the lanes [o, o + L) of an interleaved buffer of w lanes and m rows. */
+static inline void kin_filter_lanes_pass(const double b[3], const double a[3], double *buf, size_t m,
+                                         size_t w, size_t o, size_t L, int dir)
+{
+    const double b0 = b[0], b1 = b[1], b2 = b[2], a1 = a[1], a2 = a[2];
+    double s1[KIN_FILTER_LANES], s2[KIN_FILTER_LANES];
+    const double *first = buf + (dir > 0 ? 0 : (m - 1) * w) + o;
+#pragma GCC unroll 6
+    for (size_t l = 0; l < L; l++) {
+        s1[l] = (1.0 - b0) * first[l];
+        s2[l] = (b2 - a2) * first[l];
+    }
+    if (dir > 0) {
+        for (size_t i = 0; i < m; i++) {
+            double *row = buf + i * w + o;
+#pragma GCC unroll 6
+            for (size_t l = 0; l < L; l++) {
+                double x = row[l];
+                double y = b0 * x + s1[l];
+                s1[l] = b1 * x - a1 * y + s2[l];
+                s2[l] = b2 * x - a2 * y;
+                row[l] = y;
+            }
+        }
+    } else {
+        for (size_t i = m; i-- > 0;) {
+            double *row = buf + i * w + o;
+#pragma GCC unroll 6
+            for (size_t l = 0; l < L; l++) {
+                double x = row[l];
+                double y = b0 * x + s1[l];
+                s1[l] = b1 * x - a1 * y + s2[l];
+                s2[l] = b2 * x - a2 * y;
+                row[l] = y;
+            }
+        }
+    }
+}
+
+/* Six lanes as three pairs in vector registers (GCC's vector extension: each element's
+ * arithmetic is the scalar operation on that element, so the same bits as one lane at a
+ * time). */
+typedef double kin_filter_v2 __attribute__((vector_size(16)));
+
+static void kin_filter_lanes_pass6(const double b[3], const double a[3], double *buf, size_t m, size_t w, size_t o,
+                                   int dir)
+{
+    const double b0 = b[0], b1 = b[1], b2 = b[2], a1 = a[1], a2 = a[2];
+    kin_filter_v2 s1[3], s2[3];
+    const double *first = buf + (dir > 0 ? 0 : (m - 1) * w) + o;
+    for (int l = 0; l < 3; l++) {
+        kin_filter_v2 c;
+        memcpy(&c, first + 2 * l, sizeof c);
+        s1[l] = (1.0 - b0) * c;
+        s2[l] = (b2 - a2) * c;
+    }
+    kin_filter_v2 p1 = s1[0], p2 = s1[1], p3 = s1[2], q1 = s2[0], q2 = s2[1], q3 = s2[2];
+    for (size_t j = 0; j < m; j++) {
+        double *row = buf + (dir > 0 ? j : m - 1 - j) * w + o;
+        kin_filter_v2 x1, x2, x3;
+        memcpy(&x1, row, sizeof x1);
+        memcpy(&x2, row + 2, sizeof x2);
+        memcpy(&x3, row + 4, sizeof x3);
+        kin_filter_v2 y1 = b0 * x1 + p1, y2 = b0 * x2 + p2, y3 = b0 * x3 + p3;
+        p1 = b1 * x1 - a1 * y1 + q1;
+        p2 = b1 * x2 - a1 * y2 + q2;
+        p3 = b1 * x3 - a1 * y3 + q3;
+        q1 = b2 * x1 - a2 * y1;
+        q2 = b2 * x2 - a2 * y2;
+        q3 = b2 * x3 - a2 * y3;
+        memcpy(row, &y1, sizeof y1);
+        memcpy(row + 2, &y2, sizeof y2);
+        memcpy(row + 4, &y3, sizeof y3);
+    }
+}
+
+static void kin_filter_lanes_pass3(const double b[3], const double a[3], double *buf, size_t m, size_t w, size_t o,
+                                   int dir)
+{
+    kin_filter_lanes_pass(b, a, buf, m, w, o, 3, dir);
+}
+
+static void kin_filter_lanes_pass1(const double b[3], const double a[3], double *buf, size_t m, size_t w, size_t o,
+                                   int dir)
+{
+    kin_filter_lanes_pass(b, a, buf, m, w, o, 1, dir);
+}
+
+/* Every section forward, then backward, over lanes [0, w) of the interleaved buffer. */
+static void kin_filter_lanes_all(const kin_filter *f, double *buf, size_t m, size_t w, int dir)
+{
+    for (size_t k = 0; k < f->nsec; k++) {
+        size_t o = 0;
+        for (; o + 6 <= w; o += 6)
+            kin_filter_lanes_pass6(f->b[k], f->a[k], buf, m, w, o, dir);
+        for (; o + 3 <= w; o += 3)
+            kin_filter_lanes_pass3(f->b[k], f->a[k], buf, m, w, o, dir);
+        for (; o < w; o++)
+            kin_filter_lanes_pass1(f->b[k], f->a[k], buf, m, w, o, dir);
+    }
+}
+
+/* Filters the run [s, s+len) of every component of nsig strided signals x[g] (ncomp
+ * components each), as kin_filter_one_run would each channel. */
+static void kin_filter_lanes_run(kin_filter *f, double *const *x, size_t nsig, size_t ncomp, size_t s, size_t len)
+{
+    const size_t p = f->pad, m = len + 2 * p, w = nsig * ncomp;
+    double *buf = f->work;
+    for (size_t g = 0; g < nsig; g++)
+        for (size_t c = 0; c < ncomp; c++) {
+            const double *xc = x[g] + c;
+            double *bl = buf + g * ncomp + c;
+            const double x0 = xc[s * ncomp], xe = xc[(s + len - 1) * ncomp];
+            for (size_t i = 0; i < len; i++)
+                bl[(p + i) * w] = xc[(s + i) * ncomp];
+            for (size_t k = 1; k <= p; k++) {
+                bl[(p - k) * w] = 2.0 * x0 - xc[(s + k) * ncomp];
+                bl[(p + len - 1 + k) * w] = 2.0 * xe - xc[(s + len - 1 - k) * ncomp];
+            }
+        }
+    kin_filter_lanes_all(f, buf, m, w, +1);
+    kin_filter_lanes_all(f, buf, m, w, -1);
+    for (size_t g = 0; g < nsig; g++)
+        for (size_t c = 0; c < ncomp; c++) {
+            double *xc = x[g] + c;
+            const double *bl = buf + g * ncomp + c;
+            for (size_t i = 0; i < len; i++)
+                xc[(s + i) * ncomp] = bl[(p + i) * w];
+        }
+}
+
+/* Grows the mask buffer to m bytes. */
+static int kin_filter_reserve_mask(kin_filter *f, size_t m)
+{
+    if (m <= f->mask_cap)
+        return KIN_FILTER_OK;
+    unsigned char *w = realloc(f->mask, m);
+    if (!w)
+        return KIN_FILTER_ENOMEM;
+    f->mask = w;
+    f->mask_cap = m;
+    return KIN_FILTER_OK;
+}
+
+/* mask[i] = kin_filter_frame_valid(x, ncomp, ncomp, valid, i), without its branches. */
+static void kin_filter_mask_of(const double *x, size_t ncomp, const unsigned char *valid, size_t n, unsigned char *mask)
+{
+    for (size_t i = 0; i < n; i++) {
+        int ok = !valid || valid[i];
+        for (size_t c = 0; c < ncomp; c++)
+            ok &= isfinite(x[i * ncomp + c]) != 0;
+        mask[i] = (unsigned char)ok;
+    }
+}
+
+/* Filters nsig signals of ncomp components valid at the same frames, mask[i] being
+ * kin_filter_frame_valid of every one of them at frame i, as kin_filter_run_strided would
+ * each: the same runs filtered, the same dropped, the same samples set to NaN. */
+static int kin_filter_run_group(kin_filter *f, double *const *x, size_t nsig, size_t ncomp, unsigned char *const *valid,
+                                size_t n, const unsigned char *mask, kin_filter_stats *stats)
+{
+    kin_filter_stats st = {0, 0, 0};
+    size_t stride = ncomp;
+    if (f->nsec) {
+        size_t p = f->pad;
+        if (n > SIZE_MAX - 2 * p || n + 2 * p > SIZE_MAX / (nsig * ncomp))
+            return KIN_FILTER_ENOMEM;
+        int rc = kin_filter_reserve(f, (n + 2 * p) * nsig * ncomp);
+        if (rc)
+            return rc;
+        size_t i = 0;
+        while (i < n) {
+            if (!mask[i]) {
+                i++;
+                continue;
+            }
+            size_t s = i;
+            while (i < n && mask[i])
+                i++;
+            size_t len = i - s;
+            if (len < p + 1) {
+                for (size_t g = 0; g < nsig; g++)
+                    for (size_t j = s; j < i; j++) {
+                        for (size_t c = 0; c < ncomp; c++)
+                            x[g][j * stride + c] = NAN;
+                        if (valid[g])
+                            valid[g][j] = 0;
+                    }
+                st.runs_dropped++;
+                st.frames_dropped += len;
+                continue;
+            }
+            kin_filter_lanes_run(f, x, nsig, ncomp, s, len);
+            st.runs_filtered++;
+        }
+    }
+    /* A frame invalid before stays so; a valid one is checked again, as filtered (a value
+     * near the largest double can overflow). */
+    for (size_t g = 0; g < nsig; g++) {
+        for (size_t i = 0; i < n; i++) {
+            int ok = mask[i];
+            for (size_t c = 0; ok && c < ncomp; c++)
+                ok = isfinite(x[g][i * stride + c]) != 0;
+            if (ok)
+                continue;
+            for (size_t c = 0; c < ncomp; c++)
+                x[g][i * stride + c] = NAN;
+            if (valid[g])
+                valid[g][i] = 0;
+        }
+        if (stats)
+            stats[g] = st;
+    }
+    return KIN_FILTER_OK;
+}
+
 static int kin_filter_run_strided(kin_filter *f, double *x, size_t ncomp, unsigned char *valid,
                                 size_t n, kin_filter_stats *stats)
 {
     if (!f || !x || n == 0)
         return KIN_FILTER_EINVAL;
+    if (ncomp > 1) {
+        int rc = kin_filter_reserve_mask(f, n);
+        if (rc)
+            return rc;
+        kin_filter_mask_of(x, ncomp, valid, n, f->mask);
+        return kin_filter_run_group(f, &x, 1, ncomp, &valid, n, f->mask, stats);
+    }
     kin_filter_stats st = {0, 0, 0};
     size_t stride = ncomp;
     if (f->nsec) {
@@ -304,4 +543,54 @@ int kin_filter_run_xyz(kin_filter *f, double *xyz, unsigned char *valid, size_t 
     if (n > SIZE_MAX / 3)
         return KIN_FILTER_ENOMEM;
     return kin_filter_run_strided(f, xyz, 3, valid, n, stats);
+}
+
+int kin_filter_run_xyz_many(kin_filter *f, double *const *xyz, unsigned char *const *valid, size_t count, size_t n,
+                            kin_filter_stats *stats)
+{
+    if (!f || !xyz || !valid || count == 0 || n == 0)
+        return KIN_FILTER_EINVAL;
+    if (count > KIN_FILTER_MANY_MAX)
+        return KIN_FILTER_EINVAL;
+    for (size_t g = 0; g < count; g++)
+        if (!xyz[g])
+            return KIN_FILTER_EINVAL;
+    if (n > SIZE_MAX / 3)
+        return KIN_FILTER_ENOMEM;
+    if (n > SIZE_MAX / count)
+        return KIN_FILTER_ENOMEM;
+    int rc = kin_filter_reserve_mask(f, count * n);
+    if (rc)
+        return rc;
+    for (size_t g = 0; g < count; g++)
+        kin_filter_mask_of(xyz[g], 3, valid[g], n, f->mask + g * n);
+    /* Signals valid at the same frames go together (in order: the first with every later one
+     * that agrees with it, at most KIN_FILTER_LANES / 3 at a time); the rest one by one. */
+    unsigned char grouped[KIN_FILTER_MANY_MAX] = {0};
+    for (size_t g = 0; g < count; g++) {
+        if (grouped[g])
+            continue;
+        double *gx[KIN_FILTER_LANES / 3];
+        unsigned char *gv[KIN_FILTER_LANES / 3];
+        size_t gi[KIN_FILTER_LANES / 3], k = 0;
+        gx[k] = xyz[g];
+        gv[k] = valid[g];
+        gi[k++] = g;
+        grouped[g] = 1;
+        for (size_t h = g + 1; h < count && k < KIN_FILTER_LANES / 3; h++) {
+            if (grouped[h] || memcmp(f->mask + g * n, f->mask + h * n, n))
+                continue;
+            gx[k] = xyz[h];
+            gv[k] = valid[h];
+            gi[k++] = h;
+            grouped[h] = 1;
+        }
+        kin_filter_stats st[KIN_FILTER_LANES / 3];
+        rc = kin_filter_run_group(f, gx, k, 3, gv, n, f->mask + g * n, st);
+        if (rc)
+            return rc;
+        for (size_t q = 0; stats && q < k; q++)
+            stats[gi[q]] = st[q];
+    }
+    return KIN_FILTER_OK;
 }

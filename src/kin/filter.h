@@ -110,4 +110,13 @@ int kin_filter_run(kin_filter *f, double *x, unsigned char *valid, size_t n,
 int kin_filter_run_xyz(kin_filter *f, double *xyz, unsigned char *valid, size_t n,
                      kin_filter_stats *stats) __attribute__((warn_unused_result));
 
+/* kin_filter_run_xyz on each of count signals xyz[g] (n frames each) with its own validity
+ * valid[g] (an entry may be NULL: all valid) and stats[g] (stats may be NULL); count at most
+ * KIN_FILTER_MANY_MAX.  The results are bit for bit those of the calls one by one; signals valid
+ * at the same frames are filtered side by side (filter.c), which is faster.  On an error some
+ * signals may be filtered and others not. */
+#define KIN_FILTER_MANY_MAX 64
+int kin_filter_run_xyz_many(kin_filter *f, double *const *xyz, unsigned char *const *valid, size_t count, size_t n,
+                            kin_filter_stats *stats) __attribute__((warn_unused_result));
+
 #endif
