@@ -383,24 +383,33 @@ static int prepare_markers(kin_trial_job *j, kin_trial_ws *ws, char *why, size_t
         }
         ws->filt_rate = j->rate;
     }
+    /* Every marker gap-filled first, then all filtered in one call, which filters markers
+     * with the same valid frames side by side (the same bits as one at a time); a gap fill
+     * that fails stops there, as it did before the markers after it were filtered. */
     kin_filter *f = ws->filt;
-    unsigned char *valid = malloc(j->n);
+    unsigned char *valid = malloc(j->n * KIN_TRIAL_TM_COUNT);
     if (!valid) {
         snprintf(why, nwhy, "out of memory");
         return -1;
     }
-    for (int m = 0; m < KIN_TRIAL_TM_COUNT && !rc; m++) {
+    double *fx[KIN_TRIAL_TM_COUNT];
+    unsigned char *fv[KIN_TRIAL_TM_COUNT];
+    int fm[KIN_TRIAL_TM_COUNT];
+    size_t nf = 0;
+    int gap_rc = 0, gap_m = 0;
+    for (int m = 0; m < KIN_TRIAL_TM_COUNT; m++) {
         double *x = j->mk[m];
         if (!x)
             continue;
+        unsigned char *v = valid + nf * j->n;
         if (j->left)
             kin_frames_mirror_points(x, j->n);
         for (size_t i = 0; i < j->n; i++)
-            valid[i] = !isnan(x[3 * i]);
+            v[i] = !isnan(x[3 * i]);
         kin_gapfill_stats gs;
-        rc = kin_gapfill_fill_xyz(x, valid, j->n, p->max_gap, &gs);
-        if (rc) {
-            snprintf(why, nwhy, "gap fill of %s: %s", marker_names[m], kin_gapfill_strerror(rc));
+        gap_rc = kin_gapfill_fill_xyz(x, v, j->n, p->max_gap, &gs);
+        if (gap_rc) {
+            gap_m = m;
             break;
         }
         if (m < KIN_TRIAL_TM_BALL1) {
@@ -409,10 +418,14 @@ static int prepare_markers(kin_trial_job *j, kin_trial_ws *ws, char *why, size_t
             j->gaps.gaps_left += gs.gaps_left;
             j->gaps.frames_left += gs.frames_left;
         }
-        rc = kin_filter_run_xyz(f, x, valid, j->n, NULL);
-        if (rc)
-            snprintf(why, nwhy, "filter of %s: %s", marker_names[m], kin_filter_strerror(rc));
+        fx[nf] = x;
+        fv[nf] = v;
+        fm[nf++] = m;
     }
+    if (nf && (rc = kin_filter_run_xyz_many(f, fx, fv, nf, j->n, NULL)))
+        snprintf(why, nwhy, "filter of %s: %s", marker_names[fm[0]], kin_filter_strerror(rc));
+    else if ((rc = gap_rc))
+        snprintf(why, nwhy, "gap fill of %s: %s", marker_names[gap_m], kin_gapfill_strerror(rc));
     free(valid);
     return rc ? -1 : 0;
 }
@@ -1001,8 +1014,16 @@ static int job_init(kin_trial_job *j, const kin_trial_params *p, const kin_trial
     kin_filter *f = NULL;
     if (j->grf[0] && kin_filter_alloc(&f, (size_t)p->filter_order / 2, p->grf_cutoff_hz, in->analog_rate,
                                     KIN_FILTER_CUTOFF_ZERO_LAG) == 0) {
+        /* Both plates in one call (side by side when both are whole; filter.h); memory
+         * running out there leaves the trial without forces. */
+        double *g[2];
+        unsigned char *gv[2] = {NULL, NULL};
+        size_t ng = 0;
         for (int k = 0; k < 2; k++)
-            if (j->grf[k] && kin_filter_run_xyz(f, j->grf[k], NULL, j->n_grf, NULL)) {
+            if (j->grf[k])
+                g[ng++] = j->grf[k];
+        if (kin_filter_run_xyz_many(f, g, gv, ng, j->n_grf, NULL))
+            for (int k = 0; k < 2; k++) {
                 free(j->grf[k]);
                 j->grf[k] = NULL;
             }
