@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "base/blob.h"
+#include <zstd.h>
 
 static void fill(double *v, size_t frames, size_t cols, unsigned seed)
 {
@@ -293,6 +294,124 @@ static void test_f32_and_predictable(void **state)
     free(dback);
 }
 
+/* ---- the float32 layout (codecs 2 and 3) from its definition, bit for bit ---------------- */
+
+/* blob.c's steps written as the definition states them, with the branches: the ordered bits
+ * (negative values reversed below the positive ones, NaN as the one quiet NaN), the order
+ * whose zigzagged residuals are shorter in bits (order 1 on a tie), the residuals' bytes
+ * shuffled. */
+static uint32_t ref_ordered(float f)
+{
+    uint32_t u;
+    if (isnan(f))
+        f = NAN;
+    memcpy(&u, &f, sizeof u);
+    return u & 0x80000000u ? ~u : u | 0x80000000u;
+}
+
+static uint32_t ref_residual(const uint32_t *s, size_t i, size_t columns, int order)
+{
+    uint32_t p = 0;
+    if (order == 2 && i >= 2 * columns)
+        p = 2u * s[i - columns] - s[i - 2 * columns];
+    else if (i >= columns)
+        p = s[i - columns];
+    uint32_t d = s[i] - p;
+    return d << 1 ^ (uint32_t)-(int32_t)(d >> 31);
+}
+
+static int ref_bits(uint32_t z)
+{
+    int b = 0;
+    while (z) {
+        b++;
+        z >>= 1;
+    }
+    return b;
+}
+
+static uint64_t lcg;
+static uint32_t lcg32(void)
+{
+    lcg = lcg * 6364136223846793005ull + 1442695040888963407ull;
+    return (uint32_t)(lcg >> 32);
+}
+
+static void test_f32_layout_reference(void **state)
+{
+    (void)state;
+    const size_t cols_list[] = {1, 3, 4, 13};
+    const size_t frames_list[] = {0, 1, 2, 3, 50, 777};
+    lcg = 5;
+    for (size_t a = 0; a < sizeof cols_list / sizeof cols_list[0]; a++)
+        for (size_t fr = 0; fr < sizeof frames_list / sizeof frames_list[0]; fr++)
+            for (int kind = 0; kind < 3; kind++) {
+                const size_t cols = cols_list[a], n = cols * frames_list[fr];
+                float *v = malloc((n ? n : 1) * sizeof *v), *back = malloc((n ? n : 1) * sizeof *back);
+                uint32_t *s = malloc((n ? n : 1) * sizeof *s);
+                unsigned char *shuf = malloc(4 * n + 1), *raw = malloc(4 * n + 1);
+                assert_true(v && back && s && shuf && raw);
+                /* kind 0: smooth columns of both signs (order 2); 1: noise and steps
+                 * (order 1); 2: random bit patterns (NaNs with payloads, infinities,
+                 * subnormals, -0). */
+                for (size_t i = 0; i < n; i++) {
+                    size_t f = i / cols, c = i % cols;
+                    double sign = c % 2 ? -1.0 : 1.0;
+                    if (kind == 0)
+                        v[i] = (float)(sign * (0.5 + (double)c) * (1.0 + sin(0.01 * (double)f + (double)c)));
+                    else if (kind == 1)
+                        v[i] = (float)(sign * (double)(lcg32() % 1000) * 1e-3 + (double)(f / 40));
+                    else {
+                        uint32_t u = lcg32();
+                        memcpy(&v[i], &u, sizeof u);
+                    }
+                }
+                if (n > 4) {
+                    v[1] = -0.0f;
+                    v[2] = INFINITY;
+                    v[3] = -INFINITY;
+                }
+                uint64_t cost[3] = {0, 0, 0};
+                for (size_t i = 0; i < n; i++)
+                    s[i] = ref_ordered(v[i]);
+                for (size_t i = 0; i < n; i++)
+                    for (int o = 1; o <= 2; o++)
+                        cost[o] += (uint64_t)ref_bits(ref_residual(s, i, cols, o));
+                int order = cost[2] < cost[1] ? 2 : 1;
+                for (size_t i = 0; i < n; i++) {
+                    uint32_t z = ref_residual(s, i, cols, order);
+                    for (int k = 0; k < 4; k++)
+                        shuf[(size_t)k * n + i] = (unsigned char)(z >> (8 * k));
+                }
+                unsigned char *b;
+                size_t len;
+                assert_int_equal(blob_encode_f32(v, n, cols, &b, &len), BLOB_OK);
+                const unsigned char head[8] = {'P', 'L', 'S', '1', 1, (unsigned char)(order == 2 ? 3 : 2),
+                                               (unsigned char)cols, (unsigned char)(cols >> 8)};
+                assert_memory_equal(b, head, 8);
+                for (int k = 0; k < 8; k++)
+                    assert_int_equal(b[8 + k], (unsigned char)((uint64_t)n >> (8 * k)));
+                assert_true(len >= 16);
+                size_t got = ZSTD_decompress(raw, 4 * n + 1, b + 16, len - 16);
+                assert_false(ZSTD_isError(got));
+                assert_int_equal(got, 4 * n);
+                if (n)
+                    assert_memory_equal(raw, shuf, 4 * n);
+                /* Read back: the same bits, every NaN as the quiet NaN. */
+                assert_int_equal(blob_decode_f32(b, len, n, back), BLOB_OK);
+                for (size_t i = 0; i < n; i++) {
+                    float want = isnan(v[i]) ? NAN : v[i];
+                    assert_memory_equal(&back[i], &want, sizeof want);
+                }
+                free(b);
+                free(v);
+                free(back);
+                free(s);
+                free(shuf);
+                free(raw);
+            }
+}
+
 /* Byte series: zstd; the raw bytes of the layout before read too. */
 static void test_bytes(void **state)
 {
@@ -440,6 +559,7 @@ int main(void)
         cmocka_unit_test(test_legacy_layouts), cmocka_unit_test(test_damage), cmocka_unit_test(test_f32_and_predictable),
         cmocka_unit_test(test_bytes),        cmocka_unit_test(test_strerror), cmocka_unit_test(test_context_reuse),
         cmocka_unit_test(test_context_reference_cache),
+        cmocka_unit_test(test_f32_layout_reference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

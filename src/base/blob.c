@@ -223,12 +223,15 @@ static float bits_f32(uint32_t u)
  * difference is small where the series is smooth.  ordered_inv undoes it. */
 static uint32_t ordered(uint32_t u)
 {
-    return u & 0x80000000u ? ~u : u | 0x80000000u;
+    /* u & 0x80000000 ? ~u : u | 0x80000000, without a branch (a series' signs alternate
+     * between columns): the mask is all ones for a negative value, the sign bit otherwise. */
+    return u ^ (0x80000000u | (0u - (u >> 31)));
 }
 
 static uint32_t ordered_inv(uint32_t s)
 {
-    return s & 0x80000000u ? s & 0x7fffffffu : ~s;
+    /* s & 0x80000000 ? s & 0x7fffffff : ~s, without a branch. */
+    return s ^ (0x80000000u | ((s >> 31) - 1u));
 }
 
 static uint32_t zigzag(uint32_t d)
@@ -290,12 +293,32 @@ static int encode_bits(blob_ctx *cx, const uint32_t *s, size_t n, size_t columns
         free(b);
         return BLOB_E_NOMEM;
     }
-    /* Byte k of every residual together: the high bytes of small residuals are runs of 0. */
-    for (size_t i = 0; i < n; i++) {
+    /* Byte k of every residual together: the high bytes of small residuals are runs of 0.
+     * From the third frame on, predict's case for the order written out. */
+    unsigned char *s0 = shuffled, *s1 = shuffled + n, *s2 = shuffled + 2 * n, *s3 = shuffled + 3 * n;
+    for (size_t i = 0; i < i0; i++) {
         uint32_t z = zigzag(s[i] - predict(s, i, columns, order));
-        for (int k = 0; k < 4; k++)
-            shuffled[(size_t)k * n + i] = (unsigned char)(z >> (8 * k));
+        s0[i] = (unsigned char)z;
+        s1[i] = (unsigned char)(z >> 8);
+        s2[i] = (unsigned char)(z >> 16);
+        s3[i] = (unsigned char)(z >> 24);
     }
+    if (order == 2)
+        for (size_t i = i0; i < n; i++) {
+            uint32_t z = zigzag(s[i] - (2u * s[i - columns] - s[i - 2 * columns]));
+            s0[i] = (unsigned char)z;
+            s1[i] = (unsigned char)(z >> 8);
+            s2[i] = (unsigned char)(z >> 16);
+            s3[i] = (unsigned char)(z >> 24);
+        }
+    else
+        for (size_t i = i0; i < n; i++) {
+            uint32_t z = zigzag(s[i] - s[i - columns]);
+            s0[i] = (unsigned char)z;
+            s1[i] = (unsigned char)(z >> 8);
+            s2[i] = (unsigned char)(z >> 16);
+            s3[i] = (unsigned char)(z >> 24);
+        }
     memcpy(b, "PLS1", 4);
     b[4] = BLOB_TYPE_F32;
     b[5] = order == 2 ? BLOB_CODEC_DELTA2 : BLOB_CODEC_DELTA1;
