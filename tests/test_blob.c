@@ -412,6 +412,110 @@ static void test_f32_layout_reference(void **state)
             }
 }
 
+/* ---- the derived layout (codec 5) from its definition, bit for bit ----------------------- */
+
+/* The prediction of row r from the previous min(order, r) integers h[] (a missing value
+ * counts as 0), in wrapping arithmetic, as blob.h states it. */
+static uint32_t ref_qpredict(const int32_t *h, size_t r, int order)
+{
+    if ((size_t)order > r)
+        order = (int)r;
+    if (order == 1)
+        return (uint32_t)h[r - 1];
+    if (order == 2)
+        return 2u * (uint32_t)h[r - 1] - (uint32_t)h[r - 2];
+    if (order == 3)
+        return 3u * (uint32_t)h[r - 1] - 3u * (uint32_t)h[r - 2] + (uint32_t)h[r - 3];
+    return 0;
+}
+
+static uint32_t ref_zigzag(uint32_t d)
+{
+    return d << 1 ^ (uint32_t)-(int32_t)(d >> 31);
+}
+
+static void test_quant_layout_reference(void **state)
+{
+    (void)state;
+    const size_t cols_list[] = {1, 3, 13};
+    const size_t rows_list[] = {1, 2, 3, 4, 9, 500};
+    lcg = 11;
+    for (size_t a = 0; a < sizeof cols_list / sizeof cols_list[0]; a++)
+        for (size_t rr = 0; rr < sizeof rows_list / sizeof rows_list[0]; rr++) {
+            const size_t cols = cols_list[a], rows = rows_list[rr], n = cols * rows;
+            double *v = malloc(n * sizeof *v);
+            uint32_t *q = malloc(n * sizeof *q);
+            int32_t *h = malloc(rows * sizeof *h);
+            unsigned char *shuf = malloc(4 * n), *raw = malloc(4 * n + 1);
+            assert_true(v && q && h && shuf && raw);
+            /* Column kinds by c % 5: smooth (orders 2-3), a ramp (order 2), noise (order 0),
+             * a random walk (order 1), all missing. */
+            double walk = 0;
+            for (size_t r = 0; r < rows; r++)
+                for (size_t c = 0; c < cols; c++) {
+                    double x;
+                    switch (c % 5) {
+                    case 0: x = (1.0 + (double)c) * sin(0.02 * (double)r + (double)c); break;
+                    case 1: x = -3.0 + 0.25 * (double)r; break;
+                    case 2: x = (double)(lcg32() % 20001) - 10000.0; break;
+                    case 3: walk += (double)(lcg32() % 201) - 100.0; x = walk; break;
+                    default: x = NAN; break;
+                    }
+                    if (r == 1 && c == 0)
+                        x = NAN; /* a missing value inside a column */
+                    v[r * cols + c] = x;
+                }
+            unsigned char *b;
+            size_t len;
+            assert_int_equal(blob_encode(v, n, cols, &b, &len), BLOB_OK);
+            const unsigned char head[6] = {'P', 'L', 'S', '1', 3, 5};
+            assert_memory_equal(b, head, 6);
+            assert_int_equal(b[6] | b[7] << 8, cols);
+            assert_true(len >= 16 + 3 * cols);
+            for (size_t c = 0; c < cols; c++) {
+                /* The grid: 2^e with e = floor(log2 M) - 16, M the column's largest magnitude. */
+                double m = 0;
+                for (size_t r = 0; r < rows; r++)
+                    if (isfinite(v[r * cols + c]) && fabs(v[r * cols + c]) > m)
+                        m = fabs(v[r * cols + c]);
+                int e = m > 0 ? ilogb(m) - 16 : 0;
+                const unsigned char *ch = b + 16 + 3 * c;
+                assert_int_equal((int16_t)(uint16_t)(ch[0] | ch[1] << 8), e);
+                for (size_t r = 0; r < rows; r++) {
+                    double x = v[r * cols + c];
+                    q[r] = isfinite(x) ? (uint32_t)(int32_t)nearbyint(ldexp(x, -e)) : 0x80000000u;
+                    h[r] = q[r] == 0x80000000u ? 0 : (int32_t)q[r];
+                }
+                /* The order with the fewest residual bits, the lowest on a tie. */
+                uint64_t cost[4] = {0};
+                for (size_t r = 0; r < rows; r++)
+                    for (int o = 0; o < 4; o++)
+                        cost[o] += (uint64_t)ref_bits(ref_zigzag(q[r] - ref_qpredict(h, r, o)));
+                int best = 0;
+                for (int o = 1; o < 4; o++)
+                    if (cost[o] < cost[best])
+                        best = o;
+                assert_int_equal(ch[2], best);
+                for (size_t r = 0; r < rows; r++) {
+                    uint32_t z = ref_zigzag(q[r] - ref_qpredict(h, r, best));
+                    for (int k = 0; k < 4; k++)
+                        shuf[(size_t)k * n + c * rows + r] = (unsigned char)(z >> (8 * k));
+                }
+            }
+            size_t at = 16 + 3 * cols;
+            size_t got = ZSTD_decompress(raw, 4 * n + 1, b + at, len - at);
+            assert_false(ZSTD_isError(got));
+            assert_int_equal(got, 4 * n);
+            assert_memory_equal(raw, shuf, 4 * n);
+            free(b);
+            free(v);
+            free(q);
+            free(h);
+            free(shuf);
+            free(raw);
+        }
+}
+
 /* Byte series: zstd; the raw bytes of the layout before read too. */
 static void test_bytes(void **state)
 {
@@ -560,6 +664,7 @@ int main(void)
         cmocka_unit_test(test_bytes),        cmocka_unit_test(test_strerror), cmocka_unit_test(test_context_reuse),
         cmocka_unit_test(test_context_reference_cache),
         cmocka_unit_test(test_f32_layout_reference),
+        cmocka_unit_test(test_quant_layout_reference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

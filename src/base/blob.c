@@ -257,7 +257,8 @@ static uint32_t predict(const uint32_t *s, size_t i, size_t columns, int order)
 
 static int bit_length(uint32_t z)
 {
-    return z ? 32 - __builtin_clz(z) : 0;
+    /* z ? 32 - clz(z) : 0 without the test: 2 z + 1 has one bit more than z, and 1 for 0. */
+    return 63 - __builtin_clzll(2 * (uint64_t)z + 1);
 }
 
 static int has_header(const unsigned char *b, size_t len)
@@ -363,8 +364,9 @@ size_t blob_count(const void *blob, size_t len, size_t bytes_per_legacy_value)
     return len / bytes_per_legacy_value;
 }
 
-/* Decodes into float32 bits (bits[n]); legacy float64 BLOBs are not handled here. */
-static int decode_bits(blob_ctx *cx, const unsigned char *b, size_t len, size_t n, uint32_t *bits)
+/* Decodes into float32 bits (bits[n]), or with f32 into the floats f32[n] (bits[n] then
+ * its work space); legacy float64 BLOBs are not handled here. */
+static int decode_bits(blob_ctx *cx, const unsigned char *b, size_t len, size_t n, uint32_t *bits, float *f32)
 {
     if (get_u64(b + 8) != n)
         return BLOB_E_SIZE;
@@ -381,6 +383,8 @@ static int decode_bits(blob_ctx *cx, const unsigned char *b, size_t len, size_t 
             return BLOB_E_CORRUPT;
         for (size_t i = 0; i < n; i++)
             bits[i] = get_u32(payload + 4 * i);
+        for (size_t i = 0; f32 && i < n; i++)
+            f32[i] = bits_f32(bits[i]);
         return BLOB_OK;
     }
     if (codec != BLOB_CODEC_DELTA1 && codec != BLOB_CODEC_DELTA2)
@@ -413,8 +417,12 @@ static int decode_bits(blob_ctx *cx, const unsigned char *b, size_t len, size_t 
         for (; i < n; i++)
             bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
                       bits[i - columns];
-    for (i = 0; i < n; i++)
-        bits[i] = ordered_inv(bits[i]);
+    if (f32)
+        for (i = 0; i < n; i++)
+            f32[i] = bits_f32(ordered_inv(bits[i]));
+    else
+        for (i = 0; i < n; i++)
+            bits[i] = ordered_inv(bits[i]);
     free(shuffled);
     return BLOB_OK;
 }
@@ -448,7 +456,7 @@ int blob_decode_cx(blob_ctx *cx, const void *blob, size_t len, size_t n, double 
     uint32_t *bits = malloc(n * sizeof *bits);
     if (!bits)
         return BLOB_E_NOMEM;
-    int rc = decode_bits(cx, b, len, n, bits);
+    int rc = decode_bits(cx, b, len, n, bits, NULL);
     if (rc == BLOB_OK)
         for (size_t i = 0; i < n; i++)
             out[i] = (double)bits_f32(bits[i]);
@@ -492,10 +500,7 @@ int blob_decode_f32_cx(blob_ctx *cx, const void *blob, size_t len, size_t n, flo
     uint32_t *bits = malloc(n * sizeof *bits);
     if (!bits)
         return BLOB_E_NOMEM;
-    int rc = decode_bits(cx, b, len, n, bits);
-    if (rc == BLOB_OK)
-        for (size_t i = 0; i < n; i++)
-            out[i] = bits_f32(bits[i]);
+    int rc = decode_bits(cx, b, len, n, bits, out);
     free(bits);
     return rc;
 }
@@ -629,16 +634,17 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
     size_t rows = n / columns, raw = 4 * n;
     unsigned char *orders = calloc(columns, 1);
     uint32_t *cols = malloc((n ? n : 1) * sizeof *cols);
-    int32_t *h = malloc((rows ? rows : 1) * sizeof *h);
-    if (!orders || !cols || !h) {
+    int32_t *hist = malloc((n ? n : 1) * sizeof *hist); /* every column's history, column-major */
+    if (!orders || !cols || !hist) {
         free(orders);
         free(cols);
-        free(h);
+        free(hist);
         return BLOB_E_NOMEM;
     }
     size_t head = BLOB_HEADER + (codec == BLOB_CODEC_QREF ? 8 : 0);
     for (size_t c = 0; c < columns; c++) {
         uint32_t *col = cols + c * rows;
+        int32_t *h = hist + c * rows;
         for (size_t r = 0; r < rows; r++) {
             col[r] = q[r * columns + c];
             h[r] = history(col[r]);
@@ -672,7 +678,7 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
         free(shuffled);
         free(orders);
         free(cols);
-        free(h);
+        free(hist);
         return BLOB_E_NOMEM;
     }
     memcpy(b, "PLS1", 4);
@@ -688,18 +694,35 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
         /* Column-major residuals, byte k of every residual together: the high bytes of
          * small residuals are runs of 0. */
         const uint32_t *col = cols + c * rows;
-        for (size_t r = 0; r < rows; r++)
-            h[r] = history(col[r]);
+        const int32_t *h = hist + c * rows;
         const int o = orders[c];
         unsigned char *s0 = shuffled + c * rows, *s1 = s0 + n, *s2 = s1 + n, *s3 = s2 + n;
-        for (size_t r = 0; r < rows; r++) {
-            uint32_t p = qpredict_rows(h, r, o);
-            uint32_t z = zigzag(col[r] - p);
-            s0[r] = (unsigned char)z;
-            s1[r] = (unsigned char)(z >> 8);
-            s2[r] = (unsigned char)(z >> 16);
-            s3[r] = (unsigned char)(z >> 24);
-        }
+        /* The first rows by qpredict, the rest with the order's case written out (the
+         * histories computed once, for the costs above). */
+#define BLOB_PUT_RESIDUAL(pred)                                                                    \
+    do {                                                                                           \
+        uint32_t z_ = zigzag(col[r] - (pred));                                                     \
+        s0[r] = (unsigned char)z_;                                                                 \
+        s1[r] = (unsigned char)(z_ >> 8);                                                          \
+        s2[r] = (unsigned char)(z_ >> 16);                                                         \
+        s3[r] = (unsigned char)(z_ >> 24);                                                         \
+    } while (0)
+        size_t r = 0;
+        for (; r < rows && r < 3; r++)
+            BLOB_PUT_RESIDUAL(qpredict(h, r, o));
+        if (o == 0)
+            for (; r < rows; r++)
+                BLOB_PUT_RESIDUAL(0u);
+        else if (o == 1)
+            for (; r < rows; r++)
+                BLOB_PUT_RESIDUAL((uint32_t)h[r - 1]);
+        else if (o == 2)
+            for (; r < rows; r++)
+                BLOB_PUT_RESIDUAL(2u * (uint32_t)h[r - 1] - (uint32_t)h[r - 2]);
+        else
+            for (; r < rows; r++)
+                BLOB_PUT_RESIDUAL(3u * (uint32_t)h[r - 1] - 3u * (uint32_t)h[r - 2] + (uint32_t)h[r - 3]);
+#undef BLOB_PUT_RESIDUAL
     }
     if (codec == BLOB_CODEC_QREF)
         put_u64(w, hash);
@@ -707,7 +730,7 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
     free(shuffled);
     free(orders);
     free(cols);
-    free(h);
+    free(hist);
     if (ZSTD_isError(z)) {
         free(b);
         return BLOB_E_NOMEM;
