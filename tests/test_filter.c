@@ -434,8 +434,8 @@ static double lcg_unif(void) /* in [0, 1) */
 }
 
 /* A random walk plus noise, n frames of xyz, with frames removed (whole, or one coordinate
- * NaN or infinite), runs of several lengths (some shorter than the padding), and validity
- * zeros; a seed per signal, so two signals made with the same gap seed share their gaps. */
+ * NaN or infinite), values so large that the filtered ones overflow, runs of several lengths
+ * (some shorter than the padding), and validity zeros; a seed per signal, so two signals made with the same gap seed share their gaps. */
 static void random_xyz(double *xyz, unsigned char *v, size_t n, uint64_t value_seed, uint64_t gap_seed, int gaps)
 {
     lcg_state = value_seed;
@@ -452,7 +452,7 @@ static void random_xyz(double *xyz, unsigned char *v, size_t n, uint64_t value_s
     lcg_state = gap_seed;
     for (size_t g = 0; g < 6; g++) {
         size_t at = (size_t)(lcg_unif() * (double)n), len = 1 + (size_t)(lcg_unif() * 12.0);
-        int kind = (int)(lcg_unif() * 4.0);
+        int kind = (int)(lcg_unif() * 5.0);
         for (size_t i = at; i < at + len && i < n; i++) {
             if (kind == 0)
                 v[i] = 0;
@@ -460,8 +460,10 @@ static void random_xyz(double *xyz, unsigned char *v, size_t n, uint64_t value_s
                 xyz[3 * i] = xyz[3 * i + 1] = xyz[3 * i + 2] = NAN;
             else if (kind == 2)
                 xyz[3 * i + 1] = NAN;
-            else
+            else if (kind == 3)
                 xyz[3 * i + 2] = (i % 2) ? INFINITY : -INFINITY;
+            else /* finite, but the filter overflows near it: the frames become invalid */
+                xyz[3 * i] = (i % 2) ? 1.7e308 : -1.7e308;
         }
     }
 }
@@ -484,10 +486,15 @@ static void check_xyz_vs_one_channel(kin_filter *f, const double *in, const unsi
             vc[i] = vin[i] && isfinite(in[3 * i]) && isfinite(in[3 * i + 1]) && isfinite(in[3 * i + 2]);
         }
         assert_int_equal(kin_filter_run(f, c, vc, n, &stc), KIN_FILTER_OK);
-        for (size_t i = 0; i < n; i++)
+        for (size_t i = 0; i < n; i++) {
             ref[3 * i + k] = c[i];
-        memcpy(vref, vc, n);
+            vref[i] = k ? vref[i] && vc[i] : vc[i];
+        }
     }
+    /* A frame is valid when all three coordinates are (one that overflowed makes it invalid). */
+    for (size_t i = 0; i < n; i++)
+        if (!vref[i])
+            ref[3 * i] = ref[3 * i + 1] = ref[3 * i + 2] = NAN;
     assert_memory_equal(x, ref, 3 * n * sizeof *x);
     assert_memory_equal(v, vref, n);
     assert_int_equal(st.runs_filtered, stc.runs_filtered);

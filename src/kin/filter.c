@@ -254,50 +254,12 @@ static void kin_filter_one_run(kin_filter *f, double *x, size_t stride, size_t c
  * the same IEEE operations, and C11 without FP_CONTRACT does not fuse them), so the output
  * is bit for bit that of kin_filter_one_run per channel. */
 
-#define KIN_FILTER_LANES 6 /* lanes of one kernel call: 2 markers' xyz; 12 registers of state */
+#define KIN_FILTER_LANES 6 /* lanes filtered together at most: 2 markers' xyz, state in 6 vector registers */
 
-/* One section over the lanes [o, o + L) of an interleaved buffer of w lanes and m rows. */
-static inline void kin_filter_lanes_pass(const double b[3], const double a[3], double *buf, size_t m,
-                                         size_t w, size_t o, size_t L, int dir)
-{
-    const double b0 = b[0], b1 = b[1], b2 = b[2], a1 = a[1], a2 = a[2];
-    double s1[KIN_FILTER_LANES], s2[KIN_FILTER_LANES];
-    const double *first = buf + (dir > 0 ? 0 : (m - 1) * w) + o;
-#pragma GCC unroll 6
-    for (size_t l = 0; l < L; l++) {
-        s1[l] = (1.0 - b0) * first[l];
-        s2[l] = (b2 - a2) * first[l];
-    }
-    if (dir > 0) {
-        for (size_t i = 0; i < m; i++) {
-            double *row = buf + i * w + o;
-#pragma GCC unroll 6
-            for (size_t l = 0; l < L; l++) {
-                double x = row[l];
-                double y = b0 * x + s1[l];
-                s1[l] = b1 * x - a1 * y + s2[l];
-                s2[l] = b2 * x - a2 * y;
-                row[l] = y;
-            }
-        }
-    } else {
-        for (size_t i = m; i-- > 0;) {
-            double *row = buf + i * w + o;
-#pragma GCC unroll 6
-            for (size_t l = 0; l < L; l++) {
-                double x = row[l];
-                double y = b0 * x + s1[l];
-                s1[l] = b1 * x - a1 * y + s2[l];
-                s2[l] = b2 * x - a2 * y;
-                row[l] = y;
-            }
-        }
-    }
-}
-
-/* Six lanes as three pairs in vector registers (GCC's vector extension: each element's
- * arithmetic is the scalar operation on that element, so the same bits as one lane at a
- * time). */
+/* One section over the lanes [o, o + 6) of an interleaved buffer of w lanes and m rows,
+ * forward when dir > 0, else backward, as three pairs in vector registers (GCC's vector
+ * extension: each element's arithmetic is the scalar operation on that element, so the same
+ * bits as one lane at a time). */
 typedef double kin_filter_v2 __attribute__((vector_size(16)));
 
 static void kin_filter_lanes_pass6(const double b[3], const double a[3], double *buf, size_t m, size_t w, size_t o,
@@ -332,16 +294,47 @@ static void kin_filter_lanes_pass6(const double b[3], const double a[3], double 
     }
 }
 
+/* Three lanes (one marker's xyz) as a pair and a single. */
 static void kin_filter_lanes_pass3(const double b[3], const double a[3], double *buf, size_t m, size_t w, size_t o,
                                    int dir)
 {
-    kin_filter_lanes_pass(b, a, buf, m, w, o, 3, dir);
+    const double b0 = b[0], b1 = b[1], b2 = b[2], a1 = a[1], a2 = a[2];
+    const double *first = buf + (dir > 0 ? 0 : (m - 1) * w) + o;
+    kin_filter_v2 c;
+    memcpy(&c, first, sizeof c);
+    kin_filter_v2 p1 = (1.0 - b0) * c, q1 = (b2 - a2) * c;
+    double p3 = (1.0 - b0) * first[2], q3 = (b2 - a2) * first[2];
+    for (size_t j = 0; j < m; j++) {
+        double *row = buf + (dir > 0 ? j : m - 1 - j) * w + o;
+        kin_filter_v2 x1;
+        memcpy(&x1, row, sizeof x1);
+        double x3 = row[2];
+        kin_filter_v2 y1 = b0 * x1 + p1;
+        double y3 = b0 * x3 + p3;
+        p1 = b1 * x1 - a1 * y1 + q1;
+        p3 = b1 * x3 - a1 * y3 + q3;
+        q1 = b2 * x1 - a2 * y1;
+        q3 = b2 * x3 - a2 * y3;
+        memcpy(row, &y1, sizeof y1);
+        row[2] = y3;
+    }
 }
 
+/* One lane (a lane left over; every caller filters whole xyz signals). */
 static void kin_filter_lanes_pass1(const double b[3], const double a[3], double *buf, size_t m, size_t w, size_t o,
                                    int dir)
 {
-    kin_filter_lanes_pass(b, a, buf, m, w, o, 1, dir);
+    const double b0 = b[0], b1 = b[1], b2 = b[2], a1 = a[1], a2 = a[2];
+    const double c = buf[(dir > 0 ? 0 : (m - 1) * w) + o];
+    double s1 = (1.0 - b0) * c, s2 = (b2 - a2) * c;
+    for (size_t j = 0; j < m; j++) {
+        double *row = buf + (dir > 0 ? j : m - 1 - j) * w + o;
+        double x = row[0];
+        double y = b0 * x + s1;
+        s1 = b1 * x - a1 * y + s2;
+        s2 = b2 * x - a2 * y;
+        row[0] = y;
+    }
 }
 
 /* Every section forward, then backward, over lanes [0, w) of the interleaved buffer. */
@@ -358,33 +351,50 @@ static void kin_filter_lanes_all(const kin_filter *f, double *buf, size_t m, siz
     }
 }
 
-/* Filters the run [s, s+len) of every component of nsig strided signals x[g] (ncomp
- * components each), as kin_filter_one_run would each channel. */
-static void kin_filter_lanes_run(kin_filter *f, double *const *x, size_t nsig, size_t ncomp, size_t s, size_t len)
+/* Filters the run [s, s+len) of every component of nsig signals x[g] of ncomp interleaved
+ * components, as kin_filter_one_run would each channel, row by row (lane g ncomp + c of
+ * row i is component c of signal g).  A frame of the run whose filtered values are not all
+ * finite (a value near the largest double can overflow) is made invalid, as
+ * kin_filter_run_strided's last check does. */
+static void kin_filter_lanes_run(kin_filter *f, double *const *x, unsigned char *const *valid, size_t nsig, size_t ncomp,
+                                 size_t s, size_t len)
 {
     const size_t p = f->pad, m = len + 2 * p, w = nsig * ncomp;
     double *buf = f->work;
-    for (size_t g = 0; g < nsig; g++)
-        for (size_t c = 0; c < ncomp; c++) {
-            const double *xc = x[g] + c;
-            double *bl = buf + g * ncomp + c;
-            const double x0 = xc[s * ncomp], xe = xc[(s + len - 1) * ncomp];
-            for (size_t i = 0; i < len; i++)
-                bl[(p + i) * w] = xc[(s + i) * ncomp];
-            for (size_t k = 1; k <= p; k++) {
-                bl[(p - k) * w] = 2.0 * x0 - xc[(s + k) * ncomp];
-                bl[(p + len - 1 + k) * w] = 2.0 * xe - xc[(s + len - 1 - k) * ncomp];
+    for (size_t i = 0; i < len; i++) {
+        double *row = buf + (p + i) * w;
+        for (size_t g = 0; g < nsig; g++)
+            for (size_t c = 0; c < ncomp; c++)
+                row[g * ncomp + c] = x[g][(s + i) * ncomp + c];
+    }
+    for (size_t k = 1; k <= p; k++) {
+        double *lo = buf + (p - k) * w, *hi = buf + (p + len - 1 + k) * w;
+        for (size_t g = 0; g < nsig; g++)
+            for (size_t c = 0; c < ncomp; c++) {
+                const double *xc = x[g] + c;
+                lo[g * ncomp + c] = 2.0 * xc[s * ncomp] - xc[(s + k) * ncomp];
+                hi[g * ncomp + c] = 2.0 * xc[(s + len - 1) * ncomp] - xc[(s + len - 1 - k) * ncomp];
             }
-        }
+    }
     kin_filter_lanes_all(f, buf, m, w, +1);
     kin_filter_lanes_all(f, buf, m, w, -1);
-    for (size_t g = 0; g < nsig; g++)
-        for (size_t c = 0; c < ncomp; c++) {
-            double *xc = x[g] + c;
-            const double *bl = buf + g * ncomp + c;
-            for (size_t i = 0; i < len; i++)
-                xc[(s + i) * ncomp] = bl[(p + i) * w];
+    for (size_t i = 0; i < len; i++) {
+        const double *row = buf + (p + i) * w;
+        for (size_t g = 0; g < nsig; g++) {
+            double *xi = x[g] + (s + i) * ncomp;
+            int ok = 1;
+            for (size_t c = 0; c < ncomp; c++) {
+                xi[c] = row[g * ncomp + c];
+                ok &= isfinite(xi[c]) != 0;
+            }
+            if (!ok) {
+                for (size_t c = 0; c < ncomp; c++)
+                    xi[c] = NAN;
+                if (valid[g])
+                    valid[g][s + i] = 0;
+            }
         }
+    }
 }
 
 /* Grows the mask buffer to m bytes. */
@@ -448,18 +458,15 @@ static int kin_filter_run_group(kin_filter *f, double *const *x, size_t nsig, si
                 st.frames_dropped += len;
                 continue;
             }
-            kin_filter_lanes_run(f, x, nsig, ncomp, s, len);
+            kin_filter_lanes_run(f, x, valid, nsig, ncomp, s, len);
             st.runs_filtered++;
         }
     }
-    /* A frame invalid before stays so; a valid one is checked again, as filtered (a value
-     * near the largest double can overflow). */
+    /* The frames invalid before filtering (the filtered ones were checked as they were
+     * written, the dropped ones are NaN already). */
     for (size_t g = 0; g < nsig; g++) {
         for (size_t i = 0; i < n; i++) {
-            int ok = mask[i];
-            for (size_t c = 0; ok && c < ncomp; c++)
-                ok = isfinite(x[g][i * stride + c]) != 0;
-            if (ok)
+            if (mask[i])
                 continue;
             for (size_t c = 0; c < ncomp; c++)
                 x[g][i * stride + c] = NAN;
