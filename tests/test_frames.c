@@ -194,6 +194,56 @@ static void test_build_random(void **state)
     }
 }
 
+/* kin_frames_build is its steps in order: the trunk, the joint centres, the humerus, forearm
+ * and hand frames, each from the markers and the frames before it.  The kinematics of a
+ * trial (src/kin/trial.c) finds the trunk and the joint centres first and builds only the
+ * arm's frames from them; that must give the same bits and the same status as
+ * kin_frames_build, also when a step fails. */
+static void test_build_parts_bit_for_bit(void **state)
+{
+    (void)state;
+    const kin_frames_tol tol = KIN_FRAMES_TOL_DEFAULT;
+    int failed = 0;
+    for (int t = 0; t < 400; t++) {
+        struct pose p;
+        make_pose(&p);
+        /* Every fourth pose with a degenerate arm: the elbow, wrist or finger markers made
+         * to coincide, or the GHJC on the elbow. */
+        switch (t % 16) {
+        case 3: memcpy(p.m.rwra, p.m.rwrb, sizeof p.m.rwra); break;
+        case 7: memcpy(p.m.rfin, p.wjc, sizeof p.m.rfin); break;
+        case 11: memcpy(p.ghjc, p.ejc, sizeof p.ghjc); break;
+        case 15: memcpy(p.m.relb, p.m.remp, sizeof p.m.relb); break;
+        default: break;
+        }
+        kin_frames_segments whole, parts;
+        memset(&whole, 0, sizeof whole);
+        memset(&parts, 0, sizeof parts);
+        int st_whole = kin_frames_build(&p.m, p.ghjc, &tol, &whole);
+        kin_frames_frame trunk;
+        double ejc[3], wjc[3];
+        int st = kin_frames_joint_centres(&p.m, &tol, ejc, wjc);
+        if (!st)
+            st = kin_frames_trunk(&p.m, &tol, &trunk);
+        if (!st) {
+            parts.trunk = trunk;
+            memcpy(parts.ejc, ejc, sizeof ejc);
+            memcpy(parts.wjc, wjc, sizeof wjc);
+            st = kin_frames_humerus(p.ghjc, parts.ejc, p.m.relb, p.m.remp, &tol, &parts.humerus);
+            if (!st)
+                st = kin_frames_forearm(parts.ejc, parts.wjc, &parts.humerus, &tol, &parts.forearm);
+            if (!st)
+                st = kin_frames_hand(parts.wjc, p.m.rfin, p.m.rwra, p.m.rwrb, &tol, &parts.hand);
+            assert_int_equal(st, st_whole);
+            assert_memory_equal(&parts, &whole, sizeof whole);
+        } else {
+            assert_int_equal(st, st_whole);
+        }
+        failed += st != 0;
+    }
+    assert_true(failed >= 50 && failed <= 150); /* the degenerate poses fail, the others do not */
+}
+
 /* A straight elbow leaves the forearm frame defined (its hinge comes from the humerus). */
 static void test_straight_elbow(void **state)
 {
@@ -391,7 +441,7 @@ int main(void)
         cmocka_unit_test(test_strerror),     cmocka_unit_test(test_line_midpoint),
         cmocka_unit_test(test_build_random), cmocka_unit_test(test_straight_elbow),
         cmocka_unit_test(test_degenerate),   cmocka_unit_test(test_mirror),
-        cmocka_unit_test(test_lengths),
+        cmocka_unit_test(test_lengths),      cmocka_unit_test(test_build_parts_bit_for_bit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

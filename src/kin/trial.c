@@ -578,6 +578,23 @@ static int prepare_poses(kin_trial_job *j, kin_trial_ws *ws, char *why, size_t n
     return rc;
 }
 
+/* kin_frames_build's segments of a frame whose trunk frame and joint centres are found
+ * already (by the same functions on the same markers, so the same bits): only the arm's
+ * frames are left to build. */
+static int build_segments(const kin_frames_markers *m, const kin_frames_frame *trunk, const double ejc[3],
+                          const double wjc[3], const double ghjc[3], const kin_frames_tol *tol, kin_frames_segments *out)
+{
+    out->trunk = *trunk;
+    memcpy(out->ejc, ejc, sizeof out->ejc);
+    memcpy(out->wjc, wjc, sizeof out->wjc);
+    int st = kin_frames_humerus(ghjc, out->ejc, m->relb, m->remp, tol, &out->humerus);
+    if (!st)
+        st = kin_frames_forearm(out->ejc, out->wjc, &out->humerus, tol, &out->forearm);
+    if (!st)
+        st = kin_frames_hand(out->wjc, m->rfin, m->rwra, m->rwrb, tol, &out->hand);
+    return st;
+}
+
 /* Frame i's segments from the poses; the GHJC is the upper-arm pose's origin. */
 static int pose_segments(const kin_trial_job *j, size_t i, const kin_frames_tol *tol, kin_frames_segments *seg, double ghjc[3])
 {
@@ -742,7 +759,7 @@ static void compute_job(kin_trial_job *j, kin_trial_ws *ws)
             step = "trunk frame", msg = kin_frames_strerror(src);
         else if (!j->pose[0] && place_ghjc(j, &mk[i], ejc, &trunk, &ghjc[3 * i]))
             step = "GHJC", msg = "degenerate shoulder markers";
-        else if (!j->pose[0] && (src = kin_frames_build(&mk[i], &ghjc[3 * i], &tol, &seg[i])))
+        else if (!j->pose[0] && (src = build_segments(&mk[i], &trunk, ejc, w, &ghjc[3 * i], &tol, &seg[i])))
             step = "segment frames", msg = kin_frames_strerror(src);
         else if ((src = kin_cardan_trunk(seg[i].trunk.R, j->throw_dir, KIN_CARDAN_LOCK_COS_DEFAULT, &q[3])))
             step = "trunk angles", msg = kin_cardan_strerror(src);
