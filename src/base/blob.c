@@ -364,6 +364,37 @@ size_t blob_count(const void *blob, size_t len, size_t bytes_per_legacy_value)
     return len / bytes_per_legacy_value;
 }
 
+/* The ordered bits bits[n] from the shuffled residuals of a codec 2 or 3 BLOB; with f32, the
+ * floats as well, written in the same pass (inlined twice, so the test on f32 is made once). */
+static inline __attribute__((always_inline)) void unpredict_bits(const unsigned char *shuffled, size_t n, size_t columns,
+                                                                 int order, uint32_t *bits, float *f32)
+{
+    const unsigned char *s0 = shuffled, *s1 = shuffled + n, *s2 = shuffled + 2 * n, *s3 = shuffled + 3 * n;
+#define BLOB_RESIDUAL(i) unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24)
+    size_t i = 0;
+    for (; i < n && i < 2 * columns; i++) {
+        bits[i] = BLOB_RESIDUAL(i) + predict(bits, i, columns, order);
+        if (f32)
+            f32[i] = bits_f32(ordered_inv(bits[i]));
+    }
+    /* From the third frame on, predict's two cases written out. */
+    if (order == 2)
+        for (; i < n; i++) {
+            uint32_t v = BLOB_RESIDUAL(i) + (2u * bits[i - columns] - bits[i - 2 * columns]);
+            bits[i] = v;
+            if (f32)
+                f32[i] = bits_f32(ordered_inv(v));
+        }
+    else
+        for (; i < n; i++) {
+            uint32_t v = BLOB_RESIDUAL(i) + bits[i - columns];
+            bits[i] = v;
+            if (f32)
+                f32[i] = bits_f32(ordered_inv(v));
+        }
+#undef BLOB_RESIDUAL
+}
+
 /* Decodes into float32 bits (bits[n]), or with f32 into the floats f32[n] (bits[n] then
  * its work space); legacy float64 BLOBs are not handled here. */
 static int decode_bits(blob_ctx *cx, const unsigned char *b, size_t len, size_t n, uint32_t *bits, float *f32)
@@ -403,26 +434,13 @@ static int decode_bits(blob_ctx *cx, const unsigned char *b, size_t len, size_t 
     /* Undo the shuffle, then the predictor, frame by frame: the values a prediction needs
      * are restored before it. */
     const int order = codec == BLOB_CODEC_DELTA2 ? 2 : 1;
-    const unsigned char *s0 = shuffled, *s1 = shuffled + n, *s2 = shuffled + 2 * n, *s3 = shuffled + 3 * n;
-    size_t i = 0;
-    for (; i < n && i < 2 * columns; i++)
-        bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
-                  predict(bits, i, columns, order);
-    /* From the third frame on, predict's two cases written out. */
-    if (order == 2)
-        for (; i < n; i++)
-            bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
-                      (2u * bits[i - columns] - bits[i - 2 * columns]);
-    else
-        for (; i < n; i++)
-            bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
-                      bits[i - columns];
     if (f32)
-        for (i = 0; i < n; i++)
-            f32[i] = bits_f32(ordered_inv(bits[i]));
-    else
-        for (i = 0; i < n; i++)
+        unpredict_bits(shuffled, n, columns, order, bits, f32);
+    else {
+        unpredict_bits(shuffled, n, columns, order, bits, NULL);
+        for (size_t i = 0; i < n; i++)
             bits[i] = ordered_inv(bits[i]);
+    }
     free(shuffled);
     return BLOB_OK;
 }

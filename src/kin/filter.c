@@ -351,14 +351,15 @@ static void kin_filter_lanes_all(const kin_filter *f, double *buf, size_t m, siz
     }
 }
 
-/* Filters the run [s, s+len) of every component of nsig signals x[g] of ncomp interleaved
- * components, as kin_filter_one_run would each channel, row by row (lane g ncomp + c of
- * row i is component c of signal g).  A frame of the run whose filtered values are not all
+/* Filters the run [s, s+len) of every coordinate of nsig xyz signals x[g], as
+ * kin_filter_one_run would each channel, row by row (lane 3 g + c of row i is coordinate c
+ * of signal g).  A frame of the run whose filtered values are not all
  * finite (a value near the largest double can overflow) is made invalid, as
  * kin_filter_run_strided's last check does. */
-static void kin_filter_lanes_run(kin_filter *f, double *const *x, unsigned char *const *valid, size_t nsig, size_t ncomp,
-                                 size_t s, size_t len)
+static void kin_filter_lanes_run(kin_filter *f, double *const *x, unsigned char *const *valid, size_t nsig, size_t s,
+                                 size_t len)
 {
+    const size_t ncomp = 3; /* a constant, so the loops over the coordinates unroll */
     const size_t p = f->pad, m = len + 2 * p, w = nsig * ncomp;
     double *buf = f->work;
     for (size_t i = 0; i < len; i++) {
@@ -410,9 +411,10 @@ static int kin_filter_reserve_mask(kin_filter *f, size_t m)
     return KIN_FILTER_OK;
 }
 
-/* mask[i] = kin_filter_frame_valid(x, ncomp, ncomp, valid, i), without its branches. */
-static void kin_filter_mask_of(const double *x, size_t ncomp, const unsigned char *valid, size_t n, unsigned char *mask)
+/* mask[i] = kin_filter_frame_valid(x, 3, 3, valid, i) of an xyz signal, without its branches. */
+static void kin_filter_mask_of(const double *x, const unsigned char *valid, size_t n, unsigned char *mask)
 {
+    const size_t ncomp = 3;
     for (size_t i = 0; i < n; i++) {
         int ok = !valid || valid[i];
         for (size_t c = 0; c < ncomp; c++)
@@ -421,12 +423,13 @@ static void kin_filter_mask_of(const double *x, size_t ncomp, const unsigned cha
     }
 }
 
-/* Filters nsig signals of ncomp components valid at the same frames, mask[i] being
+/* Filters nsig xyz signals valid at the same frames, mask[i] being
  * kin_filter_frame_valid of every one of them at frame i, as kin_filter_run_strided would
  * each: the same runs filtered, the same dropped, the same samples set to NaN. */
-static int kin_filter_run_group(kin_filter *f, double *const *x, size_t nsig, size_t ncomp, unsigned char *const *valid,
-                                size_t n, const unsigned char *mask, kin_filter_stats *stats)
+static int kin_filter_run_group(kin_filter *f, double *const *x, size_t nsig, unsigned char *const *valid, size_t n,
+                                const unsigned char *mask, kin_filter_stats *stats)
 {
+    const size_t ncomp = 3;
     kin_filter_stats st = {0, 0, 0};
     size_t stride = ncomp;
     if (f->nsec) {
@@ -458,7 +461,7 @@ static int kin_filter_run_group(kin_filter *f, double *const *x, size_t nsig, si
                 st.frames_dropped += len;
                 continue;
             }
-            kin_filter_lanes_run(f, x, valid, nsig, ncomp, s, len);
+            kin_filter_lanes_run(f, x, valid, nsig, s, len);
             st.runs_filtered++;
         }
     }
@@ -484,12 +487,12 @@ static int kin_filter_run_strided(kin_filter *f, double *x, size_t ncomp, unsign
 {
     if (!f || !x || n == 0)
         return KIN_FILTER_EINVAL;
-    if (ncomp > 1) {
+    if (ncomp == 3) {
         int rc = kin_filter_reserve_mask(f, n);
         if (rc)
             return rc;
-        kin_filter_mask_of(x, ncomp, valid, n, f->mask);
-        return kin_filter_run_group(f, &x, 1, ncomp, &valid, n, f->mask, stats);
+        kin_filter_mask_of(x, valid, n, f->mask);
+        return kin_filter_run_group(f, &x, 1, &valid, n, f->mask, stats);
     }
     kin_filter_stats st = {0, 0, 0};
     size_t stride = ncomp;
@@ -570,7 +573,7 @@ int kin_filter_run_xyz_many(kin_filter *f, double *const *xyz, unsigned char *co
     if (rc)
         return rc;
     for (size_t g = 0; g < count; g++)
-        kin_filter_mask_of(xyz[g], 3, valid[g], n, f->mask + g * n);
+        kin_filter_mask_of(xyz[g], valid[g], n, f->mask + g * n);
     /* Signals valid at the same frames go together (in order: the first with every later one
      * that agrees with it, at most KIN_FILTER_LANES / 3 at a time); the rest one by one. */
     unsigned char grouped[KIN_FILTER_MANY_MAX] = {0};
@@ -593,7 +596,7 @@ int kin_filter_run_xyz_many(kin_filter *f, double *const *xyz, unsigned char *co
             grouped[h] = 1;
         }
         kin_filter_stats st[KIN_FILTER_LANES / 3];
-        rc = kin_filter_run_group(f, gx, k, 3, gv, n, f->mask + g * n, st);
+        rc = kin_filter_run_group(f, gx, k, gv, n, f->mask + g * n, st);
         if (rc)
             return rc;
         for (size_t q = 0; stats && q < k; q++)
