@@ -448,18 +448,21 @@ static void test_quant_layout_reference(void **state)
             int32_t *h = malloc(rows * sizeof *h);
             unsigned char *shuf = malloc(4 * n), *raw = malloc(4 * n + 1);
             assert_true(v && q && h && shuf && raw);
-            /* Column kinds by c % 5: smooth (orders 2-3), a ramp (order 2), noise (order 0),
-             * a random walk (order 1), all missing. */
+            /* Column kinds by c % 7: smooth (orders 2-3), a ramp (order 2), noise (order 0),
+             * a random walk (order 1), all missing, and halfway between two grid points (the
+             * grid is 1 there; ties go to the even integer) of both signs. */
             double walk = 0;
             for (size_t r = 0; r < rows; r++)
                 for (size_t c = 0; c < cols; c++) {
                     double x;
-                    switch (c % 5) {
+                    switch (c % 7) {
                     case 0: x = (1.0 + (double)c) * sin(0.02 * (double)r + (double)c); break;
                     case 1: x = -3.0 + 0.25 * (double)r; break;
                     case 2: x = (double)(lcg32() % 20001) - 10000.0; break;
                     case 3: walk += (double)(lcg32() % 201) - 100.0; x = walk; break;
-                    default: x = NAN; break;
+                    case 4: x = NAN; break;
+                    case 5: x = 65536.0 + (double)(r % 9) + 0.5; break;
+                    default: x = -65536.0 - (double)(r % 9) - 0.5; break;
                     }
                     if (r == 1 && c == 0)
                         x = NAN; /* a missing value inside a column */

@@ -854,6 +854,16 @@ static void ints_to_doubles(const uint32_t *q, size_t n, size_t columns, const i
     }
 }
 
+/* nearbyint(y) in the default rounding mode (to nearest, ties to even) without the call:
+ * for |y| < 2^51, 1.5 2^52 + y lies where the doubles are the integers, so the sum is y
+ * rounded (1.5 2^52 is even, so a tie goes to y's even neighbour) and the difference is
+ * exact.  Only the sign of a zero can differ, which the integer it becomes does not keep. */
+static double round_even(double y)
+{
+    const double big = 0x1.8p52;
+    return fabs(y) < 0x1p51 ? (y + big) - big : nearbyint(y);
+}
+
 /* Quantizes v on the grids e (NULL: each column's own); 0 when a value does not fit.
  * x 2^-e is a multiplication by the power of two when that is a normal double (the product
  * rounded once, as ldexp rounds it), ldexp otherwise. */
@@ -872,7 +882,7 @@ static int quantize(const double *v, size_t n, size_t columns, int *e, int given
                 q[i] = QUANT_NAN;
                 continue;
             }
-            double s = nearbyint(exact ? x * f : ldexp(x, -e[c]));
+            double s = round_even(exact ? x * f : ldexp(x, -e[c]));
             if (!(fabs(s) < QUANT_REF_LIMIT))
                 return 0;
             q[i] = (uint32_t)(int32_t)s;
