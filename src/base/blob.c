@@ -261,6 +261,44 @@ static int bit_length(uint32_t z)
     return 63 - __builtin_clzll(2 * (uint64_t)z + 1);
 }
 
+/* The costs below four values at a time, in GCC's vector extension (SSE2 on x86-64): the
+ * same integers as bit_length and zigzag one by one.  bit_length(z) is read off the exponent
+ * of z as a float, exact for z < 2^24; a larger z is shifted down by 8 bits first and the 8
+ * added back. */
+typedef uint32_t blob_v4u __attribute__((vector_size(16)));
+typedef int32_t blob_v4i __attribute__((vector_size(16)));
+typedef float blob_v4f __attribute__((vector_size(16)));
+
+static inline blob_v4u v4_load(const uint32_t *p)
+{
+    blob_v4u v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static inline blob_v4u v4_zigzag(blob_v4u d)
+{
+    return d << 1 ^ (blob_v4u)((blob_v4i)d >> 31);
+}
+
+static inline blob_v4u v4_bit_length(blob_v4u z)
+{
+    const blob_v4u big = (blob_v4u)((z >> 24) != 0); /* all ones where z >= 2^24 */
+    const blob_v4u w = ((z >> 8) & big) | (z & ~big); /* below 2^24 */
+    const blob_v4f f = __builtin_convertvector((blob_v4i)w, blob_v4f);
+    const blob_v4u e = (blob_v4u)f >> 23;            /* 127 + floor(log2 w), 0 for w = 0 */
+    const blob_v4u nz = (blob_v4u)(w != 0);
+    return ((e - 126u) & nz) + (8u & big);
+}
+
+/* A lane's sums of bit lengths stay below 2^32 over this many steps. */
+#define BLOB_V4_BLOCK (1u << 20)
+
+static uint64_t v4_sum(blob_v4u v)
+{
+    return (uint64_t)v[0] + v[1] + v[2] + v[3];
+}
+
 static int has_header(const unsigned char *b, size_t len)
 {
     return len >= BLOB_HEADER && memcmp(b, "PLS1", 4) == 0;
@@ -280,9 +318,21 @@ static int encode_bits(blob_ctx *cx, const uint32_t *s, size_t n, size_t columns
     for (; i0 < n && i0 < 2 * columns; i0++)
         for (int o = 1; o <= 2; o++)
             cost[o] += (uint64_t)bit_length(zigzag(s[i0] - predict(s, i0, columns, o)));
-    for (size_t i = i0; i < n; i++) { /* predict's cases from the third frame on, written out */
-        cost[1] += (uint64_t)bit_length(zigzag(s[i] - s[i - columns]));
-        cost[2] += (uint64_t)bit_length(zigzag(s[i] - (2u * s[i - columns] - s[i - 2 * columns])));
+    /* predict's cases from the third frame on, written out, four values at a time */
+    size_t t = i0;
+    while (t + 4 <= n) {
+        blob_v4u c1 = {0, 0, 0, 0}, c2 = {0, 0, 0, 0};
+        for (size_t k = 0; k < BLOB_V4_BLOCK && t + 4 <= n; k++, t += 4) {
+            const blob_v4u x = v4_load(s + t), p1 = v4_load(s + t - columns), p2 = v4_load(s + t - 2 * columns);
+            c1 += v4_bit_length(v4_zigzag(x - p1));
+            c2 += v4_bit_length(v4_zigzag(x - (2u * p1 - p2)));
+        }
+        cost[1] += v4_sum(c1);
+        cost[2] += v4_sum(c2);
+    }
+    for (; t < n; t++) {
+        cost[1] += (uint64_t)bit_length(zigzag(s[t] - s[t - columns]));
+        cost[2] += (uint64_t)bit_length(zigzag(s[t] - (2u * s[t - columns] - s[t - 2 * columns])));
     }
     int order = cost[2] < cost[1] ? 2 : 1;
     size_t raw = 4 * n;
@@ -674,7 +724,24 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
         for (size_t r = 0; r < rows && r < 3; r++)
             for (int o = 0; o <= 3; o++)
                 cost[o] += (uint64_t)bit_length(zigzag(col[r] - qpredict(h, r, o)));
-        for (size_t r = 3; r < rows; r++) {
+        size_t r = 3;
+        const uint32_t *hu = (const uint32_t *)h; /* the histories as unsigned, for the wrapping sums */
+        while (r + 4 <= rows) {
+            blob_v4u c0 = {0, 0, 0, 0}, c1 = c0, c2 = c0, c3 = c0;
+            for (size_t k = 0; k < BLOB_V4_BLOCK && r + 4 <= rows; k++, r += 4) {
+                const blob_v4u x = v4_load(col + r), h1 = v4_load(hu + r - 1), h2 = v4_load(hu + r - 2),
+                               h3 = v4_load(hu + r - 3);
+                c0 += v4_bit_length(v4_zigzag(x));
+                c1 += v4_bit_length(v4_zigzag(x - h1));
+                c2 += v4_bit_length(v4_zigzag(x - (2u * h1 - h2)));
+                c3 += v4_bit_length(v4_zigzag(x - (3u * h1 - 3u * h2 + h3)));
+            }
+            cost[0] += v4_sum(c0);
+            cost[1] += v4_sum(c1);
+            cost[2] += v4_sum(c2);
+            cost[3] += v4_sum(c3);
+        }
+        for (; r < rows; r++) {
             const uint32_t x = col[r], h1 = (uint32_t)h[r - 1], h2 = (uint32_t)h[r - 2], h3 = (uint32_t)h[r - 3];
             cost[0] += (uint64_t)bit_length(zigzag(x));
             cost[1] += (uint64_t)bit_length(zigzag(x - h1));
