@@ -323,6 +323,72 @@ static void test_mirror(void **state)
     kin_trial_ws_free(ws);
 }
 
+/* kin_trial_compute_take, which works in the caller's marker arrays, gives kin_trial_compute's
+ * results bit for bit (a right- and a left-hander, with gaps and the filter), takes every
+ * array and frees it. */
+static void test_take_same_results(void **state)
+{
+    const fixture *f = *state;
+    kin_trial_ws *ws = NULL;
+    assert_int_equal(kin_trial_ws_alloc(&ws), 0);
+    kin_trial_ghjc g = session_fit(f, ws);
+    kin_trial_params p = params();
+    p.cutoff_hz = 15;
+    for (int mirror = 0; mirror < 2; mirror++) {
+        trial_arrays a, b;
+        arrays_of(f->pitch, mirror, &a);
+        arrays_of(f->pitch, mirror, &b);
+        a.in.ghjc = b.in.ghjc = &g;
+        const size_t n = a.in.n;
+        /* A gap the fill bridges and one it does not, in both copies. */
+        for (size_t i = 40; i < 44; i++)
+            for (int c = 0; c < 3; c++)
+                a.mk[KIN_TRIAL_TM_RELB][3 * i + (size_t)c] = b.mk[KIN_TRIAL_TM_RELB][3 * i + (size_t)c] = NAN;
+        for (size_t i = 60; i < 90; i++)
+            for (int c = 0; c < 3; c++)
+                a.mk[KIN_TRIAL_TM_LKNE][3 * i + (size_t)c] = b.mk[KIN_TRIAL_TM_LKNE][3 * i + (size_t)c] = NAN;
+        kin_trial_result ra, rb;
+        assert_int_equal(kin_trial_compute(&p, &a.in, ws, &ra), 0);
+        assert_int_equal(kin_trial_compute_take(&p, &b.in, b.mk, ws, &rb), 0);
+        for (int m = 0; m < KIN_TRIAL_TM_COUNT; m++)
+            assert_null(b.mk[m]);
+        assert_memory_equal(rb.q, ra.q, n * KIN_TRIAL_NQ * sizeof(double));
+        assert_memory_equal(rb.qd, ra.qd, n * KIN_TRIAL_NQ * sizeof(double));
+        assert_memory_equal(rb.qdd, ra.qdd, n * KIN_TRIAL_NQ * sizeof(double));
+        assert_memory_equal(rb.omega, ra.omega, n * KIN_TRIAL_NSEG * 3 * sizeof(double));
+        assert_memory_equal(rb.ghjc_path, ra.ghjc_path, n * 3 * sizeof(double));
+        assert_memory_equal(rb.valid, ra.valid, n);
+        assert_int_equal(rb.events_ok, ra.events_ok);
+        assert_true(ra.events_ok);
+        assert_memory_equal(rb.cycle, ra.cycle, p.cycle_points * 2 * KIN_TRIAL_NANG * sizeof(double));
+        assert_memory_equal(rb.L, ra.L, sizeof ra.L);
+        assert_memory_equal(rb.ghjc_trunk, ra.ghjc_trunk, sizeof ra.ghjc_trunk);
+        assert_memory_equal(rb.rsac, ra.rsac, sizeof ra.rsac);
+        assert_memory_equal(&rb.gaps, &ra.gaps, sizeof ra.gaps);
+        assert_true(ra.gaps.gaps_filled > 0);
+        for (int e = 0; e < KIN_EVENTS_N; e++)
+            assert_int_equal(rb.ev.ev[e].frame, ra.ev.ev[e].frame);
+        assert_int_equal(rb.has_lower, ra.has_lower);
+        assert_memory_equal(&rb.lb.com, &ra.lb.com, sizeof ra.lb.com);
+        kin_trial_result_free(&ra);
+        kin_trial_result_free(&rb);
+        arrays_free(&a);
+        arrays_free(&b); /* its markers are NULL: freed by the leaf */
+    }
+    /* Arguments refused: the arrays are freed all the same. */
+    trial_arrays c;
+    arrays_of(f->pitch, 0, &c);
+    c.in.n = 2;
+    kin_trial_result rc;
+    assert_int_equal(kin_trial_compute_take(&p, &c.in, c.mk, ws, &rc), -1);
+    assert_true(rc.failed);
+    for (int m = 0; m < KIN_TRIAL_TM_COUNT; m++)
+        assert_null(c.mk[m]);
+    kin_trial_result_free(&rc);
+    arrays_free(&c);
+    kin_trial_ws_free(ws);
+}
+
 /* What cannot be computed says why. */
 static void test_failures(void **state)
 {
@@ -445,6 +511,7 @@ int main(void)
         cmocka_unit_test(test_pitch_against_truth),
         cmocka_unit_test(test_mirror),
         cmocka_unit_test(test_failures),
+        cmocka_unit_test(test_take_same_results),
         cmocka_unit_test(test_pose_points),
         cmocka_unit_test(test_plates),
     };

@@ -343,7 +343,8 @@ static void compute_job(kin_trial_job *j, kin_trial_ws *ws, blob_ctx *cx)
     }
     kin_trial_input in;
     job_input(j, &in);
-    (void)kin_trial_compute(&j->p->t, &in, ws, &j->r);
+    /* The decoded markers are the leaf's work copies (nothing reads them after it). */
+    (void)kin_trial_compute_take(&j->p->t, &in, j->mk, ws, &j->r);
     if (j->r.failed)
         return;
     /* The BLOBs are encoded here, in parallel, not by the one writer; a series whose encoding

@@ -978,8 +978,9 @@ static void landmarks(kin_trial_job *j)
 
 /* ---- the entry points --------------------------------------------------------------------- */
 
-/* Copies the input into the work copy j (zeroed by the caller).  Returns 0, or -1 (memory). */
-static int job_init(kin_trial_job *j, const kin_trial_params *p, const kin_trial_input *in)
+/* Copies the input into the work copy j (zeroed by the caller); with take, the markers are
+ * take[] itself (kin_trial_compute_take), not copies.  Returns 0, or -1 (memory). */
+static int job_init(kin_trial_job *j, const kin_trial_params *p, const kin_trial_input *in, double **take)
 {
     static const int landmark_markers[] = {KIN_TRIAL_TM_C7,   KIN_TRIAL_TM_T10,  KIN_TRIAL_TM_CLAV, KIN_TRIAL_TM_STRN,
                                            KIN_TRIAL_TM_RSAA, KIN_TRIAL_TM_RSAC, KIN_TRIAL_TM_RELB, KIN_TRIAL_TM_REMP};
@@ -1003,8 +1004,12 @@ static int job_init(kin_trial_job *j, const kin_trial_params *p, const kin_trial
     j->n_grf = in->n_grf;
     j->analog_rate = in->analog_rate;
     for (int m = 0; m < KIN_TRIAL_TM_COUNT; m++)
-        if (in->mk[m] && !(j->mk[m] = copy_of(in->mk[m], n * 3)))
+        if (take) {
+            j->mk[m] = take[m];
+            take[m] = NULL;
+        } else if (in->mk[m] && !(j->mk[m] = copy_of(in->mk[m], n * 3))) {
             return -1;
+        }
     for (int s = 0; s < KIN_NSEG; s++)
         if (in->pose[s] && !(j->pose[s] = copy_of(in->pose[s], n * 12)))
             return -1;
@@ -1091,18 +1096,28 @@ static void job_results(kin_trial_job *j, kin_trial_result *r)
     r->lb = j->lb;
 }
 
-int kin_trial_compute(const kin_trial_params *p, const kin_trial_input *in, kin_trial_ws *ws, kin_trial_result *r)
+/* kin_trial_compute, or with take kin_trial_compute_take. */
+static int trial_compute(const kin_trial_params *p, const kin_trial_input *in, double **take, kin_trial_ws *ws,
+                         kin_trial_result *r)
 {
     memset(r, 0, sizeof *r);
     kin_trial_job *j = calloc(1, sizeof *j);
     if (!j) {
+        for (int m = 0; take && m < KIN_TRIAL_TM_COUNT; m++) {
+            free(take[m]);
+            take[m] = NULL;
+        }
         r->failed = 1;
         snprintf(r->reason, sizeof r->reason, "out of memory");
         return -1;
     }
-    if (!p || !in || !ws || in->n < 3 || !(in->rate > 0))
+    if (!p || !in || !ws || in->n < 3 || !(in->rate > 0)) {
+        for (int m = 0; take && m < KIN_TRIAL_TM_COUNT; m++) {
+            free(take[m]);
+            take[m] = NULL;
+        }
         job_fail(j, "kin_trial_compute: no parameters, workspace, frames (>= 3) or point rate");
-    else if (job_init(j, p, in))
+    } else if (job_init(j, p, in, take))
         job_fail(j, "out of memory for %zu frames", in->n);
     else
         compute_job(j, ws);
@@ -1112,6 +1127,17 @@ int kin_trial_compute(const kin_trial_params *p, const kin_trial_input *in, kin_
     job_free(j);
     free(j);
     return r->failed ? -1 : 0;
+}
+
+int kin_trial_compute(const kin_trial_params *p, const kin_trial_input *in, kin_trial_ws *ws, kin_trial_result *r)
+{
+    return trial_compute(p, in, NULL, ws, r);
+}
+
+int kin_trial_compute_take(const kin_trial_params *p, const kin_trial_input *in, double *mk[KIN_TRIAL_TM_COUNT],
+                           kin_trial_ws *ws, kin_trial_result *r)
+{
+    return trial_compute(p, in, mk, ws, r);
 }
 
 void kin_trial_result_free(kin_trial_result *r)
@@ -1134,7 +1160,7 @@ int kin_trial_ghjc_fit(const kin_trial_params *p, const kin_trial_input *in, kin
 {
     kin_trial_job *j = calloc(1, sizeof *j);
     int rc = -1;
-    if (!j || job_init(j, p, in)) {
+    if (!j || job_init(j, p, in, NULL)) {
         snprintf(why, nwhy, "out of memory");
     } else if (j->no_cluster || j->pose[0]) {
         snprintf(why, nwhy, "no shoulder cluster (RSAA, RSPC) for the functional fit");

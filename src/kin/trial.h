@@ -215,6 +215,13 @@ int kin_trial_missing(const double *const mk[KIN_TRIAL_TM_COUNT], const char *so
  * (its data, or memory).  r is freed with kin_trial_result_free in either case. */
 int kin_trial_compute(const kin_trial_params *p, const kin_trial_input *in, kin_trial_ws *ws, kin_trial_result *r);
 
+/* kin_trial_compute with the markers handed over instead of copied: mk[m] (n x 3 from
+ * malloc, what in->mk[m] would point to; in->mk is not read) become the computation's own
+ * work copies, so the caller's arrays are changed (mirrored, filled, filtered) and freed
+ * here, and mk[] is all NULL on return.  The results are those of kin_trial_compute. */
+int kin_trial_compute_take(const kin_trial_params *p, const kin_trial_input *in, double *mk[KIN_TRIAL_TM_COUNT],
+                           kin_trial_ws *ws, kin_trial_result *r);
+
 /* Frees the arrays of r (not r); NULL is accepted. */
 void kin_trial_result_free(kin_trial_result *r);
 
