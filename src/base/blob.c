@@ -395,7 +395,19 @@ int blob_encode_f32_cx(blob_ctx *cx, const float *v, size_t n, size_t columns, u
     uint32_t *s = malloc((n ? n : 1) * sizeof *s);
     if (!s)
         return BLOB_E_NOMEM;
-    for (size_t i = 0; i < n; i++)
+    /* ordered(f32_bits(v[i])), four at a time: a NaN (exponent all ones, fraction not 0)
+     * becomes the quiet NaN's bits, then the sign decides the mask. */
+    const uint32_t qnan = f32_bits(NAN);
+    size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        blob_v4u u;
+        memcpy(&u, v + i, sizeof u);
+        const blob_v4u nan = (blob_v4u)((u & 0x7fffffffu) > 0x7f800000u);
+        u = (u & ~nan) | (qnan & nan);
+        u ^= 0x80000000u | (0u - (u >> 31));
+        memcpy(s + i, &u, sizeof u);
+    }
+    for (; i < n; i++)
         s[i] = ordered(f32_bits(v[i]));
     int rc = encode_bits(cx, s, n, columns, out, len);
     free(s);
