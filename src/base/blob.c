@@ -268,6 +268,7 @@ static int bit_length(uint32_t z)
 typedef uint32_t blob_v4u __attribute__((vector_size(16)));
 typedef int32_t blob_v4i __attribute__((vector_size(16)));
 typedef float blob_v4f __attribute__((vector_size(16)));
+typedef unsigned char blob_v16uc __attribute__((vector_size(16)));
 
 static inline blob_v4u v4_load(const uint32_t *p)
 {
@@ -439,7 +440,36 @@ static inline __attribute__((always_inline)) void unpredict_bits(const unsigned 
         if (f32)
             f32[i] = bits_f32(ordered_inv(bits[i]));
     }
-    /* From the third frame on, predict's two cases written out. */
+    /* From the third frame on, predict's two cases written out; with four columns or more,
+     * four values at a time (each lane's prediction reads values at least four back, all
+     * restored already; the same wrapping integer arithmetic). */
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    if (columns >= 4)
+        for (; i + 4 <= n; i += 4) {
+            /* The four values' bytes, one plane in each of a, b, c, d, interleaved into
+             * little-endian words (a 4 x 4 byte transpose: two byte and one pair unpack;
+             * hence only on a little-endian machine). */
+            uint32_t wa, wb, wc, wd;
+            memcpy(&wa, s0 + i, 4);
+            memcpy(&wb, s1 + i, 4);
+            memcpy(&wc, s2 + i, 4);
+            memcpy(&wd, s3 + i, 4);
+            const blob_v16uc a = (blob_v16uc)(blob_v4u){wa, 0, 0, 0}, b = (blob_v16uc)(blob_v4u){wb, 0, 0, 0},
+                             c = (blob_v16uc)(blob_v4u){wc, 0, 0, 0}, d = (blob_v16uc)(blob_v4u){wd, 0, 0, 0};
+            const blob_v16uc ab = __builtin_shufflevector(a, b, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+            const blob_v16uc cd = __builtin_shufflevector(c, d, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+            const blob_v4u z =
+                (blob_v4u)__builtin_shufflevector(ab, cd, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);
+            const blob_v4u p1 = v4_load(bits + i - columns);
+            const blob_v4u pred = order == 2 ? 2u * p1 - v4_load(bits + i - 2 * columns) : p1;
+            const blob_v4u v = (z >> 1 ^ (0u - (z & 1u))) + pred;
+            memcpy(bits + i, &v, sizeof v);
+            if (f32) {
+                const blob_v4u plain = v ^ (0x80000000u | ((v >> 31) - 1u));
+                memcpy(f32 + i, &plain, sizeof plain);
+            }
+        }
+#endif
     if (order == 2)
         for (; i < n; i++) {
             uint32_t v = BLOB_RESIDUAL(i) + (2u * bits[i - columns] - bits[i - 2 * columns]);
