@@ -268,7 +268,6 @@ static int bit_length(uint32_t z)
 typedef uint32_t blob_v4u __attribute__((vector_size(16)));
 typedef int32_t blob_v4i __attribute__((vector_size(16)));
 typedef float blob_v4f __attribute__((vector_size(16)));
-typedef unsigned char blob_v16uc __attribute__((vector_size(16)));
 
 static inline blob_v4u v4_load(const uint32_t *p)
 {
@@ -299,6 +298,33 @@ static uint64_t v4_sum(blob_v4u v)
 {
     return (uint64_t)v[0] + v[1] + v[2] + v[3];
 }
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define BLOB_V4_PLANES 1
+typedef unsigned char blob_v16uc __attribute__((vector_size(16)));
+
+/* The 4 x 4 transpose of the bytes of four little-endian words: byte k of word j to byte j of
+ * word k (two interleaves of the low and high halves, each its own inverse twice over). */
+static inline blob_v4u v4_transpose_bytes(blob_v4u w)
+{
+    blob_v16uc b = (blob_v16uc)w;
+    b = __builtin_shufflevector(b, b, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);
+    b = __builtin_shufflevector(b, b, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);
+    return (blob_v4u)b;
+}
+
+/* Bytes 0-3 of the four values z into the planes s0..s3 at [i, i + 4). */
+static inline void v4_put_planes(blob_v4u z, unsigned char *s0, unsigned char *s1, unsigned char *s2,
+                                 unsigned char *s3, size_t i)
+{
+    const blob_v4u t = v4_transpose_bytes(z);
+    const uint32_t p0 = t[0], p1 = t[1], p2 = t[2], p3 = t[3];
+    memcpy(s0 + i, &p0, 4);
+    memcpy(s1 + i, &p1, 4);
+    memcpy(s2 + i, &p2, 4);
+    memcpy(s3 + i, &p3, 4);
+}
+#endif
 
 static int has_header(const unsigned char *b, size_t len)
 {
@@ -355,8 +381,17 @@ static int encode_bits(blob_ctx *cx, const uint32_t *s, size_t n, size_t columns
         s2[i] = (unsigned char)(z >> 16);
         s3[i] = (unsigned char)(z >> 24);
     }
+    size_t iv = i0;
+#ifdef BLOB_V4_PLANES
+    /* Four values at a time: their predictions read the input only. */
+    for (; iv + 4 <= n; iv += 4) {
+        const blob_v4u x = v4_load(s + iv), p1 = v4_load(s + iv - columns);
+        const blob_v4u p = order == 2 ? 2u * p1 - v4_load(s + iv - 2 * columns) : p1;
+        v4_put_planes(v4_zigzag(x - p), s0, s1, s2, s3, iv);
+    }
+#endif
     if (order == 2)
-        for (size_t i = i0; i < n; i++) {
+        for (size_t i = iv; i < n; i++) {
             uint32_t z = zigzag(s[i] - (2u * s[i - columns] - s[i - 2 * columns]));
             s0[i] = (unsigned char)z;
             s1[i] = (unsigned char)(z >> 8);
@@ -364,7 +399,7 @@ static int encode_bits(blob_ctx *cx, const uint32_t *s, size_t n, size_t columns
             s3[i] = (unsigned char)(z >> 24);
         }
     else
-        for (size_t i = i0; i < n; i++) {
+        for (size_t i = iv; i < n; i++) {
             uint32_t z = zigzag(s[i] - s[i - columns]);
             s0[i] = (unsigned char)z;
             s1[i] = (unsigned char)(z >> 8);
@@ -443,23 +478,16 @@ static inline __attribute__((always_inline)) void unpredict_bits(const unsigned 
     /* From the third frame on, predict's two cases written out; with four columns or more,
      * four values at a time (each lane's prediction reads values at least four back, all
      * restored already; the same wrapping integer arithmetic). */
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#ifdef BLOB_V4_PLANES
     if (columns >= 4)
         for (; i + 4 <= n; i += 4) {
-            /* The four values' bytes, one plane in each of a, b, c, d, interleaved into
-             * little-endian words (a 4 x 4 byte transpose: two byte and one pair unpack;
-             * hence only on a little-endian machine). */
+            /* The four values' bytes, a word from each plane, transposed into the values. */
             uint32_t wa, wb, wc, wd;
             memcpy(&wa, s0 + i, 4);
             memcpy(&wb, s1 + i, 4);
             memcpy(&wc, s2 + i, 4);
             memcpy(&wd, s3 + i, 4);
-            const blob_v16uc a = (blob_v16uc)(blob_v4u){wa, 0, 0, 0}, b = (blob_v16uc)(blob_v4u){wb, 0, 0, 0},
-                             c = (blob_v16uc)(blob_v4u){wc, 0, 0, 0}, d = (blob_v16uc)(blob_v4u){wd, 0, 0, 0};
-            const blob_v16uc ab = __builtin_shufflevector(a, b, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
-            const blob_v16uc cd = __builtin_shufflevector(c, d, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
-            const blob_v4u z =
-                (blob_v4u)__builtin_shufflevector(ab, cd, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);
+            const blob_v4u z = v4_transpose_bytes((blob_v4u){wa, wb, wc, wd});
             const blob_v4u p1 = v4_load(bits + i - columns);
             const blob_v4u pred = order == 2 ? 2u * p1 - v4_load(bits + i - 2 * columns) : p1;
             const blob_v4u v = (z >> 1 ^ (0u - (z & 1u))) + pred;
@@ -837,6 +865,21 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
         size_t r = 0;
         for (; r < rows && r < 3; r++)
             BLOB_PUT_RESIDUAL(qpredict(h, r, o));
+#ifdef BLOB_V4_PLANES
+        /* Four rows at a time (the integers and histories are all known). */
+        const uint32_t *hu = (const uint32_t *)h;
+        for (; r + 4 <= rows; r += 4) {
+            const blob_v4u x = v4_load(col + r);
+            blob_v4u p = {0, 0, 0, 0};
+            if (o == 1)
+                p = v4_load(hu + r - 1);
+            else if (o == 2)
+                p = 2u * v4_load(hu + r - 1) - v4_load(hu + r - 2);
+            else if (o == 3)
+                p = 3u * v4_load(hu + r - 1) - 3u * v4_load(hu + r - 2) + v4_load(hu + r - 3);
+            v4_put_planes(v4_zigzag(x - p), s0, s1, s2, s3, r);
+        }
+#endif
         if (o == 0)
             for (; r < rows; r++)
                 BLOB_PUT_RESIDUAL(0u);
