@@ -308,8 +308,11 @@ typedef unsigned char blob_v16uc __attribute__((vector_size(16)));
 static inline blob_v4u v4_transpose_bytes(blob_v4u w)
 {
     blob_v16uc b = (blob_v16uc)w;
-    b = __builtin_shufflevector(b, b, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);
-    b = __builtin_shufflevector(b, b, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);
+    for (int k = 0; k < 2; k++) {
+        /* the high half moved down, then the two halves' bytes interleaved (punpcklbw) */
+        const blob_v16uc hi = __builtin_shufflevector(b, b, 8, 9, 10, 11, 12, 13, 14, 15, 8, 9, 10, 11, 12, 13, 14, 15);
+        b = __builtin_shufflevector(b, hi, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+    }
     return (blob_v4u)b;
 }
 
