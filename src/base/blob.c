@@ -223,12 +223,15 @@ static float bits_f32(uint32_t u)
  * difference is small where the series is smooth.  ordered_inv undoes it. */
 static uint32_t ordered(uint32_t u)
 {
-    return u & 0x80000000u ? ~u : u | 0x80000000u;
+    /* u & 0x80000000 ? ~u : u | 0x80000000, without a branch (a series' signs alternate
+     * between columns): the mask is all ones for a negative value, the sign bit otherwise. */
+    return u ^ (0x80000000u | (0u - (u >> 31)));
 }
 
 static uint32_t ordered_inv(uint32_t s)
 {
-    return s & 0x80000000u ? s & 0x7fffffffu : ~s;
+    /* s & 0x80000000 ? s & 0x7fffffff : ~s, without a branch. */
+    return s ^ (0x80000000u | ((s >> 31) - 1u));
 }
 
 static uint32_t zigzag(uint32_t d)
@@ -254,8 +257,77 @@ static uint32_t predict(const uint32_t *s, size_t i, size_t columns, int order)
 
 static int bit_length(uint32_t z)
 {
-    return z ? 32 - __builtin_clz(z) : 0;
+    /* z ? 32 - clz(z) : 0 without the test: 2 z + 1 has one bit more than z, and 1 for 0. */
+    return 63 - __builtin_clzll(2 * (uint64_t)z + 1);
 }
+
+/* The costs below four values at a time, in GCC's vector extension (SSE2 on x86-64): the
+ * same integers as bit_length and zigzag one by one.  bit_length(z) is read off the exponent
+ * of z as a float, exact for z < 2^24; a larger z is shifted down by 8 bits first and the 8
+ * added back. */
+typedef uint32_t blob_v4u __attribute__((vector_size(16)));
+typedef int32_t blob_v4i __attribute__((vector_size(16)));
+typedef float blob_v4f __attribute__((vector_size(16)));
+
+static inline blob_v4u v4_load(const uint32_t *p)
+{
+    blob_v4u v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static inline blob_v4u v4_zigzag(blob_v4u d)
+{
+    return d << 1 ^ (blob_v4u)((blob_v4i)d >> 31);
+}
+
+static inline blob_v4u v4_bit_length(blob_v4u z)
+{
+    const blob_v4u big = (blob_v4u)((z >> 24) != 0); /* all ones where z >= 2^24 */
+    const blob_v4u w = ((z >> 8) & big) | (z & ~big); /* below 2^24 */
+    const blob_v4f f = __builtin_convertvector((blob_v4i)w, blob_v4f);
+    const blob_v4u e = (blob_v4u)f >> 23;            /* 127 + floor(log2 w), 0 for w = 0 */
+    const blob_v4u nz = (blob_v4u)(w != 0);
+    return ((e - 126u) & nz) + (8u & big);
+}
+
+/* A lane's sums of bit lengths stay below 2^32 over this many steps. */
+#define BLOB_V4_BLOCK (1u << 20)
+
+static uint64_t v4_sum(blob_v4u v)
+{
+    return (uint64_t)v[0] + v[1] + v[2] + v[3];
+}
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define BLOB_V4_PLANES 1
+typedef unsigned char blob_v16uc __attribute__((vector_size(16)));
+
+/* The 4 x 4 transpose of the bytes of four little-endian words: byte k of word j to byte j of
+ * word k (two interleaves of the low and high halves, each its own inverse twice over). */
+static inline blob_v4u v4_transpose_bytes(blob_v4u w)
+{
+    blob_v16uc b = (blob_v16uc)w;
+    for (int k = 0; k < 2; k++) {
+        /* the high half moved down, then the two halves' bytes interleaved (punpcklbw) */
+        const blob_v16uc hi = __builtin_shufflevector(b, b, 8, 9, 10, 11, 12, 13, 14, 15, 8, 9, 10, 11, 12, 13, 14, 15);
+        b = __builtin_shufflevector(b, hi, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+    }
+    return (blob_v4u)b;
+}
+
+/* Bytes 0-3 of the four values z into the planes s0..s3 at [i, i + 4). */
+static inline void v4_put_planes(blob_v4u z, unsigned char *s0, unsigned char *s1, unsigned char *s2,
+                                 unsigned char *s3, size_t i)
+{
+    const blob_v4u t = v4_transpose_bytes(z);
+    const uint32_t p0 = t[0], p1 = t[1], p2 = t[2], p3 = t[3];
+    memcpy(s0 + i, &p0, 4);
+    memcpy(s1 + i, &p1, 4);
+    memcpy(s2 + i, &p2, 4);
+    memcpy(s3 + i, &p3, 4);
+}
+#endif
 
 static int has_header(const unsigned char *b, size_t len)
 {
@@ -276,9 +348,21 @@ static int encode_bits(blob_ctx *cx, const uint32_t *s, size_t n, size_t columns
     for (; i0 < n && i0 < 2 * columns; i0++)
         for (int o = 1; o <= 2; o++)
             cost[o] += (uint64_t)bit_length(zigzag(s[i0] - predict(s, i0, columns, o)));
-    for (size_t i = i0; i < n; i++) { /* predict's cases from the third frame on, written out */
-        cost[1] += (uint64_t)bit_length(zigzag(s[i] - s[i - columns]));
-        cost[2] += (uint64_t)bit_length(zigzag(s[i] - (2u * s[i - columns] - s[i - 2 * columns])));
+    /* predict's cases from the third frame on, written out, four values at a time */
+    size_t t = i0;
+    while (t + 4 <= n) {
+        blob_v4u c1 = {0, 0, 0, 0}, c2 = {0, 0, 0, 0};
+        for (size_t k = 0; k < BLOB_V4_BLOCK && t + 4 <= n; k++, t += 4) {
+            const blob_v4u x = v4_load(s + t), p1 = v4_load(s + t - columns), p2 = v4_load(s + t - 2 * columns);
+            c1 += v4_bit_length(v4_zigzag(x - p1));
+            c2 += v4_bit_length(v4_zigzag(x - (2u * p1 - p2)));
+        }
+        cost[1] += v4_sum(c1);
+        cost[2] += v4_sum(c2);
+    }
+    for (; t < n; t++) {
+        cost[1] += (uint64_t)bit_length(zigzag(s[t] - s[t - columns]));
+        cost[2] += (uint64_t)bit_length(zigzag(s[t] - (2u * s[t - columns] - s[t - 2 * columns])));
     }
     int order = cost[2] < cost[1] ? 2 : 1;
     size_t raw = 4 * n;
@@ -290,12 +374,41 @@ static int encode_bits(blob_ctx *cx, const uint32_t *s, size_t n, size_t columns
         free(b);
         return BLOB_E_NOMEM;
     }
-    /* Byte k of every residual together: the high bytes of small residuals are runs of 0. */
-    for (size_t i = 0; i < n; i++) {
+    /* Byte k of every residual together: the high bytes of small residuals are runs of 0.
+     * From the third frame on, predict's case for the order written out. */
+    unsigned char *s0 = shuffled, *s1 = shuffled + n, *s2 = shuffled + 2 * n, *s3 = shuffled + 3 * n;
+    for (size_t i = 0; i < i0; i++) {
         uint32_t z = zigzag(s[i] - predict(s, i, columns, order));
-        for (int k = 0; k < 4; k++)
-            shuffled[(size_t)k * n + i] = (unsigned char)(z >> (8 * k));
+        s0[i] = (unsigned char)z;
+        s1[i] = (unsigned char)(z >> 8);
+        s2[i] = (unsigned char)(z >> 16);
+        s3[i] = (unsigned char)(z >> 24);
     }
+    size_t iv = i0;
+#ifdef BLOB_V4_PLANES
+    /* Four values at a time: their predictions read the input only. */
+    for (; iv + 4 <= n; iv += 4) {
+        const blob_v4u x = v4_load(s + iv), p1 = v4_load(s + iv - columns);
+        const blob_v4u p = order == 2 ? 2u * p1 - v4_load(s + iv - 2 * columns) : p1;
+        v4_put_planes(v4_zigzag(x - p), s0, s1, s2, s3, iv);
+    }
+#endif
+    if (order == 2)
+        for (size_t i = iv; i < n; i++) {
+            uint32_t z = zigzag(s[i] - (2u * s[i - columns] - s[i - 2 * columns]));
+            s0[i] = (unsigned char)z;
+            s1[i] = (unsigned char)(z >> 8);
+            s2[i] = (unsigned char)(z >> 16);
+            s3[i] = (unsigned char)(z >> 24);
+        }
+    else
+        for (size_t i = iv; i < n; i++) {
+            uint32_t z = zigzag(s[i] - s[i - columns]);
+            s0[i] = (unsigned char)z;
+            s1[i] = (unsigned char)(z >> 8);
+            s2[i] = (unsigned char)(z >> 16);
+            s3[i] = (unsigned char)(z >> 24);
+        }
     memcpy(b, "PLS1", 4);
     b[4] = BLOB_TYPE_F32;
     b[5] = order == 2 ? BLOB_CODEC_DELTA2 : BLOB_CODEC_DELTA1;
@@ -321,7 +434,19 @@ int blob_encode_f32_cx(blob_ctx *cx, const float *v, size_t n, size_t columns, u
     uint32_t *s = malloc((n ? n : 1) * sizeof *s);
     if (!s)
         return BLOB_E_NOMEM;
-    for (size_t i = 0; i < n; i++)
+    /* ordered(f32_bits(v[i])), four at a time: a NaN (exponent all ones, fraction not 0)
+     * becomes the quiet NaN's bits, then the sign decides the mask. */
+    const uint32_t qnan = f32_bits(NAN);
+    size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        blob_v4u u;
+        memcpy(&u, v + i, sizeof u);
+        const blob_v4u nan = (blob_v4u)((u & 0x7fffffffu) > 0x7f800000u);
+        u = (u & ~nan) | (qnan & nan);
+        u ^= 0x80000000u | (0u - (u >> 31));
+        memcpy(s + i, &u, sizeof u);
+    }
+    for (; i < n; i++)
         s[i] = ordered(f32_bits(v[i]));
     int rc = encode_bits(cx, s, n, columns, out, len);
     free(s);
@@ -340,8 +465,62 @@ size_t blob_count(const void *blob, size_t len, size_t bytes_per_legacy_value)
     return len / bytes_per_legacy_value;
 }
 
-/* Decodes into float32 bits (bits[n]); legacy float64 BLOBs are not handled here. */
-static int decode_bits(blob_ctx *cx, const unsigned char *b, size_t len, size_t n, uint32_t *bits)
+/* The ordered bits bits[n] from the shuffled residuals of a codec 2 or 3 BLOB; with f32, the
+ * floats as well, written in the same pass (inlined twice, so the test on f32 is made once). */
+static inline __attribute__((always_inline)) void unpredict_bits(const unsigned char *shuffled, size_t n, size_t columns,
+                                                                 int order, uint32_t *bits, float *f32)
+{
+    const unsigned char *s0 = shuffled, *s1 = shuffled + n, *s2 = shuffled + 2 * n, *s3 = shuffled + 3 * n;
+#define BLOB_RESIDUAL(i) unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24)
+    size_t i = 0;
+    for (; i < n && i < 2 * columns; i++) {
+        bits[i] = BLOB_RESIDUAL(i) + predict(bits, i, columns, order);
+        if (f32)
+            f32[i] = bits_f32(ordered_inv(bits[i]));
+    }
+    /* From the third frame on, predict's two cases written out; with four columns or more,
+     * four values at a time (each lane's prediction reads values at least four back, all
+     * restored already; the same wrapping integer arithmetic). */
+#ifdef BLOB_V4_PLANES
+    if (columns >= 4)
+        for (; i + 4 <= n; i += 4) {
+            /* The four values' bytes, a word from each plane, transposed into the values. */
+            uint32_t wa, wb, wc, wd;
+            memcpy(&wa, s0 + i, 4);
+            memcpy(&wb, s1 + i, 4);
+            memcpy(&wc, s2 + i, 4);
+            memcpy(&wd, s3 + i, 4);
+            const blob_v4u z = v4_transpose_bytes((blob_v4u){wa, wb, wc, wd});
+            const blob_v4u p1 = v4_load(bits + i - columns);
+            const blob_v4u pred = order == 2 ? 2u * p1 - v4_load(bits + i - 2 * columns) : p1;
+            const blob_v4u v = (z >> 1 ^ (0u - (z & 1u))) + pred;
+            memcpy(bits + i, &v, sizeof v);
+            if (f32) {
+                const blob_v4u plain = v ^ (0x80000000u | ((v >> 31) - 1u));
+                memcpy(f32 + i, &plain, sizeof plain);
+            }
+        }
+#endif
+    if (order == 2)
+        for (; i < n; i++) {
+            uint32_t v = BLOB_RESIDUAL(i) + (2u * bits[i - columns] - bits[i - 2 * columns]);
+            bits[i] = v;
+            if (f32)
+                f32[i] = bits_f32(ordered_inv(v));
+        }
+    else
+        for (; i < n; i++) {
+            uint32_t v = BLOB_RESIDUAL(i) + bits[i - columns];
+            bits[i] = v;
+            if (f32)
+                f32[i] = bits_f32(ordered_inv(v));
+        }
+#undef BLOB_RESIDUAL
+}
+
+/* Decodes into float32 bits (bits[n]), or with f32 into the floats f32[n] (bits[n] then
+ * its work space); legacy float64 BLOBs are not handled here. */
+static int decode_bits(blob_ctx *cx, const unsigned char *b, size_t len, size_t n, uint32_t *bits, float *f32)
 {
     if (get_u64(b + 8) != n)
         return BLOB_E_SIZE;
@@ -358,6 +537,8 @@ static int decode_bits(blob_ctx *cx, const unsigned char *b, size_t len, size_t 
             return BLOB_E_CORRUPT;
         for (size_t i = 0; i < n; i++)
             bits[i] = get_u32(payload + 4 * i);
+        for (size_t i = 0; f32 && i < n; i++)
+            f32[i] = bits_f32(bits[i]);
         return BLOB_OK;
     }
     if (codec != BLOB_CODEC_DELTA1 && codec != BLOB_CODEC_DELTA2)
@@ -376,22 +557,13 @@ static int decode_bits(blob_ctx *cx, const unsigned char *b, size_t len, size_t 
     /* Undo the shuffle, then the predictor, frame by frame: the values a prediction needs
      * are restored before it. */
     const int order = codec == BLOB_CODEC_DELTA2 ? 2 : 1;
-    const unsigned char *s0 = shuffled, *s1 = shuffled + n, *s2 = shuffled + 2 * n, *s3 = shuffled + 3 * n;
-    size_t i = 0;
-    for (; i < n && i < 2 * columns; i++)
-        bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
-                  predict(bits, i, columns, order);
-    /* From the third frame on, predict's two cases written out. */
-    if (order == 2)
-        for (; i < n; i++)
-            bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
-                      (2u * bits[i - columns] - bits[i - 2 * columns]);
-    else
-        for (; i < n; i++)
-            bits[i] = unzigzag((uint32_t)s0[i] | (uint32_t)s1[i] << 8 | (uint32_t)s2[i] << 16 | (uint32_t)s3[i] << 24) +
-                      bits[i - columns];
-    for (i = 0; i < n; i++)
-        bits[i] = ordered_inv(bits[i]);
+    if (f32)
+        unpredict_bits(shuffled, n, columns, order, bits, f32);
+    else {
+        unpredict_bits(shuffled, n, columns, order, bits, NULL);
+        for (size_t i = 0; i < n; i++)
+            bits[i] = ordered_inv(bits[i]);
+    }
     free(shuffled);
     return BLOB_OK;
 }
@@ -425,7 +597,7 @@ int blob_decode_cx(blob_ctx *cx, const void *blob, size_t len, size_t n, double 
     uint32_t *bits = malloc(n * sizeof *bits);
     if (!bits)
         return BLOB_E_NOMEM;
-    int rc = decode_bits(cx, b, len, n, bits);
+    int rc = decode_bits(cx, b, len, n, bits, NULL);
     if (rc == BLOB_OK)
         for (size_t i = 0; i < n; i++)
             out[i] = (double)bits_f32(bits[i]);
@@ -469,10 +641,7 @@ int blob_decode_f32_cx(blob_ctx *cx, const void *blob, size_t len, size_t n, flo
     uint32_t *bits = malloc(n * sizeof *bits);
     if (!bits)
         return BLOB_E_NOMEM;
-    int rc = decode_bits(cx, b, len, n, bits);
-    if (rc == BLOB_OK)
-        for (size_t i = 0; i < n; i++)
-            out[i] = bits_f32(bits[i]);
+    int rc = decode_bits(cx, b, len, n, bits, out);
     free(bits);
     return rc;
 }
@@ -606,16 +775,17 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
     size_t rows = n / columns, raw = 4 * n;
     unsigned char *orders = calloc(columns, 1);
     uint32_t *cols = malloc((n ? n : 1) * sizeof *cols);
-    int32_t *h = malloc((rows ? rows : 1) * sizeof *h);
-    if (!orders || !cols || !h) {
+    int32_t *hist = malloc((n ? n : 1) * sizeof *hist); /* every column's history, column-major */
+    if (!orders || !cols || !hist) {
         free(orders);
         free(cols);
-        free(h);
+        free(hist);
         return BLOB_E_NOMEM;
     }
     size_t head = BLOB_HEADER + (codec == BLOB_CODEC_QREF ? 8 : 0);
     for (size_t c = 0; c < columns; c++) {
         uint32_t *col = cols + c * rows;
+        int32_t *h = hist + c * rows;
         for (size_t r = 0; r < rows; r++) {
             col[r] = q[r * columns + c];
             h[r] = history(col[r]);
@@ -627,7 +797,24 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
         for (size_t r = 0; r < rows && r < 3; r++)
             for (int o = 0; o <= 3; o++)
                 cost[o] += (uint64_t)bit_length(zigzag(col[r] - qpredict(h, r, o)));
-        for (size_t r = 3; r < rows; r++) {
+        size_t r = 3;
+        const uint32_t *hu = (const uint32_t *)h; /* the histories as unsigned, for the wrapping sums */
+        while (r + 4 <= rows) {
+            blob_v4u c0 = {0, 0, 0, 0}, c1 = c0, c2 = c0, c3 = c0;
+            for (size_t k = 0; k < BLOB_V4_BLOCK && r + 4 <= rows; k++, r += 4) {
+                const blob_v4u x = v4_load(col + r), h1 = v4_load(hu + r - 1), h2 = v4_load(hu + r - 2),
+                               h3 = v4_load(hu + r - 3);
+                c0 += v4_bit_length(v4_zigzag(x));
+                c1 += v4_bit_length(v4_zigzag(x - h1));
+                c2 += v4_bit_length(v4_zigzag(x - (2u * h1 - h2)));
+                c3 += v4_bit_length(v4_zigzag(x - (3u * h1 - 3u * h2 + h3)));
+            }
+            cost[0] += v4_sum(c0);
+            cost[1] += v4_sum(c1);
+            cost[2] += v4_sum(c2);
+            cost[3] += v4_sum(c3);
+        }
+        for (; r < rows; r++) {
             const uint32_t x = col[r], h1 = (uint32_t)h[r - 1], h2 = (uint32_t)h[r - 2], h3 = (uint32_t)h[r - 3];
             cost[0] += (uint64_t)bit_length(zigzag(x));
             cost[1] += (uint64_t)bit_length(zigzag(x - h1));
@@ -649,7 +836,7 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
         free(shuffled);
         free(orders);
         free(cols);
-        free(h);
+        free(hist);
         return BLOB_E_NOMEM;
     }
     memcpy(b, "PLS1", 4);
@@ -665,18 +852,50 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
         /* Column-major residuals, byte k of every residual together: the high bytes of
          * small residuals are runs of 0. */
         const uint32_t *col = cols + c * rows;
-        for (size_t r = 0; r < rows; r++)
-            h[r] = history(col[r]);
+        const int32_t *h = hist + c * rows;
         const int o = orders[c];
         unsigned char *s0 = shuffled + c * rows, *s1 = s0 + n, *s2 = s1 + n, *s3 = s2 + n;
-        for (size_t r = 0; r < rows; r++) {
-            uint32_t p = qpredict_rows(h, r, o);
-            uint32_t z = zigzag(col[r] - p);
-            s0[r] = (unsigned char)z;
-            s1[r] = (unsigned char)(z >> 8);
-            s2[r] = (unsigned char)(z >> 16);
-            s3[r] = (unsigned char)(z >> 24);
+        /* The first rows by qpredict, the rest with the order's case written out (the
+         * histories computed once, for the costs above). */
+#define BLOB_PUT_RESIDUAL(pred)                                                                    \
+    do {                                                                                           \
+        uint32_t z_ = zigzag(col[r] - (pred));                                                     \
+        s0[r] = (unsigned char)z_;                                                                 \
+        s1[r] = (unsigned char)(z_ >> 8);                                                          \
+        s2[r] = (unsigned char)(z_ >> 16);                                                         \
+        s3[r] = (unsigned char)(z_ >> 24);                                                         \
+    } while (0)
+        size_t r = 0;
+        for (; r < rows && r < 3; r++)
+            BLOB_PUT_RESIDUAL(qpredict(h, r, o));
+#ifdef BLOB_V4_PLANES
+        /* Four rows at a time (the integers and histories are all known). */
+        const uint32_t *hu = (const uint32_t *)h;
+        for (; r + 4 <= rows; r += 4) {
+            const blob_v4u x = v4_load(col + r);
+            blob_v4u p = {0, 0, 0, 0};
+            if (o == 1)
+                p = v4_load(hu + r - 1);
+            else if (o == 2)
+                p = 2u * v4_load(hu + r - 1) - v4_load(hu + r - 2);
+            else if (o == 3)
+                p = 3u * v4_load(hu + r - 1) - 3u * v4_load(hu + r - 2) + v4_load(hu + r - 3);
+            v4_put_planes(v4_zigzag(x - p), s0, s1, s2, s3, r);
         }
+#endif
+        if (o == 0)
+            for (; r < rows; r++)
+                BLOB_PUT_RESIDUAL(0u);
+        else if (o == 1)
+            for (; r < rows; r++)
+                BLOB_PUT_RESIDUAL((uint32_t)h[r - 1]);
+        else if (o == 2)
+            for (; r < rows; r++)
+                BLOB_PUT_RESIDUAL(2u * (uint32_t)h[r - 1] - (uint32_t)h[r - 2]);
+        else
+            for (; r < rows; r++)
+                BLOB_PUT_RESIDUAL(3u * (uint32_t)h[r - 1] - 3u * (uint32_t)h[r - 2] + (uint32_t)h[r - 3]);
+#undef BLOB_PUT_RESIDUAL
     }
     if (codec == BLOB_CODEC_QREF)
         put_u64(w, hash);
@@ -684,7 +903,7 @@ static int encode_ints(blob_ctx *cx, const uint32_t *q, size_t n, size_t columns
     free(shuffled);
     free(orders);
     free(cols);
-    free(h);
+    free(hist);
     if (ZSTD_isError(z)) {
         free(b);
         return BLOB_E_NOMEM;
@@ -790,6 +1009,16 @@ static void ints_to_doubles(const uint32_t *q, size_t n, size_t columns, const i
     }
 }
 
+/* nearbyint(y) in the default rounding mode (to nearest, ties to even) without the call:
+ * for |y| < 2^51, 1.5 2^52 + y lies where the doubles are the integers, so the sum is y
+ * rounded (1.5 2^52 is even, so a tie goes to y's even neighbour) and the difference is
+ * exact.  Only the sign of a zero can differ, which the integer it becomes does not keep. */
+static double round_even(double y)
+{
+    const double big = 0x1.8p52;
+    return fabs(y) < 0x1p51 ? (y + big) - big : nearbyint(y);
+}
+
 /* Quantizes v on the grids e (NULL: each column's own); 0 when a value does not fit.
  * x 2^-e is a multiplication by the power of two when that is a normal double (the product
  * rounded once, as ldexp rounds it), ldexp otherwise. */
@@ -808,7 +1037,7 @@ static int quantize(const double *v, size_t n, size_t columns, int *e, int given
                 q[i] = QUANT_NAN;
                 continue;
             }
-            double s = nearbyint(exact ? x * f : ldexp(x, -e[c]));
+            double s = round_even(exact ? x * f : ldexp(x, -e[c]));
             if (!(fabs(s) < QUANT_REF_LIMIT))
                 return 0;
             q[i] = (uint32_t)(int32_t)s;

@@ -22,6 +22,8 @@ struct kin_filter {
     size_t pad;
     double *work;     /* padded copy of one run; grown on demand */
     size_t work_cap;  /* doubles in work */
+    unsigned char *mask; /* the valid frames of the signals filtered together; grown on demand */
+    size_t mask_cap;
 };
 
 static const char *const kin_filt_messages[KIN_FILTER_ECOUNT] = {
@@ -135,6 +137,7 @@ void kin_filter_free(kin_filter *f)
     if (!f)
         return;
     free(f->work);
+    free(f->mask);
     free(f);
 }
 
@@ -240,11 +243,257 @@ static void kin_filter_one_run(kin_filter *f, double *x, size_t stride, size_t c
         x[(s + i) * stride + c] = buf[p + i];
 }
 
+/* ---- several channels at once ---------------------------------------------------------------
+ * The recursion of one section is a chain of dependent multiplies and adds, so one channel
+ * keeps the processor waiting on each sample.  Channels that share their runs (the x, y and
+ * z of a marker; several markers with the same valid frames) are filtered side by side
+ * instead: the padded runs are interleaved, lane l of row i being channel l's sample i, and
+ * one loop advances every lane's section by one sample.  Each lane does exactly the
+ * operations of kin_filter_section_pass on its own values, in the same order (the compiler
+ * may pack lanes into vector registers, which changes no result: each lane's arithmetic is
+ * the same IEEE operations, and C11 without FP_CONTRACT does not fuse them), so the output
+ * is bit for bit that of kin_filter_one_run per channel. */
+
+#define KIN_FILTER_LANES 6 /* lanes filtered together at most: 2 markers' xyz, state in 6 vector registers */
+
+/* One section over the lanes [o, o + 6) of an interleaved buffer of w lanes and m rows,
+ * forward when dir > 0, else backward, as three pairs in vector registers (GCC's vector
+ * extension: each element's arithmetic is the scalar operation on that element, so the same
+ * bits as one lane at a time). */
+typedef double kin_filter_v2 __attribute__((vector_size(16)));
+
+static void kin_filter_lanes_pass6(const double b[3], const double a[3], double *buf, size_t m, size_t w, size_t o,
+                                   int dir)
+{
+    const double b0 = b[0], b1 = b[1], b2 = b[2], a1 = a[1], a2 = a[2];
+    kin_filter_v2 s1[3], s2[3];
+    const double *first = buf + (dir > 0 ? 0 : (m - 1) * w) + o;
+    for (int l = 0; l < 3; l++) {
+        kin_filter_v2 c;
+        memcpy(&c, first + 2 * l, sizeof c);
+        s1[l] = (1.0 - b0) * c;
+        s2[l] = (b2 - a2) * c;
+    }
+    kin_filter_v2 p1 = s1[0], p2 = s1[1], p3 = s1[2], q1 = s2[0], q2 = s2[1], q3 = s2[2];
+    for (size_t j = 0; j < m; j++) {
+        double *row = buf + (dir > 0 ? j : m - 1 - j) * w + o;
+        kin_filter_v2 x1, x2, x3;
+        memcpy(&x1, row, sizeof x1);
+        memcpy(&x2, row + 2, sizeof x2);
+        memcpy(&x3, row + 4, sizeof x3);
+        kin_filter_v2 y1 = b0 * x1 + p1, y2 = b0 * x2 + p2, y3 = b0 * x3 + p3;
+        p1 = b1 * x1 - a1 * y1 + q1;
+        p2 = b1 * x2 - a1 * y2 + q2;
+        p3 = b1 * x3 - a1 * y3 + q3;
+        q1 = b2 * x1 - a2 * y1;
+        q2 = b2 * x2 - a2 * y2;
+        q3 = b2 * x3 - a2 * y3;
+        memcpy(row, &y1, sizeof y1);
+        memcpy(row + 2, &y2, sizeof y2);
+        memcpy(row + 4, &y3, sizeof y3);
+    }
+}
+
+/* Three lanes (one marker's xyz) as a pair and a single. */
+static void kin_filter_lanes_pass3(const double b[3], const double a[3], double *buf, size_t m, size_t w, size_t o,
+                                   int dir)
+{
+    const double b0 = b[0], b1 = b[1], b2 = b[2], a1 = a[1], a2 = a[2];
+    const double *first = buf + (dir > 0 ? 0 : (m - 1) * w) + o;
+    kin_filter_v2 c;
+    memcpy(&c, first, sizeof c);
+    kin_filter_v2 p1 = (1.0 - b0) * c, q1 = (b2 - a2) * c;
+    double p3 = (1.0 - b0) * first[2], q3 = (b2 - a2) * first[2];
+    for (size_t j = 0; j < m; j++) {
+        double *row = buf + (dir > 0 ? j : m - 1 - j) * w + o;
+        kin_filter_v2 x1;
+        memcpy(&x1, row, sizeof x1);
+        double x3 = row[2];
+        kin_filter_v2 y1 = b0 * x1 + p1;
+        double y3 = b0 * x3 + p3;
+        p1 = b1 * x1 - a1 * y1 + q1;
+        p3 = b1 * x3 - a1 * y3 + q3;
+        q1 = b2 * x1 - a2 * y1;
+        q3 = b2 * x3 - a2 * y3;
+        memcpy(row, &y1, sizeof y1);
+        row[2] = y3;
+    }
+}
+
+/* One lane (a lane left over; every caller filters whole xyz signals). */
+static void kin_filter_lanes_pass1(const double b[3], const double a[3], double *buf, size_t m, size_t w, size_t o,
+                                   int dir)
+{
+    const double b0 = b[0], b1 = b[1], b2 = b[2], a1 = a[1], a2 = a[2];
+    const double c = buf[(dir > 0 ? 0 : (m - 1) * w) + o];
+    double s1 = (1.0 - b0) * c, s2 = (b2 - a2) * c;
+    for (size_t j = 0; j < m; j++) {
+        double *row = buf + (dir > 0 ? j : m - 1 - j) * w + o;
+        double x = row[0];
+        double y = b0 * x + s1;
+        s1 = b1 * x - a1 * y + s2;
+        s2 = b2 * x - a2 * y;
+        row[0] = y;
+    }
+}
+
+/* Every section forward, then backward, over lanes [0, w) of the interleaved buffer. */
+static void kin_filter_lanes_all(const kin_filter *f, double *buf, size_t m, size_t w, int dir)
+{
+    for (size_t k = 0; k < f->nsec; k++) {
+        size_t o = 0;
+        for (; o + 6 <= w; o += 6)
+            kin_filter_lanes_pass6(f->b[k], f->a[k], buf, m, w, o, dir);
+        for (; o + 3 <= w; o += 3)
+            kin_filter_lanes_pass3(f->b[k], f->a[k], buf, m, w, o, dir);
+        for (; o < w; o++)
+            kin_filter_lanes_pass1(f->b[k], f->a[k], buf, m, w, o, dir);
+    }
+}
+
+/* Filters the run [s, s+len) of every coordinate of nsig xyz signals x[g], as
+ * kin_filter_one_run would each channel, row by row (lane 3 g + c of row i is coordinate c
+ * of signal g).  A frame of the run whose filtered values are not all
+ * finite (a value near the largest double can overflow) is made invalid, as
+ * kin_filter_run_strided's last check does. */
+static void kin_filter_lanes_run(kin_filter *f, double *const *x, unsigned char *const *valid, size_t nsig, size_t s,
+                                 size_t len)
+{
+    const size_t ncomp = 3; /* a constant, so the loops over the coordinates unroll */
+    const size_t p = f->pad, m = len + 2 * p, w = nsig * ncomp;
+    double *buf = f->work;
+    for (size_t i = 0; i < len; i++) {
+        double *row = buf + (p + i) * w;
+        for (size_t g = 0; g < nsig; g++)
+            for (size_t c = 0; c < ncomp; c++)
+                row[g * ncomp + c] = x[g][(s + i) * ncomp + c];
+    }
+    for (size_t k = 1; k <= p; k++) {
+        double *lo = buf + (p - k) * w, *hi = buf + (p + len - 1 + k) * w;
+        for (size_t g = 0; g < nsig; g++)
+            for (size_t c = 0; c < ncomp; c++) {
+                const double *xc = x[g] + c;
+                lo[g * ncomp + c] = 2.0 * xc[s * ncomp] - xc[(s + k) * ncomp];
+                hi[g * ncomp + c] = 2.0 * xc[(s + len - 1) * ncomp] - xc[(s + len - 1 - k) * ncomp];
+            }
+    }
+    kin_filter_lanes_all(f, buf, m, w, +1);
+    kin_filter_lanes_all(f, buf, m, w, -1);
+    for (size_t i = 0; i < len; i++) {
+        const double *row = buf + (p + i) * w;
+        for (size_t g = 0; g < nsig; g++) {
+            double *xi = x[g] + (s + i) * ncomp;
+            int ok = 1;
+            for (size_t c = 0; c < ncomp; c++) {
+                xi[c] = row[g * ncomp + c];
+                ok &= isfinite(xi[c]) != 0;
+            }
+            if (!ok) {
+                for (size_t c = 0; c < ncomp; c++)
+                    xi[c] = NAN;
+                if (valid[g])
+                    valid[g][s + i] = 0;
+            }
+        }
+    }
+}
+
+/* Grows the mask buffer to m bytes. */
+static int kin_filter_reserve_mask(kin_filter *f, size_t m)
+{
+    if (m <= f->mask_cap)
+        return KIN_FILTER_OK;
+    unsigned char *w = realloc(f->mask, m);
+    if (!w)
+        return KIN_FILTER_ENOMEM;
+    f->mask = w;
+    f->mask_cap = m;
+    return KIN_FILTER_OK;
+}
+
+/* mask[i] = kin_filter_frame_valid(x, 3, 3, valid, i) of an xyz signal, without its branches. */
+static void kin_filter_mask_of(const double *x, const unsigned char *valid, size_t n, unsigned char *mask)
+{
+    const size_t ncomp = 3;
+    for (size_t i = 0; i < n; i++) {
+        int ok = !valid || valid[i];
+        for (size_t c = 0; c < ncomp; c++)
+            ok &= isfinite(x[i * ncomp + c]) != 0;
+        mask[i] = (unsigned char)ok;
+    }
+}
+
+/* Filters nsig xyz signals valid at the same frames, mask[i] being
+ * kin_filter_frame_valid of every one of them at frame i, as kin_filter_run_strided would
+ * each: the same runs filtered, the same dropped, the same samples set to NaN. */
+static int kin_filter_run_group(kin_filter *f, double *const *x, size_t nsig, unsigned char *const *valid, size_t n,
+                                const unsigned char *mask, kin_filter_stats *stats)
+{
+    const size_t ncomp = 3;
+    kin_filter_stats st = {0, 0, 0};
+    size_t stride = ncomp;
+    if (f->nsec) {
+        size_t p = f->pad;
+        if (n > SIZE_MAX - 2 * p || n + 2 * p > SIZE_MAX / (nsig * ncomp))
+            return KIN_FILTER_ENOMEM;
+        int rc = kin_filter_reserve(f, (n + 2 * p) * nsig * ncomp);
+        if (rc)
+            return rc;
+        size_t i = 0;
+        while (i < n) {
+            if (!mask[i]) {
+                i++;
+                continue;
+            }
+            size_t s = i;
+            while (i < n && mask[i])
+                i++;
+            size_t len = i - s;
+            if (len < p + 1) {
+                for (size_t g = 0; g < nsig; g++)
+                    for (size_t j = s; j < i; j++) {
+                        for (size_t c = 0; c < ncomp; c++)
+                            x[g][j * stride + c] = NAN;
+                        if (valid[g])
+                            valid[g][j] = 0;
+                    }
+                st.runs_dropped++;
+                st.frames_dropped += len;
+                continue;
+            }
+            kin_filter_lanes_run(f, x, valid, nsig, s, len);
+            st.runs_filtered++;
+        }
+    }
+    /* The frames invalid before filtering (the filtered ones were checked as they were
+     * written, the dropped ones are NaN already). */
+    for (size_t g = 0; g < nsig; g++) {
+        for (size_t i = 0; i < n; i++) {
+            if (mask[i])
+                continue;
+            for (size_t c = 0; c < ncomp; c++)
+                x[g][i * stride + c] = NAN;
+            if (valid[g])
+                valid[g][i] = 0;
+        }
+        if (stats)
+            stats[g] = st;
+    }
+    return KIN_FILTER_OK;
+}
+
 static int kin_filter_run_strided(kin_filter *f, double *x, size_t ncomp, unsigned char *valid,
                                 size_t n, kin_filter_stats *stats)
 {
     if (!f || !x || n == 0)
         return KIN_FILTER_EINVAL;
+    if (ncomp == 3) {
+        int rc = kin_filter_reserve_mask(f, n);
+        if (rc)
+            return rc;
+        kin_filter_mask_of(x, valid, n, f->mask);
+        return kin_filter_run_group(f, &x, 1, &valid, n, f->mask, stats);
+    }
     kin_filter_stats st = {0, 0, 0};
     size_t stride = ncomp;
     if (f->nsec) {
@@ -304,4 +553,54 @@ int kin_filter_run_xyz(kin_filter *f, double *xyz, unsigned char *valid, size_t 
     if (n > SIZE_MAX / 3)
         return KIN_FILTER_ENOMEM;
     return kin_filter_run_strided(f, xyz, 3, valid, n, stats);
+}
+
+int kin_filter_run_xyz_many(kin_filter *f, double *const *xyz, unsigned char *const *valid, size_t count, size_t n,
+                            kin_filter_stats *stats)
+{
+    if (!f || !xyz || !valid || count == 0 || n == 0)
+        return KIN_FILTER_EINVAL;
+    if (count > KIN_FILTER_MANY_MAX)
+        return KIN_FILTER_EINVAL;
+    for (size_t g = 0; g < count; g++)
+        if (!xyz[g])
+            return KIN_FILTER_EINVAL;
+    if (n > SIZE_MAX / 3)
+        return KIN_FILTER_ENOMEM;
+    if (n > SIZE_MAX / count)
+        return KIN_FILTER_ENOMEM;
+    int rc = kin_filter_reserve_mask(f, count * n);
+    if (rc)
+        return rc;
+    for (size_t g = 0; g < count; g++)
+        kin_filter_mask_of(xyz[g], valid[g], n, f->mask + g * n);
+    /* Signals valid at the same frames go together (in order: the first with every later one
+     * that agrees with it, at most KIN_FILTER_LANES / 3 at a time); the rest one by one. */
+    unsigned char grouped[KIN_FILTER_MANY_MAX] = {0};
+    for (size_t g = 0; g < count; g++) {
+        if (grouped[g])
+            continue;
+        double *gx[KIN_FILTER_LANES / 3];
+        unsigned char *gv[KIN_FILTER_LANES / 3];
+        size_t gi[KIN_FILTER_LANES / 3], k = 0;
+        gx[k] = xyz[g];
+        gv[k] = valid[g];
+        gi[k++] = g;
+        grouped[g] = 1;
+        for (size_t h = g + 1; h < count && k < KIN_FILTER_LANES / 3; h++) {
+            if (grouped[h] || memcmp(f->mask + g * n, f->mask + h * n, n))
+                continue;
+            gx[k] = xyz[h];
+            gv[k] = valid[h];
+            gi[k++] = h;
+            grouped[h] = 1;
+        }
+        kin_filter_stats st[KIN_FILTER_LANES / 3];
+        rc = kin_filter_run_group(f, gx, k, gv, n, f->mask + g * n, st);
+        if (rc)
+            return rc;
+        for (size_t q = 0; stats && q < k; q++)
+            stats[gi[q]] = st[q];
+    }
+    return KIN_FILTER_OK;
 }

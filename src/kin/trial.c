@@ -383,24 +383,33 @@ static int prepare_markers(kin_trial_job *j, kin_trial_ws *ws, char *why, size_t
         }
         ws->filt_rate = j->rate;
     }
+    /* Every marker gap-filled first, then all filtered in one call, which filters markers
+     * with the same valid frames side by side (the same bits as one at a time); a gap fill
+     * that fails stops there, as it did before the markers after it were filtered. */
     kin_filter *f = ws->filt;
-    unsigned char *valid = malloc(j->n);
+    unsigned char *valid = malloc(j->n * KIN_TRIAL_TM_COUNT);
     if (!valid) {
         snprintf(why, nwhy, "out of memory");
         return -1;
     }
-    for (int m = 0; m < KIN_TRIAL_TM_COUNT && !rc; m++) {
+    double *fx[KIN_TRIAL_TM_COUNT];
+    unsigned char *fv[KIN_TRIAL_TM_COUNT];
+    int fm[KIN_TRIAL_TM_COUNT];
+    size_t nf = 0;
+    int gap_rc = 0, gap_m = 0;
+    for (int m = 0; m < KIN_TRIAL_TM_COUNT; m++) {
         double *x = j->mk[m];
         if (!x)
             continue;
+        unsigned char *v = valid + nf * j->n;
         if (j->left)
             kin_frames_mirror_points(x, j->n);
         for (size_t i = 0; i < j->n; i++)
-            valid[i] = !isnan(x[3 * i]);
+            v[i] = !isnan(x[3 * i]);
         kin_gapfill_stats gs;
-        rc = kin_gapfill_fill_xyz(x, valid, j->n, p->max_gap, &gs);
-        if (rc) {
-            snprintf(why, nwhy, "gap fill of %s: %s", marker_names[m], kin_gapfill_strerror(rc));
+        gap_rc = kin_gapfill_fill_xyz(x, v, j->n, p->max_gap, &gs);
+        if (gap_rc) {
+            gap_m = m;
             break;
         }
         if (m < KIN_TRIAL_TM_BALL1) {
@@ -409,10 +418,14 @@ static int prepare_markers(kin_trial_job *j, kin_trial_ws *ws, char *why, size_t
             j->gaps.gaps_left += gs.gaps_left;
             j->gaps.frames_left += gs.frames_left;
         }
-        rc = kin_filter_run_xyz(f, x, valid, j->n, NULL);
-        if (rc)
-            snprintf(why, nwhy, "filter of %s: %s", marker_names[m], kin_filter_strerror(rc));
+        fx[nf] = x;
+        fv[nf] = v;
+        fm[nf++] = m;
     }
+    if (nf && (rc = kin_filter_run_xyz_many(f, fx, fv, nf, j->n, NULL)))
+        snprintf(why, nwhy, "filter of %s: %s", marker_names[fm[0]], kin_filter_strerror(rc));
+    else if ((rc = gap_rc))
+        snprintf(why, nwhy, "gap fill of %s: %s", marker_names[gap_m], kin_gapfill_strerror(rc));
     free(valid);
     return rc ? -1 : 0;
 }
@@ -563,6 +576,23 @@ static int prepare_poses(kin_trial_job *j, kin_trial_ws *ws, char *why, size_t n
     free(x);
     free(valid);
     return rc;
+}
+
+/* kin_frames_build's segments of a frame whose trunk frame and joint centres are found
+ * already (by the same functions on the same markers, so the same bits): only the arm's
+ * frames are left to build. */
+static int build_segments(const kin_frames_markers *m, const kin_frames_frame *trunk, const double ejc[3],
+                          const double wjc[3], const double ghjc[3], const kin_frames_tol *tol, kin_frames_segments *out)
+{
+    out->trunk = *trunk;
+    memcpy(out->ejc, ejc, sizeof out->ejc);
+    memcpy(out->wjc, wjc, sizeof out->wjc);
+    int st = kin_frames_humerus(ghjc, out->ejc, m->relb, m->remp, tol, &out->humerus);
+    if (!st)
+        st = kin_frames_forearm(out->ejc, out->wjc, &out->humerus, tol, &out->forearm);
+    if (!st)
+        st = kin_frames_hand(out->wjc, m->rfin, m->rwra, m->rwrb, tol, &out->hand);
+    return st;
 }
 
 /* Frame i's segments from the poses; the GHJC is the upper-arm pose's origin. */
@@ -729,7 +759,7 @@ static void compute_job(kin_trial_job *j, kin_trial_ws *ws)
             step = "trunk frame", msg = kin_frames_strerror(src);
         else if (!j->pose[0] && place_ghjc(j, &mk[i], ejc, &trunk, &ghjc[3 * i]))
             step = "GHJC", msg = "degenerate shoulder markers";
-        else if (!j->pose[0] && (src = kin_frames_build(&mk[i], &ghjc[3 * i], &tol, &seg[i])))
+        else if (!j->pose[0] && (src = build_segments(&mk[i], &trunk, ejc, w, &ghjc[3 * i], &tol, &seg[i])))
             step = "segment frames", msg = kin_frames_strerror(src);
         else if ((src = kin_cardan_trunk(seg[i].trunk.R, j->throw_dir, KIN_CARDAN_LOCK_COS_DEFAULT, &q[3])))
             step = "trunk angles", msg = kin_cardan_strerror(src);
@@ -948,8 +978,9 @@ static void landmarks(kin_trial_job *j)
 
 /* ---- the entry points --------------------------------------------------------------------- */
 
-/* Copies the input into the work copy j (zeroed by the caller).  Returns 0, or -1 (memory). */
-static int job_init(kin_trial_job *j, const kin_trial_params *p, const kin_trial_input *in)
+/* Copies the input into the work copy j (zeroed by the caller); with take, the markers are
+ * take[] itself (kin_trial_compute_take), not copies.  Returns 0, or -1 (memory). */
+static int job_init(kin_trial_job *j, const kin_trial_params *p, const kin_trial_input *in, double **take)
 {
     static const int landmark_markers[] = {KIN_TRIAL_TM_C7,   KIN_TRIAL_TM_T10,  KIN_TRIAL_TM_CLAV, KIN_TRIAL_TM_STRN,
                                            KIN_TRIAL_TM_RSAA, KIN_TRIAL_TM_RSAC, KIN_TRIAL_TM_RELB, KIN_TRIAL_TM_REMP};
@@ -973,8 +1004,12 @@ static int job_init(kin_trial_job *j, const kin_trial_params *p, const kin_trial
     j->n_grf = in->n_grf;
     j->analog_rate = in->analog_rate;
     for (int m = 0; m < KIN_TRIAL_TM_COUNT; m++)
-        if (in->mk[m] && !(j->mk[m] = copy_of(in->mk[m], n * 3)))
+        if (take) {
+            j->mk[m] = take[m];
+            take[m] = NULL;
+        } else if (in->mk[m] && !(j->mk[m] = copy_of(in->mk[m], n * 3))) {
             return -1;
+        }
     for (int s = 0; s < KIN_NSEG; s++)
         if (in->pose[s] && !(j->pose[s] = copy_of(in->pose[s], n * 12)))
             return -1;
@@ -1001,8 +1036,16 @@ static int job_init(kin_trial_job *j, const kin_trial_params *p, const kin_trial
     kin_filter *f = NULL;
     if (j->grf[0] && kin_filter_alloc(&f, (size_t)p->filter_order / 2, p->grf_cutoff_hz, in->analog_rate,
                                     KIN_FILTER_CUTOFF_ZERO_LAG) == 0) {
+        /* Both plates in one call (side by side when both are whole; filter.h); memory
+         * running out there leaves the trial without forces. */
+        double *g[2];
+        unsigned char *gv[2] = {NULL, NULL};
+        size_t ng = 0;
         for (int k = 0; k < 2; k++)
-            if (j->grf[k] && kin_filter_run_xyz(f, j->grf[k], NULL, j->n_grf, NULL)) {
+            if (j->grf[k])
+                g[ng++] = j->grf[k];
+        if (kin_filter_run_xyz_many(f, g, gv, ng, j->n_grf, NULL))
+            for (int k = 0; k < 2; k++) {
                 free(j->grf[k]);
                 j->grf[k] = NULL;
             }
@@ -1053,18 +1096,28 @@ static void job_results(kin_trial_job *j, kin_trial_result *r)
     r->lb = j->lb;
 }
 
-int kin_trial_compute(const kin_trial_params *p, const kin_trial_input *in, kin_trial_ws *ws, kin_trial_result *r)
+/* kin_trial_compute, or with take kin_trial_compute_take. */
+static int trial_compute(const kin_trial_params *p, const kin_trial_input *in, double **take, kin_trial_ws *ws,
+                         kin_trial_result *r)
 {
     memset(r, 0, sizeof *r);
     kin_trial_job *j = calloc(1, sizeof *j);
     if (!j) {
+        for (int m = 0; take && m < KIN_TRIAL_TM_COUNT; m++) {
+            free(take[m]);
+            take[m] = NULL;
+        }
         r->failed = 1;
         snprintf(r->reason, sizeof r->reason, "out of memory");
         return -1;
     }
-    if (!p || !in || !ws || in->n < 3 || !(in->rate > 0))
+    if (!p || !in || !ws || in->n < 3 || !(in->rate > 0)) {
+        for (int m = 0; take && m < KIN_TRIAL_TM_COUNT; m++) {
+            free(take[m]);
+            take[m] = NULL;
+        }
         job_fail(j, "kin_trial_compute: no parameters, workspace, frames (>= 3) or point rate");
-    else if (job_init(j, p, in))
+    } else if (job_init(j, p, in, take))
         job_fail(j, "out of memory for %zu frames", in->n);
     else
         compute_job(j, ws);
@@ -1074,6 +1127,17 @@ int kin_trial_compute(const kin_trial_params *p, const kin_trial_input *in, kin_
     job_free(j);
     free(j);
     return r->failed ? -1 : 0;
+}
+
+int kin_trial_compute(const kin_trial_params *p, const kin_trial_input *in, kin_trial_ws *ws, kin_trial_result *r)
+{
+    return trial_compute(p, in, NULL, ws, r);
+}
+
+int kin_trial_compute_take(const kin_trial_params *p, const kin_trial_input *in, double *mk[KIN_TRIAL_TM_COUNT],
+                           kin_trial_ws *ws, kin_trial_result *r)
+{
+    return trial_compute(p, in, mk, ws, r);
 }
 
 void kin_trial_result_free(kin_trial_result *r)
@@ -1096,7 +1160,7 @@ int kin_trial_ghjc_fit(const kin_trial_params *p, const kin_trial_input *in, kin
 {
     kin_trial_job *j = calloc(1, sizeof *j);
     int rc = -1;
-    if (!j || job_init(j, p, in)) {
+    if (!j || job_init(j, p, in, NULL)) {
         snprintf(why, nwhy, "out of memory");
     } else if (j->no_cluster || j->pose[0]) {
         snprintf(why, nwhy, "no shoulder cluster (RSAA, RSPC) for the functional fit");
