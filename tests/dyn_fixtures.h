@@ -90,4 +90,13 @@ static inline void fx_state(uint64_t *s, size_t n, double *q, double *qdot, doub
     }
 }
 
+/* Makes the upper arm's origin of m move (the ghjc_path option's offset rate and
+ * acceleration), so that a test also covers the moving-joint terms. */
+static inline void fx_moving_ghjc(dyn_model *m)
+{
+    const double rd[3] = {0.3, -0.2, 0.1}, rdd[3] = {-4.0, 2.5, 7.0};
+    memcpy(m->body[DYN_MODEL_ARM_UPPER].offset_rate, rd, sizeof rd);
+    memcpy(m->body[DYN_MODEL_ARM_UPPER].offset_accel, rdd, sizeof rdd);
+}
+
 #endif

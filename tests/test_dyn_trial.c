@@ -121,9 +121,21 @@ static void test_static_closed_form(void **state)
     }
 }
 
-static void test_pitch_engines_agree(void **state)
+/* The synthetic cohort's fastball of one pitcher (src/synth ground truth: angles and their
+ * rates, accelerations by central differences of the rates) as a trial's input, every frame
+ * valid, with its events.  Free with pitch_free. */
+typedef struct pitch_fixture {
+    synth_cohort *c;
+    synth_trial *t;
+    double *qdd;
+    unsigned char *valid;
+    size_t n;
+    const synth_events *ev;
+    dyn_trial_input in;
+} pitch_fixture;
+
+static void pitch_make(pitch_fixture *f)
 {
-    (void)state;
     synth_options o;
     synth_options_default(&o);
     o.n_pitchers = 1;
@@ -132,41 +144,59 @@ static void test_pitch_engines_agree(void **state)
     o.noise_m = 0;
     o.gap_probability = 0;
     o.left_fraction = 0;
-    synth_cohort *c = NULL;
-    synth_trial *t = NULL;
     synth_error e;
-    assert_int_equal(synth_cohort_alloc(&o, &c, &e), 0);
-    assert_int_equal(synth_trial_pitch(c, 0, SYNTH_FF, 1, &t, &e), 0);
-    size_t n = synth_trial_nframes(t);
-    const double *tq = synth_trial_q(t), *tqd = synth_trial_qdot(t);
-    const double h = 1.0 / synth_trial_rate(t);
-    double *qdd = calloc(n * NQ, sizeof *qdd);
-    unsigned char *valid = malloc(n);
-    assert_true(qdd && valid);
+    memset(f, 0, sizeof *f);
+    assert_int_equal(synth_cohort_alloc(&o, &f->c, &e), 0);
+    assert_int_equal(synth_trial_pitch(f->c, 0, SYNTH_FF, 1, &f->t, &e), 0);
+    const size_t n = f->n = synth_trial_nframes(f->t);
+    const double *tq = synth_trial_q(f->t), *tqd = synth_trial_qdot(f->t);
+    const double h = 1.0 / synth_trial_rate(f->t);
+    f->qdd = calloc(n * NQ, sizeof *f->qdd);
+    f->valid = malloc(n);
+    assert_true(f->qdd && f->valid);
     for (size_t i = 0; i < n; i++) {
         size_t a = i > 0 ? i - 1 : i, b = i + 1 < n ? i + 1 : i;
         for (size_t k = 0; k < NQ; k++)
-            qdd[i * NQ + k] = (tqd[b * SYNTH_NQ + k] - tqd[a * SYNTH_NQ + k]) / ((double)(b - a) * h);
-        valid[i] = 1;
+            f->qdd[i * NQ + k] = (tqd[b * SYNTH_NQ + k] - tqd[a * SYNTH_NQ + k]) / ((double)(b - a) * h);
+        f->valid[i] = 1;
     }
-    const synth_segments *seg = synth_trial_segments(t);
-    const synth_events *ev = synth_trial_events(t);
-    dyn_trial_input in = input_base(n);
-    in.rate = synth_trial_rate(t);
-    in.q = tq;
-    in.qd = tqd;
-    in.qdd = qdd;
-    in.valid = valid;
-    memcpy(in.L, seg->L, sizeof in.L);
-    memcpy(in.ghjc, seg->ghjc_trunk, sizeof in.ghjc);
-    in.mass = synth_cohort_pitcher(c, 0)->mass_kg;
-    in.is_pitch = 1;
-    in.have_events = 1;
+    const synth_segments *seg = synth_trial_segments(f->t);
+    const synth_events *ev = f->ev = synth_trial_events(f->t);
+    dyn_trial_input *in = &f->in;
+    *in = input_base(n);
+    in->rate = synth_trial_rate(f->t);
+    in->q = tq;
+    in->qd = tqd;
+    in->qdd = f->qdd;
+    in->valid = f->valid;
+    memcpy(in->L, seg->L, sizeof in->L);
+    memcpy(in->ghjc, seg->ghjc_trunk, sizeof in->ghjc);
+    in->mass = synth_cohort_pitcher(f->c, 0)->mass_kg;
+    in->is_pitch = 1;
+    in->have_events = 1;
     const size_t evf[4] = {ev->fc, ev->mer, ev->br, ev->mir};
     for (int k = 0; k < 4; k++) {
-        in.ev_frame[k] = evf[k];
-        in.ev_pct[k] = 100.0 * (double)(evf[k] - ev->fc) / (double)(ev->mir - ev->fc);
+        in->ev_frame[k] = evf[k];
+        in->ev_pct[k] = 100.0 * (double)(evf[k] - ev->fc) / (double)(ev->mir - ev->fc);
     }
+}
+
+static void pitch_free(pitch_fixture *f)
+{
+    free(f->qdd);
+    free(f->valid);
+    synth_trial_free(f->t);
+    synth_cohort_free(f->c);
+}
+
+static void test_pitch_engines_agree(void **state)
+{
+    (void)state;
+    pitch_fixture f;
+    pitch_make(&f);
+    const size_t n = f.n;
+    const synth_events *ev = f.ev;
+    dyn_trial_input in = f.in;
     dyn_trial_params p = params();
     dyn_trial_result r[2], rb;
     for (int model = 0; model < 2; model++) {
@@ -214,10 +244,7 @@ static void test_pitch_engines_agree(void **state)
     dyn_trial_result_free(NULL);
     assert_string_equal(dyn_trial_model_name(DYN_TRIAL_NEWTON), "newton");
     assert_null(dyn_trial_model_name(2));
-    free(qdd);
-    free(valid);
-    synth_trial_free(t);
-    synth_cohort_free(c);
+    pitch_free(&f);
 }
 
 /* Every output of two results of n frames the same to the bit. */
@@ -260,57 +287,23 @@ static void assert_same_result(const dyn_trial_result *a, const dyn_trial_result
 static void test_pair_equals_single(void **state)
 {
     (void)state;
-    synth_options o;
-    synth_options_default(&o);
-    o.n_pitchers = 1;
-    o.type_mask = 1u << SYNTH_FF;
-    o.pitches = 1;
-    o.noise_m = 0;
-    o.gap_probability = 0;
-    o.left_fraction = 0;
-    synth_cohort *c = NULL;
-    synth_trial *t = NULL;
-    synth_error e;
-    assert_int_equal(synth_cohort_alloc(&o, &c, &e), 0);
-    assert_int_equal(synth_trial_pitch(c, 0, SYNTH_FF, 1, &t, &e), 0);
-    size_t n = synth_trial_nframes(t);
-    const double *tq = synth_trial_q(t), *tqd = synth_trial_qdot(t);
-    const double h = 1.0 / synth_trial_rate(t);
-    double *qdd = calloc(n * NQ, sizeof *qdd), *gp = malloc(n * 3 * sizeof *gp), *gv = malloc(n * 3 * sizeof *gv),
-           *ga = malloc(n * 3 * sizeof *ga);
-    unsigned char *valid = malloc(n);
-    assert_true(qdd && valid && gp && gv && ga);
-    const synth_segments *seg = synth_trial_segments(t);
+    pitch_fixture f;
+    pitch_make(&f);
+    const size_t n = f.n;
+    double *gp = malloc(n * 3 * sizeof *gp), *gv = malloc(n * 3 * sizeof *gv), *ga = malloc(n * 3 * sizeof *ga);
+    assert_true(gp && gv && ga);
+    const double h = 1.0 / f.in.rate, *g0 = f.in.ghjc;
     for (size_t i = 0; i < n; i++) {
-        size_t a = i > 0 ? i - 1 : i, b = i + 1 < n ? i + 1 : i;
-        for (size_t k = 0; k < NQ; k++)
-            qdd[i * NQ + k] = (tqd[b * SYNTH_NQ + k] - tqd[a * SYNTH_NQ + k]) / ((double)(b - a) * h);
-        valid[i] = i >= 3; /* three frames without kinematics */
+        f.valid[i] = i >= 3; /* three frames without kinematics */
         const double w = 2 * M_PI * 2.0, s = sin(w * (double)i * h), cs = cos(w * (double)i * h);
         for (size_t k = 0; k < 3; k++) {
             const double amp = 0.004 * (double)(k + 1);
-            gp[3 * i + k] = seg->ghjc_trunk[k] + amp * s;
+            gp[3 * i + k] = g0[k] + amp * s;
             gv[3 * i + k] = amp * w * cs;
             ga[3 * i + k] = -amp * w * w * s;
         }
     }
-    const synth_events *ev = synth_trial_events(t);
-    dyn_trial_input in = input_base(n);
-    in.rate = synth_trial_rate(t);
-    in.q = tq;
-    in.qd = tqd;
-    in.qdd = qdd;
-    in.valid = valid;
-    memcpy(in.L, seg->L, sizeof in.L);
-    memcpy(in.ghjc, seg->ghjc_trunk, sizeof in.ghjc);
-    in.mass = synth_cohort_pitcher(c, 0)->mass_kg;
-    in.is_pitch = 1;
-    in.have_events = 1;
-    const size_t evf[4] = {ev->fc, ev->mer, ev->br, ev->mir};
-    for (int k = 0; k < 4; k++) {
-        in.ev_frame[k] = evf[k];
-        in.ev_pct[k] = 100.0 * (double)(evf[k] - ev->fc) / (double)(ev->mir - ev->fc);
-    }
+    dyn_trial_input in = f.in;
     dyn_trial_params p = params();
     for (int variant = 0; variant < 4; variant++) {
         p.ball_on[DYN_TRIAL_NEWTON] = variant & 1;
@@ -340,13 +333,10 @@ static void test_pair_equals_single(void **state)
     assert_string_equal(two[1].reason, "no body mass");
     dyn_trial_result_free(&two[0]);
     dyn_trial_result_free(&two[1]);
-    free(qdd);
-    free(valid);
     free(gp);
     free(gv);
     free(ga);
-    synth_trial_free(t);
-    synth_cohort_free(c);
+    pitch_free(&f);
 }
 
 /* A point fixed in a trunk that moves and turns: its lab path taken back into T is the point,

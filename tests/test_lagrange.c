@@ -389,11 +389,8 @@ static void test_inverse_pair(void **state)
     double changed = 0;
     for (int i = 0; i < 100; i++) {
         if (i == 50) { /* the ghjc_path option: the upper arm's origin moves */
-            const double rd[3] = {0.3, -0.2, 0.1}, rdd[3] = {-4.0, 2.5, 7.0};
-            for (dyn_model *m = &m0; m; m = m == &m0 ? &m1 : NULL) {
-                memcpy(m->body[DYN_MODEL_ARM_UPPER].offset_rate, rd, sizeof rd);
-                memcpy(m->body[DYN_MODEL_ARM_UPPER].offset_accel, rdd, sizeof rdd);
-            }
+            fx_moving_ghjc(&m0);
+            fx_moving_ghjc(&m1);
         }
         double q[13], qd[13], qdd[13];
         fx_state(&s, 13, q, qd, qdd);
