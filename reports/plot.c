@@ -291,6 +291,11 @@ int plot_figure_draw(const plot_figure *f, const char *path, plot_format fmt)
 
     const char *dev = fmt == PLOT_SVG ? "svg" : fmt == PLOT_PNG ? "pngcairo" : "pdfcairo";
     remove(path);
+    /* PLplot ends the whole process when it cannot open its output file (plexit: "PLPLOT
+     * ERROR, IMMEDIATE EXIT"), so whether the file can be written is found out here first. */
+    FILE *probe = fopen(path, "wb");
+    if (!probe || fclose(probe) != 0)
+        return PLOT_EIO;
     plsdev(dev);
     plsfnam(path);
     plsetopt("geometry", geometry);

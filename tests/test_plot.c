@@ -105,6 +105,12 @@ static void test_errors(void **state)
     spec.nseries = PLOT_MAX_SERIES + 1;
     assert_int_equal(plot_curves(&spec, "/tmp/pitchlab_plot_never.svg", PLOT_SVG), PLOT_EARG);
     assert_int_equal(plot_curves(NULL, "/tmp/x.svg", PLOT_SVG), PLOT_EARG);
+    /* A file that cannot be created is an error returned (PLplot itself would end the process). */
+    double yy[3] = {1, 2, 3};
+    plot_series ok = {"line", x, yy, NULL, 3};
+    plot_spec good = {"t", "x", "y", &ok, 1, NULL, 0};
+    for (int f = 0; f < 3; f++)
+        assert_int_equal(plot_curves(&good, "/nonexistent-pitchlab-dir/figure.svg", (plot_format)f), PLOT_EIO);
     for (int c = 0; c < PLOT_NSTATUS; c++)
         assert_string_not_equal(plot_strerror(c), "unknown plot status");
     assert_string_equal(plot_strerror(PLOT_NSTATUS), "unknown plot status");
