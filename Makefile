@@ -116,8 +116,10 @@ $(B)/tests/test_sqlite_ext: $(B)/pitchlab_sqlite.so
 check: $(TEST_BINS) $(B)/pitchlab
 	@PITCHLAB_BIN=$(B)/pitchlab tests/run_checks.sh $(TEST_BINS)
 
+# GCC's -fsanitize=undefined leaves out float-cast-overflow (a double out of an integer's
+# range converted to it), which is undefined behaviour too: it is named here.
 check-san:
-	$(MAKE) B=build/san SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" CFLAGS="-O1 -g" check
+	$(MAKE) B=build/san SAN="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer" CFLAGS="-O1 -g" check
 
 test: deps
 	$(MAKE) check
