@@ -213,18 +213,23 @@ typedef struct frame_tally {
     const char *engine_msg;
 } frame_tally;
 
-/* Frame i's inputs: the GHJC path into m's upper arm (with the ghjc_path option), q, qd, qdd
- * in the heading frame.  Returns 1 when the frame has every value (valid, all finite). */
-static int frame_state(const dyn_trial_input *in, size_t i, dyn_model *m, double *q, double *qd, double *qdd)
+/* Frame i's inputs: the GHJC path into the upper arm of each of the nm arms m (with the
+ * ghjc_path option), q, qd, qdd in the heading frame.  Returns 1 when the frame has every
+ * value (valid, all finite). */
+static int frame_state(const dyn_trial_input *in, size_t i, dyn_model *m, size_t nm, double *q, double *qd,
+                       double *qdd)
 {
     int ok = in->valid[i] != 0;
     if (in->gpath) {
-        dyn_model_body *up = &m->body[DYN_MODEL_ARM_UPPER];
-        memcpy(up->offset, &in->gpath[3 * i], sizeof up->offset);
-        memcpy(up->offset_rate, &in->gvel[3 * i], sizeof up->offset_rate);
-        memcpy(up->offset_accel, &in->gacc[3 * i], sizeof up->offset_accel);
+        const double *g = &in->gpath[3 * i], *gv = &in->gvel[3 * i], *ga = &in->gacc[3 * i];
+        for (size_t k = 0; k < nm; k++) {
+            dyn_model_body *up = &m[k].body[DYN_MODEL_ARM_UPPER];
+            memcpy(up->offset, g, sizeof up->offset);
+            memcpy(up->offset_rate, gv, sizeof up->offset_rate);
+            memcpy(up->offset_accel, ga, sizeof up->offset_accel);
+        }
         for (size_t k = 0; k < 3; k++)
-            ok = ok && isfinite(up->offset[k]) && isfinite(up->offset_rate[k]) && isfinite(up->offset_accel[k]);
+            ok = ok && isfinite(g[k]) && isfinite(gv[k]) && isfinite(ga[k]);
     }
     memcpy(q, &in->q[i * NQ], NQ * sizeof *q);
     memcpy(qd, &in->qd[i * NQ], NQ * sizeof *qd);
@@ -313,7 +318,7 @@ int dyn_trial_compute(const dyn_trial_params *p, const dyn_trial_input *in, int 
         double q[NQ], qd[NQ], qdd[NQ];
         dyn_lagrange_result lr;
         dyn_newton_result nr;
-        int ok = frame_state(in, i, &m, q, qd, qdd);
+        int ok = frame_state(in, i, &m, 1, q, qd, qdd);
         int lrc = ok ? dyn_lagrange_inverse(&m, q, qd, qdd, &lr) : 0;
         int nrc = ok && !lrc ? dyn_newton_inverse(&m, q, qd, qdd, &nr) : 0;
         frame_store(r, model, in, i, ok, lrc, &lr, nrc, &nr, &m, &ft);
@@ -346,8 +351,7 @@ int dyn_trial_compute_pair(const dyn_trial_params *p, const dyn_trial_input *in,
         double q[NQ], qd[NQ], qdd[NQ];
         dyn_lagrange_result lr[2];
         dyn_newton_result nr[2];
-        int ok = frame_state(in, i, &m[0], q, qd, qdd);
-        (void)frame_state(in, i, &m[1], q, qd, qdd);
+        int ok = frame_state(in, i, m, 2, q, qd, qdd);
         /* Both engines on model 0's arm with each model's ball (test_pair_equals_single: the
          * same bits as each model's own arm). */
         const double ball1 = m[1].body[DYN_MODEL_ARM_BALL].mass;
